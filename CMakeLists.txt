@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.22)
+project(grains VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GRAINS_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(GRAINS_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(GTest REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_package(spectra REQUIRED)
+if(GRAINS_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+add_library(grains_warnings INTERFACE)
+target_compile_options(grains_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(GRAINS_SANITIZE)
+  target_compile_options(grains_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(grains_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# engine/model: header-only, no threading; shared by engine and analysis.
+add_library(grains_model INTERFACE)
+target_include_directories(grains_model INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/engine)
+
+add_library(grains_engine STATIC
+  engine/verlet_list.cpp engine/simulation.cpp engine/fire.cpp engine/events.cpp engine/relax.cpp)
+target_include_directories(grains_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine)
+target_link_libraries(grains_engine PUBLIC grains_model TBB::tbb PRIVATE grains_warnings)
+
+add_subdirectory(analysis)
+add_subdirectory(apps)
+
+enable_testing()
+add_subdirectory(tests)
+if(GRAINS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

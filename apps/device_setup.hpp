@@ -1,0 +1,30 @@
+#pragma once
+// From a validated scene to a relaxed packing at the scene's pressure, ready to drive.
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "model/contacts.hpp"
+#include "relax.hpp"
+#include "scene.hpp"
+#include "simulation.hpp"
+
+namespace grains {
+
+struct PreparedScene {
+    Snapshot lattice;            // as built, before inflation
+    TimeStepChoice time_step;    // checked against the relaxed packing's limit too
+    RelaxResult relax;           // Delta and pressure reached (empty when no target)
+    ContactSummary contacts;     // of the relaxed packing
+    double packing_fraction = 0.0;
+    double setup_seconds = 0.0;
+    std::unique_ptr<Simulation> sim; // relaxed, rebased, forces current, drive off
+};
+
+// Validates the time step before anything runs, then relaxes to pressure.target.
+PreparedScene prepare_scene(const Scene& sc, int threads);
+
+// The fields of grains info's summary.json.
+nlohmann::json describe(const Scene& sc, const PreparedScene& p);
+
+} // namespace grains

@@ -1,0 +1,44 @@
+// The grains command line (SPEC section 7).
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "nonfinite.hpp"
+#include "scene.hpp"
+
+int main(int argc, char** argv) {
+    CLI::App app{"grains: simulator and analysis toolkit for 2D granular crystals"};
+    app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
+    app.require_subcommand(1);
+    grains::CommonOptions o;
+    auto add_common = [&](CLI::App* c) {
+        c->add_option("scene", o.scene, "scene file (TOML); default: the built-in N = 30 device");
+        c->add_option("--set", o.sets, "override a scene key: --set dynamics.damping=0.01")
+            ->type_name("KEY=VALUE");
+        c->add_option("--out", o.out, "write summary.json and data to DIR")->type_name("DIR");
+        c->add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
+    };
+    CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
+    CLI::App* run = app.add_subcommand("run", "run the scene's protocol (driven, damped MD)");
+    add_common(info);
+    add_common(run);
+    CLI11_PARSE(app, argc, argv);
+    try {
+        if (info->parsed())
+            return grains::cmd_info(o);
+        if (run->parsed())
+            return grains::cmd_run(o);
+    } catch (const grains::SceneError& e) {
+        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        return 2;
+    } catch (const grains::NonFiniteState& e) {
+        std::fprintf(stderr, "grains: error: the state went non-finite: %s\n", e.what());
+        return 3;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

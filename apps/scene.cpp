@@ -1,0 +1,401 @@
+#include "scene.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include "model/contacts.hpp"
+#include "model/stability.hpp"
+#include "scene_device.hpp" // generated from scenes/device.toml
+
+namespace grains {
+
+const char* builtin_device_scene() { return kDeviceSceneToml; }
+
+namespace {
+
+std::string fmt(double v) {
+    std::ostringstream o;
+    o.precision(12);
+    o << v;
+    return o.str();
+}
+
+// Reads typed keys by dotted path, fills defaults into the table, remembers what it consumed.
+class Reader {
+  public:
+    Reader(toml::table& root, std::string source) : root_(root), source_(std::move(source)) {}
+
+    [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+        throw SceneError(source_ + ": key '" + key + "' " + what);
+    }
+
+    double number(const std::string& key, double def) {
+        toml::node* n = find(key);
+        if (!n) {
+            put(key, def);
+            return def;
+        }
+        if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer()))
+            return *v;
+        fail(key, "must be a number, got " + type_name(*n));
+    }
+    long integer(const std::string& key, long def) {
+        toml::node* n = find(key);
+        if (!n) {
+            put(key, static_cast<int64_t>(def));
+            return def;
+        }
+        if (n->is_integer())
+            return static_cast<long>(*n->value<int64_t>());
+        fail(key, "must be an integer, got " + type_name(*n));
+    }
+    bool boolean(const std::string& key, bool def) {
+        toml::node* n = find(key);
+        if (!n) {
+            put(key, def);
+            return def;
+        }
+        if (n->is_boolean())
+            return *n->value<bool>();
+        fail(key, "must be true or false, got " + type_name(*n));
+    }
+    std::string string(const std::string& key, const std::string& def,
+                       const std::vector<std::string>& allowed = {}) {
+        toml::node* n = find(key);
+        std::string v = def;
+        if (!n)
+            put(key, def);
+        else if (n->is_string())
+            v = *n->value<std::string>();
+        else
+            fail(key, "must be a string, got " + type_name(*n));
+        if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+            std::string list;
+            for (const auto& a : allowed)
+                list += (list.empty() ? "" : ", ") + ("\"" + a + "\"");
+            fail(key, "must be one of " + list + ", got \"" + v + "\"");
+        }
+        return v;
+    }
+    std::vector<double> numbers(const std::string& key) {
+        toml::node* n = find(key);
+        std::vector<double> out;
+        if (!n)
+            return out;
+        const toml::array* a = n->as_array();
+        if (!a)
+            fail(key, "must be an array of numbers, got " + type_name(*n));
+        for (const toml::node& e : *a) {
+            if (!(e.is_floating_point() || e.is_integer()))
+                fail(key, "must be an array of numbers, got an element of type " + type_name(e));
+            out.push_back(*e.value<double>());
+        }
+        return out;
+    }
+
+    double positive(const std::string& key, double def) {
+        const double v = number(key, def);
+        if (!(v > 0.0) || !std::isfinite(v))
+            fail(key, "must be > 0 and finite, got " + fmt(v));
+        return v;
+    }
+    double non_negative(const std::string& key, double def) {
+        const double v = number(key, def);
+        if (!(v >= 0.0) || !std::isfinite(v))
+            fail(key, "must be >= 0 and finite, got " + fmt(v));
+        return v;
+    }
+
+    // Every leaf of the table must have been read: anything else is an unknown key.
+    void reject_unknown() const {
+        std::function<void(const toml::table&, const std::string&)> walk =
+            [&](const toml::table& t, const std::string& prefix) {
+                for (const auto& [k, v] : t) {
+                    const std::string key = prefix.empty() ? std::string(k.str())
+                                                           : prefix + "." + std::string(k.str());
+                    if (const toml::table* sub = v.as_table()) {
+                        walk(*sub, key);
+                    } else if (!used_.count(key)) {
+                        throw SceneError(source_ + ": unknown key '" + key + "'");
+                    }
+                }
+            };
+        walk(root_, "");
+    }
+
+  private:
+    static std::string type_name(const toml::node& n) {
+        std::ostringstream o;
+        o << n.type();
+        return o.str();
+    }
+    toml::node* find(const std::string& key) {
+        used_.insert(key);
+        toml::node* cur = &root_;
+        std::size_t start = 0;
+        for (;;) {
+            const std::size_t dot = key.find('.', start);
+            const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
+            toml::table* t = cur->as_table();
+            if (!t)
+                fail(key, "lies under a key that is not a table");
+            cur = t->get(part);
+            if (!cur)
+                return nullptr;
+            if (dot == std::string::npos)
+                return cur;
+            start = dot + 1;
+        }
+    }
+    template <class V> void put(const std::string& key, V v) {
+        toml::table* t = &root_;
+        std::size_t start = 0;
+        for (;;) {
+            const std::size_t dot = key.find('.', start);
+            if (dot == std::string::npos) {
+                t->insert_or_assign(key.substr(start), v);
+                return;
+            }
+            const std::string part = key.substr(start, dot - start);
+            auto [it, ok] = t->insert(part, toml::table{});
+            (void)ok;
+            t = it->second.as_table();
+            start = dot + 1;
+        }
+    }
+
+    toml::table& root_;
+    std::string source_;
+    std::set<std::string> used_;
+};
+
+void merge_into(toml::table& dst, const toml::table& src) {
+    for (const auto& [k, v] : src) {
+        toml::table* d = dst.get_as<toml::table>(k);
+        if (d && v.is_table())
+            merge_into(*d, *v.as_table());
+        else
+            dst.insert_or_assign(k, v);
+    }
+}
+
+void apply_override(toml::table& root, const std::string& source, const std::string& kv) {
+    const std::size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+        throw SceneError(source + ": --set '" + kv + "' must look like key=value");
+    const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+    toml::table t;
+    try {
+        t = toml::parse(key + " = " + value);
+    } catch (const toml::parse_error&) {
+        try { // a bare word: take it as a string
+            t = toml::parse(key + " = \"" + value + "\"");
+        } catch (const toml::parse_error&) {
+            throw SceneError(source + ": --set '" + kv + "' is not a valid key=value");
+        }
+    }
+    merge_into(root, t);
+}
+
+MassPattern pattern_of(const std::string& s) {
+    if (s == "uniform")
+        return MassPattern::uniform;
+    if (s == "b")
+        return MassPattern::b;
+    if (s == "c")
+        return MassPattern::c;
+    if (s == "d")
+        return MassPattern::d;
+    return MassPattern::list;
+}
+
+} // namespace
+
+Scene parse_scene(const std::string& text, const std::string& source,
+                  const std::vector<std::string>& overrides) {
+    Scene sc;
+    sc.source = source;
+    try {
+        sc.resolved = toml::parse(text, source);
+    } catch (const toml::parse_error& e) {
+        std::ostringstream o;
+        o << source << ":" << e.source().begin.line << ": " << e.description();
+        throw SceneError(o.str());
+    }
+    for (const std::string& kv : overrides)
+        apply_override(sc.resolved, source, kv);
+    Reader rd(sc.resolved, source);
+
+    sc.name = rd.string("name", "scene");
+    sc.description = rd.string("description", "");
+    rd.string("model.law", "linear_spring", {"linear_spring"});
+    sc.law.eps = rd.positive("model.eps", 1.0);
+
+    sc.lattice.nx = static_cast<int>(rd.integer("lattice.nx", 6));
+    sc.lattice.ny = static_cast<int>(rd.integer("lattice.ny", 5));
+    if (sc.lattice.nx < 1)
+        rd.fail("lattice.nx", "must be >= 1, got " + std::to_string(sc.lattice.nx));
+    if (sc.lattice.ny < 1)
+        rd.fail("lattice.ny", "must be >= 1, got " + std::to_string(sc.lattice.ny));
+    sc.lattice.sigma = rd.positive("lattice.sigma", 1.0);
+    sc.lattice.walls = rd.string("lattice.boundary", "walls", {"walls", "periodic"}) == "walls";
+    if (!sc.lattice.walls && sc.lattice.ny % 2 != 0)
+        rd.fail("lattice.ny", "must be even for a fully periodic hexagonal lattice, got " +
+                                  std::to_string(sc.lattice.ny));
+    sc.lx = rd.non_negative("lattice.lx", 0.0);
+    sc.ly = rd.non_negative("lattice.ly", 0.0);
+    sc.max_wall_overlap = rd.non_negative("lattice.max_wall_overlap", 1e-12);
+
+    sc.masses.pattern =
+        pattern_of(rd.string("masses.pattern", "uniform", {"uniform", "b", "c", "d", "list"}));
+    sc.masses.m_small = rd.positive("masses.m_small", 1.0);
+    sc.masses.ratio = rd.positive("masses.ratio", 1.0);
+    sc.masses.n_large = static_cast<int>(rd.integer("masses.n_large", 0));
+    sc.masses.seed = static_cast<std::uint64_t>(rd.integer("masses.seed", 1));
+    sc.masses.alternate_even_rows =
+        rd.string("masses.alternate_rows", "odd", {"odd", "even"}) == "even";
+    sc.masses.list = rd.numbers("masses.list");
+    const long n = static_cast<long>(sc.lattice.nx) * sc.lattice.ny;
+    if (sc.masses.pattern == MassPattern::c && (sc.masses.n_large < 0 || sc.masses.n_large > n))
+        rd.fail("masses.n_large", "must lie in [0, " + std::to_string(n) + "], got " +
+                                      std::to_string(sc.masses.n_large));
+    if ((sc.masses.pattern == MassPattern::b || sc.masses.pattern == MassPattern::d) &&
+        sc.lattice.nx % 2 != 0)
+        rd.fail("masses.pattern", "\"b\" and \"d\" need an even lattice.nx, got " +
+                                      std::to_string(sc.lattice.nx));
+    if (sc.masses.pattern == MassPattern::list) {
+        if (static_cast<long>(sc.masses.list.size()) != n)
+            rd.fail("masses.list", "must have one mass per grain (" + std::to_string(n) +
+                                       "), got " + std::to_string(sc.masses.list.size()));
+        for (double m : sc.masses.list)
+            if (!(m > 0.0) || !std::isfinite(m))
+                rd.fail("masses.list", "must hold masses > 0, got " + fmt(m));
+    }
+
+    auto column = [&](const std::string& key, long def) {
+        const long c = rd.integer(key, def);
+        if (c < -1 || c >= sc.lattice.nx)
+            rd.fail(key, "must lie in [0, " + std::to_string(sc.lattice.nx - 1) + "], got " +
+                             std::to_string(c));
+        return static_cast<int>(c);
+    };
+    sc.ports.input_column = column("ports.input_column", 0);
+    sc.ports.output_column = column("ports.output_column", 0);
+    sc.ports.control_column = column("ports.control_column", -1);
+    sc.ports.control_row = static_cast<int>(rd.integer("ports.control_row", -1));
+    if (sc.ports.control_row < -1 || sc.ports.control_row >= sc.lattice.ny)
+        rd.fail("ports.control_row", "must lie in [0, " + std::to_string(sc.lattice.ny - 1) +
+                                         "], got " + std::to_string(sc.ports.control_row));
+
+    sc.pressure.target = rd.non_negative("pressure.target", 0.0);
+    sc.pressure.include_walls = rd.boolean("pressure.include_walls", true);
+    sc.pressure.control = rd.string("pressure.control", "all", {"all", "single"});
+
+    sc.dynamics.dt = rd.non_negative("dynamics.dt", 0.0);
+    sc.dynamics.dt_safety = rd.positive("dynamics.dt_safety", 0.1);
+    if (sc.dynamics.dt_safety >= 1.0)
+        rd.fail("dynamics.dt_safety", "must be < 1 (a fraction of the stability limit), got " +
+                                          fmt(sc.dynamics.dt_safety));
+    sc.dynamics.steps_per_period = static_cast<int>(rd.integer("dynamics.steps_per_period", 256));
+    if (sc.dynamics.steps_per_period < 8)
+        rd.fail("dynamics.steps_per_period",
+                "must be >= 8, got " + std::to_string(sc.dynamics.steps_per_period));
+    sc.dynamics.damping = rd.non_negative("dynamics.damping", 0.0);
+    sc.dynamics.skin = rd.positive("dynamics.skin", 0.3);
+
+    sc.drive.enabled = rd.boolean("drive.enabled", false);
+    sc.drive.amplitude = rd.non_negative("drive.amplitude", 0.0);
+    sc.drive.omega = rd.non_negative("drive.omega", 0.0);
+    sc.drive.hold_y = rd.boolean("drive.hold_y", false);
+    if (sc.drive.enabled && !(sc.drive.omega > 0.0))
+        rd.fail("drive.omega", "must be > 0 when drive.enabled, got " + fmt(sc.drive.omega));
+
+    sc.run.periods = rd.non_negative("run.periods", 0.0);
+    sc.run.duration = rd.non_negative("run.duration", 0.0);
+    sc.run.sample_every = rd.integer("run.sample_every", 0);
+    sc.run.trajectory_every = rd.integer("run.trajectory_every", 0);
+    if (sc.run.sample_every < 0)
+        rd.fail("run.sample_every", "must be >= 0, got " + std::to_string(sc.run.sample_every));
+    if (sc.run.trajectory_every < 0)
+        rd.fail("run.trajectory_every",
+                "must be >= 0, got " + std::to_string(sc.run.trajectory_every));
+    if (sc.run.periods > 0.0 && !sc.drive.enabled)
+        rd.fail("run.periods", "needs a drive (drive.enabled = true); use run.duration");
+
+    rd.reject_unknown();
+    return sc;
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+    std::ifstream in(path);
+    if (!in)
+        throw SceneError(path + ": cannot open the scene file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return parse_scene(ss.str(), path, overrides);
+}
+
+Snapshot build_snapshot(const Scene& sc) {
+    Snapshot s = hexagonal_lattice(sc.lattice);
+    s.eps = sc.law.eps;
+    assign_masses(s, sc.lattice, sc.masses);
+    const double sigma = sc.lattice.sigma;
+    if (sc.lx > 0.0) {
+        // Grains of one row sit sigma apart: a shorter cell would overlap them.
+        if (sc.lx < sc.lattice.nx * sigma * (1.0 - 1e-12))
+            throw SceneError(sc.source + ": key 'lattice.lx' = " + fmt(sc.lx) +
+                             " is below the lattice width nx * sigma = " +
+                             fmt(sc.lattice.nx * sigma) + ": the lattice does not fit");
+        s.box.Lx = sc.lx;
+    }
+    if (sc.ly > 0.0) {
+        const double need = s.box.Ly;
+        if (sc.lattice.walls) {
+            const double overlap = (need - sc.ly) / sigma; // each wall overlaps by half of this
+            if (overlap > 2.0 * sc.max_wall_overlap)
+                throw SceneError(sc.source + ": key 'lattice.ly' = " + fmt(sc.ly) +
+                                 " makes the walls overlap the first and last rows by " +
+                                 fmt(0.5 * overlap) + " sigma, above lattice.max_wall_overlap = " +
+                                 fmt(sc.max_wall_overlap));
+            // Centre the rows between the walls.
+            for (double& y : s.y)
+                y += 0.5 * (sc.ly - need);
+        } else if (sc.ly < need * (1.0 - 1e-12)) {
+            throw SceneError(sc.source + ": key 'lattice.ly' = " + fmt(sc.ly) +
+                             " is below the lattice height " + fmt(need) +
+                             ": the lattice does not fit");
+        }
+        s.box.Ly = sc.ly;
+    }
+    const LatticeSpec& l = sc.lattice;
+    s.ports.input = lattice_index(l, 0, sc.ports.input_column);
+    s.ports.output = lattice_index(l, l.ny - 1, sc.ports.output_column);
+    const int crow = sc.ports.control_row >= 0 ? sc.ports.control_row : l.ny / 2;
+    const int ccol = sc.ports.control_column >= 0 ? sc.ports.control_column : l.nx / 2;
+    s.ports.control = lattice_index(l, crow, ccol);
+    return s;
+}
+
+TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
+    const StabilityEstimate e = estimate_stability(s, sc.law);
+    TimeStepChoice c;
+    c.dt_limit = e.dt_limit;
+    c.omega_max_estimate = e.omega_max;
+    if (sc.dynamics.dt > 0.0) {
+        if (sc.dynamics.dt >= e.dt_limit)
+            throw SceneError(sc.source + ": key 'dynamics.dt' = " + fmt(sc.dynamics.dt) +
+                             " is above the stability limit 2/omega_max = " + fmt(e.dt_limit) +
+                             " (omega_max estimate " + fmt(e.omega_max) + ")");
+        c.dt = sc.dynamics.dt;
+        return c;
+    }
+    c.dt = sc.dynamics.dt_safety * e.dt_limit;
+    if (sc.drive.enabled)
+        c.dt = std::min(c.dt, 2.0 * M_PI / (sc.drive.omega * sc.dynamics.steps_per_period));
+    return c;
+}
+
+} // namespace grains

@@ -1,0 +1,88 @@
+#pragma once
+// TOML scenes (SPEC section 7): loaded, overridden with --set, validated before anything runs.
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "model/lattice.hpp"
+#include "model/linear_spring.hpp"
+#include "model/snapshot.hpp"
+
+namespace grains {
+
+// One clear error naming the file, the key and the limit.
+struct SceneError : std::runtime_error {
+    explicit SceneError(const std::string& what) : std::runtime_error(what) {}
+};
+
+struct Scene {
+    std::string source; // file name, or "<built-in device>"
+    std::string name;
+    std::string description;
+    LinearSpring law;
+    LatticeSpec lattice;
+    MassSpec masses;
+    double lx = 0.0, ly = 0.0; // explicit cell size; 0: from the lattice
+    double max_wall_overlap = 1e-12; // allowed initial grain-wall overlap, in units of sigma
+
+    struct Ports {
+        int input_column = 0;   // port 3 on the bottom row
+        int output_column = 0;  // port 1 on the top row
+        int control_row = -1;   // port 2; -1: the central row
+        int control_column = -1; // -1: the central column
+    } ports;
+
+    struct Pressure {
+        double target = 0.0; // 0: leave the lattice at contact
+        bool include_walls = true;
+        std::string control = "all"; // "all" or "single" (port 2)
+    } pressure;
+
+    struct Dynamics {
+        double dt = 0.0; // 0: automatic
+        double dt_safety = 0.1;
+        int steps_per_period = 256;
+        double damping = 0.0;
+        double skin = 0.3;
+    } dynamics;
+
+    struct DriveSpec {
+        bool enabled = false;
+        double amplitude = 0.0;
+        double omega = 0.0;
+        bool hold_y = false;
+    } drive;
+
+    struct Run {
+        double periods = 0.0;  // run length in drive periods (with a drive)
+        double duration = 0.0; // or in time units
+        long sample_every = 0; // 0: automatic
+        long trajectory_every = 0; // 0: no trajectory
+    } run;
+
+    toml::table resolved; // the whole scene after overrides, defaults filled in
+};
+
+// The N = 30 device of ThreePort, compiled in from scenes/device.toml.
+const char* builtin_device_scene();
+
+// Parses TOML text (source names it in errors), applies "key=value" overrides, validates.
+Scene parse_scene(const std::string& text, const std::string& source,
+                  const std::vector<std::string>& overrides = {});
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// The configuration the scene describes: lattice, masses, ports, cell. Validates the fit.
+Snapshot build_snapshot(const Scene& sc);
+
+// Time step for the scene: the requested one (refused above the stability limit) or automatic.
+struct TimeStepChoice {
+    double dt = 0.0;
+    double dt_limit = 0.0;
+    double omega_max_estimate = 0.0;
+};
+TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s);
+
+} // namespace grains

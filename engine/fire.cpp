@@ -1,0 +1,81 @@
+#include "fire.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "simulation.hpp"
+
+namespace grains {
+
+namespace {
+double max_force_component(const State& st) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < st.size(); ++i)
+        m = std::max({m, std::abs(st.fx[i]), std::abs(st.fy[i])});
+    return m;
+}
+} // namespace
+
+FireResult fire_minimize(Simulation& sim, const FireParams& p) {
+    State& st = sim.state();
+    const std::size_t n = st.size();
+    double kmax = 0.0;
+    for (double d : st.diameter)
+        kmax = std::max(kmax, sim.law().stiffness(d, d) * 2.0);
+    // Unit-mass stability limit ~ 2 / sqrt(8 kmax) (six contacts plus a wall).
+    const double dt0 = p.dt_start > 0.0 ? p.dt_start : 0.2 / std::sqrt(8.0 * kmax);
+    const double dt_max = p.dt_max_factor * dt0;
+    double dt = dt0, alpha = p.alpha_start;
+    int since_negative = 0;
+    std::fill(st.vx.begin(), st.vx.end(), 0.0);
+    std::fill(st.vy.begin(), st.vy.end(), 0.0);
+    sim.compute_forces();
+    FireResult res;
+    for (res.steps = 0; res.steps < p.max_steps; ++res.steps) {
+        res.max_force = max_force_component(st);
+        if (!std::isfinite(res.max_force))
+            break;
+        if (res.max_force < p.force_tol) {
+            res.converged = true;
+            break;
+        }
+        double P = 0.0, vv = 0.0, ff = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+            P += st.fx[i] * st.vx[i] + st.fy[i] * st.vy[i];
+            vv += st.vx[i] * st.vx[i] + st.vy[i] * st.vy[i];
+            ff += st.fx[i] * st.fx[i] + st.fy[i] * st.fy[i];
+        }
+        if (P > 0.0) {
+            const double scale = ff > 0.0 ? alpha * std::sqrt(vv / ff) : 0.0;
+            for (std::size_t i = 0; i < n; ++i) {
+                st.vx[i] = (1.0 - alpha) * st.vx[i] + scale * st.fx[i];
+                st.vy[i] = (1.0 - alpha) * st.vy[i] + scale * st.fy[i];
+            }
+            if (++since_negative > p.n_min) {
+                dt = std::min(dt * p.f_inc, dt_max);
+                alpha *= p.f_alpha;
+            }
+        } else {
+            since_negative = 0;
+            dt *= p.f_dec;
+            alpha = p.alpha_start;
+            std::fill(st.vx.begin(), st.vx.end(), 0.0);
+            std::fill(st.vy.begin(), st.vy.end(), 0.0);
+        }
+        // Semi-implicit Euler with unit masses (FIRE 2.0 integrator).
+        for (std::size_t i = 0; i < n; ++i) {
+            st.vx[i] += dt * st.fx[i];
+            st.vy[i] += dt * st.fy[i];
+            st.ux[i] += dt * st.vx[i];
+            st.uy[i] += dt * st.vy[i];
+        }
+        sim.compute_forces();
+    }
+    std::fill(st.vx.begin(), st.vx.end(), 0.0);
+    std::fill(st.vy.begin(), st.vy.end(), 0.0);
+    res.energy = sim.measure().energy;
+    return res;
+}
+
+} // namespace grains

@@ -1,0 +1,90 @@
+#pragma once
+// Contacts of a snapshot (pairs with overlap > 0 and grain-wall ghost contacts), and the
+// quantities defined on them: energy, virial pressure (SPEC section 3), packing fraction.
+// Serial; used by the analysis layer and for reports. The engine's hot loop has its own kernel
+// built on the same evaluator.
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "cell_grid.hpp"
+#include "snapshot.hpp"
+#include "walls.hpp"
+
+namespace grains {
+
+struct PairContact {
+    std::size_t i, j;
+    double dx, dy, r, s; // r_i - r_j (minimum image), distance, contact distance
+};
+
+inline double max_diameter(const Snapshot& s) {
+    double m = 0.0;
+    for (double d : s.diameter)
+        m = std::max(m, d);
+    return m;
+}
+
+// Calls f(PairContact) once per touching pair i < j.
+template <class F> void for_each_pair_contact(const Snapshot& s, F&& f) {
+    const std::size_t n = s.size();
+    if (n == 0)
+        return;
+    CellGrid grid;
+    grid.build(s.box, max_diameter(s), n, [&](std::size_t i) { return s.px(i); },
+               [&](std::size_t i) { return s.py(i); });
+    for (std::size_t i = 0; i < n; ++i) {
+        grid.for_each_candidate(i, [&](std::size_t j) {
+            if (j <= i)
+                return;
+            const double dx = s.dx(i, j), dy = s.dy(i, j);
+            const double sij = 0.5 * (s.diameter[i] + s.diameter[j]);
+            const double r2 = dx * dx + dy * dy;
+            if (r2 < sij * sij)
+                f(PairContact{i, j, dx, dy, std::sqrt(r2), sij});
+        });
+    }
+}
+
+// Calls f(i, WallContact) for each grain-wall contact.
+template <class F> void for_each_wall_contact(const Snapshot& s, F&& f) {
+    for (std::size_t i = 0; i < s.size(); ++i)
+        for_each_wall_contact(s.box, s.py(i), s.diameter[i], [&](const WallContact& c) { f(i, c); });
+}
+
+struct ContactSummary {
+    std::size_t n_pair_contacts = 0;
+    std::size_t n_wall_contacts = 0;
+    double energy = 0.0;
+    double pressure = 0.0;         // virial over the cell area, wall contacts included
+    double pressure_no_walls = 0.0; // pair contacts only
+    std::size_t n_contacts() const { return n_pair_contacts + n_wall_contacts; }
+};
+
+template <class Law> ContactSummary summarize_contacts(const Snapshot& s, const Law& law) {
+    ContactSummary out;
+    double vir_pairs = 0.0, vir_walls = 0.0;
+    for_each_pair_contact(s, [&](const PairContact& c) {
+        ++out.n_pair_contacts;
+        out.energy += law.energy(c.r, c.s);
+        vir_pairs += c.r * law.force(c.r, c.s);
+    });
+    for_each_wall_contact(s, [&](std::size_t i, const WallContact& c) {
+        ++out.n_wall_contacts;
+        out.energy += wall_ghost_energy(law, c, s.diameter[i]);
+        vir_walls += wall_ghost_virial(law, c, s.diameter[i]);
+    });
+    const double a2 = 2.0 * s.box.area();
+    out.pressure = (vir_pairs + vir_walls) / a2;
+    out.pressure_no_walls = vir_pairs / a2;
+    return out;
+}
+
+inline double packing_fraction(const Snapshot& s) {
+    double a = 0.0;
+    for (double d : s.diameter)
+        a += M_PI * d * d / 4.0;
+    return a / s.box.area();
+}
+
+} // namespace grains

@@ -1,0 +1,29 @@
+#pragma once
+// The pair law of SPEC section 3: U(r) = (eps/2)(1 - r/s)^2 for r < s, s = (sigma_i + sigma_j)/2.
+// One definition shared by the force loop, the wall ghosts, the Hessian and the tests
+// (HOOMD-style evaluator: built from r^2 and the contact distance).
+#include <cmath>
+
+namespace grains {
+
+struct LinearSpring {
+    double eps = 1.0;
+
+    static constexpr const char* name = "linear_spring";
+
+    bool in_contact(double r2, double s) const { return r2 < s * s; }
+
+    // U(r) for r < s (caller checks contact).
+    double energy(double r, double s) const {
+        const double d = 1.0 - r / s;
+        return 0.5 * eps * d * d;
+    }
+    // Magnitude of the repulsive force, -dU/dr >= 0.
+    double force(double r, double s) const { return eps / s * (1.0 - r / s); }
+    // -dU/dr / r: multiply by the separation vector to get the force on i.
+    double force_divr(double r, double s) const { return eps / s * (1.0 / r - 1.0 / s); }
+    // d2U/dr2: the radial stiffness k = eps / s^2 (constant for this law).
+    double stiffness(double /*r*/, double s) const { return eps / (s * s); }
+};
+
+} // namespace grains

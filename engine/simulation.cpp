@@ -1,0 +1,226 @@
+#include "simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace grains {
+
+Simulation::Simulation(State st, LinearSpring law, double dt, int threads, double skin)
+    : st_(std::move(st)), law_(law), dt_(dt), list_(skin) {
+    set_dt(dt);
+    set_threads(threads);
+    select_kernel();
+}
+
+void Simulation::set_threads(int threads) {
+    if (threads < 1)
+        throw std::invalid_argument("threads must be >= 1, got " + std::to_string(threads));
+    exec_.threads = threads;
+    arena_ = std::make_unique<tbb::task_arena>(threads);
+}
+
+void Simulation::set_dt(double dt) {
+    if (!(dt > 0.0) || !std::isfinite(dt))
+        throw std::invalid_argument("time step must be positive and finite");
+    t_base_ = time_;
+    step_base_ = step_;
+    dt_ = dt;
+}
+
+void Simulation::set_damping(double b) {
+    if (!(b >= 0.0) || !std::isfinite(b))
+        throw std::invalid_argument("damping b must be >= 0 and finite");
+    damping_ = b;
+    damp_dt_ = -1.0;
+    select_kernel();
+}
+
+void Simulation::start_drive(const Drive& d) {
+    if (d.grain < 0 || static_cast<std::size_t>(d.grain) >= st_.size())
+        throw std::invalid_argument("drive grain " + std::to_string(d.grain) + " out of range");
+    drive_ = d;
+    drive_y_hold_ = st_.uy[d.grain];
+    apply_drive_position(time_);
+}
+
+void Simulation::stop_drive() { drive_ = Drive{}; }
+
+void Simulation::resize_all(double factor) {
+    for (double& d : st_.diameter)
+        d *= factor;
+    list_.invalidate();
+    forces_current_ = false;
+}
+
+void Simulation::resize_grain(std::size_t i, double factor) {
+    if (i >= st_.size())
+        throw std::invalid_argument("resize grain " + std::to_string(i) + " out of range");
+    st_.diameter[i] *= factor;
+    list_.invalidate();
+    forces_current_ = false;
+}
+
+void Simulation::apply_drive_position(double t) {
+    const std::size_t g = static_cast<std::size_t>(drive_.grain);
+    const double ph = drive_.omega * (t - drive_.t0);
+    st_.ux[g] = drive_.amplitude * std::sin(ph);
+    st_.vx[g] = drive_.amplitude * drive_.omega * std::cos(ph);
+    if (drive_.hold_y) {
+        st_.uy[g] = drive_y_hold_;
+        st_.vy[g] = 0.0;
+    }
+}
+
+void Simulation::select_kernel() {
+    const bool walls = st_.box.has_walls();
+    const bool px = st_.box.periodic_x, py = st_.box.periodic_y;
+    const bool damp = damping_ > 0.0;
+    // Dispatch table over the scene's features: each entry is a separately compiled loop.
+#define GRAINS_PICK(W, X, Y, D)                                                                    \
+    if (walls == W && px == X && py == Y && damp == D) {                                           \
+        advance_fn_ = &Simulation::advance_impl<W, X, Y, D>;                                       \
+        kernel_name_ = "advance<walls=" #W ",px=" #X ",py=" #Y ",damping=" #D ">";                \
+        return;                                                                                    \
+    }
+    GRAINS_PICK(true, true, false, true)
+    GRAINS_PICK(true, true, false, false)
+    GRAINS_PICK(false, true, true, true)
+    GRAINS_PICK(false, true, true, false)
+    GRAINS_PICK(true, false, false, true)
+    GRAINS_PICK(true, false, false, false)
+    GRAINS_PICK(false, false, true, true)
+    GRAINS_PICK(false, false, true, false)
+#undef GRAINS_PICK
+    throw std::logic_error("no kernel for this combination of boundaries");
+}
+
+template <bool Energy> void Simulation::forces_dispatch(ForceTotals* t) {
+    const bool walls = st_.box.has_walls();
+    const bool px = st_.box.periodic_x, py = st_.box.periodic_y;
+    if (walls && px)
+        evaluate_forces<LinearSpring, true, true, false, Energy>(st_, list_, law_, exec_, scratch_, t);
+    else if (!walls && px && py)
+        evaluate_forces<LinearSpring, false, true, true, Energy>(st_, list_, law_, exec_, scratch_, t);
+    else if (walls)
+        evaluate_forces<LinearSpring, true, false, false, Energy>(st_, list_, law_, exec_, scratch_, t);
+    else
+        evaluate_forces<LinearSpring, false, false, true, Energy>(st_, list_, law_, exec_, scratch_, t);
+}
+
+void Simulation::ensure_list() {
+    if (list_.needs_rebuild(st_, exec_))
+        list_.build(st_, exec_);
+}
+
+void Simulation::compute_forces() {
+    arena_->execute([&] {
+        ensure_list();
+        forces_dispatch<false>(nullptr);
+    });
+    forces_current_ = true;
+}
+
+ForceTotals Simulation::measure() {
+    ForceTotals t;
+    arena_->execute([&] {
+        ensure_list();
+        forces_dispatch<true>(&t);
+    });
+    forces_current_ = true;
+    return t;
+}
+
+template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl(long nsteps) {
+    const std::size_t n = st_.size();
+    const double dt = dt_, hdt = 0.5 * dt_;
+    if constexpr (Damp) {
+        if (damp_dt_ != dt) { // exact damping factors, recomputed only when b or dt changes
+            damp_half_.resize(n);
+            for (std::size_t i = 0; i < n; ++i)
+                damp_half_[i] = std::exp(-damping_ * hdt * st_.inv_mass[i]);
+            damp_dt_ = dt;
+        }
+    }
+    if (!forces_current_) {
+        ensure_list();
+        forces_dispatch<false>(nullptr);
+        forces_current_ = true;
+    }
+    double* __restrict ux = st_.ux.data();
+    double* __restrict uy = st_.uy.data();
+    double* __restrict vx = st_.vx.data();
+    double* __restrict vy = st_.vy.data();
+    const double* __restrict fx = st_.fx.data();
+    const double* __restrict fy = st_.fy.data();
+    const double* __restrict im = st_.inv_mass.data();
+    const double* __restrict dh = Damp ? damp_half_.data() : nullptr;
+    const bool drive = driving();
+    for (long s = 0; s < nsteps; ++s) {
+        // Strang splitting: damp(dt/2) kick(dt/2) drift(dt) force kick(dt/2) damp(dt/2).
+        exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t) {
+            for (std::size_t i = b; i < e; ++i) {
+                double vxi = vx[i], vyi = vy[i];
+                if constexpr (Damp) {
+                    vxi *= dh[i];
+                    vyi *= dh[i];
+                }
+                vxi += hdt * im[i] * fx[i];
+                vyi += hdt * im[i] * fy[i];
+                ux[i] += dt * vxi;
+                uy[i] += dt * vyi;
+                vx[i] = vxi;
+                vy[i] = vyi;
+            }
+        });
+        time_ = t_base_ + static_cast<double>(step_ + 1 - step_base_) * dt;
+        if (drive)
+            apply_drive_position(time_);
+        ensure_list();
+        evaluate_forces<LinearSpring, Walls, PX, PY, false>(st_, list_, law_, exec_, scratch_, nullptr);
+        exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t) {
+            for (std::size_t i = b; i < e; ++i) {
+                double vxi = vx[i] + hdt * im[i] * fx[i];
+                double vyi = vy[i] + hdt * im[i] * fy[i];
+                if constexpr (Damp) {
+                    vxi *= dh[i];
+                    vyi *= dh[i];
+                }
+                vx[i] = vxi;
+                vy[i] = vyi;
+            }
+        });
+        if (drive)
+            apply_drive_position(time_);
+        ++step_;
+    }
+}
+
+void Simulation::advance(long n) {
+    if (n <= 0)
+        return;
+    const auto t0 = std::chrono::steady_clock::now();
+    arena_->execute([&] { (this->*advance_fn_)(n); });
+    counters_.steps += n;
+    counters_.step_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double Simulation::kinetic_energy() const {
+    double k = 0.0;
+    for (std::size_t i = 0; i < st_.size(); ++i)
+        k += 0.5 * (st_.vx[i] * st_.vx[i] + st_.vy[i] * st_.vy[i]) / st_.inv_mass[i];
+    return k;
+}
+
+double Simulation::pressure(const ForceTotals& t, bool include_walls) const {
+    const double vir = t.virial_pairs + (include_walls ? t.virial_walls : 0.0);
+    return vir / (2.0 * st_.box.area());
+}
+
+std::size_t Simulation::bytes() const {
+    return st_.bytes() + list_.bytes() + damp_half_.capacity() * sizeof(double);
+}
+
+} // namespace grains

@@ -1,0 +1,109 @@
+#pragma once
+// The engine's front door: a State advanced by velocity Verlet with exact viscous damping and an
+// optional prescribed drive (SPEC section 4). The step kernel is chosen once per change of
+// features (walls, periodicity, damping) from a small dispatch table, so a scene without walls
+// or damping runs a loop without their code (SPEC section 5).
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include <tbb/task_arena.h>
+
+#include "force_kernel.hpp"
+#include "model/linear_spring.hpp"
+#include "state.hpp"
+#include "verlet_list.hpp"
+
+namespace grains {
+
+// x_g(t) = x_g^0 + A sin(omega (t - t0)), prescribed rather than integrated (paper Eq. drive).
+struct Drive {
+    int grain = -1;
+    double amplitude = 0.0;
+    double omega = 0.0;
+    double t0 = 0.0;
+    bool hold_y = false; // hold the driven grain's y at its value when the drive starts
+};
+
+struct StepCounters {
+    long steps = 0;
+    double step_seconds = 0.0;
+};
+
+class Simulation {
+  public:
+    Simulation(State st, LinearSpring law, double dt, int threads = 1, double skin = 0.3);
+
+    State& state() { return st_; }
+    const State& state() const { return st_; }
+    const LinearSpring& law() const { return law_; }
+    double dt() const { return dt_; }
+    void set_dt(double dt);
+    double time() const { return time_; }
+    long step_index() const { return step_; }
+    int threads() const { return exec_.threads; }
+    void set_threads(int threads);
+
+    // Viscous damping F = -b v on every grain, applied exactly as v <- v exp(-b dt / m).
+    void set_damping(double b);
+    double damping() const { return damping_; }
+
+    void start_drive(const Drive& d);
+    void stop_drive();
+    bool driving() const { return drive_.grain >= 0; }
+    const Drive& drive() const { return drive_; }
+
+    // Scale the diameters of all grains, or of one grain, by `factor` (a protocol step).
+    void resize_all(double factor);
+    void resize_grain(std::size_t i, double factor);
+
+    // Advance n velocity-Verlet steps.
+    void advance(long n);
+
+    // Recompute forces and, with them, energy, virial and contacts at the current configuration.
+    ForceTotals measure();
+    // Forces only (used by the minimiser).
+    void compute_forces();
+
+    double kinetic_energy() const;
+    double pressure(const ForceTotals& t, bool include_walls = true) const;
+
+    VerletList& list() { return list_; }
+    const VerletList& list() const { return list_; }
+    const StepCounters& counters() const { return counters_; }
+    std::size_t bytes() const;
+
+    // Which kernel the dispatch table picked, for reports and tests.
+    const char* kernel_name() const { return kernel_name_; }
+
+  private:
+    template <bool Walls, bool PX, bool PY, bool Damp> void advance_impl(long n);
+    template <bool Energy> void forces_dispatch(ForceTotals* t);
+    void select_kernel();
+    void apply_drive_position(double t);
+    void ensure_list();
+
+    State st_;
+    LinearSpring law_;
+    double dt_;
+    double time_ = 0.0;
+    long step_ = 0;
+    double t_base_ = 0.0; // time = t_base_ + (step_ - step_base_) dt: no drift over long runs
+    long step_base_ = 0;
+    double damping_ = 0.0;
+    std::vector<double> damp_half_; // exp(-b dt / (2 m_i)), allocated only with damping
+    double damp_dt_ = -1.0;
+    Drive drive_;
+    double drive_y_hold_ = 0.0;
+    Exec exec_;
+    std::unique_ptr<tbb::task_arena> arena_;
+    VerletList list_;
+    KernelScratch scratch_;
+    StepCounters counters_;
+    using AdvanceFn = void (Simulation::*)(long);
+    AdvanceFn advance_fn_ = nullptr;
+    const char* kernel_name_ = "";
+    bool forces_current_ = false;
+};
+
+} // namespace grains

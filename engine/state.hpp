@@ -1,0 +1,81 @@
+#pragma once
+// Structure-of-arrays state (SPEC section 4). Positions are reference + displacement: the
+// reference (the relaxed packing) is fixed, the displacement u is integrated, so displacements
+// of 1e-12 keep full precision instead of being lost in the rounding of absolute coordinates.
+#include <cstddef>
+#include <vector>
+
+#include "model/box.hpp"
+#include "model/snapshot.hpp"
+
+namespace grains {
+
+struct State {
+    Box box;
+    double eps = 1.0;
+    std::vector<double> xr, yr;   // reference positions
+    std::vector<double> ux, uy;   // displacement from the reference
+    std::vector<double> vx, vy;
+    std::vector<double> fx, fy;
+    std::vector<double> inv_mass, diameter;
+    Ports ports;
+
+    std::size_t size() const { return xr.size(); }
+
+    static State from_snapshot(const Snapshot& s) {
+        State st;
+        st.box = s.box;
+        st.eps = s.eps;
+        st.xr = s.x;
+        st.yr = s.y;
+        const std::size_t n = s.size();
+        st.ux = s.ux;
+        st.uy = s.uy;
+        st.ux.resize(n, 0.0); // an empty displacement means zero
+        st.uy.resize(n, 0.0);
+        st.vx.assign(n, 0.0);
+        st.vy.assign(n, 0.0);
+        st.fx.assign(n, 0.0);
+        st.fy.assign(n, 0.0);
+        st.inv_mass.resize(n);
+        for (std::size_t i = 0; i < n; ++i)
+            st.inv_mass[i] = 1.0 / s.mass[i];
+        st.diameter = s.diameter;
+        st.ports = s.ports;
+        return st;
+    }
+
+    Snapshot snapshot() const {
+        Snapshot s;
+        s.box = box;
+        s.eps = eps;
+        s.x = xr;
+        s.y = yr;
+        s.ux = ux;
+        s.uy = uy;
+        s.diameter = diameter;
+        s.mass.resize(size());
+        for (std::size_t i = 0; i < size(); ++i)
+            s.mass[i] = 1.0 / inv_mass[i];
+        s.ports = ports;
+        return s;
+    }
+
+    // Fold the displacement into the reference: the current configuration becomes the new
+    // relaxed packing from which later displacements are measured.
+    void rebase() {
+        for (std::size_t i = 0; i < size(); ++i) {
+            xr[i] = box.wrap_x(xr[i] + ux[i]);
+            yr[i] = box.wrap_y(yr[i] + uy[i]);
+            ux[i] = uy[i] = 0.0;
+        }
+    }
+
+    std::size_t bytes() const {
+        return sizeof(double) * (xr.capacity() + yr.capacity() + ux.capacity() + uy.capacity() +
+                                 vx.capacity() + vy.capacity() + fx.capacity() + fy.capacity() +
+                                 inv_mass.capacity() + diameter.capacity());
+    }
+};
+
+} // namespace grains

@@ -1,0 +1,105 @@
+#include "verlet_list.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "nonfinite.hpp"
+
+namespace grains {
+
+void VerletList::build(State& st, const Exec& ex) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::size_t n = st.size();
+    const Box& box = st.box;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double x = st.xr[i] + st.ux[i], y = st.yr[i] + st.uy[i];
+        if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(st.vx[i]) ||
+            !std::isfinite(st.vy[i]))
+            throw NonFiniteState("grain " + std::to_string(i) + " has a non-finite position or "
+                                 "velocity");
+        // Keep absolute positions inside the cell so one image shift suffices in the force loop.
+        if (box.periodic_x)
+            st.xr[i] -= box.Lx * std::floor(x / box.Lx);
+        if (box.periodic_y)
+            st.yr[i] -= box.Ly * std::floor(y / box.Ly);
+    }
+    double dmax = 0.0;
+    for (double d : st.diameter)
+        dmax = std::max(dmax, d);
+    const double range = dmax + skin_;
+    grid_.build(box, range, n, [&](std::size_t i) { return st.xr[i] + st.ux[i]; },
+                [&](std::size_t i) { return st.yr[i] + st.uy[i]; });
+
+    auto fill_row = [&](std::size_t i, std::uint32_t* out, std::size_t cap) {
+        std::size_t c = 0;
+        const double xi = st.xr[i] + st.ux[i], yi = st.yr[i] + st.uy[i];
+        grid_.for_each_candidate(i, [&](std::uint32_t j) {
+            if (j == i)
+                return;
+            const double dx = box.image_dx(xi - (st.xr[j] + st.ux[j]));
+            const double dy = box.image_dy(yi - (st.yr[j] + st.uy[j]));
+            const double rc = 0.5 * (st.diameter[i] + st.diameter[j]) + skin_;
+            if (dx * dx + dy * dy < rc * rc) {
+                if (c < cap)
+                    out[c] = j;
+                ++c;
+            }
+        });
+        return c;
+    };
+    if (stride_ == 0)
+        stride_ = 8;
+    count_.resize(n);
+    for (;;) {
+        nbr_.resize(n * stride_);
+        std::vector<std::size_t> chunk_need(ex.n_chunks(n), 0);
+        ex.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
+            std::size_t need = 0;
+            for (std::size_t i = b; i < e; ++i) {
+                const std::size_t k = fill_row(i, &nbr_[i * stride_], stride_);
+                count_[i] = static_cast<std::uint32_t>(std::min(k, stride_));
+                need = std::max(need, k);
+            }
+            chunk_need[c] = need;
+        });
+        const std::size_t need = chunk_need.empty() ? 0 : *std::max_element(chunk_need.begin(), chunk_need.end());
+        if (need <= stride_)
+            break;
+        stride_ = need + 4; // grow and redo: rows are rewritten in the same order
+    }
+    ux_build_ = st.ux;
+    uy_build_ = st.uy;
+    valid_ = true;
+    ++builds_;
+    build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double VerletList::max_displacement2(const State& st, const Exec& ex) const {
+    const std::size_t n = st.size();
+    auto& cm = const_cast<std::vector<double>&>(chunk_max_);
+    cm.assign(ex.n_chunks(n), 0.0);
+    ex.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
+        double m = 0.0, sum = 0.0;
+        for (std::size_t i = b; i < e; ++i) {
+            const double dx = st.ux[i] - ux_build_[i], dy = st.uy[i] - uy_build_[i];
+            const double d2 = dx * dx + dy * dy;
+            m = d2 > m ? d2 : m;
+            sum += d2;
+        }
+        cm[c] = std::isfinite(sum) ? m : std::numeric_limits<double>::infinity();
+    });
+    double m = 0.0;
+    for (double v : cm)
+        m = std::max(m, v);
+    return m;
+}
+
+std::size_t VerletList::bytes() const {
+    return nbr_.capacity() * sizeof(std::uint32_t) + count_.capacity() * sizeof(std::uint32_t) +
+           (ux_build_.capacity() + uy_build_.capacity()) * sizeof(double) + grid_.bytes();
+}
+
+} // namespace grains

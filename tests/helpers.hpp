@@ -1,0 +1,43 @@
+#pragma once
+// Shared test fixtures: random dense packings, small devices.
+#include <random>
+
+#include "model/lattice.hpp"
+#include "model/snapshot.hpp"
+
+namespace grains::test {
+
+// n grains of diameter in [0.8, 1.2] at random positions in an Lx x Ly cell (overlapping).
+inline Snapshot random_packing(int n, double Lx, double Ly, bool walls, unsigned seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    Snapshot s;
+    s.box.Lx = Lx;
+    s.box.Ly = Ly;
+    s.box.periodic_x = true;
+    s.box.periodic_y = !walls;
+    for (int i = 0; i < n; ++i) {
+        s.x.push_back(Lx * u(rng));
+        s.y.push_back(walls ? 0.3 + (Ly - 0.6) * u(rng) : Ly * u(rng));
+        s.diameter.push_back(0.8 + 0.4 * u(rng));
+        s.mass.push_back(0.5 + u(rng));
+    }
+    return s;
+}
+
+inline Snapshot device_lattice(double m_small = 0.01, double ratio = 10.0) {
+    LatticeSpec l{6, 5, 1.0, true};
+    Snapshot s = hexagonal_lattice(l);
+    MassSpec m;
+    m.pattern = MassPattern::d;
+    m.alternate_even_rows = true;
+    m.m_small = m_small;
+    m.ratio = ratio;
+    assign_masses(s, l, m);
+    s.ports.input = lattice_index(l, 0, 0);
+    s.ports.output = lattice_index(l, 4, 0);
+    s.ports.control = lattice_index(l, 2, 3);
+    return s;
+}
+
+} // namespace grains::test
