@@ -60,11 +60,11 @@ int cmd_run(const CommonOptions& o) {
         q.schedule({0, EventKind::sample, sc.run.trajectory_every,
                     [&](Simulation& s) { xyz->write(s.state(), s.time(), split); }});
     Progress bar("run", static_cast<double>(n_steps));
-    State last_good = sim.state();
+    sim.checkpoint();
     const long progress_every = std::max(1L, n_steps / 100);
     q.schedule({progress_every, EventKind::progress, progress_every, [&](Simulation& s) {
                     bar.update(static_cast<double>(s.step_index()));
-                    last_good = s.state();
+                    s.checkpoint();
                 }});
     q.schedule({n_steps, EventKind::stop, 0, nullptr});
 
@@ -76,7 +76,7 @@ int cmd_run(const CommonOptions& o) {
         bar.finish();
         std::string where = "not saved (no --out)";
         if (!o.out.empty()) {
-            XyzWriter(o.out + "/last_good.xyz").write(last_good, 0.0, split);
+            XyzWriter(o.out + "/last_good.xyz").write(sim.last_good(), sim.last_good_time(), split);
             where = o.out + "/last_good.xyz";
         }
         throw NonFiniteState(std::string(e.what()) + " at step " +

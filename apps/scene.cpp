@@ -384,7 +384,19 @@ TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
     TimeStepChoice c;
     c.dt_limit = e.dt_limit;
     c.omega_max_estimate = e.omega_max;
+    // Exact damping is stable for any b, but the splitting misstates overdamped motion once
+    // (b / m) dt is large: keep it below 2 (automatic dt: below 0.5).
+    double mmin = s.mass.empty() ? 1.0 : s.mass[0];
+    for (double m : s.mass)
+        mmin = std::min(mmin, m);
+    const double b = sc.dynamics.damping;
     if (sc.dynamics.dt > 0.0) {
+        if (b > 0.0 && sc.dynamics.dt * b / mmin > 2.0)
+            throw SceneError(sc.source + ": key 'dynamics.dt' = " + fmt(sc.dynamics.dt) +
+                             " with dynamics.damping = " + fmt(b) + " gives (b/m_min) dt = " +
+                             fmt(sc.dynamics.dt * b / mmin) +
+                             ", above 2: the overdamped motion would be wrong; use dt <= " +
+                             fmt(2.0 * mmin / b));
         if (sc.dynamics.dt >= e.dt_limit)
             throw SceneError(sc.source + ": key 'dynamics.dt' = " + fmt(sc.dynamics.dt) +
                              " is above the stability limit 2/omega_max = " + fmt(e.dt_limit) +
@@ -393,6 +405,8 @@ TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
         return c;
     }
     c.dt = sc.dynamics.dt_safety * e.dt_limit;
+    if (b > 0.0)
+        c.dt = std::min(c.dt, 0.5 * mmin / b);
     if (sc.drive.enabled)
         c.dt = std::min(c.dt, 2.0 * M_PI / (sc.drive.omega * sc.dynamics.steps_per_period));
     return c;

@@ -11,8 +11,8 @@ namespace grains {
 struct Exec {
     int threads = 1;
     static constexpr std::size_t chunk = 2048;
-    // Below this many grains a parallel loop costs more than it saves.
-    static constexpr std::size_t parallel_min = 4096;
+    // Below this many grains a parallel loop costs more than it saves (tests lower it).
+    std::size_t parallel_min = 4096;
 
     std::size_t n_chunks(std::size_t n) const { return (n + chunk - 1) / chunk; }
 

@@ -12,6 +12,7 @@ Simulation::Simulation(State st, LinearSpring law, double dt, int threads, doubl
     set_dt(dt);
     set_threads(threads);
     select_kernel();
+    last_good_ = st_;
 }
 
 void Simulation::set_threads(int threads) {
@@ -112,6 +113,12 @@ template <bool Energy> void Simulation::forces_dispatch(ForceTotals* t) {
 void Simulation::ensure_list() {
     if (list_.needs_rebuild(st_, exec_))
         list_.build(st_, exec_);
+#ifndef NDEBUG
+    const auto missed = list_.find_missed_contact(st_);
+    if (missed.first >= 0)
+        throw std::logic_error("Verlet list missed the contact " + std::to_string(missed.first) +
+                               "-" + std::to_string(missed.second));
+#endif
 }
 
 void Simulation::compute_forces() {

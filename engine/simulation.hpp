@@ -68,6 +68,14 @@ class Simulation {
     double kinetic_energy() const;
     double pressure(const ForceTotals& t, bool include_walls = true) const;
 
+    // Keep a copy of the current state as the last good one; a run that goes non-finite
+    // throws NonFiniteState and leaves this copy for the caller to save.
+    void checkpoint() { last_good_ = st_; last_good_time_ = time_; }
+    const State& last_good() const { return last_good_; }
+    double last_good_time() const { return last_good_time_; }
+    // Tests lower the size at which loops go parallel, to exercise threads on small systems.
+    void set_parallel_min(std::size_t n) { exec_.parallel_min = n; }
+
     VerletList& list() { return list_; }
     const VerletList& list() const { return list_; }
     const StepCounters& counters() const { return counters_; }
@@ -104,6 +112,8 @@ class Simulation {
     AdvanceFn advance_fn_ = nullptr;
     const char* kernel_name_ = "";
     bool forces_current_ = false;
+    State last_good_;
+    double last_good_time_ = 0.0;
 };
 
 } // namespace grains

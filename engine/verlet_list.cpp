@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "model/contacts.hpp"
 #include "nonfinite.hpp"
 
 namespace grains {
@@ -55,7 +56,8 @@ void VerletList::build(State& st, const Exec& ex) {
     count_.resize(n);
     for (;;) {
         nbr_.resize(n * stride_);
-        std::vector<std::size_t> chunk_need(ex.n_chunks(n), 0);
+        std::vector<std::size_t>& chunk_need = chunk_need_;
+        chunk_need.assign(ex.n_chunks(n), 0);
         ex.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
             std::size_t need = 0;
             for (std::size_t i = b; i < e; ++i) {
@@ -95,6 +97,19 @@ double VerletList::max_displacement2(const State& st, const Exec& ex) const {
     for (double v : cm)
         m = std::max(m, v);
     return m;
+}
+
+std::pair<long, long> VerletList::find_missed_contact(const State& st) const {
+    const Snapshot s = st.snapshot();
+    std::pair<long, long> missed{-1, -1};
+    for_each_pair_contact(s, [&](const PairContact& c) {
+        if (missed.first >= 0)
+            return;
+        const std::uint32_t* r = row(c.i);
+        if (std::find(r, r + count_[c.i], static_cast<std::uint32_t>(c.j)) == r + count_[c.i])
+            missed = {static_cast<long>(c.i), static_cast<long>(c.j)};
+    });
+    return missed;
 }
 
 std::size_t VerletList::bytes() const {

@@ -4,6 +4,7 @@
 // any thread count. Rebuilt when the largest displacement since the last build exceeds skin/2.
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "model/cell_grid.hpp"
@@ -31,6 +32,10 @@ class VerletList {
         return !valid_ || !(max_displacement2(st, ex) <= 0.25 * skin_ * skin_);
     }
 
+    // Every touching pair is in the list (brute force over a fresh cell grid). Run after each
+    // step in debug builds; returns the first missed pair as {i, j}, or {-1, -1}.
+    std::pair<long, long> find_missed_contact(const State& st) const;
+
     const std::uint32_t* row(std::size_t i) const { return &nbr_[i * stride_]; }
     std::uint32_t count(std::size_t i) const { return count_[i]; }
     std::size_t stride() const { return stride_; }
@@ -48,6 +53,7 @@ class VerletList {
     std::vector<std::uint32_t> nbr_, count_;
     std::vector<double> ux_build_, uy_build_;
     std::vector<double> chunk_max_;
+    std::vector<std::size_t> chunk_need_;
 };
 
 } // namespace grains

@@ -1,1 +1,123 @@
+// Neighbour lists against an all-pairs reference, and thread-count independence. Each check is
+// written once and run on every variant (OpenMM's shared test bodies).
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "helpers.hpp"
+#include "model/walls.hpp"
+#include "simulation.hpp"
+
+using namespace grains;
+
+namespace {
+
+// Brute force: every pair by the minimum image, plus walls.
+void all_pairs_forces(const Snapshot& s, std::vector<double>& fx, std::vector<double>& fy) {
+    const LinearSpring law{s.eps};
+    const std::size_t n = s.size();
+    fx.assign(n, 0.0);
+    fy.assign(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t j = 0; j < n; ++j) {
+            if (i == j)
+                continue;
+            const double dx = s.dx(i, j), dy = s.dy(i, j);
+            const double sij = 0.5 * (s.diameter[i] + s.diameter[j]), r = std::hypot(dx, dy);
+            if (r < sij) {
+                fx[i] += law.force_divr(r, sij) * dx;
+                fy[i] += law.force_divr(r, sij) * dy;
+            }
+        }
+        for_each_wall_contact(s.box, s.py(i), s.diameter[i], [&](const WallContact& w) {
+            fy[i] += wall_ghost_force(law, w, s.diameter[i]);
+        });
+    }
+}
+
+} // namespace
+
+struct ListCase {
+    const char* name;
+    int n;
+    double Lx, Ly;
+    bool walls;
+    double skin;
+};
+
+class ListVsAllPairs : public ::testing::TestWithParam<ListCase> {};
+
+TEST_P(ListVsAllPairs, ForcesAgreeAfterMotion) {
+    const ListCase c = GetParam();
+    Snapshot s = test::random_packing(c.n, c.Lx, c.Ly, c.walls, 3);
+    for (int threads : {1, 2}) {
+        Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3, threads, c.skin);
+        sim.set_parallel_min(1);
+        for (std::size_t i = 0; i < s.size(); ++i) { // random velocities: the list must follow
+            sim.state().vx[i] = std::sin(1.7 * i);
+            sim.state().vy[i] = std::cos(2.3 * i);
+        }
+        for (int round = 0; round < 5; ++round) {
+            sim.advance(40);
+            sim.compute_forces();
+            EXPECT_EQ(sim.list().find_missed_contact(sim.state()).first, -1);
+            std::vector<double> fx, fy;
+            all_pairs_forces(sim.state().snapshot(), fx, fy);
+            for (std::size_t i = 0; i < s.size(); ++i) {
+                EXPECT_NEAR(sim.state().fx[i], fx[i], 1e-12) << c.name << " grain " << i;
+                EXPECT_NEAR(sim.state().fy[i], fy[i], 1e-12) << c.name << " grain " << i;
+            }
+        }
+        EXPECT_GT(sim.list().builds(), 1u) << "the test should exercise rebuilds";
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Variants, ListVsAllPairs,
+    ::testing::Values(ListCase{"walls", 60, 8.0, 7.0, true, 0.3},
+                      ListCase{"periodic", 60, 8.0, 7.0, false, 0.3},
+                      ListCase{"tiny_two_cells", 5, 2.7, 2.8, false, 0.1},   // 2 cells per side, 5 grains
+                      ListCase{"two_cells", 10, 3.2, 3.3, false, 0.2},       // 2 cells per side
+                      ListCase{"walls_thin", 8, 3.0, 1.4, true, 0.2},        // one row of cells
+                      ListCase{"large_skin", 60, 8.0, 7.0, false, 0.9}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(CellGrid, RefusesBoxBelowTwiceTheRange) {
+    Snapshot s = test::random_packing(4, 2.0, 2.0, false, 1);
+    EXPECT_THROW(Simulation(State::from_snapshot(s), LinearSpring{}, 1e-3, 1, 0.3).compute_forces(),
+                 std::invalid_argument);
+}
+
+// Bitwise comparison of two states.
+static bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+TEST(Determinism, OneAndTwoThreadsBitIdenticalOver1000Steps) {
+    // A large enough system that the parallel loops really split (chunks of 2048 grains).
+    LatticeSpec l{80, 64, 1.0, true};
+    Snapshot s = hexagonal_lattice(l);
+    for (double& d : s.diameter)
+        d *= 1.01;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        s.mass[i] = 1.0 + 0.5 * std::sin(0.3 * i);
+        s.x[i] += 0.01 * std::sin(1.1 * i);
+    }
+    auto run = [&](int threads) {
+        Simulation sim(State::from_snapshot(s), LinearSpring{}, 0.01, threads);
+        sim.set_damping(0.01);
+        sim.start_drive(Drive{0, 1e-3, 1.3, 0.0, false});
+        sim.advance(1000);
+        return sim;
+    };
+    Simulation a = run(1), b = run(2);
+    EXPECT_TRUE(same_bits(a.state().ux, b.state().ux));
+    EXPECT_TRUE(same_bits(a.state().uy, b.state().uy));
+    EXPECT_TRUE(same_bits(a.state().vx, b.state().vx));
+    EXPECT_TRUE(same_bits(a.state().vy, b.state().vy));
+    const ForceTotals ta = a.measure(), tb = b.measure();
+    EXPECT_EQ(std::memcmp(&ta.energy, &tb.energy, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&ta.virial_pairs, &tb.virial_pairs, sizeof(double)), 0);
+    EXPECT_EQ(a.list().builds(), b.list().builds());
+}
