@@ -27,6 +27,8 @@ void print_packing(const nlohmann::json& j) {
     std::printf("  stable dt (2/omega)   %.6g   chosen dt %.6g\n", j["dt_stable"].get<double>(),
                 j["dt"].get<double>());
     std::printf("  set-up                %.3f s\n", j["setup_seconds"].get<double>());
+    if (j.contains("warning"))
+        std::fprintf(stderr, "grains: warning: %s\n", j["warning"].get<std::string>().c_str());
 }
 
 int cmd_info(const CommonOptions& o) {

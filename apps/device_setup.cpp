@@ -4,6 +4,7 @@
 
 #include "model/stability.hpp"
 #include "output.hpp"
+#include "spectrum.hpp"
 
 namespace grains {
 
@@ -38,6 +39,33 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
         throw SceneError(sc.source + ": key 'dynamics.dt' = " + std::to_string(p.time_step.dt) +
                          " is above the stability limit " + std::to_string(e.dt_limit) +
                          " of the relaxed packing");
+    // The lattice's own contact network, and whether relaxation kept it (SPEC section 2: beyond
+    // p_c the rows slide and the network changes).
+    Snapshot touching = p.lattice;
+    for (double& d : touching.diameter)
+        d *= 1.0 + 1e-9;
+    p.lattice_contacts = summarize_contacts(touching, sc.law).n_contacts();
+    p.network_intact = p.contacts.n_contacts() == p.lattice_contacts;
+    if (relaxed.size() <= 2000) {
+        const Spectrum sp = dense_spectrum(relaxed, sc.law);
+        p.stability_checked = true;
+        for (double l : sp.lambda)
+            if (std::abs(l) > sp.zero_tol) {
+                p.lambda_min = l;
+                break;
+            }
+        if (!sp.stable())
+            throw SceneError(sc.source + ": key 'pressure.target' = " +
+                             std::to_string(sc.pressure.target) +
+                             ": the relaxed packing is mechanically unstable (" +
+                             std::to_string(sp.n_negative) + " negative Hessian eigenvalues, lowest " +
+                             std::to_string(sp.lambda.front()) + ")");
+    }
+    if (!p.network_intact)
+        p.warning = "the relaxed packing has " + std::to_string(p.contacts.n_contacts()) +
+                    " contacts, the lattice " + std::to_string(p.lattice_contacts) +
+                    ": pressure.target lies beyond the lattice's stability limit, the rows slid "
+                    "and the contact network changed";
     p.time_step.dt_limit = e.dt_limit;
     p.time_step.omega_max_estimate = e.omega_max;
     sim.measure();
@@ -70,6 +98,12 @@ nlohmann::json describe(const Scene& sc, const PreparedScene& p) {
                   {"control", p.lattice.ports.control},
                   {"input", p.lattice.ports.input}};
     j["setup_seconds"] = p.setup_seconds;
+    j["lattice_contacts"] = p.lattice_contacts;
+    j["network_intact"] = p.network_intact;
+    if (p.stability_checked)
+        j["lambda_min_nonzero"] = p.lambda_min;
+    if (!p.warning.empty())
+        j["warning"] = p.warning;
     j["scene"] = toml_to_json(sc.resolved);
     return j;
 }

@@ -1,1 +1,0 @@
-// analysis layer: filled by issue 3

@@ -1,0 +1,44 @@
+#include "spectrum.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "hessian.hpp"
+
+namespace grains {
+
+Spectrum dense_spectrum(const Snapshot& s, const LinearSpring& law, bool keep_vectors) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const long n = 2 * static_cast<long>(s.size());
+    const Eigen::MatrixXd h = dense_hessian(s, law);
+    Eigen::VectorXd minv_sqrt(n);
+    for (long i = 0; i < n; ++i)
+        minv_sqrt(i) = 1.0 / std::sqrt(s.mass[static_cast<std::size_t>(i / 2)]);
+    const Eigen::MatrixXd d = minv_sqrt.asDiagonal() * h * minv_sqrt.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(d);
+    Spectrum sp;
+    const Eigen::VectorXd& ev = es.eigenvalues();
+    const double lmax = std::max(std::abs(ev(0)), std::abs(ev(n - 1)));
+    sp.zero_tol = kZeroModeTol * lmax;
+    for (long k = 0; k < n; ++k) {
+        const double l = ev(k);
+        sp.lambda.push_back(l);
+        sp.omega.push_back(l >= 0 ? std::sqrt(l) : -std::sqrt(-l));
+        if (std::abs(l) <= sp.zero_tol)
+            ++sp.n_zero;
+        else if (l < 0)
+            ++sp.n_negative;
+        // Residual in the original problem H v = lambda M v with v = M^-1/2 e.
+        if (std::abs(l) > sp.zero_tol) {
+            const Eigen::VectorXd v = minv_sqrt.asDiagonal() * es.eigenvectors().col(k);
+            const Eigen::VectorXd mv = v.cwiseQuotient(minv_sqrt.cwiseProduct(minv_sqrt));
+            sp.max_residual = std::max(sp.max_residual, (h * v - l * mv).norm() / (std::abs(l) * mv.norm()));
+        }
+    }
+    if (keep_vectors)
+        sp.vectors = es.eigenvectors();
+    sp.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return sp;
+}
+
+} // namespace grains

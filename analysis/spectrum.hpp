@@ -1,0 +1,32 @@
+#pragma once
+// Normal modes of the mass-weighted dynamical matrix M^-1/2 H M^-1/2 (SPEC section 9, paper
+// Methods): sorted frequencies omega_k = sqrt(lambda_k), unit eigenvectors (lambda^k . lambda^k
+// = 1), the largest eigen-residual and the wall time of the solve. A negative eigenvalue is kept
+// as a negative omega (omega = -sqrt(-lambda)) so instability is visible, never hidden.
+#include <Eigen/Dense>
+#include <vector>
+
+#include "model/linear_spring.hpp"
+#include "model/snapshot.hpp"
+
+namespace grains {
+
+struct Spectrum {
+    std::vector<double> lambda; // ascending eigenvalues of the dynamical matrix
+    std::vector<double> omega;  // signed square roots
+    Eigen::MatrixXd vectors;    // columns: unit eigenvectors of M^-1/2 H M^-1/2 (if kept)
+    double max_residual = 0.0;  // max_k ||H v - lambda M v|| / ||lambda M v||, v = M^-1/2 e
+    double wall_seconds = 0.0;
+    int n_zero = 0;              // |lambda| below the zero tolerance
+    int n_negative = 0;          // lambda below minus the tolerance: mechanically unstable
+    double zero_tol = 0.0;
+    bool stable() const { return n_negative == 0; }
+};
+
+// Dense solver (Eigen SelfAdjointEigenSolver), for up to a few thousand grains.
+Spectrum dense_spectrum(const Snapshot& s, const LinearSpring& law, bool keep_vectors = false);
+
+// Relative tolerance on |lambda| / lambda_max below which a mode counts as zero.
+inline constexpr double kZeroModeTol = 1e-9;
+
+} // namespace grains
