@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GRAINS_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(GRAINS_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+option(GRAINS_NATIVE "Tune for this machine's CPU (-march=native): SIMD force loop" ON)
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
@@ -27,6 +28,14 @@ endif()
 
 add_library(grains_warnings INTERFACE)
 target_compile_options(grains_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# Hot-loop flags: no errno from sqrt (lets it vectorise); no FP contraction, so results do not
+# depend on where the compiler chooses to fuse multiply-adds.
+add_library(grains_fast INTERFACE)
+target_compile_options(grains_fast INTERFACE -fno-math-errno -ffp-contract=off)
+if(GRAINS_NATIVE)
+  # Wide vectors pay off in the gather-heavy force loop (measured: bench/README.md).
+  target_compile_options(grains_fast INTERFACE -march=native -mprefer-vector-width=512)
+endif()
 if(GRAINS_SANITIZE)
   target_compile_options(grains_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(grains_warnings INTERFACE -fsanitize=address,undefined)
@@ -39,7 +48,7 @@ target_include_directories(grains_model INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/en
 add_library(grains_engine STATIC
   engine/verlet_list.cpp engine/simulation.cpp engine/fire.cpp engine/events.cpp engine/relax.cpp)
 target_include_directories(grains_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine)
-target_link_libraries(grains_engine PUBLIC grains_model TBB::tbb PRIVATE grains_warnings)
+target_link_libraries(grains_engine PUBLIC grains_model TBB::tbb PRIVATE grains_warnings grains_fast)
 
 add_subdirectory(analysis)
 add_subdirectory(apps)

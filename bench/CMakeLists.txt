@@ -1,1 +1,3 @@
-
+add_executable(bench_engine bench_engine.cpp)
+target_link_libraries(bench_engine PRIVATE grains_engine benchmark::benchmark grains_warnings)
+set_target_properties(bench_engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -3,7 +3,9 @@
 // 5): walls or not, which directions are periodic, and whether this step also accumulates
 // energy, virial and contact counts (GROMACS-style force-only vs force+energy kernels).
 #include <cmath>
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "model/walls.hpp"
@@ -25,11 +27,49 @@ struct KernelScratch {
     std::vector<ForceTotals> chunk; // per-chunk partial sums, reduced in chunk order
 };
 
+// One neighbour of each of m grains (SIMD over grains). Padding entries are the grain itself
+// (r = 0) and are masked out. A free function on raw pointers so the loop vectorises.
+template <class Law, bool PeriodicX, bool PeriodicY, bool Energy>
+inline void neighbour_pass(const Law law, std::size_t m, const std::uint32_t* __restrict col,
+                           const double* __restrict xb, const double* __restrict yb,
+                           const double* __restrict uxb, const double* __restrict uyb,
+                           const double* __restrict db, const double* __restrict xr,
+                           const double* __restrict yr, const double* __restrict ux,
+                           const double* __restrict uy, const double* __restrict diam,
+                           const double Lx, const double Ly, double* __restrict fxl,
+                           double* __restrict fyl, double* __restrict el, double* __restrict vl,
+                           std::uint32_t* __restrict cl) {
+    const double hLx = 0.5 * Lx, hLy = 0.5 * Ly;
+    for (std::size_t l = 0; l < m; ++l) {
+        const std::uint32_t j = col[l];
+        // Reference and displacement differences kept apart: tiny displacements survive.
+        double dx = (xb[l] - xr[j]) + (uxb[l] - ux[j]);
+        double dy = (yb[l] - yr[j]) + (uyb[l] - uy[j]);
+        if constexpr (PeriodicX)
+            dx = dx > hLx ? dx - Lx : (dx < -hLx ? dx + Lx : dx);
+        if constexpr (PeriodicY)
+            dy = dy > hLy ? dy - Ly : (dy < -hLy ? dy + Ly : dy);
+        const double s = 0.5 * (db[l] + diam[j]);
+        const double r2 = dx * dx + dy * dy;
+        const bool touch = r2 < s * s && r2 > 0.0;
+        const double r = std::sqrt(touch ? r2 : s * s);
+        const double f = law.force_divr(r, s);
+        const double fdr = touch ? f : 0.0;
+        fxl[l] += fdr * dx;
+        fyl[l] += fdr * dy;
+        if constexpr (Energy) {
+            el[l] += touch ? 0.5 * law.energy(r, s) : 0.0;
+            vl[l] += 0.5 * fdr * r2;
+            cl[l] += touch ? 1u : 0u; // each pair seen twice, halved by the caller
+        }
+    }
+}
+
 template <class Law, bool Walls, bool PeriodicX, bool PeriodicY, bool Energy>
 void evaluate_forces(State& st, const VerletList& list, const Law& law, const Exec& ex,
                     KernelScratch& scratch, ForceTotals* totals) {
     const std::size_t n = st.size();
-    const double Lx = st.box.Lx, Ly = st.box.Ly, hLx = 0.5 * Lx, hLy = 0.5 * Ly;
+    const double Lx = st.box.Lx, Ly = st.box.Ly;
     const double* __restrict xr = st.xr.data();
     const double* __restrict yr = st.yr.data();
     const double* __restrict ux = st.ux.data();
@@ -40,50 +80,46 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
     if constexpr (Energy)
         scratch.chunk.assign(ex.n_chunks(n), ForceTotals{});
 
+    constexpr std::size_t B = VerletList::block;
     ex.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
         ForceTotals acc;
-        for (std::size_t i = b; i < e; ++i) {
-            const double xi = xr[i], yi = yr[i], uxi = ux[i], uyi = uy[i], di = diam[i];
-            double fxi = 0.0, fyi = 0.0;
-            const std::uint32_t* nb = list.row(i);
-            const std::uint32_t cnt = list.count(i);
-            for (std::uint32_t k = 0; k < cnt; ++k) {
-                const std::uint32_t j = nb[k];
-                // Reference and displacement differences kept apart: tiny displacements survive.
-                double dx = (xi - xr[j]) + (uxi - ux[j]);
-                double dy = (yi - yr[j]) + (uyi - uy[j]);
-                if constexpr (PeriodicX)
-                    dx = dx > hLx ? dx - Lx : (dx < -hLx ? dx + Lx : dx);
-                if constexpr (PeriodicY)
-                    dy = dy > hLy ? dy - Ly : (dy < -hLy ? dy + Ly : dy);
-                const double s = 0.5 * (di + diam[j]);
-                const double r2 = dx * dx + dy * dy;
-                if (r2 < s * s) {
-                    const double r = std::sqrt(r2);
-                    const double fdr = law.force_divr(r, s);
-                    fxi += fdr * dx;
-                    fyi += fdr * dy;
-                    if constexpr (Energy) {
-                        acc.energy += 0.5 * law.energy(r, s);
-                        acc.virial_pairs += 0.5 * fdr * r2;
-                        ++acc.pair_contacts; // counted twice, halved below
-                    }
+        for (std::size_t bb = b; bb < e; bb += B) { // chunks are whole blocks
+            const std::size_t m = std::min(B, e - bb);
+            const std::uint32_t kmax = list.block_max(bb / B);
+            alignas(64) double fxl[B] = {}, fyl[B] = {}, el[B] = {}, vl[B] = {};
+            alignas(64) std::uint32_t cl[B] = {};
+            const double* __restrict xb = xr + bb;
+            const double* __restrict yb = yr + bb;
+            const double* __restrict uxb = ux + bb;
+            const double* __restrict uyb = uy + bb;
+            const double* __restrict db = diam + bb;
+            for (std::uint32_t k = 0; k < kmax; ++k) {
+                const std::uint32_t* __restrict col = list.column(k) + bb;
+                neighbour_pass<Law, PeriodicX, PeriodicY, Energy>(
+                    law, m, col, xb, yb, uxb, uyb, db, xr, yr, ux, uy, diam, Lx, Ly, fxl, fyl, el,
+                    vl, cl);
+            }
+            for (std::size_t l = 0; l < m; ++l) {
+                double fyi = fyl[l];
+                if constexpr (Walls) {
+                    const double di = db[l];
+                    for_each_wall_contact(st.box, yb[l] + uyb[l], di, [&](const WallContact& w) {
+                        fyi += wall_ghost_force(law, w, di);
+                        if constexpr (Energy) {
+                            acc.energy += wall_ghost_energy(law, w, di);
+                            acc.virial_walls += wall_ghost_virial(law, w, di);
+                            ++acc.wall_contacts;
+                        }
+                    });
+                }
+                fx[bb + l] = fxl[l];
+                fy[bb + l] = fyi;
+                if constexpr (Energy) {
+                    acc.energy += el[l];
+                    acc.virial_pairs += vl[l];
+                    acc.pair_contacts += cl[l];
                 }
             }
-            if constexpr (Walls) {
-                const double y = yi + uyi;
-                const Box& box = st.box;
-                for_each_wall_contact(box, y, di, [&](const WallContact& w) {
-                    fyi += wall_ghost_force(law, w, di);
-                    if constexpr (Energy) {
-                        acc.energy += wall_ghost_energy(law, w, di);
-                        acc.virial_walls += wall_ghost_virial(law, w, di);
-                        ++acc.wall_contacts;
-                    }
-                });
-            }
-            fx[i] = fxi;
-            fy[i] = fyi;
         }
         if constexpr (Energy)
             scratch.chunk[c] = acc;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -164,9 +165,15 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
     const double* __restrict im = st_.inv_mass.data();
     const double* __restrict dh = Damp ? damp_half_.data() : nullptr;
     const bool drive = driving();
+    chunk_d2_.resize(exec_.n_chunks(n));
     for (long s = 0; s < nsteps; ++s) {
-        // Strang splitting: damp(dt/2) kick(dt/2) drift(dt) force kick(dt/2) damp(dt/2).
-        exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t) {
+        // Strang splitting: damp(dt/2) kick(dt/2) drift(dt) force kick(dt/2) damp(dt/2). The
+        // drift also measures the largest displacement since the last list build.
+        const double* __restrict uxb = list_.ux_at_build();
+        const double* __restrict uyb = list_.uy_at_build();
+        double* __restrict cd2 = chunk_d2_.data();
+        exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
+            double m = 0.0, sum = 0.0;
             for (std::size_t i = b; i < e; ++i) {
                 double vxi = vx[i], vyi = vy[i];
                 if constexpr (Damp) {
@@ -175,16 +182,33 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
                 }
                 vxi += hdt * im[i] * fx[i];
                 vyi += hdt * im[i] * fy[i];
-                ux[i] += dt * vxi;
-                uy[i] += dt * vyi;
+                const double uxi = ux[i] + dt * vxi, uyi = uy[i] + dt * vyi;
+                ux[i] = uxi;
+                uy[i] = uyi;
                 vx[i] = vxi;
                 vy[i] = vyi;
+                const double ddx = uxi - uxb[i], ddy = uyi - uyb[i];
+                const double d2 = ddx * ddx + ddy * ddy;
+                m = d2 > m ? d2 : m;
+                sum += d2; // non-finite anywhere makes the sum non-finite
             }
+            cd2[c] = std::isfinite(sum) ? m : std::numeric_limits<double>::infinity();
         });
         time_ = t_base_ + static_cast<double>(step_ + 1 - step_base_) * dt;
-        if (drive)
+        double max_d2 = 0.0;
+        for (double v : chunk_d2_)
+            max_d2 = v > max_d2 ? v : max_d2;
+        if (drive) {
             apply_drive_position(time_);
-        ensure_list();
+            const std::size_t g = static_cast<std::size_t>(drive_.grain);
+            const double ddx = ux[g] - uxb[g], ddy = uy[g] - uyb[g];
+            max_d2 = std::max(max_d2, ddx * ddx + ddy * ddy); // the prescribed grain moved too
+        }
+        if (list_.needs_rebuild_given(max_d2))
+            list_.build(st_, exec_);
+#ifndef NDEBUG
+        ensure_list(); // also checks for a missed contact
+#endif
         evaluate_forces<LinearSpring, Walls, PX, PY, false>(st_, list_, law_, exec_, scratch_, nullptr);
         exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t) {
             for (std::size_t i = b; i < e; ++i) {

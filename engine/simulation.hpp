@@ -107,6 +107,7 @@ class Simulation {
     std::unique_ptr<tbb::task_arena> arena_;
     VerletList list_;
     KernelScratch scratch_;
+    std::vector<double> chunk_d2_;
     StepCounters counters_;
     using AdvanceFn = void (Simulation::*)(long);
     AdvanceFn advance_fn_ = nullptr;

@@ -34,7 +34,7 @@ void VerletList::build(State& st, const Exec& ex) {
     grid_.build(box, range, n, [&](std::size_t i) { return st.xr[i] + st.ux[i]; },
                 [&](std::size_t i) { return st.yr[i] + st.uy[i]; });
 
-    auto fill_row = [&](std::size_t i, std::uint32_t* out, std::size_t cap) {
+    auto fill_row = [&](std::size_t i, std::size_t cap) {
         std::size_t c = 0;
         const double xi = st.xr[i] + st.ux[i], yi = st.yr[i] + st.uy[i];
         grid_.for_each_candidate(i, [&](std::uint32_t j) {
@@ -45,7 +45,7 @@ void VerletList::build(State& st, const Exec& ex) {
             const double rc = 0.5 * (st.diameter[i] + st.diameter[j]) + skin_;
             if (dx * dx + dy * dy < rc * rc) {
                 if (c < cap)
-                    out[c] = j;
+                    nbr_[c * n + i] = j;
                 ++c;
             }
         });
@@ -53,6 +53,7 @@ void VerletList::build(State& st, const Exec& ex) {
     };
     if (stride_ == 0)
         stride_ = 8;
+    n_ = n;
     count_.resize(n);
     for (;;) {
         nbr_.resize(n * stride_);
@@ -61,9 +62,11 @@ void VerletList::build(State& st, const Exec& ex) {
         ex.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
             std::size_t need = 0;
             for (std::size_t i = b; i < e; ++i) {
-                const std::size_t k = fill_row(i, &nbr_[i * stride_], stride_);
+                const std::size_t k = fill_row(i, stride_);
                 count_[i] = static_cast<std::uint32_t>(std::min(k, stride_));
                 need = std::max(need, k);
+                for (std::size_t q = count_[i]; q < stride_; ++q) // pad with the grain itself
+                    nbr_[q * n + i] = static_cast<std::uint32_t>(i);
             }
             chunk_need[c] = need;
         });
@@ -72,6 +75,9 @@ void VerletList::build(State& st, const Exec& ex) {
             break;
         stride_ = need + 4; // grow and redo: rows are rewritten in the same order
     }
+    block_max_.assign((n + block - 1) / block, 0);
+    for (std::size_t i = 0; i < n; ++i)
+        block_max_[i / block] = std::max(block_max_[i / block], count_[i]);
     ux_build_ = st.ux;
     uy_build_ = st.uy;
     valid_ = true;
@@ -105,15 +111,18 @@ std::pair<long, long> VerletList::find_missed_contact(const State& st) const {
     for_each_pair_contact(s, [&](const PairContact& c) {
         if (missed.first >= 0)
             return;
-        const std::uint32_t* r = row(c.i);
-        if (std::find(r, r + count_[c.i], static_cast<std::uint32_t>(c.j)) == r + count_[c.i])
+        bool found = false;
+        for (std::size_t k = 0; k < count_[c.i]; ++k)
+            found = found || neighbour(c.i, k) == c.j;
+        if (!found)
             missed = {static_cast<long>(c.i), static_cast<long>(c.j)};
     });
     return missed;
 }
 
 std::size_t VerletList::bytes() const {
-    return nbr_.capacity() * sizeof(std::uint32_t) + count_.capacity() * sizeof(std::uint32_t) +
+    return (nbr_.capacity() + count_.capacity() + block_max_.capacity()) *
+               sizeof(std::uint32_t) +
            (ux_build_.capacity() + uy_build_.capacity()) * sizeof(double) + grid_.bytes();
 }
 

@@ -1,7 +1,9 @@
 #pragma once
-// Full Verlet neighbour list with skin, built from a cell grid (SPEC section 4). Each grain owns
-// one row of fixed stride, filled in a fixed order, so builds and the force loop are the same for
-// any thread count. Rebuilt when the largest displacement since the last build exceeds skin/2.
+// Full Verlet neighbour list with skin, built from a cell grid (SPEC section 4). Each grain's
+// neighbours are filled in a fixed order, so builds and the force loop are the same for any
+// thread count. Stored column-major (entry k of grain i at k * N + i, padded with i itself) so
+// the force loop runs over grains in SIMD lanes. Rebuilt when the largest displacement since the
+// last build exceeds skin/2.
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -29,15 +31,27 @@ class VerletList {
     // Largest squared displacement since the last build, or +inf if anything is non-finite.
     double max_displacement2(const State& st, const Exec& ex) const;
     bool needs_rebuild(const State& st, const Exec& ex) const {
-        return !valid_ || !(max_displacement2(st, ex) <= 0.25 * skin_ * skin_);
+        return !valid_ || needs_rebuild_given(max_displacement2(st, ex));
     }
+    // With the largest squared displacement already known (the integrator measures it while
+    // it drifts; non-finite counts as too large).
+    bool needs_rebuild_given(double max_d2) const {
+        return !valid_ || !(max_d2 <= 0.25 * skin_ * skin_);
+    }
+    const double* ux_at_build() const { return ux_build_.data(); }
+    const double* uy_at_build() const { return uy_build_.data(); }
 
     // Every touching pair is in the list (brute force over a fresh cell grid). Run after each
     // step in debug builds; returns the first missed pair as {i, j}, or {-1, -1}.
     std::pair<long, long> find_missed_contact(const State& st) const;
 
-    const std::uint32_t* row(std::size_t i) const { return &nbr_[i * stride_]; }
+    // Column k: the k-th neighbour of every grain (the grain itself where it has fewer).
+    const std::uint32_t* column(std::size_t k) const { return &nbr_[k * n_]; }
+    std::uint32_t neighbour(std::size_t i, std::size_t k) const { return nbr_[k * n_ + i]; }
     std::uint32_t count(std::size_t i) const { return count_[i]; }
+    // Largest neighbour count among grains [b, b + block) of block number b / block.
+    static constexpr std::size_t block = 64;
+    std::uint32_t block_max(std::size_t blk) const { return block_max_[blk]; }
     std::size_t stride() const { return stride_; }
     std::size_t builds() const { return builds_; }
     std::size_t bytes() const;
@@ -50,7 +64,8 @@ class VerletList {
     std::size_t builds_ = 0;
     double build_seconds_ = 0.0;
     CellGrid grid_;
-    std::vector<std::uint32_t> nbr_, count_;
+    std::size_t n_ = 0;
+    std::vector<std::uint32_t> nbr_, count_, block_max_;
     std::vector<double> ux_build_, uy_build_;
     std::vector<double> chunk_max_;
     std::vector<std::size_t> chunk_need_;

@@ -21,7 +21,8 @@ struct LinearSpring {
     // Magnitude of the repulsive force, -dU/dr >= 0.
     double force(double r, double s) const { return eps / s * (1.0 - r / s); }
     // -dU/dr / r: multiply by the separation vector to get the force on i.
-    double force_divr(double r, double s) const { return eps / s * (1.0 / r - 1.0 / s); }
+    // One division: the force loop is bound by divisions and square roots.
+    double force_divr(double r, double s) const { return eps * (s - r) / (s * s * r); }
     // d2U/dr2: the radial stiffness k = eps / s^2 (constant for this law).
     double stiffness(double /*r*/, double s) const { return eps / (s * s); }
 };

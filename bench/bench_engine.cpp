@@ -1,0 +1,103 @@
+// Engine benchmarks (issue 2): ns per particle-step and bytes per particle as counters.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include "crystal.hpp"
+#include "model/cell_grid.hpp"
+#include "relax.hpp"
+
+using namespace grains;
+
+namespace {
+
+void report(benchmark::State& state, double seconds, long steps, std::size_t n, std::size_t bytes) {
+    state.counters["ns_per_particle_step"] = 1e9 * seconds / (static_cast<double>(steps) * n);
+    state.counters["bytes_per_particle"] = static_cast<double>(bytes) / n;
+    state.counters["N"] = static_cast<double>(n);
+}
+
+void BM_Step(benchmark::State& state) {
+    const Snapshot s = bench::compressed_crystal(state.range(0));
+    State st = State::from_snapshot(s);
+    bench::thermalize(st, 1e-3, 42);
+    Simulation sim(std::move(st), LinearSpring{1.0}, 0.01, static_cast<int>(state.range(1)));
+    sim.advance(20); // build lists, warm caches
+    const long per_iter = std::max(1L, 2000000L / static_cast<long>(s.size()));
+    double seconds = 0.0;
+    long steps = 0;
+    for (auto _ : state) {
+        const auto t0 = std::chrono::steady_clock::now();
+        sim.advance(per_iter);
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        steps += per_iter;
+    }
+    report(state, seconds, steps, s.size(), sim.bytes());
+    state.counters["list_builds"] = static_cast<double>(sim.list().builds());
+}
+BENCHMARK(BM_Step)
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}})
+    ->ArgNames({"N", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
+void BM_CellListBuild(benchmark::State& state) {
+    const Snapshot s = bench::compressed_crystal(state.range(0));
+    CellGrid g;
+    for (auto _ : state) {
+        g.build(s.box, 1.3, s.size(), [&](std::size_t i) { return s.x[i]; },
+                [&](std::size_t i) { return s.y[i]; });
+        benchmark::DoNotOptimize(g.cell_of(0));
+    }
+    state.counters["ns_per_particle"] =
+        benchmark::Counter(static_cast<double>(s.size()) * state.iterations() * 1e-9,
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_CellListBuild)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
+
+void BM_VerletListBuild(benchmark::State& state) {
+    const Snapshot s = bench::compressed_crystal(state.range(0));
+    State st = State::from_snapshot(s);
+    VerletList list(0.3);
+    Exec ex;
+    for (auto _ : state)
+        list.build(st, ex);
+    state.counters["ns_per_particle"] =
+        benchmark::Counter(static_cast<double>(s.size()) * state.iterations() * 1e-9,
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_VerletListBuild)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+
+// The N = 30 device at p = 0.1, driven and damped as in the paper (issue 2 target: <= 150 ns/step).
+void BM_DeviceStep(benchmark::State& state) {
+    LatticeSpec l{6, 5, 1.0, true};
+    Snapshot s = hexagonal_lattice(l);
+    MassSpec m;
+    m.pattern = MassPattern::d;
+    m.alternate_even_rows = true;
+    m.m_small = 0.01;
+    m.ratio = 10;
+    assign_masses(s, l, m);
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, 2 * M_PI / (14.9 * 256));
+    relax_to_pressure(sim, PressureTarget{0.1, true, -1, 1e-6, 60});
+    sim.state().rebase();
+    sim.set_damping(1e-3);
+    sim.start_drive(Drive{0, 1e-6, 14.9, 0.0, false});
+    const long per_iter = 10000;
+    double seconds = 0.0;
+    long steps = 0;
+    for (auto _ : state) {
+        const auto t0 = std::chrono::steady_clock::now();
+        sim.advance(per_iter);
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        steps += per_iter;
+    }
+    state.counters["ns_per_step"] = 1e9 * seconds / steps;
+    report(state, seconds, steps, s.size(), sim.bytes());
+}
+BENCHMARK(BM_DeviceStep)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+} // namespace
+
+BENCHMARK_MAIN();
