@@ -41,3 +41,29 @@ inline Snapshot device_lattice(double m_small = 0.01, double ratio = 10.0) {
 }
 
 } // namespace grains::test
+
+#include <vector>
+
+#include "model/contacts.hpp"
+#include "model/linear_spring.hpp"
+
+namespace grains::test {
+
+// Reference forces from the model's evaluator over every contact (no engine involved).
+inline void reference_forces(const Snapshot& s, std::vector<double>& fx, std::vector<double>& fy) {
+    const LinearSpring law{s.eps};
+    fx.assign(s.size(), 0.0);
+    fy.assign(s.size(), 0.0);
+    for_each_pair_contact(s, [&](const PairContact& c) {
+        const double f = law.force_divr(c.r, c.s);
+        fx[c.i] += f * c.dx;
+        fy[c.i] += f * c.dy;
+        fx[c.j] -= f * c.dx;
+        fy[c.j] -= f * c.dy;
+    });
+    for_each_wall_contact(s, [&](std::size_t i, const WallContact& w) {
+        fy[i] += wall_ghost_force(law, w, s.diameter[i]);
+    });
+}
+
+} // namespace grains::test
