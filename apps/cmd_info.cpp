@@ -1,4 +1,6 @@
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 #include "commands.hpp"
 #include "device_setup.hpp"
@@ -6,9 +8,20 @@
 
 namespace grains {
 
+SceneText read_scene_text(const CommonOptions& o) {
+    if (o.scene.empty())
+        return {builtin_device_scene(), "<built-in device>"};
+    std::ifstream in(o.scene);
+    if (!in)
+        throw SceneError(o.scene + ": cannot open the scene file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return {ss.str(), o.scene};
+}
+
 Scene load_scene_or_builtin(const CommonOptions& o) {
-    return o.scene.empty() ? parse_scene(builtin_device_scene(), "<built-in device>", o.sets)
-                           : load_scene(o.scene, o.sets);
+    const SceneText t = read_scene_text(o);
+    return parse_scene(t.text, t.source, o.sets);
 }
 
 void print_packing(const nlohmann::json& j) {

@@ -11,7 +11,21 @@ struct CommonOptions {
     int threads = 1;
 };
 
+struct SweepOptions {
+    std::string over;             // dotted scene key
+    std::string values;           // "1,2,3" or "a:b:n[:log]"
+    std::string measure = "spectrum";
+};
+
 int cmd_info(const CommonOptions& o);
 int cmd_run(const CommonOptions& o);
+int cmd_spectrum(const CommonOptions& o);
+int cmd_sweep(const CommonOptions& o, const SweepOptions& w);
+
+// The scene's TOML text and the name errors use for it (the built-in device when none given).
+struct SceneText {
+    std::string text, source;
+};
+SceneText read_scene_text(const CommonOptions& o);
 
 } // namespace grains

@@ -22,14 +22,24 @@ int main(int argc, char** argv) {
     };
     CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
     CLI::App* run = app.add_subcommand("run", "run the scene's protocol (driven, damped MD)");
-    add_common(info);
-    add_common(run);
+    CLI::App* spectrum = app.add_subcommand("spectrum", "eigenfrequencies and band gaps of the relaxed packing");
+    CLI::App* sweep = app.add_subcommand("sweep", "one-parameter sweep, points in parallel");
+    grains::SweepOptions w;
+    sweep->add_option("--over", w.over, "dotted scene key to vary, e.g. masses.ratio")->required();
+    sweep->add_option("--values", w.values, "1,2,3 or start:stop:n[:log]")->required();
+    sweep->add_option("--measure", w.measure, "what each point measures")->check(CLI::IsMember({"spectrum"}));
+    for (CLI::App* c : {info, run, spectrum, sweep})
+        add_common(c);
     CLI11_PARSE(app, argc, argv);
     try {
         if (info->parsed())
             return grains::cmd_info(o);
         if (run->parsed())
             return grains::cmd_run(o);
+        if (spectrum->parsed())
+            return grains::cmd_spectrum(o);
+        if (sweep->parsed())
+            return grains::cmd_sweep(o, w);
     } catch (const grains::SceneError& e) {
         std::fprintf(stderr, "grains: error: %s\n", e.what());
         return 2;

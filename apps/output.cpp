@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <iomanip>
+#include <cstdlib>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -34,6 +35,30 @@ nlohmann::json toml_to_json(const toml::table& t) {
     for (const auto& [k, v] : t)
         j[std::string(k.str())] = node_to_json(v);
     return j;
+}
+
+void write_csv(const std::string& path, const std::string& header,
+               const std::vector<std::vector<double>>& rows) {
+    std::ofstream out(path);
+    if (!out)
+        throw std::runtime_error("cannot write " + path);
+    out.precision(17);
+    out << header << "\n";
+    for (const auto& r : rows) {
+        for (std::size_t c = 0; c < r.size(); ++c)
+            out << (c ? "," : "") << r[c];
+        out << "\n";
+    }
+}
+
+void plot(const std::string& kind, const std::string& dir) {
+    const std::string script = std::string(GRAINS_SOURCE_DIR) + "/scripts/plot.py";
+    // Debian's interpreter carries Debian's matplotlib (scripts/setup installs it); a python3
+    // earlier on PATH (pyenv, venv) may not.
+    const char* py = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string cmd = std::string(py) + " '" + script + "' " + kind + " '" + dir + "'";
+    if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "grains: warning: no figure drawn (%s failed)\n", cmd.c_str());
 }
 
 void make_out_dir(const std::string& dir) {

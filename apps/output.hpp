@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
@@ -13,6 +14,14 @@
 namespace grains {
 
 nlohmann::json toml_to_json(const toml::table& t);
+
+// Plain CSV: a header line, then rows of numbers at full precision.
+void write_csv(const std::string& path, const std::string& header,
+               const std::vector<std::vector<double>>& rows);
+
+// Runs scripts/plot.py KIND DIR to draw DIR's data as PNG; warns (does not fail) when Python or
+// matplotlib is missing.
+void plot(const std::string& kind, const std::string& dir);
 
 // Creates DIR if needed (called only after every input has been validated).
 void make_out_dir(const std::string& dir);

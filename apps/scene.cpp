@@ -325,6 +325,25 @@ Scene parse_scene(const std::string& text, const std::string& source,
     if (sc.run.periods > 0.0 && !sc.drive.enabled)
         rd.fail("run.periods", "needs a drive (drive.enabled = true); use run.duration");
 
+    sc.analysis.method = rd.string("analysis.method", "auto", {"auto", "dense", "partial"});
+    sc.analysis.target_omega = rd.non_negative("analysis.target_omega", sc.drive.omega);
+    sc.analysis.gap_threshold = rd.non_negative("analysis.gap_threshold", 1.0);
+    sc.analysis.partial_modes = static_cast<int>(rd.integer("analysis.partial_modes", 20));
+    if (sc.analysis.partial_modes < 1)
+        rd.fail("analysis.partial_modes", "must be >= 1");
+    if (sc.analysis.method == "partial" && !(sc.analysis.target_omega > 0.0))
+        rd.fail("analysis.target_omega", "must be > 0 for analysis.method = \"partial\"");
+
+    sc.vacf.k0_per_n = rd.numbers("vacf.k0_per_n");
+    for (double k : sc.vacf.k0_per_n)
+        if (!(k > 0.0))
+            rd.fail("vacf.k0_per_n", "must hold energies > 0, got " + fmt(k));
+    sc.vacf.duration = rd.positive("vacf.duration", 200.0);
+    sc.vacf.sample_every = rd.integer("vacf.sample_every", 4);
+    if (sc.vacf.sample_every < 1)
+        rd.fail("vacf.sample_every", "must be >= 1");
+    sc.vacf.seed = rd.integer("vacf.seed", 1);
+
     rd.reject_unknown();
     return sc;
 }

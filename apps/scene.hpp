@@ -63,6 +63,20 @@ struct Scene {
         long trajectory_every = 0; // 0: no trajectory
     } run;
 
+    struct Analysis {
+        std::string method = "auto"; // "dense", "partial" (Spectra, around target_omega), "auto"
+        double target_omega = 0.0;   // frequency of interest (default: the drive's)
+        double gap_threshold = 1.0;  // a gap: wider than this (narrower: spacing in a band)
+        int partial_modes = 20;
+    } analysis;
+
+    struct Vacf {
+        std::vector<double> k0_per_n; // kinetic energies per grain to sweep
+        double duration = 200.0;      // constant-energy MD time per point
+        long sample_every = 4;        // steps between velocity samples
+        long seed = 1;
+    } vacf;
+
     toml::table resolved; // the whole scene after overrides, defaults filled in
 };
 

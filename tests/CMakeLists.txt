@@ -2,8 +2,7 @@ add_executable(grains_tests
   test_model.cpp test_lists.cpp test_dynamics.cpp test_extreme.cpp test_scene.cpp
   test_spectrum.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
-target_compile_definitions(grains_tests PRIVATE GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                           GRAINS_BINARY="$<TARGET_FILE:grains>")
+target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:grains>")
 add_dependencies(grains_tests grains)
 include(GoogleTest)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60)

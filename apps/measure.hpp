@@ -1,0 +1,20 @@
+#pragma once
+// Measurements an app runs on a prepared scene, each returning its summary as JSON (with its
+// error estimate and wall time) so that single runs and sweeps share one code path.
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "device_setup.hpp"
+
+namespace grains {
+
+struct SpectrumData {
+    std::vector<double> omega;
+};
+
+// Eigenfrequencies of the relaxed packing: dense up to 3000 grains (or as the scene asks),
+// otherwise Spectra around analysis.target_omega. Fills `data` when given.
+nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData* data = nullptr);
+
+} // namespace grains

@@ -1,0 +1,90 @@
+#include "sweep.hpp"
+
+#include <cmath>
+#include <mutex>
+#include <sstream>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "output.hpp"
+
+namespace grains {
+
+std::vector<double> parse_values(const std::string& spec) {
+    std::vector<double> out;
+    auto num = [&](const std::string& t) {
+        std::size_t used = 0;
+        double v = 0.0;
+        try {
+            v = std::stod(t, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used != t.size() || t.empty())
+            throw SceneError("--values '" + spec + "': '" + t + "' is not a number");
+        return v;
+    };
+    if (spec.find(':') != std::string::npos) {
+        std::vector<std::string> p;
+        std::stringstream ss(spec);
+        for (std::string t; std::getline(ss, t, ':');)
+            p.push_back(t);
+        if (p.size() < 3 || p.size() > 4 || (p.size() == 4 && p[3] != "log"))
+            throw SceneError("--values '" + spec + "' must be start:stop:n or start:stop:n:log");
+        const double a = num(p[0]), b = num(p[1]);
+        const int n = static_cast<int>(num(p[2]));
+        const bool lg = p.size() == 4;
+        if (n < 1 || (lg && (a <= 0 || b <= 0)))
+            throw SceneError("--values '" + spec + "': need n >= 1 (and positive ends for log)");
+        for (int i = 0; i < n; ++i) {
+            const double f = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
+            out.push_back(lg ? std::exp(std::log(a) + f * (std::log(b) - std::log(a)))
+                             : a + f * (b - a));
+        }
+        return out;
+    }
+    std::stringstream ss(spec);
+    for (std::string t; std::getline(ss, t, ',');)
+        out.push_back(num(t));
+    if (out.empty())
+        throw SceneError("--values is empty");
+    return out;
+}
+
+std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
+                                  const std::vector<std::string>& sets, const std::string& key,
+                                  const std::vector<double>& values, int threads,
+                                  const std::function<nlohmann::json(const Scene&)>& measure) {
+    // Validate every point's scene before running any of them.
+    std::vector<Scene> scenes;
+    for (double v : values) {
+        std::ostringstream o;
+        o.precision(17);
+        o << key << "=" << v;
+        std::vector<std::string> s = sets;
+        s.push_back(o.str());
+        scenes.push_back(parse_scene(scene_text, source, s));
+    }
+    std::vector<SweepPoint> pts(values.size());
+    Progress bar("sweep " + key, static_cast<double>(values.size()));
+    std::mutex m;
+    std::size_t done = 0;
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        tbb::parallel_for(std::size_t(0), values.size(), [&](std::size_t i) {
+            pts[i].value = values[i];
+            try {
+                pts[i].result = measure(scenes[i]);
+            } catch (const std::exception& e) {
+                pts[i].result = {{"error", e.what()}};
+            }
+            std::lock_guard<std::mutex> lk(m);
+            bar.update(static_cast<double>(++done));
+        });
+    });
+    bar.finish();
+    return pts;
+}
+
+} // namespace grains

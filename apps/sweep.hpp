@@ -1,0 +1,28 @@
+#pragma once
+// One-parameter sweeps: every point is a scene with one key overridden, run as its own task
+// (TBB over points, one thread each), results kept in point order.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scene.hpp"
+
+namespace grains {
+
+// "1,2,3" or "start:stop:n" (linear) or "start:stop:n:log".
+std::vector<double> parse_values(const std::string& spec);
+
+struct SweepPoint {
+    double value = 0.0;
+    nlohmann::json result; // the measurement's summary, or {"error": ...}
+};
+
+// Runs measure(scene) for every value of `key`, in parallel on `threads` workers, with progress.
+std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
+                                  const std::vector<std::string>& sets, const std::string& key,
+                                  const std::vector<double>& values, int threads,
+                                  const std::function<nlohmann::json(const Scene&)>& measure);
+
+} // namespace grains

@@ -1,0 +1,111 @@
+#!/usr/bin/env python3
+"""Draws a grains output folder as PNG: python3 scripts/plot.py KIND DIR.
+
+KIND is spectrum, sweep, spectra (several labelled spectra), vacf, or a figure name; each reads
+the CSV and summary.json the matching grains command wrote into DIR.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def rows(path):
+    with open(path) as f:
+        r = csv.DictReader(f)
+        return [{k: float(v) for k, v in row.items()} for row in r]
+
+
+def summary(d):
+    with open(os.path.join(d, "summary.json")) as f:
+        return json.load(f)
+
+
+def save(fig, d, name):
+    fig.tight_layout()
+    out = os.path.join(d, name)
+    fig.savefig(out, dpi=130)
+    print(f"plot: wrote {out}")
+
+
+def spectrum(d):
+    s = summary(d)
+    data = rows(os.path.join(d, "spectrum.csv"))
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    ax.plot([r["k"] for r in data], [r["omega"] for r in data], "o", ms=3)
+    if s.get("target_omega"):
+        ax.axhline(s["target_omega"], ls="--", c="gray", lw=1)
+    if s.get("gap_width"):
+        ax.axhspan(s["gap_low"], s["gap_high"], color="C1", alpha=0.15, label=f"widest gap w = {s['gap_width']:.3g}")
+        ax.legend(loc="upper left", fontsize=8)
+    ax.set_xlabel("k")
+    ax.set_ylabel(r"$\omega_k$")
+    ax.set_title(f"N = {s['n_grains']}, p = {s['pressure']:.3g}", fontsize=9)
+    save(fig, d, "spectrum.png")
+
+
+def spectra(d):
+    s = summary(d)
+    data = rows(os.path.join(d, "spectra.csv"))
+    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    marks = "oxs+^v"
+    for i, lab in enumerate(s["labels"]):
+        pts = [r for r in data if int(r["variant"]) == i]
+        ax.plot([r["k"] for r in pts], [r["omega"] for r in pts], marks[i % 6], ms=3.5,
+                mfc="none", label=lab)
+    for w in s.get("lines", []):
+        ax.axhline(w, ls="--", c="gray", lw=1)
+    ax.set_xlabel("k")
+    ax.set_ylabel(r"$\omega_k$")
+    ax.legend(fontsize=8)
+    ax.set_title(s.get("title", ""), fontsize=9)
+    save(fig, d, s.get("png", "spectra.png"))
+
+
+def sweep(d):
+    s = summary(d)
+    data = rows(os.path.join(d, "sweep.csv"))
+    x = [r["value"] for r in data]
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    ax.plot(x, [r["gap_width"] for r in data], "o-", ms=4)
+    if min(x) > 0 and max(x) / min(x) > 50:
+        ax.set_xscale("log")
+    ax.set_xlabel(s["over"])
+    ax.set_ylabel("widest band gap w")
+    ax.set_title(s.get("title", ""), fontsize=9)
+    save(fig, d, s.get("png", "sweep.png"))
+
+
+def vacf(d):
+    s = summary(d)
+    data = rows(os.path.join(d, "vacf.csv"))
+    ks = sorted({r["k0_per_n"] for r in data})
+    fig, ax = plt.subplots(figsize=(5.4, 4))
+    for i, k in enumerate(ks):
+        pts = [r for r in data if r["k0_per_n"] == k]
+        w = [r["omega"] for r in pts]
+        dd = [r["D"] for r in pts]
+        m = max(max(dd), 1e-300)
+        ax.plot(w, [i + 0.9 * v / m for v in dd], lw=0.8)
+    ax.set_yticks(range(len(ks)))
+    ax.set_yticklabels([f"{k:.0e}" for k in ks], fontsize=7)
+    ax.set_xlabel(r"$\omega$")
+    ax.set_ylabel(r"$K_0/N$ (each curve: $D(\omega)$ / max)")
+    if s.get("onset_k0_per_n"):
+        ax.set_title(f"contacts start to change at K0/N = {s['onset_k0_per_n']:.1e}", fontsize=9)
+    ax.set_xlim(0, s.get("omega_plot_max", 30))
+    save(fig, d, "vacf.png")
+
+
+KINDS = {"spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf}
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3 or sys.argv[1] not in KINDS:
+        sys.exit(f"usage: plot.py {{{','.join(KINDS)}}} DIR")
+    KINDS[sys.argv[1]](sys.argv[2])
