@@ -9,6 +9,10 @@
 namespace grains {
 
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w) {
+    return sweep_spectra(o, w, nlohmann::json::object());
+}
+
+int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra) {
     const SceneText t = read_scene_text(o);
     parse_scene(t.text, t.source, o.sets); // the base scene must be valid on its own
     const std::vector<double> values = parse_values(w.values);
@@ -33,6 +37,7 @@ int cmd_sweep(const CommonOptions& o, const SweepOptions& w) {
     summary["wall_seconds"] = wall;
     summary["scene_source"] = t.source;
     summary["sets"] = o.sets;
+    summary.update(extra);
     std::vector<std::vector<double>> rows, all;
     std::printf("%-14s %-12s %-10s %-10s %-10s %-10s\n", w.over.c_str(), "pressure", "omega_max",
                 "gap", "gap_low", "gap_high");

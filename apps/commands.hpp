@@ -2,6 +2,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace grains {
 
 struct CommonOptions {
@@ -21,6 +23,12 @@ int cmd_info(const CommonOptions& o);
 int cmd_run(const CommonOptions& o);
 int cmd_spectrum(const CommonOptions& o);
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w);
+int cmd_vacf(const CommonOptions& o);
+int cmd_figure(const CommonOptions& o, const std::string& name);
+
+// Shared cores of the commands above; `extra` is merged into summary.json (title, png name).
+int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
+int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra);
 
 // The scene's TOML text and the name errors use for it (the built-in device when none given).
 struct SceneText {

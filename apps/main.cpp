@@ -28,7 +28,14 @@ int main(int argc, char** argv) {
     sweep->add_option("--over", w.over, "dotted scene key to vary, e.g. masses.ratio")->required();
     sweep->add_option("--values", w.values, "1,2,3 or start:stop:n[:log]")->required();
     sweep->add_option("--measure", w.measure, "what each point measures")->check(CLI::IsMember({"spectrum"}));
-    for (CLI::App* c : {info, run, spectrum, sweep})
+    CLI::App* vacf = app.add_subcommand("vacf", "velocity-autocorrelation spectra D(omega) vs K0/N");
+    CLI::App* figure = app.add_subcommand("figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
+    std::string figure_name;
+    figure->add_option("name", figure_name, "figure name, e.g. AllPart_w")->required();
+    figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
+    figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR");
+    figure->add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
+    for (CLI::App* c : {info, run, spectrum, sweep, vacf})
         add_common(c);
     CLI11_PARSE(app, argc, argv);
     try {
@@ -40,6 +47,10 @@ int main(int argc, char** argv) {
             return grains::cmd_spectrum(o);
         if (sweep->parsed())
             return grains::cmd_sweep(o, w);
+        if (vacf->parsed())
+            return grains::cmd_vacf(o);
+        if (figure->parsed())
+            return grains::cmd_figure(o, figure_name);
     } catch (const grains::SceneError& e) {
         std::fprintf(stderr, "grains: error: %s\n", e.what());
         return 2;

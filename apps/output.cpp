@@ -57,6 +57,7 @@ void plot(const std::string& kind, const std::string& dir) {
     // earlier on PATH (pyenv, venv) may not.
     const char* py = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     const std::string cmd = std::string(py) + " '" + script + "' " + kind + " '" + dir + "'";
+    std::fflush(stdout); // keep our lines before the script's
     if (std::system(cmd.c_str()) != 0)
         std::fprintf(stderr, "grains: warning: no figure drawn (%s failed)\n", cmd.c_str());
 }

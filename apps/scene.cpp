@@ -96,6 +96,44 @@ class Reader {
         return out;
     }
 
+    std::vector<std::string> strings(const std::string& key) {
+        toml::node* n = find(key);
+        std::vector<std::string> out;
+        if (!n)
+            return out;
+        const toml::array* a = n->as_array();
+        if (!a)
+            fail(key, "must be an array of strings");
+        for (const toml::node& e : *a) {
+            if (!e.is_string())
+                fail(key, "must be an array of strings, got an element of type " + type_name(e));
+            out.push_back(*e.value<std::string>());
+        }
+        return out;
+    }
+    std::vector<std::vector<std::string>> string_lists(const std::string& key) {
+        toml::node* n = find(key);
+        std::vector<std::vector<std::string>> out;
+        if (!n)
+            return out;
+        const toml::array* a = n->as_array();
+        if (!a)
+            fail(key, "must be an array of arrays of strings");
+        for (const toml::node& e : *a) {
+            const toml::array* inner = e.as_array();
+            if (!inner)
+                fail(key, "must be an array of arrays of strings");
+            std::vector<std::string> v;
+            for (const toml::node& x : *inner) {
+                if (!x.is_string())
+                    fail(key, "must be an array of arrays of strings");
+                v.push_back(*x.value<std::string>());
+            }
+            out.push_back(v);
+        }
+        return out;
+    }
+
     double positive(const std::string& key, double def) {
         const double v = number(key, def);
         if (!(v > 0.0) || !std::isfinite(v))
@@ -343,6 +381,19 @@ Scene parse_scene(const std::string& text, const std::string& source,
     if (sc.vacf.sample_every < 1)
         rd.fail("vacf.sample_every", "must be >= 1");
     sc.vacf.seed = rd.integer("vacf.seed", 1);
+
+    sc.figure.kind = rd.string("figure.kind", "", {"", "spectra", "sweep", "vacf", "parts"});
+    sc.figure.variants = rd.string_lists("figure.variants");
+    sc.figure.labels = rd.strings("figure.labels");
+    sc.figure.over = rd.string("figure.over", "");
+    sc.figure.values = rd.string("figure.values", "");
+    sc.figure.lines = rd.numbers("figure.lines");
+    sc.figure.parts = rd.strings("figure.parts");
+    sc.figure.title = rd.string("figure.title", "");
+    if (sc.figure.kind == "spectra" && sc.figure.labels.size() != sc.figure.variants.size())
+        rd.fail("figure.labels", "must have one label per entry of figure.variants");
+    if (sc.figure.kind == "sweep" && (sc.figure.over.empty() || sc.figure.values.empty()))
+        rd.fail("figure.over", "and figure.values are needed for figure.kind = \"sweep\"");
 
     rd.reject_unknown();
     return sc;

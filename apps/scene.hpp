@@ -77,6 +77,17 @@ struct Scene {
         long seed = 1;
     } vacf;
 
+    // How `grains figure NAME` draws this scene (scenes/paper/): the figure as data, not code.
+    struct Figure {
+        std::string kind;   // "spectra", "sweep", "vacf", "parts" (empty: not a figure scene)
+        std::vector<std::vector<std::string>> variants; // spectra: --set lists, one per curve
+        std::vector<std::string> labels;
+        std::string over, values; // sweep
+        std::vector<double> lines; // horizontal guide lines (frequencies)
+        std::vector<std::string> parts; // parts: other figure scenes to run
+        std::string title;
+    } figure;
+
     toml::table resolved; // the whole scene after overrides, defaults filled in
 };
 

@@ -1,0 +1,116 @@
+// grains figure NAME: runs scenes/paper/NAME.toml as its [figure] table describes and writes
+// the figure's CSV, summary.json and PNG into --out (default out/NAME).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "commands.hpp"
+#include "measure.hpp"
+#include "output.hpp"
+
+namespace grains {
+
+namespace {
+
+int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base,
+                   const std::string& name) {
+    const auto& vars = base.figure.variants;
+    std::vector<Scene> scenes;
+    for (const auto& v : vars) { // validate every curve before running any
+        std::vector<std::string> sets = o.sets;
+        sets.insert(sets.end(), v.begin(), v.end());
+        scenes.push_back(parse_scene(t.text, t.source, sets));
+    }
+    std::vector<nlohmann::json> res(vars.size());
+    std::vector<SpectrumData> data(vars.size());
+    const auto t0 = std::chrono::steady_clock::now();
+    tbb::task_arena arena(o.threads);
+    arena.execute([&] {
+        tbb::parallel_for(std::size_t(0), vars.size(), [&](std::size_t i) {
+            try {
+                PreparedScene p = prepare_scene(scenes[i], 1);
+                res[i] = measure_spectrum(scenes[i], p, &data[i]);
+                res[i].erase("scene");
+            } catch (const std::exception& e) {
+                res[i] = {{"error", e.what()}};
+            }
+        });
+    });
+    nlohmann::json summary;
+    summary["figure"] = name;
+    summary["labels"] = base.figure.labels;
+    summary["lines"] = base.figure.lines;
+    summary["title"] = base.figure.title;
+    summary["png"] = name + ".png";
+    summary["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<std::vector<double>> rows;
+    for (std::size_t i = 0; i < vars.size(); ++i) {
+        res[i]["label"] = base.figure.labels[i];
+        if (res[i].contains("error")) {
+            std::printf("%-28s refused: %s\n", base.figure.labels[i].c_str(),
+                        res[i]["error"].get<std::string>().c_str());
+        } else {
+            for (std::size_t k = 0; k < data[i].omega.size(); ++k)
+                rows.push_back({static_cast<double>(i), static_cast<double>(k + 1), data[i].omega[k]});
+            std::printf("%-28s p = %-10.4g omega_max = %-8.4g widest gap %.4g [%.4g, %.4g]%s\n",
+                        base.figure.labels[i].c_str(), res[i]["pressure"].get<double>(),
+                        res[i]["omega_max"].get<double>(), res[i].value("gap_width", 0.0),
+                        res[i].value("gap_low", 0.0), res[i].value("gap_high", 0.0),
+                        res[i].contains("target_omega")
+                            ? (res[i]["target_in_gap"].get<bool>() ? "; target in a gap"
+                                                                   : "; target in a band")
+                            : "");
+        }
+        summary["variants"].push_back(res[i]);
+    }
+    make_out_dir(o.out);
+    write_csv(o.out + "/spectra.csv", "variant,k,omega", rows);
+    write_json(o.out + "/summary.json", summary);
+    plot("spectra", o.out);
+    return 0;
+}
+
+} // namespace
+
+int cmd_figure(const CommonOptions& o0, const std::string& name) {
+    CommonOptions o = o0;
+    const std::filesystem::path dir = std::filesystem::path(GRAINS_SOURCE_DIR) / "scenes" / "paper";
+    o.scene = (dir / (name + ".toml")).string();
+    if (!std::filesystem::exists(o.scene)) {
+        std::string known;
+        for (const auto& e : std::filesystem::directory_iterator(dir))
+            if (e.path().extension() == ".toml") {
+                known += ' ';
+                known += e.path().stem().string();
+            }
+        throw SceneError("figure '" + name + "' has no scene " + o.scene + "; known:" + known);
+    }
+    if (o.out.empty())
+        o.out = (std::filesystem::path("out") / name).string();
+    const SceneText t = read_scene_text(o);
+    const Scene base = parse_scene(t.text, t.source, o.sets);
+    nlohmann::json extra = {{"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
+    std::printf("figure %s -> %s\n", name.c_str(), o.out.c_str());
+    if (base.figure.kind == "spectra")
+        return figure_spectra(o, t, base, name);
+    if (base.figure.kind == "sweep")
+        return sweep_spectra(o, SweepOptions{base.figure.over, base.figure.values, "spectrum"}, extra);
+    if (base.figure.kind == "vacf")
+        return vacf_sweep(o, extra);
+    if (base.figure.kind == "parts") {
+        for (const std::string& part : base.figure.parts) {
+            CommonOptions op = o0;
+            op.out = (std::filesystem::path(o.out) / part).string();
+            cmd_figure(op, part);
+        }
+        return 0;
+    }
+    throw SceneError(t.source + ": key 'figure.kind' is not set: not a figure scene");
+}
+
+} // namespace grains
