@@ -28,13 +28,17 @@ Spectrum dense_spectrum(const Snapshot& s, const LinearSpring& law, bool keep_ve
             ++sp.n_zero;
         else if (l < 0)
             ++sp.n_negative;
-        // Residual in the original problem H v = lambda M v with v = M^-1/2 e.
-        if (std::abs(l) > sp.zero_tol) {
-            const Eigen::VectorXd v = minv_sqrt.asDiagonal() * es.eigenvectors().col(k);
-            const Eigen::VectorXd mv = v.cwiseQuotient(minv_sqrt.cwiseProduct(minv_sqrt));
-            sp.max_residual = std::max(sp.max_residual, (h * v - l * mv).norm() / (std::abs(l) * mv.norm()));
-        }
     }
+    // Residuals in the original problem H v = lambda M v with v = M^-1/2 e, all modes at once
+    // (one matrix product): ||H v - l M v|| / ||l M v||.
+    const Eigen::MatrixXd v = minv_sqrt.asDiagonal() * es.eigenvectors();
+    const Eigen::VectorXd m = minv_sqrt.cwiseProduct(minv_sqrt).cwiseInverse();
+    Eigen::MatrixXd r = h * v;
+    r -= m.asDiagonal() * v * ev.asDiagonal();
+    for (long k = 0; k < n; ++k)
+        if (std::abs(ev(k)) > sp.zero_tol)
+            sp.max_residual = std::max(sp.max_residual, r.col(k).norm() /
+                                                            (std::abs(ev(k)) * m.cwiseProduct(v.col(k)).norm()));
     if (keep_vectors)
         sp.vectors = es.eigenvectors();
     sp.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -128,3 +128,23 @@ TEST(Cli, InfoWritesSummaryWithRequiredFields) {
     EXPECT_EQ(j["scene"]["masses"]["ratio"], 10.0);
     fs::remove_all(out);
 }
+
+TEST(Cli, SpectrumWritesCsvAndSummary) {
+    const fs::path out = fs::temp_directory_path() / "grains_cli_spectrum_out";
+    fs::remove_all(out);
+    std::string err;
+    ASSERT_EQ(run_cli("spectrum --set pressure.target=0.032 --out " + out.string(), err), 0) << err;
+    std::ifstream in(out / "summary.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    for (const char* k : {"n_grains", "n_contacts", "pressure", "packing_fraction", "omega_max",
+                          "gap_width", "gap_low", "gap_high", "max_residual", "wall_seconds"})
+        EXPECT_TRUE(j.contains(k)) << k;
+    EXPECT_LT(j["max_residual"].get<double>(), 1e-10);
+    EXPECT_TRUE(j["target_in_gap"].get<bool>()) << "omega = 14.9 lies in the gap at p = 0.032";
+    std::ifstream csv(out / "spectrum.csv");
+    int lines = 0;
+    for (std::string l; std::getline(csv, l);)
+        ++lines;
+    EXPECT_EQ(lines, 61); // header + 2N modes
+    fs::remove_all(out);
+}

@@ -1,0 +1,90 @@
+// Analysis benchmarks (issue 3): Hessian assembly, dense and partial spectra, VACF transform.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "crystal.hpp"
+#include "hessian.hpp"
+#include "partial_spectrum.hpp"
+#include "spectrum.hpp"
+#include "vacf.hpp"
+
+using namespace grains;
+
+namespace {
+
+// Pattern (d) lattice between walls with m_L/m_S = 10, just compressed (p ~ 1e-3).
+Snapshot device_like(long n) {
+    int ny = static_cast<int>(std::lround(std::sqrt(n / (std::sqrt(3.0) / 2.0))));
+    ny += ny % 2;
+    int nx = static_cast<int>(std::lround(static_cast<double>(n) / ny));
+    nx += nx % 2;
+    LatticeSpec l{nx, ny, 1.0, true};
+    Snapshot s = hexagonal_lattice(l);
+    MassSpec m;
+    m.pattern = MassPattern::d;
+    m.m_small = 0.01;
+    m.ratio = 10;
+    assign_masses(s, l, m);
+    for (double& d : s.diameter)
+        d *= 1 + 1e-3;
+    return s;
+}
+
+void BM_Hessian(benchmark::State& state) {
+    const Snapshot s = device_like(state.range(0));
+    for (auto _ : state) {
+        auto h = sparse_hessian(s, LinearSpring{});
+        benchmark::DoNotOptimize(h.nonZeros());
+    }
+    state.counters["N"] = static_cast<double>(s.size());
+}
+BENCHMARK(BM_Hessian)->Arg(100)->Arg(1000)->Arg(3000)->Unit(benchmark::kMicrosecond);
+
+void BM_DenseSpectrum(benchmark::State& state) {
+    const Snapshot s = device_like(state.range(0));
+    double res = 0.0;
+    for (auto _ : state) {
+        const Spectrum sp = dense_spectrum(s, LinearSpring{});
+        res = sp.max_residual;
+    }
+    state.counters["N"] = static_cast<double>(s.size());
+    state.counters["max_residual"] = res;
+}
+BENCHMARK(BM_DenseSpectrum)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DenseSpectrum)->Arg(3000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_PartialSpectrum(benchmark::State& state) {
+    const Snapshot s = device_like(state.range(0));
+    double res = 0.0, lo = 0.0, hi = 0.0;
+    for (auto _ : state) {
+        const PartialSpectrum ps = partial_spectrum(s, LinearSpring{}, 14.9, 20);
+        res = ps.max_residual;
+        lo = ps.gap_at_target.low;
+        hi = ps.gap_at_target.high;
+    }
+    state.counters["N"] = static_cast<double>(s.size());
+    state.counters["max_residual"] = res;
+    state.counters["gap_low"] = lo;
+    state.counters["gap_high"] = hi;
+}
+BENCHMARK(BM_PartialSpectrum)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PartialSpectrum)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// VACF transform of a 100-grain record of 20000 samples (the vCorr (b) size).
+void BM_VACF(benchmark::State& state) {
+    const std::size_t m = 20000, dof = 200;
+    std::vector<std::vector<double>> s(m, std::vector<double>(dof));
+    for (std::size_t t = 0; t < m; ++t)
+        for (std::size_t c = 0; c < dof; ++c)
+            s[t][c] = std::cos(0.01 * (c + 1) * t + c);
+    for (auto _ : state) {
+        const VacfSpectrum v = vacf_spectrum(s, 0.02, m / 2);
+        benchmark::DoNotOptimize(v.d.data());
+    }
+}
+BENCHMARK(BM_VACF)->Unit(benchmark::kMillisecond);
+
+} // namespace
+
+BENCHMARK_MAIN();
