@@ -46,7 +46,8 @@ add_library(grains_model INTERFACE)
 target_include_directories(grains_model INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/engine)
 
 add_library(grains_engine STATIC
-  engine/verlet_list.cpp engine/simulation.cpp engine/fire.cpp engine/events.cpp engine/relax.cpp)
+  engine/verlet_list.cpp engine/simulation.cpp engine/fire.cpp engine/events.cpp engine/relax.cpp
+  engine/fixed_network.cpp)
 target_include_directories(grains_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine)
 target_link_libraries(grains_engine PUBLIC grains_model TBB::tbb PRIVATE grains_warnings grains_fast)
 

@@ -30,7 +30,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
         fire_minimize(sim);
     }
     sim.state().rebase(); // the relaxed packing is the reference for every displacement
-    sim.list().invalidate();
+    sim.invalidate_structure();
     const Snapshot relaxed = sim.state().snapshot();
     p.contacts = summarize_contacts(relaxed, sc.law);
     p.packing_fraction = packing_fraction(relaxed);

@@ -82,7 +82,9 @@ void BM_DeviceStep(benchmark::State& state) {
     Simulation sim(State::from_snapshot(s), LinearSpring{}, 2 * M_PI / (14.9 * 256));
     relax_to_pressure(sim, PressureTarget{0.1, true, -1, 1e-6, 60});
     sim.state().rebase();
+    sim.invalidate_structure();
     sim.set_damping(1e-3);
+    sim.use_fixed_network(state.range(0) != 0);
     sim.start_drive(Drive{0, 1e-6, 14.9, 0.0, false});
     const long per_iter = 10000;
     double seconds = 0.0;
@@ -94,9 +96,11 @@ void BM_DeviceStep(benchmark::State& state) {
         steps += per_iter;
     }
     state.counters["ns_per_step"] = 1e9 * seconds / steps;
+    state.counters["fixed_network_active"] = sim.fixed_network_active();
     report(state, seconds, steps, s.size(), sim.bytes());
 }
-BENCHMARK(BM_DeviceStep)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Arg 0: Verlet list kernel; 1: fixed contact network.
+BENCHMARK(BM_DeviceStep)->Arg(0)->Arg(1)->ArgName("fixed")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 } // namespace
 

@@ -18,7 +18,7 @@ RelaxResult relax_at_delta(Simulation& sim, const std::vector<double>& sigma0, i
         st.diameter = sigma0;
         st.diameter[static_cast<std::size_t>(grain)] *= 1.0 + delta;
     }
-    sim.resize_all(1.0); // diameters changed: invalidate list and forces
+    sim.invalidate_structure(); // diameters changed
     const FireResult fr = fire_minimize(sim, fire);
     RelaxResult r;
     r.delta = delta;

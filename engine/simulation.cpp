@@ -43,6 +43,7 @@ void Simulation::start_drive(const Drive& d) {
     if (d.grain < 0 || static_cast<std::size_t>(d.grain) >= st_.size())
         throw std::invalid_argument("drive grain " + std::to_string(d.grain) + " out of range");
     drive_ = d;
+    drive_t_ = std::numeric_limits<double>::quiet_NaN();
     drive_y_hold_ = st_.uy[d.grain];
     apply_drive_position(time_);
 }
@@ -52,23 +53,39 @@ void Simulation::stop_drive() { drive_ = Drive{}; }
 void Simulation::resize_all(double factor) {
     for (double& d : st_.diameter)
         d *= factor;
+    invalidate_structure();
+}
+
+void Simulation::invalidate_structure() {
     list_.invalidate();
     forces_current_ = false;
+    fixed_active_ = false; // rebuilt at the next advance if requested
+    fixed_fallback_step_ = -1;
+}
+
+void Simulation::use_fixed_network(bool on) {
+    fixed_requested_ = on;
+    fixed_active_ = false;
+    fixed_fallback_step_ = -1;
 }
 
 void Simulation::resize_grain(std::size_t i, double factor) {
     if (i >= st_.size())
         throw std::invalid_argument("resize grain " + std::to_string(i) + " out of range");
     st_.diameter[i] *= factor;
-    list_.invalidate();
-    forces_current_ = false;
+    invalidate_structure();
 }
 
 void Simulation::apply_drive_position(double t) {
     const std::size_t g = static_cast<std::size_t>(drive_.grain);
-    const double ph = drive_.omega * (t - drive_.t0);
-    st_.ux[g] = drive_.amplitude * std::sin(ph);
-    st_.vx[g] = drive_.amplitude * drive_.omega * std::cos(ph);
+    if (t != drive_t_) { // called twice per step at the same time: one sincos
+        const double ph = drive_.omega * (t - drive_.t0);
+        drive_sin_ = std::sin(ph);
+        drive_cos_ = std::cos(ph);
+        drive_t_ = t;
+    }
+    st_.ux[g] = drive_.amplitude * drive_sin_;
+    st_.vx[g] = drive_.amplitude * drive_.omega * drive_cos_;
     if (drive_.hold_y) {
         st_.uy[g] = drive_y_hold_;
         st_.vy[g] = 0.0;
@@ -156,6 +173,11 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
         forces_dispatch<false>(nullptr);
         forces_current_ = true;
     }
+    if (fixed_requested_ && !fixed_active_ && fixed_fallback_step_ < 0) {
+        ensure_list();
+        net_.build(st_, list_);
+        fixed_active_ = true;
+    }
     double* __restrict ux = st_.ux.data();
     double* __restrict uy = st_.uy.data();
     double* __restrict vx = st_.vx.data();
@@ -169,8 +191,8 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
     for (long s = 0; s < nsteps; ++s) {
         // Strang splitting: damp(dt/2) kick(dt/2) drift(dt) force kick(dt/2) damp(dt/2). The
         // drift also measures the largest displacement since the last list build.
-        const double* __restrict uxb = list_.ux_at_build();
-        const double* __restrict uyb = list_.uy_at_build();
+        const double* __restrict uxb = fixed_active_ ? net_.ux_at_build() : list_.ux_at_build();
+        const double* __restrict uyb = fixed_active_ ? net_.uy_at_build() : list_.uy_at_build();
         double* __restrict cd2 = chunk_d2_.data();
         exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
             double m = 0.0, sum = 0.0;
@@ -204,12 +226,21 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
             const double ddx = ux[g] - uxb[g], ddy = uy[g] - uyb[g];
             max_d2 = std::max(max_d2, ddx * ddx + ddy * ddy); // the prescribed grain moved too
         }
-        if (list_.needs_rebuild_given(max_d2))
-            list_.build(st_, exec_);
+        if (fixed_active_ && !net_.valid_for(max_d2)) { // a contact may change: Verlet list
+            fixed_active_ = false;
+            fixed_fallback_step_ = step_;
+            list_.invalidate();
+        }
+        if (fixed_active_) {
+            net_.forces<LinearSpring, Walls>(st_, law_);
+        } else {
+            if (list_.needs_rebuild_given(max_d2))
+                list_.build(st_, exec_);
 #ifndef NDEBUG
-        ensure_list(); // also checks for a missed contact
+            ensure_list(); // also checks for a missed contact
 #endif
-        evaluate_forces<LinearSpring, Walls, PX, PY, false>(st_, list_, law_, exec_, scratch_, nullptr);
+            evaluate_forces<LinearSpring, Walls, PX, PY, false>(st_, list_, law_, exec_, scratch_, nullptr);
+        }
         exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t) {
             for (std::size_t i = b; i < e; ++i) {
                 double vxi = vx[i] + hdt * im[i] * fx[i];

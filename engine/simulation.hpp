@@ -9,6 +9,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "fixed_network.hpp"
 #include "force_kernel.hpp"
 #include "model/linear_spring.hpp"
 #include "state.hpp"
@@ -57,6 +58,15 @@ class Simulation {
     void resize_all(double factor);
     void resize_grain(std::size_t i, double factor);
 
+    // Run on a fixed contact network while no contact can change (small-amplitude drive), and
+    // fall back to the Verlet list for good once one could (SPEC section 4).
+    void use_fixed_network(bool on);
+    bool fixed_network_active() const { return fixed_active_; }
+    long fixed_network_fallback_step() const { return fixed_fallback_step_; }
+    const FixedNetwork& fixed_network() const { return net_; }
+    // Diameters or reference positions changed from outside: rebuild lists and forces.
+    void invalidate_structure();
+
     // Advance n velocity-Verlet steps.
     void advance(long n);
 
@@ -103,6 +113,10 @@ class Simulation {
     double damp_dt_ = -1.0;
     Drive drive_;
     double drive_y_hold_ = 0.0;
+    double drive_t_ = 0.0, drive_sin_ = 0.0, drive_cos_ = 1.0;
+    FixedNetwork net_;
+    bool fixed_requested_ = false, fixed_active_ = false;
+    long fixed_fallback_step_ = -1;
     Exec exec_;
     std::unique_ptr<tbb::task_arena> arena_;
     VerletList list_;
