@@ -11,12 +11,10 @@
 
 namespace grains {
 
-namespace {
-std::mutex& fftw_planner_mutex() { // FFTW's planner is not thread-safe
+std::mutex& fftw_planner_mutex() { // FFTW's planner is not thread-safe: one lock for all plans
     static std::mutex m;
     return m;
 }
-} // namespace
 
 VacfSpectrum vacf_spectrum(const std::vector<std::vector<double>>& samples, double dt_sample,
                            std::size_t max_lag) {

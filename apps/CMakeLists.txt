@@ -3,7 +3,8 @@ file(READ ${PROJECT_SOURCE_DIR}/scenes/device.toml GRAINS_DEVICE_TOML)
 configure_file(scene_device.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/scene_device.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/device.toml)
 
-add_library(grains_app STATIC scene.cpp output.cpp device_setup.cpp measure_spectrum.cpp measure_vacf.cpp sweep.cpp)
+add_library(grains_app STATIC scene.cpp output.cpp device_setup.cpp measure_spectrum.cpp measure_vacf.cpp measure_gain.cpp
+  sweep.cpp)
 target_include_directories(grains_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(grains_app PUBLIC GRAINS_VERSION="${PROJECT_VERSION}"
                            GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -11,6 +12,6 @@ target_link_libraries(grains_app PUBLIC grains_engine grains_analysis tomlpluspl
                       nlohmann_json::nlohmann_json PRIVATE grains_warnings)
 
 add_executable(grains main.cpp cmd_info.cpp cmd_run.cpp cmd_spectrum.cpp cmd_sweep.cpp
-  cmd_vacf.cpp cmd_figure.cpp)
+  cmd_vacf.cpp cmd_figure.cpp cmd_gain.cpp)
 target_link_libraries(grains PRIVATE grains_app CLI11::CLI11 grains_warnings)
 set_target_properties(grains PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -28,6 +28,9 @@ int main(int argc, char** argv) {
     sweep->add_option("--over", w.over, "dotted scene key to vary, e.g. masses.ratio")->required();
     sweep->add_option("--values", w.values, "1,2,3 or start:stop:n[:log]")->required();
     sweep->add_option("--measure", w.measure, "what each point measures")->check(CLI::IsMember({"spectrum"}));
+    CLI::App* gain = app.add_subcommand("gain", "gain G(omega0) = |F1|/|F3| (and on/off ratio with gain.p_off)");
+    std::string method;
+    gain->add_option("--method", method, "md (default) or linear")->check(CLI::IsMember({"md", "linear"}));
     CLI::App* vacf = app.add_subcommand("vacf", "velocity-autocorrelation spectra D(omega) vs K0/N");
     CLI::App* figure = app.add_subcommand("figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
     std::string figure_name;
@@ -35,7 +38,7 @@ int main(int argc, char** argv) {
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
     figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR");
     figure->add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
-    for (CLI::App* c : {info, run, spectrum, sweep, vacf})
+    for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain})
         add_common(c);
     CLI11_PARSE(app, argc, argv);
     try {
@@ -47,6 +50,8 @@ int main(int argc, char** argv) {
             return grains::cmd_spectrum(o);
         if (sweep->parsed())
             return grains::cmd_sweep(o, w);
+        if (gain->parsed())
+            return grains::cmd_gain(o, method);
         if (vacf->parsed())
             return grains::cmd_vacf(o);
         if (figure->parsed())

@@ -27,4 +27,14 @@ struct VacfData {
 nlohmann::json measure_vacf(const Scene& sc, const Snapshot& relaxed, const Spectrum& modes,
                             double dt, double k0_per_n, VacfData* data = nullptr);
 
+struct GainData {
+    std::vector<double> u1, u3; // x-displacements of ports 1 and 3 (when gain.record)
+    double delta = 0.0;
+};
+
+// Gain G(omega0) = |F1(omega0)| / |F3(omega0)| of the relaxed scene (MD or linear response, as
+// gain.method says), with error estimate, wall time and contact-breaking amplitude.
+nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data = nullptr,
+                            bool progress = false);
+
 } // namespace grains

@@ -372,6 +372,15 @@ Scene parse_scene(const std::string& text, const std::string& source,
     if (sc.analysis.method == "partial" && !(sc.analysis.target_omega > 0.0))
         rd.fail("analysis.target_omega", "must be > 0 for analysis.method = \"partial\"");
 
+    sc.gain.method = rd.string("gain.method", "md", {"md", "linear"});
+    sc.gain.periods = rd.positive("gain.periods", 5.9e4);
+    sc.gain.sample_every = rd.integer("gain.sample_every", 1);
+    if (sc.gain.sample_every < 1)
+        rd.fail("gain.sample_every", "must be >= 1");
+    sc.gain.fixed_network = rd.boolean("gain.fixed_network", true);
+    sc.gain.record = rd.boolean("gain.record", false);
+    sc.gain.p_off = rd.non_negative("gain.p_off", 0.0);
+
     sc.vacf.k0_per_n = rd.numbers("vacf.k0_per_n");
     for (double k : sc.vacf.k0_per_n)
         if (!(k > 0.0))
@@ -477,8 +486,13 @@ TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
     c.dt = sc.dynamics.dt_safety * e.dt_limit;
     if (b > 0.0)
         c.dt = std::min(c.dt, 0.5 * mmin / b);
-    if (sc.drive.enabled)
-        c.dt = std::min(c.dt, 2.0 * M_PI / (sc.drive.omega * sc.dynamics.steps_per_period));
+    if (sc.drive.enabled) {
+        // A whole number of steps per drive period, so omega0 falls on a DFT bin.
+        const double period = 2.0 * M_PI / sc.drive.omega;
+        const double k = std::max(static_cast<double>(sc.dynamics.steps_per_period),
+                                  std::ceil(period / c.dt));
+        c.dt = period / k;
+    }
     return c;
 }
 

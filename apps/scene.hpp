@@ -70,6 +70,15 @@ struct Scene {
         int partial_modes = 20;
     } analysis;
 
+    struct GainSpec {
+        std::string method = "md"; // "md" or "linear" (SPEC section 10)
+        double periods = 5.9e4;    // omega0 T / 2 pi (paper Appendix A)
+        long sample_every = 1;     // Delta = sample_every * dt
+        bool fixed_network = true; // fixed contact list while no contact can change
+        bool record = false;       // keep the whole signals (FFTW spectra, plots)
+        double p_off = 0.0;        // > 0: also measure the off state and the on/off ratio
+    } gain;
+
     struct Vacf {
         std::vector<double> k0_per_n; // kinetic energies per grain to sweep
         double duration = 200.0;      // constant-energy MD time per point

@@ -256,6 +256,8 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
         if (drive)
             apply_drive_position(time_);
         ++step_;
+        if (sampler_every_ > 0 && step_ % sampler_every_ == 0)
+            sampler_(*this);
     }
 }
 

@@ -4,6 +4,7 @@
 // features (walls, periodicity, damping) from a small dispatch table, so a scene without walls
 // or damping runs a loop without their code (SPEC section 5).
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -67,6 +68,13 @@ class Simulation {
     // Diameters or reference positions changed from outside: rebuild lists and forces.
     void invalidate_structure();
 
+    // A sampler runs inside the step loop after every `every`-th step (step index divisible by
+    // it), for per-step recording without leaving the loop; every = 0 removes it.
+    void set_sampler(long every, std::function<void(Simulation&)> f) {
+        sampler_every_ = every;
+        sampler_ = std::move(f);
+    }
+
     // Advance n velocity-Verlet steps.
     void advance(long n);
 
@@ -115,6 +123,8 @@ class Simulation {
     double drive_y_hold_ = 0.0;
     double drive_t_ = 0.0, drive_sin_ = 0.0, drive_cos_ = 1.0;
     FixedNetwork net_;
+    long sampler_every_ = 0;
+    std::function<void(Simulation&)> sampler_;
     bool fixed_requested_ = false, fixed_active_ = false;
     long fixed_fallback_step_ = -1;
     Exec exec_;
