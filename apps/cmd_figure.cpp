@@ -100,6 +100,26 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         return figure_spectra(o, t, base, name);
     if (base.figure.kind == "sweep")
         return sweep_spectra(o, SweepOptions{base.figure.over, base.figure.values, "spectrum"}, extra);
+    if (base.figure.kind == "gain_sweep") {
+        // One gain sweep per variant (curve), e.g. G vs p at three drive frequencies.
+        const auto vars = base.figure.variants.empty() ? std::vector<std::vector<std::string>>{{}}
+                                                       : base.figure.variants;
+        for (std::size_t i = 0; i < vars.size(); ++i) {
+            CommonOptions op = o;
+            op.sets.insert(op.sets.end(), vars[i].begin(), vars[i].end());
+            op.out = (std::filesystem::path(o.out) / ("curve" + std::to_string(i))).string();
+            nlohmann::json ex = extra;
+            ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
+            sweep_gains(op, SweepOptions{base.figure.over, base.figure.values, "gain"}, ex);
+        }
+        nlohmann::json summary = extra;
+        summary["labels"] = base.figure.labels;
+        summary["curves"] = vars.size();
+        summary["over"] = base.figure.over;
+        write_json(o.out + "/summary.json", summary);
+        plot("gain_curves", o.out);
+        return 0;
+    }
     if (base.figure.kind == "vacf")
         return vacf_sweep(o, extra);
     if (base.figure.kind == "parts") {

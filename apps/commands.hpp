@@ -29,6 +29,7 @@ int cmd_figure(const CommonOptions& o, const std::string& name);
 
 // Shared cores of the commands above; `extra` is merged into summary.json (title, png name).
 int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
+int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra);
 
 // The scene's TOML text and the name errors use for it (the built-in device when none given).

@@ -391,7 +391,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
         rd.fail("vacf.sample_every", "must be >= 1");
     sc.vacf.seed = rd.integer("vacf.seed", 1);
 
-    sc.figure.kind = rd.string("figure.kind", "", {"", "spectra", "sweep", "vacf", "parts"});
+    sc.figure.kind = rd.string("figure.kind", "", {"", "spectra", "sweep", "gain_sweep", "vacf", "parts"});
     sc.figure.variants = rd.string_lists("figure.variants");
     sc.figure.labels = rd.strings("figure.labels");
     sc.figure.over = rd.string("figure.over", "");

@@ -103,7 +103,50 @@ def vacf(d):
     save(fig, d, "vacf.png")
 
 
-KINDS = {"spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf}
+def _gain_axes(ax, data, label, marker="o-"):
+    x = [r["value"] for r in data]
+    ax.errorbar(x, [r["gain"] for r in data], yerr=[r["error_estimate"] for r in data], fmt=marker,
+                ms=4, capsize=2, label=label)
+
+
+def gain_sweep(d):
+    s = summary(d)
+    data = rows(os.path.join(d, "sweep.csv"))
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    _gain_axes(ax, data, f"{s.get('method', 'md')}")
+    ax.plot([r["value"] for r in data], [r["gain_linear"] for r in data], "k--", lw=0.8, label="linear response")
+    ax.set_yscale("log")
+    x = [r["value"] for r in data]
+    if min(x) > 0 and max(x) / min(x) > 50:
+        ax.set_xscale("log")
+    ax.set_xlabel(s["over"])
+    ax.set_ylabel(r"$G(\omega_0)$")
+    ax.legend(fontsize=8)
+    ax.set_title(s.get("title", ""), fontsize=9)
+    save(fig, d, s.get("png", "gain_sweep.png") if "label" not in s else "gain_sweep.png")
+
+
+def gain_curves(d):
+    s = summary(d)
+    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    marks = ["^-", "x-", "o-", "s-"]
+    for i in range(s["curves"]):
+        data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
+        lab = s["labels"][i] if i < len(s["labels"]) else ""
+        _gain_axes(ax, data, lab, marks[i % 4])
+    ax.set_yscale("log")
+    x = [r["value"] for r in rows(os.path.join(d, "curve0", "sweep.csv"))]
+    if min(x) > 0 and max(x) / min(x) > 50:
+        ax.set_xscale("log")
+    ax.set_xlabel(s["over"])
+    ax.set_ylabel(r"$G(\omega_0)$")
+    ax.legend(fontsize=8)
+    ax.set_title(s.get("title", ""), fontsize=9)
+    save(fig, d, s.get("png", "gain_curves.png"))
+
+
+KINDS = {"spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+         "gain_sweep": gain_sweep, "gain_curves": gain_curves}
 
 if __name__ == "__main__":
     if len(sys.argv) != 3 or sys.argv[1] not in KINDS:
