@@ -1,7 +1,7 @@
 #pragma once
-// Modes around a target frequency for large systems (SPEC section 9): Spectra shift-and-invert
-// on the sparse mass-weighted dynamical matrix; enough to find the band edges around a chosen
-// frequency and the gap that contains it, for N up to 1e5.
+// Modes around a target frequency for large systems (SPEC section 9): the band edges around a
+// chosen frequency (inertia counts of a sparse LDL^T, bisection) refined and completed by Spectra
+// shift-and-invert on the sparse mass-weighted dynamical matrix, for N up to 1e5.
 #include <vector>
 
 #include "band_gap.hpp"
@@ -16,6 +16,7 @@ struct PartialSpectrum {
     double max_residual = 0.0; // max ||D e - lambda e|| / |lambda|
     double wall_seconds = 0.0;
     int iterations = 0;
+    long modes_below_target = 0; // from the inertia of D - omega_target^2 I
     bool converged = false;
 };
 

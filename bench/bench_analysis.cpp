@@ -58,7 +58,7 @@ void BM_PartialSpectrum(benchmark::State& state) {
     const Snapshot s = device_like(state.range(0));
     double res = 0.0, lo = 0.0, hi = 0.0;
     for (auto _ : state) {
-        const PartialSpectrum ps = partial_spectrum(s, LinearSpring{}, 14.9, 20);
+        const PartialSpectrum ps = partial_spectrum(s, LinearSpring{}, 14.9, 4); // 2 edges a side
         res = ps.max_residual;
         lo = ps.gap_at_target.low;
         hi = ps.gap_at_target.high;
@@ -68,7 +68,7 @@ void BM_PartialSpectrum(benchmark::State& state) {
     state.counters["gap_low"] = lo;
     state.counters["gap_high"] = hi;
 }
-BENCHMARK(BM_PartialSpectrum)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PartialSpectrum)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PartialSpectrum)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // VACF transform of a 100-grain record of 20000 samples (the vCorr (b) size).

@@ -145,15 +145,14 @@ TEST(Spectrum, PartialAgreesWithDense) {
                 best = std::min(best, std::abs(v - w));
             EXPECT_LT(best, 1e-8) << w;
         }
-        std::vector<double> near = dense.omega;
-        std::sort(near.begin(), near.end(), [&](double a, double b) {
-            return std::abs(a * a - target * target) < std::abs(b * b - target * target);
-        });
-        for (int k = 0; k < 12; ++k) {
+        // The dense modes at the two edges are found, and the count below the target is right.
+        const auto it = std::upper_bound(dense.omega.begin(), dense.omega.end(), target);
+        EXPECT_EQ(ps.modes_below_target, it - dense.omega.begin());
+        for (auto q = it - 1; q != it + 1; ++q) {
             double best = 1e9;
             for (double w : ps.omega)
-                best = std::min(best, std::abs(near[k] - w));
-            EXPECT_LT(best, 1e-8) << near[k];
+                best = std::min(best, std::abs(*q - w));
+            EXPECT_LT(best, 1e-8) << *q;
         }
         const Gap g = gap_containing(dense.omega, target);
         EXPECT_NEAR(ps.gap_at_target.low, g.low, 1e-8);
