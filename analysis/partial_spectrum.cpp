@@ -81,9 +81,11 @@ PartialSpectrum partial_spectrum(const Snapshot& s, const LinearSpring& law, dou
                                 [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); }),
                     out.omega.end());
     out.gap_at_target = gap_containing(out.omega, omega_target);
-    // The edges themselves from the inertia counts (exact to the bisection tolerance).
-    out.gap_at_target.low = k > 0 ? std::sqrt(std::max(0.0, lam_lo)) : 0.0;
-    out.gap_at_target.high = std::sqrt(lam_hi);
+    // Edges are the refined modes; the inertia values stand in only where none was found.
+    if (out.gap_at_target.width() == 0.0) {
+        out.gap_at_target.low = k > 0 ? std::sqrt(std::max(0.0, lam_lo)) : 0.0;
+        out.gap_at_target.high = std::sqrt(lam_hi);
+    }
     out.modes_below_target = k;
     out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
