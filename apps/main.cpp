@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
     CLI::App* gain = app.add_subcommand("gain", "gain G(omega0) = |F1|/|F3| (and on/off ratio with gain.p_off)");
     std::string method;
     gain->add_option("--method", method, "md (default) or linear")->check(CLI::IsMember({"md", "linear"}));
+    CLI::App* sw = app.add_subcommand("switch", "F1(omega0) over time while switching between p_on and gain.p_off");
     CLI::App* vacf = app.add_subcommand("vacf", "velocity-autocorrelation spectra D(omega) vs K0/N");
     CLI::App* figure = app.add_subcommand("figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
     std::string figure_name;
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
     figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR");
     figure->add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
-    for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain})
+    for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw})
         add_common(c);
     CLI11_PARSE(app, argc, argv);
     try {
@@ -52,6 +53,8 @@ int main(int argc, char** argv) {
             return grains::cmd_sweep(o, w);
         if (gain->parsed())
             return grains::cmd_gain(o, method);
+        if (sw->parsed())
+            return grains::cmd_switch(o);
         if (vacf->parsed())
             return grains::cmd_vacf(o);
         if (figure->parsed())

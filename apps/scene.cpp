@@ -381,6 +381,16 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.gain.record = rd.boolean("gain.record", false);
     sc.gain.p_off = rd.non_negative("gain.p_off", 0.0);
 
+    sc.switching.mode = rd.string("switch.mode", "step", {"step", "square"});
+    sc.switching.before_periods = rd.positive("switch.before_periods", 2000);
+    sc.switching.after_periods = rd.positive("switch.after_periods", 3000);
+    sc.switching.half_periods = rd.positive("switch.half_periods", 1000);
+    sc.switching.cycles = static_cast<int>(rd.integer("switch.cycles", 3));
+    sc.switching.window_periods = rd.positive("switch.window_periods", 10);
+    sc.switching.hop_periods = rd.positive("switch.hop_periods", 2);
+    if (sc.switching.cycles < 1)
+        rd.fail("switch.cycles", "must be >= 1");
+
     sc.vacf.k0_per_n = rd.numbers("vacf.k0_per_n");
     for (double k : sc.vacf.k0_per_n)
         if (!(k > 0.0))

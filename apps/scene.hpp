@@ -79,6 +79,16 @@ struct Scene {
         double p_off = 0.0;        // > 0: also measure the off state and the on/off ratio
     } gain;
 
+    struct SwitchSpec {
+        std::string mode = "step";   // "step": on->off and off->on at t*; "square": square wave
+        double before_periods = 2000; // drive periods before the (first) switch
+        double after_periods = 3000;  // step: periods after t*
+        double half_periods = 1000;   // square: Delta t in drive periods
+        int cycles = 3;               // square: on/off cycles
+        double window_periods = 10;   // sliding DFT window
+        double hop_periods = 2;
+    } switching;
+
     struct Vacf {
         std::vector<double> k0_per_n; // kinetic energies per grain to sweep
         double duration = 200.0;      // constant-energy MD time per point

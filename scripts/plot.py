@@ -145,7 +145,33 @@ def gain_curves(d):
     save(fig, d, s.get("png", "gain_curves.png"))
 
 
-KINDS = {"spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+def switch(d):
+    s = summary(d)
+    data = rows(os.path.join(d, "switch.csv"))
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    if s["mode"] == "step":
+        t = [r["t_minus_tstar_periods"] for r in data]
+        ax.plot(t, [r["F1_on_to_off"] for r in data], "o", ms=2, mfc="none", label="on -> off")
+        ax.plot(t, [r["F1_off_to_on"] for r in data], "x", ms=2, label="off -> on")
+        if s.get("F1_on") and s.get("F1_off"):
+            ax.axhline(math.sqrt(s["F1_on"] * s["F1_off"]), ls=":", c="gray")
+        ax.set_xlabel(r"$\omega_0 (t - t^*) / 2\pi$")
+        ax.set_title(f"b = {s['damping']:g}: $\\omega_0 t_s/2\\pi$ = {s['t_s1_periods']:.3g} (on->off), "
+                     f"{s['t_s2_periods']:.3g} (off->on)", fontsize=9)
+        ax.legend(fontsize=8)
+    else:
+        t = [r["t_over_dt"] for r in data]
+        ax.plot(t, [r["F1"] for r in data], "o", ms=2, mfc="none")
+        ax2 = ax.twinx()
+        ax2.plot(t, [s["p_on"] if r["on"] > 0.5 else s["p_off"] for r in data], "--", c="C1")
+        ax2.set_ylabel("p")
+        ax.set_xlabel(r"$t / \Delta t$")
+    ax.set_yscale("log")
+    ax.set_ylabel(r"$|F_1(\omega_0)|$ per sample (window)")
+    save(fig, d, s.get("png", "switch.png"))
+
+
+KINDS = {"switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
          "gain_sweep": gain_sweep, "gain_curves": gain_curves}
 
 if __name__ == "__main__":

@@ -1,0 +1,180 @@
+// grains switch: F1(omega0) over sliding windows while the pressure is switched by resizing all
+// grains (or the control grain) at fixed box (paper Figs. AllPart_switch, AllPart_switch_CB_1):
+// step switching on->off and off->on at t*, or a square wave of half-period Delta t.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "commands.hpp"
+#include "events.hpp"
+#include "measure.hpp"
+#include "output.hpp"
+#include "switching.hpp"
+
+namespace grains {
+
+namespace {
+
+struct SwitchRun {
+    WindowedAmplitude f1;
+    std::vector<std::pair<double, int>> state_changes; // (time, 1 = on, 0 = off)
+    double wall_seconds = 0.0;
+    bool contacts_changed = false;
+};
+
+// Drives the prepared scene `from` and resizes its grains to the other state's sizes at the
+// switch times (a resize protocol on the event queue).
+SwitchRun run_switching(const Scene& sc, PreparedScene& from, const std::vector<double>& sizes_other,
+                        bool starts_on, const std::vector<double>& switch_periods, double total_periods) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Simulation& sim = *from.sim;
+    const Ports ports = sim.state().ports;
+    const double w0 = sc.drive.omega, period = 2.0 * M_PI / w0, dt = sim.dt();
+    const long spp = std::lround(period / dt), every = sc.gain.sample_every;
+    sim.set_damping(sc.dynamics.damping);
+    sim.use_fixed_network(sc.gain.fixed_network);
+    std::vector<double> sizes[2] = {sim.state().diameter, sizes_other};
+    std::vector<double> u1;
+    const long start = sim.step_index();
+    sim.set_sampler(every, [&](Simulation& s) {
+        if ((s.step_index() - start) % every == 0)
+            u1.push_back(s.state().ux[ports.output]);
+    });
+    SwitchRun out;
+    EventQueue q;
+    int which = 0;
+    for (double sp : switch_periods)
+        q.schedule({start + std::lround(sp * spp), EventKind::resize, 0, [&](Simulation& s) {
+                        which = 1 - which;
+                        s.state().diameter = sizes[which];
+                        s.invalidate_structure();
+                        if (s.fixed_network_fallback_step() >= 0)
+                            out.contacts_changed = true;
+                        const bool on = (which == 0) == starts_on;
+                        out.state_changes.push_back({s.time(), on ? 1 : 0});
+                    }});
+    q.schedule({start + std::lround(total_periods * spp), EventKind::stop, 0, nullptr});
+    sim.start_drive(Drive{ports.input, sc.drive.amplitude, w0, sim.time(), sc.drive.hold_y});
+    u1.push_back(0.0);
+    run_events(sim, q);
+    sim.set_sampler(0, nullptr);
+    out.contacts_changed = out.contacts_changed || sim.fixed_network_fallback_step() >= 0;
+    const std::size_t window = static_cast<std::size_t>(std::lround(sc.switching.window_periods * spp / every));
+    const std::size_t hop = static_cast<std::size_t>(std::max(1L, std::lround(sc.switching.hop_periods * spp / every)));
+    out.f1 = sliding_window_amplitude(u1, dt * every, 0.0, w0, window, hop);
+    out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+double mean_between(const WindowedAmplitude& a, double t_lo, double t_hi) {
+    double s = 0.0;
+    int n = 0;
+    for (std::size_t k = 0; k < a.f.size(); ++k)
+        if (a.t_end[k] > t_lo && a.t_end[k] <= t_hi) {
+            s += std::log(a.f[k]);
+            ++n;
+        }
+    return n ? std::exp(s / n) : 0.0;
+}
+
+} // namespace
+
+int cmd_switch(const CommonOptions& o) {
+    const SceneText t = read_scene_text(o);
+    const Scene on = parse_scene(t.text, t.source, o.sets);
+    if (!(on.gain.p_off > 0.0))
+        throw SceneError(t.source + ": key 'gain.p_off' must give the off-state pressure to switch to");
+    if (!on.drive.enabled)
+        throw SceneError(t.source + ": key 'drive.enabled' must be true to switch a driven device");
+    std::ostringstream s;
+    s.precision(17);
+    s << "pressure.target=" << on.gain.p_off;
+    std::vector<std::string> off_sets = o.sets;
+    off_sets.push_back(s.str());
+    const Scene off = parse_scene(t.text, t.source, off_sets);
+    const auto t0 = std::chrono::steady_clock::now();
+    const double w0 = on.drive.omega, period = 2.0 * M_PI / w0;
+    const auto& sw = on.switching;
+    std::vector<double> switches;
+    double total = 0.0;
+    if (sw.mode == "step") {
+        switches = {sw.before_periods};
+        total = sw.before_periods + sw.after_periods;
+    } else {
+        for (int c = 0; c < 2 * sw.cycles; ++c)
+            switches.push_back(sw.before_periods + c * sw.half_periods);
+        total = sw.before_periods + 2 * sw.cycles * sw.half_periods;
+    }
+    // Relax both states first (their sizes are what the switch swaps), then run in parallel.
+    PreparedScene p_on = prepare_scene(on, 1), p_off = prepare_scene(off, 1);
+    const std::vector<double> size_on = p_on.sim->state().diameter, size_off = p_off.sim->state().diameter;
+    const std::size_t n_runs = sw.mode == "step" ? 2 : 1;
+    std::vector<SwitchRun> runs(n_runs);
+    Progress bar("switch", static_cast<double>(n_runs), true);
+    tbb::task_arena arena(o.threads);
+    arena.execute([&] {
+        tbb::parallel_for(std::size_t(0), n_runs, [&](std::size_t i) {
+            runs[i] = i == 0 ? run_switching(on, p_on, size_off, true, switches, total)
+                             : run_switching(off, p_off, size_on, false, switches, total);
+        });
+    });
+    bar.finish();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double t_star = sw.before_periods * period;
+    nlohmann::json summary = {{"version", GRAINS_VERSION}, {"mode", sw.mode}, {"omega0", w0},
+                              {"p_on", on.pressure.target}, {"p_off", on.gain.p_off},
+                              {"damping", on.dynamics.damping}, {"amplitude", on.drive.amplitude},
+                              {"window_periods", sw.window_periods}, {"wall_seconds", wall},
+                              {"scene", toml_to_json(on.resolved)}};
+    std::vector<std::vector<double>> rows;
+    if (sw.mode == "step") {
+        // Steady values: before t* (after a settling quarter) and over the last fifth.
+        const double settle = 0.25 * t_star, end = total * period;
+        const double f_on = mean_between(runs[0].f1, settle, t_star);
+        const double f_off = mean_between(runs[1].f1, settle, t_star);
+        const double f_on_end = mean_between(runs[1].f1, end - 0.2 * sw.after_periods * period, end);
+        const double f_off_end = mean_between(runs[0].f1, end - 0.2 * sw.after_periods * period, end);
+        const double ts1 = switching_time(runs[0].f1, t_star, f_on, f_off);
+        const double ts2 = switching_time(runs[1].f1, t_star, f_on, f_off);
+        summary["F1_on"] = f_on;
+        summary["F1_off"] = f_off;
+        summary["F1_on_after_switch"] = f_on_end; // reached after off->on: a check on the steady state
+        summary["F1_off_after_switch"] = f_off_end;
+        summary["gain_ratio_windows"] = f_on / f_off;
+        summary["t_s1_periods"] = ts1 > 0 ? ts1 / period : -1.0; // omega0 t_s / 2 pi
+        summary["t_s2_periods"] = ts2 > 0 ? ts2 / period : -1.0;
+        summary["contacts_changed_on_to_off"] = runs[0].contacts_changed;
+        summary["contacts_changed_off_to_on"] = runs[1].contacts_changed;
+        for (std::size_t k = 0; k < std::min(runs[0].f1.f.size(), runs[1].f1.f.size()); ++k)
+            rows.push_back({(runs[0].f1.t_end[k] - t_star) / period, runs[0].f1.f[k], runs[1].f1.f[k]});
+        std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off %.4g, off->on %.4g; %.1f s\n",
+                    on.dynamics.damping, f_on, f_off, f_on / f_off, summary["t_s1_periods"].get<double>(),
+                    summary["t_s2_periods"].get<double>(), wall);
+    } else {
+        for (std::size_t k = 0; k < runs[0].f1.f.size(); ++k) {
+            const double tt = runs[0].f1.t_end[k];
+            int st = 1;
+            for (const auto& [tc, on_state] : runs[0].state_changes)
+                if (tc <= tt)
+                    st = on_state;
+            rows.push_back({(tt - t_star) / (sw.half_periods * period), runs[0].f1.f[k], static_cast<double>(st)});
+        }
+        std::printf("square wave: Delta t = %g periods, %d cycles; %zu windows; %.1f s\n", sw.half_periods,
+                    sw.cycles, rows.size(), wall);
+    }
+    if (!o.out.empty()) {
+        make_out_dir(o.out);
+        write_csv(o.out + "/switch.csv",
+                  sw.mode == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on" : "t_over_dt,F1,on",
+                  rows);
+        write_json(o.out + "/summary.json", summary);
+        plot("switch", o.out);
+    }
+    return 0;
+}
+
+} // namespace grains
