@@ -12,6 +12,7 @@ target_link_libraries(grains_app PUBLIC grains_engine grains_analysis tomlpluspl
                       nlohmann_json::nlohmann_json PRIVATE grains_warnings)
 
 add_executable(grains main.cpp cmd_info.cpp cmd_run.cpp cmd_spectrum.cpp cmd_sweep.cpp
-  cmd_vacf.cpp cmd_figure.cpp cmd_gain.cpp cmd_switch.cpp)
+  cmd_vacf.cpp cmd_figure.cpp cmd_gain.cpp cmd_switch.cpp
+  cmd_convergence.cpp)
 target_link_libraries(grains PRIVATE grains_app CLI11::CLI11 grains_warnings)
 set_target_properties(grains PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -120,6 +120,13 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         plot("gain_curves", o.out);
         return 0;
     }
+    if (base.figure.kind == "gain") {
+        cmd_gain(o, "");
+        plot("fourier", o.out);
+        return 0;
+    }
+    if (base.figure.kind == "switch")
+        return cmd_switch(o);
     if (base.figure.kind == "vacf")
         return vacf_sweep(o, extra);
     if (base.figure.kind == "parts") {

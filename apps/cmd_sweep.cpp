@@ -103,7 +103,9 @@ int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann:
             const double gw = r.value("gap_width", 0.0);
             rows.push_back({pt.value, r["pressure"].get<double>(), om.back(), gw,
                             r.value("gap_low", 0.0), r.value("gap_high", 0.0),
-                            r.value("target_in_gap", false) ? 1.0 : 0.0});
+                            r.value("target_in_gap", false) ? 1.0 : 0.0,
+                            r["n_contacts"].get<double>(), r.value("control_grain_contacts", -1.0),
+                            r.value("pressure_before_control", r["pressure"].get<double>())});
             std::printf("%-14.6g %-12.6g %-10.5g %-10.5g %-10.5g %-10.5g\n", pt.value,
                         r["pressure"].get<double>(), om.back(), gw, r.value("gap_low", 0.0),
                         r.value("gap_high", 0.0));
@@ -115,7 +117,9 @@ int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann:
     if (!o.out.empty()) {
         make_out_dir(o.out);
         write_csv(o.out + "/sweep.csv",
-                  "value,pressure,omega_max,gap_width,gap_low,gap_high,target_in_gap", rows);
+                  "value,pressure,omega_max,gap_width,gap_low,gap_high,target_in_gap,n_contacts,"
+                  "control_grain_contacts,pressure_before_control",
+                  rows);
         write_csv(o.out + "/spectra.csv", "value,k,omega", all);
         write_json(o.out + "/summary.json", summary);
         plot("sweep", o.out);

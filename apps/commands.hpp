@@ -26,6 +26,7 @@ int cmd_sweep(const CommonOptions& o, const SweepOptions& w);
 int cmd_vacf(const CommonOptions& o);
 int cmd_gain(const CommonOptions& o, const std::string& method);
 int cmd_switch(const CommonOptions& o);
+int cmd_convergence(const CommonOptions& o);
 int cmd_figure(const CommonOptions& o, const std::string& name);
 
 // Shared cores of the commands above; `extra` is merged into summary.json (title, png name).

@@ -29,6 +29,13 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     } else {
         fire_minimize(sim);
     }
+    if (sc.pressure.control_delta != 0.0) { // single-grain control on top of the target pressure
+        const std::vector<double> sigma = sim.state().diameter;
+        const RelaxResult r = relax_at_delta(sim, sigma, p.lattice.ports.control, sc.pressure.control_delta,
+                                             sc.pressure.include_walls, FireParams{});
+        p.control_pressure_before = p.relax.pressure;
+        p.relax.pressure = r.pressure;
+    }
     sim.state().rebase(); // the relaxed packing is the reference for every displacement
     sim.invalidate_structure();
     const Snapshot relaxed = sim.state().snapshot();
@@ -99,6 +106,16 @@ nlohmann::json describe(const Scene& sc, const PreparedScene& p) {
                   {"input", p.lattice.ports.input}};
     j["setup_seconds"] = p.setup_seconds;
     j["lattice_contacts"] = p.lattice_contacts;
+    if (sc.pressure.control_delta != 0.0) {
+        j["control_delta"] = sc.pressure.control_delta;
+        j["pressure_before_control"] = p.control_pressure_before;
+        std::size_t cc = 0;
+        const Snapshot s = p.sim->state().snapshot();
+        for_each_pair_contact(s, [&](const PairContact& c) {
+            cc += (static_cast<int>(c.i) == s.ports.control || static_cast<int>(c.j) == s.ports.control);
+        });
+        j["control_grain_contacts"] = cc;
+    }
     j["network_intact"] = p.network_intact;
     if (p.stability_checked)
         j["lambda_min_nonzero"] = p.lambda_min;

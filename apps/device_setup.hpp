@@ -21,6 +21,7 @@ struct PreparedScene {
     bool network_intact = true;       // the relaxed packing kept the lattice's contacts
     bool stability_checked = false;   // dense Hessian spectrum computed (N <= 2000)
     double lambda_min = 0.0;          // lowest non-zero eigenvalue of the dynamical matrix
+    double control_pressure_before = 0.0; // pressure before the control grain was resized
     std::string warning;              // what the user must know about this packing
     double setup_seconds = 0.0;
     std::unique_ptr<Simulation> sim; // relaxed, rebased, forces current, drive off

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     std::string method;
     gain->add_option("--method", method, "md (default) or linear")->check(CLI::IsMember({"md", "linear"}));
     CLI::App* sw = app.add_subcommand("switch", "F1(omega0) over time while switching between p_on and gain.p_off");
+    CLI::App* conv = app.add_subcommand("convergence", "gain error against run time: T, Delta and dt (FFT_TimeDepend, FFT_DeltaDepend)");
     CLI::App* vacf = app.add_subcommand("vacf", "velocity-autocorrelation spectra D(omega) vs K0/N");
     CLI::App* figure = app.add_subcommand("figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
     std::string figure_name;
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
     figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR");
     figure->add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
-    for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw})
+    for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw, conv})
         add_common(c);
     CLI11_PARSE(app, argc, argv);
     try {
@@ -55,6 +56,8 @@ int main(int argc, char** argv) {
             return grains::cmd_gain(o, method);
         if (sw->parsed())
             return grains::cmd_switch(o);
+        if (conv->parsed())
+            return grains::cmd_convergence(o);
         if (vacf->parsed())
             return grains::cmd_vacf(o);
         if (figure->parsed())

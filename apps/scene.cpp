@@ -331,6 +331,9 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.pressure.target = rd.non_negative("pressure.target", 0.0);
     sc.pressure.include_walls = rd.boolean("pressure.include_walls", true);
     sc.pressure.control = rd.string("pressure.control", "all", {"all", "single"});
+    sc.pressure.control_delta = rd.number("pressure.control_delta", 0.0);
+    if (!(sc.pressure.control_delta > -0.5 && sc.pressure.control_delta < 0.5))
+        rd.fail("pressure.control_delta", "must lie in (-0.5, 0.5)");
 
     sc.dynamics.dt = rd.non_negative("dynamics.dt", 0.0);
     sc.dynamics.dt_safety = rd.positive("dynamics.dt_safety", 0.1);
@@ -401,7 +404,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
         rd.fail("vacf.sample_every", "must be >= 1");
     sc.vacf.seed = rd.integer("vacf.seed", 1);
 
-    sc.figure.kind = rd.string("figure.kind", "", {"", "spectra", "sweep", "gain_sweep", "vacf", "parts"});
+    sc.figure.kind = rd.string("figure.kind", "", {"", "spectra", "sweep", "gain_sweep", "gain", "switch", "vacf", "parts"});
     sc.figure.variants = rd.string_lists("figure.variants");
     sc.figure.labels = rd.strings("figure.labels");
     sc.figure.over = rd.string("figure.over", "");

@@ -39,6 +39,7 @@ struct Scene {
         double target = 0.0; // 0: leave the lattice at contact
         bool include_walls = true;
         std::string control = "all"; // "all" or "single" (port 2)
+        double control_delta = 0.0;  // then resize port 2 alone by this Delta sigma/sigma and relax
     } pressure;
 
     struct Dynamics {

@@ -68,9 +68,48 @@ def spectra(d):
     save(fig, d, s.get("png", "spectra.png"))
 
 
+def dpdr(d, s, data):
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    x = [-r["value"] for r in data]
+    y = [(r["pressure_before_control"] - r["pressure"]) / r["pressure_before_control"] for r in data]
+    ax.plot(x, y, "o-", ms=4)
+    full = max(r["control_grain_contacts"] for r in data)
+    lost = [-r["value"] for r in data if r["control_grain_contacts"] < full]
+    if lost:
+        ax.axvline(min(lost), ls="--", c="gray", label="control grain loses a contact")
+        ax.legend(fontsize=8)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$(\sigma_{on} - \sigma_{off}) / \sigma_{on}$ of the control grain")
+    ax.set_ylabel(r"$(p_{on} - p_{off}) / p_{on}$")
+    ax.set_title(s.get("title", ""), fontsize=9)
+    save(fig, d, s.get("png", "dpdr.png"))
+
+
+def fourier(d):
+    s = summary(d)
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    for name, lab, st in (("fourier_on.csv", "p = %g" % s["on"]["pressure"], "-"),
+                          ("fourier_off.csv", "p = %g" % s.get("off", {}).get("pressure", 0), "--")):
+        path = os.path.join(d, name)
+        if not os.path.exists(path):
+            continue
+        data = [r for r in rows(path) if r["omega"] <= 30]
+        ax.plot([r["omega"] for r in data], [r["F1"] for r in data], st, lw=0.8, label=r"$F_1$, " + lab)
+    data = [r for r in rows(os.path.join(d, "fourier_on.csv")) if r["omega"] <= 30]
+    ax.plot([r["omega"] for r in data], [r["F3"] for r in data], ":", lw=0.8, label=r"$F_3$")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\omega$")
+    ax.set_ylabel(r"$|F(\omega)|$")
+    ax.legend(fontsize=8)
+    save(fig, d, s.get("png", "fourier.png"))
+
+
 def sweep(d):
     s = summary(d)
     data = rows(os.path.join(d, "sweep.csv"))
+    if s.get("over") == "pressure.control_delta":
+        return dpdr(d, s, data)
     x = [r["value"] for r in data]
     fig, ax = plt.subplots(figsize=(5, 3.6))
     ax.plot(x, [r["gap_width"] for r in data], "o-", ms=4)
@@ -171,7 +210,26 @@ def switch(d):
     save(fig, d, s.get("png", "switch.png"))
 
 
-KINDS = {"switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+def convergence(d):
+    s = summary(d)
+    data = rows(os.path.join(d, "convergence.csv"))
+    fig, axs = plt.subplots(1, 2, figsize=(8.5, 3.4))
+    names = s["axes"]
+    for a in range(3):
+        pts = [r for r in data if int(r["axis"]) == a]
+        axs[0].loglog([r["wall_seconds"] for r in pts], [max(r["rel_error_vs_linear"], 1e-9) for r in pts],
+                      "o-", label=names[a])
+        axs[1].semilogx([r["value"] for r in pts], [r["gain"] for r in pts], "o-", label=names[a])
+    axs[0].set_xlabel("wall time [s]")
+    axs[0].set_ylabel("|G - G_linear| / G_linear")
+    axs[0].legend(fontsize=7)
+    axs[1].set_xlabel("parameter value")
+    axs[1].set_ylabel("G")
+    axs[1].legend(fontsize=7)
+    save(fig, d, s.get("png", "convergence.png"))
+
+
+KINDS = {"fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
          "gain_sweep": gain_sweep, "gain_curves": gain_curves}
 
 if __name__ == "__main__":
