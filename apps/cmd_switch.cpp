@@ -23,7 +23,7 @@ struct SwitchRun {
     WindowedAmplitude f1;
     std::vector<std::pair<double, int>> state_changes; // (time, 1 = on, 0 = off)
     double wall_seconds = 0.0;
-    bool contacts_changed = false;
+    bool network_fell_back = false; // the fixed contact network gave way to the Verlet list
 };
 
 // Drives the prepared scene `from` and resizes its grains to the other state's sizes at the
@@ -53,7 +53,7 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from, const std::vector<
                         s.state().diameter = sizes[which];
                         s.invalidate_structure();
                         if (s.fixed_network_fallback_step() >= 0)
-                            out.contacts_changed = true;
+                            out.network_fell_back = true;
                         const bool on = (which == 0) == starts_on;
                         out.state_changes.push_back({s.time(), on ? 1 : 0});
                     }});
@@ -62,7 +62,7 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from, const std::vector<
     u1.push_back(0.0);
     run_events(sim, q);
     sim.set_sampler(0, nullptr);
-    out.contacts_changed = out.contacts_changed || sim.fixed_network_fallback_step() >= 0;
+    out.network_fell_back = out.network_fell_back || sim.fixed_network_fallback_step() >= 0;
     const std::size_t window = static_cast<std::size_t>(std::lround(sc.switching.window_periods * spp / every));
     const std::size_t hop = static_cast<std::size_t>(std::max(1L, std::lround(sc.switching.hop_periods * spp / every)));
     out.f1 = sliding_window_amplitude(u1, dt * every, 0.0, w0, window, hop);
@@ -147,8 +147,8 @@ int cmd_switch(const CommonOptions& o) {
         summary["gain_ratio_windows"] = f_on / f_off;
         summary["t_s1_periods"] = ts1 > 0 ? ts1 / period : -1.0; // omega0 t_s / 2 pi
         summary["t_s2_periods"] = ts2 > 0 ? ts2 / period : -1.0;
-        summary["contacts_changed_on_to_off"] = runs[0].contacts_changed;
-        summary["contacts_changed_off_to_on"] = runs[1].contacts_changed;
+        summary["fixed_network_fell_back_on_to_off"] = runs[0].network_fell_back;
+        summary["fixed_network_fell_back_off_to_on"] = runs[1].network_fell_back;
         for (std::size_t k = 0; k < std::min(runs[0].f1.f.size(), runs[1].f1.f.size()); ++k)
             rows.push_back({(runs[0].f1.t_end[k] - t_star) / period, runs[0].f1.f[k], runs[1].f1.f[k]});
         std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off %.4g, off->on %.4g; %.1f s\n",

@@ -4,3 +4,6 @@ set_target_properties(bench_engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT
 add_executable(bench_analysis bench_analysis.cpp)
 target_link_libraries(bench_analysis PRIVATE grains_analysis grains_engine benchmark::benchmark grains_warnings)
 set_target_properties(bench_analysis PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+add_executable(bench_switch bench_switch.cpp)
+target_link_libraries(bench_switch PRIVATE grains_app benchmark::benchmark grains_warnings)
+set_target_properties(bench_switch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

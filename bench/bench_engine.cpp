@@ -42,6 +42,29 @@ BENCHMARK(BM_Step)
     ->UseRealTime()
     ->MinTime(1.0);
 
+// The same crystal with damping switched on: the damped kernel costs its exp factors; with
+// b = 0 the dispatch picks the undamped one, so an unused feature costs nothing (BM_Step).
+void BM_StepDamped(benchmark::State& state) {
+    const Snapshot s = bench::compressed_crystal(state.range(0));
+    State st = State::from_snapshot(s);
+    bench::thermalize(st, 1e-3, 42);
+    Simulation sim(std::move(st), LinearSpring{1.0}, 0.01, 1);
+    sim.set_damping(1e-6);
+    sim.advance(20);
+    const long per_iter = std::max(1L, 2000000L / static_cast<long>(s.size()));
+    double seconds = 0.0;
+    long steps = 0;
+    for (auto _ : state) {
+        const auto t0 = std::chrono::steady_clock::now();
+        sim.advance(per_iter);
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        steps += per_iter;
+    }
+    report(state, seconds, steps, s.size(), sim.bytes());
+    state.SetLabel(sim.kernel_name());
+}
+BENCHMARK(BM_StepDamped)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
 void BM_CellListBuild(benchmark::State& state) {
     const Snapshot s = bench::compressed_crystal(state.range(0));
     CellGrid g;
