@@ -117,7 +117,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         summary["curves"] = vars.size();
         summary["over"] = base.figure.over;
         write_json(o.out + "/summary.json", summary);
-        plot("gain_curves", o.out);
+        plot(base.figure.plot.empty() ? "gain_curves" : base.figure.plot, o.out);
         return 0;
     }
     if (base.figure.kind == "gain") {

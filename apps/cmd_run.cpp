@@ -11,9 +11,6 @@
 
 namespace grains {
 
-Scene load_scene_or_builtin(const CommonOptions& o);
-void print_packing(const nlohmann::json& j);
-
 int cmd_run(const CommonOptions& o) {
     const Scene sc = load_scene_or_builtin(o);
     PreparedScene p = prepare_scene(sc, o.threads);

@@ -6,9 +6,6 @@
 
 namespace grains {
 
-Scene load_scene_or_builtin(const CommonOptions& o);
-void print_packing(const nlohmann::json& j);
-
 int cmd_spectrum(const CommonOptions& o) {
     const Scene sc = load_scene_or_builtin(o);
     PreparedScene p = prepare_scene(sc, o.threads);

@@ -11,9 +11,6 @@
 
 namespace grains {
 
-Scene load_scene_or_builtin(const CommonOptions& o);
-void print_packing(const nlohmann::json& j);
-
 int cmd_vacf(const CommonOptions& o) { return vacf_sweep(o, nlohmann::json::object()); }
 
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {

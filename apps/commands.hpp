@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "scene.hpp"
+
 namespace grains {
 
 struct CommonOptions {
@@ -39,5 +41,8 @@ struct SceneText {
     std::string text, source;
 };
 SceneText read_scene_text(const CommonOptions& o);
+Scene load_scene_or_builtin(const CommonOptions& o);
+// The packing block every command prints first (from describe()'s JSON).
+void print_packing(const nlohmann::json& j);
 
 } // namespace grains

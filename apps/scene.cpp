@@ -412,6 +412,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.figure.lines = rd.numbers("figure.lines");
     sc.figure.parts = rd.strings("figure.parts");
     sc.figure.title = rd.string("figure.title", "");
+    sc.figure.plot = rd.string("figure.plot", "", {"", "gain_curves", "gain_ratio"});
     if (sc.figure.kind == "spectra" && sc.figure.labels.size() != sc.figure.variants.size())
         rd.fail("figure.labels", "must have one label per entry of figure.variants");
     if (sc.figure.kind == "sweep" && (sc.figure.over.empty() || sc.figure.values.empty()))

@@ -106,6 +106,7 @@ struct Scene {
         std::vector<double> lines; // horizontal guide lines (frequencies)
         std::vector<std::string> parts; // parts: other figure scenes to run
         std::string title;
+        std::string plot; // plot kind to draw with instead of the kind's default
     } figure;
 
     toml::table resolved; // the whole scene after overrides, defaults filled in

@@ -17,11 +17,13 @@ void report(benchmark::State& state, double seconds, long steps, std::size_t n, 
     state.counters["N"] = static_cast<double>(n);
 }
 
-void BM_Step(benchmark::State& state) {
+// The BM_Step scene advanced in chunks of ~2e6 particle-steps per iteration.
+void run_crystal(benchmark::State& state, int threads, double damping) {
     const Snapshot s = bench::compressed_crystal(state.range(0));
     State st = State::from_snapshot(s);
     bench::thermalize(st, 1e-3, 42);
-    Simulation sim(std::move(st), LinearSpring{1.0}, 0.01, static_cast<int>(state.range(1)));
+    Simulation sim(std::move(st), LinearSpring{1.0}, 0.01, threads);
+    sim.set_damping(damping);
     sim.advance(20); // build lists, warm caches
     const long per_iter = std::max(1L, 2000000L / static_cast<long>(s.size()));
     double seconds = 0.0;
@@ -34,7 +36,10 @@ void BM_Step(benchmark::State& state) {
     }
     report(state, seconds, steps, s.size(), sim.bytes());
     state.counters["list_builds"] = static_cast<double>(sim.list().builds());
+    state.SetLabel(sim.kernel_name());
 }
+
+void BM_Step(benchmark::State& state) { run_crystal(state, static_cast<int>(state.range(1)), 0.0); }
 BENCHMARK(BM_Step)
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}})
     ->ArgNames({"N", "threads"})
@@ -44,25 +49,7 @@ BENCHMARK(BM_Step)
 
 // The same crystal with damping switched on: the damped kernel costs its exp factors; with
 // b = 0 the dispatch picks the undamped one, so an unused feature costs nothing (BM_Step).
-void BM_StepDamped(benchmark::State& state) {
-    const Snapshot s = bench::compressed_crystal(state.range(0));
-    State st = State::from_snapshot(s);
-    bench::thermalize(st, 1e-3, 42);
-    Simulation sim(std::move(st), LinearSpring{1.0}, 0.01, 1);
-    sim.set_damping(1e-6);
-    sim.advance(20);
-    const long per_iter = std::max(1L, 2000000L / static_cast<long>(s.size()));
-    double seconds = 0.0;
-    long steps = 0;
-    for (auto _ : state) {
-        const auto t0 = std::chrono::steady_clock::now();
-        sim.advance(per_iter);
-        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        steps += per_iter;
-    }
-    report(state, seconds, steps, s.size(), sim.bytes());
-    state.SetLabel(sim.kernel_name());
-}
+void BM_StepDamped(benchmark::State& state) { run_crystal(state, 1, 1e-6); }
 BENCHMARK(BM_StepDamped)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 void BM_CellListBuild(benchmark::State& state) {

@@ -229,7 +229,26 @@ def convergence(d):
     save(fig, d, s.get("png", "convergence.png"))
 
 
-KINDS = {"fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+def gain_ratio(d):
+    """On/off gain ratio G(p_on)/G(p_off) vs (p_on - p_off)/p_on, p_on the largest swept pressure."""
+    s = summary(d)
+    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    marks = ["o-", "x-", "^-", "s-"]
+    for i in range(s["curves"]):
+        data = sorted(rows(os.path.join(d, f"curve{i}", "sweep.csv")), key=lambda r: r["pressure"])
+        on = data[-1]
+        x = [(on["pressure"] - r["pressure"]) / on["pressure"] for r in data[:-1]]
+        y = [on["gain"] / r["gain"] for r in data[:-1]]
+        ax.plot(x, y, marks[i % 4], ms=4, label=s["labels"][i] if i < len(s["labels"]) else "")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$(p_{on} - p_{off}) / p_{on}$")
+    ax.set_ylabel(r"$G_{on} / G_{off}$")
+    ax.legend(fontsize=8)
+    ax.set_title(s.get("title", ""), fontsize=9)
+    save(fig, d, s.get("png", "gain_ratio.png"))
+
+
+KINDS = {"gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
          "gain_sweep": gain_sweep, "gain_curves": gain_curves}
 
 if __name__ == "__main__":
