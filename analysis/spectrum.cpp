@@ -3,9 +3,22 @@
 #include <chrono>
 #include <cmath>
 
+#include <Eigen/SparseCholesky>
+
 #include "hessian.hpp"
 
 namespace grains {
+
+long count_unstable_modes(const Snapshot& s, const LinearSpring& law, double rel_tol) {
+    const Eigen::SparseMatrix<double> h = sparse_hessian(s, law);
+    double scale = 0.0; // largest diagonal entry: the stiffness scale of H
+    for (long k = 0; k < h.outerSize(); ++k)
+        scale = std::max(scale, std::abs(h.coeff(k, k)));
+    Eigen::SparseMatrix<double> eye(h.rows(), h.cols());
+    eye.setIdentity();
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(h + rel_tol * scale * eye);
+    return static_cast<long>((ldlt.vectorD().array() < 0.0).count());
+}
 
 Spectrum dense_spectrum(const Snapshot& s, const LinearSpring& law, bool keep_vectors) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -26,6 +26,10 @@ struct Spectrum {
 // Dense solver (Eigen SelfAdjointEigenSolver), for up to a few thousand grains.
 Spectrum dense_spectrum(const Snapshot& s, const LinearSpring& law, bool keep_vectors = false);
 
+// Number of eigenvalues of the dynamical matrix below -rel_tol * lambda_scale, by the inertia of
+// a sparse LDL^T of H + tol I (Sylvester: M^-1/2 H M^-1/2 has the inertia of H). For any N.
+long count_unstable_modes(const Snapshot& s, const LinearSpring& law, double rel_tol = 1e-9);
+
 // Relative tolerance on |lambda| / lambda_max below which a mode counts as zero.
 inline constexpr double kZeroModeTol = 1e-9;
 

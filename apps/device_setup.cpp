@@ -53,7 +53,10 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
         d *= 1.0 + 1e-9;
     p.lattice_contacts = summarize_contacts(touching, sc.law).n_contacts();
     p.network_intact = p.contacts.n_contacts() == p.lattice_contacts;
-    if (relaxed.size() <= 2000) {
+    // Mechanical stability (SPEC section 6): the dense spectrum for small packings (it also gives
+    // the lowest mode), the inertia of the sparse Hessian for large ones.
+    long n_negative = 0;
+    if (relaxed.size() <= 300) {
         const Spectrum sp = dense_spectrum(relaxed, sc.law);
         p.stability_checked = true;
         for (double l : sp.lambda)
@@ -61,13 +64,14 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
                 p.lambda_min = l;
                 break;
             }
-        if (!sp.stable())
-            throw SceneError(sc.source + ": key 'pressure.target' = " +
-                             std::to_string(sc.pressure.target) +
-                             ": the relaxed packing is mechanically unstable (" +
-                             std::to_string(sp.n_negative) + " negative Hessian eigenvalues, lowest " +
-                             std::to_string(sp.lambda.front()) + ")");
+        n_negative = sp.n_negative;
+    } else {
+        n_negative = count_unstable_modes(relaxed, sc.law);
     }
+    if (n_negative > 0)
+        throw SceneError(sc.source + ": key 'pressure.target' = " + std::to_string(sc.pressure.target) +
+                         ": the relaxed packing is mechanically unstable (" +
+                         std::to_string(n_negative) + " negative Hessian eigenvalues)");
     if (!p.network_intact)
         p.warning = "the relaxed packing has " + std::to_string(p.contacts.n_contacts()) +
                     " contacts, the lattice " + std::to_string(p.lattice_contacts) +

@@ -173,3 +173,22 @@ TEST(BandGap, WidestAndThresholdAndZeroModes) {
     EXPECT_DOUBLE_EQ(c.high, 9.0);
     EXPECT_DOUBLE_EQ(gap_containing(w, 20.0).width(), 0.0);
 }
+
+TEST(Spectrum, UnstableModeCountAgreesWithDense) {
+    // Stable: the device at p = 0.1-like inflation; unstable: the buckling chain and the column.
+    Snapshot dev = test::device_lattice();
+    for (double& d : dev.diameter)
+        d *= 1.01;
+    EXPECT_EQ(count_unstable_modes(dev, LinearSpring{}), dense_spectrum(dev, LinearSpring{}).n_negative);
+    Snapshot chain;
+    chain.box = Box{12 * 0.98, 5.0, true, true};
+    for (int i = 0; i < 12; ++i) {
+        chain.x.push_back((i + 0.5) * 0.98);
+        chain.y.push_back(2.5);
+        chain.diameter.push_back(1.0);
+        chain.mass.push_back(1.0);
+    }
+    const int dense_neg = dense_spectrum(chain, LinearSpring{}).n_negative;
+    EXPECT_GT(dense_neg, 0);
+    EXPECT_EQ(count_unstable_modes(chain, LinearSpring{}), dense_neg);
+}
