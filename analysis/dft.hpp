@@ -40,7 +40,8 @@ class StreamingDft {
     std::size_t n_ = 0;
 };
 
-// All bins l = 0 .. M/2 of the real signal x (FFTW, sign e^{-i}), and omega(l) = 2 pi l / (M delta).
+// All bins l = 0 .. M/2 of the real signal x (FFTW, sign e^{-i}), and omega(l) = 2 pi l / (M
+// delta).
 struct FourierSpectrum {
     std::vector<double> omega;
     std::vector<std::complex<double>> f;

@@ -11,7 +11,8 @@
 namespace grains {
 
 // Calls emit(row, col, value) for every non-zero entry (duplicates are to be summed).
-template <class Law, class Emit> void assemble_hessian(const Snapshot& s, const Law& law, Emit&& emit) {
+template <class Law, class Emit>
+void assemble_hessian(const Snapshot& s, const Law& law, Emit&& emit) {
     for_each_pair_contact(s, [&](const PairContact& c) {
         const double nx = c.dx / c.r, ny = c.dy / c.r;
         const double k = law.stiffness(c.r, c.s);

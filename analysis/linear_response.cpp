@@ -14,7 +14,8 @@
 namespace grains {
 
 LinearResponse linear_response(const Snapshot& s, const LinearSpring& law,
-                               const LinearResponseSetup& setup, const std::vector<double>& omegas) {
+                               const LinearResponseSetup& setup,
+                               const std::vector<double>& omegas) {
     const auto t0 = std::chrono::steady_clock::now();
     using C = std::complex<double>;
     const long n = 2 * static_cast<long>(s.size());
@@ -32,7 +33,8 @@ LinearResponse linear_response(const Snapshot& s, const LinearSpring& law,
     std::vector<Eigen::Triplet<double>> kt;
     Eigen::VectorXd rhs_k = Eigen::VectorXd::Zero(nf); // -K_{f, in_x}
     assemble_hessian(s, law, [&](long r, long c, double v) {
-        const long fr = free_of[static_cast<std::size_t>(r)], fc = free_of[static_cast<std::size_t>(c)];
+        const long fr = free_of[static_cast<std::size_t>(r)],
+                   fc = free_of[static_cast<std::size_t>(c)];
         if (fr >= 0 && fc >= 0)
             kt.emplace_back(fr, fc, v);
         else if (fr >= 0 && c == in_x)
@@ -51,7 +53,8 @@ LinearResponse linear_response(const Snapshot& s, const LinearSpring& law,
     };
     std::vector<Contact> contacts;
     for_each_pair_contact(s, [&](const PairContact& c) {
-        contacts.push_back({static_cast<long>(c.i), static_cast<long>(c.j), c.dx / c.r, c.dy / c.r, c.s - c.r});
+        contacts.push_back(
+            {static_cast<long>(c.i), static_cast<long>(c.j), c.dx / c.r, c.dy / c.r, c.s - c.r});
     });
     struct WallC {
         long i;
@@ -76,7 +79,8 @@ LinearResponse linear_response(const Snapshot& s, const LinearSpring& law,
         }
         lu.factorize(a);
         if (lu.info() != Eigen::Success)
-            throw std::runtime_error("linear_response: singular system at omega = " + std::to_string(w));
+            throw std::runtime_error("linear_response: singular system at omega = " +
+                                     std::to_string(w));
         const Eigen::VectorXcd uf = lu.solve(rhs_k.cast<C>());
         Eigen::VectorXcd u = Eigen::VectorXcd::Zero(n); // full displacement, unit input amplitude
         for (long f = 0; f < nf; ++f)
@@ -89,7 +93,8 @@ LinearResponse linear_response(const Snapshot& s, const LinearSpring& law,
         pt.a0_break = std::numeric_limits<double>::infinity();
         for (std::size_t c = 0; c < contacts.size(); ++c) {
             const Contact& q = contacts[c];
-            const C dn = q.nx * (u(2 * q.i) - u(2 * q.j)) + q.ny * (u(2 * q.i + 1) - u(2 * q.j + 1));
+            const C dn =
+                q.nx * (u(2 * q.i) - u(2 * q.j)) + q.ny * (u(2 * q.i + 1) - u(2 * q.j + 1));
             const double a = q.overlap / std::abs(dn);
             if (a < pt.a0_break) {
                 pt.a0_break = a;

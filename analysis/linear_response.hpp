@@ -13,18 +13,18 @@
 namespace grains {
 
 struct LinearResponseSetup {
-    int input = -1;         // driven grain (x prescribed)
-    int output = -1;        // measured grain (x)
+    int input = -1;  // driven grain (x prescribed)
+    int output = -1; // measured grain (x)
     bool hold_input_y = false;
-    double damping = 0.0;   // b: F = -b v on every free coordinate
+    double damping = 0.0; // b: F = -b v on every free coordinate
 };
 
 struct LinearResponsePoint {
     double omega = 0.0;
-    std::complex<double> u_out;   // output x amplitude per unit input amplitude
-    double gain = 0.0;            // |u_out|
-    double a0_break = 0.0;        // smallest input amplitude at which some contact opens
-    int breaking_contact = -1;    // index into the contact enumeration (-2: a wall contact)
+    std::complex<double> u_out; // output x amplitude per unit input amplitude
+    double gain = 0.0;          // |u_out|
+    double a0_break = 0.0;      // smallest input amplitude at which some contact opens
+    int breaking_contact = -1;  // index into the contact enumeration (-2: a wall contact)
 };
 
 struct LinearResponse {

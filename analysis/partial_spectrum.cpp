@@ -39,7 +39,8 @@ PartialSpectrum partial_spectrum(const Snapshot& s, const LinearSpring& law, dou
         return static_cast<long>((piv.array() < 0.0).count());
     };
     const long k = count_below(sigma);
-    auto bisect = [&](double lo, double hi, long target_count) { // smallest x with count(x) > target
+    auto bisect = [&](double lo, double hi,
+                      long target_count) { // smallest x with count(x) > target
         for (int it = 0; it < 60 && hi - lo > 1e-7 * hi; ++it) { // Spectra refines
             const double mid = 0.5 * (lo + hi);
             (count_below(mid) > target_count ? hi : lo) = mid;
@@ -77,9 +78,10 @@ PartialSpectrum partial_spectrum(const Snapshot& s, const LinearSpring& law, dou
         out.converged = solve_near(lam_lo) && out.converged;
     out.converged = solve_near(lam_hi) && out.converged;
     std::sort(out.omega.begin(), out.omega.end());
-    out.omega.erase(std::unique(out.omega.begin(), out.omega.end(),
-                                [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); }),
-                    out.omega.end());
+    out.omega.erase(
+        std::unique(out.omega.begin(), out.omega.end(),
+                    [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); }),
+        out.omega.end());
     out.gap_at_target = gap_containing(out.omega, omega_target);
     // Edges are the refined modes; the inertia values stand in only where none was found.
     if (out.gap_at_target.width() == 0.0) {

@@ -50,8 +50,9 @@ Spectrum dense_spectrum(const Snapshot& s, const LinearSpring& law, bool keep_ve
     r -= m.asDiagonal() * v * ev.asDiagonal();
     for (long k = 0; k < n; ++k)
         if (std::abs(ev(k)) > sp.zero_tol)
-            sp.max_residual = std::max(sp.max_residual, r.col(k).norm() /
-                                                            (std::abs(ev(k)) * m.cwiseProduct(v.col(k)).norm()));
+            sp.max_residual =
+                std::max(sp.max_residual,
+                         r.col(k).norm() / (std::abs(ev(k)) * m.cwiseProduct(v.col(k)).norm()));
     if (keep_vectors)
         sp.vectors = es.eigenvectors();
     sp.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

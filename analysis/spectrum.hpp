@@ -17,8 +17,8 @@ struct Spectrum {
     Eigen::MatrixXd vectors;    // columns: unit eigenvectors of M^-1/2 H M^-1/2 (if kept)
     double max_residual = 0.0;  // max_k ||H v - lambda M v|| / ||lambda M v||, v = M^-1/2 e
     double wall_seconds = 0.0;
-    int n_zero = 0;              // |lambda| below the zero tolerance
-    int n_negative = 0;          // lambda below minus the tolerance: mechanically unstable
+    int n_zero = 0;     // |lambda| below the zero tolerance
+    int n_negative = 0; // lambda below minus the tolerance: mechanically unstable
     double zero_tol = 0.0;
     bool stable() const { return n_negative == 0; }
 };

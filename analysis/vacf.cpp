@@ -26,10 +26,12 @@ VacfSpectrum vacf_spectrum(const std::vector<std::vector<double>>& samples, doub
     std::vector<double> in(np), acc(max_lag, 0.0);
     std::vector<std::complex<double>> spec(np / 2 + 1);
     std::unique_lock<std::mutex> lock(fftw_planner_mutex());
-    fftw_plan fwd = fftw_plan_dft_r2c_1d(static_cast<int>(np), in.data(),
-                                         reinterpret_cast<fftw_complex*>(spec.data()), FFTW_ESTIMATE);
-    fftw_plan back = fftw_plan_dft_c2r_1d(static_cast<int>(np), reinterpret_cast<fftw_complex*>(spec.data()),
-                                          in.data(), FFTW_ESTIMATE);
+    fftw_plan fwd =
+        fftw_plan_dft_r2c_1d(static_cast<int>(np), in.data(),
+                             reinterpret_cast<fftw_complex*>(spec.data()), FFTW_ESTIMATE);
+    fftw_plan back =
+        fftw_plan_dft_c2r_1d(static_cast<int>(np), reinterpret_cast<fftw_complex*>(spec.data()),
+                             in.data(), FFTW_ESTIMATE);
     lock.unlock();
     for (std::size_t c = 0; c < dof; ++c) {
         for (std::size_t t = 0; t < m; ++t)

@@ -37,11 +37,13 @@ int cmd_convergence(const CommonOptions& o) {
     std::printf("%-26s %-10s %-14s %-12s %-12s %s\n", "parameter", "value", "gain", "rel. error",
                 "own estimate", "wall s");
     for (std::size_t a = 0; a < axes.size(); ++a) {
-        const auto pts = run_sweep(t.text, t.source, o.sets, axes[a].key, axes[a].values, o.threads, measure);
+        const auto pts =
+            run_sweep(t.text, t.source, o.sets, axes[a].key, axes[a].values, o.threads, measure);
         for (const SweepPoint& pt : pts) {
             const nlohmann::json& r = pt.result;
             if (r.contains("error")) {
-                std::printf("%-26s %-10g error: %s\n", axes[a].key, pt.value, r["error"].get<std::string>().c_str());
+                std::printf("%-26s %-10g error: %s\n", axes[a].key, pt.value,
+                            r["error"].get<std::string>().c_str());
                 continue;
             }
             const double g = r["gain"], ref = r["gain_linear"];
@@ -49,7 +51,8 @@ int cmd_convergence(const CommonOptions& o) {
             const double own = r["error_estimate"].get<double>() / g;
             // Delta in the paper's terms: omega0 Delta / 2 pi.
             const double shown = a == 1 ? r["omega0_delta_over_2pi"].get<double>() : pt.value;
-            rows.push_back({static_cast<double>(a), shown, g, err, own, r["wall_seconds"].get<double>()});
+            rows.push_back(
+                {static_cast<double>(a), shown, g, err, own, r["wall_seconds"].get<double>()});
             std::printf("%-26s %-10.4g %-14.7g %-12.3g %-12.3g %.2f\n",
                         a == 1 ? "omega0 Delta / 2 pi" : axes[a].key, shown, g, err, own,
                         r["wall_seconds"].get<double>());
@@ -59,11 +62,13 @@ int cmd_convergence(const CommonOptions& o) {
             summary["points"].push_back(e);
         }
     }
-    summary["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary["axes"] = {"gain.periods", "omega0 Delta / 2 pi", "dynamics.steps_per_period"};
     if (!o.out.empty()) {
         make_out_dir(o.out);
-        write_csv(o.out + "/convergence.csv", "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds", rows);
+        write_csv(o.out + "/convergence.csv",
+                  "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds", rows);
         write_json(o.out + "/summary.json", summary);
         plot("convergence", o.out);
     }

@@ -56,7 +56,8 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
                         res[i]["error"].get<std::string>().c_str());
         } else {
             for (std::size_t k = 0; k < data[i].omega.size(); ++k)
-                rows.push_back({static_cast<double>(i), static_cast<double>(k + 1), data[i].omega[k]});
+                rows.push_back(
+                    {static_cast<double>(i), static_cast<double>(k + 1), data[i].omega[k]});
             std::printf("%-28s p = %-10.4g omega_max = %-8.4g widest gap %.4g [%.4g, %.4g]%s\n",
                         base.figure.labels[i].c_str(), res[i]["pressure"].get<double>(),
                         res[i]["omega_max"].get<double>(), res[i].value("gap_width", 0.0),
@@ -99,7 +100,8 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
     if (base.figure.kind == "spectra")
         return figure_spectra(o, t, base, name);
     if (base.figure.kind == "sweep")
-        return sweep_spectra(o, SweepOptions{base.figure.over, base.figure.values, "spectrum"}, extra);
+        return sweep_spectra(o, SweepOptions{base.figure.over, base.figure.values, "spectrum"},
+                             extra);
     if (base.figure.kind == "gain_sweep") {
         // One gain sweep per variant (curve), e.g. G vs p at three drive frequencies.
         const auto vars = base.figure.variants.empty() ? std::vector<std::vector<std::string>>{{}}

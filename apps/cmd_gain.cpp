@@ -50,15 +50,18 @@ int cmd_gain(const CommonOptions& o, const std::string& method) {
             res[i] = measure_gain(scenes[i], p, &data[i], i == 0);
         });
     });
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     nlohmann::json summary;
     summary["version"] = GRAINS_VERSION;
     summary["scene_source"] = t.source;
     summary["scene"] = toml_to_json(on.resolved);
     summary["on"] = res[0];
-    std::printf("gain at omega0 = %g, A0 = %g, b = %g, %s, T = %g periods (port 3 = grain %d, port 1 = grain %d)\n",
+    std::printf("gain at omega0 = %g, A0 = %g, b = %g, %s, T = %g periods (port 3 = grain %d, port "
+                "1 = grain %d)\n",
                 on.drive.omega, on.drive.amplitude, on.dynamics.damping, on.gain.method.c_str(),
-                on.gain.periods, res[0]["ports"]["input"].get<int>(), res[0]["ports"]["output"].get<int>());
+                on.gain.periods, res[0]["ports"]["input"].get<int>(),
+                res[0]["ports"]["output"].get<int>());
     print_gain_row(scenes.size() > 1 ? "on" : "", res[0]);
     // Each value keeps its error estimate: (G, dG) for one state, and the propagated ratio error.
     for (const auto& [k, v] : res[0].items())
@@ -72,7 +75,8 @@ int cmd_gain(const CommonOptions& o, const std::string& method) {
                            res[1]["error_estimate"].get<double>() / goff;
         summary["gain_ratio"] = ratio;
         summary["gain_ratio_error"] = ratio * rel;
-        std::printf("on/off gain ratio %.5g +- %.2g (log10 %.2f)\n", ratio, ratio * rel, std::log10(ratio));
+        std::printf("on/off gain ratio %.5g +- %.2g (log10 %.2f)\n", ratio, ratio * rel,
+                    std::log10(ratio));
     }
     summary["wall_seconds"] = wall;
     std::printf("total %.2f s on %d thread(s)\n", wall, o.threads);
@@ -86,7 +90,8 @@ int cmd_gain(const CommonOptions& o, const std::string& method) {
                 const FourierSpectrum f3 = fourier_spectrum(data[i].u3, data[i].delta);
                 for (std::size_t l = 0; l < f1.f.size(); ++l)
                     rows.push_back({f1.omega[l], std::abs(f1.f[l]), std::abs(f3.f[l])});
-                write_csv(o.out + (i == 0 ? "/fourier_on.csv" : "/fourier_off.csv"), "omega,F1,F3", rows);
+                write_csv(o.out + (i == 0 ? "/fourier_on.csv" : "/fourier_off.csv"), "omega,F1,F3",
+                          rows);
             }
         }
     }

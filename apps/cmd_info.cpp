@@ -31,9 +31,10 @@ void print_packing(const nlohmann::json& j) {
     std::printf("  contacts              %zu (%zu pair + %zu wall)\n",
                 j["n_contacts"].get<std::size_t>(), j["n_pair_contacts"].get<std::size_t>(),
                 j["n_wall_contacts"].get<std::size_t>());
-    std::printf("  pressure              %.6g (target %.6g, walls in virial: %.6g, without: %.6g)\n",
-                j["pressure"].get<double>(), j["pressure_target"].get<double>(),
-                j["pressure_with_walls"].get<double>(), j["pressure_without_walls"].get<double>());
+    std::printf(
+        "  pressure              %.6g (target %.6g, walls in virial: %.6g, without: %.6g)\n",
+        j["pressure"].get<double>(), j["pressure_target"].get<double>(),
+        j["pressure_with_walls"].get<double>(), j["pressure_without_walls"].get<double>());
     std::printf("  Delta sigma / sigma   %.6g\n", j["delta_sigma_over_sigma"].get<double>());
     std::printf("  packing fraction      %.6f\n", j["packing_fraction"].get<double>());
     std::printf("  omega_max estimate    %.4f\n", j["omega_max_estimate"].get<double>());

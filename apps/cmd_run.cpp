@@ -80,7 +80,8 @@ int cmd_run(const CommonOptions& o) {
                              std::to_string(sim.step_index()) + "; last good state " + where);
     }
     bar.finish();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const ForceTotals t = sim.measure();
     const double n = static_cast<double>(sim.state().size());
     j["run"] = {{"steps", rep.steps},

@@ -20,7 +20,8 @@ int cmd_spectrum(const CommonOptions& o) {
     std::printf("\n          max residual %.2e, %.4f s\n", j["max_residual"].get<double>(),
                 j["wall_seconds"].get<double>());
     if (j.contains("target_omega"))
-        std::printf("          omega = %.6g lies %s [%.6g, %.6g]\n", j["target_omega"].get<double>(),
+        std::printf("          omega = %.6g lies %s [%.6g, %.6g]\n",
+                    j["target_omega"].get<double>(),
                     j["target_in_gap"].get<bool>() ? "in a gap" : "in a band, between the modes",
                     j["target_gap_low"].get<double>(), j["target_gap_high"].get<double>());
     if (!o.out.empty()) {

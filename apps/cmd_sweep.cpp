@@ -27,14 +27,16 @@ int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::j
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<SweepPoint> pts =
         run_sweep(t.text, t.source, o.sets, w.over, values, o.threads, measure);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    nlohmann::json summary = {{"version", GRAINS_VERSION}, {"over", w.over}, {"measure", "gain"},
-                              {"wall_seconds", wall}, {"scene_source", t.source}, {"sets", o.sets},
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    nlohmann::json summary = {{"version", GRAINS_VERSION}, {"over", w.over},
+                              {"measure", "gain"},         {"wall_seconds", wall},
+                              {"scene_source", t.source},  {"sets", o.sets},
                               {"method", base.gain.method}};
     summary.update(extra);
     std::vector<std::vector<double>> rows;
-    std::printf("%-14s %-10s %-13s %-10s %-13s %-10s %s\n", w.over.c_str(), "pressure", "gain", "error",
-                "linear", "A0*", "wall s");
+    std::printf("%-14s %-10s %-13s %-10s %-13s %-10s %s\n", w.over.c_str(), "pressure", "gain",
+                "error", "linear", "A0*", "wall s");
     for (const SweepPoint& pt : pts) {
         nlohmann::json r = pt.result;
         r["value"] = pt.value;
@@ -43,7 +45,8 @@ int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::j
         } else {
             rows.push_back({pt.value, r["pressure"].get<double>(), r["gain"].get<double>(),
                             r["error_estimate"].get<double>(), r["gain_linear"].get<double>(),
-                            r["a0_break_linear"].get<double>(), r.value("contacts_changed", false) ? 1.0 : 0.0,
+                            r["a0_break_linear"].get<double>(),
+                            r.value("contacts_changed", false) ? 1.0 : 0.0,
                             r["wall_seconds"].get<double>()});
             std::printf("%-14.6g %-10.4g %-13.6g %-10.2g %-13.6g %-10.3g %.2f%s\n", pt.value,
                         r["pressure"].get<double>(), r["gain"].get<double>(),
@@ -56,8 +59,10 @@ int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::j
     std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", pts.size(), wall, o.threads);
     if (!o.out.empty()) {
         make_out_dir(o.out);
-        write_csv(o.out + "/sweep.csv",
-                  "value,pressure,gain,error_estimate,gain_linear,a0_break,contacts_changed,wall_seconds", rows);
+        write_csv(
+            o.out + "/sweep.csv",
+            "value,pressure,gain,error_estimate,gain_linear,a0_break,contacts_changed,wall_seconds",
+            rows);
         write_json(o.out + "/summary.json", summary);
         plot("gain_sweep", o.out);
     }
@@ -79,7 +84,8 @@ int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann:
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<SweepPoint> pts =
         run_sweep(t.text, t.source, o.sets, w.over, values, o.threads, measure);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     nlohmann::json summary;
     summary["version"] = GRAINS_VERSION;
     summary["over"] = w.over;

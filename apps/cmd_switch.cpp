@@ -28,8 +28,9 @@ struct SwitchRun {
 
 // Drives the prepared scene `from` and resizes its grains to the other state's sizes at the
 // switch times (a resize protocol on the event queue).
-SwitchRun run_switching(const Scene& sc, PreparedScene& from, const std::vector<double>& sizes_other,
-                        bool starts_on, const std::vector<double>& switch_periods, double total_periods) {
+SwitchRun run_switching(const Scene& sc, PreparedScene& from,
+                        const std::vector<double>& sizes_other, bool starts_on,
+                        const std::vector<double>& switch_periods, double total_periods) {
     const auto t0 = std::chrono::steady_clock::now();
     Simulation& sim = *from.sim;
     const Ports ports = sim.state().ports;
@@ -63,8 +64,10 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from, const std::vector<
     run_events(sim, q);
     sim.set_sampler(0, nullptr);
     out.network_fell_back = out.network_fell_back || sim.fixed_network_fallback_step() >= 0;
-    const std::size_t window = static_cast<std::size_t>(std::lround(sc.switching.window_periods * spp / every));
-    const std::size_t hop = static_cast<std::size_t>(std::max(1L, std::lround(sc.switching.hop_periods * spp / every)));
+    const std::size_t window =
+        static_cast<std::size_t>(std::lround(sc.switching.window_periods * spp / every));
+    const std::size_t hop =
+        static_cast<std::size_t>(std::max(1L, std::lround(sc.switching.hop_periods * spp / every)));
     out.f1 = sliding_window_amplitude(u1, dt * every, 0.0, w0, window, hop);
     out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
@@ -87,7 +90,8 @@ int cmd_switch(const CommonOptions& o) {
     const SceneText t = read_scene_text(o);
     const Scene on = parse_scene(t.text, t.source, o.sets);
     if (!(on.gain.p_off > 0.0))
-        throw SceneError(t.source + ": key 'gain.p_off' must give the off-state pressure to switch to");
+        throw SceneError(t.source +
+                         ": key 'gain.p_off' must give the off-state pressure to switch to");
     if (!on.drive.enabled)
         throw SceneError(t.source + ": key 'drive.enabled' must be true to switch a driven device");
     std::ostringstream s;
@@ -111,7 +115,8 @@ int cmd_switch(const CommonOptions& o) {
     }
     // Relax both states first (their sizes are what the switch swaps), then run in parallel.
     PreparedScene p_on = prepare_scene(on, 1), p_off = prepare_scene(off, 1);
-    const std::vector<double> size_on = p_on.sim->state().diameter, size_off = p_off.sim->state().diameter;
+    const std::vector<double> size_on = p_on.sim->state().diameter,
+                              size_off = p_off.sim->state().diameter;
     const std::size_t n_runs = sw.mode == "step" ? 2 : 1;
     std::vector<SwitchRun> runs(n_runs);
     Progress bar("switch", static_cast<double>(n_runs), true);
@@ -123,12 +128,18 @@ int cmd_switch(const CommonOptions& o) {
         });
     });
     bar.finish();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double t_star = sw.before_periods * period;
-    nlohmann::json summary = {{"version", GRAINS_VERSION}, {"mode", sw.mode}, {"omega0", w0},
-                              {"p_on", on.pressure.target}, {"p_off", on.gain.p_off},
-                              {"damping", on.dynamics.damping}, {"amplitude", on.drive.amplitude},
-                              {"window_periods", sw.window_periods}, {"wall_seconds", wall},
+    nlohmann::json summary = {{"version", GRAINS_VERSION},
+                              {"mode", sw.mode},
+                              {"omega0", w0},
+                              {"p_on", on.pressure.target},
+                              {"p_off", on.gain.p_off},
+                              {"damping", on.dynamics.damping},
+                              {"amplitude", on.drive.amplitude},
+                              {"window_periods", sw.window_periods},
+                              {"wall_seconds", wall},
                               {"scene", toml_to_json(on.resolved)}};
     std::vector<std::vector<double>> rows;
     if (sw.mode == "step") {
@@ -136,13 +147,16 @@ int cmd_switch(const CommonOptions& o) {
         const double settle = 0.25 * t_star, end = total * period;
         const double f_on = mean_between(runs[0].f1, settle, t_star);
         const double f_off = mean_between(runs[1].f1, settle, t_star);
-        const double f_on_end = mean_between(runs[1].f1, end - 0.2 * sw.after_periods * period, end);
-        const double f_off_end = mean_between(runs[0].f1, end - 0.2 * sw.after_periods * period, end);
+        const double f_on_end =
+            mean_between(runs[1].f1, end - 0.2 * sw.after_periods * period, end);
+        const double f_off_end =
+            mean_between(runs[0].f1, end - 0.2 * sw.after_periods * period, end);
         const double ts1 = switching_time(runs[0].f1, t_star, f_on, f_off);
         const double ts2 = switching_time(runs[1].f1, t_star, f_on, f_off);
         summary["F1_on"] = f_on;
         summary["F1_off"] = f_off;
-        summary["F1_on_after_switch"] = f_on_end; // reached after off->on: a check on the steady state
+        summary["F1_on_after_switch"] =
+            f_on_end; // reached after off->on: a check on the steady state
         summary["F1_off_after_switch"] = f_off_end;
         summary["gain_ratio_windows"] = f_on / f_off;
         summary["t_s1_periods"] = ts1 > 0 ? ts1 / period : -1.0; // omega0 t_s / 2 pi
@@ -150,10 +164,13 @@ int cmd_switch(const CommonOptions& o) {
         summary["fixed_network_fell_back_on_to_off"] = runs[0].network_fell_back;
         summary["fixed_network_fell_back_off_to_on"] = runs[1].network_fell_back;
         for (std::size_t k = 0; k < std::min(runs[0].f1.f.size(), runs[1].f1.f.size()); ++k)
-            rows.push_back({(runs[0].f1.t_end[k] - t_star) / period, runs[0].f1.f[k], runs[1].f1.f[k]});
-        std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off %.4g, off->on %.4g; %.1f s\n",
-                    on.dynamics.damping, f_on, f_off, f_on / f_off, summary["t_s1_periods"].get<double>(),
-                    summary["t_s2_periods"].get<double>(), wall);
+            rows.push_back(
+                {(runs[0].f1.t_end[k] - t_star) / period, runs[0].f1.f[k], runs[1].f1.f[k]});
+        std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off "
+                    "%.4g, off->on %.4g; %.1f s\n",
+                    on.dynamics.damping, f_on, f_off, f_on / f_off,
+                    summary["t_s1_periods"].get<double>(), summary["t_s2_periods"].get<double>(),
+                    wall);
     } else {
         for (std::size_t k = 0; k < runs[0].f1.f.size(); ++k) {
             const double tt = runs[0].f1.t_end[k];
@@ -161,15 +178,17 @@ int cmd_switch(const CommonOptions& o) {
             for (const auto& [tc, on_state] : runs[0].state_changes)
                 if (tc <= tt)
                     st = on_state;
-            rows.push_back({(tt - t_star) / (sw.half_periods * period), runs[0].f1.f[k], static_cast<double>(st)});
+            rows.push_back({(tt - t_star) / (sw.half_periods * period), runs[0].f1.f[k],
+                            static_cast<double>(st)});
         }
-        std::printf("square wave: Delta t = %g periods, %d cycles; %zu windows; %.1f s\n", sw.half_periods,
-                    sw.cycles, rows.size(), wall);
+        std::printf("square wave: Delta t = %g periods, %d cycles; %zu windows; %.1f s\n",
+                    sw.half_periods, sw.cycles, rows.size(), wall);
     }
     if (!o.out.empty()) {
         make_out_dir(o.out);
         write_csv(o.out + "/switch.csv",
-                  sw.mode == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on" : "t_over_dt,F1,on",
+                  sw.mode == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on"
+                                    : "t_over_dt,F1,on",
                   rows);
         write_json(o.out + "/summary.json", summary);
         plot("switch", o.out);

@@ -11,7 +11,9 @@
 
 namespace grains {
 
-int cmd_vacf(const CommonOptions& o) { return vacf_sweep(o, nlohmann::json::object()); }
+int cmd_vacf(const CommonOptions& o) {
+    return vacf_sweep(o, nlohmann::json::object());
+}
 
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
     const Scene sc = load_scene_or_builtin(o);
@@ -24,8 +26,8 @@ int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
     const Snapshot relaxed = p.sim->state().snapshot();
     const Spectrum modes = dense_spectrum(relaxed, sc.law, true);
     // Constant-energy MD: the time step from the stability estimate only (no drive).
-    const double dt = sc.dynamics.dt > 0.0 ? sc.dynamics.dt
-                                           : sc.dynamics.dt_safety * p.time_step.dt_limit;
+    const double dt =
+        sc.dynamics.dt > 0.0 ? sc.dynamics.dt : sc.dynamics.dt_safety * p.time_step.dt_limit;
     const std::vector<double>& ks = sc.vacf.k0_per_n;
     std::vector<nlohmann::json> res(ks.size());
     std::vector<VacfData> data(ks.size());
@@ -41,12 +43,13 @@ int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
         });
     });
     bar.finish();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double wmax = modes.omega.back();
     std::vector<std::vector<double>> rows;
     double onset = 0.0;
-    std::printf("%-12s %-16s %-14s %-12s %s\n", "K0/N", "contact changes", "|dE|/K0",
-                "resolution", "wall s");
+    std::printf("%-12s %-16s %-14s %-12s %s\n", "K0/N", "contact changes", "|dE|/K0", "resolution",
+                "wall s");
     for (std::size_t i = 0; i < ks.size(); ++i) {
         for (std::size_t l = 0; l < data[i].omega.size(); ++l)
             if (data[i].omega[l] <= 1.5 * wmax)
@@ -56,7 +59,8 @@ int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
             onset = ks[i];
         std::printf("%-12.3g %-16zu %-14.3g %-12.4g %.2f\n", ks[i], ch,
                     res[i]["energy_drift_over_k0"].get<double>(),
-                    res[i]["frequency_resolution"].get<double>(), res[i]["wall_seconds"].get<double>());
+                    res[i]["frequency_resolution"].get<double>(),
+                    res[i]["wall_seconds"].get<double>());
     }
     if (onset > 0.0)
         std::printf("vacf: %zu energies in %.2f s; contacts start to change at K0/N = %.3g\n",

@@ -16,8 +16,8 @@ struct CommonOptions {
 };
 
 struct SweepOptions {
-    std::string over;             // dotted scene key
-    std::string values;           // "1,2,3" or "a:b:n[:log]"
+    std::string over;   // dotted scene key
+    std::string values; // "1,2,3" or "a:b:n[:log]"
     std::string measure = "spectrum";
 };
 

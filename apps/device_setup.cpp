@@ -31,8 +31,9 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     }
     if (sc.pressure.control_delta != 0.0) { // single-grain control on top of the target pressure
         const std::vector<double> sigma = sim.state().diameter;
-        const RelaxResult r = relax_at_delta(sim, sigma, p.lattice.ports.control, sc.pressure.control_delta,
-                                             sc.pressure.include_walls, FireParams{});
+        const RelaxResult r =
+            relax_at_delta(sim, sigma, p.lattice.ports.control, sc.pressure.control_delta,
+                           sc.pressure.include_walls, FireParams{});
         p.control_pressure_before = p.relax.pressure;
         p.relax.pressure = r.pressure;
     }
@@ -69,7 +70,8 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
         n_negative = count_unstable_modes(relaxed, sc.law);
     }
     if (n_negative > 0)
-        throw SceneError(sc.source + ": key 'pressure.target' = " + std::to_string(sc.pressure.target) +
+        throw SceneError(sc.source +
+                         ": key 'pressure.target' = " + std::to_string(sc.pressure.target) +
                          ": the relaxed packing is mechanically unstable (" +
                          std::to_string(n_negative) + " negative Hessian eigenvalues)");
     if (!p.network_intact)
@@ -116,7 +118,8 @@ nlohmann::json describe(const Scene& sc, const PreparedScene& p) {
         std::size_t cc = 0;
         const Snapshot s = p.sim->state().snapshot();
         for_each_pair_contact(s, [&](const PairContact& c) {
-            cc += (static_cast<int>(c.i) == s.ports.control || static_cast<int>(c.j) == s.ports.control);
+            cc += (static_cast<int>(c.i) == s.ports.control ||
+                   static_cast<int>(c.j) == s.ports.control);
         });
         j["control_grain_contacts"] = cc;
     }

@@ -12,17 +12,17 @@
 namespace grains {
 
 struct PreparedScene {
-    Snapshot lattice;            // as built, before inflation
-    TimeStepChoice time_step;    // checked against the relaxed packing's limit too
-    RelaxResult relax;           // Delta and pressure reached (empty when no target)
-    ContactSummary contacts;     // of the relaxed packing
+    Snapshot lattice;         // as built, before inflation
+    TimeStepChoice time_step; // checked against the relaxed packing's limit too
+    RelaxResult relax;        // Delta and pressure reached (empty when no target)
+    ContactSummary contacts;  // of the relaxed packing
     double packing_fraction = 0.0;
-    std::size_t lattice_contacts = 0; // the lattice's own network (grains just touching)
-    bool network_intact = true;       // the relaxed packing kept the lattice's contacts
-    bool stability_checked = false;   // dense Hessian spectrum computed (N <= 2000)
-    double lambda_min = 0.0;          // lowest non-zero eigenvalue of the dynamical matrix
+    std::size_t lattice_contacts = 0;     // the lattice's own network (grains just touching)
+    bool network_intact = true;           // the relaxed packing kept the lattice's contacts
+    bool stability_checked = false;       // dense Hessian spectrum computed (N <= 2000)
+    double lambda_min = 0.0;              // lowest non-zero eigenvalue of the dynamical matrix
     double control_pressure_before = 0.0; // pressure before the control grain was resized
-    std::string warning;              // what the user must know about this packing
+    std::string warning;                  // what the user must know about this packing
     double setup_seconds = 0.0;
     std::unique_ptr<Simulation> sim; // relaxed, rebased, forces current, drive off
 };

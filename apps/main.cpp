@@ -22,19 +22,28 @@ int main(int argc, char** argv) {
     };
     CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
     CLI::App* run = app.add_subcommand("run", "run the scene's protocol (driven, damped MD)");
-    CLI::App* spectrum = app.add_subcommand("spectrum", "eigenfrequencies and band gaps of the relaxed packing");
+    CLI::App* spectrum =
+        app.add_subcommand("spectrum", "eigenfrequencies and band gaps of the relaxed packing");
     CLI::App* sweep = app.add_subcommand("sweep", "one-parameter sweep, points in parallel");
     grains::SweepOptions w;
     sweep->add_option("--over", w.over, "dotted scene key to vary, e.g. masses.ratio")->required();
     sweep->add_option("--values", w.values, "1,2,3 or start:stop:n[:log]")->required();
-    sweep->add_option("--measure", w.measure, "what each point measures")->check(CLI::IsMember({"spectrum", "gain"}));
-    CLI::App* gain = app.add_subcommand("gain", "gain G(omega0) = |F1|/|F3| (and on/off ratio with gain.p_off)");
+    sweep->add_option("--measure", w.measure, "what each point measures")
+        ->check(CLI::IsMember({"spectrum", "gain"}));
+    CLI::App* gain =
+        app.add_subcommand("gain", "gain G(omega0) = |F1|/|F3| (and on/off ratio with gain.p_off)");
     std::string method;
-    gain->add_option("--method", method, "md (default) or linear")->check(CLI::IsMember({"md", "linear"}));
-    CLI::App* sw = app.add_subcommand("switch", "F1(omega0) over time while switching between p_on and gain.p_off");
-    CLI::App* conv = app.add_subcommand("convergence", "gain error against run time: T, Delta and dt (FFT_TimeDepend, FFT_DeltaDepend)");
-    CLI::App* vacf = app.add_subcommand("vacf", "velocity-autocorrelation spectra D(omega) vs K0/N");
-    CLI::App* figure = app.add_subcommand("figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
+    gain->add_option("--method", method, "md (default) or linear")
+        ->check(CLI::IsMember({"md", "linear"}));
+    CLI::App* sw = app.add_subcommand(
+        "switch", "F1(omega0) over time while switching between p_on and gain.p_off");
+    CLI::App* conv = app.add_subcommand(
+        "convergence",
+        "gain error against run time: T, Delta and dt (FFT_TimeDepend, FFT_DeltaDepend)");
+    CLI::App* vacf =
+        app.add_subcommand("vacf", "velocity-autocorrelation spectra D(omega) vs K0/N");
+    CLI::App* figure = app.add_subcommand(
+        "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
     std::string figure_name;
     figure->add_option("name", figure_name, "figure name, e.g. AllPart_w")->required();
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");

@@ -59,29 +59,29 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     EventQueue q;
     long n = 0;
     auto sample = [&](Simulation& s) {
-                    if (n >= m)
-                        return;
-                    const double u1 = s.state().ux[ports.output], u3 = s.state().ux[ports.input];
-                    f1.add(u1);
-                    f3.add(u3);
-                    if (n >= m / 2) { // second half alone: the error estimate (T vs T/2)
-                        f1b.add(u1);
-                        f3b.add(u3);
-                    }
-                    if (data && sc.gain.record) {
-                        data->u1.push_back(u1);
-                        data->u3.push_back(u3);
-                    }
-                    ++n;
-                };
+        if (n >= m)
+            return;
+        const double u1 = s.state().ux[ports.output], u3 = s.state().ux[ports.input];
+        f1.add(u1);
+        f3.add(u3);
+        if (n >= m / 2) { // second half alone: the error estimate (T vs T/2)
+            f1b.add(u1);
+            f3b.add(u3);
+        }
+        if (data && sc.gain.record) {
+            data->u1.push_back(u1);
+            data->u3.push_back(u3);
+        }
+        ++n;
+    };
     // Samples n = 0 .. M-1 at t = n Delta from the drive's start, inside the step loop.
     const long start_step = sim.step_index();
     sim.set_sampler(every, [&, start_step](Simulation& s) {
         if ((s.step_index() - start_step) % every == 0)
             sample(s);
     });
-    Progress bar("gain p=" + std::to_string(j["pressure"].get<double>()), static_cast<double>(m * every),
-                 progress);
+    Progress bar("gain p=" + std::to_string(j["pressure"].get<double>()),
+                 static_cast<double>(m * every), progress);
     const long pe = std::max(1L, n_steps / 100);
     q.schedule({pe, EventKind::progress, pe, [&](Simulation& s) {
                     bar.update(static_cast<double>(s.step_index()));
@@ -124,7 +124,8 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     j["fixed_network_fallback_step"] = sim.fixed_network_fallback_step();
     j["contacts_changed"] = sim.fixed_network_fallback_step() >= 0 && contact_changes > 0;
     j["contact_changes_sampled"] = contact_changes;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     j["wall_seconds"] = wall;
     j["ns_per_step"] = 1e9 * wall / static_cast<double>(std::max(1L, sim.step_index() - start));
     return j;

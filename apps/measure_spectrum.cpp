@@ -8,8 +8,8 @@ namespace grains {
 nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData* data) {
     const Snapshot s = p.sim->state().snapshot();
     nlohmann::json j = describe(sc, p);
-    const bool dense = sc.analysis.method == "dense" ||
-                       (sc.analysis.method == "auto" && s.size() <= 3000);
+    const bool dense =
+        sc.analysis.method == "dense" || (sc.analysis.method == "auto" && s.size() <= 3000);
     j["method"] = dense ? "dense" : "partial";
     const double target = sc.analysis.target_omega;
     std::vector<double> omega;

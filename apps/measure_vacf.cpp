@@ -12,9 +12,9 @@ nlohmann::json measure_vacf(const Scene& sc, const Snapshot& relaxed, const Spec
     const auto t0 = std::chrono::steady_clock::now();
     const double k0 = k0_per_n * static_cast<double>(relaxed.size());
     Simulation sim(State::from_snapshot(relaxed), sc.law, dt, 1, sc.dynamics.skin);
-    const std::vector<double> v = equipartition_velocities(
-        modes.vectors, modes.lambda, modes.zero_tol, relaxed.mass, k0,
-        static_cast<std::uint64_t>(sc.vacf.seed));
+    const std::vector<double> v =
+        equipartition_velocities(modes.vectors, modes.lambda, modes.zero_tol, relaxed.mass, k0,
+                                 static_cast<std::uint64_t>(sc.vacf.seed));
     for (std::size_t i = 0; i < relaxed.size(); ++i) {
         sim.state().vx[i] = v[2 * i];
         sim.state().vy[i] = v[2 * i + 1];
@@ -47,7 +47,8 @@ nlohmann::json measure_vacf(const Scene& sc, const Snapshot& relaxed, const Spec
     j["energy_drift_over_k0"] = std::abs(e1 - e0) / k0; // integration error of the run
     j["frequency_resolution"] = vs.omega.size() > 1 ? vs.omega[1] : 0.0;
     j["steps"] = sim.step_index();
-    j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    j["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (data) {
         data->omega = vs.omega;
         data->d = vs.d;

@@ -1,8 +1,8 @@
 #include "output.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 #include <iomanip>
-#include <cstdlib>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -85,8 +85,8 @@ XyzWriter::XyzWriter(const std::string& path) : out_(path) {
 void XyzWriter::write(const State& st, double time, double mass_split) {
     out_ << st.size() << "\n";
     out_ << "Lattice=\"" << st.box.Lx << " 0 0 0 " << st.box.Ly << " 0 0 0 1\" "
-         << "Properties=species:S:1:pos:R:3:radius:R:1:mass:R:1 Time=" << time
-         << " pbc=\"T " << (st.box.periodic_y ? "T" : "F") << " F\"\n";
+         << "Properties=species:S:1:pos:R:3:radius:R:1:mass:R:1 Time=" << time << " pbc=\"T "
+         << (st.box.periodic_y ? "T" : "F") << " F\"\n";
     for (std::size_t i = 0; i < st.size(); ++i) {
         const double m = 1.0 / st.inv_mass[i];
         out_ << (m > mass_split ? "L" : "S") << " " << st.box.wrap_x(st.xr[i] + st.ux[i]) << " "

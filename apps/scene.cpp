@@ -12,7 +12,9 @@
 
 namespace grains {
 
-const char* builtin_device_scene() { return kDeviceSceneToml; }
+const char* builtin_device_scene() {
+    return kDeviceSceneToml;
+}
 
 namespace {
 
@@ -152,8 +154,8 @@ class Reader {
         std::function<void(const toml::table&, const std::string&)> walk =
             [&](const toml::table& t, const std::string& prefix) {
                 for (const auto& [k, v] : t) {
-                    const std::string key = prefix.empty() ? std::string(k.str())
-                                                           : prefix + "." + std::string(k.str());
+                    const std::string key =
+                        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
                     if (const toml::table* sub = v.as_table()) {
                         walk(*sub, key);
                     } else if (!used_.count(key)) {
@@ -176,7 +178,8 @@ class Reader {
         std::size_t start = 0;
         for (;;) {
             const std::size_t dot = key.find('.', start);
-            const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
+            const std::string part =
+                key.substr(start, dot == std::string::npos ? dot : dot - start);
             toml::table* t = cur->as_table();
             if (!t)
                 fail(key, "lies under a key that is not a table");
@@ -302,8 +305,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
                                       std::to_string(sc.masses.n_large));
     if ((sc.masses.pattern == MassPattern::b || sc.masses.pattern == MassPattern::d) &&
         sc.lattice.nx % 2 != 0)
-        rd.fail("masses.pattern", "\"b\" and \"d\" need an even lattice.nx, got " +
-                                      std::to_string(sc.lattice.nx));
+        rd.fail("masses.pattern",
+                "\"b\" and \"d\" need an even lattice.nx, got " + std::to_string(sc.lattice.nx));
     if (sc.masses.pattern == MassPattern::list) {
         if (static_cast<long>(sc.masses.list.size()) != n)
             rd.fail("masses.list", "must have one mass per grain (" + std::to_string(n) +
@@ -404,7 +407,9 @@ Scene parse_scene(const std::string& text, const std::string& source,
         rd.fail("vacf.sample_every", "must be >= 1");
     sc.vacf.seed = rd.integer("vacf.seed", 1);
 
-    sc.figure.kind = rd.string("figure.kind", "", {"", "spectra", "sweep", "gain_sweep", "gain", "switch", "vacf", "parts"});
+    sc.figure.kind =
+        rd.string("figure.kind", "",
+                  {"", "spectra", "sweep", "gain_sweep", "gain", "switch", "vacf", "parts"});
     sc.figure.variants = rd.string_lists("figure.variants");
     sc.figure.labels = rd.strings("figure.labels");
     sc.figure.over = rd.string("figure.over", "");
@@ -449,10 +454,10 @@ Snapshot build_snapshot(const Scene& sc) {
         if (sc.lattice.walls) {
             const double overlap = (need - sc.ly) / sigma; // each wall overlaps by half of this
             if (overlap > 2.0 * sc.max_wall_overlap)
-                throw SceneError(sc.source + ": key 'lattice.ly' = " + fmt(sc.ly) +
-                                 " makes the walls overlap the first and last rows by " +
-                                 fmt(0.5 * overlap) + " sigma, above lattice.max_wall_overlap = " +
-                                 fmt(sc.max_wall_overlap));
+                throw SceneError(
+                    sc.source + ": key 'lattice.ly' = " + fmt(sc.ly) +
+                    " makes the walls overlap the first and last rows by " + fmt(0.5 * overlap) +
+                    " sigma, above lattice.max_wall_overlap = " + fmt(sc.max_wall_overlap));
             // Centre the rows between the walls.
             for (double& y : s.y)
                 y += 0.5 * (sc.ly - need);
@@ -486,8 +491,8 @@ TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
     if (sc.dynamics.dt > 0.0) {
         if (b > 0.0 && sc.dynamics.dt * b / mmin > 2.0)
             throw SceneError(sc.source + ": key 'dynamics.dt' = " + fmt(sc.dynamics.dt) +
-                             " with dynamics.damping = " + fmt(b) + " gives (b/m_min) dt = " +
-                             fmt(sc.dynamics.dt * b / mmin) +
+                             " with dynamics.damping = " + fmt(b) +
+                             " gives (b/m_min) dt = " + fmt(sc.dynamics.dt * b / mmin) +
                              ", above 2: the overdamped motion would be wrong; use dt <= " +
                              fmt(2.0 * mmin / b));
         if (sc.dynamics.dt >= e.dt_limit)
@@ -503,8 +508,8 @@ TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
     if (sc.drive.enabled) {
         // A whole number of steps per drive period, so omega0 falls on a DFT bin.
         const double period = 2.0 * M_PI / sc.drive.omega;
-        const double k = std::max(static_cast<double>(sc.dynamics.steps_per_period),
-                                  std::ceil(period / c.dt));
+        const double k =
+            std::max(static_cast<double>(sc.dynamics.steps_per_period), std::ceil(period / c.dt));
         c.dt = period / k;
     }
     return c;

@@ -25,13 +25,13 @@ struct Scene {
     LinearSpring law;
     LatticeSpec lattice;
     MassSpec masses;
-    double lx = 0.0, ly = 0.0; // explicit cell size; 0: from the lattice
+    double lx = 0.0, ly = 0.0;       // explicit cell size; 0: from the lattice
     double max_wall_overlap = 1e-12; // allowed initial grain-wall overlap, in units of sigma
 
     struct Ports {
-        int input_column = 0;   // port 3 on the bottom row
-        int output_column = 0;  // port 1 on the top row
-        int control_row = -1;   // port 2; -1: the central row
+        int input_column = 0;    // port 3 on the bottom row
+        int output_column = 0;   // port 1 on the top row
+        int control_row = -1;    // port 2; -1: the central row
         int control_column = -1; // -1: the central column
     } ports;
 
@@ -58,9 +58,9 @@ struct Scene {
     } drive;
 
     struct Run {
-        double periods = 0.0;  // run length in drive periods (with a drive)
-        double duration = 0.0; // or in time units
-        long sample_every = 0; // 0: automatic
+        double periods = 0.0;      // run length in drive periods (with a drive)
+        double duration = 0.0;     // or in time units
+        long sample_every = 0;     // 0: automatic
         long trajectory_every = 0; // 0: no trajectory
     } run;
 
@@ -81,7 +81,7 @@ struct Scene {
     } gain;
 
     struct SwitchSpec {
-        std::string mode = "step";   // "step": on->off and off->on at t*; "square": square wave
+        std::string mode = "step";    // "step": on->off and off->on at t*; "square": square wave
         double before_periods = 2000; // drive periods before the (first) switch
         double after_periods = 3000;  // step: periods after t*
         double half_periods = 1000;   // square: Delta t in drive periods
@@ -99,11 +99,11 @@ struct Scene {
 
     // How `grains figure NAME` draws this scene (scenes/paper/): the figure as data, not code.
     struct Figure {
-        std::string kind;   // "spectra", "sweep", "vacf", "parts" (empty: not a figure scene)
+        std::string kind; // "spectra", "sweep", "vacf", "parts" (empty: not a figure scene)
         std::vector<std::vector<std::string>> variants; // spectra: --set lists, one per curve
         std::vector<std::string> labels;
-        std::string over, values; // sweep
-        std::vector<double> lines; // horizontal guide lines (frequencies)
+        std::string over, values;       // sweep
+        std::vector<double> lines;      // horizontal guide lines (frequencies)
         std::vector<std::string> parts; // parts: other figure scenes to run
         std::string title;
         std::string plot; // plot kind to draw with instead of the kind's default

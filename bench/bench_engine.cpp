@@ -39,7 +39,9 @@ void run_crystal(benchmark::State& state, int threads, double damping) {
     state.SetLabel(sim.kernel_name());
 }
 
-void BM_Step(benchmark::State& state) { run_crystal(state, static_cast<int>(state.range(1)), 0.0); }
+void BM_Step(benchmark::State& state) {
+    run_crystal(state, static_cast<int>(state.range(1)), 0.0);
+}
 BENCHMARK(BM_Step)
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}})
     ->ArgNames({"N", "threads"})
@@ -49,22 +51,30 @@ BENCHMARK(BM_Step)
 
 // The same crystal with damping switched on: the damped kernel costs its exp factors; with
 // b = 0 the dispatch picks the undamped one, so an unused feature costs nothing (BM_Step).
-void BM_StepDamped(benchmark::State& state) { run_crystal(state, 1, 1e-6); }
+void BM_StepDamped(benchmark::State& state) {
+    run_crystal(state, 1, 1e-6);
+}
 BENCHMARK(BM_StepDamped)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 void BM_CellListBuild(benchmark::State& state) {
     const Snapshot s = bench::compressed_crystal(state.range(0));
     CellGrid g;
     for (auto _ : state) {
-        g.build(s.box, 1.3, s.size(), [&](std::size_t i) { return s.x[i]; },
-                [&](std::size_t i) { return s.y[i]; });
+        g.build(
+            s.box, 1.3, s.size(), [&](std::size_t i) { return s.x[i]; },
+            [&](std::size_t i) { return s.y[i]; });
         benchmark::DoNotOptimize(g.cell_of(0));
     }
     state.counters["ns_per_particle"] =
         benchmark::Counter(static_cast<double>(s.size()) * state.iterations() * 1e-9,
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_CellListBuild)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CellListBuild)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_VerletListBuild(benchmark::State& state) {
     const Snapshot s = bench::compressed_crystal(state.range(0));
@@ -110,7 +120,12 @@ void BM_DeviceStep(benchmark::State& state) {
     report(state, seconds, steps, s.size(), sim.bytes());
 }
 // Arg 0: Verlet list kernel; 1: fixed contact network.
-BENCHMARK(BM_DeviceStep)->Arg(0)->Arg(1)->ArgName("fixed")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DeviceStep)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("fixed")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 } // namespace
 

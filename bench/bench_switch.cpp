@@ -40,11 +40,13 @@ void BM_LinearResponseSpectrum(benchmark::State& state) {
     for (int k = 0; k < 1000; ++k)
         w.push_back(1.0 + 24.0 * k / 999.0);
     for (auto _ : state) {
-        const LinearResponse lr = linear_response(s, sc.law, {s.ports.input, s.ports.output, false, 1e-3}, w);
+        const LinearResponse lr =
+            linear_response(s, sc.law, {s.ports.input, s.ports.output, false, 1e-3}, w);
         benchmark::DoNotOptimize(lr.points.data());
     }
     state.counters["us_per_frequency"] =
-        benchmark::Counter(1000.0 * state.iterations() * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+        benchmark::Counter(1000.0 * state.iterations() * 1e-6,
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_LinearResponseSpectrum)->Unit(benchmark::kMillisecond);
 

@@ -8,15 +8,24 @@ namespace grains {
 
 const char* event_kind_name(EventKind k) {
     switch (k) {
-    case EventKind::resize: return "resize";
-    case EventKind::start_drive: return "start_drive";
-    case EventKind::stop_drive: return "stop_drive";
-    case EventKind::set_damping: return "set_damping";
-    case EventKind::sample: return "sample";
-    case EventKind::checkpoint: return "checkpoint";
-    case EventKind::progress: return "progress";
-    case EventKind::stop: return "stop";
-    case EventKind::custom: return "custom";
+    case EventKind::resize:
+        return "resize";
+    case EventKind::start_drive:
+        return "start_drive";
+    case EventKind::stop_drive:
+        return "stop_drive";
+    case EventKind::set_damping:
+        return "set_damping";
+    case EventKind::sample:
+        return "sample";
+    case EventKind::checkpoint:
+        return "checkpoint";
+    case EventKind::progress:
+        return "progress";
+    case EventKind::stop:
+        return "stop";
+    case EventKind::custom:
+        return "custom";
     }
     return "?";
 }
@@ -36,7 +45,10 @@ RunReport run_events(Simulation& sim, EventQueue& q, const Watchers& w) {
     RunReport rep;
     const long start = sim.step_index();
     const bool watch_contacts = static_cast<bool>(w.on_contacts_changed);
-    auto count = [&] { const ForceTotals t = sim.measure(); return t.pair_contacts + t.wall_contacts; };
+    auto count = [&] {
+        const ForceTotals t = sim.measure();
+        return t.pair_contacts + t.wall_contacts;
+    };
     std::size_t contacts = watch_contacts ? count() : 0;
     std::size_t builds = sim.list().builds();
     while (!q.empty()) {

@@ -13,7 +13,17 @@ namespace grains {
 
 class Simulation;
 
-enum class EventKind { resize, start_drive, stop_drive, set_damping, sample, checkpoint, progress, stop, custom };
+enum class EventKind {
+    resize,
+    start_drive,
+    stop_drive,
+    set_damping,
+    sample,
+    checkpoint,
+    progress,
+    stop,
+    custom
+};
 
 const char* event_kind_name(EventKind k);
 

@@ -11,7 +11,7 @@ class Simulation;
 struct FireParams {
     double force_tol = 1e-14; // largest force component at convergence
     long max_steps = 2000000;
-    double dt_start = 0.0;    // 0: from the stiffness (0.1 of the unit-mass stability limit)
+    double dt_start = 0.0; // 0: from the stiffness (0.1 of the unit-mass stability limit)
     double dt_max_factor = 10.0;
     int n_min = 5;
     double f_inc = 1.1, f_dec = 0.5, alpha_start = 0.1, f_alpha = 0.99;

@@ -24,10 +24,10 @@ void FixedNetwork::build(const State& st, const VerletList& list) {
             if (j <= i)
                 continue;
             // Reference separation with its image, kept apart from the displacements.
-            const double dxr = box.image_dx((st.xr[i] + st.ux[i]) - (st.xr[j] + st.ux[j])) -
-                               (st.ux[i] - st.ux[j]);
-            const double dyr = box.image_dy((st.yr[i] + st.uy[i]) - (st.yr[j] + st.uy[j])) -
-                               (st.uy[i] - st.uy[j]);
+            const double dxr =
+                box.image_dx((st.xr[i] + st.ux[i]) - (st.xr[j] + st.ux[j])) - (st.ux[i] - st.ux[j]);
+            const double dyr =
+                box.image_dy((st.yr[i] + st.uy[i]) - (st.yr[j] + st.uy[j])) - (st.uy[i] - st.uy[j]);
             const double dx = dxr + (st.ux[i] - st.ux[j]), dy = dyr + (st.uy[i] - st.uy[j]);
             const double r = std::sqrt(dx * dx + dy * dy);
             const double s = 0.5 * (st.diameter[i] + st.diameter[j]);

@@ -2,8 +2,8 @@
 // The pair and wall force loop, specialised at compile time on what the scene has (SPEC section
 // 5): walls or not, which directions are periodic, and whether this step also accumulates
 // energy, virial and contact counts (GROMACS-style force-only vs force+energy kernels).
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -67,7 +67,7 @@ inline void neighbour_pass(const Law law, std::size_t m, const std::uint32_t* __
 
 template <class Law, bool Walls, bool PeriodicX, bool PeriodicY, bool Energy>
 void evaluate_forces(State& st, const VerletList& list, const Law& law, const Exec& ex,
-                    KernelScratch& scratch, ForceTotals* totals) {
+                     KernelScratch& scratch, ForceTotals* totals) {
     const std::size_t n = st.size();
     const double Lx = st.box.Lx, Ly = st.box.Ly;
     const double* __restrict xr = st.xr.data();
@@ -95,9 +95,9 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
             const double* __restrict db = diam + bb;
             for (std::uint32_t k = 0; k < kmax; ++k) {
                 const std::uint32_t* __restrict col = list.column(k) + bb;
-                neighbour_pass<Law, PeriodicX, PeriodicY, Energy>(
-                    law, m, col, xb, yb, uxb, uyb, db, xr, yr, ux, uy, diam, Lx, Ly, fxl, fyl, el,
-                    vl, cl);
+                neighbour_pass<Law, PeriodicX, PeriodicY, Energy>(law, m, col, xb, yb, uxb, uyb, db,
+                                                                  xr, yr, ux, uy, diam, Lx, Ly, fxl,
+                                                                  fyl, el, vl, cl);
             }
             for (std::size_t l = 0; l < m; ++l) {
                 double fyi = fyl[l];

@@ -13,8 +13,8 @@ class Simulation;
 
 struct RelaxResult {
     bool converged = false;
-    double delta = 0.0;       // Delta sigma / sigma applied to the resized grains
-    double pressure = 0.0;    // reached
+    double delta = 0.0;    // Delta sigma / sigma applied to the resized grains
+    double pressure = 0.0; // reached
     int iterations = 0;
     long fire_steps = 0;
     double max_force = 0.0;
@@ -23,7 +23,7 @@ struct RelaxResult {
 struct PressureTarget {
     double pressure = 0.0;
     bool include_walls = true;
-    int grain = -1;           // -1: all grains; else only this one
+    int grain = -1; // -1: all grains; else only this one
     double rel_tol = 1e-6;
     int max_iterations = 60;
 };

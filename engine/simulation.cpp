@@ -48,7 +48,9 @@ void Simulation::start_drive(const Drive& d) {
     apply_drive_position(time_);
 }
 
-void Simulation::stop_drive() { drive_ = Drive{}; }
+void Simulation::stop_drive() {
+    drive_ = Drive{};
+}
 
 void Simulation::resize_all(double factor) {
     for (double& d : st_.diameter)
@@ -100,7 +102,7 @@ void Simulation::select_kernel() {
 #define GRAINS_PICK(W, X, Y, D)                                                                    \
     if (walls == W && px == X && py == Y && damp == D) {                                           \
         advance_fn_ = &Simulation::advance_impl<W, X, Y, D>;                                       \
-        kernel_name_ = "advance<walls=" #W ",px=" #X ",py=" #Y ",damping=" #D ">";                \
+        kernel_name_ = "advance<walls=" #W ",px=" #X ",py=" #Y ",damping=" #D ">";                 \
         return;                                                                                    \
     }
     GRAINS_PICK(true, true, false, true)
@@ -119,13 +121,17 @@ template <bool Energy> void Simulation::forces_dispatch(ForceTotals* t) {
     const bool walls = st_.box.has_walls();
     const bool px = st_.box.periodic_x, py = st_.box.periodic_y;
     if (walls && px)
-        evaluate_forces<LinearSpring, true, true, false, Energy>(st_, list_, law_, exec_, scratch_, t);
+        evaluate_forces<LinearSpring, true, true, false, Energy>(st_, list_, law_, exec_, scratch_,
+                                                                 t);
     else if (!walls && px && py)
-        evaluate_forces<LinearSpring, false, true, true, Energy>(st_, list_, law_, exec_, scratch_, t);
+        evaluate_forces<LinearSpring, false, true, true, Energy>(st_, list_, law_, exec_, scratch_,
+                                                                 t);
     else if (walls)
-        evaluate_forces<LinearSpring, true, false, false, Energy>(st_, list_, law_, exec_, scratch_, t);
+        evaluate_forces<LinearSpring, true, false, false, Energy>(st_, list_, law_, exec_, scratch_,
+                                                                  t);
     else
-        evaluate_forces<LinearSpring, false, false, true, Energy>(st_, list_, law_, exec_, scratch_, t);
+        evaluate_forces<LinearSpring, false, false, true, Energy>(st_, list_, law_, exec_, scratch_,
+                                                                  t);
 }
 
 void Simulation::ensure_list() {
@@ -239,7 +245,8 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
 #ifndef NDEBUG
             ensure_list(); // also checks for a missed contact
 #endif
-            evaluate_forces<LinearSpring, Walls, PX, PY, false>(st_, list_, law_, exec_, scratch_, nullptr);
+            evaluate_forces<LinearSpring, Walls, PX, PY, false>(st_, list_, law_, exec_, scratch_,
+                                                                nullptr);
         }
         exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t) {
             for (std::size_t i = b; i < e; ++i) {

@@ -88,7 +88,10 @@ class Simulation {
 
     // Keep a copy of the current state as the last good one; a run that goes non-finite
     // throws NonFiniteState and leaves this copy for the caller to save.
-    void checkpoint() { last_good_ = st_; last_good_time_ = time_; }
+    void checkpoint() {
+        last_good_ = st_;
+        last_good_time_ = time_;
+    }
     const State& last_good() const { return last_good_; }
     double last_good_time() const { return last_good_time_; }
     // Tests lower the size at which loops go parallel, to exercise threads on small systems.

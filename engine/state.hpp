@@ -13,8 +13,8 @@ namespace grains {
 struct State {
     Box box;
     double eps = 1.0;
-    std::vector<double> xr, yr;   // reference positions
-    std::vector<double> ux, uy;   // displacement from the reference
+    std::vector<double> xr, yr; // reference positions
+    std::vector<double> ux, uy; // displacement from the reference
     std::vector<double> vx, vy;
     std::vector<double> fx, fy;
     std::vector<double> inv_mass, diameter;

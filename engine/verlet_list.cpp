@@ -19,7 +19,8 @@ void VerletList::build(State& st, const Exec& ex) {
         const double x = st.xr[i] + st.ux[i], y = st.yr[i] + st.uy[i];
         if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(st.vx[i]) ||
             !std::isfinite(st.vy[i]))
-            throw NonFiniteState("grain " + std::to_string(i) + " has a non-finite position or "
+            throw NonFiniteState("grain " + std::to_string(i) +
+                                 " has a non-finite position or "
                                  "velocity");
         // Keep absolute positions inside the cell so one image shift suffices in the force loop.
         if (box.periodic_x)
@@ -31,8 +32,9 @@ void VerletList::build(State& st, const Exec& ex) {
     for (double d : st.diameter)
         dmax = std::max(dmax, d);
     const double range = dmax + skin_;
-    grid_.build(box, range, n, [&](std::size_t i) { return st.xr[i] + st.ux[i]; },
-                [&](std::size_t i) { return st.yr[i] + st.uy[i]; });
+    grid_.build(
+        box, range, n, [&](std::size_t i) { return st.xr[i] + st.ux[i]; },
+        [&](std::size_t i) { return st.yr[i] + st.uy[i]; });
 
     auto fill_row = [&](std::size_t i, std::size_t cap) {
         std::size_t c = 0;
@@ -70,7 +72,8 @@ void VerletList::build(State& st, const Exec& ex) {
             }
             chunk_need[c] = need;
         });
-        const std::size_t need = chunk_need.empty() ? 0 : *std::max_element(chunk_need.begin(), chunk_need.end());
+        const std::size_t need =
+            chunk_need.empty() ? 0 : *std::max_element(chunk_need.begin(), chunk_need.end());
         if (need <= stride_)
             break;
         stride_ = need + 4; // grow and redo: rows are rewritten in the same order
@@ -121,8 +124,7 @@ std::pair<long, long> VerletList::find_missed_contact(const State& st) const {
 }
 
 std::size_t VerletList::bytes() const {
-    return (nbr_.capacity() + count_.capacity() + block_max_.capacity()) *
-               sizeof(std::uint32_t) +
+    return (nbr_.capacity() + count_.capacity() + block_max_.capacity()) * sizeof(std::uint32_t) +
            (ux_build_.capacity() + uy_build_.capacity()) * sizeof(double) + grid_.bytes();
 }
 

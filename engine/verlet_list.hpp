@@ -20,7 +20,10 @@ class VerletList {
     explicit VerletList(double skin = 0.3) : skin_(skin) {}
 
     double skin() const { return skin_; }
-    void set_skin(double skin) { skin_ = skin; invalidate(); }
+    void set_skin(double skin) {
+        skin_ = skin;
+        invalidate();
+    }
     void invalidate() { valid_ = false; }
     bool valid() const { return valid_; }
 

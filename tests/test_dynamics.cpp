@@ -31,7 +31,9 @@ Simulation warm_crystal(double dt, double damping = 0.0) {
     return sim;
 }
 
-double total_energy(Simulation& sim) { return sim.measure().energy + sim.kinetic_energy(); }
+double total_energy(Simulation& sim) {
+    return sim.measure().energy + sim.kinetic_energy();
+}
 
 } // namespace
 
@@ -125,8 +127,8 @@ TEST(Dynamics, DampedPairMatchesClosedForm) {
         const double t_end = b < 1.0 ? 0.5 : (b < 10.0 ? 1.0 : 5.0); // still in contact
         const long steps = static_cast<long>(t_end / dt);
         sim.advance(steps);
-        const double q = 1.0 - (sim.state().xr[1] + sim.state().ux[1] - sim.state().xr[0] -
-                                sim.state().ux[0]);
+        const double q =
+            1.0 - (sim.state().xr[1] + sim.state().ux[1] - sim.state().xr[0] - sim.state().ux[0]);
         ASSERT_GT(q, 0.0);
         EXPECT_NEAR(q / exact(sim.time()), 1.0, 2e-3) << "b = " << b;
     }

@@ -43,8 +43,8 @@ TEST(Extreme, MassRatio1e4HeavyGrainMovesCorrectly) {
 }
 
 TEST(Extreme, DeviceAtMassRatio1e4RunsStably) {
-    const Scene sc = parse_scene(builtin_device_scene(), "dev",
-                                 {"masses.ratio=1e4", "pressure.target=1e-3"});
+    const Scene sc =
+        parse_scene(builtin_device_scene(), "dev", {"masses.ratio=1e4", "pressure.target=1e-3"});
     PreparedScene p = prepare_scene(sc, 1);
     Simulation& sim = *p.sim;
     sim.set_damping(sc.dynamics.damping);
@@ -61,8 +61,7 @@ TEST(Extreme, DeviceAtMassRatio1e4RunsStably) {
 
 TEST(Extreme, PressuresFrom1e8ToTheStabilityLimit) {
     for (double p : {1e-8, 1e-6, 1e-3, 0.1, 0.3}) {
-        const Scene sc = parse_scene(builtin_device_scene(), "dev",
-                                     {"pressure.target=" + num(p)});
+        const Scene sc = parse_scene(builtin_device_scene(), "dev", {"pressure.target=" + num(p)});
         const PreparedScene ps = prepare_scene(sc, 1);
         EXPECT_NEAR(ps.contacts.pressure / p, 1.0, 1e-5) << p;
         EXPECT_TRUE(ps.network_intact) << p;
@@ -117,8 +116,7 @@ TEST(Extreme, TinyDriveDisplacementsResolved) {
 
 TEST(Extreme, StrongDampingRunsWithAutomaticStep) {
     for (double b : {0.0, 1e-3, 1.0, 100.0}) {
-        const Scene sc = parse_scene(builtin_device_scene(), "dev",
-                                     {"dynamics.damping=" + num(b)});
+        const Scene sc = parse_scene(builtin_device_scene(), "dev", {"dynamics.damping=" + num(b)});
         PreparedScene p = prepare_scene(sc, 1);
         Simulation& sim = *p.sim;
         EXPECT_LE(sim.dt() * b / 0.01, 0.5 + 1e-12);

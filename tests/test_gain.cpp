@@ -139,17 +139,20 @@ TEST(Gain, FixedNetworkAndVerletListAgree) {
 
 TEST(Gain, ContactBreakingDetected) {
     // Low pressure: linear response gives A0*; below it no contact changes, well above it they do.
-    const Scene base = parse_scene(builtin_device_scene(), "dev", {"pressure.target=1e-6", "drive.omega=16"});
+    const Scene base =
+        parse_scene(builtin_device_scene(), "dev", {"pressure.target=1e-6", "drive.omega=16"});
     PreparedScene p0 = prepare_scene(base, 1);
-    const LinearResponse lr = linear_response(p0.sim->state().snapshot(), base.law,
-                                              {p0.lattice.ports.input, p0.lattice.ports.output, false, 1e-3}, {16.0});
+    const LinearResponse lr =
+        linear_response(p0.sim->state().snapshot(), base.law,
+                        {p0.lattice.ports.input, p0.lattice.ports.output, false, 1e-3}, {16.0});
     const double a_star = lr.points[0].a0_break;
     ASSERT_GT(a_star, 0.0);
     for (double f : {0.3, 10.0}) {
         std::ostringstream a;
         a << "drive.amplitude=" << f * a_star;
-        const Scene sc = parse_scene(builtin_device_scene(), "dev",
-                                     {"pressure.target=1e-6", "drive.omega=16", "gain.periods=400", a.str()});
+        const Scene sc =
+            parse_scene(builtin_device_scene(), "dev",
+                        {"pressure.target=1e-6", "drive.omega=16", "gain.periods=400", a.str()});
         PreparedScene p = prepare_scene(sc, 1);
         const nlohmann::json j = measure_gain(sc, p);
         EXPECT_EQ(j["contacts_changed"].get<bool>(), f > 1.0) << "A0 = " << f << " A0*";
@@ -166,7 +169,8 @@ TEST(Switching, TimeFromSyntheticStep) {
         const double a = t < t_star ? a_on : a_off + (a_on - a_off) * std::exp(-(t - t_star) / tau);
         x.push_back(a * std::sin(w * t));
     }
-    const WindowedAmplitude wa = sliding_window_amplitude(x, delta, 0.0, w, 64, 16); // 1-period windows
+    const WindowedAmplitude wa =
+        sliding_window_amplitude(x, delta, 0.0, w, 64, 16); // 1-period windows
     const double f_on = wa.f.front(), f_off = wa.f.back();
     EXPECT_NEAR(f_on, 0.5, 1e-3); // |DFT| / M of a sine of amplitude 1
     const double ts = switching_time(wa, t_star, f_on, f_off);
@@ -213,7 +217,8 @@ TEST(SingleGrain, ResizeMatchesPressureFromRelaxedPacking) {
     const double p0 = summarize_contacts(flat, LinearSpring{}).pressure;
     Simulation& sim = *p.sim;
     const std::vector<double> sigma0 = sim.state().diameter;
-    const RelaxResult r = relax_at_delta(sim, sigma0, c, dsig / s0.diameter[c], true, FireParams{1e-13});
+    const RelaxResult r =
+        relax_at_delta(sim, sigma0, c, dsig / s0.diameter[c], true, FireParams{1e-13});
     EXPECT_NEAR((r.pressure - p0) / (p_pred - p0), 1.0, 1e-3);
     EXPECT_LT(r.pressure, p0);
 }

@@ -77,9 +77,10 @@ INSTANTIATE_TEST_SUITE_P(
     Variants, ListVsAllPairs,
     ::testing::Values(ListCase{"walls", 60, 8.0, 7.0, true, 0.3},
                       ListCase{"periodic", 60, 8.0, 7.0, false, 0.3},
-                      ListCase{"tiny_two_cells", 5, 2.7, 2.8, false, 0.1},   // 2 cells per side, 5 grains
-                      ListCase{"two_cells", 10, 3.2, 3.3, false, 0.2},       // 2 cells per side
-                      ListCase{"walls_thin", 8, 3.0, 1.4, true, 0.2},        // one row of cells
+                      ListCase{"tiny_two_cells", 5, 2.7, 2.8, false,
+                               0.1},                                   // 2 cells per side, 5 grains
+                      ListCase{"two_cells", 10, 3.2, 3.3, false, 0.2}, // 2 cells per side
+                      ListCase{"walls_thin", 8, 3.0, 1.4, true, 0.2},  // one row of cells
                       ListCase{"large_skin", 60, 8.0, 7.0, false, 0.9}),
     [](const auto& info) { return std::string(info.param.name); });
 

@@ -13,7 +13,9 @@ using namespace grains;
 
 namespace {
 
-double total_energy(const Snapshot& s) { return summarize_contacts(s, LinearSpring{s.eps}).energy; }
+double total_energy(const Snapshot& s) {
+    return summarize_contacts(s, LinearSpring{s.eps}).energy;
+}
 
 void expect_forces_match_gradient(const Snapshot& s0) {
     Simulation sim(State::from_snapshot(s0), LinearSpring{s0.eps}, 1e-3);
@@ -45,7 +47,8 @@ TEST(PairLaw, ForceIsMinusDerivativeOfEnergy) {
         const double dudr = (law.energy(r + h, s) - law.energy(r - h, s)) / (2 * h);
         EXPECT_NEAR(law.force(r, s), -dudr, 1e-8);
         EXPECT_NEAR(law.force_divr(r, s) * r, law.force(r, s), 1e-14);
-        const double d2 = (law.energy(r + h, s) - 2 * law.energy(r, s) + law.energy(r - h, s)) / (h * h);
+        const double d2 =
+            (law.energy(r + h, s) - 2 * law.energy(r, s) + law.energy(r - h, s)) / (h * h);
         EXPECT_NEAR(law.stiffness(r, s), d2, 1e-3);
     }
     EXPECT_DOUBLE_EQ(law.energy(s, s), 0.0);
@@ -145,7 +148,12 @@ TEST(Lattice, PackingFractionsAndMassPatterns) {
     mb.pattern = MassPattern::c;
     mb.n_large = 50;
     assign_masses(c, l, mb);
-    auto heavy = [](const Snapshot& s) { int h = 0; for (double m : s.mass) h += m > 5; return h; };
+    auto heavy = [](const Snapshot& s) {
+        int h = 0;
+        for (double m : s.mass)
+            h += m > 5;
+        return h;
+    };
     EXPECT_EQ(heavy(b), 25);
     EXPECT_EQ(heavy(dd), 75);
     EXPECT_EQ(heavy(c), 50);

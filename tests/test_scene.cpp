@@ -55,18 +55,23 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"negative_mass", {"masses.m_small=-0.01"}, {"masses.m_small", "> 0"}},
         BadCase{"zero_ratio", {"masses.ratio=0"}, {"masses.ratio", "> 0"}},
         BadCase{"zero_size", {"lattice.sigma=0"}, {"lattice.sigma", "> 0"}},
-        BadCase{"bad_list", {"masses.pattern=list", "masses.list=[1.0, 2.0]"},
+        BadCase{"bad_list",
+                {"masses.pattern=list", "masses.list=[1.0, 2.0]"},
                 {"masses.list", "one mass per grain (30)"}},
-        BadCase{"negative_list_mass", {"masses.pattern=list", "masses.list=[" + std::string(
-                    "1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,-1]")},
+        BadCase{"negative_list_mass",
+                {"masses.pattern=list",
+                 "masses.list=[" +
+                     std::string("1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,-1]")},
                 {"masses.list", "> 0"}},
         BadCase{"lattice_does_not_fit", {"lattice.lx=5.5"}, {"lattice.lx", "does not fit", "6"}},
         BadCase{"walls_overlap", {"lattice.ly=4.3"}, {"lattice.ly", "overlap", "max_wall_overlap"}},
         BadCase{"odd_periodic", {"lattice.boundary=periodic"}, {"lattice.ny", "even"}},
         BadCase{"bad_boundary", {"lattice.boundary=sphere"}, {"lattice.boundary", "\"walls\""}},
-        BadCase{"dt_above_limit", {"dynamics.dt=0.06", "dynamics.damping=0"},
+        BadCase{"dt_above_limit",
+                {"dynamics.dt=0.06", "dynamics.damping=0"},
                 {"dynamics.dt", "stability limit", "0.05"}},
-        BadCase{"overdamped_dt", {"dynamics.dt=0.01", "dynamics.damping=10"},
+        BadCase{"overdamped_dt",
+                {"dynamics.dt=0.01", "dynamics.damping=10"},
                 {"dynamics.dt", "overdamped", "0.002"}},
         BadCase{"port_out_of_range", {"ports.input_column=6"}, {"ports.input_column", "[0, 5]"}},
         BadCase{"drive_without_omega", {"drive.omega=0"}, {"drive.omega", "> 0"}},
@@ -78,17 +83,16 @@ TEST(Scene, BuiltinDeviceMatchesFileAndOverridesApply) {
     std::stringstream ss;
     ss << in.rdbuf();
     EXPECT_EQ(ss.str(), builtin_device_scene());
-    const Scene sc = parse_scene(builtin_device_scene(), "dev", {"dynamics.damping=0.05",
-                                                                "pressure.target=1e-3"});
+    const Scene sc = parse_scene(builtin_device_scene(), "dev",
+                                 {"dynamics.damping=0.05", "pressure.target=1e-3"});
     EXPECT_DOUBLE_EQ(sc.dynamics.damping, 0.05);
     EXPECT_DOUBLE_EQ(sc.pressure.target, 1e-3);
 }
 
 int run_cli(const std::string& args, std::string& err) {
     const fs::path log = fs::temp_directory_path() / "grains_cli_test.log";
-    const int rc = std::system((std::string(GRAINS_BINARY) + " " + args + " 2>" + log.string() +
-                                " >/dev/null")
-                                   .c_str());
+    const int rc = std::system(
+        (std::string(GRAINS_BINARY) + " " + args + " 2>" + log.string() + " >/dev/null").c_str());
     std::ifstream in(log);
     std::stringstream ss;
     ss << in.rdbuf();

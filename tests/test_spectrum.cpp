@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "band_gap.hpp"
-#include "hessian.hpp"
 #include "helpers.hpp"
+#include "hessian.hpp"
 #include "partial_spectrum.hpp"
 #include "spectrum.hpp"
 
@@ -179,7 +179,8 @@ TEST(Spectrum, UnstableModeCountAgreesWithDense) {
     Snapshot dev = test::device_lattice();
     for (double& d : dev.diameter)
         d *= 1.01;
-    EXPECT_EQ(count_unstable_modes(dev, LinearSpring{}), dense_spectrum(dev, LinearSpring{}).n_negative);
+    EXPECT_EQ(count_unstable_modes(dev, LinearSpring{}),
+              dense_spectrum(dev, LinearSpring{}).n_negative);
     Snapshot chain;
     chain.box = Box{12 * 0.98, 5.0, true, true};
     for (int i = 0; i < 12; ++i) {

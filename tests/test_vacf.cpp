@@ -39,7 +39,8 @@ TEST(Vacf, EquipartitionGivesK0) {
     const Snapshot s = p.sim->state().snapshot();
     const Spectrum sp = dense_spectrum(s, sc.law, true);
     const double k0 = 3e-10;
-    const std::vector<double> v = equipartition_velocities(sp.vectors, sp.lambda, sp.zero_tol, s.mass, k0, 5);
+    const std::vector<double> v =
+        equipartition_velocities(sp.vectors, sp.lambda, sp.zero_tol, s.mass, k0, 5);
     double k = 0.0;
     for (std::size_t i = 0; i < s.size(); ++i)
         k += 0.5 * s.mass[i] * (v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1]);

@@ -31,8 +31,9 @@ template <class F> void for_each_pair_contact(const Snapshot& s, F&& f) {
     if (n == 0)
         return;
     CellGrid grid;
-    grid.build(s.box, max_diameter(s), n, [&](std::size_t i) { return s.px(i); },
-               [&](std::size_t i) { return s.py(i); });
+    grid.build(
+        s.box, max_diameter(s), n, [&](std::size_t i) { return s.px(i); },
+        [&](std::size_t i) { return s.py(i); });
     for (std::size_t i = 0; i < n; ++i) {
         grid.for_each_candidate(i, [&](std::size_t j) {
             if (j <= i)
@@ -49,14 +50,15 @@ template <class F> void for_each_pair_contact(const Snapshot& s, F&& f) {
 // Calls f(i, WallContact) for each grain-wall contact.
 template <class F> void for_each_wall_contact(const Snapshot& s, F&& f) {
     for (std::size_t i = 0; i < s.size(); ++i)
-        for_each_wall_contact(s.box, s.py(i), s.diameter[i], [&](const WallContact& c) { f(i, c); });
+        for_each_wall_contact(s.box, s.py(i), s.diameter[i],
+                              [&](const WallContact& c) { f(i, c); });
 }
 
 struct ContactSummary {
     std::size_t n_pair_contacts = 0;
     std::size_t n_wall_contacts = 0;
     double energy = 0.0;
-    double pressure = 0.0;         // virial over the cell area, wall contacts included
+    double pressure = 0.0;          // virial over the cell area, wall contacts included
     double pressure_no_walls = 0.0; // pair contacts only
     std::size_t n_contacts() const { return n_pair_contacts + n_wall_contacts; }
 };

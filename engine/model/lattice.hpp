@@ -21,7 +21,9 @@ struct LatticeSpec {
     bool walls = true; // false: fully periodic
 };
 
-inline int lattice_index(const LatticeSpec& l, int row, int column) { return row * l.nx + column; }
+inline int lattice_index(const LatticeSpec& l, int row, int column) {
+    return row * l.nx + column;
+}
 
 inline Snapshot hexagonal_lattice(const LatticeSpec& l) {
     if (l.nx < 1 || l.ny < 1)
@@ -51,11 +53,11 @@ enum class MassPattern { uniform, b, c, d, list };
 struct MassSpec {
     MassPattern pattern = MassPattern::uniform;
     double m_small = 1.0;
-    double ratio = 1.0;          // m_L / m_S
-    int n_large = 0;             // pattern c
-    std::uint64_t seed = 1;      // pattern c
+    double ratio = 1.0;               // m_L / m_S
+    int n_large = 0;                  // pattern c
+    std::uint64_t seed = 1;           // pattern c
     bool alternate_even_rows = false; // b, d: which rows alternate (paper's N = 100: odd rows)
-    std::vector<double> list;    // pattern list: one mass per grain
+    std::vector<double> list;         // pattern list: one mass per grain
 };
 
 // (b): non-alternating rows all light, alternating rows light/heavy; (d): (b) inverted, so every

@@ -12,7 +12,8 @@ struct WallContact {
 };
 
 // Calls f(WallContact) for each wall the grain touches (at most two in a very thin cell).
-template <class F> inline void for_each_wall_contact(const Box& box, double y, double sigma, F&& f) {
+template <class F>
+inline void for_each_wall_contact(const Box& box, double y, double sigma, F&& f) {
     if (!box.has_walls())
         return;
     const double r_bottom = 2.0 * y;
@@ -24,16 +25,20 @@ template <class F> inline void for_each_wall_contact(const Box& box, double y, d
 }
 
 // Wall energy U(2d)/2, force along y on the grain, and virial term (2d) * (-U'(2d)).
-template <class Law> inline double wall_ghost_energy(const Law& law, const WallContact& c, double sigma) {
+template <class Law>
+inline double wall_ghost_energy(const Law& law, const WallContact& c, double sigma) {
     return 0.5 * law.energy(c.gap, sigma);
 }
-template <class Law> inline double wall_ghost_force(const Law& law, const WallContact& c, double sigma) {
+template <class Law>
+inline double wall_ghost_force(const Law& law, const WallContact& c, double sigma) {
     return c.normal * law.force(c.gap, sigma);
 }
-template <class Law> inline double wall_ghost_virial(const Law& law, const WallContact& c, double sigma) {
+template <class Law>
+inline double wall_ghost_virial(const Law& law, const WallContact& c, double sigma) {
     return c.gap * law.force(c.gap, sigma);
 }
-template <class Law> inline double wall_ghost_stiffness(const Law& law, const WallContact& c, double sigma) {
+template <class Law>
+inline double wall_ghost_stiffness(const Law& law, const WallContact& c, double sigma) {
     return 2.0 * law.stiffness(c.gap, sigma);
 }
 
