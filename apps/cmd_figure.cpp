@@ -129,6 +129,8 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
     }
     if (base.figure.kind == "switch")
         return cmd_switch(o);
+    if (base.figure.kind == "switch_sweep")
+        return sweep_switch(o, SweepOptions{base.figure.over, base.figure.values, "switch"}, extra);
     if (base.figure.kind == "vacf")
         return vacf_sweep(o, extra);
     if (base.figure.kind == "parts") {

@@ -1,5 +1,6 @@
 #include <chrono>
 #include <cstdio>
+#include <sstream>
 
 #include "commands.hpp"
 #include "measure.hpp"
@@ -9,9 +10,58 @@
 namespace grains {
 
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w) {
+    if (w.measure == "switch")
+        return sweep_switch(o, w, nlohmann::json::object());
     if (w.measure == "gain")
         return sweep_gains(o, w, nlohmann::json::object());
     return sweep_spectra(o, w, nlohmann::json::object());
+}
+
+// Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
+int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra) {
+    const SceneText t = read_scene_text(o);
+    parse_scene(t.text, t.source, o.sets);
+    const std::vector<double> values = parse_values(w.values);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto measure = [&](const Scene& sc) {
+        std::vector<std::string> sets = o.sets; // the point's scene: base sets plus its value
+        std::ostringstream kv;
+        kv.precision(17);
+        kv << w.over << "=" << sc.resolved.at_path(w.over).value_or(0.0);
+        sets.push_back(kv.str());
+        std::vector<std::vector<double>> rows;
+        nlohmann::json j = switch_experiment(t, sets, 1, rows, false);
+        j.erase("scene");
+        return j;
+    };
+    const auto pts = run_sweep(t.text, t.source, o.sets, w.over, values, o.threads, measure);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    nlohmann::json summary = {{"version", GRAINS_VERSION}, {"over", w.over}, {"measure", "switch"},
+                              {"wall_seconds", wall}, {"sets", o.sets}};
+    summary.update(extra);
+    std::vector<std::vector<double>> rows;
+    std::printf("%-14s %-12s %-12s %-10s %-10s %s\n", w.over.c_str(), "F1_on", "F1_off", "t_s1", "t_s2", "wall s");
+    for (const SweepPoint& pt : pts) {
+        const nlohmann::json& r = pt.result;
+        if (r.contains("error")) {
+            std::printf("%-14.6g error: %s\n", pt.value, r["error"].get<std::string>().c_str());
+            continue;
+        }
+        rows.push_back({pt.value, r["F1_on"], r["F1_off"], r["t_s1_periods"], r["t_s2_periods"],
+                        r["wall_seconds"]});
+        std::printf("%-14.6g %-12.4g %-12.4g %-10.4g %-10.4g %.2f\n", pt.value, r["F1_on"].get<double>(),
+                    r["F1_off"].get<double>(), r["t_s1_periods"].get<double>(), r["t_s2_periods"].get<double>(),
+                    r["wall_seconds"].get<double>());
+        summary["points"].push_back(r);
+    }
+    std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", pts.size(), wall, o.threads);
+    if (!o.out.empty()) {
+        make_out_dir(o.out);
+        write_csv(o.out + "/sweep.csv", "value,F1_on,F1_off,t_s1_periods,t_s2_periods,wall_seconds", rows);
+        write_json(o.out + "/summary.json", summary);
+        plot("switch_sweep", o.out);
+    }
+    return 0;
 }
 
 int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra) {

@@ -86,9 +86,9 @@ double mean_between(const WindowedAmplitude& a, double t_lo, double t_hi) {
 
 } // namespace
 
-int cmd_switch(const CommonOptions& o) {
-    const SceneText t = read_scene_text(o);
-    const Scene on = parse_scene(t.text, t.source, o.sets);
+nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets, int threads,
+                                 std::vector<std::vector<double>>& rows, bool progress) {
+    const Scene on = parse_scene(t.text, t.source, sets);
     if (!(on.gain.p_off > 0.0))
         throw SceneError(t.source +
                          ": key 'gain.p_off' must give the off-state pressure to switch to");
@@ -97,7 +97,7 @@ int cmd_switch(const CommonOptions& o) {
     std::ostringstream s;
     s.precision(17);
     s << "pressure.target=" << on.gain.p_off;
-    std::vector<std::string> off_sets = o.sets;
+    std::vector<std::string> off_sets = sets;
     off_sets.push_back(s.str());
     const Scene off = parse_scene(t.text, t.source, off_sets);
     const auto t0 = std::chrono::steady_clock::now();
@@ -119,8 +119,8 @@ int cmd_switch(const CommonOptions& o) {
                               size_off = p_off.sim->state().diameter;
     const std::size_t n_runs = sw.mode == "step" ? 2 : 1;
     std::vector<SwitchRun> runs(n_runs);
-    Progress bar("switch", static_cast<double>(n_runs), true);
-    tbb::task_arena arena(o.threads);
+    Progress bar("switch", static_cast<double>(n_runs), progress);
+    tbb::task_arena arena(threads);
     arena.execute([&] {
         tbb::parallel_for(std::size_t(0), n_runs, [&](std::size_t i) {
             runs[i] = i == 0 ? run_switching(on, p_on, size_off, true, switches, total)
@@ -141,7 +141,6 @@ int cmd_switch(const CommonOptions& o) {
                               {"window_periods", sw.window_periods},
                               {"wall_seconds", wall},
                               {"scene", toml_to_json(on.resolved)}};
-    std::vector<std::vector<double>> rows;
     if (sw.mode == "step") {
         // Steady values: before t* (after a settling quarter) and over the last fifth.
         const double settle = 0.25 * t_star, end = total * period;
@@ -184,11 +183,18 @@ int cmd_switch(const CommonOptions& o) {
         std::printf("square wave: Delta t = %g periods, %d cycles; %zu windows; %.1f s\n",
                     sw.half_periods, sw.cycles, rows.size(), wall);
     }
+    return summary;
+}
+
+int cmd_switch(const CommonOptions& o) {
+    const SceneText t = read_scene_text(o);
+    std::vector<std::vector<double>> rows;
+    const nlohmann::json summary = switch_experiment(t, o.sets, o.threads, rows, true);
     if (!o.out.empty()) {
         make_out_dir(o.out);
         write_csv(o.out + "/switch.csv",
-                  sw.mode == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on"
-                                    : "t_over_dt,F1,on",
+                  summary["mode"] == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on"
+                                            : "t_over_dt,F1,on",
                   rows);
         write_json(o.out + "/summary.json", summary);
         plot("switch", o.out);

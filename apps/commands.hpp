@@ -15,6 +15,10 @@ struct CommonOptions {
     int threads = 1;
 };
 
+// The scene's TOML text and the name errors use for it (the built-in device when none given).
+struct SceneText {
+    std::string text, source;
+};
 struct SweepOptions {
     std::string over;   // dotted scene key
     std::string values; // "1,2,3" or "a:b:n[:log]"
@@ -33,13 +37,13 @@ int cmd_figure(const CommonOptions& o, const std::string& name);
 
 // Shared cores of the commands above; `extra` is merged into summary.json (title, png name).
 int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
+// One switching experiment (both directions for a step); fills the windowed F1 rows.
+nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets, int threads,
+                                 std::vector<std::vector<double>>& rows, bool progress);
+int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra);
 
-// The scene's TOML text and the name errors use for it (the built-in device when none given).
-struct SceneText {
-    std::string text, source;
-};
 SceneText read_scene_text(const CommonOptions& o);
 Scene load_scene_or_builtin(const CommonOptions& o);
 // The packing block every command prints first (from describe()'s JSON).

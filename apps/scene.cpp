@@ -409,7 +409,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
 
     sc.figure.kind =
         rd.string("figure.kind", "",
-                  {"", "spectra", "sweep", "gain_sweep", "gain", "switch", "vacf", "parts"});
+                  {"", "spectra", "sweep", "gain_sweep", "gain", "switch", "switch_sweep", "vacf", "parts"});
     sc.figure.variants = rd.string_lists("figure.variants");
     sc.figure.labels = rd.strings("figure.labels");
     sc.figure.over = rd.string("figure.over", "");

@@ -248,7 +248,21 @@ def gain_ratio(d):
     save(fig, d, s.get("png", "gain_ratio.png"))
 
 
-KINDS = {"gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+def switch_sweep(d):
+    s = summary(d)
+    data = rows(os.path.join(d, "sweep.csv"))
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    x = [r["value"] for r in data]
+    ax.loglog(x, [r["t_s1_periods"] for r in data], "o-", mfc="none", label="on -> off")
+    ax.loglog(x, [r["t_s2_periods"] for r in data], "x-", label="off -> on")
+    ax.set_xlabel(s["over"])
+    ax.set_ylabel(r"$\omega_0 t_s / 2\pi$")
+    ax.legend(fontsize=8)
+    ax.set_title(s.get("title", ""), fontsize=9)
+    save(fig, d, s.get("png", "switch_sweep.png"))
+
+
+KINDS = {"switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
          "gain_sweep": gain_sweep, "gain_curves": gain_curves}
 
 if __name__ == "__main__":
