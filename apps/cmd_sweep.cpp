@@ -106,13 +106,34 @@ int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::j
         }
         summary["points"].push_back(r);
     }
+    // Over pressure: the on/off ratio against the highest pressure swept as p_on, with its error.
+    if (w.over == "pressure.target" && !rows.empty()) {
+        std::size_t on = 0;
+        for (std::size_t i = 0; i < rows.size(); ++i)
+            if (rows[i][1] > rows[on][1])
+                on = i;
+        std::printf("on/off ratio with p_on = %.4g (G_on = %.5g):\n  (p_on - p_off)/p_on   ratio\n",
+                    rows[on][1], rows[on][2]);
+        const double g_on = rows[on][2], e_on = rows[on][3], p_on = rows[on][1];
+        for (auto& r : rows) {
+            const double ratio = g_on / r[2];
+            const double err = ratio * (e_on / g_on + r[3] / r[2]);
+            const double dp = (p_on - r[1]) / p_on;
+            r.insert(r.end(), {dp, ratio, err});
+            if (r[1] < p_on)
+                std::printf("  %-21.4g %.5g +- %.2g\n", dp, ratio, err);
+        }
+    } else {
+        for (auto& r : rows)
+            r.insert(r.end(), {0.0, 0.0, 0.0});
+    }
     std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", pts.size(), wall, o.threads);
     if (!o.out.empty()) {
         make_out_dir(o.out);
-        write_csv(
-            o.out + "/sweep.csv",
-            "value,pressure,gain,error_estimate,gain_linear,a0_break,contacts_changed,wall_seconds",
-            rows);
+        write_csv(o.out + "/sweep.csv",
+                  "value,pressure,gain,error_estimate,gain_linear,a0_break,contacts_changed,"
+                  "wall_seconds,dp_over_pon,ratio_to_pon,ratio_error",
+                  rows);
         write_json(o.out + "/summary.json", summary);
         plot("gain_sweep", o.out);
     }
