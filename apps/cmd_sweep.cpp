@@ -9,6 +9,24 @@
 
 namespace grains {
 
+namespace {
+
+// The end of every sweep: the closing line, then sweep.csv, summary.json and the figure.
+int finish_sweep(const CommonOptions& o, std::size_t points, double wall, const char* header,
+                 const std::vector<std::vector<double>>& rows, const nlohmann::json& summary,
+                 const char* plot_kind) {
+    std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", points, wall, o.threads);
+    if (!o.out.empty()) {
+        make_out_dir(o.out);
+        write_csv(o.out + "/sweep.csv", header, rows);
+        write_json(o.out + "/summary.json", summary);
+        plot(plot_kind, o.out);
+    }
+    return 0;
+}
+
+} // namespace
+
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w) {
     if (w.measure == "switch")
         return sweep_switch(o, w, nlohmann::json::object());
@@ -35,12 +53,17 @@ int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::
         return j;
     };
     const auto pts = run_sweep(t.text, t.source, o.sets, w.over, values, o.threads, measure);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    nlohmann::json summary = {{"version", GRAINS_VERSION}, {"over", w.over}, {"measure", "switch"},
-                              {"wall_seconds", wall}, {"sets", o.sets}};
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    nlohmann::json summary = {{"version", GRAINS_VERSION},
+                              {"over", w.over},
+                              {"measure", "switch"},
+                              {"wall_seconds", wall},
+                              {"sets", o.sets}};
     summary.update(extra);
     std::vector<std::vector<double>> rows;
-    std::printf("%-14s %-12s %-12s %-10s %-10s %s\n", w.over.c_str(), "F1_on", "F1_off", "t_s1", "t_s2", "wall s");
+    std::printf("%-14s %-12s %-12s %-10s %-10s %s\n", w.over.c_str(), "F1_on", "F1_off", "t_s1",
+                "t_s2", "wall s");
     for (const SweepPoint& pt : pts) {
         const nlohmann::json& r = pt.result;
         if (r.contains("error")) {
@@ -49,19 +72,15 @@ int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::
         }
         rows.push_back({pt.value, r["F1_on"], r["F1_off"], r["t_s1_periods"], r["t_s2_periods"],
                         r["wall_seconds"]});
-        std::printf("%-14.6g %-12.4g %-12.4g %-10.4g %-10.4g %.2f\n", pt.value, r["F1_on"].get<double>(),
-                    r["F1_off"].get<double>(), r["t_s1_periods"].get<double>(), r["t_s2_periods"].get<double>(),
+        std::printf("%-14.6g %-12.4g %-12.4g %-10.4g %-10.4g %.2f\n", pt.value,
+                    r["F1_on"].get<double>(), r["F1_off"].get<double>(),
+                    r["t_s1_periods"].get<double>(), r["t_s2_periods"].get<double>(),
                     r["wall_seconds"].get<double>());
         summary["points"].push_back(r);
     }
-    std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", pts.size(), wall, o.threads);
-    if (!o.out.empty()) {
-        make_out_dir(o.out);
-        write_csv(o.out + "/sweep.csv", "value,F1_on,F1_off,t_s1_periods,t_s2_periods,wall_seconds", rows);
-        write_json(o.out + "/summary.json", summary);
-        plot("switch_sweep", o.out);
-    }
-    return 0;
+    return finish_sweep(o, pts.size(), wall,
+                        "value,F1_on,F1_off,t_s1_periods,t_s2_periods,wall_seconds", rows, summary,
+                        "switch_sweep");
 }
 
 int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra) {
@@ -127,17 +146,10 @@ int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::j
         for (auto& r : rows)
             r.insert(r.end(), {0.0, 0.0, 0.0});
     }
-    std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", pts.size(), wall, o.threads);
-    if (!o.out.empty()) {
-        make_out_dir(o.out);
-        write_csv(o.out + "/sweep.csv",
-                  "value,pressure,gain,error_estimate,gain_linear,a0_break,contacts_changed,"
-                  "wall_seconds,dp_over_pon,ratio_to_pon,ratio_error",
-                  rows);
-        write_json(o.out + "/summary.json", summary);
-        plot("gain_sweep", o.out);
-    }
-    return 0;
+    return finish_sweep(o, pts.size(), wall,
+                        "value,pressure,gain,error_estimate,gain_linear,a0_break,contacts_changed,"
+                        "wall_seconds,dp_over_pon,ratio_to_pon,ratio_error",
+                        rows, summary, "gain_sweep");
 }
 
 int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra) {
@@ -190,18 +202,15 @@ int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann:
         }
         summary["points"].push_back(r);
     }
-    std::printf("sweep: %zu points in %.3f s on %d thread(s)\n", pts.size(), wall, o.threads);
     if (!o.out.empty()) {
         make_out_dir(o.out);
-        write_csv(o.out + "/sweep.csv",
-                  "value,pressure,omega_max,gap_width,gap_low,gap_high,target_in_gap,n_contacts,"
-                  "control_grain_contacts,pressure_before_control",
-                  rows);
         write_csv(o.out + "/spectra.csv", "value,k,omega", all);
-        write_json(o.out + "/summary.json", summary);
-        plot("sweep", o.out);
     }
-    return 0;
+    return finish_sweep(
+        o, pts.size(), wall,
+        "value,pressure,omega_max,gap_width,gap_low,gap_high,target_in_gap,n_contacts,"
+        "control_grain_contacts,pressure_before_control",
+        rows, summary, "sweep");
 }
 
 } // namespace grains

@@ -17,6 +17,18 @@ void report(benchmark::State& state, double seconds, long steps, std::size_t n, 
     state.counters["N"] = static_cast<double>(n);
 }
 
+// Advances sim by per_iter steps per benchmark iteration; returns the seconds spent stepping.
+double timed_advance(benchmark::State& state, Simulation& sim, long per_iter, long& steps) {
+    double seconds = 0.0;
+    for (auto _ : state) {
+        const auto t0 = std::chrono::steady_clock::now();
+        sim.advance(per_iter);
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        steps += per_iter;
+    }
+    return seconds;
+}
+
 // The BM_Step scene advanced in chunks of ~2e6 particle-steps per iteration.
 void run_crystal(benchmark::State& state, int threads, double damping) {
     const Snapshot s = bench::compressed_crystal(state.range(0));
@@ -26,14 +38,8 @@ void run_crystal(benchmark::State& state, int threads, double damping) {
     sim.set_damping(damping);
     sim.advance(20); // build lists, warm caches
     const long per_iter = std::max(1L, 2000000L / static_cast<long>(s.size()));
-    double seconds = 0.0;
     long steps = 0;
-    for (auto _ : state) {
-        const auto t0 = std::chrono::steady_clock::now();
-        sim.advance(per_iter);
-        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        steps += per_iter;
-    }
+    const double seconds = timed_advance(state, sim, per_iter, steps);
     report(state, seconds, steps, s.size(), sim.bytes());
     state.counters["list_builds"] = static_cast<double>(sim.list().builds());
     state.SetLabel(sim.kernel_name());
@@ -106,15 +112,8 @@ void BM_DeviceStep(benchmark::State& state) {
     sim.set_damping(1e-3);
     sim.use_fixed_network(state.range(0) != 0);
     sim.start_drive(Drive{0, 1e-6, 14.9, 0.0, false});
-    const long per_iter = 10000;
-    double seconds = 0.0;
     long steps = 0;
-    for (auto _ : state) {
-        const auto t0 = std::chrono::steady_clock::now();
-        sim.advance(per_iter);
-        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        steps += per_iter;
-    }
+    const double seconds = timed_advance(state, sim, 10000, steps);
     state.counters["ns_per_step"] = 1e9 * seconds / steps;
     state.counters["fixed_network_active"] = sim.fixed_network_active();
     report(state, seconds, steps, s.size(), sim.bytes());
