@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <stdexcept>
 #include <string>
 
@@ -194,34 +195,55 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
     const double* __restrict dh = Damp ? damp_half_.data() : nullptr;
     const bool drive = driving();
     chunk_d2_.resize(exec_.n_chunks(n));
+    // Without a drive or a sampler nothing looks at the velocities between steps, so the second
+    // half-kick of a step is fused into the first pass of the next (one pass over the arrays
+    // less; the same operations in the same order, so the trajectory is bit-identical).
+    const bool fuse = !drive && sampler_every_ == 0;
+    bool pending = false;
     for (long s = 0; s < nsteps; ++s) {
         // Strang splitting: damp(dt/2) kick(dt/2) drift(dt) force kick(dt/2) damp(dt/2). The
         // drift also measures the largest displacement since the last list build.
         const double* __restrict uxb = fixed_active_ ? net_.ux_at_build() : list_.ux_at_build();
         const double* __restrict uyb = fixed_active_ ? net_.uy_at_build() : list_.uy_at_build();
         double* __restrict cd2 = chunk_d2_.data();
-        exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
-            double m = 0.0, sum = 0.0;
-            for (std::size_t i = b; i < e; ++i) {
-                double vxi = vx[i], vyi = vy[i];
-                if constexpr (Damp) {
-                    vxi *= dh[i];
-                    vyi *= dh[i];
+        auto first_pass = [&](auto pending_tag) {
+            constexpr bool Pending = decltype(pending_tag)::value;
+            exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
+                double m = 0.0, sum = 0.0;
+                for (std::size_t i = b; i < e; ++i) {
+                    double vxi = vx[i], vyi = vy[i];
+                    if constexpr (Pending) { // the previous step's kick(dt/2) damp(dt/2)
+                        vxi = vxi + hdt * im[i] * fx[i];
+                        vyi = vyi + hdt * im[i] * fy[i];
+                        if constexpr (Damp) {
+                            vxi *= dh[i];
+                            vyi *= dh[i];
+                        }
+                    }
+                    if constexpr (Damp) {
+                        vxi *= dh[i];
+                        vyi *= dh[i];
+                    }
+                    vxi += hdt * im[i] * fx[i];
+                    vyi += hdt * im[i] * fy[i];
+                    const double uxi = ux[i] + dt * vxi, uyi = uy[i] + dt * vyi;
+                    ux[i] = uxi;
+                    uy[i] = uyi;
+                    vx[i] = vxi;
+                    vy[i] = vyi;
+                    const double ddx = uxi - uxb[i], ddy = uyi - uyb[i];
+                    const double d2 = ddx * ddx + ddy * ddy;
+                    m = d2 > m ? d2 : m;
+                    sum += d2; // non-finite anywhere makes the sum non-finite
                 }
-                vxi += hdt * im[i] * fx[i];
-                vyi += hdt * im[i] * fy[i];
-                const double uxi = ux[i] + dt * vxi, uyi = uy[i] + dt * vyi;
-                ux[i] = uxi;
-                uy[i] = uyi;
-                vx[i] = vxi;
-                vy[i] = vyi;
-                const double ddx = uxi - uxb[i], ddy = uyi - uyb[i];
-                const double d2 = ddx * ddx + ddy * ddy;
-                m = d2 > m ? d2 : m;
-                sum += d2; // non-finite anywhere makes the sum non-finite
-            }
-            cd2[c] = std::isfinite(sum) ? m : std::numeric_limits<double>::infinity();
-        });
+                cd2[c] = std::isfinite(sum) ? m : std::numeric_limits<double>::infinity();
+            });
+        };
+        if (pending)
+            first_pass(std::true_type{});
+        else
+            first_pass(std::false_type{});
+        pending = false;
         time_ = t_base_ + static_cast<double>(step_ + 1 - step_base_) * dt;
         double max_d2 = 0.0;
         for (double v : chunk_d2_)
@@ -248,18 +270,22 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
             evaluate_forces<LinearSpring, Walls, PX, PY, false>(st_, list_, law_, exec_, scratch_,
                                                                 nullptr);
         }
-        exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t) {
-            for (std::size_t i = b; i < e; ++i) {
-                double vxi = vx[i] + hdt * im[i] * fx[i];
-                double vyi = vy[i] + hdt * im[i] * fy[i];
-                if constexpr (Damp) {
-                    vxi *= dh[i];
-                    vyi *= dh[i];
+        if (fuse && s + 1 < nsteps) {
+            pending = true; // applied by the next step's first pass
+        } else {
+            exec_.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t) {
+                for (std::size_t i = b; i < e; ++i) {
+                    double vxi = vx[i] + hdt * im[i] * fx[i];
+                    double vyi = vy[i] + hdt * im[i] * fy[i];
+                    if constexpr (Damp) {
+                        vxi *= dh[i];
+                        vyi *= dh[i];
+                    }
+                    vx[i] = vxi;
+                    vy[i] = vyi;
                 }
-                vx[i] = vxi;
-                vy[i] = vyi;
-            }
-        });
+            });
+        }
         if (drive)
             apply_drive_position(time_);
         ++step_;

@@ -122,3 +122,26 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalOver1000Steps) {
     EXPECT_EQ(std::memcmp(&ta.virial_pairs, &tb.virial_pairs, sizeof(double)), 0);
     EXPECT_EQ(a.list().builds(), b.list().builds());
 }
+
+TEST(Determinism, FusedHalfKicksBitIdenticalToStepByStep) {
+    // advance(n) fuses each step's last half-kick into the next step's first pass; stepping one
+    // at a time never fuses. Both must give the same bits.
+    Snapshot s = test::random_packing(60, 8.0, 7.0, true, 9);
+    auto run = [&](bool one_by_one) {
+        Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3);
+        sim.set_damping(0.3);
+        for (std::size_t i = 0; i < s.size(); ++i)
+            sim.state().vx[i] = std::sin(0.7 * i);
+        if (one_by_one)
+            for (int k = 0; k < 700; ++k)
+                sim.advance(1);
+        else
+            sim.advance(700);
+        return sim;
+    };
+    Simulation a = run(false), b = run(true);
+    EXPECT_TRUE(same_bits(a.state().ux, b.state().ux));
+    EXPECT_TRUE(same_bits(a.state().uy, b.state().uy));
+    EXPECT_TRUE(same_bits(a.state().vx, b.state().vx));
+    EXPECT_TRUE(same_bits(a.state().vy, b.state().vy));
+}
