@@ -1,5 +1,6 @@
 // grains figure NAME: runs scenes/paper/NAME.toml as its [figure] table describes and writes
 // the figure's CSV, summary.json and PNG into --out (default out/NAME).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -83,12 +84,16 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
     const std::filesystem::path dir = std::filesystem::path(GRAINS_SOURCE_DIR) / "scenes" / "paper";
     o.scene = (dir / (name + ".toml")).string();
     if (!std::filesystem::exists(o.scene)) {
-        std::string known;
+        std::vector<std::string> names;
         for (const auto& e : std::filesystem::directory_iterator(dir))
-            if (e.path().extension() == ".toml") {
-                known += ' ';
-                known += e.path().stem().string();
-            }
+            if (e.path().extension() == ".toml")
+                names.push_back(e.path().stem().string());
+        std::sort(names.begin(), names.end());
+        std::string known;
+        for (const std::string& k : names) {
+            known += ' ';
+            known += k;
+        }
         throw SceneError("figure '" + name + "' has no scene " + o.scene + "; known:" + known);
     }
     if (o.out.empty())
