@@ -123,6 +123,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         summary["labels"] = base.figure.labels;
         summary["curves"] = vars.size();
         summary["over"] = base.figure.over;
+        summary["p_on"] = base.figure.p_on;
         write_json(o.out + "/summary.json", summary);
         plot(base.figure.plot.empty() ? "gain_curves" : base.figure.plot, o.out);
         return 0;

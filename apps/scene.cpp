@@ -417,7 +417,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.figure.lines = rd.numbers("figure.lines");
     sc.figure.parts = rd.strings("figure.parts");
     sc.figure.title = rd.string("figure.title", "");
-    sc.figure.plot = rd.string("figure.plot", "", {"", "gain_curves", "gain_ratio"});
+    sc.figure.plot = rd.string("figure.plot", "", {"", "gain_curves", "gain_ratio", "gain_ratio_pon"});
+    sc.figure.p_on = rd.numbers("figure.p_on");
     if (sc.figure.kind == "spectra" && sc.figure.labels.size() != sc.figure.variants.size())
         rd.fail("figure.labels", "must have one label per entry of figure.variants");
     if (sc.figure.kind == "sweep" && (sc.figure.over.empty() || sc.figure.values.empty()))

@@ -107,6 +107,7 @@ struct Scene {
         std::vector<std::string> parts; // parts: other figure scenes to run
         std::string title;
         std::string plot; // plot kind to draw with instead of the kind's default
+        std::vector<double> p_on; // gain_ratio_pon plots: on pressures taken from the first curve
     } figure;
 
     toml::table resolved; // the whole scene after overrides, defaults filled in

@@ -262,7 +262,35 @@ def switch_sweep(d):
     save(fig, d, s.get("png", "switch_sweep.png"))
 
 
-KINDS = {"switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+def gain_ratio_pon(d):
+    """Left: G vs p of every curve. Right: G(p_on)/G(p_off) vs (p_on - p_off)/p_on of the first
+    curve for each p_on in the summary (paper Fig. AllPart_GainvsP c)."""
+    s = summary(d)
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6))
+    marks = ["^-", "x-", "o-", "s-"]
+    for i in range(s["curves"]):
+        data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
+        _gain_axes(axs[0], data, s["labels"][i] if i < len(s["labels"]) else "", marks[i % 4])
+    axs[0].set_xscale("log")
+    axs[0].set_yscale("log")
+    axs[0].set_xlabel("p")
+    axs[0].set_ylabel(r"$G(\omega_0)$")
+    axs[0].legend(fontsize=7)
+    data = sorted(rows(os.path.join(d, "curve0", "sweep.csv")), key=lambda r: r["pressure"])
+    for k, pon in enumerate(s.get("p_on", [])):
+        on = min(data, key=lambda r: abs(r["pressure"] - pon))
+        pts = [r for r in data if r["pressure"] < on["pressure"]]
+        axs[1].plot([(on["pressure"] - r["pressure"]) / on["pressure"] for r in pts],
+                    [on["gain"] / r["gain"] for r in pts], marks[k % 4], ms=3, label=f"p_on = {on['pressure']:.3g}")
+    axs[1].set_yscale("log")
+    axs[1].set_xlabel(r"$(p_{on} - p_{off}) / p_{on}$")
+    axs[1].set_ylabel(r"$G_{on} / G_{off}$" + (f" ({s['labels'][0]})" if s["labels"] else ""))
+    axs[1].legend(fontsize=7)
+    fig.suptitle(s.get("title", ""), fontsize=9)
+    save(fig, d, s.get("png", "gain_ratio_pon.png"))
+
+
+KINDS = {"gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
          "gain_sweep": gain_sweep, "gain_curves": gain_curves}
 
 if __name__ == "__main__":
