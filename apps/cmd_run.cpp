@@ -49,10 +49,11 @@ int cmd_run(const CommonOptions& o) {
                         s.start_drive(d);
                     }});
     double amp_out = 0.0, amp_in = 0.0;
-    q.schedule({0, EventKind::sample, sample_every, [&](Simulation& s) {
-                    amp_out = std::max(amp_out, std::abs(s.state().ux[ports.output]));
-                    amp_in = std::max(amp_in, std::abs(s.state().ux[ports.input]));
-                }});
+    // Per-step sampling runs inside the step loop (an event every step would leave it each step).
+    sim.set_sampler(sample_every, [&](Simulation& s) {
+        amp_out = std::max(amp_out, std::abs(s.state().ux[ports.output]));
+        amp_in = std::max(amp_in, std::abs(s.state().ux[ports.input]));
+    });
     if (xyz)
         q.schedule({0, EventKind::sample, sc.run.trajectory_every,
                     [&](Simulation& s) { xyz->write(s.state(), s.time(), split); }});

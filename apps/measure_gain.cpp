@@ -88,8 +88,7 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
                     s.checkpoint();
                 }});
     q.schedule({m * every, EventKind::stop, 0, nullptr});
-    Watchers w; // contacts are counted once a period, only once the fixed network gave up
-    w.contact_every = steps_per_period;
+    // Contacts are counted once a period, and only once the fixed network gave up.
     const long start = sim.step_index();
     std::size_t last_contacts = 0;
     bool counting = false;

@@ -90,7 +90,7 @@ void VerletList::build(State& st, const Exec& ex) {
 
 double VerletList::max_displacement2(const State& st, const Exec& ex) const {
     const std::size_t n = st.size();
-    auto& cm = const_cast<std::vector<double>&>(chunk_max_);
+    std::vector<double>& cm = chunk_max_;
     cm.assign(ex.n_chunks(n), 0.0);
     ex.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
         double m = 0.0, sum = 0.0;

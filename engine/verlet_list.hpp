@@ -70,7 +70,7 @@ class VerletList {
     std::size_t n_ = 0;
     std::vector<std::uint32_t> nbr_, count_, block_max_;
     std::vector<double> ux_build_, uy_build_;
-    std::vector<double> chunk_max_;
+    mutable std::vector<double> chunk_max_; // scratch of max_displacement2
     std::vector<std::size_t> chunk_need_;
 };
 
