@@ -9,7 +9,8 @@
 namespace grains {
 
 struct CommonOptions {
-    std::string scene;             // empty: the built-in device
+    std::string scene;             // empty and not given: the built-in device
+    bool scene_given = false;      // a SCENE argument was on the command line (even "")
     std::vector<std::string> sets; // --set key=value
     std::string out;               // --out DIR (empty: write nothing)
     int threads = 1;
@@ -38,8 +39,9 @@ int cmd_figure(const CommonOptions& o, const std::string& name);
 // Shared cores of the commands above; `extra` is merged into summary.json (title, png name).
 int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 // One switching experiment (both directions for a step); fills the windowed F1 rows.
-nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets, int threads,
-                                 std::vector<std::vector<double>>& rows, bool progress);
+nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets,
+                                 int threads, std::vector<std::vector<double>>& rows,
+                                 bool progress);
 int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra);

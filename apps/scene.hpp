@@ -13,6 +13,19 @@
 
 namespace grains {
 
+// Limits the loader enforces; each error states the one it hit.
+inline constexpr std::int64_t kMaxLatticeSide = 100000;
+inline constexpr std::int64_t kMaxGrains = 100000000;    // 32-bit neighbour indices, with room
+inline constexpr std::int64_t kMaxSteps = 1000000000000; // 1e12 steps: any run, any phase
+inline constexpr std::int64_t kMaxInt64 = INT64_MAX;
+inline constexpr double kMinEps = 1e-100, kMaxEps = 1e100;
+inline constexpr std::size_t kMaxSceneBytes = 1 << 20; // a scene file is text, not data
+inline constexpr double kBytesPerGrain = 2048.0;       // state, lists, snapshots, last good copy
+
+// Memory a run of n grains needs (the estimate above) and the machine's physical memory.
+double estimated_bytes(std::int64_t n_grains);
+double machine_bytes();
+
 // One clear error naming the file, the key and the limit.
 struct SceneError : std::runtime_error {
     explicit SceneError(const std::string& what) : std::runtime_error(what) {}
@@ -47,7 +60,7 @@ struct Scene {
         double dt_safety = 0.1;
         int steps_per_period = 256;
         double damping = 0.0;
-        double skin = 0.3;
+        double skin = 0.3; // Verlet skin in units of lattice.sigma
     } dynamics;
 
     struct DriveSpec {
@@ -106,7 +119,7 @@ struct Scene {
         std::vector<double> lines;      // horizontal guide lines (frequencies)
         std::vector<std::string> parts; // parts: other figure scenes to run
         std::string title;
-        std::string plot; // plot kind to draw with instead of the kind's default
+        std::string plot;         // plot kind to draw with instead of the kind's default
         std::vector<double> p_on; // gain_ratio_pon plots: on pressures taken from the first curve
     } figure;
 
@@ -120,6 +133,9 @@ const char* builtin_device_scene();
 Scene parse_scene(const std::string& text, const std::string& source,
                   const std::vector<std::string>& overrides = {});
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+// The text of a scene file: refuses an empty path, a directory, a device or pipe, and a file
+// above kMaxSceneBytes.
+std::string read_scene_file(const std::string& path);
 
 // The configuration the scene describes: lattice, masses, ports, cell. Validates the fit.
 Snapshot build_snapshot(const Scene& sc);
@@ -131,5 +147,16 @@ struct TimeStepChoice {
     double omega_max_estimate = 0.0;
 };
 TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s);
+// The one way a time step above the stability limit is refused (before and after relaxing).
+std::string dt_limit_error(const Scene& sc, const TimeStepChoice& c);
+
+// The Verlet skin in length units: dynamics.skin scales with lattice.sigma.
+inline double scene_skin(const Scene& sc) {
+    return sc.dynamics.skin * sc.lattice.sigma;
+}
+
+// Delta sigma / sigma that pressure.target asks for, from p ~ sqrt(3) Delta eps / sigma^2
+// (all grains inflated), capped at the 0.5 beyond which inflation is refused.
+double expected_delta(const Scene& sc);
 
 } // namespace grains

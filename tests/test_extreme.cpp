@@ -70,8 +70,8 @@ TEST(Extreme, PressuresFrom1e8ToTheStabilityLimit) {
 }
 
 TEST(Extreme, PressureBeyondInflationIsRefused) {
-    const Scene sc = parse_scene(builtin_device_scene(), "dev.toml", {"pressure.target=1"});
-    try {
+    try { // refused on load now (Delta sigma/sigma <= 0.5 caps p near 0.87), or by relaxing
+        const Scene sc = parse_scene(builtin_device_scene(), "dev.toml", {"pressure.target=1"});
         prepare_scene(sc, 1);
         FAIL() << "p = 1 cannot be reached by inflating the device";
     } catch (const SceneError& e) {
