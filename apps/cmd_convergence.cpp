@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "checks.hpp"
 #include "commands.hpp"
 #include "measure.hpp"
 #include "output.hpp"
@@ -16,8 +17,7 @@ namespace grains {
 int cmd_convergence(const CommonOptions& o) {
     const SceneText t = read_scene_text(o);
     const Scene base = parse_scene(t.text, t.source, o.sets);
-    if (!base.drive.enabled)
-        throw SceneError(t.source + ": key 'drive.enabled' must be true to measure gains");
+    check_measurement(base, Measurement::gain);
     struct Axis {
         const char* key;
         const char* label;
@@ -28,17 +28,20 @@ int cmd_convergence(const CommonOptions& o) {
         {"gain.sample_every", "samples per step", {1, 2, 4, 8, 16}},
         {"dynamics.steps_per_period", "steps per period", {32, 64, 128, 256, 512}}};
     auto measure = [&](const Scene& sc) {
+        check_measurement(sc, Measurement::gain);
         PreparedScene p = prepare_scene(sc, 1);
         return measure_gain(sc, p);
     };
     nlohmann::json summary = {{"version", GRAINS_VERSION}, {"scene", toml_to_json(base.resolved)}};
     std::vector<std::vector<double>> rows;
+    std::vector<SweepPoint> all_points;
     const auto t0 = std::chrono::steady_clock::now();
     std::printf("%-26s %-10s %-14s %-12s %-12s %s\n", "parameter", "value", "gain", "rel. error",
                 "own estimate", "wall s");
     for (std::size_t a = 0; a < axes.size(); ++a) {
         const auto pts =
             run_sweep(t.text, t.source, o.sets, axes[a].key, axes[a].values, o.threads, measure);
+        all_points.insert(all_points.end(), pts.begin(), pts.end());
         for (const SweepPoint& pt : pts) {
             const nlohmann::json& r = pt.result;
             if (r.contains("error")) {
@@ -72,6 +75,7 @@ int cmd_convergence(const CommonOptions& o) {
         write_json(o.out + "/summary.json", summary);
         plot("convergence", o.out);
     }
+    require_all_points(all_points, "convergence point");
     return 0;
 }
 

@@ -4,11 +4,14 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <mutex>
+#include <stdexcept>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "checks.hpp"
 #include "commands.hpp"
 #include "measure.hpp"
 #include "output.hpp"
@@ -50,9 +53,18 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
     summary["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<std::vector<double>> rows;
+    std::string failed;
     for (std::size_t i = 0; i < vars.size(); ++i) {
+        if (!res[i].contains("error")) {
+            try {
+                require_finite(res[i], base.figure.labels[i]);
+            } catch (const std::exception& e) {
+                res[i] = {{"error", e.what()}};
+            }
+        }
         res[i]["label"] = base.figure.labels[i];
         if (res[i].contains("error")) {
+            failed += (failed.empty() ? "" : ", ") + base.figure.labels[i];
             std::printf("%-28s refused: %s\n", base.figure.labels[i].c_str(),
                         res[i]["error"].get<std::string>().c_str());
         } else {
@@ -74,7 +86,26 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
     write_csv(o.out + "/spectra.csv", "variant,k,omega", rows);
     write_json(o.out + "/summary.json", summary);
     plot("spectra", o.out);
+    if (!failed.empty())
+        throw PartialFailure("figure " + name + ": curves failed: " + failed);
     return 0;
+}
+
+// Runs every part, even after one fails, then reports the failed ones (exit non-zero).
+void run_parts(const std::string& name, const std::vector<std::string>& parts,
+               const std::function<void(std::size_t)>& run) {
+    std::string failed;
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        try {
+            run(i);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "grains: error: figure %s, part %s: %s\n", name.c_str(),
+                         parts[i].c_str(), e.what());
+            failed += (failed.empty() ? "" : ", ") + parts[i];
+        }
+    }
+    if (!failed.empty())
+        throw PartialFailure("figure " + name + ": parts failed: " + failed);
 }
 
 } // namespace
@@ -111,25 +142,37 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         // One gain sweep per variant (curve), e.g. G vs p at three drive frequencies.
         const auto vars = base.figure.variants.empty() ? std::vector<std::vector<std::string>>{{}}
                                                        : base.figure.variants;
-        for (std::size_t i = 0; i < vars.size(); ++i) {
-            CommonOptions op = o;
-            op.sets.insert(op.sets.end(), vars[i].begin(), vars[i].end());
-            op.out = (std::filesystem::path(o.out) / ("curve" + std::to_string(i))).string();
-            nlohmann::json ex = extra;
-            ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
-            sweep_gains(op, SweepOptions{base.figure.over, base.figure.values, "gain"}, ex);
+        std::vector<std::string> curves;
+        for (std::size_t i = 0; i < vars.size(); ++i)
+            curves.push_back("curve" + std::to_string(i));
+        std::string failed;
+        try {
+            run_parts(name, curves, [&](std::size_t i) {
+                CommonOptions op = o;
+                op.sets.insert(op.sets.end(), vars[i].begin(), vars[i].end());
+                op.out = (std::filesystem::path(o.out) / curves[i]).string();
+                nlohmann::json ex = extra;
+                ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
+                sweep_gains(op, SweepOptions{base.figure.over, base.figure.values, "gain"}, ex);
+            });
+        } catch (const PartialFailure& e) {
+            failed = e.what();
         }
         nlohmann::json summary = extra;
         summary["labels"] = base.figure.labels;
         summary["curves"] = vars.size();
         summary["over"] = base.figure.over;
         summary["p_on"] = base.figure.p_on;
+        make_out_dir(o.out);
         write_json(o.out + "/summary.json", summary);
         plot(base.figure.plot.empty() ? "gain_curves" : base.figure.plot, o.out);
+        if (!failed.empty())
+            throw PartialFailure(failed);
         return 0;
     }
     if (base.figure.kind == "gain") {
-        cmd_gain(o, "");
+        if (const int rc = cmd_gain(o, ""); rc != 0)
+            return rc;
         plot("fourier", o.out);
         return 0;
     }
@@ -140,11 +183,12 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
     if (base.figure.kind == "vacf")
         return vacf_sweep(o, extra);
     if (base.figure.kind == "parts") {
-        for (const std::string& part : base.figure.parts) {
+        run_parts(name, base.figure.parts, [&](std::size_t i) {
             CommonOptions op = o0;
-            op.out = (std::filesystem::path(o.out) / part).string();
-            cmd_figure(op, part);
-        }
+            op.out = (std::filesystem::path(o.out) / base.figure.parts[i]).string();
+            if (const int rc = cmd_figure(op, base.figure.parts[i]); rc != 0)
+                throw std::runtime_error("exit status " + std::to_string(rc));
+        });
         return 0;
     }
     throw SceneError(t.source + ": key 'figure.kind' is not set: not a figure scene");

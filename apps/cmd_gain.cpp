@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "checks.hpp"
 #include "commands.hpp"
 #include "dft.hpp"
 #include "measure.hpp"
@@ -30,8 +31,7 @@ int cmd_gain(const CommonOptions& o, const std::string& method) {
         sets.push_back("gain.method=" + method);
     std::vector<Scene> scenes{parse_scene(t.text, t.source, sets)};
     const Scene on = scenes.front(); // a copy: scenes grows below
-    if (!on.drive.enabled)
-        throw SceneError(t.source + ": key 'drive.enabled' must be true to measure a gain");
+    check_measurement(on, Measurement::gain);
     if (on.gain.p_off > 0.0) {
         std::ostringstream s;
         s.precision(17);
@@ -39,6 +39,7 @@ int cmd_gain(const CommonOptions& o, const std::string& method) {
         std::vector<std::string> off = sets;
         off.push_back(s.str());
         scenes.push_back(parse_scene(t.text, t.source, off));
+        check_measurement(scenes.back(), Measurement::gain);
     }
     std::vector<nlohmann::json> res(scenes.size());
     std::vector<GainData> data(scenes.size());
@@ -52,6 +53,8 @@ int cmd_gain(const CommonOptions& o, const std::string& method) {
     });
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (std::size_t i = 0; i < res.size(); ++i)
+        require_finite(res[i], i == 0 ? "grains gain (on state)" : "grains gain (off state)");
     nlohmann::json summary;
     summary["version"] = GRAINS_VERSION;
     summary["scene_source"] = t.source;
@@ -79,6 +82,7 @@ int cmd_gain(const CommonOptions& o, const std::string& method) {
                     std::log10(ratio));
     }
     summary["wall_seconds"] = wall;
+    require_finite(summary, "grains gain");
     std::printf("total %.2f s on %d thread(s)\n", wall, o.threads);
     if (!o.out.empty()) {
         make_out_dir(o.out);

@@ -2,6 +2,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "checks.hpp"
 #include "commands.hpp"
 #include "device_setup.hpp"
 #include "output.hpp"
@@ -9,14 +10,9 @@
 namespace grains {
 
 SceneText read_scene_text(const CommonOptions& o) {
-    if (o.scene.empty())
+    if (o.scene.empty() && !o.scene_given)
         return {builtin_device_scene(), "<built-in device>"};
-    std::ifstream in(o.scene);
-    if (!in)
-        throw SceneError(o.scene + ": cannot open the scene file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return {ss.str(), o.scene};
+    return {read_scene_file(o.scene), o.scene};
 }
 
 Scene load_scene_or_builtin(const CommonOptions& o) {
@@ -49,6 +45,7 @@ int cmd_info(const CommonOptions& o) {
     const Scene sc = load_scene_or_builtin(o);
     const PreparedScene p = prepare_scene(sc, o.threads);
     const nlohmann::json j = describe(sc, p);
+    require_finite(j, "grains info");
     print_packing(j);
     if (!o.out.empty()) {
         make_out_dir(o.out);

@@ -1,8 +1,10 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <optional>
 
+#include "checks.hpp"
 #include "commands.hpp"
 #include "device_setup.hpp"
 #include "events.hpp"
@@ -13,6 +15,7 @@ namespace grains {
 
 int cmd_run(const CommonOptions& o) {
     const Scene sc = load_scene_or_builtin(o);
+    check_measurement(sc, Measurement::run); // counts that fit, before relaxing
     PreparedScene p = prepare_scene(sc, o.threads);
     Simulation& sim = *p.sim;
     nlohmann::json j = describe(sc, p);
@@ -22,7 +25,8 @@ int cmd_run(const CommonOptions& o) {
     const double t_total = sc.drive.enabled && sc.run.periods > 0.0
                                ? sc.run.periods * 2.0 * M_PI / sc.drive.omega
                                : sc.run.duration;
-    const long n_steps = static_cast<long>(std::llround(t_total / dt));
+    const long n_steps = checked_steps(
+        sc, t_total, dt, sc.drive.enabled && sc.run.periods > 0.0 ? "run.periods" : "run.duration");
     const long sample_every = sc.run.sample_every > 0 ? sc.run.sample_every : 1;
     if (!o.out.empty())
         make_out_dir(o.out); // all input validated above
@@ -60,9 +64,15 @@ int cmd_run(const CommonOptions& o) {
     Progress bar("run", static_cast<double>(n_steps));
     sim.checkpoint();
     const long progress_every = std::max(1L, n_steps / 100);
+    // The contact network is counted at every progress step: a run that changes it says so.
+    const std::size_t contacts_start = p.contacts.n_contacts();
+    std::size_t contacts_min = contacts_start, contacts_max = contacts_start;
     q.schedule({progress_every, EventKind::progress, progress_every, [&](Simulation& s) {
                     bar.update(static_cast<double>(s.step_index()));
                     s.checkpoint();
+                    const ForceTotals c = s.measure();
+                    contacts_min = std::min(contacts_min, c.pair_contacts + c.wall_contacts);
+                    contacts_max = std::max(contacts_max, c.pair_contacts + c.wall_contacts);
                 }});
     q.schedule({n_steps, EventKind::stop, 0, nullptr});
 
@@ -85,6 +95,10 @@ int cmd_run(const CommonOptions& o) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const ForceTotals t = sim.measure();
     const double n = static_cast<double>(sim.state().size());
+    const std::size_t contacts_end = t.pair_contacts + t.wall_contacts;
+    contacts_min = std::min(contacts_min, contacts_end);
+    contacts_max = std::max(contacts_max, contacts_end);
+    const bool contacts_changed = contacts_min != contacts_start || contacts_max != contacts_start;
     j["run"] = {{"steps", rep.steps},
                 {"time", sim.time()},
                 {"wall_seconds", wall},
@@ -98,7 +112,12 @@ int cmd_run(const CommonOptions& o) {
                 {"contacts_final", t.pair_contacts + t.wall_contacts},
                 {"output_amplitude_max", amp_out},
                 {"input_amplitude_max", amp_in},
-                {"trajectory_frames", xyz ? xyz->frames() : 0}};
+                {"trajectory_frames", xyz ? xyz->frames() : 0},
+                {"contacts_start", contacts_start},
+                {"contacts_min", contacts_min},
+                {"contacts_max", contacts_max},
+                {"contacts_changed", contacts_changed}};
+    require_finite(j["run"], "grains run");
     std::printf("run: %ld steps (t = %.6g) in %.3f s: %.0f steps/s, %.1f ns per particle-step, "
                 "%zu list builds\n",
                 rep.steps, sim.time(), wall, rep.steps / wall, 1e9 * wall / (rep.steps * n),
@@ -106,6 +125,11 @@ int cmd_run(const CommonOptions& o) {
     std::printf("     kernel %s, %d thread(s)\n", sim.kernel_name(), sim.threads());
     std::printf("     contacts %zu, energy %.6g, kinetic %.6g; max |u1| %.4g, max |u3| %.4g\n",
                 t.pair_contacts + t.wall_contacts, t.energy, sim.kinetic_energy(), amp_out, amp_in);
+    if (contacts_changed)
+        std::fprintf(stderr,
+                     "grains: warning: the contact network changed during the run: %zu contacts "
+                     "at the start, %zu at the end (between %zu and %zu at the checks)\n",
+                     contacts_start, contacts_end, contacts_min, contacts_max);
     if (!o.out.empty())
         write_json(o.out + "/summary.json", j);
     return 0;

@@ -1,5 +1,7 @@
 #include <cstdio>
+#include <stdexcept>
 
+#include "checks.hpp"
 #include "commands.hpp"
 #include "measure.hpp"
 #include "output.hpp"
@@ -11,6 +13,9 @@ int cmd_spectrum(const CommonOptions& o) {
     PreparedScene p = prepare_scene(sc, o.threads);
     SpectrumData d;
     nlohmann::json j = measure_spectrum(sc, p, &d);
+    require_finite(j, "grains spectrum");
+    if (d.omega.empty())
+        throw std::runtime_error("the spectrum has no modes");
     print_packing(j);
     std::printf("spectrum (%s): %zu modes, omega_max %.6g", j["method"].get<std::string>().c_str(),
                 d.omega.size(), d.omega.back());

@@ -1,7 +1,9 @@
 #include <chrono>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
+#include "checks.hpp"
 #include "commands.hpp"
 #include "measure.hpp"
 #include "output.hpp"
@@ -12,16 +14,18 @@ namespace grains {
 namespace {
 
 // The end of every sweep: the closing line, then sweep.csv, summary.json and the figure.
-int finish_sweep(const CommonOptions& o, std::size_t points, double wall, const char* header,
-                 const std::vector<std::vector<double>>& rows, const nlohmann::json& summary,
-                 const char* plot_kind) {
-    std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", points, wall, o.threads);
-    if (!o.out.empty()) {
+// A sweep with failed points writes the others, then exits non-zero naming the failed ones.
+int finish_sweep(const CommonOptions& o, const SweepOptions& w, const std::vector<SweepPoint>& pts,
+                 double wall, const char* header, const std::vector<std::vector<double>>& rows,
+                 const nlohmann::json& summary, const char* plot_kind) {
+    std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", pts.size(), wall, o.threads);
+    if (!o.out.empty() && !rows.empty()) {
         make_out_dir(o.out);
         write_csv(o.out + "/sweep.csv", header, rows);
         write_json(o.out + "/summary.json", summary);
         plot(plot_kind, o.out);
     }
+    require_all_points(pts, w.over);
     return 0;
 }
 
@@ -38,7 +42,7 @@ int cmd_sweep(const CommonOptions& o, const SweepOptions& w) {
 // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
 int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra) {
     const SceneText t = read_scene_text(o);
-    parse_scene(t.text, t.source, o.sets);
+    check_measurement(parse_scene(t.text, t.source, o.sets), Measurement::switching);
     const std::vector<double> values = parse_values(w.values);
     const auto t0 = std::chrono::steady_clock::now();
     auto measure = [&](const Scene& sc) {
@@ -78,7 +82,7 @@ int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::
                     r["wall_seconds"].get<double>());
         summary["points"].push_back(r);
     }
-    return finish_sweep(o, pts.size(), wall,
+    return finish_sweep(o, w, pts, wall,
                         "value,F1_on,F1_off,t_s1_periods,t_s2_periods,wall_seconds", rows, summary,
                         "switch_sweep");
 }
@@ -86,10 +90,10 @@ int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::
 int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra) {
     const SceneText t = read_scene_text(o);
     const Scene base = parse_scene(t.text, t.source, o.sets);
-    if (!base.drive.enabled)
-        throw SceneError(t.source + ": key 'drive.enabled' must be true to measure gains");
+    check_measurement(base, Measurement::gain);
     const std::vector<double> values = parse_values(w.values);
     auto measure = [&](const Scene& sc) {
+        check_measurement(sc, Measurement::gain);
         PreparedScene p = prepare_scene(sc, 1);
         return measure_gain(sc, p);
     };
@@ -146,7 +150,7 @@ int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::j
         for (auto& r : rows)
             r.insert(r.end(), {0.0, 0.0, 0.0});
     }
-    return finish_sweep(o, pts.size(), wall,
+    return finish_sweep(o, w, pts, wall,
                         "value,pressure,gain,error_estimate,gain_linear,a0_break,contacts_changed,"
                         "wall_seconds,dp_over_pon,ratio_to_pon,ratio_error",
                         rows, summary, "gain_sweep");
@@ -160,6 +164,8 @@ int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann:
         PreparedScene p = prepare_scene(sc, 1);
         SpectrumData d;
         nlohmann::json j = measure_spectrum(sc, p, &d);
+        if (d.omega.empty())
+            throw std::runtime_error("the spectrum has no modes");
         j.erase("scene");
         j["omega"] = d.omega;
         return j;
@@ -207,7 +213,7 @@ int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann:
         write_csv(o.out + "/spectra.csv", "value,k,omega", all);
     }
     return finish_sweep(
-        o, pts.size(), wall,
+        o, w, pts, wall,
         "value,pressure,omega_max,gap_width,gap_low,gap_high,target_in_gap,n_contacts,"
         "control_grain_contacts,pressure_before_control",
         rows, summary, "sweep");

@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "checks.hpp"
 #include "commands.hpp"
 #include "events.hpp"
 #include "measure.hpp"
@@ -89,11 +90,7 @@ double mean_between(const WindowedAmplitude& a, double t_lo, double t_hi) {
 nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets, int threads,
                                  std::vector<std::vector<double>>& rows, bool progress) {
     const Scene on = parse_scene(t.text, t.source, sets);
-    if (!(on.gain.p_off > 0.0))
-        throw SceneError(t.source +
-                         ": key 'gain.p_off' must give the off-state pressure to switch to");
-    if (!on.drive.enabled)
-        throw SceneError(t.source + ": key 'drive.enabled' must be true to switch a driven device");
+    check_measurement(on, Measurement::switching);
     std::ostringstream s;
     s.precision(17);
     s << "pressure.target=" << on.gain.p_off;
@@ -190,6 +187,7 @@ int cmd_switch(const CommonOptions& o) {
     const SceneText t = read_scene_text(o);
     std::vector<std::vector<double>> rows;
     const nlohmann::json summary = switch_experiment(t, o.sets, o.threads, rows, true);
+    require_finite(summary, "grains switch");
     if (!o.out.empty()) {
         make_out_dir(o.out);
         write_csv(o.out + "/switch.csv",

@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "checks.hpp"
 #include "commands.hpp"
 #include "measure.hpp"
 #include "output.hpp"
@@ -17,8 +18,7 @@ int cmd_vacf(const CommonOptions& o) {
 
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
     const Scene sc = load_scene_or_builtin(o);
-    if (sc.vacf.k0_per_n.empty())
-        throw SceneError(sc.source + ": key 'vacf.k0_per_n' must list the K0/N values to run");
+    check_measurement(sc, Measurement::vacf);
     const auto t0 = std::chrono::steady_clock::now();
     PreparedScene p = prepare_scene(sc, 1);
     nlohmann::json summary = describe(sc, p);
@@ -75,6 +75,7 @@ int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
     summary["wall_seconds"] = wall;
     summary["dt"] = dt;
     summary.update(extra);
+    require_finite(summary, "grains vacf");
     if (!o.out.empty()) {
         make_out_dir(o.out);
         write_csv(o.out + "/vacf.csv", "k0_per_n,omega,D", rows);

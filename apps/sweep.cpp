@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "checks.hpp"
 #include "output.hpp"
 
 namespace grains {
@@ -21,8 +22,8 @@ std::vector<double> parse_values(const std::string& spec) {
         } catch (const std::exception&) {
             used = 0;
         }
-        if (used != t.size() || t.empty())
-            throw SceneError("--values '" + spec + "': '" + t + "' is not a number");
+        if (used != t.size() || t.empty() || !std::isfinite(v))
+            throw SceneError("--values '" + spec + "': '" + t + "' is not a finite number");
         return v;
     };
     if (spec.find(':') != std::string::npos) {
@@ -32,11 +33,15 @@ std::vector<double> parse_values(const std::string& spec) {
             p.push_back(t);
         if (p.size() < 3 || p.size() > 4 || (p.size() == 4 && p[3] != "log"))
             throw SceneError("--values '" + spec + "' must be start:stop:n or start:stop:n:log");
-        const double a = num(p[0]), b = num(p[1]);
-        const int n = static_cast<int>(num(p[2]));
+        const double a = num(p[0]), b = num(p[1]), nv = num(p[2]);
         const bool lg = p.size() == 4;
-        if (n < 1 || (lg && (a <= 0 || b <= 0)))
-            throw SceneError("--values '" + spec + "': need n >= 1 (and positive ends for log)");
+        if (!(nv >= 1.0 && nv <= static_cast<double>(kMaxSweepPoints)) || nv != std::floor(nv))
+            throw SceneError("--values '" + spec + "': the count n = '" + p[2] +
+                             "' must be a whole number in [1, " + std::to_string(kMaxSweepPoints) +
+                             "]");
+        const int n = static_cast<int>(nv);
+        if (lg && (a <= 0 || b <= 0))
+            throw SceneError("--values '" + spec + "': a log sweep needs positive ends");
         for (int i = 0; i < n; ++i) {
             const double f = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
             out.push_back(lg ? std::exp(std::log(a) + f * (std::log(b) - std::log(a)))
@@ -45,11 +50,31 @@ std::vector<double> parse_values(const std::string& spec) {
         return out;
     }
     std::stringstream ss(spec);
-    for (std::string t; std::getline(ss, t, ',');)
+    for (std::string t; std::getline(ss, t, ',');) {
         out.push_back(num(t));
+        if (out.size() > kMaxSweepPoints)
+            throw SceneError("--values '" + spec.substr(0, 40) + "...' lists more than " +
+                             std::to_string(kMaxSweepPoints) + " points");
+    }
     if (out.empty())
         throw SceneError("--values is empty");
     return out;
+}
+
+void require_all_points(const std::vector<SweepPoint>& pts, const std::string& key) {
+    std::size_t failed = 0;
+    std::ostringstream which;
+    which.precision(6);
+    for (const SweepPoint& p : pts)
+        if (p.result.contains("error")) {
+            if (failed < 10)
+                which << (failed ? ", " : "") << p.value;
+            ++failed;
+        }
+    if (failed)
+        throw PartialFailure(std::to_string(failed) + " of " + std::to_string(pts.size()) +
+                             " sweep points failed (" + key + " = " + which.str() +
+                             (failed > 10 ? ", ..." : "") + "); the others were written");
 }
 
 std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
@@ -76,6 +101,7 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
             pts[i].value = values[i];
             try {
                 pts[i].result = measure(scenes[i]);
+                require_finite(pts[i].result, key + " = " + std::to_string(values[i]));
             } catch (const std::exception& e) {
                 pts[i].result = {{"error", e.what()}};
             }

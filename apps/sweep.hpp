@@ -11,13 +11,19 @@
 
 namespace grains {
 
-// "1,2,3" or "start:stop:n" (linear) or "start:stop:n:log".
+// At most this many points in one sweep (each is validated and run; the list is kept in memory).
+inline constexpr std::size_t kMaxSweepPoints = 10000;
+
+// "1,2,3" or "start:stop:n" (linear) or "start:stop:n:log"; n a whole number.
 std::vector<double> parse_values(const std::string& spec);
 
 struct SweepPoint {
     double value = 0.0;
     nlohmann::json result; // the measurement's summary, or {"error": ...}
 };
+
+// Throws PartialFailure naming the points that failed, if any.
+void require_all_points(const std::vector<SweepPoint>& pts, const std::string& key);
 
 // Runs measure(scene) for every value of `key`, in parallel on `threads` workers, with progress.
 std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
