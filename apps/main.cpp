@@ -1,9 +1,13 @@
 // The grains command line (SPEC section 7).
+#include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <new>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 
+#include "checks.hpp"
 #include "commands.hpp"
 #include "nonfinite.hpp"
 #include "scene.hpp"
@@ -13,12 +17,14 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
     app.require_subcommand(1);
     grains::CommonOptions o;
+    std::vector<CLI::Option*> scene_opts;
     auto add_common = [&](CLI::App* c) {
-        c->add_option("scene", o.scene, "scene file (TOML); default: the built-in N = 30 device");
+        scene_opts.push_back(c->add_option(
+            "scene", o.scene, "scene file (TOML); default: the built-in N = 30 device"));
         c->add_option("--set", o.sets, "override a scene key: --set dynamics.damping=0.01")
             ->type_name("KEY=VALUE");
         c->add_option("--out", o.out, "write summary.json and data to DIR")->type_name("DIR");
-        c->add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
+        c->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
     };
     CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
     CLI::App* run = app.add_subcommand("run", "run the scene's protocol (driven, damped MD)");
@@ -48,10 +54,51 @@ int main(int argc, char** argv) {
     figure->add_option("name", figure_name, "figure name, e.g. AllPart_w")->required();
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
     figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR");
-    figure->add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
+    figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
     for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw, conv})
         add_common(c);
-    CLI11_PARSE(app, argc, argv);
+    // Usage errors: one line naming what is wrong and what is allowed, exit kExitUsage.
+    std::string commands;
+    std::vector<std::string> names;
+    for (const CLI::App* c : app.get_subcommands({})) {
+        commands += (commands.empty() ? "" : ", ") + c->get_name();
+        names.push_back(c->get_name());
+    }
+    if (argc > 1 && argv[1][0] != '-') {
+        const std::string first = argv[1];
+        if (first == "help") {
+            std::printf("%s", app.help().c_str());
+            return 0;
+        }
+        if (std::find(names.begin(), names.end(), first) == names.end()) {
+            std::fprintf(stderr, "grains: error: unknown command '%s'; the commands are %s\n",
+                         first.c_str(), commands.c_str());
+            return grains::kExitUsage;
+        }
+    }
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "grains: error: %s (grains --help lists the commands: %s)\n", e.what(),
+                     commands.c_str());
+        return grains::kExitUsage;
+    }
+    for (const CLI::Option* so : scene_opts)
+        o.scene_given = o.scene_given || so->count() > 0;
+    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (o.threads < 1 || o.threads > hw) {
+        std::fprintf(stderr,
+                     "grains: error: --threads must lie in [1, %d] (this machine's hardware "
+                     "threads), got %d\n",
+                     hw, o.threads);
+        return grains::kExitUsage;
+    }
     try {
         if (info->parsed())
             return grains::cmd_info(o);
@@ -73,13 +120,23 @@ int main(int argc, char** argv) {
             return grains::cmd_figure(o, figure_name);
     } catch (const grains::SceneError& e) {
         std::fprintf(stderr, "grains: error: %s\n", e.what());
-        return 2;
+        return grains::kExitScene;
     } catch (const grains::NonFiniteState& e) {
         std::fprintf(stderr, "grains: error: the state went non-finite: %s\n", e.what());
-        return 3;
+        return grains::kExitNonFinite;
+    } catch (const grains::NonFiniteResult& e) {
+        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        return grains::kExitNonFinite;
+    } catch (const grains::PartialFailure& e) {
+        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        return grains::kExitRuntime;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "grains: error: out of memory (this machine has %.3g GiB)\n",
+                     grains::machine_bytes() / (1024.0 * 1024.0 * 1024.0));
+        return grains::kExitRuntime;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "grains: error: %s\n", e.what());
-        return 1;
+        return grains::kExitRuntime;
     }
     return 0;
 }
