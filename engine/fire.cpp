@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "simulation.hpp"
@@ -30,6 +31,12 @@ FireResult fire_minimize(Simulation& sim, const FireParams& p) {
     int since_negative = 0;
     std::fill(st.vx.begin(), st.vx.end(), 0.0);
     std::fill(st.vy.begin(), st.vy.end(), 0.0);
+    double extent = 0.0; // largest coordinate: sets the rounding floor of the forces
+    for (std::size_t i = 0; i < n; ++i)
+        extent = std::max({extent, std::abs(st.xr[i] + st.ux[i]), std::abs(st.yr[i] + st.uy[i])});
+    const double floor = p.floor_factor * 0.5 * kmax * extent * 2.220446049250313e-16;
+    double best = std::numeric_limits<double>::infinity();
+    long best_step = 0;
     sim.compute_forces();
     FireResult res;
     for (res.steps = 0; res.steps < p.max_steps; ++res.steps) {
@@ -40,6 +47,16 @@ FireResult fire_minimize(Simulation& sim, const FireParams& p) {
             res.converged = true;
             break;
         }
+        if (res.max_force < best) {
+            best = res.max_force;
+            best_step = res.steps;
+        } else if (best < floor && res.steps - best_step > p.stall_steps) {
+            res.converged = true;
+            res.at_rounding_floor = true;
+            break;
+        }
+        if (p.on_progress && res.steps > 0 && res.steps % p.progress_every == 0)
+            p.on_progress(res.steps, res.max_force);
         double P = 0.0, vv = 0.0, ff = 0.0;
         for (std::size_t i = 0; i < n; ++i) {
             P += st.fx[i] * st.vx[i] + st.fy[i] * st.vy[i];

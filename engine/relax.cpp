@@ -1,5 +1,6 @@
 #include "relax.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -33,21 +34,41 @@ RelaxResult relax_to_pressure(Simulation& sim, const PressureTarget& t, FirePara
     if (!(t.pressure > 0.0))
         throw std::invalid_argument("target pressure must be > 0");
     const std::vector<double> sigma0 = sim.state().diameter;
+    // Units: force eps/sigma, pressure eps/sigma^2 (sigma: the largest diameter). For
+    // eps = sigma = 1 these factors are exactly 1.
+    double sigma = 0.0;
+    for (double d : sigma0)
+        sigma = std::max(sigma, d);
+    const double f_unit = sim.law().eps / sigma, p_unit = f_unit / sigma;
     // Forces scale with the pressure: ask FIRE for a residual far below the contact forces.
-    fire.force_tol = std::max(1e-15, std::min(fire.force_tol, 1e-9 * t.pressure));
+    const double floor = 1e-15 * f_unit;
+    fire.force_tol = std::max(floor, std::min(fire.force_tol * f_unit, 1e-9 * t.pressure * sigma));
+    const double rel_tol = std::max(t.rel_tol, floor / (t.pressure * sigma));
     // Linear springs near contact: p ~ sqrt(3) Delta for the triangular lattice (all grains).
     const double n = static_cast<double>(sim.state().size());
-    double delta = t.grain < 0 ? t.pressure / std::sqrt(3.0) : n * t.pressure / std::sqrt(3.0);
+    const double p_red = t.pressure / p_unit;
+    double delta = t.grain < 0 ? p_red / std::sqrt(3.0) : n * p_red / std::sqrt(3.0);
     RelaxResult r;
     long fire_steps = 0;
     double lo = 0.0, hi = -1.0; // bracket in delta once found
     for (int it = 1; it <= t.max_iterations; ++it) {
+        fire.max_steps = std::min(fire.max_steps, t.max_fire_steps - fire_steps);
+        if (fire.max_steps <= 0) {
+            std::ostringstream msg;
+            msg << "pressure " << t.pressure << " not reached within the budget of "
+                << t.max_fire_steps << " FIRE steps (" << it - 1 << " trial sizes, last Delta "
+                << r.delta << ", p " << r.pressure << ")";
+            throw std::runtime_error(msg.str());
+        }
         r = relax_at_delta(sim, sigma0, t.grain, delta, t.include_walls, fire);
         fire_steps += r.fire_steps;
         r.iterations = it;
         r.fire_steps = fire_steps;
+        r.rel_tol = rel_tol;
+        if (t.on_iteration)
+            t.on_iteration(it, delta, r.pressure, fire_steps);
         const double ratio = r.pressure / t.pressure;
-        if (std::abs(ratio - 1.0) < t.rel_tol && r.converged) {
+        if (std::abs(ratio - 1.0) < rel_tol && r.converged) {
             r.converged = true;
             return r;
         }
@@ -68,7 +89,8 @@ RelaxResult relax_to_pressure(Simulation& sim, const PressureTarget& t, FirePara
     std::ostringstream msg;
     msg << "pressure " << t.pressure << " not reached by inflating "
         << (t.grain < 0 ? "all grains" : "grain " + std::to_string(t.grain)) << ": got "
-        << r.pressure << " at Delta sigma/sigma = " << r.delta;
+        << r.pressure << " at Delta sigma/sigma = " << r.delta << " (relative tolerance " << rel_tol
+        << (r.converged ? "" : ", FIRE did not converge") << ")";
     r.converged = false;
     throw std::runtime_error(msg.str());
 }

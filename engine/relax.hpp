@@ -3,6 +3,7 @@
 // (f = 1) or one control grain (f = 1/N). Uniform inflation between walls is not exactly
 // force-balanced (rows shift in y), so every trial size is relaxed with FIRE.
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "fire.hpp"
@@ -18,14 +19,20 @@ struct RelaxResult {
     int iterations = 0;
     long fire_steps = 0;
     double max_force = 0.0;
+    double rel_tol = 0.0; // the relative pressure tolerance that was applied
 };
 
 struct PressureTarget {
     double pressure = 0.0;
     bool include_walls = true;
     int grain = -1; // -1: all grains; else only this one
+    // Relative tolerance on the pressure; raised where forces are too small to resolve it
+    // (below p ~ 1e-9 eps/sigma^2: FIRE's force floor 1e-15 eps/sigma over p sigma).
     double rel_tol = 1e-6;
     int max_iterations = 60;
+    long max_fire_steps = 20000000; // budget over all iterations; then a clear error
+    // Called after each trial size: (iteration, Delta, pressure reached, FIRE steps so far).
+    std::function<void(int, double, double, long)> on_iteration = {};
 };
 
 // Finds Delta such that relaxing with sigma_i = sigma_i^0 (1 + Delta) gives the target pressure.
