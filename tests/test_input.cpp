@@ -1,0 +1,415 @@
+// Bad input (issue 11): each class of hostile input is refused with one line naming the key
+// and the limit, with a distinct exit status, and nothing is run or written; or it now works.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "checks.hpp"
+#include "device_setup.hpp"
+#include "relax.hpp"
+#include "scene.hpp"
+#include "sweep.hpp"
+
+using namespace grains;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The error a device scene with these overrides gets on load (parse, lattice, time step), or "".
+std::string load_error(const std::vector<std::string>& sets) {
+    try {
+        const Scene sc = parse_scene(builtin_device_scene(), "dev.toml", sets);
+        choose_time_step(sc, build_snapshot(sc));
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+// The error check_measurement gives, or "".
+std::string measurement_error(const std::vector<std::string>& sets, Measurement m) {
+    try {
+        check_measurement(parse_scene(builtin_device_scene(), "dev.toml", sets), m);
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+struct Cli {
+    int rc = -1;
+    std::string out, err;
+};
+
+Cli run_cli(const std::string& args) {
+    // ctest runs tests in parallel processes: each call has its own files.
+    static int calls = 0;
+    const fs::path dir = fs::temp_directory_path();
+    const std::string tag = std::to_string(getpid()) + "_" + std::to_string(++calls);
+    const std::string o = (dir / ("grains_input_" + tag + ".out")).string(),
+                      e = (dir / ("grains_input_" + tag + ".err")).string();
+    const int rc =
+        std::system((std::string(GRAINS_BINARY) + " " + args + " >" + o + " 2>" + e).c_str());
+    auto slurp = [](const std::string& p) {
+        std::ifstream in(p);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        return ss.str();
+    };
+    Cli r{WEXITSTATUS(rc), slurp(o), slurp(e)};
+    fs::remove(o);
+    fs::remove(e);
+    return r;
+}
+
+#define EXPECT_HAS(text, part) EXPECT_NE((text).find(part), std::string::npos) << (text)
+
+std::size_t lines(const std::string& s) {
+    return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
+}
+
+} // namespace
+
+// Class 1: integer keys were read as long and cast to int (4294967302 ran as 6).
+TEST(Input, IntegerKeysAreRangeCheckedBeforeNarrowing) {
+    const struct {
+        std::vector<std::string> sets;
+        const char* key;
+        const char* range;
+    } cases[] = {
+        {{"lattice.nx=4294967302"}, "lattice.nx", "[1, 100000]"},
+        {{"lattice.ny=-4294967291"}, "lattice.ny", "[1, 100000]"},
+        {{"dynamics.steps_per_period=4294967552"}, "dynamics.steps_per_period", "[8, 1000000]"},
+        {{"masses.pattern=c", "masses.n_large=4294967297"}, "masses.n_large", "[0, 30]"},
+        {{"ports.control_row=4294967298"}, "ports.control_row", "[-1, 4]"},
+        {{"analysis.partial_modes=4294967297"}, "analysis.partial_modes", "[1, 100000]"},
+        {{"switch.cycles=4294967297"}, "switch.cycles", "[1, 100000]"},
+        {{"masses.seed=-1"}, "masses.seed", "[0, "},
+    };
+    for (const auto& c : cases) {
+        const std::string m = load_error(c.sets);
+        EXPECT_HAS(m, std::string("'") + c.key + "'");
+        EXPECT_HAS(m, c.range);
+    }
+    const Cli r = run_cli("info --set lattice.nx=4294967302");
+    EXPECT_EQ(r.rc, kExitScene);
+    EXPECT_HAS(r.err, "lattice.nx");
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+}
+
+// Class 4: a port column of -1 was accepted although the message said [0, 5].
+TEST(Input, PortColumnMinusOneIsRefused) {
+    for (const char* key : {"ports.input_column", "ports.output_column"}) {
+        const std::string m = load_error({std::string(key) + "=-1"});
+        EXPECT_HAS(m, key);
+        EXPECT_HAS(m, "[0, 5], got -1");
+    }
+    EXPECT_EQ(load_error({"ports.control_column=-1"}), "") << "-1: the central column";
+    EXPECT_HAS(load_error({"ports.control_column=-2"}), "[-1, 5]");
+}
+
+// Class 2: step counts overflowed to zero and ran 0 steps with exit 0.
+TEST(Input, StepCountsThatDoNotFitOrAreZeroAreRefused) {
+    EXPECT_HAS(measurement_error({"run.periods=1e20"}, Measurement::run), "'run.periods'");
+    EXPECT_HAS(measurement_error({"run.periods=1e20"}, Measurement::run), "above the limit");
+    const std::string tiny = measurement_error({"dynamics.dt=1e-300"}, Measurement::run);
+    EXPECT_HAS(tiny, "dynamics.dt");
+    EXPECT_HAS(tiny, "above the limit");
+    EXPECT_HAS(measurement_error({"drive.enabled=false", "run.periods=0", "run.duration=1e-9"},
+                                 Measurement::run),
+               "zero steps");
+    EXPECT_HAS(measurement_error({"run.periods=0", "run.duration=0"}, Measurement::run),
+               "zero steps");
+    EXPECT_HAS(measurement_error({"run.sample_every=1000000"}, Measurement::run),
+               "'run.sample_every'");
+    const Cli r = run_cli("run --set run.periods=1e20");
+    EXPECT_EQ(r.rc, kExitScene);
+    EXPECT_HAS(r.err, "run.periods");
+    EXPECT_EQ(r.out.find("steps/s"), std::string::npos) << "nothing may run";
+}
+
+// Class 3: measurements that cannot be made gave NaN or inf with exit 0.
+TEST(Input, ImpossibleMeasurementsAreRefusedUpFront) {
+    const struct {
+        std::vector<std::string> sets;
+        Measurement m;
+        const char* key;
+    } cases[] = {
+        {{"gain.periods=1e-3"}, Measurement::gain, "'gain.periods'"},
+        {{"gain.periods=1e20"}, Measurement::gain, "'gain.periods'"},
+        {{"gain.sample_every=100000000"}, Measurement::gain, "'gain.sample_every'"},
+        {{"gain.sample_every=200"}, Measurement::gain, "Nyquist"},
+        {{"drive.amplitude=0"}, Measurement::gain, "'drive.amplitude'"},
+        {{"drive.enabled=false", "run.periods=0"}, Measurement::gain, "'drive.enabled'"},
+        {{"switch.window_periods=5000"}, Measurement::switching, "'switch.window_periods'"},
+        {{"switch.window_periods=0.1"}, Measurement::switching, "'switch.window_periods'"},
+        {{"switch.hop_periods=1000"}, Measurement::switching, "'switch.hop_periods'"},
+        {{"gain.p_off=0"}, Measurement::switching, "'gain.p_off'"},
+        {{"drive.amplitude=0"}, Measurement::switching, "'drive.amplitude'"},
+        {{"vacf.duration=0.01"}, Measurement::vacf, "'vacf.duration'"},
+        {{"vacf.k0_per_n=[]"}, Measurement::vacf, "'vacf.k0_per_n'"},
+    };
+    for (const auto& c : cases)
+        EXPECT_HAS(measurement_error(c.sets, c.m), c.key);
+    EXPECT_EQ(measurement_error({}, Measurement::gain), "") << "the device's own gain";
+    EXPECT_EQ(measurement_error({}, Measurement::switching), "");
+    EXPECT_EQ(measurement_error({}, Measurement::vacf), "") << "the device has k0_per_n";
+    const Cli r = run_cli("gain --set drive.amplitude=0");
+    EXPECT_EQ(r.rc, kExitScene);
+    EXPECT_HAS(r.err, "drive.amplitude");
+}
+
+// Class 3: a non-finite result is an error, never a number in summary.json.
+TEST(Input, NonFiniteResultsAreErrors) {
+    nlohmann::json j = {{"gain", 0.5}, {"off", {{"F1", std::nan("")}}}};
+    try {
+        require_finite(j, "grains gain");
+        FAIL() << "NaN passed";
+    } catch (const NonFiniteResult& e) {
+        EXPECT_HAS(std::string(e.what()), "off.F1");
+    }
+    j["off"]["F1"] = 1.0;
+    j["a0_break_linear"] = INFINITY; // no contact ever opens: infinity means something here
+    EXPECT_NO_THROW(require_finite(j, "grains gain"));
+    j["points"] = {{{"gain", INFINITY}}};
+    EXPECT_THROW(require_finite(j, "grains gain"), NonFiniteResult);
+}
+
+// Class 5: info warned "the rows slid" at p = 0 after 0 FIRE steps.
+TEST(Input, NoNetworkChangeWarningAtZeroPressure) {
+    const Scene sc = parse_scene(builtin_device_scene(), "dev", {"pressure.target=0"});
+    const PreparedScene p = prepare_scene(sc, 1);
+    EXPECT_TRUE(p.network_intact);
+    EXPECT_TRUE(p.warning.empty()) << p.warning;
+    const Cli r = run_cli(std::string("info ") + GRAINS_SOURCE_DIR + "/scenes/paper/vCorr.toml");
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(r.err.find("slid"), std::string::npos) << r.err;
+}
+
+// Class 6: --threads 0 printed a 300-digit range, --threads 1000 reported 1000 threads.
+TEST(Input, ThreadCountOutsideTheHardwareIsRefused) {
+    for (const char* t : {"0", "1000", "-3"}) {
+        const Cli r = run_cli(std::string("info --threads ") + t);
+        EXPECT_EQ(r.rc, kExitUsage) << t;
+        EXPECT_HAS(r.err, "--threads must lie in [1, ");
+        EXPECT_EQ(r.err.find("1.79"), std::string::npos) << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << r.err;
+    }
+}
+
+// Class 7: grains run broke contacts and said nothing.
+TEST(Input, RunReportsAChangedContactNetwork) {
+    const fs::path out = fs::temp_directory_path() / "grains_input_run_cb";
+    fs::remove_all(out);
+    const Cli r =
+        run_cli("run --set drive.amplitude=0.1 --set run.periods=50 --out " + out.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_HAS(r.err, "the contact network changed during the run");
+    std::ifstream in(out / "summary.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_TRUE(j["run"]["contacts_changed"].get<bool>());
+    EXPECT_LT(j["run"]["contacts_min"].get<int>(), 90);
+    const Cli quiet = run_cli("run --set run.periods=50");
+    EXPECT_EQ(quiet.err.find("contact network changed"), std::string::npos) << quiet.err;
+    fs::remove_all(out);
+}
+
+// Class 8: impossible geometries died in the cell grid naming no key.
+TEST(Input, ImpossibleGeometriesNameTheKeyAndTheLimit) {
+    const struct {
+        std::vector<std::string> sets;
+        const char* key;
+    } cases[] = {
+        {{"masses.pattern=uniform", "lattice.nx=1", "lattice.ny=1"}, "'lattice.nx'"},
+        {{"masses.pattern=uniform", "lattice.nx=2", "lattice.ny=2"}, "'lattice.nx'"},
+        {{"masses.pattern=uniform", "lattice.nx=2", "lattice.ny=1"}, "'lattice.nx'"},
+        {{"lattice.boundary=periodic", "lattice.ny=2"}, "'lattice.ny'"},
+        {{"pressure.target=1e3"}, "'pressure.target'"},
+        {{"model.eps=1e-6"}, "'pressure.target'"},
+        {{"lattice.sigma=10"}, "'pressure.target'"},
+        {{"model.eps=1e300"}, "'model.eps'"},
+        {{"pressure.target=1e-20"}, "'pressure.target'"},
+    };
+    for (const auto& c : cases) {
+        const std::string m = load_error(c.sets);
+        EXPECT_HAS(m, c.key);
+        EXPECT_EQ(m.find("box Lx"), std::string::npos) << "internal message: " << m;
+    }
+    // The skin scales with sigma: these relax and report the scaled pressure.
+    for (const std::vector<std::string>& sets :
+         {std::vector<std::string>{"lattice.sigma=0.1"},
+          std::vector<std::string>{"lattice.sigma=10", "pressure.target=1e-3"},
+          std::vector<std::string>{"model.eps=1e-3", "pressure.target=1e-4"}}) {
+        const Scene sc = parse_scene(builtin_device_scene(), "dev", sets);
+        const PreparedScene p = prepare_scene(sc, 1);
+        EXPECT_NEAR(p.contacts.pressure / sc.pressure.target, 1.0, 1e-5) << sets[0];
+        EXPECT_TRUE(p.network_intact) << sets[0];
+    }
+}
+
+// Class 9: a directory ran the device with exit 0, "" used the device, /dev/zero grew memory.
+TEST(Input, SceneFilesThatAreNotFilesAreRefused) {
+    const fs::path big =
+        fs::temp_directory_path() / ("grains_input_big_" + std::to_string(getpid()) + ".toml");
+    {
+        std::ofstream o(big);
+        o << "# " << std::string(2 << 20, 'x') << "\n";
+    }
+    const struct {
+        std::string arg;
+        const char* says;
+    } cases[] = {{fs::temp_directory_path().string(), "is a directory"},
+                 {"''", "the scene path is empty"},
+                 {"/dev/zero", "not a regular file"},
+                 {big.string(), "limited to"}};
+    for (const auto& c : cases) {
+        const Cli r = run_cli("info " + c.arg);
+        EXPECT_EQ(r.rc, kExitScene) << c.arg;
+        EXPECT_HAS(r.err, c.says);
+        EXPECT_EQ(r.out.find("N   "), std::string::npos) << "nothing may run";
+    }
+    fs::remove(big);
+}
+
+// Class 10: one line each for unknown commands, bad vacf keys, a vacf without a scene.
+TEST(Input, UsageAndVacfErrorsAreOneClearLine) {
+    Cli r = run_cli("frobnicate");
+    EXPECT_EQ(r.rc, kExitUsage);
+    EXPECT_HAS(r.err, "unknown command 'frobnicate'");
+    EXPECT_HAS(r.err, "info, run");
+    EXPECT_EQ(lines(r.err), 1u);
+    r = run_cli("help");
+    EXPECT_EQ(r.rc, 0);
+    EXPECT_HAS(r.out, "info");
+    r = run_cli("info --no-such-flag");
+    EXPECT_EQ(r.rc, kExitUsage);
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_HAS(load_error({"vacf.k0_per_n=[inf]"}), "'vacf.k0_per_n'");
+    EXPECT_HAS(load_error({"vacf.k0_per_n=[nan]"}), "'vacf.k0_per_n'");
+    r = run_cli("vacf --set vacf.duration=0.01");
+    EXPECT_EQ(r.rc, kExitScene);
+    EXPECT_HAS(r.err, "vacf.duration");
+    EXPECT_FALSE(parse_scene(builtin_device_scene(), "dev").vacf.k0_per_n.empty());
+}
+
+// Class 11: info printed the limit after relaxing, run refused with the one before.
+TEST(Input, OneStabilityLimitEverywhere) {
+    const Scene sc = parse_scene(builtin_device_scene(), "dev", {"dynamics.damping=0"});
+    const PreparedScene p = prepare_scene(sc, 1);
+    const double limit = p.time_step.dt_limit;
+    const TimeStepChoice before = choose_time_step(sc, p.lattice);
+    EXPECT_LE(limit, before.dt_limit);
+    std::ostringstream lim;
+    lim.precision(12);
+    lim << limit;
+    for (double f : {1.0001, 1.5}) {
+        std::ostringstream dt;
+        dt.precision(17);
+        dt << "dynamics.dt=" << f * limit;
+        try {
+            const Scene s2 =
+                parse_scene(builtin_device_scene(), "dev", {"dynamics.damping=0", dt.str()});
+            prepare_scene(s2, 1);
+            FAIL() << dt.str() << " was accepted above the stated limit " << limit;
+        } catch (const SceneError& e) {
+            EXPECT_HAS(std::string(e.what()), "stability limit 2/omega_max = " + lim.str());
+        }
+    }
+    std::ostringstream ok;
+    ok.precision(17);
+    ok << "dynamics.dt=" << 0.999 * limit;
+    const Scene s3 = parse_scene(builtin_device_scene(), "dev", {"dynamics.damping=0", ok.str()});
+    EXPECT_NO_THROW(prepare_scene(s3, 1));
+}
+
+// Class 12: legal pressures 1e-12 .. 1e-10 were refused as "not reached".
+TEST(Input, VerySmallPressuresAreReachedToTheStatedTolerance) {
+    for (double p : {1e-12, 1e-11, 1e-10}) {
+        std::ostringstream kv;
+        kv << "pressure.target=" << p;
+        const Scene sc = parse_scene(builtin_device_scene(), "dev", {kv.str()});
+        const PreparedScene ps = prepare_scene(sc, 1);
+        EXPECT_GE(ps.relax.rel_tol, 1e-6);
+        EXPECT_LE(ps.relax.rel_tol, 1e-3 * (1 + 1e-12)) << p;
+        EXPECT_LE(std::abs(ps.contacts.pressure / p - 1.0), ps.relax.rel_tol) << p;
+        EXPECT_TRUE(describe(sc, ps).contains("pressure_rel_tolerance"));
+    }
+}
+
+// Class 13: relaxation ran 60 x 2e6 FIRE steps with no output; it has a budget now.
+TEST(Input, RelaxationStopsAtItsBudgetWithAClearError) {
+    const Scene sc = parse_scene(builtin_device_scene(), "dev");
+    Snapshot s = build_snapshot(sc);
+    Simulation sim(State::from_snapshot(s), sc.law, 1e-3);
+    PressureTarget t;
+    t.pressure = 0.1;
+    t.max_fire_steps = 50;
+    int calls = 0;
+    t.on_iteration = [&](int, double, double, long) { ++calls; };
+    try {
+        relax_to_pressure(sim, t);
+        FAIL() << "50 FIRE steps cannot relax the device";
+    } catch (const std::runtime_error& e) {
+        EXPECT_HAS(std::string(e.what()), "budget of 50 FIRE steps");
+    }
+    EXPECT_GE(calls, 1) << "progress is reported per trial size";
+}
+
+// Class 13: FIRE stalled at the rounding floor of the forces on tall lattices (80 x 80 and
+// 20 x 80 hung for minutes: the largest force never dropped below 1e-14 at coordinates ~ 70);
+// it stops at the floor now, after a bounded number of steps.
+TEST(Input, FireStopsAtTheRoundingFloor) {
+    const Scene sc = parse_scene(builtin_device_scene(), "dev",
+                                 {"lattice.nx=20", "lattice.ny=80", "masses.pattern=uniform"});
+    Snapshot s = build_snapshot(sc);
+    Simulation sim(State::from_snapshot(s), sc.law, 1e-3);
+    FireParams fp;
+    if (std::getenv("GRAINS_OLD_FIRE")) // the rule off: shows the stall this test guards
+        fp.stall_steps = 1L << 60;
+    PressureTarget t;
+    t.pressure = 0.1;
+    t.max_fire_steps = 1000000;
+    const RelaxResult r = relax_to_pressure(sim, t, fp);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LT(r.fire_steps, 400000);
+    EXPECT_NEAR(r.pressure / 0.1, 1.0, 1e-6);
+}
+
+// Class 14: nx = 1e9 died with bad_alloc; --values 1:3:2.7 was truncated; 1:2:1e9 ate memory.
+TEST(Input, MemoryAndSweepSizesAreBoundedUpFront) {
+    EXPECT_HAS(load_error({"lattice.nx=1000000000"}), "[1, 100000]");
+    const std::string m = load_error({"lattice.nx=100000", "lattice.ny=100000"});
+    EXPECT_HAS(m, "above the limit");
+    const std::string mem = load_error({"lattice.nx=100000", "lattice.ny=900"});
+    EXPECT_HAS(mem, "GiB");
+    EXPECT_HAS(mem, "this machine's memory");
+    EXPECT_THROW(parse_values("1:3:2.7"), SceneError);
+    EXPECT_THROW(parse_values("1:2:1e9"), SceneError);
+    EXPECT_THROW(parse_values("1,inf"), SceneError);
+    EXPECT_THROW(parse_values("1:nan:3"), SceneError);
+    EXPECT_EQ(parse_values("1:3:3").size(), 3u);
+    const Cli r = run_cli("sweep --over pressure.target --values 0.7,0.8");
+    EXPECT_EQ(r.rc, kExitRuntime);
+    EXPECT_HAS(r.err, "2 of 2 sweep points failed");
+}
+
+// Class 15: exit codes are distinct and documented.
+TEST(Input, ExitCodesAreDistinctAndDocumented) {
+    const std::set<int> codes = {kExitOk, kExitRuntime, kExitScene, kExitNonFinite, kExitUsage};
+    EXPECT_EQ(codes.size(), 5u);
+    std::ifstream in(std::string(GRAINS_SOURCE_DIR) + "/README.md");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    for (int c : codes)
+        EXPECT_HAS(ss.str(), "| " + std::to_string(c) + " |");
+}
