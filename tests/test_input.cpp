@@ -413,3 +413,38 @@ TEST(Input, ExitCodesAreDistinctAndDocumented) {
     for (int c : codes)
         EXPECT_HAS(ss.str(), "| " + std::to_string(c) + " |");
 }
+
+// The new refusals must not refuse what the shipped figures measure (every curve and point).
+TEST(Input, ShippedFigureScenesPassTheMeasurementChecks) {
+    for (const auto& e : fs::directory_iterator(fs::path(GRAINS_SOURCE_DIR) / "scenes" / "paper")) {
+        const std::string path = e.path().string();
+        const Scene base = load_scene(path);
+        const std::string& kind = base.figure.kind;
+        Measurement m = Measurement::run;
+        if (kind == "gain" || kind == "gain_sweep")
+            m = Measurement::gain;
+        else if (kind == "switch" || kind == "switch_sweep")
+            m = Measurement::switching;
+        else if (kind == "vacf")
+            m = Measurement::vacf;
+        else
+            continue;
+        auto variants = base.figure.variants;
+        if (variants.empty())
+            variants.push_back({});
+        std::vector<double> values = {0.0};
+        if (!base.figure.values.empty())
+            values = parse_values(base.figure.values);
+        for (const auto& v : variants)
+            for (double x : values) {
+                std::vector<std::string> sets = v;
+                if (!base.figure.over.empty()) {
+                    std::ostringstream kv;
+                    kv.precision(17);
+                    kv << base.figure.over << "=" << x;
+                    sets.push_back(kv.str());
+                }
+                EXPECT_NO_THROW(check_measurement(load_scene(path, sets), m)) << path;
+            }
+    }
+}
