@@ -18,7 +18,7 @@ namespace grains {
 struct ForceTotals {
     double energy = 0.0;
     double virial_pairs = 0.0; // sum over pair contacts of f . r
-    double virial_walls = 0.0; // sum over wall contacts of f . r with r = 2d
+    double virial_walls = 0.0; // sum over wall contacts of F d (d: distance to the wall)
     std::size_t pair_contacts = 0;
     std::size_t wall_contacts = 0;
 };

@@ -60,7 +60,7 @@ TEST(Extreme, DeviceAtMassRatio1e4RunsStably) {
 }
 
 TEST(Extreme, PressuresFrom1e8ToTheStabilityLimit) {
-    for (double p : {1e-8, 1e-6, 1e-3, 0.1, 0.3}) {
+    for (double p : {1e-8, 1e-6, 1e-3, 0.1, 0.29}) {
         const Scene sc = parse_scene(builtin_device_scene(), "dev", {"pressure.target=" + num(p)});
         const PreparedScene ps = prepare_scene(sc, 1);
         EXPECT_NEAR(ps.contacts.pressure / p, 1.0, 1e-5) << p;
@@ -78,6 +78,19 @@ TEST(Extreme, PressureBeyondInflationIsRefused) {
         const std::string m = e.what();
         EXPECT_NE(m.find("pressure.target"), std::string::npos) << m;
         EXPECT_NE(m.find("not reached"), std::string::npos) << m;
+    }
+}
+
+TEST(Extreme, PressureJustBeyondPcIsRefusedAsUnstable) {
+    // Just beyond p_c ~ 0.294 the relaxed lattice is a saddle (rows soft against sliding).
+    const Scene sc = parse_scene(builtin_device_scene(), "dev", {"pressure.target=0.296"});
+    try {
+        prepare_scene(sc, 1);
+        FAIL() << "0.296 lies beyond the device's stability limit";
+    } catch (const SceneError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("pressure.target"), std::string::npos) << m;
+        EXPECT_NE(m.find("unstable"), std::string::npos) << m;
     }
 }
 

@@ -58,27 +58,43 @@ struct ContactSummary {
     std::size_t n_pair_contacts = 0;
     std::size_t n_wall_contacts = 0;
     double energy = 0.0;
-    double pressure = 0.0;          // virial over the cell area, wall contacts included
+    double pressure = 0.0;          // -dE/dA: virial over the cell area, wall contacts included
     double pressure_no_walls = 0.0; // pair contacts only
+    // Virial stress (compression positive), wall contacts included: p = (xx + yy) / 2.
+    double stress_xx = 0.0, stress_yy = 0.0, stress_xy = 0.0;
+    // Total force the grains push on each wall with (>= 0).
+    double wall_force_bottom = 0.0, wall_force_top = 0.0;
     std::size_t n_contacts() const { return n_pair_contacts + n_wall_contacts; }
 };
 
 template <class Law> ContactSummary summarize_contacts(const Snapshot& s, const Law& law) {
     ContactSummary out;
-    double vir_pairs = 0.0, vir_walls = 0.0;
+    double vir_pairs = 0.0, vir_walls = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0;
     for_each_pair_contact(s, [&](const PairContact& c) {
         ++out.n_pair_contacts;
         out.energy += law.energy(c.r, c.s);
-        vir_pairs += c.r * law.force(c.r, c.s);
+        const double f = law.force(c.r, c.s);
+        vir_pairs += c.r * f;
+        const double fr = f / c.r;
+        sxx += fr * c.dx * c.dx;
+        syy += fr * c.dy * c.dy;
+        sxy += fr * c.dx * c.dy;
     });
     for_each_wall_contact(s, [&](std::size_t i, const WallContact& c) {
         ++out.n_wall_contacts;
         out.energy += wall_ghost_energy(law, c, s.diameter[i]);
-        vir_walls += wall_ghost_virial(law, c, s.diameter[i]);
+        const double w = wall_ghost_virial(law, c, s.diameter[i]);
+        vir_walls += w;
+        syy += w; // the ghost force and the distance both lie along y
+        (c.normal > 0 ? out.wall_force_bottom : out.wall_force_top) +=
+            law.force(c.gap, s.diameter[i]);
     });
-    const double a2 = 2.0 * s.box.area();
-    out.pressure = (vir_pairs + vir_walls) / a2;
-    out.pressure_no_walls = vir_pairs / a2;
+    const double a = s.box.area();
+    out.pressure = (vir_pairs + vir_walls) / (2.0 * a);
+    out.pressure_no_walls = vir_pairs / (2.0 * a);
+    out.stress_xx = sxx / a;
+    out.stress_yy = syy / a;
+    out.stress_xy = sxy / a;
     return out;
 }
 

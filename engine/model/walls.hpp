@@ -2,6 +2,8 @@
 // Flat walls at y = 0 and y = Ly through mirror ghosts (SPEC section 3): a grain of diameter
 // sigma at distance d from a wall has energy U(2d)/2 with contact distance sigma, and feels the
 // ghost pair's force -U'(2d) along the wall normal. Its Hessian is yy only: 2 U''(2d).
+// Its virial is F d, not F 2d: under affine scaling d -> lambda d and dE/dlambda = -F d, because
+// the grain owns only half of the ghost pair's energy.
 #include "box.hpp"
 
 namespace grains {
@@ -24,7 +26,7 @@ inline void for_each_wall_contact(const Box& box, double y, double sigma, F&& f)
         f(WallContact{r_top, -1.0});
 }
 
-// Wall energy U(2d)/2, force along y on the grain, and virial term (2d) * (-U'(2d)).
+// Wall energy U(2d)/2, force along y on the grain, and virial term d * (-U'(2d)) = -dE/dlambda.
 template <class Law>
 inline double wall_ghost_energy(const Law& law, const WallContact& c, double sigma) {
     return 0.5 * law.energy(c.gap, sigma);
@@ -35,7 +37,7 @@ inline double wall_ghost_force(const Law& law, const WallContact& c, double sigm
 }
 template <class Law>
 inline double wall_ghost_virial(const Law& law, const WallContact& c, double sigma) {
-    return c.gap * law.force(c.gap, sigma);
+    return 0.5 * c.gap * law.force(c.gap, sigma);
 }
 template <class Law>
 inline double wall_ghost_stiffness(const Law& law, const WallContact& c, double sigma) {
