@@ -40,11 +40,8 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
     sim.use_fixed_network(sc.gain.fixed_network);
     std::vector<double> sizes[2] = {sim.state().diameter, sizes_other};
     std::vector<double> u1;
-    const long start = sim.step_index();
-    sim.set_sampler(every, [&](Simulation& s) {
-        if ((s.step_index() - start) % every == 0)
-            u1.push_back(s.state().ux[ports.output]);
-    });
+    const long start = sim.step_index(), fallbacks_before = sim.fixed_network_fallbacks();
+    sim.set_sampler(every, [&](Simulation& s) { u1.push_back(s.state().ux[ports.output]); });
     SwitchRun out;
     EventQueue q;
     int which = 0;
@@ -53,8 +50,6 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
                         which = 1 - which;
                         s.state().diameter = sizes[which];
                         s.invalidate_structure();
-                        if (s.fixed_network_fallback_step() >= 0)
-                            out.network_fell_back = true;
                         const bool on = (which == 0) == starts_on;
                         out.state_changes.push_back({s.time(), on ? 1 : 0});
                     }});
@@ -63,7 +58,8 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
     u1.push_back(0.0);
     run_events(sim, q);
     sim.set_sampler(0, nullptr);
-    out.network_fell_back = out.network_fell_back || sim.fixed_network_fallback_step() >= 0;
+    // Counted by the engine across resizes (invalidate_structure resets the fallback step).
+    out.network_fell_back = sim.fixed_network_fallbacks() > fallbacks_before;
     const std::size_t window =
         static_cast<std::size_t>(std::lround(sc.switching.window_periods * spp / every));
     const std::size_t hop =
@@ -86,8 +82,9 @@ double mean_between(const WindowedAmplitude& a, double t_lo, double t_hi) {
 
 } // namespace
 
-nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets, int threads,
-                                 std::vector<std::vector<double>>& rows, bool progress) {
+nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets,
+                                 int threads, std::vector<std::vector<double>>& rows,
+                                 bool progress) {
     const Scene on = parse_scene(t.text, t.source, sets);
     if (!(on.gain.p_off > 0.0))
         throw SceneError(t.source +

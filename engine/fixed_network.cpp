@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "model/contacts.hpp"
 #include "model/walls.hpp"
 
 namespace grains {
@@ -50,13 +51,36 @@ void FixedNetwork::build(const State& st, const VerletList& list) {
             });
         }
     }
-    // Pairs farther than the list's skin cannot come into contact before the list itself
-    // would be rebuilt; the Verlet criterion (skin/2) bounds the margin too.
+    // Pairs outside the fresh list are more than a skin apart: no more than the skin of margin.
     margin_ = std::min(margin_, list.skin());
     pfx_.assign(pi_.size(), 0.0);
     pfy_.assign(pi_.size(), 0.0);
     ux_build_ = st.ux;
     uy_build_ = st.uy;
+}
+
+std::pair<long, long> FixedNetwork::find_missed_contact(const State& st) const {
+    const Snapshot s = st.snapshot();
+    std::pair<long, long> missed{-1, -1};
+    for_each_pair_contact(s, [&](const PairContact& c) {
+        if (missed.first >= 0)
+            return;
+        bool found = false;
+        for (std::size_t p = 0; p < pi_.size() && !found; ++p)
+            found = (pi_[p] == c.i && pj_[p] == c.j) || (pi_[p] == c.j && pj_[p] == c.i);
+        if (!found)
+            missed = {static_cast<long>(c.i), static_cast<long>(c.j)};
+    });
+    for_each_wall_contact(s, [&](std::size_t i, const WallContact& w) {
+        if (missed.first >= 0)
+            return;
+        bool found = false;
+        for (std::size_t k = 0; k < wall_grain_.size() && !found; ++k)
+            found = wall_grain_[k] == i && wall_normal_[k] == w.normal;
+        if (!found)
+            missed = {static_cast<long>(i), -1};
+    });
+    return missed;
 }
 
 } // namespace grains

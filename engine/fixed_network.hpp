@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "state.hpp"
@@ -19,8 +20,13 @@ namespace grains {
 class FixedNetwork {
   public:
     // Contacts of the current state, and the margin to the nearest change of contact state
-    // among all pairs of the Verlet list and all grain-wall distances.
+    // among all pairs of the Verlet list and all grain-wall distances. The list must be fresh
+    // (built at the current positions): pairs outside it are then at least a skin apart.
     void build(const State& st, const VerletList& list);
+
+    // Every touching pair and wall contact of st is in the network (brute force over a cell
+    // grid); returns the first one missed as {i, j} (j = -1 for a wall), or {-1, -1}.
+    std::pair<long, long> find_missed_contact(const State& st) const;
 
     bool valid_for(double max_d2_since_build) const {
         return max_d2_since_build < 0.25 * margin_ * margin_;

@@ -3,9 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace grains {
 
@@ -181,7 +181,8 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
         forces_current_ = true;
     }
     if (fixed_requested_ && !fixed_active_ && fixed_fallback_step_ < 0) {
-        ensure_list();
+        // A fresh list: up to skin/2 of motion since an older build would eat into the margin.
+        list_.build(st_, exec_);
         net_.build(st_, list_);
         fixed_active_ = true;
     }
@@ -257,10 +258,18 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
         if (fixed_active_ && !net_.valid_for(max_d2)) { // a contact may change: Verlet list
             fixed_active_ = false;
             fixed_fallback_step_ = step_;
+            ++fixed_fallbacks_;
             list_.invalidate();
         }
         if (fixed_active_) {
             net_.forces<LinearSpring, Walls>(st_, law_);
+#ifndef NDEBUG
+            const auto missed = net_.find_missed_contact(st_);
+            if (missed.first >= 0)
+                throw std::logic_error("fixed contact network missed the contact " +
+                                       std::to_string(missed.first) + "-" +
+                                       std::to_string(missed.second));
+#endif
         } else {
             if (list_.needs_rebuild_given(max_d2))
                 list_.build(st_, exec_);
@@ -289,7 +298,7 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
         if (drive)
             apply_drive_position(time_);
         ++step_;
-        if (sampler_every_ > 0 && step_ % sampler_every_ == 0)
+        if (sampler_every_ > 0 && (step_ - sampler_start_) % sampler_every_ == 0)
             sampler_(*this);
     }
 }

@@ -64,14 +64,18 @@ class Simulation {
     void use_fixed_network(bool on);
     bool fixed_network_active() const { return fixed_active_; }
     long fixed_network_fallback_step() const { return fixed_fallback_step_; }
+    // Fallbacks since construction; unlike the step above, not reset by invalidate_structure().
+    long fixed_network_fallbacks() const { return fixed_fallbacks_; }
     const FixedNetwork& fixed_network() const { return net_; }
     // Diameters or reference positions changed from outside: rebuild lists and forces.
     void invalidate_structure();
 
-    // A sampler runs inside the step loop after every `every`-th step (step index divisible by
-    // it), for per-step recording without leaving the loop; every = 0 removes it.
+    // A sampler runs inside the step loop after every `every`-th step counted from the step at
+    // which it is set (its phase is relative to its start), for per-step recording without
+    // leaving the loop; every = 0 removes it.
     void set_sampler(long every, std::function<void(Simulation&)> f) {
         sampler_every_ = every;
+        sampler_start_ = step_;
         sampler_ = std::move(f);
     }
 
@@ -127,9 +131,11 @@ class Simulation {
     double drive_t_ = 0.0, drive_sin_ = 0.0, drive_cos_ = 1.0;
     FixedNetwork net_;
     long sampler_every_ = 0;
+    long sampler_start_ = 0;
     std::function<void(Simulation&)> sampler_;
     bool fixed_requested_ = false, fixed_active_ = false;
     long fixed_fallback_step_ = -1;
+    long fixed_fallbacks_ = 0;
     Exec exec_;
     std::unique_ptr<tbb::task_arena> arena_;
     VerletList list_;

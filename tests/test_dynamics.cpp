@@ -205,3 +205,57 @@ TEST(Failure, NonFiniteStateStopsWithLastGoodSaved) {
     EXPECT_EQ(sim.last_good().ux[7], saved);
     EXPECT_TRUE(std::isfinite(sim.last_good().vx[7]));
 }
+
+TEST(Sampler, PhaseCountsFromItsStart) {
+    // Set at step 3 with every = 4: runs after steps 7 and 11, not at multiples of 4.
+    Snapshot s = test::device_lattice();
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+    sim.advance(3);
+    std::vector<long> at;
+    sim.set_sampler(4, [&](Simulation& x) { at.push_back(x.step_index()); });
+    sim.advance(9);
+    EXPECT_EQ(at, (std::vector<long>{7, 11}));
+}
+
+TEST(FixedNetwork, FallbackCountSurvivesInvalidation) {
+    Snapshot s = test::device_lattice();
+    for (double& d : s.diameter)
+        d *= 1.01;
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+    sim.use_fixed_network(true);
+    sim.state().vx[0] = 50.0; // moves far: the network must give way
+    sim.advance(200);
+    ASSERT_GE(sim.fixed_network_fallback_step(), 0);
+    EXPECT_EQ(sim.fixed_network_fallbacks(), 1);
+    sim.invalidate_structure(); // a protocol's resize
+    EXPECT_EQ(sim.fixed_network_fallback_step(), -1);
+    EXPECT_EQ(sim.fixed_network_fallbacks(), 1);
+}
+
+TEST(FixedNetwork, MarginAccountsForMotionSinceTheListBuild) {
+    // Two grains just outside the list's reach when it is built, then moved towards each other
+    // by less than skin/2 each (no rebuild): a network built now must still see them meet, so
+    // the run matches the same run on the Verlet list alone.
+    Snapshot s;
+    s.box = Box{20.0, 20.0, true, true};
+    const double skin = 0.3;
+    s.x = {5.0, 5.0 + 1.0 + skin + 0.01};
+    s.y = {5.0, 5.0};
+    s.diameter = {1.0, 1.0};
+    s.mass = {1.0, 1.0};
+    auto run = [&](bool fixed) {
+        Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3, 1, skin);
+        sim.compute_forces(); // builds the list: the pair is not in it
+        sim.state().ux[0] = 0.14;
+        sim.state().ux[1] = -0.14; // gap now 0.03
+        sim.use_fixed_network(fixed);
+        sim.state().vx[0] = 1.0;
+        sim.state().vx[1] = -1.0;
+        sim.advance(60); // free flight would overlap them by 0.09
+        return sim.state();
+    };
+    const State a = run(true), b = run(false);
+    ASSERT_LT(b.vx[0], 0.999) << "the grains must collide";
+    EXPECT_NEAR(a.ux[0], b.ux[0], 1e-12);
+    EXPECT_NEAR(a.vx[0], b.vx[0], 1e-12);
+}
