@@ -25,7 +25,7 @@ int cmd_convergence(const CommonOptions& o) {
     };
     const std::vector<Axis> axes = {
         {"gain.periods", "omega0 T / 2 pi", {1e2, 3e2, 1e3, 3e3, 1e4, 3e4, 5.9e4}},
-        {"gain.sample_every", "samples per step", {1, 2, 4, 8, 16}},
+        {"gain.sample_every", "steps per sample", {1, 2, 4, 8, 16}},
         {"dynamics.steps_per_period", "steps per period", {32, 64, 128, 256, 512}}};
     auto measure = [&](const Scene& sc) {
         PreparedScene p = prepare_scene(sc, 1);

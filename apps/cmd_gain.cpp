@@ -14,12 +14,12 @@
 namespace grains {
 
 void print_gain_row(const char* label, const nlohmann::json& g) {
-    std::printf("%-5s p = %-9.4g G = %-12.5g +- %-10.2g F1 = %-11.4g F3 = %-11.4g %7.2f s  "
+    std::printf("%-5s p = %-9.4g G = %-12.5g +- %-10.2g |u1| = %-11.4g |u3| = %-11.4g %7.2f s  "
                 "(linear response %.5g, A0* = %.3g%s)\n",
                 label, g["pressure"].get<double>(), g["gain"].get<double>(),
-                g["error_estimate"].get<double>(), g["F1"].get<double>(), g["F3"].get<double>(),
-                g["wall_seconds"].get<double>(), g["gain_linear"].get<double>(),
-                g["a0_break_linear"].get<double>(),
+                g["error_estimate"].get<double>(), g["F1_amplitude"].get<double>(),
+                g["F3_amplitude"].get<double>(), g["wall_seconds"].get<double>(),
+                g["gain_linear"].get<double>(), g["a0_break_linear"].get<double>(),
                 g.value("contacts_changed", false) ? "; contacts changed" : "");
 }
 
@@ -63,9 +63,6 @@ int cmd_gain(const CommonOptions& o, const std::string& method) {
                 on.gain.periods, res[0]["ports"]["input"].get<int>(),
                 res[0]["ports"]["output"].get<int>());
     print_gain_row(scenes.size() > 1 ? "on" : "", res[0]);
-    // Each value keeps its error estimate: (G, dG) for one state, and the propagated ratio error.
-    for (const auto& [k, v] : res[0].items())
-        summary[k] = v;
     if (scenes.size() > 1) {
         summary["off"] = res[1];
         print_gain_row("off", res[1]);

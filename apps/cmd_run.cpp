@@ -67,6 +67,8 @@ int cmd_run(const CommonOptions& o) {
     q.schedule({n_steps, EventKind::stop, 0, nullptr});
 
     const auto t0 = std::chrono::steady_clock::now();
+    const std::size_t builds_before =
+        sim.list().builds(); // the relaxation's builds are not the run's
     RunReport rep;
     try {
         rep = run_events(sim, q);
@@ -83,6 +85,7 @@ int cmd_run(const CommonOptions& o) {
     bar.finish();
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::size_t builds = sim.list().builds() - builds_before;
     const ForceTotals t = sim.measure();
     const double n = static_cast<double>(sim.state().size());
     j["run"] = {{"steps", rep.steps},
@@ -90,7 +93,7 @@ int cmd_run(const CommonOptions& o) {
                 {"wall_seconds", wall},
                 {"steps_per_second", rep.steps / wall},
                 {"ns_per_particle_step", 1e9 * wall / (rep.steps * n)},
-                {"list_builds", sim.list().builds()},
+                {"list_builds", builds},
                 {"kernel", sim.kernel_name()},
                 {"threads", sim.threads()},
                 {"energy_final", t.energy},
@@ -102,7 +105,7 @@ int cmd_run(const CommonOptions& o) {
     std::printf("run: %ld steps (t = %.6g) in %.3f s: %.0f steps/s, %.1f ns per particle-step, "
                 "%zu list builds\n",
                 rep.steps, sim.time(), wall, rep.steps / wall, 1e9 * wall / (rep.steps * n),
-                sim.list().builds());
+                builds);
     std::printf("     kernel %s, %d thread(s)\n", sim.kernel_name(), sim.threads());
     std::printf("     contacts %zu, energy %.6g, kinetic %.6g; max |u1| %.4g, max |u3| %.4g\n",
                 t.pair_contacts + t.wall_contacts, t.energy, sim.kinetic_energy(), amp_out, amp_in);

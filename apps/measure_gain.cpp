@@ -27,16 +27,22 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     const Snapshot relaxed = sim.state().snapshot();
     // Linear response is cheap: always give its A0* (where MD stops being linear).
     LinearResponseSetup lrs{ports.input, ports.output, sc.drive.hold_y, sc.dynamics.damping};
-    const LinearResponse lr = linear_response(relaxed, sc.law, lrs, {w0});
+    // Velocity Verlet's positions obey x_{n+1} - 2 x_n + x_{n-1} = dt^2 a_n, so its harmonic
+    // steady state at omega0 is the exact one at omega_eff = (2/dt) sin(omega0 dt / 2), about
+    // omega0 (1 - omega0^2 dt^2 / 24): the time step's share of the MD error, from one more solve.
+    const double dt_md = sim.dt();
+    const double w_eff = 2.0 / dt_md * std::sin(0.5 * w0 * dt_md);
+    const LinearResponse lr = linear_response(relaxed, sc.law, lrs, {w0, w_eff});
     const LinearResponsePoint& lp = lr.points.front();
     j["a0_break_linear"] = lp.a0_break;
     j["linear_valid"] = sc.drive.amplitude < lp.a0_break;
     j["gain_linear"] = lp.gain;
     if (sc.gain.method == "linear") {
         j["gain"] = lp.gain;
-        j["F1"] = lp.gain * sc.drive.amplitude; // amplitudes for an infinite window
-        j["F3"] = sc.drive.amplitude;
+        j["F1_amplitude"] = lp.gain * sc.drive.amplitude; // for an infinite window
+        j["F3_amplitude"] = sc.drive.amplitude;
         j["error_estimate"] = 0.0; // exact for the linearised model; see a0_break_linear
+        j["error_parts"] = {{"window", 0.0}, {"time_step", 0.0}};
         j["wall_seconds"] = lr.wall_seconds;
         return j;
     }
@@ -74,12 +80,9 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
         }
         ++n;
     };
-    // Samples n = 0 .. M-1 at t = n Delta from the drive's start, inside the step loop.
-    const long start_step = sim.step_index();
-    sim.set_sampler(every, [&, start_step](Simulation& s) {
-        if ((s.step_index() - start_step) % every == 0)
-            sample(s);
-    });
+    // Samples n = 0 .. M-1 at t = n Delta from the drive's start, inside the step loop (the
+    // sampler's phase counts from here).
+    sim.set_sampler(every, [&](Simulation& s) { sample(s); });
     Progress bar("gain p=" + std::to_string(j["pressure"].get<double>()),
                  static_cast<double>(m * every), progress);
     const long pe = std::max(1L, n_steps / 100);
@@ -109,11 +112,21 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     bar.finish();
     const double g = std::abs(f1.value()) / std::abs(f3.value());
     const double g2 = std::abs(f1b.value()) / std::abs(f3b.value());
+    // The error bounds both parts: the window's (change of G from T to the last T/2) and the
+    // time step's (linear response at omega_eff vs omega0), added as a bound, not in quadrature.
+    const double err_window = std::abs(g - g2);
+    const double err_dt = std::abs(lr.points[1].gain - lp.gain);
     j["gain"] = g;
     j["gain_second_half"] = g2;
-    j["error_estimate"] = std::abs(g - g2); // change of G from T to the last T/2
-    j["F1"] = std::abs(f1.value());
-    j["F3"] = std::abs(f3.value());
+    j["error_estimate"] = err_window + err_dt;
+    j["error_parts"] = {{"window", err_window},
+                        {"time_step", err_dt},
+                        {"omega_eff", w_eff},
+                        {"how", "window: |G(T) - G(last T/2)|; time_step: |G_lin(omega_eff) - "
+                                "G_lin(omega0)|, omega_eff = (2/dt) sin(omega0 dt/2)"}};
+    // Single-bin DFT of A sin(omega0 t) over M samples is A M / 2: report amplitudes.
+    j["F1_amplitude"] = 2.0 * std::abs(f1.value()) / static_cast<double>(n);
+    j["F3_amplitude"] = 2.0 * std::abs(f3.value()) / static_cast<double>(n);
     j["samples"] = n;
     j["periods"] = sc.gain.periods;
     j["omega0_delta_over_2pi"] = w0 * delta / (2.0 * M_PI);
