@@ -13,6 +13,23 @@
 
 namespace grains {
 
+namespace {
+
+// -omega^2 m + i omega b, or with dt > 0 its discrete counterpart: velocity Verlet with damping
+// factors c = exp(-b dt / 2m) before and after the kicks gives, for x_n = X z^n, z = e^{i omega
+// dt}, (x_{n+1} - x_n) - c^2 (x_n - x_{n-1}) = (dt^2 / 2)(1 + c^2) a_n, i.e. the term
+// m (z - 1)(z - c^2) / (z (dt^2 / 2)(1 + c^2)) -> -omega^2 m + i omega b as dt -> 0.
+std::complex<double> inertia_term(double w, double m, double b, double dt) {
+    using C = std::complex<double>;
+    if (dt <= 0.0)
+        return C(-w * w * m, w * b);
+    const double c2 = std::exp(-b * dt / m);
+    const C z = std::polar(1.0, w * dt);
+    return m * (z - 1.0) * (z - c2) / (z * (0.5 * dt * dt * (1.0 + c2)));
+}
+
+} // namespace
+
 LinearResponse linear_response(const Snapshot& s, const LinearSpring& law,
                                const LinearResponseSetup& setup,
                                const std::vector<double>& omegas) {
@@ -71,7 +88,7 @@ LinearResponse linear_response(const Snapshot& s, const LinearSpring& law,
     for (double w : omegas) {
         Eigen::SparseMatrix<C> a = k.cast<C>();
         for (long f = 0; f < nf; ++f)
-            a.coeffRef(f, f) += C(-w * w * mass(f), w * setup.damping);
+            a.coeffRef(f, f) += inertia_term(w, mass(f), setup.damping, setup.dt);
         a.makeCompressed();
         if (!analysed) {
             lu.analyzePattern(a);

@@ -17,6 +17,10 @@ struct LinearResponseSetup {
     int output = -1; // measured grain (x)
     bool hold_input_y = false;
     double damping = 0.0; // b: F = -b v on every free coordinate
+    // 0: continuous time. > 0: the exact harmonic steady state of the engine's integrator at
+    // this step (velocity Verlet with Strang-split exact damping), so MD's time-step error is
+    // the difference of the two (SPEC section 6).
+    double dt = 0.0;
 };
 
 struct LinearResponsePoint {

@@ -1,7 +1,9 @@
 // Gain at one operating point (paper Eq. Gain, Appendix A): MD with a streaming single-bin DFT,
 // or linear response (SPEC section 10). Each result carries its error estimate and wall time.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <vector>
 
 #include "dft.hpp"
 #include "events.hpp"
@@ -27,13 +29,13 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     const Snapshot relaxed = sim.state().snapshot();
     // Linear response is cheap: always give its A0* (where MD stops being linear).
     LinearResponseSetup lrs{ports.input, ports.output, sc.drive.hold_y, sc.dynamics.damping};
-    // Velocity Verlet's positions obey x_{n+1} - 2 x_n + x_{n-1} = dt^2 a_n, so its harmonic
-    // steady state at omega0 is the exact one at omega_eff = (2/dt) sin(omega0 dt / 2), about
-    // omega0 (1 - omega0^2 dt^2 / 24): the time step's share of the MD error, from one more solve.
-    const double dt_md = sim.dt();
-    const double w_eff = 2.0 / dt_md * std::sin(0.5 * w0 * dt_md);
-    const LinearResponse lr = linear_response(relaxed, sc.law, lrs, {w0, w_eff});
+    const LinearResponse lr = linear_response(relaxed, sc.law, lrs, {w0});
     const LinearResponsePoint& lp = lr.points.front();
+    // The integrator's own steady state (velocity Verlet's frequency shift ~ omega^2 dt^2 / 24
+    // and its damping factors), from one more solve: the time step's share of the MD error.
+    LinearResponseSetup lrs_dt = lrs;
+    lrs_dt.dt = sim.dt();
+    const double gain_discrete = linear_response(relaxed, sc.law, lrs_dt, {w0}).points[0].gain;
     j["a0_break_linear"] = lp.a0_break;
     j["linear_valid"] = sc.drive.amplitude < lp.a0_break;
     j["gain_linear"] = lp.gain;
@@ -55,7 +57,14 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     const long n_steps = std::lround(sc.gain.periods * period / dt);
     const long m = n_steps / every; // samples n = 0 .. M-1 at t = n Delta
     const double delta = dt * every;
-    StreamingDft f1(w0, delta), f3(w0, delta), f1b(w0, delta), f3b(w0, delta);
+    StreamingDft f1(w0, delta), f3(w0, delta), f1a(w0, delta), f3a(w0, delta), f1b(w0, delta),
+        f3b(w0, delta);
+    // The bins beside omega0 (l +- 1, l +- 2) hold no steady-state response: what they hold is
+    // transient, drift or noise, which reaches the omega0 bin as well.
+    const double dw = 2.0 * M_PI / (static_cast<double>(m) * delta);
+    std::vector<StreamingDft> side;
+    for (double k : {-2.0, -1.0, 1.0, 2.0})
+        side.emplace_back(w0 + k * dw, delta);
     if (data) {
         data->u1.clear();
         data->u3.clear();
@@ -70,7 +79,12 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
         const double u1 = s.state().ux[ports.output], u3 = s.state().ux[ports.input];
         f1.add(u1);
         f3.add(u3);
-        if (n >= m / 2) { // second half alone: the error estimate (T vs T/2)
+        for (StreamingDft& d : side)
+            d.add(u1);
+        if (n < m / 2) { // each half alone: the window's error estimate (T vs T/2)
+            f1a.add(u1);
+            f3a.add(u3);
+        } else {
             f1b.add(u1);
             f3b.add(u3);
         }
@@ -111,19 +125,29 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     sim.set_sampler(0, nullptr);
     bar.finish();
     const double g = std::abs(f1.value()) / std::abs(f3.value());
+    const double g1 = std::abs(f1a.value()) / std::abs(f3a.value());
     const double g2 = std::abs(f1b.value()) / std::abs(f3b.value());
-    // The error bounds both parts: the window's (change of G from T to the last T/2) and the
-    // time step's (linear response at omega_eff vs omega0), added as a bound, not in quadrature.
-    const double err_window = std::abs(g - g2);
-    const double err_dt = std::abs(lr.points[1].gain - lp.gain);
+    // Window: the larger change of G from T to either half, times 2 (a transient decaying within
+    // the window can make one half agree with T by accident; tests/test_error_bars.cpp).
+    // Time step: exact for the linearised model. Added as a bound, not in quadrature.
+    double background = 0.0;
+    for (const StreamingDft& d : side)
+        background = std::max(background, std::abs(d.value()) / std::abs(f3.value()));
+    const double err_window = 2.0 * std::max(std::abs(g - g1), std::abs(g - g2)) + background;
+    const double err_dt = std::abs(gain_discrete - lp.gain);
     j["gain"] = g;
+    j["gain_first_half"] = g1;
     j["gain_second_half"] = g2;
     j["error_estimate"] = err_window + err_dt;
     j["error_parts"] = {{"window", err_window},
                         {"time_step", err_dt},
-                        {"omega_eff", w_eff},
-                        {"how", "window: |G(T) - G(last T/2)|; time_step: |G_lin(omega_eff) - "
-                                "G_lin(omega0)|, omega_eff = (2/dt) sin(omega0 dt/2)"}};
+                        {"gain_linear_at_dt", gain_discrete},
+                        {"side_bins", background},
+                        {"how",
+                         "window: 2 max |G(T) - G(half)| over both halves + largest |F1| / |F3| "
+                         "of the bins l +- 1, 2; time_step: "
+                         "|G_lin(dt) - G_lin(0)|, the integrator's exact linear steady "
+                         "state against the continuous one"}};
     // Single-bin DFT of A sin(omega0 t) over M samples is A M / 2: report amplitudes.
     j["F1_amplitude"] = 2.0 * std::abs(f1.value()) / static_cast<double>(n);
     j["F3_amplitude"] = 2.0 * std::abs(f3.value()) / static_cast<double>(n);

@@ -108,13 +108,13 @@ TEST(Dft, StreamingBinEqualsFftwBin) {
 }
 
 TEST(Gain, LinearResponseMatchesMdOnDevice) {
-    const Scene sc = parse_scene(builtin_device_scene(), "dev", {"gain.periods=3000"});
+    const Scene sc = parse_scene(builtin_device_scene(), "dev", {"gain.periods=10000"});
     PreparedScene p = prepare_scene(sc, 1);
     const nlohmann::json j = measure_gain(sc, p);
     EXPECT_FALSE(j["contacts_changed"].get<bool>());
     EXPECT_EQ(j["fixed_network_fallback_step"].get<long>(), -1);
-    EXPECT_NEAR(j["gain"].get<double>() / j["gain_linear"].get<double>(), 1.0, 0.02);
-    EXPECT_LT(j["error_estimate"].get<double>(), 0.02 * j["gain"].get<double>());
+    EXPECT_NEAR(j["gain"].get<double>() / j["gain_linear"].get<double>(), 1.0, 0.01);
+    EXPECT_LT(j["error_estimate"].get<double>(), 0.05 * j["gain"].get<double>());
 }
 
 TEST(Gain, IndependentOfAmplitudeInLinearRegime) {
@@ -147,7 +147,7 @@ TEST(Gain, ContactBreakingDetected) {
                         {p0.lattice.ports.input, p0.lattice.ports.output, false, 1e-3}, {16.0});
     const double a_star = lr.points[0].a0_break;
     ASSERT_GT(a_star, 0.0);
-    for (double f : {0.3, 10.0}) {
+    for (double f : {0.5, 2.0}) {
         std::ostringstream a;
         a << "drive.amplitude=" << f * a_star;
         const Scene sc =
