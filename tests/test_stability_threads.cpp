@@ -162,9 +162,11 @@ TEST(Scene, SingleGrainControlInflatesOnlyTheControlGrain) {
     const PreparedScene p = prepare_scene(sc, 1);
     EXPECT_NEAR(p.contacts.pressure / 0.03, 1.0, 1e-6);
     const State& st = p.sim->state();
-    for (std::size_t i = 0; i < st.size(); ++i)
-        if (static_cast<int>(i) != p.lattice.ports.control)
+    for (std::size_t i = 0; i < st.size(); ++i) {
+        if (static_cast<int>(i) != p.lattice.ports.control) {
             EXPECT_EQ(st.diameter[i], p.lattice.diameter[i]) << i;
+        }
+    }
     EXPECT_GT(st.diameter[p.lattice.ports.control], p.lattice.diameter[p.lattice.ports.control]);
 }
 
