@@ -375,16 +375,16 @@ Scene parse_scene(const std::string& text, const std::string& source,
 
     sc.pressure.target = rd.non_negative("pressure.target", 0.0);
     if (sc.pressure.target > 0.0) {
-        // p ~ sqrt(3) Delta eps / sigma^2: inflation stops at Delta = 0.5, and a Delta below
-        // 1e-13 is lost in the rounding of the coordinates.
+        // p ~ sqrt(3) Delta eps / sigma^2: inflation stops at Delta = 1 (relax_to_pressure),
+        // and a Delta below 1e-13 is lost in the rounding of the coordinates.
         const double unit = sc.law.eps / (sc.lattice.sigma * sc.lattice.sigma);
         const double delta = sc.pressure.target / (std::sqrt(3.0) * unit);
-        if (delta > 0.5)
+        if (delta > 1.0)
             rd.fail("pressure.target",
                     "= " + fmt(sc.pressure.target) +
-                        " is not reached by inflating the grains: Delta sigma/sigma <= 0.5 caps "
-                        "p near sqrt(3)/2 eps/sigma^2 = " +
-                        fmt(0.5 * std::sqrt(3.0) * unit) + " (model.eps, lattice.sigma)");
+                        " is not reached by inflating the grains: Delta sigma/sigma <= 1 caps "
+                        "p near sqrt(3) eps/sigma^2 = " +
+                        fmt(std::sqrt(3.0) * unit) + " (model.eps, lattice.sigma)");
         if (delta < 1e-13)
             rd.fail("pressure.target",
                     "= " + fmt(sc.pressure.target) + " asks for Delta sigma/sigma = " + fmt(delta) +
@@ -580,7 +580,7 @@ double expected_delta(const Scene& sc) {
     const double unit = sc.law.eps / (sc.lattice.sigma * sc.lattice.sigma);
     const double n =
         sc.pressure.control == "single" ? static_cast<double>(sc.lattice.nx) * sc.lattice.ny : 1.0;
-    return std::min(0.5, n * sc.pressure.target / (std::sqrt(3.0) * unit));
+    return std::min(1.0, n * sc.pressure.target / (std::sqrt(3.0) * unit));
 }
 
 TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {

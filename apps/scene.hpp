@@ -156,7 +156,7 @@ inline double scene_skin(const Scene& sc) {
 }
 
 // Delta sigma / sigma that pressure.target asks for, from p ~ sqrt(3) Delta eps / sigma^2
-// (all grains inflated), capped at the 0.5 beyond which inflation is refused.
+// (all grains inflated), capped at the 1 beyond which inflation is refused.
 double expected_delta(const Scene& sc);
 
 } // namespace grains
