@@ -616,12 +616,17 @@ TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
             std::max(static_cast<double>(sc.dynamics.steps_per_period), std::ceil(period / c.dt));
         c.dt = period / k;
     }
-    // A step so far below the limit that no run of it could finish is a scene error.
-    if (!(c.dt >= 1e-9 * e.dt_limit))
-        throw SceneError(sc.source + ": the automatic dt = " + fmt(c.dt) + " is below 1e-9 of " +
-                         "the stability limit " + fmt(e.dt_limit) + ": key '" +
-                         (b > 0.0 && c.dt <= 0.5 * mmin / b ? "dynamics.damping" : "drive.omega") +
-                         "' is too large (damping needs dt <= m_min / (2 b))");
+    // A damping so strong that its step is far below the limit, or a step that underflows,
+    // leaves no run that could finish: a scene error.
+    const double scale = sc.drive.enabled ? std::min(e.dt_limit, 2.0 * M_PI / sc.drive.omega)
+                                          : e.dt_limit; // the shortest time of the scene
+    if (b > 0.0 && !(0.5 * mmin / b >= 1e-9 * scale))
+        throw SceneError(sc.source + ": key 'dynamics.damping' = " + fmt(b) +
+                         " needs dt <= m_min / (2 b) = " + fmt(0.5 * mmin / b) +
+                         ", below 1e-9 of the stability limit or drive period " + fmt(scale));
+    if (!std::isnormal(c.dt))
+        throw SceneError(sc.source + ": key 'drive.omega' = " + fmt(sc.drive.omega) +
+                         " gives the time step " + fmt(c.dt) + ", not a usable number");
     return c;
 }
 

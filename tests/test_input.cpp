@@ -249,7 +249,9 @@ TEST(Input, ImpossibleGeometriesNameTheKeyAndTheLimit) {
     for (const std::vector<std::string>& sets :
          {std::vector<std::string>{"lattice.sigma=0.1"},
           std::vector<std::string>{"lattice.sigma=10", "pressure.target=1e-3"},
-          std::vector<std::string>{"model.eps=1e-3", "pressure.target=1e-4"}}) {
+          std::vector<std::string>{"model.eps=1e-3", "pressure.target=1e-4"},
+          std::vector<std::string>{"model.eps=1e100", "pressure.target=1e99"},
+          std::vector<std::string>{"model.eps=1e-100", "pressure.target=1e-101"}}) {
         const Scene sc = parse_scene(builtin_device_scene(), "dev", sets);
         const PreparedScene p = prepare_scene(sc, 1);
         EXPECT_NEAR(p.contacts.pressure / sc.pressure.target, 1.0, 1e-5) << sets[0];
@@ -365,12 +367,13 @@ TEST(Input, RelaxationStopsAtItsBudgetWithAClearError) {
     EXPECT_GE(calls, 1) << "progress is reported per trial size";
 }
 
-// Class 13: FIRE stalled at the rounding floor of the forces on tall lattices (80 x 80 and
-// 20 x 80 hung for minutes: the largest force never dropped below 1e-14 at coordinates ~ 70);
-// it stops at the floor now, after a bounded number of steps.
+// Class 13: FIRE stalled at the rounding floor of the forces on tall lattices (80 x 80,
+// 30 x 100, 10 x 120 hung for minutes: the largest force never dropped below 1e-14 at
+// coordinates ~ 100); it stops at the floor now, after a bounded number of steps.
+// GRAINS_OLD_FIRE=1 turns the rule off: the budget of 1e6 steps is then spent.
 TEST(Input, FireStopsAtTheRoundingFloor) {
     const Scene sc = parse_scene(builtin_device_scene(), "dev",
-                                 {"lattice.nx=20", "lattice.ny=80", "masses.pattern=uniform"});
+                                 {"lattice.nx=10", "lattice.ny=120", "masses.pattern=uniform"});
     Snapshot s = build_snapshot(sc);
     Simulation sim(State::from_snapshot(s), sc.law, 1e-3);
     FireParams fp;
