@@ -58,6 +58,7 @@ int cmd_convergence(const CommonOptions& o) {
                         r["wall_seconds"].get<double>());
             nlohmann::json e = r;
             e["axis"] = axes[a].key;
+            e["axis_label"] = axes[a].label;
             e["relative_error_vs_linear"] = err;
             summary["points"].push_back(e);
         }

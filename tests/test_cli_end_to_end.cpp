@@ -1,0 +1,254 @@
+// The command line end to end on small scenes: each command's exit status, summary.json keys
+// and CSV columns; the trajectory read back; --threads 2 writes the same files as --threads 1
+// (byte for byte for data, and summary.json equal once wall times are removed).
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+extern char** environ;
+
+namespace {
+
+// Runs the grains binary with an argument vector (no shell); stdout and stderr to files.
+int grains(const std::vector<std::string>& args, const fs::path& log) {
+    std::vector<std::string> argv_s = {GRAINS_BINARY};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : argv_s)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0)
+        return -1;
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+std::string first_line(const fs::path& p) {
+    std::ifstream in(p);
+    std::string l;
+    std::getline(in, l);
+    return l;
+}
+
+// A fresh folder of this test process (tests run in parallel under ctest).
+fs::path scratch(const std::string& name) {
+    const fs::path d =
+        fs::temp_directory_path() / ("grains_e2e_" + std::to_string(getpid()) + "_" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+// summary.json without what legitimately differs between runs: wall times and thread counts.
+nlohmann::json without_timing(nlohmann::json j) {
+    if (j.is_object()) {
+        nlohmann::json o = nlohmann::json::object();
+        for (auto& [k, v] : j.items()) {
+            if (k.find("seconds") != std::string::npos || k.find("ns_per") != std::string::npos ||
+                k.find("per_second") != std::string::npos || k == "threads")
+                continue;
+            o[k] = without_timing(v);
+        }
+        return o;
+    }
+    if (j.is_array()) {
+        nlohmann::json a = nlohmann::json::array();
+        for (auto& v : j)
+            a.push_back(without_timing(v));
+        return a;
+    }
+    return j;
+}
+
+// A CSV without its wall-time columns (the header names them: "...seconds").
+std::string without_timing_columns(const std::string& csv) {
+    std::istringstream in(csv);
+    std::string line, out;
+    std::vector<bool> keep;
+    while (std::getline(in, line)) {
+        std::vector<std::string> cells;
+        std::stringstream ls(line);
+        for (std::string c; std::getline(ls, c, ',');)
+            cells.push_back(c);
+        if (keep.empty())
+            for (const std::string& c : cells)
+                keep.push_back(c.find("seconds") == std::string::npos);
+        for (std::size_t k = 0; k < cells.size(); ++k)
+            if (k >= keep.size() || keep[k])
+                out += cells[k] + ",";
+        out += "\n";
+    }
+    return out;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+    return nlohmann::json::parse(slurp(p));
+}
+
+// Runs one command with 1 and with 2 threads into separate folders; expects exit 0, the same
+// data files byte for byte and the same summary.json up to timing. Returns the 1-thread folder.
+fs::path run_both(const std::string& name, std::vector<std::string> args) {
+    const fs::path base = scratch(name);
+    for (const char* t : {"1", "2"}) {
+        std::vector<std::string> a = args;
+        a.insert(a.end(), {"--threads", t, "--out", (base / t).string()});
+        const int rc = grains(a, base / (std::string("log") + t));
+        EXPECT_EQ(rc, 0) << name << " threads " << t << ": "
+                         << slurp(base / (std::string("log") + t));
+    }
+    for (const auto& e : fs::recursive_directory_iterator(base / "1")) {
+        if (!e.is_regular_file())
+            continue;
+        const fs::path rel = fs::relative(e.path(), base / "1");
+        const fs::path other = base / "2" / rel;
+        EXPECT_TRUE(fs::exists(other)) << name << ": " << rel << " only with 1 thread";
+        if (rel.extension() == ".csv") {
+            EXPECT_EQ(without_timing_columns(slurp(e.path())), without_timing_columns(slurp(other)))
+                << name << ": " << rel << " differs";
+        } else if (rel.extension() == ".xyz") {
+            EXPECT_EQ(slurp(e.path()), slurp(other)) << name << ": " << rel << " differs";
+        } else if (rel.extension() == ".json") {
+            EXPECT_EQ(without_timing(read_json(e.path())), without_timing(read_json(other)))
+                << name << ": " << rel << " differs beyond timing";
+        }
+    }
+    return base / "1";
+}
+
+} // namespace
+
+TEST(CliEndToEnd, GainWritesAmplitudesErrorsAndSpectra) {
+    const fs::path d =
+        run_both("gain", {"gain", "--set", "gain.periods=300", "--set", "gain.record=true"});
+    const nlohmann::json j = read_json(d / "summary.json");
+    for (const char* k : {"on", "off", "gain_ratio", "gain_ratio_error", "scene", "version"})
+        EXPECT_TRUE(j.contains(k)) << k;
+    EXPECT_FALSE(j.contains("gain")) << "the on state's fields live under 'on' only";
+    for (const char* k : {"gain", "error_estimate", "error_parts", "F1_amplitude", "F3_amplitude",
+                          "gain_linear", "a0_break_linear", "wall_seconds"})
+        EXPECT_TRUE(j["on"].contains(k)) << k;
+    EXPECT_NEAR(j["on"]["F3_amplitude"].get<double>(), 1e-6, 2e-8) << "|u3| is the drive amplitude";
+    EXPECT_EQ(first_line(d / "fourier_on.csv"), "omega,F1,F3");
+    EXPECT_EQ(first_line(d / "fourier_off.csv"), "omega,F1,F3");
+}
+
+TEST(CliEndToEnd, SwitchWritesWindowsAndTimes) {
+    const fs::path d =
+        run_both("switch",
+                 {"switch", "--set", "switch.before_periods=60", "--set", "switch.after_periods=60",
+                  "--set", "switch.window_periods=5", "--set", "dynamics.damping=0.01"});
+    const nlohmann::json j = read_json(d / "summary.json");
+    for (const char* k : {"F1_on", "F1_off", "t_s1_periods", "t_s2_periods",
+                          "fixed_network_fell_back_on_to_off", "fixed_network_fell_back_off_to_on"})
+        EXPECT_TRUE(j.contains(k)) << k;
+    EXPECT_GT(j["F1_on"].get<double>(), j["F1_off"].get<double>());
+    EXPECT_EQ(first_line(d / "switch.csv"), "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on");
+}
+
+TEST(CliEndToEnd, SweepWritesOneRowPerPoint) {
+    const fs::path d =
+        run_both("sweep", {"sweep", "--over", "drive.omega", "--values", "13:15:3", "--measure",
+                           "gain", "--set", "gain.method=linear", "--set", "gain.p_off=0"});
+    std::ifstream in(d / "sweep.csv");
+    std::vector<std::string> lines;
+    for (std::string l; std::getline(in, l);)
+        lines.push_back(l);
+    ASSERT_EQ(lines.size(), 4u) << "header + 3 points";
+    EXPECT_EQ(lines[0].rfind("value,pressure,gain,error_estimate", 0), 0u) << lines[0];
+    EXPECT_EQ(read_json(d / "summary.json")["points"].size(), 3u);
+}
+
+TEST(CliEndToEnd, FigureWritesSummaryAndData) {
+    const fs::path d = run_both("figure", {"figure", "AllPart_w"});
+    const nlohmann::json j = read_json(d / "summary.json");
+    EXPECT_EQ(j["figure"], "AllPart_w");
+    EXPECT_EQ(first_line(d / "spectra.csv"), "variant,k,omega");
+}
+
+TEST(CliEndToEnd, VacfWritesSpectra) {
+    const fs::path d = run_both(
+        "vacf", {"vacf", "--set", "vacf.k0_per_n=[1e-12, 1e-10]", "--set", "vacf.duration=20"});
+    EXPECT_EQ(first_line(d / "vacf.csv"), "k0_per_n,omega,D");
+    EXPECT_TRUE(read_json(d / "summary.json").is_object());
+}
+
+TEST(CliEndToEnd, RunWritesATrajectoryThatReadsBack) {
+    const fs::path d = run_both("run", {"run", "--set", "run.periods=4", "--set",
+                                        "run.trajectory_every=256", "--set", "drive.enabled=true"});
+    const nlohmann::json j = read_json(d / "summary.json");
+    ASSERT_TRUE(j.contains("run"));
+    for (const char* k : {"steps", "list_builds", "contacts_final", "trajectory_frames"})
+        EXPECT_TRUE(j["run"].contains(k)) << k;
+    EXPECT_LE(j["run"]["list_builds"].get<long>(), 1) << "a 1e-6 drive needs no rebuilds";
+    // Extended XYZ: N, a comment line with the lattice and properties, N atom lines; repeated.
+    std::ifstream in(d / "trajectory.xyz");
+    int frames = 0;
+    for (std::string l; std::getline(in, l);) {
+        const int n = std::stoi(l);
+        ASSERT_EQ(n, 30);
+        std::string comment;
+        ASSERT_TRUE(std::getline(in, comment));
+        EXPECT_NE(comment.find("Lattice="), std::string::npos) << comment;
+        EXPECT_NE(comment.find("Properties="), std::string::npos) << comment;
+        for (int k = 0; k < n; ++k) {
+            std::string atom;
+            ASSERT_TRUE(std::getline(in, atom)) << "frame " << frames << " cut at atom " << k;
+            std::istringstream as(atom);
+            std::string species;
+            double x = 0, y = 0;
+            ASSERT_TRUE(as >> species >> x >> y) << atom;
+        }
+        ++frames;
+    }
+    EXPECT_EQ(frames, j["run"]["trajectory_frames"].get<int>());
+    EXPECT_GE(frames, 4);
+}
+
+TEST(CliEndToEnd, ConvergenceWritesTheTable) {
+    const fs::path d = scratch("convergence");
+    ASSERT_EQ(grains({"convergence", "--set", "gain.periods=300", "--threads", "2", "--out",
+                      (d / "o").string()},
+                     d / "log"),
+              0)
+        << slurp(d / "log");
+    EXPECT_EQ(first_line(d / "o" / "convergence.csv"),
+              "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds");
+    const nlohmann::json j = read_json(d / "o" / "summary.json");
+    bool labelled = false;
+    for (const auto& p : j["points"])
+        labelled =
+            labelled || (p["axis"] == "gain.sample_every" && p["axis_label"] == "steps per sample");
+    EXPECT_TRUE(labelled) << "gain.sample_every is steps per sample";
+    for (const auto& p : j["points"])
+        EXPECT_GE(p["error_estimate"].get<double>(),
+                  std::abs(p["gain"].get<double>() - p["gain_linear"].get<double>()))
+            << p["axis"] << " " << p["gain"];
+}
