@@ -50,10 +50,13 @@ int cmd_run(const CommonOptions& o) {
                     }});
     double amp_out = 0.0, amp_in = 0.0;
     // Per-step sampling runs inside the step loop (an event every step would leave it each step).
-    sim.set_sampler(sample_every, [&](Simulation& s) {
-        amp_out = std::max(amp_out, std::abs(s.state().ux[ports.output]));
-        amp_in = std::max(amp_in, std::abs(s.state().ux[ports.input]));
-    });
+    sim.set_sampler(
+        sample_every,
+        [&](Simulation& s) {
+            amp_out = std::max(amp_out, std::abs(s.state().ux[ports.output]));
+            amp_in = std::max(amp_in, std::abs(s.state().ux[ports.input]));
+        },
+        false); // positions only: the fused half-kicks stay on
     if (xyz)
         q.schedule({0, EventKind::sample, sc.run.trajectory_every,
                     [&](Simulation& s) { xyz->write(s.state(), s.time(), split); }});

@@ -41,7 +41,8 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
     std::vector<double> sizes[2] = {sim.state().diameter, sizes_other};
     std::vector<double> u1;
     const long start = sim.step_index(), fallbacks_before = sim.fixed_network_fallbacks();
-    sim.set_sampler(every, [&](Simulation& s) { u1.push_back(s.state().ux[ports.output]); });
+    sim.set_sampler(
+        every, [&](Simulation& s) { u1.push_back(s.state().ux[ports.output]); }, false);
     SwitchRun out;
     EventQueue q;
     int which = 0;

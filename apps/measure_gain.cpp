@@ -96,7 +96,8 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     };
     // Samples n = 0 .. M-1 at t = n Delta from the drive's start, inside the step loop (the
     // sampler's phase counts from here).
-    sim.set_sampler(every, [&](Simulation& s) { sample(s); });
+    sim.set_sampler(
+        every, [&](Simulation& s) { sample(s); }, false); // positions only
     Progress bar("gain p=" + std::to_string(j["pressure"].get<double>()),
                  static_cast<double>(m * every), progress);
     const long pe = std::max(1L, n_steps / 100);

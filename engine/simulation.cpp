@@ -30,6 +30,7 @@ void Simulation::set_dt(double dt) {
     t_base_ = time_;
     step_base_ = step_;
     dt_ = dt;
+    ++config_generation_;
 }
 
 void Simulation::set_damping(double b) {
@@ -37,6 +38,7 @@ void Simulation::set_damping(double b) {
         throw std::invalid_argument("damping b must be >= 0 and finite");
     damping_ = b;
     damp_dt_ = -1.0;
+    ++config_generation_;
     select_kernel();
 }
 
@@ -44,6 +46,7 @@ void Simulation::start_drive(const Drive& d) {
     if (d.grain < 0 || static_cast<std::size_t>(d.grain) >= st_.size())
         throw std::invalid_argument("drive grain " + std::to_string(d.grain) + " out of range");
     drive_ = d;
+    ++config_generation_;
     drive_t_ = std::numeric_limits<double>::quiet_NaN();
     drive_y_hold_ = st_.uy[d.grain];
     apply_drive_position(time_);
@@ -51,6 +54,7 @@ void Simulation::start_drive(const Drive& d) {
 
 void Simulation::stop_drive() {
     drive_ = Drive{};
+    ++config_generation_;
 }
 
 void Simulation::resize_all(double factor) {
@@ -60,6 +64,7 @@ void Simulation::resize_all(double factor) {
 }
 
 void Simulation::invalidate_structure() {
+    ++config_generation_;
     list_.invalidate();
     forces_current_ = false;
     fixed_active_ = false; // rebuilt at the next advance if requested
@@ -196,10 +201,13 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
     const double* __restrict dh = Damp ? damp_half_.data() : nullptr;
     const bool drive = driving();
     chunk_d2_.resize(exec_.n_chunks(n));
-    // Without a drive or a sampler nothing looks at the velocities between steps, so the second
+    // Unless a sampler reads velocities, nothing looks at them between steps, so the second
     // half-kick of a step is fused into the first pass of the next (one pass over the arrays
-    // less; the same operations in the same order, so the trajectory is bit-identical).
-    const bool fuse = !drive && sampler_every_ == 0;
+    // less; the same operations in the same order, so the trajectory is bit-identical). The
+    // driven grain's prescribed x and v are rewritten after every drift and every step, so the
+    // drive does not need the unfused path either.
+    const bool fuse = sampler_every_ == 0 || !sampler_reads_velocities_;
+    const long generation = config_generation_;
     bool pending = false;
     for (long s = 0; s < nsteps; ++s) {
         // Strang splitting: damp(dt/2) kick(dt/2) drift(dt) force kick(dt/2) damp(dt/2). The
@@ -298,8 +306,13 @@ template <bool Walls, bool PX, bool PY, bool Damp> void Simulation::advance_impl
         if (drive)
             apply_drive_position(time_);
         ++step_;
-        if (sampler_every_ > 0 && (step_ - sampler_start_) % sampler_every_ == 0)
+        if (sampler_every_ > 0 && (step_ - sampler_start_) % sampler_every_ == 0) {
             sampler_(*this);
+            // The loop holds the drive, damping factors and dt it started with.
+            if (config_generation_ != generation)
+                throw std::logic_error("a sampler changed the drive, damping or time step inside "
+                                       "the step loop: do it from an event between advances");
+        }
     }
 }
 

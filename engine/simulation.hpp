@@ -72,10 +72,14 @@ class Simulation {
 
     // A sampler runs inside the step loop after every `every`-th step counted from the step at
     // which it is set (its phase is relative to its start), for per-step recording without
-    // leaving the loop; every = 0 removes it.
-    void set_sampler(long every, std::function<void(Simulation&)> f) {
+    // leaving the loop; every = 0 removes it. A sampler that reads positions only
+    // (reads_velocities = false) keeps the fused half-kicks: velocities inside the loop are then
+    // half a kick behind. A sampler may not change the drive, damping, time step or structure
+    // (checked: it throws std::logic_error).
+    void set_sampler(long every, std::function<void(Simulation&)> f, bool reads_velocities = true) {
         sampler_every_ = every;
         sampler_start_ = step_;
+        sampler_reads_velocities_ = reads_velocities;
         sampler_ = std::move(f);
     }
 
@@ -132,6 +136,8 @@ class Simulation {
     FixedNetwork net_;
     long sampler_every_ = 0;
     long sampler_start_ = 0;
+    bool sampler_reads_velocities_ = true;
+    long config_generation_ = 0; // bumped by every change of drive, damping or dt
     std::function<void(Simulation&)> sampler_;
     bool fixed_requested_ = false, fixed_active_ = false;
     long fixed_fallback_step_ = -1;

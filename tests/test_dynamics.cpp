@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 #include "events.hpp"
@@ -258,4 +259,50 @@ TEST(FixedNetwork, MarginAccountsForMotionSinceTheListBuild) {
     ASSERT_LT(b.vx[0], 0.999) << "the grains must collide";
     EXPECT_NEAR(a.ux[0], b.ux[0], 1e-12);
     EXPECT_NEAR(a.vx[0], b.vx[0], 1e-12);
+}
+
+namespace {
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+} // namespace
+
+TEST(Determinism, DrivenSampledFusedRunBitIdenticalToStepByStep) {
+    // The drive and a positions-only sampler keep the fused half-kicks; stepping one at a time
+    // never fuses. Both must give the same bits, on the fixed network and on the Verlet list.
+    for (bool fixed : {true, false}) {
+        Snapshot s = test::device_lattice();
+        for (double& d : s.diameter)
+            d *= 1.02;
+        std::vector<double> seen_a, seen_b;
+        auto run = [&](bool one_by_one, std::vector<double>& seen) {
+            Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+            sim.set_damping(1e-3);
+            sim.use_fixed_network(fixed);
+            sim.start_drive(Drive{s.ports.input, 1e-3, 14.9, 0.0, false});
+            sim.set_sampler(
+                3, [&](Simulation& x) { seen.push_back(x.state().ux[s.ports.output]); }, false);
+            if (one_by_one)
+                for (int k = 0; k < 3000; ++k)
+                    sim.advance(1);
+            else
+                sim.advance(3000);
+            return sim.state();
+        };
+        const State a = run(false, seen_a), b = run(true, seen_b);
+        EXPECT_TRUE(same_bits(a.ux, b.ux)) << fixed;
+        EXPECT_TRUE(same_bits(a.uy, b.uy)) << fixed;
+        EXPECT_TRUE(same_bits(a.vx, b.vx)) << fixed;
+        EXPECT_TRUE(same_bits(a.vy, b.vy)) << fixed;
+        EXPECT_TRUE(same_bits(seen_a, seen_b)) << fixed;
+        EXPECT_EQ(seen_a.size(), 1000u);
+    }
+}
+
+TEST(Sampler, ChangingTheDriveInsideTheLoopIsRefused) {
+    Snapshot s = test::device_lattice();
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+    sim.start_drive(Drive{s.ports.input, 1e-6, 14.9, 0.0, false});
+    sim.set_sampler(10, [](Simulation& x) { x.stop_drive(); });
+    EXPECT_THROW(sim.advance(100), std::logic_error);
 }
