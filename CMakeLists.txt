@@ -41,9 +41,13 @@ if(GRAINS_SANITIZE)
   target_link_options(grains_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
-# engine/model: header-only, no threading; shared by engine and analysis.
+# engine/model: header-only, no threading; shared by engine and analysis. Its include root holds
+# nothing but model/ (a link in the build tree), so analysis cannot reach engine headers.
 add_library(grains_model INTERFACE)
-target_include_directories(grains_model INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/engine)
+set(GRAINS_MODEL_ROOT ${CMAKE_CURRENT_BINARY_DIR}/model_include)
+file(MAKE_DIRECTORY ${GRAINS_MODEL_ROOT})
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/engine/model ${GRAINS_MODEL_ROOT}/model SYMBOLIC)
+target_include_directories(grains_model INTERFACE ${GRAINS_MODEL_ROOT})
 
 add_library(grains_engine STATIC
   engine/verlet_list.cpp engine/simulation.cpp engine/fire.cpp engine/events.cpp engine/relax.cpp

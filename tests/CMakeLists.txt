@@ -7,3 +7,8 @@ target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:gra
 add_dependencies(grains_tests grains)
 include(GoogleTest)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60)
+
+# Dependencies point one way: apps -> analysis -> engine/model <- engine.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Layering.IncludesPointOneWay
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py ${CMAKE_SOURCE_DIR})
