@@ -73,14 +73,20 @@ int cmd_run(const CommonOptions& o) {
     } catch (const NonFiniteState& e) {
         bar.finish();
         std::string where = "not saved (no --out)";
+        if (xyz)
+            xyz->commit(); // the frames before the failure, each whole
         if (!o.out.empty()) {
-            XyzWriter(o.out + "/last_good.xyz").write(sim.last_good(), sim.last_good_time(), split);
+            XyzWriter last(o.out + "/last_good.xyz");
+            last.write(sim.last_good(), sim.last_good_time(), split);
+            last.commit();
             where = o.out + "/last_good.xyz";
         }
         throw NonFiniteState(std::string(e.what()) + " at step " +
                              std::to_string(sim.step_index()) + "; last good state " + where);
     }
     bar.finish();
+    if (xyz)
+        xyz->commit();
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const ForceTotals t = sim.measure();

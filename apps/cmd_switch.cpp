@@ -86,8 +86,9 @@ double mean_between(const WindowedAmplitude& a, double t_lo, double t_hi) {
 
 } // namespace
 
-nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets, int threads,
-                                 std::vector<std::vector<double>>& rows, bool progress) {
+nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets,
+                                 int threads, std::vector<std::vector<double>>& rows,
+                                 bool progress) {
     const Scene on = parse_scene(t.text, t.source, sets);
     if (!(on.gain.p_off > 0.0))
         throw SceneError(t.source +

@@ -38,8 +38,9 @@ int cmd_figure(const CommonOptions& o, const std::string& name);
 // Shared cores of the commands above; `extra` is merged into summary.json (title, png name).
 int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 // One switching experiment (both directions for a step); fills the windowed F1 rows.
-nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets, int threads,
-                                 std::vector<std::vector<double>>& rows, bool progress);
+nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets,
+                                 int threads, std::vector<std::vector<double>>& rows,
+                                 bool progress);
 int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra);

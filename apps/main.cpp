@@ -1,4 +1,5 @@
 // The grains command line (SPEC section 7).
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -6,9 +7,13 @@
 
 #include "commands.hpp"
 #include "nonfinite.hpp"
+#include "output.hpp"
 #include "scene.hpp"
 
 int main(int argc, char** argv) {
+    // Past a file-size limit (ulimit -f) a write then fails with EFBIG and is reported like a
+    // full disk, instead of the process being killed mid-file.
+    std::signal(SIGXFSZ, SIG_IGN);
     CLI::App app{"grains: simulator and analysis toolkit for 2D granular crystals"};
     app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
     app.require_subcommand(1);
@@ -74,6 +79,9 @@ int main(int argc, char** argv) {
     } catch (const grains::SceneError& e) {
         std::fprintf(stderr, "grains: error: %s\n", e.what());
         return 2;
+    } catch (const grains::OutputError& e) {
+        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        return 4;
     } catch (const grains::NonFiniteState& e) {
         std::fprintf(stderr, "grains: error: the state went non-finite: %s\n", e.what());
         return 3;

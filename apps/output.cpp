@@ -1,12 +1,19 @@
 #include "output.hpp"
 
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <iomanip>
-#include <stdexcept>
+#include <sstream>
 #include <unistd.h>
 
 namespace grains {
+
+namespace fs = std::filesystem;
 
 namespace {
 nlohmann::json node_to_json(const toml::node& n) {
@@ -28,6 +35,33 @@ nlohmann::json node_to_json(const toml::node& n) {
         return *n.value<std::string>();
     return nullptr;
 }
+
+// Temporaries are hidden and name their final file.
+constexpr const char* temp_prefix = ".grains-tmp-";
+
+std::string quoted(const std::string& s) {
+    return "'" + s + "'";
+}
+
+// Creates a new file beside `path` with a unique hidden name (mode 0666 less the umask).
+int create_temp_beside(const std::string& path, std::string& tmp) {
+    static std::atomic<unsigned long> counter{0};
+    const fs::path p(path);
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        const std::string name = std::string(temp_prefix) + std::to_string(::getpid()) + "-" +
+                                 std::to_string(counter++) + "-" + p.filename().string();
+        tmp = (p.parent_path() / name).string();
+        const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd >= 0)
+            return fd;
+        if (errno != EEXIST)
+            break;
+    }
+    const int err = errno;
+    tmp.clear(); // never names a file we did not create
+    errno = err;
+    return -1;
+}
 } // namespace
 
 nlohmann::json toml_to_json(const toml::table& t) {
@@ -37,11 +71,62 @@ nlohmann::json toml_to_json(const toml::table& t) {
     return j;
 }
 
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+    const int fd = create_temp_beside(path_, tmp_);
+    if (fd < 0)
+        fail("cannot create", errno);
+    f_ = ::fdopen(fd, "w");
+    if (!f_) {
+        const int err = errno;
+        ::close(fd);
+        fail("cannot open", err);
+    }
+    std::setvbuf(f_, nullptr, _IOFBF, 1 << 16);
+}
+
+AtomicFile::~AtomicFile() {
+    if (f_)
+        std::fclose(f_);
+    if (!tmp_.empty())
+        ::unlink(tmp_.c_str());
+}
+
+void AtomicFile::fail(const char* what, int err) {
+    if (f_)
+        std::fclose(f_);
+    f_ = nullptr;
+    if (!tmp_.empty())
+        ::unlink(tmp_.c_str());
+    tmp_.clear();
+    throw OutputError(std::string(what) + " " + path_ + ": " + std::strerror(err ? err : EIO));
+}
+
+void AtomicFile::write(std::string_view bytes) {
+    if (!f_)
+        throw OutputError("cannot write " + path_ + ": the file is already closed");
+    if (std::fwrite(bytes.data(), 1, bytes.size(), f_) != bytes.size())
+        fail("cannot write", errno);
+}
+
+void AtomicFile::commit() {
+    if (!f_)
+        throw OutputError("cannot write " + path_ + ": the file is already closed");
+    if (std::fflush(f_) != 0 || std::ferror(f_))
+        fail("cannot write", errno);
+    if (::fsync(::fileno(f_)) != 0)
+        fail("cannot write", errno);
+    std::FILE* f = f_;
+    f_ = nullptr;
+    if (std::fclose(f) != 0)
+        fail("cannot write", errno);
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
+        fail("cannot rename into place", errno);
+    tmp_.clear();
+}
+
 void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<double>>& rows) {
-    std::ofstream out(path);
-    if (!out)
-        throw std::runtime_error("cannot write " + path);
+    std::ostringstream out;
     out.precision(17);
     out << header << "\n";
     for (const auto& r : rows) {
@@ -49,6 +134,15 @@ void write_csv(const std::string& path, const std::string& header,
             out << (c ? "," : "") << r[c];
         out << "\n";
     }
+    AtomicFile f(path);
+    f.write(out.str());
+    f.commit();
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+    AtomicFile f(path);
+    f.write(j.dump(2) + "\n");
+    f.commit();
 }
 
 void plot(const std::string& kind, const std::string& dir) {
@@ -64,35 +158,27 @@ void plot(const std::string& kind, const std::string& dir) {
 
 void make_out_dir(const std::string& dir) {
     std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
+    fs::create_directories(dir, ec);
     if (ec)
-        throw std::runtime_error("cannot create output folder " + dir + ": " + ec.message());
+        throw OutputError("cannot create output folder " + quoted(dir) + ": " + ec.message());
 }
 
-void write_json(const std::string& path, const nlohmann::json& j) {
-    std::ofstream out(path);
-    if (!out)
-        throw std::runtime_error("cannot write " + path);
-    out << std::setw(2) << j << "\n";
-}
-
-XyzWriter::XyzWriter(const std::string& path) : out_(path) {
-    if (!out_)
-        throw std::runtime_error("cannot write " + path);
-    out_.precision(17);
-}
+XyzWriter::XyzWriter(const std::string& path) : file_(path) {}
 
 void XyzWriter::write(const State& st, double time, double mass_split) {
-    out_ << st.size() << "\n";
-    out_ << "Lattice=\"" << st.box.Lx << " 0 0 0 " << st.box.Ly << " 0 0 0 1\" "
-         << "Properties=species:S:1:pos:R:3:radius:R:1:mass:R:1 Time=" << time << " pbc=\"T "
-         << (st.box.periodic_y ? "T" : "F") << " F\"\n";
+    std::ostringstream out;
+    out.precision(17);
+    out << st.size() << "\n";
+    out << "Lattice=\"" << st.box.Lx << " 0 0 0 " << st.box.Ly << " 0 0 0 1\" "
+        << "Properties=species:S:1:pos:R:3:radius:R:1:mass:R:1 Time=" << time << " pbc=\"T "
+        << (st.box.periodic_y ? "T" : "F") << " F\"\n";
     for (std::size_t i = 0; i < st.size(); ++i) {
         const double m = 1.0 / st.inv_mass[i];
-        out_ << (m > mass_split ? "L" : "S") << " " << st.box.wrap_x(st.xr[i] + st.ux[i]) << " "
-             << st.box.wrap_y(st.yr[i] + st.uy[i]) << " 0 " << 0.5 * st.diameter[i] << " " << m
-             << "\n";
+        out << (m > mass_split ? "L" : "S") << " " << st.box.wrap_x(st.xr[i] + st.ux[i]) << " "
+            << st.box.wrap_y(st.yr[i] + st.uy[i]) << " 0 " << 0.5 * st.diameter[i] << " " << m
+            << "\n";
     }
+    file_.write(out.str());
     ++frames_;
 }
 

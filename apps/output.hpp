@@ -1,9 +1,11 @@
 #pragma once
-// Output writers (SPEC section 7): summary.json, extended-XYZ trajectories, progress on stderr.
+// Output writers (SPEC section 7): summary.json, CSVs, extended-XYZ trajectories, progress on
+// stderr. Every file is written all or nothing (AtomicFile).
 #include <chrono>
 #include <cstdio>
-#include <fstream>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -13,11 +15,38 @@
 
 namespace grains {
 
+// An output folder or file that cannot be written (exit status 4); the message names the path.
+struct OutputError : std::runtime_error {
+    explicit OutputError(const std::string& what) : std::runtime_error(what) {}
+};
+
 nlohmann::json toml_to_json(const toml::table& t);
+
+// A file written all or nothing: the bytes go to a temporary name in the same folder, and
+// commit() renames it into place only after every write, the flush, fsync and close succeeded.
+// Any failure throws OutputError naming the final path; an uncommitted file's temporary is
+// removed, so no partial file ever appears under the final name.
+class AtomicFile {
+  public:
+    explicit AtomicFile(std::string path);
+    AtomicFile(const AtomicFile&) = delete;
+    AtomicFile& operator=(const AtomicFile&) = delete;
+    ~AtomicFile();
+    void write(std::string_view bytes);
+    void commit();
+    const std::string& path() const { return path_; }
+    const std::string& temp_path() const { return tmp_; }
+
+  private:
+    [[noreturn]] void fail(const char* what, int err);
+    std::string path_, tmp_;
+    std::FILE* f_ = nullptr;
+};
 
 // Plain CSV: a header line, then rows of numbers at full precision.
 void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<double>>& rows);
+void write_json(const std::string& path, const nlohmann::json& j);
 
 // Runs scripts/plot.py KIND DIR to draw DIR's data as PNG; warns (does not fail) when Python or
 // matplotlib is missing.
@@ -25,17 +54,19 @@ void plot(const std::string& kind, const std::string& dir);
 
 // Creates DIR if needed (called only after every input has been validated).
 void make_out_dir(const std::string& dir);
-void write_json(const std::string& path, const nlohmann::json& j);
 
 // Extended XYZ frames that OVITO reads: species (S light / L heavy), position, radius, mass.
+// Streamed to a temporary; commit() puts the whole file in place.
 class XyzWriter {
   public:
     explicit XyzWriter(const std::string& path);
     void write(const State& st, double time, double mass_split);
+    void commit() { file_.commit(); }
     long frames() const { return frames_; }
+    const std::string& temp_path() const { return file_.temp_path(); }
 
   private:
-    std::ofstream out_;
+    AtomicFile file_;
     long frames_ = 0;
 };
 

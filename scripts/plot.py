@@ -28,9 +28,20 @@ def summary(d):
 
 
 def save(fig, d, name):
+    """Writes the PNG all or nothing: to a temporary beside it, renamed into place when whole."""
     fig.tight_layout()
     out = os.path.join(d, name)
-    fig.savefig(out, dpi=130)
+    tmp = os.path.join(d, f".grains-tmp-{os.getpid()}-{name}")
+    try:
+        with open(tmp, "wb") as f:
+            fig.savefig(f, dpi=130, format="png")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, out)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
     print(f"plot: wrote {out}")
 
 

@@ -1,6 +1,6 @@
 add_executable(grains_tests
   test_model.cpp test_lists.cpp test_dynamics.cpp test_extreme.cpp test_scene.cpp
-  test_spectrum.cpp test_vacf.cpp test_gain.cpp)
+  test_spectrum.cpp test_vacf.cpp test_gain.cpp test_files.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
 target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:grains>")
 add_dependencies(grains_tests grains)

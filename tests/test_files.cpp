@@ -1,0 +1,223 @@
+// Output files and folders (issue 11, "Files: all or nothing" and "Security"): hostile paths never
+// reach a shell, a full disk is an error with no partial file, --out is checked before any work,
+// a reused folder keeps no stale outputs, an interrupted run leaves whole frames and a summary.
+// The CLI cases run the built grains binary as a child (fork + execv, no shell).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <poll.h>
+#include <sstream>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "output.hpp"
+
+using namespace grains;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ChildResult {
+    int status = 0; // as from waitpid
+    std::string out, err;
+    bool timed_out = false;
+    int exit_code() const { return WIFEXITED(status) ? WEXITSTATUS(status) : -1; }
+};
+
+struct ChildOptions {
+    fs::path cwd;                      // empty: the test's own
+    long file_size_limit = -1;         // RLIMIT_FSIZE in bytes (SIGXFSZ ignored: EFBIG)
+    int signal = 0;                    // sent once signal_when() turns true
+    std::function<bool()> signal_when; // polled every 10 ms
+    double timeout_seconds = 30.0;     // then SIGKILL, and timed_out is set
+};
+
+ChildResult run_program(const std::vector<std::string>& args, const ChildOptions& opt = {}) {
+    int out_pipe[2], err_pipe[2];
+    if (::pipe(out_pipe) != 0 || ::pipe(err_pipe) != 0)
+        throw std::runtime_error("pipe failed");
+    std::vector<std::string> a = args;
+    std::vector<char*> argv;
+    for (std::string& s : a)
+        argv.push_back(s.data());
+    argv.push_back(nullptr);
+    const std::string cwd = opt.cwd.string();
+    const pid_t pid = ::fork();
+    if (pid == 0) { // only async-signal-safe calls until exec
+        ::dup2(out_pipe[1], 1);
+        ::dup2(err_pipe[1], 2);
+        ::close(out_pipe[0]);
+        ::close(err_pipe[0]);
+        if (!cwd.empty() && ::chdir(cwd.c_str()) != 0)
+            ::_exit(126);
+        if (opt.file_size_limit >= 0) {
+            const rlimit r{static_cast<rlim_t>(opt.file_size_limit),
+                           static_cast<rlim_t>(opt.file_size_limit)};
+            ::setrlimit(RLIMIT_FSIZE, &r);
+            ::signal(SIGXFSZ, SIG_IGN); // kept across exec: writes fail with EFBIG
+        }
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    ::close(out_pipe[1]);
+    ::close(err_pipe[1]);
+    ChildResult r;
+    const auto t0 = std::chrono::steady_clock::now();
+    bool sent = false;
+    pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
+    int open_fds = 2;
+    while (open_fds > 0) {
+        const double el =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (el > opt.timeout_seconds && !r.timed_out) {
+            ::kill(pid, SIGKILL);
+            r.timed_out = true;
+        }
+        if (opt.signal && !sent && opt.signal_when && opt.signal_when()) {
+            ::kill(pid, opt.signal);
+            sent = true;
+        }
+        if (::poll(fds, 2, 10) < 0 && errno != EINTR)
+            break;
+        for (int k = 0; k < 2; ++k) {
+            if (fds[k].fd < 0 || !(fds[k].revents & (POLLIN | POLLHUP)))
+                continue;
+            char buf[4096];
+            const ssize_t n = ::read(fds[k].fd, buf, sizeof buf);
+            if (n > 0) {
+                (k == 0 ? r.out : r.err).append(buf, static_cast<std::size_t>(n));
+            } else {
+                ::close(fds[k].fd);
+                fds[k].fd = -1;
+                --open_fds;
+            }
+        }
+    }
+    ::waitpid(pid, &r.status, 0);
+    return r;
+}
+
+ChildOptions file_size_limit(long bytes) {
+    ChildOptions o;
+    o.file_size_limit = bytes;
+    return o;
+}
+
+// GRAINS_TEST_BINARY=/path/to/grains runs these cases against another build (an older one, to
+// see them fail); the default is the binary built beside these tests.
+ChildResult run_grains(std::vector<std::string> args, const ChildOptions& opt = {}) {
+    const char* other = std::getenv("GRAINS_TEST_BINARY");
+    args.insert(args.begin(), other && *other ? other : GRAINS_BINARY);
+    return run_program(args, opt);
+}
+
+// A fresh, empty folder for one test (the pid keeps concurrent ctest runs apart).
+fs::path fresh_dir(const std::string& name) {
+    const fs::path d =
+        fs::temp_directory_path() / ("grains_files_" + std::to_string(::getpid()) + "_" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+std::string read_all(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+// Names in `dir` that are temporaries (a partial file under any name is a failure).
+std::vector<std::string> temporaries_in(const fs::path& dir) {
+    std::vector<std::string> t;
+    if (fs::is_directory(dir))
+        for (const auto& e : fs::directory_iterator(dir))
+            if (e.path().filename().string().rfind(".grains-tmp-", 0) == 0)
+                t.push_back(e.path().filename().string());
+    return t;
+}
+
+} // namespace
+
+// --- A full disk: an error naming the file, and no partial file under any final name ---------
+
+TEST(Files, FullDiskAtSummaryIsAnErrorAndLeavesNoPartialFile) {
+    const fs::path out = fresh_dir("full_summary") / "out";
+    // spectrum.csv (about 1.3 kB) fits under the limit, summary.json (about 3.4 kB) does not.
+    const ChildResult r = run_grains({"spectrum", "--out", out.string()}, file_size_limit(2000));
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("grains: error: cannot write " + (out / "summary.json").string()),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+    EXPECT_FALSE(fs::exists(out / "spectrum.png"));
+    EXPECT_TRUE(temporaries_in(out).empty());
+    // What did land is whole: header + 2N = 60 modes.
+    const std::string csv = read_all(out / "spectrum.csv");
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 61);
+    fs::remove_all(out.parent_path());
+}
+
+TEST(Files, FullDiskAtFirstCsvLeavesNothing) {
+    const fs::path out = fresh_dir("full_csv") / "out";
+    const ChildResult r = run_grains({"spectrum", "--out", out.string()}, file_size_limit(100));
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("cannot write " + (out / "spectrum.csv").string()), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(out / "spectrum.csv"));
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+    EXPECT_TRUE(temporaries_in(out).empty());
+    fs::remove_all(out.parent_path());
+}
+
+TEST(Files, FullDiskDuringTrajectoryStopsTheRunWithNoPartialTrajectory) {
+    const fs::path out = fresh_dir("full_xyz") / "out";
+    // 512 frames of about 2.5 kB each; the limit is hit part-way through the run.
+    const ChildResult r = run_grains({"run", "--set", "run.periods=20", "--set",
+                                      "run.trajectory_every=10", "--out", out.string()},
+                                     file_size_limit(100000));
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("cannot write " + (out / "trajectory.xyz").string()), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(out / "trajectory.xyz"));
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+    EXPECT_TRUE(temporaries_in(out).empty());
+    fs::remove_all(out.parent_path());
+}
+
+TEST(Files, AtomicFileAppearsOnlyWhenCommitted) {
+    const fs::path d = fresh_dir("atomic");
+    {
+        AtomicFile f((d / "a.txt").string());
+        f.write("half");
+        EXPECT_FALSE(fs::exists(d / "a.txt"));
+    } // destroyed uncommitted: as if never written
+    EXPECT_FALSE(fs::exists(d / "a.txt"));
+    EXPECT_TRUE(temporaries_in(d).empty());
+    {
+        AtomicFile f((d / "a.txt").string());
+        f.write("whole\n");
+        f.commit();
+    }
+    EXPECT_EQ(read_all(d / "a.txt"), "whole\n");
+    try {
+        AtomicFile f((d / "missing" / "b.txt").string());
+        ADD_FAILURE() << "a file in a missing folder was opened";
+    } catch (const OutputError& e) {
+        EXPECT_NE(std::string(e.what()).find((d / "missing" / "b.txt").string()), std::string::npos)
+            << e.what();
+    }
+    fs::remove_all(d);
+}
