@@ -3,13 +3,16 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
-#include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
 #include <iomanip>
+#include <spawn.h>
 #include <sstream>
+#include <sys/wait.h>
 #include <unistd.h>
+
+extern char** environ;
 
 namespace grains {
 
@@ -149,11 +152,37 @@ void plot(const std::string& kind, const std::string& dir) {
     const std::string script = std::string(GRAINS_SOURCE_DIR) + "/scripts/plot.py";
     // Debian's interpreter carries Debian's matplotlib (scripts/setup installs it); a python3
     // earlier on PATH (pyenv, venv) may not.
-    const char* py = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string cmd = std::string(py) + " '" + script + "' " + kind + " '" + dir + "'";
+    const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    // The folder goes to the script as one argument: no shell ever sees a path.
+    std::vector<std::string> args = {py, script, kind, dir};
+    std::vector<char*> argv;
+    for (std::string& a : args)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
     std::fflush(stdout); // keep our lines before the script's
-    if (std::system(cmd.c_str()) != 0)
-        std::fprintf(stderr, "grains: warning: no figure drawn (%s failed)\n", cmd.c_str());
+    std::fflush(stderr);
+    pid_t pid = 0;
+    const int err = ::posix_spawnp(&pid, py.c_str(), nullptr, nullptr, argv.data(), environ);
+    if (err != 0) {
+        std::fprintf(stderr, "grains: warning: no figure drawn: cannot start %s: %s\n", py.c_str(),
+                     std::strerror(err));
+        return;
+    }
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR) {
+            std::fprintf(stderr, "grains: warning: no figure drawn: waiting for %s: %s\n",
+                         script.c_str(), std::strerror(errno));
+            return;
+        }
+    if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+        std::fprintf(stderr,
+                     "grains: warning: no figure drawn: %s %s exited with status %d (the data "
+                     "files are written)\n",
+                     script.c_str(), kind.c_str(), WEXITSTATUS(status));
+    else if (WIFSIGNALED(status))
+        std::fprintf(stderr, "grains: warning: no figure drawn: %s %s was killed by signal %d\n",
+                     script.c_str(), kind.c_str(), WTERMSIG(status));
 }
 
 void make_out_dir(const std::string& dir) {

@@ -48,8 +48,8 @@ void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<double>>& rows);
 void write_json(const std::string& path, const nlohmann::json& j);
 
-// Runs scripts/plot.py KIND DIR to draw DIR's data as PNG; warns (does not fail) when Python or
-// matplotlib is missing.
+// Runs scripts/plot.py KIND DIR (an argument vector, no shell) to draw DIR's data as PNG; a
+// missing interpreter or a failing script is a warning on stderr with the reason.
 void plot(const std::string& kind, const std::string& dir);
 
 // Creates DIR if needed (called only after every input has been validated).

@@ -108,6 +108,13 @@ ChildResult run_program(const std::vector<std::string>& args, const ChildOptions
     return r;
 }
 
+ChildOptions in_dir(const fs::path& cwd, double timeout_seconds = 30.0) {
+    ChildOptions o;
+    o.cwd = cwd;
+    o.timeout_seconds = timeout_seconds;
+    return o;
+}
+
 ChildOptions file_size_limit(long bytes) {
     ChildOptions o;
     o.file_size_limit = bytes;
@@ -148,7 +155,47 @@ std::vector<std::string> temporaries_in(const fs::path& dir) {
     return t;
 }
 
+bool has_matplotlib() {
+    if (!fs::exists("/usr/bin/python3"))
+        return false;
+    const ChildResult r = run_program({"/usr/bin/python3", "-c", "import matplotlib"});
+    return r.exit_code() == 0;
+}
+
+bool any_file_named(const fs::path& root, const std::string& name) {
+    std::error_code ec;
+    if (fs::exists(root / name))
+        return true;
+    for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec))
+        if (it->path().filename() == name)
+            return true;
+    return false;
+}
+
 } // namespace
+
+// --- Security: the plot script gets the folder as one argument, never through a shell --------
+
+TEST(Files, HostileOutputPathNeverReachesAShell) {
+    const fs::path root = fresh_dir("shell");
+    const fs::path cwd = root / "cwd";
+    fs::create_directories(cwd);
+    const fs::path out = root / "it's a \"dir\" $(touch pwned) `touch pwned`;touch pwned\nline2";
+    const ChildResult r = run_grains({"spectrum", "--out", out.string()}, in_dir(cwd));
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_FALSE(any_file_named(root, "pwned")) << "a path reached a shell";
+    EXPECT_FALSE(fs::exists(fs::current_path() / "pwned"));
+    EXPECT_TRUE(fs::exists(out / "spectrum.csv"));
+    EXPECT_TRUE(fs::exists(out / "summary.json"));
+    if (has_matplotlib()) {
+        EXPECT_TRUE(fs::exists(out / "spectrum.png")) << r.err;
+        EXPECT_EQ(r.err.find("no figure drawn"), std::string::npos) << r.err;
+    } else {
+        EXPECT_NE(r.err.find("warning: no figure drawn"), std::string::npos) << r.err;
+    }
+    EXPECT_TRUE(temporaries_in(out).empty());
+    fs::remove_all(root);
+}
 
 // --- A full disk: an error naming the file, and no partial file under any final name ---------
 
