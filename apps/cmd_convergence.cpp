@@ -14,6 +14,7 @@
 namespace grains {
 
 int cmd_convergence(const CommonOptions& o) {
+    check_output(o);
     const SceneText t = read_scene_text(o);
     const Scene base = parse_scene(t.text, t.source, o.sets);
     if (!base.drive.enabled)

@@ -96,8 +96,9 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         }
         throw SceneError("figure '" + name + "' has no scene " + o.scene + "; known:" + known);
     }
-    if (o.out.empty())
+    if (o.out.empty() && !o.out_given) // `--out ""` is refused below
         o.out = (std::filesystem::path("out") / name).string();
+    check_output(o);
     const SceneText t = read_scene_text(o);
     const Scene base = parse_scene(t.text, t.source, o.sets);
     nlohmann::json extra = {{"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};

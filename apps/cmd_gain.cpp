@@ -24,6 +24,7 @@ void print_gain_row(const char* label, const nlohmann::json& g) {
 }
 
 int cmd_gain(const CommonOptions& o, const std::string& method) {
+    check_output(o);
     const SceneText t = read_scene_text(o);
     std::vector<std::string> sets = o.sets;
     if (!method.empty())

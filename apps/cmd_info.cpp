@@ -8,6 +8,11 @@
 
 namespace grains {
 
+void check_output(const CommonOptions& o) {
+    if (o.out_given || !o.out.empty())
+        check_out_dir(o.out);
+}
+
 SceneText read_scene_text(const CommonOptions& o) {
     if (o.scene.empty())
         return {builtin_device_scene(), "<built-in device>"};
@@ -46,6 +51,7 @@ void print_packing(const nlohmann::json& j) {
 }
 
 int cmd_info(const CommonOptions& o) {
+    check_output(o);
     const Scene sc = load_scene_or_builtin(o);
     const PreparedScene p = prepare_scene(sc, o.threads);
     const nlohmann::json j = describe(sc, p);

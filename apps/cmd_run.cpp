@@ -12,6 +12,7 @@
 namespace grains {
 
 int cmd_run(const CommonOptions& o) {
+    check_output(o);
     const Scene sc = load_scene_or_builtin(o);
     PreparedScene p = prepare_scene(sc, o.threads);
     Simulation& sim = *p.sim;

@@ -7,6 +7,7 @@
 namespace grains {
 
 int cmd_spectrum(const CommonOptions& o) {
+    check_output(o);
     const Scene sc = load_scene_or_builtin(o);
     PreparedScene p = prepare_scene(sc, o.threads);
     SpectrumData d;

@@ -28,6 +28,7 @@ int finish_sweep(const CommonOptions& o, std::size_t points, double wall, const 
 } // namespace
 
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w) {
+    check_output(o);
     if (w.measure == "switch")
         return sweep_switch(o, w, nlohmann::json::object());
     if (w.measure == "gain")

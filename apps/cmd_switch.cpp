@@ -188,6 +188,7 @@ nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::stri
 }
 
 int cmd_switch(const CommonOptions& o) {
+    check_output(o);
     const SceneText t = read_scene_text(o);
     std::vector<std::vector<double>> rows;
     const nlohmann::json summary = switch_experiment(t, o.sets, o.threads, rows, true);

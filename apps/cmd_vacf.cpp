@@ -16,6 +16,7 @@ int cmd_vacf(const CommonOptions& o) {
 }
 
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
+    check_output(o);
     const Scene sc = load_scene_or_builtin(o);
     if (sc.vacf.k0_per_n.empty())
         throw SceneError(sc.source + ": key 'vacf.k0_per_n' must list the K0/N values to run");

@@ -12,8 +12,13 @@ struct CommonOptions {
     std::string scene;             // empty: the built-in device
     std::vector<std::string> sets; // --set key=value
     std::string out;               // --out DIR (empty: write nothing)
+    bool out_given = false;        // --out was on the command line (so "" is refused)
     int threads = 1;
 };
+
+// Every command's first step: refuses an unusable --out (empty, a file, not writable) before
+// any work, naming the path (OutputError, exit status 4).
+void check_output(const CommonOptions& o);
 
 // The scene's TOML text and the name errors use for it (the built-in device when none given).
 struct SceneText {

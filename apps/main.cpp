@@ -2,6 +2,7 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -18,11 +19,13 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
     app.require_subcommand(1);
     grains::CommonOptions o;
+    std::vector<CLI::Option*> outs; // every --out, to tell `--out ""` from no --out
     auto add_common = [&](CLI::App* c) {
         c->add_option("scene", o.scene, "scene file (TOML); default: the built-in N = 30 device");
         c->add_option("--set", o.sets, "override a scene key: --set dynamics.damping=0.01")
             ->type_name("KEY=VALUE");
-        c->add_option("--out", o.out, "write summary.json and data to DIR")->type_name("DIR");
+        outs.push_back(
+            c->add_option("--out", o.out, "write summary.json and data to DIR")->type_name("DIR"));
         c->add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
     };
     CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
@@ -52,11 +55,14 @@ int main(int argc, char** argv) {
     std::string figure_name;
     figure->add_option("name", figure_name, "figure name, e.g. AllPart_w")->required();
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
-    figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR");
+    outs.push_back(
+        figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
     figure->add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
     for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw, conv})
         add_common(c);
     CLI11_PARSE(app, argc, argv);
+    for (const CLI::Option* opt : outs)
+        o.out_given = o.out_given || opt->count() > 0;
     try {
         if (info->parsed())
             return grains::cmd_info(o);

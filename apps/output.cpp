@@ -185,6 +185,37 @@ void plot(const std::string& kind, const std::string& dir) {
                      script.c_str(), kind.c_str(), WTERMSIG(status));
 }
 
+void check_out_dir(const std::string& dir) {
+    if (dir.empty())
+        throw OutputError("--out is empty: name the folder to write to, or leave --out out to "
+                          "write nothing");
+    std::error_code ec;
+    const fs::path p(dir);
+    // The folder itself if it exists, else its nearest existing ancestor (where it is created).
+    fs::path at = p;
+    while (!fs::exists(at, ec)) {
+        const fs::path up = at.parent_path();
+        if (up.empty() || up == at) {
+            at = up.empty() ? fs::path(".") : up;
+            break;
+        }
+        at = up;
+    }
+    if (!fs::is_directory(at, ec)) {
+        if (at == p)
+            throw OutputError("--out " + quoted(dir) + " is an existing file, not a folder");
+        throw OutputError("--out " + quoted(dir) + " cannot be created: " + quoted(at.string()) +
+                          " is a file, not a folder");
+    }
+    std::string probe;
+    const int fd = create_temp_beside((at / "probe").string(), probe);
+    if (fd < 0)
+        throw OutputError("--out " + quoted(dir) + " is not writable: cannot create a file in " +
+                          quoted(at.string()) + ": " + std::strerror(errno));
+    ::close(fd);
+    ::unlink(probe.c_str());
+}
+
 void make_out_dir(const std::string& dir) {
     std::error_code ec;
     fs::create_directories(dir, ec);

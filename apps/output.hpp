@@ -1,6 +1,7 @@
 #pragma once
 // Output writers (SPEC section 7): summary.json, CSVs, extended-XYZ trajectories, progress on
-// stderr. Every file is written all or nothing (AtomicFile).
+// stderr. Every file is written all or nothing (AtomicFile); an output folder is checked before
+// any work (check_out_dir).
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
@@ -52,6 +53,9 @@ void write_json(const std::string& path, const nlohmann::json& j);
 // missing interpreter or a failing script is a warning on stderr with the reason.
 void plot(const std::string& kind, const std::string& dir);
 
+// Refuses, before any work, an --out that is empty, an existing non-folder, or a place where
+// nothing can be created (probed by creating and removing a file). Creates nothing.
+void check_out_dir(const std::string& dir);
 // Creates DIR if needed (called only after every input has been validated).
 void make_out_dir(const std::string& dir);
 

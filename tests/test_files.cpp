@@ -268,3 +268,82 @@ TEST(Files, AtomicFileAppearsOnlyWhenCommitted) {
     }
     fs::remove_all(d);
 }
+
+// --- --out is checked before any work, by every command --------------------------------------
+
+namespace {
+
+struct BadOut {
+    const char* name;
+    std::vector<std::string> command;
+};
+
+// A place the test's user cannot create anything in, or "" when there is none to be had.
+std::string unwritable_folder(const fs::path& scratch) {
+    if (::geteuid() == 0) {
+        // root passes permission bits; sysfs refuses new files even to root.
+        const std::string probe = "/sys/grains_probe_file";
+        const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+        if (fd >= 0) {
+            ::close(fd);
+            ::unlink(probe.c_str());
+            return "";
+        }
+        return "/sys/grains_unwritable/out";
+    }
+    const fs::path ro = scratch / "read_only";
+    fs::create_directories(ro);
+    fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+    return (ro / "out").string();
+}
+
+void PrintTo(const BadOut& c, std::ostream* os) {
+    *os << c.name;
+}
+
+class OutFolder : public ::testing::TestWithParam<BadOut> {};
+
+} // namespace
+
+TEST_P(OutFolder, RefusedUpFrontWithOneMessageNamingThePath) {
+    const BadOut c = GetParam();
+    const fs::path scratch = fresh_dir(std::string("outcheck_") + c.name);
+    const fs::path file = scratch / "a_file";
+    std::ofstream(file) << "keep me\n";
+    const std::string unwritable = unwritable_folder(scratch);
+    std::vector<std::pair<std::string, std::string>> outs = {
+        {file.string(), file.string()}, {(file / "sub").string(), file.string()}, {"", "--out"}};
+    if (!unwritable.empty())
+        outs.push_back({unwritable, unwritable});
+    for (const auto& [out, named] : outs) {
+        std::vector<std::string> args = c.command;
+        args.insert(args.end(), {"--out", out, "--threads", "1"});
+        const auto t0 = std::chrono::steady_clock::now();
+        const ChildResult r = run_grains(args, in_dir(scratch, 20.0));
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        EXPECT_EQ(r.exit_code(), 4) << c.name << " --out '" << out << "': " << r.err;
+        EXPECT_EQ(r.err.rfind("grains: error: ", 0), 0u) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+        EXPECT_NE(r.err.find(named), std::string::npos) << r.err;
+        EXPECT_TRUE(r.out.empty()) << "work was done before the check: " << r.out;
+        EXPECT_LT(s, 2.0) << c.name << " ran before checking --out";
+    }
+    EXPECT_EQ(read_all(file), "keep me\n");
+    EXPECT_FALSE(fs::exists(scratch / "out")) << "the default figure folder was created";
+    fs::permissions(scratch, fs::perms::all, fs::perm_options::add);
+    for (const auto& e : fs::recursive_directory_iterator(scratch))
+        if (e.is_directory())
+            fs::permissions(e.path(), fs::perms::owner_all, fs::perm_options::add);
+    fs::remove_all(scratch);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryCommand, OutFolder,
+    ::testing::Values(BadOut{"info", {"info"}}, BadOut{"run", {"run"}}, BadOut{"gain", {"gain"}},
+                      BadOut{"switch", {"switch"}}, BadOut{"spectrum", {"spectrum"}},
+                      BadOut{"sweep", {"sweep", "--over", "masses.ratio", "--values", "5,10"}},
+                      BadOut{"vacf", {"vacf", "--set", "vacf.k0_per_n=[1e-6]"}},
+                      BadOut{"convergence", {"convergence"}},
+                      BadOut{"figure", {"figure", "BandGap"}}),
+    [](const auto& info) { return std::string(info.param.name); });
