@@ -67,7 +67,7 @@ int cmd_convergence(const CommonOptions& o) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary["axes"] = {"gain.periods", "omega0 Delta / 2 pi", "dynamics.steps_per_period"};
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_csv(o.out + "/convergence.csv",
                   "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds", rows);
         write_json(o.out + "/summary.json", summary);

@@ -70,7 +70,7 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
         }
         summary["variants"].push_back(res[i]);
     }
-    make_out_dir(o.out);
+    open_out_dir(o.out);
     write_csv(o.out + "/spectra.csv", "variant,k,omega", rows);
     write_json(o.out + "/summary.json", summary);
     plot("spectra", o.out);
@@ -125,6 +125,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         summary["curves"] = vars.size();
         summary["over"] = base.figure.over;
         summary["p_on"] = base.figure.p_on;
+        open_out_dir(o.out); // the curves' own folders below it are kept
         write_json(o.out + "/summary.json", summary);
         plot(base.figure.plot.empty() ? "gain_curves" : base.figure.plot, o.out);
         return 0;

@@ -82,7 +82,7 @@ int cmd_gain(const CommonOptions& o, const std::string& method) {
     summary["wall_seconds"] = wall;
     std::printf("total %.2f s on %d thread(s)\n", wall, o.threads);
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_json(o.out + "/summary.json", summary);
         if (on.gain.record) {
             for (std::size_t i = 0; i < scenes.size(); ++i) {

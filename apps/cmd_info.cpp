@@ -57,7 +57,7 @@ int cmd_info(const CommonOptions& o) {
     const nlohmann::json j = describe(sc, p);
     print_packing(j);
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_json(o.out + "/summary.json", j);
     }
     return 0;

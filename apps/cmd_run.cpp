@@ -26,7 +26,7 @@ int cmd_run(const CommonOptions& o) {
     const long n_steps = static_cast<long>(std::llround(t_total / dt));
     const long sample_every = sc.run.sample_every > 0 ? sc.run.sample_every : 1;
     if (!o.out.empty())
-        make_out_dir(o.out); // all input validated above
+        open_out_dir(o.out); // all input validated above
 
     sim.set_damping(sc.dynamics.damping);
     const Ports ports = sim.state().ports;

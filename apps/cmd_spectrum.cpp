@@ -26,7 +26,7 @@ int cmd_spectrum(const CommonOptions& o) {
                     j["target_in_gap"].get<bool>() ? "in a gap" : "in a band, between the modes",
                     j["target_gap_low"].get<double>(), j["target_gap_high"].get<double>());
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         std::vector<std::vector<double>> rows;
         for (std::size_t k = 0; k < d.omega.size(); ++k)
             rows.push_back({static_cast<double>(k + 1), d.omega[k]});

@@ -11,14 +11,22 @@ namespace grains {
 
 namespace {
 
-// The end of every sweep: the closing line, then sweep.csv, summary.json and the figure.
+struct CsvTable {
+    std::string name, header;
+    std::vector<std::vector<double>> rows;
+};
+
+// The end of every sweep: the closing line, then sweep.csv (and `more` tables), summary.json
+// and the figure.
 int finish_sweep(const CommonOptions& o, std::size_t points, double wall, const char* header,
                  const std::vector<std::vector<double>>& rows, const nlohmann::json& summary,
-                 const char* plot_kind) {
+                 const char* plot_kind, const std::vector<CsvTable>& more = {}) {
     std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", points, wall, o.threads);
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_csv(o.out + "/sweep.csv", header, rows);
+        for (const CsvTable& t : more)
+            write_csv(o.out + "/" + t.name, t.header, t.rows);
         write_json(o.out + "/summary.json", summary);
         plot(plot_kind, o.out);
     }
@@ -203,15 +211,10 @@ int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann:
         }
         summary["points"].push_back(r);
     }
-    if (!o.out.empty()) {
-        make_out_dir(o.out);
-        write_csv(o.out + "/spectra.csv", "value,k,omega", all);
-    }
-    return finish_sweep(
-        o, pts.size(), wall,
-        "value,pressure,omega_max,gap_width,gap_low,gap_high,target_in_gap,n_contacts,"
-        "control_grain_contacts,pressure_before_control",
-        rows, summary, "sweep");
+    return finish_sweep(o, pts.size(), wall,
+                        "value,pressure,omega_max,gap_width,gap_low,gap_high,target_in_gap,"
+                        "n_contacts,control_grain_contacts,pressure_before_control",
+                        rows, summary, "sweep", {{"spectra.csv", "value,k,omega", all}});
 }
 
 } // namespace grains

@@ -193,7 +193,7 @@ int cmd_switch(const CommonOptions& o) {
     std::vector<std::vector<double>> rows;
     const nlohmann::json summary = switch_experiment(t, o.sets, o.threads, rows, true);
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_csv(o.out + "/switch.csv",
                   summary["mode"] == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on"
                                             : "t_over_dt,F1,on",

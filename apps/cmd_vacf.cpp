@@ -77,7 +77,7 @@ int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
     summary["dt"] = dt;
     summary.update(extra);
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_csv(o.out + "/vacf.csv", "k0_per_n,omega,D", rows);
         write_json(o.out + "/summary.json", summary);
         plot("vacf", o.out);

@@ -39,7 +39,7 @@ nlohmann::json node_to_json(const toml::node& n) {
     return nullptr;
 }
 
-// Temporaries are hidden and name their final file.
+// Temporaries start with this, so open_out_dir can sweep up those a killed process left.
 constexpr const char* temp_prefix = ".grains-tmp-";
 
 std::string quoted(const std::string& s) {
@@ -216,11 +216,41 @@ void check_out_dir(const std::string& dir) {
     ::unlink(probe.c_str());
 }
 
-void make_out_dir(const std::string& dir) {
+std::vector<std::string> owned_output_names() {
+    std::vector<std::string> names = {
+        "summary.json",    "trajectory.xyz", "last_good.xyz",    "spectrum.csv",      "spectra.csv",
+        "sweep.csv",       "fourier_on.csv", "fourier_off.csv",  "switch.csv",        "vacf.csv",
+        "convergence.csv", "spectrum.png",   "spectra.png",      "dpdr.png",          "fourier.png",
+        "sweep.png",       "vacf.png",       "gain_sweep.png",   "gain_curves.png",   "switch.png",
+        "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png"};
+    // Each paper figure draws NAME.png (grains figure NAME).
+    std::error_code ec;
+    const fs::path paper = fs::path(GRAINS_SOURCE_DIR) / "scenes" / "paper";
+    for (fs::directory_iterator it(paper, ec), end; !ec && it != end; it.increment(ec))
+        if (it->path().extension() == ".toml")
+            names.push_back(it->path().stem().string() + ".png");
+    std::sort(names.begin(), names.end());
+    names.erase(std::unique(names.begin(), names.end()), names.end());
+    return names;
+}
+
+void open_out_dir(const std::string& dir) {
+    check_out_dir(dir);
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec)
         throw OutputError("cannot create output folder " + quoted(dir) + ": " + ec.message());
+    std::vector<fs::path> stale;
+    for (const std::string& n : owned_output_names())
+        stale.push_back(fs::path(dir) / n);
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+        if (it->path().filename().string().rfind(temp_prefix, 0) == 0)
+            stale.push_back(it->path());
+    for (const fs::path& f : stale) {
+        const fs::file_status st = fs::symlink_status(f, ec);
+        if (fs::exists(st) && !fs::is_directory(st) && !fs::remove(f, ec))
+            throw OutputError("cannot remove the stale " + f.string() + ": " + ec.message());
+    }
 }
 
 XyzWriter::XyzWriter(const std::string& path) : file_(path) {}

@@ -1,7 +1,7 @@
 #pragma once
 // Output writers (SPEC section 7): summary.json, CSVs, extended-XYZ trajectories, progress on
 // stderr. Every file is written all or nothing (AtomicFile); an output folder is checked before
-// any work (check_out_dir).
+// any work (check_out_dir) and cleared of grains' own stale files before writing (open_out_dir).
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
@@ -56,8 +56,12 @@ void plot(const std::string& kind, const std::string& dir);
 // Refuses, before any work, an --out that is empty, an existing non-folder, or a place where
 // nothing can be created (probed by creating and removing a file). Creates nothing.
 void check_out_dir(const std::string& dir);
-// Creates DIR if needed (called only after every input has been validated).
-void make_out_dir(const std::string& dir);
+// The names grains writes into an output folder (data, summaries, PNGs, trajectories).
+std::vector<std::string> owned_output_names();
+// Creates DIR if needed and removes grains' own files from it (owned_output_names() and
+// leftover temporaries), so a reused folder holds only this command's outputs beside the user's
+// files. Call once per folder, just before the first write.
+void open_out_dir(const std::string& dir);
 
 // Extended XYZ frames that OVITO reads: species (S light / L heavy), position, radius, mass.
 // Streamed to a temporary; commit() puts the whole file in place.

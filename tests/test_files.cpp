@@ -347,3 +347,36 @@ INSTANTIATE_TEST_SUITE_P(
                       BadOut{"convergence", {"convergence"}},
                       BadOut{"figure", {"figure", "BandGap"}}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// --- A reused folder keeps no stale outputs ------------------------------------------------
+
+TEST(Files, ReusedFolderKeepsNoStaleOutputs) {
+    const fs::path out = fresh_dir("stale");
+    for (const char* stale : {"fourier_off.csv", "trajectory.xyz", "spectrum.png", "sweep.csv",
+                              "BandGap.png", ".grains-tmp-1-0-summary.json"})
+        std::ofstream(out / stale) << "old\n";
+    std::ofstream(out / "notes.txt") << "the user's own\n";
+    fs::create_directories(out / "curve0");
+    std::ofstream(out / "curve0" / "summary.json") << "{}\n";
+
+    ChildResult r = run_grains({"info", "--out", out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    for (const char* stale : {"fourier_off.csv", "trajectory.xyz", "spectrum.png", "sweep.csv",
+                              "BandGap.png", ".grains-tmp-1-0-summary.json"})
+        EXPECT_FALSE(fs::exists(out / stale)) << stale << " survived beside the new summary";
+    EXPECT_TRUE(fs::exists(out / "summary.json"));
+    EXPECT_EQ(read_all(out / "notes.txt"), "the user's own\n") << "only grains' names go";
+    EXPECT_TRUE(fs::exists(out / "curve0" / "summary.json")) << "folders are left alone";
+
+    // A run with a trajectory, then one without: the old trajectory does not survive.
+    r = run_grains({"run", "--set", "run.periods=2", "--set", "run.trajectory_every=64", "--out",
+                    out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    ASSERT_TRUE(fs::exists(out / "trajectory.xyz"));
+    r = run_grains({"run", "--set", "run.periods=2", "--out", out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_FALSE(fs::exists(out / "trajectory.xyz"));
+    std::ifstream in(out / "summary.json");
+    EXPECT_EQ(nlohmann::json::parse(in)["run"]["trajectory_frames"], 0);
+    fs::remove_all(out);
+}
