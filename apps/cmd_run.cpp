@@ -1,5 +1,7 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <optional>
 
@@ -10,6 +12,52 @@
 #include "output.hpp"
 
 namespace grains {
+
+namespace {
+
+volatile std::sig_atomic_t stop_signal = 0;
+
+void on_stop_signal(int sig) {
+    stop_signal = sig;
+}
+
+// SIGINT and SIGTERM only set a flag while this lives; the step loop looks at it between steps,
+// so a trajectory frame is always written whole. SA_RESETHAND: a second signal ends the process
+// at once (the default action), for a user who does not want to wait.
+class StopOnSignal {
+  public:
+    StopOnSignal() {
+        stop_signal = 0;
+        struct sigaction sa = {};
+        sa.sa_handler = on_stop_signal;
+        sigemptyset(&sa.sa_mask);
+        sa.sa_flags = SA_RESTART | SA_RESETHAND; // writes in flight are not cut by EINTR
+        sigaction(SIGINT, &sa, &old_int_);
+        sigaction(SIGTERM, &sa, &old_term_);
+    }
+    StopOnSignal(const StopOnSignal&) = delete;
+    StopOnSignal& operator=(const StopOnSignal&) = delete;
+    ~StopOnSignal() {
+        sigaction(SIGINT, &old_int_, nullptr);
+        sigaction(SIGTERM, &old_term_, nullptr);
+    }
+    int received() const { return stop_signal; }
+
+  private:
+    struct sigaction old_int_ = {}, old_term_ = {};
+};
+
+// Ends the process by `sig` with its default action, so the caller sees what it sent (status
+// 130 for SIGINT, 143 for SIGTERM in a shell) and a shell loop around grains stops too.
+[[noreturn]] void die_by(int sig) {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    std::_Exit(128 + sig);
+}
+
+} // namespace
 
 int cmd_run(const CommonOptions& o) {
     check_output(o);
@@ -25,6 +73,8 @@ int cmd_run(const CommonOptions& o) {
                                : sc.run.duration;
     const long n_steps = static_cast<long>(std::llround(t_total / dt));
     const long sample_every = sc.run.sample_every > 0 ? sc.run.sample_every : 1;
+    // From here on a signal stops the run cleanly (during set-up it simply ends the process).
+    const StopOnSignal stop;
     if (!o.out.empty())
         open_out_dir(o.out); // all input validated above
 
@@ -66,6 +116,17 @@ int cmd_run(const CommonOptions& o) {
                     s.checkpoint();
                 }});
     q.schedule({n_steps, EventKind::stop, 0, nullptr});
+    // Look at the signal flag about every 2^18 particle-steps (milliseconds), not every step.
+    const long n_grains = static_cast<long>(sim.state().size());
+    const long check_every =
+        std::max(1L, std::min(progress_every, std::max(16L, (1L << 18) / n_grains)));
+    bool stopping = false;
+    q.schedule({check_every, EventKind::custom, check_every, [&](Simulation& s) {
+                    if (stop.received() != 0 && !stopping) {
+                        stopping = true;
+                        q.schedule({s.step_index(), EventKind::stop, 0, nullptr});
+                    }
+                }});
 
     const auto t0 = std::chrono::steady_clock::now();
     RunReport rep;
@@ -85,7 +146,11 @@ int cmd_run(const CommonOptions& o) {
         throw NonFiniteState(std::string(e.what()) + " at step " +
                              std::to_string(sim.step_index()) + "; last good state " + where);
     }
-    bar.finish();
+    const int sig = stop.received();
+    if (sig != 0)
+        bar.abandon();
+    else
+        bar.finish();
     if (xyz)
         xyz->commit();
     const double wall =
@@ -105,7 +170,11 @@ int cmd_run(const CommonOptions& o) {
                 {"contacts_final", t.pair_contacts + t.wall_contacts},
                 {"output_amplitude_max", amp_out},
                 {"input_amplitude_max", amp_in},
-                {"trajectory_frames", xyz ? xyz->frames() : 0}};
+                {"trajectory_frames", xyz ? xyz->frames() : 0},
+                {"steps_planned", n_steps}};
+    j["interrupted"] = sig != 0;
+    if (sig != 0)
+        j["interrupted_by"] = sig == SIGINT ? "SIGINT" : "SIGTERM";
     std::printf("run: %ld steps (t = %.6g) in %.3f s: %.0f steps/s, %.1f ns per particle-step, "
                 "%zu list builds\n",
                 rep.steps, sim.time(), wall, rep.steps / wall, 1e9 * wall / (rep.steps * n),
@@ -115,6 +184,18 @@ int cmd_run(const CommonOptions& o) {
                 t.pair_contacts + t.wall_contacts, t.energy, sim.kinetic_energy(), amp_out, amp_in);
     if (!o.out.empty())
         write_json(o.out + "/summary.json", j);
+    if (sig != 0) {
+        std::fprintf(stderr, "grains: run interrupted by %s at step %ld of %ld; %s\n",
+                     sig == SIGINT ? "SIGINT" : "SIGTERM", rep.steps, n_steps,
+                     o.out.empty()
+                         ? "nothing written (no --out)"
+                         : ("summary.json marked interrupted, " +
+                            std::to_string(xyz ? xyz->frames() : 0) + " whole trajectory frames")
+                               .c_str());
+        die_by(sig);
+    }
+    if (stop.received() != 0) // came after the last step: the run and its files are complete
+        die_by(stop.received());
     return 0;
 }
 

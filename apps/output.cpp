@@ -304,4 +304,9 @@ void Progress::finish() {
         std::fprintf(stderr, "\n");
 }
 
+void Progress::abandon() {
+    if (enabled_ && total_ > 0.0 && tty_)
+        std::fprintf(stderr, "\n");
+}
+
 } // namespace grains

@@ -84,6 +84,7 @@ class Progress {
     Progress(std::string label, double total, bool enabled = true);
     void update(double done);
     void finish();
+    void abandon(); // ends the line without claiming 100% (an interrupted run)
 
   private:
     std::string label_;

@@ -121,6 +121,13 @@ ChildOptions file_size_limit(long bytes) {
     return o;
 }
 
+ChildOptions signal_when(int sig, std::function<bool()> when) {
+    ChildOptions o;
+    o.signal = sig;
+    o.signal_when = std::move(when);
+    return o;
+}
+
 // GRAINS_TEST_BINARY=/path/to/grains runs these cases against another build (an older one, to
 // see them fail); the default is the binary built beside these tests.
 ChildResult run_grains(std::vector<std::string> args, const ChildOptions& opt = {}) {
@@ -378,5 +385,120 @@ TEST(Files, ReusedFolderKeepsNoStaleOutputs) {
     EXPECT_FALSE(fs::exists(out / "trajectory.xyz"));
     std::ifstream in(out / "summary.json");
     EXPECT_EQ(nlohmann::json::parse(in)["run"]["trajectory_frames"], 0);
+    fs::remove_all(out);
+}
+
+// --- An interrupted run: whole frames and a summary marked interrupted -----------------------
+
+namespace {
+
+struct XyzFrames {
+    long frames = 0;
+    bool whole = true;
+    std::string problem, pbc;
+};
+
+// Reads an extended-XYZ file frame by frame; any cut or malformed frame is a problem.
+XyzFrames parse_xyz(const fs::path& p) {
+    XyzFrames x;
+    std::ifstream in(p);
+    std::string line;
+    while (std::getline(in, line)) {
+        std::size_t used = 0;
+        long n = 0;
+        try {
+            n = std::stol(line, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used == 0 || used != line.size() || n <= 0) {
+            x.whole = false;
+            x.problem = "frame " + std::to_string(x.frames) + ": bad count line '" + line + "'";
+            return x;
+        }
+        std::string header;
+        if (!std::getline(in, header) || header.find("Lattice=") == std::string::npos) {
+            x.whole = false;
+            x.problem = "frame " + std::to_string(x.frames) + ": header cut";
+            return x;
+        }
+        const std::size_t at = header.find("pbc=\"");
+        x.pbc = at == std::string::npos ? "" : header.substr(at + 5, 5);
+        for (long i = 0; i < n; ++i) {
+            std::istringstream row;
+            std::string s;
+            double v[5];
+            if (!std::getline(in, line)) {
+                x.whole = false;
+                x.problem =
+                    "frame " + std::to_string(x.frames) + ": cut after row " + std::to_string(i);
+                return x;
+            }
+            row.str(line);
+            row >> s >> v[0] >> v[1] >> v[2] >> v[3] >> v[4];
+            std::string rest;
+            if (!row || (s != "S" && s != "L") || (row >> rest)) {
+                x.whole = false;
+                x.problem = "frame " + std::to_string(x.frames) + ": bad row '" + line + "'";
+                return x;
+            }
+        }
+        ++x.frames;
+    }
+    if (!in.eof()) {
+        x.whole = false;
+        x.problem = "read error";
+    }
+    return x;
+}
+
+bool trajectory_is_streaming(const fs::path& out) {
+    std::error_code ec;
+    for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string n = it->path().filename().string();
+        if (n.find("trajectory.xyz") != std::string::npos && fs::file_size(it->path(), ec) > 0)
+            return true;
+    }
+    return false;
+}
+
+} // namespace
+
+TEST(Files, InterruptedRunLeavesWholeFramesAndAMarkedSummary) {
+    for (const int sig : {SIGINT, SIGTERM}) {
+        const fs::path out = fresh_dir("interrupt_" + std::to_string(sig));
+        // About 14 s uninterrupted; the signal comes once the trajectory is being streamed.
+        const ChildResult r =
+            run_grains({"run", "--set", "run.periods=2e4", "--set", "run.trajectory_every=50",
+                        "--out", out.string()},
+                       signal_when(sig, [&] { return trajectory_is_streaming(out); }));
+        ASSERT_FALSE(r.timed_out);
+        ASSERT_TRUE(WIFSIGNALED(r.status) && WTERMSIG(r.status) == sig)
+            << "ends by the signal it got (shell status " << 128 + sig << "); status " << r.status
+            << "; " << r.err;
+        EXPECT_NE(r.err.find("interrupted by " + std::string(sig == SIGINT ? "SIGINT" : "SIGTERM")),
+                  std::string::npos)
+            << r.err;
+        ASSERT_TRUE(fs::exists(out / "summary.json")) << r.err;
+        std::ifstream in(out / "summary.json");
+        const nlohmann::json j = nlohmann::json::parse(in);
+        EXPECT_EQ(j["interrupted"], true);
+        EXPECT_EQ(j["interrupted_by"], sig == SIGINT ? "SIGINT" : "SIGTERM");
+        EXPECT_LT(j["run"]["steps"].get<long>(), j["run"]["steps_planned"].get<long>());
+        const XyzFrames x = parse_xyz(out / "trajectory.xyz");
+        EXPECT_TRUE(x.whole) << x.problem;
+        EXPECT_GT(x.frames, 0);
+        EXPECT_EQ(x.frames, j["run"]["trajectory_frames"].get<long>());
+        EXPECT_TRUE(temporaries_in(out).empty());
+        fs::remove_all(out);
+    }
+}
+
+TEST(Files, UninterruptedRunIsMarkedNotInterrupted) {
+    const fs::path out = fresh_dir("not_interrupted");
+    const ChildResult r = run_grains({"run", "--set", "run.periods=2", "--out", out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    std::ifstream in(out / "summary.json");
+    EXPECT_EQ(nlohmann::json::parse(in)["interrupted"], false);
     fs::remove_all(out);
 }
