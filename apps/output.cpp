@@ -253,6 +253,10 @@ void open_out_dir(const std::string& dir) {
     }
 }
 
+std::string xyz_pbc(const Box& box) {
+    return std::string(box.periodic_x ? "T" : "F") + (box.periodic_y ? " T" : " F") + " F";
+}
+
 XyzWriter::XyzWriter(const std::string& path) : file_(path) {}
 
 void XyzWriter::write(const State& st, double time, double mass_split) {
@@ -260,8 +264,8 @@ void XyzWriter::write(const State& st, double time, double mass_split) {
     out.precision(17);
     out << st.size() << "\n";
     out << "Lattice=\"" << st.box.Lx << " 0 0 0 " << st.box.Ly << " 0 0 0 1\" "
-        << "Properties=species:S:1:pos:R:3:radius:R:1:mass:R:1 Time=" << time << " pbc=\"T "
-        << (st.box.periodic_y ? "T" : "F") << " F\"\n";
+        << "Properties=species:S:1:pos:R:3:radius:R:1:mass:R:1 Time=" << time << " pbc=\""
+        << xyz_pbc(st.box) << "\"\n";
     for (std::size_t i = 0; i < st.size(); ++i) {
         const double m = 1.0 / st.inv_mass[i];
         out << (m > mass_split ? "L" : "S") << " " << st.box.wrap_x(st.xr[i] + st.ux[i]) << " "

@@ -78,6 +78,9 @@ class XyzWriter {
     long frames_ = 0;
 };
 
+// The pbc="X Y Z" field of an extended-XYZ header for a box (z is never periodic).
+std::string xyz_pbc(const Box& box);
+
 // A progress bar with ETA on stderr; redrawn at most a few times a second.
 class Progress {
   public:

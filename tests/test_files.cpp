@@ -502,3 +502,49 @@ TEST(Files, UninterruptedRunIsMarkedNotInterrupted) {
     EXPECT_EQ(nlohmann::json::parse(in)["interrupted"], false);
     fs::remove_all(out);
 }
+
+// --- Extended XYZ: pbc follows the box ------------------------------------------------------
+
+TEST(Files, XyzPbcIsTheBoxPeriodicity) {
+    const fs::path d = fresh_dir("pbc");
+    Snapshot s;
+    s.x = {0.5, 1.5};
+    s.y = {0.5, 0.5};
+    s.diameter = {1.0, 1.0};
+    s.mass = {1.0, 2.0};
+    s.box.Lx = 2.0;
+    s.box.Ly = 2.0;
+    const struct {
+        bool px, py;
+        const char* pbc;
+    } cases[] = {{true, false, "T F F"},
+                 {true, true, "T T F"},
+                 {false, false, "F F F"},
+                 {false, true, "F T F"}};
+    for (const auto& c : cases) {
+        s.box.periodic_x = c.px;
+        s.box.periodic_y = c.py;
+        const fs::path p = d / "t.xyz";
+        XyzWriter w(p.string());
+        w.write(State::from_snapshot(s), 0.0, 1.5);
+        w.commit();
+        const XyzFrames x = parse_xyz(p);
+        EXPECT_TRUE(x.whole) << x.problem;
+        EXPECT_EQ(x.pbc, c.pbc);
+    }
+
+    // And through grains run: walls in y, then a fully periodic cell.
+    const std::vector<std::string> base = {"run", "--set", "run.periods=1", "--set",
+                                           "run.trajectory_every=64"};
+    std::vector<std::string> walls = base, periodic = base;
+    walls.insert(walls.end(), {"--out", (d / "walls").string()});
+    periodic.insert(periodic.end(), {"--set", "lattice.boundary=periodic", "--set", "lattice.ny=6",
+                                     "--out", (d / "periodic").string()});
+    ChildResult r = run_grains(walls);
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_EQ(parse_xyz(d / "walls" / "trajectory.xyz").pbc, "T F F");
+    r = run_grains(periodic);
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_EQ(parse_xyz(d / "periodic" / "trajectory.xyz").pbc, "T T F");
+    fs::remove_all(d);
+}
