@@ -70,7 +70,7 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
         }
         summary["variants"].push_back(res[i]);
     }
-    make_out_dir(o.out);
+    open_out_dir(o.out);
     write_csv(o.out + "/spectra.csv", "variant,k,omega", rows);
     write_json(o.out + "/summary.json", summary);
     plot("spectra", o.out);
@@ -96,8 +96,9 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         }
         throw SceneError("figure '" + name + "' has no scene " + o.scene + "; known:" + known);
     }
-    if (o.out.empty())
+    if (o.out.empty() && !o.out_given) // `--out ""` is refused below
         o.out = (std::filesystem::path("out") / name).string();
+    check_output(o);
     const SceneText t = read_scene_text(o);
     const Scene base = parse_scene(t.text, t.source, o.sets);
     nlohmann::json extra = {{"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
@@ -124,6 +125,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         summary["curves"] = vars.size();
         summary["over"] = base.figure.over;
         summary["p_on"] = base.figure.p_on;
+        open_out_dir(o.out); // the curves' own folders below it are kept
         write_json(o.out + "/summary.json", summary);
         plot(base.figure.plot.empty() ? "gain_curves" : base.figure.plot, o.out);
         return 0;

@@ -185,11 +185,12 @@ nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::stri
 }
 
 int cmd_switch(const CommonOptions& o) {
+    check_output(o);
     const SceneText t = read_scene_text(o);
     std::vector<std::vector<double>> rows;
     const nlohmann::json summary = switch_experiment(t, o.sets, o.threads, rows, true);
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_csv(o.out + "/switch.csv",
                   summary["mode"] == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on"
                                             : "t_over_dt,F1,on",

@@ -16,6 +16,7 @@ int cmd_vacf(const CommonOptions& o) {
 }
 
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
+    check_output(o);
     const Scene sc = load_scene_or_builtin(o);
     if (sc.vacf.k0_per_n.empty())
         throw SceneError(sc.source + ": key 'vacf.k0_per_n' must list the K0/N values to run");
@@ -76,7 +77,7 @@ int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
     summary["dt"] = dt;
     summary.update(extra);
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_csv(o.out + "/vacf.csv", "k0_per_n,omega,D", rows);
         write_json(o.out + "/summary.json", summary);
         plot("vacf", o.out);

@@ -12,8 +12,13 @@ struct CommonOptions {
     std::string scene;             // empty: the built-in device
     std::vector<std::string> sets; // --set key=value
     std::string out;               // --out DIR (empty: write nothing)
+    bool out_given = false;        // --out was on the command line (so "" is refused)
     int threads = 1;
 };
+
+// Every command's first step: refuses an unusable --out (empty, a file, not writable) before
+// any work, naming the path (OutputError, exit status 4).
+void check_output(const CommonOptions& o);
 
 // The scene's TOML text and the name errors use for it (the built-in device when none given).
 struct SceneText {
@@ -38,8 +43,9 @@ int cmd_figure(const CommonOptions& o, const std::string& name);
 // Shared cores of the commands above; `extra` is merged into summary.json (title, png name).
 int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 // One switching experiment (both directions for a step); fills the windowed F1 rows.
-nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets, int threads,
-                                 std::vector<std::vector<double>>& rows, bool progress);
+nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets,
+                                 int threads, std::vector<std::vector<double>>& rows,
+                                 bool progress);
 int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra);

@@ -1,9 +1,12 @@
 #pragma once
-// Output writers (SPEC section 7): summary.json, extended-XYZ trajectories, progress on stderr.
+// Output writers (SPEC section 7): summary.json, CSVs, extended-XYZ trajectories, progress on
+// stderr. Every file is written all or nothing (AtomicFile); an output folder is checked before
+// any work (check_out_dir) and cleared of grains' own stale files before writing (open_out_dir).
 #include <chrono>
 #include <cstdio>
-#include <fstream>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -13,31 +16,70 @@
 
 namespace grains {
 
+// An output folder or file that cannot be written (exit status 4); the message names the path.
+struct OutputError : std::runtime_error {
+    explicit OutputError(const std::string& what) : std::runtime_error(what) {}
+};
+
 nlohmann::json toml_to_json(const toml::table& t);
+
+// A file written all or nothing: the bytes go to a temporary name in the same folder, and
+// commit() renames it into place only after every write, the flush, fsync and close succeeded.
+// Any failure throws OutputError naming the final path; an uncommitted file's temporary is
+// removed, so no partial file ever appears under the final name.
+class AtomicFile {
+  public:
+    explicit AtomicFile(std::string path);
+    AtomicFile(const AtomicFile&) = delete;
+    AtomicFile& operator=(const AtomicFile&) = delete;
+    ~AtomicFile();
+    void write(std::string_view bytes);
+    void commit();
+    const std::string& path() const { return path_; }
+    const std::string& temp_path() const { return tmp_; }
+
+  private:
+    [[noreturn]] void fail(const char* what, int err);
+    std::string path_, tmp_;
+    std::FILE* f_ = nullptr;
+};
 
 // Plain CSV: a header line, then rows of numbers at full precision.
 void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<double>>& rows);
-
-// Runs scripts/plot.py KIND DIR to draw DIR's data as PNG; warns (does not fail) when Python or
-// matplotlib is missing.
-void plot(const std::string& kind, const std::string& dir);
-
-// Creates DIR if needed (called only after every input has been validated).
-void make_out_dir(const std::string& dir);
 void write_json(const std::string& path, const nlohmann::json& j);
 
+// Runs scripts/plot.py KIND DIR (an argument vector, no shell) to draw DIR's data as PNG; a
+// missing interpreter or a failing script is a warning on stderr with the reason.
+void plot(const std::string& kind, const std::string& dir);
+
+// Refuses, before any work, an --out that is empty, an existing non-folder, or a place where
+// nothing can be created (probed by creating and removing a file). Creates nothing.
+void check_out_dir(const std::string& dir);
+// The names grains writes into an output folder (data, summaries, PNGs, trajectories).
+std::vector<std::string> owned_output_names();
+// Creates DIR if needed and removes grains' own files from it (owned_output_names() and
+// leftover temporaries), so a reused folder holds only this command's outputs beside the user's
+// files. Call once per folder, just before the first write.
+void open_out_dir(const std::string& dir);
+
 // Extended XYZ frames that OVITO reads: species (S light / L heavy), position, radius, mass.
+// Streamed to a temporary; commit() puts the whole file in place.
 class XyzWriter {
   public:
     explicit XyzWriter(const std::string& path);
     void write(const State& st, double time, double mass_split);
+    void commit() { file_.commit(); }
     long frames() const { return frames_; }
+    const std::string& temp_path() const { return file_.temp_path(); }
 
   private:
-    std::ofstream out_;
+    AtomicFile file_;
     long frames_ = 0;
 };
+
+// The pbc="X Y Z" field of an extended-XYZ header for a box (z is never periodic).
+std::string xyz_pbc(const Box& box);
 
 // A progress bar with ETA on stderr; redrawn at most a few times a second.
 class Progress {
@@ -45,6 +87,7 @@ class Progress {
     Progress(std::string label, double total, bool enabled = true);
     void update(double done);
     void finish();
+    void abandon(); // ends the line without claiming 100% (an interrupted run)
 
   private:
     std::string label_;
