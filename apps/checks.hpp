@@ -15,6 +15,7 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitRuntime = 1;   // a failure while running, or failed sweep points/parts
 inline constexpr int kExitScene = 2;     // the scene (file, key or value) is refused
 inline constexpr int kExitNonFinite = 3; // the state or a result went non-finite
+inline constexpr int kExitOutput = 4;    // an output folder or file could not be written
 inline constexpr int kExitUsage = 64;    // the command line itself is wrong
 
 // A measured value is NaN or infinite: reported as an error, never written as a number.

@@ -15,6 +15,7 @@
 namespace grains {
 
 int cmd_convergence(const CommonOptions& o) {
+    check_output(o);
     const SceneText t = read_scene_text(o);
     const Scene base = parse_scene(t.text, t.source, o.sets);
     check_measurement(base, Measurement::gain);
@@ -61,6 +62,7 @@ int cmd_convergence(const CommonOptions& o) {
                         r["wall_seconds"].get<double>());
             nlohmann::json e = r;
             e["axis"] = axes[a].key;
+            e["axis_label"] = axes[a].label;
             e["relative_error_vs_linear"] = err;
             summary["points"].push_back(e);
         }
@@ -69,7 +71,7 @@ int cmd_convergence(const CommonOptions& o) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary["axes"] = {"gain.periods", "omega0 Delta / 2 pi", "dynamics.steps_per_period"};
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_csv(o.out + "/convergence.csv",
                   "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds", rows);
         write_json(o.out + "/summary.json", summary);

@@ -25,6 +25,7 @@ void print_gain_row(const char* label, const nlohmann::json& g) {
 }
 
 int cmd_gain(const CommonOptions& o, const std::string& method) {
+    check_output(o);
     const SceneText t = read_scene_text(o);
     std::vector<std::string> sets = o.sets;
     if (!method.empty())
@@ -82,7 +83,7 @@ int cmd_gain(const CommonOptions& o, const std::string& method) {
     require_finite(summary, "grains gain");
     std::printf("total %.2f s on %d thread(s)\n", wall, o.threads);
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_json(o.out + "/summary.json", summary);
         if (on.gain.record) {
             for (std::size_t i = 0; i < scenes.size(); ++i) {

@@ -9,6 +9,11 @@
 
 namespace grains {
 
+void check_output(const CommonOptions& o) {
+    if (o.out_given || !o.out.empty())
+        check_out_dir(o.out);
+}
+
 SceneText read_scene_text(const CommonOptions& o) {
     if (o.scene.empty() && !o.scene_given)
         return {builtin_device_scene(), "<built-in device>"};
@@ -42,13 +47,14 @@ void print_packing(const nlohmann::json& j) {
 }
 
 int cmd_info(const CommonOptions& o) {
+    check_output(o);
     const Scene sc = load_scene_or_builtin(o);
     const PreparedScene p = prepare_scene(sc, o.threads);
     const nlohmann::json j = describe(sc, p);
     require_finite(j, "grains info");
     print_packing(j);
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_json(o.out + "/summary.json", j);
     }
     return 0;

@@ -42,7 +42,8 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
     std::vector<double> sizes[2] = {sim.state().diameter, sizes_other};
     std::vector<double> u1;
     const long start = sim.step_index(), fallbacks_before = sim.fixed_network_fallbacks();
-    sim.set_sampler(every, [&](Simulation& s) { u1.push_back(s.state().ux[ports.output]); });
+    sim.set_sampler(
+        every, [&](Simulation& s) { u1.push_back(s.state().ux[ports.output]); }, false);
     SwitchRun out;
     EventQueue q;
     int which = 0;
@@ -181,12 +182,13 @@ nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::stri
 }
 
 int cmd_switch(const CommonOptions& o) {
+    check_output(o);
     const SceneText t = read_scene_text(o);
     std::vector<std::vector<double>> rows;
     const nlohmann::json summary = switch_experiment(t, o.sets, o.threads, rows, true);
     require_finite(summary, "grains switch");
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_csv(o.out + "/switch.csv",
                   summary["mode"] == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on"
                                             : "t_over_dt,F1,on",

@@ -17,6 +17,7 @@ int cmd_vacf(const CommonOptions& o) {
 }
 
 int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
+    check_output(o);
     const Scene sc = load_scene_or_builtin(o);
     check_measurement(sc, Measurement::vacf);
     const auto t0 = std::chrono::steady_clock::now();
@@ -77,7 +78,7 @@ int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
     summary.update(extra);
     require_finite(summary, "grains vacf");
     if (!o.out.empty()) {
-        make_out_dir(o.out);
+        open_out_dir(o.out);
         write_csv(o.out + "/vacf.csv", "k0_per_n,omega,D", rows);
         write_json(o.out + "/summary.json", summary);
         plot("vacf", o.out);

@@ -1,29 +1,37 @@
 // The grains command line (SPEC section 7).
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <new>
 #include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "checks.hpp"
 #include "commands.hpp"
 #include "nonfinite.hpp"
+#include "output.hpp"
 #include "scene.hpp"
 
 int main(int argc, char** argv) {
+    // Past a file-size limit (ulimit -f) a write then fails with EFBIG and is reported like a
+    // full disk, instead of the process being killed mid-file.
+    std::signal(SIGXFSZ, SIG_IGN);
     CLI::App app{"grains: simulator and analysis toolkit for 2D granular crystals"};
     app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
     app.require_subcommand(1);
     grains::CommonOptions o;
     std::vector<CLI::Option*> scene_opts;
+    std::vector<CLI::Option*> outs; // every --out, to tell `--out ""` from no --out
     auto add_common = [&](CLI::App* c) {
         scene_opts.push_back(c->add_option(
             "scene", o.scene, "scene file (TOML); default: the built-in N = 30 device"));
         c->add_option("--set", o.sets, "override a scene key: --set dynamics.damping=0.01")
             ->type_name("KEY=VALUE");
-        c->add_option("--out", o.out, "write summary.json and data to DIR")->type_name("DIR");
+        outs.push_back(
+            c->add_option("--out", o.out, "write summary.json and data to DIR")->type_name("DIR"));
         c->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
     };
     CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
@@ -53,7 +61,8 @@ int main(int argc, char** argv) {
     std::string figure_name;
     figure->add_option("name", figure_name, "figure name, e.g. AllPart_w")->required();
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
-    figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR");
+    outs.push_back(
+        figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
     figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
     for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw, conv})
         add_common(c);
@@ -89,6 +98,8 @@ int main(int argc, char** argv) {
                      commands.c_str());
         return grains::kExitUsage;
     }
+    for (const CLI::Option* opt : outs)
+        o.out_given = o.out_given || opt->count() > 0;
     for (const CLI::Option* so : scene_opts)
         o.scene_given = o.scene_given || so->count() > 0;
     const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -121,6 +132,9 @@ int main(int argc, char** argv) {
     } catch (const grains::SceneError& e) {
         std::fprintf(stderr, "grains: error: %s\n", e.what());
         return grains::kExitScene;
+    } catch (const grains::OutputError& e) {
+        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        return grains::kExitOutput;
     } catch (const grains::NonFiniteState& e) {
         std::fprintf(stderr, "grains: error: the state went non-finite: %s\n", e.what());
         return grains::kExitNonFinite;

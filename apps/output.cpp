@@ -1,12 +1,22 @@
 #include "output.hpp"
 
-#include <cstdlib>
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <iomanip>
-#include <stdexcept>
+#include <spawn.h>
+#include <sstream>
+#include <sys/wait.h>
 #include <unistd.h>
 
+extern char** environ;
+
 namespace grains {
+
+namespace fs = std::filesystem;
 
 namespace {
 nlohmann::json node_to_json(const toml::node& n) {
@@ -28,6 +38,33 @@ nlohmann::json node_to_json(const toml::node& n) {
         return *n.value<std::string>();
     return nullptr;
 }
+
+// Temporaries start with this, so open_out_dir can sweep up those a killed process left.
+constexpr const char* temp_prefix = ".grains-tmp-";
+
+std::string quoted(const std::string& s) {
+    return "'" + s + "'";
+}
+
+// Creates a new file beside `path` with a unique hidden name (mode 0666 less the umask).
+int create_temp_beside(const std::string& path, std::string& tmp) {
+    static std::atomic<unsigned long> counter{0};
+    const fs::path p(path);
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        const std::string name = std::string(temp_prefix) + std::to_string(::getpid()) + "-" +
+                                 std::to_string(counter++) + "-" + p.filename().string();
+        tmp = (p.parent_path() / name).string();
+        const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd >= 0)
+            return fd;
+        if (errno != EEXIST)
+            break;
+    }
+    const int err = errno;
+    tmp.clear(); // never names a file we did not create
+    errno = err;
+    return -1;
+}
 } // namespace
 
 nlohmann::json toml_to_json(const toml::table& t) {
@@ -37,11 +74,62 @@ nlohmann::json toml_to_json(const toml::table& t) {
     return j;
 }
 
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+    const int fd = create_temp_beside(path_, tmp_);
+    if (fd < 0)
+        fail("cannot create", errno);
+    f_ = ::fdopen(fd, "w");
+    if (!f_) {
+        const int err = errno;
+        ::close(fd);
+        fail("cannot open", err);
+    }
+    std::setvbuf(f_, nullptr, _IOFBF, 1 << 16);
+}
+
+AtomicFile::~AtomicFile() {
+    if (f_)
+        std::fclose(f_);
+    if (!tmp_.empty())
+        ::unlink(tmp_.c_str());
+}
+
+void AtomicFile::fail(const char* what, int err) {
+    if (f_)
+        std::fclose(f_);
+    f_ = nullptr;
+    if (!tmp_.empty())
+        ::unlink(tmp_.c_str());
+    tmp_.clear();
+    throw OutputError(std::string(what) + " " + path_ + ": " + std::strerror(err ? err : EIO));
+}
+
+void AtomicFile::write(std::string_view bytes) {
+    if (!f_)
+        throw OutputError("cannot write " + path_ + ": the file is already closed");
+    if (std::fwrite(bytes.data(), 1, bytes.size(), f_) != bytes.size())
+        fail("cannot write", errno);
+}
+
+void AtomicFile::commit() {
+    if (!f_)
+        throw OutputError("cannot write " + path_ + ": the file is already closed");
+    if (std::fflush(f_) != 0 || std::ferror(f_))
+        fail("cannot write", errno);
+    if (::fsync(::fileno(f_)) != 0)
+        fail("cannot write", errno);
+    std::FILE* f = f_;
+    f_ = nullptr;
+    if (std::fclose(f) != 0)
+        fail("cannot write", errno);
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
+        fail("cannot rename into place", errno);
+    tmp_.clear();
+}
+
 void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<double>>& rows) {
-    std::ofstream out(path);
-    if (!out)
-        throw std::runtime_error("cannot write " + path);
+    std::ostringstream out;
     out.precision(17);
     out << header << "\n";
     for (const auto& r : rows) {
@@ -49,50 +137,142 @@ void write_csv(const std::string& path, const std::string& header,
             out << (c ? "," : "") << r[c];
         out << "\n";
     }
+    AtomicFile f(path);
+    f.write(out.str());
+    f.commit();
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+    AtomicFile f(path);
+    f.write(j.dump(2) + "\n");
+    f.commit();
 }
 
 void plot(const std::string& kind, const std::string& dir) {
     const std::string script = std::string(GRAINS_SOURCE_DIR) + "/scripts/plot.py";
     // Debian's interpreter carries Debian's matplotlib (scripts/setup installs it); a python3
     // earlier on PATH (pyenv, venv) may not.
-    const char* py = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string cmd = std::string(py) + " '" + script + "' " + kind + " '" + dir + "'";
+    const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    // The folder goes to the script as one argument: no shell ever sees a path.
+    std::vector<std::string> args = {py, script, kind, dir};
+    std::vector<char*> argv;
+    for (std::string& a : args)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
     std::fflush(stdout); // keep our lines before the script's
-    if (std::system(cmd.c_str()) != 0)
-        std::fprintf(stderr, "grains: warning: no figure drawn (%s failed)\n", cmd.c_str());
+    std::fflush(stderr);
+    pid_t pid = 0;
+    const int err = ::posix_spawnp(&pid, py.c_str(), nullptr, nullptr, argv.data(), environ);
+    if (err != 0) {
+        std::fprintf(stderr, "grains: warning: no figure drawn: cannot start %s: %s\n", py.c_str(),
+                     std::strerror(err));
+        return;
+    }
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR) {
+            std::fprintf(stderr, "grains: warning: no figure drawn: waiting for %s: %s\n",
+                         script.c_str(), std::strerror(errno));
+            return;
+        }
+    if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+        std::fprintf(stderr,
+                     "grains: warning: no figure drawn: %s %s exited with status %d (the data "
+                     "files are written)\n",
+                     script.c_str(), kind.c_str(), WEXITSTATUS(status));
+    else if (WIFSIGNALED(status))
+        std::fprintf(stderr, "grains: warning: no figure drawn: %s %s was killed by signal %d\n",
+                     script.c_str(), kind.c_str(), WTERMSIG(status));
 }
 
-void make_out_dir(const std::string& dir) {
+void check_out_dir(const std::string& dir) {
+    if (dir.empty())
+        throw OutputError("--out is empty: name the folder to write to, or leave --out out to "
+                          "write nothing");
     std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
+    const fs::path p(dir);
+    // The folder itself if it exists, else its nearest existing ancestor (where it is created).
+    fs::path at = p;
+    while (!fs::exists(at, ec)) {
+        const fs::path up = at.parent_path();
+        if (up.empty() || up == at) {
+            at = up.empty() ? fs::path(".") : up;
+            break;
+        }
+        at = up;
+    }
+    if (!fs::is_directory(at, ec)) {
+        if (at == p)
+            throw OutputError("--out " + quoted(dir) + " is an existing file, not a folder");
+        throw OutputError("--out " + quoted(dir) + " cannot be created: " + quoted(at.string()) +
+                          " is a file, not a folder");
+    }
+    std::string probe;
+    const int fd = create_temp_beside((at / "probe").string(), probe);
+    if (fd < 0)
+        throw OutputError("--out " + quoted(dir) + " is not writable: cannot create a file in " +
+                          quoted(at.string()) + ": " + std::strerror(errno));
+    ::close(fd);
+    ::unlink(probe.c_str());
+}
+
+std::vector<std::string> owned_output_names() {
+    std::vector<std::string> names = {
+        "summary.json",    "trajectory.xyz", "last_good.xyz",    "spectrum.csv",      "spectra.csv",
+        "sweep.csv",       "fourier_on.csv", "fourier_off.csv",  "switch.csv",        "vacf.csv",
+        "convergence.csv", "spectrum.png",   "spectra.png",      "dpdr.png",          "fourier.png",
+        "sweep.png",       "vacf.png",       "gain_sweep.png",   "gain_curves.png",   "switch.png",
+        "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png"};
+    // Each paper figure draws NAME.png (grains figure NAME).
+    std::error_code ec;
+    const fs::path paper = fs::path(GRAINS_SOURCE_DIR) / "scenes" / "paper";
+    for (fs::directory_iterator it(paper, ec), end; !ec && it != end; it.increment(ec))
+        if (it->path().extension() == ".toml")
+            names.push_back(it->path().stem().string() + ".png");
+    std::sort(names.begin(), names.end());
+    names.erase(std::unique(names.begin(), names.end()), names.end());
+    return names;
+}
+
+void open_out_dir(const std::string& dir) {
+    check_out_dir(dir);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
     if (ec)
-        throw std::runtime_error("cannot create output folder " + dir + ": " + ec.message());
+        throw OutputError("cannot create output folder " + quoted(dir) + ": " + ec.message());
+    std::vector<fs::path> stale;
+    for (const std::string& n : owned_output_names())
+        stale.push_back(fs::path(dir) / n);
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+        if (it->path().filename().string().rfind(temp_prefix, 0) == 0)
+            stale.push_back(it->path());
+    for (const fs::path& f : stale) {
+        const fs::file_status st = fs::symlink_status(f, ec);
+        if (fs::exists(st) && !fs::is_directory(st) && !fs::remove(f, ec))
+            throw OutputError("cannot remove the stale " + f.string() + ": " + ec.message());
+    }
 }
 
-void write_json(const std::string& path, const nlohmann::json& j) {
-    std::ofstream out(path);
-    if (!out)
-        throw std::runtime_error("cannot write " + path);
-    out << std::setw(2) << j << "\n";
+std::string xyz_pbc(const Box& box) {
+    return std::string(box.periodic_x ? "T" : "F") + (box.periodic_y ? " T" : " F") + " F";
 }
 
-XyzWriter::XyzWriter(const std::string& path) : out_(path) {
-    if (!out_)
-        throw std::runtime_error("cannot write " + path);
-    out_.precision(17);
-}
+XyzWriter::XyzWriter(const std::string& path) : file_(path) {}
 
 void XyzWriter::write(const State& st, double time, double mass_split) {
-    out_ << st.size() << "\n";
-    out_ << "Lattice=\"" << st.box.Lx << " 0 0 0 " << st.box.Ly << " 0 0 0 1\" "
-         << "Properties=species:S:1:pos:R:3:radius:R:1:mass:R:1 Time=" << time << " pbc=\"T "
-         << (st.box.periodic_y ? "T" : "F") << " F\"\n";
+    std::ostringstream out;
+    out.precision(17);
+    out << st.size() << "\n";
+    out << "Lattice=\"" << st.box.Lx << " 0 0 0 " << st.box.Ly << " 0 0 0 1\" "
+        << "Properties=species:S:1:pos:R:3:radius:R:1:mass:R:1 Time=" << time << " pbc=\""
+        << xyz_pbc(st.box) << "\"\n";
     for (std::size_t i = 0; i < st.size(); ++i) {
         const double m = 1.0 / st.inv_mass[i];
-        out_ << (m > mass_split ? "L" : "S") << " " << st.box.wrap_x(st.xr[i] + st.ux[i]) << " "
-             << st.box.wrap_y(st.yr[i] + st.uy[i]) << " 0 " << 0.5 * st.diameter[i] << " " << m
-             << "\n";
+        out << (m > mass_split ? "L" : "S") << " " << st.box.wrap_x(st.xr[i] + st.ux[i]) << " "
+            << st.box.wrap_y(st.yr[i] + st.uy[i]) << " 0 " << 0.5 * st.diameter[i] << " " << m
+            << "\n";
     }
+    file_.write(out.str());
     ++frames_;
 }
 
@@ -125,6 +305,11 @@ void Progress::finish() {
     last_decile_ = -1;
     update(total_);
     if (tty_)
+        std::fprintf(stderr, "\n");
+}
+
+void Progress::abandon() {
+    if (enabled_ && total_ > 0.0 && tty_)
         std::fprintf(stderr, "\n");
 }
 

@@ -408,8 +408,9 @@ TEST(Input, MemoryAndSweepSizesAreBoundedUpFront) {
 
 // Class 15: exit codes are distinct and documented.
 TEST(Input, ExitCodesAreDistinctAndDocumented) {
-    const std::set<int> codes = {kExitOk, kExitRuntime, kExitScene, kExitNonFinite, kExitUsage};
-    EXPECT_EQ(codes.size(), 5u);
+    const std::set<int> codes = {kExitOk,        kExitRuntime, kExitScene,
+                                 kExitNonFinite, kExitOutput,  kExitUsage};
+    EXPECT_EQ(codes.size(), 6u);
     std::ifstream in(std::string(GRAINS_SOURCE_DIR) + "/README.md");
     std::stringstream ss;
     ss << in.rdbuf();

@@ -1,0 +1,550 @@
+// Output files and folders (issue 11, "Files: all or nothing" and "Security"): hostile paths never
+// reach a shell, a full disk is an error with no partial file, --out is checked before any work,
+// a reused folder keeps no stale outputs, an interrupted run leaves whole frames and a summary.
+// The CLI cases run the built grains binary as a child (fork + execv, no shell).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <poll.h>
+#include <sstream>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "output.hpp"
+
+using namespace grains;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ChildResult {
+    int status = 0; // as from waitpid
+    std::string out, err;
+    bool timed_out = false;
+    int exit_code() const { return WIFEXITED(status) ? WEXITSTATUS(status) : -1; }
+};
+
+struct ChildOptions {
+    fs::path cwd;                      // empty: the test's own
+    long file_size_limit = -1;         // RLIMIT_FSIZE in bytes (SIGXFSZ ignored: EFBIG)
+    int signal = 0;                    // sent once signal_when() turns true
+    std::function<bool()> signal_when; // polled every 10 ms
+    double timeout_seconds = 30.0;     // then SIGKILL, and timed_out is set
+};
+
+ChildResult run_program(const std::vector<std::string>& args, const ChildOptions& opt = {}) {
+    int out_pipe[2], err_pipe[2];
+    if (::pipe(out_pipe) != 0 || ::pipe(err_pipe) != 0)
+        throw std::runtime_error("pipe failed");
+    std::vector<std::string> a = args;
+    std::vector<char*> argv;
+    for (std::string& s : a)
+        argv.push_back(s.data());
+    argv.push_back(nullptr);
+    const std::string cwd = opt.cwd.string();
+    const pid_t pid = ::fork();
+    if (pid == 0) { // only async-signal-safe calls until exec
+        ::dup2(out_pipe[1], 1);
+        ::dup2(err_pipe[1], 2);
+        ::close(out_pipe[0]);
+        ::close(err_pipe[0]);
+        if (!cwd.empty() && ::chdir(cwd.c_str()) != 0)
+            ::_exit(126);
+        if (opt.file_size_limit >= 0) {
+            const rlimit r{static_cast<rlim_t>(opt.file_size_limit),
+                           static_cast<rlim_t>(opt.file_size_limit)};
+            ::setrlimit(RLIMIT_FSIZE, &r);
+            ::signal(SIGXFSZ, SIG_IGN); // kept across exec: writes fail with EFBIG
+        }
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    ::close(out_pipe[1]);
+    ::close(err_pipe[1]);
+    ChildResult r;
+    const auto t0 = std::chrono::steady_clock::now();
+    bool sent = false;
+    pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
+    int open_fds = 2;
+    while (open_fds > 0) {
+        const double el =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (el > opt.timeout_seconds && !r.timed_out) {
+            ::kill(pid, SIGKILL);
+            r.timed_out = true;
+        }
+        if (opt.signal && !sent && opt.signal_when && opt.signal_when()) {
+            ::kill(pid, opt.signal);
+            sent = true;
+        }
+        if (::poll(fds, 2, 10) < 0 && errno != EINTR)
+            break;
+        for (int k = 0; k < 2; ++k) {
+            if (fds[k].fd < 0 || !(fds[k].revents & (POLLIN | POLLHUP)))
+                continue;
+            char buf[4096];
+            const ssize_t n = ::read(fds[k].fd, buf, sizeof buf);
+            if (n > 0) {
+                (k == 0 ? r.out : r.err).append(buf, static_cast<std::size_t>(n));
+            } else {
+                ::close(fds[k].fd);
+                fds[k].fd = -1;
+                --open_fds;
+            }
+        }
+    }
+    ::waitpid(pid, &r.status, 0);
+    return r;
+}
+
+ChildOptions in_dir(const fs::path& cwd, double timeout_seconds = 30.0) {
+    ChildOptions o;
+    o.cwd = cwd;
+    o.timeout_seconds = timeout_seconds;
+    return o;
+}
+
+ChildOptions file_size_limit(long bytes) {
+    ChildOptions o;
+    o.file_size_limit = bytes;
+    return o;
+}
+
+ChildOptions signal_when(int sig, std::function<bool()> when) {
+    ChildOptions o;
+    o.signal = sig;
+    o.signal_when = std::move(when);
+    return o;
+}
+
+// GRAINS_TEST_BINARY=/path/to/grains runs these cases against another build (an older one, to
+// see them fail); the default is the binary built beside these tests.
+ChildResult run_grains(std::vector<std::string> args, const ChildOptions& opt = {}) {
+    const char* other = std::getenv("GRAINS_TEST_BINARY");
+    args.insert(args.begin(), other && *other ? other : GRAINS_BINARY);
+    return run_program(args, opt);
+}
+
+// A fresh, empty folder for one test (the pid keeps concurrent ctest runs apart).
+fs::path fresh_dir(const std::string& name) {
+    const fs::path d =
+        fs::temp_directory_path() / ("grains_files_" + std::to_string(::getpid()) + "_" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+std::string read_all(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+// Names in `dir` that are temporaries (a partial file under any name is a failure).
+std::vector<std::string> temporaries_in(const fs::path& dir) {
+    std::vector<std::string> t;
+    if (fs::is_directory(dir))
+        for (const auto& e : fs::directory_iterator(dir))
+            if (e.path().filename().string().rfind(".grains-tmp-", 0) == 0)
+                t.push_back(e.path().filename().string());
+    return t;
+}
+
+bool has_matplotlib() {
+    if (!fs::exists("/usr/bin/python3"))
+        return false;
+    const ChildResult r = run_program({"/usr/bin/python3", "-c", "import matplotlib"});
+    return r.exit_code() == 0;
+}
+
+bool any_file_named(const fs::path& root, const std::string& name) {
+    std::error_code ec;
+    if (fs::exists(root / name))
+        return true;
+    for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec))
+        if (it->path().filename() == name)
+            return true;
+    return false;
+}
+
+} // namespace
+
+// --- Security: the plot script gets the folder as one argument, never through a shell --------
+
+TEST(Files, HostileOutputPathNeverReachesAShell) {
+    const fs::path root = fresh_dir("shell");
+    const fs::path cwd = root / "cwd";
+    fs::create_directories(cwd);
+    const fs::path out = root / "it's a \"dir\" $(touch pwned) `touch pwned`;touch pwned\nline2";
+    const ChildResult r = run_grains({"spectrum", "--out", out.string()}, in_dir(cwd));
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_FALSE(any_file_named(root, "pwned")) << "a path reached a shell";
+    EXPECT_FALSE(fs::exists(fs::current_path() / "pwned"));
+    EXPECT_TRUE(fs::exists(out / "spectrum.csv"));
+    EXPECT_TRUE(fs::exists(out / "summary.json"));
+    if (has_matplotlib()) {
+        EXPECT_TRUE(fs::exists(out / "spectrum.png")) << r.err;
+        EXPECT_EQ(r.err.find("no figure drawn"), std::string::npos) << r.err;
+    } else {
+        EXPECT_NE(r.err.find("warning: no figure drawn"), std::string::npos) << r.err;
+    }
+    EXPECT_TRUE(temporaries_in(out).empty());
+    fs::remove_all(root);
+}
+
+// --- A full disk: an error naming the file, and no partial file under any final name ---------
+
+TEST(Files, FullDiskAtSummaryIsAnErrorAndLeavesNoPartialFile) {
+    const fs::path out = fresh_dir("full_summary") / "out";
+    // spectrum.csv (about 1.3 kB) fits under the limit, summary.json (about 3.4 kB) does not.
+    const ChildResult r = run_grains({"spectrum", "--out", out.string()}, file_size_limit(2000));
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("grains: error: cannot write " + (out / "summary.json").string()),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+    EXPECT_FALSE(fs::exists(out / "spectrum.png"));
+    EXPECT_TRUE(temporaries_in(out).empty());
+    // What did land is whole: header + 2N = 60 modes.
+    const std::string csv = read_all(out / "spectrum.csv");
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 61);
+    fs::remove_all(out.parent_path());
+}
+
+TEST(Files, FullDiskAtFirstCsvLeavesNothing) {
+    const fs::path out = fresh_dir("full_csv") / "out";
+    const ChildResult r = run_grains({"spectrum", "--out", out.string()}, file_size_limit(100));
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("cannot write " + (out / "spectrum.csv").string()), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(out / "spectrum.csv"));
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+    EXPECT_TRUE(temporaries_in(out).empty());
+    fs::remove_all(out.parent_path());
+}
+
+TEST(Files, FullDiskDuringTrajectoryStopsTheRunWithNoPartialTrajectory) {
+    const fs::path out = fresh_dir("full_xyz") / "out";
+    // 512 frames of about 2.5 kB each; the limit is hit part-way through the run.
+    const ChildResult r = run_grains({"run", "--set", "run.periods=20", "--set",
+                                      "run.trajectory_every=10", "--out", out.string()},
+                                     file_size_limit(100000));
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("cannot write " + (out / "trajectory.xyz").string()), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(out / "trajectory.xyz"));
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+    EXPECT_TRUE(temporaries_in(out).empty());
+    fs::remove_all(out.parent_path());
+}
+
+TEST(Files, AtomicFileAppearsOnlyWhenCommitted) {
+    const fs::path d = fresh_dir("atomic");
+    {
+        AtomicFile f((d / "a.txt").string());
+        f.write("half");
+        EXPECT_FALSE(fs::exists(d / "a.txt"));
+    } // destroyed uncommitted: as if never written
+    EXPECT_FALSE(fs::exists(d / "a.txt"));
+    EXPECT_TRUE(temporaries_in(d).empty());
+    {
+        AtomicFile f((d / "a.txt").string());
+        f.write("whole\n");
+        f.commit();
+    }
+    EXPECT_EQ(read_all(d / "a.txt"), "whole\n");
+    try {
+        AtomicFile f((d / "missing" / "b.txt").string());
+        ADD_FAILURE() << "a file in a missing folder was opened";
+    } catch (const OutputError& e) {
+        EXPECT_NE(std::string(e.what()).find((d / "missing" / "b.txt").string()), std::string::npos)
+            << e.what();
+    }
+    fs::remove_all(d);
+}
+
+// --- --out is checked before any work, by every command --------------------------------------
+
+namespace {
+
+struct BadOut {
+    const char* name;
+    std::vector<std::string> command;
+};
+
+// A place the test's user cannot create anything in, or "" when there is none to be had.
+std::string unwritable_folder(const fs::path& scratch) {
+    if (::geteuid() == 0) {
+        // root passes permission bits; sysfs refuses new files even to root.
+        const std::string probe = "/sys/grains_probe_file";
+        const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+        if (fd >= 0) {
+            ::close(fd);
+            ::unlink(probe.c_str());
+            return "";
+        }
+        return "/sys/grains_unwritable/out";
+    }
+    const fs::path ro = scratch / "read_only";
+    fs::create_directories(ro);
+    fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+    return (ro / "out").string();
+}
+
+void PrintTo(const BadOut& c, std::ostream* os) {
+    *os << c.name;
+}
+
+class OutFolder : public ::testing::TestWithParam<BadOut> {};
+
+} // namespace
+
+TEST_P(OutFolder, RefusedUpFrontWithOneMessageNamingThePath) {
+    const BadOut c = GetParam();
+    const fs::path scratch = fresh_dir(std::string("outcheck_") + c.name);
+    const fs::path file = scratch / "a_file";
+    std::ofstream(file) << "keep me\n";
+    const std::string unwritable = unwritable_folder(scratch);
+    std::vector<std::pair<std::string, std::string>> outs = {
+        {file.string(), file.string()}, {(file / "sub").string(), file.string()}, {"", "--out"}};
+    if (!unwritable.empty())
+        outs.push_back({unwritable, unwritable});
+    for (const auto& [out, named] : outs) {
+        std::vector<std::string> args = c.command;
+        args.insert(args.end(), {"--out", out, "--threads", "1"});
+        const auto t0 = std::chrono::steady_clock::now();
+        const ChildResult r = run_grains(args, in_dir(scratch, 20.0));
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        EXPECT_EQ(r.exit_code(), 4) << c.name << " --out '" << out << "': " << r.err;
+        EXPECT_EQ(r.err.rfind("grains: error: ", 0), 0u) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+        EXPECT_NE(r.err.find(named), std::string::npos) << r.err;
+        EXPECT_TRUE(r.out.empty()) << "work was done before the check: " << r.out;
+        EXPECT_LT(s, 2.0) << c.name << " ran before checking --out";
+    }
+    EXPECT_EQ(read_all(file), "keep me\n");
+    EXPECT_FALSE(fs::exists(scratch / "out")) << "the default figure folder was created";
+    fs::permissions(scratch, fs::perms::all, fs::perm_options::add);
+    for (const auto& e : fs::recursive_directory_iterator(scratch))
+        if (e.is_directory())
+            fs::permissions(e.path(), fs::perms::owner_all, fs::perm_options::add);
+    fs::remove_all(scratch);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryCommand, OutFolder,
+    ::testing::Values(BadOut{"info", {"info"}}, BadOut{"run", {"run"}}, BadOut{"gain", {"gain"}},
+                      BadOut{"switch", {"switch"}}, BadOut{"spectrum", {"spectrum"}},
+                      BadOut{"sweep", {"sweep", "--over", "masses.ratio", "--values", "5,10"}},
+                      BadOut{"vacf", {"vacf", "--set", "vacf.k0_per_n=[1e-6]"}},
+                      BadOut{"convergence", {"convergence"}},
+                      BadOut{"figure", {"figure", "BandGap"}}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+// --- A reused folder keeps no stale outputs ------------------------------------------------
+
+TEST(Files, ReusedFolderKeepsNoStaleOutputs) {
+    const fs::path out = fresh_dir("stale");
+    for (const char* stale : {"fourier_off.csv", "trajectory.xyz", "spectrum.png", "sweep.csv",
+                              "BandGap.png", ".grains-tmp-1-0-summary.json"})
+        std::ofstream(out / stale) << "old\n";
+    std::ofstream(out / "notes.txt") << "the user's own\n";
+    fs::create_directories(out / "curve0");
+    std::ofstream(out / "curve0" / "summary.json") << "{}\n";
+
+    ChildResult r = run_grains({"info", "--out", out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    for (const char* stale : {"fourier_off.csv", "trajectory.xyz", "spectrum.png", "sweep.csv",
+                              "BandGap.png", ".grains-tmp-1-0-summary.json"})
+        EXPECT_FALSE(fs::exists(out / stale)) << stale << " survived beside the new summary";
+    EXPECT_TRUE(fs::exists(out / "summary.json"));
+    EXPECT_EQ(read_all(out / "notes.txt"), "the user's own\n") << "only grains' names go";
+    EXPECT_TRUE(fs::exists(out / "curve0" / "summary.json")) << "folders are left alone";
+
+    // A run with a trajectory, then one without: the old trajectory does not survive.
+    r = run_grains({"run", "--set", "run.periods=2", "--set", "run.trajectory_every=64", "--out",
+                    out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    ASSERT_TRUE(fs::exists(out / "trajectory.xyz"));
+    r = run_grains({"run", "--set", "run.periods=2", "--out", out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_FALSE(fs::exists(out / "trajectory.xyz"));
+    std::ifstream in(out / "summary.json");
+    EXPECT_EQ(nlohmann::json::parse(in)["run"]["trajectory_frames"], 0);
+    fs::remove_all(out);
+}
+
+// --- An interrupted run: whole frames and a summary marked interrupted -----------------------
+
+namespace {
+
+struct XyzFrames {
+    long frames = 0;
+    bool whole = true;
+    std::string problem, pbc;
+};
+
+// Reads an extended-XYZ file frame by frame; any cut or malformed frame is a problem.
+XyzFrames parse_xyz(const fs::path& p) {
+    XyzFrames x;
+    std::ifstream in(p);
+    std::string line;
+    while (std::getline(in, line)) {
+        std::size_t used = 0;
+        long n = 0;
+        try {
+            n = std::stol(line, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used == 0 || used != line.size() || n <= 0) {
+            x.whole = false;
+            x.problem = "frame " + std::to_string(x.frames) + ": bad count line '" + line + "'";
+            return x;
+        }
+        std::string header;
+        if (!std::getline(in, header) || header.find("Lattice=") == std::string::npos) {
+            x.whole = false;
+            x.problem = "frame " + std::to_string(x.frames) + ": header cut";
+            return x;
+        }
+        const std::size_t at = header.find("pbc=\"");
+        x.pbc = at == std::string::npos ? "" : header.substr(at + 5, 5);
+        for (long i = 0; i < n; ++i) {
+            std::istringstream row;
+            std::string s;
+            double v[5];
+            if (!std::getline(in, line)) {
+                x.whole = false;
+                x.problem =
+                    "frame " + std::to_string(x.frames) + ": cut after row " + std::to_string(i);
+                return x;
+            }
+            row.str(line);
+            row >> s >> v[0] >> v[1] >> v[2] >> v[3] >> v[4];
+            std::string rest;
+            if (!row || (s != "S" && s != "L") || (row >> rest)) {
+                x.whole = false;
+                x.problem = "frame " + std::to_string(x.frames) + ": bad row '" + line + "'";
+                return x;
+            }
+        }
+        ++x.frames;
+    }
+    if (!in.eof()) {
+        x.whole = false;
+        x.problem = "read error";
+    }
+    return x;
+}
+
+bool trajectory_is_streaming(const fs::path& out) {
+    std::error_code ec;
+    for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string n = it->path().filename().string();
+        if (n.find("trajectory.xyz") != std::string::npos && fs::file_size(it->path(), ec) > 0)
+            return true;
+    }
+    return false;
+}
+
+} // namespace
+
+TEST(Files, InterruptedRunLeavesWholeFramesAndAMarkedSummary) {
+    for (const int sig : {SIGINT, SIGTERM}) {
+        const fs::path out = fresh_dir("interrupt_" + std::to_string(sig));
+        // About 14 s uninterrupted; the signal comes once the trajectory is being streamed.
+        const ChildResult r =
+            run_grains({"run", "--set", "run.periods=2e4", "--set", "run.trajectory_every=50",
+                        "--out", out.string()},
+                       signal_when(sig, [&] { return trajectory_is_streaming(out); }));
+        ASSERT_FALSE(r.timed_out);
+        ASSERT_TRUE(WIFSIGNALED(r.status) && WTERMSIG(r.status) == sig)
+            << "ends by the signal it got (shell status " << 128 + sig << "); status " << r.status
+            << "; " << r.err;
+        EXPECT_NE(r.err.find("interrupted by " + std::string(sig == SIGINT ? "SIGINT" : "SIGTERM")),
+                  std::string::npos)
+            << r.err;
+        ASSERT_TRUE(fs::exists(out / "summary.json")) << r.err;
+        std::ifstream in(out / "summary.json");
+        const nlohmann::json j = nlohmann::json::parse(in);
+        EXPECT_EQ(j["interrupted"], true);
+        EXPECT_EQ(j["interrupted_by"], sig == SIGINT ? "SIGINT" : "SIGTERM");
+        EXPECT_LT(j["run"]["steps"].get<long>(), j["run"]["steps_planned"].get<long>());
+        const XyzFrames x = parse_xyz(out / "trajectory.xyz");
+        EXPECT_TRUE(x.whole) << x.problem;
+        EXPECT_GT(x.frames, 0);
+        EXPECT_EQ(x.frames, j["run"]["trajectory_frames"].get<long>());
+        EXPECT_TRUE(temporaries_in(out).empty());
+        fs::remove_all(out);
+    }
+}
+
+TEST(Files, UninterruptedRunIsMarkedNotInterrupted) {
+    const fs::path out = fresh_dir("not_interrupted");
+    const ChildResult r = run_grains({"run", "--set", "run.periods=2", "--out", out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    std::ifstream in(out / "summary.json");
+    EXPECT_EQ(nlohmann::json::parse(in)["interrupted"], false);
+    fs::remove_all(out);
+}
+
+// --- Extended XYZ: pbc follows the box ------------------------------------------------------
+
+TEST(Files, XyzPbcIsTheBoxPeriodicity) {
+    const fs::path d = fresh_dir("pbc");
+    Snapshot s;
+    s.x = {0.5, 1.5};
+    s.y = {0.5, 0.5};
+    s.diameter = {1.0, 1.0};
+    s.mass = {1.0, 2.0};
+    s.box.Lx = 2.0;
+    s.box.Ly = 2.0;
+    const struct {
+        bool px, py;
+        const char* pbc;
+    } cases[] = {{true, false, "T F F"},
+                 {true, true, "T T F"},
+                 {false, false, "F F F"},
+                 {false, true, "F T F"}};
+    for (const auto& c : cases) {
+        s.box.periodic_x = c.px;
+        s.box.periodic_y = c.py;
+        const fs::path p = d / "t.xyz";
+        XyzWriter w(p.string());
+        w.write(State::from_snapshot(s), 0.0, 1.5);
+        w.commit();
+        const XyzFrames x = parse_xyz(p);
+        EXPECT_TRUE(x.whole) << x.problem;
+        EXPECT_EQ(x.pbc, c.pbc);
+    }
+
+    // And through grains run: walls in y, then a fully periodic cell.
+    const std::vector<std::string> base = {"run", "--set", "run.periods=1", "--set",
+                                           "run.trajectory_every=64"};
+    std::vector<std::string> walls = base, periodic = base;
+    walls.insert(walls.end(), {"--out", (d / "walls").string()});
+    periodic.insert(periodic.end(), {"--set", "lattice.boundary=periodic", "--set", "lattice.ny=6",
+                                     "--out", (d / "periodic").string()});
+    ChildResult r = run_grains(walls);
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_EQ(parse_xyz(d / "walls" / "trajectory.xyz").pbc, "T F F");
+    r = run_grains(periodic);
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_EQ(parse_xyz(d / "periodic" / "trajectory.xyz").pbc, "T T F");
+    fs::remove_all(d);
+}
