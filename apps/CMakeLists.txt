@@ -4,10 +4,9 @@ configure_file(scene_device.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/scene_device.hpp 
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/device.toml)
 
 add_library(grains_app STATIC scene.cpp output.cpp device_setup.cpp measure_spectrum.cpp measure_vacf.cpp measure_gain.cpp
-  sweep.cpp)
+  sweep.cpp data_dir.cpp)
 target_include_directories(grains_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
-target_compile_definitions(grains_app PUBLIC GRAINS_VERSION="${PROJECT_VERSION}"
-                           GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(grains_app PUBLIC GRAINS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(grains_app PUBLIC grains_engine grains_analysis tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json PRIVATE grains_warnings)
 
@@ -16,3 +15,16 @@ add_executable(grains main.cpp cmd_info.cpp cmd_run.cpp cmd_spectrum.cpp cmd_swe
   cmd_convergence.cpp)
 target_link_libraries(grains PRIVATE grains_app CLI11::CLI11 grains_warnings)
 set_target_properties(grains PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# The data grains reads at run time, copied beside the binary at every build (build/share/grains)
+# and installed to P/share/grains: apps/data_dir.cpp finds either, so no source path is baked in.
+add_custom_target(grains_data ALL
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/scenes
+          ${PROJECT_BINARY_DIR}/share/grains/scenes
+  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/scripts/plot.py
+          ${PROJECT_BINARY_DIR}/share/grains/scripts/plot.py
+  COMMENT "Copying scenes and the plot script to share/grains")
+add_dependencies(grains grains_data)
+install(TARGETS grains RUNTIME DESTINATION bin)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenes/ DESTINATION share/grains/scenes)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot.py DESTINATION share/grains/scripts)

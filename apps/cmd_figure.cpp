@@ -10,6 +10,7 @@
 #include <tbb/task_arena.h>
 
 #include "commands.hpp"
+#include "data_dir.hpp"
 #include "measure.hpp"
 #include "output.hpp"
 
@@ -81,7 +82,7 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
 
 int cmd_figure(const CommonOptions& o0, const std::string& name) {
     CommonOptions o = o0;
-    const std::filesystem::path dir = std::filesystem::path(GRAINS_SOURCE_DIR) / "scenes" / "paper";
+    const std::filesystem::path dir = data_dir() / "scenes" / "paper";
     o.scene = (dir / (name + ".toml")).string();
     if (!std::filesystem::exists(o.scene)) {
         std::vector<std::string> names;

@@ -12,6 +12,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "data_dir.hpp"
+
 extern char** environ;
 
 namespace grains {
@@ -149,7 +151,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }
 
 void plot(const std::string& kind, const std::string& dir) {
-    const std::string script = std::string(GRAINS_SOURCE_DIR) + "/scripts/plot.py";
+    const std::string script = (data_dir() / "scripts" / "plot.py").string();
     // Debian's interpreter carries Debian's matplotlib (scripts/setup installs it); a python3
     // earlier on PATH (pyenv, venv) may not.
     const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
@@ -225,7 +227,12 @@ std::vector<std::string> owned_output_names() {
         "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png"};
     // Each paper figure draws NAME.png (grains figure NAME).
     std::error_code ec;
-    const fs::path paper = fs::path(GRAINS_SOURCE_DIR) / "scenes" / "paper";
+    fs::path paper;
+    try {
+        paper = data_dir() / "scenes" / "paper";
+    } catch (const std::runtime_error&) {
+        return names; // no paper scenes installed: no NAME.png to clean
+    }
     for (fs::directory_iterator it(paper, ec), end; !ec && it != end; it.increment(ec))
         if (it->path().extension() == ".toml")
             names.push_back(it->path().stem().string() + ".png");

@@ -3,7 +3,8 @@ add_executable(grains_tests
   test_spectrum.cpp test_vacf.cpp test_gain.cpp test_pressure.cpp
   test_error_bars.cpp test_stability_threads.cpp test_cli_end_to_end.cpp test_files.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
-target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:grains>")
+target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:grains>"
+                           GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(grains_tests grains)
 include(GoogleTest)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60)
@@ -12,3 +13,7 @@ gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Layering.IncludesPointOneWay
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py ${CMAKE_SOURCE_DIR})
+
+# cmake --install gives a grains that runs from any directory without the source tree.
+add_test(NAME Install.RunsFromAnywhere
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_install.sh ${CMAKE_BINARY_DIR})
