@@ -13,6 +13,7 @@
 
 #include "checks.hpp"
 #include "commands.hpp"
+#include "data_dir.hpp"
 #include "measure.hpp"
 #include "output.hpp"
 
@@ -112,7 +113,7 @@ void run_parts(const std::string& name, const std::vector<std::string>& parts,
 
 int cmd_figure(const CommonOptions& o0, const std::string& name) {
     CommonOptions o = o0;
-    const std::filesystem::path dir = std::filesystem::path(GRAINS_SOURCE_DIR) / "scenes" / "paper";
+    const std::filesystem::path dir = data_dir() / "scenes" / "paper";
     o.scene = (dir / (name + ".toml")).string();
     if (!std::filesystem::exists(o.scene)) {
         std::vector<std::string> names;
