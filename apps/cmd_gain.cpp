@@ -20,7 +20,9 @@ void print_gain_row(const char* label, const nlohmann::json& g) {
                 g["error_estimate"].get<double>(), g["F1_amplitude"].get<double>(),
                 g["F3_amplitude"].get<double>(), g["wall_seconds"].get<double>(),
                 g["gain_linear"].get<double>(), g["a0_break_linear"].get<double>(),
-                g.value("contacts_changed", false) ? "; contacts changed" : "");
+                g.value("contacts_changed", false)
+                    ? "; contacts changed: time-step error not bounded"
+                    : "");
 }
 
 int cmd_gain(const CommonOptions& o, const std::string& method) {

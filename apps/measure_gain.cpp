@@ -31,11 +31,6 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     LinearResponseSetup lrs{ports.input, ports.output, sc.drive.hold_y, sc.dynamics.damping};
     const LinearResponse lr = linear_response(relaxed, sc.law, lrs, {w0});
     const LinearResponsePoint& lp = lr.points.front();
-    // The integrator's own steady state (velocity Verlet's frequency shift ~ omega^2 dt^2 / 24
-    // and its damping factors), from one more solve: the time step's share of the MD error.
-    LinearResponseSetup lrs_dt = lrs;
-    lrs_dt.dt = sim.dt();
-    const double gain_discrete = linear_response(relaxed, sc.law, lrs_dt, {w0}).points[0].gain;
     j["a0_break_linear"] = lp.a0_break;
     j["linear_valid"] = sc.drive.amplitude < lp.a0_break;
     j["gain_linear"] = lp.gain;
@@ -48,6 +43,11 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
         j["wall_seconds"] = lr.wall_seconds;
         return j;
     }
+    // The integrator's own steady state (velocity Verlet's frequency shift ~ omega^2 dt^2 / 24
+    // and its damping factors), from one more solve: the time step's share of the MD error.
+    LinearResponseSetup lrs_dt = lrs;
+    lrs_dt.dt = sim.dt();
+    const double gain_discrete = linear_response(relaxed, sc.law, lrs_dt, {w0}).points[0].gain;
     sim.set_damping(sc.dynamics.damping);
     sim.use_fixed_network(sc.gain.fixed_network);
     const double dt = sim.dt();
@@ -159,7 +159,14 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     j["dt"] = dt;
     j["steps_per_period"] = steps_per_period;
     j["fixed_network_fallback_step"] = sim.fixed_network_fallback_step();
-    j["contacts_changed"] = sim.fixed_network_fallback_step() >= 0 && contact_changes > 0;
+    const bool changed = sim.fixed_network_fallback_step() >= 0 && contact_changes > 0;
+    j["contacts_changed"] = changed;
+    // The time-step part comes from the linearised model: it bounds nothing once contacts change.
+    j["error_parts"]["time_step_bounded"] = !changed && sc.drive.amplitude < lp.a0_break;
+    if (changed)
+        j["error_parts"]["how"] = j["error_parts"]["how"].get<std::string>() +
+                                  "; contacts changed: the time-step part is the linear model's "
+                                  "and does not bound the nonlinear run's";
     j["contact_changes_sampled"] = contact_changes;
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

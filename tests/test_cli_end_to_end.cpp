@@ -173,6 +173,31 @@ TEST(CliEndToEnd, SwitchWritesWindowsAndTimes) {
     EXPECT_EQ(first_line(d / "switch.csv"), "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on");
 }
 
+TEST(CliEndToEnd, SwitchReportsAFallback) {
+    // A0 = 3e-7 is 10x above A0* of the state at p = 1e-6 (~3e-8): the fixed network gives way
+    // long before t*, and the report must keep that fallback across the switch's resize. (The
+    // resize itself also makes the network give way again here, so the regression of reading
+    // the fallback after the resize is caught by FixedNetwork.FallbackCountSurvivesInvalidation.)
+    const fs::path d = scratch("switch_cb");
+    ASSERT_EQ(grains({"switch", "--set", "pressure.target=1e-6", "--set", "gain.p_off=1e-4",
+                      "--set", "drive.omega=16", "--set", "drive.amplitude=3e-7", "--set",
+                      "switch.before_periods=40", "--set", "switch.after_periods=20", "--set",
+                      "switch.window_periods=5", "--out", (d / "o").string()},
+                     d / "log"),
+              0)
+        << slurp(d / "log");
+    const nlohmann::json j = read_json(d / "o" / "summary.json");
+    EXPECT_TRUE(j["fixed_network_fell_back_on_to_off"].get<bool>());
+}
+
+TEST(CliEndToEnd, LargeRunSameFilesForOneAndTwoThreads) {
+    // 4800 grains: above the size at which the force loop splits over threads.
+    const fs::path d =
+        run_both("run_large", {"run", "--set", "lattice.nx=80", "--set", "lattice.ny=60", "--set",
+                               "run.periods=1", "--set", "run.trajectory_every=128"});
+    EXPECT_EQ(read_json(d / "summary.json")["n_grains"], 4800);
+}
+
 TEST(CliEndToEnd, SweepWritesOneRowPerPoint) {
     const fs::path d =
         run_both("sweep", {"sweep", "--over", "drive.omega", "--values", "13:15:3", "--measure",

@@ -39,7 +39,9 @@ TEST(ErrorBars, BoundTheActualErrorAcrossWindowsAndTimeSteps) {
         {"gain.periods=100"},
         {"gain.periods=1000"},
         {"gain.periods=3000"},
-        {"gain.periods=1000", "dynamics.steps_per_period=32"},
+        {"gain.periods=10000"},
+        {"gain.periods=1000", "gain.sample_every=8"},
+        {"gain.periods=1000", "dynamics.steps_per_period=80"},
         {"gain.periods=1000", "dynamics.steps_per_period=128"},
         {"gain.periods=1000", "dynamics.steps_per_period=512"}};
     for (const auto& sets : rows) {

@@ -114,7 +114,7 @@ TEST(Gain, LinearResponseMatchesMdOnDevice) {
     EXPECT_FALSE(j["contacts_changed"].get<bool>());
     EXPECT_EQ(j["fixed_network_fallback_step"].get<long>(), -1);
     EXPECT_NEAR(j["gain"].get<double>() / j["gain_linear"].get<double>(), 1.0, 0.01);
-    EXPECT_LT(j["error_estimate"].get<double>(), 0.05 * j["gain"].get<double>());
+    EXPECT_LT(j["error_estimate"].get<double>(), 0.03 * j["gain"].get<double>());
 }
 
 TEST(Gain, IndependentOfAmplitudeInLinearRegime) {

@@ -14,6 +14,7 @@
 #include "linear_response.hpp"
 #include "measure.hpp"
 #include "model/stability.hpp"
+#include "nonfinite.hpp"
 #include "scene.hpp"
 #include "simulation.hpp"
 #include "spectrum.hpp"
@@ -69,6 +70,24 @@ TEST(Stability, RunAtNineTenthsOfTheLimitStaysBoundedAndAboveItIsRefused) {
         sim.advance(20000);
         const double e1 = sim.kinetic_energy() + sim.measure().energy;
         EXPECT_LT(std::abs(e1 - e0), 0.5 * e0) << "energy must stay bounded at 0.9 dt_limit";
+    }
+    // The limit itself is velocity Verlet's 2 / omega_max of the dense spectrum: bounded at 0.9x
+    // of it, exponential growth (or a non-finite stop) at 1.1x.
+    const Snapshot relaxed = p0.sim->state().snapshot();
+    const double w = dense_spectrum(relaxed, LinearSpring{}).omega.back();
+    for (double f : {0.9, 1.1}) {
+        Simulation sim(State::from_snapshot(relaxed), LinearSpring{}, f * 2.0 / w);
+        for (std::size_t i = 0; i < sim.state().size(); ++i)
+            sim.state().vx[i] = 1e-6 * std::sin(2.3 * static_cast<double>(i));
+        const double e0 = sim.kinetic_energy() + sim.measure().energy;
+        bool blew_up = false;
+        try {
+            sim.advance(3000);
+            blew_up = !(sim.kinetic_energy() + sim.measure().energy < 1e3 * e0);
+        } catch (const NonFiniteState&) {
+            blew_up = true;
+        }
+        EXPECT_EQ(blew_up, f > 1.0) << f << " x 2/omega_max";
     }
     const Scene sc =
         parse_scene(builtin_device_scene(), "dev", {"dynamics.dt=" + num(1.1 * limit)});
@@ -183,16 +202,25 @@ TEST(Gain, HeldInputYMatchesLinearResponseWithHeldY) {
 }
 
 TEST(Walls, GrainTouchingBothWalls) {
-    // A cell thinner than the grain: two ghost contacts, forces cancel at the middle, the
-    // pressure is -dE/dA and sigma_yy balances each wall.
+    // A cell thinner than the grain: two ghost contacts. At the middle the wall forces cancel and
+    // sigma_yy Lx equals the force on each wall; off the middle the pressure is still -dE/dA.
     Snapshot s;
     s.box = Box{3.0, 0.8, true, false};
     s.x = {1.5};
-    s.y = {0.35};
+    s.y = {0.4};
     s.diameter = {1.0};
     s.mass = {1.0};
+    const ContactSummary mid = summarize_contacts(s, LinearSpring{});
+    EXPECT_EQ(mid.n_wall_contacts, 2u);
+    EXPECT_NEAR(mid.wall_force_bottom, 0.2, 1e-15);
+    EXPECT_NEAR(mid.wall_force_top, 0.2, 1e-15);
+    EXPECT_NEAR(mid.stress_yy * s.box.Lx, 0.2, 1e-15);
+    Simulation sim0(State::from_snapshot(s), LinearSpring{}, 1e-3);
+    sim0.compute_forces();
+    EXPECT_NEAR(sim0.state().fy[0], 0.0, 1e-15);
+
+    s.y = {0.35};
     const ContactSummary c = summarize_contacts(s, LinearSpring{});
-    EXPECT_EQ(c.n_wall_contacts, 2u);
     EXPECT_NEAR(c.energy, 0.25 * (std::pow(1 - 0.7, 2) + std::pow(1 - 0.9, 2)), 1e-15);
     Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
     sim.compute_forces();
@@ -208,4 +236,23 @@ TEST(Walls, GrainTouchingBothWalls) {
     };
     const double p_fd = -(energy_at(1 + h) - energy_at(1 - h)) / (2 * h) / (2 * s.box.area());
     EXPECT_NEAR(c.pressure / p_fd, 1.0, 1e-7);
+}
+
+TEST(FixedNetwork, MissedContactCheckFindsAContactOutsideTheNetwork) {
+    Snapshot s;
+    s.box = Box{20.0, 20.0, true, true};
+    s.x = {5.0, 6.05};
+    s.y = {5.0, 5.0};
+    s.diameter = {1.0, 1.0};
+    s.mass = {1.0, 1.0};
+    State st = State::from_snapshot(s);
+    VerletList list(0.3);
+    Exec ex;
+    list.build(st, ex);
+    FixedNetwork net;
+    net.build(st, list);
+    EXPECT_EQ(net.pairs(), 0u);
+    EXPECT_EQ(net.find_missed_contact(st).first, -1);
+    st.ux[1] = -0.1; // now overlapping by 0.05
+    EXPECT_EQ(net.find_missed_contact(st), (std::pair<long, long>{0, 1}));
 }
