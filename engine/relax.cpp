@@ -91,14 +91,31 @@ RelaxResult relax_to_pressure(Simulation& sim, const PressureTarget& t, FirePara
         r.rel_tol = rel_tol;
         if (t.on_iteration)
             t.on_iteration(it, delta, r.pressure, fire_steps);
+        if (!r.converged) { // an unrelaxed pressure would steer the bracket wrong: say so
+            std::ostringstream why;
+            if (fire_steps >= t.max_fire_steps)
+                why << "the budget of " << t.max_fire_steps << " FIRE steps is spent after " << it
+                    << " trial sizes";
+            else
+                why << "FIRE did not relax the packing at Delta sigma/sigma = " << delta
+                    << " (largest force " << r.max_force << " after " << fire_steps
+                    << " FIRE steps in all)";
+            not_reached(t, r, why.str().c_str());
+        }
         return Probe{delta, r.pressure};
     };
     auto done = [&](const Probe& p) {
         return r.converged && std::abs(p.pressure / t.pressure - 1.0) < rel_tol;
     };
 
-    // 1. Bracket: lo below the target, hi above it. Delta = 0 is taken as below (grains at or
-    //    short of contact on entry); secant steps through the origin, widened so they overshoot.
+    // Inflation only raises the pressure: a packing already above the target cannot reach it.
+    const double p_entry = sim.pressure(sim.measure(), t.include_walls);
+    if (p_entry > t.pressure * (1.0 + rel_tol)) {
+        r.pressure = p_entry;
+        not_reached(t, r, "the packing is already above it on entry; inflation cannot lower it");
+    }
+    // 1. Bracket: lo below the target, hi above it. Delta = 0 is below (checked above); secant
+    //    steps through the origin, widened so they overshoot.
     Probe lo{0.0, 0.0}, hi{-1.0, 0.0};
     double delta = std::min(guess, delta_max);
     while (hi.delta < 0.0) {

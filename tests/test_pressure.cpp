@@ -141,3 +141,29 @@ TEST(Relax, UnreachablePressureIsRefusedWithTheReason) {
         EXPECT_NE(std::string(e.what()).find("not reached"), std::string::npos) << e.what();
     }
 }
+
+TEST(Relax, TargetBelowTheEntryPressureIsRefusedAtOnce) {
+    Snapshot s = test::device_lattice();
+    for (double& d : s.diameter)
+        d *= 1.05; // already compressed: p ~ 0.07
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+    try {
+        relax_to_pressure(sim, PressureTarget{0.01, true, -1, 1e-6, 60});
+        FAIL() << "inflation cannot lower the pressure";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("already above"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Relax, UnconvergedRelaxationIsReportedAsSuch) {
+    Snapshot s = test::device_lattice();
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+    FireParams f;
+    f.max_steps = 3; // far too few
+    try {
+        relax_to_pressure(sim, PressureTarget{0.1, true, -1, 1e-6, 60}, f);
+        FAIL() << "3 FIRE steps cannot relax the device";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("FIRE did not relax"), std::string::npos) << e.what();
+    }
+}
