@@ -25,6 +25,17 @@ inline Snapshot random_packing(int n, double Lx, double Ly, bool walls, unsigned
     return s;
 }
 
+// One unit grain at (1.5, y) in a 3 x Ly cell, periodic in x, walls at y = 0 and Ly.
+inline Snapshot one_grain_between_walls(double y, double Ly = 3.0) {
+    Snapshot s;
+    s.box = Box{3.0, Ly, true, false};
+    s.x = {1.5};
+    s.y = {y};
+    s.diameter = {1.0};
+    s.mass = {1.0};
+    return s;
+}
+
 inline Snapshot device_lattice(double m_small = 0.01, double ratio = 10.0) {
     LatticeSpec l{6, 5, 1.0, true};
     Snapshot s = hexagonal_lattice(l);

@@ -78,12 +78,7 @@ TEST(Forces, MatchEnergyGradientAcrossPeriodicBoundary) {
 
 TEST(Walls, GhostEnergyAndForceClosedForm) {
     // A grain at distance d from the bottom wall: E = U(2d)/2, F_y = -U'(2d) = eps/s (1 - 2d/s).
-    Snapshot s;
-    s.box = Box{3.0, 3.0, true, false};
-    s.x = {1.5};
-    s.y = {0.4};
-    s.diameter = {1.0};
-    s.mass = {1.0};
+    Snapshot s = test::one_grain_between_walls(0.4);
     const ContactSummary c = summarize_contacts(s, LinearSpring{});
     EXPECT_NEAR(c.energy, 0.5 * 0.5 * (1 - 0.8) * (1 - 0.8), 1e-15);
     Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);

@@ -91,12 +91,7 @@ TEST(Pressure, BidisperseBetweenWallsIsMinusDEdA) {
 
 TEST(Pressure, WallTermIsForceTimesDistance) {
     // One grain, one wall: E = (1/4)(1 - 2d)^2, so -dE/dlambda = d (1 - 2d) = F d (not F 2d).
-    Snapshot s;
-    s.box = Box{3.0, 3.0, true, false};
-    s.x = {1.5};
-    s.y = {0.4};
-    s.diameter = {1.0};
-    s.mass = {1.0};
+    Snapshot s = test::one_grain_between_walls(0.4);
     const ContactSummary c = summarize_contacts(s, LinearSpring{});
     EXPECT_NEAR(c.pressure, 0.4 * (1 - 0.8) / (2 * 9.0), 1e-15);
     EXPECT_NEAR(c.wall_force_bottom, 0.2, 1e-15);

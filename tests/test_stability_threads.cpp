@@ -204,12 +204,7 @@ TEST(Gain, HeldInputYMatchesLinearResponseWithHeldY) {
 TEST(Walls, GrainTouchingBothWalls) {
     // A cell thinner than the grain: two ghost contacts. At the middle the wall forces cancel and
     // sigma_yy Lx equals the force on each wall; off the middle the pressure is still -dE/dA.
-    Snapshot s;
-    s.box = Box{3.0, 0.8, true, false};
-    s.x = {1.5};
-    s.y = {0.4};
-    s.diameter = {1.0};
-    s.mass = {1.0};
+    Snapshot s = test::one_grain_between_walls(0.4, 0.8);
     const ContactSummary mid = summarize_contacts(s, LinearSpring{});
     EXPECT_EQ(mid.n_wall_contacts, 2u);
     EXPECT_NEAR(mid.wall_force_bottom, 0.2, 1e-15);
