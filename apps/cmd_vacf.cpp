@@ -25,6 +25,7 @@ int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra) {
     nlohmann::json summary = describe(sc, p);
     print_packing(summary);
     const Snapshot relaxed = p.sim->state().snapshot();
+    announce_dense_spectrum(relaxed.size());
     const Spectrum modes = dense_spectrum(relaxed, sc.law, true);
     // Constant-energy MD: the time step from the stability estimate only (no drive).
     const double dt =

@@ -16,6 +16,10 @@ struct SpectrumData {
 
 // Eigenfrequencies of the relaxed packing: dense up to 3000 grains (or as the scene asks),
 // otherwise Spectra around analysis.target_omega. Fills `data` when given.
+// A dense eigensolve has no progress of its own: before a long one, say on stderr how long it
+// will take (O(N^3), timed in bench/README.md) and what is faster.
+void announce_dense_spectrum(std::size_t n_grains);
+
 nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData* data = nullptr);
 
 struct VacfData {

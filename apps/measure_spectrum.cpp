@@ -3,7 +3,21 @@
 #include "partial_spectrum.hpp"
 #include "spectrum.hpp"
 
+#include <cmath>
+#include <cstdio>
+
 namespace grains {
+
+void announce_dense_spectrum(std::size_t n_grains) {
+    // BM_DenseSpectrum: 509 s at 3000 grains, 7.3 s at 1020 (2 cores, AVX-512): N^3.9 here.
+    const double seconds = 509.0 * std::pow(static_cast<double>(n_grains) / 3000.0, 3.9);
+    if (seconds < 5.0)
+        return;
+    std::fprintf(stderr,
+                 "grains: dense eigensolver on %zu modes: about %.0f s here (no progress "
+                 "until it ends); analysis.method = \"partial\" finds band edges faster\n",
+                 2 * n_grains, seconds);
+}
 
 nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData* data) {
     const Snapshot s = p.sim->state().snapshot();
@@ -14,6 +28,7 @@ nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData*
     const double target = sc.analysis.target_omega;
     std::vector<double> omega;
     if (dense) {
+        announce_dense_spectrum(s.size());
         const Spectrum sp = dense_spectrum(s, sc.law);
         omega = sp.omega;
         const BandGaps g = band_gaps(omega, sc.analysis.gap_threshold);

@@ -16,6 +16,7 @@
 
 #include "checks.hpp"
 #include "device_setup.hpp"
+#include "measure.hpp"
 #include "relax.hpp"
 #include "scene.hpp"
 #include "sweep.hpp"
@@ -451,4 +452,15 @@ TEST(Input, ShippedFigureScenesPassTheMeasurementChecks) {
                 EXPECT_NO_THROW(check_measurement(load_scene(path, sets), m)) << path;
             }
     }
+}
+
+TEST(Input, LongDenseSpectrumIsAnnounced) {
+    testing::internal::CaptureStderr();
+    grains::announce_dense_spectrum(3000);
+    const std::string big = testing::internal::GetCapturedStderr();
+    EXPECT_NE(big.find("6000 modes: about 509 s"), std::string::npos) << big;
+    EXPECT_NE(big.find("partial"), std::string::npos) << big;
+    testing::internal::CaptureStderr();
+    grains::announce_dense_spectrum(300);
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << "short solves stay quiet";
 }
