@@ -65,8 +65,14 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
         }
         res[i]["label"] = base.figure.labels[i];
         if (res[i].contains("error")) {
-            failed += (failed.empty() ? "" : ", ") + base.figure.labels[i];
-            std::printf("%-28s refused: %s\n", base.figure.labels[i].c_str(),
+            const auto& ok = base.figure.expect_refused;
+            const bool expected =
+                std::find(ok.begin(), ok.end(), base.figure.labels[i]) != ok.end();
+            res[i]["refusal_expected"] = expected;
+            if (!expected)
+                failed += (failed.empty() ? "" : ", ") + base.figure.labels[i];
+            std::printf("%-28s refused%s: %s\n", base.figure.labels[i].c_str(),
+                        expected ? " (as documented)" : "",
                         res[i]["error"].get<std::string>().c_str());
         } else {
             for (std::size_t k = 0; k < data[i].omega.size(); ++k)

@@ -1,5 +1,6 @@
 #include "scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -469,6 +470,11 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.figure.plot =
         rd.string("figure.plot", "", {"", "gain_curves", "gain_ratio", "gain_ratio_pon"});
     sc.figure.p_on = rd.numbers("figure.p_on");
+    sc.figure.expect_refused = rd.strings("figure.expect_refused");
+    for (const std::string& l : sc.figure.expect_refused)
+        if (std::find(sc.figure.labels.begin(), sc.figure.labels.end(), l) ==
+            sc.figure.labels.end())
+            rd.fail("figure.expect_refused", "names '" + l + "', which is not in figure.labels");
     if (sc.figure.kind == "spectra" && sc.figure.labels.size() != sc.figure.variants.size())
         rd.fail("figure.labels", "must have one label per entry of figure.variants");
     if (sc.figure.kind == "sweep" && (sc.figure.over.empty() || sc.figure.values.empty()))

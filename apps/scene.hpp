@@ -121,6 +121,9 @@ struct Scene {
         std::string title;
         std::string plot;         // plot kind to draw with instead of the kind's default
         std::vector<double> p_on; // gain_ratio_pon plots: on pressures taken from the first curve
+        // Curves (by label) whose refusal is the documented result (the paper's p = 1, beyond
+        // what inflation reaches): shown as refused, not counted as a failed part.
+        std::vector<std::string> expect_refused;
     } figure;
 
     toml::table resolved; // the whole scene after overrides, defaults filled in

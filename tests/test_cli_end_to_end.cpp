@@ -277,3 +277,20 @@ TEST(CliEndToEnd, ConvergenceWritesTheTable) {
                   std::abs(p["gain"].get<double>() - p["gain_linear"].get<double>()))
             << p["axis"] << " " << p["gain"];
 }
+
+TEST(CliEndToEnd, FigureWithADocumentedRefusalSucceeds) {
+    // vCorr (a)'s p = 1 cannot be reached by inflation: refused as documented, the rest drawn.
+    const fs::path d = scratch("vcorr_a");
+    ASSERT_EQ(grains({"figure", "vCorr_a", "--out", (d / "o").string()}, d / "log"), 0)
+        << slurp(d / "log");
+    const nlohmann::json j = read_json(d / "o" / "summary.json");
+    ASSERT_EQ(j["variants"].size(), 3u);
+    EXPECT_TRUE(j["variants"][1]["refusal_expected"].get<bool>());
+    EXPECT_TRUE(j["variants"][1].contains("error"));
+    EXPECT_FALSE(j["variants"][0].contains("error"));
+    // Without the expectation the same refusal fails the figure.
+    ASSERT_NE(grains({"figure", "vCorr_a", "--set", "figure.expect_refused=[]", "--out",
+                      (d / "p").string()},
+                     d / "log2"),
+              0);
+}
