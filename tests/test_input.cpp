@@ -210,7 +210,8 @@ TEST(Input, ThreadCountOutsideTheHardwareIsRefused) {
 
 // Class 7: grains run broke contacts and said nothing.
 TEST(Input, RunReportsAChangedContactNetwork) {
-    const fs::path out = fs::temp_directory_path() / "grains_input_run_cb";
+    const fs::path out =
+        fs::temp_directory_path() / ("grains_input_run_cb_" + std::to_string(getpid()));
     fs::remove_all(out);
     const Cli r =
         run_cli("run --set drive.amplitude=0.1 --set run.periods=50 --out " + out.string());

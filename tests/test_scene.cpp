@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "device_setup.hpp"
@@ -90,7 +92,9 @@ TEST(Scene, BuiltinDeviceMatchesFileAndOverridesApply) {
 }
 
 int run_cli(const std::string& args, std::string& err) {
-    const fs::path log = fs::temp_directory_path() / "grains_cli_test.log";
+    // ctest runs tests in parallel processes: each process has its own log.
+    const fs::path log =
+        fs::temp_directory_path() / ("grains_cli_test_" + std::to_string(getpid()) + ".log");
     const int rc = std::system(
         (std::string(GRAINS_BINARY) + " " + args + " 2>" + log.string() + " >/dev/null").c_str());
     std::ifstream in(log);
@@ -103,7 +107,8 @@ int run_cli(const std::string& args, std::string& err) {
 } // namespace
 
 TEST(Cli, BadInputWritesNothingAndNamesTheKey) {
-    const fs::path out = fs::temp_directory_path() / "grains_cli_bad_out";
+    const fs::path out =
+        fs::temp_directory_path() / ("grains_cli_bad_out_" + std::to_string(getpid()));
     fs::remove_all(out);
     std::string err;
     const int rc = run_cli("run --set masses.ratio=-3 --out " + out.string(), err);
@@ -116,7 +121,8 @@ TEST(Cli, BadInputWritesNothingAndNamesTheKey) {
 }
 
 TEST(Cli, InfoWritesSummaryWithRequiredFields) {
-    const fs::path out = fs::temp_directory_path() / "grains_cli_info_out";
+    const fs::path out =
+        fs::temp_directory_path() / ("grains_cli_info_out_" + std::to_string(getpid()));
     fs::remove_all(out);
     std::string err;
     ASSERT_EQ(run_cli("info --out " + out.string(), err), 0) << err;
@@ -134,7 +140,8 @@ TEST(Cli, InfoWritesSummaryWithRequiredFields) {
 }
 
 TEST(Cli, SpectrumWritesCsvAndSummary) {
-    const fs::path out = fs::temp_directory_path() / "grains_cli_spectrum_out";
+    const fs::path out =
+        fs::temp_directory_path() / ("grains_cli_spectrum_out_" + std::to_string(getpid()));
     fs::remove_all(out);
     std::string err;
     ASSERT_EQ(run_cli("spectrum --set pressure.target=0.032 --out " + out.string(), err), 0) << err;
