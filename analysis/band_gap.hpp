@@ -1,5 +1,5 @@
 #pragma once
-// Band gaps of a sorted spectrum (SPEC section 9): w = max_k (omega_{k+1} - omega_k) over the
+// Band gaps of a sorted spectrum: w = max_k (omega_{k+1} - omega_k) over the
 // non-zero modes, its edges, and every gap wider than a threshold.
 #include <cstddef>
 #include <vector>

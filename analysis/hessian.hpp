@@ -1,5 +1,5 @@
 #pragma once
-// Analytic Hessian of the total energy (SPEC section 9): for each contact the radial term
+// Analytic Hessian of the total energy: for each contact the radial term
 // k n n^T and the tangential term (U'(r)/r)(I - n n^T) = -(f/r)(I - n n^T); walls add 2 U''(2d)
 // to yy only. Periodic images through the snapshot's minimum image; any mix of sizes.
 #include <Eigen/Dense>

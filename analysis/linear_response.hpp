@@ -1,5 +1,5 @@
 #pragma once
-// Linear response of the driven, damped device (SPEC section 10): with u the displacements from
+// Linear response of the driven, damped device: with u the displacements from
 // the relaxed packing, (K - omega^2 M + i omega B) u = 0 on the free coordinates while the input
 // grain's x is prescribed (its column moves to the right-hand side). One complex sparse LU per
 // frequency gives G(omega) = |u_1x| / |u_3x| for an infinite window. Valid while no contact
@@ -19,7 +19,7 @@ struct LinearResponseSetup {
     double damping = 0.0; // b: F = -b v on every free coordinate
     // 0: continuous time. > 0: the exact harmonic steady state of the engine's integrator at
     // this step (velocity Verlet with Strang-split exact damping), so MD's time-step error is
-    // the difference of the two (SPEC section 6).
+    // the difference of the two.
     double dt = 0.0;
 };
 

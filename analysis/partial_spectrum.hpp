@@ -1,5 +1,5 @@
 #pragma once
-// Modes around a target frequency for large systems (SPEC section 9): the band edges around a
+// Modes around a target frequency for large systems: the band edges around a
 // chosen frequency (inertia counts of a sparse LDL^T, bisection) refined and completed by Spectra
 // shift-and-invert on the sparse mass-weighted dynamical matrix, for N up to 1e5.
 #include <vector>

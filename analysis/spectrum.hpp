@@ -1,5 +1,5 @@
 #pragma once
-// Normal modes of the mass-weighted dynamical matrix M^-1/2 H M^-1/2 (SPEC section 9, paper
+// Normal modes of the mass-weighted dynamical matrix M^-1/2 H M^-1/2 (paper
 // Methods): sorted frequencies omega_k = sqrt(lambda_k), unit eigenvectors (lambda^k . lambda^k
 // = 1), the largest eigen-residual and the wall time of the solve. A negative eigenvalue is kept
 // as a negative omega (omega = -sqrt(-lambda)) so instability is visible, never hidden.

@@ -1,5 +1,5 @@
 #pragma once
-// Switching times (SPEC section 9, paper Fig. AllPart_switch): |F1(omega0)| over sliding windows
+// Switching times (paper Fig. AllPart_switch): |F1(omega0)| over sliding windows
 // of the output signal, and the time at which it crosses the geometric mean of its on and off
 // values after the switch at t*.
 #include <cstddef>

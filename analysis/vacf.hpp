@@ -1,5 +1,5 @@
 #pragma once
-// Velocity-autocorrelation spectra (paper Eq. vCorr_equ, SPEC section 9):
+// Velocity-autocorrelation spectra (paper Eq. vCorr_equ):
 // D(omega) = int_0^inf dt <v(t0 + t) . v(t0)> / <v(t0) . v(t0)> e^{i omega t}, the average over
 // grains and time origins. Autocorrelations by Wiener-Khinchin with zero padding (FFTW), so every
 // time origin is used; the one-sided transform is taken with a Hann window on the lags.

@@ -1,5 +1,5 @@
 #pragma once
-// What the commands refuse before they work, and what they refuse to report (issue 11): exit
+// What the commands refuse before they work, and what they refuse to report: exit
 // codes, step counts that fit, measurements that can be made, finite results.
 #include <stdexcept>
 #include <string>

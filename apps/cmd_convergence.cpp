@@ -1,4 +1,4 @@
-// grains convergence: error of the gain against run time (SPEC section 6, paper Appendix A):
+// grains convergence: error of the gain against run time (paper Appendix A):
 // G vs the window T (gain.periods), the sampling interval Delta (gain.sample_every) and the time
 // step (dynamics.steps_per_period), each point with its wall time; the reference is the linear
 // response of the same packing (exact for an infinite window and dt -> 0).

@@ -121,7 +121,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     }
     if (p.time_step.dt >= p.time_step.dt_limit)
         throw SceneError(dt_limit_error(sc, p.time_step));
-    // The lattice's own contact network, and whether relaxation kept it (SPEC section 2: beyond
+    // The lattice's own contact network, and whether relaxation kept it (beyond
     // p_c the rows slide and the network changes). Both networks are counted the same way, as
     // the pairs within 1e-9 sigma of touching: at p = 0 the relaxed grains only just touch.
     auto touching_contacts = [&](Snapshot t) {
@@ -132,7 +132,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     p.lattice_contacts = touching_contacts(p.lattice);
     const std::size_t relaxed_network = touching_contacts(relaxed);
     p.network_intact = relaxed_network == p.lattice_contacts;
-    // Mechanical stability (SPEC section 6): the dense spectrum for small packings (it also gives
+    // Mechanical stability: the dense spectrum for small packings (it also gives
     // the lowest mode), the inertia of the sparse Hessian for large ones.
     long n_negative = 0;
     if (relaxed.size() <= 300) {

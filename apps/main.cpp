@@ -1,4 +1,4 @@
-// The grains command line (SPEC section 7).
+// The grains command line.
 #include <algorithm>
 #include <csignal>
 #include <cstdio>

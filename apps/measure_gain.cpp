@@ -1,5 +1,5 @@
 // Gain at one operating point (paper Eq. Gain, Appendix A): MD with a streaming single-bin DFT,
-// or linear response (SPEC section 10). Each result carries its error estimate and wall time.
+// or linear response. Each result carries its error estimate and wall time.
 #include <algorithm>
 #include <chrono>
 #include <cmath>

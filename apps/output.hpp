@@ -1,5 +1,5 @@
 #pragma once
-// Output writers (SPEC section 7): summary.json, CSVs, extended-XYZ trajectories, progress on
+// Output writers: summary.json, CSVs, extended-XYZ trajectories, progress on
 // stderr. Every file is written all or nothing (AtomicFile); an output folder is checked before
 // any work (check_out_dir) and cleared of grains' own stale files before writing (open_out_dir).
 #include <chrono>

@@ -1,5 +1,5 @@
 #pragma once
-// TOML scenes (SPEC section 7): loaded, overridden with --set, validated before anything runs.
+// TOML scenes: loaded, overridden with --set, validated before anything runs.
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -85,7 +85,7 @@ struct Scene {
     } analysis;
 
     struct GainSpec {
-        std::string method = "md"; // "md" or "linear" (SPEC section 10)
+        std::string method = "md"; // "md" or "linear" (linear response)
         double periods = 5.9e4;    // omega0 T / 2 pi (paper Appendix A)
         long sample_every = 1;     // Delta = sample_every * dt
         bool fixed_network = true; // fixed contact list while no contact can change

@@ -1,4 +1,4 @@
-// Analysis benchmarks (issue 3): Hessian assembly, dense and partial spectra, VACF transform.
+// Analysis benchmarks: Hessian assembly, dense and partial spectra, VACF transform.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Engine benchmarks (issue 2): ns per particle-step and bytes per particle as counters.
+// Engine benchmarks: ns per particle-step and bytes per particle as counters.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -95,7 +95,7 @@ void BM_VerletListBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_VerletListBuild)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
 
-// The N = 30 device at p = 0.1, driven and damped as in the paper (issue 2 target: <= 150 ns/step).
+// The N = 30 device at p = 0.1, driven and damped as in the paper (target: <= 150 ns per step).
 void BM_DeviceStep(benchmark::State& state) {
     LatticeSpec l{6, 5, 1.0, true};
     Snapshot s = hexagonal_lattice(l);

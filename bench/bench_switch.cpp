@@ -1,4 +1,4 @@
-// Switch benchmarks (issue 4): a paper-scale MD gain point and a linear-response G(omega) curve.
+// Switch benchmarks: a paper-scale MD gain point and a linear-response G(omega) curve.
 #include <benchmark/benchmark.h>
 
 #include <chrono>

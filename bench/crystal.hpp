@@ -1,5 +1,5 @@
 #pragma once
-// The benchmark scene of issue 2: monodisperse disks (eps = sigma = m = 1) on a fully periodic
+// The BM_Step benchmark scene: monodisperse disks (eps = sigma = m = 1) on a fully periodic
 // triangular crystal compressed to phi = 0.92, T = 1e-3, dt = 0.01.
 #include <cmath>
 #include <random>

@@ -1,5 +1,5 @@
 #pragma once
-// The event scheduler (SPEC section 4): protocol steps on one time-ordered queue, the integrator
+// The event scheduler: protocol steps on one time-ordered queue, the integrator
 // advancing between them; detected events (list rebuild, contact change, non-finite state) fire
 // after a step when a watched condition turns true. Times are step indices, so two events at
 // the same time keep the order they were scheduled in.

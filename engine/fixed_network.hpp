@@ -1,5 +1,5 @@
 #pragma once
-// A fixed contact network (SPEC section 4): where the contacts cannot change (small-amplitude
+// A fixed contact network: where the contacts cannot change (small-amplitude
 // drive of a relaxed packing), the force loop runs over the contacting pairs and wall contacts
 // only, each pair once (Newton's third law), with the pair's reference separation stored once,
 // so no neighbour search, no contact test and no minimum image per step. The network stays

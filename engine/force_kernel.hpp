@@ -1,7 +1,7 @@
 #pragma once
-// The pair and wall force loop, specialised at compile time on what the scene has (SPEC section
-// 5): walls or not, which directions are periodic, and whether this step also accumulates
-// energy, virial and contact counts (GROMACS-style force-only vs force+energy kernels).
+// The pair and wall force loop, specialised at compile time on what the scene has: walls or not,
+// which directions are periodic, and whether this step also accumulates energy, virial and contact
+// counts (GROMACS-style force-only vs force+energy kernels).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>

@@ -4,7 +4,7 @@
 
 namespace grains {
 
-// Thrown when the state goes non-finite (SPEC section 4 "Failure"); the run stops.
+// Thrown when the state goes non-finite; the run stops.
 struct NonFiniteState : std::runtime_error {
     explicit NonFiniteState(const std::string& what) : std::runtime_error(what) {}
 };

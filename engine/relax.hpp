@@ -1,5 +1,5 @@
 #pragma once
-// Set the pressure by inflating grains at a fixed box, then relax (SPEC section 2): all grains
+// Set the pressure by inflating grains at a fixed box, then relax: all grains
 // (f = 1) or one control grain (f = 1/N). Uniform inflation between walls is not exactly
 // force-balanced (rows shift in y), so every trial size is relaxed with FIRE.
 #include <cstddef>

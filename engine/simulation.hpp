@@ -1,8 +1,8 @@
 #pragma once
 // The engine's front door: a State advanced by velocity Verlet with exact viscous damping and an
-// optional prescribed drive (SPEC section 4). The step kernel is chosen once per change of
+// optional prescribed drive. The step kernel is chosen once per change of
 // features (walls, periodicity, damping) from a small dispatch table, so a scene without walls
-// or damping runs a loop without their code (SPEC section 5).
+// or damping runs a loop without their code.
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -60,7 +60,7 @@ class Simulation {
     void resize_grain(std::size_t i, double factor);
 
     // Run on a fixed contact network while no contact can change (small-amplitude drive), and
-    // fall back to the Verlet list for good once one could (SPEC section 4).
+    // fall back to the Verlet list for good once one could.
     void use_fixed_network(bool on);
     bool fixed_network_active() const { return fixed_active_; }
     long fixed_network_fallback_step() const { return fixed_fallback_step_; }

@@ -1,5 +1,5 @@
 #pragma once
-// Structure-of-arrays state (SPEC section 4). Positions are reference + displacement: the
+// Structure-of-arrays state. Positions are reference + displacement: the
 // reference (the relaxed packing) is fixed, the displacement u is integrated, so displacements
 // of 1e-12 keep full precision instead of being lost in the rounding of absolute coordinates.
 #include <cstddef>

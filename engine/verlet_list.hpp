@@ -1,5 +1,5 @@
 #pragma once
-// Full Verlet neighbour list with skin, built from a cell grid (SPEC section 4). Each grain's
+// Full Verlet neighbour list with skin, built from a cell grid. Each grain's
 // neighbours are filled in a fixed order, so builds and the force loop are the same for any
 // thread count. Stored column-major (entry k of grain i at k * N + i, padded with i itself) so
 // the force loop runs over grains in SIMD lanes. Rebuilt when the largest displacement since the

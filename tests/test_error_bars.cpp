@@ -1,4 +1,4 @@
-// A stated error must bound the error it stands for (SPEC section 6): the MD gain's
+// A stated error must bound the error it stands for: the MD gain's
 // error_estimate against the exact linear response of the same packing, across windows and time
 // steps, and in the stiff cases (mass ratio 1e4, strong damping).
 #include <gtest/gtest.h>

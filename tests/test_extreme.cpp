@@ -1,4 +1,4 @@
-// Stiff and extreme cases (SPEC section 6): each runs correctly against an independent reference
+// Stiff and extreme cases: each runs correctly against an independent reference
 // or is refused with a clear error before it starts.
 #include <gtest/gtest.h>
 

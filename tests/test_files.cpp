@@ -1,4 +1,4 @@
-// Output files and folders (issue 11, "Files: all or nothing" and "Security"): hostile paths never
+// Output files and folders (all or nothing; no shell): hostile paths never
 // reach a shell, a full disk is an error with no partial file, --out is checked before any work,
 // a reused folder keeps no stale outputs, an interrupted run leaves whole frames and a summary.
 // The CLI cases run the built grains binary as a child (fork + execv, no shell).

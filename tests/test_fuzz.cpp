@@ -1,4 +1,4 @@
-// Fuzz of the scene loader and --set (issue 11): a few thousand random scenes and overrides,
+// Fuzz of the scene loader and --set: a few thousand random scenes and overrides,
 // from a fixed seed. Loading and validating only: zero crashes, zero exceptions other than
 // SceneError, and every accepted scene has finite derived values (time step, limit, lattice).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Bad input (issue 11): each class of hostile input is refused with one line naming the key
+// Bad input: each class of hostile input is refused with one line naming the key
 // and the limit, with a distinct exit status, and nothing is run or written; or it now works.
 #include <gtest/gtest.h>
 

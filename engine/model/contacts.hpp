@@ -1,6 +1,6 @@
 #pragma once
 // Contacts of a snapshot (pairs with overlap > 0 and grain-wall ghost contacts), and the
-// quantities defined on them: energy, virial pressure (SPEC section 3), packing fraction.
+// quantities defined on them: energy, virial pressure, packing fraction.
 // Serial; used by the analysis layer and for reports. The engine's hot loop has its own kernel
 // built on the same evaluator.
 #include <cmath>

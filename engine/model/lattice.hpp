@@ -1,5 +1,5 @@
 #pragma once
-// Hexagonal lattices (SPEC section 2, issue 2): Nx grains per row, Ny rows, odd rows shifted by
+// Hexagonal lattices: Nx grains per row, Ny rows, odd rows shifted by
 // sigma/2. Between walls Ly = sigma + (Ny - 1) sqrt(3)/2 sigma so rows 0 and Ny-1 touch the walls
 // at zero pressure; fully periodic Ly = Ny sqrt(3)/2 sigma. Grain index = row * Nx + column.
 #include <algorithm>

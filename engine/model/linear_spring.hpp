@@ -1,5 +1,5 @@
 #pragma once
-// The pair law of SPEC section 3: U(r) = (eps/2)(1 - r/s)^2 for r < s, s = (sigma_i + sigma_j)/2.
+// The pair law: U(r) = (eps/2)(1 - r/s)^2 for r < s, s = (sigma_i + sigma_j)/2.
 // One definition shared by the force loop, the wall ghosts, the Hessian and the tests
 // (HOOMD-style evaluator: built from r^2 and the contact distance).
 #include <cmath>

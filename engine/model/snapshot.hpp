@@ -1,7 +1,7 @@
 #pragma once
-// A configuration as the analysis layer sees it (SPEC section 1): positions, diameters, masses,
+// A configuration as the analysis layer sees it: positions, diameters, masses,
 // box and walls, plus the named ports. Positions are reference + displacement so that tiny
-// displacements keep full precision (SPEC section 4).
+// displacements keep full precision.
 #include <cstddef>
 #include <vector>
 

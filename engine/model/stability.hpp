@@ -1,5 +1,5 @@
 #pragma once
-// Stiffest-mode estimate and the velocity-Verlet stability limit (SPEC section 6).
+// Stiffest-mode estimate and the velocity-Verlet stability limit.
 // omega_max^2 <= Gershgorin bound of M^-1/2 H M^-1/2 over the current contacts (radial k and
 // tangential |f|/r terms, wall stiffness 2k); a grain with fewer contacts is bounded as if it
 // had six of the stiffest ones, so a liquid that compresses cannot outrun the limit.

@@ -1,5 +1,5 @@
 #pragma once
-// Flat walls at y = 0 and y = Ly through mirror ghosts (SPEC section 3): a grain of diameter
+// Flat walls at y = 0 and y = Ly through mirror ghosts: a grain of diameter
 // sigma at distance d from a wall has energy U(2d)/2 with contact distance sigma, and feels the
 // ghost pair's force -U'(2d) along the wall normal. Its Hessian is yy only: 2 U''(2d).
 // Its virial is F d, not F 2d: under affine scaling d -> lambda d and dE/dlambda = -F d, because
