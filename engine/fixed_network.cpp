@@ -61,16 +61,13 @@ void FixedNetwork::build(const State& st, const VerletList& list) {
 
 std::pair<long, long> FixedNetwork::find_missed_contact(const State& st) const {
     const Snapshot s = st.snapshot();
-    std::pair<long, long> missed{-1, -1};
-    for_each_pair_contact(s, [&](const PairContact& c) {
-        if (missed.first >= 0)
-            return;
-        bool found = false;
-        for (std::size_t p = 0; p < pi_.size() && !found; ++p)
-            found = (pi_[p] == c.i && pj_[p] == c.j) || (pi_[p] == c.j && pj_[p] == c.i);
-        if (!found)
-            missed = {static_cast<long>(c.i), static_cast<long>(c.j)};
-    });
+    std::pair<long, long> missed =
+        first_unlisted_pair_contact(s, [&](std::size_t i, std::size_t j) {
+            for (std::size_t p = 0; p < pi_.size(); ++p)
+                if ((pi_[p] == i && pj_[p] == j) || (pi_[p] == j && pj_[p] == i))
+                    return true;
+            return false;
+        });
     for_each_wall_contact(s, [&](std::size_t i, const WallContact& w) {
         if (missed.first >= 0)
             return;

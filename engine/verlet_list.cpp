@@ -109,18 +109,12 @@ double VerletList::max_displacement2(const State& st, const Exec& ex) const {
 }
 
 std::pair<long, long> VerletList::find_missed_contact(const State& st) const {
-    const Snapshot s = st.snapshot();
-    std::pair<long, long> missed{-1, -1};
-    for_each_pair_contact(s, [&](const PairContact& c) {
-        if (missed.first >= 0)
-            return;
-        bool found = false;
-        for (std::size_t k = 0; k < count_[c.i]; ++k)
-            found = found || neighbour(c.i, k) == c.j;
-        if (!found)
-            missed = {static_cast<long>(c.i), static_cast<long>(c.j)};
+    return first_unlisted_pair_contact(st.snapshot(), [&](std::size_t i, std::size_t j) {
+        for (std::size_t k = 0; k < count_[i]; ++k)
+            if (neighbour(i, k) == j)
+                return true;
+        return false;
     });
-    return missed;
 }
 
 std::size_t VerletList::bytes() const {

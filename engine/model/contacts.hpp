@@ -5,6 +5,7 @@
 // built on the same evaluator.
 #include <cmath>
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "cell_grid.hpp"
@@ -45,6 +46,18 @@ template <class F> void for_each_pair_contact(const Snapshot& s, F&& f) {
                 f(PairContact{i, j, dx, dy, std::sqrt(r2), sij});
         });
     }
+}
+
+// The first touching pair {i, j} (i < j) for which listed(i, j) is false, or {-1, -1}: the
+// brute-force check of a neighbour list or contact network against a fresh cell grid.
+template <class Listed>
+std::pair<long, long> first_unlisted_pair_contact(const Snapshot& s, Listed&& listed) {
+    std::pair<long, long> missed{-1, -1};
+    for_each_pair_contact(s, [&](const PairContact& c) {
+        if (missed.first < 0 && !listed(c.i, c.j))
+            missed = {static_cast<long>(c.i), static_cast<long>(c.j)};
+    });
+    return missed;
 }
 
 // Calls f(i, WallContact) for each grain-wall contact.
