@@ -123,7 +123,7 @@ int cmd_run(const CommonOptions& o) {
     q.schedule({progress_every, EventKind::progress, progress_every, [&](Simulation& s) {
                     bar.update(static_cast<double>(s.step_index()));
                     s.checkpoint();
-                    const ForceTotals c = s.measure();
+                    const ForceTotals c = s.compute_forces_and_totals();
                     contacts_min = std::min(contacts_min, c.pair_contacts + c.wall_contacts);
                     contacts_max = std::max(contacts_max, c.pair_contacts + c.wall_contacts);
                 }});
@@ -170,7 +170,7 @@ int cmd_run(const CommonOptions& o) {
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::size_t builds = sim.list().builds() - builds_before;
-    const ForceTotals t = sim.measure();
+    const ForceTotals t = sim.compute_forces_and_totals();
     const double n = static_cast<double>(sim.state().size());
     const std::size_t contacts_end = t.pair_contacts + t.wall_contacts;
     contacts_min = std::min(contacts_min, contacts_end);

@@ -157,7 +157,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
                     " contacts, the lattice " + std::to_string(p.lattice_contacts) +
                     ": pressure.target lies beyond the lattice's stability limit, the rows slid "
                     "and the contact network changed";
-    sim.measure();
+    sim.compute_forces_and_totals();
     p.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return p;
 }

@@ -113,7 +113,7 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     q.schedule({steps_per_period, EventKind::sample, steps_per_period, [&](Simulation& s) {
                     if (s.fixed_network_fallback_step() < 0)
                         return;
-                    const ForceTotals t = s.measure();
+                    const ForceTotals t = s.compute_forces_and_totals();
                     const std::size_t c = t.pair_contacts + t.wall_contacts;
                     if (counting && c != last_contacts)
                         ++contact_changes;

@@ -19,7 +19,7 @@ nlohmann::json measure_vacf(const Scene& sc, const Snapshot& relaxed, const Spec
         sim.state().vx[i] = v[2 * i];
         sim.state().vy[i] = v[2 * i + 1];
     }
-    const double e0 = sim.measure().energy + sim.kinetic_energy();
+    const double e0 = sim.compute_forces_and_totals().energy + sim.kinetic_energy();
     const long every = sc.vacf.sample_every;
     const long n_samples = static_cast<long>(sc.vacf.duration / (dt * every));
     std::vector<std::vector<double>> samples;
@@ -39,7 +39,7 @@ nlohmann::json measure_vacf(const Scene& sc, const Snapshot& relaxed, const Spec
     w.contact_every = every;
     w.on_contacts_changed = [&](Simulation&, std::size_t, std::size_t) { ++changes; };
     run_events(sim, q, w);
-    const double e1 = sim.measure().energy + sim.kinetic_energy();
+    const double e1 = sim.compute_forces_and_totals().energy + sim.kinetic_energy();
     const VacfSpectrum vs = vacf_spectrum(samples, dt * every, samples.size() / 2);
     nlohmann::json j;
     j["k0_per_n"] = k0_per_n;

@@ -46,7 +46,7 @@ RunReport run_events(Simulation& sim, EventQueue& q, const Watchers& w) {
     const long start = sim.step_index();
     const bool watch_contacts = static_cast<bool>(w.on_contacts_changed);
     auto count = [&] {
-        const ForceTotals t = sim.measure();
+        const ForceTotals t = sim.compute_forces_and_totals();
         return t.pair_contacts + t.wall_contacts;
     };
     std::size_t contacts = watch_contacts ? count() : 0;

@@ -91,7 +91,7 @@ FireResult fire_minimize(Simulation& sim, const FireParams& p) {
     }
     std::fill(st.vx.begin(), st.vx.end(), 0.0);
     std::fill(st.vy.begin(), st.vy.end(), 0.0);
-    res.energy = sim.measure().energy;
+    res.energy = sim.compute_forces_and_totals().energy;
     return res;
 }
 

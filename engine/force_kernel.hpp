@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "model/walls.hpp"
-#include "parallel.hpp"
+#include "exec.hpp"
 #include "state.hpp"
 #include "verlet_list.hpp"
 

@@ -159,7 +159,7 @@ void Simulation::compute_forces() {
     forces_current_ = true;
 }
 
-ForceTotals Simulation::measure() {
+ForceTotals Simulation::compute_forces_and_totals() {
     ForceTotals t;
     arena_->execute([&] {
         ensure_list();

@@ -86,8 +86,8 @@ class Simulation {
     // Advance n velocity-Verlet steps.
     void advance(long n);
 
-    // Recompute forces and, with them, energy, virial and contacts at the current configuration.
-    ForceTotals measure();
+    // Recompute the forces (overwriting them) and, with them, energy, virial and contacts.
+    ForceTotals compute_forces_and_totals();
     // Forces only (used by the minimiser).
     void compute_forces();
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "model/cell_grid.hpp"
-#include "parallel.hpp"
+#include "exec.hpp"
 #include "state.hpp"
 
 namespace grains {

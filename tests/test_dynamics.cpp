@@ -33,7 +33,7 @@ Simulation warm_crystal(double dt, double damping = 0.0) {
 }
 
 double total_energy(Simulation& sim) {
-    return sim.measure().energy + sim.kinetic_energy();
+    return sim.compute_forces_and_totals().energy + sim.kinetic_energy();
 }
 
 } // namespace
@@ -170,7 +170,7 @@ TEST(Relax, DeviceReachesTargetPressureWithWalls) {
         const RelaxResult r = relax_to_pressure(sim, PressureTarget{p, true, -1, 1e-6, 60});
         EXPECT_TRUE(r.converged);
         EXPECT_NEAR(r.pressure / p, 1.0, 1e-6);
-        const ForceTotals t = sim.measure();
+        const ForceTotals t = sim.compute_forces_and_totals();
         EXPECT_EQ(t.pair_contacts + t.wall_contacts, 90u) << p;
     }
 }

@@ -50,7 +50,7 @@ TEST(Extreme, DeviceAtMassRatio1e4RunsStably) {
     sim.set_damping(sc.dynamics.damping);
     sim.start_drive(Drive{p.lattice.ports.input, 1e-6, sc.drive.omega, 0.0, false});
     sim.advance(20000);
-    const ForceTotals t = sim.measure();
+    const ForceTotals t = sim.compute_forces_and_totals();
     EXPECT_TRUE(std::isfinite(t.energy));
     EXPECT_EQ(t.pair_contacts + t.wall_contacts, 90u);
     double umax = 0.0;
@@ -136,7 +136,7 @@ TEST(Extreme, StrongDampingRunsWithAutomaticStep) {
         sim.set_damping(b);
         sim.start_drive(Drive{p.lattice.ports.input, 1e-6, 14.9, 0.0, false});
         sim.advance(5000);
-        EXPECT_TRUE(std::isfinite(sim.measure().energy)) << b;
+        EXPECT_TRUE(std::isfinite(sim.compute_forces_and_totals().energy)) << b;
         EXPECT_LT(std::abs(sim.state().ux[p.lattice.ports.output]), 1e-4) << b;
     }
 }

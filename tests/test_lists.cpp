@@ -117,7 +117,7 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalOver1000Steps) {
     EXPECT_TRUE(same_bits(a.state().uy, b.state().uy));
     EXPECT_TRUE(same_bits(a.state().vx, b.state().vx));
     EXPECT_TRUE(same_bits(a.state().vy, b.state().vy));
-    const ForceTotals ta = a.measure(), tb = b.measure();
+    const ForceTotals ta = a.compute_forces_and_totals(), tb = b.compute_forces_and_totals();
     EXPECT_EQ(std::memcmp(&ta.energy, &tb.energy, sizeof(double)), 0);
     EXPECT_EQ(std::memcmp(&ta.virial_pairs, &tb.virial_pairs, sizeof(double)), 0);
     EXPECT_EQ(a.list().builds(), b.list().builds());

@@ -41,7 +41,7 @@ void expect_pressure_is_minus_dE_dA(const Snapshot& s) {
     EXPECT_NEAR(0.5 * (c.stress_xx + c.stress_yy), c.pressure, 1e-12 * c.pressure);
     // The engine's force kernel reports the same pressure.
     Simulation sim(State::from_snapshot(s), LinearSpring{s.eps}, 1e-4);
-    const ForceTotals t = sim.measure();
+    const ForceTotals t = sim.compute_forces_and_totals();
     EXPECT_NEAR(sim.pressure(t, true) / c.pressure, 1.0, 1e-12);
     EXPECT_NEAR(sim.pressure(t, false) / c.pressure_no_walls, 1.0, 1e-12);
 }

@@ -66,9 +66,9 @@ TEST(Stability, RunAtNineTenthsOfTheLimitStaysBoundedAndAboveItIsRefused) {
         Simulation& sim = *p.sim;
         for (std::size_t i = 0; i < sim.state().size(); ++i)
             sim.state().vx[i] = 1e-4 * std::sin(1.3 * static_cast<double>(i));
-        const double e0 = sim.kinetic_energy() + sim.measure().energy;
+        const double e0 = sim.kinetic_energy() + sim.compute_forces_and_totals().energy;
         sim.advance(20000);
-        const double e1 = sim.kinetic_energy() + sim.measure().energy;
+        const double e1 = sim.kinetic_energy() + sim.compute_forces_and_totals().energy;
         EXPECT_LT(std::abs(e1 - e0), 0.5 * e0) << "energy must stay bounded at 0.9 dt_limit";
     }
     // The limit itself is velocity Verlet's 2 / omega_max of the dense spectrum: bounded at 0.9x
@@ -79,11 +79,11 @@ TEST(Stability, RunAtNineTenthsOfTheLimitStaysBoundedAndAboveItIsRefused) {
         Simulation sim(State::from_snapshot(relaxed), LinearSpring{}, f * 2.0 / w);
         for (std::size_t i = 0; i < sim.state().size(); ++i)
             sim.state().vx[i] = 1e-6 * std::sin(2.3 * static_cast<double>(i));
-        const double e0 = sim.kinetic_energy() + sim.measure().energy;
+        const double e0 = sim.kinetic_energy() + sim.compute_forces_and_totals().energy;
         bool blew_up = false;
         try {
             sim.advance(3000);
-            blew_up = !(sim.kinetic_energy() + sim.measure().energy < 1e3 * e0);
+            blew_up = !(sim.kinetic_energy() + sim.compute_forces_and_totals().energy < 1e3 * e0);
         } catch (const NonFiniteState&) {
             blew_up = true;
         }
