@@ -1,6 +1,7 @@
 #include "fire.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -19,6 +20,8 @@ double max_force_component(const State& st) {
 } // namespace
 
 FireResult fire_minimize(Simulation& sim, const FireParams& p) {
+    const auto t_start = std::chrono::steady_clock::now();
+    const Timings before = sim.timings();
     State& st = sim.state();
     const std::size_t n = st.size();
     double kmax = 0.0;
@@ -92,6 +95,7 @@ FireResult fire_minimize(Simulation& sim, const FireParams& p) {
     std::fill(st.vx.begin(), st.vx.end(), 0.0);
     std::fill(st.vy.begin(), st.vy.end(), 0.0);
     res.energy = sim.compute_forces_and_totals().energy;
+    sim.add_minimiser_time(seconds_since(t_start), sim.timings() - before);
     return res;
 }
 

@@ -80,4 +80,10 @@ std::pair<long, long> FixedNetwork::find_missed_contact(const State& st) const {
     return missed;
 }
 
+void FixedNetwork::select(const Box& box, const LinearSpring& law) {
+    law_ = law;
+    kernel_ = box.has_walls() ? &FixedNetwork::forces<LinearSpring, true>
+                              : &FixedNetwork::forces<LinearSpring, false>;
+}
+
 } // namespace grains

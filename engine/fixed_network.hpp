@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "model/linear_spring.hpp"
 #include "state.hpp"
 #include "verlet_list.hpp"
 
@@ -40,7 +41,14 @@ class FixedNetwork {
     // Forces of the network into st.fx, st.fy (serial; fixed order: thread-count independent).
     template <class Law, bool Walls> void forces(State& st, const Law& law);
 
+    // The kernel (with or without walls) chosen once for the box; compute() runs it.
+    void select(const Box& box, const LinearSpring& law);
+    void compute(State& st) { (this->*kernel_)(st, law_); }
+
   private:
+    using Kernel = void (FixedNetwork::*)(State&, const LinearSpring&);
+    Kernel kernel_ = &FixedNetwork::forces<LinearSpring, false>;
+    LinearSpring law_;
     std::vector<std::uint32_t> pi_, pj_;
     std::vector<double> dxr_, dyr_, s_; // reference separation (image included), contact distance
     std::vector<double> pfx_, pfy_;     // per-pair force scratch

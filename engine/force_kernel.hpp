@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "model/walls.hpp"
 #include "exec.hpp"
+#include "model/walls.hpp"
 #include "state.hpp"
 #include "verlet_list.hpp"
 
@@ -31,9 +31,9 @@ struct KernelScratch {
 // (r = 0) and are masked out. A free function on raw pointers so the loop vectorises.
 template <class Law, bool PeriodicX, bool PeriodicY, bool Energy>
 inline void neighbour_pass(const Law law, std::size_t m, const std::uint32_t* __restrict col,
-                           const double* __restrict xb, const double* __restrict yb,
-                           const double* __restrict uxb, const double* __restrict uyb,
-                           const double* __restrict db, const double* __restrict xr,
+                           const double* __restrict xr_blk, const double* __restrict yr_blk,
+                           const double* __restrict ux_blk, const double* __restrict uy_blk,
+                           const double* __restrict d_blk, const double* __restrict xr,
                            const double* __restrict yr, const double* __restrict ux,
                            const double* __restrict uy, const double* __restrict diam,
                            const double Lx, const double Ly, double* __restrict fxl,
@@ -43,13 +43,13 @@ inline void neighbour_pass(const Law law, std::size_t m, const std::uint32_t* __
     for (std::size_t l = 0; l < m; ++l) {
         const std::uint32_t j = col[l];
         // Reference and displacement differences kept apart: tiny displacements survive.
-        double dx = (xb[l] - xr[j]) + (uxb[l] - ux[j]);
-        double dy = (yb[l] - yr[j]) + (uyb[l] - uy[j]);
+        double dx = (xr_blk[l] - xr[j]) + (ux_blk[l] - ux[j]);
+        double dy = (yr_blk[l] - yr[j]) + (uy_blk[l] - uy[j]);
         if constexpr (PeriodicX)
             dx = dx > hLx ? dx - Lx : (dx < -hLx ? dx + Lx : dx);
         if constexpr (PeriodicY)
             dy = dy > hLy ? dy - Ly : (dy < -hLy ? dy + Ly : dy);
-        const double s = 0.5 * (db[l] + diam[j]);
+        const double s = 0.5 * (d_blk[l] + diam[j]);
         const double r2 = dx * dx + dy * dy;
         const bool touch = r2 < s * s && r2 > 0.0;
         const double r = std::sqrt(touch ? r2 : s * s);
@@ -88,29 +88,30 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
             const std::uint32_t kmax = list.block_max(bb / B);
             alignas(64) double fxl[B] = {}, fyl[B] = {}, el[B] = {}, vl[B] = {};
             alignas(64) std::uint32_t cl[B] = {};
-            const double* __restrict xb = xr + bb;
-            const double* __restrict yb = yr + bb;
-            const double* __restrict uxb = ux + bb;
-            const double* __restrict uyb = uy + bb;
-            const double* __restrict db = diam + bb;
+            const double* __restrict xr_blk = xr + bb;
+            const double* __restrict yr_blk = yr + bb;
+            const double* __restrict ux_blk = ux + bb;
+            const double* __restrict uy_blk = uy + bb;
+            const double* __restrict d_blk = diam + bb;
             for (std::uint32_t k = 0; k < kmax; ++k) {
                 const std::uint32_t* __restrict col = list.column(k) + bb;
-                neighbour_pass<Law, PeriodicX, PeriodicY, Energy>(law, m, col, xb, yb, uxb, uyb, db,
-                                                                  xr, yr, ux, uy, diam, Lx, Ly, fxl,
-                                                                  fyl, el, vl, cl);
+                neighbour_pass<Law, PeriodicX, PeriodicY, Energy>(
+                    law, m, col, xr_blk, yr_blk, ux_blk, uy_blk, d_blk, xr, yr, ux, uy, diam, Lx,
+                    Ly, fxl, fyl, el, vl, cl);
             }
             for (std::size_t l = 0; l < m; ++l) {
                 double fyi = fyl[l];
                 if constexpr (Walls) {
-                    const double di = db[l];
-                    for_each_wall_contact(st.box, yb[l] + uyb[l], di, [&](const WallContact& w) {
-                        fyi += wall_ghost_force(law, w, di);
-                        if constexpr (Energy) {
-                            acc.energy += wall_ghost_energy(law, w, di);
-                            acc.virial_walls += wall_ghost_virial(law, w, di);
-                            ++acc.wall_contacts;
-                        }
-                    });
+                    const double di = d_blk[l];
+                    for_each_wall_contact(st.box, yr_blk[l] + uy_blk[l], di,
+                                          [&](const WallContact& w) {
+                                              fyi += wall_ghost_force(law, w, di);
+                                              if constexpr (Energy) {
+                                                  acc.energy += wall_ghost_energy(law, w, di);
+                                                  acc.virial_walls += wall_ghost_virial(law, w, di);
+                                                  ++acc.wall_contacts;
+                                              }
+                                          });
                 }
                 fx[bb + l] = fxl[l];
                 fy[bb + l] = fyi;

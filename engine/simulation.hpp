@@ -1,59 +1,48 @@
 #pragma once
-// The engine's front door: a State advanced by velocity Verlet with exact viscous damping and an
-// optional prescribed drive. The step kernel is chosen once per change of
-// features (walls, periodicity, damping) from a small dispatch table, so a scene without walls
-// or damping runs a loop without their code.
+// The engine's front door: a State, the force field that computes its forces, and the
+// integrator that moves it (velocity Verlet with exact viscous damping, and an optional
+// prescribed drive). Each part picks its kernel once per change of features (walls,
+// periodicity, damping), so a scene without walls or damping runs loops without their code.
 #include <cstddef>
 #include <functional>
 #include <memory>
-#include <vector>
+#include <string>
 
 #include <tbb/task_arena.h>
 
-#include "fixed_network.hpp"
-#include "force_kernel.hpp"
+#include "force_field.hpp"
+#include "integrator.hpp"
 #include "model/linear_spring.hpp"
 #include "state.hpp"
-#include "verlet_list.hpp"
+#include "timings.hpp"
 
 namespace grains {
-
-// x_g(t) = x_g^0 + A sin(omega (t - t0)), prescribed rather than integrated (paper Eq. drive).
-struct Drive {
-    int grain = -1;
-    double amplitude = 0.0;
-    double omega = 0.0;
-    double t0 = 0.0;
-    bool hold_y = false; // hold the driven grain's y at its value when the drive starts
-};
-
-struct StepCounters {
-    long steps = 0;
-    double step_seconds = 0.0;
-};
 
 class Simulation {
   public:
     Simulation(State st, LinearSpring law, double dt, int threads = 1, double skin = 0.3);
+    ~Simulation();
+    Simulation(Simulation&&) = default; // a moved-from simulation reports nothing
+    Simulation& operator=(Simulation&&) = default;
 
     State& state() { return st_; }
     const State& state() const { return st_; }
-    const LinearSpring& law() const { return law_; }
-    double dt() const { return dt_; }
-    void set_dt(double dt);
-    double time() const { return time_; }
-    long step_index() const { return step_; }
+    const LinearSpring& law() const { return forces_.law(); }
+    double dt() const { return integrator_.dt(); }
+    void set_dt(double dt) { integrator_.set_dt(dt); }
+    double time() const { return integrator_.time(); }
+    long step_index() const { return integrator_.step_index(); }
     int threads() const { return exec_.threads; }
     void set_threads(int threads);
 
     // Viscous damping F = -b v on every grain, applied exactly as v <- v exp(-b dt / m).
     void set_damping(double b);
-    double damping() const { return damping_; }
+    double damping() const { return integrator_.damping(); }
 
-    void start_drive(const Drive& d);
-    void stop_drive();
-    bool driving() const { return drive_.grain >= 0; }
-    const Drive& drive() const { return drive_; }
+    void start_drive(const Drive& d) { integrator_.start_drive(d, st_); }
+    void stop_drive() { integrator_.stop_drive(); }
+    bool driving() const { return integrator_.prescribed().active(); }
+    const Drive& drive() const { return integrator_.prescribed().drive(); }
 
     // Scale the diameters of all grains, or of one grain, by `factor` (a protocol step).
     void resize_all(double factor);
@@ -61,12 +50,12 @@ class Simulation {
 
     // Run on a fixed contact network while no contact can change (small-amplitude drive), and
     // fall back to the Verlet list for good once one could.
-    void use_fixed_network(bool on);
-    bool fixed_network_active() const { return fixed_active_; }
-    long fixed_network_fallback_step() const { return fixed_fallback_step_; }
+    void use_fixed_network(bool on) { forces_.use_fixed_network(on); }
+    bool fixed_network_active() const { return forces_.fixed_network_active(); }
+    long fixed_network_fallback_step() const { return forces_.fixed_network_fallback_step(); }
     // Fallbacks since construction; unlike the step above, not reset by invalidate_structure().
-    long fixed_network_fallbacks() const { return fixed_fallbacks_; }
-    const FixedNetwork& fixed_network() const { return net_; }
+    long fixed_network_fallbacks() const { return forces_.fixed_network_fallbacks(); }
+    const FixedNetwork& fixed_network() const { return forces_.fixed_network(); }
     // Diameters or reference positions changed from outside: rebuild lists and forces.
     void invalidate_structure();
 
@@ -77,9 +66,7 @@ class Simulation {
     // half a kick behind. A sampler may not change the drive, damping, time step or structure
     // (checked: it throws std::logic_error).
     void set_sampler(long every, std::function<void(Simulation&)> f, bool reads_velocities = true) {
-        sampler_every_ = every;
-        sampler_start_ = step_;
-        sampler_reads_velocities_ = reads_velocities;
+        integrator_.set_sampler(every, reads_velocities);
         sampler_ = std::move(f);
     }
 
@@ -98,62 +85,42 @@ class Simulation {
     // throws NonFiniteState and leaves this copy for the caller to save.
     void checkpoint() {
         last_good_ = st_;
-        last_good_time_ = time_;
+        last_good_time_ = time();
     }
     const State& last_good() const { return last_good_; }
     double last_good_time() const { return last_good_time_; }
     // Tests lower the size at which loops go parallel, to exercise threads on small systems.
     void set_parallel_min(std::size_t n) { exec_.parallel_min = n; }
 
-    VerletList& list() { return list_; }
-    const VerletList& list() const { return list_; }
-    const StepCounters& counters() const { return counters_; }
+    VerletList& list() { return forces_.list(); }
+    const VerletList& list() const { return forces_.list(); }
     std::size_t bytes() const;
 
-    // Which kernel the dispatch table picked, for reports and tests.
-    const char* kernel_name() const { return kernel_name_; }
+    // Where this simulation's time went so far. A minimiser driving compute_forces() reports
+    // its own wall time through add_minimiser_time(): what its forces did not take is counted
+    // as integration. The totals also go to timing_ledger() as loops end.
+    Timings timings() const;
+    void add_minimiser_time(double seconds, const Timings& during);
+
+    // Which kernels were picked, for reports and tests.
+    const char* kernel_name() const { return kernel_name_.c_str(); }
 
   private:
-    template <bool Walls, bool PX, bool PY, bool Damp> void advance_impl(long n);
-    template <bool Energy> void forces_dispatch(ForceTotals* t);
-    void select_kernel();
-    void apply_drive_position(double t);
-    void ensure_list();
+    void flush_timings();
+    void name_kernels();
 
     State st_;
-    LinearSpring law_;
-    double dt_;
-    double time_ = 0.0;
-    long step_ = 0;
-    double t_base_ = 0.0; // time = t_base_ + (step_ - step_base_) dt: no drift over long runs
-    long step_base_ = 0;
-    double damping_ = 0.0;
-    std::vector<double> damp_half_; // exp(-b dt / (2 m_i)), allocated only with damping
-    double damp_dt_ = -1.0;
-    Drive drive_;
-    double drive_y_hold_ = 0.0;
-    double drive_t_ = 0.0, drive_sin_ = 0.0, drive_cos_ = 1.0;
-    FixedNetwork net_;
-    long sampler_every_ = 0;
-    long sampler_start_ = 0;
-    bool sampler_reads_velocities_ = true;
-    long config_generation_ = 0; // bumped by every change of drive, damping or dt
+    ForceField forces_;
+    Integrator integrator_;
     std::function<void(Simulation&)> sampler_;
-    bool fixed_requested_ = false, fixed_active_ = false;
-    long fixed_fallback_step_ = -1;
-    long fixed_fallbacks_ = 0;
     Exec exec_;
     std::unique_ptr<tbb::task_arena> arena_;
-    VerletList list_;
-    KernelScratch scratch_;
-    std::vector<double> chunk_d2_;
-    StepCounters counters_;
-    using AdvanceFn = void (Simulation::*)(long);
-    AdvanceFn advance_fn_ = nullptr;
-    const char* kernel_name_ = "";
-    bool forces_current_ = false;
+    SampledClock force_calls_; // compute_forces() outside the step loop
+    double minimiser_loop_ = 0.0, minimiser_moves_ = 0.0;
+    Timings flushed_;
     State last_good_;
     double last_good_time_ = 0.0;
+    std::string kernel_name_;
 };
 
 } // namespace grains

@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "model/cell_grid.hpp"
 #include "exec.hpp"
+#include "model/cell_grid.hpp"
 #include "state.hpp"
 
 namespace grains {

@@ -1,0 +1,56 @@
+#pragma once
+// The breakdown every command ends with, as LAMMPS prints it: forces, neighbour lists,
+// integration, sampling and analysis, output, other; seconds and percent of the wall time.
+// The engine's parts come from timing_ledger(); the apps add analysis and output here.
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+namespace grains {
+
+enum class AppPhase { analysis, output };
+
+class AppClock {
+  public:
+    static AppClock& instance();
+    void start() { t0_ = std::chrono::steady_clock::now(); }
+    double wall_seconds() const {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    }
+    void add(AppPhase p, double seconds) {
+        (p == AppPhase::analysis ? analysis_ : output_).fetch_add(seconds);
+    }
+    double seconds(AppPhase p) const {
+        return (p == AppPhase::analysis ? analysis_ : output_).load();
+    }
+
+  private:
+    std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+    std::atomic<double> analysis_{0.0}, output_{0.0};
+};
+
+// Adds the time of its scope to one phase. Nested scopes of the same phase are not used.
+class PhaseTimer {
+  public:
+    explicit PhaseTimer(AppPhase p) : p_(p), t0_(std::chrono::steady_clock::now()) {}
+    ~PhaseTimer() {
+        AppClock::instance().add(
+            p_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
+    }
+    PhaseTimer(const PhaseTimer&) = delete;
+    PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+  private:
+    AppPhase p_;
+    std::chrono::steady_clock::time_point t0_;
+};
+
+// {"wall_seconds", "work_seconds", "parallel_jobs", "sections": {name: {"seconds", "percent"}}}.
+// Where parallel jobs ran, the sections add up to more than the wall time: percentages are then
+// of their sum (work_seconds) and parallel_jobs is true.
+nlohmann::json timing_json();
+void print_timing(std::FILE* f);
+
+} // namespace grains

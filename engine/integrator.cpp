@@ -1,0 +1,146 @@
+#include "integrator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace grains {
+
+using Clock = std::chrono::steady_clock;
+
+Integrator::Integrator(std::size_t n_grains, double dt) : n_(n_grains), dt_(dt) {
+    set_dt(dt);
+    verlet_.set_group(GrainGroup::all(n_));
+}
+
+void Integrator::set_dt(double dt) {
+    if (!(dt > 0.0) || !std::isfinite(dt))
+        throw std::invalid_argument("time step must be positive and finite");
+    t_base_ = time_;
+    step_base_ = step_;
+    dt_ = dt;
+    ++generation_;
+}
+
+void Integrator::set_damping(double b) {
+    verlet_.set_damping(b);
+    ++generation_;
+}
+
+void Integrator::start_drive(const Drive& d, State& st) {
+    prescribed_.start(d, st, time_);
+    verlet_.set_group(GrainGroup::all_but(n_, prescribed_.grain()));
+    ++generation_;
+}
+
+void Integrator::stop_drive() {
+    prescribed_.stop();
+    verlet_.set_group(GrainGroup::all(n_));
+    ++generation_;
+}
+
+void Integrator::set_sampler(long every, bool reads_velocities) {
+    sampler_every_ = every;
+    sampler_start_ = step_;
+    sampler_reads_velocities_ = reads_velocities;
+}
+
+void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
+                     const std::function<void()>& sample) {
+    const auto t_start = Clock::now();
+    const double dt = dt_, hdt = 0.5 * dt_;
+    verlet_.prepare(st, dt);
+    ff.prepare_run(st, ex);
+    chunk_d2_.resize(ex.n_chunks(st.size()));
+    const double* dh = verlet_.damp_half();
+    const bool drive = prescribed_.active();
+    // Unless a sampler reads velocities, nothing looks at them between steps, so each closing
+    // kick is deferred into the next step's opening pass (the drive rewrites its grain's x and
+    // v every step, so it does not need the unfused path either).
+    const bool fuse = sampler_every_ == 0 || !sampler_reads_velocities_;
+    const long generation = generation_;
+    bool pending = false;
+    for (long s = 0; s < nsteps; ++s) {
+        const bool timed = (step_ & (SampledClock::every - 1)) == 0;
+        Clock::time_point t0, t1, t2;
+        double lists0 = 0.0;
+        if (timed)
+            t0 = Clock::now();
+        const double* uxr = ff.ux_ref();
+        const double* uyr = ff.uy_ref();
+        verlet_.kick_drift(st, ex, pending, uxr, uyr, chunk_d2_.data());
+        time_ = t_base_ + static_cast<double>(step_ + 1 - step_base_) * dt;
+        double max_d2 = 0.0;
+        for (double v : chunk_d2_)
+            max_d2 = v > max_d2 ? v : max_d2;
+        if (drive) { // the prescribed grain moved too
+            const double d2 = prescribed_.kick_drift(st, pending, time_, hdt, dt, dh, uxr, uyr);
+            max_d2 = std::isfinite(d2) ? (d2 > max_d2 ? d2 : max_d2)
+                                       : std::numeric_limits<double>::infinity();
+        }
+        pending = false;
+        if (timed) {
+            t1 = Clock::now();
+            lists0 = ff.list().build_seconds();
+        }
+        ff.compute_step(st, ex, max_d2, step_);
+        if (timed)
+            t2 = Clock::now();
+        if (fuse && s + 1 < nsteps) {
+            pending = true; // applied by the next step's opening pass
+        } else {
+            verlet_.kick(st, ex);
+            if (drive)
+                prescribed_.kick(st, hdt, dh);
+        }
+        ++step_;
+        if (timed) {
+            const auto t3 = Clock::now();
+            ++timed_steps_;
+            timed_integration_ += std::chrono::duration<double>((t1 - t0) + (t3 - t2)).count();
+            timed_forces_ += std::chrono::duration<double>(t2 - t1).count() -
+                             (ff.list().build_seconds() - lists0);
+        }
+        if (sampler_every_ > 0 && (step_ - sampler_start_) % sampler_every_ == 0) {
+            if (sampler_clock_.due()) {
+                const auto ts = Clock::now();
+                sample();
+                sampler_clock_.add(seconds_since(ts));
+            } else {
+                sample();
+            }
+            sampler_clock_.count();
+            if (generation_ != generation)
+                throw std::logic_error("a sampler changed the drive, damping or time step inside "
+                                       "the step loop: do it from an event between advances");
+        }
+    }
+    steps_ += nsteps;
+    loop_ += seconds_since(t_start);
+}
+
+Timings Integrator::timings(double list_seconds) const {
+    Timings t;
+    const double scale =
+        timed_steps_ > 0 ? static_cast<double>(steps_) / static_cast<double>(timed_steps_) : 0.0;
+    t.forces = timed_forces_ * scale;
+    t.integration = timed_integration_ * scale;
+    t.sampling = sampler_clock_.estimate();
+    t.neighbour_lists = list_seconds;
+    t.loop = loop_;
+    t.steps = steps_;
+    // One preempted sample, scaled by 64, can overstate a part: the parts never exceed the
+    // measured loop time less its exactly timed list builds.
+    const double parts = t.forces + t.integration + t.sampling;
+    const double room = std::max(0.0, loop_ - list_seconds);
+    if (parts > room && parts > 0.0) {
+        const double f = room / parts;
+        t.forces *= f;
+        t.integration *= f;
+        t.sampling *= f;
+    }
+    return t;
+}
+
+} // namespace grains

@@ -1,0 +1,45 @@
+#pragma once
+// The driven grain: x_g(t) = x_g^0 + A sin(omega (t - t0)), prescribed rather than integrated
+// (paper Eq. drive). Its y either follows the forces (the same damped velocity Verlet as the
+// other grains) or is held where it was when the drive started.
+#include <cstddef>
+
+#include "state.hpp"
+
+namespace grains {
+
+struct Drive {
+    int grain = -1;
+    double amplitude = 0.0;
+    double omega = 0.0;
+    double t0 = 0.0;
+    bool hold_y = false; // hold the driven grain's y at its value when the drive starts
+};
+
+class PrescribedMotion {
+  public:
+    bool active() const { return drive_.grain >= 0; }
+    const Drive& drive() const { return drive_; }
+    std::size_t grain() const { return static_cast<std::size_t>(drive_.grain); }
+
+    // Starts the drive at time t: the grain moves to its prescribed position at once.
+    void start(const Drive& d, State& st, double t);
+    void stop() { drive_ = Drive{}; }
+
+    // The opening pass for the driven grain at the step ending at time t (dh: its damping
+    // factor, or none): y kicked and drifted (or held), x and vx set. Returns its squared
+    // displacement from (ux_ref, uy_ref).
+    double kick_drift(State& st, bool pending, double t, double hdt, double dt, const double* dh,
+                      const double* ux_ref, const double* uy_ref);
+    // The closing kick of y (x and vx are already those of time t).
+    void kick(State& st, double hdt, const double* dh) const;
+
+  private:
+    void place(State& st, double t);
+
+    Drive drive_;
+    double y_hold_ = 0.0;
+    double t_ = 0.0, sin_ = 0.0, cos_ = 1.0;
+};
+
+} // namespace grains

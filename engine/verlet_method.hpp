@@ -1,0 +1,59 @@
+#pragma once
+// Velocity Verlet (constant energy) on a group of grains, with exact viscous damping F = -b v as a
+// property of the method. Strang splitting per step: damp(dt/2) kick(dt/2) drift(dt), then the
+// forces, then kick(dt/2) damp(dt/2). Where nothing reads the velocities between steps, the
+// closing kick is deferred into the next step's opening pass (one pass over the arrays less; the
+// same operations in the same order, so the trajectory is bit-identical).
+#include <cstddef>
+#include <vector>
+
+#include "exec.hpp"
+#include "grain_group.hpp"
+#include "state.hpp"
+
+namespace grains {
+
+class VerletMethod {
+  public:
+    void set_group(GrainGroup g) { group_ = std::move(g); }
+    const GrainGroup& group() const { return group_; }
+
+    // Viscous damping b >= 0 (exp(-b dt / m) per step, exact for any b).
+    void set_damping(double b);
+    double damping() const { return damping_; }
+    // Damping factors exp(-b dt / (2 m_i)) for every grain (nullptr without damping), refreshed
+    // for this dt and these masses; picks the step kernels.
+    void prepare(const State& st, double dt);
+    const double* damp_half() const { return damping_ > 0.0 ? damp_half_.data() : nullptr; }
+
+    // The opening pass, led (when `pending`) by the previous step's deferred closing kick. It
+    // also writes each chunk's largest squared displacement from (ux_ref, uy_ref), +inf where
+    // anything is non-finite, into chunk_d2 (zero for chunks without grains of the group).
+    void kick_drift(State& st, const Exec& ex, bool pending, const double* ux_ref,
+                    const double* uy_ref, double* chunk_d2) const {
+        (pending ? open_pending_ : open_)(*this, st, ex, ux_ref, uy_ref, chunk_d2);
+    }
+    // The closing kick(dt/2) damp(dt/2).
+    void kick(State& st, const Exec& ex) const { close_(*this, st, ex); }
+
+    std::size_t bytes() const { return damp_half_.capacity() * sizeof(double); }
+
+  private:
+    using OpenFn = void (*)(const VerletMethod&, State&, const Exec&, const double*, const double*,
+                            double*);
+    using CloseFn = void (*)(const VerletMethod&, State&, const Exec&);
+    template <bool Damp, bool Pending>
+    static void open_kernel(const VerletMethod& m, State& st, const Exec& ex, const double* uxr,
+                            const double* uyr, double* cd2);
+    template <bool Damp> static void close_kernel(const VerletMethod& m, State& st, const Exec& ex);
+
+    GrainGroup group_;
+    double damping_ = 0.0;
+    double dt_ = 0.0, hdt_ = 0.0;
+    std::vector<double> damp_half_;
+    double damp_dt_ = -1.0;
+    OpenFn open_ = nullptr, open_pending_ = nullptr;
+    CloseFn close_ = nullptr;
+};
+
+} // namespace grains
