@@ -51,7 +51,7 @@ target_include_directories(grains_model INTERFACE ${GRAINS_MODEL_ROOT})
 
 add_library(grains_engine STATIC
   engine/verlet_list.cpp engine/simulation.cpp engine/fire.cpp engine/events.cpp engine/relax.cpp
-  engine/fixed_network.cpp)
+  engine/fixed_network.cpp engine/time_step.cpp)
 target_include_directories(grains_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine)
 target_link_libraries(grains_engine PUBLIC grains_model TBB::tbb PRIVATE grains_warnings grains_fast)
 

@@ -11,7 +11,6 @@
 #include <unistd.h>
 
 #include "model/contacts.hpp"
-#include "model/stability.hpp"
 #include "scene_device.hpp" // generated from scenes/device.toml
 
 namespace grains {
@@ -590,50 +589,35 @@ double expected_delta(const Scene& sc) {
 }
 
 TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
-    const StabilityEstimate e = estimate_stability(s, sc.law);
-    TimeStepChoice c;
-    c.dt_limit = e.dt_limit;
-    c.omega_max_estimate = e.omega_max;
-    // Exact damping is stable for any b, but the splitting misstates overdamped motion once
-    // (b / m) dt is large: keep it below 2 (automatic dt: below 0.5).
-    double mmin = s.mass.empty() ? 1.0 : s.mass[0];
-    for (double m : s.mass)
-        mmin = std::min(mmin, m);
-    const double b = sc.dynamics.damping;
-    if (sc.dynamics.dt > 0.0) {
-        if (b > 0.0 && sc.dynamics.dt * b / mmin > 2.0)
-            throw SceneError(sc.source + ": key 'dynamics.dt' = " + fmt(sc.dynamics.dt) +
-                             " with dynamics.damping = " + fmt(b) +
-                             " gives (b/m_min) dt = " + fmt(sc.dynamics.dt * b / mmin) +
-                             ", above 2: the overdamped motion would be wrong; use dt <= " +
-                             fmt(2.0 * mmin / b));
-        c.dt = sc.dynamics.dt;
-        if (c.dt >= e.dt_limit)
-            throw SceneError(dt_limit_error(sc, c));
-        return c;
-    }
-    c.dt = sc.dynamics.dt_safety * e.dt_limit;
-    if (b > 0.0)
-        c.dt = std::min(c.dt, 0.5 * mmin / b);
-    if (sc.drive.enabled) {
-        // A whole number of steps per drive period, so omega0 falls on a DFT bin.
-        const double period = 2.0 * M_PI / sc.drive.omega;
-        const double k =
-            std::max(static_cast<double>(sc.dynamics.steps_per_period), std::ceil(period / c.dt));
-        c.dt = period / k;
-    }
-    // A damping so strong that its step is far below the limit, or a step that underflows,
-    // leaves no run that could finish: a scene error.
-    const double scale = sc.drive.enabled ? std::min(e.dt_limit, 2.0 * M_PI / sc.drive.omega)
-                                          : e.dt_limit; // the shortest time of the scene
-    if (b > 0.0 && !(0.5 * mmin / b >= 1e-9 * scale))
-        throw SceneError(sc.source + ": key 'dynamics.damping' = " + fmt(b) +
-                         " needs dt <= m_min / (2 b) = " + fmt(0.5 * mmin / b) +
-                         ", below 1e-9 of the stability limit or drive period " + fmt(scale));
-    if (!std::isnormal(c.dt))
+    TimeStepParams p;
+    p.dt = sc.dynamics.dt;
+    p.dt_safety = sc.dynamics.dt_safety;
+    p.damping = sc.dynamics.damping;
+    p.drive = sc.drive.enabled;
+    p.omega = sc.drive.omega;
+    p.steps_per_period = sc.dynamics.steps_per_period;
+    const TimeStepResult r = choose_time_step(p, s, sc.law);
+    const TimeStepRefusal& f = r.refusal;
+    using Reason = TimeStepRefusal::Reason;
+    switch (f.reason) {
+    case Reason::none:
+        break;
+    case Reason::overdamped:
+        throw SceneError(
+            sc.source + ": key 'dynamics.dt' = " + fmt(f.dt) +
+            " with dynamics.damping = " + fmt(p.damping) + " gives (b/m_min) dt = " + fmt(f.ratio) +
+            ", above 2: the overdamped motion would be wrong; use dt <= " + fmt(f.bound));
+    case Reason::above_limit:
+        throw SceneError(dt_limit_error(sc, r.choice));
+    case Reason::damping_too_strong:
+        throw SceneError(sc.source + ": key 'dynamics.damping' = " + fmt(p.damping) +
+                         " needs dt <= m_min / (2 b) = " + fmt(f.bound) +
+                         ", below 1e-9 of the stability limit or drive period " + fmt(f.scale));
+    case Reason::unusable:
         throw SceneError(sc.source + ": key 'drive.omega' = " + fmt(sc.drive.omega) +
-                         " gives the time step " + fmt(c.dt) + ", not a usable number");
-    return c;
+                         " gives the time step " + fmt(f.dt) + ", not a usable number");
+    }
+    return r.choice;
 }
 
 } // namespace grains

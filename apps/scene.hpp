@@ -10,6 +10,7 @@
 #include "model/lattice.hpp"
 #include "model/linear_spring.hpp"
 #include "model/snapshot.hpp"
+#include "time_step.hpp"
 
 namespace grains {
 
@@ -144,11 +145,6 @@ std::string read_scene_file(const std::string& path);
 Snapshot build_snapshot(const Scene& sc);
 
 // Time step for the scene: the requested one (refused above the stability limit) or automatic.
-struct TimeStepChoice {
-    double dt = 0.0;
-    double dt_limit = 0.0;
-    double omega_max_estimate = 0.0;
-};
 TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s);
 // The one way a time step above the stability limit is refused (before and after relaxing).
 std::string dt_limit_error(const Scene& sc, const TimeStepChoice& c);
