@@ -4,14 +4,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <functional>
-#include <set>
 #include <sstream>
 
 #include <unistd.h>
 
 #include "model/contacts.hpp"
 #include "scene_device.hpp" // generated from scenes/device.toml
+#include "scene_schema.hpp"
 
 namespace grains {
 
@@ -44,202 +43,8 @@ std::string gib(double bytes) {
     return o.str();
 }
 
-// Reads typed keys by dotted path, fills defaults into the table, remembers what it consumed.
-class Reader {
-  public:
-    Reader(toml::table& root, std::string source) : root_(root), source_(std::move(source)) {}
-
-    [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-        throw SceneError(source_ + ": key '" + key + "' " + what);
-    }
-
-    double number(const std::string& key, double def) {
-        toml::node* n = find(key);
-        if (!n) {
-            put(key, def);
-            return def;
-        }
-        if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer()))
-            return *v;
-        fail(key, "must be a number, got " + type_name(*n));
-    }
-    // An integer in [lo, hi], checked on the 64-bit value before any narrowing.
-    std::int64_t integer(const std::string& key, std::int64_t def, std::int64_t lo,
-                         std::int64_t hi) {
-        toml::node* n = find(key);
-        std::int64_t v = def;
-        if (!n)
-            put(key, def);
-        else if (n->is_integer())
-            v = *n->value<std::int64_t>();
-        else
-            fail(key, "must be an integer, got " + type_name(*n));
-        if (v < lo || v > hi)
-            fail(key, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                          "], got " + std::to_string(v));
-        return v;
-    }
-    bool boolean(const std::string& key, bool def) {
-        toml::node* n = find(key);
-        if (!n) {
-            put(key, def);
-            return def;
-        }
-        if (n->is_boolean())
-            return *n->value<bool>();
-        fail(key, "must be true or false, got " + type_name(*n));
-    }
-    std::string string(const std::string& key, const std::string& def,
-                       const std::vector<std::string>& allowed = {}) {
-        toml::node* n = find(key);
-        std::string v = def;
-        if (!n)
-            put(key, def);
-        else if (n->is_string())
-            v = *n->value<std::string>();
-        else
-            fail(key, "must be a string, got " + type_name(*n));
-        if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
-            std::string list;
-            for (const auto& a : allowed)
-                list += (list.empty() ? "" : ", ") + ("\"" + a + "\"");
-            fail(key, "must be one of " + list + ", got \"" + v + "\"");
-        }
-        return v;
-    }
-    std::vector<double> numbers(const std::string& key) {
-        toml::node* n = find(key);
-        std::vector<double> out;
-        if (!n)
-            return out;
-        const toml::array* a = n->as_array();
-        if (!a)
-            fail(key, "must be an array of numbers, got " + type_name(*n));
-        for (const toml::node& e : *a) {
-            if (!(e.is_floating_point() || e.is_integer()))
-                fail(key, "must be an array of numbers, got an element of type " + type_name(e));
-            out.push_back(*e.value<double>());
-        }
-        return out;
-    }
-
-    std::vector<std::string> strings(const std::string& key) {
-        toml::node* n = find(key);
-        std::vector<std::string> out;
-        if (!n)
-            return out;
-        const toml::array* a = n->as_array();
-        if (!a)
-            fail(key, "must be an array of strings");
-        for (const toml::node& e : *a) {
-            if (!e.is_string())
-                fail(key, "must be an array of strings, got an element of type " + type_name(e));
-            out.push_back(*e.value<std::string>());
-        }
-        return out;
-    }
-    std::vector<std::vector<std::string>> string_lists(const std::string& key) {
-        toml::node* n = find(key);
-        std::vector<std::vector<std::string>> out;
-        if (!n)
-            return out;
-        const toml::array* a = n->as_array();
-        if (!a)
-            fail(key, "must be an array of arrays of strings");
-        for (const toml::node& e : *a) {
-            const toml::array* inner = e.as_array();
-            if (!inner)
-                fail(key, "must be an array of arrays of strings");
-            std::vector<std::string> v;
-            for (const toml::node& x : *inner) {
-                if (!x.is_string())
-                    fail(key, "must be an array of arrays of strings");
-                v.push_back(*x.value<std::string>());
-            }
-            out.push_back(v);
-        }
-        return out;
-    }
-
-    double positive(const std::string& key, double def) {
-        const double v = number(key, def);
-        if (!(v > 0.0) || !std::isfinite(v))
-            fail(key, "must be > 0 and finite, got " + fmt(v));
-        return v;
-    }
-    double non_negative(const std::string& key, double def) {
-        const double v = number(key, def);
-        if (!(v >= 0.0) || !std::isfinite(v))
-            fail(key, "must be >= 0 and finite, got " + fmt(v));
-        return v;
-    }
-
-    // Every leaf of the table must have been read: anything else is an unknown key.
-    void reject_unknown() const {
-        std::function<void(const toml::table&, const std::string&)> walk =
-            [&](const toml::table& t, const std::string& prefix) {
-                for (const auto& [k, v] : t) {
-                    const std::string key =
-                        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-                    if (const toml::table* sub = v.as_table()) {
-                        walk(*sub, key);
-                    } else if (!used_.count(key)) {
-                        throw SceneError(source_ + ": unknown key '" + key + "'");
-                    }
-                }
-            };
-        walk(root_, "");
-    }
-
-  private:
-    static std::string type_name(const toml::node& n) {
-        std::ostringstream o;
-        o << n.type();
-        return o.str();
-    }
-    toml::node* find(const std::string& key) {
-        used_.insert(key);
-        toml::node* cur = &root_;
-        std::size_t start = 0;
-        for (;;) {
-            const std::size_t dot = key.find('.', start);
-            const std::string part =
-                key.substr(start, dot == std::string::npos ? dot : dot - start);
-            toml::table* t = cur->as_table();
-            if (!t)
-                fail(key, "lies under a key that is not a table");
-            cur = t->get(part);
-            if (!cur)
-                return nullptr;
-            if (dot == std::string::npos)
-                return cur;
-            start = dot + 1;
-        }
-    }
-    template <class V> void put(const std::string& key, V v) {
-        toml::table* t = &root_;
-        std::size_t start = 0;
-        for (;;) {
-            const std::size_t dot = key.find('.', start);
-            if (dot == std::string::npos) {
-                t->insert_or_assign(key.substr(start), v);
-                return;
-            }
-            const std::string part = key.substr(start, dot - start);
-            auto [it, ok] = t->insert(part, toml::table{});
-            (void)ok;
-            t = it->second.as_table();
-            start = dot + 1;
-        }
-    }
-
-    toml::table& root_;
-    std::string source_;
-    std::set<std::string> used_;
-};
-
 // Refuses a lattice too large for this machine before anything is allocated.
-void check_memory(const Reader& rd, std::int64_t n) {
+void check_memory(const SchemaReader& rd, std::int64_t n) {
     if (n > kMaxGrains)
         rd.fail("lattice.nx", "x lattice.ny = " + std::to_string(n) + " grains, above the limit " +
                                   std::to_string(kMaxGrains));
@@ -305,29 +110,26 @@ Scene parse_scene(const std::string& text, const std::string& source,
     }
     for (const std::string& kv : overrides)
         apply_override(sc.resolved, source, kv);
-    Reader rd(sc.resolved, source);
+    // Each key's type, default and limits come from its schema entry (scene_schema.cpp); the
+    // checks that tie keys together follow the keys they need, so the first error is the same.
+    SchemaReader rd(sc.resolved, source);
 
-    sc.name = rd.string("name", "scene");
-    sc.description = rd.string("description", "");
-    rd.string("model.law", "linear_spring", {"linear_spring"});
-    sc.law.eps = rd.positive("model.eps", 1.0);
-    if (sc.law.eps < kMinEps || sc.law.eps > kMaxEps)
-        rd.fail("model.eps",
-                "must lie in [" + fmt(kMinEps) + ", " + fmt(kMaxEps) + "], got " + fmt(sc.law.eps));
+    sc.name = rd.string("name");
+    sc.description = rd.string("description");
+    rd.string("model.law");
+    sc.law.eps = rd.number("model.eps");
 
-    sc.lattice.nx = static_cast<int>(rd.integer("lattice.nx", 6, 1, kMaxLatticeSide));
-    sc.lattice.ny = static_cast<int>(rd.integer("lattice.ny", 5, 1, kMaxLatticeSide));
+    sc.lattice.nx = static_cast<int>(rd.integer("lattice.nx"));
+    sc.lattice.ny = static_cast<int>(rd.integer("lattice.ny"));
     const std::int64_t n = static_cast<std::int64_t>(sc.lattice.nx) * sc.lattice.ny;
     check_memory(rd, n);
-    sc.lattice.sigma = rd.positive("lattice.sigma", 1.0);
-    if (sc.lattice.sigma < 1e-6 || sc.lattice.sigma > 1e6)
-        rd.fail("lattice.sigma", "must lie in [1e-06, 1e+06], got " + fmt(sc.lattice.sigma));
-    sc.lattice.walls = rd.string("lattice.boundary", "walls", {"walls", "periodic"}) == "walls";
+    sc.lattice.sigma = rd.number("lattice.sigma");
+    sc.lattice.walls = rd.string("lattice.boundary") == "walls";
     if (!sc.lattice.walls && sc.lattice.ny % 2 != 0)
         rd.fail("lattice.ny", "must be even for a fully periodic hexagonal lattice, got " +
                                   std::to_string(sc.lattice.ny));
-    sc.lx = rd.non_negative("lattice.lx", 0.0);
-    sc.ly = rd.non_negative("lattice.ly", 0.0);
+    sc.lx = rd.number("lattice.lx");
+    sc.ly = rd.number("lattice.ly");
     // A cell far larger than the lattice only loses the overlaps in the coordinates' rounding.
     if (sc.lx > 100.0 * sc.lattice.nx * sc.lattice.sigma)
         rd.fail("lattice.lx", "= " + fmt(sc.lx) + " is above 100 x the lattice width " +
@@ -335,20 +137,14 @@ Scene parse_scene(const std::string& text, const std::string& source,
     if (sc.ly > 100.0 * (sc.lattice.ny + 1) * sc.lattice.sigma)
         rd.fail("lattice.ly", "= " + fmt(sc.ly) + " is above 100 x the lattice height " +
                                   fmt((sc.lattice.ny + 1) * sc.lattice.sigma));
-    sc.max_wall_overlap = rd.non_negative("lattice.max_wall_overlap", 1e-12);
+    sc.max_wall_overlap = rd.number("lattice.max_wall_overlap");
 
-    sc.masses.pattern =
-        pattern_of(rd.string("masses.pattern", "uniform", {"uniform", "b", "c", "d", "list"}));
-    sc.masses.m_small = rd.positive("masses.m_small", 1.0);
-    if (sc.masses.m_small < 1e-100 || sc.masses.m_small > 1e100)
-        rd.fail("masses.m_small", "must lie in [1e-100, 1e+100], got " + fmt(sc.masses.m_small));
-    sc.masses.ratio = rd.positive("masses.ratio", 1.0);
-    if (sc.masses.ratio < 1e-8 || sc.masses.ratio > 1e8)
-        rd.fail("masses.ratio", "must lie in [1e-08, 1e+08], got " + fmt(sc.masses.ratio));
-    sc.masses.n_large = static_cast<int>(rd.integer("masses.n_large", 0, 0, n));
-    sc.masses.seed = static_cast<std::uint64_t>(rd.integer("masses.seed", 1, 0, kMaxInt64));
-    sc.masses.alternate_even_rows =
-        rd.string("masses.alternate_rows", "odd", {"odd", "even"}) == "even";
+    sc.masses.pattern = pattern_of(rd.string("masses.pattern"));
+    sc.masses.m_small = rd.number("masses.m_small");
+    sc.masses.ratio = rd.number("masses.ratio");
+    sc.masses.n_large = static_cast<int>(rd.integer("masses.n_large"));
+    sc.masses.seed = static_cast<std::uint64_t>(rd.integer("masses.seed"));
+    sc.masses.alternate_even_rows = rd.string("masses.alternate_rows") == "even";
     sc.masses.list = rd.numbers("masses.list");
     if ((sc.masses.pattern == MassPattern::b || sc.masses.pattern == MassPattern::d) &&
         sc.lattice.nx % 2 != 0)
@@ -364,16 +160,12 @@ Scene parse_scene(const std::string& text, const std::string& source,
     }
 
     // Ports 1 and 3 are a column of the top and bottom rows; port 2 may also be -1 (central).
-    sc.ports.input_column =
-        static_cast<int>(rd.integer("ports.input_column", 0, 0, sc.lattice.nx - 1));
-    sc.ports.output_column =
-        static_cast<int>(rd.integer("ports.output_column", 0, 0, sc.lattice.nx - 1));
-    sc.ports.control_column =
-        static_cast<int>(rd.integer("ports.control_column", -1, -1, sc.lattice.nx - 1));
-    sc.ports.control_row =
-        static_cast<int>(rd.integer("ports.control_row", -1, -1, sc.lattice.ny - 1));
+    sc.ports.input_column = static_cast<int>(rd.integer("ports.input_column"));
+    sc.ports.output_column = static_cast<int>(rd.integer("ports.output_column"));
+    sc.ports.control_column = static_cast<int>(rd.integer("ports.control_column"));
+    sc.ports.control_row = static_cast<int>(rd.integer("ports.control_row"));
 
-    sc.pressure.target = rd.non_negative("pressure.target", 0.0);
+    sc.pressure.target = rd.number("pressure.target");
     if (sc.pressure.target > 0.0) {
         // p ~ sqrt(3) Delta eps / sigma^2: inflation stops at Delta = 1 (relax_to_pressure),
         // and a Delta below 1e-13 is lost in the rounding of the coordinates.
@@ -392,82 +184,66 @@ Scene parse_scene(const std::string& text, const std::string& source,
                         fmt(1e-13 * std::sqrt(3.0) * unit) +
                         " at this model.eps and lattice.sigma");
     }
-    sc.pressure.include_walls = rd.boolean("pressure.include_walls", true);
-    sc.pressure.control = rd.string("pressure.control", "all", {"all", "single"});
-    sc.pressure.control_delta = rd.number("pressure.control_delta", 0.0);
-    if (!(sc.pressure.control_delta > -0.5 && sc.pressure.control_delta < 0.5))
-        rd.fail("pressure.control_delta", "must lie in (-0.5, 0.5)");
+    sc.pressure.include_walls = rd.boolean("pressure.include_walls");
+    sc.pressure.control = rd.string("pressure.control");
+    sc.pressure.control_delta = rd.number("pressure.control_delta");
 
-    sc.dynamics.dt = rd.non_negative("dynamics.dt", 0.0);
-    sc.dynamics.dt_safety = rd.positive("dynamics.dt_safety", 0.1);
-    if (sc.dynamics.dt_safety >= 1.0)
-        rd.fail("dynamics.dt_safety", "must be < 1 (a fraction of the stability limit), got " +
-                                          fmt(sc.dynamics.dt_safety));
-    sc.dynamics.steps_per_period =
-        static_cast<int>(rd.integer("dynamics.steps_per_period", 256, 8, 1000000));
-    sc.dynamics.damping = rd.non_negative("dynamics.damping", 0.0);
-    sc.dynamics.skin = rd.positive("dynamics.skin", 0.3);
-    if (sc.dynamics.skin > 10.0)
-        rd.fail("dynamics.skin",
-                "must lie in (0, 10] (units of lattice.sigma), got " + fmt(sc.dynamics.skin));
+    sc.dynamics.dt = rd.number("dynamics.dt");
+    sc.dynamics.dt_safety = rd.number("dynamics.dt_safety");
+    sc.dynamics.steps_per_period = static_cast<int>(rd.integer("dynamics.steps_per_period"));
+    sc.dynamics.damping = rd.number("dynamics.damping");
+    sc.dynamics.skin = rd.number("dynamics.skin");
 
-    sc.drive.enabled = rd.boolean("drive.enabled", false);
-    sc.drive.amplitude = rd.non_negative("drive.amplitude", 0.0);
-    sc.drive.omega = rd.non_negative("drive.omega", 0.0);
-    sc.drive.hold_y = rd.boolean("drive.hold_y", false);
+    sc.drive.enabled = rd.boolean("drive.enabled");
+    sc.drive.amplitude = rd.number("drive.amplitude");
+    sc.drive.omega = rd.number("drive.omega");
+    sc.drive.hold_y = rd.boolean("drive.hold_y");
     if (sc.drive.enabled && !(sc.drive.omega > 0.0))
         rd.fail("drive.omega", "must be > 0 when drive.enabled, got " + fmt(sc.drive.omega));
 
-    sc.run.periods = rd.non_negative("run.periods", 0.0);
-    sc.run.duration = rd.non_negative("run.duration", 0.0);
-    sc.run.sample_every = rd.integer("run.sample_every", 0, 0, kMaxSteps);
-    sc.run.trajectory_every = rd.integer("run.trajectory_every", 0, 0, kMaxSteps);
+    sc.run.periods = rd.number("run.periods");
+    sc.run.duration = rd.number("run.duration");
+    sc.run.sample_every = rd.integer("run.sample_every");
+    sc.run.trajectory_every = rd.integer("run.trajectory_every");
     if (sc.run.periods > 0.0 && !sc.drive.enabled)
         rd.fail("run.periods", "needs a drive (drive.enabled = true); use run.duration");
 
-    sc.analysis.method = rd.string("analysis.method", "auto", {"auto", "dense", "partial"});
-    sc.analysis.target_omega = rd.non_negative("analysis.target_omega", sc.drive.omega);
-    sc.analysis.gap_threshold = rd.non_negative("analysis.gap_threshold", 1.0);
-    sc.analysis.partial_modes =
-        static_cast<int>(rd.integer("analysis.partial_modes", 20, 1, 100000));
+    sc.analysis.method = rd.string("analysis.method");
+    sc.analysis.target_omega = rd.number("analysis.target_omega");
+    sc.analysis.gap_threshold = rd.number("analysis.gap_threshold");
+    sc.analysis.partial_modes = static_cast<int>(rd.integer("analysis.partial_modes"));
     if (sc.analysis.method == "partial" && !(sc.analysis.target_omega > 0.0))
         rd.fail("analysis.target_omega", "must be > 0 for analysis.method = \"partial\"");
 
-    sc.gain.method = rd.string("gain.method", "md", {"md", "linear"});
-    sc.gain.periods = rd.positive("gain.periods", 5.9e4);
-    sc.gain.sample_every = rd.integer("gain.sample_every", 1, 1, kMaxSteps);
-    sc.gain.fixed_network = rd.boolean("gain.fixed_network", true);
-    sc.gain.record = rd.boolean("gain.record", false);
-    sc.gain.p_off = rd.non_negative("gain.p_off", 0.0);
+    sc.gain.method = rd.string("gain.method");
+    sc.gain.periods = rd.number("gain.periods");
+    sc.gain.sample_every = rd.integer("gain.sample_every");
+    sc.gain.fixed_network = rd.boolean("gain.fixed_network");
+    sc.gain.record = rd.boolean("gain.record");
+    sc.gain.p_off = rd.number("gain.p_off");
 
-    sc.switching.mode = rd.string("switch.mode", "step", {"step", "square"});
-    sc.switching.before_periods = rd.positive("switch.before_periods", 2000);
-    sc.switching.after_periods = rd.positive("switch.after_periods", 3000);
-    sc.switching.half_periods = rd.positive("switch.half_periods", 1000);
-    sc.switching.cycles = static_cast<int>(rd.integer("switch.cycles", 3, 1, 100000));
-    sc.switching.window_periods = rd.positive("switch.window_periods", 10);
-    sc.switching.hop_periods = rd.positive("switch.hop_periods", 2);
+    sc.switching.mode = rd.string("switch.mode");
+    sc.switching.before_periods = rd.number("switch.before_periods");
+    sc.switching.after_periods = rd.number("switch.after_periods");
+    sc.switching.half_periods = rd.number("switch.half_periods");
+    sc.switching.cycles = static_cast<int>(rd.integer("switch.cycles"));
+    sc.switching.window_periods = rd.number("switch.window_periods");
+    sc.switching.hop_periods = rd.number("switch.hop_periods");
 
     sc.vacf.k0_per_n = rd.numbers("vacf.k0_per_n");
-    for (double k : sc.vacf.k0_per_n)
-        if (!(k > 0.0) || !std::isfinite(k))
-            rd.fail("vacf.k0_per_n", "must hold energies > 0 and finite, got " + fmt(k));
-    sc.vacf.duration = rd.positive("vacf.duration", 200.0);
-    sc.vacf.sample_every = rd.integer("vacf.sample_every", 4, 1, kMaxSteps);
-    sc.vacf.seed = rd.integer("vacf.seed", 1, 0, kMaxInt64);
+    sc.vacf.duration = rd.number("vacf.duration");
+    sc.vacf.sample_every = rd.integer("vacf.sample_every");
+    sc.vacf.seed = rd.integer("vacf.seed");
 
-    sc.figure.kind = rd.string(
-        "figure.kind", "",
-        {"", "spectra", "sweep", "gain_sweep", "gain", "switch", "switch_sweep", "vacf", "parts"});
+    sc.figure.kind = rd.string("figure.kind");
     sc.figure.variants = rd.string_lists("figure.variants");
     sc.figure.labels = rd.strings("figure.labels");
-    sc.figure.over = rd.string("figure.over", "");
-    sc.figure.values = rd.string("figure.values", "");
+    sc.figure.over = rd.string("figure.over");
+    sc.figure.values = rd.string("figure.values");
     sc.figure.lines = rd.numbers("figure.lines");
     sc.figure.parts = rd.strings("figure.parts");
-    sc.figure.title = rd.string("figure.title", "");
-    sc.figure.plot =
-        rd.string("figure.plot", "", {"", "gain_curves", "gain_ratio", "gain_ratio_pon"});
+    sc.figure.title = rd.string("figure.title");
+    sc.figure.plot = rd.string("figure.plot");
     sc.figure.p_on = rd.numbers("figure.p_on");
     sc.figure.expect_refused = rd.strings("figure.expect_refused");
     for (const std::string& l : sc.figure.expect_refused)

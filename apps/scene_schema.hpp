@@ -1,0 +1,137 @@
+#pragma once
+// The scene schema: one entry per key a scene may hold (type, default, limits, unit, meaning).
+// The loader's per-key checks, the defaults in the resolved scene and the key reference in
+// docs/scenes.md all come from this table, so they cannot drift apart.
+#include <cstdint>
+#include <limits>
+#include <set>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <toml++/toml.h>
+
+namespace grains {
+
+enum class KeyType { string, boolean, integer, number, numbers, strings, string_lists };
+
+// A limit or default that is another key's value (read before this key).
+enum class KeyRef { none, nx_minus_1, ny_minus_1, n_grains, drive_omega };
+
+// First check of a number (and of each element of an array of numbers).
+enum class Sign { any, non_negative, positive };
+
+struct SchemaKey {
+    std::string_view key; // dotted path
+    KeyType type = KeyType::number;
+    // Default: the field of the key's type; arrays default to empty.
+    bool bool_default = false;
+    std::int64_t int_default = 0;
+    double num_default = 0.0;
+    std::string_view str_default = {};
+    KeyRef default_ref = KeyRef::none; // the default is this other key's value
+    // Limits. Strings: the allowed values (none: any string).
+    std::span<const std::string_view> allowed = {};
+    // Integers: [int_lo, int_hi], the upper end possibly another key's value.
+    std::int64_t int_lo = 0, int_hi = 0;
+    KeyRef hi_ref = KeyRef::none;
+    // Numbers: the sign check, then an optional range with a note on why.
+    Sign sign = Sign::any;
+    double lo = -std::numeric_limits<double>::infinity();
+    double hi = std::numeric_limits<double>::infinity();
+    bool lo_open = false, hi_open = false;
+    std::string_view range_note = {};   // "(...)" after the range in the error
+    bool range_says_got = true;         // the range error ends with ", got VALUE"
+    std::string_view element_noun = {}; // arrays of numbers: "must hold NOUN > 0 and finite"
+    std::string_view unit = {};
+    std::string_view meaning = {};
+
+    constexpr bool has_range() const {
+        return lo != -std::numeric_limits<double>::infinity() ||
+               hi != std::numeric_limits<double>::infinity();
+    }
+    // Builders, so each table row reads as one line.
+    constexpr SchemaKey within(double l, double h, bool lopen = false, bool hopen = false) const {
+        SchemaKey k = *this;
+        k.lo = l, k.hi = h, k.lo_open = lopen, k.hi_open = hopen;
+        return k;
+    }
+    constexpr SchemaKey below(double h, bool open) const {
+        SchemaKey k = *this;
+        k.hi = h, k.hi_open = open;
+        return k;
+    }
+    constexpr SchemaKey note(std::string_view n) const {
+        SchemaKey k = *this;
+        k.range_note = n;
+        return k;
+    }
+    constexpr SchemaKey quiet_range() const {
+        SchemaKey k = *this;
+        k.range_says_got = false;
+        return k;
+    }
+    constexpr SchemaKey upto(KeyRef r) const {
+        SchemaKey k = *this;
+        k.hi_ref = r;
+        return k;
+    }
+    constexpr SchemaKey defaults_to(KeyRef r) const {
+        SchemaKey k = *this;
+        k.default_ref = r;
+        return k;
+    }
+    constexpr SchemaKey elements(Sign s, std::string_view noun) const {
+        SchemaKey k = *this;
+        k.sign = s, k.element_noun = noun;
+        return k;
+    }
+};
+
+// Every key, in the order the loader reads them (a key's limits may name an earlier key).
+std::span<const SchemaKey> scene_schema();
+// The entry of a dotted key, or nullptr.
+const SchemaKey* find_schema_key(std::string_view key);
+
+// Readable forms of an entry, for the documentation.
+std::string type_text(const SchemaKey& k);
+std::string default_text(const SchemaKey& k);
+std::string limits_text(const SchemaKey& k);
+// The key reference of docs/scenes.md: one Markdown table row per key.
+std::string schema_markdown();
+
+// Reads the keys of a scene table through their schema entries: the value if present and
+// valid, the default (written into the table) if absent; anything else is a SceneError
+// "SOURCE: key 'KEY' ...". Remembers what it read, so the keys left over are unknown.
+class SchemaReader {
+  public:
+    SchemaReader(toml::table& root, std::string source) : root_(root), source_(std::move(source)) {}
+
+    [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+
+    std::string string(std::string_view key);
+    bool boolean(std::string_view key);
+    std::int64_t integer(std::string_view key);
+    double number(std::string_view key);
+    std::vector<double> numbers(std::string_view key);
+    std::vector<std::string> strings(std::string_view key);
+    std::vector<std::vector<std::string>> string_lists(std::string_view key);
+
+    // Refuses any leaf of the table that is not a schema key, then checks the loader read every
+    // schema key (a key in the table but not read would escape its checks: a logic error).
+    void reject_unknown() const;
+
+  private:
+    const SchemaKey& entry(std::string_view key, KeyType type) const;
+    toml::node* find(const std::string& key);
+    std::int64_t ref_int(KeyRef r) const;
+    double ref_number(KeyRef r) const;
+    template <class V> void put(const std::string& key, V v);
+
+    toml::table& root_;
+    std::string source_;
+    std::set<std::string, std::less<>> used_;
+};
+
+} // namespace grains

@@ -1,0 +1,197 @@
+// The scene schema table against the loader: every key round-trips through --set into the
+// resolved scene, absent keys resolve to the table's defaults, and each key's wrong type or
+// out-of-limit value gives the one-line error the table describes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "output.hpp"
+#include "scene.hpp"
+#include "scene_schema.hpp"
+
+using namespace grains;
+
+namespace {
+
+// Keys whose cross-key rules the samples below would otherwise break: periodic needs an even
+// ny, run.periods needs a drive, figure.expect_refused names a label, spectra: one per variant.
+const char* kBase = "lattice.ny = 6\n"
+                    "drive.enabled = true\n"
+                    "drive.omega = 1.0\n"
+                    "figure.labels = [\"sample\"]\n"
+                    "figure.variants = [[\"dynamics.damping=0.5\"]]\n";
+
+std::string num_text(double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    std::string s = b;
+    if (s.find_first_of(".en") == std::string::npos)
+        s += ".0";
+    return s;
+}
+
+std::int64_t upper(const SchemaKey& k) {
+    switch (k.hi_ref) { // the base scene: 6 x 6
+    case KeyRef::nx_minus_1:
+    case KeyRef::ny_minus_1:
+        return 5;
+    case KeyRef::n_grains:
+        return 36;
+    default:
+        return k.int_hi;
+    }
+}
+
+// A valid value other than the default, as --set text.
+std::string sample(const SchemaKey& k) {
+    switch (k.type) {
+    case KeyType::string:
+        for (const std::string_view a : k.allowed)
+            if (a != k.str_default)
+                return std::string(a);
+        return k.allowed.empty() ? "sample" : std::string(k.str_default); // a bare word
+    case KeyType::boolean:
+        return k.bool_default ? "false" : "true";
+    case KeyType::integer:
+        return std::to_string(k.int_default + 1 <= upper(k) ? k.int_default + 1
+                                                            : k.int_default - 1);
+    case KeyType::number:
+        return num_text(k.num_default > 0.0 ? 2.0 * k.num_default : 0.25);
+    case KeyType::numbers:
+        return "[0.5, 2.0]";
+    case KeyType::strings:
+        return "[\"sample\"]";
+    case KeyType::string_lists:
+        return "[[\"dynamics.damping=0.5\"]]";
+    }
+    return "";
+}
+
+nlohmann::json at(const Scene& sc, std::string_view key) {
+    nlohmann::json j = toml_to_json(sc.resolved);
+    std::string path = "/" + std::string(key);
+    for (char& c : path)
+        c = c == '.' ? '/' : c;
+    const nlohmann::json::json_pointer p(path);
+    return j.contains(p) ? j.at(p) : nlohmann::json();
+}
+
+nlohmann::json expected(const SchemaKey& k, const std::string& text) {
+    if (k.type == KeyType::string)
+        return text;
+    return toml_to_json(toml::parse("v = " + text))["v"];
+}
+
+TEST(Schema, TableHoldsEachKeyOnce) {
+    std::set<std::string_view> seen;
+    for (const SchemaKey& k : scene_schema()) {
+        EXPECT_TRUE(seen.insert(k.key).second) << k.key;
+        EXPECT_FALSE(k.meaning.empty()) << k.key;
+        EXPECT_EQ(find_schema_key(k.key), &k);
+    }
+    EXPECT_EQ(find_schema_key("dynamics.dampin"), nullptr);
+}
+
+TEST(Schema, EveryKeyRoundTripsThroughSet) {
+    for (const SchemaKey& k : scene_schema()) {
+        const std::string value = sample(k);
+        SCOPED_TRACE(std::string(k.key) + "=" + value);
+        Scene sc;
+        ASSERT_NO_THROW(sc = parse_scene(kBase, "t.toml", {std::string(k.key) + "=" + value}));
+        EXPECT_EQ(at(sc, k.key), expected(k, value));
+    }
+}
+
+TEST(Schema, ResolvedSceneHoldsEveryKeyWithItsDefault) {
+    const Scene sc = parse_scene("", "t.toml");
+    for (const SchemaKey& k : scene_schema()) {
+        SCOPED_TRACE(std::string(k.key));
+        const nlohmann::json v = at(sc, k.key);
+        ASSERT_FALSE(v.is_null()) << "missing from the resolved scene";
+        if (k.default_ref == KeyRef::drive_omega)
+            EXPECT_EQ(v, at(sc, "drive.omega"));
+        else
+            EXPECT_EQ(v, expected(k, k.type == KeyType::string ? std::string(k.str_default)
+                                                               : default_text(k)));
+    }
+    // Same values in the struct the commands read.
+    EXPECT_EQ(sc.lattice.nx, 6);
+    EXPECT_EQ(sc.dynamics.steps_per_period, 256);
+    EXPECT_DOUBLE_EQ(sc.gain.periods, 5.9e4);
+    EXPECT_EQ(sc.switching.mode, "step");
+}
+
+std::string refusal(const std::string& kv) {
+    try {
+        parse_scene(kBase, "t.toml", {kv});
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+TEST(Schema, WrongTypeIsRefusedNamingFileAndKey) {
+    for (const SchemaKey& k : scene_schema()) {
+        const std::string bad = k.type == KeyType::number    ? "\"x\""
+                                : k.type == KeyType::integer ? "1.5"
+                                : k.type == KeyType::string  ? "1"
+                                                             : "7";
+        const std::string msg = refusal(std::string(k.key) + "=" + bad);
+        EXPECT_EQ(msg.rfind("t.toml: key '" + std::string(k.key) + "' must be ", 0), 0u)
+            << k.key << ": " << msg;
+    }
+}
+
+TEST(Schema, OutOfLimitIsRefusedNamingTheLimit) {
+    for (const SchemaKey& k : scene_schema()) {
+        std::string bad, want;
+        if (k.type == KeyType::integer) {
+            bad = std::to_string(k.int_lo - 1);
+            want = "must be an integer in [" + std::to_string(k.int_lo) + ", ";
+        } else if (k.type == KeyType::number && k.sign != Sign::any) {
+            bad = k.sign == Sign::positive ? "0" : "-1";
+            want = k.sign == Sign::positive ? "must be > 0 and finite" : "must be >= 0 and finite";
+        } else if (k.type == KeyType::number && k.has_range()) {
+            bad = num_text(k.hi + 1.0);
+            want = "must lie in";
+        } else if (k.type == KeyType::string && !k.allowed.empty()) {
+            bad = "nonesuch";
+            want = "must be one of ";
+        } else if (k.type == KeyType::numbers && k.sign != Sign::any) {
+            bad = "[-1.0]";
+            want = "must hold ";
+        } else {
+            continue; // any value of the type is accepted
+        }
+        const std::string msg = refusal(std::string(k.key) + "=" + bad);
+        EXPECT_EQ(msg.rfind("t.toml: key '" + std::string(k.key) + "' " + want, 0), 0u)
+            << k.key << "=" << bad << ": " << msg;
+    }
+    // A number's range past its sign check, in the words of the old loader.
+    EXPECT_EQ(refusal("lattice.sigma=2e6"),
+              "t.toml: key 'lattice.sigma' must lie in [1e-06, 1e+06], got 2000000");
+    EXPECT_EQ(refusal("dynamics.dt_safety=1"),
+              "t.toml: key 'dynamics.dt_safety' must be < 1 (a fraction of the stability limit), "
+              "got 1");
+    EXPECT_EQ(refusal("pressure.control_delta=0.5"),
+              "t.toml: key 'pressure.control_delta' must lie in (-0.5, 0.5)");
+}
+
+TEST(Schema, UnknownKeyIsRefusedAfterEveryKnownOne) {
+    for (const SchemaKey& k : scene_schema())
+        EXPECT_EQ(refusal(std::string(k.key) + "x=1"),
+                  "t.toml: unknown key '" + std::string(k.key) + "x'");
+}
+
+TEST(Schema, MarkdownHasOneRowPerKey) {
+    const std::string md = schema_markdown();
+    for (const SchemaKey& k : scene_schema())
+        EXPECT_NE(md.find("| `" + std::string(k.key) + "` |"), std::string::npos) << k.key;
+    EXPECT_NE(md.find("\"switch_sweep\""), std::string::npos);
+}
+
+} // namespace
