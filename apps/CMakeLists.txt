@@ -16,6 +16,11 @@ add_executable(grains main.cpp cmd_info.cpp cmd_run.cpp cmd_spectrum.cpp cmd_swe
 target_link_libraries(grains PRIVATE grains_app CLI11::CLI11 grains_warnings)
 set_target_properties(grains PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
+# Prints the key reference of docs/scenes.md from the scene schema (test Docs.ScenesMdMatchesSchema).
+add_executable(grains-scene-keys scene_keys.cpp)
+target_link_libraries(grains-scene-keys PRIVATE grains_app grains_warnings)
+set_target_properties(grains-scene-keys PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
 # The data grains reads at run time, copied beside the binary at every build (build/share/grains)
 # and installed to P/share/grains: apps/data_dir.cpp finds either, so no source path is baked in.
 add_custom_target(grains_data ALL

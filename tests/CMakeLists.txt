@@ -18,3 +18,7 @@ add_test(NAME Layering.IncludesPointOneWay
 # cmake --install gives a grains that runs from any directory without the source tree.
 add_test(NAME Install.RunsFromAnywhere
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_install.sh ${CMAKE_BINARY_DIR})
+
+# docs/scenes.md's key reference is generated from the scene schema: fails when it is stale.
+add_test(NAME Docs.ScenesMdMatchesSchema
+         COMMAND grains-scene-keys --check ${CMAKE_SOURCE_DIR}/docs/scenes.md)
