@@ -3,8 +3,9 @@ file(READ ${PROJECT_SOURCE_DIR}/scenes/device.toml GRAINS_DEVICE_TOML)
 configure_file(scene_device.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/scene_device.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/device.toml)
 
-add_library(grains_app STATIC scene.cpp output.cpp device_setup.cpp measure_spectrum.cpp measure_vacf.cpp measure_gain.cpp
-  sweep.cpp data_dir.cpp checks.cpp run_timing.cpp)
+add_library(grains_app STATIC scene.cpp scene_schema.cpp output.cpp device_setup.cpp
+  measure_spectrum.cpp measure_vacf.cpp measure_gain.cpp sweep.cpp data_dir.cpp checks.cpp
+  run_timing.cpp)
 target_include_directories(grains_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(grains_app PUBLIC GRAINS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(grains_app PUBLIC grains_engine grains_analysis tomlplusplus::tomlplusplus
@@ -15,6 +16,11 @@ add_executable(grains main.cpp cmd_info.cpp cmd_run.cpp cmd_spectrum.cpp cmd_swe
   cmd_convergence.cpp)
 target_link_libraries(grains PRIVATE grains_app CLI11::CLI11 grains_warnings)
 set_target_properties(grains PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# Prints the key reference of docs/scenes.md from the scene schema (test Docs.ScenesMdMatchesSchema).
+add_executable(grains-scene-keys scene_keys.cpp)
+target_link_libraries(grains-scene-keys PRIVATE grains_app grains_warnings)
+set_target_properties(grains-scene-keys PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 # The data grains reads at run time, copied beside the binary at every build (build/share/grains)
 # and installed to P/share/grains: apps/data_dir.cpp finds either, so no source path is baked in.

@@ -2,7 +2,7 @@ add_executable(grains_tests
   test_model.cpp test_lists.cpp test_dynamics.cpp test_integrator.cpp test_extreme.cpp test_scene.cpp
   test_spectrum.cpp test_vacf.cpp test_gain.cpp test_pressure.cpp
   test_error_bars.cpp test_stability_threads.cpp test_cli_end_to_end.cpp test_files.cpp
-  test_input.cpp test_fuzz.cpp)
+  test_input.cpp test_fuzz.cpp test_time_step.cpp test_schema.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
 target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:grains>"
                            GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -18,3 +18,7 @@ add_test(NAME Layering.IncludesPointOneWay
 # cmake --install gives a grains that runs from any directory without the source tree.
 add_test(NAME Install.RunsFromAnywhere
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_install.sh ${CMAKE_BINARY_DIR})
+
+# docs/scenes.md's key reference is generated from the scene schema: fails when it is stale.
+add_test(NAME Docs.ScenesMdMatchesSchema
+         COMMAND grains-scene-keys --check ${CMAKE_SOURCE_DIR}/docs/scenes.md)
