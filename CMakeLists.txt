@@ -22,6 +22,12 @@ find_package(GTest REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(spectra REQUIRED)
+# Random123 is header-only and ships no CMake or pkg-config file.
+find_path(RANDOM123_INCLUDE_DIR NAMES Random123/philox.h)
+if(NOT RANDOM123_INCLUDE_DIR)
+  message(FATAL_ERROR "Random123 headers (Random123/philox.h) not found: install the Debian package "
+                      "librandom123-dev (scripts/setup does), or set RANDOM123_INCLUDE_DIR")
+endif()
 if(GRAINS_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
@@ -53,6 +59,7 @@ add_library(grains_engine STATIC
   engine/verlet_list.cpp engine/simulation.cpp engine/fire.cpp engine/events.cpp engine/relax.cpp
   engine/fixed_network.cpp)
 target_include_directories(grains_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine)
+target_include_directories(grains_engine SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(grains_engine PUBLIC grains_model TBB::tbb PRIVATE grains_warnings grains_fast)
 
 add_subdirectory(analysis)
