@@ -22,6 +22,7 @@ find_package(GTest REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(spectra REQUIRED)
+find_package(CGAL REQUIRED)
 # Random123 is header-only and ships no CMake or pkg-config file.
 find_path(RANDOM123_INCLUDE_DIR NAMES Random123/philox.h)
 if(NOT RANDOM123_INCLUDE_DIR)
