@@ -1,13 +1,16 @@
-// Analysis benchmarks: Hessian assembly, dense and partial spectra, VACF transform.
+// Analysis benchmarks: Hessian assembly, dense and partial spectra, VACF transform, Voronoi N_kk.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "crystal.hpp"
 #include "hessian.hpp"
 #include "partial_spectrum.hpp"
 #include "spectrum.hpp"
 #include "vacf.hpp"
+#include "voronoi_nkk.hpp"
 
 using namespace grains;
 
@@ -84,6 +87,51 @@ void BM_VACF(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_VACF)->Unit(benchmark::kMillisecond);
+
+// N_kk of the 21 + 9 device (walls, light grains knobbed), and of a liquid-like periodic
+// mixture of 1e4 grains: a hexagonal lattice with every centre moved by up to 0.2 sigma and
+// every third grain knobbed.
+void BM_VoronoiNkk(benchmark::State& state) {
+    const long n = state.range(0);
+    Snapshot s;
+    std::vector<bool> knobbed;
+    if (n <= 30) {
+        const LatticeSpec l{6, 5, 1.0, true};
+        s = hexagonal_lattice(l);
+        MassSpec m;
+        m.pattern = MassPattern::d;
+        m.alternate_even_rows = true;
+        m.m_small = 0.01;
+        m.ratio = 10;
+        assign_masses(s, l, m);
+        for (double mi : s.mass)
+            knobbed.push_back(mi < 0.05);
+    } else {
+        const int side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
+        s = hexagonal_lattice(LatticeSpec{side, side + side % 2, 1.0, false});
+        std::uint64_t h = 88172645463325252ull; // xorshift64: reproducible jitter
+        auto u = [&] {
+            h ^= h << 13;
+            h ^= h >> 7;
+            h ^= h << 17;
+            return static_cast<double>(h >> 11) * 0x1p-53 - 0.5;
+        };
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            s.x[i] = s.box.wrap_x(s.x[i] + 0.4 * u());
+            s.y[i] = s.box.wrap_y(s.y[i] + 0.4 * u());
+            knobbed.push_back(i % 3 == 0);
+        }
+    }
+    std::size_t nkk = 0;
+    for (auto _ : state) {
+        const VoronoiNkk r = voronoi_nkk(s, knobbed);
+        nkk = r.n_kk;
+        benchmark::DoNotOptimize(r.neighbours.data());
+    }
+    state.counters["N"] = static_cast<double>(s.size());
+    state.counters["N_kk"] = static_cast<double>(nkk);
+}
+BENCHMARK(BM_VoronoiNkk)->Arg(30)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
 } // namespace
 
