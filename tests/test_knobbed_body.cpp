@@ -33,7 +33,7 @@ TEST(KnobbedBody, KnobFitsTheInterstitialHoleExactly) {
         EXPECT_NEAR(overlap(knob, s), 0.0, 1e-15);
 }
 
-TEST(KnobbedBody, KnobsIntoInterstitesOfPlainNeighboursDoNotOverlap) {
+TEST(KnobbedBody, KnobsIntoIntersticesOfPlainNeighboursDoNotOverlap) {
     // A 6-knob grain at the origin of a zero-pressure hexagonal lattice, knobs turned by 30
     // degrees into the six interstices; its six plain neighbours touch its core only.
     const KnobGeometry g{6, 1.0, 0.5};
