@@ -235,6 +235,12 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.vacf.sample_every = rd.integer("vacf.sample_every");
     sc.vacf.seed = rd.integer("vacf.seed");
 
+    sc.band_knobs.n_knobbed = rd.integer("band_knobs.n_knobbed");
+    sc.band_knobs.configurations = rd.integer("band_knobs.configurations");
+    sc.band_knobs.nkk_max = rd.integer("band_knobs.nkk_max");
+    sc.band_knobs.ratios = rd.numbers("band_knobs.ratios");
+    sc.band_knobs.seed = rd.integer("band_knobs.seed");
+
     sc.figure.kind = rd.string("figure.kind");
     sc.figure.variants = rd.string_lists("figure.variants");
     sc.figure.labels = rd.strings("figure.labels");

@@ -111,6 +111,15 @@ struct Scene {
         long seed = 1;
     } vacf;
 
+    // Band gaps against N_kk: knobbed grains (light) placed on the relaxed lattice's sites.
+    struct BandKnobsSpec {
+        long n_knobbed = 9;
+        long configurations = 50;
+        long nkk_max = 12;
+        std::vector<double> ratios;
+        long seed = 1;
+    } band_knobs;
+
     // How `grains figure NAME` draws this scene (scenes/paper/): the figure as data, not code.
     struct Figure {
         std::string kind; // "spectra", "sweep", "vacf", "parts" (empty: not a figure scene)

@@ -57,8 +57,9 @@ constexpr std::string_view kControls[] = {"all", "single"};
 constexpr std::string_view kSpectrumMethods[] = {"auto", "dense", "partial"};
 constexpr std::string_view kGainMethods[] = {"md", "linear"};
 constexpr std::string_view kSwitchModes[] = {"step", "square"};
-constexpr std::string_view kFigureKinds[] = {
-    "", "spectra", "sweep", "gain_sweep", "gain", "switch", "switch_sweep", "vacf", "parts"};
+constexpr std::string_view kFigureKinds[] = {"",      "spectra",   "sweep",        "gain_sweep",
+                                             "gain",  "switch",    "switch_sweep", "vacf",
+                                             "parts", "band_knobs"};
 constexpr std::string_view kFigurePlots[] = {"", "gain_curves", "gain_ratio", "gain_ratio_pon"};
 
 // Units: sigma, eps and the mass unit of docs/model.md; time is sqrt(m sigma^2 / eps).
@@ -166,6 +167,17 @@ constexpr SchemaKey kSchema[] = {
     number("vacf.duration", 200.0, kPos, "time", "constant-energy MD time per point"),
     integer("vacf.sample_every", 4, 1, kMaxSteps, "steps", "steps between velocity samples"),
     integer("vacf.seed", 1, 0, kMaxInt64, "", "mode-sign seed"),
+    integer("band_knobs.n_knobbed", 9, 0, 0, "grains",
+            "band_knobs: grains with knobs (given the light mass m_S; the rest m_L)")
+        .upto(KeyRef::n_grains),
+    integer("band_knobs.configurations", 50, 1, 100000, "", "band_knobs: placements per N_kk"),
+    integer(
+        "band_knobs.nkk_max", 12, 0, 100000, "pairs",
+        "band_knobs: N_kk from 0 to this (values no placement reaches are reported and skipped)"),
+    list("band_knobs.ratios", KeyType::numbers, "",
+         "band_knobs: mass ratios m_L / m_S, one curve each")
+        .elements(kPos, "ratios"),
+    integer("band_knobs.seed", 1, 0, kMaxInt64, "", "band_knobs: placement chain seed"),
     str("figure.kind", "", "`grains figure`: what the figure scene draws (\"\": not a figure)",
         kFigureKinds),
     list("figure.variants", KeyType::string_lists, "",
