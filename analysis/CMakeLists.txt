@@ -1,5 +1,5 @@
 # analysis/: reads snapshots and signals; never steps time, links no engine threading.
 add_library(grains_analysis STATIC hessian.cpp spectrum.cpp band_gap.cpp partial_spectrum.cpp
-  vacf.cpp dft.cpp linear_response.cpp switching.cpp)
+  vacf.cpp dft.cpp linear_response.cpp switching.cpp mechanical_stability.cpp)
 target_include_directories(grains_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grains_analysis PUBLIC grains_model Eigen3::Eigen Spectra::Spectra PkgConfig::FFTW3 PRIVATE grains_warnings)

@@ -4,8 +4,8 @@
 
 #include "checks.hpp"
 #include "commands.hpp"
-#include "device_setup.hpp"
 #include "output.hpp"
+#include "prepare_scene.hpp"
 
 namespace grains {
 

@@ -7,10 +7,10 @@
 
 #include "checks.hpp"
 #include "commands.hpp"
-#include "device_setup.hpp"
 #include "events.hpp"
 #include "nonfinite.hpp"
 #include "output.hpp"
+#include "prepare_scene.hpp"
 
 namespace grains {
 

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "device_setup.hpp"
+#include "prepare_scene.hpp"
 #include "spectrum.hpp"
 
 namespace grains {

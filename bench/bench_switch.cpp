@@ -3,9 +3,9 @@
 
 #include <chrono>
 
-#include "device_setup.hpp"
 #include "linear_response.hpp"
 #include "measure.hpp"
+#include "prepare_scene.hpp"
 
 using namespace grains;
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "device_setup.hpp"
 #include "measure.hpp"
+#include "prepare_scene.hpp"
 #include "scene.hpp"
 
 using namespace grains;

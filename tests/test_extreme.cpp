@@ -5,9 +5,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "device_setup.hpp"
 #include "helpers.hpp"
 #include "model/stability.hpp"
+#include "prepare_scene.hpp"
 #include "scene.hpp"
 #include "simulation.hpp"
 

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <complex>
 
-#include "device_setup.hpp"
 #include "dft.hpp"
 #include "helpers.hpp"
 #include "hessian.hpp"
 #include "linear_response.hpp"
 #include "measure.hpp"
+#include "prepare_scene.hpp"
 #include "switching.hpp"
 
 using namespace grains;

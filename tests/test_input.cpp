@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "checks.hpp"
-#include "device_setup.hpp"
 #include "measure.hpp"
+#include "prepare_scene.hpp"
 #include "relax.hpp"
 #include "scene.hpp"
 #include "sweep.hpp"

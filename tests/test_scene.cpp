@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "device_setup.hpp"
+#include "prepare_scene.hpp"
 #include "scene.hpp"
 
 using namespace grains;

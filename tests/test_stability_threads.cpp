@@ -1,5 +1,6 @@
 // The stability estimate against the dense spectrum and against runs at the limit; the inertia
-// count against the dense count above 300 grains; 1 vs 2 threads bit-identical at scale, fully
+// count against the dense count above 300 grains; the stability policy's dense and inertia paths
+// on the relaxed device, stable and buckled; 1 vs 2 threads bit-identical at scale, fully
 // periodic and on the fixed network; forces right after a fixed-network fallback; the scene
 // paths for single-grain control and a held input y.
 #include <gtest/gtest.h>
@@ -9,12 +10,14 @@
 #include <random>
 #include <sstream>
 
-#include "device_setup.hpp"
 #include "helpers.hpp"
 #include "linear_response.hpp"
 #include "measure.hpp"
+#include "mechanical_stability.hpp"
 #include "model/stability.hpp"
 #include "nonfinite.hpp"
+#include "prepare_scene.hpp"
+#include "relax.hpp"
 #include "scene.hpp"
 #include "simulation.hpp"
 #include "spectrum.hpp"
@@ -112,6 +115,33 @@ TEST(Stability, InertiaCountAgreesWithDenseOn400Grains) {
     const int dense = dense_spectrum(s, LinearSpring{}).n_negative;
     EXPECT_GT(dense, 0);
     EXPECT_EQ(count_unstable_modes(s, LinearSpring{}), dense);
+}
+
+TEST(Stability, DenseAndInertiaPathsAgreeOnTheRelaxedDevice) {
+    // The device relaxed at p = 0.1 is stable; at p = 0.294 it has buckled (4 negative modes)
+    // and prepare_scene refuses it. Relaxed here without that refusal.
+    for (const auto& [p, negative] : {std::pair{0.1, 0L}, std::pair{0.294, 4L}}) {
+        const Scene sc = parse_scene(builtin_device_scene(), "dev", {"pressure.target=" + num(p)});
+        const Snapshot lattice = build_snapshot(sc);
+        Simulation sim(State::from_snapshot(lattice), sc.law, choose_time_step(sc, lattice).dt, 1,
+                       scene_skin(sc));
+        PressureTarget t;
+        t.pressure = p;
+        t.include_walls = sc.pressure.include_walls;
+        relax_to_pressure(sim, t);
+        const Snapshot s = sim.state().snapshot();
+        const MechanicalStability policy = check_mechanical_stability(s, sc.law);
+        const MechanicalStability dense = check_mechanical_stability(s, sc.law, true);
+        const MechanicalStability sparse = check_mechanical_stability(s, sc.law, false);
+        EXPECT_TRUE(policy.dense) << "30 grains: the dense spectrum decides";
+        EXPECT_FALSE(sparse.dense);
+        EXPECT_EQ(dense.n_negative, negative) << "p = " << p;
+        EXPECT_EQ(sparse.n_negative, dense.n_negative) << "p = " << p;
+        EXPECT_EQ(policy.n_negative, dense.n_negative);
+        if (negative == 0) {
+            EXPECT_GT(dense.lambda_min, 0.0);
+        }
+    }
 }
 
 TEST(Determinism, OneAndTwoThreadsBitIdenticalFullyPeriodicAtScale) {

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "device_setup.hpp"
 #include "measure.hpp"
+#include "prepare_scene.hpp"
 #include "spectrum.hpp"
 #include "vacf.hpp"
 

@@ -19,7 +19,7 @@ struct PreparedScene {
     double packing_fraction = 0.0;
     std::size_t lattice_contacts = 0;     // the lattice's own network (grains just touching)
     bool network_intact = true;           // the relaxed packing kept the lattice's contacts
-    bool stability_checked = false;       // dense Hessian spectrum computed (N <= 2000)
+    bool stability_checked = false;       // dense spectrum used (N <= kDenseStabilityMaxGrains)
     double lambda_min = 0.0;              // lowest non-zero eigenvalue of the dynamical matrix
     double control_pressure_before = 0.0; // pressure before the control grain was resized
     std::string warning;                  // what the user must know about this packing
@@ -27,7 +27,8 @@ struct PreparedScene {
     std::unique_ptr<Simulation> sim; // relaxed, rebased, forces current, drive off
 };
 
-// Validates the time step before anything runs, then relaxes to pressure.target.
+// Validates the time step before anything runs, then relaxes to pressure.target; refuses a
+// relaxed packing that is mechanically unstable (check_mechanical_stability).
 PreparedScene prepare_scene(const Scene& sc, int threads);
 
 // The fields of grains info's summary.json.

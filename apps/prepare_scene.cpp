@@ -1,12 +1,12 @@
-#include "device_setup.hpp"
+#include "prepare_scene.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
 
+#include "mechanical_stability.hpp"
 #include "model/stability.hpp"
 #include "output.hpp"
-#include "spectrum.hpp"
 
 namespace grains {
 
@@ -132,21 +132,10 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     p.lattice_contacts = touching_contacts(p.lattice);
     const std::size_t relaxed_network = touching_contacts(relaxed);
     p.network_intact = relaxed_network == p.lattice_contacts;
-    // Mechanical stability: the dense spectrum for small packings (it also gives
-    // the lowest mode), the inertia of the sparse Hessian for large ones.
-    long n_negative = 0;
-    if (relaxed.size() <= 300) {
-        const Spectrum sp = dense_spectrum(relaxed, sc.law);
-        p.stability_checked = true;
-        for (double l : sp.lambda)
-            if (std::abs(l) > sp.zero_tol) {
-                p.lambda_min = l;
-                break;
-            }
-        n_negative = sp.n_negative;
-    } else {
-        n_negative = count_unstable_modes(relaxed, sc.law);
-    }
+    const MechanicalStability stability = check_mechanical_stability(relaxed, sc.law);
+    p.stability_checked = stability.dense;
+    p.lambda_min = stability.lambda_min;
+    const long n_negative = stability.n_negative;
     if (n_negative > 0)
         throw SceneError(sc.source +
                          ": key 'pressure.target' = " + std::to_string(sc.pressure.target) +
