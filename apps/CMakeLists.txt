@@ -4,7 +4,7 @@ configure_file(scene_device.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/scene_device.hpp 
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/device.toml)
 
 add_library(grains_app STATIC scene.cpp output.cpp prepare_scene.cpp measure_spectrum.cpp measure_vacf.cpp measure_gain.cpp
-  sweep.cpp data_dir.cpp checks.cpp)
+  parallel_jobs.cpp sweep.cpp data_dir.cpp checks.cpp)
 target_include_directories(grains_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(grains_app PUBLIC GRAINS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(grains_app PUBLIC grains_engine grains_analysis tomlplusplus::tomlplusplus

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include <unistd.h>
 
@@ -16,6 +18,7 @@
 
 #include "checks.hpp"
 #include "measure.hpp"
+#include "parallel_jobs.hpp"
 #include "prepare_scene.hpp"
 #include "relax.hpp"
 #include "scene.hpp"
@@ -406,6 +409,34 @@ TEST(Input, MemoryAndSweepSizesAreBoundedUpFront) {
     const Cli r = run_cli("sweep --over pressure.target --values 0.7,0.8");
     EXPECT_EQ(r.rc, kExitRuntime);
     EXPECT_HAS(r.err, "2 of 2 sweep points failed");
+}
+
+// Results come back in index order whatever order the jobs finish in, each error with its job.
+TEST(ParallelJobs, IndexOrderAndOneErrorPerJob) {
+    const std::vector<JobResult> r = run_parallel_jobs(
+        8, 2, "test",
+        [](std::size_t i) -> nlohmann::json {
+            std::this_thread::sleep_for(std::chrono::milliseconds(2 * (8 - i))); // last first
+            if (i == 3 || i == 5)
+                throw SceneError("job " + std::to_string(i));
+            return i;
+        },
+        false);
+    ASSERT_EQ(r.size(), 8u);
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        EXPECT_EQ(r[i].ok(), i != 3 && i != 5) << i;
+        if (r[i].ok()) {
+            EXPECT_EQ(r[i].value.get<std::size_t>(), i);
+        } else {
+            EXPECT_EQ(r[i].message, "job " + std::to_string(i));
+        }
+    }
+    try {
+        rethrow_first_error(r);
+        ADD_FAILURE() << "no error rethrown";
+    } catch (const SceneError& e) {
+        EXPECT_STREQ(e.what(), "job 3") << "the lowest index, with its type";
+    }
 }
 
 // Class 15: exit codes are distinct and documented.

@@ -1,0 +1,29 @@
+#pragma once
+// N independent jobs in parallel (TBB, on `threads` workers), with a progress bar and ETA on
+// stderr. Every job runs even when another fails: its error is kept with it, in index order.
+#include <cstddef>
+#include <exception>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace grains {
+
+struct JobResult {
+    nlohmann::json value;     // what the job returned (null when it threw)
+    std::exception_ptr error; // what it threw, rethrown with its type by rethrow_first_error
+    std::string message;      // the error's what()
+    bool ok() const { return !error; }
+};
+
+// Runs job(0) .. job(count - 1); results come back in index order whatever the completion order.
+std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const std::string& label,
+                                         const std::function<nlohmann::json(std::size_t)>& job,
+                                         bool progress = true);
+
+// Rethrows the lowest-index job's error, if any (for callers where one failure fails all).
+void rethrow_first_error(const std::vector<JobResult>& results);
+
+} // namespace grains
