@@ -8,7 +8,7 @@
 
 #include "checks.hpp"
 #include "commands.hpp"
-#include "measure.hpp"
+#include "measurements.hpp"
 #include "output.hpp"
 #include "sweep.hpp"
 
@@ -28,10 +28,10 @@ int cmd_convergence(const CommonOptions& o) {
         {"gain.periods", "omega0 T / 2 pi", {1e2, 3e2, 1e3, 3e3, 1e4, 3e4, 5.9e4}},
         {"gain.sample_every", "steps per sample", {1, 2, 4, 8, 16}},
         {"dynamics.steps_per_period", "steps per period", {32, 64, 128, 256, 512}}};
-    auto measure = [&](const Scene& sc) {
+    const MeasurementEntry& gain = find_measurement("gain");
+    auto measure = [&](const Scene& sc, const std::vector<std::string>& sets) {
         check_measurement(sc, Measurement::gain);
-        PreparedScene p = prepare_scene(sc, 1);
-        return measure_gain(sc, p);
+        return gain.sweep.point(MeasureInput{sc, t, sets, 1, false});
     };
     nlohmann::json summary = {{"version", GRAINS_VERSION}, {"scene", toml_to_json(base.resolved)}};
     std::vector<std::vector<double>> rows;

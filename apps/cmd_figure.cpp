@@ -5,46 +5,41 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
-#include <mutex>
 #include <stdexcept>
-
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include "checks.hpp"
 #include "commands.hpp"
 #include "data_dir.hpp"
-#include "measure.hpp"
+#include "measurements.hpp"
 #include "output.hpp"
+#include "parallel_jobs.hpp"
 
 namespace grains {
 
 namespace {
 
+// One spectrum per variant (curve), the variants in parallel.
 int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base,
                    const std::string& name) {
+    const MeasurementEntry& m = find_measurement("spectrum");
     const auto& vars = base.figure.variants;
+    std::vector<std::vector<std::string>> sets;
     std::vector<Scene> scenes;
     for (const auto& v : vars) { // validate every curve before running any
-        std::vector<std::string> sets = o.sets;
-        sets.insert(sets.end(), v.begin(), v.end());
-        scenes.push_back(parse_scene(t.text, t.source, sets));
+        sets.push_back(o.sets);
+        sets.back().insert(sets.back().end(), v.begin(), v.end());
+        scenes.push_back(parse_scene(t.text, t.source, sets.back()));
     }
-    std::vector<nlohmann::json> res(vars.size());
-    std::vector<SpectrumData> data(vars.size());
+    std::vector<std::vector<double>> omega(vars.size());
     const auto t0 = std::chrono::steady_clock::now();
-    tbb::task_arena arena(o.threads);
-    arena.execute([&] {
-        tbb::parallel_for(std::size_t(0), vars.size(), [&](std::size_t i) {
-            try {
-                PreparedScene p = prepare_scene(scenes[i], 1);
-                res[i] = measure_spectrum(scenes[i], p, &data[i]);
-                res[i].erase("scene");
-            } catch (const std::exception& e) {
-                res[i] = {{"error", e.what()}};
-            }
+    const std::vector<JobResult> jobs =
+        run_parallel_jobs(vars.size(), o.threads, "figure " + name, [&](std::size_t i) {
+            const MeasureResult r = m.run(MeasureInput{scenes[i], t, sets[i], 1, false});
+            omega[i] = spectrum_omega(r);
+            nlohmann::json j = r.summary;
+            j.erase("scene");
+            return j;
         });
-    });
     nlohmann::json summary;
     summary["figure"] = name;
     summary["labels"] = base.figure.labels;
@@ -53,6 +48,9 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
     summary["png"] = name + ".png";
     summary["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<nlohmann::json> res(vars.size());
+    for (std::size_t i = 0; i < vars.size(); ++i)
+        res[i] = jobs[i].ok() ? jobs[i].value : nlohmann::json{{"error", jobs[i].message}};
     std::vector<std::vector<double>> rows;
     std::string failed;
     for (std::size_t i = 0; i < vars.size(); ++i) {
@@ -75,9 +73,8 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
                         expected ? " (as documented)" : "",
                         res[i]["error"].get<std::string>().c_str());
         } else {
-            for (std::size_t k = 0; k < data[i].omega.size(); ++k)
-                rows.push_back(
-                    {static_cast<double>(i), static_cast<double>(k + 1), data[i].omega[k]});
+            for (std::size_t k = 0; k < omega[i].size(); ++k)
+                rows.push_back({static_cast<double>(i), static_cast<double>(k + 1), omega[i][k]});
             std::printf("%-28s p = %-10.4g omega_max = %-8.4g widest gap %.4g [%.4g, %.4g]%s\n",
                         base.figure.labels[i].c_str(), res[i]["pressure"].get<double>(),
                         res[i]["omega_max"].get<double>(), res[i].value("gap_width", 0.0),
@@ -141,11 +138,14 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
     const Scene base = parse_scene(t.text, t.source, o.sets);
     nlohmann::json extra = {{"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
     std::printf("figure %s -> %s\n", name.c_str(), o.out.c_str());
+    // Every kind runs a registered measurement: over variants, as a sweep, or once. The gain and
+    // switch figures write what the single command writes (their plots name the PNG from
+    // summary.json's "png", which they keep as switch.png / fourier.png).
     if (base.figure.kind == "spectra")
         return figure_spectra(o, t, base, name);
     if (base.figure.kind == "sweep")
-        return sweep_spectra(o, SweepOptions{base.figure.over, base.figure.values, "spectrum"},
-                             extra);
+        return run_measurement_sweep(
+            o, SweepOptions{base.figure.over, base.figure.values, "spectrum"}, extra);
     if (base.figure.kind == "gain_sweep") {
         // One gain sweep per variant (curve), e.g. G vs p at three drive frequencies.
         const auto vars = base.figure.variants.empty() ? std::vector<std::vector<std::string>>{{}}
@@ -161,7 +161,8 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
                 op.out = (std::filesystem::path(o.out) / curves[i]).string();
                 nlohmann::json ex = extra;
                 ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
-                sweep_gains(op, SweepOptions{base.figure.over, base.figure.values, "gain"}, ex);
+                run_measurement_sweep(
+                    op, SweepOptions{base.figure.over, base.figure.values, "gain"}, ex);
             });
         } catch (const PartialFailure& e) {
             failed = e.what();
@@ -179,17 +180,18 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         return 0;
     }
     if (base.figure.kind == "gain") {
-        if (const int rc = cmd_gain(o, ""); rc != 0)
+        if (const int rc = run_measurement(o, "gain"); rc != 0)
             return rc;
         plot("fourier", o.out);
         return 0;
     }
     if (base.figure.kind == "switch")
-        return cmd_switch(o);
+        return run_measurement(o, "switch");
     if (base.figure.kind == "switch_sweep")
-        return sweep_switch(o, SweepOptions{base.figure.over, base.figure.values, "switch"}, extra);
+        return run_measurement_sweep(
+            o, SweepOptions{base.figure.over, base.figure.values, "switch"}, extra);
     if (base.figure.kind == "vacf")
-        return vacf_sweep(o, extra);
+        return run_measurement(o, "vacf", extra);
     if (base.figure.kind == "parts") {
         run_parts(name, base.figure.parts, [&](std::size_t i) {
             CommonOptions op = o0;

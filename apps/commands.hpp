@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "measurements.hpp"
 #include "scene.hpp"
 
 namespace grains {
@@ -21,14 +22,10 @@ struct CommonOptions {
 // any work, naming the path (OutputError, exit status 4).
 void check_output(const CommonOptions& o);
 
-// The scene's TOML text and the name errors use for it (the built-in device when none given).
-struct SceneText {
-    std::string text, source;
-};
 struct SweepOptions {
-    std::string over;   // dotted scene key
-    std::string values; // "1,2,3" or "a:b:n[:log]"
-    std::string measure = "spectrum";
+    std::string over;                 // dotted scene key
+    std::string values;               // "1,2,3" or "a:b:n[:log]"
+    std::string measure = "spectrum"; // a registered measurement
 };
 
 int cmd_info(const CommonOptions& o);
@@ -41,19 +38,14 @@ int cmd_switch(const CommonOptions& o);
 int cmd_convergence(const CommonOptions& o);
 int cmd_figure(const CommonOptions& o, const std::string& name);
 
-// Shared cores of the commands above; `extra` is merged into summary.json (title, png name).
-int sweep_spectra(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
-// One switching experiment (both directions for a step); fills the windowed F1 rows.
-nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets,
-                                 int threads, std::vector<std::vector<double>>& rows,
-                                 bool progress);
-int sweep_switch(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
-int sweep_gains(const CommonOptions& o, const SweepOptions& w, const nlohmann::json& extra);
-int vacf_sweep(const CommonOptions& o, const nlohmann::json& extra);
+// A registered measurement (measurements.hpp) as a single command, and as a sweep; `extra` is
+// merged into summary.json (a figure's title and PNG name).
+int run_measurement(const CommonOptions& o, const std::string& name,
+                    const nlohmann::json& extra = nlohmann::json::object());
+int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
+                          const nlohmann::json& extra);
 
 SceneText read_scene_text(const CommonOptions& o);
 Scene load_scene_or_builtin(const CommonOptions& o);
-// The packing block every command prints first (from describe()'s JSON).
-void print_packing(const nlohmann::json& j);
 
 } // namespace grains

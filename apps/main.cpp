@@ -11,6 +11,7 @@
 
 #include "checks.hpp"
 #include "commands.hpp"
+#include "measurements.hpp"
 #include "nonfinite.hpp"
 #include "output.hpp"
 #include "scene.hpp"
@@ -42,8 +43,8 @@ int main(int argc, char** argv) {
     grains::SweepOptions w;
     sweep->add_option("--over", w.over, "dotted scene key to vary, e.g. masses.ratio")->required();
     sweep->add_option("--values", w.values, "1,2,3 or start:stop:n[:log]")->required();
-    sweep->add_option("--measure", w.measure, "what each point measures")
-        ->check(CLI::IsMember({"spectrum", "gain", "switch"}));
+    sweep->add_option("--measure", w.measure, "what each point measures (a registered measurement)")
+        ->check(CLI::IsMember(grains::measurement_names()));
     CLI::App* gain =
         app.add_subcommand("gain", "gain G(omega0) = |F1|/|F3| (and on/off ratio with gain.p_off)");
     std::string method;

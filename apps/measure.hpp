@@ -1,6 +1,6 @@
 #pragma once
-// Measurements an app runs on a prepared scene, each returning its summary as JSON (with its
-// error estimate and wall time) so that single runs and sweeps share one code path.
+// Measurements on a prepared scene, each returning its summary as JSON (with its error estimate
+// and wall time); the registry's entries (measurements.hpp) are built from them.
 #include <vector>
 
 #include <nlohmann/json.hpp>

@@ -3,13 +3,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
+#include "checks.hpp"
 #include "dft.hpp"
 #include "events.hpp"
 #include "linear_response.hpp"
 #include "measure.hpp"
+#include "measurements.hpp"
 #include "output.hpp"
+#include "parallel_jobs.hpp"
 
 namespace grains {
 
@@ -173,6 +177,157 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     j["wall_seconds"] = wall;
     j["ns_per_step"] = 1e9 * wall / static_cast<double>(std::max(1L, sim.step_index() - start));
     return j;
+}
+
+namespace {
+
+void print_gain_row(const char* label, const nlohmann::json& g) {
+    std::printf("%-5s p = %-9.4g G = %-12.5g +- %-10.2g |u1| = %-11.4g |u3| = %-11.4g %7.2f s  "
+                "(linear response %.5g, A0* = %.3g%s)\n",
+                label, g["pressure"].get<double>(), g["gain"].get<double>(),
+                g["error_estimate"].get<double>(), g["F1_amplitude"].get<double>(),
+                g["F3_amplitude"].get<double>(), g["wall_seconds"].get<double>(),
+                g["gain_linear"].get<double>(), g["a0_break_linear"].get<double>(),
+                g.value("contacts_changed", false)
+                    ? "; contacts changed: time-step error not bounded"
+                    : "");
+}
+
+// The gain of the on state and, with gain.p_off, of the off state (both relaxed and driven in
+// parallel) and their ratio.
+MeasureResult run_gain(const MeasureInput& in) {
+    const Scene& on = in.scene;
+    std::vector<Scene> scenes{on};
+    if (on.gain.p_off > 0.0) {
+        scenes.push_back(off_state_scene(in.text, in.sets, on));
+        check_measurement(scenes.back(), Measurement::gain);
+    }
+    std::vector<GainData> data(scenes.size());
+    const auto t0 = std::chrono::steady_clock::now();
+    // The on state's own progress (steps driven) says more than a count of two jobs.
+    const std::vector<JobResult> jobs = run_parallel_jobs(
+        scenes.size(), in.threads, "gain",
+        [&](std::size_t i) {
+            PreparedScene p = prepare_scene(scenes[i], 1);
+            return measure_gain(scenes[i], p, &data[i], in.progress && i == 0);
+        },
+        false);
+    rethrow_first_error(jobs);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (std::size_t i = 0; i < jobs.size(); ++i)
+        require_finite(jobs[i].value,
+                       i == 0 ? "grains gain (on state)" : "grains gain (off state)");
+    MeasureResult r;
+    nlohmann::json& summary = r.summary;
+    summary["version"] = GRAINS_VERSION;
+    summary["scene_source"] = in.text.source;
+    summary["scene"] = toml_to_json(on.resolved);
+    summary["on"] = jobs[0].value;
+    if (jobs.size() > 1) {
+        summary["off"] = jobs[1].value;
+        const double gon = jobs[0].value["gain"], goff = jobs[1].value["gain"];
+        const double ratio = gon / goff;
+        const double rel = jobs[0].value["error_estimate"].get<double>() / gon +
+                           jobs[1].value["error_estimate"].get<double>() / goff;
+        summary["gain_ratio"] = ratio;
+        summary["gain_ratio_error"] = ratio * rel;
+    }
+    summary["wall_seconds"] = wall;
+    if (on.gain.record) {
+        for (std::size_t i = 0; i < scenes.size(); ++i) {
+            CsvTable t{i == 0 ? "fourier_on.csv" : "fourier_off.csv", "omega,F1,F3", {}};
+            const FourierSpectrum f1 = fourier_spectrum(data[i].u1, data[i].delta);
+            const FourierSpectrum f3 = fourier_spectrum(data[i].u3, data[i].delta);
+            for (std::size_t l = 0; l < f1.f.size(); ++l)
+                t.rows.push_back({f1.omega[l], std::abs(f1.f[l]), std::abs(f3.f[l])});
+            r.tables.push_back(std::move(t));
+        }
+    }
+    return r;
+}
+
+void report_gain(const MeasureInput& in, const MeasureResult& r) {
+    const Scene& on = in.scene;
+    const nlohmann::json& s = r.summary;
+    std::printf("gain at omega0 = %g, A0 = %g, b = %g, %s, T = %g periods (port 3 = grain %d, port "
+                "1 = grain %d)\n",
+                on.drive.omega, on.drive.amplitude, on.dynamics.damping, on.gain.method.c_str(),
+                on.gain.periods, s["on"]["ports"]["input"].get<int>(),
+                s["on"]["ports"]["output"].get<int>());
+    print_gain_row(s.contains("off") ? "on" : "", s["on"]);
+    if (s.contains("off")) {
+        print_gain_row("off", s["off"]);
+        const double ratio = s["gain_ratio"];
+        std::printf("on/off gain ratio %.5g +- %.2g (log10 %.2f)\n", ratio,
+                    s["gain_ratio_error"].get<double>(), std::log10(ratio));
+    }
+    std::printf("total %.2f s on %d thread(s)\n", s["wall_seconds"].get<double>(), in.threads);
+}
+
+} // namespace
+
+MeasurementEntry gain_measurement() {
+    MeasurementEntry m;
+    m.name = "gain";
+    m.check = Measurement::gain;
+    m.run = run_gain;
+    m.report = report_gain;
+    SweepTable& s = m.sweep;
+    s.csv_header = "value,pressure,gain,error_estimate,gain_linear,a0_break,contacts_changed,"
+                   "wall_seconds,dp_over_pon,ratio_to_pon,ratio_error";
+    s.plot = "gain_sweep";
+    s.point = [](const MeasureInput& in) { // the on state only
+        PreparedScene p = prepare_scene(in.scene, in.threads);
+        return measure_gain(in.scene, p);
+    };
+    s.summary_fields = [](const Scene& base) {
+        return nlohmann::json{{"scene_source", base.source}, {"method", base.gain.method}};
+    };
+    s.print_header = [](const std::string& over) {
+        std::printf("%-14s %-10s %-13s %-10s %-13s %-10s %s\n", over.c_str(), "pressure", "gain",
+                    "error", "linear", "A0*", "wall s");
+    };
+    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
+        r["value"] = value;
+        out.rows.push_back({value, r["pressure"].get<double>(), r["gain"].get<double>(),
+                            r["error_estimate"].get<double>(), r["gain_linear"].get<double>(),
+                            r["a0_break_linear"].get<double>(),
+                            r.value("contacts_changed", false) ? 1.0 : 0.0,
+                            r["wall_seconds"].get<double>()});
+        std::printf("%-14.6g %-10.4g %-13.6g %-10.2g %-13.6g %-10.3g %.2f%s\n", value,
+                    r["pressure"].get<double>(), r["gain"].get<double>(),
+                    r["error_estimate"].get<double>(), r["gain_linear"].get<double>(),
+                    r["a0_break_linear"].get<double>(), r["wall_seconds"].get<double>(),
+                    r.value("contacts_changed", false) ? "  contacts changed" : "");
+        return r;
+    };
+    // Over pressure: the on/off ratio against the highest pressure swept as p_on, with its error.
+    s.finish = [](const std::string& over, SweepOutput& out) {
+        std::vector<std::vector<double>>& rows = out.rows;
+        if (over == "pressure.target" && !rows.empty()) {
+            std::size_t on = 0;
+            for (std::size_t i = 0; i < rows.size(); ++i)
+                if (rows[i][1] > rows[on][1])
+                    on = i;
+            std::printf(
+                "on/off ratio with p_on = %.4g (G_on = %.5g):\n  (p_on - p_off)/p_on   ratio\n",
+                rows[on][1], rows[on][2]);
+            const double g_on = rows[on][2], e_on = rows[on][3], p_on = rows[on][1];
+            for (auto& r : rows) {
+                const double ratio = g_on / r[2];
+                const double err = ratio * (e_on / g_on + r[3] / r[2]);
+                const double dp = (p_on - r[1]) / p_on;
+                r.insert(r.end(), {dp, ratio, err});
+                if (r[1] < p_on)
+                    std::printf("  %-21.4g %.5g +- %.2g\n", dp, ratio, err);
+            }
+        } else {
+            for (auto& r : rows)
+                r.insert(r.end(), {0.0, 0.0, 0.0});
+        }
+    };
+    return m;
 }
 
 } // namespace grains

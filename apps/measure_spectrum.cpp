@@ -1,10 +1,12 @@
 #include "band_gap.hpp"
 #include "measure.hpp"
+#include "measurements.hpp"
 #include "partial_spectrum.hpp"
 #include "spectrum.hpp"
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 namespace grains {
 
@@ -62,6 +64,94 @@ nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData*
     if (data)
         data->omega = std::move(omega);
     return j;
+}
+
+namespace {
+
+MeasureResult run_spectrum(const MeasureInput& in) {
+    PreparedScene p = prepare_scene(in.scene, in.threads);
+    SpectrumData d;
+    MeasureResult r;
+    r.summary = measure_spectrum(in.scene, p, &d);
+    if (d.omega.empty())
+        throw std::runtime_error("the spectrum has no modes");
+    CsvTable t{"spectrum.csv", "k,omega", {}};
+    for (std::size_t k = 0; k < d.omega.size(); ++k)
+        t.rows.push_back({static_cast<double>(k + 1), d.omega[k]});
+    r.tables.push_back(std::move(t));
+    return r;
+}
+
+void report_spectrum(const MeasureInput&, const MeasureResult& r) {
+    const nlohmann::json& j = r.summary;
+    const std::vector<std::vector<double>>& modes = r.tables.front().rows;
+    print_packing(j);
+    std::printf("spectrum (%s): %zu modes, omega_max %.6g", j["method"].get<std::string>().c_str(),
+                modes.size(), modes.back()[1]);
+    if (j.contains("gap_width"))
+        std::printf(", widest gap %.6g [%.6g, %.6g]", j["gap_width"].get<double>(),
+                    j["gap_low"].get<double>(), j["gap_high"].get<double>());
+    std::printf("\n          max residual %.2e, %.4f s\n", j["max_residual"].get<double>(),
+                j["wall_seconds"].get<double>());
+    if (j.contains("target_omega"))
+        std::printf("          omega = %.6g lies %s [%.6g, %.6g]\n",
+                    j["target_omega"].get<double>(),
+                    j["target_in_gap"].get<bool>() ? "in a gap" : "in a band, between the modes",
+                    j["target_gap_low"].get<double>(), j["target_gap_high"].get<double>());
+}
+
+} // namespace
+
+std::vector<double> spectrum_omega(const MeasureResult& r) {
+    std::vector<double> omega;
+    for (const std::vector<double>& row : r.tables.front().rows)
+        omega.push_back(row[1]);
+    return omega;
+}
+
+MeasurementEntry spectrum_measurement() {
+    MeasurementEntry m;
+    m.name = "spectrum";
+    m.run = run_spectrum;
+    m.report = report_spectrum;
+    m.plot = "spectrum";
+    SweepTable& s = m.sweep;
+    s.csv_header = "value,pressure,omega_max,gap_width,gap_low,gap_high,target_in_gap,"
+                   "n_contacts,control_grain_contacts,pressure_before_control";
+    s.plot = "sweep";
+    s.more = {{"spectra.csv", "value,k,omega", {}}};
+    s.point = [](const MeasureInput& in) {
+        const MeasureResult r = run_spectrum(in);
+        nlohmann::json j = r.summary;
+        j.erase("scene");
+        j["omega"] = spectrum_omega(r);
+        return j;
+    };
+    s.summary_fields = [](const Scene& base) {
+        return nlohmann::json{{"scene_source", base.source}};
+    };
+    s.print_header = [](const std::string& over) {
+        std::printf("%-14s %-12s %-10s %-10s %-10s %-10s\n", over.c_str(), "pressure", "omega_max",
+                    "gap", "gap_low", "gap_high");
+    };
+    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
+        r["value"] = value;
+        const std::vector<double> om = r["omega"].get<std::vector<double>>();
+        for (std::size_t k = 0; k < om.size(); ++k)
+            out.more[0].rows.push_back({value, static_cast<double>(k + 1), om[k]});
+        const double gw = r.value("gap_width", 0.0);
+        out.rows.push_back({value, r["pressure"].get<double>(), om.back(), gw,
+                            r.value("gap_low", 0.0), r.value("gap_high", 0.0),
+                            r.value("target_in_gap", false) ? 1.0 : 0.0,
+                            r["n_contacts"].get<double>(), r.value("control_grain_contacts", -1.0),
+                            r.value("pressure_before_control", r["pressure"].get<double>())});
+        std::printf("%-14.6g %-12.6g %-10.5g %-10.5g %-10.5g %-10.5g\n", value,
+                    r["pressure"].get<double>(), om.back(), gw, r.value("gap_low", 0.0),
+                    r.value("gap_high", 0.0));
+        r.erase("omega");
+        return r;
+    };
+    return m;
 }
 
 } // namespace grains

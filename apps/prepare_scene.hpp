@@ -33,5 +33,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads);
 
 // The fields of grains info's summary.json.
 nlohmann::json describe(const Scene& sc, const PreparedScene& p);
+// The packing block every command prints first (from describe()'s JSON).
+void print_packing(const nlohmann::json& j);
 
 } // namespace grains

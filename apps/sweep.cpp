@@ -1,14 +1,10 @@
 #include "sweep.hpp"
 
 #include <cmath>
-#include <mutex>
 #include <sstream>
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include "checks.hpp"
-#include "output.hpp"
+#include "parallel_jobs.hpp"
 
 namespace grains {
 
@@ -80,36 +76,29 @@ void require_all_points(const std::vector<SweepPoint>& pts, const std::string& k
 std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
                                   const std::vector<std::string>& sets, const std::string& key,
                                   const std::vector<double>& values, int threads,
-                                  const std::function<nlohmann::json(const Scene&)>& measure) {
+                                  const PointMeasure& measure) {
     // Validate every point's scene before running any of them.
+    std::vector<std::vector<std::string>> point_sets;
     std::vector<Scene> scenes;
     for (double v : values) {
         std::ostringstream o;
         o.precision(17);
         o << key << "=" << v;
-        std::vector<std::string> s = sets;
-        s.push_back(o.str());
-        scenes.push_back(parse_scene(scene_text, source, s));
+        point_sets.push_back(sets);
+        point_sets.back().push_back(o.str());
+        scenes.push_back(parse_scene(scene_text, source, point_sets.back()));
     }
-    std::vector<SweepPoint> pts(values.size());
-    Progress bar("sweep " + key, static_cast<double>(values.size()));
-    std::mutex m;
-    std::size_t done = 0;
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-        tbb::parallel_for(std::size_t(0), values.size(), [&](std::size_t i) {
-            pts[i].value = values[i];
-            try {
-                pts[i].result = measure(scenes[i]);
-                require_finite(pts[i].result, key + " = " + std::to_string(values[i]));
-            } catch (const std::exception& e) {
-                pts[i].result = {{"error", e.what()}};
-            }
-            std::lock_guard<std::mutex> lk(m);
-            bar.update(static_cast<double>(++done));
+    const std::vector<JobResult> jobs =
+        run_parallel_jobs(values.size(), threads, "sweep " + key, [&](std::size_t i) {
+            nlohmann::json r = measure(scenes[i], point_sets[i]);
+            require_finite(r, key + " = " + std::to_string(values[i]));
+            return r;
         });
-    });
-    bar.finish();
+    std::vector<SweepPoint> pts(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        pts[i].value = values[i];
+        pts[i].result = jobs[i].ok() ? jobs[i].value : nlohmann::json{{"error", jobs[i].message}};
+    }
     return pts;
 }
 

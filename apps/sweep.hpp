@@ -1,6 +1,6 @@
 #pragma once
-// One-parameter sweeps: every point is a scene with one key overridden, run as its own task
-// (TBB over points, one thread each), results kept in point order.
+// One-parameter sweeps: every point is a scene with one key overridden, run as its own job
+// (run_parallel_jobs, one thread each), results kept in point order.
 #include <functional>
 #include <string>
 #include <vector>
@@ -25,10 +25,15 @@ struct SweepPoint {
 // Throws PartialFailure naming the points that failed, if any.
 void require_all_points(const std::vector<SweepPoint>& pts, const std::string& key);
 
-// Runs measure(scene) for every value of `key`, in parallel on `threads` workers, with progress.
+// measure(scene, its overrides): one point's JSON; a throw or a non-finite number fails the point.
+using PointMeasure =
+    std::function<nlohmann::json(const Scene&, const std::vector<std::string>& point_sets)>;
+
+// Runs measure for every value of `key` (the point's overrides: `sets` plus key=value), in
+// parallel on `threads` workers, with progress.
 std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
                                   const std::vector<std::string>& sets, const std::string& key,
                                   const std::vector<double>& values, int threads,
-                                  const std::function<nlohmann::json(const Scene&)>& measure);
+                                  const PointMeasure& measure);
 
 } // namespace grains

@@ -18,6 +18,7 @@
 
 #include "checks.hpp"
 #include "measure.hpp"
+#include "measurements.hpp"
 #include "parallel_jobs.hpp"
 #include "prepare_scene.hpp"
 #include "relax.hpp"
@@ -409,6 +410,19 @@ TEST(Input, MemoryAndSweepSizesAreBoundedUpFront) {
     const Cli r = run_cli("sweep --over pressure.target --values 0.7,0.8");
     EXPECT_EQ(r.rc, kExitRuntime);
     EXPECT_HAS(r.err, "2 of 2 sweep points failed");
+}
+
+// sweep --measure takes the registry's names (vacf included) and refuses any other, naming them.
+TEST(Input, SweepMeasuresAreTheRegistrysNames) {
+    const Cli bad = run_cli("sweep --over masses.ratio --values 5 --measure bogus");
+    EXPECT_EQ(bad.rc, kExitUsage);
+    for (const std::string& n : measurement_names())
+        EXPECT_HAS(bad.err, n);
+    const Cli vacf = run_cli("sweep --over masses.ratio --values 5,10 --measure vacf --set "
+                             "'vacf.k0_per_n=[1e-12]' --set vacf.duration=20");
+    EXPECT_EQ(vacf.rc, 0) << vacf.err;
+    EXPECT_HAS(vacf.out, "onset K0/N");
+    EXPECT_THROW(find_measurement("bogus"), std::invalid_argument);
 }
 
 // Results come back in index order whatever order the jobs finish in, each error with its job.

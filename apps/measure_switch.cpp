@@ -1,19 +1,15 @@
-// grains switch: F1(omega0) over sliding windows while the pressure is switched by resizing all
-// grains (or the control grain) at fixed box (paper Figs. AllPart_switch, AllPart_switch_CB_1):
+// Switching (paper Figs. AllPart_switch, AllPart_switch_CB_1): F1(omega0) over sliding windows
+// while the pressure is switched by resizing all grains (or the control grain) at fixed box:
 // step switching on->off and off->on at t*, or a square wave of half-period Delta t.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
-#include "checks.hpp"
-#include "commands.hpp"
 #include "events.hpp"
 #include "measure.hpp"
+#include "measurements.hpp"
 #include "output.hpp"
+#include "parallel_jobs.hpp"
 #include "switching.hpp"
 
 namespace grains {
@@ -82,19 +78,11 @@ double mean_between(const WindowedAmplitude& a, double t_lo, double t_hi) {
     return n ? std::exp(s / n) : 0.0;
 }
 
-} // namespace
-
-nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::string>& sets,
-                                 int threads, std::vector<std::vector<double>>& rows,
-                                 bool progress) {
-    const Scene on = parse_scene(t.text, t.source, sets);
-    check_measurement(on, Measurement::switching);
-    std::ostringstream s;
-    s.precision(17);
-    s << "pressure.target=" << on.gain.p_off;
-    std::vector<std::string> off_sets = sets;
-    off_sets.push_back(s.str());
-    const Scene off = parse_scene(t.text, t.source, off_sets);
+// One switching experiment (both directions for a step). Its one-line result is printed as it
+// ends, so a sweep shows each point's line as it finishes, before the table.
+MeasureResult run_switch(const MeasureInput& in) {
+    const Scene& on = in.scene;
+    const Scene off = off_state_scene(in.text, in.sets, on);
     const auto t0 = std::chrono::steady_clock::now();
     const double w0 = on.drive.omega, period = 2.0 * M_PI / w0;
     const auto& sw = on.switching;
@@ -114,28 +102,30 @@ nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::stri
                               size_off = p_off.sim->state().diameter;
     const std::size_t n_runs = sw.mode == "step" ? 2 : 1;
     std::vector<SwitchRun> runs(n_runs);
-    Progress bar("switch", static_cast<double>(n_runs), progress);
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-        tbb::parallel_for(std::size_t(0), n_runs, [&](std::size_t i) {
+    rethrow_first_error(run_parallel_jobs(
+        n_runs, in.threads, "switch",
+        [&](std::size_t i) {
             runs[i] = i == 0 ? run_switching(on, p_on, size_off, true, switches, total)
                              : run_switching(off, p_off, size_on, false, switches, total);
-        });
-    });
-    bar.finish();
+            return nlohmann::json();
+        },
+        in.progress));
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double t_star = sw.before_periods * period;
-    nlohmann::json summary = {{"version", GRAINS_VERSION},
-                              {"mode", sw.mode},
-                              {"omega0", w0},
-                              {"p_on", on.pressure.target},
-                              {"p_off", on.gain.p_off},
-                              {"damping", on.dynamics.damping},
-                              {"amplitude", on.drive.amplitude},
-                              {"window_periods", sw.window_periods},
-                              {"wall_seconds", wall},
-                              {"scene", toml_to_json(on.resolved)}};
+    MeasureResult r;
+    nlohmann::json& summary = r.summary;
+    summary = {{"version", GRAINS_VERSION},
+               {"mode", sw.mode},
+               {"omega0", w0},
+               {"p_on", on.pressure.target},
+               {"p_off", on.gain.p_off},
+               {"damping", on.dynamics.damping},
+               {"amplitude", on.drive.amplitude},
+               {"window_periods", sw.window_periods},
+               {"wall_seconds", wall},
+               {"scene", toml_to_json(on.resolved)}};
+    std::vector<std::vector<double>> rows;
     if (sw.mode == "step") {
         // Steady values: before t* (after a settling quarter) and over the last fifth.
         const double settle = 0.25 * t_star, end = total * period;
@@ -178,25 +168,45 @@ nlohmann::json switch_experiment(const SceneText& t, const std::vector<std::stri
         std::printf("square wave: Delta t = %g periods, %d cycles; %zu windows; %.1f s\n",
                     sw.half_periods, sw.cycles, rows.size(), wall);
     }
-    return summary;
+    r.tables.push_back(
+        {"switch.csv",
+         sw.mode == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on" : "t_over_dt,F1,on",
+         std::move(rows)});
+    return r;
 }
 
-int cmd_switch(const CommonOptions& o) {
-    check_output(o);
-    const SceneText t = read_scene_text(o);
-    std::vector<std::vector<double>> rows;
-    const nlohmann::json summary = switch_experiment(t, o.sets, o.threads, rows, true);
-    require_finite(summary, "grains switch");
-    if (!o.out.empty()) {
-        open_out_dir(o.out);
-        write_csv(o.out + "/switch.csv",
-                  summary["mode"] == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on"
-                                            : "t_over_dt,F1,on",
-                  rows);
-        write_json(o.out + "/summary.json", summary);
-        plot("switch", o.out);
-    }
-    return 0;
+} // namespace
+
+MeasurementEntry switch_measurement() {
+    MeasurementEntry m;
+    m.name = "switch";
+    m.check = Measurement::switching;
+    m.run = run_switch;
+    m.plot = "switch";
+    // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
+    SweepTable& s = m.sweep;
+    s.csv_header = "value,F1_on,F1_off,t_s1_periods,t_s2_periods,wall_seconds";
+    s.plot = "switch_sweep";
+    s.point = [](const MeasureInput& in) {
+        nlohmann::json j = run_switch(in).summary;
+        j.erase("scene");
+        return j;
+    };
+    s.summary_fields = [](const Scene&) { return nlohmann::json::object(); };
+    s.print_header = [](const std::string& over) {
+        std::printf("%-14s %-12s %-12s %-10s %-10s %s\n", over.c_str(), "F1_on", "F1_off", "t_s1",
+                    "t_s2", "wall s");
+    };
+    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
+        out.rows.push_back({value, r["F1_on"], r["F1_off"], r["t_s1_periods"], r["t_s2_periods"],
+                            r["wall_seconds"]});
+        std::printf("%-14.6g %-12.4g %-12.4g %-10.4g %-10.4g %.2f\n", value,
+                    r["F1_on"].get<double>(), r["F1_off"].get<double>(),
+                    r["t_s1_periods"].get<double>(), r["t_s2_periods"].get<double>(),
+                    r["wall_seconds"].get<double>());
+        return r;
+    };
+    return m;
 }
 
 } // namespace grains
