@@ -1,11 +1,11 @@
 #pragma once
-// Measurements an app runs on a prepared scene, each returning its summary as JSON (with its
-// error estimate and wall time) so that single runs and sweeps share one code path.
+// Measurements on a prepared scene, each returning its summary as JSON (with its error estimate
+// and wall time); the registry's entries (measurements.hpp) are built from them.
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "device_setup.hpp"
+#include "prepare_scene.hpp"
 #include "spectrum.hpp"
 
 namespace grains {

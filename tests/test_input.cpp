@@ -3,20 +3,24 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include "checks.hpp"
-#include "device_setup.hpp"
 #include "measure.hpp"
+#include "measurements.hpp"
+#include "parallel_jobs.hpp"
+#include "prepare_scene.hpp"
 #include "relax.hpp"
 #include "scene.hpp"
 #include "sweep.hpp"
@@ -406,6 +410,47 @@ TEST(Input, MemoryAndSweepSizesAreBoundedUpFront) {
     const Cli r = run_cli("sweep --over pressure.target --values 0.7,0.8");
     EXPECT_EQ(r.rc, kExitRuntime);
     EXPECT_HAS(r.err, "2 of 2 sweep points failed");
+}
+
+// sweep --measure takes the registry's names (vacf included) and refuses any other, naming them.
+TEST(Input, SweepMeasuresAreTheRegistrysNames) {
+    const Cli bad = run_cli("sweep --over masses.ratio --values 5 --measure bogus");
+    EXPECT_EQ(bad.rc, kExitUsage);
+    for (const std::string& n : measurement_names())
+        EXPECT_HAS(bad.err, n);
+    const Cli vacf = run_cli("sweep --over masses.ratio --values 5,10 --measure vacf --set "
+                             "'vacf.k0_per_n=[1e-12]' --set vacf.duration=20");
+    EXPECT_EQ(vacf.rc, 0) << vacf.err;
+    EXPECT_HAS(vacf.out, "onset K0/N");
+    EXPECT_THROW(find_measurement("bogus"), std::invalid_argument);
+}
+
+// Results come back in index order whatever order the jobs finish in, each error with its job.
+TEST(ParallelJobs, IndexOrderAndOneErrorPerJob) {
+    const std::vector<JobResult> r = run_parallel_jobs(
+        8, 2, "test",
+        [](std::size_t i) -> nlohmann::json {
+            std::this_thread::sleep_for(std::chrono::milliseconds(2 * (8 - i))); // last first
+            if (i == 3 || i == 5)
+                throw SceneError("job " + std::to_string(i));
+            return i;
+        },
+        false);
+    ASSERT_EQ(r.size(), 8u);
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        EXPECT_EQ(r[i].ok(), i != 3 && i != 5) << i;
+        if (r[i].ok()) {
+            EXPECT_EQ(r[i].value.get<std::size_t>(), i);
+        } else {
+            EXPECT_EQ(r[i].message, "job " + std::to_string(i));
+        }
+    }
+    try {
+        rethrow_first_error(r);
+        ADD_FAILURE() << "no error rethrown";
+    } catch (const SceneError& e) {
+        EXPECT_STREQ(e.what(), "job 3") << "the lowest index, with its type";
+    }
 }
 
 // Class 15: exit codes are distinct and documented.

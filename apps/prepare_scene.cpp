@@ -1,12 +1,12 @@
-#include "device_setup.hpp"
+#include "prepare_scene.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
 
+#include "mechanical_stability.hpp"
 #include "model/stability.hpp"
 #include "output.hpp"
-#include "spectrum.hpp"
 
 namespace grains {
 
@@ -132,21 +132,10 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     p.lattice_contacts = touching_contacts(p.lattice);
     const std::size_t relaxed_network = touching_contacts(relaxed);
     p.network_intact = relaxed_network == p.lattice_contacts;
-    // Mechanical stability: the dense spectrum for small packings (it also gives
-    // the lowest mode), the inertia of the sparse Hessian for large ones.
-    long n_negative = 0;
-    if (relaxed.size() <= 300) {
-        const Spectrum sp = dense_spectrum(relaxed, sc.law);
-        p.stability_checked = true;
-        for (double l : sp.lambda)
-            if (std::abs(l) > sp.zero_tol) {
-                p.lambda_min = l;
-                break;
-            }
-        n_negative = sp.n_negative;
-    } else {
-        n_negative = count_unstable_modes(relaxed, sc.law);
-    }
+    const MechanicalStability stability = check_mechanical_stability(relaxed, sc.law);
+    p.stability_checked = stability.dense;
+    p.lambda_min = stability.lambda_min;
+    const long n_negative = stability.n_negative;
     if (n_negative > 0)
         throw SceneError(sc.source +
                          ": key 'pressure.target' = " + std::to_string(sc.pressure.target) +
@@ -208,6 +197,27 @@ nlohmann::json describe(const Scene& sc, const PreparedScene& p) {
         j["warning"] = p.warning;
     j["scene"] = toml_to_json(sc.resolved);
     return j;
+}
+
+void print_packing(const nlohmann::json& j) {
+    std::printf("grains %s  scene %s\n", j["version"].get<std::string>().c_str(),
+                j["scene_source"].get<std::string>().c_str());
+    std::printf("  N                     %zu\n", j["n_grains"].get<std::size_t>());
+    std::printf("  contacts              %zu (%zu pair + %zu wall)\n",
+                j["n_contacts"].get<std::size_t>(), j["n_pair_contacts"].get<std::size_t>(),
+                j["n_wall_contacts"].get<std::size_t>());
+    std::printf(
+        "  pressure              %.6g (target %.6g, walls in virial: %.6g, without: %.6g)\n",
+        j["pressure"].get<double>(), j["pressure_target"].get<double>(),
+        j["pressure_with_walls"].get<double>(), j["pressure_without_walls"].get<double>());
+    std::printf("  Delta sigma / sigma   %.6g\n", j["delta_sigma_over_sigma"].get<double>());
+    std::printf("  packing fraction      %.6f\n", j["packing_fraction"].get<double>());
+    std::printf("  omega_max estimate    %.4f\n", j["omega_max_estimate"].get<double>());
+    std::printf("  stable dt (2/omega)   %.6g   chosen dt %.6g\n", j["dt_stable"].get<double>(),
+                j["dt"].get<double>());
+    std::printf("  set-up                %.3f s\n", j["setup_seconds"].get<double>());
+    if (j.contains("warning"))
+        std::fprintf(stderr, "grains: warning: %s\n", j["warning"].get<std::string>().c_str());
 }
 
 } // namespace grains
