@@ -2,17 +2,73 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "band_gap.hpp"
 #include "knob_placements.hpp"
+#include "measurements.hpp"
 #include "output.hpp"
+#include "parallel_jobs.hpp"
+#include "prepare_scene.hpp"
 #include "run_timing.hpp"
 #include "spectrum.hpp"
 
 namespace grains {
 
-nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed,
+namespace {
+
+// One N_kk value: its placements and, for every ratio, the mean and spread of w.
+nlohmann::json band_knobs_point(const Scene& sc, const Snapshot& relaxed, long nkk) {
+    const Scene::BandKnobsSpec& b = sc.band_knobs;
+    KnobPlacementOptions o;
+    o.n_knobbed = static_cast<std::size_t>(b.n_knobbed);
+    o.target_nkk = static_cast<std::size_t>(nkk);
+    o.count = static_cast<std::size_t>(b.configurations);
+    o.seed = static_cast<std::uint64_t>(b.seed) * 1000003u + static_cast<std::uint64_t>(nkk);
+    nlohmann::json j;
+    j["n_kk"] = nkk;
+    KnobPlacements pl;
+    try {
+        pl = sample_knob_placements(relaxed, o);
+    } catch (const std::runtime_error& e) {
+        j["unreachable"] = e.what();
+        return j;
+    }
+    const std::size_t n = relaxed.size();
+    double max_residual = 0.0;
+    nlohmann::json per_ratio = nlohmann::json::array();
+    for (double ratio : b.ratios) {
+        double sum = 0.0, sum2 = 0.0;
+        for (const auto& k : pl.placements) {
+            Snapshot s = relaxed;
+            for (std::size_t i = 0; i < n; ++i)
+                s.mass[i] = k[i] ? sc.masses.m_small : ratio * sc.masses.m_small;
+            const Spectrum sp = dense_spectrum(s, sc.law);
+            max_residual = std::max(max_residual, sp.max_residual);
+            const double w = band_gaps(sp.omega).widest.width();
+            sum += w;
+            sum2 += w * w;
+        }
+        const double m = static_cast<double>(pl.placements.size());
+        const double mean = sum / m;
+        const double sd =
+            m > 1 ? std::sqrt(std::max(0.0, (sum2 - m * mean * mean) / (m - 1))) : 0.0;
+        per_ratio.push_back({{"ratio", ratio},
+                             {"mean_w", mean},
+                             {"std_w", sd},
+                             {"stderr_mean_w", sd / std::sqrt(m)}});
+    }
+    j["placements"] = pl.placements.size();
+    j["distinct_placements"] = pl.distinct;
+    j["ratios"] = per_ratio;
+    j["max_eigen_residual"] = max_residual;
+    return j;
+}
+
+} // namespace
+
+nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed, int threads,
                                   std::vector<std::vector<double>>* rows, bool progress) {
     const auto t0 = std::chrono::steady_clock::now();
     PhaseTimer timer(AppPhase::analysis);
@@ -20,62 +76,46 @@ nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed,
     if (b.ratios.empty())
         throw SceneError(sc.source + ": key 'band_knobs.ratios' must list at least one ratio");
     const std::size_t n = relaxed.size();
-    const double m_s = sc.masses.m_small;
+    if (static_cast<std::size_t>(b.n_knobbed) > n)
+        throw SceneError(sc.source +
+                         ": key 'band_knobs.n_knobbed' = " + std::to_string(b.n_knobbed) +
+                         " is more than the " + std::to_string(n) + " grains of the lattice");
+    const auto results = run_parallel_jobs(
+        static_cast<std::size_t>(b.nkk_max + 1), threads, "band_knobs",
+        [&](std::size_t k) { return band_knobs_point(sc, relaxed, static_cast<long>(k)); },
+        progress);
+    rethrow_first_error(results);
     nlohmann::json curves = nlohmann::json::array(), unreachable = nlohmann::json::array();
     double max_residual = 0.0;
-    Progress bar("band_knobs", static_cast<double>(b.nkk_max + 1), progress);
-    std::vector<std::vector<std::vector<double>>> by_ratio(b.ratios.size());
-    for (long nkk = 0; nkk <= b.nkk_max; ++nkk) {
-        KnobPlacementOptions o;
-        o.n_knobbed = static_cast<std::size_t>(b.n_knobbed);
-        o.target_nkk = static_cast<std::size_t>(nkk);
-        o.count = static_cast<std::size_t>(b.configurations);
-        o.seed = static_cast<std::uint64_t>(b.seed) * 1000003u + static_cast<std::uint64_t>(nkk);
-        KnobPlacements pl;
-        try {
-            pl = sample_knob_placements(relaxed, o);
-        } catch (const std::runtime_error& e) {
-            unreachable.push_back({{"n_kk", nkk}, {"reason", e.what()}});
-            bar.update(static_cast<double>(nkk + 1));
-            continue;
-        }
-        for (std::size_t r = 0; r < b.ratios.size(); ++r) {
-            double sum = 0.0, sum2 = 0.0;
-            for (const auto& k : pl.placements) {
-                Snapshot s = relaxed;
-                for (std::size_t i = 0; i < n; ++i)
-                    s.mass[i] = k[i] ? m_s : b.ratios[r] * m_s;
-                const Spectrum sp = dense_spectrum(s, sc.law);
-                max_residual = std::max(max_residual, sp.max_residual);
-                const double w = band_gaps(sp.omega).widest.width();
-                sum += w;
-                sum2 += w * w;
-            }
-            const double m = static_cast<double>(pl.placements.size());
-            const double mean = sum / m;
-            const double sd =
-                m > 1 ? std::sqrt(std::max(0.0, (sum2 - m * mean * mean) / (m - 1))) : 0.0;
-            by_ratio[r].push_back({b.ratios[r], static_cast<double>(nkk),
-                                   static_cast<double>(nkk) / static_cast<double>(n), mean, sd,
-                                   sd / std::sqrt(m), m, static_cast<double>(pl.distinct)});
-        }
-        bar.update(static_cast<double>(nkk + 1));
-    }
-    bar.finish();
     for (std::size_t r = 0; r < b.ratios.size(); ++r) {
         nlohmann::json pts = nlohmann::json::array();
-        for (const auto& row : by_ratio[r]) {
-            pts.push_back({{"n_kk", row[1]},
-                           {"n_kk_over_n", row[2]},
-                           {"mean_w", row[3]},
-                           {"std_w", row[4]},
-                           {"stderr_mean_w", row[5]},
-                           {"placements", row[6]},
-                           {"distinct_placements", row[7]}});
+        for (const JobResult& res : results) {
+            const nlohmann::json& p = res.value;
+            if (p.contains("unreachable"))
+                continue;
+            const nlohmann::json& q = p["ratios"][r];
+            const double nkk = p["n_kk"].get<double>();
+            pts.push_back({{"n_kk", nkk},
+                           {"n_kk_over_n", nkk / static_cast<double>(n)},
+                           {"mean_w", q["mean_w"]},
+                           {"std_w", q["std_w"]},
+                           {"stderr_mean_w", q["stderr_mean_w"]},
+                           {"placements", p["placements"]},
+                           {"distinct_placements", p["distinct_placements"]}});
             if (rows)
-                rows->push_back(row);
+                rows->push_back({b.ratios[r], nkk, nkk / static_cast<double>(n),
+                                 q["mean_w"].get<double>(), q["std_w"].get<double>(),
+                                 q["stderr_mean_w"].get<double>(), p["placements"].get<double>(),
+                                 p["distinct_placements"].get<double>()});
         }
         curves.push_back({{"ratio", b.ratios[r]}, {"points", pts}});
+    }
+    for (const JobResult& res : results) {
+        if (res.value.contains("unreachable"))
+            unreachable.push_back(
+                {{"n_kk", res.value["n_kk"]}, {"reason", res.value["unreachable"]}});
+        else
+            max_residual = std::max(max_residual, res.value["max_eigen_residual"].get<double>());
     }
     nlohmann::json j;
     j["n_grains"] = n;
@@ -87,6 +127,80 @@ nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed,
     j["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return j;
+}
+
+namespace {
+
+constexpr const char* kHeader =
+    "ratio,n_kk,n_kk_over_n,mean_w,std_w,stderr_mean_w,placements,distinct_placements";
+
+MeasureResult run_band_knobs(const MeasureInput& in) {
+    PreparedScene p = prepare_scene(in.scene, 1);
+    const Snapshot relaxed = p.sim->state().snapshot();
+    CsvTable t{"band_knobs.csv", kHeader, {}};
+    nlohmann::json j = measure_band_knobs(in.scene, relaxed, in.threads, &t.rows, in.progress);
+    j["packing"] = describe(in.scene, p);
+    MeasureResult r;
+    r.summary = j;
+    r.tables.push_back(std::move(t));
+    return r;
+}
+
+void report_band_knobs(const MeasureInput&, const MeasureResult& r) {
+    const nlohmann::json& j = r.summary;
+    std::printf("band gap against N_kk: %d knobbed (light) of %d grains, %d placements per N_kk\n",
+                j["n_knobbed"].get<int>(), j["n_grains"].get<int>(),
+                j["configurations"].get<int>());
+    std::printf("  %-8s %-6s %-9s %-10s %-10s %s\n", "mL/mS", "N_kk", "N_kk/N", "<w>", "sd(w)",
+                "distinct");
+    for (const auto& c : j["curves"])
+        for (const auto& q : c["points"])
+            std::printf("  %-8.4g %-6d %-9.4f %-10.5g %-10.3g %d\n", c["ratio"].get<double>(),
+                        q["n_kk"].get<int>(), q["n_kk_over_n"].get<double>(),
+                        q["mean_w"].get<double>(), q["std_w"].get<double>(),
+                        q["distinct_placements"].get<int>());
+    for (const auto& u : j["unreachable_n_kk"])
+        std::printf("  N_kk = %d: %s\n", u["n_kk"].get<int>(),
+                    u["reason"].get<std::string>().c_str());
+    std::printf("  largest eigen-residual %.2g, %.2f s\n", j["max_eigen_residual"].get<double>(),
+                j["wall_seconds"].get<double>());
+}
+
+} // namespace
+
+MeasurementEntry band_knobs_measurement() {
+    MeasurementEntry m;
+    m.name = "band_knobs";
+    m.run = run_band_knobs;
+    m.report = report_band_knobs;
+    m.plot = "band_knobs";
+    // Against one parameter: <w> at the lowest reachable N_kk of the first ratio.
+    SweepTable& s = m.sweep;
+    s.csv_header = "value,n_kk,mean_w,std_w,wall_seconds";
+    s.point = [](const MeasureInput& in) {
+        MeasureInput one{in.scene, in.text, in.sets, 1, false};
+        nlohmann::json j = run_band_knobs(one).summary;
+        j.erase("packing");
+        return j;
+    };
+    s.summary_fields = [](const Scene& base) {
+        return nlohmann::json{{"scene_source", base.source}};
+    };
+    s.print_header = [](const std::string& over) {
+        std::printf("%-14s %-6s %-10s %-10s %s\n", over.c_str(), "N_kk", "<w>", "sd(w)", "wall s");
+    };
+    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
+        r["value"] = value;
+        const auto& pts = r["curves"][0]["points"];
+        const double nkk = pts.empty() ? NAN : pts[0]["n_kk"].get<double>();
+        const double w = pts.empty() ? NAN : pts[0]["mean_w"].get<double>();
+        const double sd = pts.empty() ? NAN : pts[0]["std_w"].get<double>();
+        out.rows.push_back({value, nkk, w, sd, r["wall_seconds"].get<double>()});
+        std::printf("%-14.6g %-6.0f %-10.5g %-10.3g %.2f\n", value, nkk, w, sd,
+                    r["wall_seconds"].get<double>());
+        return r;
+    };
+    return m;
 }
 
 } // namespace grains

@@ -15,7 +15,8 @@ namespace grains {
 
 // Rows: ratio, n_kk, n_kk / N, mean w, standard deviation of w, standard error of the mean,
 // placements, distinct placements. Unreachable N_kk values are listed in the summary.
-nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed,
+// The N_kk values run as parallel jobs on `threads` workers.
+nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed, int threads,
                                   std::vector<std::vector<double>>* rows, bool progress);
 
 } // namespace grains

@@ -7,7 +7,8 @@ namespace grains {
 
 const std::vector<MeasurementEntry>& measurements() {
     static const std::vector<MeasurementEntry> all = {spectrum_measurement(), gain_measurement(),
-                                                      switch_measurement(), vacf_measurement()};
+                                                      switch_measurement(), vacf_measurement(),
+                                                      band_knobs_measurement()};
     return all;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// The one registry of measurements (spectrum, gain, switch, vacf): the single commands, `grains
-// sweep --measure NAME` and `grains figure` all find what they run here by name. A new
+// The one registry of measurements (spectrum, gain, switch, vacf, band_knobs): the single commands,
+// `grains sweep --measure NAME` and `grains figure` all find what they run here by name. A new
 // measurement is one more entry: how to run it on a validated scene, what the single command
 // prints and writes, and the sweep's table.
 #include <functional>
@@ -83,6 +83,7 @@ MeasurementEntry spectrum_measurement();
 MeasurementEntry gain_measurement();
 MeasurementEntry switch_measurement();
 MeasurementEntry vacf_measurement();
+MeasurementEntry band_knobs_measurement();
 
 // The eigenfrequencies in a spectrum result (its spectrum.csv), ascending.
 std::vector<double> spectrum_omega(const MeasureResult& r);

@@ -220,11 +220,13 @@ void check_out_dir(const std::string& dir) {
 
 std::vector<std::string> owned_output_names() {
     std::vector<std::string> names = {
-        "summary.json",    "trajectory.xyz", "last_good.xyz",    "spectrum.csv",      "spectra.csv",
-        "sweep.csv",       "fourier_on.csv", "fourier_off.csv",  "switch.csv",        "vacf.csv",
-        "convergence.csv", "spectrum.png",   "spectra.png",      "dpdr.png",          "fourier.png",
-        "sweep.png",       "vacf.png",       "gain_sweep.png",   "gain_curves.png",   "switch.png",
-        "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png"};
+        "summary.json",    "trajectory.xyz", "last_good.xyz",    "spectrum.csv",
+        "spectra.csv",     "sweep.csv",      "fourier_on.csv",   "fourier_off.csv",
+        "switch.csv",      "vacf.csv",       "convergence.csv",  "spectrum.png",
+        "spectra.png",     "dpdr.png",       "fourier.png",      "sweep.png",
+        "vacf.png",        "gain_sweep.png", "gain_curves.png",  "switch.png",
+        "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png",
+        "band_knobs.csv",  "band_knobs.png"};
     // Each paper figure draws NAME.png (grains figure NAME).
     std::error_code ec;
     fs::path paper;

@@ -167,9 +167,9 @@ constexpr SchemaKey kSchema[] = {
     number("vacf.duration", 200.0, kPos, "time", "constant-energy MD time per point"),
     integer("vacf.sample_every", 4, 1, kMaxSteps, "steps", "steps between velocity samples"),
     integer("vacf.seed", 1, 0, kMaxInt64, "", "mode-sign seed"),
-    integer("band_knobs.n_knobbed", 9, 0, 0, "grains",
-            "band_knobs: grains with knobs (given the light mass m_S; the rest m_L)")
-        .upto(KeyRef::n_grains),
+    integer("band_knobs.n_knobbed", 9, 0, 1000000, "grains",
+            "band_knobs: grains with knobs (given the light mass m_S; the rest m_L); at most the "
+            "number of grains"),
     integer("band_knobs.configurations", 50, 1, 100000, "", "band_knobs: placements per N_kk"),
     integer(
         "band_knobs.nkk_max", 12, 0, 100000, "pairs",

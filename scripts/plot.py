@@ -301,7 +301,23 @@ def gain_ratio_pon(d):
     save(fig, d, s.get("png", "gain_ratio_pon.png"))
 
 
-KINDS = {"gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+def band_knobs(d):
+    s = summary(d)
+    data = rows(os.path.join(d, "band_knobs.csv"))
+    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    for i, ratio in enumerate(sorted({r["ratio"] for r in data}, reverse=True)):
+        pts = [r for r in data if r["ratio"] == ratio]
+        ax.errorbar([r["n_kk_over_n"] for r in pts], [r["mean_w"] for r in pts],
+                    yerr=[r["std_w"] for r in pts], fmt="os^x"[i % 4] + "-", ms=4, lw=0.8,
+                    capsize=2, label=f"$m_L/m_S$ = {ratio:g}")
+    ax.set_xlabel(r"$N_{kk}/N$")
+    ax.set_ylabel(r"$\langle w \rangle$")
+    ax.legend(fontsize=8)
+    ax.set_title(s.get("title", ""), fontsize=8)
+    save(fig, d, s.get("png", "band_knobs.png"))
+
+
+KINDS = {"band_knobs": band_knobs, "gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
          "gain_sweep": gain_sweep, "gain_curves": gain_curves}
 
 if __name__ == "__main__":

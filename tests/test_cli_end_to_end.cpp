@@ -294,3 +294,29 @@ TEST(CliEndToEnd, FigureWithADocumentedRefusalSucceeds) {
                      d / "log2"),
               0);
 }
+
+TEST(CliEndToEnd, BandKnobsGapWidensAsNkkFalls) {
+    // Same files for 1 and 2 threads; <w> at N_kk = 0 above <w> at N_kk = 3 for every ratio; and
+    // pattern (d) (the alternating lattice, N_kk = 0), whose gap the spectrum command measures
+    // on its own, lies within 3 standard deviations of the N_kk = 0 mean.
+    const fs::path d = run_both(
+        "band_knobs", {"figure", "band_Knobs", "--set", "band_knobs.configurations=8", "--set",
+                       "band_knobs.nkk_max=3", "--set", "band_knobs.ratios=[100.0, 5.0]"});
+    const nlohmann::json j = read_json(d / "summary.json");
+    ASSERT_EQ(j["curves"].size(), 2u);
+    for (const auto& c : j["curves"]) {
+        const auto& pts = c["points"];
+        ASSERT_EQ(pts.size(), 4u);
+        EXPECT_EQ(pts[0]["n_kk"].get<int>(), 0);
+        EXPECT_GT(pts[0]["mean_w"].get<double>(), pts[3]["mean_w"].get<double>());
+    }
+    const fs::path s = scratch("band_knobs_d");
+    ASSERT_EQ(grains({"spectrum", GRAINS_SOURCE_DIR "/scenes/paper/band_Knobs.toml", "--set",
+                      "masses.ratio=100", "--out", (s / "out").string()},
+                     s / "log"),
+              0)
+        << slurp(s / "log");
+    const double w_d = read_json(s / "out" / "summary.json")["gap_width"].get<double>();
+    const auto& p0 = j["curves"][0]["points"][0];
+    EXPECT_NEAR(w_d, p0["mean_w"].get<double>(), 3.0 * p0["std_w"].get<double>() + 1e-9);
+}
