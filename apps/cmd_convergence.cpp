@@ -74,7 +74,7 @@ int cmd_convergence(const CommonOptions& o) {
         open_out_dir(o.out);
         write_csv(o.out + "/convergence.csv",
                   "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds", rows);
-        write_json(o.out + "/summary.json", summary);
+        write_summary(o.out, summary);
         plot("convergence", o.out);
     }
     require_all_points(all_points, "convergence point");

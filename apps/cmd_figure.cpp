@@ -88,7 +88,7 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
     }
     open_out_dir(o.out);
     write_csv(o.out + "/spectra.csv", "variant,k,omega", rows);
-    write_json(o.out + "/summary.json", summary);
+    write_summary(o.out, summary);
     plot("spectra", o.out);
     if (!failed.empty())
         throw PartialFailure("figure " + name + ": curves failed: " + failed);
@@ -173,7 +173,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         summary["over"] = base.figure.over;
         summary["p_on"] = base.figure.p_on;
         open_out_dir(o.out); // the curves' own folders below it are kept
-        write_json(o.out + "/summary.json", summary);
+        write_summary(o.out, summary);
         plot(base.figure.plot.empty() ? "gain_curves" : base.figure.plot, o.out);
         if (!failed.empty())
             throw PartialFailure(failed);

@@ -34,7 +34,7 @@ int cmd_info(const CommonOptions& o) {
     print_packing(j);
     if (!o.out.empty()) {
         open_out_dir(o.out);
-        write_json(o.out + "/summary.json", j);
+        write_summary(o.out, j);
     }
     return 0;
 }

@@ -24,7 +24,7 @@ int run_measurement(const CommonOptions& o, const std::string& name, const nlohm
         open_out_dir(o.out);
         for (const CsvTable& c : r.tables)
             write_csv(o.out + "/" + c.name, c.header, c.rows);
-        write_json(o.out + "/summary.json", r.summary);
+        write_summary(o.out, r.summary);
         if (!m.plot.empty())
             plot(m.plot, o.out);
     }

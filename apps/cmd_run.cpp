@@ -212,7 +212,7 @@ int cmd_run(const CommonOptions& o) {
                      "at the start, %zu at the end (between %zu and %zu at the checks)\n",
                      contacts_start, contacts_end, contacts_min, contacts_max);
     if (!o.out.empty())
-        write_json(o.out + "/summary.json", j);
+        write_summary(o.out, j);
     if (sig != 0) {
         std::fprintf(stderr, "grains: run interrupted by %s at step %ld of %ld; %s\n",
                      sig == SIGINT ? "SIGINT" : "SIGTERM", rep.steps, n_steps,

@@ -65,7 +65,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
         write_csv(o.out + "/sweep.csv", table.csv_header, out.rows);
         for (const CsvTable& c : out.more)
             write_csv(o.out + "/" + c.name, c.header, c.rows);
-        write_json(o.out + "/summary.json", summary);
+        write_summary(o.out, summary);
         if (!table.plot.empty())
             plot(table.plot, o.out);
     }

@@ -14,12 +14,14 @@
 #include "measurements.hpp"
 #include "nonfinite.hpp"
 #include "output.hpp"
+#include "run_timing.hpp"
 #include "scene.hpp"
 
 int main(int argc, char** argv) {
     // Past a file-size limit (ulimit -f) a write then fails with EFBIG and is reported like a
     // full disk, instead of the process being killed mid-file.
     std::signal(SIGXFSZ, SIG_IGN);
+    grains::AppClock::instance().start();
     CLI::App app{"grains: simulator and analysis toolkit for 2D granular crystals"};
     app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
     app.require_subcommand(1);
@@ -111,25 +113,31 @@ int main(int argc, char** argv) {
                      hw, o.threads);
         return grains::kExitUsage;
     }
+    // Every command that finishes ends with where its time went (LAMMPS-style breakdown).
+    auto timed = [](int rc) {
+        if (rc == 0)
+            grains::print_timing(stdout);
+        return rc;
+    };
     try {
         if (info->parsed())
-            return grains::cmd_info(o);
+            return timed(grains::cmd_info(o));
         if (run->parsed())
-            return grains::cmd_run(o);
+            return timed(grains::cmd_run(o));
         if (spectrum->parsed())
-            return grains::cmd_spectrum(o);
+            return timed(grains::cmd_spectrum(o));
         if (sweep->parsed())
-            return grains::cmd_sweep(o, w);
+            return timed(grains::cmd_sweep(o, w));
         if (gain->parsed())
-            return grains::cmd_gain(o, method);
+            return timed(grains::cmd_gain(o, method));
         if (sw->parsed())
-            return grains::cmd_switch(o);
+            return timed(grains::cmd_switch(o));
         if (conv->parsed())
-            return grains::cmd_convergence(o);
+            return timed(grains::cmd_convergence(o));
         if (vacf->parsed())
-            return grains::cmd_vacf(o);
+            return timed(grains::cmd_vacf(o));
         if (figure->parsed())
-            return grains::cmd_figure(o, figure_name);
+            return timed(grains::cmd_figure(o, figure_name));
     } catch (const grains::SceneError& e) {
         std::fprintf(stderr, "grains: error: %s\n", e.what());
         return grains::kExitScene;

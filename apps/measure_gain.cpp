@@ -14,6 +14,7 @@
 #include "measurements.hpp"
 #include "output.hpp"
 #include "parallel_jobs.hpp"
+#include "run_timing.hpp"
 
 namespace grains {
 
@@ -33,7 +34,10 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     const Snapshot relaxed = sim.state().snapshot();
     // Linear response is cheap: always give its A0* (where MD stops being linear).
     LinearResponseSetup lrs{ports.input, ports.output, sc.drive.hold_y, sc.dynamics.damping};
-    const LinearResponse lr = linear_response(relaxed, sc.law, lrs, {w0});
+    const LinearResponse lr = [&] {
+        PhaseTimer timer(AppPhase::analysis);
+        return linear_response(relaxed, sc.law, lrs, {w0});
+    }();
     const LinearResponsePoint& lp = lr.points.front();
     j["a0_break_linear"] = lp.a0_break;
     j["linear_valid"] = sc.drive.amplitude < lp.a0_break;
@@ -51,7 +55,10 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     // and its damping factors), from one more solve: the time step's share of the MD error.
     LinearResponseSetup lrs_dt = lrs;
     lrs_dt.dt = sim.dt();
-    const double gain_discrete = linear_response(relaxed, sc.law, lrs_dt, {w0}).points[0].gain;
+    const double gain_discrete = [&] {
+        PhaseTimer timer(AppPhase::analysis);
+        return linear_response(relaxed, sc.law, lrs_dt, {w0}).points[0].gain;
+    }();
     sim.set_damping(sc.dynamics.damping);
     sim.use_fixed_network(sc.gain.fixed_network);
     const double dt = sim.dt();

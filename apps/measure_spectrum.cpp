@@ -2,6 +2,7 @@
 #include "measure.hpp"
 #include "measurements.hpp"
 #include "partial_spectrum.hpp"
+#include "run_timing.hpp"
 #include "spectrum.hpp"
 
 #include <cmath>
@@ -31,7 +32,10 @@ nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData*
     std::vector<double> omega;
     if (dense) {
         announce_dense_spectrum(s.size());
-        const Spectrum sp = dense_spectrum(s, sc.law);
+        const Spectrum sp = [&] {
+            PhaseTimer timer(AppPhase::analysis);
+            return dense_spectrum(s, sc.law);
+        }();
         omega = sp.omega;
         const BandGaps g = band_gaps(omega, sc.analysis.gap_threshold);
         j["omega_max"] = omega.back();
@@ -48,7 +52,10 @@ nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData*
         j["max_residual"] = sp.max_residual;
         j["wall_seconds"] = sp.wall_seconds;
     } else {
-        const PartialSpectrum ps = partial_spectrum(s, sc.law, target, sc.analysis.partial_modes);
+        const PartialSpectrum ps = [&] {
+            PhaseTimer timer(AppPhase::analysis);
+            return partial_spectrum(s, sc.law, target, sc.analysis.partial_modes);
+        }();
         omega = ps.omega;
         j["max_residual"] = ps.max_residual;
         j["wall_seconds"] = ps.wall_seconds;

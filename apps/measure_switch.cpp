@@ -10,6 +10,7 @@
 #include "measurements.hpp"
 #include "output.hpp"
 #include "parallel_jobs.hpp"
+#include "run_timing.hpp"
 #include "switching.hpp"
 
 namespace grains {
@@ -62,7 +63,10 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
         static_cast<std::size_t>(std::lround(sc.switching.window_periods * spp / every));
     const std::size_t hop =
         static_cast<std::size_t>(std::max(1L, std::lround(sc.switching.hop_periods * spp / every)));
-    out.f1 = sliding_window_amplitude(u1, dt * every, 0.0, w0, window, hop);
+    {
+        PhaseTimer timer(AppPhase::analysis);
+        out.f1 = sliding_window_amplitude(u1, dt * every, 0.0, w0, window, hop);
+    }
     out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
 }

@@ -6,6 +6,7 @@
 #include "measure.hpp"
 #include "measurements.hpp"
 #include "parallel_jobs.hpp"
+#include "run_timing.hpp"
 #include "vacf.hpp"
 
 namespace grains {
@@ -43,7 +44,10 @@ nlohmann::json measure_vacf(const Scene& sc, const Snapshot& relaxed, const Spec
     w.on_contacts_changed = [&](Simulation&, std::size_t, std::size_t) { ++changes; };
     run_events(sim, q, w);
     const double e1 = sim.compute_forces_and_totals().energy + sim.kinetic_energy();
-    const VacfSpectrum vs = vacf_spectrum(samples, dt * every, samples.size() / 2);
+    const VacfSpectrum vs = [&] {
+        PhaseTimer timer(AppPhase::analysis);
+        return vacf_spectrum(samples, dt * every, samples.size() / 2);
+    }();
     nlohmann::json j;
     j["k0_per_n"] = k0_per_n;
     j["contact_changes"] = changes; // sampled contact-count changes during the run
@@ -71,7 +75,10 @@ MeasureResult run_vacf(const MeasureInput& in) {
     summary = describe(sc, p);
     const Snapshot relaxed = p.sim->state().snapshot();
     announce_dense_spectrum(relaxed.size());
-    const Spectrum modes = dense_spectrum(relaxed, sc.law, true);
+    const Spectrum modes = [&] {
+        PhaseTimer timer(AppPhase::analysis);
+        return dense_spectrum(relaxed, sc.law, true);
+    }();
     // Constant-energy MD: the time step from the stability estimate only (no drive).
     const double dt =
         sc.dynamics.dt > 0.0 ? sc.dynamics.dt : sc.dynamics.dt_safety * p.time_step.dt_limit;

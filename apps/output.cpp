@@ -1,4 +1,5 @@
 #include "output.hpp"
+#include "run_timing.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -131,6 +132,7 @@ void AtomicFile::commit() {
 
 void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<double>>& rows) {
+    PhaseTimer timer(AppPhase::output);
     std::ostringstream out;
     out.precision(17);
     out << header << "\n";
@@ -145,12 +147,19 @@ void write_csv(const std::string& path, const std::string& header,
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {
+    PhaseTimer timer(AppPhase::output);
     AtomicFile f(path);
     f.write(j.dump(2) + "\n");
     f.commit();
 }
 
+void write_summary(const std::string& dir, nlohmann::json j) {
+    j["timing"] = timing_json();
+    write_json(dir + "/summary.json", j);
+}
+
 void plot(const std::string& kind, const std::string& dir) {
+    PhaseTimer timer(AppPhase::output);
     const std::string script = (data_dir() / "scripts" / "plot.py").string();
     // Debian's interpreter carries Debian's matplotlib (scripts/setup installs it); a python3
     // earlier on PATH (pyenv, venv) may not.
@@ -269,6 +278,7 @@ std::string xyz_pbc(const Box& box) {
 XyzWriter::XyzWriter(const std::string& path) : file_(path) {}
 
 void XyzWriter::write(const State& st, double time, double mass_split) {
+    PhaseTimer timer(AppPhase::output);
     std::ostringstream out;
     out.precision(17);
     out << st.size() << "\n";

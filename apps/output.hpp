@@ -48,6 +48,8 @@ class AtomicFile {
 void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<double>>& rows);
 void write_json(const std::string& path, const nlohmann::json& j);
+// DIR/summary.json with the run's timing breakdown so far under "timing" (run_timing.hpp).
+void write_summary(const std::string& dir, nlohmann::json j);
 
 // Runs scripts/plot.py KIND DIR (an argument vector, no shell) to draw DIR's data as PNG; a
 // missing interpreter or a failing script is a warning on stderr with the reason.

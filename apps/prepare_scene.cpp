@@ -1,4 +1,5 @@
 #include "prepare_scene.hpp"
+#include "run_timing.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -132,7 +133,10 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     p.lattice_contacts = touching_contacts(p.lattice);
     const std::size_t relaxed_network = touching_contacts(relaxed);
     p.network_intact = relaxed_network == p.lattice_contacts;
-    const MechanicalStability stability = check_mechanical_stability(relaxed, sc.law);
+    const MechanicalStability stability = [&] {
+        PhaseTimer timer(AppPhase::analysis);
+        return check_mechanical_stability(relaxed, sc.law);
+    }();
     p.stability_checked = stability.dense;
     p.lambda_min = stability.lambda_min;
     const long n_negative = stability.n_negative;

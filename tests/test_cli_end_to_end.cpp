@@ -73,7 +73,7 @@ nlohmann::json without_timing(nlohmann::json j) {
         nlohmann::json o = nlohmann::json::object();
         for (auto& [k, v] : j.items()) {
             if (k.find("seconds") != std::string::npos || k.find("ns_per") != std::string::npos ||
-                k.find("per_second") != std::string::npos || k == "threads")
+                k.find("per_second") != std::string::npos || k == "threads" || k == "timing")
                 continue;
             o[k] = without_timing(v);
         }
@@ -216,6 +216,18 @@ TEST(CliEndToEnd, FigureWritesSummaryAndData) {
     const nlohmann::json j = read_json(d / "summary.json");
     EXPECT_EQ(j["figure"], "AllPart_w");
     EXPECT_EQ(first_line(d / "spectra.csv"), "variant,k,omega");
+    // The timing breakdown: every section, percentages of the whole, and the table on stdout.
+    const nlohmann::json& t = j["timing"];
+    double percent = 0.0;
+    for (const char* k : {"forces", "neighbour lists", "integration", "sampling and analysis",
+                          "output", "other"}) {
+        ASSERT_TRUE(t["sections"].contains(k)) << k;
+        EXPECT_GE(t["sections"][k]["seconds"].get<double>(), 0.0) << k;
+        percent += t["sections"][k]["percent"].get<double>();
+    }
+    EXPECT_NEAR(percent, 100.0, 1e-6);
+    EXPECT_GT(t["wall_seconds"].get<double>(), 0.0);
+    EXPECT_NE(slurp(d.parent_path() / "log1").find("timing: "), std::string::npos);
 }
 
 TEST(CliEndToEnd, VacfWritesSpectra) {
