@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "simulation.hpp"
@@ -23,6 +24,8 @@ FireResult fire_minimize(Simulation& sim, const FireParams& p) {
     const auto t_start = std::chrono::steady_clock::now();
     const Timings before = sim.timings();
     State& st = sim.state();
+    if (!st.bodies.empty()) // it would move knob sites apart from their cores
+        throw std::logic_error("FIRE does not minimise rigid bodies yet");
     const std::size_t n = st.size();
     double kmax = 0.0;
     for (double d : st.diameter)

@@ -63,6 +63,8 @@ std::pair<long, long> FixedNetwork::find_missed_contact(const State& st) const {
     const Snapshot s = st.snapshot();
     std::pair<long, long> missed =
         first_unlisted_pair_contact(s, [&](std::size_t i, std::size_t j) {
+            if (!st.bodies.body_of.empty() && st.bodies.body_of[i] == st.bodies.body_of[j])
+                return true; // sites of one body: excluded, not missed
             for (std::size_t p = 0; p < pi_.size(); ++p)
                 if ((pi_[p] == i && pj_[p] == j) || (pi_[p] == j && pj_[p] == i))
                     return true;

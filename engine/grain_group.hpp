@@ -24,6 +24,20 @@ struct GrainGroup {
             gr.ranges.emplace_back(g + 1, n);
         return gr;
     }
+    // Every grain of [0, n) outside the sorted, disjoint ranges `out`.
+    static GrainGroup all_outside(std::size_t n,
+                                  const std::vector<std::pair<std::size_t, std::size_t>>& out) {
+        GrainGroup gr;
+        std::size_t at = 0;
+        for (const auto& [b, e] : out) {
+            if (b > at)
+                gr.ranges.emplace_back(at, b);
+            at = e > at ? e : at;
+        }
+        if (at < n)
+            gr.ranges.emplace_back(at, n);
+        return gr;
+    }
     bool contains(std::size_t i) const {
         for (const auto& [b, e] : ranges)
             if (i >= b && i < e)

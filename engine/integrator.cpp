@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace grains {
 
@@ -25,18 +26,57 @@ void Integrator::set_dt(double dt) {
 
 void Integrator::set_damping(double b) {
     verlet_.set_damping(b);
+    rigid_.set_damping(b);
     ++generation_;
+}
+
+void Integrator::set_bodies(const State& st) {
+    rigid_.set_bodies(st);
+    body_sites_.clear();
+    for (std::size_t b = 0; b < st.bodies.size(); ++b)
+        body_sites_.emplace_back(st.bodies.first[b], st.bodies.first[b] + st.bodies.count[b]);
+    regroup();
+    ++generation_;
+}
+
+void Integrator::set_rotational_damping(double b_rot) {
+    rigid_.set_rotational_damping(b_rot);
+    ++generation_;
+}
+
+void Integrator::regroup() {
+    if (body_sites_.empty()) { // plain grains: exactly the groups of a scene without bodies
+        verlet_.set_group(prescribed_.active() ? GrainGroup::all_but(n_, prescribed_.grain())
+                                               : GrainGroup::all(n_));
+        return;
+    }
+    auto out = body_sites_;
+    if (prescribed_.active()) {
+        const std::size_t g = prescribed_.grain();
+        for (const auto& [b, e] : body_sites_)
+            if (g >= b && g < e)
+                throw std::invalid_argument("the driven grain " + std::to_string(g) +
+                                            " is a site of a rigid body");
+        out.emplace_back(g, g + 1);
+        std::sort(out.begin(), out.end());
+    }
+    verlet_.set_group(GrainGroup::all_outside(n_, out));
 }
 
 void Integrator::start_drive(const Drive& d, State& st) {
     prescribed_.start(d, st, time_);
-    verlet_.set_group(GrainGroup::all_but(n_, prescribed_.grain()));
+    try {
+        regroup();
+    } catch (...) {
+        prescribed_.stop();
+        throw;
+    }
     ++generation_;
 }
 
 void Integrator::stop_drive() {
     prescribed_.stop();
-    verlet_.set_group(GrainGroup::all(n_));
+    regroup();
     ++generation_;
 }
 
@@ -51,6 +91,9 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
     const auto t_start = Clock::now();
     const double dt = dt_, hdt = 0.5 * dt_;
     verlet_.prepare(st, dt);
+    const bool bodies = rigid_.active();
+    if (bodies)
+        rigid_.prepare(st, ex, dt);
     ff.prepare_run(st, ex);
     chunk_d2_.resize(ex.n_chunks(st.size()));
     const double* dh = verlet_.damp_half();
@@ -79,6 +122,11 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
             max_d2 = std::isfinite(d2) ? (d2 > max_d2 ? d2 : max_d2)
                                        : std::numeric_limits<double>::infinity();
         }
+        if (bodies) {
+            const double d2 = rigid_.kick_drift(st, ex, pending, uxr, uyr);
+            max_d2 = std::isfinite(d2) ? (d2 > max_d2 ? d2 : max_d2)
+                                       : std::numeric_limits<double>::infinity();
+        }
         pending = false;
         if (timed) {
             t1 = Clock::now();
@@ -91,6 +139,8 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
             pending = true; // applied by the next step's opening pass
         } else {
             verlet_.kick(st, ex);
+            if (bodies)
+                rigid_.kick(st, ex);
             if (drive)
                 prescribed_.kick(st, hdt, dh);
         }

@@ -10,6 +10,7 @@
 #include "exec.hpp"
 #include "force_field.hpp"
 #include "prescribed_motion.hpp"
+#include "rigid_body_method.hpp"
 #include "state.hpp"
 #include "timings.hpp"
 #include "verlet_method.hpp"
@@ -27,6 +28,11 @@ class Integrator {
 
     void set_damping(double b);
     double damping() const { return verlet_.damping(); }
+    // Composite bodies of st move by the rigid-body method, the other grains by Verlet.
+    void set_bodies(const State& st);
+    void set_rotational_damping(double b_rot);
+    double rotational_damping() const { return rigid_.rotational_damping(); }
+    const RigidBodyMethod& rigid() const { return rigid_; }
     // The driven grain leaves the Verlet method's group for the prescribed motion's, and back.
     void start_drive(const Drive& d, State& st);
     void stop_drive();
@@ -45,9 +51,13 @@ class Integrator {
 
     // Estimated split of the time spent in run(), given the list builds' exact time within it.
     Timings timings(double list_seconds) const;
-    std::size_t bytes() const { return verlet_.bytes() + chunk_d2_.capacity() * sizeof(double); }
+    std::size_t bytes() const {
+        return verlet_.bytes() + rigid_.bytes() + chunk_d2_.capacity() * sizeof(double);
+    }
 
   private:
+    void regroup(); // the Verlet group: all grains but body sites and the driven grain
+
     std::size_t n_;
     double dt_;
     double time_ = 0.0;
@@ -56,6 +66,8 @@ class Integrator {
     long step_base_ = 0;
     VerletMethod verlet_;
     PrescribedMotion prescribed_;
+    RigidBodyMethod rigid_;
+    std::vector<std::pair<std::size_t, std::size_t>> body_sites_; // sorted site ranges
     long sampler_every_ = 0, sampler_start_ = 0;
     bool sampler_reads_velocities_ = true;
     long generation_ = 0;

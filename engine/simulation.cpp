@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "body_state.hpp"
+
 namespace grains {
 
 TimingLedger& timing_ledger() {
@@ -16,6 +18,8 @@ Simulation::Simulation(State st, LinearSpring law, double dt, int threads, doubl
     : st_(std::move(st)), forces_(law, skin), integrator_(st_.size(), dt) {
     set_threads(threads);
     forces_.select(st_.box);
+    if (!st_.bodies.empty())
+        integrator_.set_bodies(st_);
     name_kernels();
     last_good_ = st_;
 }
@@ -33,6 +37,11 @@ void Simulation::set_threads(int threads) {
 
 void Simulation::set_damping(double b) {
     integrator_.set_damping(b);
+    name_kernels();
+}
+
+void Simulation::set_rotational_damping(double b_rot) {
+    integrator_.set_rotational_damping(b_rot);
     name_kernels();
 }
 
@@ -69,6 +78,10 @@ void Simulation::compute_forces() {
 ForceTotals Simulation::compute_forces_and_totals() {
     ForceTotals t;
     arena_->execute([&] { t = forces_.compute_with_totals(st_, exec_); });
+    if (!st_.bodies.empty()) {
+        sum_body_forces(st_);
+        add_molecular_virial(st_, forces_.law(), t);
+    }
     flush_timings();
     return t;
 }
@@ -84,12 +97,22 @@ double Simulation::kinetic_energy() const {
     double k = 0.0;
     for (std::size_t i = 0; i < st_.size(); ++i)
         k += 0.5 * (st_.vx[i] * st_.vx[i] + st_.vy[i] * st_.vy[i]) / st_.inv_mass[i];
+    const RigidBodies& rb = st_.bodies; // knob sites are massless: 1/inv_mass = 0 above
+    for (std::size_t b = 0; b < rb.size(); ++b)
+        k += 0.5 * rb.inertia[b] * rb.omega[b] * rb.omega[b];
     return k;
 }
 
 double Simulation::pressure(const ForceTotals& t, bool include_walls) const {
     const double vir = t.virial_pairs + (include_walls ? t.virial_walls : 0.0);
     return vir / (2.0 * st_.box.area());
+}
+
+double Simulation::pressure_with_kinetic(const ForceTotals& t, bool include_walls) const {
+    double mv2 = 0.0; // twice the translational kinetic energy of the bodies
+    for (std::size_t i = 0; i < st_.size(); ++i)
+        mv2 += (st_.vx[i] * st_.vx[i] + st_.vy[i] * st_.vy[i]) / st_.inv_mass[i];
+    return pressure(t, include_walls) + mv2 / (2.0 * st_.box.area());
 }
 
 std::size_t Simulation::bytes() const {
@@ -123,6 +146,8 @@ void Simulation::flush_timings() {
 void Simulation::name_kernels() {
     kernel_name_ =
         std::string(forces_.kernel_name()) + (damping() > 0.0 ? " + verlet<damping>" : " + verlet");
+    if (has_bodies())
+        kernel_name_ += rotational_damping() > 0.0 ? " + rigid<rotational damping>" : " + rigid";
 }
 
 } // namespace grains

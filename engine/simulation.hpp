@@ -38,6 +38,10 @@ class Simulation {
     // Viscous damping F = -b v on every grain, applied exactly as v <- v exp(-b dt / m).
     void set_damping(double b);
     double damping() const { return integrator_.damping(); }
+    // Damping torque -b_rot omega on every rigid body's spin, applied exactly like b.
+    void set_rotational_damping(double b_rot);
+    double rotational_damping() const { return integrator_.rotational_damping(); }
+    bool has_bodies() const { return !st_.bodies.empty(); }
 
     void start_drive(const Drive& d) { integrator_.start_drive(d, st_); }
     void stop_drive() { integrator_.stop_drive(); }
@@ -74,12 +78,18 @@ class Simulation {
     void advance(long n);
 
     // Recompute the forces (overwriting them) and, with them, energy, virial and contacts.
+    // With rigid bodies the virials are molecular (between body centres), and the body forces
+    // and torques are summed (state().bodies).
     ForceTotals compute_forces_and_totals();
     // Forces only (used by the minimiser).
     void compute_forces();
 
+    // Translational plus, with rigid bodies, rotational kinetic energy.
     double kinetic_energy() const;
+    // The virial pressure (no kinetic term), as the relaxation and the device use it.
     double pressure(const ForceTotals& t, bool include_walls = true) const;
+    // p = (1/(2A)) [sum_bodies M v^2 + virial]: the kinetic term added; rotation carries none.
+    double pressure_with_kinetic(const ForceTotals& t, bool include_walls = true) const;
 
     // Keep a copy of the current state as the last good one; a run that goes non-finite
     // throws NonFiniteState and leaves this copy for the caller to save.

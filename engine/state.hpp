@@ -7,6 +7,7 @@
 
 #include "model/box.hpp"
 #include "model/snapshot.hpp"
+#include "rigid_bodies.hpp"
 
 namespace grains {
 
@@ -19,6 +20,7 @@ struct State {
     std::vector<double> fx, fy;
     std::vector<double> inv_mass, diameter;
     Ports ports;
+    RigidBodies bodies; // empty for a scene of plain disks
 
     std::size_t size() const { return xr.size(); }
 
@@ -74,7 +76,8 @@ struct State {
     std::size_t bytes() const {
         return sizeof(double) * (xr.capacity() + yr.capacity() + ux.capacity() + uy.capacity() +
                                  vx.capacity() + vy.capacity() + fx.capacity() + fy.capacity() +
-                                 inv_mass.capacity() + diameter.capacity());
+                                 inv_mass.capacity() + diameter.capacity()) +
+               bodies.bytes();
     }
 };
 

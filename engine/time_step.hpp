@@ -4,6 +4,8 @@
 // Plain numbers in, a choice or a refusal with its numbers out: callers word the error.
 #include "model/linear_spring.hpp"
 #include "model/snapshot.hpp"
+#include "model/stability.hpp"
+#include "state.hpp"
 
 namespace grains {
 
@@ -42,6 +44,15 @@ struct TimeStepResult {
     TimeStepRefusal refusal;
     bool ok() const { return refusal.reason == TimeStepRefusal::Reason::none; }
 };
+
+// The stability limit of a State whose composite bodies are rigid: the same Gershgorin bound
+// as estimate_stability, over bodies. A contact of stiffness k on site a of body A enters A's
+// row as k (w_A + sqrt(w_A w_B)), w = 1/M + r_max^2 / I the largest inverse mass a site of the
+// body sees (r_max its farthest site; w = 1/m for a plain grain), so the knob-knob stiffness
+// (~42 eps/sigma^2) and the lightest inertia set the limit. The floor is six contacts of the
+// stiffest site pair on the body with the largest w. Without composite bodies it equals
+// estimate_stability of the snapshot.
+StabilityEstimate estimate_body_stability(const State& st, const LinearSpring& law);
 
 TimeStepResult choose_time_step(const TimeStepParams& p, const Snapshot& s,
                                 const LinearSpring& law);

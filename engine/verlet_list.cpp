@@ -36,11 +36,13 @@ void VerletList::build(State& st, const Exec& ex) {
         box, range, n, [&](std::size_t i) { return st.xr[i] + st.ux[i]; },
         [&](std::size_t i) { return st.yr[i] + st.uy[i]; });
 
+    // Sites of one rigid body never interact (no body layer: every grain is its own body).
+    const std::uint32_t* body = st.bodies.body_of.empty() ? nullptr : st.bodies.body_of.data();
     auto fill_row = [&](std::size_t i, std::size_t cap) {
         std::size_t c = 0;
         const double xi = st.xr[i] + st.ux[i], yi = st.yr[i] + st.uy[i];
         grid_.for_each_candidate(i, [&](std::uint32_t j) {
-            if (j == i)
+            if (j == i || (body && body[j] == body[i]))
                 return;
             const double dx = box.image_dx(xi - (st.xr[j] + st.ux[j]));
             const double dy = box.image_dy(yi - (st.yr[j] + st.uy[j]));
@@ -109,7 +111,10 @@ double VerletList::max_displacement2(const State& st, const Exec& ex) const {
 }
 
 std::pair<long, long> VerletList::find_missed_contact(const State& st) const {
+    const std::vector<std::uint32_t>& body = st.bodies.body_of;
     return first_unlisted_pair_contact(st.snapshot(), [&](std::size_t i, std::size_t j) {
+        if (!body.empty() && body[i] == body[j])
+            return true; // excluded, not missed
         for (std::size_t k = 0; k < count_[i]; ++k)
             if (neighbour(i, k) == j)
                 return true;
