@@ -3,6 +3,7 @@
 
 #include <chrono>
 
+#include "body_state.hpp"
 #include "crystal.hpp"
 #include "model/cell_grid.hpp"
 #include "relax.hpp"
@@ -123,6 +124,36 @@ BENCHMARK(BM_DeviceStep)
     ->Arg(0)
     ->Arg(1)
     ->ArgName("fixed")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The N = 30 mixture: 9 of 30 grains carry Arg knobs (0: the same scene as plain disks, built
+// the same way, as the peer), on a walled lattice with small velocities and spins, damped.
+void BM_KnobbedStep(benchmark::State& state) {
+    const Snapshot l = hexagonal_lattice(LatticeSpec{6, 5, 1.0, true});
+    std::vector<BodySpec> b(l.size());
+    for (std::size_t i = 0; i < l.size(); ++i) {
+        b[i].x = l.x[i];
+        b[i].y = l.y[i];
+        b[i].vx = 1e-2 * std::sin(2.1 * i + 0.3);
+        b[i].vy = 1e-2 * std::cos(1.3 * i + 0.1);
+        b[i].omega = 1e-2 * std::sin(0.7 * i);
+        b[i].geometry = KnobGeometry{i % 10 < 3 ? static_cast<int>(state.range(0)) : 0, 1.0, 0.5};
+    }
+    Simulation sim(make_body_state(l.box, 1.0, b), LinearSpring{}, 2e-3);
+    sim.set_damping(1e-3);
+    sim.set_rotational_damping(1e-3);
+    long steps = 0;
+    const double seconds = timed_advance(state, sim, 10000, steps);
+    state.counters["ns_per_step"] = 1e9 * seconds / steps;
+    state.counters["sites"] = static_cast<double>(sim.state().size());
+    report(state, seconds, steps, l.size(), sim.bytes());
+}
+BENCHMARK(BM_KnobbedStep)
+    ->Arg(0)
+    ->Arg(3)
+    ->Arg(6)
+    ->ArgName("knobs")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -45,6 +45,8 @@ State make_body_state(const Box& box, double eps, const std::vector<BodySpec>& b
         rb.first.push_back(core);
         rb.count.push_back(static_cast<std::uint32_t>(b.geometry.n_sites()));
         rb.theta.push_back(b.theta);
+        rb.cos_theta.push_back(std::cos(b.theta));
+        rb.sin_theta.push_back(std::sin(b.theta));
         rb.omega.push_back(b.omega);
         rb.inertia.push_back(inertia);
         const double r = b.geometry.offset_length(), dk = b.geometry.knob_diameter();
@@ -76,6 +78,9 @@ void place_body_sites(State& st, std::size_t b) {
     const Box& box = st.box;
     const std::size_t i0 = rb.first[b], end = i0 + rb.count[b];
     const double c = std::cos(rb.theta[b]), s = std::sin(rb.theta[b]), w = rb.omega[b];
+    // The only place the angle's cosine and sine are taken: forces and virials reuse them.
+    rb.cos_theta[b] = c;
+    rb.sin_theta[b] = s;
     for (std::size_t k = i0 + 1; k < end; ++k) {
         const double rx = c * rb.ox[k] - s * rb.oy[k], ry = s * rb.ox[k] + c * rb.oy[k];
         // Reference and displacement differences apart: the move is small, the image exact.
@@ -95,7 +100,7 @@ void place_body_sites(State& st, std::size_t b) {
 void set_site_velocities(State& st, std::size_t b) {
     RigidBodies& rb = st.bodies;
     const std::size_t i0 = rb.first[b], end = i0 + rb.count[b];
-    const double c = std::cos(rb.theta[b]), s = std::sin(rb.theta[b]), w = rb.omega[b];
+    const double c = rb.cos_theta[b], s = rb.sin_theta[b], w = rb.omega[b];
     for (std::size_t k = i0 + 1; k < end; ++k) {
         const double rx = c * rb.ox[k] - s * rb.oy[k], ry = s * rb.ox[k] + c * rb.oy[k];
         st.vx[k] = st.vx[i0] - w * ry;
@@ -111,7 +116,7 @@ void place_sites(State& st) {
 void sum_body_force(State& st, std::size_t b) {
     RigidBodies& rb = st.bodies;
     const std::size_t i0 = rb.first[b], end = i0 + rb.count[b];
-    const double c = std::cos(rb.theta[b]), s = std::sin(rb.theta[b]);
+    const double c = rb.cos_theta[b], s = rb.sin_theta[b];
     double fx = st.fx[i0], fy = st.fy[i0], t = 0.0;
     for (std::size_t k = i0 + 1; k < end; ++k) {
         const double rx = c * rb.ox[k] - s * rb.oy[k], ry = s * rb.ox[k] + c * rb.oy[k];
@@ -135,7 +140,7 @@ void add_molecular_virial(const State& st, const LinearSpring& law, ForceTotals&
     const RigidBodies& rb = st.bodies;
     for (std::size_t b = 0; b < rb.size(); ++b) {
         const std::size_t i0 = rb.first[b], end = i0 + rb.count[b];
-        const double c = std::cos(rb.theta[b]), s = std::sin(rb.theta[b]);
+        const double c = rb.cos_theta[b], s = rb.sin_theta[b];
         for (std::size_t k = i0 + 1; k < end; ++k) {
             const double rx = c * rb.ox[k] - s * rb.oy[k], ry = s * rb.ox[k] + c * rb.oy[k];
             double fw = 0.0;

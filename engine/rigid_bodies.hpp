@@ -14,8 +14,9 @@ namespace grains {
 struct RigidBodies {
     // Per composite body: sites [first, first + count), the core first.
     std::vector<std::uint32_t> first, count;
-    std::vector<double> theta, omega, inertia;
-    std::vector<double> fx, fy, torque; // summed from the site forces (sum_body_forces)
+    std::vector<double> theta, omega, inertia; // theta changes only with place_body_sites
+    std::vector<double> cos_theta, sin_theta;  // of theta at the last placement of the sites
+    std::vector<double> fx, fy, torque;        // summed from the site forces (sum_body_forces)
     // Per site; empty when there are no composite bodies.
     std::vector<std::uint32_t> body_of; // equal ids: same body (plain disks: their own id)
     std::vector<double> ox, oy;         // body-frame offset from the core (zero for cores)
@@ -31,9 +32,9 @@ struct RigidBodies {
     }
     std::size_t bytes() const {
         return sizeof(std::uint32_t) * (first.capacity() + count.capacity() + body_of.capacity()) +
-               sizeof(double) *
-                   (theta.capacity() + omega.capacity() + inertia.capacity() + fx.capacity() +
-                    fy.capacity() + torque.capacity() + ox.capacity() + oy.capacity());
+               sizeof(double) * (theta.capacity() + omega.capacity() + inertia.capacity() +
+                                 fx.capacity() + fy.capacity() + torque.capacity() + ox.capacity() +
+                                 oy.capacity() + cos_theta.capacity() + sin_theta.capacity());
     }
 };
 
