@@ -87,7 +87,7 @@ void Integrator::set_sampler(long every, bool reads_velocities) {
 }
 
 void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
-                     const std::function<void()>& sample) {
+                     const std::function<void(Simulation&)>& sample, Simulation& owner) {
     const auto t_start = Clock::now();
     const double dt = dt_, hdt = 0.5 * dt_;
     verlet_.prepare(st, dt);
@@ -155,10 +155,10 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
         if (sampler_every_ > 0 && (step_ - sampler_start_) % sampler_every_ == 0) {
             if (sampler_clock_.due()) {
                 const auto ts = Clock::now();
-                sample();
+                sample(owner);
                 sampler_clock_.add(seconds_since(ts));
             } else {
-                sample();
+                sample(owner);
             }
             sampler_clock_.count();
             if (generation_ != generation)

@@ -17,6 +17,8 @@
 
 namespace grains {
 
+class Simulation;
+
 class Integrator {
   public:
     Integrator(std::size_t n_grains, double dt);
@@ -45,9 +47,10 @@ class Integrator {
     // holds what it started with): run() throws std::logic_error if it did.
     void note_configuration_change() { ++generation_; }
 
-    // n steps; `sample` is called where the sampler is due.
+    // n steps; sample(owner) is called where the sampler is due (one indirect call per sample:
+    // the driven device samples every step).
     void run(State& st, ForceField& ff, const Exec& ex, long n,
-             const std::function<void()>& sample);
+             const std::function<void(Simulation&)>& sample, Simulation& owner);
 
     // Estimated split of the time spent in run(), given the list builds' exact time within it.
     Timings timings(double list_seconds) const;

@@ -89,7 +89,7 @@ ForceTotals Simulation::compute_forces_and_totals() {
 void Simulation::advance(long n) {
     if (n <= 0)
         return;
-    arena_->execute([&] { integrator_.run(st_, forces_, exec_, n, [this] { sampler_(*this); }); });
+    arena_->execute([&] { integrator_.run(st_, forces_, exec_, n, sampler_, *this); });
     flush_timings();
 }
 
