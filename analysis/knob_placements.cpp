@@ -30,6 +30,18 @@ std::size_t count_kk(const std::vector<std::pair<std::size_t, std::size_t>>& edg
     return n;
 }
 
+// Change of N_kk when knobbed grain a and plain grain b swap: b gains a's knobbed neighbours
+// (a itself no longer knobbed), a loses its own. O(degree), so large packings stay cheap.
+long swap_delta(const std::vector<std::vector<std::size_t>>& adj, const std::vector<bool>& k,
+                std::size_t a, std::size_t b) {
+    long d = 0;
+    for (std::size_t j : adj[a])
+        d -= k[j] ? 1 : 0;
+    for (std::size_t j : adj[b])
+        d += (k[j] && j != a) ? 1 : 0;
+    return d;
+}
+
 // Uniform index below n from raw 64-bit draws (mt19937_64's output is fixed by the standard;
 // the distributions' are not).
 std::size_t below(std::mt19937_64& rng, std::size_t n) {
@@ -48,6 +60,11 @@ KnobPlacements sample_knob_placements(const Snapshot& s, const KnobPlacementOpti
         throw std::invalid_argument(std::to_string(o.n_knobbed) + " knobbed grains for " +
                                     std::to_string(n) + " sites");
     const auto edges = voronoi_edges(s);
+    std::vector<std::vector<std::size_t>> adj(n);
+    for (const auto& [i, j] : edges) {
+        adj[i].push_back(j);
+        adj[j].push_back(i);
+    }
     std::mt19937_64 rng(o.seed);
     std::vector<bool> k(n, false);
     std::vector<std::size_t> order(n);
@@ -79,6 +96,9 @@ KnobPlacements sample_knob_placements(const Snapshot& s, const KnobPlacementOpti
         return v > o.target_nkk ? v - o.target_nkk : o.target_nkk - v;
     };
     std::size_t cur = count_kk(edges, k), best = cur;
+    if (o.target_nkk > edges.size())
+        throw std::runtime_error("N_kk = " + std::to_string(o.target_nkk) + " exceeds the " +
+                                 std::to_string(edges.size()) + " Voronoi edges");
     for (std::size_t t = 0; cur != o.target_nkk; ++t) {
         if (t >= o.search_budget)
             throw std::runtime_error("no placement of " + std::to_string(o.n_knobbed) +
@@ -87,16 +107,14 @@ KnobPlacements sample_knob_placements(const Snapshot& s, const KnobPlacementOpti
                                      " swaps (closest N_kk reached: " + std::to_string(best) + ")");
         std::size_t a = 0, b = 0;
         propose(a, b);
-        k[a] = false;
-        k[b] = true;
-        const std::size_t next = count_kk(edges, k);
+        const std::size_t next =
+            static_cast<std::size_t>(static_cast<long>(cur) + swap_delta(adj, k, a, b));
         if (dist(next) <= dist(cur)) {
+            k[a] = false;
+            k[b] = true;
             cur = next;
             if (dist(cur) < dist(best))
                 best = cur;
-        } else {
-            k[a] = true;
-            k[b] = false;
         }
     }
     std::set<std::vector<bool>> seen;
@@ -104,11 +122,9 @@ KnobPlacements sample_knob_placements(const Snapshot& s, const KnobPlacementOpti
         for (std::size_t t = 0; t < o.swaps_between; ++t) {
             std::size_t a = 0, b = 0;
             propose(a, b);
-            k[a] = false;
-            k[b] = true;
-            if (count_kk(edges, k) != o.target_nkk) {
-                k[a] = true;
-                k[b] = false;
+            if (swap_delta(adj, k, a, b) == 0) { // N_kk stays at the target
+                k[a] = false;
+                k[b] = true;
             }
         }
         out.placements.push_back(k);

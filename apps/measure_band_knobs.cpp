@@ -1,5 +1,6 @@
 #include "measure_band_knobs.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -80,6 +81,19 @@ nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed, int 
         throw SceneError(sc.source +
                          ": key 'band_knobs.n_knobbed' = " + std::to_string(b.n_knobbed) +
                          " is more than the " + std::to_string(n) + " grains of the lattice");
+    // Every placement is a dense eigensolve: refuse sizes beyond the dense limit, and say how
+    // long the rest will take when it is more than a few seconds (BM_DenseSpectrum's N^3.9).
+    if (n > 3000)
+        throw SceneError(sc.source + ": band_knobs needs a dense spectrum per placement; " +
+                         std::to_string(n) + " grains is above the dense limit of 3000");
+    const double solves = static_cast<double>(b.configurations) *
+                          static_cast<double>(b.nkk_max + 1) * static_cast<double>(b.ratios.size());
+    const double seconds =
+        solves * 509.0 * std::pow(static_cast<double>(n) / 3000.0, 3.9) / std::max(1, threads);
+    if (progress && seconds > 30.0)
+        std::fprintf(stderr,
+                     "grains: band_knobs: %.0f dense eigensolves of %zu modes, about %.0f s\n",
+                     solves, 2 * n, seconds);
     const auto results = run_parallel_jobs(
         static_cast<std::size_t>(b.nkk_max + 1), threads, "band_knobs",
         [&](std::size_t k) { return band_knobs_point(sc, relaxed, static_cast<long>(k)); },
@@ -134,7 +148,19 @@ namespace {
 constexpr const char* kHeader =
     "ratio,n_kk,n_kk_over_n,mean_w,std_w,stderr_mean_w,placements,distinct_placements";
 
+// The band_knobs keys a single key's limits cannot check, before anything is relaxed.
+void check_band_knobs(const Scene& sc) {
+    const long n = static_cast<long>(sc.lattice.nx) * sc.lattice.ny;
+    if (sc.band_knobs.ratios.empty())
+        throw SceneError(sc.source + ": key 'band_knobs.ratios' must list at least one ratio");
+    if (sc.band_knobs.n_knobbed > n)
+        throw SceneError(sc.source + ": key 'band_knobs.n_knobbed' = " +
+                         std::to_string(sc.band_knobs.n_knobbed) + " is more than the " +
+                         std::to_string(n) + " grains of the lattice");
+}
+
 MeasureResult run_band_knobs(const MeasureInput& in) {
+    check_band_knobs(in.scene);
     PreparedScene p = prepare_scene(in.scene, 1);
     const Snapshot relaxed = p.sim->state().snapshot();
     CsvTable t{"band_knobs.csv", kHeader, {}};
@@ -159,9 +185,18 @@ void report_band_knobs(const MeasureInput&, const MeasureResult& r) {
                         q["n_kk"].get<int>(), q["n_kk_over_n"].get<double>(),
                         q["mean_w"].get<double>(), q["std_w"].get<double>(),
                         q["distinct_placements"].get<int>());
-    for (const auto& u : j["unreachable_n_kk"])
-        std::printf("  N_kk = %d: %s\n", u["n_kk"].get<int>(),
-                    u["reason"].get<std::string>().c_str());
+    // Unreached N_kk values as runs (a large band_knobs.nkk_max leaves many above the edges).
+    const auto& un = j["unreachable_n_kk"];
+    for (std::size_t i = 0; i < un.size();) {
+        std::size_t e = i;
+        while (e + 1 < un.size() && un[e + 1]["n_kk"].get<int>() == un[e]["n_kk"].get<int>() + 1)
+            ++e;
+        std::printf("  N_kk = %d%s%s: not reached (%s)\n", un[i]["n_kk"].get<int>(),
+                    e > i ? " to " : "",
+                    e > i ? std::to_string(un[e]["n_kk"].get<int>()).c_str() : "",
+                    un[i]["reason"].get<std::string>().c_str());
+        i = e + 1;
+    }
     std::printf("  largest eigen-residual %.2g, %.2f s\n", j["max_eigen_residual"].get<double>(),
                 j["wall_seconds"].get<double>());
 }
