@@ -5,7 +5,8 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 
 add_library(grains_app STATIC scene.cpp scene_schema.cpp output.cpp prepare_scene.cpp
   measure_spectrum.cpp measure_vacf.cpp measure_gain.cpp measure_switch.cpp measurements.cpp
-  parallel_jobs.cpp sweep.cpp data_dir.cpp checks.cpp run_timing.cpp measure_band_knobs.cpp)
+  parallel_jobs.cpp sweep.cpp data_dir.cpp checks.cpp run_timing.cpp measure_band_knobs.cpp
+  measure_crystallize.cpp)
 target_include_directories(grains_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(grains_app PUBLIC GRAINS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(grains_app PUBLIC grains_engine grains_analysis tomlplusplus::tomlplusplus

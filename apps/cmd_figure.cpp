@@ -194,6 +194,8 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         return run_measurement(o, "vacf", extra);
     if (base.figure.kind == "band_knobs")
         return run_measurement(o, "band_knobs", extra);
+    if (base.figure.kind == "crystallize")
+        return run_measurement(o, "crystallize", extra);
     if (base.figure.kind == "parts") {
         run_parts(name, base.figure.parts, [&](std::size_t i) {
             CommonOptions op = o0;

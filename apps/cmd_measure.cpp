@@ -46,6 +46,10 @@ int cmd_switch(const CommonOptions& o) {
     return run_measurement(o, "switch");
 }
 
+int cmd_crystallize(const CommonOptions& o) {
+    return run_measurement(o, "crystallize");
+}
+
 int cmd_vacf(const CommonOptions& o) {
     return run_measurement(o, "vacf");
 }

@@ -33,6 +33,7 @@ int cmd_run(const CommonOptions& o);
 int cmd_spectrum(const CommonOptions& o);
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w);
 int cmd_vacf(const CommonOptions& o);
+int cmd_crystallize(const CommonOptions& o);
 int cmd_gain(const CommonOptions& o, const std::string& method);
 int cmd_switch(const CommonOptions& o);
 int cmd_convergence(const CommonOptions& o);

@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
         "gain error against run time: T, Delta and dt (FFT_TimeDepend, FFT_DeltaDepend)");
     CLI::App* vacf =
         app.add_subcommand("vacf", "velocity-autocorrelation spectra D(omega) vs K0/N");
+    CLI::App* cryst = app.add_subcommand(
+        "crystallize", "cool a knobbed mixture at constant volume, N_kk/N and T recorded");
     CLI::App* figure = app.add_subcommand(
         "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
     std::string figure_name;
@@ -67,7 +69,7 @@ int main(int argc, char** argv) {
     outs.push_back(
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
     figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
-    for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw, conv})
+    for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw, conv, cryst})
         add_common(c);
     // Usage errors: one line naming what is wrong and what is allowed, exit kExitUsage.
     std::string commands;
@@ -136,6 +138,8 @@ int main(int argc, char** argv) {
             return timed(grains::cmd_convergence(o));
         if (vacf->parsed())
             return timed(grains::cmd_vacf(o));
+        if (cryst->parsed())
+            return timed(grains::cmd_crystallize(o));
         if (figure->parsed())
             return timed(grains::cmd_figure(o, figure_name));
     } catch (const grains::SceneError& e) {

@@ -6,9 +6,9 @@
 namespace grains {
 
 const std::vector<MeasurementEntry>& measurements() {
-    static const std::vector<MeasurementEntry> all = {spectrum_measurement(), gain_measurement(),
-                                                      switch_measurement(), vacf_measurement(),
-                                                      band_knobs_measurement()};
+    static const std::vector<MeasurementEntry> all = {
+        spectrum_measurement(), gain_measurement(),       switch_measurement(),
+        vacf_measurement(),     band_knobs_measurement(), crystallize_measurement()};
     return all;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// The one registry of measurements (spectrum, gain, switch, vacf, band_knobs): the single commands,
+// The one registry of measurements (spectrum, gain, switch, vacf, band_knobs,
+// crystallize): the single commands,
 // `grains sweep --measure NAME` and `grains figure` all find what they run here by name. A new
 // measurement is one more entry: how to run it on a validated scene, what the single command
 // prints and writes, and the sweep's table.
@@ -84,6 +85,7 @@ MeasurementEntry gain_measurement();
 MeasurementEntry switch_measurement();
 MeasurementEntry vacf_measurement();
 MeasurementEntry band_knobs_measurement();
+MeasurementEntry crystallize_measurement();
 
 // The eigenfrequencies in a spectrum result (its spectrum.csv), ascending.
 std::vector<double> spectrum_omega(const MeasureResult& r);

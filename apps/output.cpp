@@ -235,7 +235,7 @@ std::vector<std::string> owned_output_names() {
         "spectra.png",     "dpdr.png",       "fourier.png",      "sweep.png",
         "vacf.png",        "gain_sweep.png", "gain_curves.png",  "switch.png",
         "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png",
-        "band_knobs.csv",  "band_knobs.png"};
+        "band_knobs.csv",  "band_knobs.png", "crystallize.csv"};
     // Each paper figure draws NAME.png (grains figure NAME).
     std::error_code ec;
     fs::path paper;

@@ -241,6 +241,22 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.band_knobs.ratios = rd.numbers("band_knobs.ratios");
     sc.band_knobs.seed = rd.integer("band_knobs.seed");
 
+    sc.knobs.n = static_cast<int>(rd.integer("knobs.n"));
+    sc.knobs.count = rd.integer("knobs.count");
+    sc.knobs.offset = rd.number("knobs.offset");
+    sc.knobs.inertia = rd.number("knobs.inertia");
+
+    sc.crystallize.initial_conditions = rd.integer("crystallize.initial_conditions");
+    sc.crystallize.seed = rd.integer("crystallize.seed");
+    sc.crystallize.start_temperature = rd.number("crystallize.start_temperature");
+    sc.crystallize.melt_time = rd.number("crystallize.melt_time");
+    sc.crystallize.damping = rd.number("crystallize.damping");
+    const double b_rot = rd.number("crystallize.rotational_damping");
+    sc.crystallize.rotational_damping = b_rot < 0.0 ? sc.crystallize.damping : b_rot;
+    sc.crystallize.stop_temperature = rd.number("crystallize.stop_temperature");
+    sc.crystallize.max_time = rd.number("crystallize.max_time");
+    sc.crystallize.sample_every = rd.integer("crystallize.sample_every");
+
     sc.figure.kind = rd.string("figure.kind");
     sc.figure.variants = rd.string_lists("figure.variants");
     sc.figure.labels = rd.strings("figure.labels");

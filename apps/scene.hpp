@@ -120,6 +120,27 @@ struct Scene {
         long seed = 1;
     } band_knobs;
 
+    // Knobbed grains of a mixture (grains crystallize): the rest are plain disks.
+    struct Knobs {
+        int n = 3;            // knobs per knobbed grain: 0, 3 or 6
+        long count = 9;       // knobbed grains
+        double offset = 0.5;  // knob centre to grain centre, units of sigma
+        double inertia = 0.0; // 0: m sigma^2 / 8
+    } knobs;
+
+    // Cooling a knobbed mixture at constant volume with N_kk / N and T recorded.
+    struct Crystallize {
+        long initial_conditions = 4;
+        long seed = 1;
+        double start_temperature = 1e-3;
+        double melt_time = 500.0;
+        double damping = 0.05;
+        double rotational_damping = 0.05; // resolved: < 0 in the scene means "as damping"
+        double stop_temperature = 1e-6;
+        double max_time = 5000.0;
+        long sample_every = 200;
+    } crystallize;
+
     // How `grains figure NAME` draws this scene (scenes/paper/): the figure as data, not code.
     struct Figure {
         std::string kind; // "spectra", "sweep", "vacf", "parts" (empty: not a figure scene)

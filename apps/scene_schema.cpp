@@ -57,9 +57,9 @@ constexpr std::string_view kControls[] = {"all", "single"};
 constexpr std::string_view kSpectrumMethods[] = {"auto", "dense", "partial"};
 constexpr std::string_view kGainMethods[] = {"md", "linear"};
 constexpr std::string_view kSwitchModes[] = {"step", "square"};
-constexpr std::string_view kFigureKinds[] = {"",      "spectra",   "sweep",        "gain_sweep",
-                                             "gain",  "switch",    "switch_sweep", "vacf",
-                                             "parts", "band_knobs"};
+constexpr std::string_view kFigureKinds[] = {"",      "spectra",    "sweep",        "gain_sweep",
+                                             "gain",  "switch",     "switch_sweep", "vacf",
+                                             "parts", "band_knobs", "crystallize"};
 constexpr std::string_view kFigurePlots[] = {"", "gain_curves", "gain_ratio", "gain_ratio_pon"};
 
 // Units: sigma, eps and the mass unit of docs/model.md; time is sqrt(m sigma^2 / eps).
@@ -178,6 +178,33 @@ constexpr SchemaKey kSchema[] = {
          "band_knobs: mass ratios m_L / m_S, one curve each")
         .elements(kPos, "ratios"),
     integer("band_knobs.seed", 1, 0, kMaxInt64, "", "band_knobs: placement chain seed"),
+    integer("knobs.n", 3, 0, 6, "knobs", "knobs per knobbed grain: 0, 3 or 6"),
+    integer("knobs.count", 9, 0, 1000000, "grains",
+            "knobbed grains, chosen at random per initial condition; at most the number of grains"),
+    number("knobs.offset", 0.5, kNonNeg, "sigma",
+           "knob centre to grain centre (0.5: on the core's perimeter)"),
+    number(
+        "knobs.inertia", 0.0, kNonNeg, "mass * length^2",
+        "moment of inertia of a knobbed grain (knobs massless); 0: m sigma^2 / 8, a uniform core"),
+    integer("crystallize.initial_conditions", 4, 1, 100000, "", "crystallize: independent runs"),
+    integer("crystallize.seed", 1, 0, kMaxInt64, "",
+            "crystallize: seed of the knob choice, orientations and velocities (stream per IC)"),
+    number("crystallize.start_temperature", 1e-3, kPos, "eps",
+           "crystallize: temperature of the initial thermal velocities"),
+    number("crystallize.melt_time", 500.0, kNonNeg, "time",
+           "crystallize: constant-energy time before the damping is switched on (the liquid)"),
+    number("crystallize.damping", 0.05, kPos, "mass / time",
+           "crystallize: damping b on translation while cooling (paper 0.05)"),
+    number("crystallize.rotational_damping", -1.0, Sign::any, "mass * length^2 / time",
+           "crystallize: damping of the spin while cooling; < 0: the same number as "
+           "crystallize.damping"),
+    number("crystallize.stop_temperature", 1e-6, kPos, "eps",
+           "crystallize: cooling stops once the kinetic temperature falls below this"),
+    number("crystallize.max_time", 5000.0, kPos, "time",
+           "crystallize: budget of simulated time after the melt; a run that reaches it stops "
+           "and says so"),
+    integer("crystallize.sample_every", 200, 1, kMaxSteps, "steps",
+            "crystallize: steps between N_kk / T samples"),
     str("figure.kind", "", "`grains figure`: what the figure scene draws (\"\": not a figure)",
         kFigureKinds),
     list("figure.variants", KeyType::string_lists, "",

@@ -8,10 +8,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -219,8 +221,8 @@ TEST(CliEndToEnd, FigureWritesSummaryAndData) {
     // The timing breakdown: every section, percentages of the whole, and the table on stdout.
     const nlohmann::json& t = j["timing"];
     double percent = 0.0;
-    for (const char* k : {"forces", "neighbour lists", "integration", "sampling and analysis",
-                          "output", "other"}) {
+    for (const char* k :
+         {"forces", "neighbour lists", "integration", "sampling and analysis", "output", "other"}) {
         ASSERT_TRUE(t["sections"].contains(k)) << k;
         EXPECT_GE(t["sections"][k]["seconds"].get<double>(), 0.0) << k;
         percent += t["sections"][k]["percent"].get<double>();
@@ -331,4 +333,78 @@ TEST(CliEndToEnd, BandKnobsGapWidensAsNkkFalls) {
     const double w_d = read_json(s / "out" / "summary.json")["gap_width"].get<double>();
     const auto& p0 = j["curves"][0]["points"][0];
     EXPECT_NEAR(w_d, p0["mean_w"].get<double>(), 3.0 * p0["std_w"].get<double>() + 1e-9);
+}
+
+namespace {
+
+// A short crystallize run of the scene in scenes/, with overrides.
+std::vector<std::string> crystallize_args(std::vector<std::string> sets) {
+    std::vector<std::string> a = {"crystallize", GRAINS_SOURCE_DIR "/scenes/crystallize.toml"};
+    for (const std::string& s : sets)
+        a.insert(a.end(), {"--set", s});
+    return a;
+}
+
+} // namespace
+
+TEST(CliEndToEnd, CrystallizeCoolsAndTheLiquidIsRandom) {
+    // Same files for 1 and 2 threads (one task per initial condition, each on its own stream).
+    const fs::path d =
+        run_both("crystallize",
+                 crystallize_args({"crystallize.initial_conditions=8", "crystallize.melt_time=300",
+                                   "crystallize.sample_every=100", "crystallize.max_time=300"}));
+    EXPECT_EQ(first_line(d / "crystallize.csv"), "ic,time,temperature,nkk_over_n");
+    const nlohmann::json j = read_json(d / "summary.json");
+    EXPECT_EQ(j["ensemble"].get<std::string>().rfind("constant volume", 0), 0u);
+    ASSERT_EQ(j["initial_conditions"].size(), 8u);
+    // Under damping T falls: every run ends colder than it started.
+    for (const auto& c : j["initial_conditions"]) {
+        EXPECT_LT(c["final_temperature"].get<double>(), 0.5 * c["start_temperature"].get<double>());
+        EXPECT_GT(c["steps"].get<long>(), 0);
+    }
+    // The liquid: knobs on k of N grains at random on a Voronoi graph with E edges give
+    // E[N_kk] = E k (k - 1) / (N (N - 1)); computed here from the measured mean edge count.
+    const double n = j["n_grains"].get<double>(), k = j["n_knobbed"].get<double>();
+    double edges = 0.0;
+    for (const auto& c : j["initial_conditions"])
+        edges += c["liquid_mean_edges"].get<double>();
+    edges /= 8.0;
+    EXPECT_GT(edges, 2.0 * n); // a 2D Voronoi graph of N points: about 3N less the walls
+    const double expected = edges * k * (k - 1.0) / (n * (n - 1.0)) / n;
+    const double got = j["liquid_nkk_over_n"]["mean"].get<double>();
+    const double se = j["liquid_nkk_over_n"]["stderr"].get<double>();
+    std::printf("[crystallize] liquid N_kk/N %.4f +- %.4f, random placement %.4f (E = %.1f)\n", got,
+                se, expected, edges);
+    EXPECT_NEAR(got, expected, std::max(4.0 * se, 0.05));
+}
+
+TEST(CliEndToEnd, CrystallizeSaysWhenTheBudgetStopsIt) {
+    const fs::path d = scratch("crystallize_budget");
+    std::vector<std::string> a =
+        crystallize_args({"crystallize.initial_conditions=1", "crystallize.melt_time=20",
+                          "crystallize.max_time=5", "crystallize.stop_temperature=1e-12"});
+    a.insert(a.end(), {"--out", (d / "o").string()});
+    ASSERT_EQ(grains(a, d / "log"), 0) << slurp(d / "log");
+    const nlohmann::json j = read_json(d / "o" / "summary.json");
+    EXPECT_EQ(j["initial_conditions"][0]["stopped_by"], "budget");
+    EXPECT_NEAR(j["initial_conditions"][0]["cooling_time"].get<double>(), 5.0,
+                j["dt"].get<double>() * 1.01);
+}
+
+TEST(CliEndToEnd, CrystallizeRefusesBadKnobsAndBudgets) {
+    for (const auto& [set, key] : std::vector<std::pair<std::string, std::string>>{
+             {"knobs.count=31", "knobs.count"},
+             {"knobs.n=4", "knobs.n"},
+             {"crystallize.max_time=0", "crystallize.max_time"},
+             {"crystallize.max_time=-1", "crystallize.max_time"}}) {
+        const fs::path d = scratch("crystallize_refuse");
+        std::vector<std::string> a = crystallize_args({set});
+        a.insert(a.end(), {"--out", (d / "o").string()});
+        const int rc = grains(a, d / "log");
+        EXPECT_NE(rc, 0) << set;
+        const std::string log = slurp(d / "log");
+        EXPECT_NE(log.find("'" + key + "'"), std::string::npos) << set << ": " << log;
+        EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << set << ": " << log;
+        EXPECT_FALSE(fs::exists(d / "o")) << set << ": something was written";
+    }
 }
