@@ -84,7 +84,12 @@ void ForceField::compute_step(State& st, const Exec& ex, double max_d2, long ste
 #ifndef NDEBUG
     ensure_list(st, ex); // also checks for a missed contact
 #endif
-    pair_.compute(st, ex);
+    if (step_totals_on_) {
+        step_totals_ = ForceTotals{};
+        pair_.compute_with_totals(st, ex, step_totals_);
+    } else {
+        pair_.compute(st, ex);
+    }
 }
 
 } // namespace grains

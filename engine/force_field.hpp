@@ -20,6 +20,7 @@ class ForceField {
     void select(const Box& box);
 
     void use_fixed_network(bool on);
+    bool fixed_network_requested() const { return fixed_requested_; }
     bool fixed_network_active() const { return fixed_active_; }
     long fixed_network_fallback_step() const { return fallback_step_; }
     long fixed_network_fallbacks() const { return fallbacks_; }
@@ -43,6 +44,10 @@ class ForceField {
     }
     // The forces of step `step`, given the largest squared displacement since the last build.
     void compute_step(State& st, const Exec& ex, double max_d2, long step);
+    // A barostat needs the virial of every step: compute_step then also fills step_totals()
+    // (the list's totals kernel; scenes without a barostat keep the forces-only kernel).
+    void set_step_totals(bool on) { step_totals_on_ = on; }
+    const ForceTotals& step_totals() const { return step_totals_; }
 
     const LinearSpring& law() const { return pair_.law(); }
     VerletList& list() { return pair_.list(); }
@@ -58,6 +63,8 @@ class ForceField {
     long fallback_step_ = -1;
     long fallbacks_ = 0;
     bool forces_current_ = false;
+    bool step_totals_on_ = false;
+    ForceTotals step_totals_;
 };
 
 } // namespace grains

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -86,9 +87,76 @@ ForceTotals Simulation::compute_forces_and_totals() {
     return t;
 }
 
+void Simulation::set_barostat(const BoxBarostat& b) {
+    if (st_.box.has_walls() || !st_.box.periodic_x)
+        throw std::invalid_argument("the box barostat needs a fully periodic box: a walled scene "
+                                    "needs the piston");
+    if (!b.isotropic)
+        throw std::invalid_argument("the anisotropic box barostat is not written yet");
+    if (!std::isfinite(b.target_pressure) || !std::isfinite(b.mass) || !std::isfinite(b.damping))
+        throw std::invalid_argument("barostat target, mass and damping must be finite");
+    const ForceTotals t = compute_forces_and_totals();
+    const BarostatDefaults d = barostat_defaults(st_, forces_.law(), t, b.target_pressure);
+    baro_ = b;
+    if (!(baro_.mass > 0.0))
+        baro_.mass = d.mass;
+    if (baro_.damping < 0.0)
+        baro_.damping = 2.0 * std::sqrt(d.bulk_modulus * baro_.mass / st_.box.area());
+    baro_on_ = true;
+    area_rate_ = 0.0;
+    baro_p_ = instantaneous_pressure(t);
+    forces_.set_step_totals(true);
+    integrator_.note_configuration_change();
+}
+
+void Simulation::clear_barostat() {
+    baro_on_ = false;
+    area_rate_ = 0.0;
+    forces_.set_step_totals(false);
+    integrator_.note_configuration_change();
+}
+
+double Simulation::instantaneous_pressure(ForceTotals t) {
+    if (!st_.bodies.empty())
+        add_molecular_virial(st_, forces_.law(), t);
+    return (t.virial_pairs + body_mv2(st_)) / (2.0 * st_.box.area());
+}
+
+void Simulation::advance_barostat(long n) {
+    if (driving())
+        throw std::logic_error("the box barostat does not run with a prescribed drive");
+    if (forces_.fixed_network_requested())
+        throw std::logic_error("the fixed contact network cannot follow a changing box");
+    // The state may have changed since the last step (velocities, diameters): P_inst afresh.
+    {
+        const ForceTotals t = forces_.compute_with_totals(st_, exec_);
+        if (!st_.bodies.empty())
+            sum_body_forces(st_);
+        baro_p_ = instantaneous_pressure(t);
+    }
+    const double hdt = 0.5 * integrator_.dt(), w = baro_.mass;
+    const double damp = std::exp(-baro_.damping * hdt / w);
+    for (long s = 0; s < n; ++s) {
+        area_rate_ = (area_rate_ + hdt * (baro_p_ - baro_.target_pressure) / w) * damp;
+        const double eta = area_rate_ / (2.0 * st_.box.area()); // d ln L / dt
+        const double shrink = std::exp(-eta * hdt);
+        scale_body_velocities(st_, shrink);
+        scale_box_and_positions(st_, std::exp(2.0 * eta * hdt));
+        integrator_.run(st_, forces_, exec_, 1, sampler_, *this);
+        scale_body_velocities(st_, shrink);
+        baro_p_ = instantaneous_pressure(forces_.step_totals());
+        area_rate_ = (area_rate_ + hdt * (baro_p_ - baro_.target_pressure) / w) * damp;
+    }
+}
+
 void Simulation::advance(long n) {
     if (n <= 0)
         return;
+    if (baro_on_) {
+        arena_->execute([&] { advance_barostat(n); });
+        flush_timings();
+        return;
+    }
     arena_->execute([&] { integrator_.run(st_, forces_, exec_, n, sampler_, *this); });
     flush_timings();
 }

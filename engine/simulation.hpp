@@ -10,6 +10,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "barostat.hpp"
 #include "force_field.hpp"
 #include "integrator.hpp"
 #include "model/linear_spring.hpp"
@@ -74,6 +75,18 @@ class Simulation {
         sampler_ = std::move(f);
     }
 
+    // Constant pressure for a fully periodic scene (see barostat.hpp): mass <= 0 or damping < 0
+    // take barostat_defaults() from the current state. Walls are refused (std::invalid_argument:
+    // a walled scene needs the piston), so is an anisotropic box (not written yet). While on,
+    // every step computes the virial, and advance() refuses a drive or the fixed network.
+    void set_barostat(const BoxBarostat& b);
+    void clear_barostat();
+    bool barostat_on() const { return baro_on_; }
+    const BoxBarostat& barostat() const { return baro_; }
+    double box_rate() const { return area_rate_; } // dA/dt
+    // P_inst of the current state as the barostat last saw it.
+    double barostat_pressure() const { return baro_p_; }
+
     // Advance n velocity-Verlet steps.
     void advance(long n);
 
@@ -117,6 +130,8 @@ class Simulation {
 
   private:
     void flush_timings();
+    void advance_barostat(long n);
+    double instantaneous_pressure(ForceTotals t);
     void name_kernels();
 
     State st_;
@@ -131,6 +146,9 @@ class Simulation {
     State last_good_;
     double last_good_time_ = 0.0;
     std::string kernel_name_;
+    bool baro_on_ = false;
+    BoxBarostat baro_;
+    double area_rate_ = 0.0, baro_p_ = 0.0;
 };
 
 } // namespace grains

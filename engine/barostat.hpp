@@ -1,0 +1,53 @@
+#pragma once
+// A box barostat for fully periodic scenes: the area A is a dynamical variable with mass W and
+// damping gamma, W d2A/dt2 = P_inst - P_target - gamma dA/dt, the Langevin piston of Feller,
+// Zhang, Pastor and Brooks (J. Chem. Phys. 103, 4613 (1995)) without its noise, which is
+// Andersen's barostat (J. Chem. Phys. 72, 2384 (1980)) with a friction on the box. In real
+// coordinates with eta = (dA/dt) / (2 A): dr/dt = v + eta r, dv/dt = F/m - eta v (peculiar
+// velocities), P_inst = (1/(2A)) [sum_bodies M v^2 + molecular virial].
+//
+// Splitting of one step dt: box kick(dt/2) with P_inst of the current state, v *= exp(-eta dt/2),
+// box and body centres scaled by exp(eta dt), the particles' velocity-Verlet step at that box,
+// v *= exp(-eta dt/2), box kick(dt/2) with the new P_inst. The affine scaling is written into the
+// displacements (u += (s - 1) (x_ref + u), references fixed), so the Verlet list's displacement
+// criterion sees it and rebuilds when needed (conservatively: it sees absolute, not relative,
+// motion); knob sites follow their bodies rigidly (orientation kept).
+#include <cstddef>
+
+#include "force_kernel.hpp"
+#include "model/linear_spring.hpp"
+#include "state.hpp"
+
+namespace grains {
+
+struct BoxBarostat {
+    double target_pressure = 0.0;
+    double mass = 0.0;     // W (mass / area^2); <= 0: barostat_defaults()
+    double damping = -1.0; // gamma (mass / (area^2 time)); < 0: critical damping for W
+    bool isotropic = true; // false (Lx, Ly apart) is not written yet: refused
+};
+
+// The box's linearised motion W d2A/dt2 = -(K/A) dA - gamma dA/dt has omega_b^2 = K / (W A).
+// Defaults: W = M / A (M the total body mass), which puts omega_b = c / sqrt(A) with the sound
+// speed c = sqrt(K A / M): the box rings about once per sound crossing, never faster than the
+// grains can follow. gamma = 2 sqrt(K W / A) (critical). K is estimated from the linear springs:
+// K = N_c eps / (4 A) (each contact a spring k = eps/s^2 at length ~ s) plus the kinetic pressure
+// (an ideal gas's isothermal K), floored at the target pressure.
+struct BarostatDefaults {
+    double bulk_modulus = 0.0;
+    double mass = 0.0;
+    double damping = 0.0;
+};
+BarostatDefaults barostat_defaults(const State& st, const LinearSpring& law, const ForceTotals& t,
+                                   double target_pressure);
+
+// Sum over bodies of M v^2 (knob sites are massless and add nothing).
+double body_mv2(const State& st);
+
+// v *= f for bodies (plain grains and cores); knob site velocities follow from the body's.
+void scale_body_velocities(State& st, double f);
+
+// Box and body centres scaled by s about the origin; knob sites placed rigidly from the poses.
+void scale_box_and_positions(State& st, double s);
+
+} // namespace grains
