@@ -66,3 +66,27 @@ TEST(Barostat, CompressedPackingRelaxesWithoutRinging) {
 TEST(Barostat, DilatedPackingRelaxesWithoutRinging) {
     relaxes_without_ringing(7.6, 0.2, 4);
 }
+
+// With the barostat on, 1 and 2 threads give the same trajectory, bit for bit.
+TEST(Barostat, ThreadsBitIdentical) {
+    auto run = [](int threads) {
+        State st = State::from_snapshot(test::random_packing(200, 14.0, 14.0, false, 9));
+        std::mt19937_64 rng(5);
+        std::normal_distribution<double> g(0.0, 0.05);
+        for (std::size_t i = 0; i < st.size(); ++i) {
+            st.vx[i] = g(rng);
+            st.vy[i] = g(rng);
+        }
+        Simulation sim(std::move(st), LinearSpring{}, 0.02, threads);
+        sim.set_parallel_min(16);
+        sim.set_barostat(BoxBarostat{0.05});
+        sim.advance(1500);
+        return sim.state();
+    };
+    const State a = run(1), b = run(2);
+    EXPECT_EQ(std::memcmp(&a.box.Lx, &b.box.Lx, sizeof(double)), 0);
+    EXPECT_EQ(a.ux, b.ux);
+    EXPECT_EQ(a.uy, b.uy);
+    EXPECT_EQ(a.vx, b.vx);
+    EXPECT_NE(a.box.Lx, 14.0);
+}
