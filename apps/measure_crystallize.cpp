@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -117,7 +119,13 @@ double nkk_over_n(const State& st, const Mixture& m, const Box& box, double sigm
     }
     VoronoiOptions o;
     o.sigma = sigma;
-    const VoronoiNkk r = voronoi_nkk(x, y, box, m.knobbed, o);
+    VoronoiNkk r;
+    try {
+        r = voronoi_nkk(x, y, box, m.knobbed, o);
+    } catch (const std::invalid_argument& e) { // a grain crossed a wall or left the cell
+        throw std::runtime_error(std::string("the mixture left the box: ") + e.what() +
+                                 "; lower crystallize.start_temperature or dynamics.dt");
+    }
     if (edges)
         *edges = static_cast<double>(r.n_edges);
     return static_cast<double>(r.n_kk) / static_cast<double>(n);
@@ -131,6 +139,21 @@ double dt_for(const Scene& sc, const State& st) {
     c.dt = sc.dynamics.dt > 0.0 ? sc.dynamics.dt : sc.dynamics.dt_safety * e.dt_limit;
     if (!(c.dt < c.dt_limit))
         throw SceneError(dt_limit_error(sc, c));
+    // A grain 5 thermal widths fast must move less than sigma / 50 per step: hotter starts
+    // tunnel through knobs and walls (and leave the box) instead of colliding.
+    double m_min = std::numeric_limits<double>::infinity();
+    for (double im : st.inv_mass)
+        if (im > 0.0 && std::isfinite(im))
+            m_min = std::min(m_min, 1.0 / im);
+    const double sigma = sc.lattice.sigma;
+    const double t_max = m_min * std::pow(0.02 * sigma / (5.0 * c.dt), 2.0);
+    if (!(sc.crystallize.start_temperature <= t_max))
+        throw SceneError(sc.source + ": key 'crystallize.start_temperature' = " +
+                         std::to_string(sc.crystallize.start_temperature) +
+                         " is too hot for the time step " + std::to_string(c.dt) +
+                         ": a grain of mass " + std::to_string(m_min) +
+                         " would move more than sigma/50 per step; use at most " +
+                         std::to_string(t_max) + " (or a smaller dynamics.dt)");
     return c.dt;
 }
 

@@ -396,7 +396,8 @@ TEST(CliEndToEnd, CrystallizeRefusesBadKnobsAndBudgets) {
              {"knobs.count=31", "knobs.count"},
              {"knobs.n=4", "knobs.n"},
              {"crystallize.max_time=0", "crystallize.max_time"},
-             {"crystallize.max_time=-1", "crystallize.max_time"}}) {
+             {"crystallize.max_time=-1", "crystallize.max_time"},
+             {"crystallize.start_temperature=1e10", "crystallize.start_temperature"}}) {
         const fs::path d = scratch("crystallize_refuse");
         std::vector<std::string> a = crystallize_args({set});
         a.insert(a.end(), {"--out", (d / "o").string()});
