@@ -110,6 +110,7 @@ Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic) {
 
 // Body centres = core sites (reference + displacement).
 double nkk_over_n(const State& st, const Mixture& m, const Box& box, double sigma, double* edges) {
+    PhaseTimer timer(AppPhase::analysis); // between advances: not the engine's sampling
     const std::size_t n = m.core.size();
     std::vector<double> x(n), y(n);
     for (std::size_t i = 0; i < n; ++i) {
