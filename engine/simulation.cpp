@@ -116,6 +116,15 @@ void Simulation::clear_barostat() {
     integrator_.note_configuration_change();
 }
 
+void Simulation::set_piston(const WallPiston& p) {
+    (void)p;
+    throw std::invalid_argument("the wall piston is not written yet");
+}
+
+void Simulation::clear_piston() {
+    piston_on_ = false;
+}
+
 double Simulation::instantaneous_pressure(ForceTotals t) {
     if (!st_.bodies.empty())
         add_molecular_virial(st_, forces_.law(), t);

@@ -14,6 +14,7 @@
 #include "force_field.hpp"
 #include "integrator.hpp"
 #include "model/linear_spring.hpp"
+#include "piston.hpp"
 #include "state.hpp"
 #include "timings.hpp"
 
@@ -87,6 +88,14 @@ class Simulation {
     // P_inst of the current state as the barostat last saw it.
     double barostat_pressure() const { return baro_p_; }
 
+    // Constant pressure for a walled scene through the top wall (see piston.hpp). A fully
+    // periodic box is refused (std::invalid_argument: it needs the box barostat).
+    void set_piston(const WallPiston& p);
+    void clear_piston();
+    bool piston_on() const { return piston_on_; }
+    const WallPiston& piston() const { return piston_; }
+    double wall_rate() const { return wall_rate_; } // dLy/dt
+
     // Advance n velocity-Verlet steps.
     void advance(long n);
 
@@ -149,6 +158,9 @@ class Simulation {
     bool baro_on_ = false;
     BoxBarostat baro_;
     double area_rate_ = 0.0, baro_p_ = 0.0;
+    bool piston_on_ = false;
+    WallPiston piston_;
+    double wall_rate_ = 0.0;
 };
 
 } // namespace grains
