@@ -196,6 +196,12 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         return run_measurement(o, "band_knobs", extra);
     if (base.figure.kind == "crystallize")
         return run_measurement(o, "crystallize", extra);
+    if (base.figure.kind == "knobs")
+        return figure_knobs(o, base, name);
+    if (base.figure.kind == "packings")
+        return figure_packings(o, t, base, name);
+    if (base.figure.kind == "three_port")
+        return figure_three_port(o, t, base, name);
     if (base.figure.kind == "parts") {
         run_parts(name, base.figure.parts, [&](std::size_t i) {
             CommonOptions op = o0;

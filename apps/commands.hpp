@@ -38,6 +38,17 @@ int cmd_gain(const CommonOptions& o, const std::string& method);
 int cmd_switch(const CommonOptions& o);
 int cmd_convergence(const CommonOptions& o);
 int cmd_figure(const CommonOptions& o, const std::string& name);
+// grains nkk FILE: N_kk of a configuration file (configuration_file.hpp); --out writes
+// summary.json.
+int cmd_nkk(const std::string& file, const CommonOptions& o);
+
+// The drawing figures (cmd_figure's kinds "knobs", "packings", "three_port"): the binary
+// writes the geometry, configurations and contacts, scripts/plot.py draws them.
+int figure_knobs(const CommonOptions& o, const Scene& sc, const std::string& name);
+int figure_packings(const CommonOptions& o, const SceneText& t, const Scene& base,
+                    const std::string& name);
+int figure_three_port(const CommonOptions& o, const SceneText& t, const Scene& base,
+                      const std::string& name);
 
 // A registered measurement (measurements.hpp) as a single command, and as a sweep; `extra` is
 // merged into summary.json (a figure's title and PNG name).

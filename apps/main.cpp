@@ -71,6 +71,11 @@ int main(int argc, char** argv) {
     figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
     for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw, conv, cryst})
         add_common(c);
+    CLI::App* nkk = app.add_subcommand(
+        "nkk", "N_kk of a configuration file: knobbed pairs whose Voronoi cells share an edge");
+    std::string nkk_file;
+    nkk->add_option("file", nkk_file, "configuration (extended XYZ written by grains)")->required();
+    outs.push_back(nkk->add_option("--out", o.out, "write summary.json to DIR")->type_name("DIR"));
     // Usage errors: one line naming what is wrong and what is allowed, exit kExitUsage.
     std::string commands;
     std::vector<std::string> names;
@@ -142,6 +147,8 @@ int main(int argc, char** argv) {
             return timed(grains::cmd_crystallize(o));
         if (figure->parsed())
             return timed(grains::cmd_figure(o, figure_name));
+        if (nkk->parsed())
+            return grains::cmd_nkk(nkk_file, o);
     } catch (const grains::SceneError& e) {
         std::fprintf(stderr, "grains: error: %s\n", e.what());
         return grains::kExitScene;

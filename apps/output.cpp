@@ -236,6 +236,15 @@ std::vector<std::string> owned_output_names() {
         "vacf.png",        "gain_sweep.png", "gain_curves.png",  "switch.png",
         "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png",
         "band_knobs.csv",  "band_knobs.png", "crystallize.csv"};
+    // The drawing figures' data (Knobs, EigenFreq, ThreePort).
+    for (const char* n : {"knob_sites.csv", "snapshot.xyz", "snapshot_contacts.csv", "broken.csv",
+                          "broken_timeline.csv"})
+        names.push_back(n);
+    for (int i = 0; i < 8; ++i)
+        for (const char* stem : {"packing_", "outline_"})
+            names.push_back(stem + std::to_string(i) + ".xyz");
+    for (int i = 0; i < 8; ++i)
+        names.push_back("contacts_" + std::to_string(i) + ".csv");
     // Each paper figure draws NAME.png (grains figure NAME).
     std::error_code ec;
     fs::path paper;
@@ -245,8 +254,10 @@ std::vector<std::string> owned_output_names() {
         return names; // no paper scenes installed: no NAME.png to clean
     }
     for (fs::directory_iterator it(paper, ec), end; !ec && it != end; it.increment(ec))
-        if (it->path().extension() == ".toml")
+        if (it->path().extension() == ".toml") {
             names.push_back(it->path().stem().string() + ".png");
+            names.push_back(it->path().stem().string() + ".svg");
+        }
     std::sort(names.begin(), names.end());
     names.erase(std::unique(names.begin(), names.end()), names.end());
     return names;

@@ -57,9 +57,9 @@ constexpr std::string_view kControls[] = {"all", "single"};
 constexpr std::string_view kSpectrumMethods[] = {"auto", "dense", "partial"};
 constexpr std::string_view kGainMethods[] = {"md", "linear"};
 constexpr std::string_view kSwitchModes[] = {"step", "square"};
-constexpr std::string_view kFigureKinds[] = {"",      "spectra",    "sweep",        "gain_sweep",
-                                             "gain",  "switch",     "switch_sweep", "vacf",
-                                             "parts", "band_knobs", "crystallize"};
+constexpr std::string_view kFigureKinds[] = {
+    "",     "spectra", "sweep",      "gain_sweep",  "gain",  "switch",   "switch_sweep",
+    "vacf", "parts",   "band_knobs", "crystallize", "knobs", "packings", "three_port"};
 constexpr std::string_view kFigurePlots[] = {"", "gain_curves", "gain_ratio", "gain_ratio_pon"};
 
 // Units: sigma, eps and the mass unit of docs/model.md; time is sqrt(m sigma^2 / eps).
@@ -208,7 +208,7 @@ constexpr SchemaKey kSchema[] = {
     str("figure.kind", "", "`grains figure`: what the figure scene draws (\"\": not a figure)",
         kFigureKinds),
     list("figure.variants", KeyType::string_lists, "",
-         "spectra: per curve, a list of key=value overrides"),
+         "spectra, packings, three_port: per curve or drawing, a list of key=value overrides"),
     list("figure.labels", KeyType::strings, "",
          "per curve, its label (spectra: one per figure.variants entry)"),
     str("figure.over", "", "sweep: the key to vary (needed with figure.values for \"sweep\")"),

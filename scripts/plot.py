@@ -8,6 +8,7 @@ import csv
 import json
 import math
 import os
+import re
 import sys
 
 import matplotlib
@@ -27,14 +28,14 @@ def summary(d):
         return json.load(f)
 
 
-def save(fig, d, name):
-    """Writes the PNG all or nothing: to a temporary beside it, renamed into place when whole."""
+def save(fig, d, name, fmt="png"):
+    """Writes the figure all or nothing: to a temporary beside it, renamed into place when whole."""
     fig.tight_layout()
     out = os.path.join(d, name)
     tmp = os.path.join(d, f".grains-tmp-{os.getpid()}-{name}")
     try:
         with open(tmp, "wb") as f:
-            fig.savefig(f, dpi=130, format="png")
+            fig.savefig(f, dpi=130, format=fmt)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, out)
@@ -317,8 +318,182 @@ def band_knobs(d):
     save(fig, d, s.get("png", "band_knobs.png"))
 
 
+# Drawings of packings: grains, knobs and contacts from the files the binary wrote.
+DARK, LIGHT, EDGE = "#1f4e9c", "#9cc7ee", "#0b2447"
+
+
+def read_configuration(path):
+    """A configuration grains wrote (extended XYZ): box, periodicity and grains (cores only)."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    n = int(lines[0])
+    lat = re.search(r'Lattice="([^"]*)"', lines[1]).group(1).split()
+    pbc = re.search(r'pbc="([^"]*)"', lines[1]).group(1).split()
+    grains = []
+    for line in lines[2:2 + n]:
+        f = line.split()
+        grains.append({"species": f[0], "x": float(f[1]), "y": float(f[2]), "d": float(f[4]),
+                       "mass": float(f[6]), "theta": float(f[7]), "knobs": int(f[8])})
+    return {"Lx": float(lat[0]), "Ly": float(lat[4]), "px": pbc[0] == "T", "py": pbc[1] == "T",
+            "grains": grains}
+
+
+def _images(x, r, L, periodic):
+    """x and its periodic images that reach into [0, L)."""
+    if not periodic or L is None:
+        return [x]
+    return [x + k * L for k in (-1, 0, 1) if x + k * L + r > 0 and x + k * L - r < L]
+
+
+def draw_grains(ax, conf, knobs=(), shade="mass", contacts=(), broken=(), labels=None,
+                outline=None):
+    """Draws a configuration: filled cores (dark heavy / light light, or light knobbed / dark
+    plain with shade="knobbed"), knob sites (x, y, diameter, grain) given by the caller, contact
+    lines (i, j; j = -1 bottom wall, -2 top wall) in white, broken contacts dashed red, labels
+    {grain: text}, and with outline = linestyle only the outlines. Periodic images are drawn
+    where a grain crosses a periodic edge."""
+    Lx, Ly, g = conf["Lx"], conf["Ly"], conf["grains"]
+
+    def colour(gr):
+        light = gr["knobs"] > 0 if shade == "knobbed" else gr["species"] != "L"
+        return LIGHT if light else DARK
+
+    def disk(x, y, dd, gr, z):
+        for xi in _images(x, dd / 2, Lx, conf["px"]):
+            for yi in _images(y, dd / 2, Ly, conf["py"]):
+                if outline:
+                    ax.add_patch(plt.Circle((xi, yi), dd / 2, fill=False, ec="k", lw=0.7, ls=outline,
+                                            zorder=z + 3))
+                else:
+                    ax.add_patch(plt.Circle((xi, yi), dd / 2, fc=colour(gr), ec=EDGE, lw=0.5, zorder=z))
+
+    for (x, y, dd, i) in knobs:
+        disk(x, y, dd, g[int(i)], 1)
+    for gr in g:
+        disk(gr["x"], gr["y"], gr["d"], gr, 2)
+
+    def segment(i, j, **kw):
+        a = g[i]
+        if j < 0:
+            ax.plot([a["x"], a["x"]], [a["y"], 0.0 if j == -1 else Ly], **kw)
+            return
+        b = g[j]
+        dx = b["x"] - a["x"]
+        dy = b["y"] - a["y"]
+        if conf["px"]:
+            dx -= Lx * round(dx / Lx)
+        if conf["py"]:
+            dy -= Ly * round(dy / Ly)
+        ax.plot([a["x"], a["x"] + dx], [a["y"], a["y"] + dy], **kw)  # from i, and from j when
+        ax.plot([b["x"] - dx, b["x"]], [b["y"] - dy, b["y"]], **kw)  # the pair crosses an edge
+
+    for (i, j) in contacts:
+        segment(int(i), int(j), c="w", lw=1.2, zorder=4, solid_capstyle="round")
+    for (i, j) in broken:
+        segment(int(i), int(j), c="#d62728", lw=1.4, ls=(0, (2, 1.5)), zorder=5)
+    for i, text in (labels or {}).items():
+        ax.text(g[i]["x"], g[i]["y"], text, ha="center", va="center", fontsize=11,
+                fontweight="bold", color="#ffcc00", zorder=6)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if Lx is None:  # a lone grain: no box
+        return
+    if not conf["py"]:
+        for y in (0.0, Ly):
+            ax.axhline(y, c="k", lw=2)
+    ax.set_xlim(0, Lx)
+    ax.set_ylim(-0.05 * Ly if not conf["py"] else 0, Ly * (1.05 if not conf["py"] else 1))
+
+
+def save_drawing(fig, d, s):
+    stem = s.get("png", "drawing.png").rsplit(".", 1)[0]
+    save(fig, d, stem + ".png")
+    save(fig, d, stem + ".svg", fmt="svg")
+
+
+def knobs(d):
+    s = summary(d)
+    sites = rows(os.path.join(d, "knob_sites.csv"))
+    fig, axs = plt.subplots(1, 3, figsize=(7, 2.6))
+    for ax, gr, tag in zip(axs, s["grains"], "abc"):
+        n = gr["n_knobs"]
+        pts = [r for r in sites if int(r["n_knobs"]) == n]
+        core = pts[0]
+        conf = {"Lx": None, "Ly": None, "px": False, "py": False,
+                "grains": [{"species": "S", "x": core["x"], "y": core["y"], "d": core["diameter"],
+                            "knobs": n}]}
+        draw_grains(ax, conf, knobs=[(r["x"], r["y"], r["diameter"], 0) for r in pts[1:]],
+                    shade="knobbed")
+        # The axes fit the largest grain drawn (the sites' reach), the same for every panel.
+        lim = 1.15 * max(math.hypot(r["x"] - c["x"], r["y"] - c["y"]) + 0.5 * r["diameter"]
+                         for r in sites for c in sites if r["n_knobs"] == c["n_knobs"] and c["site"] == 0)
+        ax.set_xlim(core["x"] - lim, core["x"] + lim)
+        ax.set_ylim(core["y"] - lim, core["y"] + lim)
+        ax.set_axis_off()
+        ax.set_title(f"({tag}) n = {n}", fontsize=9)
+    fig.suptitle(rf"$\sigma_k = (2\sqrt{{3}}/3 - 1)\sigma$ = {s['knob_diameter_over_sigma']:.4f} $\sigma$",
+                 fontsize=9)
+    save_drawing(fig, d, s)
+
+
+def packings(d):
+    s = summary(d)
+    ps = s["packings"]
+    cols = 2 if len(ps) > 1 else 1
+    nrow = (len(ps) + cols - 1) // cols
+    fig, axs = plt.subplots(nrow, cols, figsize=(4.2 * cols, 3.9 * nrow), squeeze=False)
+    for k, p in enumerate(ps):
+        ax = axs[k // cols][k % cols]
+        draw_grains(ax, read_configuration(os.path.join(d, p["file"])))
+        ax.set_title(f"{p['label']}: N_L = {p['n_heavy']}, N_S = {p['n_light']}", fontsize=9)
+    for k in range(len(ps), nrow * cols):
+        axs[k // cols][k % cols].set_axis_off()
+    fig.suptitle(s.get("title", ""), fontsize=9)
+    save_drawing(fig, d, s)
+
+
+def contact_list(path):
+    return [(r["i"], r["j"]) for r in rows(path)]
+
+
+def three_port(d):
+    s = summary(d)
+    ports = s["ports"]
+    labels = {ports["output"]: "1", ports["control"]: "2", ports["input"]: "3"}
+    fig = plt.figure(figsize=(8.4, 6.2))
+    grid = fig.add_gridspec(2, 2, height_ratios=[2.2, 1])
+    axs = [fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, :])]
+    a0 = s["a"][0]
+    conf = read_configuration(os.path.join(d, a0["file"]))
+    draw_grains(axs[0], conf, contacts=contact_list(os.path.join(d, a0["contacts_file"])),
+                labels=labels)
+    styles = ["-", "--", ":", "-."]
+    for k, a in enumerate(s["a"]):
+        draw_grains(axs[0], read_configuration(os.path.join(d, a["file"])), outline=styles[k % 4])
+    axs[0].set_title("(a) " + ", ".join(f"{a['label']} ({styles[k % 4]}): {a['n_contacts']} contacts"
+                                         for k, a in enumerate(s["a"])), fontsize=8)
+    b = s["b"]
+    snap = read_configuration(os.path.join(d, b["snapshot_file"]))
+    draw_grains(axs[1], snap, contacts=contact_list(os.path.join(d, "snapshot_contacts.csv")),
+                broken=contact_list(os.path.join(d, "broken.csv")), labels=labels)
+    axs[1].set_title(f"(b) p = {b['pressure']:.2g}, $A_0$ = {b['amplitude']:g}, $\\omega_0$ = {b['omega']:g}: "
+                     f"{b['max_broken']} of {b['n_contacts_undriven']} contacts broken (red)\n"
+                     f"at t = {b['max_broken_at_periods']:.0f} periods (paper: four)", fontsize=8)
+    line = rows(os.path.join(d, "broken_timeline.csv"))
+    axs[2].plot([r["period"] for r in line], [r["max_broken"] for r in line], lw=0.8,
+                label="most broken at once in the period")
+    axs[2].axhline(s["b"]["paper_lost_contacts"], ls="--", c="gray", lw=1, label="paper: four")
+    axs[2].set_xlabel(r"drive periods $\omega_0 t / 2\pi$")
+    axs[2].set_ylabel("contacts broken")
+    axs[2].legend(fontsize=7)
+    fig.suptitle(s.get("title", ""), fontsize=9)
+    save_drawing(fig, d, s)
+
+
 KINDS = {"band_knobs": band_knobs, "gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
-         "gain_sweep": gain_sweep, "gain_curves": gain_curves}
+         "gain_sweep": gain_sweep, "gain_curves": gain_curves,
+         "knobs": knobs, "packings": packings, "three_port": three_port}
 
 if __name__ == "__main__":
     if len(sys.argv) != 3 or sys.argv[1] not in KINDS:

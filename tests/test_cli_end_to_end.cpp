@@ -18,40 +18,19 @@
 
 #include <nlohmann/json.hpp>
 
+#include "run_binary.hpp"
+
 namespace fs = std::filesystem;
 
 extern char** environ;
 
 namespace {
 
-// Runs the grains binary with an argument vector (no shell); stdout and stderr to files.
 int grains(const std::vector<std::string>& args, const fs::path& log) {
-    std::vector<std::string> argv_s = {GRAINS_BINARY};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : argv_s)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    pid_t pid = 0;
-    const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0)
-        return -1;
-    int status = 0;
-    waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return test_support::run_binary(GRAINS_BINARY, args, log);
 }
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
+using test_support::slurp;
 
 std::string first_line(const fs::path& p) {
     std::ifstream in(p);
