@@ -246,3 +246,18 @@ TEST(FiguresDrawings, ThreePortCountsContactsAndTheirBreaking) {
     EXPECT_EQ(rows, 1u + k["b"]["max_broken"].get<std::size_t>());
     fs::remove_all(d);
 }
+
+TEST(FiguresDrawings, ThreePortIsTheSameOnOneAndTwoThreads) {
+    const fs::path d = scratch("threeport_threads");
+    for (const char* th : {"1", "2"})
+        ASSERT_EQ(run_grains({"figure", "ThreePort", "--set", "run.periods=30", "--threads", th,
+                              "--out", (d / th).string()},
+                             d / "log"),
+                  0)
+            << text_of(d / "log");
+    for (const char* f : {"snapshot.xyz", "outline_0.xyz", "outline_1.xyz", "broken.csv",
+                          "broken_timeline.csv", "contacts_0.csv", "snapshot_contacts.csv"})
+        EXPECT_EQ(text_of(d / "1" / f), text_of(d / "2" / f)) << f;
+    EXPECT_EQ(json_of(d / "1" / "summary.json")["b"], json_of(d / "2" / "summary.json")["b"]);
+    fs::remove_all(d);
+}
