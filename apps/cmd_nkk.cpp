@@ -11,7 +11,9 @@
 
 namespace grains {
 
-nlohmann::json nkk_summary(const Configuration& c) {
+namespace {
+
+nlohmann::json nkk_summary(const Configuration& c, const std::string& file) {
     VoronoiOptions opt;
     // The tolerance's length scale: the largest core (one size in the paper's mixtures).
     opt.sigma = 0.0;
@@ -24,7 +26,7 @@ nlohmann::json nkk_summary(const Configuration& c) {
         r = voronoi_nkk(x, y, c.box, c.knobbed(), opt);
         graph = voronoi_neighbours(x, y, c.box, opt);
     } catch (const std::invalid_argument& e) {
-        throw ConfigurationError(std::string("no Voronoi N_kk: ") + e.what());
+        throw ConfigurationError(file + ": no Voronoi N_kk: " + e.what());
     }
     nlohmann::json j;
     j["n_grains"] = c.size();
@@ -45,10 +47,12 @@ nlohmann::json nkk_summary(const Configuration& c) {
     return j;
 }
 
+} // namespace
+
 int cmd_nkk(const std::string& file, const CommonOptions& o) {
     check_output(o); // an unusable --out is refused before the file is read
     const Configuration c = read_configuration(file);
-    nlohmann::json j = nkk_summary(c);
+    nlohmann::json j = nkk_summary(c, file);
     j["file"] = file;
     std::printf("%s: %zu grains, %zu knobbed\n", file.c_str(), c.size(),
                 j["n_knobbed"].get<std::size_t>());

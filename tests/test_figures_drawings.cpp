@@ -145,6 +145,15 @@ TEST(NkkCommand, RefusesBadFilesNamingFileAndLine) {
         std::string::npos)
         << text_of(d / "log");
     EXPECT_FALSE(fs::exists(d / "o")) << "nothing written for a refused file";
+    // Well formed, but no Voronoi diagram: two grains at one point.
+    Configuration two;
+    two.box = Box{6.0, 4.0, true, false};
+    two.grains = {{"S", 1.0, 1.0, 1.0, 1.0, 0.0, 0}, {"S", 1.0, 1.0, 1.0, 1.0, 0.0, 0}};
+    write_configuration((d / "same.xyz").string(), two);
+    EXPECT_EQ(run_grains({"nkk", (d / "same.xyz").string()}, d / "log"), 2);
+    EXPECT_NE(text_of(d / "log").find((d / "same.xyz").string() + ": no Voronoi N_kk"),
+              std::string::npos)
+        << text_of(d / "log");
     EXPECT_EQ(run_grains({"nkk", (d / "none.xyz").string()}, d / "log"), 2);
     EXPECT_NE(text_of(d / "log").find("cannot read configuration"), std::string::npos);
     fs::remove_all(d);
