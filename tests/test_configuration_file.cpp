@@ -53,7 +53,7 @@ Configuration random_configuration(std::mt19937_64& g, bool walls) {
         k.mass = std::pow(10.0, -300.0 * u01(g)); // down to denormal-adjacent magnitudes
         k.knobs = std::vector<int>{0, 3, 6}[i % 3];
         k.theta = k.knobs ? 2.0 * M_PI * u01(g) - M_PI : 0.0;
-        k.species = k.knobs ? "K" : "S";
+        k.species = std::string(1, k.knobs ? 'K' : 'S'); // GCC 12 -Wrestrict misfires on = "K"
         c.grains.push_back(k);
     }
     return c;
