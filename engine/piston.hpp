@@ -3,13 +3,41 @@
 // gamma, pressed down by the force p Lx and pushed up by the grains' total force on it,
 // W d2Ly/dt2 = F_top - p Lx - gamma dLy/dt. The bottom wall stays at y = 0; grains are not
 // rescaled (the wall moves, as a real piston does), so the time-averaged force on the wall is
-// the pressure times Lx, kinetic part included.
+// the pressure times Lx, kinetic part included. With gamma = 0, H = K + E + W (dLy/dt)^2 / 2 +
+// p Lx Ly is conserved (the NPH ensemble of a wall-bounded system).
+//
+// Splitting of one step dt (velocity Verlet of grains and wall together): wall kick(dt/2) with
+// F_top of the current state, Ly += dt dLy/dt, the grains' velocity-Verlet step (their opening
+// kick uses the forces stored before Ly moved, so both bodies kick from one configuration), wall
+// kick(dt/2) with the new F_top; the damping is applied exactly, dLy/dt *= exp(-gamma dt/(2W)),
+// after each half-kick.
+#include "force_kernel.hpp"
+#include "model/linear_spring.hpp"
+#include "state.hpp"
+
 namespace grains {
 
 struct WallPiston {
     double target_pressure = 0.0;
-    double mass = 0.0;     // W; <= 0: a default from the state (see the implementation)
+    double mass = 0.0;     // W; <= 0: piston_defaults()
     double damping = -1.0; // gamma; < 0: critical damping for W and the packing's stiffness
 };
+
+// The wall's linearised motion W d2Ly/dt2 = -k dLy - gamma dLy/dt has k = K Lx / Ly (K the
+// bulk modulus as barostat_defaults() estimates it: springs, kinetic pressure, floored at the
+// target). Defaults: W = M, the total body mass, so omega_w = sqrt(k / W) = c / Ly with the
+// sound speed c = sqrt(K A / M): one radian per sound crossing, below the grain column's lowest
+// mode pi c / (2 Ly), so the grains follow the wall. gamma = 2 sqrt(k W) (critical).
+struct PistonDefaults {
+    double stiffness = 0.0; // k
+    double mass = 0.0;
+    double damping = 0.0;
+};
+PistonDefaults piston_defaults(const State& st, const LinearSpring& law, const ForceTotals& t,
+                               double target_pressure);
+
+// F_top: the upward force of every site (knob sites included) on the top wall, from the same
+// mirror-ghost law the force kernel applies (one serial pass: the same sum for any threads).
+double top_wall_force(const State& st, const LinearSpring& law);
 
 } // namespace grains

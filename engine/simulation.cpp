@@ -91,6 +91,8 @@ void Simulation::set_barostat(const BoxBarostat& b) {
     if (st_.box.has_walls() || !st_.box.periodic_x)
         throw std::invalid_argument("the box barostat needs a fully periodic box: a walled scene "
                                     "needs the piston");
+    if (piston_on_)
+        throw std::invalid_argument("the box barostat and the wall piston exclude each other");
     if (!b.isotropic)
         throw std::invalid_argument("the anisotropic box barostat is not written yet");
     if (!std::isfinite(b.target_pressure) || !std::isfinite(b.mass) || !std::isfinite(b.damping))
@@ -117,12 +119,57 @@ void Simulation::clear_barostat() {
 }
 
 void Simulation::set_piston(const WallPiston& p) {
-    (void)p;
-    throw std::invalid_argument("the wall piston is not written yet");
+    if (!st_.box.has_walls() || !st_.box.periodic_x)
+        throw std::invalid_argument("the wall piston needs walls in y and a periodic x: a fully "
+                                    "periodic scene needs the box barostat");
+    if (baro_on_)
+        throw std::invalid_argument("the wall piston and the box barostat exclude each other");
+    if (!std::isfinite(p.target_pressure) || !std::isfinite(p.mass) || !std::isfinite(p.damping))
+        throw std::invalid_argument("piston target pressure, mass and damping must be finite");
+    if (!(p.target_pressure > 0.0))
+        throw std::invalid_argument("piston target pressure must be positive (grains without "
+                                    "cohesion push the wall away at p <= 0), got " +
+                                    std::to_string(p.target_pressure));
+    const ForceTotals t = compute_forces_and_totals();
+    piston_ = p;
+    if (!(piston_.mass > 0.0))
+        piston_.mass = piston_defaults(st_, forces_.law(), t, p.target_pressure).mass;
+    if (piston_.damping < 0.0) {
+        const PistonDefaults d = piston_defaults(st_, forces_.law(), t, p.target_pressure);
+        piston_.damping = 2.0 * std::sqrt(d.stiffness * piston_.mass);
+    }
+    piston_on_ = true;
+    wall_rate_ = 0.0;
+    wall_force_ = top_wall_force(st_, forces_.law());
+    integrator_.note_configuration_change();
 }
 
 void Simulation::clear_piston() {
     piston_on_ = false;
+    wall_rate_ = 0.0;
+    integrator_.note_configuration_change();
+}
+
+void Simulation::advance_piston(long n) {
+    if (driving())
+        throw std::logic_error("the wall piston does not run with a prescribed drive");
+    if (forces_.fixed_network_requested())
+        throw std::logic_error("the fixed contact network cannot follow a moving wall");
+    // The state may have changed since the last step (positions, diameters): F_top afresh.
+    forces_.compute(st_, exec_);
+    if (!st_.bodies.empty())
+        sum_body_forces(st_);
+    wall_force_ = top_wall_force(st_, forces_.law());
+    const double hdt = 0.5 * integrator_.dt(), w = piston_.mass;
+    const double damp = std::exp(-piston_.damping * hdt / w);
+    const double load = piston_.target_pressure * st_.box.Lx;
+    for (long s = 0; s < n; ++s) {
+        wall_rate_ = (wall_rate_ + hdt * (wall_force_ - load) / w) * damp;
+        st_.box.Ly += 2.0 * hdt * wall_rate_;
+        integrator_.run(st_, forces_, exec_, 1, sampler_, *this);
+        wall_force_ = top_wall_force(st_, forces_.law());
+        wall_rate_ = (wall_rate_ + hdt * (wall_force_ - load) / w) * damp;
+    }
 }
 
 double Simulation::instantaneous_pressure(ForceTotals t) {
@@ -163,6 +210,11 @@ void Simulation::advance(long n) {
         return;
     if (baro_on_) {
         arena_->execute([&] { advance_barostat(n); });
+        flush_timings();
+        return;
+    }
+    if (piston_on_) {
+        arena_->execute([&] { advance_piston(n); });
         flush_timings();
         return;
     }

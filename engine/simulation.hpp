@@ -88,13 +88,18 @@ class Simulation {
     // P_inst of the current state as the barostat last saw it.
     double barostat_pressure() const { return baro_p_; }
 
-    // Constant pressure for a walled scene through the top wall (see piston.hpp). A fully
-    // periodic box is refused (std::invalid_argument: it needs the box barostat).
+    // Constant pressure for a walled scene through the top wall (see piston.hpp): mass <= 0 or
+    // damping < 0 take piston_defaults() from the current state. Refused (std::invalid_argument):
+    // a fully periodic box (it needs the box barostat), a box not periodic in x, the barostat
+    // on, a non-finite value, a target pressure <= 0. While on, advance() refuses a drive or
+    // the fixed network; piston() holds the resolved mass and damping.
     void set_piston(const WallPiston& p);
     void clear_piston();
     bool piston_on() const { return piston_on_; }
     const WallPiston& piston() const { return piston_; }
     double wall_rate() const { return wall_rate_; } // dLy/dt
+    // F_top, the grains' force on the top wall, as the piston last saw it.
+    double wall_force() const { return wall_force_; }
 
     // Advance n velocity-Verlet steps.
     void advance(long n);
@@ -140,6 +145,7 @@ class Simulation {
   private:
     void flush_timings();
     void advance_barostat(long n);
+    void advance_piston(long n);
     double instantaneous_pressure(ForceTotals t);
     void name_kernels();
 
@@ -160,7 +166,7 @@ class Simulation {
     double area_rate_ = 0.0, baro_p_ = 0.0;
     bool piston_on_ = false;
     WallPiston piston_;
-    double wall_rate_ = 0.0;
+    double wall_rate_ = 0.0, wall_force_ = 0.0;
 };
 
 } // namespace grains

@@ -12,6 +12,7 @@
 #include "barostat.hpp"
 #include "helpers.hpp"
 #include "simulation.hpp"
+#include "thermal_helpers.hpp"
 
 using namespace grains;
 
@@ -89,4 +90,83 @@ TEST(Barostat, ThreadsBitIdentical) {
     EXPECT_EQ(a.uy, b.uy);
     EXPECT_EQ(a.vx, b.vx);
     EXPECT_NE(a.box.Lx, 14.0);
+}
+
+// A periodic liquid (50 polydisperse disks, T ~ 0.01, no grain damping) under the barostat: the
+// time-averaged P_inst is the target within its error, and so is the pressure recomputed from
+// the state (pressure_with_kinetic over a fresh force pass, independent of the barostat's sums).
+TEST(Barostat, ThermalLiquidAveragesToTarget) {
+    const double target = 0.1;
+    State st = State::from_snapshot(test::random_packing(50, 7.6, 7.6, false, 21));
+    Simulation sim(std::move(st), LinearSpring{}, 0.05);
+    sim.set_damping(0.5);
+    sim.advance(2000);
+    sim.set_damping(0.0);
+    test::thermal_start(sim.state(), 0.01, 22);
+    sim.set_barostat(BoxBarostat{target});
+    sim.advance(4000);
+    std::vector<double> p_inst, p_state, temp;
+    sim.set_sampler(10, [&](Simulation& s) {
+        p_inst.push_back(s.barostat_pressure());
+        const ForceTotals t = s.compute_forces_and_totals();
+        p_state.push_back(s.pressure_with_kinetic(t, false));
+        temp.push_back(2.0 * s.kinetic_energy() / (2.0 * s.state().size() - 2.0));
+    });
+    sim.advance(100000);
+    sim.set_sampler(0, nullptr);
+    const test::BlockMean p = test::block_mean(p_inst), q = test::block_mean(p_state);
+    std::printf("barostat liquid: <P_inst> = %.5g +- %.2g, <p_kin> = %.5g +- %.2g, target %.3g; "
+                "T %.4g -> %.4g\n",
+                p.mean, p.error, q.mean, q.error, target, temp.front(), temp.back());
+    EXPECT_LT(std::abs(p.mean - target), 4.0 * p.error);
+    EXPECT_LT(p.error, 0.05 * target);
+    EXPECT_LT(std::abs(q.mean - target), 4.0 * q.error);
+}
+
+// Grains that never touch: 40 grains at distinct x with vx = 0 (no forces: they stay in their
+// columns), T = 1. P_inst = K / A with K = sum m vy^2 / 2 = N T_y / 2, and the box scaling keeps
+// K A fixed (v ~ 1/L), so the damped box comes to rest at A = sqrt(K0 A0 / p) (closed form);
+// undamped, the box oscillates and its virial gives p <A> = <K> + W <(dA/dt)^2> (the box is one
+// more degree of freedom).
+TEST(Barostat, IdealGas) {
+    const double target = 1.0;
+    auto gas = [] {
+        Snapshot s = test::random_packing(40, 8.0, 8.0, false, 23);
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            s.diameter[i] = 0.05;
+            s.x[i] = (static_cast<double>(i) + 0.5) * s.box.Lx / static_cast<double>(s.size());
+        }
+        State st = State::from_snapshot(s);
+        test::thermal_start(st, 1.0, 24);
+        std::fill(st.vx.begin(), st.vx.end(), 0.0);
+        return Simulation(std::move(st), LinearSpring{}, 0.05);
+    };
+    {
+        Simulation sim = gas();
+        const double ka = sim.kinetic_energy() * sim.state().box.area();
+        sim.set_barostat(BoxBarostat{target});
+        sim.advance(20000);
+        const double a = sim.state().box.area(), k = sim.kinetic_energy();
+        std::printf("barostat ideal gas, damped: A = %.8g, closed form %.8g; K/(pA) - 1 = %.2g\n",
+                    a, std::sqrt(ka / target), k / (target * a) - 1.0);
+        EXPECT_NEAR(a / std::sqrt(ka / target), 1.0, 1e-9);
+        EXPECT_NEAR(k / (target * a), 1.0, 1e-9);
+    }
+    Simulation sim = gas();
+    sim.set_barostat(BoxBarostat{target, 0.0, 0.0});
+    std::vector<double> diff, pa;
+    sim.set_sampler(10, [&](Simulation& s) {
+        const double a = s.state().box.area(), r = s.box_rate();
+        pa.push_back(target * a);
+        diff.push_back(target * a - s.kinetic_energy() - s.barostat().mass * r * r);
+    });
+    sim.advance(100000);
+    sim.set_sampler(0, nullptr);
+    const test::BlockMean d = test::block_mean(diff), a = test::block_mean(pa);
+    std::printf("barostat ideal gas, undamped: p<A> = %.5g +- %.2g, p<A> - <K> - W<A'^2> = %.3g "
+                "+- %.2g\n",
+                a.mean, a.error, d.mean, d.error);
+    EXPECT_LT(std::abs(d.mean), 4.0 * d.error);
+    EXPECT_LT(d.error, 0.02 * a.mean);
+    EXPECT_EQ(sim.state().vx, std::vector<double>(40, 0.0));
 }

@@ -1,0 +1,46 @@
+#pragma once
+// Thermal test fixtures: Maxwell-Boltzmann starts and block averages with their errors.
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "random_stream.hpp"
+#include "state.hpp"
+
+namespace grains::test {
+
+// Velocities at temperature T (zero total momentum) for a state of plain grains.
+inline void thermal_start(State& st, double T, std::uint64_t seed) {
+    std::vector<double> mass(st.size());
+    for (std::size_t i = 0; i < st.size(); ++i)
+        mass[i] = 1.0 / st.inv_mass[i];
+    RandomStream rng(StreamKey{seed});
+    ThermalVelocities v = thermal_velocities(rng, T, mass);
+    st.vx = std::move(v.vx);
+    st.vy = std::move(v.vy);
+}
+
+// Mean and standard error of a series from nb equal blocks (blocks longer than the correlation
+// time make the block means independent).
+struct BlockMean {
+    double mean = 0.0, error = 0.0;
+};
+inline BlockMean block_mean(const std::vector<double>& x, int nb = 20) {
+    const std::size_t len = x.size() / static_cast<std::size_t>(nb);
+    std::vector<double> m(nb, 0.0);
+    for (int b = 0; b < nb; ++b) {
+        for (std::size_t k = 0; k < len; ++k)
+            m[b] += x[b * len + k];
+        m[b] /= static_cast<double>(len);
+    }
+    BlockMean r;
+    for (double v : m)
+        r.mean += v / nb;
+    double var = 0.0;
+    for (double v : m)
+        var += (v - r.mean) * (v - r.mean);
+    r.error = std::sqrt(var / (nb * (nb - 1.0)));
+    return r;
+}
+
+} // namespace grains::test
