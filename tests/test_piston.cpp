@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "body_state.hpp"
 #include "helpers.hpp"
 #include "model/contacts.hpp"
 #include "piston.hpp"
@@ -132,6 +133,44 @@ TEST(Piston, CompressedPackingRelaxesToTarget) {
 
 TEST(Piston, DilatedPackingRelaxesToTarget) {
     relaxes_to_target(0.3, 4);
+}
+
+// Knobbed bodies (n = 0, 3, 6) at T = 0 under the piston: the wall comes to rest where the force
+// of all sites on it, knobs included (summed here from the snapshot), is p Lx.
+TEST(Piston, KnobbedBodiesPushWithEverySite) {
+    const Box box{6.0, 7.0, true, false};
+    std::mt19937_64 rng(31);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<BodySpec> b(24);
+    for (std::size_t i = 0; i < b.size(); ++i) {
+        b[i].x = box.Lx * u(rng);
+        b[i].y = 0.6 + (box.Ly - 1.2) * u(rng);
+        b[i].theta = 6.283185307179586 * u(rng);
+        b[i].mass = 0.5 + u(rng);
+        b[i].geometry = KnobGeometry{static_cast<int>(i % 3) * 3, 1.0, 0.5};
+    }
+    Simulation sim(make_body_state(box, 1.0, b), LinearSpring{}, 0.005);
+    sim.set_damping(0.5);
+    sim.set_rotational_damping(0.1);
+    sim.advance(4000);
+    const double target = 0.05;
+    sim.set_piston(WallPiston{target});
+    sim.advance(80000); // plastic rearrangements go on for a while
+    const Snapshot s = sim.state().snapshot();
+    const std::vector<double>& inv_mass = sim.state().inv_mass; // knob sites: +inf
+    double top = 0.0;
+    int knobs_on_top = 0;
+    for_each_wall_contact(s, [&](std::size_t i, const WallContact& c) {
+        if (c.normal > 0)
+            return;
+        top += sim.law().force(c.gap, s.diameter[i]);
+        knobs_on_top += std::isfinite(inv_mass[i]) ? 0 : 1;
+    });
+    std::printf("knobbed piston T=0: Ly 7 -> %.5g, F_top/(p Lx) - 1 = %.2g, %d knob sites on the "
+                "top wall\n",
+                sim.state().box.Ly, top / (target * box.Lx) - 1.0, knobs_on_top);
+    EXPECT_GT(knobs_on_top, 0);
+    EXPECT_NEAR(top / (target * box.Lx), 1.0, 1e-6);
 }
 
 // Without any damping the grains and the wall form one Hamiltonian system: H fluctuates by
