@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "body_state.hpp"
 
@@ -29,24 +30,68 @@ BarostatDefaults barostat_defaults(const State& st, const LinearSpring& law, con
     return d;
 }
 
-void scale_body_velocities(State& st, double f) {
+DiagonalStress diagonal_stress(const State& st, const VerletList& list, const LinearSpring& law) {
+    const Box& box = st.box;
+    double wxx = 0.0, wyy = 0.0; // each pair seen from both sides: halved below
+    for (std::size_t i = 0; i < st.size(); ++i)
+        for (std::uint32_t k = 0; k < list.count(i); ++k) {
+            const std::size_t j = list.neighbour(i, k);
+            // Reference and displacement differences apart, as the force kernel takes them.
+            const double dx = box.image_dx((st.xr[i] - st.xr[j]) + (st.ux[i] - st.ux[j]));
+            const double dy = box.image_dy((st.yr[i] - st.yr[j]) + (st.uy[i] - st.uy[j]));
+            const double s = 0.5 * (st.diameter[i] + st.diameter[j]), r2 = dx * dx + dy * dy;
+            if (!(r2 < s * s) || r2 == 0.0)
+                continue;
+            const double f = law.force_divr(std::sqrt(r2), s);
+            wxx += f * dx * dx;
+            wyy += f * dy * dy;
+        }
+    DiagonalStress p{0.5 * wxx, 0.5 * wyy};
+    // Molecular virial: f . (R_A - R_B) = f . (r_a - r_b) - f . (o_a - o_b), per component.
+    const RigidBodies& rb = st.bodies;
+    for (std::size_t b = 0; b < rb.size(); ++b) {
+        const double c = rb.cos_theta[b], sn = rb.sin_theta[b];
+        for (std::size_t k = rb.first[b] + 1; k < rb.first[b] + rb.count[b]; ++k) {
+            p.xx -= (c * rb.ox[k] - sn * rb.oy[k]) * st.fx[k];
+            p.yy -= (sn * rb.ox[k] + c * rb.oy[k]) * st.fy[k];
+        }
+    }
     for (std::size_t i = 0; i < st.size(); ++i)
         if (std::isfinite(st.inv_mass[i])) {
-            st.vx[i] *= f;
-            st.vy[i] *= f;
+            p.xx += st.vx[i] * st.vx[i] / st.inv_mass[i];
+            p.yy += st.vy[i] * st.vy[i] / st.inv_mass[i];
+        }
+    p.xx /= box.area();
+    p.yy /= box.area();
+    return p;
+}
+
+void scale_body_velocities(State& st, double f) {
+    scale_body_velocities(st, f, f);
+}
+
+void scale_body_velocities(State& st, double fx, double fy) {
+    for (std::size_t i = 0; i < st.size(); ++i)
+        if (std::isfinite(st.inv_mass[i])) {
+            st.vx[i] *= fx;
+            st.vy[i] *= fy;
         }
     for (std::size_t b = 0; b < st.bodies.size(); ++b)
         set_site_velocities(st, b);
 }
 
 void scale_box_and_positions(State& st, double s) {
-    st.box.Lx *= s;
-    st.box.Ly *= s;
-    const double g = s - 1.0;
+    scale_box_and_positions(st, s, s);
+}
+
+void scale_box_and_positions(State& st, double sx, double sy) {
+    st.box.Lx *= sx;
+    st.box.Ly *= sy;
+    const double gx = sx - 1.0, gy = sy - 1.0;
     for (std::size_t i = 0; i < st.size(); ++i)
         if (std::isfinite(st.inv_mass[i])) {
-            st.ux[i] += g * (st.xr[i] + st.ux[i]);
-            st.uy[i] += g * (st.yr[i] + st.uy[i]);
+            st.ux[i] += gx * (st.xr[i] + st.ux[i]);
+            st.uy[i] += gy * (st.yr[i] + st.uy[i]);
         }
     place_sites(st);
 }

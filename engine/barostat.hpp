@@ -12,11 +12,19 @@
 // displacements (u += (s - 1) (x_ref + u), references fixed), so the Verlet list's displacement
 // criterion sees it and rebuilds when needed (conservatively: it sees absolute, not relative,
 // motion); knob sites follow their bodies rigidly (orientation kept).
+//
+// Anisotropic option: Lx and Ly move apart, each through the area rate of its own direction,
+// a_x = Ly dLx/dt and a_y = Lx dLy/dt (dA/dt = a_x + a_y), with W da_x/dt = P_xx - P_target -
+// gamma a_x and likewise in y; P_xx = (1/A) [sum_bodies M vx^2 + sum_contacts f_x (X_A - X_B)].
+// The splitting is the isotropic one with eta_x = a_x / A and eta_y = a_y / A in place of eta.
+// The diagonal stress comes from its own pass over the list's contacts after each step, so the
+// isotropic and the constant-volume paths keep their kernels.
 #include <cstddef>
 
 #include "force_kernel.hpp"
 #include "model/linear_spring.hpp"
 #include "state.hpp"
+#include "verlet_list.hpp"
 
 namespace grains {
 
@@ -24,7 +32,7 @@ struct BoxBarostat {
     double target_pressure = 0.0;
     double mass = 0.0;     // W (mass / area^2); <= 0: barostat_defaults()
     double damping = -1.0; // gamma (mass / (area^2 time)); < 0: critical damping for W
-    bool isotropic = true; // false (Lx, Ly apart) is not written yet: refused
+    bool isotropic = true; // false: Lx and Ly apart, driven by P_xx and P_yy
 };
 
 // The box's linearised motion W d2A/dt2 = -(K/A) dA - gamma dA/dt has omega_b^2 = K / (W A).
@@ -44,10 +52,20 @@ BarostatDefaults barostat_defaults(const State& st, const LinearSpring& law, con
 // Sum over bodies of M v^2 (knob sites are massless and add nothing).
 double body_mv2(const State& st);
 
+// The diagonal of the pressure tensor, P_xx and P_yy, kinetic and molecular virial parts, for a
+// fully periodic box: one serial pass over the list's touching pairs (the forces of the current
+// positions must be in st.fx, st.fy for the knob sites' molecular correction).
+struct DiagonalStress {
+    double xx = 0.0, yy = 0.0;
+};
+DiagonalStress diagonal_stress(const State& st, const VerletList& list, const LinearSpring& law);
+
 // v *= f for bodies (plain grains and cores); knob site velocities follow from the body's.
 void scale_body_velocities(State& st, double f);
+void scale_body_velocities(State& st, double fx, double fy);
 
 // Box and body centres scaled by s about the origin; knob sites placed rigidly from the poses.
 void scale_box_and_positions(State& st, double s);
+void scale_box_and_positions(State& st, double sx, double sy);
 
 } // namespace grains

@@ -93,8 +93,6 @@ void Simulation::set_barostat(const BoxBarostat& b) {
                                     "needs the piston");
     if (piston_on_)
         throw std::invalid_argument("the box barostat and the wall piston exclude each other");
-    if (!b.isotropic)
-        throw std::invalid_argument("the anisotropic box barostat is not written yet");
     if (!std::isfinite(b.target_pressure) || !std::isfinite(b.mass) || !std::isfinite(b.damping))
         throw std::invalid_argument("barostat target, mass and damping must be finite");
     const ForceTotals t = compute_forces_and_totals();
@@ -105,15 +103,20 @@ void Simulation::set_barostat(const BoxBarostat& b) {
     if (baro_.damping < 0.0)
         baro_.damping = 2.0 * std::sqrt(d.bulk_modulus * baro_.mass / st_.box.area());
     baro_on_ = true;
-    area_rate_ = 0.0;
-    baro_p_ = instantaneous_pressure(t);
-    forces_.set_step_totals(true);
+    area_rate_ = rate_x_ = rate_y_ = 0.0;
+    if (baro_.isotropic) {
+        baro_p_ = instantaneous_pressure(t);
+    } else {
+        stress_ = diagonal_stress(st_, forces_.list(), forces_.law());
+        baro_p_ = 0.5 * (stress_.xx + stress_.yy);
+    }
+    forces_.set_step_totals(baro_.isotropic); // the anisotropic box takes its own pass
     integrator_.note_configuration_change();
 }
 
 void Simulation::clear_barostat() {
     baro_on_ = false;
-    area_rate_ = 0.0;
+    area_rate_ = rate_x_ = rate_y_ = 0.0;
     forces_.set_step_totals(false);
     integrator_.note_configuration_change();
 }
@@ -183,6 +186,10 @@ void Simulation::advance_barostat(long n) {
         throw std::logic_error("the box barostat does not run with a prescribed drive");
     if (forces_.fixed_network_requested())
         throw std::logic_error("the fixed contact network cannot follow a changing box");
+    if (!baro_.isotropic) {
+        advance_anisotropic_box(n);
+        return;
+    }
     // The state may have changed since the last step (velocities, diameters): P_inst afresh.
     {
         const ForceTotals t = forces_.compute_with_totals(st_, exec_);
@@ -202,6 +209,30 @@ void Simulation::advance_barostat(long n) {
         scale_body_velocities(st_, shrink);
         baro_p_ = instantaneous_pressure(forces_.step_totals());
         area_rate_ = (area_rate_ + hdt * (baro_p_ - baro_.target_pressure) / w) * damp;
+    }
+}
+
+void Simulation::advance_anisotropic_box(long n) {
+    forces_.compute(st_, exec_);
+    if (!st_.bodies.empty())
+        sum_body_forces(st_);
+    stress_ = diagonal_stress(st_, forces_.list(), forces_.law());
+    const double hdt = 0.5 * integrator_.dt(), w = baro_.mass, p = baro_.target_pressure;
+    const double damp = std::exp(-baro_.damping * hdt / w);
+    for (long s = 0; s < n; ++s) {
+        rate_x_ = (rate_x_ + hdt * (stress_.xx - p) / w) * damp;
+        rate_y_ = (rate_y_ + hdt * (stress_.yy - p) / w) * damp;
+        const double ex = rate_x_ / st_.box.area(), ey = rate_y_ / st_.box.area(); // d ln L/dt
+        const double shrink_x = std::exp(-ex * hdt), shrink_y = std::exp(-ey * hdt);
+        scale_body_velocities(st_, shrink_x, shrink_y);
+        scale_box_and_positions(st_, std::exp(2.0 * ex * hdt), std::exp(2.0 * ey * hdt));
+        integrator_.run(st_, forces_, exec_, 1, sampler_, *this);
+        scale_body_velocities(st_, shrink_x, shrink_y);
+        stress_ = diagonal_stress(st_, forces_.list(), forces_.law());
+        rate_x_ = (rate_x_ + hdt * (stress_.xx - p) / w) * damp;
+        rate_y_ = (rate_y_ + hdt * (stress_.yy - p) / w) * damp;
+        area_rate_ = rate_x_ + rate_y_;
+        baro_p_ = 0.5 * (stress_.xx + stress_.yy);
     }
 }
 

@@ -78,8 +78,9 @@ class Simulation {
 
     // Constant pressure for a fully periodic scene (see barostat.hpp): mass <= 0 or damping < 0
     // take barostat_defaults() from the current state. Walls are refused (std::invalid_argument:
-    // a walled scene needs the piston), so is an anisotropic box (not written yet). While on,
-    // every step computes the virial, and advance() refuses a drive or the fixed network.
+    // a walled scene needs the piston), so is the piston on. While on, every step computes the
+    // virial (anisotropic: P_xx and P_yy by a pass over the contacts), and advance() refuses a
+    // drive or the fixed network.
     void set_barostat(const BoxBarostat& b);
     void clear_barostat();
     bool barostat_on() const { return baro_on_; }
@@ -87,6 +88,8 @@ class Simulation {
     double box_rate() const { return area_rate_; } // dA/dt
     // P_inst of the current state as the barostat last saw it.
     double barostat_pressure() const { return baro_p_; }
+    // P_xx and P_yy as the anisotropic barostat last saw them (isotropic: not kept).
+    const DiagonalStress& barostat_stress() const { return stress_; }
 
     // Constant pressure for a walled scene through the top wall (see piston.hpp): mass <= 0 or
     // damping < 0 take piston_defaults() from the current state. Refused (std::invalid_argument):
@@ -145,6 +148,7 @@ class Simulation {
   private:
     void flush_timings();
     void advance_barostat(long n);
+    void advance_anisotropic_box(long n);
     void advance_piston(long n);
     double instantaneous_pressure(ForceTotals t);
     void name_kernels();
@@ -164,6 +168,8 @@ class Simulation {
     bool baro_on_ = false;
     BoxBarostat baro_;
     double area_rate_ = 0.0, baro_p_ = 0.0;
+    double rate_x_ = 0.0, rate_y_ = 0.0; // anisotropic: Ly dLx/dt and Lx dLy/dt
+    DiagonalStress stress_;
     bool piston_on_ = false;
     WallPiston piston_;
     double wall_rate_ = 0.0, wall_force_ = 0.0;

@@ -10,21 +10,23 @@
 #include <vector>
 
 #include "barostat.hpp"
+#include "body_state.hpp"
 #include "helpers.hpp"
+#include "model/contacts.hpp"
 #include "simulation.hpp"
 #include "thermal_helpers.hpp"
 
 using namespace grains;
 
-TEST(Barostat, WallsAndAnisotropyRefused) {
+TEST(Barostat, WallsAndBadValuesRefused) {
     Simulation walled(State::from_snapshot(test::random_packing(20, 5.0, 5.0, true, 1)),
                       LinearSpring{}, 0.01);
     EXPECT_THROW(walled.set_barostat(BoxBarostat{0.1}), std::invalid_argument);
     Simulation sim(State::from_snapshot(test::random_packing(20, 5.0, 5.0, false, 1)),
                    LinearSpring{}, 0.01);
-    BoxBarostat b{0.1};
-    b.isotropic = false;
-    EXPECT_THROW(sim.set_barostat(b), std::invalid_argument);
+    EXPECT_THROW(sim.set_barostat(BoxBarostat{NAN}), std::invalid_argument);
+    EXPECT_THROW(sim.set_barostat(BoxBarostat{0.1, INFINITY}), std::invalid_argument);
+    EXPECT_FALSE(sim.barostat_on());
     sim.set_barostat(BoxBarostat{0.1});
     EXPECT_TRUE(sim.barostat_on());
     EXPECT_GT(sim.barostat().mass, 0.0);
@@ -68,9 +70,9 @@ TEST(Barostat, DilatedPackingRelaxesWithoutRinging) {
     relaxes_without_ringing(7.6, 0.2, 4);
 }
 
-// With the barostat on, 1 and 2 threads give the same trajectory, bit for bit.
-TEST(Barostat, ThreadsBitIdentical) {
-    auto run = [](int threads) {
+// With the barostat on (isotropic or not), 1 and 2 threads give the same trajectory, bit for bit.
+void threads_bit_identical(bool isotropic) {
+    auto run = [isotropic](int threads) {
         State st = State::from_snapshot(test::random_packing(200, 14.0, 14.0, false, 9));
         std::mt19937_64 rng(5);
         std::normal_distribution<double> g(0.0, 0.05);
@@ -80,16 +82,75 @@ TEST(Barostat, ThreadsBitIdentical) {
         }
         Simulation sim(std::move(st), LinearSpring{}, 0.02, threads);
         sim.set_parallel_min(16);
-        sim.set_barostat(BoxBarostat{0.05});
+        sim.set_barostat(BoxBarostat{0.05, 0.0, -1.0, isotropic});
         sim.advance(1500);
         return sim.state();
     };
     const State a = run(1), b = run(2);
     EXPECT_EQ(std::memcmp(&a.box.Lx, &b.box.Lx, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&a.box.Ly, &b.box.Ly, sizeof(double)), 0);
     EXPECT_EQ(a.ux, b.ux);
     EXPECT_EQ(a.uy, b.uy);
     EXPECT_EQ(a.vx, b.vx);
     EXPECT_NE(a.box.Lx, 14.0);
+}
+
+TEST(Barostat, ThreadsBitIdentical) {
+    threads_bit_identical(true);
+}
+
+TEST(Barostat, AnisotropicThreadsBitIdentical) {
+    threads_bit_identical(false);
+}
+
+// Diagonal stress from the contacts of a snapshot (brute force, no engine list).
+DiagonalStress stress_from_contacts(const Simulation& sim) {
+    const Snapshot s = sim.state().snapshot();
+    DiagonalStress p;
+    for_each_pair_contact(s, [&](const PairContact& c) {
+        const double f = sim.law().force_divr(c.r, c.s);
+        p.xx += f * c.dx * c.dx;
+        p.yy += f * c.dy * c.dy;
+    });
+    const State& st = sim.state();
+    for (std::size_t i = 0; i < st.size(); ++i) {
+        p.xx += st.vx[i] * st.vx[i] / st.inv_mass[i];
+        p.yy += st.vy[i] * st.vy[i] / st.inv_mass[i];
+    }
+    p.xx /= st.box.area();
+    p.yy /= st.box.area();
+    return p;
+}
+
+// T = 0 with grain damping: a packing stretched in x and squeezed in y (P_yy well above P_xx)
+// relaxes under the anisotropic barostat to P_xx = P_yy = target (from the contacts), where the
+// isotropic one would keep the difference; the box changes its aspect ratio to get there.
+TEST(Barostat, AnisotropicPackingRelaxesToTargetStress) {
+    Simulation relax(State::from_snapshot(test::random_packing(64, 7.6, 7.6, false, 25)),
+                     LinearSpring{}, 0.05);
+    relax.set_damping(0.5);
+    relax.advance(2000);
+    State st = relax.state();
+    scale_box_and_positions(st, 1.04, 0.96);
+    Simulation sim(std::move(st), LinearSpring{}, 0.05);
+    sim.set_damping(0.5);
+    const double target = 0.05;
+    sim.compute_forces();
+    const DiagonalStress p0 = stress_from_contacts(sim);
+    const double aspect0 = sim.state().box.Lx / sim.state().box.Ly;
+    sim.set_barostat(BoxBarostat{target, 0.0, -1.0, false});
+    EXPECT_NEAR(sim.barostat_stress().xx / p0.xx, 1.0, 1e-12);
+    EXPECT_NEAR(sim.barostat_stress().yy / p0.yy, 1.0, 1e-12);
+    sim.advance(40000);
+    const DiagonalStress p1 = stress_from_contacts(sim);
+    const double aspect1 = sim.state().box.Lx / sim.state().box.Ly;
+    std::printf("anisotropic barostat T=0: P_xx %.4g -> %.8g, P_yy %.4g -> %.8g, Lx/Ly %.4g -> "
+                "%.4g\n",
+                p0.xx, p1.xx, p0.yy, p1.yy, aspect0, aspect1);
+    EXPECT_GT(p0.yy / p0.xx, 1.2);
+    EXPECT_NEAR(p1.xx / target, 1.0, 1e-6);
+    EXPECT_NEAR(p1.yy / target, 1.0, 1e-6);
+    EXPECT_LT(aspect1, 0.98 * aspect0); // isotropic scaling keeps it exactly
 }
 
 // A periodic liquid (50 polydisperse disks, T ~ 0.01, no grain damping) under the barostat: the
@@ -169,4 +230,32 @@ TEST(Barostat, IdealGas) {
     EXPECT_LT(std::abs(d.mean), 4.0 * d.error);
     EXPECT_LT(d.error, 0.02 * a.mean);
     EXPECT_EQ(sim.state().vx, std::vector<double>(40, 0.0));
+}
+
+// Knobbed bodies: the anisotropic barostat's (P_xx + P_yy) / 2, molecular virial per component,
+// is the isotropic pressure_with_kinetic of the same state (molecular virial as a whole).
+TEST(Barostat, AnisotropicStressOfKnobbedBodiesTracesToPressure) {
+    const Box box{7.0, 7.0, true, true};
+    std::mt19937_64 rng(27);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<BodySpec> b(30);
+    for (std::size_t i = 0; i < b.size(); ++i) {
+        b[i].x = box.Lx * u(rng);
+        b[i].y = box.Ly * u(rng);
+        b[i].theta = 6.283185307179586 * u(rng);
+        b[i].vx = 0.1 * (u(rng) - 0.5);
+        b[i].vy = 0.1 * (u(rng) - 0.5);
+        b[i].omega = u(rng) - 0.5;
+        b[i].mass = 0.5 + u(rng);
+        b[i].geometry = KnobGeometry{static_cast<int>(i % 3) * 3, 1.0, 0.5};
+    }
+    Simulation sim(make_body_state(box, 1.0, b), LinearSpring{}, 0.005);
+    const ForceTotals t = sim.compute_forces_and_totals();
+    ASSERT_GT(t.pair_contacts, 10u);
+    const double p = sim.pressure_with_kinetic(t);
+    sim.set_barostat(BoxBarostat{0.1, 0.0, -1.0, false});
+    const DiagonalStress& s = sim.barostat_stress();
+    std::printf("knobbed stress: P_xx %.6g, P_yy %.6g, p %.6g\n", s.xx, s.yy, p);
+    EXPECT_NEAR(0.5 * (s.xx + s.yy) / p, 1.0, 1e-12);
+    EXPECT_GT(std::abs(s.xx - s.yy), 1e-3 * p); // the components are not the same number
 }
