@@ -100,10 +100,10 @@ TEST(Piston, Refusals) {
 // T = 0 with grain damping and the default (critical) piston, from a compressed and from a
 // dilated start: the wall comes to rest where the normal stress, computed from the contacts,
 // is the target, and H = K + E + W v^2/2 + p Lx Ly decreased all the way.
-void relaxes_to_target(double target, unsigned seed) {
-    Simulation sim = walled_packing(6.0, 7.0, seed);
+void relaxes_to_target(double ly, double target, unsigned seed) {
+    Simulation sim = walled_packing(6.0, ly, seed);
     sim.set_damping(0.5);
-    const double ly0 = sim.state().box.Ly;
+    const double ly0 = sim.state().box.Ly, p0 = normal_stress(sim);
     sim.set_piston(WallPiston{target});
     double h_prev = piston_enthalpy(sim), h0 = h_prev, rise = 0.0;
     for (int k = 0; k < 400; ++k) {
@@ -115,11 +115,13 @@ void relaxes_to_target(double target, unsigned seed) {
     const double lx = sim.state().box.Lx;
     const double p_yy = normal_stress(sim);
     const auto [bottom, top] = wall_forces(sim);
-    std::printf("piston T=0: Ly %.6g -> %.6g, P_yy/target - 1 = %.2g, F_top/(p Lx) - 1 = %.2g, "
-                "largest rise of H %.2g of its drop %.3g\n",
-                ly0, sim.state().box.Ly, p_yy / target - 1.0, top / (target * lx) - 1.0, rise,
-                h0 - h_prev);
+    std::printf(
+        "piston T=0: P_yy %.3g, Ly %.6g -> %.6g, P_yy/target - 1 = %.2g, F_top/(p Lx) - 1 = %.2g, "
+        "largest rise of H %.2g of its drop %.3g\n",
+        p0, ly0, sim.state().box.Ly, p_yy / target - 1.0, top / (target * lx) - 1.0, rise,
+        h0 - h_prev);
     EXPECT_GT(std::abs(sim.state().box.Ly - ly0), 0.01);
+    EXPECT_GT((sim.state().box.Ly - ly0) * (p0 - target), 0.0); // rises if it was over the target
     EXPECT_NEAR(p_yy / target, 1.0, 1e-6);
     EXPECT_NEAR(top / (target * lx), 1.0, 1e-6);
     EXPECT_NEAR(bottom / (target * lx), 1.0, 1e-6);
@@ -128,11 +130,11 @@ void relaxes_to_target(double target, unsigned seed) {
 }
 
 TEST(Piston, CompressedPackingRelaxesToTarget) {
-    relaxes_to_target(0.01, 3);
+    relaxes_to_target(5.6, 0.01, 3);
 }
 
 TEST(Piston, DilatedPackingRelaxesToTarget) {
-    relaxes_to_target(0.3, 4);
+    relaxes_to_target(7.0, 0.3, 4);
 }
 
 // Knobbed bodies (n = 0, 3, 6) at T = 0 under the piston: the wall comes to rest where the force
