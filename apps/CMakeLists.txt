@@ -6,14 +6,15 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 add_library(grains_app STATIC scene.cpp scene_schema.cpp output.cpp prepare_scene.cpp
   measure_spectrum.cpp measure_vacf.cpp measure_gain.cpp measure_switch.cpp measurements.cpp
   parallel_jobs.cpp sweep.cpp data_dir.cpp checks.cpp run_timing.cpp measure_band_knobs.cpp
-  measure_crystallize.cpp)
+  measure_crystallize.cpp knobbed_mixture.cpp cooling_run.cpp umbrella_sampling.cpp
+  crystallize_checkpoint.cpp)
 target_include_directories(grains_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(grains_app PUBLIC GRAINS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(grains_app PUBLIC grains_engine grains_analysis tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json PRIVATE grains_warnings)
 
 add_executable(grains main.cpp cmd_info.cpp cmd_run.cpp cmd_measure.cpp cmd_sweep.cpp
-  cmd_figure.cpp cmd_convergence.cpp)
+  cmd_figure.cpp cmd_convergence.cpp figure_crystallize.cpp)
 target_link_libraries(grains PRIVATE grains_app CLI11::CLI11 grains_warnings)
 set_target_properties(grains PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

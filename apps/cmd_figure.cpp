@@ -10,6 +10,7 @@
 #include "checks.hpp"
 #include "commands.hpp"
 #include "data_dir.hpp"
+#include "figure_crystallize.hpp"
 #include "measurements.hpp"
 #include "output.hpp"
 #include "parallel_jobs.hpp"
@@ -196,6 +197,10 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         return run_measurement(o, "band_knobs", extra);
     if (base.figure.kind == "crystallize")
         return run_measurement(o, "crystallize", extra);
+    if (base.figure.kind == "nkkvst")
+        return figure_nkkvst(o, t, base, name);
+    if (base.figure.kind == "knobs_config")
+        return figure_knobs_config(o, t, base, name);
     if (base.figure.kind == "parts") {
         run_parts(name, base.figure.parts, [&](std::size_t i) {
             CommonOptions op = o0;

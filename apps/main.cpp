@@ -11,6 +11,7 @@
 
 #include "checks.hpp"
 #include "commands.hpp"
+#include "crystallize_checkpoint.hpp"
 #include "measurements.hpp"
 #include "nonfinite.hpp"
 #include "output.hpp"
@@ -60,7 +61,12 @@ int main(int argc, char** argv) {
     CLI::App* vacf =
         app.add_subcommand("vacf", "velocity-autocorrelation spectra D(omega) vs K0/N");
     CLI::App* cryst = app.add_subcommand(
-        "crystallize", "cool a knobbed mixture at constant volume, N_kk/N and T recorded");
+        "crystallize", "cool a knobbed mixture (constant volume or pressure, cooling or umbrella "
+                       "sampling), N_kk/N and T recorded");
+    std::string resume_dir;
+    CLI::Option* resume =
+        cryst->add_option("--resume", resume_dir, "continue the run whose checkpoint is in DIR")
+            ->type_name("DIR");
     CLI::App* figure = app.add_subcommand(
         "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
     std::string figure_name;
@@ -138,8 +144,22 @@ int main(int argc, char** argv) {
             return timed(grains::cmd_convergence(o));
         if (vacf->parsed())
             return timed(grains::cmd_vacf(o));
-        if (cryst->parsed())
+        if (cryst->parsed()) {
+            // The checkpoint lives in the output folder: --resume DIR writes there too.
+            if (resume->count() > 0) {
+                if (o.out_given && o.out != resume_dir) {
+                    std::fprintf(stderr,
+                                 "grains: error: --resume %s and --out %s name different "
+                                 "folders; give one\n",
+                                 resume_dir.c_str(), o.out.c_str());
+                    return grains::kExitUsage;
+                }
+                o.out = resume_dir;
+                o.out_given = true;
+            }
+            grains::set_crystallize_checkpoint({o.out, resume->count() > 0});
             return timed(grains::cmd_crystallize(o));
+        }
         if (figure->parsed())
             return timed(grains::cmd_figure(o, figure_name));
     } catch (const grains::SceneError& e) {

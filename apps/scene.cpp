@@ -256,6 +256,16 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.crystallize.stop_temperature = rd.number("crystallize.stop_temperature");
     sc.crystallize.max_time = rd.number("crystallize.max_time");
     sc.crystallize.sample_every = rd.integer("crystallize.sample_every");
+    sc.crystallize.constant_pressure = rd.string("crystallize.ensemble") == "constant_pressure";
+    sc.crystallize.pressure = rd.number("crystallize.pressure");
+    sc.crystallize.barostat_mass = rd.number("crystallize.barostat_mass");
+    sc.crystallize.barostat_damping = rd.number("crystallize.barostat_damping");
+    sc.crystallize.umbrella = rd.string("crystallize.method") == "umbrella";
+    sc.crystallize.copies = rd.integer("crystallize.copies");
+    sc.crystallize.delta_n = rd.number("crystallize.delta_n");
+    sc.crystallize.round_time = rd.number("crystallize.round_time");
+    sc.crystallize.watch_every = rd.integer("crystallize.watch_every");
+    sc.crystallize.snapshot_nkk = rd.numbers("crystallize.snapshot_nkk");
 
     sc.figure.kind = rd.string("figure.kind");
     sc.figure.variants = rd.string_lists("figure.variants");

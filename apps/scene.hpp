@@ -128,7 +128,8 @@ struct Scene {
         double inertia = 0.0; // 0: m sigma^2 / 8
     } knobs;
 
-    // Cooling a knobbed mixture at constant volume with N_kk / N and T recorded.
+    // Cooling a knobbed mixture (constant volume or pressure; plain cooling or umbrella
+    // sampling) with N_kk / N and T recorded.
     struct Crystallize {
         long initial_conditions = 4;
         long seed = 1;
@@ -139,6 +140,16 @@ struct Scene {
         double stop_temperature = 1e-6;
         double max_time = 5000.0;
         long sample_every = 200;
+        bool constant_pressure = false;
+        double pressure = 0.0;
+        double barostat_mass = 0.0;     // <= 0: the engine's default
+        double barostat_damping = -1.0; // < 0: the engine's default
+        bool umbrella = false;
+        long copies = 4;
+        double delta_n = 0.01;
+        double round_time = 200.0;
+        long watch_every = 20;
+        std::vector<double> snapshot_nkk;
     } crystallize;
 
     // How `grains figure NAME` draws this scene (scenes/paper/): the figure as data, not code.

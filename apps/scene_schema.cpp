@@ -57,9 +57,11 @@ constexpr std::string_view kControls[] = {"all", "single"};
 constexpr std::string_view kSpectrumMethods[] = {"auto", "dense", "partial"};
 constexpr std::string_view kGainMethods[] = {"md", "linear"};
 constexpr std::string_view kSwitchModes[] = {"step", "square"};
-constexpr std::string_view kFigureKinds[] = {"",      "spectra",    "sweep",        "gain_sweep",
-                                             "gain",  "switch",     "switch_sweep", "vacf",
-                                             "parts", "band_knobs", "crystallize"};
+constexpr std::string_view kFigureKinds[] = {
+    "",     "spectra", "sweep",      "gain_sweep",  "gain",   "switch",      "switch_sweep",
+    "vacf", "parts",   "band_knobs", "crystallize", "nkkvst", "knobs_config"};
+constexpr std::string_view kEnsembles[] = {"constant_volume", "constant_pressure"};
+constexpr std::string_view kCrystallizeMethods[] = {"cooling", "umbrella"};
 constexpr std::string_view kFigurePlots[] = {"", "gain_curves", "gain_ratio", "gain_ratio_pon"};
 
 // Units: sigma, eps and the mass unit of docs/model.md; time is sqrt(m sigma^2 / eps).
@@ -205,6 +207,35 @@ constexpr SchemaKey kSchema[] = {
            "and says so"),
     integer("crystallize.sample_every", 200, 1, kMaxSteps, "steps",
             "crystallize: steps between N_kk / T samples"),
+    str("crystallize.ensemble", "constant_volume",
+        "crystallize: \"constant_volume\" or \"constant_pressure\" (periodic box: box barostat; "
+        "walls: the top-wall piston), melt and cooling alike",
+        kEnsembles),
+    number("crystallize.pressure", 0.0, kNonNeg, "eps / sigma^2",
+           "crystallize: target pressure (kinetic term included); > 0 with constant_pressure"),
+    number("crystallize.barostat_mass", 0.0, kNonNeg, "mass / area^2 (piston: mass)",
+           "crystallize: barostat or piston mass; 0: the engine's default"),
+    number("crystallize.barostat_damping", -1.0, Sign::any, "mass / (area^2 time)",
+           "crystallize: barostat or piston damping; < 0: the engine's default (critical)"),
+    str("crystallize.method", "cooling",
+        "crystallize: \"cooling\" (one damped trajectory per initial condition) or "
+        "\"umbrella\" (crystallize.copies trajectories per round, the first to lower N_kk/N "
+        "by crystallize.delta_n wins)",
+        kCrystallizeMethods),
+    integer("crystallize.copies", 4, 1, 10000, "trajectories",
+            "crystallize: umbrella sampling's N_c, trajectories per round"),
+    number("crystallize.delta_n", 0.01, kPos, "",
+           "crystallize: umbrella sampling's drop of N_kk/N that ends a round (paper 0.01); "
+           "rounds at most ceil(1 / delta_n)"),
+    number("crystallize.round_time", 200.0, kPos, "time",
+           "crystallize: umbrella sampling's simulated-time budget per round; a round with no "
+           "crossing within it ends the run and says so"),
+    integer("crystallize.watch_every", 20, 1, kMaxSteps, "steps",
+            "crystallize: umbrella sampling's steps between checks of N_kk (the crossing)"),
+    list("crystallize.snapshot_nkk", KeyType::numbers, "pairs",
+         "crystallize: N_kk values whose nearest cooled configurations are written to "
+         "snapshots.json (Knobs_config)")
+        .elements(kNonNeg, "pair counts"),
     str("figure.kind", "", "`grains figure`: what the figure scene draws (\"\": not a figure)",
         kFigureKinds),
     list("figure.variants", KeyType::string_lists, "",

@@ -51,6 +51,8 @@ RunReport run_events(Simulation& sim, EventQueue& q, const Watchers& w) {
     };
     std::size_t contacts = watch_contacts ? count() : 0;
     std::size_t builds = sim.list().builds();
+    const bool watch_condition = static_cast<bool>(w.condition);
+    const long every = std::max(1L, w.condition_every);
     while (!q.empty()) {
         const long target = std::max(q.next().step, sim.step_index());
         // Step in pieces only as fine as the watchers need.
@@ -60,6 +62,8 @@ RunReport run_events(Simulation& sim, EventQueue& q, const Watchers& w) {
                 piece = std::min(piece, std::max(1L, w.contact_every));
             else if (w.on_rebuild)
                 piece = 1;
+            if (watch_condition) // up to the next multiple of `every` steps since the start
+                piece = std::min(piece, every - (sim.step_index() - start) % every);
             sim.advance(piece);
             if (w.on_rebuild && sim.list().builds() != builds) {
                 builds = sim.list().builds();
@@ -70,6 +74,13 @@ RunReport run_events(Simulation& sim, EventQueue& q, const Watchers& w) {
                 if (c != contacts)
                     w.on_contacts_changed(sim, contacts, c);
                 contacts = c;
+            }
+            if (watch_condition && (sim.step_index() - start) % every == 0 && w.condition(sim)) {
+                rep.condition_met = true;
+                rep.condition_step = sim.step_index();
+                rep.stopped = true;
+                rep.steps = sim.step_index() - start;
+                return rep;
             }
         }
         Event e = q.pop();

@@ -58,12 +58,19 @@ struct Watchers {
     // Contacts are counted every `contact_every` steps only when on_contacts_changed is set.
     std::function<void(Simulation&, std::size_t before, std::size_t after)> on_contacts_changed;
     long contact_every = 1;
+    // A generic watched condition, checked every `condition_every` steps (counted from the
+    // run's first step): the first time it is true the run records that step and stops there,
+    // as a stop event would (e.g. an order parameter crossing a threshold).
+    std::function<bool(Simulation&)> condition;
+    long condition_every = 1;
 };
 
 struct RunReport {
     long steps = 0;
     std::size_t events_fired = 0;
-    bool stopped = false; // a stop event ended the run
+    bool stopped = false;       // a stop event or the watched condition ended the run
+    bool condition_met = false; // the watched condition turned true
+    long condition_step = -1;   // the step index at which it did (-1: never)
 };
 
 // Runs the queue until it is empty or a stop event fires. Throws NonFiniteState from the step loop.

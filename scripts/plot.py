@@ -317,7 +317,73 @@ def band_knobs(d):
     save(fig, d, s.get("png", "band_knobs.png"))
 
 
-KINDS = {"band_knobs": band_knobs, "gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+def nkkvst(d):
+    """N_kk/N against T: cooling dashed, umbrella sampling solid; markers by knob count."""
+    s = summary(d)
+    data = rows(os.path.join(d, "nkkvst.csv"))
+    markers = {0: "o", 3: "x", 6: "^"}
+    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    for i, c in enumerate(s["curves"]):
+        pts = sorted((r for r in data if int(r["curve"]) == i), key=lambda r: r["temperature"])
+        umbrella = c["method"].startswith("umbrella")
+        ax.errorbar([r["temperature"] for r in pts], [r["nkk_over_n"] for r in pts],
+                    yerr=[r["stderr"] for r in pts], ls="-" if umbrella else "--",
+                    marker=markers.get(c["knobs_per_grain"], "s"), ms=4, capsize=2,
+                    color=f"C{c['knobs_per_grain'] // 3}", mfc="none", label=c["label"])
+    ax.set_xscale("log")
+    ax.set_xlabel("T")
+    ax.set_ylabel(r"$N_{kk}/N$")
+    ax.set_title(s.get("title", ""), fontsize=8)
+    ax.legend(fontsize=7)
+    save(fig, d, s.get("png", "nkkvst.png"))
+
+
+def knobs_config(d):
+    """Snapshots: light knobbed grains with their knobs, dark plain grains, kk contacts white."""
+    s = summary(d)
+    with open(os.path.join(d, "snapshots.json")) as f:
+        snaps = json.load(f)
+    from matplotlib.patches import Circle, Rectangle
+    fig, axes = plt.subplots(1, len(snaps), figsize=(3.2 * len(snaps), 3.4), squeeze=False)
+    for ax, sn in zip(axes[0], snaps):
+        lx, ly = sn["box"]["lx"], sn["box"]["ly"]
+        sig, r_k, off = sn["sigma"], 0.5 * sn["knob_diameter"], sn["knob_offset"]
+        n = sn["knobs_per_grain"]
+        ax.add_patch(Rectangle((0, 0), lx, ly, fc="0.35", ec="k"))
+        shifts = [(a * lx, b * ly) for a in (-1, 0, 1) for b in (-1, 0, 1)]
+        if not sn["box"]["periodic_y"]:
+            shifts = [(a * lx, 0.0) for a in (-1, 0, 1)]
+        for b in sn["bodies"]:
+            light = b["knobbed"]
+            for sx, sy in shifts:
+                x, y = b["x"] + sx, b["y"] + sy
+                if not (-sig < x < lx + sig and -sig < y < ly + sig):
+                    continue
+                ax.add_patch(Circle((x, y), 0.5 * sig, fc="#f2d9a0" if light else "#3b3b58", ec="k", lw=0.4))
+                if light:
+                    for k in range(n):
+                        a = b["theta"] + 2 * math.pi * k / n
+                        ax.add_patch(Circle((x + off * math.cos(a), y + off * math.sin(a)), r_k,
+                                            fc="#f2d9a0", ec="k", lw=0.4))
+        for i, j in sn["kk_pairs"]:
+            bi, bj = sn["bodies"][i], sn["bodies"][j]
+            dx, dy = bj["x"] - bi["x"], bj["y"] - bi["y"]
+            if sn["box"]["periodic_x"]:
+                dx -= lx * round(dx / lx)
+            if sn["box"]["periodic_y"]:
+                dy -= ly * round(dy / ly)
+            ax.plot([bi["x"], bi["x"] + dx], [bi["y"], bi["y"] + dy], c="w", lw=1.6)
+        ax.set_xlim(0, lx)
+        ax.set_ylim(0, ly)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f"N_kk = {sn['nkk']} (wanted {sn['wanted_nkk']:g})", fontsize=9)
+    fig.suptitle(s.get("title", ""), fontsize=8)
+    save(fig, d, s.get("png", "knobs_config.png"))
+
+
+KINDS = {"nkkvst": nkkvst, "knobs_config": knobs_config, "band_knobs": band_knobs, "gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
          "gain_sweep": gain_sweep, "gain_curves": gain_curves}
 
 if __name__ == "__main__":

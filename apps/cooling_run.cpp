@@ -1,0 +1,96 @@
+#include "cooling_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "knobbed_mixture.hpp"
+
+namespace grains {
+
+void summarise_path(const nlohmann::json& path, nlohmann::json& j) {
+    double liquid = 0.0, edges = 0.0;
+    long n = 0;
+    for (const auto& row : path) {
+        const PathSample s = sample_from_json(row);
+        if (s.phase == 0) {
+            liquid += s.nkk_over_n;
+            edges += static_cast<double>(s.edges);
+            ++n;
+        }
+    }
+    const PathSample last = sample_from_json(path.back());
+    j["start_temperature"] = sample_from_json(path.front()).temperature;
+    j["liquid_samples"] = n;
+    j["liquid_nkk_over_n"] = n > 0 ? liquid / static_cast<double>(n) : 0.0;
+    j["liquid_mean_edges"] = n > 0 ? edges / static_cast<double>(n) : 0.0;
+    j["final_nkk_over_n"] = last.nkk_over_n;
+    j["final_nkk"] = last.nkk;
+    j["final_temperature"] = last.temperature;
+    j["final_area"] = last.area;
+}
+
+nlohmann::json run_cooling_ic(const Scene& sc, const Snapshot& lattice, std::size_t ic) {
+    const Scene::Crystallize& c = sc.crystallize;
+    const double sigma = sc.lattice.sigma;
+    const Mixture m = make_mixture(sc, lattice, ic, 0);
+    const Configuration start = start_configuration(
+        sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
+    Simulation sim = start_trajectory(sc, lattice.box, start, false);
+    const double dt = start.dt;
+    nlohmann::json path = nlohmann::json::array();
+    nlohmann::json snaps = nlohmann::json::array();
+    // The first sample is the random placement itself, so a zero melt time still has a liquid.
+    path.push_back(sample_json(sample_of(sim, m, sigma, sim.time(), 0, 0)));
+    const long melt_steps = static_cast<long>(std::ceil(c.melt_time / dt));
+    for (long s = 0; s < melt_steps; s += c.sample_every) {
+        sim.advance(std::min(c.sample_every, melt_steps - s));
+        path.push_back(sample_json(sample_of(sim, m, sigma, sim.time(), 0, 0)));
+    }
+    sim.set_damping(c.damping);
+    sim.set_rotational_damping(c.rotational_damping);
+    const double t_melt = sim.time();
+    std::string stopped_by = "budget";
+    // The cooled configurations with the fewest and the most N_kk (Knobs_config draws them).
+    long fewest = -1, most = -1;
+    nlohmann::json snap_fewest, snap_most;
+    while (sim.time() - t_melt < c.max_time * (1.0 - 1e-12)) {
+        const long left = static_cast<long>(std::ceil((c.max_time - (sim.time() - t_melt)) / dt));
+        sim.advance(std::max(1L, std::min(c.sample_every, left)));
+        const PathSample s = sample_of(sim, m, sigma, sim.time(), 1, 0);
+        path.push_back(sample_json(s));
+        if (fewest < 0 || s.nkk < fewest) {
+            fewest = s.nkk;
+            snap_fewest = snapshot_json(sim, m, sc, ic, sim.time());
+        }
+        if (s.nkk > most) {
+            most = s.nkk;
+            snap_most = snapshot_json(sim, m, sc, ic, sim.time());
+        }
+        if (s.temperature < c.stop_temperature) {
+            stopped_by = "temperature";
+            break;
+        }
+    }
+    snaps.push_back(snapshot_json(sim, m, sc, ic, sim.time()));
+    if (!snap_fewest.is_null())
+        snaps.push_back(snap_fewest);
+    if (!snap_most.is_null())
+        snaps.push_back(snap_most);
+    nlohmann::json j;
+    j["ic"] = ic;
+    j["dt"] = dt;
+    summarise_path(path, j);
+    j["steps"] = sim.step_index();
+    j["cooling_time"] = sim.time() - t_melt;
+    j["stopped_by"] = stopped_by;
+    double bm = 0.0, bd = -1.0;
+    resolved_barostat(sim, bm, bd);
+    if (c.constant_pressure)
+        j["barostat"] = {{"mass", bm}, {"damping", bd}};
+    j["path"] = path;
+    j["snapshots"] = snaps;
+    return j;
+}
+
+} // namespace grains

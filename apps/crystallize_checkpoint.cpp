@@ -1,0 +1,142 @@
+#include "crystallize_checkpoint.hpp"
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "output.hpp"
+
+namespace grains {
+
+namespace {
+
+constexpr const char* kFile = "crystallize_checkpoint.json";
+constexpr const char* kFormat = "grains crystallize checkpoint 1";
+
+CheckpointOptions& options() {
+    static CheckpointOptions o;
+    return o;
+}
+
+// FNV-1a: a hash that is the same in every build (std::hash need not be).
+std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ull) {
+    for (unsigned char ch : s) {
+        h ^= ch;
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+std::map<std::size_t, nlohmann::json> by_ic(const nlohmann::json& j) {
+    std::map<std::size_t, nlohmann::json> m;
+    for (auto it = j.begin(); it != j.end(); ++it)
+        m[std::stoul(it.key())] = it.value();
+    return m;
+}
+
+} // namespace
+
+void set_crystallize_checkpoint(const CheckpointOptions& o) {
+    options() = o;
+}
+
+CheckpointOptions crystallize_checkpoint_options() {
+    return options();
+}
+
+nlohmann::json crystallize_fingerprint(const Scene& sc, const std::string& text,
+                                       const std::vector<std::string>& sets) {
+    std::uint64_t h = fnv1a(text);
+    for (const std::string& s : sets)
+        h = fnv1a(s + "\n", h);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return {{"scene", sc.source}, {"scene_and_sets_hash", buf}, {"seed", sc.crystallize.seed}};
+}
+
+CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohmann::json fp)
+    : fingerprint_(std::move(fp)) {
+    if (o.dir.empty())
+        return;
+    path_ = (std::filesystem::path(o.dir) / kFile).string();
+    if (!o.resume) {
+        std::error_code ec;
+        std::filesystem::create_directories(o.dir, ec);
+        std::filesystem::remove(path_, ec); // a stale checkpoint of an earlier run
+        return;
+    }
+    std::ifstream in(path_);
+    if (!in)
+        throw SceneError("--resume " + o.dir + ": there is no checkpoint " + path_);
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+        throw SceneError("--resume " + o.dir + ": " + path_ + " is not a checkpoint: " + e.what());
+    }
+    if (j.value("format", "") != kFormat)
+        throw SceneError("--resume " + o.dir + ": " + path_ +
+                         " is not a checkpoint of this grains");
+    const nlohmann::json& theirs = j.at("fingerprint");
+    auto refuse = [&](const std::string& what, const nlohmann::json& a, const nlohmann::json& b) {
+        throw SceneError("--resume " + o.dir + ": the checkpoint belongs to another run: " + what +
+                         " is " + a.dump() + " there, " + b.dump() + " here");
+    };
+    if (theirs.at("seed") != fingerprint_.at("seed"))
+        refuse("crystallize.seed", theirs.at("seed"), fingerprint_.at("seed"));
+    if (theirs.at("scene") != fingerprint_.at("scene"))
+        refuse("the scene", theirs.at("scene"), fingerprint_.at("scene"));
+    if (theirs.at("scene_and_sets_hash") != fingerprint_.at("scene_and_sets_hash"))
+        refuse("the hash of the scene text and --set overrides", theirs.at("scene_and_sets_hash"),
+               fingerprint_.at("scene_and_sets_hash"));
+    loaded_finished_ = by_ic(j.at("finished"));
+    loaded_progress_ = by_ic(j.at("in_progress"));
+    finished_ = loaded_finished_;
+    progress_ = loaded_progress_;
+}
+
+const nlohmann::json* CrystallizeCheckpoint::finished(std::size_t ic) const {
+    const auto it = loaded_finished_.find(ic);
+    return it == loaded_finished_.end() ? nullptr : &it->second;
+}
+
+const nlohmann::json* CrystallizeCheckpoint::in_progress(std::size_t ic) const {
+    const auto it = loaded_progress_.find(ic);
+    return it == loaded_progress_.end() ? nullptr : &it->second;
+}
+
+void CrystallizeCheckpoint::save_finished(std::size_t ic, const nlohmann::json& result) {
+    if (!on())
+        return;
+    std::lock_guard<std::mutex> lock(mu_);
+    finished_[ic] = result;
+    progress_.erase(ic);
+    write_locked();
+}
+
+void CrystallizeCheckpoint::save_progress(std::size_t ic, const nlohmann::json& state) {
+    if (!on())
+        return;
+    std::lock_guard<std::mutex> lock(mu_);
+    progress_[ic] = state;
+    write_locked();
+}
+
+void CrystallizeCheckpoint::write_locked() {
+    nlohmann::json j;
+    j["format"] = kFormat;
+    j["fingerprint"] = fingerprint_;
+    j["finished"] = nlohmann::json::object();
+    j["in_progress"] = nlohmann::json::object();
+    for (const auto& [ic, r] : finished_)
+        j["finished"][std::to_string(ic)] = r;
+    for (const auto& [ic, r] : progress_)
+        j["in_progress"][std::to_string(ic)] = r;
+    AtomicFile f(path_);
+    f.write(j.dump() + "\n");
+    f.commit();
+}
+
+} // namespace grains

@@ -1,0 +1,57 @@
+#pragma once
+// The checkpoint of `grains crystallize`: DIR/crystallize_checkpoint.json, rewritten atomically
+// after every finished initial condition and every round of umbrella sampling, holding the
+// finished results and the in-progress rounds' states. `--resume DIR` continues from it and gives
+// what an uninterrupted run gives (every trajectory restarts from a stored configuration the
+// uninterrupted run also restarted from); a checkpoint of another scene or seed is refused.
+#include <cstddef>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scene.hpp"
+
+namespace grains {
+
+struct CheckpointOptions {
+    std::string dir; // empty: no checkpoint
+    bool resume = false;
+};
+
+// Set once by the command line for `grains crystallize` (sweeps and figures keep none).
+void set_crystallize_checkpoint(const CheckpointOptions& o);
+CheckpointOptions crystallize_checkpoint_options();
+
+// What identifies a run: the scene's source, a hash of its text and overrides, and the seed.
+nlohmann::json crystallize_fingerprint(const Scene& sc, const std::string& text,
+                                       const std::vector<std::string>& sets);
+
+class CrystallizeCheckpoint {
+  public:
+    // Resuming reads the checkpoint, refusing (SceneError) a missing one or one whose
+    // fingerprint differs, naming what differs; a fresh run removes a stale one.
+    CrystallizeCheckpoint(const CheckpointOptions& o, nlohmann::json fingerprint);
+    bool on() const { return !path_.empty(); }
+    const std::string& path() const { return path_; }
+    // What the resumed checkpoint holds for an initial condition (nullptr: nothing).
+    const nlohmann::json* finished(std::size_t ic) const;
+    const nlohmann::json* in_progress(std::size_t ic) const;
+    std::size_t resumed_finished() const { return loaded_finished_.size(); }
+    // Thread-safe; each rewrites the whole file atomically.
+    void save_finished(std::size_t ic, const nlohmann::json& result);
+    void save_progress(std::size_t ic, const nlohmann::json& state);
+
+  private:
+    void write_locked();
+
+    std::string path_;
+    nlohmann::json fingerprint_;
+    std::map<std::size_t, nlohmann::json> loaded_finished_, loaded_progress_;
+    std::mutex mu_;
+    std::map<std::size_t, nlohmann::json> finished_, progress_;
+};
+
+} // namespace grains

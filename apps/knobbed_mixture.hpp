@@ -1,0 +1,86 @@
+#pragma once
+// The crystallisation runs' mixture: which grains carry knobs, their bodies, a trajectory's
+// restartable configuration, and the measurements taken along the way (N_kk / N, T, area).
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "body_state.hpp"
+#include "model/snapshot.hpp"
+#include "scene.hpp"
+#include "simulation.hpp"
+#include "voronoi_nkk.hpp"
+
+namespace grains {
+
+struct Mixture {
+    std::vector<BodySpec> bodies;
+    std::vector<bool> knobbed;
+    std::vector<std::size_t> core; // core site of each body in the State
+};
+
+// The lattice's sites spread over the (opened) box; the knobbed grains are chosen per initial
+// condition, orientations and thermal velocities at the start temperature per (ic, copy), so
+// the copies of one initial condition are independent hot starts of the same mixture.
+Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic, std::size_t copy);
+
+// The time step (dynamics.dt or dt_safety times the body bound), refused above the stability
+// limit or when the start temperature is too hot for it (SceneError naming the key).
+double crystallize_dt(const Scene& sc, const State& st);
+
+// What a trajectory can be rebuilt from, exactly: every body's pose and velocities, the box,
+// the simulated time, and the resolved time step and barostat parameters. A round of umbrella
+// sampling, uninterrupted or resumed, always starts a fresh Simulation from one of these, so
+// both follow the same arithmetic.
+struct Configuration {
+    std::vector<BodySpec> bodies;
+    double lx = 0.0, ly = 0.0;
+    double time = 0.0;
+    double dt = 0.0;
+    double baro_mass = 0.0, baro_damping = -1.0; // resolved at the first start
+};
+
+// The start of a trajectory: the mixture's bodies in the lattice's box, the scene's barostat
+// parameters, at time step dt.
+Configuration start_configuration(const Scene& sc, const Box& box, const Mixture& m, double dt);
+
+// The current configuration of `sim`, whose sites were built from `m` (body order kept).
+Configuration configuration_of(const Simulation& sim, const Mixture& m, double time,
+                               double baro_mass, double baro_damping);
+
+// Doubles as C99 hex floats: bit-exact through the text file.
+nlohmann::json configuration_json(const Configuration& c);
+Configuration configuration_from_json(const nlohmann::json& j);
+
+// A Simulation on `c` with the scene's ensemble (box barostat when fully periodic, the piston
+// between walls) and, when `cooling`, the damping on translation and rotation.
+Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const Configuration& c,
+                            bool cooling);
+// The barostat's (or piston's) resolved mass and damping, 0 / -1 when at constant volume.
+void resolved_barostat(const Simulation& sim, double& mass, double& damping);
+
+bool momentum_fixed(const Box& box);
+
+// N_kk of the body centres (core sites); throws naming the keys when a grain left the box.
+VoronoiNkk mixture_nkk(const State& st, const Mixture& m, double sigma);
+
+// One sample of a trajectory: time, T, N_kk / N, area, phase (0 melt, 1 cooling), round.
+struct PathSample {
+    double time = 0.0, temperature = 0.0, nkk_over_n = 0.0, area = 0.0;
+    int phase = 0;
+    long round = 0;
+    long nkk = 0;
+    long edges = 0; // grain-grain Voronoi edges
+};
+PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, double time, int phase,
+                     long round);
+nlohmann::json sample_json(const PathSample& s);
+PathSample sample_from_json(const nlohmann::json& j);
+
+// A drawable snapshot: body x, y, theta, knobbed, sigma, knob geometry, box, kk pairs.
+nlohmann::json snapshot_json(const Simulation& sim, const Mixture& m, const Scene& sc,
+                             std::size_t ic, double time);
+
+} // namespace grains

@@ -1,0 +1,217 @@
+#include "umbrella_sampling.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <tbb/parallel_for.h>
+
+#include "cooling_run.hpp"
+#include "events.hpp"
+#include "knobbed_mixture.hpp"
+#include "random_stream.hpp"
+
+namespace grains {
+
+namespace {
+
+constexpr std::uint64_t kPurposeRespawn = 4;
+
+struct Copy {
+    std::optional<Simulation> sim; // optional: a Simulation has no empty state
+    double time0 = 0.0;            // simulated time of the IC at this simulation's time 0
+    long step0 = 0;                // step index at the round's start
+    std::vector<PathSample> rows;
+    bool crossed = false;
+    long cross_step = 0; // steps into the round
+};
+
+// Fresh Gaussian velocities at temperature T for copy `copy` of round `round`.
+Configuration respawned(const Scene& sc, const Configuration& c, std::size_t ic, long round,
+                        std::size_t copy, double T) {
+    StreamKey key;
+    key.seed = static_cast<std::uint64_t>(sc.crystallize.seed);
+    key.initial_condition = ic;
+    key.round = static_cast<std::uint64_t>(round);
+    key.copy = copy;
+    key.purpose = kPurposeRespawn;
+    RandomStream rng(key);
+    std::vector<double> mass, inertia;
+    for (const BodySpec& b : c.bodies) {
+        mass.push_back(b.mass);
+        inertia.push_back(b.geometry.n_knobs > 0 ? b.inertia : 0.0);
+    }
+    const ThermalVelocities v = thermal_velocities(rng, T, mass, inertia, true);
+    Configuration out = c;
+    for (std::size_t i = 0; i < out.bodies.size(); ++i) {
+        out.bodies[i].vx = v.vx[i];
+        out.bodies[i].vy = v.vy[i];
+        out.bodies[i].omega = v.omega[i];
+    }
+    return out;
+}
+
+} // namespace
+
+nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::size_t ic,
+                               const UmbrellaHooks& hooks) {
+    const Scene::Crystallize& c = sc.crystallize;
+    const double sigma = sc.lattice.sigma;
+    const std::size_t n_copies = static_cast<std::size_t>(c.copies);
+    const Mixture m = make_mixture(sc, lattice, ic, 0); // the knobbed set and site layout
+    const double n = static_cast<double>(m.core.size());
+    const long max_rounds = static_cast<long>(std::ceil(1.0 / c.delta_n - 1e-9));
+    // A crossing: N_kk at most the start's less delta_n N (pair counts are integers).
+    const double drop = c.delta_n * n - 1e-9;
+
+    nlohmann::json path = nlohmann::json::array();
+    nlohmann::json winners = nlohmann::json::array();
+    Configuration config;
+    long round = 0, steps = 0, start_nkk = 0;
+    double t_cool = 0.0;
+    std::vector<Copy> copies;
+    if (hooks.resume) {
+        const nlohmann::json& r = *hooks.resume;
+        round = r.at("round").get<long>();
+        steps = r.at("steps").get<long>();
+        start_nkk = r.at("start_nkk").get<long>();
+        t_cool = r.at("cooling_start").get<double>();
+        path = r.at("path");
+        winners = r.at("winners");
+        config = configuration_from_json(r.at("config"));
+    } else {
+        // Round 0: independent hot starts, melted in the ensemble, then damped.
+        std::vector<Mixture> mix;
+        for (std::size_t k = 0; k < n_copies; ++k)
+            mix.push_back(make_mixture(sc, lattice, ic, k));
+        const double dt =
+            crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, mix[0].bodies));
+        copies.resize(n_copies);
+        const long melt_steps = static_cast<long>(std::ceil(c.melt_time / dt));
+        tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
+            const Configuration s = start_configuration(sc, lattice.box, mix[k], dt);
+            Copy& cp = copies[k];
+            cp.sim = start_trajectory(sc, lattice.box, s, false);
+            cp.rows.push_back(sample_of(*cp.sim, m, sigma, 0.0, 0, 0));
+            for (long st = 0; st < melt_steps; st += c.sample_every) {
+                cp.sim->advance(std::min(c.sample_every, melt_steps - st));
+                cp.rows.push_back(sample_of(*cp.sim, m, sigma, cp.sim->time(), 0, 0));
+            }
+            cp.sim->set_damping(c.damping);
+            cp.sim->set_rotational_damping(c.rotational_damping);
+            cp.step0 = cp.sim->step_index();
+        });
+        t_cool = copies[0].sim->time();
+    }
+
+    std::string stopped_by;
+    while (stopped_by.empty()) {
+        if (round > 0) { // the winner and N_c - 1 respawned copies
+            copies.clear();
+            copies.resize(n_copies);
+            const double T = sample_from_json(path.back()).temperature;
+            tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
+                const Configuration s = k == 0 ? config : respawned(sc, config, ic, round, k, T);
+                copies[k].sim = start_trajectory(sc, lattice.box, s, true);
+                copies[k].time0 = config.time;
+            });
+        }
+        // Each copy's round start value (round 0: its own liquid; later: the winner's).
+        std::vector<long> start(n_copies);
+        for (std::size_t k = 0; k < n_copies; ++k)
+            start[k] = round == 0 ? copies[k].rows.back().nkk : start_nkk;
+        const double dt = copies[0].sim->dt();
+        const long every = c.watch_every;
+        const long segment = (c.sample_every + every - 1) / every * every;
+        const long budget = static_cast<long>(std::ceil(c.round_time / dt));
+        long done = 0;
+        std::size_t winner = n_copies;
+        while (done < budget) {
+            const long piece = std::min(segment, budget - done);
+            tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
+                Copy& cp = copies[k];
+                EventQueue q;
+                q.schedule({cp.sim->step_index() + piece, EventKind::stop, 0, nullptr});
+                Watchers w;
+                w.condition_every = every;
+                w.condition = [&](Simulation& s) {
+                    const double nkk = static_cast<double>(mixture_nkk(s.state(), m, sigma).n_kk);
+                    return nkk <= static_cast<double>(start[k]) - drop;
+                };
+                const RunReport r = run_events(*cp.sim, q, w);
+                cp.crossed = r.condition_met;
+                cp.cross_step = cp.sim->step_index() - cp.step0;
+                cp.rows.push_back(
+                    sample_of(*cp.sim, m, sigma, cp.time0 + cp.sim->time(), 1, round));
+            });
+            done += piece;
+            long best = std::numeric_limits<long>::max();
+            for (std::size_t k = 0; k < n_copies; ++k)
+                if (copies[k].crossed && copies[k].cross_step < best) {
+                    best = copies[k].cross_step;
+                    winner = k;
+                }
+            if (winner < n_copies)
+                break;
+            bool all_cold = true;
+            for (const Copy& cp : copies)
+                all_cold = all_cold && cp.rows.back().temperature < c.stop_temperature;
+            if (all_cold) {
+                stopped_by = "temperature";
+                break;
+            }
+        }
+        if (winner == n_copies && stopped_by.empty())
+            stopped_by = "no crossing within crystallize.round_time";
+        // The path goes on with the winner (no winner: the continuing trajectory, copy 0).
+        const std::size_t go_on = winner < n_copies ? winner : 0;
+        Copy& w = copies[go_on];
+        for (const PathSample& s : w.rows)
+            path.push_back(sample_json(s));
+        steps += w.sim->step_index() - w.step0;
+        if (winner == n_copies)
+            break;
+        const PathSample& at = w.rows.back();
+        winners.push_back({{"round", round},
+                           {"copy", winner},
+                           {"steps", w.cross_step},
+                           {"time", at.time},
+                           {"temperature", at.temperature},
+                           {"nkk", at.nkk}});
+        double bm = 0.0, bd = -1.0;
+        resolved_barostat(*w.sim, bm, bd);
+        config = configuration_of(*w.sim, m, at.time, bm, bd);
+        start_nkk = at.nkk;
+        ++round;
+        if (at.nkk == 0)
+            stopped_by = "N_kk = 0";
+        else if (round >= max_rounds)
+            stopped_by = "rounds (ceil(1 / delta_n))";
+        else if (at.temperature < c.stop_temperature)
+            stopped_by = "temperature";
+        else if (hooks.on_round)
+            hooks.on_round({{"round", round},
+                            {"steps", steps},
+                            {"start_nkk", start_nkk},
+                            {"cooling_start", t_cool},
+                            {"path", path},
+                            {"winners", winners},
+                            {"config", configuration_json(config)}});
+    }
+    nlohmann::json j;
+    j["ic"] = ic;
+    j["dt"] = copies[0].sim->dt();
+    summarise_path(path, j);
+    j["steps"] = steps;
+    j["cooling_time"] = sample_from_json(path.back()).time - t_cool;
+    j["stopped_by"] = stopped_by;
+    j["rounds"] = round;
+    j["winners"] = winners;
+    j["path"] = path;
+    return j;
+}
+
+} // namespace grains

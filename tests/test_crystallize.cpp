@@ -1,0 +1,197 @@
+// Crystallisation ensembles: bit-exact configurations and checkpoints, umbrella sampling's
+// rounds and thread independence, and constant-pressure cooling holding its target.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "crystallize_checkpoint.hpp"
+#include "knobbed_mixture.hpp"
+#include "measurements.hpp"
+
+namespace grains {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_text(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+SceneText scene_text(const std::string& name) {
+    const std::string path = std::string(GRAINS_SOURCE_DIR) + "/scenes/" + name;
+    return {read_text(path), path};
+}
+
+bool same_bits(double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+TEST(CrystallizeConfiguration, HexFloatsRoundTripBitExactly) {
+    Configuration c;
+    c.lx = 1.0 / 3.0;
+    c.ly = std::numbers::pi * 1e7;
+    c.time = 0.1;
+    c.dt = 4.9e-324; // the smallest subnormal
+    c.baro_mass = -0.0;
+    c.baro_damping = -1.0;
+    BodySpec b;
+    b.x = std::nextafter(2.0, 3.0);
+    b.y = 1e-300;
+    b.theta = -7.123456789012345;
+    b.vx = 1e-17;
+    b.vy = -3e-9;
+    b.omega = std::numeric_limits<double>::max();
+    b.mass = 1.0;
+    b.inertia = 0.125;
+    b.geometry = KnobGeometry{3, 1.0, 0.5};
+    c.bodies = {b, b};
+    c.bodies[1].geometry = KnobGeometry{0, 1.0, 0.5};
+    const Configuration d =
+        configuration_from_json(nlohmann::json::parse(configuration_json(c).dump()));
+    for (auto [x, y] : {std::pair{c.lx, d.lx},
+                        {c.ly, d.ly},
+                        {c.time, d.time},
+                        {c.dt, d.dt},
+                        {c.baro_mass, d.baro_mass},
+                        {c.baro_damping, d.baro_damping}})
+        EXPECT_TRUE(same_bits(x, y)) << x << " " << y;
+    ASSERT_EQ(d.bodies.size(), 2u);
+    for (std::size_t i = 0; i < 2; ++i) {
+        const BodySpec &p = c.bodies[i], &q = d.bodies[i];
+        for (auto [x, y] : {std::pair{p.x, q.x},
+                            {p.y, q.y},
+                            {p.theta, q.theta},
+                            {p.vx, q.vx},
+                            {p.vy, q.vy},
+                            {p.omega, q.omega},
+                            {p.mass, q.mass},
+                            {p.inertia, q.inertia}})
+            EXPECT_TRUE(same_bits(x, y)) << x << " " << y;
+        EXPECT_EQ(p.geometry.n_knobs, q.geometry.n_knobs);
+    }
+}
+
+TEST(CrystallizeCheckpoint, ResumeRefusesAnotherRunNamingTheMismatch) {
+    const std::string dir =
+        (fs::temp_directory_path() / ("grains-ck-" + std::to_string(::getpid()))).string();
+    fs::remove_all(dir);
+    const SceneText t = scene_text("crystallize_umbrella.toml");
+    const Scene a = parse_scene(t.text, t.source, {});
+    const Scene b = parse_scene(t.text, t.source, {"crystallize.seed=7"});
+    {
+        CrystallizeCheckpoint ck({dir, false}, crystallize_fingerprint(a, t.text, {}));
+        ck.save_finished(0, {{"x", 1}});
+        ck.save_progress(1, {{"round", 3}});
+    }
+    auto refusal = [&](const Scene& s, const std::string& text,
+                       const std::vector<std::string>& sets) {
+        try {
+            CrystallizeCheckpoint ck({dir, true}, crystallize_fingerprint(s, text, sets));
+        } catch (const SceneError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_NE(refusal(b, t.text, {"crystallize.seed=7"}).find("crystallize.seed"),
+              std::string::npos);
+    Scene other = a;
+    other.source = "elsewhere.toml";
+    EXPECT_NE(refusal(other, t.text, {}).find("the scene"), std::string::npos);
+    EXPECT_NE(refusal(a, t.text, {"crystallize.copies=2"}).find("--set"), std::string::npos);
+    // The same run resumes with what was saved.
+    CrystallizeCheckpoint ck({dir, true}, crystallize_fingerprint(a, t.text, {}));
+    ASSERT_NE(ck.finished(0), nullptr);
+    EXPECT_EQ((*ck.finished(0))["x"], 1);
+    ASSERT_NE(ck.in_progress(1), nullptr);
+    EXPECT_EQ((*ck.in_progress(1))["round"], 3);
+    EXPECT_EQ(ck.finished(1), nullptr);
+    fs::remove_all(dir);
+    EXPECT_NE(refusal(a, t.text, {}).find("no checkpoint"), std::string::npos);
+}
+
+// A short umbrella run: small enough for a unit test, long enough for several rounds.
+const std::vector<std::string> kShortUmbrella = {
+    "crystallize.initial_conditions=2",  "crystallize.copies=3",
+    "crystallize.melt_time=40",          "crystallize.round_time=15",
+    "crystallize.stop_temperature=2e-5", "crystallize.sample_every=100"};
+
+MeasureResult run_short(const std::vector<std::string>& sets, int threads) {
+    const SceneText t = scene_text("crystallize_umbrella.toml");
+    const Scene sc = parse_scene(t.text, t.source, sets);
+    return find_measurement("crystallize").run(MeasureInput{sc, t, sets, threads, false});
+}
+
+TEST(Umbrella, OneAndTwoThreadsGiveTheSameBits) {
+    MeasureResult one = run_short(kShortUmbrella, 1);
+    MeasureResult two = run_short(kShortUmbrella, 2);
+    one.summary.erase("wall_seconds");
+    two.summary.erase("wall_seconds");
+    EXPECT_EQ(one.summary.dump(), two.summary.dump());
+    ASSERT_EQ(one.tables.size(), two.tables.size());
+    for (std::size_t k = 0; k < one.tables.size(); ++k) {
+        ASSERT_EQ(one.tables[k].rows.size(), two.tables[k].rows.size());
+        for (std::size_t i = 0; i < one.tables[k].rows.size(); ++i)
+            for (std::size_t c = 0; c < one.tables[k].rows[i].size(); ++c)
+                EXPECT_TRUE(same_bits(one.tables[k].rows[i][c], two.tables[k].rows[i][c]));
+    }
+}
+
+// Every won round lowers N_kk by at least delta_n N from the round's start (the previous
+// winner's N_kk), in simulated time within the round's budget, and the path's time runs on.
+TEST(Umbrella, EveryRoundLowersNkkWithinItsBudget) {
+    const MeasureResult r = run_short(kShortUmbrella, 2);
+    const double dt = r.summary["dt"].get<double>();
+    long won = 0;
+    for (const auto& ic : r.summary["initial_conditions"]) {
+        const auto& w = ic["winners"];
+        for (std::size_t k = 0; k < w.size(); ++k) {
+            EXPECT_LE(w[k]["steps"].get<double>() * dt, 15.0 + 1e-9);
+            EXPECT_EQ(w[k]["round"].get<std::size_t>(), k);
+            if (k > 0) {
+                EXPECT_LE(w[k]["nkk"].get<long>(), w[k - 1]["nkk"].get<long>() - 1);
+            }
+            ++won;
+        }
+        EXPECT_EQ(ic["rounds"].get<std::size_t>(), w.size());
+    }
+    EXPECT_GE(won, 2) << "too few rounds won to test anything: lengthen the run";
+    const auto& rows = r.tables[0].rows;
+    for (std::size_t i = 1; i < rows.size(); ++i)
+        if (rows[i][0] == rows[i - 1][0]) {
+            EXPECT_GE(rows[i][1], rows[i - 1][1]) << "time runs backwards at row " << i;
+        }
+}
+
+// Cooled at constant pressure, the cold solid's pressure (kinetic term included) is the
+// target's: the barostat's fixed point, checked with the engine's independent pressure sum.
+TEST(CrystallizeConstantPressure, TheColdSolidHoldsTheTargetPressure) {
+    const SceneText t = scene_text("crystallize_pressure.toml");
+    const Scene sc = parse_scene(t.text, t.source, {});
+    const Snapshot lattice = build_snapshot(sc);
+    const Mixture m = make_mixture(sc, lattice, 0, 0);
+    const Configuration c = start_configuration(
+        sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
+    Simulation sim = start_trajectory(sc, lattice.box, c, true);
+    const double a0 = sim.state().box.area();
+    // The box rings about its fixed point as the solid forms and settles within ~1000 time.
+    sim.advance(static_cast<long>(1000.0 / c.dt));
+    EXPECT_LT(kinetic_temperature(sim.state(), true).temperature, 1e-15);
+    const ForceTotals f = sim.compute_forces_and_totals();
+    EXPECT_NEAR(sim.pressure_with_kinetic(f) / sc.crystallize.pressure, 1.0, 1e-3);
+    EXPECT_LT(sim.state().box.area(), 0.8 * a0); // it compressed from the opened cell
+}
+
+} // namespace
+} // namespace grains
