@@ -24,3 +24,8 @@ add_test(NAME Install.RunsFromAnywhere
 # docs/scenes.md's key reference is generated from the scene schema: fails when it is stale.
 add_test(NAME Docs.ScenesMdMatchesSchema
          COMMAND grains-scene-keys --check ${CMAKE_SOURCE_DIR}/docs/scenes.md)
+
+# grains crystallize killed with SIGKILL after its first checkpoint, resumed: the same files.
+add_test(NAME Crystallize.ResumeAfterKillIsIdentical
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_crystallize_resume.sh
+                 $<TARGET_FILE:grains> ${CMAKE_SOURCE_DIR})
