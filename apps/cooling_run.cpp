@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
 
 #include "knobbed_mixture.hpp"
@@ -51,32 +52,22 @@ nlohmann::json run_cooling_ic(const Scene& sc, const Snapshot& lattice, std::siz
     sim.set_rotational_damping(c.rotational_damping);
     const double t_melt = sim.time();
     std::string stopped_by = "budget";
-    // The cooled configurations with the fewest and the most N_kk (Knobs_config draws them).
-    long fewest = -1, most = -1;
-    nlohmann::json snap_fewest, snap_most;
+    // Per N_kk seen while cooling, the coldest configuration with it (Knobs_config draws some).
+    std::map<long, nlohmann::json> by_nkk;
     while (sim.time() - t_melt < c.max_time * (1.0 - 1e-12)) {
         const long left = static_cast<long>(std::ceil((c.max_time - (sim.time() - t_melt)) / dt));
         sim.advance(std::max(1L, std::min(c.sample_every, left)));
         const PathSample s = sample_of(sim, m, sigma, sim.time(), 1, 0);
         path.push_back(sample_json(s));
-        if (fewest < 0 || s.nkk < fewest) {
-            fewest = s.nkk;
-            snap_fewest = snapshot_json(sim, m, sc, ic, sim.time());
-        }
-        if (s.nkk > most) {
-            most = s.nkk;
-            snap_most = snapshot_json(sim, m, sc, ic, sim.time());
-        }
+        if (!c.snapshot_nkk.empty())
+            by_nkk[s.nkk] = snapshot_json(sim, m, sc, ic, sim.time());
         if (s.temperature < c.stop_temperature) {
             stopped_by = "temperature";
             break;
         }
     }
-    snaps.push_back(snapshot_json(sim, m, sc, ic, sim.time()));
-    if (!snap_fewest.is_null())
-        snaps.push_back(snap_fewest);
-    if (!snap_most.is_null())
-        snaps.push_back(snap_most);
+    for (auto& [nkk, snap] : by_nkk)
+        snaps.push_back(std::move(snap));
     nlohmann::json j;
     j["ic"] = ic;
     j["dt"] = dt;

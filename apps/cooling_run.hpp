@@ -12,7 +12,8 @@
 namespace grains {
 
 // The initial condition's result: liquid and final values, why it stopped, the path (samples as
-// sample_json) and drawable snapshots (final, fewest and most N_kk while cooling).
+// sample_json) and, when crystallize.snapshot_nkk asks for any, drawable snapshots: per N_kk
+// seen while cooling, the coldest configuration with it.
 nlohmann::json run_cooling_ic(const Scene& sc, const Snapshot& lattice, std::size_t ic);
 
 // The liquid's and the end's values from a path of samples (phase 0 = melt), into `j`.

@@ -67,21 +67,26 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
     }
 }
 
-// The snapshot nearest each asked-for N_kk (ties: the first found, by initial condition).
+// The snapshot nearest each asked-for N_kk (ties: the coldest).
 nlohmann::json pick_snapshots(const std::vector<double>& wanted,
                               const std::vector<nlohmann::json>& per_ic) {
     nlohmann::json out = nlohmann::json::array();
     for (double want : wanted) {
         const nlohmann::json* best = nullptr;
         double gap = 0.0;
-        for (const nlohmann::json& j : per_ic)
-            for (const auto& s : j.value("snapshots", nlohmann::json::array())) {
+        for (const nlohmann::json& j : per_ic) {
+            if (!j.contains("snapshots"))
+                continue;
+            for (const auto& s : j.at("snapshots")) {
                 const double g = std::abs(s["nkk"].get<double>() - want);
-                if (!best || g < gap) {
+                if (!best || g < gap ||
+                    (g == gap &&
+                     s["temperature"].get<double>() < (*best)["temperature"].get<double>())) {
                     best = &s;
                     gap = g;
                 }
             }
+        }
         if (best) {
             nlohmann::json s = *best;
             s["wanted_nkk"] = want;
