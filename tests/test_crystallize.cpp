@@ -174,6 +174,51 @@ TEST(Umbrella, EveryRoundLowersNkkWithinItsBudget) {
         }
 }
 
+// The first round's winner, brute force: each hot start run alone (same steps, same checks) to
+// its own first crossing; the winner must be the earliest in simulated time, ties to the lowest
+// copy, whatever finished first on the wall clock.
+TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
+    const std::vector<std::string> sets = {
+        "crystallize.initial_conditions=1",  "crystallize.copies=4",
+        "crystallize.melt_time=40",          "crystallize.round_time=15",
+        "crystallize.stop_temperature=2e-5", "crystallize.sample_every=100"};
+    const MeasureResult r = run_short(sets, 2);
+    const auto& winners = r.summary["initial_conditions"][0]["winners"];
+    ASSERT_GE(winners.size(), 1u) << "no round was won: nothing to check";
+    const SceneText t = scene_text("crystallize_umbrella.toml");
+    const Scene sc = parse_scene(t.text, t.source, sets);
+    const Snapshot lattice = build_snapshot(sc);
+    const Mixture m0 = make_mixture(sc, lattice, 0, 0);
+    const double dt = crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m0.bodies));
+    const long melt = static_cast<long>(std::ceil(sc.crystallize.melt_time / dt));
+    const long every = sc.crystallize.watch_every;
+    const long budget = static_cast<long>(std::ceil(sc.crystallize.round_time / dt));
+    long best_step = -1, best_copy = -1;
+    for (long k = 0; k < sc.crystallize.copies; ++k) {
+        const Mixture m = make_mixture(sc, lattice, 0, static_cast<std::size_t>(k));
+        Simulation sim =
+            start_trajectory(sc, lattice.box, start_configuration(sc, lattice.box, m, dt), false);
+        for (long s = 0; s < melt; s += sc.crystallize.sample_every)
+            sim.advance(std::min(sc.crystallize.sample_every, melt - s));
+        sim.set_damping(sc.crystallize.damping);
+        sim.set_rotational_damping(sc.crystallize.rotational_damping);
+        const long start = static_cast<long>(mixture_nkk(sim.state(), m0, 1.0).n_kk);
+        for (long s = every; s <= budget; s += every) {
+            sim.advance(every);
+            if (static_cast<long>(mixture_nkk(sim.state(), m0, 1.0).n_kk) <= start - 1) {
+                if (best_step < 0 || s < best_step) {
+                    best_step = s;
+                    best_copy = k;
+                }
+                break;
+            }
+        }
+    }
+    ASSERT_GE(best_copy, 0);
+    EXPECT_EQ(winners[0]["copy"].get<long>(), best_copy);
+    EXPECT_EQ(winners[0]["steps"].get<long>(), best_step);
+}
+
 // Cooled at constant pressure, the cold solid's pressure (kinetic term included) is the
 // target's: the barostat's fixed point, checked with the engine's independent pressure sum.
 TEST(CrystallizeConstantPressure, TheColdSolidHoldsTheTargetPressure) {
