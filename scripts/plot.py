@@ -500,7 +500,9 @@ def nkkvst(d):
     markers = {0: "o", 3: "x", 6: "^"}
     fig, ax = plt.subplots(figsize=(5.2, 3.8))
     for i, c in enumerate(s["curves"]):
-        pts = sorted((r for r in data if int(r["curve"]) == i), key=lambda r: r["temperature"])
+        # Bins reached by fewer than 3 initial conditions have no meaningful error bar.
+        pts = sorted((r for r in data if int(r["curve"]) == i and r["ics"] >= 3),
+                     key=lambda r: r["temperature"])
         umbrella = c["method"].startswith("umbrella")
         ax.errorbar([r["temperature"] for r in pts], [r["nkk_over_n"] for r in pts],
                     yerr=[r["stderr"] for r in pts], ls="-" if umbrella else "--",
