@@ -10,13 +10,14 @@
 namespace grains {
 
 void summarise_path(const nlohmann::json& path, nlohmann::json& j) {
-    double liquid = 0.0, edges = 0.0;
+    double liquid = 0.0, edges = 0.0, psi6 = 0.0;
     long n = 0;
     for (const auto& row : path) {
         const PathSample s = sample_from_json(row);
         if (s.phase == 0) {
             liquid += s.nkk_over_n;
             edges += static_cast<double>(s.edges);
+            psi6 += s.psi6;
             ++n;
         }
     }
@@ -25,6 +26,8 @@ void summarise_path(const nlohmann::json& path, nlohmann::json& j) {
     j["liquid_samples"] = n;
     j["liquid_nkk_over_n"] = n > 0 ? liquid / static_cast<double>(n) : 0.0;
     j["liquid_mean_edges"] = n > 0 ? edges / static_cast<double>(n) : 0.0;
+    j["liquid_psi6"] = n > 0 ? psi6 / static_cast<double>(n) : 0.0;
+    j["final_psi6"] = last.psi6;
     j["final_nkk_over_n"] = last.nkk_over_n;
     j["final_nkk"] = last.nkk;
     j["final_temperature"] = last.temperature;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -280,6 +281,38 @@ VoronoiNkk mixture_nkk(const State& st, const Mixture& m, double sigma) {
     }
 }
 
+double local_psi6(const State& st, const Mixture& m, double sigma) {
+    PhaseTimer timer(AppPhase::analysis);
+    const std::size_t n = m.core.size();
+    std::vector<double> x(n), y(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t s = m.core[i];
+        x[i] = st.xr[s] + st.ux[s];
+        y[i] = st.yr[s] + st.uy[s];
+    }
+    VoronoiOptions o;
+    o.sigma = sigma;
+    const VoronoiGraph g = voronoi_neighbours(x, y, st.box, o);
+    std::vector<std::complex<double>> sum(n);
+    std::vector<int> count(n, 0);
+    for (const auto& [i, j] : g.edges) {
+        double dx = x[j] - x[i], dy = y[j] - y[i];
+        if (st.box.periodic_x)
+            dx -= st.box.Lx * std::round(dx / st.box.Lx);
+        if (st.box.periodic_y)
+            dy -= st.box.Ly * std::round(dy / st.box.Ly);
+        const std::complex<double> e = std::polar(1.0, 6.0 * std::atan2(dy, dx)); // same from j
+        sum[i] += e;
+        sum[j] += e;
+        ++count[i];
+        ++count[j];
+    }
+    double total = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+        total += count[i] > 0 ? std::abs(sum[i]) / count[i] : 0.0;
+    return total / static_cast<double>(n);
+}
+
 PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, double time, int phase,
                      long round) {
     PathSample s;
@@ -288,6 +321,7 @@ PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, doub
     s.temperature = kinetic_temperature(sim.state(), momentum_fixed(sim.state().box)).temperature;
     s.nkk = static_cast<long>(r.n_kk);
     s.edges = static_cast<long>(r.n_edges);
+    s.psi6 = local_psi6(sim.state(), m, sigma);
     s.nkk_over_n = static_cast<double>(r.n_kk) / static_cast<double>(m.core.size());
     s.area = sim.state().box.area();
     s.phase = phase;
@@ -298,7 +332,7 @@ PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, doub
 nlohmann::json sample_json(const PathSample& s) {
     return {
         hex(s.time), hex(s.temperature), hex(s.nkk_over_n), hex(s.area), s.phase, s.round, s.nkk,
-        s.edges};
+        s.edges,     hex(s.psi6)};
 }
 
 PathSample sample_from_json(const nlohmann::json& j) {
@@ -311,6 +345,7 @@ PathSample sample_from_json(const nlohmann::json& j) {
     s.round = j.at(5).get<long>();
     s.nkk = j.at(6).get<long>();
     s.edges = j.at(7).get<long>();
+    s.psi6 = unhex(j.at(8));
     return s;
 }
 

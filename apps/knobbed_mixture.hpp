@@ -66,13 +66,19 @@ bool momentum_fixed(const Box& box);
 // N_kk of the body centres (core sites); throws naming the keys when a grain left the box.
 VoronoiNkk mixture_nkk(const State& st, const Mixture& m, double sigma);
 
+// Mean over grains of the local bond-orientational order |psi6_j| = |sum_k exp(6 i theta_jk)| / n_j
+// over the Voronoi neighbours k of j (minimum images): 1 on a hexagonal lattice, ~0.3-0.5 in a
+// dense liquid; tells the liquid start from a vibrating crystal.
+double local_psi6(const State& st, const Mixture& m, double sigma);
+
 // One sample of a trajectory: time, T, N_kk / N, area, phase (0 melt, 1 cooling), round.
 struct PathSample {
     double time = 0.0, temperature = 0.0, nkk_over_n = 0.0, area = 0.0;
     int phase = 0;
     long round = 0;
     long nkk = 0;
-    long edges = 0; // grain-grain Voronoi edges
+    long edges = 0;    // grain-grain Voronoi edges
+    double psi6 = 0.0; // mean local hexatic order (local_psi6)
 };
 PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, double time, int phase,
                      long round);

@@ -134,7 +134,7 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     CsvTable e{"crystallize_ensemble.csv", kEnsembleHeader, {}};
     nlohmann::json per = nlohmann::json::array();
     std::vector<nlohmann::json> full;
-    std::vector<double> finals, liquids, liquid_phi, final_phi, rounds;
+    std::vector<double> finals, liquids, liquid_phi, final_phi, rounds, liquid_psi6, final_psi6;
     std::map<std::string, long> stops;
     double edges = 0.0;
     for (const JobResult& r : results) {
@@ -161,6 +161,8 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         liquids.push_back(j["liquid_nkk_over_n"].get<double>());
         liquid_phi.push_back(j["liquid_packing_fraction"].get<double>());
         final_phi.push_back(j["final_packing_fraction"].get<double>());
+        liquid_psi6.push_back(j["liquid_psi6"].get<double>());
+        final_psi6.push_back(j["final_psi6"].get<double>());
         if (c.umbrella)
             rounds.push_back(j["rounds"].get<double>());
         ++stops[j["stopped_by"].get<std::string>()];
@@ -193,6 +195,9 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     s["packing_fraction_cores"] = core_area / lattice.box.area();
     s["liquid_packing_fraction"] = mean_and_error(liquid_phi);
     s["final_packing_fraction"] = mean_and_error(final_phi);
+    // Mean local hexatic order over the Voronoi neighbours: 1 on a perfect hexagonal lattice.
+    s["liquid_psi6"] = mean_and_error(liquid_psi6);
+    s["final_psi6"] = mean_and_error(final_psi6);
     s["dt"] = per[0]["dt"];
     s["temperature_dof"] = momentum_fixed(lattice.box)
                                ? "2 per grain less 2 (momentum fixed), 1 per knobbed grain"
@@ -228,15 +233,16 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
                     c["liquid_nkk_over_n"].get<double>(), c["final_nkk_over_n"].get<double>(),
                     c["final_temperature"].get<double>(), c["final_packing_fraction"].get<double>(),
                     c["steps"].get<long>(), c["stopped_by"].get<std::string>().c_str());
-    std::printf("  N_kk/N liquid %.4f +- %.4f (random placement %.4f), final %.4f +- %.4f; "
-                "packing fraction liquid %.4f, final %.4f; %.2f s\n",
-                j["liquid_nkk_over_n"]["mean"].get<double>(),
-                j["liquid_nkk_over_n"]["stderr"].get<double>(),
-                j["random_placement_nkk_over_n"].get<double>(),
-                j["final_nkk_over_n"]["mean"].get<double>(),
-                j["final_nkk_over_n"]["stderr"].get<double>(),
-                j["liquid_packing_fraction"]["mean"].get<double>(),
-                j["final_packing_fraction"]["mean"].get<double>(), j["wall_seconds"].get<double>());
+    std::printf(
+        "  N_kk/N liquid %.4f +- %.4f (random placement %.4f), final %.4f +- %.4f; "
+        "packing fraction liquid %.4f, final %.4f; psi6 liquid %.3f, final %.3f; %.2f s\n",
+        j["liquid_nkk_over_n"]["mean"].get<double>(),
+        j["liquid_nkk_over_n"]["stderr"].get<double>(),
+        j["random_placement_nkk_over_n"].get<double>(), j["final_nkk_over_n"]["mean"].get<double>(),
+        j["final_nkk_over_n"]["stderr"].get<double>(),
+        j["liquid_packing_fraction"]["mean"].get<double>(),
+        j["final_packing_fraction"]["mean"].get<double>(), j["liquid_psi6"]["mean"].get<double>(),
+        j["final_psi6"]["mean"].get<double>(), j["wall_seconds"].get<double>());
 }
 
 } // namespace

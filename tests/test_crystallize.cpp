@@ -219,6 +219,35 @@ TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
     EXPECT_EQ(winners[0]["steps"].get<long>(), best_step);
 }
 
+// Local hexatic order, closed forms: 1 on a perfect periodic hexagonal lattice (six neighbours
+// 60 degrees apart); 0 on a square lattice (four at 90 degrees: 1 - 1 + 1 - 1; its zero-length
+// diagonal Voronoi edges are not neighbours).
+TEST(CrystallizePsi6, OneOnAHexagonalLatticeZeroOnASquareOne) {
+    Mixture m;
+    BodySpec b;
+    std::vector<BodySpec> bodies;
+    const int nx = 6, ny = 6;
+    for (int r = 0; r < ny; ++r)
+        for (int c = 0; c < nx; ++c) {
+            b.x = c + 0.5 * (r % 2) + 0.25;
+            b.y = (r + 0.5) * std::sqrt(3.0) / 2.0;
+            bodies.push_back(b);
+        }
+    for (std::size_t i = 0; i < bodies.size(); ++i)
+        m.core.push_back(i);
+    m.knobbed.assign(bodies.size(), false);
+    const State hex =
+        make_body_state(Box{6.0, 6.0 * std::sqrt(3.0) / 2.0, true, true}, 1.0, bodies);
+    EXPECT_NEAR(local_psi6(hex, m, 1.0), 1.0, 1e-12);
+    for (int r = 0; r < ny; ++r)
+        for (int c = 0; c < nx; ++c) {
+            bodies[static_cast<std::size_t>(r * nx + c)].x = c + 0.5;
+            bodies[static_cast<std::size_t>(r * nx + c)].y = r + 0.5;
+        }
+    const State square = make_body_state(Box{6.0, 6.0, true, true}, 1.0, bodies);
+    EXPECT_NEAR(local_psi6(square, m, 1.0), 0.0, 1e-12);
+}
+
 // Cooled at constant pressure, the cold solid's pressure (kinetic term included) is the
 // target's: the barostat's fixed point, checked with the engine's independent pressure sum.
 TEST(CrystallizeConstantPressure, TheColdSolidHoldsTheTargetPressure) {
