@@ -230,15 +230,15 @@ VoronoiGraph voronoi_neighbours(std::span<const double> xs, std::span<const doub
         my = std::min(box.Ly, 2.0 * my);
     }
 
-    // Each edge was seen from both ends: keep one. A pair left twice shares two edges.
+    // Each edge was seen from both ends: keep one. A pair left twice shares two edges through
+    // different images (a narrow periodic box, or a dilute one): one neighbour pair all the same.
     std::sort(a.edges.begin(), a.edges.end());
     a.edges.erase(std::unique(a.edges.begin(), a.edges.end()), a.edges.end());
     VoronoiGraph g;
     g.neighbours.assign(n, 0);
     for (const auto& [i, j, sx, sy] : a.edges) {
         if (!g.edges.empty() && g.edges.back() == std::pair{i, j})
-            too_small("grains " + std::to_string(i) + " and " + std::to_string(j) +
-                      " share two cell edges through different images");
+            continue;
         g.edges.emplace_back(i, j);
         ++g.neighbours[i];
         ++g.neighbours[j];

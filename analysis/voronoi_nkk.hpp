@@ -17,9 +17,10 @@
 // Refused with std::invalid_argument: no grains, size mismatch, NaN or infinite coordinates, a
 // non-positive or non-finite box length, a grain on or outside a wall, two grains at the same
 // point (after wrapping periodic coordinates into [0, L)), and a box too small for the image
-// construction: a cell that borders its own periodic image, a pair of cells that share two
-// edges (through different images), or cells so large that images one box length away do not
-// bound them. Periodic coordinates may lie anywhere: they are wrapped.
+// construction: a cell that borders its own periodic image, or cells so large that images one
+// box length away do not bound them. Two cells that share two edges through different images (a
+// narrow or dilute periodic box) are one neighbour pair, counted once. Periodic coordinates may
+// lie anywhere: they are wrapped.
 #include <cstddef>
 #include <span>
 #include <utility>

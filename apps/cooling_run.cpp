@@ -38,7 +38,7 @@ nlohmann::json run_cooling_ic(const Scene& sc, const Snapshot& lattice, std::siz
     const Scene::Crystallize& c = sc.crystallize;
     const double sigma = sc.lattice.sigma;
     const Mixture m = make_mixture(sc, lattice, ic, 0);
-    const Configuration start = start_configuration(
+    const RestartPoint start = start_point(
         sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
     Simulation sim = start_trajectory(sc, lattice.box, start, false);
     const double dt = start.dt;
@@ -64,8 +64,8 @@ nlohmann::json run_cooling_ic(const Scene& sc, const Snapshot& lattice, std::siz
         path.push_back(sample_json(s));
         if (!c.snapshot_nkk.empty())
             by_nkk[s.nkk] = snapshot_json(sim, m, sc, ic, sim.time());
-        if (s.temperature < c.stop_temperature) {
-            stopped_by = "temperature";
+        if (s.temperature < c.stop_temperature && pressure_settled(sc, sim)) {
+            stopped_by = c.constant_pressure ? "temperature and pressure" : "temperature";
             break;
         }
     }

@@ -7,6 +7,7 @@
 #include <map>
 #include <vector>
 
+#include "configuration_file.hpp"
 #include "output.hpp"
 
 namespace grains {
@@ -103,10 +104,43 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
     return 0;
 }
 
+namespace {
+
+// A snapshot as a configuration file, so that `grains nkk` reads it back (plain grains "S",
+// knobbed "K"; centres wrapped into the box).
+Configuration snapshot_configuration(const nlohmann::json& s) {
+    Configuration c;
+    const nlohmann::json& b = s["box"];
+    c.box = Box{b["lx"].get<double>(), b["ly"].get<double>(), b["periodic_x"].get<bool>(),
+                b["periodic_y"].get<bool>()};
+    const double sigma = s["sigma"].get<double>();
+    c.knob_offset = s["knob_offset"].get<double>() / sigma;
+    const int n = s["knobs_per_grain"].get<int>();
+    for (const auto& body : s["bodies"]) {
+        const bool k = body["knobbed"].get<bool>() && n > 0;
+        ConfiguredGrain g;
+        g.species = std::string(1, k ? 'K' : 'S'); // GCC 12 -Wrestrict misfires on = "K"
+        g.x = c.box.wrap_x(body["x"].get<double>());
+        g.y = c.box.wrap_y(body["y"].get<double>());
+        g.diameter = sigma;
+        g.mass = body["mass"].get<double>();
+        g.theta = k ? body["theta"].get<double>() : 0.0;
+        g.knobs = k ? n : 0;
+        c.grains.push_back(g);
+    }
+    return c;
+}
+
+} // namespace
+
 int figure_knobs_config(const CommonOptions& o, const SceneText& t, const Scene& base,
                         const std::string& name) {
     if (base.crystallize.snapshot_nkk.empty())
         throw SceneError(t.source + ": key 'crystallize.snapshot_nkk' lists no N_kk to draw");
+    if (base.crystallize.snapshot_nkk.size() > 8) // the files a reused folder is cleaned of
+        throw SceneError(t.source + ": key 'crystallize.snapshot_nkk' lists " +
+                         std::to_string(base.crystallize.snapshot_nkk.size()) +
+                         " N_kk values; at most 8 are drawn");
     const MeasurementEntry& m = find_measurement("crystallize");
     MeasureResult r = m.run(MeasureInput{base, t, o.sets, o.threads, true});
     nlohmann::json snaps = r.summary["snapshots"];
@@ -115,6 +149,8 @@ int figure_knobs_config(const CommonOptions& o, const SceneText& t, const Scene&
     r.summary["title"] = base.figure.title;
     r.summary["png"] = name + ".png";
     r.summary["snapshot_file"] = "snapshots.json";
+    r.summary["configuration_files"] = "knobs_config_K.xyz, K = 0, 1, ... in the order of "
+                                       "crystallize.snapshot_nkk (grains nkk reads them)";
     nlohmann::json found = nlohmann::json::array();
     for (const auto& s : snaps) {
         found.push_back({{"wanted", s["wanted_nkk"]}, {"found", s["nkk"]}, {"ic", s["ic"]}});
@@ -127,6 +163,9 @@ int figure_knobs_config(const CommonOptions& o, const SceneText& t, const Scene&
     for (const CsvTable& c : r.tables)
         write_csv(o.out + "/" + c.name, c.header, c.rows);
     write_json(o.out + "/snapshots.json", snaps);
+    for (std::size_t k = 0; k < snaps.size(); ++k)
+        write_configuration(o.out + "/knobs_config_" + std::to_string(k) + ".xyz",
+                            snapshot_configuration(snaps[k]));
     write_summary(o.out, r.summary);
     plot("knobs_config", o.out);
     return 0;

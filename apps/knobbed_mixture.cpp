@@ -147,8 +147,8 @@ double crystallize_dt(const Scene& sc, const State& st) {
     return c.dt;
 }
 
-Configuration start_configuration(const Scene& sc, const Box& box, const Mixture& m, double dt) {
-    Configuration c;
+RestartPoint start_point(const Scene& sc, const Box& box, const Mixture& m, double dt) {
+    RestartPoint c;
     c.bodies = m.bodies;
     c.lx = box.Lx;
     c.ly = box.Ly;
@@ -158,11 +158,11 @@ Configuration start_configuration(const Scene& sc, const Box& box, const Mixture
     return c;
 }
 
-Configuration configuration_of(const Simulation& sim, const Mixture& m, double time,
-                               double baro_mass, double baro_damping) {
+RestartPoint restart_point_of(const Simulation& sim, const Mixture& m, double time,
+                              double baro_mass, double baro_damping) {
     const State& st = sim.state();
     const std::vector<long> body = body_of_core(st);
-    Configuration c;
+    RestartPoint c;
     c.lx = st.box.Lx;
     c.ly = st.box.Ly;
     c.time = time;
@@ -188,7 +188,7 @@ Configuration configuration_of(const Simulation& sim, const Mixture& m, double t
     return c;
 }
 
-nlohmann::json configuration_json(const Configuration& c) {
+nlohmann::json restart_point_json(const RestartPoint& c) {
     nlohmann::json b = nlohmann::json::array();
     for (const BodySpec& s : c.bodies)
         b.push_back({hex(s.x), hex(s.y), hex(s.theta), hex(s.vx), hex(s.vy), hex(s.omega),
@@ -203,8 +203,8 @@ nlohmann::json configuration_json(const Configuration& c) {
             {"bodies", b}};
 }
 
-Configuration configuration_from_json(const nlohmann::json& j) {
-    Configuration c;
+RestartPoint restart_point_from_json(const nlohmann::json& j) {
+    RestartPoint c;
     c.lx = unhex(j.at("lx"));
     c.ly = unhex(j.at("ly"));
     c.time = unhex(j.at("time"));
@@ -231,7 +231,7 @@ bool momentum_fixed(const Box& box) {
     return box.periodic_x && box.periodic_y;
 }
 
-Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const Configuration& c,
+Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const RestartPoint& c,
                             bool cooling) {
     Box box = lattice_box;
     box.Lx = c.lx;
@@ -248,6 +248,15 @@ Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const Confi
             sim.set_piston(WallPiston{sc.crystallize.pressure, c.baro_mass, c.baro_damping});
     }
     return sim;
+}
+
+bool pressure_settled(const Scene& sc, const Simulation& sim) {
+    const Scene::Crystallize& c = sc.crystallize;
+    if (!c.constant_pressure)
+        return true;
+    const double p =
+        sim.piston_on() ? sim.wall_force() / sim.state().box.Lx : sim.barostat_pressure();
+    return std::abs(p / c.pressure - 1.0) < c.pressure_tolerance;
 }
 
 void resolved_barostat(const Simulation& sim, double& mass, double& damping) {
@@ -352,13 +361,14 @@ PathSample sample_from_json(const nlohmann::json& j) {
 nlohmann::json snapshot_json(const Simulation& sim, const Mixture& m, const Scene& sc,
                              std::size_t ic, double time) {
     const State& st = sim.state();
-    const Configuration c = configuration_of(sim, m, time, 0.0, -1.0);
+    const RestartPoint c = restart_point_of(sim, m, time, 0.0, -1.0);
     const VoronoiNkk r = mixture_nkk(st, m, sc.lattice.sigma);
     nlohmann::json bodies = nlohmann::json::array();
     for (std::size_t i = 0; i < c.bodies.size(); ++i)
         bodies.push_back({{"x", c.bodies[i].x},
                           {"y", c.bodies[i].y},
                           {"theta", c.bodies[i].theta},
+                          {"mass", c.bodies[i].mass},
                           {"knobbed", static_cast<bool>(m.knobbed[i])}});
     nlohmann::json pairs = nlohmann::json::array();
     for (const auto& [a, b] : r.kk_edges)

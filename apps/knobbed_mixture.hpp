@@ -34,7 +34,7 @@ double crystallize_dt(const Scene& sc, const State& st);
 // the simulated time, and the resolved time step and barostat parameters. A round of umbrella
 // sampling, uninterrupted or resumed, always starts a fresh Simulation from one of these, so
 // both follow the same arithmetic.
-struct Configuration {
+struct RestartPoint {
     std::vector<BodySpec> bodies;
     double lx = 0.0, ly = 0.0;
     double time = 0.0;
@@ -44,24 +44,30 @@ struct Configuration {
 
 // The start of a trajectory: the mixture's bodies in the lattice's box, the scene's barostat
 // parameters, at time step dt.
-Configuration start_configuration(const Scene& sc, const Box& box, const Mixture& m, double dt);
+RestartPoint start_point(const Scene& sc, const Box& box, const Mixture& m, double dt);
 
 // The current configuration of `sim`, whose sites were built from `m` (body order kept).
-Configuration configuration_of(const Simulation& sim, const Mixture& m, double time,
-                               double baro_mass, double baro_damping);
+RestartPoint restart_point_of(const Simulation& sim, const Mixture& m, double time,
+                              double baro_mass, double baro_damping);
 
 // Doubles as C99 hex floats: bit-exact through the text file.
-nlohmann::json configuration_json(const Configuration& c);
-Configuration configuration_from_json(const nlohmann::json& j);
+nlohmann::json restart_point_json(const RestartPoint& c);
+RestartPoint restart_point_from_json(const nlohmann::json& j);
 
 // A Simulation on `c` with the scene's ensemble (box barostat when fully periodic, the piston
 // between walls) and, when `cooling`, the damping on translation and rotation.
-Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const Configuration& c,
+Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const RestartPoint& c,
                             bool cooling);
 // The barostat's (or piston's) resolved mass and damping, 0 / -1 when at constant volume.
 void resolved_barostat(const Simulation& sim, double& mass, double& damping);
 
 bool momentum_fixed(const Box& box);
+
+// Whether a cold run may end: at constant volume always; at constant pressure once the pressure
+// the piston (wall force / Lx) or the box barostat measures is within
+// crystallize.pressure_tolerance of the target (a cold loose packing the piston has not yet
+// compressed is not the end state).
+bool pressure_settled(const Scene& sc, const Simulation& sim);
 
 // N_kk of the body centres (core sites); throws naming the keys when a grain left the box.
 VoronoiNkk mixture_nkk(const State& st, const Mixture& m, double sigma);

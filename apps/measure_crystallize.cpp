@@ -57,7 +57,7 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
                          ": key 'crystallize.pressure' must be > 0 with crystallize.ensemble = "
                          "\"constant_pressure\"");
     const Mixture m = make_mixture(sc, lattice, 0, 0);
-    const Configuration s = start_configuration(
+    const RestartPoint s = start_point(
         sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
     try {
         (void)start_trajectory(sc, lattice.box, s, true);

@@ -236,6 +236,11 @@ std::vector<std::string> owned_output_names() {
         "vacf.png",        "gain_sweep.png", "gain_curves.png",  "switch.png",
         "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png",
         "band_knobs.csv",  "band_knobs.png", "crystallize.csv"};
+    // The crystallisation figures' data (NkkvsT, Knobs_config).
+    for (const char* n : {"crystallize_ensemble.csv", "nkkvst.csv", "snapshots.json"})
+        names.push_back(n);
+    for (int i = 0; i < 8; ++i)
+        names.push_back("knobs_config_" + std::to_string(i) + ".xyz");
     // The drawing figures' data (Knobs, EigenFreq, ThreePort).
     for (const char* n : {"knob_sites.csv", "snapshot.xyz", "snapshot_contacts.csv", "broken.csv",
                           "broken_timeline.csv"})

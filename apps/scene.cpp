@@ -260,6 +260,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.crystallize.pressure = rd.number("crystallize.pressure");
     sc.crystallize.barostat_mass = rd.number("crystallize.barostat_mass");
     sc.crystallize.barostat_damping = rd.number("crystallize.barostat_damping");
+    sc.crystallize.pressure_tolerance = rd.number("crystallize.pressure_tolerance");
     sc.crystallize.umbrella = rd.string("crystallize.method") == "umbrella";
     sc.crystallize.copies = rd.integer("crystallize.copies");
     sc.crystallize.delta_n = rd.number("crystallize.delta_n");

@@ -142,8 +142,9 @@ struct Scene {
         long sample_every = 200;
         bool constant_pressure = false;
         double pressure = 0.0;
-        double barostat_mass = 0.0;     // <= 0: the engine's default
-        double barostat_damping = -1.0; // < 0: the engine's default
+        double barostat_mass = 0.0;       // <= 0: the engine's default
+        double barostat_damping = -1.0;   // < 0: the engine's default
+        double pressure_tolerance = 0.02; // cold and within this of the target: done
         bool umbrella = false;
         long copies = 4;
         double delta_n = 0.01;

@@ -218,6 +218,10 @@ constexpr SchemaKey kSchema[] = {
            "crystallize: barostat or piston mass; 0: the engine's default"),
     number("crystallize.barostat_damping", -1.0, Sign::any, "mass / (area^2 time)",
            "crystallize: barostat or piston damping; < 0: the engine's default (critical)"),
+    number("crystallize.pressure_tolerance", 0.02, kPos, "1",
+           "crystallize: at constant pressure a run ends cold only once the measured pressure (the "
+           "piston's wall force / Lx, or the box barostat's) is within this fraction of the target")
+        .within(1e-6, 1.0),
     str("crystallize.method", "cooling",
         "crystallize: \"cooling\" (one damped trajectory per initial condition) or "
         "\"umbrella\" (crystallize.copies trajectories per round, the first to lower N_kk/N "
@@ -235,7 +239,7 @@ constexpr SchemaKey kSchema[] = {
             "crystallize: umbrella sampling's steps between checks of N_kk (the crossing)"),
     list("crystallize.snapshot_nkk", KeyType::numbers, "pairs",
          "crystallize: N_kk values whose nearest cooled configurations are written to "
-         "snapshots.json (Knobs_config)")
+         "snapshots.json and knobs_config_K.xyz (Knobs_config; at most 8)")
         .elements(kNonNeg, "pair counts"),
     str("figure.kind", "", "`grains figure`: what the figure scene draws (\"\": not a figure)",
         kFigureKinds),

@@ -30,8 +30,8 @@ struct Copy {
 };
 
 // Fresh Gaussian velocities at temperature T for copy `copy` of round `round`.
-Configuration respawned(const Scene& sc, const Configuration& c, std::size_t ic, long round,
-                        std::size_t copy, double T) {
+RestartPoint respawned(const Scene& sc, const RestartPoint& c, std::size_t ic, long round,
+                       std::size_t copy, double T) {
     StreamKey key;
     key.seed = static_cast<std::uint64_t>(sc.crystallize.seed);
     key.initial_condition = ic;
@@ -45,7 +45,7 @@ Configuration respawned(const Scene& sc, const Configuration& c, std::size_t ic,
         inertia.push_back(b.geometry.n_knobs > 0 ? b.inertia : 0.0);
     }
     const ThermalVelocities v = thermal_velocities(rng, T, mass, inertia, true);
-    Configuration out = c;
+    RestartPoint out = c;
     for (std::size_t i = 0; i < out.bodies.size(); ++i) {
         out.bodies[i].vx = v.vx[i];
         out.bodies[i].vy = v.vy[i];
@@ -69,7 +69,7 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
 
     nlohmann::json path = nlohmann::json::array();
     nlohmann::json winners = nlohmann::json::array();
-    Configuration config;
+    RestartPoint config;
     long round = 0, steps = 0, start_nkk = 0;
     double t_cool = 0.0;
     std::vector<Copy> copies;
@@ -81,7 +81,7 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         t_cool = r.at("cooling_start").get<double>();
         path = r.at("path");
         winners = r.at("winners");
-        config = configuration_from_json(r.at("config"));
+        config = restart_point_from_json(r.at("config"));
     } else {
         // Round 0: independent hot starts, melted in the ensemble, then damped.
         std::vector<Mixture> mix;
@@ -92,7 +92,7 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         copies.resize(n_copies);
         const long melt_steps = static_cast<long>(std::ceil(c.melt_time / dt));
         tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
-            const Configuration s = start_configuration(sc, lattice.box, mix[k], dt);
+            const RestartPoint s = start_point(sc, lattice.box, mix[k], dt);
             Copy& cp = copies[k];
             cp.sim = start_trajectory(sc, lattice.box, s, false);
             cp.rows.push_back(sample_of(*cp.sim, m, sigma, 0.0, 0, 0));
@@ -114,7 +114,7 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
             copies.resize(n_copies);
             const double T = sample_from_json(path.back()).temperature;
             tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
-                const Configuration s = k == 0 ? config : respawned(sc, config, ic, round, k, T);
+                const RestartPoint s = k == 0 ? config : respawned(sc, config, ic, round, k, T);
                 copies[k].sim = start_trajectory(sc, lattice.box, s, true);
                 copies[k].time0 = config.time;
             });
@@ -158,9 +158,10 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
                 break;
             bool all_cold = true;
             for (const Copy& cp : copies)
-                all_cold = all_cold && cp.rows.back().temperature < c.stop_temperature;
+                all_cold = all_cold && cp.rows.back().temperature < c.stop_temperature &&
+                           pressure_settled(sc, *cp.sim);
             if (all_cold) {
-                stopped_by = "temperature";
+                stopped_by = c.constant_pressure ? "temperature and pressure" : "temperature";
                 break;
             }
         }
@@ -183,15 +184,15 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
                            {"nkk", at.nkk}});
         double bm = 0.0, bd = -1.0;
         resolved_barostat(*w.sim, bm, bd);
-        config = configuration_of(*w.sim, m, at.time, bm, bd);
+        config = restart_point_of(*w.sim, m, at.time, bm, bd);
         start_nkk = at.nkk;
         ++round;
         if (at.nkk == 0)
             stopped_by = "N_kk = 0";
         else if (round >= max_rounds)
             stopped_by = "rounds (ceil(1 / delta_n))";
-        else if (at.temperature < c.stop_temperature)
-            stopped_by = "temperature";
+        else if (at.temperature < c.stop_temperature && pressure_settled(sc, *w.sim))
+            stopped_by = c.constant_pressure ? "temperature and pressure" : "temperature";
         else if (hooks.on_round)
             hooks.on_round({{"round", round},
                             {"steps", steps},
@@ -199,7 +200,7 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
                             {"cooling_start", t_cool},
                             {"path", path},
                             {"winners", winners},
-                            {"config", configuration_json(config)}});
+                            {"config", restart_point_json(config)}});
     }
     nlohmann::json j;
     j["ic"] = ic;

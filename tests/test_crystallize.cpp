@@ -39,7 +39,7 @@ bool same_bits(double a, double b) {
 }
 
 TEST(CrystallizeConfiguration, HexFloatsRoundTripBitExactly) {
-    Configuration c;
+    RestartPoint c;
     c.lx = 1.0 / 3.0;
     c.ly = std::numbers::pi * 1e7;
     c.time = 0.1;
@@ -58,8 +58,8 @@ TEST(CrystallizeConfiguration, HexFloatsRoundTripBitExactly) {
     b.geometry = KnobGeometry{3, 1.0, 0.5};
     c.bodies = {b, b};
     c.bodies[1].geometry = KnobGeometry{0, 1.0, 0.5};
-    const Configuration d =
-        configuration_from_json(nlohmann::json::parse(configuration_json(c).dump()));
+    const RestartPoint d =
+        restart_point_from_json(nlohmann::json::parse(restart_point_json(c).dump()));
     for (auto [x, y] : {std::pair{c.lx, d.lx},
                         {c.ly, d.ly},
                         {c.time, d.time},
@@ -197,7 +197,7 @@ TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
     for (long k = 0; k < sc.crystallize.copies; ++k) {
         const Mixture m = make_mixture(sc, lattice, 0, static_cast<std::size_t>(k));
         Simulation sim =
-            start_trajectory(sc, lattice.box, start_configuration(sc, lattice.box, m, dt), false);
+            start_trajectory(sc, lattice.box, start_point(sc, lattice.box, m, dt), false);
         for (long s = 0; s < melt; s += sc.crystallize.sample_every)
             sim.advance(std::min(sc.crystallize.sample_every, melt - s));
         sim.set_damping(sc.crystallize.damping);
@@ -255,7 +255,7 @@ TEST(CrystallizeConstantPressure, TheColdSolidHoldsTheTargetPressure) {
     const Scene sc = parse_scene(t.text, t.source, {});
     const Snapshot lattice = build_snapshot(sc);
     const Mixture m = make_mixture(sc, lattice, 0, 0);
-    const Configuration c = start_configuration(
+    const RestartPoint c = start_point(
         sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
     Simulation sim = start_trajectory(sc, lattice.box, c, true);
     const double a0 = sim.state().box.area();

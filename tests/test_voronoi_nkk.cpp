@@ -75,9 +75,9 @@ std::vector<long> cell_generators(double xi, double yi, std::vector<Vertex> poly
 
 // Reference neighbour pairs: periodic images with shifts -1, 0, 1; walls clip the start
 // rectangle directly (the definition, no mirror images). Fails the test if a pair is seen
-// through two different images.
-Pairs brute_force_pairs(const std::vector<double>& x, const std::vector<double>& y,
-                        const Box& box) {
+// through two different images, unless `multi` allows it (the pair is then listed once).
+Pairs brute_force_pairs(const std::vector<double>& x, const std::vector<double>& y, const Box& box,
+                        bool multi = false) {
     const long n = static_cast<long>(x.size());
     auto code = [](long j, int sx, int sy) { return (j * 3 + (sx + 1)) * 3 + (sy + 1); };
     std::set<std::tuple<std::size_t, std::size_t, int, int>> edges;
@@ -114,6 +114,8 @@ Pairs brute_force_pairs(const std::vector<double>& x, const std::vector<double>&
     Pairs p;
     for (const auto& [a, b, sx, sy] : edges)
         p.emplace_back(a, b);
+    if (multi)
+        p.erase(std::unique(p.begin(), p.end()), p.end());
     EXPECT_TRUE(std::adjacent_find(p.begin(), p.end()) == p.end())
         << "the reference saw a pair through two images";
     return p;
@@ -321,16 +323,20 @@ TEST(VoronoiNkk, RefusesBadInput) {
         "grain on a wall");
     refuses([&] { voronoi_neighbours(std::vector<double>{1}, std::vector<double>{1}, box); },
             "one grain: borders its own image");
-    const Snapshot narrow = hexagonal_lattice(LatticeSpec{2, 4, 1.0, false});
-    refuses([&] { voronoi_neighbours(narrow.x, narrow.y, narrow.box); },
-            "two grains per row: a pair shares two edges");
     const Snapshot s = hexagonal_lattice(LatticeSpec{6, 4, 1.0, false});
     refuses([&] { voronoi_nkk(s, std::vector<bool>(3, true)); }, "flag count");
-    try {
-        voronoi_neighbours(narrow.x, narrow.y, narrow.box);
-    } catch (const std::invalid_argument& e) {
-        EXPECT_NE(std::string(e.what()).find("box too small"), std::string::npos) << e.what();
-    }
+}
+
+// Two grains per row of a periodic hexagonal lattice: neighbours in a row share two cell edges
+// (one direct, one through the image); the pair is one neighbour pair, as the reference says.
+TEST(VoronoiNkk, PairSharingTwoEdgesThroughImagesCountsOnce) {
+    const Snapshot narrow = hexagonal_lattice(LatticeSpec{2, 4, 1.0, false});
+    const VoronoiGraph g = voronoi_neighbours(narrow.x, narrow.y, narrow.box);
+    const Pairs ref = brute_force_pairs(narrow.x, narrow.y, narrow.box, true);
+    EXPECT_EQ(g.edges, ref);
+    // Each grain: its row partner and the four grains of the rows above and below, once each.
+    for (int k : g.neighbours)
+        EXPECT_EQ(k, 5);
 }
 
 TEST(VoronoiNkk, WrapsPeriodicCoordinatesAndIgnoresGrainOrder) {
