@@ -135,7 +135,7 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     nlohmann::json per = nlohmann::json::array();
     std::vector<nlohmann::json> full;
     std::vector<double> finals, liquids, liquid_phi, final_phi, rounds, liquid_psi6, final_psi6;
-    std::map<std::string, long> stops;
+    std::map<std::string, long> stops, finishes;
     double edges = 0.0;
     for (const JobResult& r : results) {
         nlohmann::json j = r.value;
@@ -166,6 +166,8 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         if (c.umbrella)
             rounds.push_back(j["rounds"].get<double>());
         ++stops[j["stopped_by"].get<std::string>()];
+        if (j.contains("finished_by"))
+            ++finishes[j["finished_by"].get<std::string>()];
         edges += j["liquid_mean_edges"].get<double>();
         per.push_back(j);
     }
@@ -185,6 +187,8 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         s["rounds"] = mean_and_error(rounds);
     }
     s["stopped_by"] = stops;
+    if (c.umbrella)
+        s["finished_by"] = finishes; // the cooling after selection ended
     s["n_grains"] = n;
     s["n_knobbed"] = sc.knobs.count;
     s["knobs_per_grain"] = sc.knobs.n;

@@ -108,6 +108,7 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     }
 
     std::string stopped_by;
+    Copy* last = nullptr; // the trajectory the path follows
     while (stopped_by.empty()) {
         if (round > 0) { // the winner and N_c - 1 respawned copies
             copies.clear();
@@ -170,6 +171,7 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         // The path goes on with the winner (no winner: the continuing trajectory, copy 0).
         const std::size_t go_on = winner < n_copies ? winner : 0;
         Copy& w = copies[go_on];
+        last = &w;
         for (const PathSample& s : w.rows)
             path.push_back(sample_json(s));
         steps += w.sim->step_index() - w.step0;
@@ -202,13 +204,35 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
                             {"winners", winners},
                             {"config", restart_point_json(config)}});
     }
+    // Selection is over but the trajectory is not cold (no crossing within a round, N_kk = 0, or
+    // every round done): it cools on as conventional cooling does, so every IC ends cold.
+    std::string finished_by = stopped_by;
+    if (stopped_by.rfind("temperature", 0) != 0 && last) {
+        finished_by = "budget";
+        Simulation& s = *last->sim;
+        const double dt = s.dt();
+        while (last->time0 + s.time() - t_cool < c.max_time * (1.0 - 1e-12)) {
+            const double left_time = c.max_time - (last->time0 + s.time() - t_cool);
+            const long left = static_cast<long>(std::ceil(left_time / dt));
+            const long before = s.step_index();
+            s.advance(std::max(1L, std::min(c.sample_every, left)));
+            steps += s.step_index() - before;
+            const PathSample p = sample_of(s, m, sigma, last->time0 + s.time(), 1, round);
+            path.push_back(sample_json(p));
+            if (p.temperature < c.stop_temperature && pressure_settled(sc, s)) {
+                finished_by = c.constant_pressure ? "temperature and pressure" : "temperature";
+                break;
+            }
+        }
+    }
     nlohmann::json j;
     j["ic"] = ic;
     j["dt"] = copies[0].sim->dt();
     summarise_path(path, j);
     j["steps"] = steps;
     j["cooling_time"] = sample_from_json(path.back()).time - t_cool;
-    j["stopped_by"] = stopped_by;
+    j["stopped_by"] = stopped_by;   // why selection ended
+    j["finished_by"] = finished_by; // why the cooling that followed ended
     j["rounds"] = round;
     j["winners"] = winners;
     j["path"] = path;
