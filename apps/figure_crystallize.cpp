@@ -80,8 +80,9 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
                             {"final_packing_fraction", s["final_packing_fraction"]},
                             {"stopped_by", s["stopped_by"]},
                             {"wall_seconds", s["wall_seconds"]}};
-        if (s.contains("rounds"))
-            c["rounds"] = s["rounds"];
+        for (const char* k : {"rounds", "finished_by", "liquid_psi6", "final_psi6"})
+            if (s.contains(k))
+                c[k] = s[k];
         curves.push_back(c);
     }
     nlohmann::json summary = {
