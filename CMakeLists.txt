@@ -23,6 +23,21 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(spectra REQUIRED)
 find_package(CGAL REQUIRED)
+# Dense eigenproblems through LAPACK (Debian's OpenBLAS and LAPACKE) when both are installed;
+# without them the build falls back to Eigen's own (slower) solver.
+pkg_check_modules(OPENBLAS IMPORTED_TARGET openblas)
+pkg_check_modules(LAPACKE IMPORTED_TARGET lapacke)
+if(OPENBLAS_FOUND AND LAPACKE_FOUND)
+  set(GRAINS_LAPACK_DEFAULT ON)
+else()
+  set(GRAINS_LAPACK_DEFAULT OFF)
+endif()
+option(GRAINS_LAPACK "Dense eigensolver through OpenBLAS + LAPACKE (off: Eigen's solver)"
+       ${GRAINS_LAPACK_DEFAULT})
+if(GRAINS_LAPACK AND NOT (OPENBLAS_FOUND AND LAPACKE_FOUND))
+  message(FATAL_ERROR "GRAINS_LAPACK=ON but openblas or lapacke was not found by pkg-config: "
+                      "install libopenblas-dev and liblapacke-dev (scripts/setup does)")
+endif()
 # Random123 is header-only and ships no CMake or pkg-config file.
 find_path(RANDOM123_INCLUDE_DIR NAMES Random123/philox.h)
 if(NOT RANDOM123_INCLUDE_DIR)

@@ -15,7 +15,9 @@ struct Spectrum {
     std::vector<double> lambda; // ascending eigenvalues of the dynamical matrix
     std::vector<double> omega;  // signed square roots
     Eigen::MatrixXd vectors;    // columns: unit eigenvectors of M^-1/2 H M^-1/2 (if kept)
-    double max_residual = 0.0;  // max_k ||H v - lambda M v|| / ||lambda M v||, v = M^-1/2 e
+    // With vectors: max_k ||H v - lambda M v|| / ||lambda M v||, v = M^-1/2 e. Eigenvalues only:
+    // the relative misfit of sum lambda = tr D and sum lambda^2 = ||D||_F^2.
+    double max_residual = 0.0;
     double wall_seconds = 0.0;
     int n_zero = 0;     // |lambda| below the zero tolerance
     int n_negative = 0; // lambda below minus the tolerance: mechanically unstable
@@ -23,7 +25,9 @@ struct Spectrum {
     bool stable() const { return n_negative == 0; }
 };
 
-// Dense solver (Eigen SelfAdjointEigenSolver), for up to a few thousand grains.
+// Dense solver (LAPACK dsyevd through OpenBLAS, or Eigen's when the build has no LAPACK), for up
+// to a few thousand grains. Eigenvectors are computed only when kept: eigenvalues alone are
+// several times faster.
 Spectrum dense_spectrum(const Snapshot& s, const LinearSpring& law, bool keep_vectors = false);
 
 // Number of eigenvalues of the dynamical matrix below -rel_tol * lambda_scale, by the inertia of

@@ -44,18 +44,30 @@ void BM_Hessian(benchmark::State& state) {
 }
 BENCHMARK(BM_Hessian)->Arg(100)->Arg(1000)->Arg(3000)->Unit(benchmark::kMicrosecond);
 
-void BM_DenseSpectrum(benchmark::State& state) {
+void run_dense_spectrum(benchmark::State& state, bool keep_vectors) {
     const Snapshot s = device_like(state.range(0));
     double res = 0.0;
     for (auto _ : state) {
-        const Spectrum sp = dense_spectrum(s, LinearSpring{});
+        const Spectrum sp = dense_spectrum(s, LinearSpring{}, keep_vectors);
         res = sp.max_residual;
     }
     state.counters["N"] = static_cast<double>(s.size());
     state.counters["max_residual"] = res;
 }
+
+// Eigenvalues only (band gaps, stability).
+void BM_DenseSpectrum(benchmark::State& state) {
+    run_dense_spectrum(state, false);
+}
 BENCHMARK(BM_DenseSpectrum)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DenseSpectrum)->Arg(3000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// With the eigenvectors kept (the VACF and mode-shape path), their residuals checked.
+void BM_DenseSpectrumVectors(benchmark::State& state) {
+    run_dense_spectrum(state, true);
+}
+BENCHMARK(BM_DenseSpectrumVectors)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DenseSpectrumVectors)->Arg(3000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_PartialSpectrum(benchmark::State& state) {
     const Snapshot s = device_like(state.range(0));
