@@ -18,7 +18,9 @@ struct SpectrumData {
 // otherwise Spectra around analysis.target_omega. Fills `data` when given.
 // A dense eigensolve has no progress of its own: before a long one, say on stderr how long it
 // will take (O(N^3), timed in bench/README.md) and what is faster.
-void announce_dense_spectrum(std::size_t n_grains);
+void announce_dense_spectrum(std::size_t n_grains, bool vectors = false);
+// Wall seconds of one dense spectrum of n_grains here, eigenvalues only or with eigenvectors.
+double dense_spectrum_seconds(std::size_t n_grains, bool vectors);
 
 nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData* data = nullptr);
 

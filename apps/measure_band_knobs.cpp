@@ -8,6 +8,7 @@
 
 #include "band_gap.hpp"
 #include "knob_placements.hpp"
+#include "measure.hpp"
 #include "measurements.hpp"
 #include "output.hpp"
 #include "parallel_jobs.hpp"
@@ -81,15 +82,16 @@ nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed, int 
         throw SceneError(sc.source +
                          ": key 'band_knobs.n_knobbed' = " + std::to_string(b.n_knobbed) +
                          " is more than the " + std::to_string(n) + " grains of the lattice");
-    // Every placement is a dense eigensolve: refuse sizes beyond the dense limit, and say how
-    // long the rest will take when it is more than a few seconds (BM_DenseSpectrum's N^3.9).
+    // Every placement is a dense eigensolve (eigenvalues only: 11 s at 3000 grains, 0.4-0.6 s at
+    // 1020, measured in bench/README.md): refuse sizes beyond the dense limit, and say how long
+    // the rest will take when it is more than a few seconds. Each solve already runs on every
+    // core (OpenBLAS), so parallel placements share the cores rather than divide the time.
     if (n > 3000)
         throw SceneError(sc.source + ": band_knobs needs a dense spectrum per placement; " +
                          std::to_string(n) + " grains is above the dense limit of 3000");
     const double solves = static_cast<double>(b.configurations) *
                           static_cast<double>(b.nkk_max + 1) * static_cast<double>(b.ratios.size());
-    const double seconds =
-        solves * 509.0 * std::pow(static_cast<double>(n) / 3000.0, 3.9) / std::max(1, threads);
+    const double seconds = solves * dense_spectrum_seconds(n, false);
     if (progress && seconds > 30.0)
         std::fprintf(stderr,
                      "grains: band_knobs: %.0f dense eigensolves of %zu modes, about %.0f s\n",

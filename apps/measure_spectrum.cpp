@@ -11,9 +11,16 @@
 
 namespace grains {
 
-void announce_dense_spectrum(std::size_t n_grains) {
-    // BM_DenseSpectrum: 509 s at 3000 grains, 7.3 s at 1020 (2 cores, AVX-512): N^3.9 here.
-    const double seconds = 509.0 * std::pow(static_cast<double>(n_grains) / 3000.0, 3.9);
+double dense_spectrum_seconds(std::size_t n_grains, bool vectors) {
+    // LAPACK dsyevd on OpenBLAS, both cores of a 2-core AMD EPYC (2026-12-16, bench/README.md):
+    // BM_DenseSpectrum 11.1 s at 3000 grains, 0.36-0.60 s at 1020; BM_DenseSpectrumVectors
+    // 43 s and 1.5-2.0 s. N^3 from the 3000-grain anchor fits both within that spread.
+    const double at_3000 = vectors ? 43.0 : 11.1;
+    return at_3000 * std::pow(static_cast<double>(n_grains) / 3000.0, 3.0);
+}
+
+void announce_dense_spectrum(std::size_t n_grains, bool vectors) {
+    const double seconds = dense_spectrum_seconds(n_grains, vectors);
     if (seconds < 5.0)
         return;
     std::fprintf(stderr,

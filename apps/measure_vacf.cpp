@@ -74,7 +74,7 @@ MeasureResult run_vacf(const MeasureInput& in) {
     nlohmann::json& summary = r.summary;
     summary = describe(sc, p);
     const Snapshot relaxed = p.sim->state().snapshot();
-    announce_dense_spectrum(relaxed.size());
+    announce_dense_spectrum(relaxed.size(), true);
     const Spectrum modes = [&] {
         PhaseTimer timer(AppPhase::analysis);
         return dense_spectrum(relaxed, sc.law, true);

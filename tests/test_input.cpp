@@ -502,9 +502,12 @@ TEST(Input, ShippedFigureScenesPassTheMeasurementChecks) {
 
 TEST(Input, LongDenseSpectrumIsAnnounced) {
     testing::internal::CaptureStderr();
-    grains::announce_dense_spectrum(3000);
+    grains::announce_dense_spectrum(3000, true);
     const std::string big = testing::internal::GetCapturedStderr();
-    EXPECT_NE(big.find("6000 modes: about 509 s"), std::string::npos) << big;
+    const long seconds = std::lround(grains::dense_spectrum_seconds(3000, true));
+    EXPECT_GT(seconds, 5);
+    EXPECT_NE(big.find("6000 modes: about " + std::to_string(seconds) + " s"), std::string::npos)
+        << big;
     EXPECT_NE(big.find("partial"), std::string::npos) << big;
     testing::internal::CaptureStderr();
     grains::announce_dense_spectrum(300);
