@@ -1,17 +1,24 @@
 // The dense eigensolver (LAPACK when built with it) against Eigen's own solver on the test
 // packings; its eigenvectors' residuals and orthonormality; bit-identical spectra when repeated
-// and for 1 vs 2 grains threads.
+// and for 1 vs 2 grains threads, in process and through the spectrum command.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <random>
+#include <string>
+#include <vector>
 
 #include <tbb/global_control.h>
 
 #include "dense_eigensolver.hpp"
 #include "helpers.hpp"
 #include "hessian.hpp"
+#include "run_binary.hpp"
 #include "spectrum.hpp"
 
 using namespace grains;
@@ -169,4 +176,29 @@ TEST(DenseEigensolver, SpectrumIsBitIdenticalFor1And2Threads) {
     }
     EXPECT_TRUE(same_bits(runs[0].lambda, runs[1].lambda));
     EXPECT_TRUE(same_bits(runs[0].vectors, runs[1].vectors));
+}
+
+TEST(DenseEigensolver, SpectrumCommandWritesTheSameModesFor1And2Threads) {
+    // The whole command at 800 modes: OpenBLAS's threads must not follow --threads.
+    namespace fs = std::filesystem;
+    const fs::path base =
+        fs::temp_directory_path() / ("grains_dense_threads_" + std::to_string(getpid()));
+    fs::remove_all(base);
+    fs::create_directories(base);
+    std::vector<std::string> csv;
+    for (const char* t : {"1", "2"}) {
+        const fs::path out = base / t;
+        ASSERT_EQ(
+            test_support::run_binary(GRAINS_BINARY,
+                                     {"spectrum", GRAINS_SOURCE_DIR "/scenes/paper/BandGap.toml",
+                                      "--set", "lattice.nx=20", "--set", "lattice.ny=20",
+                                      "--threads", t, "--out", out.string()},
+                                     base / (std::string("log") + t)),
+            0)
+            << test_support::slurp(base / (std::string("log") + t));
+        csv.push_back(test_support::slurp(out / "spectrum.csv"));
+    }
+    EXPECT_GT(std::count(csv[0].begin(), csv[0].end(), '\n'), 800);
+    EXPECT_EQ(csv[0], csv[1]);
+    fs::remove_all(base);
 }
