@@ -4,12 +4,13 @@ add_executable(grains_tests
   test_error_bars.cpp test_stability_threads.cpp test_cli_end_to_end.cpp test_files.cpp
   test_input.cpp test_fuzz.cpp test_time_step.cpp test_schema.cpp test_voronoi_nkk.cpp
   test_knobbed_body.cpp test_random_stream.cpp test_knob_placements.cpp test_rigid_bodies.cpp
-  test_barostat.cpp test_piston.cpp test_configuration_file.cpp test_figures_drawings.cpp
-  test_dense_eigensolver.cpp)
+  test_barostat.cpp test_piston.cpp test_configuration_file.cpp test_figures_drawings.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
 target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:grains>"
                            GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(grains_tests grains)
+# The dense eigensolver against Eigen's, and its thread independence.
+target_sources(grains_tests PRIVATE test_dense_eigensolver.cpp)
 include(GoogleTest)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60)
 
