@@ -13,8 +13,9 @@ namespace grains {
 
 double dense_spectrum_seconds(std::size_t n_grains, bool vectors) {
     // LAPACK dsyevd on OpenBLAS, both cores of a 2-core AMD EPYC (2026-12-16, bench/README.md):
-    // BM_DenseSpectrum 11.1 s at 3000 grains, 0.36-0.60 s at 1020; BM_DenseSpectrumVectors
-    // 43 s and 1.5-2.0 s. N^3 from the 3000-grain anchor fits both within that spread.
+    // BM_DenseSpectrum 11.1 s at 3000 grains (24 s when the machine is busy), 0.36-0.60 s at
+    // 1020; BM_DenseSpectrumVectors 43 s (51 s busy) and 1.5-2.1 s. N^3 from the 3000-grain
+    // anchors fits the 1020 times within their spread.
     const double at_3000 = vectors ? 43.0 : 11.1;
     return at_3000 * std::pow(static_cast<double>(n_grains) / 3000.0, 3.0);
 }
