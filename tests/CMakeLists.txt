@@ -10,6 +10,8 @@ target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_w
 target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:grains>"
                            GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(grains_tests grains)
+# The dense eigensolver against Eigen's, and its thread independence.
+target_sources(grains_tests PRIVATE test_dense_eigensolver.cpp)
 include(GoogleTest)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60)
 
