@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -302,6 +303,14 @@ Configuration parse_configuration(const std::string& text, const std::string& so
             p.fail(ln, "x = " + f[1] + " lies outside the walls at 0 and " + g17(c.box.Lx));
         if (!c.box.periodic_y && !(g.y > 0.0 && g.y < c.box.Ly))
             p.fail(ln, "y = " + f[2] + " lies outside the walls at 0 and " + g17(c.box.Ly));
+        // grains writes centres wrapped into the box; one box length beyond is tolerated, far
+        // beyond the wrap would lose the digits that place the grain.
+        if (c.box.periodic_x && !(g.x >= -c.box.Lx && g.x <= 2.0 * c.box.Lx))
+            p.fail(ln, "x = " + f[1] + " lies more than one box length outside [0, " +
+                           g17(c.box.Lx) + ")");
+        if (c.box.periodic_y && !(g.y >= -c.box.Ly && g.y <= 2.0 * c.box.Ly))
+            p.fail(ln, "y = " + f[2] + " lies more than one box length outside [0, " +
+                           g17(c.box.Ly) + ")");
         c.grains.push_back(g);
     }
     if (c.grains.size() < static_cast<std::size_t>(n))
@@ -315,9 +324,14 @@ Configuration parse_configuration(const std::string& text, const std::string& so
 }
 
 Configuration read_configuration(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw ConfigurationError("cannot read configuration " + path + ": it is a directory");
     std::ifstream in(path, std::ios::binary);
     if (!in)
-        throw ConfigurationError("cannot read configuration " + path);
+        throw ConfigurationError(
+            "cannot read configuration " + path + ": " +
+            (std::filesystem::exists(path, ec) ? "not readable" : "no such file"));
     std::ostringstream s;
     s << in.rdbuf();
     if (in.bad())

@@ -107,8 +107,8 @@ Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic, s
     }
     key.purpose = kPurposeVelocities;
     RandomStream vrng(key);
-    const ThermalVelocities v =
-        thermal_velocities(vrng, sc.crystallize.start_temperature, mass, inertia, true);
+    const ThermalVelocities v = thermal_velocities(vrng, sc.crystallize.start_temperature, mass,
+                                                   inertia, true, momentum_fixed(lattice.box));
     std::size_t site = 0;
     m.core.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -127,6 +127,15 @@ double crystallize_dt(const Scene& sc, const State& st) {
     c.dt_limit = e.dt_limit;
     c.omega_max_estimate = e.omega_max;
     c.dt = sc.dynamics.dt > 0.0 ? sc.dynamics.dt : sc.dynamics.dt_safety * e.dt_limit;
+    if (!(std::isfinite(e.omega_max) && c.dt > 0.0))
+        throw SceneError(sc.source + ": key 'knobs.inertia' = " +
+                         [&] {
+                             char b[32];
+                             std::snprintf(b, sizeof b, "%g", sc.knobs.inertia);
+                             return std::string(b);
+                         }() +
+                         " leaves no stable time step (a knob's spin is too light); use 0 for "
+                         "m sigma^2 / 8");
     if (!(c.dt < c.dt_limit))
         throw SceneError(dt_limit_error(sc, c));
     // A grain 5 thermal widths fast must move less than sigma / 50 per step: hotter starts

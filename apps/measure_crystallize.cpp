@@ -63,7 +63,9 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         (void)start_trajectory(sc, lattice.box, s, true);
     } catch (const std::invalid_argument& e) {
         throw SceneError(sc.source +
-                         ": key 'crystallize.ensemble' = \"constant_pressure\": " + e.what());
+                         ": key 'crystallize.ensemble' = \"constant_pressure\" (with "
+                         "'crystallize.barostat_mass', 'crystallize.barostat_damping'): " +
+                         e.what());
     }
 }
 
@@ -212,7 +214,8 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     s["liquid_nkk_over_n"] = mean_and_error(liquids);
     // Knobs placed at random on a graph of E edges: E[N_kk] = E k (k - 1) / (N (N - 1)).
     s["liquid_mean_edges"] = edges;
-    s["random_placement_nkk_over_n"] = edges * k * (k - 1.0) / (nn * (nn - 1.0)) / nn;
+    s["random_placement_nkk_over_n"] =
+        k > 1.0 ? edges * k * (k - 1.0) / (nn * (nn - 1.0)) / nn : 0.0;
     if (!c.snapshot_nkk.empty())
         s["snapshots"] = pick_snapshots(c.snapshot_nkk, full);
     s["wall_seconds"] =

@@ -185,7 +185,8 @@ constexpr SchemaKey kSchema[] = {
     integer("knobs.count", 9, 0, 1000000, "grains",
             "knobbed grains, chosen at random per initial condition; at most the number of grains"),
     number("knobs.offset", 0.5, kNonNeg, "sigma",
-           "knob centre to grain centre (0.5: on the core's perimeter)"),
+           "knob centre to grain centre (0.5: on the core's perimeter)")
+        .within(0.0, 1.0),
     number(
         "knobs.inertia", 0.0, kNonNeg, "mass * length^2",
         "moment of inertia of a knobbed grain (knobs massless); 0: m sigma^2 / 8, a uniform core"),
@@ -231,15 +232,17 @@ constexpr SchemaKey kSchema[] = {
             "crystallize: umbrella sampling's N_c, trajectories per round"),
     number("crystallize.delta_n", 0.01, kPos, "",
            "crystallize: umbrella sampling's drop of N_kk/N that ends a round (paper 0.01); "
-           "rounds at most ceil(1 / delta_n)"),
+           "rounds at most ceil(1 / delta_n); a round needs at least one pair fewer")
+        .within(1e-4, 1.0),
     number("crystallize.round_time", 200.0, kPos, "time",
            "crystallize: umbrella sampling's simulated-time budget per round; a round with no "
            "crossing within it ends the run and says so"),
     integer("crystallize.watch_every", 20, 1, kMaxSteps, "steps",
             "crystallize: umbrella sampling's steps between checks of N_kk (the crossing)"),
     list("crystallize.snapshot_nkk", KeyType::numbers, "pairs",
-         "crystallize: N_kk values whose nearest cooled configurations are written to "
-         "snapshots.json and knobs_config_K.xyz (Knobs_config; at most 8)")
+         "crystallize: N_kk values whose nearest cooled configurations are kept: under "
+         "'snapshots' in summary.json (grains crystallize), in snapshots.json and "
+         "knobs_config_K.xyz (grains figure Knobs_config; at most 8)")
         .elements(kNonNeg, "pair counts"),
     str("figure.kind", "", "`grains figure`: what the figure scene draws (\"\": not a figure)",
         kFigureKinds),

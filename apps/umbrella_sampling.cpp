@@ -30,8 +30,9 @@ struct Copy {
 };
 
 // Fresh Gaussian velocities at temperature T for copy `copy` of round `round`.
+// Walls take momentum (fixed = false): the drawn total momentum is then kept.
 RestartPoint respawned(const Scene& sc, const RestartPoint& c, std::size_t ic, long round,
-                       std::size_t copy, double T) {
+                       std::size_t copy, double T, bool fixed) {
     StreamKey key;
     key.seed = static_cast<std::uint64_t>(sc.crystallize.seed);
     key.initial_condition = ic;
@@ -44,7 +45,7 @@ RestartPoint respawned(const Scene& sc, const RestartPoint& c, std::size_t ic, l
         mass.push_back(b.mass);
         inertia.push_back(b.geometry.n_knobs > 0 ? b.inertia : 0.0);
     }
-    const ThermalVelocities v = thermal_velocities(rng, T, mass, inertia, true);
+    const ThermalVelocities v = thermal_velocities(rng, T, mass, inertia, true, fixed);
     RestartPoint out = c;
     for (std::size_t i = 0; i < out.bodies.size(); ++i) {
         out.bodies[i].vx = v.vx[i];
@@ -65,7 +66,8 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     const double n = static_cast<double>(m.core.size());
     const long max_rounds = static_cast<long>(std::ceil(1.0 / c.delta_n - 1e-9));
     // A crossing: N_kk at most the start's less delta_n N (pair counts are integers).
-    const double drop = c.delta_n * n - 1e-9;
+    // Pair counts are integers: a crossing needs at least one pair fewer, however small delta_n.
+    const double drop = std::max(c.delta_n * n - 1e-9, 0.5);
 
     nlohmann::json path = nlohmann::json::array();
     nlohmann::json winners = nlohmann::json::array();
@@ -110,12 +112,18 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     std::string stopped_by;
     Copy* last = nullptr; // the trajectory the path follows
     while (stopped_by.empty()) {
+        if (round > 0 && config.time - t_cool >= c.max_time * (1.0 - 1e-12)) {
+            stopped_by = "budget (crystallize.max_time)"; // every round counts against it
+            break;
+        }
         if (round > 0) { // the winner and N_c - 1 respawned copies
             copies.clear();
             copies.resize(n_copies);
             const double T = sample_from_json(path.back()).temperature;
             tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
-                const RestartPoint s = k == 0 ? config : respawned(sc, config, ic, round, k, T);
+                const RestartPoint s =
+                    k == 0 ? config
+                           : respawned(sc, config, ic, round, k, T, momentum_fixed(lattice.box));
                 copies[k].sim = start_trajectory(sc, lattice.box, s, true);
                 copies[k].time0 = config.time;
             });

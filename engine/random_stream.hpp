@@ -112,10 +112,12 @@ inline double kinetic_temperature(std::span<const double> mass, std::span<const 
 // deviation sqrt(2 / dof). rescale = true scales translation and rotation separately so each
 // part's temperature is exactly T (for a round that must start at a measured temperature).
 // Draw order (part of the result): per body vx, vy, then omega, in index order.
+// zero_momentum = false (walls take momentum: nothing to remove) keeps the drawn centre-of-mass
+// velocity and rescales translation to 2 N degrees of freedom instead of 2 (N - 1).
 inline ThermalVelocities thermal_velocities(RandomStream& rng, double T,
                                             std::span<const double> mass,
                                             std::span<const double> inertia = {},
-                                            bool rescale = false) {
+                                            bool rescale = false, bool zero_momentum = true) {
     const std::size_t n = mass.size();
     if (!(std::isfinite(T) && T >= 0.0))
         throw std::invalid_argument("thermal velocities: temperature must be finite and >= 0");
@@ -142,7 +144,7 @@ inline ThermalVelocities thermal_velocities(RandomStream& rng, double T,
     if (n == 0)
         return v;
     // Twice: the second pass removes the rounding left by the first.
-    for (int pass = 0; pass < 2; ++pass) {
+    for (int pass = 0; pass < (zero_momentum ? 2 : 0); ++pass) {
         double M = 0.0, px = 0.0, py = 0.0;
         for (std::size_t i = 0; i < n; ++i) {
             M += mass[i];
@@ -164,8 +166,9 @@ inline ThermalVelocities thermal_velocities(RandomStream& rng, double T,
                 twice_kr += inertia[i] * v.omega[i] * v.omega[i];
                 ++rot;
             }
-        if (n > 1 && twice_kt > 0.0) {
-            const double f = std::sqrt(T * 2.0 * static_cast<double>(n - 1) / twice_kt);
+        const double dof_t = 2.0 * static_cast<double>(zero_momentum ? n - 1 : n);
+        if (dof_t > 0.0 && twice_kt > 0.0) {
+            const double f = std::sqrt(T * dof_t / twice_kt);
             for (std::size_t i = 0; i < n; ++i) {
                 v.vx[i] *= f;
                 v.vy[i] *= f;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -87,6 +88,24 @@ ForceTotals Simulation::compute_forces_and_totals() {
     return t;
 }
 
+namespace {
+
+// A piston or box too light (it rings faster than the step resolves) or damped so hard that
+// exp(-gamma dt / W) wipes its motion out is a silent constant volume: refused.
+void check_pressure_body(const char* what, double omega, double rate, double dt) {
+    if (!(omega * dt <= 0.5) || !(rate * dt <= 2.0)) {
+        char buf[320];
+        std::snprintf(buf, sizeof buf,
+                      "%s: its mass and damping give omega dt = %.3g and (damping / mass) dt = "
+                      "%.3g at the time step %.4g; they must stay at most 0.5 and 2 (a heavier "
+                      "or less damped piston)",
+                      what, omega * dt, rate * dt, dt);
+        throw std::invalid_argument(buf);
+    }
+}
+
+} // namespace
+
 void Simulation::set_barostat(const BoxBarostat& b) {
     if (st_.box.has_walls() || !st_.box.periodic_x)
         throw std::invalid_argument("the box barostat needs a fully periodic box: a walled scene "
@@ -102,6 +121,8 @@ void Simulation::set_barostat(const BoxBarostat& b) {
         baro_.mass = d.mass;
     if (baro_.damping < 0.0)
         baro_.damping = 2.0 * std::sqrt(d.bulk_modulus * baro_.mass / st_.box.area());
+    check_pressure_body("box barostat", std::sqrt(d.bulk_modulus / (baro_.mass * st_.box.area())),
+                        baro_.damping / baro_.mass, integrator_.dt());
     baro_on_ = true;
     area_rate_ = rate_x_ = rate_y_ = 0.0;
     if (baro_.isotropic) {
@@ -137,10 +158,11 @@ void Simulation::set_piston(const WallPiston& p) {
     piston_ = p;
     if (!(piston_.mass > 0.0))
         piston_.mass = piston_defaults(st_, forces_.law(), t, p.target_pressure).mass;
-    if (piston_.damping < 0.0) {
-        const PistonDefaults d = piston_defaults(st_, forces_.law(), t, p.target_pressure);
+    const PistonDefaults d = piston_defaults(st_, forces_.law(), t, p.target_pressure);
+    if (piston_.damping < 0.0)
         piston_.damping = 2.0 * std::sqrt(d.stiffness * piston_.mass);
-    }
+    check_pressure_body("wall piston", std::sqrt(d.stiffness / piston_.mass),
+                        piston_.damping / piston_.mass, integrator_.dt());
     piston_on_ = true;
     wall_rate_ = 0.0;
     wall_force_ = top_wall_force(st_, forces_.law());

@@ -206,8 +206,11 @@ TEST(ConfigurationFile, RefusesMalformedFilesNamingTheLine) {
                 << "got: " << e.what() << "\nwant: " << c.want;
         }
     }
-    // A periodic direction takes any coordinate (wrapped when used); the well-formed file parses.
-    EXPECT_NO_THROW(parse_configuration("1\n" + head + "S -7 1 0 1 0.5 0.01 0 0\n", "f.xyz"));
+    // A periodic direction takes a coordinate up to one box length outside (wrapped when used),
+    // not one so far out that the wrap would lose its digits.
+    EXPECT_NO_THROW(parse_configuration("1\n" + head + "S -5 1 0 1 0.5 0.01 0 0\n", "f.xyz"));
+    EXPECT_THROW(parse_configuration("1\n" + head + "S 1e300 1 0 1 0.5 0.01 0 0\n", "f.xyz"),
+                 ConfigurationError);
     EXPECT_THROW(read_configuration("/nonexistent/grains/c.xyz"), ConfigurationError);
 }
 

@@ -146,3 +146,18 @@ TEST(RandomStream, RescaledVelocitiesHitTheTemperatureExactly) {
     EXPECT_TRUE(thermal_velocities(t, 1.0, b.mass).omega.empty()) << "no inertia: no omega";
     EXPECT_THROW(thermal_velocities(t, -1.0, b.mass), std::invalid_argument);
 }
+
+// Between walls the momentum is not removed: the translational part then carries 2 N degrees of
+// freedom, and the rescale must give T with that count (sum m v^2 = 2 N T), not 2 (N - 1).
+TEST(RandomStream, RescaledVelocitiesWithMomentumKeptUseTwoNDegrees) {
+    const Bodies b = bodies(30);
+    RandomStream s({1, 1, 1, 1, 0});
+    const ThermalVelocities v = thermal_velocities(s, 1e-3, b.mass, b.inertia, true, false);
+    double twice_kt = 0.0, px = 0.0;
+    for (std::size_t i = 0; i < b.mass.size(); ++i) {
+        twice_kt += b.mass[i] * (v.vx[i] * v.vx[i] + v.vy[i] * v.vy[i]);
+        px += b.mass[i] * v.vx[i];
+    }
+    EXPECT_NEAR(twice_kt / (2.0 * 30.0), 1e-3, 1e-15);
+    EXPECT_GT(std::abs(px), 1e-6) << "the drawn momentum is kept";
+}
