@@ -83,6 +83,7 @@ Spectrum dense_spectrum(const Snapshot& s, const LinearSpring& law, bool keep_ve
         sp.vectors = std::move(es.vectors);
     } else {
         sp.max_residual = invariant_residual(ev, trace, frobenius2);
+        sp.residual_kind = "trace and norm";
     }
     sp.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return sp;

@@ -18,6 +18,7 @@ struct Spectrum {
     // With vectors: max_k ||H v - lambda M v|| / ||lambda M v||, v = M^-1/2 e. Eigenvalues only:
     // the relative misfit of sum lambda = tr D and sum lambda^2 = ||D||_F^2.
     double max_residual = 0.0;
+    const char* residual_kind = "eigen-residual"; // or "trace and norm" (eigenvalues only)
     double wall_seconds = 0.0;
     int n_zero = 0;     // |lambda| below the zero tolerance
     int n_negative = 0; // lambda below minus the tolerance: mechanically unstable

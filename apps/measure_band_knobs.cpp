@@ -65,6 +65,7 @@ nlohmann::json band_knobs_point(const Scene& sc, const Snapshot& relaxed, long n
     j["distinct_placements"] = pl.distinct;
     j["ratios"] = per_ratio;
     j["max_eigen_residual"] = max_residual;
+    j["eigen_residual_kind"] = "trace and norm"; // eigenvalues only: no vectors are kept
     return j;
 }
 
@@ -140,6 +141,7 @@ nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed, int 
     j["curves"] = curves;
     j["unreachable_n_kk"] = unreachable;
     j["max_eigen_residual"] = max_residual;
+    j["eigen_residual_kind"] = "trace and norm"; // eigenvalues only: no vectors are kept
     j["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return j;

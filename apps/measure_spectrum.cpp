@@ -58,6 +58,7 @@ nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData*
         j["n_negative_modes"] = sp.n_negative;
         j["mechanically_stable"] = sp.stable();
         j["max_residual"] = sp.max_residual;
+        j["residual_kind"] = sp.residual_kind;
         j["wall_seconds"] = sp.wall_seconds;
     } else {
         const PartialSpectrum ps = [&] {
@@ -106,7 +107,8 @@ void report_spectrum(const MeasureInput&, const MeasureResult& r) {
     if (j.contains("gap_width"))
         std::printf(", widest gap %.6g [%.6g, %.6g]", j["gap_width"].get<double>(),
                     j["gap_low"].get<double>(), j["gap_high"].get<double>());
-    std::printf("\n          max residual %.2e, %.4f s\n", j["max_residual"].get<double>(),
+    std::printf("\n          max residual %.2e (%s), %.4f s\n", j["max_residual"].get<double>(),
+                j.value("residual_kind", "eigen-residual").c_str(),
                 j["wall_seconds"].get<double>());
     if (j.contains("target_omega"))
         std::printf("          omega = %.6g lies %s [%.6g, %.6g]\n",
