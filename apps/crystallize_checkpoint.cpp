@@ -86,8 +86,8 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     };
     if (theirs.at("seed") != fingerprint_.at("seed"))
         refuse("crystallize.seed", theirs.at("seed"), fingerprint_.at("seed"));
-    if (theirs.at("scene") != fingerprint_.at("scene"))
-        refuse("the scene", theirs.at("scene"), fingerprint_.at("scene"));
+    // The scene's path is recorded, not compared: the same text reached by another path (relative
+    // or absolute, or a copy) is the same run; the hash below compares what matters.
     if (theirs.at("scene_and_sets_hash") != fingerprint_.at("scene_and_sets_hash"))
         refuse("the hash of the scene text and --set overrides", theirs.at("scene_and_sets_hash"),
                fingerprint_.at("scene_and_sets_hash"));

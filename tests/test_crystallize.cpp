@@ -106,9 +106,11 @@ TEST(CrystallizeCheckpoint, ResumeRefusesAnotherRunNamingTheMismatch) {
     };
     EXPECT_NE(refusal(b, t.text, {"crystallize.seed=7"}).find("crystallize.seed"),
               std::string::npos);
+    // The same text reached by another path is the same run; other text is not.
     Scene other = a;
     other.source = "elsewhere.toml";
-    EXPECT_NE(refusal(other, t.text, {}).find("the scene"), std::string::npos);
+    EXPECT_EQ(refusal(other, t.text, {}), "");
+    EXPECT_NE(refusal(a, t.text + "\n# edited\n", {}).find("scene text"), std::string::npos);
     EXPECT_NE(refusal(a, t.text, {"crystallize.copies=2"}).find("--set"), std::string::npos);
     // The same run resumes with what was saved.
     CrystallizeCheckpoint ck({dir, true}, crystallize_fingerprint(a, t.text, {}));
