@@ -248,10 +248,14 @@ VoronoiGraph voronoi_neighbours(std::span<const double> xs, std::span<const doub
 
 VoronoiNkk voronoi_nkk(std::span<const double> x, std::span<const double> y, const Box& box,
                        const std::vector<bool>& knobbed, const VoronoiOptions& opt) {
-    if (knobbed.size() != x.size())
+    return knobbed_pairs(voronoi_neighbours(x, y, box, opt), knobbed);
+}
+
+VoronoiNkk knobbed_pairs(VoronoiGraph g, const std::vector<bool>& knobbed) {
+    if (knobbed.size() != g.neighbours.size())
         throw std::invalid_argument("voronoi: " + std::to_string(knobbed.size()) +
-                                    " knobbed flags for " + std::to_string(x.size()) + " grains");
-    VoronoiGraph g = voronoi_neighbours(x, y, box, opt);
+                                    " knobbed flags for " + std::to_string(g.neighbours.size()) +
+                                    " grains");
     VoronoiNkk r;
     r.n_edges = g.n_edges();
     for (const auto& e : g.edges)

@@ -56,6 +56,9 @@ VoronoiGraph voronoi_neighbours(std::span<const double> x, std::span<const doubl
 VoronoiNkk voronoi_nkk(std::span<const double> x, std::span<const double> y, const Box& box,
                        const std::vector<bool>& knobbed, const VoronoiOptions& opt = {});
 
+// N_kk from a graph already built (voronoi_neighbours), for a caller that needs the graph too.
+VoronoiNkk knobbed_pairs(VoronoiGraph g, const std::vector<bool>& knobbed);
+
 // Same, on a snapshot's current positions (reference + displacement).
 VoronoiNkk voronoi_nkk(const Snapshot& s, const std::vector<bool>& knobbed,
                        const VoronoiOptions& opt = {});

@@ -280,45 +280,45 @@ void resolved_barostat(const Simulation& sim, double& mass, double& damping) {
     }
 }
 
-VoronoiNkk mixture_nkk(const State& st, const Mixture& m, double sigma) {
-    PhaseTimer timer(AppPhase::analysis); // between advances: not the engine's sampling
+namespace {
+
+struct Centres {
+    std::vector<double> x, y;
+};
+
+// Body centres = core sites (reference + displacement).
+Centres body_centres(const State& st, const Mixture& m) {
     const std::size_t n = m.core.size();
-    std::vector<double> x(n), y(n);
+    Centres c{std::vector<double>(n), std::vector<double>(n)};
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t s = m.core[i];
-        x[i] = st.xr[s] + st.ux[s];
-        y[i] = st.yr[s] + st.uy[s];
+        c.x[i] = st.xr[s] + st.ux[s];
+        c.y[i] = st.yr[s] + st.uy[s];
     }
+    return c;
+}
+
+VoronoiGraph centre_graph(const Box& box, const Centres& c, double sigma) {
     VoronoiOptions o;
     o.sigma = sigma;
     try {
-        return voronoi_nkk(x, y, st.box, m.knobbed, o);
+        return voronoi_neighbours(c.x, c.y, box, o);
     } catch (const std::invalid_argument& e) { // a grain crossed a wall or left the cell
         throw std::runtime_error(std::string("the mixture left the box: ") + e.what() +
                                  "; lower crystallize.start_temperature or dynamics.dt");
     }
 }
 
-double local_psi6(const State& st, const Mixture& m, double sigma) {
-    PhaseTimer timer(AppPhase::analysis);
-    const std::size_t n = m.core.size();
-    std::vector<double> x(n), y(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t s = m.core[i];
-        x[i] = st.xr[s] + st.ux[s];
-        y[i] = st.yr[s] + st.uy[s];
-    }
-    VoronoiOptions o;
-    o.sigma = sigma;
-    const VoronoiGraph g = voronoi_neighbours(x, y, st.box, o);
+double psi6_of(const VoronoiGraph& g, const Centres& c, const Box& box) {
+    const std::size_t n = c.x.size();
     std::vector<std::complex<double>> sum(n);
     std::vector<int> count(n, 0);
     for (const auto& [i, j] : g.edges) {
-        double dx = x[j] - x[i], dy = y[j] - y[i];
-        if (st.box.periodic_x)
-            dx -= st.box.Lx * std::round(dx / st.box.Lx);
-        if (st.box.periodic_y)
-            dy -= st.box.Ly * std::round(dy / st.box.Ly);
+        double dx = c.x[j] - c.x[i], dy = c.y[j] - c.y[i];
+        if (box.periodic_x)
+            dx -= box.Lx * std::round(dx / box.Lx);
+        if (box.periodic_y)
+            dy -= box.Ly * std::round(dy / box.Ly);
         const std::complex<double> e = std::polar(1.0, 6.0 * std::atan2(dy, dx)); // same from j
         sum[i] += e;
         sum[j] += e;
@@ -331,15 +331,36 @@ double local_psi6(const State& st, const Mixture& m, double sigma) {
     return total / static_cast<double>(n);
 }
 
+} // namespace
+
+VoronoiNkk mixture_nkk(const State& st, const Mixture& m, double sigma) {
+    PhaseTimer timer(AppPhase::analysis); // between advances: not the engine's sampling
+    return knobbed_pairs(centre_graph(st.box, body_centres(st, m), sigma), m.knobbed);
+}
+
+double local_psi6(const State& st, const Mixture& m, double sigma) {
+    PhaseTimer timer(AppPhase::analysis);
+    const Centres c = body_centres(st, m);
+    return psi6_of(centre_graph(st.box, c, sigma), c, st.box);
+}
+
 PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, double time, int phase,
                      long round) {
     PathSample s;
-    const VoronoiNkk r = mixture_nkk(sim.state(), m, sigma);
+    const State& st = sim.state();
+    // One triangulation serves N_kk and psi6.
+    VoronoiNkk r;
+    {
+        PhaseTimer timer(AppPhase::analysis);
+        const Centres c = body_centres(st, m);
+        VoronoiGraph g = centre_graph(st.box, c, sigma);
+        s.psi6 = psi6_of(g, c, st.box);
+        r = knobbed_pairs(std::move(g), m.knobbed);
+    }
     s.time = time;
     s.temperature = kinetic_temperature(sim.state(), momentum_fixed(sim.state().box)).temperature;
     s.nkk = static_cast<long>(r.n_kk);
     s.edges = static_cast<long>(r.n_edges);
-    s.psi6 = local_psi6(sim.state(), m, sigma);
     s.nkk_over_n = static_cast<double>(r.n_kk) / static_cast<double>(m.core.size());
     s.area = sim.state().box.area();
     s.phase = phase;
