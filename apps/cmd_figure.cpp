@@ -17,6 +17,17 @@
 
 namespace grains {
 
+FigureVariants figure_variant_scenes(const CommonOptions& o, const SceneText& t,
+                                     const std::vector<std::vector<std::string>>& variants) {
+    FigureVariants f;
+    for (const auto& v : variants) { // validate every curve before running any
+        f.sets.push_back(o.sets);
+        f.sets.back().insert(f.sets.back().end(), v.begin(), v.end());
+        f.scenes.push_back(parse_scene(t.text, t.source, f.sets.back()));
+    }
+    return f;
+}
+
 namespace {
 
 // One spectrum per variant (curve), the variants in parallel.
@@ -24,13 +35,7 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
                    const std::string& name) {
     const MeasurementEntry& m = find_measurement("spectrum");
     const auto& vars = base.figure.variants;
-    std::vector<std::vector<std::string>> sets;
-    std::vector<Scene> scenes;
-    for (const auto& v : vars) { // validate every curve before running any
-        sets.push_back(o.sets);
-        sets.back().insert(sets.back().end(), v.begin(), v.end());
-        scenes.push_back(parse_scene(t.text, t.source, sets.back()));
-    }
+    const auto [sets, scenes] = figure_variant_scenes(o, t, vars);
     std::vector<std::vector<double>> omega(vars.size());
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<JobResult> jobs =

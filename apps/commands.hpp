@@ -22,6 +22,15 @@ struct CommonOptions {
 // any work, naming the path (OutputError, exit status 4).
 void check_output(const CommonOptions& o);
 
+// A figure's variants (figure.variants) as scenes, all parsed, so validated, before any runs:
+// scene i is the scene text with the command's --set overrides and then variant i's.
+struct FigureVariants {
+    std::vector<std::vector<std::string>> sets;
+    std::vector<Scene> scenes;
+};
+FigureVariants figure_variant_scenes(const CommonOptions& o, const SceneText& t,
+                                     const std::vector<std::vector<std::string>>& variants);
+
 struct SweepOptions {
     std::string over;                 // dotted scene key
     std::string values;               // "1,2,3" or "a:b:n[:log]"

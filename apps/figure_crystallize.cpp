@@ -54,13 +54,7 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
                   const std::string& name) {
     const MeasurementEntry& m = find_measurement("crystallize");
     const auto& vars = base.figure.variants;
-    std::vector<std::vector<std::string>> sets;
-    std::vector<Scene> scenes;
-    for (const auto& v : vars) { // validate every curve before running any
-        sets.push_back(o.sets);
-        sets.back().insert(sets.back().end(), v.begin(), v.end());
-        scenes.push_back(parse_scene(t.text, t.source, sets.back()));
-    }
+    const auto [sets, scenes] = figure_variant_scenes(o, t, vars);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::vector<double>> binned;
     nlohmann::json curves = nlohmann::json::array();
