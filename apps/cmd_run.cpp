@@ -203,7 +203,7 @@ int cmd_run(const CommonOptions& o) {
                 "%zu list builds\n",
                 rep.steps, sim.time(), wall, rep.steps / wall, 1e9 * wall / (rep.steps * n),
                 builds);
-    std::printf("     kernel %s, %d thread(s)\n", sim.kernel_name(), sim.threads());
+    std::printf("     kernel %s, %d thread(s)\n", sim.kernel_name().c_str(), sim.threads());
     std::printf("     contacts %zu, energy %.6g, kinetic %.6g; max |u1| %.4g, max |u3| %.4g\n",
                 t.pair_contacts + t.wall_contacts, t.energy, sim.kinetic_energy(), amp_out, amp_in);
     if (contacts_changed)

@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "body_state.hpp"
 #include "crystal.hpp"
@@ -30,13 +31,27 @@ double timed_advance(benchmark::State& state, Simulation& sim, long per_iter, lo
     return seconds;
 }
 
+// What the crystal leaves out of the force loop: BM_Step is a thermal scene (absolute positions,
+// one diameter); the general loop reads reference positions and diameters (one grain is made
+// one ulp larger so the diameters are not all equal).
+struct CrystalScene {
+    int threads = 1;
+    double damping = 0.0;
+    bool absolute = true;
+    bool one_diameter = true;
+};
+
 // The BM_Step scene advanced in chunks of ~2e6 particle-steps per iteration.
-void run_crystal(benchmark::State& state, int threads, double damping) {
+void run_crystal(benchmark::State& state, const CrystalScene& c) {
     const Snapshot s = bench::compressed_crystal(state.range(0));
     State st = State::from_snapshot(s);
+    if (!c.one_diameter)
+        st.diameter[0] = std::nextafter(st.diameter[0], 2.0);
     bench::thermalize(st, 1e-3, 42);
-    Simulation sim(std::move(st), LinearSpring{1.0}, 0.01, threads);
-    sim.set_damping(damping);
+    Simulation sim(std::move(st), LinearSpring{1.0}, 0.01, c.threads);
+    if (c.absolute)
+        sim.use_absolute_positions();
+    sim.set_damping(c.damping);
     sim.advance(20); // build lists, warm caches
     const long per_iter = std::max(1L, 2000000L / static_cast<long>(s.size()));
     long steps = 0;
@@ -47,7 +62,7 @@ void run_crystal(benchmark::State& state, int threads, double damping) {
 }
 
 void BM_Step(benchmark::State& state) {
-    run_crystal(state, static_cast<int>(state.range(1)), 0.0);
+    run_crystal(state, CrystalScene{static_cast<int>(state.range(1))});
 }
 BENCHMARK(BM_Step)
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}})
@@ -56,10 +71,23 @@ BENCHMARK(BM_Step)
     ->UseRealTime()
     ->MinTime(1.0);
 
+// The general force loop on the same crystal: reference + displacement positions and
+// per-grain diameters, as a driven device needs.
+void BM_StepGeneral(benchmark::State& state) {
+    run_crystal(state, CrystalScene{1, 0.0, false, false});
+}
+BENCHMARK(BM_StepGeneral)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->ArgName("N")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
 // The same crystal with damping switched on: the damped kernel costs its exp factors; with
 // b = 0 the dispatch picks the undamped one, so an unused feature costs nothing (BM_Step).
 void BM_StepDamped(benchmark::State& state) {
-    run_crystal(state, 1, 1e-6);
+    run_crystal(state, CrystalScene{1, 1e-6});
 }
 BENCHMARK(BM_StepDamped)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 

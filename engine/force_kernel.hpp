@@ -27,29 +27,48 @@ struct KernelScratch {
     std::vector<ForceTotals> chunk; // per-chunk partial sums, reduced in chunk order
 };
 
+// What a scene lets the force loop leave out, chosen per call from the state and the list:
+// the reference positions when positions are absolute, the diameters when all are equal. Each
+// leaves the arithmetic as it is (0 + u, (d + d) / 2 = d), so every variant gives the bits the
+// general loop gives.
+struct KernelVariant {
+    bool absolute = false;
+    bool uniform = false;
+};
+
 // One neighbour of each of m grains (SIMD over grains). Padding entries are the grain itself
 // (r = 0) and are masked out. A free function on raw pointers so the loop vectorises.
-template <class Law, bool PeriodicX, bool PeriodicY, bool Energy>
+template <class Law, bool PeriodicX, bool PeriodicY, bool Energy, bool Absolute, bool Uniform>
 inline void neighbour_pass(const Law law, std::size_t m, const std::uint32_t* __restrict col,
                            const double* __restrict xr_blk, const double* __restrict yr_blk,
                            const double* __restrict ux_blk, const double* __restrict uy_blk,
                            const double* __restrict d_blk, const double* __restrict xr,
                            const double* __restrict yr, const double* __restrict ux,
                            const double* __restrict uy, const double* __restrict diam,
-                           const double Lx, const double Ly, double* __restrict fxl,
-                           double* __restrict fyl, double* __restrict el, double* __restrict vl,
-                           std::uint32_t* __restrict cl) {
+                           const double d_uniform, const double Lx, const double Ly,
+                           double* __restrict fxl, double* __restrict fyl, double* __restrict el,
+                           double* __restrict vl, std::uint32_t* __restrict cl) {
     const double hLx = 0.5 * Lx, hLy = 0.5 * Ly;
     for (std::size_t l = 0; l < m; ++l) {
         const std::uint32_t j = col[l];
-        // Reference and displacement differences kept apart: tiny displacements survive.
-        double dx = (xr_blk[l] - xr[j]) + (ux_blk[l] - ux[j]);
-        double dy = (yr_blk[l] - yr[j]) + (uy_blk[l] - uy[j]);
+        double dx, dy;
+        if constexpr (Absolute) {
+            dx = ux_blk[l] - ux[j];
+            dy = uy_blk[l] - uy[j];
+        } else { // reference and displacement differences apart: tiny displacements survive
+
+            dx = (xr_blk[l] - xr[j]) + (ux_blk[l] - ux[j]);
+            dy = (yr_blk[l] - yr[j]) + (uy_blk[l] - uy[j]);
+        }
         if constexpr (PeriodicX)
             dx = dx > hLx ? dx - Lx : (dx < -hLx ? dx + Lx : dx);
         if constexpr (PeriodicY)
             dy = dy > hLy ? dy - Ly : (dy < -hLy ? dy + Ly : dy);
-        const double s = 0.5 * (d_blk[l] + diam[j]);
+        double s;
+        if constexpr (Uniform)
+            s = d_uniform;
+        else
+            s = 0.5 * (d_blk[l] + diam[j]);
         const double r2 = dx * dx + dy * dy;
         const bool touch = r2 < s * s && r2 > 0.0;
         const double r = std::sqrt(touch ? r2 : s * s);
@@ -65,7 +84,8 @@ inline void neighbour_pass(const Law law, std::size_t m, const std::uint32_t* __
     }
 }
 
-template <class Law, bool Walls, bool PeriodicX, bool PeriodicY, bool Energy>
+template <class Law, bool Walls, bool PeriodicX, bool PeriodicY, bool Energy, bool Absolute,
+          bool Uniform>
 void evaluate_forces(State& st, const VerletList& list, const Law& law, const Exec& ex,
                      KernelScratch& scratch, ForceTotals* totals) {
     const std::size_t n = st.size();
@@ -75,6 +95,7 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
     const double* __restrict ux = st.ux.data();
     const double* __restrict uy = st.uy.data();
     const double* __restrict diam = st.diameter.data();
+    const double d_uniform = list.uniform_diameter();
     double* __restrict fx = st.fx.data();
     double* __restrict fy = st.fy.data();
     if constexpr (Energy)
@@ -95,15 +116,15 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
             const double* __restrict d_blk = diam + bb;
             for (std::uint32_t k = 0; k < kmax; ++k) {
                 const std::uint32_t* __restrict col = list.column(k) + bb;
-                neighbour_pass<Law, PeriodicX, PeriodicY, Energy>(
-                    law, m, col, xr_blk, yr_blk, ux_blk, uy_blk, d_blk, xr, yr, ux, uy, diam, Lx,
-                    Ly, fxl, fyl, el, vl, cl);
+                neighbour_pass<Law, PeriodicX, PeriodicY, Energy, Absolute, Uniform>(
+                    law, m, col, xr_blk, yr_blk, ux_blk, uy_blk, d_blk, xr, yr, ux, uy, diam,
+                    d_uniform, Lx, Ly, fxl, fyl, el, vl, cl);
             }
             for (std::size_t l = 0; l < m; ++l) {
                 double fyi = fyl[l];
                 if constexpr (Walls) {
                     const double di = d_blk[l];
-                    for_each_wall_contact(st.box, yr_blk[l] + uy_blk[l], di,
+                    for_each_wall_contact(st.box, Absolute ? uy_blk[l] : yr_blk[l] + uy_blk[l], di,
                                           [&](const WallContact& w) {
                                               fyi += wall_ghost_force(law, w, di);
                                               if constexpr (Energy) {

@@ -1,7 +1,8 @@
 #pragma once
 // The pair force over a Verlet neighbour list, with the wall force fused into the same pass over
-// grains. Its kernel (walls, periodic directions) is chosen once per box from one table, in two
-// flavours: forces only, and forces with energy, virial and contact counts (sampled steps).
+// grains. Its kernels (walls, periodic directions) are chosen once per box from one table, in two
+// flavours: forces only, and forces with energy, virial and contact counts (sampled steps); each
+// call then picks the variant that leaves out reference positions or diameters the scene lacks.
 #include <cstddef>
 
 #include "exec.hpp"
@@ -12,19 +13,36 @@
 
 namespace grains {
 
+using PairKernel = void (*)(State&, const VerletList&, const LinearSpring&, const Exec&,
+                            KernelScratch&, ForceTotals*);
+
+// One box's loops, indexed [absolute positions][uniform diameter].
+struct PairKernels {
+    PairKernel forces[2][2] = {}, totals[2][2] = {};
+    const char* name = "";
+};
+
 class PairForce {
   public:
     PairForce(const LinearSpring& law, double skin) : law_(law), list_(skin) {}
 
     // Picks the kernels for this box; throws std::logic_error for a box no kernel serves.
     void select(const Box& box);
-    const char* kernel_name() const { return name_; }
+    const char* kernel_name() const { return k_.name; }
+    // The variant the next call runs (the list must be current).
+    KernelVariant variant(const State& st) const {
+        return {st.absolute_positions, list_.uniform_diameter() > 0.0};
+    }
     bool walls() const { return walls_; }
 
     // Forces into st.fx, st.fy over the current list (the caller keeps the list fresh).
-    void compute(State& st, const Exec& ex) { forces_(st, list_, law_, ex, scratch_, nullptr); }
+    void compute(State& st, const Exec& ex) {
+        const KernelVariant v = variant(st);
+        k_.forces[v.absolute][v.uniform](st, list_, law_, ex, scratch_, nullptr);
+    }
     void compute_with_totals(State& st, const Exec& ex, ForceTotals& t) {
-        totals_(st, list_, law_, ex, scratch_, &t);
+        const KernelVariant v = variant(st);
+        k_.totals[v.absolute][v.uniform](st, list_, law_, ex, scratch_, &t);
     }
 
     const LinearSpring& law() const { return law_; }
@@ -32,13 +50,10 @@ class PairForce {
     const VerletList& list() const { return list_; }
 
   private:
-    using Kernel = void (*)(State&, const VerletList&, const LinearSpring&, const Exec&,
-                            KernelScratch&, ForceTotals*);
     LinearSpring law_;
     VerletList list_;
     KernelScratch scratch_;
-    Kernel forces_ = nullptr, totals_ = nullptr;
-    const char* name_ = "";
+    PairKernels k_;
     bool walls_ = false;
 };
 

@@ -60,6 +60,19 @@ void Simulation::resize_grain(std::size_t i, double factor) {
     invalidate_structure();
 }
 
+void Simulation::use_absolute_positions() {
+    st_.use_absolute_positions();
+    invalidate_structure();
+}
+
+void Simulation::start_drive(const Drive& d) {
+    if (st_.absolute_positions) {
+        st_.use_reference_positions();
+        invalidate_structure();
+    }
+    integrator_.start_drive(d, st_);
+}
+
 void Simulation::invalidate_structure() {
     integrator_.note_configuration_change();
     forces_.invalidate();
@@ -323,6 +336,15 @@ void Simulation::flush_timings() {
     const Timings now = timings();
     timing_ledger().add(now - flushed_);
     flushed_ = now;
+}
+
+std::string Simulation::kernel_name() const {
+    std::string name = kernel_name_;
+    if (st_.absolute_positions)
+        name += " [absolute positions]";
+    if (forces_.list().valid() && forces_.list().uniform_diameter() > 0.0)
+        name += " [one diameter]";
+    return name;
 }
 
 void Simulation::name_kernels() {

@@ -45,7 +45,11 @@ class Simulation {
     double rotational_damping() const { return integrator_.rotational_damping(); }
     bool has_bodies() const { return !st_.bodies.empty(); }
 
-    void start_drive(const Drive& d) { integrator_.start_drive(d, st_); }
+    // Keep absolute positions (the force loop then reads no reference; see state.hpp): for
+    // scenes that never resolve displacements far below the rounding of a coordinate. A drive
+    // returns the state to reference + displacement first (exactly).
+    void use_absolute_positions();
+    void start_drive(const Drive& d);
     void stop_drive() { integrator_.stop_drive(); }
     bool driving() const { return integrator_.prescribed().active(); }
     const Drive& drive() const { return integrator_.prescribed().drive(); }
@@ -143,7 +147,8 @@ class Simulation {
     void add_minimiser_time(double seconds, const Timings& during);
 
     // Which kernels were picked, for reports and tests.
-    const char* kernel_name() const { return kernel_name_.c_str(); }
+    // The loops the next step runs, with the variant the force loop picks.
+    std::string kernel_name() const;
 
   private:
     void flush_timings();

@@ -2,6 +2,9 @@
 // Structure-of-arrays state. Positions are reference + displacement: the
 // reference (the relaxed packing) is fixed, the displacement u is integrated, so displacements
 // of 1e-12 keep full precision instead of being lost in the rounding of absolute coordinates.
+// A scene that never resolves such displacements (thermal, crystallisation) may keep absolute
+// positions instead: the reference is then zero and u is the position, so the force loop reads
+// half as many coordinates (everything that adds reference and displacement still works).
 #include <cstddef>
 #include <vector>
 
@@ -21,8 +24,30 @@ struct State {
     std::vector<double> inv_mass, diameter;
     Ports ports;
     RigidBodies bodies; // empty for a scene of plain disks
+    // Positions held in ux, uy with xr = yr = 0 (see above); set by use_absolute_positions().
+    bool absolute_positions = false;
 
     std::size_t size() const { return xr.size(); }
+
+    // Reference folded into the displacement (one rounding per coordinate), reference zeroed.
+    void use_absolute_positions() {
+        if (absolute_positions)
+            return;
+        for (std::size_t i = 0; i < size(); ++i) {
+            ux[i] += xr[i];
+            uy[i] += yr[i];
+            xr[i] = yr[i] = 0.0;
+        }
+        absolute_positions = true;
+    }
+    // Back to reference + displacement: the current positions become the reference (exact).
+    void use_reference_positions() {
+        if (!absolute_positions)
+            return;
+        xr.swap(ux);
+        yr.swap(uy);
+        absolute_positions = false;
+    }
 
     static State from_snapshot(const Snapshot& s) {
         State st;
@@ -47,14 +72,15 @@ struct State {
         return st;
     }
 
+    // With absolute positions the snapshot holds them as its reference, with zero displacement.
     Snapshot snapshot() const {
         Snapshot s;
         s.box = box;
         s.eps = eps;
-        s.x = xr;
-        s.y = yr;
-        s.ux = ux;
-        s.uy = uy;
+        s.x = absolute_positions ? ux : xr;
+        s.y = absolute_positions ? uy : yr;
+        s.ux = absolute_positions ? xr : ux;
+        s.uy = absolute_positions ? yr : uy;
         s.diameter = diameter;
         s.mass.resize(size());
         for (std::size_t i = 0; i < size(); ++i)
@@ -66,6 +92,7 @@ struct State {
     // Fold the displacement into the reference: the current configuration becomes the new
     // relaxed packing from which later displacements are measured.
     void rebase() {
+        absolute_positions = false;
         for (std::size_t i = 0; i < size(); ++i) {
             xr[i] = box.wrap_x(xr[i] + ux[i]);
             yr[i] = box.wrap_y(yr[i] + uy[i]);

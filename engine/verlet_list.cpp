@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "model/contacts.hpp"
@@ -22,15 +23,25 @@ void VerletList::build(State& st, const Exec& ex) {
             throw NonFiniteState("grain " + std::to_string(i) +
                                  " has a non-finite position or "
                                  "velocity");
-        // Keep absolute positions inside the cell so one image shift suffices in the force loop.
+        // Keep positions inside the cell so one image shift suffices in the force loop; with
+        // absolute positions the shift goes to the displacement and the reference stays zero.
+        if (st.absolute_positions && (st.xr[i] != 0.0 || st.yr[i] != 0.0))
+            throw std::logic_error("grain " + std::to_string(i) +
+                                   " has a reference position while positions are absolute");
+        double& wx = st.absolute_positions ? st.ux[i] : st.xr[i];
+        double& wy = st.absolute_positions ? st.uy[i] : st.yr[i];
         if (box.periodic_x)
-            st.xr[i] -= box.Lx * std::floor(x / box.Lx);
+            wx -= box.Lx * std::floor(x / box.Lx);
         if (box.periodic_y)
-            st.yr[i] -= box.Ly * std::floor(y / box.Ly);
+            wy -= box.Ly * std::floor(y / box.Ly);
     }
     double dmax = 0.0;
     for (double d : st.diameter)
         dmax = std::max(dmax, d);
+    uniform_diameter_ = n > 0 && std::all_of(st.diameter.begin(), st.diameter.end(),
+                                             [&](double d) { return d == st.diameter[0]; })
+                            ? st.diameter[0]
+                            : 0.0;
     const double range = dmax + skin_;
     grid_.build(
         box, range, n, [&](std::size_t i) { return st.xr[i] + st.ux[i]; },

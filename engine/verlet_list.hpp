@@ -56,6 +56,9 @@ class VerletList {
     static constexpr std::size_t block = 64;
     std::uint32_t block_max(std::size_t blk) const { return block_max_[blk]; }
     std::size_t stride() const { return stride_; }
+    // The diameter every grain had at the last build (0 when they differ): a force loop for
+    // one size need not read diameters. Diameters change only with a rebuild.
+    double uniform_diameter() const { return uniform_diameter_; }
     std::size_t builds() const { return builds_; }
     std::size_t bytes() const;
     double build_seconds() const { return build_seconds_; }
@@ -63,6 +66,7 @@ class VerletList {
   private:
     double skin_;
     bool valid_ = false;
+    double uniform_diameter_ = 0.0;
     std::size_t stride_ = 0;
     std::size_t builds_ = 0;
     double build_seconds_ = 0.0;

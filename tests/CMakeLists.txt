@@ -1,5 +1,5 @@
 add_executable(grains_tests
-  test_model.cpp test_lists.cpp test_dynamics.cpp test_integrator.cpp test_extreme.cpp test_scene.cpp
+  test_model.cpp test_lists.cpp test_kernel_variants.cpp test_dynamics.cpp test_integrator.cpp test_extreme.cpp test_scene.cpp
   test_spectrum.cpp test_vacf.cpp test_gain.cpp test_pressure.cpp
   test_error_bars.cpp test_stability_threads.cpp test_cli_end_to_end.cpp test_files.cpp
   test_input.cpp test_fuzz.cpp test_time_step.cpp test_schema.cpp test_voronoi_nkk.cpp

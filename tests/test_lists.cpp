@@ -44,6 +44,8 @@ struct ListCase {
     double Lx, Ly;
     bool walls;
     double skin;
+    bool absolute = false;     // positions absolute: the force loop reads no reference
+    bool one_diameter = false; // every grain the same size: the loop reads no diameters
 };
 
 class ListVsAllPairs : public ::testing::TestWithParam<ListCase> {};
@@ -51,9 +53,13 @@ class ListVsAllPairs : public ::testing::TestWithParam<ListCase> {};
 TEST_P(ListVsAllPairs, ForcesAgreeAfterMotion) {
     const ListCase c = GetParam();
     Snapshot s = test::random_packing(c.n, c.Lx, c.Ly, c.walls, 3);
+    if (c.one_diameter)
+        s.diameter.assign(s.size(), 1.1);
     for (int threads : {1, 2}) {
         Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3, threads, c.skin);
         sim.set_parallel_min(1);
+        if (c.absolute)
+            sim.use_absolute_positions();
         for (std::size_t i = 0; i < s.size(); ++i) { // random velocities: the list must follow
             sim.state().vx[i] = std::sin(1.7 * i);
             sim.state().vy[i] = std::cos(2.3 * i);
@@ -70,18 +76,30 @@ TEST_P(ListVsAllPairs, ForcesAgreeAfterMotion) {
             }
         }
         EXPECT_GT(sim.list().builds(), 1u) << "the test should exercise rebuilds";
+        const std::string kernel = sim.kernel_name();
+        EXPECT_EQ(kernel.find("[absolute positions]") != std::string::npos, c.absolute) << kernel;
+        EXPECT_EQ(kernel.find("[one diameter]") != std::string::npos, c.one_diameter) << kernel;
+        if (c.absolute) { // grains crossed the periodic boundary: the wrap kept the reference zero
+            for (std::size_t i = 0; i < s.size(); ++i)
+                ASSERT_TRUE(sim.state().xr[i] == 0.0 && sim.state().yr[i] == 0.0) << i;
+        }
     }
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Variants, ListVsAllPairs,
-    ::testing::Values(ListCase{"walls", 60, 8.0, 7.0, true, 0.3},
-                      ListCase{"periodic", 60, 8.0, 7.0, false, 0.3},
-                      ListCase{"tiny_two_cells", 5, 2.7, 2.8, false,
-                               0.1},                                   // 2 cells per side, 5 grains
-                      ListCase{"two_cells", 10, 3.2, 3.3, false, 0.2}, // 2 cells per side
-                      ListCase{"walls_thin", 8, 3.0, 1.4, true, 0.2},  // one row of cells
-                      ListCase{"large_skin", 60, 8.0, 7.0, false, 0.9}),
+    ::testing::Values(
+        ListCase{"walls", 60, 8.0, 7.0, true, 0.3}, ListCase{"periodic", 60, 8.0, 7.0, false, 0.3},
+        ListCase{"tiny_two_cells", 5, 2.7, 2.8, false, 0.1}, // 2 cells per side, 5 grains
+        ListCase{"two_cells", 10, 3.2, 3.3, false, 0.2},     // 2 cells per side
+        ListCase{"walls_thin", 8, 3.0, 1.4, true, 0.2},      // one row of cells
+        ListCase{"large_skin", 60, 8.0, 7.0, false, 0.9},
+        ListCase{"walls_absolute", 60, 8.0, 7.0, true, 0.3, true},
+        ListCase{"periodic_absolute", 60, 8.0, 7.0, false, 0.3, true},
+        ListCase{"walls_one_diameter", 60, 8.0, 7.0, true, 0.3, false, true},
+        ListCase{"periodic_one_diameter", 60, 8.0, 7.0, false, 0.3, false, true},
+        ListCase{"periodic_absolute_one_diameter", 60, 8.0, 7.0, false, 0.3, true, true},
+        ListCase{"two_cells_absolute_one_diameter", 10, 3.2, 3.3, false, 0.2, true, true}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(CellGrid, RefusesBoxBelowTwiceTheRange) {

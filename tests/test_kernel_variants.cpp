@@ -1,0 +1,141 @@
+// The force loop's variants (absolute positions, one diameter) against the general loop: each
+// leaves out reads, not arithmetic, so forces, energy and virial must come out bit for bit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "force_kernel.hpp"
+#include "helpers.hpp"
+#include "simulation.hpp"
+
+using namespace grains;
+
+namespace {
+
+bool same(double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+// Forces and totals of one compiled loop on a state whose list is current.
+template <bool Walls, bool Absolute, bool Uniform>
+ForceTotals loop_forces(State& st, const VerletList& list, std::vector<double>& fx,
+                        std::vector<double>& fy) {
+    KernelScratch scratch;
+    ForceTotals t;
+    Exec ex;
+    evaluate_forces<LinearSpring, Walls, true, !Walls, true, Absolute, Uniform>(
+        st, list, LinearSpring{}, ex, scratch, &t);
+    fx = st.fx;
+    fy = st.fy;
+    return t;
+}
+
+// Moves a packing so that reference and displacement both matter, and codes the same positions
+// absolutely (reference zero) in a second state.
+template <bool Walls> void check_variants(bool one_diameter) {
+    Snapshot s = test::random_packing(80, 9.0, 8.0, Walls, 11);
+    if (one_diameter)
+        s.diameter.assign(s.size(), 1.05);
+    State ref = State::from_snapshot(s);
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+        ref.ux[i] = 0.05 * std::sin(1.3 * i);
+        ref.uy[i] = 0.05 * std::cos(0.7 * i);
+    }
+    VerletList list(0.3);
+    Exec ex;
+    list.build(ref, ex);
+    std::vector<double> fx, fy, gx, gy;
+    const ForceTotals general = loop_forces<Walls, false, false>(ref, list, fx, fy);
+    ASSERT_GT(general.pair_contacts, 50u);
+
+    State abs = ref;
+    abs.use_absolute_positions();
+    VerletList abs_list(0.3);
+    abs_list.build(abs, ex);
+    ASSERT_EQ(abs_list.uniform_diameter() > 0.0, one_diameter);
+    // The general loop on the absolutely coded state is the reference for its variants.
+    const ForceTotals g_abs = loop_forces<Walls, false, false>(abs, abs_list, fx, fy);
+    auto expect_same = [&](const ForceTotals& t, const char* what) {
+        for (std::size_t i = 0; i < abs.size(); ++i) {
+            ASSERT_TRUE(same(gx[i], fx[i]) && same(gy[i], fy[i])) << what << " grain " << i;
+        }
+        EXPECT_TRUE(same(t.energy, g_abs.energy)) << what;
+        EXPECT_TRUE(same(t.virial_pairs, g_abs.virial_pairs)) << what;
+        EXPECT_TRUE(same(t.virial_walls, g_abs.virial_walls)) << what;
+        EXPECT_EQ(t.pair_contacts, g_abs.pair_contacts) << what;
+        EXPECT_EQ(t.wall_contacts, g_abs.wall_contacts) << what;
+    };
+    expect_same(loop_forces<Walls, true, false>(abs, abs_list, gx, gy), "absolute");
+    if (one_diameter) {
+        expect_same(loop_forces<Walls, true, true>(abs, abs_list, gx, gy), "absolute, one size");
+        expect_same(loop_forces<Walls, false, true>(abs, abs_list, gx, gy), "one size");
+    }
+    // Recoding the positions rounds each coordinate once: the physics is unchanged.
+    for (std::size_t i = 0; i < abs.size(); ++i) {
+        EXPECT_NEAR(fx[i], ref.fx[i], 1e-12) << i;
+        EXPECT_NEAR(fy[i], ref.fy[i], 1e-12) << i;
+    }
+    EXPECT_NEAR(g_abs.energy, general.energy, 1e-12 * std::abs(general.energy));
+    EXPECT_EQ(g_abs.pair_contacts, general.pair_contacts);
+}
+
+} // namespace
+
+TEST(KernelVariants, PeriodicVariantsGiveTheGeneralLoopsBits) {
+    check_variants<false>(false);
+    check_variants<false>(true);
+}
+
+TEST(KernelVariants, WalledVariantsGiveTheGeneralLoopsBits) {
+    check_variants<true>(false);
+    check_variants<true>(true);
+}
+
+TEST(KernelVariants, AbsoluteTrajectoryFollowsTheReferenceOne) {
+    // A short thermal run coded both ways: the same motion up to the rounding of the recoding.
+    Snapshot s = test::random_packing(60, 8.0, 7.0, false, 5);
+    auto run = [&](bool absolute, int threads) {
+        Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3, threads);
+        sim.set_parallel_min(1);
+        if (absolute)
+            sim.use_absolute_positions();
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            sim.state().vx[i] = 0.3 * std::sin(1.7 * i);
+            sim.state().vy[i] = 0.3 * std::cos(2.3 * i);
+        }
+        sim.advance(300);
+        return sim.state().snapshot();
+    };
+    const Snapshot a = run(false, 1), b = run(true, 1), c = run(true, 2);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        EXPECT_NEAR(a.dx(i, 0), b.dx(i, 0), 1e-9) << i;
+        EXPECT_NEAR(a.dy(i, 0), b.dy(i, 0), 1e-9) << i;
+        EXPECT_TRUE(same(b.x[i], c.x[i]) && same(b.y[i], c.y[i])) << "threads, grain " << i;
+    }
+}
+
+TEST(KernelVariants, DriveReturnsAbsolutePositionsToAReference) {
+    // The drive prescribes a displacement from the reference: it must not start from zero.
+    Snapshot s = test::device_lattice();
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+    sim.use_absolute_positions();
+    const Snapshot before = sim.state().snapshot();
+    sim.start_drive(Drive{0, 1e-6, 14.9, 0.0, false});
+    EXPECT_FALSE(sim.state().absolute_positions);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        EXPECT_EQ(sim.state().xr[i], before.x[i]) << i;
+        EXPECT_EQ(sim.state().ux[i], 0.0) << i;
+    }
+    sim.advance(10);
+    EXPECT_NEAR(sim.state().xr[0] + sim.state().ux[0], before.x[0], 1e-5);
+}
+
+TEST(KernelVariants, ReferenceWrittenWhilePositionsAreAbsoluteIsRefused) {
+    Snapshot s = test::random_packing(20, 6.0, 6.0, false, 2);
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+    sim.use_absolute_positions();
+    sim.state().xr[3] = 0.5; // code that forgot the positions are absolute
+    sim.invalidate_structure();
+    EXPECT_THROW(sim.advance(1), std::logic_error);
+}
