@@ -10,6 +10,7 @@
 
 #include "exec.hpp"
 #include "model/walls.hpp"
+#include "neighbour_pass_avx512.hpp"
 #include "state.hpp"
 #include "verlet_list.hpp"
 
@@ -116,6 +117,14 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
             const double* __restrict d_blk = diam + bb;
             for (std::uint32_t k = 0; k < kmax; ++k) {
                 const std::uint32_t* __restrict col = list.column(k) + bb;
+#if GRAINS_NEIGHBOUR_PASS_AVX512
+                if constexpr (Absolute && Uniform && !Energy) {
+                    neighbour_pass_avx512<PeriodicX, PeriodicY>(law.stiffness(d_uniform, d_uniform),
+                                                                d_uniform, m, col, ux_blk, uy_blk,
+                                                                ux, uy, Lx, Ly, fxl, fyl);
+                    continue;
+                }
+#endif
                 neighbour_pass<Law, PeriodicX, PeriodicY, Energy, Absolute, Uniform>(
                     law, m, col, xr_blk, yr_blk, ux_blk, uy_blk, d_blk, xr, yr, ux, uy, diam,
                     d_uniform, Lx, Ly, fxl, fyl, el, vl, cl);

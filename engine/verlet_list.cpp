@@ -66,6 +66,20 @@ void VerletList::build(State& st, const Exec& ex) {
         });
         return c;
     };
+    // With absolute positions (thermal scenes) each row is listed in index order, so that in a
+    // crystal the k-th neighbours of consecutive grains are mostly consecutive grains, which the
+    // SIMD loop loads without a gather. Scenes with a reference keep the order the cells give
+    // (their force sums, and so their results, are unchanged).
+    const bool sorted_rows = st.absolute_positions;
+    auto sort_row = [&](std::size_t i, std::size_t c) {
+        for (std::size_t a = 1; a < c; ++a) { // rows are short: insertion sort
+            const std::uint32_t v = nbr_[a * n + i];
+            std::size_t b = a;
+            for (; b > 0 && nbr_[(b - 1) * n + i] > v; --b)
+                nbr_[b * n + i] = nbr_[(b - 1) * n + i];
+            nbr_[b * n + i] = v;
+        }
+    };
     if (stride_ == 0)
         stride_ = 8;
     n_ = n;
@@ -80,6 +94,8 @@ void VerletList::build(State& st, const Exec& ex) {
                 const std::size_t k = fill_row(i, stride_);
                 count_[i] = static_cast<std::uint32_t>(std::min(k, stride_));
                 need = std::max(need, k);
+                if (sorted_rows && k <= stride_)
+                    sort_row(i, count_[i]);
                 for (std::size_t q = count_[i]; q < stride_; ++q) // pad with the grain itself
                     nbr_[q * n + i] = static_cast<std::uint32_t>(i);
             }

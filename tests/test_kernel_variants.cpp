@@ -1,7 +1,10 @@
 // The force loop's variants (absolute positions, one diameter) against the general loop: each
-// leaves out reads, not arithmetic, so forces, energy and virial must come out bit for bit.
+// leaves out reads, not arithmetic, so forces, energy and virial must come out bit for bit. The
+// one exception is the SIMD loop for absolute positions and one size without energy, which
+// takes 1/r from a refined reciprocal square root: it must agree to a few roundings.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -18,14 +21,14 @@ bool same(double a, double b) {
 }
 
 // Forces and totals of one compiled loop on a state whose list is current.
-template <bool Walls, bool Absolute, bool Uniform>
+template <bool Walls, bool Absolute, bool Uniform, bool Energy = true>
 ForceTotals loop_forces(State& st, const VerletList& list, std::vector<double>& fx,
                         std::vector<double>& fy) {
     KernelScratch scratch;
     ForceTotals t;
     Exec ex;
-    evaluate_forces<LinearSpring, Walls, true, !Walls, true, Absolute, Uniform>(
-        st, list, LinearSpring{}, ex, scratch, &t);
+    evaluate_forces<LinearSpring, Walls, true, !Walls, Energy, Absolute, Uniform>(
+        st, list, LinearSpring{}, ex, scratch, Energy ? &t : nullptr);
     fx = st.fx;
     fy = st.fy;
     return t;
@@ -70,6 +73,16 @@ template <bool Walls> void check_variants(bool one_diameter) {
     if (one_diameter) {
         expect_same(loop_forces<Walls, true, true>(abs, abs_list, gx, gy), "absolute, one size");
         expect_same(loop_forces<Walls, false, true>(abs, abs_list, gx, gy), "one size");
+        // Forces only: each pair force within a few roundings of the law's (|f| <= ~0.4 here).
+        loop_forces<Walls, true, true, false>(abs, abs_list, gx, gy);
+        double worst = 0.0;
+        for (std::size_t i = 0; i < abs.size(); ++i)
+            worst = std::max({worst, std::abs(gx[i] - fx[i]), std::abs(gy[i] - fy[i])});
+        EXPECT_LT(worst, 2e-15) << "forces-only loop, one size";
+    } else {
+        loop_forces<Walls, true, false, false>(abs, abs_list, gx, gy);
+        for (std::size_t i = 0; i < abs.size(); ++i)
+            ASSERT_TRUE(same(gx[i], fx[i]) && same(gy[i], fy[i])) << "forces-only, grain " << i;
     }
     // Recoding the positions rounds each coordinate once: the physics is unchanged.
     for (std::size_t i = 0; i < abs.size(); ++i) {
