@@ -91,6 +91,81 @@ void BM_StepDamped(benchmark::State& state) {
 }
 BENCHMARK(BM_StepDamped)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
+// Features a scene may not use, each switched on and off again before timing (or present but
+// idle), against the plain crystal in the same run: an unused feature must cost nothing.
+enum class Unused { none, damping, drive, sampler, totals, walls };
+
+void BM_StepUnused(benchmark::State& state) {
+    const auto feature = static_cast<Unused>(state.range(1));
+    Snapshot s = bench::compressed_crystal(state.range(0));
+    if (feature == Unused::walls) { // walls beyond the top and bottom rows: none touches them
+        s.box.periodic_y = false;
+        s.box.Ly += 1.0;
+        for (double& y : s.y)
+            y += 0.5;
+    }
+    State st = State::from_snapshot(s);
+    bench::thermalize(st, 1e-3, 42);
+    Simulation sim(std::move(st), LinearSpring{1.0}, 0.01, 1);
+    sim.use_absolute_positions();
+    switch (feature) {
+    case Unused::damping:
+        sim.set_damping(1e-6);
+        sim.advance(5);
+        sim.set_damping(0.0);
+        break;
+    case Unused::drive:
+        sim.start_drive(Drive{0, 1e-6, 1.0, 0.0, false});
+        sim.advance(5);
+        sim.stop_drive();
+        sim.use_absolute_positions(); // the drive returned the state to a reference
+        break;
+    case Unused::sampler: // a positions-only sampler that is never due
+        sim.set_sampler(1L << 40, [](Simulation&) {}, false);
+        break;
+    case Unused::totals: // the barostat computes energy and virial every step; cleared
+        sim.set_barostat(BoxBarostat{1e-3});
+        sim.advance(5);
+        sim.clear_barostat();
+        break;
+    default:
+        break;
+    }
+    sim.advance(20);
+    const long per_iter = std::max(1L, 2000000L / static_cast<long>(s.size()));
+    long steps = 0;
+    const double seconds = timed_advance(state, sim, per_iter, steps);
+    report(state, seconds, steps, s.size(), sim.bytes());
+    state.SetLabel(sim.kernel_name());
+}
+BENCHMARK(BM_StepUnused)
+    ->ArgsProduct({{100000}, {0, 1, 2, 3, 4, 5}})
+    ->ArgNames({"N", "feature"}) // 0 none, 1 damping, 2 drive, 3 sampler, 4 totals, 5 walls
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
+// STREAM triad a = b + q c over arrays far larger than the caches: the memory bandwidth the
+// roofline in bench/README.md compares the step with (three arrays of 8 bytes per element, plus
+// the write-allocate read of a).
+void BM_Triad(benchmark::State& state) {
+    const std::size_t n = static_cast<std::size_t>(state.range(0));
+    std::vector<double> a(n, 0.0), b(n, 1.0), c(n, 2.0);
+    const double q = 3.0;
+    for (auto _ : state) {
+        double* __restrict pa = a.data();
+        const double* __restrict pb = b.data();
+        const double* __restrict pc = c.data();
+        for (std::size_t i = 0; i < n; ++i)
+            pa[i] = pb[i] + q * pc[i];
+        benchmark::DoNotOptimize(a.data());
+        benchmark::ClobberMemory();
+    }
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 4 * 8 *
+                            static_cast<std::int64_t>(n));
+}
+BENCHMARK(BM_Triad)->Arg(1 << 24)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_CellListBuild(benchmark::State& state) {
     const Snapshot s = bench::compressed_crystal(state.range(0));
     CellGrid g;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "model/contacts.hpp"
 #include "model/walls.hpp"
@@ -55,6 +57,22 @@ void FixedNetwork::build(const State& st, const VerletList& list) {
     margin_ = std::min(margin_, list.skin());
     pfx_.assign(pi_.size(), 0.0);
     pfy_.assign(pi_.size(), 0.0);
+    row_start_.assign(st.size() + 1, 0);
+    for (std::size_t p = 0; p < pi_.size(); ++p) {
+        ++row_start_[pi_[p] + 1];
+        ++row_start_[pj_[p] + 1];
+    }
+    for (std::size_t i = 0; i < st.size(); ++i)
+        row_start_[i + 1] += row_start_[i];
+    row_pair_.resize(2 * pi_.size());
+    row_sign_.resize(2 * pi_.size());
+    std::vector<std::uint32_t> fill(row_start_.begin(), row_start_.end() - 1);
+    for (std::size_t p = 0; p < pi_.size(); ++p) { // pair order within each row
+        for (const auto& [g, sgn] : {std::pair{pi_[p], 1.0}, std::pair{pj_[p], -1.0}}) {
+            row_pair_[fill[g]] = static_cast<std::uint32_t>(p);
+            row_sign_[fill[g]++] = sgn;
+        }
+    }
     ux_build_ = st.ux;
     uy_build_ = st.uy;
 }

@@ -52,6 +52,10 @@ class FixedNetwork {
     std::vector<std::uint32_t> pi_, pj_;
     std::vector<double> dxr_, dyr_, s_; // reference separation (image included), contact distance
     std::vector<double> pfx_, pfy_;     // per-pair force scratch
+    // Each grain's pairs in pair order with the sign of their force on it (CSR): the sum per
+    // grain is a gather, not a scatter whose stores the next pair's loads must wait for.
+    std::vector<std::uint32_t> row_start_, row_pair_;
+    std::vector<double> row_sign_;
     std::vector<std::uint32_t> wall_grain_;
     std::vector<double> wall_normal_;
     std::vector<double> ux_build_, uy_build_;
@@ -93,13 +97,18 @@ template <class Law, bool Walls> void FixedNetwork::forces(State& st, const Law&
     network_pair_forces(law, np, pi, pj, dxr, dyr, s, ux, uy, pfx, pfy);
     double* __restrict fx = st.fx.data();
     double* __restrict fy = st.fy.data();
-    for (std::size_t i = 0; i < n; ++i)
-        fx[i] = fy[i] = 0.0;
-    for (std::size_t p = 0; p < np; ++p) {
-        fx[pi[p]] += pfx[p];
-        fy[pi[p]] += pfy[p];
-        fx[pj[p]] -= pfx[p];
-        fy[pj[p]] -= pfy[p];
+    // The same additions in the same (pair) order as scattering +f to i and -f to j.
+    const std::uint32_t* __restrict start = row_start_.data();
+    const std::uint32_t* __restrict pair = row_pair_.data();
+    const double* __restrict sign = row_sign_.data();
+    for (std::size_t i = 0; i < n; ++i) {
+        double ax = 0.0, ay = 0.0;
+        for (std::uint32_t e = start[i]; e < start[i + 1]; ++e) {
+            ax += sign[e] * pfx[pair[e]];
+            ay += sign[e] * pfy[pair[e]];
+        }
+        fx[i] = ax;
+        fy[i] = ay;
     }
     if constexpr (Walls) {
         for (std::size_t w = 0; w < wall_grain_.size(); ++w) {

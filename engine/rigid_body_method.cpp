@@ -1,5 +1,7 @@
 #include "rigid_body_method.hpp"
 
+#include "max_displacement.hpp"
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -60,7 +62,7 @@ double RigidBodyMethod::kick_drift(State& st, const Exec& ex, bool pending, cons
     const double dt = dt_, hdt = hdt_;
     // Bodies are independent: chunks over bodies give the same result for any thread count.
     ex.for_chunks(rb.size(), [&](std::size_t cb, std::size_t ce, std::size_t c) {
-        double mx = 0.0, sum = 0.0;
+        MaxDisplacement2 mx;
         for (std::size_t b = cb; b < ce; ++b) {
             sum_body_force(st, b);
             if (pending)
@@ -87,11 +89,10 @@ double RigidBodyMethod::kick_drift(State& st, const Exec& ex, bool pending, cons
             for (std::size_t k = i0; k < end; ++k) {
                 const double ddx = st.ux[k] - uxr[k], ddy = st.uy[k] - uyr[k];
                 const double d2 = ddx * ddx + ddy * ddy;
-                mx = d2 > mx ? d2 : mx;
-                sum += d2; // non-finite anywhere makes the sum non-finite
+                mx.add(d2);
             }
         }
-        chunk_d2_[c] = std::isfinite(sum) ? mx : std::numeric_limits<double>::infinity();
+        chunk_d2_[c] = mx.value();
     });
     double m = 0.0;
     for (double v : chunk_d2_)

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "max_displacement.hpp"
 #include "model/contacts.hpp"
 #include "nonfinite.hpp"
 
@@ -122,14 +123,12 @@ double VerletList::max_displacement2(const State& st, const Exec& ex) const {
     std::vector<double>& cm = chunk_max_;
     cm.assign(ex.n_chunks(n), 0.0);
     ex.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
-        double m = 0.0, sum = 0.0;
+        MaxDisplacement2 m;
         for (std::size_t i = b; i < e; ++i) {
             const double dx = st.ux[i] - ux_build_[i], dy = st.uy[i] - uy_build_[i];
-            const double d2 = dx * dx + dy * dy;
-            m = d2 > m ? d2 : m;
-            sum += d2;
+            m.add(dx * dx + dy * dy);
         }
-        cm[c] = std::isfinite(sum) ? m : std::numeric_limits<double>::infinity();
+        cm[c] = m.value();
     });
     double m = 0.0;
     for (double v : cm)

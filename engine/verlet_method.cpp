@@ -1,6 +1,9 @@
 #include "verlet_method.hpp"
 
+#include "max_displacement.hpp"
+
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 
@@ -28,52 +31,66 @@ void VerletMethod::prepare(const State& st, double dt) {
     close_ = damp ? &close_kernel<true> : &close_kernel<false>;
 }
 
+namespace {
+
+// One range of the opening pass on raw restrict pointers, so that it vectorises (captured
+// through a lambda, the pointers lose restrict and GCC leaves the loop scalar).
 template <bool Damp, bool Pending>
-void VerletMethod::open_kernel(const VerletMethod& m, State& st, const Exec& ex, const double* uxr_,
-                               const double* uyr_, double* cd2) {
+std::uint64_t open_range(std::size_t b, std::size_t e, double dt, double hdt, double* __restrict ux,
+                         double* __restrict uy, double* __restrict vx, double* __restrict vy,
+                         const double* __restrict fx, const double* __restrict fy,
+                         const double* __restrict im, const double* __restrict dh,
+                         const double* __restrict uxr, const double* __restrict uyr) {
+    MaxDisplacement2 mx;
+    for (std::size_t i = b; i < e; ++i) {
+        double vxi = vx[i], vyi = vy[i];
+        if constexpr (Pending) { // the previous step's kick(dt/2) damp(dt/2)
+            vxi = vxi + hdt * im[i] * fx[i];
+            vyi = vyi + hdt * im[i] * fy[i];
+            if constexpr (Damp) {
+                vxi *= dh[i];
+                vyi *= dh[i];
+            }
+        }
+        if constexpr (Damp) {
+            vxi *= dh[i];
+            vyi *= dh[i];
+        }
+        vxi += hdt * im[i] * fx[i];
+        vyi += hdt * im[i] * fy[i];
+        const double uxi = ux[i] + dt * vxi, uyi = uy[i] + dt * vyi;
+        ux[i] = uxi;
+        uy[i] = uyi;
+        vx[i] = vxi;
+        vy[i] = vyi;
+        const double ddx = uxi - uxr[i], ddy = uyi - uyr[i];
+        mx.add(ddx * ddx + ddy * ddy);
+    }
+    return mx.bits();
+}
+
+} // namespace
+
+template <bool Damp, bool Pending>
+void VerletMethod::open_kernel(const VerletMethod& m, State& st, const Exec& ex, const double* uxr,
+                               const double* uyr, double* cd2) {
     const std::size_t n = st.size();
     const double dt = m.dt_, hdt = m.hdt_;
-    double* __restrict ux = st.ux.data();
-    double* __restrict uy = st.uy.data();
-    double* __restrict vx = st.vx.data();
-    double* __restrict vy = st.vy.data();
-    const double* __restrict fx = st.fx.data();
-    const double* __restrict fy = st.fy.data();
-    const double* __restrict im = st.inv_mass.data();
-    const double* __restrict dh = Damp ? m.damp_half_.data() : nullptr;
-    const double* __restrict uxr = uxr_;
-    const double* __restrict uyr = uyr_;
+    double* ux = st.ux.data();
+    double* uy = st.uy.data();
+    double* vx = st.vx.data();
+    double* vy = st.vy.data();
+    const double* fx = st.fx.data();
+    const double* fy = st.fy.data();
+    const double* im = st.inv_mass.data();
+    const double* dh = Damp ? m.damp_half_.data() : nullptr;
     ex.for_chunks(n, [&](std::size_t cb, std::size_t ce, std::size_t c) {
-        double mx = 0.0, sum = 0.0;
+        MaxDisplacement2 mx;
         m.group_.for_ranges_in(cb, ce, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) {
-                double vxi = vx[i], vyi = vy[i];
-                if constexpr (Pending) { // the previous step's kick(dt/2) damp(dt/2)
-                    vxi = vxi + hdt * im[i] * fx[i];
-                    vyi = vyi + hdt * im[i] * fy[i];
-                    if constexpr (Damp) {
-                        vxi *= dh[i];
-                        vyi *= dh[i];
-                    }
-                }
-                if constexpr (Damp) {
-                    vxi *= dh[i];
-                    vyi *= dh[i];
-                }
-                vxi += hdt * im[i] * fx[i];
-                vyi += hdt * im[i] * fy[i];
-                const double uxi = ux[i] + dt * vxi, uyi = uy[i] + dt * vyi;
-                ux[i] = uxi;
-                uy[i] = uyi;
-                vx[i] = vxi;
-                vy[i] = vyi;
-                const double ddx = uxi - uxr[i], ddy = uyi - uyr[i];
-                const double d2 = ddx * ddx + ddy * ddy;
-                mx = d2 > mx ? d2 : mx;
-                sum += d2; // non-finite anywhere makes the sum non-finite
-            }
+            mx.add_bits(
+                open_range<Damp, Pending>(b, e, dt, hdt, ux, uy, vx, vy, fx, fy, im, dh, uxr, uyr));
         });
-        cd2[c] = std::isfinite(sum) ? mx : std::numeric_limits<double>::infinity();
+        cd2[c] = mx.value();
     });
 }
 

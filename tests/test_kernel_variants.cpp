@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "force_kernel.hpp"
 #include "helpers.hpp"
+#include "max_displacement.hpp"
 #include "simulation.hpp"
 
 using namespace grains;
@@ -151,4 +153,20 @@ TEST(KernelVariants, ReferenceWrittenWhilePositionsAreAbsoluteIsRefused) {
     sim.state().xr[3] = 0.5; // code that forgot the positions are absolute
     sim.invalidate_structure();
     EXPECT_THROW(sim.advance(1), std::logic_error);
+}
+
+TEST(MaxDisplacement2, LargestValueAndAnyNonFiniteFlagged) {
+    MaxDisplacement2 m;
+    EXPECT_EQ(m.value(), 0.0);
+    for (double d : {0.0, 3.5e-9, 2.25, 1e-300, 1e300, 7.0})
+        m.add(d);
+    EXPECT_EQ(m.value(), 1e300);
+    const double inf = std::numeric_limits<double>::infinity();
+    for (double bad : {inf, std::nan(""), -std::nan(""), 0.0 * inf}) {
+        MaxDisplacement2 b;
+        b.add(1.0);
+        b.add(bad);
+        b.add(4.0); // a finite value after it must not hide it
+        EXPECT_EQ(b.value(), inf) << bad;
+    }
 }
