@@ -44,6 +44,15 @@ if(NOT RANDOM123_INCLUDE_DIR)
   message(FATAL_ERROR "Random123 headers (Random123/philox.h) not found: install the Debian package "
                       "librandom123-dev (scripts/setup does), or set RANDOM123_INCLUDE_DIR")
 endif()
+# Ensembles, sweeps and figures dealt over the ranks of mpirun (apps/partition.cpp), when Open MPI
+# (or another MPI) is installed; without it grains is one process, as before.
+enable_language(C) # FindMPI probes its C component with the C compiler
+find_package(MPI COMPONENTS C)
+option(GRAINS_MPI "Deal ensembles, sweeps and figures over MPI ranks (mpirun)" ${MPI_C_FOUND})
+if(GRAINS_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "GRAINS_MPI=ON but no MPI was found: install libopenmpi-dev and openmpi-bin "
+                      "(scripts/setup does)")
+endif()
 if(GRAINS_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()

@@ -14,6 +14,7 @@
 #include "measurements.hpp"
 #include "output.hpp"
 #include "parallel_jobs.hpp"
+#include "partition.hpp"
 
 namespace grains {
 
@@ -36,16 +37,16 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
     const MeasurementEntry& m = find_measurement("spectrum");
     const auto& vars = base.figure.variants;
     const auto [sets, scenes] = figure_variant_scenes(o, t, vars);
-    std::vector<std::vector<double>> omega(vars.size());
     const auto t0 = std::chrono::steady_clock::now();
+    // The frequencies travel in the job's result (under MPI the job may run on another rank).
     const std::vector<JobResult> jobs =
-        run_parallel_jobs(vars.size(), o.threads, "figure " + name, [&](std::size_t i) {
+        run_dealt_jobs(vars.size(), o.threads, "figure " + name, [&](std::size_t i) {
             const MeasureResult r = m.run(MeasureInput{scenes[i], t, sets[i], 1, false});
-            omega[i] = spectrum_omega(r);
             nlohmann::json j = r.summary;
             j.erase("scene");
-            return j;
+            return nlohmann::json{{"summary", j}, {"omega", spectrum_omega(r)}};
         });
+    std::vector<std::vector<double>> omega(vars.size());
     nlohmann::json summary;
     summary["figure"] = name;
     summary["labels"] = base.figure.labels;
@@ -55,8 +56,12 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
     summary["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<nlohmann::json> res(vars.size());
-    for (std::size_t i = 0; i < vars.size(); ++i)
-        res[i] = jobs[i].ok() ? jobs[i].value : nlohmann::json{{"error", jobs[i].message}};
+    for (std::size_t i = 0; i < vars.size(); ++i) {
+        res[i] =
+            jobs[i].ok() ? jobs[i].value["summary"] : nlohmann::json{{"error", jobs[i].message}};
+        if (jobs[i].ok())
+            omega[i] = jobs[i].value["omega"].get<std::vector<double>>();
+    }
     std::vector<std::vector<double>> rows;
     std::string failed;
     for (std::size_t i = 0; i < vars.size(); ++i) {
@@ -109,8 +114,9 @@ void run_parts(const std::string& name, const std::vector<std::string>& parts,
         try {
             run(i);
         } catch (const std::exception& e) {
-            std::fprintf(stderr, "grains: error: figure %s, part %s: %s\n", name.c_str(),
-                         parts[i].c_str(), e.what());
+            if (partition::is_root()) // every rank has the same error
+                std::fprintf(stderr, "grains: error: figure %s, part %s: %s\n", name.c_str(),
+                             parts[i].c_str(), e.what());
             failed += (failed.empty() ? "" : ", ") + parts[i];
         }
     }

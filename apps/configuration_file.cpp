@@ -196,6 +196,8 @@ std::string format_configuration(const Configuration& c) {
 }
 
 void write_configuration(const std::string& path, const Configuration& c) {
+    if (!writes_outputs())
+        return;
     const std::string text = format_configuration(c);
     AtomicFile f(path);
     f.write(text);

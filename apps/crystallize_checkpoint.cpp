@@ -1,5 +1,6 @@
 #include "crystallize_checkpoint.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <sstream>
 
 #include "output.hpp"
+#include "partition.hpp"
 
 namespace grains {
 
@@ -14,6 +16,8 @@ namespace {
 
 constexpr const char* kFile = "crystallize_checkpoint.json";
 constexpr const char* kFormat = "grains crystallize checkpoint 1";
+// Under MPI, ranks other than 0 write DIR/crystallize_checkpoint.rank-R.json.
+constexpr const char* kRankFilePrefix = "crystallize_checkpoint.rank-";
 
 CheckpointOptions& options() {
     static CheckpointOptions o;
@@ -60,28 +64,88 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     : fingerprint_(std::move(fp)) {
     if (o.dir.empty())
         return;
+    dir_ = o.dir;
     path_ = (std::filesystem::path(o.dir) / kFile).string();
+    write_path_ = partition::is_root() ? path_ : rank_file(partition::rank());
     if (!o.resume) {
-        std::error_code ec;
-        std::filesystem::create_directories(o.dir, ec);
-        std::filesystem::remove(path_, ec); // a stale checkpoint of an earlier run
+        if (partition::is_root()) { // stale checkpoints of an earlier run, before any is written
+            std::error_code ec;
+            std::filesystem::create_directories(o.dir, ec);
+            for (const std::string& f : checkpoint_files())
+                std::filesystem::remove(f, ec);
+        }
+        partition::barrier();
         return;
     }
-    std::ifstream in(path_);
-    if (!in)
+    // Rank 0's file holds everything but what the other ranks finished or advanced since the
+    // last resume, which their own files hold (newer, and no initial condition in two of them).
+    const std::vector<std::string> files = checkpoint_files();
+    if (files.empty())
         throw SceneError("--resume " + o.dir + ": there is no checkpoint " + path_);
+    for (const std::string& f : files) {
+        const nlohmann::json j = read_checkpoint(o.dir, f);
+        for (auto& [ic, r] : by_ic(j.at("finished")))
+            loaded_finished_[ic] = r;
+        for (auto& [ic, r] : by_ic(j.at("in_progress")))
+            loaded_progress_[ic] = r;
+    }
+    for (const auto& [ic, r] : loaded_finished_)
+        loaded_progress_.erase(ic);
+    partition::barrier(); // every rank has read the files
+    finished_ = loaded_finished_;
+    progress_ = loaded_progress_;
+    if (partition::is_root() && partition::size() > 1) { // one file again, then the ranks' own
+        write_locked();
+        std::error_code ec;
+        for (const std::string& f : files)
+            if (f != path_)
+                std::filesystem::remove(f, ec);
+    }
+    if (!partition::is_root()) { // the other ranks' files hold only what they do
+        finished_.clear();
+        progress_.clear();
+    }
+    partition::barrier();
+}
+
+std::string CrystallizeCheckpoint::rank_file(int rank) const {
+    return (std::filesystem::path(dir_) / (kRankFilePrefix + std::to_string(rank) + ".json"))
+        .string();
+}
+
+std::vector<std::string> CrystallizeCheckpoint::checkpoint_files() const {
+    std::vector<std::string> files;
+    std::error_code ec;
+    if (std::filesystem::exists(path_, ec))
+        files.push_back(path_);
+    std::vector<std::string> ranks;
+    for (std::filesystem::directory_iterator it(dir_, ec), end; !ec && it != end;
+         it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.rfind(kRankFilePrefix, 0) == 0 && it->path().extension() == ".json")
+            ranks.push_back(it->path().string());
+    }
+    std::sort(ranks.begin(), ranks.end());
+    files.insert(files.end(), ranks.begin(), ranks.end());
+    return files;
+}
+
+nlohmann::json CrystallizeCheckpoint::read_checkpoint(const std::string& dir,
+                                                      const std::string& path) const {
+    std::ifstream in(path);
+    if (!in)
+        throw SceneError("--resume " + dir + ": there is no checkpoint " + path);
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(in);
     } catch (const nlohmann::json::exception& e) {
-        throw SceneError("--resume " + o.dir + ": " + path_ + " is not a checkpoint: " + e.what());
+        throw SceneError("--resume " + dir + ": " + path + " is not a checkpoint: " + e.what());
     }
     if (j.value("format", "") != kFormat)
-        throw SceneError("--resume " + o.dir + ": " + path_ +
-                         " is not a checkpoint of this grains");
+        throw SceneError("--resume " + dir + ": " + path + " is not a checkpoint of this grains");
     const nlohmann::json& theirs = j.at("fingerprint");
     auto refuse = [&](const std::string& what, const nlohmann::json& a, const nlohmann::json& b) {
-        throw SceneError("--resume " + o.dir + ": the checkpoint belongs to another run: " + what +
+        throw SceneError("--resume " + dir + ": the checkpoint belongs to another run: " + what +
                          " is " + a.dump() + " there, " + b.dump() + " here");
     };
     if (theirs.at("seed") != fingerprint_.at("seed"))
@@ -91,10 +155,7 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     if (theirs.at("scene_and_sets_hash") != fingerprint_.at("scene_and_sets_hash"))
         refuse("the hash of the scene text and --set overrides", theirs.at("scene_and_sets_hash"),
                fingerprint_.at("scene_and_sets_hash"));
-    loaded_finished_ = by_ic(j.at("finished"));
-    loaded_progress_ = by_ic(j.at("in_progress"));
-    finished_ = loaded_finished_;
-    progress_ = loaded_progress_;
+    return j;
 }
 
 const nlohmann::json* CrystallizeCheckpoint::finished(std::size_t ic) const {
@@ -134,7 +195,7 @@ void CrystallizeCheckpoint::write_locked() {
         j["finished"][std::to_string(ic)] = r;
     for (const auto& [ic, r] : progress_)
         j["in_progress"][std::to_string(ic)] = r;
-    AtomicFile f(path_);
+    AtomicFile f(write_path_);
     f.write(j.dump() + "\n");
     f.commit();
 }

@@ -4,6 +4,8 @@
 // finished results and the in-progress rounds' states. `--resume DIR` continues from it and gives
 // what an uninterrupted run gives (every trajectory restarts from a stored configuration the
 // uninterrupted run also restarted from); a checkpoint of another scene or seed is refused.
+// Under MPI each rank writes what its initial conditions did (rank 0 to the file above, rank R
+// to crystallize_checkpoint.rank-R.json); a resume on any number of ranks merges the files.
 #include <cstddef>
 #include <map>
 #include <mutex>
@@ -46,8 +48,11 @@ class CrystallizeCheckpoint {
 
   private:
     void write_locked();
+    std::string rank_file(int rank) const;
+    std::vector<std::string> checkpoint_files() const; // rank 0's first, those present
+    nlohmann::json read_checkpoint(const std::string& dir, const std::string& path) const;
 
-    std::string path_;
+    std::string dir_, path_, write_path_; // write_path_: this rank's file
     nlohmann::json fingerprint_;
     std::map<std::size_t, nlohmann::json> loaded_finished_, loaded_progress_;
     std::mutex mu_;

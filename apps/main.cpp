@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -15,14 +16,20 @@
 #include "measurements.hpp"
 #include "nonfinite.hpp"
 #include "output.hpp"
+#include "partition.hpp"
 #include "run_timing.hpp"
 #include "scene.hpp"
 
-int main(int argc, char** argv) {
-    // Past a file-size limit (ulimit -f) a write then fails with EFBIG and is reported like a
-    // full disk, instead of the process being killed mid-file.
-    std::signal(SIGXFSZ, SIG_IGN);
-    grains::AppClock::instance().start();
+namespace {
+
+template <class... A> std::string format(const char* f, A... a) {
+    char buf[4096];
+    std::snprintf(buf, sizeof buf, f, a...);
+    return buf;
+}
+
+// The command line run on this rank: the exit status, and the error line when it is not 0.
+int run_grains(int argc, char** argv, std::string& error) {
     CLI::App app{"grains: simulator and analysis toolkit for 2D granular crystals"};
     app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
     app.require_subcommand(1);
@@ -96,8 +103,8 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (std::find(names.begin(), names.end(), first) == names.end()) {
-            std::fprintf(stderr, "grains: error: unknown command '%s'; the commands are %s\n",
-                         first.c_str(), commands.c_str());
+            error = format("unknown command '%s'; the commands are %s", first.c_str(),
+                           commands.c_str());
             return grains::kExitUsage;
         }
     }
@@ -110,8 +117,7 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "grains: error: %s (grains --help lists the commands: %s)\n", e.what(),
-                     commands.c_str());
+        error = format("%s (grains --help lists the commands: %s)", e.what(), commands.c_str());
         return grains::kExitUsage;
     }
     for (const CLI::Option* opt : outs)
@@ -120,10 +126,8 @@ int main(int argc, char** argv) {
         o.scene_given = o.scene_given || so->count() > 0;
     const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (o.threads < 1 || o.threads > hw) {
-        std::fprintf(stderr,
-                     "grains: error: --threads must lie in [1, %d] (this machine's hardware "
-                     "threads), got %d\n",
-                     hw, o.threads);
+        error = format("--threads must lie in [1, %d] (this machine's hardware threads), got %d",
+                       hw, o.threads);
         return grains::kExitUsage;
     }
     // Every command that finishes ends with where its time went (LAMMPS-style breakdown).
@@ -153,10 +157,8 @@ int main(int argc, char** argv) {
             // The checkpoint lives in the output folder: --resume DIR writes there too.
             if (resume->count() > 0) {
                 if (o.out_given && o.out != resume_dir) {
-                    std::fprintf(stderr,
-                                 "grains: error: --resume %s and --out %s name different "
-                                 "folders; give one\n",
-                                 resume_dir.c_str(), o.out.c_str());
+                    error = format("--resume %s and --out %s name different folders; give one",
+                                   resume_dir.c_str(), o.out.c_str());
                     return grains::kExitUsage;
                 }
                 o.out = resume_dir;
@@ -170,27 +172,54 @@ int main(int argc, char** argv) {
         if (nkk->parsed())
             return grains::cmd_nkk(nkk_file, o);
     } catch (const grains::SceneError& e) {
-        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        error = e.what();
         return grains::kExitScene;
     } catch (const grains::OutputError& e) {
-        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        error = e.what();
         return grains::kExitOutput;
     } catch (const grains::NonFiniteState& e) {
-        std::fprintf(stderr, "grains: error: the state went non-finite: %s\n", e.what());
+        error = std::string("the state went non-finite: ") + e.what();
         return grains::kExitNonFinite;
     } catch (const grains::NonFiniteResult& e) {
-        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        error = e.what();
         return grains::kExitNonFinite;
     } catch (const grains::PartialFailure& e) {
-        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        error = e.what();
         return grains::kExitRuntime;
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "grains: error: out of memory (this machine has %.3g GiB)\n",
-                     grains::machine_bytes() / (1024.0 * 1024.0 * 1024.0));
+        error = format("out of memory (this machine has %.3g GiB)",
+                       grains::machine_bytes() / (1024.0 * 1024.0 * 1024.0));
         return grains::kExitRuntime;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "grains: error: %s\n", e.what());
+        error = e.what();
         return grains::kExitRuntime;
     }
     return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    // Past a file-size limit (ulimit -f) a write then fails with EFBIG and is reported like a
+    // full disk, instead of the process being killed mid-file.
+    std::signal(SIGXFSZ, SIG_IGN);
+    grains::AppClock::instance().start();
+    // Under mpirun every rank runs the command; only rank 0 prints and writes.
+    grains::partition::init(&argc, &argv);
+    if (!grains::partition::is_root()) {
+        if (!std::freopen("/dev/null", "w", stdout))
+            std::fclose(stdout);
+        grains::set_writes_outputs(false);
+    }
+    std::string error;
+    int rc = 0;
+    try {
+        rc = run_grains(argc, argv, error);
+    } catch (const std::exception& e) { // from the usage checks before the commands
+        error = e.what();
+        rc = grains::kExitRuntime;
+    }
+    rc = grains::partition::finish(rc, error);
+    grains::partition::finalize();
+    return rc;
 }

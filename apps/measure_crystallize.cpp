@@ -1,8 +1,10 @@
 // grains crystallize: a knobbed mixture melted, then cooled by damping at constant volume or
 // pressure, conventionally or by umbrella sampling, with N_kk / N (Voronoi neighbours of the body
 // centres), the kinetic temperature and the area recorded. One task per initial condition, each
-// on its own random streams, so the files do not depend on the thread count; a checkpoint per
-// finished initial condition and per umbrella round lets `--resume DIR` continue a killed run.
+// on its own random streams, so the files depend on neither the thread count nor the number of
+// MPI ranks the initial conditions are dealt to (whole: the copies of one stay on one rank); a
+// checkpoint per finished initial condition and per umbrella round lets `--resume DIR` continue a
+// killed run.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +20,7 @@
 #include "knobbed_mixture.hpp"
 #include "measurements.hpp"
 #include "parallel_jobs.hpp"
+#include "partition.hpp"
 #include "run_timing.hpp"
 #include "umbrella_sampling.hpp"
 
@@ -107,10 +110,10 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     check_crystallize(sc, lattice);
     CrystallizeCheckpoint ck(crystallize_checkpoint_options(),
                              crystallize_fingerprint(sc, in.text.text, in.sets));
-    if (ck.resumed_finished() > 0 && in.progress)
+    if (ck.resumed_finished() > 0 && in.progress && partition::is_root())
         std::fprintf(stderr, "crystallize: resuming %s: %zu initial conditions finished\n",
                      ck.path().c_str(), ck.resumed_finished());
-    const auto results = run_parallel_jobs(
+    const auto results = run_dealt_jobs(
         static_cast<std::size_t>(c.initial_conditions), in.threads, "crystallize",
         [&](std::size_t ic) {
             if (const nlohmann::json* done = ck.finished(ic))

@@ -70,6 +70,18 @@ int create_temp_beside(const std::string& path, std::string& tmp) {
 }
 } // namespace
 
+namespace {
+std::atomic<bool> g_writes_outputs{true};
+} // namespace
+
+void set_writes_outputs(bool on) {
+    g_writes_outputs = on;
+}
+
+bool writes_outputs() {
+    return g_writes_outputs;
+}
+
 nlohmann::json toml_to_json(const toml::table& t) {
     nlohmann::json j = nlohmann::json::object();
     for (const auto& [k, v] : t)
@@ -132,6 +144,8 @@ void AtomicFile::commit() {
 
 void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<double>>& rows) {
+    if (!writes_outputs())
+        return;
     PhaseTimer timer(AppPhase::output);
     std::ostringstream out;
     out.precision(17);
@@ -147,6 +161,8 @@ void write_csv(const std::string& path, const std::string& header,
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {
+    if (!writes_outputs())
+        return;
     PhaseTimer timer(AppPhase::output);
     AtomicFile f(path);
     f.write(j.dump(2) + "\n");
@@ -159,6 +175,8 @@ void write_summary(const std::string& dir, nlohmann::json j) {
 }
 
 void plot(const std::string& kind, const std::string& dir) {
+    if (!writes_outputs())
+        return;
     PhaseTimer timer(AppPhase::output);
     const std::string script = (data_dir() / "scripts" / "plot.py").string();
     // Debian's interpreter carries Debian's matplotlib (scripts/setup installs it); a python3
@@ -269,6 +287,8 @@ std::vector<std::string> owned_output_names() {
 }
 
 void open_out_dir(const std::string& dir) {
+    if (!writes_outputs())
+        return;
     check_out_dir(dir);
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -313,7 +333,9 @@ void XyzWriter::write(const State& st, double time, double mass_split) {
 
 Progress::Progress(std::string label, double total, bool enabled)
     : label_(std::move(label)), total_(total), enabled_(enabled), tty_(isatty(2) != 0),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
+      start_(std::chrono::steady_clock::now()), last_(start_) {
+    enabled_ = enabled_ && writes_outputs();
+}
 
 void Progress::update(double done) {
     if (!enabled_ || total_ <= 0.0)

@@ -23,6 +23,11 @@ struct OutputError : std::runtime_error {
 
 nlohmann::json toml_to_json(const toml::table& t);
 
+// Under mpirun only rank 0 writes: switched off, the writers below (CSV, JSON and configuration
+// files, open_out_dir, plot) and the progress bars do nothing. AtomicFile itself always writes.
+void set_writes_outputs(bool on);
+bool writes_outputs();
+
 // A file written all or nothing: the bytes go to a temporary name in the same folder, and
 // commit() renames it into place only after every write, the flush, fsync and close succeeded.
 // Any failure throws OutputError naming the final path; an uncommitted file's temporary is

@@ -23,6 +23,15 @@ std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const s
                                          const std::function<nlohmann::json(std::size_t)>& job,
                                          bool progress = true);
 
+// The same, with the jobs dealt to the ranks of an MPI run (partition.hpp): each rank runs its
+// share on `threads` workers, the results (values and errors) are gathered and sent back to
+// every rank, so every rank returns the same vector, equal to what run_parallel_jobs returns.
+// Rank 0's progress bar counts every rank's jobs. A call made inside a job runs locally.
+// GRAINS_TEST_ABORT_RANK=R (a test hook) ends the run from rank R once its first job finished.
+std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std::string& label,
+                                      const std::function<nlohmann::json(std::size_t)>& job,
+                                      bool progress = true);
+
 // Rethrows the lowest-index job's error, if any (for callers where one failure fails all).
 void rethrow_first_error(const std::vector<JobResult>& results);
 

@@ -89,7 +89,7 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
         scenes.push_back(parse_scene(scene_text, source, point_sets.back()));
     }
     const std::vector<JobResult> jobs =
-        run_parallel_jobs(values.size(), threads, "sweep " + key, [&](std::size_t i) {
+        run_dealt_jobs(values.size(), threads, "sweep " + key, [&](std::size_t i) {
             nlohmann::json r = measure(scenes[i], point_sets[i]);
             require_finite(r, key + " = " + std::to_string(values[i]));
             return r;

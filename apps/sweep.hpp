@@ -1,6 +1,6 @@
 #pragma once
 // One-parameter sweeps: every point is a scene with one key overridden, run as its own job
-// (run_parallel_jobs, one thread each), results kept in point order.
+// (run_dealt_jobs: over the ranks of an MPI run, one thread each), results kept in point order.
 #include <functional>
 #include <string>
 #include <vector>

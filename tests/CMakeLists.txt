@@ -32,3 +32,13 @@ add_test(NAME Docs.ScenesMdMatchesSchema
 add_test(NAME Crystallize.ResumeAfterKillIsIdentical
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_crystallize_resume.sh
                  $<TARGET_FILE:grains> ${CMAKE_SOURCE_DIR})
+
+# Under mpirun with 1, 2 and 3 ranks: the plain run's files (ensembles, a sweep, a figure), and a
+# rank that dies mid-run reported, then resumed to the same files.
+if(GRAINS_MPI)
+  foreach(case cooling umbrella sweep figure resume)
+    add_test(NAME Mpi.${case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.sh $<TARGET_FILE:grains>
+                     ${MPIEXEC_EXECUTABLE} ${CMAKE_SOURCE_DIR} ${case})
+  endforeach()
+endif()

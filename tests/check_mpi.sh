@@ -1,0 +1,124 @@
+#!/usr/bin/env bash
+# Under mpirun with 1, 2 and 3 ranks grains writes what the plain (no mpirun) run writes: every
+# CSV and PNG byte for byte, summary.json apart from its timing fields. And a rank that dies
+# after its first initial condition ends the run with the error naming it, no summary.json, and
+# --resume (on another number of ranks) finishes to the same files.
+# Usage: check_mpi.sh GRAINS MPIEXEC SOURCE_DIR CASE   CASE: cooling, umbrella, sweep, figure, resume
+set -euo pipefail
+grains=$1
+mpiexec=$2
+src=$3
+case=$4
+work=$(mktemp -d "${TMPDIR:-/tmp}/grains-mpi-$$-XXXX")
+trap 'rm -rf "$work"' EXIT
+# Open MPI refuses to run as root without these (CI runs as root).
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+mpi() { # $1: ranks, then the grains arguments
+    local k=$1
+    shift
+    "$mpiexec" --oversubscribe -n "$k" "$grains" "$@"
+}
+
+# $1 $2: output folders. Timing (timing, ns_per_step, *_seconds keys and columns) differs run to
+# run.
+same_outputs() {
+    python3 - "$1" "$2" <<'PY'
+import csv, json, os, sys
+a, b = sys.argv[1], sys.argv[2]
+def timing(k):
+    return k in ("timing", "ns_per_step") or k.endswith("_seconds")
+def strip(j):
+    if isinstance(j, dict):
+        return {k: strip(v) for k, v in j.items() if not timing(k)}
+    if isinstance(j, list):
+        return [strip(v) for v in j]
+    return j
+def files(d):
+    return sorted(os.path.relpath(os.path.join(r, f), d) for r, _, fs in os.walk(d) for f in fs
+                  if not f.startswith("crystallize_checkpoint"))
+fa, fb = files(a), files(b)
+if fa != fb:
+    sys.exit(f"FAIL: {b} holds {fb}, {a} holds {fa}")
+for f in fa:
+    pa, pb = os.path.join(a, f), os.path.join(b, f)
+    if f.endswith("summary.json"):
+        if strip(json.load(open(pa))) != strip(json.load(open(pb))):
+            sys.exit(f"FAIL: {f} differs apart from timing ({a} vs {b})")
+    elif f.endswith(".csv") and "wall_seconds" in open(pa).readline():
+        ra, rb = list(csv.reader(open(pa))), list(csv.reader(open(pb)))
+        keep = [i for i, h in enumerate(ra[0]) if not timing(h)]
+        if [[r[i] for i in keep] for r in ra] != [[r[i] for i in keep] for r in rb]:
+            sys.exit(f"FAIL: {f} differs apart from its timing column ({a} vs {b})")
+    elif open(pa, "rb").read() != open(pb, "rb").read():
+        sys.exit(f"FAIL: {f} differs ({a} vs {b})")
+print(f"  {b}: {len(fa)} files as in the plain run")
+PY
+}
+
+# $1: a name, then the grains arguments (without --out and --threads).
+against_plain() {
+    local name=$1
+    shift
+    "$grains" "$@" --threads 1 --out "$work/$name-plain" >"$work/$name-plain.log" 2>&1 ||
+        { cat "$work/$name-plain.log"; exit 1; }
+    for k in 1 2 3; do
+        local threads=1
+        [ "$k" = 2 ] && threads=2 # and another thread count
+        mpi "$k" "$@" --threads "$threads" --out "$work/$name-$k" >"$work/$name-$k.log" 2>&1 ||
+            { echo "FAIL: $name on $k ranks:"; cat "$work/$name-$k.log"; exit 1; }
+        same_outputs "$work/$name-plain" "$work/$name-$k"
+    done
+    # Rank 0 alone prints: the report once, not once per rank.
+    local lines
+    lines=$(grep -c '^timing:' "$work/$name-3.log" || true)
+    [ "$lines" = 1 ] || { echo "FAIL: $name: $lines timing lines on 3 ranks"; cat "$work/$name-3.log"; exit 1; }
+    echo "$name: identical on 1, 2 and 3 ranks"
+}
+
+cooling=("$src/scenes/crystallize_pressure.toml" --set crystallize.initial_conditions=4
+         --set crystallize.melt_time=100 --set crystallize.stop_temperature=1e-5
+         --set crystallize.sample_every=100)
+umbrella=("$src/scenes/crystallize_umbrella.toml" --set crystallize.initial_conditions=3
+          --set crystallize.copies=3 --set crystallize.melt_time=40 --set crystallize.round_time=15
+          --set crystallize.stop_temperature=2e-5 --set crystallize.sample_every=100)
+
+case $case in
+cooling) against_plain cooling crystallize "${cooling[@]}" ;;
+umbrella) against_plain umbrella crystallize "${umbrella[@]}" ;;
+sweep)
+    against_plain sweep sweep --measure gain --over pressure.target --values 0.05:0.15:4 \
+        --set gain.periods=100
+    ;;
+figure) against_plain figure figure AllPart_w ;;
+resume)
+    for scene in cooling umbrella; do
+        declare -n args=$scene
+        "$grains" crystallize "${args[@]}" --threads 1 --out "$work/$scene-plain" >/dev/null 2>&1
+        # Rank 1 of 2 dies once its first initial condition is in its checkpoint.
+        if GRAINS_TEST_ABORT_RANK=1 mpi 2 crystallize "${args[@]}" --threads 1 \
+            --out "$work/$scene-cut" >"$work/$scene-cut.log" 2>&1; then
+            echo "FAIL: $scene: the run with a dying rank exited 0"
+            exit 1
+        fi
+        grep -q "grains: error: rank 1 of 2: GRAINS_TEST_ABORT_RANK" "$work/$scene-cut.log" ||
+            { echo "FAIL: $scene: no error naming rank 1:"; cat "$work/$scene-cut.log"; exit 1; }
+        grep "grains: error" "$work/$scene-cut.log"
+        [ ! -e "$work/$scene-cut/summary.json" ] ||
+            { echo "FAIL: $scene: a summary.json was written by the failed run"; exit 1; }
+        [ -s "$work/$scene-cut/crystallize_checkpoint.rank-1.json" ] ||
+            { echo "FAIL: $scene: rank 1 left no checkpoint"; exit 1; }
+        # Resumed on 3 ranks, then the files of the uninterrupted plain run.
+        mpi 3 crystallize "${args[@]}" --threads 1 --resume "$work/$scene-cut" \
+            >"$work/$scene-resume.log" 2>&1 || { cat "$work/$scene-resume.log"; exit 1; }
+        grep "resuming" "$work/$scene-resume.log" ||
+            { echo "FAIL: $scene: the resume did not say what it resumed"; exit 1; }
+        same_outputs "$work/$scene-plain" "$work/$scene-cut"
+        echo "$scene: killed rank reported, resumed on 3 ranks to the plain run's files"
+    done
+    ;;
+*)
+    echo "unknown case $case"
+    exit 2
+    ;;
+esac
+echo PASS
