@@ -138,7 +138,8 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
         [&] {
             ++done;
             if (abort_after_first)
-                partition::abort_all("GRAINS_TEST_ABORT_RANK: stopped after its first job", 70);
+                partition::abort_all("GRAINS_TEST_ABORT_RANK: stopped after its first job",
+                                     kExitRuntime);
             if (std::this_thread::get_id() == main_thread) // only the main thread calls MPI
                 bar.update(static_cast<double>(counter.report(done)));
         },
