@@ -94,7 +94,7 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     partition::barrier(); // every rank has read the files
     finished_ = loaded_finished_;
     progress_ = loaded_progress_;
-    if (partition::is_root() && partition::size() > 1) { // one file again, then the ranks' own
+    if (partition::is_root() && files.size() > 1) { // one file again, then the ranks' own
         write_locked();
         std::error_code ec;
         for (const std::string& f : files)

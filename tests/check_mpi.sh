@@ -107,13 +107,18 @@ resume)
             { echo "FAIL: $scene: a summary.json was written by the failed run"; exit 1; }
         [ -s "$work/$scene-cut/crystallize_checkpoint.rank-1.json" ] ||
             { echo "FAIL: $scene: rank 1 left no checkpoint"; exit 1; }
-        # Resumed on 3 ranks, then the files of the uninterrupted plain run.
-        mpi 3 crystallize "${args[@]}" --threads 1 --resume "$work/$scene-cut" \
+        # Resumed on 3 ranks (cooling) or without mpirun (umbrella): the plain run's files.
+        local_resume=("$grains")
+        [ "$scene" = cooling ] && local_resume=("$mpiexec" --oversubscribe -n 3 "$grains")
+        "${local_resume[@]}" crystallize "${args[@]}" --threads 1 --resume "$work/$scene-cut" \
             >"$work/$scene-resume.log" 2>&1 || { cat "$work/$scene-resume.log"; exit 1; }
+        # One process merges the ranks' checkpoints into its own and removes theirs.
+        [ "$scene" = cooling ] || [ "$(ls "$work/$scene-cut" | grep -c '^crystallize_checkpoint')" = 1 ] ||
+            { echo "FAIL: $scene: the resume left the ranks' checkpoints beside the merged one"; exit 1; }
         grep "resuming" "$work/$scene-resume.log" ||
             { echo "FAIL: $scene: the resume did not say what it resumed"; exit 1; }
         same_outputs "$work/$scene-plain" "$work/$scene-cut"
-        echo "$scene: killed rank reported, resumed on 3 ranks to the plain run's files"
+        echo "$scene: killed rank reported, resumed to the plain run's files"
     done
     ;;
 *)
