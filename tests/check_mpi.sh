@@ -88,6 +88,21 @@ umbrella) against_plain umbrella crystallize "${umbrella[@]}" ;;
 sweep)
     against_plain sweep sweep --measure gain --over pressure.target --values 0.05:0.15:4 \
         --set gain.periods=100
+    # A point that fails inside its job (on rank 1 of 2): its error travels with the results, the
+    # others are written as by the plain run, exit status 1 and one error line.
+    failing=(sweep "$src/scenes/crystallize_pressure.toml" --measure crystallize --over knobs.count
+             --values 3,40,5 --set crystallize.initial_conditions=1 --set crystallize.melt_time=50
+             --set crystallize.stop_temperature=1e-4 --threads 1)
+    rc=0
+    "$grains" "${failing[@]}" --out "$work/failing-plain" >/dev/null 2>&1 || rc=$?
+    [ "$rc" = 1 ] || { echo "FAIL: the plain failing sweep exited $rc"; exit 1; }
+    rc=0
+    mpi 2 "${failing[@]}" --out "$work/failing-2" >"$work/failing-2.log" 2>&1 || rc=$?
+    [ "$rc" = 1 ] || { echo "FAIL: the failing sweep on 2 ranks exited $rc"; exit 1; }
+    [ "$(grep -c '^grains: error' "$work/failing-2.log")" = 1 ] ||
+        { echo "FAIL: not one error line:"; cat "$work/failing-2.log"; exit 1; }
+    same_outputs "$work/failing-plain" "$work/failing-2"
+    echo "failing sweep point: the same files and status on 2 ranks"
     ;;
 figure) against_plain figure figure AllPart_w ;;
 resume)
