@@ -19,6 +19,7 @@
 #include "partition.hpp"
 #include "run_timing.hpp"
 #include "scene.hpp"
+#include "umbrella_sampling.hpp"
 
 namespace {
 
@@ -74,6 +75,7 @@ int run_grains(int argc, char** argv, std::string& error) {
     CLI::Option* resume =
         cryst->add_option("--resume", resume_dir, "continue the run whose checkpoint is in DIR")
             ->type_name("DIR");
+
     CLI::App* figure = app.add_subcommand(
         "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
     std::string figure_name;
@@ -82,6 +84,11 @@ int run_grains(int argc, char** argv, std::string& error) {
     outs.push_back(
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
     figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
+    int ranks_per_ic = 1;
+    for (CLI::App* c : {cryst, figure})
+        c->add_option("--ranks-per-ic", ranks_per_ic,
+                      "under mpirun: ranks that share the umbrella copies of one initial "
+                      "condition (divides the rank count; default 1)");
     for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw, conv, cryst})
         add_common(c);
     CLI::App* nkk = app.add_subcommand(
@@ -136,6 +143,12 @@ int run_grains(int argc, char** argv, std::string& error) {
             grains::print_timing(stdout);
         return rc;
     };
+    if (ranks_per_ic < 1 || grains::partition::size() % ranks_per_ic != 0) {
+        error = format("--ranks-per-ic %d must divide the number of ranks (%d)", ranks_per_ic,
+                       grains::partition::size());
+        return grains::kExitUsage;
+    }
+    grains::set_ranks_per_initial_condition(ranks_per_ic);
     try {
         if (info->parsed())
             return timed(grains::cmd_info(o));

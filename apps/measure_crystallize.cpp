@@ -113,6 +113,18 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     if (ck.resumed_finished() > 0 && in.progress && partition::is_root())
         std::fprintf(stderr, "crystallize: resuming %s: %zu initial conditions finished\n",
                      ck.path().c_str(), ck.resumed_finished());
+    // Umbrella sampling may share the copies of one initial condition over a team of ranks.
+    const int per_ic = c.umbrella ? ranks_per_initial_condition() : 1;
+    if (per_ic > c.copies)
+        throw SceneError(sc.source + ": --ranks-per-ic " + std::to_string(per_ic) +
+                         " is more than the crystallize.copies = " + std::to_string(c.copies) +
+                         " copies of an initial condition");
+    const partition::Team team = partition::team_of(per_ic);
+    CopyTeam copy_team{team.rank, team.size,
+                       [team](std::pair<long, long> v) { return partition::team_min(team, v); },
+                       [team](const std::string& bytes, int from) {
+                           return partition::team_broadcast(team, bytes, from);
+                       }};
     const auto results = run_dealt_jobs(
         static_cast<std::size_t>(c.initial_conditions), in.threads, "crystallize",
         [&](std::size_t ic) {
@@ -123,14 +135,16 @@ MeasureResult run_crystallize(const MeasureInput& in) {
                 UmbrellaHooks hooks;
                 hooks.resume = ck.in_progress(ic);
                 hooks.on_round = [&, ic](const nlohmann::json& st) { ck.save_progress(ic, st); };
+                hooks.team = copy_team;
                 r = run_umbrella_ic(sc, lattice, ic, hooks);
             } else {
                 r = run_cooling_ic(sc, lattice, ic);
             }
-            ck.save_finished(ic, r);
+            if (team.rank == 0) // one member checkpoints a shared initial condition
+                ck.save_finished(ic, r);
             return r;
         },
-        in.progress);
+        in.progress, per_ic);
     rethrow_first_error(results);
     PhaseTimer timer(AppPhase::analysis);
     const double core_area =

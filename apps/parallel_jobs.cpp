@@ -117,15 +117,16 @@ std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const s
 
 std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std::string& label,
                                       const std::function<nlohmann::json(std::size_t)>& job,
-                                      bool progress) {
+                                      bool progress, int ranks_per_job) {
     if (partition::size() == 1 || g_dealing.exchange(true))
         return run_parallel_jobs(count, threads, label, job, progress);
     struct Release {
         ~Release() { g_dealing = false; }
     } release;
+    const partition::Team team = partition::team_of(ranks_per_job);
     std::vector<std::size_t> mine;
     for (std::size_t u = 0; u < count; ++u)
-        if (partition::owner_of(u) == partition::rank())
+        if (static_cast<int>(u % static_cast<std::size_t>(team.count)) == team.index)
             mine.push_back(u);
     Progress bar(label, static_cast<double>(count), progress && partition::is_root());
     partition::ProgressCounter counter;
@@ -133,20 +134,32 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
     const bool abort_after_first = abort_rank_hook() == partition::rank();
     long done = 0;
     std::vector<JobResult> local;
-    run_units(
-        mine, threads, job,
-        [&] {
-            ++done;
-            if (abort_after_first)
-                partition::abort_all("GRAINS_TEST_ABORT_RANK: stopped after its first job",
-                                     kExitRuntime);
-            if (std::this_thread::get_id() == main_thread) // only the main thread calls MPI
-                bar.update(static_cast<double>(counter.report(done)));
-        },
-        local);
+    auto after = [&] {
+        ++done;
+        if (abort_after_first)
+            partition::abort_all("GRAINS_TEST_ABORT_RANK: stopped after its first job",
+                                 kExitRuntime);
+        if (std::this_thread::get_id() == main_thread) // only the main thread calls MPI
+            bar.update(static_cast<double>(counter.report(team.rank == 0 ? done : 0)));
+    };
+    if (team.size == 1) {
+        run_units(mine, threads, job, after, local);
+    } else { // the members meet inside every job: one at a time, in the same order everywhere
+        tbb::task_arena arena(threads);
+        for (std::size_t u : mine) {
+            local.emplace_back();
+            try {
+                arena.execute([&] { local.back().value = job(u); });
+            } catch (const std::exception& e) {
+                // Its team mates wait for it in the job's next step: end every rank.
+                partition::abort_all(e.what(), kExitRuntime);
+            }
+            after();
+        }
+    }
     counter.close();
     nlohmann::json mine_json = nlohmann::json::array();
-    for (std::size_t k = 0; k < mine.size(); ++k)
+    for (std::size_t k = 0; team.rank == 0 && k < mine.size(); ++k)
         mine_json.push_back(encode(mine[k], local[k]));
     const std::vector<std::uint8_t> cbor = nlohmann::json::to_cbor(mine_json);
     const std::vector<std::string> parts =

@@ -28,9 +28,12 @@ std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const s
 // every rank, so every rank returns the same vector, equal to what run_parallel_jobs returns.
 // Rank 0's progress bar counts every rank's jobs. A call made inside a job runs locally.
 // GRAINS_TEST_ABORT_RANK=R (a test hook) ends the run from rank R once its first job finished.
+// ranks_per_job > 1 deals the jobs to teams of that many ranks (partition::team_of): every member
+// runs each of its team's jobs, one after another on the main thread (the job talks to its team),
+// and member 0's result is kept; an error in such a job ends all ranks (partition::abort_all).
 std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std::string& label,
                                       const std::function<nlohmann::json(std::size_t)>& job,
-                                      bool progress = true);
+                                      bool progress = true, int ranks_per_job = 1);
 
 // Rethrows the lowest-index job's error, if any (for callers where one failure fails all).
 void rethrow_first_error(const std::vector<JobResult>& results);

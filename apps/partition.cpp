@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <thread>
 
@@ -45,6 +46,15 @@ std::pair<long, long> all_reduce_min(std::pair<long, long> v) {
     return v;
 }
 void barrier() {}
+Team team_of(int) {
+    return {};
+}
+std::pair<long, long> team_min(const Team&, std::pair<long, long> v) {
+    return v;
+}
+std::string team_broadcast(const Team&, const std::string& bytes, int) {
+    return bytes;
+}
 
 void abort_all(const std::string& message, int rc) {
     std::fflush(stdout);
@@ -74,6 +84,7 @@ namespace {
 bool g_mpi = false;                // MPI_Init was called (the process was started by a launcher)
 MPI_Comm g_finish = MPI_COMM_NULL; // the end-of-run agreement, apart from the commands' steps
 MPI_Comm g_progress = MPI_COMM_NULL;
+std::map<int, MPI_Comm> g_teams; // by team size, split once
 constexpr int kProgressTag = 1;
 // How long a failing rank waits for the others to reach the end before it ends them.
 constexpr double kFinishWaitSeconds = 5.0;
@@ -93,6 +104,30 @@ bool built_with_mpi() {
     return true;
 }
 
+namespace {
+
+// The smallest pair over the n ranks of c.
+std::pair<long, long> min_over(MPI_Comm c, int n, std::pair<long, long> v) {
+    std::vector<long> all(2 * static_cast<std::size_t>(n));
+    const long mine[2] = {v.first, v.second};
+    MPI_Allgather(mine, 2, MPI_LONG, all.data(), 2, MPI_LONG, c);
+    std::pair<long, long> best = v;
+    for (int r = 0; r < n; ++r)
+        best = std::min(best, std::pair<long, long>{all[2 * r], all[2 * r + 1]});
+    return best;
+}
+
+// The bytes of rank `from` of c on every rank of c.
+std::string broadcast_over(MPI_Comm c, bool is_from, int from, const std::string& bytes) {
+    long long n = static_cast<long long>(bytes.size());
+    MPI_Bcast(&n, 1, MPI_LONG_LONG, from, c);
+    std::string out = is_from ? bytes : std::string(static_cast<std::size_t>(n), '\0');
+    MPI_Bcast(out.data(), static_cast<int>(n), MPI_CHAR, from, c);
+    return out;
+}
+
+} // namespace
+
 void init(int* argc, char*** argv) {
     if (!launched_by_mpi())
         return;
@@ -108,6 +143,9 @@ void init(int* argc, char*** argv) {
 void finalize() {
     if (!g_mpi)
         return;
+    for (auto& [n, c] : g_teams)
+        MPI_Comm_free(&c);
+    g_teams.clear();
     MPI_Comm_free(&g_finish);
     MPI_Comm_free(&g_progress);
     MPI_Finalize();
@@ -139,30 +177,43 @@ std::vector<std::string> gather_to_root(const std::string& bytes) {
 }
 
 std::string broadcast(const std::string& bytes) {
-    if (g_size == 1)
-        return bytes;
-    long long n = static_cast<long long>(bytes.size());
-    MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
-    std::string out = g_rank == 0 ? bytes : std::string(static_cast<std::size_t>(n), '\0');
-    MPI_Bcast(out.data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD);
-    return out;
+    return g_size == 1 ? bytes : broadcast_over(MPI_COMM_WORLD, g_rank == 0, 0, bytes);
 }
 
 std::pair<long, long> all_reduce_min(std::pair<long, long> v) {
-    if (g_size == 1)
-        return v;
-    std::vector<long> all(2 * static_cast<std::size_t>(g_size));
-    const long mine[2] = {v.first, v.second};
-    MPI_Allgather(mine, 2, MPI_LONG, all.data(), 2, MPI_LONG, MPI_COMM_WORLD);
-    std::pair<long, long> best = v;
-    for (int r = 0; r < g_size; ++r)
-        best = std::min(best, std::pair<long, long>{all[2 * r], all[2 * r + 1]});
-    return best;
+    return g_size == 1 ? v : min_over(MPI_COMM_WORLD, g_size, v);
 }
 
 void barrier() {
     if (g_size > 1)
         MPI_Barrier(MPI_COMM_WORLD);
+}
+
+namespace {
+MPI_Comm team_comm(int per_team) {
+    auto it = g_teams.find(per_team);
+    if (it == g_teams.end()) {
+        MPI_Comm c;
+        MPI_Comm_split(MPI_COMM_WORLD, g_rank / per_team, g_rank, &c);
+        it = g_teams.emplace(per_team, c).first;
+    }
+    return it->second;
+}
+} // namespace
+
+Team team_of(int per_team) {
+    if (per_team <= 1 || g_size == 1)
+        return {g_rank, g_size, 0, 1};
+    team_comm(per_team);
+    return {g_rank / per_team, g_size / per_team, g_rank % per_team, per_team};
+}
+
+std::pair<long, long> team_min(const Team& t, std::pair<long, long> v) {
+    return t.size == 1 ? v : min_over(team_comm(t.size), t.size, v);
+}
+
+std::string team_broadcast(const Team& t, const std::string& bytes, int from) {
+    return t.size == 1 ? bytes : broadcast_over(team_comm(t.size), t.rank == from, from, bytes);
 }
 
 void abort_all(const std::string& message, int rc) {

@@ -37,6 +37,16 @@ std::string broadcast(const std::string& bytes);
 std::pair<long, long> all_reduce_min(std::pair<long, long> v);
 void barrier();
 
+// Teams of `per_team` consecutive ranks that run one unit together (the umbrella copies of one
+// initial condition): team `index` of `count`, this rank being member `rank` of `size`. Teams of
+// one are the ranks themselves. per_team must divide size().
+struct Team {
+    int index = 0, count = 1, rank = 0, size = 1;
+};
+Team team_of(int per_team);
+std::pair<long, long> team_min(const Team& t, std::pair<long, long> v);
+std::string team_broadcast(const Team& t, const std::string& bytes, int from);
+
 // Prints "grains: error: rank R of K: MESSAGE" and ends every rank with exit status rc.
 [[noreturn]] void abort_all(const std::string& message, int rc);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
@@ -55,7 +56,17 @@ RestartPoint respawned(const Scene& sc, const RestartPoint& c, std::size_t ic, l
     return out;
 }
 
+int g_ranks_per_ic = 1;
+
 } // namespace
+
+void set_ranks_per_initial_condition(int n) {
+    g_ranks_per_ic = n;
+}
+
+int ranks_per_initial_condition() {
+    return g_ranks_per_ic;
+}
 
 nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::size_t ic,
                                const UmbrellaHooks& hooks) {
@@ -68,6 +79,26 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     // A crossing: N_kk at most the start's less delta_n N (pair counts are integers).
     // Pair counts are integers: a crossing needs at least one pair fewer, however small delta_n.
     const double drop = std::max(c.delta_n * n - 1e-9, 0.5);
+    // Copy k runs on team member k % size; what one member has, it sends to the others.
+    const CopyTeam& team = hooks.team;
+    auto owner = [&](std::size_t k) {
+        return static_cast<int>(k % static_cast<std::size_t>(team.size));
+    };
+    auto mine = [&](std::size_t k) { return owner(k) == team.rank; };
+    auto agree_min = [&](std::pair<long, long> v) { return team.size == 1 ? v : team.min(v); };
+    auto share = [&](const nlohmann::json& j, int from) {
+        if (team.size == 1)
+            return j;
+        std::string bytes;
+        if (team.rank == from) {
+            const std::vector<std::uint8_t> b = nlohmann::json::to_cbor(j);
+            bytes.assign(b.begin(), b.end());
+        }
+        return nlohmann::json::from_cbor(team.broadcast(bytes, from));
+    };
+    std::size_t first_mine = 0; // a copy of this member's (for the time step all copies share)
+    while (!mine(first_mine))
+        ++first_mine;
 
     nlohmann::json path = nlohmann::json::array();
     nlohmann::json winners = nlohmann::json::array();
@@ -94,6 +125,8 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         copies.resize(n_copies);
         const long melt_steps = static_cast<long>(std::ceil(c.melt_time / dt));
         tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
+            if (!mine(k))
+                return;
             const RestartPoint s = start_point(sc, lattice.box, mix[k], dt);
             Copy& cp = copies[k];
             cp.sim = start_trajectory(sc, lattice.box, s, false);
@@ -106,11 +139,13 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
             cp.sim->set_rotational_damping(c.rotational_damping);
             cp.step0 = cp.sim->step_index();
         });
-        t_cool = copies[0].sim->time();
+        t_cool = share(mine(0) ? nlohmann::json(copies[0].sim->time()) : nlohmann::json(), owner(0))
+                     .get<double>();
     }
 
     std::string stopped_by;
-    Copy* last = nullptr; // the trajectory the path follows
+    Copy* last = nullptr; // the trajectory the path follows (on the member that runs it)
+    int last_owner = -1;
     while (stopped_by.empty()) {
         if (round > 0 && config.time - t_cool >= c.max_time * (1.0 - 1e-12)) {
             stopped_by = "budget (crystallize.max_time)"; // every round counts against it
@@ -121,6 +156,8 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
             copies.resize(n_copies);
             const double T = sample_from_json(path.back()).temperature;
             tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
+                if (!mine(k))
+                    return;
                 const RestartPoint s =
                     k == 0 ? config
                            : respawned(sc, config, ic, round, k, T, momentum_fixed(lattice.box));
@@ -131,8 +168,9 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         // Each copy's round start value (round 0: its own liquid; later: the winner's).
         std::vector<long> start(n_copies);
         for (std::size_t k = 0; k < n_copies; ++k)
-            start[k] = round == 0 ? copies[k].rows.back().nkk : start_nkk;
-        const double dt = copies[0].sim->dt();
+            if (mine(k))
+                start[k] = round == 0 ? copies[k].rows.back().nkk : start_nkk;
+        const double dt = copies[first_mine].sim->dt();
         const long every = c.watch_every;
         const long segment = (c.sample_every + every - 1) / every * every;
         const long budget = static_cast<long>(std::ceil(c.round_time / dt));
@@ -141,6 +179,8 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         while (done < budget) {
             const long piece = std::min(segment, budget - done);
             tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
+                if (!mine(k))
+                    return;
                 Copy& cp = copies[k];
                 EventQueue q;
                 q.schedule({cp.sim->step_index() + piece, EventKind::stop, 0, nullptr});
@@ -157,18 +197,21 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
                     sample_of(*cp.sim, m, sigma, cp.time0 + cp.sim->time(), 1, round));
             });
             done += piece;
-            long best = std::numeric_limits<long>::max();
+            // The first crossing in steps, ties to the lowest copy, over the whole team.
+            std::pair<long, long> best = {std::numeric_limits<long>::max(),
+                                          static_cast<long>(n_copies)};
             for (std::size_t k = 0; k < n_copies; ++k)
-                if (copies[k].crossed && copies[k].cross_step < best) {
-                    best = copies[k].cross_step;
-                    winner = k;
-                }
+                if (mine(k) && copies[k].crossed && copies[k].cross_step < best.first)
+                    best = {copies[k].cross_step, static_cast<long>(k)};
+            winner = static_cast<std::size_t>(agree_min(best).second);
             if (winner < n_copies)
                 break;
             bool all_cold = true;
-            for (const Copy& cp : copies)
-                all_cold = all_cold && cp.rows.back().temperature < c.stop_temperature &&
-                           pressure_settled(sc, *cp.sim);
+            for (std::size_t k = 0; k < n_copies; ++k)
+                if (mine(k))
+                    all_cold = all_cold && copies[k].rows.back().temperature < c.stop_temperature &&
+                               pressure_settled(sc, *copies[k].sim);
+            all_cold = agree_min({all_cold ? 1 : 0, 0}).first == 1;
             if (all_cold) {
                 stopped_by = c.constant_pressure ? "temperature and pressure" : "temperature";
                 break;
@@ -176,34 +219,50 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         }
         if (winner == n_copies && stopped_by.empty())
             stopped_by = "no crossing within crystallize.round_time";
-        // The path goes on with the winner (no winner: the continuing trajectory, copy 0).
+        // The path goes on with the winner (no winner: the continuing trajectory, copy 0); its
+        // member sends the round's rows, steps and restart point to the others.
         const std::size_t go_on = winner < n_copies ? winner : 0;
-        Copy& w = copies[go_on];
-        last = &w;
-        for (const PathSample& s : w.rows)
-            path.push_back(sample_json(s));
-        steps += w.sim->step_index() - w.step0;
+        last_owner = owner(go_on);
+        nlohmann::json sent;
+        if (mine(go_on)) {
+            Copy& w = copies[go_on];
+            last = &w;
+            sent["rows"] = nlohmann::json::array();
+            for (const PathSample& s : w.rows)
+                sent["rows"].push_back(sample_json(s));
+            sent["steps"] = w.sim->step_index() - w.step0;
+            sent["cross_step"] = w.cross_step;
+            if (winner < n_copies) {
+                double bm = 0.0, bd = -1.0;
+                resolved_barostat(*w.sim, bm, bd);
+                sent["config"] =
+                    restart_point_json(restart_point_of(*w.sim, m, w.rows.back().time, bm, bd));
+                sent["settled"] = pressure_settled(sc, *w.sim);
+            }
+        }
+        sent = share(sent, last_owner);
+        for (const auto& row : sent["rows"])
+            path.push_back(row);
+        steps += sent["steps"].get<long>();
         if (winner == n_copies)
             break;
-        const PathSample& at = w.rows.back();
+        const PathSample at = sample_from_json(sent["rows"].back());
         winners.push_back({{"round", round},
                            {"copy", winner},
-                           {"steps", w.cross_step},
+                           {"steps", sent["cross_step"].get<long>()},
                            {"time", at.time},
                            {"temperature", at.temperature},
                            {"nkk", at.nkk}});
-        double bm = 0.0, bd = -1.0;
-        resolved_barostat(*w.sim, bm, bd);
-        config = restart_point_of(*w.sim, m, at.time, bm, bd);
+        config = restart_point_from_json(sent["config"]);
         start_nkk = at.nkk;
         ++round;
         if (at.nkk == 0)
             stopped_by = "N_kk = 0";
         else if (round >= max_rounds)
             stopped_by = "rounds (ceil(1 / delta_n))";
-        else if (at.temperature < c.stop_temperature && pressure_settled(sc, *w.sim))
+        else if (at.temperature < c.stop_temperature && sent["settled"].get<bool>())
             stopped_by = c.constant_pressure ? "temperature and pressure" : "temperature";
-        else if (hooks.on_round)
+        else if (hooks.on_round && team.rank == 0)
             hooks.on_round({{"round", round},
                             {"steps", steps},
                             {"start_nkk", start_nkk},
@@ -215,6 +274,7 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     // Selection is over but the trajectory is not cold (no crossing within a round, N_kk = 0, or
     // every round done): it cools on as conventional cooling does, so every IC ends cold.
     std::string finished_by = stopped_by;
+    nlohmann::json j;
     if (stopped_by.rfind("temperature", 0) != 0 && last) {
         finished_by = "budget";
         Simulation& s = *last->sim;
@@ -233,9 +293,8 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
             }
         }
     }
-    nlohmann::json j;
     j["ic"] = ic;
-    j["dt"] = copies[0].sim->dt();
+    j["dt"] = copies[first_mine].sim->dt();
     summarise_path(path, j);
     j["steps"] = steps;
     j["cooling_time"] = sample_from_json(path.back()).time - t_cool;
@@ -244,7 +303,8 @@ nlohmann::json run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     j["rounds"] = round;
     j["winners"] = winners;
     j["path"] = path;
-    return j;
+    // The member that ran the last trajectory on has the whole result.
+    return last_owner < 0 ? j : share(j, last_owner);
 }
 
 } // namespace grains

@@ -3,7 +3,8 @@
 # CSV and PNG byte for byte, summary.json apart from its timing fields. And a rank that dies
 # after its first initial condition ends the run with the error naming it, no summary.json, and
 # --resume (on another number of ranks) finishes to the same files.
-# Usage: check_mpi.sh GRAINS MPIEXEC SOURCE_DIR CASE   CASE: cooling, umbrella, sweep, figure, resume
+# Usage: check_mpi.sh GRAINS MPIEXEC SOURCE_DIR CASE
+#   CASE: cooling, umbrella, copies (umbrella copies shared by teams of ranks), sweep, figure, resume
 set -euo pipefail
 grains=$1
 mpiexec=$2
@@ -105,6 +106,43 @@ sweep)
     echo "failing sweep point: the same files and status on 2 ranks"
     ;;
 figure) against_plain figure figure AllPart_w ;;
+copies)
+    # The copies of each umbrella-sampled initial condition shared by a team of ranks: the winner
+    # of each round agreed over the team, its state sent by the rank that ran it.
+    "$grains" crystallize "${umbrella[@]}" --threads 1 --out "$work/copies-plain" >/dev/null 2>&1
+    for team in "2 2" "3 3" "4 2"; do
+        set -- $team
+        mpi "$1" crystallize "${umbrella[@]}" --threads 1 --ranks-per-ic "$2" \
+            --out "$work/copies-$1-$2" >"$work/copies-$1-$2.log" 2>&1 ||
+            { echo "FAIL: $1 ranks, $2 per IC:"; cat "$work/copies-$1-$2.log"; exit 1; }
+        same_outputs "$work/copies-plain" "$work/copies-$1-$2"
+    done
+    # Rank 1 (a team member) dies after its first initial condition; resumed by a team of 3.
+    if GRAINS_TEST_ABORT_RANK=1 mpi 2 crystallize "${umbrella[@]}" --threads 1 --ranks-per-ic 2 \
+        --out "$work/copies-cut" >"$work/copies-cut.log" 2>&1; then
+        echo "FAIL: the team run with a dying rank exited 0"
+        exit 1
+    fi
+    [ ! -e "$work/copies-cut/summary.json" ] || { echo "FAIL: a summary.json was written"; exit 1; }
+    mpi 3 crystallize "${umbrella[@]}" --threads 1 --ranks-per-ic 3 --resume "$work/copies-cut" \
+        >"$work/copies-resume.log" 2>&1 || { cat "$work/copies-resume.log"; exit 1; }
+    same_outputs "$work/copies-plain" "$work/copies-cut"
+    # A team larger than the copies, or one that does not divide the ranks: refused.
+    if mpi 2 crystallize "${umbrella[@]}" --set crystallize.copies=1 --ranks-per-ic 2 \
+        >"$work/copies-refused.log" 2>&1; then
+        echo "FAIL: 2 ranks per IC for 1 copy accepted"
+        exit 1
+    fi
+    grep -q "crystallize.copies" "$work/copies-refused.log" ||
+        { echo "FAIL: the refusal does not name crystallize.copies"; exit 1; }
+    if mpi 3 crystallize "${umbrella[@]}" --ranks-per-ic 2 >"$work/copies-refused.log" 2>&1; then
+        echo "FAIL: 2 ranks per IC on 3 ranks accepted"
+        exit 1
+    fi
+    grep -q "must divide the number of ranks" "$work/copies-refused.log" ||
+        { echo "FAIL: no usage error for 3 ranks in teams of 2"; exit 1; }
+    echo "copies: teams of 2 and 3 ranks per initial condition give the plain run's files"
+    ;;
 resume)
     for scene in cooling umbrella; do
         declare -n args=$scene
