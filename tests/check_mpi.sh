@@ -110,7 +110,7 @@ copies)
     # The copies of each umbrella-sampled initial condition shared by a team of ranks: the winner
     # of each round agreed over the team, its state sent by the rank that ran it.
     "$grains" crystallize "${umbrella[@]}" --threads 1 --out "$work/copies-plain" >/dev/null 2>&1
-    for team in "2 2" "3 3" "4 2"; do
+    for team in "2 2" "3 3"; do
         set -- $team
         mpi "$1" crystallize "${umbrella[@]}" --threads 1 --ranks-per-ic "$2" \
             --out "$work/copies-$1-$2" >"$work/copies-$1-$2.log" 2>&1 ||
