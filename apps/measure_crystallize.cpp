@@ -2,9 +2,9 @@
 // pressure, conventionally or by umbrella sampling, with N_kk / N (Voronoi neighbours of the body
 // centres), the kinetic temperature and the area recorded. One task per initial condition, each
 // on its own random streams, so the files depend on neither the thread count nor the number of
-// MPI ranks the initial conditions are dealt to (whole: the copies of one stay on one rank); a
-// checkpoint per finished initial condition and per umbrella round lets `--resume DIR` continue a
-// killed run.
+// MPI ranks the initial conditions are dealt to (whole, or their umbrella copies shared by a team
+// of ranks); a checkpoint per finished initial condition and per umbrella round lets
+// `--resume DIR` continue a killed run.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
