@@ -1,8 +1,10 @@
 // grains crystallize: a knobbed mixture melted, then cooled by damping at constant volume or
 // pressure, conventionally or by umbrella sampling, with N_kk / N (Voronoi neighbours of the body
 // centres), the kinetic temperature and the area recorded. One task per initial condition, each
-// on its own random streams, so the files do not depend on the thread count; a checkpoint per
-// finished initial condition and per umbrella round lets `--resume DIR` continue a killed run.
+// on its own random streams, so the files depend on neither the thread count nor the number of
+// MPI ranks the initial conditions are dealt to (whole, or their umbrella copies shared by a team
+// of ranks); a checkpoint per finished initial condition and per umbrella round lets
+// `--resume DIR` continue a killed run.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +20,7 @@
 #include "knobbed_mixture.hpp"
 #include "measurements.hpp"
 #include "parallel_jobs.hpp"
+#include "partition.hpp"
 #include "run_timing.hpp"
 #include "umbrella_sampling.hpp"
 
@@ -107,10 +110,22 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     check_crystallize(sc, lattice);
     CrystallizeCheckpoint ck(crystallize_checkpoint_options(),
                              crystallize_fingerprint(sc, in.text.text, in.sets));
-    if (ck.resumed_finished() > 0 && in.progress)
+    if (ck.resumed_finished() > 0 && in.progress && partition::is_root())
         std::fprintf(stderr, "crystallize: resuming %s: %zu initial conditions finished\n",
                      ck.path().c_str(), ck.resumed_finished());
-    const auto results = run_parallel_jobs(
+    // Umbrella sampling may share the copies of one initial condition over a team of ranks.
+    const int per_ic = c.umbrella ? ranks_per_initial_condition() : 1;
+    if (per_ic > c.copies)
+        throw SceneError(sc.source + ": --ranks-per-ic " + std::to_string(per_ic) +
+                         " is more than the crystallize.copies = " + std::to_string(c.copies) +
+                         " copies of an initial condition");
+    const partition::Team team = partition::team_of(per_ic);
+    CopyTeam copy_team{team.rank, team.size,
+                       [team](std::pair<long, long> v) { return partition::team_min(team, v); },
+                       [team](const std::string& bytes, int from) {
+                           return partition::team_broadcast(team, bytes, from);
+                       }};
+    const auto results = run_dealt_jobs(
         static_cast<std::size_t>(c.initial_conditions), in.threads, "crystallize",
         [&](std::size_t ic) {
             if (const nlohmann::json* done = ck.finished(ic))
@@ -120,14 +135,16 @@ MeasureResult run_crystallize(const MeasureInput& in) {
                 UmbrellaHooks hooks;
                 hooks.resume = ck.in_progress(ic);
                 hooks.on_round = [&, ic](const nlohmann::json& st) { ck.save_progress(ic, st); };
+                hooks.team = copy_team;
                 r = run_umbrella_ic(sc, lattice, ic, hooks);
             } else {
                 r = run_cooling_ic(sc, lattice, ic);
             }
-            ck.save_finished(ic, r);
+            if (team.rank == 0) // one member checkpoints a shared initial condition
+                ck.save_finished(ic, r);
             return r;
         },
-        in.progress);
+        in.progress, per_ic);
     rethrow_first_error(results);
     PhaseTimer timer(AppPhase::analysis);
     const double core_area =
