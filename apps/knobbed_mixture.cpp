@@ -246,6 +246,7 @@ Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const Resta
     box.Lx = c.lx;
     box.Ly = c.ly;
     Simulation sim(make_body_state(box, sc.law.eps, c.bodies), sc.law, c.dt, 1, scene_skin(sc));
+    sim.use_absolute_positions(); // a thermal run: no displacement below a coordinate's rounding
     if (cooling) {
         sim.set_damping(sc.crystallize.damping);
         sim.set_rotational_damping(sc.crystallize.rotational_damping);
