@@ -55,22 +55,23 @@ void FixedNetwork::build(const State& st, const VerletList& list) {
     }
     // Pairs outside the fresh list are more than a skin apart: no more than the skin of margin.
     margin_ = std::min(margin_, list.skin());
-    pfx_.assign(pi_.size(), 0.0);
-    pfy_.assign(pi_.size(), 0.0);
-    row_start_.assign(st.size() + 1, 0);
-    for (std::size_t p = 0; p < pi_.size(); ++p) {
-        ++row_start_[pi_[p] + 1];
-        ++row_start_[pj_[p] + 1];
+    const std::size_t np = pi_.size(), n = st.size();
+    pfx_.assign(np + 1, 0.0); // the last is the padding pair: zero force
+    pfy_.assign(np + 1, 0.0);
+    std::vector<std::uint32_t> deg(n, 0);
+    for (std::size_t p = 0; p < np; ++p) {
+        ++deg[pi_[p]];
+        ++deg[pj_[p]];
     }
-    for (std::size_t i = 0; i < st.size(); ++i)
-        row_start_[i + 1] += row_start_[i];
-    row_pair_.resize(2 * pi_.size());
-    row_sign_.resize(2 * pi_.size());
-    std::vector<std::uint32_t> fill(row_start_.begin(), row_start_.end() - 1);
-    for (std::size_t p = 0; p < pi_.size(); ++p) { // pair order within each row
+    degree_ = n > 0 ? *std::max_element(deg.begin(), deg.end()) : 0;
+    row_pair_.assign(n * degree_, static_cast<std::uint32_t>(np));
+    row_sign_.assign(n * degree_, 1.0);
+    std::fill(deg.begin(), deg.end(), 0);
+    for (std::size_t p = 0; p < np; ++p) { // pair order within each row
         for (const auto& [g, sgn] : {std::pair{pi_[p], 1.0}, std::pair{pj_[p], -1.0}}) {
-            row_pair_[fill[g]] = static_cast<std::uint32_t>(p);
-            row_sign_[fill[g]++] = sgn;
+            const std::size_t e = g * degree_ + deg[g]++;
+            row_pair_[e] = static_cast<std::uint32_t>(p);
+            row_sign_[e] = sgn;
         }
     }
     ux_build_ = st.ux;

@@ -52,9 +52,11 @@ class FixedNetwork {
     std::vector<std::uint32_t> pi_, pj_;
     std::vector<double> dxr_, dyr_, s_; // reference separation (image included), contact distance
     std::vector<double> pfx_, pfy_;     // per-pair force scratch
-    // Each grain's pairs in pair order with the sign of their force on it (CSR): the sum per
-    // grain is a gather, not a scatter whose stores the next pair's loads must wait for.
-    std::vector<std::uint32_t> row_start_, row_pair_;
+    // Each grain's pairs in pair order with the sign of their force on it, every row padded to
+    // the largest degree with a pair whose force is zero: the sum per grain is a gather of fixed
+    // length (no scatter whose stores the next loads wait for, no mispredicted row ends).
+    std::size_t degree_ = 0;
+    std::vector<std::uint32_t> row_pair_;
     std::vector<double> row_sign_;
     std::vector<std::uint32_t> wall_grain_;
     std::vector<double> wall_normal_;
@@ -97,13 +99,14 @@ template <class Law, bool Walls> void FixedNetwork::forces(State& st, const Law&
     network_pair_forces(law, np, pi, pj, dxr, dyr, s, ux, uy, pfx, pfy);
     double* __restrict fx = st.fx.data();
     double* __restrict fy = st.fy.data();
-    // The same additions in the same (pair) order as scattering +f to i and -f to j.
-    const std::uint32_t* __restrict start = row_start_.data();
+    // The same additions in the same (pair) order as scattering +f to i and -f to j; the
+    // padding adds +0, which leaves every sum's bits alone (a sum from +0 is never -0).
     const std::uint32_t* __restrict pair = row_pair_.data();
     const double* __restrict sign = row_sign_.data();
+    const std::size_t deg = degree_;
     for (std::size_t i = 0; i < n; ++i) {
         double ax = 0.0, ay = 0.0;
-        for (std::uint32_t e = start[i]; e < start[i + 1]; ++e) {
+        for (std::size_t e = i * deg; e < (i + 1) * deg; ++e) {
             ax += sign[e] * pfx[pair[e]];
             ay += sign[e] * pfy[pair[e]];
         }
