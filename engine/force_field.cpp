@@ -60,7 +60,8 @@ void ForceField::prepare_run(State& st, const Exec& ex) {
     }
 }
 
-void ForceField::compute_step(State& st, const Exec& ex, double max_d2, long step) {
+bool ForceField::compute_step(State& st, const Exec& ex, double max_d2, long step,
+                              const StepKick* kick) {
     if (fixed_active_ && !net_.valid_for(max_d2)) { // a contact may change: Verlet list
         fixed_active_ = false;
         fallback_step_ = step;
@@ -76,7 +77,7 @@ void ForceField::compute_step(State& st, const Exec& ex, double max_d2, long ste
                                    std::to_string(missed.first) + "-" +
                                    std::to_string(missed.second));
 #endif
-        return;
+        return false;
     }
     VerletList& list = pair_.list();
     if (list.needs_rebuild_given(max_d2))
@@ -87,9 +88,10 @@ void ForceField::compute_step(State& st, const Exec& ex, double max_d2, long ste
     if (step_totals_on_) {
         step_totals_ = ForceTotals{};
         pair_.compute_with_totals(st, ex, step_totals_);
-    } else {
-        pair_.compute(st, ex);
+        return false;
     }
+    pair_.compute(st, ex, kick);
+    return kick != nullptr;
 }
 
 } // namespace grains

@@ -43,7 +43,10 @@ class ForceField {
         return fixed_active_ ? net_.uy_at_build() : pair_.list().uy_at_build();
     }
     // The forces of step `step`, given the largest squared displacement since the last build.
-    void compute_step(State& st, const Exec& ex, double max_d2, long step);
+    // `kick` (may be nullptr) is applied when the pair loop runs without step totals; returns
+    // whether it was (else the caller kicks).
+    bool compute_step(State& st, const Exec& ex, double max_d2, long step,
+                      const StepKick* kick = nullptr);
     // A barostat needs the virial of every step: compute_step then also fills step_totals()
     // (the list's totals kernel; scenes without a barostat keep the forces-only kernel).
     void set_step_totals(bool on) { step_totals_on_ = on; }

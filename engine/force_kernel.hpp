@@ -24,6 +24,44 @@ struct ForceTotals {
     std::size_t wall_contacts = 0;
 };
 
+// The velocity update a step can hand to the force pass: the closing kick(dt/2) damp(dt/2) of
+// this step and the opening damp(dt/2) kick(dt/2) of the next, applied to each block as soon as
+// its forces are known (the same operations in the same order as the opening pass would apply
+// them), so the next opening pass only drifts. For a method that moves every grain.
+struct StepKick {
+    double hdt = 0.0;
+    const double* inv_mass = nullptr;
+    const double* damp_half = nullptr; // nullptr: no damping
+    double* vx = nullptr;
+    double* vy = nullptr;
+};
+
+inline void kick_block(const StepKick& k, std::size_t b, std::size_t e, const double* __restrict fx,
+                       const double* __restrict fy) {
+    const double hdt = k.hdt;
+    const double* __restrict im = k.inv_mass;
+    const double* __restrict dh = k.damp_half;
+    double* __restrict vx = k.vx;
+    double* __restrict vy = k.vy;
+    if (dh) {
+        for (std::size_t i = b; i < e; ++i) {
+            double vxi = vx[i] + hdt * im[i] * fx[i], vyi = vy[i] + hdt * im[i] * fy[i];
+            vxi *= dh[i];
+            vyi *= dh[i];
+            vxi *= dh[i];
+            vyi *= dh[i];
+            vx[i] = vxi + hdt * im[i] * fx[i];
+            vy[i] = vyi + hdt * im[i] * fy[i];
+        }
+    } else {
+        for (std::size_t i = b; i < e; ++i) {
+            const double vxi = vx[i] + hdt * im[i] * fx[i], vyi = vy[i] + hdt * im[i] * fy[i];
+            vx[i] = vxi + hdt * im[i] * fx[i];
+            vy[i] = vyi + hdt * im[i] * fy[i];
+        }
+    }
+}
+
 struct KernelScratch {
     std::vector<ForceTotals> chunk; // per-chunk partial sums, reduced in chunk order
 };
@@ -88,7 +126,7 @@ inline void neighbour_pass(const Law law, std::size_t m, const std::uint32_t* __
 template <class Law, bool Walls, bool PeriodicX, bool PeriodicY, bool Energy, bool Absolute,
           bool Uniform>
 void evaluate_forces(State& st, const VerletList& list, const Law& law, const Exec& ex,
-                     KernelScratch& scratch, ForceTotals* totals) {
+                     KernelScratch& scratch, ForceTotals* totals, const StepKick* kick) {
     const std::size_t n = st.size();
     const double Lx = st.box.Lx, Ly = st.box.Ly;
     const double* __restrict xr = st.xr.data();
@@ -151,6 +189,8 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
                     acc.pair_contacts += cl[l];
                 }
             }
+            if (kick) // while the block's forces and velocities are still in cache
+                kick_block(*kick, bb, bb + m, fx, fy);
         }
         if constexpr (Energy)
             scratch.chunk[c] = acc;

@@ -102,8 +102,11 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
     // kick is deferred into the next step's opening pass (the drive rewrites its grain's x and
     // v every step, so it does not need the unfused path either).
     const bool fuse = sampler_every_ == 0 || !sampler_reads_velocities_;
+    // Plain grains all moved by Verlet: the force pass can apply both half-kicks itself, so the
+    // opening pass only drifts (one pass over the velocities and forces less).
+    const StepKick* kick = fuse && !drive && !bodies ? verlet_.step_kick(st) : nullptr;
     const long generation = generation_;
-    bool pending = false;
+    bool pending = false, kicked = false;
     for (long s = 0; s < nsteps; ++s) {
         const bool timed = (step_ & (SampledClock::every - 1)) == 0;
         Clock::time_point t0, t1, t2;
@@ -112,7 +115,10 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
             t0 = Clock::now();
         const double* uxr = ff.ux_ref();
         const double* uyr = ff.uy_ref();
-        verlet_.kick_drift(st, ex, pending, uxr, uyr, chunk_d2_.data());
+        if (kicked)
+            verlet_.drift(st, ex, uxr, uyr, chunk_d2_.data());
+        else
+            verlet_.kick_drift(st, ex, pending, uxr, uyr, chunk_d2_.data());
         time_ = t_base_ + static_cast<double>(step_ + 1 - step_base_) * dt;
         double max_d2 = 0.0;
         for (double v : chunk_d2_)
@@ -132,10 +138,12 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
             t1 = Clock::now();
             lists0 = ff.list().build_seconds();
         }
-        ff.compute_step(st, ex, max_d2, step_);
+        kicked = ff.compute_step(st, ex, max_d2, step_, s + 1 < nsteps ? kick : nullptr);
         if (timed)
             t2 = Clock::now();
-        if (fuse && s + 1 < nsteps) {
+        if (kicked) {
+            // both kicks done: the next opening pass drifts
+        } else if (fuse && s + 1 < nsteps) {
             pending = true; // applied by the next step's opening pass
         } else {
             verlet_.kick(st, ex);

@@ -14,7 +14,7 @@
 namespace grains {
 
 using PairKernel = void (*)(State&, const VerletList&, const LinearSpring&, const Exec&,
-                            KernelScratch&, ForceTotals*);
+                            KernelScratch&, ForceTotals*, const StepKick*);
 
 // One box's loops, indexed [absolute positions][uniform diameter].
 struct PairKernels {
@@ -36,13 +36,14 @@ class PairForce {
     bool walls() const { return walls_; }
 
     // Forces into st.fx, st.fy over the current list (the caller keeps the list fresh).
-    void compute(State& st, const Exec& ex) {
+    // With `kick`, each block's velocities also get the step's kicks (see StepKick).
+    void compute(State& st, const Exec& ex, const StepKick* kick = nullptr) {
         const KernelVariant v = variant(st);
-        k_.forces[v.absolute][v.uniform](st, list_, law_, ex, scratch_, nullptr);
+        k_.forces[v.absolute][v.uniform](st, list_, law_, ex, scratch_, nullptr, kick);
     }
     void compute_with_totals(State& st, const Exec& ex, ForceTotals& t) {
         const KernelVariant v = variant(st);
-        k_.totals[v.absolute][v.uniform](st, list_, law_, ex, scratch_, &t);
+        k_.totals[v.absolute][v.uniform](st, list_, law_, ex, scratch_, &t, nullptr);
     }
 
     const LinearSpring& law() const { return law_; }

@@ -35,7 +35,7 @@ namespace {
 
 // One range of the opening pass on raw restrict pointers, so that it vectorises (captured
 // through a lambda, the pointers lose restrict and GCC leaves the loop scalar).
-template <bool Damp, bool Pending>
+template <bool Damp, bool Pending, bool Drift_only>
 std::uint64_t open_range(std::size_t b, std::size_t e, double dt, double hdt, double* __restrict ux,
                          double* __restrict uy, double* __restrict vx, double* __restrict vy,
                          const double* __restrict fx, const double* __restrict fy,
@@ -44,6 +44,14 @@ std::uint64_t open_range(std::size_t b, std::size_t e, double dt, double hdt, do
     MaxDisplacement2 mx;
     for (std::size_t i = b; i < e; ++i) {
         double vxi = vx[i], vyi = vy[i];
+        if constexpr (Drift_only) {
+            const double uxi = ux[i] + dt * vxi, uyi = uy[i] + dt * vyi;
+            ux[i] = uxi;
+            uy[i] = uyi;
+            const double ddx = uxi - uxr[i], ddy = uyi - uyr[i];
+            mx.add(ddx * ddx + ddy * ddy);
+            continue;
+        }
         if constexpr (Pending) { // the previous step's kick(dt/2) damp(dt/2)
             vxi = vxi + hdt * im[i] * fx[i];
             vyi = vyi + hdt * im[i] * fy[i];
@@ -71,7 +79,7 @@ std::uint64_t open_range(std::size_t b, std::size_t e, double dt, double hdt, do
 
 } // namespace
 
-template <bool Damp, bool Pending>
+template <bool Damp, bool Pending, bool Drift_only>
 void VerletMethod::open_kernel(const VerletMethod& m, State& st, const Exec& ex, const double* uxr,
                                const double* uyr, double* cd2) {
     const std::size_t n = st.size();
@@ -87,11 +95,25 @@ void VerletMethod::open_kernel(const VerletMethod& m, State& st, const Exec& ex,
     ex.for_chunks(n, [&](std::size_t cb, std::size_t ce, std::size_t c) {
         MaxDisplacement2 mx;
         m.group_.for_ranges_in(cb, ce, [&](std::size_t b, std::size_t e) {
-            mx.add_bits(
-                open_range<Damp, Pending>(b, e, dt, hdt, ux, uy, vx, vy, fx, fy, im, dh, uxr, uyr));
+            mx.add_bits(open_range<Damp, Pending, Drift_only>(b, e, dt, hdt, ux, uy, vx, vy, fx, fy,
+                                                              im, dh, uxr, uyr));
         });
         cd2[c] = mx.value();
     });
+}
+
+void VerletMethod::drift(State& st, const Exec& ex, const double* ux_ref, const double* uy_ref,
+                         double* chunk_d2) const {
+    open_kernel<false, false, true>(*this, st, ex, ux_ref, uy_ref, chunk_d2);
+}
+
+const StepKick* VerletMethod::step_kick(State& st) {
+    const bool all = group_.ranges.size() == 1 && group_.ranges[0].first == 0 &&
+                     group_.ranges[0].second == st.size();
+    if (!all)
+        return nullptr;
+    step_kick_ = StepKick{hdt_, st.inv_mass.data(), damp_half(), st.vx.data(), st.vy.data()};
+    return &step_kick_;
 }
 
 template <bool Damp>

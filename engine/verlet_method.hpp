@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "exec.hpp"
+#include "force_kernel.hpp"
 #include "grain_group.hpp"
 #include "state.hpp"
 
@@ -33,6 +34,12 @@ class VerletMethod {
                     const double* uy_ref, double* chunk_d2) const {
         (pending ? open_pending_ : open_)(*this, st, ex, ux_ref, uy_ref, chunk_d2);
     }
+    // The opening pass after the force pass already applied both kicks (StepKick): drift only.
+    void drift(State& st, const Exec& ex, const double* ux_ref, const double* uy_ref,
+               double* chunk_d2) const;
+    // The kicks the force pass may apply for this method, or nullptr where it cannot (the
+    // group is not every grain).
+    const StepKick* step_kick(State& st);
     // The closing kick(dt/2) damp(dt/2).
     void kick(State& st, const Exec& ex) const { close_(*this, st, ex); }
 
@@ -42,7 +49,7 @@ class VerletMethod {
     using OpenFn = void (*)(const VerletMethod&, State&, const Exec&, const double*, const double*,
                             double*);
     using CloseFn = void (*)(const VerletMethod&, State&, const Exec&);
-    template <bool Damp, bool Pending>
+    template <bool Damp, bool Pending, bool Drift_only = false>
     static void open_kernel(const VerletMethod& m, State& st, const Exec& ex, const double* uxr,
                             const double* uyr, double* cd2);
     template <bool Damp> static void close_kernel(const VerletMethod& m, State& st, const Exec& ex);
@@ -54,6 +61,7 @@ class VerletMethod {
     double damp_dt_ = -1.0;
     OpenFn open_ = nullptr, open_pending_ = nullptr;
     CloseFn close_ = nullptr;
+    StepKick step_kick_;
 };
 
 } // namespace grains

@@ -30,7 +30,7 @@ ForceTotals loop_forces(State& st, const VerletList& list, std::vector<double>& 
     ForceTotals t;
     Exec ex;
     evaluate_forces<LinearSpring, Walls, true, !Walls, Energy, Absolute, Uniform>(
-        st, list, LinearSpring{}, ex, scratch, Energy ? &t : nullptr);
+        st, list, LinearSpring{}, ex, scratch, Energy ? &t : nullptr, nullptr);
     fx = st.fx;
     fy = st.fy;
     return t;
