@@ -1,5 +1,6 @@
 # analysis/: reads snapshots and signals; never steps time, links no engine threading.
 add_library(grains_analysis STATIC hessian.cpp spectrum.cpp band_gap.cpp partial_spectrum.cpp
+  partial_spectrum_bisection.cpp partial_spectrum_modes.cpp shifted_ldlt.cpp
   vacf.cpp dft.cpp linear_response.cpp switching.cpp voronoi_nkk.cpp knob_placements.cpp
   mechanical_stability.cpp dense_eigensolver.cpp)
 target_include_directories(grains_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

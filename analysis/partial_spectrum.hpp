@@ -1,7 +1,8 @@
 #pragma once
-// Modes around a target frequency for large systems: the band edges around a
-// chosen frequency (inertia counts of a sparse LDL^T, bisection) refined and completed by Spectra
-// shift-and-invert on the sparse mass-weighted dynamical matrix, for N up to 1e5.
+// Modes around a target frequency for large systems, for N up to 1e5: the band edges around a
+// chosen frequency on the sparse mass-weighted dynamical matrix D, found by shift-and-invert
+// Lanczos (Spectra) and confirmed by inertia counts of sparse LDL^T factorisations of D - x I,
+// and the modes nearest each edge.
 #include <vector>
 
 #include "band_gap.hpp"
@@ -22,5 +23,10 @@ struct PartialSpectrum {
 
 PartialSpectrum partial_spectrum(const Snapshot& s, const LinearSpring& law, double omega_target,
                                  int n_modes = 20);
+
+// The same by bisection on inertia alone (about 50 factorisations) and Spectra's sparse-LU
+// shift-and-invert: the earlier path, kept as the reference the faster one is checked against.
+PartialSpectrum partial_spectrum_by_bisection(const Snapshot& s, const LinearSpring& law,
+                                              double omega_target, int n_modes = 20);
 
 } // namespace grains

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "../tests/helpers.hpp"
 #include "crystal.hpp"
 #include "hessian.hpp"
 #include "partial_spectrum.hpp"
@@ -16,22 +17,13 @@ using namespace grains;
 
 namespace {
 
-// Pattern (d) lattice between walls with m_L/m_S = 10, just compressed (p ~ 1e-3).
+// The tests' pattern (d) lattice between walls (p ~ 1e-3), about n grains.
 Snapshot device_like(long n) {
     int ny = static_cast<int>(std::lround(std::sqrt(n / (std::sqrt(3.0) / 2.0))));
     ny += ny % 2;
     int nx = static_cast<int>(std::lround(static_cast<double>(n) / ny));
     nx += nx % 2;
-    LatticeSpec l{nx, ny, 1.0, true};
-    Snapshot s = hexagonal_lattice(l);
-    MassSpec m;
-    m.pattern = MassPattern::d;
-    m.m_small = 0.01;
-    m.ratio = 10;
-    assign_masses(s, l, m);
-    for (double& d : s.diameter)
-        d *= 1 + 1e-3;
-    return s;
+    return test::pattern_d_lattice(nx, ny);
 }
 
 void BM_Hessian(benchmark::State& state) {
@@ -69,11 +61,11 @@ void BM_DenseSpectrumVectors(benchmark::State& state) {
 BENCHMARK(BM_DenseSpectrumVectors)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DenseSpectrumVectors)->Arg(3000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-void BM_PartialSpectrum(benchmark::State& state) {
+void run_partial_spectrum(benchmark::State& state, decltype(&partial_spectrum) solve) {
     const Snapshot s = device_like(state.range(0));
     double res = 0.0, lo = 0.0, hi = 0.0;
     for (auto _ : state) {
-        const PartialSpectrum ps = partial_spectrum(s, LinearSpring{}, 14.9, 4); // 2 edges a side
+        const PartialSpectrum ps = solve(s, LinearSpring{}, 14.9, 4); // 2 edges a side
         res = ps.max_residual;
         lo = ps.gap_at_target.low;
         hi = ps.gap_at_target.high;
@@ -83,8 +75,19 @@ void BM_PartialSpectrum(benchmark::State& state) {
     state.counters["gap_low"] = lo;
     state.counters["gap_high"] = hi;
 }
+
+// Edges by Lanczos at the target, confirmed by inertia (a handful of LDL^T factorisations).
+void BM_PartialSpectrum(benchmark::State& state) {
+    run_partial_spectrum(state, partial_spectrum);
+}
 BENCHMARK(BM_PartialSpectrum)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PartialSpectrum)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The earlier path (inertia bisection, about 50 factorisations), for the same-run comparison.
+void BM_PartialSpectrumBisection(benchmark::State& state) {
+    run_partial_spectrum(state, partial_spectrum_by_bisection);
+}
+BENCHMARK(BM_PartialSpectrumBisection)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // VACF transform of a 100-grain record of 20000 samples (the vCorr (b) size).
 void BM_VACF(benchmark::State& state) {

@@ -12,6 +12,8 @@ target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:gra
 add_dependencies(grains_tests grains)
 # The dense eigensolver against Eigen's, and its thread independence.
 target_sources(grains_tests PRIVATE test_dense_eigensolver.cpp)
+# The partial spectrum against its bisection reference, and its thread independence.
+target_sources(grains_tests PRIVATE test_partial_spectrum.cpp)
 include(GoogleTest)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60)
 

@@ -51,6 +51,21 @@ inline Snapshot device_lattice(double m_small = 0.01, double ratio = 10.0) {
     return s;
 }
 
+// Pattern (d) lattice nx x ny between walls, m_L/m_S = 10, just compressed (p ~ 1e-3): a wide gap
+// around omega = 14.9 with dense bands either side, repeated modes from the periodic direction.
+inline Snapshot pattern_d_lattice(int nx, int ny) {
+    const LatticeSpec l{nx, ny, 1.0, true};
+    Snapshot s = hexagonal_lattice(l);
+    MassSpec m;
+    m.pattern = MassPattern::d;
+    m.m_small = 0.01;
+    m.ratio = 10;
+    assign_masses(s, l, m);
+    for (double& d : s.diameter)
+        d *= 1 + 1e-3;
+    return s;
+}
+
 } // namespace grains::test
 
 #include <vector>

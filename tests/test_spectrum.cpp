@@ -124,15 +124,7 @@ TEST(Spectrum, DeviceHasOneZeroModeBetweenWalls) {
 }
 
 TEST(Spectrum, PartialAgreesWithDense) {
-    LatticeSpec l{16, 14, 1.0, true};
-    Snapshot s = hexagonal_lattice(l);
-    MassSpec m;
-    m.pattern = MassPattern::d;
-    m.m_small = 0.01;
-    m.ratio = 10;
-    assign_masses(s, l, m);
-    for (double& d : s.diameter)
-        d *= 1 + 1e-3;
+    const Snapshot s = test::pattern_d_lattice(16, 14);
     const Spectrum dense = dense_spectrum(s, LinearSpring{});
     for (double target : {6.0, 14.9}) {
         const PartialSpectrum ps = partial_spectrum(s, LinearSpring{}, target, 12);

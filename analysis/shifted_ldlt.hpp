@@ -1,0 +1,34 @@
+#pragma once
+// Sparse LDL^T of D - x I for a symmetric D, refactored at each shift x on one symbolic analysis
+// (ordering and pattern computed once per matrix). It reports the inertia (Sylvester: as many
+// negative pivots as eigenvalues of D below x) and applies (D - x I)^-1 as a Spectra operator.
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+namespace grains {
+
+class ShiftedLdlt {
+  public:
+    using Scalar = double; // what Spectra's operators declare
+
+    explicit ShiftedLdlt(const Eigen::SparseMatrix<double>& d);
+
+    // Factorises D - x I; returns the number of eigenvalues of D below x.
+    long factorize(double x);
+    double shift() const { return shift_; }
+
+    // Spectra's operator interface: y = (D - shift I)^-1 x. set_shift refactorises when needed.
+    Eigen::Index rows() const { return d_.rows(); }
+    Eigen::Index cols() const { return d_.cols(); }
+    void set_shift(double x);
+    void perform_op(const double* x_in, double* y_out) const;
+
+  private:
+    const Eigen::SparseMatrix<double>& d_;
+    Eigen::SparseMatrix<double> eye_;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
+    double shift_ = 0.0;
+    bool factored_ = false;
+};
+
+} // namespace grains
