@@ -1,8 +1,12 @@
 #include "partial_spectrum.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <numeric>
 #include <optional>
 #include <stdexcept>
+#include <vector>
 
 #include <Spectra/SymEigsSolver.h>
 
@@ -12,11 +16,14 @@
 namespace grains {
 namespace {
 
-// Lanczos accuracy for the first look at the edges: enough to land a few modes past each edge.
-constexpr double kBoundTolerance = 1e-3;
+// Lanczos accuracy for the first look at the edges: the far edge's bound then lands some hundred
+// modes out at N = 1e5, which two inertia counts close in on; a tighter one costs more solves
+// than the factorisations it saves.
+constexpr double kBoundTolerance = 1e-2;
 // At most this many modes between a shift and an edge are resolved by one Lanczos solve there;
-// more, and the bracket is halved by inertia first.
+// with more, inertia counts move the shift in first, aiming at kAim.
 constexpr long kMaxBetween = 24;
+constexpr long kAim = 12;
 constexpr double kEdgeOffset = 1e-7;
 // Spectra's tolerance for the modes: tight enough that repeated modes come out equal to 1e-12
 // and merge, which costs a few Lanczos steps against the factorisations.
@@ -24,6 +31,34 @@ constexpr double kModeTolerance = 1e-12;
 
 // Which edge: the largest eigenvalue below sigma, or the smallest at or above it.
 enum class Side { below, above };
+
+// An edge's eigenvalue, and the eigenpairs of D found on the way (when Lanczos found them):
+// every mode of D within reach of the edge is among them.
+struct Edge {
+    double lam = 0.0;
+    Eigen::ArrayXd modes_lam;
+    Eigen::MatrixXd modes_vec;
+    double reach = 0.0;
+
+    // Appends the per_side modes nearest the edge when they all lie within reach.
+    bool append_nearest(const Eigen::SparseMatrix<double>& d, long per_side,
+                        PartialSpectrum& out) const {
+        if (modes_lam.size() < per_side)
+            return false;
+        std::vector<long> order(static_cast<std::size_t>(modes_lam.size()));
+        std::iota(order.begin(), order.end(), 0L);
+        const auto dist = [&](long q) { return std::abs(modes_lam(q) - lam); };
+        std::stable_sort(order.begin(), order.end(),
+                         [&](long a, long b) { return dist(a) < dist(b); });
+        if (!(dist(order[static_cast<std::size_t>(per_side - 1)]) < reach))
+            return false;
+        for (long q = 0; q < per_side; ++q) {
+            const long c = order[static_cast<std::size_t>(q)];
+            append_mode(d, modes_lam(c), modes_vec.col(c), out);
+        }
+        return true;
+    }
+};
 
 // One factorisation per shift; eigenvalues are those of the dynamical matrix D.
 class EdgeSearch {
@@ -56,8 +91,8 @@ class EdgeSearch {
         return {below, above};
     }
 
-    // The edge's eigenvalue, from an outer bound when there is one.
-    double edge(Side side, std::optional<double> bound) {
+    // The edge, from an outer bound when there is one.
+    Edge edge(Side side, std::optional<double> bound) {
         double inner = sigma_; // no eigenvalue between sigma and inner
         double outer = bound                 ? *bound
                        : side == Side::below ? -1e-12 * sigma_ - 1e-300
@@ -70,15 +105,30 @@ class EdgeSearch {
         }
         if (m == 0)
             throw std::runtime_error("partial_spectrum: no mode found on one side of the target");
+        // Too many modes between outer and the edge: move outer in. Near an edge their count
+        // falls about linearly (a band edge in 2D is a step in the density of states), so two
+        // counts aim the next shift at kAim modes from the edge; the first step is a fraction of
+        // the bound's own accuracy, and an aim outside the bracket halves it instead.
+        double prev_x = outer;
+        long prev_m = 0;
         for (int it = 0; m > kMaxBetween && it < 60; ++it) {
-            const double mid = 0.5 * (outer + inner);
-            const long mm = between(side, mid);
-            (mm > 0 ? outer : inner) = mid;
-            if (mm > 0)
+            double x = prev_m > m ? outer + (outer - prev_x) * static_cast<double>(m - kAim) /
+                                                static_cast<double>(prev_m - m)
+                                  : outer + 0.1 * kBoundTolerance * (sigma_ - outer);
+            if (!((x - outer) * (inner - x) > 0.0))
+                x = 0.5 * (outer + inner);
+            const long mm = between(side, x);
+            if (mm > 0) {
+                prev_x = outer;
+                prev_m = m;
+                outer = x;
                 m = mm;
+            } else {
+                inner = x;
+            }
         }
         if (m <= kMaxBetween)
-            if (const std::optional<double> e = resolve(side, outer, m))
+            if (std::optional<Edge> e = resolve(side, outer, m))
                 return *e;
         // Lanczos missed a mode between outer and the edge (it cannot tell repeated ones apart
         // everywhere): bisect on inertia alone, as the reference does; Spectra refines.
@@ -86,7 +136,9 @@ class EdgeSearch {
             const double mid = 0.5 * (outer + inner);
             (between(side, mid) > 0 ? outer : inner) = mid;
         }
-        return 0.5 * (outer + inner);
+        Edge e;
+        e.lam = 0.5 * (outer + inner);
+        return e;
     }
 
   private:
@@ -102,7 +154,7 @@ class EdgeSearch {
 
     // The m eigenvalues between outer and sigma are the m largest (below) or most negative
     // (above) of (D - outer I)^-1; the edge is the one nearest sigma, when all m are found there.
-    std::optional<double> resolve(Side side, double outer, long m) {
+    std::optional<Edge> resolve(Side side, double outer, long m) {
         if (op_.shift() != outer)
             op_.factorize(outer);
         const long n = op_.rows();
@@ -111,15 +163,21 @@ class EdgeSearch {
         eigs.init();
         eigs.compute(side == Side::below ? Spectra::SortRule::LargestAlge
                                          : Spectra::SortRule::SmallestAlge,
-                     1000, 1e-10);
+                     1000, kModeTolerance);
         iterations += static_cast<int>(eigs.num_iterations());
         const Eigen::VectorXd theta = eigs.eigenvalues();
         if (theta.size() != m)
             return std::nullopt;
-        const Eigen::ArrayXd lam = outer + theta.array().inverse();
-        if (side == Side::below ? (lam >= sigma_).any() : (lam < sigma_).any())
+        Edge e;
+        e.modes_lam = outer + theta.array().inverse();
+        if (side == Side::below ? (e.modes_lam >= sigma_).any() : (e.modes_lam < sigma_).any())
             return std::nullopt;
-        return side == Side::below ? lam.maxCoeff() : lam.minCoeff();
+        e.lam = side == Side::below ? e.modes_lam.maxCoeff() : e.modes_lam.minCoeff();
+        e.modes_vec = eigs.eigenvectors();
+        // Nothing unfound lies between outer and sigma: the next unfound modes are past outer or
+        // across the gap.
+        e.reach = std::min(std::abs(e.lam - outer), std::abs(e.lam - sigma_));
+        return e;
     }
 };
 
@@ -145,7 +203,10 @@ PartialSpectrum partial_spectrum(const Snapshot& s, const LinearSpring& law, dou
     const long per_side = std::max(1, n_modes / 2);
     out.converged = true;
     auto modes_at_edge = [&](Side side, std::optional<double> bound) {
-        const double lam = search.edge(side, bound);
+        const Edge edge = search.edge(side, bound);
+        const double lam = edge.lam;
+        if (edge.append_nearest(d, per_side, out))
+            return lam;
         const double offset = search.edge_offset(lam);
         const double shift = std::abs(op.shift() - lam) <= 2 * offset ? op.shift()
                              : side == Side::below                    ? lam + offset

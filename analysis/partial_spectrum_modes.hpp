@@ -14,6 +14,13 @@ namespace grains {
 // D = M^-1/2 H M^-1/2 over the 2N degrees of freedom.
 Eigen::SparseMatrix<double> sparse_dynamical_matrix(const Snapshot& s, const LinearSpring& law);
 
+// Appends the frequency of the eigenpair (l, e) of d and takes in its residual.
+inline void append_mode(const Eigen::SparseMatrix<double>& d, double l, const Eigen::VectorXd& e,
+                        PartialSpectrum& out) {
+    out.omega.push_back(l >= 0 ? std::sqrt(l) : -std::sqrt(-l));
+    out.max_residual = std::max(out.max_residual, (d * e - l * e).norm() / std::abs(l));
+}
+
 // The per_side eigenpairs of d nearest `shift` through Op ((d - shift I)^-1, Spectra's
 // interface) to Spectra's relative tolerance; appends their frequencies and residuals to out.
 // False when Spectra did not converge.
@@ -28,12 +35,8 @@ bool collect_modes_near(Op& op, const Eigen::SparseMatrix<double>& d, double shi
     out.iterations += static_cast<int>(eigs.num_iterations());
     const Eigen::VectorXd lam = eigs.eigenvalues();
     const Eigen::MatrixXd vec = eigs.eigenvectors();
-    for (long q = 0; q < lam.size(); ++q) {
-        const double l = lam(q);
-        out.omega.push_back(l >= 0 ? std::sqrt(l) : -std::sqrt(-l));
-        const Eigen::VectorXd e = vec.col(q);
-        out.max_residual = std::max(out.max_residual, (d * e - l * e).norm() / std::abs(l));
-    }
+    for (long q = 0; q < lam.size(); ++q)
+        append_mode(d, lam(q), vec.col(q), out);
     return eigs.info() == Spectra::CompInfo::Successful;
 }
 

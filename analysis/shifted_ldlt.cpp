@@ -1,20 +1,153 @@
 #include "shifted_ldlt.hpp"
 
 #include <stdexcept>
+#include <string>
+#include <vector>
+
+#ifdef GRAINS_HAVE_MUMPS
+#include <algorithm>
+#include <cstdlib>
+
+#include <dmumps_c.h>
+#include <mpi.h>
+
+// MUMPS's dense kernels run on one OpenBLAS thread (when OpenBLAS is the BLAS): the same factors
+// for any machine and thread count, and no BLAS threads competing with the caller's.
+extern "C" __attribute__((weak)) int openblas_get_num_threads();
+extern "C" __attribute__((weak)) void openblas_set_num_threads(int);
+#endif
 
 namespace grains {
 
-ShiftedLdlt::ShiftedLdlt(const Eigen::SparseMatrix<double>& d) : d_(d), eye_(d.rows(), d.cols()) {
-    eye_.setIdentity();
-    ldlt_.analyzePattern(d_ + eye_); // the pattern of every shift, even where D's diagonal is empty
+namespace {
+// Below this many degrees of freedom Eigen's LDL^T is as fast and spares starting MPI (~0.5 s).
+[[maybe_unused]] constexpr long kMumpsFromRows = 20000;
+} // namespace
+
+#ifdef GRAINS_HAVE_MUMPS
+namespace {
+
+// MUMPS needs MPI started; a process that did not start it gets it here, ended at exit.
+void ensure_mpi() {
+    int started = 0;
+    MPI_Initialized(&started);
+    if (started)
+        return;
+    MPI_Init(nullptr, nullptr);
+    std::atexit([] {
+        int ended = 0;
+        MPI_Finalized(&ended);
+        if (!ended)
+            MPI_Finalize();
+    });
 }
 
+} // namespace
+
+// MUMPS on this process alone (MPI_COMM_SELF): symmetric indefinite (SYM = 2) with pivoting, the
+// lower triangle of D + I's pattern in coordinates, analysed once; values refilled at each shift.
+struct ShiftedLdlt::Mumps {
+    DMUMPS_STRUC_C id{};
+    std::vector<MUMPS_INT> irn, jcn;
+    std::vector<double> a, rhs;
+    int blas_threads_before = 0;
+
+    explicit Mumps(const Eigen::SparseMatrix<double>& pattern) {
+        ensure_mpi();
+        if (openblas_get_num_threads && openblas_set_num_threads) {
+            blas_threads_before = openblas_get_num_threads();
+            openblas_set_num_threads(1);
+        }
+        id.comm_fortran = static_cast<MUMPS_INT>(MPI_Comm_c2f(MPI_COMM_SELF));
+        id.par = 1;
+        id.sym = 2;
+        run(-1, "start");
+        id.icntl[0] = id.icntl[1] = id.icntl[2] = -1; // no output
+        id.icntl[3] = 0;
+        id.icntl[5] = 0;  // ICNTL(6): no value-based column permutation: the analysis is structural
+        id.icntl[7] = 0;  // ICNTL(8): no scaling (it would come from the analysis's values)
+        id.icntl[12] = 1; // ICNTL(13): no ScaLAPACK on the root front, so INFOG(12) is the inertia
+        id.icntl[13] = 50; // ICNTL(14): room for the extra fill of pivoting
+        for (int c = 0; c < pattern.outerSize(); ++c)
+            for (Eigen::SparseMatrix<double>::InnerIterator it(pattern, c); it; ++it)
+                if (it.row() >= c) {
+                    irn.push_back(static_cast<MUMPS_INT>(it.row() + 1));
+                    jcn.push_back(static_cast<MUMPS_INT>(c + 1));
+                }
+        a.assign(irn.size(), 0.0);
+        rhs.assign(static_cast<std::size_t>(pattern.rows()), 0.0);
+        id.n = static_cast<MUMPS_INT>(pattern.rows());
+        id.nnz = static_cast<MUMPS_INT8>(irn.size());
+        id.irn = irn.data();
+        id.jcn = jcn.data();
+        id.a = a.data();
+        run(1, "analysis");
+    }
+    ~Mumps() {
+        id.job = -2;
+        dmumps_c(&id);
+        if (blas_threads_before > 0)
+            openblas_set_num_threads(blas_threads_before);
+    }
+
+    void run(int job, const char* what) {
+        id.job = job;
+        dmumps_c(&id);
+        if (id.infog[0] < 0)
+            throw std::runtime_error(std::string("partial_spectrum: MUMPS ") + what +
+                                     " failed (INFOG(1) = " + std::to_string(id.infog[0]) +
+                                     ", INFOG(2) = " + std::to_string(id.infog[1]) + ")");
+    }
+
+    // Same pattern and order as the analysis: D - x I holds D + I's entries.
+    long factorize(const Eigen::SparseMatrix<double>& shifted) {
+        std::size_t q = 0;
+        for (int c = 0; c < shifted.outerSize(); ++c)
+            for (Eigen::SparseMatrix<double>::InnerIterator it(shifted, c); it; ++it)
+                if (it.row() >= c)
+                    a[q++] = it.value();
+        run(2, "factorisation");
+        return id.infog[11]; // INFOG(12): negative pivots
+    }
+
+    void solve(const double* x_in, double* y_out) {
+        std::copy(x_in, x_in + rhs.size(), rhs.begin());
+        id.rhs = rhs.data();
+        id.nrhs = 1;
+        id.lrhs = static_cast<MUMPS_INT>(rhs.size());
+        run(3, "solve");
+        std::copy(rhs.begin(), rhs.end(), y_out);
+    }
+};
+#else
+struct ShiftedLdlt::Mumps {};
+#endif
+
+ShiftedLdlt::ShiftedLdlt(const Eigen::SparseMatrix<double>& d) : d_(d), eye_(d.rows(), d.cols()) {
+    eye_.setIdentity();
+    const Eigen::SparseMatrix<double> pattern = d_ + eye_; // every shift's, even off D's diagonal
+#ifdef GRAINS_HAVE_MUMPS
+    if (d_.rows() >= kMumpsFromRows) {
+        mumps_ = std::make_unique<Mumps>(pattern);
+        return;
+    }
+#endif
+    ldlt_.analyzePattern(pattern);
+}
+
+ShiftedLdlt::~ShiftedLdlt() = default;
+
 long ShiftedLdlt::factorize(double x) {
-    ldlt_.factorize(d_ - x * eye_);
-    if (ldlt_.info() != Eigen::Success)
-        throw std::runtime_error("partial_spectrum: LDL^T of D - x I failed (zero pivot)");
+    const Eigen::SparseMatrix<double> shifted = d_ - x * eye_;
     shift_ = x;
     factored_ = true;
+#ifdef GRAINS_HAVE_MUMPS
+    if (mumps_)
+        return mumps_->factorize(shifted);
+#endif
+    ldlt_.factorize(shifted);
+    if (ldlt_.info() != Eigen::Success)
+        throw std::runtime_error("partial_spectrum: LDL^T of D - x I failed (zero pivot)");
     return static_cast<long>((ldlt_.vectorD().array() < 0.0).count());
 }
 
@@ -24,6 +157,10 @@ void ShiftedLdlt::set_shift(double x) {
 }
 
 void ShiftedLdlt::perform_op(const double* x_in, double* y_out) const {
+#ifdef GRAINS_HAVE_MUMPS
+    if (mumps_)
+        return mumps_->solve(x_in, y_out);
+#endif
     const long n = d_.rows();
     Eigen::Map<Eigen::VectorXd>(y_out, n) = ldlt_.solve(Eigen::Map<const Eigen::VectorXd>(x_in, n));
 }

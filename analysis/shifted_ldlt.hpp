@@ -2,6 +2,10 @@
 // Sparse LDL^T of D - x I for a symmetric D, refactored at each shift x on one symbolic analysis
 // (ordering and pattern computed once per matrix). It reports the inertia (Sylvester: as many
 // negative pivots as eigenvalues of D below x) and applies (D - x I)^-1 as a Spectra operator.
+// MUMPS (multifrontal, with pivoting) does the work from 20000 rows when the build has it,
+// Eigen's simplicial LDL^T otherwise.
+#include <memory>
+
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
@@ -12,6 +16,9 @@ class ShiftedLdlt {
     using Scalar = double; // what Spectra's operators declare
 
     explicit ShiftedLdlt(const Eigen::SparseMatrix<double>& d);
+    ~ShiftedLdlt();
+    ShiftedLdlt(const ShiftedLdlt&) = delete;
+    ShiftedLdlt& operator=(const ShiftedLdlt&) = delete;
 
     // Factorises D - x I; returns the number of eigenvalues of D below x.
     long factorize(double x);
@@ -24,9 +31,11 @@ class ShiftedLdlt {
     void perform_op(const double* x_in, double* y_out) const;
 
   private:
+    struct Mumps; // defined only in builds with MUMPS
     const Eigen::SparseMatrix<double>& d_;
     Eigen::SparseMatrix<double> eye_;
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
+    std::unique_ptr<Mumps> mumps_;
     double shift_ = 0.0;
     bool factored_ = false;
 };

@@ -112,17 +112,20 @@ TEST(PartialSpectrum, AgreesWithBisectionAtTenThousandGrains) {
 }
 
 TEST(PartialSpectrum, BitIdenticalFor1And2Threads) {
-    const Snapshot s = test::pattern_d_lattice(48, 42);
-    std::vector<PartialSpectrum> runs;
-    for (int threads : {1, 2}) {
-        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-        runs.push_back(partial_spectrum(s, LinearSpring{}, 14.9, 8));
+    // 2016 grains factorise through Eigen, 10152 through MUMPS when the build has it.
+    for (const Snapshot& s : {test::pattern_d_lattice(48, 42), test::pattern_d_lattice(94, 108)}) {
+        SCOPED_TRACE(s.size());
+        std::vector<PartialSpectrum> runs;
+        for (int threads : {1, 2}) {
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+            runs.push_back(partial_spectrum(s, LinearSpring{}, 14.9, 8));
+        }
+        EXPECT_TRUE(same_bits(runs[0].omega, runs[1].omega));
+        EXPECT_EQ(runs[0].gap_at_target.low, runs[1].gap_at_target.low);
+        EXPECT_EQ(runs[0].gap_at_target.high, runs[1].gap_at_target.high);
+        EXPECT_EQ(runs[0].max_residual, runs[1].max_residual);
+        EXPECT_EQ(runs[0].modes_below_target, runs[1].modes_below_target);
     }
-    EXPECT_TRUE(same_bits(runs[0].omega, runs[1].omega));
-    EXPECT_EQ(runs[0].gap_at_target.low, runs[1].gap_at_target.low);
-    EXPECT_EQ(runs[0].gap_at_target.high, runs[1].gap_at_target.high);
-    EXPECT_EQ(runs[0].max_residual, runs[1].max_residual);
-    EXPECT_EQ(runs[0].modes_below_target, runs[1].modes_below_target);
 }
 
 TEST(PartialSpectrum, SpectrumCommandWritesTheSameModesFor1And2Threads) {
