@@ -184,14 +184,14 @@ class EdgeSearch {
 } // namespace
 
 PartialSpectrum partial_spectrum(const Snapshot& s, const LinearSpring& law, double omega_target,
-                                 int n_modes) {
+                                 int n_modes, LdltBackend backend) {
     const auto t0 = std::chrono::steady_clock::now();
     const long n = 2 * static_cast<long>(s.size());
     if (n_modes < 1 || n_modes >= n)
         throw std::invalid_argument("partial_spectrum: n_modes must lie in [1, 2N)");
     const Eigen::SparseMatrix<double> d = sparse_dynamical_matrix(s, law);
     const double sigma = omega_target * omega_target;
-    ShiftedLdlt op(d);
+    ShiftedLdlt op(d, backend);
     const long k = op.factorize(sigma);
     if (k == n) // every mode below the target: no edge above it to find
         return partial_spectrum_by_bisection(s, law, omega_target, n_modes);

@@ -8,6 +8,7 @@
 #include "band_gap.hpp"
 #include "model/linear_spring.hpp"
 #include "model/snapshot.hpp"
+#include "shifted_ldlt.hpp"
 
 namespace grains {
 
@@ -21,8 +22,9 @@ struct PartialSpectrum {
     bool converged = false;
 };
 
+// backend: which sparse LDL^T factorises (automatic: MUMPS for large systems when built with it).
 PartialSpectrum partial_spectrum(const Snapshot& s, const LinearSpring& law, double omega_target,
-                                 int n_modes = 20);
+                                 int n_modes = 20, LdltBackend backend = LdltBackend::automatic);
 
 // The same by bisection on inertia alone (about 50 factorisations) and Spectra's sparse-LU
 // shift-and-invert: the earlier path, kept as the reference the faster one is checked against.

@@ -20,9 +20,18 @@ extern "C" __attribute__((weak)) void openblas_set_num_threads(int);
 namespace grains {
 
 namespace {
-// Below this many degrees of freedom Eigen's LDL^T is as fast and spares starting MPI (~0.5 s).
-[[maybe_unused]] constexpr long kMumpsFromRows = 20000;
+// From here MUMPS's factorisations are several times faster than Eigen's (at 2e5 rows 1.2-1.6 s
+// against 5.2 s); below, Eigen's are as fast and spare starting MPI (~0.5 s).
+[[maybe_unused]] constexpr long kMumpsFromRows = 50000;
 } // namespace
+
+bool mumps_built() {
+#ifdef GRAINS_HAVE_MUMPS
+    return true;
+#else
+    return false;
+#endif
+}
 
 #ifdef GRAINS_HAVE_MUMPS
 namespace {
@@ -123,11 +132,15 @@ struct ShiftedLdlt::Mumps {
 struct ShiftedLdlt::Mumps {};
 #endif
 
-ShiftedLdlt::ShiftedLdlt(const Eigen::SparseMatrix<double>& d) : d_(d), eye_(d.rows(), d.cols()) {
+ShiftedLdlt::ShiftedLdlt(const Eigen::SparseMatrix<double>& d, LdltBackend backend)
+    : d_(d), eye_(d.rows(), d.cols()) {
+    if (backend == LdltBackend::mumps && !mumps_built())
+        throw std::invalid_argument("partial_spectrum: this build has no MUMPS (GRAINS_MUMPS)");
     eye_.setIdentity();
     const Eigen::SparseMatrix<double> pattern = d_ + eye_; // every shift's, even off D's diagonal
 #ifdef GRAINS_HAVE_MUMPS
-    if (d_.rows() >= kMumpsFromRows) {
+    if (backend == LdltBackend::mumps ||
+        (backend == LdltBackend::automatic && d_.rows() >= kMumpsFromRows)) {
         mumps_ = std::make_unique<Mumps>(pattern);
         return;
     }

@@ -2,8 +2,8 @@
 // Sparse LDL^T of D - x I for a symmetric D, refactored at each shift x on one symbolic analysis
 // (ordering and pattern computed once per matrix). It reports the inertia (Sylvester: as many
 // negative pivots as eigenvalues of D below x) and applies (D - x I)^-1 as a Spectra operator.
-// MUMPS (multifrontal, with pivoting) does the work from 20000 rows when the build has it,
-// Eigen's simplicial LDL^T otherwise.
+// MUMPS (multifrontal, with pivoting) does the work from 50000 rows when the build has it,
+// Eigen's simplicial LDL^T otherwise (as fast below, and it spares starting MPI).
 #include <memory>
 
 #include <Eigen/SparseCholesky>
@@ -11,11 +11,15 @@
 
 namespace grains {
 
+enum class LdltBackend { automatic, eigen, mumps };
+bool mumps_built(); // whether LdltBackend::mumps is there
+
 class ShiftedLdlt {
   public:
     using Scalar = double; // what Spectra's operators declare
 
-    explicit ShiftedLdlt(const Eigen::SparseMatrix<double>& d);
+    explicit ShiftedLdlt(const Eigen::SparseMatrix<double>& d,
+                         LdltBackend backend = LdltBackend::automatic);
     ~ShiftedLdlt();
     ShiftedLdlt(const ShiftedLdlt&) = delete;
     ShiftedLdlt& operator=(const ShiftedLdlt&) = delete;

@@ -61,7 +61,7 @@ void BM_DenseSpectrumVectors(benchmark::State& state) {
 BENCHMARK(BM_DenseSpectrumVectors)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DenseSpectrumVectors)->Arg(3000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-void run_partial_spectrum(benchmark::State& state, decltype(&partial_spectrum) solve) {
+template <class Solve> void run_partial_spectrum(benchmark::State& state, Solve solve) {
     const Snapshot s = device_like(state.range(0));
     double res = 0.0, lo = 0.0, hi = 0.0;
     for (auto _ : state) {
@@ -76,9 +76,12 @@ void run_partial_spectrum(benchmark::State& state, decltype(&partial_spectrum) s
     state.counters["gap_high"] = hi;
 }
 
-// Edges by Lanczos at the target, confirmed by inertia (a handful of LDL^T factorisations).
+// Edges by Lanczos at the target, confirmed by inertia (a handful of LDL^T factorisations:
+// MUMPS's at 1e5 when the build has it, Eigen's at 1e4).
 void BM_PartialSpectrum(benchmark::State& state) {
-    run_partial_spectrum(state, partial_spectrum);
+    run_partial_spectrum(state, [](const Snapshot& s, const LinearSpring& law, double w, int n) {
+        return partial_spectrum(s, law, w, n);
+    });
 }
 BENCHMARK(BM_PartialSpectrum)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PartialSpectrum)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -32,9 +32,19 @@ std::vector<double> distinct(std::vector<double> w) {
     return w;
 }
 
-void expect_agrees_with_reference(const Snapshot& s, double target, int n_modes) {
-    SCOPED_TRACE("target " + std::to_string(target) + ", " + std::to_string(n_modes) + " modes");
-    const PartialSpectrum got = partial_spectrum(s, LinearSpring{}, target, n_modes);
+// Eigen's LDL^T, and MUMPS's when the build has it.
+std::vector<LdltBackend> backends() {
+    std::vector<LdltBackend> b{LdltBackend::eigen};
+    if (mumps_built())
+        b.push_back(LdltBackend::mumps);
+    return b;
+}
+
+void expect_agrees_with_reference(const Snapshot& s, double target, int n_modes,
+                                  LdltBackend backend = LdltBackend::eigen) {
+    SCOPED_TRACE("target " + std::to_string(target) + ", " + std::to_string(n_modes) +
+                 " modes, backend " + std::to_string(static_cast<int>(backend)));
+    const PartialSpectrum got = partial_spectrum(s, LinearSpring{}, target, n_modes, backend);
     const PartialSpectrum ref = partial_spectrum_by_bisection(s, LinearSpring{}, target, n_modes);
     ASSERT_TRUE(ref.converged);
     EXPECT_TRUE(got.converged);
@@ -60,16 +70,18 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 
 TEST(PartialSpectrum, AgreesWithBisectionOnPatternDDevice) {
     const Snapshot s = test::pattern_d_lattice(16, 14);
-    for (double target : {14.9, 6.0, 3.0, 16.5})
-        for (int n_modes : {4, 12})
-            expect_agrees_with_reference(s, target, n_modes);
+    for (LdltBackend backend : backends())
+        for (double target : {14.9, 6.0, 3.0, 16.5})
+            for (int n_modes : {4, 12})
+                expect_agrees_with_reference(s, target, n_modes, backend);
 }
 
 TEST(PartialSpectrum, AgreesWithBisectionOnRandomPacking) {
     // Overlapping random grains, unrelaxed: no lattice symmetry, and negative modes below zero.
     const Snapshot s = test::random_packing(300, 15.0, 15.0, false, 7);
-    for (double target : {0.5, 1.0, 1.5})
-        expect_agrees_with_reference(s, target, 8);
+    for (LdltBackend backend : backends())
+        for (double target : {0.5, 1.0, 1.5})
+            expect_agrees_with_reference(s, target, 8, backend);
 }
 
 TEST(PartialSpectrum, SmallDeviceHasTheDenseModesNearestEachEdge) {
@@ -108,17 +120,30 @@ TEST(PartialSpectrum, SmallDeviceHasTheDenseModesNearestEachEdge) {
 
 TEST(PartialSpectrum, AgreesWithBisectionAtTenThousandGrains) {
     const Snapshot s = test::pattern_d_lattice(94, 108); // BM_PartialSpectrum/10000's 10152 grains
-    expect_agrees_with_reference(s, 14.9, 4);
+    const PartialSpectrum ref = partial_spectrum_by_bisection(s, LinearSpring{}, 14.9, 4);
+    for (LdltBackend backend : backends()) {
+        SCOPED_TRACE(static_cast<int>(backend));
+        const PartialSpectrum got = partial_spectrum(s, LinearSpring{}, 14.9, 4, backend);
+        EXPECT_TRUE(got.converged);
+        EXPECT_EQ(got.modes_below_target, ref.modes_below_target);
+        EXPECT_NEAR(got.gap_at_target.low, ref.gap_at_target.low, 1e-10 * ref.gap_at_target.low);
+        EXPECT_NEAR(got.gap_at_target.high, ref.gap_at_target.high, 1e-10 * ref.gap_at_target.high);
+        const std::vector<double> a = distinct(got.omega), b = distinct(ref.omega);
+        ASSERT_EQ(a.size(), b.size());
+        for (std::size_t q = 0; q < b.size(); ++q)
+            EXPECT_NEAR(a[q], b[q], 1e-10 * std::abs(b[q])) << q;
+        EXPECT_LT(got.max_residual, 1e-8);
+    }
 }
 
 TEST(PartialSpectrum, BitIdenticalFor1And2Threads) {
-    // 2016 grains factorise through Eigen, 10152 through MUMPS when the build has it.
-    for (const Snapshot& s : {test::pattern_d_lattice(48, 42), test::pattern_d_lattice(94, 108)}) {
-        SCOPED_TRACE(s.size());
+    const Snapshot s = test::pattern_d_lattice(48, 42);
+    for (LdltBackend backend : backends()) {
+        SCOPED_TRACE(static_cast<int>(backend));
         std::vector<PartialSpectrum> runs;
         for (int threads : {1, 2}) {
             tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-            runs.push_back(partial_spectrum(s, LinearSpring{}, 14.9, 8));
+            runs.push_back(partial_spectrum(s, LinearSpring{}, 14.9, 8, backend));
         }
         EXPECT_TRUE(same_bits(runs[0].omega, runs[1].omega));
         EXPECT_EQ(runs[0].gap_at_target.low, runs[1].gap_at_target.low);
