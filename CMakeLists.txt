@@ -38,22 +38,6 @@ if(GRAINS_LAPACK AND NOT (OPENBLAS_FOUND AND LAPACKE_FOUND))
   message(FATAL_ERROR "GRAINS_LAPACK=ON but openblas or lapacke was not found by pkg-config: "
                       "install libopenblas-dev and liblapacke-dev (scripts/setup does)")
 endif()
-# The partial spectrum's sparse LDL^T through MUMPS (Debian's libmumps-dev, its MPI build, run on
-# MPI_COMM_SELF) when MUMPS and MPI are both found; otherwise Eigen's simplicial LDL^T.
-find_path(GRAINS_MUMPS_INCLUDE_DIR NAMES dmumps_c.h)
-find_library(GRAINS_DMUMPS_LIBRARY NAMES dmumps)
-find_package(MPI QUIET COMPONENTS CXX)
-if(GRAINS_MUMPS_INCLUDE_DIR AND GRAINS_DMUMPS_LIBRARY AND MPI_CXX_FOUND)
-  set(GRAINS_MUMPS_DEFAULT ON)
-else()
-  set(GRAINS_MUMPS_DEFAULT OFF)
-endif()
-option(GRAINS_MUMPS "Partial spectrum's factorisations through MUMPS (off: Eigen's LDL^T)"
-       ${GRAINS_MUMPS_DEFAULT})
-if(GRAINS_MUMPS AND NOT GRAINS_MUMPS_DEFAULT)
-  message(FATAL_ERROR "GRAINS_MUMPS=ON but dmumps_c.h, libdmumps or MPI was not found: install "
-                      "libmumps-dev")
-endif()
 # Random123 is header-only and ships no CMake or pkg-config file.
 find_path(RANDOM123_INCLUDE_DIR NAMES Random123/philox.h)
 if(NOT RANDOM123_INCLUDE_DIR)
@@ -68,6 +52,21 @@ option(GRAINS_MPI "Deal ensembles, sweeps and figures over MPI ranks (mpirun)" $
 if(GRAINS_MPI AND NOT MPI_C_FOUND)
   message(FATAL_ERROR "GRAINS_MPI=ON but no MPI was found: install libopenmpi-dev and openmpi-bin "
                       "(scripts/setup does)")
+endif()
+# The partial spectrum's sparse LDL^T through MUMPS (Debian's libmumps-dev, its MPI build, run on
+# MPI_COMM_SELF) when MUMPS and MPI are both found; otherwise Eigen's simplicial LDL^T.
+find_path(GRAINS_MUMPS_INCLUDE_DIR NAMES dmumps_c.h)
+find_library(GRAINS_DMUMPS_LIBRARY NAMES dmumps)
+if(GRAINS_MUMPS_INCLUDE_DIR AND GRAINS_DMUMPS_LIBRARY AND MPI_C_FOUND)
+  set(GRAINS_MUMPS_DEFAULT ON)
+else()
+  set(GRAINS_MUMPS_DEFAULT OFF)
+endif()
+option(GRAINS_MUMPS "Partial spectrum's factorisations through MUMPS (off: Eigen's LDL^T)"
+       ${GRAINS_MUMPS_DEFAULT})
+if(GRAINS_MUMPS AND NOT GRAINS_MUMPS_DEFAULT)
+  message(FATAL_ERROR "GRAINS_MUMPS=ON but dmumps_c.h, libdmumps or MPI was not found: install "
+                      "libmumps-dev")
 endif()
 if(GRAINS_BUILD_BENCH)
   find_package(benchmark REQUIRED)

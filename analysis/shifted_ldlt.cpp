@@ -7,8 +7,12 @@
 #ifdef GRAINS_HAVE_MUMPS
 #include <algorithm>
 #include <cstdlib>
+#include <mutex>
 
 #include <dmumps_c.h>
+// The C API only: without these, mpi.h from C++ also pulls in the deprecated C++ bindings.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 
 // MUMPS's dense kernels run on one OpenBLAS thread (when OpenBLAS is the BLAS): the same factors
@@ -36,13 +40,18 @@ bool mumps_built() {
 #ifdef GRAINS_HAVE_MUMPS
 namespace {
 
+// One MUMPS instance at a time in the process: partial spectra on several threads take turns, so
+// MPI sees serialised calls.
+std::mutex mumps_turn;
+
 // MUMPS needs MPI started; a process that did not start it gets it here, ended at exit.
 void ensure_mpi() {
     int started = 0;
     MPI_Initialized(&started);
     if (started)
         return;
-    MPI_Init(nullptr, nullptr);
+    int provided = 0;
+    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided);
     std::atexit([] {
         int ended = 0;
         MPI_Finalized(&ended);
@@ -56,6 +65,7 @@ void ensure_mpi() {
 // MUMPS on this process alone (MPI_COMM_SELF): symmetric indefinite (SYM = 2) with pivoting, the
 // lower triangle of D + I's pattern in coordinates, analysed once; values refilled at each shift.
 struct ShiftedLdlt::Mumps {
+    std::unique_lock<std::mutex> turn{mumps_turn}; // first in, last out: held while MUMPS lives
     DMUMPS_STRUC_C id{};
     std::vector<MUMPS_INT> irn, jcn;
     std::vector<double> a, rhs;
