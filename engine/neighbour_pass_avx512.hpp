@@ -7,7 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512VL__) // 256-bit masked index loads
 #include <immintrin.h>
 #define GRAINS_NEIGHBOUR_PASS_AVX512 1
 

@@ -61,6 +61,8 @@ void Simulation::resize_grain(std::size_t i, double factor) {
 }
 
 void Simulation::use_absolute_positions() {
+    if (driving()) // the drive writes displacements from the reference
+        throw std::logic_error("absolute positions while a drive runs: stop the drive first");
     st_.use_absolute_positions();
     invalidate_structure();
 }

@@ -1,5 +1,5 @@
 add_executable(grains_tests
-  test_model.cpp test_lists.cpp test_kernel_variants.cpp test_dynamics.cpp test_integrator.cpp test_extreme.cpp test_scene.cpp
+  test_model.cpp test_lists.cpp test_dynamics.cpp test_integrator.cpp test_extreme.cpp test_scene.cpp
   test_spectrum.cpp test_vacf.cpp test_gain.cpp test_pressure.cpp
   test_error_bars.cpp test_stability_threads.cpp test_cli_end_to_end.cpp test_files.cpp
   test_input.cpp test_fuzz.cpp test_time_step.cpp test_schema.cpp test_voronoi_nkk.cpp
@@ -7,6 +7,12 @@ add_executable(grains_tests
   test_barostat.cpp test_piston.cpp test_configuration_file.cpp test_figures_drawings.cpp
   test_events_condition.cpp test_crystallize.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
+# The variant tests instantiate the force loops themselves: built with the engine's hot-loop flags
+# (same ISA, same contraction), so that their copies are the engine's code, SIMD pass included.
+add_library(grains_kernel_variant_tests OBJECT test_kernel_variants.cpp)
+target_link_libraries(grains_kernel_variant_tests PRIVATE grains_engine GTest::gtest grains_warnings
+                      grains_fast)
+target_sources(grains_tests PRIVATE $<TARGET_OBJECTS:grains_kernel_variant_tests>)
 target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:grains>"
                            GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(grains_tests grains)

@@ -12,6 +12,7 @@
 #include "force_kernel.hpp"
 #include "helpers.hpp"
 #include "max_displacement.hpp"
+#include "model/lattice.hpp"
 #include "simulation.hpp"
 
 using namespace grains;
@@ -169,4 +170,99 @@ TEST(MaxDisplacement2, LargestValueAndAnyNonFiniteFlagged) {
         b.add(4.0); // a finite value after it must not hide it
         EXPECT_EQ(b.value(), inf) << bad;
     }
+}
+
+TEST(KernelVariants, SimdLoopOnACrystalWithConsecutiveNeighbours) {
+    // A compressed periodic crystal listed in index order: most SIMD columns are runs of eight
+    // consecutive grains, which the AVX-512 loop reads with plain loads instead of gathers.
+    LatticeSpec l{40, 24, 1.0, false};
+    Snapshot s = hexagonal_lattice(l);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        s.diameter[i] = 1.02;
+        s.x[i] += 0.01 * std::sin(1.3 * i);
+        s.y[i] += 0.01 * std::cos(0.9 * i);
+    }
+    State st = State::from_snapshot(s);
+    st.use_absolute_positions();
+    VerletList list(0.3);
+    Exec ex;
+    list.build(st, ex);
+    ASSERT_GT(list.uniform_diameter(), 0.0);
+    std::size_t runs = 0;
+    for (std::size_t b = 0; b + 8 <= st.size(); b += 8)
+        for (std::size_t k = 0; k < list.count(b); ++k) {
+            bool run = true;
+            for (std::size_t l = 1; l < 8; ++l)
+                run = run && list.neighbour(b + l, k) == list.neighbour(b, k) + l;
+            runs += run ? 1 : 0;
+        }
+    EXPECT_GT(runs, st.size() / 8) << "the crystal should give columns of consecutive grains";
+    std::vector<double> fx, fy, gx, gy;
+    loop_forces<false, false, false>(st, list, fx, fy); // the general loop
+    loop_forces<false, true, true, false>(st, list, gx, gy);
+    double worst = 0.0, largest = 0.0;
+    for (std::size_t i = 0; i < st.size(); ++i) {
+        worst = std::max({worst, std::abs(gx[i] - fx[i]), std::abs(gy[i] - fy[i])});
+        largest = std::max({largest, std::abs(fx[i]), std::abs(fy[i])});
+    }
+    EXPECT_GT(largest, 1e-3);
+    EXPECT_LT(worst, 2e-15);
+}
+
+TEST(KernelVariants, ThermalCrystalBitIdenticalForOneAndTwoThreads) {
+    // Above the parallel threshold (chunks of 2048 grains): absolute positions, one diameter,
+    // the SIMD loop and the kicks in the force pass, undamped and damped.
+    LatticeSpec l{80, 64, 1.0, false};
+    Snapshot s = hexagonal_lattice(l);
+    for (double& d : s.diameter)
+        d *= 1.01;
+    for (double b : {0.0, 0.05}) {
+        auto run = [&](int threads) {
+            Simulation sim(State::from_snapshot(s), LinearSpring{}, 0.01, threads);
+            sim.use_absolute_positions();
+            sim.set_damping(b);
+            for (std::size_t i = 0; i < s.size(); ++i) {
+                sim.state().vx[i] = 0.05 * std::sin(1.7 * i);
+                sim.state().vy[i] = 0.05 * std::cos(2.3 * i);
+            }
+            sim.advance(300);
+            return sim.state();
+        };
+        const State a = run(1), c = run(2);
+        for (std::size_t i = 0; i < s.size(); ++i)
+            ASSERT_TRUE(same(a.ux[i], c.ux[i]) && same(a.uy[i], c.uy[i]) &&
+                        same(a.vx[i], c.vx[i]) && same(a.vy[i], c.vy[i]))
+                << "b = " << b << ", grain " << i;
+    }
+}
+
+TEST(KernelVariants, KicksInTheForcePassGiveTheStepByStepBits) {
+    // advance(n) applies both half-kicks in the force pass; advance(1) never does.
+    Snapshot s = test::random_packing(60, 8.0, 7.0, false, 4);
+    s.diameter.assign(s.size(), 1.05);
+    for (bool absolute : {false, true}) {
+        auto run = [&](bool one_by_one) {
+            Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3);
+            if (absolute)
+                sim.use_absolute_positions();
+            for (std::size_t i = 0; i < s.size(); ++i)
+                sim.state().vx[i] = std::sin(0.7 * i);
+            if (one_by_one)
+                for (int k = 0; k < 500; ++k)
+                    sim.advance(1);
+            else
+                sim.advance(500);
+            return sim.state();
+        };
+        const State a = run(false), b = run(true);
+        for (std::size_t i = 0; i < s.size(); ++i)
+            ASSERT_TRUE(same(a.ux[i], b.ux[i]) && same(a.vx[i], b.vx[i]) && same(a.vy[i], b.vy[i]))
+                << "absolute " << absolute << ", grain " << i;
+    }
+}
+
+TEST(KernelVariants, AbsolutePositionsWhileDrivingAreRefused) {
+    Simulation sim(State::from_snapshot(test::device_lattice()), LinearSpring{}, 1e-3);
+    sim.start_drive(Drive{0, 1e-6, 14.9, 0.0, false});
+    EXPECT_THROW(sim.use_absolute_positions(), std::logic_error);
 }
