@@ -236,31 +236,6 @@ TEST(KernelVariants, ThermalCrystalBitIdenticalForOneAndTwoThreads) {
     }
 }
 
-TEST(KernelVariants, KicksInTheForcePassGiveTheStepByStepBits) {
-    // advance(n) applies both half-kicks in the force pass; advance(1) never does.
-    Snapshot s = test::random_packing(60, 8.0, 7.0, false, 4);
-    s.diameter.assign(s.size(), 1.05);
-    for (bool absolute : {false, true}) {
-        auto run = [&](bool one_by_one) {
-            Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3);
-            if (absolute)
-                sim.use_absolute_positions();
-            for (std::size_t i = 0; i < s.size(); ++i)
-                sim.state().vx[i] = std::sin(0.7 * i);
-            if (one_by_one)
-                for (int k = 0; k < 500; ++k)
-                    sim.advance(1);
-            else
-                sim.advance(500);
-            return sim.state();
-        };
-        const State a = run(false), b = run(true);
-        for (std::size_t i = 0; i < s.size(); ++i)
-            ASSERT_TRUE(same(a.ux[i], b.ux[i]) && same(a.vx[i], b.vx[i]) && same(a.vy[i], b.vy[i]))
-                << "absolute " << absolute << ", grain " << i;
-    }
-}
-
 TEST(KernelVariants, AbsolutePositionsWhileDrivingAreRefused) {
     Simulation sim(State::from_snapshot(test::device_lattice()), LinearSpring{}, 1e-3);
     sim.start_drive(Drive{0, 1e-6, 14.9, 0.0, false});

@@ -142,24 +142,41 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalOver1000Steps) {
 }
 
 TEST(Determinism, FusedHalfKicksBitIdenticalToStepByStep) {
-    // advance(n) fuses each step's last half-kick into the next step's first pass; stepping one
-    // at a time never fuses. Both must give the same bits.
-    Snapshot s = test::random_packing(60, 8.0, 7.0, true, 9);
-    auto run = [&](bool one_by_one) {
-        Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3);
-        sim.set_damping(0.3);
-        for (std::size_t i = 0; i < s.size(); ++i)
-            sim.state().vx[i] = std::sin(0.7 * i);
-        if (one_by_one)
-            for (int k = 0; k < 700; ++k)
-                sim.advance(1);
-        else
-            sim.advance(700);
-        return sim;
+    // advance(n) fuses each step's last half-kick into the next step's first pass, or (plain
+    // grains all moved by Verlet) applies both half-kicks in the force pass; stepping one at a
+    // time does neither. All must give the same bits: damped in walls with diameters that
+    // differ, and undamped with one diameter, reference and absolute positions.
+    struct Case {
+        bool walls;
+        unsigned seed;
+        double damping;
+        bool one_diameter, absolute;
+        int steps;
     };
-    Simulation a = run(false), b = run(true);
-    EXPECT_TRUE(same_bits(a.state().ux, b.state().ux));
-    EXPECT_TRUE(same_bits(a.state().uy, b.state().uy));
-    EXPECT_TRUE(same_bits(a.state().vx, b.state().vx));
-    EXPECT_TRUE(same_bits(a.state().vy, b.state().vy));
+    for (const Case c :
+         {Case{true, 9, 0.3, false, false, 700}, Case{false, 4, 0.0, true, false, 500},
+          Case{false, 4, 0.0, true, true, 500}}) {
+        Snapshot s = test::random_packing(60, 8.0, 7.0, c.walls, c.seed);
+        if (c.one_diameter)
+            s.diameter.assign(s.size(), 1.05);
+        auto run = [&](bool one_by_one) {
+            Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3);
+            if (c.absolute)
+                sim.use_absolute_positions();
+            sim.set_damping(c.damping);
+            for (std::size_t i = 0; i < s.size(); ++i)
+                sim.state().vx[i] = std::sin(0.7 * i);
+            if (one_by_one)
+                for (int k = 0; k < c.steps; ++k)
+                    sim.advance(1);
+            else
+                sim.advance(c.steps);
+            return sim;
+        };
+        Simulation a = run(false), b = run(true);
+        EXPECT_TRUE(same_bits(a.state().ux, b.state().ux)) << c.seed << c.absolute;
+        EXPECT_TRUE(same_bits(a.state().uy, b.state().uy)) << c.seed << c.absolute;
+        EXPECT_TRUE(same_bits(a.state().vx, b.state().vx)) << c.seed << c.absolute;
+        EXPECT_TRUE(same_bits(a.state().vy, b.state().vy)) << c.seed << c.absolute;
+    }
 }
