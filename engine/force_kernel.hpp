@@ -12,6 +12,7 @@
 #include "model/walls.hpp"
 #include "neighbour_pass_avx512.hpp"
 #include "state.hpp"
+#include "verlet_kicks.hpp"
 #include "verlet_list.hpp"
 
 namespace grains {
@@ -36,30 +37,28 @@ struct StepKick {
     double* vy = nullptr;
 };
 
-inline void kick_block(const StepKick& k, std::size_t b, std::size_t e, const double* __restrict fx,
+template <bool Damp>
+inline void kick_range(const StepKick& k, std::size_t b, std::size_t e, const double* __restrict fx,
                        const double* __restrict fy) {
     const double hdt = k.hdt;
     const double* __restrict im = k.inv_mass;
     const double* __restrict dh = k.damp_half;
     double* __restrict vx = k.vx;
     double* __restrict vy = k.vy;
-    if (dh) {
-        for (std::size_t i = b; i < e; ++i) {
-            double vxi = vx[i] + hdt * im[i] * fx[i], vyi = vy[i] + hdt * im[i] * fy[i];
-            vxi *= dh[i];
-            vyi *= dh[i];
-            vxi *= dh[i];
-            vyi *= dh[i];
-            vx[i] = vxi + hdt * im[i] * fx[i];
-            vy[i] = vyi + hdt * im[i] * fy[i];
-        }
-    } else {
-        for (std::size_t i = b; i < e; ++i) {
-            const double vxi = vx[i] + hdt * im[i] * fx[i], vyi = vy[i] + hdt * im[i] * fy[i];
-            vx[i] = vxi + hdt * im[i] * fx[i];
-            vy[i] = vyi + hdt * im[i] * fy[i];
-        }
+    for (std::size_t i = b; i < e; ++i) {
+        const double ax = hdt * im[i] * fx[i], ay = hdt * im[i] * fy[i];
+        const double d = Damp ? dh[i] : 1.0;
+        vx[i] = open_half<Damp>(close_half<Damp>(vx[i], ax, d), ax, d);
+        vy[i] = open_half<Damp>(close_half<Damp>(vy[i], ay, d), ay, d);
     }
+}
+
+inline void kick_block(const StepKick& k, std::size_t b, std::size_t e, const double* fx,
+                       const double* fy) {
+    if (k.damp_half)
+        kick_range<true>(k, b, e, fx, fy);
+    else
+        kick_range<false>(k, b, e, fx, fy);
 }
 
 struct KernelScratch {

@@ -1,6 +1,7 @@
 #include "verlet_method.hpp"
 
 #include "max_displacement.hpp"
+#include "verlet_kicks.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -44,33 +45,21 @@ std::uint64_t open_range(std::size_t b, std::size_t e, double dt, double hdt, do
     MaxDisplacement2 mx;
     for (std::size_t i = b; i < e; ++i) {
         double vxi = vx[i], vyi = vy[i];
-        if constexpr (Drift_only) {
-            const double uxi = ux[i] + dt * vxi, uyi = uy[i] + dt * vyi;
-            ux[i] = uxi;
-            uy[i] = uyi;
-            const double ddx = uxi - uxr[i], ddy = uyi - uyr[i];
-            mx.add(ddx * ddx + ddy * ddy);
-            continue;
-        }
-        if constexpr (Pending) { // the previous step's kick(dt/2) damp(dt/2)
-            vxi = vxi + hdt * im[i] * fx[i];
-            vyi = vyi + hdt * im[i] * fy[i];
-            if constexpr (Damp) {
-                vxi *= dh[i];
-                vyi *= dh[i];
+        if constexpr (!Drift_only) {
+            const double ax = hdt * im[i] * fx[i], ay = hdt * im[i] * fy[i];
+            const double d = Damp ? dh[i] : 1.0;
+            if constexpr (Pending) { // the previous step's kick(dt/2) damp(dt/2)
+                vxi = close_half<Damp>(vxi, ax, d);
+                vyi = close_half<Damp>(vyi, ay, d);
             }
+            vxi = open_half<Damp>(vxi, ax, d);
+            vyi = open_half<Damp>(vyi, ay, d);
+            vx[i] = vxi;
+            vy[i] = vyi;
         }
-        if constexpr (Damp) {
-            vxi *= dh[i];
-            vyi *= dh[i];
-        }
-        vxi += hdt * im[i] * fx[i];
-        vyi += hdt * im[i] * fy[i];
         const double uxi = ux[i] + dt * vxi, uyi = uy[i] + dt * vyi;
         ux[i] = uxi;
         uy[i] = uyi;
-        vx[i] = vxi;
-        vy[i] = vyi;
         const double ddx = uxi - uxr[i], ddy = uyi - uyr[i];
         mx.add(ddx * ddx + ddy * ddy);
     }
@@ -128,14 +117,9 @@ void VerletMethod::close_kernel(const VerletMethod& m, State& st, const Exec& ex
     ex.for_chunks(st.size(), [&](std::size_t cb, std::size_t ce, std::size_t) {
         m.group_.for_ranges_in(cb, ce, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) {
-                double vxi = vx[i] + hdt * im[i] * fx[i];
-                double vyi = vy[i] + hdt * im[i] * fy[i];
-                if constexpr (Damp) {
-                    vxi *= dh[i];
-                    vyi *= dh[i];
-                }
-                vx[i] = vxi;
-                vy[i] = vyi;
+                const double d = Damp ? dh[i] : 1.0;
+                vx[i] = close_half<Damp>(vx[i], hdt * im[i] * fx[i], d);
+                vy[i] = close_half<Damp>(vy[i], hdt * im[i] * fy[i], d);
             }
         });
     });
