@@ -8,8 +8,104 @@
 
 #include "model/contacts.hpp"
 #include "model/walls.hpp"
+#include "network_pass_avx512.hpp"
 
 namespace grains {
+
+namespace {
+
+// Pair forces of a list of pairs (no scatter, so the loop vectorises); a free function on raw
+// pointers because GCC does not vectorise the gathers through member data.
+template <class Law>
+void network_pair_forces(const Law law, std::size_t np, const std::uint32_t* __restrict pi,
+                         const std::uint32_t* __restrict pj, const double* __restrict dxr,
+                         const double* __restrict dyr, const double* __restrict s,
+                         const double* __restrict ux, const double* __restrict uy,
+                         double* __restrict pfx, double* __restrict pfy) {
+    for (std::size_t p = 0; p < np; ++p) {
+        const std::uint32_t i = pi[p], j = pj[p];
+        const double dx = dxr[p] + (ux[i] - ux[j]);
+        const double dy = dyr[p] + (uy[i] - uy[j]);
+        const double r = std::sqrt(dx * dx + dy * dy);
+        const double f = law.force_divr(r, s[p]);
+        pfx[p] = f * dx;
+        pfy[p] = f * dy;
+    }
+}
+
+// Each grain's sum over its slots, in slot order, for all grains at once (vectorised across
+// grains: the sums of one grain keep their order, so the bits are those of a sum per grain).
+void network_grain_sums(std::size_t deg, std::size_t n_pad, const std::uint32_t* __restrict pair,
+                        const double* __restrict sign, const double* __restrict pfx,
+                        const double* __restrict pfy, double* __restrict ax,
+                        double* __restrict ay) {
+    for (std::size_t i = 0; i < n_pad; ++i)
+        ax[i] = ay[i] = 0.0;
+    for (std::size_t e = 0; e < deg; ++e) {
+        const std::uint32_t* __restrict pe = pair + e * n_pad;
+        const double* __restrict se = sign + e * n_pad;
+        for (std::size_t i = 0; i < n_pad; ++i) {
+            ax[i] += se[i] * pfx[pe[i]];
+            ay[i] += se[i] * pfy[pe[i]];
+        }
+    }
+}
+
+} // namespace
+
+template <class Law, bool Walls> void FixedNetwork::forces(State& st, const Law& law_ref) {
+    const Law law = law_ref; // a local copy: stores cannot alias its parameters
+    const std::size_t np = pi_.size(), n = st.size();
+    const double* __restrict ux = st.ux.data();
+    const double* __restrict uy = st.uy.data();
+    const std::uint32_t* __restrict pi = pi_.data();
+    const std::uint32_t* __restrict pj = pj_.data();
+    const double* __restrict dxr = dxr_.data();
+    const double* __restrict dyr = dyr_.data();
+    const double* __restrict s = s_.data();
+    double* __restrict pfx = pfx_.data();
+    double* __restrict pfy = pfy_.data();
+    double* __restrict fx = st.fx.data();
+    double* __restrict fy = st.fy.data();
+#if GRAINS_NETWORK_PASS_AVX512
+    if (!slot_partner_.empty()) {
+        network_slot_forces_avx512(law, n, n_pad_, degree_, slot_partner_.data(), slot_dxr_.data(),
+                                   slot_dyr_.data(), slot_s_.data(), ux, uy, fx, fy);
+    } else
+#endif
+    {
+        // Pair forces, then the same additions in the same (pair) order as scattering +f to i
+        // and -f to j; the padding adds +0, which leaves every sum's bits alone (a sum from +0
+        // is never -0).
+        network_pair_forces(law, np, pi, pj, dxr, dyr, s, ux, uy, pfx, pfy);
+        network_grain_sums(degree_, n_pad_, slot_pair_.data(), slot_sign_.data(), pfx, pfy,
+                           sum_x_.data(), sum_y_.data());
+        for (std::size_t i = 0; i < n; ++i) {
+            fx[i] = sum_x_[i];
+            fy[i] = sum_y_[i];
+        }
+    }
+    if constexpr (Walls) {
+        const std::size_t nw = wall_grain_.size();
+        const double Ly = st.box.Ly;
+        const std::uint32_t* __restrict g = wall_grain_.data();
+        const double* __restrict normal = wall_normal_.data();
+        const double* __restrict yr = st.yr.data();
+        const double* __restrict d = st.diameter.data();
+        double* __restrict wf = wall_force_.data();
+        for (std::size_t w = 0; w < nw; ++w) { // vectorised: no store to fy here
+            // 2 (0 + y) = 2 y at the bottom, 2 (Ly + -y) = 2 (Ly - y) at the top, exactly.
+            const double y = yr[g[w]] + uy[g[w]];
+            const double gap = 2.0 * ((normal[w] > 0.0 ? 0.0 : Ly) + normal[w] * y);
+            wf[w] = normal[w] * law.force(gap, d[g[w]]);
+        }
+        for (std::size_t w = 0; w < nw; ++w)
+            fy[g[w]] += wf[w];
+    }
+}
+
+template void FixedNetwork::forces<LinearSpring, false>(State&, const LinearSpring&);
+template void FixedNetwork::forces<LinearSpring, true>(State&, const LinearSpring&);
 
 void FixedNetwork::build(const State& st, const VerletList& list) {
     pi_.clear();
@@ -56,6 +152,7 @@ void FixedNetwork::build(const State& st, const VerletList& list) {
     // Pairs outside the fresh list are more than a skin apart: no more than the skin of margin.
     margin_ = std::min(margin_, list.skin());
     const std::size_t np = pi_.size(), n = st.size();
+    wall_force_.assign(wall_grain_.size(), 0.0);
     pfx_.assign(np + 1, 0.0); // the last is the padding pair: zero force
     pfy_.assign(np + 1, 0.0);
     std::vector<std::uint32_t> deg(n, 0);
@@ -64,16 +161,43 @@ void FixedNetwork::build(const State& st, const VerletList& list) {
         ++deg[pj_[p]];
     }
     degree_ = n > 0 ? *std::max_element(deg.begin(), deg.end()) : 0;
-    row_pair_.assign(n * degree_, static_cast<std::uint32_t>(np));
-    row_sign_.assign(n * degree_, 1.0);
+    n_pad_ = (n + 7) / 8 * 8;
+    slot_pair_.assign(n_pad_ * degree_, static_cast<std::uint32_t>(np));
+    slot_sign_.assign(n_pad_ * degree_, 1.0);
+    sum_x_.assign(n_pad_, 0.0);
+    sum_y_.assign(n_pad_, 0.0);
     std::fill(deg.begin(), deg.end(), 0);
-    for (std::size_t p = 0; p < np; ++p) { // pair order within each row
+    for (std::size_t p = 0; p < np; ++p) { // pair order within each grain's slots
         for (const auto& [g, sgn] : {std::pair{pi_[p], 1.0}, std::pair{pj_[p], -1.0}}) {
-            const std::size_t e = g * degree_ + deg[g]++;
-            row_pair_[e] = static_cast<std::uint32_t>(p);
-            row_sign_[e] = sgn;
+            const std::size_t e = deg[g]++ * n_pad_ + g;
+            slot_pair_[e] = static_cast<std::uint32_t>(p);
+            slot_sign_[e] = sgn;
         }
     }
+    slot_partner_.clear();
+    slot_dxr_.clear();
+    slot_dyr_.clear();
+    slot_s_.clear();
+#if GRAINS_NETWORK_PASS_AVX512
+    if (n <= RegisterTable32::capacity) {
+        const std::size_t m = n_pad_ * degree_;
+        slot_partner_.resize(m);
+        slot_dxr_.assign(m, 1.0); // padding: the grain itself at (1, 0), contact distance 1
+        slot_dyr_.assign(m, 0.0);
+        slot_s_.assign(m, 1.0);
+        for (std::size_t e = 0; e < m; ++e) {
+            const std::size_t g = e % n_pad_, p = slot_pair_[e];
+            slot_partner_[e] = g;
+            if (p == np)
+                continue;
+            const bool from_i = slot_sign_[e] > 0.0; // seen from j: the negated separation
+            slot_partner_[e] = from_i ? pj_[p] : pi_[p];
+            slot_dxr_[e] = from_i ? dxr_[p] : -dxr_[p];
+            slot_dyr_[e] = from_i ? dyr_[p] : -dyr_[p];
+            slot_s_[e] = s_[p];
+        }
+    }
+#endif
     ux_build_ = st.ux;
     uy_build_ = st.uy;
 }

@@ -39,7 +39,18 @@ class FixedNetwork {
     const double* uy_at_build() const { return uy_build_.data(); }
 
     // Forces of the network into st.fx, st.fy (serial; fixed order: thread-count independent).
+    // The sums are those of adding each pair's +f to i and -f to j in pair order, then the wall
+    // forces in contact order.
     template <class Law, bool Walls> void forces(State& st, const Law& law);
+
+    // Pair p: grains i < j, the separation of i from j at zero displacement, contact distance.
+    struct Pair {
+        std::uint32_t i, j;
+        double dxr, dyr, s;
+    };
+    Pair pair(std::size_t p) const { return {pi_[p], pj_[p], dxr_[p], dyr_[p], s_[p]}; }
+    // Whether the forces take the SIMD pass for small networks (registers, no gathers).
+    bool simd_pass() const { return !slot_partner_.empty(); }
 
     // The kernel (with or without walls) chosen once for the box; compute() runs it.
     void select(const Box& box, const LinearSpring& law);
@@ -53,74 +64,21 @@ class FixedNetwork {
     std::vector<double> dxr_, dyr_, s_; // reference separation (image included), contact distance
     std::vector<double> pfx_, pfy_;     // per-pair force scratch
     // Each grain's pairs in pair order with the sign of their force on it, every row padded to
-    // the largest degree with a pair whose force is zero: the sum per grain is a gather of fixed
-    // length (no scatter whose stores the next loads wait for, no mispredicted row ends).
-    std::size_t degree_ = 0;
-    std::vector<std::uint32_t> row_pair_;
-    std::vector<double> row_sign_;
+    // the largest degree with a pair whose force is zero, stored column by column (slot e of
+    // grains 0..n_pad-1 together): the sums run across grains, eight at a time, with no scatter
+    // whose stores the next loads wait for and no mispredicted row ends.
+    std::size_t degree_ = 0, n_pad_ = 0;
+    std::vector<std::uint32_t> slot_pair_;
+    std::vector<double> slot_sign_;
+    std::vector<double> sum_x_, sum_y_; // per-grain sums, n_pad_ long
+    // Each slot seen from its grain, for the SIMD pass of small networks (empty otherwise).
+    std::vector<std::uint64_t> slot_partner_;
+    std::vector<double> slot_dxr_, slot_dyr_, slot_s_;
     std::vector<std::uint32_t> wall_grain_;
     std::vector<double> wall_normal_;
+    std::vector<double> wall_force_; // each wall contact's force, before it is added
     std::vector<double> ux_build_, uy_build_;
     double margin_ = 0.0;
 };
-
-// Pair forces of a list of pairs (no scatter, so the loop vectorises); a free function on raw
-// pointers because GCC does not vectorise the gathers through member data.
-template <class Law>
-inline void network_pair_forces(const Law law, std::size_t np, const std::uint32_t* __restrict pi,
-                                const std::uint32_t* __restrict pj, const double* __restrict dxr,
-                                const double* __restrict dyr, const double* __restrict s,
-                                const double* __restrict ux, const double* __restrict uy,
-                                double* __restrict pfx, double* __restrict pfy) {
-    for (std::size_t p = 0; p < np; ++p) {
-        const std::uint32_t i = pi[p], j = pj[p];
-        const double dx = dxr[p] + (ux[i] - ux[j]);
-        const double dy = dyr[p] + (uy[i] - uy[j]);
-        const double r = std::sqrt(dx * dx + dy * dy);
-        const double f = law.force_divr(r, s[p]);
-        pfx[p] = f * dx;
-        pfy[p] = f * dy;
-    }
-}
-
-template <class Law, bool Walls> void FixedNetwork::forces(State& st, const Law& law_ref) {
-    const Law law = law_ref; // a local copy: stores cannot alias its parameters
-    const std::size_t np = pi_.size(), n = st.size();
-    const double* __restrict ux = st.ux.data();
-    const double* __restrict uy = st.uy.data();
-    const std::uint32_t* __restrict pi = pi_.data();
-    const std::uint32_t* __restrict pj = pj_.data();
-    const double* __restrict dxr = dxr_.data();
-    const double* __restrict dyr = dyr_.data();
-    const double* __restrict s = s_.data();
-    double* __restrict pfx = pfx_.data();
-    double* __restrict pfy = pfy_.data();
-    // Pair forces, then accumulation in pair order.
-    network_pair_forces(law, np, pi, pj, dxr, dyr, s, ux, uy, pfx, pfy);
-    double* __restrict fx = st.fx.data();
-    double* __restrict fy = st.fy.data();
-    // The same additions in the same (pair) order as scattering +f to i and -f to j; the
-    // padding adds +0, which leaves every sum's bits alone (a sum from +0 is never -0).
-    const std::uint32_t* __restrict pair = row_pair_.data();
-    const double* __restrict sign = row_sign_.data();
-    const std::size_t deg = degree_;
-    for (std::size_t i = 0; i < n; ++i) {
-        double ax = 0.0, ay = 0.0;
-        for (std::size_t e = i * deg; e < (i + 1) * deg; ++e) {
-            ax += sign[e] * pfx[pair[e]];
-            ay += sign[e] * pfy[pair[e]];
-        }
-        fx[i] = ax;
-        fy[i] = ay;
-    }
-    if constexpr (Walls) {
-        for (std::size_t w = 0; w < wall_grain_.size(); ++w) {
-            const std::uint32_t g = wall_grain_[w];
-            const double y = st.yr[g] + st.uy[g];
-            const double gap = wall_normal_[w] > 0 ? 2.0 * y : 2.0 * (st.box.Ly - y);
-            fy[g] += wall_normal_[w] * law.force(gap, st.diameter[g]);
-        }
-    }
-}
 
 } // namespace grains

@@ -5,7 +5,7 @@ add_executable(grains_tests
   test_input.cpp test_fuzz.cpp test_time_step.cpp test_schema.cpp test_voronoi_nkk.cpp
   test_knobbed_body.cpp test_random_stream.cpp test_knob_placements.cpp test_rigid_bodies.cpp
   test_barostat.cpp test_piston.cpp test_configuration_file.cpp test_figures_drawings.cpp
-  test_events_condition.cpp test_crystallize.cpp)
+  test_events_condition.cpp test_crystallize.cpp test_fixed_network.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
 # The variant tests instantiate the force loops themselves: built with the engine's hot-loop flags
 # (same ISA, same contraction), so that their copies are the engine's code, SIMD pass included.
@@ -16,6 +16,9 @@ target_sources(grains_tests PRIVATE $<TARGET_OBJECTS:grains_kernel_variant_tests
 target_compile_definitions(grains_tests PRIVATE GRAINS_BINARY="$<TARGET_FILE:grains>"
                            GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(grains_tests grains)
+if(GRAINS_NATIVE) # the engine has its AVX-512 passes wherever the CPU has AVX-512
+  target_compile_definitions(grains_tests PRIVATE GRAINS_TEST_AVX512_ENGINE=1)
+endif()
 # The dense eigensolver against Eigen's, and its thread independence.
 target_sources(grains_tests PRIVATE test_dense_eigensolver.cpp)
 # The partial spectrum against its bisection reference, and its thread independence.

@@ -18,11 +18,12 @@ struct LinearSpring {
         const double d = 1.0 - r / s;
         return 0.5 * eps * d * d;
     }
-    // Magnitude of the repulsive force, -dU/dr >= 0.
-    double force(double r, double s) const { return eps / s * (1.0 - r / s); }
+    // Magnitude of the repulsive force, -dU/dr >= 0. T is double, or a vector of doubles for
+    // the SIMD passes, which so evaluate the same expression with the same roundings.
+    template <class T> T force(T r, T s) const { return eps / s * (1.0 - r / s); }
     // -dU/dr / r: multiply by the separation vector to get the force on i.
     // One division: the force loop is bound by divisions and square roots.
-    double force_divr(double r, double s) const { return eps * (s - r) / (s * s * r); }
+    template <class T> T force_divr(T r, T s) const { return eps * (s - r) / (s * s * r); }
     // d2U/dr2: the radial stiffness k = eps / s^2 (constant for this law).
     double stiffness(double /*r*/, double s) const { return eps / (s * s); }
 };
