@@ -13,7 +13,8 @@ void PrescribedMotion::start(const Drive& d, State& st, double t) {
     drive_ = d;
     t_ = std::numeric_limits<double>::quiet_NaN();
     y_hold_ = st.uy[grain()];
-    place(st, t);
+    since_anchor_ = 0;
+    place(st, t, 0.0);
 }
 
 } // namespace grains

@@ -6,6 +6,7 @@
 #include <cstddef>
 
 #include "state.hpp"
+#include "verlet_kicks.hpp"
 
 namespace grains {
 
@@ -36,20 +37,44 @@ class PrescribedMotion {
     void kick(State& st, double hdt, const double* dh) const;
 
   private:
-    void place(State& st, double t);
+    // The grain at time t, one step dt after the last call (dt = 0: no step, an exact phase).
+    void place(State& st, double t, double dt);
 
     Drive drive_;
     double y_hold_ = 0.0;
     double t_ = 0.0, sin_ = 0.0, cos_ = 1.0;
+    // From one step to the next the phase turns by omega dt: its sine and cosine follow by a
+    // rotation (four multiplies where sin and cos cost about 20 ns a step), anchored to std::sin
+    // and std::cos every `anchor_every` steps, when dt changes, and after any jump in time. The
+    // rotation's rounding stays below 3e-14 of the amplitude; the rounding of t itself moves
+    // either phase by up to omega ulp(t) (tested). A run gives the same bits however it is split
+    // into advances.
+    static constexpr int anchor_every = 64;
+    int since_anchor_ = 0;
+    double step_dt_ = 0.0, step_cos_ = 1.0, step_sin_ = 0.0;
 };
 
 // Inline: the driven device calls these every step.
-inline void PrescribedMotion::place(State& st, double t) {
+inline void PrescribedMotion::place(State& st, double t, double dt) {
     const std::size_t g = grain();
-    if (t != t_) { // one sincos per step
-        const double ph = drive_.omega * (t - drive_.t0);
-        sin_ = std::sin(ph);
-        cos_ = std::cos(ph);
+    if (t != t_) {
+        const double h = t - t_; // t_ is NaN after a start: no rotation then
+        if (dt > 0.0 && dt == step_dt_ && since_anchor_ > 0 && std::abs(h - dt) <= 1e-9 * dt) {
+            const double s = sin_ * step_cos_ + cos_ * step_sin_;
+            cos_ = cos_ * step_cos_ - sin_ * step_sin_;
+            sin_ = s;
+            --since_anchor_;
+        } else {
+            const double ph = drive_.omega * (t - drive_.t0);
+            sin_ = std::sin(ph);
+            cos_ = std::cos(ph);
+            if (dt > 0.0 && dt != step_dt_) {
+                step_dt_ = dt;
+                step_cos_ = std::cos(drive_.omega * dt);
+                step_sin_ = std::sin(drive_.omega * dt);
+            }
+            since_anchor_ = dt > 0.0 ? anchor_every - 1 : 0;
+        }
         t_ = t;
     }
     st.ux[g] = drive_.amplitude * sin_;
@@ -65,20 +90,15 @@ inline double PrescribedMotion::kick_drift(State& st, bool pending, double t, do
                                            const double* uy_ref) {
     const std::size_t g = grain();
     if (!drive_.hold_y) { // the same operations as the Verlet method's opening pass
-        const double im = st.inv_mass[g], fy = st.fy[g];
+        const double a = hdt * st.inv_mass[g] * st.fy[g], d = dh ? dh[g] : 1.0;
         double vyi = st.vy[g];
-        if (pending) {
-            vyi = vyi + hdt * im * fy;
-            if (dh)
-                vyi *= dh[g];
-        }
-        if (dh)
-            vyi *= dh[g];
-        vyi += hdt * im * fy;
+        if (pending)
+            vyi = dh ? close_half<true>(vyi, a, d) : close_half<false>(vyi, a, d);
+        vyi = dh ? open_half<true>(vyi, a, d) : open_half<false>(vyi, a, d);
         st.uy[g] = st.uy[g] + dt * vyi;
         st.vy[g] = vyi;
     }
-    place(st, t);
+    place(st, t, dt);
     const double ddx = st.ux[g] - ux_ref[g], ddy = st.uy[g] - uy_ref[g];
     return ddx * ddx + ddy * ddy;
 }
@@ -87,10 +107,8 @@ inline void PrescribedMotion::kick(State& st, double hdt, const double* dh) cons
     if (drive_.hold_y)
         return;
     const std::size_t g = grain();
-    double vyi = st.vy[g] + hdt * st.inv_mass[g] * st.fy[g];
-    if (dh)
-        vyi *= dh[g];
-    st.vy[g] = vyi;
+    const double a = hdt * st.inv_mass[g] * st.fy[g];
+    st.vy[g] = dh ? close_half<true>(st.vy[g], a, dh[g]) : close_half<false>(st.vy[g], a, 1.0);
 }
 
 } // namespace grains

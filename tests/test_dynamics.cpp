@@ -157,10 +157,45 @@ TEST(Drive, PrescribedCoordinateFollowsSine) {
     const double y0 = sim.state().uy[s.ports.input];
     for (int k = 0; k < 5; ++k) {
         sim.advance(77);
-        EXPECT_DOUBLE_EQ(sim.state().ux[s.ports.input], 1e-6 * std::sin(14.9 * sim.time()));
-        EXPECT_DOUBLE_EQ(sim.state().vx[s.ports.input], 1e-6 * 14.9 * std::cos(14.9 * sim.time()));
+        // Within the rotated phase's bound (the next test), not the library's sine to the ulp.
+        EXPECT_NEAR(sim.state().ux[s.ports.input], 1e-6 * std::sin(14.9 * sim.time()), 1e-19);
+        EXPECT_NEAR(sim.state().vx[s.ports.input], 1e-6 * 14.9 * std::cos(14.9 * sim.time()),
+                    1.49e-18);
         EXPECT_EQ(sim.state().uy[s.ports.input], y0);
     }
+}
+
+TEST(Drive, RotatedPhaseStaysOnTheSineOverLongRunsAndDtChanges) {
+    // The drive's sine and cosine advance by a rotation between anchors. At every step of 2e5,
+    // through a change of dt, they must agree with the library's at sim.time() within the
+    // rotation's rounding (64 steps of a few ulp: 3e-14) plus the rounding of the time itself,
+    // which moves either phase by up to omega ulp(t) (relative to the amplitude).
+    Snapshot s = test::device_lattice();
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+    const double a = 1e-6, w = 14.9, t0 = 0.37;
+    const std::size_t g = s.ports.input;
+    sim.start_drive(Drive{static_cast<int>(g), a, w, t0, true});
+    long samples = 0, outside = 0;
+    double worst = 0.0;
+    sim.set_sampler(
+        1,
+        [&](Simulation& x) {
+            const double t = x.time(), ph = w * (t - t0);
+            const double tol = 3e-14 + 4.0 * w * (std::nextafter(t, 2.0 * t) - t);
+            const double ex = std::abs(x.state().ux[g] - a * std::sin(ph)) / a;
+            const double ev = std::abs(x.state().vx[g] - a * w * std::cos(ph)) / (a * w);
+            outside += ex > tol || ev > tol;
+            worst = std::max(worst, std::max(ex, ev) / tol);
+            ++samples;
+        },
+        false);
+    sim.advance(100000);
+    sim.set_dt(7e-4);
+    for (int k = 0; k < 10; ++k)
+        sim.advance(10000);
+    EXPECT_EQ(samples, 200000);
+    EXPECT_EQ(outside, 0) << "worst error / bound " << worst;
+    EXPECT_GT(worst, 0.0) << "the rotation runs between anchors: not every step is the library's";
 }
 
 TEST(Relax, DeviceReachesTargetPressureWithWalls) {
