@@ -1,20 +1,27 @@
 #include "parallel_jobs.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <mutex>
 #include <new>
+#include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include "checks.hpp"
+#include "deal_units.hpp"
 #include "nonfinite.hpp"
 #include "output.hpp"
 #include "partition.hpp"
+#include "run_timing.hpp"
 #include "scene.hpp"
+#include "timings.hpp"
 
 namespace grains {
 
@@ -30,6 +37,7 @@ void run_units(const std::vector<std::size_t>& units, int threads,
     tbb::task_arena arena(threads);
     arena.execute([&] {
         tbb::parallel_for(std::size_t(0), units.size(), [&](std::size_t k) {
+            const auto t0 = std::chrono::steady_clock::now();
             try {
                 out[k].value = job(units[k]);
             } catch (const std::exception& e) {
@@ -39,6 +47,7 @@ void run_units(const std::vector<std::size_t>& units, int threads,
                 out[k].error = std::current_exception();
                 out[k].message = "unknown error";
             }
+            out[k].seconds = seconds_since(t0);
             std::lock_guard<std::mutex> lk(m);
             after();
         });
@@ -83,19 +92,131 @@ std::exception_ptr make_error(const std::string& kind, const std::string& m) {
     return std::make_exception_ptr(std::runtime_error(m));
 }
 
-// [unit, value] or [unit, null, kind, message]; CBOR keeps every double's bits (and NaN).
+// [unit, value] or [unit, null, kind, message, rank]; CBOR keeps every double's bits (and NaN).
 nlohmann::json encode(std::size_t unit, const JobResult& r) {
     if (r.ok())
         return {unit, r.value};
-    return {unit, nullptr, error_kind(r.error), r.message};
+    return {unit, nullptr, error_kind(r.error), r.message, r.rank};
+}
+
+void decode(const nlohmann::json& e, JobResult& r) {
+    if (e.size() == 2) {
+        r.value = e[1];
+        return;
+    }
+    r.message = e[3].get<std::string>();
+    r.error = make_error(e[2].get<std::string>(), r.message);
+    r.rank = e[4].get<int>();
+}
+
+// What a rank spent on its share, as it travels to rank 0 beside its results.
+nlohmann::json encode_share(const RankShare& s) {
+    nlohmann::json units = nlohmann::json::array();
+    for (const auto& [u, sec] : s.unit_seconds)
+        units.push_back({u, sec});
+    return {{"wall", s.wall},
+            {"analysis", s.analysis},
+            {"forces", s.engine.forces},
+            {"lists", s.engine.neighbour_lists},
+            {"integration", s.engine.integration},
+            {"sampling", s.engine.sampling},
+            {"loop", s.engine.loop},
+            {"steps", s.engine.steps},
+            {"units", units}};
+}
+
+RankShare decode_share(const nlohmann::json& j) {
+    RankShare s;
+    s.wall = j["wall"].get<double>();
+    s.analysis = j["analysis"].get<double>();
+    s.engine.forces = j["forces"].get<double>();
+    s.engine.neighbour_lists = j["lists"].get<double>();
+    s.engine.integration = j["integration"].get<double>();
+    s.engine.sampling = j["sampling"].get<double>();
+    s.engine.loop = j["loop"].get<double>();
+    s.engine.steps = j["steps"].get<long>();
+    for (const auto& u : j["units"])
+        s.unit_seconds.emplace_back(u[0].get<std::size_t>(), u[1].get<double>());
+    return s;
+}
+
+// A unit's error as it crosses a team: its kind and message.
+std::string team_error_bytes(const std::exception_ptr& e, const std::string& message) {
+    return nlohmann::json{error_kind(e), message}.dump();
+}
+
+void set_team_error(const partition::TeamFailure& f, JobResult& r) {
+    const nlohmann::json j = nlohmann::json::parse(f.error);
+    r.value = nullptr;
+    r.message = j[1].get<std::string>();
+    r.error = make_error(j[0].get<std::string>(), r.message);
+    r.rank = f.rank;
 }
 
 // True while a dealt run is under way: a dealt call from inside one of its jobs runs locally.
 std::atomic<bool> g_dealing{false};
 
-int abort_rank_hook() {
-    const char* v = std::getenv("GRAINS_TEST_ABORT_RANK");
+int rank_hook(const char* name) {
+    const char* v = std::getenv(name);
     return v ? std::atoi(v) : -1;
+}
+
+// job, except that on the rank named by GRAINS_TEST_THROW_RANK the second unit it starts throws.
+std::function<nlohmann::json(std::size_t)>
+with_throw_hook(const std::function<nlohmann::json(std::size_t)>& job) {
+    if (rank_hook("GRAINS_TEST_THROW_RANK") != partition::rank())
+        return job;
+    auto started = std::make_shared<std::atomic<int>>(0);
+    return [job, started](std::size_t u) {
+        if (++*started == 2)
+            throw std::runtime_error("GRAINS_TEST_THROW_RANK: unit " + std::to_string(u) +
+                                     " failed on purpose");
+        return job(u);
+    };
+}
+
+// The units of a team run by all its members, one after another on the main thread (the job
+// talks to the team). A unit failing on any member fails on all of them, with that member's
+// error, and the team goes on with its next unit.
+void run_team_units(const partition::Team& team, const std::vector<std::size_t>& units, int threads,
+                    const std::function<nlohmann::json(std::size_t)>& job,
+                    const std::function<void()>& after, std::vector<JobResult>& out) {
+    tbb::task_arena arena(threads);
+    out.resize(units.size());
+    for (std::size_t k = 0; k < units.size(); ++k) {
+        JobResult& r = out[k];
+        const auto t0 = std::chrono::steady_clock::now();
+        std::optional<partition::TeamFailure> failed;
+        try {
+            arena.execute([&] { r.value = job(units[k]); });
+            failed = partition::team_end_unit(team, nullptr);
+        } catch (const partition::TeamMateFailed& f) {
+            failed = f.failure;
+        } catch (const std::exception& e) {
+            const std::string bytes = team_error_bytes(std::current_exception(), e.what());
+            failed = partition::team_end_unit(team, &bytes);
+        } catch (...) {
+            const std::string bytes = team_error_bytes(std::current_exception(), "unknown error");
+            failed = partition::team_end_unit(team, &bytes);
+        }
+        if (failed)
+            set_team_error(*failed, r);
+        r.seconds = seconds_since(t0);
+        after();
+    }
+}
+
+// GRAINS_PARTITION_STATS: the bytes gathered, each rank's share and every unit's seconds.
+void print_partition_stats(const std::string& label, std::size_t count,
+                           const std::vector<RankShare>& shares, std::size_t bytes) {
+    std::fprintf(stderr, "partition: %s: %zu jobs on %d ranks, %zu bytes gathered\n", label.c_str(),
+                 count, partition::size(), bytes);
+    for (std::size_t r = 0; r < shares.size(); ++r) {
+        std::fprintf(stderr, "partition: rank %zu: %.3f s share, units", r, shares[r].wall);
+        for (const auto& [u, sec] : shares[r].unit_seconds)
+            std::fprintf(stderr, " %zu:%.3f", u, sec);
+        std::fprintf(stderr, "\n");
+    }
 }
 
 } // namespace
@@ -117,50 +238,58 @@ std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const s
 
 std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std::string& label,
                                       const std::function<nlohmann::json(std::size_t)>& job,
-                                      bool progress, int ranks_per_job) {
+                                      bool progress, int ranks_per_job,
+                                      const std::vector<double>& costs) {
     if (partition::size() == 1 || g_dealing.exchange(true))
         return run_parallel_jobs(count, threads, label, job, progress);
     struct Release {
         ~Release() { g_dealing = false; }
     } release;
+    if (!costs.empty() && costs.size() != count)
+        throw std::logic_error("run_dealt_jobs: " + std::to_string(costs.size()) + " costs for " +
+                               std::to_string(count) + " units");
     const partition::Team team = partition::team_of(ranks_per_job);
-    std::vector<std::size_t> mine;
-    for (std::size_t u = 0; u < count; ++u)
-        if (static_cast<int>(u % static_cast<std::size_t>(team.count)) == team.index)
-            mine.push_back(u);
+    const std::vector<int> owner =
+        deal_by_cost(costs.empty() ? std::vector<double>(count, 1.0) : costs, team.count);
+    const std::vector<std::size_t> mine = units_of(owner, team.index);
     Progress bar(label, static_cast<double>(count), progress && partition::is_root());
     partition::ProgressCounter counter;
     const std::thread::id main_thread = std::this_thread::get_id();
-    const bool abort_after_first = abort_rank_hook() == partition::rank();
+    const bool abort_after_first = rank_hook("GRAINS_TEST_ABORT_RANK") == partition::rank();
     long done = 0;
-    std::vector<JobResult> local;
     auto after = [&] {
         ++done;
-        if (abort_after_first)
+        if (abort_after_first) // a rank that dies: nothing of it reaches the others
             partition::abort_all("GRAINS_TEST_ABORT_RANK: stopped after its first job",
                                  kExitRuntime);
         if (std::this_thread::get_id() == main_thread) // only the main thread calls MPI
             bar.update(static_cast<double>(counter.report(team.rank == 0 ? done : 0)));
     };
-    if (team.size == 1) {
-        run_units(mine, threads, job, after, local);
-    } else { // the members meet inside every job: one at a time, in the same order everywhere
-        tbb::task_arena arena(threads);
-        for (std::size_t u : mine) {
-            local.emplace_back();
-            try {
-                arena.execute([&] { local.back().value = job(u); });
-            } catch (const std::exception& e) {
-                // Its team mates wait for it in the job's next step: end every rank.
-                partition::abort_all(e.what(), kExitRuntime);
-            }
-            after();
-        }
+    // This rank's share: its wall time and what the engine and the analysis spent in it.
+    const Timings engine0 = timing_ledger().total();
+    const double analysis0 = AppClock::instance().seconds(AppPhase::analysis);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<JobResult> local;
+    const auto hooked = with_throw_hook(job);
+    if (team.size == 1)
+        run_units(mine, threads, hooked, after, local);
+    else
+        run_team_units(team, mine, threads, hooked, after, local);
+    RankShare share;
+    share.wall = seconds_since(t0);
+    share.engine = timing_ledger().total() - engine0;
+    share.analysis = AppClock::instance().seconds(AppPhase::analysis) - analysis0;
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+        if (local[k].rank < 0) // not a team mate's error: this rank's
+            local[k].rank = partition::rank();
+        if (team.rank == 0) // a team's unit is counted once
+            share.unit_seconds.emplace_back(mine[k], local[k].seconds);
     }
     counter.close();
-    nlohmann::json mine_json = nlohmann::json::array();
+    nlohmann::json mine_json = {{"results", nlohmann::json::array()},
+                                {"share", encode_share(share)}};
     for (std::size_t k = 0; team.rank == 0 && k < mine.size(); ++k)
-        mine_json.push_back(encode(mine[k], local[k]));
+        mine_json["results"].push_back(encode(mine[k], local[k]));
     const std::vector<std::uint8_t> cbor = nlohmann::json::to_cbor(mine_json);
     const std::vector<std::string> parts =
         partition::gather_to_root(std::string(cbor.begin(), cbor.end()));
@@ -168,38 +297,42 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
     if (partition::is_root()) {
         nlohmann::json all = nlohmann::json::array();
         std::vector<nlohmann::json> by_unit(count);
-        for (const std::string& p : parts)
-            for (nlohmann::json& e : nlohmann::json::from_cbor(p)) {
+        std::vector<RankShare> shares;
+        for (const std::string& p : parts) {
+            nlohmann::json part = nlohmann::json::from_cbor(p);
+            shares.push_back(decode_share(part["share"]));
+            for (nlohmann::json& e : part["results"]) {
                 const auto unit = e[0].get<std::size_t>(); // before e is moved from
                 by_unit[unit] = std::move(e);
             }
+        }
+        add_rank_shares(shares);
         for (nlohmann::json& e : by_unit)
             all.push_back(std::move(e));
         const std::vector<std::uint8_t> b = nlohmann::json::to_cbor(all);
         assembled.assign(b.begin(), b.end());
         if (std::getenv("GRAINS_PARTITION_STATS"))
-            std::fprintf(stderr, "partition: %s: %zu jobs on %d ranks, %zu bytes gathered\n",
-                         label.c_str(), count, partition::size(), assembled.size());
+            print_partition_stats(label, count, shares, assembled.size());
     }
     const nlohmann::json all = nlohmann::json::from_cbor(partition::broadcast(assembled));
     std::vector<JobResult> out(count);
-    for (std::size_t u = 0; u < count; ++u) {
-        const nlohmann::json& e = all[u];
-        if (e.size() == 2) {
-            out[u].value = e[1];
-        } else {
-            out[u].message = e[3].get<std::string>();
-            out[u].error = make_error(e[2].get<std::string>(), out[u].message);
-        }
-    }
+    for (std::size_t u = 0; u < count; ++u)
+        decode(all[u], out[u]);
     bar.finish();
     return out;
 }
 
 void rethrow_first_error(const std::vector<JobResult>& results) {
-    for (const JobResult& r : results)
-        if (r.error)
+    for (const JobResult& r : results) {
+        if (!r.error)
+            continue;
+        if (r.rank < 0 || partition::size() == 1)
             std::rethrow_exception(r.error);
+        // The same kind of error (the same exit status), naming the rank it happened on.
+        std::rethrow_exception(make_error(
+            error_kind(r.error), "rank " + std::to_string(r.rank) + " of " +
+                                     std::to_string(partition::size()) + ": " + r.message));
+    }
 }
 
 } // namespace grains

@@ -15,6 +15,8 @@ struct JobResult {
     nlohmann::json value;     // what the job returned (null when it threw)
     std::exception_ptr error; // what it threw, rethrown with its type by rethrow_first_error
     std::string message;      // the error's what()
+    int rank = -1;            // the rank that ran it in a dealt run (-1: not dealt)
+    double seconds = 0.0;     // its wall time where it ran
     bool ok() const { return !error; }
 };
 
@@ -27,15 +29,21 @@ std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const s
 // share on `threads` workers, the results (values and errors) are gathered and sent back to
 // every rank, so every rank returns the same vector, equal to what run_parallel_jobs returns.
 // Rank 0's progress bar counts every rank's jobs. A call made inside a job runs locally.
-// GRAINS_TEST_ABORT_RANK=R (a test hook) ends the run from rank R once its first job finished.
+// costs (empty, or one per job): an estimate of each job's cost known before running, the same on
+// every rank; the jobs are dealt by it (deal_by_cost), round robin without it.
 // ranks_per_job > 1 deals the jobs to teams of that many ranks (partition::team_of): every member
 // runs each of its team's jobs, one after another on the main thread (the job talks to its team),
-// and member 0's result is kept; an error in such a job ends all ranks (partition::abort_all).
+// and member 0's result is kept; a job failing on one member fails on all with that member's error.
+// Rank 0 records every rank's share for the timing report (add_rank_shares).
+// Test hooks: GRAINS_TEST_ABORT_RANK=R ends the run from rank R once its first job finished (a
+// dying rank); GRAINS_TEST_THROW_RANK=R makes the second job rank R starts throw.
 std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std::string& label,
                                       const std::function<nlohmann::json(std::size_t)>& job,
-                                      bool progress = true, int ranks_per_job = 1);
+                                      bool progress = true, int ranks_per_job = 1,
+                                      const std::vector<double>& costs = {});
 
-// Rethrows the lowest-index job's error, if any (for callers where one failure fails all).
+// Rethrows the lowest-index job's error, if any (for callers where one failure fails all); under
+// MPI its message names the rank it happened on.
 void rethrow_first_error(const std::vector<JobResult>& results);
 
 } // namespace grains

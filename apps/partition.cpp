@@ -55,6 +55,11 @@ std::pair<long, long> team_min(const Team&, std::pair<long, long> v) {
 std::string team_broadcast(const Team&, const std::string& bytes, int) {
     return bytes;
 }
+std::optional<TeamFailure> team_end_unit(const Team&, const std::string* error) {
+    if (!error)
+        return std::nullopt;
+    return TeamFailure{0, *error};
+}
 
 void abort_all(const std::string& message, int rc) {
     std::fflush(stdout);
@@ -208,12 +213,46 @@ Team team_of(int per_team) {
     return {g_rank / per_team, g_size / per_team, g_rank % per_team, per_team};
 }
 
+namespace {
+// The team's status step: whether each member has failed; if any has, the lowest failed member's
+// error on every member.
+std::optional<TeamFailure> team_status(const Team& t, const std::string* error) {
+    MPI_Comm c = team_comm(t.size);
+    int mine = error ? 1 : 0;
+    std::vector<int> all(static_cast<std::size_t>(t.size));
+    MPI_Allgather(&mine, 1, MPI_INT, all.data(), 1, MPI_INT, c);
+    for (int m = 0; m < t.size; ++m)
+        if (all[static_cast<std::size_t>(m)]) {
+            const std::string e = broadcast_over(c, m == t.rank, m, error ? *error : "");
+            return TeamFailure{t.index * t.size + m, e};
+        }
+    return std::nullopt;
+}
+
+void require_team_ok(const Team& t) {
+    if (auto f = team_status(t, nullptr))
+        throw TeamMateFailed(std::move(*f));
+}
+} // namespace
+
 std::pair<long, long> team_min(const Team& t, std::pair<long, long> v) {
-    return t.size == 1 ? v : min_over(team_comm(t.size), t.size, v);
+    if (t.size == 1)
+        return v;
+    require_team_ok(t);
+    return min_over(team_comm(t.size), t.size, v);
 }
 
 std::string team_broadcast(const Team& t, const std::string& bytes, int from) {
-    return t.size == 1 ? bytes : broadcast_over(team_comm(t.size), t.rank == from, from, bytes);
+    if (t.size == 1)
+        return bytes;
+    require_team_ok(t);
+    return broadcast_over(team_comm(t.size), t.rank == from, from, bytes);
+}
+
+std::optional<TeamFailure> team_end_unit(const Team& t, const std::string* error) {
+    if (t.size == 1)
+        return error ? std::optional<TeamFailure>(TeamFailure{g_rank, *error}) : std::nullopt;
+    return team_status(t, error);
 }
 
 void abort_all(const std::string& message, int rc) {

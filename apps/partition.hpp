@@ -5,6 +5,8 @@
 // with identical data and only rank 0 writes. Without MPI (or outside mpirun) there is one rank
 // and every call is a no-op or the identity. Only the main thread calls these.
 #include <cstddef>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,12 +25,6 @@ inline bool is_root() {
 // Whether this build was made with MPI (a grains without it ignores mpirun's ranks).
 bool built_with_mpi();
 
-// The rank that runs unit u of a dealt set: round robin, so neighbouring units (sweep points of
-// similar cost) land on different ranks.
-inline int owner_of(std::size_t unit) {
-    return static_cast<int>(unit % static_cast<std::size_t>(size()));
-}
-
 // Rank 0 receives every rank's bytes (index = rank); the other ranks get an empty vector.
 std::vector<std::string> gather_to_root(const std::string& bytes);
 // Rank 0's bytes on every rank.
@@ -44,10 +40,31 @@ struct Team {
     int index = 0, count = 1, rank = 0, size = 1;
 };
 Team team_of(int per_team);
+
+// A unit of a team that failed on one member: that member's world rank and its error (bytes the
+// caller chose). Every member learns it at the same step, so the team stays in step.
+struct TeamFailure {
+    int rank = 0;
+    std::string error;
+};
+// Thrown by team_min and team_broadcast on the members whose mate has failed (instead of waiting
+// for it there forever). Those members then do not call team_end_unit for that unit.
+struct TeamMateFailed : std::runtime_error {
+    TeamFailure failure;
+    explicit TeamMateFailed(TeamFailure f)
+        : std::runtime_error("rank " + std::to_string(f.rank) + " of the team failed"),
+          failure(std::move(f)) {}
+};
+// Every team step first checks that no member has failed. A member whose unit failed calls
+// team_end_unit(t, &its_error) once, where its mates are either in their next team step or at
+// their own team_end_unit(t, nullptr) at the end of the unit; the failure (the lowest failed
+// member's) is returned there or thrown (TeamMateFailed) from the step.
 std::pair<long, long> team_min(const Team& t, std::pair<long, long> v);
 std::string team_broadcast(const Team& t, const std::string& bytes, int from);
+std::optional<TeamFailure> team_end_unit(const Team& t, const std::string* error);
 
-// Prints "grains: error: rank R of K: MESSAGE" and ends every rank with exit status rc.
+// Prints "grains: error: rank R of K: MESSAGE" and ends every rank with exit status rc. Only for
+// what cannot reach the next collective step (a dying rank); errors of units travel with results.
 [[noreturn]] void abort_all(const std::string& message, int rc);
 
 // The end of a command on every rank: status rc and, when rc != 0, the error line (without the

@@ -4,9 +4,13 @@
 // The engine's parts come from timing_ledger(); the apps add analysis and output here.
 #include <atomic>
 #include <chrono>
+#include <cstddef>
 #include <cstdio>
+#include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "timings.hpp"
 
 namespace grains {
 
@@ -47,9 +51,23 @@ class PhaseTimer {
     std::chrono::steady_clock::time_point t0_;
 };
 
+// What one rank of an MPI run spent on its share of the dealt units: the wall time from its first
+// unit to its last, the engine's and the analysis' parts of it, and each unit's own seconds.
+struct RankShare {
+    double wall = 0.0, analysis = 0.0;
+    Timings engine;
+    std::vector<std::pair<std::size_t, double>> unit_seconds; // (unit, seconds)
+};
+
+// Rank 0 adds every rank's share of one dealt set (index = rank); shares of later sets add up.
+void add_rank_shares(const std::vector<RankShare>& by_rank);
+
 // {"wall_seconds", "work_seconds", "parallel_jobs", "sections": {name: {"seconds", "percent"}}}.
 // Where parallel jobs ran, the sections add up to more than the wall time: percentages are then
-// of their sum (work_seconds) and parallel_jobs is true.
+// of their sum (work_seconds) and parallel_jobs is true. After dealt units on K > 1 ranks the
+// sections count every rank's share, and "ranks" holds the count, each rank's share seconds,
+// their sum and maximum (the critical path), the idle fraction 1 - sum / (K max), each rank's
+// units and sections, and every unit's seconds in unit order. The wall time stays rank 0's.
 nlohmann::json timing_json();
 void print_timing(std::FILE* f);
 

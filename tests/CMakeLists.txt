@@ -20,6 +20,8 @@ add_dependencies(grains_tests grains)
 target_sources(grains_tests PRIVATE test_dense_eigensolver.cpp)
 # The partial spectrum against its bisection reference, and its thread independence.
 target_sources(grains_tests PRIVATE test_partial_spectrum.cpp)
+# Dealing units to MPI ranks by their estimated cost.
+target_sources(grains_tests PRIVATE test_deal_units.cpp)
 include(GoogleTest)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60)
 

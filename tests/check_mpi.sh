@@ -83,12 +83,40 @@ umbrella=("$src/scenes/crystallize_umbrella.toml" --set crystallize.initial_cond
           --set crystallize.copies=3 --set crystallize.melt_time=40 --set crystallize.round_time=15
           --set crystallize.stop_temperature=2e-5 --set crystallize.sample_every=100)
 
+# $1: a folder written on $2 ranks with $3 units: timing.ranks reports every rank's share, and
+# its sum, maximum and idle fraction agree with the shares (the plain run has no such block).
+rank_timing() {
+    python3 - "$@" <<'PY'
+import json, math, sys
+d, k, units = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+t = json.load(open(f"{d}/summary.json"))["timing"]
+if k == 0:
+    sys.exit("FAIL: the plain run has timing.ranks") if "ranks" in t else sys.exit(0)
+r = t["ranks"]
+shares = r["share_seconds"]
+ok = (r["count"] == k and len(shares) == k and len(r["per_rank"]) == k
+      and all(s > 0 for s in shares)
+      and math.isclose(r["sum_seconds"], sum(shares), rel_tol=1e-12)
+      and r["max_seconds"] == max(shares)
+      and math.isclose(r["idle_fraction"], 1 - sum(shares) / (k * max(shares)), abs_tol=1e-12)
+      and sum(p["units"] for p in r["per_rank"]) == units and len(r["unit_seconds"]) == units
+      and all(0 < u <= max(shares) for u in r["unit_seconds"]))
+if not ok:
+    sys.exit(f"FAIL: timing.ranks of {d} on {k} ranks: {json.dumps(r)}")
+print(f"  timing.ranks on {k} ranks: shares {shares}, idle {r['idle_fraction']:.3f}")
+PY
+}
+
 case $case in
 cooling) against_plain cooling crystallize "${cooling[@]}" ;;
 umbrella) against_plain umbrella crystallize "${umbrella[@]}" ;;
 sweep)
     against_plain sweep sweep --measure gain --over pressure.target --values 0.05:0.15:4 \
         --set gain.periods=100
+    rank_timing "$work/sweep-plain" 0 4
+    rank_timing "$work/sweep-3" 3 4
+    grep -q '^  ranks: 3, shares' "$work/sweep-3.log" ||
+        { echo "FAIL: no line on the ranks' shares:"; cat "$work/sweep-3.log"; exit 1; }
     # A point that fails inside its job (on rank 1 of 2): its error travels with the results, the
     # others are written as by the plain run, exit status 1 and one error line.
     failing=(sweep "$src/scenes/crystallize_pressure.toml" --measure crystallize --over knobs.count

@@ -1,0 +1,103 @@
+// Dealing units to ranks by their estimated cost: every unit once, the same dealing every time,
+// round robin for equal costs, and loads within Graham's bound of the best dealing (brute force).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include "deal_units.hpp"
+
+namespace grains {
+namespace {
+
+double makespan(const std::vector<double>& costs, const std::vector<int>& owner, int teams) {
+    std::vector<double> load(static_cast<std::size_t>(teams), 0.0);
+    for (std::size_t u = 0; u < costs.size(); ++u)
+        load[static_cast<std::size_t>(owner[u])] += costs[u];
+    return *std::max_element(load.begin(), load.end());
+}
+
+// The smallest makespan over every assignment of the units to the teams.
+double best_makespan(const std::vector<double>& costs, int teams) {
+    std::vector<int> owner(costs.size(), 0);
+    double best = makespan(costs, owner, teams);
+    for (;;) {
+        std::size_t i = 0;
+        while (i < owner.size() && ++owner[i] == teams)
+            owner[i++] = 0;
+        if (i == owner.size())
+            return best;
+        best = std::min(best, makespan(costs, owner, teams));
+    }
+}
+
+TEST(DealUnits, EqualCostsAreRoundRobin) {
+    for (int teams : {1, 2, 3, 5}) {
+        const std::vector<int> owner = deal_by_cost(std::vector<double>(11, 2.5), teams);
+        ASSERT_EQ(owner.size(), 11u);
+        for (std::size_t u = 0; u < owner.size(); ++u)
+            EXPECT_EQ(owner[u], static_cast<int>(u % static_cast<std::size_t>(teams)));
+    }
+}
+
+TEST(DealUnits, KnownListLongestFirstOntoTheLeastLoaded) {
+    // By hand, (cost -> team, loads after): 9 -> 0 (9 0 0), 7 -> 1 (9 7 0), 6 -> 2 (9 7 6),
+    // 5 -> 2 (9 7 11), 4 -> 1 (9 11 11), 2 -> 0 (11 11 11), 1 -> 0, the lowest of equals.
+    const std::vector<double> costs = {2, 9, 4, 7, 1, 6, 5};
+    const std::vector<int> owner = deal_by_cost(costs, 3);
+    EXPECT_EQ(owner, (std::vector<int>{0, 0, 1, 1, 0, 2, 2}));
+    EXPECT_EQ(makespan(costs, owner, 3), 12.0);
+    EXPECT_EQ(best_makespan(costs, 3), 12.0);
+    // Round robin puts 2 + 7 + 5 = 14 on team 0.
+    std::vector<int> rr(costs.size());
+    for (std::size_t u = 0; u < rr.size(); ++u)
+        rr[u] = static_cast<int>(u % 3);
+    EXPECT_EQ(makespan(costs, rr, 3), 14.0);
+}
+
+TEST(DealUnits, EveryUnitOnceDeterministicAndWithinGrahamsBound) {
+    std::uint64_t x = 88172645463325252ull; // xorshift: fixed lists of uneven costs
+    auto next = [&] {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        return static_cast<double>(x % 1000) / 10.0;
+    };
+    for (int trial = 0; trial < 40; ++trial) {
+        const int teams = 2 + trial % 3;
+        std::vector<double> costs(static_cast<std::size_t>(5 + trial % 5));
+        for (double& c : costs)
+            c = next();
+        const std::vector<int> owner = deal_by_cost(costs, teams);
+        ASSERT_EQ(owner.size(), costs.size());
+        std::size_t dealt = 0;
+        for (int t = 0; t < teams; ++t)
+            dealt += units_of(owner, t).size();
+        EXPECT_EQ(dealt, costs.size()); // every unit on exactly one team
+        for (int o : owner)
+            EXPECT_TRUE(o >= 0 && o < teams);
+        EXPECT_EQ(deal_by_cost(costs, teams), owner);
+        // Longest processing time first: at most (4/3 - 1/(3 teams)) of the best.
+        const double bound = (4.0 / 3.0 - 1.0 / (3.0 * teams)) * best_makespan(costs, teams);
+        EXPECT_LE(makespan(costs, owner, teams), bound * (1 + 1e-12)) << "trial " << trial;
+    }
+}
+
+TEST(DealUnits, UnitsOfAreInIncreasingOrder) {
+    EXPECT_EQ(units_of({1, 0, 1, 1, 0}, 1), (std::vector<std::size_t>{0, 2, 3}));
+    EXPECT_TRUE(units_of({0, 0}, 1).empty());
+}
+
+TEST(DealUnits, RefusesBadInput) {
+    EXPECT_THROW(deal_by_cost({1.0}, 0), std::invalid_argument);
+    EXPECT_THROW(deal_by_cost({1.0, -1.0}, 2), std::invalid_argument);
+    EXPECT_THROW(deal_by_cost({1.0, std::numeric_limits<double>::infinity()}, 2),
+                 std::invalid_argument);
+    EXPECT_TRUE(deal_by_cost({}, 3).empty());
+}
+
+} // namespace
+} // namespace grains
