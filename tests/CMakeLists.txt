@@ -44,9 +44,9 @@ add_test(NAME Crystallize.ResumeAfterKillIsIdentical
                  $<TARGET_FILE:grains> ${CMAKE_SOURCE_DIR})
 
 # Under mpirun with 1, 2 and 3 ranks: the plain run's files (ensembles, a sweep, a figure), and a
-# rank that dies mid-run reported, then resumed to the same files.
+# rank that dies or a unit that fails mid-run reported, then resumed to the same files.
 if(GRAINS_MPI)
-  foreach(case cooling umbrella copies sweep figure resume)
+  foreach(case cooling umbrella copies sweep figure resume errors)
     add_test(NAME Mpi.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.sh $<TARGET_FILE:grains>
                      ${MPIEXEC_EXECUTABLE} ${CMAKE_SOURCE_DIR} ${case})

@@ -4,7 +4,8 @@
 # after its first initial condition ends the run with the error naming it, no summary.json, and
 # --resume (on another number of ranks) finishes to the same files.
 # Usage: check_mpi.sh GRAINS MPIEXEC SOURCE_DIR CASE
-#   CASE: cooling, umbrella, copies (umbrella copies shared by teams of ranks), sweep, figure, resume
+#   CASE: cooling, umbrella, copies (umbrella copies shared by teams of ranks), sweep, figure,
+#   resume, errors (a unit failing on one rank, in a team and alone)
 set -euo pipefail
 grains=$1
 mpiexec=$2
@@ -200,6 +201,45 @@ resume)
             { echo "FAIL: $scene: the resume did not say what it resumed"; exit 1; }
         same_outputs "$work/$scene-plain" "$work/$scene-cut"
         echo "$scene: killed rank reported, resumed to the plain run's files"
+    done
+    ;;
+errors)
+    # A unit that throws on one rank (GRAINS_TEST_THROW_RANK: the second unit it starts): in a
+    # team and in plain dealing, the error travels with the results. One error line naming the
+    # rank, exit status 1 from every rank (no abort), no summary.json, the finished units'
+    # checkpoints kept, and --resume ends with the plain run's files.
+    "$grains" crystallize "${umbrella[@]}" --threads 1 --out "$work/umbrella-plain" >/dev/null 2>&1
+    "$grains" crystallize "${cooling[@]}" --threads 1 --out "$work/cooling-plain" >/dev/null 2>&1
+    # name, ranks, throwing rank, the ICs its checkpoints must hold, plain run, grains arguments
+    for spec in "team2 2 1 0,2 umbrella --ranks-per-ic 2" "team3 3 2 0,2 umbrella --ranks-per-ic 3" \
+        "plain 2 1 0,1,2 cooling"; do
+        set -- $spec
+        name=$1 k=$2 thrower=$3 kept=$4 plain=$5
+        shift 5
+        declare -n args=$plain
+        rc=0
+        GRAINS_TEST_THROW_RANK=$thrower mpi "$k" crystallize "${args[@]}" --threads 1 "$@" \
+            --out "$work/$name" >"$work/$name.log" 2>&1 || rc=$?
+        [ "$rc" = 1 ] || { echo "FAIL: $name exited $rc:"; cat "$work/$name.log"; exit 1; }
+        [ "$(grep -c '^grains: error' "$work/$name.log")" = 1 ] &&
+            grep -q "^grains: error: rank $thrower of $k: GRAINS_TEST_THROW_RANK" "$work/$name.log" ||
+            { echo "FAIL: $name: not one error line naming rank $thrower:"; cat "$work/$name.log"; exit 1; }
+        ! grep -q "MPI_ABORT\|ending all ranks" "$work/$name.log" ||
+            { echo "FAIL: $name: the ranks were aborted:"; cat "$work/$name.log"; exit 1; }
+        [ ! -e "$work/$name/summary.json" ] || { echo "FAIL: $name: a summary.json was written"; exit 1; }
+        python3 - "$work/$name" "$kept" <<'PY' || exit 1
+import glob, json, sys
+done = set()
+for f in glob.glob(f"{sys.argv[1]}/crystallize_checkpoint*.json"):
+    done |= set(json.load(open(f))["finished"])
+want = set(sys.argv[2].split(","))
+if done != want:
+    sys.exit(f"FAIL: the checkpoints hold ICs {sorted(done)}, not {sorted(want)}")
+PY
+        mpi "$k" crystallize "${args[@]}" --threads 1 "$@" --resume "$work/$name" \
+            >"$work/$name-resume.log" 2>&1 || { cat "$work/$name-resume.log"; exit 1; }
+        same_outputs "$work/$plain-plain" "$work/$name"
+        echo "$name: the error of rank $thrower of $k reported, resumed to the plain run's files"
     done
     ;;
 *)
