@@ -1,6 +1,7 @@
 #include "sweep.hpp"
 
 #include <cmath>
+#include <set>
 #include <sstream>
 
 #include "checks.hpp"
@@ -73,6 +74,22 @@ void require_all_points(const std::vector<SweepPoint>& pts, const std::string& k
                              (failed > 10 ? ", ..." : "") + "); the others were written");
 }
 
+double estimated_point_cost(const Scene& point, const std::string& key, double value) {
+    static const std::set<std::string> run_lengths = {
+        "run.periods",           "run.duration",         "gain.periods",
+        "switch.before_periods", "switch.after_periods", "vacf.duration",
+        "crystallize.melt_time", "crystallize.max_time", "crystallize.initial_conditions"};
+    const double sites = static_cast<double>(point.lattice.nx) * point.lattice.ny +
+                         static_cast<double>(point.knobs.count) * point.knobs.n;
+    double length = 1.0;
+    if (run_lengths.count(key) && value > 0.0)
+        length = value;
+    else if (key == "dynamics.dt" && value > 0.0)
+        length = 1.0 / value;
+    const double cost = sites * length;
+    return std::isfinite(cost) ? cost : sites;
+}
+
 std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
                                   const std::vector<std::string>& sets, const std::string& key,
                                   const std::vector<double>& values, int threads,
@@ -80,6 +97,7 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
     // Validate every point's scene before running any of them.
     std::vector<std::vector<std::string>> point_sets;
     std::vector<Scene> scenes;
+    std::vector<double> costs;
     for (double v : values) {
         std::ostringstream o;
         o.precision(17);
@@ -87,13 +105,16 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
         point_sets.push_back(sets);
         point_sets.back().push_back(o.str());
         scenes.push_back(parse_scene(scene_text, source, point_sets.back()));
+        costs.push_back(estimated_point_cost(scenes.back(), key, v));
     }
-    const std::vector<JobResult> jobs =
-        run_dealt_jobs(values.size(), threads, "sweep " + key, [&](std::size_t i) {
+    const std::vector<JobResult> jobs = run_dealt_jobs(
+        values.size(), threads, "sweep " + key,
+        [&](std::size_t i) {
             nlohmann::json r = measure(scenes[i], point_sets[i]);
             require_finite(r, key + " = " + std::to_string(values[i]));
             return r;
-        });
+        },
+        true, 1, costs);
     std::vector<SweepPoint> pts(values.size());
     for (std::size_t i = 0; i < values.size(); ++i) {
         pts[i].value = values[i];

@@ -29,6 +29,13 @@ void require_all_points(const std::vector<SweepPoint>& pts, const std::string& k
 using PointMeasure =
     std::function<nlohmann::json(const Scene&, const std::vector<std::string>& point_sets)>;
 
+// A point's cost relative to the other points of its sweep, known before it runs: its sites
+// (grains and knobs) times its run length when `key` sets one (a number of periods, a duration,
+// a count of initial conditions; steps go as 1/dt when `key` is dynamics.dt). The points are
+// dealt to ranks by it, so a sweep of a key that changes the cost still ends on all ranks
+// together; a sweep of any other key costs alike and is dealt round robin.
+double estimated_point_cost(const Scene& point, const std::string& key, double value);
+
 // Runs measure for every value of `key` (the point's overrides: `sets` plus key=value), in
 // parallel on `threads` workers, with progress.
 std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,

@@ -118,6 +118,15 @@ sweep)
     rank_timing "$work/sweep-3" 3 4
     grep -q '^  ranks: 3, shares' "$work/sweep-3.log" ||
         { echo "FAIL: no line on the ranks' shares:"; cat "$work/sweep-3.log"; exit 1; }
+    # Points of unequal length are dealt by their cost, longest first onto the least loaded rank:
+    # on 3 ranks 320 -> rank 0, 160 -> 1, 80 and 40 -> 2 (round robin would put 2 on rank 0).
+    against_plain periods sweep --measure gain --over gain.periods --values 40,80,160,320
+    python3 - "$work/periods-3/summary.json" <<'PY' || exit 1
+import json, sys
+units = [p["units"] for p in json.load(open(sys.argv[1]))["timing"]["ranks"]["per_rank"]]
+if units != [1, 1, 2]:
+    sys.exit(f"FAIL: the periods sweep was dealt {units} units per rank, not [1, 1, 2]")
+PY
     # A point that fails inside its job (on rank 1 of 2): its error travels with the results, the
     # others are written as by the plain run, exit status 1 and one error line.
     failing=(sweep "$src/scenes/crystallize_pressure.toml" --measure crystallize --over knobs.count

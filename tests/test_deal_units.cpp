@@ -1,14 +1,19 @@
 // Dealing units to ranks by their estimated cost: every unit once, the same dealing every time,
 // round robin for equal costs, and loads within Graham's bound of the best dealing (brute force).
+// And the sweep's estimate: proportional to the run length and the grains, equal otherwise.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "deal_units.hpp"
+#include "scene.hpp"
+#include "sweep.hpp"
 
 namespace grains {
 namespace {
@@ -97,6 +102,24 @@ TEST(DealUnits, RefusesBadInput) {
     EXPECT_THROW(deal_by_cost({1.0, std::numeric_limits<double>::infinity()}, 2),
                  std::invalid_argument);
     EXPECT_TRUE(deal_by_cost({}, 3).empty());
+}
+
+TEST(DealUnits, SweepPointCostFollowsRunLengthAndGrains) {
+    const std::string text = builtin_device_scene();
+    auto cost = [&](const std::string& key, double v, std::vector<std::string> sets = {}) {
+        std::ostringstream o;
+        o.precision(17);
+        o << key << "=" << v;
+        sets.push_back(o.str());
+        return estimated_point_cost(parse_scene(text, "device", sets), key, v);
+    };
+    EXPECT_DOUBLE_EQ(cost("gain.periods", 200), 2 * cost("gain.periods", 100));
+    EXPECT_DOUBLE_EQ(cost("dynamics.dt", 0.01), 2 * cost("dynamics.dt", 0.02));
+    EXPECT_EQ(cost("pressure.target", 0.05), cost("pressure.target", 0.15));
+    const Scene base = parse_scene(text, "device");
+    const double sites = static_cast<double>(base.lattice.nx) * base.lattice.ny +
+                         static_cast<double>(base.knobs.count) * base.knobs.n;
+    EXPECT_DOUBLE_EQ(cost("gain.periods", 100), 100 * sites);
 }
 
 } // namespace
