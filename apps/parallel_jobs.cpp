@@ -122,6 +122,7 @@ nlohmann::json encode_share(const RankShare& s) {
             {"sampling", s.engine.sampling},
             {"loop", s.engine.loop},
             {"steps", s.engine.steps},
+            {"unit_count", s.units},
             {"units", units}};
 }
 
@@ -135,6 +136,7 @@ RankShare decode_share(const nlohmann::json& j) {
     s.engine.sampling = j["sampling"].get<double>();
     s.engine.loop = j["loop"].get<double>();
     s.engine.steps = j["steps"].get<long>();
+    s.units = j["unit_count"].get<long>();
     for (const auto& u : j["units"])
         s.unit_seconds.emplace_back(u[0].get<std::size_t>(), u[1].get<double>());
     return s;
@@ -279,6 +281,7 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
     share.wall = seconds_since(t0);
     share.engine = timing_ledger().total() - engine0;
     share.analysis = AppClock::instance().seconds(AppPhase::analysis) - analysis0;
+    share.units = static_cast<long>(mine.size());
     for (std::size_t k = 0; k < mine.size(); ++k) {
         if (local[k].rank < 0) // not a team mate's error: this rank's
             local[k].rank = partition::rank();

@@ -40,7 +40,7 @@ void add_rank_shares(const std::vector<RankShare>& by_rank) {
         sum.wall += by_rank[r].wall;
         sum.analysis += by_rank[r].analysis;
         sum.engine += by_rank[r].engine;
-        rec.units[r] += static_cast<long>(by_rank[r].unit_seconds.size());
+        rec.units[r] += by_rank[r].units;
         units.insert(units.end(), by_rank[r].unit_seconds.begin(), by_rank[r].unit_seconds.end());
     }
     std::sort(units.begin(), units.end());

@@ -56,7 +56,8 @@ class PhaseTimer {
 struct RankShare {
     double wall = 0.0, analysis = 0.0;
     Timings engine;
-    std::vector<std::pair<std::size_t, double>> unit_seconds; // (unit, seconds)
+    long units = 0; // units it ran (each member of a team runs its team's)
+    std::vector<std::pair<std::size_t, double>> unit_seconds; // (unit, seconds), once per unit
 };
 
 // Rank 0 adds every rank's share of one dealt set (index = rank); shares of later sets add up.
