@@ -16,7 +16,7 @@ struct JobResult {
     std::exception_ptr error; // what it threw, rethrown with its type by rethrow_first_error
     std::string message;      // the error's what()
     int rank = -1;            // the rank that ran it in a dealt run (-1: not dealt)
-    double seconds = 0.0;     // its wall time where it ran
+    double seconds = 0.0;     // its wall time where it ran (not sent between ranks)
     bool ok() const { return !error; }
 };
 
