@@ -23,6 +23,8 @@ endif()
 target_sources(grains_tests PRIVATE test_dense_eigensolver.cpp)
 # The partial spectrum against its bisection reference, and its thread independence.
 target_sources(grains_tests PRIVATE test_partial_spectrum.cpp)
+# Dealing units to MPI ranks by their estimated cost.
+target_sources(grains_tests PRIVATE test_deal_units.cpp)
 include(GoogleTest)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60)
 
@@ -45,9 +47,9 @@ add_test(NAME Crystallize.ResumeAfterKillIsIdentical
                  $<TARGET_FILE:grains> ${CMAKE_SOURCE_DIR})
 
 # Under mpirun with 1, 2 and 3 ranks: the plain run's files (ensembles, a sweep, a figure), and a
-# rank that dies mid-run reported, then resumed to the same files.
+# rank that dies or a unit that fails mid-run reported, then resumed to the same files.
 if(GRAINS_MPI)
-  foreach(case cooling umbrella copies sweep figure resume)
+  foreach(case cooling umbrella copies sweep figure resume errors)
     add_test(NAME Mpi.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.sh $<TARGET_FILE:grains>
                      ${MPIEXEC_EXECUTABLE} ${CMAKE_SOURCE_DIR} ${case})

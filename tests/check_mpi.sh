@@ -4,7 +4,8 @@
 # after its first initial condition ends the run with the error naming it, no summary.json, and
 # --resume (on another number of ranks) finishes to the same files.
 # Usage: check_mpi.sh GRAINS MPIEXEC SOURCE_DIR CASE
-#   CASE: cooling, umbrella, copies (umbrella copies shared by teams of ranks), sweep, figure, resume
+#   CASE: cooling, umbrella, copies (umbrella copies shared by teams of ranks), sweep, figure,
+#   resume, errors (a unit failing on one rank, in a team and alone)
 set -euo pipefail
 grains=$1
 mpiexec=$2
@@ -83,12 +84,49 @@ umbrella=("$src/scenes/crystallize_umbrella.toml" --set crystallize.initial_cond
           --set crystallize.copies=3 --set crystallize.melt_time=40 --set crystallize.round_time=15
           --set crystallize.stop_temperature=2e-5 --set crystallize.sample_every=100)
 
+# $1: a folder written on $2 ranks with $3 units: timing.ranks reports every rank's share, and
+# its sum, maximum and idle fraction agree with the shares (the plain run has no such block).
+rank_timing() {
+    python3 - "$@" <<'PY'
+import json, math, sys
+d, k, units = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+t = json.load(open(f"{d}/summary.json"))["timing"]
+if k == 0:
+    sys.exit("FAIL: the plain run has timing.ranks") if "ranks" in t else sys.exit(0)
+r = t["ranks"]
+shares = r["share_seconds"]
+ok = (r["count"] == k and len(shares) == k and len(r["per_rank"]) == k
+      and all(s > 0 for s in shares)
+      and math.isclose(r["sum_seconds"], sum(shares), rel_tol=1e-12)
+      and r["max_seconds"] == max(shares)
+      and math.isclose(r["idle_fraction"], 1 - sum(shares) / (k * max(shares)), abs_tol=1e-12)
+      and sum(p["units"] for p in r["per_rank"]) == units and len(r["unit_seconds"]) == units
+      and all(0 < u <= max(shares) for u in r["unit_seconds"]))
+if not ok:
+    sys.exit(f"FAIL: timing.ranks of {d} on {k} ranks: {json.dumps(r)}")
+print(f"  timing.ranks on {k} ranks: shares {shares}, idle {r['idle_fraction']:.3f}")
+PY
+}
+
 case $case in
 cooling) against_plain cooling crystallize "${cooling[@]}" ;;
 umbrella) against_plain umbrella crystallize "${umbrella[@]}" ;;
 sweep)
     against_plain sweep sweep --measure gain --over pressure.target --values 0.05:0.15:4 \
         --set gain.periods=100
+    rank_timing "$work/sweep-plain" 0 4
+    rank_timing "$work/sweep-3" 3 4
+    grep -q '^  ranks: 3, shares' "$work/sweep-3.log" ||
+        { echo "FAIL: no line on the ranks' shares:"; cat "$work/sweep-3.log"; exit 1; }
+    # Points of unequal length are dealt by their cost, longest first onto the least loaded rank:
+    # on 3 ranks 320 -> rank 0, 160 -> 1, 80 and 40 -> 2 (round robin would put 2 on rank 0).
+    against_plain periods sweep --measure gain --over gain.periods --values 40,80,160,320
+    python3 - "$work/periods-3/summary.json" <<'PY' || exit 1
+import json, sys
+units = [p["units"] for p in json.load(open(sys.argv[1]))["timing"]["ranks"]["per_rank"]]
+if units != [1, 1, 2]:
+    sys.exit(f"FAIL: the periods sweep was dealt {units} units per rank, not [1, 1, 2]")
+PY
     # A point that fails inside its job (on rank 1 of 2): its error travels with the results, the
     # others are written as by the plain run, exit status 1 and one error line.
     failing=(sweep "$src/scenes/crystallize_pressure.toml" --measure crystallize --over knobs.count
@@ -172,6 +210,45 @@ resume)
             { echo "FAIL: $scene: the resume did not say what it resumed"; exit 1; }
         same_outputs "$work/$scene-plain" "$work/$scene-cut"
         echo "$scene: killed rank reported, resumed to the plain run's files"
+    done
+    ;;
+errors)
+    # A unit that throws on one rank (GRAINS_TEST_THROW_RANK: the second unit it starts): in a
+    # team and in plain dealing, the error travels with the results. One error line naming the
+    # rank, exit status 1 from every rank (no abort), no summary.json, the finished units'
+    # checkpoints kept, and --resume ends with the plain run's files.
+    "$grains" crystallize "${umbrella[@]}" --threads 1 --out "$work/umbrella-plain" >/dev/null 2>&1
+    "$grains" crystallize "${cooling[@]}" --threads 1 --out "$work/cooling-plain" >/dev/null 2>&1
+    # name, ranks, throwing rank, the ICs its checkpoints must hold, plain run, grains arguments
+    for spec in "team2 2 1 0,2 umbrella --ranks-per-ic 2" "team3 3 2 0,2 umbrella --ranks-per-ic 3" \
+        "plain 2 1 0,1,2 cooling"; do
+        set -- $spec
+        name=$1 k=$2 thrower=$3 kept=$4 plain=$5
+        shift 5
+        declare -n args=$plain
+        rc=0
+        GRAINS_TEST_THROW_RANK=$thrower mpi "$k" crystallize "${args[@]}" --threads 1 "$@" \
+            --out "$work/$name" >"$work/$name.log" 2>&1 || rc=$?
+        [ "$rc" = 1 ] || { echo "FAIL: $name exited $rc:"; cat "$work/$name.log"; exit 1; }
+        [ "$(grep -c '^grains: error' "$work/$name.log")" = 1 ] &&
+            grep -q "^grains: error: rank $thrower of $k: GRAINS_TEST_THROW_RANK" "$work/$name.log" ||
+            { echo "FAIL: $name: not one error line naming rank $thrower:"; cat "$work/$name.log"; exit 1; }
+        ! grep -q "MPI_ABORT\|ending all ranks" "$work/$name.log" ||
+            { echo "FAIL: $name: the ranks were aborted:"; cat "$work/$name.log"; exit 1; }
+        [ ! -e "$work/$name/summary.json" ] || { echo "FAIL: $name: a summary.json was written"; exit 1; }
+        python3 - "$work/$name" "$kept" <<'PY' || exit 1
+import glob, json, sys
+done = set()
+for f in glob.glob(f"{sys.argv[1]}/crystallize_checkpoint*.json"):
+    done |= set(json.load(open(f))["finished"])
+want = set(sys.argv[2].split(","))
+if done != want:
+    sys.exit(f"FAIL: the checkpoints hold ICs {sorted(done)}, not {sorted(want)}")
+PY
+        mpi "$k" crystallize "${args[@]}" --threads 1 "$@" --resume "$work/$name" \
+            >"$work/$name-resume.log" 2>&1 || { cat "$work/$name-resume.log"; exit 1; }
+        same_outputs "$work/$plain-plain" "$work/$name"
+        echo "$name: the error of rank $thrower of $k reported, resumed to the plain run's files"
     done
     ;;
 *)
