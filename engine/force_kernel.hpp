@@ -28,7 +28,9 @@ struct ForceTotals {
 // The velocity update a step can hand to the force pass: the closing kick(dt/2) damp(dt/2) of
 // this step and the opening damp(dt/2) kick(dt/2) of the next, applied to each block as soon as
 // its forces are known (the same operations in the same order as the opening pass would apply
-// them), so the next opening pass only drifts. For a method that moves every grain.
+// them), so the next opening pass only drifts. For a method that moves every grain. Such a step
+// does not store the forces (32 bytes a grain of traffic): only the opening pass would read
+// them, and the last step of a run, which keeps them, takes no StepKick.
 struct StepKick {
     double hdt = 0.0;
     const double* inv_mass = nullptr;
@@ -37,19 +39,20 @@ struct StepKick {
     double* vy = nullptr;
 };
 
+// The kicks of grains [b, e) from their forces fx[0 .. e - b) (the block's, not stored).
 template <bool Damp>
 inline void kick_range(const StepKick& k, std::size_t b, std::size_t e, const double* __restrict fx,
                        const double* __restrict fy) {
     const double hdt = k.hdt;
-    const double* __restrict im = k.inv_mass;
-    const double* __restrict dh = k.damp_half;
-    double* __restrict vx = k.vx;
-    double* __restrict vy = k.vy;
-    for (std::size_t i = b; i < e; ++i) {
-        const double ax = hdt * im[i] * fx[i], ay = hdt * im[i] * fy[i];
-        const double d = Damp ? dh[i] : 1.0;
-        vx[i] = open_half<Damp>(close_half<Damp>(vx[i], ax, d), ax, d);
-        vy[i] = open_half<Damp>(close_half<Damp>(vy[i], ay, d), ay, d);
+    const double* __restrict im = k.inv_mass + b;
+    const double* __restrict dh = Damp ? k.damp_half + b : nullptr;
+    double* __restrict vx = k.vx + b;
+    double* __restrict vy = k.vy + b;
+    for (std::size_t l = 0; l < e - b; ++l) {
+        const double ax = hdt * im[l] * fx[l], ay = hdt * im[l] * fy[l];
+        const double d = Damp ? dh[l] : 1.0;
+        vx[l] = open_half<Damp>(close_half<Damp>(vx[l], ax, d), ax, d);
+        vy[l] = open_half<Damp>(close_half<Damp>(vy[l], ay, d), ay, d);
     }
 }
 
@@ -180,16 +183,20 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
                                               }
                                           });
                 }
-                fx[bb + l] = fxl[l];
-                fy[bb + l] = fyi;
+                if (kick) { // nothing reads the forces before the step that keeps them
+                    fyl[l] = fyi;
+                } else {
+                    fx[bb + l] = fxl[l];
+                    fy[bb + l] = fyi;
+                }
                 if constexpr (Energy) {
                     acc.energy += el[l];
                     acc.virial_pairs += vl[l];
                     acc.pair_contacts += cl[l];
                 }
             }
-            if (kick) // while the block's forces and velocities are still in cache
-                kick_block(*kick, bb, bb + m, fx, fy);
+            if (kick) // from the block's forces, while its velocities are still in cache
+                kick_block(*kick, bb, bb + m, fxl, fyl);
         }
         if constexpr (Energy)
             scratch.chunk[c] = acc;

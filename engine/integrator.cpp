@@ -82,7 +82,7 @@ void Integrator::stop_drive() {
 
 void Integrator::set_sampler(long every, bool reads_velocities) {
     sampler_every_ = every;
-    sampler_start_ = step_;
+    sampler_next_ = every > 0 ? step_ + every : -1;
     sampler_reads_velocities_ = reads_velocities;
 }
 
@@ -160,7 +160,8 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
             timed_forces_ += std::chrono::duration<double>(t2 - t1).count() -
                              (ff.list().build_seconds() - lists0);
         }
-        if (sampler_every_ > 0 && (step_ - sampler_start_) % sampler_every_ == 0) {
+        if (step_ == sampler_next_) { // a comparison, not a division, on every step
+            sampler_next_ += sampler_every_;
             if (sampler_clock_.due()) {
                 const auto ts = Clock::now();
                 sample(owner);

@@ -71,7 +71,7 @@ class Integrator {
     PrescribedMotion prescribed_;
     RigidBodyMethod rigid_;
     std::vector<std::pair<std::size_t, std::size_t>> body_sites_; // sorted site ranges
-    long sampler_every_ = 0, sampler_start_ = 0;
+    long sampler_every_ = 0, sampler_next_ = -1; // the step after which it is next due
     bool sampler_reads_velocities_ = true;
     long generation_ = 0;
     std::vector<double> chunk_d2_;
