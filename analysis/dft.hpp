@@ -20,6 +20,23 @@ class StreamingDft {
     void add(double x) {
         re_ += x * pr_;
         im_ += x * pi_;
+        advance();
+    }
+    // Two signals sampled together (value() and value2()): one phasor turn for both, the same
+    // bits as two bins fed one signal each.
+    void add(double x, double y) {
+        re_ += x * pr_;
+        im_ += x * pi_;
+        re2_ += y * pr_;
+        im2_ += y * pi_;
+        advance();
+    }
+    std::complex<double> value() const { return {re_, im_}; }
+    std::complex<double> value2() const { return {re2_, im2_}; }
+    std::size_t samples() const { return n_; }
+
+  private:
+    void advance() {
         ++n_;
         if (n_ % kAnchor == 0) { // exact phase: no drift of the phasor over 1e7 samples
             pr_ = std::cos(w_ * static_cast<double>(n_));
@@ -30,13 +47,10 @@ class StreamingDft {
             pr_ = r;
         }
     }
-    std::complex<double> value() const { return {re_, im_}; }
-    std::size_t samples() const { return n_; }
 
-  private:
     static constexpr std::size_t kAnchor = 1024;
     double cs_, sn_, w_;
-    double pr_ = 1.0, pi_ = 0.0, re_ = 0.0, im_ = 0.0;
+    double pr_ = 1.0, pi_ = 0.0, re_ = 0.0, im_ = 0.0, re2_ = 0.0, im2_ = 0.0;
     std::size_t n_ = 0;
 };
 

@@ -68,8 +68,8 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     const long n_steps = std::lround(sc.gain.periods * period / dt);
     const long m = n_steps / every; // samples n = 0 .. M-1 at t = n Delta
     const double delta = dt * every;
-    StreamingDft f1(w0, delta), f3(w0, delta), f1a(w0, delta), f3a(w0, delta), f1b(w0, delta),
-        f3b(w0, delta);
+    // Output (value) and input (value2) at omega0: the whole run, and each half alone.
+    StreamingDft f13(w0, delta), f13a(w0, delta), f13b(w0, delta);
     // The bins beside omega0 (l +- 1, l +- 2) hold no steady-state response: what they hold is
     // transient, drift or noise, which reaches the omega0 bin as well.
     const double dw = 2.0 * M_PI / (static_cast<double>(m) * delta);
@@ -88,16 +88,13 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
         if (n >= m)
             return;
         const double u1 = s.state().ux[ports.output], u3 = s.state().ux[ports.input];
-        f1.add(u1);
-        f3.add(u3);
+        f13.add(u1, u3);
         for (StreamingDft& d : side)
             d.add(u1);
         if (n < m / 2) { // each half alone: the window's error estimate (T vs T/2)
-            f1a.add(u1);
-            f3a.add(u3);
+            f13a.add(u1, u3);
         } else {
-            f1b.add(u1);
-            f3b.add(u3);
+            f13b.add(u1, u3);
         }
         if (data && sc.gain.record) {
             data->u1.push_back(u1);
@@ -136,15 +133,15 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     run_events(sim, q);
     sim.set_sampler(0, nullptr);
     bar.finish();
-    const double g = std::abs(f1.value()) / std::abs(f3.value());
-    const double g1 = std::abs(f1a.value()) / std::abs(f3a.value());
-    const double g2 = std::abs(f1b.value()) / std::abs(f3b.value());
+    const double g = std::abs(f13.value()) / std::abs(f13.value2());
+    const double g1 = std::abs(f13a.value()) / std::abs(f13a.value2());
+    const double g2 = std::abs(f13b.value()) / std::abs(f13b.value2());
     // Window: the larger change of G from T to either half, times 2 (a transient decaying within
     // the window can make one half agree with T by accident; tests/test_error_bars.cpp).
     // Time step: exact for the linearised model. Added as a bound, not in quadrature.
     double background = 0.0;
     for (const StreamingDft& d : side)
-        background = std::max(background, std::abs(d.value()) / std::abs(f3.value()));
+        background = std::max(background, std::abs(d.value()) / std::abs(f13.value2()));
     const double err_window = 2.0 * std::max(std::abs(g - g1), std::abs(g - g2)) + background;
     const double err_dt = std::abs(gain_discrete - lp.gain);
     j["gain"] = g;
@@ -161,8 +158,8 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
                          "|G_lin(dt) - G_lin(0)|, the integrator's exact linear steady "
                          "state against the continuous one"}};
     // Single-bin DFT of A sin(omega0 t) over M samples is A M / 2: report amplitudes.
-    j["F1_amplitude"] = 2.0 * std::abs(f1.value()) / static_cast<double>(n);
-    j["F3_amplitude"] = 2.0 * std::abs(f3.value()) / static_cast<double>(n);
+    j["F1_amplitude"] = 2.0 * std::abs(f13.value()) / static_cast<double>(n);
+    j["F3_amplitude"] = 2.0 * std::abs(f13.value2()) / static_cast<double>(n);
     j["samples"] = n;
     j["periods"] = sc.gain.periods;
     j["omega0_delta_over_2pi"] = w0 * delta / (2.0 * M_PI);

@@ -1,5 +1,5 @@
 add_executable(bench_engine bench_engine.cpp)
-target_link_libraries(bench_engine PRIVATE grains_engine benchmark::benchmark grains_warnings)
+target_link_libraries(bench_engine PRIVATE grains_analysis grains_engine benchmark::benchmark grains_warnings)
 set_target_properties(bench_engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 add_executable(bench_analysis bench_analysis.cpp)
 target_link_libraries(bench_analysis PRIVATE grains_analysis grains_engine benchmark::benchmark grains_warnings)

@@ -6,6 +6,7 @@
 
 #include "body_state.hpp"
 #include "crystal.hpp"
+#include "dft.hpp"
 #include "model/cell_grid.hpp"
 #include "relax.hpp"
 
@@ -121,7 +122,8 @@ void BM_StepUnused(benchmark::State& state) {
         sim.use_absolute_positions(); // the drive returned the state to a reference
         break;
     case Unused::sampler: // a positions-only sampler that is never due
-        sim.set_sampler(1L << 40, [](Simulation&) {}, false);
+        sim.set_sampler(
+            1L << 40, [](Simulation&) {}, false);
         break;
     case Unused::totals: // the barostat computes energy and virial every step; cleared
         sim.set_barostat(BoxBarostat{1e-3});
@@ -209,15 +211,28 @@ void BM_DeviceStep(benchmark::State& state) {
     m.m_small = 0.01;
     m.ratio = 10;
     assign_masses(s, l, m);
-    Simulation sim(State::from_snapshot(s), LinearSpring{}, 2 * M_PI / (14.9 * 256));
+    const double dt = 2 * M_PI / (14.9 * 256);
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, dt);
     relax_to_pressure(sim, PressureTarget{0.1, true, -1, 1e-6, 60});
     sim.state().rebase();
     sim.invalidate_structure();
     sim.set_damping(1e-3);
     sim.use_fixed_network(state.range(0) != 0);
-    sim.start_drive(Drive{0, 1e-6, 14.9, 0.0, false});
+    const std::size_t in = lattice_index(l, 0, 0), out = lattice_index(l, 4, 0);
+    sim.start_drive(Drive{static_cast<int>(in), 1e-6, 14.9, 0.0, false});
+    // Sampled every step as the gain measurement does: both ports' x into their omega bins.
+    StreamingDft f_out(14.9, dt), f_in(14.9, dt);
+    sim.set_sampler(
+        1,
+        [&](Simulation& x) {
+            f_out.add(x.state().ux[out]);
+            f_in.add(x.state().ux[in]);
+        },
+        false);
     long steps = 0;
     const double seconds = timed_advance(state, sim, 10000, steps);
+    benchmark::DoNotOptimize(f_out.value());
+    benchmark::DoNotOptimize(f_in.value());
     state.counters["ns_per_step"] = 1e9 * seconds / steps;
     state.counters["fixed_network_active"] = sim.fixed_network_active();
     report(state, seconds, steps, s.size(), sim.bytes());

@@ -107,6 +107,20 @@ TEST(Dft, StreamingBinEqualsFftwBin) {
     EXPECT_NEAR(std::abs(d.value() - f.f[l]) / std::abs(f.f[l]), 0.0, 1e-10);
 }
 
+TEST(Dft, TwoSignalBinIsTwoOneSignalBinsBitForBit) {
+    const double delta = 0.01, w = 3.7;
+    StreamingDft a(w, delta), b(w, delta), ab(w, delta);
+    for (std::size_t n = 0; n < 5000; ++n) { // past several anchors
+        const double x = std::sin(0.31 * n) + 1e-3 * n, y = std::cos(1.7 * n);
+        a.add(x);
+        b.add(y);
+        ab.add(x, y);
+    }
+    EXPECT_EQ(ab.value(), a.value());
+    EXPECT_EQ(ab.value2(), b.value());
+    EXPECT_EQ(ab.samples(), 5000u);
+}
+
 TEST(Gain, LinearResponseMatchesMdOnDevice) {
     const Scene sc = parse_scene(builtin_device_scene(), "dev", {"gain.periods=10000"});
     PreparedScene p = prepare_scene(sc, 1);
