@@ -14,6 +14,7 @@ void PrescribedMotion::start(const Drive& d, State& st, double t) {
     t_ = std::numeric_limits<double>::quiet_NaN();
     y_hold_ = st.uy[grain()];
     since_anchor_ = 0;
+    step_dt_ = 0.0; // a new omega: the step's rotation is computed afresh
     place(st, t, 0.0);
 }
 

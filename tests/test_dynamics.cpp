@@ -198,6 +198,24 @@ TEST(Drive, RotatedPhaseStaysOnTheSineOverLongRunsAndDtChanges) {
     EXPECT_GT(worst, 0.0) << "the rotation runs between anchors: not every step is the library's";
 }
 
+TEST(Drive, RestartWithAnotherFrequencyTurnsAtTheNewOne) {
+    // A second drive at the same dt must not keep the first one's step rotation.
+    Snapshot s = test::device_lattice();
+    Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+    const std::size_t g = s.ports.input;
+    sim.start_drive(Drive{static_cast<int>(g), 1e-6, 1.0, 0.0, true});
+    sim.advance(100);
+    sim.stop_drive();
+    const double t0 = sim.time();
+    sim.start_drive(Drive{static_cast<int>(g), 1e-6, 20.0, t0, true});
+    for (int k = 0; k < 70; ++k) {
+        sim.advance(1);
+        const double ph = 20.0 * (sim.time() - t0);
+        EXPECT_NEAR(sim.state().ux[g], 1e-6 * std::sin(ph), 1e-19) << k;
+        EXPECT_NEAR(sim.state().vx[g], 1e-6 * 20.0 * std::cos(ph), 2e-18) << k;
+    }
+}
+
 TEST(Relax, DeviceReachesTargetPressureWithWalls) {
     for (double p : {1e-8, 1e-4, 0.1}) {
         Snapshot s = test::device_lattice();
