@@ -55,12 +55,13 @@ void network_grain_sums(std::size_t deg, std::size_t n_pad, const std::uint32_t*
 template <class Law>
 void network_wall_forces(const Law law, std::size_t nw, const double Ly,
                          const std::uint32_t* __restrict g, const double* __restrict normal,
-                         const double* __restrict top, const double* __restrict s,
-                         const double* __restrict yr, const double* __restrict uy,
-                         double* __restrict wf) {
+                         const double* __restrict s, const double* __restrict yr,
+                         const double* __restrict uy, double* __restrict wf) {
     for (std::size_t w = 0; w < nw; ++w) {
-        // 2 (0 + y) = 2 y at the bottom, 2 (Ly + -y) = 2 (Ly - y) at the top, exactly.
-        const double gap = 2.0 * (top[w] * Ly + normal[w] * (yr[g[w]] + uy[g[w]]));
+        // 2 (0 + y) = 2 y at the bottom, 2 (Ly + -y) = 2 (Ly - y) at the top, exactly
+        // ((1 - normal) / 2 is exactly 0 at the bottom and 1 at the top).
+        const double top = 0.5 * (1.0 - normal[w]);
+        const double gap = 2.0 * (top * Ly + normal[w] * (yr[g[w]] + uy[g[w]]));
         wf[w] = normal[w] * law.force(gap, s[w]);
     }
 }
@@ -103,8 +104,8 @@ template <class Law, bool Walls> void FixedNetwork::forces(State& st, const Law&
         const std::size_t nw = wall_grain_.size();
         const std::uint32_t* g = wall_grain_.data();
         const double* wf = wall_force_.data();
-        network_wall_forces(law, nw, st.box.Ly, g, wall_normal_.data(), wall_top_.data(),
-                            wall_s_.data(), st.yr.data(), uy, wall_force_.data());
+        network_wall_forces(law, nw, st.box.Ly, g, wall_normal_.data(), wall_s_.data(),
+                            st.yr.data(), uy, wall_force_.data());
         for (std::size_t w = 0; w < nw; ++w)
             fy[g[w]] += wf[w];
     }
@@ -121,7 +122,6 @@ void FixedNetwork::build(const State& st, const VerletList& list) {
     s_.clear();
     wall_grain_.clear();
     wall_normal_.clear();
-    wall_top_.clear();
     wall_s_.clear();
     margin_ = std::numeric_limits<double>::infinity();
     const Box& box = st.box;
@@ -154,7 +154,6 @@ void FixedNetwork::build(const State& st, const VerletList& list) {
             for_each_wall_contact(box, y, d, [&](const WallContact& w) {
                 wall_grain_.push_back(static_cast<std::uint32_t>(i));
                 wall_normal_.push_back(w.normal);
-                wall_top_.push_back(w.normal < 0.0 ? 1.0 : 0.0);
                 wall_s_.push_back(d);
             });
         }

@@ -76,8 +76,8 @@ class FixedNetwork {
     std::vector<double> slot_dxr_, slot_dyr_, slot_s_;
     std::vector<std::uint32_t> wall_grain_;
     std::vector<double> wall_normal_;
-    std::vector<double> wall_top_, wall_s_; // 1 at the top wall, 0 at the bottom; diameter
-    std::vector<double> wall_force_;        // each wall contact's force, before it is added
+    std::vector<double> wall_s_;     // the grain's diameter at the build
+    std::vector<double> wall_force_; // each wall contact's force, before it is added
     std::vector<double> ux_build_, uy_build_;
     double margin_ = 0.0;
 };
