@@ -1,11 +1,21 @@
 #pragma once
 // Shared test fixtures: random dense packings, small devices.
+#include <cstring>
 #include <random>
+#include <vector>
 
 #include "model/lattice.hpp"
 #include "model/snapshot.hpp"
 
 namespace grains::test {
+
+// The same bits (not merely equal: -0 and +0 differ, a NaN equals itself).
+inline bool same_bits(double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
+inline bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
 
 // n grains of diameter in [0.8, 1.2] at random positions in an Lx x Ly cell (overlapping).
 inline Snapshot random_packing(int n, double Lx, double Ly, bool walls, unsigned seed) {

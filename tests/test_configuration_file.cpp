@@ -18,14 +18,12 @@
 #include "model/lattice.hpp"
 #include "output.hpp"
 
+using grains::test::same_bits;
+
 using namespace grains;
 namespace fs = std::filesystem;
 
 namespace {
-
-bool same_bits(double a, double b) {
-    return std::memcmp(&a, &b, sizeof a) == 0;
-}
 
 double u01(std::mt19937_64& g) {
     return static_cast<double>(g() >> 11) * 0x1p-53;

@@ -2,6 +2,8 @@
 // rounds and thread independence, and constant-pressure cooling holding its target.
 #include <gtest/gtest.h>
 
+#include "helpers.hpp"
+
 #include <unistd.h>
 
 #include <cmath>
@@ -16,6 +18,8 @@
 #include "crystallize_checkpoint.hpp"
 #include "knobbed_mixture.hpp"
 #include "measurements.hpp"
+
+using grains::test::same_bits;
 
 namespace grains {
 namespace {
@@ -32,10 +36,6 @@ std::string read_text(const std::string& path) {
 SceneText scene_text(const std::string& name) {
     const std::string path = std::string(GRAINS_SOURCE_DIR) + "/scenes/" + name;
     return {read_text(path), path};
-}
-
-bool same_bits(double a, double b) {
-    return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
 TEST(CrystallizeConfiguration, HexFloatsRoundTripBitExactly) {

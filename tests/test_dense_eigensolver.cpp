@@ -21,6 +21,8 @@
 #include "run_binary.hpp"
 #include "spectrum.hpp"
 
+using grains::test::same_bits;
+
 using namespace grains;
 
 namespace {
@@ -84,10 +86,6 @@ Eigen::MatrixXd dynamical_matrix(const Snapshot& s) {
         for (long j = 0; j < d.cols(); ++j)
             d(i, j) = h(i, j) / std::sqrt(s.mass[i / 2] * s.mass[j / 2]);
     return d;
-}
-
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
 bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {

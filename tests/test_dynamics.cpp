@@ -12,6 +12,8 @@
 #include "relax.hpp"
 #include "simulation.hpp"
 
+using grains::test::same_bits;
+
 using namespace grains;
 
 namespace {
@@ -313,12 +315,6 @@ TEST(FixedNetwork, MarginAccountsForMotionSinceTheListBuild) {
     EXPECT_NEAR(a.ux[0], b.ux[0], 1e-12);
     EXPECT_NEAR(a.vx[0], b.vx[0], 1e-12);
 }
-
-namespace {
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-} // namespace
 
 TEST(Determinism, DrivenSampledFusedRunBitIdenticalToStepByStep) {
     // The drive and a positions-only sampler keep the fused half-kicks; stepping one at a time

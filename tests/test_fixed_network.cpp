@@ -11,6 +11,8 @@
 #include "model/walls.hpp"
 #include "simulation.hpp"
 
+using grains::test::same_bits;
+
 using namespace grains;
 
 namespace {
@@ -28,10 +30,6 @@ Snapshot jostled_lattice(int nx, int ny, bool walls, unsigned seed) {
         s.mass[i] = 1.0 + 0.5 * u(rng);
     }
     return s;
-}
-
-bool same_bits(double a, double b) {
-    return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
 } // namespace

@@ -10,13 +10,9 @@
 #include "helpers.hpp"
 #include "simulation.hpp"
 
-using namespace grains;
+using grains::test::same_bits;
 
-namespace {
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-} // namespace
+using namespace grains;
 
 TEST(GrainGroup, AllButOneLeavesOutExactlyThatGrain) {
     const GrainGroup g = GrainGroup::all_but(10, 4);

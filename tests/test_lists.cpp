@@ -9,6 +9,8 @@
 #include "model/walls.hpp"
 #include "simulation.hpp"
 
+using grains::test::same_bits;
+
 using namespace grains;
 
 namespace {
@@ -109,10 +111,6 @@ TEST(CellGrid, RefusesBoxBelowTwiceTheRange) {
 }
 
 // Bitwise comparison of two states.
-static bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-
 TEST(Determinism, OneAndTwoThreadsBitIdenticalOver1000Steps) {
     // A large enough system that the parallel loops really split (chunks of 2048 grains).
     LatticeSpec l{80, 64, 1.0, true};

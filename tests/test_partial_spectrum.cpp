@@ -20,6 +20,8 @@
 #include "run_binary.hpp"
 #include "spectrum.hpp"
 
+using grains::test::same_bits;
+
 using namespace grains;
 
 namespace {
@@ -60,10 +62,6 @@ void expect_agrees_with_reference(const Snapshot& s, double target, int n_modes,
     for (std::size_t q = 0; q < b.size(); ++q)
         EXPECT_NEAR(a[q], b[q], 1e-10 * std::abs(b[q])) << q;
     EXPECT_LT(got.max_residual, 1e-8);
-}
-
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
 } // namespace
