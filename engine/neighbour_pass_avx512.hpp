@@ -7,15 +7,19 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "verlet_list.hpp"
+
 #if defined(__AVX512F__) && defined(__AVX512VL__) // 256-bit masked index loads
 #include <immintrin.h>
 #define GRAINS_NEIGHBOUR_PASS_AVX512 1
 
 namespace grains {
 
+// run_start: the list's run table for this column, from the block's first group.
 template <bool PeriodicX, bool PeriodicY>
 inline void neighbour_pass_avx512(const double k, const double s, std::size_t m,
                                   const std::uint32_t* __restrict col,
+                                  const std::uint32_t* __restrict run_start,
                                   const double* __restrict x_blk, const double* __restrict y_blk,
                                   const double* __restrict x, const double* __restrict y,
                                   const double Lx, const double Ly, double* __restrict fxl,
@@ -26,21 +30,20 @@ inline void neighbour_pass_avx512(const double k, const double s, std::size_t m,
     const __m512d vs = _mm512_set1_pd(s), vs2 = _mm512_set1_pd(s * s), vk = _mm512_set1_pd(k);
     const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
     const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
-    const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     for (std::size_t l = 0; l < m; l += 8) {
         const __mmask8 live = m - l >= 8 ? __mmask8(0xFF) : __mmask8((1u << (m - l)) - 1u);
-        const __m256i idx = _mm256_maskz_loadu_epi32(live, col + l);
         const __m512d xi = _mm512_maskz_loadu_pd(live, x_blk + l);
         const __m512d yi = _mm512_maskz_loadu_pd(live, y_blk + l);
         __m512d xj, yj;
         // Gathers bound this loop; in a crystal listed in index order the neighbours of eight
-        // consecutive grains are often eight consecutive grains: two plain loads then serve.
-        const std::uint32_t j0 = col[l];
-        const __m256i run = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(j0)), iota);
-        if (live == 0xFF && _mm256_cmpeq_epi32_mask(idx, run) == 0xFF) {
+        // consecutive grains are often eight consecutive grains: two plain loads then serve, and
+        // the column itself is not read (the list's run table says so).
+        const std::uint32_t j0 = run_start[l / 8];
+        if (j0 != VerletList::no_run) {
             xj = _mm512_loadu_pd(x + j0);
             yj = _mm512_loadu_pd(y + j0);
         } else { // lanes past the block keep xj = xi: r = 0, no contact
+            const __m256i idx = _mm256_maskz_loadu_epi32(live, col + l);
             xj = _mm512_mask_i32gather_pd(xi, live, idx, x, 8);
             yj = _mm512_mask_i32gather_pd(yi, live, idx, y, 8);
         }

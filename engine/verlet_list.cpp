@@ -111,6 +111,20 @@ void VerletList::build(State& st, const Exec& ex) {
     block_max_.assign((n + block - 1) / block, 0);
     for (std::size_t i = 0; i < n; ++i)
         block_max_[i / block] = std::max(block_max_[i / block], count_[i]);
+    runs_.clear();
+    if (sorted_rows) {
+        const std::size_t groups = (n + 7) / 8;
+        runs_.assign(stride_ * groups, no_run);
+        for (std::size_t k = 0; k < stride_; ++k)
+            for (std::size_t g = 0; g < n / 8; ++g) { // whole groups only
+                const std::uint32_t* c = &nbr_[k * n + 8 * g];
+                bool run = true;
+                for (std::uint32_t l = 1; l < 8; ++l)
+                    run = run && c[l] == c[0] + l;
+                if (run)
+                    runs_[k * groups + g] = c[0];
+            }
+    }
     ux_build_ = st.ux;
     uy_build_ = st.uy;
     valid_ = true;
@@ -149,7 +163,8 @@ std::pair<long, long> VerletList::find_missed_contact(const State& st) const {
 }
 
 std::size_t VerletList::bytes() const {
-    return (nbr_.capacity() + count_.capacity() + block_max_.capacity()) * sizeof(std::uint32_t) +
+    return (nbr_.capacity() + count_.capacity() + block_max_.capacity() + runs_.capacity()) *
+               sizeof(std::uint32_t) +
            (ux_build_.capacity() + uy_build_.capacity()) * sizeof(double) + grid_.bytes();
 }
 

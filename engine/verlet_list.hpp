@@ -56,6 +56,12 @@ class VerletList {
     static constexpr std::size_t block = 64;
     std::uint32_t block_max(std::size_t blk) const { return block_max_[blk]; }
     std::size_t stride() const { return stride_; }
+    // Where the k-th neighbours of the eight grains [8g, 8g + 8) are eight consecutive grains
+    // j0 .. j0 + 7, run_starts(k)[g] is j0, else no_run: the SIMD loop then loads them without
+    // reading the column or gathering. Kept for lists in index order (absolute positions) only.
+    static constexpr std::uint32_t no_run = 0xFFFFFFFFu;
+    bool has_runs() const { return !runs_.empty(); }
+    const std::uint32_t* run_starts(std::size_t k) const { return &runs_[k * ((n_ + 7) / 8)]; }
     // The diameter every grain had at the last build (0 when they differ): a force loop for
     // one size need not read diameters. Diameters change only with a rebuild.
     double uniform_diameter() const { return uniform_diameter_; }
@@ -72,7 +78,7 @@ class VerletList {
     double build_seconds_ = 0.0;
     CellGrid grid_;
     std::size_t n_ = 0;
-    std::vector<std::uint32_t> nbr_, count_, block_max_;
+    std::vector<std::uint32_t> nbr_, count_, block_max_, runs_;
     std::vector<double> ux_build_, uy_build_;
     mutable std::vector<double> chunk_max_; // scratch of max_displacement2
     std::vector<std::size_t> chunk_need_;

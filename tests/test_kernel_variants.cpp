@@ -188,13 +188,17 @@ TEST(KernelVariants, SimdLoopOnACrystalWithConsecutiveNeighbours) {
     Exec ex;
     list.build(st, ex);
     ASSERT_GT(list.uniform_diameter(), 0.0);
+    // The list's run table against the columns themselves, every column of every whole group.
+    ASSERT_TRUE(list.has_runs());
     std::size_t runs = 0;
     for (std::size_t b = 0; b + 8 <= st.size(); b += 8)
-        for (std::size_t k = 0; k < list.count(b); ++k) {
+        for (std::size_t k = 0; k < list.stride(); ++k) {
             bool run = true;
             for (std::size_t l = 1; l < 8; ++l)
                 run = run && list.neighbour(b + l, k) == list.neighbour(b, k) + l;
             runs += run ? 1 : 0;
+            ASSERT_EQ(list.run_starts(k)[b / 8], run ? list.neighbour(b, k) : VerletList::no_run)
+                << "group " << b / 8 << ", column " << k;
         }
     EXPECT_GT(runs, st.size() / 8) << "the crystal should give columns of consecutive grains";
     std::vector<double> fx, fy, gx, gy;
