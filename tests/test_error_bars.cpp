@@ -27,7 +27,9 @@ Checked measure(const std::vector<std::string>& sets) {
     const Checked c{j["gain"].get<double>(), j["gain_linear"].get<double>(),
                     j["error_estimate"].get<double>()};
     const nlohmann::json& parts = j["error_parts"];
-    EXPECT_DOUBLE_EQ(parts["window"].get<double>() + parts["time_step"].get<double>(), c.estimate);
+    EXPECT_DOUBLE_EQ(parts["window"].get<double>() + parts["time_step"].get<double>() +
+                         parts["resolution"].get<double>(),
+                     c.estimate);
     return c;
 }
 
@@ -82,4 +84,21 @@ TEST(ErrorBars, HoldInStiffCases) {
     const Checked c = measure({"dynamics.damping=30", "gain.periods=100"});
     EXPECT_LE(std::abs(c.gain - c.linear), c.estimate);
     EXPECT_GT(c.estimate, c.gain);
+}
+
+TEST(ErrorBars, HoldWhereTheOutputIsBelowACoordinatesRounding) {
+    // Far above the band the response at port 1 is ~1e-68 of the drive: the output never moves,
+    // so the window and side bins see nothing; the stated error must still cover the gain the
+    // linear response gives (it is the rounding of a coordinate over the drive amplitude).
+    const Checked far = measure({"drive.omega=1e9", "gain.periods=50"});
+    EXPECT_EQ(far.gain, 0.0);
+    EXPECT_GT(far.linear, 0.0);
+    EXPECT_LE(far.linear, far.estimate);
+    EXPECT_LT(far.estimate, 1e-9) << "the floor is eps d / A0 ~ 2e-10 for A0 = 1e-6";
+    // Where the output moves by more than a coordinate's rounding the floor is not added.
+    const Scene sc = parse_scene(builtin_device_scene(), "dev", {"gain.periods=100"});
+    PreparedScene p = prepare_scene(sc, 1);
+    const nlohmann::json j = measure_gain(sc, p);
+    EXPECT_EQ(j["error_parts"]["resolution"].get<double>(), 0.0);
+    EXPECT_TRUE(j["resolved"].get<bool>());
 }
