@@ -146,12 +146,15 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
         background = std::max(background, std::abs(d.value()) / std::abs(f13.value2()));
     const double err_window = 2.0 * std::max(std::abs(g - g1), std::abs(g - g2)) + background;
     const double err_dt = std::abs(gain_discrete - lp.gain);
-    // An output amplitude below the rounding of a coordinate (a separation ~ the output grain's
-    // diameter) is beyond what a double-precision run resolves: an output that never moved has
-    // no window or side-bin error, yet says nothing of a gain below u_min / A0.
+    // An output amplitude below the rounding of a coordinate is beyond what a double-precision
+    // run resolves: separations are rounded on their scale, a diameter or, across the periodic
+    // wrap, the box. An output that never moved has no window or side-bin error, yet says
+    // nothing of a gain below u_min / A0.
+    const Box& box = sim.state().box;
+    const double scale =
+        std::max({sim.state().diameter[ports.output], std::abs(box.Lx), std::abs(box.Ly)});
     const double f1_amplitude = 2.0 * std::abs(f13.value()) / static_cast<double>(n);
-    const double u_min =
-        std::numeric_limits<double>::epsilon() * sim.state().diameter[ports.output];
+    const double u_min = std::numeric_limits<double>::epsilon() * scale;
     const double err_resolution = f1_amplitude < u_min ? u_min / sc.drive.amplitude : 0.0;
     j["gain"] = g;
     j["gain_first_half"] = g1;
@@ -167,9 +170,9 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
                          "window: 2 max |G(T) - G(half)| over both halves + largest |F1| / |F3| "
                          "of the bins l +- 1, 2; time_step: "
                          "|G_lin(dt) - G_lin(0)|, the integrator's exact linear steady "
-                         "state against the continuous one; resolution: eps d_out / A0 where "
-                         "the output amplitude |u1| is below eps d_out (a coordinate's "
-                         "rounding), else 0"}};
+                         "state against the continuous one; resolution: eps L / A0 where the "
+                         "output amplitude |u1| is below eps L (L: the largest of the output's "
+                         "diameter and the box sides, a coordinate's rounding), else 0"}};
     // Single-bin DFT of A sin(omega0 t) over M samples is A M / 2: report amplitudes.
     j["F1_amplitude"] = f1_amplitude;
     j["F3_amplitude"] = 2.0 * std::abs(f13.value2()) / static_cast<double>(n);
@@ -247,12 +250,13 @@ MeasureResult run_gain(const MeasureInput& in) {
         for (std::size_t i = 0; i < 2; ++i) // a ratio needs two outputs that moved
             if (!(jobs[i].value["gain"].get<double>() > 0.0)) {
                 char what[160];
-                std::snprintf(what, sizeof what, "G = 0 +- %.3g at drive.omega = %.6g",
-                              jobs[i].value["error_estimate"].get<double>(), on.drive.omega);
+                std::snprintf(what, sizeof what,
+                              "G = 0 +- %.3g at drive.omega = %.6g; the linear response gives %.3g",
+                              jobs[i].value["error_estimate"].get<double>(), on.drive.omega,
+                              jobs[i].value["gain_linear"].get<double>());
                 throw NonFiniteResult(std::string("grains gain: the ") + (i == 0 ? "on" : "off") +
                                       " state's output did not move (" + what +
-                                      "), so there is no on/off ratio: drive nearer the band, "
-                                      "or with a larger drive.amplitude");
+                                      "), so there is no on/off ratio: drive nearer the band");
             }
         const double ratio = gon / goff;
         const double rel = jobs[0].value["error_estimate"].get<double>() / gon +

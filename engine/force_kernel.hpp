@@ -158,13 +158,14 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
             for (std::uint32_t k = 0; k < kmax; ++k) {
                 const std::uint32_t* __restrict col = list.column(k) + bb;
 #if GRAINS_NEIGHBOUR_PASS_AVX512
-                if constexpr (Absolute && Uniform && !Energy)
+                if constexpr (Absolute && Uniform && !Energy) {
                     if (list.has_runs()) { // a list built while positions were absolute
                         neighbour_pass_avx512<PeriodicX, PeriodicY>(
                             law.stiffness(d_uniform, d_uniform), d_uniform, m, col,
                             list.run_starts(k) + bb / 8, ux_blk, uy_blk, ux, uy, Lx, Ly, fxl, fyl);
                         continue;
                     }
+                }
 #endif
                 neighbour_pass<Law, PeriodicX, PeriodicY, Energy, Absolute, Uniform>(
                     law, m, col, xr_blk, yr_blk, ux_blk, uy_blk, d_blk, xr, yr, ux, uy, diam,

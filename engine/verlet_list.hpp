@@ -4,6 +4,7 @@
 // thread count. Stored column-major (entry k of grain i at k * N + i, padded with i itself) so
 // the force loop runs over grains in SIMD lanes. Rebuilt when the largest displacement since the
 // last build exceeds skin/2.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -61,6 +62,9 @@ class VerletList {
     // reading the column or gathering. Kept for lists in index order (absolute positions) only.
     static constexpr std::uint32_t no_run = 0xFFFFFFFFu;
     bool has_runs() const { return !runs_.empty(); }
+    // Marks every group no_run, so the SIMD loop gathers everywhere (until the next build): the
+    // tests compare the two paths bit for bit.
+    void gather_every_group() { std::fill(runs_.begin(), runs_.end(), no_run); }
     const std::uint32_t* run_starts(std::size_t k) const { return &runs_[k * ((n_ + 7) / 8)]; }
     // The diameter every grain had at the last build (0 when they differ): a force loop for
     // one size need not read diameters. Diameters change only with a rebuild.

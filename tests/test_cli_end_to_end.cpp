@@ -141,6 +141,22 @@ TEST(CliEndToEnd, GainWritesAmplitudesErrorsAndSpectra) {
     EXPECT_EQ(first_line(d / "fourier_off.csv"), "omega,F1,F3");
 }
 
+TEST(CliEndToEnd, GainRatioOfAnOutputThatNeverMovedIsRefused) {
+    // Far above the band neither output moves: G = 0, and a ratio 0 / 0 has no meaning. One
+    // line names the state, its G and the linear response's; nothing is written.
+    const fs::path d = scratch("gain_far_above_band");
+    const fs::path out = d / "out";
+    const int rc = grains(
+        {"gain", "--set", "drive.omega=1e9", "--set", "gain.periods=50", "--out", out.string()},
+        d / "log");
+    EXPECT_NE(rc, 0);
+    const std::string log = slurp(d / "log");
+    EXPECT_NE(log.find("state's output did not move (G = 0 +- "), std::string::npos) << log;
+    EXPECT_NE(log.find("the linear response gives"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+    fs::remove_all(d);
+}
+
 TEST(CliEndToEnd, SwitchWritesWindowsAndTimes) {
     const fs::path d =
         run_both("switch",

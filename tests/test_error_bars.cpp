@@ -89,12 +89,13 @@ TEST(ErrorBars, HoldInStiffCases) {
 TEST(ErrorBars, HoldWhereTheOutputIsBelowACoordinatesRounding) {
     // Far above the band the response at port 1 is ~1e-68 of the drive: the output never moves,
     // so the window and side bins see nothing; the stated error must still cover the gain the
-    // linear response gives (it is the rounding of a coordinate over the drive amplitude).
+    // linear response gives (it is the rounding of a coordinate, eps L with L the box's largest
+    // side, over the drive amplitude).
     const Checked far = measure({"drive.omega=1e9", "gain.periods=50"});
     EXPECT_EQ(far.gain, 0.0);
     EXPECT_GT(far.linear, 0.0);
     EXPECT_LE(far.linear, far.estimate);
-    EXPECT_LT(far.estimate, 1e-9) << "the floor is eps d / A0 ~ 2e-10 for A0 = 1e-6";
+    EXPECT_LT(far.estimate, 3e-9) << "the floor is eps L / A0, 1.3e-9 for the device's L = 6";
     // Where the output moves by more than a coordinate's rounding the floor is not added.
     const Scene sc = parse_scene(builtin_device_scene(), "dev", {"gain.periods=100"});
     PreparedScene p = prepare_scene(sc, 1);

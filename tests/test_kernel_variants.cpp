@@ -174,43 +174,66 @@ TEST(MaxDisplacement2, LargestValueAndAnyNonFiniteFlagged) {
 
 TEST(KernelVariants, SimdLoopOnACrystalWithConsecutiveNeighbours) {
     // A compressed periodic crystal listed in index order: most SIMD columns are runs of eight
-    // consecutive grains, which the AVX-512 loop reads with plain loads instead of gathers.
-    LatticeSpec l{40, 24, 1.0, false};
-    Snapshot s = hexagonal_lattice(l);
-    for (std::size_t i = 0; i < s.size(); ++i) {
-        s.diameter[i] = 1.02;
-        s.x[i] += 0.01 * std::sin(1.3 * i);
-        s.y[i] += 0.01 * std::cos(0.9 * i);
-    }
-    State st = State::from_snapshot(s);
-    st.use_absolute_positions();
-    VerletList list(0.3);
-    Exec ex;
-    list.build(st, ex);
-    ASSERT_GT(list.uniform_diameter(), 0.0);
-    // The list's run table against the columns themselves, every column of every whole group.
-    ASSERT_TRUE(list.has_runs());
-    std::size_t runs = 0;
-    for (std::size_t b = 0; b + 8 <= st.size(); b += 8)
-        for (std::size_t k = 0; k < list.stride(); ++k) {
-            bool run = true;
-            for (std::size_t l = 1; l < 8; ++l)
-                run = run && list.neighbour(b + l, k) == list.neighbour(b, k) + l;
-            runs += run ? 1 : 0;
-            ASSERT_EQ(list.run_starts(k)[b / 8], run ? list.neighbour(b, k) : VerletList::no_run)
-                << "group " << b / 8 << ", column " << k;
+    // consecutive grains, which the AVX-512 loop reads with plain loads instead of gathers, as
+    // the list's run table says. One crystal of whole groups, one of 2490 grains (a partial last
+    // group, more than one chunk), each also after its grains moved and the list was rebuilt.
+    for (const LatticeSpec l : {LatticeSpec{40, 24, 1.0, false}, LatticeSpec{83, 30, 1.0, false}}) {
+        Snapshot s = hexagonal_lattice(l);
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            s.diameter[i] = 1.02;
+            s.x[i] += 0.01 * std::sin(1.3 * i);
+            s.y[i] += 0.01 * std::cos(0.9 * i);
         }
-    EXPECT_GT(runs, st.size() / 8) << "the crystal should give columns of consecutive grains";
-    std::vector<double> fx, fy, gx, gy;
-    loop_forces<false, false, false>(st, list, fx, fy); // the general loop
-    loop_forces<false, true, true, false>(st, list, gx, gy);
-    double worst = 0.0, largest = 0.0;
-    for (std::size_t i = 0; i < st.size(); ++i) {
-        worst = std::max({worst, std::abs(gx[i] - fx[i]), std::abs(gy[i] - fy[i])});
-        largest = std::max({largest, std::abs(fx[i]), std::abs(fy[i])});
+        State st = State::from_snapshot(s);
+        st.use_absolute_positions();
+        VerletList list(0.3);
+        Exec ex;
+        for (int build = 0; build < 2; ++build) {
+            if (build == 1) // a new table: the grains moved by up to 0.2, beyond skin / 2
+                for (std::size_t i = 0; i < st.size(); ++i) {
+                    st.ux[i] += 0.2 * std::sin(0.37 * i);
+                    st.uy[i] += 0.2 * std::cos(0.41 * i);
+                }
+            list.build(st, ex);
+            ASSERT_GT(list.uniform_diameter(), 0.0);
+            // The run table against the columns themselves, every column of every whole group.
+            ASSERT_TRUE(list.has_runs());
+            std::size_t runs = 0;
+            for (std::size_t b = 0; b + 8 <= st.size(); b += 8)
+                for (std::size_t k = 0; k < list.stride(); ++k) {
+                    bool run = true;
+                    for (std::size_t q = 1; q < 8; ++q)
+                        run = run && list.neighbour(b + q, k) == list.neighbour(b, k) + q;
+                    runs += run ? 1 : 0;
+                    ASSERT_EQ(list.run_starts(k)[b / 8],
+                              run ? list.neighbour(b, k) : VerletList::no_run)
+                        << "group " << b / 8 << ", column " << k;
+                }
+            if (st.size() % 8 != 0) {
+                for (std::size_t k = 0; k < list.stride(); ++k) {
+                    ASSERT_EQ(list.run_starts(k)[st.size() / 8], VerletList::no_run);
+                }
+            }
+            if (build == 0) {
+                EXPECT_GT(runs, st.size() / 8) << "the crystal should give consecutive columns";
+            }
+            std::vector<double> fx, fy, gx, gy, hx, hy;
+            loop_forces<false, false, false>(st, list, fx, fy); // the general loop
+            loop_forces<false, true, true, false>(st, list, gx, gy);
+            double worst = 0.0, largest = 0.0;
+            for (std::size_t i = 0; i < st.size(); ++i) {
+                worst = std::max({worst, std::abs(gx[i] - fx[i]), std::abs(gy[i] - fy[i])});
+                largest = std::max({largest, std::abs(fx[i]), std::abs(fy[i])});
+            }
+            EXPECT_GT(largest, 1e-3);
+            EXPECT_LT(worst, 2e-15);
+            // Loading a run or gathering it gives the same bits.
+            list.gather_every_group();
+            loop_forces<false, true, true, false>(st, list, hx, hy);
+            EXPECT_TRUE(test::same_bits(gx, hx) && test::same_bits(gy, hy))
+                << st.size() << " grains";
+        }
     }
-    EXPECT_GT(largest, 1e-3);
-    EXPECT_LT(worst, 2e-15);
 }
 
 TEST(KernelVariants, ThermalCrystalBitIdenticalForOneAndTwoThreads) {
