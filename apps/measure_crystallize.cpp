@@ -11,12 +11,14 @@
 #include <cstdlib>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cooling_run.hpp"
 #include "crystallize_checkpoint.hpp"
+#include "interrupt_notice.hpp"
 #include "knobbed_mixture.hpp"
 #include "measurements.hpp"
 #include "parallel_jobs.hpp"
@@ -65,10 +67,15 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
     try {
         (void)start_trajectory(sc, lattice.box, s, true);
     } catch (const std::invalid_argument& e) {
+        // The piston's ring frequency grows with the pressure: name it beside the piston's keys.
+        char pressure[64];
+        std::snprintf(pressure, sizeof pressure, "%.6g", c.pressure);
         throw SceneError(sc.source +
                          ": key 'crystallize.ensemble' = \"constant_pressure\" (with "
-                         "'crystallize.barostat_mass', 'crystallize.barostat_damping'): " +
-                         e.what());
+                         "'crystallize.pressure' = " +
+                         pressure +
+                         ", 'crystallize.barostat_mass', 'crystallize.barostat_damping'): " +
+                         e.what() + "; or a lower crystallize.pressure");
     }
 }
 
@@ -110,6 +117,13 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     check_crystallize(sc, lattice);
     CrystallizeCheckpoint ck(crystallize_checkpoint_options(),
                              crystallize_fingerprint(sc, in.text.text, in.sets));
+    // Interrupted, the run keeps its finished initial conditions: say how to go on.
+    std::optional<InterruptNotice> notice;
+    if (ck.on() && partition::is_root()) {
+        const std::string dir = crystallize_checkpoint_options().dir;
+        notice.emplace("interrupted: the finished initial conditions are kept in '" + dir +
+                       "'; continue with the same command and --resume '" + dir + "'");
+    }
     if (ck.resumed_finished() > 0 && in.progress && partition::is_root())
         std::fprintf(stderr, "crystallize: resuming %s: %zu initial conditions finished\n",
                      ck.path().c_str(), ck.resumed_finished());

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# A crystallize run killed with SIGKILL once its first checkpoint exists, then resumed with
-# --resume, gives the files an uninterrupted run gives: the same CSVs byte for byte and the same
-# summary.json apart from its timing fields. Also: a resume against another seed is refused
-# naming crystallize.seed. Usage: check_crystallize_resume.sh GRAINS SOURCE_DIR
+# A crystallize run killed with SIGKILL, or ended with SIGTERM (which must say how to go on and
+# end with status 143; a script's background job ignores SIGINT, so SIGTERM stands for both),
+# once its first checkpoint exists, then resumed with --resume, gives the files an uninterrupted
+# run gives: the same CSVs byte for byte and the same summary.json apart from its timing fields.
+# Also: a resume against another seed is refused naming crystallize.seed.
+# Usage: check_crystallize_resume.sh GRAINS SOURCE_DIR
 set -euo pipefail
 grains=$1
 src=$2
@@ -26,23 +28,29 @@ if a != b:
 PY
 }
 
-check() { # $1: scene, then its --set overrides
-    local scene=$1 name
-    shift
+check() { # $1: KILL or TERM, $2: scene, then its --set overrides
+    local sig=$1 scene=$2 name
+    shift 2
     name=$(basename "$scene" .toml)
     local sets=()
     for s in "$@"; do sets+=(--set "$s"); done
     "$grains" crystallize "$scene" "${sets[@]}" --threads 1 --out "$work/$name-full" >/dev/null 2>&1
     "$grains" crystallize "$scene" "${sets[@]}" --threads 1 --out "$work/$name-cut" \
-        >/dev/null 2>&1 &
-    local pid=$! ck="$work/$name-cut/crystallize_checkpoint.json"
+        >/dev/null 2>"$work/$name-cut.log" &
+    local pid=$! ck="$work/$name-cut/crystallize_checkpoint.json" rc=0
     for _ in $(seq 1 600); do
         [ -s "$ck" ] && break
         kill -0 "$pid" 2>/dev/null || break
         sleep 0.02
     done
-    kill -9 "$pid" 2>/dev/null || true
-    wait "$pid" 2>/dev/null || true
+    kill "-$sig" "$pid" 2>/dev/null || true
+    wait "$pid" 2>/dev/null || rc=$?
+    if [ "$sig" = TERM ] && [ ! -e "$work/$name-cut/summary.json" ]; then
+        [ "$rc" = 143 ] || { echo "FAIL: $name: SIGTERM ended with status $rc, not 143"; return 1; }
+        grep -q "interrupted: the finished initial conditions are kept in '$work/$name-cut'; continue with the same command and --resume" \
+            "$work/$name-cut.log" ||
+            { echo "FAIL: $name: SIGTERM without the notice:"; cat "$work/$name-cut.log"; return 1; }
+    fi
     [ -s "$ck" ] || { echo "FAIL: $name: no checkpoint before the run ended"; return 1; }
     [ ! -e "$work/$name-cut/summary.json" ] ||
         { echo "FAIL: $name: the run finished before the kill; lengthen it"; return 1; }
@@ -64,9 +72,9 @@ print('$name: killed with', len(j['finished']), 'finished and', len(j['in_progre
     echo "$name: resumed run identical to the uninterrupted one"
 }
 
-check "$src/scenes/crystallize_umbrella.toml" crystallize.initial_conditions=3 \
+check KILL "$src/scenes/crystallize_umbrella.toml" crystallize.initial_conditions=3 \
     crystallize.copies=3 crystallize.melt_time=40 crystallize.round_time=15 \
     crystallize.stop_temperature=2e-5 crystallize.sample_every=100
-check "$src/scenes/crystallize_pressure.toml" crystallize.initial_conditions=4 \
+check TERM "$src/scenes/crystallize_pressure.toml" crystallize.initial_conditions=4 \
     crystallize.melt_time=100 crystallize.stop_temperature=1e-5 crystallize.sample_every=100
 echo PASS

@@ -174,6 +174,17 @@ TEST(Input, ImpossibleMeasurementsAreRefusedUpFront) {
     EXPECT_HAS(r.err, "drive.amplitude");
 }
 
+TEST(Input, APistonTooStiffForTheStepNamesThePressure) {
+    // The piston rings faster with the pressure: a huge crystallize.pressure is refused before
+    // anything runs, naming that key and its value beside the piston's own.
+    const Cli r = run_cli(std::string("crystallize ") + GRAINS_SOURCE_DIR +
+                          "/scenes/paper/NkkvsT.toml --set crystallize.pressure=1e30 --set "
+                          "crystallize.initial_conditions=1");
+    EXPECT_EQ(r.rc, kExitScene);
+    EXPECT_HAS(r.err, "'crystallize.pressure' = 1e+30");
+    EXPECT_HAS(r.err, "or a lower crystallize.pressure");
+}
+
 // Class 3: a non-finite result is an error, never a number in summary.json.
 TEST(Input, NonFiniteResultsAreErrors) {
     nlohmann::json j = {{"gain", 0.5}, {"off", {{"F1", std::nan("")}}}};
