@@ -248,7 +248,7 @@ MeasureResult run_gain(const MeasureInput& in) {
         summary["off"] = jobs[1].value;
         const double gon = jobs[0].value["gain"], goff = jobs[1].value["gain"];
         for (std::size_t i = 0; i < 2; ++i) // a ratio needs two outputs that moved
-            if (!(jobs[i].value["gain"].get<double>() > 0.0)) {
+            if (!((i == 0 ? gon : goff) > 0.0)) {
                 char what[160];
                 std::snprintf(what, sizeof what,
                               "G = 0 +- %.3g at drive.omega = %.6g; the linear response gives %.3g",

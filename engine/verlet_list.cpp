@@ -112,9 +112,9 @@ void VerletList::build(State& st, const Exec& ex) {
     for (std::size_t i = 0; i < n; ++i)
         block_max_[i / block] = std::max(block_max_[i / block], count_[i]);
     runs_.clear();
-    if (!sorted_rows)
-        runs_.shrink_to_fit();
-    if (sorted_rows) {
+    if (!sorted_rows) {
+        runs_.shrink_to_fit(); // only the SIMD loop for absolute positions reads it
+    } else {
         const std::size_t groups = (n + 7) / 8;
         runs_.assign(stride_ * groups, no_run);
         for (std::size_t k = 0; k < stride_; ++k)
