@@ -103,9 +103,9 @@ template <class Law, bool Walls> void FixedNetwork::forces(State& st, const Law&
     if constexpr (Walls) {
         const std::size_t nw = wall_grain_.size();
         const std::uint32_t* g = wall_grain_.data();
-        const double* wf = wall_force_.data();
+        double* wf = wall_force_.data();
         network_wall_forces(law, nw, st.box.Ly, g, wall_normal_.data(), wall_s_.data(),
-                            st.yr.data(), uy, wall_force_.data());
+                            st.yr.data(), uy, wf);
         for (std::size_t w = 0; w < nw; ++w)
             fy[g[w]] += wf[w];
     }

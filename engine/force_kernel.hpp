@@ -172,15 +172,14 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
                     d_uniform, Lx, Ly, fxl, fyl, el, vl, cl);
             }
             // Forces only: the wall forces go into fyl first, and only in a block where some
-            // grain touches a wall (the same tests as for_each_wall_contact, vectorised), so a
-            // wall no grain touches costs one vector pass. With totals the energy and virial keep
-            // their order of summation, wall term then pair term, grain by grain.
+            // grain touches a wall (one vectorised pass of touches_a_wall), so a wall no grain
+            // touches costs one vector pass. With totals the energy and virial keep their order
+            // of summation, wall term then pair term, grain by grain.
             if constexpr (Walls && !Energy) {
                 bool touch = false;
                 for (std::size_t l = 0; l < m; ++l) { // one diameter: no diameter read
                     const double y = Absolute ? uy_blk[l] : yr_blk[l] + uy_blk[l];
-                    const double d = Uniform ? d_uniform : d_blk[l];
-                    touch |= (2.0 * y < d) | (2.0 * (Ly - y) < d);
+                    touch |= touches_a_wall(Ly, y, Uniform ? d_uniform : d_blk[l]);
                 }
                 if (touch)
                     for (std::size_t l = 0; l < m; ++l) {

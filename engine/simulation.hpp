@@ -73,8 +73,8 @@ class Simulation {
     // which it is set (its phase is relative to its start), for per-step recording without
     // leaving the loop; every = 0 removes it. A sampler that reads positions only
     // (reads_velocities = false) keeps the fused half-kicks: velocities inside the loop are then
-    // half a kick behind, and the forces those of an earlier step. A sampler may not change the drive, damping, time step or structure
-    // (checked: it throws std::logic_error).
+    // half a kick behind, and the forces those of an earlier step. A sampler may not change the
+    // drive, damping, time step or structure (checked: it throws std::logic_error).
     void set_sampler(long every, std::function<void(Simulation&)> f, bool reads_velocities = true) {
         integrator_.set_sampler(every, reads_velocities);
         sampler_ = std::move(f);

@@ -13,6 +13,12 @@ struct WallContact {
     double normal = 0.0; // +1 bottom wall (force pushes up), -1 top wall
 };
 
+// Whether a grain of diameter sigma at height y touches the bottom or the top wall (the tests
+// of for_each_wall_contact, branch-free so that a loop over grains vectorises).
+inline bool touches_a_wall(double Ly, double y, double sigma) {
+    return (2.0 * y < sigma) | (2.0 * (Ly - y) < sigma);
+}
+
 // Calls f(WallContact) for each wall the grain touches (at most two in a very thin cell).
 template <class F>
 inline void for_each_wall_contact(const Box& box, double y, double sigma, F&& f) {
