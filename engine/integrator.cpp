@@ -86,6 +86,45 @@ void Integrator::set_sampler(long every, bool reads_velocities) {
     sampler_reads_velocities_ = reads_velocities;
 }
 
+namespace {
+
+double largest(const std::vector<double>& chunk) {
+    double m = 0.0;
+    for (double v : chunk)
+        m = v > m ? v : m;
+    return m;
+}
+
+} // namespace
+
+double Integrator::drift_within_bound(State& st, const VerletList& list, const Exec& ex,
+                                      const double* uxr, const double* uyr) {
+    const double half_skin = 0.5 * list.skin();
+    // Every coordinate the bound covers stays within half the skin of one at the build.
+    const double scale = list.build_scale() + half_skin;
+    // Read the build positions only where the last step's speed, with room to grow, could
+    // carry the bound past half the skin.
+    if (bound_.known_for(list.builds()) && bound_.after(dt_ * 1.25 * speed_, scale) < half_skin) {
+        verlet_.drift_measuring_speed(st, ex, chunk_v2_.data());
+        speed_ = std::sqrt(largest(chunk_v2_)); // +inf where anything is non-finite
+        bound_.add(dt_ * speed_, scale);
+        if (bound_.proves_below(half_skin)) {
+            ++drift_checks_.bounded;
+            return 0.0; // no rebuild: the measurement would have said so too
+        }
+        ++drift_checks_.remeasured;
+        const double d2 = list.max_displacement2(st, ex); // the speed grew: measure
+        bound_.set_measured(d2, list.builds());
+        return d2;
+    }
+    ++drift_checks_.measured;
+    verlet_.drift(st, ex, uxr, uyr, chunk_d2_.data(), chunk_v2_.data());
+    speed_ = std::sqrt(largest(chunk_v2_));
+    const double d2 = largest(chunk_d2_);
+    bound_.set_measured(d2, list.builds());
+    return d2;
+}
+
 void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
                      const std::function<void(Simulation&)>& sample, Simulation& owner) {
     const auto t_start = Clock::now();
@@ -96,6 +135,7 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
         rigid_.prepare(st, ex, dt);
     ff.prepare_run(st, ex);
     chunk_d2_.resize(ex.n_chunks(st.size()));
+    chunk_v2_.resize(ex.n_chunks(st.size()));
     const double* dh = verlet_.damp_half();
     const bool drive = prescribed_.active();
     // Unless a sampler reads velocities, nothing looks at them between steps, so each closing
@@ -107,6 +147,7 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
     const StepKick* kick = fuse && !drive && !bodies ? verlet_.step_kick(st) : nullptr;
     const long generation = generation_;
     bool pending = false, kicked = false;
+    bound_.forget(); // grains may have been moved since the last run
     for (long s = 0; s < nsteps; ++s) {
         const bool timed = (step_ & (SampledClock::every - 1)) == 0;
         Clock::time_point t0, t1, t2;
@@ -115,14 +156,14 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
             t0 = Clock::now();
         const double* uxr = ff.ux_ref();
         const double* uyr = ff.uy_ref();
-        if (kicked)
-            verlet_.drift(st, ex, uxr, uyr, chunk_d2_.data());
-        else
+        double max_d2;
+        if (kicked) {
+            max_d2 = drift_within_bound(st, ff.list(), ex, uxr, uyr);
+        } else {
             verlet_.kick_drift(st, ex, pending, uxr, uyr, chunk_d2_.data());
+            max_d2 = largest(chunk_d2_);
+        }
         time_ = t_base_ + static_cast<double>(step_ + 1 - step_base_) * dt;
-        double max_d2 = 0.0;
-        for (double v : chunk_d2_)
-            max_d2 = v > max_d2 ? v : max_d2;
         if (drive) { // the prescribed grain moved too
             const double d2 = prescribed_.kick_drift(st, pending, time_, hdt, dt, dh, uxr, uyr);
             max_d2 = std::isfinite(d2) ? (d2 > max_d2 ? d2 : max_d2)
@@ -138,7 +179,10 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
             t1 = Clock::now();
             lists0 = ff.list().build_seconds();
         }
+        const std::size_t builds = ff.list().builds();
         kicked = ff.compute_step(st, ex, max_d2, step_, s + 1 < nsteps ? kick : nullptr);
+        if (ff.list().builds() != builds)
+            bound_.start_at_build(ff.list().builds());
         if (timed)
             t2 = Clock::now();
         if (kicked) {
@@ -170,6 +214,7 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
                 sample(owner);
             }
             sampler_clock_.count();
+            bound_.forget(); // the sampler had the state: trust only a measurement
             if (generation_ != generation)
                 throw std::logic_error("a sampler changed the drive, damping or time step inside "
                                        "the step loop: do it from an event between advances");

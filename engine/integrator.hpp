@@ -7,6 +7,7 @@
 #include <functional>
 #include <vector>
 
+#include "displacement_bound.hpp"
 #include "exec.hpp"
 #include "force_field.hpp"
 #include "prescribed_motion.hpp"
@@ -52,14 +53,26 @@ class Integrator {
     void run(State& st, ForceField& ff, const Exec& ex, long n,
              const std::function<void(Simulation&)>& sample, Simulation& owner);
 
+    // How the drifts after a kicking force pass checked the list: by measuring every grain's
+    // displacement, by the bound alone, or by the bound and then a measurement (the speed grew).
+    struct DriftChecks {
+        long measured = 0, bounded = 0, remeasured = 0;
+    };
+    const DriftChecks& drift_checks() const { return drift_checks_; }
+
     // Estimated split of the time spent in run(), given the list builds' exact time within it.
     Timings timings(double list_seconds) const;
     std::size_t bytes() const {
-        return verlet_.bytes() + rigid_.bytes() + chunk_d2_.capacity() * sizeof(double);
+        return verlet_.bytes() + rigid_.bytes() +
+               (chunk_d2_.capacity() + chunk_v2_.capacity()) * sizeof(double);
     }
 
   private:
     void regroup(); // the Verlet group: all grains but body sites and the driven grain
+    // The drift after a force pass that kicked every grain; returns the largest squared
+    // displacement since the list's build, or 0 where bound_ proves it below half the skin.
+    double drift_within_bound(State& st, const VerletList& list, const Exec& ex, const double* uxr,
+                              const double* uyr);
 
     std::size_t n_;
     double dt_;
@@ -74,7 +87,10 @@ class Integrator {
     long sampler_every_ = 0, sampler_next_ = -1; // the step after which it is next due
     bool sampler_reads_velocities_ = true;
     long generation_ = 0;
-    std::vector<double> chunk_d2_;
+    std::vector<double> chunk_d2_, chunk_v2_;
+    DisplacementBound bound_;
+    double speed_ = 0.0; // the largest speed at the last drift
+    DriftChecks drift_checks_;
     // Sampled timing: every 64th step and every 64th sampler call.
     long steps_ = 0, timed_steps_ = 0;
     double timed_forces_ = 0.0, timed_integration_ = 0.0, loop_ = 0.0;

@@ -138,6 +138,7 @@ class Simulation {
 
     VerletList& list() { return forces_.list(); }
     const VerletList& list() const { return forces_.list(); }
+    const Integrator::DriftChecks& drift_checks() const { return integrator_.drift_checks(); }
     std::size_t bytes() const;
 
     // Where this simulation's time went so far. A minimiser driving compute_forces() reports

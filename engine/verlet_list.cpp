@@ -129,6 +129,9 @@ void VerletList::build(State& st, const Exec& ex) {
     }
     ux_build_ = st.ux;
     uy_build_ = st.uy;
+    build_scale_ = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+        build_scale_ = std::max({build_scale_, std::abs(st.ux[i]), std::abs(st.uy[i])});
     valid_ = true;
     ++builds_;
     build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

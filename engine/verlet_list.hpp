@@ -44,6 +44,8 @@ class VerletList {
     }
     const double* ux_at_build() const { return ux_build_.data(); }
     const double* uy_at_build() const { return uy_build_.data(); }
+    // The largest |ux|, |uy| at the last build (finite: the build refuses non-finite positions).
+    double build_scale() const { return build_scale_; }
 
     // Every touching pair is in the list (brute force over a fresh cell grid). Run after each
     // step in debug builds; returns the first missed pair as {i, j}, or {-1, -1}.
@@ -84,6 +86,7 @@ class VerletList {
     std::size_t n_ = 0;
     std::vector<std::uint32_t> nbr_, count_, block_max_, runs_;
     std::vector<double> ux_build_, uy_build_;
+    double build_scale_ = 0.0;
     mutable std::vector<double> chunk_max_; // scratch of max_displacement2
     std::vector<std::size_t> chunk_need_;
 };

@@ -35,14 +35,17 @@ void VerletMethod::prepare(const State& st, double dt) {
 namespace {
 
 // One range of the opening pass on raw restrict pointers, so that it vectorises (captured
-// through a lambda, the pointers lose restrict and GCC leaves the loop scalar).
-template <bool Damp, bool Pending, bool Drift_only>
-std::uint64_t open_range(std::size_t b, std::size_t e, double dt, double hdt, double* __restrict ux,
-                         double* __restrict uy, double* __restrict vx, double* __restrict vy,
-                         const double* __restrict fx, const double* __restrict fy,
-                         const double* __restrict im, const double* __restrict dh,
-                         const double* __restrict uxr, const double* __restrict uyr) {
-    MaxDisplacement2 mx;
+// through a lambda, the pointers lose restrict and GCC leaves the loop scalar). It measures the
+// largest squared displacement from (uxr, uyr) and, for a drift only, the largest squared speed
+// (what a DisplacementBound needs); a drift measuring the speed alone never reads uxr, uyr.
+template <bool Damp, bool Pending, bool Drift_only, bool Measure_d = true, bool Measure_v = false>
+void open_range(std::size_t b, std::size_t e, double dt, double hdt, double* __restrict ux,
+                double* __restrict uy, double* __restrict vx, double* __restrict vy,
+                const double* __restrict fx, const double* __restrict fy,
+                const double* __restrict im, const double* __restrict dh,
+                const double* __restrict uxr, const double* __restrict uyr, MaxDisplacement2& md,
+                MaxDisplacement2& mv) {
+    MaxDisplacement2 d2, v2;
     for (std::size_t i = b; i < e; ++i) {
         double vxi = vx[i], vyi = vy[i];
         if constexpr (!Drift_only) {
@@ -60,15 +63,20 @@ std::uint64_t open_range(std::size_t b, std::size_t e, double dt, double hdt, do
         const double uxi = ux[i] + dt * vxi, uyi = uy[i] + dt * vyi;
         ux[i] = uxi;
         uy[i] = uyi;
-        const double ddx = uxi - uxr[i], ddy = uyi - uyr[i];
-        mx.add(ddx * ddx + ddy * ddy);
+        if constexpr (Measure_d) {
+            const double ddx = uxi - uxr[i], ddy = uyi - uyr[i];
+            d2.add(ddx * ddx + ddy * ddy);
+        }
+        if constexpr (Measure_v)
+            v2.add(vxi * vxi + vyi * vyi);
     }
-    return mx.bits();
+    md.add_bits(d2.bits());
+    mv.add_bits(v2.bits());
 }
 
 } // namespace
 
-template <bool Damp, bool Pending, bool Drift_only>
+template <bool Damp, bool Pending>
 void VerletMethod::open_kernel(const VerletMethod& m, State& st, const Exec& ex, const double* uxr,
                                const double* uyr, double* cd2) {
     const std::size_t n = st.size();
@@ -82,18 +90,43 @@ void VerletMethod::open_kernel(const VerletMethod& m, State& st, const Exec& ex,
     const double* im = st.inv_mass.data();
     const double* dh = Damp ? m.damp_half_.data() : nullptr;
     ex.for_chunks(n, [&](std::size_t cb, std::size_t ce, std::size_t c) {
-        MaxDisplacement2 mx;
+        MaxDisplacement2 md, mv;
         m.group_.for_ranges_in(cb, ce, [&](std::size_t b, std::size_t e) {
-            mx.add_bits(open_range<Damp, Pending, Drift_only>(b, e, dt, hdt, ux, uy, vx, vy, fx, fy,
-                                                              im, dh, uxr, uyr));
+            open_range<Damp, Pending, false>(b, e, dt, hdt, ux, uy, vx, vy, fx, fy, im, dh, uxr,
+                                             uyr, md, mv);
         });
-        cd2[c] = mx.value();
+        cd2[c] = md.value();
+    });
+}
+
+template <bool Measure_d>
+void VerletMethod::drift_kernel(const VerletMethod& m, State& st, const Exec& ex, const double* uxr,
+                                const double* uyr, double* cd2, double* cv2) {
+    const double dt = m.dt_;
+    double* ux = st.ux.data();
+    double* uy = st.uy.data();
+    double* vx = st.vx.data();
+    double* vy = st.vy.data();
+    ex.for_chunks(st.size(), [&](std::size_t cb, std::size_t ce, std::size_t c) {
+        MaxDisplacement2 md, mv;
+        m.group_.for_ranges_in(cb, ce, [&](std::size_t b, std::size_t e) {
+            open_range<false, false, true, Measure_d, true>(b, e, dt, 0.0, ux, uy, vx, vy, nullptr,
+                                                            nullptr, nullptr, nullptr, uxr, uyr, md,
+                                                            mv);
+        });
+        if constexpr (Measure_d)
+            cd2[c] = md.value();
+        cv2[c] = mv.value();
     });
 }
 
 void VerletMethod::drift(State& st, const Exec& ex, const double* ux_ref, const double* uy_ref,
-                         double* chunk_d2) const {
-    open_kernel<false, false, true>(*this, st, ex, ux_ref, uy_ref, chunk_d2);
+                         double* chunk_d2, double* chunk_v2) const {
+    drift_kernel<true>(*this, st, ex, ux_ref, uy_ref, chunk_d2, chunk_v2);
+}
+
+void VerletMethod::drift_measuring_speed(State& st, const Exec& ex, double* chunk_v2) const {
+    drift_kernel<false>(*this, st, ex, nullptr, nullptr, nullptr, chunk_v2);
 }
 
 const StepKick* VerletMethod::step_kick(State& st) {

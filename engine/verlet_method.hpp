@@ -35,8 +35,11 @@ class VerletMethod {
         (pending ? open_pending_ : open_)(*this, st, ex, ux_ref, uy_ref, chunk_d2);
     }
     // The opening pass after the force pass already applied both kicks (StepKick): drift only.
+    // It also writes each chunk's largest squared speed (+inf where non-finite) into chunk_v2;
+    // drift_measuring_speed measures nothing else, so it never reads the build positions.
     void drift(State& st, const Exec& ex, const double* ux_ref, const double* uy_ref,
-               double* chunk_d2) const;
+               double* chunk_d2, double* chunk_v2) const;
+    void drift_measuring_speed(State& st, const Exec& ex, double* chunk_v2) const;
     // The kicks the force pass may apply for this method, or nullptr where it cannot (the
     // group is not every grain).
     const StepKick* step_kick(State& st);
@@ -49,9 +52,12 @@ class VerletMethod {
     using OpenFn = void (*)(const VerletMethod&, State&, const Exec&, const double*, const double*,
                             double*);
     using CloseFn = void (*)(const VerletMethod&, State&, const Exec&);
-    template <bool Damp, bool Pending, bool Drift_only = false>
+    template <bool Damp, bool Pending>
     static void open_kernel(const VerletMethod& m, State& st, const Exec& ex, const double* uxr,
                             const double* uyr, double* cd2);
+    template <bool Measure_d>
+    static void drift_kernel(const VerletMethod& m, State& st, const Exec& ex, const double* uxr,
+                             const double* uyr, double* cd2, double* cv2);
     template <bool Damp> static void close_kernel(const VerletMethod& m, State& st, const Exec& ex);
 
     GrainGroup group_;

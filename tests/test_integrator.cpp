@@ -8,6 +8,7 @@
 
 #include "grain_group.hpp"
 #include "helpers.hpp"
+#include "model/lattice.hpp"
 #include "simulation.hpp"
 
 using grains::test::same_bits;
@@ -81,4 +82,85 @@ TEST(Timings, PartsAddUpToTheMeasuredLoop) {
     // The simulations' totals reached the process ledger.
     const Timings after = timing_ledger().total();
     EXPECT_GE(after.steps - before.steps, 3 * 64 * 60);
+}
+
+TEST(DisplacementBound, ListRebuiltAtTheStepsThatMeasuringEveryStepGives) {
+    // A long run drifts most steps by the bound alone (no read of the build positions); one
+    // step at a time measures every step. The list must be rebuilt at the same steps, so the
+    // bits agree, on 1 and 2 threads: a warm crystal (speeds steady), and a squeezed one that
+    // starts at rest (speeds grow many-fold a step, so the bound's guess fails and it measures).
+    LatticeSpec l{80, 64, 1.0, false};
+    const Snapshot lattice = hexagonal_lattice(l);
+    for (const bool squeezed : {false, true}) {
+        Snapshot s = lattice;
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            s.diameter[i] *= squeezed ? 1.05 : 1.01;
+            if (squeezed)
+                s.ux.push_back(0.15 * std::sin(3.1 * i)), s.uy.push_back(0.15 * std::cos(1.3 * i));
+        }
+        for (const int threads : {1, 2}) {
+            std::vector<std::size_t> builds;
+            auto run = [&](bool one_by_one, Integrator::DriftChecks& checks) {
+                Simulation sim(State::from_snapshot(s), LinearSpring{}, 0.01, threads);
+                sim.set_parallel_min(256);
+                sim.use_absolute_positions();
+                for (std::size_t i = 0; i < s.size() && !squeezed; ++i) {
+                    sim.state().vx[i] = 0.3 * std::sin(1.7 * i);
+                    sim.state().vy[i] = 0.3 * std::cos(2.3 * i);
+                }
+                if (one_by_one)
+                    for (int k = 0; k < 400; ++k) {
+                        sim.advance(1);
+                        builds.push_back(sim.list().builds());
+                    }
+                else
+                    for (int k = 0; k < 4; ++k) {
+                        sim.advance(100);
+                        EXPECT_EQ(sim.list().builds(), builds.at(100 * k + 99)) << k;
+                    }
+                checks = sim.drift_checks();
+                return sim.state();
+            };
+            Integrator::DriftChecks stepped, long_run;
+            const State b = run(true, stepped), a = run(false, long_run);
+            const std::string where = std::string(squeezed ? "squeezed" : "warm") + ", threads " +
+                                      std::to_string(threads);
+            EXPECT_TRUE(same_bits(a.ux, b.ux) && same_bits(a.uy, b.uy)) << where;
+            EXPECT_TRUE(same_bits(a.vx, b.vx) && same_bits(a.vy, b.vy)) << where;
+            EXPECT_GT(builds.back(), 5u) << where << ": the list must be rebuilt often";
+            EXPECT_EQ(stepped.bounded + stepped.measured + stepped.remeasured, 0) << where;
+            EXPECT_GT(long_run.bounded, 200) << where << ": most drifts by the bound alone";
+            EXPECT_EQ(long_run.remeasured, 0) << where << ": speeds grow by under 25% a step";
+        }
+    }
+}
+
+TEST(DisplacementBound, SpeedThatOutgrowsTheGuessIsMeasured) {
+    // Two grains released from a deep overlap: each step's speed is well above the last, so
+    // the bound after a drift can reach half the skin where the guess from the last speed said
+    // it would not. That step measures, and the run still matches one step at a time.
+    Snapshot s;
+    s.box = Box{10.0, 10.0, true, true};
+    s.x = {4.0, 4.1};
+    s.y = {5.0, 5.0};
+    s.diameter = {1.0, 1.0};
+    s.mass = {1.0, 1.0};
+    auto run = [&](bool one_by_one, Integrator::DriftChecks& checks) {
+        Simulation sim(State::from_snapshot(s), LinearSpring{}, 0.15);
+        sim.use_absolute_positions();
+        if (one_by_one)
+            for (int k = 0; k < 40; ++k)
+                sim.advance(1);
+        else
+            sim.advance(40);
+        checks = sim.drift_checks();
+        return std::pair{sim.state(), sim.list().builds()};
+    };
+    Integrator::DriftChecks stepped, long_run;
+    const auto b = run(true, stepped), a = run(false, long_run);
+    EXPECT_TRUE(same_bits(a.first.ux, b.first.ux) && same_bits(a.first.vx, b.first.vx));
+    EXPECT_EQ(a.second, b.second);
+    EXPECT_GT(a.second, 2u);
+    EXPECT_GT(long_run.remeasured, 0);
+    EXPECT_GT(long_run.bounded, 0);
 }
