@@ -20,6 +20,13 @@ void report(benchmark::State& state, double seconds, long steps, std::size_t n, 
     state.counters["N"] = static_cast<double>(n);
 }
 
+// Steps per call of advance: ~2e6 particle-steps, and never fewer than 50, since each call opens
+// with a kick and drift pass and closes with a kick pass that a long run pays once (at N = 1e6
+// two steps a call made those passes a third of the step's passes; LAMMPS runs 500 steps a call).
+long steps_per_iteration(std::size_t n) {
+    return std::max(50L, 2000000L / static_cast<long>(n));
+}
+
 // Advances sim by per_iter steps per benchmark iteration; returns the seconds spent stepping.
 double timed_advance(benchmark::State& state, Simulation& sim, long per_iter, long& steps) {
     double seconds = 0.0;
@@ -54,11 +61,15 @@ void run_crystal(benchmark::State& state, const CrystalScene& c) {
         sim.use_absolute_positions();
     sim.set_damping(c.damping);
     sim.advance(20); // build lists, warm caches
-    const long per_iter = std::max(1L, 2000000L / static_cast<long>(s.size()));
+    const long per_iter = steps_per_iteration(s.size());
     long steps = 0;
     const double seconds = timed_advance(state, sim, per_iter, steps);
     report(state, seconds, steps, s.size(), sim.bytes());
     state.counters["list_builds"] = static_cast<double>(sim.list().builds());
+    const auto& checks = sim.drift_checks(); // the share of drifts that never read build positions
+    state.counters["drifts_bounded"] =
+        static_cast<double>(checks.bounded) /
+        std::max(1L, checks.bounded + checks.measured + checks.remeasured);
     state.SetLabel(sim.kernel_name());
 }
 
@@ -134,7 +145,7 @@ void BM_StepUnused(benchmark::State& state) {
         break;
     }
     sim.advance(20);
-    const long per_iter = std::max(1L, 2000000L / static_cast<long>(s.size()));
+    const long per_iter = steps_per_iteration(s.size());
     long steps = 0;
     const double seconds = timed_advance(state, sim, per_iter, steps);
     report(state, seconds, steps, s.size(), sim.bytes());
