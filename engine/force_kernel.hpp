@@ -37,20 +37,25 @@ struct StepKick {
     const double* damp_half = nullptr; // nullptr: no damping
     double* vx = nullptr;
     double* vy = nullptr;
+    // Where every grain has the same mass: that 1/m and damping factor, so the kick reads
+    // neither array (inv_mass[i] == one_inv_mass exactly: the same bits).
+    bool one_mass = false;
+    double one_inv_mass = 0.0, one_damp_half = 1.0;
 };
 
 // The kicks of grains [b, e) from their forces fx[0 .. e - b) (the block's, not stored).
-template <bool Damp>
+template <bool Damp, bool OneMass>
 inline void kick_range(const StepKick& k, std::size_t b, std::size_t e, const double* __restrict fx,
                        const double* __restrict fy) {
     const double hdt = k.hdt;
-    const double* __restrict im = k.inv_mass + b;
-    const double* __restrict dh = Damp ? k.damp_half + b : nullptr;
+    const double* __restrict im = OneMass ? nullptr : k.inv_mass + b;
+    const double* __restrict dh = Damp && !OneMass ? k.damp_half + b : nullptr;
     double* __restrict vx = k.vx + b;
     double* __restrict vy = k.vy + b;
     for (std::size_t l = 0; l < e - b; ++l) {
-        const double ax = hdt * im[l] * fx[l], ay = hdt * im[l] * fy[l];
-        const double d = Damp ? dh[l] : 1.0;
+        const double iml = OneMass ? k.one_inv_mass : im[l];
+        const double ax = hdt * iml * fx[l], ay = hdt * iml * fy[l];
+        const double d = Damp ? (OneMass ? k.one_damp_half : dh[l]) : 1.0;
         vx[l] = open_half<Damp>(close_half<Damp>(vx[l], ax, d), ax, d);
         vy[l] = open_half<Damp>(close_half<Damp>(vy[l], ay, d), ay, d);
     }
@@ -58,10 +63,16 @@ inline void kick_range(const StepKick& k, std::size_t b, std::size_t e, const do
 
 inline void kick_block(const StepKick& k, std::size_t b, std::size_t e, const double* fx,
                        const double* fy) {
-    if (k.damp_half)
-        kick_range<true>(k, b, e, fx, fy);
-    else
-        kick_range<false>(k, b, e, fx, fy);
+    if (k.one_mass) {
+        if (k.damp_half)
+            kick_range<true, true>(k, b, e, fx, fy);
+        else
+            kick_range<false, true>(k, b, e, fx, fy);
+    } else if (k.damp_half) {
+        kick_range<true, false>(k, b, e, fx, fy);
+    } else {
+        kick_range<false, false>(k, b, e, fx, fy);
+    }
 }
 
 struct KernelScratch {
@@ -137,6 +148,7 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
     const double* __restrict uy = st.uy.data();
     const double* __restrict diam = st.diameter.data();
     const double d_uniform = list.uniform_diameter();
+    const std::uint8_t* wall_blocks = Walls ? list.wall_blocks(st.box) : nullptr;
     double* __restrict fx = st.fx.data();
     double* __restrict fy = st.fy.data();
     if constexpr (Energy)
@@ -172,15 +184,17 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
                     d_uniform, Lx, Ly, fxl, fyl, el, vl, cl);
             }
             // Forces only: the wall forces go into fyl first, and only in a block where some
-            // grain touches a wall (one vectorised pass of touches_a_wall), so a wall no grain
-            // touches costs one vector pass. With totals the energy and virial keep their order
-            // of summation, wall term then pair term, grain by grain.
+            // grain touches a wall (one vectorised pass of touches_a_wall, run only in blocks
+            // the list found near a wall), so a wall no grain touches costs nothing per block.
+            // With totals the energy and virial keep their order of summation, wall term then
+            // pair term, grain by grain.
             if constexpr (Walls && !Energy) {
                 bool touch = false;
-                for (std::size_t l = 0; l < m; ++l) { // one diameter: no diameter read
-                    const double y = Absolute ? uy_blk[l] : yr_blk[l] + uy_blk[l];
-                    touch |= touches_a_wall(Ly, y, Uniform ? d_uniform : d_blk[l]);
-                }
+                if (!wall_blocks || wall_blocks[bb / B])  // else no grain can reach a wall yet
+                    for (std::size_t l = 0; l < m; ++l) { // one diameter: no diameter read
+                        const double y = Absolute ? uy_blk[l] : yr_blk[l] + uy_blk[l];
+                        touch |= touches_a_wall(Ly, y, Uniform ? d_uniform : d_blk[l]);
+                    }
                 if (touch)
                     for (std::size_t l = 0; l < m; ++l) {
                         const double di = d_blk[l];

@@ -111,6 +111,20 @@ void VerletList::build(State& st, const Exec& ex) {
     block_max_.assign((n + block - 1) / block, 0);
     for (std::size_t i = 0; i < n; ++i)
         block_max_[i / block] = std::max(block_max_[i / block], count_[i]);
+    // A grain moves at most skin/2 before the next build, so one that is farther than that
+    // from touching a wall now cannot touch it before then (the slack covers the roundings of
+    // y and of Ly - y). A block of such grains needs no wall test on any step until then.
+    wall_blocks_.clear();
+    if (box.has_walls()) {
+        wall_blocks_.assign(block_max_.size(), 0);
+        const double reach = skin_ * (1.0 + 1e-9) + 1e-12 * (std::abs(box.Ly) + 1.0);
+        for (std::size_t i = 0; i < n; ++i) {
+            const double y = st.yr[i] + st.uy[i], s = st.diameter[i] + reach;
+            if (2.0 * y < s || 2.0 * (box.Ly - y) < s)
+                wall_blocks_[i / block] = 1;
+        }
+        walls_Ly_ = box.Ly;
+    }
     runs_.clear();
     if (!sorted_rows) {
         runs_.shrink_to_fit(); // only the SIMD loop for absolute positions reads it

@@ -72,6 +72,12 @@ class VerletList {
     // one size need not read diameters. Diameters change only with a rebuild.
     double uniform_diameter() const { return uniform_diameter_; }
     std::size_t builds() const { return builds_; }
+    // For a box with walls as at the last build: whether some grain of block blk may touch a
+    // wall before the next build (nullptr where that is not known: no walls, or Ly changed).
+    const std::uint8_t* wall_blocks(const Box& box) const {
+        return wall_blocks_.empty() || box.periodic_y || box.Ly != walls_Ly_ ? nullptr
+                                                                             : wall_blocks_.data();
+    }
     std::size_t bytes() const;
     double build_seconds() const { return build_seconds_; }
 
@@ -87,6 +93,8 @@ class VerletList {
     std::vector<std::uint32_t> nbr_, count_, block_max_, runs_;
     std::vector<double> ux_build_, uy_build_;
     double build_scale_ = 0.0;
+    std::vector<std::uint8_t> wall_blocks_;
+    double walls_Ly_ = 0.0;
     mutable std::vector<double> chunk_max_; // scratch of max_displacement2
     std::vector<std::size_t> chunk_need_;
 };

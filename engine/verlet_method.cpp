@@ -3,6 +3,8 @@
 #include "max_displacement.hpp"
 #include "verlet_kicks.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -135,6 +137,16 @@ const StepKick* VerletMethod::step_kick(State& st) {
     if (!all)
         return nullptr;
     step_kick_ = StepKick{hdt_, st.inv_mass.data(), damp_half(), st.vx.data(), st.vy.data()};
+    const double* im = st.inv_mass.data();
+    step_kick_.one_mass =
+        st.size() > 0 && std::all_of(im, im + st.size(), [&](double v) {
+            return std::bit_cast<std::uint64_t>(v) == std::bit_cast<std::uint64_t>(im[0]);
+        });
+    if (step_kick_.one_mass) {
+        step_kick_.one_inv_mass = im[0];
+        if (step_kick_.damp_half)
+            step_kick_.one_damp_half = step_kick_.damp_half[0];
+    }
     return &step_kick_;
 }
 

@@ -143,20 +143,24 @@ TEST(Determinism, FusedHalfKicksBitIdenticalToStepByStep) {
     // advance(n) fuses each step's last half-kick into the next step's first pass, or (plain
     // grains all moved by Verlet) applies both half-kicks in the force pass; stepping one at a
     // time does neither. All must give the same bits: damped in walls with diameters that
-    // differ, and undamped with one diameter, reference and absolute positions.
+    // differ, and undamped with one diameter, reference and absolute positions; damped and
+    // not with one mass (the kick reads no masses) and with two.
     struct Case {
         bool walls;
         unsigned seed;
         double damping;
-        bool one_diameter, absolute;
+        bool one_diameter, absolute, one_mass;
         int steps;
     };
     for (const Case c :
-         {Case{true, 9, 0.3, false, false, 700}, Case{false, 4, 0.0, true, false, 500},
-          Case{false, 4, 0.0, true, true, 500}}) {
+         {Case{true, 9, 0.3, false, false, false, 700}, Case{false, 4, 0.0, true, false, true, 500},
+          Case{false, 4, 0.0, true, true, true, 500}, Case{false, 5, 0.3, true, true, true, 500},
+          Case{false, 5, 0.3, true, true, false, 500}}) {
         Snapshot s = test::random_packing(60, 8.0, 7.0, c.walls, c.seed);
         if (c.one_diameter)
             s.diameter.assign(s.size(), 1.05);
+        for (std::size_t i = 0; i < s.size(); ++i)
+            s.mass[i] = c.one_mass ? 2.5 : (i % 2 ? 1.0 : 3.0);
         auto run = [&](bool one_by_one) {
             Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3);
             if (c.absolute)
