@@ -22,7 +22,8 @@ void report(benchmark::State& state, double seconds, long steps, std::size_t n, 
 
 // Steps per call of advance: ~2e6 particle-steps, and never fewer than 50, since each call opens
 // with a kick and drift pass and closes with a kick pass that a long run pays once (at N = 1e6
-// two steps a call made those passes a third of the step's passes; LAMMPS runs 500 steps a call).
+// two steps a call made those passes a third of the step's passes; a production run advances
+// thousands of steps a call, and compare-lammps times LAMMPS over 500).
 long steps_per_iteration(std::size_t n) {
     return std::max(50L, 2000000L / static_cast<long>(n));
 }

@@ -97,8 +97,8 @@ double largest(const std::vector<double>& chunk) {
 
 } // namespace
 
-double Integrator::drift_within_bound(State& st, const VerletList& list, const Exec& ex,
-                                      const double* uxr, const double* uyr) {
+double Integrator::drift_and_check_list(State& st, const VerletList& list, const Exec& ex,
+                                        const double* uxr, const double* uyr) {
     const double half_skin = 0.5 * list.skin();
     // Every coordinate the bound covers stays within half the skin of one at the build.
     const double scale = list.build_scale() + half_skin;
@@ -110,7 +110,16 @@ double Integrator::drift_within_bound(State& st, const VerletList& list, const E
         bound_.add(dt_ * speed_, scale);
         if (bound_.proves_below(half_skin)) {
             ++drift_checks_.bounded;
-            return 0.0; // no rebuild: the measurement would have said so too
+#ifndef NDEBUG
+            const double d2 = list.max_displacement2(st, ex);
+            if (!(d2 <= bound_.value() * bound_.value()))
+                throw std::logic_error("displacement bound " + std::to_string(bound_.value()) +
+                                       " below a measured displacement " +
+                                       std::to_string(std::sqrt(d2)));
+#endif
+            // No rebuild, as a measurement would have found. Only the list reads this 0: a
+            // kicking force pass ran on the list, never on the fixed network.
+            return 0.0;
         }
         ++drift_checks_.remeasured;
         const double d2 = list.max_displacement2(st, ex); // the speed grew: measure
@@ -158,7 +167,7 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
         const double* uyr = ff.uy_ref();
         double max_d2;
         if (kicked) {
-            max_d2 = drift_within_bound(st, ff.list(), ex, uxr, uyr);
+            max_d2 = drift_and_check_list(st, ff.list(), ex, uxr, uyr);
         } else {
             verlet_.kick_drift(st, ex, pending, uxr, uyr, chunk_d2_.data());
             max_d2 = largest(chunk_d2_);

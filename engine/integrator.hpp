@@ -69,10 +69,11 @@ class Integrator {
 
   private:
     void regroup(); // the Verlet group: all grains but body sites and the driven grain
-    // The drift after a force pass that kicked every grain; returns the largest squared
-    // displacement since the list's build, or 0 where bound_ proves it below half the skin.
-    double drift_within_bound(State& st, const VerletList& list, const Exec& ex, const double* uxr,
-                              const double* uyr);
+    // The drift after a force pass that kicked every grain, and the list's check: returns the
+    // largest squared displacement since the list's build, or 0 where bound_ proves it below
+    // half the skin (no rebuild either way).
+    double drift_and_check_list(State& st, const VerletList& list, const Exec& ex,
+                                const double* uxr, const double* uyr);
 
     std::size_t n_;
     double dt_;

@@ -184,7 +184,8 @@ std::pair<long, long> VerletList::find_missed_contact(const State& st) const {
 std::size_t VerletList::bytes() const {
     return (nbr_.capacity() + count_.capacity() + block_max_.capacity() + runs_.capacity()) *
                sizeof(std::uint32_t) +
-           (ux_build_.capacity() + uy_build_.capacity()) * sizeof(double) + grid_.bytes();
+           (ux_build_.capacity() + uy_build_.capacity()) * sizeof(double) +
+           wall_blocks_.capacity() + grid_.bytes();
 }
 
 } // namespace grains

@@ -23,11 +23,13 @@ void VerletMethod::prepare(const State& st, double dt) {
     dt_ = dt;
     hdt_ = 0.5 * dt;
     const bool damp = damping_ > 0.0;
-    if (damp && (damp_dt_ != dt || damp_half_.size() != st.size())) {
+    // Masses may change between runs (a protocol's edit): the factors follow them.
+    if (damp && (damp_dt_ != dt || damp_inv_mass_ != st.inv_mass)) {
         damp_half_.resize(st.size());
         for (std::size_t i = 0; i < st.size(); ++i)
             damp_half_[i] = std::exp(-damping_ * hdt_ * st.inv_mass[i]);
         damp_dt_ = dt;
+        damp_inv_mass_ = st.inv_mass;
     }
     open_ = damp ? &open_kernel<true, false> : &open_kernel<false, false>;
     open_pending_ = damp ? &open_kernel<true, true> : &open_kernel<false, true>;

@@ -46,7 +46,9 @@ class VerletMethod {
     // The closing kick(dt/2) damp(dt/2).
     void kick(State& st, const Exec& ex) const { close_(*this, st, ex); }
 
-    std::size_t bytes() const { return damp_half_.capacity() * sizeof(double); }
+    std::size_t bytes() const {
+        return (damp_half_.capacity() + damp_inv_mass_.capacity()) * sizeof(double);
+    }
 
   private:
     using OpenFn = void (*)(const VerletMethod&, State&, const Exec&, const double*, const double*,
@@ -64,6 +66,7 @@ class VerletMethod {
     double damping_ = 0.0;
     double dt_ = 0.0, hdt_ = 0.0;
     std::vector<double> damp_half_;
+    std::vector<double> damp_inv_mass_; // the masses damp_half_ was computed for
     double damp_dt_ = -1.0;
     OpenFn open_ = nullptr, open_pending_ = nullptr;
     CloseFn close_ = nullptr;

@@ -87,8 +87,8 @@ TEST(Timings, PartsAddUpToTheMeasuredLoop) {
 TEST(DisplacementBound, ListRebuiltAtTheStepsThatMeasuringEveryStepGives) {
     // A long run drifts most steps by the bound alone (no read of the build positions); one
     // step at a time measures every step. The list must be rebuilt at the same steps, so the
-    // bits agree, on 1 and 2 threads: a warm crystal (speeds steady), and a squeezed one that
-    // starts at rest (speeds grow many-fold a step, so the bound's guess fails and it measures).
+    // bits agree, on 1 and 2 threads: a warm crystal, and a squeezed one released from rest.
+    // (Debug builds also check every proven step against a measurement.)
     LatticeSpec l{80, 64, 1.0, false};
     const Snapshot lattice = hexagonal_lattice(l);
     for (const bool squeezed : {false, true}) {
@@ -130,7 +130,7 @@ TEST(DisplacementBound, ListRebuiltAtTheStepsThatMeasuringEveryStepGives) {
             EXPECT_GT(builds.back(), 5u) << where << ": the list must be rebuilt often";
             EXPECT_EQ(stepped.bounded + stepped.measured + stepped.remeasured, 0) << where;
             EXPECT_GT(long_run.bounded, 200) << where << ": most drifts by the bound alone";
-            EXPECT_EQ(long_run.remeasured, 0) << where << ": speeds grow by under 25% a step";
+            EXPECT_EQ(long_run.remeasured, 0) << where << ": no speed grows by 25% in a step";
         }
     }
 }
@@ -163,4 +163,34 @@ TEST(DisplacementBound, SpeedThatOutgrowsTheGuessIsMeasured) {
     EXPECT_GT(a.second, 2u);
     EXPECT_GT(long_run.remeasured, 0);
     EXPECT_GT(long_run.bounded, 0);
+}
+
+TEST(Damping, FollowsMassesChangedBetweenRuns) {
+    // Two free grains, masses 1 and 3, damped; then both given mass 2.5 (one mass: the kick in
+    // the force pass reads no masses). Each run's decay must be exp(-b t / m) with that run's
+    // masses, on both the fused and the step-by-step path.
+    Snapshot s;
+    s.box = Box{20.0, 20.0, true, true};
+    s.x = {5.0, 15.0};
+    s.y = {5.0, 15.0};
+    s.diameter = {1.0, 1.0};
+    s.mass = {1.0, 3.0};
+    const double b = 0.3, dt = 1e-2;
+    for (const bool one_by_one : {false, true}) {
+        Simulation sim(State::from_snapshot(s), LinearSpring{}, dt);
+        sim.set_damping(b);
+        sim.state().vx = {1.0, 1.0};
+        auto advance = [&](int n) {
+            for (int k = 0; k < (one_by_one ? n : 1); ++k)
+                sim.advance(one_by_one ? 1 : n);
+        };
+        advance(100);
+        sim.state().inv_mass = {0.4, 0.4};
+        advance(100);
+        for (std::size_t i = 0; i < 2; ++i) {
+            const double expect = std::exp(-b * 100 * dt * (i == 0 ? 1.0 : 1.0 / 3.0)) *
+                                  std::exp(-b * 100 * dt * 0.4);
+            EXPECT_NEAR(sim.state().vx[i], expect, 1e-12) << i << one_by_one;
+        }
+    }
 }

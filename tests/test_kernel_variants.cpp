@@ -269,39 +269,43 @@ TEST(KernelVariants, AbsolutePositionsWhileDrivingAreRefused) {
     EXPECT_THROW(sim.use_absolute_positions(), std::logic_error);
 }
 
-TEST(KernelVariants, BlocksFarFromAWallAtTheBuildStillFeelGrainsThatReachIt) {
+TEST(KernelVariants, WallTestSkippedOnlyInBlocksThatCannotReachAWall) {
     // The list marks the blocks with a grain within reach of a wall at its build; the others
-    // skip the wall test until the next build. Block 1 starts 0.95 skin from touching the
-    // bottom wall, block 2 1.05 skin from the top one, block 0 far from both. Moved 0.49 skin
-    // towards their walls (no rebuild), block 1 touches and block 2 does not: the forces-only
-    // loop must give the bits of the totals loop, which tests every grain.
+    // skip the wall test until the next build. Blocks 1 and 3 start 0.95 skin from touching the
+    // bottom and top walls, block 2 1.05 skin from the top one, block 0 far from both. Moved
+    // 0.49 skin towards their walls (no rebuild), blocks 1 and 3 touch and block 2 does not: the
+    // forces-only loop must give the bits of the totals loop, which tests every grain. With one
+    // diameter and with two (each grain's own reach).
     const double skin = 0.3, spacing = 1.2;
-    for (const bool absolute : {false, true}) {
-        Snapshot s;
-        s.box = Box{64 * spacing, 10.0, true, false};
-        for (int b = 0; b < 3; ++b)
-            for (int l = 0; l < 64; ++l) {
-                const double y = b == 0   ? 5.0
-                                 : b == 1 ? 0.5 * (1.0 + 0.95 * skin)
-                                          : 10.0 - 0.5 * (1.0 + 1.05 * skin);
-                s.x.push_back(spacing * l + 0.1 * b);
-                s.y.push_back(y);
-                s.diameter.push_back(1.0);
-                s.mass.push_back(1.0);
+    for (const bool absolute : {false, true})
+        for (const bool two_sizes : {false, true}) {
+            Snapshot s;
+            s.box = Box{128 * spacing, 10.0, true, false}; // blocks 2 and 3 side by side
+            for (int b = 0; b < 4; ++b)
+                for (int l = 0; l < 64; ++l) {
+                    const double d = two_sizes && l % 2 ? 1.02 : 1.0;
+                    const double gap = b == 2 ? 1.05 * skin : 0.95 * skin; // 2 (height) - d
+                    s.x.push_back(spacing * (b == 3 ? 64 + l : l) + 0.1 * b);
+                    s.y.push_back(b == 0 ? 5.0 : b == 1 ? 0.5 * (d + gap) : 10.0 - 0.5 * (d + gap));
+                    s.diameter.push_back(d);
+                    s.mass.push_back(1.0);
+                }
+            Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3, 1, skin);
+            if (absolute)
+                sim.use_absolute_positions();
+            sim.compute_forces(); // builds the list
+            const std::size_t builds = sim.list().builds();
+            for (std::size_t i = 64; i < 256; ++i)
+                sim.state().uy[i] += i < 128 ? -0.49 * skin : 0.49 * skin;
+            sim.compute_forces();
+            ASSERT_EQ(sim.list().builds(), builds) << "moved under skin/2: no rebuild";
+            const std::vector<double> fy = sim.state().fy;
+            sim.compute_forces_and_totals();
+            EXPECT_TRUE(test::same_bits(fy, sim.state().fy)) << absolute << two_sizes;
+            for (std::size_t i = 0; i < 256; ++i) {
+                const int push = i >= 64 && i < 128 ? 1 : i >= 192 ? -1 : 0; // the wall's
+                ASSERT_EQ((fy[i] > 0.0) - (fy[i] < 0.0), push)
+                    << "grain " << i << ", " << absolute << two_sizes;
             }
-        Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3, 1, skin);
-        if (absolute)
-            sim.use_absolute_positions();
-        sim.compute_forces(); // builds the list
-        const std::size_t builds = sim.list().builds();
-        for (std::size_t i = 64; i < 192; ++i)
-            sim.state().uy[i] += i < 128 ? -0.49 * skin : 0.49 * skin;
-        sim.compute_forces();
-        ASSERT_EQ(sim.list().builds(), builds) << "moved under skin/2: no rebuild";
-        const std::vector<double> fy = sim.state().fy;
-        sim.compute_forces_and_totals();
-        EXPECT_TRUE(test::same_bits(fy, sim.state().fy)) << absolute;
-        for (std::size_t i = 0; i < 192; ++i)
-            ASSERT_EQ(fy[i] > 0.0, i >= 64 && i < 128) << "grain " << i << ", " << absolute;
-    }
+        }
 }

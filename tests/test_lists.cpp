@@ -153,14 +153,15 @@ TEST(Determinism, FusedHalfKicksBitIdenticalToStepByStep) {
         int steps;
     };
     for (const Case c :
-         {Case{true, 9, 0.3, false, false, false, 700}, Case{false, 4, 0.0, true, false, true, 500},
+         {Case{true, 9, 0.3, false, false, false, 700},
+          Case{false, 4, 0.0, true, false, false, 500}, Case{false, 4, 0.0, true, true, false, 500},
           Case{false, 4, 0.0, true, true, true, 500}, Case{false, 5, 0.3, true, true, true, 500},
           Case{false, 5, 0.3, true, true, false, 500}}) {
-        Snapshot s = test::random_packing(60, 8.0, 7.0, c.walls, c.seed);
+        Snapshot s = test::random_packing(60, 8.0, 7.0, c.walls, c.seed); // masses 0.5 + u
         if (c.one_diameter)
             s.diameter.assign(s.size(), 1.05);
-        for (std::size_t i = 0; i < s.size(); ++i)
-            s.mass[i] = c.one_mass ? 2.5 : (i % 2 ? 1.0 : 3.0);
+        if (c.one_mass)
+            s.mass.assign(s.size(), 2.5);
         auto run = [&](bool one_by_one) {
             Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3);
             if (c.absolute)
