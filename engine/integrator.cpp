@@ -153,7 +153,9 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
     const bool fuse = sampler_every_ == 0 || !sampler_reads_velocities_;
     // Plain grains all moved by Verlet: the force pass can apply both half-kicks itself, so the
     // opening pass only drifts (one pass over the velocities and forces less).
-    const StepKick* kick = fuse && !drive && !bodies ? verlet_.step_kick(st) : nullptr;
+    // A one-step run never hands a kick to the force pass: it need not scan the masses for one.
+    const StepKick* kick =
+        nsteps > 1 && fuse && !drive && !bodies ? verlet_.step_kick(st) : nullptr;
     const long generation = generation_;
     bool pending = false, kicked = false;
     bound_.forget(); // grains may have been moved since the last run

@@ -9,6 +9,7 @@
 
 #include "max_displacement.hpp"
 #include "model/contacts.hpp"
+#include "model/walls.hpp"
 #include "nonfinite.hpp"
 
 namespace grains {
@@ -119,8 +120,7 @@ void VerletList::build(State& st, const Exec& ex) {
         wall_blocks_.assign(block_max_.size(), 0);
         const double reach = skin_ * (1.0 + 1e-9) + 1e-12 * (std::abs(box.Ly) + 1.0);
         for (std::size_t i = 0; i < n; ++i) {
-            const double y = st.yr[i] + st.uy[i], s = st.diameter[i] + reach;
-            if (2.0 * y < s || 2.0 * (box.Ly - y) < s)
+            if (touches_a_wall(box.Ly, st.yr[i] + st.uy[i], st.diameter[i] + reach))
                 wall_blocks_[i / block] = 1;
         }
         walls_Ly_ = box.Ly;
