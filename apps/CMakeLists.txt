@@ -8,7 +8,7 @@ add_library(grains_app STATIC scene.cpp scene_schema.cpp output.cpp prepare_scen
   parallel_jobs.cpp sweep.cpp data_dir.cpp checks.cpp run_timing.cpp measure_band_knobs.cpp
   measure_crystallize.cpp configuration_file.cpp measure_drawings.cpp measure_three_port.cpp
   knobbed_mixture.cpp cooling_run.cpp umbrella_sampling.cpp crystallize_checkpoint.cpp partition.cpp
-  deal_units.cpp interrupt_notice.cpp)
+  deal_units.cpp interrupt_notice.cpp output_folder.cpp crystallize_checkpoint_check.cpp)
 target_include_directories(grains_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(grains_app PUBLIC GRAINS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(grains_app PUBLIC grains_engine grains_analysis tomlplusplus::tomlplusplus

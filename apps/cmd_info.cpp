@@ -5,13 +5,16 @@
 #include "checks.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "output_folder.hpp"
 #include "prepare_scene.hpp"
 
 namespace grains {
 
 void check_output(const CommonOptions& o) {
-    if (o.out_given || !o.out.empty())
+    if (o.out_given || !o.out.empty()) {
         check_out_dir(o.out);
+        lock_out_dir(o.out); // one writer per folder, from here to the last rename
+    }
 }
 
 SceneText read_scene_text(const CommonOptions& o) {

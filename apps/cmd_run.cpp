@@ -10,6 +10,7 @@
 #include "events.hpp"
 #include "nonfinite.hpp"
 #include "output.hpp"
+#include "output_folder.hpp"
 #include "prepare_scene.hpp"
 
 namespace grains {
@@ -221,10 +222,13 @@ int cmd_run(const CommonOptions& o) {
                          : ("summary.json marked interrupted, " +
                             std::to_string(xyz ? xyz->frames() : 0) + " whole trajectory frames")
                                .c_str());
+        finish_outputs(); // an interrupted run's files are its result
         die_by(sig);
     }
-    if (stop.received() != 0) // came after the last step: the run and its files are complete
+    if (stop.received() != 0) { // came after the last step: the run and its files are complete
+        finish_outputs();
         die_by(stop.received());
+    }
     return 0;
 }
 

@@ -7,7 +7,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "crystallize_checkpoint_check.hpp"
 #include "output.hpp"
+#include "output_folder.hpp"
 #include "partition.hpp"
 
 namespace grains {
@@ -15,7 +17,7 @@ namespace grains {
 namespace {
 
 constexpr const char* kFile = "crystallize_checkpoint.json";
-constexpr const char* kFormat = "grains crystallize checkpoint 1";
+constexpr const char* kFormat = "grains crystallize checkpoint 2";
 // Under MPI, ranks other than 0 write DIR/crystallize_checkpoint.rank-R.json.
 constexpr const char* kRankFilePrefix = "crystallize_checkpoint.rank-";
 
@@ -33,14 +35,58 @@ std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603u
     return h;
 }
 
-std::map<std::size_t, nlohmann::json> by_ic(const nlohmann::json& j) {
-    std::map<std::size_t, nlohmann::json> m;
-    for (auto it = j.begin(); it != j.end(); ++it)
-        m[std::stoul(it.key())] = it.value();
-    return m;
+std::string hex64(std::uint64_t h) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+}
+
+// "key = value" of every leaf of a resolved scene, by dotted key.
+void flatten(const nlohmann::json& j, const std::string& at,
+             std::map<std::string, std::string>& out) {
+    if (j.is_object()) {
+        for (auto it = j.begin(); it != j.end(); ++it)
+            flatten(it.value(), at.empty() ? it.key() : at + "." + it.key(), out);
+        return;
+    }
+    out[at] = j.dump();
+}
+
+// The keys two resolved scenes set differently, as "key (A there, B here)".
+std::string differing_keys(const nlohmann::json& theirs, const nlohmann::json& ours) {
+    std::map<std::string, std::string> a, b;
+    flatten(theirs, "", a);
+    flatten(ours, "", b);
+    std::string out;
+    int shown = 0, n = 0;
+    auto add = [&](const std::string& key, const std::string& x, const std::string& y) {
+        ++n;
+        if (shown++ < 6)
+            out += (out.empty() ? "" : ", ") + key + " (" + x + " there, " + y + " here)";
+    };
+    for (const auto& [k, v] : a) {
+        const auto it = b.find(k);
+        if (it == b.end())
+            add(k, v, "unset");
+        else if (it->second != v)
+            add(k, v, it->second);
+    }
+    for (const auto& [k, v] : b)
+        if (!a.count(k))
+            add(k, "unset", v);
+    if (n > shown)
+        out += " and " + std::to_string(n - 6) + " more";
+    return out.empty() ? "the scene hashes differ" : out;
 }
 
 } // namespace
+
+std::string checkpoint_checksum(const nlohmann::json& j) {
+    const nlohmann::json content = {{"fingerprint", j.value("fingerprint", nlohmann::json())},
+                                    {"finished", j.value("finished", nlohmann::json())},
+                                    {"in_progress", j.value("in_progress", nlohmann::json())}};
+    return hex64(fnv1a(content.dump()));
+}
 
 void set_crystallize_checkpoint(const CheckpointOptions& o) {
     options() = o;
@@ -50,17 +96,15 @@ CheckpointOptions crystallize_checkpoint_options() {
     return options();
 }
 
-nlohmann::json crystallize_fingerprint(const Scene& sc, const std::string& text,
-                                       const std::vector<std::string>& sets) {
-    std::uint64_t h = fnv1a(text);
-    for (const std::string& s : sets)
-        h = fnv1a(s + "\n", h);
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-    return {{"scene", sc.source}, {"scene_and_sets_hash", buf}, {"seed", sc.crystallize.seed}};
+nlohmann::json crystallize_fingerprint(const Scene& sc) {
+    nlohmann::json resolved = toml_to_json(sc.resolved);
+    const std::string hash = hex64(fnv1a(resolved.dump()));
+    return {{"scene", sc.source}, {"resolved_scene", std::move(resolved)}, {"resolved_hash", hash}};
 }
 
-CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohmann::json fp)
+CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohmann::json fp,
+                                             std::size_t n_ics,
+                                             const CheckpointEntryValidator& check)
     : fingerprint_(std::move(fp)) {
     if (o.dir.empty())
         return;
@@ -83,11 +127,11 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     if (files.empty())
         throw SceneError("--resume " + o.dir + ": there is no checkpoint " + path_);
     for (const std::string& f : files) {
-        const nlohmann::json j = read_checkpoint(o.dir, f);
-        for (auto& [ic, r] : by_ic(j.at("finished")))
-            loaded_finished_[ic] = r;
-        for (auto& [ic, r] : by_ic(j.at("in_progress")))
-            loaded_progress_[ic] = r;
+        const nlohmann::json j = read_checkpoint(o.dir, f, n_ics, check);
+        for (auto it = j["finished"].begin(); it != j["finished"].end(); ++it)
+            loaded_finished_[std::stoul(it.key())] = it.value();
+        for (auto it = j["in_progress"].begin(); it != j["in_progress"].end(); ++it)
+            loaded_progress_[std::stoul(it.key())] = it.value();
     }
     for (const auto& [ic, r] : loaded_finished_)
         loaded_progress_.erase(ic);
@@ -131,30 +175,69 @@ std::vector<std::string> CrystallizeCheckpoint::checkpoint_files() const {
 }
 
 nlohmann::json CrystallizeCheckpoint::read_checkpoint(const std::string& dir,
-                                                      const std::string& path) const {
-    std::ifstream in(path);
+                                                      const std::string& path, std::size_t n_ics,
+                                                      const CheckpointEntryValidator& check) const {
+    const std::string where = "--resume " + dir + ": " + path;
+    auto refuse = [&](const std::string& why) { throw SceneError(where + ": " + why); };
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        refuse("not a regular file");
+    const auto size = std::filesystem::file_size(path, ec);
+    constexpr std::uintmax_t kMaxBytes = std::uintmax_t{1} << 30; // 1 GiB
+    if (ec || size > kMaxBytes)
+        refuse("larger than the 1 GiB a checkpoint may hold");
+    std::ifstream in(path, std::ios::binary);
     if (!in)
-        throw SceneError("--resume " + dir + ": there is no checkpoint " + path);
+        refuse("cannot be read");
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(in);
     } catch (const nlohmann::json::exception& e) {
-        throw SceneError("--resume " + dir + ": " + path + " is not a checkpoint: " + e.what());
+        refuse(std::string("not a checkpoint (not JSON: ") + e.what() + ")");
     }
-    if (j.value("format", "") != kFormat)
-        throw SceneError("--resume " + dir + ": " + path + " is not a checkpoint of this grains");
-    const nlohmann::json& theirs = j.at("fingerprint");
-    auto refuse = [&](const std::string& what, const nlohmann::json& a, const nlohmann::json& b) {
-        throw SceneError("--resume " + dir + ": the checkpoint belongs to another run: " + what +
-                         " is " + a.dump() + " there, " + b.dump() + " here");
-    };
-    if (theirs.at("seed") != fingerprint_.at("seed"))
-        refuse("crystallize.seed", theirs.at("seed"), fingerprint_.at("seed"));
-    // The scene's path is recorded, not compared: the same text reached by another path (relative
-    // or absolute, or a copy) is the same run; the hash below compares what matters.
-    if (theirs.at("scene_and_sets_hash") != fingerprint_.at("scene_and_sets_hash"))
-        refuse("the hash of the scene text and --set overrides", theirs.at("scene_and_sets_hash"),
-               fingerprint_.at("scene_and_sets_hash"));
+    if (!j.is_object() || !j.contains("format") || !j["format"].is_string())
+        refuse("not a checkpoint of grains crystallize (no format)");
+    if (j["format"] != kFormat)
+        refuse("a checkpoint in format " + j["format"].dump() + ", this grains reads \"" + kFormat +
+               "\"; start the run afresh without --resume");
+    for (const char* key : {"fingerprint", "finished", "in_progress", "checksum"})
+        if (!j.contains(key))
+            refuse(std::string("field '") + key + "' is missing");
+    for (const char* key : {"fingerprint", "finished", "in_progress"})
+        if (!j[key].is_object())
+            refuse(std::string("field '") + key + "' must be an object");
+    if (!j["checksum"].is_string() || j["checksum"] != checkpoint_checksum(j))
+        refuse("its content does not match its checksum: the file was edited or damaged; start "
+               "the run afresh without --resume");
+    const nlohmann::json& theirs = j["fingerprint"];
+    if (!theirs.contains("resolved_hash") || !theirs.contains("resolved_scene"))
+        refuse("field 'fingerprint' has no resolved scene");
+    if (theirs["resolved_hash"] != fingerprint_.at("resolved_hash"))
+        throw SceneError(
+            "--resume " + dir + ": the checkpoint belongs to another run; the scenes differ in " +
+            differing_keys(theirs["resolved_scene"], fingerprint_.at("resolved_scene")));
+    for (const char* part : {"finished", "in_progress"}) {
+        const bool done = std::string(part) == "finished";
+        for (auto it = j[part].begin(); it != j[part].end(); ++it) {
+            const std::string& key = it.key();
+            // Initial conditions are written as plain decimals: 0, 1, ... (no sign, no zeros).
+            const bool decimal = !key.empty() && key.size() <= 18 &&
+                                 std::all_of(key.begin(), key.end(),
+                                             [](char ch) { return ch >= '0' && ch <= '9'; }) &&
+                                 (key == "0" || key[0] != '0');
+            if (!decimal || std::stoull(key) >= n_ics)
+                refuse(std::string(part) + ": '" + key.substr(0, 40) +
+                       "' is not an initial condition of this run (0 to " +
+                       std::to_string(n_ics - 1) + ")");
+            const std::size_t ic = std::stoul(key);
+            try {
+                check(ic, it.value(), done);
+            } catch (const CheckpointFieldError& e) {
+                refuse(std::string(part) + ", initial condition " + key + ": field '" +
+                       (e.field.empty() ? std::string(part) : e.field) + "' " + e.what());
+            }
+        }
+    }
     return j;
 }
 
@@ -185,6 +268,13 @@ void CrystallizeCheckpoint::save_progress(std::size_t ic, const nlohmann::json& 
     write_locked();
 }
 
+void CrystallizeCheckpoint::keep_files() const {
+    if (!on())
+        return;
+    for (const std::string& f : checkpoint_files())
+        keep_output(f);
+}
+
 void CrystallizeCheckpoint::write_locked() {
     nlohmann::json j;
     j["format"] = kFormat;
@@ -195,7 +285,9 @@ void CrystallizeCheckpoint::write_locked() {
         j["finished"][std::to_string(ic)] = r;
     for (const auto& [ic, r] : progress_)
         j["in_progress"][std::to_string(ic)] = r;
-    AtomicFile f(write_path_);
+    j["checksum"] = checkpoint_checksum(j);
+    // In place at once: it is the state a killed run resumes from, not a result to stage.
+    AtomicFile f(write_path_, AtomicFile::Commit::in_place);
     f.write(j.dump() + "\n");
     f.commit();
 }

@@ -16,6 +16,7 @@
 #include "measurements.hpp"
 #include "nonfinite.hpp"
 #include "output.hpp"
+#include "output_folder.hpp"
 #include "partition.hpp"
 #include "run_timing.hpp"
 #include "scene.hpp"
@@ -27,6 +28,18 @@ template <class... A> std::string format(const char* f, A... a) {
     char buf[4096];
     std::snprintf(buf, sizeof buf, f, a...);
     return buf;
+}
+
+// A failed command whose files are still its result: they are put in place, unless that fails.
+int finish_or(int rc, std::string& error) {
+    try {
+        grains::finish_outputs();
+    } catch (const grains::OutputError& e) {
+        error += std::string("; ") + e.what();
+        grains::abandon_outputs();
+        return grains::kExitOutput;
+    }
+    return rc;
 }
 
 // The command line run on this rank: the exit status, and the error line when it is not 0.
@@ -137,10 +150,15 @@ int run_grains(int argc, char** argv, std::string& error) {
                        hw, o.threads);
         return grains::kExitUsage;
     }
-    // Every command that finishes ends with where its time went (LAMMPS-style breakdown).
+    // Every command that finishes puts its files in place (output_folder.hpp) and ends with
+    // where its time went (LAMMPS-style breakdown).
     auto timed = [](int rc) {
-        if (rc == 0)
+        if (rc == 0) {
+            grains::finish_outputs();
             grains::print_timing(stdout);
+        } else {
+            grains::abandon_outputs();
+        }
         return rc;
     };
     if (ranks_per_ic < 1 || grains::partition::size() % ranks_per_ic != 0) {
@@ -182,29 +200,38 @@ int run_grains(int argc, char** argv, std::string& error) {
         }
         if (figure->parsed())
             return timed(grains::cmd_figure(o, figure_name));
-        if (nkk->parsed())
-            return grains::cmd_nkk(nkk_file, o);
+        if (nkk->parsed()) {
+            const int rc = grains::cmd_nkk(nkk_file, o);
+            rc == 0 ? grains::finish_outputs() : grains::abandon_outputs();
+            return rc;
+        }
     } catch (const grains::SceneError& e) {
         error = e.what();
+        grains::abandon_outputs();
         return grains::kExitScene;
     } catch (const grains::OutputError& e) {
         error = e.what();
+        grains::abandon_outputs();
         return grains::kExitOutput;
     } catch (const grains::NonFiniteState& e) {
+        // The evidence (the trajectory before the failure, last_good.xyz) is this run's result.
         error = std::string("the state went non-finite: ") + e.what();
-        return grains::kExitNonFinite;
+        return finish_or(grains::kExitNonFinite, error);
     } catch (const grains::NonFiniteResult& e) {
         error = e.what();
+        grains::abandon_outputs();
         return grains::kExitNonFinite;
     } catch (const grains::PartialFailure& e) {
-        error = e.what();
-        return grains::kExitRuntime;
+        error = e.what(); // the parts that finished are written
+        return finish_or(grains::kExitRuntime, error);
     } catch (const std::bad_alloc&) {
+        grains::abandon_outputs();
         error = format("out of memory (this machine has %.3g GiB)",
                        grains::machine_bytes() / (1024.0 * 1024.0 * 1024.0));
         return grains::kExitRuntime;
     } catch (const std::exception& e) {
         error = e.what();
+        grains::abandon_outputs();
         return grains::kExitRuntime;
     }
     return 0;

@@ -18,6 +18,7 @@
 
 #include "cooling_run.hpp"
 #include "crystallize_checkpoint.hpp"
+#include "crystallize_checkpoint_check.hpp"
 #include "interrupt_notice.hpp"
 #include "knobbed_mixture.hpp"
 #include "measurements.hpp"
@@ -115,8 +116,13 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     const Snapshot lattice = build_snapshot(sc);
     const std::size_t n = lattice.size();
     check_crystallize(sc, lattice);
-    CrystallizeCheckpoint ck(crystallize_checkpoint_options(),
-                             crystallize_fingerprint(sc, in.text.text, in.sets));
+    const CheckpointEntryCheck entry_check(sc, lattice);
+    CrystallizeCheckpoint ck(crystallize_checkpoint_options(), crystallize_fingerprint(sc),
+                             static_cast<std::size_t>(c.initial_conditions),
+                             [&](std::size_t ic, const nlohmann::json& e, bool finished) {
+                                 finished ? entry_check.finished(ic, e)
+                                          : entry_check.in_progress(ic, e);
+                             });
     // Interrupted, the run keeps its finished initial conditions: say how to go on.
     std::optional<InterruptNotice> notice;
     if (ck.on() && partition::is_root()) {
@@ -160,6 +166,8 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         },
         in.progress, per_ic);
     rethrow_first_error(results);
+    if (partition::is_root())
+        ck.keep_files(); // this run's own, beside its results
     PhaseTimer timer(AppPhase::analysis);
     const double core_area =
         static_cast<double>(n) * std::numbers::pi * sc.lattice.sigma * sc.lattice.sigma / 4.0;

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "data_dir.hpp"
+#include "output_folder.hpp"
 
 extern char** environ;
 
@@ -42,8 +43,8 @@ nlohmann::json node_to_json(const toml::node& n) {
     return nullptr;
 }
 
-// Temporaries start with this, so open_out_dir can sweep up those a killed process left.
-constexpr const char* temp_prefix = ".grains-tmp-";
+// Temporaries start with this, so finish_outputs can sweep up those a killed process left.
+constexpr const char* kTempPrefix = ".grains-tmp-";
 
 std::string quoted(const std::string& s) {
     return "'" + s + "'";
@@ -54,7 +55,7 @@ int create_temp_beside(const std::string& path, std::string& tmp) {
     static std::atomic<unsigned long> counter{0};
     const fs::path p(path);
     for (int attempt = 0; attempt < 100; ++attempt) {
-        const std::string name = std::string(temp_prefix) + std::to_string(::getpid()) + "-" +
+        const std::string name = std::string(kTempPrefix) + std::to_string(::getpid()) + "-" +
                                  std::to_string(counter++) + "-" + p.filename().string();
         tmp = (p.parent_path() / name).string();
         const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
@@ -89,7 +90,11 @@ nlohmann::json toml_to_json(const toml::table& t) {
     return j;
 }
 
-AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+const char* temp_prefix() {
+    return kTempPrefix;
+}
+
+AtomicFile::AtomicFile(std::string path, Commit mode) : path_(std::move(path)), mode_(mode) {
     const int fd = create_temp_beside(path_, tmp_);
     if (fd < 0)
         fail("cannot create", errno);
@@ -137,6 +142,12 @@ void AtomicFile::commit() {
     f_ = nullptr;
     if (std::fclose(f) != 0)
         fail("cannot write", errno);
+    if (mode_ == Commit::in_place) {
+        keep_output(path_);
+    } else if (stage_file(tmp_, path_)) {
+        tmp_.clear(); // finish_outputs renames it, abandon_outputs removes it
+        return;
+    }
     if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
         fail("cannot rename into place", errno);
     tmp_.clear();
@@ -175,6 +186,11 @@ void write_summary(const std::string& dir, nlohmann::json j) {
 }
 
 void plot(const std::string& kind, const std::string& dir) {
+    if (writes_outputs())
+        defer_plot(kind, dir);
+}
+
+void draw_plot(const std::string& kind, const std::string& dir) {
     if (!writes_outputs())
         return;
     PhaseTimer timer(AppPhase::output);
@@ -255,7 +271,8 @@ std::vector<std::string> owned_output_names() {
         "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png",
         "band_knobs.csv",  "band_knobs.png", "crystallize.csv"};
     // The crystallisation figures' data (NkkvsT, Knobs_config).
-    for (const char* n : {"crystallize_ensemble.csv", "nkkvst.csv", "snapshots.json"})
+    for (const char* n : {"crystallize_ensemble.csv", "nkkvst.csv", "snapshots.json",
+                          "crystallize_checkpoint.json"})
         names.push_back(n);
     for (int i = 0; i < 8; ++i)
         names.push_back("knobs_config_" + std::to_string(i) + ".xyz");
@@ -286,25 +303,37 @@ std::vector<std::string> owned_output_names() {
     return names;
 }
 
+bool is_owned_output(const std::string& name) {
+    // Numbered files: STEM<digits>SUFFIX, any number of them.
+    static const std::pair<const char*, const char*> numbered[] = {
+        {"knobs_config_", ".xyz"},
+        {"packing_", ".xyz"},
+        {"outline_", ".xyz"},
+        {"contacts_", ".csv"},
+        {"crystallize_checkpoint.rank-", ".json"}};
+    for (const auto& [stem, suffix] : numbered) {
+        const std::string st = stem, su = suffix;
+        if (name.size() > st.size() + su.size() && name.rfind(st, 0) == 0 &&
+            name.compare(name.size() - su.size(), su.size(), su) == 0 &&
+            std::all_of(name.begin() + static_cast<long>(st.size()),
+                        name.end() - static_cast<long>(su.size()),
+                        [](char c) { return c >= '0' && c <= '9'; }))
+            return true;
+    }
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> v = owned_output_names();
+        std::sort(v.begin(), v.end());
+        return v;
+    }();
+    return std::binary_search(names.begin(), names.end(), name);
+}
+
 void open_out_dir(const std::string& dir) {
     if (!writes_outputs())
         return;
     check_out_dir(dir);
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec)
-        throw OutputError("cannot create output folder " + quoted(dir) + ": " + ec.message());
-    std::vector<fs::path> stale;
-    for (const std::string& n : owned_output_names())
-        stale.push_back(fs::path(dir) / n);
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-        if (it->path().filename().string().rfind(temp_prefix, 0) == 0)
-            stale.push_back(it->path());
-    for (const fs::path& f : stale) {
-        const fs::file_status st = fs::symlink_status(f, ec);
-        if (fs::exists(st) && !fs::is_directory(st) && !fs::remove(f, ec))
-            throw OutputError("cannot remove the stale " + f.string() + ": " + ec.message());
-    }
+    lock_out_dir(dir);
+    stage_out_dir(dir);
 }
 
 std::string xyz_pbc(const Box& box) {

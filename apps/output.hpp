@@ -32,9 +32,12 @@ bool writes_outputs();
 // commit() renames it into place only after every write, the flush, fsync and close succeeded.
 // Any failure throws OutputError naming the final path; an uncommitted file's temporary is
 // removed, so no partial file ever appears under the final name.
+// In a folder opened with open_out_dir the committed temporary waits for finish_outputs
+// (output_folder.hpp) unless the file is written in place (a checkpoint).
 class AtomicFile {
   public:
-    explicit AtomicFile(std::string path);
+    enum class Commit { staged, in_place };
+    explicit AtomicFile(std::string path, Commit mode = Commit::staged);
     AtomicFile(const AtomicFile&) = delete;
     AtomicFile& operator=(const AtomicFile&) = delete;
     ~AtomicFile();
@@ -47,6 +50,7 @@ class AtomicFile {
     [[noreturn]] void fail(const char* what, int err);
     std::string path_, tmp_;
     std::FILE* f_ = nullptr;
+    Commit mode_;
 };
 
 // Plain CSV: a header line, then rows of numbers at full precision.
@@ -56,18 +60,24 @@ void write_json(const std::string& path, const nlohmann::json& j);
 // DIR/summary.json with the run's timing breakdown so far under "timing" (run_timing.hpp).
 void write_summary(const std::string& dir, nlohmann::json j);
 
-// Runs scripts/plot.py KIND DIR (an argument vector, no shell) to draw DIR's data as PNG; a
-// missing interpreter or a failing script is a warning on stderr with the reason.
+// Draws DIR's data as PNG with scripts/plot.py KIND DIR once the command's files are in place
+// (finish_outputs); draw_plot runs it now (an argument vector, no shell). A missing interpreter
+// or a failing script is a warning on stderr with the reason.
 void plot(const std::string& kind, const std::string& dir);
+void draw_plot(const std::string& kind, const std::string& dir);
 
 // Refuses, before any work, an --out that is empty, an existing non-folder, or a place where
 // nothing can be created (probed by creating and removing a file). Creates nothing.
 void check_out_dir(const std::string& dir);
-// The names grains writes into an output folder (data, summaries, PNGs, trajectories).
+// The names grains writes into an output folder (data, summaries, PNGs, trajectories,
+// checkpoints), and the same as a test on one name (numbered files of any number included).
 std::vector<std::string> owned_output_names();
-// Creates DIR if needed and removes grains' own files from it (owned_output_names() and
-// leftover temporaries), so a reused folder holds only this command's outputs beside the user's
-// files. Call once per folder, just before the first write.
+bool is_owned_output(const std::string& name);
+// The start of every temporary's name (.grains-tmp-PID-...).
+const char* temp_prefix();
+// Checks and locks DIR (creating it) and stages what is written there: when the command ends
+// well, its files replace the previous run's and grains' other files are removed, so a reused
+// folder holds only this command's outputs beside the user's files (output_folder.hpp).
 void open_out_dir(const std::string& dir);
 
 // Extended XYZ frames that OVITO reads: species (S light / L heavy), position, radius, mass.

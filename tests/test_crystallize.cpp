@@ -83,44 +83,53 @@ TEST(CrystallizeConfiguration, HexFloatsRoundTripBitExactly) {
     }
 }
 
-TEST(CrystallizeCheckpoint, ResumeRefusesAnotherRunNamingTheMismatch) {
+TEST(CrystallizeCheckpoint, ResumeRefusesAnotherRunNamingTheKeysThatDiffer) {
     const std::string dir =
         (fs::temp_directory_path() / ("grains-ck-" + std::to_string(::getpid()))).string();
     fs::remove_all(dir);
     const SceneText t = scene_text("crystallize_umbrella.toml");
     const Scene a = parse_scene(t.text, t.source, {});
     const Scene b = parse_scene(t.text, t.source, {"crystallize.seed=7"});
+    const CheckpointEntryValidator any = [](std::size_t, const nlohmann::json&, bool) {};
     {
-        CrystallizeCheckpoint ck({dir, false}, crystallize_fingerprint(a, t.text, {}));
+        CrystallizeCheckpoint ck({dir, false}, crystallize_fingerprint(a), 4, any);
         ck.save_finished(0, {{"x", 1}});
         ck.save_progress(1, {{"round", 3}});
     }
-    auto refusal = [&](const Scene& s, const std::string& text,
-                       const std::vector<std::string>& sets) {
+    auto refusal = [&](const Scene& s) {
         try {
-            CrystallizeCheckpoint ck({dir, true}, crystallize_fingerprint(s, text, sets));
+            CrystallizeCheckpoint ck({dir, true}, crystallize_fingerprint(s), 4, any);
         } catch (const SceneError& e) {
             return std::string(e.what());
         }
         return std::string();
     };
-    EXPECT_NE(refusal(b, t.text, {"crystallize.seed=7"}).find("crystallize.seed"),
-              std::string::npos);
-    // The same text reached by another path is the same run; other text is not.
+    const std::string seed = refusal(b);
+    EXPECT_NE(seed.find("crystallize.seed (1 there, 7 here)"), std::string::npos) << seed;
+    const std::string copies = refusal(parse_scene(t.text, t.source, {"crystallize.copies=2"}));
+    EXPECT_NE(copies.find("crystallize.copies"), std::string::npos) << copies;
+    // The run is the resolved scene: another path, a comment, or the same overrides in another
+    // order (or a key set to its default) is the same run.
     Scene other = a;
     other.source = "elsewhere.toml";
-    EXPECT_EQ(refusal(other, t.text, {}), "");
-    EXPECT_NE(refusal(a, t.text + "\n# edited\n", {}).find("scene text"), std::string::npos);
-    EXPECT_NE(refusal(a, t.text, {"crystallize.copies=2"}).find("--set"), std::string::npos);
+    EXPECT_EQ(refusal(other), "");
+    EXPECT_EQ(refusal(parse_scene(t.text + "\n# edited\n", t.source, {})), "");
+    {
+        const Scene x =
+            parse_scene(t.text, t.source, {"crystallize.seed=7", "crystallize.copies=2"});
+        const Scene y =
+            parse_scene(t.text, t.source, {"crystallize.copies=2", "crystallize.seed=7"});
+        EXPECT_EQ(crystallize_fingerprint(x), crystallize_fingerprint(y));
+    }
     // The same run resumes with what was saved.
-    CrystallizeCheckpoint ck({dir, true}, crystallize_fingerprint(a, t.text, {}));
+    CrystallizeCheckpoint ck({dir, true}, crystallize_fingerprint(a), 4, any);
     ASSERT_NE(ck.finished(0), nullptr);
     EXPECT_EQ((*ck.finished(0))["x"], 1);
     ASSERT_NE(ck.in_progress(1), nullptr);
     EXPECT_EQ((*ck.in_progress(1))["round"], 3);
     EXPECT_EQ(ck.finished(1), nullptr);
     fs::remove_all(dir);
-    EXPECT_NE(refusal(a, t.text, {}).find("no checkpoint"), std::string::npos);
+    EXPECT_NE(refusal(a).find("no checkpoint"), std::string::npos);
 }
 
 // A short umbrella run: small enough for a unit test, long enough for several rounds.

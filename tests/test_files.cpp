@@ -13,7 +13,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <poll.h>
+#include <set>
 #include <sstream>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -218,9 +220,8 @@ TEST(Files, FullDiskAtSummaryIsAnErrorAndLeavesNoPartialFile) {
     EXPECT_FALSE(fs::exists(out / "summary.json"));
     EXPECT_FALSE(fs::exists(out / "spectrum.png"));
     EXPECT_TRUE(temporaries_in(out).empty());
-    // What did land is whole: header + 2N = 60 modes.
-    const std::string csv = read_all(out / "spectrum.csv");
-    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 61);
+    // A result is all or nothing: the CSV that was written whole waits with the rest, and goes.
+    EXPECT_FALSE(fs::exists(out / "spectrum.csv"));
     fs::remove_all(out.parent_path());
 }
 
@@ -359,8 +360,17 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Files, ReusedFolderKeepsNoStaleOutputs) {
     const fs::path out = fresh_dir("stale");
-    for (const char* stale : {"fourier_off.csv", "trajectory.xyz", "spectrum.png", "sweep.csv",
-                              "BandGap.png", ".grains-tmp-1-0-summary.json"})
+    // A temporary of a process that has ended goes; one of a live process (this one) stays.
+    const pid_t ended = ::fork();
+    if (ended == 0)
+        ::_exit(0);
+    ::waitpid(ended, nullptr, 0);
+    const std::string dead_tmp = ".grains-tmp-" + std::to_string(ended) + "-0-summary.json";
+    const std::string live_tmp = ".grains-tmp-" + std::to_string(::getpid()) + "-0-summary.json";
+    std::ofstream(out / live_tmp) << "a live writer's\n";
+    for (const std::string stale :
+         {"fourier_off.csv", "trajectory.xyz", "spectrum.png", "sweep.csv", "BandGap.png",
+          "crystallize_checkpoint.json", "knobs_config_12.xyz", dead_tmp.c_str()})
         std::ofstream(out / stale) << "old\n";
     std::ofstream(out / "notes.txt") << "the user's own\n";
     fs::create_directories(out / "curve0");
@@ -368,9 +378,12 @@ TEST(Files, ReusedFolderKeepsNoStaleOutputs) {
 
     ChildResult r = run_grains({"info", "--out", out.string()});
     ASSERT_EQ(r.exit_code(), 0) << r.err;
-    for (const char* stale : {"fourier_off.csv", "trajectory.xyz", "spectrum.png", "sweep.csv",
-                              "BandGap.png", ".grains-tmp-1-0-summary.json"})
+    for (const std::string stale :
+         {"fourier_off.csv", "trajectory.xyz", "spectrum.png", "sweep.csv", "BandGap.png",
+          "crystallize_checkpoint.json", "knobs_config_12.xyz", dead_tmp.c_str()})
         EXPECT_FALSE(fs::exists(out / stale)) << stale << " survived beside the new summary";
+    EXPECT_EQ(read_all(out / live_tmp), "a live writer's\n") << "a live process's temporary";
+    fs::remove(out / live_tmp);
     EXPECT_TRUE(fs::exists(out / "summary.json"));
     EXPECT_EQ(read_all(out / "notes.txt"), "the user's own\n") << "only grains' names go";
     EXPECT_TRUE(fs::exists(out / "curve0" / "summary.json")) << "folders are left alone";
@@ -547,4 +560,189 @@ TEST(Files, XyzPbcIsTheBoxPeriodicity) {
     ASSERT_EQ(r.exit_code(), 0) << r.err;
     EXPECT_EQ(parse_xyz(d / "periodic" / "trajectory.xyz").pbc, "T T F");
     fs::remove_all(d);
+}
+
+// --- One writer per folder; a failed rewrite keeps the previous result; a reused folder holds
+// --- only this command's files, whatever ran there before ---------------------------------
+
+namespace {
+
+// The names in a folder (sub-folders and the lock file left out).
+std::set<std::string> names_in(const fs::path& dir) {
+    std::set<std::string> n;
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+        if (!it->is_directory() && it->path().filename() != ".grains-lock")
+            n.insert(it->path().filename().string());
+    return n;
+}
+
+std::string joined(const std::set<std::string>& s) {
+    std::string out;
+    for (const std::string& x : s)
+        out += x + " ";
+    return out;
+}
+
+// A child grains that this test ends itself (stdout and stderr to /dev/null).
+pid_t start_grains(std::vector<std::string> args) {
+    const char* other = std::getenv("GRAINS_TEST_BINARY");
+    args.insert(args.begin(), other && *other ? other : GRAINS_BINARY);
+    std::vector<char*> argv;
+    for (std::string& a : args)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        const int null = ::open("/dev/null", O_WRONLY);
+        ::dup2(null, 1);
+        ::dup2(null, 2);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    return pid;
+}
+
+} // namespace
+
+TEST(Files, SecondCommandOnAHeldFolderIsRefusedAndTheLockDiesWithItsHolder) {
+    const fs::path out = fresh_dir("held");
+    // A long run streaming a trajectory holds the folder.
+    const pid_t holder =
+        start_grains({"run", "--set", "run.periods=200000", "--set", "run.trajectory_every=64",
+                      "--threads", "1", "--out", out.string()});
+    const std::string pid = std::to_string(holder);
+    bool held = false;
+    for (int i = 0; i < 1000 && !held; ++i) {
+        held = read_all(out / ".grains-lock") == pid + "\n" && trajectory_is_streaming(out);
+        if (!held)
+            ::usleep(10000);
+    }
+    ASSERT_TRUE(held) << "the run never took the folder";
+    for (const std::vector<std::string>& second :
+         {std::vector<std::string>{"spectrum", "--out", out.string()},
+          {"gain", "--set", "gain.periods=300", "--out", out.string()},
+          {"crystallize", std::string(GRAINS_SOURCE_DIR) + "/scenes/crystallize.toml", "--out",
+           out.string()}}) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const ChildResult r = run_grains(second);
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        EXPECT_EQ(r.exit_code(), 4) << second[0] << ": " << r.err;
+        EXPECT_NE(r.err.find("'" + out.string() + "' is in use by another grains command (PID " +
+                             pid + ")"),
+                  std::string::npos)
+            << r.err;
+        EXPECT_LT(s, 5.0) << "refused at once, not after the work";
+        EXPECT_TRUE(trajectory_is_streaming(out)) << second[0] << " touched the holder's files";
+    }
+    ::kill(holder, SIGKILL);
+    ::waitpid(holder, nullptr, 0);
+    ASSERT_FALSE(temporaries_in(out).empty()) << "the killed run left its trajectory temporary";
+    // The lock died with its holder: the next command runs and sweeps up the dead temporaries.
+    const ChildResult r = run_grains({"info", "--out", out.string()});
+    EXPECT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_TRUE(temporaries_in(out).empty());
+    EXPECT_EQ(names_in(out), (std::set<std::string>{"summary.json"}));
+    fs::remove_all(out);
+}
+
+TEST(Files, FailedRewriteKeepsThePreviousResultWhole) {
+    const fs::path out = fresh_dir("rewrite");
+    ChildResult r = run_grains(
+        {"gain", "--set", "gain.periods=300", "--set", "gain.record=true", "--out", out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    std::map<std::string, std::string> before;
+    for (const std::string& n : names_in(out))
+        before[n] = read_all(out / n);
+    ASSERT_TRUE(before.count("summary.json") && before.count("fourier_on.csv"));
+    // The disk fills while the next result is written; then a run refused for its scene; then
+    // one on another command that fails half-way.
+    for (const auto& [args, limit] : std::vector<std::pair<std::vector<std::string>, long>>{
+             {{"gain", "--set", "gain.periods=600", "--set", "gain.record=true"}, 3000},
+             {{"gain", "--set", "gain.periods=600"}, 1000},
+             {{"spectrum"}, 2000},
+             {{"spectrum", "--set", "lattice.nx=0"}, -1}}) {
+        std::vector<std::string> a = args;
+        a.push_back("--out");
+        a.push_back(out.string());
+        r = run_grains(a, file_size_limit(limit));
+        EXPECT_NE(r.exit_code(), 0) << r.err;
+        std::map<std::string, std::string> after;
+        for (const std::string& n : names_in(out))
+            after[n] = read_all(out / n);
+        EXPECT_EQ(after, before) << args[0] << " " << (args.size() > 1 ? args[2] : "")
+                                 << ": the previous result changed: " << r.err;
+    }
+    fs::remove_all(out);
+}
+
+TEST(Files, ReusedFolderHoldsOnlyThisCommandsFilesAfterAnyOther) {
+    const std::string src = GRAINS_SOURCE_DIR;
+    const fs::path root = fresh_dir("pairs");
+    const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
+        {"info", {"info"}},
+        {"run", {"run", "--set", "run.periods=2", "--set", "run.trajectory_every=64"}},
+        {"spectrum", {"spectrum"}},
+        {"gain",
+         {"gain", "--set", "gain.periods=300", "--set", "gain.p_off=0.032", "--set",
+          "gain.record=true"}},
+        {"switch",
+         {"switch", "--set", "switch.before_periods=100", "--set", "switch.after_periods=100"}},
+        {"vacf", {"vacf", "--set", "vacf.duration=20"}},
+        {"convergence", {"convergence", "--set", "gain.periods=300"}},
+        {"sweep", {"sweep", "--over", "pressure.target", "--values", "0.1,0.2"}},
+        {"crystallize",
+         {"crystallize", src + "/scenes/crystallize.toml", "--set",
+          "crystallize.initial_conditions=1", "--set", "crystallize.max_time=20", "--set",
+          "crystallize.melt_time=5"}},
+        {"figure EigenFreq", {"figure", "EigenFreq"}},
+        // A configuration the figure above wrote.
+        {"nkk", {"nkk", (root / "alone9" / "packing_0.xyz").string()}},
+        {"figure Knobs", {"figure", "Knobs"}},
+        {"figure BandGap", {"figure", "BandGap"}}};
+    std::map<std::string, std::set<std::string>> alone;
+    std::set<std::string> every;
+    for (std::size_t i = 0; i < commands.size(); ++i) {
+        const fs::path d = root / ("alone" + std::to_string(i));
+        std::vector<std::string> a = commands[i].second;
+        if (a[0] != "nkk")
+            a.insert(a.end(), {"--threads", "1"});
+        a.insert(a.end(), {"--out", d.string()});
+        ChildOptions opt;
+        opt.timeout_seconds = 120;
+        const ChildResult r = run_grains(a, opt);
+        if (r.exit_code() != 0) {
+            ADD_FAILURE() << commands[i].first << ": " << r.err;
+            continue;
+        }
+        alone[commands[i].first] = names_in(d);
+        for (const std::string& n : names_in(d))
+            every.insert(n);
+    }
+    // Each command in a folder holding every file any command writes (so after any other):
+    // afterwards it holds what the command alone writes, each file new, and the user's own.
+    for (std::size_t i = 0; i < commands.size(); ++i) {
+        if (!alone.count(commands[i].first))
+            continue;
+        const fs::path d = root / ("after" + std::to_string(i));
+        fs::create_directories(d);
+        for (const std::string& n : every)
+            std::ofstream(d / n) << "old\n";
+        std::ofstream(d / "notes.txt") << "mine\n";
+        std::vector<std::string> a = commands[i].second;
+        if (a[0] != "nkk")
+            a.insert(a.end(), {"--threads", "1"});
+        a.insert(a.end(), {"--out", d.string()});
+        ChildOptions opt;
+        opt.timeout_seconds = 120;
+        const ChildResult r = run_grains(a, opt);
+        ASSERT_EQ(r.exit_code(), 0) << commands[i].first << ": " << r.err;
+        std::set<std::string> want = alone[commands[i].first];
+        want.insert("notes.txt");
+        EXPECT_EQ(joined(names_in(d)), joined(want)) << commands[i].first << " after the others";
+        for (const std::string& n : alone[commands[i].first])
+            EXPECT_NE(read_all(d / n), "old\n") << commands[i].first << ": " << n << " is stale";
+    }
+    fs::remove_all(root);
 }

@@ -1,0 +1,40 @@
+#pragma once
+// The life of an output folder: one writer at a time, and a result replaced, never deleted
+// first. A command locks its --out before any work (an advisory flock on DIR/.grains-lock that
+// dies with the process); from open_out_dir on, every file it commits there waits as a
+// temporary beside its final name; only when the command has succeeded are they renamed into
+// place, then the files grains writes that this run did not are removed, then the plots drawn.
+// A failure at any point removes the temporaries and leaves the previous result as it was.
+#include <string>
+
+namespace grains {
+
+// Creates DIR if needed and takes its lock for the rest of the process (again for a folder
+// this process holds: nothing). A folder another process holds is refused at once with an
+// OutputError naming the folder and the holder's PID. Does nothing where this process writes
+// no outputs (MPI ranks other than 0).
+void lock_out_dir(const std::string& dir);
+
+// From now on, files committed into DIR wait for finish_outputs (open_out_dir calls this).
+void stage_out_dir(const std::string& dir);
+
+// AtomicFile's hook: keeps `tmp` for `final` until finish_outputs when `final` lies in a staged
+// folder (true), else records it as written (false: the caller renames it now).
+bool stage_file(const std::string& tmp, const std::string& final);
+
+// A file of this run's that clearing the folder must keep (the crystallisation checkpoint).
+void keep_output(const std::string& path);
+
+// A plot drawn (scripts/plot.py KIND DIR) once the staged files are in place.
+void defer_plot(const std::string& kind, const std::string& dir);
+
+// The command has a result: renames the staged files into place, removes from each staged
+// folder grains' files that this run did not write and temporaries of processes that have
+// ended (never a live process's), then draws the deferred plots. OutputError if a rename fails.
+void finish_outputs();
+
+// The command failed: removes the staged temporaries (the previous result stays) and a folder
+// this process created that holds nothing else.
+void abandon_outputs();
+
+} // namespace grains
