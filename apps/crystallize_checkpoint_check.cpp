@@ -119,6 +119,22 @@ const std::set<std::string> kUmbrellaStops = {"budget (crystallize.max_time)",
                                               "rounds (ceil(1 / delta_n))",
                                               "budget"};
 
+// One winner per round: its round, copy, crossing step, time, temperature and N_kk.
+void winners(const json& w, long rounds, long copies, std::size_t n, double t_max, double T_max) {
+    if (!w.is_array() || w.size() != static_cast<std::size_t>(rounds))
+        bad("winners", "must be an array of one winner per round (" + std::to_string(rounds) +
+                           "), got " + shown(w));
+    for (std::size_t i = 0; i < w.size(); ++i) {
+        const std::string f = "winners[" + std::to_string(i) + "]";
+        integer(member(w[i], "round", f), f + ".round", static_cast<long>(i), static_cast<long>(i));
+        integer(member(w[i], "copy", f), f + ".copy", 0, copies - 1);
+        integer(member(w[i], "nkk", f), f + ".nkk", 0, 3L * static_cast<long>(n));
+        integer(member(w[i], "steps", f), f + ".steps", 0, static_cast<long>(kMaxCheckpointSteps));
+        number(member(w[i], "time", f), f + ".time", 0.0, t_max);
+        number(member(w[i], "temperature", f), f + ".temperature", 0.0, T_max);
+    }
+}
+
 long max_rounds(const Scene& sc) {
     return static_cast<long>(std::ceil(1.0 / sc.crystallize.delta_n - 1e-9));
 }
@@ -131,7 +147,21 @@ double CheckpointEntryCheck::expected_dt(std::size_t ic) const {
 }
 
 // A path of samples: time, T, N_kk / N, area, phase, round, N_kk, edges, psi6.
-void CheckpointEntryCheck::path(const json& p, const std::string& at, long max_round) const {
+CheckpointEntryCheck::Reach CheckpointEntryCheck::reach(std::size_t ic) const {
+    const Scene::Crystallize& c = sc_.crystallize;
+    const double dt = expected_dt(ic);
+    double m_max = 0.0;
+    for (const BodySpec& b : make_mixture(sc_, lattice_, ic, 0).bodies)
+        m_max = std::max(m_max, b.mass);
+    const double v = 0.1 * sc_.lattice.sigma / dt;
+    const double rounds = c.umbrella ? c.round_time : 0.0;
+    return {1.01 * (c.melt_time + c.max_time + rounds) +
+                100.0 * dt * static_cast<double>(c.sample_every + c.watch_every),
+            m_max * v * v};
+}
+
+void CheckpointEntryCheck::path(const json& p, const std::string& at, long max_round,
+                                const Reach& reach) const {
     if (!p.is_array() || p.empty())
         bad(at, "must be a non-empty array of samples, got " + shown(p));
     const double n = static_cast<double>(lattice_.size());
@@ -145,11 +175,11 @@ void CheckpointEntryCheck::path(const json& p, const std::string& at, long max_r
         const json& s = p[i];
         if (!s.is_array() || s.size() != 9)
             bad(f, "must be a sample of 9 values, got " + shown(s));
-        const double t = hexnum(s[0], f + ".time", 0.0, huge);
+        const double t = hexnum(s[0], f + ".time", 0.0, reach.time);
         if (t < last_time)
             bad(f + ".time", "goes back in time (" + num(t) + " after " + num(last_time) + ")");
         last_time = t;
-        hexnum(s[1], f + ".temperature", 0.0, huge);
+        hexnum(s[1], f + ".temperature", 0.0, reach.temperature);
         const double q = hexnum(s[2], f + ".nkk_over_n", 0.0, static_cast<double>(max_pairs) / n);
         hexnum(s[3], f + ".area", std::numeric_limits<double>::min(), huge);
         integer(s[4], f + ".phase", 0, 1);
@@ -171,7 +201,8 @@ void CheckpointEntryCheck::finished(std::size_t ic, const json& r) const {
     const long rounds =
         c.umbrella ? integer(member(r, "rounds", ""), "rounds", 0, max_rounds(sc_)) : 0;
     const json& p = member(r, "path", "");
-    path(p, "path", rounds);
+    const Reach lim = reach(ic);
+    path(p, "path", rounds, lim);
     // What summarise_path writes is re-derived from the path, bit for bit.
     json derived;
     summarise_path(p, derived);
@@ -181,27 +212,28 @@ void CheckpointEntryCheck::finished(std::size_t ic, const json& r) const {
             bad(it.key(), "is " + shown(got) + " where its path gives " + shown(it.value()));
     }
     integer(member(r, "steps", ""), "steps", 0, static_cast<long>(kMaxCheckpointSteps));
-    number(member(r, "cooling_time", ""), "cooling_time", 0.0, std::numeric_limits<double>::max());
+    // The cooling began with the melt's last sample (every copy melts for the same steps).
+    const double t_end = sample_from_json(p.back()).time;
+    double t_melt = 0.0;
+    for (const auto& row : p)
+        if (sample_from_json(row).phase == 0)
+            t_melt = sample_from_json(row).time;
+    same_bits(number(member(r, "cooling_time", ""), "cooling_time", 0.0,
+                     std::numeric_limits<double>::max()),
+              t_end - t_melt, "cooling_time", "the path's end less the melt's");
     text(member(r, "stopped_by", ""), "stopped_by", c.umbrella ? kUmbrellaStops : kCoolingStops);
     if (c.umbrella) {
         text(member(r, "finished_by", ""), "finished_by", kUmbrellaStops);
-        const json& w = member(r, "winners", "");
-        if (!w.is_array() || w.size() != static_cast<std::size_t>(rounds))
-            bad("winners", "must be an array of one winner per round (" + std::to_string(rounds) +
-                               "), got " + shown(w));
-        for (std::size_t i = 0; i < w.size(); ++i) {
-            const std::string f = "winners[" + std::to_string(i) + "]";
-            integer(member(w[i], "round", f), f + ".round", static_cast<long>(i),
-                    static_cast<long>(i));
-            integer(member(w[i], "copy", f), f + ".copy", 0, c.copies - 1);
-            integer(member(w[i], "nkk", f), f + ".nkk", 0, 3L * static_cast<long>(lattice_.size()));
-        }
+        winners(member(r, "winners", ""), rounds, c.copies, lattice_.size(), lim.time,
+                lim.temperature);
     }
     if (r.contains("barostat")) {
         const json& b = r["barostat"];
         number(member(b, "mass", "barostat"), "barostat.mass", 0.0, 1e300);
         number(member(b, "damping", "barostat"), "barostat.damping", -1.0, 1e300);
     }
+    if (!c.umbrella && !r.contains("snapshots"))
+        bad("snapshots", "is missing");
     if (r.contains("snapshots")) {
         const json& ss = r["snapshots"];
         if (!ss.is_array())
@@ -211,9 +243,9 @@ void CheckpointEntryCheck::finished(std::size_t ic, const json& r) const {
             const std::string f = "snapshots[" + std::to_string(i) + "]";
             const json& s = ss[i];
             integer(member(s, "ic", f), f + ".ic", static_cast<long>(ic), static_cast<long>(ic));
-            number(member(s, "time", f), f + ".time", 0.0, 1e300);
+            number(member(s, "time", f), f + ".time", 0.0, lim.time);
             integer(member(s, "nkk", f), f + ".nkk", 0, 3L * static_cast<long>(n));
-            number(member(s, "temperature", f), f + ".temperature", 0.0, 1e300);
+            number(member(s, "temperature", f), f + ".temperature", 0.0, lim.temperature);
             const json& box = member(s, "box", f);
             number(member(box, "lx", f + ".box"), f + ".box.lx", 1e-300, 1e300);
             number(member(box, "ly", f + ".box"), f + ".box.ly", 1e-300, 1e300);
@@ -258,9 +290,10 @@ void CheckpointEntryCheck::in_progress(std::size_t ic, const json& st) const {
     const long round = integer(member(st, "round", ""), "round", 1, n_rounds - 1);
     integer(member(st, "steps", ""), "steps", 0, static_cast<long>(kMaxCheckpointSteps));
     const double huge = std::numeric_limits<double>::max();
-    const double t_cool = number(member(st, "cooling_start", ""), "cooling_start", 0.0, huge);
+    const Reach lim = reach(ic);
+    const double t_cool = number(member(st, "cooling_start", ""), "cooling_start", 0.0, lim.time);
     const json& p = member(st, "path", "");
-    path(p, "path", round);
+    path(p, "path", round, lim);
     const PathSample last = sample_from_json(p.back());
     const long start_nkk = integer(member(st, "start_nkk", ""), "start_nkk", 1,
                                    3L * static_cast<long>(lattice_.size()));
@@ -268,14 +301,7 @@ void CheckpointEntryCheck::in_progress(std::size_t ic, const json& st) const {
         bad("start_nkk", "is " + std::to_string(start_nkk) + " where the path's last sample has " +
                              std::to_string(last.nkk));
     const json& w = member(st, "winners", "");
-    if (!w.is_array() || w.size() != static_cast<std::size_t>(round))
-        bad("winners", "must be an array of one winner per round (" + std::to_string(round) +
-                           "), got " + shown(w));
-    for (std::size_t i = 0; i < w.size(); ++i) {
-        const std::string f = "winners[" + std::to_string(i) + "]";
-        integer(member(w[i], "round", f), f + ".round", static_cast<long>(i), static_cast<long>(i));
-        integer(member(w[i], "copy", f), f + ".copy", 0, c.copies - 1);
-    }
+    winners(w, round, c.copies, lattice_.size(), lim.time, lim.temperature);
 
     // The configuration the next round starts from.
     const json& cf = member(st, "config", "");
@@ -295,13 +321,26 @@ void CheckpointEntryCheck::in_progress(std::size_t ic, const json& st) const {
         same_bits(lx, box0.Lx, "config.lx", "the lattice's box");
     if (!c.constant_pressure)
         same_bits(ly, box0.Ly, "config.ly", "the lattice's box");
+    // The barostat's mass and damping were resolved when round 0's winning copy started (0 and
+    // -1 at constant volume).
     const double mass = hexnum(member(cf, "baro_mass", "config"), "config.baro_mass", 0.0, huge);
     const double damping =
         hexnum(member(cf, "baro_damping", "config"), "config.baro_damping", -1.0, huge);
-    if (c.constant_pressure && !(mass > 0.0))
-        bad("config.baro_mass", "must be > 0 at constant pressure, got " + num(mass));
-    if (c.constant_pressure && damping < 0.0)
-        bad("config.baro_damping", "must be >= 0 at constant pressure, got " + num(damping));
+    {
+        const std::size_t k = static_cast<std::size_t>(w[0]["copy"].get<long>());
+        const Mixture mk = make_mixture(sc_, lattice_, ic, k);
+        const Simulation s0 =
+            start_trajectory(sc_, box0, start_point(sc_, box0, mk, expected_dt(ic)), false);
+        double bm = 0.0, bd = -1.0;
+        resolved_barostat(s0, bm, bd);
+        same_bits(mass, bm, "config.baro_mass", "the barostat's resolved mass");
+        same_bits(damping, bd, "config.baro_damping", "the barostat's resolved damping");
+    }
+    // A barostat's box may breathe, within reason: each side within 1000 times the lattice's.
+    const double side = 1e3 * std::max(box0.Lx, box0.Ly);
+    if (lx > side || ly > side)
+        bad(lx > side ? "config.lx" : "config.ly",
+            "is " + num(std::max(lx, ly)) + ", more than 1000 times the lattice's box");
 
     const Mixture m = make_mixture(sc_, lattice_, ic, 0);
     const json& bodies = member(cf, "bodies", "config");

@@ -30,8 +30,14 @@ class CheckpointEntryCheck {
     void in_progress(std::size_t ic, const nlohmann::json& state) const;
 
   private:
+    // What a run of the scene can reach: its simulated time (melt, budget and a round), and the
+    // temperature at which a grain would move a tenth of its size in a step.
+    struct Reach {
+        double time, temperature;
+    };
     double expected_dt(std::size_t ic) const;
-    void path(const nlohmann::json& p, const std::string& at, long max_round) const;
+    Reach reach(std::size_t ic) const;
+    void path(const nlohmann::json& p, const std::string& at, long max_round, const Reach& r) const;
     const Scene& sc_;
     const Snapshot& lattice_;
 };

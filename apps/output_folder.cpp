@@ -8,6 +8,7 @@
 #include <mutex>
 #include <set>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <utility>
 #include <vector>
@@ -84,6 +85,16 @@ bool dead_temporary(const std::string& name) {
     return ::kill(pid, 0) != 0 && errno == ESRCH;
 }
 
+// Ends every lock this process holds: the lock file goes first, then the lock with its
+// descriptor (lock_out_dir's inode check keeps a waiting taker from holding a removed file).
+void release_locks(std::vector<HeldFolder>& locked) {
+    for (HeldFolder& h : locked) {
+        ::unlink((h.dir / kLockName).c_str());
+        ::close(h.fd);
+    }
+    locked.clear();
+}
+
 } // namespace
 
 void lock_out_dir(const std::string& dir) {
@@ -105,23 +116,37 @@ void lock_out_dir(const std::string& dir) {
     if (ec)
         throw OutputError("cannot create output folder " + quoted(dir) + ": " + ec.message());
     const std::string lock = (key / kLockName).string();
-    h.fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (h.fd < 0)
-        throw OutputError("cannot lock output folder " + quoted(dir) + ": cannot open " + lock +
-                          ": " + std::strerror(errno));
-    if (::flock(h.fd, LOCK_EX | LOCK_NB) != 0) {
-        const int err = errno;
-        char buf[32] = {};
-        const ssize_t n = ::pread(h.fd, buf, sizeof buf - 1, 0);
+    // The holder removes the lock file when it ends: a lock taken on a file already removed is
+    // no lock, so it is taken again on the file the path names now.
+    for (int attempt = 0;; ++attempt) {
+        h.fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+        if (h.fd < 0)
+            throw OutputError("cannot lock output folder " + quoted(dir) + ": cannot open " +
+                              lock + ": " + std::strerror(errno));
+        if (::flock(h.fd, LOCK_EX | LOCK_NB) != 0) {
+            const int err = errno;
+            char buf[32] = {};
+            const ssize_t n = ::pread(h.fd, buf, sizeof buf - 1, 0);
+            ::close(h.fd);
+            std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
+            while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' '))
+                pid.pop_back();
+            if (err == EWOULDBLOCK)
+                throw OutputError("--out " + quoted(dir) +
+                                  " is in use by another grains command (PID " +
+                                  (pid.empty() ? "unknown" : pid) +
+                                  "); wait for it to end or choose another folder");
+            throw OutputError("cannot lock output folder " + quoted(dir) + ": " +
+                              std::strerror(err));
+        }
+        struct stat held = {}, named = {};
+        if (::fstat(h.fd, &held) == 0 && ::stat(lock.c_str(), &named) == 0 &&
+            held.st_ino == named.st_ino && held.st_dev == named.st_dev)
+            break;
         ::close(h.fd);
-        std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
-        while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' '))
-            pid.pop_back();
-        if (err == EWOULDBLOCK)
-            throw OutputError(
-                "--out " + quoted(dir) + " is in use by another grains command (PID " +
-                (pid.empty() ? "unknown" : pid) + "); wait for it to end or choose another folder");
-        throw OutputError("cannot lock output folder " + quoted(dir) + ": " + std::strerror(err));
+        if (attempt == 100)
+            throw OutputError("cannot lock output folder " + quoted(dir) +
+                              ": its lock file keeps being replaced");
     }
     const std::string me = std::to_string(::getpid()) + "\n";
     if (::ftruncate(h.fd, 0) != 0 ||
@@ -212,6 +237,8 @@ void finish_outputs() {
     }
     for (const auto& [kind, dir] : plots)
         draw_plot(kind, dir);
+    std::lock_guard<std::mutex> g(f.mu);
+    release_locks(f.locked);
 }
 
 void abandon_outputs() {
@@ -223,20 +250,18 @@ void abandon_outputs() {
     f.staged.clear();
     f.plots.clear();
     for (HeldFolder& h : f.locked) {
+        ::unlink((h.dir / kLockName).c_str());
         if (h.created.empty())
             continue;
-        // Created for a command that wrote nothing: gone again with its lock file.
+        // Created for a command that wrote nothing: gone again.
         std::error_code ec;
-        bool only_lock = true;
-        for (fs::directory_iterator it(h.dir, ec), end; !ec && it != end; it.increment(ec))
-            only_lock = only_lock && it->path().filename() == kLockName;
-        if (ec || !only_lock)
+        if (!fs::is_empty(h.dir, ec) || ec)
             continue;
-        fs::remove(h.dir / kLockName, ec);
         for (const fs::path& p : h.created)
             if (!fs::remove(p, ec)) // stops at the first folder that is not empty
                 break;
     }
+    release_locks(f.locked);
 }
 
 } // namespace grains
