@@ -20,21 +20,15 @@ namespace grains {
 
 namespace {
 
-// One N_kk value: its placements and, for every ratio, the mean and spread of w.
-nlohmann::json band_knobs_point(const Scene& sc, const Snapshot& relaxed, long nkk) {
+// One N_kk value: its placements (drawn exactly uniformly among all with that N_kk) and, for
+// every ratio, the mean and spread of w.
+nlohmann::json band_knobs_point(const Scene& sc, const Snapshot& relaxed,
+                                const KnobPlacements& pl) {
     const Scene::BandKnobsSpec& b = sc.band_knobs;
-    KnobPlacementOptions o;
-    o.n_knobbed = static_cast<std::size_t>(b.n_knobbed);
-    o.target_nkk = static_cast<std::size_t>(nkk);
-    o.count = static_cast<std::size_t>(b.configurations);
-    o.seed = static_cast<std::uint64_t>(b.seed) * 1000003u + static_cast<std::uint64_t>(nkk);
     nlohmann::json j;
-    j["n_kk"] = nkk;
-    KnobPlacements pl;
-    try {
-        pl = sample_knob_placements(relaxed, o);
-    } catch (const std::runtime_error& e) {
-        j["unreachable"] = e.what();
+    j["n_kk"] = pl.target_nkk;
+    if (!pl.unreachable.empty()) {
+        j["unreachable"] = pl.unreachable;
         return j;
     }
     const std::size_t n = relaxed.size();
@@ -63,6 +57,9 @@ nlohmann::json band_knobs_point(const Scene& sc, const Snapshot& relaxed, long n
     }
     j["placements"] = pl.placements.size();
     j["distinct_placements"] = pl.distinct;
+    j["placement_method"] = pl.method;
+    if (pl.level_size > 0)
+        j["placements_with_this_nkk"] = pl.level_size; // the level set's exact size
     j["ratios"] = per_ratio;
     j["max_eigen_residual"] = max_residual;
     j["eigen_residual_kind"] = "trace and norm"; // eigenvalues only: no vectors are kept
@@ -97,10 +94,17 @@ nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed, int 
         std::fprintf(stderr,
                      "grains: band_knobs: %.0f dense eigensolves of %zu modes, about %.0f s\n",
                      solves, 2 * n, seconds);
+    KnobPlacementOptions o;
+    o.n_knobbed = static_cast<std::size_t>(b.n_knobbed);
+    o.count = static_cast<std::size_t>(b.configurations);
+    o.seed = static_cast<std::uint64_t>(b.seed);
+    std::vector<std::size_t> targets;
+    for (long k = 0; k <= b.nkk_max; ++k)
+        targets.push_back(static_cast<std::size_t>(k));
+    const std::vector<KnobPlacements> placements = sample_knob_placements(relaxed, o, targets);
     const auto results = run_parallel_jobs(
-        static_cast<std::size_t>(b.nkk_max + 1), threads, "band_knobs",
-        [&](std::size_t k) { return band_knobs_point(sc, relaxed, static_cast<long>(k)); },
-        progress);
+        targets.size(), threads, "band_knobs",
+        [&](std::size_t k) { return band_knobs_point(sc, relaxed, placements[k]); }, progress);
     rethrow_first_error(results);
     nlohmann::json curves = nlohmann::json::array(), unreachable = nlohmann::json::array();
     double max_residual = 0.0;
@@ -118,7 +122,9 @@ nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed, int 
                            {"std_w", q["std_w"]},
                            {"stderr_mean_w", q["stderr_mean_w"]},
                            {"placements", p["placements"]},
-                           {"distinct_placements", p["distinct_placements"]}});
+                           {"distinct_placements", p["distinct_placements"]},
+                           {"placement_method", p["placement_method"]},
+                           {"placements_with_this_nkk", p.value("placements_with_this_nkk", 0)}});
             if (rows)
                 rows->push_back({b.ratios[r], nkk, nkk / static_cast<double>(n),
                                  q["mean_w"].get<double>(), q["std_w"].get<double>(),
