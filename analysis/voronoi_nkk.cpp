@@ -28,32 +28,39 @@ using Point = K::Point_2;
 // in a walled direction (then it only stands in for the wall).
 struct Image {
     std::uint32_t grain;
-    std::int8_t sx, sy;
+    std::int32_t sx, sy;
     bool mirrored;
 };
 
 struct AxisCopy {
     double v;
-    std::int8_t shift;
+    std::int32_t shift;
     bool mirrored;
 };
 
-// Copies of coordinate v in [0, L) (periodic) or (0, L) (walls) that land in [-m, L + m].
-int axis_copies(double v, double L, bool periodic, double m, std::array<AxisCopy, 3>& out) {
-    int n = 0;
-    out[n++] = {v, 0, false};
+// Copies of coordinate v in [0, L) (periodic) or (0, L) (walls) that land in [-m, L + m]: in a
+// periodic direction every shift whose copy lands there (m may exceed L: a dilute box needs
+// images several box lengths away), in the order 0, +1, -1, +2, -2, ...; across a wall one
+// mirror image each side.
+void axis_copies(double v, double L, bool periodic, double m, std::vector<AxisCopy>& out) {
+    out.clear();
+    out.push_back({v, 0, false});
     if (periodic) {
-        if (v < m)
-            out[n++] = {v + L, 1, false};
-        if (v >= L - m)
-            out[n++] = {v - L, -1, false};
+        for (std::int32_t s = 1;; ++s) {
+            const bool up = v + s * L < L + m, down = v - s * L >= -m;
+            if (up)
+                out.push_back({v + s * L, s, false});
+            if (down)
+                out.push_back({v - s * L, -s, false});
+            if (!up && !down)
+                break;
+        }
     } else {
         if (v <= m)
-            out[n++] = {-v, 0, true};
+            out.push_back({-v, 0, true});
         if (v >= L - m)
-            out[n++] = {2.0 * L - v, 0, true};
+            out.push_back({2.0 * L - v, 0, true});
     }
-    return n;
 }
 
 [[noreturn]] void too_small(const std::string& why) {
@@ -80,6 +87,11 @@ struct Attempt {
     std::vector<std::tuple<std::size_t, std::size_t, int, int>> edges; // i, j, sx, sy
 };
 
+// The number of copies axis_copies gives all coordinates of one axis, without making them.
+double copies_per_axis(double L, bool periodic, double m) {
+    return periodic ? 1.0 + 2.0 * std::ceil(m / L) : 3.0;
+}
+
 Attempt triangulate(const std::vector<double>& x, const std::vector<double>& y, const Box& box,
                     double mx, double my, double min_length) {
     const std::size_t n = x.size();
@@ -87,12 +99,12 @@ Attempt triangulate(const std::vector<double>& x, const std::vector<double>& y, 
     std::vector<std::pair<Point, std::uint32_t>> pts;
     images.reserve(2 * n);
     pts.reserve(2 * n);
-    std::array<AxisCopy, 3> cx, cy;
+    std::vector<AxisCopy> cx, cy;
     for (std::size_t i = 0; i < n; ++i) {
-        const int nxc = axis_copies(x[i], box.Lx, box.periodic_x, mx, cx);
-        const int nyc = axis_copies(y[i], box.Ly, box.periodic_y, my, cy);
-        for (int a = 0; a < nxc; ++a)
-            for (int b = 0; b < nyc; ++b) {
+        axis_copies(x[i], box.Lx, box.periodic_x, mx, cx);
+        axis_copies(y[i], box.Ly, box.periodic_y, my, cy);
+        for (std::size_t a = 0; a < cx.size(); ++a)
+            for (std::size_t b = 0; b < cy.size(); ++b) {
                 pts.emplace_back(Point(cx[a].v, cy[b].v),
                                  static_cast<std::uint32_t>(images.size()));
                 images.push_back({static_cast<std::uint32_t>(i), cx[a].shift, cy[b].shift,
@@ -161,7 +173,7 @@ Attempt triangulate(const std::vector<double>& x, const std::vector<double>& y, 
         std::size_t i = images[va->info()].grain, j = ib.grain;
         int sx = ib.sx, sy = ib.sy;
         if (i == j)
-            too_small("the cell of grain " + std::to_string(i) + " borders its own image");
+            continue; // the cell borders its own image (a dilute row): no neighbour pair
         if (j < i) {
             std::swap(i, j);
             sx = -sx;
@@ -215,19 +227,31 @@ VoronoiGraph voronoi_neighbours(std::span<const double> xs, std::span<const doub
     }
 
     // Start with images within a few mean spacings of the box and widen until they bound every
-    // cell; beyond one box length the images would repeat.
+    // cell. Across a wall one mirror image does (m = L); a periodic direction widens on, several
+    // box lengths for a dilute or collinear set, up to kMaxImages images in all.
     const double spacing = std::sqrt(box.Lx * box.Ly / static_cast<double>(n));
     double mx = std::min(box.Lx, 3.0 * spacing), my = std::min(box.Ly, 3.0 * spacing);
     const double min_length = opt.tolerance * opt.sigma;
+    constexpr double kMaxImages = 1 << 22;
     Attempt a;
     for (;;) {
         a = triangulate(x, y, box, mx, my, min_length);
         if (a.ok)
             break;
-        if (mx >= box.Lx && my >= box.Ly)
-            too_small("images one box length away do not bound every cell (too few grains)");
-        mx = std::min(box.Lx, 2.0 * mx);
-        my = std::min(box.Ly, 2.0 * my);
+        const double nmx = box.periodic_x ? 2.0 * mx : std::min(box.Lx, 2.0 * mx);
+        const double nmy = box.periodic_y ? 2.0 * my : std::min(box.Ly, 2.0 * my);
+        const double images = static_cast<double>(n) *
+                              copies_per_axis(box.Lx, box.periodic_x, nmx) *
+                              copies_per_axis(box.Ly, box.periodic_y, nmy);
+        if ((nmx == mx && nmy == my) || images > kMaxImages)
+            too_small("images up to " + std::to_string(static_cast<long>(std::ceil(mx / box.Lx))) +
+                      " x " + std::to_string(static_cast<long>(std::ceil(my / box.Ly))) +
+                      " box lengths away do not bound every cell, and " +
+                      std::to_string(static_cast<long>(images)) +
+                      " images are above the limit of " +
+                      std::to_string(static_cast<long>(kMaxImages)));
+        mx = nmx;
+        my = nmy;
     }
 
     // Each edge was seen from both ends: keep one. A pair left twice shares two edges through

@@ -16,11 +16,13 @@
 //
 // Refused with std::invalid_argument: no grains, size mismatch, NaN or infinite coordinates, a
 // non-positive or non-finite box length, a grain on or outside a wall, two grains at the same
-// point (after wrapping periodic coordinates into [0, L)), and a box too small for the image
-// construction: a cell that borders its own periodic image, or cells so large that images one
-// box length away do not bound them. Two cells that share two edges through different images (a
-// narrow or dilute periodic box) are one neighbour pair, counted once. Periodic coordinates may
-// lie anywhere: they are wrapped.
+// point (after wrapping periodic coordinates into [0, L)), and a set whose cells are bounded only
+// by images beyond 2^22 images in all. A periodic direction adds images layer on layer (several
+// box lengths away for a dilute or collinear set: a few grains in a large box, one row, one
+// grain) until every cell is bounded. A cell that borders its own periodic image (one row in a
+// periodic direction) has no neighbour pair there; two cells that share two edges through
+// different images (a narrow or dilute periodic box) are one neighbour pair, counted once.
+// Periodic coordinates may lie anywhere: they are wrapped.
 #include <cstddef>
 #include <span>
 #include <utility>

@@ -73,35 +73,40 @@ std::vector<long> cell_generators(double xi, double yi, std::vector<Vertex> poly
     return labels;
 }
 
-// Reference neighbour pairs: periodic images with shifts -1, 0, 1; walls clip the start
-// rectangle directly (the definition, no mirror images). Fails the test if a pair is seen
-// through two different images, unless `multi` allows it (the pair is then listed once).
+// Reference neighbour pairs: periodic images with shifts -layers .. layers (default 1); walls
+// clip the start rectangle directly (the definition, no mirror images). A cell's edge with its
+// own image is no pair. Fails the test if a pair is seen through two different images, unless
+// `multi` allows it (the pair is then listed once).
 Pairs brute_force_pairs(const std::vector<double>& x, const std::vector<double>& y, const Box& box,
-                        bool multi = false) {
+                        bool multi = false, int layers = 1) {
     const long n = static_cast<long>(x.size());
-    auto code = [](long j, int sx, int sy) { return (j * 3 + (sx + 1)) * 3 + (sy + 1); };
+    const int w = 2 * layers + 1;
+    auto code = [&](long j, int sx, int sy) { return (j * w + (sx + layers)) * w + (sy + layers); };
     std::set<std::tuple<std::size_t, std::size_t, int, int>> edges;
     for (long i = 0; i < n; ++i) {
         std::vector<std::tuple<double, double, long>> gens;
         for (long j = 0; j < n; ++j)
-            for (int sx = -1; sx <= 1; ++sx)
-                for (int sy = -1; sy <= 1; ++sy) {
+            for (int sx = -layers; sx <= layers; ++sx)
+                for (int sy = -layers; sy <= layers; ++sy) {
                     if ((sx != 0 && !box.periodic_x) || (sy != 0 && !box.periodic_y))
                         continue;
                     if (j == i && sx == 0 && sy == 0)
                         continue;
                     gens.emplace_back(x[j] + sx * box.Lx, y[j] + sy * box.Ly, code(j, sx, sy));
                 }
-        const double x0 = box.periodic_x ? x[i] - box.Lx : 0.0;
-        const double x1 = box.periodic_x ? x[i] + box.Lx : box.Lx;
-        const double y0 = box.periodic_y ? y[i] - box.Ly : 0.0;
-        const double y1 = box.periodic_y ? y[i] + box.Ly : box.Ly;
+        const double x0 = box.periodic_x ? x[i] - layers * box.Lx : 0.0;
+        const double x1 = box.periodic_x ? x[i] + layers * box.Lx : box.Lx;
+        const double y0 = box.periodic_y ? y[i] - layers * box.Ly : 0.0;
+        const double y1 = box.periodic_y ? y[i] + layers * box.Ly : box.Ly;
         std::vector<Vertex> rect{{x0, y0, -1}, {x1, y0, -1}, {x1, y1, -1}, {x0, y1, -1}};
         for (long label : cell_generators(x[i], y[i], rect, gens, 1e-9)) {
             if (label < 0)
                 continue;
-            const long j = label / 9;
-            int sx = static_cast<int>((label / 3) % 3) - 1, sy = static_cast<int>(label % 3) - 1;
+            const long j = label / (w * w);
+            int sx = static_cast<int>((label / w) % w) - layers;
+            int sy = static_cast<int>(label % w) - layers;
+            if (j == i)
+                continue; // the cell borders its own image: no pair
             long a = i, b = j;
             if (b < a) {
                 std::swap(a, b);
@@ -321,8 +326,6 @@ TEST(VoronoiNkk, RefusesBadInput) {
                                Box{5.0, 5.0, true, false});
         },
         "grain on a wall");
-    refuses([&] { voronoi_neighbours(std::vector<double>{1}, std::vector<double>{1}, box); },
-            "one grain: borders its own image");
     const Snapshot s = hexagonal_lattice(LatticeSpec{6, 4, 1.0, false});
     refuses([&] { voronoi_nkk(s, std::vector<bool>(3, true)); }, "flag count");
 }
@@ -348,4 +351,69 @@ TEST(VoronoiNkk, WrapsPeriodicCoordinatesAndIgnoresGrainOrder) {
         y[i] -= (i % 2 == 0 ? 3.0 : 0.0) * s.box.Ly;
     }
     EXPECT_EQ(voronoi_neighbours(x, y, s.box).edges, voronoi_neighbours(s.x, s.y, s.box).edges);
+}
+
+// Sparse and collinear periodic sets (issue 24): cells that border their own images, or that only
+// images several box lengths away bound. They were refused as "box too small for the image
+// construction"; they are counted, as the reference counts them.
+TEST(VoronoiNkk, DiluteRowInAHugePeriodicBoxMatchesBruteForce) {
+    const Box box{1000.0, 1000.0, true, true};
+    const std::vector<double> x{10.0, 11.0, 12.0, 13.0}, y(4, 500.0);
+    const VoronoiGraph g = voronoi_neighbours(x, y, box);
+    const Pairs want{{0, 1}, {0, 3}, {1, 2}, {2, 3}}; // a ring: 3 and 0 across the wrap
+    EXPECT_EQ(g.edges, want);
+    EXPECT_EQ(g.edges, brute_force_pairs(x, y, box));
+    for (int k : g.neighbours)
+        EXPECT_EQ(k, 2);
+    // A row of a periodic lattice left alone in a tall box, as a crystallisation box that opens
+    // leaves it; and the same between walls (periodic in x only).
+    for (const Box b : {Box{8.0, 400.0, true, true}, Box{8.0, 400.0, true, false}}) {
+        std::vector<double> rx, ry;
+        for (int c = 0; c < 8; ++c) {
+            rx.push_back(c + 0.5);
+            ry.push_back(200.0 + 1e-3 * (c % 3));
+        }
+        const VoronoiGraph gr = voronoi_neighbours(rx, ry, b);
+        EXPECT_EQ(gr.n_edges(), 8u) << "the row's ring, periodic y " << b.periodic_y;
+        EXPECT_EQ(gr.edges, brute_force_pairs(rx, ry, b, true)); // direct and through y images
+    }
+    // A dilute random gas in a periodic box: a few grains, cells far larger than the spacing.
+    for (std::uint64_t seed = 41; seed <= 46; ++seed) {
+        const Points p = random_points(3 + static_cast<int>(seed % 4), 500.0,
+                                       seed % 2 ? 500.0 : 60.0, true, true, seed);
+        EXPECT_EQ(voronoi_neighbours(p.x, p.y, p.box).edges,
+                  brute_force_pairs(p.x, p.y, p.box, true, 2))
+            << "seed " << seed;
+    }
+}
+
+TEST(VoronoiNkk, OneAndTwoGrainsAreCounted) {
+    for (const Box b : {Box{5.0, 5.0, true, true}, Box{5.0, 5.0, true, false},
+                        Box{5.0, 5.0, false, false}, Box{1.0, 1000.0, true, true}}) {
+        const VoronoiGraph one =
+            voronoi_neighbours(std::vector<double>{0.5}, std::vector<double>{1.0}, b);
+        EXPECT_EQ(one.n_edges(), 0u);
+        EXPECT_EQ(one.neighbours, std::vector<int>{0});
+        const std::vector<double> x{0.5, 0.5}, y{1.0, b.Ly * 0.6};
+        const VoronoiGraph two = voronoi_neighbours(x, y, b);
+        EXPECT_EQ(two.edges, (Pairs{{0, 1}})) << b.Lx << " x " << b.Ly;
+    }
+    const std::vector<double> x{1.0, 3.5}, y{2.0, 2.5};
+    const Box b{5.0, 5.0, true, true};
+    EXPECT_EQ(voronoi_neighbours(x, y, b).edges, brute_force_pairs(x, y, b, true));
+}
+
+TEST(VoronoiNkk, CollinearGrainsInAHugeBoxMatchBruteForce) {
+    std::mt19937_64 g(7);
+    const Box box{1e4, 1e4, true, true};
+    for (int line = 0; line < 3; ++line) {
+        std::vector<double> x, y;
+        for (int i = 0; i < 9; ++i) {
+            const double t = 1e4 * u01(g);
+            x.push_back(line == 1 ? 5000.0 : t); // 0: a row, 1: a column, 2: a diagonal
+            y.push_back(line == 0 ? 5000.0 : line == 1 ? t : t * 0.5 + 100.0);
+        }
+        EXPECT_EQ(voronoi_neighbours(x, y, box).edges, brute_force_pairs(x, y, box, true))
+            << "line " << line;
+    }
 }
