@@ -106,6 +106,41 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
     return 0;
 }
 
+// The figures: the names of the regular files scenes/paper/NAME.toml whose NAME holds only
+// letters, digits, '_' and '-', sorted.
+std::vector<std::string> figure_names(const std::filesystem::path& dir) {
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        const std::string stem = e.path().stem().string();
+        const bool plain = !stem.empty() && std::all_of(stem.begin(), stem.end(), [](char c) {
+            return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                   c == '_' || c == '-';
+        });
+        if (e.path().extension() == ".toml" && e.is_regular_file() && plain)
+            names.push_back(stem);
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+// A name as given, for an error line: bytes outside printable ASCII as \xHH, cut at 60.
+std::string printable_name(const std::string& s) {
+    std::string out;
+    for (std::size_t i = 0; i < s.size() && i < 60; ++i) {
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        if (c >= 0x20 && c < 0x7f) {
+            out += static_cast<char>(c);
+        } else {
+            char b[8];
+            std::snprintf(b, sizeof b, "\\x%02x", c);
+            out += b;
+        }
+    }
+    if (s.size() > 60)
+        out += "...";
+    return out;
+}
+
 // Runs every part, even after one fails, then reports the failed ones (exit non-zero).
 void run_parts(const std::string& name, const std::vector<std::string>& parts,
                const std::function<void(std::size_t)>& run) {
@@ -129,20 +164,18 @@ void run_parts(const std::string& name, const std::vector<std::string>& parts,
 int cmd_figure(const CommonOptions& o0, const std::string& name) {
     CommonOptions o = o0;
     const std::filesystem::path dir = data_dir() / "scenes" / "paper";
-    o.scene = (dir / (name + ".toml")).string();
-    if (!std::filesystem::exists(o.scene)) {
-        std::vector<std::string> names;
-        for (const auto& e : std::filesystem::directory_iterator(dir))
-            if (e.path().extension() == ".toml")
-                names.push_back(e.path().stem().string());
-        std::sort(names.begin(), names.end());
+    // NAME is one of the figure scenes' names, compared as a whole: never a path (no slash, dot
+    // or byte outside [A-Za-z0-9_-] can match), so nothing outside scenes/paper is ever read.
+    const std::vector<std::string> names = figure_names(dir);
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
         std::string known;
-        for (const std::string& k : names) {
-            known += ' ';
-            known += k;
-        }
-        throw SceneError("figure '" + name + "' has no scene " + o.scene + "; known:" + known);
+        for (const std::string& k : names)
+            known += (known.empty() ? "" : ", ") + k;
+        throw SceneError(
+            name.empty() ? "grains figure needs a figure name; the figures are " + known
+                         : "no figure '" + printable_name(name) + "'; the figures are " + known);
     }
+    o.scene = (dir / (name + ".toml")).string();
     if (o.out.empty() && !o.out_given) // `--out ""` is refused below
         o.out = (std::filesystem::path("out") / name).string();
     check_output(o);

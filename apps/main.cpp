@@ -79,7 +79,7 @@ int run_grains(int argc, char** argv, std::string& error) {
     CLI::App* figure = app.add_subcommand(
         "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
     std::string figure_name;
-    figure->add_option("name", figure_name, "figure name, e.g. AllPart_w")->required();
+    figure->add_option("name", figure_name, "figure name, e.g. AllPart_w (none: list them)");
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
     outs.push_back(
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
