@@ -26,7 +26,7 @@ nlohmann::json nkk_summary(const Configuration& c, const std::string& file) {
         r = voronoi_nkk(x, y, c.box, c.knobbed(), opt);
         graph = voronoi_neighbours(x, y, c.box, opt);
     } catch (const std::invalid_argument& e) {
-        throw ConfigurationError(file + ": no Voronoi N_kk: " + e.what());
+        throw ConfigurationError(shown(file, 200) + ": no Voronoi N_kk: " + e.what());
     }
     nlohmann::json j;
     j["n_grains"] = c.size();

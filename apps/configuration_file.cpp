@@ -11,6 +11,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <cstring>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "output.hpp"
 
 namespace grains {
@@ -39,7 +44,7 @@ std::string walls_of(const Box& b) {
 
 class Parser {
   public:
-    explicit Parser(std::string source) : source_(std::move(source)) {}
+    explicit Parser(const std::string& source) : source_(shown(source, 200)) {}
 
     [[noreturn]] void fail(std::size_t line, const std::string& what) const {
         throw ConfigurationError(source_ + ":" + std::to_string(line) + ": " + what);
@@ -50,9 +55,9 @@ class Parser {
         char* end = nullptr;
         const double v = std::strtod(s.c_str(), &end);
         if (s.empty() || end != s.c_str() + s.size())
-            fail(line, field + " is not a number: '" + s + "'");
+            fail(line, field + " is not a number: '" + shown(s) + "'");
         if (!std::isfinite(v))
-            fail(line, field + " must be finite, got " + s);
+            fail(line, field + " must be finite, got " + shown(s));
         return v;
     }
 
@@ -61,7 +66,7 @@ class Parser {
         char* end = nullptr;
         const long v = std::strtol(s.c_str(), &end, 10);
         if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
-            fail(line, field + " is not an integer: '" + s + "'");
+            fail(line, field + " is not an integer: '" + shown(s) + "'");
         return v;
     }
 
@@ -77,7 +82,8 @@ class Parser {
             const std::size_t eq = l.find('=', i);
             const std::size_t sp = l.find_first_of(" \t", i);
             if (eq == std::string::npos || (sp != std::string::npos && sp < eq))
-                fail(line, "header field '" + l.substr(i, sp == std::string::npos ? sp : sp - i) +
+                fail(line, "header field '" +
+                               shown(l.substr(i, sp == std::string::npos ? sp : sp - i)) +
                                "' is not key=value");
             const std::string key = l.substr(i, eq - i);
             i = eq + 1;
@@ -85,7 +91,7 @@ class Parser {
             if (i < l.size() && l[i] == '"') {
                 const std::size_t close = l.find('"', i + 1);
                 if (close == std::string::npos)
-                    fail(line, "header field " + key + " has no closing quote");
+                    fail(line, "header field " + shown(key) + " has no closing quote");
                 value = l.substr(i + 1, close - i - 1);
                 i = close + 1;
             } else {
@@ -94,7 +100,7 @@ class Parser {
                 i = e == std::string::npos ? l.size() : e;
             }
             if (!kv.emplace(key, value).second)
-                fail(line, "header field " + key + " is given twice");
+                fail(line, "header field " + shown(key) + " is given twice");
         }
         return kv;
     }
@@ -116,6 +122,24 @@ bool blank(const std::string& s) {
 }
 
 } // namespace
+
+std::string shown(const std::string& s, std::size_t max_chars) {
+    std::string out;
+    std::size_t i = 0;
+    for (; i < s.size() && out.size() < max_chars; ++i) {
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        if (c >= 0x20 && c < 0x7f) {
+            out += static_cast<char>(c);
+        } else {
+            char b[8];
+            std::snprintf(b, sizeof b, "\\x%02x", c);
+            out += b;
+        }
+    }
+    if (i < s.size())
+        out += "...";
+    return out;
+}
 
 double species_mass_split(const Scene& sc) {
     return sc.masses.m_small * std::sqrt(std::max(1.0, sc.masses.ratio));
@@ -223,10 +247,11 @@ Configuration parse_configuration(const std::string& text, const std::string& so
         p.fail(1, "empty: the first line must be the number of grains");
     const std::vector<std::string> first = split(lines[0]);
     if (first.size() != 1)
-        p.fail(1, "the first line must be the number of grains alone, got '" + lines[0] + "'");
+        p.fail(1,
+               "the first line must be the number of grains alone, got '" + shown(lines[0]) + "'");
     const long n = p.integer(first[0], 1, "the number of grains");
     if (n < 1)
-        p.fail(1, "the number of grains must be >= 1, got " + first[0]);
+        p.fail(1, "the number of grains must be >= 1, got " + shown(first[0]));
     if (lines.size() < 2)
         p.fail(2, "missing header line (Lattice=..., Properties=..., pbc=...)");
     const auto kv = p.header(lines[1], 2);
@@ -251,11 +276,12 @@ Configuration parse_configuration(const std::string& text, const std::string& so
     c.box.Lx = m[0];
     c.box.Ly = m[4];
     if (need("Properties") != kProperties)
-        p.fail(2, "Properties must be " + std::string(kProperties) + ", got " + need("Properties"));
+        p.fail(2, "Properties must be " + std::string(kProperties) + ", got " +
+                      shown(need("Properties")));
     const std::vector<std::string> pbc = split(need("pbc"));
     auto flag = [&](const std::string& s) {
         if (s != "T" && s != "F")
-            p.fail(2, "pbc entries must be T or F, got '" + s + "'");
+            p.fail(2, "pbc entries must be T or F, got '" + shown(s) + "'");
         return s == "T";
     };
     if (pbc.size() != 3)
@@ -265,12 +291,13 @@ Configuration parse_configuration(const std::string& text, const std::string& so
     if (flag(pbc[2]))
         p.fail(2, "pbc: z is never periodic (a 2D configuration)");
     if (need("walls") != walls_of(c.box))
-        p.fail(2, "walls=\"" + need("walls") + "\" disagrees with pbc=\"" + need("pbc") +
+        p.fail(2, "walls=\"" + shown(need("walls")) + "\" disagrees with pbc=\"" +
+                      shown(need("pbc")) +
                       "\" (walls bound every direction that is not periodic: \"" + walls_of(c.box) +
                       "\")");
     c.knob_offset = p.number(need("knob_offset"), 2, "knob_offset");
     if (c.knob_offset < 0.0)
-        p.fail(2, "knob_offset must be >= 0, got " + need("knob_offset"));
+        p.fail(2, "knob_offset must be >= 0, got " + shown(need("knob_offset")));
 
     std::size_t row = 2;
     for (; row < lines.size() && c.grains.size() < static_cast<std::size_t>(n); ++row) {
@@ -285,33 +312,33 @@ Configuration parse_configuration(const std::string& text, const std::string& so
         g.x = p.number(f[1], ln, "x");
         g.y = p.number(f[2], ln, "y");
         if (p.number(f[3], ln, "z") != 0.0)
-            p.fail(ln, "z must be 0 (a 2D configuration), got " + f[3]);
+            p.fail(ln, "z must be 0 (a 2D configuration), got " + shown(f[3]));
         g.diameter = p.number(f[4], ln, "diameter");
         const double radius = p.number(f[5], ln, "radius");
         g.mass = p.number(f[6], ln, "mass");
         g.theta = p.number(f[7], ln, "theta");
         const long k = p.integer(f[8], ln, "knobs");
         if (g.diameter <= 0.0)
-            p.fail(ln, "diameter must be > 0, got " + f[4]);
+            p.fail(ln, "diameter must be > 0, got " + shown(f[4]));
         if (radius != 0.5 * g.diameter)
-            p.fail(ln,
-                   "radius must be half the diameter (" + g17(0.5 * g.diameter) + "), got " + f[5]);
+            p.fail(ln, "radius must be half the diameter (" + g17(0.5 * g.diameter) + "), got " +
+                           shown(f[5]));
         if (g.mass <= 0.0)
-            p.fail(ln, "mass must be > 0, got " + f[6]);
+            p.fail(ln, "mass must be > 0, got " + shown(f[6]));
         if (k != 0 && k != 3 && k != 6)
-            p.fail(ln, "knobs must be 0, 3 or 6, got " + f[8]);
+            p.fail(ln, "knobs must be 0, 3 or 6, got " + shown(f[8]));
         g.knobs = static_cast<int>(k);
         if (!c.box.periodic_x && !(g.x > 0.0 && g.x < c.box.Lx))
-            p.fail(ln, "x = " + f[1] + " lies outside the walls at 0 and " + g17(c.box.Lx));
+            p.fail(ln, "x = " + shown(f[1]) + " lies outside the walls at 0 and " + g17(c.box.Lx));
         if (!c.box.periodic_y && !(g.y > 0.0 && g.y < c.box.Ly))
-            p.fail(ln, "y = " + f[2] + " lies outside the walls at 0 and " + g17(c.box.Ly));
+            p.fail(ln, "y = " + shown(f[2]) + " lies outside the walls at 0 and " + g17(c.box.Ly));
         // grains writes centres wrapped into the box; one box length beyond is tolerated, far
         // beyond the wrap would lose the digits that place the grain.
         if (c.box.periodic_x && !(g.x >= -c.box.Lx && g.x <= 2.0 * c.box.Lx))
-            p.fail(ln, "x = " + f[1] + " lies more than one box length outside [0, " +
+            p.fail(ln, "x = " + shown(f[1]) + " lies more than one box length outside [0, " +
                            g17(c.box.Lx) + ")");
         if (c.box.periodic_y && !(g.y >= -c.box.Ly && g.y <= 2.0 * c.box.Ly))
-            p.fail(ln, "y = " + f[2] + " lies more than one box length outside [0, " +
+            p.fail(ln, "y = " + shown(f[2]) + " lies more than one box length outside [0, " +
                            g17(c.box.Ly) + ")");
         c.grains.push_back(g);
     }
@@ -326,19 +353,50 @@ Configuration parse_configuration(const std::string& text, const std::string& so
 }
 
 Configuration read_configuration(const std::string& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec))
-        throw ConfigurationError("cannot read configuration " + path + ": it is a directory");
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-        throw ConfigurationError(
-            "cannot read configuration " + path + ": " +
-            (std::filesystem::exists(path, ec) ? "not readable" : "no such file"));
-    std::ostringstream s;
-    s << in.rdbuf();
-    if (in.bad())
-        throw ConfigurationError("cannot read configuration " + path);
-    return parse_configuration(s.str(), path);
+    // A regular file only, opened without blocking (a FIFO opened for reading would wait for a
+    // writer) and checked again once open, and read up to kMaxConfigurationBytes: a device such
+    // as /dev/zero or a file that grows is never read without end.
+    const std::string name = shown(path, 200);
+    auto refuse = [&](const std::string& why) {
+        throw ConfigurationError("cannot read configuration " + name + ": " + why);
+    };
+    if (path.empty())
+        refuse("the path is empty");
+    struct stat st = {};
+    if (::stat(path.c_str(), &st) != 0)
+        refuse(errno == ENOENT ? "no such file" : std::strerror(errno));
+    if (S_ISDIR(st.st_mode))
+        refuse("it is a directory");
+    if (!S_ISREG(st.st_mode))
+        refuse("not a regular file (a FIFO, device or socket is never read)");
+    const std::string limit = std::to_string(kMaxConfigurationBytes >> 20) + " MiB";
+    if (static_cast<std::uint64_t>(st.st_size) > kMaxConfigurationBytes)
+        refuse("configuration files are limited to " + limit + ", this one has " +
+               std::to_string(st.st_size) + " bytes");
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
+        refuse(errno == EACCES ? "not readable" : std::strerror(errno));
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))
+        refuse("not a regular file (a FIFO, device or socket is never read)");
+    std::string text;
+    char buf[1 << 16];
+    for (;;) {
+        const ssize_t got = ::read(fd, buf, sizeof buf);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0)
+            refuse(std::strerror(errno));
+        if (got == 0)
+            break;
+        text.append(buf, static_cast<std::size_t>(got));
+        if (text.size() > kMaxConfigurationBytes) // grew while we read it
+            refuse("configuration files are limited to " + limit);
+    }
+    return parse_configuration(text, path);
 }
 
 std::vector<BodySpec> bodies_of(const Configuration& c) {

@@ -11,6 +11,7 @@
 //
 // The radius column (half the diameter) is there for OVITO, which draws particles by radius.
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -67,7 +68,17 @@ void write_configuration(const std::string& path, const State& st, double mass_s
 // count other than 0, 3 or 6, a centre outside a walled direction's (0, L), fewer or more rows
 // than the count.
 Configuration parse_configuration(const std::string& text, const std::string& source);
+// Reads and parses a configuration file: a regular file only (a directory, FIFO, device or
+// socket is refused before it is read, so a FIFO never blocks and /dev/zero is never read) of at
+// most kMaxConfigurationBytes.
 Configuration read_configuration(const std::string& path);
+
+// 256 MiB: some 2.5 million grains at the ~100 bytes of a row grains writes.
+inline constexpr std::uint64_t kMaxConfigurationBytes = std::uint64_t{256} << 20;
+
+// Text from a file or a command line as an error shows it: bytes outside printable ASCII as
+// \xHH, cut after max_chars characters ("..." marks the cut).
+std::string shown(const std::string& s, std::size_t max_chars = 60);
 
 // The bodies to rebuild a State from (make_body_state), at rest.
 std::vector<BodySpec> bodies_of(const Configuration& c);
