@@ -220,7 +220,7 @@ MeasureResult run_gain(const MeasureInput& in) {
     std::vector<Scene> scenes{on};
     if (on.gain.p_off > 0.0) {
         scenes.push_back(off_state_scene(in.text, in.sets, on));
-        check_measurement(scenes.back(), Measurement::gain);
+        as_off_state([&] { check_measurement(scenes.back(), Measurement::gain); });
     }
     std::vector<GainData> data(scenes.size());
     const auto t0 = std::chrono::steady_clock::now();
@@ -228,7 +228,8 @@ MeasureResult run_gain(const MeasureInput& in) {
     const std::vector<JobResult> jobs = run_parallel_jobs(
         scenes.size(), in.threads, "gain",
         [&](std::size_t i) {
-            PreparedScene p = prepare_scene(scenes[i], 1);
+            PreparedScene p = i == 0 ? prepare_scene(scenes[i], 1)
+                                     : as_off_state([&] { return prepare_scene(scenes[i], 1); });
             return measure_gain(scenes[i], p, &data[i], in.progress && i == 0);
         },
         false);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "checks.hpp"
 #include "events.hpp"
 #include "measure.hpp"
 #include "measurements.hpp"
@@ -101,7 +102,8 @@ MeasureResult run_switch(const MeasureInput& in) {
         total = sw.before_periods + 2 * sw.cycles * sw.half_periods;
     }
     // Relax both states first (their sizes are what the switch swaps), then run in parallel.
-    PreparedScene p_on = prepare_scene(on, 1), p_off = prepare_scene(off, 1);
+    PreparedScene p_on = prepare_scene(on, 1);
+    PreparedScene p_off = as_off_state([&] { return prepare_scene(off, 1); });
     const std::vector<double> size_on = p_on.sim->state().diameter,
                               size_off = p_off.sim->state().diameter;
     const std::size_t n_runs = sw.mode == "step" ? 2 : 1;
@@ -139,6 +141,13 @@ MeasureResult run_switch(const MeasureInput& in) {
             mean_between(runs[1].f1, end - 0.2 * sw.after_periods * period, end);
         const double f_off_end =
             mean_between(runs[0].f1, end - 0.2 * sw.after_periods * period, end);
+        for (const double f : {f_on, f_off}) // a ratio needs two outputs that moved
+            if (!(f > 0.0))
+                throw NonFiniteResult(
+                    std::string("grains switch: the ") + (f == f_on ? "on" : "off") +
+                    " state's output did not move before the switch (F1 = " + std::to_string(f) +
+                    " at drive.omega = " + std::to_string(w0) +
+                    "), so there is no on/off ratio: drive nearer the band");
         const double ts1 = switching_time(runs[0].f1, t_star, f_on, f_off);
         const double ts2 = switching_time(runs[1].f1, t_star, f_on, f_off);
         summary["F1_on"] = f_on;

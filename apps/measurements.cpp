@@ -37,7 +37,18 @@ Scene off_state_scene(const SceneText& t, const std::vector<std::string>& on_set
     s << "pressure.target=" << on.gain.p_off;
     std::vector<std::string> off = on_sets;
     off.push_back(s.str());
-    return parse_scene(t.text, t.source, off);
+    return as_off_state([&] { return parse_scene(t.text, t.source, off); });
+}
+
+std::string off_state_error(const std::string& what) {
+    const std::string from = "pressure.target", to = "gain.p_off";
+    std::string s = what;
+    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+        s.replace(at, from.size(), to);
+    const std::string key = "key '" + to + "'";
+    if (const std::size_t at = s.find(key); at != std::string::npos)
+        s.insert(at + key.size(), " (the off state's pressure)");
+    return s;
 }
 
 } // namespace grains

@@ -77,7 +77,20 @@ const MeasurementEntry& find_measurement(const std::string& name);
 
 // The off state of a switch or an on/off gain: the on scene's text and overrides with
 // pressure.target = gain.p_off (full precision), validated like any scene.
+// Its errors name gain.p_off, the key the user set, not the pressure.target it was copied into.
 Scene off_state_scene(const SceneText& t, const std::vector<std::string>& on_sets, const Scene& on);
+// A scene error of the off state, said of gain.p_off: every pressure.target in it becomes
+// gain.p_off (both are pressures in eps / sigma^2, so the limits stand as they are).
+std::string off_state_error(const std::string& what);
+// Runs f, a step of the off state (its check or relaxation), with its scene errors said of
+// gain.p_off.
+template <class F> decltype(auto) as_off_state(F&& f) {
+    try {
+        return f();
+    } catch (const SceneError& e) {
+        throw SceneError(off_state_error(e.what()));
+    }
+}
 
 // The entries, defined beside their measurements (measure_*.cpp).
 MeasurementEntry spectrum_measurement();

@@ -415,7 +415,8 @@ TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
         throw SceneError(
             sc.source + ": key 'dynamics.dt' = " + fmt(f.dt) +
             " with dynamics.damping = " + fmt(p.damping) + " gives (b/m_min) dt = " + fmt(f.ratio) +
-            ", above 2: the overdamped motion would be wrong; use dt <= " + fmt(f.bound));
+            ", above 2: the overdamped motion would be wrong; use dynamics.dt <= " +
+            fmt(std::min(f.bound, r.choice.dt_limit * (1.0 - 1e-9)))); // below the limit too
     case Reason::above_limit:
         throw SceneError(dt_limit_error(sc, r.choice));
     case Reason::damping_too_strong:
