@@ -1,0 +1,305 @@
+// Errors name what the user set (issue 24, class 4): an extreme-value fuzz over many keys for
+// gain, switch, run, spectrum, vacf and info through the built binary, and every hint a refusal
+// gives ("use KEY <= V") followed to a scene that is no longer refused.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <regex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "checks.hpp"
+#include "measurements.hpp"
+#include "run_binary.hpp"
+#include "scene.hpp"
+
+using namespace grains;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> kValues = {"0",    "5e-324", "1e-300",  "1e-30",
+                                          "1e30", "1e300",  "1.8e308", "-1"};
+
+struct Command {
+    std::string name;
+    std::vector<std::string> base; // keeps an accepted run short
+    std::vector<std::string> keys; // fuzzed, each alone on top of base
+};
+
+const std::vector<std::string> kCommon = {"dynamics.dt",    "drive.omega",   "pressure.target",
+                                          "model.eps",      "lattice.sigma", "dynamics.damping",
+                                          "drive.amplitude"};
+
+std::vector<std::string> with_common(std::vector<std::string> extra) {
+    extra.insert(extra.begin(), kCommon.begin(), kCommon.end());
+    return extra;
+}
+
+const std::vector<Command>& commands() {
+    static const std::vector<Command> c = {
+        {"gain", {"gain.periods=20"}, with_common({"gain.p_off", "gain.periods"})},
+        {"switch",
+         {"switch.before_periods=20", "switch.after_periods=20", "switch.window_periods=4",
+          "switch.hop_periods=1"},
+         with_common({"gain.p_off", "switch.before_periods", "switch.after_periods"})},
+        {"run", {"run.periods=2"}, with_common({"run.periods", "run.duration"})},
+        {"vacf", {"vacf.duration=2", "vacf.k0_per_n=[1e-8]"}, with_common({"vacf.duration"})},
+        {"spectrum", {}, with_common({})},
+        {"info", {}, with_common({})}};
+    return c;
+}
+
+// The keys the built-in device's scene file sets (dotted).
+std::set<std::string> scene_file_keys() {
+    std::set<std::string> keys;
+    const toml::table t = toml::parse(builtin_device_scene());
+    for (const auto& [section, v] : t)
+        if (const toml::table* s = v.as_table())
+            for (const auto& [k, unused] : *s)
+                keys.insert(std::string(section.str()) + "." + std::string(k.str()));
+    return keys;
+}
+
+struct ChildRun {
+    int rc = -1;
+    std::string log;
+};
+
+ChildRun run_with_timeout(const std::vector<std::string>& args, const fs::path& log,
+                          double seconds) {
+    std::vector<std::string> argv_s = {GRAINS_BINARY};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : argv_s)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) {
+            dup2(fd, 1);
+            dup2(fd, 2);
+        }
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    int status = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    while (waitpid(pid, &status, WNOHANG) != pid) {
+        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >
+            seconds) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &status, 0);
+            break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status),
+            test_support::slurp(log)};
+}
+
+std::string error_line(const std::string& log) {
+    const std::size_t at = log.rfind("grains: error: ");
+    if (at == std::string::npos)
+        return "";
+    return log.substr(at, log.find('\n', at) - at);
+}
+
+// Integers beyond 2^53 in magnitude (an overflowed count) and negative step counts.
+std::string overflowed_numbers(const std::string& msg) {
+    std::string bad;
+    static const std::regex integer(R"((^|[^0-9.eE+-])(-?[0-9]{16,})(?![0-9.eE]))");
+    for (auto it = std::sregex_iterator(msg.begin(), msg.end(), integer);
+         it != std::sregex_iterator(); ++it)
+        if (std::abs(std::stod((*it)[2].str())) > 9007199254740992.0)
+            bad.append(" ").append((*it)[2].str());
+    static const std::regex negative_steps(R"(-[0-9.e+]+ steps)");
+    for (auto it = std::sregex_iterator(msg.begin(), msg.end(), negative_steps);
+         it != std::sregex_iterator(); ++it)
+        bad.append(" ").append(it->str());
+    return bad;
+}
+
+std::string primary_key(const std::string& msg) {
+    static const std::regex key(R"(key '([a-z_]+\.[a-z_0-9]+)')");
+    std::smatch m;
+    return std::regex_search(msg, m, key) ? m[1].str() : "";
+}
+
+} // namespace
+
+TEST(ErrorNames, ExtremeValuesAreRefusedNamingTheKeySetOrRunFinite) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("grains_error_names_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    const std::set<std::string> in_file = scene_file_keys();
+    const auto t0 = std::chrono::steady_clock::now();
+    int runs = 0, refused = 0;
+    for (const Command& c : commands())
+        for (const std::string& key : c.keys)
+            for (const std::string& value : kValues) {
+                std::vector<std::string> args = {c.name, "--threads", "1"};
+                std::set<std::string> set = in_file;
+                for (const std::string& b : c.base) {
+                    args.insert(args.end(), {"--set", b});
+                    set.insert(b.substr(0, b.find('=')));
+                }
+                args.insert(args.end(), {"--set", key + "=" + value});
+                set.insert(key);
+                const std::string what = c.name + " " + key + "=" + value;
+                const ChildRun r = run_with_timeout(args, dir / "log", 30);
+                ++runs;
+                // 0, 2, or a failure while running (1, 3) that names the key set; never a crash.
+                ASSERT_TRUE(
+                    r.rc == 0 || r.rc == 2 ||
+                    ((r.rc == 1 || r.rc == 3) && error_line(r.log).find(key) != std::string::npos))
+                    << what << ": exit " << r.rc << "\n"
+                    << r.log;
+                if (r.rc == 0) {
+                    static const std::regex non_finite(R"(\b(nan|inf|-nan|-inf)\b)",
+                                                       std::regex::icase);
+                    EXPECT_FALSE(std::regex_search(r.log, non_finite)) << what << "\n" << r.log;
+                    continue;
+                }
+                ++refused;
+                const std::string msg = error_line(r.log);
+                ASSERT_FALSE(msg.empty()) << what << "\n" << r.log;
+                EXPECT_EQ(overflowed_numbers(msg), "") << what << ": " << msg;
+                EXPECT_NE(msg.find(key), std::string::npos)
+                    << what << ": the error does not name the key set: " << msg;
+                const std::string named = primary_key(msg);
+                if (!named.empty()) {
+                    EXPECT_TRUE(set.count(named)) << what << ": names '" << named
+                                                  << "', set neither on the command line nor in "
+                                                     "the scene file: "
+                                                  << msg;
+                }
+            }
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%d runs, %d refused, %.1f s\n", runs, refused, seconds);
+    EXPECT_GT(refused, runs / 2);
+    fs::remove_all(dir);
+}
+
+namespace {
+
+// The error the device scene with these overrides gets before anything runs: parse, lattice,
+// time step, the measurement's check, and for gain and switch the off state's parse and check.
+std::string refusal(const std::vector<std::string>& sets, Measurement m) {
+    try {
+        const SceneText t{builtin_device_scene(), "<built-in device>"};
+        const Scene sc = parse_scene(t.text, t.source, sets);
+        check_measurement(sc, m);
+        if ((m == Measurement::gain && sc.gain.p_off > 0.0) || m == Measurement::switching) {
+            const Scene off = off_state_scene(t, sets, sc);
+            as_off_state([&] { check_measurement(off, m); });
+        }
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+} // namespace
+
+// Every hint "use KEY >= V", "use KEY <= V" (or "use p >= V", said of the key refused) that a
+// refusal of the fuzz gives is followed: the scene with KEY = V is not refused.
+TEST(ErrorNames, EveryHintFollowedGivesASceneThatIsNotRefused) {
+    static const std::regex hint(R"(use ([a-z_]+(?:\.[a-z_0-9]+)?) (<=|>=|<) ([-+0-9.e]+))");
+    const std::vector<std::pair<std::string, Measurement>> ms = {{"gain", Measurement::gain},
+                                                                 {"switch", Measurement::switching},
+                                                                 {"run", Measurement::run},
+                                                                 {"vacf", Measurement::vacf}};
+    int hints = 0;
+    for (const auto& [name, m] : ms) {
+        const Command* c = nullptr;
+        for (const Command& k : commands())
+            if (k.name == name)
+                c = &k;
+        ASSERT_NE(c, nullptr);
+        std::vector<std::string> keys = c->keys;
+        keys.insert(keys.end(), {"gain.sample_every=100000", "run.duration", "vacf.sample_every"});
+        for (const std::string& key : keys)
+            for (const std::string& value : kValues) {
+                if (key.find('=') != std::string::npos && value != kValues.front())
+                    continue; // a fixed setting: once
+                std::vector<std::string> sets = c->base;
+                if (key == "run.duration")
+                    sets.push_back("run.periods=0");
+                sets.push_back(key.find('=') != std::string::npos ? key : key + "=" + value);
+                const std::string msg = refusal(sets, m);
+                std::smatch h;
+                if (msg.empty() || !std::regex_search(msg, h, hint))
+                    continue;
+                std::string k = h[1].str();
+                if (k.find('.') == std::string::npos) // "use p >= V", "use dt <= V"
+                    k = primary_key(msg);
+                std::string v = h[3].str();
+                if (h[2].str() == "<") // an integer bound: the largest below it
+                    v = std::to_string(std::stol(v) - 1);
+                ++hints;
+                std::vector<std::string> followed = sets;
+                followed.push_back(k + "=" + v);
+                // Followed, the hint cures its refusal: the scene is accepted, or refused for
+                // another key (a scale change such as model.eps = 1e30 moves every time scale,
+                // and each key that depends on one is refused in turn, each with its own hint).
+                const std::string after = refusal(followed, m);
+                EXPECT_TRUE(after.empty() || primary_key(after) != k)
+                    << name << " " << sets.back() << ": " << msg << "\n  followed: " << k << "="
+                    << v << "\n  then: " << after;
+            }
+    }
+    EXPECT_GT(hints, 10);
+}
+
+// The off state's errors name gain.p_off, the key the user set, with its limit in its units.
+TEST(ErrorNames, OffStateErrorsNameGainPOff) {
+    for (const char* v : {"1e-300", "1e308", "1e-20", "5"}) {
+        for (Measurement m : {Measurement::gain, Measurement::switching}) {
+            const std::string msg = refusal({std::string("gain.p_off=") + v}, m);
+            EXPECT_NE(msg.find("key 'gain.p_off'"), std::string::npos) << v << ": " << msg;
+            EXPECT_EQ(msg.find("pressure.target"), std::string::npos) << v << ": " << msg;
+        }
+    }
+    // Errors from relaxing the off state say the same.
+    EXPECT_EQ(off_state_error("dev: key 'pressure.target' = 0.3: the relaxed packing is "
+                              "unstable; lower pressure.target"),
+              "dev: key 'gain.p_off' (the off state's pressure) = 0.3: the relaxed packing is "
+              "unstable; lower gain.p_off");
+}
+
+// A count of steps is formed in floating point first: the overflowing time steps and drive
+// frequencies of issue 24 are refused naming dynamics.dt or drive.omega, with bounds that work.
+TEST(ErrorNames, StepCountsNameTheTimeStepOrTheDriveFrequency) {
+    struct Case {
+        std::string set;
+        Measurement m;
+        std::string key;
+    };
+    for (const Case& c : {Case{"dynamics.dt=4.9e-324", Measurement::gain, "dynamics.dt"},
+                          Case{"dynamics.dt=1e-300", Measurement::switching, "dynamics.dt"},
+                          Case{"dynamics.dt=1e-300", Measurement::run, "dynamics.dt"},
+                          Case{"drive.omega=1e-300", Measurement::gain, "drive.omega"},
+                          Case{"drive.omega=1e-300", Measurement::switching, "drive.omega"},
+                          Case{"drive.omega=1e-300", Measurement::run, "drive.omega"},
+                          Case{"gain.periods=1e300", Measurement::gain, "gain.periods"},
+                          Case{"switch.cycles=100000", Measurement::switching, "switch.cycles"}}) {
+        std::vector<std::string> sets = {c.set};
+        if (c.key == "switch.cycles")
+            sets = {"switch.mode=square", "switch.half_periods=1e9", c.set};
+        const std::string msg = refusal(sets, c.m);
+        EXPECT_EQ(primary_key(msg), c.key) << c.set << ": " << msg;
+        EXPECT_EQ(overflowed_numbers(msg), "") << c.set << ": " << msg;
+    }
+}
