@@ -169,7 +169,7 @@ void check_sampling(const Scene& sc, double dt, long every) {
                at_dt(sc, dt) + "), fewer than the 2 a sample needs: " +
                (sc.dynamics.dt > 0.0
                     ? "use dynamics.dt <= " + fmt_bound(0.49 * period, false) + " (or 0, automatic)"
-                    : "lower drive.omega"));
+                    : "the automatic dt gives dynamics.steps_per_period a period")); // unreached
 }
 
 } // namespace

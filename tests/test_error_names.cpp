@@ -260,6 +260,36 @@ TEST(ErrorNames, EveryHintFollowedGivesASceneThatIsNotRefused) {
                     << v << "\n  then: " << after;
             }
     }
+    // Refusals the one-key fuzz does not reach: fewer than two steps a drive period at a set dt
+    // (the automatic dt gives dynamics.steps_per_period), a subnormal amplitude, a fixed part of
+    // a switch too long, a square wave of too many cycles.
+    const std::vector<std::pair<std::vector<std::string>, Measurement>> more = {
+        {{"gain.periods=20", "drive.omega=1000", "dynamics.dt=0.004"}, Measurement::gain},
+        {{"gain.periods=20", "drive.omega=1000", "dynamics.dt=0.0021", "gain.sample_every=2"},
+         Measurement::gain},
+        {{"gain.periods=20", "drive.amplitude=1e-320"}, Measurement::gain},
+        {{"switch.before_periods=1e12"}, Measurement::switching},
+        {{"switch.mode=square", "switch.half_periods=1e9", "switch.cycles=100000"},
+         Measurement::switching},
+        {{"run.periods=1e-9"}, Measurement::run},
+        {{"run.periods=0", "run.duration=1e-9"}, Measurement::run},
+        {{"run.periods=0", "run.duration=1e20"}, Measurement::run},
+        {{"vacf.duration=1e20"}, Measurement::vacf}};
+    for (const auto& [sets, m] : more) {
+        const std::string msg = refusal(sets, m);
+        std::smatch h;
+        ASSERT_TRUE(std::regex_search(msg, h, hint)) << sets.back() << ": " << msg;
+        std::string k = h[1].str(), v = h[3].str();
+        if (h[2].str() == "<")
+            v = std::to_string(std::stol(v) - 1);
+        std::vector<std::string> followed = sets;
+        followed.push_back(k + "=" + v);
+        const std::string after = refusal(followed, m);
+        EXPECT_TRUE(after.empty() || primary_key(after) != k)
+            << sets.back() << ": " << msg << "\n  followed: " << k << "=" << v
+            << "\n  then: " << after;
+        ++hints;
+    }
     EXPECT_GT(hints, 10);
 }
 
