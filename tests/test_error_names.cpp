@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <regex>
 #include <set>
@@ -77,7 +78,9 @@ struct ChildRun {
 
 ChildRun run_with_timeout(const std::vector<std::string>& args, const fs::path& log,
                           double seconds) {
-    std::vector<std::string> argv_s = {GRAINS_BINARY};
+    // GRAINS_TEST_BINARY=/path/to/grains: another build (an older one, to see these fail).
+    const char* other = std::getenv("GRAINS_TEST_BINARY");
+    std::vector<std::string> argv_s = {other && *other ? other : GRAINS_BINARY};
     argv_s.insert(argv_s.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (std::string& a : argv_s)

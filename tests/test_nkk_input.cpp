@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -38,7 +39,9 @@ struct ChildRun {
 // without end then fails fast instead of taking the machine's memory).
 ChildRun run_limited(const std::vector<std::string>& args, const fs::path& log,
                      double seconds = 20) {
-    std::vector<std::string> argv_s = {GRAINS_BINARY};
+    // GRAINS_TEST_BINARY=/path/to/grains: another build (an older one, to see these fail).
+    const char* other = std::getenv("GRAINS_TEST_BINARY");
+    std::vector<std::string> argv_s = {other && *other ? other : GRAINS_BINARY};
     argv_s.insert(argv_s.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (std::string& a : argv_s)
