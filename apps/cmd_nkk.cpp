@@ -54,7 +54,7 @@ int cmd_nkk(const std::string& file, const CommonOptions& o) {
     const Configuration c = read_configuration(file);
     nlohmann::json j = nkk_summary(c, file);
     j["file"] = file;
-    std::printf("%s: %zu grains, %zu knobbed\n", file.c_str(), c.size(),
+    std::printf("%s: %zu grains, %zu knobbed\n", shown(file, 200).c_str(), c.size(),
                 j["n_knobbed"].get<std::size_t>());
     std::printf("N_kk = %zu, N_kk/N = %.6g (of %zu Voronoi neighbour pairs)\n",
                 j["n_kk"].get<std::size_t>(), j["n_kk_over_n"].get<double>(),
