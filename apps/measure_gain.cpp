@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -224,13 +225,19 @@ MeasureResult run_gain(const MeasureInput& in) {
     }
     std::vector<GainData> data(scenes.size());
     const auto t0 = std::chrono::steady_clock::now();
+    // The off state is relaxed first: a gain.p_off that cannot be reached or is unstable is
+    // refused before the on state is driven (its relaxation is a small part of the work).
+    std::optional<PreparedScene> off;
+    if (scenes.size() > 1)
+        off.emplace(as_off_state([&] { return prepare_scene(scenes[1], 1); }));
     // The on state's own progress (steps driven) says more than a count of two jobs.
     const std::vector<JobResult> jobs = run_parallel_jobs(
         scenes.size(), in.threads, "gain",
         [&](std::size_t i) {
-            PreparedScene p = i == 0 ? prepare_scene(scenes[i], 1)
-                                     : as_off_state([&] { return prepare_scene(scenes[i], 1); });
-            return measure_gain(scenes[i], p, &data[i], in.progress && i == 0);
+            if (i == 1)
+                return measure_gain(scenes[i], *off, &data[i], false);
+            PreparedScene p = prepare_scene(scenes[i], 1);
+            return measure_gain(scenes[i], p, &data[i], in.progress);
         },
         false);
     rethrow_first_error(jobs);

@@ -336,3 +336,20 @@ TEST(ErrorNames, StepCountsNameTheTimeStepOrTheDriveFrequency) {
         EXPECT_EQ(overflowed_numbers(msg), "") << c.set << ": " << msg;
     }
 }
+
+// gain.p_off = 0.3 relaxes to an unstable packing: refused naming gain.p_off before the on
+// state is driven (it was reported as pressure.target after the whole on-state run).
+TEST(ErrorNames, AnUnstableOffStateIsRefusedBeforeTheOnStateIsDriven) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("grains_error_names_off_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    for (const char* threads : {"1", "2"}) {
+        const ChildRun r = run_with_timeout(
+            {"gain", "--threads", threads, "--set", "gain.p_off=0.3"}, dir / "log", 60);
+        EXPECT_EQ(r.rc, 2) << r.log;
+        EXPECT_NE(error_line(r.log).find("key 'gain.p_off'"), std::string::npos) << r.log;
+        EXPECT_NE(error_line(r.log).find("unstable"), std::string::npos) << r.log;
+        EXPECT_EQ(r.log.find("gain p="), std::string::npos) << "the on state was driven: " << r.log;
+    }
+    fs::remove_all(dir);
+}
