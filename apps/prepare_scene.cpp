@@ -105,7 +105,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     } catch (const std::invalid_argument& e) { // the cell grid refused the inflated packing
         throw SceneError(sc.source + ": key 'pressure.target' = " + fmt_g(sc.pressure.target) +
                          " inflates the grains beyond what the cell holds (" + e.what() +
-                         "); lower pressure.target or enlarge lattice.nx / lattice.ny");
+                         ")"); // no hint: a lower target or a wider cell may still not relax
     }
     report.finish();
     sim.state().rebase(); // the relaxed packing is the reference for every displacement

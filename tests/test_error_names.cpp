@@ -353,3 +353,29 @@ TEST(ErrorNames, AnUnstableOffStateIsRefusedBeforeTheOnStateIsDriven) {
     }
     fs::remove_all(dir);
 }
+
+// A hint that does not work is not given: a periodic 4 x 6 cell that the relaxation inflates
+// beyond what it holds said "lower pressure.target or enlarge lattice.nx / lattice.ny", yet a
+// lower target (0.6) is refused the same way and a wider cell (nx = 6) does not reach the target.
+TEST(ErrorNames, TheCellRefusalGivesNoHintThatFails) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("grains_error_names_cell_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    auto info = [&](const std::string& p, const std::string& nx) {
+        return run_with_timeout({"info", "--set", "lattice.boundary=periodic", "--set",
+                                 "lattice.nx=" + nx, "--set", "lattice.ny=6", "--set",
+                                 "masses.pattern=uniform", "--set", "pressure.target=" + p},
+                                dir / "log", 60);
+    };
+    const ChildRun r = info("1.1", "4");
+    ASSERT_EQ(r.rc, 2) << r.log;
+    const std::string msg = error_line(r.log);
+    EXPECT_NE(msg.find("inflates the grains beyond what the cell holds"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("lower "), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("enlarge"), std::string::npos) << msg;
+    // Why: neither way out the old hint named makes the scene run.
+    EXPECT_NE(error_line(info("0.6", "4").log).find("beyond what the cell holds"),
+              std::string::npos);
+    EXPECT_EQ(info("1.1", "6").rc, 2);
+    fs::remove_all(dir);
+}
