@@ -379,3 +379,38 @@ TEST(ErrorNames, TheCellRefusalGivesNoHintThatFails) {
     EXPECT_EQ(info("1.1", "6").rc, 2);
     fs::remove_all(dir);
 }
+
+// The qualitative hints of the scene's own checks, followed: "enlarge the lattice" (a periodic
+// side below twice the neighbour range) and "use run.duration" (run.periods without a drive).
+TEST(ErrorNames, TheScenesQualitativeHintsWork) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("grains_error_names_scene_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    const std::vector<std::string> cell = {"info",
+                                           "--set",
+                                           "lattice.boundary=periodic",
+                                           "--set",
+                                           "lattice.ny=6",
+                                           "--set",
+                                           "masses.pattern=uniform",
+                                           "--set",
+                                           "pressure.target=0.05",
+                                           "--set"};
+    auto with = [](std::vector<std::string> a, const std::vector<std::string>& more) {
+        a.insert(a.end(), more.begin(), more.end());
+        return a;
+    };
+    ChildRun r = run_with_timeout(with(cell, {"lattice.nx=2"}), dir / "log", 60);
+    ASSERT_EQ(r.rc, 2) << r.log;
+    EXPECT_NE(error_line(r.log).find("key 'lattice.nx'"), std::string::npos) << r.log;
+    EXPECT_NE(error_line(r.log).find("enlarge the lattice"), std::string::npos) << r.log;
+    EXPECT_EQ(run_with_timeout(with(cell, {"lattice.nx=4"}), dir / "log", 60).rc, 0);
+    r = run_with_timeout({"info", "--set", "drive.enabled=false"}, dir / "log", 60);
+    ASSERT_EQ(r.rc, 2) << r.log;
+    EXPECT_NE(error_line(r.log).find("use run.duration"), std::string::npos) << r.log;
+    r = run_with_timeout({"info", "--set", "drive.enabled=false", "--set", "run.periods=0", "--set",
+                          "run.duration=1"},
+                         dir / "log", 60);
+    EXPECT_EQ(r.rc, 0) << r.log;
+    fs::remove_all(dir);
+}
