@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -220,16 +221,23 @@ MeasureResult run_gain(const MeasureInput& in) {
     std::vector<Scene> scenes{on};
     if (on.gain.p_off > 0.0) {
         scenes.push_back(off_state_scene(in.text, in.sets, on));
-        check_measurement(scenes.back(), Measurement::gain);
+        as_off_state([&] { check_measurement(scenes.back(), Measurement::gain); });
     }
     std::vector<GainData> data(scenes.size());
     const auto t0 = std::chrono::steady_clock::now();
+    // The off state is relaxed first: a gain.p_off that cannot be reached or is unstable is
+    // refused before the on state is driven (its relaxation is a small part of the work).
+    std::optional<PreparedScene> off;
+    if (scenes.size() > 1)
+        off.emplace(as_off_state([&] { return prepare_scene(scenes[1], 1); }));
     // The on state's own progress (steps driven) says more than a count of two jobs.
     const std::vector<JobResult> jobs = run_parallel_jobs(
         scenes.size(), in.threads, "gain",
         [&](std::size_t i) {
+            if (i == 1)
+                return measure_gain(scenes[i], *off, &data[i], false);
             PreparedScene p = prepare_scene(scenes[i], 1);
-            return measure_gain(scenes[i], p, &data[i], in.progress && i == 0);
+            return measure_gain(scenes[i], p, &data[i], in.progress);
         },
         false);
     rethrow_first_error(jobs);
