@@ -255,8 +255,7 @@ TEST_P(CheckpointFuzz, EveryEditIsRefusedNamingTheFileTheInitialConditionAndTheF
     std::vector<json::json_pointer> fields;
     for (const char* part : {"finished", "in_progress"})
         for (auto it = original[part].begin(); it != original[part].end(); ++it)
-            leaves(it.value(), json::json_pointer("/" + std::string(part) + "/" + it.key()),
-                   fields);
+            leaves(it.value(), json::json_pointer() / std::string(part) / it.key(), fields);
     ASSERT_GT(fields.size(), 20u);
     long refused = 0, accepted = 0;
     for (const json::json_pointer& f : fields) {
