@@ -103,7 +103,9 @@ int figure_three_port(const CommonOptions& o, const SceneText& t, const Scene& b
     // Contacts are counted 16 times a drive period unless run.sample_every says otherwise.
     const long every = base.run.sample_every > 0
                            ? base.run.sample_every
-                           : std::max(1L, std::lround(period / sim.dt() / 16.0));
+                           : static_cast<long>(std::clamp(
+                                 std::round(period / sim.dt() / 16.0), 1.0,
+                                 static_cast<double>(n_steps))); // in doubles: no overflow
     std::size_t max_broken = 0, samples = 0, formed_max = 0;
     double max_time = 0.0, broken_sum = 0.0;
     std::vector<ContactKey> broken_at_max, ever_broken;

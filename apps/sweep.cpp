@@ -1,5 +1,6 @@
 #include "sweep.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -12,15 +13,16 @@ namespace grains {
 std::vector<double> parse_values(const std::string& spec) {
     std::vector<double> out;
     auto num = [&](const std::string& t) {
-        std::size_t used = 0;
-        double v = 0.0;
-        try {
-            v = std::stod(t, &used);
-        } catch (const std::exception&) {
-            used = 0;
-        }
-        if (used != t.size() || t.empty() || !std::isfinite(v))
-            throw SceneError("--values '" + spec + "': '" + t + "' is not a finite number");
+        // strtod, not stod: a subnormal such as 4.9e-324 is a number (the key's own range
+        // then judges it); only text that is not a number, or overflows, is refused here.
+        char* end = nullptr;
+        const double v = t.empty() ? 0.0 : std::strtod(t.c_str(), &end);
+        if (t.empty() || end != t.c_str() + t.size() ||
+            std::isspace(static_cast<unsigned char>(t[0])))
+            throw SceneError("--values '" + spec + "': '" + t + "' is not a number");
+        if (!std::isfinite(v))
+            throw SceneError("--values '" + spec + "': '" + t +
+                             "' is not a finite number (the largest is 1.8e308)");
         return v;
     };
     if (spec.find(':') != std::string::npos) {
