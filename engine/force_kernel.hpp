@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "exec.hpp"
+#include "model/linear_spring.hpp"
 #include "model/walls.hpp"
 #include "neighbour_pass_avx512.hpp"
 #include "state.hpp"
@@ -170,7 +172,9 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
             for (std::uint32_t k = 0; k < kmax; ++k) {
                 const std::uint32_t* __restrict col = list.column(k) + bb;
 #if GRAINS_NEIGHBOUR_PASS_AVX512
-                if constexpr (Absolute && Uniform && !Energy) {
+                if constexpr (Law::has_simd_pass && Absolute && Uniform && !Energy) {
+                    static_assert(std::is_same_v<Law, LinearSpring>,
+                                  "neighbour_pass_avx512 evaluates the linear spring only");
                     if (list.has_runs()) { // a list built while positions were absolute
                         neighbour_pass_avx512<PeriodicX, PeriodicY>(
                             law.stiffness(d_uniform, d_uniform), d_uniform, m, col,

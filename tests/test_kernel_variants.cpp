@@ -12,6 +12,7 @@
 #include "force_kernel.hpp"
 #include "helpers.hpp"
 #include "max_displacement.hpp"
+#include "model/hertzian_spring.hpp"
 #include "model/lattice.hpp"
 #include "simulation.hpp"
 
@@ -308,4 +309,50 @@ TEST(KernelVariants, WallTestSkippedOnlyInBlocksThatCannotReachAWall) {
                     << "grain " << i << ", " << absolute << two_sizes;
             }
         }
+}
+
+TEST(KernelVariants, LawWithoutASimdPassNeverRunsTheSimdPass) {
+    // The AVX-512 pass evaluates the linear spring: a Hertzian crystal with absolute positions,
+    // one diameter and a run table (every condition of that pass) must still get Hertzian
+    // forces, compared with a brute-force sum over all pairs of the same law.
+    Snapshot s = hexagonal_lattice(LatticeSpec{40, 24, 1.0, false});
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        s.diameter[i] = 1.02;
+        s.x[i] += 0.01 * std::sin(1.3 * i);
+        s.y[i] += 0.01 * std::cos(0.9 * i);
+    }
+    State st = State::from_snapshot(s);
+    st.use_absolute_positions();
+    VerletList list(0.3);
+    Exec ex;
+    list.build(st, ex);
+    ASSERT_TRUE(list.has_runs());
+    ASSERT_GT(list.uniform_diameter(), 0.0);
+    const HertzianSpring law{1.0};
+    KernelScratch scratch;
+    evaluate_forces<HertzianSpring, false, true, true, false, true, true>(
+        st, list, law, ex, scratch, nullptr, nullptr);
+    const std::size_t n = st.size();
+    const double Lx = st.box.Lx, Ly = st.box.Ly;
+    double worst = 0.0, largest = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        double fx = 0.0, fy = 0.0;
+        for (std::size_t j = 0; j < n; ++j) {
+            if (j == i)
+                continue;
+            double dx = st.ux[i] - st.ux[j], dy = st.uy[i] - st.uy[j];
+            dx -= Lx * std::round(dx / Lx);
+            dy -= Ly * std::round(dy / Ly);
+            const double r2 = dx * dx + dy * dy, sij = 1.02;
+            if (r2 < sij * sij) {
+                const double f = law.force_divr(std::sqrt(r2), sij);
+                fx += f * dx;
+                fy += f * dy;
+            }
+        }
+        worst = std::max({worst, std::abs(st.fx[i] - fx), std::abs(st.fy[i] - fy)});
+        largest = std::max({largest, std::abs(fx), std::abs(fy)});
+    }
+    EXPECT_GT(largest, 1e-4);
+    EXPECT_LT(worst, 1e-13 * largest) << "the Hertzian crystal got other forces";
 }

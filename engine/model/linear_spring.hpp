@@ -10,6 +10,9 @@ struct LinearSpring {
     double eps = 1.0;
 
     static constexpr const char* name = "linear_spring";
+    // The AVX-512 neighbour pass (neighbour_pass_avx512.hpp) evaluates exactly this law; a law
+    // without this trait always takes the scalar pass.
+    static constexpr bool has_simd_pass = true;
 
     bool in_contact(double r2, double s) const { return r2 < s * s; }
 

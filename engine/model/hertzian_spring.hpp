@@ -1,0 +1,41 @@
+#pragma once
+// The Hertzian contact law of granular crystals: U(r) = (2 eps / 5)(1 - r/s)^(5/2) for r < s,
+// s = (sigma_i + sigma_j)/2, so the force eps/s (1 - r/s)^(3/2) stiffens with the overlap
+// (d2U/dr2 = (3/2) eps/s^2 (1 - r/s)^(1/2), zero at first touch). Same evaluator interface as
+// LinearSpring; no SIMD pass evaluates it.
+#include <cmath>
+
+namespace grains {
+
+struct HertzianSpring {
+    double eps = 1.0;
+
+    static constexpr const char* name = "hertzian";
+    static constexpr bool has_simd_pass = false;
+
+    bool in_contact(double r2, double s) const { return r2 < s * s; }
+
+    // U(r) for r < s (caller checks contact).
+    double energy(double r, double s) const {
+        const double d = 1.0 - r / s;
+        return 0.4 * eps * d * d * std::sqrt(d);
+    }
+    // Magnitude of the repulsive force, -dU/dr >= 0.
+    double force(double r, double s) const {
+        const double d = 1.0 - r / s;
+        return eps / s * d * std::sqrt(d);
+    }
+    // -dU/dr / r: multiply by the separation vector to get the force on i. At r = s (the masked
+    // padding of the force loop) d = 0 and the value is 0, never NaN.
+    double force_divr(double r, double s) const {
+        const double d = (s - r) / s;
+        return eps * d * std::sqrt(d > 0.0 ? d : 0.0) / (s * r);
+    }
+    // d2U/dr2: the radial stiffness, which depends on the overlap.
+    double stiffness(double r, double s) const {
+        const double d = 1.0 - r / s;
+        return 1.5 * eps / (s * s) * std::sqrt(d > 0.0 ? d : 0.0);
+    }
+};
+
+} // namespace grains
