@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "model/knobbed_body.hpp"
+#include "model/walls.hpp"
 #include "random_stream.hpp"
 #include "run_timing.hpp"
 #include "time_step.hpp"
@@ -20,6 +22,12 @@ namespace {
 
 // Purposes of the streams of one initial condition (and copy).
 constexpr std::uint64_t kPurposeKnobs = 1, kPurposeVelocities = 2, kPurposeOrientation = 3;
+
+std::string fmt_g(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
 
 std::string hex(double v) {
     char buf[64];
@@ -42,6 +50,112 @@ std::vector<long> body_of_core(const State& st) {
     for (std::size_t k = 0; k < st.bodies.size(); ++k)
         b[st.bodies.first[k]] = static_cast<long>(k);
     return b;
+}
+
+// Body centres binned on a grid of cells at least `cell` wide (one cell across a side shorter
+// than three): the bodies whose knobs can reach a site are in its cell and the eight around it.
+class CentreGrid {
+  public:
+    CentreGrid(const std::vector<BodySpec>& bodies, const Box& box, double cell) : box_(box) {
+        nx_ = std::max(1, static_cast<int>(box.Lx / cell));
+        ny_ = std::max(1, static_cast<int>(box.Ly / cell));
+        nx_ = nx_ < 3 ? 1 : nx_;
+        ny_ = ny_ < 3 ? 1 : ny_;
+        cells_.resize(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_));
+        for (std::size_t j = 0; j < bodies.size(); ++j)
+            cells_[index(cx(bodies[j].x), cy(bodies[j].y))].push_back(j);
+    }
+    template <class F> void near(double x, double y, F&& f) const {
+        const int ix = cx(x), iy = cy(y);
+        const int rx = nx_ > 1 ? 1 : 0, ry = ny_ > 1 ? 1 : 0;
+        for (int dy = -ry; dy <= ry; ++dy) {
+            int jy = iy + dy;
+            if (jy < 0 || jy >= ny_) {
+                if (!box_.periodic_y)
+                    continue;
+                jy = (jy + ny_) % ny_;
+            }
+            for (int dx = -rx; dx <= rx; ++dx)
+                for (std::size_t j : cells_[index((ix + dx + nx_) % nx_, jy)])
+                    f(j);
+        }
+    }
+
+  private:
+    int cx(double x) const {
+        const double w = box_.periodic_x ? x - box_.Lx * std::floor(x / box_.Lx) : x;
+        return std::clamp(static_cast<int>(w / box_.Lx * nx_), 0, nx_ - 1);
+    }
+    int cy(double y) const {
+        const double w = box_.periodic_y ? y - box_.Ly * std::floor(y / box_.Ly) : y;
+        return std::clamp(static_cast<int>(w / box_.Ly * ny_), 0, ny_ - 1);
+    }
+    std::size_t index(int ix, int iy) const {
+        return static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx_) +
+               static_cast<std::size_t>(ix);
+    }
+    Box box_;
+    int nx_ = 1, ny_ = 1;
+    std::vector<std::vector<std::size_t>> cells_;
+};
+
+// Above this start overlap energy (eps) of a knobbed body's knobs a drawn turn is replaced
+// (clear_turn). The shipped scenes at their offset 0.5 start below 0.02 (walls) and at 0
+// (periodic): their placements are as they were.
+constexpr double kHotTurn = 0.1;
+
+// The turn of knobbed body i (make_mixture): theta0, the drawn one, unless its knobs touch a
+// wall or overlap the other bodies' cores and the knobs of the bodies turned before it by more
+// than kHotTurn eps; then the turn of least such energy with no knob on a wall, over a grid of
+// 720 turns per knob period from theta0 and the best turn against the nearer wall (one knob
+// pointing away from it). A knob at offset ~1 reaches into its neighbours' cores: random turns
+// start those overlaps at up to ~eps / 2 each, which heated the liquid ~40-fold (T ~ 0.04 from
+// 1e-3 on scenes/crystallize.toml), hot enough for a core to cross the soft mirror-ghost wall
+// (barrier eps / 4) within a melt.
+double clear_turn(const std::vector<BodySpec>& bodies, const std::vector<bool>& knobbed,
+                  const CentreGrid& grid, std::size_t i, const Box& box, double theta0) {
+    const BodySpec& b = bodies[i];
+    const KnobGeometry& g = b.geometry;
+    const double sigma = g.sigma, dk = g.knob_diameter();
+    const double period = 2.0 * std::numbers::pi / g.n_knobs;
+    auto energy = [&](double theta) {
+        const BodySites own = body_sites(g, b.x, b.y, theta);
+        double e = 0.0;
+        for (std::size_t k = 1; k < own.count; ++k) {
+            const Site& s = own.site[k];
+            if (box.has_walls() && touches_a_wall(box.Ly, s.y, dk))
+                return std::numeric_limits<double>::infinity();
+            grid.near(s.x, s.y, [&](std::size_t j) {
+                if (j == i)
+                    return;
+                const BodySites other = body_sites(
+                    j < i && knobbed[j] ? bodies[j].geometry : KnobGeometry{0, sigma, g.offset},
+                    bodies[j].x, bodies[j].y, bodies[j].theta);
+                for (const Site& o : other) {
+                    const double dx = box.image_dx(s.x - o.x), dy = box.image_dy(s.y - o.y);
+                    const double c = 0.5 * (dk + o.diameter), r = std::sqrt(dx * dx + dy * dy);
+                    if (r < c)
+                        e += 0.5 * (1.0 - r / c) * (1.0 - r / c);
+                }
+            });
+        }
+        return e;
+    };
+    double best = theta0, e_best = energy(theta0);
+    if (!(e_best > kHotTurn))
+        return theta0;
+    constexpr int kGrid = 720;
+    for (int k = 1; k < kGrid && e_best > 0.0; ++k) {
+        const double t = theta0 + period * k / kGrid;
+        const double e = energy(t);
+        if (e < e_best)
+            best = t, e_best = e;
+    }
+    const double away = (b.y < 0.5 * box.Ly ? 0.5 : -0.5) * std::numbers::pi +
+                        (g.n_knobs % 2 == 0 ? 0.5 * period : 0.0);
+    if (box.has_walls() && (std::isinf(e_best) || energy(away) < e_best))
+        best = away;
+    return best;
 }
 
 } // namespace
@@ -83,8 +197,51 @@ Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic, s
     const double reach =
         std::max(0.5, sc.knobs.offset + 0.5 * knob_diameter(1.0)) * sigma * (1.0 + 1e-3);
     const double y_lo = std::max(y_min, reach);
-    const double fy_walls = y_max > y_min ? (box.Ly - 2.0 * y_lo) / (y_max - y_min) : 0.0;
+    const double span = y_max - y_min;
+    const double fy_walls = span > 0.0 ? (box.Ly - 2.0 * y_lo) / span : 0.0;
     const bool spread_walls = fy_walls >= 1.0; // never squeeze the rows
+    // Otherwise (a long knob: knobs.offset above ~0.75 in the shipped cell) the knobbed grains
+    // of the outer rows are turned so that no knob touches a wall, which needs the rows only as
+    // far off the walls as a knob's reach towards the wall at the best turn, offset cos(pi/n) +
+    // knob radius (one knob pointing away from the wall for n = 3). The rows keep the lattice's
+    // spacing (build_snapshot centred them) when that leaves the room, else they are squeezed
+    // down to where the cores of neighbouring rows, opened by fx in x, still clear each other.
+    // (Before, this case spread the rows by the periodic factor fy, which put the outer rows
+    // closer to the walls than the lattice had them: knob centres started beyond a wall and
+    // the start blew up, "grain N lies on or outside a wall".)
+    const double n_knobs = sc.knobs.n > 0 ? static_cast<double>(sc.knobs.n) : 3.0;
+    const double turned_reach =
+        std::max(0.5 * sigma, (sc.knobs.offset * std::cos(std::numbers::pi / n_knobs) +
+                               0.5 * knob_diameter(1.0)) *
+                                  sigma * (1.0 + 1e-3));
+    // Six knobs cannot be turned off a wall without pointing two of them along the row into the
+    // neighbours (at offset ~1 on scenes/crystallize.toml: start overlaps of ~1.2 eps per outer
+    // grain, and a core crossed a wall within the melt): between walls their whole reach must
+    // fit, as before.
+    if (!box.periodic_y && !spread_walls && sc.knobs.n == 6 && sc.knobs.count > 0) {
+        const double room = 0.5 * (box.Ly - span);
+        throw SceneError(sc.source + ": key 'knobs.offset' = " + fmt_g(sc.knobs.offset) +
+                         " with knobs.n = 6 must be at most " +
+                         fmt_g(room / (sigma * (1.0 + 1e-3)) - 0.5 * knob_diameter(1.0)) +
+                         " between these walls: the outer rows lie " + fmt_g(room) +
+                         " from the walls, and a knob's reach (offset + knob radius) must fit "
+                         "there at every turn (three knobs can be turned clear); enlarge "
+                         "lattice.ly or use knobs.n = 3");
+    }
+    double y_lo_turned = y_min, fy_turned = 1.0;
+    if (!box.periodic_y && !spread_walls && turned_reach > y_min) {
+        y_lo_turned = turned_reach;
+        fy_turned = span > 0.0 ? (box.Ly - 2.0 * y_lo_turned) / span : 1.0;
+        // Adjacent rows sit h fy apart and fx sigma / 2 aside: their cores clear at sigma.
+        const double h = 0.5 * std::numbers::sqrt3 * sigma, dx = 0.5 * fx * sigma;
+        const double fy_cores = dx < sigma ? std::sqrt(sigma * sigma - dx * dx) / h : 0.0;
+        if (!(fy_turned >= fy_cores * (1.0 + 1e-3)))
+            throw SceneError(sc.source + ": key 'knobs.offset' = " + fmt_g(sc.knobs.offset) +
+                             " with knobs.n = " + std::to_string(sc.knobs.n) +
+                             ": the rows do not fit between the walls with the knobs clear of "
+                             "them (the outer rows need " +
+                             fmt_g(turned_reach) + " from each wall); enlarge lattice.ly");
+    }
     m.bodies.resize(n);
     std::vector<double> mass(n), inertia(n, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
@@ -92,7 +249,12 @@ Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic, s
         b.x = lattice.x[i] * fx; // periodic x: [0, nx sigma) onto [0, Lx)
         b.y = box.periodic_y ? lattice.y[i] * fy
               : spread_walls ? y_lo + (lattice.y[i] - y_min) * fy_walls
-                             : 0.5 * box.Ly + (lattice.y[i] - 0.5 * box.Ly) * fy;
+                             : y_lo_turned + (lattice.y[i] - y_min) * fy_turned;
+    }
+    // A knob reaches offset + its radius from its centre, a core sigma / 2 beyond that.
+    const CentreGrid grid(m.bodies, box, (std::max(1.0, sc.knobs.offset) + 0.5) * sigma * 1.01);
+    for (std::size_t i = 0; i < n; ++i) {
+        BodySpec& b = m.bodies[i];
         b.mass = lattice.mass[i];
         mass[i] = b.mass;
         if (m.knobbed[i] && sc.knobs.n > 0) {
@@ -101,6 +263,7 @@ Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic, s
                                                : default_moment_of_inertia(b.mass, sigma);
             inertia[i] = b.inertia;
             b.theta = 2.0 * std::numbers::pi * orng.uniform();
+            b.theta = clear_turn(m.bodies, m.knobbed, grid, i, box, b.theta);
         } else {
             b.geometry = KnobGeometry{0, sigma, sc.knobs.offset};
         }
@@ -238,6 +401,36 @@ RestartPoint restart_point_from_json(const nlohmann::json& j) {
 
 bool momentum_fixed(const Box& box) {
     return box.periodic_x && box.periodic_y;
+}
+
+PressureLimit crystallize_pressure_limit(const Scene& sc, const Snapshot& lattice) {
+    const Box& box = lattice.box;
+    const double sigma = sc.lattice.sigma, eps = sc.law.eps;
+    const double n = static_cast<double>(lattice.size());
+    PressureLimit l;
+    if (momentum_fixed(box)) {
+        const double range = sigma + scene_skin(sc);
+        const double side = std::min(box.Lx, box.Ly);
+        // 1.2: the barostat overshoots the equilibrium area while it compresses the liquid
+        // (offset 0 at p = 1.59 on scenes/crystallize_pressure.toml reached Lx = 2.597, below the
+        // 2.6 the packing estimate gives for the equilibrium).
+        const double a_min = box.area() * std::pow(1.2 * 2.0 * range / side, 2.0);
+        const double a_hex = n * 0.5 * std::numbers::sqrt3 * sigma * sigma;
+        const double delta = std::sqrt(a_hex / a_min) - 1.0;
+        l.value = std::max(0.0, std::numbers::sqrt3 * eps / (sigma * sigma) * delta);
+        l.reason = "the box barostat would shrink the box's shorter side below 1.2 times twice "
+                   "the neighbour range sigma + skin = " +
+                   fmt_g(range) + " (the cores' hexagonal packing at that pressure, area " +
+                   fmt_g(a_hex) + " / (1 + p sigma^2 / (sqrt(3) eps))^2, needs at least " +
+                   fmt_g(a_min) + ")";
+    } else {
+        const double nx = static_cast<double>(sc.lattice.nx);
+        l.value = 0.25 * eps / sigma * nx / box.Lx;
+        l.reason = "the piston's load p Lx over the " + std::to_string(sc.lattice.nx) +
+                   " grains of a row along a wall must stay below a quarter of the largest wall "
+                   "force eps / sigma (a core's centre on the wall)";
+    }
+    return l;
 }
 
 Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const RestartPoint& c,

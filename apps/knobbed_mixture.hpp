@@ -63,6 +63,23 @@ void resolved_barostat(const Simulation& sim, double& mass, double& damping);
 
 bool momentum_fixed(const Box& box);
 
+// The largest crystallize.pressure the scene's box takes, and why (refused above it before any
+// work). Box barostat (fully periodic): the box shrinks isotropically; at pressure p a hexagonal
+// packing of the N cores has its neighbours at r = sigma / (1 + Delta), Delta = p sigma^2 /
+// (sqrt(3) eps) (the pressure.target relation), so area N (sqrt(3)/2) r^2, a lower bound on the
+// liquid's or the knobbed packing's; the box's shorter side, scaled with it, must stay above
+// 1.2 times twice the neighbour range sigma + skin (the cell grid's minimum image, and a margin
+// for the barostat's overshoot while it compresses the liquid). Piston (walls): the
+// mirror-ghost wall force on a core is at most eps / sigma (its centre on the wall: beyond it the
+// grain has left the box); the piston's load p Lx over the nx grains of a row along the wall must
+// stay below a quarter of that, the margin the melt's force chains and the piston's first impact
+// need (measured on scenes/crystallize.toml: a half fails).
+struct PressureLimit {
+    double value = 0.0;
+    std::string reason;
+};
+PressureLimit crystallize_pressure_limit(const Scene& sc, const Snapshot& lattice);
+
 // Whether a cold run may end: at constant volume always; at constant pressure once the pressure
 // the piston (wall force / Lx) or the box barostat measures is within
 // crystallize.pressure_tolerance of the target (a cold loose packing the piston has not yet

@@ -51,9 +51,6 @@ constexpr const char* kEnsembleHeader = "ic,time,area,packing_fraction,phase,rou
 void check_crystallize(const Scene& sc, const Snapshot& lattice) {
     const std::size_t n = lattice.size();
     const Scene::Crystallize& c = sc.crystallize;
-    if (sc.knobs.n != 0 && sc.knobs.n != 3 && sc.knobs.n != 6)
-        throw SceneError(sc.source + ": key 'knobs.n' must be 0, 3 or 6, got " +
-                         std::to_string(sc.knobs.n));
     if (static_cast<std::size_t>(sc.knobs.count) > n)
         throw SceneError(sc.source + ": key 'knobs.count' = " + std::to_string(sc.knobs.count) +
                          " is more than the " + std::to_string(n) + " grains of the lattice");
@@ -61,6 +58,18 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         throw SceneError(sc.source +
                          ": key 'crystallize.pressure' must be > 0 with crystallize.ensemble = "
                          "\"constant_pressure\"");
+    if (c.constant_pressure) {
+        auto fmt_g = [](double v) {
+            char buf[32];
+            std::snprintf(buf, sizeof buf, "%g", v);
+            return std::string(buf);
+        };
+        const PressureLimit p_max = crystallize_pressure_limit(sc, lattice);
+        if (!(c.pressure <= p_max.value))
+            throw SceneError(sc.source + ": key 'crystallize.pressure' = " + fmt_g(c.pressure) +
+                             " is above " + fmt_g(p_max.value) +
+                             ", the largest pressure this scene's box takes: " + p_max.reason);
+    }
     const Mixture m = make_mixture(sc, lattice, 0, 0);
     const RestartPoint s = start_point(
         sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));

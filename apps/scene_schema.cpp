@@ -63,6 +63,7 @@ constexpr std::string_view kFigureKinds[] = {
     "nkkvst", "knobs_config"};
 constexpr std::string_view kEnsembles[] = {"constant_volume", "constant_pressure"};
 constexpr std::string_view kCrystallizeMethods[] = {"cooling", "umbrella"};
+constexpr std::int64_t kKnobCounts[] = {0, 3, 6};
 constexpr std::string_view kFigurePlots[] = {"", "gain_curves", "gain_ratio", "gain_ratio_pon"};
 
 // Units: sigma, eps and the mass unit of docs/model.md; time is sqrt(m sigma^2 / eps).
@@ -181,11 +182,16 @@ constexpr SchemaKey kSchema[] = {
          "band_knobs: mass ratios m_L / m_S, one curve each")
         .elements(kPos, "ratios"),
     integer("band_knobs.seed", 1, 0, kMaxInt64, "", "band_knobs: placement chain seed"),
-    integer("knobs.n", 3, 0, 6, "knobs", "knobs per knobbed grain: 0, 3 or 6"),
+    integer("knobs.n", 3, 0, 6, "knobs",
+            "knobs per knobbed grain (the knobs sit 2 pi / n apart; only these three counts are "
+            "built: model/knobbed_body.hpp)")
+        .only(kKnobCounts),
     integer("knobs.count", 9, 0, 1000000, "grains",
             "knobbed grains, chosen at random per initial condition; at most the number of grains"),
     number("knobs.offset", 0.5, kNonNeg, "sigma",
-           "knob centre to grain centre (0.5: on the core's perimeter)")
+           "knob centre to grain centre (0.5: on the core's perimeter); between walls a long knob "
+           "(offset + knob radius beyond the outer rows' room) is turned clear of the walls, "
+           "which needs knobs.n = 3: with 6 knobs the reach must fit (refused naming the limit)")
         .within(0.0, 1.0),
     number(
         "knobs.inertia", 0.0, kNonNeg, "mass * length^2",
@@ -214,7 +220,15 @@ constexpr SchemaKey kSchema[] = {
         "walls: the top-wall piston), melt and cooling alike",
         kEnsembles),
     number("crystallize.pressure", 0.0, kNonNeg, "eps / sigma^2",
-           "crystallize: target pressure (kinetic term included); > 0 with constant_pressure"),
+           "crystallize: target pressure (kinetic term included); > 0 with constant_pressure; at "
+           "most a limit from the scene's box, refused naming it: periodic, the pressure at which "
+           "the cores' hexagonal packing, neighbours sigma / (1 + p sigma^2 / (sqrt(3) eps)) "
+           "apart, would shrink the box's shorter side below 1.2 x 2 (sigma + skin) (the 1.2 for "
+           "the barostat's "
+           "overshoot); walls (the "
+           "piston), eps lattice.nx / (4 sigma Lx), a quarter of the largest mirror-ghost wall "
+           "force eps / sigma per grain of a row (scenes/crystallize_pressure.toml: 1.597, "
+           "scenes/crystallize.toml: 0.214)"),
     number("crystallize.barostat_mass", 0.0, kNonNeg, "mass / area^2 (piston: mass)",
            "crystallize: barostat or piston mass; 0: the engine's default"),
     number("crystallize.barostat_damping", -1.0, Sign::any, "mass / (area^2 time)",
@@ -388,6 +402,12 @@ std::string limits_text(const SchemaKey& k) {
     case KeyType::string:
         return k.allowed.empty() ? "" : "one of " + quoted_list(k.allowed);
     case KeyType::integer:
+        if (!k.int_allowed.empty()) {
+            std::string list;
+            for (const std::int64_t v : k.int_allowed)
+                list += (list.empty() ? "" : ", ") + std::to_string(v);
+            return "one of " + list;
+        }
         return "[" + std::to_string(k.int_lo) + ", " +
                (k.hi_ref != KeyRef::none ? ref_name(k.hi_ref) : std::to_string(k.int_hi)) + "]";
     case KeyType::number: {
@@ -536,6 +556,10 @@ std::int64_t SchemaReader::integer(std::string_view key_) {
     else
         fail(key, "must be an integer, got " + type_name(*n));
     const std::int64_t hi = k.hi_ref != KeyRef::none ? ref_int(k.hi_ref) : k.int_hi;
+    if (!k.int_allowed.empty() &&
+        std::find(k.int_allowed.begin(), k.int_allowed.end(), v) == k.int_allowed.end())
+        fail(key, "must be one of " + limits_text(k).substr(std::string("one of ").size()) +
+                      ", got " + std::to_string(v));
     if (v < k.int_lo || v > hi)
         fail(key, "must be an integer in [" + std::to_string(k.int_lo) + ", " + std::to_string(hi) +
                       "], got " + std::to_string(v));

@@ -36,6 +36,7 @@ struct SchemaKey {
     // Integers: [int_lo, int_hi], the upper end possibly another key's value.
     std::int64_t int_lo = 0, int_hi = 0;
     KeyRef hi_ref = KeyRef::none;
+    std::span<const std::int64_t> int_allowed = {}; // non-empty: only these values of the range
     // Numbers: the sign check, then an optional range with a note on why.
     Sign sign = Sign::any;
     double lo = -std::numeric_limits<double>::infinity();
@@ -70,6 +71,11 @@ struct SchemaKey {
     constexpr SchemaKey quiet_range() const {
         SchemaKey k = *this;
         k.range_says_got = false;
+        return k;
+    }
+    constexpr SchemaKey only(std::span<const std::int64_t> values) const {
+        SchemaKey k = *this;
+        k.int_allowed = values;
         return k;
     }
     constexpr SchemaKey upto(KeyRef r) const {
