@@ -425,9 +425,9 @@ PressureLimit crystallize_pressure_limit(const Scene& sc, const Snapshot& lattic
                    fmt_g(a_min) + ")";
     } else {
         const double nx = static_cast<double>(sc.lattice.nx);
-        l.value = 0.25 * eps / sigma * nx / box.Lx;
+        l.value = 0.125 * eps / sigma * nx / box.Lx;
         l.reason = "the piston's load p Lx over the " + std::to_string(sc.lattice.nx) +
-                   " grains of a row along a wall must stay below a quarter of the largest wall "
+                   " grains of a row along a wall must stay below an eighth of the largest wall "
                    "force eps / sigma (a core's centre on the wall)";
     }
     return l;
@@ -498,8 +498,11 @@ VoronoiGraph centre_graph(const Box& box, const Centres& c, double sigma) {
     try {
         return voronoi_neighbours(c.x, c.y, box, o);
     } catch (const std::invalid_argument& e) { // a grain crossed a wall or left the cell
-        throw std::runtime_error(std::string("the mixture left the box: ") + e.what() +
-                                 "; lower crystallize.start_temperature or dynamics.dt");
+        // No advice: the start temperature is already held cool enough for the step
+        // (crystallize_dt), and a lower one or a smaller dt was never seen to help; the cases
+        // found (long knobs between walls, a piston pushing cores through a wall) are fixed or
+        // refused up front.
+        throw std::runtime_error(std::string("the mixture left the box: ") + e.what());
     }
 }
 

@@ -72,8 +72,9 @@ bool momentum_fixed(const Box& box);
 // for the barostat's overshoot while it compresses the liquid). Piston (walls): the
 // mirror-ghost wall force on a core is at most eps / sigma (its centre on the wall: beyond it the
 // grain has left the box); the piston's load p Lx over the nx grains of a row along the wall must
-// stay below a quarter of that, the margin the melt's force chains and the piston's first impact
-// need (measured on scenes/crystallize.toml: a half fails).
+// stay below an eighth of that, the margin the melt's force chains and the piston's first impact
+// need (measured on scenes/crystallize.toml, 8 initial conditions: a third, p = 0.3, and with six
+// knobs at offset 0.75 a quarter, p = 0.214, lost a core through a wall; an eighth and 0.15 ran).
 struct PressureLimit {
     double value = 0.0;
     std::string reason;

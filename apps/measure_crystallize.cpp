@@ -58,6 +58,24 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         throw SceneError(sc.source +
                          ": key 'crystallize.pressure' must be > 0 with crystallize.ensemble = "
                          "\"constant_pressure\"");
+    // A light knob spin sets the time step (dt ~ sqrt(inertia)): knobs.inertia = 1e-12 on
+    // scenes/crystallize.toml ran 10 minutes without ending a 25-time-unit run.
+    if (sc.knobs.inertia > 0.0 && sc.knobs.count > 0 && sc.knobs.n > 0) {
+        double m_min = std::numeric_limits<double>::infinity();
+        for (double m : lattice.mass)
+            m_min = std::min(m_min, m);
+        const double i_min = 1e-2 * default_moment_of_inertia(m_min, sc.lattice.sigma);
+        if (!(sc.knobs.inertia >= i_min)) {
+            char b[320];
+            std::snprintf(b, sizeof b,
+                          ": key 'knobs.inertia' = %g must be at least %g (1/100 of m sigma^2 / 8 "
+                          "for the lightest grain, m = %g): the knobs' spin sets the time step, "
+                          "dt ~ sqrt(inertia), and a lighter spin takes over 10 times the steps; "
+                          "0 gives m sigma^2 / 8",
+                          sc.knobs.inertia, i_min, m_min);
+            throw SceneError(sc.source + b);
+        }
+    }
     if (c.constant_pressure) {
         auto fmt_g = [](double v) {
             char buf[32];

@@ -195,7 +195,9 @@ constexpr SchemaKey kSchema[] = {
         .within(0.0, 1.0),
     number(
         "knobs.inertia", 0.0, kNonNeg, "mass * length^2",
-        "moment of inertia of a knobbed grain (knobs massless); 0: m sigma^2 / 8, a uniform core"),
+        "moment of inertia of a knobbed grain (knobs massless); 0: m sigma^2 / 8, a uniform core; "
+        "crystallize: at least 1/100 of m sigma^2 / 8 of the lightest grain (the spin sets the "
+        "time step)"),
     integer("crystallize.initial_conditions", 4, 1, 100000, "", "crystallize: independent runs"),
     integer("crystallize.seed", 1, 0, kMaxInt64, "",
             "crystallize: seed of the knob choice, orientations and velocities (stream per IC)"),
@@ -226,9 +228,9 @@ constexpr SchemaKey kSchema[] = {
            "apart, would shrink the box's shorter side below 1.2 x 2 (sigma + skin) (the 1.2 for "
            "the barostat's "
            "overshoot); walls (the "
-           "piston), eps lattice.nx / (4 sigma Lx), a quarter of the largest mirror-ghost wall "
-           "force eps / sigma per grain of a row (scenes/crystallize_pressure.toml: 1.597, "
-           "scenes/crystallize.toml: 0.214)"),
+           "piston), eps lattice.nx / (8 sigma Lx), an eighth of the largest mirror-ghost wall "
+           "force eps / sigma per grain of a row (scenes/crystallize_pressure.toml: 1.04, "
+           "scenes/crystallize.toml: 0.107)"),
     number("crystallize.barostat_mass", 0.0, kNonNeg, "mass / area^2 (piston: mass)",
            "crystallize: barostat or piston mass; 0: the engine's default"),
     number("crystallize.barostat_damping", -1.0, Sign::any, "mass / (area^2 time)",
