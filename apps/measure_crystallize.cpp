@@ -58,6 +58,19 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         throw SceneError(sc.source +
                          ": key 'crystallize.pressure' must be > 0 with crystallize.ensemble = "
                          "\"constant_pressure\"");
+    // Between walls a core's centre reaches a wall over the mirror ghost's barrier U(0) / 2 =
+    // eps / 4: a start below a tenth of it keeps that crossing rare (scenes/crystallize.toml,
+    // 8 initial conditions: 0.025 ran, also with knobs at offset 1 or the piston at its limit;
+    // 0.05 lost a core within the melt, and 0.7, the time step's own limit, within 5 time units).
+    if (lattice.box.has_walls() && sc.crystallize.start_temperature > 0.025 * sc.law.eps) {
+        char b[320];
+        std::snprintf(b, sizeof b,
+                      ": key 'crystallize.start_temperature' = %g must be at most eps / 40 = %g "
+                      "between walls: a grain reaches a wall's far side over the barrier eps / 4, "
+                      "and a hotter liquid pushes cores through the walls",
+                      sc.crystallize.start_temperature, 0.025 * sc.law.eps);
+        throw SceneError(sc.source + b);
+    }
     // A light knob spin sets the time step (dt ~ sqrt(inertia)): knobs.inertia = 1e-12 on
     // scenes/crystallize.toml ran 10 minutes without ending a 25-time-unit run.
     if (sc.knobs.inertia > 0.0 && sc.knobs.count > 0 && sc.knobs.n > 0) {

@@ -202,7 +202,9 @@ constexpr SchemaKey kSchema[] = {
     integer("crystallize.seed", 1, 0, kMaxInt64, "",
             "crystallize: seed of the knob choice, orientations and velocities (stream per IC)"),
     number("crystallize.start_temperature", 1e-3, kPos, "eps",
-           "crystallize: temperature of the initial thermal velocities"),
+           "crystallize: temperature of the initial thermal velocities; at most what the time "
+           "step resolves (a grain 5 thermal widths fast moves < sigma / 50 per step) and, "
+           "between walls, eps / 40 (a tenth of the wall's barrier eps / 4)"),
     number("crystallize.melt_time", 500.0, kNonNeg, "time",
            "crystallize: constant-energy time before the damping is switched on (the liquid)"),
     number("crystallize.damping", 0.05, kPos, "mass / time",

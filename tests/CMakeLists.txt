@@ -5,7 +5,7 @@ add_executable(grains_tests
   test_input.cpp test_fuzz.cpp test_time_step.cpp test_schema.cpp test_voronoi_nkk.cpp
   test_knobbed_body.cpp test_random_stream.cpp test_knob_placements.cpp test_rigid_bodies.cpp
   test_barostat.cpp test_piston.cpp test_configuration_file.cpp test_figures_drawings.cpp
-  test_events_condition.cpp test_crystallize.cpp test_fixed_network.cpp)
+  test_events_condition.cpp test_crystallize.cpp test_fixed_network.cpp test_schema_ranges.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
 # The variant tests instantiate the force loops themselves: built with the engine's hot-loop flags
 # (same ISA, same contraction), so that their copies are the engine's code, SIMD pass included.
