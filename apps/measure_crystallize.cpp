@@ -99,7 +99,8 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         if (!(c.pressure <= p_max.value))
             throw SceneError(sc.source + ": key 'crystallize.pressure' = " + fmt_g(c.pressure) +
                              " is above " + fmt_g(p_max.value) +
-                             ", the largest pressure this scene's box takes: " + p_max.reason);
+                             ", the largest pressure this scene's box takes: " + p_max.reason +
+                             "; use " + fmt_g(p_max.value) + " or a lower crystallize.pressure");
     }
     const Mixture m = make_mixture(sc, lattice, 0, 0);
     const RestartPoint s = start_point(

@@ -560,13 +560,13 @@ std::int64_t SchemaReader::integer(std::string_view key_) {
     else
         fail(key, "must be an integer, got " + type_name(*n));
     const std::int64_t hi = k.hi_ref != KeyRef::none ? ref_int(k.hi_ref) : k.int_hi;
+    if (v < k.int_lo || v > hi)
+        fail(key, "must be an integer in [" + std::to_string(k.int_lo) + ", " + std::to_string(hi) +
+                      "], got " + std::to_string(v));
     if (!k.int_allowed.empty() &&
         std::find(k.int_allowed.begin(), k.int_allowed.end(), v) == k.int_allowed.end())
         fail(key, "must be one of " + limits_text(k).substr(std::string("one of ").size()) +
                       ", got " + std::to_string(v));
-    if (v < k.int_lo || v > hi)
-        fail(key, "must be an integer in [" + std::to_string(k.int_lo) + ", " + std::to_string(hi) +
-                      "], got " + std::to_string(v));
     return v;
 }
 

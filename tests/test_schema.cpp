@@ -57,6 +57,9 @@ std::string sample(const SchemaKey& k) {
     case KeyType::boolean:
         return k.bool_default ? "false" : "true";
     case KeyType::integer:
+        for (const std::int64_t v : k.int_allowed) // a key of a few values: another of them
+            if (v != k.int_default)
+                return std::to_string(v);
         return std::to_string(k.int_default + 1 <= upper(k) ? k.int_default + 1
                                                             : k.int_default - 1);
     case KeyType::number:
