@@ -102,6 +102,28 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
                              ", the largest pressure this scene's box takes: " + p_max.reason +
                              "; use " + fmt_g(p_max.value) + " or a lower crystallize.pressure");
     }
+    // The ring frequency is checked below at the loose start only, where the bulk modulus is
+    // about the target pressure; the cold packing's is ~100 times that. A barostat or piston
+    // lighter than 1/100 of its default rings past the step later: 5e-9 on
+    // scenes/crystallize_pressure.toml (the default 0.76) blew the box up to packing fraction
+    // 0.02, 5e-8 ended at 0.60 +- 0.14 where the default ends at 0.90; 1/100 ends at 0.89.
+    if (c.constant_pressure && c.barostat_mass > 0.0) {
+        double total = 0.0;
+        for (double mass : lattice.mass)
+            total += mass;
+        const bool box = momentum_fixed(lattice.box);
+        const double w_min = 1e-2 * (box ? total / lattice.box.area() : total);
+        if (!(c.barostat_mass >= w_min)) {
+            char b[400];
+            std::snprintf(b, sizeof b,
+                          ": key 'crystallize.barostat_mass' = %g must be at least %g, 1/100 of "
+                          "the default %s: a lighter one rings faster than the time step once "
+                          "the packing stiffens (0 gives the default)",
+                          c.barostat_mass, w_min,
+                          box ? "M / A of the box barostat" : "M (the total mass) of the piston");
+            throw SceneError(sc.source + b);
+        }
+    }
     const Mixture m = make_mixture(sc, lattice, 0, 0);
     const RestartPoint s = start_point(
         sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
@@ -111,12 +133,12 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         // The piston's ring frequency grows with the pressure: name it beside the piston's keys.
         char pressure[64];
         std::snprintf(pressure, sizeof pressure, "%.6g", c.pressure);
-        throw SceneError(sc.source +
-                         ": key 'crystallize.ensemble' = \"constant_pressure\" (with "
-                         "'crystallize.pressure' = " +
-                         pressure +
-                         ", 'crystallize.barostat_mass', 'crystallize.barostat_damping'): " +
-                         e.what() + "; or a lower crystallize.pressure");
+        throw SceneError(
+            sc.source +
+            ": key 'crystallize.ensemble' = \"constant_pressure\" (with "
+            "'crystallize.pressure' = " +
+            pressure +
+            ", 'crystallize.barostat_mass', 'crystallize.barostat_damping'): " + e.what());
     }
 }
 

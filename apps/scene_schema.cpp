@@ -234,7 +234,9 @@ constexpr SchemaKey kSchema[] = {
            "force eps / sigma per grain of a row (scenes/crystallize_pressure.toml: 1.04, "
            "scenes/crystallize.toml: 0.107)"),
     number("crystallize.barostat_mass", 0.0, kNonNeg, "mass / area^2 (piston: mass)",
-           "crystallize: barostat or piston mass; 0: the engine's default"),
+           "crystallize: barostat or piston mass; 0: the engine's default (M / A, piston M); "
+           "else at least 1/100 of it (a lighter one rings past the step once the packing "
+           "stiffens)"),
     number("crystallize.barostat_damping", -1.0, Sign::any, "mass / (area^2 time)",
            "crystallize: barostat or piston damping; < 0: the engine's default (critical)"),
     number("crystallize.pressure_tolerance", 0.02, kPos, "1",

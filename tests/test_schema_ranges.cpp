@@ -189,6 +189,10 @@ std::vector<RangeCase> cases() {
     // crystallize.barostat_mass, barostat_damping (box barostat and piston).
     c.push_back(run("BarostatMassHugePeriodic", kPeriodic, {"crystallize.barostat_mass=1e300"}));
     c.push_back(run("BarostatMassHugePiston", kWalls, piston({"crystallize.barostat_mass=1e300"})));
+    c.push_back(
+        run("BarostatMassLightestPeriodic", kPeriodic, {"crystallize.barostat_mass=0.0077"}));
+    c.push_back(
+        run("BarostatMassLightestPiston", kWalls, piston({"crystallize.barostat_mass=0.3"})));
     c.push_back(refuse("BarostatMassTinyPeriodic", kPeriodic, {"crystallize.barostat_mass=1e-12"},
                        "crystallize.barostat_mass"));
     c.push_back(refuse("BarostatMassTinyPiston", kWalls,
@@ -372,21 +376,29 @@ TEST(SchemaRangesHints, TooHotForTheStepHintIsEffective) {
     fs::remove_all(smaller.out);
 }
 
-// "(a heavier or less damped piston); or a lower crystallize.pressure": a box barostat too light
-// for the step at the scene's pressure runs heavier, and at a lower pressure (the loose start's
-// bulk modulus is the target pressure, so the box rings slower).
-TEST(SchemaRangesHints, LightBarostatHintsAreEffective) {
-    const Result light = run_crystallize(kPeriodic, {"crystallize.barostat_mass=5e-9"}, "light");
-    ASSERT_EQ(light.rc, 2) << light.log;
-    ASSERT_NE(light.log.find("a heavier or less damped piston"), std::string::npos) << light.log;
-    ASSERT_NE(light.log.find("or a lower crystallize.pressure"), std::string::npos) << light.log;
-    const Result heavier = run_crystallize(kPeriodic, {"crystallize.barostat_mass=5e-8"}, "heavy");
+// "(a heavier or less damped piston)": a box barostat damped too hard for the step runs
+// heavier, and less damped; a too light one is refused naming the lightest that runs.
+TEST(SchemaRangesHints, BarostatHintsAreEffective) {
+    const Result damped =
+        run_crystallize(kPeriodic, {"crystallize.barostat_damping=1e3"}, "damped");
+    ASSERT_EQ(damped.rc, 2) << damped.log;
+    ASSERT_NE(damped.log.find("a heavier or less damped piston"), std::string::npos) << damped.log;
+    const Result heavier = run_crystallize(
+        kPeriodic, {"crystallize.barostat_damping=1e3", "crystallize.barostat_mass=10"}, "heavy");
     EXPECT_EQ(heavier.rc, 0) << heavier.log;
-    const Result lower = run_crystallize(
-        kPeriodic, {"crystallize.barostat_mass=5e-9", "crystallize.pressure=1e-3"}, "lower_p");
-    EXPECT_EQ(lower.rc, 0) << lower.log;
-    fs::remove_all(heavier.out);
-    fs::remove_all(lower.out);
+    const Result less =
+        run_crystallize(kPeriodic, {"crystallize.barostat_damping=100"}, "less_damped");
+    EXPECT_EQ(less.rc, 0) << less.log;
+    const Result light = run_crystallize(kPeriodic, {"crystallize.barostat_mass=5e-8"}, "light");
+    ASSERT_EQ(light.rc, 2) << light.log;
+    const double w_min = number_after(light.log, "must be at least ");
+    ASSERT_TRUE(std::isfinite(w_min) && w_min > 0.0) << light.log;
+    const Result lightest = run_crystallize(
+        kPeriodic, {"crystallize.barostat_mass=" + std::to_string(w_min * (1.0 + 1e-5))},
+        "lightest");
+    EXPECT_EQ(lightest.rc, 0) << lightest.log;
+    for (const Result* r : {&heavier, &less, &lightest})
+        fs::remove_all(r->out);
 }
 
 // A refused pressure names its limit; the limit itself runs, on both geometries.
