@@ -52,9 +52,6 @@ constexpr const char* kEnsembleHeader = "ic,time,area,packing_fraction,phase,rou
 void check_crystallize(const Scene& sc, const Snapshot& lattice) {
     const std::size_t n = lattice.size();
     const Scene::Crystallize& c = sc.crystallize;
-    if (sc.knobs.n != 0 && sc.knobs.n != 3 && sc.knobs.n != 6)
-        throw SceneError(sc.source + ": key 'knobs.n' must be 0, 3 or 6, got " +
-                         std::to_string(sc.knobs.n));
     if (static_cast<std::size_t>(sc.knobs.count) > n)
         throw SceneError(sc.source + ": key 'knobs.count' = " + std::to_string(sc.knobs.count) +
                          " is more than the " + std::to_string(n) + " grains of the lattice");
@@ -62,6 +59,72 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         throw SceneError(sc.source +
                          ": key 'crystallize.pressure' must be > 0 with crystallize.ensemble = "
                          "\"constant_pressure\"");
+    // Between walls a core's centre reaches a wall over the mirror ghost's barrier U(0) / 2 =
+    // eps / 4: a start below a tenth of it keeps that crossing rare (scenes/crystallize.toml,
+    // 8 initial conditions: 0.025 ran, also with knobs at offset 1 or the piston at its limit;
+    // 0.05 lost a core within the melt, and 0.7, the time step's own limit, within 5 time units).
+    if (lattice.box.has_walls() && sc.crystallize.start_temperature > 0.025 * sc.law.eps) {
+        char b[320];
+        std::snprintf(b, sizeof b,
+                      ": key 'crystallize.start_temperature' = %g must be at most eps / 40 = %g "
+                      "between walls: a grain reaches a wall's far side over the barrier eps / 4, "
+                      "and a hotter liquid pushes cores through the walls",
+                      sc.crystallize.start_temperature, 0.025 * sc.law.eps);
+        throw SceneError(sc.source + b);
+    }
+    // A light knob spin sets the time step (dt ~ sqrt(inertia)): knobs.inertia = 1e-12 on
+    // scenes/crystallize.toml ran 10 minutes without ending a 25-time-unit run.
+    if (sc.knobs.inertia > 0.0 && sc.knobs.count > 0 && sc.knobs.n > 0) {
+        double m_min = std::numeric_limits<double>::infinity();
+        for (double m : lattice.mass)
+            m_min = std::min(m_min, m);
+        const double i_min = 1e-2 * default_moment_of_inertia(m_min, sc.lattice.sigma);
+        if (!(sc.knobs.inertia >= i_min)) {
+            char b[320];
+            std::snprintf(b, sizeof b,
+                          ": key 'knobs.inertia' = %g must be at least %g (1/100 of m sigma^2 / 8 "
+                          "for the lightest grain, m = %g): the knobs' spin sets the time step, "
+                          "dt ~ sqrt(inertia), and a lighter spin takes over 10 times the steps; "
+                          "0 gives m sigma^2 / 8",
+                          sc.knobs.inertia, i_min, m_min);
+            throw SceneError(sc.source + b);
+        }
+    }
+    if (c.constant_pressure) {
+        auto fmt_g = [](double v) {
+            char buf[32];
+            std::snprintf(buf, sizeof buf, "%g", v);
+            return std::string(buf);
+        };
+        const PressureLimit p_max = crystallize_pressure_limit(sc, lattice);
+        if (!(c.pressure <= p_max.value))
+            throw SceneError(sc.source + ": key 'crystallize.pressure' = " + fmt_g(c.pressure) +
+                             " is above " + fmt_g(p_max.value) +
+                             ", the largest pressure this scene's box takes: " + p_max.reason +
+                             "; use " + fmt_g(p_max.value) + " or a lower crystallize.pressure");
+    }
+    // The ring frequency is checked below at the loose start only, where the bulk modulus is
+    // about the target pressure; the cold packing's is ~100 times that. A barostat or piston
+    // lighter than 1/100 of its default rings past the step later: 5e-9 on
+    // scenes/crystallize_pressure.toml (the default 0.76) blew the box up to packing fraction
+    // 0.02, 5e-8 ended at 0.60 +- 0.14 where the default ends at 0.90; 1/100 ends at 0.89.
+    if (c.constant_pressure && c.barostat_mass > 0.0) {
+        double total = 0.0;
+        for (double mass : lattice.mass)
+            total += mass;
+        const bool box = momentum_fixed(lattice.box);
+        const double w_min = 1e-2 * (box ? total / lattice.box.area() : total);
+        if (!(c.barostat_mass >= w_min)) {
+            char b[400];
+            std::snprintf(b, sizeof b,
+                          ": key 'crystallize.barostat_mass' = %g must be at least %g, 1/100 of "
+                          "the default %s: a lighter one rings faster than the time step once "
+                          "the packing stiffens (0 gives the default)",
+                          c.barostat_mass, w_min,
+                          box ? "M / A of the box barostat" : "M (the total mass) of the piston");
+            throw SceneError(sc.source + b);
+        }
+    }
     const Mixture m = make_mixture(sc, lattice, 0, 0);
     const RestartPoint s = start_point(
         sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
@@ -71,12 +134,12 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         // The piston's ring frequency grows with the pressure: name it beside the piston's keys.
         char pressure[64];
         std::snprintf(pressure, sizeof pressure, "%.6g", c.pressure);
-        throw SceneError(sc.source +
-                         ": key 'crystallize.ensemble' = \"constant_pressure\" (with "
-                         "'crystallize.pressure' = " +
-                         pressure +
-                         ", 'crystallize.barostat_mass', 'crystallize.barostat_damping'): " +
-                         e.what() + "; or a lower crystallize.pressure");
+        throw SceneError(
+            sc.source +
+            ": key 'crystallize.ensemble' = \"constant_pressure\" (with "
+            "'crystallize.pressure' = " +
+            pressure +
+            ", 'crystallize.barostat_mass', 'crystallize.barostat_damping'): " + e.what());
     }
 }
 
