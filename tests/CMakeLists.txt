@@ -61,3 +61,8 @@ endif()
 add_test(NAME Docs.CompareOutputsAsTheReadmeSays
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_compare_outputs.sh $<TARGET_FILE:grains>
                  ${CMAKE_SOURCE_DIR})
+
+# The layering check itself catches a violating include in any sub-folder, angle-bracket includes
+# and forward declarations.
+add_test(NAME Layering.CheckerCatchesEveryKindOfViolation
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py --self-test)
