@@ -218,8 +218,8 @@ void check_measurement(const Scene& sc, Measurement m) {
                    "= " + fmt(omega ? w : a) + " with " +
                        (omega ? "drive.amplitude = " + fmt(a) : "drive.omega = " + fmt(w)) +
                        " moves port 3 at up to A0 omega0 = " + fmt(a * w) + ", above " +
-                       fmt(kMaxSpeed) + " (its kinetic energy would overflow): use " + key +
-                       " <= " + fmt_bound(kMaxSpeed / (omega ? a : w), false));
+                       fmt(kMaxSpeed) + " (its kinetic energy would overflow)");
+            // No "use" bound: below it a drive this far above the band still moves no output.
         }
     }
     const long every = sc.gain.sample_every;
@@ -326,6 +326,33 @@ void check_measurement(const Scene& sc, Measurement m) {
                    "= " + fmt(sc.vacf.duration) + " holds " + fmt(std::floor(samples)) +
                        " velocity samples (every " + fmt(sample) +
                        "), need >= 8: use vacf.duration >= " + fmt_bound(8.0 * sample, true));
+        // Every sample's velocities are kept (16 bytes a grain and ~100 of bookkeeping and
+        // transform) for each K0/N value: at most half the machine's memory for all of them.
+        const double grains = static_cast<double>(build_snapshot(sc).size());
+        const double per_sample =
+            (16.0 * grains + 100.0) * static_cast<double>(sc.vacf.k0_per_n.size());
+        const double max_samples =
+            std::min(0.5 * machine_bytes() / per_sample,
+                     static_cast<double>(kMax) / static_cast<double>(sc.vacf.sample_every));
+        if (samples > max_samples) {
+            const std::string what =
+                " holds " + fmt(samples) + " velocity samples of " + fmt(grains) + " grains for " +
+                fmt(static_cast<double>(sc.vacf.k0_per_n.size())) + " energies (every " +
+                fmt(sample) + "), about " + fmt(samples * per_sample / 1073741824.0) +
+                " GiB or beyond the 1e12-step limit; this machine takes " +
+                fmt(std::floor(max_samples));
+            if (sc.dynamics.dt > 0.0 && 8.0 <= max_samples)
+                refuse(sc, "dynamics.dt",
+                       "= " + fmt(vdt) + " with vacf.duration = " + fmt(sc.vacf.duration) + what +
+                           ": use dynamics.dt >= " +
+                           fmt_bound(sc.vacf.duration /
+                                         (max_samples * static_cast<double>(sc.vacf.sample_every)),
+                                     true) +
+                           " (or 0, automatic)");
+            refuse(sc, "vacf.duration",
+                   "= " + fmt(sc.vacf.duration) + what +
+                       ": use vacf.duration <= " + fmt_bound(max_samples * sample, false));
+        }
         checked_steps(sc, sc.vacf.duration, vdt, "vacf.duration");
         break;
     }

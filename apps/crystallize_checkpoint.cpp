@@ -1,10 +1,12 @@
 #include "crystallize_checkpoint.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "crystallize_checkpoint_check.hpp"
@@ -96,9 +98,23 @@ CheckpointOptions crystallize_checkpoint_options() {
     return options();
 }
 
+// Numbers as doubles where that is exact (200 and 200.0 are one value; a 64-bit seed stays whole).
+void normalise_numbers(nlohmann::json& j) {
+    if (j.is_structured()) {
+        for (auto& v : j)
+            normalise_numbers(v);
+    } else if (j.is_number_integer()) {
+        const double d = j.get<double>();
+        if (std::abs(d) <= 9007199254740992.0) // 2^53
+            j = d;
+    }
+}
+
 nlohmann::json crystallize_fingerprint(const Scene& sc) {
     nlohmann::json resolved = toml_to_json(sc.resolved);
-    const std::string hash = hex64(fnv1a(resolved.dump()));
+    nlohmann::json same = resolved; // what the hash compares; the scene is kept as written
+    normalise_numbers(same);
+    const std::string hash = hex64(fnv1a(same.dump()));
     return {{"scene", sc.source}, {"resolved_scene", std::move(resolved)}, {"resolved_hash", hash}};
 }
 
@@ -112,13 +128,23 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     path_ = (std::filesystem::path(o.dir) / kFile).string();
     write_path_ = partition::is_root() ? path_ : rank_file(partition::rank());
     if (!o.resume) {
-        if (partition::is_root()) { // stale checkpoints of an earlier run, before any is written
+        // An earlier run's checkpoints are set aside, not removed: a failure puts them back.
+        if (partition::is_root()) {
             std::error_code ec;
             std::filesystem::create_directories(o.dir, ec);
             for (const std::string& f : checkpoint_files())
-                std::filesystem::remove(f, ec);
+                replace_in_place(f);
+            replace_in_place(path_);
         }
         partition::barrier();
+        if (!partition::is_root())
+            replace_in_place(write_path_);
+        // An empty checkpoint at once: a run interrupted before its first initial condition
+        // finishes resumes (from the start) as the interrupt notice says.
+        if (partition::is_root()) {
+            std::lock_guard<std::mutex> lock(mu_);
+            write_locked();
+        }
         return;
     }
     // Rank 0's file holds everything but what the other ranks finished or advanced since the
@@ -189,11 +215,16 @@ nlohmann::json CrystallizeCheckpoint::read_checkpoint(const std::string& dir,
     std::ifstream in(path, std::ios::binary);
     if (!in)
         refuse("cannot be read");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // The JSON reader ends at a NUL byte: text past one would go unread, and unchecked.
+    if (const auto nul = text.find('\0'); nul != std::string::npos)
+        refuse("not a checkpoint: a NUL byte at byte " + std::to_string(nul));
     nlohmann::json j;
     try {
-        j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-        refuse(std::string("not a checkpoint (not JSON: ") + e.what() + ")");
+        j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::parse_error& e) {
+        refuse("not a checkpoint: not JSON at byte " + std::to_string(e.byte) +
+               " (NaN and infinities are not JSON)");
     }
     if (!j.is_object() || !j.contains("format") || !j["format"].is_string())
         refuse("not a checkpoint of grains crystallize (no format)");

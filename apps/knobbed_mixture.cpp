@@ -12,6 +12,7 @@
 
 #include "model/knobbed_body.hpp"
 #include "model/walls.hpp"
+#include "number_text.hpp"
 #include "random_stream.hpp"
 #include "run_timing.hpp"
 #include "time_step.hpp"
@@ -311,11 +312,11 @@ double crystallize_dt(const Scene& sc, const State& st) {
     const double t_max = m_min * std::pow(0.02 * sigma / (5.0 * c.dt), 2.0);
     if (!(sc.crystallize.start_temperature <= t_max))
         throw SceneError(sc.source + ": key 'crystallize.start_temperature' = " +
-                         std::to_string(sc.crystallize.start_temperature) +
-                         " is too hot for the time step " + std::to_string(c.dt) +
-                         ": a grain of mass " + std::to_string(m_min) +
+                         number_text(sc.crystallize.start_temperature) +
+                         " is too hot for the time step " + number_text(c.dt) +
+                         ": a grain of mass " + number_text(m_min) +
                          " would move more than sigma/50 per step; use at most " +
-                         std::to_string(t_max) + " (or a smaller dynamics.dt)");
+                         number_text(t_max) + " (or a smaller dynamics.dt)");
     return c.dt;
 }
 

@@ -22,6 +22,7 @@
 #include "interrupt_notice.hpp"
 #include "knobbed_mixture.hpp"
 #include "measurements.hpp"
+#include "number_text.hpp"
 #include "parallel_jobs.hpp"
 #include "partition.hpp"
 #include "run_timing.hpp"
@@ -128,18 +129,37 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
     const Mixture m = make_mixture(sc, lattice, 0, 0);
     const RestartPoint s = start_point(
         sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
+    // Each phase's steps counted in floating point before any count is formed: 1e12 at most.
+    auto phase = [&](const char* key, double t) {
+        const double steps = t / s.dt;
+        if (steps <= static_cast<double>(kMaxSteps))
+            return;
+        const std::string at = sc.dynamics.dt > 0.0 ? " at dynamics.dt = " : " at dt = ";
+        throw SceneError(sc.source + ": key '" + key + "' = " + number_text(t) + " gives " +
+                         number_text(steps) + " steps" + at + number_text(s.dt) +
+                         ", above the limit of 1e12 steps of a phase: use " + key +
+                         " <= " + number_text(static_cast<double>(kMaxSteps) * s.dt));
+    };
+    phase("crystallize.melt_time", c.melt_time);
+    phase("crystallize.max_time", c.max_time);
+    if (c.umbrella)
+        phase("crystallize.round_time", c.round_time);
+    // The damping rates go to the engine as they are: finite (the schema) and not negative.
+    if (!(c.rotational_damping <= 1e300))
+        throw SceneError(sc.source + ": key 'crystallize.rotational_damping' = " +
+                         number_text(c.rotational_damping) + " must be finite");
     try {
         (void)start_trajectory(sc, lattice.box, s, true);
     } catch (const std::invalid_argument& e) {
-        // The piston's ring frequency grows with the pressure: name it beside the piston's keys.
-        char pressure[64];
-        std::snprintf(pressure, sizeof pressure, "%.6g", c.pressure);
+        if (!c.constant_pressure)
+            throw SceneError(sc.source + ": the mixture's run cannot start: " + e.what());
+        // The barostat's (or piston's) keys first: their mass and damping set its ring and decay
+        // rates, which the engine refuses against the step.
         throw SceneError(
-            sc.source +
-            ": key 'crystallize.ensemble' = \"constant_pressure\" (with "
-            "'crystallize.pressure' = " +
-            pressure +
-            ", 'crystallize.barostat_mass', 'crystallize.barostat_damping'): " + e.what());
+            sc.source + ": keys 'crystallize.barostat_mass' = " + number_text(c.barostat_mass) +
+            " and 'crystallize.barostat_damping' = " + number_text(c.barostat_damping) +
+            " (0 and -1: the defaults from the packing) with 'crystallize.pressure' = " +
+            number_text(c.pressure) + ": " + e.what());
     }
 }
 

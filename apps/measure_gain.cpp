@@ -15,6 +15,7 @@
 #include "linear_response.hpp"
 #include "measure.hpp"
 #include "measurements.hpp"
+#include "number_text.hpp"
 #include "output.hpp"
 #include "parallel_jobs.hpp"
 #include "run_timing.hpp"
@@ -109,7 +110,7 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     // sampler's phase counts from here).
     sim.set_sampler(
         every, [&](Simulation& s) { sample(s); }, false); // positions only
-    Progress bar("gain p=" + std::to_string(j["pressure"].get<double>()),
+    Progress bar("gain p=" + number_text(j["pressure"].get<double>()),
                  static_cast<double>(m * every), progress);
     const long pe = std::max(1L, n_steps / 100);
     q.schedule({pe, EventKind::progress, pe, [&](Simulation& s) {

@@ -9,6 +9,7 @@
 #include "events.hpp"
 #include "measure.hpp"
 #include "measurements.hpp"
+#include "number_text.hpp"
 #include "output.hpp"
 #include "parallel_jobs.hpp"
 #include "run_timing.hpp"
@@ -145,8 +146,8 @@ MeasureResult run_switch(const MeasureInput& in) {
             if (!(f > 0.0))
                 throw NonFiniteResult(
                     std::string("grains switch: the ") + (f == f_on ? "on" : "off") +
-                    " state's output did not move before the switch (F1 = " + std::to_string(f) +
-                    " at drive.omega = " + std::to_string(w0) +
+                    " state's output did not move before the switch (F1 = " + number_text(f) +
+                    " at drive.omega = " + number_text(w0) +
                     "), so there is no on/off ratio: drive nearer the band");
         const double ts1 = switching_time(runs[0].f1, t_star, f_on, f_off);
         const double ts2 = switching_time(runs[1].f1, t_star, f_on, f_off);

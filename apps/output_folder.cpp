@@ -36,6 +36,7 @@ struct Folders {
     std::vector<std::pair<std::string, fs::path>> tmp; // (temporary, final), in commit order
     std::set<fs::path> written;                        // this run's files, in place or waiting
     std::vector<std::pair<std::string, std::string>> plots;
+    std::vector<std::pair<fs::path, fs::path>> aside; // (file rewritten in place, its old self)
 };
 
 Folders& folders() {
@@ -121,8 +122,8 @@ void lock_out_dir(const std::string& dir) {
     for (int attempt = 0;; ++attempt) {
         h.fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
         if (h.fd < 0)
-            throw OutputError("cannot lock output folder " + quoted(dir) + ": cannot open " +
-                              lock + ": " + std::strerror(errno));
+            throw OutputError("cannot lock output folder " + quoted(dir) + ": cannot open " + lock +
+                              ": " + std::strerror(errno));
         if (::flock(h.fd, LOCK_EX | LOCK_NB) != 0) {
             const int err = errno;
             char buf[32] = {};
@@ -183,6 +184,24 @@ bool stage_file(const std::string& tmp, const std::string& final) {
     return true;
 }
 
+void replace_in_place(const std::string& path) {
+    Folders& f = folders();
+    const fs::path key = key_of(path);
+    std::lock_guard<std::mutex> g(f.mu);
+    for (const auto& [p, old] : f.aside)
+        if (p == key)
+            return;
+    fs::path old;
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(key, ec))) {
+        old = key.parent_path() / (std::string(temp_prefix()) + std::to_string(::getpid()) +
+                                   "-prev-" + key.filename().string());
+        if (std::rename(key.c_str(), old.c_str()) != 0)
+            throw OutputError("cannot set aside " + key.string() + ": " + std::strerror(errno));
+    }
+    f.aside.emplace_back(key, old);
+}
+
 void keep_output(const std::string& path) {
     Folders& f = folders();
     std::lock_guard<std::mutex> g(f.mu);
@@ -234,6 +253,10 @@ void finish_outputs() {
         }
         f.staged.clear();
         plots.swap(f.plots);
+        for (const auto& [p, old] : f.aside) // this run's files stand: their old selves go
+            if (!old.empty())
+                ::unlink(old.c_str());
+        f.aside.clear();
     }
     for (const auto& [kind, dir] : plots)
         draw_plot(kind, dir);
@@ -249,6 +272,14 @@ void abandon_outputs() {
     f.tmp.clear();
     f.staged.clear();
     f.plots.clear();
+    // Where a file was set aside it returns over what this run wrote; where there was none,
+    // this run's file stays (a crystallisation's finished initial conditions, for --resume).
+    for (const auto& [p, old] : f.aside)
+        if (!old.empty()) {
+            ::unlink(p.c_str());
+            std::rename(old.c_str(), p.c_str());
+        }
+    f.aside.clear();
     for (HeldFolder& h : f.locked) {
         ::unlink((h.dir / kLockName).c_str());
         if (h.created.empty())

@@ -25,6 +25,13 @@ bool stage_file(const std::string& tmp, const std::string& final);
 // A file of this run's that clearing the folder must keep (the crystallisation checkpoint).
 void keep_output(const std::string& path);
 
+// A file this run rewrites in place as it goes (a fresh crystallisation's checkpoint): the one
+// there now is set aside, and a failure (abandon_outputs) puts it back over what this run wrote
+// (where there was none, this run's file stays, for --resume); success (finish_outputs) lets
+// it go. A killed run leaves it aside as a temporary of an ended process, which the next
+// command in the folder sweeps up.
+void replace_in_place(const std::string& path);
+
 // A plot drawn (scripts/plot.py KIND DIR) once the staged files are in place.
 void defer_plot(const std::string& kind, const std::string& dir);
 

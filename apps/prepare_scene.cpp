@@ -7,6 +7,7 @@
 
 #include "mechanical_stability.hpp"
 #include "model/stability.hpp"
+#include "number_text.hpp"
 #include "output.hpp"
 
 namespace grains {
@@ -142,7 +143,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     const long n_negative = stability.n_negative;
     if (n_negative > 0)
         throw SceneError(sc.source +
-                         ": key 'pressure.target' = " + std::to_string(sc.pressure.target) +
+                         ": key 'pressure.target' = " + number_text(sc.pressure.target) +
                          ": the relaxed packing is mechanically unstable (" +
                          std::to_string(n_negative) + " negative Hessian eigenvalues)");
     if (!p.network_intact)

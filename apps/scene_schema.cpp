@@ -123,8 +123,11 @@ constexpr SchemaKey kSchema[] = {
     number("dynamics.dt", 0.0, kNonNeg, "time",
            "time step (0: automatic); refused at or above 2/omega_max, or with "
            "(b/m_min) dt > 2"),
-    number("dynamics.dt_safety", 0.1, kPos, "", "automatic dt as a fraction of the stability limit")
-        .below(1.0, true)
+    number("dynamics.dt_safety", 0.1, kPos, "",
+           "automatic dt as a fraction of the stability limit (at least 1e-6: below, every run "
+           "takes over a million steps per stability time and the step counts of the paper's "
+           "runs pass the 1e12-step limit)")
+        .within(1e-6, 1.0, false, true)
         .note("a fraction of the stability limit"),
     integer("dynamics.steps_per_period", 256, 8, 1000000, "steps",
             "at least this many steps per drive period (a whole number)"),
@@ -338,7 +341,7 @@ bool sign_holds(Sign s, double v) {
         return v > 0.0 && std::isfinite(v);
     if (s == Sign::non_negative)
         return v >= 0.0 && std::isfinite(v);
-    return true;
+    return std::isfinite(v); // no key takes NaN or an infinity
 }
 
 std::string quoted_list(std::span<const std::string_view> allowed) {
@@ -423,10 +426,10 @@ std::string limits_text(const SchemaKey& k) {
             r.lo = 0.0, r.lo_open = k.sign == Sign::positive;
         if (r.lo != -kInf && r.hi != kInf)
             return range_words(r).substr(std::string("must lie ").size());
-        return k.sign == Sign::any ? "" : sign_words(k.sign) + ", finite";
+        return k.sign == Sign::any ? "finite" : sign_words(k.sign) + ", finite";
     }
     case KeyType::numbers:
-        return k.sign == Sign::any ? "" : "each " + sign_words(k.sign) + ", finite";
+        return k.sign == Sign::any ? "each finite" : "each " + sign_words(k.sign) + ", finite";
     default:
         return "";
     }
@@ -586,7 +589,9 @@ double SchemaReader::number(std::string_view key_) {
         fail(key, "must be a number, got " + type_name(*n));
     }
     if (!sign_holds(k.sign, v))
-        fail(key, "must be " + sign_words(k.sign) + " and finite, got " + fmt(v));
+        fail(key, k.sign == Sign::any
+                      ? "must be finite, got " + fmt(v)
+                      : "must be " + sign_words(k.sign) + " and finite, got " + fmt(v));
     if (k.has_range()) {
         const bool above = k.lo_open ? v > k.lo : v >= k.lo;
         const bool below = k.hi_open ? v < k.hi : v <= k.hi;
@@ -617,8 +622,9 @@ std::vector<double> SchemaReader::numbers(std::string_view key_) {
     }
     for (double v : out)
         if (!sign_holds(k.sign, v))
-            fail(key, "must hold " + std::string(k.element_noun) + " " + sign_words(k.sign) +
-                          " and finite, got " + fmt(v));
+            fail(key, "must hold " + std::string(k.element_noun) + " " +
+                          (k.sign == Sign::any ? "" : sign_words(k.sign) + " and ") +
+                          "finite, got " + fmt(v));
     return out;
 }
 

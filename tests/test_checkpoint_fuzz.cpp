@@ -6,7 +6,11 @@
 // only a legal value of a physical coordinate.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <filesystem>
 #include <fstream>
@@ -380,7 +384,66 @@ TEST(CheckpointFuzz, ResumedCommandRefusesAnEditedCheckpointBeforeAnyWork) {
             EXPECT_NE(err.find("checksum"), std::string::npos) << err;
         }
     }
+    // A checkpoint padded with NUL bytes (the JSON reader would stop at the first) is refused.
+    {
+        std::ofstream f(file, std::ios::binary);
+        f << original.dump() << std::string(4096, '\0');
+    }
+    EXPECT_EQ(test_support::run_binary(grains, args, log), 2);
+    EXPECT_NE(test_support::slurp(log).find("a NUL byte"), std::string::npos)
+        << test_support::slurp(log);
+    // 200 and 200.0 are one value: the same run.
+    write(file, original);
+    std::vector<std::string> as_float = args;
+    for (std::string& a : as_float)
+        if (a == "crystallize.max_time=200")
+            a = "crystallize.max_time=200.0";
+    EXPECT_EQ(test_support::run_binary(grains, as_float, log), 0) << test_support::slurp(log);
     fs::remove_all(c.dir);
+    fs::remove(log);
+}
+
+TEST(CheckpointFuzz, RunInterruptedBeforeItsFirstInitialConditionResumes) {
+    // The interrupt notice says "--resume DIR": it must work before anything finished too.
+    const fs::path dir = fresh("early");
+    const char* bin = std::getenv("GRAINS_TEST_BINARY");
+    const std::string grains = bin && *bin ? bin : GRAINS_BINARY;
+    const std::vector<std::string> args = {
+        "crystallize", std::string(GRAINS_SOURCE_DIR) + "/scenes/crystallize.toml",
+        "--set",       "crystallize.initial_conditions=1",
+        "--set",       "crystallize.melt_time=3000",
+        "--set",       "crystallize.max_time=20",
+        "--threads",   "1"};
+    std::vector<std::string> first = args;
+    first.insert(first.end(), {"--out", dir.string()});
+    std::vector<char*> argv;
+    std::vector<std::string> argv_s = {grains};
+    argv_s.insert(argv_s.end(), first.begin(), first.end());
+    for (std::string& a : argv_s)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        const int null = ::open("/dev/null", O_WRONLY);
+        ::dup2(null, 1);
+        ::dup2(null, 2);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    for (int i = 0; i < 2000 && !fs::exists(dir / "crystallize_checkpoint.json"); ++i)
+        ::usleep(5000);
+    ::usleep(100000);
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before the signal";
+    ASSERT_TRUE(fs::exists(dir / "crystallize_checkpoint.json"));
+    std::vector<std::string> again = args;
+    again.insert(again.end(), {"--resume", dir.string()});
+    const fs::path log = dir.parent_path() / ("ckfuzz_early_" + std::to_string(::getpid()));
+    EXPECT_EQ(test_support::run_binary(grains, again, log), 0) << test_support::slurp(log);
+    EXPECT_TRUE(fs::exists(dir / "summary.json"));
+    fs::remove_all(dir);
     fs::remove(log);
 }
 

@@ -414,3 +414,68 @@ TEST(ErrorNames, TheScenesQualitativeHintsWork) {
     EXPECT_EQ(r.rc, 0) << r.log;
     fs::remove_all(dir);
 }
+
+TEST(ErrorNames, CrystallizeExtremeValuesAreRefusedNamingTheKeyOrRun) {
+    // Both kinds of shipped crystallisation scene, every time, temperature, damping, pressure,
+    // barostat, time-step and knob key at extreme values: a short run that ends (exit 0), or a
+    // refusal before any work (exit 2) naming that key, with no overflowed count and no number
+    // printed in %f's hundreds of digits.
+    const fs::path dir =
+        fs::temp_directory_path() / ("grains_error_names_cr_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    const std::vector<std::string> values = {"0",       "5e-324", "1e-300", "1e300",
+                                             "1.8e308", "-1",     "nan",    "inf"};
+    const std::vector<std::string> keys = {"crystallize.melt_time",
+                                           "crystallize.max_time",
+                                           "crystallize.round_time",
+                                           "crystallize.start_temperature",
+                                           "crystallize.stop_temperature",
+                                           "crystallize.damping",
+                                           "crystallize.rotational_damping",
+                                           "crystallize.pressure",
+                                           "crystallize.barostat_mass",
+                                           "crystallize.barostat_damping",
+                                           "dynamics.dt",
+                                           "dynamics.dt_safety",
+                                           "knobs.offset",
+                                           "knobs.inertia"};
+    static const std::regex long_number(R"([0-9]{20,})");
+    int runs = 0, refused = 0;
+    for (const char* scene : {"crystallize.toml", "crystallize_umbrella.toml"})
+        for (const std::string& key : keys)
+            for (const std::string& value : values) {
+                std::vector<std::string> args = {
+                    "crystallize", std::string(GRAINS_SOURCE_DIR) + "/scenes/" + scene,
+                    "--threads",   "1",
+                    "--set",       "crystallize.initial_conditions=1",
+                    "--set",       "crystallize.copies=2",
+                    "--set",       "crystallize.melt_time=5",
+                    "--set",       "crystallize.max_time=10",
+                    "--set",       "crystallize.round_time=5",
+                    "--set",       key + "=" + value};
+                const std::string what = std::string(scene) + " " + key + "=" + value;
+                const ChildRun r = run_with_timeout(args, dir / "log", 60);
+                ++runs;
+                ASSERT_TRUE(r.rc == 0 || r.rc == 2) << what << ": exit " << r.rc << "\n" << r.log;
+                // No key takes NaN or an infinity, and no phase 1e300 time units: those runs
+                // would skip the phase (an overflowed step count) or never end.
+                const bool umbrella = std::string(scene) == "crystallize_umbrella.toml";
+                const bool phase = key == "crystallize.melt_time" ||
+                                   key == "crystallize.max_time" ||
+                                   (umbrella && key == "crystallize.round_time");
+                const bool huge = value == "1e300" || value == "1.8e308";
+                if (value == "nan" || value == "inf" || (phase && huge)) {
+                    EXPECT_EQ(r.rc, 2) << what << " ran:\n" << r.log;
+                }
+                if (r.rc == 0)
+                    continue;
+                ++refused;
+                const std::string msg = error_line(r.log);
+                EXPECT_EQ(overflowed_numbers(msg), "") << what << ": " << msg;
+                EXPECT_FALSE(std::regex_search(msg, long_number)) << what << ": " << msg;
+                EXPECT_NE(msg.find(key), std::string::npos)
+                    << what << ": the error does not name the key set: " << msg;
+            }
+    std::printf("%d runs, %d refused\n", runs, refused);
+    fs::remove_all(dir);
+}

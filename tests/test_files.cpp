@@ -674,6 +674,33 @@ TEST(Files, FailedRewriteKeepsThePreviousResultWhole) {
         EXPECT_EQ(after, before) << args[0] << " " << (args.size() > 1 ? args[2] : "")
                                  << ": the previous result changed: " << r.err;
     }
+    // A crystallisation writes its checkpoint in place as it goes: a failed fresh run puts the
+    // previous one back.
+    const std::vector<std::string> cr = {
+        "crystallize", std::string(GRAINS_SOURCE_DIR) + "/scenes/crystallize.toml",
+        "--set",       "crystallize.initial_conditions=2",
+        "--set",       "crystallize.max_time=20",
+        "--set",       "crystallize.melt_time=5",
+        "--threads",   "1",
+        "--out",       out.string()};
+    r = run_grains(cr);
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    before.clear();
+    for (const std::string& n : names_in(out))
+        before[n] = read_all(out / n);
+    ASSERT_TRUE(before.count("crystallize_checkpoint.json"));
+    for (const long limit : {0L, 100L, 3000L}) {
+        std::vector<std::string> a = cr;
+        a.insert(a.end(), {"--set", "crystallize.seed=5"});
+        r = run_grains(a, file_size_limit(limit));
+        EXPECT_EQ(r.exit_code(), 4) << r.err;
+        std::map<std::string, std::string> after;
+        for (const std::string& n : names_in(out))
+            after[n] = read_all(out / n);
+        EXPECT_EQ(after, before) << "crystallize at a " << limit
+                                 << "-byte limit changed the result";
+        EXPECT_TRUE(temporaries_in(out).empty());
+    }
     fs::remove_all(out);
 }
 

@@ -178,8 +178,11 @@ TEST(Schema, OutOfLimitIsRefusedNamingTheLimit) {
     EXPECT_EQ(refusal("lattice.sigma=2e6"),
               "t.toml: key 'lattice.sigma' must lie in [1e-06, 1e+06], got 2000000");
     EXPECT_EQ(refusal("dynamics.dt_safety=1"),
-              "t.toml: key 'dynamics.dt_safety' must be < 1 (a fraction of the stability limit), "
-              "got 1");
+              "t.toml: key 'dynamics.dt_safety' must lie in [1e-06, 1) (a fraction of the "
+              "stability limit), got 1");
+    EXPECT_EQ(refusal("dynamics.dt_safety=1e-300"),
+              "t.toml: key 'dynamics.dt_safety' must lie in [1e-06, 1) (a fraction of the "
+              "stability limit), got 1e-300");
     EXPECT_EQ(refusal("pressure.control_delta=0.5"),
               "t.toml: key 'pressure.control_delta' must lie in (-0.5, 0.5)");
 }
