@@ -133,7 +133,7 @@ void lock_out_dir(const std::string& dir) {
             while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' '))
                 pid.pop_back();
             if (err == EWOULDBLOCK)
-                throw OutputError("--out " + quoted(dir) +
+                throw OutputError("output folder " + quoted(dir) +
                                   " is in use by another grains command (PID " +
                                   (pid.empty() ? "unknown" : pid) +
                                   "); wait for it to end or choose another folder");

@@ -1,7 +1,9 @@
 #include "scene.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -74,6 +76,15 @@ void apply_override(toml::table& root, const std::string& source, const std::str
     try {
         t = toml::parse(key + " = " + value);
     } catch (const toml::parse_error&) {
+        // A number TOML cannot hold (an integer beyond 64 bits, a float beyond 1.8e308) is a
+        // number out of range, not a word.
+        char* end = nullptr;
+        (void)std::strtod(value.c_str(), &end);
+        if (!value.empty() && end == value.c_str() + value.size() &&
+            !std::isspace(static_cast<unsigned char>(value[0])))
+            throw SceneError(source + ": --set '" + kv + "': " + value.substr(0, 40) +
+                             " is a number out of range (integers fit in 64 bits, floats within "
+                             "1.8e308; write 1e20 for a large float)");
         try { // a bare word: take it as a string
             t = toml::parse(key + " = \"" + value + "\"");
         } catch (const toml::parse_error&) {

@@ -479,3 +479,20 @@ TEST(ErrorNames, CrystallizeExtremeValuesAreRefusedNamingTheKeyOrRun) {
     std::printf("%d runs, %d refused\n", runs, refused);
     fs::remove_all(dir);
 }
+
+TEST(ErrorNames, OverridesOutOfRangeAreNumbersNotWords) {
+    // A --set number TOML cannot hold was taken as a word ("must be a number, got string").
+    for (const char* v : {"99999999999999999999", "1e999", "-1e999"}) {
+        try {
+            (void)parse_scene(builtin_device_scene(), "<built-in device>",
+                              {std::string("dynamics.damping=") + v});
+            ADD_FAILURE() << v << " accepted";
+        } catch (const SceneError& e) {
+            EXPECT_NE(std::string(e.what()).find("is a number out of range"), std::string::npos)
+                << e.what();
+        }
+    }
+    // A bare word is still a string.
+    EXPECT_NO_THROW(
+        (void)parse_scene(builtin_device_scene(), "<built-in device>", {"masses.pattern=d"}));
+}
