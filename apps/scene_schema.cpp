@@ -184,7 +184,8 @@ constexpr SchemaKey kSchema[] = {
     list("band_knobs.ratios", KeyType::numbers, "",
          "band_knobs: mass ratios m_L / m_S, one curve each")
         .elements(kPos, "ratios"),
-    integer("band_knobs.seed", 1, 0, kMaxInt64, "", "band_knobs: seed of the placements' uniform draws"),
+    integer("band_knobs.seed", 1, 0, kMaxInt64, "",
+            "band_knobs: seed of the placements' uniform draws"),
     integer("knobs.n", 3, 0, 6, "knobs",
             "knobs per knobbed grain (the knobs sit 2 pi / n apart; only these three counts are "
             "built: model/knobbed_body.hpp)")
