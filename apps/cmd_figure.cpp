@@ -9,6 +9,7 @@
 
 #include "checks.hpp"
 #include "commands.hpp"
+#include "configuration_file.hpp"
 #include "data_dir.hpp"
 #include "figure_crystallize.hpp"
 #include "measurements.hpp"
@@ -123,24 +124,6 @@ std::vector<std::string> figure_names(const std::filesystem::path& dir) {
     return names;
 }
 
-// A name as given, for an error line: bytes outside printable ASCII as \xHH, cut at 60.
-std::string printable_name(const std::string& s) {
-    std::string out;
-    for (std::size_t i = 0; i < s.size() && i < 60; ++i) {
-        const unsigned char c = static_cast<unsigned char>(s[i]);
-        if (c >= 0x20 && c < 0x7f) {
-            out += static_cast<char>(c);
-        } else {
-            char b[8];
-            std::snprintf(b, sizeof b, "\\x%02x", c);
-            out += b;
-        }
-    }
-    if (s.size() > 60)
-        out += "...";
-    return out;
-}
-
 // Runs every part, even after one fails, then reports the failed ones (exit non-zero).
 void run_parts(const std::string& name, const std::vector<std::string>& parts,
                const std::function<void(std::size_t)>& run) {
@@ -171,9 +154,9 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         std::string known;
         for (const std::string& k : names)
             known += (known.empty() ? "" : ", ") + k;
-        throw SceneError(
-            name.empty() ? "grains figure needs a figure name; the figures are " + known
-                         : "no figure '" + printable_name(name) + "'; the figures are " + known);
+        throw SceneError(name.empty()
+                             ? "grains figure needs a figure name; the figures are " + known
+                             : "no figure '" + shown(name) + "'; the figures are " + known);
     }
     o.scene = (dir / (name + ".toml")).string();
     if (o.out.empty() && !o.out_given) // `--out ""` is refused below

@@ -416,20 +416,7 @@ TEST(CheckpointFuzz, RunInterruptedBeforeItsFirstInitialConditionResumes) {
         "--threads",   "1"};
     std::vector<std::string> first = args;
     first.insert(first.end(), {"--out", dir.string()});
-    std::vector<char*> argv;
-    std::vector<std::string> argv_s = {grains};
-    argv_s.insert(argv_s.end(), first.begin(), first.end());
-    for (std::string& a : argv_s)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-        const int null = ::open("/dev/null", O_WRONLY);
-        ::dup2(null, 1);
-        ::dup2(null, 2);
-        ::execv(argv[0], argv.data());
-        ::_exit(127);
-    }
+    const pid_t pid = test_support::start_grains(first);
     for (int i = 0; i < 2000 && !fs::exists(dir / "crystallize_checkpoint.json"); ++i)
         ::usleep(5000);
     ::usleep(100000);

@@ -71,44 +71,11 @@ std::set<std::string> scene_file_keys() {
     return keys;
 }
 
-struct ChildRun {
-    int rc = -1;
-    std::string log;
-};
+using ChildRun = test_support::TimedRun;
 
 ChildRun run_with_timeout(const std::vector<std::string>& args, const fs::path& log,
                           double seconds) {
-    // GRAINS_TEST_BINARY=/path/to/grains: another build (an older one, to see these fail).
-    const char* other = std::getenv("GRAINS_TEST_BINARY");
-    std::vector<std::string> argv_s = {other && *other ? other : GRAINS_BINARY};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : argv_s)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        if (fd >= 0) {
-            dup2(fd, 1);
-            dup2(fd, 2);
-        }
-        execv(argv[0], argv.data());
-        _exit(127);
-    }
-    int status = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    while (waitpid(pid, &status, WNOHANG) != pid) {
-        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >
-            seconds) {
-            kill(pid, SIGKILL);
-            waitpid(pid, &status, 0);
-            break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status),
-            test_support::slurp(log)};
+    return test_support::run_grains_timed(args, log, seconds);
 }
 
 std::string error_line(const std::string& log) {

@@ -4,6 +4,8 @@
 // The CLI cases run the built grains binary as a child (fork + execv, no shell).
 #include <gtest/gtest.h>
 
+#include "run_binary.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -584,24 +586,7 @@ std::string joined(const std::set<std::string>& s) {
     return out;
 }
 
-// A child grains that this test ends itself (stdout and stderr to /dev/null).
-pid_t start_grains(std::vector<std::string> args) {
-    const char* other = std::getenv("GRAINS_TEST_BINARY");
-    args.insert(args.begin(), other && *other ? other : GRAINS_BINARY);
-    std::vector<char*> argv;
-    for (std::string& a : args)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-        const int null = ::open("/dev/null", O_WRONLY);
-        ::dup2(null, 1);
-        ::dup2(null, 2);
-        ::execv(argv[0], argv.data());
-        ::_exit(127);
-    }
-    return pid;
-}
+using test_support::start_grains;
 
 } // namespace
 

@@ -29,54 +29,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct ChildRun {
-    int rc = -1; // 128 + signal when killed (also when the time ran out)
-    std::string log;
-    bool timed_out = false;
-};
+using ChildRun = test_support::TimedRun;
 
 // The binary with a time limit and a 2 GiB address-space limit (a regression that reads a device
 // without end then fails fast instead of taking the machine's memory).
 ChildRun run_limited(const std::vector<std::string>& args, const fs::path& log,
                      double seconds = 20) {
-    // GRAINS_TEST_BINARY=/path/to/grains: another build (an older one, to see these fail).
-    const char* other = std::getenv("GRAINS_TEST_BINARY");
-    std::vector<std::string> argv_s = {other && *other ? other : GRAINS_BINARY};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : argv_s)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        if (fd >= 0) {
-            dup2(fd, 1);
-            dup2(fd, 2);
-        }
-        const rlimit as{rlim_t{2} << 30, rlim_t{2} << 30};
-        setrlimit(RLIMIT_AS, &as);
-        execv(argv[0], argv.data());
-        _exit(127);
-    }
-    ChildRun r;
-    int status = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (;;) {
-        if (waitpid(pid, &status, WNOHANG) == pid)
-            break;
-        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >
-            seconds) {
-            r.timed_out = true;
-            kill(pid, SIGKILL);
-            waitpid(pid, &status, 0);
-            break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.log = test_support::slurp(log);
-    return r;
+    return test_support::run_grains_timed(args, log, seconds, std::size_t{2} << 30);
 }
 
 fs::path scratch(const std::string& name) {
