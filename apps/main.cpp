@@ -118,7 +118,17 @@ int run_grains(int argc, char** argv, std::string& error) {
     }
     if (argc > 1 && argv[1][0] != '-') {
         const std::string first = argv[1];
-        if (first == "help") {
+        if (first == "help") { // grains help [CMD]: that command's help, as grains CMD --help
+            if (argc > 2) {
+                const std::string cmd = argv[2];
+                if (std::find(names.begin(), names.end(), cmd) == names.end()) {
+                    error = format("unknown command '%s'; the commands are %s", cmd.c_str(),
+                                   commands.c_str());
+                    return grains::kExitUsage;
+                }
+                std::printf("%s", app.get_subcommand(cmd)->help().c_str());
+                return 0;
+            }
             std::printf("%s", app.help().c_str());
             return 0;
         }

@@ -404,3 +404,16 @@ TEST(CliEndToEnd, CrystallizeRefusesBadKnobsAndBudgets) {
         EXPECT_FALSE(fs::exists(d / "o")) << set << ": something was written";
     }
 }
+
+TEST(CliEndToEnd, HelpOfACommandIsThatCommandsHelp) {
+    // grains help CMD printed the top-level usage; it is CMD's own, as grains CMD --help.
+    const fs::path dir = fs::temp_directory_path() / ("grains_help_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    ASSERT_EQ(grains({"help", "gain"}, dir / "a"), 0);
+    ASSERT_EQ(grains({"gain", "--help"}, dir / "b"), 0);
+    EXPECT_EQ(slurp(dir / "a"), slurp(dir / "b"));
+    EXPECT_NE(slurp(dir / "a").find("--method"), std::string::npos);
+    EXPECT_EQ(grains({"help", "nope"}, dir / "c"), 64);
+    EXPECT_NE(slurp(dir / "c").find("unknown command 'nope'"), std::string::npos);
+    fs::remove_all(dir);
+}
