@@ -117,18 +117,21 @@ int run_grains(int argc, char** argv, std::string& error) {
         names.push_back(c->get_name());
     }
     if (argc > 1 && argv[1][0] != '-') {
-        const std::string first = argv[1];
-        if (first == "help") { // grains help [CMD]: that command's help, as grains CMD --help
-            if (argc > 2) {
-                const std::string cmd = argv[2];
-                if (std::find(names.begin(), names.end(), cmd) == names.end()) {
-                    error = format("unknown command '%s'; the commands are %s", cmd.c_str(),
-                                   commands.c_str());
-                    return grains::kExitUsage;
-                }
-                std::printf("%s", app.get_subcommand(cmd)->help().c_str());
-                return 0;
+        std::string first = argv[1];
+        if (first == "help" && argc > 2) { // grains help CMD: as grains CMD --help
+            const std::string cmd = argv[2];
+            if (std::find(names.begin(), names.end(), cmd) == names.end()) {
+                error = format("unknown command '%s'; the commands are %s", cmd.c_str(),
+                               commands.c_str());
+                return grains::kExitUsage;
             }
+            static std::string help_flag = "--help";
+            static std::vector<char*> help_argv;
+            help_argv = {argv[0], argv[2], help_flag.data(), nullptr};
+            argc = 3;
+            argv = help_argv.data();
+            first = cmd;
+        } else if (first == "help") {
             std::printf("%s", app.help().c_str());
             return 0;
         }
