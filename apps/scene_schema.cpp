@@ -676,6 +676,49 @@ std::vector<std::vector<std::string>> SchemaReader::string_lists(std::string_vie
     return out;
 }
 
+namespace {
+
+// Edit distance (insertions, deletions, substitutions) between two keys.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j)
+        row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diag = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diag = up;
+        }
+    }
+    return row[b.size()];
+}
+
+} // namespace
+
+// "; did you mean 'masses.ratio'?": the schema's keys nearest an unknown one (within a third of
+// its length, or sharing its last part), at most three.
+std::string nearest_keys(const std::string& key) {
+    const std::string last = key.substr(key.rfind('.') + 1);
+    std::vector<std::pair<std::size_t, std::string_view>> near;
+    for (const SchemaKey& k : kSchema) {
+        const std::string_view name = k.key;
+        const std::size_t d = edit_distance(key, name);
+        const std::string_view klast = name.substr(name.rfind('.') + 1);
+        const bool shares =
+            std::min(klast.size(), last.size()) >= 4 &&
+            (last.find(klast) != std::string::npos || klast.find(last) != std::string_view::npos);
+        if (d <= std::max<std::size_t>(2, key.size() / 3) || shares)
+            near.emplace_back(d, name);
+    }
+    std::sort(near.begin(), near.end());
+    std::string out;
+    for (std::size_t i = 0; i < near.size() && i < 3; ++i)
+        out += (i == 0 ? "; did you mean '" : ", '") + std::string(near[i].second) + "'";
+    return out.empty() ? "; docs/scenes.md lists the keys" : out + "?";
+}
+
 void SchemaReader::reject_unknown() const {
     for (const SchemaKey& k : kSchema)
         if (!used_.count(k.key))
@@ -689,7 +732,7 @@ void SchemaReader::reject_unknown() const {
                 if (const toml::table* sub = v.as_table())
                     walk(*sub, key);
                 else if (!find_schema_key(key))
-                    throw SceneError(source_ + ": unknown key '" + key + "'");
+                    throw SceneError(source_ + ": unknown key '" + key + "'" + nearest_keys(key));
             }
         };
     walk(root_, "");

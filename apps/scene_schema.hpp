@@ -97,6 +97,8 @@ struct SchemaKey {
 
 // Every key, in the order the loader reads them (a key's limits may name an earlier key).
 std::span<const SchemaKey> scene_schema();
+// What an unknown key's error adds: the nearest known keys ("; did you mean 'masses.ratio'?").
+std::string nearest_keys(const std::string& key);
 // The entry of a dotted key, or nullptr.
 const SchemaKey* find_schema_key(std::string_view key);
 

@@ -188,9 +188,16 @@ TEST(Schema, OutOfLimitIsRefusedNamingTheLimit) {
 }
 
 TEST(Schema, UnknownKeyIsRefusedAfterEveryKnownOne) {
-    for (const SchemaKey& k : scene_schema())
-        EXPECT_EQ(refusal(std::string(k.key) + "x=1"),
-                  "t.toml: unknown key '" + std::string(k.key) + "x'");
+    // A key one letter off suggests the key it was meant to be.
+    for (const SchemaKey& k : scene_schema()) {
+        const std::string msg = refusal(std::string(k.key) + "x=1");
+        const std::string head = "t.toml: unknown key '" + std::string(k.key) + "x'; did you mean ";
+        EXPECT_EQ(msg.rfind(head, 0), 0u) << msg;
+        EXPECT_NE(msg.find("'" + std::string(k.key) + "'", head.size()), std::string::npos) << msg;
+    }
+    EXPECT_EQ(refusal("masses.mass_ratio=2"),
+              "t.toml: unknown key 'masses.mass_ratio'; did you mean 'masses.ratio'?");
+    EXPECT_EQ(refusal("zzz.qqq=1"), "t.toml: unknown key 'zzz.qqq'; docs/scenes.md lists the keys");
 }
 
 TEST(Schema, MarkdownHasOneRowPerKey) {
