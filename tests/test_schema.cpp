@@ -191,9 +191,12 @@ TEST(Schema, UnknownKeyIsRefusedAfterEveryKnownOne) {
     // A key one letter off suggests the key it was meant to be.
     for (const SchemaKey& k : scene_schema()) {
         const std::string msg = refusal(std::string(k.key) + "x=1");
-        const std::string head = "t.toml: unknown key '" + std::string(k.key) + "x'; did you mean ";
+        const std::string head =
+            std::string("t.toml: unknown key '").append(k.key).append("x'; did you mean ");
         EXPECT_EQ(msg.rfind(head, 0), 0u) << msg;
-        EXPECT_NE(msg.find("'" + std::string(k.key) + "'", head.size()), std::string::npos) << msg;
+        EXPECT_NE(msg.find(std::string("'").append(k.key).append("'"), head.size()),
+                  std::string::npos)
+            << msg;
     }
     EXPECT_EQ(refusal("masses.mass_ratio=2"),
               "t.toml: unknown key 'masses.mass_ratio'; did you mean 'masses.ratio'?");
