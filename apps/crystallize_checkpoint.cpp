@@ -151,7 +151,8 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     // last resume, which their own files hold (newer, and no initial condition in two of them).
     const std::vector<std::string> files = checkpoint_files();
     if (files.empty())
-        throw SceneError("--resume " + o.dir + ": there is no checkpoint " + path_);
+        throw SceneError("--resume " + o.dir + ": there is no checkpoint " + path_ +
+                         " (a run stopped before it wrote one starts again without --resume)");
     for (const std::string& f : files) {
         const nlohmann::json j = read_checkpoint(o.dir, f, n_ics, check);
         for (auto it = j["finished"].begin(); it != j["finished"].end(); ++it)
@@ -223,8 +224,10 @@ nlohmann::json CrystallizeCheckpoint::read_checkpoint(const std::string& dir,
     try {
         j = nlohmann::json::parse(text);
     } catch (const nlohmann::json::parse_error& e) {
+        const bool non_finite =
+            text.find("NaN") != std::string::npos || text.find("nfinity") != std::string::npos;
         refuse("not a checkpoint: not JSON at byte " + std::to_string(e.byte) +
-               " (NaN and infinities are not JSON)");
+               (non_finite ? " (NaN and infinities are not JSON)" : ""));
     }
     if (!j.is_object() || !j.contains("format") || !j["format"].is_string())
         refuse("not a checkpoint of grains crystallize (no format)");

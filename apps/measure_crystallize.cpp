@@ -158,7 +158,8 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         throw SceneError(
             sc.source + ": keys 'crystallize.barostat_mass' = " + number_text(c.barostat_mass) +
             " and 'crystallize.barostat_damping' = " + number_text(c.barostat_damping) +
-            " (0 and -1: the defaults from the packing) with 'crystallize.pressure' = " +
+            ", where 0 and -1 would mean the defaults from the packing, with "
+            "'crystallize.pressure' = " +
             number_text(c.pressure) + ": " + e.what());
     }
 }

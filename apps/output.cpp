@@ -234,6 +234,10 @@ void check_out_dir(const std::string& dir) {
     if (dir.empty())
         throw OutputError("--out is empty: name the folder to write to, or leave --out out to "
                           "write nothing");
+    // "--out --set": the option's value swallowed the next option.
+    if (dir[0] == '-')
+        throw OutputError("--out " + quoted(dir) + " looks like an option; name the folder ./" +
+                          dir + " if that is what you mean");
     std::error_code ec;
     const fs::path p(dir);
     // The folder itself if it exists, else its nearest existing ancestor (where it is created).
@@ -304,6 +308,10 @@ std::vector<std::string> owned_output_names() {
 }
 
 bool is_owned_output(const std::string& name) {
+    // A checkpoint a fresh run set aside (NAME.previous.json) is the checkpoint's.
+    if (const std::size_t at = name.rfind(".previous.json");
+        at != std::string::npos && at + 14 == name.size() && at > 0)
+        return is_owned_output(name.substr(0, at) + ".json");
     // Numbered files: STEM<digits>SUFFIX, any number of them.
     static const std::pair<const char*, const char*> numbered[] = {
         {"knobs_config_", ".xyz"},

@@ -26,6 +26,7 @@ constexpr const char* kLockName = ".grains-lock";
 struct HeldFolder {
     fs::path dir;
     int fd = -1;
+    bool had_result = false;       // it held files grains writes when the lock was taken
     std::vector<fs::path> created; // folders this process created, innermost first
 };
 
@@ -149,6 +150,8 @@ void lock_out_dir(const std::string& dir) {
             throw OutputError("cannot lock output folder " + quoted(dir) +
                               ": its lock file keeps being replaced");
     }
+    for (fs::directory_iterator it(key, ec), end; !ec && it != end; it.increment(ec))
+        h.had_result = h.had_result || is_owned_output(it->path().filename().string());
     const std::string me = std::to_string(::getpid()) + "\n";
     if (::ftruncate(h.fd, 0) != 0 ||
         ::pwrite(h.fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
@@ -194,8 +197,8 @@ void replace_in_place(const std::string& path) {
     fs::path old;
     std::error_code ec;
     if (fs::exists(fs::symlink_status(key, ec))) {
-        old = key.parent_path() / (std::string(temp_prefix()) + std::to_string(::getpid()) +
-                                   "-prev-" + key.filename().string());
+        // A name of its own, not a temporary: a killed run leaves it for the user to restore.
+        old = key.parent_path() / (key.stem().string() + ".previous" + key.extension().string());
         if (std::rename(key.c_str(), old.c_str()) != 0)
             throw OutputError("cannot set aside " + key.string() + ": " + std::strerror(errno));
     }
@@ -272,13 +275,21 @@ void abandon_outputs() {
     f.tmp.clear();
     f.staged.clear();
     f.plots.clear();
-    // Where a file was set aside it returns over what this run wrote; where there was none,
-    // this run's file stays (a crystallisation's finished initial conditions, for --resume).
-    for (const auto& [p, old] : f.aside)
+    // Where a file was set aside it returns over what this run wrote. Where there was none,
+    // this run's file goes from a folder that held another result (which stays as it was),
+    // and stays in one that held none (a crystallisation's finished initial conditions, for
+    // --resume).
+    for (const auto& [p, old] : f.aside) {
+        bool had_result = false;
+        for (const HeldFolder& h : f.locked)
+            had_result = had_result || (h.dir == p.parent_path() && h.had_result);
         if (!old.empty()) {
             ::unlink(p.c_str());
             std::rename(old.c_str(), p.c_str());
+        } else if (had_result) {
+            ::unlink(p.c_str());
         }
+    }
     f.aside.clear();
     for (HeldFolder& h : f.locked) {
         ::unlink((h.dir / kLockName).c_str());

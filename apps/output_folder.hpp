@@ -26,10 +26,10 @@ bool stage_file(const std::string& tmp, const std::string& final);
 void keep_output(const std::string& path);
 
 // A file this run rewrites in place as it goes (a fresh crystallisation's checkpoint): the one
-// there now is set aside, and a failure (abandon_outputs) puts it back over what this run wrote
-// (where there was none, this run's file stays, for --resume); success (finish_outputs) lets
-// it go. A killed run leaves it aside as a temporary of an ended process, which the next
-// command in the folder sweeps up.
+// there now is set aside as NAME.previous.EXT, and a failure (abandon_outputs) puts it back over
+// what this run wrote (where there was none, this run's file goes if the folder held another
+// result, and stays for --resume if it held none); success (finish_outputs) removes it. An
+// interrupted or killed run leaves it beside its own, for the user to restore.
 void replace_in_place(const std::string& path);
 
 // A plot drawn (scripts/plot.py KIND DIR) once the staged files are in place.

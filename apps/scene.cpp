@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "model/contacts.hpp"
+#include "number_text.hpp"
 #include "scene_device.hpp" // generated from scenes/device.toml
 #include "scene_schema.hpp"
 
@@ -191,8 +192,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
         if (delta < 1e-13)
             rd.fail("pressure.target",
                     "= " + fmt(sc.pressure.target) + " asks for Delta sigma/sigma = " + fmt(delta) +
-                        ", below 1e-13 (rounding of the coordinates): use p >= " +
-                        fmt(1e-13 * std::sqrt(3.0) * unit) +
+                        ", below 1e-13 (rounding of the coordinates): use pressure.target >= " +
+                        number_text(1e-13 * std::sqrt(3.0) * unit * (1.0 + 1e-6)) +
                         " at this model.eps and lattice.sigma");
     }
     sc.pressure.include_walls = rd.boolean("pressure.include_walls");
@@ -372,6 +373,15 @@ Snapshot build_snapshot(const Scene& sc) {
     // (the largest inflated diameter plus the skin).
     const double range = sigma * (1.0 + expected_delta(sc)) + scene_skin(sc);
     auto side_check = [&](double side, const char* key, const std::string& what) {
+        // A skin above its default that alone makes the range too long is the key to name.
+        const double skin0 = find_schema_key("dynamics.skin")->num_default * sigma;
+        const double core = sigma * (1.0 + expected_delta(sc));
+        if (side < 2.0 * range && sc.dynamics.skin * sigma > skin0 && side >= 2.0 * (core + skin0))
+            throw SceneError(sc.source + ": key 'dynamics.skin' = " + fmt(sc.dynamics.skin) +
+                             " makes the neighbour range sigma (1 + Delta) + skin = " + fmt(range) +
+                             " more than half the periodic " + what + " " + fmt(side) +
+                             ": use dynamics.skin <= " +
+                             fmt(std::floor((0.5 * side - core) / sigma * 1e6) * 1e-6));
         if (side < 2.0 * range)
             throw SceneError(
                 sc.source + ": key '" + key + "' gives a periodic " + what + " of " + fmt(side) +

@@ -434,5 +434,41 @@ TEST(CheckpointFuzz, RunInterruptedBeforeItsFirstInitialConditionResumes) {
     fs::remove(log);
 }
 
+TEST(CheckpointFuzz, InterruptedFreshRunKeepsThePreviousCheckpointBesideItsOwn) {
+    // Run A finishes in D; a fresh run B (another seed) in D is interrupted: D holds B's
+    // checkpoint (its notice says --resume) and A's, set aside whole, which resumes A again.
+    const Checkpointed a = finished_run("aside", "crystallize.toml", kCooling);
+    const fs::path dir = a.dir;
+    const std::string a_ck = test_support::slurp(dir / "crystallize_checkpoint.json");
+    std::vector<std::string> args = {"crystallize",
+                                     std::string(GRAINS_SOURCE_DIR) + "/scenes/crystallize.toml"};
+    for (const std::string& s : kCooling)
+        args.insert(args.end(), {"--set", s});
+    args.insert(args.end(), {"--threads", "1"});
+    std::vector<std::string> b = args;
+    b.insert(b.end(), {"--set", "crystallize.seed=5", "--set", "crystallize.melt_time=3000",
+                       "--out", dir.string()});
+    const pid_t pid = test_support::start_grains(b);
+    for (int i = 0; i < 2000 && !fs::exists(dir / "crystallize_checkpoint.previous.json"); ++i)
+        ::usleep(5000);
+    ::usleep(200000);
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "run B ended before the signal";
+    EXPECT_EQ(test_support::slurp(dir / "crystallize_checkpoint.previous.json"), a_ck);
+    EXPECT_NE(test_support::slurp(dir / "crystallize_checkpoint.json"), a_ck);
+    fs::rename(dir / "crystallize_checkpoint.previous.json", dir / "crystallize_checkpoint.json");
+    std::vector<std::string> resume = args;
+    resume.insert(resume.end(), {"--resume", dir.string()});
+    const fs::path log = dir.parent_path() / ("ckfuzz_aside_" + std::to_string(::getpid()));
+    EXPECT_EQ(test_support::run_binary(test_support::grains_binary(), resume, log), 0)
+        << test_support::slurp(log);
+    EXPECT_NE(test_support::slurp(log).find("2 initial conditions finished"), std::string::npos)
+        << test_support::slurp(log);
+    fs::remove_all(dir);
+    fs::remove(log);
+}
+
 } // namespace
 } // namespace grains

@@ -463,3 +463,30 @@ TEST(ErrorNames, OverridesOutOfRangeAreNumbersNotWords) {
     EXPECT_NO_THROW(
         (void)parse_scene(builtin_device_scene(), "<built-in device>", {"masses.pattern=d"}));
 }
+
+TEST(ErrorNames, ASkinTooLongForTheBoxIsNamedAndItsHintWorks) {
+    // dynamics.skin = 10 was blamed on lattice.lx ("enlarge the lattice").
+    const fs::path dir =
+        fs::temp_directory_path() / ("grains_error_names_skin_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    const std::vector<std::string> base = {
+        "crystallize", std::string(GRAINS_SOURCE_DIR) + "/scenes/crystallize.toml",
+        "--threads",   "1",
+        "--set",       "crystallize.initial_conditions=1",
+        "--set",       "crystallize.max_time=20",
+        "--set",       "crystallize.melt_time=5"};
+    std::vector<std::string> a = base;
+    a.insert(a.end(), {"--set", "dynamics.skin=10"});
+    ChildRun r = run_with_timeout(a, dir / "log", 60);
+    ASSERT_EQ(r.rc, 2) << r.log;
+    const std::string msg = error_line(r.log);
+    EXPECT_EQ(primary_key(msg), "dynamics.skin") << msg;
+    const std::size_t at = msg.find("use dynamics.skin <= ");
+    ASSERT_NE(at, std::string::npos) << msg;
+    const std::string bound = msg.substr(at + 21);
+    std::vector<std::string> b = base;
+    b.insert(b.end(), {"--set", "dynamics.skin=" + bound});
+    r = run_with_timeout(b, dir / "log", 60);
+    EXPECT_EQ(r.rc, 0) << "dynamics.skin=" << bound << ":\n" << r.log;
+    fs::remove_all(dir);
+}

@@ -686,6 +686,19 @@ TEST(Files, FailedRewriteKeepsThePreviousResultWhole) {
                                  << "-byte limit changed the result";
         EXPECT_TRUE(temporaries_in(out).empty());
     }
+    // Over another command's result, a failed crystallisation leaves no checkpoint behind.
+    fs::remove_all(out);
+    r = run_grains({"spectrum", "--out", out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    before.clear();
+    for (const std::string& n : names_in(out))
+        before[n] = read_all(out / n);
+    r = run_grains(cr, file_size_limit(3000));
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    std::map<std::string, std::string> after;
+    for (const std::string& n : names_in(out))
+        after[n] = read_all(out / n);
+    EXPECT_EQ(after, before) << "a failed crystallisation changed spectrum's result";
     fs::remove_all(out);
 }
 
