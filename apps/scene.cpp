@@ -193,7 +193,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
             rd.fail("pressure.target",
                     "= " + fmt(sc.pressure.target) + " asks for Delta sigma/sigma = " + fmt(delta) +
                         ", below 1e-13 (rounding of the coordinates): use pressure.target >= " +
-                        number_text(1e-13 * std::sqrt(3.0) * unit * (1.0 + 1e-6)) +
+                        number_text(1e-13 * std::sqrt(3.0) * unit * (1.0 + 1e-5)) +
                         " at this model.eps and lattice.sigma");
     }
     sc.pressure.include_walls = rd.boolean("pressure.include_walls");

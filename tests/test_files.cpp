@@ -322,7 +322,8 @@ TEST_P(OutFolder, RefusedUpFrontWithOneMessageNamingThePath) {
     std::ofstream(file) << "keep me\n";
     const std::string unwritable = unwritable_folder(scratch);
     std::vector<std::pair<std::string, std::string>> outs = {
-        {file.string(), file.string()}, {(file / "sub").string(), file.string()}, {"", "--out"}};
+        {file.string(), file.string()}, {(file / "sub").string(), file.string()}, {"", "--out"},
+        {"--set", "looks like an option"}}; // "--out --set ...": the value swallowed an option
     if (!unwritable.empty())
         outs.push_back({unwritable, unwritable});
     for (const auto& [out, named] : outs) {
