@@ -5,6 +5,7 @@
 // MPI ranks the initial conditions are dealt to (whole, or their umbrella copies shared by a team
 // of ranks); a checkpoint per finished initial condition and per umbrella round lets
 // `--resume DIR` continue a killed run.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -131,14 +132,32 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
     // Each phase's steps counted in floating point before any count is formed: 1e12 at most.
     auto phase = [&](const char* key, double t) {
-        const double steps = t / s.dt;
-        if (steps <= static_cast<double>(kMaxSteps))
+        const double steps = t / s.dt, limit = static_cast<double>(kMaxSteps);
+        if (steps <= limit)
             return;
+        // A set dynamics.dt far below the automatic one is what to name, where the automatic
+        // step would fit. Bounds are rounded inwards at six digits, so following them runs.
+        if (sc.dynamics.dt > 0.0) {
+            // The bound serves every phase: the longest one sets it.
+            const double longest =
+                std::max({c.melt_time, c.max_time, c.umbrella ? c.round_time : 0.0});
+            Scene automatic = sc;
+            automatic.dynamics.dt = 0.0;
+            const double dt0 =
+                crystallize_dt(automatic, make_body_state(lattice.box, sc.law.eps, m.bodies));
+            if (t / dt0 <= limit)
+                throw SceneError(
+                    sc.source + ": key 'dynamics.dt' = " + number_text(s.dt) + " with " + key +
+                    " = " + number_text(t) + " gives " + number_text(steps) +
+                    " steps, more than the limit of 1e12 steps of a phase: use "
+                    "dynamics.dt >= " +
+                    number_text(longest / limit * (1.0 + 1e-5)) + " (or 0, automatic)");
+        }
         const std::string at = sc.dynamics.dt > 0.0 ? " at dynamics.dt = " : " at dt = ";
         throw SceneError(sc.source + ": key '" + key + "' = " + number_text(t) + " gives " +
                          number_text(steps) + " steps" + at + number_text(s.dt) +
-                         ", above the limit of 1e12 steps of a phase: use " + key +
-                         " <= " + number_text(static_cast<double>(kMaxSteps) * s.dt));
+                         ", more than the limit of 1e12 steps of a phase: use " + key +
+                         " <= " + number_text(limit * s.dt * (1.0 - 1e-5)));
     };
     phase("crystallize.melt_time", c.melt_time);
     phase("crystallize.max_time", c.max_time);

@@ -132,8 +132,11 @@ constexpr SchemaKey kSchema[] = {
     integer("dynamics.steps_per_period", 256, 8, 1000000, "steps",
             "at least this many steps per drive period (a whole number)"),
     number("dynamics.damping", 0.0, kNonNeg, "mass / time", "b in F = -b v on every grain"),
-    number("dynamics.skin", 0.3, kPos, "lattice.sigma", "Verlet-list skin")
-        .within(0.0, 10.0, true, false)
+    number("dynamics.skin", 0.3, kPos, "lattice.sigma",
+           "Verlet-list skin (at most 1: a longer one lists quadratically more neighbours, and "
+           "the box barostat's largest pressure falls to 0 on the shipped periodic scene from "
+           "about 1.5)")
+        .within(1e-6, 1.0, false, false)
         .note("units of lattice.sigma"),
     flag("drive.enabled", false, "x_3(t) = x_3^0 + A0 sin(omega0 t) on port 3"),
     number("drive.amplitude", 0.0, kNonNeg, "length", "A0"),
