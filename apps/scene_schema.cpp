@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -336,6 +337,12 @@ std::string range_words(const SchemaKey& k) {
            fmt_bound(k.hi) + (k.hi_open ? ")" : "]");
 }
 
+// An integer limit as text: the largest 64-bit one as 2^63 - 1 (a message shows no number
+// beyond 2^53, where doubles stop counting every integer).
+std::string int_text(std::int64_t v) {
+    return v == std::numeric_limits<std::int64_t>::max() ? "2^63 - 1" : std::to_string(v);
+}
+
 std::string sign_words(Sign s) {
     return s == Sign::positive ? "> 0" : s == Sign::non_negative ? ">= 0" : "";
 }
@@ -421,8 +428,8 @@ std::string limits_text(const SchemaKey& k) {
                 list += (list.empty() ? "" : ", ") + std::to_string(v);
             return "one of " + list;
         }
-        return "[" + std::to_string(k.int_lo) + ", " +
-               (k.hi_ref != KeyRef::none ? ref_name(k.hi_ref) : std::to_string(k.int_hi)) + "]";
+        return "[" + int_text(k.int_lo) + ", " +
+               (k.hi_ref != KeyRef::none ? ref_name(k.hi_ref) : int_text(k.int_hi)) + "]";
     case KeyType::number: {
         // The sign check narrows the range's open lower end: (0, 1) rather than "> 0; < 1".
         SchemaKey r = k;
@@ -570,8 +577,8 @@ std::int64_t SchemaReader::integer(std::string_view key_) {
         fail(key, "must be an integer, got " + type_name(*n));
     const std::int64_t hi = k.hi_ref != KeyRef::none ? ref_int(k.hi_ref) : k.int_hi;
     if (v < k.int_lo || v > hi)
-        fail(key, "must be an integer in [" + std::to_string(k.int_lo) + ", " + std::to_string(hi) +
-                      "], got " + std::to_string(v));
+        fail(key, "must be an integer in [" + int_text(k.int_lo) + ", " + int_text(hi) + "], got " +
+                      std::to_string(v));
     if (!k.int_allowed.empty() &&
         std::find(k.int_allowed.begin(), k.int_allowed.end(), v) == k.int_allowed.end())
         fail(key, "must be one of " + limits_text(k).substr(std::string("one of ").size()) +
