@@ -1,4 +1,4 @@
-// Errors name what the user set (issue 24, class 4): an extreme-value fuzz over many keys for
+// Errors name what the user set: an extreme-value fuzz over many keys for
 // gain, switch, run, spectrum, vacf and info through the built binary, and every hint a refusal
 // gives ("use KEY <= V") followed to a scene that is no longer refused.
 #include <gtest/gtest.h>
@@ -280,7 +280,8 @@ TEST(ErrorNames, OffStateErrorsNameGainPOff) {
 }
 
 // A count of steps is formed in floating point first: the overflowing time steps and drive
-// frequencies of issue 24 are refused naming dynamics.dt or drive.omega, with bounds that work.
+// frequencies (dynamics.dt = 5e-324, drive.omega = 1e-300) are refused naming dynamics.dt or
+// drive.omega, with bounds that work.
 TEST(ErrorNames, StepCountsNameTheTimeStepOrTheDriveFrequency) {
     struct Case {
         std::string set;

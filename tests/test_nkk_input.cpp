@@ -1,7 +1,7 @@
-// grains nkk and grains figure against hostile input (issue 24, classes 6 and 7), through the
-// built binary: a FIFO, a device, an oversized or binary file are refused (exit 2, naming the
-// file, bytes escaped) without blocking or reading them whole; a dilute periodic configuration is
-// counted; a figure name is one of the paper's figures, never a path.
+// grains nkk and grains figure against hostile input (FIFOs, devices, huge and binary files, paths
+// as figure names), through the built binary: a FIFO, a device, an oversized or binary file are
+// refused (exit 2, naming the file, bytes escaped) without blocking or reading them whole; a dilute
+// periodic configuration is counted; a figure name is one of the paper's figures, never a path.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>

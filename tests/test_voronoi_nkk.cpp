@@ -353,9 +353,9 @@ TEST(VoronoiNkk, WrapsPeriodicCoordinatesAndIgnoresGrainOrder) {
     EXPECT_EQ(voronoi_neighbours(x, y, s.box).edges, voronoi_neighbours(s.x, s.y, s.box).edges);
 }
 
-// Sparse and collinear periodic sets (issue 24): cells that border their own images, or that only
-// images several box lengths away bound. They were refused as "box too small for the image
-// construction"; they are counted, as the reference counts them.
+// Sparse and collinear periodic sets (refused before as "box too small"): cells that border their
+// own images, or that only images several box lengths away bound. They were refused as "box too
+// small for the image construction"; they are counted, as the reference counts them.
 TEST(VoronoiNkk, DiluteRowInAHugePeriodicBoxMatchesBruteForce) {
     const Box box{1000.0, 1000.0, true, true};
     const std::vector<double> x{10.0, 11.0, 12.0, 13.0}, y(4, 500.0);
