@@ -322,7 +322,9 @@ TEST_P(OutFolder, RefusedUpFrontWithOneMessageNamingThePath) {
     std::ofstream(file) << "keep me\n";
     const std::string unwritable = unwritable_folder(scratch);
     std::vector<std::pair<std::string, std::string>> outs = {
-        {file.string(), file.string()}, {(file / "sub").string(), file.string()}, {"", "--out"},
+        {file.string(), file.string()},
+        {(file / "sub").string(), file.string()},
+        {"", "--out"},
         {"--set", "looks like an option"}}; // "--out --set ...": the value swallowed an option
     if (!unwritable.empty())
         outs.push_back({unwritable, unwritable});
@@ -727,17 +729,21 @@ TEST(Files, ReusedFolderHoldsOnlyThisCommandsFilesAfterAnyOther) {
         {"nkk", {"nkk", (root / "alone9" / "packing_0.xyz").string()}},
         {"figure Knobs", {"figure", "Knobs"}},
         {"figure BandGap", {"figure", "BandGap"}}};
-    std::map<std::string, std::set<std::string>> alone;
-    std::set<std::string> every;
-    for (std::size_t i = 0; i < commands.size(); ++i) {
-        const fs::path d = root / ("alone" + std::to_string(i));
+    // Command i with its output in folder d (nkk takes no --threads).
+    auto run_into = [&](std::size_t i, const fs::path& d) {
         std::vector<std::string> a = commands[i].second;
         if (a[0] != "nkk")
             a.insert(a.end(), {"--threads", "1"});
         a.insert(a.end(), {"--out", d.string()});
         ChildOptions opt;
         opt.timeout_seconds = 120;
-        const ChildResult r = run_grains(a, opt);
+        return run_grains(a, opt);
+    };
+    std::map<std::string, std::set<std::string>> alone;
+    std::set<std::string> every;
+    for (std::size_t i = 0; i < commands.size(); ++i) {
+        const fs::path d = root / ("alone" + std::to_string(i));
+        const ChildResult r = run_into(i, d);
         if (r.exit_code() != 0) {
             ADD_FAILURE() << commands[i].first << ": " << r.err;
             continue;
@@ -756,13 +762,7 @@ TEST(Files, ReusedFolderHoldsOnlyThisCommandsFilesAfterAnyOther) {
         for (const std::string& n : every)
             std::ofstream(d / n) << "old\n";
         std::ofstream(d / "notes.txt") << "mine\n";
-        std::vector<std::string> a = commands[i].second;
-        if (a[0] != "nkk")
-            a.insert(a.end(), {"--threads", "1"});
-        a.insert(a.end(), {"--out", d.string()});
-        ChildOptions opt;
-        opt.timeout_seconds = 120;
-        const ChildResult r = run_grains(a, opt);
+        const ChildResult r = run_into(i, d);
         ASSERT_EQ(r.exit_code(), 0) << commands[i].first << ": " << r.err;
         std::set<std::string> want = alone[commands[i].first];
         want.insert("notes.txt");

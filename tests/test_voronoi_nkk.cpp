@@ -353,7 +353,7 @@ TEST(VoronoiNkk, WrapsPeriodicCoordinatesAndIgnoresGrainOrder) {
     EXPECT_EQ(voronoi_neighbours(x, y, s.box).edges, voronoi_neighbours(s.x, s.y, s.box).edges);
 }
 
-// Sparse and collinear periodic sets (refused before as "box too small"): cells that border their
+// Sparse and collinear periodic sets: cells that border their
 // own images, or that only images several box lengths away bound. They were refused as "box too
 // small for the image construction"; they are counted, as the reference counts them.
 TEST(VoronoiNkk, DiluteRowInAHugePeriodicBoxMatchesBruteForce) {
