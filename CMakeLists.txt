@@ -44,7 +44,7 @@ if(NOT RANDOM123_INCLUDE_DIR)
   message(FATAL_ERROR "Random123 headers (Random123/philox.h) not found: install the Debian package "
                       "librandom123-dev (scripts/setup does), or set RANDOM123_INCLUDE_DIR")
 endif()
-# Ensembles, sweeps and figures dealt over the ranks of mpirun (apps/partition.cpp), when Open MPI
+# Ensembles, sweeps and figures dealt over the ranks of mpirun (apps/parallel/partition.cpp), when Open MPI
 # (or another MPI) is installed; without it grains is one process, as before.
 enable_language(C) # FindMPI probes its C component with the C compiler
 find_package(MPI COMPONENTS C)

@@ -4,8 +4,9 @@
 #include <chrono>
 
 #include "linear_response.hpp"
-#include "measure.hpp"
-#include "prepare_scene.hpp"
+#include "measurements/measure.hpp"
+#include "protocols/prepare_scene.hpp"
+#include "io/scene_file.hpp"
 
 using namespace grains;
 

@@ -29,7 +29,8 @@ target_sources(grains_tests PRIVATE test_deal_units.cpp)
 include(GoogleTest)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60)
 
-# Dependencies point one way: apps -> analysis -> engine/model <- engine.
+# Dependencies point one way: apps/cli -> measurements -> io -> parallel -> protocols -> analysis,
+# engine -> engine/model.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Layering.IncludesPointOneWay
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py ${CMAKE_SOURCE_DIR})

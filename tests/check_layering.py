@@ -19,21 +19,35 @@ import tempfile
 
 # Layer (folder, relative to the root) -> the layers its files may use, itself included.
 BASE = ["engine/model"]
+PHYSICS = ["analysis", "engine"] + BASE
 LAYERS = {
     "engine/model": BASE,
     "engine": ["engine"] + BASE,
     "analysis": ["analysis"] + BASE,
-    "apps": ["apps", "apps/io", "apps/parallel", "apps/protocols", "apps/cli", "analysis",
-             "engine"] + BASE,
-    # The apps' own layers: cli -> io, parallel, protocols -> analysis, engine.
-    "apps/protocols": ["apps/protocols", "analysis", "engine"] + BASE,
-    "apps/io": ["apps/io", "analysis", "engine"] + BASE,
-    "apps/parallel": ["apps/parallel", "analysis", "engine"] + BASE,
-    "apps/cli": ["apps/cli", "apps/io", "apps/parallel", "apps/protocols", "analysis",
-                 "engine"] + BASE,
+    # The apps' own layers, each a folder (a file directly in apps/ is in no layer):
+    # cli -> measurements -> io -> parallel -> protocols -> analysis, engine.
+    "apps/protocols": ["apps/protocols"] + PHYSICS,
+    "apps/parallel": ["apps/parallel", "apps/protocols"] + PHYSICS,
+    "apps/io": ["apps/io", "apps/parallel", "apps/protocols"] + PHYSICS,
+    "apps/measurements": ["apps/measurements", "apps/io", "apps/parallel",
+                          "apps/protocols"] + PHYSICS,
+    "apps/cli": ["apps/cli", "apps/measurements", "apps/io", "apps/parallel",
+                 "apps/protocols"] + PHYSICS,
 }
-# Where the compiler looks after the including file's own folder (CMake's include roots).
-ROOTS = ["engine", "analysis", "apps", "apps/io", "apps/parallel", "apps/protocols", "apps/cli"]
+# Libraries a layer may not include (angle-bracket prefixes): the protocols are physics on plain
+# structs, so no file format, no ranks and no command line reach them.
+BANNED = {
+    "apps/protocols": ["nlohmann/", "mpi.h", "CLI/", "cbor"],
+    "apps/parallel": ["CLI/"],
+    "apps/io": ["CLI/", "mpi.h"],
+    "apps/measurements": ["CLI/", "mpi.h"],
+    "engine": ["nlohmann/", "toml++/", "mpi.h", "CLI/"],
+    "analysis": ["nlohmann/", "toml++/", "CLI/"],  # MUMPS brings mpi.h (its sequential stub)
+    "engine/model": ["nlohmann/", "toml++/", "mpi.h", "CLI/"],
+}
+# Where the compiler looks after the including file's own folder (CMake's include roots): the
+# apps' headers are named with their layer ("io/output.hpp").
+ROOTS = ["engine", "analysis", "apps"]
 SOURCES = ("*.hpp", "*.cpp", "*.hpp.in")
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^">]+)[">]')
@@ -97,6 +111,10 @@ def check(root):
             if m:
                 target = resolve(root, f, m.group(2), m.group(1) == '"')
                 if target is None:
+                    for lib in BANNED.get(layer[f], []):
+                        if m.group(2).startswith(lib):
+                            bad.append(f"{f.relative_to(root)}:{n}: includes <{m.group(2)}>, "
+                                       f"a library {layer[f]} may not use")
                     continue  # a system or library header
                 tl = layer_of(root, target)
                 if tl not in allowed:
@@ -117,13 +135,21 @@ def self_test():
         "a quoted include upwards": ("engine/x.hpp", '#include "y.hpp"\n', "analysis/y.hpp"),
         "an angle-bracket include upwards": ("engine/x.hpp", "#include <y.hpp>\n",
                                              "analysis/y.hpp"),
-        "a sub-folder including its caller": ("apps/protocols/x.hpp", '#include "c.hpp"\n',
+        "a sub-folder including its caller": ("apps/protocols/x.hpp", '#include "cli/c.hpp"\n',
                                               "apps/cli/c.hpp"),
-        "a sub-folder's angle include": ("apps/io/x.cpp", "#include <c.hpp>\n",
+        "a sub-folder's angle include": ("apps/io/x.cpp", "#include <cli/c.hpp>\n",
                                          "apps/cli/c.hpp"),
         "a forward declaration upwards": ("engine/x.hpp", "namespace g {\nclass Scene;\n}\n",
-                                          "apps/scene.hpp"),
+                                          "apps/protocols/scene.hpp"),
         "a folder in no layer": ("apps/stuff/x.hpp", "", None),
+        "a file directly in apps": ("apps/x.hpp", "", None),
+        "a protocol reading JSON": ("apps/protocols/x.cpp", "#include <nlohmann/json.hpp>\n",
+                                    None),
+        "a protocol using MPI": ("apps/protocols/x.cpp", "#include <mpi.h>\n", None),
+        "io including a measurement": ("apps/io/x.cpp", '#include "measurements/m.hpp"\n',
+                                       "apps/measurements/m.hpp"),
+        "parallel including io": ("apps/parallel/x.cpp", '#include "io/o.hpp"\n',
+                                  "apps/io/o.hpp"),
         "model including the engine": ("engine/model/x.hpp", '#include "../y.hpp"\n',
                                        "engine/y.hpp"),
     }
@@ -148,7 +174,8 @@ def self_test():
         for f, text in {"engine/model/m.hpp": "struct M {\n};\n",
                         "analysis/a.hpp": '#include "model/m.hpp"\n#include <vector>\n',
                         "apps/io/s.hpp": '#include "a.hpp"\nstruct S {\n};\n',
-                        "apps/cli/c.cpp": '#include "s.hpp"\nstruct S;\n'}.items():
+                        "apps/io/j.cpp": "#include <nlohmann/json.hpp>\n",
+                        "apps/cli/c.cpp": '#include "io/s.hpp"\nstruct S;\n'}.items():
             (root / f).parent.mkdir(parents=True, exist_ok=True)
             (root / f).write_text(text)
         bad = check(root)
@@ -168,7 +195,8 @@ if __name__ == "__main__":
         sys.exit(__doc__)
     bad = check(pathlib.Path(sys.argv[1]))
     if bad:
-        print("layering violated (apps -> analysis -> engine/model <- engine):")
+        print("layering violated (cli -> measurements -> io -> parallel -> protocols -> "
+              "analysis, engine -> engine/model):")
         print("\n".join(bad))
         sys.exit(1)
     print("layering holds")

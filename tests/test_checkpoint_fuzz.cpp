@@ -20,12 +20,14 @@
 #include <string>
 #include <vector>
 
-#include "crystallize_checkpoint.hpp"
-#include "crystallize_checkpoint_check.hpp"
-#include "knobbed_mixture.hpp"
-#include "measurements.hpp"
+#include "io/crystallize_checkpoint.hpp"
+#include "io/crystallize_checkpoint_check.hpp"
+#include "io/crystallize_records.hpp"
+#include "io/scene_file.hpp"
+#include "measurements/measurements.hpp"
+#include "protocols/knobbed_mixture.hpp"
+#include "protocols/umbrella_sampling.hpp"
 #include "run_binary.hpp"
-#include "umbrella_sampling.hpp"
 
 namespace grains {
 namespace {
@@ -84,8 +86,8 @@ Checkpointed umbrella_in_progress(const std::string& name, const std::string& sc
     std::size_t at = 0;
     for (const std::size_t ic : {1, 0}) { // the first initial condition that wins a round
         UmbrellaHooks hooks;
-        hooks.on_round = [&](const json& s) {
-            state = s;
+        hooks.on_round = [&](const UmbrellaProgress& s) {
+            state = umbrella_progress_json(s);
             throw Stop{};
         };
         try {

@@ -13,10 +13,10 @@
 #include <vector>
 
 #include "body_state.hpp"
-#include "configuration_file.hpp"
 #include "helpers.hpp"
+#include "io/configuration_file.hpp"
+#include "io/output.hpp"
 #include "model/lattice.hpp"
-#include "output.hpp"
 
 using grains::test::same_bits;
 

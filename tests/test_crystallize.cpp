@@ -15,9 +15,11 @@
 #include <sstream>
 #include <string>
 
-#include "crystallize_checkpoint.hpp"
-#include "knobbed_mixture.hpp"
-#include "measurements.hpp"
+#include "io/crystallize_checkpoint.hpp"
+#include "io/crystallize_records.hpp"
+#include "io/scene_file.hpp"
+#include "measurements/measurements.hpp"
+#include "protocols/knobbed_mixture.hpp"
 
 using grains::test::same_bits;
 

@@ -11,9 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "deal_units.hpp"
-#include "scene.hpp"
-#include "sweep.hpp"
+#include "io/scene_file.hpp"
+#include "measurements/sweep.hpp"
+#include "parallel/deal_units.hpp"
+#include "protocols/scene.hpp"
 
 namespace grains {
 namespace {

@@ -7,9 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "measure.hpp"
-#include "prepare_scene.hpp"
-#include "scene.hpp"
+#include "io/scene_file.hpp"
+#include "measurements/measure.hpp"
+#include "protocols/prepare_scene.hpp"
+#include "protocols/scene.hpp"
 
 using namespace grains;
 

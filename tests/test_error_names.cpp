@@ -18,10 +18,11 @@
 #include <thread>
 #include <vector>
 
-#include "checks.hpp"
-#include "measurements.hpp"
+#include "io/checks.hpp"
+#include "io/scene_file.hpp"
+#include "measurements/measurements.hpp"
+#include "protocols/scene.hpp"
 #include "run_binary.hpp"
-#include "scene.hpp"
 
 using namespace grains;
 namespace fs = std::filesystem;

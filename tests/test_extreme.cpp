@@ -6,9 +6,10 @@
 #include <sstream>
 
 #include "helpers.hpp"
+#include "io/scene_file.hpp"
 #include "model/stability.hpp"
-#include "prepare_scene.hpp"
-#include "scene.hpp"
+#include "protocols/prepare_scene.hpp"
+#include "protocols/scene.hpp"
 #include "simulation.hpp"
 
 using namespace grains;

@@ -15,8 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "configuration_file.hpp"
 #include "helpers.hpp"
+#include "io/configuration_file.hpp"
 #include "model/knobbed_body.hpp"
 #include "model/lattice.hpp"
 #include "run_binary.hpp"

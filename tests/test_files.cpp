@@ -25,7 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "output.hpp"
+#include "io/output.hpp"
 
 using namespace grains;
 namespace fs = std::filesystem;

@@ -10,8 +10,9 @@
 #include <sstream>
 #include <typeinfo>
 
-#include "checks.hpp"
-#include "scene.hpp"
+#include "io/checks.hpp"
+#include "io/scene_file.hpp"
+#include "protocols/scene.hpp"
 
 using namespace grains;
 

@@ -8,9 +8,10 @@
 #include "dft.hpp"
 #include "helpers.hpp"
 #include "hessian.hpp"
+#include "io/scene_file.hpp"
 #include "linear_response.hpp"
-#include "measure.hpp"
-#include "prepare_scene.hpp"
+#include "measurements/measure.hpp"
+#include "protocols/prepare_scene.hpp"
 #include "switching.hpp"
 
 using namespace grains;

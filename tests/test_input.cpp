@@ -16,14 +16,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "checks.hpp"
-#include "measure.hpp"
-#include "measurements.hpp"
-#include "parallel_jobs.hpp"
-#include "prepare_scene.hpp"
+#include "io/checks.hpp"
+#include "io/scene_description.hpp"
+#include "io/scene_file.hpp"
+#include "measurements/measure.hpp"
+#include "measurements/measurements.hpp"
+#include "measurements/sweep.hpp"
+#include "parallel/parallel_jobs.hpp"
+#include "protocols/prepare_scene.hpp"
+#include "protocols/scene.hpp"
 #include "relax.hpp"
-#include "scene.hpp"
-#include "sweep.hpp"
 
 using namespace grains;
 namespace fs = std::filesystem;

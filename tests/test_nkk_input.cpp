@@ -21,7 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "configuration_file.hpp"
+#include "io/configuration_file.hpp"
 #include "run_binary.hpp"
 
 using namespace grains;

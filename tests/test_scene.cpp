@@ -11,8 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "prepare_scene.hpp"
-#include "scene.hpp"
+#include "io/scene_file.hpp"
+#include "protocols/prepare_scene.hpp"
+#include "protocols/scene.hpp"
 
 using namespace grains;
 namespace fs = std::filesystem;

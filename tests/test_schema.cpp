@@ -9,9 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "output.hpp"
-#include "scene.hpp"
-#include "scene_schema.hpp"
+#include "io/output.hpp"
+#include "io/scene_file.hpp"
+#include "io/scene_schema.hpp"
+#include "protocols/scene.hpp"
 
 using namespace grains;
 

@@ -11,14 +11,15 @@
 #include <sstream>
 
 #include "helpers.hpp"
+#include "io/scene_file.hpp"
 #include "linear_response.hpp"
-#include "measure.hpp"
+#include "measurements/measure.hpp"
 #include "mechanical_stability.hpp"
 #include "model/stability.hpp"
 #include "nonfinite.hpp"
-#include "prepare_scene.hpp"
+#include "protocols/prepare_scene.hpp"
+#include "protocols/scene.hpp"
 #include "relax.hpp"
-#include "scene.hpp"
 #include "simulation.hpp"
 #include "spectrum.hpp"
 

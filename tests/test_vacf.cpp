@@ -4,8 +4,9 @@
 
 #include <cmath>
 
-#include "measure.hpp"
-#include "prepare_scene.hpp"
+#include "io/scene_file.hpp"
+#include "measurements/measure.hpp"
+#include "protocols/prepare_scene.hpp"
 #include "spectrum.hpp"
 #include "vacf.hpp"
 

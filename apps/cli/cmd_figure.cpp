@@ -1,0 +1,250 @@
+// grains figure NAME: runs scenes/paper/NAME.toml as its [figure] table describes and writes
+// the figure's CSV, summary.json and PNG into --out (default out/NAME).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <stdexcept>
+
+#include "cli/commands.hpp"
+#include "cli/figure_crystallize.hpp"
+#include "io/checks.hpp"
+#include "io/configuration_file.hpp"
+#include "io/data_dir.hpp"
+#include "io/output.hpp"
+#include "io/scene_file.hpp"
+#include "measurements/measurements.hpp"
+#include "parallel/parallel_jobs.hpp"
+#include "parallel/partition.hpp"
+
+namespace grains {
+
+FigureVariants figure_variant_scenes(const CommonOptions& o, const SceneText& t,
+                                     const std::vector<std::vector<std::string>>& variants) {
+    FigureVariants f;
+    for (const auto& v : variants) { // validate every curve before running any
+        f.sets.push_back(o.sets);
+        f.sets.back().insert(f.sets.back().end(), v.begin(), v.end());
+        f.scenes.push_back(parse_scene(t.text, t.source, f.sets.back()));
+    }
+    return f;
+}
+
+namespace {
+
+// One spectrum per variant (curve), the variants in parallel.
+int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base,
+                   const std::string& name) {
+    const MeasurementEntry& m = find_measurement("spectrum");
+    const auto& vars = base.figure.variants;
+    const auto [sets, scenes] = figure_variant_scenes(o, t, vars);
+    const auto t0 = std::chrono::steady_clock::now();
+    // The frequencies travel in the job's result (under MPI the job may run on another rank).
+    const std::vector<JobResult> jobs =
+        run_dealt_jobs(vars.size(), o.threads, "figure " + name, [&](std::size_t i) {
+            const MeasureResult r = m.run(MeasureInput{scenes[i], t, sets[i], 1, false});
+            nlohmann::json j = r.summary;
+            j.erase("scene");
+            return nlohmann::json{{"summary", j}, {"omega", spectrum_omega(r)}};
+        });
+    std::vector<std::vector<double>> omega(vars.size());
+    nlohmann::json summary;
+    summary["figure"] = name;
+    summary["labels"] = base.figure.labels;
+    summary["lines"] = base.figure.lines;
+    summary["title"] = base.figure.title;
+    summary["png"] = name + ".png";
+    summary["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<nlohmann::json> res(vars.size());
+    for (std::size_t i = 0; i < vars.size(); ++i) {
+        res[i] =
+            jobs[i].ok() ? jobs[i].value["summary"] : nlohmann::json{{"error", jobs[i].message}};
+        if (jobs[i].ok())
+            omega[i] = jobs[i].value["omega"].get<std::vector<double>>();
+    }
+    std::vector<std::vector<double>> rows;
+    std::string failed;
+    for (std::size_t i = 0; i < vars.size(); ++i) {
+        if (!res[i].contains("error")) {
+            try {
+                require_finite(res[i], base.figure.labels[i]);
+            } catch (const std::exception& e) {
+                res[i] = {{"error", e.what()}};
+            }
+        }
+        res[i]["label"] = base.figure.labels[i];
+        if (res[i].contains("error")) {
+            const auto& ok = base.figure.expect_refused;
+            const bool expected =
+                std::find(ok.begin(), ok.end(), base.figure.labels[i]) != ok.end();
+            res[i]["refusal_expected"] = expected;
+            if (!expected)
+                failed += (failed.empty() ? "" : ", ") + base.figure.labels[i];
+            std::printf("%-28s refused%s: %s\n", base.figure.labels[i].c_str(),
+                        expected ? " (as documented)" : "",
+                        res[i]["error"].get<std::string>().c_str());
+        } else {
+            for (std::size_t k = 0; k < omega[i].size(); ++k)
+                rows.push_back({static_cast<double>(i), static_cast<double>(k + 1), omega[i][k]});
+            std::printf("%-28s p = %-10.4g omega_max = %-8.4g widest gap %.4g [%.4g, %.4g]%s\n",
+                        base.figure.labels[i].c_str(), res[i]["pressure"].get<double>(),
+                        res[i]["omega_max"].get<double>(), res[i].value("gap_width", 0.0),
+                        res[i].value("gap_low", 0.0), res[i].value("gap_high", 0.0),
+                        res[i].contains("target_omega")
+                            ? (res[i]["target_in_gap"].get<bool>() ? "; target in a gap"
+                                                                   : "; target in a band")
+                            : "");
+        }
+        summary["variants"].push_back(res[i]);
+    }
+    open_out_dir(o.out);
+    write_csv(o.out + "/spectra.csv", "variant,k,omega", rows);
+    write_summary(o.out, summary);
+    plot("spectra", o.out);
+    if (!failed.empty())
+        throw PartialFailure("figure " + name + ": curves failed: " + failed);
+    return 0;
+}
+
+// The figures: the names of the regular files scenes/paper/NAME.toml whose NAME holds only
+// letters, digits, '_' and '-', sorted.
+std::vector<std::string> figure_names(const std::filesystem::path& dir) {
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        const std::string stem = e.path().stem().string();
+        const bool plain = !stem.empty() && std::all_of(stem.begin(), stem.end(), [](char c) {
+            return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                   c == '_' || c == '-';
+        });
+        if (e.path().extension() == ".toml" && e.is_regular_file() && plain)
+            names.push_back(stem);
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+// Runs every part, even after one fails, then reports the failed ones (exit non-zero).
+void run_parts(const std::string& name, const std::vector<std::string>& parts,
+               const std::function<void(std::size_t)>& run) {
+    std::string failed;
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        try {
+            run(i);
+        } catch (const std::exception& e) {
+            if (partition::is_root()) // every rank has the same error
+                std::fprintf(stderr, "grains: error: figure %s, part %s: %s\n", name.c_str(),
+                             parts[i].c_str(), e.what());
+            failed += (failed.empty() ? "" : ", ") + parts[i];
+        }
+    }
+    if (!failed.empty())
+        throw PartialFailure("figure " + name + ": parts failed: " + failed);
+}
+
+} // namespace
+
+int cmd_figure(const CommonOptions& o0, const std::string& name) {
+    CommonOptions o = o0;
+    const std::filesystem::path dir = data_dir() / "scenes" / "paper";
+    // NAME is one of the figure scenes' names, compared as a whole: never a path (no slash, dot
+    // or byte outside [A-Za-z0-9_-] can match), so nothing outside scenes/paper is ever read.
+    const std::vector<std::string> names = figure_names(dir);
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+        std::string known;
+        for (const std::string& k : names)
+            known += (known.empty() ? "" : ", ") + k;
+        throw SceneError(name.empty()
+                             ? "grains figure needs a figure name; the figures are " + known
+                             : "no figure '" + shown(name) + "'; the figures are " + known);
+    }
+    o.scene = (dir / (name + ".toml")).string();
+    if (o.out.empty() && !o.out_given) // `--out ""` is refused below
+        o.out = (std::filesystem::path("out") / name).string();
+    check_output(o);
+    const SceneText t = read_scene_text(o);
+    const Scene base = parse_scene(t.text, t.source, o.sets);
+    nlohmann::json extra = {{"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
+    std::printf("figure %s -> %s\n", name.c_str(), o.out.c_str());
+    // Every kind runs a registered measurement: over variants, as a sweep, or once. The gain and
+    // switch figures write what the single command writes (their plots name the PNG from
+    // summary.json's "png", which they keep as switch.png / fourier.png).
+    if (base.figure.kind == "spectra")
+        return figure_spectra(o, t, base, name);
+    if (base.figure.kind == "sweep")
+        return run_measurement_sweep(
+            o, SweepOptions{base.figure.over, base.figure.values, "spectrum"}, extra);
+    if (base.figure.kind == "gain_sweep") {
+        // One gain sweep per variant (curve), e.g. G vs p at three drive frequencies.
+        const auto vars = base.figure.variants.empty() ? std::vector<std::vector<std::string>>{{}}
+                                                       : base.figure.variants;
+        std::vector<std::string> curves;
+        for (std::size_t i = 0; i < vars.size(); ++i)
+            curves.push_back("curve" + std::to_string(i));
+        std::string failed;
+        try {
+            run_parts(name, curves, [&](std::size_t i) {
+                CommonOptions op = o;
+                op.sets.insert(op.sets.end(), vars[i].begin(), vars[i].end());
+                op.out = (std::filesystem::path(o.out) / curves[i]).string();
+                nlohmann::json ex = extra;
+                ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
+                run_measurement_sweep(
+                    op, SweepOptions{base.figure.over, base.figure.values, "gain"}, ex);
+            });
+        } catch (const PartialFailure& e) {
+            failed = e.what();
+        }
+        nlohmann::json summary = extra;
+        summary["labels"] = base.figure.labels;
+        summary["curves"] = vars.size();
+        summary["over"] = base.figure.over;
+        summary["p_on"] = base.figure.p_on;
+        open_out_dir(o.out); // the curves' own folders below it are kept
+        write_summary(o.out, summary);
+        plot(base.figure.plot.empty() ? "gain_curves" : base.figure.plot, o.out);
+        if (!failed.empty())
+            throw PartialFailure(failed);
+        return 0;
+    }
+    if (base.figure.kind == "gain") {
+        if (const int rc = run_measurement(o, "gain"); rc != 0)
+            return rc;
+        plot("fourier", o.out);
+        return 0;
+    }
+    if (base.figure.kind == "switch")
+        return run_measurement(o, "switch");
+    if (base.figure.kind == "switch_sweep")
+        return run_measurement_sweep(
+            o, SweepOptions{base.figure.over, base.figure.values, "switch"}, extra);
+    if (base.figure.kind == "vacf")
+        return run_measurement(o, "vacf", extra);
+    if (base.figure.kind == "band_knobs")
+        return run_measurement(o, "band_knobs", extra);
+    if (base.figure.kind == "crystallize")
+        return run_measurement(o, "crystallize", extra);
+    if (base.figure.kind == "knobs")
+        return figure_knobs(o, base, name);
+    if (base.figure.kind == "packings")
+        return figure_packings(o, t, base, name);
+    if (base.figure.kind == "three_port")
+        return figure_three_port(o, t, base, name);
+    if (base.figure.kind == "nkkvst")
+        return figure_nkkvst(o, t, base, name);
+    if (base.figure.kind == "knobs_config")
+        return figure_knobs_config(o, t, base, name);
+    if (base.figure.kind == "parts") {
+        run_parts(name, base.figure.parts, [&](std::size_t i) {
+            CommonOptions op = o0;
+            op.out = (std::filesystem::path(o.out) / base.figure.parts[i]).string();
+            if (const int rc = cmd_figure(op, base.figure.parts[i]); rc != 0)
+                throw std::runtime_error("exit status " + std::to_string(rc));
+        });
+        return 0;
+    }
+    throw SceneError(t.source + ": key 'figure.kind' is not set: not a figure scene");
+}
+
+} // namespace grains

@@ -1,0 +1,73 @@
+// grains nkk FILE: N_kk of a configuration file, the knobbed-knobbed pairs whose Voronoi cells
+// share an edge, and with --out DIR the same in DIR/summary.json.
+#include <algorithm>
+#include <cstdio>
+#include <stdexcept>
+
+#include "cli/commands.hpp"
+#include "io/configuration_file.hpp"
+#include "io/output.hpp"
+#include "voronoi_nkk.hpp"
+
+namespace grains {
+
+namespace {
+
+nlohmann::json nkk_summary(const Configuration& c, const std::string& file) {
+    VoronoiOptions opt;
+    // The tolerance's length scale: the largest core (one size in the paper's mixtures).
+    opt.sigma = 0.0;
+    for (const ConfiguredGrain& g : c.grains)
+        opt.sigma = std::max(opt.sigma, g.diameter);
+    const std::vector<double> x = c.xs(), y = c.ys();
+    VoronoiNkk r;
+    VoronoiGraph graph;
+    try {
+        r = voronoi_nkk(x, y, c.box, c.knobbed(), opt);
+        graph = voronoi_neighbours(x, y, c.box, opt);
+    } catch (const std::invalid_argument& e) {
+        throw ConfigurationError(shown(file, 200) + ": no Voronoi N_kk: " + e.what());
+    }
+    nlohmann::json j;
+    j["n_grains"] = c.size();
+    std::size_t knobbed = 0;
+    for (const ConfiguredGrain& g : c.grains)
+        knobbed += g.knobs > 0 ? 1 : 0;
+    j["n_knobbed"] = knobbed;
+    j["n_kk"] = r.n_kk;
+    j["n_kk_over_n"] = static_cast<double>(r.n_kk) / static_cast<double>(c.size());
+    j["pairs"] = nlohmann::json::array();
+    for (const auto& [a, b] : r.kk_edges)
+        j["pairs"].push_back({a, b});
+    j["n_edges"] = r.n_edges;
+    j["edges"] = nlohmann::json::array();
+    for (const auto& [a, b] : graph.edges)
+        j["edges"].push_back({a, b});
+    j["edge_tolerance"] = opt.tolerance * opt.sigma;
+    return j;
+}
+
+} // namespace
+
+int cmd_nkk(const std::string& file, const CommonOptions& o) {
+    check_output(o); // an unusable --out is refused before the file is read
+    const Configuration c = read_configuration(file);
+    nlohmann::json j = nkk_summary(c, file);
+    j["file"] = file;
+    std::printf("%s: %zu grains, %zu knobbed\n", shown(file, 200).c_str(), c.size(),
+                j["n_knobbed"].get<std::size_t>());
+    std::printf("N_kk = %zu, N_kk/N = %.6g (of %zu Voronoi neighbour pairs)\n",
+                j["n_kk"].get<std::size_t>(), j["n_kk_over_n"].get<double>(),
+                j["n_edges"].get<std::size_t>());
+    std::printf("pairs (grain indices from 0):%s", j["pairs"].empty() ? " none" : "");
+    for (const auto& p : j["pairs"])
+        std::printf(" %zu-%zu", p[0].get<std::size_t>(), p[1].get<std::size_t>());
+    std::printf("\n");
+    if (!o.out.empty()) {
+        open_out_dir(o.out);
+        write_summary(o.out, j);
+    }
+    return 0;
+}
+
+} // namespace grains

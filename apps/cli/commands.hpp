@@ -1,0 +1,74 @@
+#pragma once
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "io/scene_file.hpp"
+#include "measurements/measurements.hpp"
+#include "protocols/scene.hpp"
+
+namespace grains {
+
+struct CommonOptions {
+    std::string scene;             // empty and not given: the built-in device
+    bool scene_given = false;      // a SCENE argument was on the command line (even "")
+    std::vector<std::string> sets; // --set key=value
+    std::string out;               // --out DIR (empty: write nothing)
+    bool out_given = false;        // --out was on the command line (so "" is refused)
+    int threads = 1;
+    int ranks_per_ic = 1; // --ranks-per-ic: MPI ranks sharing one umbrella initial condition
+};
+
+// Every command's first step: refuses an unusable --out (empty, a file, not writable) before
+// any work, naming the path (OutputError, exit status 4).
+void check_output(const CommonOptions& o);
+
+// A figure's variants (figure.variants) as scenes, all parsed, so validated, before any runs:
+// scene i is the scene text with the command's --set overrides and then variant i's.
+struct FigureVariants {
+    std::vector<std::vector<std::string>> sets;
+    std::vector<Scene> scenes;
+};
+FigureVariants figure_variant_scenes(const CommonOptions& o, const SceneText& t,
+                                     const std::vector<std::vector<std::string>>& variants);
+
+struct SweepOptions {
+    std::string over;                 // dotted scene key
+    std::string values;               // "1,2,3" or "a:b:n[:log]"
+    std::string measure = "spectrum"; // a registered measurement
+};
+
+int cmd_info(const CommonOptions& o);
+int cmd_run(const CommonOptions& o);
+int cmd_spectrum(const CommonOptions& o);
+int cmd_sweep(const CommonOptions& o, const SweepOptions& w);
+int cmd_vacf(const CommonOptions& o);
+int cmd_crystallize(const CommonOptions& o);
+int cmd_gain(const CommonOptions& o, const std::string& method);
+int cmd_switch(const CommonOptions& o);
+int cmd_convergence(const CommonOptions& o);
+int cmd_figure(const CommonOptions& o, const std::string& name);
+// grains nkk FILE: N_kk of a configuration file (configuration_file.hpp); --out writes
+// summary.json.
+int cmd_nkk(const std::string& file, const CommonOptions& o);
+
+// The drawing figures (cmd_figure's kinds "knobs", "packings", "three_port"): the binary
+// writes the geometry, configurations and contacts, scripts/plot.py draws them.
+int figure_knobs(const CommonOptions& o, const Scene& sc, const std::string& name);
+int figure_packings(const CommonOptions& o, const SceneText& t, const Scene& base,
+                    const std::string& name);
+int figure_three_port(const CommonOptions& o, const SceneText& t, const Scene& base,
+                      const std::string& name);
+
+// A registered measurement (measurements.hpp) as a single command, and as a sweep; `extra` is
+// merged into summary.json (a figure's title and PNG name).
+int run_measurement(const CommonOptions& o, const std::string& name,
+                    const nlohmann::json& extra = nlohmann::json::object());
+int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
+                          const nlohmann::json& extra);
+
+SceneText read_scene_text(const CommonOptions& o);
+Scene load_scene_or_builtin(const CommonOptions& o);
+
+} // namespace grains

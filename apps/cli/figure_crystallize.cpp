@@ -1,0 +1,170 @@
+#include "cli/figure_crystallize.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <vector>
+
+#include "io/configuration_file.hpp"
+#include "io/output.hpp"
+
+namespace grains {
+
+namespace {
+
+constexpr int kBinsPerDecade = 4;
+
+// N_kk/N of crystallize.csv rows (ic, time, T, N_kk/N) binned in log10 T: per bin, each initial
+// condition's mean first, then the mean and standard error over the initial conditions.
+void add_binned(const std::vector<std::vector<double>>& rows, double curve,
+                std::vector<std::vector<double>>& out) {
+    std::map<long, std::map<long, std::pair<double, long>>> bins; // bin -> ic -> (sum, count)
+    std::map<long, std::pair<double, long>> tsum;
+    for (const auto& r : rows) {
+        if (!(r[2] > 0.0))
+            continue;
+        const long b = static_cast<long>(std::floor(std::log10(r[2]) * kBinsPerDecade));
+        auto& cell = bins[b][static_cast<long>(r[0])];
+        cell.first += r[3];
+        ++cell.second;
+        tsum[b].first += r[2];
+        ++tsum[b].second;
+    }
+    for (const auto& [b, ics] : bins) {
+        std::vector<double> v;
+        for (const auto& [ic, c] : ics)
+            v.push_back(c.first / static_cast<double>(c.second));
+        const double n = static_cast<double>(v.size());
+        double mean = 0.0, s2 = 0.0;
+        for (double x : v)
+            mean += x / n;
+        for (double x : v)
+            s2 += (x - mean) * (x - mean);
+        const double se = v.size() > 1 ? std::sqrt(s2 / (n - 1.0) / n) : 0.0;
+        out.push_back({curve, (static_cast<double>(b) + 0.5) / kBinsPerDecade,
+                       tsum[b].first / static_cast<double>(tsum[b].second), mean, se, n});
+    }
+}
+
+} // namespace
+
+int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
+                  const std::string& name) {
+    const MeasurementEntry& m = find_measurement("crystallize");
+    const auto& vars = base.figure.variants;
+    const auto [sets, scenes] = figure_variant_scenes(o, t, vars);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::vector<double>> binned;
+    nlohmann::json curves = nlohmann::json::array();
+    for (std::size_t i = 0; i < vars.size(); ++i) {
+        const std::string label = i < base.figure.labels.size() ? base.figure.labels[i] : "";
+        std::printf("curve %s\n", label.c_str());
+        const MeasureResult r =
+            m.run(MeasureInput{scenes[i], t, sets[i], o.threads, true, o.ranks_per_ic});
+        add_binned(r.tables[0].rows, static_cast<double>(i), binned);
+        const nlohmann::json& s = r.summary;
+        nlohmann::json c = {{"label", label},
+                            {"knobs_per_grain", s["knobs_per_grain"]},
+                            {"method", s["method"]},
+                            {"ensemble", s["ensemble"]},
+                            {"initial_conditions", scenes[i].crystallize.initial_conditions},
+                            {"liquid_nkk_over_n", s["liquid_nkk_over_n"]},
+                            {"final_nkk_over_n", s["final_nkk_over_n"]},
+                            {"final_packing_fraction", s["final_packing_fraction"]},
+                            {"stopped_by", s["stopped_by"]},
+                            {"wall_seconds", s["wall_seconds"]}};
+        for (const char* k : {"rounds", "finished_by", "liquid_psi6", "final_psi6"})
+            if (s.contains(k))
+                c[k] = s[k];
+        curves.push_back(c);
+    }
+    nlohmann::json summary = {
+        {"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
+    summary["curves"] = curves;
+    summary["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%-26s %-20s %-20s %s\n", "curve", "liquid N_kk/N", "final N_kk/N", "wall s");
+    for (const auto& c : curves)
+        std::printf("%-26s %.4f +- %-10.4f %.4f +- %-10.4f %.1f\n",
+                    c["label"].get<std::string>().c_str(),
+                    c["liquid_nkk_over_n"]["mean"].get<double>(),
+                    c["liquid_nkk_over_n"]["stderr"].get<double>(),
+                    c["final_nkk_over_n"]["mean"].get<double>(),
+                    c["final_nkk_over_n"]["stderr"].get<double>(), c["wall_seconds"].get<double>());
+    open_out_dir(o.out);
+    write_csv(o.out + "/nkkvst.csv", "curve,log10_t,temperature,nkk_over_n,stderr,ics", binned);
+    write_summary(o.out, summary);
+    plot("nkkvst", o.out);
+    return 0;
+}
+
+namespace {
+
+// A snapshot as a configuration file, so that `grains nkk` reads it back (plain grains "S",
+// knobbed "K"; centres wrapped into the box).
+Configuration snapshot_configuration(const nlohmann::json& s) {
+    Configuration c;
+    const nlohmann::json& b = s["box"];
+    c.box = Box{b["lx"].get<double>(), b["ly"].get<double>(), b["periodic_x"].get<bool>(),
+                b["periodic_y"].get<bool>()};
+    const double sigma = s["sigma"].get<double>();
+    c.knob_offset = s["knob_offset"].get<double>() / sigma;
+    const int n = s["knobs_per_grain"].get<int>();
+    for (const auto& body : s["bodies"]) {
+        const bool k = body["knobbed"].get<bool>() && n > 0;
+        ConfiguredGrain g;
+        g.species = std::string(1, k ? 'K' : 'S'); // GCC 12 -Wrestrict misfires on = "K"
+        g.x = c.box.wrap_x(body["x"].get<double>());
+        g.y = c.box.wrap_y(body["y"].get<double>());
+        g.diameter = sigma;
+        g.mass = body["mass"].get<double>();
+        g.theta = k ? body["theta"].get<double>() : 0.0;
+        g.knobs = k ? n : 0;
+        c.grains.push_back(g);
+    }
+    return c;
+}
+
+} // namespace
+
+int figure_knobs_config(const CommonOptions& o, const SceneText& t, const Scene& base,
+                        const std::string& name) {
+    if (base.crystallize.snapshot_nkk.empty())
+        throw SceneError(t.source + ": key 'crystallize.snapshot_nkk' lists no N_kk to draw");
+    if (base.crystallize.snapshot_nkk.size() > 8) // the files a reused folder is cleaned of
+        throw SceneError(t.source + ": key 'crystallize.snapshot_nkk' lists " +
+                         std::to_string(base.crystallize.snapshot_nkk.size()) +
+                         " N_kk values; at most 8 are drawn");
+    const MeasurementEntry& m = find_measurement("crystallize");
+    MeasureResult r = m.run(MeasureInput{base, t, o.sets, o.threads, true, o.ranks_per_ic});
+    nlohmann::json snaps = r.summary["snapshots"];
+    r.summary.erase("snapshots");
+    r.summary["figure"] = name;
+    r.summary["title"] = base.figure.title;
+    r.summary["png"] = name + ".png";
+    r.summary["snapshot_file"] = "snapshots.json";
+    r.summary["configuration_files"] = "knobs_config_K.xyz, K = 0, 1, ... in the order of "
+                                       "crystallize.snapshot_nkk (grains nkk reads them)";
+    nlohmann::json found = nlohmann::json::array();
+    for (const auto& s : snaps) {
+        found.push_back({{"wanted", s["wanted_nkk"]}, {"found", s["nkk"]}, {"ic", s["ic"]}});
+        std::printf("N_kk %g wanted: found %d (initial condition %d, T = %.3g)\n",
+                    s["wanted_nkk"].get<double>(), s["nkk"].get<int>(), s["ic"].get<int>(),
+                    s["temperature"].get<double>());
+    }
+    r.summary["snapshots_found"] = found;
+    open_out_dir(o.out);
+    for (const CsvTable& c : r.tables)
+        write_csv(o.out + "/" + c.name, c.header, c.rows);
+    write_json(o.out + "/snapshots.json", snaps);
+    for (std::size_t k = 0; k < snaps.size(); ++k)
+        write_configuration(o.out + "/knobs_config_" + std::to_string(k) + ".xyz",
+                            snapshot_configuration(snaps[k]));
+    write_summary(o.out, r.summary);
+    plot("knobs_config", o.out);
+    return 0;
+}
+
+} // namespace grains

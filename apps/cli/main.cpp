@@ -1,0 +1,276 @@
+// The grains command line.
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <new>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/commands.hpp"
+#include "io/checks.hpp"
+#include "io/crystallize_checkpoint.hpp"
+#include "io/output.hpp"
+#include "io/output_folder.hpp"
+#include "measurements/measurements.hpp"
+#include "nonfinite.hpp"
+#include "parallel/partition.hpp"
+#include "parallel/run_timing.hpp"
+#include "protocols/scene.hpp"
+#include "protocols/umbrella_sampling.hpp"
+
+namespace {
+
+template <class... A> std::string format(const char* f, A... a) {
+    char buf[4096];
+    std::snprintf(buf, sizeof buf, f, a...);
+    return buf;
+}
+
+// A failed command whose files are still its result: they are put in place, unless that fails.
+int finish_or(int rc, std::string& error) {
+    try {
+        grains::finish_outputs();
+    } catch (const grains::OutputError& e) {
+        error += std::string("; ") + e.what();
+        grains::abandon_outputs();
+        return grains::kExitOutput;
+    }
+    return rc;
+}
+
+// The command line run on this rank: the exit status, and the error line when it is not 0.
+int run_grains(int argc, char** argv, std::string& error) {
+    CLI::App app{"grains: simulator and analysis toolkit for 2D granular crystals"};
+    app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
+    app.require_subcommand(1);
+    grains::CommonOptions o;
+    std::vector<CLI::Option*> scene_opts;
+    std::vector<CLI::Option*> outs; // every --out, to tell `--out ""` from no --out
+    auto add_common = [&](CLI::App* c) {
+        scene_opts.push_back(c->add_option(
+            "scene", o.scene, "scene file (TOML); default: the built-in N = 30 device"));
+        c->add_option("--set", o.sets, "override a scene key: --set dynamics.damping=0.01")
+            ->type_name("KEY=VALUE");
+        outs.push_back(
+            c->add_option("--out", o.out, "write summary.json and data to DIR")->type_name("DIR"));
+        c->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
+    };
+    CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
+    CLI::App* run = app.add_subcommand("run", "run the scene's protocol (driven, damped MD)");
+    CLI::App* spectrum =
+        app.add_subcommand("spectrum", "eigenfrequencies and band gaps of the relaxed packing");
+    CLI::App* sweep = app.add_subcommand("sweep", "one-parameter sweep, points in parallel");
+    grains::SweepOptions w;
+    sweep->add_option("--over", w.over, "dotted scene key to vary, e.g. masses.ratio")->required();
+    sweep->add_option("--values", w.values, "1,2,3 or start:stop:n[:log]")->required();
+    sweep->add_option("--measure", w.measure, "what each point measures (a registered measurement)")
+        ->check(CLI::IsMember(grains::measurement_names()));
+    CLI::App* gain =
+        app.add_subcommand("gain", "gain G(omega0) = |F1|/|F3| (and on/off ratio with gain.p_off)");
+    std::string method;
+    gain->add_option("--method", method, "md (default) or linear")
+        ->check(CLI::IsMember({"md", "linear"}));
+    CLI::App* sw = app.add_subcommand(
+        "switch", "F1(omega0) over time while switching between p_on and gain.p_off");
+    CLI::App* conv = app.add_subcommand(
+        "convergence",
+        "gain error against run time: T, Delta and dt (FFT_TimeDepend, FFT_DeltaDepend)");
+    CLI::App* vacf =
+        app.add_subcommand("vacf", "velocity-autocorrelation spectra D(omega) vs K0/N");
+    CLI::App* cryst = app.add_subcommand(
+        "crystallize", "cool a knobbed mixture (constant volume or pressure, cooling or umbrella "
+                       "sampling), N_kk/N and T recorded");
+    std::string resume_dir;
+    CLI::Option* resume =
+        cryst->add_option("--resume", resume_dir, "continue the run whose checkpoint is in DIR")
+            ->type_name("DIR");
+
+    CLI::App* figure = app.add_subcommand(
+        "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
+    std::string figure_name;
+    figure->add_option("name", figure_name, "figure name, e.g. AllPart_w (none: list them)");
+    figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
+    outs.push_back(
+        figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
+    figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
+    for (CLI::App* c : {cryst, figure})
+        c->add_option("--ranks-per-ic", o.ranks_per_ic,
+                      "under mpirun: ranks that share the umbrella copies of one initial "
+                      "condition (divides the rank count; default 1)");
+    for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw, conv, cryst})
+        add_common(c);
+    CLI::App* nkk = app.add_subcommand(
+        "nkk", "N_kk of a configuration file: knobbed pairs whose Voronoi cells share an edge");
+    std::string nkk_file;
+    nkk->add_option("file", nkk_file, "configuration (extended XYZ written by grains)")->required();
+    outs.push_back(nkk->add_option("--out", o.out, "write summary.json to DIR")->type_name("DIR"));
+    // Usage errors: one line naming what is wrong and what is allowed, exit kExitUsage.
+    std::string commands;
+    std::vector<std::string> names;
+    for (const CLI::App* c : app.get_subcommands({})) {
+        commands += (commands.empty() ? "" : ", ") + c->get_name();
+        names.push_back(c->get_name());
+    }
+    if (argc > 1 && argv[1][0] != '-') {
+        std::string first = argv[1];
+        if (first == "help" && argc > 2) { // grains help CMD: as grains CMD --help
+            const std::string cmd = argv[2];
+            if (std::find(names.begin(), names.end(), cmd) == names.end()) {
+                error = format("unknown command '%s'; the commands are %s", cmd.c_str(),
+                               commands.c_str());
+                return grains::kExitUsage;
+            }
+            static std::string help_flag = "--help";
+            static std::vector<char*> help_argv;
+            help_argv = {argv[0], argv[2], help_flag.data(), nullptr};
+            argc = 3;
+            argv = help_argv.data();
+            first = cmd;
+        } else if (first == "help") {
+            std::printf("%s", app.help().c_str());
+            return 0;
+        }
+        if (std::find(names.begin(), names.end(), first) == names.end()) {
+            error = format("unknown command '%s'; the commands are %s", first.c_str(),
+                           commands.c_str());
+            return grains::kExitUsage;
+        }
+    }
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        error = format("%s (grains --help lists the commands: %s)", e.what(), commands.c_str());
+        return grains::kExitUsage;
+    }
+    for (const CLI::Option* opt : outs)
+        o.out_given = o.out_given || opt->count() > 0;
+    for (const CLI::Option* so : scene_opts)
+        o.scene_given = o.scene_given || so->count() > 0;
+    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (o.threads < 1 || o.threads > hw) {
+        error = format("--threads must lie in [1, %d] (this machine's hardware threads), got %d",
+                       hw, o.threads);
+        return grains::kExitUsage;
+    }
+    // Every command that finishes puts its files in place (output_folder.hpp) and ends with
+    // where its time went (LAMMPS-style breakdown).
+    auto timed = [](int rc) {
+        if (rc == 0) {
+            grains::finish_outputs();
+            grains::print_timing(stdout);
+        } else {
+            grains::abandon_outputs();
+        }
+        return rc;
+    };
+    if (o.ranks_per_ic < 1 || grains::partition::size() % o.ranks_per_ic != 0) {
+        error = format("--ranks-per-ic %d must divide the number of ranks (%d)", o.ranks_per_ic,
+                       grains::partition::size());
+        return grains::kExitUsage;
+    }
+    try {
+        if (info->parsed())
+            return timed(grains::cmd_info(o));
+        if (run->parsed())
+            return timed(grains::cmd_run(o));
+        if (spectrum->parsed())
+            return timed(grains::cmd_spectrum(o));
+        if (sweep->parsed())
+            return timed(grains::cmd_sweep(o, w));
+        if (gain->parsed())
+            return timed(grains::cmd_gain(o, method));
+        if (sw->parsed())
+            return timed(grains::cmd_switch(o));
+        if (conv->parsed())
+            return timed(grains::cmd_convergence(o));
+        if (vacf->parsed())
+            return timed(grains::cmd_vacf(o));
+        if (cryst->parsed()) {
+            // The checkpoint lives in the output folder: --resume DIR writes there too.
+            if (resume->count() > 0) {
+                if (o.out_given && o.out != resume_dir) {
+                    error = format("--resume %s and --out %s name different folders; give one",
+                                   resume_dir.c_str(), o.out.c_str());
+                    return grains::kExitUsage;
+                }
+                o.out = resume_dir;
+                o.out_given = true;
+            }
+            grains::set_crystallize_checkpoint({o.out, resume->count() > 0});
+            return timed(grains::cmd_crystallize(o));
+        }
+        if (figure->parsed())
+            return timed(grains::cmd_figure(o, figure_name));
+        if (nkk->parsed()) {
+            const int rc = grains::cmd_nkk(nkk_file, o);
+            rc == 0 ? grains::finish_outputs() : grains::abandon_outputs();
+            return rc;
+        }
+    } catch (const grains::SceneError& e) {
+        error = e.what();
+        grains::abandon_outputs();
+        return grains::kExitScene;
+    } catch (const grains::OutputError& e) {
+        error = e.what();
+        grains::abandon_outputs();
+        return grains::kExitOutput;
+    } catch (const grains::NonFiniteState& e) {
+        // The evidence (the trajectory before the failure, last_good.xyz) is this run's result.
+        error = std::string("the state went non-finite: ") + e.what();
+        return finish_or(grains::kExitNonFinite, error);
+    } catch (const grains::NonFiniteResult& e) {
+        error = e.what();
+        grains::abandon_outputs();
+        return grains::kExitNonFinite;
+    } catch (const grains::PartialFailure& e) {
+        error = e.what(); // the parts that finished are written
+        return finish_or(grains::kExitRuntime, error);
+    } catch (const std::bad_alloc&) {
+        grains::abandon_outputs();
+        error = format("out of memory (this machine has %.3g GiB)",
+                       grains::machine_bytes() / (1024.0 * 1024.0 * 1024.0));
+        return grains::kExitRuntime;
+    } catch (const std::exception& e) {
+        error = e.what();
+        grains::abandon_outputs();
+        return grains::kExitRuntime;
+    }
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    // Past a file-size limit (ulimit -f) a write then fails with EFBIG and is reported like a
+    // full disk, instead of the process being killed mid-file.
+    std::signal(SIGXFSZ, SIG_IGN);
+    grains::AppClock::instance().start();
+    // Under mpirun every rank runs the command; only rank 0 prints and writes
+    // (partition::is_root()).
+    grains::partition::init(&argc, &argv);
+    if (!grains::partition::is_root()) {
+        if (!std::freopen("/dev/null", "w", stdout))
+            std::fclose(stdout);
+    }
+    std::string error;
+    int rc = 0;
+    try {
+        rc = run_grains(argc, argv, error);
+    } catch (const std::exception& e) { // from the usage checks before the commands
+        error = e.what();
+        rc = grains::kExitRuntime;
+    }
+    rc = grains::partition::finish(rc, error);
+    grains::partition::finalize();
+    return rc;
+}

@@ -1,0 +1,416 @@
+#include "io/configuration_file.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include <cstring>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "io/output.hpp"
+#include "parallel/partition.hpp"
+
+namespace grains {
+
+namespace {
+
+constexpr const char* kProperties = "species:S:1:pos:R:3:diameter:R:1:radius:R:1:mass:R:1:"
+                                    "theta:R:1:knobs:I:1";
+constexpr std::size_t kFields = 9; // species, x, y, z, diameter, radius, mass, theta, knobs
+
+std::string g17(double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return b;
+}
+
+std::string walls_of(const Box& b) {
+    if (b.periodic_x && b.periodic_y)
+        return "none";
+    if (b.periodic_x)
+        return "y";
+    if (b.periodic_y)
+        return "x";
+    return "x y";
+}
+
+class Parser {
+  public:
+    explicit Parser(const std::string& source) : source_(shown(source, 200)) {}
+
+    [[noreturn]] void fail(std::size_t line, const std::string& what) const {
+        throw ConfigurationError(source_ + ":" + std::to_string(line) + ": " + what);
+    }
+
+    double number(const std::string& s, std::size_t line, const std::string& field) const {
+        errno = 0;
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (s.empty() || end != s.c_str() + s.size())
+            fail(line, field + " is not a number: '" + shown(s) + "'");
+        if (!std::isfinite(v))
+            fail(line, field + " must be finite, got " + shown(s));
+        return v;
+    }
+
+    long integer(const std::string& s, std::size_t line, const std::string& field) const {
+        errno = 0;
+        char* end = nullptr;
+        const long v = std::strtol(s.c_str(), &end, 10);
+        if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
+            fail(line, field + " is not an integer: '" + shown(s) + "'");
+        return v;
+    }
+
+    // key=value and key="quoted value" pairs of an extended-XYZ comment line.
+    std::map<std::string, std::string> header(const std::string& l, std::size_t line) const {
+        std::map<std::string, std::string> kv;
+        std::size_t i = 0;
+        while (i < l.size()) {
+            while (i < l.size() && (l[i] == ' ' || l[i] == '\t'))
+                ++i;
+            if (i >= l.size())
+                break;
+            const std::size_t eq = l.find('=', i);
+            const std::size_t sp = l.find_first_of(" \t", i);
+            if (eq == std::string::npos || (sp != std::string::npos && sp < eq))
+                fail(line, "header field '" +
+                               shown(l.substr(i, sp == std::string::npos ? sp : sp - i)) +
+                               "' is not key=value");
+            const std::string key = l.substr(i, eq - i);
+            i = eq + 1;
+            std::string value;
+            if (i < l.size() && l[i] == '"') {
+                const std::size_t close = l.find('"', i + 1);
+                if (close == std::string::npos)
+                    fail(line, "header field " + shown(key) + " has no closing quote");
+                value = l.substr(i + 1, close - i - 1);
+                i = close + 1;
+            } else {
+                const std::size_t e = l.find_first_of(" \t", i);
+                value = l.substr(i, e == std::string::npos ? e : e - i);
+                i = e == std::string::npos ? l.size() : e;
+            }
+            if (!kv.emplace(key, value).second)
+                fail(line, "header field " + shown(key) + " is given twice");
+        }
+        return kv;
+    }
+
+  private:
+    std::string source_;
+};
+
+std::vector<std::string> split(const std::string& s) {
+    std::istringstream in(s);
+    std::vector<std::string> out;
+    for (std::string w; in >> w;)
+        out.push_back(w);
+    return out;
+}
+
+bool blank(const std::string& s) {
+    return s.find_first_not_of(" \t\r") == std::string::npos;
+}
+
+} // namespace
+
+std::string shown(const std::string& s, std::size_t max_chars) {
+    std::string out;
+    std::size_t i = 0;
+    for (; i < s.size() && out.size() < max_chars; ++i) {
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        if (c >= 0x20 && c < 0x7f) {
+            out += static_cast<char>(c);
+        } else {
+            char b[8];
+            std::snprintf(b, sizeof b, "\\x%02x", c);
+            out += b;
+        }
+    }
+    if (i < s.size())
+        out += "...";
+    return out;
+}
+
+double species_mass_split(const Scene& sc) {
+    return sc.masses.m_small * std::sqrt(std::max(1.0, sc.masses.ratio));
+}
+
+std::vector<bool> Configuration::knobbed() const {
+    std::vector<bool> k;
+    for (const ConfiguredGrain& g : grains)
+        k.push_back(g.knobs > 0);
+    return k;
+}
+
+std::vector<double> Configuration::xs() const {
+    std::vector<double> v;
+    for (const ConfiguredGrain& g : grains)
+        v.push_back(g.x);
+    return v;
+}
+
+std::vector<double> Configuration::ys() const {
+    std::vector<double> v;
+    for (const ConfiguredGrain& g : grains)
+        v.push_back(g.y);
+    return v;
+}
+
+Configuration configuration_of(const State& st, double mass_split) {
+    Configuration c;
+    c.box = st.box;
+    const RigidBodies& rb = st.bodies;
+    std::vector<int> body_at(st.size(), -1); // composite body whose core is this site
+    std::vector<bool> knob_site(st.size(), false);
+    for (std::size_t b = 0; b < rb.size(); ++b) {
+        body_at[rb.first[b]] = static_cast<int>(b);
+        for (std::uint32_t k = 1; k < rb.count[b]; ++k)
+            knob_site[rb.first[b] + k] = true;
+    }
+    bool have_offset = false;
+    for (std::size_t i = 0; i < st.size(); ++i) {
+        if (knob_site[i])
+            continue;
+        ConfiguredGrain g;
+        g.x = st.box.wrap_x(st.xr[i] + st.ux[i]);
+        g.y = st.box.wrap_y(st.yr[i] + st.uy[i]);
+        g.diameter = st.diameter[i];
+        g.mass = 1.0 / st.inv_mass[i];
+        if (const int b = body_at[i]; b >= 0) {
+            g.theta = rb.theta[b];
+            g.knobs = static_cast<int>(rb.count[b]) - 1;
+            // Knob 1 sits at body-frame angle 0: its x offset is the offset length itself.
+            const double off = rb.ox[i + 1] / g.diameter;
+            if (!have_offset) {
+                c.knob_offset = off;
+                have_offset = true;
+            } else if (std::abs(off - c.knob_offset) > 1e-12 * std::max(1.0, off)) {
+                throw std::invalid_argument("a configuration file holds one knob offset; body at "
+                                            "site " +
+                                            std::to_string(i) + " has " + g17(off) + ", not " +
+                                            g17(c.knob_offset));
+            }
+        }
+        g.species.assign(1, g.knobs > 0 ? 'K' : g.mass > mass_split ? 'L' : 'S');
+        c.grains.push_back(g);
+    }
+    return c;
+}
+
+std::string format_configuration(const Configuration& c) {
+    std::string out = std::to_string(c.size()) + "\n";
+    out += "Lattice=\"" + g17(c.box.Lx) + " 0 0 0 " + g17(c.box.Ly) +
+           " 0 0 0 1\" Properties=" + kProperties + " pbc=\"" + xyz_pbc(c.box) + "\" walls=\"" +
+           walls_of(c.box) + "\" knob_offset=" + g17(c.knob_offset) + "\n";
+    for (const ConfiguredGrain& g : c.grains)
+        out += g.species + " " + g17(g.x) + " " + g17(g.y) + " 0 " + g17(g.diameter) + " " +
+               g17(0.5 * g.diameter) + " " + g17(g.mass) + " " + g17(g.theta) + " " +
+               std::to_string(g.knobs) + "\n";
+    return out;
+}
+
+void write_configuration(const std::string& path, const Configuration& c) {
+    if (!partition::is_root())
+        return;
+    const std::string text = format_configuration(c);
+    AtomicFile f(path);
+    f.write(text);
+    f.commit();
+}
+
+void write_configuration(const std::string& path, const State& st, double mass_split) {
+    write_configuration(path, configuration_of(st, mass_split));
+}
+
+Configuration parse_configuration(const std::string& text, const std::string& source) {
+    const Parser p(source);
+    std::vector<std::string> lines;
+    {
+        std::istringstream in(text);
+        for (std::string l; std::getline(in, l);) {
+            if (!l.empty() && l.back() == '\r')
+                l.pop_back();
+            lines.push_back(l);
+        }
+    }
+    if (lines.empty() || blank(lines[0]))
+        p.fail(1, "empty: the first line must be the number of grains");
+    const std::vector<std::string> first = split(lines[0]);
+    if (first.size() != 1)
+        p.fail(1,
+               "the first line must be the number of grains alone, got '" + shown(lines[0]) + "'");
+    const long n = p.integer(first[0], 1, "the number of grains");
+    if (n < 1)
+        p.fail(1, "the number of grains must be >= 1, got " + shown(first[0]));
+    if (lines.size() < 2)
+        p.fail(2, "missing header line (Lattice=..., Properties=..., pbc=...)");
+    const auto kv = p.header(lines[1], 2);
+    auto need = [&](const char* key) -> const std::string& {
+        const auto it = kv.find(key);
+        if (it == kv.end())
+            p.fail(2, std::string("header has no ") + key + "=");
+        return it->second;
+    };
+    Configuration c;
+    const std::vector<std::string> lat = split(need("Lattice"));
+    if (lat.size() != 9)
+        p.fail(2,
+               "Lattice must hold 9 numbers (3 cell vectors), got " + std::to_string(lat.size()));
+    double m[9];
+    for (int k = 0; k < 9; ++k)
+        m[k] = p.number(lat[k], 2, "Lattice entry " + std::to_string(k + 1));
+    if (m[1] != 0.0 || m[2] != 0.0 || m[3] != 0.0 || m[5] != 0.0 || m[6] != 0.0 || m[7] != 0.0)
+        p.fail(2, "Lattice must be a rectangle (off-diagonal entries 0)");
+    if (!(m[0] > 0.0) || !(m[4] > 0.0) || !(m[8] > 0.0))
+        p.fail(2, "Lattice lengths must be > 0");
+    c.box.Lx = m[0];
+    c.box.Ly = m[4];
+    if (need("Properties") != kProperties)
+        p.fail(2, "Properties must be " + std::string(kProperties) + ", got " +
+                      shown(need("Properties")));
+    const std::vector<std::string> pbc = split(need("pbc"));
+    auto flag = [&](const std::string& s) {
+        if (s != "T" && s != "F")
+            p.fail(2, "pbc entries must be T or F, got '" + shown(s) + "'");
+        return s == "T";
+    };
+    if (pbc.size() != 3)
+        p.fail(2, "pbc must hold 3 entries, e.g. \"T F F\"");
+    c.box.periodic_x = flag(pbc[0]);
+    c.box.periodic_y = flag(pbc[1]);
+    if (flag(pbc[2]))
+        p.fail(2, "pbc: z is never periodic (a 2D configuration)");
+    if (need("walls") != walls_of(c.box))
+        p.fail(2, "walls=\"" + shown(need("walls")) + "\" disagrees with pbc=\"" +
+                      shown(need("pbc")) +
+                      "\" (walls bound every direction that is not periodic: \"" + walls_of(c.box) +
+                      "\")");
+    c.knob_offset = p.number(need("knob_offset"), 2, "knob_offset");
+    if (c.knob_offset < 0.0)
+        p.fail(2, "knob_offset must be >= 0, got " + shown(need("knob_offset")));
+
+    std::size_t row = 2;
+    for (; row < lines.size() && c.grains.size() < static_cast<std::size_t>(n); ++row) {
+        const std::size_t ln = row + 1;
+        const std::vector<std::string> f = split(lines[row]);
+        if (f.size() != kFields)
+            p.fail(ln, "expected " + std::to_string(kFields) +
+                           " fields (species x y z diameter radius mass theta knobs), got " +
+                           std::to_string(f.size()));
+        ConfiguredGrain g;
+        g.species = f[0];
+        g.x = p.number(f[1], ln, "x");
+        g.y = p.number(f[2], ln, "y");
+        if (p.number(f[3], ln, "z") != 0.0)
+            p.fail(ln, "z must be 0 (a 2D configuration), got " + shown(f[3]));
+        g.diameter = p.number(f[4], ln, "diameter");
+        const double radius = p.number(f[5], ln, "radius");
+        g.mass = p.number(f[6], ln, "mass");
+        g.theta = p.number(f[7], ln, "theta");
+        const long k = p.integer(f[8], ln, "knobs");
+        if (g.diameter <= 0.0)
+            p.fail(ln, "diameter must be > 0, got " + shown(f[4]));
+        if (radius != 0.5 * g.diameter)
+            p.fail(ln, "radius must be half the diameter (" + g17(0.5 * g.diameter) + "), got " +
+                           shown(f[5]));
+        if (g.mass <= 0.0)
+            p.fail(ln, "mass must be > 0, got " + shown(f[6]));
+        if (k != 0 && k != 3 && k != 6)
+            p.fail(ln, "knobs must be 0, 3 or 6, got " + shown(f[8]));
+        g.knobs = static_cast<int>(k);
+        if (!c.box.periodic_x && !(g.x > 0.0 && g.x < c.box.Lx))
+            p.fail(ln, "x = " + shown(f[1]) + " lies outside the walls at 0 and " + g17(c.box.Lx));
+        if (!c.box.periodic_y && !(g.y > 0.0 && g.y < c.box.Ly))
+            p.fail(ln, "y = " + shown(f[2]) + " lies outside the walls at 0 and " + g17(c.box.Ly));
+        // grains writes centres wrapped into the box; one box length beyond is tolerated, far
+        // beyond the wrap would lose the digits that place the grain.
+        if (c.box.periodic_x && !(g.x >= -c.box.Lx && g.x <= 2.0 * c.box.Lx))
+            p.fail(ln, "x = " + shown(f[1]) + " lies more than one box length outside [0, " +
+                           g17(c.box.Lx) + ")");
+        if (c.box.periodic_y && !(g.y >= -c.box.Ly && g.y <= 2.0 * c.box.Ly))
+            p.fail(ln, "y = " + shown(f[2]) + " lies more than one box length outside [0, " +
+                           g17(c.box.Ly) + ")");
+        c.grains.push_back(g);
+    }
+    if (c.grains.size() < static_cast<std::size_t>(n))
+        p.fail(lines.size() + 1, "the count says " + std::to_string(n) + " grains, the file has " +
+                                     std::to_string(c.grains.size()));
+    for (; row < lines.size(); ++row)
+        if (!blank(lines[row]))
+            p.fail(row + 1, "more rows than the count of " + std::to_string(n) +
+                                " grains (one frame per file)");
+    return c;
+}
+
+Configuration read_configuration(const std::string& path) {
+    // A regular file only, opened without blocking (a FIFO opened for reading would wait for a
+    // writer) and checked again once open, and read up to kMaxConfigurationBytes: a device such
+    // as /dev/zero or a file that grows is never read without end.
+    const std::string name = shown(path, 200);
+    auto refuse = [&](const std::string& why) {
+        throw ConfigurationError("cannot read configuration " + name + ": " + why);
+    };
+    if (path.empty())
+        refuse("the path is empty");
+    struct stat st = {};
+    if (::stat(path.c_str(), &st) != 0)
+        refuse(errno == ENOENT ? "no such file" : std::strerror(errno));
+    if (S_ISDIR(st.st_mode))
+        refuse("it is a directory");
+    if (!S_ISREG(st.st_mode))
+        refuse("not a regular file (a FIFO, device or socket is never read)");
+    const std::string limit = std::to_string(kMaxConfigurationBytes >> 20) + " MiB";
+    if (static_cast<std::uint64_t>(st.st_size) > kMaxConfigurationBytes)
+        refuse("configuration files are limited to " + limit + ", this one has " +
+               std::to_string(st.st_size) + " bytes");
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
+        refuse(errno == EACCES ? "not readable" : std::strerror(errno));
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))
+        refuse("not a regular file (a FIFO, device or socket is never read)");
+    std::string text;
+    char buf[1 << 16];
+    for (;;) {
+        const ssize_t got = ::read(fd, buf, sizeof buf);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0)
+            refuse(std::strerror(errno));
+        if (got == 0)
+            break;
+        text.append(buf, static_cast<std::size_t>(got));
+        if (text.size() > kMaxConfigurationBytes) // grew while we read it
+            refuse("configuration files are limited to " + limit);
+    }
+    return parse_configuration(text, path);
+}
+
+std::vector<BodySpec> bodies_of(const Configuration& c) {
+    std::vector<BodySpec> b(c.size());
+    for (std::size_t i = 0; i < c.size(); ++i) {
+        const ConfiguredGrain& g = c.grains[i];
+        b[i].x = g.x;
+        b[i].y = g.y;
+        b[i].theta = g.theta;
+        b[i].mass = g.mass;
+        b[i].geometry = KnobGeometry{g.knobs, g.diameter, c.knob_offset};
+    }
+    return b;
+}
+
+} // namespace grains

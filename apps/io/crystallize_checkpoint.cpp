@@ -1,0 +1,329 @@
+#include "io/crystallize_checkpoint.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "io/crystallize_checkpoint_check.hpp"
+#include "io/output.hpp"
+#include "io/output_folder.hpp"
+#include "parallel/partition.hpp"
+
+namespace grains {
+
+namespace {
+
+constexpr const char* kFile = "crystallize_checkpoint.json";
+constexpr const char* kFormat = "grains crystallize checkpoint 2";
+// Under MPI, ranks other than 0 write DIR/crystallize_checkpoint.rank-R.json.
+constexpr const char* kRankFilePrefix = "crystallize_checkpoint.rank-";
+
+CheckpointOptions& options() {
+    static CheckpointOptions o;
+    return o;
+}
+
+// FNV-1a: a hash that is the same in every build (std::hash need not be).
+std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ull) {
+    for (unsigned char ch : s) {
+        h ^= ch;
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+std::string hex64(std::uint64_t h) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+}
+
+// "key = value" of every leaf of a resolved scene, by dotted key.
+void flatten(const nlohmann::json& j, const std::string& at,
+             std::map<std::string, std::string>& out) {
+    if (j.is_object()) {
+        for (auto it = j.begin(); it != j.end(); ++it)
+            flatten(it.value(), at.empty() ? it.key() : at + "." + it.key(), out);
+        return;
+    }
+    out[at] = j.dump();
+}
+
+// The keys two resolved scenes set differently, as "key (A there, B here)".
+std::string differing_keys(const nlohmann::json& theirs, const nlohmann::json& ours) {
+    std::map<std::string, std::string> a, b;
+    flatten(theirs, "", a);
+    flatten(ours, "", b);
+    std::string out;
+    int shown = 0, n = 0;
+    auto add = [&](const std::string& key, const std::string& x, const std::string& y) {
+        ++n;
+        if (shown++ < 6)
+            out += (out.empty() ? "" : ", ") + key + " (" + x + " there, " + y + " here)";
+    };
+    for (const auto& [k, v] : a) {
+        const auto it = b.find(k);
+        if (it == b.end())
+            add(k, v, "unset");
+        else if (it->second != v)
+            add(k, v, it->second);
+    }
+    for (const auto& [k, v] : b)
+        if (!a.count(k))
+            add(k, "unset", v);
+    if (n > shown)
+        out += " and " + std::to_string(n - 6) + " more";
+    return out.empty() ? "the scene hashes differ" : out;
+}
+
+} // namespace
+
+std::string checkpoint_checksum(const nlohmann::json& j) {
+    const nlohmann::json content = {{"fingerprint", j.value("fingerprint", nlohmann::json())},
+                                    {"finished", j.value("finished", nlohmann::json())},
+                                    {"in_progress", j.value("in_progress", nlohmann::json())}};
+    return hex64(fnv1a(content.dump()));
+}
+
+void set_crystallize_checkpoint(const CheckpointOptions& o) {
+    options() = o;
+}
+
+CheckpointOptions crystallize_checkpoint_options() {
+    return options();
+}
+
+// Numbers as doubles where that is exact (200 and 200.0 are one value; a 64-bit seed stays whole).
+void normalise_numbers(nlohmann::json& j) {
+    if (j.is_structured()) {
+        for (auto& v : j)
+            normalise_numbers(v);
+    } else if (j.is_number_integer()) {
+        const double d = j.get<double>();
+        if (std::abs(d) <= 9007199254740992.0) // 2^53
+            j = d;
+    }
+}
+
+nlohmann::json crystallize_fingerprint(const Scene& sc) {
+    nlohmann::json resolved = toml_to_json(sc.resolved);
+    nlohmann::json same = resolved; // what the hash compares; the scene is kept as written
+    normalise_numbers(same);
+    const std::string hash = hex64(fnv1a(same.dump()));
+    return {{"scene", sc.source}, {"resolved_scene", std::move(resolved)}, {"resolved_hash", hash}};
+}
+
+CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohmann::json fp,
+                                             std::size_t n_ics,
+                                             const CheckpointEntryValidator& check)
+    : fingerprint_(std::move(fp)) {
+    if (o.dir.empty())
+        return;
+    dir_ = o.dir;
+    path_ = (std::filesystem::path(o.dir) / kFile).string();
+    write_path_ = partition::is_root() ? path_ : rank_file(partition::rank());
+    if (!o.resume) {
+        // An earlier run's checkpoints are set aside, not removed: a failure puts them back.
+        if (partition::is_root()) {
+            std::error_code ec;
+            std::filesystem::create_directories(o.dir, ec);
+            for (const std::string& f : checkpoint_files())
+                replace_in_place(f);
+            replace_in_place(path_);
+        }
+        partition::barrier();
+        if (!partition::is_root())
+            replace_in_place(write_path_);
+        // An empty checkpoint at once: a run interrupted before its first initial condition
+        // finishes resumes (from the start) as the interrupt notice says.
+        if (partition::is_root()) {
+            std::lock_guard<std::mutex> lock(mu_);
+            write_locked();
+        }
+        return;
+    }
+    // Rank 0's file holds everything but what the other ranks finished or advanced since the
+    // last resume, which their own files hold (newer, and no initial condition in two of them).
+    const std::vector<std::string> files = checkpoint_files();
+    if (files.empty())
+        throw SceneError("--resume " + o.dir + ": there is no checkpoint " + path_ +
+                         " (a run stopped before it wrote one starts again without --resume)");
+    for (const std::string& f : files) {
+        const nlohmann::json j = read_checkpoint(o.dir, f, n_ics, check);
+        for (auto it = j["finished"].begin(); it != j["finished"].end(); ++it)
+            loaded_finished_[std::stoul(it.key())] = it.value();
+        for (auto it = j["in_progress"].begin(); it != j["in_progress"].end(); ++it)
+            loaded_progress_[std::stoul(it.key())] = it.value();
+    }
+    for (const auto& [ic, r] : loaded_finished_)
+        loaded_progress_.erase(ic);
+    partition::barrier(); // every rank has read the files
+    finished_ = loaded_finished_;
+    progress_ = loaded_progress_;
+    if (partition::is_root() && files.size() > 1) { // one file again, then the ranks' own
+        write_locked();
+        std::error_code ec;
+        for (const std::string& f : files)
+            if (f != path_)
+                std::filesystem::remove(f, ec);
+    }
+    if (!partition::is_root()) { // the other ranks' files hold only what they do
+        finished_.clear();
+        progress_.clear();
+    }
+    partition::barrier();
+}
+
+std::string CrystallizeCheckpoint::rank_file(int rank) const {
+    return (std::filesystem::path(dir_) / (kRankFilePrefix + std::to_string(rank) + ".json"))
+        .string();
+}
+
+std::vector<std::string> CrystallizeCheckpoint::checkpoint_files() const {
+    std::vector<std::string> files;
+    std::error_code ec;
+    if (std::filesystem::exists(path_, ec))
+        files.push_back(path_);
+    std::vector<std::string> ranks;
+    for (std::filesystem::directory_iterator it(dir_, ec), end; !ec && it != end;
+         it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.rfind(kRankFilePrefix, 0) == 0 && it->path().extension() == ".json")
+            ranks.push_back(it->path().string());
+    }
+    std::sort(ranks.begin(), ranks.end());
+    files.insert(files.end(), ranks.begin(), ranks.end());
+    return files;
+}
+
+nlohmann::json CrystallizeCheckpoint::read_checkpoint(const std::string& dir,
+                                                      const std::string& path, std::size_t n_ics,
+                                                      const CheckpointEntryValidator& check) const {
+    const std::string where = "--resume " + dir + ": " + path;
+    auto refuse = [&](const std::string& why) { throw SceneError(where + ": " + why); };
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        refuse("not a regular file");
+    const auto size = std::filesystem::file_size(path, ec);
+    constexpr std::uintmax_t kMaxBytes = std::uintmax_t{1} << 30; // 1 GiB
+    if (ec || size > kMaxBytes)
+        refuse("larger than the 1 GiB a checkpoint may hold");
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        refuse("cannot be read");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // The JSON reader ends at a NUL byte: text past one would go unread, and unchecked.
+    if (const auto nul = text.find('\0'); nul != std::string::npos)
+        refuse("not a checkpoint: a NUL byte at byte " + std::to_string(nul));
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::parse_error& e) {
+        const bool non_finite =
+            text.find("NaN") != std::string::npos || text.find("nfinity") != std::string::npos;
+        refuse("not a checkpoint: not JSON at byte " + std::to_string(e.byte) +
+               (non_finite ? " (NaN and infinities are not JSON)" : ""));
+    }
+    if (!j.is_object() || !j.contains("format") || !j["format"].is_string())
+        refuse("not a checkpoint of grains crystallize (no format)");
+    if (j["format"] != kFormat)
+        refuse("a checkpoint in format " + j["format"].dump() + ", this grains reads \"" + kFormat +
+               "\"; start the run afresh without --resume");
+    for (const char* key : {"fingerprint", "finished", "in_progress", "checksum"})
+        if (!j.contains(key))
+            refuse(std::string("field '") + key + "' is missing");
+    for (const char* key : {"fingerprint", "finished", "in_progress"})
+        if (!j[key].is_object())
+            refuse(std::string("field '") + key + "' must be an object");
+    if (!j["checksum"].is_string() || j["checksum"] != checkpoint_checksum(j))
+        refuse("its content does not match its checksum: the file was edited or damaged; start "
+               "the run afresh without --resume");
+    const nlohmann::json& theirs = j["fingerprint"];
+    if (!theirs.contains("resolved_hash") || !theirs.contains("resolved_scene"))
+        refuse("field 'fingerprint' has no resolved scene");
+    if (theirs["resolved_hash"] != fingerprint_.at("resolved_hash"))
+        throw SceneError(
+            "--resume " + dir + ": the checkpoint belongs to another run; the scenes differ in " +
+            differing_keys(theirs["resolved_scene"], fingerprint_.at("resolved_scene")));
+    for (const char* part : {"finished", "in_progress"}) {
+        const bool done = std::string(part) == "finished";
+        for (auto it = j[part].begin(); it != j[part].end(); ++it) {
+            const std::string& key = it.key();
+            // Initial conditions are written as plain decimals: 0, 1, ... (no sign, no zeros).
+            const bool decimal = !key.empty() && key.size() <= 18 &&
+                                 std::all_of(key.begin(), key.end(),
+                                             [](char ch) { return ch >= '0' && ch <= '9'; }) &&
+                                 (key == "0" || key[0] != '0');
+            if (!decimal || std::stoull(key) >= n_ics)
+                refuse(std::string(part) + ": '" + key.substr(0, 40) +
+                       "' is not an initial condition of this run (0 to " +
+                       std::to_string(n_ics - 1) + ")");
+            const std::size_t ic = std::stoul(key);
+            try {
+                check(ic, it.value(), done);
+            } catch (const CheckpointFieldError& e) {
+                refuse(std::string(part) + ", initial condition " + key + ": field '" +
+                       (e.field.empty() ? std::string(part) : e.field) + "' " + e.what());
+            }
+        }
+    }
+    return j;
+}
+
+const nlohmann::json* CrystallizeCheckpoint::finished(std::size_t ic) const {
+    const auto it = loaded_finished_.find(ic);
+    return it == loaded_finished_.end() ? nullptr : &it->second;
+}
+
+const nlohmann::json* CrystallizeCheckpoint::in_progress(std::size_t ic) const {
+    const auto it = loaded_progress_.find(ic);
+    return it == loaded_progress_.end() ? nullptr : &it->second;
+}
+
+void CrystallizeCheckpoint::save_finished(std::size_t ic, const nlohmann::json& result) {
+    if (!on())
+        return;
+    std::lock_guard<std::mutex> lock(mu_);
+    finished_[ic] = result;
+    progress_.erase(ic);
+    write_locked();
+}
+
+void CrystallizeCheckpoint::save_progress(std::size_t ic, const nlohmann::json& state) {
+    if (!on())
+        return;
+    std::lock_guard<std::mutex> lock(mu_);
+    progress_[ic] = state;
+    write_locked();
+}
+
+void CrystallizeCheckpoint::keep_files() const {
+    if (!on())
+        return;
+    for (const std::string& f : checkpoint_files())
+        keep_output(f);
+}
+
+void CrystallizeCheckpoint::write_locked() {
+    nlohmann::json j;
+    j["format"] = kFormat;
+    j["fingerprint"] = fingerprint_;
+    j["finished"] = nlohmann::json::object();
+    j["in_progress"] = nlohmann::json::object();
+    for (const auto& [ic, r] : finished_)
+        j["finished"][std::to_string(ic)] = r;
+    for (const auto& [ic, r] : progress_)
+        j["in_progress"][std::to_string(ic)] = r;
+    j["checksum"] = checkpoint_checksum(j);
+    // In place at once: it is the state a killed run resumes from, not a result to stage.
+    AtomicFile f(write_path_, AtomicFile::Commit::in_place);
+    f.write(j.dump() + "\n");
+    f.commit();
+}
+
+} // namespace grains

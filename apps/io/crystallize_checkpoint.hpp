@@ -1,0 +1,80 @@
+#pragma once
+// The checkpoint of `grains crystallize`: DIR/crystallize_checkpoint.json, rewritten atomically
+// after every finished initial condition and every round of umbrella sampling, holding the
+// finished results and the in-progress rounds' states. `--resume DIR` continues from it and gives
+// what an uninterrupted run gives (every trajectory restarts from a stored configuration the
+// uninterrupted run also restarted from); a checkpoint of another scene or seed is refused.
+// Under MPI each rank writes what its initial conditions did (rank 0 to the file above, rank R
+// to crystallize_checkpoint.rank-R.json); a resume on any number of ranks merges the files.
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "protocols/scene.hpp"
+
+namespace grains {
+
+struct CheckpointOptions {
+    std::string dir; // empty: no checkpoint
+    bool resume = false;
+};
+
+// Set once by the command line for `grains crystallize` (sweeps and figures keep none).
+void set_crystallize_checkpoint(const CheckpointOptions& o);
+CheckpointOptions crystallize_checkpoint_options();
+
+// What identifies a run: the resolved scene (every key after the file, the --set overrides in
+// any order and the defaults), kept whole so a refused resume names the keys that differ; the
+// scene's source is recorded, not compared.
+nlohmann::json crystallize_fingerprint(const Scene& sc);
+
+// The checksum over a checkpoint's content (fingerprint, finished and in-progress entries), so
+// an edited or damaged file is refused even where every field looks legal.
+std::string checkpoint_checksum(const nlohmann::json& checkpoint);
+
+// Checks one entry (finished: a result; else an in-progress state) against the scene; throws
+// CheckpointFieldError (crystallize_checkpoint_check.hpp) naming the field.
+using CheckpointEntryValidator =
+    std::function<void(std::size_t ic, const nlohmann::json& entry, bool finished)>;
+
+class CrystallizeCheckpoint {
+  public:
+    // Resuming reads the checkpoint, refusing (SceneError, one line naming the file, the
+    // initial condition and the field) a missing, damaged or edited one, one of another run
+    // (naming the keys that differ), or an entry `check` refuses; `n_ics` bounds the initial
+    // conditions. A fresh run removes a stale one.
+    CrystallizeCheckpoint(const CheckpointOptions& o, nlohmann::json fingerprint, std::size_t n_ics,
+                          const CheckpointEntryValidator& check);
+    bool on() const { return !path_.empty(); }
+    const std::string& path() const { return path_; }
+    // What the resumed checkpoint holds for an initial condition (nullptr: nothing).
+    const nlohmann::json* finished(std::size_t ic) const;
+    const nlohmann::json* in_progress(std::size_t ic) const;
+    std::size_t resumed_finished() const { return loaded_finished_.size(); }
+    // Thread-safe; each rewrites the whole file atomically.
+    void save_finished(std::size_t ic, const nlohmann::json& result);
+    void save_progress(std::size_t ic, const nlohmann::json& state);
+    // After the run (rank 0): the checkpoint files present are this run's output, kept when the
+    // folder is cleared of other commands' files.
+    void keep_files() const;
+
+  private:
+    void write_locked();
+    std::string rank_file(int rank) const;
+    std::vector<std::string> checkpoint_files() const; // rank 0's first, those present
+    nlohmann::json read_checkpoint(const std::string& dir, const std::string& path,
+                                   std::size_t n_ics, const CheckpointEntryValidator& check) const;
+
+    std::string dir_, path_, write_path_; // write_path_: this rank's file
+    nlohmann::json fingerprint_;
+    std::map<std::size_t, nlohmann::json> loaded_finished_, loaded_progress_;
+    std::mutex mu_;
+    std::map<std::size_t, nlohmann::json> finished_, progress_;
+};
+
+} // namespace grains

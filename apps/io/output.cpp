@@ -1,0 +1,362 @@
+#include "io/output.hpp"
+#include "parallel/run_timing.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <iomanip>
+#include <spawn.h>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "io/data_dir.hpp"
+#include "io/output_folder.hpp"
+#include "parallel/partition.hpp"
+
+extern char** environ;
+
+namespace grains {
+
+namespace fs = std::filesystem;
+
+namespace {
+nlohmann::json node_to_json(const toml::node& n) {
+    if (const auto* t = n.as_table())
+        return toml_to_json(*t);
+    if (const auto* a = n.as_array()) {
+        nlohmann::json j = nlohmann::json::array();
+        for (const auto& e : *a)
+            j.push_back(node_to_json(e));
+        return j;
+    }
+    if (n.is_integer())
+        return *n.value<int64_t>();
+    if (n.is_floating_point())
+        return *n.value<double>();
+    if (n.is_boolean())
+        return *n.value<bool>();
+    if (n.is_string())
+        return *n.value<std::string>();
+    return nullptr;
+}
+
+// Temporaries start with this, so finish_outputs can sweep up those a killed process left.
+constexpr const char* kTempPrefix = ".grains-tmp-";
+
+std::string quoted(const std::string& s) {
+    return "'" + s + "'";
+}
+
+// Creates a new file beside `path` with a unique hidden name (mode 0666 less the umask).
+int create_temp_beside(const std::string& path, std::string& tmp) {
+    static std::atomic<unsigned long> counter{0};
+    const fs::path p(path);
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        const std::string name = std::string(kTempPrefix) + std::to_string(::getpid()) + "-" +
+                                 std::to_string(counter++) + "-" + p.filename().string();
+        tmp = (p.parent_path() / name).string();
+        const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd >= 0)
+            return fd;
+        if (errno != EEXIST)
+            break;
+    }
+    const int err = errno;
+    tmp.clear(); // never names a file we did not create
+    errno = err;
+    return -1;
+}
+} // namespace
+
+namespace {} // namespace
+
+nlohmann::json toml_to_json(const toml::table& t) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [k, v] : t)
+        j[std::string(k.str())] = node_to_json(v);
+    return j;
+}
+
+const char* temp_prefix() {
+    return kTempPrefix;
+}
+
+AtomicFile::AtomicFile(std::string path, Commit mode) : path_(std::move(path)), mode_(mode) {
+    const int fd = create_temp_beside(path_, tmp_);
+    if (fd < 0)
+        fail("cannot create", errno);
+    f_ = ::fdopen(fd, "w");
+    if (!f_) {
+        const int err = errno;
+        ::close(fd);
+        fail("cannot open", err);
+    }
+    std::setvbuf(f_, nullptr, _IOFBF, 1 << 16);
+}
+
+AtomicFile::~AtomicFile() {
+    if (f_)
+        std::fclose(f_);
+    if (!tmp_.empty())
+        ::unlink(tmp_.c_str());
+}
+
+void AtomicFile::fail(const char* what, int err) {
+    if (f_)
+        std::fclose(f_);
+    f_ = nullptr;
+    if (!tmp_.empty())
+        ::unlink(tmp_.c_str());
+    tmp_.clear();
+    throw OutputError(std::string(what) + " " + path_ + ": " + std::strerror(err ? err : EIO));
+}
+
+void AtomicFile::write(std::string_view bytes) {
+    if (!f_)
+        throw OutputError("cannot write " + path_ + ": the file is already closed");
+    if (std::fwrite(bytes.data(), 1, bytes.size(), f_) != bytes.size())
+        fail("cannot write", errno);
+}
+
+void AtomicFile::commit() {
+    if (!f_)
+        throw OutputError("cannot write " + path_ + ": the file is already closed");
+    if (std::fflush(f_) != 0 || std::ferror(f_))
+        fail("cannot write", errno);
+    if (::fsync(::fileno(f_)) != 0)
+        fail("cannot write", errno);
+    std::FILE* f = f_;
+    f_ = nullptr;
+    if (std::fclose(f) != 0)
+        fail("cannot write", errno);
+    if (mode_ == Commit::in_place) {
+        keep_output(path_);
+    } else if (stage_file(tmp_, path_)) {
+        tmp_.clear(); // finish_outputs renames it, abandon_outputs removes it
+        return;
+    }
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
+        fail("cannot rename into place", errno);
+    tmp_.clear();
+}
+
+void write_csv(const std::string& path, const std::string& header,
+               const std::vector<std::vector<double>>& rows) {
+    if (!partition::is_root())
+        return;
+    PhaseTimer timer(AppPhase::output);
+    std::ostringstream out;
+    out.precision(17);
+    out << header << "\n";
+    for (const auto& r : rows) {
+        for (std::size_t c = 0; c < r.size(); ++c)
+            out << (c ? "," : "") << r[c];
+        out << "\n";
+    }
+    AtomicFile f(path);
+    f.write(out.str());
+    f.commit();
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+    if (!partition::is_root())
+        return;
+    PhaseTimer timer(AppPhase::output);
+    AtomicFile f(path);
+    f.write(j.dump(2) + "\n");
+    f.commit();
+}
+
+void write_summary(const std::string& dir, nlohmann::json j) {
+    j["timing"] = timing_json();
+    write_json(dir + "/summary.json", j);
+}
+
+void plot(const std::string& kind, const std::string& dir) {
+    if (partition::is_root())
+        defer_plot(kind, dir);
+}
+
+void draw_plot(const std::string& kind, const std::string& dir) {
+    if (!partition::is_root())
+        return;
+    PhaseTimer timer(AppPhase::output);
+    const std::string script = (data_dir() / "scripts" / "plot.py").string();
+    // Debian's interpreter carries Debian's matplotlib (scripts/setup installs it); a python3
+    // earlier on PATH (pyenv, venv) may not.
+    const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    // The folder goes to the script as one argument: no shell ever sees a path.
+    std::vector<std::string> args = {py, script, kind, dir};
+    std::vector<char*> argv;
+    for (std::string& a : args)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::fflush(stdout); // keep our lines before the script's
+    std::fflush(stderr);
+    pid_t pid = 0;
+    const int err = ::posix_spawnp(&pid, py.c_str(), nullptr, nullptr, argv.data(), environ);
+    if (err != 0) {
+        std::fprintf(stderr, "grains: warning: no figure drawn: cannot start %s: %s\n", py.c_str(),
+                     std::strerror(err));
+        return;
+    }
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR) {
+            std::fprintf(stderr, "grains: warning: no figure drawn: waiting for %s: %s\n",
+                         script.c_str(), std::strerror(errno));
+            return;
+        }
+    if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+        std::fprintf(stderr,
+                     "grains: warning: no figure drawn: %s %s exited with status %d (the data "
+                     "files are written)\n",
+                     script.c_str(), kind.c_str(), WEXITSTATUS(status));
+    else if (WIFSIGNALED(status))
+        std::fprintf(stderr, "grains: warning: no figure drawn: %s %s was killed by signal %d\n",
+                     script.c_str(), kind.c_str(), WTERMSIG(status));
+}
+
+void check_out_dir(const std::string& dir) {
+    if (dir.empty())
+        throw OutputError("--out is empty: name the folder to write to, or leave --out out to "
+                          "write nothing");
+    // "--out --set": the option's value swallowed the next option.
+    if (dir[0] == '-')
+        throw OutputError("--out " + quoted(dir) + " looks like an option; name the folder ./" +
+                          dir + " if that is what you mean");
+    std::error_code ec;
+    const fs::path p(dir);
+    // The folder itself if it exists, else its nearest existing ancestor (where it is created).
+    fs::path at = p;
+    while (!fs::exists(at, ec)) {
+        const fs::path up = at.parent_path();
+        if (up.empty() || up == at) {
+            at = up.empty() ? fs::path(".") : up;
+            break;
+        }
+        at = up;
+    }
+    if (!fs::is_directory(at, ec)) {
+        if (at == p)
+            throw OutputError("--out " + quoted(dir) + " is an existing file, not a folder");
+        throw OutputError("--out " + quoted(dir) + " cannot be created: " + quoted(at.string()) +
+                          " is a file, not a folder");
+    }
+    std::string probe;
+    const int fd = create_temp_beside((at / "probe").string(), probe);
+    if (fd < 0)
+        throw OutputError("--out " + quoted(dir) + " is not writable: cannot create a file in " +
+                          quoted(at.string()) + ": " + std::strerror(errno));
+    ::close(fd);
+    ::unlink(probe.c_str());
+}
+
+std::vector<std::string> owned_output_names() {
+    std::vector<std::string> names = {
+        "summary.json",    "trajectory.xyz", "last_good.xyz",    "spectrum.csv",
+        "spectra.csv",     "sweep.csv",      "fourier_on.csv",   "fourier_off.csv",
+        "switch.csv",      "vacf.csv",       "convergence.csv",  "spectrum.png",
+        "spectra.png",     "dpdr.png",       "fourier.png",      "sweep.png",
+        "vacf.png",        "gain_sweep.png", "gain_curves.png",  "switch.png",
+        "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png",
+        "band_knobs.csv",  "band_knobs.png", "crystallize.csv"};
+    // The crystallisation figures' data (NkkvsT, Knobs_config).
+    for (const char* n : {"crystallize_ensemble.csv", "nkkvst.csv", "snapshots.json",
+                          "crystallize_checkpoint.json"})
+        names.push_back(n);
+    for (int i = 0; i < 8; ++i)
+        names.push_back("knobs_config_" + std::to_string(i) + ".xyz");
+    // The drawing figures' data (Knobs, EigenFreq, ThreePort).
+    for (const char* n : {"knob_sites.csv", "snapshot.xyz", "snapshot_contacts.csv", "broken.csv",
+                          "broken_timeline.csv"})
+        names.push_back(n);
+    for (int i = 0; i < 8; ++i)
+        for (const char* stem : {"packing_", "outline_"})
+            names.push_back(stem + std::to_string(i) + ".xyz");
+    for (int i = 0; i < 8; ++i)
+        names.push_back("contacts_" + std::to_string(i) + ".csv");
+    // Each paper figure draws NAME.png (grains figure NAME).
+    std::error_code ec;
+    fs::path paper;
+    try {
+        paper = data_dir() / "scenes" / "paper";
+    } catch (const std::runtime_error&) {
+        return names; // no paper scenes installed: no NAME.png to clean
+    }
+    for (fs::directory_iterator it(paper, ec), end; !ec && it != end; it.increment(ec))
+        if (it->path().extension() == ".toml") {
+            names.push_back(it->path().stem().string() + ".png");
+            names.push_back(it->path().stem().string() + ".svg");
+        }
+    std::sort(names.begin(), names.end());
+    names.erase(std::unique(names.begin(), names.end()), names.end());
+    return names;
+}
+
+bool is_owned_output(const std::string& name) {
+    // A checkpoint a fresh run set aside (NAME.previous.json) is the checkpoint's.
+    if (const std::size_t at = name.rfind(".previous.json");
+        at != std::string::npos && at + 14 == name.size() && at > 0)
+        return is_owned_output(name.substr(0, at) + ".json");
+    // Numbered files: STEM<digits>SUFFIX, any number of them.
+    static const std::pair<const char*, const char*> numbered[] = {
+        {"knobs_config_", ".xyz"},
+        {"packing_", ".xyz"},
+        {"outline_", ".xyz"},
+        {"contacts_", ".csv"},
+        {"crystallize_checkpoint.rank-", ".json"}};
+    for (const auto& [stem, suffix] : numbered) {
+        const std::string st = stem, su = suffix;
+        if (name.size() > st.size() + su.size() && name.rfind(st, 0) == 0 &&
+            name.compare(name.size() - su.size(), su.size(), su) == 0 &&
+            std::all_of(name.begin() + static_cast<long>(st.size()),
+                        name.end() - static_cast<long>(su.size()),
+                        [](char c) { return c >= '0' && c <= '9'; }))
+            return true;
+    }
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> v = owned_output_names();
+        std::sort(v.begin(), v.end());
+        return v;
+    }();
+    return std::binary_search(names.begin(), names.end(), name);
+}
+
+void open_out_dir(const std::string& dir) {
+    if (!partition::is_root())
+        return;
+    check_out_dir(dir);
+    lock_out_dir(dir);
+    stage_out_dir(dir);
+}
+
+std::string xyz_pbc(const Box& box) {
+    return std::string(box.periodic_x ? "T" : "F") + (box.periodic_y ? " T" : " F") + " F";
+}
+
+XyzWriter::XyzWriter(const std::string& path) : file_(path) {}
+
+void XyzWriter::write(const State& st, double time, double mass_split) {
+    PhaseTimer timer(AppPhase::output);
+    std::ostringstream out;
+    out.precision(17);
+    out << st.size() << "\n";
+    out << "Lattice=\"" << st.box.Lx << " 0 0 0 " << st.box.Ly << " 0 0 0 1\" "
+        << "Properties=species:S:1:pos:R:3:radius:R:1:mass:R:1 Time=" << time << " pbc=\""
+        << xyz_pbc(st.box) << "\"\n";
+    for (std::size_t i = 0; i < st.size(); ++i) {
+        const double m = 1.0 / st.inv_mass[i];
+        out << (m > mass_split ? "L" : "S") << " " << st.box.wrap_x(st.xr[i] + st.ux[i]) << " "
+            << st.box.wrap_y(st.yr[i] + st.uy[i]) << " 0 " << 0.5 * st.diameter[i] << " " << m
+            << "\n";
+    }
+    file_.write(out.str());
+    ++frames_;
+}
+
+} // namespace grains

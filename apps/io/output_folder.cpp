@@ -1,0 +1,310 @@
+#include "io/output_folder.hpp"
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <mutex>
+#include <set>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <utility>
+#include <vector>
+
+#include "io/output.hpp"
+#include "parallel/partition.hpp"
+
+namespace grains {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kLockName = ".grains-lock";
+
+struct HeldFolder {
+    fs::path dir;
+    int fd = -1;
+    bool had_result = false;       // it held files grains writes when the lock was taken
+    std::vector<fs::path> created; // folders this process created, innermost first
+};
+
+struct Folders {
+    std::mutex mu;
+    std::vector<HeldFolder> locked;
+    std::vector<fs::path> staged;                      // folders whose files wait
+    std::vector<std::pair<std::string, fs::path>> tmp; // (temporary, final), in commit order
+    std::set<fs::path> written;                        // this run's files, in place or waiting
+    std::vector<std::pair<std::string, std::string>> plots;
+    std::vector<std::pair<fs::path, fs::path>> aside; // (file rewritten in place, its old self)
+};
+
+Folders& folders() {
+    static Folders f;
+    return f;
+}
+
+fs::path key_of(const std::string& p) {
+    std::error_code ec;
+    fs::path a = fs::absolute(p, ec);
+    return (ec ? fs::path(p) : a).lexically_normal();
+}
+
+bool contains(const std::vector<fs::path>& v, const fs::path& p) {
+    for (const fs::path& q : v)
+        if (q == p)
+            return true;
+    return false;
+}
+
+std::string quoted(const std::string& s) {
+    return "'" + s + "'";
+}
+
+// The PID a temporary's name carries (.grains-tmp-PID-...), or 0.
+pid_t temp_owner(const std::string& name) {
+    const std::string prefix = temp_prefix();
+    if (name.rfind(prefix, 0) != 0)
+        return 0;
+    pid_t pid = 0;
+    for (std::size_t i = prefix.size(); i < name.size() && name[i] >= '0' && name[i] <= '9'; ++i) {
+        if (pid > 100000000)
+            return 0;
+        pid = pid * 10 + (name[i] - '0');
+    }
+    return pid;
+}
+
+// A temporary left by a process that has ended (never this one's, never a live one's: under
+// mpirun the other ranks write their checkpoints beside rank 0's files).
+bool dead_temporary(const std::string& name) {
+    const pid_t pid = temp_owner(name);
+    if (pid <= 0)
+        return name.rfind(temp_prefix(), 0) == 0; // no PID: not one of ours at all, but ours
+    if (pid == ::getpid())
+        return false;
+    return ::kill(pid, 0) != 0 && errno == ESRCH;
+}
+
+// Ends every lock this process holds: the lock file goes first, then the lock with its
+// descriptor (lock_out_dir's inode check keeps a waiting taker from holding a removed file).
+void release_locks(std::vector<HeldFolder>& locked) {
+    for (HeldFolder& h : locked) {
+        ::unlink((h.dir / kLockName).c_str());
+        ::close(h.fd);
+    }
+    locked.clear();
+}
+
+} // namespace
+
+void lock_out_dir(const std::string& dir) {
+    if (!partition::is_root())
+        return;
+    Folders& f = folders();
+    const fs::path key = key_of(dir);
+    std::lock_guard<std::mutex> g(f.mu);
+    for (const HeldFolder& h : f.locked)
+        if (h.dir == key)
+            return;
+    HeldFolder h;
+    h.dir = key;
+    std::error_code ec;
+    for (fs::path p = key; !p.empty() && !fs::exists(p, ec) && p != p.parent_path();
+         p = p.parent_path())
+        h.created.push_back(p);
+    fs::create_directories(key, ec);
+    if (ec)
+        throw OutputError("cannot create output folder " + quoted(dir) + ": " + ec.message());
+    const std::string lock = (key / kLockName).string();
+    // The holder removes the lock file when it ends: a lock taken on a file already removed is
+    // no lock, so it is taken again on the file the path names now.
+    for (int attempt = 0;; ++attempt) {
+        h.fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+        if (h.fd < 0)
+            throw OutputError("cannot lock output folder " + quoted(dir) + ": cannot open " + lock +
+                              ": " + std::strerror(errno));
+        if (::flock(h.fd, LOCK_EX | LOCK_NB) != 0) {
+            const int err = errno;
+            char buf[32] = {};
+            const ssize_t n = ::pread(h.fd, buf, sizeof buf - 1, 0);
+            ::close(h.fd);
+            std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
+            while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' '))
+                pid.pop_back();
+            if (err == EWOULDBLOCK)
+                throw OutputError("output folder " + quoted(dir) +
+                                  " is in use by another grains command (PID " +
+                                  (pid.empty() ? "unknown" : pid) +
+                                  "); wait for it to end or choose another folder");
+            throw OutputError("cannot lock output folder " + quoted(dir) + ": " +
+                              std::strerror(err));
+        }
+        struct stat held = {}, named = {};
+        if (::fstat(h.fd, &held) == 0 && ::stat(lock.c_str(), &named) == 0 &&
+            held.st_ino == named.st_ino && held.st_dev == named.st_dev)
+            break;
+        ::close(h.fd);
+        if (attempt == 100)
+            throw OutputError("cannot lock output folder " + quoted(dir) +
+                              ": its lock file keeps being replaced");
+    }
+    for (fs::directory_iterator it(key, ec), end; !ec && it != end; it.increment(ec))
+        h.had_result = h.had_result || is_owned_output(it->path().filename().string());
+    const std::string me = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(h.fd, 0) != 0 ||
+        ::pwrite(h.fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
+        // The lock holds without the PID; a second command then says "PID unknown".
+    }
+    f.locked.push_back(std::move(h));
+}
+
+void stage_out_dir(const std::string& dir) {
+    if (!partition::is_root())
+        return;
+    Folders& f = folders();
+    const fs::path key = key_of(dir);
+    std::lock_guard<std::mutex> g(f.mu);
+    if (!contains(f.staged, key))
+        f.staged.push_back(key);
+}
+
+bool stage_file(const std::string& tmp, const std::string& final) {
+    Folders& f = folders();
+    const fs::path key = key_of(final);
+    std::lock_guard<std::mutex> g(f.mu);
+    f.written.insert(key);
+    if (!contains(f.staged, key.parent_path()))
+        return false;
+    for (auto& [t, p] : f.tmp)
+        if (p == key) { // written twice: the later bytes win, the earlier temporary goes
+            ::unlink(t.c_str());
+            t = tmp;
+            return true;
+        }
+    f.tmp.emplace_back(tmp, key);
+    return true;
+}
+
+void replace_in_place(const std::string& path) {
+    Folders& f = folders();
+    const fs::path key = key_of(path);
+    std::lock_guard<std::mutex> g(f.mu);
+    for (const auto& [p, old] : f.aside)
+        if (p == key)
+            return;
+    fs::path old;
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(key, ec))) {
+        // A name of its own, not a temporary: a killed run leaves it for the user to restore.
+        old = key.parent_path() / (key.stem().string() + ".previous" + key.extension().string());
+        if (std::rename(key.c_str(), old.c_str()) != 0)
+            throw OutputError("cannot set aside " + key.string() + ": " + std::strerror(errno));
+    }
+    f.aside.emplace_back(key, old);
+}
+
+void keep_output(const std::string& path) {
+    Folders& f = folders();
+    std::lock_guard<std::mutex> g(f.mu);
+    f.written.insert(key_of(path));
+}
+
+void defer_plot(const std::string& kind, const std::string& dir) {
+    Folders& f = folders();
+    std::lock_guard<std::mutex> g(f.mu);
+    f.plots.emplace_back(kind, dir);
+}
+
+void finish_outputs() {
+    Folders& f = folders();
+    std::vector<std::pair<std::string, std::string>> plots;
+    {
+        std::lock_guard<std::mutex> g(f.mu);
+        for (std::size_t i = 0; i < f.tmp.size(); ++i) {
+            if (std::rename(f.tmp[i].first.c_str(), f.tmp[i].second.c_str()) != 0) {
+                const int err = errno;
+                const std::string name = f.tmp[i].second.string();
+                for (std::size_t j = i; j < f.tmp.size(); ++j)
+                    ::unlink(f.tmp[j].first.c_str());
+                f.tmp.clear();
+                throw OutputError("cannot rename into place " + name + ": " + std::strerror(err));
+            }
+        }
+        f.tmp.clear();
+        for (const fs::path& dir : f.staged) {
+            const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+            if (fd >= 0) { // the renames reach the disk with the folder's entries
+                ::fsync(fd);
+                ::close(fd);
+            }
+            std::error_code ec;
+            std::vector<fs::path> stale;
+            for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+                const std::string name = it->path().filename().string();
+                const bool old = is_owned_output(name) && !f.written.count(it->path());
+                if (old || dead_temporary(name))
+                    stale.push_back(it->path());
+            }
+            for (const fs::path& p : stale) {
+                const fs::file_status st = fs::symlink_status(p, ec);
+                if (fs::exists(st) && !fs::is_directory(st) && !fs::remove(p, ec))
+                    throw OutputError("cannot remove the stale " + p.string() + ": " +
+                                      ec.message());
+            }
+        }
+        f.staged.clear();
+        plots.swap(f.plots);
+        for (const auto& [p, old] : f.aside) // this run's files stand: their old selves go
+            if (!old.empty())
+                ::unlink(old.c_str());
+        f.aside.clear();
+    }
+    for (const auto& [kind, dir] : plots)
+        draw_plot(kind, dir);
+    std::lock_guard<std::mutex> g(f.mu);
+    release_locks(f.locked);
+}
+
+void abandon_outputs() {
+    Folders& f = folders();
+    std::lock_guard<std::mutex> g(f.mu);
+    for (const auto& [tmp, final] : f.tmp)
+        ::unlink(tmp.c_str());
+    f.tmp.clear();
+    f.staged.clear();
+    f.plots.clear();
+    // Where a file was set aside it returns over what this run wrote. Where there was none,
+    // this run's file goes from a folder that held another result (which stays as it was),
+    // and stays in one that held none (a crystallisation's finished initial conditions, for
+    // --resume).
+    for (const auto& [p, old] : f.aside) {
+        bool had_result = false;
+        for (const HeldFolder& h : f.locked)
+            had_result = had_result || (h.dir == p.parent_path() && h.had_result);
+        if (!old.empty()) {
+            ::unlink(p.c_str());
+            std::rename(old.c_str(), p.c_str());
+        } else if (had_result) {
+            ::unlink(p.c_str());
+        }
+    }
+    f.aside.clear();
+    for (HeldFolder& h : f.locked) {
+        ::unlink((h.dir / kLockName).c_str());
+        if (h.created.empty())
+            continue;
+        // Created for a command that wrote nothing: gone again.
+        std::error_code ec;
+        if (!fs::is_empty(h.dir, ec) || ec)
+            continue;
+        for (const fs::path& p : h.created)
+            if (!fs::remove(p, ec)) // stops at the first folder that is not empty
+                break;
+    }
+    release_locks(f.locked);
+}
+
+} // namespace grains

@@ -1,0 +1,80 @@
+#include "io/scene_description.hpp"
+
+#include <cstdio>
+#include <string>
+
+#include "io/output.hpp"
+#include "model/contacts.hpp"
+
+namespace grains {
+
+nlohmann::json describe(const Scene& sc, const PreparedScene& p) {
+    nlohmann::json j;
+    j["version"] = GRAINS_VERSION;
+    j["scene_source"] = sc.source;
+    j["n_grains"] = p.lattice.size();
+    j["n_contacts"] = p.contacts.n_contacts();
+    j["n_pair_contacts"] = p.contacts.n_pair_contacts;
+    j["n_wall_contacts"] = p.contacts.n_wall_contacts;
+    j["pressure"] = sc.pressure.include_walls ? p.contacts.pressure : p.contacts.pressure_no_walls;
+    j["pressure_with_walls"] = p.contacts.pressure;
+    j["pressure_without_walls"] = p.contacts.pressure_no_walls;
+    j["pressure_target"] = sc.pressure.target;
+    j["delta_sigma_over_sigma"] = p.relax.delta;
+    if (sc.pressure.target > 0.0)
+        j["pressure_rel_tolerance"] = p.relax.rel_tol;
+    j["relax_iterations"] = p.relax.iterations;
+    j["relax_fire_steps"] = p.relax.fire_steps;
+    j["relax_max_force"] = p.relax.max_force;
+    j["packing_fraction"] = p.packing_fraction;
+    j["energy"] = p.contacts.energy;
+    j["omega_max_estimate"] = p.time_step.omega_max_estimate;
+    j["dt_stable"] = p.time_step.dt_limit;
+    j["dt"] = p.time_step.dt;
+    j["ports"] = {{"output", p.lattice.ports.output},
+                  {"control", p.lattice.ports.control},
+                  {"input", p.lattice.ports.input}};
+    j["setup_seconds"] = p.setup_seconds;
+    j["lattice_contacts"] = p.lattice_contacts;
+    if (sc.pressure.control_delta != 0.0) {
+        j["control_delta"] = sc.pressure.control_delta;
+        j["pressure_before_control"] = p.control_pressure_before;
+        std::size_t cc = 0;
+        const Snapshot s = p.sim->state().snapshot();
+        for_each_pair_contact(s, [&](const PairContact& c) {
+            cc += (static_cast<int>(c.i) == s.ports.control ||
+                   static_cast<int>(c.j) == s.ports.control);
+        });
+        j["control_grain_contacts"] = cc;
+    }
+    j["network_intact"] = p.network_intact;
+    if (p.stability_checked)
+        j["lambda_min_nonzero"] = p.lambda_min;
+    if (!p.warning.empty())
+        j["warning"] = p.warning;
+    j["scene"] = toml_to_json(sc.resolved);
+    return j;
+}
+
+void print_packing(const nlohmann::json& j) {
+    std::printf("grains %s  scene %s\n", j["version"].get<std::string>().c_str(),
+                j["scene_source"].get<std::string>().c_str());
+    std::printf("  N                     %zu\n", j["n_grains"].get<std::size_t>());
+    std::printf("  contacts              %zu (%zu pair + %zu wall)\n",
+                j["n_contacts"].get<std::size_t>(), j["n_pair_contacts"].get<std::size_t>(),
+                j["n_wall_contacts"].get<std::size_t>());
+    std::printf(
+        "  pressure              %.6g (target %.6g, walls in virial: %.6g, without: %.6g)\n",
+        j["pressure"].get<double>(), j["pressure_target"].get<double>(),
+        j["pressure_with_walls"].get<double>(), j["pressure_without_walls"].get<double>());
+    std::printf("  Delta sigma / sigma   %.6g\n", j["delta_sigma_over_sigma"].get<double>());
+    std::printf("  packing fraction      %.6f\n", j["packing_fraction"].get<double>());
+    std::printf("  omega_max estimate    %.4f\n", j["omega_max_estimate"].get<double>());
+    std::printf("  stable dt (2/omega)   %.6g   chosen dt %.6g\n", j["dt_stable"].get<double>(),
+                j["dt"].get<double>());
+    std::printf("  set-up                %.3f s\n", j["setup_seconds"].get<double>());
+    if (j.contains("warning"))
+        std::fprintf(stderr, "grains: warning: %s\n", j["warning"].get<std::string>().c_str());
+}
+
+} // namespace grains

@@ -1,0 +1,458 @@
+// grains crystallize: a knobbed mixture melted, then cooled by damping at constant volume or
+// pressure, conventionally or by umbrella sampling, with N_kk / N (Voronoi neighbours of the body
+// centres), the kinetic temperature and the area recorded. One task per initial condition, each
+// on its own random streams, so the files depend on neither the thread count nor the number of
+// MPI ranks the initial conditions are dealt to (whole, or their umbrella copies shared by a team
+// of ranks); a checkpoint per finished initial condition and per umbrella round lets
+// `--resume DIR` continue a killed run.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "io/crystallize_checkpoint.hpp"
+#include "io/crystallize_checkpoint_check.hpp"
+#include "io/crystallize_records.hpp"
+#include "io/interrupt_notice.hpp"
+#include "measurements/measurements.hpp"
+#include "parallel/parallel_jobs.hpp"
+#include "parallel/partition.hpp"
+#include "parallel/run_timing.hpp"
+#include "protocols/cooling_run.hpp"
+#include "protocols/knobbed_mixture.hpp"
+#include "protocols/number_text.hpp"
+#include "protocols/umbrella_sampling.hpp"
+
+namespace grains {
+
+namespace {
+
+// Mean and standard error over initial conditions.
+nlohmann::json mean_and_error(const std::vector<double>& v) {
+    const double n = static_cast<double>(v.size());
+    double s = 0.0, s2 = 0.0;
+    for (double x : v)
+        s += x;
+    const double mean = s / n;
+    for (double x : v)
+        s2 += (x - mean) * (x - mean);
+    const double se = v.size() > 1 ? std::sqrt(s2 / (n - 1) / n) : 0.0;
+    return {{"mean", mean}, {"stderr", se}};
+}
+
+constexpr const char* kHeader = "ic,time,temperature,nkk_over_n";
+constexpr const char* kEnsembleHeader = "ic,time,area,packing_fraction,phase,round";
+
+// Before any job starts: the keys that only this command reads, the time step, and the
+// ensemble (a barostat or piston the box cannot take is refused naming the key).
+void check_crystallize(const Scene& sc, const Snapshot& lattice) {
+    const std::size_t n = lattice.size();
+    const Scene::Crystallize& c = sc.crystallize;
+    if (static_cast<std::size_t>(sc.knobs.count) > n)
+        throw SceneError(sc.source + ": key 'knobs.count' = " + std::to_string(sc.knobs.count) +
+                         " is more than the " + std::to_string(n) + " grains of the lattice");
+    if (c.constant_pressure && !(c.pressure > 0.0))
+        throw SceneError(sc.source +
+                         ": key 'crystallize.pressure' must be > 0 with crystallize.ensemble = "
+                         "\"constant_pressure\"");
+    // Between walls a core's centre reaches a wall over the mirror ghost's barrier U(0) / 2 =
+    // eps / 4: a start below a tenth of it keeps that crossing rare (scenes/crystallize.toml,
+    // 8 initial conditions: 0.025 ran, also with knobs at offset 1 or the piston at its limit;
+    // 0.05 lost a core within the melt, and 0.7, the time step's own limit, within 5 time units).
+    if (lattice.box.has_walls() && sc.crystallize.start_temperature > 0.025 * sc.law.eps) {
+        char b[320];
+        std::snprintf(b, sizeof b,
+                      ": key 'crystallize.start_temperature' = %g must be at most eps / 40 = %g "
+                      "between walls: a grain reaches a wall's far side over the barrier eps / 4, "
+                      "and a hotter liquid pushes cores through the walls",
+                      sc.crystallize.start_temperature, 0.025 * sc.law.eps);
+        throw SceneError(sc.source + b);
+    }
+    // A light knob spin sets the time step (dt ~ sqrt(inertia)): knobs.inertia = 1e-12 on
+    // scenes/crystallize.toml ran 10 minutes without ending a 25-time-unit run.
+    if (sc.knobs.inertia > 0.0 && sc.knobs.count > 0 && sc.knobs.n > 0) {
+        double m_min = std::numeric_limits<double>::infinity();
+        for (double m : lattice.mass)
+            m_min = std::min(m_min, m);
+        const double i_min = 1e-2 * default_moment_of_inertia(m_min, sc.lattice.sigma);
+        if (!(sc.knobs.inertia >= i_min)) {
+            char b[320];
+            std::snprintf(b, sizeof b,
+                          ": key 'knobs.inertia' = %g must be at least %g (1/100 of m sigma^2 / 8 "
+                          "for the lightest grain, m = %g): the knobs' spin sets the time step, "
+                          "dt ~ sqrt(inertia), and a lighter spin takes over 10 times the steps; "
+                          "0 gives m sigma^2 / 8",
+                          sc.knobs.inertia, i_min, m_min);
+            throw SceneError(sc.source + b);
+        }
+    }
+    if (c.constant_pressure) {
+        auto fmt_g = [](double v) {
+            char buf[32];
+            std::snprintf(buf, sizeof buf, "%g", v);
+            return std::string(buf);
+        };
+        const PressureLimit p_max = crystallize_pressure_limit(sc, lattice);
+        if (!(c.pressure <= p_max.value))
+            throw SceneError(sc.source + ": key 'crystallize.pressure' = " + fmt_g(c.pressure) +
+                             " is above " + fmt_g(p_max.value) +
+                             ", the largest pressure this scene's box takes: " + p_max.reason +
+                             "; use " + fmt_g(p_max.value) + " or a lower crystallize.pressure");
+    }
+    // The ring frequency is checked below at the loose start only, where the bulk modulus is
+    // about the target pressure; the cold packing's is ~100 times that. A barostat or piston
+    // lighter than 1/100 of its default rings past the step later: 5e-9 on
+    // scenes/crystallize_pressure.toml (the default 0.76) blew the box up to packing fraction
+    // 0.02, 5e-8 ended at 0.60 +- 0.14 where the default ends at 0.90; 1/100 ends at 0.89.
+    if (c.constant_pressure && c.barostat_mass > 0.0) {
+        double total = 0.0;
+        for (double mass : lattice.mass)
+            total += mass;
+        const bool box = momentum_fixed(lattice.box);
+        const double w_min = 1e-2 * (box ? total / lattice.box.area() : total);
+        if (!(c.barostat_mass >= w_min)) {
+            char b[400];
+            std::snprintf(b, sizeof b,
+                          ": key 'crystallize.barostat_mass' = %g must be at least %g, 1/100 of "
+                          "the default %s: a lighter one rings faster than the time step once "
+                          "the packing stiffens (0 gives the default)",
+                          c.barostat_mass, w_min,
+                          box ? "M / A of the box barostat" : "M (the total mass) of the piston");
+            throw SceneError(sc.source + b);
+        }
+    }
+    const Mixture m = make_mixture(sc, lattice, 0, 0);
+    const RestartPoint s = start_point(
+        sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
+    // Each phase's steps counted in floating point before any count is formed: 1e12 at most.
+    auto phase = [&](const char* key, double t) {
+        const double steps = t / s.dt, limit = static_cast<double>(kMaxSteps);
+        if (steps <= limit)
+            return;
+        // A set dynamics.dt far below the automatic one is what to name, where the automatic
+        // step would fit. Bounds are rounded inwards at six digits, so following them runs.
+        if (sc.dynamics.dt > 0.0) {
+            // The bound serves every phase: the longest one sets it.
+            const double longest =
+                std::max({c.melt_time, c.max_time, c.umbrella ? c.round_time : 0.0});
+            Scene automatic = sc;
+            automatic.dynamics.dt = 0.0;
+            const double dt0 =
+                crystallize_dt(automatic, make_body_state(lattice.box, sc.law.eps, m.bodies));
+            if (t / dt0 <= limit)
+                throw SceneError(
+                    sc.source + ": key 'dynamics.dt' = " + number_text(s.dt) + " with " + key +
+                    " = " + number_text(t) + " gives " + number_text(steps) +
+                    " steps, more than the limit of 1e12 steps of a phase: use "
+                    "dynamics.dt >= " +
+                    number_text(longest / limit * (1.0 + 1e-5)) + " (or 0, automatic)");
+        }
+        const std::string at = sc.dynamics.dt > 0.0 ? " at dynamics.dt = " : " at dt = ";
+        throw SceneError(sc.source + ": key '" + key + "' = " + number_text(t) + " gives " +
+                         number_text(steps) + " steps" + at + number_text(s.dt) +
+                         ", more than the limit of 1e12 steps of a phase: use " + key +
+                         " <= " + number_text(limit * s.dt * (1.0 - 1e-5)));
+    };
+    phase("crystallize.melt_time", c.melt_time);
+    phase("crystallize.max_time", c.max_time);
+    if (c.umbrella)
+        phase("crystallize.round_time", c.round_time);
+    // The damping rates go to the engine as they are: finite (the schema) and not negative.
+    if (!(c.rotational_damping <= 1e300))
+        throw SceneError(sc.source + ": key 'crystallize.rotational_damping' = " +
+                         number_text(c.rotational_damping) + " must be finite");
+    try {
+        (void)start_trajectory(sc, lattice.box, s, true);
+    } catch (const std::invalid_argument& e) {
+        if (!c.constant_pressure)
+            throw SceneError(sc.source + ": the mixture's run cannot start: " + e.what());
+        // The barostat's (or piston's) keys first: their mass and damping set its ring and decay
+        // rates, which the engine refuses against the step.
+        throw SceneError(
+            sc.source + ": keys 'crystallize.barostat_mass' = " + number_text(c.barostat_mass) +
+            " and 'crystallize.barostat_damping' = " + number_text(c.barostat_damping) +
+            ", where 0 and -1 would mean the defaults from the packing, with "
+            "'crystallize.pressure' = " +
+            number_text(c.pressure) + ": " + e.what());
+    }
+}
+
+// The snapshot nearest each asked-for N_kk (ties: the coldest).
+nlohmann::json pick_snapshots(const std::vector<double>& wanted,
+                              const std::vector<nlohmann::json>& per_ic) {
+    nlohmann::json out = nlohmann::json::array();
+    for (double want : wanted) {
+        const nlohmann::json* best = nullptr;
+        double gap = 0.0;
+        for (const nlohmann::json& j : per_ic) {
+            if (!j.contains("snapshots"))
+                continue;
+            for (const auto& s : j.at("snapshots")) {
+                const double g = std::abs(s["nkk"].get<double>() - want);
+                if (!best || g < gap ||
+                    (g == gap &&
+                     s["temperature"].get<double>() < (*best)["temperature"].get<double>())) {
+                    best = &s;
+                    gap = g;
+                }
+            }
+        }
+        if (best) {
+            nlohmann::json s = *best;
+            s["wanted_nkk"] = want;
+            out.push_back(s);
+        }
+    }
+    return out;
+}
+
+MeasureResult run_crystallize(const MeasureInput& in) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Scene& sc = in.scene;
+    const Scene::Crystallize& c = sc.crystallize;
+    const Snapshot lattice = build_snapshot(sc);
+    const std::size_t n = lattice.size();
+    check_crystallize(sc, lattice);
+    const CheckpointEntryCheck entry_check(sc, lattice);
+    CrystallizeCheckpoint ck(crystallize_checkpoint_options(), crystallize_fingerprint(sc),
+                             static_cast<std::size_t>(c.initial_conditions),
+                             [&](std::size_t ic, const nlohmann::json& e, bool finished) {
+                                 finished ? entry_check.finished(ic, e)
+                                          : entry_check.in_progress(ic, e);
+                             });
+    // Interrupted, the run keeps its finished initial conditions: say how to go on.
+    std::optional<InterruptNotice> notice;
+    if (ck.on() && partition::is_root()) {
+        const std::string dir = crystallize_checkpoint_options().dir;
+        notice.emplace("interrupted: the finished initial conditions are kept in '" + dir +
+                       "'; continue with the same command and --resume '" + dir + "'");
+    }
+    if (ck.resumed_finished() > 0 && in.progress && partition::is_root())
+        std::fprintf(stderr, "crystallize: resuming %s: %zu initial conditions finished\n",
+                     ck.path().c_str(), ck.resumed_finished());
+    // Umbrella sampling may share the copies of one initial condition over a team of ranks.
+    const int per_ic = c.umbrella ? in.ranks_per_ic : 1;
+    if (per_ic > c.copies)
+        throw SceneError(sc.source + ": --ranks-per-ic " + std::to_string(per_ic) +
+                         " is more than the crystallize.copies = " + std::to_string(c.copies) +
+                         " copies of an initial condition");
+    const partition::Team team = partition::team_of(per_ic);
+    // The team's messages as CBOR of the checkpoint's JSON (bit-exact: doubles as hex floats).
+    auto send = [team](const nlohmann::json& j, int from) {
+        std::string bytes;
+        if (team.rank == from) {
+            const std::vector<std::uint8_t> b = nlohmann::json::to_cbor(j);
+            bytes.assign(b.begin(), b.end());
+        }
+        return nlohmann::json::from_cbor(partition::team_broadcast(team, bytes, from));
+    };
+    CopyTeam copy_team;
+    copy_team.rank = team.rank;
+    copy_team.size = team.size;
+    copy_team.min = [team](std::pair<long, long> v) { return partition::team_min(team, v); };
+    copy_team.share_time = [send](double v, int from) {
+        return send(nlohmann::json(v), from).get<double>();
+    };
+    copy_team.share_round = [send](const RoundShare& s, int from) {
+        return round_share_from_json(send(round_share_json(s), from));
+    };
+    const auto results = run_dealt_jobs(
+        static_cast<std::size_t>(c.initial_conditions), in.threads, "crystallize",
+        [&](std::size_t ic) {
+            if (const nlohmann::json* done = ck.finished(ic))
+                return *done;
+            nlohmann::json r;
+            if (c.umbrella) {
+                std::optional<UmbrellaProgress> resume;
+                if (const nlohmann::json* at = ck.in_progress(ic))
+                    resume = umbrella_progress_from_json(*at);
+                UmbrellaHooks hooks;
+                hooks.resume = resume ? &*resume : nullptr;
+                hooks.on_round = [&, ic](const UmbrellaProgress& st) {
+                    ck.save_progress(ic, umbrella_progress_json(st));
+                };
+                hooks.team = copy_team;
+                int owner = 0;
+                r = crystallize_run_json(run_umbrella_ic(sc, lattice, ic, hooks, &owner));
+                if (team.size > 1) // whole on the member that ran the last trajectory on
+                    r = send(r, owner);
+            } else {
+                r = crystallize_run_json(run_cooling_ic(sc, lattice, ic));
+            }
+            if (team.rank == 0) // one member checkpoints a shared initial condition
+                ck.save_finished(ic, r);
+            return r;
+        },
+        in.progress, per_ic);
+    rethrow_first_error(results);
+    if (partition::is_root())
+        ck.keep_files(); // this run's own, beside its results
+    PhaseTimer timer(AppPhase::analysis);
+    const double core_area =
+        static_cast<double>(n) * std::numbers::pi * sc.lattice.sigma * sc.lattice.sigma / 4.0;
+    CsvTable t{"crystallize.csv", kHeader, {}};
+    CsvTable e{"crystallize_ensemble.csv", kEnsembleHeader, {}};
+    nlohmann::json per = nlohmann::json::array();
+    std::vector<nlohmann::json> full;
+    std::vector<double> finals, liquids, liquid_phi, final_phi, rounds, liquid_psi6, final_psi6;
+    std::map<std::string, long> stops, finishes;
+    double edges = 0.0;
+    for (const JobResult& r : results) {
+        nlohmann::json j = r.value;
+        const double ic = j["ic"].get<double>();
+        double phi_sum = 0.0;
+        long phi_n = 0;
+        for (const auto& row : j["path"]) {
+            const PathSample s = sample_from_json(row);
+            t.rows.push_back({ic, s.time, s.temperature, s.nkk_over_n});
+            e.rows.push_back({ic, s.time, s.area, core_area / s.area, static_cast<double>(s.phase),
+                              static_cast<double>(s.round)});
+            if (s.phase == 0) {
+                phi_sum += core_area / s.area;
+                ++phi_n;
+            }
+        }
+        j["liquid_packing_fraction"] = phi_n > 0 ? phi_sum / static_cast<double>(phi_n) : 0.0;
+        j["final_packing_fraction"] = core_area / j["final_area"].get<double>();
+        full.push_back(j);
+        j.erase("path");
+        j.erase("snapshots");
+        finals.push_back(j["final_nkk_over_n"].get<double>());
+        liquids.push_back(j["liquid_nkk_over_n"].get<double>());
+        liquid_phi.push_back(j["liquid_packing_fraction"].get<double>());
+        final_phi.push_back(j["final_packing_fraction"].get<double>());
+        liquid_psi6.push_back(j["liquid_psi6"].get<double>());
+        final_psi6.push_back(j["final_psi6"].get<double>());
+        if (c.umbrella)
+            rounds.push_back(j["rounds"].get<double>());
+        ++stops[j["stopped_by"].get<std::string>()];
+        if (j.contains("finished_by"))
+            ++finishes[j["finished_by"].get<std::string>()];
+        edges += j["liquid_mean_edges"].get<double>();
+        per.push_back(j);
+    }
+    edges /= static_cast<double>(results.size());
+    const double k = static_cast<double>(sc.knobs.count), nn = static_cast<double>(n);
+    nlohmann::json s;
+    s["ensemble"] = c.constant_pressure ? "constant pressure" : "constant volume";
+    s["method"] = c.umbrella ? "umbrella sampling" : "cooling";
+    if (c.constant_pressure) {
+        s["pressure"] = c.pressure;
+        s["barostat"] = lattice.box.periodic_y ? "box barostat (isotropic)" : "wall piston";
+    }
+    if (c.umbrella) {
+        s["copies"] = c.copies;
+        s["delta_n"] = c.delta_n;
+        s["round_time"] = c.round_time;
+        s["rounds"] = mean_and_error(rounds);
+    }
+    s["stopped_by"] = stops;
+    if (c.umbrella)
+        s["finished_by"] = finishes; // the cooling after selection ended
+    s["n_grains"] = n;
+    s["n_knobbed"] = sc.knobs.count;
+    s["knobs_per_grain"] = sc.knobs.n;
+    s["box"] = {{"lx", lattice.box.Lx},
+                {"ly", lattice.box.Ly},
+                {"periodic_x", lattice.box.periodic_x},
+                {"periodic_y", lattice.box.periodic_y}};
+    s["packing_fraction_cores"] = core_area / lattice.box.area();
+    s["liquid_packing_fraction"] = mean_and_error(liquid_phi);
+    s["final_packing_fraction"] = mean_and_error(final_phi);
+    // Mean local hexatic order over the Voronoi neighbours: 1 on a perfect hexagonal lattice.
+    s["liquid_psi6"] = mean_and_error(liquid_psi6);
+    s["final_psi6"] = mean_and_error(final_psi6);
+    s["dt"] = per[0]["dt"];
+    s["temperature_dof"] = momentum_fixed(lattice.box)
+                               ? "2 per grain less 2 (momentum fixed), 1 per knobbed grain"
+                               : "2 per grain, 1 per knobbed grain (walls: momentum not fixed)";
+    s["rotational_damping"] = c.rotational_damping;
+    s["initial_conditions"] = per;
+    s["final_nkk_over_n"] = mean_and_error(finals);
+    s["liquid_nkk_over_n"] = mean_and_error(liquids);
+    // Knobs placed at random on a graph of E edges: E[N_kk] = E k (k - 1) / (N (N - 1)).
+    s["liquid_mean_edges"] = edges;
+    s["random_placement_nkk_over_n"] =
+        k > 1.0 ? edges * k * (k - 1.0) / (nn * (nn - 1.0)) / nn : 0.0;
+    if (!c.snapshot_nkk.empty())
+        s["snapshots"] = pick_snapshots(c.snapshot_nkk, full);
+    s["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    MeasureResult r;
+    r.summary = s;
+    r.tables.push_back(std::move(t));
+    r.tables.push_back(std::move(e));
+    return r;
+}
+
+void report_crystallize(const MeasureInput&, const MeasureResult& r) {
+    const nlohmann::json& j = r.summary;
+    std::printf("crystallize (%s, %s): %d knobbed (%d knobs) of %d grains, dt %.4g\n",
+                j["ensemble"].get<std::string>().c_str(), j["method"].get<std::string>().c_str(),
+                j["n_knobbed"].get<int>(), j["knobs_per_grain"].get<int>(),
+                j["n_grains"].get<int>(), j["dt"].get<double>());
+    std::printf("  %-4s %-10s %-10s %-10s %-8s %-10s %s\n", "ic", "liquid", "final", "final T",
+                "phi", "steps", "stopped by");
+    for (const auto& c : j["initial_conditions"])
+        std::printf("  %-4d %-10.4f %-10.4f %-10.3g %-8.4f %-10ld %s\n", c["ic"].get<int>(),
+                    c["liquid_nkk_over_n"].get<double>(), c["final_nkk_over_n"].get<double>(),
+                    c["final_temperature"].get<double>(), c["final_packing_fraction"].get<double>(),
+                    c["steps"].get<long>(), c["stopped_by"].get<std::string>().c_str());
+    std::printf(
+        "  N_kk/N liquid %.4f +- %.4f (random placement %.4f), final %.4f +- %.4f; "
+        "packing fraction liquid %.4f, final %.4f; psi6 liquid %.3f, final %.3f; %.2f s\n",
+        j["liquid_nkk_over_n"]["mean"].get<double>(),
+        j["liquid_nkk_over_n"]["stderr"].get<double>(),
+        j["random_placement_nkk_over_n"].get<double>(), j["final_nkk_over_n"]["mean"].get<double>(),
+        j["final_nkk_over_n"]["stderr"].get<double>(),
+        j["liquid_packing_fraction"]["mean"].get<double>(),
+        j["final_packing_fraction"]["mean"].get<double>(), j["liquid_psi6"]["mean"].get<double>(),
+        j["final_psi6"]["mean"].get<double>(), j["wall_seconds"].get<double>());
+}
+
+} // namespace
+
+MeasurementEntry crystallize_measurement() {
+    MeasurementEntry m;
+    m.name = "crystallize";
+    m.run = run_crystallize;
+    m.report = report_crystallize;
+    SweepTable& s = m.sweep;
+    s.csv_header = "value,liquid_nkk_over_n,liquid_stderr,final_nkk_over_n,final_stderr,"
+                   "wall_seconds";
+    s.point = [](const MeasureInput& in) {
+        MeasureInput one{in.scene, in.text, in.sets, 1, false};
+        nlohmann::json j = run_crystallize(one).summary;
+        j.erase("initial_conditions");
+        j.erase("snapshots");
+        return j;
+    };
+    s.summary_fields = [](const Scene& base) {
+        return nlohmann::json{{"scene_source", base.source},
+                              {"ensemble", base.crystallize.constant_pressure ? "constant pressure"
+                                                                              : "constant volume"}};
+    };
+    s.print_header = [](const std::string& over) {
+        std::printf("%-14s %-10s %-10s %s\n", over.c_str(), "liquid", "final", "wall s");
+    };
+    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
+        r["value"] = value;
+        const double l = r["liquid_nkk_over_n"]["mean"].get<double>();
+        const double f = r["final_nkk_over_n"]["mean"].get<double>();
+        out.rows.push_back({value, l, r["liquid_nkk_over_n"]["stderr"].get<double>(), f,
+                            r["final_nkk_over_n"]["stderr"].get<double>(),
+                            r["wall_seconds"].get<double>()});
+        std::printf("%-14.6g %-10.4f %-10.4f %.2f\n", value, l, f, r["wall_seconds"].get<double>());
+        return r;
+    };
+    return m;
+}
+
+} // namespace grains

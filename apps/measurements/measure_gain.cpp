@@ -1,0 +1,374 @@
+// Gain at one operating point (paper Eq. Gain, Appendix A): MD with a streaming single-bin DFT,
+// or linear response. Each result carries its error estimate and wall time.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dft.hpp"
+#include "events.hpp"
+#include "io/checks.hpp"
+#include "io/output.hpp"
+#include "linear_response.hpp"
+#include "measurements/measure.hpp"
+#include "measurements/measurements.hpp"
+#include "parallel/parallel_jobs.hpp"
+#include "parallel/progress.hpp"
+#include "parallel/run_timing.hpp"
+#include "protocols/number_text.hpp"
+
+namespace grains {
+
+nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, bool progress) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Simulation& sim = *p.sim;
+    const Ports ports = sim.state().ports;
+    const double w0 = sc.drive.omega;
+    nlohmann::json j;
+    j["omega0"] = w0;
+    j["amplitude"] = sc.drive.amplitude;
+    j["damping"] = sc.dynamics.damping;
+    j["pressure"] = sc.pressure.include_walls ? p.contacts.pressure : p.contacts.pressure_no_walls;
+    j["method"] = sc.gain.method;
+    j["ports"] = {{"input", ports.input}, {"output", ports.output}};
+    j["hold_input_y"] = sc.drive.hold_y;
+    const Snapshot relaxed = sim.state().snapshot();
+    // Linear response is cheap: always give its A0* (where MD stops being linear).
+    LinearResponseSetup lrs{ports.input, ports.output, sc.drive.hold_y, sc.dynamics.damping};
+    const LinearResponse lr = [&] {
+        PhaseTimer timer(AppPhase::analysis);
+        return linear_response(relaxed, sc.law, lrs, {w0});
+    }();
+    const LinearResponsePoint& lp = lr.points.front();
+    j["a0_break_linear"] = lp.a0_break;
+    j["linear_valid"] = sc.drive.amplitude < lp.a0_break;
+    j["gain_linear"] = lp.gain;
+    if (sc.gain.method == "linear") {
+        j["gain"] = lp.gain;
+        j["F1_amplitude"] = lp.gain * sc.drive.amplitude; // for an infinite window
+        j["F3_amplitude"] = sc.drive.amplitude;
+        j["error_estimate"] = 0.0; // exact for the linearised model; see a0_break_linear
+        j["error_parts"] = {{"window", 0.0}, {"time_step", 0.0}};
+        j["wall_seconds"] = lr.wall_seconds;
+        return j;
+    }
+    // The integrator's own steady state (velocity Verlet's frequency shift ~ omega^2 dt^2 / 24
+    // and its damping factors), from one more solve: the time step's share of the MD error.
+    LinearResponseSetup lrs_dt = lrs;
+    lrs_dt.dt = sim.dt();
+    const double gain_discrete = [&] {
+        PhaseTimer timer(AppPhase::analysis);
+        return linear_response(relaxed, sc.law, lrs_dt, {w0}).points[0].gain;
+    }();
+    sim.set_damping(sc.dynamics.damping);
+    sim.use_fixed_network(sc.gain.fixed_network);
+    const double dt = sim.dt();
+    const long every = sc.gain.sample_every;
+    const double period = 2.0 * M_PI / w0;
+    const long steps_per_period = std::lround(period / dt);
+    const long n_steps = std::lround(sc.gain.periods * period / dt);
+    const long m = n_steps / every; // samples n = 0 .. M-1 at t = n Delta
+    const double delta = dt * every;
+    // Output (value) and input (value2) at omega0: the whole run, and each half alone.
+    StreamingDft f13(w0, delta), f13a(w0, delta), f13b(w0, delta);
+    // The bins beside omega0 (l +- 1, l +- 2) hold no steady-state response: what they hold is
+    // transient, drift or noise, which reaches the omega0 bin as well.
+    const double dw = 2.0 * M_PI / (static_cast<double>(m) * delta);
+    std::vector<StreamingDft> side;
+    for (double k : {-2.0, -1.0, 1.0, 2.0})
+        side.emplace_back(w0 + k * dw, delta);
+    if (data) {
+        data->u1.clear();
+        data->u3.clear();
+        data->delta = delta;
+    }
+    std::size_t contact_changes = 0;
+    EventQueue q;
+    long n = 0;
+    auto sample = [&](Simulation& s) {
+        if (n >= m)
+            return;
+        const double u1 = s.state().ux[ports.output], u3 = s.state().ux[ports.input];
+        f13.add(u1, u3);
+        for (StreamingDft& d : side)
+            d.add(u1);
+        if (n < m / 2) { // each half alone: the window's error estimate (T vs T/2)
+            f13a.add(u1, u3);
+        } else {
+            f13b.add(u1, u3);
+        }
+        if (data && sc.gain.record) {
+            data->u1.push_back(u1);
+            data->u3.push_back(u3);
+        }
+        ++n;
+    };
+    // Samples n = 0 .. M-1 at t = n Delta from the drive's start, inside the step loop (the
+    // sampler's phase counts from here).
+    sim.set_sampler(
+        every, [&](Simulation& s) { sample(s); }, false); // positions only
+    Progress bar("gain p=" + number_text(j["pressure"].get<double>()),
+                 static_cast<double>(m * every), progress);
+    const long pe = std::max(1L, n_steps / 100);
+    q.schedule({pe, EventKind::progress, pe, [&](Simulation& s) {
+                    bar.update(static_cast<double>(s.step_index()));
+                    s.checkpoint();
+                }});
+    q.schedule({m * every, EventKind::stop, 0, nullptr});
+    // Contacts are counted once a period, and only once the fixed network gave up.
+    const long start = sim.step_index();
+    std::size_t last_contacts = 0;
+    bool counting = false;
+    q.schedule({steps_per_period, EventKind::sample, steps_per_period, [&](Simulation& s) {
+                    if (s.fixed_network_fallback_step() < 0)
+                        return;
+                    const ForceTotals t = s.compute_forces_and_totals();
+                    const std::size_t c = t.pair_contacts + t.wall_contacts;
+                    if (counting && c != last_contacts)
+                        ++contact_changes;
+                    last_contacts = c;
+                    counting = true;
+                }});
+    sim.start_drive(Drive{ports.input, sc.drive.amplitude, w0, sim.time(), sc.drive.hold_y});
+    sample(sim); // n = 0: the relaxed packing
+    run_events(sim, q);
+    sim.set_sampler(0, nullptr);
+    bar.finish();
+    const double g = std::abs(f13.value()) / std::abs(f13.value2());
+    const double g1 = std::abs(f13a.value()) / std::abs(f13a.value2());
+    const double g2 = std::abs(f13b.value()) / std::abs(f13b.value2());
+    // Window: the larger change of G from T to either half, times 2 (a transient decaying within
+    // the window can make one half agree with T by accident; tests/test_error_bars.cpp).
+    // Time step: exact for the linearised model. Added as a bound, not in quadrature.
+    double background = 0.0;
+    for (const StreamingDft& d : side)
+        background = std::max(background, std::abs(d.value()) / std::abs(f13.value2()));
+    const double err_window = 2.0 * std::max(std::abs(g - g1), std::abs(g - g2)) + background;
+    const double err_dt = std::abs(gain_discrete - lp.gain);
+    // An output amplitude below the rounding of a coordinate is beyond what a double-precision
+    // run resolves: separations are rounded on their scale, a diameter or, across the periodic
+    // wrap, the box. An output that never moved has no window or side-bin error, yet says
+    // nothing of a gain below u_min / A0.
+    const Box& box = sim.state().box;
+    const double scale =
+        std::max({sim.state().diameter[ports.output], std::abs(box.Lx), std::abs(box.Ly)});
+    const double f1_amplitude = 2.0 * std::abs(f13.value()) / static_cast<double>(n);
+    const double u_min = std::numeric_limits<double>::epsilon() * scale;
+    const double err_resolution = f1_amplitude < u_min ? u_min / sc.drive.amplitude : 0.0;
+    j["gain"] = g;
+    j["gain_first_half"] = g1;
+    j["gain_second_half"] = g2;
+    j["error_estimate"] = err_window + err_dt + err_resolution;
+    j["resolved"] = err_resolution == 0.0;
+    j["error_parts"] = {{"window", err_window},
+                        {"time_step", err_dt},
+                        {"resolution", err_resolution},
+                        {"gain_linear_at_dt", gain_discrete},
+                        {"side_bins", background},
+                        {"how",
+                         "window: 2 max |G(T) - G(half)| over both halves + largest |F1| / |F3| "
+                         "of the bins l +- 1, 2; time_step: "
+                         "|G_lin(dt) - G_lin(0)|, the integrator's exact linear steady "
+                         "state against the continuous one; resolution: eps L / A0 where the "
+                         "output amplitude |u1| is below eps L (L: the largest of the output's "
+                         "diameter and the box sides, a coordinate's rounding), else 0"}};
+    // Single-bin DFT of A sin(omega0 t) over M samples is A M / 2: report amplitudes.
+    j["F1_amplitude"] = f1_amplitude;
+    j["F3_amplitude"] = 2.0 * std::abs(f13.value2()) / static_cast<double>(n);
+    j["samples"] = n;
+    j["periods"] = sc.gain.periods;
+    j["omega0_delta_over_2pi"] = w0 * delta / (2.0 * M_PI);
+    j["steps"] = sim.step_index() - start;
+    j["dt"] = dt;
+    j["steps_per_period"] = steps_per_period;
+    j["fixed_network_fallback_step"] = sim.fixed_network_fallback_step();
+    const bool changed = sim.fixed_network_fallback_step() >= 0 && contact_changes > 0;
+    j["contacts_changed"] = changed;
+    // The time-step part comes from the linearised model: it bounds nothing once contacts change.
+    j["error_parts"]["time_step_bounded"] = !changed && sc.drive.amplitude < lp.a0_break;
+    if (changed)
+        j["error_parts"]["how"] = j["error_parts"]["how"].get<std::string>() +
+                                  "; contacts changed: the time-step part is the linear model's "
+                                  "and does not bound the nonlinear run's";
+    j["contact_changes_sampled"] = contact_changes;
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    j["wall_seconds"] = wall;
+    j["ns_per_step"] = 1e9 * wall / static_cast<double>(std::max(1L, sim.step_index() - start));
+    return j;
+}
+
+namespace {
+
+void print_gain_row(const char* label, const nlohmann::json& g) {
+    std::printf("%-5s p = %-9.4g G = %-12.5g +- %-10.2g |u1| = %-11.4g |u3| = %-11.4g %7.2f s  "
+                "(linear response %.5g, A0* = %.3g%s)\n",
+                label, g["pressure"].get<double>(), g["gain"].get<double>(),
+                g["error_estimate"].get<double>(), g["F1_amplitude"].get<double>(),
+                g["F3_amplitude"].get<double>(), g["wall_seconds"].get<double>(),
+                g["gain_linear"].get<double>(), g["a0_break_linear"].get<double>(),
+                g.value("contacts_changed", false)
+                    ? "; contacts changed: time-step error not bounded"
+                    : "");
+}
+
+// The gain of the on state and, with gain.p_off, of the off state (both relaxed and driven in
+// parallel) and their ratio.
+MeasureResult run_gain(const MeasureInput& in) {
+    const Scene& on = in.scene;
+    std::vector<Scene> scenes{on};
+    if (on.gain.p_off > 0.0) {
+        scenes.push_back(off_state_scene(in.text, in.sets, on));
+        as_off_state([&] { check_measurement(scenes.back(), Measurement::gain); });
+    }
+    std::vector<GainData> data(scenes.size());
+    const auto t0 = std::chrono::steady_clock::now();
+    // The off state is relaxed first: a gain.p_off that cannot be reached or is unstable is
+    // refused before the on state is driven (its relaxation is a small part of the work).
+    std::optional<PreparedScene> off;
+    if (scenes.size() > 1)
+        off.emplace(as_off_state([&] { return prepare_scene(scenes[1], 1); }));
+    // The on state's own progress (steps driven) says more than a count of two jobs.
+    const std::vector<JobResult> jobs = run_parallel_jobs(
+        scenes.size(), in.threads, "gain",
+        [&](std::size_t i) {
+            if (i == 1)
+                return measure_gain(scenes[i], *off, &data[i], false);
+            PreparedScene p = prepare_scene(scenes[i], 1);
+            return measure_gain(scenes[i], p, &data[i], in.progress);
+        },
+        false);
+    rethrow_first_error(jobs);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (std::size_t i = 0; i < jobs.size(); ++i)
+        require_finite(jobs[i].value,
+                       i == 0 ? "grains gain (on state)" : "grains gain (off state)");
+    MeasureResult r;
+    nlohmann::json& summary = r.summary;
+    summary["version"] = GRAINS_VERSION;
+    summary["scene_source"] = in.text.source;
+    summary["scene"] = toml_to_json(on.resolved);
+    summary["on"] = jobs[0].value;
+    if (jobs.size() > 1) {
+        summary["off"] = jobs[1].value;
+        const double gon = jobs[0].value["gain"], goff = jobs[1].value["gain"];
+        for (std::size_t i = 0; i < 2; ++i) // a ratio needs two outputs that moved
+            if (!((i == 0 ? gon : goff) > 0.0)) {
+                char what[160];
+                std::snprintf(what, sizeof what,
+                              "G = 0 +- %.3g at drive.omega = %.6g; the linear response gives %.3g",
+                              jobs[i].value["error_estimate"].get<double>(), on.drive.omega,
+                              jobs[i].value["gain_linear"].get<double>());
+                throw NonFiniteResult(std::string("grains gain: the ") + (i == 0 ? "on" : "off") +
+                                      " state's output did not move (" + what +
+                                      "), so there is no on/off ratio: drive nearer the band");
+            }
+        const double ratio = gon / goff;
+        const double rel = jobs[0].value["error_estimate"].get<double>() / gon +
+                           jobs[1].value["error_estimate"].get<double>() / goff;
+        summary["gain_ratio"] = ratio;
+        summary["gain_ratio_error"] = ratio * rel;
+    }
+    summary["wall_seconds"] = wall;
+    if (on.gain.record) {
+        for (std::size_t i = 0; i < scenes.size(); ++i) {
+            CsvTable t{i == 0 ? "fourier_on.csv" : "fourier_off.csv", "omega,F1,F3", {}};
+            const FourierSpectrum f1 = fourier_spectrum(data[i].u1, data[i].delta);
+            const FourierSpectrum f3 = fourier_spectrum(data[i].u3, data[i].delta);
+            for (std::size_t l = 0; l < f1.f.size(); ++l)
+                t.rows.push_back({f1.omega[l], std::abs(f1.f[l]), std::abs(f3.f[l])});
+            r.tables.push_back(std::move(t));
+        }
+    }
+    return r;
+}
+
+void report_gain(const MeasureInput& in, const MeasureResult& r) {
+    const Scene& on = in.scene;
+    const nlohmann::json& s = r.summary;
+    std::printf("gain at omega0 = %g, A0 = %g, b = %g, %s, T = %g periods (port 3 = grain %d, port "
+                "1 = grain %d)\n",
+                on.drive.omega, on.drive.amplitude, on.dynamics.damping, on.gain.method.c_str(),
+                on.gain.periods, s["on"]["ports"]["input"].get<int>(),
+                s["on"]["ports"]["output"].get<int>());
+    print_gain_row(s.contains("off") ? "on" : "", s["on"]);
+    if (s.contains("off")) {
+        print_gain_row("off", s["off"]);
+        const double ratio = s["gain_ratio"];
+        std::printf("on/off gain ratio %.5g +- %.2g (log10 %.2f)\n", ratio,
+                    s["gain_ratio_error"].get<double>(), std::log10(ratio));
+    }
+    std::printf("total %.2f s on %d thread(s)\n", s["wall_seconds"].get<double>(), in.threads);
+}
+
+} // namespace
+
+MeasurementEntry gain_measurement() {
+    MeasurementEntry m;
+    m.name = "gain";
+    m.check = Measurement::gain;
+    m.run = run_gain;
+    m.report = report_gain;
+    SweepTable& s = m.sweep;
+    s.csv_header = "value,pressure,gain,error_estimate,gain_linear,a0_break,contacts_changed,"
+                   "wall_seconds,dp_over_pon,ratio_to_pon,ratio_error";
+    s.plot = "gain_sweep";
+    s.point = [](const MeasureInput& in) { // the on state only
+        PreparedScene p = prepare_scene(in.scene, in.threads);
+        return measure_gain(in.scene, p);
+    };
+    s.summary_fields = [](const Scene& base) {
+        return nlohmann::json{{"scene_source", base.source}, {"method", base.gain.method}};
+    };
+    s.print_header = [](const std::string& over) {
+        std::printf("%-14s %-10s %-13s %-10s %-13s %-10s %s\n", over.c_str(), "pressure", "gain",
+                    "error", "linear", "A0*", "wall s");
+    };
+    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
+        r["value"] = value;
+        out.rows.push_back({value, r["pressure"].get<double>(), r["gain"].get<double>(),
+                            r["error_estimate"].get<double>(), r["gain_linear"].get<double>(),
+                            r["a0_break_linear"].get<double>(),
+                            r.value("contacts_changed", false) ? 1.0 : 0.0,
+                            r["wall_seconds"].get<double>()});
+        std::printf("%-14.6g %-10.4g %-13.6g %-10.2g %-13.6g %-10.3g %.2f%s\n", value,
+                    r["pressure"].get<double>(), r["gain"].get<double>(),
+                    r["error_estimate"].get<double>(), r["gain_linear"].get<double>(),
+                    r["a0_break_linear"].get<double>(), r["wall_seconds"].get<double>(),
+                    r.value("contacts_changed", false) ? "  contacts changed" : "");
+        return r;
+    };
+    // Over pressure: the on/off ratio against the highest pressure swept as p_on, with its error.
+    s.finish = [](const std::string& over, SweepOutput& out) {
+        std::vector<std::vector<double>>& rows = out.rows;
+        if (over == "pressure.target" && !rows.empty()) {
+            std::size_t on = 0;
+            for (std::size_t i = 0; i < rows.size(); ++i)
+                if (rows[i][1] > rows[on][1])
+                    on = i;
+            std::printf(
+                "on/off ratio with p_on = %.4g (G_on = %.5g):\n  (p_on - p_off)/p_on   ratio\n",
+                rows[on][1], rows[on][2]);
+            const double g_on = rows[on][2], e_on = rows[on][3], p_on = rows[on][1];
+            for (auto& r : rows) {
+                const double ratio = g_on / r[2];
+                const double err = ratio * (e_on / g_on + r[3] / r[2]);
+                const double dp = (p_on - r[1]) / p_on;
+                r.insert(r.end(), {dp, ratio, err});
+                if (r[1] < p_on)
+                    std::printf("  %-21.4g %.5g +- %.2g\n", dp, ratio, err);
+            }
+        } else {
+            for (auto& r : rows)
+                r.insert(r.end(), {0.0, 0.0, 0.0});
+        }
+    };
+    return m;
+}
+
+} // namespace grains

@@ -1,0 +1,175 @@
+#include "band_gap.hpp"
+#include "io/scene_description.hpp"
+#include "measurements/measure.hpp"
+#include "measurements/measurements.hpp"
+#include "parallel/run_timing.hpp"
+#include "partial_spectrum.hpp"
+#include "spectrum.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace grains {
+
+double dense_spectrum_seconds(std::size_t n_grains, bool vectors) {
+    // LAPACK dsyevd on OpenBLAS, both cores of a 2-core AMD EPYC (2026-12-16, bench/README.md):
+    // BM_DenseSpectrum 11.1 s at 3000 grains (24 s when the machine is busy), 0.36-0.60 s at
+    // 1020; BM_DenseSpectrumVectors 43 s (51 s busy) and 1.5-2.1 s. N^3 from the 3000-grain
+    // anchors fits the 1020 times within their spread.
+    const double at_3000 = vectors ? 43.0 : 11.1;
+    return at_3000 * std::pow(static_cast<double>(n_grains) / 3000.0, 3.0);
+}
+
+void announce_dense_spectrum(std::size_t n_grains, bool vectors) {
+    const double seconds = dense_spectrum_seconds(n_grains, vectors);
+    if (seconds < 5.0)
+        return;
+    std::fprintf(stderr,
+                 "grains: dense eigensolver on %zu modes: about %.0f s here (no progress "
+                 "until it ends); analysis.method = \"partial\" finds band edges faster\n",
+                 2 * n_grains, seconds);
+}
+
+nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData* data) {
+    const Snapshot s = p.sim->state().snapshot();
+    nlohmann::json j = describe(sc, p);
+    const bool dense =
+        sc.analysis.method == "dense" || (sc.analysis.method == "auto" && s.size() <= 3000);
+    j["method"] = dense ? "dense" : "partial";
+    const double target = sc.analysis.target_omega;
+    std::vector<double> omega;
+    if (dense) {
+        announce_dense_spectrum(s.size());
+        const Spectrum sp = [&] {
+            PhaseTimer timer(AppPhase::analysis);
+            return dense_spectrum(s, sc.law);
+        }();
+        omega = sp.omega;
+        const BandGaps g = band_gaps(omega, sc.analysis.gap_threshold);
+        j["omega_max"] = omega.back();
+        j["gap_width"] = g.widest.width();
+        j["gap_low"] = g.widest.low;
+        j["gap_high"] = g.widest.high;
+        nlohmann::json gaps = nlohmann::json::array();
+        for (const Gap& x : g.above_threshold)
+            gaps.push_back({{"low", x.low}, {"high", x.high}, {"width", x.width()}});
+        j["gaps_above_threshold"] = gaps;
+        j["n_zero_modes"] = sp.n_zero;
+        j["n_negative_modes"] = sp.n_negative;
+        j["mechanically_stable"] = sp.stable();
+        j["max_residual"] = sp.max_residual;
+        j["residual_kind"] = sp.residual_kind;
+        j["wall_seconds"] = sp.wall_seconds;
+    } else {
+        const PartialSpectrum ps = [&] {
+            PhaseTimer timer(AppPhase::analysis);
+            return partial_spectrum(s, sc.law, target, sc.analysis.partial_modes);
+        }();
+        omega = ps.omega;
+        j["max_residual"] = ps.max_residual;
+        j["wall_seconds"] = ps.wall_seconds;
+        j["spectra_iterations"] = ps.iterations;
+    }
+    if (target > 0.0) {
+        const Gap g = gap_containing(omega, target);
+        j["target_omega"] = target;
+        j["target_in_gap"] = g.width() > sc.analysis.gap_threshold; // a gap, not mode spacing
+        j["target_gap_low"] = g.low;
+        j["target_gap_high"] = g.high;
+    }
+    if (data)
+        data->omega = std::move(omega);
+    return j;
+}
+
+namespace {
+
+MeasureResult run_spectrum(const MeasureInput& in) {
+    PreparedScene p = prepare_scene(in.scene, in.threads);
+    SpectrumData d;
+    MeasureResult r;
+    r.summary = measure_spectrum(in.scene, p, &d);
+    if (d.omega.empty())
+        throw std::runtime_error("the spectrum has no modes");
+    CsvTable t{"spectrum.csv", "k,omega", {}};
+    for (std::size_t k = 0; k < d.omega.size(); ++k)
+        t.rows.push_back({static_cast<double>(k + 1), d.omega[k]});
+    r.tables.push_back(std::move(t));
+    return r;
+}
+
+void report_spectrum(const MeasureInput&, const MeasureResult& r) {
+    const nlohmann::json& j = r.summary;
+    const std::vector<std::vector<double>>& modes = r.tables.front().rows;
+    print_packing(j);
+    std::printf("spectrum (%s): %zu modes, omega_max %.6g", j["method"].get<std::string>().c_str(),
+                modes.size(), modes.back()[1]);
+    if (j.contains("gap_width"))
+        std::printf(", widest gap %.6g [%.6g, %.6g]", j["gap_width"].get<double>(),
+                    j["gap_low"].get<double>(), j["gap_high"].get<double>());
+    std::printf("\n          max residual %.2e (%s), %.4f s\n", j["max_residual"].get<double>(),
+                j.value("residual_kind", "eigen-residual").c_str(),
+                j["wall_seconds"].get<double>());
+    if (j.contains("target_omega"))
+        std::printf("          omega = %.6g lies %s [%.6g, %.6g]\n",
+                    j["target_omega"].get<double>(),
+                    j["target_in_gap"].get<bool>() ? "in a gap" : "in a band, between the modes",
+                    j["target_gap_low"].get<double>(), j["target_gap_high"].get<double>());
+}
+
+} // namespace
+
+std::vector<double> spectrum_omega(const MeasureResult& r) {
+    std::vector<double> omega;
+    for (const std::vector<double>& row : r.tables.front().rows)
+        omega.push_back(row[1]);
+    return omega;
+}
+
+MeasurementEntry spectrum_measurement() {
+    MeasurementEntry m;
+    m.name = "spectrum";
+    m.run = run_spectrum;
+    m.report = report_spectrum;
+    m.plot = "spectrum";
+    SweepTable& s = m.sweep;
+    s.csv_header = "value,pressure,omega_max,gap_width,gap_low,gap_high,target_in_gap,"
+                   "n_contacts,control_grain_contacts,pressure_before_control";
+    s.plot = "sweep";
+    s.more = {{"spectra.csv", "value,k,omega", {}}};
+    s.point = [](const MeasureInput& in) {
+        const MeasureResult r = run_spectrum(in);
+        nlohmann::json j = r.summary;
+        j.erase("scene");
+        j["omega"] = spectrum_omega(r);
+        return j;
+    };
+    s.summary_fields = [](const Scene& base) {
+        return nlohmann::json{{"scene_source", base.source}};
+    };
+    s.print_header = [](const std::string& over) {
+        std::printf("%-14s %-12s %-10s %-10s %-10s %-10s\n", over.c_str(), "pressure", "omega_max",
+                    "gap", "gap_low", "gap_high");
+    };
+    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
+        r["value"] = value;
+        const std::vector<double> om = r["omega"].get<std::vector<double>>();
+        for (std::size_t k = 0; k < om.size(); ++k)
+            out.more[0].rows.push_back({value, static_cast<double>(k + 1), om[k]});
+        const double gw = r.value("gap_width", 0.0);
+        out.rows.push_back({value, r["pressure"].get<double>(), om.back(), gw,
+                            r.value("gap_low", 0.0), r.value("gap_high", 0.0),
+                            r.value("target_in_gap", false) ? 1.0 : 0.0,
+                            r["n_contacts"].get<double>(), r.value("control_grain_contacts", -1.0),
+                            r.value("pressure_before_control", r["pressure"].get<double>())});
+        std::printf("%-14.6g %-12.6g %-10.5g %-10.5g %-10.5g %-10.5g\n", value,
+                    r["pressure"].get<double>(), om.back(), gw, r.value("gap_low", 0.0),
+                    r.value("gap_high", 0.0));
+        r.erase("omega");
+        return r;
+    };
+    return m;
+}
+
+} // namespace grains

@@ -1,0 +1,226 @@
+// Switching (paper Figs. AllPart_switch, AllPart_switch_CB_1): F1(omega0) over sliding windows
+// while the pressure is switched by resizing all grains (or the control grain) at fixed box:
+// step switching on->off and off->on at t*, or a square wave of half-period Delta t.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "events.hpp"
+#include "io/checks.hpp"
+#include "io/output.hpp"
+#include "measurements/measure.hpp"
+#include "measurements/measurements.hpp"
+#include "parallel/parallel_jobs.hpp"
+#include "parallel/run_timing.hpp"
+#include "protocols/number_text.hpp"
+#include "switching.hpp"
+
+namespace grains {
+
+namespace {
+
+struct SwitchRun {
+    WindowedAmplitude f1;
+    std::vector<std::pair<double, int>> state_changes; // (time, 1 = on, 0 = off)
+    double wall_seconds = 0.0;
+    bool network_fell_back = false; // the fixed contact network gave way to the Verlet list
+};
+
+// Drives the prepared scene `from` and resizes its grains to the other state's sizes at the
+// switch times (a resize protocol on the event queue).
+SwitchRun run_switching(const Scene& sc, PreparedScene& from,
+                        const std::vector<double>& sizes_other, bool starts_on,
+                        const std::vector<double>& switch_periods, double total_periods) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Simulation& sim = *from.sim;
+    const Ports ports = sim.state().ports;
+    const double w0 = sc.drive.omega, period = 2.0 * M_PI / w0, dt = sim.dt();
+    const long spp = std::lround(period / dt), every = sc.gain.sample_every;
+    sim.set_damping(sc.dynamics.damping);
+    sim.use_fixed_network(sc.gain.fixed_network);
+    std::vector<double> sizes[2] = {sim.state().diameter, sizes_other};
+    std::vector<double> u1;
+    const long start = sim.step_index(), fallbacks_before = sim.fixed_network_fallbacks();
+    sim.set_sampler(
+        every, [&](Simulation& s) { u1.push_back(s.state().ux[ports.output]); }, false);
+    SwitchRun out;
+    EventQueue q;
+    int which = 0;
+    for (double sp : switch_periods)
+        q.schedule({start + std::lround(sp * spp), EventKind::resize, 0, [&](Simulation& s) {
+                        which = 1 - which;
+                        s.state().diameter = sizes[which];
+                        s.invalidate_structure();
+                        const bool on = (which == 0) == starts_on;
+                        out.state_changes.push_back({s.time(), on ? 1 : 0});
+                    }});
+    q.schedule({start + std::lround(total_periods * spp), EventKind::stop, 0, nullptr});
+    sim.start_drive(Drive{ports.input, sc.drive.amplitude, w0, sim.time(), sc.drive.hold_y});
+    u1.push_back(0.0);
+    run_events(sim, q);
+    sim.set_sampler(0, nullptr);
+    // Counted by the engine across resizes (invalidate_structure resets the fallback step).
+    out.network_fell_back = sim.fixed_network_fallbacks() > fallbacks_before;
+    const std::size_t window =
+        static_cast<std::size_t>(std::lround(sc.switching.window_periods * spp / every));
+    const std::size_t hop =
+        static_cast<std::size_t>(std::max(1L, std::lround(sc.switching.hop_periods * spp / every)));
+    {
+        PhaseTimer timer(AppPhase::analysis);
+        out.f1 = sliding_window_amplitude(u1, dt * every, 0.0, w0, window, hop);
+    }
+    out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+double mean_between(const WindowedAmplitude& a, double t_lo, double t_hi) {
+    double s = 0.0;
+    int n = 0;
+    for (std::size_t k = 0; k < a.f.size(); ++k)
+        if (a.t_end[k] > t_lo && a.t_end[k] <= t_hi) {
+            s += std::log(a.f[k]);
+            ++n;
+        }
+    return n ? std::exp(s / n) : 0.0;
+}
+
+// One switching experiment (both directions for a step). Its one-line result is printed as it
+// ends, so a sweep shows each point's line as it finishes, before the table.
+MeasureResult run_switch(const MeasureInput& in) {
+    const Scene& on = in.scene;
+    const Scene off = off_state_scene(in.text, in.sets, on);
+    const auto t0 = std::chrono::steady_clock::now();
+    const double w0 = on.drive.omega, period = 2.0 * M_PI / w0;
+    const auto& sw = on.switching;
+    std::vector<double> switches;
+    double total = 0.0;
+    if (sw.mode == "step") {
+        switches = {sw.before_periods};
+        total = sw.before_periods + sw.after_periods;
+    } else {
+        for (int c = 0; c < 2 * sw.cycles; ++c)
+            switches.push_back(sw.before_periods + c * sw.half_periods);
+        total = sw.before_periods + 2 * sw.cycles * sw.half_periods;
+    }
+    // Relax both states first (their sizes are what the switch swaps), then run in parallel.
+    PreparedScene p_on = prepare_scene(on, 1);
+    PreparedScene p_off = as_off_state([&] { return prepare_scene(off, 1); });
+    const std::vector<double> size_on = p_on.sim->state().diameter,
+                              size_off = p_off.sim->state().diameter;
+    const std::size_t n_runs = sw.mode == "step" ? 2 : 1;
+    std::vector<SwitchRun> runs(n_runs);
+    rethrow_first_error(run_parallel_jobs(
+        n_runs, in.threads, "switch",
+        [&](std::size_t i) {
+            runs[i] = i == 0 ? run_switching(on, p_on, size_off, true, switches, total)
+                             : run_switching(off, p_off, size_on, false, switches, total);
+            return nlohmann::json();
+        },
+        in.progress));
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double t_star = sw.before_periods * period;
+    MeasureResult r;
+    nlohmann::json& summary = r.summary;
+    summary = {{"version", GRAINS_VERSION},
+               {"mode", sw.mode},
+               {"omega0", w0},
+               {"p_on", on.pressure.target},
+               {"p_off", on.gain.p_off},
+               {"damping", on.dynamics.damping},
+               {"amplitude", on.drive.amplitude},
+               {"window_periods", sw.window_periods},
+               {"wall_seconds", wall},
+               {"scene", toml_to_json(on.resolved)}};
+    std::vector<std::vector<double>> rows;
+    if (sw.mode == "step") {
+        // Steady values: before t* (after a settling quarter) and over the last fifth.
+        const double settle = 0.25 * t_star, end = total * period;
+        const double f_on = mean_between(runs[0].f1, settle, t_star);
+        const double f_off = mean_between(runs[1].f1, settle, t_star);
+        const double f_on_end =
+            mean_between(runs[1].f1, end - 0.2 * sw.after_periods * period, end);
+        const double f_off_end =
+            mean_between(runs[0].f1, end - 0.2 * sw.after_periods * period, end);
+        for (const double f : {f_on, f_off}) // a ratio needs two outputs that moved
+            if (!(f > 0.0))
+                throw NonFiniteResult(
+                    std::string("grains switch: the ") + (f == f_on ? "on" : "off") +
+                    " state's output did not move before the switch (F1 = " + number_text(f) +
+                    " at drive.omega = " + number_text(w0) +
+                    "), so there is no on/off ratio: drive nearer the band");
+        const double ts1 = switching_time(runs[0].f1, t_star, f_on, f_off);
+        const double ts2 = switching_time(runs[1].f1, t_star, f_on, f_off);
+        summary["F1_on"] = f_on;
+        summary["F1_off"] = f_off;
+        summary["F1_on_after_switch"] =
+            f_on_end; // reached after off->on: a check on the steady state
+        summary["F1_off_after_switch"] = f_off_end;
+        summary["gain_ratio_windows"] = f_on / f_off;
+        summary["t_s1_periods"] = ts1 > 0 ? ts1 / period : -1.0; // omega0 t_s / 2 pi
+        summary["t_s2_periods"] = ts2 > 0 ? ts2 / period : -1.0;
+        summary["fixed_network_fell_back_on_to_off"] = runs[0].network_fell_back;
+        summary["fixed_network_fell_back_off_to_on"] = runs[1].network_fell_back;
+        for (std::size_t k = 0; k < std::min(runs[0].f1.f.size(), runs[1].f1.f.size()); ++k)
+            rows.push_back(
+                {(runs[0].f1.t_end[k] - t_star) / period, runs[0].f1.f[k], runs[1].f1.f[k]});
+        std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off "
+                    "%.4g, off->on %.4g; %.1f s\n",
+                    on.dynamics.damping, f_on, f_off, f_on / f_off,
+                    summary["t_s1_periods"].get<double>(), summary["t_s2_periods"].get<double>(),
+                    wall);
+    } else {
+        for (std::size_t k = 0; k < runs[0].f1.f.size(); ++k) {
+            const double tt = runs[0].f1.t_end[k];
+            int st = 1;
+            for (const auto& [tc, on_state] : runs[0].state_changes)
+                if (tc <= tt)
+                    st = on_state;
+            rows.push_back({(tt - t_star) / (sw.half_periods * period), runs[0].f1.f[k],
+                            static_cast<double>(st)});
+        }
+        std::printf("square wave: Delta t = %g periods, %d cycles; %zu windows; %.1f s\n",
+                    sw.half_periods, sw.cycles, rows.size(), wall);
+    }
+    r.tables.push_back(
+        {"switch.csv",
+         sw.mode == "step" ? "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on" : "t_over_dt,F1,on",
+         std::move(rows)});
+    return r;
+}
+
+} // namespace
+
+MeasurementEntry switch_measurement() {
+    MeasurementEntry m;
+    m.name = "switch";
+    m.check = Measurement::switching;
+    m.run = run_switch;
+    m.plot = "switch";
+    // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
+    SweepTable& s = m.sweep;
+    s.csv_header = "value,F1_on,F1_off,t_s1_periods,t_s2_periods,wall_seconds";
+    s.plot = "switch_sweep";
+    s.point = [](const MeasureInput& in) {
+        nlohmann::json j = run_switch(in).summary;
+        j.erase("scene");
+        return j;
+    };
+    s.summary_fields = [](const Scene&) { return nlohmann::json::object(); };
+    s.print_header = [](const std::string& over) {
+        std::printf("%-14s %-12s %-12s %-10s %-10s %s\n", over.c_str(), "F1_on", "F1_off", "t_s1",
+                    "t_s2", "wall s");
+    };
+    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
+        out.rows.push_back({value, r["F1_on"], r["F1_off"], r["t_s1_periods"], r["t_s2_periods"],
+                            r["wall_seconds"]});
+        std::printf("%-14.6g %-12.4g %-12.4g %-10.4g %-10.4g %.2f\n", value,
+                    r["F1_on"].get<double>(), r["F1_off"].get<double>(),
+                    r["t_s1_periods"].get<double>(), r["t_s2_periods"].get<double>(),
+                    r["wall_seconds"].get<double>());
+        return r;
+    };
+    return m;
+}
+
+} // namespace grains

@@ -1,0 +1,129 @@
+#include "measurements/sweep.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "io/checks.hpp"
+#include "io/scene_file.hpp"
+#include "parallel/parallel_jobs.hpp"
+
+namespace grains {
+
+std::vector<double> parse_values(const std::string& spec) {
+    std::vector<double> out;
+    auto num = [&](const std::string& t) {
+        // strtod, not stod: a subnormal such as 4.9e-324 is a number (the key's own range
+        // then judges it); only text that is not a number, or overflows, is refused here.
+        char* end = nullptr;
+        const double v = t.empty() ? 0.0 : std::strtod(t.c_str(), &end);
+        if (t.empty() || end != t.c_str() + t.size() ||
+            std::isspace(static_cast<unsigned char>(t[0])))
+            throw SceneError("--values '" + spec + "': '" + t + "' is not a number");
+        if (!std::isfinite(v))
+            throw SceneError("--values '" + spec + "': '" + t +
+                             "' is not a finite number (the largest is 1.8e308)");
+        return v;
+    };
+    if (spec.find(':') != std::string::npos) {
+        std::vector<std::string> p;
+        std::stringstream ss(spec);
+        for (std::string t; std::getline(ss, t, ':');)
+            p.push_back(t);
+        if (p.size() < 3 || p.size() > 4 || (p.size() == 4 && p[3] != "log"))
+            throw SceneError("--values '" + spec + "' must be start:stop:n or start:stop:n:log");
+        const double a = num(p[0]), b = num(p[1]), nv = num(p[2]);
+        const bool lg = p.size() == 4;
+        if (!(nv >= 1.0 && nv <= static_cast<double>(kMaxSweepPoints)) || nv != std::floor(nv))
+            throw SceneError("--values '" + spec + "': the count n = '" + p[2] +
+                             "' must be a whole number in [1, " + std::to_string(kMaxSweepPoints) +
+                             "]");
+        const int n = static_cast<int>(nv);
+        if (lg && (a <= 0 || b <= 0))
+            throw SceneError("--values '" + spec + "': a log sweep needs positive ends");
+        for (int i = 0; i < n; ++i) {
+            const double f = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
+            out.push_back(lg ? std::exp(std::log(a) + f * (std::log(b) - std::log(a)))
+                             : a + f * (b - a));
+        }
+        return out;
+    }
+    std::stringstream ss(spec);
+    for (std::string t; std::getline(ss, t, ',');) {
+        out.push_back(num(t));
+        if (out.size() > kMaxSweepPoints)
+            throw SceneError("--values '" + spec.substr(0, 40) + "...' lists more than " +
+                             std::to_string(kMaxSweepPoints) + " points");
+    }
+    if (out.empty())
+        throw SceneError("--values is empty");
+    return out;
+}
+
+void require_all_points(const std::vector<SweepPoint>& pts, const std::string& key) {
+    std::size_t failed = 0;
+    std::ostringstream which;
+    which.precision(6);
+    for (const SweepPoint& p : pts)
+        if (p.result.contains("error")) {
+            if (failed < 10)
+                which << (failed ? ", " : "") << p.value;
+            ++failed;
+        }
+    if (failed)
+        throw PartialFailure(std::to_string(failed) + " of " + std::to_string(pts.size()) +
+                             " sweep points failed (" + key + " = " + which.str() +
+                             (failed > 10 ? ", ..." : "") + "); the others were written");
+}
+
+double estimated_point_cost(const Scene& point, const std::string& key, double value) {
+    static const std::set<std::string> run_lengths = {
+        "run.periods",           "run.duration",         "gain.periods",
+        "switch.before_periods", "switch.after_periods", "vacf.duration",
+        "crystallize.melt_time", "crystallize.max_time", "crystallize.initial_conditions"};
+    const double sites = static_cast<double>(point.lattice.nx) * point.lattice.ny +
+                         static_cast<double>(point.knobs.count) * point.knobs.n;
+    double length = 1.0;
+    if (run_lengths.count(key) && value > 0.0)
+        length = value;
+    else if (key == "dynamics.dt" && value > 0.0)
+        length = 1.0 / value;
+    const double cost = sites * length;
+    return std::isfinite(cost) ? cost : sites;
+}
+
+std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
+                                  const std::vector<std::string>& sets, const std::string& key,
+                                  const std::vector<double>& values, int threads,
+                                  const PointMeasure& measure) {
+    // Validate every point's scene before running any of them.
+    std::vector<std::vector<std::string>> point_sets;
+    std::vector<Scene> scenes;
+    std::vector<double> costs;
+    for (double v : values) {
+        std::ostringstream o;
+        o.precision(17);
+        o << key << "=" << v;
+        point_sets.push_back(sets);
+        point_sets.back().push_back(o.str());
+        scenes.push_back(parse_scene(scene_text, source, point_sets.back()));
+        costs.push_back(estimated_point_cost(scenes.back(), key, v));
+    }
+    const std::vector<JobResult> jobs = run_dealt_jobs(
+        values.size(), threads, "sweep " + key,
+        [&](std::size_t i) {
+            nlohmann::json r = measure(scenes[i], point_sets[i]);
+            require_finite(r, key + " = " + std::to_string(values[i]));
+            return r;
+        },
+        true, 1, costs);
+    std::vector<SweepPoint> pts(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        pts[i].value = values[i];
+        pts[i].result = jobs[i].ok() ? jobs[i].value : nlohmann::json{{"error", jobs[i].message}};
+    }
+    return pts;
+}
+
+} // namespace grains

@@ -1,0 +1,23 @@
+#pragma once
+// A double as a message shows it: six significant digits, exponent form when large or small
+// (std::to_string prints %f: 300 digits for 1e300, and 0.000000 for 1e-30).
+#include <cstdio>
+#include <string>
+
+namespace grains {
+
+inline std::string number_text(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return b;
+}
+
+// Twelve significant digits, for the scene loader's geometry messages (a lattice side or a
+// range that must be compared with another to its last printed digit).
+inline std::string number_text12(double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.12g", v);
+    return b;
+}
+
+} // namespace grains

@@ -1,0 +1,10 @@
+#include "protocols/phase_timer.hpp"
+
+namespace grains {
+
+AppClock& AppClock::instance() {
+    static AppClock c;
+    return c;
+}
+
+} // namespace grains

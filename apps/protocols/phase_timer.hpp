@@ -1,0 +1,46 @@
+#pragma once
+// The apps' share of a command's time: analysis and output, added by scoped timers to one clock
+// that starts with the command (the engine keeps its own parts in timing_ledger()).
+#include <atomic>
+#include <chrono>
+
+namespace grains {
+
+enum class AppPhase { analysis, output };
+
+class AppClock {
+  public:
+    static AppClock& instance();
+    void start() { t0_ = std::chrono::steady_clock::now(); }
+    double wall_seconds() const {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    }
+    void add(AppPhase p, double seconds) {
+        (p == AppPhase::analysis ? analysis_ : output_).fetch_add(seconds);
+    }
+    double seconds(AppPhase p) const {
+        return (p == AppPhase::analysis ? analysis_ : output_).load();
+    }
+
+  private:
+    std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+    std::atomic<double> analysis_{0.0}, output_{0.0};
+};
+
+// Adds the time of its scope to one phase. Nested scopes of the same phase are not used.
+class PhaseTimer {
+  public:
+    explicit PhaseTimer(AppPhase p) : p_(p), t0_(std::chrono::steady_clock::now()) {}
+    ~PhaseTimer() {
+        AppClock::instance().add(
+            p_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
+    }
+    PhaseTimer(const PhaseTimer&) = delete;
+    PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+  private:
+    AppPhase p_;
+    std::chrono::steady_clock::time_point t0_;
+};
+
+} // namespace grains
