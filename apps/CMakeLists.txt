@@ -5,6 +5,8 @@
 # protocols: physics on plain structs (building and relaxing scenes, knobbed mixtures, cooling,
 # umbrella sampling); no file format, no ranks, no command line.
 add_library(grains_protocols STATIC protocols/scene.cpp protocols/prepare_scene.cpp
+  protocols/driven_gain.cpp protocols/switching_run.cpp
+  protocols/contact_breaking.cpp
   protocols/knobbed_mixture.cpp protocols/cooling_run.cpp protocols/umbrella_sampling.cpp
   protocols/phase_timer.cpp)
 target_include_directories(grains_protocols PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -16,35 +16,12 @@
 #include "io/scene_description.hpp"
 #include "model/contacts.hpp"
 #include "parallel/progress.hpp"
+#include "protocols/contact_breaking.hpp"
 #include "protocols/prepare_scene.hpp"
 
 namespace grains {
 
 namespace {
-
-// A contact: grains {i, j}, i < j, or {i, wall} with wall -1 (bottom) or -2 (top).
-using ContactKey = std::pair<long, long>;
-constexpr long kBottomWall = -1, kTopWall = -2;
-
-std::vector<ContactKey> contacts_of(const Snapshot& s) {
-    std::vector<ContactKey> c;
-    for_each_pair_contact(s, [&](const PairContact& p) {
-        c.emplace_back(static_cast<long>(p.i), static_cast<long>(p.j));
-    });
-    for_each_wall_contact(s, [&](std::size_t i, const WallContact& w) {
-        c.emplace_back(static_cast<long>(i), w.normal > 0 ? kBottomWall : kTopWall);
-    });
-    std::sort(c.begin(), c.end());
-    return c;
-}
-
-// Of `from`, those not in `now` (both sorted).
-std::vector<ContactKey> missing(const std::vector<ContactKey>& from,
-                                const std::vector<ContactKey>& now) {
-    std::vector<ContactKey> out;
-    std::set_difference(from.begin(), from.end(), now.begin(), now.end(), std::back_inserter(out));
-    return out;
-}
 
 std::vector<std::vector<double>> contact_rows(const std::vector<ContactKey>& c) {
     std::vector<std::vector<double>> rows;
@@ -99,7 +76,6 @@ int figure_three_port(const CommonOptions& o, const SceneText& t, const Scene& b
     PreparedScene p = prepare_scene(base, o.threads);
     Simulation& sim = *p.sim;
     const Ports ports = sim.state().ports;
-    const std::vector<ContactKey> start = contacts_of(sim.state().snapshot());
     const double period = 2.0 * M_PI / base.drive.omega;
     const long n_steps = checked_steps(base, base.run.periods * period, sim.dt(), "run.periods");
     // Contacts are counted 16 times a drive period unless run.sample_every says otherwise.
@@ -108,59 +84,17 @@ int figure_three_port(const CommonOptions& o, const SceneText& t, const Scene& b
                            : static_cast<long>(std::clamp(
                                  std::round(period / sim.dt() / 16.0), 1.0,
                                  static_cast<double>(n_steps))); // in doubles: no overflow
-    std::size_t max_broken = 0, samples = 0, formed_max = 0;
-    double max_time = 0.0, broken_sum = 0.0;
-    std::vector<ContactKey> broken_at_max, ever_broken;
-    std::vector<double> first_reach; // [k - 1]: first time, in periods, k were broken at once
-    State at_max = sim.state();
-    std::vector<std::vector<double>> timeline; // per drive period: largest broken, fewest contacts
-    long period_index = -1;
-    sim.set_damping(base.dynamics.damping);
-    sim.start_drive(
-        Drive{ports.input, base.drive.amplitude, base.drive.omega, sim.time(), base.drive.hold_y});
-    const double t_start = sim.time();
-    sim.set_sampler(
-        every,
-        [&](Simulation& s) {
-            const std::vector<ContactKey> now = contacts_of(s.state().snapshot());
-            const std::vector<ContactKey> gone = missing(start, now);
-            const std::size_t formed = missing(now, start).size();
-            ++samples;
-            broken_sum += static_cast<double>(gone.size());
-            formed_max = std::max(formed_max, formed);
-            std::vector<ContactKey> u;
-            std::set_union(ever_broken.begin(), ever_broken.end(), gone.begin(), gone.end(),
-                           std::back_inserter(u));
-            ever_broken.swap(u);
-            while (first_reach.size() < gone.size()) // first time k were broken at once
-                first_reach.push_back((s.time() - t_start) / period);
-            if (gone.size() > max_broken) {
-                max_broken = gone.size();
-                max_time = s.time() - t_start;
-                broken_at_max = gone;
-                at_max = s.state();
-            }
-            const long k = static_cast<long>(std::floor((s.time() - t_start) / period));
-            if (k != period_index) {
-                timeline.push_back({static_cast<double>(k), 0.0, static_cast<double>(now.size())});
-                period_index = k;
-            }
-            auto& row = timeline.back();
-            row[1] = std::max(row[1], static_cast<double>(gone.size()));
-            row[2] = std::min(row[2], static_cast<double>(now.size()));
-        },
-        false);
     Progress bar("ThreePort (b)", static_cast<double>(n_steps));
-    const long chunk = std::max(1L, n_steps / 100);
-    for (long done = 0; done < n_steps;) {
-        const long n = std::min(chunk, n_steps - done);
-        sim.advance(n);
-        done += n;
-        bar.update(static_cast<double>(done));
-    }
+    const ContactBreaking cb =
+        run_contact_breaking(base, sim, n_steps, every, [&](double done) { bar.update(done); });
     bar.finish();
-    sim.set_sampler(0, nullptr);
-    const std::vector<ContactKey> end = contacts_of(sim.state().snapshot());
+    const std::vector<ContactKey>& start = cb.start;
+    const std::size_t max_broken = cb.max_broken, samples = cb.samples;
+    const double max_time = cb.max_time;
+    const std::vector<ContactKey>& broken_at_max = cb.broken_at_max;
+    const std::vector<ContactKey>& ever_broken = cb.ever_broken;
+    const State& at_max = cb.at_max;
+    const std::vector<ContactKey>& end = cb.end;
     const std::vector<ContactKey> snapshot_contacts = contacts_of(at_max.snapshot());
 
     nlohmann::json b;
@@ -176,14 +110,14 @@ int figure_three_port(const CommonOptions& o, const SceneText& t, const Scene& b
     b["max_broken"] = max_broken;
     b["max_broken_at_periods"] = max_time / period;
     b["broken_at_max"] = contact_json(broken_at_max);
-    b["mean_broken"] = samples ? broken_sum / static_cast<double>(samples) : 0.0;
+    b["mean_broken"] = samples ? cb.broken_sum / static_cast<double>(samples) : 0.0;
     b["broken_at_end"] = missing(start, end).size();
     b["ever_broken"] = ever_broken.size();
-    b["max_new_contacts"] = formed_max;
-    b["first_reach_periods"] = first_reach;
+    b["max_new_contacts"] = cb.formed_max;
+    b["first_reach_periods"] = cb.first_reach;
     b["paper_lost_contacts"] = 4;
-    if (first_reach.size() >= 4)
-        b["first_four_broken_at_periods"] = first_reach[3];
+    if (cb.first_reach.size() >= 4)
+        b["first_four_broken_at_periods"] = cb.first_reach[3];
     b["snapshot_file"] = "snapshot.xyz";
     require_finite(b, "ThreePort (b)");
     std::printf("(b) p = %.4g driven at A0 = %g, omega0 = %g for %g periods: of %zu contacts at "
@@ -208,7 +142,7 @@ int figure_three_port(const CommonOptions& o, const SceneText& t, const Scene& b
     write_configuration(o.out + "/snapshot.xyz", configuration_of(at_max, split));
     write_csv(o.out + "/snapshot_contacts.csv", kContactHeader, contact_rows(snapshot_contacts));
     write_csv(o.out + "/broken.csv", kContactHeader, contact_rows(broken_at_max));
-    write_csv(o.out + "/broken_timeline.csv", "period,max_broken,min_contacts", timeline);
+    write_csv(o.out + "/broken_timeline.csv", "period,max_broken,min_contacts", cb.timeline);
     write_summary(o.out, j);
     plot("three_port", o.out);
     return 0;

@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "dft.hpp"
-#include "events.hpp"
 #include "io/checks.hpp"
 #include "io/output.hpp"
 #include "linear_response.hpp"
@@ -19,6 +18,7 @@
 #include "parallel/parallel_jobs.hpp"
 #include "parallel/progress.hpp"
 #include "parallel/run_timing.hpp"
+#include "protocols/driven_gain.hpp"
 #include "protocols/number_text.hpp"
 
 namespace grains {
@@ -64,100 +64,32 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
         PhaseTimer timer(AppPhase::analysis);
         return linear_response(relaxed, sc.law, lrs_dt, {w0}).points[0].gain;
     }();
-    sim.set_damping(sc.dynamics.damping);
-    sim.use_fixed_network(sc.gain.fixed_network);
-    const double dt = sim.dt();
-    const long every = sc.gain.sample_every;
-    const double period = 2.0 * M_PI / w0;
-    const long steps_per_period = std::lround(period / dt);
-    const long n_steps = std::lround(sc.gain.periods * period / dt);
-    const long m = n_steps / every; // samples n = 0 .. M-1 at t = n Delta
-    const double delta = dt * every;
-    // Output (value) and input (value2) at omega0: the whole run, and each half alone.
-    StreamingDft f13(w0, delta), f13a(w0, delta), f13b(w0, delta);
-    // The bins beside omega0 (l +- 1, l +- 2) hold no steady-state response: what they hold is
-    // transient, drift or noise, which reaches the omega0 bin as well.
-    const double dw = 2.0 * M_PI / (static_cast<double>(m) * delta);
-    std::vector<StreamingDft> side;
-    for (double k : {-2.0, -1.0, 1.0, 2.0})
-        side.emplace_back(w0 + k * dw, delta);
+    std::optional<Progress> bar;
+    const DrivenGain d = run_driven_gain(sc, sim, [&](double done, double total) {
+        if (!bar)
+            bar.emplace("gain p=" + number_text(j["pressure"].get<double>()), total, progress);
+        bar->update(done);
+    });
+    if (bar)
+        bar->finish();
     if (data) {
-        data->u1.clear();
-        data->u3.clear();
-        data->delta = delta;
+        data->u1 = d.u1;
+        data->u3 = d.u3;
+        data->delta = d.delta;
     }
-    std::size_t contact_changes = 0;
-    EventQueue q;
-    long n = 0;
-    auto sample = [&](Simulation& s) {
-        if (n >= m)
-            return;
-        const double u1 = s.state().ux[ports.output], u3 = s.state().ux[ports.input];
-        f13.add(u1, u3);
-        for (StreamingDft& d : side)
-            d.add(u1);
-        if (n < m / 2) { // each half alone: the window's error estimate (T vs T/2)
-            f13a.add(u1, u3);
-        } else {
-            f13b.add(u1, u3);
-        }
-        if (data && sc.gain.record) {
-            data->u1.push_back(u1);
-            data->u3.push_back(u3);
-        }
-        ++n;
-    };
-    // Samples n = 0 .. M-1 at t = n Delta from the drive's start, inside the step loop (the
-    // sampler's phase counts from here).
-    sim.set_sampler(
-        every, [&](Simulation& s) { sample(s); }, false); // positions only
-    Progress bar("gain p=" + number_text(j["pressure"].get<double>()),
-                 static_cast<double>(m * every), progress);
-    const long pe = std::max(1L, n_steps / 100);
-    q.schedule({pe, EventKind::progress, pe, [&](Simulation& s) {
-                    bar.update(static_cast<double>(s.step_index()));
-                    s.checkpoint();
-                }});
-    q.schedule({m * every, EventKind::stop, 0, nullptr});
-    // Contacts are counted once a period, and only once the fixed network gave up.
-    const long start = sim.step_index();
-    std::size_t last_contacts = 0;
-    bool counting = false;
-    q.schedule({steps_per_period, EventKind::sample, steps_per_period, [&](Simulation& s) {
-                    if (s.fixed_network_fallback_step() < 0)
-                        return;
-                    const ForceTotals t = s.compute_forces_and_totals();
-                    const std::size_t c = t.pair_contacts + t.wall_contacts;
-                    if (counting && c != last_contacts)
-                        ++contact_changes;
-                    last_contacts = c;
-                    counting = true;
-                }});
-    sim.start_drive(Drive{ports.input, sc.drive.amplitude, w0, sim.time(), sc.drive.hold_y});
-    sample(sim); // n = 0: the relaxed packing
-    run_events(sim, q);
-    sim.set_sampler(0, nullptr);
-    bar.finish();
-    const double g = std::abs(f13.value()) / std::abs(f13.value2());
-    const double g1 = std::abs(f13a.value()) / std::abs(f13a.value2());
-    const double g2 = std::abs(f13b.value()) / std::abs(f13b.value2());
+    const double g = d.gain, g1 = d.gain_first_half, g2 = d.gain_second_half;
     // Window: the larger change of G from T to either half, times 2 (a transient decaying within
     // the window can make one half agree with T by accident; tests/test_error_bars.cpp).
     // Time step: exact for the linearised model. Added as a bound, not in quadrature.
-    double background = 0.0;
-    for (const StreamingDft& d : side)
-        background = std::max(background, std::abs(d.value()) / std::abs(f13.value2()));
+    const double background = d.side_bins;
     const double err_window = 2.0 * std::max(std::abs(g - g1), std::abs(g - g2)) + background;
     const double err_dt = std::abs(gain_discrete - lp.gain);
     // An output amplitude below the rounding of a coordinate is beyond what a double-precision
     // run resolves: separations are rounded on their scale, a diameter or, across the periodic
     // wrap, the box. An output that never moved has no window or side-bin error, yet says
     // nothing of a gain below u_min / A0.
-    const Box& box = sim.state().box;
-    const double scale =
-        std::max({sim.state().diameter[ports.output], std::abs(box.Lx), std::abs(box.Ly)});
-    const double f1_amplitude = 2.0 * std::abs(f13.value()) / static_cast<double>(n);
-    const double u_min = std::numeric_limits<double>::epsilon() * scale;
+    const double f1_amplitude = d.f1_amplitude;
+    const double u_min = std::numeric_limits<double>::epsilon() * d.coordinate_scale;
     const double err_resolution = f1_amplitude < u_min ? u_min / sc.drive.amplitude : 0.0;
     j["gain"] = g;
     j["gain_first_half"] = g1;
@@ -178,15 +110,15 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
                          "diameter and the box sides, a coordinate's rounding), else 0"}};
     // Single-bin DFT of A sin(omega0 t) over M samples is A M / 2: report amplitudes.
     j["F1_amplitude"] = f1_amplitude;
-    j["F3_amplitude"] = 2.0 * std::abs(f13.value2()) / static_cast<double>(n);
-    j["samples"] = n;
+    j["F3_amplitude"] = d.f3_amplitude;
+    j["samples"] = d.samples;
     j["periods"] = sc.gain.periods;
-    j["omega0_delta_over_2pi"] = w0 * delta / (2.0 * M_PI);
-    j["steps"] = sim.step_index() - start;
-    j["dt"] = dt;
-    j["steps_per_period"] = steps_per_period;
-    j["fixed_network_fallback_step"] = sim.fixed_network_fallback_step();
-    const bool changed = sim.fixed_network_fallback_step() >= 0 && contact_changes > 0;
+    j["omega0_delta_over_2pi"] = w0 * d.delta / (2.0 * M_PI);
+    j["steps"] = d.steps;
+    j["dt"] = d.dt;
+    j["steps_per_period"] = d.steps_per_period;
+    j["fixed_network_fallback_step"] = d.fixed_network_fallback_step;
+    const bool changed = d.fixed_network_fallback_step >= 0 && d.contact_changes > 0;
     j["contacts_changed"] = changed;
     // The time-step part comes from the linearised model: it bounds nothing once contacts change.
     j["error_parts"]["time_step_bounded"] = !changed && sc.drive.amplitude < lp.a0_break;
@@ -194,11 +126,11 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
         j["error_parts"]["how"] = j["error_parts"]["how"].get<std::string>() +
                                   "; contacts changed: the time-step part is the linear model's "
                                   "and does not bound the nonlinear run's";
-    j["contact_changes_sampled"] = contact_changes;
+    j["contact_changes_sampled"] = d.contact_changes;
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     j["wall_seconds"] = wall;
-    j["ns_per_step"] = 1e9 * wall / static_cast<double>(std::max(1L, sim.step_index() - start));
+    j["ns_per_step"] = 1e9 * wall / static_cast<double>(std::max(1L, d.steps));
     return j;
 }
 

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "model/knobbed_body.hpp"
+#include "order_parameters.hpp"
 #include "model/walls.hpp"
 #include "protocols/number_text.hpp"
 #include "protocols/phase_timer.hpp"
@@ -454,28 +455,6 @@ VoronoiGraph centre_graph(const Box& box, const Centres& c, double sigma) {
     }
 }
 
-double psi6_of(const VoronoiGraph& g, const Centres& c, const Box& box) {
-    const std::size_t n = c.x.size();
-    std::vector<std::complex<double>> sum(n);
-    std::vector<int> count(n, 0);
-    for (const auto& [i, j] : g.edges) {
-        double dx = c.x[j] - c.x[i], dy = c.y[j] - c.y[i];
-        if (box.periodic_x)
-            dx -= box.Lx * std::round(dx / box.Lx);
-        if (box.periodic_y)
-            dy -= box.Ly * std::round(dy / box.Ly);
-        const std::complex<double> e = std::polar(1.0, 6.0 * std::atan2(dy, dx)); // same from j
-        sum[i] += e;
-        sum[j] += e;
-        ++count[i];
-        ++count[j];
-    }
-    double total = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-        total += count[i] > 0 ? std::abs(sum[i]) / count[i] : 0.0;
-    return total / static_cast<double>(n);
-}
-
 } // namespace
 
 VoronoiNkk mixture_nkk(const State& st, const Mixture& m, double sigma) {
@@ -486,7 +465,7 @@ VoronoiNkk mixture_nkk(const State& st, const Mixture& m, double sigma) {
 double local_psi6(const State& st, const Mixture& m, double sigma) {
     PhaseTimer timer(AppPhase::analysis);
     const Centres c = body_centres(st, m);
-    return psi6_of(centre_graph(st.box, c, sigma), c, st.box);
+    return mean_local_psi6(centre_graph(st.box, c, sigma), c.x, c.y, st.box);
 }
 
 PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, double time, int phase,
@@ -499,7 +478,7 @@ PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, doub
         PhaseTimer timer(AppPhase::analysis);
         const Centres c = body_centres(st, m);
         VoronoiGraph g = centre_graph(st.box, c, sigma);
-        s.psi6 = psi6_of(g, c, st.box);
+        s.psi6 = mean_local_psi6(g, c.x, c.y, st.box);
         r = knobbed_pairs(std::move(g), m.knobbed);
     }
     s.time = time;
