@@ -4,20 +4,15 @@
 #include <cmath>
 #include <vector>
 
-#include "model/stability.hpp"
-
 namespace grains {
 
-StabilityEstimate estimate_body_stability(const State& st, const LinearSpring& law) {
-    const Snapshot s = st.snapshot();
-    const std::size_t n = s.size();
+StabilityRows stability_rows(const State& st) {
+    const std::size_t n = st.size();
     const RigidBodies& rb = st.bodies;
-    // owner[i]: the row of site i (its core); w[i]: that body's largest site inverse mass.
-    std::vector<std::size_t> owner(n);
-    std::vector<double> w(n);
+    StabilityRows r{std::vector<std::size_t>(n), std::vector<double>(n)};
     for (std::size_t i = 0; i < n; ++i) {
-        owner[i] = i;
-        w[i] = st.inv_mass[i];
+        r.owner[i] = i;
+        r.inv_mass[i] = st.inv_mass[i];
     }
     for (std::size_t b = 0; b < rb.size(); ++b) {
         const std::size_t i0 = rb.first[b], end = i0 + rb.count[b];
@@ -26,51 +21,21 @@ StabilityEstimate estimate_body_stability(const State& st, const LinearSpring& l
             r2 = std::max(r2, rb.ox[k] * rb.ox[k] + rb.oy[k] * rb.oy[k]);
         const double wb = st.inv_mass[i0] + r2 / rb.inertia[b];
         for (std::size_t k = i0; k < end; ++k) {
-            owner[k] = i0;
-            w[k] = wb;
+            r.owner[k] = i0;
+            r.inv_mass[k] = wb;
         }
     }
-    const double c = 0.5 * (1.0 + std::sqrt(2.0));
-    std::vector<double> row(n, 0.0);
-    double kmax = 0.0, wmax = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-        kmax = std::max(kmax, law.stiffness(s.diameter[i], s.diameter[i]));
-        wmax = std::max(wmax, w[i]);
-    }
-    for_each_pair_contact(s, [&](const PairContact& p) {
-        const std::size_t a = owner[p.i], b = owner[p.j];
-        if (a == b)
-            return; // sites of one body do not interact
-        const double k = c * (law.stiffness(p.r, p.s) + std::abs(law.force_divr(p.r, p.s)));
-        const double off = k * std::sqrt(w[a] * w[b]);
-        row[a] += k * w[a] + off;
-        row[b] += k * w[b] + off;
-    });
-    for_each_wall_contact(s, [&](std::size_t i, const WallContact& wc) {
-        row[owner[i]] += wall_ghost_stiffness(law, wc, s.diameter[i]) * w[i];
-    });
-    double w2 = 6.0 * 2.0 * c * kmax * wmax;
-    for (double r : row)
-        w2 = std::max(w2, r);
-    StabilityEstimate e;
-    e.omega_max = std::sqrt(w2);
-    e.dt_limit = 2.0 / e.omega_max;
-    return e;
+    return r;
 }
 
-TimeStepResult choose_time_step(const TimeStepParams& p, const Snapshot& s,
-                                const LinearSpring& law) {
+TimeStepResult choose_time_step(const TimeStepParams& p, const StabilityEstimate& e, double mmin) {
     using Reason = TimeStepRefusal::Reason;
-    const StabilityEstimate e = estimate_stability(s, law);
     TimeStepResult r;
     TimeStepChoice& c = r.choice;
     c.dt_limit = e.dt_limit;
     c.omega_max_estimate = e.omega_max;
     // Exact damping is stable for any b, but the splitting misstates overdamped motion once
     // (b / m) dt is large: keep it below 2 (automatic dt: below 0.5).
-    double mmin = s.mass.empty() ? 1.0 : s.mass[0];
-    for (double m : s.mass)
-        mmin = std::min(mmin, m);
     const double b = p.damping;
     if (p.dt > 0.0) {
         c.dt = p.dt;

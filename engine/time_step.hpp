@@ -2,7 +2,6 @@
 // The MD time step: a requested one checked against the stability limit, or an automatic one
 // (a fraction of the limit, the damping resolved, a whole number of steps per drive period).
 // Plain numbers in, a choice or a refusal with its numbers out: callers word the error.
-#include "model/linear_spring.hpp"
 #include "model/snapshot.hpp"
 #include "model/stability.hpp"
 #include "state.hpp"
@@ -45,16 +44,15 @@ struct TimeStepResult {
     bool ok() const { return refusal.reason == TimeStepRefusal::Reason::none; }
 };
 
-// The stability limit of a State whose composite bodies are rigid: the same Gershgorin bound
-// as estimate_stability, over bodies. A contact of stiffness k on site a of body A enters A's
-// row as k (w_A + sqrt(w_A w_B)), w = 1/M + r_max^2 / I the largest inverse mass a site of the
-// body sees (r_max its farthest site; w = 1/m for a plain grain), so the knob-knob stiffness
-// (~42 eps/sigma^2) and the lightest inertia set the limit. The floor is six contacts of the
-// stiffest site pair on the body with the largest w. Without composite bodies it equals
-// estimate_stability of the snapshot.
-StabilityEstimate estimate_body_stability(const State& st, const LinearSpring& law);
+// The rows of a State whose composite bodies are rigid (estimate_stability's StabilityRows): a
+// body's sites share the row of its core with w = 1/M + r_max^2 / I, so the knob-knob
+// stiffness (~42 eps/sigma^2) and the lightest inertia set the limit.
+StabilityRows stability_rows(const State& st);
+template <class Law> StabilityEstimate estimate_stability(const State& st, const Law& law) {
+    return estimate_stability(st.snapshot(), law, stability_rows(st));
+}
 
-TimeStepResult choose_time_step(const TimeStepParams& p, const Snapshot& s,
-                                const LinearSpring& law);
+// The one time-step choice, from the stability estimate and the lightest mass: every command's.
+TimeStepResult choose_time_step(const TimeStepParams& p, const StabilityEstimate& e, double m_min);
 
 } // namespace grains

@@ -153,8 +153,7 @@ TEST(RigidBodies, SitesOfOneBodyNeverInteract) {
 TEST(RigidBodies, EnergyErrorFallsAsDtSquared) {
     Box box;
     const std::vector<BodySpec> b = warm_lattice(8, 8, box, 0.05, 3);
-    const double limit =
-        estimate_body_stability(make_body_state(box, 1.0, b), LinearSpring{}).dt_limit;
+    const double limit = estimate_stability(make_body_state(box, 1.0, b), LinearSpring{}).dt_limit;
     double err[2];
     const double dts[2] = {0.2 * limit, 0.1 * limit};
     for (int k = 0; k < 2; ++k) {
@@ -389,7 +388,7 @@ TEST(RigidBodies, StabilityLimitFollowsTheStiffestSitePairAndInertia) {
         s.geometry.n_knobs = 0;
     const State sp = make_body_state(box, 1.0, plain);
     const double d_plain = estimate_stability(sp.snapshot(), LinearSpring{}).dt_limit;
-    EXPECT_NEAR(estimate_body_stability(sp, LinearSpring{}).dt_limit / d_plain, 1.0, 1e-14);
+    EXPECT_NEAR(estimate_stability(sp, LinearSpring{}).dt_limit / d_plain, 1.0, 1e-14);
     // Dilute (floor-bound) unit bodies: knob-knob stiffness 1/sigma_k^2 ~ 41.8 against 1, and a
     // knob's inverse mass 1/M + (sigma/2)^2 / (M sigma^2 / 8) = 3/M: the limit falls by
     // sqrt(41.8 * 3) ~ 11.2.
@@ -401,11 +400,11 @@ TEST(RigidBodies, StabilityLimitFollowsTheStiffestSitePairAndInertia) {
     }
     const Box big{16.0, 4.0, true, true};
     const double d_knobbed =
-        estimate_body_stability(make_body_state(big, 1.0, dilute), LinearSpring{}).dt_limit;
+        estimate_stability(make_body_state(big, 1.0, dilute), LinearSpring{}).dt_limit;
     for (BodySpec& s : dilute)
         s.geometry.n_knobs = 0;
     const double d_disks =
-        estimate_body_stability(make_body_state(big, 1.0, dilute), LinearSpring{}).dt_limit;
+        estimate_stability(make_body_state(big, 1.0, dilute), LinearSpring{}).dt_limit;
     const double sk = knob_diameter(1.0);
     EXPECT_NEAR(d_disks / d_knobbed, std::sqrt(3.0 / (sk * sk)), 1e-12);
     // A smaller inertia lowers it further: I = M sigma^2 / 32 gives 1 + 8 = 9 / M.
@@ -414,6 +413,6 @@ TEST(RigidBodies, StabilityLimitFollowsTheStiffestSitePairAndInertia) {
         dilute[i].inertia = 1.0 / 32;
     }
     const double d_light =
-        estimate_body_stability(make_body_state(big, 1.0, dilute), LinearSpring{}).dt_limit;
+        estimate_stability(make_body_state(big, 1.0, dilute), LinearSpring{}).dt_limit;
     EXPECT_NEAR(d_disks / d_light, std::sqrt(9.0 / (sk * sk)), 1e-12);
 }

@@ -3,9 +3,11 @@
 // and each refusal with the numbers it broke.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "model/lattice.hpp"
+#include "model/linear_spring.hpp"
 #include "model/stability.hpp"
 #include "time_step.hpp"
 
@@ -31,11 +33,16 @@ double limit_of(const Snapshot& s) {
     return estimate_stability(s, LinearSpring{1.0}).dt_limit;
 }
 
+TimeStepResult choose(const TimeStepParams& p, const Snapshot& s) {
+    return choose_time_step(p, estimate_stability(s, LinearSpring{1.0}),
+                            *std::min_element(s.mass.begin(), s.mass.end()));
+}
+
 TEST(TimeStep, AutomaticIsTheSafetyFractionOfTheLimit) {
     const Snapshot s = lattice();
     TimeStepParams p;
     p.dt_safety = 0.25;
-    const TimeStepResult r = choose_time_step(p, s, LinearSpring{1.0});
+    const TimeStepResult r = choose(p, s);
     ASSERT_TRUE(r.ok());
     EXPECT_EQ(r.choice.dt_limit, limit_of(s));
     EXPECT_DOUBLE_EQ(r.choice.dt_limit, 2.0 / r.choice.omega_max_estimate);
@@ -46,7 +53,7 @@ TEST(TimeStep, DampingBoundsTheAutomaticStep) {
     const Snapshot s = lattice();
     TimeStepParams p;
     p.damping = 10.0; // 0.5 m_min / b = 5e-4, below 0.1 of the limit
-    const TimeStepResult r = choose_time_step(p, s, LinearSpring{1.0});
+    const TimeStepResult r = choose(p, s);
     ASSERT_TRUE(r.ok());
     ASSERT_LT(0.5 * 0.01 / 10.0, 0.1 * r.choice.dt_limit);
     EXPECT_EQ(r.choice.dt, 0.5 * 0.01 / 10.0);
@@ -60,7 +67,7 @@ TEST(TimeStep, WholeNumberOfStepsPerDrivePeriod) {
         p.drive = true;
         p.omega = omega;
         p.steps_per_period = 64;
-        const TimeStepResult r = choose_time_step(p, s, LinearSpring{1.0});
+        const TimeStepResult r = choose(p, s);
         ASSERT_TRUE(r.ok()) << omega;
         const double period = 2.0 * M_PI / omega;
         const double k = std::max(64.0, std::ceil(period / (0.1 * limit)));
@@ -76,7 +83,7 @@ TEST(TimeStep, RequestedStepIsKeptBelowTheLimit) {
     p.dt = 0.5 * limit_of(s);
     p.drive = true; // a requested step is not rounded to the period
     p.omega = 14.9;
-    const TimeStepResult r = choose_time_step(p, s, LinearSpring{1.0});
+    const TimeStepResult r = choose(p, s);
     ASSERT_TRUE(r.ok());
     EXPECT_EQ(r.choice.dt, p.dt);
 }
@@ -86,7 +93,7 @@ TEST(TimeStep, RefusalsCarryTheirNumbers) {
     const double limit = limit_of(s);
     TimeStepParams above;
     above.dt = 1.2 * limit;
-    TimeStepResult r = choose_time_step(above, s, LinearSpring{1.0});
+    TimeStepResult r = choose(above, s);
     EXPECT_EQ(r.refusal.reason, Reason::above_limit);
     EXPECT_EQ(r.refusal.bound, limit);
     EXPECT_EQ(r.choice.dt, above.dt);
@@ -94,14 +101,14 @@ TEST(TimeStep, RefusalsCarryTheirNumbers) {
     TimeStepParams overdamped;
     overdamped.dt = 0.01;
     overdamped.damping = 10.0; // (b/m_min) dt = 10 > 2
-    r = choose_time_step(overdamped, s, LinearSpring{1.0});
+    r = choose(overdamped, s);
     EXPECT_EQ(r.refusal.reason, Reason::overdamped);
     EXPECT_DOUBLE_EQ(r.refusal.ratio, 10.0);
     EXPECT_DOUBLE_EQ(r.refusal.bound, 2.0 * 0.01 / 10.0);
 
     TimeStepParams strong;
     strong.damping = 1e12; // m_min / (2 b) = 5e-15, below 1e-9 of the limit
-    r = choose_time_step(strong, s, LinearSpring{1.0});
+    r = choose(strong, s);
     EXPECT_EQ(r.refusal.reason, Reason::damping_too_strong);
     EXPECT_DOUBLE_EQ(r.refusal.bound, 0.5 * 0.01 / 1e12);
     EXPECT_EQ(r.refusal.scale, limit);
@@ -109,7 +116,7 @@ TEST(TimeStep, RefusalsCarryTheirNumbers) {
     TimeStepParams slow;
     slow.drive = true;
     slow.omega = 1e-320; // the period overflows
-    r = choose_time_step(slow, s, LinearSpring{1.0});
+    r = choose(slow, s);
     EXPECT_EQ(r.refusal.reason, Reason::unusable);
 }
 

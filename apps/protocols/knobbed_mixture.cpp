@@ -12,8 +12,8 @@
 #include <string>
 
 #include "model/knobbed_body.hpp"
-#include "order_parameters.hpp"
 #include "model/walls.hpp"
+#include "order_parameters.hpp"
 #include "protocols/number_text.hpp"
 #include "protocols/phase_timer.hpp"
 #include "random_stream.hpp"
@@ -273,12 +273,9 @@ Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic, s
 }
 
 double crystallize_dt(const Scene& sc, const State& st) {
-    const StabilityEstimate e = estimate_body_stability(st, sc.law);
-    TimeStepChoice c;
-    c.dt_limit = e.dt_limit;
-    c.omega_max_estimate = e.omega_max;
-    c.dt = sc.dynamics.dt > 0.0 ? sc.dynamics.dt : sc.dynamics.dt_safety * e.dt_limit;
-    if (!(std::isfinite(e.omega_max) && c.dt > 0.0))
+    const StabilityEstimate e = estimate_stability(st, sc.law);
+    const double dt0 = sc.dynamics.dt > 0.0 ? sc.dynamics.dt : sc.dynamics.dt_safety * e.dt_limit;
+    if (!(std::isfinite(e.omega_max) && dt0 > 0.0))
         throw SceneError(sc.source + ": key 'knobs.inertia' = " +
                          [&] {
                              char b[32];
@@ -287,14 +284,16 @@ double crystallize_dt(const Scene& sc, const State& st) {
                          }() +
                          " leaves no stable time step (a knob's spin is too light); use 0 for "
                          "m sigma^2 / 8");
-    if (!(c.dt < c.dt_limit))
-        throw SceneError(dt_limit_error(sc, c));
-    // A grain 5 thermal widths fast must move less than sigma / 50 per step: hotter starts
-    // tunnel through knobs and walls (and leave the box) instead of colliding.
     double m_min = std::numeric_limits<double>::infinity();
     for (double im : st.inv_mass)
         if (im > 0.0 && std::isfinite(im))
             m_min = std::min(m_min, 1.0 / im);
+    // The one policy, with no drive. The cooling's damping is applied exactly (stable for any
+    // b) and only removes energy, so it does not bound the step: an overdamped cooling is
+    // still a cooling (crystallize.damping = 1e6 runs as fast as 0.05).
+    const TimeStepChoice c = choose_time_step(sc, e, m_min, {0.0, "crystallize.damping"}, false);
+    // A grain 5 thermal widths fast must move less than sigma / 50 per step: hotter starts
+    // tunnel through knobs and walls (and leave the box) instead of colliding.
     const double sigma = sc.lattice.sigma;
     const double t_max = m_min * std::pow(0.02 * sigma / (5.0 * c.dt), 2.0);
     if (!(sc.crystallize.start_temperature <= t_max))

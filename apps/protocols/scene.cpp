@@ -110,22 +110,31 @@ double expected_delta(const Scene& sc) {
 }
 
 TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
+    double m_min = s.mass.empty() ? 1.0 : s.mass[0];
+    for (double m : s.mass)
+        m_min = std::min(m_min, m);
+    return choose_time_step(sc, estimate_stability(s, sc.law), m_min,
+                            {sc.dynamics.damping, "dynamics.damping"}, sc.drive.enabled);
+}
+
+TimeStepChoice choose_time_step(const Scene& sc, const StabilityEstimate& e, double m_min,
+                                const RunDamping& damping, bool drive) {
     TimeStepParams p;
     p.dt = sc.dynamics.dt;
     p.dt_safety = sc.dynamics.dt_safety;
-    p.damping = sc.dynamics.damping;
-    p.drive = sc.drive.enabled;
+    p.damping = damping.value;
+    p.drive = drive;
     p.omega = sc.drive.omega;
     p.steps_per_period = sc.dynamics.steps_per_period;
-    const TimeStepResult r = choose_time_step(p, s, sc.law);
+    const TimeStepResult r = choose_time_step(p, e, m_min);
     const TimeStepRefusal& f = r.refusal;
     using Reason = TimeStepRefusal::Reason;
     switch (f.reason) {
     case Reason::none:
         break;
     case Reason::overdamped:
-        throw SceneError(sc.source + ": key 'dynamics.dt' = " + number_text12(f.dt) +
-                         " with dynamics.damping = " + number_text12(p.damping) +
+        throw SceneError(sc.source + ": key 'dynamics.dt' = " + number_text12(f.dt) + " with " +
+                         damping.key + " = " + number_text12(p.damping) +
                          " gives (b/m_min) dt = " + number_text12(f.ratio) +
                          ", above 2: the overdamped motion would be wrong; use dynamics.dt <= " +
                          number_text12(std::min(f.bound, r.choice.dt_limit *
@@ -133,7 +142,7 @@ TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {
     case Reason::above_limit:
         throw SceneError(dt_limit_error(sc, r.choice));
     case Reason::damping_too_strong:
-        throw SceneError(sc.source + ": key 'dynamics.damping' = " + number_text12(p.damping) +
+        throw SceneError(sc.source + ": key '" + damping.key + "' = " + number_text12(p.damping) +
                          " needs dt <= m_min / (2 b) = " + number_text12(f.bound) +
                          ", below 1e-9 of the stability limit or drive period " +
                          number_text12(f.scale));

@@ -175,7 +175,16 @@ struct Scene {
 // The configuration the scene describes: lattice, masses, ports, cell. Validates the fit.
 Snapshot build_snapshot(const Scene& sc);
 
-// Time step for the scene: the requested one (refused above the stability limit) or automatic.
+// Time step for the scene: the requested one (refused above the stability limit) or automatic,
+// from a stability estimate (estimate_stability, plain grains or rigid bodies), the lightest
+// mass, the damping of the run and whether it is driven; every refusal names the scene's key.
+// The Snapshot form: plain grains, dynamics.damping, the scene's drive.
+struct RunDamping {
+    double value = 0.0;
+    std::string key; // the scene key that sets it, for the refusals
+};
+TimeStepChoice choose_time_step(const Scene& sc, const StabilityEstimate& e, double m_min,
+                                const RunDamping& damping, bool drive);
 TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s);
 // The one way a time step above the stability limit is refused (before and after relaxing).
 std::string dt_limit_error(const Scene& sc, const TimeStepChoice& c);
