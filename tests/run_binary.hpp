@@ -20,7 +20,7 @@
 
 extern char** environ;
 
-// Not in namespace grains: test_cli_end_to_end.cpp has a function of that name.
+// Test helpers, outside the project's namespace.
 namespace test_support {
 
 inline int run_binary(const std::string& binary, const std::vector<std::string>& args,

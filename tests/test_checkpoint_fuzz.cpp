@@ -67,9 +67,9 @@ Checkpointed finished_run(const std::string& name, const std::string& scene,
     Checkpointed c{name, scene, sets, fresh(name)};
     const SceneText t = scene_file(scene);
     const Scene sc = parse_scene(t.text, t.source, sets);
-    set_crystallize_checkpoint({c.dir.string(), false});
-    find_measurement("crystallize").run(MeasureInput{sc, t, sets, 1, false});
-    set_crystallize_checkpoint({});
+    MeasureInput in{sc, t, sets, 1, false};
+    in.checkpoint_dir = c.dir.string();
+    find_measurement("crystallize").run(in);
     return c;
 }
 

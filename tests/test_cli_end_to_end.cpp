@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "measurements/measurements.hpp"
 #include "run_binary.hpp"
 
 namespace fs = std::filesystem;
@@ -26,7 +27,7 @@ extern char** environ;
 
 namespace {
 
-int grains(const std::vector<std::string>& args, const fs::path& log) {
+int run_cli(const std::vector<std::string>& args, const fs::path& log) {
     return test_support::run_binary(GRAINS_BINARY, args, log);
 }
 
@@ -101,7 +102,7 @@ fs::path run_both(const std::string& name, std::vector<std::string> args) {
     for (const char* t : {"1", "2"}) {
         std::vector<std::string> a = args;
         a.insert(a.end(), {"--threads", t, "--out", (base / t).string()});
-        const int rc = grains(a, base / (std::string("log") + t));
+        const int rc = run_cli(a, base / (std::string("log") + t));
         EXPECT_EQ(rc, 0) << name << " threads " << t << ": "
                          << slurp(base / (std::string("log") + t));
     }
@@ -146,7 +147,7 @@ TEST(CliEndToEnd, GainRatioOfAnOutputThatNeverMovedIsRefused) {
     // line names the state, its G and the linear response's; nothing is written.
     const fs::path d = scratch("gain_far_above_band");
     const fs::path out = d / "out";
-    const int rc = grains(
+    const int rc = run_cli(
         {"gain", "--set", "drive.omega=1e9", "--set", "gain.periods=50", "--out", out.string()},
         d / "log");
     EXPECT_NE(rc, 0);
@@ -176,11 +177,11 @@ TEST(CliEndToEnd, SwitchReportsAFallback) {
     // resize itself also makes the network give way again here, so the regression of reading
     // the fallback after the resize is caught by FixedNetwork.FallbackCountSurvivesInvalidation.)
     const fs::path d = scratch("switch_cb");
-    ASSERT_EQ(grains({"switch", "--set", "pressure.target=1e-6", "--set", "gain.p_off=1e-4",
-                      "--set", "drive.omega=16", "--set", "drive.amplitude=3e-7", "--set",
-                      "switch.before_periods=40", "--set", "switch.after_periods=20", "--set",
-                      "switch.window_periods=5", "--out", (d / "o").string()},
-                     d / "log"),
+    ASSERT_EQ(run_cli({"switch", "--set", "pressure.target=1e-6", "--set", "gain.p_off=1e-4",
+                       "--set", "drive.omega=16", "--set", "drive.amplitude=3e-7", "--set",
+                       "switch.before_periods=40", "--set", "switch.after_periods=20", "--set",
+                       "switch.window_periods=5", "--out", (d / "o").string()},
+                      d / "log"),
               0)
         << slurp(d / "log");
     const nlohmann::json j = read_json(d / "o" / "summary.json");
@@ -205,7 +206,42 @@ TEST(CliEndToEnd, SweepWritesOneRowPerPoint) {
         lines.push_back(l);
     ASSERT_EQ(lines.size(), 4u) << "header + 3 points";
     EXPECT_EQ(lines[0].rfind("value,pressure,gain,error_estimate", 0), 0u) << lines[0];
-    EXPECT_EQ(read_json(d / "summary.json")["points"].size(), 3u);
+    // Header and rows come from one column list: every row has the header's fields.
+    auto fields = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
+    for (const std::string& l : lines)
+        EXPECT_EQ(fields(l), fields(lines[0])) << l;
+    const nlohmann::json s = read_json(d / "summary.json");
+    ASSERT_EQ(s["points"].size(), 3u);
+    for (const auto& pt : s["points"])
+        EXPECT_TRUE(pt.contains("value"));
+}
+
+TEST(CliEndToEnd, EachMeasurementsCommandComesFromTheRegistry) {
+    const fs::path dir = scratch("registry");
+    for (const grains::MeasurementEntry& m : grains::measurements()) {
+        const fs::path log = dir / (m.name + ".help");
+        if (m.help.empty()) { // sweeps and figures only
+            EXPECT_EQ(run_cli({"help", m.name}, log), 64) << m.name;
+            continue;
+        }
+        ASSERT_EQ(run_cli({"help", m.name}, log), 0) << m.name;
+        for (const grains::CommandOption& opt : m.options) {
+            EXPECT_NE(slurp(log).find(opt.flag), std::string::npos) << m.name << " " << opt.flag;
+            EXPECT_NE(slurp(log).find(opt.key), std::string::npos) << m.name << " " << opt.key;
+        }
+        EXPECT_EQ(slurp(log).find("--resume") != std::string::npos, m.resumable) << m.name;
+    }
+    // An entry's option is its key set: the same run, the same result.
+    ASSERT_EQ(run_cli({"gain", "--method", "linear", "--set", "gain.p_off=0", "--out",
+                       (dir / "a").string()},
+                      dir / "a.log"),
+              0);
+    ASSERT_EQ(run_cli({"gain", "--set", "gain.method=linear", "--set", "gain.p_off=0", "--out",
+                       (dir / "b").string()},
+                      dir / "b.log"),
+              0);
+    EXPECT_EQ(without_timing(read_json(dir / "a" / "summary.json")),
+              without_timing(read_json(dir / "b" / "summary.json")));
 }
 
 TEST(CliEndToEnd, FigureWritesSummaryAndData) {
@@ -268,9 +304,9 @@ TEST(CliEndToEnd, RunWritesATrajectoryThatReadsBack) {
 
 TEST(CliEndToEnd, ConvergenceWritesTheTable) {
     const fs::path d = scratch("convergence");
-    ASSERT_EQ(grains({"convergence", "--set", "gain.periods=300", "--threads", "2", "--out",
-                      (d / "o").string()},
-                     d / "log"),
+    ASSERT_EQ(run_cli({"convergence", "--set", "gain.periods=300", "--threads", "2", "--out",
+                       (d / "o").string()},
+                      d / "log"),
               0)
         << slurp(d / "log");
     EXPECT_EQ(first_line(d / "o" / "convergence.csv"),
@@ -290,7 +326,7 @@ TEST(CliEndToEnd, ConvergenceWritesTheTable) {
 TEST(CliEndToEnd, FigureWithADocumentedRefusalSucceeds) {
     // vCorr (a)'s p = 1 cannot be reached by inflation: refused as documented, the rest drawn.
     const fs::path d = scratch("vcorr_a");
-    ASSERT_EQ(grains({"figure", "vCorr_a", "--out", (d / "o").string()}, d / "log"), 0)
+    ASSERT_EQ(run_cli({"figure", "vCorr_a", "--out", (d / "o").string()}, d / "log"), 0)
         << slurp(d / "log");
     const nlohmann::json j = read_json(d / "o" / "summary.json");
     ASSERT_EQ(j["variants"].size(), 3u);
@@ -298,9 +334,9 @@ TEST(CliEndToEnd, FigureWithADocumentedRefusalSucceeds) {
     EXPECT_TRUE(j["variants"][1].contains("error"));
     EXPECT_FALSE(j["variants"][0].contains("error"));
     // Without the expectation the same refusal fails the figure.
-    ASSERT_NE(grains({"figure", "vCorr_a", "--set", "figure.expect_refused=[]", "--out",
-                      (d / "p").string()},
-                     d / "log2"),
+    ASSERT_NE(run_cli({"figure", "vCorr_a", "--set", "figure.expect_refused=[]", "--out",
+                       (d / "p").string()},
+                      d / "log2"),
               0);
 }
 
@@ -320,9 +356,9 @@ TEST(CliEndToEnd, BandKnobsGapWidensAsNkkFalls) {
         EXPECT_GT(pts[0]["mean_w"].get<double>(), pts[3]["mean_w"].get<double>());
     }
     const fs::path s = scratch("band_knobs_d");
-    ASSERT_EQ(grains({"spectrum", GRAINS_SOURCE_DIR "/scenes/paper/band_Knobs.toml", "--set",
-                      "masses.ratio=100", "--out", (s / "out").string()},
-                     s / "log"),
+    ASSERT_EQ(run_cli({"spectrum", GRAINS_SOURCE_DIR "/scenes/paper/band_Knobs.toml", "--set",
+                       "masses.ratio=100", "--out", (s / "out").string()},
+                      s / "log"),
               0)
         << slurp(s / "log");
     const double w_d = read_json(s / "out" / "summary.json")["gap_width"].get<double>();
@@ -379,7 +415,7 @@ TEST(CliEndToEnd, CrystallizeSaysWhenTheBudgetStopsIt) {
         crystallize_args({"crystallize.initial_conditions=1", "crystallize.melt_time=20",
                           "crystallize.max_time=5", "crystallize.stop_temperature=1e-12"});
     a.insert(a.end(), {"--out", (d / "o").string()});
-    ASSERT_EQ(grains(a, d / "log"), 0) << slurp(d / "log");
+    ASSERT_EQ(run_cli(a, d / "log"), 0) << slurp(d / "log");
     const nlohmann::json j = read_json(d / "o" / "summary.json");
     EXPECT_EQ(j["initial_conditions"][0]["stopped_by"], "budget");
     EXPECT_NEAR(j["initial_conditions"][0]["cooling_time"].get<double>(), 5.0,
@@ -396,7 +432,7 @@ TEST(CliEndToEnd, CrystallizeRefusesBadKnobsAndBudgets) {
         const fs::path d = scratch("crystallize_refuse");
         std::vector<std::string> a = crystallize_args({set});
         a.insert(a.end(), {"--out", (d / "o").string()});
-        const int rc = grains(a, d / "log");
+        const int rc = run_cli(a, d / "log");
         EXPECT_NE(rc, 0) << set;
         const std::string log = slurp(d / "log");
         EXPECT_NE(log.find("'" + key + "'"), std::string::npos) << set << ": " << log;
@@ -409,11 +445,11 @@ TEST(CliEndToEnd, HelpOfACommandIsThatCommandsHelp) {
     // grains help CMD printed the top-level usage; it is CMD's own, as grains CMD --help.
     const fs::path dir = fs::temp_directory_path() / ("grains_help_" + std::to_string(getpid()));
     fs::create_directories(dir);
-    ASSERT_EQ(grains({"help", "gain"}, dir / "a"), 0);
-    ASSERT_EQ(grains({"gain", "--help"}, dir / "b"), 0);
+    ASSERT_EQ(run_cli({"help", "gain"}, dir / "a"), 0);
+    ASSERT_EQ(run_cli({"gain", "--help"}, dir / "b"), 0);
     EXPECT_EQ(slurp(dir / "a"), slurp(dir / "b"));
     EXPECT_NE(slurp(dir / "a").find("--method"), std::string::npos);
-    EXPECT_EQ(grains({"help", "nope"}, dir / "c"), 64);
+    EXPECT_EQ(run_cli({"help", "nope"}, dir / "c"), 64);
     EXPECT_NE(slurp(dir / "c").find("unknown command 'nope'"), std::string::npos);
     fs::remove_all(dir);
 }

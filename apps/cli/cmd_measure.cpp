@@ -1,5 +1,6 @@
-// The single commands of the registry's measurements (grains spectrum, gain, switch, vacf): one
-// scene, one run, the report on stdout, summary.json and the measurement's CSVs and plot.
+// The single commands of the registry's measurements (grains spectrum, gain, switch, vacf,
+// crystallize: every entry with a help line): one scene, one run, the report on stdout,
+// summary.json and the measurement's CSVs and plot.
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
 #include "io/output.hpp"
@@ -15,7 +16,10 @@ int run_measurement(const CommonOptions& o, const std::string& name, const nlohm
     const Scene sc = parse_scene(t.text, t.source, o.sets);
     if (m.check)
         check_measurement(sc, *m.check);
-    const MeasureInput in{sc, t, o.sets, o.threads, true, o.ranks_per_ic};
+    MeasureInput in{sc, t, o.sets, o.threads, true};
+    in.ranks_per_ic = o.ranks_per_ic;
+    in.checkpoint_dir = o.checkpoint_dir;
+    in.resume = o.resume;
     MeasureResult r = m.run(in);
     r.summary.update(extra);
     require_finite(r.summary, "grains " + name);
@@ -30,29 +34,6 @@ int run_measurement(const CommonOptions& o, const std::string& name, const nlohm
             plot(m.plot, o.out);
     }
     return 0;
-}
-
-int cmd_spectrum(const CommonOptions& o) {
-    return run_measurement(o, "spectrum");
-}
-
-int cmd_gain(const CommonOptions& o, const std::string& method) {
-    CommonOptions with = o;
-    if (!method.empty())
-        with.sets.push_back("gain.method=" + method);
-    return run_measurement(with, "gain");
-}
-
-int cmd_switch(const CommonOptions& o) {
-    return run_measurement(o, "switch");
-}
-
-int cmd_crystallize(const CommonOptions& o) {
-    return run_measurement(o, "crystallize");
-}
-
-int cmd_vacf(const CommonOptions& o) {
-    return run_measurement(o, "vacf");
 }
 
 } // namespace grains

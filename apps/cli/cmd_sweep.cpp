@@ -63,7 +63,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", pts.size(), wall, o.threads);
     if (!o.out.empty() && !out.rows.empty()) {
         open_out_dir(o.out);
-        write_csv(o.out + "/sweep.csv", table.csv_header, out.rows);
+        write_csv(o.out + "/sweep.csv", table.csv_header(), out.rows);
         for (const CsvTable& c : out.more)
             write_csv(o.out + "/" + c.name, c.header, c.rows);
         write_summary(o.out, summary);

@@ -17,7 +17,9 @@ struct CommonOptions {
     std::string out;               // --out DIR (empty: write nothing)
     bool out_given = false;        // --out was on the command line (so "" is refused)
     int threads = 1;
-    int ranks_per_ic = 1; // --ranks-per-ic: MPI ranks sharing one umbrella initial condition
+    int ranks_per_ic = 1;       // --ranks-per-ic: MPI ranks sharing one umbrella initial condition
+    std::string checkpoint_dir; // a resumable measurement's checkpoint folder (its --out)
+    bool resume = false;        // --resume: continue from it
 };
 
 // Every command's first step: refuses an unusable --out (empty, a file, not writable) before
@@ -41,12 +43,7 @@ struct SweepOptions {
 
 int cmd_info(const CommonOptions& o);
 int cmd_run(const CommonOptions& o);
-int cmd_spectrum(const CommonOptions& o);
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w);
-int cmd_vacf(const CommonOptions& o);
-int cmd_crystallize(const CommonOptions& o);
-int cmd_gain(const CommonOptions& o, const std::string& method);
-int cmd_switch(const CommonOptions& o);
 int cmd_convergence(const CommonOptions& o);
 int cmd_figure(const CommonOptions& o, const std::string& name);
 // grains nkk FILE: N_kk of a configuration file (configuration_file.hpp); --out writes

@@ -14,6 +14,11 @@ namespace grains {
 
 namespace {
 
+MeasureInput with_ranks(MeasureInput in, const CommonOptions& o) {
+    in.ranks_per_ic = o.ranks_per_ic;
+    return in;
+}
+
 constexpr int kBinsPerDecade = 4;
 
 // N_kk/N of crystallize.csv rows (ic, time, T, N_kk/N) binned in log10 T: per bin, each initial
@@ -62,7 +67,7 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
         const std::string label = i < base.figure.labels.size() ? base.figure.labels[i] : "";
         std::printf("curve %s\n", label.c_str());
         const MeasureResult r =
-            m.run(MeasureInput{scenes[i], t, sets[i], o.threads, true, o.ranks_per_ic});
+            m.run(with_ranks(MeasureInput{scenes[i], t, sets[i], o.threads, true}, o));
         add_binned(r.tables[0].rows, static_cast<double>(i), binned);
         const nlohmann::json& s = r.summary;
         nlohmann::json c = {{"label", label},
@@ -138,7 +143,7 @@ int figure_knobs_config(const CommonOptions& o, const SceneText& t, const Scene&
                          std::to_string(base.crystallize.snapshot_nkk.size()) +
                          " N_kk values; at most 8 are drawn");
     const MeasurementEntry& m = find_measurement("crystallize");
-    MeasureResult r = m.run(MeasureInput{base, t, o.sets, o.threads, true, o.ranks_per_ic});
+    MeasureResult r = m.run(with_ranks(MeasureInput{base, t, o.sets, o.threads, true}, o));
     nlohmann::json snaps = r.summary["snapshots"];
     r.summary.erase("snapshots");
     r.summary["figure"] = name;

@@ -12,7 +12,6 @@
 
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
-#include "io/crystallize_checkpoint.hpp"
 #include "io/output.hpp"
 #include "io/output_folder.hpp"
 #include "measurements/measurements.hpp"
@@ -20,7 +19,6 @@
 #include "parallel/partition.hpp"
 #include "parallel/run_timing.hpp"
 #include "protocols/scene.hpp"
-#include "protocols/umbrella_sampling.hpp"
 
 namespace {
 
@@ -61,33 +59,45 @@ int run_grains(int argc, char** argv, std::string& error) {
     };
     CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
     CLI::App* run = app.add_subcommand("run", "run the scene's protocol (driven, damped MD)");
-    CLI::App* spectrum =
-        app.add_subcommand("spectrum", "eigenfrequencies and band gaps of the relaxed packing");
+    // One command per registered measurement with a help line (measurements.hpp), its options
+    // those of its entry.
+    struct MeasureCommand {
+        CLI::App* app;
+        const grains::MeasurementEntry* entry;
+        std::vector<std::string> values; // one per entry option
+        std::string resume_dir;
+        CLI::Option* resume = nullptr;
+    };
+    std::vector<MeasureCommand> measure_commands;
+    measure_commands.reserve(grains::measurements().size());
+    for (const grains::MeasurementEntry& m : grains::measurements()) {
+        if (m.help.empty())
+            continue;
+        MeasureCommand& mc = measure_commands.emplace_back();
+        mc.app = app.add_subcommand(m.name, m.help);
+        mc.entry = &m;
+        mc.values.resize(m.options.size());
+        for (std::size_t k = 0; k < m.options.size(); ++k) {
+            CLI::Option* opt = mc.app->add_option(
+                m.options[k].flag, mc.values[k], m.options[k].help + " (" + m.options[k].key + ")");
+            if (!m.options[k].choices.empty())
+                opt->check(CLI::IsMember(m.options[k].choices));
+        }
+        if (m.resumable)
+            mc.resume = mc.app
+                            ->add_option("--resume", mc.resume_dir,
+                                         "continue the run whose checkpoint is in DIR")
+                            ->type_name("DIR");
+    }
     CLI::App* sweep = app.add_subcommand("sweep", "one-parameter sweep, points in parallel");
     grains::SweepOptions w;
     sweep->add_option("--over", w.over, "dotted scene key to vary, e.g. masses.ratio")->required();
     sweep->add_option("--values", w.values, "1,2,3 or start:stop:n[:log]")->required();
     sweep->add_option("--measure", w.measure, "what each point measures (a registered measurement)")
         ->check(CLI::IsMember(grains::measurement_names()));
-    CLI::App* gain =
-        app.add_subcommand("gain", "gain G(omega0) = |F1|/|F3| (and on/off ratio with gain.p_off)");
-    std::string method;
-    gain->add_option("--method", method, "md (default) or linear")
-        ->check(CLI::IsMember({"md", "linear"}));
-    CLI::App* sw = app.add_subcommand(
-        "switch", "F1(omega0) over time while switching between p_on and gain.p_off");
     CLI::App* conv = app.add_subcommand(
         "convergence",
         "gain error against run time: T, Delta and dt (FFT_TimeDepend, FFT_DeltaDepend)");
-    CLI::App* vacf =
-        app.add_subcommand("vacf", "velocity-autocorrelation spectra D(omega) vs K0/N");
-    CLI::App* cryst = app.add_subcommand(
-        "crystallize", "cool a knobbed mixture (constant volume or pressure, cooling or umbrella "
-                       "sampling), N_kk/N and T recorded");
-    std::string resume_dir;
-    CLI::Option* resume =
-        cryst->add_option("--resume", resume_dir, "continue the run whose checkpoint is in DIR")
-            ->type_name("DIR");
 
     CLI::App* figure = app.add_subcommand(
         "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
@@ -97,11 +107,17 @@ int run_grains(int argc, char** argv, std::string& error) {
     outs.push_back(
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
     figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
-    for (CLI::App* c : {cryst, figure})
+    std::vector<CLI::App*> team_commands{figure}, common_commands{info, run, sweep, conv};
+    for (const MeasureCommand& mc : measure_commands) {
+        common_commands.push_back(mc.app);
+        if (mc.entry->team_ranks)
+            team_commands.push_back(mc.app);
+    }
+    for (CLI::App* c : team_commands)
         c->add_option("--ranks-per-ic", o.ranks_per_ic,
                       "under mpirun: ranks that share the umbrella copies of one initial "
                       "condition (divides the rank count; default 1)");
-    for (CLI::App* c : {info, run, spectrum, sweep, vacf, gain, sw, conv, cryst})
+    for (CLI::App* c : common_commands)
         add_common(c);
     CLI::App* nkk = app.add_subcommand(
         "nkk", "N_kk of a configuration file: knobbed pairs whose Voronoi cells share an edge");
@@ -183,31 +199,31 @@ int run_grains(int argc, char** argv, std::string& error) {
             return timed(grains::cmd_info(o));
         if (run->parsed())
             return timed(grains::cmd_run(o));
-        if (spectrum->parsed())
-            return timed(grains::cmd_spectrum(o));
         if (sweep->parsed())
             return timed(grains::cmd_sweep(o, w));
-        if (gain->parsed())
-            return timed(grains::cmd_gain(o, method));
-        if (sw->parsed())
-            return timed(grains::cmd_switch(o));
         if (conv->parsed())
             return timed(grains::cmd_convergence(o));
-        if (vacf->parsed())
-            return timed(grains::cmd_vacf(o));
-        if (cryst->parsed()) {
-            // The checkpoint lives in the output folder: --resume DIR writes there too.
-            if (resume->count() > 0) {
-                if (o.out_given && o.out != resume_dir) {
+        for (const MeasureCommand& mc : measure_commands) {
+            if (!mc.app->parsed())
+                continue;
+            const grains::MeasurementEntry& m = *mc.entry;
+            for (std::size_t k = 0; k < m.options.size(); ++k)
+                if (!mc.values[k].empty())
+                    o.sets.push_back(m.options[k].key + "=" + mc.values[k]);
+            // A checkpoint lives in the output folder: --resume DIR writes there too.
+            if (mc.resume && mc.resume->count() > 0) {
+                if (o.out_given && o.out != mc.resume_dir) {
                     error = format("--resume %s and --out %s name different folders; give one",
-                                   resume_dir.c_str(), o.out.c_str());
+                                   mc.resume_dir.c_str(), o.out.c_str());
                     return grains::kExitUsage;
                 }
-                o.out = resume_dir;
+                o.out = mc.resume_dir;
                 o.out_given = true;
+                o.resume = true;
             }
-            grains::set_crystallize_checkpoint({o.out, resume->count() > 0});
-            return timed(grains::cmd_crystallize(o));
+            if (m.resumable)
+                o.checkpoint_dir = o.out;
+            return timed(grains::run_measurement(o, m.name));
         }
         if (figure->parsed())
             return timed(grains::cmd_figure(o, figure_name));

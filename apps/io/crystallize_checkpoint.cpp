@@ -23,11 +23,6 @@ constexpr const char* kFormat = "grains crystallize checkpoint 2";
 // Under MPI, ranks other than 0 write DIR/crystallize_checkpoint.rank-R.json.
 constexpr const char* kRankFilePrefix = "crystallize_checkpoint.rank-";
 
-CheckpointOptions& options() {
-    static CheckpointOptions o;
-    return o;
-}
-
 // FNV-1a: a hash that is the same in every build (std::hash need not be).
 std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ull) {
     for (unsigned char ch : s) {
@@ -88,14 +83,6 @@ std::string checkpoint_checksum(const nlohmann::json& j) {
                                     {"finished", j.value("finished", nlohmann::json())},
                                     {"in_progress", j.value("in_progress", nlohmann::json())}};
     return hex64(fnv1a(content.dump()));
-}
-
-void set_crystallize_checkpoint(const CheckpointOptions& o) {
-    options() = o;
-}
-
-CheckpointOptions crystallize_checkpoint_options() {
-    return options();
 }
 
 // Numbers as doubles where that is exact (200 and 200.0 are one value; a 64-bit seed stays whole).

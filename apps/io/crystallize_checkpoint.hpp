@@ -19,14 +19,12 @@
 
 namespace grains {
 
+// Where the checkpoint lives: `grains crystallize` keeps one in its --out folder (sweeps and
+// figures keep none).
 struct CheckpointOptions {
     std::string dir; // empty: no checkpoint
     bool resume = false;
 };
-
-// Set once by the command line for `grains crystallize` (sweeps and figures keep none).
-void set_crystallize_checkpoint(const CheckpointOptions& o);
-CheckpointOptions crystallize_checkpoint_options();
 
 // What identifies a run: the resolved scene (every key after the file, the --set overrides in
 // any order and the defaults), kept whole so a refused resume names the keys that differ; the

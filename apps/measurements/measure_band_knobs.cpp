@@ -222,7 +222,18 @@ MeasurementEntry band_knobs_measurement() {
     m.plot = "band_knobs";
     // Against one parameter: <w> at the lowest reachable N_kk of the first ratio.
     SweepTable& s = m.sweep;
-    s.csv_header = "value,n_kk,mean_w,std_w,wall_seconds";
+    auto first_point = [](const char* k) {
+        return [k](const nlohmann::json& r) {
+            const auto& pts = r["curves"][0]["points"];
+            return pts.empty() ? NAN : pts[0][k].get<double>();
+        };
+    };
+    s.columns = {{"n_kk", first_point("n_kk"), "N_kk", "%-6.0f"},
+                 {"mean_w", first_point("mean_w"), "<w>", "%-10.5g"},
+                 {"std_w", first_point("std_w"), "sd(w)", "%-10.3g"},
+                 {"wall_seconds",
+                  [](const nlohmann::json& r) { return r["wall_seconds"].get<double>(); }, "wall s",
+                  "%.2f"}};
     s.point = [](const MeasureInput& in) {
         MeasureInput one{in.scene, in.text, in.sets, 1, false};
         nlohmann::json j = run_band_knobs(one).summary;
@@ -231,20 +242,6 @@ MeasurementEntry band_knobs_measurement() {
     };
     s.summary_fields = [](const Scene& base) {
         return nlohmann::json{{"scene_source", base.source}};
-    };
-    s.print_header = [](const std::string& over) {
-        std::printf("%-14s %-6s %-10s %-10s %s\n", over.c_str(), "N_kk", "<w>", "sd(w)", "wall s");
-    };
-    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
-        r["value"] = value;
-        const auto& pts = r["curves"][0]["points"];
-        const double nkk = pts.empty() ? NAN : pts[0]["n_kk"].get<double>();
-        const double w = pts.empty() ? NAN : pts[0]["mean_w"].get<double>();
-        const double sd = pts.empty() ? NAN : pts[0]["std_w"].get<double>();
-        out.rows.push_back({value, nkk, w, sd, r["wall_seconds"].get<double>()});
-        std::printf("%-14.6g %-6.0f %-10.5g %-10.3g %.2f\n", value, nkk, w, sd,
-                    r["wall_seconds"].get<double>());
-        return r;
     };
     return m;
 }

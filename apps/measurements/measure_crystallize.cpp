@@ -221,16 +221,16 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     const std::size_t n = lattice.size();
     check_crystallize(sc, lattice);
     const CheckpointEntryCheck entry_check(sc, lattice);
-    CrystallizeCheckpoint ck(crystallize_checkpoint_options(), crystallize_fingerprint(sc),
-                             static_cast<std::size_t>(c.initial_conditions),
-                             [&](std::size_t ic, const nlohmann::json& e, bool finished) {
-                                 finished ? entry_check.finished(ic, e)
-                                          : entry_check.in_progress(ic, e);
-                             });
+    CrystallizeCheckpoint ck(
+        CheckpointOptions{in.checkpoint_dir, in.resume}, crystallize_fingerprint(sc),
+        static_cast<std::size_t>(c.initial_conditions),
+        [&](std::size_t ic, const nlohmann::json& e, bool finished) {
+            finished ? entry_check.finished(ic, e) : entry_check.in_progress(ic, e);
+        });
     // Interrupted, the run keeps its finished initial conditions: say how to go on.
     std::optional<InterruptNotice> notice;
     if (ck.on() && partition::is_root()) {
-        const std::string dir = crystallize_checkpoint_options().dir;
+        const std::string dir = in.checkpoint_dir;
         notice.emplace("interrupted: the finished initial conditions are kept in '" + dir +
                        "'; continue with the same command and --resume '" + dir + "'");
     }
@@ -422,11 +422,23 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
 MeasurementEntry crystallize_measurement() {
     MeasurementEntry m;
     m.name = "crystallize";
+    m.help = "cool a knobbed mixture (constant volume or pressure, cooling or umbrella sampling), "
+             "N_kk/N and T recorded";
+    m.resumable = true;
+    m.team_ranks = true;
     m.run = run_crystallize;
     m.report = report_crystallize;
     SweepTable& s = m.sweep;
-    s.csv_header = "value,liquid_nkk_over_n,liquid_stderr,final_nkk_over_n,final_stderr,"
-                   "wall_seconds";
+    auto stat = [](const char* k, const char* which) {
+        return [k, which](const nlohmann::json& r) { return r[k][which].get<double>(); };
+    };
+    s.columns = {{"liquid_nkk_over_n", stat("liquid_nkk_over_n", "mean"), "liquid", "%-10.4f"},
+                 {"liquid_stderr", stat("liquid_nkk_over_n", "stderr"), "", ""},
+                 {"final_nkk_over_n", stat("final_nkk_over_n", "mean"), "final", "%-10.4f"},
+                 {"final_stderr", stat("final_nkk_over_n", "stderr"), "", ""},
+                 {"wall_seconds",
+                  [](const nlohmann::json& r) { return r["wall_seconds"].get<double>(); }, "wall s",
+                  "%.2f"}};
     s.point = [](const MeasureInput& in) {
         MeasureInput one{in.scene, in.text, in.sets, 1, false};
         nlohmann::json j = run_crystallize(one).summary;
@@ -438,19 +450,6 @@ MeasurementEntry crystallize_measurement() {
         return nlohmann::json{{"scene_source", base.source},
                               {"ensemble", base.crystallize.constant_pressure ? "constant pressure"
                                                                               : "constant volume"}};
-    };
-    s.print_header = [](const std::string& over) {
-        std::printf("%-14s %-10s %-10s %s\n", over.c_str(), "liquid", "final", "wall s");
-    };
-    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
-        r["value"] = value;
-        const double l = r["liquid_nkk_over_n"]["mean"].get<double>();
-        const double f = r["final_nkk_over_n"]["mean"].get<double>();
-        out.rows.push_back({value, l, r["liquid_nkk_over_n"]["stderr"].get<double>(), f,
-                            r["final_nkk_over_n"]["stderr"].get<double>(),
-                            r["wall_seconds"].get<double>()});
-        std::printf("%-14.6g %-10.4f %-10.4f %.2f\n", value, l, f, r["wall_seconds"].get<double>());
-        return r;
     };
     return m;
 }

@@ -243,12 +243,31 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
 MeasurementEntry gain_measurement() {
     MeasurementEntry m;
     m.name = "gain";
+    m.help = "gain G(omega0) = |F1|/|F3| (and on/off ratio with gain.p_off)";
+    m.options = {{"--method", "md (default) or linear", "gain.method", {"md", "linear"}}};
     m.check = Measurement::gain;
     m.run = run_gain;
     m.report = report_gain;
     SweepTable& s = m.sweep;
-    s.csv_header = "value,pressure,gain,error_estimate,gain_linear,a0_break,contacts_changed,"
-                   "wall_seconds,dp_over_pon,ratio_to_pon,ratio_error";
+    auto field = [](const char* k) {
+        return [k](const nlohmann::json& r) { return r[k].get<double>(); };
+    };
+    s.columns = {
+        {"pressure", field("pressure"), "pressure", "%-10.4g"},
+        {"gain", field("gain"), "gain", "%-13.6g"},
+        {"error_estimate", field("error_estimate"), "error", "%-10.2g"},
+        {"gain_linear", field("gain_linear"), "linear", "%-13.6g"},
+        {"a0_break", field("a0_break_linear"), "A0*", "%-10.3g"},
+        {"contacts_changed",
+         [](const nlohmann::json& r) { return r.value("contacts_changed", false) ? 1.0 : 0.0; }, "",
+         ""},
+        {"wall_seconds", field("wall_seconds"), "wall s", "%.2f"},
+        {"dp_over_pon", {}, "", ""},
+        {"ratio_to_pon", {}, "", ""},
+        {"ratio_error", {}, "", ""}};
+    s.note = [](const nlohmann::json& r) {
+        return std::string(r.value("contacts_changed", false) ? "  contacts changed" : "");
+    };
     s.plot = "gain_sweep";
     s.point = [](const MeasureInput& in) { // the on state only
         PreparedScene p = prepare_scene(in.scene, in.threads);
@@ -257,47 +276,30 @@ MeasurementEntry gain_measurement() {
     s.summary_fields = [](const Scene& base) {
         return nlohmann::json{{"scene_source", base.source}, {"method", base.gain.method}};
     };
-    s.print_header = [](const std::string& over) {
-        std::printf("%-14s %-10s %-13s %-10s %-13s %-10s %s\n", over.c_str(), "pressure", "gain",
-                    "error", "linear", "A0*", "wall s");
-    };
-    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
-        r["value"] = value;
-        out.rows.push_back({value, r["pressure"].get<double>(), r["gain"].get<double>(),
-                            r["error_estimate"].get<double>(), r["gain_linear"].get<double>(),
-                            r["a0_break_linear"].get<double>(),
-                            r.value("contacts_changed", false) ? 1.0 : 0.0,
-                            r["wall_seconds"].get<double>()});
-        std::printf("%-14.6g %-10.4g %-13.6g %-10.2g %-13.6g %-10.3g %.2f%s\n", value,
-                    r["pressure"].get<double>(), r["gain"].get<double>(),
-                    r["error_estimate"].get<double>(), r["gain_linear"].get<double>(),
-                    r["a0_break_linear"].get<double>(), r["wall_seconds"].get<double>(),
-                    r.value("contacts_changed", false) ? "  contacts changed" : "");
-        return r;
-    };
     // Over pressure: the on/off ratio against the highest pressure swept as p_on, with its error.
-    s.finish = [](const std::string& over, SweepOutput& out) {
+    s.finish = [p = s.index_of("pressure"), g = s.index_of("gain"),
+                e = s.index_of("error_estimate"), dp_at = s.index_of("dp_over_pon"),
+                ratio_at = s.index_of("ratio_to_pon"),
+                error_at = s.index_of("ratio_error")](const std::string& over, SweepOutput& out) {
         std::vector<std::vector<double>>& rows = out.rows;
-        if (over == "pressure.target" && !rows.empty()) {
-            std::size_t on = 0;
-            for (std::size_t i = 0; i < rows.size(); ++i)
-                if (rows[i][1] > rows[on][1])
-                    on = i;
-            std::printf(
-                "on/off ratio with p_on = %.4g (G_on = %.5g):\n  (p_on - p_off)/p_on   ratio\n",
-                rows[on][1], rows[on][2]);
-            const double g_on = rows[on][2], e_on = rows[on][3], p_on = rows[on][1];
-            for (auto& r : rows) {
-                const double ratio = g_on / r[2];
-                const double err = ratio * (e_on / g_on + r[3] / r[2]);
-                const double dp = (p_on - r[1]) / p_on;
-                r.insert(r.end(), {dp, ratio, err});
-                if (r[1] < p_on)
-                    std::printf("  %-21.4g %.5g +- %.2g\n", dp, ratio, err);
-            }
-        } else {
-            for (auto& r : rows)
-                r.insert(r.end(), {0.0, 0.0, 0.0});
+        if (over != "pressure.target" || rows.empty())
+            return;
+        std::size_t on = 0;
+        for (std::size_t i = 0; i < rows.size(); ++i)
+            if (rows[i][p] > rows[on][p])
+                on = i;
+        std::printf("on/off ratio with p_on = %.4g (G_on = %.5g):\n  (p_on - p_off)/p_on   ratio\n",
+                    rows[on][p], rows[on][g]);
+        const double g_on = rows[on][g], e_on = rows[on][e], p_on = rows[on][p];
+        for (auto& r : rows) {
+            const double ratio = g_on / r[g];
+            const double err = ratio * (e_on / g_on + r[e] / r[g]);
+            const double dp = (p_on - r[p]) / p_on;
+            r[dp_at] = dp;
+            r[ratio_at] = ratio;
+            r[error_at] = err;
+            if (r[p] < p_on)
+                std::printf("  %-21.4g %.5g +- %.2g\n", dp, ratio, err);
         }
     };
     return m;

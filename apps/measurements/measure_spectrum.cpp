@@ -130,12 +130,33 @@ std::vector<double> spectrum_omega(const MeasureResult& r) {
 MeasurementEntry spectrum_measurement() {
     MeasurementEntry m;
     m.name = "spectrum";
+    m.help = "eigenfrequencies and band gaps of the relaxed packing";
     m.run = run_spectrum;
     m.report = report_spectrum;
     m.plot = "spectrum";
     SweepTable& s = m.sweep;
-    s.csv_header = "value,pressure,omega_max,gap_width,gap_low,gap_high,target_in_gap,"
-                   "n_contacts,control_grain_contacts,pressure_before_control";
+    auto field = [](const char* k, double missing) {
+        return [k, missing](const nlohmann::json& r) { return r.value(k, missing); };
+    };
+    s.columns = {
+        {"pressure", field("pressure", 0.0), "pressure", "%-12.6g"},
+        {"omega_max",
+         [](const nlohmann::json& r) { return r["omega"].get<std::vector<double>>().back(); },
+         "omega_max", "%-10.5g"},
+        {"gap_width", field("gap_width", 0.0), "gap", "%-10.5g"},
+        {"gap_low", field("gap_low", 0.0), "gap_low", "%-10.5g"},
+        {"gap_high", field("gap_high", 0.0), "gap_high", "%-10.5g"},
+        {"target_in_gap",
+         [](const nlohmann::json& r) { return r.value("target_in_gap", false) ? 1.0 : 0.0; }, "",
+         ""},
+        {"n_contacts", [](const nlohmann::json& r) { return r["n_contacts"].get<double>(); }, "",
+         ""},
+        {"control_grain_contacts", field("control_grain_contacts", -1.0), "", ""},
+        {"pressure_before_control",
+         [](const nlohmann::json& r) {
+             return r.value("pressure_before_control", r["pressure"].get<double>());
+         },
+         "", ""}};
     s.plot = "sweep";
     s.more = {{"spectra.csv", "value,k,omega", {}}};
     s.point = [](const MeasureInput& in) {
@@ -148,26 +169,11 @@ MeasurementEntry spectrum_measurement() {
     s.summary_fields = [](const Scene& base) {
         return nlohmann::json{{"scene_source", base.source}};
     };
-    s.print_header = [](const std::string& over) {
-        std::printf("%-14s %-12s %-10s %-10s %-10s %-10s\n", over.c_str(), "pressure", "omega_max",
-                    "gap", "gap_low", "gap_high");
-    };
-    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
-        r["value"] = value;
+    s.extra = [](double value, nlohmann::json& r, SweepOutput& out) {
         const std::vector<double> om = r["omega"].get<std::vector<double>>();
         for (std::size_t k = 0; k < om.size(); ++k)
             out.more[0].rows.push_back({value, static_cast<double>(k + 1), om[k]});
-        const double gw = r.value("gap_width", 0.0);
-        out.rows.push_back({value, r["pressure"].get<double>(), om.back(), gw,
-                            r.value("gap_low", 0.0), r.value("gap_high", 0.0),
-                            r.value("target_in_gap", false) ? 1.0 : 0.0,
-                            r["n_contacts"].get<double>(), r.value("control_grain_contacts", -1.0),
-                            r.value("pressure_before_control", r["pressure"].get<double>())});
-        std::printf("%-14.6g %-12.6g %-10.5g %-10.5g %-10.5g %-10.5g\n", value,
-                    r["pressure"].get<double>(), om.back(), gw, r.value("gap_low", 0.0),
-                    r.value("gap_high", 0.0));
         r.erase("omega");
-        return r;
     };
     return m;
 }

@@ -140,12 +140,20 @@ MeasureResult run_switch(const MeasureInput& in) {
 MeasurementEntry switch_measurement() {
     MeasurementEntry m;
     m.name = "switch";
+    m.help = "F1(omega0) over time while switching between p_on and gain.p_off";
     m.check = Measurement::switching;
     m.run = run_switch;
     m.plot = "switch";
     // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
     SweepTable& s = m.sweep;
-    s.csv_header = "value,F1_on,F1_off,t_s1_periods,t_s2_periods,wall_seconds";
+    auto field = [](const char* k) {
+        return [k](const nlohmann::json& r) { return r[k].get<double>(); };
+    };
+    s.columns = {{"F1_on", field("F1_on"), "F1_on", "%-12.4g"},
+                 {"F1_off", field("F1_off"), "F1_off", "%-12.4g"},
+                 {"t_s1_periods", field("t_s1_periods"), "t_s1", "%-10.4g"},
+                 {"t_s2_periods", field("t_s2_periods"), "t_s2", "%-10.4g"},
+                 {"wall_seconds", field("wall_seconds"), "wall s", "%.2f"}};
     s.plot = "switch_sweep";
     s.point = [](const MeasureInput& in) {
         nlohmann::json j = run_switch(in).summary;
@@ -153,19 +161,6 @@ MeasurementEntry switch_measurement() {
         return j;
     };
     s.summary_fields = [](const Scene&) { return nlohmann::json::object(); };
-    s.print_header = [](const std::string& over) {
-        std::printf("%-14s %-12s %-12s %-10s %-10s %s\n", over.c_str(), "F1_on", "F1_off", "t_s1",
-                    "t_s2", "wall s");
-    };
-    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
-        out.rows.push_back({value, r["F1_on"], r["F1_off"], r["t_s1_periods"], r["t_s2_periods"],
-                            r["wall_seconds"]});
-        std::printf("%-14.6g %-12.4g %-12.4g %-10.4g %-10.4g %.2f\n", value,
-                    r["F1_on"].get<double>(), r["F1_off"].get<double>(),
-                    r["t_s1_periods"].get<double>(), r["t_s2_periods"].get<double>(),
-                    r["wall_seconds"].get<double>());
-        return r;
-    };
     return m;
 }
 

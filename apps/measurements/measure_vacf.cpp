@@ -140,13 +140,20 @@ void report_vacf(const MeasureInput&, const MeasureResult& r) {
 MeasurementEntry vacf_measurement() {
     MeasurementEntry m;
     m.name = "vacf";
+    m.help = "velocity-autocorrelation spectra D(omega) vs K0/N";
     m.check = Measurement::vacf;
     m.run = run_vacf;
     m.report = report_vacf;
     m.plot = "vacf";
     // The onset of contact changes against one parameter.
     SweepTable& s = m.sweep;
-    s.csv_header = "value,pressure,omega_max,onset_k0_per_n,wall_seconds";
+    auto field = [](const char* k) {
+        return [k](const nlohmann::json& r) { return r[k].get<double>(); };
+    };
+    s.columns = {{"pressure", field("pressure"), "pressure", "%-12.6g"},
+                 {"omega_max", field("omega_max"), "omega_max", "%-10.5g"},
+                 {"onset_k0_per_n", field("onset_k0_per_n"), "onset K0/N", "%-12.3g"},
+                 {"wall_seconds", field("wall_seconds"), "wall s", "%.2f"}};
     s.point = [](const MeasureInput& in) {
         nlohmann::json j = run_vacf(in).summary;
         for (const char* k : {"scene", "eigenfrequencies"})
@@ -155,19 +162,6 @@ MeasurementEntry vacf_measurement() {
     };
     s.summary_fields = [](const Scene& base) {
         return nlohmann::json{{"scene_source", base.source}};
-    };
-    s.print_header = [](const std::string& over) {
-        std::printf("%-14s %-12s %-10s %-12s %s\n", over.c_str(), "pressure", "omega_max",
-                    "onset K0/N", "wall s");
-    };
-    s.add_point = [](double value, nlohmann::json r, SweepOutput& out) {
-        r["value"] = value;
-        out.rows.push_back({value, r["pressure"].get<double>(), r["omega_max"].get<double>(),
-                            r["onset_k0_per_n"].get<double>(), r["wall_seconds"].get<double>()});
-        std::printf("%-14.6g %-12.6g %-10.5g %-12.3g %.2f\n", value, r["pressure"].get<double>(),
-                    r["omega_max"].get<double>(), r["onset_k0_per_n"].get<double>(),
-                    r["wall_seconds"].get<double>());
-        return r;
     };
     return m;
 }

@@ -27,12 +27,17 @@ struct CsvTable {
 };
 
 struct MeasureInput {
+    MeasureInput(const Scene& sc, const SceneText& t, const std::vector<std::string>& s,
+                 int n_threads = 1, bool show_progress = false)
+        : scene(sc), text(t), sets(s), threads(n_threads), progress(show_progress) {}
     const Scene& scene;                   // validated; the entry's check passed
     const SceneText& text;                // what it was parsed from (other states derive from it)
     const std::vector<std::string>& sets; // the overrides it was parsed with
     int threads = 1;
-    bool progress = false; // progress on stderr (off inside a sweep's points)
-    int ranks_per_ic = 1;  // MPI ranks that share an umbrella initial condition's copies
+    bool progress = false;      // progress on stderr (off inside a sweep's points)
+    int ranks_per_ic = 1;       // MPI ranks that share an umbrella initial condition's copies
+    std::string checkpoint_dir; // a measurement that checkpoints keeps it here ("": none)
+    bool resume = false;        // continue from the checkpoint in checkpoint_dir
 };
 
 struct MeasureResult {
@@ -46,23 +51,54 @@ struct SweepOutput {
     std::vector<CsvTable> more;
 };
 
+// One column of a sweep: its sweep.csv heading, how a point's JSON gives its number, and how the
+// printed table shows it. The header and every row come from the one list.
+struct SweepColumn {
+    std::string name;
+    // Empty: the table's finish sets it (0 until then).
+    std::function<double(const nlohmann::json& point)> value;
+    std::string label;  // heading in the printed table ("": not printed)
+    std::string format; // printed cell, printf ("%-10.4g"); its width sets the heading's
+};
+
 struct SweepTable {
-    std::string csv_header;     // sweep.csv's header, the swept value first
-    std::string plot;           // plot kind of the sweep's folder ("" draws nothing)
-    std::vector<CsvTable> more; // further CSVs (empty rows) that add_point fills
+    std::vector<SweepColumn> columns; // after the swept value (sweep.csv's first column)
+    std::string plot;                 // plot kind of the sweep's folder ("" draws nothing)
+    std::vector<CsvTable> more;       // further CSVs (empty rows) that `extra` fills
     // One point as one job on one thread, no progress: the JSON its row is made from.
     std::function<nlohmann::json(const MeasureInput&)> point;
     // The fields of summary.json that record the base scene.
     std::function<nlohmann::json(const Scene& base)> summary_fields;
-    std::function<void(const std::string& over)> print_header;
-    // A finished point: prints its line, adds its rows; returns what summary.points keeps.
-    std::function<nlohmann::json(double value, nlohmann::json point, SweepOutput& out)> add_point;
+    // After a point's row and line (may be empty): its rows of `more`, and what summary.points
+    // keeps of its JSON.
+    std::function<void(double value, nlohmann::json& point, SweepOutput& out)> extra;
+    // Appended to a point's printed line (may be empty).
+    std::function<std::string(const nlohmann::json& point)> note;
     // After the last point (may be empty): e.g. ratios against one of the points.
     std::function<void(const std::string& over, SweepOutput& out)> finish;
+
+    std::string csv_header() const; // "value," and the columns' names
+    void print_header(const std::string& over) const;
+    // A finished point: its row (value first), its printed line; returns what summary.points
+    // keeps (the point's JSON with "value").
+    nlohmann::json add_point(double value, nlohmann::json point, SweepOutput& out) const;
+    std::size_t index_of(const std::string& column) const; // in a row (0 is the value)
+};
+
+// An option of a measurement's own command: `--flag VALUE` is `--set key=VALUE`.
+struct CommandOption {
+    std::string flag, help, key;
+    std::vector<std::string> choices; // empty: any value the key takes
 };
 
 struct MeasurementEntry {
     std::string name;
+    // `grains NAME`'s one-line help (empty: no command of its own; sweeps and figures only),
+    // its options, and whether it takes --resume DIR (its checkpoint, in its --out folder) and
+    // --ranks-per-ic (MPI ranks sharing one unit's work).
+    std::string help;
+    std::vector<CommandOption> options;
+    bool resumable = false, team_ranks = false;
     std::optional<Measurement> check; // check_measurement before anything is relaxed or run
     std::function<MeasureResult(const MeasureInput&)> run; // the single command's work
     // The single command's lines on stdout, once summary.json is known to be finite.
