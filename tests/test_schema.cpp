@@ -212,3 +212,52 @@ TEST(Schema, MarkdownHasOneRowPerKey) {
 }
 
 } // namespace
+
+namespace grains {
+namespace {
+
+// The Scene struct's own defaults (what protocols built in code start from) are the schema's:
+// an empty scene parsed through every row equals Scene{}.
+TEST(Schema, StructDefaultsAreTheSchemasDefaults) {
+    const Scene parsed = parse_scene("", "<empty>");
+    const Scene fresh;
+    EXPECT_EQ(parsed.name, fresh.name);
+    EXPECT_EQ(parsed.description, fresh.description);
+    EXPECT_EQ(parsed.law.eps, fresh.law.eps);
+    EXPECT_EQ(parsed.lattice.nx, fresh.lattice.nx);
+    EXPECT_EQ(parsed.lattice.ny, fresh.lattice.ny);
+    EXPECT_EQ(parsed.lattice.sigma, fresh.lattice.sigma);
+    EXPECT_EQ(parsed.lattice.walls, fresh.lattice.walls);
+    EXPECT_EQ(parsed.masses.pattern, fresh.masses.pattern);
+    EXPECT_EQ(parsed.masses.m_small, fresh.masses.m_small);
+    EXPECT_EQ(parsed.masses.ratio, fresh.masses.ratio);
+    EXPECT_EQ(parsed.masses.n_large, fresh.masses.n_large);
+    EXPECT_EQ(parsed.masses.seed, fresh.masses.seed);
+    EXPECT_EQ(parsed.masses.alternate_even_rows, fresh.masses.alternate_even_rows);
+    EXPECT_EQ(parsed.masses.list, fresh.masses.list);
+    EXPECT_EQ(parsed.lx, fresh.lx);
+    EXPECT_EQ(parsed.ly, fresh.ly);
+    EXPECT_EQ(parsed.max_wall_overlap, fresh.max_wall_overlap);
+    EXPECT_TRUE(parsed.ports == fresh.ports);
+    EXPECT_TRUE(parsed.pressure == fresh.pressure);
+    EXPECT_TRUE(parsed.dynamics == fresh.dynamics);
+    EXPECT_TRUE(parsed.drive == fresh.drive);
+    EXPECT_TRUE(parsed.run == fresh.run);
+    EXPECT_TRUE(parsed.analysis == fresh.analysis);
+    EXPECT_TRUE(parsed.gain == fresh.gain);
+    EXPECT_TRUE(parsed.switching == fresh.switching);
+    EXPECT_TRUE(parsed.vacf == fresh.vacf);
+    EXPECT_TRUE(parsed.band_knobs == fresh.band_knobs);
+    EXPECT_TRUE(parsed.knobs == fresh.knobs);
+    EXPECT_TRUE(parsed.crystallize == fresh.crystallize);
+    EXPECT_TRUE(parsed.figure == fresh.figure);
+}
+
+// Every row says where its value goes: the loader has no key of its own.
+TEST(Schema, EveryRowStoresItsValue) {
+    for (const SchemaKey& k : scene_schema())
+        EXPECT_NE(k.store, nullptr) << k.key;
+}
+
+} // namespace
+} // namespace grains

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/scene_schema.hpp"
 #include "protocols/errors.hpp"
 #include "protocols/scene.hpp"
 

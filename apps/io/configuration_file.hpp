@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "body_state.hpp"
+#include "io/scene_schema.hpp"
 #include "model/box.hpp"
 #include "protocols/scene.hpp"
 #include "state.hpp"

@@ -12,6 +12,7 @@
 #include "io/crystallize_checkpoint_check.hpp"
 #include "io/output.hpp"
 #include "io/output_folder.hpp"
+#include "io/scene_schema.hpp"
 #include "parallel/partition.hpp"
 
 namespace grains {

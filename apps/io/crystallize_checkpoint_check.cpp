@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "io/crystallize_records.hpp"
+#include "io/scene_schema.hpp"
 #include "protocols/cooling_run.hpp"
 #include "protocols/knobbed_mixture.hpp"
 

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "io/scene_schema.hpp"
 #include "protocols/scene.hpp"
 
 namespace grains {

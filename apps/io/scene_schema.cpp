@@ -6,7 +6,9 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
+#include "protocols/number_text.hpp"
 #include "protocols/scene.hpp"
 
 namespace grains {
@@ -67,170 +69,419 @@ constexpr std::string_view kCrystallizeMethods[] = {"cooling", "umbrella"};
 constexpr std::int64_t kKnobCounts[] = {0, 3, 6};
 constexpr std::string_view kFigurePlots[] = {"", "gain_curves", "gain_ratio", "gain_ratio_pon"};
 
+// Where a key's value goes: the Scene field, converted from the reader's type.
+template <class T> T read_as(SchemaReader& rd, std::string_view k) {
+    if constexpr (std::is_same_v<T, std::string>)
+        return rd.string(k);
+    else if constexpr (std::is_same_v<T, bool>)
+        return rd.boolean(k);
+    else if constexpr (std::is_integral_v<T>)
+        return static_cast<T>(rd.integer(k));
+    else if constexpr (std::is_same_v<T, double>)
+        return rd.number(k);
+    else if constexpr (std::is_same_v<T, std::vector<double>>)
+        return rd.numbers(k);
+    else if constexpr (std::is_same_v<T, std::vector<std::string>>)
+        return rd.strings(k);
+    else
+        return rd.string_lists(k);
+}
+template <auto Field> void top(Scene& sc, SchemaReader& rd, std::string_view k) {
+    auto& f = sc.*Field;
+    f = read_as<std::remove_reference_t<decltype(f)>>(rd, k);
+}
+template <auto Part, auto Field> void part(Scene& sc, SchemaReader& rd, std::string_view k) {
+    auto& f = (sc.*Part).*Field;
+    f = read_as<std::remove_reference_t<decltype(f)>>(rd, k);
+}
+
+MassPattern pattern_of(const std::string& s) {
+    if (s == "uniform")
+        return MassPattern::uniform;
+    if (s == "b")
+        return MassPattern::b;
+    if (s == "c")
+        return MassPattern::c;
+    if (s == "d")
+        return MassPattern::d;
+    return MassPattern::list;
+}
+
+std::string gib(double bytes) {
+    std::ostringstream o;
+    o.precision(3);
+    o << bytes / (1024.0 * 1024.0 * 1024.0) << " GiB";
+    return o.str();
+}
+
+// Refuses a lattice too large for this machine before anything is allocated.
+void check_memory(const SchemaReader& rd, std::int64_t n) {
+    if (n > kMaxGrains)
+        rd.fail("lattice.nx", "x lattice.ny = " + std::to_string(n) + " grains, above the limit " +
+                                  std::to_string(kMaxGrains));
+    const double need = estimated_bytes(n), have = machine_bytes();
+    if (need > 0.5 * have)
+        rd.fail("lattice.nx", "x lattice.ny = " + std::to_string(n) + " grains need about " +
+                                  gib(need) + ", above half of this machine's memory (" +
+                                  gib(have) + ")");
+}
+
+// The checks that tie a key to those before it, run right after it is stored (so the first
+// error of a scene is the first in reading order).
+void check_memory_of(Scene& sc, SchemaReader& rd) {
+    check_memory(rd, static_cast<std::int64_t>(sc.lattice.nx) * sc.lattice.ny);
+}
+
+void periodic_rows_even(Scene& sc, SchemaReader& rd) {
+    if (!sc.lattice.walls && sc.lattice.ny % 2 != 0)
+        rd.fail("lattice.ny", "must be even for a fully periodic hexagonal lattice, got " +
+                                  std::to_string(sc.lattice.ny));
+}
+
+void cell_width_fits(Scene& sc, SchemaReader& rd) {
+    // A cell far larger than the lattice only loses the overlaps in the coordinates' rounding.
+    if (sc.lx > 100.0 * sc.lattice.nx * sc.lattice.sigma)
+        rd.fail("lattice.lx", "= " + number_text12(sc.lx) + " is above 100 x the lattice width " +
+                                  number_text12(sc.lattice.nx * sc.lattice.sigma));
+}
+
+void cell_height_fits(Scene& sc, SchemaReader& rd) {
+    if (sc.ly > 100.0 * (sc.lattice.ny + 1) * sc.lattice.sigma)
+        rd.fail("lattice.ly", "= " + number_text12(sc.ly) + " is above 100 x the lattice height " +
+                                  number_text12((sc.lattice.ny + 1) * sc.lattice.sigma));
+}
+
+void masses_fit_lattice(Scene& sc, SchemaReader& rd) {
+    const std::int64_t n = static_cast<std::int64_t>(sc.lattice.nx) * sc.lattice.ny;
+    if ((sc.masses.pattern == MassPattern::b || sc.masses.pattern == MassPattern::d) &&
+        sc.lattice.nx % 2 != 0)
+        rd.fail("masses.pattern",
+                "\"b\" and \"d\" need an even lattice.nx, got " + std::to_string(sc.lattice.nx));
+    if (sc.masses.pattern == MassPattern::list) {
+        if (static_cast<std::int64_t>(sc.masses.list.size()) != n)
+            rd.fail("masses.list", "must have one mass per grain (" + std::to_string(n) +
+                                       "), got " + std::to_string(sc.masses.list.size()));
+        for (double m : sc.masses.list)
+            if (!(m >= 1e-100 && m <= 1e100))
+                rd.fail("masses.list",
+                        "must hold masses > 0 in [1e-100, 1e+100], got " + number_text12(m));
+    }
+}
+
+void pressure_reachable(Scene& sc, SchemaReader& rd) {
+    if (sc.pressure.target > 0.0) {
+        // p ~ sqrt(3) Delta eps / sigma^2: inflation stops at Delta = 1 (relax_to_pressure),
+        // and a Delta below 1e-13 is lost in the rounding of the coordinates.
+        const double unit = sc.law.eps / (sc.lattice.sigma * sc.lattice.sigma);
+        const double delta = sc.pressure.target / (std::sqrt(3.0) * unit);
+        if (delta > 1.0)
+            rd.fail("pressure.target",
+                    "= " + number_text12(sc.pressure.target) +
+                        " is not reached by inflating the grains: Delta sigma/sigma <= 1 caps "
+                        "p near sqrt(3) eps/sigma^2 = " +
+                        number_text12(std::sqrt(3.0) * unit) + " (model.eps, lattice.sigma)");
+        if (delta < 1e-13)
+            rd.fail("pressure.target",
+                    "= " + number_text12(sc.pressure.target) +
+                        " asks for Delta sigma/sigma = " + number_text12(delta) +
+                        ", below 1e-13 (rounding of the coordinates): use pressure.target >= " +
+                        number_text(1e-13 * std::sqrt(3.0) * unit * (1.0 + 1e-5)) +
+                        " at this model.eps and lattice.sigma");
+    }
+}
+
+void drive_has_omega(Scene& sc, SchemaReader& rd) {
+    if (sc.drive.enabled && !(sc.drive.omega > 0.0))
+        rd.fail("drive.omega",
+                "must be > 0 when drive.enabled, got " + number_text12(sc.drive.omega));
+}
+
+void periods_need_drive(Scene& sc, SchemaReader& rd) {
+    if (sc.run.periods > 0.0 && !sc.drive.enabled)
+        rd.fail("run.periods", "needs a drive (drive.enabled = true); use run.duration");
+}
+
+void partial_has_target(Scene& sc, SchemaReader& rd) {
+    if (sc.analysis.method == "partial" && !(sc.analysis.target_omega > 0.0))
+        rd.fail("analysis.target_omega", "must be > 0 for analysis.method = \"partial\"");
+}
+
+void figure_is_whole(Scene& sc, SchemaReader& rd) {
+    for (const std::string& l : sc.figure.expect_refused)
+        if (std::find(sc.figure.labels.begin(), sc.figure.labels.end(), l) ==
+            sc.figure.labels.end())
+            rd.fail("figure.expect_refused", "names '" + l + "', which is not in figure.labels");
+    if (sc.figure.kind == "spectra" && sc.figure.labels.size() != sc.figure.variants.size())
+        rd.fail("figure.labels", "must have one label per entry of figure.variants");
+    if (sc.figure.kind == "sweep" && (sc.figure.over.empty() || sc.figure.values.empty()))
+        rd.fail("figure.over", "and figure.values are needed for figure.kind = \"sweep\"");
+}
+
 // Units: sigma, eps and the mass unit of docs/model.md; time is sqrt(m sigma^2 / eps).
 constexpr SchemaKey kSchema[] = {
-    str("name", "scene", "label"),
-    str("description", "", "label"),
-    str("model.law", "linear_spring", "pair law (the only one so far)", kLaws),
-    number("model.eps", 1.0, kPos, "energy", "spring energy scale eps").within(kMinEps, kMaxEps),
+    str("name", "scene", "label").into(top<&Scene::name>),
+    str("description", "", "label").into(top<&Scene::description>),
+    str("model.law", "linear_spring", "pair law (the only one so far)", kLaws)
+        .into([](Scene&, SchemaReader& rd, std::string_view k) { rd.string(k); }),
+    number("model.eps", 1.0, kPos, "energy", "spring energy scale eps")
+        .within(kMinEps, kMaxEps)
+        .into(part<&Scene::law, &LinearSpring::eps>),
     integer("lattice.nx", 6, 1, kMaxLatticeSide, "grains",
             "grains per row (hexagonal; odd rows shifted by sigma/2); nx * ny at most 1e8 "
-            "grains and half of the machine's memory at about 2 KiB per grain"),
+            "grains and half of the machine's memory at about 2 KiB per grain")
+        .into(part<&Scene::lattice, &LatticeSpec::nx>),
     integer("lattice.ny", 5, 1, kMaxLatticeSide, "grains",
-            "rows; even for lattice.boundary = \"periodic\""),
-    number("lattice.sigma", 1.0, kPos, "length", "grain diameter").within(1e-6, 1e6),
+            "rows; even for lattice.boundary = \"periodic\"")
+        .into(part<&Scene::lattice, &LatticeSpec::ny>)
+        .then(check_memory_of),
+    number("lattice.sigma", 1.0, kPos, "length", "grain diameter")
+        .within(1e-6, 1e6)
+        .into(part<&Scene::lattice, &LatticeSpec::sigma>),
     str("lattice.boundary", "walls",
         "\"walls\": periodic x, flat walls at y = 0, Ly; \"periodic\": both directions",
-        kBoundaries),
+        kBoundaries)
+        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
+            sc.lattice.walls = rd.string(k) == "walls";
+        })
+        .then(periodic_rows_even),
     number("lattice.lx", 0.0, kNonNeg, "length",
            "explicit cell width (0: from the lattice); refused if the lattice does not fit or "
-           "above 100 x its width"),
+           "above 100 x its width")
+        .into(top<&Scene::lx>)
+        .then(cell_width_fits),
     number("lattice.ly", 0.0, kNonNeg, "length",
            "explicit cell height (0: from the lattice); refused if the lattice does not fit or "
-           "above 100 x its height"),
+           "above 100 x its height")
+        .into(top<&Scene::ly>)
+        .then(cell_height_fits),
     number("lattice.max_wall_overlap", 1e-12, kNonNeg, "lattice.sigma",
-           "allowed initial overlap of a row with a wall"),
+           "allowed initial overlap of a row with a wall")
+        .into(top<&Scene::max_wall_overlap>),
     str("masses.pattern", "uniform",
         "\"uniform\", \"b\", \"c\" (random), \"d\" (every light grain caged by heavy ones), "
         "\"list\"; b and d need an even lattice.nx",
-        kPatterns),
-    number("masses.m_small", 1.0, kPos, "mass", "m_S").within(1e-100, 1e100),
-    number("masses.ratio", 1.0, kPos, "", "m_L / m_S").within(1e-8, 1e8),
+        kPatterns)
+        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
+            sc.masses.pattern = pattern_of(rd.string(k));
+        }),
+    number("masses.m_small", 1.0, kPos, "mass", "m_S")
+        .within(1e-100, 1e100)
+        .into(part<&Scene::masses, &MassSpec::m_small>),
+    number("masses.ratio", 1.0, kPos, "", "m_L / m_S")
+        .within(1e-8, 1e8)
+        .into(part<&Scene::masses, &MassSpec::ratio>),
     integer("masses.n_large", 0, 0, 0, "grains", "pattern c: number of heavy grains")
-        .upto(KeyRef::n_grains),
-    integer("masses.seed", 1, 0, kMaxInt64, "", "pattern c: shuffle seed"),
+        .upto(KeyRef::n_grains)
+        .into(part<&Scene::masses, &MassSpec::n_large>),
+    integer("masses.seed", 1, 0, kMaxInt64, "", "pattern c: shuffle seed")
+        .into(part<&Scene::masses, &MassSpec::seed>),
     str("masses.alternate_rows", "odd",
-        "which rows alternate light/heavy in b and d (the device: \"even\")", kRows),
+        "which rows alternate light/heavy in b and d (the device: \"even\")", kRows)
+        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
+            sc.masses.alternate_even_rows = rd.string(k) == "even";
+        }),
     list("masses.list", KeyType::numbers, "mass",
-         "pattern list: one mass per grain, each in [1e-100, 1e+100]"),
+         "pattern list: one mass per grain, each in [1e-100, 1e+100]")
+        .into(part<&Scene::masses, &MassSpec::list>)
+        .then(masses_fit_lattice),
     integer("ports.input_column", 0, 0, 0, "", "port 3: column on the bottom row")
-        .upto(KeyRef::nx_minus_1),
+        .upto(KeyRef::nx_minus_1)
+        .into(part<&Scene::ports, &Scene::Ports::input_column>),
     integer("ports.output_column", 0, 0, 0, "", "port 1: column on the top row")
-        .upto(KeyRef::nx_minus_1),
+        .upto(KeyRef::nx_minus_1)
+        .into(part<&Scene::ports, &Scene::Ports::output_column>),
     integer("ports.control_column", -1, -1, 0, "", "port 2: column (-1: nx/2)")
-        .upto(KeyRef::nx_minus_1),
+        .upto(KeyRef::nx_minus_1)
+        .into(part<&Scene::ports, &Scene::Ports::control_column>),
     integer("ports.control_row", -1, -1, 0, "", "port 2: row (-1: the central row)")
-        .upto(KeyRef::ny_minus_1),
+        .upto(KeyRef::ny_minus_1)
+        .into(part<&Scene::ports, &Scene::Ports::control_row>),
     number("pressure.target", 0.0, kNonNeg, "eps / sigma^2",
            "relax to this pressure by inflating grains at fixed box (0: leave at contact); "
-           "Delta sigma/sigma = p sigma^2 / (sqrt(3) eps) must lie in [1e-13, 1]"),
-    flag("pressure.include_walls", true, "wall contacts in the virial"),
+           "Delta sigma/sigma = p sigma^2 / (sqrt(3) eps) must lie in [1e-13, 1]")
+        .into(part<&Scene::pressure, &Scene::Pressure::target>)
+        .then(pressure_reachable),
+    flag("pressure.include_walls", true, "wall contacts in the virial")
+        .into(part<&Scene::pressure, &Scene::Pressure::include_walls>),
     str("pressure.control", "all",
-        "inflate \"all\" grains or the \"single\" control grain to reach the target", kControls),
+        "inflate \"all\" grains or the \"single\" control grain to reach the target", kControls)
+        .into(part<&Scene::pressure, &Scene::Pressure::control>),
     number("pressure.control_delta", 0.0, Sign::any, "",
            "then resize the control grain alone by this Delta sigma/sigma and relax")
         .within(-0.5, 0.5, true, true)
-        .quiet_range(),
+        .quiet_range()
+        .into(part<&Scene::pressure, &Scene::Pressure::control_delta>),
     number("dynamics.dt", 0.0, kNonNeg, "time",
            "time step (0: automatic); refused at or above 2/omega_max, or with "
-           "(b/m_min) dt > 2"),
+           "(b/m_min) dt > 2")
+        .into(part<&Scene::dynamics, &Scene::Dynamics::dt>),
     number("dynamics.dt_safety", 0.1, kPos, "",
            "automatic dt as a fraction of the stability limit (at least 1e-6: below, every run "
            "takes over a million steps per stability time and the step counts of the paper's "
            "runs pass the 1e12-step limit)")
         .within(1e-6, 1.0, false, true)
-        .note("a fraction of the stability limit"),
+        .note("a fraction of the stability limit")
+        .into(part<&Scene::dynamics, &Scene::Dynamics::dt_safety>),
     integer("dynamics.steps_per_period", 256, 8, 1000000, "steps",
-            "at least this many steps per drive period (a whole number)"),
-    number("dynamics.damping", 0.0, kNonNeg, "mass / time", "b in F = -b v on every grain"),
+            "at least this many steps per drive period (a whole number)")
+        .into(part<&Scene::dynamics, &Scene::Dynamics::steps_per_period>),
+    number("dynamics.damping", 0.0, kNonNeg, "mass / time", "b in F = -b v on every grain")
+        .into(part<&Scene::dynamics, &Scene::Dynamics::damping>),
     number("dynamics.skin", 0.3, kPos, "lattice.sigma",
            "Verlet-list skin (at most 1: a longer one lists quadratically more neighbours, and "
            "the box barostat's largest pressure falls to 0 on the shipped periodic scene from "
            "about 1.5)")
         .within(1e-6, 1.0, false, false)
-        .note("units of lattice.sigma"),
-    flag("drive.enabled", false, "x_3(t) = x_3^0 + A0 sin(omega0 t) on port 3"),
-    number("drive.amplitude", 0.0, kNonNeg, "length", "A0"),
-    number("drive.omega", 0.0, kNonNeg, "1 / time", "omega0; > 0 when drive.enabled"),
-    flag("drive.hold_y", false, "hold the driven grain's y"),
+        .note("units of lattice.sigma")
+        .into(part<&Scene::dynamics, &Scene::Dynamics::skin>),
+    flag("drive.enabled", false, "x_3(t) = x_3^0 + A0 sin(omega0 t) on port 3")
+        .into(part<&Scene::drive, &Scene::DriveSpec::enabled>),
+    number("drive.amplitude", 0.0, kNonNeg, "length", "A0")
+        .into(part<&Scene::drive, &Scene::DriveSpec::amplitude>),
+    number("drive.omega", 0.0, kNonNeg, "1 / time", "omega0; > 0 when drive.enabled")
+        .into(part<&Scene::drive, &Scene::DriveSpec::omega>),
+    flag("drive.hold_y", false, "hold the driven grain's y")
+        .into(part<&Scene::drive, &Scene::DriveSpec::hold_y>)
+        .then(drive_has_omega),
     number("run.periods", 0.0, kNonNeg, "drive periods",
-           "length of `grains run` (needs drive.enabled)"),
-    number("run.duration", 0.0, kNonNeg, "time", "length of `grains run` without a drive"),
-    integer("run.sample_every", 0, 0, kMaxSteps, "steps", "sampling (0: automatic)"),
+           "length of `grains run` (needs drive.enabled)")
+        .into(part<&Scene::run, &Scene::Run::periods>),
+    number("run.duration", 0.0, kNonNeg, "time", "length of `grains run` without a drive")
+        .into(part<&Scene::run, &Scene::Run::duration>),
+    integer("run.sample_every", 0, 0, kMaxSteps, "steps", "sampling (0: automatic)")
+        .into(part<&Scene::run, &Scene::Run::sample_every>),
     integer("run.trajectory_every", 0, 0, kMaxSteps, "steps",
-            "extended-XYZ frames (0: no trajectory)"),
+            "extended-XYZ frames (0: no trajectory)")
+        .into(part<&Scene::run, &Scene::Run::trajectory_every>)
+        .then(periods_need_drive),
     str("analysis.method", "auto",
         "spectra: \"dense\" (<= 3000 grains in auto), \"partial\" (Spectra, around "
         "analysis.target_omega, which must then be > 0)",
-        kSpectrumMethods),
+        kSpectrumMethods)
+        .into(part<&Scene::analysis, &Scene::Analysis::method>),
     number("analysis.target_omega", 0.0, kNonNeg, "1 / time", "frequency whose gap is reported")
-        .defaults_to(KeyRef::drive_omega),
+        .defaults_to(KeyRef::drive_omega)
+        .into(part<&Scene::analysis, &Scene::Analysis::target_omega>),
     number("analysis.gap_threshold", 1.0, kNonNeg, "1 / time",
-           "a gap is wider than this; narrower is mode spacing in a band"),
-    integer("analysis.partial_modes", 20, 1, 100000, "", "modes Spectra returns around the edges"),
-    str("gain.method", "md", "\"md\" or \"linear\" (linear response)", kGainMethods),
-    number("gain.periods", 5.9e4, kPos, "drive periods", "omega0 T / 2 pi (paper Appendix A)"),
-    integer("gain.sample_every", 1, 1, kMaxSteps, "steps", "Delta: steps between samples"),
-    flag("gain.fixed_network", true, "fixed contact list while no contact can change"),
-    flag("gain.record", false, "keep the signals (F1(omega), F3(omega) by FFTW)"),
+           "a gap is wider than this; narrower is mode spacing in a band")
+        .into(part<&Scene::analysis, &Scene::Analysis::gap_threshold>),
+    integer("analysis.partial_modes", 20, 1, 100000, "", "modes Spectra returns around the edges")
+        .into(part<&Scene::analysis, &Scene::Analysis::partial_modes>)
+        .then(partial_has_target),
+    str("gain.method", "md", "\"md\" or \"linear\" (linear response)", kGainMethods)
+        .into(part<&Scene::gain, &Scene::GainSpec::method>),
+    number("gain.periods", 5.9e4, kPos, "drive periods", "omega0 T / 2 pi (paper Appendix A)")
+        .into(part<&Scene::gain, &Scene::GainSpec::periods>),
+    integer("gain.sample_every", 1, 1, kMaxSteps, "steps", "Delta: steps between samples")
+        .into(part<&Scene::gain, &Scene::GainSpec::sample_every>),
+    flag("gain.fixed_network", true, "fixed contact list while no contact can change")
+        .into(part<&Scene::gain, &Scene::GainSpec::fixed_network>),
+    flag("gain.record", false, "keep the signals (F1(omega), F3(omega) by FFTW)")
+        .into(part<&Scene::gain, &Scene::GainSpec::record>),
     number("gain.p_off", 0.0, kNonNeg, "eps / sigma^2",
-           "> 0: `grains gain` also measures this off pressure; `grains switch` switches to it"),
-    str("switch.mode", "step", "\"step\" (on->off and off->on at t*) or \"square\"", kSwitchModes),
-    number("switch.before_periods", 2000, kPos, "drive periods", "before t* (the first switch)"),
-    number("switch.after_periods", 3000, kPos, "drive periods", "step: after t*"),
-    number("switch.half_periods", 1000, kPos, "drive periods", "square wave: Delta t"),
-    integer("switch.cycles", 3, 1, 100000, "", "square wave: on/off cycles"),
-    number("switch.window_periods", 10, kPos, "drive periods", "sliding DFT window"),
-    number("switch.hop_periods", 2, kPos, "drive periods", "sliding DFT hop"),
+           "> 0: `grains gain` also measures this off pressure; `grains switch` switches to it")
+        .into(part<&Scene::gain, &Scene::GainSpec::p_off>),
+    str("switch.mode", "step", "\"step\" (on->off and off->on at t*) or \"square\"", kSwitchModes)
+        .into(part<&Scene::switching, &Scene::SwitchSpec::mode>),
+    number("switch.before_periods", 2000, kPos, "drive periods", "before t* (the first switch)")
+        .into(part<&Scene::switching, &Scene::SwitchSpec::before_periods>),
+    number("switch.after_periods", 3000, kPos, "drive periods", "step: after t*")
+        .into(part<&Scene::switching, &Scene::SwitchSpec::after_periods>),
+    number("switch.half_periods", 1000, kPos, "drive periods", "square wave: Delta t")
+        .into(part<&Scene::switching, &Scene::SwitchSpec::half_periods>),
+    integer("switch.cycles", 3, 1, 100000, "", "square wave: on/off cycles")
+        .into(part<&Scene::switching, &Scene::SwitchSpec::cycles>),
+    number("switch.window_periods", 10, kPos, "drive periods", "sliding DFT window")
+        .into(part<&Scene::switching, &Scene::SwitchSpec::window_periods>),
+    number("switch.hop_periods", 2, kPos, "drive periods", "sliding DFT hop")
+        .into(part<&Scene::switching, &Scene::SwitchSpec::hop_periods>),
     list("vacf.k0_per_n", KeyType::numbers, "energy",
          "kinetic energies per grain to run ([1e-10, 1e-8, 1e-6] in the built-in device)")
-        .elements(kPos, "energies"),
-    number("vacf.duration", 200.0, kPos, "time", "constant-energy MD time per point"),
-    integer("vacf.sample_every", 4, 1, kMaxSteps, "steps", "steps between velocity samples"),
-    integer("vacf.seed", 1, 0, kMaxInt64, "", "mode-sign seed"),
+        .elements(kPos, "energies")
+        .into(part<&Scene::vacf, &Scene::Vacf::k0_per_n>),
+    number("vacf.duration", 200.0, kPos, "time", "constant-energy MD time per point")
+        .into(part<&Scene::vacf, &Scene::Vacf::duration>),
+    integer("vacf.sample_every", 4, 1, kMaxSteps, "steps", "steps between velocity samples")
+        .into(part<&Scene::vacf, &Scene::Vacf::sample_every>),
+    integer("vacf.seed", 1, 0, kMaxInt64, "", "mode-sign seed")
+        .into(part<&Scene::vacf, &Scene::Vacf::seed>),
     integer("band_knobs.n_knobbed", 9, 0, 1000000, "grains",
             "band_knobs: grains with knobs (given the light mass m_S; the rest m_L); at most the "
-            "number of grains"),
-    integer("band_knobs.configurations", 50, 1, 100000, "", "band_knobs: placements per N_kk"),
+            "number of grains")
+        .into(part<&Scene::band_knobs, &Scene::BandKnobsSpec::n_knobbed>),
+    integer("band_knobs.configurations", 50, 1, 100000, "", "band_knobs: placements per N_kk")
+        .into(part<&Scene::band_knobs, &Scene::BandKnobsSpec::configurations>),
     integer(
         "band_knobs.nkk_max", 12, 0, 100000, "pairs",
-        "band_knobs: N_kk from 0 to this (values no placement reaches are reported and skipped)"),
+        "band_knobs: N_kk from 0 to this (values no placement reaches are reported and skipped)")
+        .into(part<&Scene::band_knobs, &Scene::BandKnobsSpec::nkk_max>),
     list("band_knobs.ratios", KeyType::numbers, "",
          "band_knobs: mass ratios m_L / m_S, one curve each")
-        .elements(kPos, "ratios"),
+        .elements(kPos, "ratios")
+        .into(part<&Scene::band_knobs, &Scene::BandKnobsSpec::ratios>),
     integer("band_knobs.seed", 1, 0, kMaxInt64, "",
-            "band_knobs: seed of the placements' uniform draws"),
+            "band_knobs: seed of the placements' uniform draws")
+        .into(part<&Scene::band_knobs, &Scene::BandKnobsSpec::seed>),
     integer("knobs.n", 3, 0, 6, "knobs",
             "knobs per knobbed grain (the knobs sit 2 pi / n apart; only these three counts are "
             "built: model/knobbed_body.hpp)")
-        .only(kKnobCounts),
+        .only(kKnobCounts)
+        .into(part<&Scene::knobs, &Scene::Knobs::n>),
     integer("knobs.count", 9, 0, 1000000, "grains",
-            "knobbed grains, chosen at random per initial condition; at most the number of grains"),
+            "knobbed grains, chosen at random per initial condition; at most the number of grains")
+        .into(part<&Scene::knobs, &Scene::Knobs::count>),
     number("knobs.offset", 0.5, kNonNeg, "sigma",
            "knob centre to grain centre (0.5: on the core's perimeter); between walls a long knob "
            "(offset + knob radius beyond the outer rows' room) is turned clear of the walls, "
            "which needs knobs.n = 3: with 6 knobs the reach must fit (refused naming the limit)")
-        .within(0.0, 1.0),
+        .within(0.0, 1.0)
+        .into(part<&Scene::knobs, &Scene::Knobs::offset>),
     number(
         "knobs.inertia", 0.0, kNonNeg, "mass * length^2",
         "moment of inertia of a knobbed grain (knobs massless); 0: m sigma^2 / 8, a uniform core; "
         "crystallize: at least 1/100 of m sigma^2 / 8 of the lightest grain (the spin sets the "
-        "time step)"),
-    integer("crystallize.initial_conditions", 4, 1, 100000, "", "crystallize: independent runs"),
+        "time step)")
+        .into(part<&Scene::knobs, &Scene::Knobs::inertia>),
+    integer("crystallize.initial_conditions", 4, 1, 100000, "", "crystallize: independent runs")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::initial_conditions>),
     integer("crystallize.seed", 1, 0, kMaxInt64, "",
-            "crystallize: seed of the knob choice, orientations and velocities (stream per IC)"),
+            "crystallize: seed of the knob choice, orientations and velocities (stream per IC)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::seed>),
     number("crystallize.start_temperature", 1e-3, kPos, "eps",
            "crystallize: temperature of the initial thermal velocities; at most what the time "
            "step resolves (a grain 5 thermal widths fast moves < sigma / 50 per step) and, "
-           "between walls, eps / 40 (a tenth of the wall's barrier eps / 4)"),
+           "between walls, eps / 40 (a tenth of the wall's barrier eps / 4)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::start_temperature>),
     number("crystallize.melt_time", 500.0, kNonNeg, "time",
-           "crystallize: constant-energy time before the damping is switched on (the liquid)"),
+           "crystallize: constant-energy time before the damping is switched on (the liquid)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::melt_time>),
     number("crystallize.damping", 0.05, kPos, "mass / time",
-           "crystallize: damping b on translation while cooling (paper 0.05)"),
+           "crystallize: damping b on translation while cooling (paper 0.05)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::damping>),
     number("crystallize.rotational_damping", -1.0, Sign::any, "mass * length^2 / time",
            "crystallize: damping of the spin while cooling; < 0: the same number as "
-           "crystallize.damping"),
+           "crystallize.damping")
+        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
+            const double b_rot = rd.number(k); // < 0: as crystallize.damping (read before)
+            sc.crystallize.rotational_damping = b_rot < 0.0 ? sc.crystallize.damping : b_rot;
+        }),
     number("crystallize.stop_temperature", 1e-6, kPos, "eps",
-           "crystallize: cooling stops once the kinetic temperature falls below this"),
+           "crystallize: cooling stops once the kinetic temperature falls below this")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::stop_temperature>),
     number("crystallize.max_time", 5000.0, kPos, "time",
            "crystallize: budget of simulated time after the melt; a run that reaches it stops "
-           "and says so"),
+           "and says so")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::max_time>),
     integer("crystallize.sample_every", 200, 1, kMaxSteps, "steps",
-            "crystallize: steps between N_kk / T samples"),
+            "crystallize: steps between N_kk / T samples")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::sample_every>),
     str("crystallize.ensemble", "constant_volume",
         "crystallize: \"constant_volume\" or \"constant_pressure\" (periodic box: box barostat; "
         "walls: the top-wall piston), melt and cooling alike",
-        kEnsembles),
+        kEnsembles)
+        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
+            sc.crystallize.constant_pressure = rd.string(k) == "constant_pressure";
+        }),
     number("crystallize.pressure", 0.0, kNonNeg, "eps / sigma^2",
            "crystallize: target pressure (kinetic term included); > 0 with constant_pressure; at "
            "most a limit from the scene's box, refused naming it: periodic, the pressure at which "
@@ -240,55 +491,78 @@ constexpr SchemaKey kSchema[] = {
            "overshoot); walls (the "
            "piston), eps lattice.nx / (8 sigma Lx), an eighth of the largest mirror-ghost wall "
            "force eps / sigma per grain of a row (scenes/crystallize_pressure.toml: 1.04, "
-           "scenes/crystallize.toml: 0.107)"),
+           "scenes/crystallize.toml: 0.107)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::pressure>),
     number("crystallize.barostat_mass", 0.0, kNonNeg, "mass / area^2 (piston: mass)",
            "crystallize: barostat or piston mass; 0: the engine's default (M / A, piston M); "
            "else at least 1/100 of it (a lighter one rings past the step once the packing "
-           "stiffens)"),
+           "stiffens)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::barostat_mass>),
     number("crystallize.barostat_damping", -1.0, Sign::any, "mass / (area^2 time)",
-           "crystallize: barostat or piston damping; < 0: the engine's default (critical)"),
+           "crystallize: barostat or piston damping; < 0: the engine's default (critical)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::barostat_damping>),
     number("crystallize.pressure_tolerance", 0.02, kPos, "1",
            "crystallize: at constant pressure a run ends cold only once the measured pressure (the "
            "piston's wall force / Lx, or the box barostat's) is within this fraction of the target")
-        .within(1e-6, 1.0),
+        .within(1e-6, 1.0)
+        .into(part<&Scene::crystallize, &Scene::Crystallize::pressure_tolerance>),
     str("crystallize.method", "cooling",
         "crystallize: \"cooling\" (one damped trajectory per initial condition) or "
         "\"umbrella\" (crystallize.copies trajectories per round, the first to lower N_kk/N "
         "by crystallize.delta_n wins)",
-        kCrystallizeMethods),
+        kCrystallizeMethods)
+        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
+            sc.crystallize.umbrella = rd.string(k) == "umbrella";
+        }),
     integer("crystallize.copies", 4, 1, 10000, "trajectories",
-            "crystallize: umbrella sampling's N_c, trajectories per round"),
+            "crystallize: umbrella sampling's N_c, trajectories per round")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::copies>),
     number("crystallize.delta_n", 0.01, kPos, "",
            "crystallize: umbrella sampling's drop of N_kk/N that ends a round (paper 0.01); "
            "rounds at most ceil(1 / delta_n); a round needs at least one pair fewer")
-        .within(1e-4, 1.0),
+        .within(1e-4, 1.0)
+        .into(part<&Scene::crystallize, &Scene::Crystallize::delta_n>),
     number("crystallize.round_time", 200.0, kPos, "time",
            "crystallize: umbrella sampling's simulated-time budget per round; a round with no "
-           "crossing within it ends the run and says so"),
+           "crossing within it ends the run and says so")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::round_time>),
     integer("crystallize.watch_every", 20, 1, kMaxSteps, "steps",
-            "crystallize: umbrella sampling's steps between checks of N_kk (the crossing)"),
+            "crystallize: umbrella sampling's steps between checks of N_kk (the crossing)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::watch_every>),
     list("crystallize.snapshot_nkk", KeyType::numbers, "pairs",
          "crystallize: N_kk values whose nearest cooled configurations are kept: under "
          "'snapshots' in summary.json (grains crystallize), in snapshots.json and "
          "knobs_config_K.xyz (grains figure Knobs_config; at most 8)")
-        .elements(kNonNeg, "pair counts"),
+        .elements(kNonNeg, "pair counts")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::snapshot_nkk>),
     str("figure.kind", "", "`grains figure`: what the figure scene draws (\"\": not a figure)",
-        kFigureKinds),
+        kFigureKinds)
+        .into(part<&Scene::figure, &Scene::Figure::kind>),
     list("figure.variants", KeyType::string_lists, "",
-         "spectra, packings, three_port: per curve or drawing, a list of key=value overrides"),
+         "spectra, packings, three_port: per curve or drawing, a list of key=value overrides")
+        .into(part<&Scene::figure, &Scene::Figure::variants>),
     list("figure.labels", KeyType::strings, "",
-         "per curve, its label (spectra: one per figure.variants entry)"),
-    str("figure.over", "", "sweep: the key to vary (needed with figure.values for \"sweep\")"),
-    str("figure.values", "", "sweep: its values, \"1,2,3\" or \"a:b:n[:log]\""),
-    list("figure.lines", KeyType::numbers, "1 / time", "horizontal guide lines (frequencies)"),
-    list("figure.parts", KeyType::strings, "", "parts: other figure scenes to run"),
-    str("figure.title", "", "title"),
-    str("figure.plot", "", "plot kind to draw with instead of the kind's default", kFigurePlots),
+         "per curve, its label (spectra: one per figure.variants entry)")
+        .into(part<&Scene::figure, &Scene::Figure::labels>),
+    str("figure.over", "", "sweep: the key to vary (needed with figure.values for \"sweep\")")
+        .into(part<&Scene::figure, &Scene::Figure::over>),
+    str("figure.values", "", "sweep: its values, \"1,2,3\" or \"a:b:n[:log]\"")
+        .into(part<&Scene::figure, &Scene::Figure::values>),
+    list("figure.lines", KeyType::numbers, "1 / time", "horizontal guide lines (frequencies)")
+        .into(part<&Scene::figure, &Scene::Figure::lines>),
+    list("figure.parts", KeyType::strings, "", "parts: other figure scenes to run")
+        .into(part<&Scene::figure, &Scene::Figure::parts>),
+    str("figure.title", "", "title").into(part<&Scene::figure, &Scene::Figure::title>),
+    str("figure.plot", "", "plot kind to draw with instead of the kind's default", kFigurePlots)
+        .into(part<&Scene::figure, &Scene::Figure::plot>),
     list("figure.p_on", KeyType::numbers, "eps / sigma^2",
-         "gain_ratio_pon plots: on pressures taken from the first curve"),
+         "gain_ratio_pon plots: on pressures taken from the first curve")
+        .into(part<&Scene::figure, &Scene::Figure::p_on>),
     list("figure.expect_refused", KeyType::strings, "",
          "labels (from figure.labels) of curves whose refusal is the documented result (shown "
-         "as refused, not a failure)"),
+         "as refused, not a failure)")
+        .into(part<&Scene::figure, &Scene::Figure::expect_refused>)
+        .then(figure_is_whole),
 };
 
 std::string fmt(double v) {

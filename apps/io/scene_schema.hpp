@@ -1,7 +1,9 @@
 #pragma once
-// The scene schema: one entry per key a scene may hold (type, default, limits, unit, meaning).
-// The loader's per-key checks, the defaults in the resolved scene and the key reference in
-// docs/scenes.md all come from this table, so they cannot drift apart.
+// The scene schema: one row per key a scene may hold (type, default, limits, unit, meaning, the
+// Scene field it is stored in and the checks tying it to earlier keys). The loader is a loop
+// over the rows; its checks, the defaults in the resolved scene and the key reference in
+// docs/scenes.md all come from this table, so they cannot drift apart: a new key is one row
+// (and its Scene field).
 #include <cstdint>
 #include <limits>
 #include <set>
@@ -14,7 +16,22 @@
 
 namespace grains {
 
+// Limits the schema's rows and the loader enforce; each error states the one it hit.
+inline constexpr std::int64_t kMaxLatticeSide = 100000;
+inline constexpr std::int64_t kMaxGrains = 100000000;    // 32-bit neighbour indices, with room
+inline constexpr std::int64_t kMaxSteps = 1000000000000; // 1e12 steps: any run, any phase
+inline constexpr std::int64_t kMaxInt64 = INT64_MAX;
+inline constexpr double kMinEps = 1e-100, kMaxEps = 1e100;
+inline constexpr std::size_t kMaxSceneBytes = 1 << 20; // a scene file is text, not data
+
 enum class KeyType { string, boolean, integer, number, numbers, strings, string_lists };
+
+struct Scene;
+class SchemaReader;
+// Where a key's value is stored in the Scene (read through the reader, so checked), and a check
+// that ties it to the keys read before it.
+using StoreFn = void (*)(Scene& sc, SchemaReader& rd, std::string_view key);
+using CheckFn = void (*)(Scene& sc, SchemaReader& rd);
 
 // A limit or default that is another key's value (read before this key).
 enum class KeyRef { none, nx_minus_1, ny_minus_1, n_grains, drive_omega };
@@ -47,6 +64,8 @@ struct SchemaKey {
     std::string_view element_noun = {}; // arrays of numbers: "must hold NOUN > 0 and finite"
     std::string_view unit = {};
     std::string_view meaning = {};
+    StoreFn store = nullptr;      // every key has one: the loader is a loop over the rows
+    CheckFn then_check = nullptr; // run after store (may be null)
 
     constexpr bool has_range() const {
         return lo != -std::numeric_limits<double>::infinity() ||
@@ -86,6 +105,16 @@ struct SchemaKey {
     constexpr SchemaKey defaults_to(KeyRef r) const {
         SchemaKey k = *this;
         k.default_ref = r;
+        return k;
+    }
+    constexpr SchemaKey into(StoreFn f) const {
+        SchemaKey k = *this;
+        k.store = f;
+        return k;
+    }
+    constexpr SchemaKey then(CheckFn f) const {
+        SchemaKey k = *this;
+        k.then_check = f;
         return k;
     }
     constexpr SchemaKey elements(Sign s, std::string_view noun) const {

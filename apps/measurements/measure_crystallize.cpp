@@ -21,6 +21,7 @@
 #include "io/crystallize_checkpoint_check.hpp"
 #include "io/crystallize_records.hpp"
 #include "io/interrupt_notice.hpp"
+#include "io/scene_schema.hpp"
 #include "measurements/measurements.hpp"
 #include "parallel/parallel_jobs.hpp"
 #include "parallel/partition.hpp"

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/scene_schema.hpp"
 #include "protocols/scene.hpp"
 
 namespace grains {

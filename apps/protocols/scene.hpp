@@ -14,14 +14,7 @@
 
 namespace grains {
 
-// Limits the loader enforces; each error states the one it hit.
-inline constexpr std::int64_t kMaxLatticeSide = 100000;
-inline constexpr std::int64_t kMaxGrains = 100000000;    // 32-bit neighbour indices, with room
-inline constexpr std::int64_t kMaxSteps = 1000000000000; // 1e12 steps: any run, any phase
-inline constexpr std::int64_t kMaxInt64 = INT64_MAX;
-inline constexpr double kMinEps = 1e-100, kMaxEps = 1e100;
-inline constexpr std::size_t kMaxSceneBytes = 1 << 20; // a scene file is text, not data
-inline constexpr double kBytesPerGrain = 2048.0;       // state, lists, snapshots, last good copy
+inline constexpr double kBytesPerGrain = 2048.0; // state, lists, snapshots, last good copy
 
 // Memory a run of n grains needs (the estimate above) and the machine's physical memory.
 double estimated_bytes(std::int64_t n_grains);
@@ -34,7 +27,7 @@ struct SceneError : std::runtime_error {
 
 struct Scene {
     std::string source; // file name, or "<built-in device>"
-    std::string name;
+    std::string name = "scene";
     std::string description;
     LinearSpring law;
     LatticeSpec lattice;
@@ -47,6 +40,7 @@ struct Scene {
         int output_column = 0;   // port 1 on the top row
         int control_row = -1;    // port 2; -1: the central row
         int control_column = -1; // -1: the central column
+        bool operator==(const Ports&) const = default;
     } ports;
 
     struct Pressure {
@@ -54,6 +48,7 @@ struct Scene {
         bool include_walls = true;
         std::string control = "all"; // "all" or "single" (port 2)
         double control_delta = 0.0;  // then resize port 2 alone by this Delta sigma/sigma and relax
+        bool operator==(const Pressure&) const = default;
     } pressure;
 
     struct Dynamics {
@@ -62,6 +57,7 @@ struct Scene {
         int steps_per_period = 256;
         double damping = 0.0;
         double skin = 0.3; // Verlet skin in units of lattice.sigma
+        bool operator==(const Dynamics&) const = default;
     } dynamics;
 
     struct DriveSpec {
@@ -69,6 +65,7 @@ struct Scene {
         double amplitude = 0.0;
         double omega = 0.0;
         bool hold_y = false;
+        bool operator==(const DriveSpec&) const = default;
     } drive;
 
     struct Run {
@@ -76,6 +73,7 @@ struct Scene {
         double duration = 0.0;     // or in time units
         long sample_every = 0;     // 0: automatic
         long trajectory_every = 0; // 0: no trajectory
+        bool operator==(const Run&) const = default;
     } run;
 
     struct Analysis {
@@ -83,6 +81,7 @@ struct Scene {
         double target_omega = 0.0;   // frequency of interest (default: the drive's)
         double gap_threshold = 1.0;  // a gap: wider than this (narrower: spacing in a band)
         int partial_modes = 20;
+        bool operator==(const Analysis&) const = default;
     } analysis;
 
     struct GainSpec {
@@ -92,6 +91,7 @@ struct Scene {
         bool fixed_network = true; // fixed contact list while no contact can change
         bool record = false;       // keep the whole signals (FFTW spectra, plots)
         double p_off = 0.0;        // > 0: also measure the off state and the on/off ratio
+        bool operator==(const GainSpec&) const = default;
     } gain;
 
     struct SwitchSpec {
@@ -102,6 +102,7 @@ struct Scene {
         int cycles = 3;               // square: on/off cycles
         double window_periods = 10;   // sliding DFT window
         double hop_periods = 2;
+        bool operator==(const SwitchSpec&) const = default;
     } switching;
 
     struct Vacf {
@@ -109,6 +110,7 @@ struct Scene {
         double duration = 200.0;      // constant-energy MD time per point
         long sample_every = 4;        // steps between velocity samples
         long seed = 1;
+        bool operator==(const Vacf&) const = default;
     } vacf;
 
     // Band gaps against N_kk: knobbed grains (light) placed on the relaxed lattice's sites.
@@ -118,6 +120,7 @@ struct Scene {
         long nkk_max = 12;
         std::vector<double> ratios;
         long seed = 1;
+        bool operator==(const BandKnobsSpec&) const = default;
     } band_knobs;
 
     // Knobbed grains of a mixture (grains crystallize): the rest are plain disks.
@@ -126,6 +129,7 @@ struct Scene {
         long count = 9;       // knobbed grains
         double offset = 0.5;  // knob centre to grain centre, units of sigma
         double inertia = 0.0; // 0: m sigma^2 / 8
+        bool operator==(const Knobs&) const = default;
     } knobs;
 
     // Cooling a knobbed mixture (constant volume or pressure; plain cooling or umbrella
@@ -151,6 +155,7 @@ struct Scene {
         double round_time = 200.0;
         long watch_every = 20;
         std::vector<double> snapshot_nkk;
+        bool operator==(const Crystallize&) const = default;
     } crystallize;
 
     // How `grains figure NAME` draws this scene (scenes/paper/): the figure as data, not code.
@@ -167,6 +172,7 @@ struct Scene {
         // Curves (by label) whose refusal is the documented result (the paper's p = 1, beyond
         // what inflation reaches): shown as refused, not counted as a failed part.
         std::vector<std::string> expect_refused;
+        bool operator==(const Figure&) const = default;
     } figure;
 
     toml::table resolved; // the whole scene after overrides, defaults filled in
