@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "barostat_method.hpp"
 #include "body_state.hpp"
 #include "crystal.hpp"
 #include "dft.hpp"
@@ -138,9 +139,9 @@ void BM_StepUnused(benchmark::State& state) {
             1L << 40, [](Simulation&) {}, false);
         break;
     case Unused::totals: // the barostat computes energy and virial every step; cleared
-        sim.set_barostat(BoxBarostat{1e-3});
+        sim.add_method<BarostatMethod>(BoxBarostat{1e-3});
         sim.advance(5);
-        sim.clear_barostat();
+        sim.remove_method<BarostatMethod>();
         break;
     default:
         break;

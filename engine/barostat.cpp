@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <stdexcept>
 
 #include "body_state.hpp"
 
@@ -64,6 +66,18 @@ DiagonalStress diagonal_stress(const State& st, const VerletList& list, const Li
     p.xx /= box.area();
     p.yy /= box.area();
     return p;
+}
+
+void check_pressure_body(const char* what, double omega, double rate, double dt) {
+    if (!(omega * dt <= 0.5) || !(rate * dt <= 2.0)) {
+        char buf[320];
+        std::snprintf(buf, sizeof buf,
+                      "%s: its mass and damping give omega dt = %.3g and (damping / mass) dt = "
+                      "%.3g at the time step %.4g; they must stay at most 0.5 and 2 (a heavier "
+                      "or less damped piston)",
+                      what, omega * dt, rate * dt, dt);
+        throw std::invalid_argument(buf);
+    }
 }
 
 void scale_body_velocities(State& st, double f) {

@@ -60,6 +60,10 @@ struct DiagonalStress {
 };
 DiagonalStress diagonal_stress(const State& st, const VerletList& list, const LinearSpring& law);
 
+// A piston or box too light (it rings faster than the step resolves) or damped so hard that
+// exp(-gamma dt / W) wipes its motion out is a silent constant volume: std::invalid_argument.
+void check_pressure_body(const char* what, double omega, double rate, double dt);
+
 // v *= f for bodies (plain grains and cores); knob site velocities follow from the body's.
 void scale_body_velocities(State& st, double f);
 void scale_body_velocities(State& st, double fx, double fy);

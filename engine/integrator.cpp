@@ -12,7 +12,7 @@ using Clock = std::chrono::steady_clock;
 
 Integrator::Integrator(std::size_t n_grains, double dt) : n_(n_grains), dt_(dt) {
     set_dt(dt);
-    verlet_.set_group(GrainGroup::all(n_));
+    regroup();
 }
 
 void Integrator::set_dt(double dt) {
@@ -25,8 +25,14 @@ void Integrator::set_dt(double dt) {
 }
 
 void Integrator::set_damping(double b) {
+    if (b > 0.0)
+        for (const auto& m : added_)
+            if (m->replaces_verlet())
+                throw std::invalid_argument(std::string("damping b > 0 with ") + m->name() +
+                                            ", whose friction replaces it on its grains");
     verlet_.set_damping(b);
     rigid_.set_damping(b);
+    prescribed_.set_damping(verlet_.damping());
     ++generation_;
 }
 
@@ -45,22 +51,47 @@ void Integrator::set_rotational_damping(double b_rot) {
 }
 
 void Integrator::regroup() {
+    GrainGroup g;
     if (body_sites_.empty()) { // plain grains: exactly the groups of a scene without bodies
-        verlet_.set_group(prescribed_.active() ? GrainGroup::all_but(n_, prescribed_.grain())
-                                               : GrainGroup::all(n_));
-        return;
+        g = prescribed_.active() ? GrainGroup::all_but(n_, prescribed_.grain())
+                                 : GrainGroup::all(n_);
+    } else {
+        auto out = body_sites_;
+        if (prescribed_.active()) {
+            const std::size_t d = prescribed_.grain();
+            for (const auto& [b, e] : body_sites_)
+                if (d >= b && d < e)
+                    throw std::invalid_argument("the driven grain " + std::to_string(d) +
+                                                " is a site of a rigid body");
+            out.emplace_back(d, d + 1);
+            std::sort(out.begin(), out.end());
+        }
+        g = GrainGroup::all_outside(n_, out);
     }
-    auto out = body_sites_;
-    if (prescribed_.active()) {
-        const std::size_t g = prescribed_.grain();
-        for (const auto& [b, e] : body_sites_)
-            if (g >= b && g < e)
-                throw std::invalid_argument("the driven grain " + std::to_string(g) +
-                                            " is a site of a rigid body");
-        out.emplace_back(g, g + 1);
-        std::sort(out.begin(), out.end());
+    IntegrationMethod* grain_method = &verlet_;
+    for (const auto& m : added_)
+        if (m->replaces_verlet())
+            grain_method = m.get();
+    grain_method->set_group(g);
+    if (grain_method != &verlet_)
+        verlet_.set_group(GrainGroup{});
+}
+
+void Integrator::sequence() {
+    // Rebuilt for every run, never kept across one: the integrator may have moved since.
+    sequence_.clear();
+    IntegrationMethod* grain_method = &verlet_;
+    for (const auto& m : added_) {
+        if (m->replaces_verlet())
+            grain_method = m.get();
+        else
+            sequence_.push_back(m.get());
     }
-    verlet_.set_group(GrainGroup::all_outside(n_, out));
+    sequence_.push_back(grain_method);
+    if (prescribed_.active())
+        sequence_.push_back(&prescribed_);
+    if (rigid_.active())
+        sequence_.push_back(&rigid_);
 }
 
 void Integrator::start_drive(const Drive& d, State& st) {
@@ -69,6 +100,7 @@ void Integrator::start_drive(const Drive& d, State& st) {
         regroup();
     } catch (...) {
         prescribed_.stop();
+        regroup();
         throw;
     }
     ++generation_;
@@ -80,120 +112,82 @@ void Integrator::stop_drive() {
     ++generation_;
 }
 
+void Integrator::add(std::unique_ptr<IntegrationMethod> m) {
+    if (m->replaces_verlet() && verlet_.damping() > 0.0)
+        throw std::invalid_argument(std::string(m->name()) +
+                                    " replaces the damping b on its grains: set b = 0 first");
+    added_.push_back(std::move(m));
+    regroup();
+    ++generation_;
+}
+
+void Integrator::remove_if(const std::function<bool(const IntegrationMethod&)>& pred) {
+    std::erase_if(added_, [&](const std::unique_ptr<IntegrationMethod>& m) { return pred(*m); });
+    regroup();
+    ++generation_;
+}
+
 void Integrator::set_sampler(long every, bool reads_velocities) {
     sampler_every_ = every;
     sampler_next_ = every > 0 ? step_ + every : -1;
     sampler_reads_velocities_ = reads_velocities;
 }
 
-namespace {
-
-double largest(const std::vector<double>& chunk) {
-    double m = 0.0;
-    for (double v : chunk)
-        m = v > m ? v : m;
-    return m;
-}
-
-} // namespace
-
-double Integrator::drift_and_check_list(State& st, const VerletList& list, const Exec& ex,
-                                        const double* uxr, const double* uyr) {
-    const double half_skin = 0.5 * list.skin();
-    // Every coordinate the bound covers stays within half the skin of one at the build.
-    const double scale = list.build_scale() + half_skin;
-    // Read the build positions only where the last step's speed, with room to grow, could
-    // carry the bound past half the skin.
-    if (bound_.known_for(list.builds()) && bound_.after(dt_ * 1.25 * speed_, scale) < half_skin) {
-        verlet_.drift_measuring_speed(st, ex, chunk_v2_.data());
-        speed_ = std::sqrt(largest(chunk_v2_)); // +inf where anything is non-finite
-        bound_.add(dt_ * speed_, scale);
-        if (bound_.proves_below(half_skin)) {
-            ++drift_checks_.bounded;
-#ifndef NDEBUG
-            const double d2 = list.max_displacement2(st, ex);
-            if (!(d2 <= bound_.value() * bound_.value()))
-                throw std::logic_error("displacement bound " + std::to_string(bound_.value()) +
-                                       " below a measured displacement " +
-                                       std::to_string(std::sqrt(d2)));
-#endif
-            // No rebuild, as a measurement would have found. Only the list reads this 0: a
-            // kicking force pass ran on the list, never on the fixed network.
-            return 0.0;
-        }
-        ++drift_checks_.remeasured;
-        const double d2 = list.max_displacement2(st, ex); // the speed grew: measure
-        bound_.set_measured(d2, list.builds());
-        return d2;
-    }
-    ++drift_checks_.measured;
-    verlet_.drift(st, ex, uxr, uyr, chunk_d2_.data(), chunk_v2_.data());
-    speed_ = std::sqrt(largest(chunk_v2_));
-    const double d2 = largest(chunk_d2_);
-    bound_.set_measured(d2, list.builds());
-    return d2;
+std::size_t Integrator::bytes() const {
+    std::size_t b = verlet_.bytes() + rigid_.bytes();
+    for (const auto& m : added_)
+        b += m->bytes();
+    return b;
 }
 
 void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
-                     const std::function<void(Simulation&)>& sample, Simulation& owner) {
+                     const std::function<void()>& sample) {
     const auto t_start = Clock::now();
     const double dt = dt_, hdt = 0.5 * dt_;
-    verlet_.prepare(st, dt);
-    const bool bodies = rigid_.active();
-    if (bodies)
-        rigid_.prepare(st, ex, dt);
+    // Unless a sampler or a method reads velocities, nothing looks at them between steps, so
+    // each closing kick is deferred into the next step's opening pass (the drive rewrites its
+    // grain's x and v every step, so it does not need the unfused path either).
+    bool fuse = sampler_every_ == 0 || !sampler_reads_velocities_;
+    bool totals = false;
+    sequence();
+    for (const IntegrationMethod* m : sequence_) {
+        if (prescribed_.active() && !m->runs_with_drive())
+            throw std::logic_error(std::string(m->name()) +
+                                   " does not run with a prescribed drive");
+        fuse = fuse && m->defers_closing();
+        totals = totals || m->needs_step_totals();
+    }
+    ff.set_step_totals(totals);
+    for (IntegrationMethod* m : sequence_)
+        m->begin_run(st, ff, ex, dt);
     ff.prepare_run(st, ex);
-    chunk_d2_.resize(ex.n_chunks(st.size()));
-    chunk_v2_.resize(ex.n_chunks(st.size()));
-    const double* dh = verlet_.damp_half();
-    const bool drive = prescribed_.active();
-    // Unless a sampler reads velocities, nothing looks at them between steps, so each closing
-    // kick is deferred into the next step's opening pass (the drive rewrites its grain's x and
-    // v every step, so it does not need the unfused path either).
-    const bool fuse = sampler_every_ == 0 || !sampler_reads_velocities_;
-    // Plain grains all moved by Verlet: the force pass can apply both half-kicks itself, so the
-    // opening pass only drifts (one pass over the velocities and forces less).
+    // One method on all grains (plain grains, Verlet): the force pass can apply both half-kicks
+    // itself, so the opening pass only drifts (one pass over the velocities and forces less).
     // A one-step run never hands a kick to the force pass: it need not scan the masses for one.
     const StepKick* kick =
-        nsteps > 1 && fuse && !drive && !bodies ? verlet_.step_kick(st) : nullptr;
+        nsteps > 1 && fuse && sequence_.size() == 1 ? sequence_[0]->step_kick(st) : nullptr;
     const long generation = generation_;
-    bool pending = false, kicked = false;
-    bound_.forget(); // grains may have been moved since the last run
+    bool pending = false, kicked = false, touched = true; // a run starts: grains may have moved
     for (long s = 0; s < nsteps; ++s) {
         const bool timed = (step_ & (SampledClock::every - 1)) == 0;
         Clock::time_point t0, t1, t2;
         double lists0 = 0.0;
         if (timed)
             t0 = Clock::now();
-        const double* uxr = ff.ux_ref();
-        const double* uyr = ff.uy_ref();
-        double max_d2;
-        if (kicked) {
-            max_d2 = drift_and_check_list(st, ff.list(), ex, uxr, uyr);
-        } else {
-            verlet_.kick_drift(st, ex, pending, uxr, uyr, chunk_d2_.data());
-            max_d2 = largest(chunk_d2_);
-        }
         time_ = t_base_ + static_cast<double>(step_ + 1 - step_base_) * dt;
-        if (drive) { // the prescribed grain moved too
-            const double d2 = prescribed_.kick_drift(st, pending, time_, hdt, dt, dh, uxr, uyr);
+        const Step step{st, ff, ex, dt, hdt, step_, time_, pending, kicked, touched};
+        double max_d2 = 0.0;
+        for (IntegrationMethod* m : sequence_) {
+            const double d2 = m->step_one(step);
             max_d2 = std::isfinite(d2) ? (d2 > max_d2 ? d2 : max_d2)
                                        : std::numeric_limits<double>::infinity();
         }
-        if (bodies) {
-            const double d2 = rigid_.kick_drift(st, ex, pending, uxr, uyr);
-            max_d2 = std::isfinite(d2) ? (d2 > max_d2 ? d2 : max_d2)
-                                       : std::numeric_limits<double>::infinity();
-        }
-        pending = false;
+        pending = touched = false;
         if (timed) {
             t1 = Clock::now();
             lists0 = ff.list().build_seconds();
         }
-        const std::size_t builds = ff.list().builds();
         kicked = ff.compute_step(st, ex, max_d2, step_, s + 1 < nsteps ? kick : nullptr);
-        if (ff.list().builds() != builds)
-            bound_.start_at_build(ff.list().builds());
         if (timed)
             t2 = Clock::now();
         if (kicked) {
@@ -201,11 +195,8 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
         } else if (fuse && s + 1 < nsteps) {
             pending = true; // applied by the next step's opening pass
         } else {
-            verlet_.kick(st, ex);
-            if (bodies)
-                rigid_.kick(st, ex);
-            if (drive)
-                prescribed_.kick(st, hdt, dh);
+            for (auto m = sequence_.rbegin(); m != sequence_.rend(); ++m)
+                (*m)->step_two(step);
         }
         ++step_;
         if (timed) {
@@ -219,13 +210,13 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
             sampler_next_ += sampler_every_;
             if (sampler_clock_.due()) {
                 const auto ts = Clock::now();
-                sample(owner);
+                sample();
                 sampler_clock_.add(seconds_since(ts));
             } else {
-                sample(owner);
+                sample();
             }
             sampler_clock_.count();
-            bound_.forget(); // the sampler had the state: trust only a measurement
+            touched = true; // the sampler had the state: trust only a measurement
             if (generation_ != generation)
                 throw std::logic_error("a sampler changed the drive, damping or time step inside "
                                        "the step loop: do it from an event between advances");

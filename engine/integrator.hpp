@@ -1,15 +1,19 @@
 #pragma once
-// Runs the integration methods around the force field, step by step: each grain moves by
-// exactly one method (velocity Verlet with optional exact damping, or the prescribed drive).
-// It owns the clock (time, step, dt) and times what it runs.
+// Sequences the integration methods (integration_method.hpp) around the force field, step by
+// step: each grain moves by exactly one grain method (velocity Verlet with optional exact
+// damping, or a thermostat in its place; rigid bodies; the prescribed drive), and the methods
+// added from outside (a barostat, the piston, a thermostat that rescales) wrap them in the
+// order added. It owns the clock (time, step, dt), no physics, and times what it runs.
 #include <chrono>
 #include <cstddef>
 #include <functional>
+#include <memory>
+#include <span>
 #include <vector>
 
-#include "displacement_bound.hpp"
 #include "exec.hpp"
 #include "force_field.hpp"
+#include "integration_method.hpp"
 #include "prescribed_motion.hpp"
 #include "rigid_body_method.hpp"
 #include "state.hpp"
@@ -17,8 +21,6 @@
 #include "verlet_method.hpp"
 
 namespace grains {
-
-class Simulation;
 
 class Integrator {
   public:
@@ -41,6 +43,14 @@ class Integrator {
     void stop_drive();
     const PrescribedMotion& prescribed() const { return prescribed_; }
 
+    // Methods added beside the grains' (attached already): step_one in the order added, before
+    // the grain methods', step_two after theirs in reverse. One that replaces Verlet takes its
+    // group instead (refused where damping b > 0 would then act on nothing).
+    void add(std::unique_ptr<IntegrationMethod> m);
+    // Removes the added methods for which pred is true.
+    void remove_if(const std::function<bool(const IntegrationMethod&)>& pred);
+    std::span<const std::unique_ptr<IntegrationMethod>> added() const { return added_; }
+
     // After every `every`-th step counted from now (0: none). A sampler that reads positions
     // only keeps the fused half-kicks, so velocities inside the loop are half a kick behind.
     void set_sampler(long every, bool reads_velocities);
@@ -48,32 +58,24 @@ class Integrator {
     // holds what it started with): run() throws std::logic_error if it did.
     void note_configuration_change() { ++generation_; }
 
-    // n steps; sample(owner) is called where the sampler is due (one indirect call per sample:
-    // the driven device samples every step).
+    // n steps; sample() is called at the end of a step where the sampler is due (one indirect
+    // call per sample: the driven device samples every step). A method that moves the box or
+    // cannot run beside a drive is refused with one (std::logic_error).
     void run(State& st, ForceField& ff, const Exec& ex, long n,
-             const std::function<void(Simulation&)>& sample, Simulation& owner);
+             const std::function<void()>& sample);
 
-    // How the drifts after a kicking force pass checked the list: by measuring every grain's
-    // displacement, by the bound alone, or by the bound and then a measurement (the speed grew).
-    struct DriftChecks {
-        long measured = 0, bounded = 0, remeasured = 0;
-    };
-    const DriftChecks& drift_checks() const { return drift_checks_; }
+    using DriftChecks = VerletMethod::DriftChecks;
+    const DriftChecks& drift_checks() const { return verlet_.drift_checks(); }
 
     // Estimated split of the time spent in run(), given the list builds' exact time within it.
     Timings timings(double list_seconds) const;
-    std::size_t bytes() const {
-        return verlet_.bytes() + rigid_.bytes() +
-               (chunk_d2_.capacity() + chunk_v2_.capacity()) * sizeof(double);
-    }
+    std::size_t bytes() const;
 
   private:
-    void regroup(); // the Verlet group: all grains but body sites and the driven grain
-    // The drift after a force pass that kicked every grain, and the list's check: returns the
-    // largest squared displacement since the list's build, or 0 where bound_ proves it below
-    // half the skin (no rebuild either way).
-    double drift_and_check_list(State& st, const VerletList& list, const Exec& ex,
-                                const double* uxr, const double* uyr);
+    // The Verlet group: all grains but body sites and the driven grain (or that group to the
+    // method that replaces Verlet).
+    void regroup();
+    void sequence(); // the methods run() steps, into sequence_
 
     std::size_t n_;
     double dt_;
@@ -84,14 +86,12 @@ class Integrator {
     VerletMethod verlet_;
     PrescribedMotion prescribed_;
     RigidBodyMethod rigid_;
+    std::vector<std::unique_ptr<IntegrationMethod>> added_;
+    std::vector<IntegrationMethod*> sequence_; // in step_one's order, for one run
     std::vector<std::pair<std::size_t, std::size_t>> body_sites_; // sorted site ranges
     long sampler_every_ = 0, sampler_next_ = -1; // the step after which it is next due
     bool sampler_reads_velocities_ = true;
     long generation_ = 0;
-    std::vector<double> chunk_d2_, chunk_v2_;
-    DisplacementBound bound_;
-    double speed_ = 0.0; // the largest speed at the last drift
-    DriftChecks drift_checks_;
     // Sampled timing: every 64th step and every 64th sampler call.
     long steps_ = 0, timed_steps_ = 0;
     double timed_forces_ = 0.0, timed_integration_ = 0.0, loop_ = 0.0;

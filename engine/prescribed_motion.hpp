@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 
+#include "integration_method.hpp"
 #include "state.hpp"
 #include "verlet_kicks.hpp"
 
@@ -18,9 +19,21 @@ struct Drive {
     bool hold_y = false; // hold the driven grain's y at its value when the drive starts
 };
 
-class PrescribedMotion {
+class PrescribedMotion final : public IntegrationMethod {
   public:
+    const char* name() const override { return "the prescribed drive"; }
     bool active() const { return drive_.grain >= 0; }
+    // The damping b its grain's y feels, as velocity Verlet applies it.
+    void set_damping(double b) { damping_ = b; }
+    void begin_run(State& st, ForceField&, const Exec&, double dt) override {
+        if (damping_ > 0.0) // as VerletMethod::prepare computes it: the same bits
+            dh_ = std::exp(-damping_ * (0.5 * dt) * st.inv_mass[grain()]);
+    }
+    double step_one(const Step& s) override {
+        return kick_drift(s.st, s.pending, s.time, s.hdt, s.dt, s.forces.ux_ref(),
+                          s.forces.uy_ref());
+    }
+    void step_two(const Step& s) override { kick(s.st, s.hdt); }
     const Drive& drive() const { return drive_; }
     std::size_t grain() const { return static_cast<std::size_t>(drive_.grain); }
 
@@ -28,19 +41,19 @@ class PrescribedMotion {
     void start(const Drive& d, State& st, double t);
     void stop() { drive_ = Drive{}; }
 
-    // The opening pass for the driven grain at the step ending at time t (dh: its damping
-    // factor, or none): y kicked and drifted (or held), x and vx set. Returns its squared
-    // displacement from (ux_ref, uy_ref).
-    double kick_drift(State& st, bool pending, double t, double hdt, double dt, const double* dh,
+    // The opening pass for the driven grain at the step ending at time t: y kicked and drifted
+    // (or held), x and vx set. Returns its squared displacement from (ux_ref, uy_ref).
+    double kick_drift(State& st, bool pending, double t, double hdt, double dt,
                       const double* ux_ref, const double* uy_ref);
     // The closing kick of y (x and vx are already those of time t).
-    void kick(State& st, double hdt, const double* dh) const;
+    void kick(State& st, double hdt) const;
 
   private:
     // The grain at time t, one step dt after the last call (dt = 0: no step, an exact phase).
     void place(State& st, double t, double dt);
 
     Drive drive_;
+    double damping_ = 0.0, dh_ = 1.0;
     double y_hold_ = 0.0;
     double t_ = 0.0, sin_ = 0.0, cos_ = 1.0;
     // From one step to the next the phase turns by omega dt: its sine and cosine follow by a
@@ -86,11 +99,11 @@ inline void PrescribedMotion::place(State& st, double t, double dt) {
 }
 
 inline double PrescribedMotion::kick_drift(State& st, bool pending, double t, double hdt, double dt,
-                                           const double* dh, const double* ux_ref,
-                                           const double* uy_ref) {
+                                           const double* ux_ref, const double* uy_ref) {
     const std::size_t g = grain();
+    const bool dh = damping_ > 0.0;
     if (!drive_.hold_y) { // the same operations as the Verlet method's opening pass
-        const double a = hdt * st.inv_mass[g] * st.fy[g], d = dh ? dh[g] : 1.0;
+        const double a = hdt * st.inv_mass[g] * st.fy[g], d = dh ? dh_ : 1.0;
         double vyi = st.vy[g];
         if (pending)
             vyi = dh ? close_half<true>(vyi, a, d) : close_half<false>(vyi, a, d);
@@ -103,12 +116,13 @@ inline double PrescribedMotion::kick_drift(State& st, bool pending, double t, do
     return ddx * ddx + ddy * ddy;
 }
 
-inline void PrescribedMotion::kick(State& st, double hdt, const double* dh) const {
+inline void PrescribedMotion::kick(State& st, double hdt) const {
     if (drive_.hold_y)
         return;
     const std::size_t g = grain();
     const double a = hdt * st.inv_mass[g] * st.fy[g];
-    st.vy[g] = dh ? close_half<true>(st.vy[g], a, dh[g]) : close_half<false>(st.vy[g], a, 1.0);
+    st.vy[g] =
+        damping_ > 0.0 ? close_half<true>(st.vy[g], a, dh_) : close_half<false>(st.vy[g], a, 1.0);
 }
 
 } // namespace grains

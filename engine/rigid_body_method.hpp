@@ -9,12 +9,22 @@
 #include <vector>
 
 #include "exec.hpp"
+#include "integration_method.hpp"
 #include "state.hpp"
 
 namespace grains {
 
-class RigidBodyMethod {
+class RigidBodyMethod final : public IntegrationMethod {
   public:
+    const char* name() const override { return "rigid bodies"; }
+    void begin_run(State& st, ForceField&, const Exec& ex, double dt) override {
+        prepare(st, ex, dt);
+    }
+    double step_one(const Step& s) override {
+        return kick_drift(s.st, s.ex, s.pending, s.forces.ux_ref(), s.forces.uy_ref());
+    }
+    void step_two(const Step& s) override { kick(s.st, s.ex); }
+
     // Takes the composite bodies of st (none: inactive, and the step loop skips it).
     void set_bodies(const State& st) { active_ = !st.bodies.empty(); }
     bool active() const { return active_; }
@@ -35,7 +45,7 @@ class RigidBodyMethod {
     // The closing kick(dt/2) damp(dt/2).
     void kick(State& st, const Exec& ex) const;
 
-    std::size_t bytes() const {
+    std::size_t bytes() const override {
         return sizeof(double) *
                (damp_half_.capacity() + spin_half_.capacity() + chunk_d2_.capacity());
     }

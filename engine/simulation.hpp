@@ -1,20 +1,21 @@
 #pragma once
 // The engine's front door: a State, the force field that computes its forces, and the
-// integrator that moves it (velocity Verlet with exact viscous damping, and an optional
-// prescribed drive). Each part picks its kernel once per change of features (walls,
+// integrator that moves it by a list of integration methods (velocity Verlet with exact viscous
+// damping, rigid bodies, an optional prescribed drive, and the methods added: a barostat, the
+// piston, thermostats). Each part picks its kernel once per change of features (walls,
 // periodicity, damping), so a scene without walls or damping runs loops without their code.
 #include <cstddef>
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include <tbb/task_arena.h>
 
-#include "barostat.hpp"
 #include "force_field.hpp"
+#include "integration_method.hpp"
 #include "integrator.hpp"
 #include "model/linear_spring.hpp"
-#include "piston.hpp"
 #include "state.hpp"
 #include "timings.hpp"
 
@@ -80,35 +81,33 @@ class Simulation {
         sampler_ = std::move(f);
     }
 
-    // Constant pressure for a fully periodic scene (see barostat.hpp): mass <= 0 or damping < 0
-    // take barostat_defaults() from the current state. Walls are refused (std::invalid_argument:
-    // a walled scene needs the piston), so is the piston on. While on, every step computes the
-    // virial (anisotropic: P_xx and P_yy by a pass over the contacts), and advance() refuses a
-    // drive or the fixed network.
-    void set_barostat(const BoxBarostat& b);
-    void clear_barostat();
-    bool barostat_on() const { return baro_on_; }
-    const BoxBarostat& barostat() const { return baro_; }
-    double box_rate() const { return area_rate_; } // dA/dt
-    // P_inst of the current state as the barostat last saw it.
-    double barostat_pressure() const { return baro_p_; }
-    // P_xx and P_yy as the anisotropic barostat last saw them (isotropic: not kept).
-    const DiagonalStress& barostat_stress() const { return stress_; }
+    // Methods beside the grains' own, in the order added: a box barostat (BarostatMethod,
+    // barostat_method.hpp) or the wall piston (PistonMethod, piston_method.hpp) for constant
+    // pressure, a thermostat (LangevinMethod, BussiMethod). Each is attached to the current
+    // state and forces (its refusals throw std::invalid_argument and add nothing) and then runs
+    // inside every step: add_method<BarostatMethod>(BoxBarostat{p}) returns the method, whose
+    // accessors report it (its resolved settings, the pressure it last saw).
+    template <class M, class... Args> M& add_method(Args&&... args) {
+        auto m = std::make_unique<M>(std::forward<Args>(args)...);
+        M& added = *m;
+        add_method(std::move(m));
+        return added;
+    }
+    void add_method(std::unique_ptr<IntegrationMethod> m);
+    // Removes the added methods of type M (none: nothing changes).
+    template <class M> void remove_method() {
+        integrator_.remove_if(
+            [](const IntegrationMethod& m) { return dynamic_cast<const M*>(&m) != nullptr; });
+    }
+    // The added method of type M, or nullptr.
+    template <class M> const M* method() const {
+        for (const auto& m : integrator_.added())
+            if (const auto* p = dynamic_cast<const M*>(m.get()))
+                return p;
+        return nullptr;
+    }
 
-    // Constant pressure for a walled scene through the top wall (see piston.hpp): mass <= 0 or
-    // damping < 0 take piston_defaults() from the current state. Refused (std::invalid_argument):
-    // a fully periodic box (it needs the box barostat), a box not periodic in x, the barostat
-    // on, a non-finite value, a target pressure <= 0. While on, advance() refuses a drive or
-    // the fixed network; piston() holds the resolved mass and damping.
-    void set_piston(const WallPiston& p);
-    void clear_piston();
-    bool piston_on() const { return piston_on_; }
-    const WallPiston& piston() const { return piston_; }
-    double wall_rate() const { return wall_rate_; } // dLy/dt
-    // F_top, the grains' force on the top wall, as the piston last saw it.
-    double wall_force() const { return wall_force_; }
-
-    // Advance n velocity-Verlet steps.
+    // Advance n steps of the method list.
     void advance(long n);
 
     // Recompute the forces (overwriting them) and, with them, energy, virial and contacts.
@@ -153,10 +152,6 @@ class Simulation {
 
   private:
     void flush_timings();
-    void advance_barostat(long n);
-    void advance_anisotropic_box(long n);
-    void advance_piston(long n);
-    double instantaneous_pressure(ForceTotals t);
     void name_kernels();
 
     State st_;
@@ -171,14 +166,6 @@ class Simulation {
     State last_good_;
     double last_good_time_ = 0.0;
     std::string kernel_name_;
-    bool baro_on_ = false;
-    BoxBarostat baro_;
-    double area_rate_ = 0.0, baro_p_ = 0.0;
-    double rate_x_ = 0.0, rate_y_ = 0.0; // anisotropic: Ly dLx/dt and Lx dLy/dt
-    DiagonalStress stress_;
-    bool piston_on_ = false;
-    WallPiston piston_;
-    double wall_rate_ = 0.0, wall_force_ = 0.0;
 };
 
 } // namespace grains

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace grains {
 
@@ -170,6 +171,79 @@ void VerletMethod::close_kernel(const VerletMethod& m, State& st, const Exec& ex
             }
         });
     });
+}
+
+void VerletMethod::begin_run(State& st, ForceField&, const Exec& ex, double dt) {
+    prepare(st, dt);
+    chunk_d2_.resize(ex.n_chunks(st.size()));
+    chunk_v2_.resize(ex.n_chunks(st.size()));
+}
+
+namespace {
+
+double largest(const std::vector<double>& chunk) {
+    double m = 0.0;
+    for (double v : chunk)
+        m = v > m ? v : m;
+    return m;
+}
+
+} // namespace
+
+double VerletMethod::step_one(const Step& s) {
+    const VerletList& list = s.forces.list();
+    // What the bound knows: nothing after a run starts or a sampler had the state; a list build
+    // at the last force pass put every grain at its build position.
+    if (s.touched)
+        bound_.forget();
+    else if (list.builds() != seen_builds_)
+        bound_.start_at_build(list.builds());
+    double d2;
+    if (s.kicked) {
+        d2 = drift_and_check_list(s.st, list, s.ex, s.forces.ux_ref(), s.forces.uy_ref());
+    } else {
+        kick_drift(s.st, s.ex, s.pending, s.forces.ux_ref(), s.forces.uy_ref(), chunk_d2_.data());
+        d2 = largest(chunk_d2_);
+    }
+    seen_builds_ = list.builds();
+    return d2;
+}
+
+double VerletMethod::drift_and_check_list(State& st, const VerletList& list, const Exec& ex,
+                                          const double* uxr, const double* uyr) {
+    const double half_skin = 0.5 * list.skin();
+    // Every coordinate the bound covers stays within half the skin of one at the build.
+    const double scale = list.build_scale() + half_skin;
+    // Read the build positions only where the last step's speed, with room to grow, could
+    // carry the bound past half the skin.
+    if (bound_.known_for(list.builds()) && bound_.after(dt_ * 1.25 * speed_, scale) < half_skin) {
+        drift_measuring_speed(st, ex, chunk_v2_.data());
+        speed_ = std::sqrt(largest(chunk_v2_)); // +inf where anything is non-finite
+        bound_.add(dt_ * speed_, scale);
+        if (bound_.proves_below(half_skin)) {
+            ++drift_checks_.bounded;
+#ifndef NDEBUG
+            const double d2 = list.max_displacement2(st, ex);
+            if (!(d2 <= bound_.value() * bound_.value()))
+                throw std::logic_error("displacement bound " + std::to_string(bound_.value()) +
+                                       " below a measured displacement " +
+                                       std::to_string(std::sqrt(d2)));
+#endif
+            // No rebuild, as a measurement would have found. Only the list reads this 0: a
+            // kicking force pass ran on the list, never on the fixed network.
+            return 0.0;
+        }
+        ++drift_checks_.remeasured;
+        const double d2 = list.max_displacement2(st, ex); // the speed grew: measure
+        bound_.set_measured(d2, list.builds());
+        return d2;
+    }
+    ++drift_checks_.measured;
+    drift(st, ex, uxr, uyr, chunk_d2_.data(), chunk_v2_.data());
+    speed_ = std::sqrt(largest(chunk_v2_));
+    const double d2 = largest(chunk_d2_);
+    bound_.set_measured(d2, list.builds());
+    return d2;
 }
 
 } // namespace grains

@@ -7,17 +7,34 @@
 #include <cstddef>
 #include <vector>
 
+#include "displacement_bound.hpp"
 #include "exec.hpp"
 #include "force_kernel.hpp"
 #include "grain_group.hpp"
+#include "integration_method.hpp"
 #include "state.hpp"
 
 namespace grains {
 
-class VerletMethod {
+class VerletMethod final : public IntegrationMethod {
   public:
-    void set_group(GrainGroup g) { group_ = std::move(g); }
+    const char* name() const override { return "velocity Verlet"; }
+    void set_group(const GrainGroup& g) override { group_ = g; }
     const GrainGroup& group() const { return group_; }
+
+    void begin_run(State& st, ForceField& forces, const Exec& ex, double dt) override;
+    // The opening pass; after a force pass that kicked every grain (s.kicked), the drift alone
+    // and the list's check: the largest squared displacement since the list's build, or 0
+    // where a DisplacementBound proves it below half the skin (no rebuild either way).
+    double step_one(const Step& s) override;
+    void step_two(const Step& s) override { kick(s.st, s.ex); }
+
+    // How the drifts after a kicking force pass checked the list: by measuring every grain's
+    // displacement, by the bound alone, or by the bound and then a measurement (the speed grew).
+    struct DriftChecks {
+        long measured = 0, bounded = 0, remeasured = 0;
+    };
+    const DriftChecks& drift_checks() const { return drift_checks_; }
 
     // Viscous damping b >= 0 (exp(-b dt / m) per step, exact for any b).
     void set_damping(double b);
@@ -42,12 +59,14 @@ class VerletMethod {
     void drift_measuring_speed(State& st, const Exec& ex, double* chunk_v2) const;
     // The kicks the force pass may apply for this method, or nullptr where it cannot (the
     // group is not every grain).
-    const StepKick* step_kick(State& st);
+    const StepKick* step_kick(State& st) override;
     // The closing kick(dt/2) damp(dt/2).
     void kick(State& st, const Exec& ex) const { close_(*this, st, ex); }
 
-    std::size_t bytes() const {
-        return (damp_half_.capacity() + damp_inv_mass_.capacity()) * sizeof(double);
+    std::size_t bytes() const override {
+        return (damp_half_.capacity() + damp_inv_mass_.capacity() + chunk_d2_.capacity() +
+                chunk_v2_.capacity()) *
+               sizeof(double);
     }
 
   private:
@@ -61,6 +80,8 @@ class VerletMethod {
     static void drift_kernel(const VerletMethod& m, State& st, const Exec& ex, const double* uxr,
                              const double* uyr, double* cd2, double* cv2);
     template <bool Damp> static void close_kernel(const VerletMethod& m, State& st, const Exec& ex);
+    double drift_and_check_list(State& st, const VerletList& list, const Exec& ex,
+                                const double* uxr, const double* uyr);
 
     GrainGroup group_;
     double damping_ = 0.0;
@@ -71,6 +92,11 @@ class VerletMethod {
     OpenFn open_ = nullptr, open_pending_ = nullptr;
     CloseFn close_ = nullptr;
     StepKick step_kick_;
+    std::vector<double> chunk_d2_, chunk_v2_;
+    DisplacementBound bound_;
+    std::size_t seen_builds_ = 0; // the list's builds at the last opening
+    double speed_ = 0.0;          // the largest speed at the last drift
+    DriftChecks drift_checks_;
 };
 
 } // namespace grains

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "barostat.hpp"
+#include "barostat_method.hpp"
 #include "body_state.hpp"
 #include "helpers.hpp"
 #include "model/contacts.hpp"
@@ -21,18 +22,18 @@ using namespace grains;
 TEST(Barostat, WallsAndBadValuesRefused) {
     Simulation walled(State::from_snapshot(test::random_packing(20, 5.0, 5.0, true, 1)),
                       LinearSpring{}, 0.01);
-    EXPECT_THROW(walled.set_barostat(BoxBarostat{0.1}), std::invalid_argument);
+    EXPECT_THROW(walled.add_method<BarostatMethod>(BoxBarostat{0.1}), std::invalid_argument);
     Simulation sim(State::from_snapshot(test::random_packing(20, 5.0, 5.0, false, 1)),
                    LinearSpring{}, 0.01);
-    EXPECT_THROW(sim.set_barostat(BoxBarostat{NAN}), std::invalid_argument);
-    EXPECT_THROW(sim.set_barostat(BoxBarostat{0.1, INFINITY}), std::invalid_argument);
-    EXPECT_FALSE(sim.barostat_on());
-    sim.set_barostat(BoxBarostat{0.1});
-    EXPECT_TRUE(sim.barostat_on());
-    EXPECT_GT(sim.barostat().mass, 0.0);
-    EXPECT_GT(sim.barostat().damping, 0.0);
-    sim.clear_barostat();
-    EXPECT_FALSE(sim.barostat_on());
+    EXPECT_THROW(sim.add_method<BarostatMethod>(BoxBarostat{NAN}), std::invalid_argument);
+    EXPECT_THROW(sim.add_method<BarostatMethod>(BoxBarostat{0.1, INFINITY}), std::invalid_argument);
+    EXPECT_EQ(sim.method<BarostatMethod>(), nullptr);
+    sim.add_method<BarostatMethod>(BoxBarostat{0.1});
+    EXPECT_NE(sim.method<BarostatMethod>(), nullptr);
+    EXPECT_GT(sim.method<BarostatMethod>()->settings().mass, 0.0);
+    EXPECT_GT(sim.method<BarostatMethod>()->settings().damping, 0.0);
+    sim.remove_method<BarostatMethod>();
+    EXPECT_EQ(sim.method<BarostatMethod>(), nullptr);
 }
 
 // T = 0 with grain damping, from a compressed and from a dilated start.
@@ -42,7 +43,7 @@ void relaxes_without_ringing(double L, double target, unsigned seed) {
     sim.set_damping(0.5);
     sim.advance(2000); // at fixed box first: the random overlaps resolved
     const double a0 = sim.state().box.area();
-    sim.set_barostat(BoxBarostat{target});
+    sim.add_method<BarostatMethod>(BoxBarostat{target});
     std::vector<double> area;
     for (int k = 0; k < 400; ++k) {
         sim.advance(100);
@@ -82,7 +83,7 @@ void threads_bit_identical(bool isotropic) {
         }
         Simulation sim(std::move(st), LinearSpring{}, 0.02, threads);
         sim.set_parallel_min(16);
-        sim.set_barostat(BoxBarostat{0.05, 0.0, -1.0, isotropic});
+        sim.add_method<BarostatMethod>(BoxBarostat{0.05, 0.0, -1.0, isotropic});
         sim.advance(1500);
         return sim.state();
     };
@@ -138,9 +139,9 @@ TEST(Barostat, AnisotropicPackingRelaxesToTargetStress) {
     sim.compute_forces();
     const DiagonalStress p0 = stress_from_contacts(sim);
     const double aspect0 = sim.state().box.Lx / sim.state().box.Ly;
-    sim.set_barostat(BoxBarostat{target, 0.0, -1.0, false});
-    EXPECT_NEAR(sim.barostat_stress().xx / p0.xx, 1.0, 1e-12);
-    EXPECT_NEAR(sim.barostat_stress().yy / p0.yy, 1.0, 1e-12);
+    sim.add_method<BarostatMethod>(BoxBarostat{target, 0.0, -1.0, false});
+    EXPECT_NEAR(sim.method<BarostatMethod>()->stress().xx / p0.xx, 1.0, 1e-12);
+    EXPECT_NEAR(sim.method<BarostatMethod>()->stress().yy / p0.yy, 1.0, 1e-12);
     sim.advance(40000);
     const DiagonalStress p1 = stress_from_contacts(sim);
     const double aspect1 = sim.state().box.Lx / sim.state().box.Ly;
@@ -164,11 +165,11 @@ TEST(Barostat, ThermalLiquidAveragesToTarget) {
     sim.advance(2000);
     sim.set_damping(0.0);
     test::thermal_start(sim.state(), 0.01, 22);
-    sim.set_barostat(BoxBarostat{target});
+    sim.add_method<BarostatMethod>(BoxBarostat{target});
     sim.advance(4000);
     std::vector<double> p_inst, p_state, temp;
     sim.set_sampler(10, [&](Simulation& s) {
-        p_inst.push_back(s.barostat_pressure());
+        p_inst.push_back(s.method<BarostatMethod>()->pressure());
         const ForceTotals t = s.compute_forces_and_totals();
         p_state.push_back(s.pressure_with_kinetic(t, false));
         temp.push_back(2.0 * s.kinetic_energy() / (2.0 * s.state().size() - 2.0));
@@ -205,7 +206,7 @@ TEST(Barostat, IdealGas) {
     {
         Simulation sim = gas();
         const double ka = sim.kinetic_energy() * sim.state().box.area();
-        sim.set_barostat(BoxBarostat{target});
+        sim.add_method<BarostatMethod>(BoxBarostat{target});
         sim.advance(20000);
         const double a = sim.state().box.area(), k = sim.kinetic_energy();
         std::printf("barostat ideal gas, damped: A = %.8g, closed form %.8g; K/(pA) - 1 = %.2g\n",
@@ -214,12 +215,13 @@ TEST(Barostat, IdealGas) {
         EXPECT_NEAR(k / (target * a), 1.0, 1e-9);
     }
     Simulation sim = gas();
-    sim.set_barostat(BoxBarostat{target, 0.0, 0.0});
+    sim.add_method<BarostatMethod>(BoxBarostat{target, 0.0, 0.0});
     std::vector<double> diff, pa;
     sim.set_sampler(10, [&](Simulation& s) {
-        const double a = s.state().box.area(), r = s.box_rate();
+        const double a = s.state().box.area(), r = s.method<BarostatMethod>()->box_rate();
         pa.push_back(target * a);
-        diff.push_back(target * a - s.kinetic_energy() - s.barostat().mass * r * r);
+        diff.push_back(target * a - s.kinetic_energy() -
+                       s.method<BarostatMethod>()->settings().mass * r * r);
     });
     sim.advance(100000);
     sim.set_sampler(0, nullptr);
@@ -253,8 +255,8 @@ TEST(Barostat, AnisotropicStressOfKnobbedBodiesTracesToPressure) {
     const ForceTotals t = sim.compute_forces_and_totals();
     ASSERT_GT(t.pair_contacts, 10u);
     const double p = sim.pressure_with_kinetic(t);
-    sim.set_barostat(BoxBarostat{0.1, 0.0, -1.0, false});
-    const DiagonalStress& s = sim.barostat_stress();
+    sim.add_method<BarostatMethod>(BoxBarostat{0.1, 0.0, -1.0, false});
+    const DiagonalStress& s = sim.method<BarostatMethod>()->stress();
     std::printf("knobbed stress: P_xx %.6g, P_yy %.6g, p %.6g\n", s.xx, s.yy, p);
     EXPECT_NEAR(0.5 * (s.xx + s.yy) / p, 1.0, 1e-12);
     EXPECT_GT(std::abs(s.xx - s.yy), 1e-3 * p); // the components are not the same number

@@ -10,10 +10,12 @@
 #include <stdexcept>
 #include <vector>
 
+#include "barostat_method.hpp"
 #include "body_state.hpp"
 #include "helpers.hpp"
 #include "model/contacts.hpp"
 #include "piston.hpp"
+#include "piston_method.hpp"
 #include "simulation.hpp"
 #include "thermal_helpers.hpp"
 
@@ -51,9 +53,11 @@ std::pair<double, double> wall_forces(const Simulation& sim) {
 // H = K + E + W v^2 / 2 + p Lx Ly: conserved by the undamped piston, non-increasing with damping.
 double piston_enthalpy(Simulation& sim) {
     const ForceTotals t = sim.compute_forces_and_totals();
-    const WallPiston& p = sim.piston();
+    const WallPiston& p = sim.method<PistonMethod>()->settings();
     const Box& b = sim.state().box;
-    return sim.kinetic_energy() + t.energy + 0.5 * p.mass * sim.wall_rate() * sim.wall_rate() +
+    return sim.kinetic_energy() + t.energy +
+           0.5 * p.mass * sim.method<PistonMethod>()->wall_rate() *
+               sim.method<PistonMethod>()->wall_rate() +
            p.target_pressure * b.Lx * b.Ly;
 }
 
@@ -72,20 +76,20 @@ Simulation walled_packing(double Lx, double Ly, unsigned seed, double dt = 0.05)
 TEST(Piston, Refusals) {
     Simulation periodic(State::from_snapshot(test::random_packing(20, 5.0, 5.0, false, 1)),
                         LinearSpring{}, 0.01);
-    EXPECT_THROW(periodic.set_piston(WallPiston{0.1}), std::invalid_argument);
+    EXPECT_THROW(periodic.add_method<PistonMethod>(WallPiston{0.1}), std::invalid_argument);
     Simulation sim(State::from_snapshot(test::random_packing(20, 5.0, 5.0, true, 1)),
                    LinearSpring{}, 0.01);
-    EXPECT_THROW(sim.set_piston(WallPiston{-0.1}), std::invalid_argument);
-    EXPECT_THROW(sim.set_piston(WallPiston{0.0}), std::invalid_argument);
-    EXPECT_THROW(sim.set_piston(WallPiston{NAN}), std::invalid_argument);
-    EXPECT_THROW(sim.set_piston(WallPiston{0.1, INFINITY}), std::invalid_argument);
-    EXPECT_THROW(sim.set_piston(WallPiston{0.1, 1.0, NAN}), std::invalid_argument);
-    EXPECT_FALSE(sim.piston_on());
-    sim.set_piston(WallPiston{0.1});
-    EXPECT_TRUE(sim.piston_on());
-    EXPECT_GT(sim.piston().mass, 0.0);
-    EXPECT_GT(sim.piston().damping, 0.0);
-    EXPECT_THROW(sim.set_barostat(BoxBarostat{0.1}), std::invalid_argument);
+    EXPECT_THROW(sim.add_method<PistonMethod>(WallPiston{-0.1}), std::invalid_argument);
+    EXPECT_THROW(sim.add_method<PistonMethod>(WallPiston{0.0}), std::invalid_argument);
+    EXPECT_THROW(sim.add_method<PistonMethod>(WallPiston{NAN}), std::invalid_argument);
+    EXPECT_THROW(sim.add_method<PistonMethod>(WallPiston{0.1, INFINITY}), std::invalid_argument);
+    EXPECT_THROW(sim.add_method<PistonMethod>(WallPiston{0.1, 1.0, NAN}), std::invalid_argument);
+    EXPECT_EQ(sim.method<PistonMethod>(), nullptr);
+    sim.add_method<PistonMethod>(WallPiston{0.1});
+    EXPECT_NE(sim.method<PistonMethod>(), nullptr);
+    EXPECT_GT(sim.method<PistonMethod>()->settings().mass, 0.0);
+    EXPECT_GT(sim.method<PistonMethod>()->settings().damping, 0.0);
+    EXPECT_THROW(sim.add_method<BarostatMethod>(BoxBarostat{0.1}), std::invalid_argument);
     sim.use_fixed_network(true);
     EXPECT_THROW(sim.advance(1), std::logic_error);
     sim.use_fixed_network(false);
@@ -93,8 +97,8 @@ TEST(Piston, Refusals) {
     EXPECT_THROW(sim.advance(1), std::logic_error);
     sim.stop_drive();
     sim.advance(10);
-    sim.clear_piston();
-    EXPECT_FALSE(sim.piston_on());
+    sim.remove_method<PistonMethod>();
+    EXPECT_EQ(sim.method<PistonMethod>(), nullptr);
 }
 
 // T = 0 with grain damping and the default (critical) piston, from a compressed and from a
@@ -104,7 +108,7 @@ void relaxes_to_target(double ly, double target, unsigned seed) {
     Simulation sim = walled_packing(6.0, ly, seed);
     sim.set_damping(0.5);
     const double ly0 = sim.state().box.Ly, p0 = normal_stress(sim);
-    sim.set_piston(WallPiston{target});
+    sim.add_method<PistonMethod>(WallPiston{target});
     double h_prev = piston_enthalpy(sim), h0 = h_prev, rise = 0.0;
     for (int k = 0; k < 400; ++k) {
         sim.advance(100);
@@ -125,7 +129,7 @@ void relaxes_to_target(double ly, double target, unsigned seed) {
     EXPECT_NEAR(p_yy / target, 1.0, 1e-6);
     EXPECT_NEAR(top / (target * lx), 1.0, 1e-6);
     EXPECT_NEAR(bottom / (target * lx), 1.0, 1e-6);
-    EXPECT_NEAR(sim.wall_force() / top, 1.0, 1e-12);
+    EXPECT_NEAR(sim.method<PistonMethod>()->wall_force() / top, 1.0, 1e-12);
     EXPECT_LT(rise, 1e-9 * (h0 - h_prev));
 }
 
@@ -156,7 +160,7 @@ TEST(Piston, KnobbedBodiesPushWithEverySite) {
     sim.set_rotational_damping(0.1);
     sim.advance(4000);
     const double target = 0.05;
-    sim.set_piston(WallPiston{target});
+    sim.add_method<PistonMethod>(WallPiston{target});
     sim.advance(80000); // plastic rearrangements go on for a while
     const Snapshot s = sim.state().snapshot();
     const std::vector<double>& inv_mass = sim.state().inv_mass; // knob sites: +inf
@@ -182,7 +186,7 @@ TEST(Piston, UndampedEnthalpyErrorScalesAsDtSquared) {
         Simulation sim = walled_packing(6.0, 7.0, 5);
         test::thermal_start(sim.state(), 0.01, 6);
         sim.set_dt(dt);
-        sim.set_piston(WallPiston{0.1, 0.0, 0.0});
+        sim.add_method<PistonMethod>(WallPiston{0.1, 0.0, 0.0});
         const double h0 = piston_enthalpy(sim);
         double worst = 0.0;
         const long steps = std::lround(20.0 / dt);
@@ -208,11 +212,11 @@ TEST(Piston, ThermalLiquidAveragesToTarget) {
     const double target = 0.1;
     Simulation sim = walled_packing(6.0, 7.0, 7);
     test::thermal_start(sim.state(), 0.01, 8);
-    sim.set_piston(WallPiston{target, 0.0, 0.0});
+    sim.add_method<PistonMethod>(WallPiston{target, 0.0, 0.0});
     sim.advance(4000); // equilibrate
     std::vector<double> f_top, p_yy, p_iso, temp;
     sim.set_sampler(10, [&](Simulation& s) {
-        f_top.push_back(s.wall_force() / s.state().box.Lx);
+        f_top.push_back(s.method<PistonMethod>()->wall_force() / s.state().box.Lx);
         p_yy.push_back(normal_stress(s));
     });
     sim.advance(100000);
@@ -273,7 +277,7 @@ TEST(Piston, IdealGasObeysPvEqualsNT) {
     std::fill(st.vx.begin(), st.vx.end(), 0.0);
     Simulation sim(std::move(st), LinearSpring{}, 0.01);
     const double target = 1.0;
-    sim.set_piston(WallPiston{target, 4.0, 0.0});
+    sim.add_method<PistonMethod>(WallPiston{target, 4.0, 0.0});
     sim.advance(5000);
     std::vector<double> pa, nt, wall, diff;
     sim.set_sampler(10, [&](Simulation& s) {
@@ -281,7 +285,9 @@ TEST(Piston, IdealGasObeysPvEqualsNT) {
         double mvy2 = 0.0;
         for (std::size_t i = 0; i < st.size(); ++i)
             mvy2 += st.vy[i] * st.vy[i] / st.inv_mass[i];
-        const double a = st.box.area(), w = s.piston().mass * s.wall_rate() * s.wall_rate();
+        const double a = st.box.area(), w = s.method<PistonMethod>()->settings().mass *
+                                            s.method<PistonMethod>()->wall_rate() *
+                                            s.method<PistonMethod>()->wall_rate();
         pa.push_back(target * a);
         nt.push_back(mvy2);
         wall.push_back(normal_stress(s) * a - mvy2);
@@ -307,7 +313,7 @@ TEST(Piston, RisingWallKeepsEveryContactListed) {
     Simulation sim(State::from_snapshot(test::random_packing(60, 6.0, 5.0, true, 13)),
                    LinearSpring{}, 0.02);
     const double ly0 = sim.state().box.Ly;
-    sim.set_piston(WallPiston{1e-3});
+    sim.add_method<PistonMethod>(WallPiston{1e-3});
     long missed = 0, contacts = 0;
     sim.set_sampler(1, [&](Simulation& s) {
         missed += s.list().find_missed_contact(s.state()).first >= 0 ? 1 : 0;
@@ -337,7 +343,7 @@ TEST(Piston, ThreadsBitIdentical) {
         test::thermal_start(st, 0.01, 15);
         Simulation sim(std::move(st), LinearSpring{}, 0.02, threads);
         sim.set_parallel_min(16);
-        sim.set_piston(WallPiston{0.05});
+        sim.add_method<PistonMethod>(WallPiston{0.05});
         sim.advance(1500);
         return sim.state();
     };
@@ -358,8 +364,8 @@ TEST(Piston, ClearedPistonLeavesTheRunUnchanged) {
         test::thermal_start(st, 0.01, 17);
         Simulation sim(std::move(st), LinearSpring{}, 0.02);
         if (piston) {
-            sim.set_piston(WallPiston{0.05});
-            sim.clear_piston();
+            sim.add_method<PistonMethod>(WallPiston{0.05});
+            sim.remove_method<PistonMethod>();
         }
         sim.advance(500);
         return sim.state();

@@ -11,8 +11,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "barostat_method.hpp"
 #include "model/knobbed_body.hpp"
 #include "model/walls.hpp"
+#include "piston_method.hpp"
 #include "protocols/number_text.hpp"
 #include "protocols/phase_timer.hpp"
 #include "random_stream.hpp"
@@ -394,9 +396,11 @@ Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const Resta
     }
     if (sc.crystallize.constant_pressure) {
         if (momentum_fixed(box))
-            sim.set_barostat(BoxBarostat{sc.crystallize.pressure, c.baro_mass, c.baro_damping});
+            sim.add_method<BarostatMethod>(
+                BoxBarostat{sc.crystallize.pressure, c.baro_mass, c.baro_damping});
         else
-            sim.set_piston(WallPiston{sc.crystallize.pressure, c.baro_mass, c.baro_damping});
+            sim.add_method<PistonMethod>(
+                WallPiston{sc.crystallize.pressure, c.baro_mass, c.baro_damping});
     }
     return sim;
 }
@@ -405,20 +409,22 @@ bool pressure_settled(const Scene& sc, const Simulation& sim) {
     const Scene::Crystallize& c = sc.crystallize;
     if (!c.constant_pressure)
         return true;
+    const PistonMethod* piston = sim.method<PistonMethod>();
+    const BarostatMethod* baro = sim.method<BarostatMethod>();
     const double p =
-        sim.piston_on() ? sim.wall_force() / sim.state().box.Lx : sim.barostat_pressure();
+        piston ? piston->wall_force() / sim.state().box.Lx : (baro ? baro->pressure() : 0.0);
     return std::abs(p / c.pressure - 1.0) < c.pressure_tolerance;
 }
 
 void resolved_barostat(const Simulation& sim, double& mass, double& damping) {
     mass = 0.0;
     damping = -1.0;
-    if (sim.barostat_on()) {
-        mass = sim.barostat().mass;
-        damping = sim.barostat().damping;
-    } else if (sim.piston_on()) {
-        mass = sim.piston().mass;
-        damping = sim.piston().damping;
+    if (const BarostatMethod* b = sim.method<BarostatMethod>()) {
+        mass = b->settings().mass;
+        damping = b->settings().damping;
+    } else if (const PistonMethod* p = sim.method<PistonMethod>()) {
+        mass = p->settings().mass;
+        damping = p->settings().damping;
     }
 }
 

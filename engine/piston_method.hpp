@@ -1,0 +1,38 @@
+#pragma once
+// The wall piston of piston.hpp as an integration method: listed before the grains' methods,
+// its step_one kicks the top wall with F_top of the current state and moves it; its step_two
+// kicks it again with the new F_top. The grains' closing kick is never deferred past it.
+#include "integration_method.hpp"
+#include "piston.hpp"
+
+namespace grains {
+
+class PistonMethod final : public IntegrationMethod {
+  public:
+    // mass <= 0 or damping < 0 take piston_defaults() when attached.
+    explicit PistonMethod(const WallPiston& p) : piston_(p) {}
+    const char* name() const override { return "the wall piston"; }
+
+    // Refuses (std::invalid_argument) a fully periodic box (it needs the box barostat), a box
+    // not periodic in x, another method moving the box, a non-finite value, a target pressure
+    // <= 0, and a mass and damping the time step cannot resolve.
+    void attach(const MethodSetup& s) override;
+    // F_top of the state as it is now; refuses the fixed network (std::logic_error).
+    void begin_run(State& st, ForceField& forces, const Exec& ex, double dt) override;
+    double step_one(const Step& s) override;
+    void step_two(const Step& s) override;
+    bool defers_closing() const override { return false; }
+    bool moves_box() const override { return true; }
+
+    const WallPiston& settings() const { return piston_; } // mass and damping resolved
+    double wall_rate() const { return wall_rate_; }        // dLy/dt
+    // F_top, the grains' force on the top wall, as the piston last saw it.
+    double wall_force() const { return wall_force_; }
+
+  private:
+    WallPiston piston_;
+    double wall_rate_ = 0.0, wall_force_ = 0.0;
+    double damp_ = 1.0, load_ = 0.0; // exp(-gamma dt / (2 W)), p Lx
+};
+
+} // namespace grains
