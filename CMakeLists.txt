@@ -100,7 +100,8 @@ add_library(grains_engine STATIC
   engine/fixed_network.cpp engine/pair_force.cpp engine/force_field.cpp engine/verlet_method.cpp
   engine/prescribed_motion.cpp engine/integrator.cpp engine/time_step.cpp
   engine/body_state.cpp engine/rigid_body_method.cpp engine/barostat.cpp engine/piston.cpp
-  engine/barostat_method.cpp engine/piston_method.cpp)
+  engine/barostat_method.cpp engine/piston_method.cpp engine/langevin_method.cpp
+  engine/bussi_method.cpp)
 target_include_directories(grains_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine)
 target_include_directories(grains_engine SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(grains_engine PUBLIC grains_model TBB::tbb PRIVATE grains_warnings grains_fast)

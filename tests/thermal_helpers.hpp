@@ -1,5 +1,6 @@
 #pragma once
 // Thermal test fixtures: Maxwell-Boltzmann starts and block averages with their errors.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <vector>
@@ -41,6 +42,34 @@ inline BlockMean block_mean(const std::vector<double>& x, int nb = 20) {
         var += (v - r.mean) * (v - r.mean);
     r.error = std::sqrt(var / (nb * (nb - 1.0)));
     return r;
+}
+
+// Mean and standard error of independent values.
+inline BlockMean independent_mean(const std::vector<double>& x) {
+    const double n = static_cast<double>(x.size());
+    BlockMean r;
+    for (double v : x)
+        r.mean += v / n;
+    double var = 0.0;
+    for (double v : x)
+        var += (v - r.mean) * (v - r.mean);
+    r.error = std::sqrt(var / (n - 1.0) / n);
+    return r;
+}
+
+// Standard error of the mean of a correlated series by blocking (Flyvbjerg and Petersen, J.
+// Chem. Phys. 91, 461 (1989)): pairwise averaging halves the series level by level, and the
+// naive error grows with the block length until blocks outlast the correlation time, then
+// stays flat. Returned: the largest estimate over the levels that keep at least 64 blocks.
+inline double blocking_error(std::vector<double> x) {
+    double best = 0.0;
+    while (x.size() >= 64) {
+        best = std::max(best, independent_mean(x).error);
+        for (std::size_t i = 0; i + 1 < x.size(); i += 2)
+            x[i / 2] = 0.5 * (x[i] + x[i + 1]);
+        x.resize(x.size() / 2);
+    }
+    return best;
 }
 
 } // namespace grains::test
