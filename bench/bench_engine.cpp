@@ -247,7 +247,7 @@ void BM_DeviceStep(benchmark::State& state) {
     benchmark::DoNotOptimize(f_out.value());
     benchmark::DoNotOptimize(f_in.value());
     state.counters["ns_per_step"] = 1e9 * seconds / steps;
-    state.counters["fixed_network_active"] = sim.fixed_network_active();
+    state.counters["fixed_network_active"] = sim.forces().fixed_network_active();
     report(state, seconds, steps, s.size(), sim.bytes());
 }
 // Arg 0: Verlet list kernel; 1: fixed contact network.

@@ -10,13 +10,6 @@
 
 namespace grains {
 
-double body_mv2(const State& st) {
-    double mv2 = 0.0;
-    for (std::size_t i = 0; i < st.size(); ++i)
-        mv2 += (st.vx[i] * st.vx[i] + st.vy[i] * st.vy[i]) / st.inv_mass[i];
-    return mv2;
-}
-
 BarostatDefaults barostat_defaults(const State& st, const LinearSpring& law, const ForceTotals& t,
                                    double target_pressure) {
     BarostatDefaults d;

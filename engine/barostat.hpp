@@ -49,9 +49,6 @@ struct BarostatDefaults {
 BarostatDefaults barostat_defaults(const State& st, const LinearSpring& law, const ForceTotals& t,
                                    double target_pressure);
 
-// Sum over bodies of M v^2 (knob sites are massless and add nothing).
-double body_mv2(const State& st);
-
 // The diagonal of the pressure tensor, P_xx and P_yy, kinetic and molecular virial parts, for a
 // fully periodic box: one serial pass over the list's touching pairs (the forces of the current
 // positions must be in st.fx, st.fy for the knob sites' molecular correction).

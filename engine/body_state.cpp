@@ -153,6 +153,32 @@ void add_molecular_virial(const State& st, const LinearSpring& law, ForceTotals&
     }
 }
 
+double kinetic_energy(const State& st) {
+    double k = 0.0;
+    for (std::size_t i = 0; i < st.size(); ++i)
+        k += 0.5 * (st.vx[i] * st.vx[i] + st.vy[i] * st.vy[i]) / st.inv_mass[i];
+    const RigidBodies& rb = st.bodies; // knob sites are massless: 1/inv_mass = 0 above
+    for (std::size_t b = 0; b < rb.size(); ++b)
+        k += 0.5 * rb.inertia[b] * rb.omega[b] * rb.omega[b];
+    return k;
+}
+
+double virial_pressure(const State& st, const ForceTotals& t, bool include_walls) {
+    const double vir = t.virial_pairs + (include_walls ? t.virial_walls : 0.0);
+    return vir / (2.0 * st.box.area());
+}
+
+double body_mv2(const State& st) {
+    double mv2 = 0.0;
+    for (std::size_t i = 0; i < st.size(); ++i)
+        mv2 += (st.vx[i] * st.vx[i] + st.vy[i] * st.vy[i]) / st.inv_mass[i];
+    return mv2;
+}
+
+double pressure_with_kinetic(const State& st, const ForceTotals& t, bool include_walls) {
+    return virial_pressure(st, t, include_walls) + body_mv2(st) / (2.0 * st.box.area());
+}
+
 KineticTemperature kinetic_temperature(const State& st, bool momentum_fixed) {
     KineticTemperature k;
     for (std::size_t i = 0; i < st.size(); ++i) // knob sites are massless: they add zero

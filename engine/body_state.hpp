@@ -40,6 +40,15 @@ void sum_body_force(State& st, std::size_t b);
 // body centres, wall term F d_A with d_A the body centre's distance; rotation carries none.
 void add_molecular_virial(const State& st, const LinearSpring& law, ForceTotals& t);
 
+// Sum over bodies of M v^2 (knob sites are massless and add nothing).
+double body_mv2(const State& st);
+// Translational plus, with rigid bodies, rotational kinetic energy.
+double kinetic_energy(const State& st);
+// The virial pressure (no kinetic term), as the relaxation and the device use it.
+double virial_pressure(const State& st, const ForceTotals& t, bool include_walls = true);
+// p = (1/(2A)) [sum_bodies M v^2 + virial]: the kinetic term added; rotation carries none.
+double pressure_with_kinetic(const State& st, const ForceTotals& t, bool include_walls = true);
+
 // Bodies: plain grains plus composite bodies. Kinetic energies and the degrees of freedom the
 // temperature divides by: 2 per body (translation) less 2 when the total momentum is fixed,
 // plus 1 per composite body (rotation; all have I > 0). T = 2 (K_trans + K_rot) / dof.

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "body_state.hpp"
 #include "simulation.hpp"
 
 namespace grains {
@@ -26,7 +27,7 @@ RelaxResult relax_at_delta(Simulation& sim, const std::vector<double>& sigma0, i
     r.fire_steps = fr.steps;
     r.max_force = fr.max_force;
     r.converged = fr.converged;
-    r.pressure = sim.pressure(sim.compute_forces_and_totals(), include_walls);
+    r.pressure = virial_pressure(sim.state(), sim.compute_forces_and_totals(), include_walls);
     return r;
 }
 
@@ -109,7 +110,8 @@ RelaxResult relax_to_pressure(Simulation& sim, const PressureTarget& t, FirePara
     };
 
     // Inflation only raises the pressure: a packing already above the target cannot reach it.
-    const double p_entry = sim.pressure(sim.compute_forces_and_totals(), t.include_walls);
+    const double p_entry =
+        virial_pressure(sim.state(), sim.compute_forces_and_totals(), t.include_walls);
     if (p_entry > t.pressure * (1.0 + rel_tol)) {
         r.pressure = p_entry;
         not_reached(t, r, "the packing is already above it on entry; inflation cannot lower it");

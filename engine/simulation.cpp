@@ -22,7 +22,7 @@ Simulation::Simulation(State st, LinearSpring law, double dt, int threads, doubl
     if (!st_.bodies.empty())
         integrator_.set_bodies(st_);
     name_kernels();
-    last_good_ = st_;
+    last_good_ = LastGood{st_, 0.0};
 }
 
 Simulation::~Simulation() {
@@ -46,21 +46,8 @@ void Simulation::set_rotational_damping(double b_rot) {
     name_kernels();
 }
 
-void Simulation::resize_all(double factor) {
-    for (double& d : st_.diameter)
-        d *= factor;
-    invalidate_structure();
-}
-
-void Simulation::resize_grain(std::size_t i, double factor) {
-    if (i >= st_.size())
-        throw std::invalid_argument("resize grain " + std::to_string(i) + " out of range");
-    st_.diameter[i] *= factor;
-    invalidate_structure();
-}
-
 void Simulation::use_absolute_positions() {
-    if (driving()) // the drive writes displacements from the reference
+    if (integrator_.prescribed().active()) // the drive writes displacements from the reference
         throw std::logic_error("absolute positions while a drive runs: stop the drive first");
     st_.use_absolute_positions();
     invalidate_structure();
@@ -119,28 +106,6 @@ void Simulation::advance(long n) {
     flush_timings();
 }
 
-double Simulation::kinetic_energy() const {
-    double k = 0.0;
-    for (std::size_t i = 0; i < st_.size(); ++i)
-        k += 0.5 * (st_.vx[i] * st_.vx[i] + st_.vy[i] * st_.vy[i]) / st_.inv_mass[i];
-    const RigidBodies& rb = st_.bodies; // knob sites are massless: 1/inv_mass = 0 above
-    for (std::size_t b = 0; b < rb.size(); ++b)
-        k += 0.5 * rb.inertia[b] * rb.omega[b] * rb.omega[b];
-    return k;
-}
-
-double Simulation::pressure(const ForceTotals& t, bool include_walls) const {
-    const double vir = t.virial_pairs + (include_walls ? t.virial_walls : 0.0);
-    return vir / (2.0 * st_.box.area());
-}
-
-double Simulation::pressure_with_kinetic(const ForceTotals& t, bool include_walls) const {
-    double mv2 = 0.0; // twice the translational kinetic energy of the bodies
-    for (std::size_t i = 0; i < st_.size(); ++i)
-        mv2 += (st_.vx[i] * st_.vx[i] + st_.vy[i] * st_.vy[i]) / st_.inv_mass[i];
-    return pressure(t, include_walls) + mv2 / (2.0 * st_.box.area());
-}
-
 std::size_t Simulation::bytes() const {
     return st_.bytes() + forces_.list().bytes() + integrator_.bytes();
 }
@@ -179,10 +144,11 @@ std::string Simulation::kernel_name() const {
 }
 
 void Simulation::name_kernels() {
-    kernel_name_ =
-        std::string(forces_.kernel_name()) + (damping() > 0.0 ? " + verlet<damping>" : " + verlet");
-    if (has_bodies())
-        kernel_name_ += rotational_damping() > 0.0 ? " + rigid<rotational damping>" : " + rigid";
+    kernel_name_ = std::string(forces_.kernel_name()) +
+                   (integrator_.damping() > 0.0 ? " + verlet<damping>" : " + verlet");
+    if (!st_.bodies.empty())
+        kernel_name_ +=
+            integrator_.rotational_damping() > 0.0 ? " + rigid<rotational damping>" : " + rigid";
 }
 
 } // namespace grains

@@ -36,15 +36,11 @@ class Simulation {
     double time() const { return integrator_.time(); }
     long step_index() const { return integrator_.step_index(); }
     int threads() const { return exec_.threads; }
-    void set_threads(int threads);
 
     // Viscous damping F = -b v on every grain, applied exactly as v <- v exp(-b dt / m).
     void set_damping(double b);
-    double damping() const { return integrator_.damping(); }
     // Damping torque -b_rot omega on every rigid body's spin, applied exactly like b.
     void set_rotational_damping(double b_rot);
-    double rotational_damping() const { return integrator_.rotational_damping(); }
-    bool has_bodies() const { return !st_.bodies.empty(); }
 
     // Keep absolute positions (the force loop then reads no reference; see state.hpp): for
     // scenes that never resolve displacements far below the rounding of a coordinate. A drive
@@ -52,21 +48,12 @@ class Simulation {
     void use_absolute_positions();
     void start_drive(const Drive& d);
     void stop_drive() { integrator_.stop_drive(); }
-    bool driving() const { return integrator_.prescribed().active(); }
-    const Drive& drive() const { return integrator_.prescribed().drive(); }
-
-    // Scale the diameters of all grains, or of one grain, by `factor` (a protocol step).
-    void resize_all(double factor);
-    void resize_grain(std::size_t i, double factor);
 
     // Run on a fixed contact network while no contact can change (small-amplitude drive), and
-    // fall back to the Verlet list for good once one could.
+    // fall back to the Verlet list for good once one could; forces() tells which ran
+    // (fixed_network_active, fixed_network_fallback_step, fixed_network_fallbacks).
     void use_fixed_network(bool on) { forces_.use_fixed_network(on); }
-    bool fixed_network_active() const { return forces_.fixed_network_active(); }
-    long fixed_network_fallback_step() const { return forces_.fixed_network_fallback_step(); }
-    // Fallbacks since construction; unlike the step above, not reset by invalidate_structure().
-    long fixed_network_fallbacks() const { return forces_.fixed_network_fallbacks(); }
-    const FixedNetwork& fixed_network() const { return forces_.fixed_network(); }
+    const ForceField& forces() const { return forces_; }
     // Diameters or reference positions changed from outside: rebuild lists and forces.
     void invalidate_structure();
 
@@ -117,21 +104,14 @@ class Simulation {
     // Forces only (used by the minimiser).
     void compute_forces();
 
-    // Translational plus, with rigid bodies, rotational kinetic energy.
-    double kinetic_energy() const;
-    // The virial pressure (no kinetic term), as the relaxation and the device use it.
-    double pressure(const ForceTotals& t, bool include_walls = true) const;
-    // p = (1/(2A)) [sum_bodies M v^2 + virial]: the kinetic term added; rotation carries none.
-    double pressure_with_kinetic(const ForceTotals& t, bool include_walls = true) const;
-
-    // Keep a copy of the current state as the last good one; a run that goes non-finite
-    // throws NonFiniteState and leaves this copy for the caller to save.
-    void checkpoint() {
-        last_good_ = st_;
-        last_good_time_ = time();
-    }
-    const State& last_good() const { return last_good_; }
-    double last_good_time() const { return last_good_time_; }
+    // Keep a copy of the current state (and its time) as the last good one; a run that goes
+    // non-finite throws NonFiniteState and leaves this copy for the caller to save.
+    struct LastGood {
+        State state;
+        double time = 0.0;
+    };
+    void checkpoint() { last_good_ = LastGood{st_, time()}; }
+    const LastGood& last_good() const { return last_good_; }
     // Tests lower the size at which loops go parallel, to exercise threads on small systems.
     void set_parallel_min(std::size_t n) { exec_.parallel_min = n; }
 
@@ -151,6 +131,7 @@ class Simulation {
     std::string kernel_name() const;
 
   private:
+    void set_threads(int threads);
     void flush_timings();
     void name_kernels();
 
@@ -163,8 +144,7 @@ class Simulation {
     SampledClock force_calls_; // compute_forces() outside the step loop
     double minimiser_loop_ = 0.0, minimiser_moves_ = 0.0;
     Timings flushed_;
-    State last_good_;
-    double last_good_time_ = 0.0;
+    LastGood last_good_;
     std::string kernel_name_;
 };
 

@@ -51,7 +51,7 @@ void relaxes_without_ringing(double L, double target, unsigned seed) {
     }
     const double a1 = area.back();
     const ForceTotals t = sim.compute_forces_and_totals();
-    const double p = sim.pressure_with_kinetic(t, false);
+    const double p = pressure_with_kinetic(sim.state(), t, false);
     EXPECT_NEAR(p / target, 1.0, 1e-6) << "P " << p << " target " << target;
     // Overshoot: how far the area went past its final value, relative to the whole change.
     double over = 0.0;
@@ -171,8 +171,8 @@ TEST(Barostat, ThermalLiquidAveragesToTarget) {
     sim.set_sampler(10, [&](Simulation& s) {
         p_inst.push_back(s.method<BarostatMethod>()->pressure());
         const ForceTotals t = s.compute_forces_and_totals();
-        p_state.push_back(s.pressure_with_kinetic(t, false));
-        temp.push_back(2.0 * s.kinetic_energy() / (2.0 * s.state().size() - 2.0));
+        p_state.push_back(pressure_with_kinetic(s.state(), t, false));
+        temp.push_back(2.0 * kinetic_energy(s.state()) / (2.0 * s.state().size() - 2.0));
     });
     sim.advance(100000);
     sim.set_sampler(0, nullptr);
@@ -205,10 +205,10 @@ TEST(Barostat, IdealGas) {
     };
     {
         Simulation sim = gas();
-        const double ka = sim.kinetic_energy() * sim.state().box.area();
+        const double ka = kinetic_energy(sim.state()) * sim.state().box.area();
         sim.add_method<BarostatMethod>(BoxBarostat{target});
         sim.advance(20000);
-        const double a = sim.state().box.area(), k = sim.kinetic_energy();
+        const double a = sim.state().box.area(), k = kinetic_energy(sim.state());
         std::printf("barostat ideal gas, damped: A = %.8g, closed form %.8g; K/(pA) - 1 = %.2g\n",
                     a, std::sqrt(ka / target), k / (target * a) - 1.0);
         EXPECT_NEAR(a / std::sqrt(ka / target), 1.0, 1e-9);
@@ -220,7 +220,7 @@ TEST(Barostat, IdealGas) {
     sim.set_sampler(10, [&](Simulation& s) {
         const double a = s.state().box.area(), r = s.method<BarostatMethod>()->box_rate();
         pa.push_back(target * a);
-        diff.push_back(target * a - s.kinetic_energy() -
+        diff.push_back(target * a - kinetic_energy(s.state()) -
                        s.method<BarostatMethod>()->settings().mass * r * r);
     });
     sim.advance(100000);
@@ -254,7 +254,7 @@ TEST(Barostat, AnisotropicStressOfKnobbedBodiesTracesToPressure) {
     Simulation sim(make_body_state(box, 1.0, b), LinearSpring{}, 0.005);
     const ForceTotals t = sim.compute_forces_and_totals();
     ASSERT_GT(t.pair_contacts, 10u);
-    const double p = sim.pressure_with_kinetic(t);
+    const double p = pressure_with_kinetic(sim.state(), t);
     sim.add_method<BarostatMethod>(BoxBarostat{0.1, 0.0, -1.0, false});
     const DiagonalStress& s = sim.method<BarostatMethod>()->stress();
     std::printf("knobbed stress: P_xx %.6g, P_yy %.6g, p %.6g\n", s.xx, s.yy, p);

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 
+#include "body_state.hpp"
 #include "io/crystallize_checkpoint.hpp"
 #include "io/crystallize_records.hpp"
 #include "io/scene_file.hpp"
@@ -276,7 +277,7 @@ TEST(CrystallizeConstantPressure, TheColdSolidHoldsTheTargetPressure) {
     sim.advance(static_cast<long>(1000.0 / c.dt));
     EXPECT_LT(kinetic_temperature(sim.state(), true).temperature, 1e-15);
     const ForceTotals f = sim.compute_forces_and_totals();
-    EXPECT_NEAR(sim.pressure_with_kinetic(f) / sc.crystallize.pressure, 1.0, 1e-3);
+    EXPECT_NEAR(pressure_with_kinetic(sim.state(), f) / sc.crystallize.pressure, 1.0, 1e-3);
     EXPECT_LT(sim.state().box.area(), 0.8 * a0); // it compressed from the opened cell
 }
 

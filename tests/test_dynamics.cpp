@@ -5,6 +5,7 @@
 #include <cstring>
 #include <numeric>
 
+#include "body_state.hpp"
 #include "events.hpp"
 #include "fire.hpp"
 #include "helpers.hpp"
@@ -35,7 +36,7 @@ Simulation warm_crystal(double dt, double damping = 0.0) {
 }
 
 double total_energy(Simulation& sim) {
-    return sim.compute_forces_and_totals().energy + sim.kinetic_energy();
+    return sim.compute_forces_and_totals().energy + kinetic_energy(sim.state());
 }
 
 } // namespace
@@ -258,8 +259,8 @@ TEST(Failure, NonFiniteStateStopsWithLastGoodSaved) {
     } catch (const NonFiniteState& e) {
         EXPECT_NE(std::string(e.what()).find("grain 7"), std::string::npos) << e.what();
     }
-    EXPECT_EQ(sim.last_good().ux[7], saved);
-    EXPECT_TRUE(std::isfinite(sim.last_good().vx[7]));
+    EXPECT_EQ(sim.last_good().state.ux[7], saved);
+    EXPECT_TRUE(std::isfinite(sim.last_good().state.vx[7]));
 }
 
 TEST(Sampler, PhaseCountsFromItsStart) {
@@ -281,11 +282,11 @@ TEST(FixedNetwork, FallbackCountSurvivesInvalidation) {
     sim.use_fixed_network(true);
     sim.state().vx[0] = 50.0; // moves far: the network must give way
     sim.advance(200);
-    ASSERT_GE(sim.fixed_network_fallback_step(), 0);
-    EXPECT_EQ(sim.fixed_network_fallbacks(), 1);
+    ASSERT_GE(sim.forces().fixed_network_fallback_step(), 0);
+    EXPECT_EQ(sim.forces().fixed_network_fallbacks(), 1);
     sim.invalidate_structure(); // a protocol's resize
-    EXPECT_EQ(sim.fixed_network_fallback_step(), -1);
-    EXPECT_EQ(sim.fixed_network_fallbacks(), 1);
+    EXPECT_EQ(sim.forces().fixed_network_fallback_step(), -1);
+    EXPECT_EQ(sim.forces().fixed_network_fallbacks(), 1);
 }
 
 TEST(FixedNetwork, MarginAccountsForMotionSinceTheListBuild) {

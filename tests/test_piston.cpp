@@ -55,7 +55,7 @@ double piston_enthalpy(Simulation& sim) {
     const ForceTotals t = sim.compute_forces_and_totals();
     const WallPiston& p = sim.method<PistonMethod>()->settings();
     const Box& b = sim.state().box;
-    return sim.kinetic_energy() + t.energy +
+    return kinetic_energy(sim.state()) + t.energy +
            0.5 * p.mass * sim.method<PistonMethod>()->wall_rate() *
                sim.method<PistonMethod>()->wall_rate() +
            p.target_pressure * b.Lx * b.Ly;
@@ -244,7 +244,7 @@ TEST(Piston, FixedWallsNormalStressMatchesWallForce) {
         const auto [bottom, top] = wall_forces(s);
         const double f = 0.5 * (bottom + top) / s.state().box.Lx;
         f_wall.push_back(f);
-        p_kin.push_back(s.pressure_with_kinetic(t));
+        p_kin.push_back(pressure_with_kinetic(s.state(), t));
         diff_kin.push_back(p_kin.back() - f);
         diff_yy.push_back(normal_stress(s) - f);
     });

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "body_state.hpp"
 #include "helpers.hpp"
 #include "model/contacts.hpp"
 #include "relax.hpp"
@@ -42,8 +43,8 @@ void expect_pressure_is_minus_dE_dA(const Snapshot& s) {
     // The engine's force kernel reports the same pressure.
     Simulation sim(State::from_snapshot(s), LinearSpring{s.eps}, 1e-4);
     const ForceTotals t = sim.compute_forces_and_totals();
-    EXPECT_NEAR(sim.pressure(t, true) / c.pressure, 1.0, 1e-12);
-    EXPECT_NEAR(sim.pressure(t, false) / c.pressure_no_walls, 1.0, 1e-12);
+    EXPECT_NEAR(virial_pressure(sim.state(), t, true) / c.pressure, 1.0, 1e-12);
+    EXPECT_NEAR(virial_pressure(sim.state(), t, false) / c.pressure_no_walls, 1.0, 1e-12);
 }
 
 Snapshot relaxed_device(double p) {

@@ -113,7 +113,7 @@ std::vector<BodySpec> warm_lattice(int nx, int ny, Box& box, double vscale, unsi
 }
 
 double total_energy(Simulation& sim) {
-    return sim.compute_forces_and_totals().energy + sim.kinetic_energy();
+    return sim.compute_forces_and_totals().energy + kinetic_energy(sim.state());
 }
 
 } // namespace
@@ -260,13 +260,13 @@ void expect_molecular_pressure_is_minus_de_da(const Box& box, unsigned seed) {
     };
     const double h = 1e-6;
     const double fd = -(scaled(1 + h) - scaled(1 - h)) / (2 * h) / (2 * box.area());
-    const double p = sim.pressure(t);
+    const double p = virial_pressure(sim.state(), t);
     ASSERT_GT(p, 1e-3);
     if (box.has_walls()) {
         ASSERT_GT(t.wall_contacts, 0u);
     }
     EXPECT_NEAR(p / fd, 1.0, 1e-7) << "virial " << p << " -dE/dA " << fd;
-    EXPECT_EQ(sim.pressure_with_kinetic(t), p); // at rest: no kinetic term
+    EXPECT_EQ(pressure_with_kinetic(sim.state(), t), p); // at rest: no kinetic term
     std::printf("[rigid] pressure %.10f, -dE/dA %.10f\n", p, fd);
 }
 
@@ -301,18 +301,18 @@ TEST(RigidBodies, IdealGasPressureIsNTOverA) {
     sim.advance(50); // short flights (< 1.5 sigma): no body meets another
     const ForceTotals t = sim.compute_forces_and_totals();
     EXPECT_EQ(t.pair_contacts, 0u);
-    EXPECT_EQ(sim.pressure(t), 0.0);
+    EXPECT_EQ(virial_pressure(sim.state(), t), 0.0);
     const KineticTemperature k = kinetic_temperature(sim.state(), false);
     EXPECT_EQ(k.bodies, 400u);
     EXPECT_EQ(k.dof_translational, 800);
     EXPECT_EQ(k.dof_rotational, static_cast<long>(sim.state().bodies.size()));
     const double t_trans = 2.0 * k.translational / k.dof_translational;
-    EXPECT_NEAR(sim.pressure_with_kinetic(t), 400 * t_trans / 1e4, 1e-15);
+    EXPECT_NEAR(pressure_with_kinetic(sim.state(), t), 400 * t_trans / 1e4, 1e-15);
     // Drawn at T: both the translational and the full temperature are T within the noise.
     EXPECT_NEAR(t_trans / T, 1.0, 0.15);
     EXPECT_NEAR(k.temperature / T, 1.0, 0.15);
     EXPECT_EQ(kinetic_temperature(sim.state(), true).dof_translational, 798);
-    EXPECT_NEAR(sim.kinetic_energy(), k.translational + k.rotational, 1e-12);
+    EXPECT_NEAR(kinetic_energy(sim.state()), k.translational + k.rotational, 1e-12);
 }
 
 TEST(RigidBodies, OneAndTwoThreadsBitIdentical) {

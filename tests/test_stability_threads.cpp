@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "body_state.hpp"
 #include "helpers.hpp"
 #include "io/scene_file.hpp"
 #include "linear_response.hpp"
@@ -70,9 +71,9 @@ TEST(Stability, RunAtNineTenthsOfTheLimitStaysBoundedAndAboveItIsRefused) {
         Simulation& sim = *p.sim;
         for (std::size_t i = 0; i < sim.state().size(); ++i)
             sim.state().vx[i] = 1e-4 * std::sin(1.3 * static_cast<double>(i));
-        const double e0 = sim.kinetic_energy() + sim.compute_forces_and_totals().energy;
+        const double e0 = kinetic_energy(sim.state()) + sim.compute_forces_and_totals().energy;
         sim.advance(20000);
-        const double e1 = sim.kinetic_energy() + sim.compute_forces_and_totals().energy;
+        const double e1 = kinetic_energy(sim.state()) + sim.compute_forces_and_totals().energy;
         EXPECT_LT(std::abs(e1 - e0), 0.5 * e0) << "energy must stay bounded at 0.9 dt_limit";
     }
     // The limit itself is velocity Verlet's 2 / omega_max of the dense spectrum: bounded at 0.9x
@@ -83,11 +84,12 @@ TEST(Stability, RunAtNineTenthsOfTheLimitStaysBoundedAndAboveItIsRefused) {
         Simulation sim(State::from_snapshot(relaxed), LinearSpring{}, f * 2.0 / w);
         for (std::size_t i = 0; i < sim.state().size(); ++i)
             sim.state().vx[i] = 1e-6 * std::sin(2.3 * static_cast<double>(i));
-        const double e0 = sim.kinetic_energy() + sim.compute_forces_and_totals().energy;
+        const double e0 = kinetic_energy(sim.state()) + sim.compute_forces_and_totals().energy;
         bool blew_up = false;
         try {
             sim.advance(3000);
-            blew_up = !(sim.kinetic_energy() + sim.compute_forces_and_totals().energy < 1e3 * e0);
+            blew_up =
+                !(kinetic_energy(sim.state()) + sim.compute_forces_and_totals().energy < 1e3 * e0);
         } catch (const NonFiniteState&) {
             blew_up = true;
         }
@@ -177,7 +179,7 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalOnTheFixedNetwork) {
         sim.use_fixed_network(true);
         sim.start_drive(Drive{p.lattice.ports.input, 1e-6, 14.9, 0.0, false});
         sim.advance(5000);
-        EXPECT_TRUE(sim.fixed_network_active());
+        EXPECT_TRUE(sim.forces().fixed_network_active());
         return sim.state();
     };
     const State a = run(1), b = run(2);
@@ -193,11 +195,11 @@ TEST(FixedNetwork, ForcesRightAfterFallbackEqualAllPairs) {
     sim.use_fixed_network(true);
     sim.state().vx[7] = 20.0;
     long steps = 0;
-    while (sim.fixed_network_fallback_step() < 0 && steps < 1000) {
+    while (sim.forces().fixed_network_fallback_step() < 0 && steps < 1000) {
         sim.advance(1);
         ++steps;
     }
-    ASSERT_GE(sim.fixed_network_fallback_step(), 0);
+    ASSERT_GE(sim.forces().fixed_network_fallback_step(), 0);
     std::vector<double> fx, fy;
     test::reference_forces(sim.state().snapshot(), fx, fy);
     for (std::size_t i = 0; i < s.size(); ++i) {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "body_state.hpp"
 #include "cli/commands.hpp"
 #include "events.hpp"
 #include "io/checks.hpp"
@@ -157,7 +158,7 @@ int cmd_run(const CommonOptions& o) {
             xyz->commit(); // the frames before the failure, each whole
         if (!o.out.empty()) {
             XyzWriter last(o.out + "/last_good.xyz");
-            last.write(sim.last_good(), sim.last_good_time(), split);
+            last.write(sim.last_good().state, sim.last_good().time, split);
             last.commit();
             where = o.out + "/last_good.xyz";
         }
@@ -189,7 +190,7 @@ int cmd_run(const CommonOptions& o) {
                 {"kernel", sim.kernel_name()},
                 {"threads", sim.threads()},
                 {"energy_final", t.energy},
-                {"kinetic_final", sim.kinetic_energy()},
+                {"kinetic_final", kinetic_energy(sim.state())},
                 {"contacts_final", t.pair_contacts + t.wall_contacts},
                 {"output_amplitude_max", amp_out},
                 {"input_amplitude_max", amp_in},
@@ -209,7 +210,8 @@ int cmd_run(const CommonOptions& o) {
                 builds);
     std::printf("     kernel %s, %d thread(s)\n", sim.kernel_name().c_str(), sim.threads());
     std::printf("     contacts %zu, energy %.6g, kinetic %.6g; max |u1| %.4g, max |u3| %.4g\n",
-                t.pair_contacts + t.wall_contacts, t.energy, sim.kinetic_energy(), amp_out, amp_in);
+                t.pair_contacts + t.wall_contacts, t.energy, kinetic_energy(sim.state()), amp_out,
+                amp_in);
     if (contacts_changed)
         std::fprintf(stderr,
                      "grains: warning: the contact network changed during the run: %zu contacts "

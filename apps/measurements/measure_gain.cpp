@@ -124,7 +124,7 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     std::size_t last_contacts = 0;
     bool counting = false;
     q.schedule({steps_per_period, EventKind::sample, steps_per_period, [&](Simulation& s) {
-                    if (s.fixed_network_fallback_step() < 0)
+                    if (s.forces().fixed_network_fallback_step() < 0)
                         return;
                     const ForceTotals t = s.compute_forces_and_totals();
                     const std::size_t c = t.pair_contacts + t.wall_contacts;
@@ -185,8 +185,8 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     j["steps"] = sim.step_index() - start;
     j["dt"] = dt;
     j["steps_per_period"] = steps_per_period;
-    j["fixed_network_fallback_step"] = sim.fixed_network_fallback_step();
-    const bool changed = sim.fixed_network_fallback_step() >= 0 && contact_changes > 0;
+    j["fixed_network_fallback_step"] = sim.forces().fixed_network_fallback_step();
+    const bool changed = sim.forces().fixed_network_fallback_step() >= 0 && contact_changes > 0;
     j["contacts_changed"] = changed;
     // The time-step part comes from the linearised model: it bounds nothing once contacts change.
     j["error_parts"]["time_step_bounded"] = !changed && sc.drive.amplitude < lp.a0_break;

@@ -40,7 +40,7 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
     sim.use_fixed_network(sc.gain.fixed_network);
     std::vector<double> sizes[2] = {sim.state().diameter, sizes_other};
     std::vector<double> u1;
-    const long start = sim.step_index(), fallbacks_before = sim.fixed_network_fallbacks();
+    const long start = sim.step_index(), fallbacks_before = sim.forces().fixed_network_fallbacks();
     sim.set_sampler(
         every, [&](Simulation& s) { u1.push_back(s.state().ux[ports.output]); }, false);
     SwitchRun out;
@@ -60,7 +60,7 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
     run_events(sim, q);
     sim.set_sampler(0, nullptr);
     // Counted by the engine across resizes (invalidate_structure resets the fallback step).
-    out.network_fell_back = sim.fixed_network_fallbacks() > fallbacks_before;
+    out.network_fell_back = sim.forces().fixed_network_fallbacks() > fallbacks_before;
     const std::size_t window =
         static_cast<std::size_t>(std::lround(sc.switching.window_periods * spp / every));
     const std::size_t hop =

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "body_state.hpp"
 #include "events.hpp"
 #include "io/scene_description.hpp"
 #include "measurements/measure.hpp"
@@ -24,7 +25,7 @@ nlohmann::json measure_vacf(const Scene& sc, const Snapshot& relaxed, const Spec
         sim.state().vx[i] = v[2 * i];
         sim.state().vy[i] = v[2 * i + 1];
     }
-    const double e0 = sim.compute_forces_and_totals().energy + sim.kinetic_energy();
+    const double e0 = sim.compute_forces_and_totals().energy + kinetic_energy(sim.state());
     const long every = sc.vacf.sample_every;
     const long n_samples = static_cast<long>(sc.vacf.duration / (dt * every));
     std::vector<std::vector<double>> samples;
@@ -44,7 +45,7 @@ nlohmann::json measure_vacf(const Scene& sc, const Snapshot& relaxed, const Spec
     w.contact_every = every;
     w.on_contacts_changed = [&](Simulation&, std::size_t, std::size_t) { ++changes; };
     run_events(sim, q, w);
-    const double e1 = sim.compute_forces_and_totals().energy + sim.kinetic_energy();
+    const double e1 = sim.compute_forces_and_totals().energy + kinetic_energy(sim.state());
     const VacfSpectrum vs = [&] {
         PhaseTimer timer(AppPhase::analysis);
         return vacf_spectrum(samples, dt * every, samples.size() / 2);
