@@ -3,17 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <stdexcept>
 
 #include "body_state.hpp"
 
 namespace grains {
-
-double body_mv2(const State& st) {
-    double mv2 = 0.0;
-    for (std::size_t i = 0; i < st.size(); ++i)
-        mv2 += (st.vx[i] * st.vx[i] + st.vy[i] * st.vy[i]) / st.inv_mass[i];
-    return mv2;
-}
 
 BarostatDefaults barostat_defaults(const State& st, const LinearSpring& law, const ForceTotals& t,
                                    double target_pressure) {
@@ -64,6 +59,18 @@ DiagonalStress diagonal_stress(const State& st, const VerletList& list, const Li
     p.xx /= box.area();
     p.yy /= box.area();
     return p;
+}
+
+void check_pressure_body(const char* what, double omega, double rate, double dt) {
+    if (!(omega * dt <= 0.5) || !(rate * dt <= 2.0)) {
+        char buf[320];
+        std::snprintf(buf, sizeof buf,
+                      "%s: its mass and damping give omega dt = %.3g and (damping / mass) dt = "
+                      "%.3g at the time step %.4g; they must stay at most 0.5 and 2 (a heavier "
+                      "or less damped piston)",
+                      what, omega * dt, rate * dt, dt);
+        throw std::invalid_argument(buf);
+    }
 }
 
 void scale_body_velocities(State& st, double f) {

@@ -49,9 +49,6 @@ struct BarostatDefaults {
 BarostatDefaults barostat_defaults(const State& st, const LinearSpring& law, const ForceTotals& t,
                                    double target_pressure);
 
-// Sum over bodies of M v^2 (knob sites are massless and add nothing).
-double body_mv2(const State& st);
-
 // The diagonal of the pressure tensor, P_xx and P_yy, kinetic and molecular virial parts, for a
 // fully periodic box: one serial pass over the list's touching pairs (the forces of the current
 // positions must be in st.fx, st.fy for the knob sites' molecular correction).
@@ -59,6 +56,10 @@ struct DiagonalStress {
     double xx = 0.0, yy = 0.0;
 };
 DiagonalStress diagonal_stress(const State& st, const VerletList& list, const LinearSpring& law);
+
+// A piston or box too light (it rings faster than the step resolves) or damped so hard that
+// exp(-gamma dt / W) wipes its motion out is a silent constant volume: std::invalid_argument.
+void check_pressure_body(const char* what, double omega, double rate, double dt);
 
 // v *= f for bodies (plain grains and cores); knob site velocities follow from the body's.
 void scale_body_velocities(State& st, double f);

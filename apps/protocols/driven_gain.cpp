@@ -67,7 +67,7 @@ DrivenGain run_driven_gain(const Scene& sc, Simulation& sim,
     std::size_t last_contacts = 0;
     bool counting = false;
     q.schedule({steps_per_period, EventKind::sample, steps_per_period, [&](Simulation& s) {
-                    if (s.fixed_network_fallback_step() < 0)
+                    if (s.forces().fixed_network_fallback_step() < 0)
                         return;
                     const ForceTotals t = s.compute_forces_and_totals();
                     const std::size_t c = t.pair_contacts + t.wall_contacts;
@@ -96,7 +96,7 @@ DrivenGain run_driven_gain(const Scene& sc, Simulation& sim,
     r.steps_per_period = steps_per_period;
     r.dt = dt;
     r.delta = delta;
-    r.fixed_network_fallback_step = sim.fixed_network_fallback_step();
+    r.fixed_network_fallback_step = sim.forces().fixed_network_fallback_step();
     return r;
 }
 
