@@ -167,6 +167,10 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
     const StepKick* kick =
         nsteps > 1 && fuse && sequence_.size() == 1 ? sequence_[0]->step_kick(st) : nullptr;
     const long generation = generation_;
+    // The plain lists, Verlet alone or Verlet and the drive, in the order sequence() gives them.
+    const bool driven = prescribed_.active();
+    const bool grains_only = sequence_.size() == (driven ? 2u : 1u) && sequence_[0] == &verlet_ &&
+                             (!driven || sequence_[1] == &prescribed_);
     bool pending = false, kicked = false, touched = true; // a run starts: grains may have moved
     for (long s = 0; s < nsteps; ++s) {
         const bool timed = (step_ & (SampledClock::every - 1)) == 0;
@@ -177,10 +181,17 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
         time_ = t_base_ + static_cast<double>(step_ + 1 - step_base_) * dt;
         const Step step{st, ff, ex, dt, hdt, step_, time_, pending, kicked, touched};
         double max_d2 = 0.0;
-        for (IntegrationMethod* m : sequence_) {
-            const double d2 = m->step_one(step);
+        auto widen = [&max_d2](double d2) {
             max_d2 = std::isfinite(d2) ? (d2 > max_d2 ? d2 : max_d2)
                                        : std::numeric_limits<double>::infinity();
+        };
+        if (grains_only) { // direct calls: a virtual one per method is ~3% of a 30-grain step
+            widen(verlet_.step_one(step));
+            if (driven)
+                widen(prescribed_.step_one(step));
+        } else {
+            for (IntegrationMethod* m : sequence_)
+                widen(m->step_one(step));
         }
         pending = touched = false;
         if (timed) {
@@ -194,6 +205,10 @@ void Integrator::run(State& st, ForceField& ff, const Exec& ex, long nsteps,
             // both kicks done: the next opening pass drifts
         } else if (fuse && s + 1 < nsteps) {
             pending = true; // applied by the next step's opening pass
+        } else if (grains_only) {
+            if (driven)
+                prescribed_.step_two(step);
+            verlet_.step_two(step);
         } else {
             for (auto m = sequence_.rbegin(); m != sequence_.rend(); ++m)
                 (*m)->step_two(step);
