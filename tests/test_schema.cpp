@@ -261,3 +261,20 @@ TEST(Schema, EveryRowStoresItsValue) {
 
 } // namespace
 } // namespace grains
+
+namespace grains {
+namespace {
+
+// A check tying keys together runs after the last key it reads: a bad lattice.ly is named
+// before a lattice.lx too wide for the lattice, as the loader did before its rows stored values.
+TEST(Schema, FirstErrorIsTheFirstInReadingOrder) {
+    try {
+        (void)parse_scene("", "<test>", {"lattice.lx=1e9", "lattice.ly=-1"});
+        FAIL() << "accepted";
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("'lattice.ly'"), std::string::npos) << e.what();
+    }
+}
+
+} // namespace
+} // namespace grains

@@ -72,8 +72,6 @@ int create_temp_beside(const std::string& path, std::string& tmp) {
 }
 } // namespace
 
-namespace {} // namespace
-
 nlohmann::json toml_to_json(const toml::table& t) {
     nlohmann::json j = nlohmann::json::object();
     for (const auto& [k, v] : t)

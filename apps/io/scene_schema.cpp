@@ -151,6 +151,12 @@ void cell_height_fits(Scene& sc, SchemaReader& rd) {
                                   number_text12((sc.lattice.ny + 1) * sc.lattice.sigma));
 }
 
+// Both sides after both are read (a bad lattice.ly is reported before a too wide lx).
+void cell_fits(Scene& sc, SchemaReader& rd) {
+    cell_width_fits(sc, rd);
+    cell_height_fits(sc, rd);
+}
+
 void masses_fit_lattice(Scene& sc, SchemaReader& rd) {
     const std::int64_t n = static_cast<std::int64_t>(sc.lattice.nx) * sc.lattice.ny;
     if ((sc.masses.pattern == MassPattern::b || sc.masses.pattern == MassPattern::d) &&
@@ -247,13 +253,12 @@ constexpr SchemaKey kSchema[] = {
     number("lattice.lx", 0.0, kNonNeg, "length",
            "explicit cell width (0: from the lattice); refused if the lattice does not fit or "
            "above 100 x its width")
-        .into(top<&Scene::lx>)
-        .then(cell_width_fits),
+        .into(top<&Scene::lx>),
     number("lattice.ly", 0.0, kNonNeg, "length",
            "explicit cell height (0: from the lattice); refused if the lattice does not fit or "
            "above 100 x its height")
         .into(top<&Scene::ly>)
-        .then(cell_height_fits),
+        .then(cell_fits),
     number("lattice.max_wall_overlap", 1e-12, kNonNeg, "lattice.sigma",
            "allowed initial overlap of a row with a wall")
         .into(top<&Scene::max_wall_overlap>),

@@ -1,5 +1,6 @@
 #pragma once
-// TOML scenes: loaded, overridden with --set, validated before anything runs.
+// A scene as plain data (io/scene_file.hpp loads it from TOML and validates it), and the physics
+// every protocol derives from it: the configuration, the time step, the skin.
 #include <cstdint>
 #include <stdexcept>
 #include <string>

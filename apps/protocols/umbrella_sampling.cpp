@@ -263,7 +263,8 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     }
     CrystallizeRun r;
     r.ic = ic;
-    r.dt = copies[first_mine].sim->dt();
+    // A resumed entry already past its budget ran no copy: its step is the restart point's.
+    r.dt = copies.empty() ? config.dt : copies[first_mine].sim->dt();
     r.steps = steps;
     r.cooling_time = path.back().time - t_cool;
     r.stopped_by = stopped_by;   // why selection ended
