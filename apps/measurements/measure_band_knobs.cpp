@@ -231,9 +231,7 @@ MeasurementEntry band_knobs_measurement() {
     s.columns = {{"n_kk", first_point("n_kk"), "N_kk", "%-6.0f"},
                  {"mean_w", first_point("mean_w"), "<w>", "%-10.5g"},
                  {"std_w", first_point("std_w"), "sd(w)", "%-10.3g"},
-                 {"wall_seconds",
-                  [](const nlohmann::json& r) { return r["wall_seconds"].get<double>(); }, "wall s",
-                  "%.2f"}};
+                 {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
     s.point = [](const MeasureInput& in) {
         MeasureInput one{in.scene, in.text, in.sets, 1, false};
         nlohmann::json j = run_band_knobs(one).summary;

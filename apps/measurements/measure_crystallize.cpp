@@ -437,9 +437,7 @@ MeasurementEntry crystallize_measurement() {
                  {"liquid_stderr", stat("liquid_nkk_over_n", "stderr"), "", ""},
                  {"final_nkk_over_n", stat("final_nkk_over_n", "mean"), "final", "%-10.4f"},
                  {"final_stderr", stat("final_nkk_over_n", "stderr"), "", ""},
-                 {"wall_seconds",
-                  [](const nlohmann::json& r) { return r["wall_seconds"].get<double>(); }, "wall s",
-                  "%.2f"}};
+                 {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
     s.point = [](const MeasureInput& in) {
         MeasureInput one{in.scene, in.text, in.sets, 1, false};
         nlohmann::json j = run_crystallize(one).summary;

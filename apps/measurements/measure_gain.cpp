@@ -249,19 +249,16 @@ MeasurementEntry gain_measurement() {
     m.run = run_gain;
     m.report = report_gain;
     SweepTable& s = m.sweep;
-    auto field = [](const char* k) {
-        return [k](const nlohmann::json& r) { return r[k].get<double>(); };
-    };
     s.columns = {
-        {"pressure", field("pressure"), "pressure", "%-10.4g"},
-        {"gain", field("gain"), "gain", "%-13.6g"},
-        {"error_estimate", field("error_estimate"), "error", "%-10.2g"},
-        {"gain_linear", field("gain_linear"), "linear", "%-13.6g"},
-        {"a0_break", field("a0_break_linear"), "A0*", "%-10.3g"},
+        {"pressure", json_number("pressure"), "pressure", "%-10.4g"},
+        {"gain", json_number("gain"), "gain", "%-13.6g"},
+        {"error_estimate", json_number("error_estimate"), "error", "%-10.2g"},
+        {"gain_linear", json_number("gain_linear"), "linear", "%-13.6g"},
+        {"a0_break", json_number("a0_break_linear"), "A0*", "%-10.3g"},
         {"contacts_changed",
          [](const nlohmann::json& r) { return r.value("contacts_changed", false) ? 1.0 : 0.0; }, "",
          ""},
-        {"wall_seconds", field("wall_seconds"), "wall s", "%.2f"},
+        {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"},
         {"dp_over_pon", {}, "", ""},
         {"ratio_to_pon", {}, "", ""},
         {"ratio_error", {}, "", ""}};

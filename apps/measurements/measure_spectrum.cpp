@@ -149,8 +149,7 @@ MeasurementEntry spectrum_measurement() {
         {"target_in_gap",
          [](const nlohmann::json& r) { return r.value("target_in_gap", false) ? 1.0 : 0.0; }, "",
          ""},
-        {"n_contacts", [](const nlohmann::json& r) { return r["n_contacts"].get<double>(); }, "",
-         ""},
+        {"n_contacts", json_number("n_contacts"), "", ""},
         {"control_grain_contacts", field("control_grain_contacts", -1.0), "", ""},
         {"pressure_before_control",
          [](const nlohmann::json& r) {

@@ -146,14 +146,11 @@ MeasurementEntry switch_measurement() {
     m.plot = "switch";
     // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
     SweepTable& s = m.sweep;
-    auto field = [](const char* k) {
-        return [k](const nlohmann::json& r) { return r[k].get<double>(); };
-    };
-    s.columns = {{"F1_on", field("F1_on"), "F1_on", "%-12.4g"},
-                 {"F1_off", field("F1_off"), "F1_off", "%-12.4g"},
-                 {"t_s1_periods", field("t_s1_periods"), "t_s1", "%-10.4g"},
-                 {"t_s2_periods", field("t_s2_periods"), "t_s2", "%-10.4g"},
-                 {"wall_seconds", field("wall_seconds"), "wall s", "%.2f"}};
+    s.columns = {{"F1_on", json_number("F1_on"), "F1_on", "%-12.4g"},
+                 {"F1_off", json_number("F1_off"), "F1_off", "%-12.4g"},
+                 {"t_s1_periods", json_number("t_s1_periods"), "t_s1", "%-10.4g"},
+                 {"t_s2_periods", json_number("t_s2_periods"), "t_s2", "%-10.4g"},
+                 {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
     s.plot = "switch_sweep";
     s.point = [](const MeasureInput& in) {
         nlohmann::json j = run_switch(in).summary;

@@ -148,13 +148,10 @@ MeasurementEntry vacf_measurement() {
     m.plot = "vacf";
     // The onset of contact changes against one parameter.
     SweepTable& s = m.sweep;
-    auto field = [](const char* k) {
-        return [k](const nlohmann::json& r) { return r[k].get<double>(); };
-    };
-    s.columns = {{"pressure", field("pressure"), "pressure", "%-12.6g"},
-                 {"omega_max", field("omega_max"), "omega_max", "%-10.5g"},
-                 {"onset_k0_per_n", field("onset_k0_per_n"), "onset K0/N", "%-12.3g"},
-                 {"wall_seconds", field("wall_seconds"), "wall s", "%.2f"}};
+    s.columns = {{"pressure", json_number("pressure"), "pressure", "%-12.6g"},
+                 {"omega_max", json_number("omega_max"), "omega_max", "%-10.5g"},
+                 {"onset_k0_per_n", json_number("onset_k0_per_n"), "onset K0/N", "%-12.3g"},
+                 {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
     s.point = [](const MeasureInput& in) {
         nlohmann::json j = run_vacf(in).summary;
         for (const char* k : {"scene", "eigenfrequencies"})

@@ -61,6 +61,11 @@ struct SweepColumn {
     std::string format; // printed cell, printf ("%-10.4g"); its width sets the heading's
 };
 
+// A column's value: the point's number at `key`.
+inline std::function<double(const nlohmann::json&)> json_number(const char* key) {
+    return [key](const nlohmann::json& r) { return r[key].get<double>(); };
+}
+
 struct SweepTable {
     std::vector<SweepColumn> columns; // after the swept value (sweep.csv's first column)
     std::string plot;                 // plot kind of the sweep's folder ("" draws nothing)

@@ -28,12 +28,6 @@ namespace {
 // Purposes of the streams of one initial condition (and copy).
 constexpr std::uint64_t kPurposeKnobs = 1, kPurposeVelocities = 2, kPurposeOrientation = 3;
 
-std::string fmt_g(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return buf;
-}
-
 // Composite body index of each core site (-1: a plain grain).
 std::vector<long> body_of_core(const State& st) {
     std::vector<long> b(st.size(), -1);
@@ -210,10 +204,10 @@ Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic, s
     // fit, as before.
     if (!box.periodic_y && !spread_walls && sc.knobs.n == 6 && sc.knobs.count > 0) {
         const double room = 0.5 * (box.Ly - span);
-        throw SceneError(sc.source + ": key 'knobs.offset' = " + fmt_g(sc.knobs.offset) +
+        throw SceneError(sc.source + ": key 'knobs.offset' = " + number_text(sc.knobs.offset) +
                          " with knobs.n = 6 must be at most " +
-                         fmt_g(room / (sigma * (1.0 + 1e-3)) - 0.5 * knob_diameter(1.0)) +
-                         " between these walls: the outer rows lie " + fmt_g(room) +
+                         number_text(room / (sigma * (1.0 + 1e-3)) - 0.5 * knob_diameter(1.0)) +
+                         " between these walls: the outer rows lie " + number_text(room) +
                          " from the walls, and a knob's reach (offset + knob radius) must fit "
                          "there at every turn (three knobs can be turned clear); enlarge "
                          "lattice.ly or use knobs.n = 3");
@@ -226,11 +220,11 @@ Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic, s
         const double h = 0.5 * std::numbers::sqrt3 * sigma, dx = 0.5 * fx * sigma;
         const double fy_cores = dx < sigma ? std::sqrt(sigma * sigma - dx * dx) / h : 0.0;
         if (!(fy_turned >= fy_cores * (1.0 + 1e-3)))
-            throw SceneError(sc.source + ": key 'knobs.offset' = " + fmt_g(sc.knobs.offset) +
+            throw SceneError(sc.source + ": key 'knobs.offset' = " + number_text(sc.knobs.offset) +
                              " with knobs.n = " + std::to_string(sc.knobs.n) +
                              ": the rows do not fit between the walls with the knobs clear of "
                              "them (the outer rows need " +
-                             fmt_g(turned_reach) + " from each wall); enlarge lattice.ly");
+                             number_text(turned_reach) + " from each wall); enlarge lattice.ly");
     }
     m.bodies.resize(n);
     std::vector<double> mass(n), inertia(n, 0.0);
@@ -278,12 +272,7 @@ double crystallize_dt(const Scene& sc, const State& st) {
     const StabilityEstimate e = estimate_stability(st, sc.law);
     const double dt0 = sc.dynamics.dt > 0.0 ? sc.dynamics.dt : sc.dynamics.dt_safety * e.dt_limit;
     if (!(std::isfinite(e.omega_max) && dt0 > 0.0))
-        throw SceneError(sc.source + ": key 'knobs.inertia' = " +
-                         [&] {
-                             char b[32];
-                             std::snprintf(b, sizeof b, "%g", sc.knobs.inertia);
-                             return std::string(b);
-                         }() +
+        throw SceneError(sc.source + ": key 'knobs.inertia' = " + number_text(sc.knobs.inertia) +
                          " leaves no stable time step (a knob's spin is too light); use 0 for "
                          "m sigma^2 / 8");
     double m_min = std::numeric_limits<double>::infinity();
@@ -370,9 +359,9 @@ PressureLimit crystallize_pressure_limit(const Scene& sc, const Snapshot& lattic
         l.value = std::max(0.0, std::numbers::sqrt3 * eps / (sigma * sigma) * delta);
         l.reason = "the box barostat would shrink the box's shorter side below 1.2 times twice "
                    "the neighbour range sigma + skin = " +
-                   fmt_g(range) + " (the cores' hexagonal packing at that pressure, area " +
-                   fmt_g(a_hex) + " / (1 + p sigma^2 / (sqrt(3) eps))^2, needs at least " +
-                   fmt_g(a_min) + ")";
+                   number_text(range) + " (the cores' hexagonal packing at that pressure, area " +
+                   number_text(a_hex) + " / (1 + p sigma^2 / (sqrt(3) eps))^2, needs at least " +
+                   number_text(a_min) + ")";
     } else {
         const double nx = static_cast<double>(sc.lattice.nx);
         l.value = 0.125 * eps / sigma * nx / box.Lx;

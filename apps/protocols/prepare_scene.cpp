@@ -13,12 +13,6 @@ namespace grains {
 
 namespace {
 
-std::string fmt_g(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.6g", v);
-    return b;
-}
-
 // Progress of a relaxation on stderr: silent for the first seconds (most relax in
 // milliseconds), then a line every few seconds with the trial size and the largest force.
 class RelaxReporter {
@@ -49,7 +43,7 @@ class RelaxReporter {
                      "relax: %.0f s, trial size %d (Delta %.4g, p %.4g), %ld FIRE steps this "
                      "size%s%s\n",
                      s, it_, delta_, p_, steps, f >= 0.0 ? ", largest force " : "",
-                     f >= 0.0 ? fmt_g(f).c_str() : "");
+                     f >= 0.0 ? number_text(f).c_str() : "");
     }
     std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
     double last_ = 0.0, delta_ = 0.0, p_ = 0.0;
@@ -103,7 +97,8 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
             p.relax.pressure = r.pressure;
         }
     } catch (const std::invalid_argument& e) { // the cell grid refused the inflated packing
-        throw SceneError(sc.source + ": key 'pressure.target' = " + fmt_g(sc.pressure.target) +
+        throw SceneError(sc.source +
+                         ": key 'pressure.target' = " + number_text(sc.pressure.target) +
                          " inflates the grains beyond what the cell holds (" + e.what() +
                          ")"); // no hint: a lower target or a wider cell may still not relax
     }
