@@ -4,14 +4,14 @@
 
 namespace grains {
 
-Eigen::MatrixXd dense_hessian(const Snapshot& s, const LinearSpring& law) {
+Eigen::MatrixXd dense_hessian(const Snapshot& s, const PairLaw& law) {
     const long n = 2 * static_cast<long>(s.size());
     Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, n);
     assemble_hessian(s, law, [&](long r, long c, double v) { h(r, c) += v; });
     return h;
 }
 
-Eigen::SparseMatrix<double> sparse_hessian(const Snapshot& s, const LinearSpring& law) {
+Eigen::SparseMatrix<double> sparse_hessian(const Snapshot& s, const PairLaw& law) {
     const long n = 2 * static_cast<long>(s.size());
     std::vector<Eigen::Triplet<double>> t;
     t.reserve(static_cast<std::size_t>(n) * 14);

@@ -6,7 +6,7 @@
 #include <Eigen/Sparse>
 
 #include "model/contacts.hpp"
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 
 namespace grains {
 
@@ -34,7 +34,12 @@ void assemble_hessian(const Snapshot& s, const Law& law, Emit&& emit) {
     });
 }
 
-Eigen::MatrixXd dense_hessian(const Snapshot& s, const LinearSpring& law);
-Eigen::SparseMatrix<double> sparse_hessian(const Snapshot& s, const LinearSpring& law);
+// The scene's law, resolved once for the whole assembly.
+template <class Emit> void assemble_hessian(const Snapshot& s, const PairLaw& law, Emit&& emit) {
+    law.visit([&](const auto& l) { assemble_hessian(s, l, emit); });
+}
+
+Eigen::MatrixXd dense_hessian(const Snapshot& s, const PairLaw& law);
+Eigen::SparseMatrix<double> sparse_hessian(const Snapshot& s, const PairLaw& law);
 
 } // namespace grains

@@ -30,7 +30,7 @@ std::complex<double> inertia_term(double w, double m, double b, double dt) {
 
 } // namespace
 
-LinearResponse linear_response(const Snapshot& s, const LinearSpring& law,
+LinearResponse linear_response(const Snapshot& s, const PairLaw& law,
                                const LinearResponseSetup& setup,
                                const std::vector<double>& omegas) {
     const auto t0 = std::chrono::steady_clock::now();

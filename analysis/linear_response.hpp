@@ -7,7 +7,7 @@
 #include <complex>
 #include <vector>
 
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "model/snapshot.hpp"
 
 namespace grains {
@@ -36,7 +36,7 @@ struct LinearResponse {
     double wall_seconds = 0.0;
 };
 
-LinearResponse linear_response(const Snapshot& s, const LinearSpring& law,
+LinearResponse linear_response(const Snapshot& s, const PairLaw& law,
                                const LinearResponseSetup& setup, const std::vector<double>& omegas);
 
 } // namespace grains

@@ -6,12 +6,11 @@
 
 namespace grains {
 
-MechanicalStability check_mechanical_stability(const Snapshot& s, const LinearSpring& law) {
+MechanicalStability check_mechanical_stability(const Snapshot& s, const PairLaw& law) {
     return check_mechanical_stability(s, law, s.size() <= kDenseStabilityMaxGrains);
 }
 
-MechanicalStability check_mechanical_stability(const Snapshot& s, const LinearSpring& law,
-                                               bool dense) {
+MechanicalStability check_mechanical_stability(const Snapshot& s, const PairLaw& law, bool dense) {
     MechanicalStability m;
     m.dense = dense;
     if (!dense) {

@@ -3,7 +3,7 @@
 // of its dynamical matrix, and its lowest non-zero eigenvalue when that comes for free.
 #include <cstddef>
 
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "model/snapshot.hpp"
 
 namespace grains {
@@ -20,9 +20,8 @@ struct MechanicalStability {
 };
 
 // The policy above: dense for s.size() <= kDenseStabilityMaxGrains, sparse inertia otherwise.
-MechanicalStability check_mechanical_stability(const Snapshot& s, const LinearSpring& law);
+MechanicalStability check_mechanical_stability(const Snapshot& s, const PairLaw& law);
 // One path forced (dense or sparse inertia), to compare them.
-MechanicalStability check_mechanical_stability(const Snapshot& s, const LinearSpring& law,
-                                               bool dense);
+MechanicalStability check_mechanical_stability(const Snapshot& s, const PairLaw& law, bool dense);
 
 } // namespace grains

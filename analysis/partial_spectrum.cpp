@@ -183,7 +183,7 @@ class EdgeSearch {
 
 } // namespace
 
-PartialSpectrum partial_spectrum(const Snapshot& s, const LinearSpring& law, double omega_target,
+PartialSpectrum partial_spectrum(const Snapshot& s, const PairLaw& law, double omega_target,
                                  int n_modes, LdltBackend backend) {
     const auto t0 = std::chrono::steady_clock::now();
     const long n = 2 * static_cast<long>(s.size());

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "band_gap.hpp"
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "model/snapshot.hpp"
 #include "shifted_ldlt.hpp"
 
@@ -23,12 +23,12 @@ struct PartialSpectrum {
 };
 
 // backend: which sparse LDL^T factorises (automatic: MUMPS for large systems when built with it).
-PartialSpectrum partial_spectrum(const Snapshot& s, const LinearSpring& law, double omega_target,
+PartialSpectrum partial_spectrum(const Snapshot& s, const PairLaw& law, double omega_target,
                                  int n_modes = 20, LdltBackend backend = LdltBackend::automatic);
 
 // The same by bisection on inertia alone (about 50 factorisations) and Spectra's sparse-LU
 // shift-and-invert: the earlier path, kept as the reference the faster one is checked against.
-PartialSpectrum partial_spectrum_by_bisection(const Snapshot& s, const LinearSpring& law,
+PartialSpectrum partial_spectrum_by_bisection(const Snapshot& s, const PairLaw& law,
                                               double omega_target, int n_modes = 20);
 
 } // namespace grains

@@ -10,7 +10,7 @@
 
 namespace grains {
 
-PartialSpectrum partial_spectrum_by_bisection(const Snapshot& s, const LinearSpring& law,
+PartialSpectrum partial_spectrum_by_bisection(const Snapshot& s, const PairLaw& law,
                                               double omega_target, int n_modes) {
     const auto t0 = std::chrono::steady_clock::now();
     const long n = 2 * static_cast<long>(s.size());

@@ -5,7 +5,7 @@
 
 namespace grains {
 
-Eigen::SparseMatrix<double> sparse_dynamical_matrix(const Snapshot& s, const LinearSpring& law) {
+Eigen::SparseMatrix<double> sparse_dynamical_matrix(const Snapshot& s, const PairLaw& law) {
     const long n = 2 * static_cast<long>(s.size());
     const Eigen::SparseMatrix<double> h = sparse_hessian(s, law);
     Eigen::VectorXd w(n);

@@ -12,7 +12,7 @@
 namespace grains {
 
 // D = M^-1/2 H M^-1/2 over the 2N degrees of freedom.
-Eigen::SparseMatrix<double> sparse_dynamical_matrix(const Snapshot& s, const LinearSpring& law);
+Eigen::SparseMatrix<double> sparse_dynamical_matrix(const Snapshot& s, const PairLaw& law);
 
 // Appends the frequency of the eigenpair (l, e) of d and takes in its residual.
 inline void append_mode(const Eigen::SparseMatrix<double>& d, double l, const Eigen::VectorXd& e,

@@ -10,7 +10,7 @@
 
 namespace grains {
 
-long count_unstable_modes(const Snapshot& s, const LinearSpring& law, double rel_tol) {
+long count_unstable_modes(const Snapshot& s, const PairLaw& law, double rel_tol) {
     const Eigen::SparseMatrix<double> h = sparse_hessian(s, law);
     double scale = 0.0; // largest diagonal entry: the stiffness scale of H
     for (long k = 0; k < h.outerSize(); ++k)
@@ -53,7 +53,7 @@ double invariant_residual(const Eigen::VectorXd& lambda, double trace, double fr
 
 } // namespace
 
-Spectrum dense_spectrum(const Snapshot& s, const LinearSpring& law, bool keep_vectors) {
+Spectrum dense_spectrum(const Snapshot& s, const PairLaw& law, bool keep_vectors) {
     const auto t0 = std::chrono::steady_clock::now();
     const long n = 2 * static_cast<long>(s.size());
     Eigen::VectorXd minv_sqrt(n);

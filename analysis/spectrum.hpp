@@ -6,7 +6,7 @@
 #include <Eigen/Dense>
 #include <vector>
 
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "model/snapshot.hpp"
 
 namespace grains {
@@ -29,11 +29,11 @@ struct Spectrum {
 // Dense solver (LAPACK dsyevd through OpenBLAS, or Eigen's when the build has no LAPACK), for up
 // to a few thousand grains. Eigenvectors are computed only when kept: eigenvalues alone are
 // several times faster.
-Spectrum dense_spectrum(const Snapshot& s, const LinearSpring& law, bool keep_vectors = false);
+Spectrum dense_spectrum(const Snapshot& s, const PairLaw& law, bool keep_vectors = false);
 
 // Number of eigenvalues of the dynamical matrix below -rel_tol * lambda_scale, by the inertia of
 // a sparse LDL^T of H + tol I (Sylvester: M^-1/2 H M^-1/2 has the inertia of H). For any N.
-long count_unstable_modes(const Snapshot& s, const LinearSpring& law, double rel_tol = 1e-9);
+long count_unstable_modes(const Snapshot& s, const PairLaw& law, double rel_tol = 1e-9);
 
 // Relative tolerance on |lambda| / lambda_max below which a mode counts as zero.
 inline constexpr double kZeroModeTol = 1e-9;

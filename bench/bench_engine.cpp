@@ -66,13 +66,14 @@ void run_crystal(benchmark::State& state, const CrystalScene& c) {
     const long per_iter = steps_per_iteration(s.size());
     long steps = 0;
     const double seconds = timed_advance(state, sim, per_iter, steps);
-    report(state, seconds, steps, s.size(), sim.bytes());
-    state.counters["list_builds"] = static_cast<double>(sim.list().builds());
-    const auto& checks = sim.drift_checks(); // the share of drifts that never read build positions
+    report(state, seconds, steps, s.size(), sim.report().bytes);
+    state.counters["list_builds"] = static_cast<double>(sim.forces().list().builds());
+    const auto checks =
+        sim.report().drift_checks; // the share of drifts that never read build positions
     state.counters["drifts_bounded"] =
         static_cast<double>(checks.bounded) /
         std::max(1L, checks.bounded + checks.measured + checks.remeasured);
-    state.SetLabel(sim.kernel_name());
+    state.SetLabel(sim.report().kernel);
 }
 
 void BM_Step(benchmark::State& state) {
@@ -150,8 +151,8 @@ void BM_StepUnused(benchmark::State& state) {
     const long per_iter = steps_per_iteration(s.size());
     long steps = 0;
     const double seconds = timed_advance(state, sim, per_iter, steps);
-    report(state, seconds, steps, s.size(), sim.bytes());
-    state.SetLabel(sim.kernel_name());
+    report(state, seconds, steps, s.size(), sim.report().bytes);
+    state.SetLabel(sim.report().kernel);
 }
 BENCHMARK(BM_StepUnused)
     ->ArgsProduct({{100000}, {0, 1, 2, 3, 4, 5}})
@@ -248,7 +249,7 @@ void BM_DeviceStep(benchmark::State& state) {
     benchmark::DoNotOptimize(f_in.value());
     state.counters["ns_per_step"] = 1e9 * seconds / steps;
     state.counters["fixed_network_active"] = sim.forces().fixed_network_active();
-    report(state, seconds, steps, s.size(), sim.bytes());
+    report(state, seconds, steps, s.size(), sim.report().bytes);
 }
 // Arg 0: Verlet list kernel; 1: fixed contact network.
 BENCHMARK(BM_DeviceStep)
@@ -278,7 +279,7 @@ void BM_KnobbedStep(benchmark::State& state) {
     const double seconds = timed_advance(state, sim, 10000, steps);
     state.counters["ns_per_step"] = 1e9 * seconds / steps;
     state.counters["sites"] = static_cast<double>(sim.state().size());
-    report(state, seconds, steps, l.size(), sim.bytes());
+    report(state, seconds, steps, l.size(), sim.report().bytes);
 }
 BENCHMARK(BM_KnobbedStep)
     ->Arg(0)

@@ -3,10 +3,10 @@
 
 #include <chrono>
 
+#include "io/scene_file.hpp"
 #include "linear_response.hpp"
 #include "measurements/measure.hpp"
 #include "protocols/prepare_scene.hpp"
-#include "io/scene_file.hpp"
 
 using namespace grains;
 

@@ -5,27 +5,35 @@
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
+#include <vector>
 
 #include "body_state.hpp"
+#include "model/contacts.hpp"
+#include "time_step.hpp"
 
 namespace grains {
 
-BarostatDefaults barostat_defaults(const State& st, const LinearSpring& law, const ForceTotals& t,
-                                   double target_pressure) {
-    BarostatDefaults d;
-    const double a = st.box.area();
-    double m = 0.0;
-    for (double im : st.inv_mass)
-        if (std::isfinite(im))
-            m += 1.0 / im;
-    const double k_springs = static_cast<double>(t.pair_contacts) * law.eps / (4.0 * a);
-    d.bulk_modulus = std::max(k_springs + body_mv2(st) / (2.0 * a), target_pressure);
-    d.mass = m / a;
-    d.damping = 2.0 * std::sqrt(d.bulk_modulus * d.mass / a);
-    return d;
+namespace {
+
+// Sum over pair contacts of the law's k s^2 (its contact modulus): the count times eps for a
+// law whose every contact has the same one, else summed over the contacts between bodies.
+template <class Law>
+double contact_modulus_sum(const State& st, const Law& law, const ForceTotals& t) {
+    if constexpr (Law::uniform_contact_modulus) {
+        return static_cast<double>(t.pair_contacts) * law.eps;
+    } else {
+        const std::vector<std::size_t> owner = stability_rows(st).owner;
+        double sum = 0.0;
+        for_each_pair_contact(st.snapshot(), [&](const PairContact& c) {
+            if (owner[c.i] != owner[c.j])
+                sum += law.contact_modulus(c.r, c.s);
+        });
+        return sum;
+    }
 }
 
-DiagonalStress diagonal_stress(const State& st, const VerletList& list, const LinearSpring& law) {
+template <class Law>
+DiagonalStress diagonal_stress_of(const State& st, const VerletList& list, const Law& law) {
     const Box& box = st.box;
     double wxx = 0.0, wyy = 0.0; // each pair seen from both sides: halved below
     for (std::size_t i = 0; i < st.size(); ++i)
@@ -59,6 +67,28 @@ DiagonalStress diagonal_stress(const State& st, const VerletList& list, const Li
     p.xx /= box.area();
     p.yy /= box.area();
     return p;
+}
+
+} // namespace
+
+BarostatDefaults barostat_defaults(const State& st, const PairLaw& law, const ForceTotals& t,
+                                   double target_pressure) {
+    BarostatDefaults d;
+    const double a = st.box.area();
+    double m = 0.0;
+    for (double im : st.inv_mass)
+        if (std::isfinite(im))
+            m += 1.0 / im;
+    const double k_springs =
+        law.visit([&](const auto& l) { return contact_modulus_sum(st, l, t); }) / (4.0 * a);
+    d.bulk_modulus = std::max(k_springs + body_mv2(st) / (2.0 * a), target_pressure);
+    d.mass = m / a;
+    d.damping = 2.0 * std::sqrt(d.bulk_modulus * d.mass / a);
+    return d;
+}
+
+DiagonalStress diagonal_stress(const State& st, const VerletList& list, const PairLaw& law) {
+    return law.visit([&](const auto& l) { return diagonal_stress_of(st, list, l); });
 }
 
 void check_pressure_body(const char* what, double omega, double rate, double dt) {

@@ -22,7 +22,7 @@
 #include <cstddef>
 
 #include "force_kernel.hpp"
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "state.hpp"
 #include "verlet_list.hpp"
 
@@ -46,7 +46,7 @@ struct BarostatDefaults {
     double mass = 0.0;
     double damping = 0.0;
 };
-BarostatDefaults barostat_defaults(const State& st, const LinearSpring& law, const ForceTotals& t,
+BarostatDefaults barostat_defaults(const State& st, const PairLaw& law, const ForceTotals& t,
                                    double target_pressure);
 
 // The diagonal of the pressure tensor, P_xx and P_yy, kinetic and molecular virial parts, for a
@@ -55,7 +55,7 @@ BarostatDefaults barostat_defaults(const State& st, const LinearSpring& law, con
 struct DiagonalStress {
     double xx = 0.0, yy = 0.0;
 };
-DiagonalStress diagonal_stress(const State& st, const VerletList& list, const LinearSpring& law);
+DiagonalStress diagonal_stress(const State& st, const VerletList& list, const PairLaw& law);
 
 // A piston or box too light (it rings faster than the step resolves) or damped so hard that
 // exp(-gamma dt / W) wipes its motion out is a silent constant volume: std::invalid_argument.

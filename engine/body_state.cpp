@@ -134,7 +134,9 @@ void sum_body_forces(State& st) {
         sum_body_force(st, b);
 }
 
-void add_molecular_virial(const State& st, const LinearSpring& law, ForceTotals& t) {
+namespace {
+
+template <class Law> void add_molecular_virial_of(const State& st, const Law& law, ForceTotals& t) {
     // f . (R_A - R_B) = f . (r_a - r_b) - f . (o_a - o_b): summed over pairs, the correction is
     // -sum_sites o . f_pair. A wall's F d_A = F d_a - o_y F_y likewise. Cores have o = 0.
     const RigidBodies& rb = st.bodies;
@@ -151,6 +153,12 @@ void add_molecular_virial(const State& st, const LinearSpring& law, ForceTotals&
             t.virial_walls -= ry * fw;
         }
     }
+}
+
+} // namespace
+
+void add_molecular_virial(const State& st, const PairLaw& law, ForceTotals& t) {
+    law.visit([&](const auto& l) { add_molecular_virial_of(st, l, t); });
 }
 
 double kinetic_energy(const State& st) {

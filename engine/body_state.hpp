@@ -7,7 +7,7 @@
 #include "force_kernel.hpp"
 #include "model/box.hpp"
 #include "model/knobbed_body.hpp"
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "state.hpp"
 
 namespace grains {
@@ -38,7 +38,7 @@ void sum_body_force(State& st, std::size_t b);
 
 // Turns the site virials of `t` into molecular ones: pair term sum f . (R_A - R_B) between
 // body centres, wall term F d_A with d_A the body centre's distance; rotation carries none.
-void add_molecular_virial(const State& st, const LinearSpring& law, ForceTotals& t);
+void add_molecular_virial(const State& st, const PairLaw& law, ForceTotals& t);
 
 // Sum over bodies of M v^2 (knob sites are massless and add nothing).
 double body_mv2(const State& st);

@@ -50,7 +50,7 @@ RunReport run_events(Simulation& sim, EventQueue& q, const Watchers& w) {
         return t.pair_contacts + t.wall_contacts;
     };
     std::size_t contacts = watch_contacts ? count() : 0;
-    std::size_t builds = sim.list().builds();
+    std::size_t builds = sim.forces().list().builds();
     const bool watch_condition = static_cast<bool>(w.condition);
     const long every = std::max(1L, w.condition_every);
     while (!q.empty()) {
@@ -65,8 +65,8 @@ RunReport run_events(Simulation& sim, EventQueue& q, const Watchers& w) {
             if (watch_condition) // up to the next multiple of `every` steps since the start
                 piece = std::min(piece, every - (sim.step_index() - start) % every);
             sim.advance(piece);
-            if (w.on_rebuild && sim.list().builds() != builds) {
-                builds = sim.list().builds();
+            if (w.on_rebuild && sim.forces().list().builds() != builds) {
+                builds = sim.forces().list().builds();
                 w.on_rebuild(sim, builds);
             }
             if (watch_contacts) {

@@ -29,7 +29,9 @@ FireResult fire_minimize(Simulation& sim, const FireParams& p) {
     const std::size_t n = st.size();
     double kmax = 0.0;
     for (double d : st.diameter)
-        kmax = std::max(kmax, sim.law().stiffness(d, d) * 2.0);
+        kmax = std::max(kmax, sim.forces().law().visit([d](const auto& l) {
+            return l.stability_stiffness(d);
+        }) * 2.0);
     // Unit-mass stability limit ~ 2 / sqrt(8 kmax) (six contacts plus a wall).
     const double dt0 = p.dt_start > 0.0 ? p.dt_start : 0.2 / std::sqrt(8.0 * kmax);
     const double dt_max = p.dt_max_factor * dt0;

@@ -82,13 +82,18 @@ template <class Law, bool Walls> void FixedNetwork::forces(State& st, const Law&
     double* __restrict pfy = pfy_.data();
     double* __restrict fx = st.fx.data();
     double* __restrict fy = st.fy.data();
+    bool simd = false;
 #if GRAINS_NETWORK_PASS_AVX512
-    if (!slot_partner_.empty()) {
-        network_slot_forces_avx512(law, n, n_pad_, degree_, slot_partner_.data(), slot_dxr_.data(),
-                                   slot_dyr_.data(), slot_s_.data(), ux, uy, fx, fy);
-    } else
+    if constexpr (Law::has_simd_pass) {
+        simd = !slot_partner_.empty();
+        if (simd)
+            network_slot_forces_avx512(law, n, n_pad_, degree_, slot_partner_.data(),
+                                       slot_dxr_.data(), slot_dyr_.data(), slot_s_.data(), ux, uy,
+                                       fx, fy);
+    }
 #endif
-    {
+    ++counts_.at(law_index_v<Law>, simd ? ForcePass::network_avx512 : ForcePass::network_scalar);
+    if (!simd) {
         // Pair forces, then the same additions in the same (pair) order as scattering +f to i
         // and -f to j; the padding adds +0, which leaves every sum's bits alone (a sum from +0
         // is never -0).
@@ -111,8 +116,9 @@ template <class Law, bool Walls> void FixedNetwork::forces(State& st, const Law&
     }
 }
 
-template void FixedNetwork::forces<LinearSpring, false>(State&, const LinearSpring&);
-template void FixedNetwork::forces<LinearSpring, true>(State&, const LinearSpring&);
+template <class Law, bool Walls> void FixedNetwork::law_forces(State& st, const PairLaw& law) {
+    forces<Law, Walls>(st, Law{law.eps});
+}
 
 void FixedNetwork::build(const State& st, const VerletList& list) {
     pi_.clear();
@@ -234,10 +240,12 @@ std::pair<long, long> FixedNetwork::find_missed_contact(const State& st) const {
     return missed;
 }
 
-void FixedNetwork::select(const Box& box, const LinearSpring& law) {
+void FixedNetwork::select(const Box& box, const PairLaw& law) {
     law_ = law;
-    kernel_ = box.has_walls() ? &FixedNetwork::forces<LinearSpring, true>
-                              : &FixedNetwork::forces<LinearSpring, false>;
+    law.visit([&]<class Law>(const Law&) {
+        kernel_ = box.has_walls() ? &FixedNetwork::law_forces<Law, true>
+                                  : &FixedNetwork::law_forces<Law, false>;
+    });
 }
 
 } // namespace grains

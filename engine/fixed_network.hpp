@@ -12,8 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "state.hpp"
+#include "timings.hpp"
 #include "verlet_list.hpp"
 
 namespace grains {
@@ -53,13 +54,17 @@ class FixedNetwork {
     bool simd_pass() const { return !slot_partner_.empty(); }
 
     // The kernel (with or without walls) chosen once for the box; compute() runs it.
-    void select(const Box& box, const LinearSpring& law);
+    void select(const Box& box, const PairLaw& law);
     void compute(State& st) { (this->*kernel_)(st, law_); }
+    // The passes the calls so far ran.
+    const KernelCounts& counts() const { return counts_; }
 
   private:
-    using Kernel = void (FixedNetwork::*)(State&, const LinearSpring&);
-    Kernel kernel_ = &FixedNetwork::forces<LinearSpring, false>;
-    LinearSpring law_;
+    template <class Law, bool Walls> void law_forces(State& st, const PairLaw& law);
+    using Kernel = void (FixedNetwork::*)(State&, const PairLaw&);
+    Kernel kernel_ = &FixedNetwork::law_forces<LinearSpring, false>;
+    PairLaw law_;
+    KernelCounts counts_;
     std::vector<std::uint32_t> pi_, pj_;
     std::vector<double> dxr_, dyr_, s_; // reference separation (image included), contact distance
     std::vector<double> pfx_, pfy_;     // per-pair force scratch

@@ -14,7 +14,7 @@ namespace grains {
 
 class ForceField {
   public:
-    ForceField(const LinearSpring& law, double skin) : pair_(law, skin) {}
+    ForceField(const PairLaw& law, double skin) : pair_(law, skin) {}
 
     // Chooses the kernels for this box (once per box, not per step).
     void select(const Box& box);
@@ -52,10 +52,16 @@ class ForceField {
     void set_step_totals(bool on) { step_totals_on_ = on; }
     const ForceTotals& step_totals() const { return step_totals_; }
 
-    const LinearSpring& law() const { return pair_.law(); }
+    const PairLaw& law() const { return pair_.law(); }
     VerletList& list() { return pair_.list(); }
     const VerletList& list() const { return pair_.list(); }
     const char* kernel_name() const { return pair_.kernel_name(); }
+    // The force passes run so far, list and network together.
+    KernelCounts kernel_counts() const {
+        KernelCounts c = pair_.counts();
+        c += net_.counts();
+        return c;
+    }
 
   private:
     void ensure_list(State& st, const Exec& ex);

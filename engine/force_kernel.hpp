@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "exec.hpp"
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "model/walls.hpp"
 #include "neighbour_pass_avx512.hpp"
 #include "state.hpp"
@@ -79,6 +79,7 @@ inline void kick_block(const StepKick& k, std::size_t b, std::size_t e, const do
 
 struct KernelScratch {
     std::vector<ForceTotals> chunk; // per-chunk partial sums, reduced in chunk order
+    bool simd_ran = false;          // set (by the first chunk) when the AVX-512 pass ran
 };
 
 // What a scene lets the force loop leave out, chosen per call from the state and the list:
@@ -176,6 +177,8 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
                     static_assert(std::is_same_v<Law, LinearSpring>,
                                   "neighbour_pass_avx512 evaluates the linear spring only");
                     if (list.has_runs()) { // a list built while positions were absolute
+                        if (c == 0)
+                            scratch.simd_ran = true;
                         neighbour_pass_avx512<PeriodicX, PeriodicY>(
                             law.stiffness(d_uniform, d_uniform), d_uniform, m, col,
                             list.run_starts(k) + bb / 8, ux_blk, uy_blk, ux, uy, Lx, Ly, fxl, fyl);

@@ -7,7 +7,7 @@
 
 namespace grains {
 
-PistonDefaults piston_defaults(const State& st, const LinearSpring& law, const ForceTotals& t,
+PistonDefaults piston_defaults(const State& st, const PairLaw& law, const ForceTotals& t,
                                double target_pressure) {
     const BarostatDefaults b = barostat_defaults(st, law, t, target_pressure);
     PistonDefaults d;
@@ -17,7 +17,9 @@ PistonDefaults piston_defaults(const State& st, const LinearSpring& law, const F
     return d;
 }
 
-double top_wall_force(const State& st, const LinearSpring& law) {
+namespace {
+
+template <class Law> double top_wall_force_of(const State& st, const Law& law) {
     const Box& box = st.box;
     double f = 0.0;
     for (std::size_t i = 0; i < st.size(); ++i) {
@@ -30,6 +32,12 @@ double top_wall_force(const State& st, const LinearSpring& law) {
         });
     }
     return f;
+}
+
+} // namespace
+
+double top_wall_force(const State& st, const PairLaw& law) {
+    return law.visit([&](const auto& l) { return top_wall_force_of(st, l); });
 }
 
 } // namespace grains

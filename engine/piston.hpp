@@ -12,7 +12,7 @@
 // kick(dt/2) with the new F_top; the damping is applied exactly, dLy/dt *= exp(-gamma dt/(2W)),
 // after each half-kick.
 #include "force_kernel.hpp"
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "state.hpp"
 
 namespace grains {
@@ -33,11 +33,11 @@ struct PistonDefaults {
     double mass = 0.0;
     double damping = 0.0;
 };
-PistonDefaults piston_defaults(const State& st, const LinearSpring& law, const ForceTotals& t,
+PistonDefaults piston_defaults(const State& st, const PairLaw& law, const ForceTotals& t,
                                double target_pressure);
 
 // F_top: the upward force of every site (knob sites included) on the top wall, from the same
 // mirror-ghost law the force kernel applies (one serial pass: the same sum for any threads).
-double top_wall_force(const State& st, const LinearSpring& law);
+double top_wall_force(const State& st, const PairLaw& law);
 
 } // namespace grains

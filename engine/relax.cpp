@@ -59,7 +59,7 @@ RelaxResult relax_to_pressure(Simulation& sim, const PressureTarget& t, FirePara
     double sigma = 0.0;
     for (double d : sigma0)
         sigma = std::max(sigma, d);
-    const double f_unit = sim.law().eps / sigma, p_unit = f_unit / sigma;
+    const double f_unit = sim.forces().law().eps / sigma, p_unit = f_unit / sigma;
     // Forces scale with the pressure: ask FIRE for a residual far below the contact forces.
     const double floor = 1e-15 * f_unit;
     fire.force_tol = std::max(floor, std::min(fire.force_tol * f_unit, 1e-9 * t.pressure * sigma));

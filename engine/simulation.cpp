@@ -15,7 +15,7 @@ TimingLedger& timing_ledger() {
     return ledger;
 }
 
-Simulation::Simulation(State st, LinearSpring law, double dt, int threads, double skin)
+Simulation::Simulation(State st, PairLaw law, double dt, int threads, double skin)
     : st_(std::move(st)), forces_(law, skin), integrator_(st_.size(), dt) {
     set_threads(threads);
     forces_.select(st_.box);
@@ -89,7 +89,7 @@ ForceTotals Simulation::compute_forces_and_totals() {
     return t;
 }
 
-void Simulation::add_method(std::unique_ptr<IntegrationMethod> m) {
+void Simulation::attach_method(std::unique_ptr<IntegrationMethod> m) {
     const ForceTotals t = compute_forces_and_totals();
     std::vector<const IntegrationMethod*> others;
     for (const auto& o : integrator_.added())
@@ -106,8 +106,9 @@ void Simulation::advance(long n) {
     flush_timings();
 }
 
-std::size_t Simulation::bytes() const {
-    return st_.bytes() + forces_.list().bytes() + integrator_.bytes();
+SimulationReport Simulation::report() const {
+    return {kernel_name(), integrator_.drift_checks(),
+            st_.bytes() + forces_.list().bytes() + integrator_.bytes()};
 }
 
 Timings Simulation::timings() const {
@@ -119,6 +120,7 @@ Timings Simulation::timings() const {
     t.forces += minimiser_loop_ > 0.0 ? std::min(calls, minimiser_loop_) : calls;
     t.integration += minimiser_moves_;
     t.loop += minimiser_loop_;
+    t.kernels = forces_.kernel_counts();
     return t;
 }
 

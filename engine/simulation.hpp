@@ -15,22 +15,35 @@
 #include "force_field.hpp"
 #include "integration_method.hpp"
 #include "integrator.hpp"
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "state.hpp"
 #include "timings.hpp"
 
 namespace grains {
 
+class Simulation;
+struct FireParams;
+struct FireResult;
+FireResult fire_minimize(Simulation& sim, const FireParams& p);
+struct SimulationTestAccess; // tests' peer (tests/helpers.hpp): loop splitting on small systems
+
+// What a simulation reports besides its timings: the loops the next step runs (with the variant
+// the force loop picks), the drift passes' checks, and the bytes it holds.
+struct SimulationReport {
+    std::string kernel;
+    Integrator::DriftChecks drift_checks;
+    std::size_t bytes = 0;
+};
+
 class Simulation {
   public:
-    Simulation(State st, LinearSpring law, double dt, int threads = 1, double skin = 0.3);
+    Simulation(State st, PairLaw law, double dt, int threads = 1, double skin = 0.3);
     ~Simulation();
     Simulation(Simulation&&) = default; // a moved-from simulation reports nothing
     Simulation& operator=(Simulation&&) = default;
 
     State& state() { return st_; }
     const State& state() const { return st_; }
-    const LinearSpring& law() const { return forces_.law(); }
     double dt() const { return integrator_.dt(); }
     void set_dt(double dt) { integrator_.set_dt(dt); }
     double time() const { return integrator_.time(); }
@@ -53,6 +66,7 @@ class Simulation {
     // fall back to the Verlet list for good once one could; forces() tells which ran
     // (fixed_network_active, fixed_network_fallback_step, fixed_network_fallbacks).
     void use_fixed_network(bool on) { forces_.use_fixed_network(on); }
+    // The force field: its law, Verlet list, kernel and pass counts.
     const ForceField& forces() const { return forces_; }
     // Diameters or reference positions changed from outside: rebuild lists and forces.
     void invalidate_structure();
@@ -77,10 +91,9 @@ class Simulation {
     template <class M, class... Args> M& add_method(Args&&... args) {
         auto m = std::make_unique<M>(std::forward<Args>(args)...);
         M& added = *m;
-        add_method(std::move(m));
+        attach_method(std::move(m));
         return added;
     }
-    void add_method(std::unique_ptr<IntegrationMethod> m);
     // Removes the added methods of type M (none: nothing changes).
     template <class M> void remove_method() {
         integrator_.remove_if(
@@ -112,25 +125,20 @@ class Simulation {
     };
     void checkpoint() { last_good_ = LastGood{st_, time()}; }
     const LastGood& last_good() const { return last_good_; }
-    // Tests lower the size at which loops go parallel, to exercise threads on small systems.
-    void set_parallel_min(std::size_t n) { exec_.parallel_min = n; }
-
-    VerletList& list() { return forces_.list(); }
-    const VerletList& list() const { return forces_.list(); }
-    const Integrator::DriftChecks& drift_checks() const { return integrator_.drift_checks(); }
-    std::size_t bytes() const;
-
-    // Where this simulation's time went so far. A minimiser driving compute_forces() reports
-    // its own wall time through add_minimiser_time(): what its forces did not take is counted
-    // as integration. The totals also go to timing_ledger() as loops end.
+    // Where this simulation's time went so far, with the force passes it ran. The minimiser
+    // (fire_minimize) reports its own wall time: what its forces did not take is counted as
+    // integration. The totals also go to timing_ledger() as loops end.
     Timings timings() const;
-    void add_minimiser_time(double seconds, const Timings& during);
-
-    // Which kernels were picked, for reports and tests.
-    // The loops the next step runs, with the variant the force loop picks.
-    std::string kernel_name() const;
+    SimulationReport report() const;
 
   private:
+    friend FireResult fire_minimize(Simulation& sim, const FireParams& p);
+    friend struct SimulationTestAccess;
+    void attach_method(std::unique_ptr<IntegrationMethod> m);
+    void add_minimiser_time(double seconds, const Timings& during);
+    // Tests lower the size at which loops go parallel, to exercise threads on small systems.
+    void set_parallel_min(std::size_t n) { exec_.parallel_min = n; }
+    std::string kernel_name() const;
     void set_threads(int threads);
     void flush_timings();
     void name_kernels();

@@ -6,7 +6,7 @@ add_executable(grains_tests
   test_knobbed_body.cpp test_random_stream.cpp test_knob_placements.cpp test_rigid_bodies.cpp
   test_barostat.cpp test_piston.cpp test_configuration_file.cpp test_figures_drawings.cpp
   test_events_condition.cpp test_crystallize.cpp test_fixed_network.cpp test_checkpoint_fuzz.cpp
-  test_error_names.cpp test_nkk_input.cpp test_pair_laws.cpp test_schema_ranges.cpp
+  test_error_names.cpp test_nkk_input.cpp test_pair_laws.cpp test_hertz_engine.cpp test_schema_ranges.cpp
   test_order_parameters.cpp test_protocols.cpp test_thermostats.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
 # The variant tests instantiate the force loops themselves: built with the engine's hot-loop flags

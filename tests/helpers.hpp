@@ -6,6 +6,17 @@
 
 #include "model/lattice.hpp"
 #include "model/snapshot.hpp"
+#include "simulation.hpp"
+
+namespace grains {
+
+// The tests' peer of Simulation: what only tests may change.
+struct SimulationTestAccess {
+    // Split loops over threads from n grains on, to exercise threads on small systems.
+    static void set_parallel_min(Simulation& sim, std::size_t n) { sim.set_parallel_min(n); }
+};
+
+} // namespace grains
 
 namespace grains::test {
 

@@ -82,7 +82,7 @@ void threads_bit_identical(bool isotropic) {
             st.vy[i] = g(rng);
         }
         Simulation sim(std::move(st), LinearSpring{}, 0.02, threads);
-        sim.set_parallel_min(16);
+        SimulationTestAccess::set_parallel_min(sim, 16);
         sim.add_method<BarostatMethod>(BoxBarostat{0.05, 0.0, -1.0, isotropic});
         sim.advance(1500);
         return sim.state();
@@ -109,7 +109,7 @@ DiagonalStress stress_from_contacts(const Simulation& sim) {
     const Snapshot s = sim.state().snapshot();
     DiagonalStress p;
     for_each_pair_contact(s, [&](const PairContact& c) {
-        const double f = sim.law().force_divr(c.r, c.s);
+        const double f = sim.forces().law().as<LinearSpring>().force_divr(c.r, c.s);
         p.xx += f * c.dx * c.dx;
         p.yy += f * c.dy * c.dy;
     });

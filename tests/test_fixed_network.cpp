@@ -54,7 +54,7 @@ TEST(FixedNetwork, ForcesAreThePairScatterBitForBit) {
             st.ux[3] += 2e-4; // displacements since the build: the network follows them
             st.uy[5] -= 3e-4;
             FixedNetwork net;
-            net.build(sim.state(), sim.list());
+            net.build(sim.state(), sim.forces().list());
             net.select(st.box, LinearSpring{});
             ASSERT_GE(net.pairs(), 2 * s.size()) << "a squeezed lattice: most neighbours touch";
             const std::size_t n = st.size();

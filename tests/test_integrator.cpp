@@ -70,8 +70,8 @@ TEST(Timings, PartsAddUpToTheMeasuredLoop) {
         EXPECT_GT(t.forces, 0.0);
         EXPECT_GT(t.integration, 0.0);
         EXPECT_GT(t.sampling, 0.0);
-        EXPECT_GT(sim.list().builds(), 1u); // the grains moved far enough to rebuild
-        EXPECT_DOUBLE_EQ(t.neighbour_lists, sim.list().build_seconds());
+        EXPECT_GT(sim.forces().list().builds(), 1u); // the grains moved far enough to rebuild
+        EXPECT_DOUBLE_EQ(t.neighbour_lists, sim.forces().list().build_seconds());
         // Estimated parts against the measured loop: never above it, and the loop's own
         // overhead (reductions, branches) is small.
         const double parts = t.forces + t.integration + t.sampling + t.neighbour_lists;
@@ -102,7 +102,7 @@ TEST(DisplacementBound, ListRebuiltAtTheStepsThatMeasuringEveryStepGives) {
             std::vector<std::size_t> builds;
             auto run = [&](bool one_by_one, Integrator::DriftChecks& checks) {
                 Simulation sim(State::from_snapshot(s), LinearSpring{}, 0.01, threads);
-                sim.set_parallel_min(256);
+                SimulationTestAccess::set_parallel_min(sim, 256);
                 sim.use_absolute_positions();
                 for (std::size_t i = 0; i < s.size() && !squeezed; ++i) {
                     sim.state().vx[i] = 0.3 * std::sin(1.7 * i);
@@ -111,14 +111,14 @@ TEST(DisplacementBound, ListRebuiltAtTheStepsThatMeasuringEveryStepGives) {
                 if (one_by_one)
                     for (int k = 0; k < 400; ++k) {
                         sim.advance(1);
-                        builds.push_back(sim.list().builds());
+                        builds.push_back(sim.forces().list().builds());
                     }
                 else
                     for (int k = 0; k < 4; ++k) {
                         sim.advance(100);
-                        EXPECT_EQ(sim.list().builds(), builds.at(100 * k + 99)) << k;
+                        EXPECT_EQ(sim.forces().list().builds(), builds.at(100 * k + 99)) << k;
                     }
-                checks = sim.drift_checks();
+                checks = sim.report().drift_checks;
                 return sim.state();
             };
             Integrator::DriftChecks stepped, long_run;
@@ -153,8 +153,8 @@ TEST(DisplacementBound, SpeedThatOutgrowsTheGuessIsMeasured) {
                 sim.advance(1);
         else
             sim.advance(40);
-        checks = sim.drift_checks();
-        return std::pair{sim.state(), sim.list().builds()};
+        checks = sim.report().drift_checks;
+        return std::pair{sim.state(), sim.forces().list().builds()};
     };
     Integrator::DriftChecks stepped, long_run;
     const auto b = run(true, stepped), a = run(false, long_run);

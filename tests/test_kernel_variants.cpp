@@ -114,7 +114,7 @@ TEST(KernelVariants, AbsoluteTrajectoryFollowsTheReferenceOne) {
     Snapshot s = test::random_packing(60, 8.0, 7.0, false, 5);
     auto run = [&](bool absolute, int threads) {
         Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3, threads);
-        sim.set_parallel_min(1);
+        SimulationTestAccess::set_parallel_min(sim, 1);
         if (absolute)
             sim.use_absolute_positions();
         for (std::size_t i = 0; i < s.size(); ++i) {
@@ -295,11 +295,11 @@ TEST(KernelVariants, WallTestSkippedOnlyInBlocksThatCannotReachAWall) {
             if (absolute)
                 sim.use_absolute_positions();
             sim.compute_forces(); // builds the list
-            const std::size_t builds = sim.list().builds();
+            const std::size_t builds = sim.forces().list().builds();
             for (std::size_t i = 64; i < 256; ++i)
                 sim.state().uy[i] += i < 128 ? -0.49 * skin : 0.49 * skin;
             sim.compute_forces();
-            ASSERT_EQ(sim.list().builds(), builds) << "moved under skin/2: no rebuild";
+            ASSERT_EQ(sim.forces().list().builds(), builds) << "moved under skin/2: no rebuild";
             const std::vector<double> fy = sim.state().fy;
             sim.compute_forces_and_totals();
             EXPECT_TRUE(test::same_bits(fy, sim.state().fy)) << absolute << two_sizes;

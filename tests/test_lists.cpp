@@ -59,7 +59,7 @@ TEST_P(ListVsAllPairs, ForcesAgreeAfterMotion) {
         s.diameter.assign(s.size(), 1.1);
     for (int threads : {1, 2}) {
         Simulation sim(State::from_snapshot(s), LinearSpring{}, 2e-3, threads, c.skin);
-        sim.set_parallel_min(1);
+        SimulationTestAccess::set_parallel_min(sim, 1);
         if (c.absolute)
             sim.use_absolute_positions();
         for (std::size_t i = 0; i < s.size(); ++i) { // random velocities: the list must follow
@@ -69,7 +69,7 @@ TEST_P(ListVsAllPairs, ForcesAgreeAfterMotion) {
         for (int round = 0; round < 5; ++round) {
             sim.advance(40);
             sim.compute_forces();
-            EXPECT_EQ(sim.list().find_missed_contact(sim.state()).first, -1);
+            EXPECT_EQ(sim.forces().list().find_missed_contact(sim.state()).first, -1);
             std::vector<double> fx, fy;
             all_pairs_forces(sim.state().snapshot(), fx, fy);
             for (std::size_t i = 0; i < s.size(); ++i) {
@@ -77,8 +77,8 @@ TEST_P(ListVsAllPairs, ForcesAgreeAfterMotion) {
                 EXPECT_NEAR(sim.state().fy[i], fy[i], 1e-12) << c.name << " grain " << i;
             }
         }
-        EXPECT_GT(sim.list().builds(), 1u) << "the test should exercise rebuilds";
-        const std::string kernel = sim.kernel_name();
+        EXPECT_GT(sim.forces().list().builds(), 1u) << "the test should exercise rebuilds";
+        const std::string kernel = sim.report().kernel;
         EXPECT_EQ(kernel.find("[absolute positions]") != std::string::npos, c.absolute) << kernel;
         EXPECT_EQ(kernel.find("[one diameter]") != std::string::npos, c.one_diameter) << kernel;
         if (c.absolute) { // grains crossed the periodic boundary: the wrap kept the reference zero
@@ -136,7 +136,7 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalOver1000Steps) {
     const ForceTotals ta = a.compute_forces_and_totals(), tb = b.compute_forces_and_totals();
     EXPECT_EQ(std::memcmp(&ta.energy, &tb.energy, sizeof(double)), 0);
     EXPECT_EQ(std::memcmp(&ta.virial_pairs, &tb.virial_pairs, sizeof(double)), 0);
-    EXPECT_EQ(a.list().builds(), b.list().builds());
+    EXPECT_EQ(a.forces().list().builds(), b.forces().list().builds());
 }
 
 TEST(Determinism, FusedHalfKicksBitIdenticalToStepByStep) {

@@ -28,7 +28,7 @@ namespace {
 double normal_stress(const Simulation& sim) {
     const State& st = sim.state();
     const Snapshot s = st.snapshot();
-    const LinearSpring law = sim.law();
+    const LinearSpring law = sim.forces().law().as<LinearSpring>();
     double w = 0.0;
     for_each_pair_contact(
         s, [&](const PairContact& c) { w += law.force_divr(c.r, c.s) * c.dy * c.dy; });
@@ -45,7 +45,8 @@ std::pair<double, double> wall_forces(const Simulation& sim) {
     const Snapshot s = sim.state().snapshot();
     double bottom = 0.0, top = 0.0;
     for_each_wall_contact(s, [&](std::size_t i, const WallContact& c) {
-        (c.normal > 0 ? bottom : top) += sim.law().force(c.gap, s.diameter[i]);
+        (c.normal > 0 ? bottom : top) +=
+            sim.forces().law().as<LinearSpring>().force(c.gap, s.diameter[i]);
     });
     return {bottom, top};
 }
@@ -169,7 +170,7 @@ TEST(Piston, KnobbedBodiesPushWithEverySite) {
     for_each_wall_contact(s, [&](std::size_t i, const WallContact& c) {
         if (c.normal > 0)
             return;
-        top += sim.law().force(c.gap, s.diameter[i]);
+        top += sim.forces().law().as<LinearSpring>().force(c.gap, s.diameter[i]);
         knobs_on_top += std::isfinite(inv_mass[i]) ? 0 : 1;
     });
     std::printf("knobbed piston T=0: Ly 7 -> %.5g, F_top/(p Lx) - 1 = %.2g, %d knob sites on the "
@@ -316,7 +317,7 @@ TEST(Piston, RisingWallKeepsEveryContactListed) {
     sim.add_method<PistonMethod>(WallPiston{1e-3});
     long missed = 0, contacts = 0;
     sim.set_sampler(1, [&](Simulation& s) {
-        missed += s.list().find_missed_contact(s.state()).first >= 0 ? 1 : 0;
+        missed += s.forces().list().find_missed_contact(s.state()).first >= 0 ? 1 : 0;
         for_each_pair_contact(s.state().snapshot(), [&](const PairContact&) { ++contacts; });
     });
     sim.advance(3000);
@@ -342,7 +343,7 @@ TEST(Piston, ThreadsBitIdentical) {
         State st = State::from_snapshot(test::random_packing(200, 10.0, 18.0, true, 14));
         test::thermal_start(st, 0.01, 15);
         Simulation sim(std::move(st), LinearSpring{}, 0.02, threads);
-        sim.set_parallel_min(16);
+        SimulationTestAccess::set_parallel_min(sim, 16);
         sim.add_method<PistonMethod>(WallPiston{0.05});
         sim.advance(1500);
         return sim.state();

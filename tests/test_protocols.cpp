@@ -12,6 +12,7 @@
 #include "protocols/driven_gain.hpp"
 #include "protocols/prepare_scene.hpp"
 #include "protocols/umbrella_sampling.hpp"
+#include "spectrum.hpp"
 #include "voronoi_nkk.hpp"
 
 namespace grains {
@@ -57,8 +58,7 @@ bool same_bits(double a, double b) {
     return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
-TEST(Protocols, DrivenGainMatchesLinearResponseWithinItsOwnBound) {
-    Scene sc = device();
+void expect_gain_matches_linear_response(Scene sc) {
     sc.gain.periods = 4000;
     PreparedScene p = prepare_scene(sc, 1);
     const Snapshot relaxed = p.sim->state().snapshot();
@@ -76,6 +76,44 @@ TEST(Protocols, DrivenGainMatchesLinearResponseWithinItsOwnBound) {
     EXPECT_LT(bound, 0.2 * g_lin); // a bound that says something
     EXPECT_EQ(d.samples, static_cast<long>(d.steps / sc.gain.sample_every));
     EXPECT_NEAR(d.f3_amplitude, sc.drive.amplitude, 1e-3 * sc.drive.amplitude);
+    // Every force evaluation ran the scene's law.
+    const KernelCounts k = p.sim->timings().kernels;
+    long own = 0, other = 0;
+    for (std::size_t l = 0; l < kPairLawCount; ++l)
+        for (long n : k.n[l])
+            (l == sc.law.kind ? own : other) += n;
+    EXPECT_GT(own, d.steps);
+    EXPECT_EQ(other, 0);
+}
+
+TEST(Protocols, DrivenGainMatchesLinearResponseWithinItsOwnBound) {
+    expect_gain_matches_linear_response(device());
+}
+
+// The device with Hertzian contacts relaxes to its pressure, is mechanically stable, has a gap,
+// and its MD gain at a frequency inside a band (the Hertzian device's spectrum ends near 12)
+// agrees with its linear response.
+TEST(Protocols, HertzianDeviceRelaxesHasAGapAndItsGainMatchesLinearResponse) {
+    Scene sc = device();
+    sc.law = HertzianSpring{1.0};
+    PreparedScene p = prepare_scene(sc, 1);
+    const Snapshot relaxed = p.sim->state().snapshot();
+    const ContactSummary c = summarize_contacts(relaxed, sc.law);
+    EXPECT_NEAR(c.pressure, sc.pressure.target, 1e-6 * sc.pressure.target);
+    const Spectrum sp = dense_spectrum(relaxed, sc.law);
+    EXPECT_TRUE(sp.stable());
+    EXPECT_LT(sp.max_residual, 1e-8);
+    double widest = 0.0;
+    for (std::size_t k = 1; k < sp.omega.size(); ++k)
+        if (sp.omega[k - 1] > 1e-6)
+            widest = std::max(widest, sp.omega[k] - sp.omega[k - 1]);
+    EXPECT_GT(widest, 1.0) << "a band gap";
+    // Not the linear device: its spectrum ends lower (softer contacts at these overlaps).
+    const Scene linear = device();
+    const Snapshot linear_device = prepare_scene(linear, 1).sim->state().snapshot();
+    EXPECT_LT(sp.omega.back(), 0.9 * dense_spectrum(linear_device, linear.law).omega.back());
+    sc.drive.omega = 7.0;
+    expect_gain_matches_linear_response(sc);
 }
 
 TEST(Protocols, CoolingSnapshotsAgreeWithAnIndependentVoronoiCount) {

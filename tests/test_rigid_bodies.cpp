@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "body_state.hpp"
+#include "helpers.hpp"
 #include "model/lattice.hpp"
 #include "simulation.hpp"
 #include "time_step.hpp"
@@ -188,7 +189,7 @@ TEST(RigidBodies, LinearMomentumConservedInPeriodicCell) {
     s2.advance(4000);
     EXPECT_NEAR(momentum(0), px0, 1e-13);
     EXPECT_NEAR(momentum(1), py0, 1e-13);
-    EXPECT_GT(s2.list().builds(), 1u); // sites moved across rebuilds (and reference wraps)
+    EXPECT_GT(s2.forces().list().builds(), 1u); // sites moved across rebuilds (and reference wraps)
 }
 
 TEST(RigidBodies, AngularMomentumOfAnIsolatedClusterConserved) {
@@ -321,7 +322,7 @@ TEST(RigidBodies, OneAndTwoThreadsBitIdentical) {
     std::vector<State> end;
     for (int threads : {1, 2}) {
         Simulation sim(make_body_state(box, 1.0, b), LinearSpring{}, 5e-3, threads);
-        sim.set_parallel_min(1);
+        SimulationTestAccess::set_parallel_min(sim, 1);
         sim.set_damping(0.02);
         sim.set_rotational_damping(0.01);
         sim.advance(200);
@@ -376,7 +377,7 @@ TEST(RigidBodies, PlainBodiesAreOrdinaryGrains) {
     EXPECT_TRUE(st.bodies.empty());
     EXPECT_TRUE(st.bodies.body_of.empty());
     Simulation sim(st, LinearSpring{}, 1e-3);
-    EXPECT_EQ(std::string(sim.kernel_name()).find("rigid"), std::string::npos);
+    EXPECT_EQ(std::string(sim.report().kernel).find("rigid"), std::string::npos);
     EXPECT_EQ(kinetic_temperature(st, false).dof_rotational, 0);
 }
 

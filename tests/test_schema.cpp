@@ -278,3 +278,23 @@ TEST(Schema, FirstErrorIsTheFirstInReadingOrder) {
 
 } // namespace
 } // namespace grains
+
+TEST(Schema, ModelLawChoosesEveryLawInTheEnginesList) {
+    // Each law the engine lists is a value of model.law, and only those.
+    PairLaw::for_each_law([](auto tag) {
+        using Law = typename decltype(tag)::type;
+        const Scene sc =
+            parse_scene(kBase, "t.toml", {std::string("model.law=") + Law::name, "model.eps=2.5"});
+        EXPECT_TRUE(sc.law.is<Law>()) << Law::name;
+        EXPECT_STREQ(sc.law.name(), Law::name);
+        EXPECT_EQ(sc.law.eps, 2.5);
+    });
+    EXPECT_TRUE(parse_scene(kBase, "t.toml").law.is<LinearSpring>()) << "the default";
+    try {
+        parse_scene(kBase, "t.toml", {"model.law=hooke"});
+        FAIL() << "an unknown law is refused";
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("model.law"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("hertzian"), std::string::npos) << e.what();
+    }
+}

@@ -174,7 +174,7 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalOnTheFixedNetwork) {
     auto run = [&](int threads) {
         PreparedScene p = prepare_scene(sc, threads);
         Simulation& sim = *p.sim;
-        sim.set_parallel_min(1); // split even 30 grains
+        SimulationTestAccess::set_parallel_min(sim, 1); // split even 30 grains
         sim.set_damping(1e-3);
         sim.use_fixed_network(true);
         sim.start_drive(Drive{p.lattice.ports.input, 1e-6, 14.9, 0.0, false});

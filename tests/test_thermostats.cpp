@@ -144,7 +144,7 @@ void add_velocity_moments(const State& st, std::vector<double>& u2, std::vector<
 void add_configurational(const Simulation& sim, std::vector<double>& grad2,
                          std::vector<double>& lap) {
     const State& st = sim.state();
-    const VerletList& list = sim.list();
+    const VerletList& list = sim.forces().list();
     double g = 0.0, l = 0.0;
     for (std::size_t i = 0; i < st.size(); ++i) {
         g += st.fx[i] * st.fx[i] + st.fy[i] * st.fy[i];
@@ -156,7 +156,8 @@ void add_configurational(const Simulation& sim, std::vector<double>& grad2,
             if (!(r2 < s * s))
                 continue;
             const double r = std::sqrt(r2);
-            l += sim.law().stiffness(r, s) - sim.law().force_divr(r, s);
+            l += sim.forces().law().as<LinearSpring>().stiffness(r, s) -
+                 sim.forces().law().as<LinearSpring>().force_divr(r, s);
         }
     }
     grad2.push_back(g);
@@ -252,7 +253,7 @@ TEST_P(Thermostats, ThreadsBitIdentical) {
         State st = State::from_snapshot(test::random_packing(3000, 55.0, 55.0, false, 7));
         test::thermal_start(st, 1e-3, 9);
         Simulation sim(std::move(st), LinearSpring{}, 0.02, threads);
-        sim.set_parallel_min(1);
+        SimulationTestAccess::set_parallel_min(sim, 1);
         add_thermostat(sim, kind, 2e-3, 17);
         sim.advance(300);
         return sim.state();
@@ -345,7 +346,7 @@ TEST(Thermostats, BussiWithBarostatThreadsBitIdentical) {
         State st = State::from_snapshot(test::random_packing(3000, 55.0, 55.0, false, 8));
         test::thermal_start(st, 1e-3, 10);
         Simulation sim(std::move(st), LinearSpring{}, 0.02, threads);
-        sim.set_parallel_min(1);
+        SimulationTestAccess::set_parallel_min(sim, 1);
         sim.add_method<BarostatMethod>(BoxBarostat{0.05});
         sim.add_method<BussiMethod>(BussiThermostat{1e-3, 1.0, 19, 0});
         sim.advance(200);

@@ -147,7 +147,7 @@ int cmd_run(const CommonOptions& o) {
 
     const auto t0 = std::chrono::steady_clock::now();
     const std::size_t builds_before =
-        sim.list().builds(); // the relaxation's builds are not the run's
+        sim.forces().list().builds(); // the relaxation's builds are not the run's
     RunReport rep;
     try {
         rep = run_events(sim, q);
@@ -174,7 +174,7 @@ int cmd_run(const CommonOptions& o) {
         xyz->commit();
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::size_t builds = sim.list().builds() - builds_before;
+    const std::size_t builds = sim.forces().list().builds() - builds_before;
     const ForceTotals t = sim.compute_forces_and_totals();
     const double n = static_cast<double>(sim.state().size());
     const std::size_t contacts_end = t.pair_contacts + t.wall_contacts;
@@ -187,7 +187,7 @@ int cmd_run(const CommonOptions& o) {
                 {"steps_per_second", rep.steps / wall},
                 {"ns_per_particle_step", 1e9 * wall / (rep.steps * n)},
                 {"list_builds", builds},
-                {"kernel", sim.kernel_name()},
+                {"kernel", sim.report().kernel},
                 {"threads", sim.threads()},
                 {"energy_final", t.energy},
                 {"kinetic_final", kinetic_energy(sim.state())},
@@ -208,7 +208,7 @@ int cmd_run(const CommonOptions& o) {
                 "%zu list builds\n",
                 rep.steps, sim.time(), wall, rep.steps / wall, 1e9 * wall / (rep.steps * n),
                 builds);
-    std::printf("     kernel %s, %d thread(s)\n", sim.kernel_name().c_str(), sim.threads());
+    std::printf("     kernel %s, %d thread(s)\n", sim.report().kernel.c_str(), sim.threads());
     std::printf("     contacts %zu, energy %.6g, kinetic %.6g; max |u1| %.4g, max |u3| %.4g\n",
                 t.pair_contacts + t.wall_contacts, t.energy, kinetic_energy(sim.state()), amp_out,
                 amp_in);

@@ -1,12 +1,15 @@
 #include "io/scene_schema.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 #include <type_traits>
+#include <utility>
 
 #include "protocols/number_text.hpp"
 #include "protocols/scene.hpp"
@@ -52,7 +55,12 @@ constexpr SchemaKey list(std::string_view key, KeyType type, std::string_view un
 
 constexpr Sign kPos = Sign::positive, kNonNeg = Sign::non_negative;
 
-constexpr std::string_view kLaws[] = {"linear_spring"};
+// Every pair law's name, from the engine's list (model/pair_law.hpp).
+constexpr auto kLaws = []<std::size_t... I>(std::index_sequence<I...>) {
+    return std::array<std::string_view, kPairLawCount>{
+        std::string_view(std::tuple_element_t<I, PairLawTypes>::name)...};
+}
+(std::make_index_sequence<kPairLawCount>{});
 constexpr std::string_view kBoundaries[] = {"walls", "periodic"};
 constexpr std::string_view kPatterns[] = {"uniform", "b", "c", "d", "list"};
 constexpr std::string_view kRows[] = {"odd", "even"};
@@ -227,11 +235,16 @@ void figure_is_whole(Scene& sc, SchemaReader& rd) {
 constexpr SchemaKey kSchema[] = {
     str("name", "scene", "label").into(top<&Scene::name>),
     str("description", "", "label").into(top<&Scene::description>),
-    str("model.law", "linear_spring", "pair law (the only one so far)", kLaws)
-        .into([](Scene&, SchemaReader& rd, std::string_view k) { rd.string(k); }),
+    str("model.law", "linear_spring",
+        "pair law: linear_spring U = (eps/2)(1 - r/s)^2, hertzian U = (2 eps/5)(1 - r/s)^(5/2) "
+        "(docs/model.md)",
+        kLaws)
+        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
+            sc.law.kind = PairLaw::named(rd.string(k), sc.law.eps).kind;
+        }),
     number("model.eps", 1.0, kPos, "energy", "spring energy scale eps")
         .within(kMinEps, kMaxEps)
-        .into(part<&Scene::law, &LinearSpring::eps>),
+        .into(part<&Scene::law, &PairLaw::eps>),
     integer("lattice.nx", 6, 1, kMaxLatticeSide, "grains",
             "grains per row (hexagonal; odd rows shifted by sigma/2); nx * ny at most 1e8 "
             "grains and half of the machine's memory at about 2 KiB per grain")

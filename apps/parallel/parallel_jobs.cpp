@@ -122,6 +122,7 @@ nlohmann::json encode_share(const RankShare& s) {
             {"sampling", s.engine.sampling},
             {"loop", s.engine.loop},
             {"steps", s.engine.steps},
+            {"kernels", s.engine.kernels.n},
             {"unit_count", s.units},
             {"units", units}};
 }
@@ -136,6 +137,7 @@ RankShare decode_share(const nlohmann::json& j) {
     s.engine.sampling = j["sampling"].get<double>();
     s.engine.loop = j["loop"].get<double>();
     s.engine.steps = j["steps"].get<long>();
+    s.engine.kernels.n = j["kernels"].get<decltype(s.engine.kernels.n)>();
     s.units = j["unit_count"].get<long>();
     for (const auto& u : j["units"])
         s.unit_seconds.emplace_back(u[0].get<std::size_t>(), u[1].get<double>());

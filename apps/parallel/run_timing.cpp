@@ -47,6 +47,7 @@ namespace {
 
 struct Breakdown {
     std::vector<std::pair<std::string, double>> sections;
+    KernelCounts kernels;
     double wall = 0.0, total = 0.0;
     bool parallel = false;
 };
@@ -64,6 +65,7 @@ Breakdown breakdown() {
         e += shares[r].engine;
         analysis += shares[r].analysis;
     }
+    b.kernels = e.kernels;
     b.sections = {{"forces", e.forces},
                   {"neighbour lists", e.neighbour_lists},
                   {"integration", e.integration},
@@ -126,6 +128,20 @@ nlohmann::json ranks_json() {
             {"unit_seconds", rec.unit_seconds}};
 }
 
+// Force evaluations by law and pass, the passes that ran only: {"linear_spring": {"pair_avx512":
+// n, ...}}.
+nlohmann::json kernels_json(const KernelCounts& k) {
+    nlohmann::json j = nlohmann::json::object();
+    for (std::size_t l = 0; l < kPairLawCount; ++l)
+        for (std::size_t p = 0; p < kForcePassCount; ++p)
+            if (k.n[l][p] > 0) {
+                PairLaw law;
+                law.kind = l;
+                j[law.name()][kForcePassNames[p]] = k.n[l][p];
+            }
+    return j;
+}
+
 } // namespace
 
 nlohmann::json timing_json() {
@@ -138,6 +154,7 @@ nlohmann::json timing_json() {
     for (const auto& [name, sec] : b.sections)
         s[name] = {{"seconds", sec}, {"percent", b.total > 0.0 ? 100.0 * sec / b.total : 0.0}};
     j["sections"] = s;
+    j["kernels"] = kernels_json(b.kernels);
     if (rank_record().by_rank.size() > 1)
         j["ranks"] = ranks_json();
     return j;

@@ -9,7 +9,7 @@
 #include <toml++/toml.h>
 
 #include "model/lattice.hpp"
-#include "model/linear_spring.hpp"
+#include "model/pair_law.hpp"
 #include "model/snapshot.hpp"
 #include "time_step.hpp"
 
@@ -30,7 +30,7 @@ struct Scene {
     std::string source; // file name, or "<built-in device>"
     std::string name = "scene";
     std::string description;
-    LinearSpring law;
+    PairLaw law;
     LatticeSpec lattice;
     MassSpec masses;
     double lx = 0.0, ly = 0.0;       // explicit cell size; 0: from the lattice

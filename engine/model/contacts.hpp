@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cell_grid.hpp"
+#include "pair_law.hpp"
 #include "snapshot.hpp"
 #include "walls.hpp"
 
@@ -109,6 +110,10 @@ template <class Law> ContactSummary summarize_contacts(const Snapshot& s, const 
     out.stress_yy = syy / a;
     out.stress_xy = sxy / a;
     return out;
+}
+
+inline ContactSummary summarize_contacts(const Snapshot& s, const PairLaw& law) {
+    return law.visit([&](const auto& l) { return summarize_contacts(s, l); });
 }
 
 inline double packing_fraction(const Snapshot& s) {

@@ -2,7 +2,7 @@
 // The Hertzian contact law of granular crystals: U(r) = (2 eps / 5)(1 - r/s)^(5/2) for r < s,
 // s = (sigma_i + sigma_j)/2, so the force eps/s (1 - r/s)^(3/2) stiffens with the overlap
 // (d2U/dr2 = (3/2) eps/s^2 (1 - r/s)^(1/2), zero at first touch). Same evaluator interface as
-// LinearSpring; no SIMD pass evaluates it.
+// LinearSpring (model/pair_law.hpp lists both); no SIMD pass evaluates it.
 #include <cmath>
 
 namespace grains {
@@ -36,6 +36,18 @@ struct HertzianSpring {
         const double d = 1.0 - r / s;
         return 1.5 * eps / (s * s) * std::sqrt(d > 0.0 ? d : 0.0);
     }
+
+    // Traits. The stiffness vanishes at first touch, so a stability bound assumes a contact it
+    // has not seen yet is compressed by kStabilityOverlap of its contact distance (a liquid
+    // squeezed to 10% overlap; the device at p = 0.1 sits at about 15%, its own contacts then
+    // set the bound).
+    static constexpr double kStabilityOverlap = 0.1;
+    double stability_stiffness(double s) const {
+        return stiffness(s * (1.0 - kStabilityOverlap), s);
+    }
+    // A contact's share of the bulk modulus, k s^2 at its own overlap.
+    static constexpr bool uniform_contact_modulus = false;
+    double contact_modulus(double r, double s) const { return stiffness(r, s) * s * s; }
 };
 
 } // namespace grains

@@ -29,6 +29,14 @@ struct LinearSpring {
     template <class T> T force_divr(T r, T s) const { return eps * (s - r) / (s * s * r); }
     // d2U/dr2: the radial stiffness k = eps / s^2 (constant for this law).
     double stiffness(double /*r*/, double s) const { return eps / (s * s); }
+
+    // Traits. The stiffness a stability bound assumes for a contact it has not seen yet: this
+    // law's only one.
+    double stability_stiffness(double s) const { return stiffness(s, s); }
+    // A contact's share of the bulk modulus, k s^2 (the barostat's and piston's defaults):
+    // eps for every contact, so the sum is the contact count times eps.
+    static constexpr bool uniform_contact_modulus = true;
+    double contact_modulus(double /*r*/, double /*s*/) const { return eps; }
 };
 
 } // namespace grains

@@ -2,13 +2,14 @@
 // Stiffest-mode estimate and the velocity-Verlet stability limit.
 // omega_max^2 <= Gershgorin bound of W^1/2 H W^1/2 over the current contacts (radial k and
 // tangential |f|/r terms, wall stiffness 2k), W the rows' inverse masses; a row with fewer
-// contacts is bounded as if it had six of the stiffest ones, so a liquid that compresses cannot
-// outrun the limit.
+// contacts is bounded as if it had six of the stiffest ones (the law's stability_stiffness), so a
+// liquid that compresses cannot outrun the limit.
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "contacts.hpp"
+#include "pair_law.hpp"
 
 namespace grains {
 
@@ -48,7 +49,7 @@ StabilityEstimate estimate_stability(const Snapshot& s, const Law& law, const St
     std::vector<double> row(n, 0.0);
     double kmax = 0.0, wmax = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-        kmax = std::max(kmax, law.stiffness(s.diameter[i], s.diameter[i]));
+        kmax = std::max(kmax, law.stability_stiffness(s.diameter[i]));
         wmax = std::max(wmax, w[i]);
     }
     for_each_pair_contact(s, [&](const PairContact& p) {
@@ -70,6 +71,11 @@ StabilityEstimate estimate_stability(const Snapshot& s, const Law& law, const St
     e.omega_max = std::sqrt(w2);
     e.dt_limit = 2.0 / e.omega_max;
     return e;
+}
+
+inline StabilityEstimate estimate_stability(const Snapshot& s, const PairLaw& law,
+                                            const StabilityRows& rows) {
+    return law.visit([&](const auto& l) { return estimate_stability(s, l, rows); });
 }
 
 template <class Law> StabilityEstimate estimate_stability(const Snapshot& s, const Law& law) {
