@@ -1,7 +1,13 @@
 // grains sweep --measure NAME: one registered measurement over one scene key, the points in
-// parallel; the table, sweep.csv and the plot are the measurement's (measurements.hpp).
+// parallel; the table, sweep.csv and the plot are the measurement's (measurements.hpp). Every
+// row carries its status (a failed point is a row too) and, where the points relax the device,
+// whether its contact network differs from the base point's; --refine brackets the maximum of
+// one column by golden-section steps after the grid.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <numeric>
 
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
@@ -9,10 +15,200 @@
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
 #include "measurements/sweep.hpp"
+#include "protocols/number_text.hpp"
+#include "protocols/prepare_scene.hpp"
 
 namespace grains {
 
+namespace {
+
+// The width of a printf cell format ("%-12.6g": 12; "%.2f": 0).
+int cell_width(const std::string& format) {
+    const std::size_t at = format.find_first_of("0123456789", format.find('%'));
+    if (at == std::string::npos || format.find('.') < at)
+        return 0;
+    return std::stoi(format.substr(at));
+}
+
+void print_header(const std::string& over, const std::vector<SweepColumn>& columns) {
+    std::string line = over;
+    line.resize(std::max<std::size_t>(line.size(), 14), ' ');
+    for (const SweepColumn& c : columns) {
+        if (c.label.empty())
+            continue;
+        std::string cell = c.label;
+        cell.resize(
+            std::max<std::size_t>(cell.size(), static_cast<std::size_t>(cell_width(c.format))),
+            ' ');
+        line.append(" ").append(cell);
+    }
+    while (!line.empty() && line.back() == ' ')
+        line.pop_back();
+    std::printf("%s\n", line.c_str());
+}
+
+// A failure's reason as one CSV cell: no comma, quote or line break.
+std::string status_cell(const std::string& reason) {
+    std::string s = "failed: " + reason;
+    for (char& c : s)
+        if (c == ',')
+            c = ';';
+        else if (c == '"')
+            c = '\'';
+        else if (c == '\n' || c == '\r')
+            c = ' ';
+    return s;
+}
+
+// The base point's network, against which every row's contacts_changed is judged: the base
+// scene (the scene with its --set overrides, without the swept key's value), relaxed.
+struct NetworkReference {
+    nlohmann::json network; // null: none yet
+    std::string what;       // how summary.json names it
+};
+
+// The sweep's rows, printed as they are added and kept for sweep.csv and summary.json.
+class SweepRows {
+  public:
+    SweepRows(const SweepTable& t, std::vector<SweepColumn> cols, bool refine)
+        : table_(t), cols_(std::move(cols)), refine_(refine), more_{{}, t.more} {}
+
+    const std::vector<SweepColumn>& columns() const { return cols_; }
+
+    std::string header() const {
+        std::string h = "value";
+        for (const SweepColumn& c : cols_)
+            h.append(",").append(c.name);
+        if (table_.network)
+            h += ",contacts_changed,network";
+        h += ",status";
+        if (refine_)
+            h += ",refined";
+        return h;
+    }
+
+    // The point's row, line and summary entry; returns the row's number in `column` (NaN for a
+    // failed point or where the column is not a number).
+    double add(const SweepPoint& pt, const NetworkReference& ref, bool refined,
+               const std::string& note_after = "") {
+        nlohmann::json r = pt.result;
+        r["value"] = pt.value;
+        std::vector<std::string> cells{csv_number(pt.value)};
+        const bool failed = r.contains("error");
+        Row row{pt.value, {}};
+        if (failed) {
+            for (std::size_t k = 0; k < cols_.size(); ++k)
+                cells.push_back(csv_number(NAN));
+            if (table_.network)
+                cells.insert(cells.end(), {csv_number(NAN), csv_number(NAN)});
+            const std::string reason = r["error"].get<std::string>();
+            cells.push_back(status_cell(reason));
+            r["status"] = "failed";
+            std::printf("%-14.6g error: %s%s\n", pt.value, reason.c_str(), note_after.c_str());
+        } else {
+            char cell[64];
+            std::snprintf(cell, sizeof cell, "%-14.6g", pt.value);
+            std::string line = cell;
+            for (const SweepColumn& c : cols_) {
+                const double v = c.value ? c.value(r) : 0.0;
+                row.numbers.push_back(v);
+                cells.push_back(csv_number(v));
+                if (c.label.empty())
+                    continue;
+                std::snprintf(cell, sizeof cell, c.format.c_str(), v);
+                line.append(" ").append(cell);
+            }
+            std::string network_note;
+            if (table_.network && r.contains("contact_network")) {
+                // The network's index among the sweep's distinct ones (0: the base point's).
+                if (networks_.empty())
+                    networks_.push_back(ref.network);
+                const auto it = std::find(networks_.begin(), networks_.end(), r["contact_network"]);
+                const auto id = static_cast<std::size_t>(it - networks_.begin());
+                if (it == networks_.end())
+                    networks_.push_back(r["contact_network"]);
+                const bool changed = id != 0;
+                cells.push_back(changed ? "1" : "0");
+                cells.push_back(std::to_string(id));
+                r["contacts_changed_from_base"] = changed;
+                r["network"] = id;
+                if (changed)
+                    network_note = "  contact network differs from the base point's";
+            } else if (table_.network) { // every point brings one (run_measurement_sweep)
+                cells.insert(cells.end(), {csv_number(NAN), csv_number(NAN)});
+            }
+            r.erase("contact_network");
+            cells.push_back("ok");
+            r["status"] = "ok";
+            std::printf("%s%s%s%s\n", line.c_str(), table_.note ? table_.note(r).c_str() : "",
+                        network_note.c_str(), note_after.c_str());
+            if (table_.extra)
+                table_.extra(pt.value, r, more_);
+            ok_.push_back(r);
+        }
+        if (refine_) {
+            cells.push_back(refined ? "1" : "0");
+            r["refined"] = refined;
+        }
+        std::fflush(stdout);
+        cells_.push_back(std::move(cells));
+        rows_.push_back(std::move(row));
+        points_.push_back(std::move(r));
+        return failed ? NAN : row_number(rows_.back());
+    }
+
+    void set_refine_column(std::size_t k) { refine_column_ = k; }
+
+    // The rows in the order run, or with --refine in order of value (refined points among the
+    // grid's); the summary entries stay in the order run.
+    std::vector<std::vector<std::string>> sorted_cells() const {
+        if (!refine_)
+            return cells_;
+        std::vector<std::size_t> order(cells_.size());
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+            return rows_[a].value < rows_[b].value;
+        });
+        std::vector<std::vector<std::string>> out;
+        for (std::size_t i : order)
+            out.push_back(cells_[i]);
+        return out;
+    }
+    const std::vector<nlohmann::json>& points() const { return points_; }
+    const std::vector<nlohmann::json>& ok_points() const { return ok_; }
+    const SweepOutput& more() const { return more_; }
+
+  private:
+    struct Row {
+        double value;
+        std::vector<double> numbers; // empty: failed
+    };
+    double row_number(const Row& r) const {
+        return refine_column_ < r.numbers.size() ? r.numbers[refine_column_] : NAN;
+    }
+    const SweepTable& table_;
+    std::vector<SweepColumn> cols_;
+    bool refine_;
+    SweepOutput more_;
+    std::vector<std::vector<std::string>> cells_;
+    std::vector<Row> rows_;
+    std::vector<nlohmann::json> points_, ok_;
+    std::vector<nlohmann::json> networks_; // the distinct contact networks, the base's first
+    std::size_t refine_column_ = static_cast<std::size_t>(-1);
+};
+
+std::string names_of(const std::vector<SweepColumn>& cols) {
+    std::string s;
+    for (const SweepColumn& c : cols)
+        s += (s.empty() ? "" : ", ") + c.name;
+    return s;
+}
+
+} // namespace
+
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w) {
+    // A key the measurement does not read is refused before the output folder is touched.
+    check_sweep_key(find_measurement(w.measure), w.over);
     check_output(o);
     return run_measurement_sweep(o, w, nlohmann::json::object());
 }
@@ -20,20 +216,168 @@ int cmd_sweep(const CommonOptions& o, const SweepOptions& w) {
 int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                           const nlohmann::json& extra) {
     const MeasurementEntry& m = find_measurement(w.measure);
+    check_sweep_key(m, w.over);
     const SweepTable& table = m.sweep;
     const SceneText t = read_scene_text(o);
     const Scene base = parse_scene(t.text, t.source, o.sets); // valid on its own
     if (m.check)
         check_measurement(base, *m.check);
     const std::vector<double> values = parse_values(w.values);
+    const std::vector<Scene> scenes = sweep_scenes(t.text, t.source, o.sets, w.over, values);
+    const bool refine = !w.refine.empty();
+    SweepRows rows(table, table.columns_for(scenes), refine);
+    // --refine: the column and the grid are checked before any point runs.
+    std::size_t refine_at = 0;
+    if (refine) {
+        // A column by its sweep.csv name, or by its heading in the printed table when no other
+        // column has that heading ("ratio": gain_ratio).
+        const auto& cols = rows.columns();
+        auto it = std::find_if(cols.begin(), cols.end(),
+                               [&](const SweepColumn& c) { return c.name == w.refine; });
+        if (it == cols.end() && std::count_if(cols.begin(), cols.end(), [&](const SweepColumn& c) {
+                                    return c.label == w.refine;
+                                }) == 1)
+            it = std::find_if(cols.begin(), cols.end(),
+                              [&](const SweepColumn& c) { return c.label == w.refine; });
+        if (it == cols.end())
+            throw SceneError("--refine '" + w.refine + "' is not a column of this " + m.name +
+                             " sweep; its columns are " + names_of(cols));
+        refine_at = static_cast<std::size_t>(it - cols.begin());
+        rows.set_refine_column(refine_at);
+        if (values.size() < 3 || !std::is_sorted(values.begin(), values.end()) ||
+            std::adjacent_find(values.begin(), values.end()) != values.end())
+            throw SceneError("--refine needs --values of at least 3 distinct values in "
+                             "increasing order (a grid to bracket the maximum on), got '" +
+                             w.values + "'");
+        if (!(w.refine_tol >= 0.0) || !std::isfinite(w.refine_tol))
+            throw SceneError("--refine-tol must be >= 0 (0: the grid spacing / 1000), got " +
+                             number_text(w.refine_tol));
+        if (w.refine_max < 1 || w.refine_max > 1000)
+            throw SceneError("--refine-max must be in [1, 1000], got " +
+                             std::to_string(w.refine_max));
+    }
     auto point = [&](const Scene& sc, const std::vector<std::string>& sets) {
         if (m.check)
             check_measurement(sc, *m.check);
-        return table.point(MeasureInput{sc, t, sets, 1, false});
+        nlohmann::json r = table.point(MeasureInput{sc, t, sets, 1, false});
+        if (table.network && !r.contains("contact_network")) {
+            PreparedScene p = prepare_scene(sc, 1);
+            r["contact_network"] = contact_network(p.sim->state().snapshot());
+        }
+        return r;
     };
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<SweepPoint> pts =
         run_sweep(t.text, t.source, o.sets, w.over, values, o.threads, point);
+    NetworkReference ref;
+    if (table.network) {
+        try {
+            PreparedScene p = prepare_scene(base, 1);
+            ref.network = contact_network(p.sim->state().snapshot());
+            ref.what = "the base scene (without the swept value), relaxed";
+        } catch (const std::exception& e) {
+            for (const SweepPoint& pt : pts)
+                if (!pt.result.contains("error") && pt.result.contains("contact_network")) {
+                    ref.network = pt.result["contact_network"];
+                    ref.what = "the first point that ran (" + w.over + " = " +
+                               number_text(pt.value) + "): the base scene did not relax (" +
+                               e.what() + ")";
+                    break;
+                }
+        }
+    }
+    print_header(w.over, rows.columns());
+    std::vector<double> grid_numbers;
+    for (const SweepPoint& pt : pts)
+        grid_numbers.push_back(rows.add(pt, ref, false));
+    nlohmann::json refined = nlohmann::json::object();
+    std::vector<SweepPoint> refine_points;
+    if (refine) {
+        // The largest finite value of the grid, bracketed by its two neighbours.
+        std::size_t best = values.size();
+        for (std::size_t i = 0; i < values.size(); ++i)
+            if (std::isfinite(grid_numbers[i]) &&
+                (best == values.size() || grid_numbers[i] > grid_numbers[best]))
+                best = i;
+        const std::string name = rows.columns()[refine_at].name;
+        refined = {{"column", name}, {"max_points", w.refine_max}};
+        if (best == values.size()) {
+            refined["bracketed"] = false;
+            refined["reason"] = "no point of the grid has a finite " + name;
+        } else if (best == 0 || best + 1 == values.size() ||
+                   !std::isfinite(grid_numbers[best - 1]) ||
+                   !std::isfinite(grid_numbers[best + 1])) {
+            refined["bracketed"] = false;
+            refined["reason"] = "the grid's largest " + name + " (" +
+                                number_text(grid_numbers[best]) + " at " + w.over + " = " +
+                                number_text(values[best]) +
+                                ") lies at the grid's end or beside a point without a value "
+                                "(failed, or no " +
+                                name + " there): widen or move --values to bracket it";
+        } else {
+            const double h =
+                std::min(values[best] - values[best - 1], values[best + 1] - values[best]);
+            const double tol = w.refine_tol > 0.0 ? w.refine_tol : h / 1000.0;
+            std::printf("refine %s: the grid's largest is %.6g at %s = %.8g; golden-section "
+                        "steps inside [%.8g, %.8g] to a bracket of %.3g, at most %d points\n",
+                        name.c_str(), grid_numbers[best], w.over.c_str(), values[best],
+                        values[best - 1], values[best + 1], tol, w.refine_max);
+            const auto r0 = std::chrono::steady_clock::now();
+            int k = 0;
+            auto f = [&](double x) -> std::optional<double> {
+                const std::vector<SweepPoint> one =
+                    run_sweep(t.text, t.source, o.sets, w.over, {x}, o.threads, point, false);
+                refine_points.push_back(one.front());
+                char note[96];
+                std::snprintf(note, sizeof note, "  (refine %d/%d)", ++k, w.refine_max);
+                const double v = rows.add(one.front(), ref, true, note);
+                if (!std::isfinite(v))
+                    return std::nullopt;
+                return v;
+            };
+            const RefinedMaximum r =
+                refine_maximum(f,
+                               {values[best - 1], values[best], values[best + 1],
+                                grid_numbers[best - 1], grid_numbers[best], grid_numbers[best + 1]},
+                               tol, w.refine_max);
+            const double rwall =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+            refined["bracketed"] = true;
+            refined["tolerance"] = tol;
+            refined["tolerance_default"] = !(w.refine_tol > 0.0);
+            refined["points"] = r.points;
+            refined["location"] = r.m;
+            refined["value"] = r.fm;
+            refined["bracket"] = {r.a, r.b};
+            refined["width"] = r.b - r.a;
+            refined["converged"] = r.converged;
+            if (!r.stopped.empty())
+                refined["stopped"] = r.stopped;
+            refined["wall_seconds"] = rwall;
+            // The best point's own error, where the column has one.
+            std::string err_text;
+            const SweepColumn& col = rows.columns()[refine_at];
+            if (!col.error.empty())
+                for (const nlohmann::json& p : rows.ok_points())
+                    if (p["value"].get<double>() == r.m)
+                        for (const SweepColumn& c : rows.columns())
+                            if (c.name == col.error && c.value) {
+                                const double e = c.value(p);
+                                refined["error"] = e;
+                                char b[48];
+                                std::snprintf(b, sizeof b, " +- %.3g", e);
+                                err_text = b;
+                            }
+            std::printf("refine %s: maximum %.7g%s at %s = %.8g, bracket [%.8g, %.8g] (width "
+                        "%.3g %s tolerance %.3g) after %d extra points in %.2f s%s%s\n",
+                        name.c_str(), r.fm, err_text.c_str(), w.over.c_str(), r.m, r.a, r.b,
+                        r.b - r.a, r.converged ? "<=" : ">", tol, r.points, rwall,
+                        r.stopped.empty() ? "" : "; stopped: ", r.stopped.c_str());
+        }
+        if (!refined["bracketed"].get<bool>())
+            std::printf("refine %s: not refined: %s\n", name.c_str(),
+                        refined["reason"].get<std::string>().c_str());
+    }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     nlohmann::json summary = {{"version", GRAINS_VERSION},
@@ -43,34 +387,29 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                               {"sets", o.sets}};
     summary.update(table.summary_fields(base));
     summary.update(extra);
-    SweepOutput out{{}, table.more};
-    table.print_header(w.over);
-    for (const SweepPoint& pt : pts) {
-        if (pt.result.contains("error")) {
-            std::printf("%-14.6g error: %s\n", pt.value,
-                        pt.result["error"].get<std::string>().c_str());
-            nlohmann::json r = pt.result;
-            r["value"] = pt.value;
-            summary["points"].push_back(r);
-            continue;
-        }
-        summary["points"].push_back(table.add_point(pt.value, pt.result, out));
-    }
+    if (table.network)
+        summary["network_reference"] = ref.network.is_null() ? "none: no point relaxed" : ref.what;
+    summary["points"] = rows.points();
+    if (refine)
+        summary["refine"] = refined;
     if (table.finish)
-        table.finish(w.over, out);
+        table.finish(w.over, rows.ok_points());
     // The closing line, then sweep.csv (and the further tables), summary.json and the figure.
-    // A sweep with failed points writes the others, then exits non-zero naming the failed ones.
-    std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", pts.size(), wall, o.threads);
-    if (!o.out.empty() && !out.rows.empty()) {
+    // A sweep with failed points writes them as rows too, then exits non-zero naming them.
+    const std::size_t n_points = pts.size() + refine_points.size();
+    std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", n_points, wall, o.threads);
+    if (!o.out.empty()) {
         open_out_dir(o.out);
-        write_csv(o.out + "/sweep.csv", table.csv_header(), out.rows);
-        for (const CsvTable& c : out.more)
+        write_csv(o.out + "/sweep.csv", rows.header(), rows.sorted_cells());
+        for (const CsvTable& c : rows.more().more)
             write_csv(o.out + "/" + c.name, c.header, c.rows);
         write_summary(o.out, summary);
         if (!table.plot.empty())
             plot(table.plot, o.out);
     }
-    require_all_points(pts, w.over);
+    std::vector<SweepPoint> all = pts;
+    all.insert(all.end(), refine_points.begin(), refine_points.end());
+    require_all_points(all, w.over);
     return 0;
 }
 

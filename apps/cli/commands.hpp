@@ -39,6 +39,9 @@ struct SweepOptions {
     std::string over;                 // dotted scene key
     std::string values;               // "1,2,3" or "a:b:n[:log]"
     std::string measure = "spectrum"; // a registered measurement
+    std::string refine = {};          // a column whose maximum to bracket ("": none)
+    double refine_tol = 0.0;          // bracket width to reach (0: the grid spacing / 1000)
+    int refine_max = 40;              // at most this many extra points
 };
 
 int cmd_info(const CommonOptions& o);

@@ -95,6 +95,21 @@ int run_grains(int argc, char** argv, std::string& error) {
     sweep->add_option("--values", w.values, "1,2,3 or start:stop:n[:log]")->required();
     sweep->add_option("--measure", w.measure, "what each point measures (a registered measurement)")
         ->check(CLI::IsMember(grains::measurement_names()));
+    CLI::Option* refine =
+        sweep
+            ->add_option("--refine", w.refine,
+                         "after the grid, bracket the maximum of this column (e.g. gain_ratio) by "
+                         "golden-section steps (docs/sweeps.md)")
+            ->type_name("COLUMN");
+    sweep
+        ->add_option("--refine-tol", w.refine_tol,
+                     "bracket width to reach, in the swept key's units (default: the grid "
+                     "spacing / 1000)")
+        ->type_name("DX")
+        ->needs(refine);
+    sweep->add_option("--refine-max", w.refine_max, "at most this many extra points (default 40)")
+        ->type_name("N")
+        ->needs(refine);
     CLI::App* conv = app.add_subcommand(
         "convergence",
         "gain error against run time: T, Delta and dt (FFT_TimeDepend, FFT_DeltaDepend)");

@@ -160,6 +160,29 @@ void write_csv(const std::string& path, const std::string& header,
     f.commit();
 }
 
+void write_csv(const std::string& path, const std::string& header,
+               const std::vector<std::vector<std::string>>& rows) {
+    if (!partition::is_root())
+        return;
+    PhaseTimer timer(AppPhase::output);
+    std::string out = header + "\n";
+    for (const auto& r : rows) {
+        for (std::size_t c = 0; c < r.size(); ++c)
+            out.append(c ? "," : "").append(r[c]);
+        out += "\n";
+    }
+    AtomicFile f(path);
+    f.write(out);
+    f.commit();
+}
+
+std::string csv_number(double v) {
+    std::ostringstream out;
+    out.precision(17);
+    out << v;
+    return out.str();
+}
+
 void write_json(const std::string& path, const nlohmann::json& j) {
     if (!partition::is_root())
         return;

@@ -50,6 +50,12 @@ class AtomicFile {
 // Plain CSV: a header line, then rows of numbers at full precision.
 void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<double>>& rows);
+// A CSV of cells already written as text (numbers as csv_number writes them); cells must hold no
+// comma, quote or newline.
+void write_csv(const std::string& path, const std::string& header,
+               const std::vector<std::vector<std::string>>& rows);
+// A number as write_csv writes it (17 significant digits, "nan" for a NaN).
+std::string csv_number(double v);
 void write_json(const std::string& path, const nlohmann::json& j);
 // DIR/summary.json with the run's timing breakdown so far under "timing" (run_timing.hpp).
 void write_summary(const std::string& dir, nlohmann::json j);

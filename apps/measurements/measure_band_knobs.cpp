@@ -220,6 +220,8 @@ MeasurementEntry band_knobs_measurement() {
     m.run = run_band_knobs;
     m.report = report_band_knobs;
     m.plot = "band_knobs";
+    m.reads = device_keys();
+    m.reads.insert(m.reads.end(), {"drive.enabled", "drive.omega", "band_knobs."});
     // Against one parameter: <w> at the lowest reachable N_kk of the first ratio.
     SweepTable& s = m.sweep;
     auto first_point = [](const char* k) {
@@ -232,6 +234,7 @@ MeasurementEntry band_knobs_measurement() {
                  {"mean_w", first_point("mean_w"), "<w>", "%-10.5g"},
                  {"std_w", first_point("std_w"), "sd(w)", "%-10.3g"},
                  {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
+    s.network = true;
     s.point = [](const MeasureInput& in) {
         MeasureInput one{in.scene, in.text, in.sets, 1, false};
         nlohmann::json j = run_band_knobs(one).summary;

@@ -429,6 +429,9 @@ MeasurementEntry crystallize_measurement() {
     m.team_ranks = true;
     m.run = run_crystallize;
     m.report = report_crystallize;
+    // A knobbed mixture built on the scene's lattice (its masses and ports as build_snapshot
+    // places them), cooled with its own damping and pressure: no drive, no pressure.target.
+    m.reads = {"model.", "lattice.", "masses.", "ports.", "dynamics.", "knobs.", "crystallize."};
     SweepTable& s = m.sweep;
     auto stat = [](const char* k, const char* which) {
         return [k, which](const nlohmann::json& r) { return r[k][which].get<double>(); };

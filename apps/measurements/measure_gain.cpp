@@ -4,8 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <future>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -148,6 +153,64 @@ void print_gain_row(const char* label, const nlohmann::json& g) {
                     : "");
 }
 
+struct GainRatio {
+    double ratio = 0.0, error = 0.0;
+};
+
+// G_on / G_off with its error (the relative errors added, a bound); throws NonFiniteResult when
+// either output did not move, so there is no ratio.
+GainRatio gain_ratio(const nlohmann::json& on, const nlohmann::json& off, double omega) {
+    const double gon = on["gain"], goff = off["gain"];
+    for (std::size_t i = 0; i < 2; ++i) // a ratio needs two outputs that moved
+        if (!((i == 0 ? gon : goff) > 0.0)) {
+            const nlohmann::json& g = i == 0 ? on : off;
+            char what[160];
+            std::snprintf(what, sizeof what,
+                          "G = 0 +- %.3g at drive.omega = %.6g; the linear response gives %.3g",
+                          g["error_estimate"].get<double>(), omega, g["gain_linear"].get<double>());
+            throw NonFiniteResult(std::string("grains gain: the ") + (i == 0 ? "on" : "off") +
+                                  " state's output did not move (" + what +
+                                  "), so there is no on/off ratio: drive nearer the band");
+        }
+    const double ratio = gon / goff;
+    const double rel =
+        on["error_estimate"].get<double>() / gon + off["error_estimate"].get<double>() / goff;
+    return {ratio, ratio * rel};
+}
+
+// The off state of a sweep point, measured once per process for each distinct off scene: over
+// pressure.target every point's off state is the same scene (its pressure.target is p_off), so
+// the sweep measures it once, not once per point (the measurement is deterministic, so the
+// result is the same either way). Points that ask at the same time wait for the first.
+nlohmann::json shared_off_state(const Scene& off, const std::function<nlohmann::json()>& measure) {
+    static std::mutex mu;
+    static std::map<std::string, std::shared_future<nlohmann::json>> done;
+    std::ostringstream key;
+    key << off.resolved;
+    std::promise<nlohmann::json> mine;
+    std::shared_future<nlohmann::json> f;
+    bool ours = false;
+    {
+        std::lock_guard<std::mutex> g(mu);
+        const auto it = done.find(key.str());
+        if (it != done.end()) {
+            f = it->second;
+        } else {
+            f = mine.get_future().share();
+            done.emplace(key.str(), f);
+            ours = true;
+        }
+    }
+    if (ours) {
+        try {
+            mine.set_value(measure());
+        } catch (...) {
+            mine.set_exception(std::current_exception());
+        }
+    }
+    return f.get();
+}
+
 // The gain of the on state and, with gain.p_off, of the off state (both relaxed and driven in
 // parallel) and their ratio.
 MeasureResult run_gain(const MeasureInput& in) {
@@ -188,23 +251,9 @@ MeasureResult run_gain(const MeasureInput& in) {
     summary["on"] = jobs[0].value;
     if (jobs.size() > 1) {
         summary["off"] = jobs[1].value;
-        const double gon = jobs[0].value["gain"], goff = jobs[1].value["gain"];
-        for (std::size_t i = 0; i < 2; ++i) // a ratio needs two outputs that moved
-            if (!((i == 0 ? gon : goff) > 0.0)) {
-                char what[160];
-                std::snprintf(what, sizeof what,
-                              "G = 0 +- %.3g at drive.omega = %.6g; the linear response gives %.3g",
-                              jobs[i].value["error_estimate"].get<double>(), on.drive.omega,
-                              jobs[i].value["gain_linear"].get<double>());
-                throw NonFiniteResult(std::string("grains gain: the ") + (i == 0 ? "on" : "off") +
-                                      " state's output did not move (" + what +
-                                      "), so there is no on/off ratio: drive nearer the band");
-            }
-        const double ratio = gon / goff;
-        const double rel = jobs[0].value["error_estimate"].get<double>() / gon +
-                           jobs[1].value["error_estimate"].get<double>() / goff;
-        summary["gain_ratio"] = ratio;
-        summary["gain_ratio_error"] = ratio * rel;
+        const GainRatio q = gain_ratio(jobs[0].value, jobs[1].value, on.drive.omega);
+        summary["gain_ratio"] = q.ratio;
+        summary["gain_ratio_error"] = q.error;
     }
     summary["wall_seconds"] = wall;
     if (on.gain.record) {
@@ -248,55 +297,99 @@ MeasurementEntry gain_measurement() {
     m.check = Measurement::gain;
     m.run = run_gain;
     m.report = report_gain;
+    m.reads = device_keys();
+    m.reads.insert(m.reads.end(), {"drive.", "gain."});
     SweepTable& s = m.sweep;
+    // The on state's columns, then with gain.p_off the off state's and the ratio's.
+    auto off = [](const Scene& sc) { return sc.gain.p_off > 0.0; };
+    auto off_number = [](const char* key) {
+        return [key](const nlohmann::json& r) {
+            return r.contains("off") ? r["off"][key].get<double>() : NAN;
+        };
+    };
+    auto flag = [](const nlohmann::json& r) {
+        return r.value("contacts_changed", false) ? 1.0 : 0.0;
+    };
     s.columns = {
-        {"pressure", json_number("pressure"), "pressure", "%-10.4g"},
-        {"gain", json_number("gain"), "gain", "%-13.6g"},
-        {"error_estimate", json_number("error_estimate"), "error", "%-10.2g"},
-        {"gain_linear", json_number("gain_linear"), "linear", "%-13.6g"},
-        {"a0_break", json_number("a0_break_linear"), "A0*", "%-10.3g"},
-        {"contacts_changed",
-         [](const nlohmann::json& r) { return r.value("contacts_changed", false) ? 1.0 : 0.0; }, "",
-         ""},
-        {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"},
-        {"dp_over_pon", {}, "", ""},
-        {"ratio_to_pon", {}, "", ""},
-        {"ratio_error", {}, "", ""}};
+        {"pressure", json_number("pressure"), "pressure", "%-10.4g", "", {}},
+        {"gain", json_number("gain"), "gain", "%-13.6g", "error_estimate", {}},
+        {"error_estimate", json_number("error_estimate"), "error", "%-10.2g", "", {}},
+        {"gain_linear", json_number("gain_linear"), "linear", "%-13.6g", "", {}},
+        {"a0_break", json_number("a0_break_linear"), "A0*", "%-10.3g", "", {}},
+        {"run_contacts_changed", flag, "", "", "", {}},
+        {"off_pressure", off_number("pressure"), "off p", "%-10.4g", "", off},
+        {"off_gain", off_number("gain"), "off gain", "%-13.6g", "off_error_estimate", off},
+        {"off_error_estimate", off_number("error_estimate"), "error", "%-10.2g", "", off},
+        {"off_gain_linear", off_number("gain_linear"), "", "", "", off},
+        {"off_run_contacts_changed",
+         [flag](const nlohmann::json& r) { return r.contains("off") ? flag(r["off"]) : NAN; }, "",
+         "", "", off},
+        {"gain_ratio",
+         [](const nlohmann::json& r) { return r.value("gain_ratio", static_cast<double>(NAN)); },
+         "ratio", "%-13.6g", "gain_ratio_error", off},
+        {"gain_ratio_error",
+         [](const nlohmann::json& r) {
+             return r.value("gain_ratio_error", static_cast<double>(NAN));
+         },
+         "error", "%-10.2g", "", off},
+        {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f", "", {}}};
+    s.network = true;
     s.note = [](const nlohmann::json& r) {
-        return std::string(r.value("contacts_changed", false) ? "  contacts changed" : "");
+        const bool on = r.value("contacts_changed", false);
+        const bool off = r.contains("off") && r["off"].value("contacts_changed", false);
+        return std::string(on || off ? off && !on ? "  contacts changed in the off state's run"
+                                                  : "  contacts changed in the run"
+                                     : "");
     };
     s.plot = "gain_sweep";
-    s.point = [](const MeasureInput& in) { // the on state only
-        PreparedScene p = prepare_scene(in.scene, in.threads);
-        return measure_gain(in.scene, p);
+    // The on state and, where the point's scene sets gain.p_off, the off state (the same
+    // off_state_scene as `grains gain`: the point's overrides, then pressure.target = p_off) and
+    // the ratio, as `grains gain` computes them.
+    s.point = [](const MeasureInput& in) {
+        nlohmann::json j;
+        {
+            PreparedScene p = prepare_scene(in.scene, in.threads);
+            j["contact_network"] = contact_network(p.sim->state().snapshot());
+            const nlohmann::json g = measure_gain(in.scene, p);
+            j.update(g);
+        }
+        if (in.scene.gain.p_off > 0.0) {
+            const Scene off_scene = off_state_scene(in.text, in.sets, in.scene);
+            as_off_state([&] { check_measurement(off_scene, Measurement::gain); });
+            j["off"] = shared_off_state(off_scene, [&] {
+                PreparedScene p =
+                    as_off_state([&] { return prepare_scene(off_scene, in.threads); });
+                return measure_gain(off_scene, p);
+            });
+            const GainRatio q = gain_ratio(j, j["off"], in.scene.drive.omega);
+            j["gain_ratio"] = q.ratio;
+            j["gain_ratio_error"] = q.error;
+        }
+        return j;
     };
     s.summary_fields = [](const Scene& base) {
         return nlohmann::json{{"scene_source", base.source}, {"method", base.gain.method}};
     };
-    // Over pressure: the on/off ratio against the highest pressure swept as p_on, with its error.
-    s.finish = [p = s.index_of("pressure"), g = s.index_of("gain"),
-                e = s.index_of("error_estimate"), dp_at = s.index_of("dp_over_pon"),
-                ratio_at = s.index_of("ratio_to_pon"),
-                error_at = s.index_of("ratio_error")](const std::string& over, SweepOutput& out) {
-        std::vector<std::vector<double>>& rows = out.rows;
-        if (over != "pressure.target" || rows.empty())
+    // Over pressure without an off state: G of the highest pressure swept over G of each lower
+    // one, against (p_on - p) / p_on, printed (the ratio of a device with gain.p_off is in its
+    // rows).
+    s.finish = [](const std::string& over, const std::vector<nlohmann::json>& pts) {
+        if (over != "pressure.target" || pts.empty() || pts.front().contains("off"))
             return;
         std::size_t on = 0;
-        for (std::size_t i = 0; i < rows.size(); ++i)
-            if (rows[i][p] > rows[on][p])
+        for (std::size_t i = 0; i < pts.size(); ++i)
+            if (pts[i]["pressure"].get<double>() > pts[on]["pressure"].get<double>())
                 on = i;
+        const double g_on = pts[on]["gain"], e_on = pts[on]["error_estimate"],
+                     p_on = pts[on]["pressure"];
         std::printf("on/off ratio with p_on = %.4g (G_on = %.5g):\n  (p_on - p_off)/p_on   ratio\n",
-                    rows[on][p], rows[on][g]);
-        const double g_on = rows[on][g], e_on = rows[on][e], p_on = rows[on][p];
-        for (auto& r : rows) {
-            const double ratio = g_on / r[g];
-            const double err = ratio * (e_on / g_on + r[e] / r[g]);
-            const double dp = (p_on - r[p]) / p_on;
-            r[dp_at] = dp;
-            r[ratio_at] = ratio;
-            r[error_at] = err;
-            if (r[p] < p_on)
-                std::printf("  %-21.4g %.5g +- %.2g\n", dp, ratio, err);
+                    p_on, g_on);
+        for (const nlohmann::json& r : pts) {
+            const double g = r["gain"], p = r["pressure"];
+            const double ratio = g_on / g;
+            const double err = ratio * (e_on / g_on + r["error_estimate"].get<double>() / g);
+            if (p < p_on)
+                std::printf("  %-21.4g %.5g +- %.2g\n", (p_on - p) / p_on, ratio, err);
         }
     };
     return m;

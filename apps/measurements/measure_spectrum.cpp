@@ -134,6 +134,10 @@ MeasurementEntry spectrum_measurement() {
     m.run = run_spectrum;
     m.report = report_spectrum;
     m.plot = "spectrum";
+    // A spectrum never drives: of the drive it reads whether there is one and its frequency (the
+    // time step's steps per period, analysis.target_omega's default).
+    m.reads = device_keys();
+    m.reads.insert(m.reads.end(), {"drive.enabled", "drive.omega", "analysis."});
     SweepTable& s = m.sweep;
     auto field = [](const char* k, double missing) {
         return [k, missing](const nlohmann::json& r) { return r.value(k, missing); };
@@ -158,11 +162,16 @@ MeasurementEntry spectrum_measurement() {
          "", ""}};
     s.plot = "sweep";
     s.more = {{"spectra.csv", "value,k,omega", {}}};
-    s.point = [](const MeasureInput& in) {
-        const MeasureResult r = run_spectrum(in);
-        nlohmann::json j = r.summary;
+    s.network = true;
+    s.point = [](const MeasureInput& in) { // run_spectrum's, with the relaxed contact network
+        PreparedScene p = prepare_scene(in.scene, in.threads);
+        SpectrumData d;
+        nlohmann::json j = measure_spectrum(in.scene, p, &d);
+        if (d.omega.empty())
+            throw std::runtime_error("the spectrum has no modes");
         j.erase("scene");
-        j["omega"] = spectrum_omega(r);
+        j["omega"] = d.omega;
+        j["contact_network"] = contact_network(p.sim->state().snapshot());
         return j;
     };
     s.summary_fields = [](const Scene& base) {

@@ -144,6 +144,8 @@ MeasurementEntry switch_measurement() {
     m.check = Measurement::switching;
     m.run = run_switch;
     m.plot = "switch";
+    m.reads = device_keys();
+    m.reads.insert(m.reads.end(), {"drive.", "gain.", "switch."});
     // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
     SweepTable& s = m.sweep;
     s.columns = {{"F1_on", json_number("F1_on"), "F1_on", "%-12.4g"},
@@ -151,6 +153,7 @@ MeasurementEntry switch_measurement() {
                  {"t_s1_periods", json_number("t_s1_periods"), "t_s1", "%-10.4g"},
                  {"t_s2_periods", json_number("t_s2_periods"), "t_s2", "%-10.4g"},
                  {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
+    s.network = true; // of the on state (the sweep relaxes it once more)
     s.plot = "switch_sweep";
     s.point = [](const MeasureInput& in) {
         nlohmann::json j = run_switch(in).summary;

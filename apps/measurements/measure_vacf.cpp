@@ -146,12 +146,16 @@ MeasurementEntry vacf_measurement() {
     m.run = run_vacf;
     m.report = report_vacf;
     m.plot = "vacf";
+    // Undriven: of the drive only its presence and frequency (the time step's steps per period).
+    m.reads = device_keys();
+    m.reads.insert(m.reads.end(), {"drive.enabled", "drive.omega", "vacf."});
     // The onset of contact changes against one parameter.
     SweepTable& s = m.sweep;
     s.columns = {{"pressure", json_number("pressure"), "pressure", "%-12.6g"},
                  {"omega_max", json_number("omega_max"), "omega_max", "%-10.5g"},
                  {"onset_k0_per_n", json_number("onset_k0_per_n"), "onset K0/N", "%-12.3g"},
                  {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
+    s.network = true;
     s.point = [](const MeasureInput& in) {
         nlohmann::json j = run_vacf(in).summary;
         for (const char* k : {"scene", "eigenfrequencies"})

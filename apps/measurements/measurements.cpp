@@ -1,7 +1,9 @@
 #include "measurements/measurements.hpp"
 #include "io/scene_file.hpp"
+#include "model/contacts.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -33,68 +35,57 @@ const MeasurementEntry& find_measurement(const std::string& name) {
                                 known);
 }
 
-std::string SweepTable::csv_header() const {
-    std::string h = "value";
+std::vector<SweepColumn> SweepTable::columns_for(const std::vector<Scene>& points) const {
+    std::vector<SweepColumn> out;
     for (const SweepColumn& c : columns)
-        h.append(",").append(c.name);
-    return h;
-}
-
-namespace {
-
-// The width of a printf cell format ("%-12.6g": 12; "%.2f": 0).
-int cell_width(const std::string& format) {
-    const std::size_t at = format.find_first_of("0123456789", format.find('%'));
-    if (at == std::string::npos || format.find('.') < at)
-        return 0;
-    return std::stoi(format.substr(at));
-}
-
-} // namespace
-
-void SweepTable::print_header(const std::string& over) const {
-    std::string line = over;
-    line.resize(std::max<std::size_t>(line.size(), 14), ' ');
-    for (const SweepColumn& c : columns) {
-        if (c.label.empty())
-            continue;
-        std::string cell = c.label;
-        cell.resize(
-            std::max<std::size_t>(cell.size(), static_cast<std::size_t>(cell_width(c.format))),
-            ' ');
-        line.append(" ").append(cell);
-    }
-    while (!line.empty() && line.back() == ' ')
-        line.pop_back();
-    std::printf("%s\n", line.c_str());
-}
-
-nlohmann::json SweepTable::add_point(double value, nlohmann::json r, SweepOutput& out) const {
-    r["value"] = value;
-    std::vector<double> row{value};
-    char cell[64];
-    std::snprintf(cell, sizeof cell, "%-14.6g", value);
-    std::string line = cell;
-    for (const SweepColumn& c : columns) {
-        const double v = c.value ? c.value(r) : 0.0;
-        row.push_back(v);
-        if (c.label.empty())
-            continue;
-        std::snprintf(cell, sizeof cell, c.format.c_str(), v);
-        line.append(" ").append(cell);
-    }
-    out.rows.push_back(std::move(row));
-    std::printf("%s%s\n", line.c_str(), note ? note(r).c_str() : "");
-    if (extra)
-        extra(value, r, out);
-    return r;
+        if (!c.present || std::any_of(points.begin(), points.end(), c.present))
+            out.push_back(c);
+    return out;
 }
 
 std::size_t SweepTable::index_of(const std::string& column) const {
     for (std::size_t k = 0; k < columns.size(); ++k)
         if (columns[k].name == column)
-            return k + 1;
+            return k;
     throw std::logic_error("sweep table: no column '" + column + "'");
+}
+
+std::vector<std::string> device_keys() {
+    return {"model.", "lattice.", "masses.", "ports.", "pressure.", "dynamics."};
+}
+
+bool reads_key(const MeasurementEntry& m, const std::string& key) {
+    return std::any_of(m.reads.begin(), m.reads.end(), [&](const std::string& r) {
+        return r.back() == '.' ? key.rfind(r, 0) == 0 : key == r;
+    });
+}
+
+void check_sweep_key(const MeasurementEntry& m, const std::string& key) {
+    if (!find_schema_key(key) || reads_key(m, key))
+        return;
+    std::string reads;
+    for (const std::string& r : m.reads)
+        reads += (reads.empty() ? "" : ", ") + (r.back() == '.' ? r + "*" : r);
+    throw SceneError("sweep --over '" + key + "': the " + m.name +
+                     " measurement does not read this key, so every point would repeat one "
+                     "result; " +
+                     m.name + " reads " + reads);
+}
+
+nlohmann::json contact_network(const Snapshot& relaxed) {
+    Snapshot t = relaxed;
+    for (double& d : t.diameter)
+        d *= 1.0 + 1e-9;
+    const auto n = static_cast<std::int64_t>(t.size());
+    std::vector<std::int64_t> c;
+    for_each_pair_contact(t, [&](const PairContact& p) {
+        c.push_back(static_cast<std::int64_t>(p.i) * n + static_cast<std::int64_t>(p.j));
+    });
+    for_each_wall_contact(t, [&](std::size_t i, const WallContact& w) {
+        c.push_back(-(2 * static_cast<std::int64_t>(i) + (w.normal > 0 ? 1 : 2)));
+    });
+    std::sort(c.begin(), c.end());
+    return nlohmann::json{{"grains", n}, {"contacts", c}};
 }
 
 Scene off_state_scene(const SceneText& t, const std::vector<std::string>& on_sets,

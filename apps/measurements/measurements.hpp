@@ -57,8 +57,12 @@ struct SweepColumn {
     std::string name;
     // Empty: the table's finish sets it (0 until then).
     std::function<double(const nlohmann::json& point)> value;
-    std::string label;  // heading in the printed table ("": not printed)
-    std::string format; // printed cell, printf ("%-10.4g"); its width sets the heading's
+    std::string label;      // heading in the printed table ("": not printed)
+    std::string format;     // printed cell, printf ("%-10.4g"); its width sets the heading's
+    std::string error = {}; // the column holding this one's error estimate ("": none)
+    // Whether the sweep has the column, from its points' scenes (empty: always); e.g. the off
+    // state's columns only where some point sets gain.p_off.
+    std::function<bool(const Scene& point)> present = {};
 };
 
 // A column's value: the point's number at `key`.
@@ -68,8 +72,13 @@ inline std::function<double(const nlohmann::json&)> json_number(const char* key)
 
 struct SweepTable {
     std::vector<SweepColumn> columns; // after the swept value (sweep.csv's first column)
-    std::string plot;                 // plot kind of the sweep's folder ("" draws nothing)
-    std::vector<CsvTable> more;       // further CSVs (empty rows) that `extra` fills
+    // The points relax the device: each row carries contacts_changed, whether its relaxed contact
+    // network differs from the base point's (a point's JSON may bring its own
+    // "contact_network", contact_network() of its relaxed packing; otherwise the sweep relaxes
+    // the point's scene once more to get it).
+    bool network = false;
+    std::string plot;           // plot kind of the sweep's folder ("" draws nothing)
+    std::vector<CsvTable> more; // further CSVs (empty rows) that `extra` fills
     // One point as one job on one thread, no progress: the JSON its row is made from.
     std::function<nlohmann::json(const MeasureInput&)> point;
     // The fields of summary.json that record the base scene.
@@ -79,15 +88,14 @@ struct SweepTable {
     std::function<void(double value, nlohmann::json& point, SweepOutput& out)> extra;
     // Appended to a point's printed line (may be empty).
     std::function<std::string(const nlohmann::json& point)> note;
-    // After the last point (may be empty): e.g. ratios against one of the points.
-    std::function<void(const std::string& over, SweepOutput& out)> finish;
+    // After the last point (may be empty): e.g. ratios against one of the points, printed from
+    // the finished points' JSON (each with "value").
+    std::function<void(const std::string& over, const std::vector<nlohmann::json>& ok_points)>
+        finish;
 
-    std::string csv_header() const; // "value," and the columns' names
-    void print_header(const std::string& over) const;
-    // A finished point: its row (value first), its printed line; returns what summary.points
-    // keeps (the point's JSON with "value").
-    nlohmann::json add_point(double value, nlohmann::json point, SweepOutput& out) const;
-    std::size_t index_of(const std::string& column) const; // in a row (0 is the value)
+    // The columns a sweep of these point scenes has (present() of any point), in order.
+    std::vector<SweepColumn> columns_for(const std::vector<Scene>& points) const;
+    std::size_t index_of(const std::string& column) const; // in `columns` (0-based)
 };
 
 // An option of a measurement's own command: `--flag VALUE` is `--set key=VALUE`.
@@ -110,7 +118,25 @@ struct MeasurementEntry {
     std::function<void(const MeasureInput&, const MeasureResult&)> report;
     std::string plot; // plot kind of the single command's folder ("" draws nothing)
     SweepTable sweep;
+    // The scene keys the measurement reads: dotted keys, or prefixes ending in '.' for a whole
+    // table ("gain."). A sweep over any other key would repeat one result, so it is refused
+    // (check_sweep_key). A key counts as read when it can change the result or the refusal.
+    std::vector<std::string> reads;
 };
+
+// The keys every measurement that relaxes the device reads: the lattice, its masses, the law,
+// the ports, the pressure and the dynamics (time step, skin, damping).
+std::vector<std::string> device_keys();
+// Whether the entry reads `key` (one of its reads, or under one of its prefixes).
+bool reads_key(const MeasurementEntry& m, const std::string& key);
+// Refuses (SceneError) a sweep over a scene key the measurement does not read, naming the keys
+// it does read. A key that is not in the schema is left to the scene's own check.
+void check_sweep_key(const MeasurementEntry& m, const std::string& key);
+
+// The contact network of a relaxed packing as sorted numbers: pair i < j as i N + j, grain i
+// against the bottom wall as -(2 i + 1), the top wall -(2 i + 2); contacts are counted as the
+// pairs within 1e-9 sigma of touching, as prepare_scene counts the lattice's own network.
+nlohmann::json contact_network(const Snapshot& relaxed);
 
 const std::vector<MeasurementEntry>& measurements();
 std::vector<std::string> measurement_names();

@@ -93,10 +93,25 @@ double estimated_point_cost(const Scene& point, const std::string& key, double v
     return std::isfinite(cost) ? cost : sites;
 }
 
+std::vector<Scene> sweep_scenes(const std::string& scene_text, const std::string& source,
+                                const std::vector<std::string>& sets, const std::string& key,
+                                const std::vector<double>& values) {
+    std::vector<Scene> scenes;
+    for (double v : values) {
+        std::ostringstream o;
+        o.precision(17);
+        o << key << "=" << v;
+        std::vector<std::string> s = sets;
+        s.push_back(o.str());
+        scenes.push_back(parse_scene(scene_text, source, s));
+    }
+    return scenes;
+}
+
 std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
                                   const std::vector<std::string>& sets, const std::string& key,
                                   const std::vector<double>& values, int threads,
-                                  const PointMeasure& measure) {
+                                  const PointMeasure& measure, bool progress) {
     // Validate every point's scene before running any of them.
     std::vector<std::vector<std::string>> point_sets;
     std::vector<Scene> scenes;
@@ -117,13 +132,53 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
             require_finite(r, key + " = " + std::to_string(values[i]));
             return r;
         },
-        true, 1, costs);
+        progress, 1, costs);
     std::vector<SweepPoint> pts(values.size());
     for (std::size_t i = 0; i < values.size(); ++i) {
         pts[i].value = values[i];
         pts[i].result = jobs[i].ok() ? jobs[i].value : nlohmann::json{{"error", jobs[i].message}};
     }
     return pts;
+}
+
+RefinedMaximum refine_maximum(const std::function<std::optional<double>(double x)>& f, Bracket br,
+                              double tolerance, int max_points) {
+    constexpr double kGolden = 0.3819660112501051; // (3 - sqrt 5) / 2
+    RefinedMaximum r;
+    auto done = [&] {
+        r.a = br.a, r.m = br.m, r.b = br.b, r.fm = br.fm;
+        r.converged = br.b - br.a <= tolerance;
+        return r;
+    };
+    while (br.b - br.a > tolerance) {
+        if (r.points >= max_points) {
+            r.stopped = "reached --refine-max = " + std::to_string(max_points) + " points";
+            return done();
+        }
+        const bool right = br.b - br.m >= br.m - br.a;
+        const double x = right ? br.m + kGolden * (br.b - br.m) : br.m - kGolden * (br.m - br.a);
+        if (!(x > br.a && x < br.b) || x == br.m) {
+            r.stopped = "the bracket is at the resolution of a double";
+            return done();
+        }
+        ++r.points;
+        const std::optional<double> fx = f(x);
+        if (!fx) {
+            r.stopped = "the point at " + std::to_string(x) + " failed";
+            return done();
+        }
+        if (*fx > br.fm) { // x is the new best: the old best bounds it on its side
+            if (right)
+                br = {br.m, x, br.b, br.fm, *fx, br.fb};
+            else
+                br = {br.a, x, br.m, br.fa, *fx, br.fm};
+        } else if (right) {
+            br.b = x, br.fb = *fx;
+        } else {
+            br.a = x, br.fa = *fx;
+        }
+    }
+    return done();
 }
 
 } // namespace grains

@@ -2,6 +2,7 @@
 // One-parameter sweeps: every point is a scene with one key overridden, run as its own job
 // (run_dealt_jobs: over the ranks of an MPI run, one thread each), results kept in point order.
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,11 +38,36 @@ using PointMeasure =
 // together; a sweep of any other key costs alike and is dealt round robin.
 double estimated_point_cost(const Scene& point, const std::string& key, double value);
 
+// The scene of each value of `key` (`sets` plus key=value), each validated: the first invalid
+// one is refused (SceneError) before anything runs.
+std::vector<Scene> sweep_scenes(const std::string& scene_text, const std::string& source,
+                                const std::vector<std::string>& sets, const std::string& key,
+                                const std::vector<double>& values);
+
 // Runs measure for every value of `key` (the point's overrides: `sets` plus key=value), in
-// parallel on `threads` workers, with progress.
+// parallel on `threads` workers, with progress (unless `progress` is false).
 std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
                                   const std::vector<std::string>& sets, const std::string& key,
                                   const std::vector<double>& values, int threads,
-                                  const PointMeasure& measure);
+                                  const PointMeasure& measure, bool progress = true);
+
+// Golden-section refinement of a maximum bracketed by three points a < m < b with
+// f(m) >= f(a), f(b): each step measures one point inside the longer side of m, at the golden
+// fraction, and keeps a bracket around the largest value seen, until b - a <= tolerance or
+// max_points points were measured or a point fails (f returns nothing). The bracket shrinks by
+// at least 0.618 every two steps; from a grid bracket of two spacings h, a tolerance of h / 1000
+// takes about 16 points.
+struct RefinedMaximum {
+    double a = 0.0, m = 0.0, b = 0.0; // the bracket and the best point inside it
+    double fm = 0.0;                  // the largest value measured (at m)
+    int points = 0;                   // extra points measured
+    bool converged = false;           // b - a <= tolerance
+    std::string stopped;              // why it stopped short ("" when converged)
+};
+struct Bracket {
+    double a, m, b, fa, fm, fb;
+};
+RefinedMaximum refine_maximum(const std::function<std::optional<double>(double x)>& f,
+                              Bracket start, double tolerance, int max_points);
 
 } // namespace grains
