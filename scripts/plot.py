@@ -17,10 +17,83 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
-def rows(path):
+def _cell(v):
+    try:
+        return float(v)
+    except ValueError:
+        return v
+
+
+def rows(path, failed=False):
+    """A CSV's rows as dicts of numbers (text cells, such as a sweep's status, stay text). A sweep's
+    failed points (status other than "ok") are left out unless failed=True."""
     with open(path) as f:
-        r = csv.DictReader(f)
-        return [{k: float(v) for k, v in row.items()} for row in r]
+        r = [{k: _cell(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    return r if failed else [x for x in r if x.get("status", "ok") == "ok"]
+
+
+def _ok(r):
+    return r.get("status", "ok") == "ok"
+
+
+def _changed(r):
+    return _ok(r) and r.get("contacts_changed", 0) == 1
+
+
+def _network(r):
+    return r.get("network", r.get("contacts_changed", 0))
+
+
+def sweep_segments(data):
+    """A sweep's rows (in order of value) as runs to join by lines: a failed point ends a run, and
+    so does a change of contact network from one point to the next (the network column: the
+    index of the point's network among the sweep's, 0 the base point's), so no line is drawn
+    across either."""
+    runs, run = [], []
+    for r in sorted(data, key=lambda r: r["value"]):
+        if not _ok(r):
+            if run:
+                runs.append(run)
+            run = []
+            continue
+        if run and _network(run[-1]) != _network(r):
+            runs.append(run)
+            run = []
+        run.append(r)
+    if run:
+        runs.append(run)
+    return runs
+
+
+def mark_sweep_points(ax, data, y=None):
+    """Marks a sweep's failed points (a red dotted line at the value, status in summary.json and
+    sweep.csv) and the points whose contact network differs from the base point's (a red open
+    square around the point, at y(r))."""
+    failed = [r["value"] for r in data if not _ok(r)]
+    for i, x in enumerate(failed):
+        ax.axvline(x, ls=":", c="red", lw=1, label="failed point" if i == 0 else None)
+    changed = [r for r in data if _changed(r)]
+    if changed and y is not None:
+        ax.plot([r["value"] for r in changed], [y(r) for r in changed], "s", ms=9, mfc="none",
+                mec="red", label="contact network changed")
+
+
+def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, **kw):
+    """Draws y against the swept value, joined only within sweep_segments' runs."""
+    first = True
+    line = None
+    for run in sweep_segments(data):
+        x = [r["value"] for r in run]
+        kws = dict(kw)
+        if line is not None and "color" not in kws:
+            kws["color"] = line
+        if yerr is None:
+            h = ax.plot(x, [y(r) for r in run], fmt, label=label if first else None, **kws)[0]
+        else:
+            h = ax.errorbar(x, [y(r) for r in run], yerr=[yerr(r) for r in run], fmt=fmt,
+                            label=label if first else None, **kws).lines[0]
+        line = h.get_color()
+        first = False
 
 
 def summary(d):
@@ -119,17 +192,20 @@ def fourier(d):
 
 def sweep(d):
     s = summary(d)
-    data = rows(os.path.join(d, "sweep.csv"))
     if s.get("over") == "pressure.control_delta":
-        return dpdr(d, s, data)
+        return dpdr(d, s, rows(os.path.join(d, "sweep.csv")))
+    data = rows(os.path.join(d, "sweep.csv"), failed=True)
     x = [r["value"] for r in data]
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    ax.plot(x, [r["gap_width"] for r in data], "o-", ms=4)
+    draw_runs(ax, data, lambda r: r["gap_width"], ms=4)
+    mark_sweep_points(ax, data, lambda r: r["gap_width"])
     if min(x) > 0 and max(x) / min(x) > 50:
         ax.set_xscale("log")
     ax.set_xlabel(s["over"])
     ax.set_ylabel("widest band gap w")
     ax.set_title(s.get("title", ""), fontsize=9)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
     save(fig, d, s.get("png", "sweep.png"))
 
 
@@ -160,20 +236,51 @@ def _gain_axes(ax, data, label, marker="o-"):
                 ms=4, capsize=2, label=label)
 
 
+def _mark_refined(ax, s, key):
+    ref = s.get("refine", {})
+    if ref.get("bracketed") and ref.get("column") == key:
+        ax.plot([ref["location"]], [ref["value"]], "*", ms=11, c="k",
+                label=f"max {ref['value']:.5g} at {ref['location']:.6g} (bracket {ref['width']:.2g})")
+
+
 def gain_sweep(d):
     s = summary(d)
-    data = rows(os.path.join(d, "sweep.csv"))
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    _gain_axes(ax, data, f"{s.get('method', 'md')}")
-    ax.plot([r["value"] for r in data], [r["gain_linear"] for r in data], "k--", lw=0.8, label="linear response")
+    data = rows(os.path.join(d, "sweep.csv"), failed=True)
+    ok = [r for r in data if _ok(r)]
+    off = bool(ok) and "off_gain" in ok[0]
+    fig, axs = plt.subplots(1, 2 if off else 1, figsize=(9.5 if off else 5, 3.6), squeeze=False)
+    ax = axs[0][0]
+    label = f"{s.get('method', 'md')}"
+    draw_runs(ax, data, lambda r: r["gain"], lambda r: r["error_estimate"], "o-", ms=4,
+              capsize=2, label=("on, " + label) if off else label)
+    if off:
+        draw_runs(ax, data, lambda r: r["off_gain"], lambda r: r["off_error_estimate"], "x-",
+                  ms=4, capsize=2, label="off, " + label)
+    draw_runs(ax, data, lambda r: r["gain_linear"], fmt="--", color="k", lw=0.8,
+              label="linear response")
+    mark_sweep_points(ax, data, lambda r: r["gain"])
+    _mark_refined(ax, s, "gain")
     ax.set_yscale("log")
     x = [r["value"] for r in data]
-    if min(x) > 0 and max(x) / min(x) > 50:
+    logx = min(x) > 0 and max(x) / min(x) > 50
+    if logx:
         ax.set_xscale("log")
     ax.set_xlabel(s["over"])
     ax.set_ylabel(r"$G(\omega_0)$")
     ax.legend(fontsize=8)
     ax.set_title(s.get("title", ""), fontsize=9)
+    if off:
+        ax = axs[0][1]
+        draw_runs(ax, data, lambda r: r["gain_ratio"], lambda r: r["gain_ratio_error"], "o-", ms=3,
+                  capsize=2, label=r"$G_{on} / G_{off}$")
+        mark_sweep_points(ax, data, lambda r: r["gain_ratio"])
+        _mark_refined(ax, s, "gain_ratio")
+        ax.set_yscale("log")
+        if logx:
+            ax.set_xscale("log")
+        ax.set_xlabel(s["over"])
+        ax.set_ylabel(r"$G_{on} / G_{off}$")
+        ax.legend(fontsize=8)
     save(fig, d, s.get("png", "gain_sweep.png") if "label" not in s else "gain_sweep.png")
 
 
@@ -262,11 +369,13 @@ def gain_ratio(d):
 
 def switch_sweep(d):
     s = summary(d)
-    data = rows(os.path.join(d, "sweep.csv"))
+    data = rows(os.path.join(d, "sweep.csv"), failed=True)
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    x = [r["value"] for r in data]
-    ax.loglog(x, [r["t_s1_periods"] for r in data], "o-", mfc="none", label="on -> off")
-    ax.loglog(x, [r["t_s2_periods"] for r in data], "x-", label="off -> on")
+    draw_runs(ax, data, lambda r: r["t_s1_periods"], fmt="o-", mfc="none", label="on -> off")
+    draw_runs(ax, data, lambda r: r["t_s2_periods"], fmt="x-", label="off -> on")
+    mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
+    ax.set_xscale("log")
+    ax.set_yscale("log")
     ax.set_xlabel(s["over"])
     ax.set_ylabel(r"$\omega_0 t_s / 2\pi$")
     ax.legend(fontsize=8)

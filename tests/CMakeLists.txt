@@ -68,3 +68,8 @@ add_test(NAME Docs.CompareOutputsAsTheReadmeSays
 # and forward declarations.
 add_test(NAME Layering.CheckerCatchesEveryKindOfViolation
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py --self-test)
+
+# The sweep plots mark failed points and contact-network changes and never join a line across
+# them (checked on matplotlib's objects).
+add_test(NAME Plot.SweepMarksFailuresAndNetworkChanges
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_sweep_plot.py ${CMAKE_SOURCE_DIR})
