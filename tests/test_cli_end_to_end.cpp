@@ -9,8 +9,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -452,4 +455,224 @@ TEST(CliEndToEnd, HelpOfACommandIsThatCommandsHelp) {
     EXPECT_EQ(run_cli({"help", "nope"}, dir / "c"), 64);
     EXPECT_NE(slurp(dir / "c").find("unknown command 'nope'"), std::string::npos);
     fs::remove_all(dir);
+}
+
+namespace {
+
+// A sweep.csv as rows of named cells (text; the status column is text).
+std::vector<std::map<std::string, std::string>> read_sweep(const fs::path& p) {
+    std::ifstream in(p);
+    std::vector<std::string> head;
+    std::vector<std::map<std::string, std::string>> out;
+    for (std::string line; std::getline(in, line);) {
+        std::vector<std::string> cells;
+        std::stringstream ls(line);
+        for (std::string c; std::getline(ls, c, ',');)
+            cells.push_back(c);
+        if (head.empty()) {
+            head = cells;
+            continue;
+        }
+        EXPECT_EQ(cells.size(), head.size()) << line;
+        std::map<std::string, std::string> row;
+        for (std::size_t k = 0; k < head.size() && k < cells.size(); ++k)
+            row[head[k]] = cells[k];
+        out.push_back(row);
+    }
+    return out;
+}
+
+double num(const std::map<std::string, std::string>& row, const std::string& k) {
+    const auto it = row.find(k);
+    EXPECT_NE(it, row.end()) << "no column " << k;
+    return it == row.end() ? NAN : std::stod(it->second);
+}
+
+} // namespace
+
+// The device sets gain.p_off: a gain sweep has the off state and the ratio with their errors, by
+// linear response and by MD, and each row is what `grains gain` gives at that point.
+TEST(CliEndToEnd, GainSweepHasTheOffStateAndTheRatio) {
+    for (const std::string method : {"linear", "md"}) {
+        const fs::path d = scratch("sweep_off_" + method);
+        std::vector<std::string> common = {"--set", "gain.method=" + method, "--set",
+                                           "gain.periods=400"};
+        std::vector<std::string> sweep = {"sweep",           "--measure",   "gain",
+                                          "--over",          "drive.omega", "--values",
+                                          "14.2,14.45,14.7", "--out",       (d / "s").string()};
+        sweep.insert(sweep.end(), common.begin(), common.end());
+        ASSERT_EQ(run_cli(sweep, d / "log"), 0) << slurp(d / "log");
+        const auto rows = read_sweep(d / "s" / "sweep.csv");
+        ASSERT_EQ(rows.size(), 3u);
+        for (const auto& r : rows) {
+            EXPECT_EQ(r.at("status"), "ok");
+            const double on = num(r, "gain"), off = num(r, "off_gain");
+            const double ratio = num(r, "gain_ratio"), err = num(r, "gain_ratio_error");
+            EXPECT_GT(on, 0.0);
+            EXPECT_GT(off, 0.0);
+            EXPECT_NE(on, off);
+            EXPECT_NEAR(num(r, "off_pressure"), 0.032, 1e-6);
+            EXPECT_NEAR(num(r, "pressure"), 0.1, 1e-6);
+            EXPECT_NEAR(ratio, on / off, 1e-12 * ratio + err) << method;
+            const double rel = num(r, "error_estimate") / on + num(r, "off_error_estimate") / off;
+            EXPECT_NEAR(err, ratio * rel, 1e-12 * ratio) << method;
+            if (method == "md") {
+                EXPECT_GT(err, 0.0);
+            }
+        }
+        // The middle point against the single command at that omega.
+        std::vector<std::string> single = {"gain", "--set", "drive.omega=14.45", "--out",
+                                           (d / "g").string()};
+        single.insert(single.end(), common.begin(), common.end());
+        ASSERT_EQ(run_cli(single, d / "glog"), 0) << slurp(d / "glog");
+        const nlohmann::json g = read_json(d / "g" / "summary.json");
+        EXPECT_EQ(num(rows[1], "gain"), g["on"]["gain"].get<double>()) << method;
+        EXPECT_EQ(num(rows[1], "off_gain"), g["off"]["gain"].get<double>()) << method;
+        EXPECT_EQ(num(rows[1], "gain_ratio"), g["gain_ratio"].get<double>()) << method;
+        EXPECT_EQ(num(rows[1], "gain_ratio_error"), g["gain_ratio_error"].get<double>()) << method;
+    }
+}
+
+// Sweeping gain.p_off moves the off state (its own columns), not the on state.
+TEST(CliEndToEnd, SweepOverTheOffPressureGivesRowsThatDiffer) {
+    const fs::path d = scratch("sweep_poff");
+    ASSERT_EQ(run_cli({"sweep", "--measure", "gain", "--over", "gain.p_off", "--values",
+                       "0.02,0.032", "--set", "gain.method=linear", "--out", (d / "s").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const auto rows = read_sweep(d / "s" / "sweep.csv");
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_EQ(num(rows[0], "gain"), num(rows[1], "gain"));
+    EXPECT_NEAR(num(rows[0], "off_pressure"), 0.02, 1e-6);
+    EXPECT_NEAR(num(rows[1], "off_pressure"), 0.032, 1e-6);
+    EXPECT_NE(num(rows[0], "off_gain"), num(rows[1], "off_gain"));
+    EXPECT_NE(num(rows[0], "gain_ratio"), num(rows[1], "gain_ratio"));
+}
+
+// A key the measurement does not read: one error naming what it reads, nothing run or written.
+TEST(CliEndToEnd, SweepRefusesAKeyTheMeasurementDoesNotRead) {
+    const fs::path d = scratch("sweep_unread");
+    const fs::path out = d / "never";
+    EXPECT_EQ(run_cli({"sweep", "--measure", "gain", "--over", "vacf.k0_per_n", "--values",
+                       "1e-8,1e-6", "--out", out.string()},
+                      d / "log"),
+              2);
+    const std::string log = slurp(d / "log");
+    EXPECT_FALSE(fs::exists(out)) << "a refused sweep created its folder";
+    EXPECT_NE(log.find("'vacf.k0_per_n'"), std::string::npos) << log;
+    EXPECT_NE(log.find("does not read"), std::string::npos) << log;
+    EXPECT_NE(log.find("gain.*"), std::string::npos) << log;
+    EXPECT_EQ(log.find("sweep vacf"), std::string::npos) << "a point ran: " << log;
+    // The spectrum does not drive: its sweep over the drive's amplitude is refused too.
+    EXPECT_EQ(run_cli({"sweep", "--over", "drive.amplitude", "--values", "1e-6,2e-6", "--out",
+                       out.string()},
+                      d / "log2"),
+              2);
+    EXPECT_FALSE(fs::exists(out));
+}
+
+// 10 x 8 rows slide beyond p ~ 0.3: those rows carry contacts_changed, the others not, and the
+// contact counts (an independent column) agree.
+TEST(CliEndToEnd, SweepFlagsAChangedContactNetwork) {
+    const fs::path d = scratch("sweep_network");
+    ASSERT_EQ(run_cli({"sweep", "--over", "pressure.target", "--values", "0.1,0.2,0.35", "--set",
+                       "lattice.nx=10", "--set", "lattice.ny=8", "--out", (d / "s").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const auto rows = read_sweep(d / "s" / "sweep.csv");
+    ASSERT_EQ(rows.size(), 3u);
+    EXPECT_EQ(rows[0].at("contacts_changed"), "0");
+    EXPECT_EQ(rows[1].at("contacts_changed"), "0");
+    EXPECT_EQ(rows[2].at("contacts_changed"), "1");
+    EXPECT_EQ(rows[0].at("network"), "0");
+    EXPECT_EQ(rows[1].at("network"), "0");
+    EXPECT_EQ(rows[2].at("network"), "1");
+    EXPECT_EQ(num(rows[0], "n_contacts"), num(rows[1], "n_contacts"));
+    EXPECT_NE(num(rows[2], "n_contacts"), num(rows[0], "n_contacts"));
+    const nlohmann::json s = read_json(d / "s" / "summary.json");
+    EXPECT_TRUE(s["points"][2]["contacts_changed_from_base"].get<bool>());
+    EXPECT_FALSE(s["points"][0]["contacts_changed_from_base"].get<bool>());
+    EXPECT_NE(slurp(d / "log").find("contact network differs"), std::string::npos);
+}
+
+// A point that fails is a row with its status and reason; the others run; exit 1 names it.
+TEST(CliEndToEnd, SweepRecordsAFailedPointAndGoesOn) {
+    const fs::path d = scratch("sweep_failed");
+    EXPECT_EQ(run_cli({"sweep", "--over", "pressure.target", "--values", "0.1,0.6,0.2", "--out",
+                       (d / "s").string()},
+                      d / "log"),
+              1);
+    const auto rows = read_sweep(d / "s" / "sweep.csv");
+    ASSERT_EQ(rows.size(), 3u);
+    EXPECT_EQ(rows[0].at("status"), "ok");
+    EXPECT_EQ(rows[2].at("status"), "ok");
+    EXPECT_EQ(rows[1].at("status").rfind("failed: ", 0), 0u) << rows[1].at("status");
+    EXPECT_NE(rows[1].at("status").find("pressure.target"), std::string::npos);
+    EXPECT_TRUE(std::isnan(num(rows[1], "omega_max")));
+    EXPECT_GT(num(rows[2], "omega_max"), 0.0);
+    const nlohmann::json s = read_json(d / "s" / "summary.json");
+    ASSERT_EQ(s["points"].size(), 3u);
+    EXPECT_EQ(s["points"][1]["status"], "failed");
+    EXPECT_TRUE(s["points"][1].contains("error"));
+    EXPECT_NE(slurp(d / "log").find("1 of 3 sweep points failed (pressure.target = 0.6)"),
+              std::string::npos)
+        << slurp(d / "log");
+}
+
+// --refine brackets the on/off ratio's narrow maximum against omega0 (narrower than the 0.1
+// grid) to the stated tolerance: checked against an independent fine grid.
+TEST(CliEndToEnd, SweepRefineFindsTheMaximumOfAFineGrid) {
+    const fs::path d = scratch("sweep_refine");
+    const double tol = 1e-3;
+    ASSERT_EQ(run_cli({"sweep", "--measure", "gain", "--over", "drive.omega", "--values",
+                       "12:17:51", "--set", "gain.method=linear", "--refine", "ratio",
+                       "--refine-tol", "1e-3", "--out", (d / "r").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const nlohmann::json r = read_json(d / "r" / "summary.json")["refine"];
+    ASSERT_TRUE(r["bracketed"].get<bool>()) << r.dump();
+    EXPECT_TRUE(r["converged"].get<bool>());
+    EXPECT_EQ(r["column"], "gain_ratio");
+    const double at = r["location"], best = r["value"], width = r["width"];
+    EXPECT_LE(width, tol);
+    EXPECT_LE(r["points"].get<int>(), 40);
+    const auto rows = read_sweep(d / "r" / "sweep.csv");
+    double grid_max = 0.0;
+    int refined = 0;
+    for (const auto& row : rows) {
+        if (row.at("refined") == "1")
+            ++refined;
+        else
+            grid_max = std::max(grid_max, num(row, "gain_ratio"));
+    }
+    EXPECT_EQ(refined, r["points"].get<int>());
+    EXPECT_EQ(rows.size(), 51u + static_cast<std::size_t>(refined));
+    EXPECT_GT(best, 1.1 * grid_max) << "the peak is narrower than the grid";
+    // An independent fine grid, fixed beforehand: 601 points 1e-4 apart over [14.42, 14.48].
+    ASSERT_EQ(
+        run_cli({"sweep", "--measure", "gain", "--over", "drive.omega", "--values",
+                 "14.42:14.48:601", "--set", "gain.method=linear", "--out", (d / "f").string()},
+                d / "flog"),
+        0)
+        << slurp(d / "flog");
+    const auto fine = read_sweep(d / "f" / "sweep.csv");
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < fine.size(); ++i)
+        if (num(fine[i], "gain_ratio") > num(fine[k], "gain_ratio"))
+            k = i;
+    ASSERT_GT(k, 0u);
+    ASSERT_LT(k + 1, fine.size()) << "the fine grid's maximum is at its end";
+    const double fine_at = num(fine[k], "value"), fine_max = num(fine[k], "gain_ratio");
+    EXPECT_LE(std::abs(at - fine_at), tol + 1e-4) << at << " vs " << fine_at;
+    EXPECT_GE(fine_at, r["bracket"][0].get<double>() - 1e-4);
+    EXPECT_LE(fine_at, r["bracket"][1].get<double>() + 1e-4);
+    // The refined value is the largest measured near the peak: at most what lies between the
+    // fine grid's points above the fine maximum, and near it.
+    std::printf("refined %.9g at %.9g (width %.3g); fine grid %.9g at %.9g\n", best, at, width,
+                fine_max, fine_at);
+    EXPECT_LE(best, fine_max * (1.0 + 1e-3));
+    EXPECT_GE(best, fine_max * (1.0 - 1e-3));
 }

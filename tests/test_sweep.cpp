@@ -1,0 +1,314 @@
+// Sweeps in process: the keys each measurement declares it reads (a key it does not read must
+// not change its point, so refusing a sweep over it loses nothing), the golden-section refinement
+// against a closed form, the contact network and the docs of every column.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "io/scene_file.hpp"
+#include "io/scene_schema.hpp"
+#include "measurements/measurements.hpp"
+#include "measurements/sweep.hpp"
+
+namespace grains {
+namespace {
+
+// A point's JSON without what differs between two runs of one scene: wall times.
+nlohmann::json without_timing(const nlohmann::json& j) {
+    if (j.is_object()) {
+        nlohmann::json o = nlohmann::json::object();
+        for (const auto& [k, v] : j.items())
+            if (k.find("seconds") == std::string::npos && k.find("ns_per") == std::string::npos)
+                o[k] = without_timing(v);
+        return o;
+    }
+    if (j.is_array()) {
+        nlohmann::json a = nlohmann::json::array();
+        for (const auto& v : j)
+            a.push_back(without_timing(v));
+        return a;
+    }
+    return j;
+}
+
+// A scene's text: a file of the source tree, or the built-in device ("").
+SceneText scene_text(const std::string& file) {
+    if (file.empty())
+        return {builtin_device_scene(), "<built-in device>"};
+    const std::string path = std::string(GRAINS_SOURCE_DIR) + "/" + file;
+    return {read_scene_file(path), path};
+}
+
+// What a sweep point of `m` gives for the scene with these overrides, as the sweep runs it (the
+// measurement's check, then its point): its JSON without the resolved scene it records, or its
+// refusal.
+nlohmann::json outcome(const MeasurementEntry& m, const SceneText& t,
+                       const std::vector<std::string>& sets) {
+    try {
+        const Scene sc = parse_scene(t.text, t.source, sets);
+        if (m.check)
+            check_measurement(sc, *m.check);
+        nlohmann::json j = without_timing(m.sweep.point(MeasureInput{sc, t, sets, 1, false}));
+        j.erase("scene");
+        return j;
+    } catch (const std::exception& e) {
+        return nlohmann::json{{"error", e.what()}};
+    }
+}
+
+// Values a sweep could give a numeric key, other than its value in the device: --values are
+// numbers, so only number, integer and number-list keys can be swept at all.
+std::vector<std::string> sweep_values(const SchemaKey& k) {
+    switch (k.type) {
+    case KeyType::number: {
+        const double d = k.num_default;
+        std::vector<std::string> v;
+        for (double x : {d * 1.37 + 0.011, d * 0.73, d + 1.0, 0.5, 2.0, 1e-3}) {
+            std::ostringstream o;
+            o.precision(17);
+            o << x;
+            v.push_back(o.str());
+        }
+        return v;
+    }
+    case KeyType::integer: {
+        const auto d = k.int_default;
+        return {std::to_string(d + 1), std::to_string(d + 2), std::to_string(d - 1), "1", "3"};
+    }
+    case KeyType::numbers:
+        return {"[1e-7]", "[2.5]"};
+    default:
+        return {};
+    }
+}
+
+struct UnreadCase {
+    const char* measurement;
+    std::string scene;             // a scene file of the source tree ("": the built-in device)
+    std::vector<std::string> sets; // the device with these, quick enough to run ~100 times
+    std::string read_key_value;    // a key it reads, changed: the outcome must change
+};
+
+// For every numeric schema key the measurement does not read: a scene that differs in that key
+// alone (at a value the scene accepts) gives the same point, so a sweep over it would repeat one
+// result and refusing it is right. The check itself can fail: a read key changes the point.
+void expect_unread_keys_change_nothing(const UnreadCase& c) {
+    const MeasurementEntry& m = find_measurement(c.measurement);
+    const SceneText t = scene_text(c.scene);
+    const nlohmann::json base = outcome(m, t, c.sets);
+    ASSERT_FALSE(base.contains("error")) << base.dump();
+    std::vector<std::string> read = c.sets;
+    read.push_back(c.read_key_value);
+    EXPECT_NE(outcome(m, t, read), base) << c.read_key_value << " is read, yet changed nothing";
+    int tried = 0;
+    for (const SchemaKey& k : scene_schema()) {
+        const std::string key(k.key);
+        if (reads_key(m, key))
+            continue;
+        for (const std::string& v : sweep_values(k)) {
+            std::vector<std::string> sets = c.sets;
+            sets.push_back(key + "=" + v);
+            try {
+                (void)parse_scene(t.text, t.source, sets);
+            } catch (const SceneError&) {
+                continue; // not a value this key takes here: try the next
+            }
+            ++tried;
+            EXPECT_EQ(outcome(m, t, sets), base)
+                << c.measurement << " does not declare " << key << ", but " << key << " = " << v
+                << " changes its point";
+            break;
+        }
+    }
+    EXPECT_GT(tried, 20) << "too few unread keys could be changed to test anything";
+}
+
+TEST(SweepKeys, GainLinearIgnoresEveryKeyItDoesNotRead) {
+    expect_unread_keys_change_nothing(
+        {"gain", "", {"gain.method=linear"}, "drive.omega=14.2"}); // with the device's off state
+}
+
+TEST(SweepKeys, GainMdIgnoresEveryKeyItDoesNotRead) {
+    expect_unread_keys_change_nothing({"gain", "", {"gain.periods=20"}, "gain.periods=30"});
+}
+
+TEST(SweepKeys, SpectrumIgnoresEveryKeyItDoesNotRead) {
+    expect_unread_keys_change_nothing({"spectrum", "", {}, "masses.ratio=3"});
+}
+
+TEST(SweepKeys, VacfIgnoresEveryKeyItDoesNotRead) {
+    expect_unread_keys_change_nothing(
+        {"vacf", "", {"vacf.k0_per_n=[1e-8]", "vacf.duration=2"}, "vacf.seed=2"});
+}
+
+TEST(SweepKeys, SwitchIgnoresEveryKeyItDoesNotRead) {
+    expect_unread_keys_change_nothing(
+        {"switch",
+         "",
+         {"switch.before_periods=30", "switch.after_periods=30", "switch.window_periods=5"},
+         "switch.hop_periods=3"});
+}
+
+TEST(SweepKeys, BandKnobsIgnoresEveryKeyItDoesNotRead) {
+    expect_unread_keys_change_nothing(
+        {"band_knobs",
+         "scenes/paper/band_Knobs.toml",
+         {"band_knobs.configurations=2", "band_knobs.nkk_max=1", "band_knobs.ratios=[10]"},
+         "band_knobs.seed=2"});
+}
+
+TEST(SweepKeys, CrystallizeIgnoresEveryKeyItDoesNotRead) {
+    expect_unread_keys_change_nothing(
+        {"crystallize",
+         "scenes/crystallize_pressure.toml",
+         {"crystallize.initial_conditions=1", "crystallize.melt_time=50",
+          "crystallize.stop_temperature=1e-4"},
+         "crystallize.seed=2"});
+}
+
+TEST(SweepKeys, EveryDeclaredKeyIsASchemaKeyOrTable) {
+    for (const MeasurementEntry& m : measurements()) {
+        EXPECT_FALSE(m.reads.empty()) << m.name;
+        for (const std::string& r : m.reads) {
+            if (r.back() == '.') {
+                const bool any = std::any_of(
+                    scene_schema().begin(), scene_schema().end(),
+                    [&](const SchemaKey& k) { return std::string(k.key).rfind(r, 0) == 0; });
+                EXPECT_TRUE(any) << m.name << " reads " << r << "*, which holds no key";
+            } else {
+                EXPECT_NE(find_schema_key(r), nullptr) << m.name << " reads unknown " << r;
+            }
+        }
+    }
+}
+
+TEST(SweepKeys, RefusalNamesTheKeysTheMeasurementReads) {
+    const MeasurementEntry& gain = find_measurement("gain");
+    try {
+        check_sweep_key(gain, "vacf.k0_per_n");
+        FAIL() << "vacf.k0_per_n accepted for a gain sweep";
+    } catch (const SceneError& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("'vacf.k0_per_n'"), std::string::npos) << msg;
+        for (const char* k : {"gain.*", "drive.*", "pressure.*", "lattice.*"})
+            EXPECT_NE(msg.find(k), std::string::npos) << msg;
+    }
+    EXPECT_NO_THROW(check_sweep_key(gain, "gain.p_off"));
+    EXPECT_NO_THROW(check_sweep_key(gain, "drive.omega"));
+    EXPECT_NO_THROW(check_sweep_key(gain, "no.such_key")); // the scene's own check names it
+    EXPECT_THROW(check_sweep_key(find_measurement("spectrum"), "gain.p_off"), SceneError);
+    EXPECT_THROW(check_sweep_key(find_measurement("spectrum"), "drive.amplitude"), SceneError);
+    EXPECT_NO_THROW(check_sweep_key(find_measurement("spectrum"), "drive.omega"));
+}
+
+// A Lorentzian peak narrower than the grid: the maximum is x0, in closed form.
+TEST(SweepRefine, GoldenSectionBracketsAClosedFormMaximumToTheTolerance) {
+    const double x0 = 14.4471234, g = 0.004;
+    int calls = 0;
+    auto f = [&](double x) -> std::optional<double> {
+        ++calls;
+        return 1.0 / ((x - x0) * (x - x0) + g * g);
+    };
+    // The grid 12:17:51 (spacing 0.1): its largest point and neighbours.
+    std::vector<double> grid;
+    for (int i = 0; i < 51; ++i)
+        grid.push_back(12.0 + 0.1 * i);
+    std::size_t best = 0;
+    for (std::size_t i = 0; i < grid.size(); ++i)
+        if (*f(grid[i]) > *f(grid[best]))
+            best = i;
+    calls = 0;
+    for (const double tol : {1e-3, 1e-4, 1e-6}) {
+        calls = 0;
+        const RefinedMaximum r =
+            refine_maximum(f,
+                           {grid[best - 1], grid[best], grid[best + 1], *f(grid[best - 1]),
+                            *f(grid[best]), *f(grid[best + 1])},
+                           tol, 60);
+        calls -= 3;
+        EXPECT_TRUE(r.converged) << tol;
+        EXPECT_LE(r.b - r.a, tol);
+        EXPECT_LE(r.a, x0);
+        EXPECT_GE(r.b, x0);
+        EXPECT_LE(std::abs(r.m - x0), tol);
+        EXPECT_EQ(r.points, calls);
+        // Golden section: 0.618 per point once settled; from 0.2 to tol in about
+        // log(0.2 / tol) / log(1.618) points, with a few to spare.
+        EXPECT_LE(r.points, static_cast<int>(std::log(0.2 / tol) / std::log(1.618)) + 4) << tol;
+        EXPECT_DOUBLE_EQ(r.fm, *f(r.m));
+    }
+    // Bounded: stops at max_points, says so, and keeps a bracket around the best point.
+    const RefinedMaximum cut =
+        refine_maximum(f,
+                       {grid[best - 1], grid[best], grid[best + 1], *f(grid[best - 1]),
+                        *f(grid[best]), *f(grid[best + 1])},
+                       1e-9, 5);
+    EXPECT_FALSE(cut.converged);
+    EXPECT_EQ(cut.points, 5);
+    EXPECT_NE(cut.stopped.find("--refine-max"), std::string::npos) << cut.stopped;
+    EXPECT_LE(cut.a, x0);
+    EXPECT_GE(cut.b, x0);
+    // A failing point stops it too.
+    int n = 0;
+    auto failing = [&](double x) -> std::optional<double> {
+        if (++n == 3)
+            return std::nullopt;
+        return f(x);
+    };
+    const RefinedMaximum broke =
+        refine_maximum(failing,
+                       {grid[best - 1], grid[best], grid[best + 1], *f(grid[best - 1]),
+                        *f(grid[best]), *f(grid[best + 1])},
+                       1e-6, 40);
+    EXPECT_FALSE(broke.converged);
+    EXPECT_EQ(broke.points, 3);
+    EXPECT_NE(broke.stopped.find("failed"), std::string::npos);
+}
+
+TEST(SweepNetwork, ContactNetworkSeesAContactMadeOrBroken) {
+    const Scene sc = parse_scene(builtin_device_scene(), "<built-in device>");
+    Snapshot s = build_snapshot(sc);
+    const nlohmann::json a = contact_network(s);
+    EXPECT_EQ(a["grains"], 30);
+    // The unstressed device: 90 contacts counting the 12 wall contacts (SPEC section 2).
+    EXPECT_EQ(a["contacts"].size(), 90u);
+    std::size_t walls = 0;
+    for (const auto& c : a["contacts"])
+        walls += c.get<long>() < 0;
+    EXPECT_EQ(walls, 12u);
+    EXPECT_EQ(contact_network(s), a);
+    s.diameter[7] *= 0.9; // grain 7 loses its contacts
+    EXPECT_NE(contact_network(s), a);
+    EXPECT_LT(contact_network(s)["contacts"].size(), 90u);
+}
+
+// docs/sweeps.md names every column a sweep can write, for every measurement.
+TEST(SweepDocs, EveryColumnIsDocumented) {
+    std::ifstream in(std::string(GRAINS_SOURCE_DIR) + "/docs/sweeps.md");
+    ASSERT_TRUE(in) << "docs/sweeps.md";
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string doc = ss.str();
+    for (const char* c : {"value", "contacts_changed", "network", "status", "refined"})
+        EXPECT_NE(doc.find(std::string("`") + c + "`"), std::string::npos) << c;
+    for (const MeasurementEntry& m : measurements()) {
+        ASSERT_NE(doc.find("\n## " + m.name + "\n"), std::string::npos) << m.name;
+        const std::size_t at = doc.find("\n## " + m.name + "\n");
+        const std::size_t end = doc.find("\n## ", at + 1);
+        const std::string section = doc.substr(at, end == std::string::npos ? end : end - at);
+        for (const SweepColumn& c : m.sweep.columns)
+            EXPECT_NE(section.find("| `" + c.name + "` |"), std::string::npos)
+                << m.name << " column " << c.name << " is not in its section of docs/sweeps.md";
+    }
+}
+
+} // namespace
+} // namespace grains
