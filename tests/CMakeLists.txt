@@ -6,8 +6,9 @@ add_executable(grains_tests
   test_knobbed_body.cpp test_random_stream.cpp test_knob_placements.cpp test_rigid_bodies.cpp
   test_barostat.cpp test_piston.cpp test_configuration_file.cpp test_figures_drawings.cpp
   test_events_condition.cpp test_crystallize.cpp test_fixed_network.cpp test_checkpoint_fuzz.cpp
-  test_error_names.cpp test_nkk_input.cpp test_pair_laws.cpp test_hertz_engine.cpp test_schema_ranges.cpp
-  test_order_parameters.cpp test_protocols.cpp test_thermostats.cpp)
+  test_error_names.cpp test_nkk_input.cpp test_pair_laws.cpp test_hertz_engine.cpp
+  test_schema_ranges.cpp test_order_parameters.cpp test_protocols.cpp test_thermostats.cpp
+  test_sweep.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
 # The variant tests instantiate the force loops themselves: built with the engine's hot-loop flags
 # (same ISA, same contraction), so that their copies are the engine's code, SIMD pass included.
@@ -68,3 +69,8 @@ add_test(NAME Docs.CompareOutputsAsTheReadmeSays
 # and forward declarations.
 add_test(NAME Layering.CheckerCatchesEveryKindOfViolation
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py --self-test)
+
+# The sweep plots mark failed points and contact-network changes and never join a line across
+# them (checked on matplotlib's objects).
+add_test(NAME Plot.SweepMarksFailuresAndNetworkChanges
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_sweep_plot.py ${CMAKE_SOURCE_DIR})
