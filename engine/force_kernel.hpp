@@ -160,6 +160,7 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
     constexpr std::size_t B = VerletList::block;
     ex.for_chunks(n, [&](std::size_t b, std::size_t e, std::size_t c) {
         ForceTotals acc;
+        bool took_simd = false; // a local: a store through scratch would be reloaded per pass
         for (std::size_t bb = b; bb < e; bb += B) { // chunks are whole blocks
             const std::size_t m = std::min(B, e - bb);
             const std::uint32_t kmax = list.block_max(bb / B);
@@ -177,8 +178,7 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
                     static_assert(std::is_same_v<Law, LinearSpring>,
                                   "neighbour_pass_avx512 evaluates the linear spring only");
                     if (list.has_runs()) { // a list built while positions were absolute
-                        if (c == 0)
-                            scratch.simd_ran = true;
+                        took_simd = true;
                         neighbour_pass_avx512<PeriodicX, PeriodicY>(
                             law.stiffness(d_uniform, d_uniform), d_uniform, m, col,
                             list.run_starts(k) + bb / 8, ux_blk, uy_blk, ux, uy, Lx, Ly, fxl, fyl);
@@ -241,6 +241,8 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
         }
         if constexpr (Energy)
             scratch.chunk[c] = acc;
+        if (c == 0 && took_simd) // one chunk writes: no race
+            scratch.simd_ran = true;
     });
 
     if constexpr (Energy) {
