@@ -11,7 +11,11 @@ import os
 import re
 import sys
 
-import matplotlib
+try:
+    import matplotlib
+except ImportError:  # grains runs this script under /usr/bin/python3, which has Debian's
+    sys.exit(f"plot.py needs matplotlib, which {sys.executable} lacks: run it as "
+             f"/usr/bin/python3 {' '.join(sys.argv)} (scripts/setup installs python3-matplotlib)")
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

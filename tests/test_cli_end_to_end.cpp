@@ -676,3 +676,38 @@ TEST(CliEndToEnd, SweepRefineFindsTheMaximumOfAFineGrid) {
     EXPECT_LE(best, fine_max * (1.0 + 1e-3));
     EXPECT_GE(best, fine_max * (1.0 - 1e-3));
 }
+
+// The messages a user reads: a changed scene is named with its changes, a frequency above the
+// spectrum says so, and a linear-response gain prints no MD window, run time or error.
+TEST(CliEndToEnd, MessagesNameWhatTheUserAskedFor) {
+    const fs::path d = scratch("messages");
+    ASSERT_EQ(
+        run_cli({"info", "--set", "lattice.nx=8", "--set", "pressure.target=0.05"}, d / "info.log"),
+        0);
+    EXPECT_NE(slurp(d / "info.log")
+                  .find("scene <built-in device> with --set lattice.nx=8, pressure.target=0.05"),
+              std::string::npos)
+        << slurp(d / "info.log");
+
+    ASSERT_EQ(run_cli({"spectrum", "--set", "analysis.target_omega=40", "--out",
+                       (d / "spectrum").string()},
+                      d / "spectrum.log"),
+              0);
+    const std::string spectrum = slurp(d / "spectrum.log");
+    EXPECT_NE(spectrum.find("omega = 40 lies above the spectrum (highest mode 17.07"),
+              std::string::npos)
+        << spectrum;
+    EXPECT_EQ(spectrum.find("in a band"), std::string::npos) << spectrum;
+    const nlohmann::json j = read_json(d / "spectrum" / "summary.json");
+    EXPECT_TRUE(j["target_above_spectrum"].get<bool>());
+    EXPECT_FALSE(j["target_in_gap"].get<bool>());
+    EXPECT_EQ(j["scene_overrides"], nlohmann::json::array({"analysis.target_omega=40"}));
+
+    ASSERT_EQ(run_cli({"gain", "--set", "gain.method=linear"}, d / "gain.log"), 0);
+    const std::string gain = slurp(d / "gain.log");
+    EXPECT_NE(gain.find("linear response of the relaxed packing (no MD)"), std::string::npos)
+        << gain;
+    EXPECT_EQ(gain.find("periods"), std::string::npos) << gain;
+    EXPECT_EQ(gain.find("+-"), std::string::npos) << gain;
+    fs::remove_all(d);
+}

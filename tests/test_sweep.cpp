@@ -58,6 +58,7 @@ nlohmann::json outcome(const MeasurementEntry& m, const SceneText& t,
             check_measurement(sc, *m.check);
         nlohmann::json j = without_timing(m.sweep.point(MeasureInput{sc, t, sets, 1, false}));
         j.erase("scene");
+        j.erase("scene_overrides"); // the record of the change itself, not a result
         return j;
     } catch (const std::exception& e) {
         return nlohmann::json{{"error", e.what()}};

@@ -93,8 +93,10 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
                         res[i]["omega_max"].get<double>(), res[i].value("gap_width", 0.0),
                         res[i].value("gap_low", 0.0), res[i].value("gap_high", 0.0),
                         res[i].contains("target_omega")
-                            ? (res[i]["target_in_gap"].get<bool>() ? "; target in a gap"
-                                                                   : "; target in a band")
+                            ? (res[i].value("target_above_spectrum", false)
+                                   ? "; target above the spectrum"
+                                   : (res[i]["target_in_gap"].get<bool>() ? "; target in a gap"
+                                                                          : "; target in a band"))
                             : "");
         }
         summary["variants"].push_back(res[i]);

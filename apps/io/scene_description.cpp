@@ -12,6 +12,7 @@ nlohmann::json describe(const Scene& sc, const PreparedScene& p) {
     nlohmann::json j;
     j["version"] = GRAINS_VERSION;
     j["scene_source"] = sc.source;
+    j["scene_overrides"] = sc.overrides;
     j["n_grains"] = p.lattice.size();
     j["n_contacts"] = p.contacts.n_contacts();
     j["n_pair_contacts"] = p.contacts.n_pair_contacts;
@@ -57,8 +58,11 @@ nlohmann::json describe(const Scene& sc, const PreparedScene& p) {
 }
 
 void print_packing(const nlohmann::json& j) {
-    std::printf("grains %s  scene %s\n", j["version"].get<std::string>().c_str(),
-                j["scene_source"].get<std::string>().c_str());
+    std::string changes; // a changed scene is named with its changes
+    for (const auto& kv : j.value("scene_overrides", nlohmann::json::array()))
+        changes += (changes.empty() ? " with --set " : ", ") + kv.get<std::string>();
+    std::printf("grains %s  scene %s%s\n", j["version"].get<std::string>().c_str(),
+                j["scene_source"].get<std::string>().c_str(), changes.c_str());
     std::printf("  N                     %zu\n", j["n_grains"].get<std::size_t>());
     std::printf("  contacts              %zu (%zu pair + %zu wall)\n",
                 j["n_contacts"].get<std::size_t>(), j["n_pair_contacts"].get<std::size_t>(),

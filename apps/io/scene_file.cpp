@@ -64,6 +64,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
                   const std::vector<std::string>& overrides) {
     Scene sc;
     sc.source = source;
+    sc.overrides = overrides;
     try {
         sc.resolved = toml::parse(text, source);
     } catch (const toml::parse_error& e) {

@@ -141,7 +141,14 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
 
 namespace {
 
-void print_gain_row(const char* label, const nlohmann::json& g) {
+void print_gain_row(const char* label, const nlohmann::json& g, bool linear) {
+    if (linear) { // no MD ran: no window, no run time, no error of its own
+        std::printf("%-5s p = %-9.4g G = %-12.5g |u1| = %-11.4g |u3| = %-11.4g (A0* = %.3g)\n",
+                    label, g["pressure"].get<double>(), g["gain"].get<double>(),
+                    g["F1_amplitude"].get<double>(), g["F3_amplitude"].get<double>(),
+                    g["a0_break_linear"].get<double>());
+        return;
+    }
     std::printf("%-5s p = %-9.4g G = %-12.5g +- %-10.2g |u1| = %-11.4g |u3| = %-11.4g %7.2f s  "
                 "(linear response %.5g, A0* = %.3g%s)\n",
                 label, g["pressure"].get<double>(), g["gain"].get<double>(),
@@ -272,17 +279,22 @@ MeasureResult run_gain(const MeasureInput& in) {
 void report_gain(const MeasureInput& in, const MeasureResult& r) {
     const Scene& on = in.scene;
     const nlohmann::json& s = r.summary;
-    std::printf("gain at omega0 = %g, A0 = %g, b = %g, %s, T = %g periods (port 3 = grain %d, port "
-                "1 = grain %d)\n",
-                on.drive.omega, on.drive.amplitude, on.dynamics.damping, on.gain.method.c_str(),
-                on.gain.periods, s["on"]["ports"]["input"].get<int>(),
-                s["on"]["ports"]["output"].get<int>());
-    print_gain_row(s.contains("off") ? "on" : "", s["on"]);
+    const bool linear = on.gain.method == "linear";
+    char run[64] = "linear response of the relaxed packing (no MD)";
+    if (!linear)
+        std::snprintf(run, sizeof run, "md, T = %g periods", on.gain.periods);
+    std::printf("gain at omega0 = %g, A0 = %g, b = %g, %s (port 3 = grain %d, port 1 = grain %d)\n",
+                on.drive.omega, on.drive.amplitude, on.dynamics.damping, run,
+                s["on"]["ports"]["input"].get<int>(), s["on"]["ports"]["output"].get<int>());
+    print_gain_row(s.contains("off") ? "on" : "", s["on"], linear);
     if (s.contains("off")) {
-        print_gain_row("off", s["off"]);
+        print_gain_row("off", s["off"], linear);
         const double ratio = s["gain_ratio"];
-        std::printf("on/off gain ratio %.5g +- %.2g (log10 %.2f)\n", ratio,
-                    s["gain_ratio_error"].get<double>(), std::log10(ratio));
+        if (linear)
+            std::printf("on/off gain ratio %.5g (log10 %.2f)\n", ratio, std::log10(ratio));
+        else
+            std::printf("on/off gain ratio %.5g +- %.2g (log10 %.2f)\n", ratio,
+                        s["gain_ratio_error"].get<double>(), std::log10(ratio));
     }
     std::printf("total %.2f s on %d thread(s)\n", s["wall_seconds"].get<double>(), in.threads);
 }

@@ -77,6 +77,9 @@ nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData*
         j["target_in_gap"] = g.width() > sc.analysis.gap_threshold; // a gap, not mode spacing
         j["target_gap_low"] = g.low;
         j["target_gap_high"] = g.high;
+        // Above every mode there is no band to lie in (dense: above omega_max; partial: above
+        // the highest mode computed).
+        j["target_above_spectrum"] = !omega.empty() && target > omega.back();
     }
     if (data)
         data->omega = std::move(omega);
@@ -111,7 +114,11 @@ void report_spectrum(const MeasureInput&, const MeasureResult& r) {
     std::printf("\n          max residual %.2e (%s), %.4f s\n", j["max_residual"].get<double>(),
                 j.value("residual_kind", "eigen-residual").c_str(),
                 j["wall_seconds"].get<double>());
-    if (j.contains("target_omega"))
+    if (j.contains("target_omega") && j.value("target_above_spectrum", false))
+        std::printf("          omega = %.6g lies above the %s (highest mode %.6g)\n",
+                    j["target_omega"].get<double>(),
+                    j["method"] == "dense" ? "spectrum" : "modes computed", modes.back()[1]);
+    else if (j.contains("target_omega"))
         std::printf("          omega = %.6g lies %s [%.6g, %.6g]\n",
                     j["target_omega"].get<double>(),
                     j["target_in_gap"].get<bool>() ? "in a gap" : "in a band, between the modes",

@@ -28,6 +28,7 @@ struct SceneError : std::runtime_error {
 
 struct Scene {
     std::string source; // file name, or "<built-in device>"
+    std::vector<std::string> overrides; // the --set key=value changes, in order
     std::string name = "scene";
     std::string description;
     PairLaw law;
