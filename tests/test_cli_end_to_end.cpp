@@ -711,3 +711,29 @@ TEST(CliEndToEnd, MessagesNameWhatTheUserAskedFor) {
     EXPECT_EQ(gain.find("+-"), std::string::npos) << gain;
     fs::remove_all(d);
 }
+
+// One configuration dialect: the trajectory `run` writes is read back by `grains nkk`, every
+// frame checked, the last one counted, with its time.
+TEST(CliEndToEnd, RunTrajectoryIsReadByNkk) {
+    const fs::path d = scratch("trajectory_nkk");
+    ASSERT_EQ(run_cli({"run", "--set", "run.periods=2", "--set", "run.trajectory_every=100",
+                       "--out", (d / "run").string()},
+                      d / "run.log"),
+              0);
+    const nlohmann::json r = read_json(d / "run" / "summary.json");
+    const long frames = r["run"]["trajectory_frames"].get<long>();
+    ASSERT_GT(frames, 1);
+    ASSERT_EQ(
+        run_cli({"nkk", (d / "run" / "trajectory.xyz").string(), "--out", (d / "nkk").string()},
+                d / "nkk.log"),
+        0)
+        << slurp(d / "nkk.log");
+    const nlohmann::json j = read_json(d / "nkk" / "summary.json");
+    EXPECT_EQ(j["frames"].get<long>(), frames);
+    EXPECT_GT(j["time"].get<double>(), 0.0) << "the last frame's time";
+    EXPECT_EQ(j["n_grains"].get<long>(), 30);
+    EXPECT_NE(slurp(d / "nkk.log").find("(the last of " + std::to_string(frames) + " frames"),
+              std::string::npos)
+        << slurp(d / "nkk.log");
+    fs::remove_all(d);
+}

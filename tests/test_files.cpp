@@ -435,7 +435,9 @@ XyzFrames parse_xyz(const fs::path& p) {
             return x;
         }
         std::string header;
-        if (!std::getline(in, header) || header.find("Lattice=") == std::string::npos) {
+        if (!std::getline(in, header) || header.find("Lattice=") == std::string::npos ||
+            header.find("Properties=species:S:1:pos:R:3:diameter:R:1:radius:R:1:mass:R:1:"
+                        "theta:R:1:knobs:I:1") == std::string::npos) {
             x.whole = false;
             x.problem = "frame " + std::to_string(x.frames) + ": header cut";
             return x;
@@ -445,7 +447,8 @@ XyzFrames parse_xyz(const fs::path& p) {
         for (long i = 0; i < n; ++i) {
             std::istringstream row;
             std::string s;
-            double v[5];
+            double v[7]; // x y z diameter radius mass theta, then the knob count
+            int knobs = -1;
             if (!std::getline(in, line)) {
                 x.whole = false;
                 x.problem =
@@ -453,9 +456,10 @@ XyzFrames parse_xyz(const fs::path& p) {
                 return x;
             }
             row.str(line);
-            row >> s >> v[0] >> v[1] >> v[2] >> v[3] >> v[4];
+            row >> s >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5] >> v[6] >> knobs;
             std::string rest;
-            if (!row || (s != "S" && s != "L") || (row >> rest)) {
+            if (!row || (s != "S" && s != "L" && s != "K") || (row >> rest) || v[4] != 0.5 * v[3] ||
+                (knobs != 0 && knobs != 3 && knobs != 6)) {
                 x.whole = false;
                 x.problem = "frame " + std::to_string(x.frames) + ": bad row '" + line + "'";
                 return x;

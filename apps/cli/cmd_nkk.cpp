@@ -1,12 +1,14 @@
 // grains nkk FILE: N_kk of a configuration file, the knobbed-knobbed pairs whose Voronoi cells
 // share an edge, and with --out DIR the same in DIR/summary.json.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
 #include "cli/commands.hpp"
 #include "io/configuration_file.hpp"
 #include "io/output.hpp"
+#include "protocols/number_text.hpp"
 #include "voronoi_nkk.hpp"
 
 namespace grains {
@@ -54,8 +56,15 @@ int cmd_nkk(const std::string& file, const CommonOptions& o) {
     const Configuration c = read_configuration(file);
     nlohmann::json j = nkk_summary(c, file);
     j["file"] = file;
-    std::printf("%s: %zu grains, %zu knobbed\n", shown(file, 200).c_str(), c.size(),
-                j["n_knobbed"].get<std::size_t>());
+    j["frames"] = c.frames;
+    if (std::isfinite(c.time))
+        j["time"] = c.time;
+    std::string frame; // a trajectory: its last frame is counted
+    if (c.frames > 1)
+        frame = " (the last of " + std::to_string(c.frames) + " frames" +
+                (std::isfinite(c.time) ? ", time " + number_text(c.time) : std::string()) + ")";
+    std::printf("%s%s: %zu grains, %zu knobbed\n", shown(file, 200).c_str(), frame.c_str(),
+                c.size(), j["n_knobbed"].get<std::size_t>());
     std::printf("N_kk = %zu, N_kk/N = %.6g (of %zu Voronoi neighbour pairs)\n",
                 j["n_kk"].get<std::size_t>(), j["n_kk_over_n"].get<double>(),
                 j["n_edges"].get<std::size_t>());

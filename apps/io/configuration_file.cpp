@@ -212,7 +212,8 @@ std::string format_configuration(const Configuration& c) {
     std::string out = std::to_string(c.size()) + "\n";
     out += "Lattice=\"" + g17(c.box.Lx) + " 0 0 0 " + g17(c.box.Ly) +
            " 0 0 0 1\" Properties=" + kProperties + " pbc=\"" + xyz_pbc(c.box) + "\" walls=\"" +
-           walls_of(c.box) + "\" knob_offset=" + g17(c.knob_offset) + "\n";
+           walls_of(c.box) + "\" knob_offset=" + g17(c.knob_offset) +
+           (std::isfinite(c.time) ? " Time=" + g17(c.time) : std::string()) + "\n";
     for (const ConfiguredGrain& g : c.grains)
         out += g.species + " " + g17(g.x) + " " + g17(g.y) + " 0 " + g17(g.diameter) + " " +
                g17(0.5 * g.diameter) + " " + g17(g.mass) + " " + g17(g.theta) + " " +
@@ -233,74 +234,71 @@ void write_configuration(const std::string& path, const State& st, double mass_s
     write_configuration(path, configuration_of(st, mass_split));
 }
 
-Configuration parse_configuration(const std::string& text, const std::string& source) {
-    const Parser p(source);
-    std::vector<std::string> lines;
-    {
-        std::istringstream in(text);
-        for (std::string l; std::getline(in, l);) {
-            if (!l.empty() && l.back() == '\r')
-                l.pop_back();
-            lines.push_back(l);
-        }
-    }
-    if (lines.empty() || blank(lines[0]))
-        p.fail(1, "empty: the first line must be the number of grains");
-    const std::vector<std::string> first = split(lines[0]);
+namespace {
+
+// The frame whose count line is lines[at]; `next` gets the line after its last row.
+Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines, std::size_t at,
+                          std::size_t& next) {
+    if (at >= lines.size() || blank(lines[at]))
+        p.fail(at + 1, "empty: the first line must be the number of grains");
+    const std::vector<std::string> first = split(lines[at]);
     if (first.size() != 1)
-        p.fail(1,
-               "the first line must be the number of grains alone, got '" + shown(lines[0]) + "'");
-    const long n = p.integer(first[0], 1, "the number of grains");
+        p.fail(at + 1,
+               "the first line must be the number of grains alone, got '" + shown(lines[at]) + "'");
+    const long n = p.integer(first[0], at + 1, "the number of grains");
     if (n < 1)
-        p.fail(1, "the number of grains must be >= 1, got " + shown(first[0]));
-    if (lines.size() < 2)
-        p.fail(2, "missing header line (Lattice=..., Properties=..., pbc=...)");
-    const auto kv = p.header(lines[1], 2);
+        p.fail(at + 1, "the number of grains must be >= 1, got " + shown(first[0]));
+    const std::size_t hl = at + 2; // the header's line number
+    if (lines.size() < at + 2)
+        p.fail(hl, "missing header line (Lattice=..., Properties=..., pbc=...)");
+    const auto kv = p.header(lines[at + 1], hl);
     auto need = [&](const char* key) -> const std::string& {
         const auto it = kv.find(key);
         if (it == kv.end())
-            p.fail(2, std::string("header has no ") + key + "=");
+            p.fail(hl, std::string("header has no ") + key + "=");
         return it->second;
     };
     Configuration c;
+    if (const auto t = kv.find("Time"); t != kv.end())
+        c.time = p.number(t->second, hl, "Time");
     const std::vector<std::string> lat = split(need("Lattice"));
     if (lat.size() != 9)
-        p.fail(2,
+        p.fail(hl,
                "Lattice must hold 9 numbers (3 cell vectors), got " + std::to_string(lat.size()));
     double m[9];
     for (int k = 0; k < 9; ++k)
         m[k] = p.number(lat[k], 2, "Lattice entry " + std::to_string(k + 1));
     if (m[1] != 0.0 || m[2] != 0.0 || m[3] != 0.0 || m[5] != 0.0 || m[6] != 0.0 || m[7] != 0.0)
-        p.fail(2, "Lattice must be a rectangle (off-diagonal entries 0)");
+        p.fail(hl, "Lattice must be a rectangle (off-diagonal entries 0)");
     if (!(m[0] > 0.0) || !(m[4] > 0.0) || !(m[8] > 0.0))
-        p.fail(2, "Lattice lengths must be > 0");
+        p.fail(hl, "Lattice lengths must be > 0");
     c.box.Lx = m[0];
     c.box.Ly = m[4];
     if (need("Properties") != kProperties)
-        p.fail(2, "Properties must be " + std::string(kProperties) + ", got " +
-                      shown(need("Properties")));
+        p.fail(hl, "Properties must be " + std::string(kProperties) + ", got " +
+                       shown(need("Properties")));
     const std::vector<std::string> pbc = split(need("pbc"));
     auto flag = [&](const std::string& s) {
         if (s != "T" && s != "F")
-            p.fail(2, "pbc entries must be T or F, got '" + shown(s) + "'");
+            p.fail(hl, "pbc entries must be T or F, got '" + shown(s) + "'");
         return s == "T";
     };
     if (pbc.size() != 3)
-        p.fail(2, "pbc must hold 3 entries, e.g. \"T F F\"");
+        p.fail(hl, "pbc must hold 3 entries, e.g. \"T F F\"");
     c.box.periodic_x = flag(pbc[0]);
     c.box.periodic_y = flag(pbc[1]);
     if (flag(pbc[2]))
-        p.fail(2, "pbc: z is never periodic (a 2D configuration)");
+        p.fail(hl, "pbc: z is never periodic (a 2D configuration)");
     if (need("walls") != walls_of(c.box))
-        p.fail(2, "walls=\"" + shown(need("walls")) + "\" disagrees with pbc=\"" +
-                      shown(need("pbc")) +
-                      "\" (walls bound every direction that is not periodic: \"" + walls_of(c.box) +
-                      "\")");
-    c.knob_offset = p.number(need("knob_offset"), 2, "knob_offset");
+        p.fail(hl, "walls=\"" + shown(need("walls")) + "\" disagrees with pbc=\"" +
+                       shown(need("pbc")) +
+                       "\" (walls bound every direction that is not periodic: \"" +
+                       walls_of(c.box) + "\")");
+    c.knob_offset = p.number(need("knob_offset"), hl, "knob_offset");
     if (c.knob_offset < 0.0)
-        p.fail(2, "knob_offset must be >= 0, got " + shown(need("knob_offset")));
+        p.fail(hl, "knob_offset must be >= 0, got " + shown(need("knob_offset")));
 
-    std::size_t row = 2;
+    std::size_t row = at + 2;
     for (; row < lines.size() && c.grains.size() < static_cast<std::size_t>(n); ++row) {
         const std::size_t ln = row + 1;
         const std::vector<std::string> f = split(lines[row]);
@@ -346,10 +344,42 @@ Configuration parse_configuration(const std::string& text, const std::string& so
     if (c.grains.size() < static_cast<std::size_t>(n))
         p.fail(lines.size() + 1, "the count says " + std::to_string(n) + " grains, the file has " +
                                      std::to_string(c.grains.size()));
-    for (; row < lines.size(); ++row)
-        if (!blank(lines[row]))
-            p.fail(row + 1, "more rows than the count of " + std::to_string(n) +
-                                " grains (one frame per file)");
+    next = row;
+    return c;
+}
+
+} // namespace
+
+Configuration parse_configuration(const std::string& text, const std::string& source) {
+    const Parser p(source);
+    std::vector<std::string> lines;
+    {
+        std::istringstream in(text);
+        for (std::string l; std::getline(in, l);) {
+            if (!l.empty() && l.back() == '\r')
+                l.pop_back();
+            lines.push_back(l);
+        }
+    }
+    // A trajectory is frames one after another, each a whole configuration: every frame is
+    // checked, the last is the configuration.
+    std::size_t at = 0, frames = 0;
+    Configuration c;
+    for (;;) {
+        std::size_t next = 0;
+        c = parse_frame(p, lines, at, next);
+        ++frames;
+        while (next < lines.size() && blank(lines[next]))
+            ++next;
+        if (next >= lines.size())
+            break;
+        if (split(lines[next]).size() != 1) // not a count line: a row too many
+            p.fail(next + 1, "more rows than the count of " + std::to_string(c.size()) +
+                                 " grains (a next frame starts with its own count line), got '" +
+                                 shown(lines[next]) + "'");
+        at = next;
+    }
+    c.frames = frames;
     return c;
 }
 

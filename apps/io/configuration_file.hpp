@@ -12,6 +12,7 @@
 // The radius column (half the diameter) is there for OVITO, which draws particles by radius.
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,8 @@ struct ConfiguredGrain {
 struct Configuration {
     Box box;
     double knob_offset = 0.5; // knob centre to grain centre, in units of the grain's diameter
+    double time = std::numeric_limits<double>::quiet_NaN(); // Time= of the frame, if given
+    std::size_t frames = 1; // frames in the file read (a trajectory): this is the last
     std::vector<ConfiguredGrain> grains;
 
     std::size_t size() const { return grains.size(); }

@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "io/configuration_file.hpp"
 #include "io/data_dir.hpp"
 #include "io/output_folder.hpp"
 #include "parallel/partition.hpp"
@@ -364,19 +365,11 @@ XyzWriter::XyzWriter(const std::string& path) : file_(path) {}
 
 void XyzWriter::write(const State& st, double time, double mass_split) {
     PhaseTimer timer(AppPhase::output);
-    std::ostringstream out;
-    out.precision(17);
-    out << st.size() << "\n";
-    out << "Lattice=\"" << st.box.Lx << " 0 0 0 " << st.box.Ly << " 0 0 0 1\" "
-        << "Properties=species:S:1:pos:R:3:radius:R:1:mass:R:1 Time=" << time << " pbc=\""
-        << xyz_pbc(st.box) << "\"\n";
-    for (std::size_t i = 0; i < st.size(); ++i) {
-        const double m = 1.0 / st.inv_mass[i];
-        out << (m > mass_split ? "L" : "S") << " " << st.box.wrap_x(st.xr[i] + st.ux[i]) << " "
-            << st.box.wrap_y(st.yr[i] + st.uy[i]) << " 0 " << 0.5 * st.diameter[i] << " " << m
-            << "\n";
-    }
-    file_.write(out.str());
+    // Each frame a whole configuration in the one dialect grains reads (grains nkk), knobbed
+    // bodies as their core with theta and knobs, and the frame's time.
+    Configuration c = configuration_of(st, mass_split);
+    c.time = time;
+    file_.write(format_configuration(c));
     ++frames_;
 }
 
