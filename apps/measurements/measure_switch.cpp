@@ -1,6 +1,7 @@
 // Switching (paper Figs. AllPart_switch, AllPart_switch_CB_1): F1(omega0) over sliding windows
 // while the pressure is switched by resizing all grains (or the control grain) at fixed box:
 // step switching on->off and off->on at t*, or a square wave of half-period Delta t.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,16 +20,9 @@ namespace grains {
 
 namespace {
 
-double mean_between(const WindowedAmplitude& a, double t_lo, double t_hi) {
-    double s = 0.0;
-    int n = 0;
-    for (std::size_t k = 0; k < a.f.size(); ++k)
-        if (a.t_end[k] > t_lo && a.t_end[k] <= t_hi) {
-            s += std::log(a.f[k]);
-            ++n;
-        }
-    return n ? std::exp(s / n) : 0.0;
-}
+// A level that still moves by more than this (relative) over the last quarter before the switch
+// is reported as drifting (a warning; its error carries the drift).
+constexpr double kSteadyDrift = 0.05;
 
 // One switching experiment (both directions for a step). Its one-line result is printed as it
 // ends, so a sweep shows each point's line as it finishes, before the table.
@@ -38,19 +32,46 @@ MeasureResult run_switch(const MeasureInput& in) {
     const auto t0 = std::chrono::steady_clock::now();
     const double w0 = on.drive.omega, period = 2.0 * M_PI / w0;
     const auto& sw = on.switching;
-    std::vector<double> switches;
-    double total = 0.0;
-    if (sw.mode == "step") {
-        switches = {sw.before_periods};
-        total = sw.before_periods + sw.after_periods;
-    } else {
-        for (int c = 0; c < 2 * sw.cycles; ++c)
-            switches.push_back(sw.before_periods + c * sw.half_periods);
-        total = sw.before_periods + 2 * sw.cycles * sw.half_periods;
-    }
     // Relax both states first (their sizes are what the switch swaps), then run in parallel.
     PreparedScene p_on = prepare_scene(on, 1);
     PreparedScene p_off = as_off_state([&] { return prepare_scene(off, 1); });
+    // The steady state before the switch: at least kSteadyDampingTimes m_max / b, else the run
+    // before it (and a step's run after it) is extended to that, and the output says so.
+    double m_max = 0.0;
+    for (const double w : p_on.sim->state().inv_mass)
+        m_max = std::max(m_max, 1.0 / w);
+    const double b = on.dynamics.damping;
+    const double needed = steady_periods_needed(m_max, b, w0);
+    const double before = std::max(sw.before_periods, needed);
+    const double after = sw.mode == "step" ? std::max(sw.after_periods, needed) : sw.after_periods;
+    const bool extended = before > sw.before_periods || after > sw.after_periods;
+    std::string steady_note;
+    if (!(b > 0.0))
+        steady_note = "dynamics.damping = 0: no transient decays, so no state before the switch "
+                      "is steady and the switching times are not defined";
+    else if (extended)
+        steady_note = "extended switch.before_periods from " + number_text(sw.before_periods) +
+                      " to " + number_text(before) +
+                      (after > sw.after_periods
+                           ? " and switch.after_periods from " + number_text(sw.after_periods) +
+                                 " to " + number_text(after)
+                           : std::string()) +
+                      " periods: the state before a switch is steady only after " +
+                      number_text(kSteadyDampingTimes) + " m_max / b = " + number_text(needed) +
+                      " periods (m_max = " + number_text(m_max) + ", b = " + number_text(b) +
+                      "); set them at least that long to run exactly what you ask";
+    if (!steady_note.empty())
+        std::fprintf(stderr, "switch: %s\n", steady_note.c_str());
+    std::vector<double> switches;
+    double total = 0.0;
+    if (sw.mode == "step") {
+        switches = {before};
+        total = before + after;
+    } else {
+        for (int c = 0; c < 2 * sw.cycles; ++c)
+            switches.push_back(before + c * sw.half_periods);
+        total = before + 2 * sw.cycles * sw.half_periods;
+    }
     const std::vector<double> size_on = p_on.sim->state().diameter,
                               size_off = p_off.sim->state().diameter;
     const std::size_t n_runs = sw.mode == "step" ? 2 : 1;
@@ -65,7 +86,7 @@ MeasureResult run_switch(const MeasureInput& in) {
         in.progress));
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double t_star = sw.before_periods * period;
+    const double t_star = before * period;
     MeasureResult r;
     nlohmann::json& summary = r.summary;
     summary = {{"version", GRAINS_VERSION},
@@ -76,18 +97,30 @@ MeasureResult run_switch(const MeasureInput& in) {
                {"damping", on.dynamics.damping},
                {"amplitude", on.drive.amplitude},
                {"window_periods", sw.window_periods},
+               {"hop_periods", sw.hop_periods},
+               {"steady_state",
+                {{"rule", "switch.before_periods (and a step's switch.after_periods) >= " +
+                              number_text(kSteadyDampingTimes) + " m_max / b, else extended"},
+                 {"m_max", m_max},
+                 {"damping_time_periods", b > 0.0 ? m_max / b / period : -1.0},
+                 {"needed_periods", needed},
+                 {"before_periods_requested", sw.before_periods},
+                 {"before_periods_used", before},
+                 {"after_periods_requested", sw.after_periods},
+                 {"after_periods_used", after},
+                 {"extended", extended},
+                 {"note", steady_note}}},
                {"wall_seconds", wall},
                {"scene", toml_to_json(on.resolved)}};
     std::vector<std::vector<double>> rows;
     if (sw.mode == "step") {
-        // Steady values: before t* (after a settling quarter) and over the last fifth.
-        const double settle = 0.25 * t_star, end = total * period;
-        const double f_on = mean_between(runs[0].f1, settle, t_star);
-        const double f_off = mean_between(runs[1].f1, settle, t_star);
-        const double f_on_end =
-            mean_between(runs[1].f1, end - 0.2 * sw.after_periods * period, end);
-        const double f_off_end =
-            mean_between(runs[0].f1, end - 0.2 * sw.after_periods * period, end);
+        // Steady values: over the last quarter before t* (steady_level) and the last fifth.
+        const double end = total * period;
+        const SteadyLevel on_level = steady_level(runs[0].f1, t_star);
+        const SteadyLevel off_level = steady_level(runs[1].f1, t_star);
+        const double f_on = on_level.f, f_off = off_level.f;
+        const double f_on_end = windowed_mean(runs[1].f1, end - 0.2 * after * period, end);
+        const double f_off_end = windowed_mean(runs[0].f1, end - 0.2 * after * period, end);
         for (const double f : {f_on, f_off}) // a ratio needs two outputs that moved
             if (!(f > 0.0))
                 throw NonFiniteResult(
@@ -95,26 +128,54 @@ MeasureResult run_switch(const MeasureInput& in) {
                     " state's output did not move before the switch (F1 = " + number_text(f) +
                     " at drive.omega = " + number_text(w0) +
                     "), so there is no on/off ratio: drive nearer the band");
-        const double ts1 = switching_time(runs[0].f1, t_star, f_on, f_off);
-        const double ts2 = switching_time(runs[1].f1, t_star, f_on, f_off);
+        const SwitchingTime ts1 = switching_time_with_error(runs[0].f1, t_star, on_level, off_level,
+                                                            runs[0].window_time, runs[0].hop_time);
+        const SwitchingTime ts2 = switching_time_with_error(runs[1].f1, t_star, on_level, off_level,
+                                                            runs[1].window_time, runs[1].hop_time);
+        // F1 is |DFT| / M of the window: half the amplitude of a steady sine. gain's
+        // F1_amplitude (|u1|) is twice it: u1_amplitude_* are that quantity.
         summary["F1_on"] = f_on;
         summary["F1_off"] = f_off;
+        summary["F1_on_error"] = on_level.rel_error; // relative
+        summary["F1_off_error"] = off_level.rel_error;
+        summary["F1_on_drift"] = on_level.drift; // relative, over the last quarter before t*
+        summary["F1_off_drift"] = off_level.drift;
+        summary["u1_amplitude_on"] = 2.0 * f_on;
+        summary["u1_amplitude_off"] = 2.0 * f_off;
+        summary["threshold"] = std::sqrt(f_on * f_off);
         summary["F1_on_after_switch"] =
             f_on_end; // reached after off->on: a check on the steady state
         summary["F1_off_after_switch"] = f_off_end;
         summary["gain_ratio_windows"] = f_on / f_off;
-        summary["t_s1_periods"] = ts1 > 0 ? ts1 / period : -1.0; // omega0 t_s / 2 pi
-        summary["t_s2_periods"] = ts2 > 0 ? ts2 / period : -1.0;
+        const auto periods = [&](double t) { return t > 0 ? t / period : -1.0; };
+        summary["t_s1_periods"] = periods(ts1.t); // omega0 t_s / 2 pi
+        summary["t_s2_periods"] = periods(ts2.t);
+        for (const auto& [name, ts] : {std::pair{"t_s1", ts1}, std::pair{"t_s2", ts2}}) {
+            const std::string n = name;
+            summary[n + "_error_periods"] = ts.t > 0 ? ts.error / period : 0.0;
+            summary[n + "_error_parts"] = {{"window", ts.window_part / period},
+                                           {"hop", ts.hop_part / period},
+                                           {"threshold", ts.threshold_part / period}};
+        }
         summary["fixed_network_fell_back_on_to_off"] = runs[0].network_fell_back;
         summary["fixed_network_fell_back_off_to_on"] = runs[1].network_fell_back;
         for (std::size_t k = 0; k < std::min(runs[0].f1.f.size(), runs[1].f1.f.size()); ++k)
             rows.push_back(
                 {(runs[0].f1.t_end[k] - t_star) / period, runs[0].f1.f[k], runs[1].f1.f[k]});
-        std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off "
-                    "%.4g, off->on %.4g; %.1f s\n",
-                    on.dynamics.damping, f_on, f_off, f_on / f_off,
-                    summary["t_s1_periods"].get<double>(), summary["t_s2_periods"].get<double>(),
-                    wall);
+        std::printf(
+            "switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off "
+            "%.4g +- %.2g, off->on %.4g +- %.2g; %.1f s%s\n",
+            on.dynamics.damping, f_on, f_off, f_on / f_off, summary["t_s1_periods"].get<double>(),
+            summary["t_s1_error_periods"].get<double>(), summary["t_s2_periods"].get<double>(),
+            summary["t_s2_error_periods"].get<double>(), wall,
+            extended ? " (runs extended to a steady state)" : "");
+        for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
+            if (level.drift > kSteadyDrift)
+                std::fprintf(stderr,
+                             "switch: warning: the %s state's F1 still drifts by %.2g%% over the "
+                             "last quarter before the switch (more than %.2g%%): its level, "
+                             "the threshold and t_s carry that in their errors\n",
+                             state, 100.0 * level.drift, 100.0 * kSteadyDrift);
     } else {
         for (std::size_t k = 0; k < runs[0].f1.f.size(); ++k) {
             const double tt = runs[0].f1.t_end[k];
@@ -151,7 +212,9 @@ MeasurementEntry switch_measurement() {
     s.columns = {{"F1_on", json_number("F1_on"), "F1_on", "%-12.4g"},
                  {"F1_off", json_number("F1_off"), "F1_off", "%-12.4g"},
                  {"t_s1_periods", json_number("t_s1_periods"), "t_s1", "%-10.4g"},
+                 {"t_s1_error_periods", json_number("t_s1_error_periods"), "+-", "%-8.2g"},
                  {"t_s2_periods", json_number("t_s2_periods"), "t_s2", "%-10.4g"},
+                 {"t_s2_error_periods", json_number("t_s2_error_periods"), "+-", "%-8.2g"},
                  {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
     s.network = true; // of the on state (the sweep relaxes it once more)
     s.plot = "switch_sweep";

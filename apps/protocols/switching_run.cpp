@@ -1,5 +1,6 @@
 #include "protocols/switching_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -49,8 +50,61 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
         PhaseTimer timer(AppPhase::analysis);
         out.f1 = sliding_window_amplitude(u1, dt * every, 0.0, w0, window, hop);
     }
+    out.window_time = static_cast<double>(window) * dt * static_cast<double>(every);
+    out.hop_time = static_cast<double>(hop) * dt * static_cast<double>(every);
     out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
+}
+
+double steady_periods_needed(double m_max, double damping, double omega0) {
+    if (!(damping > 0.0))
+        return 0.0;
+    const double period = 2.0 * M_PI / omega0;
+    return std::ceil(kSteadyDampingTimes * m_max / damping / period);
+}
+
+double windowed_mean(const WindowedAmplitude& a, double t_lo, double t_hi) {
+    double s = 0.0;
+    int n = 0;
+    for (std::size_t k = 0; k < a.f.size(); ++k)
+        if (a.t_end[k] > t_lo && a.t_end[k] <= t_hi) {
+            s += std::log(a.f[k]);
+            ++n;
+        }
+    return n ? std::exp(s / n) : 0.0;
+}
+
+SteadyLevel steady_level(const WindowedAmplitude& a, double t_star) {
+    SteadyLevel l;
+    l.f = windowed_mean(a, 0.75 * t_star, t_star);
+    l.previous = windowed_mean(a, 0.5 * t_star, 0.75 * t_star);
+    if (l.f > 0.0 && l.previous > 0.0) {
+        l.drift = std::abs(std::log(l.f / l.previous));
+        l.rel_error = l.drift;
+    }
+    return l;
+}
+
+SwitchingTime switching_time_with_error(const WindowedAmplitude& a, double t_star,
+                                        const SteadyLevel& on, const SteadyLevel& off,
+                                        double window_time, double hop_time) {
+    SwitchingTime s;
+    s.t = switching_time(a, t_star, on.f, off.f);
+    if (s.t < 0.0)
+        return s;
+    s.window_part = window_time;
+    s.hop_part = hop_time;
+    // sqrt((f_on e^{2 d}) f_off) = sqrt(f_on f_off) e^{d}: the threshold moved by its error d.
+    const double d = 0.5 * (on.rel_error + off.rel_error);
+    const double t_end = a.t_end.empty() ? t_star : a.t_end.back();
+    for (const double sign : {-1.0, 1.0}) {
+        const double t = switching_time(a, t_star, on.f * std::exp(2.0 * sign * d), off.f);
+        // Not crossed at all: the crossing lies beyond the windows.
+        const double moved = t < 0.0 ? std::max(t_end - t_star - s.t, 0.0) : std::abs(t - s.t);
+        s.threshold_part = std::max(s.threshold_part, moved);
+    }
+    s.error = s.window_part + s.hop_part + s.threshold_part;
+    return s;
 }
 
 } // namespace grains

@@ -1,6 +1,8 @@
 #pragma once
 // The switching run (paper Figs. AllPart_switch, AllPart_switch_CB_1): port 3 driven while the
-// pressure is switched by resizing the grains at fixed box, F1(omega0) over sliding windows.
+// pressure is switched by resizing the grains at fixed box, F1(omega0) over sliding windows;
+// the steady state before the switch, and the switching time with its error (docs/model.md,
+// "Switching times").
 #include <utility>
 #include <vector>
 
@@ -13,6 +15,8 @@ struct SwitchRun {
     WindowedAmplitude f1;
     std::vector<std::pair<double, int>> state_changes; // (time, 1 = on, 0 = off)
     double wall_seconds = 0.0;
+    double window_time = 0.0;       // the sliding window's length (whole samples), time units
+    double hop_time = 0.0;          // the windows' spacing, time units
     bool network_fell_back = false; // the fixed contact network gave way to the Verlet list
 };
 
@@ -21,5 +25,45 @@ struct SwitchRun {
 SwitchRun run_switching(const Scene& sc, PreparedScene& from,
                         const std::vector<double>& sizes_other, bool starts_on,
                         const std::vector<double>& switch_periods, double total_periods);
+
+// The run before a switch must last at least this many m_max / b: the slowest free transient
+// (the heaviest grains', amplitude ~ exp(-b t / 2 m_max)) has then fallen below exp(-5) ~ 0.7%
+// of its start (docs/model.md: measured at b = 1e-4, where 0.84 m_max / b gave a ratio of 54
+// against 200).
+inline constexpr double kSteadyDampingTimes = 10.0;
+
+// Drive periods the run before a switch needs: kSteadyDampingTimes m_max / b, rounded up to a
+// whole period; 0 when b <= 0 (no damping time: nothing can be asked).
+double steady_periods_needed(double m_max, double damping, double omega0);
+
+// Geometric mean of the windows whose end time lies in (t_lo, t_hi]; 0 if there is none.
+double windowed_mean(const WindowedAmplitude& a, double t_lo, double t_hi);
+
+// F1's steady value before the switch at t_star and its relative error. The last quarter, not
+// everything after a settling time: the windows of the off state beat by a factor 100 early on
+// (heavy-grain transients leaking into the omega0 bin), and a geometric mean that includes them
+// missed the off level by 2% at b = 1e-3 and 5% at 1e-4 even with 10 m_max / b before t*.
+struct SteadyLevel {
+    double f = 0.0;         // geometric mean over the windows ending in (3 t_star / 4, t_star]
+    double previous = 0.0;  // the same over the quarter before, (t_star / 2, 3 t_star / 4]
+    double drift = 0.0;     // |ln(f / previous)|: what is still moving
+    double rel_error = 0.0; // f's relative (log) error: the drift
+};
+SteadyLevel steady_level(const WindowedAmplitude& a, double t_star);
+
+// The switching time (first crossing of sqrt(f_on f_off) after t_star, `switching_time`) with
+// its error: window (the window's end time lags the amplitude it averages: a monotone amplitude
+// crosses between t - window and t), hop (the crossing is interpolated between two windows a hop
+// apart) and threshold (t moved by the threshold's own relative error, (on.rel_error +
+// off.rel_error) / 2, up and down, through the same extraction). t < 0: never crossed, and
+// then the error is 0.
+struct SwitchingTime {
+    double t = -1.0;
+    double error = 0.0;
+    double window_part = 0.0, hop_part = 0.0, threshold_part = 0.0;
+};
+SwitchingTime switching_time_with_error(const WindowedAmplitude& a, double t_star,
+                                        const SteadyLevel& on, const SteadyLevel& off,
+                                        double window_time, double hop_time);
 
 } // namespace grains

@@ -1,0 +1,240 @@
+// Switching times as measurements (docs/model.md, "Switching times"): the error of t_s bounds
+// its actual error where t_s is known in closed form, the steady-state rule extends a run that is
+// too short and leaves one that is long enough alone, and the switch's F1 is half gain's |u1|.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "protocols/switching_run.hpp"
+#include "run_binary.hpp"
+#include "switching.hpp"
+
+namespace fs = std::filesystem;
+using namespace grains;
+
+namespace {
+
+// One synthetic run: amplitude a_before(t) until t_star, then an exponential approach from
+// a_before(t_star) to a_after with time constant tau; x = a(t) sin(w t), w = 2 pi (period 1).
+struct Synthetic {
+    WindowedAmplitude f;
+    double a_at_switch = 0.0;
+};
+
+template <class Before>
+Synthetic synthetic(Before a_before, double a_after, double tau, double t_star, double t_total,
+                    int per_period, std::size_t window, std::size_t hop) {
+    const double w = 2 * M_PI, delta = 1.0 / per_period;
+    std::vector<double> x;
+    Synthetic s;
+    s.a_at_switch = a_before(t_star);
+    for (long n = 0; n * delta < t_total; ++n) {
+        const double t = n * delta;
+        const double a = t < t_star
+                             ? a_before(t)
+                             : a_after + (s.a_at_switch - a_after) * std::exp(-(t - t_star) / tau);
+        x.push_back(a * std::sin(w * t));
+    }
+    s.f = sliding_window_amplitude(x, delta, 0.0, w, window, hop);
+    return s;
+}
+
+// The instantaneous amplitude a_after + (a0 - a_after) exp(-t / tau) crosses `threshold` at:
+double exact_crossing(double a0, double a_after, double tau, double threshold) {
+    return tau * std::log((a0 - a_after) / (threshold - a_after));
+}
+
+} // namespace
+
+TEST(SwitchingTimes, ErrorBoundsTheClosedFormOnExponentialApproaches) {
+    // Both directions, time constants from below the window to 40 windows, two window/hop
+    // choices: |t_s - closed form| <= the stated error, and the error is the window plus the
+    // hop when the levels are exactly steady (no threshold part).
+    const double a_on = 1.0, a_off = 5e-3, t_star = 400, per_period = 32;
+    for (const auto& [window_periods, hop_periods] : {std::pair{10, 2}, std::pair{4, 1}})
+        for (const double tau : {3.0, 20.0, 80.0, 400.0}) {
+            const std::size_t window = window_periods * per_period, hop = hop_periods * per_period;
+            const double total = t_star + 12 * tau + 50;
+            const Synthetic down = synthetic([&](double) { return a_on; }, a_off, tau, t_star,
+                                             total, per_period, window, hop);
+            const Synthetic up = synthetic([&](double) { return a_off; }, a_on, tau, t_star, total,
+                                           per_period, window, hop);
+            const SteadyLevel on = steady_level(down.f, t_star), off = steady_level(up.f, t_star);
+            EXPECT_NEAR(on.f, a_on / 2, 1e-9); // |DFT| / M: half the amplitude
+            EXPECT_NEAR(off.f, a_off / 2, 1e-11);
+            EXPECT_LT(on.rel_error, 1e-9);
+            const double thr = std::sqrt(a_on * a_off);
+            for (const auto& [run, a_after] : {std::pair{&down, a_off}, std::pair{&up, a_on}}) {
+                const SwitchingTime ts = switching_time_with_error(
+                    run->f, t_star, on, off, window_periods * 1.0, hop_periods * 1.0);
+                const double exact = exact_crossing(run->a_at_switch, a_after, tau, thr);
+                ASSERT_GT(ts.t, 0.0) << "tau " << tau;
+                EXPECT_LE(std::abs(ts.t - exact), ts.error)
+                    << "tau " << tau << " window " << window_periods << ": t_s " << ts.t
+                    << " exact " << exact;
+                EXPECT_NEAR(ts.error, window_periods + hop_periods, 1e-9);
+                EXPECT_LT(ts.threshold_part, 1e-9);
+                // Not vacuous: the error is at most a few times the window, and the actual
+                // error, for slow approaches, a real part of it.
+                if (tau >= 80.0) {
+                    EXPECT_GT(std::abs(ts.t - exact), 0.2 * window_periods) << tau;
+                }
+            }
+        }
+}
+
+TEST(SwitchingTimes, ThresholdPartCoversALevelStillDriftingAtTheSwitch) {
+    // The on level still approaches its steady a_on as 5 exp(-t / 50) (1.2% at the switch, 2.9%
+    // over the last quarter): the true threshold is sqrt(a_on a_off) with the steady a_on, the
+    // measured one is off. A decay faster than a quarter (as the steady-state rule makes the
+    // heavy grains' amplitude decay, 2 m_max / b < 2.5 m_max / b) leaves less than the drift
+    // between the last two quarters, so the threshold part (t_s moved by it, through the same
+    // extraction) covers the threshold's bias.
+    const double a_on = 1.0, a_off = 1e-2, t_star = 300, per_period = 32, tau = 60;
+    const std::size_t window = 10 * per_period, hop = 2 * per_period;
+    auto before = [&](double t) { return a_on * (1.0 + 5.0 * std::exp(-t / 50.0)); };
+    const Synthetic down =
+        synthetic(before, a_off, tau, t_star, t_star + 800, per_period, window, hop);
+    const Synthetic up = synthetic([&](double) { return a_off; }, a_on, tau, t_star, t_star + 800,
+                                   per_period, window, hop);
+    const SteadyLevel on = steady_level(down.f, t_star), off = steady_level(up.f, t_star);
+    EXPECT_GT(on.drift, 0.01);
+    const SwitchingTime ts = switching_time_with_error(down.f, t_star, on, off, 10.0, 2.0);
+    const double exact = exact_crossing(down.a_at_switch, a_off, tau, std::sqrt(a_on * a_off));
+    EXPECT_GT(ts.threshold_part, 0.0);
+    // The threshold's bias (half the level's, in log) lies within the error given to it.
+    EXPECT_LT(0.5 * std::log(on.f / (a_on / 2)), 0.5 * on.rel_error);
+    EXPECT_NEAR(ts.error, 12.0 + ts.threshold_part, 1e-9);
+    EXPECT_LE(std::abs(ts.t - exact), ts.error) << ts.t << " vs " << exact;
+}
+
+TEST(SwitchingTimes, NeverCrossedHasNoTimeAndNoError) {
+    const Synthetic flat = synthetic([](double) { return 1.0; }, 1.0, 10.0, 100, 300, 32, 320, 64);
+    const SteadyLevel l = steady_level(flat.f, 100);
+    SteadyLevel off = l;
+    off.f = 1e-3;
+    const SwitchingTime ts = switching_time_with_error(flat.f, 100, l, off, 10, 2);
+    EXPECT_LT(ts.t, 0.0);
+    EXPECT_EQ(ts.error, 0.0);
+}
+
+TEST(SwitchingTimes, SteadyPeriodsNeededAreTenHeavyDampingTimes) {
+    // Device: m_L = 0.1, b = 1e-4, omega0 = 14.9: m_L / b = 1000 time units = 2371.4 periods.
+    const double period = 2 * M_PI / 14.9;
+    EXPECT_EQ(steady_periods_needed(0.1, 1e-4, 14.9), std::ceil(10 * 1000 / period));
+    EXPECT_EQ(steady_periods_needed(0.1, 1e-4, 14.9), 23715.0);
+    EXPECT_EQ(steady_periods_needed(0.1, 0.0, 14.9), 0.0);
+}
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+    const fs::path d =
+        fs::temp_directory_path() / ("grains_ts_" + std::to_string(getpid()) + "_" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+nlohmann::json run_json(const std::vector<std::string>& args, const fs::path& d,
+                        std::string* log = nullptr) {
+    std::vector<std::string> a = args;
+    a.insert(a.end(), {"--threads", "1", "--out", (d / "o").string()});
+    const int rc = test_support::run_binary(GRAINS_BINARY, a, d / "log");
+    const std::string text = test_support::slurp(d / "log");
+    EXPECT_EQ(rc, 0) << text;
+    if (log)
+        *log = text;
+    return nlohmann::json::parse(test_support::slurp(d / "o" / "summary.json"));
+}
+
+} // namespace
+
+TEST(SwitchingTimes, TooShortARunBeforeTheSwitchIsExtendedAndSaysSo) {
+    // b = 1e-2: m_L / b = 10 time units = 23.7 periods, so 10 m_max / b = 238 periods; 60 asked.
+    const fs::path d = scratch("extend");
+    std::string log;
+    const nlohmann::json j =
+        run_json({"switch", "--set", "dynamics.damping=1e-2", "--set", "switch.before_periods=60",
+                  "--set", "switch.after_periods=60", "--set", "switch.window_periods=5", "--set",
+                  "switch.hop_periods=1"},
+                 d, &log);
+    const nlohmann::json& s = j["steady_state"];
+    EXPECT_TRUE(s["extended"].get<bool>());
+    EXPECT_EQ(s["needed_periods"].get<double>(), 238.0);
+    EXPECT_EQ(s["before_periods_requested"].get<double>(), 60.0);
+    EXPECT_EQ(s["before_periods_used"].get<double>(), 238.0);
+    EXPECT_EQ(s["after_periods_used"].get<double>(), 238.0);
+    EXPECT_NE(log.find("extended switch.before_periods from 60 to 238 and switch.after_periods "
+                       "from 60 to 238 periods"),
+              std::string::npos)
+        << log;
+    EXPECT_NE(log.find("(runs extended to a steady state)"), std::string::npos) << log;
+    // The time axis starts 238 periods before t*, not 60.
+    EXPECT_NE(test_support::slurp(d / "o" / "switch.csv").find("\n-23"), std::string::npos);
+    EXPECT_GT(j["t_s1_periods"].get<double>(), 0.0);
+    EXPECT_GT(j["t_s1_error_periods"].get<double>(), 6.0 - 1e-9); // window 5 + hop 1 at least
+    fs::remove_all(d);
+}
+
+TEST(SwitchingTimes, LongEnoughRunsAreRunAsAsked) {
+    const fs::path d = scratch("pass");
+    std::string log;
+    const nlohmann::json j =
+        run_json({"switch", "--set", "dynamics.damping=1e-2", "--set", "switch.before_periods=250",
+                  "--set", "switch.after_periods=240"},
+                 d, &log);
+    const nlohmann::json& s = j["steady_state"];
+    EXPECT_FALSE(s["extended"].get<bool>());
+    EXPECT_EQ(s["before_periods_used"].get<double>(), 250.0);
+    EXPECT_EQ(s["after_periods_used"].get<double>(), 240.0);
+    EXPECT_EQ(log.find("extended"), std::string::npos) << log;
+    // Steady: both levels constant within 5% over the last quarter (no warning; measured 0.16%
+    // on, 1.6% off, where the off windows still beat), so the errors are the window (10) and the
+    // hop (2) with a threshold part below a period.
+    EXPECT_LT(j["F1_on_drift"].get<double>(), 0.05);
+    EXPECT_LT(j["F1_off_drift"].get<double>(), 0.05);
+    EXPECT_EQ(log.find("drifts"), std::string::npos) << log;
+    for (const char* k : {"t_s1_error_parts", "t_s2_error_parts"}) {
+        EXPECT_NEAR(j[k]["window"].get<double>(), 10.0, 1e-9) << k;
+        EXPECT_NEAR(j[k]["hop"].get<double>(), 2.0, 1e-9) << k;
+        EXPECT_LT(j[k]["threshold"].get<double>(), 1.0) << k;
+    }
+    fs::remove_all(d);
+}
+
+TEST(SwitchingTimes, SwitchF1IsHalfOfGainsOutputAmplitude) {
+    // The same on state (b = 1e-2) through `gain` and `switch`: gain's F1_amplitude is |u1|,
+    // 2 |DFT| / M; switch's F1 is |DFT| / M of each window, half of it, and u1_amplitude_on is
+    // 2 F1_on. They agree within gain's stated error (its window holds the start-up transient).
+    const fs::path dg = scratch("gain"), ds = scratch("switch");
+    const nlohmann::json g = run_json({"gain", "--set", "dynamics.damping=1e-2", "--set",
+                                       "gain.periods=2000", "--set", "gain.p_off=0.032"},
+                                      dg);
+    const nlohmann::json s =
+        run_json({"switch", "--set", "dynamics.damping=1e-2", "--set", "switch.before_periods=250",
+                  "--set", "switch.after_periods=240"},
+                 ds);
+    const double a0 = g["on"]["amplitude"].get<double>();
+    for (const char* state : {"on", "off"}) {
+        const double u1 = g[state]["F1_amplitude"].get<double>();
+        const double err = g[state]["error_estimate"].get<double>() * a0;
+        const double f1 = s[std::string("F1_") + state].get<double>();
+        EXPECT_EQ(s[std::string("u1_amplitude_") + state].get<double>(), 2.0 * f1);
+        EXPECT_NEAR(2.0 * f1, u1, err) << state;
+        EXPECT_NEAR(f1 / u1, 0.5, 0.02) << state; // not 1: the factor 2 is there
+        // And the steady amplitude itself: gain's linear response.
+        EXPECT_NEAR(2.0 * f1 / a0, g[state]["gain_linear"].get<double>(),
+                    3e-3 * g[state]["gain_linear"].get<double>())
+            << state;
+    }
+    fs::remove_all(dg);
+    fs::remove_all(ds);
+}
