@@ -312,10 +312,25 @@ def switch(d):
         ax.plot(t, [r["F1_on_to_off"] for r in data], "o", ms=2, mfc="none", label="on -> off")
         ax.plot(t, [r["F1_off_to_on"] for r in data], "x", ms=2, label="off -> on")
         if s.get("F1_on") and s.get("F1_off"):
-            ax.axhline(math.sqrt(s["F1_on"] * s["F1_off"]), ls=":", c="gray")
+            thr = math.sqrt(s["F1_on"] * s["F1_off"])
+            ax.axhline(thr, ls=":", c="gray",
+                       label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$ (geometric mean)")
+            # Each switching time on the threshold, with its error (window + hop + threshold).
+            for key, mark, lab in (("t_s1", "o", "on -> off"), ("t_s2", "x", "off -> on")):
+                ts = s.get(f"{key}_periods", -1)
+                if ts is not None and ts > 0:
+                    ax.errorbar([ts], [thr], xerr=[s.get(f"{key}_error_periods", 0)], fmt=mark,
+                                c="k", ms=6, capsize=3, label=f"$t_s$ {lab} $\\pm$ error")
         ax.set_xlabel(r"$\omega_0 (t - t^*) / 2\pi$")
-        ax.set_title(f"b = {s['damping']:g}: $\\omega_0 t_s/2\\pi$ = {s['t_s1_periods']:.3g} (on->off), "
-                     f"{s['t_s2_periods']:.3g} (off->on)", fontsize=9)
+
+        def ts_text(key):
+            ts = s.get(f"{key}_periods", -1)
+            if ts is None or ts <= 0:
+                return "not crossed"
+            return f"{ts:.3g} $\\pm$ {s.get(f'{key}_error_periods', 0):.2g}"
+
+        ax.set_title(f"b = {s['damping']:g}: $\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), "
+                     f"{ts_text('t_s2')} (off->on)", fontsize=9)
         ax.legend(fontsize=8)
     else:
         t = [r["t_over_dt"] for r in data]
@@ -371,8 +386,13 @@ def switch_sweep(d):
     s = summary(d)
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    draw_runs(ax, data, lambda r: r["t_s1_periods"], fmt="o-", mfc="none", label="on -> off")
-    draw_runs(ax, data, lambda r: r["t_s2_periods"], fmt="x-", label="off -> on")
+    has_err = bool(data) and "t_s1_error_periods" in data[0]  # older sweeps have no errors
+    bar = {"capsize": 2} if has_err else {}
+    for key, fmt, lab, kw in (("t_s1", "o-", "on -> off", {"mfc": "none"}),
+                              ("t_s2", "x-", "off -> on", {})):
+        draw_runs(ax, data, lambda r, k=key: r[f"{k}_periods"],
+                  yerr=(lambda r, k=key: r[f"{k}_error_periods"]) if has_err else None, fmt=fmt,
+                  label=lab, **kw, **bar)
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
     ax.set_xscale("log")
     ax.set_yscale("log")

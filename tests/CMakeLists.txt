@@ -74,3 +74,7 @@ add_test(NAME Layering.CheckerCatchesEveryKindOfViolation
 # them (checked on matplotlib's objects).
 add_test(NAME Plot.SweepMarksFailuresAndNetworkChanges
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_sweep_plot.py ${CMAKE_SOURCE_DIR})
+
+# The switch plot labels its threshold line and draws each switching time with its error bar.
+add_test(NAME Plot.SwitchLabelsThresholdAndErrors
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_switch_plot.py ${CMAKE_SOURCE_DIR})

@@ -88,6 +88,12 @@ def main():
                lambda c, x: 10 * x)
         plot.switch_sweep(d)
         errors += check(captured[-1][1], "switch_sweep")
+    with tempfile.TemporaryDirectory() as d:  # with the switching times' errors
+        folder(d, "dynamics.damping", ["F1_on", "F1_off", "t_s1_periods", "t_s1_error_periods",
+                                       "t_s2_periods", "t_s2_error_periods"],
+               lambda c, x: x if "error" in c else 10 * x)
+        plot.switch_sweep(d)
+        errors += check(captured[-1][1], "switch_sweep with errors")
     # A sweep without failures or changes draws one line through all its points.
     with tempfile.TemporaryDirectory() as d:
         with open(os.path.join(d, "sweep.csv"), "w") as f:
