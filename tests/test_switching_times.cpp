@@ -115,6 +115,50 @@ TEST(SwitchingTimes, ThresholdPartCoversALevelStillDriftingAtTheSwitch) {
     EXPECT_LE(std::abs(ts.t - exact), ts.error) << ts.t << " vs " << exact;
 }
 
+TEST(SwitchingTimes, WindowsOfEveryLengthAgreeWithinTheErrorWhenAModeRingsNearOmega0) {
+    // After the switch a second mode rings at 1.08 omega0 (as the off state's modes do on the
+    // device): a short window's bin takes it in, so F1 beats around the threshold and its first
+    // crossing depends on the window's length. The band part (first to last crossing) keeps
+    // every pair of window lengths within the larger of their errors.
+    const double w = 2 * M_PI, wr = 1.08 * w, per_period = 32, t_star = 300;
+    const double a_on = 1.0, a_off = 1e-2, tau = 30, r0 = 0.3, tau_r = 60;
+    const double delta = 1.0 / per_period;
+    std::vector<double> down, up;
+    for (long n = 0; n * delta < t_star + 900; ++n) {
+        const double t = n * delta, s = t - t_star;
+        const double ring = s < 0 ? 0.0 : r0 * std::exp(-s / tau_r) * std::sin(wr * s);
+        const double a_d = s < 0 ? a_on : a_off + (a_on - a_off) * std::exp(-s / tau);
+        const double a_u = s < 0 ? a_off : a_on + (a_off - a_on) * std::exp(-s / tau);
+        down.push_back(a_d * std::sin(w * t) + ring);
+        up.push_back(a_u * std::sin(w * t) + ring);
+    }
+    struct Result {
+        double window, t, error, band;
+    };
+    std::vector<Result> res;
+    for (const double wp : {3.0, 5.0, 10.0, 20.0}) {
+        const std::size_t window = static_cast<std::size_t>(wp * per_period), hop = 32;
+        const WindowedAmplitude fd = sliding_window_amplitude(down, delta, 0.0, w, window, hop);
+        const WindowedAmplitude fu = sliding_window_amplitude(up, delta, 0.0, w, window, hop);
+        const SteadyLevel on = steady_level(fd, t_star), off = steady_level(fu, t_star);
+        const SwitchingTime ts = switching_time_with_error(fd, t_star, on, off, wp, 1.0);
+        ASSERT_GT(ts.t, 0.0) << wp;
+        res.push_back({wp, ts.t, ts.error, ts.band_part});
+    }
+    EXPECT_GT(res.front().band, 0.0); // the 3-period window beats across the threshold
+    // Without the band some pair would disagree: the part is needed, not decoration.
+    bool needed = false;
+    for (const Result& a : res)
+        for (const Result& b : res)
+            needed = needed || std::abs(a.t - b.t) > std::max(a.error - a.band, b.error - b.band);
+    EXPECT_TRUE(needed);
+    for (const Result& a : res)
+        for (const Result& b : res)
+            EXPECT_LE(std::abs(a.t - b.t), std::max(a.error, b.error))
+                << "W = " << a.window << ": " << a.t << " +- " << a.error << "; W = " << b.window
+                << ": " << b.t << " +- " << b.error;
+}
+
 TEST(SwitchingTimes, NeverCrossedHasNoTimeAndNoError) {
     const Synthetic flat = synthetic([](double) { return 1.0; }, 1.0, 10.0, 100, 300, 32, 320, 64);
     const SteadyLevel l = steady_level(flat.f, 100);
@@ -181,6 +225,23 @@ TEST(SwitchingTimes, TooShortARunBeforeTheSwitchIsExtendedAndSaysSo) {
     EXPECT_NE(test_support::slurp(d / "o" / "switch.csv").find("\n-23"), std::string::npos);
     EXPECT_GT(j["t_s1_periods"].get<double>(), 0.0);
     EXPECT_GT(j["t_s1_error_periods"].get<double>(), 6.0 - 1e-9); // window 5 + hop 1 at least
+    fs::remove_all(d);
+}
+
+TEST(SwitchingTimes, AnExtensionBeyondAMillionPeriodsIsRefusedNamingTheKeys) {
+    // b = 1e-7: 10 m_max / b = 23714087 periods, beyond what the switch extends to by itself.
+    const fs::path d = scratch("refuse");
+    const int rc = test_support::run_binary(
+        GRAINS_BINARY,
+        {"switch", "--threads", "1", "--set", "dynamics.damping=1e-7", "--out", (d / "o").string()},
+        d / "log");
+    const std::string log = test_support::slurp(d / "log");
+    EXPECT_EQ(rc, 2) << log;
+    for (const char* want :
+         {"key 'dynamics.damping' = 1e-07", "switch.before_periods", "switch.after_periods",
+          "at least 10 m_max / b = 23714087 periods", "raise dynamics.damping to at least"})
+        EXPECT_NE(log.find(want), std::string::npos) << want << "\n" << log;
+    EXPECT_FALSE(fs::exists(d / "o" / "summary.json"));
     fs::remove_all(d);
 }
 

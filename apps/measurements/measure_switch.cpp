@@ -42,8 +42,30 @@ MeasureResult run_switch(const MeasureInput& in) {
         m_max = std::max(m_max, 1.0 / w);
     const double b = on.dynamics.damping;
     const double needed = steady_periods_needed(m_max, b, w0);
+    const bool step = sw.mode == "step";
+    const bool too_short = needed > sw.before_periods || (step && needed > sw.after_periods);
+    const auto whole = [](double v) {
+        char t[64];
+        if (!(v < 1e15)) // beyond a double's whole numbers: no run is that long anyway
+            return number_text(v);
+        std::snprintf(t, sizeof t, "%.0f", v);
+        return std::string(t);
+    };
+    if (too_short && !(needed <= kMaxSteadyExtensionPeriods))
+        throw SceneError(
+            on.source + ": key 'dynamics.damping' = " + number_text(b) +
+            " gives the heaviest grains (m_max = " + number_text(m_max) +
+            ") a damping time m_max / b of " + number_text(m_max / b / period) +
+            " periods of drive.omega = " + number_text(w0) +
+            ": a steady state before the switch needs switch.before_periods (and a "
+            "step's switch.after_periods) of at least " +
+            number_text(kSteadyDampingTimes) + " m_max / b = " + whole(needed) +
+            " periods, more than the " + number_text(kMaxSteadyExtensionPeriods) +
+            " the switch extends to by itself; set them that long, or raise dynamics.damping to "
+            "at least " +
+            number_text(kSteadyDampingTimes * m_max / (kMaxSteadyExtensionPeriods * period)));
     const double before = std::max(sw.before_periods, needed);
-    const double after = sw.mode == "step" ? std::max(sw.after_periods, needed) : sw.after_periods;
+    const double after = step ? std::max(sw.after_periods, needed) : sw.after_periods;
     const bool extended = before > sw.before_periods || after > sw.after_periods;
     std::string steady_note;
     if (!(b > 0.0))
@@ -57,7 +79,7 @@ MeasureResult run_switch(const MeasureInput& in) {
                                  " to " + number_text(after)
                            : std::string()) +
                       " periods: the state before a switch is steady only after " +
-                      number_text(kSteadyDampingTimes) + " m_max / b = " + number_text(needed) +
+                      number_text(kSteadyDampingTimes) + " m_max / b = " + whole(needed) +
                       " periods (m_max = " + number_text(m_max) + ", b = " + number_text(b) +
                       "); set them at least that long to run exactly what you ask";
     if (!steady_note.empty())
@@ -153,9 +175,11 @@ MeasureResult run_switch(const MeasureInput& in) {
         for (const auto& [name, ts] : {std::pair{"t_s1", ts1}, std::pair{"t_s2", ts2}}) {
             const std::string n = name;
             summary[n + "_error_periods"] = ts.t > 0 ? ts.error / period : 0.0;
+            summary[n + "_last_crossing_periods"] = periods(ts.last);
             summary[n + "_error_parts"] = {{"window", ts.window_part / period},
                                            {"hop", ts.hop_part / period},
-                                           {"threshold", ts.threshold_part / period}};
+                                           {"threshold", ts.threshold_part / period},
+                                           {"band", ts.band_part / period}};
         }
         summary["fixed_network_fell_back_on_to_off"] = runs[0].network_fell_back;
         summary["fixed_network_fell_back_off_to_on"] = runs[1].network_fell_back;

@@ -85,6 +85,21 @@ SteadyLevel steady_level(const WindowedAmplitude& a, double t_star) {
     return l;
 }
 
+double last_crossing(const WindowedAmplitude& a, double t_star, double f_on, double f_off) {
+    const double mean = std::sqrt(f_on * f_off);
+    for (std::size_t k = a.f.size(); k-- > 1;) {
+        if (a.t_end[k] <= t_star)
+            break;
+        const double f0 = a.f[k - 1], f1 = a.f[k];
+        if ((f0 - mean) * (f1 - mean) <= 0.0 && f0 != f1) {
+            const double l0 = std::log(f0), l1 = std::log(f1), lm = std::log(mean);
+            const double s = (lm - l0) / (l1 - l0);
+            return a.t_end[k - 1] + s * (a.t_end[k] - a.t_end[k - 1]) - t_star;
+        }
+    }
+    return -1.0;
+}
+
 SwitchingTime switching_time_with_error(const WindowedAmplitude& a, double t_star,
                                         const SteadyLevel& on, const SteadyLevel& off,
                                         double window_time, double hop_time) {
@@ -92,8 +107,10 @@ SwitchingTime switching_time_with_error(const WindowedAmplitude& a, double t_sta
     s.t = switching_time(a, t_star, on.f, off.f);
     if (s.t < 0.0)
         return s;
+    s.last = last_crossing(a, t_star, on.f, off.f);
     s.window_part = window_time;
     s.hop_part = hop_time;
+    s.band_part = std::max(s.last - s.t, 0.0);
     // sqrt((f_on e^{2 d}) f_off) = sqrt(f_on f_off) e^{d}: the threshold moved by its error d.
     const double d = 0.5 * (on.rel_error + off.rel_error);
     const double t_end = a.t_end.empty() ? t_star : a.t_end.back();
@@ -103,7 +120,7 @@ SwitchingTime switching_time_with_error(const WindowedAmplitude& a, double t_sta
         const double moved = t < 0.0 ? std::max(t_end - t_star - s.t, 0.0) : std::abs(t - s.t);
         s.threshold_part = std::max(s.threshold_part, moved);
     }
-    s.error = s.window_part + s.hop_part + s.threshold_part;
+    s.error = s.window_part + s.hop_part + s.threshold_part + s.band_part;
     return s;
 }
 

@@ -32,6 +32,10 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
 // against 200).
 inline constexpr double kSteadyDampingTimes = 10.0;
 
+// The switch extends a run by itself up to this many periods (a steady state at b = 1e-5 on the
+// device needs 237142, about 80 s); beyond it the run is refused, naming the keys.
+inline constexpr double kMaxSteadyExtensionPeriods = 1e6;
+
 // Drive periods the run before a switch needs: kSteadyDampingTimes m_max / b, rounded up to a
 // whole period; 0 when b <= 0 (no damping time: nothing can be asked).
 double steady_periods_needed(double m_max, double damping, double omega0);
@@ -52,16 +56,23 @@ struct SteadyLevel {
 SteadyLevel steady_level(const WindowedAmplitude& a, double t_star);
 
 // The switching time (first crossing of sqrt(f_on f_off) after t_star, `switching_time`) with
-// its error: window (the window's end time lags the amplitude it averages: a monotone amplitude
-// crosses between t - window and t), hop (the crossing is interpolated between two windows a hop
-// apart) and threshold (t moved by the threshold's own relative error, (on.rel_error +
-// off.rel_error) / 2, up and down, through the same extraction). t < 0: never crossed, and
-// then the error is 0.
+// its error, the sum of four parts: window (the window's end time lags the amplitude it
+// averages: a monotone amplitude crosses between t - window and t), hop (the crossing is
+// interpolated between two windows a hop apart), threshold (t moved by the threshold's own
+// relative error, (on.rel_error + off.rel_error) / 2, up and down, through the same extraction)
+// and band (last - t: after a switch the windowed F1 of the device beats around the threshold,
+// from the first crossing to the last, and which window crosses first depends on the window's
+// length; 0 for a monotone F1). t < 0: never crossed, and then the error is 0.
 struct SwitchingTime {
     double t = -1.0;
+    double last = -1.0; // the last crossing after t_star
     double error = 0.0;
-    double window_part = 0.0, hop_part = 0.0, threshold_part = 0.0;
+    double window_part = 0.0, hop_part = 0.0, threshold_part = 0.0, band_part = 0.0;
 };
+// The last time after t_star at which f crosses sqrt(f_on f_off), interpolated in log f as
+// `switching_time` interpolates the first; < 0 if it never does.
+double last_crossing(const WindowedAmplitude& a, double t_star, double f_on, double f_off);
+
 SwitchingTime switching_time_with_error(const WindowedAmplitude& a, double t_star,
                                         const SteadyLevel& on, const SteadyLevel& off,
                                         double window_time, double hop_time);
