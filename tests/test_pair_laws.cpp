@@ -106,3 +106,16 @@ TEST(PairLaws, HertzianCollisionLastsTheClosedFormContactTime) {
         EXPECT_NEAR(coarse.energy_error / half.energy_error, 4.0, 0.4) << "v0 = " << v0;
     }
 }
+
+TEST(PairLaws, OverlapAtForceInvertsTheForce) {
+    // The scene's inflation estimate: the overlap at which the force is f eps / s.
+    auto check = [](const auto& law) {
+        for (const double f : {1e-6, 0.01, 0.2, 1.0}) {
+            const double s = 1.3, d = law.overlap_at_force(f);
+            // r = s (1 - d) rounds by about one ulp of s: a relative 1e-16 / d of the overlap.
+            EXPECT_NEAR(law.force(s * (1.0 - d), s) * s / law.eps, f, 1e-15 / d * f) << f;
+        }
+    };
+    check(LinearSpring{2.0});
+    check(HertzianSpring{2.0});
+}

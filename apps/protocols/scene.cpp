@@ -106,7 +106,9 @@ double expected_delta(const Scene& sc) {
     const double unit = sc.law.eps / (sc.lattice.sigma * sc.lattice.sigma);
     const double n =
         sc.pressure.control == "single" ? static_cast<double>(sc.lattice.nx) * sc.lattice.ny : 1.0;
-    return std::min(1.0, n * sc.pressure.target / (std::sqrt(3.0) * unit));
+    // p ~ sqrt(3) f / sigma for contact forces f = eps/sigma x: the law's overlap at that force.
+    const double x = n * sc.pressure.target / (std::sqrt(3.0) * unit);
+    return std::min(1.0, sc.law.visit([x](const auto& l) { return l.overlap_at_force(x); }));
 }
 
 TimeStepChoice choose_time_step(const Scene& sc, const Snapshot& s) {

@@ -48,6 +48,8 @@ struct HertzianSpring {
     // A contact's share of the bulk modulus, k s^2 at its own overlap.
     static constexpr bool uniform_contact_modulus = false;
     double contact_modulus(double r, double s) const { return stiffness(r, s) * s * s; }
+    // The overlap 1 - r/s at which the force is f eps/s: f^(2/3).
+    static double overlap_at_force(double f) { return std::cbrt(f * f); }
 };
 
 } // namespace grains

@@ -37,6 +37,9 @@ struct LinearSpring {
     // eps for every contact, so the sum is the contact count times eps.
     static constexpr bool uniform_contact_modulus = true;
     double contact_modulus(double /*r*/, double /*s*/) const { return eps; }
+    // The overlap 1 - r/s at which the force is f eps/s (the scene's estimate of how far the
+    // grains inflate to reach a pressure): f itself.
+    static double overlap_at_force(double f) { return f; }
 };
 
 } // namespace grains
