@@ -279,7 +279,7 @@ TEST(SweepNetwork, ContactNetworkSeesAContactMadeOrBroken) {
     Snapshot s = build_snapshot(sc);
     const nlohmann::json a = contact_network(s);
     EXPECT_EQ(a["grains"], 30);
-    // The unstressed device: 90 contacts counting the 12 wall contacts (SPEC section 2).
+    // The unstressed device: 90 contacts, 78 between grains and 12 of grains with the walls.
     EXPECT_EQ(a["contacts"].size(), 90u);
     std::size_t walls = 0;
     for (const auto& c : a["contacts"])

@@ -184,8 +184,11 @@ void masses_fit_lattice(Scene& sc, SchemaReader& rd) {
 
 void pressure_reachable(Scene& sc, SchemaReader& rd) {
     if (sc.pressure.target > 0.0) {
-        // p ~ sqrt(3) Delta eps / sigma^2: inflation stops at Delta = 1 (relax_to_pressure),
-        // and a Delta below 1e-13 is lost in the rounding of the coordinates.
+        // p ~ sqrt(3) Delta eps / sigma^2 for the linear law: inflation stops at Delta = 1
+        // (relax_to_pressure), and a Delta below 1e-13 is lost in the rounding of the
+        // coordinates. Both bounds stay in these terms for every law: Delta <= 1 is p <= sqrt(3)
+        // eps/sigma^2 for the Hertzian law too, and below the lower bound the contact forces fall
+        // under the relaxation's force floor (1e-15 eps/sigma), whatever Delta the law needs.
         const double unit = sc.law.eps / (sc.lattice.sigma * sc.lattice.sigma);
         const double delta = sc.pressure.target / (std::sqrt(3.0) * unit);
         if (delta > 1.0)
