@@ -10,13 +10,9 @@
 
 namespace grains {
 
-TimingLedger& timing_ledger() {
-    static TimingLedger ledger;
-    return ledger;
-}
-
-Simulation::Simulation(State st, PairLaw law, double dt, int threads, double skin)
-    : st_(std::move(st)), forces_(law, skin), integrator_(st_.size(), dt) {
+Simulation::Simulation(State st, PairLaw law, double dt, int threads, double skin,
+                       TimingLedger* ledger)
+    : st_(std::move(st)), forces_(law, skin), integrator_(st_.size(), dt), ledger_(ledger) {
     set_threads(threads);
     forces_.select(st_.box);
     if (!st_.bodies.empty())
@@ -131,8 +127,10 @@ void Simulation::add_minimiser_time(double seconds, const Timings& during) {
 }
 
 void Simulation::flush_timings() {
+    if (!ledger_.ledger)
+        return;
     const Timings now = timings();
-    timing_ledger().add(now - flushed_);
+    ledger_.ledger->add(now - flushed_);
     flushed_ = now;
 }
 

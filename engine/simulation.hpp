@@ -37,7 +37,10 @@ struct SimulationReport {
 
 class Simulation {
   public:
-    Simulation(State st, PairLaw law, double dt, int threads = 1, double skin = 0.3);
+    // `ledger`, when given, receives this simulation's timings as its loops end (a command sums
+    // every simulation it ran there); it must outlive the simulation.
+    Simulation(State st, PairLaw law, double dt, int threads = 1, double skin = 0.3,
+               TimingLedger* ledger = nullptr);
     ~Simulation();
     Simulation(Simulation&&) = default; // a moved-from simulation reports nothing
     Simulation& operator=(Simulation&&) = default;
@@ -127,7 +130,7 @@ class Simulation {
     const LastGood& last_good() const { return last_good_; }
     // Where this simulation's time went so far, with the force passes it ran. The minimiser
     // (fire_minimize) reports its own wall time: what its forces did not take is counted as
-    // integration. The totals also go to timing_ledger() as loops end.
+    // integration. The totals also go to the ledger given at construction as loops end.
     Timings timings() const;
     SimulationReport report() const;
 
@@ -152,6 +155,17 @@ class Simulation {
     SampledClock force_calls_; // compute_forces() outside the step loop
     double minimiser_loop_ = 0.0, minimiser_moves_ = 0.0;
     Timings flushed_;
+    // Moving hands the ledger on: the moved-from simulation reports to none.
+    struct LedgerLink {
+        TimingLedger* ledger = nullptr;
+        LedgerLink() = default;
+        explicit LedgerLink(TimingLedger* l) : ledger(l) {}
+        LedgerLink(LedgerLink&& o) noexcept : ledger(std::exchange(o.ledger, nullptr)) {}
+        LedgerLink& operator=(LedgerLink&& o) noexcept {
+            ledger = std::exchange(o.ledger, nullptr);
+            return *this;
+        }
+    } ledger_;
     LastGood last_good_;
     std::string kernel_name_;
 };

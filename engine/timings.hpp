@@ -94,8 +94,9 @@ inline double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The process's total over every simulation (they add what they ran when a loop ends, so
-// parallel jobs add up: their sum can exceed the wall time).
+// A total over the simulations given it (Simulation's ledger argument: they add what they ran
+// when a loop ends, so parallel jobs add up and their sum can exceed the wall time). Its owner
+// decides its scope: the command line keeps one per command; the engine keeps none.
 class TimingLedger {
   public:
     void add(const Timings& t) {
@@ -128,7 +129,5 @@ class TimingLedger {
     std::atomic<long> steps_{0};
     std::array<std::array<std::atomic<long>, kForcePassCount>, kPairLawCount> kernels_{};
 };
-
-TimingLedger& timing_ledger();
 
 } // namespace grains

@@ -53,13 +53,13 @@ TEST(Drive, FreeYOfTheDrivenGrainFollowsTheSameVerletAsUndriven) {
 
 TEST(Timings, PartsAddUpToTheMeasuredLoop) {
     const Snapshot s = test::random_packing(400, 25.0, 25.0, false, 3); // a dense gas
-    const Timings before = timing_ledger().total();
+    TimingLedger ledger; // a command's: every simulation given it adds its totals
     // A stall between sampled steps (a shared machine) lengthens the loop but no part: the
     // coverage is taken as the best of three runs; the cap holds in every one.
     double best_coverage = 0.0;
     for (int attempt = 0; attempt < 3; ++attempt) {
         long sampled = 0;
-        Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-2);
+        Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-2, 1, 0.3, &ledger);
         for (std::size_t i = 0; i < s.size(); ++i)
             sim.state().vx[i] = 0.5 * std::sin(1.7 * i);
         sim.set_sampler(5, [&](Simulation&) { ++sampled; });
@@ -79,9 +79,21 @@ TEST(Timings, PartsAddUpToTheMeasuredLoop) {
         best_coverage = std::max(best_coverage, parts / t.loop);
     }
     EXPECT_GT(best_coverage, 0.3);
-    // The simulations' totals reached the process ledger.
-    const Timings after = timing_ledger().total();
-    EXPECT_GE(after.steps - before.steps, 3 * 64 * 60);
+    // The simulations' totals reached the ledger given them, and one not given it adds nothing.
+    EXPECT_EQ(ledger.total().steps, 3 * 64 * 60);
+    {
+        Simulation other(State::from_snapshot(s), LinearSpring{}, 1e-2);
+        other.advance(10);
+        Simulation moved = std::move(other); // a move hands the (absent) ledger on
+        moved.advance(10);
+    }
+    {
+        Simulation first(State::from_snapshot(s), LinearSpring{}, 1e-2, 1, 0.3, &ledger);
+        first.advance(10);
+        Simulation second = std::move(first); // reports once, from where the first left off
+        second.advance(10);
+    }
+    EXPECT_EQ(ledger.total().steps, 3 * 64 * 60 + 20);
 }
 
 TEST(DisplacementBound, ListRebuiltAtTheStepsThatMeasuringEveryStepGives) {

@@ -270,7 +270,7 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
             bar.update(static_cast<double>(counter.report(team.rank == 0 ? done : 0)));
     };
     // This rank's share: its wall time and what the engine and the analysis spent in it.
-    const Timings engine0 = timing_ledger().total();
+    const Timings engine0 = AppClock::instance().engine().total();
     const double analysis0 = AppClock::instance().seconds(AppPhase::analysis);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<JobResult> local;
@@ -281,7 +281,7 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
         run_team_units(team, mine, threads, hooked, after, local);
     RankShare share;
     share.wall = seconds_since(t0);
-    share.engine = timing_ledger().total() - engine0;
+    share.engine = AppClock::instance().engine().total() - engine0;
     share.analysis = AppClock::instance().seconds(AppPhase::analysis) - analysis0;
     share.units = static_cast<long>(mine.size());
     for (std::size_t k = 0; k < mine.size(); ++k) {

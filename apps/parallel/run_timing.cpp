@@ -53,7 +53,7 @@ struct Breakdown {
 };
 
 Breakdown breakdown() {
-    Timings e = timing_ledger().total();
+    Timings e = AppClock::instance().engine().total();
     const AppClock& c = AppClock::instance();
     Breakdown b;
     b.wall = c.wall_seconds();

@@ -1,7 +1,8 @@
 #pragma once
 // The breakdown every command ends with, as LAMMPS prints it: forces, neighbour lists,
 // integration, sampling and analysis, output, other; seconds and percent of the wall time.
-// The engine's parts come from timing_ledger(); the apps add analysis and output (phase_timer.hpp).
+// The engine's parts come from the command clock's ledger, the apps' from its phases
+// (phase_timer.hpp).
 #include <cstddef>
 #include <cstdio>
 #include <vector>

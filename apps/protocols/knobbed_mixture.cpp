@@ -377,7 +377,8 @@ Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const Resta
     Box box = lattice_box;
     box.Lx = c.lx;
     box.Ly = c.ly;
-    Simulation sim(make_body_state(box, sc.law.eps, c.bodies), sc.law, c.dt, 1, scene_skin(sc));
+    Simulation sim(make_body_state(box, sc.law.eps, c.bodies), sc.law, c.dt, 1, scene_skin(sc),
+                   &AppClock::instance().engine());
     sim.use_absolute_positions(); // a thermal run: no displacement below a coordinate's rounding
     if (cooling) {
         sim.set_damping(sc.crystallize.damping);

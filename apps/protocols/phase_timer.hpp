@@ -1,8 +1,11 @@
 #pragma once
-// The apps' share of a command's time: analysis and output, added by scoped timers to one clock
-// that starts with the command (the engine keeps its own parts in timing_ledger()).
+// A command's clock: its wall time, the engine's parts (the ledger every Simulation the command
+// makes reports to) and the apps' share, analysis and output, added by scoped timers. One
+// command runs per process, so the process holds one (instance()).
 #include <atomic>
 #include <chrono>
+
+#include "timings.hpp"
 
 namespace grains {
 
@@ -21,10 +24,14 @@ class AppClock {
     double seconds(AppPhase p) const {
         return (p == AppPhase::analysis ? analysis_ : output_).load();
     }
+    // What every Simulation of the command ran (pass it to their constructors).
+    TimingLedger& engine() { return engine_; }
+    const TimingLedger& engine() const { return engine_; }
 
   private:
     std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
     std::atomic<double> analysis_{0.0}, output_{0.0};
+    TimingLedger engine_;
 };
 
 // Adds the time of its scope to one phase. Nested scopes of the same phase are not used.
