@@ -456,7 +456,8 @@ DARK, LIGHT, EDGE = "#1f4e9c", "#9cc7ee", "#0b2447"
 
 
 def read_configuration(path):
-    """A configuration grains wrote (extended XYZ): box, periodicity and grains (cores only)."""
+    """A configuration grains wrote (extended XYZ, its first frame): box, periodicity and grains
+    (cores only)."""
     with open(path) as f:
         lines = f.read().splitlines()
     n = int(lines[0])
@@ -465,6 +466,8 @@ def read_configuration(path):
     grains = []
     for line in lines[2:2 + n]:
         f = line.split()
+        if f[0] == "knob":  # a knob's own row, for viewers: the grain's pose places it
+            continue
         grains.append({"species": f[0], "x": float(f[1]), "y": float(f[2]), "d": float(f[4]),
                        "mass": float(f[6]), "theta": float(f[7]), "knobs": int(f[8])})
     return {"Lx": float(lat[0]), "Ly": float(lat[4]), "px": pbc[0] == "T", "py": pbc[1] == "T",

@@ -78,3 +78,9 @@ add_test(NAME Plot.SweepMarksFailuresAndNetworkChanges
 # The switch plot labels its threshold line and draws each switching time with its error bar.
 add_test(NAME Plot.SwitchLabelsThresholdAndErrors
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_switch_plot.py ${CMAKE_SOURCE_DIR})
+
+# Every configuration file grains writes is read back by grains nkk, by ASE and by a plain parser
+# of the dialect (knob rows, wrapped theta, Time= and Temperature= in trajectory frames).
+add_test(NAME Files.ConfigurationsReadBackByNkkAseAndAPlainParser
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_configurations.py
+                 $<TARGET_FILE:grains> ${CMAKE_CURRENT_BINARY_DIR}/configurations_check)

@@ -4,11 +4,13 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -90,8 +92,9 @@ TEST(ConfigurationFile, TextRoundTripIsBitExact) {
 }
 
 TEST(ConfigurationFile, KnobbedStateRoundTripRebuildsTheSameSites) {
-    // Bodies with 0, 3 and 6 knobs between walls: written, read, rebuilt with make_body_state;
-    // every site (cores and knobs), mass and orientation is the same double as before.
+    // Bodies with 0, 3 and 6 knobs between walls, turned by angles in (-pi, pi]: written, read,
+    // rebuilt with make_body_state; every site (cores and knobs), mass and orientation is the
+    // same double as before.
     std::mt19937_64 g(11);
     const Box box{6.0, 5.2, true, false};
     std::vector<BodySpec> bodies;
@@ -101,7 +104,7 @@ TEST(ConfigurationFile, KnobbedStateRoundTripRebuildsTheSameSites) {
         b.y = 0.6 + (box.Ly - 1.2) * u01(g);
         b.mass = 0.01 * (1.0 + 9.0 * (i % 2));
         b.geometry = KnobGeometry{std::vector<int>{0, 3, 6}[i % 3], 1.0, 0.5};
-        b.theta = b.geometry.n_knobs ? 2.0 * M_PI * u01(g) : 0.0;
+        b.theta = b.geometry.n_knobs ? M_PI * (1.0 - 2.0 * u01(g)) : 0.0;
         bodies.push_back(b);
     }
     const State st = make_body_state(box, 1.0, bodies);
@@ -192,7 +195,7 @@ TEST(ConfigurationFile, RefusesMalformedFilesNamingTheLine) {
         {"1\n" + head + "S 1 1 0 1 0.5 0.01 0 4\n", "f.xyz:3: knobs must be 0, 3 or 6"},
         {"1\n" + head + "S 1 4.5 0 1 0.5 0.01 0 0\n", "f.xyz:3: y = 4.5 lies outside the walls"},
         {"1\n" + head + "S 1 1 0.2 1 0.5 0.01 0 0\n", "f.xyz:3: z must be 0"},
-        {"2\n" + head + ok, "f.xyz:4: the count says 2 grains, the file has 1"},
+        {"2\n" + head + ok, "f.xyz:4: the count says 2 rows, the file has 1"},
         {"1\n" + head + ok + ok, "f.xyz:4: more rows than the count of 1"},
     };
     for (const Case& c : cases) {
@@ -230,4 +233,135 @@ TEST(ConfigurationFile, WriteIsAllOrNothing) {
         ++files;
     EXPECT_EQ(files, 1u) << "no temporary left behind";
     fs::remove_all(d);
+}
+
+namespace {
+
+// The knob rows of a configuration's text: (x, y, diameter) after each knobbed grain's row.
+std::vector<std::array<double, 3>> knob_rows_of(const std::string& text) {
+    std::vector<std::array<double, 3>> rows;
+    std::istringstream in(text);
+    std::string line;
+    std::getline(in, line);
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+        std::istringstream f(line);
+        std::string type;
+        double x, y, z, d;
+        f >> type >> x >> y >> z >> d;
+        if (type == "knob")
+            rows.push_back({x, y, d});
+    }
+    return rows;
+}
+
+} // namespace
+
+TEST(ConfigurationFile, KnobsAreRowsOfTheirOwnWhereTheEngineHasThem) {
+    // A periodic box with bodies of 3 and 6 knobs turned by any angle, some beyond +-pi: each knob
+    // is a row of type "knob" at the engine's own site (wrapped into the box), with the knob's
+    // diameter; theta is written in (-pi, pi]; the count line counts grains and knob rows.
+    std::mt19937_64 g(5);
+    const Box box{7.0, 6.5, true, true};
+    std::vector<BodySpec> bodies;
+    for (int i = 0; i < 12; ++i) {
+        BodySpec b;
+        b.x = box.Lx * u01(g);
+        b.y = box.Ly * u01(g);
+        b.geometry = KnobGeometry{i % 3 == 0 ? 0 : i % 3 == 1 ? 3 : 6, 1.0, 0.5};
+        b.theta = b.geometry.n_knobs ? 20.0 * (u01(g) - 0.5) : 0.0;
+        bodies.push_back(b);
+    }
+    bodies[1].theta = -M_PI; // the open end of (-pi, pi]: written as +pi
+    const State st = make_body_state(box, 1.0, bodies);
+    const Configuration c = configuration_of(st, 0.05);
+    const std::string text = format_configuration(c);
+    std::size_t knobs = 0;
+    for (const BodySpec& b : bodies)
+        knobs += static_cast<std::size_t>(b.geometry.n_knobs);
+    EXPECT_EQ(text.substr(0, text.find('\n')), std::to_string(bodies.size() + knobs));
+    for (std::size_t i = 0; i < c.size(); ++i) {
+        EXPECT_GT(c.grains[i].theta, -M_PI) << i;
+        EXPECT_LE(c.grains[i].theta, M_PI) << i;
+        EXPECT_NEAR(std::remainder(c.grains[i].theta - bodies[i].theta, 2.0 * M_PI), 0.0, 1e-14)
+            << i;
+    }
+    EXPECT_EQ(c.grains[1].theta, M_PI);
+    const auto rows = knob_rows_of(text);
+    ASSERT_EQ(rows.size(), knobs);
+    std::size_t r = 0;
+    for (std::size_t b = 0; b < st.bodies.size(); ++b)
+        for (std::uint32_t k = 1; k < st.bodies.count[b]; ++k, ++r) {
+            const std::size_t site = st.bodies.first[b] + k;
+            double dx = rows[r][0] - (st.xr[site] + st.ux[site]);
+            double dy = rows[r][1] - (st.yr[site] + st.uy[site]);
+            dx -= box.Lx * std::round(dx / box.Lx);
+            dy -= box.Ly * std::round(dy / box.Ly);
+            EXPECT_LT(std::hypot(dx, dy), 1e-13) << "knob row " << r;
+            EXPECT_GE(rows[r][0], 0.0);
+            EXPECT_LT(rows[r][0], box.Lx);
+            EXPECT_DOUBLE_EQ(rows[r][2], knob_diameter(1.0));
+        }
+    // Read back: the grains alone, the same as without the knob rows.
+    const Configuration back = parse_configuration(text, "mem");
+    expect_same(c, back);
+    std::string without;
+    std::istringstream in(text);
+    std::size_t line_no = 0;
+    for (std::string line; std::getline(in, line); ++line_no) {
+        if (line_no == 0)
+            line = std::to_string(bodies.size());
+        if (line.rfind("knob ", 0) != 0)
+            without += line + "\n";
+    }
+    expect_same(c, parse_configuration(without, "mem"));
+}
+
+TEST(ConfigurationFile, RefusesKnobRowsThatDisagreeWithTheirGrain) {
+    const Box box{6.0, 6.0, true, false};
+    std::vector<BodySpec> bodies(2);
+    bodies[0].x = 1.5, bodies[0].y = 2.0, bodies[0].geometry = KnobGeometry{3, 1.0, 0.5};
+    bodies[0].theta = 0.3;
+    bodies[1].x = 4.0, bodies[1].y = 3.0; // plain
+    const std::string text =
+        format_configuration(configuration_of(make_body_state(box, 1.0, bodies), 0.05));
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);)
+        lines.push_back(l);
+    ASSERT_EQ(lines.size(), 2u + 5u); // grain, its 3 knobs, the plain grain
+    auto joined = [](const std::vector<std::string>& ls) {
+        std::string s;
+        for (const auto& l : ls)
+            s += l + "\n";
+        return s;
+    };
+    auto refused = [&](std::vector<std::string> ls, const std::string& want) {
+        try {
+            parse_configuration(joined(ls), "k.xyz");
+            ADD_FAILURE() << "accepted; wanted " << want;
+        } catch (const ConfigurationError& e) {
+            EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+        }
+    };
+    auto moved = lines; // a knob moved by 1e-3
+    {
+        std::istringstream f(moved[4]);
+        std::string type;
+        double x;
+        f >> type >> x;
+        moved[4] = "knob " + std::to_string(x + 1e-3) + moved[4].substr(moved[4].find(' ', 5));
+    }
+    refused(moved, "k.xyz:5: knob 2 of the grain before it lies at");
+    auto partial = lines; // two of its three knobs
+    partial.erase(partial.begin() + 5);
+    partial[0] = "5";
+    refused(partial, "k.xyz:6: grain 1 has 3 knobs but 2 knob rows follow it");
+    auto stray = lines; // a knob row after the plain grain
+    stray.push_back(lines[3]);
+    stray[0] = "7";
+    refused(stray, "k.xyz:8: a knob row must follow a grain with knobs");
+    auto heavy = lines; // a knob with a mass
+    heavy[3].replace(heavy[3].rfind(" 0 "), 3, " 1 ");
+    refused(heavy, "k.xyz:4: a knob row has z = 0, mass = 0 and knobs = 0");
 }

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -17,20 +18,50 @@
 #include <unistd.h>
 
 #include "io/output.hpp"
+#include "model/knobbed_body.hpp"
 #include "parallel/partition.hpp"
 
 namespace grains {
 
 namespace {
 
-constexpr const char* kProperties = "species:S:1:pos:R:3:diameter:R:1:radius:R:1:mass:R:1:"
+// "type" names the grain's kind for OVITO (its Particle Type) and ASE (which reads "species" as
+// chemical symbols and refuses S, L, K); files of earlier versions call the column "species".
+constexpr const char* kProperties = "type:S:1:pos:R:3:diameter:R:1:radius:R:1:mass:R:1:"
                                     "theta:R:1:knobs:I:1";
+constexpr const char* kPropertiesBefore = "species:S:1:pos:R:3:diameter:R:1:radius:R:1:mass:R:1:"
+                                          "theta:R:1:knobs:I:1";
 constexpr std::size_t kFields = 9; // species, x, y, z, diameter, radius, mass, theta, knobs
 
 std::string g17(double v) {
     char b[40];
     std::snprintf(b, sizeof b, "%.17g", v);
     return b;
+}
+
+constexpr const char* kKnobSpecies = "knob";
+
+// A knob row: a knob site of the grain before it, where the grain's pose puts it.
+struct KnobRow {
+    double x = 0.0, y = 0.0, diameter = 0.0;
+};
+
+std::vector<KnobRow> knob_rows(const Configuration& c, const ConfiguredGrain& g) {
+    std::vector<KnobRow> rows;
+    if (g.knobs == 0)
+        return rows;
+    const BodySites sites =
+        body_sites(KnobGeometry{g.knobs, g.diameter, c.knob_offset}, g.x, g.y, g.theta);
+    for (std::size_t k = 1; k < sites.count; ++k)
+        rows.push_back(
+            {c.box.wrap_x(sites.site[k].x), c.box.wrap_y(sites.site[k].y), sites.site[k].diameter});
+    return rows;
+}
+
+// An angle in (-pi, pi].
+double wrapped_angle(double theta) {
+    const double a = std::remainder(theta, 2.0 * std::numbers::pi);
+    return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
 }
 
 std::string walls_of(const Box& b) {
@@ -188,7 +219,7 @@ Configuration configuration_of(const State& st, double mass_split) {
         g.diameter = st.diameter[i];
         g.mass = 1.0 / st.inv_mass[i];
         if (const int b = body_at[i]; b >= 0) {
-            g.theta = rb.theta[b];
+            g.theta = wrapped_angle(rb.theta[b]);
             g.knobs = static_cast<int>(rb.count[b]) - 1;
             // Knob 1 sits at body-frame angle 0: its x offset is the offset length itself.
             const double off = rb.ox[i + 1] / g.diameter;
@@ -209,15 +240,27 @@ Configuration configuration_of(const State& st, double mass_split) {
 }
 
 std::string format_configuration(const Configuration& c) {
-    std::string out = std::to_string(c.size()) + "\n";
+    std::size_t rows = 0;
+    for (const ConfiguredGrain& g : c.grains)
+        rows += 1 + static_cast<std::size_t>(g.knobs);
+    std::string out = std::to_string(rows) + "\n";
     out += "Lattice=\"" + g17(c.box.Lx) + " 0 0 0 " + g17(c.box.Ly) +
            " 0 0 0 1\" Properties=" + kProperties + " pbc=\"" + xyz_pbc(c.box) + "\" walls=\"" +
            walls_of(c.box) + "\" knob_offset=" + g17(c.knob_offset) +
-           (std::isfinite(c.time) ? " Time=" + g17(c.time) : std::string()) + "\n";
-    for (const ConfiguredGrain& g : c.grains)
+           (std::isfinite(c.time) ? " Time=" + g17(c.time) : std::string()) +
+           (std::isfinite(c.temperature) ? " Temperature=" + g17(c.temperature) : std::string()) +
+           "\n";
+    for (const ConfiguredGrain& g : c.grains) {
+        const double theta = wrapped_angle(g.theta);
         out += g.species + " " + g17(g.x) + " " + g17(g.y) + " 0 " + g17(g.diameter) + " " +
-               g17(0.5 * g.diameter) + " " + g17(g.mass) + " " + g17(g.theta) + " " +
+               g17(0.5 * g.diameter) + " " + g17(g.mass) + " " + g17(theta) + " " +
                std::to_string(g.knobs) + "\n";
+        // Its knobs follow as particles of their own, so a viewer draws them: massless, wrapped
+        // into a periodic box like the centre.
+        for (const KnobRow& k : knob_rows(c, g))
+            out += std::string(kKnobSpecies) + " " + g17(k.x) + " " + g17(k.y) + " 0 " +
+                   g17(k.diameter) + " " + g17(0.5 * k.diameter) + " 0 " + g17(theta) + " 0\n";
+    }
     return out;
 }
 
@@ -235,6 +278,76 @@ void write_configuration(const std::string& path, const State& st, double mass_s
 }
 
 namespace {
+
+// One grain's row (fields split, count checked).
+ConfiguredGrain read_grain_row(const Parser& p, const Configuration& c,
+                               const std::vector<std::string>& f, std::size_t ln) {
+    ConfiguredGrain g;
+    g.species = f[0];
+    g.x = p.number(f[1], ln, "x");
+    g.y = p.number(f[2], ln, "y");
+    if (p.number(f[3], ln, "z") != 0.0)
+        p.fail(ln, "z must be 0 (a 2D configuration), got " + shown(f[3]));
+    g.diameter = p.number(f[4], ln, "diameter");
+    const double radius = p.number(f[5], ln, "radius");
+    g.mass = p.number(f[6], ln, "mass");
+    g.theta = p.number(f[7], ln, "theta");
+    const long k = p.integer(f[8], ln, "knobs");
+    if (g.diameter <= 0.0)
+        p.fail(ln, "diameter must be > 0, got " + shown(f[4]));
+    if (radius != 0.5 * g.diameter)
+        p.fail(ln, "radius must be half the diameter (" + g17(0.5 * g.diameter) + "), got " +
+                       shown(f[5]));
+    if (g.mass <= 0.0)
+        p.fail(ln, "mass must be > 0, got " + shown(f[6]));
+    if (k != 0 && k != 3 && k != 6)
+        p.fail(ln, "knobs must be 0, 3 or 6, got " + shown(f[8]));
+    g.knobs = static_cast<int>(k);
+    if (!c.box.periodic_x && !(g.x > 0.0 && g.x < c.box.Lx))
+        p.fail(ln, "x = " + shown(f[1]) + " lies outside the walls at 0 and " + g17(c.box.Lx));
+    if (!c.box.periodic_y && !(g.y > 0.0 && g.y < c.box.Ly))
+        p.fail(ln, "y = " + shown(f[2]) + " lies outside the walls at 0 and " + g17(c.box.Ly));
+    // grains writes centres wrapped into the box; one box length beyond is tolerated, far
+    // beyond the wrap would lose the digits that place the grain.
+    if (c.box.periodic_x && !(g.x >= -c.box.Lx && g.x <= 2.0 * c.box.Lx))
+        p.fail(ln, "x = " + shown(f[1]) + " lies more than one box length outside [0, " +
+                       g17(c.box.Lx) + ")");
+    if (c.box.periodic_y && !(g.y >= -c.box.Ly && g.y <= 2.0 * c.box.Ly))
+        p.fail(ln, "y = " + shown(f[2]) + " lies more than one box length outside [0, " +
+                       g17(c.box.Ly) + ")");
+    return g;
+}
+
+// A knob row: for viewers only (the grain's pose places its knobs), so it must sit where that
+// pose puts the next knob of the grain before it, with the knob's diameter, mass 0, knobs 0.
+void read_knob_row(const Parser& p, const Configuration& c, const std::vector<std::string>& f,
+                   std::size_t ln, const std::vector<KnobRow>& due, std::size_t& read) {
+    if (read >= due.size())
+        p.fail(ln, due.empty() ? "a knob row must follow a grain with knobs (or its other knobs)"
+                               : "more knob rows than the " + std::to_string(due.size()) +
+                                     " knobs of the grain before them");
+    const KnobRow& k = due[read];
+    const double x = p.number(f[1], ln, "x"), y = p.number(f[2], ln, "y");
+    const double d = p.number(f[4], ln, "diameter"), radius = p.number(f[5], ln, "radius");
+    (void)p.number(f[7], ln, "theta");
+    if (p.number(f[3], ln, "z") != 0.0 || p.number(f[6], ln, "mass") != 0.0 ||
+        p.integer(f[8], ln, "knobs") != 0)
+        p.fail(ln, "a knob row has z = 0, mass = 0 and knobs = 0");
+    if (std::abs(d - k.diameter) > 1e-12 * k.diameter || radius != 0.5 * d)
+        p.fail(ln, "a knob's diameter is " + g17(k.diameter) + " (radius half of it), got " +
+                       shown(f[4]));
+    double dx = x - k.x, dy = y - k.y;
+    if (c.box.periodic_x)
+        dx -= c.box.Lx * std::round(dx / c.box.Lx);
+    if (c.box.periodic_y)
+        dy -= c.box.Ly * std::round(dy / c.box.Ly);
+    const double tol = 1e-9 * std::max({1.0, c.box.Lx, c.box.Ly});
+    if (!(std::hypot(dx, dy) <= tol))
+        p.fail(ln, "knob " + std::to_string(read + 1) + " of the grain before it lies at (" +
+                       shown(f[1]) + ", " + shown(f[2]) + "), but that grain's centre, theta and " +
+                       "knob_offset put it at (" + g17(k.x) + ", " + g17(k.y) + ")");
+    ++read;
+}
 
 // The frame whose count line is lines[at]; `next` gets the line after its last row.
 Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines, std::size_t at,
@@ -261,20 +374,22 @@ Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines
     Configuration c;
     if (const auto t = kv.find("Time"); t != kv.end())
         c.time = p.number(t->second, hl, "Time");
+    if (const auto t = kv.find("Temperature"); t != kv.end())
+        c.temperature = p.number(t->second, hl, "Temperature");
     const std::vector<std::string> lat = split(need("Lattice"));
     if (lat.size() != 9)
         p.fail(hl,
                "Lattice must hold 9 numbers (3 cell vectors), got " + std::to_string(lat.size()));
     double m[9];
     for (int k = 0; k < 9; ++k)
-        m[k] = p.number(lat[k], 2, "Lattice entry " + std::to_string(k + 1));
+        m[k] = p.number(lat[k], hl, "Lattice entry " + std::to_string(k + 1));
     if (m[1] != 0.0 || m[2] != 0.0 || m[3] != 0.0 || m[5] != 0.0 || m[6] != 0.0 || m[7] != 0.0)
         p.fail(hl, "Lattice must be a rectangle (off-diagonal entries 0)");
     if (!(m[0] > 0.0) || !(m[4] > 0.0) || !(m[8] > 0.0))
         p.fail(hl, "Lattice lengths must be > 0");
     c.box.Lx = m[0];
     c.box.Ly = m[4];
-    if (need("Properties") != kProperties)
+    if (need("Properties") != kProperties && need("Properties") != kPropertiesBefore)
         p.fail(hl, "Properties must be " + std::string(kProperties) + ", got " +
                        shown(need("Properties")));
     const std::vector<std::string> pbc = split(need("pbc"));
@@ -298,52 +413,38 @@ Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines
     if (c.knob_offset < 0.0)
         p.fail(hl, "knob_offset must be >= 0, got " + shown(need("knob_offset")));
 
-    std::size_t row = at + 2;
-    for (; row < lines.size() && c.grains.size() < static_cast<std::size_t>(n); ++row) {
+    std::size_t row = at + 2, rows = 0;
+    std::vector<KnobRow> knobs_due; // the last grain's knob rows not yet read
+    std::size_t knobs_read = 0;
+    auto close_grain = [&](std::size_t ln) {
+        if (knobs_read > 0 && knobs_read < knobs_due.size())
+            p.fail(ln, "grain " + std::to_string(c.grains.size()) + " has " +
+                           std::to_string(knobs_due.size()) + " knobs but " +
+                           std::to_string(knobs_read) +
+                           " knob rows follow it (all of them or none)");
+        knobs_due.clear();
+        knobs_read = 0;
+    };
+    for (; row < lines.size() && rows < static_cast<std::size_t>(n); ++row, ++rows) {
         const std::size_t ln = row + 1;
         const std::vector<std::string> f = split(lines[row]);
         if (f.size() != kFields)
             p.fail(ln, "expected " + std::to_string(kFields) +
-                           " fields (species x y z diameter radius mass theta knobs), got " +
+                           " fields (type x y z diameter radius mass theta knobs), got " +
                            std::to_string(f.size()));
-        ConfiguredGrain g;
-        g.species = f[0];
-        g.x = p.number(f[1], ln, "x");
-        g.y = p.number(f[2], ln, "y");
-        if (p.number(f[3], ln, "z") != 0.0)
-            p.fail(ln, "z must be 0 (a 2D configuration), got " + shown(f[3]));
-        g.diameter = p.number(f[4], ln, "diameter");
-        const double radius = p.number(f[5], ln, "radius");
-        g.mass = p.number(f[6], ln, "mass");
-        g.theta = p.number(f[7], ln, "theta");
-        const long k = p.integer(f[8], ln, "knobs");
-        if (g.diameter <= 0.0)
-            p.fail(ln, "diameter must be > 0, got " + shown(f[4]));
-        if (radius != 0.5 * g.diameter)
-            p.fail(ln, "radius must be half the diameter (" + g17(0.5 * g.diameter) + "), got " +
-                           shown(f[5]));
-        if (g.mass <= 0.0)
-            p.fail(ln, "mass must be > 0, got " + shown(f[6]));
-        if (k != 0 && k != 3 && k != 6)
-            p.fail(ln, "knobs must be 0, 3 or 6, got " + shown(f[8]));
-        g.knobs = static_cast<int>(k);
-        if (!c.box.periodic_x && !(g.x > 0.0 && g.x < c.box.Lx))
-            p.fail(ln, "x = " + shown(f[1]) + " lies outside the walls at 0 and " + g17(c.box.Lx));
-        if (!c.box.periodic_y && !(g.y > 0.0 && g.y < c.box.Ly))
-            p.fail(ln, "y = " + shown(f[2]) + " lies outside the walls at 0 and " + g17(c.box.Ly));
-        // grains writes centres wrapped into the box; one box length beyond is tolerated, far
-        // beyond the wrap would lose the digits that place the grain.
-        if (c.box.periodic_x && !(g.x >= -c.box.Lx && g.x <= 2.0 * c.box.Lx))
-            p.fail(ln, "x = " + shown(f[1]) + " lies more than one box length outside [0, " +
-                           g17(c.box.Lx) + ")");
-        if (c.box.periodic_y && !(g.y >= -c.box.Ly && g.y <= 2.0 * c.box.Ly))
-            p.fail(ln, "y = " + shown(f[2]) + " lies more than one box length outside [0, " +
-                           g17(c.box.Ly) + ")");
+        if (f[0] == kKnobSpecies) {
+            read_knob_row(p, c, f, ln, knobs_due, knobs_read);
+            continue;
+        }
+        close_grain(ln);
+        ConfiguredGrain g = read_grain_row(p, c, f, ln);
+        knobs_due = knob_rows(c, g);
         c.grains.push_back(g);
     }
-    if (c.grains.size() < static_cast<std::size_t>(n))
-        p.fail(lines.size() + 1, "the count says " + std::to_string(n) + " grains, the file has " +
-                                     std::to_string(c.grains.size()));
+    if (rows < static_cast<std::size_t>(n))
+        p.fail(lines.size() + 1, "the count says " + std::to_string(n) + " rows, the file has " +
+                                     std::to_string(rows));
+    close_grain(row);
     next = row;
     return c;
 }

@@ -1,13 +1,19 @@
 #pragma once
-// A configuration on disk: one extended-XYZ frame that OVITO reads, holding the box (Lattice=,
-// pbc=), its walls, the knob offset, and per grain its species, centre, diameter, mass,
-// orientation and number of knobs (0: a plain disk). Doubles are written with %.17g, so a file
-// read back gives the very same numbers. Knob sites are not listed: they follow from the grain's
-// pose and the knob geometry (model/knobbed_body.hpp).
+// A configuration on disk: one extended-XYZ frame that OVITO and ASE read, holding the box
+// (Lattice=, pbc=), its walls, the knob offset, the frame's Time= and Temperature= (kinetic, in
+// eps, when known), and per grain its type, centre, diameter, mass, orientation theta (radians,
+// wrapped to (-pi, pi]) and number of knobs (0: a plain disk). Doubles are written with %.17g, so
+// a file read back gives the very same numbers. A knobbed grain's row is followed by one row per
+// knob, type "knob", at the site its pose puts it (model/knobbed_body.hpp), with the knob's
+// diameter, mass 0 and knobs 0: a viewer draws the knobs as particles of their own type; grains
+// reads them only to check them (they may be left out: the pose places them), so the count line
+// counts grains and knob rows, and a configuration is the grains alone.
 //
-//   30
-//   Lattice="6 0 0 0 4.33 0 0 0 1" Properties=species:S:1:pos:R:3:diameter:R:1:radius:R:1:...
+//   34
+//   Lattice="6 0 0 0 4.33 0 0 0 1" Properties=type:S:1:pos:R:3:diameter:R:1:radius:R:1:...
 //   S 0.5 0.5 0 1 0.5 0.01 0 0
+//   K 1.5 0.5 0 1 0.5 1 0.25 3
+//   knob 1.98 0.62 0 0.1547 0.0773 0 0.25 0
 //
 // The radius column (half the diameter) is there for OVITO, which draws particles by radius.
 #include <cstddef>
@@ -42,7 +48,8 @@ struct ConfiguredGrain {
 struct Configuration {
     Box box;
     double knob_offset = 0.5; // knob centre to grain centre, in units of the grain's diameter
-    double time = std::numeric_limits<double>::quiet_NaN(); // Time= of the frame, if given
+    double time = std::numeric_limits<double>::quiet_NaN();        // Time= of the frame, if given
+    double temperature = std::numeric_limits<double>::quiet_NaN(); // Temperature=, if given
     std::size_t frames = 1; // frames in the file read (a trajectory): this is the last
     std::vector<ConfiguredGrain> grains;
 

@@ -17,6 +17,7 @@
 #include "io/data_dir.hpp"
 #include "io/output_folder.hpp"
 #include "parallel/partition.hpp"
+#include "protocols/knobbed_mixture.hpp"
 
 extern char** environ;
 
@@ -366,9 +367,10 @@ XyzWriter::XyzWriter(const std::string& path) : file_(path) {}
 void XyzWriter::write(const State& st, double time, double mass_split) {
     PhaseTimer timer(AppPhase::output);
     // Each frame a whole configuration in the one dialect grains reads (grains nkk), knobbed
-    // bodies as their core with theta and knobs, and the frame's time.
+    // bodies as their core with theta and knobs, and the frame's time and kinetic temperature.
     Configuration c = configuration_of(st, mass_split);
     c.time = time;
+    c.temperature = kinetic_temperature(st, momentum_fixed(st.box)).temperature;
     file_.write(format_configuration(c));
     ++frames_;
 }

@@ -1,0 +1,112 @@
+"""Every configuration file grains writes is read back by `grains nkk`, by ASE (the extended-XYZ
+reader most Python users have) and by a plain parser of the format that checks its conventions:
+the count line counts the rows, types S, L, K and knob, theta in (-pi, pi], each knobbed grain
+followed by one knob row per knob at offset * diameter from its centre, and Time= and
+Temperature= in every frame of a trajectory.
+
+usage: check_configurations.py GRAINS_BINARY WORK_DIR"""
+import glob
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import ase.io  # scripts/setup installs python3-ase
+
+
+def grains(binary, *args):
+    r = subprocess.run([binary, *args], capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"grains {' '.join(args)} failed ({r.returncode}):\n{r.stderr}")
+    return r.stdout
+
+
+def frames_of(path):
+    """Plain parser: every frame as (header fields, rows)."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    frames, at = [], 0
+    while at < len(lines) and lines[at].strip():
+        n = int(lines[at])
+        header = dict(re.findall(r'(\w+)=("[^"]*"|\S+)', lines[at + 1]))
+        rows = [line.split() for line in lines[at + 2:at + 2 + n]]
+        assert len(rows) == n, f"{path}: count {n}, {len(rows)} rows"
+        frames.append((header, rows))
+        at += 2 + n
+    return frames
+
+
+def check_frame(path, header, rows, trajectory):
+    assert header["Properties"].startswith("type:S:1:pos:R:3:"), header["Properties"]
+    lx, ly = (float(v) for v in header["Lattice"].strip('"').split()[0:5:4])
+    pbc = header["pbc"].strip('"').split()
+    offset = float(header["knob_offset"])
+    if trajectory:
+        assert "Time" in header and "Temperature" in header, f"{path}: {header}"
+        assert float(header["Temperature"]) >= 0.0
+    due, grain, grains_seen = 0, None, 0
+    for r in rows:
+        kind, x, y, d, theta, knobs = r[0], float(r[1]), float(r[2]), float(r[4]), float(r[7]), int(r[8])
+        assert -math.pi < theta <= math.pi, f"{path}: theta {theta} outside (-pi, pi]"
+        if kind == "knob":
+            assert due > 0, f"{path}: a knob row without its grain"
+            due -= 1
+            dx, dy = x - grain[0], y - grain[1]
+            if pbc[0] == "T":
+                dx -= lx * round(dx / lx)
+            if pbc[1] == "T":
+                dy -= ly * round(dy / ly)
+            assert abs(math.hypot(dx, dy) - offset * grain[2]) < 1e-9, f"{path}: knob at {x}, {y}"
+            continue
+        assert due == 0, f"{path}: a grain's knob rows are missing"
+        assert kind in ("S", "L", "K"), kind
+        assert (kind == "K") == (knobs > 0), f"{path}: type {kind} with {knobs} knobs"
+        grain, due, grains_seen = (x, y, d), knobs, grains_seen + 1
+    assert due == 0
+    return grains_seen
+
+
+def check_file(binary, path, trajectory=False):
+    frames = frames_of(path)
+    grains_n = [check_frame(path, h, rows, trajectory) for h, rows in frames]
+    read = ase.io.read(path, index=":", format="extxyz")
+    assert len(read) == len(frames), f"{path}: ASE read {len(read)} frames of {len(frames)}"
+    for atoms, (header, rows) in zip(read, frames):
+        assert len(atoms) == len(rows)
+        assert list(atoms.arrays["type"]) == [r[0] for r in rows]
+        assert list(atoms.get_pbc()[:2]) == [v == "T" for v in header["pbc"].strip('"').split()[:2]]
+        if trajectory:
+            assert "Time" in atoms.info and "Temperature" in atoms.info
+    out = grains(binary, "nkk", path)
+    m = re.search(r": (\d+) grains, (\d+) knobbed", out)
+    assert m and int(m.group(1)) == grains_n[-1], f"{path}: grains nkk says {out!r}"
+    knobbed = sum(1 for r in frames[-1][1] if r[0] == "K")
+    assert int(m.group(2)) == knobbed, out
+    return knobbed
+
+
+def main():
+    binary, work = sys.argv[1], sys.argv[2]
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    run_dir = os.path.join(work, "run")
+    grains(binary, "run", "--set", "run.periods=2", "--set", "run.trajectory_every=64", "--out", run_dir)
+    check_file(binary, os.path.join(run_dir, "trajectory.xyz"), trajectory=True)
+    written = {"run": 1}
+    for figure, extra in (("EigenFreq", []), ("ThreePort", []),
+                          ("Knobs_config", ["--set", "crystallize.initial_conditions=2"])):
+        d = os.path.join(work, figure)
+        grains(binary, "figure", figure, *extra, "--threads", "2", "--out", d)
+        files = sorted(glob.glob(os.path.join(d, "*.xyz")))
+        assert files, f"figure {figure} wrote no configuration"
+        knobbed = [check_file(binary, f) for f in files]
+        if figure == "Knobs_config":
+            assert all(k > 0 for k in knobbed), "Knobs_config's snapshots carry knobbed grains"
+        written[figure] = len(files)
+    print("read back:", written)
+
+
+if __name__ == "__main__":
+    main()
