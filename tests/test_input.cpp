@@ -526,3 +526,33 @@ TEST(Input, LongDenseSpectrumIsAnnounced) {
     grains::announce_dense_spectrum(300);
     EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << "short solves stay quiet";
 }
+
+TEST(Input, PlainDiskCommandsRefuseASceneThatAsksForKnobbedGrains) {
+    // run, gain, switch and vacf build the plain-disk lattice: a scene that names knobs.n or
+    // knobs.count (knobbed grains wanted) is refused naming knobs.n, not run without its knobs;
+    // the defaults alone, or knobs.n = 0, run.
+    const std::string text = grains::read_scene_file(GRAINS_SOURCE_DIR "/scenes/device.toml");
+    for (const auto m : {grains::Measurement::run, grains::Measurement::gain,
+                         grains::Measurement::switching, grains::Measurement::vacf}) {
+        for (const char* set : {"knobs.n=6", "knobs.count=4"}) {
+            const grains::Scene sc = grains::parse_scene(text, "device.toml", {set});
+            try {
+                grains::check_measurement(sc, m);
+                ADD_FAILURE() << set << " was accepted";
+            } catch (const grains::SceneError& e) {
+                EXPECT_NE(std::string(e.what()).find("key 'knobs.n'"), std::string::npos)
+                    << e.what();
+                EXPECT_NE(std::string(e.what()).find("plain disks only"), std::string::npos);
+            }
+        }
+        for (const std::vector<std::string>& sets :
+             {std::vector<std::string>{}, {"knobs.n=0"}, {"knobs.count=0"}, {"knobs.offset=0.6"}})
+            EXPECT_NO_THROW(
+                grains::check_measurement(grains::parse_scene(text, "device.toml", sets), m))
+                << (sets.empty() ? "defaults" : sets[0]);
+    }
+    // The shipped knobbed scene, as a user would try it.
+    const Cli r = run_cli(std::string("run ") + GRAINS_SOURCE_DIR + "/scenes/crystallize.toml");
+    EXPECT_EQ(r.rc, 2) << r.err;
+    EXPECT_NE(r.err.find("plain disks only"), std::string::npos) << r.err;
+}

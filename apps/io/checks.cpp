@@ -222,6 +222,14 @@ void check_measurement(const Scene& sc, Measurement m) {
             // No "use" bound: below it a drive this far above the band still moves no output.
         }
     }
+    // These measurements build the plain-disk lattice (build_snapshot): knobbed grains exist only
+    // in crystallize, so a scene that asks for them is refused rather than run without them.
+    if ((sc.gives("knobs.n") || sc.gives("knobs.count")) && sc.knobs.n > 0 && sc.knobs.count > 0)
+        refuse(sc, "knobs.n",
+               "= " + std::to_string(sc.knobs.n) +
+                   " with knobs.count = " + std::to_string(sc.knobs.count) +
+                   ": this command simulates plain disks only (knobbed grains are built by "
+                   "grains crystallize); set knobs.n = 0 or knobs.count = 0, or leave both out");
     const long every = sc.gain.sample_every;
     auto need_drive = [&](const char* what) {
         if (!driven)

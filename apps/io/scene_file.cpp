@@ -74,6 +74,10 @@ Scene parse_scene(const std::string& text, const std::string& source,
     }
     for (const std::string& kv : overrides)
         apply_override(sc.resolved, source, kv);
+    for (const auto& [table, keys] : sc.resolved)
+        if (const toml::table* t = keys.as_table())
+            for (const auto& [k, v] : *t)
+                sc.given_keys.push_back(std::string(table.str()) + "." + std::string(k.str()));
     // Each key's type, default and limits come from its schema entry (scene_schema.cpp); the
     // checks that tie keys together follow the keys they need, so the first error is the same.
     SchemaReader rd(sc.resolved, source);

@@ -310,7 +310,7 @@ MeasurementEntry gain_measurement() {
     m.run = run_gain;
     m.report = report_gain;
     m.reads = device_keys();
-    m.reads.insert(m.reads.end(), {"drive.", "gain."});
+    m.reads.insert(m.reads.end(), {"drive.", "gain.", "knobs.n", "knobs.count"});
     SweepTable& s = m.sweep;
     // The on state's columns, then with gain.p_off the off state's and the ratio's.
     auto off = [](const Scene& sc) { return sc.gain.p_off > 0.0; };

@@ -230,7 +230,7 @@ MeasurementEntry switch_measurement() {
     m.run = run_switch;
     m.plot = "switch";
     m.reads = device_keys();
-    m.reads.insert(m.reads.end(), {"drive.", "gain.", "switch."});
+    m.reads.insert(m.reads.end(), {"drive.", "gain.", "switch.", "knobs.n", "knobs.count"});
     // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
     SweepTable& s = m.sweep;
     s.columns = {{"F1_on", json_number("F1_on"), "F1_on", "%-12.4g"},

@@ -149,7 +149,8 @@ MeasurementEntry vacf_measurement() {
     m.plot = "vacf";
     // Undriven: of the drive only its presence and frequency (the time step's steps per period).
     m.reads = device_keys();
-    m.reads.insert(m.reads.end(), {"drive.enabled", "drive.omega", "vacf."});
+    m.reads.insert(m.reads.end(),
+                   {"drive.enabled", "drive.omega", "vacf.", "knobs.n", "knobs.count"});
     // The onset of contact changes against one parameter.
     SweepTable& s = m.sweep;
     s.columns = {{"pressure", json_number("pressure"), "pressure", "%-12.6g"},

@@ -27,7 +27,7 @@ struct SceneError : std::runtime_error {
 };
 
 struct Scene {
-    std::string source; // file name, or "<built-in device>"
+    std::string source;                 // file name, or "<built-in device>"
     std::vector<std::string> overrides; // the --set key=value changes, in order
     std::string name = "scene";
     std::string description;
@@ -178,6 +178,15 @@ struct Scene {
     } figure;
 
     toml::table resolved; // the whole scene after overrides, defaults filled in
+    // The dotted keys the scene text and its --set name (before defaults fill the rest): a
+    // command that ignores a key can refuse a scene that asks for it.
+    std::vector<std::string> given_keys;
+    bool gives(const std::string& key) const {
+        for (const std::string& k : given_keys)
+            if (k == key)
+                return true;
+        return false;
+    }
 };
 
 // The configuration the scene describes: lattice, masses, ports, cell. Validates the fit.
