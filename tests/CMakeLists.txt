@@ -78,3 +78,10 @@ add_test(NAME Plot.SweepMarksFailuresAndNetworkChanges
 # The switch plot labels its threshold line and draws each switching time with its error bar.
 add_test(NAME Plot.SwitchLabelsThresholdAndErrors
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_switch_plot.py ${CMAKE_SOURCE_DIR})
+
+# docs/reproduction.md's tables against a fresh run of the fast figures and `grains gain` (values
+# and errors at the printed digits; run times not compared), and its rows against
+# docs/paper_values.toml's.
+add_test(NAME Docs.ReproductionTablesMatchAFreshRun
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_reproduction_tables.sh
+                 $<TARGET_FILE:grains> ${CMAKE_SOURCE_DIR})
