@@ -9,9 +9,20 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 figs=(EigenFreq_2 AllPart_w dGdp_mRatio_1)
 for f in "${figs[@]}"; do
-    "$grains" figure "$f" --threads 1 --out "$tmp/$f" >"$tmp/$f.log" 2>&1 ||
+    "$grains" figure "$f" --threads 1 --out "$tmp/out/$f" >"$tmp/$f.log" 2>&1 ||
         { cat "$tmp/$f.log"; exit 1; }
 done
-"$grains" gain --threads 1 --out "$tmp/gain" >"$tmp/gain.log" 2>&1 || { cat "$tmp/gain.log"; exit 1; }
-/usr/bin/python3 "$src/scripts/reproduction-tables" "$tmp" --check \
-    --require "$(IFS=,; echo "${figs[*]},gain")" 2>&1 | grep -v '^kept as it is'
+"$grains" gain --threads 1 --out "$tmp/out/gain" >"$tmp/gain.log" 2>&1 ||
+    { cat "$tmp/gain.log"; exit 1; }
+tables=$src/scripts/reproduction-tables
+required="$(IFS=,; echo "${figs[*]},gain")"
+/usr/bin/python3 "$tables" "$tmp/out" --check --require "$required" 2>&1 | grep -v '^kept as it is'
+# It can fail: a doc whose row says another number than the run is reported.
+sed 's/^\(| dGdp_mRatio_1: widest gap[^|]*|[^|]*| \)[0-9]/\19/' "$src/docs/reproduction.md" \
+    >"$tmp/changed.md"
+if cmp -s "$tmp/changed.md" "$src/docs/reproduction.md" ||
+   /usr/bin/python3 "$tables" "$tmp/out" --check --doc "$tmp/changed.md" >/dev/null 2>&1; then
+    echo "FAIL: a changed row of docs/reproduction.md was not reported"
+    exit 1
+fi
+echo "docs/reproduction.md's rows agree with a fresh run"
