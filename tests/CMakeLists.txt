@@ -84,3 +84,10 @@ add_test(NAME Plot.SwitchLabelsThresholdAndErrors
 add_test(NAME Files.ConfigurationsReadBackByNkkAseAndAPlainParser
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_configurations.py
                  $<TARGET_FILE:grains> ${CMAKE_CURRENT_BINARY_DIR}/configurations_check)
+
+# docs/reproduction.md's tables against a fresh run of the fast figures and `grains gain` (values
+# and errors at the printed digits; run times not compared), and its rows against
+# docs/paper_values.toml's.
+add_test(NAME Docs.ReproductionTablesMatchAFreshRun
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_reproduction_tables.sh
+                 $<TARGET_FILE:grains> ${CMAKE_SOURCE_DIR})
