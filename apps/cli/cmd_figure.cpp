@@ -12,6 +12,7 @@
 #include "io/checks.hpp"
 #include "io/configuration_file.hpp"
 #include "io/data_dir.hpp"
+#include "io/figure_axes.hpp"
 #include "io/output.hpp"
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
@@ -145,15 +146,32 @@ void run_parts(const std::string& name, const std::vector<std::string>& parts,
         throw PartialFailure("figure " + name + ": parts failed: " + failed);
 }
 
+// The name of a figure from a user's scene (grains figure --scene FILE): the file's stem, which
+// names the default folder out/STEM and the drawing STEM.png.
+std::string custom_figure_name(const std::string& file, const std::string& name) {
+    if (!name.empty())
+        throw SceneError("grains figure takes a figure NAME or --scene FILE, not both (got '" +
+                         shown(name) + "' and --scene " + shown(file) + ")");
+    const std::string stem = std::filesystem::path(file).stem().string();
+    const bool plain = !stem.empty() && std::all_of(stem.begin(), stem.end(), [](char c) {
+        return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+               c == '_' || c == '-';
+    });
+    return plain ? stem : "figure";
+}
+
 } // namespace
 
-int cmd_figure(const CommonOptions& o0, const std::string& name) {
+int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
     CommonOptions o = o0;
     const std::filesystem::path dir = data_dir() / "scenes" / "paper";
+    std::string name = name_arg;
+    if (o.scene_given) // grains figure --scene FILE: the user's own figure scene
+        name = custom_figure_name(o.scene, name);
     // NAME is one of the figure scenes' names, compared as a whole: never a path (no slash, dot
     // or byte outside [A-Za-z0-9_-] can match), so nothing outside scenes/paper is ever read.
     const std::vector<std::string> names = figure_names(dir);
-    if (std::find(names.begin(), names.end(), name) == names.end()) {
+    if (!o.scene_given && std::find(names.begin(), names.end(), name) == names.end()) {
         std::string known;
         for (const std::string& k : names)
             known += (known.empty() ? "" : ", ") + k;
@@ -161,7 +179,8 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
                              ? "grains figure needs a figure name; the figures are " + known
                              : "no figure '" + shown(name) + "'; the figures are " + known);
     }
-    o.scene = (dir / (name + ".toml")).string();
+    if (!o.scene_given)
+        o.scene = (dir / (name + ".toml")).string();
     if (o.out.empty() && !o.out_given) // `--out ""` is refused below
         o.out = (std::filesystem::path("out") / name).string();
     check_output(o);
@@ -202,6 +221,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         summary["labels"] = base.figure.labels;
         summary["curves"] = vars.size();
         summary["over"] = base.figure.over;
+        summary["x_axis"] = axis_json(base.figure.over);
         summary["p_on"] = base.figure.p_on;
         open_out_dir(o.out); // the curves' own folders below it are kept
         write_summary(o.out, summary);
@@ -240,6 +260,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
     if (base.figure.kind == "parts") {
         run_parts(name, base.figure.parts, [&](std::size_t i) {
             CommonOptions op = o0;
+            op.scene.clear(), op.scene_given = false; // the parts are paper figures
             op.out = (std::filesystem::path(o.out) / base.figure.parts[i]).string();
             if (const int rc = cmd_figure(op, base.figure.parts[i]); rc != 0)
                 throw std::runtime_error("exit status " + std::to_string(rc));

@@ -11,6 +11,7 @@
 
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
+#include "io/figure_axes.hpp"
 #include "io/output.hpp"
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
@@ -385,6 +386,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                               {"measure", w.measure},
                               {"wall_seconds", wall},
                               {"sets", o.sets}};
+    summary["x_axis"] = axis_json(w.over); // the plot's label and unit of the swept key
     summary.update(table.summary_fields(base));
     summary.update(extra);
     if (table.network)

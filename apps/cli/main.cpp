@@ -115,9 +115,16 @@ int run_grains(int argc, char** argv, std::string& error) {
         "gain error against run time: T, Delta and dt (FFT_TimeDepend, FFT_DeltaDepend)");
 
     CLI::App* figure = app.add_subcommand(
-        "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
+        "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml), or draw your own "
+                  "(--scene FILE)");
     std::string figure_name;
     figure->add_option("name", figure_name, "figure name, e.g. AllPart_w (none: list them)");
+    std::string figure_scene;
+    figure
+        ->add_option("--scene", figure_scene,
+                     "a figure scene of your own instead of NAME (its [figure] table: "
+                     "docs/scenes.md); output default out/STEM, STEM the file's name")
+        ->type_name("FILE");
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
     outs.push_back(
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
@@ -240,8 +247,13 @@ int run_grains(int argc, char** argv, std::string& error) {
                 o.checkpoint_dir = o.out;
             return timed(grains::run_measurement(o, m.name));
         }
-        if (figure->parsed())
+        if (figure->parsed()) {
+            if (figure->count("--scene") > 0) {
+                o.scene = figure_scene;
+                o.scene_given = true;
+            }
             return timed(grains::cmd_figure(o, figure_name));
+        }
         if (nkk->parsed()) {
             const int rc = grains::cmd_nkk(nkk_file, o);
             rc == 0 ? grains::finish_outputs() : grains::abandon_outputs();

@@ -11,6 +11,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "io/figure_axes.hpp"
 #include "protocols/number_text.hpp"
 #include "protocols/scene.hpp"
 
@@ -232,6 +233,18 @@ void figure_is_whole(Scene& sc, SchemaReader& rd) {
         rd.fail("figure.labels", "must have one label per entry of figure.variants");
     if (sc.figure.kind == "sweep" && (sc.figure.over.empty() || sc.figure.values.empty()))
         rd.fail("figure.over", "and figure.values are needed for figure.kind = \"sweep\"");
+    // A plot kind draws particular columns: one that does not fit the data is refused here,
+    // before anything runs (gain_ratio on an omega sweep would draw every point at x = 0).
+    const std::string& plot = sc.figure.plot;
+    if (!plot.empty() && sc.figure.kind != "gain_sweep")
+        rd.fail("figure.plot", "= \"" + plot + "\" draws gain sweeps: it needs figure.kind = " +
+                                   "\"gain_sweep\", got \"" + sc.figure.kind + "\"");
+    if ((plot == "gain_ratio" || plot == "gain_ratio_pon") && sc.figure.over != "pressure.target")
+        rd.fail("figure.plot", "= \"" + plot +
+                                   "\" draws G(p_on) / G(p_off) against (p_on - p_off) / p_on of "
+                                   "the swept pressures: it needs figure.over = "
+                                   "\"pressure.target\", got \"" +
+                                   sc.figure.over + "\"");
 }
 
 // Units: sigma, eps and the mass unit of docs/model.md; time is sqrt(m sigma^2 / eps).
@@ -247,17 +260,21 @@ constexpr SchemaKey kSchema[] = {
         }),
     number("model.eps", 1.0, kPos, "energy", "spring energy scale eps")
         .within(kMinEps, kMaxEps)
+        .sym(R"(spring energy $\epsilon$)")
         .into(part<&Scene::law, &PairLaw::eps>),
     integer("lattice.nx", 6, 1, kMaxLatticeSide, "grains",
             "grains per row (hexagonal; odd rows shifted by sigma/2); nx * ny at most 1e8 "
             "grains and half of the machine's memory at about 2 KiB per grain")
+        .sym(R"(grains per row $n_x$)")
         .into(part<&Scene::lattice, &LatticeSpec::nx>),
     integer("lattice.ny", 5, 1, kMaxLatticeSide, "grains",
             "rows; even for lattice.boundary = \"periodic\"")
+        .sym(R"(rows $n_y$)")
         .into(part<&Scene::lattice, &LatticeSpec::ny>)
         .then(check_memory_of),
     number("lattice.sigma", 1.0, kPos, "length", "grain diameter")
         .within(1e-6, 1e6)
+        .sym(R"(grain diameter $\sigma$)")
         .into(part<&Scene::lattice, &LatticeSpec::sigma>),
     str("lattice.boundary", "walls",
         "\"walls\": periodic x, flat walls at y = 0, Ly; \"periodic\": both directions",
@@ -269,10 +286,12 @@ constexpr SchemaKey kSchema[] = {
     number("lattice.lx", 0.0, kNonNeg, "length",
            "explicit cell width (0: from the lattice); refused if the lattice does not fit or "
            "above 100 x its width")
+        .sym(R"(cell width $L_x$)")
         .into(top<&Scene::lx>),
     number("lattice.ly", 0.0, kNonNeg, "length",
            "explicit cell height (0: from the lattice); refused if the lattice does not fit or "
            "above 100 x its height")
+        .sym(R"(cell height $L_y$)")
         .into(top<&Scene::ly>)
         .then(cell_fits),
     number("lattice.max_wall_overlap", 1e-12, kNonNeg, "lattice.sigma",
@@ -287,12 +306,15 @@ constexpr SchemaKey kSchema[] = {
         }),
     number("masses.m_small", 1.0, kPos, "mass", "m_S")
         .within(1e-100, 1e100)
+        .sym(R"(light mass $m_S$)")
         .into(part<&Scene::masses, &MassSpec::m_small>),
     number("masses.ratio", 1.0, kPos, "", "m_L / m_S")
         .within(1e-8, 1e8)
+        .sym(R"(mass ratio $m_L/m_S$)")
         .into(part<&Scene::masses, &MassSpec::ratio>),
     integer("masses.n_large", 0, 0, 0, "grains", "pattern c: number of heavy grains")
         .upto(KeyRef::n_grains)
+        .sym(R"(heavy grains $N_L$)")
         .into(part<&Scene::masses, &MassSpec::n_large>),
     integer("masses.seed", 1, 0, kMaxInt64, "", "pattern c: shuffle seed")
         .into(part<&Scene::masses, &MassSpec::seed>),
@@ -320,6 +342,7 @@ constexpr SchemaKey kSchema[] = {
     number("pressure.target", 0.0, kNonNeg, "eps / sigma^2",
            "relax to this pressure by inflating grains at fixed box (0: leave at contact); "
            "Delta sigma/sigma = p sigma^2 / (sqrt(3) eps) must lie in [1e-13, 1]")
+        .sym(R"(pressure $p$)")
         .into(part<&Scene::pressure, &Scene::Pressure::target>)
         .then(pressure_reachable),
     flag("pressure.include_walls", true, "wall contacts in the virial")
@@ -331,10 +354,12 @@ constexpr SchemaKey kSchema[] = {
            "then resize the control grain alone by this Delta sigma/sigma and relax")
         .within(-0.5, 0.5, true, true)
         .quiet_range()
+        .sym(R"(control grain $\Delta\sigma/\sigma$)")
         .into(part<&Scene::pressure, &Scene::Pressure::control_delta>),
     number("dynamics.dt", 0.0, kNonNeg, "time",
            "time step (0: automatic); refused at or above 2/omega_max, or with "
            "(b/m_min) dt > 2")
+        .sym(R"(time step $\Delta t$)")
         .into(part<&Scene::dynamics, &Scene::Dynamics::dt>),
     number("dynamics.dt_safety", 0.1, kPos, "",
            "automatic dt as a fraction of the stability limit (at least 1e-6: below, every run "
@@ -342,11 +367,14 @@ constexpr SchemaKey kSchema[] = {
            "runs pass the 1e12-step limit)")
         .within(1e-6, 1.0, false, true)
         .note("a fraction of the stability limit")
+        .sym(R"(time step / stability limit)")
         .into(part<&Scene::dynamics, &Scene::Dynamics::dt_safety>),
     integer("dynamics.steps_per_period", 256, 8, 1000000, "steps",
             "at least this many steps per drive period (a whole number)")
+        .sym(R"(steps per drive period)")
         .into(part<&Scene::dynamics, &Scene::Dynamics::steps_per_period>),
     number("dynamics.damping", 0.0, kNonNeg, "mass / time", "b in F = -b v on every grain")
+        .sym(R"(damping $b$)")
         .into(part<&Scene::dynamics, &Scene::Dynamics::damping>),
     number("dynamics.skin", 0.3, kPos, "lattice.sigma",
            "Verlet-list skin (at most 1: a longer one lists quadratically more neighbours, and "
@@ -354,20 +382,25 @@ constexpr SchemaKey kSchema[] = {
            "about 1.5)")
         .within(1e-6, 1.0, false, false)
         .note("units of lattice.sigma")
+        .sym(R"(Verlet skin)")
         .into(part<&Scene::dynamics, &Scene::Dynamics::skin>),
     flag("drive.enabled", false, "x_3(t) = x_3^0 + A0 sin(omega0 t) on port 3")
         .into(part<&Scene::drive, &Scene::DriveSpec::enabled>),
     number("drive.amplitude", 0.0, kNonNeg, "length", "A0")
+        .sym(R"(drive amplitude $A_0$)")
         .into(part<&Scene::drive, &Scene::DriveSpec::amplitude>),
     number("drive.omega", 0.0, kNonNeg, "1 / time", "omega0; > 0 when drive.enabled")
+        .sym(R"(drive frequency $\omega_0$)")
         .into(part<&Scene::drive, &Scene::DriveSpec::omega>),
     flag("drive.hold_y", false, "hold the driven grain's y")
         .into(part<&Scene::drive, &Scene::DriveSpec::hold_y>)
         .then(drive_has_omega),
     number("run.periods", 0.0, kNonNeg, "drive periods",
            "length of `grains run` (needs drive.enabled)")
+        .sym(R"(run length $\omega_0 t/2\pi$)")
         .into(part<&Scene::run, &Scene::Run::periods>),
     number("run.duration", 0.0, kNonNeg, "time", "length of `grains run` without a drive")
+        .sym(R"(run length $t$)")
         .into(part<&Scene::run, &Scene::Run::duration>),
     integer("run.sample_every", 0, 0, kMaxSteps, "steps", "sampling (0: automatic)")
         .into(part<&Scene::run, &Scene::Run::sample_every>),
@@ -382,9 +415,11 @@ constexpr SchemaKey kSchema[] = {
         .into(part<&Scene::analysis, &Scene::Analysis::method>),
     number("analysis.target_omega", 0.0, kNonNeg, "1 / time", "frequency whose gap is reported")
         .defaults_to(KeyRef::drive_omega)
+        .sym(R"(target frequency $\omega$)")
         .into(part<&Scene::analysis, &Scene::Analysis::target_omega>),
     number("analysis.gap_threshold", 1.0, kNonNeg, "1 / time",
            "a gap is wider than this; narrower is mode spacing in a band")
+        .sym(R"(gap threshold)")
         .into(part<&Scene::analysis, &Scene::Analysis::gap_threshold>),
     integer("analysis.partial_modes", 20, 1, 100000, "", "modes Spectra returns around the edges")
         .into(part<&Scene::analysis, &Scene::Analysis::partial_modes>)
@@ -392,8 +427,10 @@ constexpr SchemaKey kSchema[] = {
     str("gain.method", "md", "\"md\" or \"linear\" (linear response)", kGainMethods)
         .into(part<&Scene::gain, &Scene::GainSpec::method>),
     number("gain.periods", 5.9e4, kPos, "drive periods", "omega0 T / 2 pi (paper Appendix A)")
+        .sym(R"(window $\omega_0 T/2\pi$)")
         .into(part<&Scene::gain, &Scene::GainSpec::periods>),
     integer("gain.sample_every", 1, 1, kMaxSteps, "steps", "Delta: steps between samples")
+        .sym(R"(sampling interval $\Delta$)")
         .into(part<&Scene::gain, &Scene::GainSpec::sample_every>),
     flag("gain.fixed_network", true, "fixed contact list while no contact can change")
         .into(part<&Scene::gain, &Scene::GainSpec::fixed_network>),
@@ -401,26 +438,34 @@ constexpr SchemaKey kSchema[] = {
         .into(part<&Scene::gain, &Scene::GainSpec::record>),
     number("gain.p_off", 0.0, kNonNeg, "eps / sigma^2",
            "> 0: `grains gain` also measures this off pressure; `grains switch` switches to it")
+        .sym(R"(off pressure $p_{off}$)")
         .into(part<&Scene::gain, &Scene::GainSpec::p_off>),
     str("switch.mode", "step", "\"step\" (on->off and off->on at t*) or \"square\"", kSwitchModes)
         .into(part<&Scene::switching, &Scene::SwitchSpec::mode>),
     number("switch.before_periods", 2000, kPos, "drive periods", "before t* (the first switch)")
+        .sym(R"(run before $t^*$, $\omega_0 t/2\pi$)")
         .into(part<&Scene::switching, &Scene::SwitchSpec::before_periods>),
     number("switch.after_periods", 3000, kPos, "drive periods", "step: after t*")
+        .sym(R"(run after $t^*$, $\omega_0 t/2\pi$)")
         .into(part<&Scene::switching, &Scene::SwitchSpec::after_periods>),
     number("switch.half_periods", 1000, kPos, "drive periods", "square wave: Delta t")
+        .sym(R"(half period $\omega_0 \Delta t/2\pi$)")
         .into(part<&Scene::switching, &Scene::SwitchSpec::half_periods>),
     integer("switch.cycles", 3, 1, 100000, "", "square wave: on/off cycles")
+        .sym(R"(square-wave cycles)")
         .into(part<&Scene::switching, &Scene::SwitchSpec::cycles>),
     number("switch.window_periods", 10, kPos, "drive periods", "sliding DFT window")
+        .sym(R"(DFT window $\omega_0 T_w/2\pi$)")
         .into(part<&Scene::switching, &Scene::SwitchSpec::window_periods>),
     number("switch.hop_periods", 2, kPos, "drive periods", "sliding DFT hop")
+        .sym(R"(DFT hop $\omega_0 T_h/2\pi$)")
         .into(part<&Scene::switching, &Scene::SwitchSpec::hop_periods>),
     list("vacf.k0_per_n", KeyType::numbers, "energy",
          "kinetic energies per grain to run ([1e-10, 1e-8, 1e-6] in the built-in device)")
         .elements(kPos, "energies")
         .into(part<&Scene::vacf, &Scene::Vacf::k0_per_n>),
     number("vacf.duration", 200.0, kPos, "time", "constant-energy MD time per point")
+        .sym(R"(MD time per point)")
         .into(part<&Scene::vacf, &Scene::Vacf::duration>),
     integer("vacf.sample_every", 4, 1, kMaxSteps, "steps", "steps between velocity samples")
         .into(part<&Scene::vacf, &Scene::Vacf::sample_every>),
@@ -429,8 +474,10 @@ constexpr SchemaKey kSchema[] = {
     integer("band_knobs.n_knobbed", 9, 0, 1000000, "grains",
             "band_knobs: grains with knobs (given the light mass m_S; the rest m_L); at most the "
             "number of grains")
+        .sym(R"(knobbed grains)")
         .into(part<&Scene::band_knobs, &Scene::BandKnobsSpec::n_knobbed>),
     integer("band_knobs.configurations", 50, 1, 100000, "", "band_knobs: placements per N_kk")
+        .sym(R"(placements per $N_{kk}$)")
         .into(part<&Scene::band_knobs, &Scene::BandKnobsSpec::configurations>),
     integer(
         "band_knobs.nkk_max", 12, 0, 100000, "pairs",
@@ -447,23 +494,28 @@ constexpr SchemaKey kSchema[] = {
             "knobs per knobbed grain (the knobs sit 2 pi / n apart; only these three counts are "
             "built: model/knobbed_body.hpp)")
         .only(kKnobCounts)
+        .sym(R"(knobs per grain $n$)")
         .into(part<&Scene::knobs, &Scene::Knobs::n>),
     integer("knobs.count", 9, 0, 1000000, "grains",
             "knobbed grains, chosen at random per initial condition; at most the number of grains")
+        .sym(R"(knobbed grains $K$)")
         .into(part<&Scene::knobs, &Scene::Knobs::count>),
     number("knobs.offset", 0.5, kNonNeg, "sigma",
            "knob centre to grain centre (0.5: on the core's perimeter); between walls a long knob "
            "(offset + knob radius beyond the outer rows' room) is turned clear of the walls, "
            "which needs knobs.n = 3: with 6 knobs the reach must fit (refused naming the limit)")
         .within(0.0, 1.0)
+        .sym(R"(knob offset)")
         .into(part<&Scene::knobs, &Scene::Knobs::offset>),
     number(
         "knobs.inertia", 0.0, kNonNeg, "mass * length^2",
         "moment of inertia of a knobbed grain (knobs massless); 0: m sigma^2 / 8, a uniform core; "
         "crystallize: at least 1/100 of m sigma^2 / 8 of the lightest grain (the spin sets the "
         "time step)")
+        .sym(R"(moment of inertia $I$)")
         .into(part<&Scene::knobs, &Scene::Knobs::inertia>),
     integer("crystallize.initial_conditions", 4, 1, 100000, "", "crystallize: independent runs")
+        .sym(R"(initial conditions)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::initial_conditions>),
     integer("crystallize.seed", 1, 0, kMaxInt64, "",
             "crystallize: seed of the knob choice, orientations and velocities (stream per IC)")
@@ -472,26 +524,32 @@ constexpr SchemaKey kSchema[] = {
            "crystallize: temperature of the initial thermal velocities; at most what the time "
            "step resolves (a grain 5 thermal widths fast moves < sigma / 50 per step) and, "
            "between walls, eps / 40 (a tenth of the wall's barrier eps / 4)")
+        .sym(R"(start temperature $T_0$)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::start_temperature>),
     number("crystallize.melt_time", 500.0, kNonNeg, "time",
            "crystallize: constant-energy time before the damping is switched on (the liquid)")
+        .sym(R"(melt time)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::melt_time>),
     number("crystallize.damping", 0.05, kPos, "mass / time",
            "crystallize: damping b on translation while cooling (paper 0.05)")
+        .sym(R"(cooling damping $b$)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::damping>),
     number("crystallize.rotational_damping", -1.0, Sign::any, "mass * length^2 / time",
            "crystallize: damping of the spin while cooling; < 0: the same number as "
            "crystallize.damping")
+        .sym(R"(spin damping $b_\theta$)")
         .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
             const double b_rot = rd.number(k); // < 0: as crystallize.damping (read before)
             sc.crystallize.rotational_damping = b_rot < 0.0 ? sc.crystallize.damping : b_rot;
         }),
     number("crystallize.stop_temperature", 1e-6, kPos, "eps",
            "crystallize: cooling stops once the kinetic temperature falls below this")
+        .sym(R"(stop temperature)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::stop_temperature>),
     number("crystallize.max_time", 5000.0, kPos, "time",
            "crystallize: budget of simulated time after the melt; a run that reaches it stops "
            "and says so")
+        .sym(R"(cooling time budget)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::max_time>),
     integer("crystallize.sample_every", 200, 1, kMaxSteps, "steps",
             "crystallize: steps between N_kk / T samples")
@@ -513,19 +571,23 @@ constexpr SchemaKey kSchema[] = {
            "piston), eps lattice.nx / (8 sigma Lx), an eighth of the largest mirror-ghost wall "
            "force eps / sigma per grain of a row (scenes/crystallize_pressure.toml: 1.04, "
            "scenes/crystallize.toml: 0.107)")
+        .sym(R"(pressure $p$)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::pressure>),
     number("crystallize.barostat_mass", 0.0, kNonNeg, "mass / area^2 (piston: mass)",
            "crystallize: barostat or piston mass; 0: the engine's default (M / A, piston M); "
            "else at least 1/100 of it (a lighter one rings past the step once the packing "
            "stiffens)")
+        .sym(R"(barostat mass)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::barostat_mass>),
     number("crystallize.barostat_damping", -1.0, Sign::any, "mass / (area^2 time)",
            "crystallize: barostat or piston damping; < 0: the engine's default (critical)")
+        .sym(R"(barostat damping)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::barostat_damping>),
     number("crystallize.pressure_tolerance", 0.02, kPos, "1",
            "crystallize: at constant pressure a run ends cold only once the measured pressure (the "
            "piston's wall force / Lx, or the box barostat's) is within this fraction of the target")
         .within(1e-6, 1.0)
+        .sym(R"(pressure tolerance)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::pressure_tolerance>),
     str("crystallize.method", "cooling",
         "crystallize: \"cooling\" (one damped trajectory per initial condition) or "
@@ -537,15 +599,18 @@ constexpr SchemaKey kSchema[] = {
         }),
     integer("crystallize.copies", 4, 1, 10000, "trajectories",
             "crystallize: umbrella sampling's N_c, trajectories per round")
+        .sym(R"(copies $N_c$)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::copies>),
     number("crystallize.delta_n", 0.01, kPos, "",
            "crystallize: umbrella sampling's drop of N_kk/N that ends a round (paper 0.01); "
            "rounds at most ceil(1 / delta_n); a round needs at least one pair fewer")
         .within(1e-4, 1.0)
+        .sym(R"(umbrella step $\Delta (N_{kk}/N)$)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::delta_n>),
     number("crystallize.round_time", 200.0, kPos, "time",
            "crystallize: umbrella sampling's simulated-time budget per round; a round with no "
            "crossing within it ends the run and says so")
+        .sym(R"(round time budget)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::round_time>),
     integer("crystallize.watch_every", 20, 1, kMaxSteps, "steps",
             "crystallize: umbrella sampling's steps between checks of N_kk (the crossing)")
@@ -573,7 +638,16 @@ constexpr SchemaKey kSchema[] = {
         .into(part<&Scene::figure, &Scene::Figure::lines>),
     list("figure.parts", KeyType::strings, "", "parts: other figure scenes to run")
         .into(part<&Scene::figure, &Scene::Figure::parts>),
-    str("figure.title", "", "title").into(part<&Scene::figure, &Scene::Figure::title>),
+    str("figure.title", "",
+        "title; {KEY} is replaced by the resolved value of any key read before it (after --set, "
+        "so the title stays true), {{ and }} are braces")
+        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
+            try {
+                sc.figure.title = fill_title(rd.string(k), sc.resolved);
+            } catch (const std::invalid_argument& e) {
+                rd.fail(std::string(k), e.what());
+            }
+        }),
     str("figure.plot", "", "plot kind to draw with instead of the kind's default", kFigurePlots)
         .into(part<&Scene::figure, &Scene::Figure::plot>),
     list("figure.p_on", KeyType::numbers, "eps / sigma^2",

@@ -63,6 +63,7 @@ struct SchemaKey {
     bool range_says_got = true;         // the range error ends with ", got VALUE"
     std::string_view element_noun = {}; // arrays of numbers: "must hold NOUN > 0 and finite"
     std::string_view unit = {};
+    std::string_view symbol = {}; // how a figure's axis names the key (mathtext), e.g. $\omega_0$
     std::string_view meaning = {};
     StoreFn store = nullptr;      // every key has one: the loader is a loop over the rows
     CheckFn then_check = nullptr; // run after store (may be null)
@@ -110,6 +111,11 @@ struct SchemaKey {
     constexpr SchemaKey into(StoreFn f) const {
         SchemaKey k = *this;
         k.store = f;
+        return k;
+    }
+    constexpr SchemaKey sym(std::string_view s) const {
+        SchemaKey k = *this;
+        k.symbol = s;
         return k;
     }
     constexpr SchemaKey then(CheckFn f) const {
