@@ -53,6 +53,25 @@ void add_binned(const std::vector<std::vector<double>>& rows, double curve,
     }
 }
 
+// The bins of add_binned with the packing fraction's mean and error appended: crystallize_ensemble
+// rows (ic, time, area, phi, ...) are the same samples as crystallize.csv's, row for row, so
+// their bins are the same.
+void add_binned_with_phi(const MeasureResult& r, double curve,
+                         std::vector<std::vector<double>>& out) {
+    std::vector<std::vector<double>> phi_rows, nkk, phi;
+    for (std::size_t k = 0; k < r.tables[0].rows.size(); ++k) {
+        const auto& a = r.tables[0].rows[k];
+        phi_rows.push_back({a[0], a[1], a[2], r.tables[1].rows[k][3]});
+    }
+    add_binned(r.tables[0].rows, curve, nkk);
+    add_binned(phi_rows, curve, phi);
+    for (std::size_t k = 0; k < nkk.size(); ++k) {
+        nkk[k].push_back(phi[k][3]);
+        nkk[k].push_back(phi[k][4]);
+        out.push_back(nkk[k]);
+    }
+}
+
 } // namespace
 
 int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
@@ -68,7 +87,7 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
         std::printf("curve %s\n", label.c_str());
         const MeasureResult r =
             m.run(with_ranks(MeasureInput{scenes[i], t, sets[i], o.threads, true}, o));
-        add_binned(r.tables[0].rows, static_cast<double>(i), binned);
+        add_binned_with_phi(r, static_cast<double>(i), binned);
         const nlohmann::json& s = r.summary;
         nlohmann::json c = {{"label", label},
                             {"knobs_per_grain", s["knobs_per_grain"]},
@@ -80,7 +99,8 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
                             {"final_packing_fraction", s["final_packing_fraction"]},
                             {"stopped_by", s["stopped_by"]},
                             {"wall_seconds", s["wall_seconds"]}};
-        for (const char* k : {"rounds", "finished_by", "liquid_psi6", "final_psi6"})
+        for (const char* k : {"rounds", "finished_by", "liquid_psi6", "final_psi6",
+                              "random_placement_final_nkk_over_n"})
             if (s.contains(k))
                 c[k] = s[k];
         curves.push_back(c);
@@ -99,7 +119,8 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
                     c["final_nkk_over_n"]["mean"].get<double>(),
                     c["final_nkk_over_n"]["stderr"].get<double>(), c["wall_seconds"].get<double>());
     open_out_dir(o.out);
-    write_csv(o.out + "/nkkvst.csv", "curve,log10_t,temperature,nkk_over_n,stderr,ics", binned);
+    write_csv(o.out + "/nkkvst.csv",
+              "curve,log10_t,temperature,nkk_over_n,stderr,ics,phi,phi_stderr", binned);
     write_summary(o.out, summary);
     plot("nkkvst", o.out);
     return 0;

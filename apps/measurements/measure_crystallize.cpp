@@ -30,6 +30,7 @@
 #include "protocols/knobbed_mixture.hpp"
 #include "protocols/number_text.hpp"
 #include "protocols/umbrella_sampling.hpp"
+#include "random_placement.hpp"
 
 namespace grains {
 
@@ -303,6 +304,7 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     nlohmann::json per = nlohmann::json::array();
     std::vector<nlohmann::json> full;
     std::vector<double> finals, liquids, liquid_phi, final_phi, rounds, liquid_psi6, final_psi6;
+    std::vector<double> random_final; // per IC: random placement on its final Voronoi graph
     std::map<std::string, long> stops, finishes;
     double edges = 0.0;
     for (const JobResult& r : results) {
@@ -322,6 +324,13 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         }
         j["liquid_packing_fraction"] = phi_n > 0 ? phi_sum / static_cast<double>(phi_n) : 0.0;
         j["final_packing_fraction"] = core_area / j["final_area"].get<double>();
+        const long final_edges = sample_from_json(j["path"].back()).edges;
+        j["final_edges"] = final_edges;
+        j["random_placement_final_nkk_over_n"] =
+            random_placement_nkk(static_cast<std::size_t>(final_edges), n,
+                                 static_cast<std::size_t>(sc.knobs.count)) /
+            static_cast<double>(n);
+        random_final.push_back(j["random_placement_final_nkk_over_n"].get<double>());
         full.push_back(j);
         j.erase("path");
         j.erase("snapshots");
@@ -382,6 +391,9 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     s["liquid_mean_edges"] = edges;
     s["random_placement_nkk_over_n"] =
         k > 1.0 ? edges * k * (k - 1.0) / (nn * (nn - 1.0)) / nn : 0.0;
+    // The same on each initial condition's final graph, E_final K (K - 1) / (N (N - 1)) / N:
+    // what N_kk/N of the cooled packing would be with its knobs placed at random.
+    s["random_placement_final_nkk_over_n"] = mean_and_error(random_final);
     if (!c.snapshot_nkk.empty())
         s["snapshots"] = pick_snapshots(c.snapshot_nkk, full);
     s["wall_seconds"] =
@@ -407,12 +419,15 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
                     c["final_temperature"].get<double>(), c["final_packing_fraction"].get<double>(),
                     c["steps"].get<long>(), c["stopped_by"].get<std::string>().c_str());
     std::printf(
-        "  N_kk/N liquid %.4f +- %.4f (random placement %.4f), final %.4f +- %.4f; "
+        "  N_kk/N liquid %.4f +- %.4f (random placement %.4f), final %.4f +- %.4f (random "
+        "placement %.4f +- %.4f); "
         "packing fraction liquid %.4f, final %.4f; psi6 liquid %.3f, final %.3f; %.2f s\n",
         j["liquid_nkk_over_n"]["mean"].get<double>(),
         j["liquid_nkk_over_n"]["stderr"].get<double>(),
         j["random_placement_nkk_over_n"].get<double>(), j["final_nkk_over_n"]["mean"].get<double>(),
         j["final_nkk_over_n"]["stderr"].get<double>(),
+        j["random_placement_final_nkk_over_n"]["mean"].get<double>(),
+        j["random_placement_final_nkk_over_n"]["stderr"].get<double>(),
         j["liquid_packing_fraction"]["mean"].get<double>(),
         j["final_packing_fraction"]["mean"].get<double>(), j["liquid_psi6"]["mean"].get<double>(),
         j["final_psi6"]["mean"].get<double>(), j["wall_seconds"].get<double>());
