@@ -236,10 +236,12 @@ void figure_is_whole(Scene& sc, SchemaReader& rd) {
     // A plot kind draws particular columns: one that does not fit the data is refused here,
     // before anything runs (gain_ratio on an omega sweep would draw every point at x = 0).
     const std::string& plot = sc.figure.plot;
-    if (!plot.empty() && sc.figure.kind != "gain_sweep")
+    const bool figure = !sc.figure.kind.empty(); // figure.* of a plain scene are not run
+    if (figure && !plot.empty() && sc.figure.kind != "gain_sweep")
         rd.fail("figure.plot", "= \"" + plot + "\" draws gain sweeps: it needs figure.kind = " +
                                    "\"gain_sweep\", got \"" + sc.figure.kind + "\"");
-    if ((plot == "gain_ratio" || plot == "gain_ratio_pon") && sc.figure.over != "pressure.target")
+    if (figure && (plot == "gain_ratio" || plot == "gain_ratio_pon") &&
+        sc.figure.over != "pressure.target")
         rd.fail("figure.plot", "= \"" + plot +
                                    "\" draws G(p_on) / G(p_off) against (p_on - p_off) / p_on of "
                                    "the swept pressures: it needs figure.over = "
