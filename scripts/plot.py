@@ -1,8 +1,12 @@
 #!/usr/bin/env python3
-"""Draws a grains output folder as PNG: python3 scripts/plot.py KIND DIR.
+"""Draws a grains output folder as PNG (200 dpi) and SVG: python3 scripts/plot.py KIND DIR.
 
 KIND is spectrum, sweep, spectra (several labelled spectra), vacf, or a figure name; each reads
-the CSV and summary.json the matching grains command wrote into DIR.
+the CSV and summary.json the matching grains command wrote into DIR. Each KIND is a function of
+DIR that returns the matplotlib Figure it drew (tests/plot_test.py reads its labels and legends).
+The swept key's axis label and unit come from summary.json ("x_axis", written by grains from the
+scene schema), titles from summary.json (grains fills them from the resolved scene): no axis is
+labelled with a scene key's name.
 """
 import csv
 import json
@@ -19,6 +23,110 @@ except ImportError:  # grains runs this script under /usr/bin/python3, which has
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib import ticker  # noqa: E402
+from matplotlib.container import ErrorbarContainer  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+
+DPI = 200  # every PNG; every figure is also written as SVG
+# The same data draws the same bytes (runs are compared file by file): SVG ids from a fixed
+# salt, and no date in the metadata.
+matplotlib.rcParams["svg.hashsalt"] = "grains"
+
+# Units of the quantities the plots draw (docs/model.md: lengths in sigma, energies in eps,
+# masses in m, time in sqrt(m sigma^2 / eps)).
+FREQ = r"$\sqrt{\epsilon/m\sigma^2}$"
+LENGTH = r"$\sigma$"
+ENERGY = r"$\epsilon$"
+OMEGA = r"frequency $\omega$ [" + FREQ + "]"
+GAIN = r"gain $G(\omega_0) = |F_1|/|F_3|$"
+PERIODS = "drive periods"
+
+# One colour and one marker per curve, in this order.
+MARKERS = "os^vDxP*<>"
+
+
+def style(i):
+    """The colour and marker of curve i: no two curves of a figure share either (up to 10)."""
+    return {"color": f"C{i % 10}", "marker": MARKERS[i % len(MARKERS)]}
+
+
+def x_label(s, fallback=""):
+    """The swept key's axis label with its unit, as grains wrote it into summary.json."""
+    a = s.get("x_axis")
+    if isinstance(a, dict) and a.get("label"):
+        return a["label"]
+    return s.get("over", fallback)  # a folder from a grains before x_axis
+
+
+def _shown(artist, ax):
+    """Whether a legend entry's artist draws anything: a line with a finite point (positive on
+    a log axis), an error bar's line, a patch or collection."""
+    if isinstance(artist, ErrorbarContainer):
+        artist = artist.lines[0]
+    if not isinstance(artist, Line2D):
+        return True
+    if artist.get_linestyle() in ("None", "", " ") and artist.get_marker() in ("None", "", " ", None):
+        return False
+    xs, ys = artist.get_xdata(), artist.get_ydata()
+    for x, y in zip(xs, ys):
+        try:
+            x, y = float(x), float(y)
+        except (TypeError, ValueError):
+            continue
+        if not (math.isfinite(x) and math.isfinite(y)):
+            continue
+        if ax.get_xscale() == "log" and x <= 0 or ax.get_yscale() == "log" and y <= 0:
+            continue
+        return True
+    return False
+
+
+def legend(ax, **kw):
+    """A legend of the labelled artists that draw something (no empty or invisible entries);
+    none when there are none."""
+    handles, labels = ax.get_legend_handles_labels()
+    keep = [(h, l) for h, l in zip(handles, labels)
+            if l and not l.startswith("_") and _shown(h, ax)]
+    if ax.get_legend() is not None:
+        ax.get_legend().remove()
+    if keep:
+        kw.setdefault("fontsize", 8)
+        ax.legend([h for h, _ in keep], [l for _, l in keep], **kw)
+
+
+def tick_text(v, plain):
+    """A log axis' tick: as written (0.02, 200) on an axis within [1e-3, 1e4], else 10^e on a
+    decade and 2x10^-5 between."""
+    if not (v > 0 and math.isfinite(v)):
+        return ""
+    if plain:
+        return f"{v:.3g}"
+    e = math.floor(math.log10(v) + 1e-9)
+    m = v / 10.0 ** e
+    if abs(m - 1.0) < 1e-6:
+        return f"$10^{{{e}}}$"
+    return f"${m:.2g}\\times10^{{{e}}}$"
+
+
+def readable_log_ticks(ax):
+    """A log axis that spans under 2.5 decades shows one or two decade labels: label 1, 2 and 5
+    of each decade instead (every tick of the decade under half a decade)."""
+    for axis, lim, scale in ((ax.xaxis, ax.get_xlim(), ax.get_xscale()),
+                             (ax.yaxis, ax.get_ylim(), ax.get_yscale())):
+        lo, hi = sorted(lim)
+        if scale != "log" or not (lo > 0 and math.isfinite(hi)):
+            continue
+        decades = math.log10(hi / lo)
+        if decades >= 2.5:
+            continue
+        subs = (1.0, 2.0, 5.0) if decades >= 1.2 else tuple(float(k) for k in range(1, 10))
+        loc = ticker.LogLocator(base=10.0, subs=subs, numticks=30)
+        if sum(lo <= t <= hi for t in loc.tick_values(lo, hi)) < 3:  # under about a third of
+            loc = ticker.MaxNLocator(nbins=4)  # a decade: evenly spaced ticks
+        axis.set_major_locator(loc)
+        plain = lo >= 1e-3 and hi <= 1e4
+        axis.set_major_formatter(ticker.FuncFormatter(lambda v, _p, q=plain: tick_text(v, q)))
+        axis.set_minor_formatter(ticker.NullFormatter())
 
 
 def _cell(v):
@@ -105,14 +213,13 @@ def summary(d):
         return json.load(f)
 
 
-def save(fig, d, name, fmt="png"):
-    """Writes the figure all or nothing: to a temporary beside it, renamed into place when whole."""
-    fig.tight_layout()
+def _write(fig, d, name, fmt):
+    """Writes one file all or nothing: to a temporary beside it, renamed into place when whole."""
     out = os.path.join(d, name)
     tmp = os.path.join(d, f".grains-tmp-{os.getpid()}-{name}")
     try:
         with open(tmp, "wb") as f:
-            fig.savefig(f, dpi=130, format=fmt)
+            fig.savefig(f, dpi=DPI, format=fmt, metadata={"Date": None} if fmt == "svg" else None)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, out)
@@ -123,38 +230,49 @@ def save(fig, d, name, fmt="png"):
     print(f"plot: wrote {out}")
 
 
+def save(fig, d, name, fmt=None):
+    """Writes the figure as NAME (PNG, 200 dpi) and as the same stem in SVG; returns it."""
+    for ax in fig.axes:
+        readable_log_ticks(ax)
+    fig.tight_layout()
+    stem = name.rsplit(".", 1)[0]
+    _write(fig, d, stem + ".png", "png")
+    _write(fig, d, stem + ".svg", "svg")
+    return fig
+
+
 def spectrum(d):
     s = summary(d)
     data = rows(os.path.join(d, "spectrum.csv"))
     fig, ax = plt.subplots(figsize=(5, 3.6))
     ax.plot([r["k"] for r in data], [r["omega"] for r in data], "o", ms=3)
     if s.get("target_omega"):
-        ax.axhline(s["target_omega"], ls="--", c="gray", lw=1)
+        ax.axhline(s["target_omega"], ls="--", c="gray", lw=1,
+                   label=f"target $\\omega$ = {s['target_omega']:.4g}")
     if s.get("gap_width"):
         ax.axhspan(s["gap_low"], s["gap_high"], color="C1", alpha=0.15, label=f"widest gap w = {s['gap_width']:.3g}")
-        ax.legend(loc="upper left", fontsize=8)
-    ax.set_xlabel("k")
-    ax.set_ylabel(r"$\omega_k$")
+    legend(ax, loc="upper left")
+    ax.set_xlabel("mode index $k$ (ascending)")
+    ax.set_ylabel(r"eigenfrequency $\omega_k$ [" + FREQ + "]")
     ax.set_title(f"N = {s['n_grains']}, p = {s['pressure']:.3g}", fontsize=9)
-    save(fig, d, "spectrum.png")
+    return save(fig, d, "spectrum.png")
 
 
 def spectra(d):
     s = summary(d)
     data = rows(os.path.join(d, "spectra.csv"))
     fig, ax = plt.subplots(figsize=(5.2, 3.8))
-    marks = "oxs+^v"
     for i, lab in enumerate(s["labels"]):
         pts = [r for r in data if int(r["variant"]) == i]
-        ax.plot([r["k"] for r in pts], [r["omega"] for r in pts], marks[i % 6], ms=3.5,
-                mfc="none", label=lab)
-    for w in s.get("lines", []):
-        ax.axhline(w, ls="--", c="gray", lw=1)
-    ax.set_xlabel("k")
-    ax.set_ylabel(r"$\omega_k$")
-    ax.legend(fontsize=8)
+        ax.plot([r["k"] for r in pts], [r["omega"] for r in pts], ls="none", ms=3.5, mfc="none",
+                label=lab, **style(i))
+    for k, w in enumerate(s.get("lines", [])):
+        ax.axhline(w, ls="--", c="gray", lw=1, label=r"$\omega_0$ = " + f"{w:g}" if k == 0 else None)
+    ax.set_xlabel("mode index $k$ (ascending)")
+    ax.set_ylabel(r"eigenfrequency $\omega_k$ [" + FREQ + "]")
+    legend(ax)
     ax.set_title(s.get("title", ""), fontsize=9)
-    save(fig, d, s.get("png", "spectra.png"))
+    return save(fig, d, s.get("png", "spectra.png"))
 
 
 def dpdr(d, s, data):
@@ -166,13 +284,13 @@ def dpdr(d, s, data):
     lost = [-r["value"] for r in data if r["control_grain_contacts"] < full]
     if lost:
         ax.axvline(min(lost), ls="--", c="gray", label="control grain loses a contact")
-        ax.legend(fontsize=8)
     ax.set_xscale("log")
     ax.set_yscale("log")
+    legend(ax)
     ax.set_xlabel(r"$(\sigma_{on} - \sigma_{off}) / \sigma_{on}$ of the control grain")
     ax.set_ylabel(r"$(p_{on} - p_{off}) / p_{on}$")
     ax.set_title(s.get("title", ""), fontsize=9)
-    save(fig, d, s.get("png", "dpdr.png"))
+    return save(fig, d, s.get("png", "dpdr.png"))
 
 
 def fourier(d):
@@ -184,19 +302,21 @@ def fourier(d):
         if not os.path.exists(path):
             continue
         data = [r for r in rows(path) if r["omega"] <= 30]
-        ax.plot([r["omega"] for r in data], [r["F1"] for r in data], st, lw=0.8, label=r"$F_1$, " + lab)
+        ax.plot([r["omega"] for r in data], [r["F1"] for r in data], st, lw=0.8,
+                label=r"$F_1$ (output), " + lab)
     data = [r for r in rows(os.path.join(d, "fourier_on.csv")) if r["omega"] <= 30]
-    ax.plot([r["omega"] for r in data], [r["F3"] for r in data], ":", lw=0.8, label=r"$F_3$")
+    ax.plot([r["omega"] for r in data], [r["F3"] for r in data], ":", lw=0.8,
+            label=r"$F_3$ (input)")
     ax.set_yscale("log")
-    ax.set_xlabel(r"$\omega$")
-    ax.set_ylabel(r"$|F(\omega)|$")
-    ax.legend(fontsize=8)
-    save(fig, d, s.get("png", "fourier.png"))
+    ax.set_xlabel(OMEGA)
+    ax.set_ylabel(r"$|F(\omega)|$ [" + LENGTH + "]")
+    legend(ax)
+    return save(fig, d, s.get("png", "fourier.png"))
 
 
 def sweep(d):
     s = summary(d)
-    if s.get("over") == "pressure.control_delta":
+    if s.get("over") == "pressure.control_delta":  # the control grain's size: its own plot
         return dpdr(d, s, rows(os.path.join(d, "sweep.csv")))
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
     x = [r["value"] for r in data]
@@ -205,12 +325,11 @@ def sweep(d):
     mark_sweep_points(ax, data, lambda r: r["gap_width"])
     if min(x) > 0 and max(x) / min(x) > 50:
         ax.set_xscale("log")
-    ax.set_xlabel(s["over"])
-    ax.set_ylabel("widest band gap w")
+    ax.set_xlabel(x_label(s))
+    ax.set_ylabel("widest band gap $w$ [" + FREQ + "]")
     ax.set_title(s.get("title", ""), fontsize=9)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8)
-    save(fig, d, s.get("png", "sweep.png"))
+    legend(ax)
+    return save(fig, d, s.get("png", "sweep.png"))
 
 
 def vacf(d):
@@ -226,18 +345,19 @@ def vacf(d):
         ax.plot(w, [i + 0.9 * v / m for v in dd], lw=0.8)
     ax.set_yticks(range(len(ks)))
     ax.set_yticklabels([f"{k:.0e}" for k in ks], fontsize=7)
-    ax.set_xlabel(r"$\omega$")
-    ax.set_ylabel(r"$K_0/N$ (each curve: $D(\omega)$ / max)")
+    ax.set_xlabel(OMEGA)
+    ax.set_ylabel(r"kinetic energy per grain $K_0/N$ [" + ENERGY + "]" + "\n" +
+                  r"(each curve: $D(\omega)$ / its maximum)")
     if s.get("onset_k0_per_n"):
         ax.set_title(f"contacts start to change at K0/N = {s['onset_k0_per_n']:.1e}", fontsize=9)
     ax.set_xlim(0, s.get("omega_plot_max", 30))
-    save(fig, d, "vacf.png")
+    return save(fig, d, "vacf.png")
 
 
-def _gain_axes(ax, data, label, marker="o-"):
+def _gain_axes(ax, data, label, i):
     x = [r["value"] for r in data]
-    ax.errorbar(x, [r["gain"] for r in data], yerr=[r["error_estimate"] for r in data], fmt=marker,
-                ms=4, capsize=2, label=label)
+    ax.errorbar(x, [r["gain"] for r in data], yerr=[r["error_estimate"] for r in data], ls="-",
+                ms=4, capsize=2, label=label, **style(i))
 
 
 def _mark_refined(ax, s, key):
@@ -256,12 +376,15 @@ def gain_sweep(d):
     ax = axs[0][0]
     label = f"{s.get('method', 'md')}"
     draw_runs(ax, data, lambda r: r["gain"], lambda r: r["error_estimate"], "o-", ms=4,
-              capsize=2, label=("on, " + label) if off else label)
+              capsize=2, label=("on, " + label) if off else label, color="C0")
     if off:
-        draw_runs(ax, data, lambda r: r["off_gain"], lambda r: r["off_error_estimate"], "x-",
-                  ms=4, capsize=2, label="off, " + label)
-    draw_runs(ax, data, lambda r: r["gain_linear"], fmt="--", color="k", lw=0.8,
-              label="linear response")
+        draw_runs(ax, data, lambda r: r["off_gain"], lambda r: r["off_error_estimate"], "s-",
+                  ms=4, capsize=2, label="off, " + label, color="C1")
+    # The linear-response reference only where the sweep has it (a positive number).
+    if s.get("method", "md") != "linear" and any(
+            isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0 for r in ok):
+        draw_runs(ax, data, lambda r: r["gain_linear"], fmt="--", color="k", lw=0.8,
+                  label="linear response")
     mark_sweep_points(ax, data, lambda r: r["gain"])
     _mark_refined(ax, s, "gain")
     ax.set_yscale("log")
@@ -269,9 +392,9 @@ def gain_sweep(d):
     logx = min(x) > 0 and max(x) / min(x) > 50
     if logx:
         ax.set_xscale("log")
-    ax.set_xlabel(s["over"])
-    ax.set_ylabel(r"$G(\omega_0)$")
-    ax.legend(fontsize=8)
+    ax.set_xlabel(x_label(s))
+    ax.set_ylabel(GAIN)
+    legend(ax)
     ax.set_title(s.get("title", ""), fontsize=9)
     if off:
         ax = axs[0][1]
@@ -282,29 +405,28 @@ def gain_sweep(d):
         ax.set_yscale("log")
         if logx:
             ax.set_xscale("log")
-        ax.set_xlabel(s["over"])
-        ax.set_ylabel(r"$G_{on} / G_{off}$")
-        ax.legend(fontsize=8)
-    save(fig, d, s.get("png", "gain_sweep.png") if "label" not in s else "gain_sweep.png")
+        ax.set_xlabel(x_label(s))
+        ax.set_ylabel(r"on/off ratio $G_{on} / G_{off}$")
+        legend(ax)
+    return save(fig, d, s.get("png", "gain_sweep.png") if "label" not in s else "gain_sweep.png")
 
 
 def gain_curves(d):
     s = summary(d)
     fig, ax = plt.subplots(figsize=(5.2, 3.8))
-    marks = ["^-", "x-", "o-", "s-"]
     for i in range(s["curves"]):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
         lab = s["labels"][i] if i < len(s["labels"]) else ""
-        _gain_axes(ax, data, lab, marks[i % 4])
+        _gain_axes(ax, data, lab, i)
     ax.set_yscale("log")
     x = [r["value"] for r in rows(os.path.join(d, "curve0", "sweep.csv"))]
     if min(x) > 0 and max(x) / min(x) > 50:
         ax.set_xscale("log")
-    ax.set_xlabel(s["over"])
-    ax.set_ylabel(r"$G(\omega_0)$")
-    ax.legend(fontsize=8)
+    ax.set_xlabel(x_label(s))
+    ax.set_ylabel(GAIN)
+    legend(ax)
     ax.set_title(s.get("title", ""), fontsize=9)
-    save(fig, d, s.get("png", "gain_curves.png"))
+    return save(fig, d, s.get("png", "gain_curves.png"))
 
 
 def switch(d):
@@ -325,7 +447,10 @@ def switch(d):
                 if ts is not None and ts > 0:
                     ax.errorbar([ts], [thr], xerr=[s.get(f"{key}_error_periods", 0)], fmt=mark,
                                 c="k", ms=6, capsize=3, label=f"$t_s$ {lab} $\\pm$ error")
-        ax.set_xlabel(r"$\omega_0 (t - t^*) / 2\pi$")
+        # A log time axis on either side of t* (linear within one window of it), so that the
+        # transient of the first tens of periods after the switch is as wide as the thousands.
+        ax.set_xscale("symlog", linthresh=max(float(s.get("window_periods", 10)), 1.0))
+        ax.set_xlabel(r"time since the switch $\omega_0 (t - t^*) / 2\pi$ [" + PERIODS + "]")
 
         def ts_text(key):
             ts = s.get(f"{key}_periods", -1)
@@ -335,17 +460,18 @@ def switch(d):
 
         ax.set_title(f"b = {s['damping']:g}: $\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), "
                      f"{ts_text('t_s2')} (off->on)", fontsize=9)
-        ax.legend(fontsize=8)
     else:
         t = [r["t_over_dt"] for r in data]
-        ax.plot(t, [r["F1"] for r in data], "o", ms=2, mfc="none")
+        ax.plot(t, [r["F1"] for r in data], "o", ms=2, mfc="none", label=r"$|F_1(\omega_0)|$")
         ax2 = ax.twinx()
         ax2.plot(t, [s["p_on"] if r["on"] > 0.5 else s["p_off"] for r in data], "--", c="C1")
-        ax2.set_ylabel("p")
-        ax.set_xlabel(r"$t / \Delta t$")
+        ax2.set_ylabel(r"pressure $p$ [$\epsilon/\sigma^2$] (dashed)")
+        ax.set_xlabel(r"time $t / \Delta t$ (half periods of the square wave)")
     ax.set_yscale("log")
-    ax.set_ylabel(r"$|F_1(\omega_0)|$ per sample (window)")
-    save(fig, d, s.get("png", "switch.png"))
+    ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
+    if s["mode"] == "step":
+        legend(ax)
+    return save(fig, d, s.get("png", "switch.png"))
 
 
 def convergence(d):
@@ -356,34 +482,35 @@ def convergence(d):
     for a in range(3):
         pts = [r for r in data if int(r["axis"]) == a]
         axs[0].loglog([r["wall_seconds"] for r in pts], [max(r["rel_error_vs_linear"], 1e-9) for r in pts],
-                      "o-", label=names[a])
-        axs[1].semilogx([r["value"] for r in pts], [r["gain"] for r in pts], "o-", label=names[a])
+                      ls="-", label=names[a], **style(a))
+        axs[1].semilogx([r["value"] for r in pts], [r["gain"] for r in pts], ls="-",
+                        label=names[a], **style(a))
     axs[0].set_xlabel("wall time [s]")
-    axs[0].set_ylabel("|G - G_linear| / G_linear")
-    axs[0].legend(fontsize=7)
-    axs[1].set_xlabel("parameter value")
-    axs[1].set_ylabel("G")
-    axs[1].legend(fontsize=7)
-    save(fig, d, s.get("png", "convergence.png"))
+    axs[0].set_ylabel(r"$|G - G_{linear}| / G_{linear}$")
+    legend(axs[0], fontsize=7)
+    axs[1].set_xlabel("the varied parameter (legend), in its own unit")
+    axs[1].set_ylabel(GAIN)
+    legend(axs[1], fontsize=7)
+    return save(fig, d, s.get("png", "convergence.png"))
 
 
 def gain_ratio(d):
     """On/off gain ratio G(p_on)/G(p_off) vs (p_on - p_off)/p_on, p_on the largest swept pressure."""
     s = summary(d)
     fig, ax = plt.subplots(figsize=(5.2, 3.8))
-    marks = ["o-", "x-", "^-", "s-"]
     for i in range(s["curves"]):
         data = sorted(rows(os.path.join(d, f"curve{i}", "sweep.csv")), key=lambda r: r["pressure"])
         on = data[-1]
         x = [(on["pressure"] - r["pressure"]) / on["pressure"] for r in data[:-1]]
         y = [on["gain"] / r["gain"] for r in data[:-1]]
-        ax.plot(x, y, marks[i % 4], ms=4, label=s["labels"][i] if i < len(s["labels"]) else "")
+        ax.plot(x, y, ls="-", ms=4, label=s["labels"][i] if i < len(s["labels"]) else "",
+                **style(i))
     ax.set_yscale("log")
-    ax.set_xlabel(r"$(p_{on} - p_{off}) / p_{on}$")
-    ax.set_ylabel(r"$G_{on} / G_{off}$")
-    ax.legend(fontsize=8)
+    ax.set_xlabel(r"$(p_{on} - p_{off}) / p_{on}$, $p_{on}$ the largest swept pressure")
+    ax.set_ylabel(r"on/off ratio $G_{on} / G_{off}$")
+    legend(ax)
     ax.set_title(s.get("title", ""), fontsize=9)
-    save(fig, d, s.get("png", "gain_ratio.png"))
+    return save(fig, d, s.get("png", "gain_ratio.png"))
 
 
 def switch_sweep(d):
@@ -392,19 +519,19 @@ def switch_sweep(d):
     fig, ax = plt.subplots(figsize=(5, 3.6))
     has_err = bool(data) and "t_s1_error_periods" in data[0]  # older sweeps have no errors
     bar = {"capsize": 2} if has_err else {}
-    for key, fmt, lab, kw in (("t_s1", "o-", "on -> off", {"mfc": "none"}),
-                              ("t_s2", "x-", "off -> on", {})):
+    for key, fmt, lab, kw in (("t_s1", "o-", "on -> off", {"mfc": "none", "color": "C0"}),
+                              ("t_s2", "s-", "off -> on", {"color": "C1"})):
         draw_runs(ax, data, lambda r, k=key: r[f"{k}_periods"],
                   yerr=(lambda r, k=key: r[f"{k}_error_periods"]) if has_err else None, fmt=fmt,
                   label=lab, **kw, **bar)
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel(s["over"])
-    ax.set_ylabel(r"$\omega_0 t_s / 2\pi$")
-    ax.legend(fontsize=8)
+    ax.set_xlabel(x_label(s))
+    ax.set_ylabel(r"switching time $\omega_0 t_s / 2\pi$ [" + PERIODS + "]")
+    legend(ax)
     ax.set_title(s.get("title", ""), fontsize=9)
-    save(fig, d, s.get("png", "switch_sweep.png"))
+    return save(fig, d, s.get("png", "switch_sweep.png"))
 
 
 def gain_ratio_pon(d):
@@ -412,27 +539,27 @@ def gain_ratio_pon(d):
     curve for each p_on in the summary (paper Fig. AllPart_GainvsP c)."""
     s = summary(d)
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.6))
-    marks = ["^-", "x-", "o-", "s-"]
     for i in range(s["curves"]):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
-        _gain_axes(axs[0], data, s["labels"][i] if i < len(s["labels"]) else "", marks[i % 4])
+        _gain_axes(axs[0], data, s["labels"][i] if i < len(s["labels"]) else "", i)
     axs[0].set_xscale("log")
     axs[0].set_yscale("log")
-    axs[0].set_xlabel("p")
-    axs[0].set_ylabel(r"$G(\omega_0)$")
-    axs[0].legend(fontsize=7)
+    axs[0].set_xlabel(x_label(s))
+    axs[0].set_ylabel(GAIN)
+    legend(axs[0], fontsize=7)
     data = sorted(rows(os.path.join(d, "curve0", "sweep.csv")), key=lambda r: r["pressure"])
     for k, pon in enumerate(s.get("p_on", [])):
         on = min(data, key=lambda r: abs(r["pressure"] - pon))
         pts = [r for r in data if r["pressure"] < on["pressure"]]
         axs[1].plot([(on["pressure"] - r["pressure"]) / on["pressure"] for r in pts],
-                    [on["gain"] / r["gain"] for r in pts], marks[k % 4], ms=3, label=f"p_on = {on['pressure']:.3g}")
+                    [on["gain"] / r["gain"] for r in pts], ls="-", ms=3,
+                    label=f"$p_{{on}}$ = {on['pressure']:.3g}", **style(k))
     axs[1].set_yscale("log")
     axs[1].set_xlabel(r"$(p_{on} - p_{off}) / p_{on}$")
-    axs[1].set_ylabel(r"$G_{on} / G_{off}$" + (f" ({s['labels'][0]})" if s["labels"] else ""))
-    axs[1].legend(fontsize=7)
+    axs[1].set_ylabel(r"on/off ratio $G_{on} / G_{off}$" + (f" ({s['labels'][0]})" if s["labels"] else ""))
+    legend(axs[1], fontsize=7)
     fig.suptitle(s.get("title", ""), fontsize=9)
-    save(fig, d, s.get("png", "gain_ratio_pon.png"))
+    return save(fig, d, s.get("png", "gain_ratio_pon.png"))
 
 
 def band_knobs(d):
@@ -442,13 +569,13 @@ def band_knobs(d):
     for i, ratio in enumerate(sorted({r["ratio"] for r in data}, reverse=True)):
         pts = [r for r in data if r["ratio"] == ratio]
         ax.errorbar([r["n_kk_over_n"] for r in pts], [r["mean_w"] for r in pts],
-                    yerr=[r["std_w"] for r in pts], fmt="os^x"[i % 4] + "-", ms=4, lw=0.8,
-                    capsize=2, label=f"$m_L/m_S$ = {ratio:g}")
-    ax.set_xlabel(r"$N_{kk}/N$")
-    ax.set_ylabel(r"$\langle w \rangle$")
-    ax.legend(fontsize=8)
+                    yerr=[r["std_w"] for r in pts], ls="-", ms=4, lw=0.8,
+                    capsize=2, label=f"$m_L/m_S$ = {ratio:g}", **style(i))
+    ax.set_xlabel(r"knobbed-knobbed Voronoi neighbours per grain $N_{kk}/N$")
+    ax.set_ylabel(r"mean widest gap $\langle w \rangle$ [" + FREQ + "] ($\\pm$ s.d.)")
+    legend(ax)
     ax.set_title(s.get("title", ""), fontsize=8)
-    save(fig, d, s.get("png", "band_knobs.png"))
+    return save(fig, d, s.get("png", "band_knobs.png"))
 
 
 # Drawings of packings: grains, knobs and contacts from the files the binary wrote.
@@ -540,9 +667,7 @@ def draw_grains(ax, conf, knobs=(), shade="mass", contacts=(), broken=(), labels
 
 
 def save_drawing(fig, d, s):
-    stem = s.get("png", "drawing.png").rsplit(".", 1)[0]
-    save(fig, d, stem + ".png")
-    save(fig, d, stem + ".svg", fmt="svg")
+    return save(fig, d, s.get("png", "drawing.png"))
 
 
 def knobs(d):
@@ -567,7 +692,7 @@ def knobs(d):
         ax.set_title(f"({tag}) n = {n}", fontsize=9)
     fig.suptitle(rf"$\sigma_k = (2\sqrt{{3}}/3 - 1)\sigma$ = {s['knob_diameter_over_sigma']:.4f} $\sigma$",
                  fontsize=9)
-    save_drawing(fig, d, s)
+    return save_drawing(fig, d, s)
 
 
 def packings(d):
@@ -583,7 +708,7 @@ def packings(d):
     for k in range(len(ps), nrow * cols):
         axs[k // cols][k % cols].set_axis_off()
     fig.suptitle(s.get("title", ""), fontsize=9)
-    save_drawing(fig, d, s)
+    return save_drawing(fig, d, s)
 
 
 def contact_list(path):
@@ -619,34 +744,117 @@ def three_port(d):
     axs[2].axhline(s["b"]["paper_lost_contacts"], ls="--", c="gray", lw=1, label="paper: four")
     axs[2].set_xlabel(r"drive periods $\omega_0 t / 2\pi$")
     axs[2].set_ylabel("contacts broken")
-    axs[2].legend(fontsize=7)
+    legend(axs[2], fontsize=7)
     fig.suptitle(s.get("title", ""), fontsize=9)
-    save_drawing(fig, d, s)
+    return save_drawing(fig, d, s)
 
 
+
+
+TEMPERATURE = r"temperature $T$ [" + ENERGY + r"] ($k_B = 1$)"
+NKK = r"knobbed-knobbed Voronoi neighbours $N_{kk}/N$"
+PHI = r"packing fraction $\phi$ (cores)"
+
+
+def random_band(ax, value, colour="0.5", label=None):
+    """The random-placement N_kk/N ({"mean", "stderr"} over initial conditions) as a line in a
+    band of one standard error."""
+    if not isinstance(value, dict) or "mean" not in value:
+        return
+    m, e = value["mean"], value.get("stderr", 0.0)
+    ax.axhline(m, ls=":", lw=1, color=colour, label=label)
+    if e > 0:
+        ax.axhspan(m - e, m + e, color=colour, alpha=0.15, lw=0)
 
 
 def nkkvst(d):
-    """N_kk/N against T: cooling dashed, umbrella sampling solid; markers by knob count."""
+    """N_kk/N and phi against T, one colour and marker per curve (cooling dashed, umbrella
+    sampling solid), beside each curve's random-placement value."""
     s = summary(d)
     data = rows(os.path.join(d, "nkkvst.csv"))
-    markers = {0: "o", 3: "x", 6: "^"}
-    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    has_phi = bool(data) and "phi" in data[0]
+    fig, axs = plt.subplots(1, 2 if has_phi else 1, figsize=(10 if has_phi else 5.2, 3.9),
+                            squeeze=False)
+    ax, axp = axs[0][0], (axs[0][1] if has_phi else None)
     for i, c in enumerate(s["curves"]):
         # Bins reached by fewer than 3 initial conditions have no meaningful error bar.
         pts = sorted((r for r in data if int(r["curve"]) == i and r["ics"] >= 3),
                      key=lambda r: r["temperature"])
-        umbrella = c["method"].startswith("umbrella")
+        ls = "-" if c["method"].startswith("umbrella") else "--"
+        st = style(i)
         ax.errorbar([r["temperature"] for r in pts], [r["nkk_over_n"] for r in pts],
-                    yerr=[r["stderr"] for r in pts], ls="-" if umbrella else "--",
-                    marker=markers.get(c["knobs_per_grain"], "s"), ms=4, capsize=2,
-                    color=f"C{c['knobs_per_grain'] // 3}", mfc="none", label=c["label"])
-    ax.set_xscale("log")
-    ax.set_xlabel("T")
-    ax.set_ylabel(r"$N_{kk}/N$")
-    ax.set_title(s.get("title", ""), fontsize=8)
-    ax.legend(fontsize=7)
-    save(fig, d, s.get("png", "nkkvst.png"))
+                    yerr=[r["stderr"] for r in pts], ls=ls, ms=4, capsize=2, mfc="none",
+                    label=c["label"], **st)
+        random_band(ax, c.get("random_placement_final_nkk_over_n"), st["color"],
+                    label="random placement (final graph, $\\pm$ s.e.)" if i == 0 else None)
+        if has_phi:
+            axp.errorbar([r["temperature"] for r in pts], [r["phi"] for r in pts],
+                         yerr=[r["phi_stderr"] for r in pts], ls=ls, ms=4, capsize=2, mfc="none",
+                         label=c["label"], **st)
+    for a in axs[0]:
+        a.set_xscale("log")
+        a.set_xlabel(TEMPERATURE)
+    ax.set_ylabel(NKK)
+    legend(ax, fontsize=7)
+    if has_phi:
+        axp.set_ylabel(PHI)
+        legend(axp, fontsize=7)
+    fig.suptitle(s.get("title", ""), fontsize=8)
+    return save(fig, d, s.get("png", "nkkvst.png"))
+
+
+def _binned(rows_, value, per_decade=4):
+    """Mean and standard error over initial conditions of each IC's mean of value(r) in bins of
+    log10 T (the display of grains crystallize; NkkvsT's bins are grains')."""
+    bins = {}
+    for r in rows_:
+        t = r["temperature"]
+        if not (isinstance(t, float) and t > 0):
+            continue
+        b = math.floor(math.log10(t) * per_decade)
+        cell = bins.setdefault(b, {}).setdefault(int(r["ic"]), [0.0, 0, 0.0])
+        cell[0] += value(r)
+        cell[1] += 1
+        cell[2] += t
+    out = []
+    for b in sorted(bins):
+        v = [c[0] / c[1] for c in bins[b].values()]
+        t = sum(c[2] for c in bins[b].values()) / sum(c[1] for c in bins[b].values())
+        m = sum(v) / len(v)
+        se = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1) / len(v)) if len(v) > 1 else 0.0
+        out.append((t, m, se, len(v)))
+    return out
+
+
+def crystallize(d):
+    """grains crystallize: N_kk/N and the packing fraction against T (binned in log T over the
+    initial conditions), the random-placement N_kk/N on the final graphs as a band."""
+    s = summary(d)
+    nkk = rows(os.path.join(d, "crystallize.csv"))
+    ens = rows(os.path.join(d, "crystallize_ensemble.csv"))
+    # The two tables hold the same samples, row for row (ic, time).
+    both = [dict(a, phi=b["packing_fraction"]) for a, b in zip(nkk, ens)]
+    fig, axs = plt.subplots(1, 2, figsize=(10, 3.9))
+    ics = len(s.get("initial_conditions", []))
+    want = min(3, ics)
+    for ax, key, lab in ((axs[0], "nkk_over_n", NKK), (axs[1], "phi", PHI)):
+        pts = [p for p in _binned(both, lambda r, k=key: r[k]) if p[3] >= want]
+        ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], ls="-",
+                    ms=4, capsize=2, mfc="none",
+                    label=f"mean over {ics} initial conditions ($\\pm$ s.e.)", **style(0))
+        ax.set_xscale("log")
+        ax.set_xlabel(TEMPERATURE)
+        ax.set_ylabel(lab)
+    rp = s.get("random_placement_final_nkk_over_n")
+    if isinstance(rp, dict):
+        random_band(axs[0], rp, "C1", label=f"random placement on the final graphs: "
+                                            f"{rp['mean']:.3f} $\\pm$ {rp.get('stderr', 0):.2g}")
+    for ax in axs:
+        legend(ax, fontsize=7)
+    fig.suptitle(f"{s.get('method', '')}, {s.get('ensemble', '')}: {s.get('n_knobbed')} of "
+                 f"{s.get('n_grains')} grains with {s.get('knobs_per_grain')} knobs, "
+                 f"{ics} initial conditions", fontsize=9)
+    return save(fig, d, "crystallize.png")
 
 
 def knobs_config(d):
@@ -691,10 +899,10 @@ def knobs_config(d):
         ax.set_yticks([])
         ax.set_title(f"N_kk = {sn['nkk']} (wanted {sn['wanted_nkk']:g})", fontsize=9)
     fig.suptitle(s.get("title", ""), fontsize=8)
-    save(fig, d, s.get("png", "knobs_config.png"))
+    return save(fig, d, s.get("png", "knobs_config.png"))
 
 
-KINDS = {"nkkvst": nkkvst, "knobs_config": knobs_config, "band_knobs": band_knobs, "gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+KINDS = {"crystallize": crystallize, "nkkvst": nkkvst, "knobs_config": knobs_config, "band_knobs": band_knobs, "gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
          "gain_sweep": gain_sweep, "gain_curves": gain_curves,
          "knobs": knobs, "packings": packings, "three_port": three_port}
 

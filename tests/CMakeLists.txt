@@ -78,3 +78,10 @@ add_test(NAME Plot.SweepMarksFailuresAndNetworkChanges
 # The switch plot labels its threshold line and draws each switching time with its error bar.
 add_test(NAME Plot.SwitchLabelsThresholdAndErrors
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_switch_plot.py ${CMAKE_SOURCE_DIR})
+
+# Every plot kind on synthetic data: labels with units (the swept key's from summary.json), no
+# empty or invisible legend entry, one colour and marker per curve, several labelled ticks on log
+# axes, the switch plot's log time axis, PNG at 200 dpi and SVG (on matplotlib's objects).
+add_test(NAME Plot.EveryKindLabelledWithUnitsAndCleanLegends
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.py)

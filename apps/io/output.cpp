@@ -286,7 +286,11 @@ std::vector<std::string> owned_output_names() {
         "spectra.png",     "dpdr.png",       "fourier.png",      "sweep.png",
         "vacf.png",        "gain_sweep.png", "gain_curves.png",  "switch.png",
         "convergence.png", "gain_ratio.png", "switch_sweep.png", "gain_ratio_pon.png",
-        "band_knobs.csv",  "band_knobs.png", "crystallize.csv"};
+        "band_knobs.csv",  "band_knobs.png", "crystallize.csv",  "crystallize.png"};
+    // Every drawing is written as PNG and SVG (scripts/plot.py's save).
+    for (std::size_t i = 0, end = names.size(); i < end; ++i)
+        if (names[i].ends_with(".png"))
+            names.push_back(names[i].substr(0, names[i].size() - 4) + ".svg");
     // The crystallisation figures' data (NkkvsT, Knobs_config).
     for (const char* n : {"crystallize_ensemble.csv", "nkkvst.csv", "snapshots.json",
                           "crystallize_checkpoint.json"})

@@ -444,6 +444,7 @@ MeasurementEntry crystallize_measurement() {
     m.team_ranks = true;
     m.run = run_crystallize;
     m.report = report_crystallize;
+    m.plot = "crystallize"; // N_kk/N and phi against T beside the random placement
     // A knobbed mixture built on the scene's lattice (its masses and ports as build_snapshot
     // places them), cooled with its own damping and pressure: no drive, no pressure.target.
     m.reads = {"model.", "lattice.", "masses.", "ports.", "dynamics.", "knobs.", "crystallize."};

@@ -1,0 +1,500 @@
+"""Every plot kind of scripts/plot.py on small synthetic folders: labels with units, the swept
+key's label from summary.json, legends without empty or invisible entries, one colour and marker
+per curve, several labelled ticks on log axes, a log time axis on the switch plot, and the PNG
+(200 dpi) and SVG beside each other. Checked on matplotlib's objects, not on pixels.
+
+Run: /usr/bin/python3 -m pytest tests/plot_test.py (ctest: Plot.EveryKind*).
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib.image
+import matplotlib.pyplot as plt
+import pytest
+from matplotlib.container import ErrorbarContainer
+from matplotlib.lines import Line2D
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+import plot  # noqa: E402
+
+FREQ = r"\sqrt{\epsilon/m\sigma^2}"
+OMEGA_AXIS = {"key": "drive.omega", "symbol": r"drive frequency $\omega_0$",
+              "unit": r"$\sqrt{\epsilon/m\sigma^2}$",
+              "label": r"drive frequency $\omega_0$ [$\sqrt{\epsilon/m\sigma^2}$]"}
+P_AXIS = {"key": "pressure.target", "symbol": "pressure $p$", "unit": r"$\epsilon/\sigma^2$",
+          "label": r"pressure $p$ [$\epsilon/\sigma^2$]"}
+B_AXIS = {"key": "dynamics.damping", "symbol": "damping $b$", "unit": r"$\sqrt{m\epsilon}/\sigma$",
+          "label": r"damping $b$ [$\sqrt{m\epsilon}/\sigma$]"}
+A_AXIS = {"key": "drive.amplitude", "symbol": "drive amplitude $A_0$", "unit": r"$\sigma$",
+          "label": r"drive amplitude $A_0$ [$\sigma$]"}
+RATIO_AXIS = {"key": "masses.ratio", "symbol": "mass ratio $m_L/m_S$", "unit": "",
+              "label": "mass ratio $m_L/m_S$"}
+KEYS = ("drive.omega", "pressure.target", "dynamics.damping", "masses.ratio", "drive.amplitude")
+
+
+def write_csv(path, header, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def write_json(path, j):
+    with open(path, "w") as f:
+        json.dump(j, f)
+
+
+def sweep_rows(values, columns):
+    """Rows of a sweep.csv: value, the columns (functions of the value), network and status."""
+    return [[x] + [c(x) for c in columns] + [0, 0, "ok"] for x in values]
+
+
+def write_configuration(path, grains, lx=6.0, ly=5.0):
+    """A configuration in grains' extended XYZ (the fields read_configuration reads)."""
+    with open(path, "w") as f:
+        f.write(f"{len(grains)}\n")
+        f.write(f'Lattice="{lx} 0 0 0 {ly} 0 0 0 1" pbc="T F F" '
+                'Properties=species:S:1:pos:R:2:z:R:1:diameter:R:1:radius:R:1:mass:R:1:'
+                'theta:R:1:knobs:I:1\n')
+        for (sp, x, y, knobs) in grains:
+            f.write(f"{sp} {x} {y} 0 1.0 0.5 {1.0 if sp == 'L' else 0.1} 0.0 {knobs}\n")
+
+
+def device_grains():
+    return [("L" if (i + j) % 2 else "S", 0.5 + i + 0.5 * (j % 2), 0.5 + 0.87 * j, 0)
+            for j in range(5) for i in range(5)]
+
+
+# One synthetic folder per kind: (summary, files); each builder writes into d.
+
+def make_spectrum(d):
+    write_csv(os.path.join(d, "spectrum.csv"), ["k", "omega"],
+              [[k, 0.5 * k] for k in range(1, 41)])
+    write_json(os.path.join(d, "summary.json"),
+               {"n_grains": 20, "pressure": 0.1, "target_omega": 14.9, "gap_width": 2.0,
+                "gap_low": 10.0, "gap_high": 12.0})
+
+
+def make_spectra(d):
+    write_csv(os.path.join(d, "spectra.csv"), ["variant", "k", "omega"],
+              [[v, k, (1 + 0.1 * v) * k] for v in range(3) for k in range(1, 30)])
+    write_json(os.path.join(d, "summary.json"),
+               {"labels": ["p = 0.1", "p = 0.032", "p = 0.01"], "lines": [14.9],
+                "title": "N = 6 x 5 device", "png": "spectra.png"})
+
+
+def make_sweep(d):
+    write_csv(os.path.join(d, "sweep.csv"), ["value", "pressure", "gap_width", "contacts_changed",
+                                             "network", "status"],
+              sweep_rows([1, 3, 10, 30, 100, 300, 1000], [lambda x: 1e-3,
+                                                          lambda x: math.log(x) + 0.5]))
+    write_json(os.path.join(d, "summary.json"), {"over": "masses.ratio", "x_axis": RATIO_AXIS,
+                                                 "title": "pattern (d)"})
+
+
+def make_dpdr(d):
+    write_csv(os.path.join(d, "sweep.csv"),
+              ["value", "pressure", "pressure_before_control", "control_grain_contacts",
+               "contacts_changed", "network", "status"],
+              [[-10 ** -k, 0.1 * (1 - 10 ** -k), 0.1, 6 if k > 3 else 5, 0, 0, "ok"]
+               for k in range(1, 8)])
+    write_json(os.path.join(d, "summary.json"),
+               {"over": "pressure.control_delta", "title": "single control grain"})
+
+
+def make_vacf(d):
+    write_csv(os.path.join(d, "vacf.csv"), ["k0_per_n", "omega", "D"],
+              [[k, w * 0.5, math.exp(-(w * 0.5 - 10) ** 2)] for k in (1e-10, 1e-8, 1e-6)
+               for w in range(60)])
+    write_json(os.path.join(d, "summary.json"), {"onset_k0_per_n": 1e-8, "omega_plot_max": 30})
+
+
+def make_gain_sweep(d, linear=True, off=True):
+    cols = ["pressure", "gain", "error_estimate", "gain_linear"]
+    fns = [lambda x: 0.1, lambda x: 2.0 / (1 + (x - 14.5) ** 2), lambda x: 1e-3,
+           (lambda x: 2.0 / (1 + (x - 14.5) ** 2)) if linear else (lambda x: 0.0)]
+    if off:
+        cols += ["off_gain", "off_error_estimate", "gain_ratio", "gain_ratio_error"]
+        fns += [lambda x: 1e-2, lambda x: 1e-5, lambda x: 200.0 / (1 + (x - 14.5) ** 2),
+                lambda x: 0.1]
+    write_csv(os.path.join(d, "sweep.csv"), ["value"] + cols + ["contacts_changed", "network",
+                                                                 "status"],
+              sweep_rows([14.0, 14.25, 14.5, 14.75, 15.0], fns))
+    write_json(os.path.join(d, "summary.json"),
+               {"over": "drive.omega", "x_axis": OMEGA_AXIS, "method": "md",
+                "title": "on/off gain against omega0"})
+
+
+def make_gain_sweep_md(d):
+    make_gain_sweep(d, linear=False, off=False)
+
+
+def gain_curve_folders(d, over_values, n=3, pressure=None):
+    for i in range(n):
+        os.makedirs(os.path.join(d, f"curve{i}"))
+        write_csv(os.path.join(d, f"curve{i}", "sweep.csv"),
+                  ["value", "pressure", "gain", "error_estimate", "contacts_changed", "network",
+                   "status"],
+                  sweep_rows(over_values, [pressure or (lambda x: 0.1),
+                                           lambda x, i=i: (1 + i) * x ** 0.5,
+                                           lambda x: 1e-3, ]))
+
+
+def make_gain_curves(d):
+    gain_curve_folders(d, [1e-9, 1e-8, 1e-7, 1e-6, 1e-5])
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 3, "labels": ["p = 0.1", "p = 0.032", "p = 0.01"],
+                "over": "drive.amplitude", "x_axis": A_AXIS, "title": "G vs A0",
+                "png": "gain_curves.png"})
+
+
+def make_gain_ratio(d):
+    ps = [0.02, 0.04, 0.06, 0.08, 0.1]
+    gain_curve_folders(d, ps, pressure=lambda x: x)
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 3, "labels": ["m 10", "m 3", "m 1"], "over": "pressure.target",
+                "x_axis": P_AXIS, "title": "ratio", "png": "gain_ratio.png"})
+
+
+def make_gain_ratio_pon(d):
+    ps = [0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.29]
+    gain_curve_folders(d, ps, pressure=lambda x: x)
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 3, "labels": ["omega0 = 14.9", "13.1", "15.7"], "over": "pressure.target",
+                "x_axis": P_AXIS, "p_on": [0.29, 0.1, 0.02], "title": "G vs p",
+                "png": "gain_ratio_pon.png"})
+
+
+def make_switch(d):
+    write_csv(os.path.join(d, "switch.csv"), ["t_minus_tstar_periods", "F1_on_to_off",
+                                              "F1_off_to_on"],
+              [[t, 2e-8 if t < 30 else 2e-10, 2e-10 if t < 20 else 2e-8]
+               for t in range(-2000, 3000, 2)])
+    write_json(os.path.join(d, "summary.json"),
+               {"mode": "step", "damping": 1e-3, "F1_on": 2e-8, "F1_off": 2e-10,
+                "t_s1_periods": 31.0, "t_s1_error_periods": 6.0, "t_s2_periods": 21.0,
+                "t_s2_error_periods": 5.0, "p_on": 0.1, "p_off": 0.032, "window_periods": 10})
+
+
+def make_switch_sweep(d):
+    write_csv(os.path.join(d, "sweep.csv"),
+              ["value", "F1_on", "F1_off", "t_s1_periods", "t_s1_error_periods", "t_s2_periods",
+               "t_s2_error_periods", "contacts_changed", "network", "status"],
+              sweep_rows([1e-3, 3e-3, 1e-2, 3e-2],
+                         [lambda x: 2e-8, lambda x: 2e-10, lambda x: 0.1 / x, lambda x: 1.0,
+                          lambda x: 0.05 / x, lambda x: 1.0]))
+    write_json(os.path.join(d, "summary.json"), {"over": "dynamics.damping", "x_axis": B_AXIS,
+                                                 "title": "switching times vs b"})
+
+
+def make_fourier(d):
+    for name, scale in (("fourier_on.csv", 1.0), ("fourier_off.csv", 0.01)):
+        write_csv(os.path.join(d, name), ["omega", "F1", "F3"],
+                  [[0.1 * k, scale / (1 + (0.1 * k - 14.9) ** 2), 1.0 / (1 + (0.1 * k - 14.9) ** 2)]
+                   for k in range(1, 300)])
+    write_json(os.path.join(d, "summary.json"), {"on": {"pressure": 0.1}, "off": {"pressure": 0.032},
+                                                 "png": "fourier.png"})
+
+
+def make_convergence(d):
+    write_csv(os.path.join(d, "convergence.csv"),
+              ["axis", "value", "gain", "rel_error_vs_linear", "wall_seconds"],
+              [[a, 10 ** k, 1.0 + 10 ** -k, 10 ** -k, 0.1 * 10 ** k] for a in range(3)
+               for k in range(1, 5)])
+    write_json(os.path.join(d, "summary.json"), {"axes": ["T", "Delta", "dt"]})
+
+
+def make_band_knobs(d):
+    write_csv(os.path.join(d, "band_knobs.csv"), ["ratio", "n_kk_over_n", "mean_w", "std_w"],
+              [[r, k / 30, 3 - 0.1 * k, 0.1] for r in (10, 3) for k in range(10)])
+    write_json(os.path.join(d, "summary.json"), {"title": "band gap vs N_kk",
+                                                 "png": "band_knobs.png"})
+
+
+def make_nkkvst(d):
+    rows = []
+    for c in range(4):
+        for b in range(-20, -8):
+            t = 10 ** ((b + 0.5) / 4)
+            rows.append([c, (b + 0.5) / 4, t, 0.3 + 0.01 * b + 0.02 * c, 0.01, 10,
+                         0.8 - 0.001 * b, 0.002])
+    write_csv(os.path.join(d, "nkkvst.csv"), ["curve", "log10_t", "temperature", "nkk_over_n",
+                                              "stderr", "ics", "phi", "phi_stderr"], rows)
+    curves = [{"label": lab, "knobs_per_grain": n, "method": m,
+               "random_placement_final_nkk_over_n": {"mean": 0.2, "stderr": 0.01}}
+              for lab, n, m in (("n = 3, cooling", 3, "cooling"),
+                                ("n = 3, umbrella", 3, "umbrella sampling"),
+                                ("n = 6, cooling", 6, "cooling"),
+                                ("n = 6, umbrella", 6, "umbrella sampling"))]
+    write_json(os.path.join(d, "summary.json"), {"title": "N = 6 x 5, 6 ICs per curve",
+                                                 "curves": curves, "png": "NkkvsT.png"})
+
+
+def make_crystallize(d):
+    nkk, ens = [], []
+    for ic in range(4):
+        for k in range(60):
+            t = 1e-3 * 10 ** (-k / 15)
+            nkk.append([ic, 10 * k, t, 0.4 - 0.002 * k + 0.01 * ic])
+            ens.append([ic, 10 * k, 40.0 - 0.05 * k, 23.5 / (40.0 - 0.05 * k), 0 if k < 5 else 1, 0])
+    write_csv(os.path.join(d, "crystallize.csv"), ["ic", "time", "temperature", "nkk_over_n"], nkk)
+    write_csv(os.path.join(d, "crystallize_ensemble.csv"),
+              ["ic", "time", "area", "packing_fraction", "phase", "round"], ens)
+    write_json(os.path.join(d, "summary.json"),
+               {"method": "cooling", "ensemble": "constant pressure", "n_grains": 30,
+                "n_knobbed": 9, "knobs_per_grain": 3, "initial_conditions": [{}, {}, {}, {}],
+                "random_placement_final_nkk_over_n": {"mean": 0.22, "stderr": 0.004}})
+
+
+def make_knobs(d):
+    rows = []
+    for n in (0, 3, 6):
+        rows.append([n, 0, 0.0, 0.0, 1.0])
+        for k in range(n):
+            a = 2 * math.pi * k / n
+            rows.append([n, k + 1, 0.5 * math.cos(a), 0.5 * math.sin(a), 0.1547])
+    write_csv(os.path.join(d, "knob_sites.csv"), ["n_knobs", "site", "x", "y", "diameter"], rows)
+    write_json(os.path.join(d, "summary.json"),
+               {"grains": [{"n_knobs": 0}, {"n_knobs": 3}, {"n_knobs": 6}],
+                "knob_diameter_over_sigma": 0.1547, "png": "Knobs.png"})
+
+
+def make_packings(d):
+    write_configuration(os.path.join(d, "packing_0.xyz"), device_grains())
+    write_configuration(os.path.join(d, "packing_1.xyz"), device_grains())
+    write_json(os.path.join(d, "summary.json"),
+               {"packings": [{"file": "packing_0.xyz", "label": "(a)", "n_heavy": 12,
+                              "n_light": 13},
+                             {"file": "packing_1.xyz", "label": "(b)", "n_heavy": 12,
+                              "n_light": 13}],
+                "title": "N = 5 x 5", "png": "EigenFreq.png"})
+
+
+def make_three_port(d):
+    write_configuration(os.path.join(d, "packing_0.xyz"), device_grains())
+    write_configuration(os.path.join(d, "snapshot.xyz"), device_grains())
+    for name in ("contacts_0.csv", "snapshot_contacts.csv", "broken.csv"):
+        write_csv(os.path.join(d, name), ["i", "j"], [[0, 1], [1, 2]])
+    write_csv(os.path.join(d, "broken_timeline.csv"), ["period", "max_broken"],
+              [[p, p % 5] for p in range(100)])
+    write_json(os.path.join(d, "summary.json"),
+               {"ports": {"output": 24, "control": 12, "input": 2},
+                "a": [{"file": "packing_0.xyz", "contacts_file": "contacts_0.csv", "label": "p = 0.1",
+                       "n_contacts": 60}],
+                "b": {"snapshot_file": "snapshot.xyz", "pressure": 1e-6, "amplitude": 1e-6,
+                      "omega": 16, "max_broken": 4, "n_contacts_undriven": 60,
+                      "max_broken_at_periods": 40, "paper_lost_contacts": 4},
+                "title": "device", "png": "ThreePort.png"})
+
+
+def make_knobs_config(d):
+    bodies = [{"x": 0.5 + i, "y": 0.5 + j, "theta": 0.1, "knobbed": (i + j) % 3 == 0}
+              for i in range(5) for j in range(4)]
+    snap = {"box": {"lx": 5.0, "ly": 4.0, "periodic_x": True, "periodic_y": True}, "sigma": 1.0,
+            "knob_diameter": 0.1547, "knob_offset": 0.5, "knobs_per_grain": 3, "bodies": bodies,
+            "kk_pairs": [[0, 3]], "nkk": 1, "wanted_nkk": 1}
+    write_json(os.path.join(d, "snapshots.json"), [snap, snap])
+    write_json(os.path.join(d, "summary.json"), {"title": "N = 5 x 4 (9 with 3 knobs)",
+                                                 "png": "Knobs_config.png"})
+
+
+BUILDERS = {
+    "spectrum": make_spectrum, "spectra": make_spectra, "sweep": make_sweep, "vacf": make_vacf,
+    "gain_sweep": make_gain_sweep, "gain_curves": make_gain_curves, "gain_ratio": make_gain_ratio,
+    "gain_ratio_pon": make_gain_ratio_pon, "switch": make_switch, "switch_sweep": make_switch_sweep,
+    "fourier": make_fourier, "convergence": make_convergence, "band_knobs": make_band_knobs,
+    "nkkvst": make_nkkvst, "crystallize": make_crystallize, "knobs": make_knobs,
+    "packings": make_packings, "three_port": make_three_port, "knobs_config": make_knobs_config,
+}
+# Drawings of packings: axes without ticks; their checks are the title and the files.
+DRAWINGS = {"knobs", "packings", "knobs_config"}
+
+
+@pytest.fixture(autouse=True)
+def close_figures():
+    yield
+    plt.close("all")
+
+
+def test_every_kind_has_a_synthetic_folder():
+    assert set(BUILDERS) == set(plot.KINDS)
+
+
+def is_drawing_axis(ax):
+    return not ax.axison or (not ax.get_xticks().size and not ax.get_yticks().size)
+
+
+def labelled_artists(ax):
+    return [a for a in ax.lines + ax.containers + ax.patches + ax.collections
+            if not a.get_label().startswith("_")]
+
+
+def draws_something(artist, ax):
+    if isinstance(artist, ErrorbarContainer):
+        artist = artist.lines[0]
+    if not isinstance(artist, Line2D):
+        return True
+    for x, y in zip(artist.get_xdata(), artist.get_ydata()):
+        x, y = float(x), float(y)
+        if not (math.isfinite(x) and math.isfinite(y)):
+            continue
+        if (ax.get_xscale() == "log" and x <= 0) or (ax.get_yscale() == "log" and y <= 0):
+            continue
+        return True
+    return False
+
+
+def style_of(artist):
+    line = artist.lines[0] if isinstance(artist, ErrorbarContainer) else artist
+    if not isinstance(line, Line2D) or len(line.get_xdata()) < 2:
+        return None  # a single marked point (a switching time) is not a curve
+    return (line.get_color(), line.get_marker(), line.get_linestyle())
+
+
+def check_figure(kind, fig, d):
+    errors = []
+    fig.canvas.draw()
+    for n, ax in enumerate(fig.axes):
+        where = f"{kind}, panel {n}"
+        if is_drawing_axis(ax):
+            continue
+        if not ax.get_xlabel() and not (ax.get_shared_x_axes().get_siblings(ax)[0] is not ax):
+            errors.append(f"{where}: no x label")
+        if not ax.get_ylabel():
+            errors.append(f"{where}: no y label")
+        for k in KEYS:
+            for lab in (ax.get_xlabel(), ax.get_ylabel()):
+                if k in lab:
+                    errors.append(f"{where}: the axis label names the key {k}: {lab}")
+        # Legends: every entry has text and an artist of that label that draws something.
+        leg = ax.get_legend()
+        if leg is not None:
+            arts = {a.get_label(): a for a in labelled_artists(ax)}
+            for t in leg.get_texts():
+                text = t.get_text()
+                if not text.strip():
+                    errors.append(f"{where}: an empty legend entry")
+                elif text in arts and not draws_something(arts[text], ax):
+                    errors.append(f"{where}: legend entry '{text}' draws nothing")
+            # One colour and one marker per marked curve of the legend.
+            styles = [style_of(arts[t.get_text()]) for t in leg.get_texts() if t.get_text() in arts]
+            marked = [s for s in styles if s and s[1] not in ("None", "", " ", None)]
+            colours = [s[0] for s in marked]
+            if len(set(colours)) != len(colours):
+                errors.append(f"{where}: two marked curves share a colour: {marked}")
+            if len({s[1] for s in marked}) != len(marked):
+                errors.append(f"{where}: two marked curves share a marker: {marked}")
+        # Log axes: at least three labelled ticks in view.
+        for axis, lim, scale in ((ax.xaxis, ax.get_xlim(), ax.get_xscale()),
+                                 (ax.yaxis, ax.get_ylim(), ax.get_yscale())):
+            if scale != "log":
+                continue
+            lo, hi = sorted(lim)
+            shown = [t for t in axis.get_major_ticks()
+                     if t.label1.get_visible() and t.label1.get_text()
+                     and lo * (1 - 1e-9) <= t.get_loc() <= hi * (1 + 1e-9)]
+            if len(shown) < 3:
+                errors.append(f"{where}: log axis {axis.axis_name} over [{lo:.3g}, {hi:.3g}] "
+                              f"labels {len(shown)} ticks")
+    png = [f for f in os.listdir(d) if f.endswith(".png")]
+    if len(png) != 1:
+        errors.append(f"{kind}: {len(png)} PNG files: {png}")
+    else:
+        stem = png[0][:-4]
+        if not os.path.exists(os.path.join(d, stem + ".svg")):
+            errors.append(f"{kind}: no {stem}.svg beside {stem}.png")
+        h, w = matplotlib.image.imread(os.path.join(d, png[0])).shape[:2]
+        fw, fh = fig.get_size_inches()
+        if abs(w - fw * 200) > 2 or abs(h - fh * 200) > 2:
+            errors.append(f"{kind}: PNG of {w} x {h} pixels, not 200 dpi of {fw} x {fh} in")
+    return errors
+
+
+@pytest.mark.parametrize("kind", sorted(BUILDERS))
+def test_kind_is_labelled_with_units_and_clean_legends(kind, tmp_path):
+    d = str(tmp_path)
+    BUILDERS[kind](d)
+    fig = plot.KINDS[kind](d)
+    assert fig is not None, f"plot.{kind} returns no Figure"
+    errors = check_figure(kind, fig, d)
+    if kind in DRAWINGS:
+        titles = [ax.get_title() for ax in fig.axes] + [fig._suptitle.get_text()
+                                                         if fig._suptitle else ""]
+        if not any(titles):
+            errors.append(f"{kind}: a drawing without a title")
+    assert not errors, "\n".join(errors)
+
+
+@pytest.mark.parametrize("kind,axis", [("sweep", RATIO_AXIS), ("gain_sweep", OMEGA_AXIS),
+                                       ("switch_sweep", B_AXIS), ("gain_curves", A_AXIS),
+                                       ("gain_ratio_pon", P_AXIS)])
+def test_swept_axis_is_the_label_grains_wrote(kind, axis, tmp_path):
+    d = str(tmp_path)
+    BUILDERS[kind](d)
+    fig = plot.KINDS[kind](d)
+    assert fig.axes[0].get_xlabel() == axis["label"]
+
+
+def test_units_on_the_quantities(tmp_path):
+    for kind, want in (("spectrum", FREQ), ("sweep", FREQ), ("band_knobs", FREQ),
+                       ("switch", "drive periods"), ("switch_sweep", "drive periods"),
+                       ("nkkvst", r"\epsilon")):
+        d = str(tmp_path / kind)
+        os.makedirs(d)
+        BUILDERS[kind](d)
+        ax = plot.KINDS[kind](d).axes[0]
+        assert want in ax.get_xlabel() + ax.get_ylabel(), (kind, ax.get_xlabel(), ax.get_ylabel())
+
+
+def test_control_grain_sweep_draws_dpdr(tmp_path):
+    d = str(tmp_path)
+    make_dpdr(d)
+    fig = plot.sweep(d)
+    errors = check_figure("sweep (dpdr)", fig, d)
+    assert not errors, "\n".join(errors)
+    assert "p_{on}" in fig.axes[0].get_ylabel()
+
+
+def test_md_gain_sweep_lists_no_invisible_linear_response(tmp_path):
+    d = str(tmp_path)
+    make_gain_sweep_md(d)
+    ax = plot.gain_sweep(d).axes[0]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "linear response" not in texts, texts
+
+
+def test_switch_time_axis_shows_the_transient(tmp_path):
+    d = str(tmp_path)
+    make_switch(d)
+    ax = plot.switch(d).axes[0]
+    assert ax.get_xscale() == "symlog"
+    # The first 50 periods after the switch take a good part of the axis, not 1% of it.
+    tr = ax.xaxis.get_transform()
+    lo, hi = ax.get_xlim()
+    span = tr.transform([hi])[0] - tr.transform([lo])[0]
+    assert (tr.transform([50.0])[0] - tr.transform([0.0])[0]) / span > 0.1
+
+
+def test_crystallize_panels_and_random_placement(tmp_path):
+    d = str(tmp_path)
+    make_crystallize(d)
+    fig = plot.crystallize(d)
+    assert len(fig.axes) == 2
+    assert "N_{kk}/N" in fig.axes[0].get_ylabel()
+    assert r"\phi" in fig.axes[1].get_ylabel()
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("random placement" in t and "0.220" in t for t in texts), texts
+    assert "4 initial conditions" in fig._suptitle.get_text()
+
+
+def test_nkkvst_has_the_phi_panel_and_distinct_curves(tmp_path):
+    d = str(tmp_path)
+    make_nkkvst(d)
+    fig = plot.nkkvst(d)
+    assert len(fig.axes) == 2
+    assert r"\phi" in fig.axes[1].get_ylabel()
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("random placement" in t for t in texts), texts
