@@ -110,7 +110,8 @@ def tick_text(v, plain):
 
 def readable_log_ticks(ax):
     """A log axis that spans under 2.5 decades shows one or two decade labels: label 1, 2 and 5
-    of each decade instead (every tick of the decade under half a decade)."""
+    of each decade instead (or 1, 2, 3, 5, or every tick, whichever first labels three; evenly
+    spaced ticks on a span too short for that)."""
     for axis, lim, scale in ((ax.xaxis, ax.get_xlim(), ax.get_xscale()),
                              (ax.yaxis, ax.get_ylim(), ax.get_yscale())):
         lo, hi = sorted(lim)
@@ -119,10 +120,12 @@ def readable_log_ticks(ax):
         decades = math.log10(hi / lo)
         if decades >= 2.5:
             continue
-        subs = (1.0, 2.0, 5.0) if decades >= 1.2 else tuple(float(k) for k in range(1, 10))
-        loc = ticker.LogLocator(base=10.0, subs=subs, numticks=30)
-        if sum(lo <= t <= hi for t in loc.tick_values(lo, hi)) < 3:  # under about a third of
-            loc = ticker.MaxNLocator(nbins=4)  # a decade: evenly spaced ticks
+        loc = ticker.MaxNLocator(nbins=4)  # under about a third of a decade: evenly spaced
+        for subs in ((1.0, 2.0, 5.0), (1.0, 2.0, 3.0, 5.0), tuple(float(k) for k in range(1, 10))):
+            log_loc = ticker.LogLocator(base=10.0, subs=subs, numticks=30)
+            if sum(lo <= t <= hi for t in log_loc.tick_values(lo, hi)) >= 3:
+                loc = log_loc  # the fewest ticks per decade that label three
+                break
         axis.set_major_locator(loc)
         plain = lo >= 1e-3 and hi <= 1e4
         axis.set_major_formatter(ticker.FuncFormatter(lambda v, _p, q=plain: tick_text(v, q)))
