@@ -435,7 +435,7 @@ def gain_curves(d):
 def switch(d):
     s = summary(d)
     data = rows(os.path.join(d, "switch.csv"))
-    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    fig, ax = plt.subplots(figsize=(5.6, 4.6) if s["mode"] == "step" else (5.2, 3.6))
     if s["mode"] == "step":
         t = [r["t_minus_tstar_periods"] for r in data]
         ax.plot(t, [r["F1_on_to_off"] for r in data], "o", ms=2, mfc="none", label="on -> off")
@@ -472,8 +472,8 @@ def switch(d):
         ax.set_xlabel(r"time $t / \Delta t$ (half periods of the square wave)")
     ax.set_yscale("log")
     ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
-    if s["mode"] == "step":
-        legend(ax)
+    if s["mode"] == "step":  # below the axes: inside, it hides the transient it is about
+        legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     return save(fig, d, s.get("png", "switch.png"))
 
 
