@@ -8,7 +8,7 @@ add_executable(grains_tests
   test_events_condition.cpp test_crystallize.cpp test_fixed_network.cpp test_checkpoint_fuzz.cpp
   test_error_names.cpp test_nkk_input.cpp test_pair_laws.cpp test_hertz_engine.cpp
   test_schema_ranges.cpp test_order_parameters.cpp test_protocols.cpp test_thermostats.cpp
-  test_sweep.cpp test_switching_times.cpp)
+  test_sweep.cpp test_switching_times.cpp test_figure_axes.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
 # The variant tests instantiate the force loops themselves: built with the engine's hot-loop flags
 # (same ISA, same contraction), so that their copies are the engine's code, SIMD pass included.
@@ -91,3 +91,10 @@ add_test(NAME Files.ConfigurationsReadBackByNkkAseAndAPlainParser
 add_test(NAME Docs.ReproductionTablesMatchAFreshRun
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_reproduction_tables.sh
                  $<TARGET_FILE:grains> ${CMAKE_SOURCE_DIR})
+
+# Every plot kind on synthetic data: labels with units (the swept key's from summary.json), no
+# empty or invisible legend entry, one colour and marker per curve, several labelled ticks on log
+# axes, the switch plot's log time axis, PNG at 200 dpi and SVG (on matplotlib's objects).
+add_test(NAME Plot.EveryKindLabelledWithUnitsAndCleanLegends
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.py)
