@@ -32,7 +32,8 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 add_library(grains_io STATIC io/scene_file.cpp io/scene_schema.cpp io/checks.cpp
   io/scene_description.cpp io/configuration_file.cpp io/crystallize_records.cpp
   io/crystallize_checkpoint.cpp io/crystallize_checkpoint_check.cpp io/output.cpp
-  io/output_folder.cpp io/data_dir.cpp io/interrupt_notice.cpp)
+  io/output_folder.cpp io/data_dir.cpp io/interrupt_notice.cpp io/part_checkpoint.cpp
+  io/crystallize_interrupt.cpp)
 target_include_directories(grains_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(grains_io PUBLIC GRAINS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(grains_io PUBLIC grains_parallel tomlplusplus::tomlplusplus
@@ -52,7 +53,8 @@ target_link_libraries(grains_app INTERFACE grains_measurements)
 # cli: the commands and main.
 add_executable(grains cli/main.cpp cli/cmd_info.cpp cli/cmd_run.cpp cli/cmd_measure.cpp
   cli/cmd_sweep.cpp cli/cmd_figure.cpp cli/cmd_convergence.cpp cli/cmd_nkk.cpp
-  cli/figure_crystallize.cpp cli/measure_drawings.cpp cli/measure_three_port.cpp)
+  cli/figure_crystallize.cpp cli/figure_parts.cpp cli/measure_drawings.cpp
+  cli/measure_three_port.cpp)
 target_link_libraries(grains PRIVATE grains_app CLI11::CLI11 grains_warnings)
 set_target_properties(grains PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# A crystallize run killed with SIGKILL, or ended with SIGTERM (which must say how to go on and
-# end with status 143; a script's background job ignores SIGINT, so SIGTERM stands for both),
+# A crystallize run killed with SIGKILL, or ended with SIGTERM (which must say how to go on,
+# write summary.json marked interrupted and end with status 143; a script's background job ignores SIGINT, so SIGTERM stands for both),
 # once its first checkpoint exists, then resumed with --resume, gives the files an uninterrupted
 # run gives: the same CSVs byte for byte and the same summary.json apart from its timing fields.
 # Also: a resume against another seed is refused naming crystallize.seed.
@@ -45,14 +45,22 @@ check() { # $1: KILL or TERM, $2: scene, then its --set overrides
     done
     kill "-$sig" "$pid" 2>/dev/null || true
     wait "$pid" 2>/dev/null || rc=$?
-    if [ "$sig" = TERM ] && [ ! -e "$work/$name-cut/summary.json" ]; then
+    # An interrupt (SIGTERM) writes summary.json marked interrupted; a finished run's has no status.
+    local interrupted=0
+    if [ -e "$work/$name-cut/summary.json" ] &&
+        grep -q '"status": "interrupted"' "$work/$name-cut/summary.json"; then
+        interrupted=1
+    fi
+    if [ "$sig" = TERM ]; then
         [ "$rc" = 143 ] || { echo "FAIL: $name: SIGTERM ended with status $rc, not 143"; return 1; }
-        grep -q "interrupted: the finished initial conditions are kept in '$work/$name-cut'; continue with the same command and --resume" \
+        grep -q "interrupted: the finished initial conditions are kept in '$work/$name-cut' (summary.json says which); continue with: .*--resume $work/$name-cut" \
             "$work/$name-cut.log" ||
             { echo "FAIL: $name: SIGTERM without the notice:"; cat "$work/$name-cut.log"; return 1; }
+        [ "$interrupted" = 1 ] ||
+            { echo "FAIL: $name: SIGTERM left no summary.json marked interrupted"; return 1; }
     fi
     [ -s "$ck" ] || { echo "FAIL: $name: no checkpoint before the run ended"; return 1; }
-    [ ! -e "$work/$name-cut/summary.json" ] ||
+    [ ! -e "$work/$name-cut/summary.json" ] || [ "$interrupted" = 1 ] ||
         { echo "FAIL: $name: the run finished before the kill; lengthen it"; return 1; }
     python3 -c "import json,sys; j=json.load(open(sys.argv[1])); \
 print('$name: killed with', len(j['finished']), 'finished and', len(j['in_progress']), \

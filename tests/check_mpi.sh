@@ -37,7 +37,8 @@ def strip(j):
     return j
 def files(d):
     return sorted(os.path.relpath(os.path.join(r, f), d) for r, _, fs in os.walk(d) for f in fs
-                  if not f.startswith("crystallize_checkpoint"))
+                  if not f.startswith(("crystallize_checkpoint", "sweep_checkpoint",
+                                       "figure_checkpoint", "convergence_checkpoint")))
 fa, fb = files(a), files(b)
 if fa != fb:
     sys.exit(f"FAIL: {b} holds {fb}, {a} holds {fa}")
@@ -55,6 +56,13 @@ for f in fa:
         sys.exit(f"FAIL: {f} differs ({a} vs {b})")
 print(f"  {b}: {len(fa)} files as in the plain run")
 PY
+}
+
+# $1: a folder a failed run left: no summary.json of results. mpirun ends the other ranks of a
+# dying one with SIGTERM, and rank 0 then writes one marked interrupted (its finished parts and
+# the command that resumes), which is not a result.
+no_results() {
+    [ ! -e "$1/summary.json" ] || grep -q '"status": "interrupted"' "$1/summary.json"
 }
 
 # $1: a name, then the grains arguments (without --out and --threads).
@@ -161,7 +169,7 @@ copies)
         echo "FAIL: the team run with a dying rank exited 0"
         exit 1
     fi
-    [ ! -e "$work/copies-cut/summary.json" ] || { echo "FAIL: a summary.json was written"; exit 1; }
+    no_results "$work/copies-cut" || { echo "FAIL: a summary.json was written"; exit 1; }
     mpi 3 crystallize "${umbrella[@]}" --threads 1 --ranks-per-ic 3 --resume "$work/copies-cut" \
         >"$work/copies-resume.log" 2>&1 || { cat "$work/copies-resume.log"; exit 1; }
     same_outputs "$work/copies-plain" "$work/copies-cut"
@@ -194,7 +202,7 @@ resume)
         grep -q "grains: error: rank 1 of 2: GRAINS_TEST_ABORT_RANK" "$work/$scene-cut.log" ||
             { echo "FAIL: $scene: no error naming rank 1:"; cat "$work/$scene-cut.log"; exit 1; }
         grep "grains: error" "$work/$scene-cut.log"
-        [ ! -e "$work/$scene-cut/summary.json" ] ||
+        no_results "$work/$scene-cut" ||
             { echo "FAIL: $scene: a summary.json was written by the failed run"; exit 1; }
         [ -s "$work/$scene-cut/crystallize_checkpoint.rank-1.json" ] ||
             { echo "FAIL: $scene: rank 1 left no checkpoint"; exit 1; }

@@ -121,7 +121,13 @@ fs::path run_both(const std::string& name, std::vector<std::string> args) {
         } else if (rel.extension() == ".xyz") {
             EXPECT_EQ(slurp(e.path()), slurp(other)) << name << ": " << rel << " differs";
         } else if (rel.extension() == ".json") {
-            EXPECT_EQ(without_timing(read_json(e.path())), without_timing(read_json(other)))
+            nlohmann::json a = read_json(e.path()), b = read_json(other);
+            // A checkpoint's checksum covers its parts' timing fields too.
+            if (rel.filename().string().find("_checkpoint") != std::string::npos) {
+                a.erase("checksum");
+                b.erase("checksum");
+            }
+            EXPECT_EQ(without_timing(a), without_timing(b))
                 << name << ": " << rel << " differs beyond timing";
         }
     }

@@ -108,7 +108,7 @@ TEST(CrystallizeCheckpoint, ResumeRefusesAnotherRunNamingTheKeysThatDiffer) {
         return std::string();
     };
     const std::string seed = refusal(b);
-    EXPECT_NE(seed.find("crystallize.seed (1 there, 7 here)"), std::string::npos) << seed;
+    EXPECT_NE(seed.find("crystallize.seed: 1 in the checkpoint, 7 now"), std::string::npos) << seed;
     const std::string copies = refusal(parse_scene(t.text, t.source, {"crystallize.copies=2"}));
     EXPECT_NE(copies.find("crystallize.copies"), std::string::npos) << copies;
     // The run is the resolved scene: another path, a comment, or the same overrides in another

@@ -422,6 +422,8 @@ TEST(ErrorNames, CrystallizeExtremeValuesAreRefusedNamingTheKeyOrRun) {
                     "--set",       "crystallize.max_time=10",
                     "--set",       "crystallize.round_time=5",
                     "--set",       key + "=" + value};
+                // Its own folder: without --out crystallize writes to out/crystallize.
+                args.insert(args.end(), {"--out", (dir / "out").string()});
                 const std::string what = std::string(scene) + " " + key + "=" + value;
                 const ChildRun r = run_with_timeout(args, dir / "log", 60);
                 ++runs;

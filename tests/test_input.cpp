@@ -179,9 +179,11 @@ TEST(Input, ImpossibleMeasurementsAreRefusedUpFront) {
 TEST(Input, APistonTooStiffForTheStepNamesThePressure) {
     // The piston rings faster with the pressure: a huge crystallize.pressure is refused before
     // anything runs, naming that key and its value beside the piston's own.
-    const Cli r = run_cli(std::string("crystallize ") + GRAINS_SOURCE_DIR +
-                          "/scenes/paper/NkkvsT.toml --set crystallize.pressure=1e30 --set "
-                          "crystallize.initial_conditions=1");
+    const Cli r = run_cli(
+        std::string("crystallize ") + GRAINS_SOURCE_DIR +
+        "/scenes/paper/NkkvsT.toml --set crystallize.pressure=1e30 --set "
+        "crystallize.initial_conditions=1 --out " +
+        (fs::temp_directory_path() / ("grains_input_piston_" + std::to_string(getpid()))).string());
     EXPECT_EQ(r.rc, kExitScene);
     EXPECT_HAS(r.err, "'crystallize.pressure' = 1e+30");
     EXPECT_HAS(r.err, "or a lower crystallize.pressure");

@@ -5,13 +5,16 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
 #include "io/output.hpp"
+#include "io/part_checkpoint.hpp"
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
 #include "measurements/sweep.hpp"
+#include "parallel/partition.hpp"
 
 namespace grains {
 
@@ -37,12 +40,40 @@ int cmd_convergence(const CommonOptions& o) {
     nlohmann::json summary = {{"version", GRAINS_VERSION}, {"scene", toml_to_json(base.resolved)}};
     std::vector<std::vector<double>> rows;
     std::vector<SweepPoint> all_points;
+    // Every point is kept as it finishes (convergence_checkpoint.json); --resume runs the rest.
+    std::vector<std::size_t> first{0};
+    for (const Axis& ax : axes)
+        first.push_back(first.back() + ax.values.size());
+    KeptParts kept(o.out, o.resume, "convergence_checkpoint.json", "point",
+                   part_fingerprint(base, {{"convergence", 1}}), first.back());
+    if (kept.resumed() > 0 && partition::is_root())
+        std::fprintf(stderr, "convergence: resuming %s: %zu of %zu points finished\n",
+                     o.out.c_str(), kept.resumed(), first.back());
+    kept.arm("convergence", [](const std::map<std::size_t, nlohmann::json>& done) {
+        nlohmann::json s = {{"version", GRAINS_VERSION},
+                            {"checkpoint", "convergence_checkpoint.json"},
+                            {"finished", nlohmann::json::array()},
+                            {"points", nlohmann::json::array()}};
+        for (const auto& [i, r] : done) {
+            s["finished"].push_back(i);
+            s["points"].push_back(r);
+        }
+        return s;
+    });
     const auto t0 = std::chrono::steady_clock::now();
     std::printf("%-26s %-10s %-14s %-12s %-12s %s\n", "parameter", "value", "gain", "rel. error",
                 "own estimate", "wall s");
     for (std::size_t a = 0; a < axes.size(); ++a) {
-        const auto pts =
-            run_sweep(t.text, t.source, o.sets, axes[a].key, axes[a].values, o.threads, measure);
+        SweepParts parts;
+        parts.done = [&, a](std::size_t i) { return kept.finished(first[a] + i); };
+        parts.finished = [&, a](std::size_t i, const nlohmann::json& r) {
+            kept.save(first[a] + i, r);
+            if (partition::is_root())
+                std::fprintf(stderr, "convergence: point %zu of %zu finished: %s = %g\n",
+                             first[a] + i + 1, first.back(), axes[a].key, axes[a].values[i]);
+        };
+        const auto pts = run_sweep(t.text, t.source, o.sets, axes[a].key, axes[a].values, o.threads,
+                                   measure, true, &parts);
         all_points.insert(all_points.end(), pts.begin(), pts.end());
         for (const SweepPoint& pt : pts) {
             const nlohmann::json& r = pt.result;
@@ -68,11 +99,14 @@ int cmd_convergence(const CommonOptions& o) {
             summary["points"].push_back(e);
         }
     }
+    kept.disarm();
     summary["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary["axes"] = {"gain.periods", "omega0 Delta / 2 pi", "dynamics.steps_per_period"};
     if (!o.out.empty()) {
         open_out_dir(o.out);
+        if (partition::is_root())
+            kept.keep_files();
         write_csv(o.out + "/convergence.csv",
                   "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds", rows);
         write_summary(o.out, summary);

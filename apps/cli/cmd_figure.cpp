@@ -9,10 +9,12 @@
 
 #include "cli/commands.hpp"
 #include "cli/figure_crystallize.hpp"
+#include "cli/figure_parts.hpp"
 #include "io/checks.hpp"
 #include "io/configuration_file.hpp"
 #include "io/data_dir.hpp"
 #include "io/output.hpp"
+#include "io/part_checkpoint.hpp"
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
 #include "parallel/parallel_jobs.hpp"
@@ -40,14 +42,21 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
     const auto& vars = base.figure.variants;
     const auto [sets, scenes] = figure_variant_scenes(o, t, vars);
     const auto t0 = std::chrono::steady_clock::now();
+    // Each curve is kept as it finishes (figure_checkpoint.json); --resume runs only the rest.
+    const std::unique_ptr<KeptParts> kept = figure_parts(o, base, name, vars.size());
     // The frequencies travel in the job's result (under MPI the job may run on another rank).
     const std::vector<JobResult> jobs =
         run_dealt_jobs(vars.size(), o.threads, "figure " + name, [&](std::size_t i) {
+            if (const nlohmann::json* done = kept->finished(i))
+                return *done;
             const MeasureResult r = m.run(MeasureInput{scenes[i], t, sets[i], 1, false});
             nlohmann::json j = r.summary;
             j.erase("scene");
-            return nlohmann::json{{"summary", j}, {"omega", spectrum_omega(r)}};
+            nlohmann::json part = {{"summary", j}, {"omega", spectrum_omega(r)}};
+            keep_finite_part(*kept, i, part, vars.size(), base.figure.labels[i]);
+            return part;
         });
+    kept->disarm();
     std::vector<std::vector<double>> omega(vars.size());
     nlohmann::json summary;
     summary["figure"] = name;
@@ -102,6 +111,7 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
         summary["variants"].push_back(res[i]);
     }
     open_out_dir(o.out);
+    kept->keep_files();
     write_csv(o.out + "/spectra.csv", "variant,k,omega", rows);
     write_summary(o.out, summary);
     plot("spectra", o.out);
@@ -165,6 +175,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
     if (o.out.empty() && !o.out_given) // `--out ""` is refused below
         o.out = (std::filesystem::path("out") / name).string();
     check_output(o);
+    set_resume_folder_once(o.out); // a part's interrupt names this folder's --resume
     const SceneText t = read_scene_text(o);
     const Scene base = parse_scene(t.text, t.source, o.sets);
     nlohmann::json extra = {{"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
@@ -190,6 +201,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
                 CommonOptions op = o;
                 op.sets.insert(op.sets.end(), vars[i].begin(), vars[i].end());
                 op.out = (std::filesystem::path(o.out) / curves[i]).string();
+                op.resume = o.resume && std::filesystem::exists(op.out + "/sweep_checkpoint.json");
                 nlohmann::json ex = extra;
                 ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
                 run_measurement_sweep(
@@ -225,8 +237,10 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         return run_measurement(o, "vacf", extra);
     if (base.figure.kind == "band_knobs")
         return run_measurement(o, "band_knobs", extra);
-    if (base.figure.kind == "crystallize")
+    if (base.figure.kind == "crystallize") {
+        o.checkpoint_dir = o.out; // its initial conditions kept as they finish
         return run_measurement(o, "crystallize", extra);
+    }
     if (base.figure.kind == "knobs")
         return figure_knobs(o, base, name);
     if (base.figure.kind == "packings")
@@ -241,6 +255,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
         run_parts(name, base.figure.parts, [&](std::size_t i) {
             CommonOptions op = o0;
             op.out = (std::filesystem::path(o.out) / base.figure.parts[i]).string();
+            op.resume = o.resume && std::filesystem::exists(op.out);
             if (const int rc = cmd_figure(op, base.figure.parts[i]); rc != 0)
                 throw std::runtime_error("exit status " + std::to_string(rc));
         });

@@ -7,14 +7,17 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <numeric>
 
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
 #include "io/output.hpp"
+#include "io/part_checkpoint.hpp"
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
 #include "measurements/sweep.hpp"
+#include "parallel/partition.hpp"
 #include "protocols/number_text.hpp"
 #include "protocols/prepare_scene.hpp"
 
@@ -157,6 +160,23 @@ class SweepRows {
         return failed ? NAN : row_number(rows_.back());
     }
 
+    // A point's labelled cells as one line (the table's, without its notes).
+    std::string line(double value, const nlohmann::json& r) const {
+        char cell[64];
+        std::snprintf(cell, sizeof cell, "%.6g", value);
+        std::string out = cell;
+        for (const SweepColumn& c : cols_) {
+            if (c.label.empty() || !c.value)
+                continue;
+            std::snprintf(cell, sizeof cell, c.format.c_str(), c.value(r));
+            std::string text = cell;
+            while (!text.empty() && text.back() == ' ')
+                text.pop_back();
+            out.append(" ").append(c.label).append(" ").append(text);
+        }
+        return out;
+    }
+
     void set_refine_column(std::size_t k) { refine_column_ = k; }
 
     // The rows in the order run, or with --refine in order of value (refined points among the
@@ -266,9 +286,43 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
         }
         return r;
     };
+    // Each point that finishes is kept in the output folder at once (sweep_checkpoint.json) and
+    // printed on stderr; --resume reads the finished ones back and runs only the rest.
+    const nlohmann::json command = {
+        {"sweep", {{"over", w.over}, {"values", w.values}, {"measure", w.measure}}}};
+    KeptParts kept(o.out, o.resume, "sweep_checkpoint.json", "point",
+                   part_fingerprint(base, command), values.size());
+    if (kept.resumed() > 0 && partition::is_root())
+        std::fprintf(stderr, "sweep: resuming %s: %zu of %zu points finished\n", o.out.c_str(),
+                     kept.resumed(), values.size());
+    kept.arm("the sweep over " + w.over, [&w, &o, values, extra](
+                                             const std::map<std::size_t, nlohmann::json>& done) {
+        nlohmann::json s = {{"version", GRAINS_VERSION}, {"over", w.over},
+                            {"measure", w.measure},      {"sets", o.sets},
+                            {"values", values},          {"checkpoint", "sweep_checkpoint.json"}};
+        s.update(extra);
+        s["finished"] = nlohmann::json::array();
+        s["points"] = nlohmann::json::array();
+        for (const auto& [i, r] : done) {
+            s["finished"].push_back(i);
+            nlohmann::json p = r;
+            p["value"] = values[i];
+            p.erase("contact_network");
+            s["points"].push_back(p);
+        }
+        return s;
+    });
+    SweepParts parts;
+    parts.done = [&kept](std::size_t i) { return kept.finished(i); };
+    parts.finished = [&](std::size_t i, const nlohmann::json& r) {
+        kept.save(i, r);
+        if (partition::is_root())
+            std::fprintf(stderr, "sweep: point %zu of %zu finished: %s = %s\n", i + 1,
+                         values.size(), w.over.c_str(), rows.line(values[i], r).c_str());
+    };
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<SweepPoint> pts =
-        run_sweep(t.text, t.source, o.sets, w.over, values, o.threads, point);
+        run_sweep(t.text, t.source, o.sets, w.over, values, o.threads, point, true, &parts);
     NetworkReference ref;
     if (table.network) {
         try {
@@ -378,6 +432,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
             std::printf("refine %s: not refined: %s\n", name.c_str(),
                         refined["reason"].get<std::string>().c_str());
     }
+    kept.disarm();
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     nlohmann::json summary = {{"version", GRAINS_VERSION},
@@ -400,6 +455,8 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", n_points, wall, o.threads);
     if (!o.out.empty()) {
         open_out_dir(o.out);
+        if (partition::is_root())
+            kept.keep_files();
         write_csv(o.out + "/sweep.csv", rows.header(), rows.sorted_cells());
         for (const CsvTable& c : rows.more().more)
             write_csv(o.out + "/" + c.name, c.header, c.rows);

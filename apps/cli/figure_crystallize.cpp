@@ -7,6 +7,7 @@
 #include <map>
 #include <vector>
 
+#include "cli/figure_parts.hpp"
 #include "io/configuration_file.hpp"
 #include "io/output.hpp"
 
@@ -66,8 +67,9 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
     for (std::size_t i = 0; i < vars.size(); ++i) {
         const std::string label = i < base.figure.labels.size() ? base.figure.labels[i] : "";
         std::printf("curve %s\n", label.c_str());
-        const MeasureResult r =
-            m.run(with_ranks(MeasureInput{scenes[i], t, sets[i], o.threads, true}, o));
+        MeasureInput in = with_ranks(MeasureInput{scenes[i], t, sets[i], o.threads, true}, o);
+        keep_crystallize_part(in, o, "curve" + std::to_string(i));
+        const MeasureResult r = m.run(in);
         add_binned(r.tables[0].rows, static_cast<double>(i), binned);
         const nlohmann::json& s = r.summary;
         nlohmann::json c = {{"label", label},
@@ -143,7 +145,9 @@ int figure_knobs_config(const CommonOptions& o, const SceneText& t, const Scene&
                          std::to_string(base.crystallize.snapshot_nkk.size()) +
                          " N_kk values; at most 8 are drawn");
     const MeasurementEntry& m = find_measurement("crystallize");
-    MeasureResult r = m.run(with_ranks(MeasureInput{base, t, o.sets, o.threads, true}, o));
+    MeasureInput in = with_ranks(MeasureInput{base, t, o.sets, o.threads, true}, o);
+    keep_crystallize_part(in, o, "");
+    MeasureResult r = m.run(in);
     nlohmann::json snaps = r.summary["snapshots"];
     r.summary.erase("snapshots");
     r.summary["figure"] = name;

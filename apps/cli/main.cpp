@@ -14,6 +14,7 @@
 #include "io/checks.hpp"
 #include "io/output.hpp"
 #include "io/output_folder.hpp"
+#include "io/part_checkpoint.hpp"
 #include "measurements/measurements.hpp"
 #include "nonfinite.hpp"
 #include "parallel/partition.hpp"
@@ -110,10 +111,24 @@ int run_grains(int argc, char** argv, std::string& error) {
     sweep->add_option("--refine-max", w.refine_max, "at most this many extra points (default 40)")
         ->type_name("N")
         ->needs(refine);
+    // Finished points are kept in --out as they finish: --resume DIR runs only the rest.
+    std::string sweep_resume, figure_resume;
+    CLI::Option* sweep_resume_opt =
+        sweep
+            ->add_option("--resume", sweep_resume,
+                         "continue the interrupted sweep kept in DIR (the same command with "
+                         "--resume DIR; its finished points are read back)")
+            ->type_name("DIR");
     CLI::App* conv = app.add_subcommand(
         "convergence",
         "gain error against run time: T, Delta and dt (FFT_TimeDepend, FFT_DeltaDepend)");
 
+    std::string conv_resume;
+    CLI::Option* conv_resume_opt =
+        conv->add_option("--resume", conv_resume,
+                         "continue the interrupted run kept in DIR (the same command with "
+                         "--resume DIR; its finished points are read back)")
+            ->type_name("DIR");
     CLI::App* figure = app.add_subcommand(
         "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml)");
     std::string figure_name;
@@ -122,6 +137,26 @@ int run_grains(int argc, char** argv, std::string& error) {
     outs.push_back(
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
     figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
+    CLI::Option* figure_resume_opt =
+        figure
+            ->add_option("--resume", figure_resume,
+                         "continue the interrupted figure kept in DIR (the same command with "
+                         "--resume DIR; its finished parts are read back)")
+            ->type_name("DIR");
+    // --resume DIR is the output folder too: --out, if given, must name the same one.
+    auto take_resume = [&](CLI::Option* opt, const std::string& dir) {
+        if (opt->count() == 0)
+            return true;
+        if (o.out_given && o.out != dir) {
+            error = format("--resume %s and --out %s name different folders; give one", dir.c_str(),
+                           o.out.c_str());
+            return false;
+        }
+        o.out = dir;
+        o.out_given = true;
+        o.resume = true;
+        return true;
+    };
     std::vector<CLI::App*> team_commands{figure}, common_commands{info, run, sweep, conv};
     for (const MeasureCommand& mc : measure_commands) {
         common_commands.push_back(mc.app);
@@ -134,6 +169,15 @@ int run_grains(int argc, char** argv, std::string& error) {
                       "condition (divides the rank count; default 1)");
     for (CLI::App* c : common_commands)
         add_common(c);
+    for (const MeasureCommand& mc : measure_commands) {
+        if (!mc.entry->scene_required.empty())
+            mc.app->get_option("scene")->description("scene file (TOML), required: " +
+                                                     mc.entry->scene_required);
+        if (mc.entry->resumable)
+            mc.app->get_option("--out")->description(
+                "write summary.json, data and the checkpoint to DIR (default out/" +
+                mc.entry->name + ", named before any work)");
+    }
     CLI::App* nkk = app.add_subcommand(
         "nkk", "N_kk of a configuration file: knobbed pairs whose Voronoi cells share an edge");
     std::string nkk_file;
@@ -214,10 +258,16 @@ int run_grains(int argc, char** argv, std::string& error) {
             return timed(grains::cmd_info(o));
         if (run->parsed())
             return timed(grains::cmd_run(o));
-        if (sweep->parsed())
+        if (sweep->parsed()) {
+            if (!take_resume(sweep_resume_opt, sweep_resume))
+                return grains::kExitUsage;
             return timed(grains::cmd_sweep(o, w));
-        if (conv->parsed())
+        }
+        if (conv->parsed()) {
+            if (!take_resume(conv_resume_opt, conv_resume))
+                return grains::kExitUsage;
             return timed(grains::cmd_convergence(o));
+        }
         for (const MeasureCommand& mc : measure_commands) {
             if (!mc.app->parsed())
                 continue;
@@ -236,12 +286,29 @@ int run_grains(int argc, char** argv, std::string& error) {
                 o.out_given = true;
                 o.resume = true;
             }
+            if (!m.scene_required.empty() && !o.scene_given) {
+                error = "grains " + m.name + " needs a scene (the built-in device is not one " +
+                        "it runs): give " + m.scene_required;
+                return grains::kExitUsage;
+            }
+            // A resumable command always keeps its finished parts: without --out in out/NAME,
+            // named before any work so it can be found after an interrupt.
+            if (m.resumable && !o.out_given) {
+                o.out = "out/" + m.name;
+                if (grains::partition::is_root())
+                    std::printf("%s -> %s (no --out: the default folder)\n", m.name.c_str(),
+                                o.out.c_str());
+                std::fflush(stdout);
+            }
             if (m.resumable)
                 o.checkpoint_dir = o.out;
             return timed(grains::run_measurement(o, m.name));
         }
-        if (figure->parsed())
+        if (figure->parsed()) {
+            if (!take_resume(figure_resume_opt, figure_resume))
+                return grains::kExitUsage;
             return timed(grains::cmd_figure(o, figure_name));
+        }
         if (nkk->parsed()) {
             const int rc = grains::cmd_nkk(nkk_file, o);
             rc == 0 ? grains::finish_outputs() : grains::abandon_outputs();
@@ -289,6 +356,7 @@ int main(int argc, char** argv) {
     // Under mpirun every rank runs the command; only rank 0 prints and writes
     // (partition::is_root()).
     grains::partition::init(&argc, &argv);
+    grains::record_command_line(argc, argv); // for the command an interrupt prints
     if (!grains::partition::is_root()) {
         if (!std::freopen("/dev/null", "w", stdout))
             std::fclose(stdout);

@@ -19,11 +19,6 @@ namespace grains {
 
 namespace {
 
-constexpr const char* kFile = "crystallize_checkpoint.json";
-constexpr const char* kFormat = "grains crystallize checkpoint 2";
-// Under MPI, ranks other than 0 write DIR/crystallize_checkpoint.rank-R.json.
-constexpr const char* kRankFilePrefix = "crystallize_checkpoint.rank-";
-
 // FNV-1a: a hash that is the same in every build (std::hash need not be).
 std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ull) {
     for (unsigned char ch : s) {
@@ -50,7 +45,7 @@ void flatten(const nlohmann::json& j, const std::string& at,
     out[at] = j.dump();
 }
 
-// The keys two resolved scenes set differently, as "key (A there, B here)".
+// The keys two resolved scenes set differently, as "key: A in the checkpoint, B now".
 std::string differing_keys(const nlohmann::json& theirs, const nlohmann::json& ours) {
     std::map<std::string, std::string> a, b;
     flatten(theirs, "", a);
@@ -60,7 +55,7 @@ std::string differing_keys(const nlohmann::json& theirs, const nlohmann::json& o
     auto add = [&](const std::string& key, const std::string& x, const std::string& y) {
         ++n;
         if (shown++ < 6)
-            out += (out.empty() ? "" : ", ") + key + " (" + x + " there, " + y + " here)";
+            out += (out.empty() ? "" : "; ") + key + ": " + x + " in the checkpoint, " + y + " now";
     };
     for (const auto& [k, v] : a) {
         const auto it = b.find(k);
@@ -99,11 +94,14 @@ void normalise_numbers(nlohmann::json& j) {
 }
 
 nlohmann::json crystallize_fingerprint(const Scene& sc) {
-    nlohmann::json resolved = toml_to_json(sc.resolved);
+    return fingerprint_of(sc.source, toml_to_json(sc.resolved));
+}
+
+nlohmann::json fingerprint_of(const std::string& source, nlohmann::json resolved) {
     nlohmann::json same = resolved; // what the hash compares; the scene is kept as written
     normalise_numbers(same);
     const std::string hash = hex64(fnv1a(same.dump()));
-    return {{"scene", sc.source}, {"resolved_scene", std::move(resolved)}, {"resolved_hash", hash}};
+    return {{"scene", source}, {"resolved_scene", std::move(resolved)}, {"resolved_hash", hash}};
 }
 
 CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohmann::json fp,
@@ -113,7 +111,10 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     if (o.dir.empty())
         return;
     dir_ = o.dir;
-    path_ = (std::filesystem::path(o.dir) / kFile).string();
+    path_ = (std::filesystem::path(o.dir) / o.file).string();
+    rank_prefix_ = std::filesystem::path(o.file).stem().string() + ".rank-";
+    format_ = o.format;
+    part_ = o.part;
     write_path_ = partition::is_root() ? path_ : rank_file(partition::rank());
     if (!o.resume) {
         // An earlier run's checkpoints are set aside, not removed: a failure puts them back.
@@ -168,8 +169,7 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
 }
 
 std::string CrystallizeCheckpoint::rank_file(int rank) const {
-    return (std::filesystem::path(dir_) / (kRankFilePrefix + std::to_string(rank) + ".json"))
-        .string();
+    return (std::filesystem::path(dir_) / (rank_prefix_ + std::to_string(rank) + ".json")).string();
 }
 
 std::vector<std::string> CrystallizeCheckpoint::checkpoint_files() const {
@@ -181,7 +181,7 @@ std::vector<std::string> CrystallizeCheckpoint::checkpoint_files() const {
     for (std::filesystem::directory_iterator it(dir_, ec), end; !ec && it != end;
          it.increment(ec)) {
         const std::string name = it->path().filename().string();
-        if (name.rfind(kRankFilePrefix, 0) == 0 && it->path().extension() == ".json")
+        if (name.rfind(rank_prefix_, 0) == 0 && it->path().extension() == ".json")
             ranks.push_back(it->path().string());
     }
     std::sort(ranks.begin(), ranks.end());
@@ -218,9 +218,9 @@ nlohmann::json CrystallizeCheckpoint::read_checkpoint(const std::string& dir,
                (non_finite ? " (NaN and infinities are not JSON)" : ""));
     }
     if (!j.is_object() || !j.contains("format") || !j["format"].is_string())
-        refuse("not a checkpoint of grains crystallize (no format)");
-    if (j["format"] != kFormat)
-        refuse("a checkpoint in format " + j["format"].dump() + ", this grains reads \"" + kFormat +
+        refuse("not a grains checkpoint (no format)");
+    if (j["format"] != format_)
+        refuse("a checkpoint in format " + j["format"].dump() + ", this grains reads \"" + format_ +
                "\"; start the run afresh without --resume");
     for (const char* key : {"fingerprint", "finished", "in_progress", "checksum"})
         if (!j.contains(key))
@@ -248,14 +248,14 @@ nlohmann::json CrystallizeCheckpoint::read_checkpoint(const std::string& dir,
                                              [](char ch) { return ch >= '0' && ch <= '9'; }) &&
                                  (key == "0" || key[0] != '0');
             if (!decimal || std::stoull(key) >= n_ics)
-                refuse(std::string(part) + ": '" + key.substr(0, 40) +
-                       "' is not an initial condition of this run (0 to " +
-                       std::to_string(n_ics - 1) + ")");
+                refuse(std::string(part) + ": '" + key.substr(0, 40) + "' is not " +
+                       (part_ == "initial condition" ? "an " : "a ") + part_ +
+                       " of this run (0 to " + std::to_string(n_ics - 1) + ")");
             const std::size_t ic = std::stoul(key);
             try {
                 check(ic, it.value(), done);
             } catch (const CheckpointFieldError& e) {
-                refuse(std::string(part) + ", initial condition " + key + ": field '" +
+                refuse(std::string(part) + ", " + part_ + " " + key + ": field '" +
                        (e.field.empty() ? std::string(part) : e.field) + "' " + e.what());
             }
         }
@@ -282,6 +282,14 @@ void CrystallizeCheckpoint::save_finished(std::size_t ic, const nlohmann::json& 
     write_locked();
 }
 
+std::map<std::size_t, nlohmann::json> CrystallizeCheckpoint::finished_now() {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::map<std::size_t, nlohmann::json> all = loaded_finished_;
+    for (const auto& [i, r] : finished_)
+        all[i] = r;
+    return all;
+}
+
 void CrystallizeCheckpoint::save_progress(std::size_t ic, const nlohmann::json& state) {
     if (!on())
         return;
@@ -299,7 +307,7 @@ void CrystallizeCheckpoint::keep_files() const {
 
 void CrystallizeCheckpoint::write_locked() {
     nlohmann::json j;
-    j["format"] = kFormat;
+    j["format"] = format_;
     j["fingerprint"] = fingerprint_;
     j["finished"] = nlohmann::json::object();
     j["in_progress"] = nlohmann::json::object();

@@ -19,17 +19,23 @@
 
 namespace grains {
 
-// Where the checkpoint lives: `grains crystallize` keeps one in its --out folder (sweeps and
-// figures keep none).
+// Where the checkpoint lives: `grains crystallize` keeps one in its --out folder; sweeps and
+// figures keep theirs under their own names (part_checkpoint.hpp), in the same format with
+// their parts (points, curves) where a crystallisation has initial conditions.
 struct CheckpointOptions {
     std::string dir; // empty: no checkpoint
     bool resume = false;
+    std::string file = "crystallize_checkpoint.json"; // rank R's: STEM.rank-R.json
+    std::string format = "grains crystallize checkpoint 2";
+    std::string part = "initial condition"; // what the entries are, for messages
 };
 
 // What identifies a run: the resolved scene (every key after the file, the --set overrides in
 // any order and the defaults), kept whole so a refused resume names the keys that differ; the
 // scene's source is recorded, not compared.
 nlohmann::json crystallize_fingerprint(const Scene& sc);
+// The same over any resolved description of a run (a scene with a command's own choices).
+nlohmann::json fingerprint_of(const std::string& source, nlohmann::json resolved);
 
 // The checksum over a checkpoint's content (fingerprint, finished and in-progress entries), so
 // an edited or damaged file is refused even where every field looks legal.
@@ -57,6 +63,8 @@ class CrystallizeCheckpoint {
     // Thread-safe; each rewrites the whole file atomically.
     void save_finished(std::size_t ic, const nlohmann::json& result);
     void save_progress(std::size_t ic, const nlohmann::json& state);
+    // What this rank holds as finished now (read back and saved since), for an interrupt.
+    std::map<std::size_t, nlohmann::json> finished_now();
     // After the run (rank 0): the checkpoint files present are this run's output, kept when the
     // folder is cleared of other commands' files.
     void keep_files() const;
@@ -69,6 +77,7 @@ class CrystallizeCheckpoint {
                                    std::size_t n_ics, const CheckpointEntryValidator& check) const;
 
     std::string dir_, path_, write_path_; // write_path_: this rank's file
+    std::string rank_prefix_, format_, part_;
     nlohmann::json fingerprint_;
     std::map<std::size_t, nlohmann::json> loaded_finished_, loaded_progress_;
     std::mutex mu_;

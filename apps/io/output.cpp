@@ -291,6 +291,10 @@ std::vector<std::string> owned_output_names() {
     for (const char* n : {"crystallize_ensemble.csv", "nkkvst.csv", "snapshots.json",
                           "crystallize_checkpoint.json"})
         names.push_back(n);
+    // The finished parts of sweeps and figures (part_checkpoint.hpp).
+    for (const char* n :
+         {"sweep_checkpoint.json", "figure_checkpoint.json", "convergence_checkpoint.json"})
+        names.push_back(n);
     for (int i = 0; i < 8; ++i)
         names.push_back("knobs_config_" + std::to_string(i) + ".xyz");
     // The drawing figures' data (Knobs, EigenFreq, ThreePort).
@@ -331,7 +335,10 @@ bool is_owned_output(const std::string& name) {
         {"packing_", ".xyz"},
         {"outline_", ".xyz"},
         {"contacts_", ".csv"},
-        {"crystallize_checkpoint.rank-", ".json"}};
+        {"crystallize_checkpoint.rank-", ".json"},
+        {"sweep_checkpoint.rank-", ".json"},
+        {"figure_checkpoint.rank-", ".json"},
+        {"convergence_checkpoint.rank-", ".json"}};
     for (const auto& [stem, suffix] : numbered) {
         const std::string st = stem, su = suffix;
         if (name.size() > st.size() + su.size() && name.rfind(st, 0) == 0 &&

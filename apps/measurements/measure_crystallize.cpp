@@ -19,8 +19,10 @@
 
 #include "io/crystallize_checkpoint.hpp"
 #include "io/crystallize_checkpoint_check.hpp"
+#include "io/crystallize_interrupt.hpp"
 #include "io/crystallize_records.hpp"
 #include "io/interrupt_notice.hpp"
+#include "io/part_checkpoint.hpp"
 #include "io/scene_schema.hpp"
 #include "measurements/measurements.hpp"
 #include "parallel/parallel_jobs.hpp"
@@ -229,11 +231,17 @@ MeasureResult run_crystallize(const MeasureInput& in) {
             finished ? entry_check.finished(ic, e) : entry_check.in_progress(ic, e);
         });
     // Interrupted, the run keeps its finished initial conditions: say how to go on.
+    // An interrupt writes summary.json marked interrupted with the finished ones.
+    const std::size_t n_ics = static_cast<std::size_t>(c.initial_conditions);
     std::optional<InterruptNotice> notice;
     if (ck.on() && partition::is_root()) {
         const std::string dir = in.checkpoint_dir;
         notice.emplace("interrupted: the finished initial conditions are kept in '" + dir +
-                       "'; continue with the same command and --resume '" + dir + "'");
+                           "' (summary.json says which); continue with: " + resume_command(dir),
+                       [&ck, dir, n_ics](int sig) {
+                           write_interrupted_summary(
+                               dir, interrupted_crystallize_summary(ck.finished_now(), n_ics), sig);
+                       });
     }
     if (ck.resumed_finished() > 0 && in.progress && partition::is_root())
         std::fprintf(stderr, "crystallize: resuming %s: %zu initial conditions finished\n",
@@ -287,8 +295,12 @@ MeasureResult run_crystallize(const MeasureInput& in) {
             } else {
                 r = crystallize_run_json(run_cooling_ic(sc, lattice, ic));
             }
-            if (team.rank == 0) // one member checkpoints a shared initial condition
+            if (team.rank == 0) { // one member checkpoints a shared initial condition
                 ck.save_finished(ic, r);
+                if (in.progress) // each as it finishes, not only in the table at the end
+                    std::fprintf(stderr, "crystallize: %s\n",
+                                 crystallize_ic_line(r, n_ics).c_str());
+            }
             return r;
         },
         in.progress, per_ic);
@@ -427,6 +439,11 @@ MeasurementEntry crystallize_measurement() {
              "N_kk/N and T recorded";
     m.resumable = true;
     m.team_ranks = true;
+    // The built-in device is a driven crystal, not a knobbed mixture to melt.
+    m.scene_required =
+        "scenes/crystallize.toml (constant volume), scenes/crystallize_pressure.toml "
+        "(constant pressure) or scenes/crystallize_umbrella.toml (umbrella "
+        "sampling)";
     m.run = run_crystallize;
     m.report = report_crystallize;
     // A knobbed mixture built on the scene's lattice (its masses and ports as build_snapshot

@@ -112,6 +112,9 @@ struct MeasurementEntry {
     std::string help;
     std::vector<CommandOption> options;
     bool resumable = false, team_ranks = false;
+    // The command needs a SCENE (its scene files, e.g. "scenes/crystallize.toml"; empty: the
+    // built-in device serves); a resumable one writes to out/NAME without --out.
+    std::string scene_required;
     std::optional<Measurement> check; // check_measurement before anything is relaxed or run
     std::function<MeasureResult(const MeasureInput&)> run; // the single command's work
     // The single command's lines on stdout, once summary.json is known to be finite.

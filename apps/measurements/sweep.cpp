@@ -111,7 +111,8 @@ std::vector<Scene> sweep_scenes(const std::string& scene_text, const std::string
 std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
                                   const std::vector<std::string>& sets, const std::string& key,
                                   const std::vector<double>& values, int threads,
-                                  const PointMeasure& measure, bool progress) {
+                                  const PointMeasure& measure, bool progress,
+                                  const SweepParts* parts) {
     // Validate every point's scene before running any of them.
     std::vector<std::vector<std::string>> point_sets;
     std::vector<Scene> scenes;
@@ -128,8 +129,13 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
     const std::vector<JobResult> jobs = run_dealt_jobs(
         values.size(), threads, "sweep " + key,
         [&](std::size_t i) {
+            if (parts && parts->done)
+                if (const nlohmann::json* r = parts->done(i))
+                    return *r;
             nlohmann::json r = measure(scenes[i], point_sets[i]);
             require_finite(r, key + " = " + std::to_string(values[i]));
+            if (parts && parts->finished)
+                parts->finished(i, r);
             return r;
         },
         progress, 1, costs);

@@ -44,12 +44,20 @@ std::vector<Scene> sweep_scenes(const std::string& scene_text, const std::string
                                 const std::vector<std::string>& sets, const std::string& key,
                                 const std::vector<double>& values);
 
+// A resumed sweep's points: `done(i)` gives point i's result read back (nullptr: run it), and
+// `finished(i, result)` is told of every point that ran and succeeded, as it finishes.
+struct SweepParts {
+    std::function<const nlohmann::json*(std::size_t)> done;
+    std::function<void(std::size_t, const nlohmann::json&)> finished;
+};
+
 // Runs measure for every value of `key` (the point's overrides: `sets` plus key=value), in
 // parallel on `threads` workers, with progress (unless `progress` is false).
 std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::string& source,
                                   const std::vector<std::string>& sets, const std::string& key,
                                   const std::vector<double>& values, int threads,
-                                  const PointMeasure& measure, bool progress = true);
+                                  const PointMeasure& measure, bool progress = true,
+                                  const SweepParts* parts = nullptr);
 
 // Golden-section refinement of a maximum bracketed by three points a < m < b with
 // f(m) >= f(a), f(b): each step measures one point inside the longer side of m, at the golden

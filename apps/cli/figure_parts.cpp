@@ -1,0 +1,68 @@
+#include "cli/figure_parts.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "io/checks.hpp"
+#include "parallel/partition.hpp"
+
+namespace grains {
+
+std::unique_ptr<KeptParts> figure_parts(const CommonOptions& o, const Scene& base,
+                                        const std::string& name, std::size_t n_curves) {
+    auto kept = std::make_unique<KeptParts>(o.out, o.resume, "figure_checkpoint.json", "curve",
+                                            part_fingerprint(base, {{"figure", name}}), n_curves);
+    if (kept->resumed() > 0 && partition::is_root())
+        std::fprintf(stderr, "figure %s: resuming %s: %zu of %zu curves finished\n", name.c_str(),
+                     o.out.c_str(), kept->resumed(), n_curves);
+    const std::vector<std::string> labels = base.figure.labels;
+    kept->arm("figure " + name,
+              [name, labels, n_curves](const std::map<std::size_t, nlohmann::json>& done) {
+                  nlohmann::json s = {{"version", GRAINS_VERSION},
+                                      {"figure", name},
+                                      {"checkpoint", "figure_checkpoint.json"},
+                                      {"curves_total", n_curves},
+                                      {"finished", nlohmann::json::array()},
+                                      {"variants", nlohmann::json::array()}};
+                  for (const auto& [i, r] : done) {
+                      s["finished"].push_back(i);
+                      nlohmann::json v = r.value("summary", nlohmann::json::object());
+                      v["label"] = i < labels.size() ? labels[i] : "";
+                      s["variants"].push_back(v);
+                  }
+                  return s;
+              });
+    return kept;
+}
+
+void keep_finite_part(KeptParts& kept, std::size_t i, const nlohmann::json& part,
+                      std::size_t n_curves, const std::string& label) {
+    try {
+        require_finite(part, label);
+    } catch (const std::exception&) {
+        return;
+    }
+    kept.save(i, part);
+    if (partition::is_root())
+        std::fprintf(stderr, "figure: curve %zu of %zu finished: %s\n", i + 1, n_curves,
+                     label.c_str());
+}
+
+void keep_crystallize_part(MeasureInput& in, const CommonOptions& o, const std::string& sub) {
+    if (o.out.empty())
+        return;
+    const std::filesystem::path dir =
+        sub.empty() ? std::filesystem::path(o.out) : std::filesystem::path(o.out) / sub;
+    in.checkpoint_dir = dir.string();
+    in.resume = o.resume && std::filesystem::exists(dir / "crystallize_checkpoint.json");
+}
+
+void set_resume_folder_once(const std::string& dir) {
+    static bool set = false;
+    if (!set)
+        set_resume_folder(dir);
+    set = true;
+}
+
+} // namespace grains

@@ -1,0 +1,38 @@
+#include "io/crystallize_interrupt.hpp"
+
+#include <cstdio>
+
+namespace grains {
+
+std::string crystallize_ic_line(const nlohmann::json& r, std::size_t n_ics) {
+    auto number = [&r](const char* k) {
+        return r.contains(k) && r[k].is_number() ? r[k].get<double>() : 0.0;
+    };
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "initial condition %ld of %zu finished: N_kk/N liquid %.4f, final %.4f; final "
+                  "T %.3g; %.0f steps; stopped by %s",
+                  static_cast<long>(number("ic")), n_ics, number("liquid_nkk_over_n"),
+                  number("final_nkk_over_n"), number("final_temperature"), number("steps"),
+                  r.value("stopped_by", std::string("?")).c_str());
+    return b;
+}
+
+nlohmann::json interrupted_crystallize_summary(const std::map<std::size_t, nlohmann::json>& done,
+                                               std::size_t n_ics) {
+    nlohmann::json s = {{"version", GRAINS_VERSION},
+                        {"checkpoint", "crystallize_checkpoint.json"},
+                        {"initial_conditions_total", n_ics},
+                        {"finished", nlohmann::json::array()},
+                        {"initial_conditions", nlohmann::json::array()}};
+    for (const auto& [ic, r] : done) {
+        nlohmann::json j = r;
+        j.erase("path");
+        j.erase("snapshots");
+        s["finished"].push_back(ic);
+        s["initial_conditions"].push_back(j);
+    }
+    return s;
+}
+
+} // namespace grains

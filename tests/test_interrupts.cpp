@@ -1,0 +1,206 @@
+// Interrupts keep what is finished: a long command stopped by SIGINT once its first part has
+// finished ends by the signal, leaves its finished parts whole on disk and a summary.json marked
+// interrupted, and names on stderr the folder and the exact command that resumes; that command
+// then gives the files an uninterrupted run gives, bit for bit (timing fields aside).
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "run_binary.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using test_support::grains_binary;
+using test_support::slurp;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+    const fs::path d =
+        fs::temp_directory_path() / ("grains_interrupts_" + name + "_" + std::to_string(getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+// grains ARGS in the background with stdout and stderr into `log`, SIGINT at its default.
+pid_t start(const std::vector<std::string>& args, const fs::path& log) {
+    std::vector<std::string> argv_s = {grains_binary()};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv = test_support::argv_of(argv_s);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+        std::signal(SIGINT, SIG_DFL);
+        std::signal(SIGTERM, SIG_DFL);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    return pid;
+}
+
+// The number of finished parts in a checkpoint (0 while it is missing or being replaced).
+std::size_t finished_parts(const fs::path& checkpoint) {
+    try {
+        const std::string text = slurp(checkpoint);
+        if (text.empty())
+            return 0;
+        return json::parse(text).at("finished").size();
+    } catch (const std::exception&) {
+        return 0;
+    }
+}
+
+struct Interrupted {
+    int status = 0; // waitpid's
+    std::string log;
+};
+
+// Starts grains, waits until `checkpoint` holds a finished part, sends SIGINT, waits for it.
+Interrupted interrupt_after_first_part(const std::vector<std::string>& args,
+                                       const fs::path& checkpoint, const fs::path& log) {
+    const pid_t pid = start(args, log);
+    const auto t0 = std::chrono::steady_clock::now();
+    int status = 0;
+    bool ended = false;
+    while (finished_parts(checkpoint) == 0) {
+        if (::waitpid(pid, &status, WNOHANG) == pid) {
+            ended = true;
+            break;
+        }
+        if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(60))
+            break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (!ended) {
+        ::kill(pid, SIGINT);
+        ::waitpid(pid, &status, 0);
+    }
+    return {status, slurp(log)};
+}
+
+// The resume command the interrupt printed: the rest of the line after "continue with: ".
+std::string printed_resume(const std::string& log) {
+    const std::string tag = "continue with: ";
+    const std::size_t at = log.find(tag);
+    if (at == std::string::npos)
+        return "";
+    const std::size_t end = log.find('\n', at);
+    return log.substr(at + tag.size(), end - at - tag.size());
+}
+
+// The checks every interrupted command shares, then its resume, then the comparison.
+void expect_interrupt_then_resume(const std::string& what, const std::vector<std::string>& args,
+                                  const fs::path& base, const std::string& checkpoint,
+                                  const std::vector<std::string>& same_files) {
+    const fs::path full = base / "full", cut = base / "cut";
+    std::vector<std::string> a = args;
+    a.insert(a.end(), {"--out", full.string()});
+    ASSERT_EQ(test_support::run_binary(grains_binary(), a, base / "full.log"), 0)
+        << slurp(base / "full.log");
+    std::vector<std::string> b = args;
+    b.insert(b.end(), {"--out", cut.string()});
+    const Interrupted r = interrupt_after_first_part(b, cut / checkpoint, base / "cut.log");
+    ASSERT_TRUE(WIFSIGNALED(r.status) && WTERMSIG(r.status) == SIGINT)
+        << what << ": not ended by SIGINT (the run may have finished first):\n"
+        << r.log;
+    // The finished parts, whole, and the summary that says so.
+    const json ck = json::parse(slurp(cut / checkpoint));
+    EXPECT_GE(ck["finished"].size(), 1u) << what;
+    ASSERT_TRUE(fs::exists(cut / "summary.json")) << what << ":\n" << r.log;
+    const json s = json::parse(slurp(cut / "summary.json"));
+    EXPECT_EQ(s.value("status", ""), "interrupted") << what;
+    EXPECT_EQ(s.value("interrupted_by", ""), "SIGINT") << what;
+    EXPECT_GE(s["finished"].size(), 1u) << what;
+    EXPECT_NE(r.log.find("kept in '" + cut.string() + "'"), std::string::npos) << what << r.log;
+    const std::string resume = printed_resume(r.log);
+    EXPECT_NE(resume.find("--resume " + cut.string()), std::string::npos) << what << r.log;
+    EXPECT_EQ(resume, s.value("resume", "")) << what;
+    // The printed command, as a user pastes it into a shell.
+    const fs::path log = base / "resume.log";
+    const int rc = std::system((resume + " >" + log.string() + " 2>&1").c_str());
+    ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << what << ": " << resume << "\n"
+                                                       << slurp(log);
+    EXPECT_NE(slurp(log).find("resuming"), std::string::npos) << slurp(log);
+    for (const std::string& f : same_files)
+        EXPECT_EQ(slurp(full / f), slurp(cut / f)) << what << ": " << f << " differs";
+    // Every CSV and JSON file as results (the README's comparison: run-time fields left out).
+    const fs::path cmp = base / "compare.log";
+    const std::string compare = std::string("python3 ") + GRAINS_SOURCE_DIR +
+                                "/scripts/compare-outputs " + full.string() + " " + cut.string() +
+                                " >" + cmp.string() + " 2>&1";
+    EXPECT_EQ(std::system(compare.c_str()), 0) << what << ": " << slurp(cmp);
+}
+
+} // namespace
+
+TEST(Interrupts, SweepKeepsItsFinishedPointsAndResumesToTheSameFiles) {
+    const fs::path base = scratch("sweep");
+    expect_interrupt_then_resume("sweep",
+                                 {"sweep", "--measure", "gain", "--over", "drive.omega", "--values",
+                                  "14:15.5:6", "--set", "gain.periods=6000", "--threads", "1"},
+                                 base, "sweep_checkpoint.json", {});
+    fs::remove_all(base);
+}
+
+TEST(Interrupts, FigureKeepsItsFinishedCurvesAndResumesToTheSameFiles) {
+    const fs::path base = scratch("figure");
+    expect_interrupt_then_resume("figure EigenFreq_2", {"figure", "EigenFreq_2", "--threads", "1"},
+                                 base, "figure_checkpoint.json", {"spectra.csv"});
+    fs::remove_all(base);
+}
+
+TEST(Interrupts, CrystallizeKeepsItsFinishedInitialConditionsAndResumes) {
+    const fs::path base = scratch("crystallize");
+    expect_interrupt_then_resume(
+        "crystallize",
+        {"crystallize", GRAINS_SOURCE_DIR "/scenes/crystallize.toml", "--set",
+         "crystallize.initial_conditions=4", "--set", "crystallize.melt_time=300", "--set",
+         "crystallize.sample_every=100", "--set", "crystallize.max_time=300", "--threads", "1"},
+        base, "crystallize_checkpoint.json", {"crystallize.csv", "crystallize_ensemble.csv"});
+    fs::remove_all(base);
+}
+
+TEST(Interrupts, ARefusedResumeNamesTheKeyAndBothValues) {
+    const fs::path base = scratch("refused");
+    const std::vector<std::string> sweep = {
+        "sweep", "--over", "pressure.target", "--values", "0.08,0.1", "--threads", "1"};
+    std::vector<std::string> a = sweep;
+    a.insert(a.end(), {"--set", "masses.ratio=3", "--out", (base / "d").string()});
+    ASSERT_EQ(test_support::run_binary(grains_binary(), a, base / "a.log"), 0)
+        << slurp(base / "a.log");
+    std::vector<std::string> b = sweep;
+    b.insert(b.end(), {"--set", "masses.ratio=4", "--resume", (base / "d").string()});
+    EXPECT_EQ(test_support::run_binary(grains_binary(), b, base / "b.log"), 2);
+    const std::string err = slurp(base / "b.log");
+    EXPECT_NE(err.find("masses.ratio: 3 in the checkpoint, 4 now"), std::string::npos) << err;
+    // Another list of values is another sweep, named as the command's own key.
+    std::vector<std::string> c = {"sweep",          "--over",    "pressure.target",
+                                  "--values",       "0.08,0.12", "--set",
+                                  "masses.ratio=3", "--resume",  (base / "d").string()};
+    EXPECT_EQ(test_support::run_binary(grains_binary(), c, base / "c.log"), 2);
+    EXPECT_NE(slurp(base / "c.log").find("command.sweep.values"), std::string::npos)
+        << slurp(base / "c.log");
+    fs::remove_all(base);
+}
+
+TEST(Interrupts, CrystallizeWithoutASceneSaysItNeedsOne) {
+    const fs::path base = scratch("noscene");
+    EXPECT_EQ(test_support::run_binary(grains_binary(), {"crystallize"}, base / "log"), 64);
+    const std::string err = slurp(base / "log");
+    EXPECT_NE(err.find("needs a scene"), std::string::npos) << err;
+    EXPECT_NE(err.find("scenes/crystallize.toml"), std::string::npos) << err;
+    fs::remove_all(base);
+}
