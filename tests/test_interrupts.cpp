@@ -124,7 +124,8 @@ void expect_interrupt_then_resume(const std::string& what, const std::vector<std
     EXPECT_EQ(s.value("status", ""), "interrupted") << what;
     EXPECT_EQ(s.value("interrupted_by", ""), "SIGINT") << what;
     EXPECT_GE(s["finished"].size(), 1u) << what;
-    EXPECT_NE(r.log.find("kept in '" + cut.string() + "'"), std::string::npos) << what << r.log;
+    // The folder that keeps them (a figure's curve keeps its own below the figure's).
+    EXPECT_NE(r.log.find("kept in '" + cut.string()), std::string::npos) << what << r.log;
     const std::string resume = printed_resume(r.log);
     EXPECT_NE(resume.find("--resume " + cut.string()), std::string::npos) << what << r.log;
     EXPECT_EQ(resume, s.value("resume", "")) << what;
@@ -202,5 +203,20 @@ TEST(Interrupts, CrystallizeWithoutASceneSaysItNeedsOne) {
     const std::string err = slurp(base / "log");
     EXPECT_NE(err.find("needs a scene"), std::string::npos) << err;
     EXPECT_NE(err.find("scenes/crystallize.toml"), std::string::npos) << err;
+    fs::remove_all(base);
+}
+
+TEST(Interrupts, NestedCrystallisationOfAFigureResumesFromTheFiguresFolder) {
+    // NkkvsT's curves each keep their initial conditions in curveN/: the interrupt writes the
+    // figure's summary.json, naming the curve's folder, and the figure's --resume continues it.
+    const fs::path base = scratch("nkkvst");
+    expect_interrupt_then_resume("figure NkkvsT",
+                                 {"figure", "NkkvsT", "--threads", "1", "--set",
+                                  "crystallize.initial_conditions=2", "--set",
+                                  "crystallize.melt_time=50", "--set", "crystallize.max_time=100",
+                                  "--set", "crystallize.round_time=20"},
+                                 base, "curve0/crystallize_checkpoint.json", {"nkkvst.csv"});
+    const json s = json::parse(slurp(base / "cut" / "summary.json"));
+    EXPECT_FALSE(s.contains("status")) << "the resumed figure's summary is a result";
     fs::remove_all(base);
 }

@@ -78,8 +78,15 @@ void write_interrupted_summary(const std::string& dir, nlohmann::json summary, i
     summary["status"] = "interrupted";
     summary["interrupted_by"] = sig == SIGINT ? "SIGINT" : "SIGTERM";
     summary["resume"] = resume_command(dir);
+    // A part's folder below the command's (a figure's curveN): the summary goes to the command's
+    // folder, the one the user resumes, and names the part's.
+    std::string at = dir;
+    if (!resume_folder().empty() && resume_folder() != dir) {
+        summary["part_folder"] = dir;
+        at = resume_folder();
+    }
     // In place at once: the process ends by the signal right after, with no staging to finish.
-    AtomicFile f((std::filesystem::path(dir) / "summary.json").string(),
+    AtomicFile f((std::filesystem::path(at) / "summary.json").string(),
                  AtomicFile::Commit::in_place);
     f.write(summary.dump(2) + "\n");
     f.commit();

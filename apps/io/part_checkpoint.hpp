@@ -34,7 +34,8 @@ void set_resume_folder(const std::string& dir);
 nlohmann::json part_fingerprint(const Scene& sc, const nlohmann::json& command);
 
 // DIR/summary.json of an interrupted run, written whole in place at once: `summary` with
-// "status": "interrupted", "interrupted_by" (SIGINT or SIGTERM) and "resume" (the command).
+// "status": "interrupted", "interrupted_by" (SIGINT or SIGTERM) and "resume" (the command);
+// for a part below the resume folder, that folder's summary.json with "part_folder": DIR.
 void write_interrupted_summary(const std::string& dir, nlohmann::json summary, int sig);
 
 class KeptParts {
