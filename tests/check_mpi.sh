@@ -38,7 +38,8 @@ def strip(j):
 def files(d):
     return sorted(os.path.relpath(os.path.join(r, f), d) for r, _, fs in os.walk(d) for f in fs
                   if not f.startswith(("crystallize_checkpoint", "sweep_checkpoint",
-                                       "figure_checkpoint", "convergence_checkpoint")))
+                                       "figure_checkpoint", "convergence_checkpoint",
+                                       "vacf_checkpoint")))
 fa, fb = files(a), files(b)
 if fa != fb:
     sys.exit(f"FAIL: {b} holds {fb}, {a} holds {fa}")

@@ -238,7 +238,8 @@ TEST(CliEndToEnd, EachMeasurementsCommandComesFromTheRegistry) {
             EXPECT_NE(slurp(log).find(opt.flag), std::string::npos) << m.name << " " << opt.flag;
             EXPECT_NE(slurp(log).find(opt.key), std::string::npos) << m.name << " " << opt.key;
         }
-        EXPECT_EQ(slurp(log).find("--resume") != std::string::npos, m.resumable) << m.name;
+        EXPECT_EQ(slurp(log).find("--resume") != std::string::npos, m.resumable || m.keeps_parts)
+            << m.name;
     }
     // An entry's option is its key set: the same run, the same result.
     ASSERT_EQ(run_cli({"gain", "--method", "linear", "--set", "gain.p_off=0", "--out",

@@ -174,6 +174,15 @@ TEST(Interrupts, CrystallizeKeepsItsFinishedInitialConditionsAndResumes) {
     fs::remove_all(base);
 }
 
+TEST(Interrupts, VacfKeepsItsFinishedPointsAndResumesToTheSameFiles) {
+    const fs::path base = scratch("vacf");
+    expect_interrupt_then_resume("vacf",
+                                 {"vacf", "--set", "vacf.k0_per_n=[1e-10,1e-8,1e-6,1e-5]", "--set",
+                                  "vacf.duration=300", "--threads", "1"},
+                                 base, "vacf_checkpoint.json", {"vacf.csv"});
+    fs::remove_all(base);
+}
+
 TEST(Interrupts, ARefusedResumeNamesTheKeyAndBothValues) {
     const fs::path base = scratch("refused");
     const std::vector<std::string> sweep = {

@@ -233,8 +233,10 @@ int cmd_figure(const CommonOptions& o0, const std::string& name) {
     if (base.figure.kind == "switch_sweep")
         return run_measurement_sweep(
             o, SweepOptions{base.figure.over, base.figure.values, "switch"}, extra);
-    if (base.figure.kind == "vacf")
+    if (base.figure.kind == "vacf") {
+        o.checkpoint_dir = o.out; // each K0 kept as it finishes
         return run_measurement(o, "vacf", extra);
+    }
     if (base.figure.kind == "band_knobs")
         return run_measurement(o, "band_knobs", extra);
     if (base.figure.kind == "crystallize") {

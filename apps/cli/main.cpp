@@ -84,7 +84,7 @@ int run_grains(int argc, char** argv, std::string& error) {
             if (!m.options[k].choices.empty())
                 opt->check(CLI::IsMember(m.options[k].choices));
         }
-        if (m.resumable)
+        if (m.resumable || m.keeps_parts)
             mc.resume = mc.app
                             ->add_option("--resume", mc.resume_dir,
                                          "continue the run whose checkpoint is in DIR")
@@ -300,7 +300,7 @@ int run_grains(int argc, char** argv, std::string& error) {
                                 o.out.c_str());
                 std::fflush(stdout);
             }
-            if (m.resumable)
+            if (m.resumable || m.keeps_parts)
                 o.checkpoint_dir = o.out;
             return timed(grains::run_measurement(o, m.name));
         }

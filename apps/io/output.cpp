@@ -292,8 +292,8 @@ std::vector<std::string> owned_output_names() {
                           "crystallize_checkpoint.json"})
         names.push_back(n);
     // The finished parts of sweeps and figures (part_checkpoint.hpp).
-    for (const char* n :
-         {"sweep_checkpoint.json", "figure_checkpoint.json", "convergence_checkpoint.json"})
+    for (const char* n : {"sweep_checkpoint.json", "figure_checkpoint.json",
+                          "convergence_checkpoint.json", "vacf_checkpoint.json"})
         names.push_back(n);
     for (int i = 0; i < 8; ++i)
         names.push_back("knobs_config_" + std::to_string(i) + ".xyz");
@@ -338,7 +338,8 @@ bool is_owned_output(const std::string& name) {
         {"crystallize_checkpoint.rank-", ".json"},
         {"sweep_checkpoint.rank-", ".json"},
         {"figure_checkpoint.rank-", ".json"},
-        {"convergence_checkpoint.rank-", ".json"}};
+        {"convergence_checkpoint.rank-", ".json"},
+        {"vacf_checkpoint.rank-", ".json"}};
     for (const auto& [stem, suffix] : numbered) {
         const std::string st = stem, su = suffix;
         if (name.size() > st.size() + su.size() && name.rfind(st, 0) == 0 &&

@@ -230,8 +230,8 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         [&](std::size_t ic, const nlohmann::json& e, bool finished) {
             finished ? entry_check.finished(ic, e) : entry_check.in_progress(ic, e);
         });
-    // Interrupted, the run keeps its finished initial conditions: say how to go on.
-    // An interrupt writes summary.json marked interrupted with the finished ones.
+    // Interrupted, the run keeps its finished initial conditions: summary.json marked
+    // interrupted lists them, and one line says how to go on.
     const std::size_t n_ics = static_cast<std::size_t>(c.initial_conditions);
     std::optional<InterruptNotice> notice;
     if (ck.on() && partition::is_root()) {

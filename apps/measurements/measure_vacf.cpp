@@ -1,13 +1,16 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include "body_state.hpp"
 #include "events.hpp"
+#include "io/part_checkpoint.hpp"
 #include "io/scene_description.hpp"
 #include "measurements/measure.hpp"
 #include "measurements/measurements.hpp"
 #include "parallel/parallel_jobs.hpp"
+#include "parallel/partition.hpp"
 #include "parallel/run_timing.hpp"
 #include "vacf.hpp"
 
@@ -86,11 +89,43 @@ MeasureResult run_vacf(const MeasureInput& in) {
         sc.dynamics.dt > 0.0 ? sc.dynamics.dt : sc.dynamics.dt_safety * p.time_step.dt_limit;
     const std::vector<double>& ks = sc.vacf.k0_per_n;
     std::vector<VacfData> data(ks.size());
+    // Each K0 is kept as it finishes (vacf_checkpoint.json in --out); --resume runs the rest.
+    KeptParts kept(in.checkpoint_dir, in.resume, "vacf_checkpoint.json", "point",
+                   part_fingerprint(sc, {{"vacf", 1}}), ks.size());
+    if (kept.resumed() > 0 && partition::is_root())
+        std::fprintf(stderr, "vacf: resuming %s: %zu of %zu points finished\n",
+                     in.checkpoint_dir.c_str(), kept.resumed(), ks.size());
+    kept.arm("vacf", [](const std::map<std::size_t, nlohmann::json>& done) {
+        nlohmann::json s = {{"version", GRAINS_VERSION},
+                            {"checkpoint", "vacf_checkpoint.json"},
+                            {"finished", nlohmann::json::array()},
+                            {"points", nlohmann::json::array()}};
+        for (const auto& [i, r] : done) {
+            s["finished"].push_back(i);
+            s["points"].push_back(r["point"]);
+        }
+        return s;
+    });
     const std::vector<JobResult> jobs = run_parallel_jobs(
         ks.size(), in.threads, "vacf",
-        [&](std::size_t i) { return measure_vacf(sc, relaxed, modes, dt, ks[i], &data[i]); },
+        [&](std::size_t i) {
+            if (const nlohmann::json* done = kept.finished(i)) {
+                data[i].omega = (*done)["omega"].get<std::vector<double>>();
+                data[i].d = (*done)["d"].get<std::vector<double>>();
+                return (*done)["point"];
+            }
+            nlohmann::json r = measure_vacf(sc, relaxed, modes, dt, ks[i], &data[i]);
+            kept.save(i, {{"point", r}, {"omega", data[i].omega}, {"d", data[i].d}});
+            if (in.progress && partition::is_root())
+                std::fprintf(stderr, "vacf: point %zu of %zu finished: k0_per_n = %g\n", i + 1,
+                             ks.size(), ks[i]);
+            return r;
+        },
         in.progress);
+    kept.disarm();
     rethrow_first_error(jobs);
+    if (partition::is_root())
+        kept.keep_files();
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double wmax = modes.omega.back();
@@ -146,6 +181,7 @@ MeasurementEntry vacf_measurement() {
     m.run = run_vacf;
     m.report = report_vacf;
     m.plot = "vacf";
+    m.keeps_parts = true;
     // Undriven: of the drive only its presence and frequency (the time step's steps per period).
     m.reads = device_keys();
     m.reads.insert(m.reads.end(), {"drive.enabled", "drive.omega", "vacf."});

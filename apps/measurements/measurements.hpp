@@ -112,6 +112,8 @@ struct MeasurementEntry {
     std::string help;
     std::vector<CommandOption> options;
     bool resumable = false, team_ranks = false;
+    // Keeps its finished parts in --out (no default folder) and takes --resume DIR.
+    bool keeps_parts = false;
     // The command needs a SCENE (its scene files, e.g. "scenes/crystallize.toml"; empty: the
     // built-in device serves); a resumable one writes to out/NAME without --out.
     std::string scene_required;
