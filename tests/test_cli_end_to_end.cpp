@@ -121,7 +121,13 @@ fs::path run_both(const std::string& name, std::vector<std::string> args) {
         } else if (rel.extension() == ".xyz") {
             EXPECT_EQ(slurp(e.path()), slurp(other)) << name << ": " << rel << " differs";
         } else if (rel.extension() == ".json") {
-            EXPECT_EQ(without_timing(read_json(e.path())), without_timing(read_json(other)))
+            nlohmann::json a = read_json(e.path()), b = read_json(other);
+            // A checkpoint's checksum covers its parts' timing fields too.
+            if (rel.filename().string().find("_checkpoint") != std::string::npos) {
+                a.erase("checksum");
+                b.erase("checksum");
+            }
+            EXPECT_EQ(without_timing(a), without_timing(b))
                 << name << ": " << rel << " differs beyond timing";
         }
     }
@@ -232,7 +238,8 @@ TEST(CliEndToEnd, EachMeasurementsCommandComesFromTheRegistry) {
             EXPECT_NE(slurp(log).find(opt.flag), std::string::npos) << m.name << " " << opt.flag;
             EXPECT_NE(slurp(log).find(opt.key), std::string::npos) << m.name << " " << opt.key;
         }
-        EXPECT_EQ(slurp(log).find("--resume") != std::string::npos, m.resumable) << m.name;
+        EXPECT_EQ(slurp(log).find("--resume") != std::string::npos, m.resumable || m.keeps_parts)
+            << m.name;
     }
     // An entry's option is its key set: the same run, the same result.
     ASSERT_EQ(run_cli({"gain", "--method", "linear", "--set", "gain.p_off=0", "--out",
