@@ -76,6 +76,8 @@ def check_file(binary, path, trajectory=False):
     for atoms, (header, rows) in zip(read, frames):
         assert len(atoms) == len(rows)
         assert list(atoms.arrays["type"]) == [r[0] for r in rows]
+        # ASE's masses are the file's (knob rows massless), so its centre of mass is the grains'.
+        assert list(atoms.get_masses()) == [float(r[6]) for r in rows], f"{path}: ASE's masses"
         assert list(atoms.get_pbc()[:2]) == [v == "T" for v in header["pbc"].strip('"').split()[:2]]
         if trajectory:
             assert "Time" in atoms.info and "Temperature" in atoms.info

@@ -436,7 +436,7 @@ XyzFrames parse_xyz(const fs::path& p) {
         }
         std::string header;
         if (!std::getline(in, header) || header.find("Lattice=") == std::string::npos ||
-            header.find("Properties=type:S:1:pos:R:3:diameter:R:1:radius:R:1:mass:R:1:"
+            header.find("Properties=type:S:1:pos:R:3:diameter:R:1:radius:R:1:masses:R:1:"
                         "theta:R:1:knobs:I:1") == std::string::npos) {
             x.whole = false;
             x.problem = "frame " + std::to_string(x.frames) + ": header cut";

@@ -26,8 +26,9 @@ namespace grains {
 namespace {
 
 // "type" names the grain's kind for OVITO (its Particle Type) and ASE (which reads "species" as
-// chemical symbols and refuses S, L, K); files of earlier versions call the column "species".
-constexpr const char* kProperties = "type:S:1:pos:R:3:diameter:R:1:radius:R:1:mass:R:1:"
+// chemical symbols and refuses S, L, K), "masses" is the column ASE takes its masses from (OVITO
+// keeps it as a property); files of earlier versions call them "species" and "mass".
+constexpr const char* kProperties = "type:S:1:pos:R:3:diameter:R:1:radius:R:1:masses:R:1:"
                                     "theta:R:1:knobs:I:1";
 constexpr const char* kPropertiesBefore = "species:S:1:pos:R:3:diameter:R:1:radius:R:1:mass:R:1:"
                                           "theta:R:1:knobs:I:1";
