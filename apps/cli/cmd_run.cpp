@@ -116,9 +116,12 @@ int cmd_run(const CommonOptions& o) {
             amp_in = std::max(amp_in, std::abs(s.state().ux[ports.input]));
         },
         false); // positions only: the fused half-kicks stay on
+    long last_frame_step = -1;
     if (xyz)
-        q.schedule({0, EventKind::sample, sc.run.trajectory_every,
-                    [&](Simulation& s) { xyz->write(s.state(), s.time(), split); }});
+        q.schedule({0, EventKind::sample, sc.run.trajectory_every, [&](Simulation& s) {
+                        xyz->write(s.state(), s.time(), split);
+                        last_frame_step = s.step_index();
+                    }});
     Progress bar("run", static_cast<double>(n_steps));
     sim.checkpoint();
     const long progress_every = std::max(1L, n_steps / 100);
@@ -170,6 +173,9 @@ int cmd_run(const CommonOptions& o) {
         bar.abandon();
     else
         bar.finish();
+    // The last frame is the run's end (or where a signal stopped it), whatever trajectory_every.
+    if (xyz && last_frame_step != sim.step_index())
+        xyz->write(sim.state(), sim.time(), split);
     if (xyz)
         xyz->commit();
     const double wall =

@@ -407,7 +407,7 @@ constexpr SchemaKey kSchema[] = {
     integer("run.sample_every", 0, 0, kMaxSteps, "steps", "sampling (0: automatic)")
         .into(part<&Scene::run, &Scene::Run::sample_every>),
     integer("run.trajectory_every", 0, 0, kMaxSteps, "steps",
-            "extended-XYZ frames (0: no trajectory)")
+            "extended-XYZ frames, and one at the run's last step (0: no trajectory)")
         .into(part<&Scene::run, &Scene::Run::trajectory_every>)
         .then(periods_need_drive),
     str("analysis.method", "auto",
