@@ -41,6 +41,13 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     j["method"] = sc.gain.method;
     j["ports"] = {{"input", ports.input}, {"output", ports.output}};
     j["hold_input_y"] = sc.drive.hold_y;
+    // The relaxed packing's network against the lattice's: a gain past the stability limit (the
+    // rows slid) carries the warning into summary.json, not only onto stderr.
+    j["lattice_contacts"] = p.lattice_contacts;
+    j["relaxed_contacts"] = p.contacts.n_contacts();
+    j["network_intact"] = p.network_intact;
+    if (!p.warning.empty())
+        j["warning"] = p.warning;
     const Snapshot relaxed = sim.state().snapshot();
     // Linear response is cheap: always give its A0* (where MD stops being linear).
     LinearResponseSetup lrs{ports.input, ports.output, sc.drive.hold_y, sc.dynamics.damping};
