@@ -845,16 +845,23 @@ def crystallize(d):
     want = min(3, ics)
     for ax, key, lab in ((axs[0], "nkk_over_n", NKK), (axs[1], "phi", PHI)):
         pts = [p for p in _binned(both, lambda r, k=key: r[k]) if p[3] >= want]
+        # Runs end at different temperatures: the coldest bins hold fewer of them.
+        lo, hi = min((p[3] for p in pts), default=0), max((p[3] for p in pts), default=0)
+        n = f"{hi}" if lo == hi else f"{lo} to {hi}"
         ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], ls="-",
                     ms=4, capsize=2, mfc="none",
-                    label=f"mean over {ics} initial conditions ($\\pm$ s.e.)", **style(0))
+                    label=f"mean over the initial conditions in each bin ({n} of {ics}; "
+                          f"$\\pm$ s.e.)", **style(0))
         ax.set_xscale("log")
         ax.set_xlabel(TEMPERATURE)
         ax.set_ylabel(lab)
     rp = s.get("random_placement_final_nkk_over_n")
     if isinstance(rp, dict):
+        e = rp.get("stderr", 0.0)
+        # Every periodic Voronoi graph of N points has 3N edges: the value is then one number.
+        err = f" $\\pm$ {e:.2g}" if e > 1e-9 * abs(rp["mean"]) else " (the same on every graph)"
         random_band(axs[0], rp, "C1", label=f"random placement on the final graphs: "
-                                            f"{rp['mean']:.3f} $\\pm$ {rp.get('stderr', 0):.2g}")
+                                            f"{rp['mean']:.3f}{err}")
     for ax in axs:
         legend(ax, fontsize=7)
     fig.suptitle(f"{s.get('method', '')}, {s.get('ensemble', '')}: {s.get('n_knobbed')} of "
