@@ -157,9 +157,10 @@ MeasurementEntry spectrum_measurement() {
         {"gap_width", field("gap_width", 0.0), "gap", "%-10.5g"},
         {"gap_low", field("gap_low", 0.0), "gap_low", "%-10.5g"},
         {"gap_high", field("gap_high", 0.0), "gap_high", "%-10.5g"},
+        // Printed: over drive.omega (analysis.target_omega's default) it is the column that moves.
         {"target_in_gap",
-         [](const nlohmann::json& r) { return r.value("target_in_gap", false) ? 1.0 : 0.0; }, "",
-         ""},
+         [](const nlohmann::json& r) { return r.value("target_in_gap", false) ? 1.0 : 0.0; },
+         "in_gap", "%-7.0f"},
         {"n_contacts", json_number("n_contacts"), "", ""},
         {"control_grain_contacts", field("control_grain_contacts", -1.0), "", ""},
         {"pressure_before_control",
