@@ -113,22 +113,23 @@ int run_grains(int argc, char** argv, std::string& error) {
         ->needs(refine);
     // Finished points are kept in --out as they finish: --resume DIR runs only the rest.
     std::string sweep_resume, figure_resume;
-    CLI::Option* sweep_resume_opt =
-        sweep
-            ->add_option("--resume", sweep_resume,
-                         "continue the interrupted sweep kept in DIR (the same command with "
-                         "--resume DIR; its finished points are read back)")
+    auto resume_option = [](CLI::App* cmd, std::string& dir, const std::string& what,
+                            const std::string& parts) {
+        return cmd
+            ->add_option("--resume", dir,
+                         "continue the interrupted " + what +
+                             " kept in DIR (the same command with "
+                             "--resume DIR; its finished " +
+                             parts + " are read back)")
             ->type_name("DIR");
+    };
+    CLI::Option* sweep_resume_opt = resume_option(sweep, sweep_resume, "sweep", "points");
     CLI::App* conv = app.add_subcommand(
         "convergence",
         "gain error against run time: T, Delta and dt (FFT_TimeDepend, FFT_DeltaDepend)");
 
     std::string conv_resume;
-    CLI::Option* conv_resume_opt =
-        conv->add_option("--resume", conv_resume,
-                         "continue the interrupted run kept in DIR (the same command with "
-                         "--resume DIR; its finished points are read back)")
-            ->type_name("DIR");
+    CLI::Option* conv_resume_opt = resume_option(conv, conv_resume, "run", "points");
     CLI::App* figure = app.add_subcommand(
         "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml), or draw your own "
                   "(--scene FILE)");
@@ -144,12 +145,7 @@ int run_grains(int argc, char** argv, std::string& error) {
     outs.push_back(
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
     figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
-    CLI::Option* figure_resume_opt =
-        figure
-            ->add_option("--resume", figure_resume,
-                         "continue the interrupted figure kept in DIR (the same command with "
-                         "--resume DIR; its finished parts are read back)")
-            ->type_name("DIR");
+    CLI::Option* figure_resume_opt = resume_option(figure, figure_resume, "figure", "parts");
     // --resume DIR is the output folder too: --out, if given, must name the same one.
     auto take_resume = [&](CLI::Option* opt, const std::string& dir) {
         if (opt->count() == 0)
@@ -283,16 +279,8 @@ int run_grains(int argc, char** argv, std::string& error) {
                 if (!mc.values[k].empty())
                     o.sets.push_back(m.options[k].key + "=" + mc.values[k]);
             // A checkpoint lives in the output folder: --resume DIR writes there too.
-            if (mc.resume && mc.resume->count() > 0) {
-                if (o.out_given && o.out != mc.resume_dir) {
-                    error = format("--resume %s and --out %s name different folders; give one",
-                                   mc.resume_dir.c_str(), o.out.c_str());
-                    return grains::kExitUsage;
-                }
-                o.out = mc.resume_dir;
-                o.out_given = true;
-                o.resume = true;
-            }
+            if (mc.resume && !take_resume(mc.resume, mc.resume_dir))
+                return grains::kExitUsage;
             if (!m.scene_required.empty() && !o.scene_given) {
                 error = "grains " + m.name + " needs a scene (the built-in device is not one " +
                         "it runs): give " + m.scene_required;
