@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "aligned_vector.hpp"
 #include "model/pair_law.hpp"
 #include "state.hpp"
 #include "timings.hpp"
@@ -77,13 +78,13 @@ class FixedNetwork {
     std::vector<double> slot_sign_;
     std::vector<double> sum_x_, sum_y_; // per-grain sums, n_pad_ long
     // Each slot seen from its grain, for the SIMD pass of small networks (empty otherwise).
-    std::vector<std::uint64_t> slot_partner_;
-    std::vector<double> slot_dxr_, slot_dyr_, slot_s_;
+    AlignedVector<std::uint64_t> slot_partner_;
+    AlignedVector<double> slot_dxr_, slot_dyr_, slot_s_;
     std::vector<std::uint32_t> wall_grain_;
     std::vector<double> wall_normal_;
     std::vector<double> wall_s_;     // the grain's diameter at the build
     std::vector<double> wall_force_; // each wall contact's force, before it is added
-    std::vector<double> ux_build_, uy_build_;
+    AlignedVector<double> ux_build_, uy_build_;
     double margin_ = 0.0;
 };
 

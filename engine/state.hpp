@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "aligned_vector.hpp"
 #include "model/box.hpp"
 #include "model/snapshot.hpp"
 #include "rigid_bodies.hpp"
@@ -17,11 +18,12 @@ namespace grains {
 struct State {
     Box box;
     double eps = 1.0;
-    std::vector<double> xr, yr; // reference positions
-    std::vector<double> ux, uy; // displacement from the reference
-    std::vector<double> vx, vy;
-    std::vector<double> fx, fy;
-    std::vector<double> inv_mass, diameter;
+    AlignedVector<double> xr, yr; // reference positions
+    AlignedVector<double> ux, uy; // displacement from the reference
+    AlignedVector<double> vx, vy;
+    AlignedVector<double> fx, fy;
+    AlignedVector<double> inv_mass;
+    std::vector<double> diameter;
     Ports ports;
     RigidBodies bodies; // empty for a scene of plain disks
     // Positions held in ux, uy with xr = yr = 0 (see above); set by use_absolute_positions().
@@ -53,11 +55,11 @@ struct State {
         State st;
         st.box = s.box;
         st.eps = s.eps;
-        st.xr = s.x;
-        st.yr = s.y;
+        st.xr.assign(s.x.begin(), s.x.end());
+        st.yr.assign(s.y.begin(), s.y.end());
         const std::size_t n = s.size();
-        st.ux = s.ux;
-        st.uy = s.uy;
+        st.ux.assign(s.ux.begin(), s.ux.end());
+        st.uy.assign(s.uy.begin(), s.uy.end());
         st.ux.resize(n, 0.0); // an empty displacement means zero
         st.uy.resize(n, 0.0);
         st.vx.assign(n, 0.0);
@@ -77,10 +79,13 @@ struct State {
         Snapshot s;
         s.box = box;
         s.eps = eps;
-        s.x = absolute_positions ? ux : xr;
-        s.y = absolute_positions ? uy : yr;
-        s.ux = absolute_positions ? xr : ux;
-        s.uy = absolute_positions ? yr : uy;
+        const auto to_vector = [](const auto& v) {
+            return std::vector<double>(v.begin(), v.end());
+        };
+        s.x = to_vector(absolute_positions ? ux : xr);
+        s.y = to_vector(absolute_positions ? uy : yr);
+        s.ux = to_vector(absolute_positions ? xr : ux);
+        s.uy = to_vector(absolute_positions ? yr : uy);
         s.diameter = diameter;
         s.mass.resize(size());
         for (std::size_t i = 0; i < size(); ++i)

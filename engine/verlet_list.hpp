@@ -91,7 +91,7 @@ class VerletList {
     CellGrid grid_;
     std::size_t n_ = 0;
     std::vector<std::uint32_t> nbr_, count_, block_max_, runs_;
-    std::vector<double> ux_build_, uy_build_;
+    AlignedVector<double> ux_build_, uy_build_;
     double build_scale_ = 0.0;
     std::vector<std::uint8_t> wall_blocks_;
     double walls_Ly_ = 0.0;

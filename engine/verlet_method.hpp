@@ -86,8 +86,8 @@ class VerletMethod final : public IntegrationMethod {
     GrainGroup group_;
     double damping_ = 0.0;
     double dt_ = 0.0, hdt_ = 0.0;
-    std::vector<double> damp_half_;
-    std::vector<double> damp_inv_mass_; // the masses damp_half_ was computed for
+    AlignedVector<double> damp_half_;
+    AlignedVector<double> damp_inv_mass_; // the masses damp_half_ was computed for
     double damp_dt_ = -1.0;
     OpenFn open_ = nullptr, open_pending_ = nullptr;
     CloseFn close_ = nullptr;

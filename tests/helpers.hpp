@@ -24,7 +24,8 @@ namespace grains::test {
 inline bool same_bits(double a, double b) {
     return std::memcmp(&a, &b, sizeof a) == 0;
 }
-inline bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+// Any two contiguous arrays of doubles (the state's are cache-line aligned, snapshots' are not).
+template <class A, class B> bool same_bits(const A& a, const B& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 

@@ -231,7 +231,7 @@ TEST(Barostat, IdealGas) {
                 a.mean, a.error, d.mean, d.error);
     EXPECT_LT(std::abs(d.mean), 4.0 * d.error);
     EXPECT_LT(d.error, 0.02 * a.mean);
-    EXPECT_EQ(sim.state().vx, std::vector<double>(40, 0.0));
+    EXPECT_EQ(sim.state().vx, AlignedVector<double>(40, 0.0));
 }
 
 // Knobbed bodies: the anisotropic barostat's (P_xx + P_yy) / 2, molecular virial per component,

@@ -50,7 +50,7 @@ TEST(FixedNetwork, ForcesAreThePairScatterBitForBit) {
             Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
             sim.compute_forces(); // a fresh list, and the Verlet list's forces
             State st = sim.state();
-            const std::vector<double> list_fx = st.fx, list_fy = st.fy;
+            const auto list_fx = st.fx, list_fy = st.fy;
             st.ux[3] += 2e-4; // displacements since the build: the network follows them
             st.uy[5] -= 3e-4;
             FixedNetwork net;

@@ -45,12 +45,12 @@ TEST(HertzEngine, ForcesAreMinusTheGradientOfTheEnergy) {
         Simulation sim(State::from_snapshot(squeezed(walls, 3)), HertzianSpring{1.3}, 1e-3);
         ASSERT_STREQ(sim.forces().law().name(), "hertzian");
         sim.compute_forces_and_totals();
-        const std::vector<double> fx = sim.state().fx, fy = sim.state().fy;
+        const auto fx = sim.state().fx, fy = sim.state().fy;
         const double h = 1e-6;
         double worst = 0.0, scale = 0.0;
         for (std::size_t i = 0; i < sim.state().size(); ++i)
             for (int axis = 0; axis < 2; ++axis) {
-                std::vector<double>& u = axis == 0 ? sim.state().ux : sim.state().uy;
+                auto& u = axis == 0 ? sim.state().ux : sim.state().uy;
                 const double u0 = u[i];
                 u[i] = u0 + h;
                 const double ep = energy_at(sim);
@@ -76,10 +76,10 @@ TEST(HertzEngine, HessianIsMinusTheGradientOfTheEngineForces) {
         double worst = 0.0;
         for (std::size_t j = 0; j < s.size(); ++j)
             for (int axis = 0; axis < 2; ++axis) {
-                std::vector<double>& u = axis == 0 ? sim.state().ux : sim.state().uy;
+                auto& u = axis == 0 ? sim.state().ux : sim.state().uy;
                 u[j] += h;
                 sim.compute_forces();
-                const std::vector<double> fxp = sim.state().fx, fyp = sim.state().fy;
+                const auto fxp = sim.state().fx, fyp = sim.state().fy;
                 u[j] -= 2.0 * h;
                 sim.compute_forces();
                 u[j] += h;

@@ -33,8 +33,8 @@ ForceTotals loop_forces(State& st, const VerletList& list, std::vector<double>& 
     Exec ex;
     evaluate_forces<LinearSpring, Walls, true, !Walls, Energy, Absolute, Uniform>(
         st, list, LinearSpring{}, ex, scratch, Energy ? &t : nullptr, nullptr);
-    fx = st.fx;
-    fy = st.fy;
+    fx.assign(st.fx.begin(), st.fx.end());
+    fy.assign(st.fy.begin(), st.fy.end());
     return t;
 }
 
@@ -300,7 +300,7 @@ TEST(KernelVariants, WallTestSkippedOnlyInBlocksThatCannotReachAWall) {
                 sim.state().uy[i] += i < 128 ? -0.49 * skin : 0.49 * skin;
             sim.compute_forces();
             ASSERT_EQ(sim.forces().list().builds(), builds) << "moved under skin/2: no rebuild";
-            const std::vector<double> fy = sim.state().fy;
+            const auto fy = sim.state().fy;
             sim.compute_forces_and_totals();
             EXPECT_TRUE(test::same_bits(fy, sim.state().fy)) << absolute << two_sizes;
             for (std::size_t i = 0; i < 256; ++i) {

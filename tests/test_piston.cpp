@@ -164,7 +164,7 @@ TEST(Piston, KnobbedBodiesPushWithEverySite) {
     sim.add_method<PistonMethod>(WallPiston{target});
     sim.advance(80000); // plastic rearrangements go on for a while
     const Snapshot s = sim.state().snapshot();
-    const std::vector<double>& inv_mass = sim.state().inv_mass; // knob sites: +inf
+    const auto& inv_mass = sim.state().inv_mass; // knob sites: +inf
     double top = 0.0;
     int knobs_on_top = 0;
     for_each_wall_contact(s, [&](std::size_t i, const WallContact& c) {
@@ -304,7 +304,7 @@ TEST(Piston, IdealGasObeysPvEqualsNT) {
                 a.mean, a.error, t.mean, t.error, v.mean, d.mean, d.error);
     EXPECT_LT(std::abs(d.mean), 4.0 * d.error);
     EXPECT_LT(d.error, 0.02 * a.mean);
-    EXPECT_EQ(sim.state().vx, std::vector<double>(40, 0.0)); // the grains never touched
+    EXPECT_EQ(sim.state().vx, AlignedVector<double>(40, 0.0)); // the grains never touched
 }
 
 // A packing released under a low pressure pushes the wall far up: the list, built on a cell grid

@@ -329,7 +329,7 @@ TEST(RigidBodies, OneAndTwoThreadsBitIdentical) {
         end.push_back(sim.state());
     }
     ASSERT_GT(end[0].size(), Exec::chunk);
-    auto same = [](const std::vector<double>& a, const std::vector<double>& c) {
+    auto same = [](const auto& a, const auto& c) {
         return a.size() == c.size() && std::memcmp(a.data(), c.data(), a.size() * 8) == 0;
     };
     EXPECT_TRUE(same(end[0].ux, end[1].ux));

@@ -17,8 +17,8 @@ inline void thermal_start(State& st, double T, std::uint64_t seed) {
         mass[i] = 1.0 / st.inv_mass[i];
     RandomStream rng(StreamKey{seed});
     ThermalVelocities v = thermal_velocities(rng, T, mass);
-    st.vx = std::move(v.vx);
-    st.vy = std::move(v.vy);
+    st.vx.assign(v.vx.begin(), v.vx.end());
+    st.vy.assign(v.vy.begin(), v.vy.end());
 }
 
 // Mean and standard error of a series from nb equal blocks (blocks longer than the correlation
