@@ -2,7 +2,10 @@
 // A box barostat for fully periodic scenes: the area A is a dynamical variable with mass W and
 // damping gamma, W d2A/dt2 = P_inst - P_target - gamma dA/dt, the Langevin piston of Feller,
 // Zhang, Pastor and Brooks (J. Chem. Phys. 103, 4613 (1995)) without its noise, which is
-// Andersen's barostat (J. Chem. Phys. 72, 2384 (1980)) with a friction on the box. In real
+// Andersen's barostat (J. Chem. Phys. 72, 2384 (1980)) with a friction on the box; with a
+// temperature, the piston's noise too (fluctuation-dissipation: the box's rate dA/dt is an
+// Ornstein-Uhlenbeck process at that temperature, <W (dA/dt)^2> = k_B T), so with a thermostat
+// on the grains the area samples the isothermal-isobaric ensemble. In real
 // coordinates with eta = (dA/dt) / (2 A): dr/dt = v + eta r, dv/dt = F/m - eta v (peculiar
 // velocities), P_inst = (1/(2A)) [sum_bodies M v^2 + molecular virial].
 //
@@ -20,6 +23,7 @@
 // The diagonal stress comes from its own pass over the list's contacts after each step, so the
 // isotropic and the constant-volume paths keep their kernels.
 #include <cstddef>
+#include <cstdint>
 
 #include "force_kernel.hpp"
 #include "model/pair_law.hpp"
@@ -33,6 +37,10 @@ struct BoxBarostat {
     double mass = 0.0;     // W (mass / area^2); <= 0: barostat_defaults()
     double damping = -1.0; // gamma (mass / (area^2 time)); < 0: critical damping for W
     bool isotropic = true; // false: Lx and Ly apart, driven by P_xx and P_yy
+    // The piston's noise (Feller et al.): k_B T of the box's motion, 0 for none; the numbers
+    // come from a Philox stream keyed on (seed, stream, step, half).
+    double temperature = 0.0;
+    std::uint64_t seed = 0, stream = 0;
 };
 
 // The box's linearised motion W d2A/dt2 = -(K/A) dA - gamma dA/dt has omega_b^2 = K / (W A).

@@ -5,6 +5,7 @@
 // The grains' closing kick is never deferred past it (it reads their velocities).
 #include "barostat.hpp"
 #include "integration_method.hpp"
+#include "piston_noise.hpp"
 
 namespace grains {
 
@@ -41,7 +42,7 @@ class BarostatMethod final : public IntegrationMethod {
     double area_rate_ = 0.0, baro_p_ = 0.0;
     double rate_x_ = 0.0, rate_y_ = 0.0; // anisotropic: Ly dLx/dt and Lx dLy/dt
     DiagonalStress stress_;
-    double damp_ = 1.0;                      // exp(-gamma dt / (2 W))
+    PistonNoise noise_;                      // friction and noise of a half step
     double shrink_x_ = 1.0, shrink_y_ = 1.0; // this step's velocity scaling
 };
 

@@ -11,6 +11,8 @@
 // kick uses the forces stored before Ly moved, so both bodies kick from one configuration), wall
 // kick(dt/2) with the new F_top; the damping is applied exactly, dLy/dt *= exp(-gamma dt/(2W)),
 // after each half-kick.
+#include <cstdint>
+
 #include "force_kernel.hpp"
 #include "model/pair_law.hpp"
 #include "state.hpp"
@@ -21,6 +23,11 @@ struct WallPiston {
     double target_pressure = 0.0;
     double mass = 0.0;     // W; <= 0: piston_defaults()
     double damping = -1.0; // gamma; < 0: critical damping for W and the packing's stiffness
+    // The wall's noise (a Langevin piston): k_B T of its motion, 0 for none, so that
+    // <W (dLy/dt)^2> = k_B T; the numbers come from a Philox stream keyed on (seed, stream,
+    // step, half).
+    double temperature = 0.0;
+    std::uint64_t seed = 0, stream = 0;
 };
 
 // The wall's linearised motion W d2Ly/dt2 = -k dLy - gamma dLy/dt has k = K Lx / Ly (K the

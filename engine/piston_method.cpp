@@ -20,6 +20,8 @@ void PistonMethod::attach(const MethodSetup& s) {
     if (!std::isfinite(piston_.target_pressure) || !std::isfinite(piston_.mass) ||
         !std::isfinite(piston_.damping))
         throw std::invalid_argument("piston target pressure, mass and damping must be finite");
+    if (!(piston_.temperature >= 0.0) || !std::isfinite(piston_.temperature))
+        throw std::invalid_argument("piston temperature must be >= 0 and finite");
     if (!(piston_.target_pressure > 0.0))
         throw std::invalid_argument("piston target pressure must be positive (grains without "
                                     "cohesion push the wall away at p <= 0), got " +
@@ -43,19 +45,22 @@ void PistonMethod::begin_run(State& st, ForceField& forces, const Exec& ex, doub
     if (!st.bodies.empty())
         sum_body_forces(st);
     wall_force_ = top_wall_force(st, forces.law());
-    damp_ = std::exp(-piston_.damping * (0.5 * dt) / piston_.mass);
+    noise_ = PistonNoise(piston_.mass, piston_.damping, piston_.temperature, 0.5 * dt, piston_.seed,
+                         piston_.stream);
     load_ = piston_.target_pressure * st.box.Lx;
 }
 
 double PistonMethod::step_one(const Step& s) {
-    wall_rate_ = (wall_rate_ + s.hdt * (wall_force_ - load_) / piston_.mass) * damp_;
+    wall_rate_ =
+        noise_.apply(wall_rate_ + s.hdt * (wall_force_ - load_) / piston_.mass, s.index, 0);
     s.st.box.Ly += 2.0 * s.hdt * wall_rate_;
     return 0.0;
 }
 
 void PistonMethod::step_two(const Step& s) {
     wall_force_ = top_wall_force(s.st, s.forces.law());
-    wall_rate_ = (wall_rate_ + s.hdt * (wall_force_ - load_) / piston_.mass) * damp_;
+    wall_rate_ =
+        noise_.apply(wall_rate_ + s.hdt * (wall_force_ - load_) / piston_.mass, s.index, 1);
 }
 
 } // namespace grains

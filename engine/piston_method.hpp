@@ -3,6 +3,7 @@
 // its step_one kicks the top wall with F_top of the current state and moves it; its step_two
 // kicks it again with the new F_top. The grains' closing kick is never deferred past it.
 #include "integration_method.hpp"
+#include "piston_noise.hpp"
 #include "piston.hpp"
 
 namespace grains {
@@ -32,7 +33,8 @@ class PistonMethod final : public IntegrationMethod {
   private:
     WallPiston piston_;
     double wall_rate_ = 0.0, wall_force_ = 0.0;
-    double damp_ = 1.0, load_ = 0.0; // exp(-gamma dt / (2 W)), p Lx
+    PistonNoise noise_; // friction and noise of a half step
+    double load_ = 0.0; // p Lx
 };
 
 } // namespace grains
