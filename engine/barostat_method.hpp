@@ -29,7 +29,13 @@ class BarostatMethod final : public IntegrationMethod {
     bool needs_step_totals() const override { return baro_.isotropic; }
 
     const BoxBarostat& settings() const { return baro_; } // mass and damping resolved
-    double box_rate() const { return area_rate_; }        // dA/dt
+    // The piston's noise from the next run on (temperature 0: none).
+    void set_noise(double temperature, std::uint64_t seed, std::uint64_t stream) {
+        baro_.temperature = temperature;
+        baro_.seed = seed;
+        baro_.stream = stream;
+    }
+    double box_rate() const { return area_rate_; } // dA/dt
     // P_inst of the state as the barostat last saw it.
     double pressure() const { return baro_p_; }
     // P_xx and P_yy as the anisotropic barostat last saw them (isotropic: not kept).

@@ -3,8 +3,8 @@
 // its step_one kicks the top wall with F_top of the current state and moves it; its step_two
 // kicks it again with the new F_top. The grains' closing kick is never deferred past it.
 #include "integration_method.hpp"
-#include "piston_noise.hpp"
 #include "piston.hpp"
+#include "piston_noise.hpp"
 
 namespace grains {
 
@@ -26,7 +26,13 @@ class PistonMethod final : public IntegrationMethod {
     bool moves_box() const override { return true; }
 
     const WallPiston& settings() const { return piston_; } // mass and damping resolved
-    double wall_rate() const { return wall_rate_; }        // dLy/dt
+    // The wall's noise from the next run on (temperature 0: none).
+    void set_noise(double temperature, std::uint64_t seed, std::uint64_t stream) {
+        piston_.temperature = temperature;
+        piston_.seed = seed;
+        piston_.stream = stream;
+    }
+    double wall_rate() const { return wall_rate_; } // dLy/dt
     // F_top, the grains' force on the top wall, as the piston last saw it.
     double wall_force() const { return wall_force_; }
 

@@ -109,6 +109,9 @@ class Simulation {
                 return p;
         return nullptr;
     }
+    template <class M> M* method() {
+        return const_cast<M*>(static_cast<const Simulation*>(this)->method<M>());
+    }
 
     // Advance n steps of the method list.
     void advance(long n);

@@ -9,7 +9,7 @@ add_executable(grains_tests
   test_error_names.cpp test_nkk_input.cpp test_pair_laws.cpp test_hertz_engine.cpp
   test_schema_ranges.cpp test_order_parameters.cpp test_protocols.cpp test_thermostats.cpp
   test_sweep.cpp test_switching_times.cpp test_figure_axes.cpp test_interrupts.cpp
-  test_npt_ensemble.cpp)
+  test_npt_ensemble.cpp test_constant_pressure_cooling.cpp)
 target_link_libraries(grains_tests PRIVATE grains_app GTest::gtest_main grains_warnings)
 # The variant tests instantiate the force loops themselves: built with the engine's hot-loop flags
 # (same ISA, same contraction), so that their copies are the engine's code, SIMD pass included.

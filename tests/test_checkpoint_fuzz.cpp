@@ -194,6 +194,8 @@ const std::vector<Mutation>& mutations() {
 
 // Negatives a physical coordinate may take: a position, an angle, a velocity.
 bool legal_negative(const std::string& field) {
+    if (field.ends_with("/melt/area_drift")) // the melt's area may shrink or grow
+        return true;
     for (const char* s : {"/config/bodies/", "/snapshots/"}) {
         const std::size_t at = field.find(s);
         if (at == std::string::npos)

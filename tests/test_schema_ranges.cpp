@@ -386,8 +386,9 @@ TEST(SchemaRangesHints, BarostatHintsAreEffective) {
     const Result heavier = run_crystallize(
         kPeriodic, {"crystallize.barostat_damping=1e3", "crystallize.barostat_mass=10"}, "heavy");
     EXPECT_EQ(heavier.rc, 0) << heavier.log;
+    // The automatic mass (from the coupling time) is ~1e-5 here: 1e-3 is still well damped.
     const Result less =
-        run_crystallize(kPeriodic, {"crystallize.barostat_damping=100"}, "less_damped");
+        run_crystallize(kPeriodic, {"crystallize.barostat_damping=1e-3"}, "less_damped");
     EXPECT_EQ(less.rc, 0) << less.log;
     const Result light = run_crystallize(kPeriodic, {"crystallize.barostat_mass=5e-8"}, "light");
     ASSERT_EQ(light.rc, 2) << light.log;

@@ -175,8 +175,8 @@ void CheckpointEntryCheck::path(const json& p, const std::string& at, long max_r
     for (std::size_t i = 0; i < p.size(); ++i) {
         const std::string f = at + "[" + std::to_string(i) + "]";
         const json& s = p[i];
-        if (!s.is_array() || s.size() != 9)
-            bad(f, "must be a sample of 9 values, got " + shown(s));
+        if (!s.is_array() || s.size() != 10)
+            bad(f, "must be a sample of 10 values, got " + shown(s));
         const double t = hexnum(s[0], f + ".time", 0.0, reach.time);
         if (t < last_time)
             bad(f + ".time", "goes back in time (" + num(t) + " after " + num(last_time) + ")");
@@ -190,6 +190,7 @@ void CheckpointEntryCheck::path(const json& p, const std::string& at, long max_r
         const long nkk = integer(s[6], f + ".nkk", 0, std::min(max_pairs, edges));
         same_bits(q, static_cast<double>(nkk) / n, f + ".nkk_over_n", "N_kk / N");
         hexnum(s[8], f + ".psi6", 0.0, 1.0);
+        hexnum(s[9], f + ".pressure", 0.0, 1e150); // repulsive contacts: P_inst >= 0
     }
 }
 
@@ -228,6 +229,18 @@ void CheckpointEntryCheck::finished(std::size_t ic, const json& r) const {
         text(member(r, "finished_by", ""), "finished_by", kUmbrellaStops);
         winners(member(r, "winners", ""), rounds, c.copies, lattice_.size(), lim.time,
                 lim.temperature);
+    }
+    if (r.contains("melt")) {
+        const json& m = r["melt"];
+        // Cooling: the melt ran from time 0 to its last sample; umbrella sampling's is the
+        // first copy's, at most four melt times and a sampling interval.
+        const double mt = number(member(m, "time", "melt"), "melt.time", 0.0,
+                                 4.0 * c.melt_time + 1e6 * expected_dt(ic));
+        if (!c.umbrella)
+            same_bits(mt, t_melt, "melt.time", "the path's last melt sample");
+        if (!member(m, "stationary", "melt").is_boolean())
+            bad("melt.stationary", "must be true or false, got " + shown(m["stationary"]));
+        number(member(m, "area_drift", "melt"), "melt.area_drift", -1.0, 1.0);
     }
     if (r.contains("barostat")) {
         const json& b = r["barostat"];

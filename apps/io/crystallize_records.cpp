@@ -90,7 +90,7 @@ RestartPoint restart_point_from_json(const nlohmann::json& j) {
 nlohmann::json sample_json(const PathSample& s) {
     return {
         hex(s.time), hex(s.temperature), hex(s.nkk_over_n), hex(s.area), s.phase, s.round, s.nkk,
-        s.edges,     hex(s.psi6)};
+        s.edges,     hex(s.psi6),        hex(s.pressure)};
 }
 
 PathSample sample_from_json(const nlohmann::json& j) {
@@ -104,6 +104,7 @@ PathSample sample_from_json(const nlohmann::json& j) {
     s.nkk = j.at(6).get<long>();
     s.edges = j.at(7).get<long>();
     s.psi6 = unhex(j.at(8));
+    s.pressure = unhex(j.at(9));
     return s;
 }
 
@@ -167,6 +168,9 @@ nlohmann::json crystallize_run_json(const CrystallizeRun& r) {
     j["steps"] = r.steps;
     j["cooling_time"] = r.cooling_time;
     j["stopped_by"] = r.stopped_by;
+    if (r.melt.measured)
+        j["melt"] = {
+            {"time", r.melt.time}, {"stationary", r.melt.stationary}, {"area_drift", r.melt.drift}};
     if (r.umbrella) {
         j["finished_by"] = r.finished_by;
         j["rounds"] = r.rounds;

@@ -575,16 +575,33 @@ constexpr SchemaKey kSchema[] = {
            "scenes/crystallize.toml: 0.107)")
         .sym(R"(pressure $p$)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::pressure>),
+    number("crystallize.barostat_time", 0.0, kNonNeg, "time",
+           "crystallize: the box's (or piston's) coupling time tau_p, its ring period in the "
+           "liquid: mass W = p tau_p^2 / (4 pi^2 A) (piston: p Lx / Ly (tau_p / 2 pi)^2), "
+           "taking the liquid's bulk modulus at its lower bound p, so the liquid's box rings "
+           "at least this fast; 0: one fifth of the cooling's time m / (2 b) (2 at b = 0.05 "
+           "and m = 1), at most a tenth of melt_time or 2 (the box rings ten times in the "
+           "melt), and no faster than the cold packing's ring resolves at the step")
+        .sym(R"(coupling time $\tau_p$)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::barostat_time>),
     number("crystallize.barostat_mass", 0.0, kNonNeg, "mass / area^2 (piston: mass)",
-           "crystallize: barostat or piston mass; 0: the engine's default (M / A, piston M); "
-           "else at least 1/100 of it (a lighter one rings past the step once the packing "
-           "stiffens)")
+           "crystallize: barostat or piston mass in place of the one crystallize.barostat_time "
+           "gives; 0: from the coupling time. The cold packing must still ring slower than the "
+           "step resolves")
         .sym(R"(barostat mass)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::barostat_mass>),
     number("crystallize.barostat_damping", -1.0, Sign::any, "mass / (area^2 time)",
            "crystallize: barostat or piston damping; < 0: the engine's default (critical)")
         .sym(R"(barostat damping)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::barostat_damping>),
+    number("crystallize.melt_tolerance", 0.02, kPos, "1",
+           "crystallize at constant pressure: the melt (thermostatted at start_temperature, "
+           "the box's noise on) runs melt_time, then on in quarters of it until the mean areas "
+           "of its last two quarters differ by at most this fraction, at most 4 melt_time in "
+           "all (N = 30 at T = 1e-3: a quarter's mean area scatters by ~0.5%); umbrella "
+           "sampling's copies melt melt_time only, their stationarity reported")
+        .sym(R"(melt tolerance)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::melt_tolerance>),
     number("crystallize.pressure_tolerance", 0.02, kPos, "1",
            "crystallize: at constant pressure a run ends cold only once the measured pressure (the "
            "piston's wall force / Lx, or the box barostat's) is within this fraction of the target")

@@ -52,7 +52,7 @@ nlohmann::json mean_and_error(const std::vector<double>& v) {
 }
 
 constexpr const char* kHeader = "ic,time,temperature,nkk_over_n";
-constexpr const char* kEnsembleHeader = "ic,time,area,packing_fraction,phase,round";
+constexpr const char* kEnsembleHeader = "ic,time,area,packing_fraction,phase,round,pressure";
 
 // Before any job starts: the keys that only this command reads, the time step, and the
 // ensemble (a barostat or piston the box cannot take is refused naming the key).
@@ -110,28 +110,6 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
                              ", the largest pressure this scene's box takes: " + p_max.reason +
                              "; use " + fmt_g(p_max.value) + " or a lower crystallize.pressure");
     }
-    // The ring frequency is checked below at the loose start only, where the bulk modulus is
-    // about the target pressure; the cold packing's is ~100 times that. A barostat or piston
-    // lighter than 1/100 of its default rings past the step later: 5e-9 on
-    // scenes/crystallize_pressure.toml (the default 0.76) blew the box up to packing fraction
-    // 0.02, 5e-8 ended at 0.60 +- 0.14 where the default ends at 0.90; 1/100 ends at 0.89.
-    if (c.constant_pressure && c.barostat_mass > 0.0) {
-        double total = 0.0;
-        for (double mass : lattice.mass)
-            total += mass;
-        const bool box = momentum_fixed(lattice.box);
-        const double w_min = 1e-2 * (box ? total / lattice.box.area() : total);
-        if (!(c.barostat_mass >= w_min)) {
-            char b[400];
-            std::snprintf(b, sizeof b,
-                          ": key 'crystallize.barostat_mass' = %g must be at least %g, 1/100 of "
-                          "the default %s: a lighter one rings faster than the time step once "
-                          "the packing stiffens (0 gives the default)",
-                          c.barostat_mass, w_min,
-                          box ? "M / A of the box barostat" : "M (the total mass) of the piston");
-            throw SceneError(sc.source + b);
-        }
-    }
     const Mixture m = make_mixture(sc, lattice, 0, 0);
     const RestartPoint s = start_point(
         sc, lattice.box, m, crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
@@ -164,6 +142,30 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
                          ", more than the limit of 1e12 steps of a phase: use " + key +
                          " <= " + number_text(limit * s.dt * (1.0 - 1e-5)));
     };
+    // The engine checks the box's ring against the step at the loose start, where the bulk
+    // modulus is about p; the cold packing's is that of the hexagonal spring network,
+    // K_c = sqrt(3) eps / (2 sigma^2) (~170 p at p = 5e-3), on the crystal's area N sqrt(3)/2
+    // sigma^2: it must ring within the same omega dt <= 0.5 (5e-9 on
+    // scenes/crystallize_pressure.toml blew the box up to packing fraction 0.02).
+    if (c.constant_pressure) {
+        const BarostatCoupling bc = barostat_coupling(sc, lattice.box, m.bodies, s.dt);
+        const bool box = momentum_fixed(lattice.box);
+        const double stiffness = cold_barostat_stiffness(sc, lattice.box, m.bodies.size());
+        const double ring = std::sqrt(stiffness / bc.mass) * s.dt;
+        if (!(ring <= 0.5)) {
+            const std::string as_set =
+                c.barostat_mass > 0.0
+                    ? "key 'crystallize.barostat_mass' = " + number_text(c.barostat_mass) +
+                          " must be at least " + number_text(bc.mass * ring * ring / 0.25)
+                    : "key 'crystallize.barostat_time' = " + number_text(bc.time) +
+                          (c.barostat_time > 0.0 ? "" : " (automatic)") + " must be at least " +
+                          number_text(bc.time * ring / 0.5);
+            throw SceneError(sc.source + ": " + as_set + ": the cold packing's " +
+                             (box ? "box" : "piston") +
+                             " would ring at omega dt = " + number_text(ring) +
+                             " (at most 0.5) at the time step " + number_text(s.dt));
+        }
+    }
     phase("crystallize.melt_time", c.melt_time);
     phase("crystallize.max_time", c.max_time);
     if (c.umbrella)
@@ -328,7 +330,7 @@ MeasureResult run_crystallize(const MeasureInput& in) {
             const PathSample s = sample_from_json(row);
             t.rows.push_back({ic, s.time, s.temperature, s.nkk_over_n});
             e.rows.push_back({ic, s.time, s.area, core_area / s.area, static_cast<double>(s.phase),
-                              static_cast<double>(s.round)});
+                              static_cast<double>(s.round), s.pressure});
             if (s.phase == 0) {
                 phi_sum += core_area / s.area;
                 ++phi_n;

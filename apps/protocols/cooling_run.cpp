@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "protocols/knobbed_mixture.hpp"
+#include "protocols/melt.hpp"
 
 namespace grains {
 
@@ -50,14 +51,8 @@ CrystallizeRun run_cooling_ic(const Scene& sc, const Snapshot& lattice, std::siz
     r.dt = dt;
     std::vector<PathSample>& path = r.path;
     // The first sample is the random placement itself, so a zero melt time still has a liquid.
-    path.push_back(sample_of(sim, m, sigma, sim.time(), 0, 0));
-    const long melt_steps = static_cast<long>(std::ceil(c.melt_time / dt));
-    for (long s = 0; s < melt_steps; s += c.sample_every) {
-        sim.advance(std::min(c.sample_every, melt_steps - s));
-        path.push_back(sample_of(sim, m, sigma, sim.time(), 0, 0));
-    }
-    sim.set_damping(c.damping);
-    sim.set_rotational_damping(c.rotational_damping);
+    r.melt = melt(sim, sc, m, ic, 0, path);
+    start_cooling(sim, sc);
     const double t_melt = sim.time();
     std::string stopped_by = "budget";
     // Per N_kk seen while cooling, the coldest configuration with it (Knobs_config draws some).

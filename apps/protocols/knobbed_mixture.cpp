@@ -297,14 +297,83 @@ double crystallize_dt(const Scene& sc, const State& st) {
     return c.dt;
 }
 
+double barostat_time_of(const Scene& sc, const std::vector<BodySpec>& bodies) {
+    const Scene::Crystallize& c = sc.crystallize;
+    if (c.barostat_time > 0.0)
+        return c.barostat_time;
+    double m_min = std::numeric_limits<double>::infinity();
+    for (const BodySpec& b : bodies)
+        m_min = std::min(m_min, b.mass);
+    // The pressure falls with the temperature, whose kinetic part decays as exp(-2 b t / m):
+    // the box must follow faster than that, for the lightest (the fastest cooling) body; and
+    // ring ten times within the melt (at most a tenth of melt_time, or 2), whatever b is.
+    const double cap = std::max(2.0, 0.1 * c.melt_time);
+    return c.damping > 0.0 && std::isfinite(m_min) ? std::min(cap, 0.2 * m_min / (2.0 * c.damping))
+                                                   : cap;
+}
+
+double cold_barostat_stiffness(const Scene& sc, const Box& box, std::size_t n_bodies) {
+    const double sigma = sc.lattice.sigma, n = static_cast<double>(n_bodies);
+    const double k_c = std::numbers::sqrt3 * sc.law.eps / (2.0 * sigma * sigma);
+    const double a_c = n * 0.5 * std::numbers::sqrt3 * sigma * sigma;
+    return momentum_fixed(box) ? k_c / a_c : k_c * box.Lx * box.Lx / a_c;
+}
+
+BarostatCoupling barostat_coupling(const Scene& sc, const Box& box,
+                                   const std::vector<BodySpec>& bodies, double dt) {
+    const Scene::Crystallize& c = sc.crystallize;
+    BarostatCoupling r;
+    r.time = barostat_time_of(sc, bodies);
+    // The liquid's bulk modulus at its lower bound p (an ideal gas's; a denser fluid's is
+    // larger, so it rings faster): the box (area A) or the wall (stiffness p Lx / Ly).
+    const double stiffness =
+        momentum_fixed(box) ? c.pressure / box.area() : c.pressure * box.Lx / box.Ly;
+    const double omega = 2.0 * std::numbers::pi / r.time;
+    r.mass = stiffness / (omega * omega);
+    // The automatic coupling is no faster than the step resolves once the packing is cold: at
+    // most omega dt = 0.45 there (measure_crystallize refuses a set one above 0.5).
+    if (c.barostat_time <= 0.0) {
+        const double w_ring =
+            cold_barostat_stiffness(sc, box, bodies.size()) * dt * dt / (0.45 * 0.45);
+        if (r.mass < w_ring) {
+            r.mass = w_ring;
+            r.floored = true;
+        }
+    }
+    // A wall touches the grains: no lighter than the lightest body, so that no wall contact
+    // rings faster than a grain-grain contact, which the step resolves (a wall of 5e-4 on
+    // NkkvsT's scene, tau_p = 2, pumped energy in: the cold box swung between packing
+    // fractions 0.42 and 0.85).
+    if (!momentum_fixed(box)) {
+        double m_min = std::numeric_limits<double>::infinity();
+        for (const BodySpec& b : bodies)
+            m_min = std::min(m_min, b.mass);
+        if (std::isfinite(m_min) && r.mass < m_min) {
+            r.mass = m_min;
+            r.floored = true;
+        }
+    }
+    if (c.barostat_mass > 0.0) {
+        r.mass = c.barostat_mass;
+        r.floored = false;
+    }
+    r.ring_time = 2.0 * std::numbers::pi * std::sqrt(r.mass / stiffness);
+    r.damping = c.barostat_damping >= 0.0 ? c.barostat_damping
+                                          : 2.0 * std::sqrt(stiffness * r.mass); // critical
+    return r;
+}
+
 RestartPoint start_point(const Scene& sc, const Box& box, const Mixture& m, double dt) {
     RestartPoint c;
     c.bodies = m.bodies;
     c.lx = box.Lx;
     c.ly = box.Ly;
     c.dt = dt;
-    c.baro_mass = sc.crystallize.barostat_mass;
-    c.baro_damping = sc.crystallize.barostat_damping;
+    if (sc.crystallize.constant_pressure) {
+        const BarostatCoupling b = barostat_coupling(sc, box, m.bodies, dt);
+        c.baro_mass = b.mass;
+        c.baro_damping = b.damping;
+    }
     return c;
 }
 
@@ -395,15 +464,17 @@ Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const Resta
     return sim;
 }
 
+double measured_pressure(const Simulation& sim) {
+    const PistonMethod* piston = sim.method<PistonMethod>();
+    const BarostatMethod* baro = sim.method<BarostatMethod>();
+    return piston ? piston->wall_force() / sim.state().box.Lx : (baro ? baro->pressure() : 0.0);
+}
+
 bool pressure_settled(const Scene& sc, const Simulation& sim) {
     const Scene::Crystallize& c = sc.crystallize;
     if (!c.constant_pressure)
         return true;
-    const PistonMethod* piston = sim.method<PistonMethod>();
-    const BarostatMethod* baro = sim.method<BarostatMethod>();
-    const double p =
-        piston ? piston->wall_force() / sim.state().box.Lx : (baro ? baro->pressure() : 0.0);
-    return std::abs(p / c.pressure - 1.0) < c.pressure_tolerance;
+    return std::abs(measured_pressure(sim) / c.pressure - 1.0) < c.pressure_tolerance;
 }
 
 void resolved_barostat(const Simulation& sim, double& mass, double& damping) {
@@ -482,6 +553,7 @@ PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, doub
     s.edges = static_cast<long>(r.n_edges);
     s.nkk_over_n = static_cast<double>(r.n_kk) / static_cast<double>(m.core.size());
     s.area = sim.state().box.area();
+    s.pressure = measured_pressure(sim);
     s.phase = phase;
     s.round = round;
     return s;

@@ -40,8 +40,29 @@ struct RestartPoint {
     double baro_mass = 0.0, baro_damping = -1.0; // resolved at the first start
 };
 
+// The box barostat's (or piston's) coupling at constant pressure: the coupling time tau_p
+// (crystallize.barostat_time, or one fifth of the cooling's time m_min / (2 b), at most a tenth of
+// melt_time or 2), and the mass and damping it gives, with the liquid's bulk modulus taken at its
+// lower bound p: W = p tau_p^2 / (4 pi^2 A) for the box, W = (p Lx / Ly) (tau_p / 2 pi)^2 for the
+// piston, damping critical for that stiffness. crystallize.barostat_mass and barostat_damping,
+// where set, replace them. Floors, where the scene does not set the mass: an automatic tau_p's box
+// is no lighter than the cold packing's ring at omega dt = 0.5 allows, and a piston no lighter than
+// the lightest body; floored, the liquid's box rings with ring_time, slower than tau_p.
+struct BarostatCoupling {
+    double time = 0.0, mass = 0.0, damping = 0.0;
+    double ring_time = 0.0; // 2 pi sqrt(W / stiffness) at the liquid's lower-bound stiffness
+    bool floored = false;
+};
+double barostat_time_of(const Scene& sc, const std::vector<BodySpec>& bodies);
+BarostatCoupling barostat_coupling(const Scene& sc, const Box& box,
+                                   const std::vector<BodySpec>& bodies, double dt);
+// The cold packing's stiffness against the box's motion (box: K_c / A_c; piston: K_c Lx^2 /
+// A_c), with K_c = sqrt(3) eps / (2 sigma^2) the hexagonal spring network's bulk modulus on the
+// crystal's area A_c = N sqrt(3) / 2 sigma^2.
+double cold_barostat_stiffness(const Scene& sc, const Box& box, std::size_t n_bodies);
+
 // The start of a trajectory: the mixture's bodies in the lattice's box, the scene's barostat
-// parameters, at time step dt.
+// coupling (resolved), at time step dt.
 RestartPoint start_point(const Scene& sc, const Box& box, const Mixture& m, double dt);
 
 // The current configuration of `sim`, whose sites were built from `m` (body order kept).
@@ -79,6 +100,8 @@ PressureLimit crystallize_pressure_limit(const Scene& sc, const Snapshot& lattic
 // the piston (wall force / Lx) or the box barostat measures is within
 // crystallize.pressure_tolerance of the target (a cold loose packing the piston has not yet
 // compressed is not the end state).
+// P_inst as the box barostat last saw it, or the piston's wall force / Lx; 0 without either.
+double measured_pressure(const Simulation& sim);
 bool pressure_settled(const Scene& sc, const Simulation& sim);
 
 // N_kk of the body centres (core sites); throws naming the keys when a grain left the box.
@@ -97,6 +120,8 @@ struct PathSample {
     long nkk = 0;
     long edges = 0;    // grain-grain Voronoi edges
     double psi6 = 0.0; // mean local hexatic order (local_psi6)
+    // At constant pressure, P_inst as the barostat (or the piston's wall force / Lx) saw it.
+    double pressure = 0.0;
 };
 PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, double time, int phase,
                      long round);

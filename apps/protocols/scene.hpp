@@ -148,9 +148,11 @@ struct Scene {
         long sample_every = 200;
         bool constant_pressure = false;
         double pressure = 0.0;
-        double barostat_mass = 0.0;       // <= 0: the engine's default
+        double barostat_time = 0.0;       // tau_p; <= 0: automatic (barostat_time_of)
+        double barostat_mass = 0.0;       // > 0: this mass instead of the one tau_p gives
         double barostat_damping = -1.0;   // < 0: the engine's default
         double pressure_tolerance = 0.02; // cold and within this of the target: done
+        double melt_tolerance = 0.02;     // the melt's stationarity (relative, mean area)
         bool umbrella = false;
         long copies = 4;
         double delta_n = 0.01;

@@ -14,6 +14,7 @@
 #include "events.hpp"
 #include "protocols/cooling_run.hpp"
 #include "protocols/knobbed_mixture.hpp"
+#include "protocols/melt.hpp"
 #include "random_stream.hpp"
 
 namespace grains {
@@ -27,6 +28,7 @@ struct Copy {
     double time0 = 0.0;            // simulated time of the IC at this simulation's time 0
     long step0 = 0;                // step index at the round's start
     std::vector<PathSample> rows;
+    MeltOutcome melt;
     bool crossed = false;
     long cross_step = 0; // steps into the round
 };
@@ -87,6 +89,7 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     long round = 0, steps = 0, start_nkk = 0;
     double t_cool = 0.0;
     std::vector<Copy> copies;
+    MeltOutcome melt0; // the first copy's, where this member ran it
     if (hooks.resume) {
         const UmbrellaProgress& r = *hooks.resume;
         round = r.round;
@@ -104,23 +107,19 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         const double dt =
             crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, mix[0].bodies));
         copies.resize(n_copies);
-        const long melt_steps = static_cast<long>(std::ceil(c.melt_time / dt));
         tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
             if (!mine(k))
                 return;
             const RestartPoint s = start_point(sc, lattice.box, mix[k], dt);
             Copy& cp = copies[k];
             cp.sim = start_trajectory(sc, lattice.box, s, false);
-            cp.rows.push_back(sample_of(*cp.sim, m, sigma, 0.0, 0, 0));
-            for (long st = 0; st < melt_steps; st += c.sample_every) {
-                cp.sim->advance(std::min(c.sample_every, melt_steps - st));
-                cp.rows.push_back(sample_of(*cp.sim, m, sigma, cp.sim->time(), 0, 0));
-            }
-            cp.sim->set_damping(c.damping);
-            cp.sim->set_rotational_damping(c.rotational_damping);
+            cp.melt = melt(*cp.sim, sc, m, ic, k, cp.rows, false);
+            start_cooling(*cp.sim, sc);
             cp.step0 = cp.sim->step_index();
         });
         t_cool = mine(0) ? copies[0].sim->time() : 0.0;
+        if (mine(0))
+            melt0 = copies[0].melt;
         if (team.size > 1)
             t_cool = team.share_time(t_cool, owner(0));
     }
@@ -270,6 +269,7 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     r.stopped_by = stopped_by;   // why selection ended
     r.finished_by = finished_by; // why the cooling that followed ended
     r.umbrella = true;
+    r.melt = melt0;
     r.rounds = round;
     r.winners = std::move(winners);
     r.path = std::move(path);

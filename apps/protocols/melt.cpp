@@ -1,0 +1,95 @@
+#include "protocols/melt.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "barostat_method.hpp"
+#include "bussi_method.hpp"
+#include "piston_method.hpp"
+
+namespace grains {
+
+namespace {
+
+// The thermostat's and the box's noise per initial condition and copy (their own purposes
+// inside the engine keep them apart from each other and from the placements).
+std::uint64_t noise_stream(std::size_t ic, std::size_t copy) {
+    return (static_cast<std::uint64_t>(ic) << 20) + static_cast<std::uint64_t>(copy);
+}
+
+void set_box_noise(Simulation& sim, double temperature, std::uint64_t seed, std::uint64_t stream) {
+    if (BarostatMethod* b = sim.method<BarostatMethod>())
+        b->set_noise(temperature, seed, stream);
+    if (PistonMethod* p = sim.method<PistonMethod>())
+        p->set_noise(temperature, seed, stream);
+}
+
+double mean_area(const std::vector<PathSample>& path, std::size_t b, std::size_t e) {
+    double s = 0.0;
+    for (std::size_t i = b; i < e; ++i)
+        s += path[i].area;
+    return s / static_cast<double>(e - b);
+}
+
+} // namespace
+
+MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t ic,
+                 std::size_t copy, std::vector<PathSample>& path, bool extend) {
+    const Scene::Crystallize& c = sc.crystallize;
+    const double sigma = sc.lattice.sigma, dt = sim.dt();
+    const double t0 = sim.time();
+    MeltOutcome r;
+    r.measured = true;
+    const std::size_t first = path.size();
+    path.push_back(sample_of(sim, m, sigma, sim.time(), 0, 0));
+    auto run = [&](long steps) {
+        for (long s = 0; s < steps; s += c.sample_every) {
+            sim.advance(std::min(c.sample_every, steps - s));
+            path.push_back(sample_of(sim, m, sigma, sim.time(), 0, 0));
+        }
+    };
+    const long melt_steps = static_cast<long>(std::ceil(c.melt_time / dt));
+    if (!c.constant_pressure) {
+        run(melt_steps);
+        r.time = sim.time() - t0;
+        return r;
+    }
+    const std::uint64_t seed = static_cast<std::uint64_t>(c.seed), stream = noise_stream(ic, copy);
+    // Bussi's rescaling is global and barely disturbs the dynamics, so a short time constant
+    // holds T_start against the heat of the placement's overlaps and of the compression (tau_p
+    // = 20 ran the melt 13% hot): one time unit, or tau_p where that is shorter.
+    const double tau =
+        std::min(1.0, barostat_time_of(sc, restart_point_of(sim, m, 0.0, 0.0, -1.0).bodies));
+    sim.add_method<BussiMethod>(BussiThermostat{c.start_temperature, tau, seed, stream});
+    set_box_noise(sim, c.start_temperature, seed, stream);
+    run(melt_steps);
+    const long quarter = std::max(1L, melt_steps / 4);
+    for (int extra = 0;; ++extra) {
+        // The last two quarters' samples (at least two each: a short melt still compares).
+        const std::size_t n = path.size() - first;
+        const std::size_t q = std::max<std::size_t>(2, (n - 1) / 4);
+        if (n >= 2 * q + 1) {
+            const double a3 = mean_area(path, path.size() - 2 * q, path.size() - q);
+            const double a4 = mean_area(path, path.size() - q, path.size());
+            r.drift = (a4 - a3) / a4;
+            r.stationary = std::abs(r.drift) <= c.melt_tolerance;
+        } else {
+            r.stationary = false;
+        }
+        if (r.stationary || !extend || extra == 12) // 12 quarters more: four melt times in all
+            break;
+        run(quarter);
+    }
+    r.time = sim.time() - t0;
+    return r;
+}
+
+void start_cooling(Simulation& sim, const Scene& sc) {
+    sim.remove_method<BussiMethod>();
+    set_box_noise(sim, 0.0, 0, 0);
+    sim.set_damping(sc.crystallize.damping);
+    sim.set_rotational_damping(sc.crystallize.rotational_damping);
+}
+
+} // namespace grains

@@ -1,0 +1,34 @@
+#pragma once
+// The melt before a cooling. At constant pressure it samples the isothermal-isobaric ensemble
+// at (crystallize.start_temperature, crystallize.pressure): a Bussi thermostat on the bodies
+// (time constant 1, or tau_p where shorter) and the barostat's (or piston's) noise at that
+// temperature.
+// It runs crystallize.melt_time, then on in quarters of it until the packing fraction is
+// stationary (the mean areas of the last two quarters agree within crystallize.melt_tolerance),
+// at most four melt times in all. At constant volume it runs melt_time at constant energy.
+#include <cstddef>
+#include <vector>
+
+#include "protocols/knobbed_mixture.hpp"
+#include "simulation.hpp"
+
+namespace grains {
+
+struct MeltOutcome {
+    bool measured = false;  // false: not known here (an umbrella IC resumed after its melt)
+    double time = 0.0;      // how long it ran
+    bool stationary = true; // constant volume: always
+    double drift = 0.0;     // the last two quarters' relative difference of mean area
+};
+
+// Samples every crystallize.sample_every steps into `path` (phase 0), the first at the start.
+// ic and copy key the thermostat's and the box's noise.
+// Without `extend` it runs melt_time only and reports stationarity (umbrella sampling's copies
+// melt for the same steps, as its rounds' clocks assume).
+MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t ic,
+                 std::size_t copy, std::vector<PathSample>& path, bool extend = true);
+
+// The melt's end: the thermostat and the box's noise off, the cooling's damping on.
+void start_cooling(Simulation& sim, const Scene& sc);
+
+} // namespace grains
