@@ -58,6 +58,72 @@ def x_label(s, fallback=""):
     return s.get("over", fallback)  # a folder from a grains before x_axis
 
 
+def _data_values(ax, which):
+    """The finite numbers the axes draw on its x or y axis (lines, error bars, markers): a
+    reference line's other coordinate (axhline's x) is in axes units and is not counted."""
+    out = []
+    for line in ax.lines:
+        tr = line.get_transform()
+        if which == "x" and tr == ax.get_yaxis_transform():
+            continue
+        if which == "y" and tr == ax.get_xaxis_transform():
+            continue
+        for v in (line.get_xdata() if which == "x" else line.get_ydata()):
+            try:
+                v = float(v)
+            except (TypeError, ValueError):
+                continue
+            if math.isfinite(v):
+                out.append(v)
+    for c in ax.collections:
+        offsets = c.get_offsets() if hasattr(c, "get_offsets") else []
+        for xy in offsets:
+            try:
+                v = float(xy[0] if which == "x" else xy[1])
+            except (TypeError, ValueError, IndexError):
+                continue
+            if math.isfinite(v):
+                out.append(v)
+    return out
+
+
+def log_scale(ax, which, **kw):
+    """A log scale on ax's x or y axis when what it draws there has a positive value; otherwise
+    (a tiny run: no point, or only zeros or negatives) the axis stays linear, the axes say so in
+    a note and stderr says so too. Returns whether the axis is logarithmic."""
+    values = _data_values(ax, which)
+    if any(v > 0 for v in values):
+        (ax.set_xscale if which == "x" else ax.set_yscale)("log", **kw)
+        return True
+    why = "no points to draw" if not values else "no positive values"
+    label = (ax.get_xlabel() if which == "x" else ax.get_ylabel()) or which
+    print(f"plot: {which} axis ({label}): {why}, drawn on a linear axis instead of a log one",
+          file=sys.stderr)
+    notes = [t for t in ax.texts if t.get_gid() == "linear-note"]
+    text = f"{which}: {why}, linear axis"
+    if notes:
+        notes[0].set_text(notes[0].get_text() + "; " + text)
+    else:
+        ax.text(0.01, 0.99, text, transform=ax.transAxes, ha="left", va="top", fontsize=6,
+                color="0.35", gid="linear-note")
+    return False
+
+
+def wide_positive(values, decades=50):
+    """Whether values (finite numbers) are all positive and span more than `decades` times: the
+    sweeps' rule for a log x axis. False for none."""
+    v = [x for x in values if isinstance(x, (int, float)) and math.isfinite(x)]
+    return bool(v) and min(v) > 0 and max(v) / min(v) > decades
+
+
+def ratio(a, b):
+    """a / b, or nan where b is zero or either is not a number (a tiny run's zero gain)."""
+    try:
+        return a / b if b != 0 else float("nan")
+    except TypeError:
+        return float("nan")
+
+
 def _shown(artist, ax):
     """Whether a legend entry's artist draws anything: a line with a finite point (positive on
     a log axis), an error bar's line, a patch or collection."""
@@ -281,17 +347,18 @@ def spectra(d):
 def dpdr(d, s, data):
     fig, ax = plt.subplots(figsize=(5, 3.6))
     x = [-r["value"] for r in data]
-    y = [(r["pressure_before_control"] - r["pressure"]) / r["pressure_before_control"] for r in data]
+    y = [ratio(r["pressure_before_control"] - r["pressure"], r["pressure_before_control"])
+         for r in data]
     ax.plot(x, y, "o-", ms=4)
-    full = max(r["control_grain_contacts"] for r in data)
+    full = max((r["control_grain_contacts"] for r in data), default=0)
     lost = [-r["value"] for r in data if r["control_grain_contacts"] < full]
     if lost:
         ax.axvline(min(lost), ls="--", c="gray", label="control grain loses a contact")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    legend(ax)
     ax.set_xlabel(r"$(\sigma_{on} - \sigma_{off}) / \sigma_{on}$ of the control grain")
     ax.set_ylabel(r"$(p_{on} - p_{off}) / p_{on}$")
+    log_scale(ax, "x")
+    log_scale(ax, "y")
+    legend(ax)
     ax.set_title(s.get("title", ""), fontsize=9)
     return save(fig, d, s.get("png", "dpdr.png"))
 
@@ -310,9 +377,9 @@ def fourier(d):
     data = [r for r in rows(os.path.join(d, "fourier_on.csv")) if r["omega"] <= 30]
     ax.plot([r["omega"] for r in data], [r["F3"] for r in data], ":", lw=0.8,
             label=r"$F_3$ (input)")
-    ax.set_yscale("log")
     ax.set_xlabel(OMEGA)
     ax.set_ylabel(r"$|F(\omega)|$ [" + LENGTH + "]")
+    log_scale(ax, "y")
     legend(ax)
     return save(fig, d, s.get("png", "fourier.png"))
 
@@ -326,7 +393,7 @@ def sweep(d):
     fig, ax = plt.subplots(figsize=(5, 3.6))
     draw_runs(ax, data, lambda r: r["gap_width"], ms=4)
     mark_sweep_points(ax, data, lambda r: r["gap_width"])
-    if min(x) > 0 and max(x) / min(x) > 50:
+    if wide_positive(x):
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel("widest band gap $w$ [" + FREQ + "]")
@@ -390,13 +457,13 @@ def gain_sweep(d):
                   label="linear response")
     mark_sweep_points(ax, data, lambda r: r["gain"])
     _mark_refined(ax, s, "gain")
-    ax.set_yscale("log")
     x = [r["value"] for r in data]
-    logx = min(x) > 0 and max(x) / min(x) > 50
+    logx = wide_positive(x)
     if logx:
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(GAIN)
+    log_scale(ax, "y")
     legend(ax)
     ax.set_title(s.get("title", ""), fontsize=9)
     if off:
@@ -405,11 +472,11 @@ def gain_sweep(d):
                   capsize=2, label=r"$G_{on} / G_{off}$")
         mark_sweep_points(ax, data, lambda r: r["gain_ratio"])
         _mark_refined(ax, s, "gain_ratio")
-        ax.set_yscale("log")
         if logx:
             ax.set_xscale("log")
         ax.set_xlabel(x_label(s))
         ax.set_ylabel(r"on/off ratio $G_{on} / G_{off}$")
+        log_scale(ax, "y")
         legend(ax)
     return save(fig, d, s.get("png", "gain_sweep.png") if "label" not in s else "gain_sweep.png")
 
@@ -421,12 +488,12 @@ def gain_curves(d):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
         lab = s["labels"][i] if i < len(s["labels"]) else ""
         _gain_axes(ax, data, lab, i)
-    ax.set_yscale("log")
     x = [r["value"] for r in rows(os.path.join(d, "curve0", "sweep.csv"))]
-    if min(x) > 0 and max(x) / min(x) > 50:
+    if wide_positive(x):
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(GAIN)
+    log_scale(ax, "y")
     legend(ax)
     ax.set_title(s.get("title", ""), fontsize=9)
     return save(fig, d, s.get("png", "gain_curves.png"))
@@ -470,8 +537,8 @@ def switch(d):
         ax2.plot(t, [s["p_on"] if r["on"] > 0.5 else s["p_off"] for r in data], "--", c="C1")
         ax2.set_ylabel(r"pressure $p$ [$\epsilon/\sigma^2$] (dashed)")
         ax.set_xlabel(r"time $t / \Delta t$ (half periods of the square wave)")
-    ax.set_yscale("log")
     ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
+    log_scale(ax, "y")
     if s["mode"] == "step":  # below the axes: inside, it hides the transient it is about
         legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     return save(fig, d, s.get("png", "switch.png"))
@@ -484,15 +551,18 @@ def convergence(d):
     names = s["axes"]
     for a in range(3):
         pts = [r for r in data if int(r["axis"]) == a]
-        axs[0].loglog([r["wall_seconds"] for r in pts], [max(r["rel_error_vs_linear"], 1e-9) for r in pts],
-                      ls="-", label=names[a], **style(a))
-        axs[1].semilogx([r["value"] for r in pts], [r["gain"] for r in pts], ls="-",
-                        label=names[a], **style(a))
+        axs[0].plot([r["wall_seconds"] for r in pts], [max(r["rel_error_vs_linear"], 1e-9) for r in pts],
+                    ls="-", label=names[a], **style(a))
+        axs[1].plot([r["value"] for r in pts], [r["gain"] for r in pts], ls="-",
+                    label=names[a], **style(a))
     axs[0].set_xlabel("wall time [s]")
     axs[0].set_ylabel(r"$|G - G_{linear}| / G_{linear}$")
+    log_scale(axs[0], "x")
+    log_scale(axs[0], "y")
     legend(axs[0], fontsize=7)
     axs[1].set_xlabel("the varied parameter (legend), in its own unit")
     axs[1].set_ylabel(GAIN)
+    log_scale(axs[1], "x")
     legend(axs[1], fontsize=7)
     return save(fig, d, s.get("png", "convergence.png"))
 
@@ -503,14 +573,16 @@ def gain_ratio(d):
     fig, ax = plt.subplots(figsize=(5.2, 3.8))
     for i in range(s["curves"]):
         data = sorted(rows(os.path.join(d, f"curve{i}", "sweep.csv")), key=lambda r: r["pressure"])
+        if not data:
+            continue
         on = data[-1]
-        x = [(on["pressure"] - r["pressure"]) / on["pressure"] for r in data[:-1]]
-        y = [on["gain"] / r["gain"] for r in data[:-1]]
+        x = [ratio(on["pressure"] - r["pressure"], on["pressure"]) for r in data[:-1]]
+        y = [ratio(on["gain"], r["gain"]) for r in data[:-1]]
         ax.plot(x, y, ls="-", ms=4, label=s["labels"][i] if i < len(s["labels"]) else "",
                 **style(i))
-    ax.set_yscale("log")
     ax.set_xlabel(r"$(p_{on} - p_{off}) / p_{on}$, $p_{on}$ the largest swept pressure")
     ax.set_ylabel(r"on/off ratio $G_{on} / G_{off}$")
+    log_scale(ax, "y")
     legend(ax)
     ax.set_title(s.get("title", ""), fontsize=9)
     return save(fig, d, s.get("png", "gain_ratio.png"))
@@ -528,10 +600,10 @@ def switch_sweep(d):
                   yerr=(lambda r, k=key: r[f"{k}_error_periods"]) if has_err else None, fmt=fmt,
                   label=lab, **kw, **bar)
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
-    ax.set_xscale("log")
-    ax.set_yscale("log")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(r"switching time $\omega_0 t_s / 2\pi$ [" + PERIODS + "]")
+    log_scale(ax, "x")
+    log_scale(ax, "y")
     legend(ax)
     ax.set_title(s.get("title", ""), fontsize=9)
     return save(fig, d, s.get("png", "switch_sweep.png"))
@@ -545,20 +617,20 @@ def gain_ratio_pon(d):
     for i in range(s["curves"]):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
         _gain_axes(axs[0], data, s["labels"][i] if i < len(s["labels"]) else "", i)
-    axs[0].set_xscale("log")
-    axs[0].set_yscale("log")
     axs[0].set_xlabel(x_label(s))
     axs[0].set_ylabel(GAIN)
+    log_scale(axs[0], "x")
+    log_scale(axs[0], "y")
     legend(axs[0], fontsize=7)
     data = sorted(rows(os.path.join(d, "curve0", "sweep.csv")), key=lambda r: r["pressure"])
-    for k, pon in enumerate(s.get("p_on", [])):
+    for k, pon in enumerate(s.get("p_on", []) if data else []):
         on = min(data, key=lambda r: abs(r["pressure"] - pon))
         pts = [r for r in data if r["pressure"] < on["pressure"]]
-        axs[1].plot([(on["pressure"] - r["pressure"]) / on["pressure"] for r in pts],
-                    [on["gain"] / r["gain"] for r in pts], ls="-", ms=3,
+        axs[1].plot([ratio(on["pressure"] - r["pressure"], on["pressure"]) for r in pts],
+                    [ratio(on["gain"], r["gain"]) for r in pts], ls="-", ms=3,
                     label=f"$p_{{on}}$ = {on['pressure']:.3g}", **style(k))
-    axs[1].set_yscale("log")
     axs[1].set_xlabel(r"$(p_{on} - p_{off}) / p_{on}$")
+    log_scale(axs[1], "y")
     axs[1].set_ylabel(r"on/off ratio $G_{on} / G_{off}$" + (f" ({s['labels'][0]})" if s["labels"] else ""))
     legend(axs[1], fontsize=7)
     fig.suptitle(s.get("title", ""), fontsize=9)
@@ -705,7 +777,7 @@ def packings(d):
     s = summary(d)
     ps = s["packings"]
     cols = 2 if len(ps) > 1 else 1
-    nrow = (len(ps) + cols - 1) // cols
+    nrow = max((len(ps) + cols - 1) // cols, 1)
     fig, axs = plt.subplots(nrow, cols, figsize=(4.2 * cols, 3.9 * nrow), squeeze=False)
     for k, p in enumerate(ps):
         ax = axs[k // cols][k % cols]
@@ -798,8 +870,8 @@ def nkkvst(d):
                          yerr=[r["phi_stderr"] for r in pts], ls=ls, ms=4, capsize=2, mfc="none",
                          label=c["label"], **st)
     for a in axs[0]:
-        a.set_xscale("log")
         a.set_xlabel(TEMPERATURE)
+        log_scale(a, "x")
     ax.set_ylabel(NKK)
     legend(ax, fontsize=7)
     if has_phi:
@@ -852,9 +924,9 @@ def crystallize(d):
                     ms=4, capsize=2, mfc="none",
                     label=f"mean over the initial conditions in each bin ({n} of {ics}; "
                           f"$\\pm$ s.e.)", **style(0))
-        ax.set_xscale("log")
         ax.set_xlabel(TEMPERATURE)
         ax.set_ylabel(lab)
+        log_scale(ax, "x")
     rp = s.get("random_placement_final_nkk_over_n")
     if isinstance(rp, dict):
         e = rp.get("stderr", 0.0)
@@ -876,7 +948,11 @@ def knobs_config(d):
     with open(os.path.join(d, "snapshots.json")) as f:
         snaps = json.load(f)
     from matplotlib.patches import Circle, Rectangle
-    fig, axes = plt.subplots(1, len(snaps), figsize=(3.2 * len(snaps), 3.4), squeeze=False)
+    fig, axes = plt.subplots(1, max(len(snaps), 1), figsize=(3.2 * max(len(snaps), 1), 3.4),
+                             squeeze=False)
+    if not snaps:
+        axes[0][0].set_axis_off()
+        axes[0][0].set_title("no snapshot found", fontsize=9)
     for ax, sn in zip(axes[0], snaps):
         lx, ly = sn["box"]["lx"], sn["box"]["ly"]
         sig, r_k, off = sn["sigma"], 0.5 * sn["knob_diameter"], sn["knob_offset"]

@@ -313,6 +313,137 @@ BUILDERS = {
 DRAWINGS = {"knobs", "packings", "knobs_config"}
 
 
+# Tiny runs: one point (or none), zero gains, times never crossed, T = 0. Every kind draws them
+# without a crash; a log axis with nothing positive to draw falls back to linear and says so.
+
+def tiny_sweep(d, columns, values, over="pressure.target", axis=P_AXIS, **extra):
+    write_csv(os.path.join(d, "sweep.csv"), ["value"] + list(columns) +
+              ["contacts_changed", "network", "status"],
+              [[v] + [columns[c] for c in columns] + [0, 0, "ok"] for v in values])
+    write_json(os.path.join(d, "summary.json"), dict({"over": over, "x_axis": axis}, **extra))
+
+
+def tiny_spectrum(d):
+    write_csv(os.path.join(d, "spectrum.csv"), ["k", "omega"], [[1, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {"n_grains": 1, "pressure": 0.0})
+
+
+def tiny_spectra(d):
+    write_csv(os.path.join(d, "spectra.csv"), ["variant", "k", "omega"], [[0, 1, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {"labels": ["one"], "lines": [], "title": ""})
+
+
+def tiny_sweep_kind(d):
+    tiny_sweep(d, {"pressure": 0.0, "gap_width": 0.0, "gap_low": 0.0, "gap_high": 0.0},
+               [10.0], "masses.ratio", RATIO_AXIS)
+
+
+def tiny_vacf(d):
+    write_csv(os.path.join(d, "vacf.csv"), ["k0_per_n", "omega", "D"], [[1e-10, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {})
+
+
+def tiny_gain_sweep(d):
+    tiny_sweep(d, {"pressure": 0.1, "gain": 0.0, "error_estimate": 0.0, "gain_linear": 0.0},
+               [14.9], "drive.omega", OMEGA_AXIS, method="md")
+
+
+def tiny_curves(d, over_values, pressure=0.1, n=2):
+    for i in range(n):
+        os.makedirs(os.path.join(d, f"curve{i}"))
+        write_csv(os.path.join(d, f"curve{i}", "sweep.csv"),
+                  ["value", "pressure", "gain", "error_estimate", "contacts_changed", "network",
+                   "status"], [[v, pressure if pressure is not None else v, 0.0, 0.0, 0, 0, "ok"]
+                               for v in over_values])
+
+
+def tiny_gain_curves(d):
+    tiny_curves(d, [1e-6])
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 2, "labels": ["a", "b"], "over": "drive.amplitude", "x_axis": A_AXIS})
+
+
+def tiny_gain_ratio(d):
+    tiny_curves(d, [0.1], pressure=None)
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 2, "labels": ["a", "b"], "over": "pressure.target", "x_axis": P_AXIS})
+
+
+def tiny_gain_ratio_pon(d):
+    tiny_curves(d, [0.05, 0.1], pressure=None)
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 2, "labels": ["a", "b"], "over": "pressure.target", "x_axis": P_AXIS,
+                "p_on": [0.1]})
+
+
+def tiny_switch(d):
+    write_csv(os.path.join(d, "switch.csv"), ["t_minus_tstar_periods", "F1_on_to_off",
+                                              "F1_off_to_on"], [[0.0, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"),
+               {"mode": "step", "damping": 1e-3, "F1_on": 0.0, "F1_off": 0.0,
+                "t_s1_periods": -1.0, "t_s1_error_periods": 0.0, "t_s2_periods": -1.0,
+                "t_s2_error_periods": 0.0, "window_periods": 10})
+
+
+def tiny_switch_sweep(d):
+    tiny_sweep(d, {"F1_on": 0.0, "F1_off": 0.0, "t_s1_periods": -1.0, "t_s1_error_periods": 0.0,
+                   "t_s2_periods": -1.0, "t_s2_error_periods": 0.0}, [1e-3],
+               "dynamics.damping", B_AXIS)
+
+
+def tiny_fourier(d):
+    write_csv(os.path.join(d, "fourier_on.csv"), ["omega", "F1", "F3"], [[1.0, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {"on": {"pressure": 0.1}})
+
+
+def tiny_convergence(d):
+    write_csv(os.path.join(d, "convergence.csv"),
+              ["axis", "value", "gain", "rel_error_vs_linear", "wall_seconds"],
+              [[0, 100, 0.0, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {"axes": ["T", "Delta", "dt"]})
+
+
+def tiny_band_knobs(d):
+    write_csv(os.path.join(d, "band_knobs.csv"), ["ratio", "n_kk_over_n", "mean_w", "std_w"],
+              [[10, 0.0, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {"title": ""})
+
+
+def tiny_nkkvst(d):
+    write_csv(os.path.join(d, "nkkvst.csv"), ["curve", "log10_t", "temperature", "nkk_over_n",
+                                              "stderr", "ics", "phi", "phi_stderr"],
+              [[0, 0.0, 0.0, 0.0, 0.0, 3, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"),
+               {"title": "", "curves": [{"label": "n = 3, cooling", "knobs_per_grain": 3,
+                                         "method": "cooling"}]})
+
+
+def tiny_crystallize(d):
+    write_csv(os.path.join(d, "crystallize.csv"), ["ic", "time", "temperature", "nkk_over_n"],
+              [[0, 0.0, 0.0, 0.0]])
+    write_csv(os.path.join(d, "crystallize_ensemble.csv"),
+              ["ic", "time", "area", "packing_fraction", "phase", "round"],
+              [[0, 0.0, 30.0, 0.8, 0, 0]])
+    write_json(os.path.join(d, "summary.json"), {"initial_conditions": [{}]})
+
+
+def tiny_knobs_config(d):
+    write_json(os.path.join(d, "snapshots.json"), [])
+    write_json(os.path.join(d, "summary.json"), {"title": ""})
+
+
+def tiny_packings(d):
+    write_json(os.path.join(d, "summary.json"), {"packings": [], "title": ""})
+
+
+TINY = dict(BUILDERS, spectrum=tiny_spectrum, spectra=tiny_spectra, sweep=tiny_sweep_kind,
+            vacf=tiny_vacf, gain_sweep=tiny_gain_sweep, gain_curves=tiny_gain_curves,
+            gain_ratio=tiny_gain_ratio, gain_ratio_pon=tiny_gain_ratio_pon, switch=tiny_switch,
+            switch_sweep=tiny_switch_sweep, fourier=tiny_fourier, convergence=tiny_convergence,
+            band_knobs=tiny_band_knobs, nkkvst=tiny_nkkvst, crystallize=tiny_crystallize,
+            knobs_config=tiny_knobs_config, packings=tiny_packings)
+
+
 @pytest.fixture(autouse=True)
 def close_figures():
     yield
@@ -498,3 +629,32 @@ def test_nkkvst_has_the_phi_panel_and_distinct_curves(tmp_path):
     assert r"\phi" in fig.axes[1].get_ylabel()
     texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert any("random placement" in t for t in texts), texts
+
+
+@pytest.mark.parametrize("kind", sorted(TINY))
+def test_tiny_runs_draw_without_a_crash(kind, tmp_path, capsys):
+    d = str(tmp_path)
+    TINY[kind](d)
+    fig = plot.KINDS[kind](d)
+    assert fig is not None
+    err = capsys.readouterr().err
+    for n, ax in enumerate(fig.axes):
+        notes = [t.get_text() for t in ax.texts if t.get_gid() == "linear-note"]
+        for which, scale in (("x", ax.get_xscale()), ("y", ax.get_yscale())):
+            if scale == "log":
+                assert any(v > 0 for v in plot._data_values(ax, which)), (kind, n, which)
+            elif any(f"{which}: " in t for t in notes):
+                assert "linear axis" in err, (kind, err)
+    pngs = [f for f in os.listdir(d) if f.endswith(".png")]
+    assert len(pngs) == 1 and os.path.exists(os.path.join(d, pngs[0][:-4] + ".svg")), pngs
+
+
+def test_a_log_axis_without_positive_values_is_linear_and_says_so(tmp_path, capsys):
+    d = str(tmp_path)
+    tiny_nkkvst(d)
+    fig = plot.nkkvst(d)
+    ax = fig.axes[0]
+    assert ax.get_xscale() == "linear"
+    notes = [t.get_text() for t in ax.texts if t.get_gid() == "linear-note"]
+    assert notes and "no positive values" in notes[0], notes
+    assert "drawn on a linear axis" in capsys.readouterr().err
