@@ -277,6 +277,40 @@ def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, **kw):
         first = False
 
 
+MEASURED = {"spectrum": "widest band gap $w$", "gain": r"gain $G = |F_1|/|F_3|$",
+            "switch": r"switching times $t_s$", "vacf": r"$D(\omega)$",
+            "band_knobs": r"widest gap $\langle w \rangle$", "crystallize": r"$N_{kk}/N$"}
+
+
+def _number(v):
+    return f"{v:.4g}" if isinstance(v, (int, float)) else str(v)
+
+
+def sweep_title(s, data, measured=None):
+    """A sweep plot's title: the figure's own (filled by grains from the resolved scene) when it
+    has one, else what `grains sweep` ran: what is measured against what is swept, over which
+    values, of which scene, with which --set."""
+    if s.get("title"):
+        return s["title"]
+    what = measured or MEASURED.get(s.get("measure", ""), s.get("measure", "the measurement"))
+    if s.get("method") and s.get("measure") == "gain":
+        what += f" ({s['method']})"
+    axis = s.get("x_axis") if isinstance(s.get("x_axis"), dict) else {}
+    over = axis.get("symbol") or s.get("over", "the swept key")
+    values = sorted(r["value"] for r in data if isinstance(r.get("value"), (int, float)))
+    if len(values) > 1:
+        span = f"{len(values)} points from {_number(values[0])} to {_number(values[-1])}"
+    elif values:
+        span = f"one point at {_number(values[0])}"
+    else:
+        span = "no points"
+    scene = s.get("scene_source") or ""
+    scene = os.path.basename(scene) if scene and not scene.startswith("<") else scene
+    sets = [x for x in s.get("sets", []) if isinstance(x, str)]
+    tail = ", ".join(x for x in [scene] + [f"--set {x}" for x in sets] if x)
+    return f"{what} against {over}: {span}" + (f" ({tail})" if tail else "")
+
+
 def summary(d):
     with open(os.path.join(d, "summary.json")) as f:
         return json.load(f)
@@ -299,10 +333,82 @@ def _write(fig, d, name, fmt):
     print(f"plot: wrote {out}")
 
 
+def _words(text):
+    """The text's words: split at spaces outside $...$ (a mathtext run is never broken)."""
+    words, cur, math_on = [], "", False
+    for ch in text:
+        if ch == "$":
+            math_on = not math_on
+        if ch == " " and not math_on:
+            if cur:
+                words.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    if cur:
+        words.append(cur)
+    return words
+
+
+def _wrapped(words, width):
+    lines, cur = [], ""
+    for w in words:
+        if cur and len(cur) + 1 + len(w) > width:
+            lines.append(cur)
+            cur = w
+        else:
+            cur = f"{cur} {w}" if cur else w
+    if cur:
+        lines.append(cur)
+    return "\n".join(lines)
+
+
+def _room(fig, t, renderer):
+    """The width in pixels a title may take: its axes' width (a panel's title never runs over
+    the next panel), the figure's for the figure's own title."""
+    ax = t.axes
+    fw = fig.bbox.width
+    if ax is None:
+        return 0.96 * fw
+    return min(max(ax.get_window_extent(renderer).width, 0.5 * fw / len(fig.axes)) * 1.05,
+               0.96 * fw)
+
+
+def fit_titles(fig):
+    """Wraps every title (the axes' and the figure's) at spaces between words until it is no
+    wider than its room, and shrinks its font (to 5 pt at least) if three lines are not enough:
+    no title is cut off at the figure's edge."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    texts = [ax.title for ax in fig.axes]
+    if fig._suptitle is not None:
+        texts.append(fig._suptitle)
+    for t in texts:
+        text = t.get_text()
+        if not text.strip():
+            continue
+        words = _words(text.replace("\n", " "))
+        room = _room(fig, t, renderer)
+        while True:
+            best = None
+            for width in range(len(text), 9, -2):
+                t.set_text(_wrapped(words, width))
+                if t.get_window_extent(renderer).width <= room:
+                    best = t.get_text()
+                    break
+            if best is not None and best.count("\n") < 3 or t.get_fontsize() <= 5:
+                t.set_text(best if best is not None else _wrapped(words, 10))
+                break
+            t.set_fontsize(t.get_fontsize() - 1)
+
+
 def save(fig, d, name, fmt=None):
     """Writes the figure as NAME (PNG, 200 dpi) and as the same stem in SVG; returns it."""
     for ax in fig.axes:
         readable_log_ticks(ax)
+    fit_titles(fig)
+    fig.tight_layout()
+    fit_titles(fig)  # the panels tight_layout left may be narrower than before
     fig.tight_layout()
     stem = name.rsplit(".", 1)[0]
     _write(fig, d, stem + ".png", "png")
@@ -359,7 +465,7 @@ def dpdr(d, s, data):
     log_scale(ax, "x")
     log_scale(ax, "y")
     legend(ax)
-    ax.set_title(s.get("title", ""), fontsize=9)
+    ax.set_title(sweep_title(s, data, r"$(p_{on} - p_{off}) / p_{on}$"), fontsize=9)
     return save(fig, d, s.get("png", "dpdr.png"))
 
 
@@ -397,7 +503,7 @@ def sweep(d):
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel("widest band gap $w$ [" + FREQ + "]")
-    ax.set_title(s.get("title", ""), fontsize=9)
+    ax.set_title(sweep_title(s, data), fontsize=9)
     legend(ax)
     return save(fig, d, s.get("png", "sweep.png"))
 
@@ -465,7 +571,11 @@ def gain_sweep(d):
     ax.set_ylabel(GAIN)
     log_scale(ax, "y")
     legend(ax)
-    ax.set_title(s.get("title", ""), fontsize=9)
+    title = sweep_title(s, data, MEASURED["gain"] + (" and the on/off ratio" if off else ""))
+    if off:
+        fig.suptitle(title, fontsize=9)
+    else:
+        ax.set_title(title, fontsize=9)
     if off:
         ax = axs[0][1]
         draw_runs(ax, data, lambda r: r["gain_ratio"], lambda r: r["gain_ratio_error"], "o-", ms=3,
@@ -495,7 +605,8 @@ def gain_curves(d):
     ax.set_ylabel(GAIN)
     log_scale(ax, "y")
     legend(ax)
-    ax.set_title(s.get("title", ""), fontsize=9)
+    ax.set_title(sweep_title(s, rows(os.path.join(d, "curve0", "sweep.csv")), MEASURED["gain"]),
+                 fontsize=9)
     return save(fig, d, s.get("png", "gain_curves.png"))
 
 
@@ -584,7 +695,8 @@ def gain_ratio(d):
     ax.set_ylabel(r"on/off ratio $G_{on} / G_{off}$")
     log_scale(ax, "y")
     legend(ax)
-    ax.set_title(s.get("title", ""), fontsize=9)
+    ax.set_title(sweep_title(s, rows(os.path.join(d, "curve0", "sweep.csv")),
+                             r"on/off ratio $G_{on} / G_{off}$"), fontsize=9)
     return save(fig, d, s.get("png", "gain_ratio.png"))
 
 
@@ -605,7 +717,7 @@ def switch_sweep(d):
     log_scale(ax, "x")
     log_scale(ax, "y")
     legend(ax)
-    ax.set_title(s.get("title", ""), fontsize=9)
+    ax.set_title(sweep_title(s, data), fontsize=9)
     return save(fig, d, s.get("png", "switch_sweep.png"))
 
 
@@ -633,7 +745,7 @@ def gain_ratio_pon(d):
     log_scale(axs[1], "y")
     axs[1].set_ylabel(r"on/off ratio $G_{on} / G_{off}$" + (f" ({s['labels'][0]})" if s["labels"] else ""))
     legend(axs[1], fontsize=7)
-    fig.suptitle(s.get("title", ""), fontsize=9)
+    fig.suptitle(sweep_title(s, data, MEASURED["gain"] + " and the on/off ratio"), fontsize=9)
     return save(fig, d, s.get("png", "gain_ratio_pon.png"))
 
 

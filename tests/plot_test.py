@@ -485,6 +485,28 @@ def style_of(artist):
     return (line.get_color(), line.get_marker(), line.get_linestyle())
 
 
+def titles(fig):
+    t = [ax.title for ax in fig.axes]
+    return t + [fig._suptitle] if fig._suptitle is not None else t
+
+
+def titles_inside(fig, kind):
+    """Every title lies inside the figure (none is cut off at an edge)."""
+    errors = []
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    box = fig.bbox
+    for t in titles(fig):
+        if not t.get_text().strip():
+            continue
+        e = t.get_window_extent(r)
+        if e.x0 < box.x0 - 1 or e.x1 > box.x1 + 1 or e.y0 < box.y0 - 1 or e.y1 > box.y1 + 1:
+            errors.append(f"{kind}: the title '{t.get_text()[:40]}...' runs outside the figure "
+                          f"({e.x0:.0f}..{e.x1:.0f} x {e.y0:.0f}..{e.y1:.0f} of {box.width:.0f} x "
+                          f"{box.height:.0f})")
+    return errors
+
+
 def check_figure(kind, fig, d):
     errors = []
     fig.canvas.draw()
@@ -530,6 +552,7 @@ def check_figure(kind, fig, d):
             if len(shown) < 3:
                 errors.append(f"{where}: log axis {axis.axis_name} over [{lo:.3g}, {hi:.3g}] "
                               f"labels {len(shown)} ticks")
+    errors += titles_inside(fig, kind)
     png = [f for f in os.listdir(d) if f.endswith(".png")]
     if len(png) != 1:
         errors.append(f"{kind}: {len(png)} PNG files: {png}")
@@ -658,3 +681,46 @@ def test_a_log_axis_without_positive_values_is_linear_and_says_so(tmp_path, caps
     notes = [t.get_text() for t in ax.texts if t.get_gid() == "linear-note"]
     assert notes and "no positive values" in notes[0], notes
     assert "drawn on a linear axis" in capsys.readouterr().err
+
+
+SWEEP_KINDS = ("sweep", "gain_sweep", "switch_sweep", "gain_curves", "gain_ratio",
+               "gain_ratio_pon")
+LONG = ("pattern ($d$), N = 10 x 10, p = 0.001, $m_L/m_S$ from 1 to 1000, sixteen points on a "
+        "log grid, the widest band gap $w$ of each relaxed packing between its modes, with the "
+        r"damping b = 0.001 and A0 = 1e-06, drive frequency $\omega_0$ = 14.9 (paper Fig. BandGap)")
+
+
+@pytest.mark.parametrize("kind", SWEEP_KINDS + ("dpdr",))
+def test_a_sweep_without_a_title_gets_one_from_the_sweep(kind, tmp_path):
+    """grains sweep writes no title: the plot says what is measured against what is swept."""
+    d = str(tmp_path)
+    (make_dpdr if kind == "dpdr" else BUILDERS[kind])(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j.pop("title", None)
+    j.update({"measure": "gain", "sets": ["gain.p_off=0.032"], "scene_source": "/x/device.toml"})
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.sweep(d) if kind == "dpdr" else plot.KINDS[kind](d)
+    text = " ".join(t.get_text() for t in titles(fig)).replace("\n", " ")
+    assert " against " in text, text
+    axis = j.get("x_axis", {}).get("symbol", j.get("over"))
+    assert axis in text, (axis, text)
+    assert "--set gain.p_off=0.032" in text and "device.toml" in text, text
+    assert not titles_inside(fig, kind)
+
+
+@pytest.mark.parametrize("kind", sorted(BUILDERS))
+def test_long_titles_are_wrapped_never_cut(kind, tmp_path):
+    d = str(tmp_path)
+    BUILDERS[kind](d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["title"] = LONG
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.KINDS[kind](d)
+    errors = titles_inside(fig, kind)
+    assert not errors, "\n".join(errors)
+    shown = [t.get_text() for t in titles(fig)]
+    if kind in SWEEP_KINDS:  # the whole title, only wrapped at spaces outside $...$
+        assert any(t.replace("\n", " ") == LONG and "\n" in t for t in shown), shown
+        for t in shown:
+            for line in t.split("\n"):
+                assert line.count("$") % 2 == 0, line
