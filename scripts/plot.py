@@ -225,11 +225,11 @@ def _network(r):
     return r.get("network", r.get("contacts_changed", 0))
 
 
-def sweep_segments(data):
+def sweep_segments(data, split=None):
     """A sweep's rows (in order of value) as runs to join by lines: a failed point ends a run, and
     so does a change of contact network from one point to the next (the network column: the
     index of the point's network among the sweep's, 0 the base point's), so no line is drawn
-    across either."""
+    across either; with split, so does a change of split(row) (the bands a gap lies between)."""
     runs, run = [], []
     for r in sorted(data, key=lambda r: r["value"]):
         if not _ok(r):
@@ -237,7 +237,8 @@ def sweep_segments(data):
                 runs.append(run)
             run = []
             continue
-        if run and _network(run[-1]) != _network(r):
+        if run and (_network(run[-1]) != _network(r) or
+                    split is not None and split(run[-1]) != split(r)):
             runs.append(run)
             run = []
         run.append(r)
@@ -490,21 +491,77 @@ def fourier(d):
     return save(fig, d, s.get("png", "fourier.png"))
 
 
+def gap_bands(d, data):
+    """{value: the number of modes below the point's widest gap} (which two bands it lies
+    between): the sweep's gap_modes_below column, or for a folder from a grains before it the
+    modes of spectra.csv at or below gap_low. A point without it maps to None."""
+    out = {}
+    for r in data:
+        k = r.get("gap_modes_below")
+        if isinstance(k, float) and math.isfinite(k) and k >= 0:
+            out[r["value"]] = int(k)
+    path = os.path.join(d, "spectra.csv")
+    if len(out) < len(data) and os.path.exists(path):
+        modes = {}
+        for m in rows(path):
+            modes.setdefault(m["value"], []).append(m["omega"])
+        for r in data:
+            low, om = r.get("gap_low"), modes.get(r["value"])
+            if r["value"] not in out and om and isinstance(low, float) and r.get("gap_width", 0) > 0:
+                out[r["value"]] = sum(w <= low * (1 + 1e-12) for w in om)
+    return out
+
+
 def sweep(d):
+    """The widest band gap against the swept key: one line per pair of bands the gap lies
+    between (a new line, colour and marker where the widest gap moves to other bands: no line
+    joins two gaps), and beside it the gap's edges, shaded between them, the same way."""
     s = summary(d)
     if s.get("over") == "pressure.control_delta":  # the control grain's size: its own plot
         return dpdr(d, s, rows(os.path.join(d, "sweep.csv")))
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
     x = [r["value"] for r in data]
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    draw_runs(ax, data, lambda r: r["gap_width"], ms=4)
+    ok = [r for r in data if _ok(r)]
+    edges = bool(ok) and all(isinstance(r.get("gap_low"), float) and
+                             isinstance(r.get("gap_high"), float) for r in ok)
+    fig, axs = plt.subplots(1, 2 if edges else 1, figsize=(9.5 if edges else 5, 3.6),
+                            squeeze=False)
+    ax = axs[0][0]
+    bands = gap_bands(d, data)
+    band = lambda r: bands.get(r["value"])  # noqa: E731
+    groups = sorted({band(r) for r in ok}, key=lambda k: (k is None, k or 0))
+    named = len(groups) > 1 or groups and groups[0] is not None
+    labelled = set()
+    for run in sweep_segments(data, band):
+        k = band(run[0])
+        st = style(groups.index(k))
+        lab = None
+        if named and k not in labelled:
+            lab = f"widest gap above mode {k}" if k is not None else "widest gap"
+            labelled.add(k)
+        xs = [r["value"] for r in run]
+        ax.plot(xs, [r["gap_width"] for r in run], "-", ms=4, label=lab, **st)
+        if edges:
+            axs[0][1].fill_between(xs, [r["gap_low"] for r in run], [r["gap_high"] for r in run],
+                                   color=st["color"], alpha=0.2, lw=0, label=lab)
+            for key, ls in (("gap_low", "--"), ("gap_high", "-")):
+                axs[0][1].plot(xs, [r[key] for r in run], ls=ls, marker="_", ms=6, lw=1,
+                               color=st["color"])
     mark_sweep_points(ax, data, lambda r: r["gap_width"])
-    if wide_positive(x):
-        ax.set_xscale("log")
-    ax.set_xlabel(x_label(s))
     ax.set_ylabel("widest band gap $w$ [" + FREQ + "]")
-    ax.set_title(sweep_title(s, data), fontsize=9)
-    legend(ax)
+    if edges:
+        mark_sweep_points(axs[0][1], data, lambda r: r["gap_high"])
+        axs[0][1].set_ylabel(r"its edges $\omega$ [" + FREQ + "] (lower dashed)")
+    for a in axs[0]:
+        if wide_positive(x):
+            a.set_xscale("log")
+        a.set_xlabel(x_label(s))
+        legend(a)
+    title = sweep_title(s, data)
+    if edges:
+        fig.suptitle(title, fontsize=9)
+    else:
+        ax.set_title(title, fontsize=9)
     return save(fig, d, s.get("png", "sweep.png"))
 
 

@@ -86,11 +86,19 @@ def make_spectra(d):
                 "title": "N = 6 x 5 device", "png": "spectra.png"})
 
 
+def band_of(x):
+    """The synthetic BandGap sweep's widest gap: above mode 30 below x = 30, above 50 from it."""
+    return 30 if x < 30 else 50
+
+
 def make_sweep(d):
-    write_csv(os.path.join(d, "sweep.csv"), ["value", "pressure", "gap_width", "contacts_changed",
+    write_csv(os.path.join(d, "sweep.csv"), ["value", "pressure", "gap_width", "gap_low",
+                                             "gap_high", "gap_modes_below", "contacts_changed",
                                              "network", "status"],
-              sweep_rows([1, 3, 10, 30, 100, 300, 1000], [lambda x: 1e-3,
-                                                          lambda x: math.log(x) + 0.5]))
+              sweep_rows([1, 3, 10, 30, 100, 300, 1000],
+                         [lambda x: 1e-3, lambda x: math.log(x) + 0.5,
+                          lambda x: 2.0 * band_of(x) / 10, lambda x: 2.0 * band_of(x) / 10 +
+                          math.log(x) + 0.5, band_of]))
     write_json(os.path.join(d, "summary.json"), {"over": "masses.ratio", "x_axis": RATIO_AXIS,
                                                  "title": "pattern (d)"})
 
@@ -724,3 +732,47 @@ def test_long_titles_are_wrapped_never_cut(kind, tmp_path):
         for t in shown:
             for line in t.split("\n"):
                 assert line.count("$") % 2 == 0, line
+
+def lines_within_one_band(fig, band):
+    """The joined lines of every panel, each checked to hold points of one band only."""
+    errors = []
+    for n, ax in enumerate(fig.axes):
+        for line in ax.get_lines():
+            xs = [float(v) for v in line.get_xdata()]
+            if line.get_linestyle() in ("None", "", " ") or len(set(xs)) < 2:
+                continue
+            if len({band(x) for x in xs}) > 1:
+                errors.append(f"panel {n}: a line joins the bands {sorted({band(x) for x in xs})}")
+    return errors
+
+
+def test_band_gap_sweep_draws_each_band_as_its_own_line(tmp_path):
+    d = str(tmp_path)
+    make_sweep(d)
+    fig = plot.sweep(d)
+    assert len(fig.axes) == 2, "the gap's width and its edges"
+    assert not lines_within_one_band(fig, band_of)
+    joined = [l for l in fig.axes[0].get_lines() if len(l.get_xdata()) > 1]
+    assert len(joined) == 2, "one line per band"
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("above mode 30" in t for t in texts) and any("above mode 50" in t for t in texts)
+    assert "edges" in fig.axes[1].get_ylabel()
+
+
+def test_band_gap_sweep_of_an_older_folder_finds_the_bands_in_spectra_csv(tmp_path):
+    d = str(tmp_path)
+    make_sweep(d)
+    data = list(csv.DictReader(open(os.path.join(d, "sweep.csv"))))
+    write_csv(os.path.join(d, "sweep.csv"), [k for k in data[0] if k != "gap_modes_below"],
+              [[r[k] for k in r if k != "gap_modes_below"] for r in data])
+    modes = []
+    for r in data:
+        x, low = float(r["value"]), float(r["gap_low"])
+        k = band_of(x)
+        modes += [[x, i + 1, low * (i + 1) / k] for i in range(k)]  # the k-th mode is gap_low
+        modes += [[x, k + 1, float(r["gap_high"])]]
+    write_csv(os.path.join(d, "spectra.csv"), ["value", "k", "omega"], modes)
+    fig = plot.sweep(d)
+    assert not lines_within_one_band(fig, band_of)
+    assert len([l for l in fig.axes[0].get_lines() if len(l.get_xdata()) > 1]) == 2
+

@@ -51,6 +51,9 @@ nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData*
         j["gap_width"] = g.widest.width();
         j["gap_low"] = g.widest.low;
         j["gap_high"] = g.widest.high;
+        // Which bands the widest gap lies between: the modes below it. A sweep's plot joins
+        // the gap of two points only where this is the same (the same pair of bands).
+        j["gap_modes_below"] = g.widest.k_low + 1;
         nlohmann::json gaps = nlohmann::json::array();
         for (const Gap& x : g.above_threshold)
             gaps.push_back({{"low", x.low}, {"high", x.high}, {"width", x.width()}});
@@ -157,6 +160,7 @@ MeasurementEntry spectrum_measurement() {
         {"gap_width", field("gap_width", 0.0), "gap", "%-10.5g"},
         {"gap_low", field("gap_low", 0.0), "gap_low", "%-10.5g"},
         {"gap_high", field("gap_high", 0.0), "gap_high", "%-10.5g"},
+        {"gap_modes_below", field("gap_modes_below", -1.0), "", ""},
         // Printed: over drive.omega (analysis.target_omega's default) it is the column that moves.
         {"target_in_gap",
          [](const nlohmann::json& r) { return r.value("target_in_gap", false) ? 1.0 : 0.0; },
