@@ -272,7 +272,10 @@ def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, **kw):
         if yerr is None:
             h = ax.plot(x, [y(r) for r in run], fmt, label=label if first else None, **kws)[0]
         else:
-            h = ax.errorbar(x, [y(r) for r in run], yerr=[yerr(r) for r in run], fmt=fmt,
+            e = [yerr(r) for r in run]  # one number per point, or (below, above)
+            if e and isinstance(e[0], tuple):
+                e = [[lo for lo, _ in e], [up for _, up in e]]
+            h = ax.errorbar(x, [y(r) for r in run], yerr=e, fmt=fmt,
                             label=label if first else None, **kws).lines[0]
         line = h.get_color()
         first = False
@@ -587,17 +590,51 @@ def vacf(d):
     return save(fig, d, "vacf.png")
 
 
-def _gain_axes(ax, data, label, i):
+EXACT = "linear response: exact, no error bar"
+
+
+def exact(s):
+    """Whether a gain sweep's numbers are linear response: exact for the linearised model, their
+    error 0 by construction (no error is drawn or written beside them)."""
+    return s.get("method") == "linear"
+
+
+def _gain_axes(ax, data, label, i, linear=False):
     x = [r["value"] for r in data]
+    if linear:
+        ax.plot(x, [r["gain"] for r in data], ls="-", ms=4, label=label, **style(i))
+        return
     ax.errorbar(x, [r["gain"] for r in data], yerr=[r["error_estimate"] for r in data], ls="-",
                 ms=4, capsize=2, label=label, **style(i))
 
 
+def curve_is_linear(d, i, s):
+    """Curve i of a gain figure is linear response (its own sweep's summary, else the figure's)."""
+    path = os.path.join(d, f"curve{i}", "summary.json")
+    if os.path.exists(path):
+        with open(path) as f:
+            return exact(json.load(f))
+    return exact(s)
+
+
+def refined_location_error(ref):
+    """The uncertainty of a refined maximum's location: grains' location_error, or from the
+    bracket (the maximum lies in it): the distance to its farther edge."""
+    if "location_error" in ref:
+        return ref["location_error"]
+    a, b = ref.get("bracket", [ref["location"], ref["location"]])
+    return max(ref["location"] - a, b - ref["location"])
+
+
 def _mark_refined(ax, s, key):
+    """The refined maximum as a star with its location's uncertainty as a horizontal bar (and
+    the value's error where the column has one: MD, not linear response)."""
     ref = s.get("refine", {})
     if ref.get("bracketed") and ref.get("column") == key:
-        ax.plot([ref["location"]], [ref["value"]], "*", ms=11, c="k",
-                label=f"max {ref['value']:.5g} at {ref['location']:.6g} (bracket {ref['width']:.2g})")
+        e = refined_location_error(ref)
+        value = f"{ref['value']:.5g}" + (f" $\\pm$ {ref['error']:.2g}" if ref.get("error") else "")
+        ax.errorbar([ref["location"]], [ref["value"]], xerr=[e], fmt="*", ms=11, c="k",
+                    capsize=3, label=f"max {value} at {ref['location']:.6g} $\\pm$ {e:.2g}")
 
 
 def gain_sweep(d):
@@ -607,12 +644,15 @@ def gain_sweep(d):
     off = bool(ok) and "off_gain" in ok[0]
     fig, axs = plt.subplots(1, 2 if off else 1, figsize=(9.5 if off else 5, 3.6), squeeze=False)
     ax = axs[0][0]
-    label = f"{s.get('method', 'md')}"
-    draw_runs(ax, data, lambda r: r["gain"], lambda r: r["error_estimate"], "o-", ms=4,
-              capsize=2, label=("on, " + label) if off else label, color="C0")
+    linear = exact(s)
+    label = EXACT if linear else f"{s.get('method', 'md')}"
+    bars = {} if linear else {"capsize": 2}
+    draw_runs(ax, data, lambda r: r["gain"], None if linear else lambda r: r["error_estimate"],
+              "o-", ms=4, label=("on, " + label) if off else label, color="C0", **bars)
     if off:
-        draw_runs(ax, data, lambda r: r["off_gain"], lambda r: r["off_error_estimate"], "s-",
-                  ms=4, capsize=2, label="off, " + label, color="C1")
+        draw_runs(ax, data, lambda r: r["off_gain"],
+                  None if linear else lambda r: r["off_error_estimate"], "s-", ms=4,
+                  label="off, " + label, color="C1", **bars)
     # The linear-response reference only where the sweep has it (a positive number).
     if s.get("method", "md") != "linear" and any(
             isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0 for r in ok):
@@ -635,8 +675,9 @@ def gain_sweep(d):
         ax.set_title(title, fontsize=9)
     if off:
         ax = axs[0][1]
-        draw_runs(ax, data, lambda r: r["gain_ratio"], lambda r: r["gain_ratio_error"], "o-", ms=3,
-                  capsize=2, label=r"$G_{on} / G_{off}$")
+        draw_runs(ax, data, lambda r: r["gain_ratio"],
+                  None if linear else lambda r: r["gain_ratio_error"], "o-", ms=3,
+                  label=r"$G_{on} / G_{off}$" + (" (" + EXACT + ")" if linear else ""), **bars)
         mark_sweep_points(ax, data, lambda r: r["gain_ratio"])
         _mark_refined(ax, s, "gain_ratio")
         if logx:
@@ -654,17 +695,25 @@ def gain_curves(d):
     for i in range(s["curves"]):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
         lab = s["labels"][i] if i < len(s["labels"]) else ""
-        _gain_axes(ax, data, lab, i)
+        _gain_axes(ax, data, lab, i, curve_is_linear(d, i, s))
     x = [r["value"] for r in rows(os.path.join(d, "curve0", "sweep.csv"))]
     if wide_positive(x):
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))
-    ax.set_ylabel(GAIN)
+    ax.set_ylabel(GAIN + ("\n(" + EXACT + ")" if all(curve_is_linear(d, i, s)
+                                                      for i in range(s["curves"])) else ""))
     log_scale(ax, "y")
     legend(ax)
     ax.set_title(sweep_title(s, rows(os.path.join(d, "curve0", "sweep.csv")), MEASURED["gain"]),
                  fontsize=9)
     return save(fig, d, s.get("png", "gain_curves.png"))
+
+
+def ts_errors(s, key):
+    """A switching time's error below and above it: the lower and upper errors grains writes,
+    or, from a grains before them, the symmetric bound on both sides."""
+    both = s.get(f"{key}_error_periods", 0) or 0
+    return s.get(f"{key}_error_lower_periods", both), s.get(f"{key}_error_upper_periods", both)
 
 
 def switch(d):
@@ -679,12 +728,16 @@ def switch(d):
             thr = math.sqrt(s["F1_on"] * s["F1_off"])
             ax.axhline(thr, ls=":", c="gray",
                        label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$ (geometric mean)")
-            # Each switching time on the threshold, with its error (window + hop + threshold).
+            # Each switching time on the threshold, with its error: below t_s (window, hop,
+            # threshold) and above it (hop, threshold, band), or +- their sum in older folders.
             for key, mark, lab in (("t_s1", "o", "on -> off"), ("t_s2", "x", "off -> on")):
                 ts = s.get(f"{key}_periods", -1)
                 if ts is not None and ts > 0:
-                    ax.errorbar([ts], [thr], xerr=[s.get(f"{key}_error_periods", 0)], fmt=mark,
-                                c="k", ms=6, capsize=3, label=f"$t_s$ {lab} $\\pm$ error")
+                    lo, up = ts_errors(s, key)
+                    sided = f"{key}_error_lower_periods" in s
+                    ax.errorbar([ts], [thr], xerr=[[lo], [up]], fmt=mark, c="k", ms=6,
+                                capsize=3, label=f"$t_s$ {lab}, " +
+                                ("error below / above" if sided else "$\\pm$ error"))
         # A log time axis on either side of t* (linear within one window of it), so that the
         # transient of the first tens of periods after the switch is as wide as the thousands.
         ax.set_xscale("symlog", linthresh=max(float(s.get("window_periods", 10)), 1.0))
@@ -694,7 +747,10 @@ def switch(d):
             ts = s.get(f"{key}_periods", -1)
             if ts is None or ts <= 0:
                 return "not crossed"
-            return f"{ts:.3g} $\\pm$ {s.get(f'{key}_error_periods', 0):.2g}"
+            if f"{key}_error_lower_periods" not in s:  # a folder from a grains before them
+                return f"{ts:.3g} $\\pm$ {s.get(f'{key}_error_periods', 0):.2g}"
+            lo, up = ts_errors(s, key)
+            return f"${ts:.3g}_{{-{lo:.2g}}}^{{+{up:.2g}}}$"
 
         ax.set_title(f"b = {s['damping']:g}: $\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), "
                      f"{ts_text('t_s2')} (off->on)", fontsize=9)
@@ -707,6 +763,14 @@ def switch(d):
         ax.set_xlabel(r"time $t / \Delta t$ (half periods of the square wave)")
     ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
     log_scale(ax, "y")
+    steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
+    if steady.get("passed") is False:
+        why = steady.get("failed_because", "")
+        ax.text(0.5, 0.5, "steady-state check failed" + (f":\n{why}" if why else ""),
+                transform=ax.transAxes, ha="center", va="center", fontsize=8, color="red",
+                gid="steady-failed", bbox={"fc": "white", "ec": "red", "alpha": 0.8})
+        print(f"plot: switch: the steady-state check failed ({why}): marked in the plot",
+              file=sys.stderr)
     if s["mode"] == "step":  # below the axes: inside, it hides the transient it is about
         legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     return save(fig, d, s.get("png", "switch.png"))
@@ -766,9 +830,24 @@ def switch_sweep(d):
     for key, fmt, lab, kw in (("t_s1", "o-", "on -> off", {"mfc": "none", "color": "C0"}),
                               ("t_s2", "s-", "off -> on", {"color": "C1"})):
         draw_runs(ax, data, lambda r, k=key: r[f"{k}_periods"],
-                  yerr=(lambda r, k=key: r[f"{k}_error_periods"]) if has_err else None, fmt=fmt,
+                  yerr=(lambda r, k=key: ts_errors(r, k)) if has_err else None, fmt=fmt,
                   label=lab, **kw, **bar)
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
+    # A point whose steady-state check failed (a level still drifting before the switch).
+    unsteady = [r for r in data if _ok(r) and r.get("steady_state_passed", 1) == 0]
+    if unsteady:
+        named = False
+        for key in ("t_s1", "t_s2"):
+            pts = [r for r in unsteady if r[f"{key}_periods"] > 0]
+            if not pts:
+                continue
+            ax.plot([r["value"] for r in pts], [r[f"{key}_periods"] for r in pts], "X", ms=10,
+                    mfc="none", mec="red", ls="none",
+                    label=None if named else "steady-state check failed")
+            named = True
+        at = ", ".join(f"{r['value']:g}" for r in unsteady)
+        print(f"plot: switch_sweep: the steady-state check failed at {at}: marked",
+              file=sys.stderr)
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(r"switching time $\omega_0 t_s / 2\pi$ [" + PERIODS + "]")
     log_scale(ax, "x")
@@ -785,9 +864,11 @@ def gain_ratio_pon(d):
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.6))
     for i in range(s["curves"]):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
-        _gain_axes(axs[0], data, s["labels"][i] if i < len(s["labels"]) else "", i)
+        _gain_axes(axs[0], data, s["labels"][i] if i < len(s["labels"]) else "", i,
+                   curve_is_linear(d, i, s))
     axs[0].set_xlabel(x_label(s))
-    axs[0].set_ylabel(GAIN)
+    axs[0].set_ylabel(GAIN + ("\n(" + EXACT + ")" if all(curve_is_linear(d, i, s)
+                                                          for i in range(s["curves"])) else ""))
     log_scale(axs[0], "x")
     log_scale(axs[0], "y")
     legend(axs[0], fontsize=7)

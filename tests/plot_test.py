@@ -776,3 +776,104 @@ def test_band_gap_sweep_of_an_older_folder_finds_the_bands_in_spectra_csv(tmp_pa
     assert not lines_within_one_band(fig, band_of)
     assert len([l for l in fig.axes[0].get_lines() if len(l.get_xdata()) > 1]) == 2
 
+
+def bar_spans(container, axis):
+    """(low, high) of each bar of an error-bar container along x or y."""
+    segs = container.lines[2][0].get_segments()
+    k = 0 if axis == "x" else 1
+    return [tuple(sorted(p[k] for p in seg)) for seg in segs]
+
+
+def test_switch_times_have_lower_and_upper_errors(tmp_path):
+    d = str(tmp_path)
+    make_switch(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j.update({"t_s1_error_lower_periods": 12.0, "t_s1_error_upper_periods": 75.0,
+              "t_s2_error_lower_periods": 12.0, "t_s2_error_upper_periods": 30.0})
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.switch(d).axes[0]
+    bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_xerr]
+    assert [bar_spans(c, "x")[0] for c in bars] == [(31.0 - 12.0, 31.0 + 75.0),
+                                                   (21.0 - 12.0, 21.0 + 30.0)]
+    assert "_{-12}^{+75}" in ax.get_title(), ax.get_title()
+    assert not [t for t in ax.texts if t.get_gid() == "steady-failed"]
+
+
+def test_switch_flags_a_failed_steady_state(tmp_path, capsys):
+    d = str(tmp_path)
+    make_switch(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["steady_state"] = {"passed": False, "failed_because": "the off state's F1 drifts by 20%"}
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.switch(d).axes[0]
+    flags = [t.get_text() for t in ax.texts if t.get_gid() == "steady-failed"]
+    assert flags and "drifts by 20%" in flags[0], flags
+    assert "steady-state check failed" in capsys.readouterr().err
+
+
+def test_switch_sweep_draws_sided_errors_and_flags_unsteady_points(tmp_path):
+    d = str(tmp_path)
+    write_csv(os.path.join(d, "sweep.csv"),
+              ["value", "F1_on", "F1_off", "t_s1_periods", "t_s1_error_periods",
+               "t_s1_error_lower_periods", "t_s1_error_upper_periods", "t_s2_periods",
+               "t_s2_error_periods", "t_s2_error_lower_periods", "t_s2_error_upper_periods",
+               "steady_state_passed", "contacts_changed", "network", "status"],
+              [[b, 2e-8, 2e-10, 0.05 / b, 30, 12, 20, 0.02 / b, 14, 12, 4,
+                0 if b == 4e-3 else 1, 0, 0, "ok"] for b in (1e-3, 2e-3, 4e-3)])
+    write_json(os.path.join(d, "summary.json"), {"over": "dynamics.damping", "x_axis": B_AXIS})
+    ax = plot.switch_sweep(d).axes[0]
+    bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_yerr]
+    assert len(bars) == 2
+    for c, key, lo, up in ((bars[0], 0.05, 12, 20), (bars[1], 0.02, 12, 4)):
+        for (a, b), v in zip(bar_spans(c, "y"), (1e-3, 2e-3, 4e-3)):
+            assert abs(a - (key / v - lo)) < 1e-9 and abs(b - (key / v + up)) < 1e-9
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "steady-state check failed" in texts, texts
+    flagged = [l for l in ax.get_lines() if l.get_label() == "steady-state check failed"]
+    assert list(flagged[0].get_xdata()) == [4e-3]
+
+
+def test_a_refined_maximum_shows_the_uncertainty_of_its_location(tmp_path):
+    d = str(tmp_path)
+    make_gain_sweep(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["refine"] = {"column": "gain", "bracketed": True, "location": 14.5004, "value": 2.0,
+                   "bracket": [14.5001, 14.5009], "width": 8e-4, "error": 1e-3}
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.gain_sweep(d).axes[0]
+    star = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_xerr]
+    assert len(star) == 1
+    lo, hi = bar_spans(star[0], "x")[0]
+    assert abs(lo - (14.5004 - 5e-4)) < 1e-12 and abs(hi - (14.5004 + 5e-4)) < 1e-12
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("at 14.5004 $\\pm$ 0.0005" in t for t in texts), texts
+
+
+def test_linear_response_is_drawn_without_error_bars_and_md_with_them(tmp_path):
+    """Linear response is exact for the linearised model: no error bar, and the legend says so;
+    MD keeps its error bars."""
+    for method in ("linear", "md"):
+        d = str(tmp_path / method)
+        os.makedirs(d)
+        make_gain_sweep(d)
+        j = json.load(open(os.path.join(d, "summary.json")))
+        j["method"] = method
+        write_json(os.path.join(d, "summary.json"), j)
+        fig = plot.gain_sweep(d)
+        for ax in fig.axes:
+            bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_yerr]
+            texts = [t.get_text() for t in ax.get_legend().get_texts()]
+            if method == "linear":
+                assert not bars, method
+                assert any("exact" in t for t in texts), texts
+            else:
+                assert bars, method
+                assert not any("exact" in t for t in texts), texts
+    d = str(tmp_path / "curves")
+    os.makedirs(d)
+    make_gain_curves(d)
+    for i in range(3):
+        write_json(os.path.join(d, f"curve{i}", "summary.json"), {"method": "linear"})
+    ax = plot.gain_curves(d).axes[0]
+    assert not [c for c in ax.containers if isinstance(c, ErrorbarContainer)]
+    assert "exact" in ax.get_ylabel()

@@ -3,8 +3,11 @@
 // against a closed form, the contact network and the docs of every column.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -17,6 +20,7 @@
 #include "io/scene_schema.hpp"
 #include "measurements/measurements.hpp"
 #include "measurements/sweep.hpp"
+#include "run_binary.hpp"
 
 namespace grains {
 namespace {
@@ -240,6 +244,10 @@ TEST(SweepRefine, GoldenSectionBracketsAClosedFormMaximumToTheTolerance) {
         EXPECT_LE(r.a, x0);
         EXPECT_GE(r.b, x0);
         EXPECT_LE(std::abs(r.m - x0), tol);
+        // The location's stated uncertainty covers the true maximum and is within the bracket.
+        EXPECT_LE(std::abs(r.m - x0), r.location_error) << tol;
+        EXPECT_LE(r.location_error, r.b - r.a);
+        EXPECT_DOUBLE_EQ(r.location_error, std::max(r.m - r.a, r.b - r.m));
         EXPECT_EQ(r.points, calls);
         // Golden section: 0.618 per point once settled; from 0.2 to tol in about
         // log(0.2 / tol) / log(1.618) points, with a few to spare.
@@ -257,6 +265,7 @@ TEST(SweepRefine, GoldenSectionBracketsAClosedFormMaximumToTheTolerance) {
     EXPECT_NE(cut.stopped.find("--refine-max"), std::string::npos) << cut.stopped;
     EXPECT_LE(cut.a, x0);
     EXPECT_GE(cut.b, x0);
+    EXPECT_LE(std::abs(cut.m - x0), cut.location_error); // stopped short: still covers x0
     // A failing point stops it too.
     int n = 0;
     auto failing = [&](double x) -> std::optional<double> {
@@ -272,6 +281,38 @@ TEST(SweepRefine, GoldenSectionBracketsAClosedFormMaximumToTheTolerance) {
     EXPECT_FALSE(broke.converged);
     EXPECT_EQ(broke.points, 3);
     EXPECT_NE(broke.stopped.find("failed"), std::string::npos);
+}
+
+// Linear response is exact for the linearised model: its rows and ratios print no error (no
+// "+- 0"), while sweep.csv keeps the columns (0); MD rows keep their errors.
+TEST(SweepOutput, LinearResponsePrintsNoErrorAndMdKeepsIt) {
+    namespace fs = std::filesystem;
+    const fs::path d = fs::temp_directory_path() / ("grains_sweep_out_" + std::to_string(getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    auto run = [&](const std::string& method, const std::string& sets, const std::string& out) {
+        const int rc = test_support::run_binary(
+            GRAINS_BINARY,
+            {"sweep", "--measure", "gain", "--over", "pressure.target", "--values", "0.05,0.1",
+             "--set", "gain.method=" + method, "--set", "gain.periods=50", "--set", sets,
+             "--threads", "1", "--out", (d / out).string()},
+            d / "log");
+        EXPECT_EQ(rc, 0) << test_support::slurp(d / "log");
+        return test_support::slurp(d / "log");
+    };
+    for (const char* p_off : {"gain.p_off=0", "gain.p_off=0.032"}) {
+        const std::string lin = run("linear", p_off, "lin");
+        EXPECT_EQ(lin.find("+-"), std::string::npos) << lin;
+        EXPECT_EQ(lin.find(" error "), std::string::npos) << lin;
+        const std::string csv = test_support::slurp(d / "lin" / "sweep.csv");
+        EXPECT_NE(csv.find(",error_estimate,"), std::string::npos) << csv;
+        const std::string md = run("md", p_off, "md");
+        EXPECT_NE(md.find(" error "), std::string::npos) << md;
+    }
+    EXPECT_NE(run("linear", "gain.p_off=0", "lin").find("linear response: exact"),
+              std::string::npos);
+    EXPECT_NE(run("md", "gain.p_off=0", "md").find("+-"), std::string::npos);
+    fs::remove_all(d);
 }
 
 TEST(SweepNetwork, ContactNetworkSeesAContactMadeOrBroken) {

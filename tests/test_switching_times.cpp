@@ -5,7 +5,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -199,6 +201,13 @@ nlohmann::json run_json(const std::vector<std::string>& args, const fs::path& d,
     return nlohmann::json::parse(test_support::slurp(d / "o" / "summary.json"));
 }
 
+// A switching time as the result line prints it: "51.1 -12/+75".
+std::string number_text_sided(double t, double lower, double upper) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%.4g -%.2g/+%.2g", t, lower, upper);
+    return b;
+}
+
 } // namespace
 
 TEST(SwitchingTimes, TooShortARunBeforeTheSwitchIsExtendedAndSaysSo) {
@@ -268,6 +277,45 @@ TEST(SwitchingTimes, LongEnoughRunsAreRunAsAsked) {
         EXPECT_NEAR(j[k]["hop"].get<double>(), 2.0, 1e-9) << k;
         EXPECT_LT(j[k]["threshold"].get<double>(), 1.0) << k;
     }
+    EXPECT_TRUE(j["steady_state"]["passed"].get<bool>());
+    EXPECT_TRUE(j["steady_state_passed"].get<bool>());
+    EXPECT_EQ(log.find("steady-state check failed"), std::string::npos) << log;
+    // The error on either side: the window below t_s (at most t_s itself), the band above it, the
+    // hop and the threshold on both; their sum is the symmetric bound, kept as it was.
+    for (const char* n : {"t_s1", "t_s2"}) {
+        const std::string k = n;
+        const nlohmann::json& parts = j[k + "_error_parts"];
+        const double t = j[k + "_periods"], lo = j[k + "_error_lower_periods"],
+                     up = j[k + "_error_upper_periods"];
+        const double both = parts["hop"].get<double>() + parts["threshold"].get<double>();
+        EXPECT_NEAR(lo, std::min(parts["window"].get<double>() + both, t), 1e-9) << k;
+        EXPECT_NEAR(up, both + parts["band"].get<double>(), 1e-9) << k;
+        EXPECT_LE(lo, t) << k;
+        EXPECT_NEAR(j[k + "_error_periods"].get<double>(),
+                    parts["window"].get<double>() + both + parts["band"].get<double>(), 1e-9)
+            << k;
+        EXPECT_NE(log.find(number_text_sided(t, lo, up)), std::string::npos)
+            << number_text_sided(t, lo, up) << "\n"
+            << log;
+    }
+    fs::remove_all(d);
+}
+
+// Undamped, nothing decays before the switch: the steady-state check fails and says so, in the
+// result line and in summary.json (the plots read it there).
+TEST(SwitchingTimes, AFailedSteadyStateCheckIsFlaggedInTheSummaryAndTheOutput) {
+    const fs::path d = scratch("unsteady");
+    std::string log;
+    const nlohmann::json j =
+        run_json({"switch", "--set", "dynamics.damping=0", "--set", "switch.before_periods=40",
+                  "--set", "switch.after_periods=40", "--set", "switch.window_periods=5", "--set",
+                  "switch.hop_periods=1"},
+                 d, &log);
+    EXPECT_FALSE(j["steady_state"]["passed"].get<bool>());
+    EXPECT_FALSE(j["steady_state_passed"].get<bool>());
+    EXPECT_NE(j["steady_state"]["failed_because"].get<std::string>().find("damping = 0"),
+              std::string::npos);
+    EXPECT_NE(log.find("[steady-state check failed: "), std::string::npos) << log;
     fs::remove_all(d);
 }
 

@@ -321,6 +321,13 @@ MeasurementEntry gain_measurement() {
     SweepTable& s = m.sweep;
     // The on state's columns, then with gain.p_off the off state's and the ratio's.
     auto off = [](const Scene& sc) { return sc.gain.p_off > 0.0; };
+    // Linear response has no error of its own (exact for the linearised model): its error
+    // columns stay in sweep.csv (0) but are not printed, and its gains name no error column, so
+    // nothing prints "+- 0". MD keeps both.
+    auto md = [](const Scene& sc) { return sc.gain.method != "linear"; };
+    auto linear = [](const Scene& sc) { return sc.gain.method == "linear"; };
+    auto off_md = [off, md](const Scene& sc) { return off(sc) && md(sc); };
+    auto off_linear = [off, linear](const Scene& sc) { return off(sc) && linear(sc); };
     auto off_number = [](const char* key) {
         return [key](const nlohmann::json& r) {
             return r.contains("off") ? r["off"][key].get<double>() : NAN;
@@ -329,28 +336,34 @@ MeasurementEntry gain_measurement() {
     auto flag = [](const nlohmann::json& r) {
         return r.value("contacts_changed", false) ? 1.0 : 0.0;
     };
+    auto ratio_of = [](const nlohmann::json& r) {
+        return r.value("gain_ratio", static_cast<double>(NAN));
+    };
+    auto ratio_error_of = [](const nlohmann::json& r) {
+        return r.value("gain_ratio_error", static_cast<double>(NAN));
+    };
     s.columns = {
         {"pressure", json_number("pressure"), "pressure", "%-10.4g", "", {}},
-        {"gain", json_number("gain"), "gain", "%-13.6g", "error_estimate", {}},
-        {"error_estimate", json_number("error_estimate"), "error", "%-10.2g", "", {}},
+        {"gain", json_number("gain"), "gain", "%-13.6g", "error_estimate", md},
+        {"gain", json_number("gain"), "gain", "%-13.6g", "", linear},
+        {"error_estimate", json_number("error_estimate"), "error", "%-10.2g", "", md},
+        {"error_estimate", json_number("error_estimate"), "", "", "", linear},
         {"gain_linear", json_number("gain_linear"), "linear", "%-13.6g", "", {}},
         {"a0_break", json_number("a0_break_linear"), "A0*", "%-10.3g", "", {}},
         {"run_contacts_changed", flag, "", "", "", {}},
         {"off_pressure", off_number("pressure"), "off p", "%-10.4g", "", off},
-        {"off_gain", off_number("gain"), "off gain", "%-13.6g", "off_error_estimate", off},
-        {"off_error_estimate", off_number("error_estimate"), "error", "%-10.2g", "", off},
+        {"off_gain", off_number("gain"), "off gain", "%-13.6g", "off_error_estimate", off_md},
+        {"off_gain", off_number("gain"), "off gain", "%-13.6g", "", off_linear},
+        {"off_error_estimate", off_number("error_estimate"), "error", "%-10.2g", "", off_md},
+        {"off_error_estimate", off_number("error_estimate"), "", "", "", off_linear},
         {"off_gain_linear", off_number("gain_linear"), "", "", "", off},
         {"off_run_contacts_changed",
          [flag](const nlohmann::json& r) { return r.contains("off") ? flag(r["off"]) : NAN; }, "",
          "", "", off},
-        {"gain_ratio",
-         [](const nlohmann::json& r) { return r.value("gain_ratio", static_cast<double>(NAN)); },
-         "ratio", "%-13.6g", "gain_ratio_error", off},
-        {"gain_ratio_error",
-         [](const nlohmann::json& r) {
-             return r.value("gain_ratio_error", static_cast<double>(NAN));
-         },
-         "error", "%-10.2g", "", off},
+        {"gain_ratio", ratio_of, "ratio", "%-13.6g", "gain_ratio_error", off_md},
+        {"gain_ratio", ratio_of, "ratio", "%-13.6g", "", off_linear},
+        {"gain_ratio_error", ratio_error_of, "error", "%-10.2g", "", off_md},
+        {"gain_ratio_error", ratio_error_of, "", "", "", off_linear},
         {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f", "", {}}};
     s.network = true;
     s.note = [](const nlohmann::json& r) {
@@ -401,13 +414,18 @@ MeasurementEntry gain_measurement() {
                 on = i;
         const double g_on = pts[on]["gain"], e_on = pts[on]["error_estimate"],
                      p_on = pts[on]["pressure"];
-        std::printf("on/off ratio with p_on = %.4g (G_on = %.5g):\n  (p_on - p_off)/p_on   ratio\n",
-                    p_on, g_on);
+        // Linear response: the ratios are exact for the linearised model, printed without one.
+        const bool exact = pts[on].value("method", "md") == "linear";
+        std::printf(
+            "on/off ratio with p_on = %.4g (G_on = %.5g%s):\n  (p_on - p_off)/p_on   ratio\n", p_on,
+            g_on, exact ? ", linear response: exact, no error" : "");
         for (const nlohmann::json& r : pts) {
             const double g = r["gain"], p = r["pressure"];
             const double ratio = g_on / g;
             const double err = ratio * (e_on / g_on + r["error_estimate"].get<double>() / g);
-            if (p < p_on)
+            if (p < p_on && exact)
+                std::printf("  %-21.4g %.5g\n", (p_on - p) / p_on, ratio);
+            else if (p < p_on)
                 std::printf("  %-21.4g %.5g +- %.2g\n", (p_on - p) / p_on, ratio, err);
         }
     };

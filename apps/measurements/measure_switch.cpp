@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "io/checks.hpp"
 #include "io/output.hpp"
@@ -23,6 +24,30 @@ namespace {
 // A level that still moves by more than this (relative) over the last quarter before the switch
 // is reported as drifting (a warning; its error carries the drift).
 constexpr double kSteadyDrift = 0.05;
+
+// The error of t_s on either side, from the parts switching_time_with_error adds up. Below t_s:
+// the window (the end-time window lags the instantaneous amplitude by up to W, so the crossing
+// lies before t_s), the hop and the threshold; never below t* (t_s >= 0 after the switch).
+// Above it: the hop, the threshold and the band (the later crossings). The threshold's part is
+// the larger move of the two, on both sides. Their sum, `error`, bounds both sides at once.
+struct SidedError {
+    double lower = 0.0, upper = 0.0;
+};
+SidedError sided_error(const SwitchingTime& ts) {
+    if (!(ts.t > 0.0))
+        return {};
+    return {std::min(ts.window_part + ts.hop_part + ts.threshold_part, ts.t),
+            ts.hop_part + ts.threshold_part + ts.band_part};
+}
+
+// "51.1 -12/+75" (periods), or "not crossed".
+std::string time_text(double t, double lower, double upper) {
+    if (!(t > 0.0))
+        return "not crossed";
+    char b[96];
+    std::snprintf(b, sizeof b, "%.4g -%.2g/+%.2g", t, lower, upper);
+    return b;
+}
 
 // One switching experiment (both directions for a step). Its one-line result is printed as it
 // ends, so a sweep shows each point's line as it finishes, before the table.
@@ -175,6 +200,9 @@ MeasureResult run_switch(const MeasureInput& in) {
         for (const auto& [name, ts] : {std::pair{"t_s1", ts1}, std::pair{"t_s2", ts2}}) {
             const std::string n = name;
             summary[n + "_error_periods"] = ts.t > 0 ? ts.error / period : 0.0;
+            const SidedError e = sided_error(ts);
+            summary[n + "_error_lower_periods"] = e.lower / period;
+            summary[n + "_error_upper_periods"] = e.upper / period;
             summary[n + "_last_crossing_periods"] = periods(ts.last);
             summary[n + "_error_parts"] = {{"window", ts.window_part / period},
                                            {"hop", ts.hop_part / period},
@@ -186,13 +214,36 @@ MeasureResult run_switch(const MeasureInput& in) {
         for (std::size_t k = 0; k < std::min(runs[0].f1.f.size(), runs[1].f1.f.size()); ++k)
             rows.push_back(
                 {(runs[0].f1.t_end[k] - t_star) / period, runs[0].f1.f[k], runs[1].f1.f[k]});
-        std::printf(
-            "switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off "
-            "%.4g +- %.2g, off->on %.4g +- %.2g; %.1f s%s\n",
-            on.dynamics.damping, f_on, f_off, f_on / f_off, summary["t_s1_periods"].get<double>(),
-            summary["t_s1_error_periods"].get<double>(), summary["t_s2_periods"].get<double>(),
-            summary["t_s2_error_periods"].get<double>(), wall,
-            extended ? " (runs extended to a steady state)" : "");
+        // The steady-state check: each level moved by at most kSteadyDrift over the last
+        // quarter before the switch. A switch that fails it is flagged in summary.json, in the
+        // sweep's rows and in the plots, not only warned about on stderr.
+        std::string failed;
+        if (!(b > 0.0))
+            failed = "dynamics.damping = 0: nothing decays";
+        for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
+            if (level.drift > kSteadyDrift) {
+                char why[128];
+                std::snprintf(why, sizeof why, "the %s state's F1 drifts by %.2g%% (> %.2g%%)",
+                              state, 100.0 * level.drift, 100.0 * kSteadyDrift);
+                failed += (failed.empty() ? "" : "; ") + std::string(why);
+            }
+        summary["steady_state"]["drift_limit"] = kSteadyDrift;
+        summary["steady_state"]["passed"] = failed.empty();
+        summary["steady_state"]["failed_because"] = failed;
+        summary["steady_state_passed"] = failed.empty();
+        std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off "
+                    "%s, off->on %s; %.1f s%s%s\n",
+                    on.dynamics.damping, f_on, f_off, f_on / f_off,
+                    time_text(summary["t_s1_periods"].get<double>(),
+                              summary["t_s1_error_lower_periods"].get<double>(),
+                              summary["t_s1_error_upper_periods"].get<double>())
+                        .c_str(),
+                    time_text(summary["t_s2_periods"].get<double>(),
+                              summary["t_s2_error_lower_periods"].get<double>(),
+                              summary["t_s2_error_upper_periods"].get<double>())
+                        .c_str(),
+                    wall, extended ? " (runs extended to a steady state)" : "",
+                    failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
         for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
             if (level.drift > kSteadyDrift)
                 std::fprintf(stderr,
@@ -210,8 +261,14 @@ MeasureResult run_switch(const MeasureInput& in) {
             rows.push_back({(tt - t_star) / (sw.half_periods * period), runs[0].f1.f[k],
                             static_cast<double>(st)});
         }
-        std::printf("square wave: Delta t = %g periods, %d cycles; %zu windows; %.1f s\n",
-                    sw.half_periods, sw.cycles, rows.size(), wall);
+        // No levels before a square wave's first switch are compared: only the damping is.
+        summary["steady_state"]["passed"] = b > 0.0;
+        summary["steady_state"]["failed_because"] =
+            b > 0.0 ? "" : "dynamics.damping = 0: nothing decays";
+        summary["steady_state_passed"] = b > 0.0;
+        std::printf("square wave: Delta t = %g periods, %d cycles; %zu windows; %.1f s%s\n",
+                    sw.half_periods, sw.cycles, rows.size(), wall,
+                    b > 0.0 ? "" : " [steady-state check failed: dynamics.damping = 0]");
     }
     r.tables.push_back(
         {"switch.csv",
@@ -233,13 +290,21 @@ MeasurementEntry switch_measurement() {
     m.reads.insert(m.reads.end(), {"drive.", "gain.", "switch.", "knobs.n", "knobs.count"});
     // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
     SweepTable& s = m.sweep;
-    s.columns = {{"F1_on", json_number("F1_on"), "F1_on", "%-12.4g"},
-                 {"F1_off", json_number("F1_off"), "F1_off", "%-12.4g"},
-                 {"t_s1_periods", json_number("t_s1_periods"), "t_s1", "%-10.4g"},
-                 {"t_s1_error_periods", json_number("t_s1_error_periods"), "+-", "%-8.2g"},
-                 {"t_s2_periods", json_number("t_s2_periods"), "t_s2", "%-10.4g"},
-                 {"t_s2_error_periods", json_number("t_s2_error_periods"), "+-", "%-8.2g"},
-                 {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
+    s.columns = {
+        {"F1_on", json_number("F1_on"), "F1_on", "%-12.4g"},
+        {"F1_off", json_number("F1_off"), "F1_off", "%-12.4g"},
+        {"t_s1_periods", json_number("t_s1_periods"), "t_s1", "%-10.4g"},
+        {"t_s1_error_periods", json_number("t_s1_error_periods"), "", ""},
+        {"t_s1_error_lower_periods", json_number("t_s1_error_lower_periods"), "-", "%-8.2g"},
+        {"t_s1_error_upper_periods", json_number("t_s1_error_upper_periods"), "+", "%-8.2g"},
+        {"t_s2_periods", json_number("t_s2_periods"), "t_s2", "%-10.4g"},
+        {"t_s2_error_periods", json_number("t_s2_error_periods"), "", ""},
+        {"t_s2_error_lower_periods", json_number("t_s2_error_lower_periods"), "-", "%-8.2g"},
+        {"t_s2_error_upper_periods", json_number("t_s2_error_upper_periods"), "+", "%-8.2g"},
+        {"steady_state_passed",
+         [](const nlohmann::json& r) { return r.value("steady_state_passed", true) ? 1.0 : 0.0; },
+         "steady", "%-7.0f"},
+        {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
     s.network = true; // of the on state (the sweep relaxes it once more)
     s.plot = "switch_sweep";
     s.point = [](const MeasureInput& in) {

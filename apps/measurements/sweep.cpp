@@ -1,5 +1,6 @@
 #include "measurements/sweep.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <set>
@@ -153,6 +154,7 @@ RefinedMaximum refine_maximum(const std::function<std::optional<double>(double x
     RefinedMaximum r;
     auto done = [&] {
         r.a = br.a, r.m = br.m, r.b = br.b, r.fm = br.fm;
+        r.location_error = std::max(br.m - br.a, br.b - br.m);
         r.converged = br.b - br.a <= tolerance;
         return r;
     };

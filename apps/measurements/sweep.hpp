@@ -68,9 +68,12 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
 struct RefinedMaximum {
     double a = 0.0, m = 0.0, b = 0.0; // the bracket and the best point inside it
     double fm = 0.0;                  // the largest value measured (at m)
-    int points = 0;                   // extra points measured
-    bool converged = false;           // b - a <= tolerance
-    std::string stopped;              // why it stopped short ("" when converged)
+    // The uncertainty of the location m: the maximum lies in [a, b], so within this of m (the
+    // distance to the bracket's farther edge; at most b - a, the tolerance once converged).
+    double location_error = 0.0;
+    int points = 0;         // extra points measured
+    bool converged = false; // b - a <= tolerance
+    std::string stopped;    // why it stopped short ("" when converged)
 };
 struct Bracket {
     double a, m, b, fa, fm, fb;
