@@ -199,3 +199,36 @@ TEST(FigureScene, UsersOwnSceneThroughTheSceneOption) {
     EXPECT_FALSE(fs::exists(d / "o3"));
     fs::remove_all(d);
 }
+
+// A user's figure is named as the paper's are: after the scene's own `name`, else the file's
+// stem with every byte outside [A-Za-z0-9_-] as '_'; never "figure" for a stem with a dot.
+TEST(FigureScene, UsersFigureIsNamedAfterTheScenesNameOrItsStem) {
+    const fs::path d = scratch("named");
+    const std::string body =
+        "[lattice]\nnx = 4\nny = 4\n[pressure]\ntarget = 0.01\n"
+        "[figure]\nkind = \"spectra\"\ntitle = \"t\"\nvariants = [[\"masses.ratio=1\"]]\n"
+        "labels = [\"equal masses\"]\n";
+    {
+        std::ofstream(d / "my fig.v2.toml") << body;
+        std::ofstream(d / "other.toml") << "name = \"gap vs ratio\"\n" << body;
+    }
+    const std::string bin = GRAINS_BINARY;
+    for (const auto& [file, want] :
+         {std::pair{"my fig.v2.toml", "my_fig_v2"}, std::pair{"other.toml", "gap_vs_ratio"}}) {
+        const fs::path out = d / (std::string(want) + "_out");
+        ASSERT_EQ(
+            test_support::run_binary(
+                bin, {"figure", "--scene", (d / file).string(), "--out", out.string()}, d / "log"),
+            0)
+            << test_support::slurp(d / "log");
+        const nlohmann::json j = nlohmann::json::parse(test_support::slurp(out / "summary.json"));
+        EXPECT_EQ(j["figure"], want) << file;
+        EXPECT_TRUE(fs::exists(out / (std::string(want) + ".png"))) << file;
+        EXPECT_TRUE(fs::exists(out / (std::string(want) + ".svg"))) << file;
+        EXPECT_FALSE(fs::exists(out / "figure.png")) << file;
+        EXPECT_NE(test_support::slurp(d / "log").find("figure " + std::string(want) + " ->"),
+                  std::string::npos)
+            << test_support::slurp(d / "log");
+    }
+    fs::remove_all(d);
+}

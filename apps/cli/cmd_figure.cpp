@@ -4,8 +4,12 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <stdexcept>
+
+#include <toml++/toml.h>
 
 #include "cli/commands.hpp"
 #include "cli/figure_crystallize.hpp"
@@ -156,18 +160,46 @@ void run_parts(const std::string& name, const std::vector<std::string>& parts,
         throw PartialFailure("figure " + name + ": parts failed: " + failed);
 }
 
-// The name of a figure from a user's scene (grains figure --scene FILE): the file's stem, which
-// names the default folder out/STEM and the drawing STEM.png.
+// The text with every byte outside [A-Za-z0-9_-] replaced by '_': a name that is never a path.
+std::string plain_name(const std::string& text) {
+    std::string out = text;
+    for (char& c : out)
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+              c == '_' || c == '-'))
+            c = '_';
+    return out;
+}
+
+// The scene file's top-level `name`, "" when it has none or cannot be read here (the scene's
+// own read then says what is wrong with it).
+std::string scene_name_in(const std::string& file) {
+    std::error_code ec;
+    if (std::filesystem::file_size(file, ec) > kMaxSceneBytes || ec)
+        return "";
+    std::ifstream in(file, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    try {
+        const toml::table t = toml::parse(text.str(), file);
+        if (const auto v = t["name"].value<std::string>())
+            return *v;
+    } catch (const toml::parse_error&) {
+    }
+    return "";
+}
+
+// The name of a figure from a user's scene (grains figure --scene FILE), as the paper's figures
+// are named: the scene's own `name`, else the file's stem (bytes outside [A-Za-z0-9_-] as '_').
+// It names the default folder out/NAME and the drawing NAME.png.
 std::string custom_figure_name(const std::string& file, const std::string& name) {
     if (!name.empty())
         throw SceneError("grains figure takes a figure NAME or --scene FILE, not both (got '" +
                          shown(name) + "' and --scene " + shown(file) + ")");
-    const std::string stem = std::filesystem::path(file).stem().string();
-    const bool plain = !stem.empty() && std::all_of(stem.begin(), stem.end(), [](char c) {
-        return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-               c == '_' || c == '-';
-    });
-    return plain ? stem : "figure";
+    for (const std::string& c :
+         {plain_name(scene_name_in(file)), plain_name(std::filesystem::path(file).stem().string())})
+        if (!c.empty())
+            return c;
+    return "figure"; // a file named ".toml"
 }
 
 } // namespace
