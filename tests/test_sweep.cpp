@@ -283,6 +283,52 @@ TEST(SweepRefine, GoldenSectionBracketsAClosedFormMaximumToTheTolerance) {
     EXPECT_NE(broke.stopped.find("failed"), std::string::npos);
 }
 
+// A gain figure's curves together, on curves in closed form: G = c (1 + p) at p = 0.1 .. 0.4.
+TEST(GainFigureFields, RatiosDifferencesAndErrorsOfTheCurves) {
+    auto curve = [](double c, const std::string& method, double err) {
+        nlohmann::json s = {{"method", method}, {"points", nlohmann::json::array()}};
+        for (const double p : {0.1, 0.2, 0.3, 0.4})
+            s["points"].push_back({{"value", p},
+                                   {"pressure", p},
+                                   {"gain", c * (1.0 + p)},
+                                   {"gain_linear", 1.0 + p},
+                                   {"error_estimate", err}});
+        s["points"].push_back({{"value", 0.5}, {"error", "unstable"}}); // a failed point
+        return s;
+    };
+    const nlohmann::json f =
+        gain_figure_fields({curve(1.0, "md", 1e-3), curve(1.01, "md", 1e-3), nlohmann::json()},
+                           {"a", "b", "c"}, "pressure.target", {0.31, 0.1});
+    const nlohmann::json& a = f["curve_results"][0];
+    EXPECT_EQ(a["points"], 4);
+    EXPECT_EQ(a["value_min"], 0.1);
+    EXPECT_EQ(a["value_max"], 0.4);
+    EXPECT_EQ(a["points_within_error_of_linear"], 4);
+    EXPECT_EQ(f["curve_results"][1]["points_within_error_of_linear"], 0); // 1% off, error 0.1%
+    // The largest ratio of a rising G: the highest pressure over the lowest.
+    EXPECT_DOUBLE_EQ(a["largest_ratio"]["ratio"].get<double>(), 1.4 / 1.1);
+    EXPECT_EQ(a["largest_ratio"]["p_on"], 0.4);
+    EXPECT_EQ(a["largest_ratio"]["p_off"], 0.1);
+    EXPECT_EQ(f["curve_results"][2]["points"], 0); // the failed curve: no numbers
+    // The curves differ by 1% everywhere (the failed curve has no points to compare).
+    EXPECT_FALSE(f.contains("largest_relative_difference"));
+    const nlohmann::json g = gain_figure_fields({curve(1.0, "md", 1e-3), curve(1.01, "md", 1e-3)},
+                                                {"a", "b"}, "pressure.target", {0.31, 0.1});
+    EXPECT_NEAR(g["largest_relative_difference"]["relative"].get<double>(), 0.01, 1e-12);
+    // p_on = 0.31 is nearest the point at 0.3; against 0.1 and 0.2 its largest ratio is 1.3/1.1.
+    const nlohmann::json& r = g["p_on_ratios"][0];
+    EXPECT_EQ(r["p_on"], 0.3);
+    EXPECT_DOUBLE_EQ(r["largest_ratio"].get<double>(), 1.3 / 1.1);
+    EXPECT_DOUBLE_EQ(r["pressure_change"].get<double>(), (0.3 - 0.1) / 0.3);
+    EXPECT_FALSE(g["p_on_ratios"][1].contains("largest_ratio")); // nothing below 0.1
+    // Linear response has no error to be within; a sweep over another key has no ratios.
+    const nlohmann::json l =
+        gain_figure_fields({curve(1.0, "linear", 0.0)}, {"a"}, "drive.omega", {});
+    EXPECT_FALSE(l["curve_results"][0].contains("points_within_error_of_linear"));
+    EXPECT_FALSE(l["curve_results"][0].contains("largest_ratio"));
+    EXPECT_FALSE(l.contains("p_on_ratios"));
+}
+
 // Linear response is exact for the linearised model: its rows and ratios print no error (no
 // "+- 0"), while sweep.csv keeps the columns (0); MD rows keep their errors.
 TEST(SweepOutput, LinearResponsePrintsNoErrorAndMdKeepsIt) {

@@ -1,5 +1,7 @@
 // grains figure NAME: runs scenes/paper/NAME.toml as its [figure] table describes and writes
 // the figure's CSV, summary.json and PNG into --out (default out/NAME).
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -22,6 +24,7 @@
 #include "io/part_checkpoint.hpp"
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
+#include "measurements/sweep.hpp"
 #include "parallel/parallel_jobs.hpp"
 #include "parallel/partition.hpp"
 
@@ -202,6 +205,60 @@ std::string custom_figure_name(const std::string& file, const std::string& name)
     return "figure"; // a file named ".toml"
 }
 
+// DIR/summary.json as this process wrote it: until the command ends it waits as this process's
+// temporary beside it (output_folder.hpp: the latest, .grains-tmp-PID-N-summary.json); a curve
+// finished by an earlier run (--resume) has its summary.json in place.
+std::filesystem::path written_summary(const std::filesystem::path& dir) {
+    const std::string mine = std::string(temp_prefix()) + std::to_string(::getpid()) + "-";
+    const std::string tail = "-summary.json";
+    std::filesystem::path best = dir / "summary.json";
+    long best_n = -1;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+        const std::string n = e.path().filename().string();
+        if (n.rfind(mine, 0) != 0 || n.size() <= mine.size() + tail.size() ||
+            n.compare(n.size() - tail.size(), tail.size(), tail) != 0)
+            continue;
+        const std::string counter = n.substr(mine.size(), n.size() - mine.size() - tail.size());
+        if (counter.empty() || !std::all_of(counter.begin(), counter.end(),
+                                            [](char c) { return c >= '0' && c <= '9'; }))
+            continue;
+        const long k = std::stol(counter);
+        if (k > best_n)
+            best_n = k, best = e.path();
+    }
+    return best;
+}
+
+// The gain figure's curves together, as summary.json has them.
+void print_gain_figure_fields(const nlohmann::json& s) {
+    for (const nlohmann::json& c : s["curve_results"]) {
+        if (c.contains("largest_ratio"))
+            std::printf("%-28s largest ratio G(p_on)/G(p_off) %.4g (p_on = %.4g, p_off = %.4g)\n",
+                        c["label"].get<std::string>().c_str(),
+                        c["largest_ratio"]["ratio"].get<double>(),
+                        c["largest_ratio"]["p_on"].get<double>(),
+                        c["largest_ratio"]["p_off"].get<double>());
+        if (c.contains("points_within_error_of_linear"))
+            std::printf("%-28s %zu of %zu points within their error of linear response\n",
+                        c["label"].get<std::string>().c_str(),
+                        c["points_within_error_of_linear"].get<std::size_t>(),
+                        c["points"].get<std::size_t>());
+    }
+    if (s.contains("largest_relative_difference"))
+        std::printf("curves differ by at most %.3g (relative, at %s = %.4g)\n",
+                    s["largest_relative_difference"]["relative"].get<double>(),
+                    s["over"].get<std::string>().c_str(),
+                    s["largest_relative_difference"]["value"].get<double>());
+    if (s.contains("p_on_ratios"))
+        for (const nlohmann::json& r : s["p_on_ratios"])
+            if (r.contains("largest_ratio"))
+                std::printf("p_on = %.4g (G_on = %.3g): largest ratio %.4g at (p_on - p_off)/p_on "
+                            "= %.3g\n",
+                            r["p_on"].get<double>(), r["gain_on"].get<double>(),
+                            r["largest_ratio"].get<double>(), r["pressure_change"].get<double>());
+}
+
 } // namespace
 
 int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
@@ -267,6 +324,19 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
         summary["over"] = base.figure.over;
         summary["x_axis"] = axis_json(base.figure.over);
         summary["p_on"] = base.figure.p_on;
+        // The curves together (their ratios, how far they differ): read back from each curve's
+        // summary.json as its sweep just wrote it (a failed curve has none).
+        std::vector<nlohmann::json> curve_summaries;
+        for (const std::string& c : curves) {
+            std::ifstream in(written_summary(std::filesystem::path(o.out) / c));
+            nlohmann::json j;
+            if (in)
+                j = nlohmann::json::parse(in, nullptr, false);
+            curve_summaries.push_back(j.is_discarded() ? nlohmann::json() : j);
+        }
+        summary.update(gain_figure_fields(curve_summaries, base.figure.labels, base.figure.over,
+                                          base.figure.p_on));
+        print_gain_figure_fields(summary);
         open_out_dir(o.out); // the curves' own folders below it are kept
         write_summary(o.out, summary);
         plot(base.figure.plot.empty() ? "gain_curves" : base.figure.plot, o.out);

@@ -189,4 +189,125 @@ RefinedMaximum refine_maximum(const std::function<std::optional<double>(double x
     return done();
 }
 
+namespace {
+
+// The points of a curve's sweep that carry a finite gain.
+std::vector<nlohmann::json> gain_points(const nlohmann::json& curve) {
+    std::vector<nlohmann::json> out;
+    if (!curve.is_object() || !curve.contains("points"))
+        return out;
+    for (const nlohmann::json& p : curve["points"])
+        if (p.is_object() && p.contains("gain") && p["gain"].is_number() &&
+            std::isfinite(p["gain"].get<double>()) && p.contains("value"))
+            out.push_back(p);
+    return out;
+}
+
+double number(const nlohmann::json& p, const char* key) {
+    return p.contains(key) && p[key].is_number() ? p[key].get<double>() : NAN;
+}
+
+// The largest G(on) / G(off) over the points with a lower pressure than `on` (null: none).
+nlohmann::json largest_ratio_below(const std::vector<nlohmann::json>& pts,
+                                   const nlohmann::json& on) {
+    nlohmann::json best;
+    const double p_on = number(on, "pressure"), g_on = number(on, "gain");
+    for (const nlohmann::json& off : pts) {
+        const double p_off = number(off, "pressure"), g_off = number(off, "gain");
+        if (!(p_off < p_on) || !(g_off > 0.0))
+            continue;
+        const double r = g_on / g_off;
+        if (best.is_null() || r > best["ratio"].get<double>())
+            best = {{"ratio", r},        {"p_on", p_on},
+                    {"p_off", p_off},    {"gain_on", g_on},
+                    {"gain_off", g_off}, {"pressure_change", (p_on - p_off) / p_on}};
+    }
+    return best;
+}
+
+} // namespace
+
+nlohmann::json gain_figure_fields(const std::vector<nlohmann::json>& curves,
+                                  const std::vector<std::string>& labels, const std::string& over,
+                                  const std::vector<double>& p_on) {
+    nlohmann::json out = {{"curve_results", nlohmann::json::array()}};
+    std::vector<std::vector<nlohmann::json>> pts;
+    for (std::size_t i = 0; i < curves.size(); ++i) {
+        pts.push_back(gain_points(curves[i]));
+        const std::vector<nlohmann::json>& c = pts.back();
+        nlohmann::json r = {{"label", i < labels.size() ? labels[i] : ""}, {"points", c.size()}};
+        if (!c.empty()) {
+            double lo = INFINITY, hi = -INFINITY;
+            for (const nlohmann::json& p : c)
+                lo = std::min(lo, number(p, "value")), hi = std::max(hi, number(p, "value"));
+            r["value_min"] = lo;
+            r["value_max"] = hi;
+        }
+        // MD only: linear response has no error of its own to be within.
+        if (curves[i].is_object() && curves[i].value("method", "md") != "linear") {
+            std::size_t within = 0;
+            for (const nlohmann::json& p : c)
+                within += std::abs(number(p, "gain") - number(p, "gain_linear")) <=
+                          number(p, "error_estimate");
+            r["points_within_error_of_linear"] = within;
+        }
+        if (over == "pressure.target") {
+            nlohmann::json best;
+            for (const nlohmann::json& on : c) {
+                const nlohmann::json b = largest_ratio_below(c, on);
+                if (!b.is_null() && (best.is_null() || b["ratio"] > best["ratio"]))
+                    best = b;
+            }
+            if (!best.is_null())
+                r["largest_ratio"] = best;
+        }
+        out["curve_results"].push_back(r);
+    }
+    // Across the curves, at each swept value that every curve has (the curves share a grid).
+    if (pts.size() > 1 && !pts.front().empty()) {
+        nlohmann::json worst;
+        for (const nlohmann::json& p : pts.front()) {
+            const double v = number(p, "value");
+            double lo = number(p, "gain"), hi = lo;
+            bool everywhere = true;
+            for (std::size_t i = 1; i < pts.size() && everywhere; ++i) {
+                const auto it = std::find_if(pts[i].begin(), pts[i].end(), [&](const auto& q) {
+                    return number(q, "value") == v;
+                });
+                everywhere = it != pts[i].end();
+                if (everywhere)
+                    lo = std::min(lo, number(*it, "gain")), hi = std::max(hi, number(*it, "gain"));
+            }
+            if (!everywhere || !(lo > 0.0))
+                continue;
+            const double d = (hi - lo) / lo;
+            if (worst.is_null() || d > worst["relative"].get<double>())
+                worst = {{"relative", d}, {"value", v}, {"gain_min", lo}, {"gain_max", hi}};
+        }
+        if (!worst.is_null())
+            out["largest_relative_difference"] = worst;
+    }
+    if (!p_on.empty() && !pts.empty() && !pts.front().empty()) {
+        out["p_on_ratios"] = nlohmann::json::array();
+        for (const double want : p_on) {
+            const auto& c = pts.front();
+            const auto on = std::min_element(c.begin(), c.end(), [&](const auto& a, const auto& b) {
+                return std::abs(number(a, "pressure") - want) <
+                       std::abs(number(b, "pressure") - want);
+            });
+            nlohmann::json r = {{"p_on_wanted", want},
+                                {"p_on", number(*on, "pressure")},
+                                {"gain_on", number(*on, "gain")}};
+            const nlohmann::json best = largest_ratio_below(c, *on);
+            if (!best.is_null()) {
+                r["largest_ratio"] = best["ratio"];
+                r["p_off"] = best["p_off"];
+                r["pressure_change"] = best["pressure_change"];
+            }
+            out["p_on_ratios"].push_back(r);
+        }
+    }
+    return out;
+}
+
 } // namespace grains

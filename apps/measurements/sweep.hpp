@@ -81,4 +81,17 @@ struct Bracket {
 RefinedMaximum refine_maximum(const std::function<std::optional<double>(double x)>& f,
                               Bracket start, double tolerance, int max_points);
 
+// What a gain figure's curves (each its sweep's summary.json; null: the curve failed) say
+// together, the numbers docs/reproduction.md's rows read:
+//   curve_results[i]: label, points, the swept range, for MD the points whose G is within its
+//     stated error of linear response, and over pressure.target the largest ratio
+//     G(p_on) / G(p_off) over the curve's pairs with p_on > p_off (the pressures relaxed);
+//   largest_relative_difference: over the swept values every curve has, the largest
+//     (max - min) / min of G across the curves, and where;
+//   p_on_ratios[k] (figure.p_on): on the first curve, the point nearest p_on[k] and its largest
+//     ratio against a lower pressure, at (p_on - p_off) / p_on.
+nlohmann::json gain_figure_fields(const std::vector<nlohmann::json>& curves,
+                                  const std::vector<std::string>& labels, const std::string& over,
+                                  const std::vector<double>& p_on);
+
 } // namespace grains
