@@ -733,6 +733,7 @@ def test_long_titles_are_wrapped_never_cut(kind, tmp_path):
             for line in t.split("\n"):
                 assert line.count("$") % 2 == 0, line
 
+
 def lines_within_one_band(fig, band):
     """The joined lines of every panel, each checked to hold points of one band only."""
     errors = []
