@@ -24,6 +24,7 @@ except ImportError:  # grains runs this script under /usr/bin/python3, which has
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib import ticker  # noqa: E402
+from matplotlib.collections import PathCollection  # noqa: E402
 from matplotlib.container import ErrorbarContainer  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
@@ -75,8 +76,8 @@ def _data_values(ax, which):
                 continue
             if math.isfinite(v):
                 out.append(v)
-    for c in ax.collections:
-        offsets = c.get_offsets() if hasattr(c, "get_offsets") else []
+    for c in ax.collections:  # markers drawn by scatter (error bars' lines are in ax.lines)
+        offsets = c.get_offsets() if isinstance(c, PathCollection) else []
         for xy in offsets:
             try:
                 v = float(xy[0] if which == "x" else xy[1])
