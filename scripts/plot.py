@@ -24,6 +24,7 @@ except ImportError:  # grains runs this script under /usr/bin/python3, which has
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib import ticker  # noqa: E402
+from matplotlib.collections import PathCollection  # noqa: E402
 from matplotlib.container import ErrorbarContainer  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
@@ -56,6 +57,72 @@ def x_label(s, fallback=""):
     if isinstance(a, dict) and a.get("label"):
         return a["label"]
     return s.get("over", fallback)  # a folder from a grains before x_axis
+
+
+def _data_values(ax, which):
+    """The finite numbers the axes draw on its x or y axis (lines, error bars, markers): a
+    reference line's other coordinate (axhline's x) is in axes units and is not counted."""
+    out = []
+    for line in ax.lines:
+        tr = line.get_transform()
+        if which == "x" and tr == ax.get_yaxis_transform():
+            continue
+        if which == "y" and tr == ax.get_xaxis_transform():
+            continue
+        for v in (line.get_xdata() if which == "x" else line.get_ydata()):
+            try:
+                v = float(v)
+            except (TypeError, ValueError):
+                continue
+            if math.isfinite(v):
+                out.append(v)
+    for c in ax.collections:  # markers drawn by scatter (error bars' lines are in ax.lines)
+        offsets = c.get_offsets() if isinstance(c, PathCollection) else []
+        for xy in offsets:
+            try:
+                v = float(xy[0] if which == "x" else xy[1])
+            except (TypeError, ValueError, IndexError):
+                continue
+            if math.isfinite(v):
+                out.append(v)
+    return out
+
+
+def log_scale(ax, which, **kw):
+    """A log scale on ax's x or y axis when what it draws there has a positive value; otherwise
+    (a tiny run: no point, or only zeros or negatives) the axis stays linear, the axes say so in
+    a note and stderr says so too. Returns whether the axis is logarithmic."""
+    values = _data_values(ax, which)
+    if any(v > 0 for v in values):
+        (ax.set_xscale if which == "x" else ax.set_yscale)("log", **kw)
+        return True
+    why = "no points to draw" if not values else "no positive values"
+    label = (ax.get_xlabel() if which == "x" else ax.get_ylabel()) or which
+    print(f"plot: {which} axis ({label}): {why}, drawn on a linear axis instead of a log one",
+          file=sys.stderr)
+    notes = [t for t in ax.texts if t.get_gid() == "linear-note"]
+    text = f"{which}: {why}, linear axis"
+    if notes:
+        notes[0].set_text(notes[0].get_text() + "; " + text)
+    else:
+        ax.text(0.01, 0.99, text, transform=ax.transAxes, ha="left", va="top", fontsize=6,
+                color="0.35", gid="linear-note")
+    return False
+
+
+def wide_positive(values, decades=50):
+    """Whether values (finite numbers) are all positive and span more than `decades` times: the
+    sweeps' rule for a log x axis. False for none."""
+    v = [x for x in values if isinstance(x, (int, float)) and math.isfinite(x)]
+    return bool(v) and min(v) > 0 and max(v) / min(v) > decades
+
+
+def ratio(a, b):
+    """a / b, or nan where b is zero or either is not a number (a tiny run's zero gain)."""
+    try:
+        return a / b if b != 0 else float("nan")
+    except TypeError:
+        return float("nan")
 
 
 def _shown(artist, ax):
@@ -159,11 +226,11 @@ def _network(r):
     return r.get("network", r.get("contacts_changed", 0))
 
 
-def sweep_segments(data):
+def sweep_segments(data, split=None):
     """A sweep's rows (in order of value) as runs to join by lines: a failed point ends a run, and
     so does a change of contact network from one point to the next (the network column: the
     index of the point's network among the sweep's, 0 the base point's), so no line is drawn
-    across either."""
+    across either; with split, so does a change of split(row) (the bands a gap lies between)."""
     runs, run = [], []
     for r in sorted(data, key=lambda r: r["value"]):
         if not _ok(r):
@@ -171,7 +238,8 @@ def sweep_segments(data):
                 runs.append(run)
             run = []
             continue
-        if run and _network(run[-1]) != _network(r):
+        if run and (_network(run[-1]) != _network(r) or
+                    split is not None and split(run[-1]) != split(r)):
             runs.append(run)
             run = []
         run.append(r)
@@ -205,10 +273,47 @@ def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, **kw):
         if yerr is None:
             h = ax.plot(x, [y(r) for r in run], fmt, label=label if first else None, **kws)[0]
         else:
-            h = ax.errorbar(x, [y(r) for r in run], yerr=[yerr(r) for r in run], fmt=fmt,
+            e = [yerr(r) for r in run]  # one number per point, or (below, above)
+            if e and isinstance(e[0], tuple):
+                e = [[lo for lo, _ in e], [up for _, up in e]]
+            h = ax.errorbar(x, [y(r) for r in run], yerr=e, fmt=fmt,
                             label=label if first else None, **kws).lines[0]
         line = h.get_color()
         first = False
+
+
+MEASURED = {"spectrum": "widest band gap $w$", "gain": r"gain $G = |F_1|/|F_3|$",
+            "switch": r"switching times $t_s$", "vacf": r"$D(\omega)$",
+            "band_knobs": r"widest gap $\langle w \rangle$", "crystallize": r"$N_{kk}/N$"}
+
+
+def _number(v):
+    return f"{v:.4g}" if isinstance(v, (int, float)) else str(v)
+
+
+def sweep_title(s, data, measured=None):
+    """A sweep plot's title: the figure's own (filled by grains from the resolved scene) when it
+    has one, else what `grains sweep` ran: what is measured against what is swept, over which
+    values, of which scene, with which --set."""
+    if s.get("title"):
+        return s["title"]
+    what = measured or MEASURED.get(s.get("measure", ""), s.get("measure", "the measurement"))
+    if s.get("method") and s.get("measure") == "gain":
+        what += f" ({s['method']})"
+    axis = s.get("x_axis") if isinstance(s.get("x_axis"), dict) else {}
+    over = axis.get("symbol") or s.get("over", "the swept key")
+    values = sorted(r["value"] for r in data if isinstance(r.get("value"), (int, float)))
+    if len(values) > 1:
+        span = f"{len(values)} points from {_number(values[0])} to {_number(values[-1])}"
+    elif values:
+        span = f"one point at {_number(values[0])}"
+    else:
+        span = "no points"
+    scene = s.get("scene_source") or ""
+    scene = os.path.basename(scene) if scene and not scene.startswith("<") else scene
+    sets = [x for x in s.get("sets", []) if isinstance(x, str)]
+    tail = ", ".join(x for x in [scene] + [f"--set {x}" for x in sets] if x)
+    return f"{what} against {over}: {span}" + (f" ({tail})" if tail else "")
 
 
 def summary(d):
@@ -233,10 +338,82 @@ def _write(fig, d, name, fmt):
     print(f"plot: wrote {out}")
 
 
+def _words(text):
+    """The text's words: split at spaces outside $...$ (a mathtext run is never broken)."""
+    words, cur, math_on = [], "", False
+    for ch in text:
+        if ch == "$":
+            math_on = not math_on
+        if ch == " " and not math_on:
+            if cur:
+                words.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    if cur:
+        words.append(cur)
+    return words
+
+
+def _wrapped(words, width):
+    lines, cur = [], ""
+    for w in words:
+        if cur and len(cur) + 1 + len(w) > width:
+            lines.append(cur)
+            cur = w
+        else:
+            cur = f"{cur} {w}" if cur else w
+    if cur:
+        lines.append(cur)
+    return "\n".join(lines)
+
+
+def _room(fig, t, renderer):
+    """The width in pixels a title may take: its axes' width (a panel's title never runs over
+    the next panel), the figure's for the figure's own title."""
+    ax = t.axes
+    fw = fig.bbox.width
+    if ax is None:
+        return 0.96 * fw
+    return min(max(ax.get_window_extent(renderer).width, 0.5 * fw / len(fig.axes)) * 1.05,
+               0.96 * fw)
+
+
+def fit_titles(fig):
+    """Wraps every title (the axes' and the figure's) at spaces between words until it is no
+    wider than its room, and shrinks its font (to 5 pt at least) if three lines are not enough:
+    no title is cut off at the figure's edge."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    texts = [ax.title for ax in fig.axes]
+    if fig._suptitle is not None:
+        texts.append(fig._suptitle)
+    for t in texts:
+        text = t.get_text()
+        if not text.strip():
+            continue
+        words = _words(text.replace("\n", " "))
+        room = _room(fig, t, renderer)
+        while True:
+            best = None
+            for width in range(len(text), 9, -2):
+                t.set_text(_wrapped(words, width))
+                if t.get_window_extent(renderer).width <= room:
+                    best = t.get_text()
+                    break
+            if best is not None and best.count("\n") < 3 or t.get_fontsize() <= 5:
+                t.set_text(best if best is not None else _wrapped(words, 10))
+                break
+            t.set_fontsize(t.get_fontsize() - 1)
+
+
 def save(fig, d, name, fmt=None):
     """Writes the figure as NAME (PNG, 200 dpi) and as the same stem in SVG; returns it."""
     for ax in fig.axes:
         readable_log_ticks(ax)
+    fit_titles(fig)
+    fig.tight_layout()
+    fit_titles(fig)  # the panels tight_layout left may be narrower than before
     fig.tight_layout()
     stem = name.rsplit(".", 1)[0]
     _write(fig, d, stem + ".png", "png")
@@ -281,18 +458,19 @@ def spectra(d):
 def dpdr(d, s, data):
     fig, ax = plt.subplots(figsize=(5, 3.6))
     x = [-r["value"] for r in data]
-    y = [(r["pressure_before_control"] - r["pressure"]) / r["pressure_before_control"] for r in data]
+    y = [ratio(r["pressure_before_control"] - r["pressure"], r["pressure_before_control"])
+         for r in data]
     ax.plot(x, y, "o-", ms=4)
-    full = max(r["control_grain_contacts"] for r in data)
+    full = max((r["control_grain_contacts"] for r in data), default=0)
     lost = [-r["value"] for r in data if r["control_grain_contacts"] < full]
     if lost:
         ax.axvline(min(lost), ls="--", c="gray", label="control grain loses a contact")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    legend(ax)
     ax.set_xlabel(r"$(\sigma_{on} - \sigma_{off}) / \sigma_{on}$ of the control grain")
     ax.set_ylabel(r"$(p_{on} - p_{off}) / p_{on}$")
-    ax.set_title(s.get("title", ""), fontsize=9)
+    log_scale(ax, "x")
+    log_scale(ax, "y")
+    legend(ax)
+    ax.set_title(sweep_title(s, data, r"$(p_{on} - p_{off}) / p_{on}$"), fontsize=9)
     return save(fig, d, s.get("png", "dpdr.png"))
 
 
@@ -310,28 +488,84 @@ def fourier(d):
     data = [r for r in rows(os.path.join(d, "fourier_on.csv")) if r["omega"] <= 30]
     ax.plot([r["omega"] for r in data], [r["F3"] for r in data], ":", lw=0.8,
             label=r"$F_3$ (input)")
-    ax.set_yscale("log")
     ax.set_xlabel(OMEGA)
     ax.set_ylabel(r"$|F(\omega)|$ [" + LENGTH + "]")
+    log_scale(ax, "y")
     legend(ax)
     return save(fig, d, s.get("png", "fourier.png"))
 
 
+def gap_bands(d, data):
+    """{value: the number of modes below the point's widest gap} (which two bands it lies
+    between): the sweep's gap_modes_below column, or for a folder from a grains before it the
+    modes of spectra.csv at or below gap_low. A point without it maps to None."""
+    out = {}
+    for r in data:
+        k = r.get("gap_modes_below")
+        if isinstance(k, float) and math.isfinite(k) and k >= 0:
+            out[r["value"]] = int(k)
+    path = os.path.join(d, "spectra.csv")
+    if len(out) < len(data) and os.path.exists(path):
+        modes = {}
+        for m in rows(path):
+            modes.setdefault(m["value"], []).append(m["omega"])
+        for r in data:
+            low, om = r.get("gap_low"), modes.get(r["value"])
+            if r["value"] not in out and om and isinstance(low, float) and r.get("gap_width", 0) > 0:
+                out[r["value"]] = sum(w <= low * (1 + 1e-12) for w in om)
+    return out
+
+
 def sweep(d):
+    """The widest band gap against the swept key: one line per pair of bands the gap lies
+    between (a new line, colour and marker where the widest gap moves to other bands: no line
+    joins two gaps), and beside it the gap's edges, shaded between them, the same way."""
     s = summary(d)
     if s.get("over") == "pressure.control_delta":  # the control grain's size: its own plot
         return dpdr(d, s, rows(os.path.join(d, "sweep.csv")))
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
     x = [r["value"] for r in data]
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    draw_runs(ax, data, lambda r: r["gap_width"], ms=4)
+    ok = [r for r in data if _ok(r)]
+    edges = bool(ok) and all(isinstance(r.get("gap_low"), float) and
+                             isinstance(r.get("gap_high"), float) for r in ok)
+    fig, axs = plt.subplots(1, 2 if edges else 1, figsize=(9.5 if edges else 5, 3.6),
+                            squeeze=False)
+    ax = axs[0][0]
+    bands = gap_bands(d, data)
+    band = lambda r: bands.get(r["value"])  # noqa: E731
+    groups = sorted({band(r) for r in ok}, key=lambda k: (k is None, k or 0))
+    named = len(groups) > 1 or groups and groups[0] is not None
+    labelled = set()
+    for run in sweep_segments(data, band):
+        k = band(run[0])
+        st = style(groups.index(k))
+        lab = None
+        if named and k not in labelled:
+            lab = f"widest gap above mode {k}" if k is not None else "widest gap"
+            labelled.add(k)
+        xs = [r["value"] for r in run]
+        ax.plot(xs, [r["gap_width"] for r in run], "-", ms=4, label=lab, **st)
+        if edges:
+            axs[0][1].fill_between(xs, [r["gap_low"] for r in run], [r["gap_high"] for r in run],
+                                   color=st["color"], alpha=0.2, lw=0, label=lab)
+            for key, ls in (("gap_low", "--"), ("gap_high", "-")):
+                axs[0][1].plot(xs, [r[key] for r in run], ls=ls, marker="_", ms=6, lw=1,
+                               color=st["color"])
     mark_sweep_points(ax, data, lambda r: r["gap_width"])
-    if min(x) > 0 and max(x) / min(x) > 50:
-        ax.set_xscale("log")
-    ax.set_xlabel(x_label(s))
     ax.set_ylabel("widest band gap $w$ [" + FREQ + "]")
-    ax.set_title(s.get("title", ""), fontsize=9)
-    legend(ax)
+    if edges:
+        mark_sweep_points(axs[0][1], data, lambda r: r["gap_high"])
+        axs[0][1].set_ylabel(r"its edges $\omega$ [" + FREQ + "] (lower dashed)")
+    for a in axs[0]:
+        if wide_positive(x):
+            a.set_xscale("log")
+        a.set_xlabel(x_label(s))
+        legend(a)
+    title = sweep_title(s, data)
+    if edges:
+        fig.suptitle(title, fontsize=9)
+    else:
+        ax.set_title(title, fontsize=9)
     return save(fig, d, s.get("png", "sweep.png"))
 
 
@@ -357,17 +591,51 @@ def vacf(d):
     return save(fig, d, "vacf.png")
 
 
-def _gain_axes(ax, data, label, i):
+EXACT = "linear response: exact, no error bar"
+
+
+def exact(s):
+    """Whether a gain sweep's numbers are linear response: exact for the linearised model, their
+    error 0 by construction (no error is drawn or written beside them)."""
+    return s.get("method") == "linear"
+
+
+def _gain_axes(ax, data, label, i, linear=False):
     x = [r["value"] for r in data]
+    if linear:
+        ax.plot(x, [r["gain"] for r in data], ls="-", ms=4, label=label, **style(i))
+        return
     ax.errorbar(x, [r["gain"] for r in data], yerr=[r["error_estimate"] for r in data], ls="-",
                 ms=4, capsize=2, label=label, **style(i))
 
 
+def curve_is_linear(d, i, s):
+    """Curve i of a gain figure is linear response (its own sweep's summary, else the figure's)."""
+    path = os.path.join(d, f"curve{i}", "summary.json")
+    if os.path.exists(path):
+        with open(path) as f:
+            return exact(json.load(f))
+    return exact(s)
+
+
+def refined_location_error(ref):
+    """The uncertainty of a refined maximum's location: grains' location_error, or from the
+    bracket (the maximum lies in it): the distance to its farther edge."""
+    if "location_error" in ref:
+        return ref["location_error"]
+    a, b = ref.get("bracket", [ref["location"], ref["location"]])
+    return max(ref["location"] - a, b - ref["location"])
+
+
 def _mark_refined(ax, s, key):
+    """The refined maximum as a star with its location's uncertainty as a horizontal bar (and
+    the value's error where the column has one: MD, not linear response)."""
     ref = s.get("refine", {})
     if ref.get("bracketed") and ref.get("column") == key:
-        ax.plot([ref["location"]], [ref["value"]], "*", ms=11, c="k",
-                label=f"max {ref['value']:.5g} at {ref['location']:.6g} (bracket {ref['width']:.2g})")
+        e = refined_location_error(ref)
+        value = f"{ref['value']:.5g}" + (f" $\\pm$ {ref['error']:.2g}" if ref.get("error") else "")
+        ax.errorbar([ref["location"]], [ref["value"]], xerr=[e], fmt="*", ms=11, c="k",
+                    capsize=3, label=f"max {value} at {ref['location']:.6g} $\\pm$ {e:.2g}")
 
 
 def gain_sweep(d):
@@ -377,12 +645,15 @@ def gain_sweep(d):
     off = bool(ok) and "off_gain" in ok[0]
     fig, axs = plt.subplots(1, 2 if off else 1, figsize=(9.5 if off else 5, 3.6), squeeze=False)
     ax = axs[0][0]
-    label = f"{s.get('method', 'md')}"
-    draw_runs(ax, data, lambda r: r["gain"], lambda r: r["error_estimate"], "o-", ms=4,
-              capsize=2, label=("on, " + label) if off else label, color="C0")
+    linear = exact(s)
+    label = EXACT if linear else f"{s.get('method', 'md')}"
+    bars = {} if linear else {"capsize": 2}
+    draw_runs(ax, data, lambda r: r["gain"], None if linear else lambda r: r["error_estimate"],
+              "o-", ms=4, label=("on, " + label) if off else label, color="C0", **bars)
     if off:
-        draw_runs(ax, data, lambda r: r["off_gain"], lambda r: r["off_error_estimate"], "s-",
-                  ms=4, capsize=2, label="off, " + label, color="C1")
+        draw_runs(ax, data, lambda r: r["off_gain"],
+                  None if linear else lambda r: r["off_error_estimate"], "s-", ms=4,
+                  label="off, " + label, color="C1", **bars)
     # The linear-response reference only where the sweep has it (a positive number).
     if s.get("method", "md") != "linear" and any(
             isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0 for r in ok):
@@ -390,26 +661,31 @@ def gain_sweep(d):
                   label="linear response")
     mark_sweep_points(ax, data, lambda r: r["gain"])
     _mark_refined(ax, s, "gain")
-    ax.set_yscale("log")
     x = [r["value"] for r in data]
-    logx = min(x) > 0 and max(x) / min(x) > 50
+    logx = wide_positive(x)
     if logx:
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(GAIN)
+    log_scale(ax, "y")
     legend(ax)
-    ax.set_title(s.get("title", ""), fontsize=9)
+    title = sweep_title(s, data, MEASURED["gain"] + (" and the on/off ratio" if off else ""))
+    if off:
+        fig.suptitle(title, fontsize=9)
+    else:
+        ax.set_title(title, fontsize=9)
     if off:
         ax = axs[0][1]
-        draw_runs(ax, data, lambda r: r["gain_ratio"], lambda r: r["gain_ratio_error"], "o-", ms=3,
-                  capsize=2, label=r"$G_{on} / G_{off}$")
+        draw_runs(ax, data, lambda r: r["gain_ratio"],
+                  None if linear else lambda r: r["gain_ratio_error"], "o-", ms=3,
+                  label=r"$G_{on} / G_{off}$" + (" (" + EXACT + ")" if linear else ""), **bars)
         mark_sweep_points(ax, data, lambda r: r["gain_ratio"])
         _mark_refined(ax, s, "gain_ratio")
-        ax.set_yscale("log")
         if logx:
             ax.set_xscale("log")
         ax.set_xlabel(x_label(s))
         ax.set_ylabel(r"on/off ratio $G_{on} / G_{off}$")
+        log_scale(ax, "y")
         legend(ax)
     return save(fig, d, s.get("png", "gain_sweep.png") if "label" not in s else "gain_sweep.png")
 
@@ -420,16 +696,25 @@ def gain_curves(d):
     for i in range(s["curves"]):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
         lab = s["labels"][i] if i < len(s["labels"]) else ""
-        _gain_axes(ax, data, lab, i)
-    ax.set_yscale("log")
+        _gain_axes(ax, data, lab, i, curve_is_linear(d, i, s))
     x = [r["value"] for r in rows(os.path.join(d, "curve0", "sweep.csv"))]
-    if min(x) > 0 and max(x) / min(x) > 50:
+    if wide_positive(x):
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))
-    ax.set_ylabel(GAIN)
+    ax.set_ylabel(GAIN + ("\n(" + EXACT + ")" if all(curve_is_linear(d, i, s)
+                                                      for i in range(s["curves"])) else ""))
+    log_scale(ax, "y")
     legend(ax)
-    ax.set_title(s.get("title", ""), fontsize=9)
+    ax.set_title(sweep_title(s, rows(os.path.join(d, "curve0", "sweep.csv")), MEASURED["gain"]),
+                 fontsize=9)
     return save(fig, d, s.get("png", "gain_curves.png"))
+
+
+def ts_errors(s, key):
+    """A switching time's error below and above it: the lower and upper errors grains writes,
+    or, from a grains before them, the symmetric bound on both sides."""
+    both = s.get(f"{key}_error_periods", 0) or 0
+    return s.get(f"{key}_error_lower_periods", both), s.get(f"{key}_error_upper_periods", both)
 
 
 def switch(d):
@@ -444,12 +729,16 @@ def switch(d):
             thr = math.sqrt(s["F1_on"] * s["F1_off"])
             ax.axhline(thr, ls=":", c="gray",
                        label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$ (geometric mean)")
-            # Each switching time on the threshold, with its error (window + hop + threshold).
+            # Each switching time on the threshold, with its error: below t_s (window, hop,
+            # threshold) and above it (hop, threshold, band), or +- their sum in older folders.
             for key, mark, lab in (("t_s1", "o", "on -> off"), ("t_s2", "x", "off -> on")):
                 ts = s.get(f"{key}_periods", -1)
                 if ts is not None and ts > 0:
-                    ax.errorbar([ts], [thr], xerr=[s.get(f"{key}_error_periods", 0)], fmt=mark,
-                                c="k", ms=6, capsize=3, label=f"$t_s$ {lab} $\\pm$ error")
+                    lo, up = ts_errors(s, key)
+                    sided = f"{key}_error_lower_periods" in s
+                    ax.errorbar([ts], [thr], xerr=[[lo], [up]], fmt=mark, c="k", ms=6,
+                                capsize=3, label=f"$t_s$ {lab}, " +
+                                ("error below / above" if sided else "$\\pm$ error"))
         # A log time axis on either side of t* (linear within one window of it), so that the
         # transient of the first tens of periods after the switch is as wide as the thousands.
         ax.set_xscale("symlog", linthresh=max(float(s.get("window_periods", 10)), 1.0))
@@ -459,7 +748,10 @@ def switch(d):
             ts = s.get(f"{key}_periods", -1)
             if ts is None or ts <= 0:
                 return "not crossed"
-            return f"{ts:.3g} $\\pm$ {s.get(f'{key}_error_periods', 0):.2g}"
+            if f"{key}_error_lower_periods" not in s:  # a folder from a grains before them
+                return f"{ts:.3g} $\\pm$ {s.get(f'{key}_error_periods', 0):.2g}"
+            lo, up = ts_errors(s, key)
+            return f"${ts:.3g}_{{-{lo:.2g}}}^{{+{up:.2g}}}$"
 
         ax.set_title(f"b = {s['damping']:g}: $\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), "
                      f"{ts_text('t_s2')} (off->on)", fontsize=9)
@@ -470,8 +762,16 @@ def switch(d):
         ax2.plot(t, [s["p_on"] if r["on"] > 0.5 else s["p_off"] for r in data], "--", c="C1")
         ax2.set_ylabel(r"pressure $p$ [$\epsilon/\sigma^2$] (dashed)")
         ax.set_xlabel(r"time $t / \Delta t$ (half periods of the square wave)")
-    ax.set_yscale("log")
     ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
+    log_scale(ax, "y")
+    steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
+    if steady.get("passed") is False:
+        why = steady.get("failed_because", "")
+        ax.text(0.5, 0.5, "steady-state check failed" + (f":\n{why}" if why else ""),
+                transform=ax.transAxes, ha="center", va="center", fontsize=8, color="red",
+                gid="steady-failed", bbox={"fc": "white", "ec": "red", "alpha": 0.8})
+        print(f"plot: switch: the steady-state check failed ({why}): marked in the plot",
+              file=sys.stderr)
     if s["mode"] == "step":  # below the axes: inside, it hides the transient it is about
         legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     return save(fig, d, s.get("png", "switch.png"))
@@ -484,15 +784,18 @@ def convergence(d):
     names = s["axes"]
     for a in range(3):
         pts = [r for r in data if int(r["axis"]) == a]
-        axs[0].loglog([r["wall_seconds"] for r in pts], [max(r["rel_error_vs_linear"], 1e-9) for r in pts],
-                      ls="-", label=names[a], **style(a))
-        axs[1].semilogx([r["value"] for r in pts], [r["gain"] for r in pts], ls="-",
-                        label=names[a], **style(a))
+        axs[0].plot([r["wall_seconds"] for r in pts], [max(r["rel_error_vs_linear"], 1e-9) for r in pts],
+                    ls="-", label=names[a], **style(a))
+        axs[1].plot([r["value"] for r in pts], [r["gain"] for r in pts], ls="-",
+                    label=names[a], **style(a))
     axs[0].set_xlabel("wall time [s]")
     axs[0].set_ylabel(r"$|G - G_{linear}| / G_{linear}$")
+    log_scale(axs[0], "x")
+    log_scale(axs[0], "y")
     legend(axs[0], fontsize=7)
     axs[1].set_xlabel("the varied parameter (legend), in its own unit")
     axs[1].set_ylabel(GAIN)
+    log_scale(axs[1], "x")
     legend(axs[1], fontsize=7)
     return save(fig, d, s.get("png", "convergence.png"))
 
@@ -503,16 +806,19 @@ def gain_ratio(d):
     fig, ax = plt.subplots(figsize=(5.2, 3.8))
     for i in range(s["curves"]):
         data = sorted(rows(os.path.join(d, f"curve{i}", "sweep.csv")), key=lambda r: r["pressure"])
+        if not data:
+            continue
         on = data[-1]
-        x = [(on["pressure"] - r["pressure"]) / on["pressure"] for r in data[:-1]]
-        y = [on["gain"] / r["gain"] for r in data[:-1]]
+        x = [ratio(on["pressure"] - r["pressure"], on["pressure"]) for r in data[:-1]]
+        y = [ratio(on["gain"], r["gain"]) for r in data[:-1]]
         ax.plot(x, y, ls="-", ms=4, label=s["labels"][i] if i < len(s["labels"]) else "",
                 **style(i))
-    ax.set_yscale("log")
     ax.set_xlabel(r"$(p_{on} - p_{off}) / p_{on}$, $p_{on}$ the largest swept pressure")
     ax.set_ylabel(r"on/off ratio $G_{on} / G_{off}$")
+    log_scale(ax, "y")
     legend(ax)
-    ax.set_title(s.get("title", ""), fontsize=9)
+    ax.set_title(sweep_title(s, rows(os.path.join(d, "curve0", "sweep.csv")),
+                             r"on/off ratio $G_{on} / G_{off}$"), fontsize=9)
     return save(fig, d, s.get("png", "gain_ratio.png"))
 
 
@@ -525,15 +831,30 @@ def switch_sweep(d):
     for key, fmt, lab, kw in (("t_s1", "o-", "on -> off", {"mfc": "none", "color": "C0"}),
                               ("t_s2", "s-", "off -> on", {"color": "C1"})):
         draw_runs(ax, data, lambda r, k=key: r[f"{k}_periods"],
-                  yerr=(lambda r, k=key: r[f"{k}_error_periods"]) if has_err else None, fmt=fmt,
+                  yerr=(lambda r, k=key: ts_errors(r, k)) if has_err else None, fmt=fmt,
                   label=lab, **kw, **bar)
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    # A point whose steady-state check failed (a level still drifting before the switch).
+    unsteady = [r for r in data if _ok(r) and r.get("steady_state_passed", 1) == 0]
+    if unsteady:
+        named = False
+        for key in ("t_s1", "t_s2"):
+            pts = [r for r in unsteady if r[f"{key}_periods"] > 0]
+            if not pts:
+                continue
+            ax.plot([r["value"] for r in pts], [r[f"{key}_periods"] for r in pts], "X", ms=10,
+                    mfc="none", mec="red", ls="none",
+                    label=None if named else "steady-state check failed")
+            named = True
+        at = ", ".join(f"{r['value']:g}" for r in unsteady)
+        print(f"plot: switch_sweep: the steady-state check failed at {at}: marked",
+              file=sys.stderr)
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(r"switching time $\omega_0 t_s / 2\pi$ [" + PERIODS + "]")
+    log_scale(ax, "x")
+    log_scale(ax, "y")
     legend(ax)
-    ax.set_title(s.get("title", ""), fontsize=9)
+    ax.set_title(sweep_title(s, data), fontsize=9)
     return save(fig, d, s.get("png", "switch_sweep.png"))
 
 
@@ -544,24 +865,26 @@ def gain_ratio_pon(d):
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.6))
     for i in range(s["curves"]):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
-        _gain_axes(axs[0], data, s["labels"][i] if i < len(s["labels"]) else "", i)
-    axs[0].set_xscale("log")
-    axs[0].set_yscale("log")
+        _gain_axes(axs[0], data, s["labels"][i] if i < len(s["labels"]) else "", i,
+                   curve_is_linear(d, i, s))
     axs[0].set_xlabel(x_label(s))
-    axs[0].set_ylabel(GAIN)
+    axs[0].set_ylabel(GAIN + ("\n(" + EXACT + ")" if all(curve_is_linear(d, i, s)
+                                                          for i in range(s["curves"])) else ""))
+    log_scale(axs[0], "x")
+    log_scale(axs[0], "y")
     legend(axs[0], fontsize=7)
     data = sorted(rows(os.path.join(d, "curve0", "sweep.csv")), key=lambda r: r["pressure"])
-    for k, pon in enumerate(s.get("p_on", [])):
+    for k, pon in enumerate(s.get("p_on", []) if data else []):
         on = min(data, key=lambda r: abs(r["pressure"] - pon))
         pts = [r for r in data if r["pressure"] < on["pressure"]]
-        axs[1].plot([(on["pressure"] - r["pressure"]) / on["pressure"] for r in pts],
-                    [on["gain"] / r["gain"] for r in pts], ls="-", ms=3,
+        axs[1].plot([ratio(on["pressure"] - r["pressure"], on["pressure"]) for r in pts],
+                    [ratio(on["gain"], r["gain"]) for r in pts], ls="-", ms=3,
                     label=f"$p_{{on}}$ = {on['pressure']:.3g}", **style(k))
-    axs[1].set_yscale("log")
     axs[1].set_xlabel(r"$(p_{on} - p_{off}) / p_{on}$")
+    log_scale(axs[1], "y")
     axs[1].set_ylabel(r"on/off ratio $G_{on} / G_{off}$" + (f" ({s['labels'][0]})" if s["labels"] else ""))
     legend(axs[1], fontsize=7)
-    fig.suptitle(s.get("title", ""), fontsize=9)
+    fig.suptitle(sweep_title(s, data, MEASURED["gain"] + " and the on/off ratio"), fontsize=9)
     return save(fig, d, s.get("png", "gain_ratio_pon.png"))
 
 
@@ -705,7 +1028,7 @@ def packings(d):
     s = summary(d)
     ps = s["packings"]
     cols = 2 if len(ps) > 1 else 1
-    nrow = (len(ps) + cols - 1) // cols
+    nrow = max((len(ps) + cols - 1) // cols, 1)
     fig, axs = plt.subplots(nrow, cols, figsize=(4.2 * cols, 3.9 * nrow), squeeze=False)
     for k, p in enumerate(ps):
         ax = axs[k // cols][k % cols]
@@ -798,8 +1121,8 @@ def nkkvst(d):
                          yerr=[r["phi_stderr"] for r in pts], ls=ls, ms=4, capsize=2, mfc="none",
                          label=c["label"], **st)
     for a in axs[0]:
-        a.set_xscale("log")
         a.set_xlabel(TEMPERATURE)
+        log_scale(a, "x")
     ax.set_ylabel(NKK)
     legend(ax, fontsize=7)
     if has_phi:
@@ -852,9 +1175,9 @@ def crystallize(d):
                     ms=4, capsize=2, mfc="none",
                     label=f"mean over the initial conditions in each bin ({n} of {ics}; "
                           f"$\\pm$ s.e.)", **style(0))
-        ax.set_xscale("log")
         ax.set_xlabel(TEMPERATURE)
         ax.set_ylabel(lab)
+        log_scale(ax, "x")
     rp = s.get("random_placement_final_nkk_over_n")
     if isinstance(rp, dict):
         e = rp.get("stderr", 0.0)
@@ -876,7 +1199,11 @@ def knobs_config(d):
     with open(os.path.join(d, "snapshots.json")) as f:
         snaps = json.load(f)
     from matplotlib.patches import Circle, Rectangle
-    fig, axes = plt.subplots(1, len(snaps), figsize=(3.2 * len(snaps), 3.4), squeeze=False)
+    fig, axes = plt.subplots(1, max(len(snaps), 1), figsize=(3.2 * max(len(snaps), 1), 3.4),
+                             squeeze=False)
+    if not snaps:
+        axes[0][0].set_axis_off()
+        axes[0][0].set_title("no snapshot found", fontsize=9)
     for ax, sn in zip(axes[0], snaps):
         lx, ly = sn["box"]["lx"], sn["box"]["ly"]
         sig, r_k, off = sn["sigma"], 0.5 * sn["knob_diameter"], sn["knob_offset"]

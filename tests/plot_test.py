@@ -86,11 +86,19 @@ def make_spectra(d):
                 "title": "N = 6 x 5 device", "png": "spectra.png"})
 
 
+def band_of(x):
+    """The synthetic BandGap sweep's widest gap: above mode 30 below x = 30, above 50 from it."""
+    return 30 if x < 30 else 50
+
+
 def make_sweep(d):
-    write_csv(os.path.join(d, "sweep.csv"), ["value", "pressure", "gap_width", "contacts_changed",
+    write_csv(os.path.join(d, "sweep.csv"), ["value", "pressure", "gap_width", "gap_low",
+                                             "gap_high", "gap_modes_below", "contacts_changed",
                                              "network", "status"],
-              sweep_rows([1, 3, 10, 30, 100, 300, 1000], [lambda x: 1e-3,
-                                                          lambda x: math.log(x) + 0.5]))
+              sweep_rows([1, 3, 10, 30, 100, 300, 1000],
+                         [lambda x: 1e-3, lambda x: math.log(x) + 0.5,
+                          lambda x: 2.0 * band_of(x) / 10, lambda x: 2.0 * band_of(x) / 10 +
+                          math.log(x) + 0.5, band_of]))
     write_json(os.path.join(d, "summary.json"), {"over": "masses.ratio", "x_axis": RATIO_AXIS,
                                                  "title": "pattern (d)"})
 
@@ -313,6 +321,137 @@ BUILDERS = {
 DRAWINGS = {"knobs", "packings", "knobs_config"}
 
 
+# Tiny runs: one point (or none), zero gains, times never crossed, T = 0. Every kind draws them
+# without a crash; a log axis with nothing positive to draw falls back to linear and says so.
+
+def tiny_sweep(d, columns, values, over="pressure.target", axis=P_AXIS, **extra):
+    write_csv(os.path.join(d, "sweep.csv"), ["value"] + list(columns) +
+              ["contacts_changed", "network", "status"],
+              [[v] + [columns[c] for c in columns] + [0, 0, "ok"] for v in values])
+    write_json(os.path.join(d, "summary.json"), dict({"over": over, "x_axis": axis}, **extra))
+
+
+def tiny_spectrum(d):
+    write_csv(os.path.join(d, "spectrum.csv"), ["k", "omega"], [[1, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {"n_grains": 1, "pressure": 0.0})
+
+
+def tiny_spectra(d):
+    write_csv(os.path.join(d, "spectra.csv"), ["variant", "k", "omega"], [[0, 1, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {"labels": ["one"], "lines": [], "title": ""})
+
+
+def tiny_sweep_kind(d):
+    tiny_sweep(d, {"pressure": 0.0, "gap_width": 0.0, "gap_low": 0.0, "gap_high": 0.0},
+               [10.0], "masses.ratio", RATIO_AXIS)
+
+
+def tiny_vacf(d):
+    write_csv(os.path.join(d, "vacf.csv"), ["k0_per_n", "omega", "D"], [[1e-10, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {})
+
+
+def tiny_gain_sweep(d):
+    tiny_sweep(d, {"pressure": 0.1, "gain": 0.0, "error_estimate": 0.0, "gain_linear": 0.0},
+               [14.9], "drive.omega", OMEGA_AXIS, method="md")
+
+
+def tiny_curves(d, over_values, pressure=0.1, n=2):
+    for i in range(n):
+        os.makedirs(os.path.join(d, f"curve{i}"))
+        write_csv(os.path.join(d, f"curve{i}", "sweep.csv"),
+                  ["value", "pressure", "gain", "error_estimate", "contacts_changed", "network",
+                   "status"], [[v, pressure if pressure is not None else v, 0.0, 0.0, 0, 0, "ok"]
+                               for v in over_values])
+
+
+def tiny_gain_curves(d):
+    tiny_curves(d, [1e-6])
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 2, "labels": ["a", "b"], "over": "drive.amplitude", "x_axis": A_AXIS})
+
+
+def tiny_gain_ratio(d):
+    tiny_curves(d, [0.1], pressure=None)
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 2, "labels": ["a", "b"], "over": "pressure.target", "x_axis": P_AXIS})
+
+
+def tiny_gain_ratio_pon(d):
+    tiny_curves(d, [0.05, 0.1], pressure=None)
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 2, "labels": ["a", "b"], "over": "pressure.target", "x_axis": P_AXIS,
+                "p_on": [0.1]})
+
+
+def tiny_switch(d):
+    write_csv(os.path.join(d, "switch.csv"), ["t_minus_tstar_periods", "F1_on_to_off",
+                                              "F1_off_to_on"], [[0.0, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"),
+               {"mode": "step", "damping": 1e-3, "F1_on": 0.0, "F1_off": 0.0,
+                "t_s1_periods": -1.0, "t_s1_error_periods": 0.0, "t_s2_periods": -1.0,
+                "t_s2_error_periods": 0.0, "window_periods": 10})
+
+
+def tiny_switch_sweep(d):
+    tiny_sweep(d, {"F1_on": 0.0, "F1_off": 0.0, "t_s1_periods": -1.0, "t_s1_error_periods": 0.0,
+                   "t_s2_periods": -1.0, "t_s2_error_periods": 0.0}, [1e-3],
+               "dynamics.damping", B_AXIS)
+
+
+def tiny_fourier(d):
+    write_csv(os.path.join(d, "fourier_on.csv"), ["omega", "F1", "F3"], [[1.0, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {"on": {"pressure": 0.1}})
+
+
+def tiny_convergence(d):
+    write_csv(os.path.join(d, "convergence.csv"),
+              ["axis", "value", "gain", "rel_error_vs_linear", "wall_seconds"],
+              [[0, 100, 0.0, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {"axes": ["T", "Delta", "dt"]})
+
+
+def tiny_band_knobs(d):
+    write_csv(os.path.join(d, "band_knobs.csv"), ["ratio", "n_kk_over_n", "mean_w", "std_w"],
+              [[10, 0.0, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"), {"title": ""})
+
+
+def tiny_nkkvst(d):
+    write_csv(os.path.join(d, "nkkvst.csv"), ["curve", "log10_t", "temperature", "nkk_over_n",
+                                              "stderr", "ics", "phi", "phi_stderr"],
+              [[0, 0.0, 0.0, 0.0, 0.0, 3, 0.0, 0.0]])
+    write_json(os.path.join(d, "summary.json"),
+               {"title": "", "curves": [{"label": "n = 3, cooling", "knobs_per_grain": 3,
+                                         "method": "cooling"}]})
+
+
+def tiny_crystallize(d):
+    write_csv(os.path.join(d, "crystallize.csv"), ["ic", "time", "temperature", "nkk_over_n"],
+              [[0, 0.0, 0.0, 0.0]])
+    write_csv(os.path.join(d, "crystallize_ensemble.csv"),
+              ["ic", "time", "area", "packing_fraction", "phase", "round"],
+              [[0, 0.0, 30.0, 0.8, 0, 0]])
+    write_json(os.path.join(d, "summary.json"), {"initial_conditions": [{}]})
+
+
+def tiny_knobs_config(d):
+    write_json(os.path.join(d, "snapshots.json"), [])
+    write_json(os.path.join(d, "summary.json"), {"title": ""})
+
+
+def tiny_packings(d):
+    write_json(os.path.join(d, "summary.json"), {"packings": [], "title": ""})
+
+
+TINY = dict(BUILDERS, spectrum=tiny_spectrum, spectra=tiny_spectra, sweep=tiny_sweep_kind,
+            vacf=tiny_vacf, gain_sweep=tiny_gain_sweep, gain_curves=tiny_gain_curves,
+            gain_ratio=tiny_gain_ratio, gain_ratio_pon=tiny_gain_ratio_pon, switch=tiny_switch,
+            switch_sweep=tiny_switch_sweep, fourier=tiny_fourier, convergence=tiny_convergence,
+            band_knobs=tiny_band_knobs, nkkvst=tiny_nkkvst, crystallize=tiny_crystallize,
+            knobs_config=tiny_knobs_config, packings=tiny_packings)
+
+
 @pytest.fixture(autouse=True)
 def close_figures():
     yield
@@ -352,6 +491,28 @@ def style_of(artist):
     if not isinstance(line, Line2D) or len(line.get_xdata()) < 2:
         return None  # a single marked point (a switching time) is not a curve
     return (line.get_color(), line.get_marker(), line.get_linestyle())
+
+
+def titles(fig):
+    t = [ax.title for ax in fig.axes]
+    return t + [fig._suptitle] if fig._suptitle is not None else t
+
+
+def titles_inside(fig, kind):
+    """Every title lies inside the figure (none is cut off at an edge)."""
+    errors = []
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    box = fig.bbox
+    for t in titles(fig):
+        if not t.get_text().strip():
+            continue
+        e = t.get_window_extent(r)
+        if e.x0 < box.x0 - 1 or e.x1 > box.x1 + 1 or e.y0 < box.y0 - 1 or e.y1 > box.y1 + 1:
+            errors.append(f"{kind}: the title '{t.get_text()[:40]}...' runs outside the figure "
+                          f"({e.x0:.0f}..{e.x1:.0f} x {e.y0:.0f}..{e.y1:.0f} of {box.width:.0f} x "
+                          f"{box.height:.0f})")
+    return errors
 
 
 def check_figure(kind, fig, d):
@@ -399,6 +560,7 @@ def check_figure(kind, fig, d):
             if len(shown) < 3:
                 errors.append(f"{where}: log axis {axis.axis_name} over [{lo:.3g}, {hi:.3g}] "
                               f"labels {len(shown)} ticks")
+    errors += titles_inside(fig, kind)
     png = [f for f in os.listdir(d) if f.endswith(".png")]
     if len(png) != 1:
         errors.append(f"{kind}: {len(png)} PNG files: {png}")
@@ -498,3 +660,221 @@ def test_nkkvst_has_the_phi_panel_and_distinct_curves(tmp_path):
     assert r"\phi" in fig.axes[1].get_ylabel()
     texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert any("random placement" in t for t in texts), texts
+
+
+@pytest.mark.parametrize("kind", sorted(TINY))
+def test_tiny_runs_draw_without_a_crash(kind, tmp_path, capsys):
+    d = str(tmp_path)
+    TINY[kind](d)
+    fig = plot.KINDS[kind](d)
+    assert fig is not None
+    err = capsys.readouterr().err
+    for n, ax in enumerate(fig.axes):
+        notes = [t.get_text() for t in ax.texts if t.get_gid() == "linear-note"]
+        for which, scale in (("x", ax.get_xscale()), ("y", ax.get_yscale())):
+            if scale == "log":
+                assert any(v > 0 for v in plot._data_values(ax, which)), (kind, n, which)
+            elif any(f"{which}: " in t for t in notes):
+                assert "linear axis" in err, (kind, err)
+    pngs = [f for f in os.listdir(d) if f.endswith(".png")]
+    assert len(pngs) == 1 and os.path.exists(os.path.join(d, pngs[0][:-4] + ".svg")), pngs
+
+
+def test_a_log_axis_without_positive_values_is_linear_and_says_so(tmp_path, capsys):
+    d = str(tmp_path)
+    tiny_nkkvst(d)
+    fig = plot.nkkvst(d)
+    ax = fig.axes[0]
+    assert ax.get_xscale() == "linear"
+    notes = [t.get_text() for t in ax.texts if t.get_gid() == "linear-note"]
+    assert notes and "no positive values" in notes[0], notes
+    assert "drawn on a linear axis" in capsys.readouterr().err
+
+
+SWEEP_KINDS = ("sweep", "gain_sweep", "switch_sweep", "gain_curves", "gain_ratio",
+               "gain_ratio_pon")
+LONG = ("pattern ($d$), N = 10 x 10, p = 0.001, $m_L/m_S$ from 1 to 1000, sixteen points on a "
+        "log grid, the widest band gap $w$ of each relaxed packing between its modes, with the "
+        r"damping b = 0.001 and A0 = 1e-06, drive frequency $\omega_0$ = 14.9 (paper Fig. BandGap)")
+
+
+@pytest.mark.parametrize("kind", SWEEP_KINDS + ("dpdr",))
+def test_a_sweep_without_a_title_gets_one_from_the_sweep(kind, tmp_path):
+    """grains sweep writes no title: the plot says what is measured against what is swept."""
+    d = str(tmp_path)
+    (make_dpdr if kind == "dpdr" else BUILDERS[kind])(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j.pop("title", None)
+    j.update({"measure": "gain", "sets": ["gain.p_off=0.032"], "scene_source": "/x/device.toml"})
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.sweep(d) if kind == "dpdr" else plot.KINDS[kind](d)
+    text = " ".join(t.get_text() for t in titles(fig)).replace("\n", " ")
+    assert " against " in text, text
+    axis = j.get("x_axis", {}).get("symbol", j.get("over"))
+    assert axis in text, (axis, text)
+    assert "--set gain.p_off=0.032" in text and "device.toml" in text, text
+    assert not titles_inside(fig, kind)
+
+
+@pytest.mark.parametrize("kind", sorted(BUILDERS))
+def test_long_titles_are_wrapped_never_cut(kind, tmp_path):
+    d = str(tmp_path)
+    BUILDERS[kind](d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["title"] = LONG
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.KINDS[kind](d)
+    errors = titles_inside(fig, kind)
+    assert not errors, "\n".join(errors)
+    shown = [t.get_text() for t in titles(fig)]
+    if kind in SWEEP_KINDS:  # the whole title, only wrapped at spaces outside $...$
+        assert any(t.replace("\n", " ") == LONG and "\n" in t for t in shown), shown
+        for t in shown:
+            for line in t.split("\n"):
+                assert line.count("$") % 2 == 0, line
+
+
+def lines_within_one_band(fig, band):
+    """The joined lines of every panel, each checked to hold points of one band only."""
+    errors = []
+    for n, ax in enumerate(fig.axes):
+        for line in ax.get_lines():
+            xs = [float(v) for v in line.get_xdata()]
+            if line.get_linestyle() in ("None", "", " ") or len(set(xs)) < 2:
+                continue
+            if len({band(x) for x in xs}) > 1:
+                errors.append(f"panel {n}: a line joins the bands {sorted({band(x) for x in xs})}")
+    return errors
+
+
+def test_band_gap_sweep_draws_each_band_as_its_own_line(tmp_path):
+    d = str(tmp_path)
+    make_sweep(d)
+    fig = plot.sweep(d)
+    assert len(fig.axes) == 2, "the gap's width and its edges"
+    assert not lines_within_one_band(fig, band_of)
+    joined = [l for l in fig.axes[0].get_lines() if len(l.get_xdata()) > 1]
+    assert len(joined) == 2, "one line per band"
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("above mode 30" in t for t in texts) and any("above mode 50" in t for t in texts)
+    assert "edges" in fig.axes[1].get_ylabel()
+
+
+def test_band_gap_sweep_of_an_older_folder_finds_the_bands_in_spectra_csv(tmp_path):
+    d = str(tmp_path)
+    make_sweep(d)
+    data = list(csv.DictReader(open(os.path.join(d, "sweep.csv"))))
+    write_csv(os.path.join(d, "sweep.csv"), [k for k in data[0] if k != "gap_modes_below"],
+              [[r[k] for k in r if k != "gap_modes_below"] for r in data])
+    modes = []
+    for r in data:
+        x, low = float(r["value"]), float(r["gap_low"])
+        k = band_of(x)
+        modes += [[x, i + 1, low * (i + 1) / k] for i in range(k)]  # the k-th mode is gap_low
+        modes += [[x, k + 1, float(r["gap_high"])]]
+    write_csv(os.path.join(d, "spectra.csv"), ["value", "k", "omega"], modes)
+    fig = plot.sweep(d)
+    assert not lines_within_one_band(fig, band_of)
+    assert len([l for l in fig.axes[0].get_lines() if len(l.get_xdata()) > 1]) == 2
+
+
+def bar_spans(container, axis):
+    """(low, high) of each bar of an error-bar container along x or y."""
+    segs = container.lines[2][0].get_segments()
+    k = 0 if axis == "x" else 1
+    return [tuple(sorted(p[k] for p in seg)) for seg in segs]
+
+
+def test_switch_times_have_lower_and_upper_errors(tmp_path):
+    d = str(tmp_path)
+    make_switch(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j.update({"t_s1_error_lower_periods": 12.0, "t_s1_error_upper_periods": 75.0,
+              "t_s2_error_lower_periods": 12.0, "t_s2_error_upper_periods": 30.0})
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.switch(d).axes[0]
+    bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_xerr]
+    assert [bar_spans(c, "x")[0] for c in bars] == [(31.0 - 12.0, 31.0 + 75.0),
+                                                   (21.0 - 12.0, 21.0 + 30.0)]
+    assert "_{-12}^{+75}" in ax.get_title(), ax.get_title()
+    assert not [t for t in ax.texts if t.get_gid() == "steady-failed"]
+
+
+def test_switch_flags_a_failed_steady_state(tmp_path, capsys):
+    d = str(tmp_path)
+    make_switch(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["steady_state"] = {"passed": False, "failed_because": "the off state's F1 drifts by 20%"}
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.switch(d).axes[0]
+    flags = [t.get_text() for t in ax.texts if t.get_gid() == "steady-failed"]
+    assert flags and "drifts by 20%" in flags[0], flags
+    assert "steady-state check failed" in capsys.readouterr().err
+
+
+def test_switch_sweep_draws_sided_errors_and_flags_unsteady_points(tmp_path):
+    d = str(tmp_path)
+    write_csv(os.path.join(d, "sweep.csv"),
+              ["value", "F1_on", "F1_off", "t_s1_periods", "t_s1_error_periods",
+               "t_s1_error_lower_periods", "t_s1_error_upper_periods", "t_s2_periods",
+               "t_s2_error_periods", "t_s2_error_lower_periods", "t_s2_error_upper_periods",
+               "steady_state_passed", "contacts_changed", "network", "status"],
+              [[b, 2e-8, 2e-10, 0.05 / b, 30, 12, 20, 0.02 / b, 14, 12, 4,
+                0 if b == 4e-3 else 1, 0, 0, "ok"] for b in (1e-3, 2e-3, 4e-3)])
+    write_json(os.path.join(d, "summary.json"), {"over": "dynamics.damping", "x_axis": B_AXIS})
+    ax = plot.switch_sweep(d).axes[0]
+    bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_yerr]
+    assert len(bars) == 2
+    for c, key, lo, up in ((bars[0], 0.05, 12, 20), (bars[1], 0.02, 12, 4)):
+        for (a, b), v in zip(bar_spans(c, "y"), (1e-3, 2e-3, 4e-3)):
+            assert abs(a - (key / v - lo)) < 1e-9 and abs(b - (key / v + up)) < 1e-9
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "steady-state check failed" in texts, texts
+    flagged = [l for l in ax.get_lines() if l.get_label() == "steady-state check failed"]
+    assert list(flagged[0].get_xdata()) == [4e-3]
+
+
+def test_a_refined_maximum_shows_the_uncertainty_of_its_location(tmp_path):
+    d = str(tmp_path)
+    make_gain_sweep(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["refine"] = {"column": "gain", "bracketed": True, "location": 14.5004, "value": 2.0,
+                   "bracket": [14.5001, 14.5009], "width": 8e-4, "error": 1e-3}
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.gain_sweep(d).axes[0]
+    star = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_xerr]
+    assert len(star) == 1
+    lo, hi = bar_spans(star[0], "x")[0]
+    assert abs(lo - (14.5004 - 5e-4)) < 1e-12 and abs(hi - (14.5004 + 5e-4)) < 1e-12
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("at 14.5004 $\\pm$ 0.0005" in t for t in texts), texts
+
+
+def test_linear_response_is_drawn_without_error_bars_and_md_with_them(tmp_path):
+    """Linear response is exact for the linearised model: no error bar, and the legend says so;
+    MD keeps its error bars."""
+    for method in ("linear", "md"):
+        d = str(tmp_path / method)
+        os.makedirs(d)
+        make_gain_sweep(d)
+        j = json.load(open(os.path.join(d, "summary.json")))
+        j["method"] = method
+        write_json(os.path.join(d, "summary.json"), j)
+        fig = plot.gain_sweep(d)
+        for ax in fig.axes:
+            bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_yerr]
+            texts = [t.get_text() for t in ax.get_legend().get_texts()]
+            if method == "linear":
+                assert not bars, method
+                assert any("exact" in t for t in texts), texts
+            else:
+                assert bars, method
+                assert not any("exact" in t for t in texts), texts
+    d = str(tmp_path / "curves")
+    os.makedirs(d)
+    make_gain_curves(d)
+    for i in range(3):
+        write_json(os.path.join(d, f"curve{i}", "summary.json"), {"method": "linear"})
+    ax = plot.gain_curves(d).axes[0]
+    assert not [c for c in ax.containers if isinstance(c, ErrorbarContainer)]
+    assert "exact" in ax.get_ylabel()

@@ -3,8 +3,11 @@
 // against a closed form, the contact network and the docs of every column.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -17,6 +20,7 @@
 #include "io/scene_schema.hpp"
 #include "measurements/measurements.hpp"
 #include "measurements/sweep.hpp"
+#include "run_binary.hpp"
 
 namespace grains {
 namespace {
@@ -240,6 +244,10 @@ TEST(SweepRefine, GoldenSectionBracketsAClosedFormMaximumToTheTolerance) {
         EXPECT_LE(r.a, x0);
         EXPECT_GE(r.b, x0);
         EXPECT_LE(std::abs(r.m - x0), tol);
+        // The location's stated uncertainty covers the true maximum and is within the bracket.
+        EXPECT_LE(std::abs(r.m - x0), r.location_error) << tol;
+        EXPECT_LE(r.location_error, r.b - r.a);
+        EXPECT_DOUBLE_EQ(r.location_error, std::max(r.m - r.a, r.b - r.m));
         EXPECT_EQ(r.points, calls);
         // Golden section: 0.618 per point once settled; from 0.2 to tol in about
         // log(0.2 / tol) / log(1.618) points, with a few to spare.
@@ -257,6 +265,7 @@ TEST(SweepRefine, GoldenSectionBracketsAClosedFormMaximumToTheTolerance) {
     EXPECT_NE(cut.stopped.find("--refine-max"), std::string::npos) << cut.stopped;
     EXPECT_LE(cut.a, x0);
     EXPECT_GE(cut.b, x0);
+    EXPECT_LE(std::abs(cut.m - x0), cut.location_error); // stopped short: still covers x0
     // A failing point stops it too.
     int n = 0;
     auto failing = [&](double x) -> std::optional<double> {
@@ -272,6 +281,84 @@ TEST(SweepRefine, GoldenSectionBracketsAClosedFormMaximumToTheTolerance) {
     EXPECT_FALSE(broke.converged);
     EXPECT_EQ(broke.points, 3);
     EXPECT_NE(broke.stopped.find("failed"), std::string::npos);
+}
+
+// A gain figure's curves together, on curves in closed form: G = c (1 + p) at p = 0.1 .. 0.4.
+TEST(GainFigureFields, RatiosDifferencesAndErrorsOfTheCurves) {
+    auto curve = [](double c, const std::string& method, double err) {
+        nlohmann::json s = {{"method", method}, {"points", nlohmann::json::array()}};
+        for (const double p : {0.1, 0.2, 0.3, 0.4})
+            s["points"].push_back({{"value", p},
+                                   {"pressure", p},
+                                   {"gain", c * (1.0 + p)},
+                                   {"gain_linear", 1.0 + p},
+                                   {"error_estimate", err}});
+        s["points"].push_back({{"value", 0.5}, {"error", "unstable"}}); // a failed point
+        return s;
+    };
+    const nlohmann::json f =
+        gain_figure_fields({curve(1.0, "md", 1e-3), curve(1.01, "md", 1e-3), nlohmann::json()},
+                           {"a", "b", "c"}, "pressure.target", {0.31, 0.1});
+    const nlohmann::json& a = f["curve_results"][0];
+    EXPECT_EQ(a["points"], 4);
+    EXPECT_EQ(a["value_min"], 0.1);
+    EXPECT_EQ(a["value_max"], 0.4);
+    EXPECT_EQ(a["points_within_error_of_linear"], 4);
+    EXPECT_EQ(f["curve_results"][1]["points_within_error_of_linear"], 0); // 1% off, error 0.1%
+    // The largest ratio of a rising G: the highest pressure over the lowest.
+    EXPECT_DOUBLE_EQ(a["largest_ratio"]["ratio"].get<double>(), 1.4 / 1.1);
+    EXPECT_EQ(a["largest_ratio"]["p_on"], 0.4);
+    EXPECT_EQ(a["largest_ratio"]["p_off"], 0.1);
+    EXPECT_EQ(f["curve_results"][2]["points"], 0); // the failed curve: no numbers
+    // The curves differ by 1% everywhere (the failed curve has no points to compare).
+    EXPECT_FALSE(f.contains("largest_relative_difference"));
+    const nlohmann::json g = gain_figure_fields({curve(1.0, "md", 1e-3), curve(1.01, "md", 1e-3)},
+                                                {"a", "b"}, "pressure.target", {0.31, 0.1});
+    EXPECT_NEAR(g["largest_relative_difference"]["relative"].get<double>(), 0.01, 1e-12);
+    // p_on = 0.31 is nearest the point at 0.3; against 0.1 and 0.2 its largest ratio is 1.3/1.1.
+    const nlohmann::json& r = g["p_on_ratios"][0];
+    EXPECT_EQ(r["p_on"], 0.3);
+    EXPECT_DOUBLE_EQ(r["largest_ratio"].get<double>(), 1.3 / 1.1);
+    EXPECT_DOUBLE_EQ(r["pressure_change"].get<double>(), (0.3 - 0.1) / 0.3);
+    EXPECT_FALSE(g["p_on_ratios"][1].contains("largest_ratio")); // nothing below 0.1
+    // Linear response has no error to be within; a sweep over another key has no ratios.
+    const nlohmann::json l =
+        gain_figure_fields({curve(1.0, "linear", 0.0)}, {"a"}, "drive.omega", {});
+    EXPECT_FALSE(l["curve_results"][0].contains("points_within_error_of_linear"));
+    EXPECT_FALSE(l["curve_results"][0].contains("largest_ratio"));
+    EXPECT_FALSE(l.contains("p_on_ratios"));
+}
+
+// Linear response is exact for the linearised model: its rows and ratios print no error (no
+// "+- 0"), while sweep.csv keeps the columns (0); MD rows keep their errors.
+TEST(SweepOutput, LinearResponsePrintsNoErrorAndMdKeepsIt) {
+    namespace fs = std::filesystem;
+    const fs::path d = fs::temp_directory_path() / ("grains_sweep_out_" + std::to_string(getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    auto run = [&](const std::string& method, const std::string& sets, const std::string& out) {
+        const int rc = test_support::run_binary(
+            GRAINS_BINARY,
+            {"sweep", "--measure", "gain", "--over", "pressure.target", "--values", "0.05,0.1",
+             "--set", "gain.method=" + method, "--set", "gain.periods=50", "--set", sets,
+             "--threads", "1", "--out", (d / out).string()},
+            d / "log");
+        EXPECT_EQ(rc, 0) << test_support::slurp(d / "log");
+        return test_support::slurp(d / "log");
+    };
+    for (const char* p_off : {"gain.p_off=0", "gain.p_off=0.032"}) {
+        const std::string lin = run("linear", p_off, "lin");
+        EXPECT_EQ(lin.find("+-"), std::string::npos) << lin;
+        EXPECT_EQ(lin.find(" error "), std::string::npos) << lin;
+        const std::string csv = test_support::slurp(d / "lin" / "sweep.csv");
+        EXPECT_NE(csv.find(",error_estimate,"), std::string::npos) << csv;
+        const std::string md = run("md", p_off, "md");
+        EXPECT_NE(md.find(" error "), std::string::npos) << md;
+    }
+    EXPECT_NE(run("linear", "gain.p_off=0", "lin").find("linear response: exact"),
+              std::string::npos);
+    EXPECT_NE(run("md", "gain.p_off=0", "md").find("+-"), std::string::npos);
+    fs::remove_all(d);
 }
 
 TEST(SweepNetwork, ContactNetworkSeesAContactMadeOrBroken) {

@@ -1,11 +1,17 @@
 // grains figure NAME: runs scenes/paper/NAME.toml as its [figure] table describes and writes
 // the figure's CSV, summary.json and PNG into --out (default out/NAME).
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <stdexcept>
+
+#include <toml++/toml.h>
 
 #include "cli/commands.hpp"
 #include "cli/figure_crystallize.hpp"
@@ -18,6 +24,7 @@
 #include "io/part_checkpoint.hpp"
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
+#include "measurements/sweep.hpp"
 #include "parallel/parallel_jobs.hpp"
 #include "parallel/partition.hpp"
 
@@ -156,18 +163,100 @@ void run_parts(const std::string& name, const std::vector<std::string>& parts,
         throw PartialFailure("figure " + name + ": parts failed: " + failed);
 }
 
-// The name of a figure from a user's scene (grains figure --scene FILE): the file's stem, which
-// names the default folder out/STEM and the drawing STEM.png.
+// The text with every byte outside [A-Za-z0-9_-] replaced by '_': a name that is never a path.
+std::string plain_name(const std::string& text) {
+    std::string out = text;
+    for (char& c : out)
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+              c == '_' || c == '-'))
+            c = '_';
+    return out;
+}
+
+// The scene file's top-level `name`, "" when it has none or cannot be read here (the scene's
+// own read then says what is wrong with it).
+std::string scene_name_in(const std::string& file) {
+    std::error_code ec;
+    if (std::filesystem::file_size(file, ec) > kMaxSceneBytes || ec)
+        return "";
+    std::ifstream in(file, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    try {
+        const toml::table t = toml::parse(text.str(), file);
+        if (const auto v = t["name"].value<std::string>())
+            return *v;
+    } catch (const toml::parse_error&) {
+    }
+    return "";
+}
+
+// The name of a figure from a user's scene (grains figure --scene FILE), as the paper's figures
+// are named: the scene's own `name`, else the file's stem (bytes outside [A-Za-z0-9_-] as '_').
+// It names the default folder out/NAME and the drawing NAME.png.
 std::string custom_figure_name(const std::string& file, const std::string& name) {
     if (!name.empty())
         throw SceneError("grains figure takes a figure NAME or --scene FILE, not both (got '" +
                          shown(name) + "' and --scene " + shown(file) + ")");
-    const std::string stem = std::filesystem::path(file).stem().string();
-    const bool plain = !stem.empty() && std::all_of(stem.begin(), stem.end(), [](char c) {
-        return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-               c == '_' || c == '-';
-    });
-    return plain ? stem : "figure";
+    for (const std::string& c :
+         {plain_name(scene_name_in(file)), plain_name(std::filesystem::path(file).stem().string())})
+        if (!c.empty())
+            return c;
+    return "figure"; // a file named ".toml"
+}
+
+// DIR/summary.json as this process wrote it: until the command ends it waits as this process's
+// temporary beside it (output_folder.hpp: the latest, .grains-tmp-PID-N-summary.json); a curve
+// finished by an earlier run (--resume) has its summary.json in place.
+std::filesystem::path written_summary(const std::filesystem::path& dir) {
+    const std::string mine = std::string(temp_prefix()) + std::to_string(::getpid()) + "-";
+    const std::string tail = "-summary.json";
+    std::filesystem::path best = dir / "summary.json";
+    long best_n = -1;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+        const std::string n = e.path().filename().string();
+        if (n.rfind(mine, 0) != 0 || n.size() <= mine.size() + tail.size() ||
+            n.compare(n.size() - tail.size(), tail.size(), tail) != 0)
+            continue;
+        const std::string counter = n.substr(mine.size(), n.size() - mine.size() - tail.size());
+        if (counter.empty() || !std::all_of(counter.begin(), counter.end(),
+                                            [](char c) { return c >= '0' && c <= '9'; }))
+            continue;
+        const long k = std::stol(counter);
+        if (k > best_n)
+            best_n = k, best = e.path();
+    }
+    return best;
+}
+
+// The gain figure's curves together, as summary.json has them.
+void print_gain_figure_fields(const nlohmann::json& s) {
+    for (const nlohmann::json& c : s["curve_results"]) {
+        if (c.contains("largest_ratio"))
+            std::printf("%-28s largest ratio G(p_on)/G(p_off) %.4g (p_on = %.4g, p_off = %.4g)\n",
+                        c["label"].get<std::string>().c_str(),
+                        c["largest_ratio"]["ratio"].get<double>(),
+                        c["largest_ratio"]["p_on"].get<double>(),
+                        c["largest_ratio"]["p_off"].get<double>());
+        if (c.contains("points_within_error_of_linear"))
+            std::printf("%-28s %zu of %zu points within their error of linear response\n",
+                        c["label"].get<std::string>().c_str(),
+                        c["points_within_error_of_linear"].get<std::size_t>(),
+                        c["points"].get<std::size_t>());
+    }
+    if (s.contains("largest_relative_difference"))
+        std::printf("curves differ by at most %.3g (relative, at %s = %.4g)\n",
+                    s["largest_relative_difference"]["relative"].get<double>(),
+                    s["over"].get<std::string>().c_str(),
+                    s["largest_relative_difference"]["value"].get<double>());
+    if (s.contains("p_on_ratios"))
+        for (const nlohmann::json& r : s["p_on_ratios"])
+            if (r.contains("largest_ratio"))
+                std::printf("p_on = %.4g (G_on = %.3g): largest ratio %.4g at (p_on - p_off)/p_on "
+                            "= %.3g\n",
+                            r["p_on"].get<double>(), r["gain_on"].get<double>(),
+                            r["largest_ratio"].get<double>(), r["pressure_change"].get<double>());
 }
 
 } // namespace
@@ -235,6 +324,19 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
         summary["over"] = base.figure.over;
         summary["x_axis"] = axis_json(base.figure.over);
         summary["p_on"] = base.figure.p_on;
+        // The curves together (their ratios, how far they differ): read back from each curve's
+        // summary.json as its sweep just wrote it (a failed curve has none).
+        std::vector<nlohmann::json> curve_summaries;
+        for (const std::string& c : curves) {
+            std::ifstream in(written_summary(std::filesystem::path(o.out) / c));
+            nlohmann::json j;
+            if (in)
+                j = nlohmann::json::parse(in, nullptr, false);
+            curve_summaries.push_back(j.is_discarded() ? nlohmann::json() : j);
+        }
+        summary.update(gain_figure_fields(curve_summaries, base.figure.labels, base.figure.over,
+                                          base.figure.p_on));
+        print_gain_figure_fields(summary);
         open_out_dir(o.out); // the curves' own folders below it are kept
         write_summary(o.out, summary);
         plot(base.figure.plot.empty() ? "gain_curves" : base.figure.plot, o.out);
