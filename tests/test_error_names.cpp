@@ -127,6 +127,10 @@ TEST(ErrorNames, ExtremeValuesAreRefusedNamingTheKeySetOrRunFinite) {
                 }
                 args.insert(args.end(), {"--set", key + "=" + value});
                 set.insert(key);
+                // Its own folder: without --out vacf writes to out/vacf, shared by every test
+                // that runs in ctest's working folder.
+                if (c.name == "vacf")
+                    args.insert(args.end(), {"--out", (dir / "out").string()});
                 const std::string what = c.name + " " + key + "=" + value;
                 const ChildRun r = run_with_timeout(args, dir / "log", 30);
                 ++runs;

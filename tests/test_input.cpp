@@ -79,6 +79,15 @@ Cli run_cli(const std::string& args) {
     return r;
 }
 
+// A folder of this test process's own for a command that writes to out/NAME without --out
+// (ctest runs tests in parallel in one working folder).
+fs::path own_out(const std::string& name) {
+    const fs::path d =
+        fs::temp_directory_path() / ("grains_input_out_" + std::to_string(getpid()) + "_" + name);
+    fs::remove_all(d);
+    return d;
+}
+
 #define EXPECT_HAS(text, part) EXPECT_NE((text).find(part), std::string::npos) << (text)
 
 std::size_t lines(const std::string& s) {
@@ -319,7 +328,7 @@ TEST(Input, UsageAndVacfErrorsAreOneClearLine) {
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_HAS(load_error({"vacf.k0_per_n=[inf]"}), "'vacf.k0_per_n'");
     EXPECT_HAS(load_error({"vacf.k0_per_n=[nan]"}), "'vacf.k0_per_n'");
-    r = run_cli("vacf --set vacf.duration=0.01");
+    r = run_cli("vacf --set vacf.duration=0.01 --out " + own_out("vacf_short").string());
     EXPECT_EQ(r.rc, kExitScene);
     EXPECT_HAS(r.err, "vacf.duration");
     EXPECT_FALSE(parse_scene(builtin_device_scene(), "dev").vacf.k0_per_n.empty());
@@ -422,9 +431,11 @@ TEST(Input, MemoryAndSweepSizesAreBoundedUpFront) {
     EXPECT_THROW(parse_values("1,inf"), SceneError);
     EXPECT_THROW(parse_values("1:nan:3"), SceneError);
     EXPECT_EQ(parse_values("1:3:3").size(), 3u);
-    const Cli r = run_cli("sweep --over pressure.target --values 0.7,0.8");
+    const fs::path out = own_out("sweep_failed");
+    const Cli r = run_cli("sweep --over pressure.target --values 0.7,0.8 --out " + out.string());
     EXPECT_EQ(r.rc, kExitRuntime);
     EXPECT_HAS(r.err, "2 of 2 sweep points failed");
+    fs::remove_all(out);
 }
 
 // sweep --measure takes the registry's names (vacf included) and refuses any other, naming them.
@@ -433,10 +444,13 @@ TEST(Input, SweepMeasuresAreTheRegistrysNames) {
     EXPECT_EQ(bad.rc, kExitUsage);
     for (const std::string& n : measurement_names())
         EXPECT_HAS(bad.err, n);
+    const fs::path out = own_out("sweep_vacf");
     const Cli vacf = run_cli("sweep --over masses.ratio --values 5,10 --measure vacf --set "
-                             "'vacf.k0_per_n=[1e-12]' --set vacf.duration=20");
+                             "'vacf.k0_per_n=[1e-12]' --set vacf.duration=20 --out " +
+                             out.string());
     EXPECT_EQ(vacf.rc, 0) << vacf.err;
     EXPECT_HAS(vacf.out, "onset K0/N");
+    fs::remove_all(out);
     EXPECT_THROW(find_measurement("bogus"), std::invalid_argument);
 }
 
