@@ -639,6 +639,51 @@ TEST(Files, SecondCommandOnAHeldFolderIsRefusedAndTheLockDiesWithItsHolder) {
     fs::remove_all(out);
 }
 
+// sweep, convergence, vacf and crystallize keep their finished parts: without --out they write
+// to out/NAME, said on stderr before any work, and replace their own result there; a folder
+// holding another command's result is refused with one line, and stays as it was.
+TEST(Files, PartKeepingCommandsHaveADefaultFolderAndRefuseAnotherCommandsResult) {
+    const fs::path cwd = fresh_dir("default_out");
+    const std::string src = GRAINS_SOURCE_DIR;
+    const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
+        {"sweep", {"sweep", "--over", "pressure.target", "--values", "0.1,0.2"}},
+        {"convergence", {"convergence", "--set", "gain.periods=300"}},
+        {"vacf", {"vacf", "--set", "vacf.k0_per_n=[1e-8]", "--set", "vacf.duration=20"}},
+        {"crystallize",
+         {"crystallize", src + "/scenes/crystallize.toml", "--set",
+          "crystallize.initial_conditions=1", "--set", "crystallize.max_time=20", "--set",
+          "crystallize.melt_time=5"}}};
+    for (const auto& [name, args] : commands) {
+        std::vector<std::string> a = args;
+        a.insert(a.end(), {"--threads", "1"});
+        const fs::path dir = cwd / "out" / name;
+        for (int run = 0; run < 2; ++run) { // the second replaces the first's result
+            const ChildResult r = run_grains(a, in_dir(cwd, 120.0));
+            ASSERT_EQ(r.exit_code(), 0) << name << ": " << r.err;
+            EXPECT_EQ(
+                r.err.rfind(name + " -> out/" + name + " (no --out: the default folder)\n", 0), 0u)
+                << name << ": not named first: " << r.err;
+            EXPECT_TRUE(fs::exists(dir / "summary.json")) << name;
+            EXPECT_TRUE(fs::exists(dir / (name + ".csv"))) << name;
+        }
+        // Another command's result there: refused before any work, the folder as it was.
+        fs::remove_all(dir);
+        ASSERT_EQ(run_grains({"info", "--out", dir.string()}).exit_code(), 0);
+        const std::string before = read_all(dir / "summary.json");
+        const ChildResult r = run_grains(a, in_dir(cwd, 120.0));
+        EXPECT_EQ(r.exit_code(), 64) << name << ": " << r.err;
+        EXPECT_EQ(r.err.rfind("grains: error: ", 0), 0u) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+        EXPECT_NE(r.err.find("out/" + name), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("another command's result (summary.json)"), std::string::npos)
+            << r.err;
+        EXPECT_TRUE(r.out.empty()) << name << ": work was done: " << r.out;
+        EXPECT_EQ(names_in(dir), (std::set<std::string>{"summary.json"})) << name;
+        EXPECT_EQ(read_all(dir / "summary.json"), before) << name;
+    }
+    fs::remove_all(cwd);
+}
+
 TEST(Files, FailedRewriteKeepsThePreviousResultWhole) {
     const fs::path out = fresh_dir("rewrite");
     ChildResult r = run_grains(

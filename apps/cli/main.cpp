@@ -41,6 +41,33 @@ int finish_or(int rc, std::string& error) {
     return rc;
 }
 
+// A command that keeps its finished parts (sweep, convergence, vacf, crystallize) always has a
+// folder: without --out it writes to out/NAME, named on stderr before any work, so that an
+// interrupted run can be found and resumed. That folder is refused (false, `error` set) when it
+// holds another command's result, which a run the user never pointed at it would replace.
+bool take_default_out(grains::CommonOptions& o, const std::string& name, std::string& error) {
+    if (o.out_given)
+        return true;
+    o.out = "out/" + name;
+    const std::string other =
+        grains::other_commands_result(o.out, {name + ".csv", name + "_checkpoint.json"});
+    if (!other.empty()) {
+        error = format("grains %s without --out writes to %s, which holds another command's "
+                       "result (%s); give --out DIR",
+                       name.c_str(), o.out.c_str(), other.c_str());
+        return false;
+    }
+    if (grains::partition::is_root())
+        std::fprintf(stderr, "%s -> %s (no --out: the default folder)\n", name.c_str(),
+                     o.out.c_str());
+    return true;
+}
+
+std::string default_out_help(const std::string& name) {
+    return "write summary.json, data and the checkpoint to DIR (default out/" + name +
+           ", named on stderr before any work; refused if it holds another command's result)";
+}
+
 // The command line run on this rank: the exit status, and the error line when it is not 0.
 int run_grains(int argc, char** argv, std::string& error) {
     CLI::App app{"grains: simulator and analysis toolkit for 2D granular crystals"};
@@ -176,11 +203,11 @@ int run_grains(int argc, char** argv, std::string& error) {
         if (!mc.entry->scene_required.empty())
             mc.app->get_option("scene")->description("scene file (TOML), required: " +
                                                      mc.entry->scene_required);
-        if (mc.entry->resumable)
-            mc.app->get_option("--out")->description(
-                "write summary.json, data and the checkpoint to DIR (default out/" +
-                mc.entry->name + ", named before any work)");
+        if (mc.entry->resumable || mc.entry->keeps_parts)
+            mc.app->get_option("--out")->description(default_out_help(mc.entry->name));
     }
+    sweep->get_option("--out")->description(default_out_help("sweep"));
+    conv->get_option("--out")->description(default_out_help("convergence"));
     CLI::App* nkk = app.add_subcommand(
         "nkk", "N_kk of a configuration file: knobbed pairs whose Voronoi cells share an edge");
     std::string nkk_file;
@@ -262,12 +289,14 @@ int run_grains(int argc, char** argv, std::string& error) {
         if (run->parsed())
             return timed(grains::cmd_run(o));
         if (sweep->parsed()) {
-            if (!take_resume(sweep_resume_opt, sweep_resume))
+            if (!take_resume(sweep_resume_opt, sweep_resume) ||
+                !take_default_out(o, "sweep", error))
                 return grains::kExitUsage;
             return timed(grains::cmd_sweep(o, w));
         }
         if (conv->parsed()) {
-            if (!take_resume(conv_resume_opt, conv_resume))
+            if (!take_resume(conv_resume_opt, conv_resume) ||
+                !take_default_out(o, "convergence", error))
                 return grains::kExitUsage;
             return timed(grains::cmd_convergence(o));
         }
@@ -286,17 +315,12 @@ int run_grains(int argc, char** argv, std::string& error) {
                         "it runs): give " + m.scene_required;
                 return grains::kExitUsage;
             }
-            // A resumable command always keeps its finished parts: without --out in out/NAME,
-            // named before any work so it can be found after an interrupt.
-            if (m.resumable && !o.out_given) {
-                o.out = "out/" + m.name;
-                if (grains::partition::is_root())
-                    std::printf("%s -> %s (no --out: the default folder)\n", m.name.c_str(),
-                                o.out.c_str());
-                std::fflush(stdout);
-            }
-            if (m.resumable || m.keeps_parts)
+            // A command that keeps its finished parts always has a folder for them.
+            if (m.resumable || m.keeps_parts) {
+                if (!take_default_out(o, m.name, error))
+                    return grains::kExitUsage;
                 o.checkpoint_dir = o.out;
+            }
             return timed(grains::run_measurement(o, m.name));
         }
         if (figure->parsed()) {

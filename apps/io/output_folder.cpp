@@ -1,10 +1,12 @@
 #include "io/output_folder.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <set>
 #include <sys/file.h>
@@ -12,6 +14,8 @@
 #include <unistd.h>
 #include <utility>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "io/output.hpp"
 #include "parallel/partition.hpp"
@@ -99,6 +103,34 @@ void release_locks(std::vector<HeldFolder>& locked) {
 }
 
 } // namespace
+
+std::string other_commands_result(const std::string& dir, const std::vector<std::string>& own) {
+    std::error_code ec;
+    std::vector<std::string> grains_files;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (!it->is_directory(ec) && is_owned_output(name))
+            grains_files.push_back(name);
+    }
+    if (grains_files.empty())
+        return "";
+    std::sort(grains_files.begin(), grains_files.end());
+    auto is_own = [&own](const std::string& name) {
+        return std::find(own.begin(), own.end(), name) != own.end();
+    };
+    bool own_summary = false;
+    if (std::find(grains_files.begin(), grains_files.end(), "summary.json") != grains_files.end()) {
+        std::ifstream in(fs::path(dir) / "summary.json");
+        const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+        if (s.is_object() && s.contains("figure") && s["figure"].is_string())
+            return "summary.json of figure " + s["figure"].get<std::string>();
+        own_summary = s.is_object() && s.contains("checkpoint") && s["checkpoint"].is_string() &&
+                      is_own(s["checkpoint"].get<std::string>());
+    }
+    if (own_summary || std::any_of(grains_files.begin(), grains_files.end(), is_own))
+        return "";
+    return grains_files.front();
+}
 
 void lock_out_dir(const std::string& dir) {
     if (!partition::is_root())

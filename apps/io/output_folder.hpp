@@ -6,8 +6,16 @@
 // place, then the files grains writes that this run did not are removed, then the plots drawn.
 // A failure at any point removes the temporaries and leaves the previous result as it was.
 #include <string>
+#include <vector>
 
 namespace grains {
+
+// What shows that DIR holds the result of another command than the one whose own files are
+// `own` (its CSV and its checkpoint, e.g. sweep.csv and sweep_checkpoint.json): a figure's
+// summary.json, or, when none of `own` is there, the first file grains writes that DIR holds.
+// "" when DIR does not exist, holds only the user's files, or holds that command's result (an
+// interrupted one's summary.json names its checkpoint).
+std::string other_commands_result(const std::string& dir, const std::vector<std::string>& own);
 
 // Creates DIR if needed and takes its lock for the rest of the process (again for a folder
 // this process holds: nothing). A folder another process holds is refused at once with an
