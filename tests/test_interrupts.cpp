@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -68,14 +69,15 @@ struct Interrupted {
     std::string log;
 };
 
-// Starts grains, waits until `checkpoint` holds a finished part, sends SIGINT, waits for it.
-Interrupted interrupt_after_first_part(const std::vector<std::string>& args,
-                                       const fs::path& checkpoint, const fs::path& log) {
+// Starts grains, waits until `checkpoint` holds `parts` finished parts, sends SIGINT, waits for
+// it.
+Interrupted interrupt_after(const std::vector<std::string>& args, const fs::path& checkpoint,
+                            std::size_t parts, const fs::path& log) {
     const pid_t pid = start(args, log);
     const auto t0 = std::chrono::steady_clock::now();
     int status = 0;
     bool ended = false;
-    while (finished_parts(checkpoint) == 0) {
+    while (finished_parts(checkpoint) < parts) {
         if (::waitpid(pid, &status, WNOHANG) == pid) {
             ended = true;
             break;
@@ -89,6 +91,11 @@ Interrupted interrupt_after_first_part(const std::vector<std::string>& args,
         ::waitpid(pid, &status, 0);
     }
     return {status, slurp(log)};
+}
+
+Interrupted interrupt_after_first_part(const std::vector<std::string>& args,
+                                       const fs::path& checkpoint, const fs::path& log) {
+    return interrupt_after(args, checkpoint, 1, log);
 }
 
 // The resume command the interrupt printed: the rest of the line after "continue with: ".
@@ -215,11 +222,7 @@ TEST(Interrupts, CrystallizeWithoutASceneSaysItNeedsOne) {
     fs::remove_all(base);
 }
 
-// Disabled: on a quiet machine it fails about 3 runs in 5. SIGINT sent while curve0's second
-// initial condition runs (right after the first is checkpointed) sometimes ends the process by
-// the default action, with no interrupted summary and no message: a window in which no notice's
-// handler is installed. Found and not yet fixed; the other interrupt tests pass every time.
-TEST(Interrupts, DISABLED_NestedCrystallisationOfAFigureResumesFromTheFiguresFolder) {
+TEST(Interrupts, NestedCrystallisationOfAFigureResumesFromTheFiguresFolder) {
     // NkkvsT's curves each keep their initial conditions in curveN/: the interrupt writes the
     // figure's summary.json, naming the curve's folder, and the figure's --resume continues it.
     const fs::path base = scratch("nkkvst");
@@ -231,5 +234,36 @@ TEST(Interrupts, DISABLED_NestedCrystallisationOfAFigureResumesFromTheFiguresFol
                                  base, "curve0/crystallize_checkpoint.json", {"nkkvst.csv"});
     const json s = json::parse(slurp(base / "cut" / "summary.json"));
     EXPECT_FALSE(s.contains("status")) << "the resumed figure's summary is a result";
+    fs::remove_all(base);
+}
+
+// NkkvsT's first curve takes milliseconds: a signal sent once it has finished lands between two
+// curves (no curve's own notice in charge) or in the next curve. Either way the figure's
+// summary.json says it was interrupted, names the finished curve, and the process ends by the
+// signal (before, half of these runs ended by the default action with no summary at all).
+TEST(Interrupts, FigureInterruptedBetweenItsCurvesKeepsWhatIsFinished) {
+    const fs::path base = scratch("between");
+    for (int run = 0; run < 6; ++run) {
+        const fs::path cut = base / ("cut" + std::to_string(run));
+        const Interrupted r = interrupt_after(
+            {"figure", "NkkvsT", "--threads", "1", "--set", "crystallize.initial_conditions=2",
+             "--set", "crystallize.melt_time=50", "--set", "crystallize.max_time=100", "--set",
+             "crystallize.round_time=20", "--out", cut.string()},
+            cut / "curve0" / "crystallize_checkpoint.json", 2, base / "log");
+        ASSERT_TRUE(WIFSIGNALED(r.status) && WTERMSIG(r.status) == SIGINT)
+            << "run " << run << ": not ended by SIGINT:\n"
+            << r.log;
+        ASSERT_TRUE(fs::exists(cut / "summary.json")) << "run " << run << ":\n" << r.log;
+        const json s = json::parse(slurp(cut / "summary.json"));
+        EXPECT_EQ(s.value("status", ""), "interrupted") << s.dump(2);
+        ASSERT_TRUE(s.contains("finished")) << s.dump(2);
+        EXPECT_NE(std::find(s["finished"].begin(), s["finished"].end(), json("curve0")),
+                  s["finished"].end())
+            << s.dump(2);
+        EXPECT_EQ(s["checkpoints"]["curve0/crystallize_checkpoint.json"], json({0, 1}))
+            << s.dump(2);
+        EXPECT_EQ(printed_resume(r.log), s.value("resume", "")) << r.log;
+        EXPECT_NE(s.value("resume", "").find("--resume " + cut.string()), std::string::npos);
+    }
     fs::remove_all(base);
 }

@@ -12,6 +12,7 @@
 
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
+#include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
 #include "io/output_folder.hpp"
 #include "io/part_checkpoint.hpp"
@@ -31,6 +32,7 @@ template <class... A> std::string format(const char* f, A... a) {
 
 // A failed command whose files are still its result: they are put in place, unless that fails.
 int finish_or(int rc, std::string& error) {
+    grains::uncover_gaps();
     try {
         grains::finish_outputs();
     } catch (const grains::OutputError& e) {
@@ -270,6 +272,7 @@ int run_grains(int argc, char** argv, std::string& error) {
     // Every command that finishes puts its files in place (output_folder.hpp) and ends with
     // where its time went (LAMMPS-style breakdown).
     auto timed = [](int rc) {
+        grains::uncover_gaps(); // the parts are done: what is written now is the result
         if (rc == 0) {
             grains::finish_outputs();
             grains::print_timing(stdout);
@@ -392,6 +395,7 @@ int main(int argc, char** argv) {
         error = e.what();
         rc = grains::kExitRuntime;
     }
+    grains::uncover_gaps();
     rc = grains::partition::finish(rc, error);
     grains::partition::finalize();
     return rc;

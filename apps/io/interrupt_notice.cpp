@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <memory>
 
 namespace grains {
 
@@ -18,33 +19,54 @@ namespace {
 char g_message[4096];
 std::size_t g_length = 0;
 int g_wake = -1; // the watcher's pipe, or -1: the handler ends the process itself
+// Set by the first signal a handler takes: from then on any signal ends the process at once,
+// even one that reaches a notice started after it (SA_RESETHAND resets only the handler the
+// first signal ran).
+volatile std::sig_atomic_t g_taken = 0;
+int g_depth = 0; // notices alive
 
-void end_by(int sig) {
-    ssize_t rc = ::write(STDERR_FILENO, g_message, g_length);
+void end_by(int sig, const char* message, std::size_t length) {
+    ssize_t rc = ::write(STDERR_FILENO, message, length);
     (void)rc;
     std::signal(sig, SIG_DFL);
     std::raise(sig);
 }
 
 void on_interrupt(int sig) {
+    if (g_taken) { // a second signal: the end at once
+        std::signal(sig, SIG_DFL);
+        std::raise(sig);
+        return;
+    }
+    g_taken = 1;
     if (g_wake >= 0) {
         const unsigned char b = static_cast<unsigned char>(sig);
         ssize_t rc = ::write(g_wake, &b, 1);
         (void)rc;
         return;
     }
-    end_by(sig);
+    end_by(sig, g_message, g_length);
+}
+
+struct GapCover {
+    std::string message;
+    std::function<void(int)> keep;
+    std::unique_ptr<InterruptNotice> notice; // the one in charge between two parts
+};
+
+GapCover& gap_cover() {
+    static GapCover g;
+    return g;
 }
 
 } // namespace
 
 InterruptNotice::InterruptNotice(const std::string& message, std::function<void(int)> keep)
-    : keep_(std::move(keep)) {
+    : line_("\ngrains: " + message + "\n"), keep_(std::move(keep)) {
     outer_message_.assign(g_message, g_length);
     outer_wake_ = g_wake;
-    const std::string line = "\ngrains: " + message + "\n";
-    g_length = std::min(line.size(), sizeof g_message);
-    std::memcpy(g_message, line.data(), g_length);
+    g_length = std::min(line_.size(), sizeof g_message);
+    std::memcpy(g_message, line_.data(), g_length);
     if (keep_ && ::pipe(pipe_) == 0) {
         ::fcntl(pipe_[1], F_SETFD, FD_CLOEXEC);
         ::fcntl(pipe_[0], F_SETFD, FD_CLOEXEC);
@@ -65,7 +87,8 @@ InterruptNotice::InterruptNotice(const std::string& message, std::function<void(
                 std::fprintf(stderr, "\ngrains: error: keeping the finished parts: %s\n", e.what());
             }
             std::fflush(stdout);
-            end_by(sig);
+            // This notice's own message: another may have started while `keep` ran.
+            end_by(sig, line_.data(), line_.size());
         });
         g_wake = pipe_[1];
     } else {
@@ -82,26 +105,55 @@ InterruptNotice::InterruptNotice(const std::string& message, std::function<void(
         sigaction(SIGINT, &sa, nullptr);
     if (old_term_.sa_handler != SIG_IGN)
         sigaction(SIGTERM, &sa, nullptr);
+    ++g_depth;
 }
 
 InterruptNotice::~InterruptNotice() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-    if (watcher_.joinable()) {
+    // The outermost part's notice ends: the gap until the next part's is covered by a notice
+    // that takes over before this one lets go, so that no moment is without a handler.
+    GapCover& g = gap_cover();
+    const bool hand_over = g_depth == 1 && keep_ && !covers_gap_ && g.keep && !g.notice;
+    if (hand_over) {
+        auto next = std::make_unique<InterruptNotice>(g.message, g.keep);
+        next->covers_gap_ = true;
+        next->old_int_ = old_int_; // its end restores what this one found
+        next->old_term_ = old_term_;
+        next->outer_message_ = outer_message_;
+        next->outer_wake_ = outer_wake_;
+        g.notice = std::move(next);
+    } else {
+        sigaction(SIGINT, &old_int_, nullptr);
+        sigaction(SIGTERM, &old_term_, nullptr);
         g_wake = outer_wake_;
+    }
+    if (watcher_.joinable()) {
         const unsigned char quit = 0;
         ssize_t rc = ::write(pipe_[1], &quit, 1);
         (void)rc;
-        watcher_.join();
+        watcher_.join(); // a signal taken: `keep` runs to its end, then the process ends
     }
-    g_wake = outer_wake_;
-    g_length = outer_message_.size();
-    std::memcpy(g_message, outer_message_.data(), g_length);
+    if (!hand_over) {
+        g_length = outer_message_.size();
+        std::memcpy(g_message, outer_message_.data(), g_length);
+    }
     for (int& fd : pipe_)
         if (fd >= 0) {
             ::close(fd);
             fd = -1;
         }
+    --g_depth;
+}
+
+void cover_gaps(const std::string& message, std::function<void(int)> keep) {
+    GapCover& g = gap_cover();
+    g.message = message;
+    g.keep = std::move(keep);
+}
+
+void uncover_gaps() {
+    GapCover& g = gap_cover();
+    g.keep = nullptr; // its notice's end leaves none after it
+    g.notice.reset();
 }
 
 } // namespace grains

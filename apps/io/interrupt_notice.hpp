@@ -7,8 +7,9 @@
 // With a `keep` action, the signal handler only wakes a watcher thread (a handler may call
 // nothing but async-signal-safe functions); the watcher runs `keep` (it writes the finished
 // parts and the interrupted summary, as ordinary code), then prints the message and ends the
-// process by the signal. A second signal while `keep` runs ends the process at once. Notices
-// nest: the innermost acts, and its end restores the enclosing one.
+// process by the signal. A second signal while `keep` runs ends the process at once, whatever
+// notices start or end meanwhile. Notices nest: the innermost acts, and its end restores the
+// enclosing one.
 #include <csignal>
 #include <functional>
 #include <string>
@@ -24,6 +25,8 @@ class InterruptNotice {
     ~InterruptNotice();
 
   private:
+    std::string line_; // the message as printed
+    bool covers_gap_ = false;
     struct sigaction old_int_ = {}, old_term_ = {};
     std::function<void(int)> keep_;
     std::thread watcher_;
@@ -31,5 +34,14 @@ class InterruptNotice {
     std::string outer_message_; // an enclosing notice's, restored with its watcher at the end
     int outer_wake_ = -1;
 };
+
+// The gaps between the parts of a command whose parts each hold a notice of their own (a
+// figure's curves, each a crystallisation or a sweep): from cover_gaps on, the end of the
+// outermost notice that keeps parts leaves one with this message and `keep` in charge, so that
+// a signal between two parts, or after the last, still keeps what is finished and says how to
+// continue; the next part's notice nests in it. uncover_gaps ends it (the command has its
+// result, or has failed): a signal then takes its default action again.
+void cover_gaps(const std::string& message, std::function<void(int sig)> keep);
+void uncover_gaps();
 
 } // namespace grains

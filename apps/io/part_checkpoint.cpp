@@ -3,6 +3,9 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
 #include <vector>
 
 #include "io/crystallize_checkpoint_check.hpp"
@@ -39,8 +42,63 @@ std::string& resume_folder() {
 
 } // namespace
 
+namespace {
+
+// What the parts kept in DIR and the folders below it have finished, read back from their
+// checkpoints (for an interrupt between two parts, when no part's own record is at hand): each
+// checkpoint, by its path relative to DIR, with the parts it holds finished, and under
+// "finished" the folders (relative to DIR, "." for DIR) whose checkpoint holds any.
+nlohmann::json finished_in(const std::string& dir) {
+    namespace fs = std::filesystem;
+    std::map<std::string, nlohmann::json> checkpoints;
+    std::set<std::string> folders;
+    std::error_code ec;
+    for (fs::recursive_directory_iterator
+             it(dir, fs::directory_options::skip_permission_denied, ec),
+         end;
+         !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (!name.ends_with("_checkpoint.json") || !it->is_regular_file(ec))
+            continue;
+        std::ifstream in(it->path());
+        const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+        if (!j.is_object() || !j.contains("finished") || !j["finished"].is_object())
+            continue;
+        nlohmann::json done = nlohmann::json::array();
+        for (const auto& [k, unused] : j["finished"].items()) {
+            const bool index = !k.empty() && k.size() < 10 &&
+                               k.find_first_not_of("0123456789") == std::string::npos;
+            done.push_back(index ? nlohmann::json(std::stoul(k)) : nlohmann::json(k));
+        }
+        const std::string folder =
+            fs::relative(it->path().parent_path(), dir, ec).lexically_normal().generic_string();
+        checkpoints[(fs::path(folder) / name).lexically_normal().generic_string()] = done;
+        if (!done.empty())
+            folders.insert(folder);
+    }
+    nlohmann::json s = {{"version", GRAINS_VERSION},
+                        {"interrupted_between_parts", true},
+                        {"finished", nlohmann::json::array()},
+                        {"checkpoints", nlohmann::json::object()}};
+    for (const std::string& f : folders)
+        s["finished"].push_back(f);
+    for (const auto& [path, done] : checkpoints)
+        s["checkpoints"][path] = done;
+    return s;
+}
+
+} // namespace
+
 void set_resume_folder(const std::string& dir) {
     resume_folder() = dir;
+    if (!partition::is_root() || dir.empty())
+        return;
+    // Between two parts no part's notice is in charge: this one keeps what their checkpoints
+    // hold.
+    cover_gaps("interrupted: the finished parts are kept in '" + dir +
+                   "' and the folders below it (summary.json says which); continue with: " +
+                   resume_command(dir),
+               [dir](int sig) { write_interrupted_summary(dir, finished_in(dir), sig); });
 }
 
 void record_command_line(int argc, char** argv) {
@@ -75,16 +133,21 @@ nlohmann::json part_fingerprint(const Scene& sc, const nlohmann::json& command) 
 void write_interrupted_summary(const std::string& dir, nlohmann::json summary, int sig) {
     if (!partition::is_root())
         return;
+    // A part's folder below the command's (a figure's curveN): the summary goes to the command's
+    // folder, the one the user resumes, and says what every part there has finished (the parts
+    // before this one are done), with the running part's folder and its own record.
+    std::string at = dir;
+    if (!resume_folder().empty() && resume_folder() != dir) {
+        at = resume_folder();
+        nlohmann::json whole = finished_in(at);
+        whole.erase("interrupted_between_parts");
+        whole["part_folder"] = dir;
+        whole["part"] = std::move(summary);
+        summary = std::move(whole);
+    }
     summary["status"] = "interrupted";
     summary["interrupted_by"] = sig == SIGINT ? "SIGINT" : "SIGTERM";
     summary["resume"] = resume_command(dir);
-    // A part's folder below the command's (a figure's curveN): the summary goes to the command's
-    // folder, the one the user resumes, and names the part's.
-    std::string at = dir;
-    if (!resume_folder().empty() && resume_folder() != dir) {
-        summary["part_folder"] = dir;
-        at = resume_folder();
-    }
     // In place at once: the process ends by the signal right after, with no staging to finish.
     AtomicFile f((std::filesystem::path(at) / "summary.json").string(),
                  AtomicFile::Commit::in_place);
