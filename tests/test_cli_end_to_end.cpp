@@ -464,6 +464,50 @@ TEST(CliEndToEnd, HelpOfACommandIsThatCommandsHelp) {
     fs::remove_all(dir);
 }
 
+// A bare --set KEY and a mistyped option are usage errors: one line naming the argument (and
+// the form, or the nearest option the command has), exit 64, nothing run or written.
+TEST(CliEndToEnd, ABareSetAndAMistypedOptionAreOneLineUsageErrors) {
+    const fs::path dir = scratch("usage");
+    const fs::path out = dir / "never";
+    struct Case {
+        std::vector<std::string> args;
+        std::vector<std::string> says;
+    };
+    const std::vector<Case> cases = {
+        {{"info", "--set", "dynamics.damping"},
+         {"--set 'dynamics.damping' has no value", "--set KEY=VALUE"}},
+        {{"gain", "--set", "gain.periods=300", "--set", "drive.omega", "--out", out.string()},
+         {"--set 'drive.omega'", "--set KEY=VALUE"}},
+        {{"figure", "BandGap", "--set", "lattice.nx", "--out", out.string()},
+         {"--set 'lattice.nx'", "--set KEY=VALUE"}},
+        {{"info", "--sett", "dynamics.damping=0.01"},
+         {"unknown option '--sett' for grains info", "did you mean '--set'?"}},
+        {{"gain", "--methd", "linear", "--out", out.string()},
+         {"unknown option '--methd' for grains gain", "did you mean '--method'?"}},
+        // A mistyped required option is named, not only the one found missing.
+        {{"sweep", "--overr", "masses.ratio", "--values", "1,2", "--out", out.string()},
+         {"unknown option '--overr' for grains sweep", "did you mean '--over'?"}},
+        {{"info", "--frobnicate"}, {"unknown option '--frobnicate' for grains info"}},
+    };
+    for (const Case& c : cases) {
+        std::string what;
+        for (const std::string& a : c.args)
+            what += a + " ";
+        const fs::path log = dir / "log";
+        EXPECT_EQ(run_cli(c.args, log), 64) << what << slurp(log);
+        const std::string text = slurp(log);
+        EXPECT_EQ(text.rfind("grains: error: ", 0), 0u) << what << text;
+        EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << what << "one line: " << text;
+        for (const std::string& s : c.says)
+            EXPECT_NE(text.find(s), std::string::npos) << what << text;
+        EXPECT_FALSE(fs::exists(out)) << what << "wrote its folder";
+    }
+    // A far-off option gets no suggestion.
+    EXPECT_EQ(run_cli({"info", "--frobnicate"}, dir / "log"), 64);
+    EXPECT_EQ(slurp(dir / "log").find("did you mean"), std::string::npos) << slurp(dir / "log");
+    fs::remove_all(dir);
+}
+
 namespace {
 
 // A sweep.csv as rows of named cells (text; the status column is text).

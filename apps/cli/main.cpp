@@ -1,5 +1,6 @@
 // The grains command line.
 #include <algorithm>
+#include <cctype>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -63,6 +64,59 @@ bool take_default_out(grains::CommonOptions& o, const std::string& name, std::st
         std::fprintf(stderr, "%s -> %s (no --out: the default folder)\n", name.c_str(),
                      o.out.c_str());
     return true;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j)
+        row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diag = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diag = up;
+        }
+    }
+    return row[b.size()];
+}
+
+// The first argument `cmd` did not take, as one line naming it, and for a mistyped option the
+// nearest option the command has; "" when it took them all.
+std::string unexpected_argument(const CLI::App& cmd) {
+    const std::vector<std::string> left = cmd.remaining();
+    const std::string name = "grains " + cmd.get_name();
+    for (const std::string& a : left) {
+        const bool option = a.size() > 1 && a[0] == '-' &&
+                            (a[1] == '-' || std::isalpha(static_cast<unsigned char>(a[1])));
+        if (!option)
+            continue;
+        const std::string flag = a.substr(0, a.find('='));
+        std::string nearest;
+        const std::size_t core = flag.size() - std::min(flag.size(), flag.find_first_not_of('-'));
+        std::size_t best = std::max<std::size_t>(1, core / 3) + 1; // nearer than this, or none
+        std::vector<std::string> flags = {"--help"};
+        for (const CLI::Option* opt : cmd.get_options()) {
+            for (const std::string& l : opt->get_lnames())
+                flags.push_back("--" + l);
+            for (const std::string& s : opt->get_snames())
+                flags.push_back("-" + s);
+        }
+        for (const std::string& f : flags)
+            if (const std::size_t d = edit_distance(flag, f); d < best && d < core) {
+                best = d;
+                nearest = f;
+            }
+        return format("unknown option '%s' for %s%s (grains help %s lists its options)",
+                      flag.c_str(), name.c_str(),
+                      nearest.empty() ? "" : ("; did you mean '" + nearest + "'?").c_str(),
+                      cmd.get_name().c_str());
+    }
+    if (!left.empty())
+        return format("unexpected argument '%s' for %s (grains help %s lists what it takes)",
+                      left.front().c_str(), name.c_str(), cmd.get_name().c_str());
+    return "";
 }
 
 std::string default_out_help(const std::string& name) {
@@ -256,9 +310,23 @@ int run_grains(int argc, char** argv, std::string& error) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        error = format("%s (grains --help lists the commands: %s)", e.what(), commands.c_str());
+        // A mistyped option says so first: it is often why a required one is missing.
+        error.clear();
+        for (const CLI::App* c : app.get_subcommands({}))
+            if (argc > 1 && c->get_name() == argv[1])
+                error = unexpected_argument(*c);
+        if (error.empty())
+            error = format("%s (grains --help lists the commands: %s)", e.what(), commands.c_str());
         return grains::kExitUsage;
     }
+    // --set takes KEY=VALUE, as one argument: a bare KEY is the command line's error, not the
+    // scene's.
+    for (const std::string& set : o.sets)
+        if (set.find('=') == std::string::npos) {
+            error = format("--set '%s' has no value: give it as --set KEY=VALUE (--set %s=VALUE)",
+                           set.c_str(), set.c_str());
+            return grains::kExitUsage;
+        }
     for (const CLI::Option* opt : outs)
         o.out_given = o.out_given || opt->count() > 0;
     for (const CLI::Option* so : scene_opts)
