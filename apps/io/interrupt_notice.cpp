@@ -112,16 +112,21 @@ InterruptNotice::~InterruptNotice() {
     // The outermost part's notice ends: the gap until the next part's is covered by a notice
     // that takes over before this one lets go, so that no moment is without a handler.
     GapCover& g = gap_cover();
-    const bool hand_over = g_depth == 1 && keep_ && !covers_gap_ && g.keep && !g.notice;
+    bool hand_over = g_depth == 1 && keep_ && !covers_gap_ && g.keep && !g.notice;
     if (hand_over) {
-        auto next = std::make_unique<InterruptNotice>(g.message, g.keep);
-        next->covers_gap_ = true;
-        next->old_int_ = old_int_; // its end restores what this one found
-        next->old_term_ = old_term_;
-        next->outer_message_ = outer_message_;
-        next->outer_wake_ = outer_wake_;
-        g.notice = std::move(next);
-    } else {
+        try {
+            auto next = std::make_unique<InterruptNotice>(g.message, g.keep);
+            next->covers_gap_ = true;
+            next->old_int_ = old_int_; // its end restores what this one found
+            next->old_term_ = old_term_;
+            next->outer_message_ = outer_message_;
+            next->outer_wake_ = outer_wake_;
+            g.notice = std::move(next);
+        } catch (const std::exception&) { // no thread to be had: the gap stays open
+            hand_over = false;
+        }
+    }
+    if (!hand_over) {
         sigaction(SIGINT, &old_int_, nullptr);
         sigaction(SIGTERM, &old_term_, nullptr);
         g_wake = outer_wake_;
