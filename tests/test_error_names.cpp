@@ -482,7 +482,8 @@ TEST(ErrorNames, ASkinTooLongForTheBoxIsNamedAndItsHintWorks) {
         "--threads",   "1",
         "--set",       "crystallize.initial_conditions=1",
         "--set",       "crystallize.max_time=20",
-        "--set",       "crystallize.melt_time=5"};
+        "--set",       "crystallize.melt_time=5",
+        "--out",       (dir / "out").string()}; // not out/crystallize, shared by every test
     std::vector<std::string> a = base;
     a.insert(a.end(), {"--set", "dynamics.skin=10"});
     ChildRun r = run_with_timeout(a, dir / "log", 60);
