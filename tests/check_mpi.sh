@@ -174,15 +174,17 @@ copies)
     mpi 3 crystallize "${umbrella[@]}" --threads 1 --ranks-per-ic 3 --resume "$work/copies-cut" \
         >"$work/copies-resume.log" 2>&1 || { cat "$work/copies-resume.log"; exit 1; }
     same_outputs "$work/copies-plain" "$work/copies-cut"
-    # A team larger than the copies, or one that does not divide the ranks: refused.
+    # A team larger than the copies, or one that does not divide the ranks: refused (each with a
+    # folder of its own: without --out crystallize writes to out/crystallize, ctest's for all).
     if mpi 2 crystallize "${umbrella[@]}" --set crystallize.copies=1 --ranks-per-ic 2 \
-        >"$work/copies-refused.log" 2>&1; then
+        --out "$work/copies-refused" >"$work/copies-refused.log" 2>&1; then
         echo "FAIL: 2 ranks per IC for 1 copy accepted"
         exit 1
     fi
     grep -q "crystallize.copies" "$work/copies-refused.log" ||
         { echo "FAIL: the refusal does not name crystallize.copies"; exit 1; }
-    if mpi 3 crystallize "${umbrella[@]}" --ranks-per-ic 2 >"$work/copies-refused.log" 2>&1; then
+    if mpi 3 crystallize "${umbrella[@]}" --ranks-per-ic 2 --out "$work/copies-refused" \
+        >"$work/copies-refused.log" 2>&1; then
         echo "FAIL: 2 ranks per IC on 3 ranks accepted"
         exit 1
     fi
