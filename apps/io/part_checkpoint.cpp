@@ -40,10 +40,6 @@ std::string& resume_folder() {
     return dir;
 }
 
-} // namespace
-
-namespace {
-
 // What the parts kept in DIR and the folders below it have finished, read back from their
 // checkpoints (for an interrupt between two parts, when no part's own record is at hand): each
 // checkpoint, by its path relative to DIR, with the parts it holds finished, and under
