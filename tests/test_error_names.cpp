@@ -127,6 +127,10 @@ TEST(ErrorNames, ExtremeValuesAreRefusedNamingTheKeySetOrRunFinite) {
                 }
                 args.insert(args.end(), {"--set", key + "=" + value});
                 set.insert(key);
+                // Its own folder: without --out vacf writes to out/vacf, shared by every test
+                // that runs in ctest's working folder.
+                if (c.name == "vacf")
+                    args.insert(args.end(), {"--out", (dir / "out").string()});
                 const std::string what = c.name + " " + key + "=" + value;
                 const ChildRun r = run_with_timeout(args, dir / "log", 30);
                 ++runs;
@@ -478,7 +482,8 @@ TEST(ErrorNames, ASkinTooLongForTheBoxIsNamedAndItsHintWorks) {
         "--threads",   "1",
         "--set",       "crystallize.initial_conditions=1",
         "--set",       "crystallize.max_time=20",
-        "--set",       "crystallize.melt_time=5"};
+        "--set",       "crystallize.melt_time=5",
+        "--out",       (dir / "out").string()}; // not out/crystallize, shared by every test
     std::vector<std::string> a = base;
     a.insert(a.end(), {"--set", "dynamics.skin=10"});
     ChildRun r = run_with_timeout(a, dir / "log", 60);

@@ -1,5 +1,6 @@
 // The grains command line.
 #include <algorithm>
+#include <cctype>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -12,6 +13,7 @@
 
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
+#include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
 #include "io/output_folder.hpp"
 #include "io/part_checkpoint.hpp"
@@ -31,6 +33,7 @@ template <class... A> std::string format(const char* f, A... a) {
 
 // A failed command whose files are still its result: they are put in place, unless that fails.
 int finish_or(int rc, std::string& error) {
+    grains::uncover_gaps();
     try {
         grains::finish_outputs();
     } catch (const grains::OutputError& e) {
@@ -39,6 +42,86 @@ int finish_or(int rc, std::string& error) {
         return grains::kExitOutput;
     }
     return rc;
+}
+
+// A command that keeps its finished parts (sweep, convergence, vacf, crystallize) always has a
+// folder: without --out it writes to out/NAME, named on stderr before any work, so that an
+// interrupted run can be found and resumed. That folder is refused (false, `error` set) when it
+// holds another command's result, which a run the user never pointed at it would replace.
+bool take_default_out(grains::CommonOptions& o, const std::string& name, std::string& error) {
+    if (o.out_given)
+        return true;
+    o.out = "out/" + name;
+    const std::string other =
+        grains::other_commands_result(o.out, {name + ".csv", name + "_checkpoint.json"});
+    if (!other.empty()) {
+        error = format("grains %s without --out writes to %s, which holds another command's "
+                       "result (%s); give --out DIR",
+                       name.c_str(), o.out.c_str(), other.c_str());
+        return false;
+    }
+    if (grains::partition::is_root())
+        std::fprintf(stderr, "%s -> %s (no --out: the default folder)\n", name.c_str(),
+                     o.out.c_str());
+    return true;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j)
+        row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diag = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diag = up;
+        }
+    }
+    return row[b.size()];
+}
+
+// The first argument `cmd` did not take, as one line naming it, and for a mistyped option the
+// nearest option the command has; "" when it took them all.
+std::string unexpected_argument(const CLI::App& cmd) {
+    const std::vector<std::string> left = cmd.remaining();
+    const std::string name = "grains " + cmd.get_name();
+    for (const std::string& a : left) {
+        const bool option = a.size() > 1 && a[0] == '-' &&
+                            (a[1] == '-' || std::isalpha(static_cast<unsigned char>(a[1])));
+        if (!option)
+            continue;
+        const std::string flag = a.substr(0, a.find('='));
+        std::string nearest;
+        const std::size_t core = flag.size() - std::min(flag.size(), flag.find_first_not_of('-'));
+        std::size_t best = std::max<std::size_t>(1, core / 3) + 1; // nearer than this, or none
+        std::vector<std::string> flags = {"--help"};
+        for (const CLI::Option* opt : cmd.get_options()) {
+            for (const std::string& l : opt->get_lnames())
+                flags.push_back("--" + l);
+            for (const std::string& s : opt->get_snames())
+                flags.push_back("-" + s);
+        }
+        for (const std::string& f : flags)
+            if (const std::size_t d = edit_distance(flag, f); d < best && d < core) {
+                best = d;
+                nearest = f;
+            }
+        return format("unknown option '%s' for %s%s (grains help %s lists its options)",
+                      flag.c_str(), name.c_str(),
+                      nearest.empty() ? "" : ("; did you mean '" + nearest + "'?").c_str(),
+                      cmd.get_name().c_str());
+    }
+    if (!left.empty())
+        return format("unexpected argument '%s' for %s (grains help %s lists what it takes)",
+                      left.front().c_str(), name.c_str(), cmd.get_name().c_str());
+    return "";
+}
+
+std::string default_out_help(const std::string& name) {
+    return "write summary.json, data and the checkpoint to DIR (default out/" + name +
+           ", named on stderr before any work; refused if it holds another command's result)";
 }
 
 // The command line run on this rank: the exit status, and the error line when it is not 0.
@@ -176,11 +259,11 @@ int run_grains(int argc, char** argv, std::string& error) {
         if (!mc.entry->scene_required.empty())
             mc.app->get_option("scene")->description("scene file (TOML), required: " +
                                                      mc.entry->scene_required);
-        if (mc.entry->resumable)
-            mc.app->get_option("--out")->description(
-                "write summary.json, data and the checkpoint to DIR (default out/" +
-                mc.entry->name + ", named before any work)");
+        if (mc.entry->resumable || mc.entry->keeps_parts)
+            mc.app->get_option("--out")->description(default_out_help(mc.entry->name));
     }
+    sweep->get_option("--out")->description(default_out_help("sweep"));
+    conv->get_option("--out")->description(default_out_help("convergence"));
     CLI::App* nkk = app.add_subcommand(
         "nkk", "N_kk of a configuration file: knobbed pairs whose Voronoi cells share an edge");
     std::string nkk_file;
@@ -227,9 +310,23 @@ int run_grains(int argc, char** argv, std::string& error) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        error = format("%s (grains --help lists the commands: %s)", e.what(), commands.c_str());
+        // A mistyped option says so first: it is often why a required one is missing.
+        error.clear();
+        for (const CLI::App* c : app.get_subcommands({}))
+            if (argc > 1 && c->get_name() == argv[1])
+                error = unexpected_argument(*c);
+        if (error.empty())
+            error = format("%s (grains --help lists the commands: %s)", e.what(), commands.c_str());
         return grains::kExitUsage;
     }
+    // --set takes KEY=VALUE, as one argument: a bare KEY is the command line's error, not the
+    // scene's.
+    for (const std::string& set : o.sets)
+        if (set.find('=') == std::string::npos) {
+            error = format("--set '%s' has no value: give it as --set KEY=VALUE (--set %s=VALUE)",
+                           set.c_str(), set.c_str());
+            return grains::kExitUsage;
+        }
     for (const CLI::Option* opt : outs)
         o.out_given = o.out_given || opt->count() > 0;
     for (const CLI::Option* so : scene_opts)
@@ -243,6 +340,7 @@ int run_grains(int argc, char** argv, std::string& error) {
     // Every command that finishes puts its files in place (output_folder.hpp) and ends with
     // where its time went (LAMMPS-style breakdown).
     auto timed = [](int rc) {
+        grains::uncover_gaps(); // the parts are done: what is written now is the result
         if (rc == 0) {
             grains::finish_outputs();
             grains::print_timing(stdout);
@@ -262,12 +360,14 @@ int run_grains(int argc, char** argv, std::string& error) {
         if (run->parsed())
             return timed(grains::cmd_run(o));
         if (sweep->parsed()) {
-            if (!take_resume(sweep_resume_opt, sweep_resume))
+            if (!take_resume(sweep_resume_opt, sweep_resume) ||
+                !take_default_out(o, "sweep", error))
                 return grains::kExitUsage;
             return timed(grains::cmd_sweep(o, w));
         }
         if (conv->parsed()) {
-            if (!take_resume(conv_resume_opt, conv_resume))
+            if (!take_resume(conv_resume_opt, conv_resume) ||
+                !take_default_out(o, "convergence", error))
                 return grains::kExitUsage;
             return timed(grains::cmd_convergence(o));
         }
@@ -286,17 +386,12 @@ int run_grains(int argc, char** argv, std::string& error) {
                         "it runs): give " + m.scene_required;
                 return grains::kExitUsage;
             }
-            // A resumable command always keeps its finished parts: without --out in out/NAME,
-            // named before any work so it can be found after an interrupt.
-            if (m.resumable && !o.out_given) {
-                o.out = "out/" + m.name;
-                if (grains::partition::is_root())
-                    std::printf("%s -> %s (no --out: the default folder)\n", m.name.c_str(),
-                                o.out.c_str());
-                std::fflush(stdout);
-            }
-            if (m.resumable || m.keeps_parts)
+            // A command that keeps its finished parts always has a folder for them.
+            if (m.resumable || m.keeps_parts) {
+                if (!take_default_out(o, m.name, error))
+                    return grains::kExitUsage;
                 o.checkpoint_dir = o.out;
+            }
             return timed(grains::run_measurement(o, m.name));
         }
         if (figure->parsed()) {
@@ -368,6 +463,7 @@ int main(int argc, char** argv) {
         error = e.what();
         rc = grains::kExitRuntime;
     }
+    grains::uncover_gaps();
     rc = grains::partition::finish(rc, error);
     grains::partition::finalize();
     return rc;
