@@ -405,6 +405,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
             refined["value"] = r.fm;
             refined["bracket"] = {r.a, r.b};
             refined["width"] = r.b - r.a;
+            refined["location_error"] = r.location_error;
             refined["converged"] = r.converged;
             if (!r.stopped.empty())
                 refined["stopped"] = r.stopped;
@@ -423,10 +424,10 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                                 std::snprintf(b, sizeof b, " +- %.3g", e);
                                 err_text = b;
                             }
-            std::printf("refine %s: maximum %.7g%s at %s = %.8g, bracket [%.8g, %.8g] (width "
-                        "%.3g %s tolerance %.3g) after %d extra points in %.2f s%s%s\n",
-                        name.c_str(), r.fm, err_text.c_str(), w.over.c_str(), r.m, r.a, r.b,
-                        r.b - r.a, r.converged ? "<=" : ">", tol, r.points, rwall,
+            std::printf("refine %s: maximum %.7g%s at %s = %.8g +- %.2g, bracket [%.8g, %.8g] "
+                        "(width %.3g %s tolerance %.3g) after %d extra points in %.2f s%s%s\n",
+                        name.c_str(), r.fm, err_text.c_str(), w.over.c_str(), r.m, r.location_error,
+                        r.a, r.b, r.b - r.a, r.converged ? "<=" : ">", tol, r.points, rwall,
                         r.stopped.empty() ? "" : "; stopped: ", r.stopped.c_str());
         }
         if (!refined["bracketed"].get<bool>())
