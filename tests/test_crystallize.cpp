@@ -21,6 +21,7 @@
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
 #include "protocols/knobbed_mixture.hpp"
+#include "protocols/melt.hpp"
 
 using grains::test::same_bits;
 
@@ -204,7 +205,6 @@ TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
     const Snapshot lattice = build_snapshot(sc);
     const Mixture m0 = make_mixture(sc, lattice, 0, 0);
     const double dt = crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m0.bodies));
-    const long melt = static_cast<long>(std::ceil(sc.crystallize.melt_time / dt));
     const long every = sc.crystallize.watch_every;
     const long budget = static_cast<long>(std::ceil(sc.crystallize.round_time / dt));
     long best_step = -1, best_copy = -1;
@@ -212,10 +212,9 @@ TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
         const Mixture m = make_mixture(sc, lattice, 0, static_cast<std::size_t>(k));
         Simulation sim =
             start_trajectory(sc, lattice.box, start_point(sc, lattice.box, m, dt), false);
-        for (long s = 0; s < melt; s += sc.crystallize.sample_every)
-            sim.advance(std::min(sc.crystallize.sample_every, melt - s));
-        sim.set_damping(sc.crystallize.damping);
-        sim.set_rotational_damping(sc.crystallize.rotational_damping);
+        std::vector<PathSample> rows; // the copies' melt: thermostatted, the box's noise on
+        (void)melt(sim, sc, m, 0, static_cast<std::size_t>(k), rows, false);
+        start_cooling(sim, sc);
         const long start = static_cast<long>(mixture_nkk(sim.state(), m0, 1.0).n_kk);
         for (long s = every; s <= budget; s += every) {
             sim.advance(every);
