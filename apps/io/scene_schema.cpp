@@ -594,6 +594,13 @@ constexpr SchemaKey kSchema[] = {
            "crystallize: barostat or piston damping; < 0: the engine's default (critical)")
         .sym(R"(barostat damping)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::barostat_damping>),
+    integer("crystallize.trajectory_every", 0, 0, kMaxSteps, "steps",
+            "crystallize (cooling): a frame of every initial condition every so many steps, "
+            "melt and cooling, into trajectory_IC.xyz of the output folder (the configuration "
+            "format grains nkk reads; Time= and Temperature= in each frame); a multiple of "
+            "crystallize.sample_every, the frames being samples; 0: none")
+        .sym(R"(frame interval)")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::trajectory_every>),
     number("crystallize.melt_tolerance", 0.02, kPos, "1",
            "crystallize at constant pressure: the melt (thermostatted at start_temperature, "
            "the box's noise on) runs melt_time, then on in quarters of it until the mean areas "

@@ -17,11 +17,13 @@
 #include <string>
 #include <vector>
 
+#include "io/configuration_file.hpp"
 #include "io/crystallize_checkpoint.hpp"
 #include "io/crystallize_checkpoint_check.hpp"
 #include "io/crystallize_interrupt.hpp"
 #include "io/crystallize_records.hpp"
 #include "io/interrupt_notice.hpp"
+#include "io/output.hpp"
 #include "io/part_checkpoint.hpp"
 #include "io/scene_schema.hpp"
 #include "measurements/measurements.hpp"
@@ -66,6 +68,16 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         throw SceneError(sc.source +
                          ": key 'crystallize.pressure' must be > 0 with crystallize.ensemble = "
                          "\"constant_pressure\"");
+    // The frames are samples (every k-th); umbrella sampling's path is assembled from its
+    // rounds' winners after the fact, and has no trajectory yet.
+    if (c.trajectory_every > 0 && c.trajectory_every % c.sample_every != 0)
+        throw SceneError(sc.source + ": key 'crystallize.trajectory_every' = " +
+                         std::to_string(c.trajectory_every) + " must be a multiple of " +
+                         "crystallize.sample_every = " + std::to_string(c.sample_every) +
+                         " (a frame is a sample)");
+    if (c.trajectory_every > 0 && c.umbrella)
+        throw SceneError(sc.source + ": key 'crystallize.trajectory_every' is for cooling: "
+                                     "umbrella sampling writes no trajectory yet (set it to 0)");
     // Between walls a core's centre reaches a wall over the mirror ghost's barrier U(0) / 2 =
     // eps / 4: a start below a tenth of it keeps that crossing rare (scenes/crystallize.toml,
     // 8 initial conditions: 0.025 ran, also with knobs at offset 1 or the piston at its limit;
@@ -295,6 +307,18 @@ MeasureResult run_crystallize(const MeasureInput& in) {
                 r = crystallize_run_json(run_umbrella_ic(sc, lattice, ic, hooks, &owner));
                 if (team.size > 1) // whole on the member that ran the last trajectory on
                     r = send(r, owner);
+            } else if (c.trajectory_every > 0 && !in.checkpoint_dir.empty()) {
+                // Every k-th sample a frame; the file is put in place whole with the result.
+                XyzWriter xyz(in.checkpoint_dir + "/trajectory_" + std::to_string(ic) + ".xyz");
+                const long k = c.trajectory_every / c.sample_every;
+                const double split = species_mass_split(sc);
+                long seen = 0;
+                const auto frame = [&](const Simulation& s, const PathSample& p) {
+                    if (seen++ % k == 0)
+                        xyz.write(s.state(), p.time, split);
+                };
+                r = crystallize_run_json(run_cooling_ic(sc, lattice, ic, frame));
+                xyz.commit();
             } else {
                 r = crystallize_run_json(run_cooling_ic(sc, lattice, ic));
             }

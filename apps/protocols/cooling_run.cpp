@@ -38,7 +38,8 @@ PathSummary summarise_path(const std::vector<PathSample>& path) {
     return r;
 }
 
-CrystallizeRun run_cooling_ic(const Scene& sc, const Snapshot& lattice, std::size_t ic) {
+CrystallizeRun run_cooling_ic(const Scene& sc, const Snapshot& lattice, std::size_t ic,
+                              const SampleObserver& observe) {
     const Scene::Crystallize& c = sc.crystallize;
     const double sigma = sc.lattice.sigma;
     const Mixture m = make_mixture(sc, lattice, ic, 0);
@@ -51,7 +52,7 @@ CrystallizeRun run_cooling_ic(const Scene& sc, const Snapshot& lattice, std::siz
     r.dt = dt;
     std::vector<PathSample>& path = r.path;
     // The first sample is the random placement itself, so a zero melt time still has a liquid.
-    r.melt = melt(sim, sc, m, ic, 0, path);
+    r.melt = melt(sim, sc, m, ic, 0, path, true, observe);
     start_cooling(sim, sc);
     const double t_melt = sim.time();
     std::string stopped_by = "budget";
@@ -62,6 +63,8 @@ CrystallizeRun run_cooling_ic(const Scene& sc, const Snapshot& lattice, std::siz
         sim.advance(std::max(1L, std::min(c.sample_every, left)));
         const PathSample s = sample_of(sim, m, sigma, sim.time(), 1, 0);
         path.push_back(s);
+        if (observe)
+            observe(sim, s);
         if (!c.snapshot_nkk.empty())
             by_nkk[s.nkk] = snapshot_of(sim, m, sc, ic, sim.time());
         if (s.temperature < c.stop_temperature && pressure_settled(sc, sim)) {

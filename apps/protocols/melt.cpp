@@ -35,18 +35,24 @@ double mean_area(const std::vector<PathSample>& path, std::size_t b, std::size_t
 } // namespace
 
 MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t ic,
-                 std::size_t copy, std::vector<PathSample>& path, bool extend) {
+                 std::size_t copy, std::vector<PathSample>& path, bool extend,
+                 const SampleObserver& observe) {
     const Scene::Crystallize& c = sc.crystallize;
     const double sigma = sc.lattice.sigma, dt = sim.dt();
     const double t0 = sim.time();
     MeltOutcome r;
     r.measured = true;
     const std::size_t first = path.size();
-    path.push_back(sample_of(sim, m, sigma, sim.time(), 0, 0));
+    auto sample = [&] {
+        path.push_back(sample_of(sim, m, sigma, sim.time(), 0, 0));
+        if (observe)
+            observe(sim, path.back());
+    };
+    sample();
     auto run = [&](long steps) {
         for (long s = 0; s < steps; s += c.sample_every) {
             sim.advance(std::min(c.sample_every, steps - s));
-            path.push_back(sample_of(sim, m, sigma, sim.time(), 0, 0));
+            sample();
         }
     };
     const long melt_steps = static_cast<long>(std::ceil(c.melt_time / dt));

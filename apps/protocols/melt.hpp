@@ -7,12 +7,16 @@
 // stationary (the mean areas of the last two quarters agree within crystallize.melt_tolerance),
 // at most four melt times in all. At constant volume it runs melt_time at constant energy.
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "protocols/knobbed_mixture.hpp"
 #include "simulation.hpp"
 
 namespace grains {
+
+// Called with every sample a protocol records (the simulation as it was sampled).
+using SampleObserver = std::function<void(const Simulation&, const PathSample&)>;
 
 struct MeltOutcome {
     bool measured = false;  // false: not known here (an umbrella IC resumed after its melt)
@@ -26,7 +30,8 @@ struct MeltOutcome {
 // Without `extend` it runs melt_time only and reports stationarity (umbrella sampling's copies
 // melt for the same steps, as its rounds' clocks assume).
 MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t ic,
-                 std::size_t copy, std::vector<PathSample>& path, bool extend = true);
+                 std::size_t copy, std::vector<PathSample>& path, bool extend = true,
+                 const SampleObserver& observe = {});
 
 // The melt's end: the thermostat and the box's noise off, the cooling's damping on.
 void start_cooling(Simulation& sim, const Scene& sc);

@@ -146,6 +146,7 @@ struct Scene {
         double stop_temperature = 1e-6;
         double max_time = 5000.0;
         long sample_every = 200;
+        long trajectory_every = 0; // cooling: a frame every so many steps (0: none)
         bool constant_pressure = false;
         double pressure = 0.0;
         double barostat_time = 0.0;       // tau_p; <= 0: automatic (barostat_time_of)
