@@ -34,6 +34,28 @@ double mean_area(const std::vector<PathSample>& path, std::size_t b, std::size_t
 
 } // namespace
 
+MeltOutcome melt_outcome_of(const std::vector<PathSample>& path, std::size_t first,
+                            double tolerance) {
+    MeltOutcome r;
+    r.measured = true;
+    std::size_t end = first;
+    while (end < path.size() && path[end].phase == 0)
+        ++end;
+    r.time = end > first ? path[end - 1].time - path[first].time : 0.0;
+    // The last two quarters' samples (at least two each: a short melt still compares).
+    const std::size_t n = end - first;
+    const std::size_t q = std::max<std::size_t>(2, n > 0 ? (n - 1) / 4 : 0);
+    if (n >= 2 * q + 1) {
+        const double a3 = mean_area(path, end - 2 * q, end - q);
+        const double a4 = mean_area(path, end - q, end);
+        r.drift = (a4 - a3) / a4;
+        r.stationary = std::abs(r.drift) <= tolerance;
+    } else {
+        r.stationary = false;
+    }
+    return r;
+}
+
 MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t ic,
                  std::size_t copy, std::vector<PathSample>& path, bool extend,
                  const SampleObserver& observe) {
@@ -72,17 +94,7 @@ MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t
     run(melt_steps);
     const long quarter = std::max(1L, melt_steps / 4);
     for (int extra = 0;; ++extra) {
-        // The last two quarters' samples (at least two each: a short melt still compares).
-        const std::size_t n = path.size() - first;
-        const std::size_t q = std::max<std::size_t>(2, (n - 1) / 4);
-        if (n >= 2 * q + 1) {
-            const double a3 = mean_area(path, path.size() - 2 * q, path.size() - q);
-            const double a4 = mean_area(path, path.size() - q, path.size());
-            r.drift = (a4 - a3) / a4;
-            r.stationary = std::abs(r.drift) <= c.melt_tolerance;
-        } else {
-            r.stationary = false;
-        }
+        r = melt_outcome_of(path, first, c.melt_tolerance);
         if (r.stationary || !extend || extra == 12) // 12 quarters more: four melt times in all
             break;
         run(quarter);

@@ -33,6 +33,10 @@ MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t
                  std::size_t copy, std::vector<PathSample>& path, bool extend = true,
                  const SampleObserver& observe = {});
 
+// The stationarity of the melt samples (phase 0) of `path` from `first` on, as melt() judges it.
+MeltOutcome melt_outcome_of(const std::vector<PathSample>& path, std::size_t first,
+                            double tolerance);
+
 // The melt's end: the thermostat and the box's noise off, the cooling's damping on.
 void start_cooling(Simulation& sim, const Scene& sc);
 

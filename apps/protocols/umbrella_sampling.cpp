@@ -89,7 +89,6 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     long round = 0, steps = 0, start_nkk = 0;
     double t_cool = 0.0;
     std::vector<Copy> copies;
-    MeltOutcome melt0; // the first copy's, where this member ran it
     if (hooks.resume) {
         const UmbrellaProgress& r = *hooks.resume;
         round = r.round;
@@ -118,8 +117,6 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
             cp.step0 = cp.sim->step_index();
         });
         t_cool = mine(0) ? copies[0].sim->time() : 0.0;
-        if (mine(0))
-            melt0 = copies[0].melt;
         if (team.size > 1)
             t_cool = team.share_time(t_cool, owner(0));
     }
@@ -269,7 +266,9 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     r.stopped_by = stopped_by;   // why selection ended
     r.finished_by = finished_by; // why the cooling that followed ended
     r.umbrella = true;
-    r.melt = melt0;
+    // The followed path's melt (its first copy's), judged from the path itself: the same on
+    // every member and after a resume.
+    r.melt = melt_outcome_of(path, 0, c.melt_tolerance);
     r.rounds = round;
     r.winners = std::move(winners);
     r.path = std::move(path);
