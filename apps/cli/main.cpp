@@ -66,22 +66,6 @@ bool take_default_out(grains::CommonOptions& o, const std::string& name, std::st
     return true;
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-    std::vector<std::size_t> row(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j)
-        row[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-        std::size_t diag = row[0];
-        row[0] = i;
-        for (std::size_t j = 1; j <= b.size(); ++j) {
-            const std::size_t up = row[j];
-            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-            diag = up;
-        }
-    }
-    return row[b.size()];
-}
-
 // The first argument `cmd` did not take, as one line naming it, and for a mistyped option the
 // nearest option the command has; "" when it took them all.
 std::string unexpected_argument(const CLI::App& cmd) {
@@ -104,7 +88,7 @@ std::string unexpected_argument(const CLI::App& cmd) {
                 flags.push_back("-" + s);
         }
         for (const std::string& f : flags)
-            if (const std::size_t d = edit_distance(flag, f); d < best && d < core) {
+            if (const std::size_t d = grains::edit_distance(flag, f); d < best && d < core) {
                 best = d;
                 nearest = f;
             }

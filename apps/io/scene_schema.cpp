@@ -1081,9 +1081,6 @@ std::vector<std::vector<std::string>> SchemaReader::string_lists(std::string_vie
     return out;
 }
 
-namespace {
-
-// Edit distance (insertions, deletions, substitutions) between two keys.
 std::size_t edit_distance(std::string_view a, std::string_view b) {
     std::vector<std::size_t> row(b.size() + 1);
     for (std::size_t j = 0; j <= b.size(); ++j)
@@ -1099,8 +1096,6 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     }
     return row[b.size()];
 }
-
-} // namespace
 
 // "; did you mean 'masses.ratio'?": the schema's keys nearest an unknown one (within a third of
 // its length, or sharing its last part), at most three.

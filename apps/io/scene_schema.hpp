@@ -134,6 +134,8 @@ struct SchemaKey {
 std::span<const SchemaKey> scene_schema();
 // What an unknown key's error adds: the nearest known keys ("; did you mean 'masses.ratio'?").
 std::string nearest_keys(const std::string& key);
+// Edit distance (insertions, deletions, substitutions) between two names: keys, options.
+std::size_t edit_distance(std::string_view a, std::string_view b);
 // The entry of a dotted key, or nullptr.
 const SchemaKey* find_schema_key(std::string_view key);
 

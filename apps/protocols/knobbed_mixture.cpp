@@ -297,13 +297,22 @@ double crystallize_dt(const Scene& sc, const State& st) {
     return c.dt;
 }
 
+namespace {
+
+double lightest_body(const std::vector<BodySpec>& bodies) {
+    double m_min = std::numeric_limits<double>::infinity();
+    for (const BodySpec& b : bodies)
+        m_min = std::min(m_min, b.mass);
+    return m_min;
+}
+
+} // namespace
+
 double barostat_time_of(const Scene& sc, const std::vector<BodySpec>& bodies) {
     const Scene::Crystallize& c = sc.crystallize;
     if (c.barostat_time > 0.0)
         return c.barostat_time;
-    double m_min = std::numeric_limits<double>::infinity();
-    for (const BodySpec& b : bodies)
-        m_min = std::min(m_min, b.mass);
+    const double m_min = lightest_body(bodies);
     // The pressure falls with the temperature, whose kinetic part decays as exp(-2 b t / m):
     // the box must follow faster than that, for the lightest (the fastest cooling) body; and
     // ring ten times within the melt (at most a tenth of melt_time, or 2), whatever b is.
@@ -345,9 +354,7 @@ BarostatCoupling barostat_coupling(const Scene& sc, const Box& box,
     // NkkvsT's scene, tau_p = 2, pumped energy in: the cold box swung between packing
     // fractions 0.42 and 0.85).
     if (!momentum_fixed(box)) {
-        double m_min = std::numeric_limits<double>::infinity();
-        for (const BodySpec& b : bodies)
-            m_min = std::min(m_min, b.mass);
+        const double m_min = lightest_body(bodies);
         if (std::isfinite(m_min) && r.mass < m_min) {
             r.mass = m_min;
             r.floored = true;

@@ -87,8 +87,7 @@ MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t
     // Bussi's rescaling is global and barely disturbs the dynamics, so a short time constant
     // holds T_start against the heat of the placement's overlaps and of the compression (tau_p
     // = 20 ran the melt 13% hot): one time unit, or tau_p where that is shorter.
-    const double tau =
-        std::min(1.0, barostat_time_of(sc, restart_point_of(sim, m, 0.0, 0.0, -1.0).bodies));
+    const double tau = std::min(1.0, barostat_time_of(sc, m.bodies));
     sim.add_method<BussiMethod>(BussiThermostat{c.start_temperature, tau, seed, stream});
     set_box_noise(sim, c.start_temperature, seed, stream);
     run(melt_steps);

@@ -28,7 +28,6 @@ struct Copy {
     double time0 = 0.0;            // simulated time of the IC at this simulation's time 0
     long step0 = 0;                // step index at the round's start
     std::vector<PathSample> rows;
-    MeltOutcome melt;
     bool crossed = false;
     long cross_step = 0; // steps into the round
 };
@@ -112,7 +111,7 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
             const RestartPoint s = start_point(sc, lattice.box, mix[k], dt);
             Copy& cp = copies[k];
             cp.sim = start_trajectory(sc, lattice.box, s, false);
-            cp.melt = melt(*cp.sim, sc, m, ic, k, cp.rows, false);
+            (void)melt(*cp.sim, sc, m, ic, k, cp.rows, false); // judged from the path at the end
             start_cooling(*cp.sim, sc);
             cp.step0 = cp.sim->step_index();
         });
