@@ -1124,10 +1124,25 @@ def nkkvst(d):
         a.set_xlabel(TEMPERATURE)
         log_scale(a, "x")
     ax.set_ylabel(NKK)
+    if has_phi:
+        # One legend of the curves, where the cold dense packings leave the phi panel empty;
+        # the N_kk panel keeps only the random-placement band's entry.
+        for line in ax.get_lines():
+            if line.get_label() != "random placement (final graph, $\\pm$ s.e.)":
+                line.set_label("_" + line.get_label())
+        for cont in ax.containers:
+            cont.set_label("_" + cont.get_label())
     legend(ax, fontsize=7)
+    # Umbrella sampling less cooling from the same initial conditions (paired error).
+    pairs = s.get("paired") or []
+    if pairs:
+        ax.set_title("final, umbrella $-$ cooling (paired): " + "; ".join(
+            "n = %d: %+.3f $\\pm$ %.3f" % (p["knobs_per_grain"], p["umbrella_minus_cooling"]["mean"],
+                                          p["umbrella_minus_cooling"]["stderr"]) for p in pairs),
+            fontsize=7)
     if has_phi:
         axp.set_ylabel(PHI)
-        legend(axp, fontsize=7)
+        legend(axp, fontsize=7, loc="lower left")
     fig.suptitle(s.get("title", ""), fontsize=8)
     return save(fig, d, s.get("png", "nkkvst.png"))
 

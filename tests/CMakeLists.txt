@@ -2,7 +2,7 @@ add_executable(grains_tests
   test_model.cpp test_lists.cpp test_dynamics.cpp test_integrator.cpp test_extreme.cpp test_scene.cpp
   test_spectrum.cpp test_vacf.cpp test_gain.cpp test_pressure.cpp
   test_error_bars.cpp test_stability_threads.cpp test_cli_end_to_end.cpp test_files.cpp
-  test_input.cpp test_fuzz.cpp test_time_step.cpp test_schema.cpp test_voronoi_nkk.cpp
+  test_input.cpp test_fuzz.cpp test_time_step.cpp test_schema.cpp test_voronoi_nkk.cpp test_ensemble_statistics.cpp
   test_knobbed_body.cpp test_random_stream.cpp test_knob_placements.cpp test_rigid_bodies.cpp
   test_barostat.cpp test_piston.cpp test_configuration_file.cpp test_figures_drawings.cpp
   test_events_condition.cpp test_crystallize.cpp test_fixed_network.cpp test_checkpoint_fuzz.cpp

@@ -237,8 +237,12 @@ def make_nkkvst(d):
                                 ("n = 3, umbrella", 3, "umbrella sampling"),
                                 ("n = 6, cooling", 6, "cooling"),
                                 ("n = 6, umbrella", 6, "umbrella sampling"))]
+    paired = [{"umbrella": "n = %d, umbrella" % n, "cooling": "n = %d, cooling" % n,
+               "knobs_per_grain": n, "pairs": 6, "pairs_with_the_same_melt": 6,
+               "umbrella_minus_cooling": {"mean": -0.0123, "stderr": 0.0046}} for n in (3, 6)]
     write_json(os.path.join(d, "summary.json"), {"title": "N = 6 x 5, 6 ICs per curve",
-                                                 "curves": curves, "png": "NkkvsT.png"})
+                                                 "curves": curves, "paired": paired,
+                                                 "png": "NkkvsT.png"})
 
 
 def make_crystallize(d):
@@ -660,6 +664,8 @@ def test_nkkvst_has_the_phi_panel_and_distinct_curves(tmp_path):
     assert r"\phi" in fig.axes[1].get_ylabel()
     texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert any("random placement" in t for t in texts), texts
+    title = fig.axes[0].get_title().replace("\n", " ")
+    assert "paired" in title and "n = 3: -0.012" in title and "0.005" in title, title
 
 
 @pytest.mark.parametrize("kind", sorted(TINY))

@@ -208,12 +208,18 @@ TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
     const long every = sc.crystallize.watch_every;
     const long budget = static_cast<long>(std::ceil(sc.crystallize.round_time / dt));
     long best_step = -1, best_copy = -1;
+    std::size_t melt_rows = 0; // copy 0's melt, extended as cooling's; the others as long
     for (long k = 0; k < sc.crystallize.copies; ++k) {
         const Mixture m = make_mixture(sc, lattice, 0, static_cast<std::size_t>(k));
         Simulation sim =
             start_trajectory(sc, lattice.box, start_point(sc, lattice.box, m, dt), false);
         std::vector<PathSample> rows; // the copies' melt: thermostatted, the box's noise on
-        (void)melt(sim, sc, m, 0, static_cast<std::size_t>(k), rows, false);
+        (void)melt(sim, sc, m, 0, static_cast<std::size_t>(k), rows, k == 0);
+        if (k == 0)
+            melt_rows = rows.size();
+        while (rows.size() < melt_rows)
+            melt_more(sim, sc, m0, rows);
+        ASSERT_EQ(rows.size(), melt_rows);
         start_cooling(sim, sc);
         const long start = static_cast<long>(mixture_nkk(sim.state(), m0, 1.0).n_kk);
         for (long s = every; s <= budget; s += every) {
@@ -230,6 +236,42 @@ TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
     ASSERT_GE(best_copy, 0);
     EXPECT_EQ(winners[0]["copy"].get<long>(), best_copy);
     EXPECT_EQ(winners[0]["steps"].get<long>(), best_step);
+}
+
+// Paired starts: umbrella sampling's liquid is the cooling's initial condition's melt, sample
+// for sample and bit for bit, also when the melt is extended until stationary (a tolerance
+// tight enough that it is), and its melt record is the cooling's.
+TEST(Umbrella, ItsLiquidIsTheCoolingsMeltBitForBit) {
+    std::vector<std::string> sets = kShortUmbrella;
+    sets.push_back("crystallize.melt_tolerance=0.001");
+    const MeasureResult u = run_short(sets, 2);
+    sets.push_back("crystallize.method=cooling");
+    const MeasureResult c = run_short(sets, 2);
+    const auto& ue = u.summary["initial_conditions"];
+    const auto& ce = c.summary["initial_conditions"];
+    ASSERT_EQ(ue.size(), ce.size());
+    bool extended = false;
+    for (std::size_t i = 0; i < ue.size(); ++i) {
+        EXPECT_EQ(ue[i]["melt"].dump(), ce[i]["melt"].dump()) << "initial condition " << i;
+        EXPECT_TRUE(same_bits(ue[i]["liquid_nkk_over_n"].get<double>(),
+                              ce[i]["liquid_nkk_over_n"].get<double>()));
+        extended = extended || ce[i]["melt"]["time"].get<double>() > 40.0 + 1.0;
+    }
+    EXPECT_TRUE(extended) << "no melt was extended: the test checks less than it says";
+    // crystallize_ensemble.csv: ic, time, area, phi, phase, round, pressure.
+    auto melt_rows = [](const MeasureResult& r) {
+        std::vector<std::vector<double>> out;
+        for (const auto& row : r.tables[1].rows)
+            if (row[4] == 0.0)
+                out.push_back(row);
+        return out;
+    };
+    const auto a = melt_rows(u), b = melt_rows(c);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_GT(a.size(), 4u);
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (std::size_t k = 0; k < a[i].size(); ++k)
+            EXPECT_TRUE(same_bits(a[i][k], b[i][k])) << "melt row " << i << " column " << k;
 }
 
 // Local hexatic order, closed forms: 1 on a perfect periodic hexagonal lattice (six neighbours

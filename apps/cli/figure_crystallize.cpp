@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "cli/figure_parts.hpp"
+#include "ensemble_statistics.hpp"
 #include "io/configuration_file.hpp"
 #include "io/output.hpp"
 
@@ -73,6 +75,51 @@ void add_binned_with_phi(const MeasureResult& r, double curve,
     }
 }
 
+// A curve's variant without its method: cooling and umbrella sampling with the same key are
+// run from the same initial conditions (the same knobbed sets and melts).
+std::vector<std::string> without_method(std::vector<std::string> sets) {
+    std::erase_if(sets,
+                  [](const std::string& s) { return s.rfind("crystallize.method=", 0) == 0; });
+    std::sort(sets.begin(), sets.end());
+    return sets;
+}
+
+// Per umbrella curve with a cooling twin: the paired difference of final N_kk/N over their
+// initial conditions (umbrella less cooling) and how many pairs share a liquid bit for bit.
+nlohmann::json paired_curves(const std::vector<std::vector<std::string>>& sets,
+                             const std::vector<nlohmann::json>& per_ic,
+                             const nlohmann::json& curves) {
+    nlohmann::json out = nlohmann::json::array();
+    for (std::size_t u = 0; u < sets.size(); ++u) {
+        if (curves[u]["method"] != "umbrella sampling")
+            continue;
+        for (std::size_t c = 0; c < sets.size(); ++c) {
+            if (curves[c]["method"] != "cooling" ||
+                without_method(sets[c]) != without_method(sets[u]))
+                continue;
+            std::vector<double> fu, fc;
+            long same_liquid = 0;
+            for (const auto& a : per_ic[u])
+                for (const auto& b : per_ic[c])
+                    if (a["ic"] == b["ic"]) {
+                        fu.push_back(a["final_nkk_over_n"].get<double>());
+                        fc.push_back(b["final_nkk_over_n"].get<double>());
+                        same_liquid += a["liquid_nkk_over_n"] == b["liquid_nkk_over_n"] &&
+                                       a["melt"] == b["melt"];
+                    }
+            const MeanError d = paired_difference(fu, fc);
+            out.push_back({{"umbrella", curves[u]["label"]},
+                           {"cooling", curves[c]["label"]},
+                           {"knobs_per_grain", curves[u]["knobs_per_grain"]},
+                           {"pairs", d.n},
+                           {"pairs_with_the_same_melt", same_liquid},
+                           {"umbrella_minus_cooling", {{"mean", d.mean}, {"stderr", d.stderr_}}}});
+            break;
+        }
+    }
+    return out;
+}
+
 } // namespace
 
 int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
@@ -83,6 +130,7 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::vector<double>> binned;
     nlohmann::json curves = nlohmann::json::array();
+    std::vector<nlohmann::json> per_ic; // per curve, its initial conditions' results
     for (std::size_t i = 0; i < vars.size(); ++i) {
         const std::string label = i < base.figure.labels.size() ? base.figure.labels[i] : "";
         std::printf("curve %s\n", label.c_str());
@@ -106,10 +154,13 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
             if (s.contains(k))
                 c[k] = s[k];
         curves.push_back(c);
+        per_ic.push_back(s["initial_conditions"]);
     }
+    const nlohmann::json paired = paired_curves(sets, per_ic, curves);
     nlohmann::json summary = {
         {"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
     summary["curves"] = curves;
+    summary["paired"] = paired;
     summary["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%-26s %-20s %-20s %s\n", "curve", "liquid N_kk/N", "final N_kk/N", "wall s");
@@ -120,6 +171,14 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
                     c["liquid_nkk_over_n"]["stderr"].get<double>(),
                     c["final_nkk_over_n"]["mean"].get<double>(),
                     c["final_nkk_over_n"]["stderr"].get<double>(), c["wall_seconds"].get<double>());
+    for (const auto& p : paired)
+        std::printf("%s less %s: final N_kk/N %+.4f +- %.4f (paired over %d initial conditions, "
+                    "%d with the same melt)\n",
+                    p["umbrella"].get<std::string>().c_str(),
+                    p["cooling"].get<std::string>().c_str(),
+                    p["umbrella_minus_cooling"]["mean"].get<double>(),
+                    p["umbrella_minus_cooling"]["stderr"].get<double>(), p["pairs"].get<int>(),
+                    p["pairs_with_the_same_melt"].get<int>());
     open_out_dir(o.out);
     write_csv(o.out + "/nkkvst.csv",
               "curve,log10_t,temperature,nkk_over_n,stderr,ics,phi,phi_stderr", binned);

@@ -232,12 +232,11 @@ void CheckpointEntryCheck::finished(std::size_t ic, const json& r) const {
     }
     if (r.contains("melt")) {
         const json& m = r["melt"];
-        // Cooling: the melt ran from time 0 to its last sample; umbrella sampling's is the
-        // first copy's, at most four melt times and a sampling interval.
+        // The melt ran from time 0 to its last sample (umbrella sampling: copy 0's, the
+        // path's), at most four melt times and a sampling interval.
         const double mt = number(member(m, "time", "melt"), "melt.time", 0.0,
                                  4.0 * c.melt_time + 1e6 * expected_dt(ic));
-        if (!c.umbrella)
-            same_bits(mt, t_melt, "melt.time", "the path's last melt sample");
+        same_bits(mt, t_melt, "melt.time", "the path's last melt sample");
         if (!member(m, "stationary", "melt").is_boolean())
             bad("melt.stationary", "must be true or false, got " + shown(m["stationary"]));
         number(member(m, "area_drift", "melt"), "melt.area_drift", -1.0, 1.0);

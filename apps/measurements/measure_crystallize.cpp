@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "ensemble_statistics.hpp"
 #include "io/configuration_file.hpp"
 #include "io/crystallize_checkpoint.hpp"
 #include "io/crystallize_checkpoint_check.hpp"
@@ -42,15 +43,8 @@ namespace {
 
 // Mean and standard error over initial conditions.
 nlohmann::json mean_and_error(const std::vector<double>& v) {
-    const double n = static_cast<double>(v.size());
-    double s = 0.0, s2 = 0.0;
-    for (double x : v)
-        s += x;
-    const double mean = s / n;
-    for (double x : v)
-        s2 += (x - mean) * (x - mean);
-    const double se = v.size() > 1 ? std::sqrt(s2 / (n - 1) / n) : 0.0;
-    return {{"mean", mean}, {"stderr", se}};
+    const MeanError m = mean_and_stderr(v);
+    return {{"mean", m.mean}, {"stderr", m.stderr_}};
 }
 
 constexpr const char* kHeader = "ic,time,temperature,nkk_over_n";

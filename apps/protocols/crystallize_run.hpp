@@ -65,7 +65,7 @@ struct CrystallizeRun {
     // Cooling at constant pressure: the barostat's (or piston's) resolved mass and damping.
     bool has_barostat = false;
     double baro_mass = 0.0, baro_damping = -1.0;
-    MeltOutcome melt;                       // umbrella sampling: the first copy's
+    MeltOutcome melt;                       // umbrella sampling: copy 0's
     std::vector<MixtureSnapshot> snapshots; // cooling: per N_kk seen, the coldest configuration
     // Umbrella sampling.
     bool umbrella = false;

@@ -56,30 +56,40 @@ MeltOutcome melt_outcome_of(const std::vector<PathSample>& path, std::size_t fir
     return r;
 }
 
+namespace {
+
+// Samples every crystallize.sample_every steps of `steps` into `path` (phase 0).
+void run_sampled(Simulation& sim, const Scene& sc, const Mixture& m, long steps,
+                 std::vector<PathSample>& path, const SampleObserver& observe) {
+    const long every = sc.crystallize.sample_every;
+    for (long s = 0; s < steps; s += every) {
+        sim.advance(std::min(every, steps - s));
+        path.push_back(sample_of(sim, m, sc.lattice.sigma, sim.time(), 0, 0));
+        if (observe)
+            observe(sim, path.back());
+    }
+}
+
+long melt_steps_of(const Scene& sc, double dt) {
+    return static_cast<long>(std::ceil(sc.crystallize.melt_time / dt));
+}
+
+} // namespace
+
 MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t ic,
                  std::size_t copy, std::vector<PathSample>& path, bool extend,
                  const SampleObserver& observe) {
     const Scene::Crystallize& c = sc.crystallize;
-    const double sigma = sc.lattice.sigma, dt = sim.dt();
     const double t0 = sim.time();
     MeltOutcome r;
     r.measured = true;
     const std::size_t first = path.size();
-    auto sample = [&] {
-        path.push_back(sample_of(sim, m, sigma, sim.time(), 0, 0));
-        if (observe)
-            observe(sim, path.back());
-    };
-    sample();
-    auto run = [&](long steps) {
-        for (long s = 0; s < steps; s += c.sample_every) {
-            sim.advance(std::min(c.sample_every, steps - s));
-            sample();
-        }
-    };
-    const long melt_steps = static_cast<long>(std::ceil(c.melt_time / dt));
+    path.push_back(sample_of(sim, m, sc.lattice.sigma, sim.time(), 0, 0));
+    if (observe)
+        observe(sim, path.back());
+    const long melt_steps = melt_steps_of(sc, sim.dt());
     if (!c.constant_pressure) {
-        run(melt_steps);
+        run_sampled(sim, sc, m, melt_steps, path, observe);
         r.time = sim.time() - t0;
         return r;
     }
@@ -90,16 +100,20 @@ MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t
     const double tau = std::min(1.0, barostat_time_of(sc, m.bodies));
     sim.add_method<BussiMethod>(BussiThermostat{c.start_temperature, tau, seed, stream});
     set_box_noise(sim, c.start_temperature, seed, stream);
-    run(melt_steps);
-    const long quarter = std::max(1L, melt_steps / 4);
+    run_sampled(sim, sc, m, melt_steps, path, observe);
     for (int extra = 0;; ++extra) {
         r = melt_outcome_of(path, first, c.melt_tolerance);
-        if (r.stationary || !extend || extra == 12) // 12 quarters more: four melt times in all
+        if (r.stationary || !extend || extra == kMeltExtraQuarters)
             break;
-        run(quarter);
+        melt_more(sim, sc, m, path, observe);
     }
     r.time = sim.time() - t0;
     return r;
+}
+
+void melt_more(Simulation& sim, const Scene& sc, const Mixture& m, std::vector<PathSample>& path,
+               const SampleObserver& observe) {
+    run_sampled(sim, sc, m, std::max(1L, melt_steps_of(sc, sim.dt()) / 4), path, observe);
 }
 
 void start_cooling(Simulation& sim, const Scene& sc) {

@@ -27,11 +27,20 @@ struct MeltOutcome {
 
 // Samples every crystallize.sample_every steps into `path` (phase 0), the first at the start.
 // ic and copy key the thermostat's and the box's noise.
-// Without `extend` it runs melt_time only and reports stationarity (umbrella sampling's copies
-// melt for the same steps, as its rounds' clocks assume).
+// Without `extend` it runs melt_time only and reports stationarity (umbrella sampling extends
+// its copies itself, all alike, with melt_more).
 MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t ic,
                  std::size_t copy, std::vector<PathSample>& path, bool extend = true,
                  const SampleObserver& observe = {});
+
+// The extensions a melt may add (quarters of melt_time): four melt times in all.
+inline constexpr int kMeltExtraQuarters = 12;
+
+// One extension of a constant-pressure melt: a quarter of melt_time more, sampled into `path`.
+// Umbrella sampling's copies extend in lockstep with its first copy, which melts as the
+// cooling's initial condition does.
+void melt_more(Simulation& sim, const Scene& sc, const Mixture& m, std::vector<PathSample>& path,
+               const SampleObserver& observe = {});
 
 // The stationarity of the melt samples (phase 0) of `path` from `first` on, as melt() judges it.
 MeltOutcome melt_outcome_of(const std::vector<PathSample>& path, std::size_t first,

@@ -111,10 +111,34 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
             const RestartPoint s = start_point(sc, lattice.box, mix[k], dt);
             Copy& cp = copies[k];
             cp.sim = start_trajectory(sc, lattice.box, s, false);
-            (void)melt(*cp.sim, sc, m, ic, k, cp.rows, false); // judged from the path at the end
-            start_cooling(*cp.sim, sc);
-            cp.step0 = cp.sim->step_index();
+            (void)melt(*cp.sim, sc, m, ic, k, cp.rows, false);
         });
+        // Copy 0 melts as the cooling's initial condition does (the same placement, noise and
+        // extensions), and the others for as long: the rounds' clocks assume one melt length.
+        for (int extra = 0; c.constant_pressure && extra < kMeltExtraQuarters; ++extra) {
+            const bool more =
+                mine(0) && !melt_outcome_of(copies[0].rows, 0, c.melt_tolerance).stationary;
+            if (agree_min({more ? 0 : 1, 0}).first == 1)
+                break;
+            tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
+                if (mine(k))
+                    melt_more(*copies[k].sim, sc, m, copies[k].rows);
+            });
+        }
+        tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
+            if (!mine(k))
+                return;
+            start_cooling(*copies[k].sim, sc);
+            copies[k].step0 = copies[k].sim->step_index();
+        });
+        // The path's liquid is copy 0's melt, the initial condition's (a paired comparison
+        // with cooling sees one liquid); the winner's own melt is dropped from it below.
+        RoundShare liquid;
+        if (mine(0))
+            liquid.rows = copies[0].rows;
+        if (team.size > 1)
+            liquid = team.share_round(liquid, owner(0));
+        path = liquid.rows;
         t_cool = mine(0) ? copies[0].sim->time() : 0.0;
         if (team.size > 1)
             t_cool = team.share_time(t_cool, owner(0));
@@ -217,7 +241,11 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         }
         if (team.size > 1)
             sent = team.share_round(sent, last_owner);
-        path.insert(path.end(), sent.rows.begin(), sent.rows.end());
+        // Round 0's rows begin with the copy's melt: the path has copy 0's already.
+        auto from = sent.rows.begin();
+        while (round == 0 && from != sent.rows.end() && from->phase == 0)
+            ++from;
+        path.insert(path.end(), from, sent.rows.end());
         steps += sent.steps;
         if (winner == n_copies)
             break;
@@ -265,8 +293,8 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     r.stopped_by = stopped_by;   // why selection ended
     r.finished_by = finished_by; // why the cooling that followed ended
     r.umbrella = true;
-    // The followed path's melt (its first copy's), judged from the path itself: the same on
-    // every member and after a resume.
+    // The path's melt (copy 0's), judged from the path itself: the same on every member and
+    // after a resume.
     r.melt = melt_outcome_of(path, 0, c.melt_tolerance);
     r.rounds = round;
     r.winners = std::move(winners);

@@ -1,6 +1,7 @@
 #pragma once
 // Umbrella sampling of one initial condition, as the paper describes it: N_c trajectories from
-// independent hot starts cool side by side; the first (in simulated time; ties: lowest copy) to
+// independent hot starts (copy 0's is the cooling's initial condition: the same knobbed set,
+// placement and melt) cool side by side; the first (in simulated time; ties: lowest copy) to
 // lower N_kk / N by delta_n below the round's start value wins, the others are dropped, and the
 // next round runs the winner on and N_c - 1 copies of its configuration with fresh Gaussian
 // velocities at its temperature. The copies advance in lockstep segments in parallel, each
@@ -58,7 +59,8 @@ struct UmbrellaHooks {
     CopyTeam team;
 };
 
-// The result has the fields of run_cooling_ic's (path = the winner's path, round by round) plus
+// The result has the fields of run_cooling_ic's (path = copy 0's melt, then the winners' rounds:
+// the liquid is the initial condition's, as in cooling) plus
 // the rounds run and the winner of each. It is whole on the member that ran the last trajectory
 // on (`*result_owner`, set when given): the caller sends it to the others.
 CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::size_t ic,
