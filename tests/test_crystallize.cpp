@@ -20,6 +20,7 @@
 #include "io/crystallize_records.hpp"
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
+#include "protocols/inherent_structure.hpp"
 #include "protocols/knobbed_mixture.hpp"
 #include "protocols/melt.hpp"
 
@@ -189,17 +190,15 @@ TEST(Umbrella, EveryRoundLowersNkkWithinItsBudget) {
         }
 }
 
-// The first round's winner, brute force: each hot start run alone (same steps, same checks) to
-// its own first crossing; the winner must be the earliest in simulated time, ties to the lowest
-// copy, whatever finished first on the wall clock.
-TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
-    const std::vector<std::string> sets = {
-        "crystallize.initial_conditions=1",  "crystallize.copies=4",
-        "crystallize.melt_time=40",          "crystallize.round_time=15",
-        "crystallize.stop_temperature=2e-5", "crystallize.sample_every=100"};
-    const MeasureResult r = run_short(sets, 2);
-    const auto& winners = r.summary["initial_conditions"][0]["winners"];
-    ASSERT_GE(winners.size(), 1u) << "no round was won: nothing to check";
+// Round 0 of umbrella sampling, brute force: each hot start run alone (the same melt, steps and
+// checks) through the round's budget. Per copy: the first step at which N_kk has been at least
+// one pair below its own liquid's at every check for `persist` steps (0: the first such check;
+// -1: none), and N_kk at the round's end.
+struct RoundZeroCopy {
+    long first = -1, end_nkk = 0;
+};
+std::vector<RoundZeroCopy> round_zero_alone(const std::vector<std::string>& sets,
+                                            double persist_time) {
     const SceneText t = scene_text("crystallize_umbrella.toml");
     const Scene sc = parse_scene(t.text, t.source, sets);
     const Snapshot lattice = build_snapshot(sc);
@@ -207,7 +206,8 @@ TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
     const double dt = crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m0.bodies));
     const long every = sc.crystallize.watch_every;
     const long budget = static_cast<long>(std::ceil(sc.crystallize.round_time / dt));
-    long best_step = -1, best_copy = -1;
+    const long persist = static_cast<long>(std::ceil(persist_time / dt));
+    std::vector<RoundZeroCopy> out;
     std::size_t melt_rows = 0; // copy 0's melt, extended as cooling's; the others as long
     for (long k = 0; k < sc.crystallize.copies; ++k) {
         const Mixture m = make_mixture(sc, lattice, 0, static_cast<std::size_t>(k));
@@ -219,23 +219,126 @@ TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
             melt_rows = rows.size();
         while (rows.size() < melt_rows)
             melt_more(sim, sc, m0, rows);
-        ASSERT_EQ(rows.size(), melt_rows);
+        EXPECT_EQ(rows.size(), melt_rows);
         start_cooling(sim, sc);
         const long start = static_cast<long>(mixture_nkk(sim.state(), m0, 1.0).n_kk);
+        RoundZeroCopy r;
+        long below_since = -1;
         for (long s = every; s <= budget; s += every) {
             sim.advance(every);
-            if (static_cast<long>(mixture_nkk(sim.state(), m0, 1.0).n_kk) <= start - 1) {
-                if (best_step < 0 || s < best_step) {
-                    best_step = s;
-                    best_copy = k;
-                }
+            const long nkk = static_cast<long>(mixture_nkk(sim.state(), m0, 1.0).n_kk);
+            if (nkk > start - 1) {
+                below_since = -1;
+                continue;
+            }
+            if (below_since < 0)
+                below_since = s;
+            if (r.first < 0 && s - below_since >= persist) {
+                r.first = s;
                 break;
             }
         }
+        if (r.first < 0) { // to the round's end: the steps left after the last check
+            sim.advance(budget - budget / every * every);
+            r.end_nkk = static_cast<long>(mixture_nkk(sim.state(), m0, 1.0).n_kk);
+        }
+        out.push_back(r);
     }
+    return out;
+}
+
+// The earliest in simulated time, ties to the lowest copy, whatever finished first on the wall
+// clock.
+void expect_first_winner(const std::vector<std::string>& sets, double persist_time) {
+    const MeasureResult r = run_short(sets, 2);
+    const auto& winners = r.summary["initial_conditions"][0]["winners"];
+    ASSERT_GE(winners.size(), 1u) << "no round was won: nothing to check";
+    const std::vector<RoundZeroCopy> alone = round_zero_alone(sets, persist_time);
+    long best_step = -1, best_copy = -1;
+    for (std::size_t k = 0; k < alone.size(); ++k)
+        if (alone[k].first >= 0 && (best_step < 0 || alone[k].first < best_step)) {
+            best_step = alone[k].first;
+            best_copy = static_cast<long>(k);
+        }
     ASSERT_GE(best_copy, 0);
+    EXPECT_FALSE(winners[0]["held"].get<bool>());
     EXPECT_EQ(winners[0]["copy"].get<long>(), best_copy);
     EXPECT_EQ(winners[0]["steps"].get<long>(), best_step);
+}
+
+const std::vector<std::string> kRoundZero = {
+    "crystallize.initial_conditions=1",  "crystallize.copies=4",
+    "crystallize.melt_time=40",          "crystallize.round_time=15",
+    "crystallize.stop_temperature=2e-5", "crystallize.sample_every=100"};
+
+TEST(Umbrella, TheFirstRoundsWinnerIsTheEarliestCrossingInSimulatedTime) {
+    expect_first_winner(kRoundZero, 0.0);
+}
+
+// selection = "persistent": the winner is the first whose drop held at every check for
+// persist_time (steps counted from the check that first saw it).
+TEST(Umbrella, APersistentDropWinsOnlyOnceItHeldForItsWindow) {
+    std::vector<std::string> sets = kRoundZero;
+    sets.push_back("crystallize.selection=persistent");
+    sets.push_back("crystallize.persist_time=3");
+    sets.push_back("crystallize.round_time=40");
+    expect_first_winner(sets, 3.0);
+}
+
+// select_until_cold: a round with no drop carries on with the copy lowest in N_kk at its end
+// (ties: the lowest copy), and selection does not stop there.
+TEST(Umbrella, ARoundWithoutADropHoldsTheLowestCopy) {
+    std::vector<std::string> sets = kRoundZero;
+    sets.push_back("crystallize.round_time=0.5");
+    sets.push_back("crystallize.select_until_cold=true");
+    sets.push_back("crystallize.max_time=2");
+    const MeasureResult r = run_short(sets, 2);
+    const auto& ic = r.summary["initial_conditions"][0];
+    const std::vector<RoundZeroCopy> alone = round_zero_alone(sets, 0.0);
+    long low = -1;
+    for (std::size_t k = 0; k < alone.size(); ++k) {
+        ASSERT_LT(alone[k].first, 0) << "copy " << k << " dropped: the round is not held";
+        if (low < 0 || alone[k].end_nkk < alone[static_cast<std::size_t>(low)].end_nkk)
+            low = static_cast<long>(k);
+    }
+    const auto& w = ic["winners"];
+    ASSERT_GE(w.size(), 2u) << "selection stopped after a held round";
+    EXPECT_TRUE(w[0]["held"].get<bool>());
+    EXPECT_EQ(w[0]["copy"].get<long>(), low);
+    EXPECT_EQ(w[0]["nkk"].get<long>(), alone[static_cast<std::size_t>(low)].end_nkk);
+    EXPECT_NE(ic["stopped_by"].get<std::string>(), "no crossing within crystallize.round_time");
+}
+
+// The inherent structure of a configuration at rest is itself: the quench on a copy finds it at
+// rest within its first sample interval and counts the same N_kk; the configuration it was
+// given is left bit for bit as it was. (From the liquid at p = 5e-3 the quench creeps: the
+// enthalpy landscape of the loose packing is nearly flat, and at b = 0.3 it came to rest only
+// after ~800 time units, so a liquid's quench is a budget, not a minimum.)
+TEST(InherentStructure, ARestingPackingIsItsOwn) {
+    const SceneText t = scene_text("crystallize_umbrella.toml");
+    const Scene sc = parse_scene(t.text, t.source, kRoundZero);
+    const Snapshot lattice = build_snapshot(sc);
+    const Mixture m = make_mixture(sc, lattice, 0, 0);
+    const double dt = crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies));
+    Simulation sim = start_trajectory(sc, lattice.box, start_point(sc, lattice.box, m, dt), false);
+    std::vector<PathSample> rows;
+    (void)melt(sim, sc, m, 0, 0, rows, false);
+    const std::vector<double> x(sim.state().xr.begin(), sim.state().xr.end());
+    const InherentNkk hot = inherent_nkk(sim, sc, lattice.box, m);
+    EXPECT_FALSE(hot.at_rest) << "the liquid came to rest: the test below checks less than it says";
+    for (std::size_t i = 0; i < x.size(); ++i)
+        ASSERT_TRUE(same_bits(x[i], sim.state().xr[i])) << "the quench moved grain " << i;
+    // Brought to rest by hand (damping 0.3 for 1500 time units), then quenched: nothing moves.
+    start_cooling(sim, sc);
+    sim.set_damping(0.3);
+    sim.set_rotational_damping(0.3);
+    sim.advance(static_cast<long>(1500.0 / dt));
+    ASSERT_LT(kinetic_temperature(sim.state(), true).temperature, 1e-20);
+    const long here = static_cast<long>(mixture_nkk(sim.state(), m, 1.0).n_kk);
+    const InherentNkk cold = inherent_nkk(sim, sc, lattice.box, m);
+    EXPECT_TRUE(cold.at_rest) << "T " << cold.temperature << " p " << measured_pressure(sim);
+    EXPECT_EQ(cold.nkk, here);
+    EXPECT_LE(cold.time, static_cast<double>(sc.crystallize.sample_every) * dt * (1.0 + 1e-9));
 }
 
 // Paired starts: umbrella sampling's liquid is the cooling's initial condition's melt, sample

@@ -149,8 +149,8 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
                             {"final_packing_fraction", s["final_packing_fraction"]},
                             {"stopped_by", s["stopped_by"]},
                             {"wall_seconds", s["wall_seconds"]}};
-        for (const char* k : {"rounds", "finished_by", "liquid_psi6", "final_psi6",
-                              "random_placement_final_nkk_over_n"})
+        for (const char* k : {"rounds", "finished_by", "selection", "select_until_cold",
+                              "liquid_psi6", "final_psi6", "random_placement_final_nkk_over_n"})
             if (s.contains(k))
                 c[k] = s[k];
         curves.push_back(c);

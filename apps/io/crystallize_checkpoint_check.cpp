@@ -131,6 +131,9 @@ void winners(const json& w, long rounds, long copies, std::size_t n, double t_ma
         integer(member(w[i], "round", f), f + ".round", static_cast<long>(i), static_cast<long>(i));
         integer(member(w[i], "copy", f), f + ".copy", 0, copies - 1);
         integer(member(w[i], "nkk", f), f + ".nkk", 0, 3L * static_cast<long>(n));
+        integer(member(w[i], "selected_nkk", f), f + ".selected_nkk", 0, 3L * static_cast<long>(n));
+        if (!member(w[i], "held", f).is_boolean())
+            bad(f + ".held", "must be true or false, got " + shown(w[i]["held"]));
         integer(member(w[i], "steps", f), f + ".steps", 0, static_cast<long>(kMaxCheckpointSteps));
         number(member(w[i], "time", f), f + ".time", 0.0, t_max);
         number(member(w[i], "temperature", f), f + ".temperature", 0.0, T_max);

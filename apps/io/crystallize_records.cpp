@@ -30,13 +30,16 @@ nlohmann::json winner_json(const RoundWinner& w) {
             {"steps", w.steps},
             {"time", w.time},
             {"temperature", w.temperature},
-            {"nkk", w.nkk}};
+            {"nkk", w.nkk},
+            {"selected_nkk", w.selected_nkk},
+            {"held", w.held}};
 }
 
 RoundWinner winner_from_json(const nlohmann::json& j) {
     return {j.at("round").get<long>(),         j.at("copy").get<std::size_t>(),
             j.at("steps").get<long>(),         j.at("time").get<double>(),
-            j.at("temperature").get<double>(), j.at("nkk").get<long>()};
+            j.at("temperature").get<double>(), j.at("nkk").get<long>(),
+            j.at("selected_nkk").get<long>(),  j.at("held").get<bool>()};
 }
 
 nlohmann::json samples_json(const std::vector<PathSample>& path) {
@@ -214,11 +217,9 @@ UmbrellaProgress umbrella_progress_from_json(const nlohmann::json& j) {
 }
 
 nlohmann::json round_share_json(const RoundShare& s) {
-    nlohmann::json j = {{"rows", samples_json(s.rows)},
-                        {"steps", s.steps},
-                        {"cross_step", s.cross_step},
-                        {"won", s.won},
-                        {"settled", s.settled}};
+    nlohmann::json j = {
+        {"rows", samples_json(s.rows)},   {"steps", s.steps}, {"cross_step", s.cross_step},
+        {"selected_nkk", s.selected_nkk}, {"won", s.won},     {"settled", s.settled}};
     if (s.won)
         j["config"] = restart_point_json(s.config);
     return j;
@@ -229,6 +230,7 @@ RoundShare round_share_from_json(const nlohmann::json& j) {
     s.rows = path_from_json(j.at("rows"));
     s.steps = j.at("steps").get<long>();
     s.cross_step = j.at("cross_step").get<long>();
+    s.selected_nkk = j.at("selected_nkk").get<long>();
     s.won = j.at("won").get<bool>();
     s.settled = j.at("settled").get<bool>();
     if (s.won)

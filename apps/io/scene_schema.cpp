@@ -75,6 +75,7 @@ constexpr std::string_view kFigureKinds[] = {
     "nkkvst", "knobs_config"};
 constexpr std::string_view kEnsembles[] = {"constant_volume", "constant_pressure"};
 constexpr std::string_view kCrystallizeMethods[] = {"cooling", "umbrella"};
+constexpr std::string_view kSelections[] = {"instantaneous", "persistent", "inherent"};
 constexpr std::int64_t kKnobCounts[] = {0, 3, 6};
 constexpr std::string_view kFigurePlots[] = {"", "gain_curves", "gain_ratio", "gain_ratio_pon"};
 
@@ -606,7 +607,7 @@ constexpr SchemaKey kSchema[] = {
            "the box's noise on) runs melt_time, then on in quarters of it until the mean areas "
            "of its last two quarters differ by at most this fraction, at most 4 melt_time in "
            "all (N = 30 at T = 1e-3: a quarter's mean area scatters by ~0.5%); umbrella "
-           "sampling's copies melt melt_time only, their stationarity reported")
+           "sampling's copies melt as long as its copy 0, the cooling's initial condition")
         .sym(R"(melt tolerance)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::melt_tolerance>),
     number("crystallize.pressure_tolerance", 0.02, kPos, "1",
@@ -641,6 +642,49 @@ constexpr SchemaKey kSchema[] = {
     integer("crystallize.watch_every", 20, 1, kMaxSteps, "steps",
             "crystallize: umbrella sampling's steps between checks of N_kk (the crossing)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::watch_every>),
+    str("crystallize.selection", "instantaneous",
+        "crystallize: what umbrella sampling's rounds select on, the round's start value "
+        "measured alike: \"instantaneous\" (N_kk at a check, every watch_every steps), "
+        "\"persistent\" (a drop that holds at every check for crystallize.persist_time; the "
+        "round starts from the N_kk then) or \"inherent\" (N_kk of the configuration "
+        "quenched at rest in the ensemble, on a copy: checked where the instantaneous N_kk has "
+        "dropped, at most once per sample_every steps of a copy; docs/model.md)",
+        kSelections)
+        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
+            using S = Scene::Crystallize::Selection;
+            const std::string v = rd.string(k);
+            sc.crystallize.selection = v == "persistent"
+                                           ? S::persistent
+                                           : (v == "inherent" ? S::inherent : S::instantaneous);
+        }),
+    number("crystallize.persist_time", 10.0, kPos, "time",
+           "crystallize (selection = \"persistent\"): how long a drop must hold, at every check, "
+           "to win a round; less than crystallize.round_time")
+        .sym(R"(persistence window)")
+        .within(1e-6, 1e6)
+        .into(part<&Scene::crystallize, &Scene::Crystallize::persist_time>),
+    number("crystallize.quench_damping", 0.3, kPos, "1 / time",
+           "crystallize (selection = \"inherent\"): the quench's damping on translation and "
+           "rotation (N = 30 at p = 5e-3: 0.3 compacts fastest of 0.3, 1 and 3; a loose "
+           "packing's descent is slower the stronger the damping)")
+        .sym(R"(quench damping)")
+        .within(1e-6, 1e6)
+        .into(part<&Scene::crystallize, &Scene::Crystallize::quench_damping>),
+    number("crystallize.quench_time", 100.0, kPos, "time",
+           "crystallize (selection = \"inherent\"): the quench's budget; it ends earlier at rest "
+           "(T below 1e-6 of crystallize.start_temperature and the pressure settled). A liquid's "
+           "quench at low pressure creeps for longer (docs/model.md): the budget removes the "
+           "vibrations, not every slow rearrangement")
+        .sym(R"(quench time)")
+        .within(1e-6, 1e6)
+        .into(part<&Scene::crystallize, &Scene::Crystallize::quench_time>),
+    flag("crystallize.select_until_cold", false,
+         "crystallize (umbrella): a round without a drop within round_time does not end "
+         "selection: the copy lowest in the selection's measure at the round's end carries on "
+         "(the next round from the lower of its N_kk and the round's start), until the copies are "
+         "cold or max_time; false: the paper's protocol, selection ends there and the path cools "
+         "on")
+        .into(part<&Scene::crystallize, &Scene::Crystallize::select_until_cold>),
     list("crystallize.snapshot_nkk", KeyType::numbers, "pairs",
          "crystallize: N_kk values whose nearest cooled configurations are kept: under "
          "'snapshots' in summary.json (grains crystallize), in snapshots.json and "

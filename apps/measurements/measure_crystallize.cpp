@@ -72,6 +72,12 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
     if (c.trajectory_every > 0 && c.umbrella)
         throw SceneError(sc.source + ": key 'crystallize.trajectory_every' is for cooling: "
                                      "umbrella sampling writes no trajectory yet (set it to 0)");
+    using Selection = Scene::Crystallize::Selection;
+    if (c.umbrella && c.selection == Selection::persistent && c.persist_time >= c.round_time)
+        throw SceneError(
+            sc.source + ": key 'crystallize.persist_time' = " + number_text(c.persist_time) +
+            " must be less than crystallize.round_time = " + number_text(c.round_time) +
+            " (a drop must hold within a round to win it)");
     // Between walls a core's centre reaches a wall over the mirror ghost's barrier U(0) / 2 =
     // eps / 4: a start below a tenth of it keeps that crossing rare (scenes/crystallize.toml,
     // 8 initial conditions: 0.025 ran, also with knobs at offset 1 or the piston at its limit;
@@ -393,6 +399,11 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         s["copies"] = c.copies;
         s["delta_n"] = c.delta_n;
         s["round_time"] = c.round_time;
+        using Sel = Scene::Crystallize::Selection;
+        s["selection"] = c.selection == Sel::persistent
+                             ? "persistent"
+                             : (c.selection == Sel::inherent ? "inherent" : "instantaneous");
+        s["select_until_cold"] = c.select_until_cold;
         s["rounds"] = mean_and_error(rounds);
     }
     s["stopped_by"] = stops;

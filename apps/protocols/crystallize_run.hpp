@@ -41,7 +41,9 @@ struct RoundWinner {
     std::size_t copy = 0;
     long steps = 0;
     double time = 0.0, temperature = 0.0;
-    long nkk = 0;
+    long nkk = 0;          // the path's N_kk there
+    long selected_nkk = 0; // the selection measure's (crystallize.selection): the next start
+    bool held = false;     // no drop: the copy lowest at the round's end (select_until_cold)
 };
 
 // The liquid's (phase 0) and the end's values of a path.

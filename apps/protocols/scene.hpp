@@ -159,6 +159,13 @@ struct Scene {
         double delta_n = 0.01;
         double round_time = 200.0;
         long watch_every = 20;
+        // What umbrella sampling selects on: the N_kk at a check, one that holds at every
+        // check for persist_time, or its inherent structure's (protocols/inherent_structure).
+        enum class Selection { instantaneous, persistent, inherent };
+        Selection selection = Selection::instantaneous;
+        double persist_time = 10.0;
+        double quench_damping = 0.3, quench_time = 100.0;
+        bool select_until_cold = false; // a round without a drop holds instead of ending it
         std::vector<double> snapshot_nkk;
         bool operator==(const Crystallize&) const = default;
     } crystallize;

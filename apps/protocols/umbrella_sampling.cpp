@@ -13,6 +13,7 @@
 
 #include "events.hpp"
 #include "protocols/cooling_run.hpp"
+#include "protocols/inherent_structure.hpp"
 #include "protocols/knobbed_mixture.hpp"
 #include "protocols/melt.hpp"
 #include "random_stream.hpp"
@@ -22,6 +23,7 @@ namespace grains {
 namespace {
 
 constexpr std::uint64_t kPurposeRespawn = 4;
+using Selection = Scene::Crystallize::Selection;
 
 struct Copy {
     std::optional<Simulation> sim; // optional: a Simulation has no empty state
@@ -29,7 +31,10 @@ struct Copy {
     long step0 = 0;                // step index at the round's start
     std::vector<PathSample> rows;
     bool crossed = false;
-    long cross_step = 0; // steps into the round
+    long cross_step = 0;   // steps into the round
+    long selected_nkk = 0; // the selection measure's N_kk at the crossing
+    long below_since = -1; // persistent: the step the drop began (-1: not below)
+    long next_quench = 0;  // inherent: the first step at which another quench may run
 };
 
 // Fresh Gaussian velocities at temperature T for copy `copy` of round `round`.
@@ -166,11 +171,21 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
                 copies[k].time0 = config.time;
             });
         }
-        // Each copy's round start value (round 0: its own liquid; later: the winner's).
+        // Each copy's round start value (round 0: its own liquid, in the selection's measure;
+        // later: the winner's).
         std::vector<long> start(n_copies);
-        for (std::size_t k = 0; k < n_copies; ++k)
-            if (mine(k))
-                start[k] = round == 0 ? copies[k].rows.back().nkk : start_nkk;
+        tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
+            if (!mine(k))
+                return;
+            if (round > 0)
+                start[k] = start_nkk;
+            else if (c.selection == Selection::inherent)
+                start[k] = inherent_nkk(*copies[k].sim, sc, lattice.box, m).nkk;
+            else
+                start[k] = copies[k].rows.back().nkk;
+        });
+        const long persist_steps =
+            static_cast<long>(std::ceil(c.persist_time / copies[first_mine].sim->dt()));
         const double dt = copies[first_mine].sim->dt();
         const long every = c.watch_every;
         const long segment = (c.sample_every + every - 1) / every * every;
@@ -188,8 +203,36 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
                 Watchers w;
                 w.condition_every = every;
                 w.condition = [&](Simulation& s) {
-                    const double nkk = static_cast<double>(mixture_nkk(s.state(), m, sigma).n_kk);
-                    return nkk <= static_cast<double>(start[k]) - drop;
+                    const long nkk = static_cast<long>(mixture_nkk(s.state(), m, sigma).n_kk);
+                    const auto low = [&](long v) {
+                        return static_cast<double>(v) <= static_cast<double>(start[k]) - drop;
+                    };
+                    const long now = s.step_index();
+                    switch (c.selection) {
+                    case Selection::instantaneous:
+                        break;
+                    case Selection::persistent: // held at every check since it began
+                        if (!low(nkk)) {
+                            cp.below_since = -1;
+                            return false;
+                        }
+                        if (cp.below_since < 0)
+                            cp.below_since = now;
+                        if (now - cp.below_since < persist_steps)
+                            return false;
+                        break;
+                    case Selection::inherent: { // a quench on a copy, where N_kk dropped
+                        if (!low(nkk) || now < cp.next_quench)
+                            return false;
+                        cp.next_quench = now + c.sample_every;
+                        const long q = inherent_nkk(s, sc, lattice.box, m).nkk;
+                        if (low(q))
+                            cp.selected_nkk = q;
+                        return low(q);
+                    }
+                    }
+                    cp.selected_nkk = nkk;
+                    return low(nkk);
                 };
                 const RunReport r = run_events(*cp.sim, q, w);
                 cp.crossed = r.condition_met;
@@ -218,8 +261,32 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
                 break;
             }
         }
-        if (winner == n_copies && stopped_by.empty())
+        bool held = false;
+        if (winner == n_copies && stopped_by.empty() && !c.select_until_cold)
             stopped_by = "no crossing within crystallize.round_time";
+        if (winner == n_copies && c.select_until_cold) {
+            // Selection goes on through compaction: the copy lowest in the selection's measure
+            // at the round's end (ties: the lowest copy) carries on, and the next round starts
+            // from the lower of its value and this round's start; when every copy is cold, the
+            // lowest is the path's end.
+            std::vector<long> end_nkk(n_copies, 0);
+            tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
+                if (mine(k))
+                    end_nkk[k] =
+                        c.selection == Selection::inherent
+                            ? inherent_nkk(*copies[k].sim, sc, lattice.box, m).nkk
+                            : static_cast<long>(mixture_nkk(copies[k].sim->state(), m, sigma).n_kk);
+            });
+            std::pair<long, long> low = {std::numeric_limits<long>::max(),
+                                         static_cast<long>(n_copies)};
+            for (std::size_t k = 0; k < n_copies; ++k)
+                if (mine(k) && end_nkk[k] < low.first)
+                    low = {end_nkk[k], static_cast<long>(k)};
+            winner = static_cast<std::size_t>(agree_min(low).second);
+            if (mine(winner))
+                copies[winner].selected_nkk = std::min(end_nkk[winner], start[winner]);
+            held = true;
+        }
         // The path goes on with the winner (no winner: the continuing trajectory, copy 0); its
         // member sends the round's rows, steps and restart point to the others.
         const std::size_t go_on = winner < n_copies ? winner : 0;
@@ -231,6 +298,7 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
             sent.rows = w.rows;
             sent.steps = w.sim->step_index() - w.step0;
             sent.cross_step = w.cross_step;
+            sent.selected_nkk = w.selected_nkk;
             if (winner < n_copies) {
                 double bm = 0.0, bd = -1.0;
                 resolved_barostat(*w.sim, bm, bd);
@@ -250,11 +318,12 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         if (winner == n_copies)
             break;
         const PathSample at = sent.rows.back();
-        winners.push_back({round, winner, sent.cross_step, at.time, at.temperature, at.nkk});
+        winners.push_back({round, winner, sent.cross_step, at.time, at.temperature, at.nkk,
+                           sent.selected_nkk, held});
         config = sent.config;
-        start_nkk = at.nkk;
+        start_nkk = sent.selected_nkk;
         ++round;
-        if (at.nkk == 0)
+        if (start_nkk == 0)
             stopped_by = "N_kk = 0";
         else if (round >= max_rounds)
             stopped_by = "rounds (ceil(1 / delta_n))";

@@ -36,6 +36,7 @@ struct UmbrellaProgress {
 struct RoundShare {
     std::vector<PathSample> rows;
     long steps = 0, cross_step = 0;
+    long selected_nkk = 0; // the selection measure's N_kk at the crossing
     bool won = false, settled = false;
     RestartPoint config;
 };
