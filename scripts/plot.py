@@ -1257,7 +1257,38 @@ def knobs_config(d):
     return save(fig, d, s.get("png", "knobs_config.png"))
 
 
-KINDS = {"crystallize": crystallize, "nkkvst": nkkvst, "knobs_config": knobs_config, "band_knobs": band_knobs, "gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+def nkkvst_protocols(d):
+    """The protocol map: per grid point (x, its overrides as tick labels) and n (one colour and
+    marker each), umbrella sampling less cooling of final N_kk/N, paired, with its standard
+    error; zero (no effect) drawn."""
+    s = summary(d)
+    pts = s.get("points", [])
+    ns = sorted({p["knobs_per_grain"] for pt in pts for p in pt["paired"]})
+    fig, ax = plt.subplots(figsize=(max(5.2, 0.45 * len(pts) + 2.5), 4.2))
+    width = 0.6 / max(1, len(ns))
+    for j, n in enumerate(ns):
+        xs, ys, es = [], [], []
+        for k, pt in enumerate(pts):
+            for p in pt["paired"]:
+                if p["knobs_per_grain"] == n:
+                    xs.append(k + (j - (len(ns) - 1) / 2) * width)
+                    ys.append(p["umbrella_minus_cooling"]["mean"])
+                    es.append(p["umbrella_minus_cooling"]["stderr"])
+        ax.errorbar(xs, ys, yerr=es, ls="none", ms=5, capsize=2, label=f"n = {n}", **style(j))
+    ax.axhline(0.0, color="0.4", lw=0.8, ls=":", label="no difference")
+    # Each tick: the grid point's values, one per line, in the order the x label names the keys.
+    keys = [v.split("=", 1)[0].rsplit(".", 1)[-1] for v in (pts[0]["sets"] if pts else [])]
+    ax.set_xticks(range(len(pts)))
+    ax.set_xticklabels(["\n".join(v.split("=", 1)[-1] for v in pt["sets"]) for pt in pts],
+                       fontsize=6)
+    ax.set_xlabel("protocol: " + " / ".join(keys) if keys else "protocol")
+    ax.set_ylabel(r"final $N_{kk}/N$, umbrella $-$ cooling (paired)")
+    legend(ax, fontsize=7)
+    fig.suptitle(s.get("title", ""), fontsize=8)
+    return save(fig, d, s.get("png", "protocols.png"))
+
+
+KINDS = {"crystallize": crystallize, "nkkvst": nkkvst, "nkkvst_protocols": nkkvst_protocols, "knobs_config": knobs_config, "band_knobs": band_knobs, "gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
          "gain_sweep": gain_sweep, "gain_curves": gain_curves,
          "knobs": knobs, "packings": packings, "three_port": three_port}
 

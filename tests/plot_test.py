@@ -313,6 +313,18 @@ def make_knobs_config(d):
                                                  "png": "Knobs_config.png"})
 
 
+def make_nkkvst_protocols(d):
+    pts = []
+    for sel in ("instantaneous", "inherent"):
+        paired = [{"knobs_per_grain": n, "pairs": 8, "pairs_with_the_same_melt": 8,
+                   "umbrella_minus_cooling": {"mean": -0.01 * (n + 1), "stderr": 0.01}}
+                  for n in (0, 3, 6)]
+        pts.append({"sets": ["crystallize.selection=" + sel, "crystallize.copies=8"],
+                    "curves": [], "paired": paired})
+    write_json(os.path.join(d, "summary.json"), {"title": "N = 6 x 5, 8 ICs per curve",
+                                                 "points": pts, "png": "NkkvsT_protocols.png"})
+
+
 BUILDERS = {
     "spectrum": make_spectrum, "spectra": make_spectra, "sweep": make_sweep, "vacf": make_vacf,
     "gain_sweep": make_gain_sweep, "gain_curves": make_gain_curves, "gain_ratio": make_gain_ratio,
@@ -320,6 +332,7 @@ BUILDERS = {
     "fourier": make_fourier, "convergence": make_convergence, "band_knobs": make_band_knobs,
     "nkkvst": make_nkkvst, "crystallize": make_crystallize, "knobs": make_knobs,
     "packings": make_packings, "three_port": make_three_port, "knobs_config": make_knobs_config,
+    "nkkvst_protocols": make_nkkvst_protocols,
 }
 # Drawings of packings: axes without ticks; their checks are the title and the files.
 DRAWINGS = {"knobs", "packings", "knobs_config"}
@@ -884,3 +897,16 @@ def test_linear_response_is_drawn_without_error_bars_and_md_with_them(tmp_path):
     ax = plot.gain_curves(d).axes[0]
     assert not [c for c in ax.containers if isinstance(c, ErrorbarContainer)]
     assert "exact" in ax.get_ylabel()
+
+
+def test_protocol_map_names_its_keys_and_draws_each_n_at_every_point(tmp_path):
+    d = str(tmp_path)
+    make_nkkvst_protocols(d)
+    fig = plot.nkkvst_protocols(d)
+    ax = fig.axes[0]
+    assert "selection" in ax.get_xlabel() and "copies" in ax.get_xlabel(), ax.get_xlabel()
+    ticks = [t.get_text() for t in ax.get_xticklabels()]
+    assert ticks == ["instantaneous\n8", "inherent\n8"], ticks
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert {"n = 0", "n = 3", "n = 6"} <= set(texts), texts
+    assert "paired" in ax.get_ylabel()

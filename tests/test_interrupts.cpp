@@ -10,6 +10,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -265,5 +266,38 @@ TEST(Interrupts, FigureInterruptedBetweenItsCurvesKeepsWhatIsFinished) {
         EXPECT_EQ(printed_resume(r.log), s.value("resume", "")) << r.log;
         EXPECT_NE(s.value("resume", "").find("--resume " + cut.string()), std::string::npos);
     }
+    fs::remove_all(base);
+}
+
+// The protocol map keeps every grid point's curves in gK_curveI/: interrupted in its first
+// curve and resumed it gives the uninterrupted run's protocols.csv; each row pairs cooling and
+// umbrella sampling over initial conditions that share their melt.
+TEST(Interrupts, ProtocolMapResumesItsGridPointsAndPairsEveryInitialCondition) {
+    const fs::path base = scratch("protocols");
+    std::string scene = slurp(fs::path(GRAINS_SOURCE_DIR) / "scenes" / "paper" / "NkkvsT.toml");
+    scene = scene.substr(0, scene.find("[figure]"));
+    scene += "[figure]\nkind = \"nkkvst_protocols\"\n"
+             "grid = [[\"crystallize.selection=instantaneous\", "
+             "\"crystallize.selection=persistent\"]]\n"
+             "variants = [[\"knobs.n=3\", \"crystallize.method=cooling\"], "
+             "[\"knobs.n=3\", \"crystallize.method=umbrella\"]]\n"
+             "labels = [\"n = 3, cooling\", \"n = 3, umbrella\"]\n";
+    const fs::path file = base / "map.toml";
+    { std::ofstream(file) << scene; }
+    expect_interrupt_then_resume("figure --scene map.toml",
+                                 {"figure", "--scene", file.string(), "--threads", "1", "--set",
+                                  "crystallize.initial_conditions=2", "--set",
+                                  "crystallize.melt_time=50", "--set", "crystallize.max_time=100",
+                                  "--set", "crystallize.round_time=20", "--set",
+                                  "crystallize.persist_time=2"},
+                                 base, "g0_curve0/crystallize_checkpoint.json", {"protocols.csv"});
+    const json s = json::parse(slurp(base / "full" / "summary.json"));
+    ASSERT_EQ(s["points"].size(), 2u) << s.dump(2);
+    for (const json& p : s["points"]) {
+        ASSERT_EQ(p["paired"].size(), 1u) << p.dump(2);
+        EXPECT_EQ(p["paired"][0]["pairs"], 2);
+        EXPECT_EQ(p["paired"][0]["pairs_with_the_same_melt"], 2);
+    }
+    EXPECT_GT(s["core_seconds"].get<double>(), 0.0);
     fs::remove_all(base);
 }

@@ -373,6 +373,8 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
         return figure_three_port(o, t, base, name);
     if (base.figure.kind == "nkkvst")
         return figure_nkkvst(o, t, base, name);
+    if (base.figure.kind == "nkkvst_protocols")
+        return figure_nkkvst_protocols(o, t, base, name);
     if (base.figure.kind == "knobs_config")
         return figure_knobs_config(o, t, base, name);
     if (base.figure.kind == "parts") {

@@ -122,22 +122,32 @@ nlohmann::json paired_curves(const std::vector<std::vector<std::string>>& sets,
 
 } // namespace
 
-int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
-                  const std::string& name) {
-    const MeasurementEntry& m = find_measurement("crystallize");
-    const auto& vars = base.figure.variants;
-    const auto [sets, scenes] = figure_variant_scenes(o, t, vars);
-    const auto t0 = std::chrono::steady_clock::now();
+namespace {
+
+// The curves of one NkkvsT: per variant a crystallisation (its initial conditions kept in
+// DIR/PREFIXcurveI for --resume), binned in log T, with cooling and umbrella sampling paired.
+struct NkkvstCurves {
     std::vector<std::vector<double>> binned;
     nlohmann::json curves = nlohmann::json::array();
+    nlohmann::json paired = nlohmann::json::array();
+};
+
+NkkvstCurves run_nkkvst_curves(const CommonOptions& o, const SceneText& t,
+                               const std::vector<std::string>& grid_sets, const Scene& base,
+                               const std::string& prefix) {
+    const MeasurementEntry& m = find_measurement("crystallize");
+    CommonOptions og = o;
+    og.sets.insert(og.sets.end(), grid_sets.begin(), grid_sets.end());
+    const auto [sets, scenes] = figure_variant_scenes(og, t, base.figure.variants);
+    NkkvstCurves out;
     std::vector<nlohmann::json> per_ic; // per curve, its initial conditions' results
-    for (std::size_t i = 0; i < vars.size(); ++i) {
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
         const std::string label = i < base.figure.labels.size() ? base.figure.labels[i] : "";
-        std::printf("curve %s\n", label.c_str());
+        std::printf("curve %s%s\n", prefix.c_str(), label.c_str());
         MeasureInput in = with_ranks(MeasureInput{scenes[i], t, sets[i], o.threads, true}, o);
-        keep_crystallize_part(in, o, "curve" + std::to_string(i));
+        keep_crystallize_part(in, o, prefix + "curve" + std::to_string(i));
         const MeasureResult r = m.run(in);
-        add_binned_with_phi(r, static_cast<double>(i), binned);
+        add_binned_with_phi(r, static_cast<double>(i), out.binned);
         const nlohmann::json& s = r.summary;
         nlohmann::json c = {{"label", label},
                             {"knobs_per_grain", s["knobs_per_grain"]},
@@ -153,24 +163,14 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
                               "liquid_psi6", "final_psi6", "random_placement_final_nkk_over_n"})
             if (s.contains(k))
                 c[k] = s[k];
-        curves.push_back(c);
+        out.curves.push_back(c);
         per_ic.push_back(s["initial_conditions"]);
     }
-    const nlohmann::json paired = paired_curves(sets, per_ic, curves);
-    nlohmann::json summary = {
-        {"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
-    summary["curves"] = curves;
-    summary["paired"] = paired;
-    summary["wall_seconds"] =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("%-26s %-20s %-20s %s\n", "curve", "liquid N_kk/N", "final N_kk/N", "wall s");
-    for (const auto& c : curves)
-        std::printf("%-26s %.4f +- %-10.4f %.4f +- %-10.4f %.1f\n",
-                    c["label"].get<std::string>().c_str(),
-                    c["liquid_nkk_over_n"]["mean"].get<double>(),
-                    c["liquid_nkk_over_n"]["stderr"].get<double>(),
-                    c["final_nkk_over_n"]["mean"].get<double>(),
-                    c["final_nkk_over_n"]["stderr"].get<double>(), c["wall_seconds"].get<double>());
+    out.paired = paired_curves(sets, per_ic, out.curves);
+    return out;
+}
+
+void print_paired(const nlohmann::json& paired) {
     for (const auto& p : paired)
         std::printf("%s less %s: final N_kk/N %+.4f +- %.4f (paired over %d initial conditions, "
                     "%d with the same melt)\n",
@@ -179,11 +179,102 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
                     p["umbrella_minus_cooling"]["mean"].get<double>(),
                     p["umbrella_minus_cooling"]["stderr"].get<double>(), p["pairs"].get<int>(),
                     p["pairs_with_the_same_melt"].get<int>());
+}
+
+// The grid points of figure.grid: every combination of one entry from each list.
+std::vector<std::vector<std::string>> grid_points(const std::vector<std::vector<std::string>>& g) {
+    std::vector<std::vector<std::string>> pts = {{}};
+    for (const auto& axis : g) {
+        std::vector<std::vector<std::string>> next;
+        for (const auto& p : pts)
+            for (const std::string& v : axis) {
+                next.push_back(p);
+                next.back().push_back(v);
+            }
+        pts = std::move(next);
+    }
+    return pts;
+}
+
+} // namespace
+
+int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
+                  const std::string& name) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const NkkvstCurves r = run_nkkvst_curves(o, t, {}, base, "");
+    nlohmann::json summary = {
+        {"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
+    summary["curves"] = r.curves;
+    summary["paired"] = r.paired;
+    summary["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%-26s %-20s %-20s %s\n", "curve", "liquid N_kk/N", "final N_kk/N", "wall s");
+    for (const auto& c : r.curves)
+        std::printf("%-26s %.4f +- %-10.4f %.4f +- %-10.4f %.1f\n",
+                    c["label"].get<std::string>().c_str(),
+                    c["liquid_nkk_over_n"]["mean"].get<double>(),
+                    c["liquid_nkk_over_n"]["stderr"].get<double>(),
+                    c["final_nkk_over_n"]["mean"].get<double>(),
+                    c["final_nkk_over_n"]["stderr"].get<double>(), c["wall_seconds"].get<double>());
+    print_paired(r.paired);
     open_out_dir(o.out);
     write_csv(o.out + "/nkkvst.csv",
-              "curve,log10_t,temperature,nkk_over_n,stderr,ics,phi,phi_stderr", binned);
+              "curve,log10_t,temperature,nkk_over_n,stderr,ics,phi,phi_stderr", r.binned);
     write_summary(o.out, summary);
     plot("nkkvst", o.out);
+    return 0;
+}
+
+int figure_nkkvst_protocols(const CommonOptions& o, const SceneText& t, const Scene& base,
+                            const std::string& name) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<std::vector<std::string>> pts = grid_points(base.figure.grid);
+    // Every grid point's curves are validated before any runs (a typo fails now, not in hour 3).
+    for (const auto& g : pts) {
+        CommonOptions og = o;
+        og.sets.insert(og.sets.end(), g.begin(), g.end());
+        (void)figure_variant_scenes(og, t, base.figure.variants);
+    }
+    std::printf("protocol map: %zu grid points x %zu curves\n", pts.size(),
+                base.figure.variants.size());
+    nlohmann::json points = nlohmann::json::array();
+    std::vector<std::vector<double>> rows;
+    double curve_seconds = 0.0;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+        std::string at;
+        for (const std::string& s : pts[k])
+            at += (at.empty() ? "" : ", ") + s;
+        std::printf("grid point %zu of %zu: %s\n", k + 1, pts.size(), at.c_str());
+        std::string prefix = "g"; // DIR/gK_curveI (GCC 12's -Wrestrict misfires on "g" + ...)
+        prefix += std::to_string(k);
+        prefix += '_';
+        const NkkvstCurves r = run_nkkvst_curves(o, t, pts[k], base, prefix);
+        print_paired(r.paired);
+        for (const auto& c : r.curves)
+            curve_seconds += c["wall_seconds"].get<double>();
+        points.push_back({{"sets", pts[k]}, {"curves", r.curves}, {"paired", r.paired}});
+        for (const auto& p : r.paired)
+            rows.push_back({static_cast<double>(k), p["knobs_per_grain"].get<double>(),
+                            p["umbrella_minus_cooling"]["mean"].get<double>(),
+                            p["umbrella_minus_cooling"]["stderr"].get<double>(),
+                            p["pairs"].get<double>()});
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    nlohmann::json summary = {{"figure", name},       {"title", base.figure.title},
+                              {"png", name + ".png"}, {"grid", base.figure.grid},
+                              {"points", points},     {"wall_seconds", wall}};
+    // Cost: each curve's wall time on o.threads cores (under MPI: per rank's share).
+    const double core_seconds = curve_seconds * static_cast<double>(o.threads);
+    summary["threads"] = o.threads;
+    summary["core_seconds"] = core_seconds;
+    std::printf("protocol map: %zu grid points in %.1f s (%.3g core-hours at %d threads)\n",
+                pts.size(), wall, core_seconds / 3600.0, o.threads);
+    open_out_dir(o.out);
+    write_csv(o.out + "/protocols.csv", "point,knobs_per_grain,umbrella_minus_cooling,stderr,pairs",
+              rows);
+    write_summary(o.out, summary);
+    plot("nkkvst_protocols", o.out);
     return 0;
 }
 

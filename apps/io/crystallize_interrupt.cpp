@@ -10,9 +10,9 @@ std::string crystallize_ic_line(const nlohmann::json& r, std::size_t n_ics) {
     };
     char b[320];
     std::snprintf(b, sizeof b,
-                  "initial condition %ld of %zu finished: N_kk/N liquid %.4f, final %.4f; final "
-                  "T %.3g; %.0f steps; stopped by %s",
-                  static_cast<long>(number("ic")), n_ics, number("liquid_nkk_over_n"),
+                  "initial condition %ld (of 0 to %zu) finished: N_kk/N liquid %.4f, final %.4f; "
+                  "final T %.3g; %.0f steps; stopped by %s",
+                  static_cast<long>(number("ic")), n_ics > 0 ? n_ics - 1 : 0, number("liquid_nkk_over_n"),
                   number("final_nkk_over_n"), number("final_temperature"), number("steps"),
                   r.value("stopped_by", std::string("?")).c_str());
     return b;

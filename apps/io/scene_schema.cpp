@@ -69,10 +69,23 @@ constexpr std::string_view kControls[] = {"all", "single"};
 constexpr std::string_view kSpectrumMethods[] = {"auto", "dense", "partial"};
 constexpr std::string_view kGainMethods[] = {"md", "linear"};
 constexpr std::string_view kSwitchModes[] = {"step", "square"};
-constexpr std::string_view kFigureKinds[] = {
-    "",       "spectra",     "sweep",      "gain_sweep",  "gain",  "switch",   "switch_sweep",
-    "vacf",   "parts",       "band_knobs", "crystallize", "knobs", "packings", "three_port",
-    "nkkvst", "knobs_config"};
+constexpr std::string_view kFigureKinds[] = {"",
+                                             "spectra",
+                                             "sweep",
+                                             "gain_sweep",
+                                             "gain",
+                                             "switch",
+                                             "switch_sweep",
+                                             "vacf",
+                                             "parts",
+                                             "band_knobs",
+                                             "crystallize",
+                                             "knobs",
+                                             "packings",
+                                             "three_port",
+                                             "nkkvst",
+                                             "nkkvst_protocols",
+                                             "knobs_config"};
 constexpr std::string_view kEnsembles[] = {"constant_volume", "constant_pressure"};
 constexpr std::string_view kCrystallizeMethods[] = {"cooling", "umbrella"};
 constexpr std::string_view kSelections[] = {"instantaneous", "persistent", "inherent"};
@@ -232,6 +245,12 @@ void figure_is_whole(Scene& sc, SchemaReader& rd) {
             rd.fail("figure.expect_refused", "names '" + l + "', which is not in figure.labels");
     if (sc.figure.kind == "spectra" && sc.figure.labels.size() != sc.figure.variants.size())
         rd.fail("figure.labels", "must have one label per entry of figure.variants");
+    if (sc.figure.kind == "nkkvst_protocols" &&
+        (sc.figure.grid.empty() ||
+         std::any_of(sc.figure.grid.begin(), sc.figure.grid.end(),
+                     [](const std::vector<std::string>& a) { return a.empty(); })))
+        rd.fail("figure.grid", "needs at least one list, none of them empty, for figure.kind = "
+                               "\"nkkvst_protocols\"");
     if (sc.figure.kind == "sweep" && (sc.figure.over.empty() || sc.figure.values.empty()))
         rd.fail("figure.over", "and figure.values are needed for figure.kind = \"sweep\"");
     // A plot kind draws particular columns: one that does not fit the data is refused here,
@@ -697,6 +716,10 @@ constexpr SchemaKey kSchema[] = {
     list("figure.variants", KeyType::string_lists, "",
          "spectra, packings, three_port: per curve or drawing, a list of key=value overrides")
         .into(part<&Scene::figure, &Scene::Figure::variants>),
+    list("figure.grid", KeyType::string_lists, "",
+         "nkkvst_protocols: lists of key=value overrides; the figure runs its variants at every "
+         "combination of one entry from each list")
+        .into(part<&Scene::figure, &Scene::Figure::grid>),
     list("figure.labels", KeyType::strings, "",
          "per curve, its label (spectra: one per figure.variants entry)")
         .into(part<&Scene::figure, &Scene::Figure::labels>),

@@ -112,7 +112,7 @@ struct MeasurementEntry {
     std::string help;
     std::vector<CommandOption> options;
     bool resumable = false, team_ranks = false;
-    // Keeps its finished parts in --out (no default folder) and takes --resume DIR.
+    // Keeps its finished parts in its folder (--out, else out/NAME) and takes --resume DIR.
     bool keeps_parts = false;
     // The command needs a SCENE (its scene files, e.g. "scenes/crystallize.toml"; empty: the
     // built-in device serves); a resumable one writes to out/NAME without --out.

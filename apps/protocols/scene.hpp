@@ -175,9 +175,10 @@ struct Scene {
         std::string kind; // "spectra", "sweep", "vacf", "parts" (empty: not a figure scene)
         std::vector<std::vector<std::string>> variants; // spectra: --set lists, one per curve
         std::vector<std::string> labels;
-        std::string over, values;       // sweep
-        std::vector<double> lines;      // horizontal guide lines (frequencies)
-        std::vector<std::string> parts; // parts: other figure scenes to run
+        std::vector<std::vector<std::string>> grid; // nkkvst_protocols: overrides per axis
+        std::string over, values;                   // sweep
+        std::vector<double> lines;                  // horizontal guide lines (frequencies)
+        std::vector<std::string> parts;             // parts: other figure scenes to run
         std::string title;
         std::string plot;         // plot kind to draw with instead of the kind's default
         std::vector<double> p_on; // gain_ratio_pon plots: on pressures taken from the first curve
