@@ -777,27 +777,116 @@ def switch(d):
     return save(fig, d, s.get("png", "switch.png"))
 
 
+# The parameters grains convergence varies, by the name summary.json's "axes" gives them: the
+# quantity (its symbol) and its unit, and what "converged" means for it (the reference G_linear
+# is for an infinite window, a vanishing sampling interval and time step).
+CONVERGENCE_AXES = {
+    "gain.periods": (r"window $\omega_0 T / 2\pi$", PERIODS),
+    "omega0 Delta / 2 pi": (r"sampling interval $\omega_0 \Delta / 2\pi$", PERIODS),
+    "gain.sample_every": (r"sampling interval $\omega_0 \Delta / 2\pi$", PERIODS),
+    "dynamics.steps_per_period": (r"steps per period $2\pi / \omega_0 \delta t$", ""),
+}
+
+
+def convergence_axis(name, fallback=None):
+    """(symbol, unit) of a varied parameter of grains convergence: never the scene key's name; a
+    parameter this script does not know is named by the point's axis_label, else by its index."""
+    if name in CONVERGENCE_AXES:
+        return CONVERGENCE_AXES[name]
+    return (fallback or "varied parameter", "")
+
+
+def _with_unit(symbol, unit):
+    return f"{symbol} [{unit}]" if unit else symbol
+
+
+MEASURED_ERR = r"measured $|G - G_{lin}| / G_{lin}$"
+STATED_ERR = r"stated (grains' own estimate) $\delta G / G$"
+
+
 def convergence(d):
+    """grains convergence: the gain's relative error against linear response (measured) beside
+    the error grains states for the point (own_error_estimate), against wall time (all three
+    parameters) and against each parameter on its own axis, the gain itself above each."""
     s = summary(d)
     data = rows(os.path.join(d, "convergence.csv"))
-    fig, axs = plt.subplots(1, 2, figsize=(8.5, 3.4))
-    names = s["axes"]
-    for a in range(3):
-        pts = [r for r in data if int(r["axis"]) == a]
-        axs[0].plot([r["wall_seconds"] for r in pts], [max(r["rel_error_vs_linear"], 1e-9) for r in pts],
-                    ls="-", label=names[a], **style(a))
-        axs[1].plot([r["value"] for r in pts], [r["gain"] for r in pts], ls="-",
-                    label=names[a], **style(a))
-    axs[0].set_xlabel("wall time [s]")
-    axs[0].set_ylabel(r"$|G - G_{linear}| / G_{linear}$")
-    log_scale(axs[0], "x")
-    log_scale(axs[0], "y")
-    legend(axs[0], fontsize=7)
-    axs[1].set_xlabel("the varied parameter (legend), in its own unit")
-    axs[1].set_ylabel(GAIN)
-    log_scale(axs[1], "x")
-    legend(axs[1], fontsize=7)
+    names = list(s.get("axes", []))
+    points = s.get("points", []) if isinstance(s.get("points"), list) else []
+    n = max([len(names)] + [int(r["axis"]) + 1 for r in data])
+    fig = plt.figure(figsize=(4.0 + 3.3 * n, 6.0))
+    grid = fig.add_gridspec(2, n + 1, width_ratios=[1.25] + [1] * n)
+    ax_t = fig.add_subplot(grid[:, 0])
+    g_lin = [p["gain_linear"] for p in points
+             if isinstance(p.get("gain_linear"), (int, float)) and p["gain_linear"] > 0]
+    for a in range(n):
+        name = names[a] if a < len(names) else ""
+        fallback = next((p.get("axis_label") for p in points if p.get("axis") == name), None)
+        sym, unit = convergence_axis(name, fallback)
+        st = style(a)
+        pts = sorted((r for r in data if int(r["axis"]) == a), key=lambda r: r["value"])
+        own = [r.get("own_error_estimate") for r in pts]
+        has_own = bool(pts) and all(isinstance(v, float) for v in own)
+        meas = [r["rel_error_vs_linear"] for r in pts]
+        # Against wall time: every parameter in its colour, measured solid, stated dashed.
+        ax_t.plot([r["wall_seconds"] for r in pts], meas, ls="-", label=sym, **st)
+        if has_own:
+            ax_t.plot([r["wall_seconds"] for r in pts], own, ls="--", color=st["color"],
+                      marker=st["marker"], mfc="none", label="_stated " + sym)
+        # The gain against the parameter, the stated error as its bar, G_linear dotted.
+        ag = fig.add_subplot(grid[0, a + 1])
+        ae = fig.add_subplot(grid[1, a + 1])
+        x = [r["value"] for r in pts]
+        ag.errorbar(x, [r["gain"] for r in pts],
+                    yerr=[r["gain"] * v for r, v in zip(pts, own)] if has_own else None, ls="-", ms=4,
+                    capsize=2, color=st["color"], marker=st["marker"],
+                    label=r"$G$ $\pm$ stated error" if has_own else r"$G$")
+        if g_lin:
+            ag.axhline(g_lin[0], ls=":", c="k", lw=1, label=r"$G_{lin}$ (linear response)")
+        ag.set_ylabel(GAIN)
+        ag.set_xlabel(_with_unit(sym, unit))
+        ag.set_title(f"({'bcdefgh'[a % 7]}) {sym}", fontsize=9)
+        ae.plot(x, meas, ls="-", color=st["color"], marker=st["marker"], label=MEASURED_ERR)
+        if has_own:
+            ae.plot(x, own, ls="--", color="0.3", label=STATED_ERR)
+        ae.set_xlabel(_with_unit(sym, unit))
+        ae.set_ylabel("relative error of $G$")
+        for ax in (ag, ae):
+            if wide_positive(x, decades=5):
+                ax.set_xscale("log")
+        log_scale(ae, "y")
+        legend(ag, fontsize=6, loc="best")
+        legend(ae, fontsize=6, loc="best")
+    ax_t.set_xlabel("wall time [s]")
+    ax_t.set_ylabel("relative error of $G$")
+    log_scale(ax_t, "x")
+    log_scale(ax_t, "y")
+    ax_t.set_title("(a) error against run time", fontsize=9)
+    # One legend: the parameters by colour, then what solid and dashed stand for.
+    handles, labels = ax_t.get_legend_handles_labels()
+    keep = [(h, l) for h, l in zip(handles, labels) if not l.startswith("_") and _shown(h, ax_t)]
+    if keep:
+        keep += [(Line2D([], [], c="k", ls="-"), MEASURED_ERR),
+                 (Line2D([], [], c="k", ls="--", marker="o", mfc="none"), STATED_ERR)]
+        ax_t.legend([h for h, _ in keep], [l for _, l in keep], fontsize=6, loc="best")
+    fig.suptitle(convergence_title(s), fontsize=9)
     return save(fig, d, s.get("png", "convergence.png"))
+
+
+def convergence_title(s):
+    """The figure's title: its own, else what grains convergence ran, on which scene."""
+    if s.get("title"):
+        return s["title"]
+    sc = s.get("scene", {}) if isinstance(s.get("scene"), dict) else {}
+    what = [sc.get("description") or sc.get("name") or ""]
+    p = sc.get("pressure", {}).get("target") if isinstance(sc.get("pressure"), dict) else None
+    w = sc.get("drive", {}).get("omega") if isinstance(sc.get("drive"), dict) else None
+    if isinstance(p, (int, float)):
+        what.append(f"p = {p:.3g}")
+    if isinstance(w, (int, float)):
+        what.append(rf"$\omega_0$ = {w:g}")
+    tail = ", ".join(x for x in what if x)
+    return (r"Convergence of the MD gain $G(\omega_0)$ to linear response: measured error "
+            "(solid) beside the stated error estimate (dashed)" + (f"; {tail}" if tail else ""))
 
 
 def gain_ratio(d):

@@ -207,12 +207,20 @@ def make_fourier(d):
                                                  "png": "fourier.png"})
 
 
+CONVERGENCE_KEYS = ["gain.periods", "omega0 Delta / 2 pi", "dynamics.steps_per_period"]
+
+
 def make_convergence(d):
     write_csv(os.path.join(d, "convergence.csv"),
-              ["axis", "value", "gain", "rel_error_vs_linear", "wall_seconds"],
-              [[a, 10 ** k, 1.0 + 10 ** -k, 10 ** -k, 0.1 * 10 ** k] for a in range(3)
-               for k in range(1, 5)])
-    write_json(os.path.join(d, "summary.json"), {"axes": ["T", "Delta", "dt"]})
+              ["axis", "value", "gain", "rel_error_vs_linear", "own_error_estimate",
+               "wall_seconds"],
+              [[a, 10 ** k, 1.0 + 10 ** -k, 10 ** -k, 3 * 10 ** -k, 0.1 * 10 ** k]
+               for a in range(3) for k in range(1, 5)])
+    write_json(os.path.join(d, "summary.json"),
+               {"axes": CONVERGENCE_KEYS,
+                "points": [{"axis": "gain.periods", "gain_linear": 1.0}],
+                "scene": {"description": "N = 30 device", "pressure": {"target": 0.1},
+                          "drive": {"omega": 14.9}}})
 
 
 def make_band_knobs(d):
@@ -884,3 +892,31 @@ def test_linear_response_is_drawn_without_error_bars_and_md_with_them(tmp_path):
     ax = plot.gain_curves(d).axes[0]
     assert not [c for c in ax.containers if isinstance(c, ErrorbarContainer)]
     assert "exact" in ax.get_ylabel()
+
+
+def test_convergence_has_a_title_one_axis_per_parameter_and_the_stated_error(tmp_path):
+    """Each varied parameter on its own axis, labelled with its symbol and unit; legends name
+    quantities, never the keys; the stated error is drawn beside the measured one."""
+    d = str(tmp_path)
+    make_convergence(d)
+    fig = plot.convergence(d)
+    title = fig._suptitle.get_text().replace("\n", " ")
+    assert "Convergence" in title and "N = 30 device" in title and "p = 0.1" in title, title
+    xlabels = [ax.get_xlabel() for ax in fig.axes]
+    for sym in (r"window $\omega_0 T / 2\pi$ [drive periods]",
+                r"sampling interval $\omega_0 \Delta / 2\pi$ [drive periods]",
+                r"steps per period $2\pi / \omega_0 \delta t$"):
+        assert xlabels.count(sym) == 2, (sym, xlabels)  # the gain's panel and the error's
+    assert not any("own unit" in x for x in xlabels), xlabels
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    for key in CONVERGENCE_KEYS + ["gain.sample_every"]:
+        assert not any(key in t for t in texts), (key, texts)
+    assert any("stated" in t for t in texts) and any("measured" in t for t in texts), texts
+    stated = [l for ax in fig.axes for l in ax.get_lines() if l.get_label() == plot.STATED_ERR]
+    assert len(stated) == 3
+    assert [float(v) for v in stated[0].get_ydata()] == [3 * 10 ** -k for k in range(1, 5)]
+    # The gain's bars are the stated error, and G_linear is drawn for reference.
+    bars = [c for c in fig.axes[1].containers if isinstance(c, ErrorbarContainer)]
+    lo, hi = bar_spans(bars[0], "y")[0]
+    assert abs((hi - lo) / 2 - 1.1 * 0.3) < 1e-9
