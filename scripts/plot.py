@@ -726,9 +726,12 @@ def switch(d):
         ax.plot(t, [r["F1_on_to_off"] for r in data], "o", ms=2, mfc="none", label="on -> off")
         ax.plot(t, [r["F1_off_to_on"] for r in data], "x", ms=2, label="off -> on")
         if s.get("F1_on") and s.get("F1_off"):
-            thr = math.sqrt(s["F1_on"] * s["F1_off"])
+            thr = s.get("threshold") or math.sqrt(s["F1_on"] * s["F1_off"])
+            for key, c, lab in (("F1_on", "C2", "on"), ("F1_off", "C4", "off")):
+                ax.axhline(s[key], ls="-.", c=c, lw=0.8,
+                           label=f"$F_{{1,{lab}}}$ = {s[key]:.3g} ({lab} level before $t^*$)")
             ax.axhline(thr, ls=":", c="gray",
-                       label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$ (geometric mean)")
+                       label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}")
             # Each switching time on the threshold, with its error: below t_s (window, hop,
             # threshold) and above it (hop, threshold, band), or +- their sum in older folders.
             for key, mark, lab in (("t_s1", "o", "on -> off"), ("t_s2", "x", "off -> on")):
@@ -756,12 +759,7 @@ def switch(d):
         ax.set_title(f"b = {s['damping']:g}: $\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), "
                      f"{ts_text('t_s2')} (off->on)", fontsize=9)
     else:
-        t = [r["t_over_dt"] for r in data]
-        ax.plot(t, [r["F1"] for r in data], "o", ms=2, mfc="none", label=r"$|F_1(\omega_0)|$")
-        ax2 = ax.twinx()
-        ax2.plot(t, [s["p_on"] if r["on"] > 0.5 else s["p_off"] for r in data], "--", c="C1")
-        ax2.set_ylabel(r"pressure $p$ [$\epsilon/\sigma^2$] (dashed)")
-        ax.set_xlabel(r"time $t / \Delta t$ (half periods of the square wave)")
+        return switch_square(d, s, data)
     ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
     log_scale(ax, "y")
     steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
@@ -774,6 +772,162 @@ def switch(d):
               file=sys.stderr)
     if s["mode"] == "step":  # below the axes: inside, it hides the transient it is about
         legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
+        fig.suptitle(switch_title(s), fontsize=9)
+    return save(fig, d, s.get("png", "switch.png"))
+
+
+def _geomean(values):
+    v = [x for x in values if isinstance(x, float) and x > 0 and math.isfinite(x)]
+    return math.exp(sum(math.log(x) for x in v) / len(v)) if v else None
+
+
+def square_levels(s, data):
+    """The square wave's F1 levels: on and off from summary.json where grains gives them, else
+    the on level as grains' steady_level takes it (the geometric mean of the windows ending in
+    the last quarter of the run before the first switch); the off state is never held to a
+    steady state by a square wave, so without F1_off there is no off level and no threshold.
+    Returns (on, off, threshold, how the on level was found)."""
+    on, off = s.get("F1_on"), s.get("F1_off")
+    how = "summary.json"
+    if not (isinstance(on, (int, float)) and on > 0):
+        steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
+        half = (s.get("scene", {}).get("switch", {}) or {}).get("half_periods") \
+            if isinstance(s.get("scene"), dict) else None
+        before = steady.get("before_periods_used")
+        start = (-before / half) if isinstance(before, (int, float)) and half else \
+            min((r["t_over_dt"] for r in data), default=0.0)
+        on = _geomean([r["F1"] for r in data if 0.75 * start < r["t_over_dt"] <= 0.0])
+        how = "last quarter before the first switch"
+    if not (isinstance(off, (int, float)) and off > 0):
+        off = None
+    thr = s.get("threshold")
+    if not (isinstance(thr, (int, float)) and thr > 0):
+        thr = math.sqrt(on * off) if on and off else None
+    return on, off, thr, how
+
+
+def square_wave(data):
+    """The pressure's square wave as a line (x, on?) from the windows' on column: the state
+    changes at whole multiples of Delta t after t* (the column is the state at each window's
+    end), so a change between two windows is drawn at the multiple between them."""
+    xs, ys = [], []
+    for r in sorted(data, key=lambda r: r["t_over_dt"]):
+        t, on = r["t_over_dt"], r["on"] > 0.5
+        if ys and on != ys[-1]:
+            k = math.ceil(xs[-1] - 1e-9)
+            at = float(k) if xs[-1] < k <= t + 1e-9 else t
+            xs += [at, at]
+            ys += [ys[-1], on]
+        xs.append(t)
+        ys.append(on)
+    return xs, ys
+
+
+def switch_title(s):
+    """A switch plot's title: the figure's own, else what the run was, from
+    summary.json (pressures, half period, cycles, damping, drive, windows)."""
+    if s.get("title"):
+        return s["title"]
+    sw = (s.get("scene", {}) or {}).get("switch", {}) if isinstance(s.get("scene"), dict) else {}
+    parts = []
+    if "p_on" in s and "p_off" in s:
+        parts.append(f"p = {s['p_on']:g} $\\leftrightarrow$ {s['p_off']:g}")
+    if sw.get("half_periods") and s.get("mode") == "square":
+        parts.append(f"$\\Delta t$ = {sw['half_periods']:g} periods" +
+                     (f", {sw['cycles']} cycles" if sw.get("cycles") else ""))
+    if "damping" in s:
+        parts.append(f"b = {s['damping']:g}")
+    if "omega0" in s:
+        parts.append(f"$\\omega_0$ = {s['omega0']:g}")
+    if "amplitude" in s:
+        parts.append(f"$A_0$ = {s['amplitude']:g}")
+    if "window_periods" in s:
+        parts.append(f"window W = {s['window_periods']:g}, hop h = {s.get('hop_periods', 0):g} "
+                     "periods")
+    desc = (s.get("scene", {}) or {}).get("description") if isinstance(s.get("scene"), dict) \
+        else None
+    head = ("Square-wave switching" if s.get("mode") == "square" else "Step switching at $t^*$") \
+        + (f" of the {desc}" if desc else "")
+    return head + ": " + ", ".join(parts)
+
+
+def switch_square(d, s, data):
+    """A square wave of half period Delta t: the whole run on the left (most of it the steady
+    state before the first switch), the switching part on the right on its own time axis, the
+    pressure's square wave on a second axis with its two levels named, the on level of F1 (and
+    the off level and threshold where summary.json gives them), one legend below the axes."""
+    fig = plt.figure(figsize=(9.6, 4.8))
+    grid = fig.add_gridspec(1, 2, width_ratios=[1, 2.3])
+    ax_all = fig.add_subplot(grid[0, 0])
+    ax = fig.add_subplot(grid[0, 1])
+    t = [r["t_over_dt"] for r in data]
+    f1 = [r["F1"] for r in data]
+    sw = (s.get("scene", {}) or {}).get("switch", {}) if isinstance(s.get("scene"), dict) else {}
+    half = sw.get("half_periods")
+    lead = 1.5  # half periods before the first switch shown on the right
+    for a, ms in ((ax_all, 1.5), (ax, 2.5)):
+        a.plot(t, f1, "o", ms=ms, mfc="none", color="C0", label=r"$|F_1(\omega_0)|$ per window")
+        a.axvline(0.0, ls="-", c="0.6", lw=0.8, label="first switch $t^*$")
+    on, off, thr, how = square_levels(s, data)
+    for a in (ax_all, ax):
+        if on:
+            a.axhline(on, ls="-.", c="C2", lw=1,
+                      label=f"$F_{{1,on}}$ = {on:.3g} (on level, {how})")
+        if off:
+            a.axhline(off, ls="-.", c="C4", lw=1, label=f"$F_{{1,off}}$ = {off:.3g} (off level)")
+        if thr:
+            a.axhline(thr, ls=":", c="gray", lw=1,
+                      label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}")
+    if t:
+        ax.set_xlim(-lead, max(t) + 0.2)
+        ax_all.axvspan(-lead, max(t) + 0.2, color="C1", alpha=0.12, lw=0,
+                       label="the part drawn on the right")
+    ax2 = ax.twinx()
+    if "p_on" in s and "p_off" in s:
+        px, py = square_wave(data)
+        ax2.plot(px, [s["p_on"] if v else s["p_off"] for v in py], "--", c="C1",
+                 label="pressure $p$ (right axis)")
+        ax2.set_yticks([s["p_off"], s["p_on"]])
+        ax2.set_yticklabels([f"off: {s['p_off']:g}", f"on: {s['p_on']:g}"])
+        pad = 0.08 * (s["p_on"] - s["p_off"])
+        ax2.set_ylim(min(s["p_on"], s["p_off"]) - pad, max(s["p_on"], s["p_off"]) + pad)
+    ax2.set_ylabel(r"pressure $p$ [$\epsilon/\sigma^2$] (dashed)")
+    unit = r"$(t - t^*) / \Delta t$ [half periods of the square wave]"
+    ax_all.set_xlabel(r"time " + unit.split(" [")[0] + "\n(the whole run)")
+    ax.set_xlabel(r"time " + unit)
+    for a in (ax_all, ax):
+        a.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
+        log_scale(a, "y")
+    ax.set_ylim(ax_all.get_ylim())
+    ax_all.set_title("(a) the whole run", fontsize=9)
+    ax.set_title("(b) the switching" + (f": $\\Delta t$ = {half:g} drive periods" if half else "") +
+                 ("" if thr else "; no off level nor threshold: summary.json has no $F_{1,off}$ "
+                  "(a square wave never holds the off state to a steady state)"), fontsize=8)
+    w = s.get("window_periods")
+    if isinstance(w, (int, float)) and half and w > half:
+        ax.text(0.01, 0.02, f"the window W = {w:g} periods is longer than $\\Delta t$: each F1 "
+                "mixes both states", transform=ax.transAxes, fontsize=6, color="0.3",
+                gid="window-note")
+    steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
+    if steady.get("passed") is False:
+        why = steady.get("failed_because", "")
+        ax.text(0.5, 0.5, "steady-state check failed" + (f":\n{why}" if why else ""),
+                transform=ax.transAxes, ha="center", va="center", fontsize=8, color="red",
+                gid="steady-failed", bbox={"fc": "white", "ec": "red", "alpha": 0.8})
+        print(f"plot: switch: the steady-state check failed ({why}): marked in the plot",
+              file=sys.stderr)
+    # One legend for both panels (and the pressure's axis), below them: none inside the data.
+    seen, handles, labels = set(), [], []
+    for a in (ax, ax2, ax_all):
+        for h, l in zip(*a.get_legend_handles_labels()):
+            if l and not l.startswith("_") and l not in seen and _shown(h, a):
+                seen.add(l)
+                handles.append(h)
+                labels.append(l)
+    if handles:
+        ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.3, -0.16),
+                  ncol=2)
+    fig.suptitle(switch_title(s), fontsize=9)
     return save(fig, d, s.get("png", "switch.png"))
 
 

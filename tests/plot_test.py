@@ -534,7 +534,8 @@ def check_figure(kind, fig, d):
         where = f"{kind}, panel {n}"
         if is_drawing_axis(ax):
             continue
-        if not ax.get_xlabel() and not (ax.get_shared_x_axes().get_siblings(ax)[0] is not ax):
+        if not ax.get_xlabel() and not any(o is not ax and o.get_xlabel() for o in
+                                           ax.get_shared_x_axes().get_siblings(ax)):
             errors.append(f"{where}: no x label")
         if not ax.get_ylabel():
             errors.append(f"{where}: no y label")
@@ -920,3 +921,68 @@ def test_convergence_has_a_title_one_axis_per_parameter_and_the_stated_error(tmp
     bars = [c for c in fig.axes[1].containers if isinstance(c, ErrorbarContainer)]
     lo, hi = bar_spans(bars[0], "y")[0]
     assert abs((hi - lo) / 2 - 1.1 * 0.3) < 1e-9
+
+
+def make_switch_square(d, f1_off=None):
+    """A square wave of half period 7 periods after 34 half periods of steady on state."""
+    rows_ = []
+    for k in range(-34 * 7, 8 * 7 + 1):
+        t = k / 7
+        on = 1 if t < 0 or int(math.floor(t)) % 2 == 1 or t >= 8 else 0
+        rows_.append([t, 7.5e-10 if t <= 0 else (7.5e-10 if on else 2e-10), on])
+    write_csv(os.path.join(d, "switch.csv"), ["t_over_dt", "F1", "on"], rows_)
+    j = {"mode": "square", "damping": 1e-2, "p_on": 0.1, "p_off": 0.032, "omega0": 14.9,
+         "amplitude": 1e-6, "window_periods": 10.0, "hop_periods": 2.0,
+         "steady_state": {"passed": True, "before_periods_used": 238.0},
+         "scene": {"switch": {"half_periods": 7, "cycles": 4, "mode": "square"}}}
+    if f1_off:
+        j["F1_off"] = f1_off
+    write_json(os.path.join(d, "summary.json"), j)
+
+
+def test_square_wave_switch_has_a_title_a_legend_levels_and_a_readable_time_axis(tmp_path):
+    d = str(tmp_path)
+    make_switch_square(d)
+    fig = plot.switch(d)
+    errors = check_figure("switch (square)", fig, d)
+    assert not errors, "\n".join(errors)
+    title = fig._suptitle.get_text().replace("\n", " ")
+    for want in ("Square-wave", "p = 0.1", "0.032", "7 periods", "b = 0.01"):
+        assert want in title, (want, title)
+    ax_all, ax = fig.axes[0], fig.axes[1]
+    leg = ax.get_legend()
+    assert leg is not None
+    texts = [t.get_text() for t in leg.get_texts()]
+    assert any(t.startswith("$F_{1,on}$ = 7.5e-10") for t in texts), texts
+    assert any("pressure" in t for t in texts), texts
+    # The on/off pressure levels are named on the pressure's axis.
+    ax2 = [a for a in fig.axes if a not in (ax_all, ax)][0]
+    assert [t.get_text() for t in ax2.get_yticklabels()] == ["off: 0.032", "on: 0.1"]
+    # The switching part fills the right panel: it starts 1.5 half periods before t*.
+    lo, hi = ax.get_xlim()
+    assert lo == -1.5 and hi > 8 and (8 - 0) / (hi - lo) > 0.8
+    # The pressure changes at whole multiples of Delta t.
+    p = [l for l in ax2.get_lines() if "pressure" in l.get_label()][0]
+    xs = [float(x) for x in p.get_xdata()]
+    assert 0.0 in xs and 1.0 in xs and 7.0 in xs
+    # No off level in summary.json: no threshold, and the panel says why.
+    assert not any("threshold" in t for t in texts), texts
+    assert "no off level" in ax.get_title()
+    # With one, both levels and the threshold are drawn and labelled.
+    plt.close("all")
+    make_switch_square(d, f1_off=2e-10)
+    fig = plot.switch(d)
+    texts = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert any("$F_{1,off}$ = 2e-10" in t for t in texts), texts
+    assert any("threshold" in t and "3.87e-10" in t for t in texts), texts
+
+
+def test_step_switch_labels_both_levels_and_the_threshold(tmp_path):
+    d = str(tmp_path)
+    make_switch(d)
+    fig = plot.switch(d)
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("$F_{1,on}$ = 2e-08" in t for t in texts), texts
+    assert any("$F_{1,off}$ = 2e-10" in t for t in texts), texts
+    assert any("threshold" in t and "2e-09" in t for t in texts), texts
+    assert "p = 0.1" in fig._suptitle.get_text()
