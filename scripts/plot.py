@@ -796,7 +796,7 @@ def square_levels(s, data):
         before = steady.get("before_periods_used")
         start = (-before / half) if isinstance(before, (int, float)) and half else \
             min((r["t_over_dt"] for r in data), default=0.0)
-        on = _geomean([r["F1"] for r in data if 0.75 * start < r["t_over_dt"] <= 0.0])
+        on = _geomean([r["F1"] for r in data if 0.25 * start < r["t_over_dt"] <= 0.0])
         how = "last quarter before the first switch"
     if not (isinstance(off, (int, float)) and off > 0):
         off = None

@@ -929,7 +929,8 @@ def make_switch_square(d, f1_off=None):
     for k in range(-34 * 7, 8 * 7 + 1):
         t = k / 7
         on = 1 if t < 0 or int(math.floor(t)) % 2 == 1 or t >= 8 else 0
-        rows_.append([t, 7.5e-10 if t <= 0 else (7.5e-10 if on else 2e-10), on])
+        early = 9e-10 if t <= -9 else 7.5e-10  # a transient before the last quarter
+        rows_.append([t, early if t <= 0 else (7.5e-10 if on else 2e-10), on])
     write_csv(os.path.join(d, "switch.csv"), ["t_over_dt", "F1", "on"], rows_)
     j = {"mode": "square", "damping": 1e-2, "p_on": 0.1, "p_off": 0.032, "omega0": 14.9,
          "amplitude": 1e-6, "window_periods": 10.0, "hop_periods": 2.0,
