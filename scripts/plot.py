@@ -148,12 +148,14 @@ def _shown(artist, ax):
     return False
 
 
-def legend(ax, **kw):
+def legend(ax, order=None, **kw):
     """A legend of the labelled artists that draw something (no empty or invisible entries);
-    none when there are none."""
+    none when there are none. order(handle, label), where given, sorts the entries."""
     handles, labels = ax.get_legend_handles_labels()
     keep = [(h, l) for h, l in zip(handles, labels)
             if l and not l.startswith("_") and _shown(h, ax)]
+    if order is not None:
+        keep.sort(key=lambda hl: order(*hl))
     if ax.get_legend() is not None:
         ax.get_legend().remove()
     if keep:
@@ -261,12 +263,13 @@ def mark_sweep_points(ax, data, y=None):
                 mec="red", label="contact network changed")
 
 
-def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, **kw):
-    """Draws y against the swept value, joined only within sweep_segments' runs."""
+def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, shift=None, **kw):
+    """Draws y against the swept value, joined only within sweep_segments' runs; shift(x), where
+    given, is where a value is drawn (a dodge that keeps two series' error bars apart)."""
     first = True
     line = None
     for run in sweep_segments(data):
-        x = [r["value"] for r in run]
+        x = [shift(r["value"]) if shift else r["value"] for r in run]
         kws = dict(kw)
         if line is not None and "color" not in kws:
             kws["color"] = line
@@ -1065,17 +1068,91 @@ def gain_ratio(d):
     return save(fig, d, s.get("png", "gain_ratio.png"))
 
 
+def dodges(values, n, width=0.012):
+    """n functions that move a swept value slightly apart (by +-width of the axis' span, in
+    decades when the values are all positive, so the same on a log axis at every value): the
+    k-th series drawn beside the others instead of on top of them. Returns (shifts, text)."""
+    v = sorted({x for x in values if isinstance(x, (int, float)) and math.isfinite(x)})
+    if n < 2 or len(v) < 1:
+        return [None] * n, ""
+    offsets = [width * (2 * k - (n - 1)) / max(n - 1, 1) for k in range(n)]
+    if v[0] > 0:
+        span = max(math.log10(v[-1] / v[0]), 0.5)
+        f = [10.0 ** (o * span) for o in offsets]
+        return ([lambda x, q=q: x * q for q in f],
+                f"drawn {100 * (f[-1] - 1):.1g}% apart in the swept value to keep the bars apart")
+    span = (v[-1] - v[0]) or abs(v[0]) or 1.0
+    return ([lambda x, o=o: x + o * span for o in offsets],
+            f"drawn {2 * width:.1%} of the span apart to keep the bars apart")
+
+
+def _common(s, data, key):
+    """A number every point of a sweep has the same value of (summary's points, else sweep.csv's
+    column, else summary.json itself), or None."""
+    pts = s.get("points") if isinstance(s.get("points"), list) else []
+    got = [p.get(key) for p in pts if isinstance(p, dict) and p.get("status", "ok") == "ok"]
+    if not got:
+        got = [r.get(key) for r in data if _ok(r)]
+    if not any(isinstance(v, (int, float)) for v in got):
+        got = [s.get(key)]
+    got = [v for v in got if isinstance(v, (int, float))]
+    return got[0] if got and all(abs(v - got[0]) <= 1e-12 * abs(got[0]) for v in got) else None
+
+
+def resolution_floor(s, data):
+    """The smallest switching time the windows resolve: the window W plus the hop h (every t_s
+    carries at least that below it, docs/model.md), per point where they vary. Returns
+    [(value, floor)] or [] where the sweep does not say."""
+    pts = s.get("points") if isinstance(s.get("points"), list) else []
+    out = []
+    for p in pts if pts else data:
+        w, h = p.get("window_periods"), p.get("hop_periods", 0.0)
+        if _ok(p) and isinstance(w, (int, float)) and isinstance(h, (int, float)) and w > 0:
+            out.append((p["value"], w + h))
+    if not out and isinstance(s.get("window_periods"), (int, float)):
+        out = [(r["value"], s["window_periods"] + s.get("hop_periods", 0.0)) for r in data
+               if _ok(r)]
+    return sorted(out)
+
+
+def switch_conditions(s, data):
+    """What every point of a switch sweep shares, from summary.json: the pressures switched
+    between, the drive and the windows (the swept key's own value is on the x axis)."""
+    over = s.get("over", "")
+    parts = []
+    p_on, p_off = _common(s, data, "p_on"), _common(s, data, "p_off")
+    if p_on is not None and p_off is not None and over not in ("pressure.target", "gain.p_off"):
+        parts.append(f"p = {p_on:g} $\\leftrightarrow$ {p_off:g}")
+    for key, name, skip in (("omega0", r"$\omega_0$", "drive.omega"),
+                            ("amplitude", "$A_0$", "drive.amplitude"),
+                            ("damping", "b", "dynamics.damping")):
+        v = _common(s, data, key)
+        if v is not None and over != skip:
+            parts.append(f"{name} = {v:g}")
+    w, h = _common(s, data, "window_periods"), _common(s, data, "hop_periods")
+    if w is not None:
+        parts.append(f"window W = {w:g}" + (f", hop h = {h:g}" if h is not None else "") +
+                     " periods")
+    return ", ".join(parts)
+
+
 def switch_sweep(d):
     s = summary(d)
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
-    fig, ax = plt.subplots(figsize=(5, 3.6))
+    fig, ax = plt.subplots(figsize=(5.4, 4.2))
     has_err = bool(data) and "t_s1_error_periods" in data[0]  # older sweeps have no errors
-    bar = {"capsize": 2} if has_err else {}
-    for key, fmt, lab, kw in (("t_s1", "o-", "on -> off", {"mfc": "none", "color": "C0"}),
-                              ("t_s2", "s-", "off -> on", {"color": "C1"})):
+    shifts, dodge_text = dodges([r["value"] for r in data if _ok(r)], 2)
+    for (key, fmt, lab, kw), shift in zip(
+            (("t_s1", "o-", "on -> off", {"mfc": "none", "color": "C0", "capsize": 3.5,
+                                         "capthick": 1.4}),
+             ("t_s2", "s-", "off -> on", {"color": "C1", "capsize": 2, "elinewidth": 0.9})),
+            shifts):
+        if not has_err:
+            kw = {"mfc": kw.get("mfc", None), "color": kw["color"]} if "mfc" in kw else \
+                {"color": kw["color"]}
         draw_runs(ax, data, lambda r, k=key: r[f"{k}_periods"],
                   yerr=(lambda r, k=key: ts_errors(r, k)) if has_err else None, fmt=fmt,
-                  label=lab, **kw, **bar)
+                  label=lab, shift=shift, **kw)
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
     # A point whose steady-state check failed (a level still drifting before the switch).
     unsteady = [r for r in data if _ok(r) and r.get("steady_state_passed", 1) == 0]
@@ -1092,12 +1169,37 @@ def switch_sweep(d):
         at = ", ".join(f"{r['value']:g}" for r in unsteady)
         print(f"plot: switch_sweep: the steady-state check failed at {at}: marked",
               file=sys.stderr)
+    floor = resolution_floor(s, data)
+    if floor and len({f for _, f in floor}) == 1:
+        ax.axhline(floor[0][1], ls="--", c="0.45", lw=1, gid="resolution-floor",
+                   label=f"resolution floor W + h = {floor[0][1]:g} periods "
+                         "(shaded: not resolved)")
+    elif floor:
+        ax.plot([v for v, _ in floor], [f for _, f in floor], ls="--", c="0.45", lw=1,
+                gid="resolution-floor", label="resolution floor W + h (shaded: not resolved)")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(r"switching time $\omega_0 t_s / 2\pi$ [" + PERIODS + "]")
     log_scale(ax, "x")
     log_scale(ax, "y")
-    legend(ax)
-    ax.set_title(sweep_title(s, data), fontsize=9)
+    if floor:  # shade what lies below the floor, within the limits the data set
+        lo, hi = ax.get_ylim()
+        if len({f for _, f in floor}) == 1:
+            ax.axhspan(lo, floor[0][1], color="0.5", alpha=0.12, lw=0, zorder=0)
+        else:
+            ax.fill_between([v for v, _ in floor], lo, [f for _, f in floor], color="0.5",
+                            alpha=0.12, lw=0, zorder=0)
+        ax.set_ylim(lo, hi)
+    # Below the axes (inside, it would cover bars), the series first; the dodge said there.
+    legend(ax, order=lambda h, l: not isinstance(h, ErrorbarContainer), fontsize=7,
+           loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2,
+           title=f"on -> off and off -> on {dodge_text}" if dodge_text else None,
+           title_fontsize=6)
+    conditions = switch_conditions(s, data)
+    if conditions:
+        fig.suptitle(sweep_title(s, data), fontsize=9)
+        ax.set_title(conditions, fontsize=8)
+    else:
+        ax.set_title(sweep_title(s, data), fontsize=9)
     return save(fig, d, s.get("png", "switch_sweep.png"))
 
 

@@ -987,3 +987,40 @@ def test_step_switch_labels_both_levels_and_the_threshold(tmp_path):
     assert any("$F_{1,off}$ = 2e-10" in t for t in texts), texts
     assert any("threshold" in t and "2e-09" in t for t in texts), texts
     assert "p = 0.1" in fig._suptitle.get_text()
+
+
+def test_switch_sweep_dodges_the_two_series_marks_the_floor_and_names_the_conditions(tmp_path):
+    d = str(tmp_path)
+    make_switch_sweep(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["points"] = [{"value": b, "status": "ok", "p_on": 0.1, "p_off": 0.032, "omega0": 14.9,
+                    "amplitude": 1e-6, "damping": b, "window_periods": 10.0,
+                    "hop_periods": 2.0} for b in (1e-3, 3e-3, 1e-2, 3e-2)]
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.switch_sweep(d)
+    errors = check_figure("switch_sweep", fig, d)
+    assert not errors, "\n".join(errors)
+    ax = fig.axes[0]
+    bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_yerr]
+    x1 = [float(v) for v in bars[0].lines[0].get_xdata()]
+    x2 = [float(v) for v in bars[1].lines[0].get_xdata()]
+    for a, b, v in zip(x1, x2, (1e-3, 3e-3, 1e-2, 3e-2)):
+        assert a < v < b and b / a < 1.1, (a, b, v)  # apart, and only slightly
+    # The two series' bars differ in their caps too.
+    assert bars[0].lines[1][0].get_markersize() != bars[1].lines[1][0].get_markersize()
+    floor = [l for l in ax.get_lines() if l.get_gid() == "resolution-floor"]
+    assert floor and list(floor[0].get_ydata()) == [12.0, 12.0]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("resolution floor W + h = 12 periods" in t for t in texts), texts
+    assert "apart" in ax.get_legend().get_title().get_text()
+    cond = ax.get_title()
+    for want in ("p = 0.1", "0.032", r"$\omega_0$ = 14.9", "W = 10", "h = 2"):
+        assert want in cond, (want, cond)
+    assert "switching times vs b" in fig._suptitle.get_text()
+
+
+def test_switch_sweep_without_windows_in_the_summary_draws_no_floor(tmp_path):
+    d = str(tmp_path)
+    make_switch_sweep(d)
+    ax = plot.switch_sweep(d).axes[0]
+    assert not [l for l in ax.get_lines() if l.get_gid() == "resolution-floor"]
