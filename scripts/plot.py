@@ -1441,43 +1441,99 @@ def random_band(ax, value, colour="0.5", label=None):
         ax.axhspan(m - e, m + e, color=colour, alpha=0.15, lw=0)
 
 
+SPARSE = "faded: a bin holding fewer than half the initial conditions"
+
+
+def draw_bins(ax, t, y, e, ics, full, ls, st, label):
+    """A curve of binned means with their standard errors: the bins holding at least `full`
+    initial conditions as the curve (labelled), the others (the T extremes, which few runs
+    reach) faded, open and unlabelled, joined to it by a faded line: not to be read as a
+    feature. Returns whether a bin was faded."""
+    pts = sorted(zip(t, y, e, ics))
+    ax.plot([p[0] for p in pts], [p[1] for p in pts], ls=ls, color=st["color"], alpha=0.3,
+            lw=1, label="_joins")
+    dense = [p for p in pts if p[3] >= full]
+    sparse = [p for p in pts if p[3] < full]
+    if dense:
+        ax.errorbar([p[0] for p in dense], [p[1] for p in dense], yerr=[p[2] for p in dense],
+                    ls=ls, ms=4, capsize=2, mfc="none", label=label, **st)
+    if sparse:
+        ax.errorbar([p[0] for p in sparse], [p[1] for p in sparse],
+                    yerr=[p[2] for p in sparse], ls="none", ms=4, capsize=2, mfc="none",
+                    alpha=0.3, label="_sparse", **st)
+    return bool(sparse)
+
+
+def sparse_handle():
+    return Line2D([], [], ls="none", marker="o", mfc="none", color="0.3", alpha=0.3)
+
+
+def legend_below(ax, handles, labels, ncol=2, **kw):
+    """A legend under the axes (none when empty): outside the data, whatever the data."""
+    if ax.get_legend() is not None:
+        ax.get_legend().remove()
+    if handles:
+        ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.17),
+                  ncol=ncol, **kw)
+
+
 def nkkvst(d):
     """N_kk/N and phi against T, one colour and marker per curve (cooling dashed, umbrella
-    sampling solid), beside each curve's random-placement value."""
+    sampling solid), beside each curve's random-placement value (dotted, in its colour); bins
+    that fewer than half a curve's initial conditions reach are faded."""
     s = summary(d)
     data = rows(os.path.join(d, "nkkvst.csv"))
     has_phi = bool(data) and "phi" in data[0]
-    fig, axs = plt.subplots(1, 2 if has_phi else 1, figsize=(10 if has_phi else 5.2, 3.9),
+    fig, axs = plt.subplots(1, 2 if has_phi else 1, figsize=(10 if has_phi else 5.2, 4.6),
                             squeeze=False)
     ax, axp = axs[0][0], (axs[0][1] if has_phi else None)
+    faded, randoms, full_of = False, [], []
     for i, c in enumerate(s["curves"]):
         # Bins reached by fewer than 3 initial conditions have no meaningful error bar.
         pts = sorted((r for r in data if int(r["curve"]) == i and r["ics"] >= 3),
                      key=lambda r: r["temperature"])
+        n_ics = c.get("initial_conditions")
+        if not isinstance(n_ics, (int, float)) or n_ics <= 0:
+            n_ics = max((r["ics"] for r in data if int(r["curve"]) == i), default=0)
+        full = n_ics / 2.0
+        full_of.append(int(n_ics))
         ls = "-" if c["method"].startswith("umbrella") else "--"
         st = style(i)
-        ax.errorbar([r["temperature"] for r in pts], [r["nkk_over_n"] for r in pts],
-                    yerr=[r["stderr"] for r in pts], ls=ls, ms=4, capsize=2, mfc="none",
-                    label=c["label"], **st)
-        random_band(ax, c.get("random_placement_final_nkk_over_n"), st["color"],
-                    label="random placement (final graph, $\\pm$ s.e.)" if i == 0 else None)
+        t = [r["temperature"] for r in pts]
+        ics = [r["ics"] for r in pts]
+        faded |= draw_bins(ax, t, [r["nkk_over_n"] for r in pts], [r["stderr"] for r in pts],
+                           ics, full, ls, st, c["label"])
+        rp = c.get("random_placement_final_nkk_over_n")
+        if isinstance(rp, dict) and "mean" in rp:
+            random_band(ax, rp, st["color"], label="_random " + c["label"])
+            randoms.append(rp["mean"])
         if has_phi:
-            axp.errorbar([r["temperature"] for r in pts], [r["phi"] for r in pts],
-                         yerr=[r["phi_stderr"] for r in pts], ls=ls, ms=4, capsize=2, mfc="none",
-                         label=c["label"], **st)
+            draw_bins(axp, t, [r["phi"] for r in pts], [r["phi_stderr"] for r in pts], ics, full,
+                      ls, st, c["label"])
     for a in axs[0]:
         a.set_xlabel(TEMPERATURE)
         log_scale(a, "x")
     ax.set_ylabel(NKK)
-    if has_phi:
-        # One legend of the curves, where the cold dense packings leave the phi panel empty;
-        # the N_kk panel keeps only the random-placement band's entry.
-        for line in ax.get_lines():
-            if line.get_label() != "random placement (final graph, $\\pm$ s.e.)":
-                line.set_label("_" + line.get_label())
-        for cont in ax.containers:
-            cont.set_label("_" + cont.get_label())
-    legend(ax, fontsize=7)
+    # The random-placement lines: one entry, per curve in the curve's colour.
+    handles, labels = [], []
+    if randoms:
+        lo, hi = min(randoms), max(randoms)
+        span = f"{lo:.3f}" if f"{lo:.3f}" == f"{hi:.3f}" else f"{lo:.3f} to {hi:.3f}"
+        handles.append(Line2D([], [], ls=":", lw=1, color="0.3"))
+        labels.append(("random placement on the final graphs: " + span + "\n(" +
+                       ("per curve, dotted in the curve's colour" if len(randoms) > 1 else
+                        "dotted") + ", $\\pm$ s.e.)"))
+    if faded:
+        n = sorted(set(full_of))
+        handles.append(sparse_handle())
+        labels.append(SPARSE.replace(" the ", "\nthe ", 1) +
+                      f" (under {' or '.join(f'{k / 2:g} of {k}' for k in n)})")
+    # The curves' own entries: in the phi panel's legend when there is one, else here.
+    curves = [(h, l) for h, l in zip(*ax.get_legend_handles_labels()) if not l.startswith("_")]
+    if not has_phi:
+        handles = [h for h, _ in curves] + handles
+        labels = [l for _, l in curves] + labels
+    legend_below(ax, handles, labels, ncol=1)
     # Umbrella sampling less cooling from the same initial conditions (paired error).
     pairs = s.get("paired") or []
     if pairs:
@@ -1487,7 +1543,9 @@ def nkkvst(d):
             fontsize=7)
     if has_phi:
         axp.set_ylabel(PHI)
-        legend(axp, fontsize=7, loc="lower left")
+        hp = [(h, l) for h, l in zip(*axp.get_legend_handles_labels()) if not l.startswith("_")
+              and _shown(h, axp)]
+        legend_below(axp, [h for h, _ in hp], [l for _, l in hp], ncol=3)
     fig.suptitle(s.get("title", ""), fontsize=8)
     return save(fig, d, s.get("png", "nkkvst.png"))
 
@@ -1517,24 +1575,26 @@ def _binned(rows_, value, per_decade=4):
 
 def crystallize(d):
     """grains crystallize: N_kk/N and the packing fraction against T (binned in log T over the
-    initial conditions), the random-placement N_kk/N on the final graphs as a band."""
+    initial conditions; bins that fewer than half of them reach faded), the random-placement
+    N_kk/N on the final graphs as a band; legends below the panels."""
     s = summary(d)
     nkk = rows(os.path.join(d, "crystallize.csv"))
     ens = rows(os.path.join(d, "crystallize_ensemble.csv"))
     # The two tables hold the same samples, row for row (ic, time).
     both = [dict(a, phi=b["packing_fraction"]) for a, b in zip(nkk, ens)]
-    fig, axs = plt.subplots(1, 2, figsize=(10, 3.9))
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4.6))
     ics = len(s.get("initial_conditions", []))
     want = min(3, ics)
+    faded = False
     for ax, key, lab in ((axs[0], "nkk_over_n", NKK), (axs[1], "phi", PHI)):
         pts = [p for p in _binned(both, lambda r, k=key: r[k]) if p[3] >= want]
         # Runs end at different temperatures: the coldest bins hold fewer of them.
         lo, hi = min((p[3] for p in pts), default=0), max((p[3] for p in pts), default=0)
         n = f"{hi}" if lo == hi else f"{lo} to {hi}"
-        ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], ls="-",
-                    ms=4, capsize=2, mfc="none",
-                    label=f"mean over the initial conditions in each bin ({n} of {ics}; "
-                          f"$\\pm$ s.e.)", **style(0))
+        faded |= draw_bins(ax, [p[0] for p in pts], [p[1] for p in pts], [p[2] for p in pts],
+                           [p[3] for p in pts], ics / 2.0, "-", style(0),
+                           f"mean over the initial conditions in each bin ({n} of {ics}; "
+                           f"$\\pm$ s.e.)")
         ax.set_xlabel(TEMPERATURE)
         ax.set_ylabel(lab)
         log_scale(ax, "x")
@@ -1546,8 +1606,15 @@ def crystallize(d):
         random_band(axs[0], rp, "C1", label=f"random placement on the final graphs: "
                                             f"{rp['mean']:.3f}{err}")
     for ax in axs:
-        legend(ax, fontsize=7)
-    fig.suptitle(f"{s.get('method', '')}, {s.get('ensemble', '')}: {s.get('n_knobbed')} of "
+        keep = [(h, l) for h, l in zip(*ax.get_legend_handles_labels())
+                if not l.startswith("_") and _shown(h, ax)]
+        if faded:
+            keep.append((sparse_handle(), SPARSE + f" (under {ics / 2:g} of {ics})"))
+        legend_below(ax, [h for h, _ in keep], [l for _, l in keep], ncol=1)
+    p = s.get("pressure")
+    at = f" at p = {p:g}" if isinstance(p, (int, float)) and (
+        "pressure" in str(s.get("ensemble", "")) or p > 0) else ""
+    fig.suptitle(f"{s.get('method', '')}, {s.get('ensemble', '')}{at}: {s.get('n_knobbed')} of "
                  f"{s.get('n_grains')} grains with {s.get('knobs_per_grain')} knobs, "
                  f"{ics} initial conditions", fontsize=9)
     return save(fig, d, "crystallize.png")

@@ -253,9 +253,9 @@ def make_nkkvst(d):
                                                  "png": "NkkvsT.png"})
 
 
-def make_crystallize(d):
+def make_crystallize(d, ics=4):
     nkk, ens = [], []
-    for ic in range(4):
+    for ic in range(ics):
         for k in range(60):
             t = 1e-3 * 10 ** (-k / 15)
             nkk.append([ic, 10 * k, t, 0.4 - 0.002 * k + 0.01 * ic])
@@ -265,7 +265,7 @@ def make_crystallize(d):
               ["ic", "time", "area", "packing_fraction", "phase", "round"], ens)
     write_json(os.path.join(d, "summary.json"),
                {"method": "cooling", "ensemble": "constant pressure", "n_grains": 30,
-                "n_knobbed": 9, "knobs_per_grain": 3, "initial_conditions": [{}, {}, {}, {}],
+                "n_knobbed": 9, "knobs_per_grain": 3, "initial_conditions": [{}] * ics,
                 "random_placement_final_nkk_over_n": {"mean": 0.22, "stderr": 0.004}})
 
 
@@ -1024,3 +1024,78 @@ def test_switch_sweep_without_windows_in_the_summary_draws_no_floor(tmp_path):
     make_switch_sweep(d)
     ax = plot.switch_sweep(d).axes[0]
     assert not [l for l in ax.get_lines() if l.get_gid() == "resolution-floor"]
+
+
+def legend_outside(ax):
+    """Whether the axes' legend lies wholly outside its data area (below or beside it)."""
+    fig = ax.figure
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    leg, box = ax.get_legend().get_window_extent(r), ax.get_window_extent(r)
+    return leg.y1 <= box.y0 + 1 or leg.x0 >= box.x1 - 1 or leg.y0 >= box.y1 - 1
+
+
+def faded_alphas(ax):
+    return [c.lines[0].get_alpha() for c in ax.containers
+            if isinstance(c, ErrorbarContainer) and c.get_label() == "_sparse"]
+
+
+def test_crystallize_legends_outside_the_data_the_pressure_in_the_title_sparse_bins_faded(
+        tmp_path):
+    d = str(tmp_path)
+    make_crystallize(d, ics=8)
+    # Five of the eight initial conditions stop early: the coldest bins hold fewer than half.
+    for name in ("crystallize.csv", "crystallize_ensemble.csv"):
+        rows_ = list(csv.reader(open(os.path.join(d, name))))
+        keep = [r for r in rows_[1:] if not (int(r[0]) >= 3 and int(r[1]) >= 500)]
+        write_csv(os.path.join(d, name), rows_[0], keep)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["pressure"] = 0.005
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.crystallize(d)
+    errors = check_figure("crystallize", fig, d)
+    assert not errors, "\n".join(errors)
+    assert "constant pressure at p = 0.005" in fig._suptitle.get_text()
+    for ax in fig.axes:
+        assert legend_outside(ax)
+        texts = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert any(t.startswith("faded") and "under 4 of 8" in t for t in texts), texts
+        assert faded_alphas(ax) == [0.3]
+        sparse = [c for c in ax.containers if c.get_label() == "_sparse"][0]
+        assert all(float(t) < 1e-3 * 10 ** (-49 / 15) for t in sparse.lines[0].get_xdata())
+    # A constant-volume run has no pressure to name.
+    plt.close("all")
+    j.pop("pressure")
+    j["ensemble"] = "constant volume"
+    write_json(os.path.join(d, "summary.json"), j)
+    assert " at p = " not in plot.crystallize(d)._suptitle.get_text()
+
+
+def test_nkkvst_fades_sparse_bins_and_names_the_random_lines_per_curve(tmp_path):
+    d = str(tmp_path)
+    make_nkkvst(d)
+    data = list(csv.reader(open(os.path.join(d, "nkkvst.csv"))))
+    for r in data[1:]:  # the coldest and hottest bins reached by 3 of the 10 ICs
+        if r[1] in ("-4.875", "-2.125"):
+            r[5] = "3"
+    write_csv(os.path.join(d, "nkkvst.csv"), data[0], data[1:])
+    j = json.load(open(os.path.join(d, "summary.json")))
+    for k, c in enumerate(j["curves"]):
+        c["initial_conditions"] = 10
+        c["random_placement_final_nkk_over_n"] = {"mean": 0.2 + 0.001 * k, "stderr": 0.01}
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.nkkvst(d)
+    errors = check_figure("nkkvst", fig, d)
+    assert not errors, "\n".join(errors)
+    ax, axp = fig.axes
+    assert faded_alphas(ax) == [0.3] * 4 and faded_alphas(axp) == [0.3] * 4
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    rp = [t for t in texts if "random placement" in t]
+    assert len(rp) == 1 and "per curve" in rp[0] and "colour" in rp[0] and "0.200 to 0.203" in rp[0]
+    assert any(t.startswith("faded") and "under 5 of 10" in t for t in texts), texts
+    # Each curve's random-placement line is drawn in the curve's colour.
+    dotted = [l.get_color() for l in ax.get_lines() if l.get_linestyle() == ":"]
+    assert dotted == ["C0", "C1", "C2", "C3"], dotted
+    assert legend_outside(ax) and legend_outside(axp)
+    curves = [t.get_text() for t in axp.get_legend().get_texts()]
+    assert curves == [c["label"] for c in j["curves"]], curves
