@@ -148,12 +148,93 @@ def _shown(artist, ax):
     return False
 
 
+def _line_of(artist):
+    return artist.lines[0] if isinstance(artist, ErrorbarContainer) else artist
+
+
+def _display_points(line, ax):
+    """A line's finite points in display coordinates (positive ones on a log axis)."""
+    out = []
+    for x, y in zip(line.get_xdata(), line.get_ydata()):
+        try:
+            x, y = float(x), float(y)
+        except (TypeError, ValueError):
+            continue
+        if not (math.isfinite(x) and math.isfinite(y)):
+            continue
+        if ax.get_xscale() == "log" and x <= 0 or ax.get_yscale() == "log" and y <= 0:
+            continue
+        out.append((x, y))
+    return [tuple(p) for p in line.get_transform().transform(out)] if out else []
+
+
+def _hidden_under(line, others, ax):
+    """The first of `others` (Line2D) that covers every point of `line` on the screen, within
+    their line widths and half the cover's marker, between its own points; None if none."""
+    ax.get_xlim(), ax.get_ylim()  # the limits autoscaling gives: the screen coordinates' basis
+    pts = _display_points(line, ax)
+    if not pts:
+        return None
+    px = ax.figure.dpi / 72.0
+    for other in others:
+        if other is line or not other.get_visible():
+            continue
+        if other.get_linestyle() in ("None", "", " "):
+            continue  # markers alone do not hide a line between them
+        q = sorted(_display_points(other, ax))
+        if len(q) < 2:
+            continue
+        tol = px * (max(line.get_linewidth(), other.get_linewidth()) +
+                    0.5 * (other.get_markersize() if other.get_marker() not in
+                           ("None", "", " ", None) else 0.0))
+        ok = True
+        for x, y in pts:
+            if not (q[0][0] - 1e-6 <= x <= q[-1][0] + 1e-6):
+                ok = False
+                break
+            for (x0, y0), (x1, y1) in zip(q, q[1:]):
+                if x0 - 1e-6 <= x <= x1 + 1e-6:
+                    yy = y0 if x1 == x0 else y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+                    if abs(yy - y) > tol:
+                        ok = False
+                    break
+            if not ok:
+                break
+        if ok:
+            return other
+    return None
+
+
 def legend(ax, order=None, **kw):
-    """A legend of the labelled artists that draw something (no empty or invisible entries);
-    none when there are none. order(handle, label), where given, sorts the entries."""
+    """A legend of the labelled artists that draw something (no empty or invisible entries,
+    none for a line hidden under another one: the entry of the line that hides it says what
+    lies under it); none when there are none. order(handle, label), where given, sorts the
+    entries. Unless placed outside (bbox_to_anchor), save() moves it below the axes when where
+    it is placed it covers data."""
     handles, labels = ax.get_legend_handles_labels()
     keep = [(h, l) for h, l in zip(handles, labels)
             if l and not l.startswith("_") and _shown(h, ax)]
+    # A labelled line drawn exactly under another (linear response under MD) is not listed.
+    lines = [a for a in ax.lines if a.get_visible()]
+    owner = {}
+    for h, l in keep:
+        owner.setdefault(_line_of(h).get_color() if isinstance(_line_of(h), Line2D) else None, l)
+    hidden = []
+    for h, l in keep:
+        if isinstance(h, Line2D):
+            cover = _hidden_under(h, [o for o in lines if o is not h], ax)
+            if cover is not None:
+                by = next((l2 for h2, l2 in keep if _line_of(h2) is cover), None) or \
+                    owner.get(cover.get_color())
+                hidden.append((l, by))
+    if hidden:
+        drop = {l for l, _ in hidden}
+        notes = {}
+        for l, by in hidden:
+            if by is not None and by not in drop:
+                notes.setdefault(by, []).append(l)
+        keep = [(h, l + ("; under it: " + ", ".join(notes[l]) if l in notes else ""))
+                for h, l in keep if l not in drop]
     if order is not None:
         keep.sort(key=lambda hl: order(*hl))
     if ax.get_legend() is not None:
@@ -161,6 +242,58 @@ def legend(ax, order=None, **kw):
     if keep:
         kw.setdefault("fontsize", 8)
         ax.legend([h for h, _ in keep], [l for _, l in keep], **kw)
+        if "bbox_to_anchor" not in kw:
+            ax.get_legend().set_gid("grains-movable")
+            ax.get_legend()._grains_handles = [h for h, _ in keep]  # to draw it again below
+
+
+def _covers_data(leg, ax, renderer):
+    """Whether a legend's box overlaps what the axes draw: a line's path, an error bar, a
+    marker (not shading: spans and bands lie under everything)."""
+    box = leg.get_window_extent(renderer)
+    for line in ax.lines:
+        if not line.get_visible():
+            continue
+        path = line.get_transform().transform_path(line.get_path())
+        if line.get_linestyle() not in ("None", "", " ") and path.intersects_bbox(box, filled=False):
+            return True
+        if any(box.contains(x, y) for x, y in path.vertices):
+            return True
+    for c in ax.collections:
+        if isinstance(c, PathCollection):
+            pts = c.get_offset_transform().transform(c.get_offsets())
+            if any(box.contains(x, y) for x, y in pts):
+                return True
+        elif type(c).__name__ == "LineCollection":
+            tr = c.get_transform()
+            if any(tr.transform_path(pth).intersects_bbox(box, filled=False)
+                   for pth in c.get_paths()):
+                return True
+    return False
+
+
+def place_legends(fig):
+    """Every legend legend() placed inside its axes that covers data there is moved below the
+    axes, under its tick labels and axis label, in as many columns as fit."""
+    from matplotlib.transforms import offset_copy
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    moved = False
+    for ax in fig.axes:
+        leg = ax.get_legend()
+        if leg is None or leg.get_gid() != "grains-movable" or not _covers_data(leg, ax, r):
+            continue
+        handles, texts = leg._grains_handles, [t.get_text() for t in leg.get_texts()]
+        size = leg.get_texts()[0].get_fontsize() if leg.get_texts() else 8
+        below = ax.get_window_extent(r).y0 - ax.xaxis.get_tightbbox(r).y0
+        shift = offset_copy(ax.transAxes, fig=fig, y=-(below * 72.0 / fig.dpi + 3),
+                            units="points")
+        widest = max(len(t) for t in texts)
+        ncol = 2 if widest < 40 and len(texts) > 1 else 1
+        ax.legend(handles, texts, fontsize=size, loc="upper center", bbox_to_anchor=(0.5, 0.0),
+                  bbox_transform=shift, ncol=ncol).set_gid("grains-moved")
+        moved = True
+    return moved
 
 
 def tick_text(v, plain):
@@ -416,6 +549,8 @@ def save(fig, d, name, fmt=None):
         readable_log_ticks(ax)
     fit_titles(fig)
     fig.tight_layout()
+    if place_legends(fig):  # a legend over the data goes below its axes
+        fig.tight_layout()
     fit_titles(fig)  # the panels tight_layout left may be narrower than before
     fig.tight_layout()
     stem = name.rsplit(".", 1)[0]
@@ -660,8 +795,12 @@ def gain_sweep(d):
     # The linear-response reference only where the sweep has it (a positive number).
     if s.get("method", "md") != "linear" and any(
             isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0 for r in ok):
+        apart = [abs(r["gain"] - r["gain_linear"]) / r["gain_linear"] for r in ok
+                 if isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0
+                 and isinstance(r.get("gain"), float)]
         draw_runs(ax, data, lambda r: r["gain_linear"], fmt="--", color="k", lw=0.8,
-                  label="linear response")
+                  label="linear response" + (f" (dashed; MD within {100 * max(apart):.2g}%)"
+                                             if apart else ""))
     mark_sweep_points(ax, data, lambda r: r["gain"])
     _mark_refined(ax, s, "gain")
     x = [r["value"] for r in data]

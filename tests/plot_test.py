@@ -1099,3 +1099,51 @@ def test_nkkvst_fades_sparse_bins_and_names_the_random_lines_per_curve(tmp_path)
     assert legend_outside(ax) and legend_outside(axp)
     curves = [t.get_text() for t in axp.get_legend().get_texts()]
     assert curves == [c["label"] for c in j["curves"]], curves
+
+
+def test_md_gain_sweep_drops_a_linear_response_hidden_under_md_and_says_so(tmp_path):
+    d = str(tmp_path)
+    make_gain_sweep(d, linear=True, off=False)  # gain_linear = gain: the dashed line is hidden
+    ax = plot.gain_sweep(d).axes[0]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert not any(t.startswith("linear response") for t in texts), texts
+    assert any(t.startswith("md; under it: linear response") for t in texts), texts
+    dashed = [l for l in ax.get_lines() if l.get_label().startswith("linear response")]
+    assert dashed and "MD within 0%" in dashed[0].get_label()  # still drawn, just not listed
+    # Far from MD, it is its own entry.
+    plt.close("all")
+    data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
+    i = data[0].index("gain_linear")
+    for r in data[1:]:
+        r[i] = str(3 * float(r[i]))
+    write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
+    texts = [t.get_text() for t in plot.gain_sweep(d).axes[0].get_legend().get_texts()]
+    assert any(t.startswith("linear response (dashed; MD within 67%)") for t in texts), texts
+
+
+def test_a_legend_that_would_cover_the_data_goes_below_the_axes(tmp_path):
+    d = str(tmp_path)
+    values = [14.0 + 0.025 * k for k in range(41)]
+    write_csv(os.path.join(d, "sweep.csv"),
+              ["value", "pressure", "gain", "error_estimate", "gain_linear", "off_gain",
+               "off_error_estimate", "gain_ratio", "gain_ratio_error", "contacts_changed",
+               "network", "status"],
+              [[v, 0.1, 1.0 if k % 2 else 1e-3, 1e-4, 0.0, 1e-3 if k % 2 else 1.0, 1e-4,
+                1e3 if k % 2 else 1e-3, 1e-4, 0, 0, "ok"] for k, v in enumerate(values)])
+    write_json(os.path.join(d, "summary.json"), {"over": "drive.omega", "x_axis": OMEGA_AXIS,
+                                                 "method": "md", "title": "zigzag"})
+    fig = plot.gain_sweep(d)
+    errors = check_figure("gain_sweep", fig, d)
+    assert not errors, "\n".join(errors)
+    for ax in fig.axes:
+        assert ax.get_legend().get_gid() == "grains-moved"
+        assert legend_outside(ax)
+    # A legend with room beside the data stays inside its axes.
+    plt.close("all")
+    d2 = str(tmp_path / "room")
+    os.makedirs(d2)
+    make_gain_sweep(d2, linear=False, off=False)
+    ax = plot.gain_sweep(d2).axes[0]
+    assert ax.get_legend().get_gid() == "grains-movable"
+    r = ax.figure.canvas.get_renderer()
+    assert not plot._covers_data(ax.get_legend(), ax, r)
