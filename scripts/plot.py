@@ -543,10 +543,54 @@ def fit_titles(fig):
             t.set_fontsize(t.get_fontsize() - 1)
 
 
+# Plain-text quantities as scene titles and labels write them, and their symbols: every title,
+# legend entry and label shows the symbol (omega0 T/2pi -> $\omega_0 T/2\pi$), never a mix.
+_B, _E = r"(?<![\w.{$\\])", r"(?![\w}])"
+SYMBOLS = [(re.compile(_B + a + _E), b) for a, b in (
+    (r"omega0\s*(T|Delta|t)\s*/\s*2\s*pi", r"$\\omega_0 \1 / 2\\pi$"),
+    (r"omega0", r"$\\omega_0$"), (r"omega_0", r"$\\omega_0$"), (r"A0", r"$A_0$"),
+    (r"m_L\s*/\s*m_S", r"$m_L/m_S$"), (r"p_on", r"$p_{on}$"), (r"p_off", r"$p_{off}$"),
+    (r"G_on", r"$G_{on}$"), (r"G_off", r"$G_{off}$"), (r"N_kk", r"$N_{kk}$"),
+    (r"N_L", r"$N_L$"), (r"N_S", r"$N_S$"), (r"sigma_k", r"$\\sigma_k$"),
+    (r"sigma", r"$\\sigma$"), (r"2\s*sqrt\(3\)", r"$2\\sqrt{3}$"))] + [
+    (re.compile(r"(?<![$\\])<->(?![$])"), r"$\\leftrightarrow$")]
+
+
+def symbols(text):
+    """text with its plain-text quantities (omega0, A0, m_L/m_S, N_kk, p_on ...) as mathtext
+    symbols, outside $...$ only; scene keys (gain.p_off) stay as they are."""
+    if not text or "$" not in text and not any(c in text for c in "0_<sa"):
+        return text
+    parts = text.split("$")
+    if len(parts) % 2 == 0:  # an unpaired $: leave the text alone
+        return text
+    for k in range(0, len(parts), 2):
+        for pat, rep in SYMBOLS:
+            parts[k] = pat.sub(rep, parts[k])
+    return "$".join(parts).replace("$$", "")
+
+
+def symbolise(fig):
+    """Every title, legend entry and labelled artist of the figure in symbols (symbols())."""
+    texts = [ax.title for ax in fig.axes] + ([fig._suptitle] if fig._suptitle else [])
+    for ax in fig.axes:
+        if ax.get_legend() is not None:
+            texts += list(ax.get_legend().get_texts())
+            if ax.get_legend().get_title() is not None:
+                texts.append(ax.get_legend().get_title())
+        for a in ax.lines + ax.containers + ax.collections + ax.patches:
+            lab = a.get_label()
+            if lab and not lab.startswith("_"):
+                a.set_label(symbols(lab))
+    for t in texts:
+        t.set_text(symbols(t.get_text()))
+
+
 def save(fig, d, name, fmt=None):
     """Writes the figure as NAME (PNG, 200 dpi) and as the same stem in SVG; returns it."""
     for ax in fig.axes:
         readable_log_ticks(ax)
+    symbolise(fig)
     fit_titles(fig)
     fig.tight_layout()
     if place_legends(fig):  # a legend over the data goes below its axes
@@ -1464,9 +1508,9 @@ def draw_grains(ax, conf, knobs=(), shade="mass", contacts=(), broken=(), labels
         segment(int(i), int(j), c="w", lw=1.2, zorder=4, solid_capstyle="round")
     for (i, j) in broken:
         segment(int(i), int(j), c="#d62728", lw=1.4, ls=(0, (2, 1.5)), zorder=5)
-    for i, text in (labels or {}).items():
+    for i, text in (labels or {}).items():  # dark on a white halo: readable on either shade
         ax.text(g[i]["x"], g[i]["y"], text, ha="center", va="center", fontsize=11,
-                fontweight="bold", color="#ffcc00", zorder=6)
+                fontweight="bold", color=PORT_TEXT, zorder=6, path_effects=HALO, gid="port")
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
@@ -1477,6 +1521,48 @@ def draw_grains(ax, conf, knobs=(), shade="mass", contacts=(), broken=(), labels
             ax.axhline(y, c="k", lw=2)
     ax.set_xlim(0, Lx)
     ax.set_ylim(-0.05 * Ly if not conf["py"] else 0, Ly * (1.05 if not conf["py"] else 1))
+
+
+PORT_TEXT = "#111111"
+PORT_NAMES = {"1": "output", "2": "control", "3": "input"}
+
+
+def _halo(width=2.6, colour="white"):
+    from matplotlib import patheffects
+    return [patheffects.withStroke(linewidth=width, foreground=colour)]
+
+
+HALO = _halo()
+
+
+def drawing_legend(ax, shade="mass", ports=(), contacts=False, broken=False, anchor=(0.5, 0.0),
+                   ncol=3, fills=None, loc="upper center"):
+    """A small legend below a drawing: what the dark and the light grains are (heavy / light,
+    or knobbed / plain), the ports' numbers, the contacts' lines. fills overrides the colours
+    {"dark": ..., "light": ...} (a drawing of its own palette)."""
+    from matplotlib.patches import Patch
+    dark = (fills or {}).get("dark", DARK)
+    light = (fills or {}).get("light", LIGHT)
+    if shade == "knobbed":
+        entries = [(Patch(fc=light, ec="k", lw=0.5), "knobbed grain (core and knobs)"),
+                   (Patch(fc=dark, ec="k", lw=0.5), "plain grain (no knobs)")]
+    else:
+        entries = [(Patch(fc=dark, ec=EDGE, lw=0.5), "heavy grain ($m_L$)"),
+                   (Patch(fc=light, ec=EDGE, lw=0.5), "light grain ($m_S$)")]
+    for k in ports:
+        entries.append((Line2D([], [], ls="none", marker=f"${k}$", ms=7, color=PORT_TEXT,
+                               path_effects=_halo(1.5)), f"port {k}: {PORT_NAMES.get(k, k)}"))
+    if contacts:
+        entries.append((Line2D([], [], c="w", lw=1.4, path_effects=_halo(3.0, "0.35")),
+                        contacts if isinstance(contacts, str) else "contact"))
+    if broken:
+        entries.append((Line2D([], [], c="#d62728", lw=1.4, ls=(0, (2, 1.5))),
+                        "broken contact"))
+    # The axes' own legend (a drawing has no other): tight_layout makes room for it.
+    leg = ax.legend([h for h, _ in entries], [l for _, l in entries], fontsize=7, ncol=ncol,
+                    loc=loc, bbox_to_anchor=anchor, framealpha=1.0, facecolor="0.93")
+    leg.set_gid("drawing-legend")
+    return leg
 
 
 def save_drawing(fig, d, s):
@@ -1503,6 +1589,7 @@ def knobs(d):
         ax.set_ylim(core["y"] - lim, core["y"] + lim)
         ax.set_axis_off()
         ax.set_title(f"({tag}) n = {n}", fontsize=9)
+    drawing_legend(axs[len(axs) // 2], shade="knobbed", anchor=(0.5, -0.02), ncol=1)
     fig.suptitle(rf"$\sigma_k = (2\sqrt{{3}}/3 - 1)\sigma$ = {s['knob_diameter_over_sigma']:.4f} $\sigma$",
                  fontsize=9)
     return save_drawing(fig, d, s)
@@ -1520,6 +1607,9 @@ def packings(d):
         ax.set_title(f"{p['label']}: N_L = {p['n_heavy']}, N_S = {p['n_light']}", fontsize=9)
     for k in range(len(ps), nrow * cols):
         axs[k // cols][k % cols].set_axis_off()
+    if ps:
+        last = axs[(len(ps) - 1) // cols][0]  # under the last row's first drawing
+        drawing_legend(last, anchor=(0.5, -0.02), ncol=2)
     fig.suptitle(s.get("title", ""), fontsize=9)
     return save_drawing(fig, d, s)
 
@@ -1558,6 +1648,9 @@ def three_port(d):
     axs[2].set_xlabel(r"drive periods $\omega_0 t / 2\pi$")
     axs[2].set_ylabel("contacts broken")
     legend(axs[2], fontsize=7)
+    # The drawings' legends under them, each no wider than its drawing.
+    drawing_legend(axs[0], ports=("1", "2", "3"), contacts=True, anchor=(0.5, -0.02), ncol=3)
+    drawing_legend(axs[1], contacts=True, broken=True, anchor=(0.5, -0.02), ncol=2)
     fig.suptitle(s.get("title", ""), fontsize=9)
     return save_drawing(fig, d, s)
 

@@ -743,7 +743,8 @@ def test_long_titles_are_wrapped_never_cut(kind, tmp_path):
     assert not errors, "\n".join(errors)
     shown = [t.get_text() for t in titles(fig)]
     if kind in SWEEP_KINDS:  # the whole title, only wrapped at spaces outside $...$
-        assert any(t.replace("\n", " ") == LONG and "\n" in t for t in shown), shown
+        # (its plain quantities, A0 here, shown as their symbols: plot.symbols)
+        assert any(t.replace("\n", " ") == plot.symbols(LONG) and "\n" in t for t in shown), shown
         for t in shown:
             for line in t.split("\n"):
                 assert line.count("$") % 2 == 0, line
@@ -1147,3 +1148,55 @@ def test_a_legend_that_would_cover_the_data_goes_below_the_axes(tmp_path):
     assert ax.get_legend().get_gid() == "grains-movable"
     r = ax.figure.canvas.get_renderer()
     assert not plot._covers_data(ax.get_legend(), ax, r)
+
+
+def test_drawings_have_a_legend_readable_port_labels_and_symbols(tmp_path):
+    d = str(tmp_path / "tp")
+    os.makedirs(d)
+    make_three_port(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["title"] = "N = 5 x 5 device, omega0 = 16, A0 = 1e-6 (paper Fig. ThreePort)"
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.three_port(d)
+    assert fig._suptitle.get_text() == \
+        r"N = 5 x 5 device, $\omega_0$ = 16, $A_0$ = 1e-6 (paper Fig. ThreePort)"
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    for want in ("heavy grain ($m_L$)", "light grain ($m_S$)", "port 1: output",
+                 "port 2: control", "port 3: input", "contact"):
+        assert want in texts, (want, texts)
+    assert "broken contact" in [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    ports = [t for ax in fig.axes[:2] for t in ax.texts if t.get_gid() == "port"]
+    assert sorted(t.get_text() for t in ports) == ["1", "1", "2", "2", "3", "3"]
+    for t in ports:  # dark text on a white halo, not yellow on light blue
+        assert matplotlib.colors.to_rgb(t.get_color()) == (
+            matplotlib.colors.to_rgb(plot.PORT_TEXT))
+        assert sum(matplotlib.colors.to_rgb(t.get_color())) < 0.5
+        assert t.get_path_effects(), "no halo"
+    # The drawing's legend lies below it, not over the grains.
+    assert legend_outside(fig.axes[0])
+    plt.close("all")
+    d = str(tmp_path / "knobs")
+    os.makedirs(d)
+    make_knobs(d)
+    fig = plot.knobs(d)
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    assert texts == ["knobbed grain (core and knobs)", "plain grain (no knobs)"], texts
+    plt.close("all")
+    d = str(tmp_path / "packings")
+    os.makedirs(d)
+    make_packings(d)
+    fig = plot.packings(d)
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    assert texts == ["heavy grain ($m_L$)", "light grain ($m_S$)"], texts
+
+
+def test_plain_quantities_become_symbols_outside_math_only():
+    assert plot.symbols("omega0 = 16, A0 = 1e-6, p = 0.1 <-> 0.032") == \
+        r"$\omega_0$ = 16, $A_0$ = 1e-6, p = 0.1 $\leftrightarrow$ 0.032"
+    assert plot.symbols("G vs p for omega0 T/2pi = 1e4") == r"G vs p for $\omega_0 T / 2\pi$ = 1e4"
+    assert plot.symbols("N_kk = 11, m_L/m_S = 10") == r"$N_{kk}$ = 11, $m_L/m_S$ = 10"
+    # Scene keys, math already written and words that merely contain a symbol's name stay.
+    for same in ("--set gain.p_off=0.032", r"$\omega_0$ = 14.9", "drive.omega", "A0x", "bA0"):
+        assert plot.symbols(same) == same, same
