@@ -1852,13 +1852,32 @@ def crystallize(d):
     return save(fig, d, "crystallize.png")
 
 
+def cold_range(s):
+    """The highest temperature a crystallisation counts as cold, and where that comes from:
+    its stop temperature where summary.json gives it (or its scene), else the warmest end state
+    of the initial conditions that stopped on temperature. (None, "") when neither is there."""
+    sc = s.get("scene", {}) if isinstance(s.get("scene"), dict) else {}
+    for v, how in ((s.get("stop_temperature"), "the stop temperature"),
+                   ((sc.get("crystallize") or {}).get("stop_temperature"),
+                    "crystallize.stop_temperature")):
+        if isinstance(v, (int, float)) and v > 0:
+            return float(v), how
+    ends = [ic.get("final_temperature") for ic in s.get("initial_conditions", [])
+            if isinstance(ic, dict) and "temperature" in str(ic.get("stopped_by", ""))]
+    ends = [t for t in ends if isinstance(t, (int, float)) and t > 0]
+    if ends:
+        return max(ends), "the warmest end of the cooled initial conditions"
+    return None, ""
+
+
 def knobs_config(d):
     """Snapshots: light knobbed grains with their knobs, dark plain grains, kk contacts white."""
     s = summary(d)
     with open(os.path.join(d, "snapshots.json")) as f:
         snaps = json.load(f)
     from matplotlib.patches import Circle, Rectangle
-    fig, axes = plt.subplots(1, max(len(snaps), 1), figsize=(3.2 * max(len(snaps), 1), 3.4),
+    cold, cold_how = cold_range(s)
+    fig, axes = plt.subplots(1, max(len(snaps), 1), figsize=(3.2 * max(len(snaps), 1), 4.0),
                              squeeze=False)
     if not snaps:
         axes[0][0].set_axis_off()
@@ -1896,7 +1915,24 @@ def knobs_config(d):
         ax.set_aspect("equal")
         ax.set_xticks([])
         ax.set_yticks([])
-        ax.set_title(f"N_kk = {sn['nkk']} (wanted {sn['wanted_nkk']:g})", fontsize=9)
+        t = sn.get("temperature")
+        warm = isinstance(t, (int, float)) and cold is not None and t > cold
+        ax.set_title(f"$N_{{kk}}$ = {sn['nkk']} (wanted {sn['wanted_nkk']:g})" +
+                     (f", T = {t:.2g}" if isinstance(t, (int, float)) else "") +
+                     (" (not cold)" if warm else ""), fontsize=9,
+                     color="#b00000" if warm else "k")
+        if warm:
+            print(f"plot: knobs_config: the snapshot with N_kk = {sn['nkk']} is at T = {t:.3g}, "
+                  f"above the cold range (T <= {cold:.3g}): its title says not cold",
+                  file=sys.stderr)
+    if snaps:
+        drawing_legend(axes[0][len(snaps) // 2], shade="knobbed",
+                       contacts="knobbed-knobbed Voronoi neighbours", anchor=(0.5, -0.02),
+                       ncol=1, fills={"dark": "#3b3b58", "light": "#f2d9a0"})
+        if cold is not None:
+            axes[0][0].text(0.0, -0.03, f"cold: T $\\leq$ {cold:.2g} ({cold_how})",
+                            transform=axes[0][0].transAxes, ha="left", va="top", fontsize=6,
+                            color="0.3", gid="cold-note")
     fig.suptitle(s.get("title", ""), fontsize=8)
     return save(fig, d, s.get("png", "knobs_config.png"))
 

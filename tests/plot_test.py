@@ -1200,3 +1200,32 @@ def test_plain_quantities_become_symbols_outside_math_only():
     # Scene keys, math already written and words that merely contain a symbol's name stay.
     for same in ("--set gain.p_off=0.032", r"$\omega_0$ = 14.9", "drive.omega", "A0x", "bA0"):
         assert plot.symbols(same) == same, same
+
+
+def test_knobs_config_shows_each_snapshots_temperature_and_flags_one_not_cold(tmp_path, capsys):
+    d = str(tmp_path)
+    make_knobs_config(d)
+    snaps = json.load(open(os.path.join(d, "snapshots.json")))
+    snaps[0]["temperature"], snaps[1]["temperature"] = 9.7e-7, 8.5e-4
+    snaps[1].update({"nkk": 11, "wanted_nkk": 17})
+    write_json(os.path.join(d, "snapshots.json"), snaps)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["initial_conditions"] = [{"final_temperature": 1e-6, "stopped_by": "temperature and pressure"},
+                               {"final_temperature": 5e-7, "stopped_by": "temperature and pressure"},
+                               {"final_temperature": 3e-3, "stopped_by": "max_time"}]
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.knobs_config(d)
+    t0, t1 = fig.axes[0].get_title(), fig.axes[1].get_title().replace("\n", " ")
+    assert t0 == "$N_{kk}$ = 1 (wanted 1), T = 9.7e-07", t0
+    assert t1 == "$N_{kk}$ = 11 (wanted 17), T = 0.00085 (not cold)", t1
+    assert "not cold" in capsys.readouterr().err
+    notes = [t.get_text() for t in fig.axes[0].texts if t.get_gid() == "cold-note"]
+    assert notes and "1e-06" in notes[0], notes
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    assert "knobbed grain (core and knobs)" in texts and "plain grain (no knobs)" in texts
+    # An explicit stop temperature is the cold range.
+    plt.close("all")
+    j["stop_temperature"] = 1e-3
+    write_json(os.path.join(d, "summary.json"), j)
+    assert "not cold" not in plot.knobs_config(d).axes[1].get_title()
