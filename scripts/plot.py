@@ -249,7 +249,7 @@ def legend(ax, order=None, **kw):
 
 def _covers_data(leg, ax, renderer):
     """Whether a legend's box overlaps what the axes draw: a line's path, an error bar, a
-    marker (not shading: spans and bands lie under everything)."""
+    marker, a filled band (not the spans of a reference, nor a band with gid "shade")."""
     box = leg.get_window_extent(renderer)
     for line in ax.lines:
         if not line.get_visible():
@@ -267,6 +267,11 @@ def _covers_data(leg, ax, renderer):
         elif type(c).__name__ == "LineCollection":
             tr = c.get_transform()
             if any(tr.transform_path(pth).intersects_bbox(box, filled=False)
+                   for pth in c.get_paths()):
+                return True
+        elif type(c).__name__ == "PolyCollection" and c.get_gid() != "shade":
+            tr = c.get_transform()  # a band that is data (a gap between its edges)
+            if any(tr.transform_path(pth).intersects_bbox(box, filled=True)
                    for pth in c.get_paths()):
                 return True
     return False
@@ -571,9 +576,10 @@ def symbols(text):
 
 
 def symbolise(fig):
-    """Every title, legend entry and labelled artist of the figure in symbols (symbols())."""
+    """Every title, axis label, legend entry and labelled artist of the figure in symbols."""
     texts = [ax.title for ax in fig.axes] + ([fig._suptitle] if fig._suptitle else [])
     for ax in fig.axes:
+        texts += [ax.xaxis.label, ax.yaxis.label]
         if ax.get_legend() is not None:
             texts += list(ax.get_legend().get_texts())
             if ax.get_legend().get_title() is not None:
@@ -1370,7 +1376,7 @@ def switch_sweep(d):
             ax.axhspan(lo, floor[0][1], color="0.5", alpha=0.12, lw=0, zorder=0)
         else:
             ax.fill_between([v for v, _ in floor], lo, [f for _, f in floor], color="0.5",
-                            alpha=0.12, lw=0, zorder=0)
+                            alpha=0.12, lw=0, zorder=0, gid="shade")
         ax.set_ylim(lo, hi)
     # Below the axes (inside, it would cover bars), the series first; the dodge said there.
     legend(ax, order=lambda h, l: not isinstance(h, ErrorbarContainer), fontsize=7,

@@ -1229,3 +1229,26 @@ def test_knobs_config_shows_each_snapshots_temperature_and_flags_one_not_cold(tm
     j["stop_temperature"] = 1e-3
     write_json(os.path.join(d, "summary.json"), j)
     assert "not cold" not in plot.knobs_config(d).axes[1].get_title()
+
+
+def test_a_filled_band_counts_as_data_a_shade_does_not():
+    fig, ax = plt.subplots()
+    band = ax.fill_between([0, 1], [0, 0], [1, 1], label="gap")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    plot.legend(ax, loc="upper right")
+    r = fig.canvas.get_renderer()
+    fig.canvas.draw()
+    assert plot._covers_data(ax.get_legend(), ax, r)
+    band.set_gid("shade")
+    assert not plot._covers_data(ax.get_legend(), ax, r)
+    assert plot.place_legends(fig) is False
+    band.set_gid(None)
+    assert plot.place_legends(fig) is True and ax.get_legend().get_gid() == "grains-moved"
+
+
+def test_axis_labels_show_symbols_too(tmp_path):
+    d = str(tmp_path)
+    make_gain_ratio_pon(d)
+    fig = plot.gain_ratio_pon(d)
+    assert "omega0" not in fig.axes[1].get_ylabel() and r"$\omega_0$" in fig.axes[1].get_ylabel()
