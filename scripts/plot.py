@@ -1213,7 +1213,9 @@ def convergence(d):
     if keep:
         keep += [(Line2D([], [], c="k", ls="-"), MEASURED_ERR),
                  (Line2D([], [], c="k", ls="--", marker="o", mfc="none"), STATED_ERR)]
-        ax_t.legend([h for h, _ in keep], [l for _, l in keep], fontsize=6, loc="best")
+        leg = ax_t.legend([h for h, _ in keep], [l for _, l in keep], fontsize=6, loc="best")
+        leg.set_gid("grains-movable")  # save() moves it below the axes if it covers data
+        leg._grains_handles = [h for h, _ in keep]
     fig.suptitle(convergence_title(s), fontsize=9)
     return save(fig, d, s.get("png", "convergence.png"))
 
