@@ -176,8 +176,19 @@ def _hidden_under(line, others, ax):
     if not pts:
         return None
     px = ax.figure.dpi / 72.0
+    no_marker = ("None", "", " ", None)
+    marked = line.get_marker() not in no_marker
     for other in others:
         if other is line or not other.get_visible():
+            continue
+        if marked:  # markers are hidden only under markers as large, at the same places
+            if other.get_marker() in no_marker or other.get_markersize() < line.get_markersize():
+                continue
+            q = _display_points(other, ax)
+            tol = px * 0.25 * other.get_markersize()
+            if q and all(any(abs(x - a) <= tol and abs(y - b) <= tol for a, b in q)
+                         for x, y in pts):
+                return other
             continue
         if other.get_linestyle() in ("None", "", " "):
             continue  # markers alone do not hide a line between them
@@ -1259,22 +1270,23 @@ def gain_ratio(d):
     return save(fig, d, s.get("png", "gain_ratio.png"))
 
 
-def dodges(values, n, width=0.012):
-    """n functions that move a swept value slightly apart (by +-width of the axis' span, in
-    decades when the values are all positive, so the same on a log axis at every value): the
-    k-th series drawn beside the others instead of on top of them. Returns (shifts, text)."""
+def dodges(values, n, width=0.018):
+    """n functions that move a swept value slightly to the right (the k-th series by k times
+    width of the axis' span, in decades when the values are all positive, so the same on a log
+    axis at every value; the first series stays where it is): each series drawn beside the
+    others instead of on top of them, never to the left of its value, so a run that starts at
+    a value (a new contact network) still starts there. Returns (shifts, what the legend says)."""
     v = sorted({x for x in values if isinstance(x, (int, float)) and math.isfinite(x)})
     if n < 2 or len(v) < 1:
         return [None] * n, ""
-    offsets = [width * (2 * k - (n - 1)) / max(n - 1, 1) for k in range(n)]
     if v[0] > 0:
         span = max(math.log10(v[-1] / v[0]), 0.5)
-        f = [10.0 ** (o * span) for o in offsets]
-        return ([lambda x, q=q: x * q for q in f],
-                f"drawn {100 * (f[-1] - 1):.1g}% apart in the swept value to keep the bars apart")
+        f = [10.0 ** (k * width * span) for k in range(n)]
+        return ([None] + [lambda x, q=q: x * q for q in f[1:]],
+                f"drawn {100 * (f[1] - 1):.2g}% to the right of its value")
     span = (v[-1] - v[0]) or abs(v[0]) or 1.0
-    return ([lambda x, o=o: x + o * span for o in offsets],
-            f"drawn {2 * width:.1%} of the span apart to keep the bars apart")
+    return ([None] + [lambda x, o=k * width * span: x + o for k in range(1, n)],
+            f"drawn {width:.1%} of the span to the right of its value")
 
 
 def _common(s, data, key):
@@ -1383,7 +1395,7 @@ def switch_sweep(d):
     # Below the axes (inside, it would cover bars), the series first; the dodge said there.
     legend(ax, order=lambda h, l: not isinstance(h, ErrorbarContainer), fontsize=7,
            loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2,
-           title=f"on -> off and off -> on {dodge_text}" if dodge_text else None,
+           title=f"off -> on {dodge_text}, to keep the bars apart" if dodge_text else None,
            title_fontsize=6)
     conditions = switch_conditions(s, data)
     if conditions:

@@ -1006,14 +1006,15 @@ def test_switch_sweep_dodges_the_two_series_marks_the_floor_and_names_the_condit
     x1 = [float(v) for v in bars[0].lines[0].get_xdata()]
     x2 = [float(v) for v in bars[1].lines[0].get_xdata()]
     for a, b, v in zip(x1, x2, (1e-3, 3e-3, 1e-2, 3e-2)):
-        assert a < v < b and b / a < 1.1, (a, b, v)  # apart, and only slightly
+        # apart, and only slightly; never left of the value (a run starts where it starts)
+        assert a == v < b and b / a < 1.1, (a, b, v)
     # The two series' bars differ in their caps too.
     assert bars[0].lines[1][0].get_markersize() != bars[1].lines[1][0].get_markersize()
     floor = [l for l in ax.get_lines() if l.get_gid() == "resolution-floor"]
     assert floor and list(floor[0].get_ydata()) == [12.0, 12.0]
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any("resolution floor W + h = 12 periods" in t for t in texts), texts
-    assert "apart" in ax.get_legend().get_title().get_text()
+    assert "off -> on drawn" in ax.get_legend().get_title().get_text()
     cond = ax.get_title()
     for want in ("p = 0.1", "0.032", r"$\omega_0$ = 14.9", "W = 10", "h = 2"):
         assert want in cond, (want, cond)
