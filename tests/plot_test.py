@@ -1253,3 +1253,17 @@ def test_axis_labels_show_symbols_too(tmp_path):
     make_gain_ratio_pon(d)
     fig = plot.gain_ratio_pon(d)
     assert "omega0" not in fig.axes[1].get_ylabel() and r"$\omega_0$" in fig.axes[1].get_ylabel()
+
+
+def test_a_tiny_square_wave_draws_without_a_crash(tmp_path, capsys):
+    d = str(tmp_path)
+    write_csv(os.path.join(d, "switch.csv"), ["t_over_dt", "F1", "on"], [[0.0, 0.0, 1]])
+    write_json(os.path.join(d, "summary.json"),
+               {"mode": "square", "damping": 0.0, "p_on": 0.1, "p_off": 0.032,
+                "steady_state": {"passed": False,
+                                 "failed_because": "dynamics.damping = 0: nothing decays"}})
+    fig = plot.switch(d)
+    assert [t for t in fig.axes[1].texts if t.get_gid() == "steady-failed"]
+    assert "linear axis" in capsys.readouterr().err
+    assert os.path.exists(os.path.join(d, "switch.png")) and \
+        os.path.exists(os.path.join(d, "switch.svg"))
