@@ -266,7 +266,8 @@ def _covers_data(leg, ax, renderer):
         if not line.get_visible():
             continue
         path = line.get_transform().transform_path(line.get_path())
-        if line.get_linestyle() not in ("None", "", " ") and path.intersects_bbox(box, filled=False):
+        if line.get_linestyle() not in ("None", "", " ") and \
+                path.intersects_bbox(box, filled=False):
             return True
         if any(box.contains(x, y) for x, y in path.vertices):
             return True
@@ -1194,7 +1195,8 @@ def convergence(d):
         ae = fig.add_subplot(grid[1, a + 1])
         x = [r["value"] for r in pts]
         ag.errorbar(x, [r["gain"] for r in pts],
-                    yerr=[r["gain"] * v for r, v in zip(pts, own)] if has_own else None, ls="-", ms=4,
+                    yerr=[r["gain"] * v for r, v in zip(pts, own)] if has_own else None,
+                    ls="-", ms=4,
                     capsize=2, color=st["color"], marker=st["marker"],
                     label=r"$G$ $\pm$ stated error" if has_own else r"$G$")
         if g_lin:

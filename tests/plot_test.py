@@ -1211,8 +1211,9 @@ def test_knobs_config_shows_each_snapshots_temperature_and_flags_one_not_cold(tm
     snaps[1].update({"nkk": 11, "wanted_nkk": 17})
     write_json(os.path.join(d, "snapshots.json"), snaps)
     j = json.load(open(os.path.join(d, "summary.json")))
-    j["initial_conditions"] = [{"final_temperature": 1e-6, "stopped_by": "temperature and pressure"},
-                               {"final_temperature": 5e-7, "stopped_by": "temperature and pressure"},
+    cooled = "temperature and pressure"
+    j["initial_conditions"] = [{"final_temperature": 1e-6, "stopped_by": cooled},
+                               {"final_temperature": 5e-7, "stopped_by": cooled},
                                {"final_temperature": 3e-3, "stopped_by": "max_time"}]
     write_json(os.path.join(d, "summary.json"), j)
     fig = plot.knobs_config(d)
