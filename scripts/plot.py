@@ -148,17 +148,169 @@ def _shown(artist, ax):
     return False
 
 
-def legend(ax, **kw):
-    """A legend of the labelled artists that draw something (no empty or invisible entries);
-    none when there are none."""
+def _line_of(artist):
+    return artist.lines[0] if isinstance(artist, ErrorbarContainer) else artist
+
+
+def _display_points(line, ax):
+    """A line's finite points in display coordinates (positive ones on a log axis)."""
+    out = []
+    for x, y in zip(line.get_xdata(), line.get_ydata()):
+        try:
+            x, y = float(x), float(y)
+        except (TypeError, ValueError):
+            continue
+        if not (math.isfinite(x) and math.isfinite(y)):
+            continue
+        if ax.get_xscale() == "log" and x <= 0 or ax.get_yscale() == "log" and y <= 0:
+            continue
+        out.append((x, y))
+    return [tuple(p) for p in line.get_transform().transform(out)] if out else []
+
+
+def _hidden_under(line, others, ax):
+    """The first of `others` (Line2D) that covers every point of `line` on the screen, within
+    their line widths and half the cover's marker, between its own points; None if none."""
+    ax.get_xlim(), ax.get_ylim()  # the limits autoscaling gives: the screen coordinates' basis
+    pts = _display_points(line, ax)
+    if not pts:
+        return None
+    px = ax.figure.dpi / 72.0
+    no_marker = ("None", "", " ", None)
+    marked = line.get_marker() not in no_marker
+    for other in others:
+        if other is line or not other.get_visible():
+            continue
+        if marked:  # markers are hidden only under markers as large, at the same places
+            if other.get_marker() in no_marker or other.get_markersize() < line.get_markersize():
+                continue
+            q = _display_points(other, ax)
+            tol = px * 0.25 * other.get_markersize()
+            if q and all(any(abs(x - a) <= tol and abs(y - b) <= tol for a, b in q)
+                         for x, y in pts):
+                return other
+            continue
+        if other.get_linestyle() in ("None", "", " "):
+            continue  # markers alone do not hide a line between them
+        q = sorted(_display_points(other, ax))
+        if len(q) < 2:
+            continue
+        tol = px * (max(line.get_linewidth(), other.get_linewidth()) +
+                    0.5 * (other.get_markersize() if other.get_marker() not in
+                           ("None", "", " ", None) else 0.0))
+        ok = True
+        for x, y in pts:
+            if not (q[0][0] - 1e-6 <= x <= q[-1][0] + 1e-6):
+                ok = False
+                break
+            for (x0, y0), (x1, y1) in zip(q, q[1:]):
+                if x0 - 1e-6 <= x <= x1 + 1e-6:
+                    yy = y0 if x1 == x0 else y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+                    if abs(yy - y) > tol:
+                        ok = False
+                    break
+            if not ok:
+                break
+        if ok:
+            return other
+    return None
+
+
+def legend(ax, order=None, **kw):
+    """A legend of the labelled artists that draw something (no empty or invisible entries,
+    none for a line hidden under another one: the entry of the line that hides it says what
+    lies under it); none when there are none. order(handle, label), where given, sorts the
+    entries. Unless placed outside (bbox_to_anchor), save() moves it below the axes when where
+    it is placed it covers data."""
     handles, labels = ax.get_legend_handles_labels()
     keep = [(h, l) for h, l in zip(handles, labels)
             if l and not l.startswith("_") and _shown(h, ax)]
+    # A labelled line drawn exactly under another (linear response under MD) is not listed.
+    lines = [a for a in ax.lines if a.get_visible()]
+    owner = {}
+    for h, l in keep:
+        owner.setdefault(_line_of(h).get_color() if isinstance(_line_of(h), Line2D) else None, l)
+    hidden = []
+    for h, l in keep:
+        if isinstance(h, Line2D):
+            cover = _hidden_under(h, [o for o in lines if o is not h], ax)
+            if cover is not None:
+                by = next((l2 for h2, l2 in keep if _line_of(h2) is cover), None) or \
+                    owner.get(cover.get_color())
+                hidden.append((l, by))
+    if hidden:
+        drop = {l for l, _ in hidden}
+        notes = {}
+        for l, by in hidden:
+            if by is not None and by not in drop:
+                notes.setdefault(by, []).append(l)
+        keep = [(h, l + ("; under it: " + ", ".join(notes[l]) if l in notes else ""))
+                for h, l in keep if l not in drop]
+    if order is not None:
+        keep.sort(key=lambda hl: order(*hl))
     if ax.get_legend() is not None:
         ax.get_legend().remove()
     if keep:
         kw.setdefault("fontsize", 8)
         ax.legend([h for h, _ in keep], [l for _, l in keep], **kw)
+        if "bbox_to_anchor" not in kw:
+            ax.get_legend().set_gid("grains-movable")
+            ax.get_legend()._grains_handles = [h for h, _ in keep]  # to draw it again below
+
+
+def _covers_data(leg, ax, renderer):
+    """Whether a legend's box overlaps what the axes draw: a line's path, an error bar, a
+    marker, a filled band (not the spans of a reference, nor a band with gid "shade")."""
+    box = leg.get_window_extent(renderer)
+    for line in ax.lines:
+        if not line.get_visible():
+            continue
+        path = line.get_transform().transform_path(line.get_path())
+        if line.get_linestyle() not in ("None", "", " ") and \
+                path.intersects_bbox(box, filled=False):
+            return True
+        if any(box.contains(x, y) for x, y in path.vertices):
+            return True
+    for c in ax.collections:
+        if isinstance(c, PathCollection):
+            pts = c.get_offset_transform().transform(c.get_offsets())
+            if any(box.contains(x, y) for x, y in pts):
+                return True
+        elif type(c).__name__ == "LineCollection":
+            tr = c.get_transform()
+            if any(tr.transform_path(pth).intersects_bbox(box, filled=False)
+                   for pth in c.get_paths()):
+                return True
+        elif type(c).__name__ == "PolyCollection" and c.get_gid() != "shade":
+            tr = c.get_transform()  # a band that is data (a gap between its edges)
+            if any(tr.transform_path(pth).intersects_bbox(box, filled=True)
+                   for pth in c.get_paths()):
+                return True
+    return False
+
+
+def place_legends(fig):
+    """Every legend legend() placed inside its axes that covers data there is moved below the
+    axes, under its tick labels and axis label, in as many columns as fit."""
+    from matplotlib.transforms import offset_copy
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    moved = False
+    for ax in fig.axes:
+        leg = ax.get_legend()
+        if leg is None or leg.get_gid() != "grains-movable" or not _covers_data(leg, ax, r):
+            continue
+        handles, texts = leg._grains_handles, [t.get_text() for t in leg.get_texts()]
+        size = leg.get_texts()[0].get_fontsize() if leg.get_texts() else 8
+        below = ax.get_window_extent(r).y0 - ax.xaxis.get_tightbbox(r).y0
+        shift = offset_copy(ax.transAxes, fig=fig, y=-(below * 72.0 / fig.dpi + 3),
+                            units="points")
+        widest = max(len(t) for t in texts)
+        ncol = 2 if widest < 40 and len(texts) > 1 else 1
+        ax.legend(handles, texts, fontsize=size, loc="upper center", bbox_to_anchor=(0.5, 0.0),
+                  bbox_transform=shift, ncol=ncol).set_gid("grains-moved")
+        moved = True
+    return moved
 
 
 def tick_text(v, plain):
@@ -261,12 +413,13 @@ def mark_sweep_points(ax, data, y=None):
                 mec="red", label="contact network changed")
 
 
-def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, **kw):
-    """Draws y against the swept value, joined only within sweep_segments' runs."""
+def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, shift=None, **kw):
+    """Draws y against the swept value, joined only within sweep_segments' runs; shift(x), where
+    given, is where a value is drawn (a dodge that keeps two series' error bars apart)."""
     first = True
     line = None
     for run in sweep_segments(data):
-        x = [r["value"] for r in run]
+        x = [shift(r["value"]) if shift else r["value"] for r in run]
         kws = dict(kw)
         if line is not None and "color" not in kws:
             kws["color"] = line
@@ -407,12 +560,59 @@ def fit_titles(fig):
             t.set_fontsize(t.get_fontsize() - 1)
 
 
+# Plain-text quantities as scene titles and labels write them, and their symbols: every title,
+# legend entry and label shows the symbol (omega0 T/2pi -> $\omega_0 T/2\pi$), never a mix.
+_B, _E = r"(?<![\w.{$\\])", r"(?![\w}])"
+SYMBOLS = [(re.compile(_B + a + _E), b) for a, b in (
+    (r"omega0\s*(T|Delta|t)\s*/\s*2\s*pi", r"$\\omega_0 \1 / 2\\pi$"),
+    (r"omega0", r"$\\omega_0$"), (r"omega_0", r"$\\omega_0$"), (r"A0", r"$A_0$"),
+    (r"m_L\s*/\s*m_S", r"$m_L/m_S$"), (r"p_on", r"$p_{on}$"), (r"p_off", r"$p_{off}$"),
+    (r"G_on", r"$G_{on}$"), (r"G_off", r"$G_{off}$"), (r"N_kk", r"$N_{kk}$"),
+    (r"N_L", r"$N_L$"), (r"N_S", r"$N_S$"), (r"sigma_k", r"$\\sigma_k$"),
+    (r"sigma", r"$\\sigma$"), (r"2\s*sqrt\(3\)", r"$2\\sqrt{3}$"))] + [
+    (re.compile(r"(?<![$\\])<->(?![$])"), r"$\\leftrightarrow$")]
+
+
+def symbols(text):
+    """text with its plain-text quantities (omega0, A0, m_L/m_S, N_kk, p_on ...) as mathtext
+    symbols, outside $...$ only; scene keys (gain.p_off) stay as they are."""
+    if not text or "$" not in text and not any(c in text for c in "0_<sa"):
+        return text
+    parts = text.split("$")
+    if len(parts) % 2 == 0:  # an unpaired $: leave the text alone
+        return text
+    for k in range(0, len(parts), 2):
+        for pat, rep in SYMBOLS:
+            parts[k] = pat.sub(rep, parts[k])
+    return "$".join(parts).replace("$$", "")
+
+
+def symbolise(fig):
+    """Every title, axis label, legend entry and labelled artist of the figure in symbols."""
+    texts = [ax.title for ax in fig.axes] + ([fig._suptitle] if fig._suptitle else [])
+    for ax in fig.axes:
+        texts += [ax.xaxis.label, ax.yaxis.label]
+        if ax.get_legend() is not None:
+            texts += list(ax.get_legend().get_texts())
+            if ax.get_legend().get_title() is not None:
+                texts.append(ax.get_legend().get_title())
+        for a in ax.lines + ax.containers + ax.collections + ax.patches:
+            lab = a.get_label()
+            if lab and not lab.startswith("_"):
+                a.set_label(symbols(lab))
+    for t in texts:
+        t.set_text(symbols(t.get_text()))
+
+
 def save(fig, d, name, fmt=None):
     """Writes the figure as NAME (PNG, 200 dpi) and as the same stem in SVG; returns it."""
     for ax in fig.axes:
         readable_log_ticks(ax)
+    symbolise(fig)
     fit_titles(fig)
     fig.tight_layout()
+    if place_legends(fig):  # a legend over the data goes below its axes
+        fig.tight_layout()
     fit_titles(fig)  # the panels tight_layout left may be narrower than before
     fig.tight_layout()
     stem = name.rsplit(".", 1)[0]
@@ -657,8 +857,12 @@ def gain_sweep(d):
     # The linear-response reference only where the sweep has it (a positive number).
     if s.get("method", "md") != "linear" and any(
             isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0 for r in ok):
+        apart = [abs(r["gain"] - r["gain_linear"]) / r["gain_linear"] for r in ok
+                 if isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0
+                 and isinstance(r.get("gain"), float)]
         draw_runs(ax, data, lambda r: r["gain_linear"], fmt="--", color="k", lw=0.8,
-                  label="linear response")
+                  label="linear response" + (f" (dashed; MD within {100 * max(apart):.2g}%)"
+                                             if apart else ""))
     mark_sweep_points(ax, data, lambda r: r["gain"])
     _mark_refined(ax, s, "gain")
     x = [r["value"] for r in data]
@@ -726,9 +930,12 @@ def switch(d):
         ax.plot(t, [r["F1_on_to_off"] for r in data], "o", ms=2, mfc="none", label="on -> off")
         ax.plot(t, [r["F1_off_to_on"] for r in data], "x", ms=2, label="off -> on")
         if s.get("F1_on") and s.get("F1_off"):
-            thr = math.sqrt(s["F1_on"] * s["F1_off"])
+            thr = s.get("threshold") or math.sqrt(s["F1_on"] * s["F1_off"])
+            for key, c, lab in (("F1_on", "C2", "on"), ("F1_off", "C4", "off")):
+                ax.axhline(s[key], ls="-.", c=c, lw=0.8,
+                           label=f"$F_{{1,{lab}}}$ = {s[key]:.3g} ({lab} level before $t^*$)")
             ax.axhline(thr, ls=":", c="gray",
-                       label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$ (geometric mean)")
+                       label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}")
             # Each switching time on the threshold, with its error: below t_s (window, hop,
             # threshold) and above it (hop, threshold, band), or +- their sum in older folders.
             for key, mark, lab in (("t_s1", "o", "on -> off"), ("t_s2", "x", "off -> on")):
@@ -756,12 +963,7 @@ def switch(d):
         ax.set_title(f"b = {s['damping']:g}: $\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), "
                      f"{ts_text('t_s2')} (off->on)", fontsize=9)
     else:
-        t = [r["t_over_dt"] for r in data]
-        ax.plot(t, [r["F1"] for r in data], "o", ms=2, mfc="none", label=r"$|F_1(\omega_0)|$")
-        ax2 = ax.twinx()
-        ax2.plot(t, [s["p_on"] if r["on"] > 0.5 else s["p_off"] for r in data], "--", c="C1")
-        ax2.set_ylabel(r"pressure $p$ [$\epsilon/\sigma^2$] (dashed)")
-        ax.set_xlabel(r"time $t / \Delta t$ (half periods of the square wave)")
+        return switch_square(d, s, data)
     ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
     log_scale(ax, "y")
     steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
@@ -774,30 +976,278 @@ def switch(d):
               file=sys.stderr)
     if s["mode"] == "step":  # below the axes: inside, it hides the transient it is about
         legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
+        fig.suptitle(switch_title(s), fontsize=9)
     return save(fig, d, s.get("png", "switch.png"))
 
 
+def _geomean(values):
+    v = [x for x in values if isinstance(x, float) and x > 0 and math.isfinite(x)]
+    return math.exp(sum(math.log(x) for x in v) / len(v)) if v else None
+
+
+def square_levels(s, data):
+    """The square wave's F1 levels: on and off from summary.json where grains gives them, else
+    the on level as grains' steady_level takes it (the geometric mean of the windows ending in
+    the last quarter of the run before the first switch); the off state is never held to a
+    steady state by a square wave, so without F1_off there is no off level and no threshold.
+    Returns (on, off, threshold, how the on level was found)."""
+    on, off = s.get("F1_on"), s.get("F1_off")
+    how = "summary.json"
+    if not (isinstance(on, (int, float)) and on > 0):
+        steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
+        half = (s.get("scene", {}).get("switch", {}) or {}).get("half_periods") \
+            if isinstance(s.get("scene"), dict) else None
+        before = steady.get("before_periods_used")
+        start = (-before / half) if isinstance(before, (int, float)) and half else \
+            min((r["t_over_dt"] for r in data), default=0.0)
+        on = _geomean([r["F1"] for r in data if 0.25 * start < r["t_over_dt"] <= 0.0])
+        how = "last quarter before the first switch"
+    if not (isinstance(off, (int, float)) and off > 0):
+        off = None
+    thr = s.get("threshold")
+    if not (isinstance(thr, (int, float)) and thr > 0):
+        thr = math.sqrt(on * off) if on and off else None
+    return on, off, thr, how
+
+
+def square_wave(data):
+    """The pressure's square wave as a line (x, on?) from the windows' on column: the state
+    changes at whole multiples of Delta t after t* (the column is the state at each window's
+    end), so a change between two windows is drawn at the multiple between them."""
+    xs, ys = [], []
+    for r in sorted(data, key=lambda r: r["t_over_dt"]):
+        t, on = r["t_over_dt"], r["on"] > 0.5
+        if ys and on != ys[-1]:
+            k = math.ceil(xs[-1] - 1e-9)
+            at = float(k) if xs[-1] < k <= t + 1e-9 else t
+            xs += [at, at]
+            ys += [ys[-1], on]
+        xs.append(t)
+        ys.append(on)
+    return xs, ys
+
+
+def switch_title(s):
+    """A switch plot's title: the figure's own, else what the run was, from
+    summary.json (pressures, half period, cycles, damping, drive, windows)."""
+    if s.get("title"):
+        return s["title"]
+    sw = (s.get("scene", {}) or {}).get("switch", {}) if isinstance(s.get("scene"), dict) else {}
+    parts = []
+    if "p_on" in s and "p_off" in s:
+        parts.append(f"p = {s['p_on']:g} $\\leftrightarrow$ {s['p_off']:g}")
+    if sw.get("half_periods") and s.get("mode") == "square":
+        parts.append(f"$\\Delta t$ = {sw['half_periods']:g} periods" +
+                     (f", {sw['cycles']} cycles" if sw.get("cycles") else ""))
+    if "damping" in s:
+        parts.append(f"b = {s['damping']:g}")
+    if "omega0" in s:
+        parts.append(f"$\\omega_0$ = {s['omega0']:g}")
+    if "amplitude" in s:
+        parts.append(f"$A_0$ = {s['amplitude']:g}")
+    if "window_periods" in s:
+        parts.append(f"window W = {s['window_periods']:g}, hop h = {s.get('hop_periods', 0):g} "
+                     "periods")
+    desc = (s.get("scene", {}) or {}).get("description") if isinstance(s.get("scene"), dict) \
+        else None
+    head = ("Square-wave switching" if s.get("mode") == "square" else "Step switching at $t^*$") \
+        + (f" of the {desc}" if desc else "")
+    return head + ": " + ", ".join(parts)
+
+
+def switch_square(d, s, data):
+    """A square wave of half period Delta t: the whole run on the left (most of it the steady
+    state before the first switch), the switching part on the right on its own time axis, the
+    pressure's square wave on a second axis with its two levels named, the on level of F1 (and
+    the off level and threshold where summary.json gives them), one legend below the axes."""
+    fig = plt.figure(figsize=(9.6, 4.8))
+    grid = fig.add_gridspec(1, 2, width_ratios=[1, 2.3])
+    ax_all = fig.add_subplot(grid[0, 0])
+    ax = fig.add_subplot(grid[0, 1])
+    t = [r["t_over_dt"] for r in data]
+    f1 = [r["F1"] for r in data]
+    sw = (s.get("scene", {}) or {}).get("switch", {}) if isinstance(s.get("scene"), dict) else {}
+    half = sw.get("half_periods")
+    lead = 1.5  # half periods before the first switch shown on the right
+    for a, ms in ((ax_all, 1.5), (ax, 2.5)):
+        a.plot(t, f1, "o", ms=ms, mfc="none", color="C0", label=r"$|F_1(\omega_0)|$ per window")
+        a.axvline(0.0, ls="-", c="0.6", lw=0.8, label="first switch $t^*$")
+    on, off, thr, how = square_levels(s, data)
+    for a in (ax_all, ax):
+        if on:
+            a.axhline(on, ls="-.", c="C2", lw=1,
+                      label=f"$F_{{1,on}}$ = {on:.3g} (on level, {how})")
+        if off:
+            a.axhline(off, ls="-.", c="C4", lw=1, label=f"$F_{{1,off}}$ = {off:.3g} (off level)")
+        if thr:
+            a.axhline(thr, ls=":", c="gray", lw=1,
+                      label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}")
+    if t:
+        ax.set_xlim(-lead, max(t) + 0.2)
+        ax_all.axvspan(-lead, max(t) + 0.2, color="C1", alpha=0.12, lw=0,
+                       label="the part drawn on the right")
+    ax2 = ax.twinx()
+    if "p_on" in s and "p_off" in s:
+        px, py = square_wave(data)
+        ax2.plot(px, [s["p_on"] if v else s["p_off"] for v in py], "--", c="C1",
+                 label="pressure $p$ (right axis)")
+        ax2.set_yticks([s["p_off"], s["p_on"]])
+        ax2.set_yticklabels([f"off: {s['p_off']:g}", f"on: {s['p_on']:g}"])
+        pad = 0.08 * (s["p_on"] - s["p_off"])
+        ax2.set_ylim(min(s["p_on"], s["p_off"]) - pad, max(s["p_on"], s["p_off"]) + pad)
+    ax2.set_ylabel(r"pressure $p$ [$\epsilon/\sigma^2$] (dashed)")
+    unit = r"$(t - t^*) / \Delta t$ [half periods of the square wave]"
+    ax_all.set_xlabel(r"time " + unit.split(" [")[0] + "\n(the whole run)")
+    ax.set_xlabel(r"time " + unit)
+    for a in (ax_all, ax):
+        a.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
+        log_scale(a, "y")
+    ax.set_ylim(ax_all.get_ylim())
+    ax_all.set_title("(a) the whole run", fontsize=9)
+    ax.set_title("(b) the switching" + (f": $\\Delta t$ = {half:g} drive periods" if half else "") +
+                 ("" if thr else "; no off level nor threshold: summary.json has no $F_{1,off}$ "
+                  "(a square wave never holds the off state to a steady state)"), fontsize=8)
+    w = s.get("window_periods")
+    if isinstance(w, (int, float)) and half and w > half:
+        ax.text(0.01, 0.02, f"the window W = {w:g} periods is longer than $\\Delta t$: each F1 "
+                "mixes both states", transform=ax.transAxes, fontsize=6, color="0.3",
+                gid="window-note")
+    steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
+    if steady.get("passed") is False:
+        why = steady.get("failed_because", "")
+        ax.text(0.5, 0.5, "steady-state check failed" + (f":\n{why}" if why else ""),
+                transform=ax.transAxes, ha="center", va="center", fontsize=8, color="red",
+                gid="steady-failed", bbox={"fc": "white", "ec": "red", "alpha": 0.8})
+        print(f"plot: switch: the steady-state check failed ({why}): marked in the plot",
+              file=sys.stderr)
+    # One legend for both panels (and the pressure's axis), below them: none inside the data.
+    seen, handles, labels = set(), [], []
+    for a in (ax, ax2, ax_all):
+        for h, l in zip(*a.get_legend_handles_labels()):
+            if l and not l.startswith("_") and l not in seen and _shown(h, a):
+                seen.add(l)
+                handles.append(h)
+                labels.append(l)
+    if handles:
+        ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.3, -0.16),
+                  ncol=2)
+    fig.suptitle(switch_title(s), fontsize=9)
+    return save(fig, d, s.get("png", "switch.png"))
+
+
+# The parameters grains convergence varies, by the name summary.json's "axes" gives them: the
+# quantity (its symbol) and its unit, and what "converged" means for it (the reference G_linear
+# is for an infinite window, a vanishing sampling interval and time step).
+CONVERGENCE_AXES = {
+    "gain.periods": (r"window $\omega_0 T / 2\pi$", PERIODS),
+    "omega0 Delta / 2 pi": (r"sampling interval $\omega_0 \Delta / 2\pi$", PERIODS),
+    "gain.sample_every": (r"sampling interval $\omega_0 \Delta / 2\pi$", PERIODS),
+    "dynamics.steps_per_period": (r"steps per period $2\pi / \omega_0 \delta t$", ""),
+}
+
+
+def convergence_axis(name, fallback=None):
+    """(symbol, unit) of a varied parameter of grains convergence: never the scene key's name; a
+    parameter this script does not know is named by the point's axis_label, else by its index."""
+    if name in CONVERGENCE_AXES:
+        return CONVERGENCE_AXES[name]
+    return (fallback or "varied parameter", "")
+
+
+def _with_unit(symbol, unit):
+    return f"{symbol} [{unit}]" if unit else symbol
+
+
+MEASURED_ERR = r"measured $|G - G_{lin}| / G_{lin}$"
+STATED_ERR = r"stated (grains' own estimate) $\delta G / G$"
+
+
 def convergence(d):
+    """grains convergence: the gain's relative error against linear response (measured) beside
+    the error grains states for the point (own_error_estimate), against wall time (all three
+    parameters) and against each parameter on its own axis, the gain itself above each."""
     s = summary(d)
     data = rows(os.path.join(d, "convergence.csv"))
-    fig, axs = plt.subplots(1, 2, figsize=(8.5, 3.4))
-    names = s["axes"]
-    for a in range(3):
-        pts = [r for r in data if int(r["axis"]) == a]
-        axs[0].plot([r["wall_seconds"] for r in pts], [max(r["rel_error_vs_linear"], 1e-9) for r in pts],
-                    ls="-", label=names[a], **style(a))
-        axs[1].plot([r["value"] for r in pts], [r["gain"] for r in pts], ls="-",
-                    label=names[a], **style(a))
-    axs[0].set_xlabel("wall time [s]")
-    axs[0].set_ylabel(r"$|G - G_{linear}| / G_{linear}$")
-    log_scale(axs[0], "x")
-    log_scale(axs[0], "y")
-    legend(axs[0], fontsize=7)
-    axs[1].set_xlabel("the varied parameter (legend), in its own unit")
-    axs[1].set_ylabel(GAIN)
-    log_scale(axs[1], "x")
-    legend(axs[1], fontsize=7)
+    names = list(s.get("axes", []))
+    points = s.get("points", []) if isinstance(s.get("points"), list) else []
+    n = max([len(names)] + [int(r["axis"]) + 1 for r in data])
+    fig = plt.figure(figsize=(4.0 + 3.3 * n, 6.0))
+    grid = fig.add_gridspec(2, n + 1, width_ratios=[1.25] + [1] * n)
+    ax_t = fig.add_subplot(grid[:, 0])
+    g_lin = [p["gain_linear"] for p in points
+             if isinstance(p.get("gain_linear"), (int, float)) and p["gain_linear"] > 0]
+    for a in range(n):
+        name = names[a] if a < len(names) else ""
+        fallback = next((p.get("axis_label") for p in points if p.get("axis") == name), None)
+        sym, unit = convergence_axis(name, fallback)
+        st = style(a)
+        pts = sorted((r for r in data if int(r["axis"]) == a), key=lambda r: r["value"])
+        own = [r.get("own_error_estimate") for r in pts]
+        has_own = bool(pts) and all(isinstance(v, float) for v in own)
+        meas = [r["rel_error_vs_linear"] for r in pts]
+        # Against wall time: every parameter in its colour, measured solid, stated dashed.
+        ax_t.plot([r["wall_seconds"] for r in pts], meas, ls="-", label=sym, **st)
+        if has_own:
+            ax_t.plot([r["wall_seconds"] for r in pts], own, ls="--", color=st["color"],
+                      marker=st["marker"], mfc="none", label="_stated " + sym)
+        # The gain against the parameter, the stated error as its bar, G_linear dotted.
+        ag = fig.add_subplot(grid[0, a + 1])
+        ae = fig.add_subplot(grid[1, a + 1])
+        x = [r["value"] for r in pts]
+        ag.errorbar(x, [r["gain"] for r in pts],
+                    yerr=[r["gain"] * v for r, v in zip(pts, own)] if has_own else None,
+                    ls="-", ms=4,
+                    capsize=2, color=st["color"], marker=st["marker"],
+                    label=r"$G$ $\pm$ stated error" if has_own else r"$G$")
+        if g_lin:
+            ag.axhline(g_lin[0], ls=":", c="k", lw=1, label=r"$G_{lin}$ (linear response)")
+        ag.set_ylabel(GAIN)
+        ag.set_xlabel(_with_unit(sym, unit))
+        ag.set_title(f"({'bcdefgh'[a % 7]}) {sym}", fontsize=9)
+        ae.plot(x, meas, ls="-", color=st["color"], marker=st["marker"], label=MEASURED_ERR)
+        if has_own:
+            ae.plot(x, own, ls="--", color="0.3", label=STATED_ERR)
+        ae.set_xlabel(_with_unit(sym, unit))
+        ae.set_ylabel("relative error of $G$")
+        for ax in (ag, ae):
+            if wide_positive(x, decades=5):
+                ax.set_xscale("log")
+        log_scale(ae, "y")
+        legend(ag, fontsize=6, loc="best")
+        legend(ae, fontsize=6, loc="best")
+    ax_t.set_xlabel("wall time [s]")
+    ax_t.set_ylabel("relative error of $G$")
+    log_scale(ax_t, "x")
+    log_scale(ax_t, "y")
+    ax_t.set_title("(a) error against run time", fontsize=9)
+    # One legend: the parameters by colour, then what solid and dashed stand for.
+    handles, labels = ax_t.get_legend_handles_labels()
+    keep = [(h, l) for h, l in zip(handles, labels) if not l.startswith("_") and _shown(h, ax_t)]
+    if keep:
+        keep += [(Line2D([], [], c="k", ls="-"), MEASURED_ERR),
+                 (Line2D([], [], c="k", ls="--", marker="o", mfc="none"), STATED_ERR)]
+        leg = ax_t.legend([h for h, _ in keep], [l for _, l in keep], fontsize=6, loc="best")
+        leg.set_gid("grains-movable")  # save() moves it below the axes if it covers data
+        leg._grains_handles = [h for h, _ in keep]
+    fig.suptitle(convergence_title(s), fontsize=9)
     return save(fig, d, s.get("png", "convergence.png"))
+
+
+def convergence_title(s):
+    """The figure's title: its own, else what grains convergence ran, on which scene."""
+    if s.get("title"):
+        return s["title"]
+    sc = s.get("scene", {}) if isinstance(s.get("scene"), dict) else {}
+    what = [sc.get("description") or sc.get("name") or ""]
+    p = sc.get("pressure", {}).get("target") if isinstance(sc.get("pressure"), dict) else None
+    w = sc.get("drive", {}).get("omega") if isinstance(sc.get("drive"), dict) else None
+    if isinstance(p, (int, float)):
+        what.append(f"p = {p:.3g}")
+    if isinstance(w, (int, float)):
+        what.append(rf"$\omega_0$ = {w:g}")
+    tail = ", ".join(x for x in what if x)
+    return (r"Convergence of the MD gain $G(\omega_0)$ to linear response: measured error "
+            "(solid) beside the stated error estimate (dashed)" + (f"; {tail}" if tail else ""))
 
 
 def gain_ratio(d):
@@ -822,17 +1272,92 @@ def gain_ratio(d):
     return save(fig, d, s.get("png", "gain_ratio.png"))
 
 
+def dodges(values, n, width=0.018):
+    """n functions that move a swept value slightly to the right (the k-th series by k times
+    width of the axis' span, in decades when the values are all positive, so the same on a log
+    axis at every value; the first series stays where it is): each series drawn beside the
+    others instead of on top of them, never to the left of its value, so a run that starts at
+    a value (a new contact network) still starts there. Returns (shifts, what the legend says)."""
+    v = sorted({x for x in values if isinstance(x, (int, float)) and math.isfinite(x)})
+    if n < 2 or len(v) < 1:
+        return [None] * n, ""
+    if v[0] > 0:
+        span = max(math.log10(v[-1] / v[0]), 0.5)
+        f = [10.0 ** (k * width * span) for k in range(n)]
+        return ([None] + [lambda x, q=q: x * q for q in f[1:]],
+                f"drawn {100 * (f[1] - 1):.2g}% to the right of its value")
+    span = (v[-1] - v[0]) or abs(v[0]) or 1.0
+    return ([None] + [lambda x, o=k * width * span: x + o for k in range(1, n)],
+            f"drawn {width:.1%} of the span to the right of its value")
+
+
+def _common(s, data, key):
+    """A number every point of a sweep has the same value of (summary's points, else sweep.csv's
+    column, else summary.json itself), or None."""
+    pts = s.get("points") if isinstance(s.get("points"), list) else []
+    got = [p.get(key) for p in pts if isinstance(p, dict) and p.get("status", "ok") == "ok"]
+    if not got:
+        got = [r.get(key) for r in data if _ok(r)]
+    if not any(isinstance(v, (int, float)) for v in got):
+        got = [s.get(key)]
+    got = [v for v in got if isinstance(v, (int, float))]
+    return got[0] if got and all(abs(v - got[0]) <= 1e-12 * abs(got[0]) for v in got) else None
+
+
+def resolution_floor(s, data):
+    """The smallest switching time the windows resolve: the window W plus the hop h (every t_s
+    carries at least that below it, docs/model.md), per point where they vary. Returns
+    [(value, floor)] or [] where the sweep does not say."""
+    pts = s.get("points") if isinstance(s.get("points"), list) else []
+    out = []
+    for p in pts if pts else data:
+        w, h = p.get("window_periods"), p.get("hop_periods", 0.0)
+        if _ok(p) and isinstance(w, (int, float)) and isinstance(h, (int, float)) and w > 0:
+            out.append((p["value"], w + h))
+    if not out and isinstance(s.get("window_periods"), (int, float)):
+        out = [(r["value"], s["window_periods"] + s.get("hop_periods", 0.0)) for r in data
+               if _ok(r)]
+    return sorted(out)
+
+
+def switch_conditions(s, data):
+    """What every point of a switch sweep shares, from summary.json: the pressures switched
+    between, the drive and the windows (the swept key's own value is on the x axis)."""
+    over = s.get("over", "")
+    parts = []
+    p_on, p_off = _common(s, data, "p_on"), _common(s, data, "p_off")
+    if p_on is not None and p_off is not None and over not in ("pressure.target", "gain.p_off"):
+        parts.append(f"p = {p_on:g} $\\leftrightarrow$ {p_off:g}")
+    for key, name, skip in (("omega0", r"$\omega_0$", "drive.omega"),
+                            ("amplitude", "$A_0$", "drive.amplitude"),
+                            ("damping", "b", "dynamics.damping")):
+        v = _common(s, data, key)
+        if v is not None and over != skip:
+            parts.append(f"{name} = {v:g}")
+    w, h = _common(s, data, "window_periods"), _common(s, data, "hop_periods")
+    if w is not None:
+        parts.append(f"window W = {w:g}" + (f", hop h = {h:g}" if h is not None else "") +
+                     " periods")
+    return ", ".join(parts)
+
+
 def switch_sweep(d):
     s = summary(d)
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
-    fig, ax = plt.subplots(figsize=(5, 3.6))
+    fig, ax = plt.subplots(figsize=(5.4, 4.2))
     has_err = bool(data) and "t_s1_error_periods" in data[0]  # older sweeps have no errors
-    bar = {"capsize": 2} if has_err else {}
-    for key, fmt, lab, kw in (("t_s1", "o-", "on -> off", {"mfc": "none", "color": "C0"}),
-                              ("t_s2", "s-", "off -> on", {"color": "C1"})):
+    shifts, dodge_text = dodges([r["value"] for r in data if _ok(r)], 2)
+    for (key, fmt, lab, kw), shift in zip(
+            (("t_s1", "o-", "on -> off", {"mfc": "none", "color": "C0", "capsize": 3.5,
+                                         "capthick": 1.4}),
+             ("t_s2", "s-", "off -> on", {"color": "C1", "capsize": 2, "elinewidth": 0.9})),
+            shifts):
+        if not has_err:
+            kw = {"mfc": kw.get("mfc", None), "color": kw["color"]} if "mfc" in kw else \
+                {"color": kw["color"]}
         draw_runs(ax, data, lambda r, k=key: r[f"{k}_periods"],
                   yerr=(lambda r, k=key: ts_errors(r, k)) if has_err else None, fmt=fmt,
-                  label=lab, **kw, **bar)
+                  label=lab, shift=shift, **kw)
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
     # A point whose steady-state check failed (a level still drifting before the switch).
     unsteady = [r for r in data if _ok(r) and r.get("steady_state_passed", 1) == 0]
@@ -849,12 +1374,37 @@ def switch_sweep(d):
         at = ", ".join(f"{r['value']:g}" for r in unsteady)
         print(f"plot: switch_sweep: the steady-state check failed at {at}: marked",
               file=sys.stderr)
+    floor = resolution_floor(s, data)
+    if floor and len({f for _, f in floor}) == 1:
+        ax.axhline(floor[0][1], ls="--", c="0.45", lw=1, gid="resolution-floor",
+                   label=f"resolution floor W + h = {floor[0][1]:g} periods "
+                         "(shaded: not resolved)")
+    elif floor:
+        ax.plot([v for v, _ in floor], [f for _, f in floor], ls="--", c="0.45", lw=1,
+                gid="resolution-floor", label="resolution floor W + h (shaded: not resolved)")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(r"switching time $\omega_0 t_s / 2\pi$ [" + PERIODS + "]")
     log_scale(ax, "x")
     log_scale(ax, "y")
-    legend(ax)
-    ax.set_title(sweep_title(s, data), fontsize=9)
+    if floor:  # shade what lies below the floor, within the limits the data set
+        lo, hi = ax.get_ylim()
+        if len({f for _, f in floor}) == 1:
+            ax.axhspan(lo, floor[0][1], color="0.5", alpha=0.12, lw=0, zorder=0)
+        else:
+            ax.fill_between([v for v, _ in floor], lo, [f for _, f in floor], color="0.5",
+                            alpha=0.12, lw=0, zorder=0, gid="shade")
+        ax.set_ylim(lo, hi)
+    # Below the axes (inside, it would cover bars), the series first; the dodge said there.
+    legend(ax, order=lambda h, l: not isinstance(h, ErrorbarContainer), fontsize=7,
+           loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2,
+           title=f"off -> on {dodge_text}, to keep the bars apart" if dodge_text else None,
+           title_fontsize=6)
+    conditions = switch_conditions(s, data)
+    if conditions:
+        fig.suptitle(sweep_title(s, data), fontsize=9)
+        ax.set_title(conditions, fontsize=8)
+    else:
+        ax.set_title(sweep_title(s, data), fontsize=9)
     return save(fig, d, s.get("png", "switch_sweep.png"))
 
 
@@ -980,9 +1530,9 @@ def draw_grains(ax, conf, knobs=(), shade="mass", contacts=(), broken=(), labels
         segment(int(i), int(j), c="w", lw=1.2, zorder=4, solid_capstyle="round")
     for (i, j) in broken:
         segment(int(i), int(j), c="#d62728", lw=1.4, ls=(0, (2, 1.5)), zorder=5)
-    for i, text in (labels or {}).items():
+    for i, text in (labels or {}).items():  # dark on a white halo: readable on either shade
         ax.text(g[i]["x"], g[i]["y"], text, ha="center", va="center", fontsize=11,
-                fontweight="bold", color="#ffcc00", zorder=6)
+                fontweight="bold", color=PORT_TEXT, zorder=6, path_effects=HALO, gid="port")
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
@@ -993,6 +1543,48 @@ def draw_grains(ax, conf, knobs=(), shade="mass", contacts=(), broken=(), labels
             ax.axhline(y, c="k", lw=2)
     ax.set_xlim(0, Lx)
     ax.set_ylim(-0.05 * Ly if not conf["py"] else 0, Ly * (1.05 if not conf["py"] else 1))
+
+
+PORT_TEXT = "#111111"
+PORT_NAMES = {"1": "output", "2": "control", "3": "input"}
+
+
+def _halo(width=2.6, colour="white"):
+    from matplotlib import patheffects
+    return [patheffects.withStroke(linewidth=width, foreground=colour)]
+
+
+HALO = _halo()
+
+
+def drawing_legend(ax, shade="mass", ports=(), contacts=False, broken=False, anchor=(0.5, 0.0),
+                   ncol=3, fills=None, loc="upper center"):
+    """A small legend below a drawing: what the dark and the light grains are (heavy / light,
+    or knobbed / plain), the ports' numbers, the contacts' lines. fills overrides the colours
+    {"dark": ..., "light": ...} (a drawing of its own palette)."""
+    from matplotlib.patches import Patch
+    dark = (fills or {}).get("dark", DARK)
+    light = (fills or {}).get("light", LIGHT)
+    if shade == "knobbed":
+        entries = [(Patch(fc=light, ec="k", lw=0.5), "knobbed grain (core and knobs)"),
+                   (Patch(fc=dark, ec="k", lw=0.5), "plain grain (no knobs)")]
+    else:
+        entries = [(Patch(fc=dark, ec=EDGE, lw=0.5), "heavy grain ($m_L$)"),
+                   (Patch(fc=light, ec=EDGE, lw=0.5), "light grain ($m_S$)")]
+    for k in ports:
+        entries.append((Line2D([], [], ls="none", marker=f"${k}$", ms=7, color=PORT_TEXT,
+                               path_effects=_halo(1.5)), f"port {k}: {PORT_NAMES.get(k, k)}"))
+    if contacts:
+        entries.append((Line2D([], [], c="w", lw=1.4, path_effects=_halo(3.0, "0.35")),
+                        contacts if isinstance(contacts, str) else "contact"))
+    if broken:
+        entries.append((Line2D([], [], c="#d62728", lw=1.4, ls=(0, (2, 1.5))),
+                        "broken contact"))
+    # The axes' own legend (a drawing has no other): tight_layout makes room for it.
+    leg = ax.legend([h for h, _ in entries], [l for _, l in entries], fontsize=7, ncol=ncol,
+                    loc=loc, bbox_to_anchor=anchor, framealpha=1.0, facecolor="0.93")
+    leg.set_gid("drawing-legend")
+    return leg
 
 
 def save_drawing(fig, d, s):
@@ -1019,6 +1611,7 @@ def knobs(d):
         ax.set_ylim(core["y"] - lim, core["y"] + lim)
         ax.set_axis_off()
         ax.set_title(f"({tag}) n = {n}", fontsize=9)
+    drawing_legend(axs[len(axs) // 2], shade="knobbed", anchor=(0.5, -0.02), ncol=1)
     fig.suptitle(rf"$\sigma_k = (2\sqrt{{3}}/3 - 1)\sigma$ = {s['knob_diameter_over_sigma']:.4f} $\sigma$",
                  fontsize=9)
     return save_drawing(fig, d, s)
@@ -1036,6 +1629,9 @@ def packings(d):
         ax.set_title(f"{p['label']}: N_L = {p['n_heavy']}, N_S = {p['n_light']}", fontsize=9)
     for k in range(len(ps), nrow * cols):
         axs[k // cols][k % cols].set_axis_off()
+    if ps:
+        last = axs[(len(ps) - 1) // cols][0]  # under the last row's first drawing
+        drawing_legend(last, anchor=(0.5, -0.02), ncol=2)
     fig.suptitle(s.get("title", ""), fontsize=9)
     return save_drawing(fig, d, s)
 
@@ -1074,6 +1670,9 @@ def three_port(d):
     axs[2].set_xlabel(r"drive periods $\omega_0 t / 2\pi$")
     axs[2].set_ylabel("contacts broken")
     legend(axs[2], fontsize=7)
+    # The drawings' legends under them, each no wider than its drawing.
+    drawing_legend(axs[0], ports=("1", "2", "3"), contacts=True, anchor=(0.5, -0.02), ncol=3)
+    drawing_legend(axs[1], contacts=True, broken=True, anchor=(0.5, -0.02), ncol=2)
     fig.suptitle(s.get("title", ""), fontsize=9)
     return save_drawing(fig, d, s)
 
@@ -1096,43 +1695,99 @@ def random_band(ax, value, colour="0.5", label=None):
         ax.axhspan(m - e, m + e, color=colour, alpha=0.15, lw=0)
 
 
+SPARSE = "faded: a bin holding fewer than half the initial conditions"
+
+
+def draw_bins(ax, t, y, e, ics, full, ls, st, label):
+    """A curve of binned means with their standard errors: the bins holding at least `full`
+    initial conditions as the curve (labelled), the others (the T extremes, which few runs
+    reach) faded, open and unlabelled, joined to it by a faded line: not to be read as a
+    feature. Returns whether a bin was faded."""
+    pts = sorted(zip(t, y, e, ics))
+    ax.plot([p[0] for p in pts], [p[1] for p in pts], ls=ls, color=st["color"], alpha=0.3,
+            lw=1, label="_joins")
+    dense = [p for p in pts if p[3] >= full]
+    sparse = [p for p in pts if p[3] < full]
+    if dense:
+        ax.errorbar([p[0] for p in dense], [p[1] for p in dense], yerr=[p[2] for p in dense],
+                    ls=ls, ms=4, capsize=2, mfc="none", label=label, **st)
+    if sparse:
+        ax.errorbar([p[0] for p in sparse], [p[1] for p in sparse],
+                    yerr=[p[2] for p in sparse], ls="none", ms=4, capsize=2, mfc="none",
+                    alpha=0.3, label="_sparse", **st)
+    return bool(sparse)
+
+
+def sparse_handle():
+    return Line2D([], [], ls="none", marker="o", mfc="none", color="0.3", alpha=0.3)
+
+
+def legend_below(ax, handles, labels, ncol=2, **kw):
+    """A legend under the axes (none when empty): outside the data, whatever the data."""
+    if ax.get_legend() is not None:
+        ax.get_legend().remove()
+    if handles:
+        ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.17),
+                  ncol=ncol, **kw)
+
+
 def nkkvst(d):
     """N_kk/N and phi against T, one colour and marker per curve (cooling dashed, umbrella
-    sampling solid), beside each curve's random-placement value."""
+    sampling solid), beside each curve's random-placement value (dotted, in its colour); bins
+    that fewer than half a curve's initial conditions reach are faded."""
     s = summary(d)
     data = rows(os.path.join(d, "nkkvst.csv"))
     has_phi = bool(data) and "phi" in data[0]
-    fig, axs = plt.subplots(1, 2 if has_phi else 1, figsize=(10 if has_phi else 5.2, 3.9),
+    fig, axs = plt.subplots(1, 2 if has_phi else 1, figsize=(10 if has_phi else 5.2, 4.6),
                             squeeze=False)
     ax, axp = axs[0][0], (axs[0][1] if has_phi else None)
+    faded, randoms, full_of = False, [], []
     for i, c in enumerate(s["curves"]):
         # Bins reached by fewer than 3 initial conditions have no meaningful error bar.
         pts = sorted((r for r in data if int(r["curve"]) == i and r["ics"] >= 3),
                      key=lambda r: r["temperature"])
+        n_ics = c.get("initial_conditions")
+        if not isinstance(n_ics, (int, float)) or n_ics <= 0:
+            n_ics = max((r["ics"] for r in data if int(r["curve"]) == i), default=0)
+        full = n_ics / 2.0
+        full_of.append(int(n_ics))
         ls = "-" if c["method"].startswith("umbrella") else "--"
         st = style(i)
-        ax.errorbar([r["temperature"] for r in pts], [r["nkk_over_n"] for r in pts],
-                    yerr=[r["stderr"] for r in pts], ls=ls, ms=4, capsize=2, mfc="none",
-                    label=c["label"], **st)
-        random_band(ax, c.get("random_placement_final_nkk_over_n"), st["color"],
-                    label="random placement (final graph, $\\pm$ s.e.)" if i == 0 else None)
+        t = [r["temperature"] for r in pts]
+        ics = [r["ics"] for r in pts]
+        faded |= draw_bins(ax, t, [r["nkk_over_n"] for r in pts], [r["stderr"] for r in pts],
+                           ics, full, ls, st, c["label"])
+        rp = c.get("random_placement_final_nkk_over_n")
+        if isinstance(rp, dict) and "mean" in rp:
+            random_band(ax, rp, st["color"], label="_random " + c["label"])
+            randoms.append(rp["mean"])
         if has_phi:
-            axp.errorbar([r["temperature"] for r in pts], [r["phi"] for r in pts],
-                         yerr=[r["phi_stderr"] for r in pts], ls=ls, ms=4, capsize=2, mfc="none",
-                         label=c["label"], **st)
+            draw_bins(axp, t, [r["phi"] for r in pts], [r["phi_stderr"] for r in pts], ics, full,
+                      ls, st, c["label"])
     for a in axs[0]:
         a.set_xlabel(TEMPERATURE)
         log_scale(a, "x")
     ax.set_ylabel(NKK)
-    if has_phi:
-        # One legend of the curves, where the cold dense packings leave the phi panel empty;
-        # the N_kk panel keeps only the random-placement band's entry.
-        for line in ax.get_lines():
-            if line.get_label() != "random placement (final graph, $\\pm$ s.e.)":
-                line.set_label("_" + line.get_label())
-        for cont in ax.containers:
-            cont.set_label("_" + cont.get_label())
-    legend(ax, fontsize=7)
+    # The random-placement lines: one entry, per curve in the curve's colour.
+    handles, labels = [], []
+    if randoms:
+        lo, hi = min(randoms), max(randoms)
+        span = f"{lo:.3f}" if f"{lo:.3f}" == f"{hi:.3f}" else f"{lo:.3f} to {hi:.3f}"
+        handles.append(Line2D([], [], ls=":", lw=1, color="0.3"))
+        labels.append(("random placement on the final graphs: " + span + "\n(" +
+                       ("per curve, dotted in the curve's colour" if len(randoms) > 1 else
+                        "dotted") + ", $\\pm$ s.e.)"))
+    if faded:
+        n = sorted(set(full_of))
+        handles.append(sparse_handle())
+        labels.append(SPARSE.replace(" the ", "\nthe ", 1) +
+                      f" (under {' or '.join(f'{k / 2:g} of {k}' for k in n)})")
+    # The curves' own entries: in the phi panel's legend when there is one, else here.
+    curves = [(h, l) for h, l in zip(*ax.get_legend_handles_labels()) if not l.startswith("_")]
+    if not has_phi:
+        handles = [h for h, _ in curves] + handles
+        labels = [l for _, l in curves] + labels
+    legend_below(ax, handles, labels, ncol=1)
     # Umbrella sampling less cooling from the same initial conditions (paired error).
     pairs = s.get("paired") or []
     if pairs:
@@ -1142,7 +1797,9 @@ def nkkvst(d):
             fontsize=7)
     if has_phi:
         axp.set_ylabel(PHI)
-        legend(axp, fontsize=7, loc="lower left")
+        hp = [(h, l) for h, l in zip(*axp.get_legend_handles_labels()) if not l.startswith("_")
+              and _shown(h, axp)]
+        legend_below(axp, [h for h, _ in hp], [l for _, l in hp], ncol=3)
     fig.suptitle(s.get("title", ""), fontsize=8)
     return save(fig, d, s.get("png", "nkkvst.png"))
 
@@ -1172,24 +1829,26 @@ def _binned(rows_, value, per_decade=4):
 
 def crystallize(d):
     """grains crystallize: N_kk/N and the packing fraction against T (binned in log T over the
-    initial conditions), the random-placement N_kk/N on the final graphs as a band."""
+    initial conditions; bins that fewer than half of them reach faded), the random-placement
+    N_kk/N on the final graphs as a band; legends below the panels."""
     s = summary(d)
     nkk = rows(os.path.join(d, "crystallize.csv"))
     ens = rows(os.path.join(d, "crystallize_ensemble.csv"))
     # The two tables hold the same samples, row for row (ic, time).
     both = [dict(a, phi=b["packing_fraction"]) for a, b in zip(nkk, ens)]
-    fig, axs = plt.subplots(1, 2, figsize=(10, 3.9))
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4.6))
     ics = len(s.get("initial_conditions", []))
     want = min(3, ics)
+    faded = False
     for ax, key, lab in ((axs[0], "nkk_over_n", NKK), (axs[1], "phi", PHI)):
         pts = [p for p in _binned(both, lambda r, k=key: r[k]) if p[3] >= want]
         # Runs end at different temperatures: the coldest bins hold fewer of them.
         lo, hi = min((p[3] for p in pts), default=0), max((p[3] for p in pts), default=0)
         n = f"{hi}" if lo == hi else f"{lo} to {hi}"
-        ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], ls="-",
-                    ms=4, capsize=2, mfc="none",
-                    label=f"mean over the initial conditions in each bin ({n} of {ics}; "
-                          f"$\\pm$ s.e.)", **style(0))
+        faded |= draw_bins(ax, [p[0] for p in pts], [p[1] for p in pts], [p[2] for p in pts],
+                           [p[3] for p in pts], ics / 2.0, "-", style(0),
+                           f"mean over the initial conditions in each bin ({n} of {ics}; "
+                           f"$\\pm$ s.e.)")
         ax.set_xlabel(TEMPERATURE)
         ax.set_ylabel(lab)
         log_scale(ax, "x")
@@ -1201,11 +1860,36 @@ def crystallize(d):
         random_band(axs[0], rp, "C1", label=f"random placement on the final graphs: "
                                             f"{rp['mean']:.3f}{err}")
     for ax in axs:
-        legend(ax, fontsize=7)
-    fig.suptitle(f"{s.get('method', '')}, {s.get('ensemble', '')}: {s.get('n_knobbed')} of "
+        keep = [(h, l) for h, l in zip(*ax.get_legend_handles_labels())
+                if not l.startswith("_") and _shown(h, ax)]
+        if faded:
+            keep.append((sparse_handle(), SPARSE + f" (under {ics / 2:g} of {ics})"))
+        legend_below(ax, [h for h, _ in keep], [l for _, l in keep], ncol=1)
+    p = s.get("pressure")
+    at = f" at p = {p:g}" if isinstance(p, (int, float)) and (
+        "pressure" in str(s.get("ensemble", "")) or p > 0) else ""
+    fig.suptitle(f"{s.get('method', '')}, {s.get('ensemble', '')}{at}: {s.get('n_knobbed')} of "
                  f"{s.get('n_grains')} grains with {s.get('knobs_per_grain')} knobs, "
                  f"{ics} initial conditions", fontsize=9)
     return save(fig, d, "crystallize.png")
+
+
+def cold_range(s):
+    """The highest temperature a crystallisation counts as cold, and where that comes from:
+    its stop temperature where summary.json gives it (or its scene), else the warmest end state
+    of the initial conditions that stopped on temperature. (None, "") when neither is there."""
+    sc = s.get("scene", {}) if isinstance(s.get("scene"), dict) else {}
+    for v, how in ((s.get("stop_temperature"), "the stop temperature"),
+                   ((sc.get("crystallize") or {}).get("stop_temperature"),
+                    "crystallize.stop_temperature")):
+        if isinstance(v, (int, float)) and v > 0:
+            return float(v), how
+    ends = [ic.get("final_temperature") for ic in s.get("initial_conditions", [])
+            if isinstance(ic, dict) and "temperature" in str(ic.get("stopped_by", ""))]
+    ends = [t for t in ends if isinstance(t, (int, float)) and t > 0]
+    if ends:
+        return max(ends), "the warmest end of the cooled initial conditions"
+    return None, ""
 
 
 def knobs_config(d):
@@ -1214,7 +1898,8 @@ def knobs_config(d):
     with open(os.path.join(d, "snapshots.json")) as f:
         snaps = json.load(f)
     from matplotlib.patches import Circle, Rectangle
-    fig, axes = plt.subplots(1, max(len(snaps), 1), figsize=(3.2 * max(len(snaps), 1), 3.4),
+    cold, cold_how = cold_range(s)
+    fig, axes = plt.subplots(1, max(len(snaps), 1), figsize=(3.2 * max(len(snaps), 1), 4.0),
                              squeeze=False)
     if not snaps:
         axes[0][0].set_axis_off()
@@ -1252,7 +1937,24 @@ def knobs_config(d):
         ax.set_aspect("equal")
         ax.set_xticks([])
         ax.set_yticks([])
-        ax.set_title(f"N_kk = {sn['nkk']} (wanted {sn['wanted_nkk']:g})", fontsize=9)
+        t = sn.get("temperature")
+        warm = isinstance(t, (int, float)) and cold is not None and t > cold
+        ax.set_title(f"$N_{{kk}}$ = {sn['nkk']} (wanted {sn['wanted_nkk']:g})" +
+                     (f", T = {t:.2g}" if isinstance(t, (int, float)) else "") +
+                     (" (not cold)" if warm else ""), fontsize=9,
+                     color="#b00000" if warm else "k")
+        if warm:
+            print(f"plot: knobs_config: the snapshot with N_kk = {sn['nkk']} is at T = {t:.3g}, "
+                  f"above the cold range (T <= {cold:.3g}): its title says not cold",
+                  file=sys.stderr)
+    if snaps:
+        drawing_legend(axes[0][len(snaps) // 2], shade="knobbed",
+                       contacts="knobbed-knobbed Voronoi neighbours", anchor=(0.5, -0.02),
+                       ncol=1, fills={"dark": "#3b3b58", "light": "#f2d9a0"})
+        if cold is not None:
+            axes[0][0].text(0.0, -0.03, f"cold: T $\\leq$ {cold:.2g} ({cold_how})",
+                            transform=axes[0][0].transAxes, ha="left", va="top", fontsize=6,
+                            color="0.3", gid="cold-note")
     fig.suptitle(s.get("title", ""), fontsize=8)
     return save(fig, d, s.get("png", "knobs_config.png"))
 

@@ -207,12 +207,20 @@ def make_fourier(d):
                                                  "png": "fourier.png"})
 
 
+CONVERGENCE_KEYS = ["gain.periods", "omega0 Delta / 2 pi", "dynamics.steps_per_period"]
+
+
 def make_convergence(d):
     write_csv(os.path.join(d, "convergence.csv"),
-              ["axis", "value", "gain", "rel_error_vs_linear", "wall_seconds"],
-              [[a, 10 ** k, 1.0 + 10 ** -k, 10 ** -k, 0.1 * 10 ** k] for a in range(3)
-               for k in range(1, 5)])
-    write_json(os.path.join(d, "summary.json"), {"axes": ["T", "Delta", "dt"]})
+              ["axis", "value", "gain", "rel_error_vs_linear", "own_error_estimate",
+               "wall_seconds"],
+              [[a, 10 ** k, 1.0 + 10 ** -k, 10 ** -k, 3 * 10 ** -k, 0.1 * 10 ** k]
+               for a in range(3) for k in range(1, 5)])
+    write_json(os.path.join(d, "summary.json"),
+               {"axes": CONVERGENCE_KEYS,
+                "points": [{"axis": "gain.periods", "gain_linear": 1.0}],
+                "scene": {"description": "N = 30 device", "pressure": {"target": 0.1},
+                          "drive": {"omega": 14.9}}})
 
 
 def make_band_knobs(d):
@@ -245,9 +253,9 @@ def make_nkkvst(d):
                                                  "png": "NkkvsT.png"})
 
 
-def make_crystallize(d):
+def make_crystallize(d, ics=4):
     nkk, ens = [], []
-    for ic in range(4):
+    for ic in range(ics):
         for k in range(60):
             t = 1e-3 * 10 ** (-k / 15)
             nkk.append([ic, 10 * k, t, 0.4 - 0.002 * k + 0.01 * ic])
@@ -257,7 +265,7 @@ def make_crystallize(d):
               ["ic", "time", "area", "packing_fraction", "phase", "round"], ens)
     write_json(os.path.join(d, "summary.json"),
                {"method": "cooling", "ensemble": "constant pressure", "n_grains": 30,
-                "n_knobbed": 9, "knobs_per_grain": 3, "initial_conditions": [{}, {}, {}, {}],
+                "n_knobbed": 9, "knobs_per_grain": 3, "initial_conditions": [{}] * ics,
                 "random_placement_final_nkk_over_n": {"mean": 0.22, "stderr": 0.004}})
 
 
@@ -539,7 +547,8 @@ def check_figure(kind, fig, d):
         where = f"{kind}, panel {n}"
         if is_drawing_axis(ax):
             continue
-        if not ax.get_xlabel() and not (ax.get_shared_x_axes().get_siblings(ax)[0] is not ax):
+        if not ax.get_xlabel() and not any(o is not ax and o.get_xlabel() for o in
+                                           ax.get_shared_x_axes().get_siblings(ax)):
             errors.append(f"{where}: no x label")
         if not ax.get_ylabel():
             errors.append(f"{where}: no y label")
@@ -747,7 +756,8 @@ def test_long_titles_are_wrapped_never_cut(kind, tmp_path):
     assert not errors, "\n".join(errors)
     shown = [t.get_text() for t in titles(fig)]
     if kind in SWEEP_KINDS:  # the whole title, only wrapped at spaces outside $...$
-        assert any(t.replace("\n", " ") == LONG and "\n" in t for t in shown), shown
+        # (its plain quantities, A0 here, shown as their symbols: plot.symbols)
+        assert any(t.replace("\n", " ") == plot.symbols(LONG) and "\n" in t for t in shown), shown
         for t in shown:
             for line in t.split("\n"):
                 assert line.count("$") % 2 == 0, line
@@ -910,3 +920,375 @@ def test_protocol_map_names_its_keys_and_draws_each_n_at_every_point(tmp_path):
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert {"n = 0", "n = 3", "n = 6"} <= set(texts), texts
     assert "paired" in ax.get_ylabel()
+def test_convergence_has_a_title_one_axis_per_parameter_and_the_stated_error(tmp_path):
+    """Each varied parameter on its own axis, labelled with its symbol and unit; legends name
+    quantities, never the keys; the stated error is drawn beside the measured one."""
+    d = str(tmp_path)
+    make_convergence(d)
+    fig = plot.convergence(d)
+    title = fig._suptitle.get_text().replace("\n", " ")
+    assert "Convergence" in title and "N = 30 device" in title and "p = 0.1" in title, title
+    xlabels = [ax.get_xlabel() for ax in fig.axes]
+    for sym in (r"window $\omega_0 T / 2\pi$ [drive periods]",
+                r"sampling interval $\omega_0 \Delta / 2\pi$ [drive periods]",
+                r"steps per period $2\pi / \omega_0 \delta t$"):
+        assert xlabels.count(sym) == 2, (sym, xlabels)  # the gain's panel and the error's
+    assert not any("own unit" in x for x in xlabels), xlabels
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    for key in CONVERGENCE_KEYS + ["gain.sample_every"]:
+        assert not any(key in t for t in texts), (key, texts)
+    assert any("stated" in t for t in texts) and any("measured" in t for t in texts), texts
+    stated = [l for ax in fig.axes for l in ax.get_lines() if l.get_label() == plot.STATED_ERR]
+    assert len(stated) == 3
+    assert [float(v) for v in stated[0].get_ydata()] == [3 * 10 ** -k for k in range(1, 5)]
+    # The gain's bars are the stated error, and G_linear is drawn for reference.
+    bars = [c for c in fig.axes[1].containers if isinstance(c, ErrorbarContainer)]
+    lo, hi = bar_spans(bars[0], "y")[0]
+    assert abs((hi - lo) / 2 - 1.1 * 0.3) < 1e-9
+
+
+def make_switch_square(d, f1_off=None):
+    """A square wave of half period 7 periods after 34 half periods of steady on state."""
+    rows_ = []
+    for k in range(-34 * 7, 8 * 7 + 1):
+        t = k / 7
+        on = 1 if t < 0 or int(math.floor(t)) % 2 == 1 or t >= 8 else 0
+        early = 9e-10 if t <= -9 else 7.5e-10  # a transient before the last quarter
+        rows_.append([t, early if t <= 0 else (7.5e-10 if on else 2e-10), on])
+    write_csv(os.path.join(d, "switch.csv"), ["t_over_dt", "F1", "on"], rows_)
+    j = {"mode": "square", "damping": 1e-2, "p_on": 0.1, "p_off": 0.032, "omega0": 14.9,
+         "amplitude": 1e-6, "window_periods": 10.0, "hop_periods": 2.0,
+         "steady_state": {"passed": True, "before_periods_used": 238.0},
+         "scene": {"switch": {"half_periods": 7, "cycles": 4, "mode": "square"}}}
+    if f1_off:
+        j["F1_off"] = f1_off
+    write_json(os.path.join(d, "summary.json"), j)
+
+
+def test_square_wave_switch_has_a_title_a_legend_levels_and_a_readable_time_axis(tmp_path):
+    d = str(tmp_path)
+    make_switch_square(d)
+    fig = plot.switch(d)
+    errors = check_figure("switch (square)", fig, d)
+    assert not errors, "\n".join(errors)
+    title = fig._suptitle.get_text().replace("\n", " ")
+    for want in ("Square-wave", "p = 0.1", "0.032", "7 periods", "b = 0.01"):
+        assert want in title, (want, title)
+    ax_all, ax = fig.axes[0], fig.axes[1]
+    leg = ax.get_legend()
+    assert leg is not None
+    texts = [t.get_text() for t in leg.get_texts()]
+    assert any(t.startswith("$F_{1,on}$ = 7.5e-10") for t in texts), texts
+    assert any("pressure" in t for t in texts), texts
+    # The on/off pressure levels are named on the pressure's axis.
+    ax2 = [a for a in fig.axes if a not in (ax_all, ax)][0]
+    assert [t.get_text() for t in ax2.get_yticklabels()] == ["off: 0.032", "on: 0.1"]
+    # The switching part fills the right panel: it starts 1.5 half periods before t*.
+    lo, hi = ax.get_xlim()
+    assert lo == -1.5 and hi > 8 and (8 - 0) / (hi - lo) > 0.8
+    # The pressure changes at whole multiples of Delta t.
+    p = [l for l in ax2.get_lines() if "pressure" in l.get_label()][0]
+    xs = [float(x) for x in p.get_xdata()]
+    assert 0.0 in xs and 1.0 in xs and 7.0 in xs
+    # No off level in summary.json: no threshold, and the panel says why.
+    assert not any("threshold" in t for t in texts), texts
+    assert "no off level" in ax.get_title()
+    # With one, both levels and the threshold are drawn and labelled.
+    plt.close("all")
+    make_switch_square(d, f1_off=2e-10)
+    fig = plot.switch(d)
+    texts = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert any("$F_{1,off}$ = 2e-10" in t for t in texts), texts
+    assert any("threshold" in t and "3.87e-10" in t for t in texts), texts
+
+
+def test_step_switch_labels_both_levels_and_the_threshold(tmp_path):
+    d = str(tmp_path)
+    make_switch(d)
+    fig = plot.switch(d)
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("$F_{1,on}$ = 2e-08" in t for t in texts), texts
+    assert any("$F_{1,off}$ = 2e-10" in t for t in texts), texts
+    assert any("threshold" in t and "2e-09" in t for t in texts), texts
+    assert "p = 0.1" in fig._suptitle.get_text()
+
+
+def test_switch_sweep_dodges_the_two_series_marks_the_floor_and_names_the_conditions(tmp_path):
+    d = str(tmp_path)
+    make_switch_sweep(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["points"] = [{"value": b, "status": "ok", "p_on": 0.1, "p_off": 0.032, "omega0": 14.9,
+                    "amplitude": 1e-6, "damping": b, "window_periods": 10.0,
+                    "hop_periods": 2.0} for b in (1e-3, 3e-3, 1e-2, 3e-2)]
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.switch_sweep(d)
+    errors = check_figure("switch_sweep", fig, d)
+    assert not errors, "\n".join(errors)
+    ax = fig.axes[0]
+    bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_yerr]
+    x1 = [float(v) for v in bars[0].lines[0].get_xdata()]
+    x2 = [float(v) for v in bars[1].lines[0].get_xdata()]
+    for a, b, v in zip(x1, x2, (1e-3, 3e-3, 1e-2, 3e-2)):
+        # apart, and only slightly; never left of the value (a run starts where it starts)
+        assert a == v < b and b / a < 1.1, (a, b, v)
+    # The two series' bars differ in their caps too.
+    assert bars[0].lines[1][0].get_markersize() != bars[1].lines[1][0].get_markersize()
+    floor = [l for l in ax.get_lines() if l.get_gid() == "resolution-floor"]
+    assert floor and list(floor[0].get_ydata()) == [12.0, 12.0]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("resolution floor W + h = 12 periods" in t for t in texts), texts
+    assert "off -> on drawn" in ax.get_legend().get_title().get_text()
+    cond = ax.get_title()
+    for want in ("p = 0.1", "0.032", r"$\omega_0$ = 14.9", "W = 10", "h = 2"):
+        assert want in cond, (want, cond)
+    assert "switching times vs b" in fig._suptitle.get_text()
+
+
+def test_switch_sweep_without_windows_in_the_summary_draws_no_floor(tmp_path):
+    d = str(tmp_path)
+    make_switch_sweep(d)
+    ax = plot.switch_sweep(d).axes[0]
+    assert not [l for l in ax.get_lines() if l.get_gid() == "resolution-floor"]
+
+
+def legend_outside(ax):
+    """Whether the axes' legend lies wholly outside its data area (below or beside it)."""
+    fig = ax.figure
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    leg, box = ax.get_legend().get_window_extent(r), ax.get_window_extent(r)
+    return leg.y1 <= box.y0 + 1 or leg.x0 >= box.x1 - 1 or leg.y0 >= box.y1 - 1
+
+
+def faded_alphas(ax):
+    return [c.lines[0].get_alpha() for c in ax.containers
+            if isinstance(c, ErrorbarContainer) and c.get_label() == "_sparse"]
+
+
+def test_crystallize_legends_outside_the_data_the_pressure_in_the_title_sparse_bins_faded(
+        tmp_path):
+    d = str(tmp_path)
+    make_crystallize(d, ics=8)
+    # Five of the eight initial conditions stop early: the coldest bins hold fewer than half.
+    for name in ("crystallize.csv", "crystallize_ensemble.csv"):
+        rows_ = list(csv.reader(open(os.path.join(d, name))))
+        keep = [r for r in rows_[1:] if not (int(r[0]) >= 3 and int(r[1]) >= 500)]
+        write_csv(os.path.join(d, name), rows_[0], keep)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["pressure"] = 0.005
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.crystallize(d)
+    errors = check_figure("crystallize", fig, d)
+    assert not errors, "\n".join(errors)
+    assert "constant pressure at p = 0.005" in fig._suptitle.get_text()
+    for ax in fig.axes:
+        assert legend_outside(ax)
+        texts = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert any(t.startswith("faded") and "under 4 of 8" in t for t in texts), texts
+        assert faded_alphas(ax) == [0.3]
+        sparse = [c for c in ax.containers if c.get_label() == "_sparse"][0]
+        assert all(float(t) < 1e-3 * 10 ** (-49 / 15) for t in sparse.lines[0].get_xdata())
+    # A constant-volume run has no pressure to name.
+    plt.close("all")
+    j.pop("pressure")
+    j["ensemble"] = "constant volume"
+    write_json(os.path.join(d, "summary.json"), j)
+    assert " at p = " not in plot.crystallize(d)._suptitle.get_text()
+
+
+def test_nkkvst_fades_sparse_bins_and_names_the_random_lines_per_curve(tmp_path):
+    d = str(tmp_path)
+    make_nkkvst(d)
+    data = list(csv.reader(open(os.path.join(d, "nkkvst.csv"))))
+    for r in data[1:]:  # the coldest and hottest bins reached by 3 of the 10 ICs
+        if r[1] in ("-4.875", "-2.125"):
+            r[5] = "3"
+    write_csv(os.path.join(d, "nkkvst.csv"), data[0], data[1:])
+    j = json.load(open(os.path.join(d, "summary.json")))
+    for k, c in enumerate(j["curves"]):
+        c["initial_conditions"] = 10
+        c["random_placement_final_nkk_over_n"] = {"mean": 0.2 + 0.001 * k, "stderr": 0.01}
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.nkkvst(d)
+    errors = check_figure("nkkvst", fig, d)
+    assert not errors, "\n".join(errors)
+    ax, axp = fig.axes
+    assert faded_alphas(ax) == [0.3] * 4 and faded_alphas(axp) == [0.3] * 4
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    rp = [t for t in texts if "random placement" in t]
+    assert len(rp) == 1 and "per curve" in rp[0] and "colour" in rp[0] and "0.200 to 0.203" in rp[0]
+    assert any(t.startswith("faded") and "under 5 of 10" in t for t in texts), texts
+    # Each curve's random-placement line is drawn in the curve's colour.
+    dotted = [l.get_color() for l in ax.get_lines() if l.get_linestyle() == ":"]
+    assert dotted == ["C0", "C1", "C2", "C3"], dotted
+    assert legend_outside(ax) and legend_outside(axp)
+    curves = [t.get_text() for t in axp.get_legend().get_texts()]
+    assert curves == [c["label"] for c in j["curves"]], curves
+
+
+def test_md_gain_sweep_drops_a_linear_response_hidden_under_md_and_says_so(tmp_path):
+    d = str(tmp_path)
+    make_gain_sweep(d, linear=True, off=False)  # gain_linear = gain: the dashed line is hidden
+    ax = plot.gain_sweep(d).axes[0]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert not any(t.startswith("linear response") for t in texts), texts
+    assert any(t.startswith("md; under it: linear response") for t in texts), texts
+    dashed = [l for l in ax.get_lines() if l.get_label().startswith("linear response")]
+    assert dashed and "MD within 0%" in dashed[0].get_label()  # still drawn, just not listed
+    # Far from MD, it is its own entry.
+    plt.close("all")
+    data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
+    i = data[0].index("gain_linear")
+    for r in data[1:]:
+        r[i] = str(3 * float(r[i]))
+    write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
+    texts = [t.get_text() for t in plot.gain_sweep(d).axes[0].get_legend().get_texts()]
+    assert any(t.startswith("linear response (dashed; MD within 67%)") for t in texts), texts
+
+
+def test_a_legend_that_would_cover_the_data_goes_below_the_axes(tmp_path):
+    d = str(tmp_path)
+    values = [14.0 + 0.025 * k for k in range(41)]
+    write_csv(os.path.join(d, "sweep.csv"),
+              ["value", "pressure", "gain", "error_estimate", "gain_linear", "off_gain",
+               "off_error_estimate", "gain_ratio", "gain_ratio_error", "contacts_changed",
+               "network", "status"],
+              [[v, 0.1, 1.0 if k % 2 else 1e-3, 1e-4, 0.0, 1e-3 if k % 2 else 1.0, 1e-4,
+                1e3 if k % 2 else 1e-3, 1e-4, 0, 0, "ok"] for k, v in enumerate(values)])
+    write_json(os.path.join(d, "summary.json"), {"over": "drive.omega", "x_axis": OMEGA_AXIS,
+                                                 "method": "md", "title": "zigzag"})
+    fig = plot.gain_sweep(d)
+    errors = check_figure("gain_sweep", fig, d)
+    assert not errors, "\n".join(errors)
+    for ax in fig.axes:
+        assert ax.get_legend().get_gid() == "grains-moved"
+        assert legend_outside(ax)
+    # A legend with room beside the data stays inside its axes.
+    plt.close("all")
+    d2 = str(tmp_path / "room")
+    os.makedirs(d2)
+    make_gain_sweep(d2, linear=False, off=False)
+    ax = plot.gain_sweep(d2).axes[0]
+    assert ax.get_legend().get_gid() == "grains-movable"
+    r = ax.figure.canvas.get_renderer()
+    assert not plot._covers_data(ax.get_legend(), ax, r)
+
+
+def test_drawings_have_a_legend_readable_port_labels_and_symbols(tmp_path):
+    d = str(tmp_path / "tp")
+    os.makedirs(d)
+    make_three_port(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["title"] = "N = 5 x 5 device, omega0 = 16, A0 = 1e-6 (paper Fig. ThreePort)"
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.three_port(d)
+    assert fig._suptitle.get_text() == \
+        r"N = 5 x 5 device, $\omega_0$ = 16, $A_0$ = 1e-6 (paper Fig. ThreePort)"
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    for want in ("heavy grain ($m_L$)", "light grain ($m_S$)", "port 1: output",
+                 "port 2: control", "port 3: input", "contact"):
+        assert want in texts, (want, texts)
+    assert "broken contact" in [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    ports = [t for ax in fig.axes[:2] for t in ax.texts if t.get_gid() == "port"]
+    assert sorted(t.get_text() for t in ports) == ["1", "1", "2", "2", "3", "3"]
+    for t in ports:  # dark text on a white halo, not yellow on light blue
+        assert matplotlib.colors.to_rgb(t.get_color()) == (
+            matplotlib.colors.to_rgb(plot.PORT_TEXT))
+        assert sum(matplotlib.colors.to_rgb(t.get_color())) < 0.5
+        assert t.get_path_effects(), "no halo"
+    # The drawing's legend lies below it, not over the grains.
+    assert legend_outside(fig.axes[0])
+    plt.close("all")
+    d = str(tmp_path / "knobs")
+    os.makedirs(d)
+    make_knobs(d)
+    fig = plot.knobs(d)
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    assert texts == ["knobbed grain (core and knobs)", "plain grain (no knobs)"], texts
+    plt.close("all")
+    d = str(tmp_path / "packings")
+    os.makedirs(d)
+    make_packings(d)
+    fig = plot.packings(d)
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    assert texts == ["heavy grain ($m_L$)", "light grain ($m_S$)"], texts
+
+
+def test_plain_quantities_become_symbols_outside_math_only():
+    assert plot.symbols("omega0 = 16, A0 = 1e-6, p = 0.1 <-> 0.032") == \
+        r"$\omega_0$ = 16, $A_0$ = 1e-6, p = 0.1 $\leftrightarrow$ 0.032"
+    assert plot.symbols("G vs p for omega0 T/2pi = 1e4") == r"G vs p for $\omega_0 T / 2\pi$ = 1e4"
+    assert plot.symbols("N_kk = 11, m_L/m_S = 10") == r"$N_{kk}$ = 11, $m_L/m_S$ = 10"
+    # Scene keys, math already written and words that merely contain a symbol's name stay.
+    for same in ("--set gain.p_off=0.032", r"$\omega_0$ = 14.9", "drive.omega", "A0x", "bA0"):
+        assert plot.symbols(same) == same, same
+
+
+def test_knobs_config_shows_each_snapshots_temperature_and_flags_one_not_cold(tmp_path, capsys):
+    d = str(tmp_path)
+    make_knobs_config(d)
+    snaps = json.load(open(os.path.join(d, "snapshots.json")))
+    snaps[0]["temperature"], snaps[1]["temperature"] = 9.7e-7, 8.5e-4
+    snaps[1].update({"nkk": 11, "wanted_nkk": 17})
+    write_json(os.path.join(d, "snapshots.json"), snaps)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    cooled = "temperature and pressure"
+    j["initial_conditions"] = [{"final_temperature": 1e-6, "stopped_by": cooled},
+                               {"final_temperature": 5e-7, "stopped_by": cooled},
+                               {"final_temperature": 3e-3, "stopped_by": "max_time"}]
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.knobs_config(d)
+    t0, t1 = fig.axes[0].get_title(), fig.axes[1].get_title().replace("\n", " ")
+    assert t0 == "$N_{kk}$ = 1 (wanted 1), T = 9.7e-07", t0
+    assert t1 == "$N_{kk}$ = 11 (wanted 17), T = 0.00085 (not cold)", t1
+    assert "not cold" in capsys.readouterr().err
+    notes = [t.get_text() for t in fig.axes[0].texts if t.get_gid() == "cold-note"]
+    assert notes and "1e-06" in notes[0], notes
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    assert "knobbed grain (core and knobs)" in texts and "plain grain (no knobs)" in texts
+    # An explicit stop temperature is the cold range.
+    plt.close("all")
+    j["stop_temperature"] = 1e-3
+    write_json(os.path.join(d, "summary.json"), j)
+    assert "not cold" not in plot.knobs_config(d).axes[1].get_title()
+
+
+def test_a_filled_band_counts_as_data_a_shade_does_not():
+    fig, ax = plt.subplots()
+    band = ax.fill_between([0, 1], [0, 0], [1, 1], label="gap")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    plot.legend(ax, loc="upper right")
+    r = fig.canvas.get_renderer()
+    fig.canvas.draw()
+    assert plot._covers_data(ax.get_legend(), ax, r)
+    band.set_gid("shade")
+    assert not plot._covers_data(ax.get_legend(), ax, r)
+    assert plot.place_legends(fig) is False
+    band.set_gid(None)
+    assert plot.place_legends(fig) is True and ax.get_legend().get_gid() == "grains-moved"
+
+
+def test_axis_labels_show_symbols_too(tmp_path):
+    d = str(tmp_path)
+    make_gain_ratio_pon(d)
+    fig = plot.gain_ratio_pon(d)
+    assert "omega0" not in fig.axes[1].get_ylabel() and r"$\omega_0$" in fig.axes[1].get_ylabel()
+
+
+def test_a_tiny_square_wave_draws_without_a_crash(tmp_path, capsys):
+    d = str(tmp_path)
+    write_csv(os.path.join(d, "switch.csv"), ["t_over_dt", "F1", "on"], [[0.0, 0.0, 1]])
+    write_json(os.path.join(d, "summary.json"),
+               {"mode": "square", "damping": 0.0, "p_on": 0.1, "p_off": 0.032,
+                "steady_state": {"passed": False,
+                                 "failed_because": "dynamics.damping = 0: nothing decays"}})
+    fig = plot.switch(d)
+    assert [t for t in fig.axes[1].texts if t.get_gid() == "steady-failed"]
+    assert "linear axis" in capsys.readouterr().err
+    assert os.path.exists(os.path.join(d, "switch.png")) and \
+        os.path.exists(os.path.join(d, "switch.svg"))
