@@ -245,11 +245,17 @@ void print_gain_figure_fields(const nlohmann::json& s) {
                         c["points_within_error_of_linear"].get<std::size_t>(),
                         c["points"].get<std::size_t>());
     }
-    if (s.contains("largest_relative_difference"))
-        std::printf("curves differ by at most %.3g (relative, at %s = %.4g)\n",
-                    s["largest_relative_difference"]["relative"].get<double>(),
+    if (s.contains("largest_relative_difference")) {
+        // Named: a difference between curves at other drive frequencies is no error estimate.
+        std::string names;
+        for (const nlohmann::json& c : s["curve_results"])
+            names += (names.empty() ? "" : ", ") +
+                     (c.is_object() ? c.value("label", std::string("?")) : std::string("?"));
+        std::printf("G of the curves (%s) differs by at most %.3g (relative, at %s = %.4g)\n",
+                    names.c_str(), s["largest_relative_difference"]["relative"].get<double>(),
                     s["over"].get<std::string>().c_str(),
                     s["largest_relative_difference"]["value"].get<double>());
+    }
     if (s.contains("p_on_ratios"))
         for (const nlohmann::json& r : s["p_on_ratios"])
             if (r.contains("largest_ratio"))
@@ -312,6 +318,9 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
                 op.resume = o.resume && std::filesystem::exists(op.out + "/sweep_checkpoint.json");
                 nlohmann::json ex = extra;
                 ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
+                // Each curve's lines (its on/off ratios among them) under its own heading.
+                std::printf("curve %s (%s):\n", ex["label"].get<std::string>().c_str(),
+                            curves[i].c_str());
                 run_measurement_sweep(
                     op, SweepOptions{base.figure.over, base.figure.values, "gain"}, ex);
             });
