@@ -179,6 +179,11 @@ TEST(Interrupts, CrystallizeKeepsItsFinishedInitialConditionsAndResumes) {
          "crystallize.initial_conditions=4", "--set", "crystallize.melt_time=300", "--set",
          "crystallize.sample_every=100", "--set", "crystallize.max_time=300", "--threads", "1"},
         base, "crystallize_checkpoint.json", {"crystallize.csv", "crystallize_ensemble.csv"});
+    // The resumed result's cost counts the interrupted run too (until its last save).
+    const json s = json::parse(slurp(base / "cut" / "summary.json"));
+    EXPECT_GT(s["all_runs_wall_seconds"].get<double>(), s["wall_seconds"].get<double>());
+    const json f = json::parse(slurp(base / "full" / "summary.json"));
+    EXPECT_EQ(f["all_runs_wall_seconds"].get<double>(), f["wall_seconds"].get<double>());
     fs::remove_all(base);
 }
 

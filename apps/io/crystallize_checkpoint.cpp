@@ -1,6 +1,7 @@
 #include "io/crystallize_checkpoint.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -148,6 +149,10 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
             loaded_finished_[std::stoul(it.key())] = it.value();
         for (auto it = j["in_progress"].begin(); it != j["in_progress"].end(); ++it)
             loaded_progress_[std::stoul(it.key())] = it.value();
+        // Outside the checksum: a run-time record, not part of the result.
+        if (j.contains("elapsed_seconds") && j["elapsed_seconds"].is_number() &&
+            j["elapsed_seconds"].get<double>() >= 0.0 && j["elapsed_seconds"].get<double>() < 1e9)
+            earlier_seconds_ = std::max(earlier_seconds_, j["elapsed_seconds"].get<double>());
     }
     for (const auto& [ic, r] : loaded_finished_)
         loaded_progress_.erase(ic);
@@ -316,6 +321,9 @@ void CrystallizeCheckpoint::write_locked() {
     for (const auto& [ic, r] : progress_)
         j["in_progress"][std::to_string(ic)] = r;
     j["checksum"] = checkpoint_checksum(j);
+    j["elapsed_seconds"] =
+        earlier_seconds_ +
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     // In place at once: it is the state a killed run resumes from, not a result to stage.
     AtomicFile f(write_path_, AtomicFile::Commit::in_place);
     f.write(j.dump() + "\n");

@@ -6,6 +6,7 @@
 // uninterrupted run also restarted from); a checkpoint of another scene or seed is refused.
 // Under MPI each rank writes what its initial conditions did (rank 0 to the file above, rank R
 // to crystallize_checkpoint.rank-R.json); a resume on any number of ranks merges the files.
+#include <chrono>
 #include <cstddef>
 #include <functional>
 #include <map>
@@ -60,6 +61,9 @@ class CrystallizeCheckpoint {
     const nlohmann::json* finished(std::size_t ic) const;
     const nlohmann::json* in_progress(std::size_t ic) const;
     std::size_t resumed_finished() const { return loaded_finished_.size(); }
+    // Wall time the earlier runs of a resumed result spent (until their last save), so that a
+    // result's cost counts every run; 0 for a fresh run.
+    double earlier_seconds() const { return earlier_seconds_; }
     // Thread-safe; each rewrites the whole file atomically.
     void save_finished(std::size_t ic, const nlohmann::json& result);
     void save_progress(std::size_t ic, const nlohmann::json& state);
@@ -82,6 +86,8 @@ class CrystallizeCheckpoint {
     std::map<std::size_t, nlohmann::json> loaded_finished_, loaded_progress_;
     std::mutex mu_;
     std::map<std::size_t, nlohmann::json> finished_, progress_;
+    double earlier_seconds_ = 0.0;
+    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
 } // namespace grains

@@ -441,6 +441,8 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         s["snapshots"] = pick_snapshots(c.snapshot_nkk, full);
     s["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // A resumed result's cost: this run's and the earlier runs' until their last save.
+    s["all_runs_wall_seconds"] = ck.earlier_seconds() + s["wall_seconds"].get<double>();
     MeasureResult r;
     r.summary = s;
     r.tables.push_back(std::move(t));
@@ -464,7 +466,8 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
     std::printf(
         "  N_kk/N liquid %.4f +- %.4f (random placement %.4f), final %.4f +- %.4f (random "
         "placement %.4f +- %.4f); "
-        "packing fraction liquid %.4f, final %.4f; psi6 liquid %.3f, final %.3f; %.2f s\n",
+        "packing fraction liquid %.4f, final %.4f; psi6 liquid %.3f, final %.3f; %.2f s (all "
+        "runs of this result: %.2f s)\n",
         j["liquid_nkk_over_n"]["mean"].get<double>(),
         j["liquid_nkk_over_n"]["stderr"].get<double>(),
         j["random_placement_nkk_over_n"].get<double>(), j["final_nkk_over_n"]["mean"].get<double>(),
@@ -473,7 +476,8 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
         j["random_placement_final_nkk_over_n"]["stderr"].get<double>(),
         j["liquid_packing_fraction"]["mean"].get<double>(),
         j["final_packing_fraction"]["mean"].get<double>(), j["liquid_psi6"]["mean"].get<double>(),
-        j["final_psi6"]["mean"].get<double>(), j["wall_seconds"].get<double>());
+        j["final_psi6"]["mean"].get<double>(), j["wall_seconds"].get<double>(),
+        j["all_runs_wall_seconds"].get<double>());
 }
 
 } // namespace
