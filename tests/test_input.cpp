@@ -236,6 +236,38 @@ TEST(Input, ThreadCountOutsideTheHardwareIsRefused) {
     }
 }
 
+// Every type error of the scene reader echoes the value it read, whatever the key's type.
+TEST(Input, SchemaTypeErrorsEchoTheValue) {
+    struct Case {
+        std::string set, says;
+    };
+    for (const Case& c : std::vector<Case>{
+             {"dynamics.damping=1e-3x", "must be a number, got string '1e-3x'"},
+             {"dynamics.damping=", "must be a number, got string ''"},
+             {"dynamics.damping=true", "must be a number, got boolean true"},
+             {"dynamics.damping=[1, 2]", "got array [ 1, 2 ]"},
+             {"lattice.nx=six", "must be an integer, got string 'six'"},
+             {"lattice.nx=6.5", "must be an integer, got floating-point 6.5"},
+             {"gain.record=3", "must be true or false, got integer 3"},
+             {"gain.method=3", "must be a string, got integer 3"},
+             {"masses.list=heavy", "must be an array of numbers, got string 'heavy'"},
+             {"masses.list=[1, \"x\"]", "got an element of type string 'x'"},
+             {"figure.labels=x", "must be an array of strings, got string 'x'"},
+             {"figure.labels=[1]", "got an element of type integer 1"},
+             {"figure.variants=x", "must be an array of arrays of strings, got string 'x'"},
+             {"figure.variants=[1]", "got an element of type integer 1"},
+             {"figure.variants=[[1]]", "got an element of type integer 1"},
+             {"drive=3", "lies under 'drive', which must be a table, got integer 3"}}) {
+        const std::string e = load_error({c.set});
+        EXPECT_HAS(e, c.says);
+    }
+    // A long value is cut, a control byte is not printed raw.
+    const std::string e = load_error({"dynamics.damping=" + std::string(500, 'x')});
+    EXPECT_HAS(e, "...");
+    EXPECT_LT(e.size(), 200u) << e;
+    EXPECT_EQ(load_error({"dynamics.damping=\"a\\u001bb\""}).find('\x1b'), std::string::npos);
+}
+
 // Class 7: grains run broke contacts and said nothing.
 TEST(Input, RunReportsAChangedContactNetwork) {
     const fs::path out =

@@ -750,6 +750,24 @@ std::string type_name(const toml::node& n) {
     return o.str();
 }
 
+// A value as a type error shows it: its type, then its TOML text on one line, cut after 60
+// bytes, so the user sees what was read (string '1e-3x', array [ 1, 2 ]).
+std::string type_and_value(const toml::node& n) {
+    std::ostringstream o;
+    n.visit([&](const auto& v) { o << v; });
+    std::string text;
+    for (const char c : o.str())
+        if (c == '\n' || c == '\r' || c == '\t') {
+            if (!text.empty() && text.back() != ' ')
+                text += ' ';
+        } else {
+            text += c;
+        }
+    if (text.size() > 60)
+        text = text.substr(0, 57) + "...";
+    return type_name(n) + " " + text;
+}
+
 std::string ref_name(KeyRef r) {
     switch (r) {
     case KeyRef::nx_minus_1:
@@ -924,7 +942,8 @@ toml::node* SchemaReader::find(const std::string& key) {
         const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
         toml::table* t = cur->as_table();
         if (!t)
-            fail(key, "lies under a key that is not a table");
+            fail(key, "lies under '" + key.substr(0, start - 1) + "', which must be a table, got " +
+                          type_and_value(*cur));
         cur = t->get(part);
         if (!cur)
             return nullptr;
@@ -983,7 +1002,7 @@ std::string SchemaReader::string(std::string_view key_) {
     else if (n->is_string())
         v = *n->value<std::string>();
     else
-        fail(key, "must be a string, got " + type_name(*n));
+        fail(key, "must be a string, got " + type_and_value(*n));
     if (!k.allowed.empty() && std::find(k.allowed.begin(), k.allowed.end(), v) == k.allowed.end())
         fail(key, "must be one of " + quoted_list(k.allowed) + ", got \"" + v + "\"");
     return v;
@@ -999,7 +1018,7 @@ bool SchemaReader::boolean(std::string_view key_) {
     }
     if (n->is_boolean())
         return *n->value<bool>();
-    fail(key, "must be true or false, got " + type_name(*n));
+    fail(key, "must be true or false, got " + type_and_value(*n));
 }
 
 // Checked on the 64-bit value before any narrowing.
@@ -1013,7 +1032,7 @@ std::int64_t SchemaReader::integer(std::string_view key_) {
     else if (n->is_integer())
         v = *n->value<std::int64_t>();
     else
-        fail(key, "must be an integer, got " + type_name(*n));
+        fail(key, "must be an integer, got " + type_and_value(*n));
     const std::int64_t hi = k.hi_ref != KeyRef::none ? ref_int(k.hi_ref) : k.int_hi;
     if (v < k.int_lo || v > hi)
         fail(key, "must be an integer in [" + int_text(k.int_lo) + ", " + int_text(hi) + "], got " +
@@ -1036,7 +1055,7 @@ double SchemaReader::number(std::string_view key_) {
     } else if (auto x = n->value<double>(); x && (n->is_floating_point() || n->is_integer())) {
         v = *x;
     } else {
-        fail(key, "must be a number, got " + type_name(*n));
+        fail(key, "must be a number, got " + type_and_value(*n));
     }
     if (!sign_holds(k.sign, v))
         fail(key, k.sign == Sign::any
@@ -1064,10 +1083,10 @@ std::vector<double> SchemaReader::numbers(std::string_view key_) {
     }
     const toml::array* a = n->as_array();
     if (!a)
-        fail(key, "must be an array of numbers, got " + type_name(*n));
+        fail(key, "must be an array of numbers, got " + type_and_value(*n));
     for (const toml::node& e : *a) {
         if (!(e.is_floating_point() || e.is_integer()))
-            fail(key, "must be an array of numbers, got an element of type " + type_name(e));
+            fail(key, "must be an array of numbers, got an element of type " + type_and_value(e));
         out.push_back(*e.value<double>());
     }
     for (double v : out)
@@ -1089,10 +1108,10 @@ std::vector<std::string> SchemaReader::strings(std::string_view key_) {
     }
     const toml::array* a = n->as_array();
     if (!a)
-        fail(key, "must be an array of strings");
+        fail(key, "must be an array of strings, got " + type_and_value(*n));
     for (const toml::node& e : *a) {
         if (!e.is_string())
-            fail(key, "must be an array of strings, got an element of type " + type_name(e));
+            fail(key, "must be an array of strings, got an element of type " + type_and_value(e));
         out.push_back(*e.value<std::string>());
     }
     return out;
@@ -1109,15 +1128,17 @@ std::vector<std::vector<std::string>> SchemaReader::string_lists(std::string_vie
     }
     const toml::array* a = n->as_array();
     if (!a)
-        fail(key, "must be an array of arrays of strings");
+        fail(key, "must be an array of arrays of strings, got " + type_and_value(*n));
     for (const toml::node& e : *a) {
         const toml::array* inner = e.as_array();
         if (!inner)
-            fail(key, "must be an array of arrays of strings");
+            fail(key, "must be an array of arrays of strings, got an element of type " +
+                          type_and_value(e));
         std::vector<std::string> v;
         for (const toml::node& x : *inner) {
             if (!x.is_string())
-                fail(key, "must be an array of arrays of strings");
+                fail(key, "must be an array of arrays of strings, got an element of type " +
+                              type_and_value(x));
             v.push_back(*x.value<std::string>());
         }
         out.push_back(v);
