@@ -236,6 +236,30 @@ TEST(Input, ThreadCountOutsideTheHardwareIsRefused) {
     }
 }
 
+// An option's value of the wrong type names what the option takes and echoes the value, not
+// CLI11's "Could not convert".
+TEST(Input, AnOptionOfTheWrongTypeNamesWhatItTakes) {
+    struct Case {
+        std::string args, says;
+    };
+    for (const Case& c : std::vector<Case>{
+             {"info --threads abc", "--threads takes a whole number of worker threads in [1, "},
+             {"info --threads 2.5", "got '2.5'"},
+             {"info --threads ''", "--threads takes a whole number"},
+             {"info --threads 99999999999999999999", "got '99999999999999999999'"},
+             {"sweep --over drive.omega --values 1,2 --refine ratio --refine-max many",
+              "--refine-max takes a whole number of extra points in [1, 1000], got 'many'"},
+             {"sweep --over drive.omega --values 1,2 --refine ratio --refine-tol tiny",
+              "--refine-tol takes a number >= 0"}}) {
+        const Cli r = run_cli(c.args);
+        EXPECT_EQ(r.rc, kExitUsage) << c.args << ": " << r.err;
+        EXPECT_HAS(r.err, c.says);
+        EXPECT_EQ(r.err.find("Could not convert"), std::string::npos) << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << r.err;
+    }
+    EXPECT_HAS(run_cli("info --threads abc").err, "got 'abc' (grains help info lists its options)");
+}
+
 // Every type error of the scene reader echoes the value it read, whatever the key's type.
 TEST(Input, SchemaTypeErrorsEchoTheValue) {
     struct Case {

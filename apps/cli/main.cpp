@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <map>
 #include <new>
 #include <string>
 #include <thread>
@@ -13,6 +14,7 @@
 
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
+#include "io/configuration_file.hpp"
 #include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
 #include "io/output_folder.hpp"
@@ -103,6 +105,47 @@ std::string unexpected_argument(const CLI::App& cmd) {
     return "";
 }
 
+// A numeric option's value that is not a number of its kind, as what the option takes and the
+// value given ("--threads takes a whole number ..., got 'abc'").
+std::string option_value_error(const std::string& flag, const std::string& value,
+                               const std::string& command, int hw) {
+    const std::map<std::string, std::string> takes = {
+        {"--threads", format("a whole number of worker threads in [1, %d] (this machine's "
+                             "hardware threads)",
+                             hw)},
+        {"--ranks-per-ic", "a whole number >= 1 that divides the number of MPI ranks"},
+        {"--refine-tol", "a number >= 0, the bracket width in the swept key's units (0: the grid "
+                         "spacing / 1000)"},
+        {"--refine-max", "a whole number of extra points in [1, 1000]"}};
+    const auto it = takes.find(flag);
+    return format("%s takes %s, got '%s' (%s)", flag.c_str(),
+                  it != takes.end() ? it->second.c_str() : "a value of another type",
+                  grains::shown(value).c_str(),
+                  (command.empty() ? "grains --help lists the commands"
+                                   : "grains help " + command + " lists its options")
+                      .c_str());
+}
+
+// CLI11's "Could not convert: --threads = abc" as option_value_error says it.
+std::string conversion_error(const std::string& what, const std::string& command, int hw) {
+    const std::string head = "Could not convert: ";
+    const std::size_t eq = what.find(" = ");
+    if (what.rfind(head, 0) != 0 || eq == std::string::npos)
+        return what + " (grains help " + command + " lists its options)";
+    return option_value_error(what.substr(head.size(), eq - head.size()), what.substr(eq + 3),
+                              command, hw);
+}
+
+// CLI11 converts "" to 0: a numeric option's empty value is refused before it is (the validator's
+// message is recognised by its text).
+constexpr const char* kEmptyValue = "an empty value";
+const CLI::Validator& non_empty() {
+    static const CLI::Validator v(
+        [](const std::string& s) { return s.empty() ? std::string(kEmptyValue) : std::string(); },
+        "", "non-empty");
+    return v;
+}
+
 std::string default_out_help(const std::string& name) {
     return "write summary.json, data and the checkpoint to DIR (default out/" + name +
            ", named on stderr before any work; refused if it holds another command's result)";
@@ -123,7 +166,8 @@ int run_grains(int argc, char** argv, std::string& error) {
             ->type_name("KEY=VALUE");
         outs.push_back(
             c->add_option("--out", o.out, "write summary.json and data to DIR")->type_name("DIR"));
-        c->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
+        c->add_option("--threads", o.threads, "worker threads (1 to the hardware count)")
+            ->check(non_empty());
     };
     CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
     CLI::App* run = app.add_subcommand("run", "run the scene's protocol (driven, damped MD)");
@@ -174,9 +218,11 @@ int run_grains(int argc, char** argv, std::string& error) {
                      "bracket width to reach, in the swept key's units (default: the grid "
                      "spacing / 1000)")
         ->type_name("DX")
+        ->check(non_empty())
         ->needs(refine);
     sweep->add_option("--refine-max", w.refine_max, "at most this many extra points (default 40)")
         ->type_name("N")
+        ->check(non_empty())
         ->needs(refine);
     // Finished points are kept in --out as they finish: --resume DIR runs only the rest.
     std::string sweep_resume, figure_resume;
@@ -211,7 +257,8 @@ int run_grains(int argc, char** argv, std::string& error) {
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
     outs.push_back(
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
-    figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
+    figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)")
+        ->check(non_empty());
     CLI::Option* figure_resume_opt = resume_option(figure, figure_resume, "figure", "parts");
     // --resume DIR is the output folder too: --out, if given, must name the same one.
     auto take_resume = [&](CLI::Option* opt, const std::string& dir) {
@@ -236,7 +283,8 @@ int run_grains(int argc, char** argv, std::string& error) {
     for (CLI::App* c : team_commands)
         c->add_option("--ranks-per-ic", o.ranks_per_ic,
                       "under mpirun: ranks that share the umbrella copies of one initial "
-                      "condition (divides the rank count; default 1)");
+                      "condition (divides the rank count; default 1)")
+            ->check(non_empty());
     for (CLI::App* c : common_commands)
         add_common(c);
     for (const MeasureCommand& mc : measure_commands) {
@@ -285,6 +333,7 @@ int run_grains(int argc, char** argv, std::string& error) {
             return grains::kExitUsage;
         }
     }
+    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -294,6 +343,23 @@ int run_grains(int argc, char** argv, std::string& error) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
+        // A numeric option's value: what the option takes, and the value given.
+        const std::string command = argc > 1 && argv[1][0] != '-' ? argv[1] : "";
+        const std::string what = e.what(), empty = kEmptyValue;
+        if (dynamic_cast<const CLI::ConversionError*>(&e)) {
+            error = conversion_error(what, command, hw);
+            return grains::kExitUsage;
+        }
+        if (dynamic_cast<const CLI::ValidationError*>(&e) && what.find(':') != std::string::npos &&
+            what.size() >= empty.size() &&
+            what.compare(what.size() - empty.size(), empty.size(), empty) == 0) {
+            error = option_value_error(what.substr(0, what.find(':')), "", command, hw);
+            return grains::kExitUsage;
+        }
+        if (dynamic_cast<const CLI::ValidationError*>(&e) && !command.empty()) {
+            error = format("%s (grains help %s lists its options)", what.c_str(), command.c_str());
+            return grains::kExitUsage;
+        }
         // A mistyped option says so first: it is often why a required one is missing.
         error.clear();
         for (const CLI::App* c : app.get_subcommands({}))
@@ -315,7 +381,6 @@ int run_grains(int argc, char** argv, std::string& error) {
         o.out_given = o.out_given || opt->count() > 0;
     for (const CLI::Option* so : scene_opts)
         o.scene_given = o.scene_given || so->count() > 0;
-    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (o.threads < 1 || o.threads > hw) {
         error = format("--threads must lie in [1, %d] (this machine's hardware threads), got %d",
                        hw, o.threads);
