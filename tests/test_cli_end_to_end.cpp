@@ -788,3 +788,70 @@ TEST(CliEndToEnd, RunTrajectoryIsReadByNkk) {
         << slurp(d / "nkk.log");
     fs::remove_all(d);
 }
+
+// A --set of a key the measurement does not read would change nothing: refused before any work
+// (exit 64, one line naming the keys it reads), for the single commands, the sweep and
+// convergence; an option and a --set of the same key are refused naming both. A scene file's
+// own tables are not judged.
+TEST(CliEndToEnd, ASetTheMeasurementDoesNotReadIsRefused) {
+    const fs::path d = scratch("unread_set");
+    const fs::path out = d / "never";
+    struct Case {
+        std::vector<std::string> args;
+        std::vector<std::string> says;
+    };
+    const std::vector<Case> cases = {
+        {{"gain", "--set", "crystallize.damping=0.3"},
+         {"--set crystallize.damping", "the gain measurement does not read this key",
+          "gain reads model.*", "gain.*", "knobs.count"}},
+        // An inline table is judged by the keys it sets.
+        {{"gain", "--set", "crystallize={damping=0.3}"}, {"--set crystallize.damping"}},
+        {{"gain", "--set", "gain.periods=300", "--set", "vacf.duration=2"},
+         {"--set vacf.duration"}},
+        {{"spectrum", "--set", "gain.method=linear"},
+         {"--set gain.method", "the spectrum measurement", "spectrum reads", "analysis.*"}},
+        {{"switch", "--set", "analysis.method=dense"}, {"--set analysis.method"}},
+        {{"vacf", "--set", "gain.periods=3"}, {"--set gain.periods", "vacf reads"}},
+        {{"sweep", "--measure", "gain", "--over", "drive.omega", "--values", "14,15", "--set",
+          "crystallize.damping=0.3"},
+         {"grains sweep --measure gain: --set crystallize.damping"}},
+        {{"sweep", "--over", "pressure.target", "--values", "0.1,0.2", "--set", "gain.p_off=0.01"},
+         {"grains sweep --measure spectrum: --set gain.p_off"}},
+        {{"convergence", "--set", "switch.cycles=3"}, {"--set switch.cycles", "gain reads"}},
+        // An option and a --set of its key, whatever their values.
+        {{"gain", "--method", "linear", "--set", "gain.method=md"},
+         {"--method linear and --set gain.method=md both set gain.method"}},
+        {{"gain", "--method", "md", "--set", "gain={method=\"md\"}"}, {"both set gain.method"}},
+        {{"sweep", "--over", "drive.omega", "--values", "14,15", "--set", "drive.omega=3"},
+         {"--over drive.omega and --set drive.omega=3 both set drive.omega"}},
+    };
+    for (const Case& c : cases) {
+        std::vector<std::string> args = c.args;
+        args.insert(args.end(), {"--out", out.string()});
+        std::string what;
+        for (const std::string& a : args)
+            what += a + " ";
+        EXPECT_EQ(run_cli(args, d / "log"), 64) << what << slurp(d / "log");
+        const std::string text = slurp(d / "log");
+        EXPECT_EQ(text.rfind("grains: error: ", 0), 0u) << what << text;
+        EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << what << "one line: " << text;
+        for (const std::string& s : c.says)
+            EXPECT_NE(text.find(s), std::string::npos) << what << text;
+        EXPECT_FALSE(fs::exists(out)) << what << "wrote its folder";
+    }
+    // Keys it does read, and a key outside the schema (the scene names the nearest) still pass
+    // to the scene.
+    EXPECT_EQ(run_cli({"gain", "--method", "linear", "--set", "drive.omega=14.5", "--set",
+                       "dynamics.damping=1e-3"},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    EXPECT_EQ(run_cli({"gain", "--set", "gain.metod=md"}, d / "log"), 2) << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find("gain.method"), std::string::npos) << slurp(d / "log");
+    // A scene file may hold tables the command does not read.
+    std::ofstream(d / "scene.toml") << slurp(fs::path(GRAINS_SOURCE_DIR) / "scenes/device.toml")
+                                    << "\n[crystallize]\ndamping = 0.3\n";
+    EXPECT_EQ(run_cli({"gain", (d / "scene.toml").string(), "--method", "linear"}, d / "log"), 0)
+        << slurp(d / "log");
+    fs::remove_all(d);
+}

@@ -7,7 +7,72 @@
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
 
+#include <toml++/toml.h>
+
 namespace grains {
+
+namespace {
+
+// The dotted leaf keys of a table ("gain.method"), found depth first.
+void leaf_keys(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
+    for (const auto& [k, v] : t) {
+        const std::string key = prefix + std::string(k.str());
+        if (const toml::table* inner = v.as_table())
+            leaf_keys(*inner, key + ".", out);
+        else
+            out.push_back(key);
+    }
+}
+
+} // namespace
+
+std::vector<std::string> keys_set_by(const std::string& kv) {
+    const std::size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+        return {};
+    // As the scene reads it (TOML, else a bare word), so that an inline table or a quoted key
+    // names the keys it really sets; text TOML cannot read is left to the scene's own error.
+    for (const std::string& value : {kv.substr(eq + 1), std::string("\"\"")})
+        try {
+            const toml::table t = toml::parse(kv.substr(0, eq) + " = " + value);
+            std::vector<std::string> keys;
+            leaf_keys(t, "", keys);
+            return keys;
+        } catch (const toml::parse_error&) {
+        }
+    return {};
+}
+
+std::string unread_set_error(const MeasurementEntry& m, const CommonOptions& o,
+                             const std::string& command) {
+    for (const std::string& kv : o.sets)
+        for (const std::string& key : keys_set_by(kv)) {
+            // A key outside the schema is the scene's to refuse, with its nearest key.
+            if (!find_schema_key(key) || reads_key(m, key))
+                continue;
+            // A value the scene refuses is named by the scene first (SceneError): what is wrong
+            // with it matters more than that it would not be read.
+            const SceneText t = read_scene_text(o);
+            (void)parse_scene(t.text, t.source, o.sets);
+            std::string reads;
+            for (const std::string& r : m.reads)
+                reads += (reads.empty() ? "" : ", ") + (r.back() == '.' ? r + "*" : r);
+            return command + ": --set " + key + ": the " + m.name +
+                   " measurement does not read this key, so it would change nothing; " + m.name +
+                   " reads " + reads;
+        }
+    return "";
+}
+
+std::string option_set_conflict(const std::vector<std::string>& sets, const std::string& flag,
+                                const std::string& value, const std::string& key) {
+    for (const std::string& kv : sets)
+        for (const std::string& k : keys_set_by(kv))
+            if (k == key)
+                return flag + " " + value + " and --set " + kv + " both set " + key +
+                       "; give one of them";
+    return "";
+}
 
 int run_measurement(const CommonOptions& o, const std::string& name, const nlohmann::json& extra) {
     const MeasurementEntry& m = find_measurement(name);

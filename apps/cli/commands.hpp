@@ -68,6 +68,19 @@ int run_measurement(const CommonOptions& o, const std::string& name,
 int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                           const nlohmann::json& extra);
 
+// The dotted scene keys one --set KEY=VALUE sets: KEY, or the leaves of an inline table
+// ("gain={method=\"md\"}": gain.method); none when it is not KEY=VALUE.
+std::vector<std::string> keys_set_by(const std::string& kv);
+// The command line's error (one line, "" when none) for a --set of o.sets of a schema key that
+// measurement `m` does not read: it would change nothing, so it is refused naming the keys `m`
+// reads. A scene that does not parse with o.sets is refused first (SceneError, from the scene).
+std::string unread_set_error(const MeasurementEntry& m, const CommonOptions& o,
+                             const std::string& command);
+// The error ("" when none) for an option (`flag value`, short for --set key=value) whose key a
+// --set of `sets` sets too: which of the two should win is not the command line's to guess.
+std::string option_set_conflict(const std::vector<std::string>& sets, const std::string& flag,
+                                const std::string& value, const std::string& key);
+
 SceneText read_scene_text(const CommonOptions& o);
 Scene load_scene_or_builtin(const CommonOptions& o);
 

@@ -409,12 +409,22 @@ int run_grains(int argc, char** argv, std::string& error) {
         if (run->parsed())
             return timed(grains::cmd_run(o));
         if (sweep->parsed()) {
+            error = grains::unread_set_error(grains::find_measurement(w.measure), o,
+                                             "grains sweep --measure " + w.measure);
+            if (error.empty()) // every point sets the swept key itself, after the --set
+                error = grains::option_set_conflict(o.sets, "--over", w.over, w.over);
+            if (!error.empty())
+                return grains::kExitUsage;
             if (!take_resume(sweep_resume_opt, sweep_resume) ||
                 !take_default_out(o, "sweep", error))
                 return grains::kExitUsage;
             return timed(grains::cmd_sweep(o, w));
         }
         if (conv->parsed()) {
+            error = grains::unread_set_error(grains::find_measurement("gain"), o,
+                                             "grains convergence (gain points)");
+            if (!error.empty())
+                return grains::kExitUsage;
             if (!take_resume(conv_resume_opt, conv_resume) ||
                 !take_default_out(o, "convergence", error))
                 return grains::kExitUsage;
@@ -424,17 +434,27 @@ int run_grains(int argc, char** argv, std::string& error) {
             if (!mc.app->parsed())
                 continue;
             const grains::MeasurementEntry& m = *mc.entry;
+            if (!m.scene_required.empty() && !o.scene_given) {
+                error = "grains " + m.name + " needs a scene (the built-in device is not one " +
+                        "it runs): give " + m.scene_required;
+                return grains::kExitUsage;
+            }
+            for (std::size_t k = 0; k < m.options.size() && error.empty(); ++k)
+                if (mc.app->get_option(m.options[k].flag)->count() > 0)
+                    error = grains::option_set_conflict(o.sets, m.options[k].flag, mc.values[k],
+                                                        m.options[k].key);
+            if (!error.empty())
+                return grains::kExitUsage;
+            // Only the command line's --set is judged: a scene file may hold any table.
+            error = grains::unread_set_error(m, o, "grains " + m.name);
+            if (!error.empty())
+                return grains::kExitUsage;
             for (std::size_t k = 0; k < m.options.size(); ++k)
                 if (!mc.values[k].empty())
                     o.sets.push_back(m.options[k].key + "=" + mc.values[k]);
             // A checkpoint lives in the output folder: --resume DIR writes there too.
             if (mc.resume && !take_resume(mc.resume, mc.resume_dir))
                 return grains::kExitUsage;
-            if (!m.scene_required.empty() && !o.scene_given) {
-                error = "grains " + m.name + " needs a scene (the built-in device is not one " +
-                        "it runs): give " + m.scene_required;
-                return grains::kExitUsage;
-            }
             // A command that keeps its finished parts always has a folder for them.
             if (m.resumable || m.keeps_parts) {
                 if (!take_default_out(o, m.name, error))
