@@ -855,3 +855,38 @@ TEST(CliEndToEnd, ASetTheMeasurementDoesNotReadIsRefused) {
         << slurp(d / "log");
     fs::remove_all(d);
 }
+
+// grains figure without a name lists the figures with what each shows, as its help says.
+TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
+    const fs::path d = scratch("figure_list");
+    ASSERT_EQ(run_cli({"figure"}, d / "log"), 0) << slurp(d / "log");
+    const std::string text = slurp(d / "log");
+    std::size_t listed = 0;
+    for (const auto& e : fs::directory_iterator(fs::path(GRAINS_SOURCE_DIR) / "scenes/paper")) {
+        if (e.path().extension() != ".toml")
+            continue;
+        ++listed;
+        EXPECT_NE(text.find("\n  " + e.path().stem().string() + " "), std::string::npos)
+            << e.path().stem() << " not listed: " << text;
+    }
+    EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')), listed + 2)
+        << text;
+    // One line each, from the scene's own comment, without the paper's figure name again.
+    EXPECT_NE(text.find("AllPart_w"), std::string::npos);
+    EXPECT_NE(text.find("the N = 30 device at p = 0.1 (on) and 3.2e-2 (off); omega = 14.9."),
+              std::string::npos)
+        << text;
+    EXPECT_NE(text.find("(a) b = 1e-2, p_on = 0.1"), std::string::npos) << text;
+    EXPECT_EQ(text.find("Paper Fig."), std::string::npos) << text;
+    for (std::istringstream in(text); !in.eof();) {
+        std::string line;
+        std::getline(in, line);
+        EXPECT_LE(line.size(), 120u) << line;
+    }
+    EXPECT_NE(slurp(d / "log").find("grains figure --scene FILE"), std::string::npos);
+    // With options but no name it is still refused, naming the figures.
+    EXPECT_EQ(run_cli({"figure", "--out", (d / "o").string()}, d / "log"), 2) << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find("needs a figure name"), std::string::npos);
+    EXPECT_FALSE(fs::exists(d / "o"));
+    fs::remove_all(d);
+}

@@ -4,6 +4,8 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <new>
 #include <string>
@@ -15,6 +17,7 @@
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
 #include "io/configuration_file.hpp"
+#include "io/data_dir.hpp"
 #include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
 #include "io/output_folder.hpp"
@@ -151,6 +154,58 @@ std::string default_out_help(const std::string& name) {
            ", named on stderr before any work; refused if it holds another command's result)";
 }
 
+// A figure's one-line description: the first sentence of its scene's leading comment, without
+// the "Paper Fig. NAME" it starts with (a part's "(a)" kept), cut to about 90 characters.
+std::string figure_description(const std::filesystem::path& file) {
+    std::ifstream in(file);
+    std::string text, line;
+    while (std::getline(in, line) && !line.empty() && line[0] == '#') {
+        const std::size_t at = line.find_first_not_of("# ");
+        if (at != std::string::npos)
+            text += (text.empty() ? "" : " ") + line.substr(at);
+    }
+    const std::string paper = "Paper Fig. ";
+    if (text.rfind(paper, 0) == 0) {
+        std::size_t at = text.find_first_of(" :", paper.size());
+        if (at != std::string::npos && text.compare(at, 2, " (") == 0) // "(a): ", a part
+            text.erase(text.find(':', at) == std::string::npos ? at : text.find(':', at), 1);
+        else if (at != std::string::npos && text[at] == ':')
+            ++at;
+        text = text.substr(std::min(text.size(), text.find_first_not_of(' ', at)));
+    }
+    // The first sentence ("Fig. X" inside it is a reference, not its end).
+    for (std::size_t at = text.find(". "); at != std::string::npos; at = text.find(". ", at + 1))
+        if (at < 3 || text.compare(at - 3, 3, "Fig") != 0) {
+            text.resize(at + 1);
+            break;
+        }
+    if (text.size() > 90)
+        text = text.substr(0, text.rfind(' ', 87)) + " ...";
+    return text;
+}
+
+// grains figure without a name: the figures, each with what it shows (scenes/paper/NAME.toml).
+int list_figures() {
+    const std::filesystem::path dir = grains::data_dir() / "scenes" / "paper";
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        const std::string stem = e.path().stem().string();
+        // As grains figure NAME takes them: plain names only.
+        const bool plain = !stem.empty() && std::all_of(stem.begin(), stem.end(), [](char c) {
+            return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+        });
+        if (e.path().extension() == ".toml" && e.is_regular_file() && plain)
+            files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    std::printf("grains figure NAME reproduces one of the paper's figures (%zu, in %s):\n",
+                files.size(), dir.string().c_str());
+    for (const std::filesystem::path& f : files)
+        std::printf("  %-22s %s\n", f.stem().string().c_str(), figure_description(f).c_str());
+    std::printf("grains figure --scene FILE draws a figure scene of your own (docs/scenes.md)\n");
+    return 0;
+}
+
 // The command line run on this rank: the exit status, and the error line when it is not 0.
 int run_grains(int argc, char** argv, std::string& error) {
     CLI::App app{"grains: simulator and analysis toolkit for 2D granular crystals"};
@@ -247,7 +302,8 @@ int run_grains(int argc, char** argv, std::string& error) {
         "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml), or draw your own "
                   "(--scene FILE)");
     std::string figure_name;
-    figure->add_option("name", figure_name, "figure name, e.g. AllPart_w (none: list them)");
+    figure->add_option("name", figure_name,
+                       "figure name, e.g. AllPart_w (none: list them, with what each shows)");
     std::string figure_scene;
     figure
         ->add_option("--scene", figure_scene,
@@ -464,6 +520,8 @@ int run_grains(int argc, char** argv, std::string& error) {
             return timed(grains::run_measurement(o, m.name));
         }
         if (figure->parsed()) {
+            if (argc == 2) // the bare command, as its help says: the list
+                return list_figures();
             if (figure->count("--scene") > 0) {
                 o.scene = figure_scene;
                 o.scene_given = true;
