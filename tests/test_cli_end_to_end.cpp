@@ -136,6 +136,39 @@ fs::path run_both(const std::string& name, std::vector<std::string> args) {
 
 } // namespace
 
+namespace {
+
+// A sweep.csv as rows of named cells (text; the status column is text).
+std::vector<std::map<std::string, std::string>> read_sweep(const fs::path& p) {
+    std::ifstream in(p);
+    std::vector<std::string> head;
+    std::vector<std::map<std::string, std::string>> out;
+    for (std::string line; std::getline(in, line);) {
+        std::vector<std::string> cells;
+        std::stringstream ls(line);
+        for (std::string c; std::getline(ls, c, ',');)
+            cells.push_back(c);
+        if (head.empty()) {
+            head = cells;
+            continue;
+        }
+        EXPECT_EQ(cells.size(), head.size()) << line;
+        std::map<std::string, std::string> row;
+        for (std::size_t k = 0; k < head.size() && k < cells.size(); ++k)
+            row[head[k]] = cells[k];
+        out.push_back(row);
+    }
+    return out;
+}
+
+double num(const std::map<std::string, std::string>& row, const std::string& k) {
+    const auto it = row.find(k);
+    EXPECT_NE(it, row.end()) << "no column " << k;
+    return it == row.end() ? NAN : std::stod(it->second);
+}
+
+} // namespace
+
 TEST(CliEndToEnd, GainWritesAmplitudesErrorsAndSpectra) {
     const fs::path d =
         run_both("gain", {"gain", "--set", "gain.periods=300", "--set", "gain.record=true"});
@@ -320,8 +353,43 @@ TEST(CliEndToEnd, ConvergenceWritesTheTable) {
               0)
         << slurp(d / "log");
     EXPECT_EQ(first_line(d / "o" / "convergence.csv"),
-              "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds");
+              "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds,requested,"
+              "capped");
+    // The device's stable step needs 81 steps per period: 32 and 64 run there, and their rows
+    // say so, with the value they ran (the plot's x) and the one asked.
+    const std::string log = slurp(d / "log");
+    EXPECT_NE(log.find("dynamics.steps_per_period = 32 is below the 81 steps per period"),
+              std::string::npos)
+        << log;
+    EXPECT_NE(log.find("dynamics.steps_per_period = 64 ran at 81 steps per period (capped)"),
+              std::string::npos)
+        << log;
+    EXPECT_NE(log.find("(asked 32: below the stable minimum, capped)"), std::string::npos) << log;
+    const auto csv = read_sweep(d / "o" / "convergence.csv");
+    int capped = 0;
+    for (const auto& row : csv) {
+        if (num(row, "axis") != 2.0) {
+            EXPECT_EQ(num(row, "capped"), 0.0);
+            continue;
+        }
+        const double asked = num(row, "requested"), used = num(row, "value");
+        EXPECT_GE(used, asked);
+        EXPECT_EQ(num(row, "capped"), used != asked ? 1.0 : 0.0);
+        if (asked < 81.0) {
+            EXPECT_EQ(used, 81.0) << asked;
+            ++capped;
+        } else {
+            EXPECT_EQ(used, asked);
+        }
+    }
+    EXPECT_EQ(capped, 2);
     const nlohmann::json j = read_json(d / "o" / "summary.json");
+    for (const auto& p : j["points"]) {
+        if (p["axis"] == "dynamics.steps_per_period") {
+            EXPECT_EQ(p["capped"].get<bool>(),
+                      p["requested"].get<double>() != p["steps_per_period"].get<double>());
+        }
+    }
     bool labelled = false;
     for (const auto& p : j["points"])
         labelled =
@@ -507,39 +575,6 @@ TEST(CliEndToEnd, ABareSetAndAMistypedOptionAreOneLineUsageErrors) {
     EXPECT_EQ(slurp(dir / "log").find("did you mean"), std::string::npos) << slurp(dir / "log");
     fs::remove_all(dir);
 }
-
-namespace {
-
-// A sweep.csv as rows of named cells (text; the status column is text).
-std::vector<std::map<std::string, std::string>> read_sweep(const fs::path& p) {
-    std::ifstream in(p);
-    std::vector<std::string> head;
-    std::vector<std::map<std::string, std::string>> out;
-    for (std::string line; std::getline(in, line);) {
-        std::vector<std::string> cells;
-        std::stringstream ls(line);
-        for (std::string c; std::getline(ls, c, ',');)
-            cells.push_back(c);
-        if (head.empty()) {
-            head = cells;
-            continue;
-        }
-        EXPECT_EQ(cells.size(), head.size()) << line;
-        std::map<std::string, std::string> row;
-        for (std::size_t k = 0; k < head.size() && k < cells.size(); ++k)
-            row[head[k]] = cells[k];
-        out.push_back(row);
-    }
-    return out;
-}
-
-double num(const std::map<std::string, std::string>& row, const std::string& k) {
-    const auto it = row.find(k);
-    EXPECT_NE(it, row.end()) << "no column " << k;
-    return it == row.end() ? NAN : std::stod(it->second);
-}
-
-} // namespace
 
 // The device sets gain.p_off: a gain sweep has the off state and the ratio with their errors, by
 // linear response and by MD, and each row is what `grains gain` gives at that point.

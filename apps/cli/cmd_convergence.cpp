@@ -15,6 +15,7 @@
 #include "measurements/measurements.hpp"
 #include "measurements/sweep.hpp"
 #include "parallel/partition.hpp"
+#include "protocols/number_text.hpp"
 
 namespace grains {
 
@@ -60,6 +61,34 @@ int cmd_convergence(const CommonOptions& o) {
         }
         return s;
     });
+    // Steps per period is a floor: below what the scene's stable time step needs, a point runs
+    // at that need. Said before the run (from the lattice as built) and marked in the table
+    // from what each point ran (its relaxed packing may need a little more).
+    const Axis& steps_axis = axes[2];
+    if (base.dynamics.dt > 0.0 && partition::is_root())
+        std::fprintf(stderr,
+                     "convergence: dynamics.dt = %s is set, so %s changes nothing: each of its "
+                     "rows shows the steps per period that dt gives (capped = 1 where they "
+                     "differ from the value asked)\n",
+                     number_text(base.dynamics.dt).c_str(), steps_axis.key);
+    for (const double v : steps_axis.values) {
+        if (base.dynamics.dt > 0.0)
+            break;
+        try {
+            std::vector<std::string> sets = o.sets;
+            sets.push_back(std::string(steps_axis.key) + "=" + std::to_string(std::lround(v)));
+            const Scene sc = parse_scene(t.text, t.source, sets);
+            const double planned = 2.0 * M_PI / sc.drive.omega / planned_time_step(sc);
+            if (std::lround(planned) > std::lround(v) && partition::is_root())
+                std::fprintf(stderr,
+                             "convergence: %s = %ld is below the %ld steps per period this "
+                             "scene's stable time step needs: that point runs at the stable "
+                             "step, and its row shows the steps it ran (capped = 1)\n",
+                             steps_axis.key, std::lround(v), std::lround(planned));
+        } catch (const std::exception&) {
+            // The point itself reports what is wrong with its scene.
+        }
+    }
     const auto t0 = std::chrono::steady_clock::now();
     std::printf("%-26s %-10s %-14s %-12s %-12s %s\n", "parameter", "value", "gain", "rel. error",
                 "own estimate", "wall s");
@@ -85,16 +114,31 @@ int cmd_convergence(const CommonOptions& o) {
             const double g = r["gain"], ref = r["gain_linear"];
             const double err = std::abs(g - ref) / ref;
             const double own = r["error_estimate"].get<double>() / g;
-            // Delta in the paper's terms: omega0 Delta / 2 pi.
-            const double shown = a == 1 ? r["omega0_delta_over_2pi"].get<double>() : pt.value;
-            rows.push_back(
-                {static_cast<double>(a), shown, g, err, own, r["wall_seconds"].get<double>()});
-            std::printf("%-26s %-10.4g %-14.7g %-12.3g %-12.3g %.2f\n",
+            // Delta in the paper's terms: omega0 Delta / 2 pi; steps per period as run, so that
+            // the table and the plot put a capped point where it ran.
+            const double used = a == 2 ? r["steps_per_period"].get<double>() : pt.value;
+            const bool capped = used != pt.value;
+            const double shown = a == 1 ? r["omega0_delta_over_2pi"].get<double>() : used;
+            rows.push_back({static_cast<double>(a), shown, g, err, own,
+                            r["wall_seconds"].get<double>(), pt.value, capped ? 1.0 : 0.0});
+            std::printf("%-26s %-10.4g %-14.7g %-12.3g %-12.3g %.2f%s\n",
                         a == 1 ? "omega0 Delta / 2 pi" : axes[a].key, shown, g, err, own,
-                        r["wall_seconds"].get<double>());
+                        r["wall_seconds"].get<double>(),
+                        capped ? ("  (asked " + number_text(pt.value) + ": " +
+                                  (base.dynamics.dt > 0.0 ? "dynamics.dt sets the step"
+                                                          : "below the stable minimum") +
+                                  ", capped)")
+                                     .c_str()
+                               : "");
+            if (capped && partition::is_root())
+                std::fprintf(stderr, "convergence: %s = %s ran at %s steps per period (capped)\n",
+                             axes[a].key, number_text(pt.value).c_str(), number_text(used).c_str());
             nlohmann::json e = r;
             e["axis"] = axes[a].key;
             e["axis_label"] = axes[a].label;
+            e["requested"] = pt.value;
+            e["value_used"] = used;
+            e["capped"] = capped;
             e["relative_error_vs_linear"] = err;
             summary["points"].push_back(e);
         }
@@ -108,7 +152,9 @@ int cmd_convergence(const CommonOptions& o) {
         if (partition::is_root())
             kept.keep_files();
         write_csv(o.out + "/convergence.csv",
-                  "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds", rows);
+                  "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds,"
+                  "requested,capped",
+                  rows);
         write_summary(o.out, summary);
         plot("convergence", o.out);
     }
