@@ -925,3 +925,31 @@ TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
     EXPECT_FALSE(fs::exists(d / "o"));
     fs::remove_all(d);
 }
+
+// At p = 0.175 and 0.2 the device's omega0 = 14.9 lies in a gap that is not the widest: the
+// row names the gap that holds it, and says it is not the widest.
+TEST(CliEndToEnd, SpectrumSweepNamesTheGapThatHoldsTheTarget) {
+    const fs::path d = scratch("target_gap");
+    ASSERT_EQ(run_cli({"sweep", "--over", "pressure.target", "--values", "0.05,0.175,0.2", "--out",
+                       (d / "s").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const std::string log = slurp(d / "log");
+    EXPECT_NE(log.find("tgap_low"), std::string::npos) << log;
+    EXPECT_NE(log.find("lies in a narrower gap than the widest"), std::string::npos) << log;
+    int held = 0;
+    for (const auto& row : read_sweep(d / "s" / "sweep.csv")) {
+        const double lo = num(row, "target_gap_low"), hi = num(row, "target_gap_high");
+        if (num(row, "target_in_gap") == 1.0) {
+            EXPECT_LE(lo, 14.9);
+            EXPECT_GE(hi, 14.9);
+            EXPECT_GT(hi - lo, 1.0); // analysis.gap_threshold
+            held += !(num(row, "gap_low") <= 14.9 && 14.9 <= num(row, "gap_high"));
+        } else {
+            EXPECT_TRUE(std::isnan(lo) && std::isnan(hi)) << lo << " " << hi;
+        }
+    }
+    EXPECT_GE(held, 1) << "a row whose widest gap does not hold the target: " << log;
+    fs::remove_all(d);
+}

@@ -4,6 +4,7 @@
 #include "measurements/measurements.hpp"
 #include "parallel/run_timing.hpp"
 #include "partial_spectrum.hpp"
+#include "protocols/number_text.hpp"
 #include "spectrum.hpp"
 
 #include <cmath>
@@ -122,10 +123,14 @@ void report_spectrum(const MeasureInput&, const MeasureResult& r) {
                     j["target_omega"].get<double>(),
                     j["method"] == "dense" ? "spectrum" : "modes computed", modes.back()[1]);
     else if (j.contains("target_omega"))
-        std::printf("          omega = %.6g lies %s [%.6g, %.6g]\n",
+        std::printf("          omega = %.6g lies %s [%.6g, %.6g]%s\n",
                     j["target_omega"].get<double>(),
-                    j["target_in_gap"].get<bool>() ? "in a gap" : "in a band, between the modes",
-                    j["target_gap_low"].get<double>(), j["target_gap_high"].get<double>());
+                    j["target_in_gap"].get<bool>() ? "in the gap" : "in a band, between the modes",
+                    j["target_gap_low"].get<double>(), j["target_gap_high"].get<double>(),
+                    j["target_in_gap"].get<bool>() && j.contains("gap_low") &&
+                            j["target_gap_low"] != j["gap_low"]
+                        ? " (not the widest gap)"
+                        : "");
 }
 
 } // namespace
@@ -149,6 +154,12 @@ MeasurementEntry spectrum_measurement() {
     m.reads = device_keys();
     m.reads.insert(m.reads.end(), {"drive.enabled", "drive.omega", "analysis."});
     SweepTable& s = m.sweep;
+    // An edge of the gap that holds analysis.target_omega; nan where it lies in a band.
+    auto target_gap_edge = [](const char* k) {
+        return [k](const nlohmann::json& r) {
+            return r.value("target_in_gap", false) ? r[k].get<double>() : NAN;
+        };
+    };
     auto field = [](const char* k, double missing) {
         return [k, missing](const nlohmann::json& r) { return r.value(k, missing); };
     };
@@ -165,6 +176,9 @@ MeasurementEntry spectrum_measurement() {
         {"target_in_gap",
          [](const nlohmann::json& r) { return r.value("target_in_gap", false) ? 1.0 : 0.0; },
          "in_gap", "%-7.0f"},
+        // Which gap holds the target: often not the widest one the gap columns show.
+        {"target_gap_low", target_gap_edge("target_gap_low"), "tgap_low", "%-10.5g"},
+        {"target_gap_high", target_gap_edge("target_gap_high"), "tgap_high", "%-10.5g"},
         {"n_contacts", json_number("n_contacts"), "", ""},
         {"control_grain_contacts", field("control_grain_contacts", -1.0), "", ""},
         {"pressure_before_control",
@@ -172,6 +186,13 @@ MeasurementEntry spectrum_measurement() {
              return r.value("pressure_before_control", r["pressure"].get<double>());
          },
          "", ""}};
+    s.note = [](const nlohmann::json& r) {
+        if (!r.value("target_in_gap", false) || !r.contains("gap_low") ||
+            r["target_gap_low"] == r["gap_low"])
+            return std::string();
+        return "  omega " + number_text(r["target_omega"].get<double>()) +
+               " lies in a narrower gap than the widest";
+    };
     s.plot = "sweep";
     s.more = {{"spectra.csv", "value,k,omega", {}}};
     s.network = true;
