@@ -108,11 +108,11 @@ class SweepRows {
             const std::string reason = r["error"].get<std::string>();
             cells.push_back(status_cell(reason));
             r["status"] = "failed";
-            std::printf("%-14.6g error: %s%s\n", pt.value, reason.c_str(), note_after.c_str());
+            std::printf("%s error: %s%s\n", value_cell(pt.value).c_str(), reason.c_str(),
+                        note_after.c_str());
         } else {
             char cell[64];
-            std::snprintf(cell, sizeof cell, "%-14.6g", pt.value);
-            std::string line = cell;
+            std::string line = value_cell(pt.value);
             for (const SweepColumn& c : cols_) {
                 const double v = c.value ? c.value(r) : 0.0;
                 row.numbers.push_back(v);
@@ -164,7 +164,7 @@ class SweepRows {
     // A point's labelled cells as one line (the table's, without its notes).
     std::string line(double value, const nlohmann::json& r) const {
         char cell[64];
-        std::snprintf(cell, sizeof cell, "%.6g", value);
+        std::snprintf(cell, sizeof cell, "%.*g", value_digits_, value);
         std::string out = cell;
         for (const SweepColumn& c : cols_) {
             if (c.label.empty() || !c.value)
@@ -179,6 +179,15 @@ class SweepRows {
     }
 
     void set_refine_column(std::size_t k) { refine_column_ = k; }
+    // The significant digits the swept key is printed with (6 unless rows need more).
+    void set_value_digits(int digits) { value_digits_ = digits; }
+    int value_digits() const { return value_digits_; }
+    // The swept key's cell: at least 14 wide, as the header's first column.
+    std::string value_cell(double value) const {
+        char cell[64];
+        std::snprintf(cell, sizeof cell, "%-14.*g", value_digits_, value);
+        return cell;
+    }
 
     // The rows in the order run, or with --refine in order of value (refined points among the
     // grid's); the summary entries stay in the order run.
@@ -216,7 +225,37 @@ class SweepRows {
     std::vector<nlohmann::json> points_, ok_;
     std::vector<nlohmann::json> networks_; // the distinct contact networks, the base's first
     std::size_t refine_column_ = static_cast<std::size_t>(-1);
+    int value_digits_ = 6;
 };
+
+// The fewest significant digits (6 to 17) that print every grid value apart and, with
+// --refine, resolve a tenth of the tolerance (refined points lie at least a fifth of it apart
+// from the points before them), so no two rows of the table show the same value.
+int value_digits(const std::vector<double>& values, double resolution) {
+    double largest = 0.0;
+    for (const double v : values)
+        largest = std::max(largest, std::abs(v));
+    std::vector<double> distinct = values;
+    std::sort(distinct.begin(), distinct.end());
+    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+    int digits = 6;
+    if (resolution > 0.0 && largest > 0.0)
+        digits = std::max(digits, static_cast<int>(std::floor(std::log10(largest)) -
+                                                   std::floor(std::log10(resolution))) +
+                                      1);
+    for (; digits < 17; ++digits) {
+        std::vector<std::string> shown;
+        for (const double v : distinct) {
+            char b[40];
+            std::snprintf(b, sizeof b, "%.*g", digits, v);
+            shown.emplace_back(b);
+        }
+        std::sort(shown.begin(), shown.end());
+        if (std::adjacent_find(shown.begin(), shown.end()) == shown.end())
+            break;
+    }
+    return std::min(digits, 17);
+}
 
 std::string names_of(const std::vector<SweepColumn>& cols) {
     std::string s;
@@ -340,6 +379,18 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                     break;
                 }
         }
+    }
+    {
+        // A refinement resolves a tenth of its tolerance; before the grid's best point is known
+        // the finest spacing stands for the default's.
+        double resolution = 0.0;
+        if (refine) {
+            double h = INFINITY;
+            for (std::size_t i = 1; i < values.size(); ++i)
+                h = std::min(h, values[i] - values[i - 1]);
+            resolution = (w.refine_tol > 0.0 ? w.refine_tol : h / 1000.0) / 10.0;
+        }
+        rows.set_value_digits(value_digits(values, resolution));
     }
     print_header(w.over, rows.columns());
     std::vector<double> grid_numbers;
