@@ -953,3 +953,50 @@ TEST(CliEndToEnd, SpectrumSweepNamesTheGapThatHoldsTheTarget) {
     EXPECT_GE(held, 1) << "a row whose widest gap does not hold the target: " << log;
     fs::remove_all(d);
 }
+
+// --refine: each refinement point says on stderr which of about how many it is and its
+// bracket; the rows print the swept key apart; the result states the bracket and, for MD, the
+// location's uncertainty from the column's error, each named.
+TEST(CliEndToEnd, SweepRefineShowsProgressAndBothUncertainties) {
+    const fs::path d = scratch("refine_progress");
+    ASSERT_EQ(run_cli({"sweep", "--measure", "gain", "--over", "drive.omega", "--values",
+                       "14.3:14.6:7", "--set", "gain.periods=300", "--refine", "gain",
+                       "--refine-tol", "1e-5", "--out", (d / "r").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const std::string log = slurp(d / "log");
+    const nlohmann::json r = read_json(d / "r" / "summary.json")["refine"];
+    ASSERT_TRUE(r["bracketed"].get<bool>()) << r.dump();
+    const int n = r["points"].get<int>();
+    ASSERT_GE(n, 5);
+    for (int k = 1; k <= n; ++k) {
+        const std::string at = "sweep: refine gain: point " + std::to_string(k) + " of about ";
+        EXPECT_NE(log.find(at), std::string::npos) << at << log;
+        EXPECT_NE(log.find(" inside ["), std::string::npos) << log;
+    }
+    EXPECT_NE(log.find("finished: drive.omega = "), std::string::npos) << log;
+    // The printed rows tell their values apart.
+    std::vector<std::string> shown;
+    for (std::istringstream in(log); !in.eof();) {
+        std::string line;
+        std::getline(in, line);
+        if (line.find("(refine ") != std::string::npos || (line.rfind("14.", 0) == 0))
+            shown.push_back(line.substr(0, line.find(' ')));
+    }
+    ASSERT_EQ(shown.size(), 7u + static_cast<std::size_t>(n)) << log;
+    std::sort(shown.begin(), shown.end());
+    EXPECT_EQ(std::adjacent_find(shown.begin(), shown.end()), shown.end()) << log;
+    // Both uncertainties, named.
+    EXPECT_NE(log.find("bracket_location_error"), std::string::npos) << log;
+    EXPECT_NE(log.find("location_error_from_value"), std::string::npos) << log;
+    EXPECT_DOUBLE_EQ(r["bracket_location_error"].get<double>(), r["location_error"].get<double>());
+    const nlohmann::json& e = r["location_error_from_value"];
+    ASSERT_TRUE(e["ok"].get<bool>()) << e.dump();
+    EXPECT_DOUBLE_EQ(e["sigma"].get<double>(), r["error"].get<double>());
+    EXPECT_NEAR(e["dx"].get<double>(),
+                std::sqrt(2.0 * e["sigma"].get<double>() / -e["curvature"].get<double>()),
+                1e-12 * e["dx"].get<double>());
+    EXPECT_GT(e["dx"].get<double>(), r["bracket_location_error"].get<double>());
+    fs::remove_all(d);
+}

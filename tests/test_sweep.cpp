@@ -283,6 +283,71 @@ TEST(SweepRefine, GoldenSectionBracketsAClosedFormMaximumToTheTolerance) {
     EXPECT_NE(broke.stopped.find("failed"), std::string::npos);
 }
 
+// The location's uncertainty from the values' error, on a parabola in closed form:
+// f = f0 - k (x - x0)^2 / 2 has f'' = -k, so f falls by sigma at dx = sqrt(2 sigma / k) whichever
+// three points it is sampled at; then the same through refine_maximum's own points.
+TEST(SweepRefine, LocationFromErrorIsTheParabolasClosedForm) {
+    const double x0 = 14.4478, f0 = 489.42, k = 3.0e6, sigma = 2.56;
+    auto f = [&](double x) { return f0 - 0.5 * k * (x - x0) * (x - x0); };
+    const double dx = std::sqrt(2.0 * sigma / k); // 1.306e-3
+    // Unevenly spaced points, in any order, with points farther out that must not be used.
+    std::vector<std::pair<double, double>> pts;
+    for (const double x : {14.40, 14.4478 + 3e-4, 14.4478 - 1e-4, 14.50, 14.4478 - 7e-4})
+        pts.emplace_back(x, f(x));
+    const double best = 14.4478 - 1e-4;
+    const LocationFromError r = location_from_error(pts, best, sigma);
+    ASSERT_TRUE(r.ok) << r.why;
+    EXPECT_NEAR(r.curvature, -k, 1e-6 * k);
+    EXPECT_NEAR(r.vertex, x0, 1e-9);
+    EXPECT_NEAR(r.dx, dx, 1e-6 * dx);
+    EXPECT_DOUBLE_EQ(r.sigma, sigma);
+    EXPECT_DOUBLE_EQ(r.x[0], 14.4478 - 7e-4); // the nearest on each side
+    EXPECT_DOUBLE_EQ(r.x[1], best);
+    EXPECT_DOUBLE_EQ(r.x[2], 14.4478 + 3e-4);
+    // The values within one error of the maximum are those within dx of the vertex.
+    EXPECT_NEAR(f(x0 + r.dx), f0 - sigma, 1e-9 * f0);
+    // No error: no spread. No neighbour on one side, or not concave: said, not guessed.
+    EXPECT_DOUBLE_EQ(location_from_error(pts, best, 0.0).dx, 0.0);
+    EXPECT_FALSE(location_from_error({{1.0, 2.0}, {2.0, 3.0}}, 2.0, 1.0).ok);
+    const LocationFromError flat = location_from_error({{1, 5}, {2, 5}, {3, 5}}, 2.0, 1.0);
+    EXPECT_FALSE(flat.ok);
+    EXPECT_FALSE(flat.why.empty());
+    EXPECT_FALSE(location_from_error({{1, 5}, {2, 4}, {3, 5}}, 2.0, 1.0).ok); // a minimum
+    EXPECT_FALSE(location_from_error(pts, best, NAN).ok);
+    // The refinement's own measured points, from a grid bracket of two spacings 0.1: every
+    // parabola through three of them is the curve, so dx is the closed form's.
+    std::vector<std::pair<double, double>> measured;
+    auto g = [&](double x) -> std::optional<double> {
+        measured.emplace_back(x, f(x));
+        return f(x);
+    };
+    const double a = 14.4, m = 14.5, b = 14.6;
+    for (const double x : {a, m, b})
+        (void)g(x);
+    int seen = 0;
+    double last_width = INFINITY;
+    const RefinedMaximum rm = refine_maximum(
+        g, {a, m, b, f(a), f(m), f(b)}, 1e-6, 60, [&](int n, double x, const Bracket& br) {
+            EXPECT_EQ(n, ++seen); // told of every point, in order
+            EXPECT_GT(x, br.a);
+            EXPECT_LT(x, br.b);
+            EXPECT_LE(br.b - br.a, last_width);
+            last_width = br.b - br.a;
+        });
+    EXPECT_EQ(seen, rm.points);
+    EXPECT_TRUE(rm.converged);
+    const LocationFromError from_run = location_from_error(measured, rm.m, sigma);
+    ASSERT_TRUE(from_run.ok) << from_run.why;
+    EXPECT_NEAR(from_run.dx, dx, 1e-3 * dx);
+    // The bracket is far narrower than what the error allows: the two are different numbers.
+    EXPECT_LT(rm.b - rm.a, 1e-3 * from_run.dx);
+    // The estimate of the points left, from the bracket's width: 0.618 per point.
+    EXPECT_EQ(golden_points_left(1e-6, 1e-6), 0);
+    EXPECT_EQ(golden_points_left(0.2, 1e-4), 16);
+    EXPECT_EQ(golden_points_left(0.2, 0.0), 0);
+    EXPECT_EQ(golden_points_left(NAN, 1e-4), 0);
+}
+
 // A gain figure's curves together, on curves in closed form: G = c (1 + p) at p = 0.1 .. 0.4.
 TEST(GainFigureFields, RatiosDifferencesAndErrorsOfTheCurves) {
     auto curve = [](double c, const std::string& method, double err) {

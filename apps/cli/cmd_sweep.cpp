@@ -424,19 +424,57 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
             const double h =
                 std::min(values[best] - values[best - 1], values[best + 1] - values[best]);
             const double tol = w.refine_tol > 0.0 ? w.refine_tol : h / 1000.0;
-            std::printf("refine %s: the grid's largest is %.6g at %s = %.8g; golden-section "
-                        "steps inside [%.8g, %.8g] to a bracket of %.3g, at most %d points\n",
-                        name.c_str(), grid_numbers[best], w.over.c_str(), values[best],
-                        values[best - 1], values[best + 1], tol, w.refine_max);
+            const int dg = rows.value_digits();
+            std::printf("refine %s: the grid's largest is %.6g at %s = %.*g; golden-section "
+                        "steps inside [%.*g, %.*g] to a bracket of %.3g, at most %d points\n",
+                        name.c_str(), grid_numbers[best], w.over.c_str(), dg, values[best], dg,
+                        values[best - 1], dg, values[best + 1], tol, w.refine_max);
             const auto r0 = std::chrono::steady_clock::now();
-            int k = 0;
+            auto elapsed = [&r0] {
+                return std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+            };
+            // Every measured (x, value), for the location's uncertainty from the value's error.
+            std::vector<std::pair<double, double>> measured;
+            for (std::size_t i = 0; i < values.size(); ++i)
+                measured.emplace_back(values[i], grid_numbers[i]);
+            // The grid's progress bar has ended: each refinement point says on stderr where it
+            // is, inside which bracket, and about how many remain (the count is an estimate:
+            // the bracket shrinks by 0.618 per point once settled).
+            int k = 0, expected = 0;
+            auto before = [&](int n, double x, const Bracket& br) {
+                k = n;
+                expected = std::min(w.refine_max, n - 1 + golden_points_left(br.b - br.a, tol));
+                expected = std::max(expected, n);
+                if (!partition::is_root())
+                    return;
+                const double el = elapsed();
+                std::fprintf(stderr,
+                             "sweep: refine %s: point %d of about %d (at most %d): %s = %.*g "
+                             "inside [%.*g, %.*g] (width %.3g, to reach %.3g); %.1fs elapsed",
+                             name.c_str(), n, expected, w.refine_max, w.over.c_str(), dg, x, dg,
+                             br.a, dg, br.b, br.b - br.a, tol, el);
+                if (n > 1)
+                    std::fprintf(stderr, ", ETA %.1fs", el / (n - 1) * (expected - n + 1));
+                std::fprintf(stderr, "\n");
+            };
             auto f = [&](double x) -> std::optional<double> {
                 const std::vector<SweepPoint> one =
                     run_sweep(t.text, t.source, o.sets, w.over, {x}, o.threads, point, false);
                 refine_points.push_back(one.front());
                 char note[96];
-                std::snprintf(note, sizeof note, "  (refine %d/%d)", ++k, w.refine_max);
+                std::snprintf(note, sizeof note, "  (refine %d/%d)", k, w.refine_max);
                 const double v = rows.add(one.front(), ref, true, note);
+                if (partition::is_root()) {
+                    const nlohmann::json& res = one.front().result;
+                    std::fprintf(
+                        stderr, "sweep: refine %s: point %d of about %d finished: %s = %s\n",
+                        name.c_str(), k, expected, w.over.c_str(),
+                        res.contains("error")
+                            ? (number_text(x) + " failed: " + res["error"].get<std::string>())
+                                  .c_str()
+                            : rows.line(x, res).c_str());
+                }
+                measured.emplace_back(x, v);
                 if (!std::isfinite(v))
                     return std::nullopt;
                 return v;
@@ -445,7 +483,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                 refine_maximum(f,
                                {values[best - 1], values[best], values[best + 1],
                                 grid_numbers[best - 1], grid_numbers[best], grid_numbers[best + 1]},
-                               tol, w.refine_max);
+                               tol, w.refine_max, before);
             const double rwall =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
             refined["bracketed"] = true;
@@ -457,29 +495,59 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
             refined["bracket"] = {r.a, r.b};
             refined["width"] = r.b - r.a;
             refined["location_error"] = r.location_error;
+            refined["bracket_location_error"] = r.location_error;
             refined["converged"] = r.converged;
             if (!r.stopped.empty())
                 refined["stopped"] = r.stopped;
             refined["wall_seconds"] = rwall;
             // The best point's own error, where the column has one.
             std::string err_text;
+            double sigma = NAN;
             const SweepColumn& col = rows.columns()[refine_at];
             if (!col.error.empty())
                 for (const nlohmann::json& p : rows.ok_points())
                     if (p["value"].get<double>() == r.m)
                         for (const SweepColumn& c : rows.columns())
                             if (c.name == col.error && c.value) {
-                                const double e = c.value(p);
-                                refined["error"] = e;
+                                sigma = c.value(p);
+                                refined["error"] = sigma;
                                 char b[48];
-                                std::snprintf(b, sizeof b, " +- %.3g", e);
+                                std::snprintf(b, sizeof b, " +- %.3g", sigma);
                                 err_text = b;
                             }
-            std::printf("refine %s: maximum %.7g%s at %s = %.8g +- %.2g, bracket [%.8g, %.8g] "
-                        "(width %.3g %s tolerance %.3g) after %d extra points in %.2f s%s%s\n",
-                        name.c_str(), r.fm, err_text.c_str(), w.over.c_str(), r.m, r.location_error,
-                        r.a, r.b, r.b - r.a, r.converged ? "<=" : ">", tol, r.points, rwall,
-                        r.stopped.empty() ? "" : "; stopped: ", r.stopped.c_str());
+            std::printf("refine %s: maximum %.7g%s at %s = %.*g after %d extra points in %.2f "
+                        "s%s%s\n",
+                        name.c_str(), r.fm, err_text.c_str(), w.over.c_str(), dg, r.m, r.points,
+                        rwall, r.stopped.empty() ? "" : "; stopped: ", r.stopped.c_str());
+            std::printf("  bracket [%.*g, %.*g], width %.3g %s tolerance %.3g: where this run's "
+                        "curve peaks (within %.2g of %.*g, bracket_location_error)\n",
+                        dg, r.a, dg, r.b, r.b - r.a, r.converged ? "<=" : ">", tol,
+                        r.location_error, dg, r.m);
+            // The bracket is of the measured curve: the values' own error moves the maximum
+            // further than the bracket's width once the curve is flat within that error.
+            if (std::isfinite(sigma)) {
+                const LocationFromError le = location_from_error(measured, r.m, sigma);
+                nlohmann::json j = {{"sigma", sigma}, {"ok", le.ok}};
+                if (le.ok) {
+                    j["dx"] = le.dx;
+                    j["curvature"] = le.curvature;
+                    j["vertex"] = le.vertex;
+                    j["points"] = {{le.x[0], le.f[0]}, {le.x[1], le.f[1]}, {le.x[2], le.f[2]}};
+                    j["how"] = "dx = sqrt(2 sigma / |f''|), f'' of the parabola through the best "
+                               "point and its nearest measured neighbour on each side; sigma the "
+                               "best point's " +
+                               col.error;
+                    std::printf("  from the error: %s = %.*g +- %.2g, location_error_from_value: "
+                                "the %s %.3g over the curvature f'' = %.3g of the parabola "
+                                "through the best three points, dx = sqrt(2 sigma / |f''|)\n",
+                                w.over.c_str(), dg, r.m, le.dx, col.error.c_str(), sigma,
+                                le.curvature);
+                } else {
+                    j["why"] = le.why;
+                    std::printf("  from the error: not estimated (%s)\n", le.why.c_str());
+                }
+                refined["location_error_from_value"] = j;
+            }
         }
         if (!refined["bracketed"].get<bool>())
             std::printf("refine %s: not refined: %s\n", name.c_str(),

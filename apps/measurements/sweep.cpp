@@ -148,8 +148,10 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
     return pts;
 }
 
-RefinedMaximum refine_maximum(const std::function<std::optional<double>(double x)>& f, Bracket br,
-                              double tolerance, int max_points) {
+RefinedMaximum
+refine_maximum(const std::function<std::optional<double>(double x)>& f, Bracket br,
+               double tolerance, int max_points,
+               const std::function<void(int k, double x, const Bracket& inside)>& before) {
     constexpr double kGolden = 0.3819660112501051; // (3 - sqrt 5) / 2
     RefinedMaximum r;
     auto done = [&] {
@@ -170,6 +172,8 @@ RefinedMaximum refine_maximum(const std::function<std::optional<double>(double x
             return done();
         }
         ++r.points;
+        if (before)
+            before(r.points, x, br);
         const std::optional<double> fx = f(x);
         if (!fx) {
             r.stopped = "the point at " + std::to_string(x) + " failed";
@@ -187,6 +191,53 @@ RefinedMaximum refine_maximum(const std::function<std::optional<double>(double x
         }
     }
     return done();
+}
+
+int golden_points_left(double width, double tolerance) {
+    if (!(width > tolerance) || !(tolerance > 0.0))
+        return 0;
+    const double n = std::ceil(std::log(width / tolerance) / std::log(1.618033988749895));
+    return n < 1e6 ? static_cast<int>(n) : 1000000;
+}
+
+LocationFromError location_from_error(const std::vector<std::pair<double, double>>& measured,
+                                      double best_x, double sigma) {
+    LocationFromError r;
+    r.sigma = sigma;
+    // The best point and its nearest measured neighbour on either side.
+    const std::pair<double, double>*left = nullptr, *mid = nullptr, *right = nullptr;
+    for (const auto& p : measured) {
+        if (!std::isfinite(p.first) || !std::isfinite(p.second))
+            continue;
+        if (p.first == best_x)
+            mid = &p;
+        else if (p.first < best_x && (!left || p.first > left->first))
+            left = &p;
+        else if (p.first > best_x && (!right || p.first < right->first))
+            right = &p;
+    }
+    if (!mid || !left || !right) {
+        r.why = "no measured point on each side of the best";
+        return r;
+    }
+    const double x1 = left->first, x2 = mid->first, x3 = right->first;
+    const double f1 = left->second, f2 = mid->second, f3 = right->second;
+    r.x[0] = x1, r.x[1] = x2, r.x[2] = x3;
+    r.f[0] = f1, r.f[1] = f2, r.f[2] = f3;
+    // Twice the second divided difference: the parabola's f''.
+    r.curvature = 2.0 * ((f3 - f2) / (x3 - x2) - (f2 - f1) / (x2 - x1)) / (x3 - x1);
+    if (!(r.curvature < 0.0) || !std::isfinite(r.curvature)) {
+        r.why = "the three points around the best are not concave (flat within rounding, or "
+                "not a maximum)";
+        return r;
+    }
+    const double slope = (f2 - f1) / (x2 - x1); // at (x1 + x2) / 2
+    r.vertex = 0.5 * (x1 + x2) - slope / r.curvature;
+    r.dx = std::sqrt(2.0 * sigma / -r.curvature);
+    r.ok = std::isfinite(r.dx) && std::isfinite(r.vertex);
+    if (!r.ok)
+        r.why = "the error or the curvature is not a finite number";
+    return r;
 }
 
 namespace {

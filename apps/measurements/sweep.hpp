@@ -78,8 +78,34 @@ struct RefinedMaximum {
 struct Bracket {
     double a, m, b, fa, fm, fb;
 };
-RefinedMaximum refine_maximum(const std::function<std::optional<double>(double x)>& f,
-                              Bracket start, double tolerance, int max_points);
+// `before` (may be empty) is told of each point before it is measured: its number (from 1), x,
+// and the bracket it lies in.
+RefinedMaximum
+refine_maximum(const std::function<std::optional<double>(double x)>& f, Bracket start,
+               double tolerance, int max_points,
+               const std::function<void(int k, double x, const Bracket& inside)>& before = {});
+
+// About how many more golden-section points shrink a bracket of this width to the tolerance
+// (0.618 per point once settled; 0 when it is there already).
+int golden_points_left(double width, double tolerance);
+
+// The uncertainty of a maximum's location that the error of its values implies (the bracket
+// only says where this run's curve peaks): the parabola through the best measured point and its
+// nearest measured neighbour on each side, f(x) = f(x0) + f'' (x - x0)^2 / 2 with f'' < 0, falls
+// by sigma at dx = sqrt(2 sigma / |f''|) from its vertex x0.
+struct LocationFromError {
+    bool ok = false;        // a point on each side of the best, and the three concave
+    double dx = 0.0;        // sqrt(2 sigma / |f''|)
+    double sigma = 0.0;     // the error of the values it was given
+    double curvature = 0.0; // f'' of the parabola
+    double vertex = 0.0;    // the parabola's maximum
+    double x[3] = {0, 0, 0}, f[3] = {0, 0, 0}; // the three points, in increasing x
+    std::string why;                           // when not ok
+};
+// measured: every (x, f(x)) of the sweep and its refinement (any order; non-finite f skipped);
+// best_x: the best point's x, which must be among them.
+LocationFromError location_from_error(const std::vector<std::pair<double, double>>& measured,
+                                      double best_x, double sigma);
 
 // What a gain figure's curves (each its sweep's summary.json; null: the curve failed) say
 // together, the numbers docs/reproduction.md's rows read:
