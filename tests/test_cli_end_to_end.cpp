@@ -556,6 +556,8 @@ TEST(CliEndToEnd, ABareSetAndAMistypedOptionAreOneLineUsageErrors) {
         {{"sweep", "--overr", "masses.ratio", "--values", "1,2", "--out", out.string()},
          {"unknown option '--overr' for grains sweep", "did you mean '--over'?"}},
         {{"info", "--frobnicate"}, {"unknown option '--frobnicate' for grains info"}},
+        {{"sweep", "--over", "", "--values", "1,2", "--out", out.string()},
+         {"--over is empty: give the dotted scene key to vary"}},
     };
     for (const Case& c : cases) {
         std::string what;

@@ -465,6 +465,11 @@ int run_grains(int argc, char** argv, std::string& error) {
         if (run->parsed())
             return timed(grains::cmd_run(o));
         if (sweep->parsed()) {
+            if (w.over.empty()) {
+                error = "--over is empty: give the dotted scene key to vary, e.g. --over "
+                        "masses.ratio (docs/scenes.md lists them)";
+                return grains::kExitUsage;
+            }
             error = grains::unread_set_error(grains::find_measurement(w.measure), o,
                                              "grains sweep --measure " + w.measure);
             if (error.empty()) // every point sets the swept key itself, after the --set
