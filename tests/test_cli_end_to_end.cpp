@@ -136,6 +136,39 @@ fs::path run_both(const std::string& name, std::vector<std::string> args) {
 
 } // namespace
 
+namespace {
+
+// A sweep.csv as rows of named cells (text; the status column is text).
+std::vector<std::map<std::string, std::string>> read_sweep(const fs::path& p) {
+    std::ifstream in(p);
+    std::vector<std::string> head;
+    std::vector<std::map<std::string, std::string>> out;
+    for (std::string line; std::getline(in, line);) {
+        std::vector<std::string> cells;
+        std::stringstream ls(line);
+        for (std::string c; std::getline(ls, c, ',');)
+            cells.push_back(c);
+        if (head.empty()) {
+            head = cells;
+            continue;
+        }
+        EXPECT_EQ(cells.size(), head.size()) << line;
+        std::map<std::string, std::string> row;
+        for (std::size_t k = 0; k < head.size() && k < cells.size(); ++k)
+            row[head[k]] = cells[k];
+        out.push_back(row);
+    }
+    return out;
+}
+
+double num(const std::map<std::string, std::string>& row, const std::string& k) {
+    const auto it = row.find(k);
+    EXPECT_NE(it, row.end()) << "no column " << k;
+    return it == row.end() ? NAN : std::stod(it->second);
+}
+
+} // namespace
+
 TEST(CliEndToEnd, GainWritesAmplitudesErrorsAndSpectra) {
     const fs::path d =
         run_both("gain", {"gain", "--set", "gain.periods=300", "--set", "gain.record=true"});
@@ -320,8 +353,43 @@ TEST(CliEndToEnd, ConvergenceWritesTheTable) {
               0)
         << slurp(d / "log");
     EXPECT_EQ(first_line(d / "o" / "convergence.csv"),
-              "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds");
+              "axis,value,gain,rel_error_vs_linear,own_error_estimate,wall_seconds,requested,"
+              "capped");
+    // The device's stable step needs 81 steps per period: 32 and 64 run there, and their rows
+    // say so, with the value they ran (the plot's x) and the one asked.
+    const std::string log = slurp(d / "log");
+    EXPECT_NE(log.find("dynamics.steps_per_period = 32 is below the 81 steps per period"),
+              std::string::npos)
+        << log;
+    EXPECT_NE(log.find("dynamics.steps_per_period = 64 ran at 81 steps per period (capped)"),
+              std::string::npos)
+        << log;
+    EXPECT_NE(log.find("(asked 32: below the stable minimum, capped)"), std::string::npos) << log;
+    const auto csv = read_sweep(d / "o" / "convergence.csv");
+    int capped = 0;
+    for (const auto& row : csv) {
+        if (num(row, "axis") != 2.0) {
+            EXPECT_EQ(num(row, "capped"), 0.0);
+            continue;
+        }
+        const double asked = num(row, "requested"), used = num(row, "value");
+        EXPECT_GE(used, asked);
+        EXPECT_EQ(num(row, "capped"), used != asked ? 1.0 : 0.0);
+        if (asked < 81.0) {
+            EXPECT_EQ(used, 81.0) << asked;
+            ++capped;
+        } else {
+            EXPECT_EQ(used, asked);
+        }
+    }
+    EXPECT_EQ(capped, 2);
     const nlohmann::json j = read_json(d / "o" / "summary.json");
+    for (const auto& p : j["points"]) {
+        if (p["axis"] == "dynamics.steps_per_period") {
+            EXPECT_EQ(p["capped"].get<bool>(),
+                      p["requested"].get<double>() != p["steps_per_period"].get<double>());
+        }
+    }
     bool labelled = false;
     for (const auto& p : j["points"])
         labelled =
@@ -488,6 +556,8 @@ TEST(CliEndToEnd, ABareSetAndAMistypedOptionAreOneLineUsageErrors) {
         {{"sweep", "--overr", "masses.ratio", "--values", "1,2", "--out", out.string()},
          {"unknown option '--overr' for grains sweep", "did you mean '--over'?"}},
         {{"info", "--frobnicate"}, {"unknown option '--frobnicate' for grains info"}},
+        {{"sweep", "--over", "", "--values", "1,2", "--out", out.string()},
+         {"--over is empty: give the dotted scene key to vary"}},
     };
     for (const Case& c : cases) {
         std::string what;
@@ -507,39 +577,6 @@ TEST(CliEndToEnd, ABareSetAndAMistypedOptionAreOneLineUsageErrors) {
     EXPECT_EQ(slurp(dir / "log").find("did you mean"), std::string::npos) << slurp(dir / "log");
     fs::remove_all(dir);
 }
-
-namespace {
-
-// A sweep.csv as rows of named cells (text; the status column is text).
-std::vector<std::map<std::string, std::string>> read_sweep(const fs::path& p) {
-    std::ifstream in(p);
-    std::vector<std::string> head;
-    std::vector<std::map<std::string, std::string>> out;
-    for (std::string line; std::getline(in, line);) {
-        std::vector<std::string> cells;
-        std::stringstream ls(line);
-        for (std::string c; std::getline(ls, c, ',');)
-            cells.push_back(c);
-        if (head.empty()) {
-            head = cells;
-            continue;
-        }
-        EXPECT_EQ(cells.size(), head.size()) << line;
-        std::map<std::string, std::string> row;
-        for (std::size_t k = 0; k < head.size() && k < cells.size(); ++k)
-            row[head[k]] = cells[k];
-        out.push_back(row);
-    }
-    return out;
-}
-
-double num(const std::map<std::string, std::string>& row, const std::string& k) {
-    const auto it = row.find(k);
-    EXPECT_NE(it, row.end()) << "no column " << k;
-    return it == row.end() ? NAN : std::stod(it->second);
-}
-
-} // namespace
 
 // The device sets gain.p_off: a gain sweep has the off state and the ratio with their errors, by
 // linear response and by MD, and each row is what `grains gain` gives at that point.
@@ -786,5 +823,182 @@ TEST(CliEndToEnd, RunTrajectoryIsReadByNkk) {
     EXPECT_NE(slurp(d / "nkk.log").find("(the last of " + std::to_string(frames) + " frames"),
               std::string::npos)
         << slurp(d / "nkk.log");
+    fs::remove_all(d);
+}
+
+// A --set of a key the measurement does not read would change nothing: refused before any work
+// (exit 64, one line naming the keys it reads), for the single commands, the sweep and
+// convergence; an option and a --set of the same key are refused naming both. A scene file's
+// own tables are not judged.
+TEST(CliEndToEnd, ASetTheMeasurementDoesNotReadIsRefused) {
+    const fs::path d = scratch("unread_set");
+    const fs::path out = d / "never";
+    struct Case {
+        std::vector<std::string> args;
+        std::vector<std::string> says;
+    };
+    const std::vector<Case> cases = {
+        {{"gain", "--set", "crystallize.damping=0.3"},
+         {"--set crystallize.damping", "the gain measurement does not read this key",
+          "gain reads model.*", "gain.*", "knobs.count"}},
+        // An inline table is judged by the keys it sets.
+        {{"gain", "--set", "crystallize={damping=0.3}"}, {"--set crystallize.damping"}},
+        {{"gain", "--set", "gain.periods=300", "--set", "vacf.duration=2"},
+         {"--set vacf.duration"}},
+        {{"spectrum", "--set", "gain.method=linear"},
+         {"--set gain.method", "the spectrum measurement", "spectrum reads", "analysis.*"}},
+        {{"switch", "--set", "analysis.method=dense"}, {"--set analysis.method"}},
+        {{"vacf", "--set", "gain.periods=3"}, {"--set gain.periods", "vacf reads"}},
+        {{"sweep", "--measure", "gain", "--over", "drive.omega", "--values", "14,15", "--set",
+          "crystallize.damping=0.3"},
+         {"grains sweep --measure gain: --set crystallize.damping"}},
+        {{"sweep", "--over", "pressure.target", "--values", "0.1,0.2", "--set", "gain.p_off=0.01"},
+         {"grains sweep --measure spectrum: --set gain.p_off"}},
+        {{"convergence", "--set", "switch.cycles=3"}, {"--set switch.cycles", "gain reads"}},
+        // An option and a --set of its key, whatever their values.
+        {{"gain", "--method", "linear", "--set", "gain.method=md"},
+         {"--method linear and --set gain.method=md both set gain.method"}},
+        {{"gain", "--method", "md", "--set", "gain={method=\"md\"}"}, {"both set gain.method"}},
+        {{"sweep", "--over", "drive.omega", "--values", "14,15", "--set", "drive.omega=3"},
+         {"--over drive.omega and --set drive.omega=3 both set drive.omega"}},
+    };
+    for (const Case& c : cases) {
+        std::vector<std::string> args = c.args;
+        args.insert(args.end(), {"--out", out.string()});
+        std::string what;
+        for (const std::string& a : args)
+            what += a + " ";
+        EXPECT_EQ(run_cli(args, d / "log"), 64) << what << slurp(d / "log");
+        const std::string text = slurp(d / "log");
+        EXPECT_EQ(text.rfind("grains: error: ", 0), 0u) << what << text;
+        EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << what << "one line: " << text;
+        for (const std::string& s : c.says)
+            EXPECT_NE(text.find(s), std::string::npos) << what << text;
+        EXPECT_FALSE(fs::exists(out)) << what << "wrote its folder";
+    }
+    // Keys it does read, and a key outside the schema (the scene names the nearest) still pass
+    // to the scene.
+    EXPECT_EQ(run_cli({"gain", "--method", "linear", "--set", "drive.omega=14.5", "--set",
+                       "dynamics.damping=1e-3"},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    EXPECT_EQ(run_cli({"gain", "--set", "gain.metod=md"}, d / "log"), 2) << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find("gain.method"), std::string::npos) << slurp(d / "log");
+    // A scene file may hold tables the command does not read.
+    std::ofstream(d / "scene.toml") << slurp(fs::path(GRAINS_SOURCE_DIR) / "scenes/device.toml")
+                                    << "\n[crystallize]\ndamping = 0.3\n";
+    EXPECT_EQ(run_cli({"gain", (d / "scene.toml").string(), "--method", "linear"}, d / "log"), 0)
+        << slurp(d / "log");
+    fs::remove_all(d);
+}
+
+// grains figure without a name lists the figures with what each shows, as its help says.
+TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
+    const fs::path d = scratch("figure_list");
+    ASSERT_EQ(run_cli({"figure"}, d / "log"), 0) << slurp(d / "log");
+    const std::string text = slurp(d / "log");
+    std::size_t listed = 0;
+    for (const auto& e : fs::directory_iterator(fs::path(GRAINS_SOURCE_DIR) / "scenes/paper")) {
+        if (e.path().extension() != ".toml")
+            continue;
+        ++listed;
+        EXPECT_NE(text.find("\n  " + e.path().stem().string() + " "), std::string::npos)
+            << e.path().stem() << " not listed: " << text;
+    }
+    EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')), listed + 2)
+        << text;
+    // One line each, from the scene's own comment, without the paper's figure name again.
+    EXPECT_NE(text.find("AllPart_w"), std::string::npos);
+    EXPECT_NE(text.find("the N = 30 device at p = 0.1 (on) and 3.2e-2 (off); omega = 14.9."),
+              std::string::npos)
+        << text;
+    EXPECT_NE(text.find("(a) b = 1e-2, p_on = 0.1"), std::string::npos) << text;
+    EXPECT_EQ(text.find("Paper Fig."), std::string::npos) << text;
+    for (std::istringstream in(text); !in.eof();) {
+        std::string line;
+        std::getline(in, line);
+        EXPECT_LE(line.size(), 120u) << line;
+    }
+    EXPECT_NE(slurp(d / "log").find("grains figure --scene FILE"), std::string::npos);
+    // With options but no name it is still refused, naming the figures.
+    EXPECT_EQ(run_cli({"figure", "--out", (d / "o").string()}, d / "log"), 2) << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find("needs a figure name"), std::string::npos);
+    EXPECT_FALSE(fs::exists(d / "o"));
+    fs::remove_all(d);
+}
+
+// At p = 0.175 and 0.2 the device's omega0 = 14.9 lies in a gap that is not the widest: the
+// row names the gap that holds it, and says it is not the widest.
+TEST(CliEndToEnd, SpectrumSweepNamesTheGapThatHoldsTheTarget) {
+    const fs::path d = scratch("target_gap");
+    ASSERT_EQ(run_cli({"sweep", "--over", "pressure.target", "--values", "0.05,0.175,0.2", "--out",
+                       (d / "s").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const std::string log = slurp(d / "log");
+    EXPECT_NE(log.find("tgap_low"), std::string::npos) << log;
+    EXPECT_NE(log.find("lies in a narrower gap than the widest"), std::string::npos) << log;
+    int held = 0;
+    for (const auto& row : read_sweep(d / "s" / "sweep.csv")) {
+        const double lo = num(row, "target_gap_low"), hi = num(row, "target_gap_high");
+        if (num(row, "target_in_gap") == 1.0) {
+            EXPECT_LE(lo, 14.9);
+            EXPECT_GE(hi, 14.9);
+            EXPECT_GT(hi - lo, 1.0); // analysis.gap_threshold
+            held += !(num(row, "gap_low") <= 14.9 && 14.9 <= num(row, "gap_high"));
+        } else {
+            EXPECT_TRUE(std::isnan(lo) && std::isnan(hi)) << lo << " " << hi;
+        }
+    }
+    EXPECT_GE(held, 1) << "a row whose widest gap does not hold the target: " << log;
+    fs::remove_all(d);
+}
+
+// --refine: each refinement point says on stderr which of about how many it is and its
+// bracket; the rows print the swept key apart; the result states the bracket and, for MD, the
+// location's uncertainty from the column's error, each named.
+TEST(CliEndToEnd, SweepRefineShowsProgressAndBothUncertainties) {
+    const fs::path d = scratch("refine_progress");
+    ASSERT_EQ(run_cli({"sweep", "--measure", "gain", "--over", "drive.omega", "--values",
+                       "14.3:14.6:7", "--set", "gain.periods=300", "--refine", "gain",
+                       "--refine-tol", "1e-5", "--out", (d / "r").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const std::string log = slurp(d / "log");
+    const nlohmann::json r = read_json(d / "r" / "summary.json")["refine"];
+    ASSERT_TRUE(r["bracketed"].get<bool>()) << r.dump();
+    const int n = r["points"].get<int>();
+    ASSERT_GE(n, 5);
+    for (int k = 1; k <= n; ++k) {
+        const std::string at = "sweep: refine gain: point " + std::to_string(k) + " of about ";
+        EXPECT_NE(log.find(at), std::string::npos) << at << log;
+        EXPECT_NE(log.find(" inside ["), std::string::npos) << log;
+    }
+    EXPECT_NE(log.find("finished: drive.omega = "), std::string::npos) << log;
+    // The printed rows tell their values apart.
+    std::vector<std::string> shown;
+    for (std::istringstream in(log); !in.eof();) {
+        std::string line;
+        std::getline(in, line);
+        if (line.find("(refine ") != std::string::npos || (line.rfind("14.", 0) == 0))
+            shown.push_back(line.substr(0, line.find(' ')));
+    }
+    ASSERT_EQ(shown.size(), 7u + static_cast<std::size_t>(n)) << log;
+    std::sort(shown.begin(), shown.end());
+    EXPECT_EQ(std::adjacent_find(shown.begin(), shown.end()), shown.end()) << log;
+    // Both uncertainties, named.
+    EXPECT_NE(log.find("bracket_location_error"), std::string::npos) << log;
+    EXPECT_NE(log.find("location_error_from_value"), std::string::npos) << log;
+    EXPECT_DOUBLE_EQ(r["bracket_location_error"].get<double>(), r["location_error"].get<double>());
+    const nlohmann::json& e = r["location_error_from_value"];
+    ASSERT_TRUE(e["ok"].get<bool>()) << e.dump();
+    EXPECT_DOUBLE_EQ(e["sigma"].get<double>(), r["error"].get<double>());
+    EXPECT_NEAR(e["dx"].get<double>(),
+                std::sqrt(2.0 * e["sigma"].get<double>() / -e["curvature"].get<double>()),
+                1e-12 * e["dx"].get<double>());
+    EXPECT_GT(e["dx"].get<double>(), r["bracket_location_error"].get<double>());
     fs::remove_all(d);
 }

@@ -4,6 +4,9 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <new>
 #include <string>
 #include <thread>
@@ -13,6 +16,8 @@
 
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
+#include "io/configuration_file.hpp"
+#include "io/data_dir.hpp"
 #include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
 #include "io/output_folder.hpp"
@@ -103,9 +108,102 @@ std::string unexpected_argument(const CLI::App& cmd) {
     return "";
 }
 
+// A numeric option's value that is not a number of its kind, as what the option takes and the
+// value given ("--threads takes a whole number ..., got 'abc'").
+std::string option_value_error(const std::string& flag, const std::string& value,
+                               const std::string& command, int hw) {
+    const std::map<std::string, std::string> takes = {
+        {"--threads", format("a whole number of worker threads in [1, %d] (this machine's "
+                             "hardware threads)",
+                             hw)},
+        {"--ranks-per-ic", "a whole number >= 1 that divides the number of MPI ranks"},
+        {"--refine-tol", "a number >= 0, the bracket width in the swept key's units (0: the grid "
+                         "spacing / 1000)"},
+        {"--refine-max", "a whole number of extra points in [1, 1000]"}};
+    const auto it = takes.find(flag);
+    return format("%s takes %s, got '%s' (%s)", flag.c_str(),
+                  it != takes.end() ? it->second.c_str() : "a value of another type",
+                  grains::shown(value).c_str(),
+                  (command.empty() ? "grains --help lists the commands"
+                                   : "grains help " + command + " lists its options")
+                      .c_str());
+}
+
+// CLI11's "Could not convert: --threads = abc" as option_value_error says it.
+std::string conversion_error(const std::string& what, const std::string& command, int hw) {
+    const std::string head = "Could not convert: ";
+    const std::size_t eq = what.find(" = ");
+    if (what.rfind(head, 0) != 0 || eq == std::string::npos)
+        return what + " (grains help " + command + " lists its options)";
+    return option_value_error(what.substr(head.size(), eq - head.size()), what.substr(eq + 3),
+                              command, hw);
+}
+
+// CLI11 converts "" to 0: a numeric option's empty value is refused before it is (the validator's
+// message is recognised by its text).
+constexpr const char* kEmptyValue = "an empty value";
+const CLI::Validator& non_empty() {
+    static const CLI::Validator v(
+        [](const std::string& s) { return s.empty() ? std::string(kEmptyValue) : std::string(); },
+        "", "non-empty");
+    return v;
+}
+
 std::string default_out_help(const std::string& name) {
     return "write summary.json, data and the checkpoint to DIR (default out/" + name +
            ", named on stderr before any work; refused if it holds another command's result)";
+}
+
+// A figure's one-line description: the first sentence of its scene's leading comment, without
+// the "Paper Fig. NAME" it starts with (a part's "(a)" kept), cut to about 90 characters.
+std::string figure_description(const std::filesystem::path& file) {
+    std::ifstream in(file);
+    std::string text, line;
+    while (std::getline(in, line) && !line.empty() && line[0] == '#') {
+        const std::size_t at = line.find_first_not_of("# ");
+        if (at != std::string::npos)
+            text += (text.empty() ? "" : " ") + line.substr(at);
+    }
+    const std::string paper = "Paper Fig. ";
+    if (text.rfind(paper, 0) == 0) {
+        std::size_t at = text.find_first_of(" :", paper.size());
+        if (at != std::string::npos && text.compare(at, 2, " (") == 0) // "(a): ", a part
+            text.erase(text.find(':', at) == std::string::npos ? at : text.find(':', at), 1);
+        else if (at != std::string::npos && text[at] == ':')
+            ++at;
+        text = text.substr(std::min(text.size(), text.find_first_not_of(' ', at)));
+    }
+    // The first sentence ("Fig. X" inside it is a reference, not its end).
+    for (std::size_t at = text.find(". "); at != std::string::npos; at = text.find(". ", at + 1))
+        if (at < 3 || text.compare(at - 3, 3, "Fig") != 0) {
+            text.resize(at + 1);
+            break;
+        }
+    if (text.size() > 90)
+        text = text.substr(0, text.rfind(' ', 87)) + " ...";
+    return text;
+}
+
+// grains figure without a name: the figures, each with what it shows (scenes/paper/NAME.toml).
+int list_figures() {
+    const std::filesystem::path dir = grains::data_dir() / "scenes" / "paper";
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        const std::string stem = e.path().stem().string();
+        // As grains figure NAME takes them: plain names only.
+        const bool plain = !stem.empty() && std::all_of(stem.begin(), stem.end(), [](char c) {
+            return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+        });
+        if (e.path().extension() == ".toml" && e.is_regular_file() && plain)
+            files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    std::printf("grains figure NAME reproduces one of the paper's figures (%zu, in %s):\n",
+                files.size(), dir.string().c_str());
+    for (const std::filesystem::path& f : files)
+        std::printf("  %-22s %s\n", f.stem().string().c_str(), figure_description(f).c_str());
+    std::printf("grains figure --scene FILE draws a figure scene of your own (docs/scenes.md)\n");
+    return 0;
 }
 
 // The command line run on this rank: the exit status, and the error line when it is not 0.
@@ -123,7 +221,8 @@ int run_grains(int argc, char** argv, std::string& error) {
             ->type_name("KEY=VALUE");
         outs.push_back(
             c->add_option("--out", o.out, "write summary.json and data to DIR")->type_name("DIR"));
-        c->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
+        c->add_option("--threads", o.threads, "worker threads (1 to the hardware count)")
+            ->check(non_empty());
     };
     CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
     CLI::App* run = app.add_subcommand("run", "run the scene's protocol (driven, damped MD)");
@@ -174,9 +273,11 @@ int run_grains(int argc, char** argv, std::string& error) {
                      "bracket width to reach, in the swept key's units (default: the grid "
                      "spacing / 1000)")
         ->type_name("DX")
+        ->check(non_empty())
         ->needs(refine);
     sweep->add_option("--refine-max", w.refine_max, "at most this many extra points (default 40)")
         ->type_name("N")
+        ->check(non_empty())
         ->needs(refine);
     // Finished points are kept in --out as they finish: --resume DIR runs only the rest.
     std::string sweep_resume, figure_resume;
@@ -201,7 +302,8 @@ int run_grains(int argc, char** argv, std::string& error) {
         "figure", "reproduce one of the paper's figures (scenes/paper/NAME.toml), or draw your own "
                   "(--scene FILE)");
     std::string figure_name;
-    figure->add_option("name", figure_name, "figure name, e.g. AllPart_w (none: list them)");
+    figure->add_option("name", figure_name,
+                       "figure name, e.g. AllPart_w (none: list them, with what each shows)");
     std::string figure_scene;
     figure
         ->add_option("--scene", figure_scene,
@@ -211,7 +313,8 @@ int run_grains(int argc, char** argv, std::string& error) {
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
     outs.push_back(
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
-    figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)");
+    figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)")
+        ->check(non_empty());
     CLI::Option* figure_resume_opt = resume_option(figure, figure_resume, "figure", "parts");
     // --resume DIR is the output folder too: --out, if given, must name the same one.
     auto take_resume = [&](CLI::Option* opt, const std::string& dir) {
@@ -236,7 +339,8 @@ int run_grains(int argc, char** argv, std::string& error) {
     for (CLI::App* c : team_commands)
         c->add_option("--ranks-per-ic", o.ranks_per_ic,
                       "under mpirun: ranks that share the umbrella copies of one initial "
-                      "condition (divides the rank count; default 1)");
+                      "condition (divides the rank count; default 1)")
+            ->check(non_empty());
     for (CLI::App* c : common_commands)
         add_common(c);
     for (const MeasureCommand& mc : measure_commands) {
@@ -285,6 +389,7 @@ int run_grains(int argc, char** argv, std::string& error) {
             return grains::kExitUsage;
         }
     }
+    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -294,6 +399,23 @@ int run_grains(int argc, char** argv, std::string& error) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
+        // A numeric option's value: what the option takes, and the value given.
+        const std::string command = argc > 1 && argv[1][0] != '-' ? argv[1] : "";
+        const std::string what = e.what(), empty = kEmptyValue;
+        if (dynamic_cast<const CLI::ConversionError*>(&e)) {
+            error = conversion_error(what, command, hw);
+            return grains::kExitUsage;
+        }
+        if (dynamic_cast<const CLI::ValidationError*>(&e) && what.find(':') != std::string::npos &&
+            what.size() >= empty.size() &&
+            what.compare(what.size() - empty.size(), empty.size(), empty) == 0) {
+            error = option_value_error(what.substr(0, what.find(':')), "", command, hw);
+            return grains::kExitUsage;
+        }
+        if (dynamic_cast<const CLI::ValidationError*>(&e) && !command.empty()) {
+            error = format("%s (grains help %s lists its options)", what.c_str(), command.c_str());
+            return grains::kExitUsage;
+        }
         // A mistyped option says so first: it is often why a required one is missing.
         error.clear();
         for (const CLI::App* c : app.get_subcommands({}))
@@ -315,7 +437,6 @@ int run_grains(int argc, char** argv, std::string& error) {
         o.out_given = o.out_given || opt->count() > 0;
     for (const CLI::Option* so : scene_opts)
         o.scene_given = o.scene_given || so->count() > 0;
-    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (o.threads < 1 || o.threads > hw) {
         error = format("--threads must lie in [1, %d] (this machine's hardware threads), got %d",
                        hw, o.threads);
@@ -344,12 +465,27 @@ int run_grains(int argc, char** argv, std::string& error) {
         if (run->parsed())
             return timed(grains::cmd_run(o));
         if (sweep->parsed()) {
+            if (w.over.empty()) {
+                error = "--over is empty: give the dotted scene key to vary, e.g. --over "
+                        "masses.ratio (docs/scenes.md lists them)";
+                return grains::kExitUsage;
+            }
+            error = grains::unread_set_error(grains::find_measurement(w.measure), o,
+                                             "grains sweep --measure " + w.measure);
+            if (error.empty()) // every point sets the swept key itself, after the --set
+                error = grains::option_set_conflict(o.sets, "--over", w.over, w.over);
+            if (!error.empty())
+                return grains::kExitUsage;
             if (!take_resume(sweep_resume_opt, sweep_resume) ||
                 !take_default_out(o, "sweep", error))
                 return grains::kExitUsage;
             return timed(grains::cmd_sweep(o, w));
         }
         if (conv->parsed()) {
+            error = grains::unread_set_error(grains::find_measurement("gain"), o,
+                                             "grains convergence (gain points)");
+            if (!error.empty())
+                return grains::kExitUsage;
             if (!take_resume(conv_resume_opt, conv_resume) ||
                 !take_default_out(o, "convergence", error))
                 return grains::kExitUsage;
@@ -359,17 +495,27 @@ int run_grains(int argc, char** argv, std::string& error) {
             if (!mc.app->parsed())
                 continue;
             const grains::MeasurementEntry& m = *mc.entry;
+            if (!m.scene_required.empty() && !o.scene_given) {
+                error = "grains " + m.name + " needs a scene (the built-in device is not one " +
+                        "it runs): give " + m.scene_required;
+                return grains::kExitUsage;
+            }
+            for (std::size_t k = 0; k < m.options.size() && error.empty(); ++k)
+                if (mc.app->get_option(m.options[k].flag)->count() > 0)
+                    error = grains::option_set_conflict(o.sets, m.options[k].flag, mc.values[k],
+                                                        m.options[k].key);
+            if (!error.empty())
+                return grains::kExitUsage;
+            // Only the command line's --set is judged: a scene file may hold any table.
+            error = grains::unread_set_error(m, o, "grains " + m.name);
+            if (!error.empty())
+                return grains::kExitUsage;
             for (std::size_t k = 0; k < m.options.size(); ++k)
                 if (!mc.values[k].empty())
                     o.sets.push_back(m.options[k].key + "=" + mc.values[k]);
             // A checkpoint lives in the output folder: --resume DIR writes there too.
             if (mc.resume && !take_resume(mc.resume, mc.resume_dir))
                 return grains::kExitUsage;
-            if (!m.scene_required.empty() && !o.scene_given) {
-                error = "grains " + m.name + " needs a scene (the built-in device is not one " +
-                        "it runs): give " + m.scene_required;
-                return grains::kExitUsage;
-            }
             // A command that keeps its finished parts always has a folder for them.
             if (m.resumable || m.keeps_parts) {
                 if (!take_default_out(o, m.name, error))
@@ -379,6 +525,8 @@ int run_grains(int argc, char** argv, std::string& error) {
             return timed(grains::run_measurement(o, m.name));
         }
         if (figure->parsed()) {
+            if (argc == 2) // the bare command, as its help says: the list
+                return list_figures();
             if (figure->count("--scene") > 0) {
                 o.scene = figure_scene;
                 o.scene_given = true;
