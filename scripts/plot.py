@@ -819,8 +819,12 @@ def curve_is_linear(d, i, s):
 
 
 def refined_location_error(ref):
-    """The uncertainty of a refined maximum's location: grains' location_error, or from the
-    bracket (the maximum lies in it): the distance to its farther edge."""
+    """The uncertainty of a refined maximum's location: the one its value's error implies
+    (location_error_from_value, where grains could estimate it), else the bracket's
+    (location_error, or the distance to the bracket's farther edge)."""
+    fv = ref.get("location_error_from_value", {})
+    if fv.get("ok") and "dx" in fv:
+        return max(fv["dx"], ref.get("location_error", 0.0))
     if "location_error" in ref:
         return ref["location_error"]
     a, b = ref.get("bracket", [ref["location"], ref["location"]])

@@ -21,6 +21,7 @@ def load(p):
     j = json.load(open(p))
     j.pop("timing", None)
     j.pop("wall_seconds", None)
+    j.pop("all_runs_wall_seconds", None)
     return json.dumps(j, sort_keys=True)
 a, b = load(sys.argv[1]), load(sys.argv[2])
 if a != b:

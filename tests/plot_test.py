@@ -1292,3 +1292,11 @@ def test_a_tiny_square_wave_draws_without_a_crash(tmp_path, capsys):
     assert "linear axis" in capsys.readouterr().err
     assert os.path.exists(os.path.join(d, "switch.png")) and \
         os.path.exists(os.path.join(d, "switch.svg"))
+
+
+def test_a_refined_maximum_shows_the_location_error_its_value_implies():
+    ref = {"location": 14.4478, "location_error": 4.5e-5, "bracket": [14.4477, 14.4479],
+           "location_error_from_value": {"ok": True, "dx": 0.012, "sigma": 2.6}}
+    assert plot.refined_location_error(ref) == 0.012
+    ref["location_error_from_value"] = {"ok": False, "why": "too few points"}
+    assert plot.refined_location_error(ref) == 4.5e-5

@@ -154,6 +154,8 @@ TEST(Umbrella, OneAndTwoThreadsGiveTheSameBits) {
     MeasureResult two = run_short(kShortUmbrella, 2);
     one.summary.erase("wall_seconds");
     two.summary.erase("wall_seconds");
+    one.summary.erase("all_runs_wall_seconds");
+    two.summary.erase("all_runs_wall_seconds");
     EXPECT_EQ(one.summary.dump(), two.summary.dump());
     ASSERT_EQ(one.tables.size(), two.tables.size());
     for (std::size_t k = 0; k < one.tables.size(); ++k) {

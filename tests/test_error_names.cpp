@@ -134,10 +134,12 @@ TEST(ErrorNames, ExtremeValuesAreRefusedNamingTheKeySetOrRunFinite) {
                 const std::string what = c.name + " " + key + "=" + value;
                 const ChildRun r = run_with_timeout(args, dir / "log", 30);
                 ++runs;
-                // 0, 2, or a failure while running (1, 3) that names the key set; never a crash.
+                // 0, 2, a key the command does not read (64, naming it), or a failure while
+                // running (1, 3) that names the key set; never a crash.
+                const bool names_key = error_line(r.log).find(key) != std::string::npos;
                 ASSERT_TRUE(
-                    r.rc == 0 || r.rc == 2 ||
-                    ((r.rc == 1 || r.rc == 3) && error_line(r.log).find(key) != std::string::npos))
+                    r.rc == 0 || r.rc == 2 || ((r.rc == 1 || r.rc == 3) && names_key) ||
+                    (r.rc == 64 && names_key && r.log.find("does not read") != std::string::npos))
                     << what << ": exit " << r.rc << "\n"
                     << r.log;
                 if (r.rc == 0) {

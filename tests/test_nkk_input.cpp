@@ -149,10 +149,11 @@ TEST(FigureNames, OnlyThePapersFiguresNeverAPath) {
         expect_one_clean_line(r.log, name);
         EXPECT_FALSE(fs::exists(d / "out")) << "nothing ran for '" << name << "'";
     }
-    // No name at all: the list too.
+    // No name at all: the list of the figures, as `grains help figure` says, and exit 0.
     const ChildRun r = run_limited({"figure"}, d / "log");
-    EXPECT_TRUE(r.rc == 2 || r.rc == 64) << r.log;
+    EXPECT_EQ(r.rc, 0) << r.log;
     EXPECT_NE(r.log.find("AllPart_w"), std::string::npos) << r.log;
-    expect_one_clean_line(r.log, "no name");
+    EXPECT_NE(r.log.find("NkkvsT_protocols"), std::string::npos) << r.log;
+    EXPECT_FALSE(fs::exists(d / "out"));
     fs::remove_all(d);
 }

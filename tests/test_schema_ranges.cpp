@@ -23,7 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-enum class Want { run, refuse };
+enum class Want { run, refuse, unread };
 
 struct RangeCase {
     std::string name;  // the test's name
@@ -62,6 +62,13 @@ RangeCase run(std::string name, std::string scene, std::vector<std::string> sets
 RangeCase refuse(std::string name, std::string scene, std::vector<std::string> sets,
                  std::string key) {
     return {std::move(name), std::move(scene), std::move(sets), Want::refuse, std::move(key)};
+}
+
+// A valid value of a key crystallize does not read: refused as a usage error (it would change
+// nothing), naming the key, before any work.
+RangeCase unread(std::string name, std::string scene, std::vector<std::string> sets,
+                 std::string key) {
+    return {std::move(name), std::move(scene), std::move(sets), Want::unread, std::move(key)};
 }
 
 std::vector<RangeCase> cases() {
@@ -237,17 +244,21 @@ std::vector<RangeCase> cases() {
     c.push_back(run("SnapshotNkk", kWalls, {"crystallize.snapshot_nkk=[0, 3, 100]"}));
     c.push_back(refuse("SnapshotNkkNegative", kWalls, {"crystallize.snapshot_nkk=[-1]"},
                        "crystallize.snapshot_nkk"));
-    // pressure.* (the device's inflation; crystallize does not use it) and gain.p_off.
-    c.push_back(run("PressureTargetAtCap", kWalls, {"pressure.target=1.7"}));
+    // pressure.* (the device's inflation; crystallize does not use it) and gain.p_off: a value
+    // out of range is refused by the scene, a valid one as a key crystallize does not read.
+    c.push_back(unread("PressureTargetAtCap", kWalls, {"pressure.target=1.7"}, "pressure.target"));
     c.push_back(refuse("PressureTargetAboveCap", kWalls, {"pressure.target=2"}, "pressure.target"));
-    c.push_back(run("PressureIncludeWallsFalse", kWalls, {"pressure.include_walls=false"}));
-    c.push_back(run("PressureControlSingle", kPeriodic, {"pressure.control=single"}));
+    c.push_back(unread("PressureIncludeWallsFalse", kWalls, {"pressure.include_walls=false"},
+                       "pressure.include_walls"));
+    c.push_back(unread("PressureControlSingle", kPeriodic, {"pressure.control=single"},
+                       "pressure.control"));
     c.push_back(
         refuse("PressureControlUnknown", kWalls, {"pressure.control=some"}, "pressure.control"));
-    c.push_back(run("PressureControlDeltaEnds", kWalls, {"pressure.control_delta=-0.49"}));
+    c.push_back(unread("PressureControlDeltaEnds", kWalls, {"pressure.control_delta=-0.49"},
+                       "pressure.control_delta"));
     c.push_back(refuse("PressureControlDeltaAtOpenEnd", kWalls, {"pressure.control_delta=0.5"},
                        "pressure.control_delta"));
-    c.push_back(run("GainPOff", kPeriodic, {"gain.p_off=1"}));
+    c.push_back(unread("GainPOff", kPeriodic, {"gain.p_off=1"}, "gain.p_off"));
     c.push_back(refuse("GainPOffNegative", kWalls, {"gain.p_off=-1"}, "gain.p_off"));
     return c;
 }
@@ -333,6 +344,12 @@ TEST_P(SchemaRanges, RunsToItsEndOrIsRefusedBeforeAnyWork) {
         const nlohmann::json j = nlohmann::json::parse(test_support::slurp(summary));
         expect_finite(j, "summary");
         EXPECT_TRUE(fs::exists(r.out / "crystallize.csv"));
+    } else if (c.want == Want::unread) {
+        EXPECT_EQ(r.rc, 64) << r.log;
+        EXPECT_EQ(line_count(r.log), 1u) << r.log;
+        EXPECT_NE(r.log.find(c.key), std::string::npos) << r.log;
+        EXPECT_NE(r.log.find("does not read"), std::string::npos) << r.log;
+        EXPECT_FALSE(fs::exists(r.out)) << "a refused run wrote " << r.out;
     } else {
         EXPECT_EQ(r.rc, 2) << r.log;
         EXPECT_EQ(line_count(r.log), 1u) << r.log;

@@ -47,8 +47,9 @@ std::string unread_set_error(const MeasurementEntry& m, const CommonOptions& o,
                              const std::string& command) {
     for (const std::string& kv : o.sets)
         for (const std::string& key : keys_set_by(kv)) {
-            // A key outside the schema is the scene's to refuse, with its nearest key.
-            if (!find_schema_key(key) || reads_key(m, key))
+            // A key outside the schema is the scene's to refuse, with its nearest key; the
+            // scene's labels (name, description) name every result, whatever it measures.
+            if (!find_schema_key(key) || reads_key(m, key) || key == "name" || key == "description")
                 continue;
             // A value the scene refuses is named by the scene first (SceneError): what is wrong
             // with it matters more than that it would not be read.

@@ -235,8 +235,13 @@ int figure_nkkvst_protocols(const CommonOptions& o, const SceneText& t, const Sc
         og.sets.insert(og.sets.end(), g.begin(), g.end());
         (void)figure_variant_scenes(og, t, base.figure.variants);
     }
-    std::printf("protocol map: %zu grid points x %zu curves\n", pts.size(),
-                base.figure.variants.size());
+    // A long run: say its size, where the finished curves go and how to go on, before it starts.
+    std::printf("protocol map: %zu grid points x %zu curves of %ld initial conditions; each "
+                "finished curve is kept in %s/gK_curveI (--resume %s continues); "
+                "docs/reproduction.md gives the shipped grid's cost\n",
+                pts.size(), base.figure.variants.size(), base.crystallize.initial_conditions,
+                o.out.c_str(), o.out.c_str());
+    std::fflush(stdout);
     nlohmann::json points = nlohmann::json::array();
     std::vector<std::vector<double>> rows;
     double curve_seconds = 0.0;
