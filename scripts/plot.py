@@ -838,8 +838,11 @@ def _mark_refined(ax, s, key):
     if ref.get("bracketed") and ref.get("column") == key:
         e = refined_location_error(ref)
         value = f"{ref['value']:.5g}" + (f" $\\pm$ {ref['error']:.2g}" if ref.get("error") else "")
+        # Without an error of the value (linear response) the bar is the search's bracket only.
+        fv = ref.get("location_error_from_value", {})
+        which = "" if fv.get("ok") else " (bracket only)"
         ax.errorbar([ref["location"]], [ref["value"]], xerr=[e], fmt="*", ms=11, c="k",
-                    capsize=3, label=f"max {value} at {ref['location']:.6g} $\\pm$ {e:.2g}")
+                    capsize=3, label=f"max {value} at {ref['location']:.6g} $\\pm$ {e:.2g}{which}")
 
 
 def gain_sweep(d):

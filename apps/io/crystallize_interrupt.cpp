@@ -8,13 +8,19 @@ std::string crystallize_ic_line(const nlohmann::json& r, std::size_t n_ics) {
     auto number = [&r](const char* k) {
         return r.contains(k) && r[k].is_number() ? r[k].get<double>() : 0.0;
     };
-    char b[320];
+    // Umbrella sampling: selection ended by `stopped`, the cooling that followed by `after`.
+    const std::string stopped = r.value("stopped_by", std::string("?"));
+    std::string after = r.value("finished_by", std::string());
+    if (after == stopped)
+        after.clear();
+    char b[400];
     std::snprintf(b, sizeof b,
-                  "initial condition %ld (of 0 to %zu) finished: N_kk/N liquid %.4f, final %.4f; "
-                  "final T %.3g; %.0f steps; stopped by %s",
-                  static_cast<long>(number("ic")), n_ics > 0 ? n_ics - 1 : 0, number("liquid_nkk_over_n"),
-                  number("final_nkk_over_n"), number("final_temperature"), number("steps"),
-                  r.value("stopped_by", std::string("?")).c_str());
+                  "initial condition %ld (numbered 0 to %zu) finished: N_kk/N liquid %.4f, final "
+                  "%.4f; final T %.3g; %.0f steps; stopped by %s%s%s",
+                  static_cast<long>(number("ic")), n_ics > 0 ? n_ics - 1 : 0,
+                  number("liquid_nkk_over_n"), number("final_nkk_over_n"),
+                  number("final_temperature"), number("steps"), stopped.c_str(),
+                  after.empty() ? "" : "; then cooled on until ", after.c_str());
     return b;
 }
 
