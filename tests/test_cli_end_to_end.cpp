@@ -210,7 +210,24 @@ TEST(CliEndToEnd, SwitchWritesWindowsAndTimes) {
                           "fixed_network_fell_back_on_to_off", "fixed_network_fell_back_off_to_on"})
         EXPECT_TRUE(j.contains(k)) << k;
     EXPECT_GT(j["F1_on"].get<double>(), j["F1_off"].get<double>());
+    EXPECT_TRUE(j["switches"].get<bool>());
     EXPECT_EQ(first_line(d / "switch.csv"), "t_minus_tstar_periods,F1_on_to_off,F1_off_to_on");
+}
+
+// At b = 0.1 the on state's F1 is below the off state's: nothing switches, and the switching
+// times (crossings between two near-equal levels) are flagged in summary.json and on stderr.
+TEST(CliEndToEnd, ASwitchWhoseOnIsNotAboveOffIsFlagged) {
+    const fs::path d = scratch("switch_none");
+    ASSERT_EQ(run_cli({"switch", "--set", "dynamics.damping=0.1", "--threads", "1", "--out",
+                       (d / "o").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const nlohmann::json j = read_json(d / "o" / "summary.json");
+    EXPECT_LE(j["F1_on"].get<double>(), j["F1_off"].get<double>());
+    EXPECT_FALSE(j["switches"].get<bool>());
+    EXPECT_NE(slurp(d / "log").find("nothing switches"), std::string::npos) << slurp(d / "log");
+    fs::remove_all(d);
 }
 
 TEST(CliEndToEnd, SwitchReportsAFallback) {

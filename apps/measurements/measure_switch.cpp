@@ -194,6 +194,16 @@ MeasureResult run_switch(const MeasureInput& in) {
             f_on_end; // reached after off->on: a check on the steady state
         summary["F1_off_after_switch"] = f_off_end;
         summary["gain_ratio_windows"] = f_on / f_off;
+        // On not above off: nothing switches, and the "times" are where a level crosses the
+        // threshold between two near-equal levels. Flagged, not refused: the sweep goes on.
+        summary["switches"] = f_on > f_off;
+        if (!(f_on > f_off))
+            std::fprintf(stderr,
+                         "grains: warning: switch (b = %g): the on state's F1 (%.4g) is not above "
+                         "the off state's (%.4g): nothing switches, and the switching times are "
+                         "crossings between two near-equal levels (summary.json: switches = "
+                         "false)\n",
+                         on.dynamics.damping, f_on, f_off);
         const auto periods = [&](double t) { return t > 0 ? t / period : -1.0; };
         summary["t_s1_periods"] = periods(ts1.t); // omega0 t_s / 2 pi
         summary["t_s2_periods"] = periods(ts2.t);
