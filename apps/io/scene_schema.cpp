@@ -209,9 +209,12 @@ void pressure_reachable(Scene& sc, SchemaReader& rd) {
         if (delta > 1.0)
             rd.fail("pressure.target",
                     "= " + number_text12(sc.pressure.target) +
-                        " is not reached by inflating the grains: Delta sigma/sigma <= 1 caps "
-                        "p near sqrt(3) eps/sigma^2 = " +
-                        number_text12(std::sqrt(3.0) * unit) + " (model.eps, lattice.sigma)");
+                        " is not reached by inflating the grains: Delta sigma/sigma <= 1 puts p "
+                        "below sqrt(3) eps/sigma^2 = " +
+                        number_text12(std::sqrt(3.0) * unit) +
+                        " (model.eps, lattice.sigma), a bound from the spring law alone; a "
+                        "packing reaches less (the device about 0.43 eps/sigma^2; a target under "
+                        "this bound and above that is refused naming the last pressure reached)");
         if (delta < 1e-13)
             rd.fail("pressure.target",
                     "= " + number_text12(sc.pressure.target) +
