@@ -134,26 +134,12 @@ def _shown(artist, ax):
         return True
     if artist.get_linestyle() in ("None", "", " ") and artist.get_marker() in ("None", "", " ", None):
         return False
-    xs, ys = artist.get_xdata(), artist.get_ydata()
-    for x, y in zip(xs, ys):
-        try:
-            x, y = float(x), float(y)
-        except (TypeError, ValueError):
-            continue
-        if not (math.isfinite(x) and math.isfinite(y)):
-            continue
-        if ax.get_xscale() == "log" and x <= 0 or ax.get_yscale() == "log" and y <= 0:
-            continue
-        return True
-    return False
+    return bool(_drawable_points(artist, ax))
 
 
-def _line_of(artist):
-    return artist.lines[0] if isinstance(artist, ErrorbarContainer) else artist
-
-
-def _display_points(line, ax):
-    """A line's finite points in display coordinates (positive ones on a log axis)."""
+def _drawable_points(line, ax):
+    """A line's points in data coordinates that the axes can draw: numbers, finite, and
+    positive on a log axis."""
     out = []
     for x, y in zip(line.get_xdata(), line.get_ydata()):
         try:
@@ -165,6 +151,16 @@ def _display_points(line, ax):
         if ax.get_xscale() == "log" and x <= 0 or ax.get_yscale() == "log" and y <= 0:
             continue
         out.append((x, y))
+    return out
+
+
+def _line_of(artist):
+    return artist.lines[0] if isinstance(artist, ErrorbarContainer) else artist
+
+
+def _display_points(line, ax):
+    """A line's drawable points in display coordinates."""
+    out = _drawable_points(line, ax)
     return [tuple(p) for p in line.get_transform().transform(out)] if out else []
 
 

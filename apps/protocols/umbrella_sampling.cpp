@@ -83,6 +83,13 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
     };
     auto mine = [&](std::size_t k) { return owner(k) == team.rank; };
     auto agree_min = [&](std::pair<long, long> v) { return team.size == 1 ? v : team.min(v); };
+    // A configuration's N_kk in the selection's measure, outside a watched check (a round's
+    // start, a held round's end): persistent drops are judged by the instantaneous count.
+    auto measured_nkk = [&](const Simulation& s) {
+        return c.selection == Selection::inherent
+                   ? inherent_nkk(s, sc, lattice.box, m).nkk
+                   : static_cast<long>(mixture_nkk(s.state(), m, sigma).n_kk);
+    };
     std::size_t first_mine = 0; // a copy of this member's (for the time step all copies share)
     while (!mine(first_mine))
         ++first_mine;
@@ -175,18 +182,11 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
         // later: the winner's).
         std::vector<long> start(n_copies);
         tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
-            if (!mine(k))
-                return;
-            if (round > 0)
-                start[k] = start_nkk;
-            else if (c.selection == Selection::inherent)
-                start[k] = inherent_nkk(*copies[k].sim, sc, lattice.box, m).nkk;
-            else
-                start[k] = copies[k].rows.back().nkk;
+            if (mine(k))
+                start[k] = round > 0 ? start_nkk : measured_nkk(*copies[k].sim);
         });
-        const long persist_steps =
-            static_cast<long>(std::ceil(c.persist_time / copies[first_mine].sim->dt()));
         const double dt = copies[first_mine].sim->dt();
+        const long persist_steps = static_cast<long>(std::ceil(c.persist_time / dt));
         const long every = c.watch_every;
         const long segment = (c.sample_every + every - 1) / every * every;
         const long budget = static_cast<long>(std::ceil(c.round_time / dt));
@@ -272,10 +272,7 @@ CrystallizeRun run_umbrella_ic(const Scene& sc, const Snapshot& lattice, std::si
             std::vector<long> end_nkk(n_copies, 0);
             tbb::parallel_for(std::size_t{0}, n_copies, [&](std::size_t k) {
                 if (mine(k))
-                    end_nkk[k] =
-                        c.selection == Selection::inherent
-                            ? inherent_nkk(*copies[k].sim, sc, lattice.box, m).nkk
-                            : static_cast<long>(mixture_nkk(copies[k].sim->state(), m, sigma).n_kk);
+                    end_nkk[k] = measured_nkk(*copies[k].sim);
             });
             std::pair<long, long> low = {std::numeric_limits<long>::max(),
                                          static_cast<long>(n_copies)};
