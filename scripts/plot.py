@@ -111,10 +111,17 @@ def log_scale(ax, which, **kw):
 
 
 def wide_positive(values, decades=50):
-    """Whether values (finite numbers) are all positive and span more than `decades` times: the
-    sweeps' rule for a log x axis. False for none."""
-    v = [x for x in values if isinstance(x, (int, float)) and math.isfinite(x)]
-    return bool(v) and min(v) > 0 and max(v) / min(v) > decades
+    """The sweeps' rule for a log x axis: values (finite numbers) all positive that span more
+    than `decades` times, or at least 10 times spaced about evenly in log (1e-3, 1e-2, 1e-1 or
+    0.01, 0.02, 0.05, 0.1: bunched at one end of a linear axis). False for none."""
+    v = sorted({x for x in values if isinstance(x, (int, float)) and math.isfinite(x)})
+    if not v or v[0] <= 0:
+        return False
+    if v[-1] / v[0] > decades:
+        return True
+    steps = [b / a for a, b in zip(v, v[1:])]
+    return (len(v) >= 3 and v[-1] / v[0] >= 10 and
+            max(steps) <= 1.5 * min(steps))
 
 
 def ratio(a, b):
@@ -409,6 +416,18 @@ def mark_sweep_points(ax, data, y=None):
                 mec="red", label="contact network changed")
 
 
+def no_zero_bars(e):
+    """Error bars without the zero ones (NaN: matplotlib draws neither bar nor caps there), or
+    None when none is left; e is one list, or [below, above]."""
+    def clean(v):
+        return [x if isinstance(x, (int, float)) and math.isfinite(x) and x > 0 else math.nan
+                for x in v]
+    two = bool(e) and isinstance(e[0], list)
+    out = [clean(e[0]), clean(e[1])] if two else clean(e)
+    flat = out[0] + out[1] if two else out
+    return None if all(math.isnan(x) for x in flat) else out
+
+
 def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, shift=None, **kw):
     """Draws y against the swept value, joined only within sweep_segments' runs; shift(x), where
     given, is where a value is drawn (a dodge that keeps two series' error bars apart)."""
@@ -425,8 +444,16 @@ def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, shift=None, **kw):
             e = [yerr(r) for r in run]  # one number per point, or (below, above)
             if e and isinstance(e[0], tuple):
                 e = [[lo for lo, _ in e], [up for _, up in e]]
-            h = ax.errorbar(x, [y(r) for r in run], yerr=e, fmt=fmt,
-                            label=label if first else None, **kws).lines[0]
+            e = no_zero_bars(e)
+            if e is None:  # no bar to draw: a cap at the point would read as a bar of zero
+                kws = {k: v for k, v in kws.items()
+                       if k not in ("capsize", "capthick", "elinewidth", "ecolor", "barsabove",
+                                    "errorevery", "lolims", "uplims", "xlolims", "xuplims")}
+                h = ax.plot(x, [y(r) for r in run], fmt, label=label if first else None,
+                            **kws)[0]
+            else:
+                h = ax.errorbar(x, [y(r) for r in run], yerr=e, fmt=fmt,
+                                label=label if first else None, **kws).lines[0]
         line = h.get_color()
         first = False
 
@@ -995,7 +1022,7 @@ def square_levels(s, data):
     steady state by a square wave, so without F1_off there is no off level and no threshold.
     Returns (on, off, threshold, how the on level was found)."""
     on, off = s.get("F1_on"), s.get("F1_off")
-    how = "summary.json"
+    how = "held before $t^*$"
     if not (isinstance(on, (int, float)) and on > 0):
         steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
         half = (s.get("scene", {}).get("switch", {}) or {}).get("half_periods") \
@@ -1081,7 +1108,8 @@ def switch_square(d, s, data):
             a.axhline(on, ls="-.", c="C2", lw=1,
                       label=f"$F_{{1,on}}$ = {on:.3g} (on level, {how})")
         if off:
-            a.axhline(off, ls="-.", c="C4", lw=1, label=f"$F_{{1,off}}$ = {off:.3g} (off level)")
+            a.axhline(off, ls="-.", c="C4", lw=1,
+                      label=f"$F_{{1,off}}$ = {off:.3g} (off level, held before $t^*$)")
         if thr:
             a.axhline(thr, ls=":", c="gray", lw=1,
                       label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}")
@@ -1448,7 +1476,7 @@ def band_knobs(d):
     for i, ratio in enumerate(sorted({r["ratio"] for r in data}, reverse=True)):
         pts = [r for r in data if r["ratio"] == ratio]
         ax.errorbar([r["n_kk_over_n"] for r in pts], [r["mean_w"] for r in pts],
-                    yerr=[r["std_w"] for r in pts], ls="-", ms=4, lw=0.8,
+                    yerr=no_zero_bars([r["std_w"] for r in pts]), ls="-", ms=4, lw=0.8,
                     capsize=2, label=f"$m_L/m_S$ = {ratio:g}", **style(i))
     ax.set_xlabel(r"knobbed-knobbed Voronoi neighbours per grain $N_{kk}/N$")
     ax.set_ylabel(r"mean widest gap $\langle w \rangle$ [" + FREQ + "] ($\\pm$ s.d.)")
@@ -1712,11 +1740,11 @@ def draw_bins(ax, t, y, e, ics, full, ls, st, label):
     dense = [p for p in pts if p[3] >= full]
     sparse = [p for p in pts if p[3] < full]
     if dense:
-        ax.errorbar([p[0] for p in dense], [p[1] for p in dense], yerr=[p[2] for p in dense],
+        ax.errorbar([p[0] for p in dense], [p[1] for p in dense], yerr=no_zero_bars([p[2] for p in dense]),
                     ls=ls, ms=4, capsize=2, mfc="none", label=label, **st)
     if sparse:
         ax.errorbar([p[0] for p in sparse], [p[1] for p in sparse],
-                    yerr=[p[2] for p in sparse], ls="none", ms=4, capsize=2, mfc="none",
+                    yerr=no_zero_bars([p[2] for p in sparse]), ls="none", ms=4, capsize=2, mfc="none",
                     alpha=0.3, label="_sparse", **st)
     return bool(sparse)
 
@@ -1744,7 +1772,7 @@ def nkkvst(d):
     fig, axs = plt.subplots(1, 2 if has_phi else 1, figsize=(10 if has_phi else 5.2, 4.6),
                             squeeze=False)
     ax, axp = axs[0][0], (axs[0][1] if has_phi else None)
-    faded, randoms, full_of = False, [], []
+    faded, randoms, random_errors, full_of = False, [], [], []
     for i, c in enumerate(s["curves"]):
         # Bins reached by fewer than 3 initial conditions have no meaningful error bar.
         pts = sorted((r for r in data if int(r["curve"]) == i and r["ics"] >= 3),
@@ -1764,6 +1792,7 @@ def nkkvst(d):
         if isinstance(rp, dict) and "mean" in rp:
             random_band(ax, rp, st["color"], label="_random " + c["label"])
             randoms.append(rp["mean"])
+            random_errors.append(rp.get("stderr", 0.0) > 1e-9 * abs(rp["mean"]))
         if has_phi:
             draw_bins(axp, t, [r["phi"] for r in pts], [r["phi_stderr"] for r in pts], ics, full,
                       ls, st, c["label"])
@@ -1777,9 +1806,13 @@ def nkkvst(d):
         lo, hi = min(randoms), max(randoms)
         span = f"{lo:.3f}" if f"{lo:.3f}" == f"{hi:.3f}" else f"{lo:.3f} to {hi:.3f}"
         handles.append(Line2D([], [], ls=":", lw=1, color="0.3"))
+        # A band only where the value varies between graphs (a periodic graph: 3N edges always).
+        bands = (", $\\pm$ s.e." if all(random_errors) else
+                 ", the same on every graph" if not any(random_errors) else
+                 ", $\\pm$ s.e. where it varies between graphs")
         labels.append(("random placement on the final graphs: " + span + "\n(" +
                        ("per curve, dotted in the curve's colour" if len(randoms) > 1 else
-                        "dotted") + ", $\\pm$ s.e.)"))
+                        "dotted") + bands + ")"))
     if faded:
         n = sorted(set(full_of))
         handles.append(sparse_handle())
@@ -1979,7 +2012,8 @@ def nkkvst_protocols(d):
                     xs.append(k + (j - (len(ns) - 1) / 2) * width)
                     ys.append(p["umbrella_minus_cooling"]["mean"])
                     es.append(p["umbrella_minus_cooling"]["stderr"])
-        ax.errorbar(xs, ys, yerr=es, ls="none", ms=5, capsize=2, label=f"n = {n}", **style(j))
+        ax.errorbar(xs, ys, yerr=no_zero_bars(es), ls="none", ms=5, capsize=2, label=f"n = {n}",
+                    **style(j))
     ax.axhline(0.0, color="0.4", lw=0.8, ls=":", label="no difference")
     # Each tick: the grid point's values, one per line, in the order the x label names the keys.
     keys = [v.split("=", 1)[0].rsplit(".", 1)[-1] for v in (pts[0]["sets"] if pts else [])]

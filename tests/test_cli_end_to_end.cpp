@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -273,6 +274,29 @@ TEST(CliEndToEnd, SweepWritesOneRowPerPoint) {
     ASSERT_EQ(s["points"].size(), 3u);
     for (const auto& pt : s["points"])
         EXPECT_TRUE(pt.contains("value"));
+}
+
+// --no-plot writes the data and no figure, and prints the command that draws it; that command
+// then draws the figure the run would have.
+TEST(CliEndToEnd, NoPlotWritesTheDataAndSaysHowToDrawIt) {
+    const fs::path d = scratch("no_plot");
+    ASSERT_EQ(run_cli({"sweep", "--over", "drive.omega", "--values", "13:15:3", "--measure", "gain",
+                       "--set", "gain.method=linear", "--set", "gain.p_off=0", "--no-plot", "--out",
+                       (d / "o").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    EXPECT_TRUE(fs::exists(d / "o" / "sweep.csv"));
+    EXPECT_FALSE(fs::exists(d / "o" / "gain_sweep.png"));
+    const std::string log = slurp(d / "log");
+    const std::string lead = "no figure drawn (--no-plot); to draw it: ";
+    const std::size_t at = log.find(lead);
+    ASSERT_NE(at, std::string::npos) << log;
+    const std::string command = log.substr(at + lead.size(), log.find('\n', at) - at - lead.size());
+    EXPECT_NE(command.find("plot.py gain_sweep "), std::string::npos) << command;
+    EXPECT_EQ(std::system(command.c_str()), 0) << command;
+    EXPECT_TRUE(fs::exists(d / "o" / "gain_sweep.png")) << command;
+    fs::remove_all(d);
 }
 
 TEST(CliEndToEnd, EachMeasurementsCommandComesFromTheRegistry) {

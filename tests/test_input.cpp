@@ -23,6 +23,7 @@
 #include "measurements/measurements.hpp"
 #include "measurements/sweep.hpp"
 #include "parallel/parallel_jobs.hpp"
+#include "parallel/progress.hpp"
 #include "protocols/prepare_scene.hpp"
 #include "protocols/scene.hpp"
 #include "relax.hpp"
@@ -627,4 +628,13 @@ TEST(Input, PlainDiskCommandsRefuseASceneThatAsksForKnobbedGrains) {
     const Cli r = run_cli(std::string("run ") + GRAINS_SOURCE_DIR + "/scenes/crystallize.toml");
     EXPECT_EQ(r.rc, 2) << r.err;
     EXPECT_NE(r.err.find("plain disks only"), std::string::npos) << r.err;
+}
+
+// A resume's ETA: 8 of 10 restored at once, then one more in 5 s: one left, 5 s, not the
+// 0.6 s that 9 done in 5 s would say; unknown until this run finished one.
+TEST(Progress, AResumesEtaLeavesTheRestoredUnitsOutOfTheRate) {
+    EXPECT_DOUBLE_EQ(eta_seconds(5.0, 9.0, 10.0, 8.0), 5.0);
+    EXPECT_LT(eta_seconds(0.1, 8.0, 10.0, 8.0), 0.0);
+    EXPECT_DOUBLE_EQ(eta_seconds(5.0, 9.0, 10.0, 0.0), 5.0 / 9.0);
+    EXPECT_DOUBLE_EQ(eta_seconds(5.0, 10.0, 10.0, 8.0), 0.0);
 }

@@ -175,6 +175,10 @@ TEST(Schema, OutOfLimitIsRefusedNamingTheLimit) {
         EXPECT_EQ(msg.rfind("t.toml: key '" + std::string(k.key) + "' " + want, 0), 0u)
             << k.key << "=" << bad << ": " << msg;
     }
+    // A stricter bound that another key switches on is named with the sign check's, so one
+    // try tells what is allowed: not ">= 0" and then "> 0 when drive.enabled".
+    EXPECT_EQ(refusal("drive.omega=-1"), "t.toml: key 'drive.omega' must be >= 0 and finite (> 0 "
+                                         "when drive.enabled), got -1");
     // A number's range past its sign check, in the words of the old loader.
     EXPECT_EQ(refusal("lattice.sigma=2e6"),
               "t.toml: key 'lattice.sigma' must lie in [1e-06, 1e+06], got 2000000");

@@ -347,3 +347,26 @@ TEST(SwitchingTimes, SwitchF1IsHalfOfGainsOutputAmplitude) {
     fs::remove_all(dg);
     fs::remove_all(ds);
 }
+
+// A square wave holds the off state up to t* in a second run, so it has both levels: the same,
+// bit for bit, as a step's from the same scene (each level comes from a run identical to t*).
+TEST(SwitchingTimes, ASquareWaveHasTheStepsLevelsAndThreshold) {
+    const fs::path ds = scratch("square_levels"), dq = scratch("step_levels");
+    const std::vector<std::string> common = {
+        "--set", "dynamics.damping=1e-2",   "--set", "switch.before_periods=250",
+        "--set", "switch.window_periods=5", "--set", "switch.hop_periods=1"};
+    std::vector<std::string> step = {"switch", "--set", "switch.after_periods=40"};
+    std::vector<std::string> square = {
+        "switch", "--set",          "switch.mode=square", "--set", "switch.half_periods=20",
+        "--set",  "switch.cycles=1"};
+    step.insert(step.end(), common.begin(), common.end());
+    square.insert(square.end(), common.begin(), common.end());
+    const nlohmann::json a = run_json(step, ds), q = run_json(square, dq);
+    for (const char* k : {"F1_on", "F1_off", "threshold", "F1_on_drift", "F1_off_drift"})
+        EXPECT_EQ(q[k].get<double>(), a[k].get<double>()) << k;
+    EXPECT_GT(q["F1_on"].get<double>(), q["F1_off"].get<double>());
+    EXPECT_TRUE(q["switches"].get<bool>());
+    EXPECT_TRUE(q["steady_state_passed"].get<bool>());
+    fs::remove_all(ds);
+    fs::remove_all(dq);
+}

@@ -95,6 +95,8 @@ int cmd_convergence(const CommonOptions& o) {
     for (std::size_t a = 0; a < axes.size(); ++a) {
         SweepParts parts;
         parts.done = [&, a](std::size_t i) { return kept.finished(first[a] + i); };
+        for (std::size_t i = 0; i < axes[a].values.size(); ++i)
+            parts.restored += kept.finished(first[a] + i) ? 1 : 0;
         parts.finished = [&, a](std::size_t i, const nlohmann::json& r) {
             kept.save(first[a] + i, r);
             if (partition::is_root())

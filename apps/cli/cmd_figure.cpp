@@ -53,8 +53,9 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
     // Each curve is kept as it finishes (figure_checkpoint.json); --resume runs only the rest.
     const std::unique_ptr<KeptParts> kept = figure_parts(o, base, name, vars.size());
     // The frequencies travel in the job's result (under MPI the job may run on another rank).
-    const std::vector<JobResult> jobs =
-        run_dealt_jobs(vars.size(), o.threads, "figure " + name, [&](std::size_t i) {
+    const std::vector<JobResult> jobs = run_dealt_jobs(
+        vars.size(), o.threads, "figure " + name,
+        [&](std::size_t i) {
             if (const nlohmann::json* done = kept->finished(i))
                 return *done;
             const MeasureResult r = m.run(MeasureInput{scenes[i], t, sets[i], 1, false});
@@ -63,7 +64,8 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
             nlohmann::json part = {{"summary", j}, {"omega", spectrum_omega(r)}};
             keep_finite_part(*kept, i, part, vars.size(), base.figure.labels[i]);
             return part;
-        });
+        },
+        true, 1, {}, kept->resumed());
     kept->disarm();
     std::vector<std::vector<double>> omega(vars.size());
     nlohmann::json summary;

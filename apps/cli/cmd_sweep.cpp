@@ -354,6 +354,8 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     });
     SweepParts parts;
     parts.done = [&kept](std::size_t i) { return kept.finished(i); };
+    for (std::size_t i = 0; i < values.size(); ++i)
+        parts.restored += kept.finished(i) ? 1 : 0;
     parts.finished = [&](std::size_t i, const nlohmann::json& r) {
         kept.save(i, r);
         if (partition::is_root())

@@ -20,6 +20,7 @@ struct CommonOptions {
     int ranks_per_ic = 1;       // --ranks-per-ic: MPI ranks sharing one umbrella initial condition
     std::string checkpoint_dir; // a resumable measurement's checkpoint folder (its --out)
     bool resume = false;        // --resume: continue from it
+    bool no_plot = false;       // --no-plot: the data only
 };
 
 // Every command's first step: refuses an unusable --out (empty, a file, not writable) before

@@ -220,9 +220,13 @@ int run_grains(int argc, char** argv, std::string& error) {
         c->add_option("--set", o.sets, "override a scene key: --set dynamics.damping=0.01")
             ->type_name("KEY=VALUE");
         outs.push_back(
-            c->add_option("--out", o.out, "write summary.json and data to DIR")->type_name("DIR"));
+            c->add_option("--out", o.out,
+                          "write summary.json and data to DIR (without it: nothing is written)")
+                ->type_name("DIR"));
         c->add_option("--threads", o.threads, "worker threads (1 to the hardware count)")
             ->check(non_empty());
+        c->add_flag("--no-plot", o.no_plot,
+                    "write the data, draw no figure (prints the command that draws it)");
     };
     CLI::App* info = app.add_subcommand("info", "build and relax the scene, report its packing");
     CLI::App* run = app.add_subcommand("run", "run the scene's protocol (driven, damped MD)");
@@ -315,6 +319,8 @@ int run_grains(int argc, char** argv, std::string& error) {
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
     figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)")
         ->check(non_empty());
+    figure->add_flag("--no-plot", o.no_plot,
+                     "write the data, draw no figure (prints the command that draws it)");
     CLI::Option* figure_resume_opt = resume_option(figure, figure_resume, "figure", "parts");
     // --resume DIR is the output folder too: --out, if given, must name the same one.
     auto take_resume = [&](CLI::Option* opt, const std::string& dir) {
@@ -435,6 +441,7 @@ int run_grains(int argc, char** argv, std::string& error) {
         }
     for (const CLI::Option* opt : outs)
         o.out_given = o.out_given || opt->count() > 0;
+    grains::set_plots_drawn(!o.no_plot);
     for (const CLI::Option* so : scene_opts)
         o.scene_given = o.scene_given || so->count() > 0;
     if (o.threads < 1 || o.threads > hw) {

@@ -204,6 +204,27 @@ void plot(const std::string& kind, const std::string& dir) {
         defer_plot(kind, dir);
 }
 
+namespace {
+std::atomic<bool> g_plots_drawn{true};
+} // namespace
+
+// An argument as a POSIX shell reads it back: bare when it holds only safe bytes, else quoted.
+std::string shell_word(const std::string& s) {
+    const bool plain =
+        !s.empty() && s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklm"
+                                          "nopqrstuvwxyz0123456789_-+=/.,:@%") == std::string::npos;
+    if (plain)
+        return s;
+    std::string q = "'";
+    for (char c : s)
+        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+void set_plots_drawn(bool drawn) {
+    g_plots_drawn = drawn;
+}
+
 void draw_plot(const std::string& kind, const std::string& dir) {
     if (!partition::is_root())
         return;
@@ -212,6 +233,11 @@ void draw_plot(const std::string& kind, const std::string& dir) {
     // Debian's interpreter carries Debian's matplotlib (scripts/setup installs it); a python3
     // earlier on PATH (pyenv, venv) may not.
     const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    if (!g_plots_drawn) {
+        std::fprintf(stderr, "no figure drawn (--no-plot); to draw it: %s %s %s %s\n", py.c_str(),
+                     shell_word(script).c_str(), kind.c_str(), shell_word(dir).c_str());
+        return;
+    }
     // The folder goes to the script as one argument: no shell ever sees a path.
     std::vector<std::string> args = {py, script, kind, dir};
     std::vector<char*> argv;
@@ -246,8 +272,8 @@ void draw_plot(const std::string& kind, const std::string& dir) {
 
 void check_out_dir(const std::string& dir) {
     if (dir.empty())
-        throw OutputError("--out is empty: name the folder to write to, or leave --out out to "
-                          "write nothing");
+        throw OutputError("--out is empty: name the folder to write to, or drop --out (the "
+                          "command's --help says what it writes without it)");
     // "--out --set": the option's value swallowed the next option.
     if (dir[0] == '-')
         throw OutputError("--out " + quoted(dir) + " looks like an option; name the folder ./" +

@@ -65,6 +65,13 @@ void write_summary(const std::string& dir, nlohmann::json j);
 // or a failing script is a warning on stderr with the reason.
 void plot(const std::string& kind, const std::string& dir);
 void draw_plot(const std::string& kind, const std::string& dir);
+// --no-plot: draw_plot draws nothing and prints the command that draws it later instead (a
+// sub-second sweep spends its time in matplotlib).
+void set_plots_drawn(bool drawn);
+
+// An argument as a POSIX shell reads it back: bare when it holds only safe bytes, else quoted
+// (for the commands grains prints, never runs).
+std::string shell_word(const std::string& s);
 
 // Refuses, before any work, an --out that is empty, an existing non-folder, or a place where
 // nothing can be created (probed by creating and removing a file). Creates nothing.

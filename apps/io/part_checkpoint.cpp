@@ -22,19 +22,6 @@ std::vector<std::string>& command_line() {
     return args;
 }
 
-// An argument as a POSIX shell reads it back: bare when it holds only safe bytes, else quoted.
-std::string shell_word(const std::string& s) {
-    const bool plain =
-        !s.empty() && s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklm"
-                                          "nopqrstuvwxyz0123456789_-+=/.,:@%") == std::string::npos;
-    if (plain)
-        return s;
-    std::string q = "'";
-    for (char c : s)
-        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
 std::string& resume_folder() {
     static std::string dir;
     return dir;

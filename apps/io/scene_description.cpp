@@ -73,8 +73,11 @@ void print_packing(const nlohmann::json& j) {
         j["pressure_with_walls"].get<double>(), j["pressure_without_walls"].get<double>());
     std::printf("  Delta sigma / sigma   %.6g\n", j["delta_sigma_over_sigma"].get<double>());
     std::printf("  packing fraction      %.6f\n", j["packing_fraction"].get<double>());
-    std::printf("  omega_max estimate    %.4f\n", j["omega_max_estimate"].get<double>());
-    std::printf("  stable dt (2/omega)   %.6g   chosen dt %.6g\n", j["dt_stable"].get<double>(),
+    // A Gershgorin bound, above the top mode: it sets the time step; `spectrum` gives the modes.
+    std::printf("  omega_max bound       %.4f (an upper bound on the top mode, for the time "
+                "step; the modes: grains spectrum)\n",
+                j["omega_max_estimate"].get<double>());
+    std::printf("  stable dt (2/bound)   %.6g   chosen dt %.6g\n", j["dt_stable"].get<double>(),
                 j["dt"].get<double>());
     std::printf("  set-up                %.3f s\n", j["setup_seconds"].get<double>());
     if (j.contains("warning"))

@@ -415,6 +415,7 @@ constexpr SchemaKey kSchema[] = {
         .sym(R"(drive amplitude $A_0$)")
         .into(part<&Scene::drive, &Scene::DriveSpec::amplitude>),
     number("drive.omega", 0.0, kNonNeg, "1 / time", "omega0; > 0 when drive.enabled")
+        .sign_also("> 0 when drive.enabled")
         .sym(R"(drive frequency $\omega_0$)")
         .into(part<&Scene::drive, &Scene::DriveSpec::omega>),
     flag("drive.hold_y", false, "hold the driven grain's y")
@@ -439,6 +440,7 @@ constexpr SchemaKey kSchema[] = {
         kSpectrumMethods)
         .into(part<&Scene::analysis, &Scene::Analysis::method>),
     number("analysis.target_omega", 0.0, kNonNeg, "1 / time", "frequency whose gap is reported")
+        .sign_also("> 0 for analysis.method = \"partial\"")
         .defaults_to(KeyRef::drive_omega)
         .sym(R"(target frequency $\omega$)")
         .into(part<&Scene::analysis, &Scene::Analysis::target_omega>),
@@ -1086,7 +1088,9 @@ double SchemaReader::number(std::string_view key_) {
     if (!sign_holds(k.sign, v))
         fail(key, k.sign == Sign::any
                       ? "must be finite, got " + fmt(v)
-                      : "must be " + sign_words(k.sign) + " and finite, got " + fmt(v));
+                      : "must be " + sign_words(k.sign) + " and finite" +
+                            (k.sign_note.empty() ? "" : " (" + std::string(k.sign_note) + ")") +
+                            ", got " + fmt(v));
     if (k.has_range()) {
         const bool above = k.lo_open ? v > k.lo : v >= k.lo;
         const bool below = k.hi_open ? v < k.hi : v <= k.hi;

@@ -60,6 +60,7 @@ struct SchemaKey {
     double hi = std::numeric_limits<double>::infinity();
     bool lo_open = false, hi_open = false;
     std::string_view range_note = {};   // "(...)" after the range in the error
+    std::string_view sign_note = {};    // a stricter bound that applies with another key's value
     bool range_says_got = true;         // the range error ends with ", got VALUE"
     std::string_view element_noun = {}; // arrays of numbers: "must hold NOUN > 0 and finite"
     std::string_view unit = {};
@@ -86,6 +87,12 @@ struct SchemaKey {
     constexpr SchemaKey note(std::string_view n) const {
         SchemaKey k = *this;
         k.range_note = n;
+        return k;
+    }
+    // The sign error names it too, so a user is not told ">= 0" and then "> 0" in two tries.
+    constexpr SchemaKey sign_also(std::string_view n) const {
+        SchemaKey k = *this;
+        k.sign_note = n;
         return k;
     }
     constexpr SchemaKey quiet_range() const {

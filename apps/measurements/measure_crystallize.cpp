@@ -330,7 +330,7 @@ MeasureResult run_crystallize(const MeasureInput& in) {
             }
             return r;
         },
-        in.progress, per_ic);
+        in.progress, per_ic, {}, ck.resumed_finished());
     rethrow_first_error(results);
     if (partition::is_root())
         ck.keep_files(); // this run's own, beside its results

@@ -49,6 +49,42 @@ std::string time_text(double t, double lower, double upper) {
     return b;
 }
 
+// The two steady levels before the first switch (F1 is |DFT| / M of the window: half the
+// amplitude of a steady sine; gain's |u1| is twice it: u1_amplitude_*).
+void put_levels(nlohmann::json& summary, const SteadyLevel& on, const SteadyLevel& off) {
+    summary["F1_on"] = on.f;
+    summary["F1_off"] = off.f;
+    summary["F1_on_error"] = on.rel_error; // relative
+    summary["F1_off_error"] = off.rel_error;
+    summary["F1_on_drift"] = on.drift; // relative, over the last quarter before t*
+    summary["F1_off_drift"] = off.drift;
+    summary["u1_amplitude_on"] = 2.0 * on.f;
+    summary["u1_amplitude_off"] = 2.0 * off.f;
+    summary["threshold"] = std::sqrt(on.f * off.f);
+}
+
+// The steady-state check: damping, and each level moved by at most kSteadyDrift over the last
+// quarter before the switch. A switch that fails it is flagged in summary.json, in the sweep's
+// rows and in the plots, not only warned about on stderr. Returns why it failed ("" passed).
+std::string steady_state_check(nlohmann::json& summary, const SteadyLevel& on_level,
+                               const SteadyLevel& off_level, double b) {
+    std::string failed;
+    if (!(b > 0.0))
+        failed = "dynamics.damping = 0: nothing decays";
+    for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
+        if (level.drift > kSteadyDrift) {
+            char why[128];
+            std::snprintf(why, sizeof why, "the %s state's F1 drifts by %.2g%% (> %.2g%%)", state,
+                          100.0 * level.drift, 100.0 * kSteadyDrift);
+            failed += (failed.empty() ? "" : "; ") + std::string(why);
+        }
+    summary["steady_state"]["drift_limit"] = kSteadyDrift;
+    summary["steady_state"]["passed"] = failed.empty();
+    summary["steady_state"]["failed_because"] = failed;
+    summary["steady_state_passed"] = failed.empty();
+    return failed;
+}
+
 // One switching experiment (both directions for a step). Its one-line result is printed as it
 // ends, so a sweep shows each point's line as it finishes, before the table.
 MeasureResult run_switch(const MeasureInput& in) {
@@ -121,13 +157,18 @@ MeasureResult run_switch(const MeasureInput& in) {
     }
     const std::vector<double> size_on = p_on.sim->state().diameter,
                               size_off = p_off.sim->state().diameter;
-    const std::size_t n_runs = sw.mode == "step" ? 2 : 1;
-    std::vector<SwitchRun> runs(n_runs);
+    // A square wave's second run holds the off state up to the first switch: its steady level,
+    // so the square wave has both levels and a threshold as a step has.
+    std::vector<SwitchRun> runs(2);
     rethrow_first_error(run_parallel_jobs(
-        n_runs, in.threads, "switch",
+        2, in.threads, "switch",
         [&](std::size_t i) {
-            runs[i] = i == 0 ? run_switching(on, p_on, size_off, true, switches, total)
-                             : run_switching(off, p_off, size_on, false, switches, total);
+            if (i == 0)
+                runs[i] = run_switching(on, p_on, size_off, true, switches, total);
+            else if (sw.mode == "step")
+                runs[i] = run_switching(off, p_off, size_on, false, switches, total);
+            else
+                runs[i] = run_switching(off, p_off, size_on, false, {}, before);
             return nlohmann::json();
         },
         in.progress));
@@ -179,17 +220,7 @@ MeasureResult run_switch(const MeasureInput& in) {
                                                             runs[0].window_time, runs[0].hop_time);
         const SwitchingTime ts2 = switching_time_with_error(runs[1].f1, t_star, on_level, off_level,
                                                             runs[1].window_time, runs[1].hop_time);
-        // F1 is |DFT| / M of the window: half the amplitude of a steady sine. gain's
-        // F1_amplitude (|u1|) is twice it: u1_amplitude_* are that quantity.
-        summary["F1_on"] = f_on;
-        summary["F1_off"] = f_off;
-        summary["F1_on_error"] = on_level.rel_error; // relative
-        summary["F1_off_error"] = off_level.rel_error;
-        summary["F1_on_drift"] = on_level.drift; // relative, over the last quarter before t*
-        summary["F1_off_drift"] = off_level.drift;
-        summary["u1_amplitude_on"] = 2.0 * f_on;
-        summary["u1_amplitude_off"] = 2.0 * f_off;
-        summary["threshold"] = std::sqrt(f_on * f_off);
+        put_levels(summary, on_level, off_level);
         summary["F1_on_after_switch"] =
             f_on_end; // reached after off->on: a check on the steady state
         summary["F1_off_after_switch"] = f_off_end;
@@ -224,23 +255,7 @@ MeasureResult run_switch(const MeasureInput& in) {
         for (std::size_t k = 0; k < std::min(runs[0].f1.f.size(), runs[1].f1.f.size()); ++k)
             rows.push_back(
                 {(runs[0].f1.t_end[k] - t_star) / period, runs[0].f1.f[k], runs[1].f1.f[k]});
-        // The steady-state check: each level moved by at most kSteadyDrift over the last
-        // quarter before the switch. A switch that fails it is flagged in summary.json, in the
-        // sweep's rows and in the plots, not only warned about on stderr.
-        std::string failed;
-        if (!(b > 0.0))
-            failed = "dynamics.damping = 0: nothing decays";
-        for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
-            if (level.drift > kSteadyDrift) {
-                char why[128];
-                std::snprintf(why, sizeof why, "the %s state's F1 drifts by %.2g%% (> %.2g%%)",
-                              state, 100.0 * level.drift, 100.0 * kSteadyDrift);
-                failed += (failed.empty() ? "" : "; ") + std::string(why);
-            }
-        summary["steady_state"]["drift_limit"] = kSteadyDrift;
-        summary["steady_state"]["passed"] = failed.empty();
-        summary["steady_state"]["failed_because"] = failed;
-        summary["steady_state_passed"] = failed.empty();
+        const std::string failed = steady_state_check(summary, on_level, off_level, b);
         std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off "
                     "%s, off->on %s; %.1f s%s%s\n",
                     on.dynamics.damping, f_on, f_off, f_on / f_off,
@@ -271,14 +286,19 @@ MeasureResult run_switch(const MeasureInput& in) {
             rows.push_back({(tt - t_star) / (sw.half_periods * period), runs[0].f1.f[k],
                             static_cast<double>(st)});
         }
-        // No levels before a square wave's first switch are compared: only the damping is.
-        summary["steady_state"]["passed"] = b > 0.0;
-        summary["steady_state"]["failed_because"] =
-            b > 0.0 ? "" : "dynamics.damping = 0: nothing decays";
-        summary["steady_state_passed"] = b > 0.0;
-        std::printf("square wave: Delta t = %g periods, %d cycles; %zu windows; %.1f s%s\n",
-                    sw.half_periods, sw.cycles, rows.size(), wall,
-                    b > 0.0 ? "" : " [steady-state check failed: dynamics.damping = 0]");
+        // The two steady levels before the first switch, as a step's (the off one from the
+        // off state held as long), and their drift: the same steady-state check.
+        const SteadyLevel on_level = steady_level(runs[0].f1, t_star);
+        const SteadyLevel off_level = steady_level(runs[1].f1, t_star);
+        put_levels(summary, on_level, off_level);
+        summary["gain_ratio_windows"] = off_level.f > 0.0 ? on_level.f / off_level.f : -1.0;
+        summary["switches"] = on_level.f > off_level.f;
+        const std::string failed = steady_state_check(summary, on_level, off_level, b);
+        std::printf("square wave: Delta t = %g periods, %d cycles; F1 on %.4g, off %.4g (ratio "
+                    "%.4g) before the first switch; %zu windows; %.1f s%s\n",
+                    sw.half_periods, sw.cycles, on_level.f, off_level.f,
+                    off_level.f > 0.0 ? on_level.f / off_level.f : 0.0, rows.size(), wall,
+                    failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
     }
     r.tables.push_back(
         {"switch.csv",
@@ -322,7 +342,9 @@ MeasurementEntry switch_measurement() {
         j.erase("scene");
         return j;
     };
-    s.summary_fields = [](const Scene&) { return nlohmann::json::object(); };
+    s.summary_fields = [](const Scene& base) {
+        return nlohmann::json{{"scene_source", base.source}};
+    };
     return m;
 }
 

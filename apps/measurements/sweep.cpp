@@ -139,7 +139,7 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
                 parts->finished(i, r);
             return r;
         },
-        progress, 1, costs);
+        progress, 1, costs, parts ? parts->restored : 0);
     std::vector<SweepPoint> pts(values.size());
     for (std::size_t i = 0; i < values.size(); ++i) {
         pts[i].value = values[i];

@@ -49,6 +49,7 @@ std::vector<Scene> sweep_scenes(const std::string& scene_text, const std::string
 struct SweepParts {
     std::function<const nlohmann::json*(std::size_t)> done;
     std::function<void(std::size_t, const nlohmann::json&)> finished;
+    std::size_t restored = 0; // how many `done` holds (left out of the progress bar's rate)
 };
 
 // Runs measure for every value of `key` (the point's overrides: `sets` plus key=value), in

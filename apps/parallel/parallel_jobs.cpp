@@ -227,11 +227,11 @@ void print_partition_stats(const std::string& label, std::size_t count,
 
 std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const std::string& label,
                                          const std::function<nlohmann::json(std::size_t)>& job,
-                                         bool progress) {
+                                         bool progress, std::size_t restored) {
     std::vector<std::size_t> units(count);
     for (std::size_t i = 0; i < count; ++i)
         units[i] = i;
-    Progress bar(label, static_cast<double>(count), progress);
+    Progress bar(label, static_cast<double>(count), progress, static_cast<double>(restored));
     std::size_t done = 0;
     std::vector<JobResult> out;
     run_units(
@@ -243,9 +243,9 @@ std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const s
 std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std::string& label,
                                       const std::function<nlohmann::json(std::size_t)>& job,
                                       bool progress, int ranks_per_job,
-                                      const std::vector<double>& costs) {
+                                      const std::vector<double>& costs, std::size_t restored) {
     if (partition::size() == 1 || g_dealing.exchange(true))
-        return run_parallel_jobs(count, threads, label, job, progress);
+        return run_parallel_jobs(count, threads, label, job, progress, restored);
     struct Release {
         ~Release() { g_dealing = false; }
     } release;
@@ -256,7 +256,8 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
     const std::vector<int> owner =
         deal_by_cost(costs.empty() ? std::vector<double>(count, 1.0) : costs, team.count);
     const std::vector<std::size_t> mine = units_of(owner, team.index);
-    Progress bar(label, static_cast<double>(count), progress && partition::is_root());
+    Progress bar(label, static_cast<double>(count), progress && partition::is_root(),
+                 static_cast<double>(restored));
     partition::ProgressCounter counter;
     const std::thread::id main_thread = std::this_thread::get_id();
     const bool abort_after_first = rank_hook("GRAINS_TEST_ABORT_RANK") == partition::rank();

@@ -21,9 +21,11 @@ struct JobResult {
 };
 
 // Runs job(0) .. job(count - 1); results come back in index order whatever the completion order.
+// restored: how many of the jobs return a checkpoint's result without running (the bar's ETA
+// leaves them out of the rate).
 std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const std::string& label,
                                          const std::function<nlohmann::json(std::size_t)>& job,
-                                         bool progress = true);
+                                         bool progress = true, std::size_t restored = 0);
 
 // The same, with the jobs dealt to the ranks of an MPI run (partition.hpp): each rank runs its
 // share on `threads` workers, the results (values and errors) are gathered and sent back to
@@ -40,7 +42,8 @@ std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const s
 std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std::string& label,
                                       const std::function<nlohmann::json(std::size_t)>& job,
                                       bool progress = true, int ranks_per_job = 1,
-                                      const std::vector<double>& costs = {});
+                                      const std::vector<double>& costs = {},
+                                      std::size_t restored = 0);
 
 // Rethrows the lowest-index job's error, if any (for callers where one failure fails all); under
 // MPI its message names the rank it happened on.

@@ -9,9 +9,15 @@
 
 namespace grains {
 
-Progress::Progress(std::string label, double total, bool enabled)
-    : label_(std::move(label)), total_(total), enabled_(enabled), tty_(isatty(2) != 0),
-      start_(std::chrono::steady_clock::now()), last_(start_) {
+double eta_seconds(double elapsed, double done, double total, double restored) {
+    // Restored units finish at once and say nothing of the rate.
+    const double d = std::min(done, total), ran = d - restored;
+    return ran > 0.0 ? elapsed * (total - d) / ran : -1.0;
+}
+
+Progress::Progress(std::string label, double total, bool enabled, double restored)
+    : label_(std::move(label)), total_(total), restored_(restored), enabled_(enabled),
+      tty_(isatty(2) != 0), start_(std::chrono::steady_clock::now()), last_(start_) {
     enabled_ = enabled_ && partition::is_root();
 }
 
@@ -26,9 +32,12 @@ void Progress::update(double done) {
     last_ = now;
     last_decile_ = decile;
     const double el = std::chrono::duration<double>(now - start_).count();
-    const double eta = frac > 0.0 ? el * (1.0 - frac) / frac : 0.0;
+    const double left = eta_seconds(el, done, total_, restored_);
+    char eta[32] = "ETA --";
+    if (left >= 0.0)
+        std::snprintf(eta, sizeof eta, "ETA %.1fs", left);
     const int width = 30, fill = static_cast<int>(frac * width);
-    std::fprintf(stderr, "%s%s [%.*s%*s] %5.1f%%  %.1fs elapsed, ETA %.1fs%s", tty_ ? "\r" : "",
+    std::fprintf(stderr, "%s%s [%.*s%*s] %5.1f%%  %.1fs elapsed, %s%s", tty_ ? "\r" : "",
                  label_.c_str(), fill, "##############################", width - fill, "",
                  100.0 * frac, el, eta, tty_ ? "" : "\n");
 }

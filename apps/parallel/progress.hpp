@@ -1,21 +1,26 @@
 #pragma once
 // A progress bar with elapsed time and ETA on stderr: redrawn in place on a terminal, one line
-// per tenth otherwise; only rank 0 of an MPI run draws it.
+// per tenth otherwise; only rank 0 of an MPI run draws it. Work restored from a checkpoint
+// (`restored`, counted done at once) is left out of the rate, so a resume's ETA is the run's.
 #include <chrono>
 #include <string>
 
 namespace grains {
 
+// Seconds left when `done` of `total` are done after `elapsed` seconds, `restored` of them at
+// once from a checkpoint: the rate is this run's own work; negative (unknown) before any.
+double eta_seconds(double elapsed, double done, double total, double restored);
+
 class Progress {
   public:
-    Progress(std::string label, double total, bool enabled = true);
+    Progress(std::string label, double total, bool enabled = true, double restored = 0.0);
     void update(double done);
     void finish();
     void abandon(); // ends the line without claiming 100% (an interrupted run)
 
   private:
     std::string label_;
-    double total_;
+    double total_, restored_;
     bool enabled_, tty_;
     std::chrono::steady_clock::time_point start_, last_;
     int last_decile_ = -1;
