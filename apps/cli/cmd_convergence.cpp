@@ -47,20 +47,10 @@ int cmd_convergence(const CommonOptions& o) {
         first.push_back(first.back() + ax.values.size());
     KeptParts kept(o.out, o.resume, "convergence_checkpoint.json", "point",
                    part_fingerprint(base, {{"convergence", 1}}), first.back());
-    if (kept.resumed() > 0 && partition::is_root())
-        std::fprintf(stderr, "convergence: resuming %s: %zu of %zu points finished\n",
-                     o.out.c_str(), kept.resumed(), first.back());
-    kept.arm("convergence", [](const std::map<std::size_t, nlohmann::json>& done) {
-        nlohmann::json s = {{"version", GRAINS_VERSION},
-                            {"checkpoint", "convergence_checkpoint.json"},
-                            {"finished", nlohmann::json::array()},
-                            {"points", nlohmann::json::array()}};
-        for (const auto& [i, r] : done) {
-            s["finished"].push_back(i);
-            s["points"].push_back(r);
-        }
-        return s;
-    });
+    kept.say_resumed("convergence");
+    kept.arm("convergence", KeptParts::listed({{"version", GRAINS_VERSION},
+                                               {"checkpoint", "convergence_checkpoint.json"}},
+                                              "points"));
     // Steps per period is a floor: below what the scene's stable time step needs, a point runs
     // at that need. Said before the run (from the lattice as built) and marked in the table
     // from what each point ran (its relaxed packing may need a little more).

@@ -332,26 +332,18 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
         {"sweep", {{"over", w.over}, {"values", w.values}, {"measure", w.measure}}}};
     KeptParts kept(o.out, o.resume, "sweep_checkpoint.json", "point",
                    part_fingerprint(base, command), values.size());
-    if (kept.resumed() > 0 && partition::is_root())
-        std::fprintf(stderr, "sweep: resuming %s: %zu of %zu points finished\n", o.out.c_str(),
-                     kept.resumed(), values.size());
-    kept.arm("the sweep over " + w.over, [&w, &o, values, extra](
-                                             const std::map<std::size_t, nlohmann::json>& done) {
-        nlohmann::json s = {{"version", GRAINS_VERSION}, {"over", w.over},
-                            {"measure", w.measure},      {"sets", o.sets},
-                            {"values", values},          {"checkpoint", "sweep_checkpoint.json"}};
-        s.update(extra);
-        s["finished"] = nlohmann::json::array();
-        s["points"] = nlohmann::json::array();
-        for (const auto& [i, r] : done) {
-            s["finished"].push_back(i);
-            nlohmann::json p = r;
-            p["value"] = values[i];
-            p.erase("contact_network");
-            s["points"].push_back(p);
-        }
-        return s;
-    });
+    kept.say_resumed("sweep");
+    nlohmann::json head = {{"version", GRAINS_VERSION}, {"over", w.over},
+                           {"measure", w.measure},      {"sets", o.sets},
+                           {"values", values},          {"checkpoint", "sweep_checkpoint.json"}};
+    head.update(extra);
+    kept.arm("the sweep over " + w.over,
+             KeptParts::listed(head, "points", [values](std::size_t i, const nlohmann::json& r) {
+                 nlohmann::json p = r;
+                 p["value"] = values[i];
+                 p.erase("contact_network");
+                 return p;
+             }));
     SweepParts parts;
     parts.done = [&kept](std::size_t i) { return kept.finished(i); };
     for (std::size_t i = 0; i < values.size(); ++i)

@@ -13,26 +13,18 @@ std::unique_ptr<KeptParts> figure_parts(const CommonOptions& o, const Scene& bas
                                         const std::string& name, std::size_t n_curves) {
     auto kept = std::make_unique<KeptParts>(o.out, o.resume, "figure_checkpoint.json", "curve",
                                             part_fingerprint(base, {{"figure", name}}), n_curves);
-    if (kept->resumed() > 0 && partition::is_root())
-        std::fprintf(stderr, "figure %s: resuming %s: %zu of %zu curves finished\n", name.c_str(),
-                     o.out.c_str(), kept->resumed(), n_curves);
+    kept->say_resumed("figure " + name);
     const std::vector<std::string> labels = base.figure.labels;
     kept->arm("figure " + name,
-              [name, labels, n_curves](const std::map<std::size_t, nlohmann::json>& done) {
-                  nlohmann::json s = {{"version", GRAINS_VERSION},
-                                      {"figure", name},
-                                      {"checkpoint", "figure_checkpoint.json"},
-                                      {"curves_total", n_curves},
-                                      {"finished", nlohmann::json::array()},
-                                      {"variants", nlohmann::json::array()}};
-                  for (const auto& [i, r] : done) {
-                      s["finished"].push_back(i);
-                      nlohmann::json v = r.value("summary", nlohmann::json::object());
-                      v["label"] = i < labels.size() ? labels[i] : "";
-                      s["variants"].push_back(v);
-                  }
-                  return s;
-              });
+              KeptParts::listed({{"version", GRAINS_VERSION},
+                                 {"figure", name},
+                                 {"checkpoint", "figure_checkpoint.json"},
+                                 {"curves_total", n_curves}},
+                                "variants", [labels](std::size_t i, const nlohmann::json& r) {
+                                    nlohmann::json v = r.value("summary", nlohmann::json::object());
+                                    v["label"] = i < labels.size() ? labels[i] : "";
+                                    return v;
+                                }));
     return kept;
 }
 

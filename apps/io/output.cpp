@@ -4,12 +4,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
 #include <iomanip>
 #include <spawn.h>
-#include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -144,45 +144,52 @@ void AtomicFile::commit() {
     tmp_.clear();
 }
 
-void write_csv(const std::string& path, const std::string& header,
-               const std::vector<std::vector<double>>& rows) {
-    if (!partition::is_root())
-        return;
-    PhaseTimer timer(AppPhase::output);
-    std::ostringstream out;
-    out.precision(17);
-    out << header << "\n";
-    for (const auto& r : rows) {
-        for (std::size_t c = 0; c < r.size(); ++c)
-            out << (c ? "," : "") << r[c];
-        out << "\n";
-    }
-    AtomicFile f(path);
-    f.write(out.str());
-    f.commit();
-}
+namespace {
 
-void write_csv(const std::string& path, const std::string& header,
-               const std::vector<std::vector<std::string>>& rows) {
+// The one CSV writer: header, rows of cells put by `put`, the file whole or not at all.
+template <class Cell, class Put>
+void write_rows(const std::string& path, const std::string& header,
+                const std::vector<std::vector<Cell>>& rows, Put put) {
     if (!partition::is_root())
         return;
     PhaseTimer timer(AppPhase::output);
     std::string out = header + "\n";
     for (const auto& r : rows) {
-        for (std::size_t c = 0; c < r.size(); ++c)
-            out.append(c ? "," : "").append(r[c]);
-        out += "\n";
+        for (std::size_t c = 0; c < r.size(); ++c) {
+            if (c)
+                out += ',';
+            put(out, r[c]);
+        }
+        out += '\n';
     }
     AtomicFile f(path);
     f.write(out);
     f.commit();
 }
 
+// %.17g: what an ostream at precision 17 writes (round-trips every double; "nan", "inf").
+void put_number(std::string& out, double v) {
+    char b[32];
+    const int n = std::snprintf(b, sizeof b, "%.17g", v);
+    out.append(b, static_cast<std::size_t>(n));
+}
+
+} // namespace
+
+void write_csv(const std::string& path, const std::string& header,
+               const std::vector<std::vector<double>>& rows) {
+    write_rows(path, header, rows, put_number);
+}
+
+void write_csv(const std::string& path, const std::string& header,
+               const std::vector<std::vector<std::string>>& rows) {
+    write_rows(path, header, rows, [](std::string& out, const std::string& c) { out += c; });
+}
+
 std::string csv_number(double v) {
-    std::ostringstream out;
-    out.precision(17);
-    out << v;
-    return out.str();
+    std::string s;
+    put_number(s, v);
+    return s;
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {

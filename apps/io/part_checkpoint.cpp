@@ -140,7 +140,7 @@ void write_interrupted_summary(const std::string& dir, nlohmann::json summary, i
 
 KeptParts::KeptParts(const std::string& dir, bool resume, const std::string& file,
                      const std::string& part, nlohmann::json fingerprint, std::size_t n_parts)
-    : dir_(dir), part_(part) {
+    : dir_(dir), part_(part), n_parts_(n_parts) {
     if (dir.empty())
         return;
     CheckpointOptions o;
@@ -185,6 +185,27 @@ void KeptParts::arm(const std::string& what, InterruptedSummary summary) {
     notice_ = std::make_unique<InterruptNotice>(message, [this, summary](int sig) {
         write_interrupted_summary(dir_, summary(ck_->finished_now()), sig);
     });
+}
+
+KeptParts::InterruptedSummary KeptParts::listed(nlohmann::json head, std::string list,
+                                                PartEntry entry) {
+    return [head = std::move(head), list = std::move(list),
+            entry = std::move(entry)](const std::map<std::size_t, nlohmann::json>& done) {
+        nlohmann::json s = head;
+        s["finished"] = nlohmann::json::array();
+        s[list] = nlohmann::json::array();
+        for (const auto& [i, r] : done) {
+            s["finished"].push_back(i);
+            s[list].push_back(entry ? entry(i, r) : r);
+        }
+        return s;
+    };
+}
+
+void KeptParts::say_resumed(const std::string& command) const {
+    if (resumed() > 0 && partition::is_root())
+        std::fprintf(stderr, "%s: resuming %s: %zu of %zu %ss finished\n", command.c_str(),
+                     dir_.c_str(), resumed(), n_parts_, part_.c_str());
 }
 
 void KeptParts::keep_files() const {

@@ -56,12 +56,20 @@ class KeptParts {
     using InterruptedSummary =
         std::function<nlohmann::json(const std::map<std::size_t, nlohmann::json>& finished)>;
     void arm(const std::string& what, InterruptedSummary summary);
+    // The usual interrupted summary: `head` with "finished" (the finished indices) and, under
+    // `list`, each finished part as `entry(i, part)` makes it (the part itself without one).
+    using PartEntry = std::function<nlohmann::json(std::size_t i, const nlohmann::json& part)>;
+    static InterruptedSummary listed(nlohmann::json head, std::string list,
+                                     PartEntry entry = nullptr);
+    // On a resume, "COMMAND: resuming DIR: K of N PARTs finished" on stderr (rank 0).
+    void say_resumed(const std::string& command) const;
     void disarm() { notice_.reset(); }
     // After the run: the checkpoint files are this run's output, kept beside its results.
     void keep_files() const;
 
   private:
     std::string dir_, part_;
+    std::size_t n_parts_ = 0;
     std::unique_ptr<CrystallizeCheckpoint> ck_;
     std::unique_ptr<InterruptNotice> notice_;
 };

@@ -93,20 +93,11 @@ MeasureResult run_vacf(const MeasureInput& in) {
     // Each K0 is kept as it finishes (vacf_checkpoint.json in --out); --resume runs the rest.
     KeptParts kept(in.checkpoint_dir, in.resume, "vacf_checkpoint.json", "point",
                    part_fingerprint(sc, {{"vacf", 1}}), ks.size());
-    if (kept.resumed() > 0 && partition::is_root())
-        std::fprintf(stderr, "vacf: resuming %s: %zu of %zu points finished\n",
-                     in.checkpoint_dir.c_str(), kept.resumed(), ks.size());
-    kept.arm("vacf", [](const std::map<std::size_t, nlohmann::json>& done) {
-        nlohmann::json s = {{"version", GRAINS_VERSION},
-                            {"checkpoint", "vacf_checkpoint.json"},
-                            {"finished", nlohmann::json::array()},
-                            {"points", nlohmann::json::array()}};
-        for (const auto& [i, r] : done) {
-            s["finished"].push_back(i);
-            s["points"].push_back(r["point"]);
-        }
-        return s;
-    });
+    kept.say_resumed("vacf");
+    kept.arm("vacf",
+             KeptParts::listed(
+                 {{"version", GRAINS_VERSION}, {"checkpoint", "vacf_checkpoint.json"}}, "points",
+                 [](std::size_t, const nlohmann::json& r) { return r["point"]; }));
     const std::vector<JobResult> jobs = run_parallel_jobs(
         ks.size(), in.threads, "vacf",
         [&](std::size_t i) {
