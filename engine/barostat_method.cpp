@@ -31,7 +31,8 @@ void BarostatMethod::attach(const MethodSetup& s) {
                         baro_.damping / baro_.mass, s.dt);
     area_rate_ = rate_x_ = rate_y_ = 0.0;
     if (baro_.isotropic) {
-        baro_p_ = instantaneous_pressure(st, s.forces, s.totals);
+        // s.totals are molecular already where there are bodies (MethodSetup): not again.
+        baro_p_ = (s.totals.virial_pairs + body_mv2(st)) / (2.0 * st.box.area());
     } else {
         stress_ = diagonal_stress(st, s.forces.list(), s.forces.law());
         baro_p_ = 0.5 * (stress_.xx + stress_.yy);

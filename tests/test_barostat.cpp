@@ -261,3 +261,29 @@ TEST(Barostat, AnisotropicStressOfKnobbedBodiesTracesToPressure) {
     EXPECT_NEAR(0.5 * (s.xx + s.yy) / p, 1.0, 1e-12);
     EXPECT_GT(std::abs(s.xx - s.yy), 1e-3 * p); // the components are not the same number
 }
+
+// The same bodies, isotropic: the barostat's pressure as it is set up (before any step) is the
+// molecular pressure_with_kinetic, the virial made molecular once (the setup's totals already
+// are), and a run of one step starts from the same value.
+TEST(Barostat, IsotropicPressureOfKnobbedBodiesAtSetUpIsMolecularOnce) {
+    const Box box{7.0, 7.0, true, true};
+    std::mt19937_64 rng(27);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<BodySpec> b(30);
+    for (std::size_t i = 0; i < b.size(); ++i) {
+        b[i].x = box.Lx * u(rng);
+        b[i].y = box.Ly * u(rng);
+        b[i].theta = 6.283185307179586 * u(rng);
+        b[i].vx = 0.1 * (u(rng) - 0.5);
+        b[i].vy = 0.1 * (u(rng) - 0.5);
+        b[i].omega = u(rng) - 0.5;
+        b[i].mass = 0.5 + u(rng);
+        b[i].geometry = KnobGeometry{static_cast<int>(i % 3) * 3, 1.0, 0.5};
+    }
+    Simulation sim(make_body_state(box, 1.0, b), LinearSpring{}, 0.005);
+    const ForceTotals t = sim.compute_forces_and_totals();
+    ASSERT_GT(t.pair_contacts, 10u);
+    const double p = pressure_with_kinetic(sim.state(), t);
+    sim.add_method<BarostatMethod>(BoxBarostat{0.1, 0.0, -1.0, true});
+    EXPECT_NEAR(sim.method<BarostatMethod>()->pressure() / p, 1.0, 1e-12);
+}
