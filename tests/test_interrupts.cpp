@@ -304,5 +304,19 @@ TEST(Interrupts, ProtocolMapResumesItsGridPointsAndPairsEveryInitialCondition) {
         EXPECT_EQ(p["paired"][0]["pairs_with_the_same_melt"], 2);
     }
     EXPECT_GT(s["core_seconds"].get<double>(), 0.0);
+    // The resumed map's cost counts each curve's runs before the interrupt too: every curve's
+    // all_runs_wall_seconds, at least its own wall time, summed (one thread).
+    const json c = json::parse(slurp(base / "cut" / "summary.json"));
+    double all_runs = 0.0;
+    for (const json& p : c["points"])
+        for (const json& curve : p["curves"]) {
+            EXPECT_GE(curve["all_runs_wall_seconds"].get<double>(),
+                      curve["wall_seconds"].get<double>());
+            all_runs += curve["all_runs_wall_seconds"].get<double>();
+        }
+    EXPECT_DOUBLE_EQ(c["core_seconds"].get<double>(), all_runs);
+    // The interrupted curve's earlier run is in its total: its checkpoint kept the time.
+    EXPECT_GT(c["points"][0]["curves"][0]["all_runs_wall_seconds"].get<double>(),
+              c["points"][0]["curves"][0]["wall_seconds"].get<double>());
     fs::remove_all(base);
 }

@@ -158,7 +158,9 @@ NkkvstCurves run_nkkvst_curves(const CommonOptions& o, const SceneText& t,
                             {"final_nkk_over_n", s["final_nkk_over_n"]},
                             {"final_packing_fraction", s["final_packing_fraction"]},
                             {"stopped_by", s["stopped_by"]},
-                            {"wall_seconds", s["wall_seconds"]}};
+                            {"wall_seconds", s["wall_seconds"]},
+                            {"all_runs_wall_seconds",
+                             s.value("all_runs_wall_seconds", s["wall_seconds"].get<double>())}};
         for (const char* k : {"rounds", "finished_by", "selection", "select_until_cold",
                               "liquid_psi6", "final_psi6", "random_placement_final_nkk_over_n"})
             if (s.contains(k))
@@ -255,8 +257,8 @@ int figure_nkkvst_protocols(const CommonOptions& o, const SceneText& t, const Sc
         prefix += '_';
         const NkkvstCurves r = run_nkkvst_curves(o, t, pts[k], base, prefix);
         print_paired(r.paired);
-        for (const auto& c : r.curves)
-            curve_seconds += c["wall_seconds"].get<double>();
+        for (const auto& c : r.curves) // a resumed curve's earlier runs count too
+            curve_seconds += c["all_runs_wall_seconds"].get<double>();
         points.push_back({{"sets", pts[k]}, {"curves", r.curves}, {"paired", r.paired}});
         for (const auto& p : r.paired)
             rows.push_back({static_cast<double>(k), p["knobs_per_grain"].get<double>(),
@@ -269,7 +271,8 @@ int figure_nkkvst_protocols(const CommonOptions& o, const SceneText& t, const Sc
     nlohmann::json summary = {{"figure", name},       {"title", base.figure.title},
                               {"png", name + ".png"}, {"grid", base.figure.grid},
                               {"points", points},     {"wall_seconds", wall}};
-    // Cost: each curve's wall time on o.threads cores (under MPI: per rank's share).
+    // Cost: each curve's wall time, every run of it (a resume's earlier ones too), on o.threads
+    // cores (under MPI: per rank's share).
     const double core_seconds = curve_seconds * static_cast<double>(o.threads);
     summary["threads"] = o.threads;
     summary["core_seconds"] = core_seconds;
