@@ -528,6 +528,57 @@ TEST(CliEndToEnd, CrystallizeCoolsAndTheLiquidIsRandom) {
     EXPECT_NEAR(got, expected, std::max(4.0 * se, 0.05));
 }
 
+// How far compaction lags cooling, from the summary, against the same number recomputed from
+// the two CSVs: phi at the first cooling sample with T < 1e-4, over the last sample's phi.
+TEST(CliEndToEnd, CrystallizeColdPackingFractionIsTheCsvsOwn) {
+    const fs::path d = scratch("crystallize_cold");
+    ASSERT_EQ(
+        run_cli({"crystallize",
+                 (fs::path(GRAINS_SOURCE_DIR) / "scenes" / "crystallize_pressure.toml").string(),
+                 "--set", "crystallize.initial_conditions=2", "--threads", "1", "--no-plot",
+                 "--out", (d / "o").string()},
+                d / "log"),
+        0)
+        << slurp(d / "log");
+    const auto table = [](const fs::path& f) {
+        std::ifstream in(f);
+        std::vector<std::vector<double>> rows;
+        std::string line;
+        std::getline(in, line);
+        while (std::getline(in, line)) {
+            std::vector<double> r;
+            std::stringstream ss(line);
+            for (std::string c; std::getline(ss, c, ',');)
+                r.push_back(std::stod(c));
+            rows.push_back(r);
+        }
+        return rows;
+    };
+    const auto t = table(d / "o" / "crystallize.csv");          // ic, time, T, nkk
+    const auto e = table(d / "o" / "crystallize_ensemble.csv"); // ic, time, area, phi, phase
+    ASSERT_EQ(t.size(), e.size());
+    std::map<int, double> cold, last;
+    for (std::size_t k = 0; k < t.size(); ++k) {
+        const int ic = static_cast<int>(t[k][0]);
+        if (!cold.count(ic) && e[k][4] != 0.0 && t[k][2] < 1e-4)
+            cold[ic] = e[k][3];
+        last[ic] = e[k][3];
+    }
+    const nlohmann::json j = read_json(d / "o" / "summary.json");
+    ASSERT_EQ(cold.size(), 2u);
+    double mean = 0.0;
+    for (const auto& c : j["initial_conditions"]) {
+        const int ic = c["ic"].get<int>();
+        EXPECT_NEAR(c["cold_packing_fraction"].get<double>(), cold[ic], 1e-14);
+        EXPECT_NEAR(c["cold_over_final_packing_fraction"].get<double>(), cold[ic] / last[ic],
+                    1e-13);
+        mean += cold[ic] / last[ic] / 2.0;
+    }
+    EXPECT_NEAR(j["cold_over_final_packing_fraction"]["mean"].get<double>(), mean, 1e-13);
+    EXPECT_EQ(j["cold_over_final_packing_fraction"]["of"].get<int>(), 2);
+    fs::remove_all(d);
+}
+
 TEST(CliEndToEnd, CrystallizeSaysWhenTheBudgetStopsIt) {
     const fs::path d = scratch("crystallize_budget");
     std::vector<std::string> a =

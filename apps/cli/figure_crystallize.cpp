@@ -162,7 +162,8 @@ NkkvstCurves run_nkkvst_curves(const CommonOptions& o, const SceneText& t,
                             {"all_runs_wall_seconds",
                              s.value("all_runs_wall_seconds", s["wall_seconds"].get<double>())}};
         for (const char* k : {"rounds", "finished_by", "selection", "select_until_cold",
-                              "liquid_psi6", "final_psi6", "random_placement_final_nkk_over_n"})
+                              "liquid_psi6", "final_psi6", "random_placement_final_nkk_over_n",
+                              "cold_over_final_packing_fraction"})
             if (s.contains(k))
                 c[k] = s[k];
         out.curves.push_back(c);

@@ -47,6 +47,11 @@ nlohmann::json mean_and_error(const std::vector<double>& v) {
     return {{"mean", m.mean}, {"stderr", m.stderr_}};
 }
 
+// Compaction against cooling is judged where T first falls below this: hard disks at p = 5e-3
+// and T = 1e-4 have pA/(NT) ~ 60, about 94% of close packing, so an equilibrated liquid there
+// is nearly as dense as the cold packing.
+constexpr double kColdTemperature = 1e-4;
+
 constexpr const char* kHeader = "ic,time,temperature,nkk_over_n";
 constexpr const char* kEnsembleHeader = "ic,time,area,packing_fraction,phase,round,pressure";
 
@@ -343,15 +348,18 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     std::vector<nlohmann::json> full;
     std::vector<double> finals, liquids, liquid_phi, final_phi, rounds, liquid_psi6, final_psi6;
     std::vector<double> random_final; // per IC: random placement on its final Voronoi graph
+    std::vector<double> cold_ratio;   // per IC: phi when first below kColdTemperature / final
     std::map<std::string, long> stops, finishes;
     double edges = 0.0;
     for (const JobResult& r : results) {
         nlohmann::json j = r.value;
         const double ic = j["ic"].get<double>();
-        double phi_sum = 0.0;
+        double phi_sum = 0.0, phi_cold = -1.0;
         long phi_n = 0;
         for (const auto& row : j["path"]) {
             const PathSample s = sample_from_json(row);
+            if (phi_cold < 0.0 && s.phase != 0 && s.temperature < kColdTemperature)
+                phi_cold = core_area / s.area;
             t.rows.push_back({ic, s.time, s.temperature, s.nkk_over_n});
             e.rows.push_back({ic, s.time, s.area, core_area / s.area, static_cast<double>(s.phase),
                               static_cast<double>(s.round), s.pressure});
@@ -362,6 +370,12 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         }
         j["liquid_packing_fraction"] = phi_n > 0 ? phi_sum / static_cast<double>(phi_n) : 0.0;
         j["final_packing_fraction"] = core_area / j["final_area"].get<double>();
+        if (phi_cold > 0.0) { // never cold: the budget ended first (stopped_by says so)
+            j["cold_packing_fraction"] = phi_cold;
+            j["cold_over_final_packing_fraction"] =
+                phi_cold / j["final_packing_fraction"].get<double>();
+            cold_ratio.push_back(j["cold_over_final_packing_fraction"].get<double>());
+        }
         const long final_edges = sample_from_json(j["path"].back()).edges;
         j["final_edges"] = final_edges;
         j["random_placement_final_nkk_over_n"] =
@@ -419,6 +433,17 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     s["packing_fraction_cores"] = core_area / lattice.box.area();
     s["liquid_packing_fraction"] = mean_and_error(liquid_phi);
     s["final_packing_fraction"] = mean_and_error(final_phi);
+    if (!cold_ratio.empty()) {
+        // How far compaction lags cooling: phi when T first falls below kColdTemperature, over
+        // the final phi (1: compacted by then; the rest is the cold packing yielding).
+        nlohmann::json cr = mean_and_error(cold_ratio);
+        cr["min"] = *std::min_element(cold_ratio.begin(), cold_ratio.end());
+        cr["within_10_percent"] =
+            std::count_if(cold_ratio.begin(), cold_ratio.end(), [](double r) { return r >= 0.9; });
+        cr["of"] = cold_ratio.size();
+        cr["temperature"] = kColdTemperature;
+        s["cold_over_final_packing_fraction"] = cr;
+    }
     // Mean local hexatic order over the Voronoi neighbours: 1 on a perfect hexagonal lattice.
     s["liquid_psi6"] = mean_and_error(liquid_psi6);
     s["final_psi6"] = mean_and_error(final_psi6);
