@@ -381,14 +381,15 @@ def _network(r):
     return r.get("network", r.get("contacts_changed", 0))
 
 
-def sweep_segments(data, split=None):
+def sweep_segments(data, split=None, skip=None):
     """A sweep's rows (in order of value) as runs to join by lines: a failed point ends a run, and
     so does a change of contact network from one point to the next (the network column: the
     index of the point's network among the sweep's, 0 the base point's), so no line is drawn
-    across either; with split, so does a change of split(row) (the bands a gap lies between)."""
+    across either; with split, so does a change of split(row) (the bands a gap lies between);
+    with skip, a row for which skip(row) holds is left out and ends a run, as a failed one."""
     runs, run = [], []
     for r in sorted(data, key=lambda r: r["value"]):
-        if not _ok(r):
+        if not _ok(r) or skip is not None and skip(r):
             if run:
                 runs.append(run)
             run = []
@@ -428,12 +429,13 @@ def no_zero_bars(e):
     return None if all(math.isnan(x) for x in flat) else out
 
 
-def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, shift=None, **kw):
-    """Draws y against the swept value, joined only within sweep_segments' runs; shift(x), where
-    given, is where a value is drawn (a dodge that keeps two series' error bars apart)."""
+def draw_runs(ax, data, y, yerr=None, fmt="o-", label=None, shift=None, skip=None, **kw):
+    """Draws y against the swept value, joined only within sweep_segments' runs (skip: rows left
+    out, as there); shift(x), where given, is where a value is drawn (a dodge that keeps two
+    series' error bars apart)."""
     first = True
     line = None
-    for run in sweep_segments(data):
+    for run in sweep_segments(data, skip=skip):
         x = [shift(r["value"]) if shift else r["value"] for r in run]
         kws = dict(kw)
         if line is not None and "color" not in kws:
@@ -1372,6 +1374,11 @@ def switch_conditions(s, data):
     return ", ".join(parts)
 
 
+def no_switch(r):
+    """A switch sweep's row where the on state is not above the off state (switches = 0)."""
+    return r.get("switches", 1) == 0
+
+
 def switch_sweep(d):
     s = summary(d)
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
@@ -1388,8 +1395,23 @@ def switch_sweep(d):
                 {"color": kw["color"]}
         draw_runs(ax, data, lambda r, k=key: r[f"{k}_periods"],
                   yerr=(lambda r, k=key: ts_errors(r, k)) if has_err else None, fmt=fmt,
-                  label=lab, shift=shift, **kw)
+                  label=lab, shift=shift, skip=no_switch, **kw)
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
+    # Where the on state's F1 is not above the off state's nothing switches: its "times" are
+    # crossings between two near-equal levels, drawn apart, never joined to the others.
+    idle = [r for r in data if _ok(r) and no_switch(r)]
+    if idle:
+        named = False
+        for key in ("t_s1", "t_s2"):
+            pts = [r for r in idle if r[f"{key}_periods"] > 0]
+            if pts:
+                ax.plot([r["value"] for r in pts], [r[f"{key}_periods"] for r in pts], "x",
+                        ms=7, color="0.45", ls="none",
+                        label=None if named else "nothing switches (F1 on <= off): no t_s")
+                named = True
+        at = ", ".join(f"{r['value']:g}" for r in idle)
+        print(f"plot: switch_sweep: nothing switches at {at} (F1 on <= off): drawn apart",
+              file=sys.stderr)
     # A point whose steady-state check failed (a level still drifting before the switch).
     unsteady = [r for r in data if _ok(r) and r.get("steady_state_passed", 1) == 0]
     if unsteady:

@@ -370,6 +370,7 @@ bool is_owned_output(const std::string& name) {
     // Numbered files: STEM<digits>SUFFIX, any number of them.
     static const std::pair<const char*, const char*> numbered[] = {
         {"knobs_config_", ".xyz"},
+        {"trajectory_", ".xyz"}, // crystallize.trajectory_every: one per initial condition
         {"packing_", ".xyz"},
         {"outline_", ".xyz"},
         {"contacts_", ".csv"},

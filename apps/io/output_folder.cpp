@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
@@ -280,11 +281,28 @@ void finish_outputs() {
                 if (old || dead_temporary(name))
                     stale.push_back(it->path());
             }
+            std::vector<std::string> removed;
             for (const fs::path& p : stale) {
                 const fs::file_status st = fs::symlink_status(p, ec);
                 if (fs::exists(st) && !fs::is_directory(st) && !fs::remove(p, ec))
                     throw OutputError("cannot remove the stale " + p.string() + ": " +
                                       ec.message());
+                if (!dead_temporary(p.filename().string()))
+                    removed.push_back(p.filename().string());
+            }
+            // Said, so a result replaced by another command's is not lost without a word.
+            if (!removed.empty() && partition::is_root()) {
+                std::sort(removed.begin(), removed.end());
+                std::string list;
+                for (std::size_t k = 0; k < removed.size() && k < 6; ++k)
+                    list += (k ? ", " : "") + removed[k];
+                if (removed.size() > 6)
+                    list += " and " + std::to_string(removed.size() - 6) + " more";
+                std::fprintf(stderr,
+                             "%s: removed %zu file%s of an earlier result that this run did not "
+                             "write: %s\n",
+                             dir.c_str(), removed.size(), removed.size() == 1 ? "" : "s",
+                             list.c_str());
             }
         }
         f.staged.clear();

@@ -334,6 +334,10 @@ MeasurementEntry switch_measurement() {
         {"steady_state_passed",
          [](const nlohmann::json& r) { return r.value("steady_state_passed", true) ? 1.0 : 0.0; },
          "steady", "%-7.0f"},
+        // 0: the on state's F1 is not above the off state's, nothing switches, and t_s1, t_s2
+        // are crossings between two near-equal levels, not switching times.
+        {"switches", [](const nlohmann::json& r) { return r.value("switches", true) ? 1.0 : 0.0; },
+         "switches", "%-9.0f"},
         {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
     s.network = true; // of the on state (the sweep relaxes it once more)
     s.plot = "switch_sweep";
@@ -344,6 +348,11 @@ MeasurementEntry switch_measurement() {
     };
     s.summary_fields = [](const Scene& base) {
         return nlohmann::json{{"scene_source", base.source}};
+    };
+    s.note = [](const nlohmann::json& r) {
+        return r.value("switches", true) ? std::string()
+                                         : std::string("  [nothing switches: F1 on <= off, so "
+                                                       "t_s are no switching times]");
     };
     return m;
 }
