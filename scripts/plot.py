@@ -530,7 +530,19 @@ def _words(text):
             cur += ch
     if cur:
         words.append(cur)
-    return words
+    # "W = 10", "p = 0.1 <-> 0.032", "5 +- 2" stay on one line: a binding token joins the words
+    # either side of it.
+    glued = []
+    for w in words:
+        if glued and (w in _BINDING or glued[-1].endswith(_BINDING_ENDS)):
+            glued[-1] += " " + w
+        else:
+            glued.append(w)
+    return glued
+
+
+_BINDING = ("=", "<->", "\u2194", r"$\leftrightarrow$", "+-", r"$\pm$", "~", "<", ">", "<=", ">=")
+_BINDING_ENDS = tuple(" " + b for b in _BINDING)
 
 
 def _wrapped(words, width):
@@ -865,7 +877,9 @@ def _mark_refined(ax, s, key):
         value = f"{ref['value']:.5g}" + (f" $\\pm$ {ref['error']:.2g}" if ref.get("error") else "")
         # Without an error of the value (linear response) the bar is the search's bracket only.
         fv = ref.get("location_error_from_value", {})
-        which = "" if fv.get("ok") else " (bracket only)"
+        which = " (from the value's error)" if fv.get("ok") and fv.get("dx", 0.0) > \
+            ref.get("location_error", 0.0) else (" (bracket)" if fv.get("ok") else
+                                                 " (bracket only)")
         ax.errorbar([ref["location"]], [ref["value"]], xerr=[e], fmt="*", ms=11, c="k",
                     capsize=3, label=f"max {value} at {ref['location']:.6g} $\\pm$ {e:.2g}{which}")
 
@@ -880,12 +894,17 @@ def gain_sweep(d):
     linear = exact(s)
     label = EXACT if linear else f"{s.get('method', 'md')}"
     bars = {} if linear else {"capsize": 2}
+    def at_pressure(key):
+        # Each state's pressure: one value for the whole sweep, or the swept one.
+        v = {float(f"{r[key]:.6g}") for r in ok if isinstance(r.get(key), float)}
+        return f" (p = {v.pop():.3g})" if len(v) == 1 else (" (p swept)" if v else "")
     draw_runs(ax, data, lambda r: r["gain"], None if linear else lambda r: r["error_estimate"],
-              "o-", ms=4, label=("on, " + label) if off else label, color="C0", **bars)
+              "o-", ms=4, label=("on" + at_pressure("pressure") + ", " + label) if off else label,
+              color="C0", **bars)
     if off:
         draw_runs(ax, data, lambda r: r["off_gain"],
                   None if linear else lambda r: r["off_error_estimate"], "s-", ms=4,
-                  label="off, " + label, color="C1", **bars)
+                  label="off" + at_pressure("off_pressure") + ", " + label, color="C1", **bars)
     # The linear-response reference only where the sweep has it (a positive number).
     if s.get("method", "md") != "linear" and any(
             isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0 for r in ok):
@@ -1924,7 +1943,7 @@ def crystallize(d):
             keep.append((sparse_handle(), SPARSE + f" (under {ics / 2:g} of {ics})"))
         legend_below(ax, [h for h, _ in keep], [l for _, l in keep], ncol=1)
     p = s.get("pressure")
-    at = f" at p = {p:g}" if isinstance(p, (int, float)) and (
+    at = f" at p = {p:g} $\\epsilon/\\sigma^2$" if isinstance(p, (int, float)) and (
         "pressure" in str(s.get("ensemble", "")) or p > 0) else ""
     fig.suptitle(f"{s.get('method', '')}, {s.get('ensemble', '')}{at}: {s.get('n_knobbed')} of "
                  f"{s.get('n_grains')} grains with {s.get('knobs_per_grain')} knobs, "

@@ -198,7 +198,8 @@ int list_figures() {
             files.push_back(e.path());
     }
     std::sort(files.begin(), files.end());
-    std::printf("grains figure NAME reproduces one of the paper's figures (%zu, in %s):\n",
+    std::printf("grains figure NAME reproduces one of the paper's figures (%zu, the scenes in %s, "
+                "the build's copy of scenes/paper):\n",
                 files.size(), dir.string().c_str());
     for (const std::filesystem::path& f : files)
         std::printf("  %-22s %s\n", f.stem().string().c_str(), figure_description(f).c_str());
@@ -223,8 +224,10 @@ int run_grains(int argc, char** argv, std::string& error) {
             c->add_option("--out", o.out,
                           "write summary.json and data to DIR (without it: nothing is written)")
                 ->type_name("DIR"));
-        c->add_option("--threads", o.threads, "worker threads (1 to the hardware count)")
+        c->add_option("--threads", o.threads, "worker threads (1 to the hardware count; default 1)")
             ->check(non_empty());
+    };
+    auto add_no_plot = [&](CLI::App* c) {
         c->add_flag("--no-plot", o.no_plot,
                     "write the data, draw no figure (prints the command that draws it)");
     };
@@ -317,10 +320,10 @@ int run_grains(int argc, char** argv, std::string& error) {
     figure->add_option("--set", o.sets, "override a scene key")->type_name("KEY=VALUE");
     outs.push_back(
         figure->add_option("--out", o.out, "output folder (default out/NAME)")->type_name("DIR"));
-    figure->add_option("--threads", o.threads, "worker threads (1 to the hardware count)")
+    figure
+        ->add_option("--threads", o.threads, "worker threads (1 to the hardware count; default 1)")
         ->check(non_empty());
-    figure->add_flag("--no-plot", o.no_plot,
-                     "write the data, draw no figure (prints the command that draws it)");
+    add_no_plot(figure);
     CLI::Option* figure_resume_opt = resume_option(figure, figure_resume, "figure", "parts");
     // --resume DIR is the output folder too: --out, if given, must name the same one.
     auto take_resume = [&](CLI::Option* opt, const std::string& dir) {
@@ -349,6 +352,11 @@ int run_grains(int argc, char** argv, std::string& error) {
             ->check(non_empty());
     for (CLI::App* c : common_commands)
         add_common(c);
+    for (CLI::App* c : {sweep, conv}) // the commands that draw a figure
+        add_no_plot(c);
+    for (const MeasureCommand& mc : measure_commands)
+        if (!mc.entry->plot.empty())
+            add_no_plot(mc.app);
     for (const MeasureCommand& mc : measure_commands) {
         if (!mc.entry->scene_required.empty())
             mc.app->get_option("scene")->description("scene file (TOML), required: " +

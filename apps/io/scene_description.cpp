@@ -68,14 +68,18 @@ void print_packing(const nlohmann::json& j) {
                 j["n_contacts"].get<std::size_t>(), j["n_pair_contacts"].get<std::size_t>(),
                 j["n_wall_contacts"].get<std::size_t>());
     std::printf(
-        "  pressure              %.6g (target %.6g, walls in virial: %.6g, without: %.6g)\n",
+        "  pressure              %.6g eps/sigma^2 (target %.6g, walls in virial: %.6g, without: "
+        "%.6g)\n",
         j["pressure"].get<double>(), j["pressure_target"].get<double>(),
         j["pressure_with_walls"].get<double>(), j["pressure_without_walls"].get<double>());
     std::printf("  Delta sigma / sigma   %.6g\n", j["delta_sigma_over_sigma"].get<double>());
-    std::printf("  packing fraction      %.6f\n", j["packing_fraction"].get<double>());
+    // The grains' inflated diameters over the box: overlapping disks count their overlap twice,
+    // so a compressed crystal exceeds 1.
+    std::printf("  packing fraction      %.6f (inflated diameters, overlaps counted twice)\n",
+                j["packing_fraction"].get<double>());
     // A Gershgorin bound, above the top mode: it sets the time step; `spectrum` gives the modes.
-    std::printf("  omega_max bound       %.4f (an upper bound on the top mode, for the time "
-                "step; the modes: grains spectrum)\n",
+    std::printf("  omega_max bound       %.4f 1/time (an upper bound on the top mode, for the "
+                "time step; the modes: grains spectrum)\n",
                 j["omega_max_estimate"].get<double>());
     std::printf("  stable dt (2/bound)   %.6g   chosen dt %.6g\n", j["dt_stable"].get<double>(),
                 j["dt"].get<double>());

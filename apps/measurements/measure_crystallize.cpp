@@ -488,21 +488,39 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
                     c["liquid_nkk_over_n"].get<double>(), c["final_nkk_over_n"].get<double>(),
                     c["final_temperature"].get<double>(), c["final_packing_fraction"].get<double>(),
                     c["steps"].get<long>(), c["stopped_by"].get<std::string>().c_str());
-    std::printf(
-        "  N_kk/N liquid %.4f +- %.4f (random placement %.4f), final %.4f +- %.4f (random "
-        "placement %.4f +- %.4f); "
-        "packing fraction liquid %.4f, final %.4f; psi6 liquid %.3f, final %.3f; %.2f s (all "
-        "runs of this result: %.2f s)\n",
-        j["liquid_nkk_over_n"]["mean"].get<double>(),
-        j["liquid_nkk_over_n"]["stderr"].get<double>(),
-        j["random_placement_nkk_over_n"].get<double>(), j["final_nkk_over_n"]["mean"].get<double>(),
-        j["final_nkk_over_n"]["stderr"].get<double>(),
-        j["random_placement_final_nkk_over_n"]["mean"].get<double>(),
-        j["random_placement_final_nkk_over_n"]["stderr"].get<double>(),
-        j["liquid_packing_fraction"]["mean"].get<double>(),
-        j["final_packing_fraction"]["mean"].get<double>(), j["liquid_psi6"]["mean"].get<double>(),
-        j["final_psi6"]["mean"].get<double>(), j["wall_seconds"].get<double>(),
-        j["all_runs_wall_seconds"].get<double>());
+    // Every ensemble value with its standard error over the initial conditions.
+    const auto me = [&j](const char* key, int digits) {
+        char b[64];
+        std::snprintf(b, sizeof b, "%.*f +- %.*f", digits, j[key]["mean"].get<double>(), digits,
+                      j[key]["stderr"].get<double>());
+        return std::string(b);
+    };
+    const nlohmann::json& rp = j["random_placement_final_nkk_over_n"];
+    char random_final[96];
+    // A periodic Voronoi graph of N points has 3N edges: then the value is the same on all.
+    if (rp["stderr"].get<double>() > 1e-9 * std::abs(rp["mean"].get<double>()))
+        std::snprintf(random_final, sizeof random_final, "%.4f +- %.4f", rp["mean"].get<double>(),
+                      rp["stderr"].get<double>());
+    else
+        std::snprintf(random_final, sizeof random_final, "%.4f, the same on every graph",
+                      rp["mean"].get<double>());
+    std::printf("  N_kk/N liquid %s (random placement on its mean graph %.4f), final %s (random "
+                "placement on each final graph %s)\n",
+                me("liquid_nkk_over_n", 4).c_str(), j["random_placement_nkk_over_n"].get<double>(),
+                me("final_nkk_over_n", 4).c_str(), random_final);
+    std::printf("  packing fraction liquid %s, final %s; psi6 liquid %s, final %s\n",
+                me("liquid_packing_fraction", 4).c_str(), me("final_packing_fraction", 4).c_str(),
+                me("liquid_psi6", 3).c_str(), me("final_psi6", 3).c_str());
+    if (j.contains("cold_over_final_packing_fraction")) {
+        const nlohmann::json& c = j["cold_over_final_packing_fraction"];
+        std::printf("  packing fraction when T first fell below %.0e, over the final one: %s "
+                    "(lowest %.3f; %d of %d within 10%%)\n",
+                    c["temperature"].get<double>(),
+                    me("cold_over_final_packing_fraction", 3).c_str(), c["min"].get<double>(),
+                    c["within_10_percent"].get<int>(), c["of"].get<int>());
+    }
+    std::printf("  %.2f s (all runs of this result: %.2f s)\n", j["wall_seconds"].get<double>(),
+                j["all_runs_wall_seconds"].get<double>());
 }
 
 } // namespace
