@@ -232,17 +232,31 @@ void set_plots_drawn(bool drawn) {
     g_plots_drawn = drawn;
 }
 
+namespace {
+// Debian's interpreter carries Debian's matplotlib (scripts/setup installs it); a python3
+// earlier on PATH (pyenv, venv) may not.
+std::string plot_interpreter() {
+    return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
+std::string plot_script() {
+    return (data_dir() / "scripts" / "plot.py").string();
+}
+} // namespace
+
+std::string plot_command(const std::string& kind, const std::string& dir) {
+    return plot_interpreter() + " " + shell_word(plot_script()) + " " + kind + " " +
+           shell_word(dir);
+}
+
 void draw_plot(const std::string& kind, const std::string& dir) {
     if (!partition::is_root())
         return;
     PhaseTimer timer(AppPhase::output);
-    const std::string script = (data_dir() / "scripts" / "plot.py").string();
-    // Debian's interpreter carries Debian's matplotlib (scripts/setup installs it); a python3
-    // earlier on PATH (pyenv, venv) may not.
-    const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string script = plot_script();
+    const std::string py = plot_interpreter();
     if (!g_plots_drawn) {
-        std::fprintf(stderr, "no figure drawn (--no-plot); to draw it: %s %s %s %s\n", py.c_str(),
-                     shell_word(script).c_str(), kind.c_str(), shell_word(dir).c_str());
+        std::fprintf(stderr, "no figure drawn (--no-plot); to draw it: %s\n",
+                     plot_command(kind, dir).c_str());
         return;
     }
     // The folder goes to the script as one argument: no shell ever sees a path.

@@ -68,6 +68,8 @@ void draw_plot(const std::string& kind, const std::string& dir);
 // --no-plot: draw_plot draws nothing and prints the command that draws it later instead (a
 // sub-second sweep spends its time in matplotlib).
 void set_plots_drawn(bool drawn);
+// The command line that draws it (for messages).
+std::string plot_command(const std::string& kind, const std::string& dir);
 
 // An argument as a POSIX shell reads it back: bare when it holds only safe bytes, else quoted
 // (for the commands grains prints, never runs).

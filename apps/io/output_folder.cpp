@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
 #include "parallel/partition.hpp"
 
@@ -312,8 +313,18 @@ void finish_outputs() {
                 ::unlink(old.c_str());
         f.aside.clear();
     }
-    for (const auto& [kind, dir] : plots)
-        draw_plot(kind, dir);
+    if (!plots.empty()) {
+        // The results are in place: a signal now loses only the figures, and says how to draw
+        // them (the process still ends by the signal).
+        std::string how;
+        for (const auto& [kind, dir] : plots)
+            how += (how.empty() ? "" : "; ") + plot_command(kind, dir);
+        const InterruptNotice notice("interrupted while drawing the figure: the results are whole "
+                                     "in place; draw it with: " +
+                                     how);
+        for (const auto& [kind, dir] : plots)
+            draw_plot(kind, dir);
+    }
     std::lock_guard<std::mutex> g(f.mu);
     release_locks(f.locked);
 }

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "io/checks.hpp"
@@ -12,6 +13,7 @@
 #include "measurements/measure.hpp"
 #include "measurements/measurements.hpp"
 #include "parallel/parallel_jobs.hpp"
+#include "parallel/progress.hpp"
 #include "parallel/run_timing.hpp"
 #include "protocols/number_text.hpp"
 #include "protocols/switching_run.hpp"
@@ -160,18 +162,28 @@ MeasureResult run_switch(const MeasureInput& in) {
     // A square wave's second run holds the off state up to the first switch: its steady level,
     // so the square wave has both levels and a threshold as a step has.
     std::vector<SwitchRun> runs(2);
+    // The run that starts on is the longer one: its steps are the bar (a count of two jobs
+    // would say nothing for the whole run).
+    std::optional<Progress> bar;
+    const auto progress = [&](double done, double all) {
+        if (!bar)
+            bar.emplace("switch", all, in.progress);
+        bar->update(done);
+    };
     rethrow_first_error(run_parallel_jobs(
         2, in.threads, "switch",
         [&](std::size_t i) {
             if (i == 0)
-                runs[i] = run_switching(on, p_on, size_off, true, switches, total);
+                runs[i] = run_switching(on, p_on, size_off, true, switches, total, progress);
             else if (sw.mode == "step")
                 runs[i] = run_switching(off, p_off, size_on, false, switches, total);
             else
                 runs[i] = run_switching(off, p_off, size_on, false, {}, before);
             return nlohmann::json();
         },
-        in.progress));
+        false));
+    if (bar)
+        bar->finish();
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double t_star = before * period;

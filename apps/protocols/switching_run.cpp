@@ -11,7 +11,8 @@ namespace grains {
 
 SwitchRun run_switching(const Scene& sc, PreparedScene& from,
                         const std::vector<double>& sizes_other, bool starts_on,
-                        const std::vector<double>& switch_periods, double total_periods) {
+                        const std::vector<double>& switch_periods, double total_periods,
+                        const std::function<void(double, double)>& progress) {
     const auto t0 = std::chrono::steady_clock::now();
     Simulation& sim = *from.sim;
     const Ports ports = sim.state().ports;
@@ -35,7 +36,15 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
                         const bool on = (which == 0) == starts_on;
                         out.state_changes.push_back({s.time(), on ? 1 : 0});
                     }});
-    q.schedule({start + std::lround(total_periods * spp), EventKind::stop, 0, nullptr});
+    const long n_steps = std::lround(total_periods * spp);
+    q.schedule({start + n_steps, EventKind::stop, 0, nullptr});
+    if (progress) {
+        const long pe = std::max(1L, n_steps / 100);
+        q.schedule({start + pe, EventKind::progress, pe, [&](Simulation& s) {
+                        progress(static_cast<double>(s.step_index() - start),
+                                 static_cast<double>(n_steps));
+                    }});
+    }
     sim.start_drive(Drive{ports.input, sc.drive.amplitude, w0, sim.time(), sc.drive.hold_y});
     u1.push_back(0.0);
     run_events(sim, q);

@@ -3,6 +3,7 @@
 // pressure is switched by resizing the grains at fixed box, F1(omega0) over sliding windows;
 // the steady state before the switch, and the switching time with its error (docs/model.md,
 // "Switching times").
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -22,9 +23,11 @@ struct SwitchRun {
 
 // Drives the prepared scene `from` and resizes its grains to the other state's sizes at the
 // switch times (a resize protocol on the event queue).
+// progress(done, total) is called with steps about a hundred times.
 SwitchRun run_switching(const Scene& sc, PreparedScene& from,
                         const std::vector<double>& sizes_other, bool starts_on,
-                        const std::vector<double>& switch_periods, double total_periods);
+                        const std::vector<double>& switch_periods, double total_periods,
+                        const std::function<void(double, double)>& progress = {});
 
 // The run before a switch must last at least this many m_max / b: the slowest free transient
 // (the heaviest grains', amplitude ~ exp(-b t / 2 m_max)) has then fallen below exp(-5) ~ 0.7%
