@@ -49,6 +49,7 @@ struct CrystalScene {
     double damping = 0.0;
     bool absolute = true;
     bool one_diameter = true;
+    bool hertzian = false; // the Hertzian law in place of the linear spring
 };
 
 // The BM_Step scene advanced in chunks of ~2e6 particle-steps per iteration.
@@ -58,7 +59,8 @@ void run_crystal(benchmark::State& state, const CrystalScene& c) {
     if (!c.one_diameter)
         st.diameter[0] = std::nextafter(st.diameter[0], 2.0);
     bench::thermalize(st, 1e-3, 42);
-    Simulation sim(std::move(st), LinearSpring{1.0}, 0.01, c.threads);
+    Simulation sim = c.hertzian ? Simulation(std::move(st), HertzianSpring{1.0}, 0.01, c.threads)
+                                : Simulation(std::move(st), LinearSpring{1.0}, 0.01, c.threads);
     if (c.absolute)
         sim.use_absolute_positions();
     sim.set_damping(c.damping);
@@ -86,6 +88,18 @@ BENCHMARK(BM_Step)
     ->UseRealTime()
     ->MinTime(1.0);
 
+// The same crystal under the Hertzian law (its own AVX-512 form: one square root a contact).
+void BM_StepHertz(benchmark::State& state) {
+    CrystalScene c;
+    c.hertzian = true;
+    run_crystal(state, c);
+}
+BENCHMARK(BM_StepHertz)
+    ->Arg(100000)
+    ->ArgName("N")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 // The general force loop on the same crystal: reference + displacement positions and
 // per-grain diameters, as a driven device needs.
 void BM_StepGeneral(benchmark::State& state) {

@@ -175,12 +175,10 @@ void evaluate_forces(State& st, const VerletList& list, const Law& law, const Ex
                 const std::uint32_t* __restrict col = list.column(k) + bb;
 #if GRAINS_NEIGHBOUR_PASS_AVX512
                 if constexpr (Law::has_simd_pass && Absolute && Uniform && !Energy) {
-                    static_assert(std::is_same_v<Law, LinearSpring>,
-                                  "neighbour_pass_avx512 evaluates the linear spring only");
                     if (list.has_runs()) { // a list built while positions were absolute
                         took_simd = true;
                         neighbour_pass_avx512<PeriodicX, PeriodicY>(
-                            law.stiffness(d_uniform, d_uniform), d_uniform, m, col,
+                            NeighbourForceAvx512<Law>(law, d_uniform), d_uniform, m, col,
                             list.run_starts(k) + bb / 8, ux_blk, uy_blk, ux, uy, Lx, Ly, fxl, fyl);
                         continue;
                     }

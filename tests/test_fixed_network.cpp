@@ -8,6 +8,7 @@
 
 #include "fixed_network.hpp"
 #include "helpers.hpp"
+#include "model/hertzian_spring.hpp"
 #include "model/walls.hpp"
 #include "simulation.hpp"
 
@@ -45,9 +46,10 @@ TEST(FixedNetwork, ForcesAreThePairScatterBitForBit) {
           Case{3, 2, true}, Case{4, 4, false}, Case{7, 5, true}, Case{6, 6, false}}) {
         const int nx = c.nx, ny = c.ny;
         const bool walls = c.walls;
-        {
+        // Each law: the Hertzian one's vector form (a template force_divr, one square root) too.
+        const auto check = [&](const auto law) {
             const Snapshot s = jostled_lattice(nx, ny, walls, 17u + nx);
-            Simulation sim(State::from_snapshot(s), LinearSpring{}, 1e-3);
+            Simulation sim(State::from_snapshot(s), law, 1e-3);
             sim.compute_forces(); // a fresh list, and the Verlet list's forces
             State st = sim.state();
             const auto list_fx = st.fx, list_fy = st.fy;
@@ -55,7 +57,7 @@ TEST(FixedNetwork, ForcesAreThePairScatterBitForBit) {
             st.uy[5] -= 3e-4;
             FixedNetwork net;
             net.build(sim.state(), sim.forces().list());
-            net.select(st.box, LinearSpring{});
+            net.select(st.box, law);
             ASSERT_GE(net.pairs(), 2 * s.size()) << "a squeezed lattice: most neighbours touch";
             const std::size_t n = st.size();
 #if defined(GRAINS_TEST_AVX512_ENGINE)
@@ -65,7 +67,6 @@ TEST(FixedNetwork, ForcesAreThePairScatterBitForBit) {
 #endif
             net.compute(st);
             std::vector<double> fx(n, 0.0), fy(n, 0.0);
-            const LinearSpring law;
             for (std::size_t p = 0; p < net.pairs(); ++p) {
                 const FixedNetwork::Pair q = net.pair(p);
                 const double dx = q.dxr + (st.ux[q.i] - st.ux[q.j]);
@@ -96,6 +97,8 @@ TEST(FixedNetwork, ForcesAreThePairScatterBitForBit) {
                 EXPECT_NEAR(at_build.fx[i], list_fx[i], 1e-14) << i;
                 EXPECT_NEAR(at_build.fy[i], list_fy[i], 1e-14) << i;
             }
-        }
+        };
+        check(LinearSpring{});
+        check(HertzianSpring{});
     }
 }

@@ -164,9 +164,10 @@ TEST(HertzEngine, EnergyErrorFallsAsTheSquareOfTheStep) {
     EXPECT_NEAR(coarse / fine, 4.0, 0.6);
 }
 
-// The force passes are counted where they run: a law without a SIMD pass never runs one, on the
-// list or on the fixed network, where the linear law does (on a machine with AVX-512).
-TEST(HertzEngine, NoSimdPassRunsForALawWithoutOne) {
+// The force passes are counted where they run, under their own law: on a machine with AVX-512
+// both laws take the SIMD pass, on the list and on the fixed network, and each pass's count is
+// its law's alone (a law without a pass: KernelVariants.LawWithoutASimdPassNeverRunsTheSimdPass).
+TEST(HertzEngine, EachLawsPassesAreCountedUnderItself) {
     const Snapshot lattice = test::pattern_d_lattice(6, 5);
     const std::size_t hertz = law_index_v<HertzianSpring>, linear = law_index_v<LinearSpring>;
     for (const bool network : {false, true}) {
@@ -178,18 +179,22 @@ TEST(HertzEngine, NoSimdPassRunsForALawWithoutOne) {
             sim->state().vx[3] = 1e-6; // a small motion: the network stays valid
             sim->advance(50);
         }
-        EXPECT_EQ(passes(h, hertz, ForcePass::pair_avx512), 0);
-        EXPECT_EQ(passes(h, hertz, ForcePass::network_avx512), 0);
-        EXPECT_GT(passes(h, hertz, network ? ForcePass::network_scalar : ForcePass::pair_scalar),
-                  0);
-        EXPECT_EQ(passes(h, linear, ForcePass::pair_scalar) +
-                      passes(h, linear, ForcePass::network_scalar),
-                  0)
-            << "counted under its own law only";
-#if GRAINS_NEIGHBOUR_PASS_AVX512
-        EXPECT_GT(passes(l, linear, network ? ForcePass::network_avx512 : ForcePass::pair_avx512),
-                  0)
-            << "the counter sees the SIMD pass where it runs";
+        const ForcePass simd = network ? ForcePass::network_avx512 : ForcePass::pair_avx512;
+        const ForcePass scalar = network ? ForcePass::network_scalar : ForcePass::pair_scalar;
+        for (const std::size_t other : {linear}) {
+            long counted = 0;
+            for (const ForcePass p : {ForcePass::pair_scalar, ForcePass::pair_avx512,
+                                      ForcePass::network_scalar, ForcePass::network_avx512})
+                counted += passes(h, other, p);
+            EXPECT_EQ(counted, 0) << "counted under its own law only";
+        }
+#if GRAINS_TEST_AVX512_ENGINE
+        EXPECT_GT(passes(h, hertz, simd), 0) << "the Hertzian pass where it runs";
+        EXPECT_GT(passes(l, linear, simd), 0) << "the linear pass where it runs";
+        EXPECT_EQ(passes(h, hertz, scalar), 0);
+#else
+        EXPECT_GT(passes(h, hertz, scalar), 0);
+        (void)simd;
 #endif
     }
 }

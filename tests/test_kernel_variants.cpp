@@ -311,10 +311,9 @@ TEST(KernelVariants, WallTestSkippedOnlyInBlocksThatCannotReachAWall) {
         }
 }
 
-TEST(KernelVariants, LawWithoutASimdPassNeverRunsTheSimdPass) {
-    // The AVX-512 pass evaluates the linear spring: a Hertzian crystal with absolute positions,
-    // one diameter and a run table (every condition of that pass) must still get Hertzian
-    // forces, compared with a brute-force sum over all pairs of the same law.
+// A crystal meeting every condition of the AVX-512 pass (absolute positions, one diameter, a
+// run table), and its forces under a law, against a brute-force sum over all pairs of it.
+template <class Law> double worst_against_brute_force(const Law& law, bool& simd_ran) {
     Snapshot s = hexagonal_lattice(LatticeSpec{40, 24, 1.0, false});
     for (std::size_t i = 0; i < s.size(); ++i) {
         s.diameter[i] = 1.02;
@@ -326,12 +325,12 @@ TEST(KernelVariants, LawWithoutASimdPassNeverRunsTheSimdPass) {
     VerletList list(0.3);
     Exec ex;
     list.build(st, ex);
-    ASSERT_TRUE(list.has_runs());
-    ASSERT_GT(list.uniform_diameter(), 0.0);
-    const HertzianSpring law{1.0};
+    EXPECT_TRUE(list.has_runs());
+    EXPECT_GT(list.uniform_diameter(), 0.0);
     KernelScratch scratch;
-    evaluate_forces<HertzianSpring, false, true, true, false, true, true>(
-        st, list, law, ex, scratch, nullptr, nullptr);
+    evaluate_forces<Law, false, true, true, false, true, true>(st, list, law, ex, scratch, nullptr,
+                                                               nullptr);
+    simd_ran = scratch.simd_ran;
     const std::size_t n = st.size();
     const double Lx = st.box.Lx, Ly = st.box.Ly;
     double worst = 0.0, largest = 0.0;
@@ -354,5 +353,28 @@ TEST(KernelVariants, LawWithoutASimdPassNeverRunsTheSimdPass) {
         largest = std::max({largest, std::abs(fx), std::abs(fy)});
     }
     EXPECT_GT(largest, 1e-4);
-    EXPECT_LT(worst, 1e-13 * largest) << "the Hertzian crystal got other forces";
+    return worst / largest;
+}
+
+// The Hertzian law without its pass: a law that declares none.
+struct HertzianWithoutSimd : HertzianSpring {
+    static constexpr bool has_simd_pass = false;
+};
+
+TEST(KernelVariants, LawWithoutASimdPassNeverRunsTheSimdPass) {
+    bool simd = true;
+    EXPECT_LT(worst_against_brute_force(HertzianWithoutSimd{{1.0}}, simd), 1e-13)
+        << "the crystal got other forces";
+    EXPECT_FALSE(simd) << "a law without a SIMD pass ran one";
+}
+
+// The Hertzian law's own AVX-512 form (through 1/r, one square root a contact) gives its
+// forces: within a few roundings of the brute-force sum, and the pass did run.
+TEST(KernelVariants, HertzianSimdPassGivesTheLawsForces) {
+    bool simd = false;
+    EXPECT_LT(worst_against_brute_force(HertzianSpring{1.0}, simd), 1e-13);
+#if GRAINS_NEIGHBOUR_PASS_AVX512
+    EXPECT_TRUE(simd) << "the Hertzian pass did not run on an AVX-512 build";
+#endif
+    EXPECT_LT(worst_against_brute_force(LinearSpring{1.0}, simd), 1e-13);
 }

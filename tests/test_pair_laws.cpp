@@ -77,7 +77,7 @@ TEST(PairLaws, HertzianEnergyIsItsClosedForm) {
     EXPECT_NEAR(law.energy(0.96 * 1.5, 1.5), 0.8 * std::pow(0.04, 2.5), 1e-18);
     EXPECT_NEAR(law.force(0.96 * 1.5, 1.5), 2.0 / 1.5 * std::pow(0.04, 1.5), 1e-16);
     EXPECT_NEAR(law.stiffness(0.96 * 1.5, 1.5), 1.5 * 2.0 / 2.25 * 0.2, 1e-15);
-    EXPECT_FALSE(HertzianSpring::has_simd_pass);
+    EXPECT_TRUE(HertzianSpring::has_simd_pass);
     EXPECT_TRUE(LinearSpring::has_simd_pass);
 }
 

@@ -198,8 +198,7 @@ int list_figures() {
             files.push_back(e.path());
     }
     std::sort(files.begin(), files.end());
-    std::printf("grains figure NAME reproduces one of the paper's figures (%zu, the scenes in %s, "
-                "the build's copy of scenes/paper):\n",
+    std::printf("grains figure NAME draws one of the paper's %zu figures (scenes/paper, in %s):\n",
                 files.size(), dir.string().c_str());
     for (const std::filesystem::path& f : files)
         std::printf("  %-22s %s\n", f.stem().string().c_str(), figure_description(f).c_str());

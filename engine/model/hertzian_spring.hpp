@@ -2,8 +2,11 @@
 // The Hertzian contact law of granular crystals: U(r) = (2 eps / 5)(1 - r/s)^(5/2) for r < s,
 // s = (sigma_i + sigma_j)/2, so the force eps/s (1 - r/s)^(3/2) stiffens with the overlap
 // (d2U/dr2 = (3/2) eps/s^2 (1 - r/s)^(1/2), zero at first touch). Same evaluator interface as
-// LinearSpring (model/pair_law.hpp lists both); no SIMD pass evaluates it.
+// LinearSpring (model/pair_law.hpp lists both). Its force_divr is a template, evaluated on
+// vectors by the fixed network's pass; the neighbour pass has its own form through 1/r.
 #include <cmath>
+
+#include "simd_math.hpp"
 
 namespace grains {
 
@@ -11,7 +14,7 @@ struct HertzianSpring {
     double eps = 1.0;
 
     static constexpr const char* name = "hertzian";
-    static constexpr bool has_simd_pass = false;
+    static constexpr bool has_simd_pass = true;
 
     bool in_contact(double r2, double s) const { return r2 < s * s; }
 
@@ -27,9 +30,9 @@ struct HertzianSpring {
     }
     // -dU/dr / r: multiply by the separation vector to get the force on i. At r = s (the masked
     // padding of the force loop) d = 0 and the value is 0, never NaN.
-    double force_divr(double r, double s) const {
-        const double d = (s - r) / s;
-        return eps * d * std::sqrt(d > 0.0 ? d : 0.0) / (s * r);
+    template <class T> T force_divr(T r, T s) const {
+        const T d = (s - r) / s;
+        return eps * d * sqrt_nonneg(d) / (s * r);
     }
     // d2U/dr2: the radial stiffness, which depends on the overlap.
     double stiffness(double r, double s) const {
