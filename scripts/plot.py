@@ -1004,6 +1004,8 @@ def switch(d):
 
         def ts_text(key):
             ts = s.get(f"{key}_periods", -1)
+            if s.get("switches") is False:
+                return "none"
             if ts is None or ts <= 0:
                 return "not crossed"
             if f"{key}_error_lower_periods" not in s:  # a folder from a grains before them
@@ -1011,8 +1013,11 @@ def switch(d):
             lo, up = ts_errors(s, key)
             return f"${ts:.3g}_{{-{lo:.2g}}}^{{+{up:.2g}}}$"
 
-        ax.set_title(f"b = {s['damping']:g}: $\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), "
-                     f"{ts_text('t_s2')} (off->on)", fontsize=9)
+        idle = s.get("switches") is False
+        ax.set_title(f"b = {s['damping']:g}: " + (
+            "nothing switches: F1 on <= off, no switching times" if idle else
+            f"$\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), {ts_text('t_s2')} (off->on)"),
+            fontsize=9, color="red" if idle else "black")
     else:
         return switch_square(d, s, data)
     ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
@@ -1419,15 +1424,10 @@ def switch_sweep(d):
     # Where the on state's F1 is not above the off state's nothing switches: its "times" are
     # crossings between two near-equal levels, drawn apart, never joined to the others.
     idle = [r for r in data if _ok(r) and no_switch(r)]
-    if idle:
-        named = False
-        for key in ("t_s1", "t_s2"):
-            pts = [r for r in idle if r[f"{key}_periods"] > 0]
-            if pts:
-                ax.plot([r["value"] for r in pts], [r[f"{key}_periods"] for r in pts], "x",
-                        ms=7, color="0.45", ls="none",
-                        label=None if named else "nothing switches (F1 on <= off): no t_s")
-                named = True
+    if idle:  # no time to draw: a grey dotted line at the value says why there is none
+        for i, r in enumerate(idle):
+            ax.axvline(r["value"], ls=":", c="0.45", lw=1.2,
+                       label=None if i else "nothing switches here (F1 on <= off): no $t_s$")
         at = ", ".join(f"{r['value']:g}" for r in idle)
         print(f"plot: switch_sweep: nothing switches at {at} (F1 on <= off): drawn apart",
               file=sys.stderr)

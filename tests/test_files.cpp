@@ -754,6 +754,37 @@ TEST(Files, FailedRewriteKeepsThePreviousResultWhole) {
     fs::remove_all(out);
 }
 
+// An unfinished run of another command (its checkpoint, its summary marked interrupted, or
+// none) is refused as an --out, the folder untouched; once finished it is replaced as any.
+TEST(Files, AnotherCommandsUnfinishedRunIsRefusedAsAnOut) {
+    const fs::path out = fresh_dir("unfinished");
+    { std::ofstream(out / "crystallize_checkpoint.json") << "{}\n"; }
+    {
+        std::ofstream(out / "summary.json") << R"({"status": "interrupted"})"
+                                            << "\n";
+    }
+    const std::set<std::string> before = names_in(out);
+    ChildResult r = run_grains({"gain", "--set", "gain.periods=300", "--out", out.string()});
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("unfinished run"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("crystallize_checkpoint.json"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_TRUE(r.out.empty()) << "work was done: " << r.out;
+    EXPECT_EQ(names_in(out), before);
+    // Without a summary (a killed run) too; with a finished one it is replaced.
+    fs::remove(out / "summary.json");
+    EXPECT_EQ(run_grains({"gain", "--set", "gain.periods=300", "--out", out.string()}).exit_code(),
+              4);
+    {
+        std::ofstream(out / "summary.json") << R"({"status": "finished"})"
+                                            << "\n";
+    }
+    r = run_grains({"gain", "--set", "gain.periods=300", "--out", out.string()});
+    EXPECT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_FALSE(fs::exists(out / "crystallize_checkpoint.json"));
+    fs::remove_all(out);
+}
+
 TEST(Files, ReusedFolderHoldsOnlyThisCommandsFilesAfterAnyOther) {
     const std::string src = GRAINS_SOURCE_DIR;
     const fs::path root = fresh_dir("pairs");

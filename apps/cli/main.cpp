@@ -425,6 +425,17 @@ int run_grains(int argc, char** argv, std::string& error) {
             error = option_value_error(what.substr(0, what.find(':')), "", command, hw);
             return grains::kExitUsage;
         }
+        // An option given twice ("--threads 1 --threads 2"): said as such.
+        if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) &&
+            what.find("At Most 1 required") != std::string::npos &&
+            what.find(':') != std::string::npos) {
+            error = format("%s is given more than once: give it once%s",
+                           what.substr(0, what.find(':')).c_str(),
+                           command.empty()
+                               ? ""
+                               : (" (grains help " + command + " lists the options)").c_str());
+            return grains::kExitUsage;
+        }
         if (dynamic_cast<const CLI::ValidationError*>(&e) && !command.empty()) {
             error = format("%s (grains help %s lists its options)", what.c_str(), command.c_str());
             return grains::kExitUsage;
@@ -449,6 +460,21 @@ int run_grains(int argc, char** argv, std::string& error) {
     for (const CLI::Option* opt : outs)
         o.out_given = o.out_given || opt->count() > 0;
     grains::set_plots_drawn(!o.no_plot);
+    // An --out holding another command's unfinished run (hours of work waiting for --resume) is
+    // refused: this command would remove its checkpoint. A finished result is replaced.
+    for (const CLI::App* c : app.get_subcommands())
+        if (o.out_given && !o.out.empty()) {
+            const std::string own = c->get_name() + "_checkpoint.json";
+            const std::string other = grains::unfinished_run_of_another(o.out, own);
+            if (!other.empty()) {
+                error = format("--out %s holds an unfinished run that waits for --resume (%s, "
+                               "with no finished summary.json): continue it with its own "
+                               "command and --resume %s, or give another --out (this command "
+                               "would remove it)",
+                               o.out.c_str(), other.c_str(), o.out.c_str());
+                return grains::kExitOutput;
+            }
+        }
     for (const CLI::Option* so : scene_opts)
         o.scene_given = o.scene_given || so->count() > 0;
     if (o.threads < 1 || o.threads > hw) {

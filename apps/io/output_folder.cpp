@@ -134,6 +134,26 @@ std::string other_commands_result(const std::string& dir, const std::vector<std:
     return grains_files.front();
 }
 
+std::string unfinished_run_of_another(const std::string& dir, const std::string& own_checkpoint) {
+    std::error_code ec;
+    const fs::path d(dir);
+    if (!fs::is_directory(d, ec))
+        return "";
+    bool finished = false; // a summary.json that does not say "interrupted"
+    if (std::ifstream in(d / "summary.json"); in) {
+        const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+        finished = !(s.is_object() && s.contains("status") && s["status"] == "interrupted");
+    }
+    if (finished)
+        return "";
+    for (const char* name :
+         {"crystallize_checkpoint.json", "sweep_checkpoint.json", "figure_checkpoint.json",
+          "convergence_checkpoint.json", "vacf_checkpoint.json"})
+        if (name != own_checkpoint && fs::exists(d / name, ec))
+            return name;
+    return "";
+}
+
 void lock_out_dir(const std::string& dir) {
     if (!partition::is_root())
         return;

@@ -17,6 +17,12 @@ namespace grains {
 // interrupted one's summary.json names its checkpoint).
 std::string other_commands_result(const std::string& dir, const std::vector<std::string>& own);
 
+// An unfinished run that another command keeps in DIR, its work waiting for `--resume`: a
+// part checkpoint (crystallize_, sweep_, figure_, convergence_ or vacf_checkpoint.json) other
+// than `own_checkpoint`, with no summary.json or one marked interrupted. The checkpoint's name,
+// or "" when there is none.
+std::string unfinished_run_of_another(const std::string& dir, const std::string& own_checkpoint);
+
 // Creates DIR if needed and takes its lock for the rest of the process (again for a folder
 // this process holds: nothing). A folder another process holds is refused at once with an
 // OutputError naming the folder and the holder's PID. Does nothing where this process writes

@@ -488,7 +488,9 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
                     c["liquid_nkk_over_n"].get<double>(), c["final_nkk_over_n"].get<double>(),
                     c["final_temperature"].get<double>(), c["final_packing_fraction"].get<double>(),
                     c["steps"].get<long>(), c["stopped_by"].get<std::string>().c_str());
-    // Every ensemble value with its standard error over the initial conditions.
+    // Every ensemble value with its standard error over the initial conditions (said once).
+    std::printf("  (+- : the standard error over the %zu initial conditions)\n",
+                j["initial_conditions"].size());
     const auto me = [&j](const char* key, int digits) {
         char b[64];
         std::snprintf(b, sizeof b, "%.*f +- %.*f", digits, j[key]["mean"].get<double>(), digits,
@@ -513,7 +515,8 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
                 me("liquid_psi6", 3).c_str(), me("final_psi6", 3).c_str());
     if (j.contains("cold_over_final_packing_fraction")) {
         const nlohmann::json& c = j["cold_over_final_packing_fraction"];
-        std::printf("  packing fraction when T first fell below %.0e, over the final one: %s "
+        std::printf("  cold / final packing-fraction ratio (phi when T first fell below %.0e, "
+                    "over the final phi): %s "
                     "(lowest %.3f; %d of %d within 10%%)\n",
                     c["temperature"].get<double>(),
                     me("cold_over_final_packing_fraction", 3).c_str(), c["min"].get<double>(),

@@ -302,6 +302,14 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
         else
             std::printf("on/off gain ratio %.5g +- %.2g (log10 %.2f)\n", ratio,
                         s["gain_ratio_error"].get<double>(), std::log10(ratio));
+        // An error as large as the value: no ratio was measured (a drive above A0*, where
+        // contacts open, or a state that barely moves), whatever the number says.
+        if (!linear && !(s["gain_ratio_error"].get<double>() < ratio))
+            std::fprintf(stderr,
+                         "grains: warning: the on/off ratio's error (%.2g) is not below its value "
+                         "(%.5g): the ratio is not determined; each state's A0* (the amplitude "
+                         "above which contacts open) is on its line\n",
+                         s["gain_ratio_error"].get<double>(), ratio);
     }
     std::printf("total %.2f s on %d thread(s)\n", s["wall_seconds"].get<double>(), in.threads);
 }

@@ -237,25 +237,32 @@ MeasureResult run_switch(const MeasureInput& in) {
             f_on_end; // reached after off->on: a check on the steady state
         summary["F1_off_after_switch"] = f_off_end;
         summary["gain_ratio_windows"] = f_on / f_off;
-        // On not above off: nothing switches, and the "times" are where a level crosses the
-        // threshold between two near-equal levels. Flagged, not refused: the sweep goes on.
+        // On not above off: nothing switches, and there are no switching times (a level only
+        // crosses the threshold between two near-equal levels). Flagged, not refused: the sweep
+        // goes on.
         summary["switches"] = f_on > f_off;
         if (!(f_on > f_off))
             std::fprintf(stderr,
                          "grains: warning: switch (b = %g): the on state's F1 (%.4g) is not above "
-                         "the off state's (%.4g): nothing switches, and the switching times are "
-                         "crossings between two near-equal levels (summary.json: switches = "
-                         "false)\n",
+                         "the off state's (%.4g): nothing switches, so there are no switching "
+                         "times (t_s = -1; summary.json: switches = false, the crossings between "
+                         "the two near-equal levels as t_s*_crossing_without_switch_periods)\n",
                          on.dynamics.damping, f_on, f_off);
         const auto periods = [&](double t) { return t > 0 ? t / period : -1.0; };
-        summary["t_s1_periods"] = periods(ts1.t); // omega0 t_s / 2 pi
-        summary["t_s2_periods"] = periods(ts2.t);
+        // Where nothing switches there is no switching time: -1, as for a threshold never
+        // crossed, and the crossings between the two near-equal levels kept apart.
+        const bool switches = f_on > f_off;
+        const auto ts_periods = [&](double t) { return switches ? periods(t) : -1.0; };
+        summary["t_s1_periods"] = ts_periods(ts1.t); // omega0 t_s / 2 pi
+        summary["t_s2_periods"] = ts_periods(ts2.t);
         for (const auto& [name, ts] : {std::pair{"t_s1", ts1}, std::pair{"t_s2", ts2}}) {
             const std::string n = name;
-            summary[n + "_error_periods"] = ts.t > 0 ? ts.error / period : 0.0;
-            const SidedError e = sided_error(ts);
+            summary[n + "_error_periods"] = switches && ts.t > 0 ? ts.error / period : 0.0;
+            const SidedError e = switches ? sided_error(ts) : SidedError{};
             summary[n + "_error_lower_periods"] = e.lower / period;
             summary[n + "_error_upper_periods"] = e.upper / period;
+            if (!switches)
+                summary[n + "_crossing_without_switch_periods"] = periods(ts.t);
             summary[n + "_last_crossing_periods"] = periods(ts.last);
             summary[n + "_error_parts"] = {{"window", ts.window_part / period},
                                            {"hop", ts.hop_part / period},
@@ -271,14 +278,16 @@ MeasureResult run_switch(const MeasureInput& in) {
         std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off "
                     "%s, off->on %s; %.1f s%s%s\n",
                     on.dynamics.damping, f_on, f_off, f_on / f_off,
-                    time_text(summary["t_s1_periods"].get<double>(),
-                              summary["t_s1_error_lower_periods"].get<double>(),
-                              summary["t_s1_error_upper_periods"].get<double>())
-                        .c_str(),
-                    time_text(summary["t_s2_periods"].get<double>(),
-                              summary["t_s2_error_lower_periods"].get<double>(),
-                              summary["t_s2_error_upper_periods"].get<double>())
-                        .c_str(),
+                    switches ? time_text(summary["t_s1_periods"].get<double>(),
+                                         summary["t_s1_error_lower_periods"].get<double>(),
+                                         summary["t_s1_error_upper_periods"].get<double>())
+                                   .c_str()
+                             : "none (nothing switches)",
+                    switches ? time_text(summary["t_s2_periods"].get<double>(),
+                                         summary["t_s2_error_lower_periods"].get<double>(),
+                                         summary["t_s2_error_upper_periods"].get<double>())
+                                   .c_str()
+                             : "none",
                     wall, extended ? " (runs extended to a steady state)" : "",
                     failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
         for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
@@ -347,7 +356,7 @@ MeasurementEntry switch_measurement() {
          [](const nlohmann::json& r) { return r.value("steady_state_passed", true) ? 1.0 : 0.0; },
          "steady", "%-7.0f"},
         // 0: the on state's F1 is not above the off state's, nothing switches, and t_s1, t_s2
-        // are crossings between two near-equal levels, not switching times.
+        // are -1 (no switching time).
         {"switches", [](const nlohmann::json& r) { return r.value("switches", true) ? 1.0 : 0.0; },
          "switches", "%-9.0f"},
         {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
@@ -363,8 +372,8 @@ MeasurementEntry switch_measurement() {
     };
     s.note = [](const nlohmann::json& r) {
         return r.value("switches", true) ? std::string()
-                                         : std::string("  [nothing switches: F1 on <= off, so "
-                                                       "t_s are no switching times]");
+                                         : std::string("  [nothing switches: F1 on <= off, no "
+                                                       "switching times]");
     };
     return m;
 }
