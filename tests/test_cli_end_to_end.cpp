@@ -1005,7 +1005,8 @@ TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
         EXPECT_NE(text.find("\n  " + e.path().stem().string() + " "), std::string::npos)
             << e.path().stem() << " not listed: " << text;
     }
-    EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')), listed + 2)
+    // The head, the folder, one line per figure, the --scene line.
+    EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')), listed + 3)
         << text;
     // One line each, from the scene's own comment, without the paper's figure name again.
     EXPECT_NE(text.find("AllPart_w"), std::string::npos);
@@ -1017,7 +1018,9 @@ TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
     for (std::istringstream in(text); !in.eof();) {
         std::string line;
         std::getline(in, line);
-        EXPECT_LE(line.size(), 120u) << line;
+        if (line.find("/share/grains/scenes/paper") == std::string::npos) { // not the folder's
+            EXPECT_LE(line.size(), 120u) << line;
+        }
     }
     EXPECT_NE(slurp(d / "log").find("grains figure --scene FILE"), std::string::npos);
     // With options but no name it is still refused, naming the figures.

@@ -758,7 +758,7 @@ TEST(Files, FailedRewriteKeepsThePreviousResultWhole) {
 // none) is refused as an --out, the folder untouched; once finished it is replaced as any.
 TEST(Files, AnotherCommandsUnfinishedRunIsRefusedAsAnOut) {
     const fs::path out = fresh_dir("unfinished");
-    { std::ofstream(out / "crystallize_checkpoint.json") << "{}\n"; }
+    { std::ofstream(out / "crystallize_checkpoint.json") << R"({"format": "grains checkpoint"})"; }
     {
         std::ofstream(out / "summary.json") << R"({"status": "interrupted"})"
                                             << "\n";

@@ -198,7 +198,9 @@ int list_figures() {
             files.push_back(e.path());
     }
     std::sort(files.begin(), files.end());
-    std::printf("grains figure NAME draws one of the paper's %zu figures (scenes/paper, in %s):\n",
+    // The folder on a line of its own: a long install path keeps the other lines short.
+    std::printf("grains figure NAME draws one of the paper's %zu figures, the build's copy of "
+                "scenes/paper:\n  %s\n",
                 files.size(), dir.string().c_str());
     for (const std::filesystem::path& f : files)
         std::printf("  %-22s %s\n", f.stem().string().c_str(), figure_description(f).c_str());

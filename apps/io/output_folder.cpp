@@ -148,9 +148,17 @@ std::string unfinished_run_of_another(const std::string& dir, const std::string&
         return "";
     for (const char* name :
          {"crystallize_checkpoint.json", "sweep_checkpoint.json", "figure_checkpoint.json",
-          "convergence_checkpoint.json", "vacf_checkpoint.json"})
-        if (name != own_checkpoint && fs::exists(d / name, ec))
+          "convergence_checkpoint.json", "vacf_checkpoint.json"}) {
+        if (name == own_checkpoint)
+            continue;
+        // A checkpoint grains wrote (an object naming its format), not a stale file of the name.
+        std::ifstream in(d / name);
+        if (!in)
+            continue;
+        const nlohmann::json c = nlohmann::json::parse(in, nullptr, false);
+        if (c.is_object() && c.contains("format") && c["format"].is_string())
             return name;
+    }
     return "";
 }
 

@@ -18,8 +18,9 @@ namespace grains {
 std::string other_commands_result(const std::string& dir, const std::vector<std::string>& own);
 
 // An unfinished run that another command keeps in DIR, its work waiting for `--resume`: a
-// part checkpoint (crystallize_, sweep_, figure_, convergence_ or vacf_checkpoint.json) other
-// than `own_checkpoint`, with no summary.json or one marked interrupted. The checkpoint's name,
+// part checkpoint grains wrote (crystallize_, sweep_, figure_, convergence_ or
+// vacf_checkpoint.json, a JSON object naming its format) other than `own_checkpoint`, with no
+// summary.json or one marked interrupted. The checkpoint's name,
 // or "" when there is none.
 std::string unfinished_run_of_another(const std::string& dir, const std::string& own_checkpoint);
 
