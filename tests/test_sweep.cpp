@@ -418,7 +418,7 @@ TEST(SweepOutput, LinearResponsePrintsNoErrorAndMdKeepsIt) {
         const std::string csv = test_support::slurp(d / "lin" / "sweep.csv");
         EXPECT_NE(csv.find(",error_estimate,"), std::string::npos) << csv;
         const std::string md = run("md", p_off, "md");
-        EXPECT_NE(md.find(" error "), std::string::npos) << md;
+        EXPECT_NE(md.find("gain +- "), std::string::npos) << md; // the error's heading
     }
     EXPECT_NE(run("linear", "gain.p_off=0", "lin").find("linear response: exact"),
               std::string::npos);

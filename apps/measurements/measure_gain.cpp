@@ -354,7 +354,7 @@ MeasurementEntry gain_measurement() {
         {"pressure", json_number("pressure"), "pressure", "%-10.4g", "", {}},
         {"gain", json_number("gain"), "gain", "%-13.6g", "error_estimate", md},
         {"gain", json_number("gain"), "gain", "%-13.6g", "", linear},
-        {"error_estimate", json_number("error_estimate"), "error", "%-10.2g", "", md},
+        {"error_estimate", json_number("error_estimate"), "gain +-", "%-10.2g", "", md},
         {"error_estimate", json_number("error_estimate"), "", "", "", linear},
         {"gain_linear", json_number("gain_linear"), "linear", "%-13.6g", "", {}},
         {"a0_break", json_number("a0_break_linear"), "A0*", "%-10.3g", "", {}},
@@ -362,7 +362,7 @@ MeasurementEntry gain_measurement() {
         {"off_pressure", off_number("pressure"), "off p", "%-10.4g", "", off},
         {"off_gain", off_number("gain"), "off gain", "%-13.6g", "off_error_estimate", off_md},
         {"off_gain", off_number("gain"), "off gain", "%-13.6g", "", off_linear},
-        {"off_error_estimate", off_number("error_estimate"), "error", "%-10.2g", "", off_md},
+        {"off_error_estimate", off_number("error_estimate"), "off +-", "%-10.2g", "", off_md},
         {"off_error_estimate", off_number("error_estimate"), "", "", "", off_linear},
         {"off_gain_linear", off_number("gain_linear"), "", "", "", off},
         {"off_run_contacts_changed",
@@ -370,7 +370,7 @@ MeasurementEntry gain_measurement() {
          "", "", off},
         {"gain_ratio", ratio_of, "ratio", "%-13.6g", "gain_ratio_error", off_md},
         {"gain_ratio", ratio_of, "ratio", "%-13.6g", "", off_linear},
-        {"gain_ratio_error", ratio_error_of, "error", "%-10.2g", "", off_md},
+        {"gain_ratio_error", ratio_error_of, "ratio +-", "%-10.2g", "", off_md},
         {"gain_ratio_error", ratio_error_of, "", "", "", off_linear},
         {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f", "", {}}};
     s.network = true;

@@ -179,7 +179,8 @@ MeasurementEntry spectrum_measurement() {
         // Which gap holds the target: often not the widest one the gap columns show.
         {"target_gap_low", target_gap_edge("target_gap_low"), "tgap_low", "%-10.5g"},
         {"target_gap_high", target_gap_edge("target_gap_high"), "tgap_high", "%-10.5g"},
-        {"n_contacts", json_number("n_contacts"), "", ""},
+        // Printed: a changed network (a slide) shows in its contact count.
+        {"n_contacts", json_number("n_contacts"), "contacts", "%-9.0f"},
         {"control_grain_contacts", field("control_grain_contacts", -1.0), "", ""},
         {"pressure_before_control",
          [](const nlohmann::json& r) {
