@@ -234,9 +234,10 @@ TEST(Barostat, IdealGas) {
     EXPECT_EQ(sim.state().vx, AlignedVector<double>(40, 0.0));
 }
 
-// Knobbed bodies: the anisotropic barostat's (P_xx + P_yy) / 2, molecular virial per component,
-// is the isotropic pressure_with_kinetic of the same state (molecular virial as a whole).
-TEST(Barostat, AnisotropicStressOfKnobbedBodiesTracesToPressure) {
+namespace {
+
+// 30 knobbed bodies (n = 0, 3, 6 in turn) at random in a periodic 7 x 7 box, moving.
+Simulation knobbed_liquid() {
     const Box box{7.0, 7.0, true, true};
     std::mt19937_64 rng(27);
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -251,7 +252,15 @@ TEST(Barostat, AnisotropicStressOfKnobbedBodiesTracesToPressure) {
         b[i].mass = 0.5 + u(rng);
         b[i].geometry = KnobGeometry{static_cast<int>(i % 3) * 3, 1.0, 0.5};
     }
-    Simulation sim(make_body_state(box, 1.0, b), LinearSpring{}, 0.005);
+    return Simulation(make_body_state(box, 1.0, b), LinearSpring{}, 0.005);
+}
+
+} // namespace
+
+// Knobbed bodies: the anisotropic barostat's (P_xx + P_yy) / 2, molecular virial per component,
+// is the isotropic pressure_with_kinetic of the same state (molecular virial as a whole).
+TEST(Barostat, AnisotropicStressOfKnobbedBodiesTracesToPressure) {
+    Simulation sim = knobbed_liquid();
     const ForceTotals t = sim.compute_forces_and_totals();
     ASSERT_GT(t.pair_contacts, 10u);
     const double p = pressure_with_kinetic(sim.state(), t);
@@ -266,21 +275,7 @@ TEST(Barostat, AnisotropicStressOfKnobbedBodiesTracesToPressure) {
 // molecular pressure_with_kinetic, the virial made molecular once (the setup's totals already
 // are), and a run of one step starts from the same value.
 TEST(Barostat, IsotropicPressureOfKnobbedBodiesAtSetUpIsMolecularOnce) {
-    const Box box{7.0, 7.0, true, true};
-    std::mt19937_64 rng(27);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::vector<BodySpec> b(30);
-    for (std::size_t i = 0; i < b.size(); ++i) {
-        b[i].x = box.Lx * u(rng);
-        b[i].y = box.Ly * u(rng);
-        b[i].theta = 6.283185307179586 * u(rng);
-        b[i].vx = 0.1 * (u(rng) - 0.5);
-        b[i].vy = 0.1 * (u(rng) - 0.5);
-        b[i].omega = u(rng) - 0.5;
-        b[i].mass = 0.5 + u(rng);
-        b[i].geometry = KnobGeometry{static_cast<int>(i % 3) * 3, 1.0, 0.5};
-    }
-    Simulation sim(make_body_state(box, 1.0, b), LinearSpring{}, 0.005);
+    Simulation sim = knobbed_liquid();
     const ForceTotals t = sim.compute_forces_and_totals();
     ASSERT_GT(t.pair_contacts, 10u);
     const double p = pressure_with_kinetic(sim.state(), t);
