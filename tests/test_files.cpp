@@ -640,8 +640,9 @@ TEST(Files, SecondCommandOnAHeldFolderIsRefusedAndTheLockDiesWithItsHolder) {
 }
 
 // sweep, convergence, vacf and crystallize keep their finished parts: without --out they write
-// to out/NAME, said on stderr before any work, and replace their own result there; a folder
-// holding another command's result is refused with one line, and stays as it was.
+// to out/NAME, said on stderr after their input is checked and before any work, and replace
+// their own result there; a folder holding another command's result is refused with one line,
+// and stays as it was.
 TEST(Files, PartKeepingCommandsHaveADefaultFolderAndRefuseAnotherCommandsResult) {
     const fs::path cwd = fresh_dir("default_out");
     const std::string src = GRAINS_SOURCE_DIR;
@@ -680,6 +681,20 @@ TEST(Files, PartKeepingCommandsHaveADefaultFolderAndRefuseAnotherCommandsResult)
         EXPECT_TRUE(r.out.empty()) << name << ": work was done: " << r.out;
         EXPECT_EQ(names_in(dir), (std::set<std::string>{"summary.json"})) << name;
         EXPECT_EQ(read_all(dir / "summary.json"), before) << name;
+    }
+    // Input refused after the folder was chosen: the error alone, no folder named or made.
+    fs::remove_all(cwd / "out");
+    for (const std::vector<std::string>& a : std::vector<std::vector<std::string>>{
+             {"sweep", "--over", "drive.omega", "--values", "5:1:0", "--measure", "gain"},
+             {"sweep", "--over", "pressure.target", "--values", "0.1,0.2", "--set",
+              "drive.omega=-1"},
+             {"crystallize", src + "/scenes/crystallize.toml", "--set",
+              "crystallize.initial_conditions=0"}}) {
+        const ChildResult r = run_grains(a, in_dir(cwd, 60.0));
+        EXPECT_NE(r.exit_code(), 0) << a.front();
+        EXPECT_EQ(r.err.rfind("grains: error: ", 0), 0u) << a.front() << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+        EXPECT_FALSE(fs::exists(cwd / "out")) << a.front();
     }
     fs::remove_all(cwd);
 }

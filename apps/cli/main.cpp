@@ -50,7 +50,8 @@ int finish_or(int rc, std::string& error) {
 }
 
 // A command that keeps its finished parts (sweep, convergence, vacf, crystallize) always has a
-// folder: without --out it writes to out/NAME, named on stderr before any work, so that an
+// folder: without --out it writes to out/NAME, named on stderr once its input has passed its
+// checks and before any work (announce_folder), so that an
 // interrupted run can be found and resumed. That folder is refused (false, `error` set) when it
 // holds another command's result, which a run the user never pointed at it would replace.
 bool take_default_out(grains::CommonOptions& o, const std::string& name, std::string& error) {
@@ -65,9 +66,7 @@ bool take_default_out(grains::CommonOptions& o, const std::string& name, std::st
                        name.c_str(), o.out.c_str(), other.c_str());
         return false;
     }
-    if (grains::partition::is_root())
-        std::fprintf(stderr, "%s -> %s (no --out: the default folder)\n", name.c_str(),
-                     o.out.c_str());
+    grains::announce_folder(o.out, name + " -> " + o.out + " (no --out: the default folder)");
     return true;
 }
 

@@ -120,6 +120,7 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     if (!o.resume) {
         // An earlier run's checkpoints are set aside, not removed: a failure puts them back.
         if (partition::is_root()) {
+            folder_in_use(o.dir);
             std::error_code ec;
             std::filesystem::create_directories(o.dir, ec);
             for (const std::string& f : checkpoint_files())

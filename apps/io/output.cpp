@@ -415,6 +415,7 @@ void open_out_dir(const std::string& dir) {
         return;
     check_out_dir(dir);
     lock_out_dir(dir);
+    folder_in_use(dir);
     stage_out_dir(dir);
 }
 

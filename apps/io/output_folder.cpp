@@ -45,6 +45,7 @@ struct Folders {
     std::set<fs::path> written;                        // this run's files, in place or waiting
     std::vector<std::pair<std::string, std::string>> plots;
     std::vector<std::pair<fs::path, fs::path>> aside; // (file rewritten in place, its old self)
+    std::vector<std::pair<fs::path, std::string>> announced; // (folder, its line), not yet said
 };
 
 Folders& folders() {
@@ -56,6 +57,16 @@ fs::path key_of(const std::string& p) {
     std::error_code ec;
     fs::path a = fs::absolute(p, ec);
     return (ec ? fs::path(p) : a).lexically_normal();
+}
+
+// The announced line of folder `key`, once, on stderr (f.mu held).
+void say_announced_locked(Folders& f, const fs::path& key) {
+    for (auto it = f.announced.begin(); it != f.announced.end(); ++it)
+        if (it->first == key) {
+            std::fprintf(stderr, "%s\n", it->second.c_str());
+            f.announced.erase(it);
+            return;
+        }
 }
 
 bool contains(const std::vector<fs::path>& v, const fs::path& p) {
@@ -160,6 +171,23 @@ std::string unfinished_run_of_another(const std::string& dir, const std::string&
             return name;
     }
     return "";
+}
+
+void announce_folder(const std::string& dir, const std::string& line) {
+    if (!partition::is_root())
+        return;
+    Folders& f = folders();
+    std::lock_guard<std::mutex> g(f.mu);
+    f.announced.emplace_back(key_of(dir), line);
+}
+
+void folder_in_use(const std::string& dir) {
+    if (!partition::is_root())
+        return;
+    Folders& f = folders();
+    const fs::path key = key_of(dir);
+    std::lock_guard<std::mutex> g(f.mu);
+    say_announced_locked(f, key);
 }
 
 void lock_out_dir(const std::string& dir) {

@@ -24,6 +24,13 @@ std::string other_commands_result(const std::string& dir, const std::vector<std:
 // or "" when there is none.
 std::string unfinished_run_of_another(const std::string& dir, const std::string& own_checkpoint);
 
+// A line said on stderr when DIR first receives a file (a checkpoint, or open_out_dir), not
+// when it is locked: the default folder is named once the command's input has passed its checks
+// and work starts.
+void announce_folder(const std::string& dir, const std::string& line);
+// DIR is about to receive this run's first file (a checkpoint): its announced line, if any.
+void folder_in_use(const std::string& dir);
+
 // Creates DIR if needed and takes its lock for the rest of the process (again for a folder
 // this process holds: nothing). A folder another process holds is refused at once with an
 // OutputError naming the folder and the holder's PID. Does nothing where this process writes
