@@ -281,6 +281,11 @@ TEST(CliEndToEnd, SweepWritesOneRowPerPoint) {
     ASSERT_EQ(s["points"].size(), 3u);
     for (const auto& pt : s["points"])
         EXPECT_TRUE(pt.contains("value"));
+    // Every sweep.csv column after `value` has its unit in the summary, in schema words.
+    ASSERT_TRUE(s.contains("column_units"));
+    EXPECT_EQ(s["column_units"]["pressure"], "eps / sigma^2");
+    EXPECT_EQ(s["column_units"]["gain"], "");
+    EXPECT_EQ(s["column_units"]["wall_seconds"], "s");
 }
 
 // --no-plot writes the data and no figure, and prints the command that draws it; that command

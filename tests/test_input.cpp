@@ -475,6 +475,21 @@ TEST(Input, FireStopsAtTheRoundingFloor) {
     EXPECT_NEAR(r.pressure / 0.1, 1.0, 1e-6);
 }
 
+// A grid gives its ends as typed and a log grid of whole decades gives the decades, to the
+// last bit (against the literals, which the compiler rounds correctly): a last digit can
+// decide a point's result.
+TEST(Input, SweepGridsGiveTheirEndsAndDecadesExactly) {
+    EXPECT_EQ(parse_values("1e-3:1e3:7:log"),
+              (std::vector<double>{1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3}));
+    EXPECT_EQ(parse_values("1e-10:1e-5:11:log").back(), 1e-5);
+    EXPECT_EQ(parse_values("1e-9:1e-3:7:log")[1], 1e-8);
+    const std::vector<double> lin = parse_values("0.005:0.29:115");
+    EXPECT_EQ(lin.front(), 0.005);
+    EXPECT_EQ(lin.back(), 0.29);
+    EXPECT_EQ(parse_values("0.1:0.7:7")[3], 0.1 + 0.5 * (0.7 - 0.1)); // interior: a + f (b - a)
+    EXPECT_EQ(parse_values("2:3:1"), std::vector<double>{2.0});
+}
+
 // Class 14: nx = 1e9 died with bad_alloc; --values 1:3:2.7 was truncated; 1:2:1e9 ate memory.
 TEST(Input, MemoryAndSweepSizesAreBoundedUpFront) {
     EXPECT_HAS(load_error({"lattice.nx=1000000000"}), "[1, 100000]");

@@ -195,6 +195,17 @@ TEST(SweepKeys, EveryDeclaredKeyIsASchemaKeyOrTable) {
     }
 }
 
+// A new column names its unit: the printed table's units line and summary.json's column_units
+// come from one table.
+TEST(SweepKeys, EveryColumnHasAUnit) {
+    for (const MeasurementEntry& m : measurements())
+        for (const SweepColumn& c : m.sweep.columns)
+            EXPECT_TRUE(sweep_column_unit(c.name).has_value())
+                << m.name << " column " << c.name << " has no unit in sweep_column_unit";
+    EXPECT_FALSE(sweep_column_unit("no_such_column").has_value());
+    EXPECT_EQ(sweep_column_unit("gap_low"), "1 / time");
+}
+
 TEST(SweepKeys, RefusalNamesTheKeysTheMeasurementReads) {
     const MeasurementEntry& gain = find_measurement("gain");
     try {

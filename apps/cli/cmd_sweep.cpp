@@ -16,6 +16,7 @@
 #include "io/output.hpp"
 #include "io/part_checkpoint.hpp"
 #include "io/scene_file.hpp"
+#include "io/scene_schema.hpp"
 #include "measurements/measurements.hpp"
 #include "measurements/sweep.hpp"
 #include "parallel/partition.hpp"
@@ -34,6 +35,38 @@ int cell_width(const std::string& format) {
     return std::stoi(format.substr(at));
 }
 
+// The printed headings' units, grouped: "units: drive.omega, gap: 1 / time; pressure: eps /
+// sigma^2; wall s: s (time = sqrt(m sigma^2 / eps)); the rest are pure numbers".
+std::string units_line(const std::string& over, const std::vector<SweepColumn>& columns) {
+    std::vector<std::pair<std::string, std::string>> groups; // (unit, headings), in first order
+    auto add = [&](const std::string& unit, const std::string& heading) {
+        if (unit.empty() || unit == "1")
+            return;
+        for (auto& [u, h] : groups)
+            if (u == unit) {
+                if ((", " + h + ",").find(", " + heading + ",") == std::string::npos)
+                    h += ", " + heading;
+                return;
+            }
+        groups.emplace_back(unit, heading);
+    };
+    const SchemaKey* k = find_schema_key(over);
+    add(k != nullptr ? std::string(k->unit) : "", over);
+    for (const SweepColumn& c : columns)
+        if (!c.label.empty() && c.label != "-" && c.label != "+")
+            add(sweep_column_unit(c.name).value_or(""), c.label);
+    std::string line = "units:";
+    for (const auto& [u, h] : groups)
+        line += " " + h + ": " + u + ";";
+    bool time = false;
+    for (const auto& g : groups)
+        time = time || g.first.find("time") != std::string::npos;
+    if (groups.empty())
+        return "units: every column is a pure number";
+    line.pop_back();
+    return line + (time ? " (time = sqrt(m sigma^2 / eps))" : "") + "; the rest are pure numbers";
+}
+
 void print_header(const std::string& over, const std::vector<SweepColumn>& columns) {
     std::string line = over;
     line.resize(std::max<std::size_t>(line.size(), 14), ' ');
@@ -49,6 +82,7 @@ void print_header(const std::string& over, const std::vector<SweepColumn>& colum
     while (!line.empty() && line.back() == ' ')
         line.pop_back();
     std::printf("%s\n", line.c_str());
+    std::printf("%s\n", units_line(over, columns).c_str());
 }
 
 // A failure's reason as one CSV cell: no comma, quote or line break.
@@ -555,7 +589,11 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                               {"measure", w.measure},
                               {"wall_seconds", wall},
                               {"sets", o.sets}};
-    summary["x_axis"] = axis_json(w.over); // the plot's label and unit of the swept key
+    summary["x_axis"] = axis_json(w.over);           // the plot's label and unit of the swept key
+    nlohmann::json units = nlohmann::json::object(); // sweep.csv's columns, in schema words
+    for (const SweepColumn& c : rows.columns())
+        units[c.name] = sweep_column_unit(c.name).value_or("");
+    summary["column_units"] = units;
     summary.update(table.summary_fields(base));
     summary.update(extra);
     if (table.network)

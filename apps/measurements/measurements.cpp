@@ -24,6 +24,48 @@ std::vector<std::string> measurement_names() {
     return n;
 }
 
+std::optional<std::string> sweep_column_unit(const std::string& name) {
+    static const std::pair<const char*, std::vector<const char*>> units[] = {
+        {"eps / sigma^2", {"pressure", "off_pressure", "pressure_before_control"}},
+        {"1 / time",
+         {"omega_max", "gap_width", "gap_low", "gap_high", "target_gap_low", "target_gap_high",
+          "mean_w", "std_w"}},
+        {"length", {"F1_on", "F1_off", "a0_break"}},
+        {"energy", {"onset_k0_per_n"}},
+        {"drive periods",
+         {"t_s1_periods", "t_s1_error_periods", "t_s1_error_lower_periods",
+          "t_s1_error_upper_periods", "t_s2_periods", "t_s2_error_periods",
+          "t_s2_error_lower_periods", "t_s2_error_upper_periods"}},
+        {"s", {"wall_seconds"}},
+        {"", // ratios, counts and flags
+         {"gain",
+          "error_estimate",
+          "gain_linear",
+          "run_contacts_changed",
+          "off_gain",
+          "off_error_estimate",
+          "off_gain_linear",
+          "off_run_contacts_changed",
+          "gain_ratio",
+          "gain_ratio_error",
+          "gap_modes_below",
+          "target_in_gap",
+          "n_contacts",
+          "control_grain_contacts",
+          "steady_state_passed",
+          "switches",
+          "n_kk",
+          "liquid_nkk_over_n",
+          "liquid_stderr",
+          "final_nkk_over_n",
+          "final_stderr"}}};
+    for (const auto& [unit, names] : units)
+        for (const char* n : names)
+            if (name == n)
+                return std::string(unit);
+    return std::nullopt;
+}
+
 const MeasurementEntry& find_measurement(const std::string& name) {
     std::string known;
     for (const MeasurementEntry& m : measurements()) {

@@ -65,6 +65,11 @@ struct SweepColumn {
     std::function<bool(const Scene& point)> present = {};
 };
 
+// A sweep column's unit in the schema's unit words ("eps / sigma^2", "1 / time"; "" a pure
+// number), by the column's sweep.csv name; nullopt for a name the table does not hold (a test
+// holds every registry column to it, so a new column names its unit).
+std::optional<std::string> sweep_column_unit(const std::string& name);
+
 // A column's value: the point's number at `key`.
 inline std::function<double(const nlohmann::json&)> json_number(const char* key) {
     return [key](const nlohmann::json& r) { return r[key].get<double>(); };

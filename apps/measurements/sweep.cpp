@@ -43,11 +43,17 @@ std::vector<double> parse_values(const std::string& spec) {
         const int n = static_cast<int>(nv);
         if (lg && (a <= 0 || b <= 0))
             throw SceneError("--values '" + spec + "': a log sweep needs positive ends");
+        // Powers of ten, so that a decade grid gives the decades (1e-8,
+        // not 1.0000000000000001e-08), and the ends as typed: a last digit can decide a result
+        // (docs/sweeps.md).
         for (int i = 0; i < n; ++i) {
             const double f = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
-            out.push_back(lg ? std::exp(std::log(a) + f * (std::log(b) - std::log(a)))
+            out.push_back(lg ? std::pow(10.0, std::log10(a) + f * (std::log10(b) - std::log10(a)))
                              : a + f * (b - a));
         }
+        out.front() = a;
+        if (n > 1)
+            out.back() = b;
         return out;
     }
     std::stringstream ss(spec);
