@@ -331,9 +331,9 @@ def tick_text(v, plain):
 
 
 def readable_log_ticks(ax):
-    """A log axis that spans under 2.5 decades shows one or two decade labels: label 1, 2 and 5
-    of each decade instead (or 1, 2, 3, 5, or every tick, whichever first labels three; evenly
-    spaced ticks on a span too short for that)."""
+    """A log axis that spans under 2.5 decades may show one or two decade labels: where the
+    decades alone do not label three ticks, label 1, 2 and 5 of each decade (or 1, 2, 3, 5, or
+    every tick, whichever first labels three; evenly spaced ticks on a span too short for that)."""
     for axis, lim, scale in ((ax.xaxis, ax.get_xlim(), ax.get_xscale()),
                              (ax.yaxis, ax.get_ylim(), ax.get_yscale())):
         lo, hi = sorted(lim)
@@ -343,7 +343,8 @@ def readable_log_ticks(ax):
         if decades >= 2.5:
             continue
         loc = ticker.MaxNLocator(nbins=4)  # under about a third of a decade: evenly spaced
-        for subs in ((1.0, 2.0, 5.0), (1.0, 2.0, 3.0, 5.0), tuple(float(k) for k in range(1, 10))):
+        for subs in ((1.0,), (1.0, 2.0, 5.0), (1.0, 2.0, 3.0, 5.0),
+                     tuple(float(k) for k in range(1, 10))):
             log_loc = ticker.LogLocator(base=10.0, subs=subs, numticks=30)
             if sum(lo <= t <= hi for t in log_loc.tick_values(lo, hi)) >= 3:
                 loc = log_loc  # the fewest ticks per decade that label three
@@ -1030,6 +1031,13 @@ def switch(d):
                 gid="steady-failed", bbox={"fc": "white", "ec": "red", "alpha": 0.8})
         print(f"plot: switch: the steady-state check failed ({why}): marked in the plot",
               file=sys.stderr)
+    if steady.get("extended"):  # it ran longer than asked: said where the run is drawn
+        used, asked = steady.get("before_periods_used"), steady.get("before_periods_requested")
+        text = "run extended to a steady state (10 $m_{max}/b$)"
+        if isinstance(used, (int, float)) and isinstance(asked, (int, float)) and used > asked:
+            text += f": {used:g} periods before the switch, {asked:g} asked"
+        ax.text(0.01, 0.01, text, transform=ax.transAxes, ha="left", va="bottom", fontsize=6,
+                color="0.3", gid="extended-note")
     if s["mode"] == "step":  # below the axes: inside, it hides the transient it is about
         legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
         fig.suptitle(switch_title(s), fontsize=9)
@@ -1403,12 +1411,20 @@ def no_switch(r):
     return r.get("switches", 1) == 0
 
 
+def below_floor(r, key, floor_at):
+    """A switch sweep row whose time `key` lies below its resolution floor W + h."""
+    f = floor_at.get(r["value"])
+    return f is not None and 0 < r[f"{key}_periods"] < f
+
+
 def switch_sweep(d):
     s = summary(d)
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
-    fig, ax = plt.subplots(figsize=(5.4, 4.2))
+    fig, ax = plt.subplots(figsize=(6.0, 4.4))
     has_err = bool(data) and "t_s1_error_periods" in data[0]  # older sweeps have no errors
     shifts, dodge_text = dodges([r["value"] for r in data if _ok(r)], 2)
+    floor = resolution_floor(s, data)
+    floor_at = dict(floor)
     for (key, fmt, lab, kw), shift in zip(
             (("t_s1", "o-", "on -> off", {"mfc": "none", "color": "C0", "capsize": 3.5,
                                          "capthick": 1.4}),
@@ -1419,15 +1435,35 @@ def switch_sweep(d):
                 {"color": kw["color"]}
         draw_runs(ax, data, lambda r, k=key: r[f"{k}_periods"],
                   yerr=(lambda r, k=key: ts_errors(r, k)) if has_err else None, fmt=fmt,
-                  label=lab, shift=shift, skip=no_switch, **kw)
+                  label=lab, shift=shift,
+                  skip=lambda r, k=key: no_switch(r) or below_floor(r, k, floor_at), **kw)
+        # A time below the floor is not resolved: drawn faded in the shaded band (the floor's
+        # legend entry says what the shade means), joined to nothing.
+        low = [r for r in data if _ok(r) and not no_switch(r) and below_floor(r, key, floor_at)]
+        if low:
+            e = [ts_errors(r, key) for r in low] if has_err else None
+            ax.errorbar([shift(r["value"]) if shift else r["value"] for r in low],
+                        [r[f"{key}_periods"] for r in low],
+                        yerr=no_zero_bars([[lo for lo, _ in e], [up for _, up in e]])
+                        if e else None, fmt=fmt[0], alpha=0.4, ls="none", label=f"_unresolved {lab}",
+                        **kw)
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
+    # A run extended to a steady state (10 m_max / b) is ringed: it ran longer than asked.
+    longer = [r for r in data if _ok(r) and r.get("extended", 0) == 1 and not no_switch(r)]
+    if longer:
+        ax.plot([r["value"] for r in longer], [max(r["t_s1_periods"], 1e-300) for r in longer],
+                "o", ms=13, mfc="none", mec="0.3", mew=0.9, ls="none",
+                label="run extended to 10 $m_{max}/b$")
+        at = ", ".join(f"{r['value']:g}" for r in longer)
+        print(f"plot: switch_sweep: runs extended to a steady state at {at}: ringed",
+              file=sys.stderr)
     # Where the on state's F1 is not above the off state's nothing switches: its "times" are
     # crossings between two near-equal levels, drawn apart, never joined to the others.
     idle = [r for r in data if _ok(r) and no_switch(r)]
     if idle:  # no time to draw: a grey dotted line at the value says why there is none
         for i, r in enumerate(idle):
             ax.axvline(r["value"], ls=":", c="0.45", lw=1.2,
-                       label=None if i else "nothing switches here (F1 on <= off): no $t_s$")
+                       label=None if i else "nothing switches (F1 on <= off): no $t_s$")
         at = ", ".join(f"{r['value']:g}" for r in idle)
         print(f"plot: switch_sweep: nothing switches at {at} (F1 on <= off): drawn apart",
               file=sys.stderr)
@@ -1446,14 +1482,12 @@ def switch_sweep(d):
         at = ", ".join(f"{r['value']:g}" for r in unsteady)
         print(f"plot: switch_sweep: the steady-state check failed at {at}: marked",
               file=sys.stderr)
-    floor = resolution_floor(s, data)
     if floor and len({f for _, f in floor}) == 1:
         ax.axhline(floor[0][1], ls="--", c="0.45", lw=1, gid="resolution-floor",
-                   label=f"resolution floor W + h = {floor[0][1]:g} periods "
-                         "(shaded: not resolved)")
+                   label=f"floor W + h = {floor[0][1]:g} periods (shaded: not resolved)")
     elif floor:
         ax.plot([v for v, _ in floor], [f for _, f in floor], ls="--", c="0.45", lw=1,
-                gid="resolution-floor", label="resolution floor W + h (shaded: not resolved)")
+                gid="resolution-floor", label="floor W + h (shaded: not resolved)")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(r"switching time $\omega_0 t_s / 2\pi$ [" + PERIODS + "]")
     log_scale(ax, "x")
@@ -1468,7 +1502,7 @@ def switch_sweep(d):
         ax.set_ylim(lo, hi)
     # Below the axes (inside, it would cover bars), the series first; the dodge said there.
     legend(ax, order=lambda h, l: not isinstance(h, ErrorbarContainer), fontsize=7,
-           loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2,
+           loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
            title=f"off -> on {dodge_text}, to keep the bars apart" if dodge_text else None,
            title_fontsize=6)
     conditions = switch_conditions(s, data)

@@ -540,6 +540,25 @@ def titles_inside(fig, kind):
     return errors
 
 
+def legends_inside(fig, kind):
+    """Every legend lies inside the figure (none is cut off at an edge of the PNG)."""
+    errors = []
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    box = fig.bbox
+    legends = [ax.get_legend() for ax in fig.axes] + list(fig.legends)
+    for leg in legends:
+        if leg is None or not leg.get_visible():
+            continue
+        e = leg.get_window_extent(r)
+        if e.x0 < box.x0 - 1 or e.x1 > box.x1 + 1 or e.y0 < box.y0 - 1 or e.y1 > box.y1 + 1:
+            first = leg.get_texts()[0].get_text()[:30] if leg.get_texts() else ""
+            errors.append(f"{kind}: the legend ('{first}'...) runs outside the figure "
+                          f"({e.x0:.0f}..{e.x1:.0f} x {e.y0:.0f}..{e.y1:.0f} of {box.width:.0f} x "
+                          f"{box.height:.0f})")
+    return errors
+
+
 def check_figure(kind, fig, d):
     errors = []
     fig.canvas.draw()
@@ -587,6 +606,7 @@ def check_figure(kind, fig, d):
                 errors.append(f"{where}: log axis {axis.axis_name} over [{lo:.3g}, {hi:.3g}] "
                               f"labels {len(shown)} ticks")
     errors += titles_inside(fig, kind)
+    errors += legends_inside(fig, kind)
     png = [f for f in os.listdir(d) if f.endswith(".png")]
     if len(png) != 1:
         errors.append(f"{kind}: {len(png)} PNG files: {png}")
@@ -1027,8 +1047,16 @@ def test_switch_sweep_dodges_the_two_series_marks_the_floor_and_names_the_condit
     assert not errors, "\n".join(errors)
     ax = fig.axes[0]
     bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_yerr]
-    x1 = [float(v) for v in bars[0].lines[0].get_xdata()]
-    x2 = [float(v) for v in bars[1].lines[0].get_xdata()]
+    # Each series: its resolved run, then its times below the floor (faded, joined to nothing).
+    def series(lab):
+        cs = [c for c in bars if c.get_label() in (lab, "_unresolved " + lab)]
+        return cs, sorted(float(v) for c in cs for v in c.lines[0].get_xdata())
+    (on, x1), (off, x2) = series("on -> off"), series("off -> on")
+    assert len(x1) == len(x2) == 4, (x1, x2)
+    low = [c for c in on if c.get_label().startswith("_unresolved")]
+    assert [float(v) for v in low[0].lines[0].get_xdata()] == [1e-2, 3e-2]  # 10, 3.3 < 12
+    assert low[0].lines[0].get_linestyle() == "None" and low[0].lines[0].get_alpha() < 1
+    bars = [on[0], off[0]]
     for a, b, v in zip(x1, x2, (1e-3, 3e-3, 1e-2, 3e-2)):
         # apart, and only slightly; never left of the value (a run starts where it starts)
         assert a == v < b and b / a < 1.1, (a, b, v)
@@ -1037,12 +1065,55 @@ def test_switch_sweep_dodges_the_two_series_marks_the_floor_and_names_the_condit
     floor = [l for l in ax.get_lines() if l.get_gid() == "resolution-floor"]
     assert floor and list(floor[0].get_ydata()) == [12.0, 12.0]
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert any("resolution floor W + h = 12 periods" in t for t in texts), texts
+    assert any("floor W + h = 12 periods" in t for t in texts), texts
     assert "off -> on drawn" in ax.get_legend().get_title().get_text()
     cond = ax.get_title()
     for want in ("p = 0.1", "0.032", r"$\omega_0$ = 14.9", "W = 10", "h = 2"):
         assert want in cond, (want, cond)
     assert "switching times vs b" in fig._suptitle.get_text()
+
+
+def test_a_switch_run_extended_to_a_steady_state_says_so_in_its_plot(tmp_path):
+    d = str(tmp_path)
+    make_switch(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["steady_state"] = {"extended": True, "before_periods_used": 2372,
+                         "before_periods_requested": 2000}
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.switch(d).axes[0]
+    note = [t.get_text() for t in ax.texts if t.get_gid() == "extended-note"]
+    assert note and "2372 periods before the switch, 2000 asked" in note[0], note
+    make_switch(d)  # not extended: no note
+    assert not [t for t in plot.switch(d).axes[0].texts if t.get_gid() == "extended-note"]
+
+
+def test_switch_sweep_rings_extended_runs_and_draws_idle_points_apart(tmp_path):
+    # As the device gives it over b = 1e-3 .. 0.1: b = 1e-3 extended, 0.1 switches nothing.
+    d = str(tmp_path)
+    head = ["value", "F1_on", "F1_off", "t_s1_periods", "t_s1_error_lower_periods",
+            "t_s1_error_upper_periods", "t_s2_periods", "t_s2_error_lower_periods",
+            "t_s2_error_upper_periods", "steady_state_passed", "switches", "extended",
+            "contacts_changed", "network", "status"]
+    rows_ = [[1e-3, 2e-8, 2e-10, 51, 12, 75, 16.5, 12, 18, 1, 1, 1, 0, 0, "ok"],
+             [3e-3, 5e-9, 2e-10, 16.3, 12, 28, 12.6, 12, 2, 1, 1, 0, 0, 0, "ok"],
+             [1e-2, 7e-10, 1e-10, 8.9, 8.9, 2, 4.5, 4.5, 2, 1, 1, 0, 0, 0, "ok"],
+             [0.1, 9e-12, 1e-11, -1, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0, "ok"]]
+    write_csv(os.path.join(d, "sweep.csv"), head, rows_)
+    write_json(os.path.join(d, "summary.json"),
+               {"over": "dynamics.damping", "x_axis": B_AXIS,
+                "points": [{"value": r[0], "status": "ok", "window_periods": 10.0,
+                            "hop_periods": 2.0} for r in rows_]})
+    fig = plot.switch_sweep(d)
+    errors = check_figure("switch_sweep", fig, d)
+    assert not errors, "\n".join(errors)
+    ax = fig.axes[0]
+    ring = [l for l in ax.get_lines() if l.get_label().startswith("run extended")]
+    assert ring and list(ring[0].get_xdata()) == [1e-3]
+    idle = [l for l in ax.get_lines() if l.get_label().startswith("nothing switches")]
+    assert idle and list(idle[0].get_xdata()) == [0.1, 0.1]
+    drawn = [float(v) for c in ax.containers if isinstance(c, ErrorbarContainer)
+             for v in c.lines[0].get_xdata()]
+    assert 0.1 not in drawn  # no time is drawn where nothing switches
 
 
 def test_switch_sweep_without_windows_in_the_summary_draws_no_floor(tmp_path):

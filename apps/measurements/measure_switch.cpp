@@ -359,6 +359,14 @@ MeasurementEntry switch_measurement() {
         // are -1 (no switching time).
         {"switches", [](const nlohmann::json& r) { return r.value("switches", true) ? 1.0 : 0.0; },
          "switches", "%-9.0f"},
+        // 1: the run before the switch (or a step's after it) was extended to a steady state.
+        {"extended",
+         [](const nlohmann::json& r) {
+             return r.contains("steady_state") && r["steady_state"].value("extended", false)
+                        ? 1.0
+                        : 0.0;
+         },
+         "extended", "%-9.0f"},
         {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
     s.network = true; // of the on state (the sweep relaxes it once more)
     s.plot = "switch_sweep";
