@@ -288,6 +288,22 @@ TEST(CliEndToEnd, SweepWritesOneRowPerPoint) {
     EXPECT_EQ(s["column_units"]["wall_seconds"], "s");
 }
 
+// A sweep of MD points says what it plans before any runs: gain.periods = 300 at 256 steps a
+// period is 76800 steps per state, on and off, for each of two points.
+TEST(CliEndToEnd, AnMdSweepSaysTheStepsItPlansFirst) {
+    const fs::path d = scratch("planned_steps");
+    ASSERT_EQ(
+        run_cli({"sweep", "--over", "drive.omega", "--values", "14.9,15.1", "--measure", "gain",
+                 "--set", "gain.periods=300", "--threads", "2", "--out", (d / "out").string()},
+                d / "log"),
+        0)
+        << slurp(d / "log");
+    const std::string err = slurp(d / "log");
+    const std::string want = "sweep: 2 points plan 3.07e+05 MD steps in all, the most (1.54e+05)";
+    EXPECT_NE(err.find(want), std::string::npos) << err;
+    EXPECT_LT(err.find(want), err.find("point 1 of 2 finished")) << err;
+}
+
 // --no-plot writes the data and no figure, and prints the command that draws it; that command
 // then draws the figure the run would have.
 TEST(CliEndToEnd, NoPlotWritesTheDataAndSaysHowToDrawIt) {

@@ -298,6 +298,41 @@ std::string names_of(const std::vector<SweepColumn>& cols) {
     return s;
 }
 
+// The MD steps the points plan (the measurement's check counts them), on stderr before any
+// runs, so that a sweep whose low frequencies cost hours says so first. A point the check
+// refuses is left out (it fails as a point of its own).
+void say_planned_steps(const MeasurementEntry& m, const std::string& over,
+                       const std::vector<double>& values, const std::vector<Scene>& scenes) {
+    if (!m.check || !partition::is_root())
+        return;
+    double total = 0.0, most = 0.0;
+    std::size_t at = 0;
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+        double steps = 0.0;
+        try {
+            steps = static_cast<double>(check_measurement(scenes[i], *m.check));
+        } catch (const SceneError&) {
+            continue;
+        }
+        // The gain drives its off state too, a switch runs on -> off and off -> on.
+        const bool two = *m.check == Measurement::switching ||
+                         (*m.check == Measurement::gain && scenes[i].gain.p_off > 0.0);
+        steps *= two ? 2.0 : 1.0;
+        total += steps;
+        if (steps > most) {
+            most = steps;
+            at = i;
+        }
+    }
+    if (total <= 0.0)
+        return;
+    std::fprintf(
+        stderr, "sweep: %zu points plan %.3g MD steps in all, the most (%.3g) at %s = %s%s\n",
+        scenes.size(), total, most, over.c_str(), number_text(values[at]).c_str(),
+        *m.check == Measurement::switching ? " (a switch extended to a steady state runs more)"
+                                           : "");
+}
+
 } // namespace
 
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w) {
@@ -350,6 +385,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
             throw SceneError("--refine-max must be in [1, 1000], got " +
                              std::to_string(w.refine_max));
     }
+    say_planned_steps(m, w.over, values, scenes);
     auto point = [&](const Scene& sc, const std::vector<std::string>& sets) {
         if (m.check)
             check_measurement(sc, *m.check);

@@ -202,7 +202,7 @@ long checked_steps(const Scene& sc, double duration, double dt, const std::strin
     return n;
 }
 
-void check_measurement(const Scene& sc, Measurement m) {
+long check_measurement(const Scene& sc, Measurement m) {
     const TimeStepChoice planned = choose_time_step(sc, build_snapshot(sc));
     const double dt = planned.dt;
     const bool driven = sc.drive.enabled;
@@ -231,6 +231,7 @@ void check_measurement(const Scene& sc, Measurement m) {
                    ": this command simulates plain disks only (knobbed grains are built by "
                    "grains crystallize); set knobs.n = 0 or knobs.count = 0, or leave both out");
     const long every = sc.gain.sample_every;
+    long planned_steps = 0;
     auto need_drive = [&](const char* what) {
         if (!driven)
             refuse(sc, "drive.enabled", std::string("must be true to ") + what);
@@ -280,6 +281,7 @@ void check_measurement(const Scene& sc, Measurement m) {
             refuse(sc, "gain.sample_every",
                    "= " + std::to_string(every) + " leaves " + std::to_string(n / every) +
                        " samples in the window of " + std::to_string(n) + " steps, need >= 4");
+        planned_steps = n;
         break;
     }
     case Measurement::switching: {
@@ -297,7 +299,7 @@ void check_measurement(const Scene& sc, Measurement m) {
         }
         run.fixed_key = "switch.before_periods";
         run.fixed = sw.before_periods;
-        checked_periods(sc, run, dt);
+        planned_steps = checked_periods(sc, run, dt);
         check_sampling(sc, dt, every);
         if (sw.window_periods < 1.0)
             refuse(sc, "switch.window_periods",
@@ -365,6 +367,7 @@ void check_measurement(const Scene& sc, Measurement m) {
         break;
     }
     }
+    return planned_steps;
 }
 
 } // namespace grains

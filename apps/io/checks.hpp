@@ -24,8 +24,10 @@ enum class Measurement { run, gain, switching, vacf };
 
 // Refuses, before anything is relaxed or run, a measurement the scene cannot make (a window
 // shorter than a sample, a zero drive amplitude, a switch window longer than the run, ...):
-// builds the lattice and the time step (cheap) and checks every count against them.
-void check_measurement(const Scene& sc, Measurement m);
+// builds the lattice and the time step (cheap) and checks every count against them. Returns
+// the MD steps it plans per driven run (the gain's window; a switch's run before and after the
+// switch, before any extension to a steady state), 0 where none is planned up front.
+long check_measurement(const Scene& sc, Measurement m);
 
 // The time step a run of the scene uses, from the lattice as built (before relaxation).
 double planned_time_step(const Scene& sc);
