@@ -34,9 +34,12 @@ int cmd_convergence(const CommonOptions& o) {
         {"gain.sample_every", "steps per sample", {1, 2, 4, 8, 16}},
         {"dynamics.steps_per_period", "steps per period", {32, 64, 128, 256, 512}}};
     const MeasurementEntry& gain = find_measurement("gain");
+    SharedResults shared; // an off state that several points share (the defaults' scene)
     auto measure = [&](const Scene& sc, const std::vector<std::string>& sets) {
         check_measurement(sc, Measurement::gain);
-        return gain.sweep.point(MeasureInput{sc, t, sets, 1, false});
+        MeasureInput in{sc, t, sets, 1, false};
+        in.shared = &shared;
+        return gain.sweep.point(in);
     };
     nlohmann::json summary = {{"version", GRAINS_VERSION}, {"scene", toml_to_json(base.resolved)}};
     std::vector<std::vector<double>> rows;

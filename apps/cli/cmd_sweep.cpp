@@ -386,10 +386,13 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                              std::to_string(w.refine_max));
     }
     say_planned_steps(m, w.over, values, scenes);
+    SharedResults shared; // this sweep's, shared by its points
     auto point = [&](const Scene& sc, const std::vector<std::string>& sets) {
         if (m.check)
             check_measurement(sc, *m.check);
-        nlohmann::json r = table.point(MeasureInput{sc, t, sets, 1, false});
+        MeasureInput in{sc, t, sets, 1, false};
+        in.shared = &shared;
+        nlohmann::json r = table.point(in);
         if (table.network && !r.contains("contact_network")) {
             PreparedScene p = prepare_scene(sc, 1);
             r["contact_network"] = contact_network(p.sim->state().snapshot());

@@ -192,39 +192,6 @@ GainRatio gain_ratio(const nlohmann::json& on, const nlohmann::json& off, double
     return {ratio, ratio * rel};
 }
 
-// The off state of a sweep point, measured once per process for each distinct off scene: over
-// pressure.target every point's off state is the same scene (its pressure.target is p_off), so
-// the sweep measures it once, not once per point (the measurement is deterministic, so the
-// result is the same either way). Points that ask at the same time wait for the first.
-nlohmann::json shared_off_state(const Scene& off, const std::function<nlohmann::json()>& measure) {
-    static std::mutex mu;
-    static std::map<std::string, std::shared_future<nlohmann::json>> done;
-    std::ostringstream key;
-    key << off.resolved;
-    std::promise<nlohmann::json> mine;
-    std::shared_future<nlohmann::json> f;
-    bool ours = false;
-    {
-        std::lock_guard<std::mutex> g(mu);
-        const auto it = done.find(key.str());
-        if (it != done.end()) {
-            f = it->second;
-        } else {
-            f = mine.get_future().share();
-            done.emplace(key.str(), f);
-            ours = true;
-        }
-    }
-    if (ours) {
-        try {
-            mine.set_value(measure());
-        } catch (...) {
-            mine.set_exception(std::current_exception());
-        }
-    }
-    return f.get();
-}
-
 // The gain of the on state and, with gain.p_off, of the off state (both relaxed and driven in
 // parallel) and their ratio.
 MeasureResult run_gain(const MeasureInput& in) {
@@ -396,11 +363,16 @@ MeasurementEntry gain_measurement() {
         if (in.scene.gain.p_off > 0.0) {
             const Scene off_scene = off_state_scene(in.text, in.sets, in.scene);
             as_off_state([&] { check_measurement(off_scene, Measurement::gain); });
-            j["off"] = shared_off_state(off_scene, [&] {
+            // Over pressure.target every point's off state is the same scene (its
+            // pressure.target is p_off): the sweep measures it once, not once per point.
+            const auto measure_off = [&] {
                 PreparedScene p =
                     as_off_state([&] { return prepare_scene(off_scene, in.threads); });
                 return measure_gain(off_scene, p);
-            });
+            };
+            std::ostringstream key;
+            key << off_scene.resolved;
+            j["off"] = in.shared ? in.shared->get(key.str(), measure_off) : measure_off();
             const GainRatio q = gain_ratio(j, j["off"], in.scene.drive.omega);
             j["gain_ratio"] = q.ratio;
             j["gain_ratio_error"] = q.error;

@@ -362,9 +362,8 @@ MeasurementEntry switch_measurement() {
         // 1: the run before the switch (or a step's after it) was extended to a steady state.
         {"extended",
          [](const nlohmann::json& r) {
-             return r.contains("steady_state") && r["steady_state"].value("extended", false)
-                        ? 1.0
-                        : 0.0;
+             return r.contains("steady_state") && r["steady_state"].value("extended", false) ? 1.0
+                                                                                             : 0.0;
          },
          "extended", "%-9.0f"},
         {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};

@@ -24,6 +24,32 @@ std::vector<std::string> measurement_names() {
     return n;
 }
 
+nlohmann::json SharedResults::get(const std::string& key,
+                                  const std::function<nlohmann::json()>& compute) {
+    std::promise<nlohmann::json> mine;
+    std::shared_future<nlohmann::json> f;
+    bool ours = false;
+    {
+        std::lock_guard<std::mutex> g(mu_);
+        const auto it = done_.find(key);
+        if (it != done_.end()) {
+            f = it->second;
+        } else {
+            f = mine.get_future().share();
+            done_.emplace(key, f);
+            ours = true;
+        }
+    }
+    if (ours) {
+        try {
+            mine.set_value(compute());
+        } catch (...) {
+            mine.set_exception(std::current_exception());
+        }
+    }
+    return f.get();
+}
+
 std::optional<std::string> sweep_column_unit(const std::string& name) {
     static const std::pair<const char*, std::vector<const char*>> units[] = {
         {"eps / sigma^2", {"pressure", "off_pressure", "pressure_before_control"}},
@@ -54,6 +80,7 @@ std::optional<std::string> sweep_column_unit(const std::string& name) {
           "control_grain_contacts",
           "steady_state_passed",
           "switches",
+          "extended",
           "n_kk",
           "liquid_nkk_over_n",
           "liquid_stderr",

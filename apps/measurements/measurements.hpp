@@ -5,6 +5,9 @@
 // measurement is one more entry: how to run it on a validated scene, what the single command
 // prints and writes, and the sweep's table.
 #include <functional>
+#include <future>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,6 +29,19 @@ struct CsvTable {
     std::vector<std::vector<double>> rows;
 };
 
+// Results that a run's points share, each computed once (a gain sweep's off state, the same
+// scene at every point over pressure.target): one per sweep, so that nothing outlives the
+// command that made it. Points that ask for a key at the same time wait for the first; the
+// measurement is deterministic, so the result is the same as measuring it each time.
+class SharedResults {
+  public:
+    nlohmann::json get(const std::string& key, const std::function<nlohmann::json()>& compute);
+
+  private:
+    std::mutex mu_;
+    std::map<std::string, std::shared_future<nlohmann::json>> done_;
+};
+
 struct MeasureInput {
     MeasureInput(const Scene& sc, const SceneText& t, const std::vector<std::string>& s,
                  int n_threads = 1, bool show_progress = false)
@@ -34,10 +50,11 @@ struct MeasureInput {
     const SceneText& text;                // what it was parsed from (other states derive from it)
     const std::vector<std::string>& sets; // the overrides it was parsed with
     int threads = 1;
-    bool progress = false;      // progress on stderr (off inside a sweep's points)
-    int ranks_per_ic = 1;       // MPI ranks that share an umbrella initial condition's copies
-    std::string checkpoint_dir; // a measurement that checkpoints keeps it here ("": none)
-    bool resume = false;        // continue from the checkpoint in checkpoint_dir
+    bool progress = false;           // progress on stderr (off inside a sweep's points)
+    int ranks_per_ic = 1;            // MPI ranks that share an umbrella initial condition's copies
+    std::string checkpoint_dir;      // a measurement that checkpoints keeps it here ("": none)
+    bool resume = false;             // continue from the checkpoint in checkpoint_dir
+    SharedResults* shared = nullptr; // a sweep's shared results (nullptr: compute each time)
 };
 
 struct MeasureResult {
