@@ -566,6 +566,24 @@ TEST(Input, ExitCodesAreDistinctAndDocumented) {
         EXPECT_HAS(ss.str(), "| " + std::to_string(c) + " |");
 }
 
+// A figure name that misses names the one meant; a path points to --scene (and to the paper's
+// figure of that name); a --set with no key is the command line's error, as one with no value.
+TEST(Input, FigureNamesThatMissAndKeylessSetsAreNamed) {
+    Cli r = run_cli("figure AllPart_W");
+    EXPECT_EQ(r.rc, kExitScene);
+    EXPECT_HAS(r.err, "did you mean 'AllPart_w'?");
+    r = run_cli("figure BandGp");
+    EXPECT_HAS(r.err, "did you mean 'BandGap'?");
+    r = run_cli("figure scenes/paper/BandGap.toml");
+    EXPECT_HAS(r.err, "the paper's figure is grains figure BandGap");
+    EXPECT_HAS(r.err, "grains figure --scene scenes/paper/BandGap.toml");
+    r = run_cli("figure Zzzzzzzzzzzz");
+    EXPECT_EQ(r.err.find("did you mean"), std::string::npos) << r.err;
+    r = run_cli("gain --set =3");
+    EXPECT_EQ(r.rc, kExitUsage);
+    EXPECT_HAS(r.err, "--set '=3' has no key");
+}
+
 // The new refusals must not refuse what the shipped figures measure (every curve and point).
 TEST(Input, ShippedFigureScenesPassTheMeasurementChecks) {
     for (const auto& e : fs::directory_iterator(fs::path(GRAINS_SOURCE_DIR) / "scenes" / "paper")) {

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -23,6 +24,7 @@
 #include "io/output.hpp"
 #include "io/part_checkpoint.hpp"
 #include "io/scene_file.hpp"
+#include "io/scene_schema.hpp"
 #include "measurements/measurements.hpp"
 #include "measurements/sweep.hpp"
 #include "parallel/parallel_jobs.hpp"
@@ -282,9 +284,35 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
         std::string known;
         for (const std::string& k : names)
             known += (known.empty() ? "" : ", ") + k;
+        // A path or a file name is a scene of one's own; a near miss names the figure meant.
+        std::string hint;
+        const bool path = name.find('/') != std::string::npos ||
+                          (name.size() > 5 && name.compare(name.size() - 5, 5, ".toml") == 0);
+        std::size_t best = std::max<std::size_t>(2, name.size() / 4) + 1;
+        std::string lower = name;
+        std::transform(lower.begin(), lower.end(), lower.begin(),
+                       [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+        for (const std::string& k : names) {
+            std::string kl = k;
+            std::transform(kl.begin(), kl.end(), kl.begin(),
+                           [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+            const std::size_t d = kl == lower ? 0 : edit_distance(name, k);
+            if (d < best) {
+                best = d;
+                hint = "; did you mean '" + k + "'?";
+            }
+        }
+        if (path) {
+            const std::string stem = std::filesystem::path(name).stem().string();
+            const bool paper = std::find(names.begin(), names.end(), stem) != names.end();
+            hint = (paper ? "; the paper's figure is grains figure " + stem + ", and a" : "; a") +
+                   std::string(" scene file of your own is drawn with grains figure --scene ") +
+                   name;
+        }
         throw SceneError(name.empty()
                              ? "grains figure needs a figure name; the figures are " + known
-                             : "no figure '" + shown(name) + "'; the figures are " + known);
+                             : "no figure '" + shown(name) + "'" + hint + " (the figures are " +
+                                   known + ")");
     }
     if (!o.scene_given)
         o.scene = (dir / (name + ".toml")).string();

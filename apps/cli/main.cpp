@@ -452,12 +452,17 @@ int run_grains(int argc, char** argv, std::string& error) {
     }
     // --set takes KEY=VALUE, as one argument: a bare KEY is the command line's error, not the
     // scene's.
-    for (const std::string& set : o.sets)
+    for (const std::string& set : o.sets) {
+        if (set.rfind('=', 0) == 0) {
+            error = format("--set '%s' has no key: give it as --set KEY=VALUE", set.c_str());
+            return grains::kExitUsage;
+        }
         if (set.find('=') == std::string::npos) {
             error = format("--set '%s' has no value: give it as --set KEY=VALUE (--set %s=VALUE)",
                            set.c_str(), set.c_str());
             return grains::kExitUsage;
         }
+    }
     for (const CLI::Option* opt : outs)
         o.out_given = o.out_given || opt->count() > 0;
     grains::set_plots_drawn(!o.no_plot);
