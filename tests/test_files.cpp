@@ -699,6 +699,32 @@ TEST(Files, PartKeepingCommandsHaveADefaultFolderAndRefuseAnotherCommandsResult)
     fs::remove_all(cwd);
 }
 
+// A command run again into its own folder names no file as removed (its figure is drawn anew,
+// its checkpoint's previous self was its own); another kind of figure there goes once the new
+// one is drawn, and is named.
+TEST(Files, ARerunNamesOnlyFilesItReallyDropped) {
+    const fs::path out = fresh_dir("rerun");
+    const std::vector<std::string> spectrum = {"sweep",    "--over",   "pressure.target",
+                                               "--values", "0.05,0.1", "--threads",
+                                               "1",        "--out",    out.string()};
+    ASSERT_EQ(run_grains(spectrum).exit_code(), 0);
+    ASSERT_TRUE(fs::exists(out / "sweep.png"));
+    ChildResult r = run_grains(spectrum);
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_EQ(r.err.find("removed"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::exists(out / "sweep.png"));
+    r = run_grains({"sweep", "--over", "drive.omega", "--values", "14,15", "--measure", "gain",
+                    "--set", "gain.method=linear", "--threads", "1", "--out", out.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_NE(r.err.find("removed 2 files of an earlier result that this run did not draw: "
+                         "sweep.png, sweep.svg"),
+              std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(out / "sweep.png"));
+    EXPECT_TRUE(fs::exists(out / "gain_sweep.png"));
+    fs::remove_all(out);
+}
+
 TEST(Files, FailedRewriteKeepsThePreviousResultWhole) {
     const fs::path out = fresh_dir("rewrite");
     ChildResult r = run_grains(

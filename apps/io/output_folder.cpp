@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <sys/file.h>
@@ -302,6 +303,34 @@ void keep_output(const std::string& path) {
     f.written.insert(key_of(path));
 }
 
+namespace {
+
+bool is_figure_file(const std::string& name) {
+    const auto ends = [&](const char* e) {
+        const std::size_t n = std::strlen(e);
+        return name.size() > n && name.compare(name.size() - n, n, e) == 0;
+    };
+    return ends(".png") || ends(".svg");
+}
+
+// "DIR: removed 3 files of an earlier result that this run did not write: a, b, c", so that a
+// result replaced by another command's is not lost without a word.
+void say_removed(const fs::path& dir, std::vector<std::string> removed, const char* verb) {
+    if (removed.empty() || !partition::is_root())
+        return;
+    std::sort(removed.begin(), removed.end());
+    std::string list;
+    for (std::size_t k = 0; k < removed.size() && k < 6; ++k)
+        list += (k ? ", " : "") + removed[k];
+    if (removed.size() > 6)
+        list += " and " + std::to_string(removed.size() - 6) + " more";
+    std::fprintf(stderr,
+                 "%s: removed %zu file%s of an earlier result that this run did not %s: %s\n",
+                 dir.c_str(), removed.size(), removed.size() == 1 ? "" : "s", verb, list.c_str());
+}
+
+} // namespace
+
 void defer_plot(const std::string& kind, const std::string& dir) {
     Folders& f = folders();
     std::lock_guard<std::mutex> g(f.mu);
@@ -311,6 +340,7 @@ void defer_plot(const std::string& kind, const std::string& dir) {
 void finish_outputs() {
     Folders& f = folders();
     std::vector<std::pair<std::string, std::string>> plots;
+    std::vector<std::pair<fs::path, fs::file_time_type>> figures_before;
     {
         std::lock_guard<std::mutex> g(f.mu);
         for (std::size_t i = 0; i < f.tmp.size(); ++i) {
@@ -331,10 +361,19 @@ void finish_outputs() {
                 ::close(fd);
             }
             std::error_code ec;
+            // A figure this run is about to draw into the folder replaces the old one's files:
+            // those are judged once it is drawn (redraw_stale), not removed and named now.
+            const bool drawn_here = std::any_of(f.plots.begin(), f.plots.end(), [&](const auto& k) {
+                return key_of(k.second) == dir;
+            });
             std::vector<fs::path> stale;
             for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
                 const std::string name = it->path().filename().string();
                 const bool old = is_owned_output(name) && !f.written.count(it->path());
+                if (old && drawn_here && is_figure_file(name)) {
+                    figures_before.emplace_back(it->path(), fs::last_write_time(it->path(), ec));
+                    continue;
+                }
                 if (old || dead_temporary(name))
                     stale.push_back(it->path());
             }
@@ -344,23 +383,14 @@ void finish_outputs() {
                 if (fs::exists(st) && !fs::is_directory(st) && !fs::remove(p, ec))
                     throw OutputError("cannot remove the stale " + p.string() + ": " +
                                       ec.message());
-                if (!dead_temporary(p.filename().string()))
+                // Not said: temporaries, and a file this run set aside (its own checkpoint's
+                // previous self) and so replaced.
+                const bool aside = std::any_of(f.aside.begin(), f.aside.end(),
+                                               [&](const auto& a) { return a.second == p; });
+                if (!dead_temporary(p.filename().string()) && !aside)
                     removed.push_back(p.filename().string());
             }
-            // Said, so a result replaced by another command's is not lost without a word.
-            if (!removed.empty() && partition::is_root()) {
-                std::sort(removed.begin(), removed.end());
-                std::string list;
-                for (std::size_t k = 0; k < removed.size() && k < 6; ++k)
-                    list += (k ? ", " : "") + removed[k];
-                if (removed.size() > 6)
-                    list += " and " + std::to_string(removed.size() - 6) + " more";
-                std::fprintf(stderr,
-                             "%s: removed %zu file%s of an earlier result that this run did not "
-                             "write: %s\n",
-                             dir.c_str(), removed.size(), removed.size() == 1 ? "" : "s",
-                             list.c_str());
-            }
+            say_removed(dir, removed, "write");
         }
         f.staged.clear();
         plots.swap(f.plots);
@@ -381,6 +411,16 @@ void finish_outputs() {
         for (const auto& [kind, dir] : plots)
             draw_plot(kind, dir);
     }
+    // An old figure file the new figure did not rewrite (another kind's) goes now, and is said.
+    std::map<fs::path, std::vector<std::string>> gone;
+    for (const auto& [p, when] : figures_before) {
+        std::error_code ec;
+        const auto now = fs::last_write_time(p, ec);
+        if (!ec && now == when && fs::remove(p, ec))
+            gone[p.parent_path()].push_back(p.filename().string());
+    }
+    for (const auto& [dir, names] : gone)
+        say_removed(dir, names, "draw");
     std::lock_guard<std::mutex> g(f.mu);
     release_locks(f.locked);
 }

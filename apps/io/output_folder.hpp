@@ -59,7 +59,9 @@ void defer_plot(const std::string& kind, const std::string& dir);
 
 // The command has a result: renames the staged files into place, removes from each staged
 // folder grains' files that this run did not write and temporaries of processes that have
-// ended (never a live process's), then draws the deferred plots. OutputError if a rename fails.
+// ended (never a live process's), then draws the deferred plots; in a folder a plot is drawn
+// into, old PNG and SVG files the plot did not rewrite are removed after it. Each removal is
+// named on stderr. OutputError if a rename fails.
 void finish_outputs();
 
 // The command failed: removes the staged temporaries (the previous result stays) and a folder
