@@ -293,15 +293,20 @@ def _covers_data(leg, ax, renderer):
 
 
 def place_legends(fig):
-    """Every legend legend() placed inside its axes that covers data there is moved below the
-    axes, under its tick labels and axis label, in as many columns as fit."""
+    """Every legend legend() placed inside its axes that covers data there, or is wider than the
+    axes, is moved below the axes, under its tick labels and axis label, in as many columns as
+    fit."""
     from matplotlib.transforms import offset_copy
     fig.canvas.draw()
     r = fig.canvas.get_renderer()
     moved = False
     for ax in fig.axes:
         leg = ax.get_legend()
-        if leg is None or leg.get_gid() != "grains-movable" or not _covers_data(leg, ax, r):
+        if leg is None or leg.get_gid() != "grains-movable":
+            continue
+        # Over the data, or wider than the axes (it would cover the tick labels beside them).
+        wide = leg.get_window_extent(r).width > ax.get_window_extent(r).width
+        if not wide and not _covers_data(leg, ax, r):
             continue
         handles, texts = leg._grains_handles, [t.get_text() for t in leg.get_texts()]
         size = leg.get_texts()[0].get_fontsize() if leg.get_texts() else 8
@@ -642,6 +647,38 @@ def symbolise(fig):
         t.set_text(symbols(t.get_text()))
 
 
+def declutter_ticks(fig):
+    """A linear axis whose tick labels run into each other (14.35014.375... on a narrow panel)
+    gets fewer ticks, until its labels stand apart."""
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        for axis, scale, lim in ((ax.xaxis, ax.get_xscale(), ax.get_xlim),
+                                 (ax.yaxis, ax.get_yscale(), ax.get_ylim)):
+            if scale != "linear" or not axis.get_visible():
+                continue
+            for nbins in (6, 4, 3, 2):
+                boxes = labels_in_view(axis, lim(), r)
+                if not overlapping(boxes, axis is ax.xaxis):
+                    break
+                axis.set_major_locator(ticker.MaxNLocator(nbins=nbins))
+                fig.canvas.draw()
+
+
+def labels_in_view(axis, lim, r):
+    lo, hi = sorted(lim)
+    return [t.label1.get_window_extent(r) for t in axis.get_major_ticks()
+            if t.label1.get_visible() and t.label1.get_text() and lo <= t.get_loc() <= hi]
+
+
+def overlapping(boxes, horizontal):
+    """Whether two neighbouring tick labels overlap or nearly touch (under 2 px apart)."""
+    key = (lambda b: b.x0) if horizontal else (lambda b: b.y0)
+    b = sorted(boxes, key=key)
+    return any((b[i + 1].x0 - b[i].x1 if horizontal else b[i + 1].y0 - b[i].y1) < 2
+               for i in range(len(b) - 1))
+
+
 def save(fig, d, name, fmt=None):
     """Writes the figure as NAME (PNG, 200 dpi) and as the same stem in SVG; returns it."""
     for ax in fig.axes:
@@ -653,6 +690,7 @@ def save(fig, d, name, fmt=None):
         fig.tight_layout()
     fit_titles(fig)  # the panels tight_layout left may be narrower than before
     fig.tight_layout()
+    declutter_ticks(fig)
     stem = name.rsplit(".", 1)[0]
     _write(fig, d, stem + ".png", "png")
     _write(fig, d, stem + ".svg", "svg")

@@ -559,6 +559,29 @@ def legends_inside(fig, kind):
     return errors
 
 
+def tick_labels_apart(fig, kind):
+    """No two tick labels of one axis overlap (14.35014.375... on a narrow panel)."""
+    errors = []
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    for n, ax in enumerate(fig.axes):
+        for axis in (ax.xaxis, ax.yaxis):
+            boxes = [(t.label1.get_text(), t.label1.get_window_extent(r))
+                     for t in axis.get_major_ticks()
+                     if t.label1.get_visible() and t.label1.get_text()]
+            lo, hi = sorted(ax.get_xlim() if axis is ax.xaxis else ax.get_ylim())
+            boxes = [(txt, b) for (txt, b), t in zip(boxes, [t for t in axis.get_major_ticks()
+                     if t.label1.get_visible() and t.label1.get_text()])
+                     if lo <= t.get_loc() <= hi]
+            for i in range(len(boxes)):
+                for j in range(i + 1, len(boxes)):
+                    (ta, a), (tb, b) = boxes[i], boxes[j]
+                    if a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1:
+                        errors.append(f"{kind}, panel {n}: tick labels '{ta}' and '{tb}' of the "
+                                      f"{axis.axis_name} axis overlap")
+    return errors
+
+
 def check_figure(kind, fig, d):
     errors = []
     fig.canvas.draw()
@@ -607,6 +630,7 @@ def check_figure(kind, fig, d):
                               f"labels {len(shown)} ticks")
     errors += titles_inside(fig, kind)
     errors += legends_inside(fig, kind)
+    errors += tick_labels_apart(fig, kind)
     png = [f for f in os.listdir(d) if f.endswith(".png")]
     if len(png) != 1:
         errors.append(f"{kind}: {len(png)} PNG files: {png}")
@@ -1371,3 +1395,15 @@ def test_a_refined_maximum_shows_the_location_error_its_value_implies():
     assert plot.refined_location_error(ref) == 0.012
     ref["location_error_from_value"] = {"ok": False, "why": "too few points"}
     assert plot.refined_location_error(ref) == 4.5e-5
+
+
+def test_tick_labels_that_collide_are_thinned(tmp_path):
+    # 0.025 apart on a 2-inch panel the labels run into each other (the check sees it); the
+    # declutter step leaves fewer ticks, apart.
+    fig, ax = plt.subplots(figsize=(2, 2))
+    ax.plot([14.35, 14.55], [1, 2])
+    ax.xaxis.set_major_locator(matplotlib.ticker.MultipleLocator(0.025))
+    assert tick_labels_apart(fig, "synthetic")
+    plot.declutter_ticks(fig)
+    assert not tick_labels_apart(fig, "synthetic")
+    assert len(ax.get_xticks()) < 9
