@@ -1028,14 +1028,19 @@ def switch(d):
                        label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}")
             # Each switching time on the threshold, with its error: below t_s (window, hop,
             # threshold) and above it (hop, threshold, band), or +- their sum in older folders.
-            for key, mark, lab in (("t_s1", "o", "on -> off"), ("t_s2", "x", "off -> on")):
+            # The two bars are drawn just above and below the threshold (a factor 1.25 on the
+            # log axis), so that two bars that meet do not read as one.
+            for key, mark, lab, at in (("t_s1", "o", "on -> off", 1.25),
+                                       ("t_s2", "x", "off -> on", 1 / 1.25)):
                 ts = s.get(f"{key}_periods", -1)
                 if ts is not None and ts > 0:
                     lo, up = ts_errors(s, key)
                     sided = f"{key}_error_lower_periods" in s
-                    ax.errorbar([ts], [thr], xerr=[[lo], [up]], fmt=mark, c="k", ms=6,
-                                capsize=3, label=f"$t_s$ {lab}, " +
-                                ("error below / above" if sided else "$\\pm$ error"))
+                    ax.errorbar([ts], [thr * at], xerr=[[lo], [up]], fmt=mark, c="k", ms=6,
+                                capsize=3, gid=f"ts-{key}", label=f"$t_s$ {lab}, " +
+                                ("error below / above" if sided else "$\\pm$ error") +
+                                (" (above the threshold)" if at > 1 else
+                                 " (below it)"))
         # A log time axis on either side of t* (linear within one window of it), so that the
         # transient of the first tens of periods after the switch is as wide as the thousands.
         ax.set_xscale("symlog", linthresh=max(float(s.get("window_periods", 10)), 1.0))

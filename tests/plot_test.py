@@ -1056,6 +1056,14 @@ def test_step_switch_labels_both_levels_and_the_threshold(tmp_path):
     assert any("$F_{1,off}$ = 2e-10" in t for t in texts), texts
     assert any("threshold" in t and "2e-09" in t for t in texts), texts
     assert "p = 0.1" in fig._suptitle.get_text()
+    # The two times' bars on either side of the threshold (two bars that meet stay two), at
+    # their times.
+    ax = fig.axes[0]
+    bars = {c.get_label(): c for c in ax.containers if isinstance(c, ErrorbarContainer)}
+    on = [c for l, c in bars.items() if l.startswith("$t_s$ on -> off")][0].lines[0]
+    off = [c for l, c in bars.items() if l.startswith("$t_s$ off -> on")][0].lines[0]
+    assert list(on.get_xdata()) == [31.0] and list(off.get_xdata()) == [21.0]
+    assert off.get_ydata()[0] < 2e-9 < on.get_ydata()[0]
 
 
 def test_switch_sweep_dodges_the_two_series_marks_the_floor_and_names_the_conditions(tmp_path):
