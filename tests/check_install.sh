@@ -23,4 +23,12 @@ if GRAINS_DATA_DIR="$tmp/nowhere" "$tmp/prefix/bin/grains" figure BandGap --out 
     echo "a bad GRAINS_DATA_DIR was accepted"; exit 1
 fi
 grep -q GRAINS_DATA_DIR "$tmp/err" || { cat "$tmp/err"; exit 1; }
+# A binary copied away from its data still gives its result: the figure it cannot draw is a
+# warning that says how to draw it, and the command succeeds.
+mkdir -p "$tmp/lone/bin"
+cp "$tmp/prefix/bin/grains" "$tmp/lone/bin/"
+env -u GRAINS_DATA_DIR "$tmp/lone/bin/grains" sweep --over pressure.target --values 0.1,0.2 \
+    --out "$tmp/lone/S" >"$tmp/log" 2>&1 || { echo "a lone binary's sweep failed"; cat "$tmp/log"; exit 1; }
+test -s "$tmp/lone/S/sweep.csv" || { echo "no sweep.csv from the lone binary"; exit 1; }
+grep -q "warning: no figure drawn: grains' data" "$tmp/log" || { cat "$tmp/log"; exit 1; }
 echo "installed grains runs from $tmp/elsewhere"

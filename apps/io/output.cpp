@@ -244,15 +244,31 @@ std::string plot_script() {
 } // namespace
 
 std::string plot_command(const std::string& kind, const std::string& dir) {
-    return plot_interpreter() + " " + shell_word(plot_script()) + " " + kind + " " +
-           shell_word(dir);
+    std::string script;
+    try {
+        script = shell_word(plot_script());
+    } catch (const std::runtime_error&) { // no data beside the binary: the source tree's path
+        script = "scripts/plot.py";
+    }
+    return plot_interpreter() + " " + script + " " + kind + " " + shell_word(dir);
 }
 
 void draw_plot(const std::string& kind, const std::string& dir) {
     if (!partition::is_root())
         return;
     PhaseTimer timer(AppPhase::output);
-    const std::string script = plot_script();
+    // The results are whole in place: a figure that cannot be drawn is a warning, never a
+    // failed command (a binary copied away from its data, say).
+    std::string script;
+    try {
+        script = plot_script();
+    } catch (const std::runtime_error& e) {
+        std::fprintf(stderr,
+                     "grains: warning: no figure drawn: %s (the data files are written; draw it "
+                     "with: %s)\n",
+                     e.what(), plot_command(kind, dir).c_str());
+        return;
+    }
     const std::string py = plot_interpreter();
     if (!g_plots_drawn) {
         std::fprintf(stderr, "no figure drawn (--no-plot); to draw it: %s\n",
