@@ -547,14 +547,32 @@ MeasurementEntry crystallize_measurement() {
     // places them), cooled with its own damping and pressure: no drive, no pressure.target.
     m.reads = {"model.", "lattice.", "masses.", "ports.", "dynamics.", "knobs.", "crystallize."};
     SweepTable& s = m.sweep;
+    // A statistic of the point's summary; nan where it has none (no initial condition got
+    // cold enough for the cold packing fraction, say).
     auto stat = [](const char* k, const char* which) {
-        return [k, which](const nlohmann::json& r) { return r[k][which].get<double>(); };
+        return [k, which](const nlohmann::json& r) {
+            return r.contains(k) && r[k].is_object() && r[k].contains(which) &&
+                           r[k][which].is_number()
+                       ? r[k][which].get<double>()
+                       : std::nan("");
+        };
     };
-    s.columns = {{"liquid_nkk_over_n", stat("liquid_nkk_over_n", "mean"), "liquid", "%-10.4f"},
-                 {"liquid_stderr", stat("liquid_nkk_over_n", "stderr"), "", ""},
-                 {"final_nkk_over_n", stat("final_nkk_over_n", "mean"), "final", "%-10.4f"},
-                 {"final_stderr", stat("final_nkk_over_n", "stderr"), "", ""},
-                 {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
+    s.columns = {
+        {"liquid_nkk_over_n", stat("liquid_nkk_over_n", "mean"), "liquid", "%-10.4f"},
+        {"liquid_stderr", stat("liquid_nkk_over_n", "stderr"), "", ""},
+        {"final_nkk_over_n", stat("final_nkk_over_n", "mean"), "final", "%-10.4f", "final_stderr"},
+        {"final_stderr", stat("final_nkk_over_n", "stderr"), "+-", "%-8.4f"},
+        {"final_packing_fraction", stat("final_packing_fraction", "mean"), "phi", "%-8.4f"},
+        // How far compaction lags the cooling: phi when T first fell below 1e-4 over the final
+        // phi (mean and standard error over the initial conditions), and how many were within
+        // 10% of their final phi then.
+        {"cold_over_final_packing_fraction", stat("cold_over_final_packing_fraction", "mean"),
+         "cold/final", "%-11.4f", "cold_over_final_stderr"},
+        {"cold_over_final_stderr", stat("cold_over_final_packing_fraction", "stderr"), "+-",
+         "%-8.4f"},
+        {"cold_within_10_percent", stat("cold_over_final_packing_fraction", "within_10_percent"),
+         "within", "%-7.0f"},
+        {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
     s.point = [](const MeasureInput& in) {
         MeasureInput one{in.scene, in.text, in.sets, 1, false};
         nlohmann::json j = run_crystallize(one).summary;

@@ -85,7 +85,11 @@ std::optional<std::string> sweep_column_unit(const std::string& name) {
           "liquid_nkk_over_n",
           "liquid_stderr",
           "final_nkk_over_n",
-          "final_stderr"}}};
+          "final_stderr",
+          "final_packing_fraction",
+          "cold_over_final_packing_fraction",
+          "cold_over_final_stderr",
+          "cold_within_10_percent"}}};
     for (const auto& [unit, names] : units)
         for (const char* n : names)
             if (name == n)
