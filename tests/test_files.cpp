@@ -19,6 +19,7 @@
 #include <poll.h>
 #include <set>
 #include <sstream>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -823,6 +824,47 @@ TEST(Files, AnotherCommandsUnfinishedRunIsRefusedAsAnOut) {
     r = run_grains({"gain", "--set", "gain.periods=300", "--out", out.string()});
     EXPECT_EQ(r.exit_code(), 0) << r.err;
     EXPECT_FALSE(fs::exists(out / "crystallize_checkpoint.json"));
+    fs::remove_all(out);
+}
+
+// A fresh run over an interrupted one of the same command says that it sets the finished parts
+// aside and how to keep them instead.
+TEST(Files, AFreshRunOverAnInterruptedOneSaysSo) {
+    const fs::path out = fresh_dir("over_interrupted");
+    {
+        std::ofstream(out / "sweep_checkpoint.json")
+            << R"({"format": "grains point checkpoint 1", "finished": {"0": {"value": 0.1}}})";
+    }
+    const ChildResult r = run_grains({"sweep", "--over", "pressure.target", "--values", "0.1,0.2",
+                                      "--no-plot", "--out", out.string()});
+    EXPECT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_NE(r.err.find("holds an interrupted run of this command (1 point finished); starting "
+                         "afresh"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("--resume " + out.string()), std::string::npos) << r.err;
+    fs::remove_all(out);
+}
+
+// A run still going in the folder (its lock held) is not called one that waits for --resume:
+// the command is refused as in use, naming the holder.
+TEST(Files, ARunStillGoingIsInUseNotWaiting) {
+    const fs::path out = fresh_dir("still_going");
+    {
+        std::ofstream(out / "sweep_checkpoint.json")
+            << R"({"format": "grains point checkpoint 1"})";
+    }
+    const int fd = ::open((out / ".grains-lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+    { std::ofstream(out / ".grains-lock") << ::getpid(); }
+    ChildResult r = run_grains({"gain", "--set", "gain.periods=300", "--out", out.string()});
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("in use by another grains command"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("waits for --resume"), std::string::npos) << r.err;
+    ::close(fd);
+    r = run_grains({"gain", "--set", "gain.periods=300", "--out", out.string()});
+    EXPECT_NE(r.err.find("waits for --resume"), std::string::npos) << r.err; // now it waits
     fs::remove_all(out);
 }
 

@@ -20,6 +20,26 @@ namespace grains {
 
 namespace {
 
+// A fresh run over an interrupted one of the same command: its finished parts are set aside,
+// not lost, and the line says how to keep them instead.
+void say_set_aside(const std::string& path, const CheckpointOptions& o) {
+    std::ifstream in(path);
+    if (!in)
+        return;
+    const nlohmann::json c = nlohmann::json::parse(in, nullptr, false);
+    if (!c.is_object() || !c.contains("finished") || !c["finished"].is_object() ||
+        c["finished"].empty())
+        return;
+    const std::filesystem::path p(path);
+    std::fprintf(stderr,
+                 "%s: holds an interrupted run of this command (%zu %s%s finished); starting "
+                 "afresh, its checkpoint set aside as %s%s until this run succeeds (to continue "
+                 "it instead, stop this one and add --resume %s)\n",
+                 o.dir.c_str(), c["finished"].size(), o.part.c_str(),
+                 c["finished"].size() == 1 ? "" : "s", p.stem().string().c_str(), ".previous.json",
+                 o.dir.c_str());
+}
+
 // FNV-1a: a hash that is the same in every build (std::hash need not be).
 std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ull) {
     for (unsigned char ch : s) {
@@ -121,6 +141,7 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
         // An earlier run's checkpoints are set aside, not removed: a failure puts them back.
         if (partition::is_root()) {
             folder_in_use(o.dir);
+            say_set_aside(path_, o);
             std::error_code ec;
             std::filesystem::create_directories(o.dir, ec);
             for (const std::string& f : checkpoint_files())

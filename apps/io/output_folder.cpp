@@ -158,6 +158,14 @@ std::string unfinished_run_of_another(const std::string& dir, const std::string&
     }
     if (finished)
         return "";
+    // A run still going (its lock held) is not one that waits: lock_out_dir refuses this
+    // command naming the holder's PID.
+    if (const int fd = ::open((d / kLockName).c_str(), O_RDWR | O_CLOEXEC); fd >= 0) {
+        const bool held = ::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+        ::close(fd); // closing drops a lock taken here
+        if (held)
+            return "";
+    }
     for (const char* name :
          {"crystallize_checkpoint.json", "sweep_checkpoint.json", "figure_checkpoint.json",
           "convergence_checkpoint.json", "vacf_checkpoint.json"}) {
