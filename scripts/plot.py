@@ -607,7 +607,8 @@ def fit_titles(fig):
 # legend entry and label shows the symbol (omega0 T/2pi -> $\omega_0 T/2\pi$), never a mix.
 _B, _E = r"(?<![\w.{$\\])", r"(?![\w}])"
 SYMBOLS = [(re.compile(_B + a + _E), b) for a, b in (
-    (r"omega0\s*(T|Delta|t)\s*/\s*2\s*pi", r"$\\omega_0 \1 / 2\\pi$"),
+    (r"omega0\s*(T|Delta|t)\s*/\s*2\s*pi",
+     lambda m: "$\\omega_0 " + {"Delta": "\\Delta"}.get(m.group(1), m.group(1)) + " / 2\\pi$"),
     (r"omega0", r"$\\omega_0$"), (r"omega_0", r"$\\omega_0$"), (r"A0", r"$A_0$"),
     (r"m_L\s*/\s*m_S", r"$m_L/m_S$"), (r"p_on", r"$p_{on}$"), (r"p_off", r"$p_{off}$"),
     (r"G_on", r"$G_{on}$"), (r"G_off", r"$G_{off}$"), (r"N_kk", r"$N_{kk}$"),

@@ -1324,6 +1324,7 @@ def test_plain_quantities_become_symbols_outside_math_only():
     assert plot.symbols("omega0 = 16, A0 = 1e-6, p = 0.1 <-> 0.032") == \
         r"$\omega_0$ = 16, $A_0$ = 1e-6, p = 0.1 $\leftrightarrow$ 0.032"
     assert plot.symbols("G vs p for omega0 T/2pi = 1e4") == r"G vs p for $\omega_0 T / 2\pi$ = 1e4"
+    assert plot.symbols("omega0 Delta/2pi = 4.7e-2") == r"$\omega_0 \Delta / 2\pi$ = 4.7e-2"
     assert plot.symbols("N_kk = 11, m_L/m_S = 10") == r"$N_{kk}$ = 11, $m_L/m_S$ = 10"
     # Scene keys, math already written and words that merely contain a symbol's name stay.
     for same in ("--set gain.p_off=0.032", r"$\omega_0$ = 14.9", "drive.omega", "A0x", "bA0"):

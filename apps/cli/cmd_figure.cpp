@@ -323,6 +323,8 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
     const SceneText t = read_scene_text(o);
     const Scene base = parse_scene(t.text, t.source, o.sets);
     nlohmann::json extra = {{"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
+    if (base.figure.kind.empty()) // refused before the folder is named
+        throw SceneError(t.source + ": key 'figure.kind' is not set: not a figure scene");
     std::printf("figure %s -> %s\n", name.c_str(), o.out.c_str());
     // Every kind runs a registered measurement: over variants, as a sweep, or once. The gain and
     // switch figures write what the single command writes (their plots name the PNG from

@@ -53,7 +53,7 @@ std::string units_line(const std::string& over, const std::vector<SweepColumn>& 
     const SchemaKey* k = find_schema_key(over);
     add(k != nullptr ? std::string(k->unit) : "", over);
     for (const SweepColumn& c : columns)
-        if (!c.label.empty() && c.label != "-" && c.label != "+")
+        if (!c.label.empty())
             add(sweep_column_unit(c.name).value_or(""), c.label);
     std::string line = "units:";
     for (const auto& [u, h] : groups)
@@ -368,9 +368,20 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                                 }) == 1)
             it = std::find_if(cols.begin(), cols.end(),
                               [&](const SweepColumn& c) { return c.label == w.refine; });
-        if (it == cols.end())
+        if (it == cols.end()) {
+            // The nearest column name or heading, as a mistyped key gets.
+            std::string near;
+            std::size_t best = std::max<std::size_t>(2, w.refine.size() / 4) + 1;
+            for (const SweepColumn& c : cols)
+                for (const std::string& n : {c.name, c.label})
+                    if (const std::size_t d = edit_distance(w.refine, n); !n.empty() && d < best) {
+                        best = d;
+                        near = "; did you mean '" + n + "'?";
+                    }
             throw SceneError("--refine '" + w.refine + "' is not a column of this " + m.name +
-                             " sweep; its columns are " + names_of(cols));
+                             " sweep" + near + " (its columns are " + names_of(cols) +
+                             "; a printed heading such as 'ratio' is taken where it is unique)");
+        }
         refine_at = static_cast<std::size_t>(it - cols.begin());
         rows.set_refine_column(refine_at);
         if (values.size() < 3 || !std::is_sorted(values.begin(), values.end()) ||
