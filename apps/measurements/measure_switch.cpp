@@ -338,7 +338,9 @@ MeasurementEntry switch_measurement() {
     m.run = run_switch;
     m.plot = "switch";
     m.reads = device_keys();
-    m.reads.insert(m.reads.end(), {"drive.", "gain.", "switch.", "knobs.n", "knobs.count"});
+    // Of gain.*, only what the switch reads: the off state, the sampling, the force path.
+    m.reads.insert(m.reads.end(), {"drive.", "gain.p_off", "gain.sample_every",
+                                   "gain.fixed_network", "switch.", "knobs.n", "knobs.count"});
     // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
     SweepTable& s = m.sweep;
     s.columns = {
