@@ -475,18 +475,20 @@ def _number(v):
     return f"{v:.4g}" if isinstance(v, (int, float)) else str(v)
 
 
-def sweep_title(s, data, measured=None):
+def sweep_title(s, data, measured=None, over=None, value=None):
     """A sweep plot's title: the figure's own (filled by grains from the resolved scene) when it
     has one, else what `grains sweep` ran: what is measured against what is swept, over which
-    values, of which scene, with which --set."""
+    values, of which scene, with which --set. `over` and `value` (a map of the swept values)
+    say it as the plot's x axis does where that is not the key itself."""
     if s.get("title"):
         return s["title"]
     what = measured or MEASURED.get(s.get("measure", ""), s.get("measure", "the measurement"))
     if s.get("method") and s.get("measure") == "gain":
         what += f" ({s['method']})"
     axis = s.get("x_axis") if isinstance(s.get("x_axis"), dict) else {}
-    over = axis.get("symbol") or s.get("over", "the swept key")
-    values = sorted(r["value"] for r in data if isinstance(r.get("value"), (int, float)))
+    over = over or axis.get("symbol") or s.get("over", "the swept key")
+    values = sorted((value or (lambda v: v))(r["value"]) for r in data
+                    if isinstance(r.get("value"), (int, float)))
     if len(values) > 1:
         span = f"{len(values)} points from {_number(values[0])} to {_number(values[-1])}"
     elif values:
@@ -649,14 +651,17 @@ def symbolise(fig):
 
 
 def declutter_ticks(fig):
-    """A linear axis whose tick labels run into each other (14.35014.375... on a narrow panel)
-    gets fewer ticks, until its labels stand apart."""
+    """A linear axis (or a log one within a decade) whose tick labels run into each other
+    (14.35014.375... on a narrow panel) gets fewer ticks, until its labels stand apart."""
     fig.canvas.draw()
     r = fig.canvas.get_renderer()
     for ax in fig.axes:
         for axis, scale, lim in ((ax.xaxis, ax.get_xscale(), ax.get_xlim),
                                  (ax.yaxis, ax.get_yscale(), ax.get_ylim)):
-            if scale != "linear" or not axis.get_visible():
+            # A log axis within a decade has evenly spaced ticks (readable_log_ticks): the same.
+            lo, hi = sorted(lim())
+            short_log = scale == "log" and lo > 0 and hi / lo < 10
+            if not (scale == "linear" or short_log) or not axis.get_visible():
                 continue
             for nbins in (6, 4, 3, 2):
                 boxes = labels_in_view(axis, lim(), r)
@@ -747,7 +752,9 @@ def dpdr(d, s, data):
     log_scale(ax, "x")
     log_scale(ax, "y")
     legend(ax)
-    ax.set_title(sweep_title(s, data, r"$(p_{on} - p_{off}) / p_{on}$"), fontsize=9)
+    ax.set_title(sweep_title(s, data, r"$(p_{on} - p_{off}) / p_{on}$",
+                             over=r"$(\sigma_{on} - \sigma_{off}) / \sigma_{on}$",
+                             value=lambda v: -v), fontsize=9)
     return save(fig, d, s.get("png", "dpdr.png"))
 
 

@@ -688,6 +688,12 @@ def test_control_grain_sweep_draws_dpdr(tmp_path):
     errors = check_figure("sweep (dpdr)", fig, d)
     assert not errors, "\n".join(errors)
     assert "p_{on}" in fig.axes[0].get_ylabel()
+    # Without a figure title, the sweep's own names the points as the x axis does (positive).
+    j = json.load(open(os.path.join(d, "summary.json")))
+    del j["title"]
+    write_json(os.path.join(d, "summary.json"), j)
+    title = plot.sweep(d).axes[0].get_title()
+    assert "from 1e-07 to 0.1" in title and "-0.1" not in title, title
 
 
 def test_md_gain_sweep_lists_no_invisible_linear_response(tmp_path):
@@ -783,6 +789,8 @@ def test_a_sweep_without_a_title_gets_one_from_the_sweep(kind, tmp_path):
     text = " ".join(t.get_text() for t in titles(fig)).replace("\n", " ")
     assert " against " in text, text
     axis = j.get("x_axis", {}).get("symbol", j.get("over"))
+    if kind == "dpdr":  # its x axis is (sigma_on - sigma_off)/sigma_on = -control_delta
+        axis = r"(\sigma_{on} - \sigma_{off}) / \sigma_{on}"
     assert axis in text, (axis, text)
     assert "--set gain.p_off=0.032" in text and "device.toml" in text, text
     assert not titles_inside(fig, kind)
