@@ -584,6 +584,14 @@ TEST(Input, FigureNamesThatMissAndKeylessSetsAreNamed) {
     EXPECT_HAS(r.err, "--set '=3' has no key");
 }
 
+// A target below the device's lowest nonzero mode lies in the gap above its zero mode, whose
+// edge is 0, not the zero mode's rounding (a negative frequency).
+TEST(Input, ATargetBelowTheLowestModeLiesInTheGapAboveTheZeroMode) {
+    const Cli r = run_cli("spectrum --set drive.omega=1");
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_HAS(r.out, "omega = 1 lies in the gap [0, 1.36478]");
+}
+
 // The new refusals must not refuse what the shipped figures measure (every curve and point).
 TEST(Input, ShippedFigureScenesPassTheMeasurementChecks) {
     for (const auto& e : fs::directory_iterator(fs::path(GRAINS_SOURCE_DIR) / "scenes" / "paper")) {

@@ -76,7 +76,11 @@ nlohmann::json measure_spectrum(const Scene& sc, PreparedScene& p, SpectrumData*
         j["spectra_iterations"] = ps.iterations;
     }
     if (target > 0.0) {
-        const Gap g = gap_containing(omega, target);
+        Gap g = gap_containing(omega, target);
+        // Below the lowest nonzero mode the gap's lower edge is the zero mode: 0, not its
+        // rounding (a signed sqrt of -2e-14 is -1.4e-7).
+        if (std::abs(g.low) <= 1e-6 && g.high > g.low)
+            g.low = 0.0;
         j["target_omega"] = target;
         j["target_in_gap"] = g.width() > sc.analysis.gap_threshold; // a gap, not mode spacing
         j["target_gap_low"] = g.low;
