@@ -827,6 +827,18 @@ TEST(Files, AnotherCommandsUnfinishedRunIsRefusedAsAnOut) {
     fs::remove_all(out);
 }
 
+// An --out through a folder that does not exist (`missing/../b`) is the folder it names, as the
+// lock takes it: the result is written there, not lost after the work.
+TEST(Files, AnOutThroughAMissingFolderIsTheFolderItNames) {
+    const fs::path root = fresh_dir("dotdot");
+    const ChildResult r = run_grains({"gain", "--set", "gain.periods=300", "--threads", "1",
+                                      "--out", (root / "missing" / ".." / "b").string()});
+    EXPECT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_TRUE(fs::exists(root / "b" / "summary.json"));
+    EXPECT_FALSE(fs::exists(root / "missing"));
+    fs::remove_all(root);
+}
+
 // A fresh run over an interrupted one of the same command says that it sets the finished parts
 // aside and how to keep them instead.
 TEST(Files, AFreshRunOverAnInterruptedOneSaysSo) {

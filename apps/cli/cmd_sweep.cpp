@@ -55,16 +55,22 @@ std::string units_line(const std::string& over, const std::vector<SweepColumn>& 
     for (const SweepColumn& c : columns)
         if (!c.label.empty())
             add(sweep_column_unit(c.name).value_or(""), c.label);
-    std::string line = "units:";
-    for (const auto& [u, h] : groups)
-        line += " " + h + ": " + u + ";";
-    bool time = false;
-    for (const auto& g : groups)
-        time = time || g.first.find("time") != std::string::npos;
     if (groups.empty())
         return "units: every column is a pure number";
+    // The simulation's time unit is said once, at the first unit made of it; the wall clock's
+    // seconds are seconds.
+    std::string line = "units:";
+    bool said_time = false;
+    for (const auto& [u, h] : groups) {
+        line += " " + h + ": " + (u == "s" ? std::string("seconds (wall clock)") : u);
+        if (!said_time && u.find("time") != std::string::npos) {
+            line += " (time = sqrt(m sigma^2 / eps))";
+            said_time = true;
+        }
+        line += ";";
+    }
     line.pop_back();
-    return line + (time ? " (time = sqrt(m sigma^2 / eps))" : "") + "; the rest are pure numbers";
+    return line + "; the rest are pure numbers";
 }
 
 void print_header(const std::string& over, const std::vector<SweepColumn>& columns) {

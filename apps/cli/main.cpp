@@ -326,9 +326,15 @@ int run_grains(int argc, char** argv, std::string& error) {
     add_no_plot(figure);
     CLI::Option* figure_resume_opt = resume_option(figure, figure_resume, "figure", "parts");
     // --resume DIR is the output folder too: --out, if given, must name the same one.
-    auto take_resume = [&](CLI::Option* opt, const std::string& dir) {
+    // A folder as the lock and the files both name it: `a/missing/../b` is `a/b` (a file
+    // written through the missing folder could not be created once the work was done).
+    const auto lexical = [](const std::string& p) {
+        return p.empty() ? p : std::filesystem::path(p).lexically_normal().string();
+    };
+    auto take_resume = [&](CLI::Option* opt, const std::string& given) {
         if (opt->count() == 0)
             return true;
+        const std::string dir = lexical(given);
         if (o.out_given && o.out != dir) {
             error = format("--resume %s and --out %s name different folders; give one", dir.c_str(),
                            o.out.c_str());
@@ -465,6 +471,8 @@ int run_grains(int argc, char** argv, std::string& error) {
     }
     for (const CLI::Option* opt : outs)
         o.out_given = o.out_given || opt->count() > 0;
+    if (o.out_given)
+        o.out = lexical(o.out);
     grains::set_plots_drawn(!o.no_plot);
     // An --out holding another command's unfinished run (hours of work waiting for --resume) is
     // refused: this command would remove its checkpoint. A finished result is replaced.
