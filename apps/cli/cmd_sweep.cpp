@@ -402,7 +402,6 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
             throw SceneError("--refine-max must be in [1, 1000], got " +
                              std::to_string(w.refine_max));
     }
-    say_planned_steps(m, w.over, values, scenes);
     SharedResults shared; // this sweep's, shared by its points
     auto point = [&](const Scene& sc, const std::vector<std::string>& sets) {
         if (m.check)
@@ -423,6 +422,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     KeptParts kept(o.out, o.resume, "sweep_checkpoint.json", "point",
                    part_fingerprint(base, command), values.size());
     kept.say_resumed("sweep");
+    say_planned_steps(m, w.over, values, scenes); // after a refused --resume, not before
     nlohmann::json head = {{"version", GRAINS_VERSION}, {"over", w.over},
                            {"measure", w.measure},      {"sets", o.sets},
                            {"values", values},          {"checkpoint", "sweep_checkpoint.json"}};

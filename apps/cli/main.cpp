@@ -384,13 +384,24 @@ int run_grains(int argc, char** argv, std::string& error) {
         commands += (commands.empty() ? "" : ", ") + c->get_name();
         names.push_back(c->get_name());
     }
+    // "unknown command 'figur'; did you mean 'figure'?": the nearest command, as for options.
+    const auto unknown_command = [&](const std::string& cmd) {
+        std::string near;
+        std::size_t best = std::max<std::size_t>(1, cmd.size() / 3) + 1;
+        for (const std::string& n : names)
+            if (const std::size_t d = grains::edit_distance(cmd, n); d < best) {
+                best = d;
+                near = "; did you mean '" + n + "'?";
+            }
+        return format("unknown command '%s'%s (the commands are %s)", cmd.c_str(), near.c_str(),
+                      commands.c_str());
+    };
     if (argc > 1 && argv[1][0] != '-') {
         std::string first = argv[1];
         if (first == "help" && argc > 2) { // grains help CMD: as grains CMD --help
             const std::string cmd = argv[2];
             if (std::find(names.begin(), names.end(), cmd) == names.end()) {
-                error = format("unknown command '%s'; the commands are %s", cmd.c_str(),
-                               commands.c_str());
+                error = unknown_command(cmd);
                 return grains::kExitUsage;
             }
             static std::string help_flag = "--help";
@@ -404,8 +415,7 @@ int run_grains(int argc, char** argv, std::string& error) {
             return 0;
         }
         if (std::find(names.begin(), names.end(), first) == names.end()) {
-            error = format("unknown command '%s'; the commands are %s", first.c_str(),
-                           commands.c_str());
+            error = unknown_command(first);
             return grains::kExitUsage;
         }
     }

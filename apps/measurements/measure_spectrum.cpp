@@ -192,6 +192,11 @@ MeasurementEntry spectrum_measurement() {
          },
          "", ""}};
     s.note = [](const nlohmann::json& r) {
+        // in_gap 0 is both "in a band" and "above every mode": the row says which.
+        if (r.value("target_above_spectrum", false) && r.contains("target_omega"))
+            return "  omega " + number_text(r["target_omega"].get<double>()) +
+                   " lies above the spectrum (omega_max " + number_text(r.value("omega_max", 0.0)) +
+                   "): in no band";
         if (!r.value("target_in_gap", false) || !r.contains("gap_low") ||
             r["target_gap_low"] == r["gap_low"])
             return std::string();
