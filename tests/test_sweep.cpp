@@ -195,6 +195,15 @@ TEST(SweepKeys, EveryDeclaredKeyIsASchemaKeyOrTable) {
     }
 }
 
+// The one "did you mean": the nearest name nearer than the bound, the first of equals, or none.
+TEST(SweepKeys, NearestNameIsTheFirstNearestWithinTheBound) {
+    const std::vector<std::string> names = {"gain", "ratio", "radio"};
+    EXPECT_EQ(nearest_name("ratoi", names, 3), "ratio");
+    EXPECT_EQ(nearest_name("rabio", names, 3), "ratio"); // ratio and radio at 1: the first
+    EXPECT_EQ(nearest_name("zzzzz", names, 3), "");
+    EXPECT_EQ(nearest_name("gian", names, 2), ""); // 2 edits: not nearer than 2
+}
+
 // A new column names its unit: the printed table's units line and summary.json's column_units
 // come from one table.
 TEST(SweepKeys, EveryColumnHasAUnit) {

@@ -288,20 +288,21 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
         std::string hint;
         const bool path = name.find('/') != std::string::npos ||
                           (name.size() > 5 && name.compare(name.size() - 5, 5, ".toml") == 0);
-        std::size_t best = std::max<std::size_t>(2, name.size() / 4) + 1;
-        std::string lower = name;
-        std::transform(lower.begin(), lower.end(), lower.begin(),
-                       [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-        for (const std::string& k : names) {
-            std::string kl = k;
-            std::transform(kl.begin(), kl.end(), kl.begin(),
+        // A name that differs only in case is the one meant, before any nearer spelling.
+        const auto lower = [](std::string t) {
+            std::transform(t.begin(), t.end(), t.begin(),
                            [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-            const std::size_t d = kl == lower ? 0 : edit_distance(name, k);
-            if (d < best) {
-                best = d;
-                hint = "; did you mean '" + k + "'?";
-            }
-        }
+            return t;
+        };
+        const auto same_case = std::find_if(names.begin(), names.end(), [&](const std::string& k) {
+            return lower(k) == lower(name);
+        });
+        const std::string meant =
+            same_case != names.end()
+                ? *same_case
+                : nearest_name(name, names, std::max<std::size_t>(2, name.size() / 4) + 1);
+        if (!meant.empty())
+            hint = "; did you mean '" + meant + "'?";
         if (path) {
             const std::string stem = std::filesystem::path(name).stem().string();
             const bool paper = std::find(names.begin(), names.end(), stem) != names.end();

@@ -376,14 +376,14 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                               [&](const SweepColumn& c) { return c.label == w.refine; });
         if (it == cols.end()) {
             // The nearest column name or heading, as a mistyped key gets.
-            std::string near;
-            std::size_t best = std::max<std::size_t>(2, w.refine.size() / 4) + 1;
+            std::vector<std::string> names;
             for (const SweepColumn& c : cols)
                 for (const std::string& n : {c.name, c.label})
-                    if (const std::size_t d = edit_distance(w.refine, n); !n.empty() && d < best) {
-                        best = d;
-                        near = "; did you mean '" + n + "'?";
-                    }
+                    if (!n.empty())
+                        names.push_back(n);
+            const std::string n =
+                nearest_name(w.refine, names, std::max<std::size_t>(2, w.refine.size() / 4) + 1);
+            const std::string near = n.empty() ? "" : "; did you mean '" + n + "'?";
             throw SceneError("--refine '" + w.refine + "' is not a column of this " + m.name +
                              " sweep" + near + " (its columns are " + names_of(cols) +
                              "; a printed heading such as 'ratio' is taken where it is unique)");

@@ -81,9 +81,8 @@ std::string unexpected_argument(const CLI::App& cmd) {
         if (!option)
             continue;
         const std::string flag = a.substr(0, a.find('='));
-        std::string nearest;
         const std::size_t core = flag.size() - std::min(flag.size(), flag.find_first_not_of('-'));
-        std::size_t best = std::max<std::size_t>(1, core / 3) + 1; // nearer than this, or none
+        const std::size_t best = std::max<std::size_t>(1, core / 3) + 1; // nearer, or none
         std::vector<std::string> flags = {"--help"};
         for (const CLI::Option* opt : cmd.get_options()) {
             for (const std::string& l : opt->get_lnames())
@@ -91,11 +90,7 @@ std::string unexpected_argument(const CLI::App& cmd) {
             for (const std::string& s : opt->get_snames())
                 flags.push_back("-" + s);
         }
-        for (const std::string& f : flags)
-            if (const std::size_t d = grains::edit_distance(flag, f); d < best && d < core) {
-                best = d;
-                nearest = f;
-            }
+        const std::string nearest = grains::nearest_name(flag, flags, std::min(best, core));
         return format("unknown option '%s' for %s%s (grains help %s lists its options)",
                       flag.c_str(), name.c_str(),
                       nearest.empty() ? "" : ("; did you mean '" + nearest + "'?").c_str(),
@@ -386,13 +381,9 @@ int run_grains(int argc, char** argv, std::string& error) {
     }
     // "unknown command 'figur'; did you mean 'figure'?": the nearest command, as for options.
     const auto unknown_command = [&](const std::string& cmd) {
-        std::string near;
-        std::size_t best = std::max<std::size_t>(1, cmd.size() / 3) + 1;
-        for (const std::string& n : names)
-            if (const std::size_t d = grains::edit_distance(cmd, n); d < best) {
-                best = d;
-                near = "; did you mean '" + n + "'?";
-            }
+        const std::string n =
+            grains::nearest_name(cmd, names, std::max<std::size_t>(1, cmd.size() / 3) + 1);
+        const std::string near = n.empty() ? "" : "; did you mean '" + n + "'?";
         return format("unknown command '%s'%s (the commands are %s)", cmd.c_str(), near.c_str(),
                       commands.c_str());
     };

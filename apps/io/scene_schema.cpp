@@ -1176,6 +1176,17 @@ std::vector<std::vector<std::string>> SchemaReader::string_lists(std::string_vie
     return out;
 }
 
+std::string nearest_name(std::string_view word, const std::vector<std::string>& names,
+                         std::size_t below) {
+    std::string nearest;
+    for (const std::string& n : names)
+        if (const std::size_t d = edit_distance(word, n); d < below) {
+            below = d;
+            nearest = n;
+        }
+    return nearest;
+}
+
 std::size_t edit_distance(std::string_view a, std::string_view b) {
     std::vector<std::size_t> row(b.size() + 1);
     for (std::size_t j = 0; j <= b.size(); ++j)

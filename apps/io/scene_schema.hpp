@@ -143,6 +143,10 @@ std::span<const SchemaKey> scene_schema();
 std::string nearest_keys(const std::string& key);
 // Edit distance (insertions, deletions, substitutions) between two names: keys, options.
 std::size_t edit_distance(std::string_view a, std::string_view b);
+// Of `names`, the nearest to `word` by edit_distance, nearer than `below` (the first of equals);
+// "" when none is: the "did you mean" of an unknown option, command, figure or column.
+std::string nearest_name(std::string_view word, const std::vector<std::string>& names,
+                         std::size_t below);
 // The entry of a dotted key, or nullptr.
 const SchemaKey* find_schema_key(std::string_view key);
 
