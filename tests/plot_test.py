@@ -523,40 +523,35 @@ def titles(fig):
     return t + [fig._suptitle] if fig._suptitle is not None else t
 
 
-def titles_inside(fig, kind):
-    """Every title lies inside the figure (none is cut off at an edge)."""
+def _outside(fig, kind, what, artists):
+    """Each artist of `artists` (title or legend, with its name in messages) that runs outside
+    the figure (cut off at an edge of the PNG)."""
     errors = []
     fig.canvas.draw()
     r = fig.canvas.get_renderer()
     box = fig.bbox
-    for t in titles(fig):
-        if not t.get_text().strip():
-            continue
-        e = t.get_window_extent(r)
+    for name, a in artists:
+        e = a.get_window_extent(r)
         if e.x0 < box.x0 - 1 or e.x1 > box.x1 + 1 or e.y0 < box.y0 - 1 or e.y1 > box.y1 + 1:
-            errors.append(f"{kind}: the title '{t.get_text()[:40]}...' runs outside the figure "
+            errors.append(f"{kind}: the {what} {name} runs outside the figure "
                           f"({e.x0:.0f}..{e.x1:.0f} x {e.y0:.0f}..{e.y1:.0f} of {box.width:.0f} x "
                           f"{box.height:.0f})")
     return errors
+
+
+def titles_inside(fig, kind):
+    """Every title lies inside the figure (none is cut off at an edge)."""
+    return _outside(fig, kind, "title", [(f"'{t.get_text()[:40]}...'", t) for t in titles(fig)
+                                         if t.get_text().strip()])
 
 
 def legends_inside(fig, kind):
     """Every legend lies inside the figure (none is cut off at an edge of the PNG)."""
-    errors = []
-    fig.canvas.draw()
-    r = fig.canvas.get_renderer()
-    box = fig.bbox
-    legends = [ax.get_legend() for ax in fig.axes] + list(fig.legends)
-    for leg in legends:
-        if leg is None or not leg.get_visible():
-            continue
-        e = leg.get_window_extent(r)
-        if e.x0 < box.x0 - 1 or e.x1 > box.x1 + 1 or e.y0 < box.y0 - 1 or e.y1 > box.y1 + 1:
-            first = leg.get_texts()[0].get_text()[:30] if leg.get_texts() else ""
-            errors.append(f"{kind}: the legend ('{first}'...) runs outside the figure "
-                          f"({e.x0:.0f}..{e.x1:.0f} x {e.y0:.0f}..{e.y1:.0f} of {box.width:.0f} x "
-                          f"{box.height:.0f})")
-    return errors
+    legends = [leg for leg in [ax.get_legend() for ax in fig.axes] + list(fig.legends)
+               if leg is not None and leg.get_visible()]
+    return _outside(fig, kind, "legend",
+                    [(f"('{leg.get_texts()[0].get_text()[:30] if leg.get_texts() else ''}'...)",
+                      leg) for leg in legends])
 
 
 def tick_labels_apart(fig, kind):
@@ -566,13 +561,10 @@ def tick_labels_apart(fig, kind):
     r = fig.canvas.get_renderer()
     for n, ax in enumerate(fig.axes):
         for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(ax.get_xlim() if axis is ax.xaxis else ax.get_ylim())
             boxes = [(t.label1.get_text(), t.label1.get_window_extent(r))
                      for t in axis.get_major_ticks()
-                     if t.label1.get_visible() and t.label1.get_text()]
-            lo, hi = sorted(ax.get_xlim() if axis is ax.xaxis else ax.get_ylim())
-            boxes = [(txt, b) for (txt, b), t in zip(boxes, [t for t in axis.get_major_ticks()
-                     if t.label1.get_visible() and t.label1.get_text()])
-                     if lo <= t.get_loc() <= hi]
+                     if t.label1.get_visible() and t.label1.get_text() and lo <= t.get_loc() <= hi]
             for i in range(len(boxes)):
                 for j in range(i + 1, len(boxes)):
                     (ta, a), (tb, b) = boxes[i], boxes[j]
