@@ -39,6 +39,7 @@ struct MethodSetup {
     const ForceTotals& totals; // of the current state, molecular where there are bodies
     double dt;
     double damping;                                   // the grains' viscous damping b
+    double rotational_damping;                        // the rigid bodies' spin damping
     std::span<const IntegrationMethod* const> others; // the methods already added
 };
 
@@ -72,6 +73,8 @@ class IntegrationMethod {
     // It takes over the grains velocity Verlet would move (a Langevin thermostat): the
     // integrator hands it that group and leaves Verlet out.
     virtual bool replaces_verlet() const { return false; }
+    // It moves the rigid bodies too (the integrator then leaves the rigid-body method out).
+    virtual bool moves_bodies() const { return false; }
     virtual void set_group(const GrainGroup&) {}
     virtual std::size_t bytes() const { return 0; }
 };

@@ -46,6 +46,13 @@ void Integrator::set_bodies(const State& st) {
 }
 
 void Integrator::set_rotational_damping(double b_rot) {
+    if (b_rot > 0.0)
+        for (const auto& m : added_)
+            if (m->moves_bodies())
+                throw std::invalid_argument(std::string("rotational damping > 0 with ") +
+                                            m->name() +
+                                            ", whose friction replaces it on the "
+                                            "rigid bodies");
     rigid_.set_rotational_damping(b_rot);
     ++generation_;
 }
@@ -90,7 +97,7 @@ void Integrator::sequence() {
     sequence_.push_back(grain_method);
     if (prescribed_.active())
         sequence_.push_back(&prescribed_);
-    if (rigid_.active())
+    if (rigid_.active() && !grain_method->moves_bodies())
         sequence_.push_back(&rigid_);
 }
 
@@ -116,6 +123,10 @@ void Integrator::add(std::unique_ptr<IntegrationMethod> m) {
     if (m->replaces_verlet() && verlet_.damping() > 0.0)
         throw std::invalid_argument(std::string(m->name()) +
                                     " replaces the damping b on its grains: set b = 0 first");
+    if (m->moves_bodies() && rigid_.rotational_damping() > 0.0)
+        throw std::invalid_argument(std::string(m->name()) +
+                                    " replaces the rotational damping on the rigid bodies: set "
+                                    "it to 0 first");
     added_.push_back(std::move(m));
     regroup();
     ++generation_;

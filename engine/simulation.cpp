@@ -90,7 +90,8 @@ void Simulation::attach_method(std::unique_ptr<IntegrationMethod> m) {
     std::vector<const IntegrationMethod*> others;
     for (const auto& o : integrator_.added())
         others.push_back(o.get());
-    m->attach(MethodSetup{st_, forces_, t, integrator_.dt(), integrator_.damping(), others});
+    m->attach(MethodSetup{st_, forces_, t, integrator_.dt(), integrator_.damping(),
+                          integrator_.rotational_damping(), others});
     integrator_.add(std::move(m));
 }
 

@@ -245,74 +245,105 @@ TEST_P(Thermostats, IdealGasSamplesT) {
         expect_within("<u^4> / 3 <u^2>^2", kurtosis_estimate(u4, u2), 1.0, 0.01);
 }
 
-// 3000 grains (two chunks of the parallel loops) in a dense liquid: 1 and 2 threads give the
-// same bits, the thermostat's noise keyed on step and grain, never on the thread.
-TEST_P(Thermostats, ThreadsBitIdentical) {
-    const Thermostat kind = GetParam();
-    auto run = [kind](int threads) {
-        State st = State::from_snapshot(test::random_packing(3000, 55.0, 55.0, false, 7));
-        test::thermal_start(st, 1e-3, 9);
-        Simulation sim(std::move(st), LinearSpring{}, 0.02, threads);
-        SimulationTestAccess::set_parallel_min(sim, 1);
-        add_thermostat(sim, kind, 2e-3, 17);
-        sim.advance(300);
-        return sim.state();
-    };
-    const State a = run(1), b = run(2);
-    EXPECT_TRUE(test::same_bits(a.ux, b.ux));
-    EXPECT_TRUE(test::same_bits(a.uy, b.uy));
-    EXPECT_TRUE(test::same_bits(a.vx, b.vx));
-    EXPECT_TRUE(test::same_bits(a.vy, b.vy));
-}
-
 INSTANTIATE_TEST_SUITE_P(Both, Thermostats,
                          ::testing::Values(Thermostat::langevin, Thermostat::bussi),
                          [](const auto& info) { return std::string(name_of(info.param)); });
 
-// Knobbed bodies: Bussi thermalises translation and spin together (dof 2 (N - 1) + N); the
-// Langevin thermostat refuses them.
-TEST(Thermostats, BussiOnRigidBodiesLangevinRefuses) {
+// n x n knobbed bodies (three knobs), `spacing` apart in a periodic box, with small velocities
+// of zero total momentum and masses 0.5 to 1.5 (inertias follow).
+State knobbed_gas(int n, double spacing) {
     std::vector<BodySpec> bodies;
-    for (int i = 0; i < 16; ++i) {
+    for (int i = 0; i < n * n; ++i) {
         BodySpec b;
-        b.x = 1.5 + 3.0 * (i % 4);
-        b.y = 1.5 + 3.0 * (i / 4);
+        b.x = spacing * (0.5 + i % n);
+        b.y = spacing * (0.5 + i / n);
         b.theta = 0.3 * i;
         b.vx = 0.02 * std::cos(1.1 * i);
         b.vy = 0.02 * std::sin(1.1 * i);
         b.omega = 0.01 * (i % 3 - 1);
+        b.mass = 0.5 + std::fmod(0.618034 * i, 1.0);
         b.geometry = KnobGeometry{3, 1.0, 0.5};
         bodies.push_back(b);
     }
-    const Box box{12.0, 12.0, true, true};
-    State st = make_body_state(box, 1.0, bodies);
-    double px = 0.0, py = 0.0; // zero total momentum (equal masses)
+    State st = make_body_state(Box{spacing * n, spacing * n, true, true}, 1.0, bodies);
+    double m = 0.0, px = 0.0, py = 0.0;
     for (const BodySpec& b : bodies) {
-        px += b.vx / 16.0;
-        py += b.vy / 16.0;
+        m += b.mass;
+        px += b.mass * b.vx;
+        py += b.mass * b.vy;
     }
     for (std::size_t b = 0; b < st.bodies.size(); ++b) {
-        st.vx[st.bodies.first[b]] -= px;
-        st.vy[st.bodies.first[b]] -= py;
+        st.vx[st.bodies.first[b]] -= px / m;
+        st.vy[st.bodies.first[b]] -= py / m;
         set_site_velocities(st, b);
     }
-    {
-        Simulation refused(st, LinearSpring{}, 0.01);
-        EXPECT_THROW(refused.add_method<LangevinMethod>(LangevinThermostat{1e-3}),
-                     std::invalid_argument);
+    return st;
+}
+
+// Per sample: the spin's u^2 = I omega^2 and u^4, averaged over bodies (each <u^2> = T).
+void add_spin_moments(const State& st, std::vector<double>& u2, std::vector<double>& u4) {
+    const RigidBodies& rb = st.bodies;
+    double s2 = 0.0, s4 = 0.0;
+    for (std::size_t b = 0; b < rb.size(); ++b) {
+        const double u = rb.inertia[b] * rb.omega[b] * rb.omega[b];
+        s2 += u;
+        s4 += u * u;
     }
+    u2.push_back(s2 / static_cast<double>(rb.size()));
+    u4.push_back(s4 / static_cast<double>(rb.size()));
+}
+
+// Knobbed rigid bodies in a dilute gas: Langevin's BAOAB in (x, y, theta) gives translation and
+// spin each the temperature T, and the spin Maxwell's distribution from a start of equal small
+// spins; Bussi rescales both together, so only their sum is its (the split between them follows
+// the rare collisions: far too slowly for a bar of 1.5%).
+TEST_P(Thermostats, KnobbedBodiesSampleT) {
+    const Thermostat kind = GetParam();
     const double T = 1e-3;
-    Simulation sim(std::move(st), LinearSpring{}, 0.01);
-    sim.add_method<BussiMethod>(BussiThermostat{T, 1.0, 21, 0});
-    sim.advance(5000);
-    std::vector<double> tk;
+    Simulation sim(knobbed_gas(4, 3.0), LinearSpring{}, 0.01);
+    add_thermostat(sim, kind, T, 21);
+    sim.advance(5000); // 50 time units: m / gamma <= 1.5, I / gamma_rot the same
+    std::vector<double> t, tt, tr, u2, u4;
     for (int k = 0; k < 20000; ++k) {
         sim.advance(10);
-        const KineticTemperature kt = kinetic_temperature(sim.state(), true);
-        tk.push_back(kt.temperature);
+        const KineticTemperature kt = kinetic_temperature(sim.state(), kind == Thermostat::bussi);
+        t.push_back(kt.temperature);
+        tt.push_back(2.0 * kt.translational / static_cast<double>(kt.dof_translational));
+        tr.push_back(2.0 * kt.rotational / static_cast<double>(kt.dof_rotational));
+        add_spin_moments(sim.state(), u2, u4);
     }
-    std::printf("Bussi thermostat, 16 knobbed bodies at T = %g:\n", T);
-    expect_within("<T_kin> (with spin)", mean_estimate(tk), T, 0.01);
+    std::printf("%s thermostat, 16 knobbed bodies at T = %g:\n", name_of(kind), T);
+    expect_within("<T_kin> (with spin)", mean_estimate(t), T, 0.01);
+    if (kind == Thermostat::bussi)
+        return;
+    expect_within("<T> of translation", mean_estimate(tt), T, 0.015);
+    expect_within("<T> of spin", mean_estimate(tr), T, 0.015);
+    expect_within("spin <u^4> / 3 <u^2>^2", kurtosis_estimate(u4, u2), 1.0, 0.02);
+}
+
+// 3000 grains in a dense liquid and 2500 knobbed bodies in a gas (each two chunks of the
+// parallel loops): 1 and 2 threads give the same bits, the thermostat's noise keyed on step and
+// grain or body, never on the thread.
+TEST_P(Thermostats, ThreadsBitIdentical) {
+    const Thermostat kind = GetParam();
+    State liquid = State::from_snapshot(test::random_packing(3000, 55.0, 55.0, false, 7));
+    test::thermal_start(liquid, 1e-3, 9);
+    for (const State& start : {liquid, knobbed_gas(50, 2.2)}) {
+        auto run = [&](int threads) {
+            Simulation sim(start, LinearSpring{}, 0.01, threads);
+            SimulationTestAccess::set_parallel_min(sim, 1);
+            add_thermostat(sim, kind, 2e-3, 17);
+            sim.advance(300);
+            return sim.state();
+        };
+        const State a = run(1), b = run(2);
+        EXPECT_TRUE(test::same_bits(a.ux, b.ux));
+        EXPECT_TRUE(test::same_bits(a.uy, b.uy));
+        EXPECT_TRUE(test::same_bits(a.vx, b.vx));
+        EXPECT_TRUE(test::same_bits(a.vy, b.vy));
+        EXPECT_TRUE(test::same_bits(a.bodies.theta, b.bodies.theta));
+        EXPECT_TRUE(test::same_bits(a.bodies.omega, b.bodies.omega));
+    }
 }
 
 // What the thermostats refuse: bad values, the damping b beside Langevin's friction, a second
@@ -338,6 +369,16 @@ TEST(Thermostats, Refusals) {
     EXPECT_THROW(sim.add_method<BussiMethod>(BussiThermostat{1.0}), std::invalid_argument);
     sim.start_drive(Drive{0, 1e-3, 1.0, 0.0, false});
     EXPECT_THROW(sim.advance(1), std::logic_error);
+
+    // On rigid bodies Langevin's friction replaces the rotational damping as it does b.
+    Simulation bodies(knobbed_gas(3, 3.0), LinearSpring{}, 0.01);
+    EXPECT_THROW(bodies.add_method<LangevinMethod>(LangevinThermostat{1.0, 1.0, 0, 0, 0.0}),
+                 std::invalid_argument);
+    bodies.set_rotational_damping(0.1);
+    EXPECT_THROW(bodies.add_method<LangevinMethod>(LangevinThermostat{1.0}), std::invalid_argument);
+    bodies.set_rotational_damping(0.0);
+    bodies.add_method<LangevinMethod>(LangevinThermostat{1.0});
+    EXPECT_THROW(bodies.set_rotational_damping(0.1), std::invalid_argument);
 }
 
 // A thermostat with the box barostat (the barostat wraps it, as listed): 1 and 2 threads agree.
