@@ -23,6 +23,7 @@
 #include "protocols/inherent_structure.hpp"
 #include "protocols/knobbed_mixture.hpp"
 #include "protocols/melt.hpp"
+#include "thermal_helpers.hpp"
 
 using grains::test::same_bits;
 
@@ -425,6 +426,48 @@ TEST(CrystallizeConstantPressure, TheColdSolidHoldsTheTargetPressure) {
     const ForceTotals f = sim.compute_forces_and_totals();
     EXPECT_NEAR(pressure_with_kinetic(sim.state(), f) / sc.crystallize.pressure, 1.0, 1e-3);
     EXPECT_LT(sim.state().box.area(), 0.8 * a0); // it compressed from the opened cell
+}
+
+// The melt under the Langevin thermostat (crystallize.thermostat = "langevin") on the periodic
+// box of knobbed grains: its bath exchanges momentum, so the samples count 2 N translational
+// degrees of freedom (2 (N - 1) would read 30 / 29 of T: 3.4% high), and the second half of each
+// of four melts has the thermostat's temperature within its error; the cooling then starts
+// from zero total momentum, as after a Bussi melt.
+TEST(CrystallizeConstantPressure, ALangevinMeltHoldsTheTargetTemperature) {
+    const SceneText t = scene_text("crystallize_pressure.toml");
+    const Scene sc = parse_scene(t.text, t.source,
+                                 {"crystallize.thermostat=langevin", "crystallize.melt_time=600"});
+    const Snapshot lattice = build_snapshot(sc);
+    std::vector<double> temperatures;
+    for (std::size_t ic = 0; ic < 4; ++ic) {
+        const Mixture m = make_mixture(sc, lattice, ic, 0);
+        const RestartPoint c =
+            start_point(sc, lattice.box, m,
+                        crystallize_dt(sc, make_body_state(lattice.box, sc.law.eps, m.bodies)));
+        Simulation sim = start_trajectory(sc, lattice.box, c, false);
+        std::vector<PathSample> path;
+        (void)melt(sim, sc, m, ic, 0, path, false);
+        const KineticTemperature free = kinetic_temperature(sim.state(), false);
+        EXPECT_EQ(sample_of(sim, m, sc.lattice.sigma, sim.time(), 0, 0).temperature,
+                  free.temperature);
+        for (std::size_t i = path.size() / 2; i < path.size(); ++i)
+            temperatures.push_back(path[i].temperature);
+        start_cooling(sim, sc);
+        double px = 0.0, py = 0.0;
+        for (std::size_t i = 0; i < sim.state().size(); ++i)
+            if (std::isfinite(sim.state().inv_mass[i])) {
+                px += sim.state().vx[i] / sim.state().inv_mass[i];
+                py += sim.state().vy[i] / sim.state().inv_mass[i];
+            }
+        EXPECT_LT(std::hypot(px, py), 1e-15);
+    }
+    const double mean = test::independent_mean(temperatures).mean;
+    const double error = test::blocking_error(temperatures);
+    const double target = sc.crystallize.start_temperature;
+    std::printf("Langevin melt, 4 x 30 knobbed grains: <T> = %.5g +- %.2g (target %.5g)\n", mean,
+                error, target);
+    EXPECT_LT(std::abs(mean - target), 3.0 * error);
+    EXPECT_LT(error, 0.012 * target); // a 3.4% bias fails by three of these
 }
 
 } // namespace

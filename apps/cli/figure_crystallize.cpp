@@ -161,9 +161,10 @@ NkkvstCurves run_nkkvst_curves(const CommonOptions& o, const SceneText& t,
                             {"wall_seconds", s["wall_seconds"]},
                             {"all_runs_wall_seconds",
                              s.value("all_runs_wall_seconds", s["wall_seconds"].get<double>())}};
-        for (const char* k : {"rounds", "finished_by", "selection", "select_until_cold",
-                              "liquid_psi6", "final_psi6", "random_placement_final_nkk_over_n",
-                              "cold_over_final_packing_fraction"})
+        for (const char* k :
+             {"rounds", "finished_by", "selection", "select_until_cold", "liquid_psi6",
+              "final_psi6", "liquid_temperature", "random_placement_final_nkk_over_n",
+              "cold_over_final_packing_fraction"})
             if (s.contains(k))
                 c[k] = s[k];
         out.curves.push_back(c);

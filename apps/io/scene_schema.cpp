@@ -89,6 +89,7 @@ constexpr std::string_view kFigureKinds[] = {"",
 constexpr std::string_view kEnsembles[] = {"constant_volume", "constant_pressure"};
 constexpr std::string_view kCrystallizeMethods[] = {"cooling", "umbrella"};
 constexpr std::string_view kSelections[] = {"instantaneous", "persistent", "inherent"};
+constexpr std::string_view kThermostats[] = {"bussi", "langevin"};
 constexpr std::int64_t kKnobCounts[] = {0, 3, 6};
 constexpr std::string_view kFigurePlots[] = {"", "gain_curves", "gain_ratio", "gain_ratio_pon"};
 
@@ -634,6 +635,16 @@ constexpr SchemaKey kSchema[] = {
            "sampling's copies melt as long as its copy 0, the cooling's initial condition")
         .sym(R"(melt tolerance)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::melt_tolerance>),
+    str("crystallize.thermostat", "bussi",
+        "crystallize at constant pressure: the melt's thermostat at start_temperature, "
+        "\"bussi\" (stochastic velocity rescaling, time constant 1 or tau_p where shorter: "
+        "global, it barely disturbs the dynamics) or \"langevin\" (BAOAB on every body and "
+        "spin, friction <M> / that time: local, it holds every body at T)",
+        kThermostats)
+        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
+            using T = Scene::Crystallize::Thermostat;
+            sc.crystallize.thermostat = rd.string(k) == "langevin" ? T::langevin : T::bussi;
+        }),
     number("crystallize.pressure_tolerance", 0.02, kPos, "1",
            "crystallize: at constant pressure a run ends cold only once the measured pressure (the "
            "piston's wall force / Lx, or the box barostat's) is within this fraction of the target")

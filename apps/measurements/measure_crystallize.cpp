@@ -347,6 +347,7 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     nlohmann::json per = nlohmann::json::array();
     std::vector<nlohmann::json> full;
     std::vector<double> finals, liquids, liquid_phi, final_phi, rounds, liquid_psi6, final_psi6;
+    std::vector<double> liquid_t;     // per IC: the melt's mean kinetic temperature
     std::vector<double> random_final; // per IC: random placement on its final Voronoi graph
     std::vector<double> cold_ratio;   // per IC: phi when first below kColdTemperature / final
     std::map<std::string, long> stops, finishes;
@@ -356,6 +357,7 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         const double ic = j["ic"].get<double>();
         double phi_sum = 0.0, phi_cold = -1.0;
         long phi_n = 0;
+        std::vector<double> melt_t; // the melt's kinetic temperatures
         for (const auto& row : j["path"]) {
             const PathSample s = sample_from_json(row);
             if (phi_cold < 0.0 && s.phase != 0 && s.temperature < kColdTemperature)
@@ -365,8 +367,17 @@ MeasureResult run_crystallize(const MeasureInput& in) {
                               static_cast<double>(s.round), s.pressure});
             if (s.phase == 0) {
                 phi_sum += core_area / s.area;
+                melt_t.push_back(s.temperature);
                 ++phi_n;
             }
+        }
+        if (melt_t.size() >= 2) { // its second half: the first holds the start's transient
+            const std::size_t h = melt_t.size() / 2;
+            double t_sum = 0.0;
+            for (std::size_t i = h; i < melt_t.size(); ++i)
+                t_sum += melt_t[i];
+            j["liquid_temperature"] = t_sum / static_cast<double>(melt_t.size() - h);
+            liquid_t.push_back(j["liquid_temperature"].get<double>());
         }
         j["liquid_packing_fraction"] = phi_n > 0 ? phi_sum / static_cast<double>(phi_n) : 0.0;
         j["final_packing_fraction"] = core_area / j["final_area"].get<double>();
@@ -408,6 +419,8 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     if (c.constant_pressure) {
         s["pressure"] = c.pressure;
         s["barostat"] = lattice.box.periodic_y ? "box barostat (isotropic)" : "wall piston";
+        s["melt_thermostat"] =
+            c.thermostat == Scene::Crystallize::Thermostat::langevin ? "langevin" : "bussi";
     }
     if (c.umbrella) {
         s["copies"] = c.copies;
@@ -447,6 +460,13 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     // Mean local hexatic order over the Voronoi neighbours: 1 on a perfect hexagonal lattice.
     s["liquid_psi6"] = mean_and_error(liquid_psi6);
     s["final_psi6"] = mean_and_error(final_psi6);
+    // The mean kinetic temperature of the melt's second half (constant pressure: thermostatted
+    // at start_temperature), to judge the thermostat by.
+    if (!liquid_t.empty()) {
+        s["liquid_temperature"] = mean_and_error(liquid_t);
+        if (c.constant_pressure)
+            s["liquid_temperature"]["thermostat_target"] = c.start_temperature;
+    }
     s["dt"] = per[0]["dt"];
     s["temperature_dof"] = momentum_fixed(lattice.box)
                                ? "2 per grain less 2 (momentum fixed), 1 per knobbed grain"
@@ -513,6 +533,16 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
     std::printf("  packing fraction liquid %s, final %s; psi6 liquid %s, final %s\n",
                 me("liquid_packing_fraction", 4).c_str(), me("final_packing_fraction", 4).c_str(),
                 me("liquid_psi6", 3).c_str(), me("final_psi6", 3).c_str());
+    if (j.contains("liquid_temperature")) {
+        const nlohmann::json& lt = j["liquid_temperature"];
+        std::printf("  liquid kinetic temperature (the melt's second half) %.4g +- %.2g",
+                    lt["mean"].get<double>(), lt["stderr"].get<double>());
+        if (lt.contains("thermostat_target"))
+            std::printf(
+                " (thermostat at %.4g: %+.1f%%)", lt["thermostat_target"].get<double>(),
+                100.0 * (lt["mean"].get<double>() / lt["thermostat_target"].get<double>() - 1.0));
+        std::printf("\n");
+    }
     if (j.contains("cold_over_final_packing_fraction")) {
         const nlohmann::json& c = j["cold_over_final_packing_fraction"];
         std::printf("  cold / final packing-fraction ratio (phi when T first fell below %.0e, "

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "barostat_method.hpp"
+#include "langevin_method.hpp"
 #include "model/knobbed_body.hpp"
 #include "model/walls.hpp"
 #include "order_parameters.hpp"
@@ -555,7 +556,9 @@ PathSample sample_of(const Simulation& sim, const Mixture& m, double sigma, doub
         r = knobbed_pairs(std::move(g), m.knobbed);
     }
     s.time = time;
-    s.temperature = kinetic_temperature(sim.state(), momentum_fixed(sim.state().box)).temperature;
+    // A Langevin bath exchanges momentum with the grains: their centre of mass is free then.
+    const bool fixed = momentum_fixed(st.box) && sim.method<LangevinMethod>() == nullptr;
+    s.temperature = kinetic_temperature(st, fixed).temperature;
     s.nkk = static_cast<long>(r.n_kk);
     s.edges = static_cast<long>(r.n_edges);
     s.nkk_over_n = static_cast<double>(r.n_kk) / static_cast<double>(m.core.size());

@@ -5,7 +5,9 @@
 #include <cstdint>
 
 #include "barostat_method.hpp"
+#include "body_state.hpp"
 #include "bussi_method.hpp"
+#include "langevin_method.hpp"
 #include "piston_method.hpp"
 
 namespace grains {
@@ -23,6 +25,24 @@ void set_box_noise(Simulation& sim, double temperature, std::uint64_t seed, std:
         b->set_noise(temperature, seed, stream);
     if (PistonMethod* p = sim.method<PistonMethod>())
         p->set_noise(temperature, seed, stream);
+}
+
+// Removes the bodies' centre-of-mass velocity (mass-weighted; knob sites follow their body).
+void remove_drift(State& st) {
+    double m = 0.0, px = 0.0, py = 0.0;
+    for (std::size_t i = 0; i < st.size(); ++i)
+        if (std::isfinite(st.inv_mass[i])) { // a plain grain or a body's core; sites are massless
+            m += 1.0 / st.inv_mass[i];
+            px += st.vx[i] / st.inv_mass[i];
+            py += st.vy[i] / st.inv_mass[i];
+        }
+    for (std::size_t i = 0; i < st.size(); ++i)
+        if (std::isfinite(st.inv_mass[i])) {
+            st.vx[i] -= px / m;
+            st.vy[i] -= py / m;
+        }
+    for (std::size_t b = 0; b < st.bodies.size(); ++b)
+        set_site_velocities(st, b);
 }
 
 double mean_area(const std::vector<PathSample>& path, std::size_t b, std::size_t e) {
@@ -98,7 +118,16 @@ MeltOutcome melt(Simulation& sim, const Scene& sc, const Mixture& m, std::size_t
     // holds T_start against the heat of the placement's overlaps and of the compression (tau_p
     // = 20 ran the melt 13% hot): one time unit, or tau_p where that is shorter.
     const double tau = std::min(1.0, barostat_time_of(sc, m.bodies));
-    sim.add_method<BussiMethod>(BussiThermostat{c.start_temperature, tau, seed, stream});
+    if (c.thermostat == Scene::Crystallize::Thermostat::langevin) {
+        // Friction <M> / tau: a body of the mean mass forgets its velocity in tau.
+        double mass = 0.0;
+        for (const BodySpec& b : m.bodies)
+            mass += b.mass / static_cast<double>(m.bodies.size());
+        sim.add_method<LangevinMethod>(
+            LangevinThermostat{c.start_temperature, mass / tau, seed, stream});
+    } else {
+        sim.add_method<BussiMethod>(BussiThermostat{c.start_temperature, tau, seed, stream});
+    }
     set_box_noise(sim, c.start_temperature, seed, stream);
     run_sampled(sim, sc, m, melt_steps, path, observe);
     for (int extra = 0;; ++extra) {
@@ -118,6 +147,13 @@ void melt_more(Simulation& sim, const Scene& sc, const Mixture& m, std::vector<P
 
 void start_cooling(Simulation& sim, const Scene& sc) {
     sim.remove_method<BussiMethod>();
+    if (sim.method<LangevinMethod>() != nullptr) {
+        sim.remove_method<LangevinMethod>();
+        // Its bath left the grains a drift; a periodic box's cooling conserves momentum, as
+        // after a Bussi melt, so it starts from zero.
+        if (momentum_fixed(sim.state().box))
+            remove_drift(sim.state());
+    }
     set_box_noise(sim, 0.0, 0, 0);
     sim.set_damping(sc.crystallize.damping);
     sim.set_rotational_damping(sc.crystallize.rotational_damping);

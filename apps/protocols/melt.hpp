@@ -1,8 +1,8 @@
 #pragma once
 // The melt before a cooling. At constant pressure it samples the isothermal-isobaric ensemble
-// at (crystallize.start_temperature, crystallize.pressure): a Bussi thermostat on the bodies
-// (time constant 1, or tau_p where shorter) and the barostat's (or piston's) noise at that
-// temperature.
+// at (crystallize.start_temperature, crystallize.pressure): a thermostat on the bodies
+// (crystallize.thermostat: Bussi's with time constant 1, or tau_p where shorter, or Langevin's
+// with friction <M> / that time) and the barostat's (or piston's) noise at that temperature.
 // It runs crystallize.melt_time, then on in quarters of it until the packing fraction is
 // stationary (the mean areas of the last two quarters agree within crystallize.melt_tolerance),
 // at most four melt times in all. At constant volume it runs melt_time at constant energy.

@@ -166,6 +166,9 @@ struct Scene {
         double persist_time = 10.0;
         double quench_damping = 0.3, quench_time = 100.0;
         bool select_until_cold = false; // a round without a drop holds instead of ending it
+        // The constant-pressure melt's thermostat (protocols/melt).
+        enum class Thermostat { bussi, langevin };
+        Thermostat thermostat = Thermostat::bussi;
         std::vector<double> snapshot_nkk;
         bool operator==(const Crystallize&) const = default;
     } crystallize;
