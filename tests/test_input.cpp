@@ -293,6 +293,20 @@ TEST(Input, SchemaTypeErrorsEchoTheValue) {
     EXPECT_EQ(load_error({"dynamics.damping=\"a\\u001bb\""}).find('\x1b'), std::string::npos);
 }
 
+// A string row's choices map to the enum's values in order, and anything else is refused.
+TEST(Input, ChoiceRowsGiveTheEnumValueTheyName) {
+    using C = Scene::Crystallize;
+    const auto parsed = [](const std::string& set) {
+        return parse_scene(builtin_device_scene(), "dev.toml", {set}).crystallize;
+    };
+    EXPECT_EQ(parsed("crystallize.selection=instantaneous").selection, C::Selection::instantaneous);
+    EXPECT_EQ(parsed("crystallize.selection=persistent").selection, C::Selection::persistent);
+    EXPECT_EQ(parsed("crystallize.selection=inherent").selection, C::Selection::inherent);
+    EXPECT_EQ(parsed("crystallize.thermostat=bussi").thermostat, C::Thermostat::bussi);
+    EXPECT_EQ(parsed("crystallize.thermostat=langevin").thermostat, C::Thermostat::langevin);
+    EXPECT_HAS(load_error({"crystallize.thermostat=nose_hoover"}), "nose_hoover");
+}
+
 // Class 7: grains run broke contacts and said nothing.
 TEST(Input, RunReportsAChangedContactNetwork) {
     const fs::path out =
@@ -591,8 +605,8 @@ TEST(Input, FigureNamesThatMissAndKeylessSetsAreNamed) {
 // "in a band".
 TEST(Input, ASweepRowAboveTheSpectrumSaysSo) {
     const fs::path out = own_out("above_spectrum");
-    const Cli r = run_cli("sweep --over pressure.target --values 0.1,0.25 --no-plot --out " +
-                          out.string());
+    const Cli r =
+        run_cli("sweep --over pressure.target --values 0.1,0.25 --no-plot --out " + out.string());
     EXPECT_EQ(r.rc, 0) << r.err;
     EXPECT_HAS(r.out, "omega 14.9 lies above the spectrum (omega_max 13.67");
     EXPECT_EQ(r.out.find("lies above the spectrum"), r.out.rfind("lies above the spectrum"))

@@ -118,6 +118,16 @@ template <auto Part, auto Field> void part(Scene& sc, SchemaReader& rd, std::str
     auto& f = (sc.*Part).*Field;
     f = read_as<std::remove_reference_t<decltype(f)>>(rd, k);
 }
+// An enum field from a string row whose choices list its values in the enum's order (the row
+// has refused any other string before this runs).
+template <auto Part, auto Field, const auto& Choices>
+void choice_part(Scene& sc, SchemaReader& rd, std::string_view k) {
+    auto& f = (sc.*Part).*Field;
+    const std::string v = rd.string(k);
+    for (std::size_t i = 0; i < std::size(Choices); ++i)
+        if (Choices[i] == v)
+            f = static_cast<std::remove_reference_t<decltype(f)>>(i);
+}
 
 MassPattern pattern_of(const std::string& s) {
     if (s == "uniform")
@@ -641,10 +651,7 @@ constexpr SchemaKey kSchema[] = {
         "global, it barely disturbs the dynamics) or \"langevin\" (BAOAB on every body and "
         "spin, friction <M> / that time: local, it holds every body at T)",
         kThermostats)
-        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
-            using T = Scene::Crystallize::Thermostat;
-            sc.crystallize.thermostat = rd.string(k) == "langevin" ? T::langevin : T::bussi;
-        }),
+        .into(choice_part<&Scene::crystallize, &Scene::Crystallize::thermostat, kThermostats>),
     number("crystallize.pressure_tolerance", 0.02, kPos, "1",
            "crystallize: at constant pressure a run ends cold only once the measured pressure (the "
            "piston's wall force / Lx, or the box barostat's) is within this fraction of the target")
@@ -685,13 +692,7 @@ constexpr SchemaKey kSchema[] = {
         "quenched at rest in the ensemble, on a copy: checked where the instantaneous N_kk has "
         "dropped, at most once per sample_every steps of a copy; docs/model.md)",
         kSelections)
-        .into([](Scene& sc, SchemaReader& rd, std::string_view k) {
-            using S = Scene::Crystallize::Selection;
-            const std::string v = rd.string(k);
-            sc.crystallize.selection = v == "persistent"
-                                           ? S::persistent
-                                           : (v == "inherent" ? S::inherent : S::instantaneous);
-        }),
+        .into(choice_part<&Scene::crystallize, &Scene::Crystallize::selection, kSelections>),
     number("crystallize.persist_time", 10.0, kPos, "time",
            "crystallize (selection = \"persistent\"): how long a drop must hold, at every check, "
            "to win a round; less than crystallize.round_time")

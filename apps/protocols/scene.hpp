@@ -161,13 +161,13 @@ struct Scene {
         long watch_every = 20;
         // What umbrella sampling selects on: the N_kk at a check, one that holds at every
         // check for persist_time, or its inherent structure's (protocols/inherent_structure).
-        enum class Selection { instantaneous, persistent, inherent };
+        enum class Selection { instantaneous, persistent, inherent }; // the schema row's order
         Selection selection = Selection::instantaneous;
         double persist_time = 10.0;
         double quench_damping = 0.3, quench_time = 100.0;
         bool select_until_cold = false; // a round without a drop holds instead of ending it
         // The constant-pressure melt's thermostat (protocols/melt).
-        enum class Thermostat { bussi, langevin };
+        enum class Thermostat { bussi, langevin }; // the schema row's order
         Thermostat thermostat = Thermostat::bussi;
         std::vector<double> snapshot_nkk;
         bool operator==(const Crystallize&) const = default;
