@@ -26,6 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/command_context.hpp"
 #include "io/output.hpp"
 
 using namespace grains;
@@ -946,4 +947,41 @@ TEST(Files, ReusedFolderHoldsOnlyThisCommandsFilesAfterAnyOther) {
             EXPECT_NE(read_all(d / n), "old\n") << commands[i].first << ": " << n << " is stale";
     }
     fs::remove_all(root);
+}
+
+// Two commands one after another in one process (a Python session) share nothing: the second
+// starts with a fresh clock, no resume line and no folders, and the first's lock ended with it.
+// Two at once are refused; outside a command a file goes into place at once and a lock is
+// refused.
+TEST(Files, EachCommandOwnsItsClockFoldersAndResumeLine) {
+    using namespace grains;
+    const fs::path d = fresh_dir("command_context");
+    const std::string out = (d / "out").string();
+    {
+        CommandContext first;
+        char a0[] = "grains", a1[] = "sweep";
+        char* argv[] = {a0, a1};
+        record_command_line(2, argv);
+        { PhaseTimer t(AppPhase::analysis); }
+        EXPECT_GT(command_clock()->seconds(AppPhase::analysis), 0.0);
+        EXPECT_EQ(resume_command(out), "grains sweep --resume " + out);
+        lock_out_dir(out);
+        const int fd = ::open((d / "out" / ".grains-lock").c_str(), O_RDWR);
+        ASSERT_GE(fd, 0);
+        EXPECT_NE(::flock(fd, LOCK_EX | LOCK_NB), 0) << "the command holds its folder";
+        ::close(fd);
+        EXPECT_THROW(CommandContext second, std::logic_error);
+    }
+    EXPECT_EQ(command_clock(), nullptr);
+    EXPECT_FALSE(fs::exists(d / "out" / ".grains-lock")) << "the lock ended with its command";
+    {
+        CommandContext next;
+        EXPECT_EQ(command_clock()->seconds(AppPhase::analysis), 0.0);
+        EXPECT_EQ(resume_command(out), "grains --resume " + out);
+        lock_out_dir(out); // free again
+        finish_outputs();
+    }
+    EXPECT_THROW(lock_out_dir(out), std::logic_error);
+    EXPECT_FALSE(stage_file((d / "t").string(), (d / "out" / "x.csv").string()));
+    fs::remove_all(d);
 }

@@ -50,11 +50,4 @@ void keep_crystallize_part(MeasureInput& in, const CommonOptions& o, const std::
     in.resume = o.resume && std::filesystem::exists(dir / "crystallize_checkpoint.json");
 }
 
-void set_resume_folder_once(const std::string& dir) {
-    static bool set = false;
-    if (!set)
-        set_resume_folder(dir);
-    set = true;
-}
-
 } // namespace grains

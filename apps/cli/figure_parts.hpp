@@ -27,8 +27,4 @@ void keep_finite_part(KeptParts& kept, std::size_t i, const nlohmann::json& part
 // and resumes them when --resume was given and that checkpoint is there.
 void keep_crystallize_part(MeasureInput& in, const CommonOptions& o, const std::string& sub);
 
-// The top-level figure's folder, named by every part's resume command (nested figures and
-// their sweeps keep the first).
-void set_resume_folder_once(const std::string& dir);
-
 } // namespace grains

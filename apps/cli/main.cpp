@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/command_context.hpp"
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
 #include "io/configuration_file.hpp"
@@ -633,7 +634,7 @@ int main(int argc, char** argv) {
     // Past a file-size limit (ulimit -f) a write then fails with EFBIG and is reported like a
     // full disk, instead of the process being killed mid-file.
     std::signal(SIGXFSZ, SIG_IGN);
-    grains::AppClock::instance().start();
+    grains::CommandContext command; // its clock starts here
     // Under mpirun every rank runs the command; only rank 0 prints and writes
     // (partition::is_root()).
     grains::partition::init(&argc, &argv);

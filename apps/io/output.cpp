@@ -211,10 +211,6 @@ void plot(const std::string& kind, const std::string& dir) {
         defer_plot(kind, dir);
 }
 
-namespace {
-std::atomic<bool> g_plots_drawn{true};
-} // namespace
-
 // An argument as a POSIX shell reads it back: bare when it holds only safe bytes, else quoted.
 std::string shell_word(const std::string& s) {
     const bool plain =
@@ -226,10 +222,6 @@ std::string shell_word(const std::string& s) {
     for (char c : s)
         q += c == '\'' ? std::string("'\\''") : std::string(1, c);
     return q + "'";
-}
-
-void set_plots_drawn(bool drawn) {
-    g_plots_drawn = drawn;
 }
 
 namespace {
@@ -270,7 +262,7 @@ void draw_plot(const std::string& kind, const std::string& dir) {
         return;
     }
     const std::string py = plot_interpreter();
-    if (!g_plots_drawn) {
+    if (!plots_drawn()) {
         std::fprintf(stderr, "no figure drawn (--no-plot); to draw it: %s\n",
                      plot_command(kind, dir).c_str());
         return;

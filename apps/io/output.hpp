@@ -65,9 +65,8 @@ void write_summary(const std::string& dir, nlohmann::json j);
 // or a failing script is a warning on stderr with the reason.
 void plot(const std::string& kind, const std::string& dir);
 void draw_plot(const std::string& kind, const std::string& dir);
-// --no-plot: draw_plot draws nothing and prints the command that draws it later instead (a
-// sub-second sweep spends its time in matplotlib).
-void set_plots_drawn(bool drawn);
+// --no-plot (set_plots_drawn, output_folder.hpp): draw_plot draws nothing and prints the
+// command that draws it later instead (a sub-second sweep spends its time in matplotlib).
 // The command line that draws it (for messages).
 std::string plot_command(const std::string& kind, const std::string& dir);
 

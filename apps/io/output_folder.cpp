@@ -22,6 +22,7 @@
 #include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
 #include "parallel/partition.hpp"
+#include "protocols/command_local.hpp"
 
 namespace grains {
 
@@ -38,7 +39,9 @@ struct HeldFolder {
     std::vector<fs::path> created; // folders this process created, innermost first
 };
 
-struct Folders {
+} // namespace
+
+struct OutputFolders {
     std::mutex mu;
     std::vector<HeldFolder> locked;
     std::vector<fs::path> staged;                      // folders whose files wait
@@ -47,11 +50,22 @@ struct Folders {
     std::vector<std::pair<std::string, std::string>> plots;
     std::vector<std::pair<fs::path, fs::path>> aside; // (file rewritten in place, its old self)
     std::vector<std::pair<fs::path, std::string>> announced; // (folder, its line), not yet said
+    bool plots_drawn = true;                                 // false: --no-plot
 };
 
-Folders& folders() {
-    static Folders f;
-    return f;
+namespace {
+
+// The live command's folders, or nullptr outside a command.
+OutputFolders* live_folders() {
+    return CommandLocal<OutputFolders>::current();
+}
+
+// The same where only a command may act (taking a lock, staging a folder).
+OutputFolders& command_folders(const char* what) {
+    OutputFolders* f = live_folders();
+    if (!f)
+        throw std::logic_error(std::string("cannot ") + what + " outside a command");
+    return *f;
 }
 
 fs::path key_of(const std::string& p) {
@@ -61,7 +75,7 @@ fs::path key_of(const std::string& p) {
 }
 
 // The announced line of folder `key`, once, on stderr (f.mu held).
-void say_announced_locked(Folders& f, const fs::path& key) {
+void say_announced_locked(OutputFolders& f, const fs::path& key) {
     for (auto it = f.announced.begin(); it != f.announced.end(); ++it)
         if (it->first == key) {
             std::fprintf(stderr, "%s\n", it->second.c_str());
@@ -183,17 +197,17 @@ std::string unfinished_run_of_another(const std::string& dir, const std::string&
 }
 
 void announce_folder(const std::string& dir, const std::string& line) {
-    if (!partition::is_root())
+    if (!partition::is_root() || !live_folders())
         return;
-    Folders& f = folders();
+    OutputFolders& f = *live_folders();
     std::lock_guard<std::mutex> g(f.mu);
     f.announced.emplace_back(key_of(dir), line);
 }
 
 void folder_in_use(const std::string& dir) {
-    if (!partition::is_root())
+    if (!partition::is_root() || !live_folders())
         return;
-    Folders& f = folders();
+    OutputFolders& f = *live_folders();
     const fs::path key = key_of(dir);
     std::lock_guard<std::mutex> g(f.mu);
     say_announced_locked(f, key);
@@ -202,7 +216,7 @@ void folder_in_use(const std::string& dir) {
 void lock_out_dir(const std::string& dir) {
     if (!partition::is_root())
         return;
-    Folders& f = folders();
+    OutputFolders& f = command_folders("lock an output folder");
     const fs::path key = key_of(dir);
     std::lock_guard<std::mutex> g(f.mu);
     for (const HeldFolder& h : f.locked)
@@ -263,7 +277,7 @@ void lock_out_dir(const std::string& dir) {
 void stage_out_dir(const std::string& dir) {
     if (!partition::is_root())
         return;
-    Folders& f = folders();
+    OutputFolders& f = command_folders("stage an output folder");
     const fs::path key = key_of(dir);
     std::lock_guard<std::mutex> g(f.mu);
     if (!contains(f.staged, key))
@@ -271,7 +285,9 @@ void stage_out_dir(const std::string& dir) {
 }
 
 bool stage_file(const std::string& tmp, const std::string& final) {
-    Folders& f = folders();
+    if (!live_folders())
+        return false; // a library call's file: renamed into place at once
+    OutputFolders& f = *live_folders();
     const fs::path key = key_of(final);
     std::lock_guard<std::mutex> g(f.mu);
     f.written.insert(key);
@@ -288,7 +304,9 @@ bool stage_file(const std::string& tmp, const std::string& final) {
 }
 
 void replace_in_place(const std::string& path) {
-    Folders& f = folders();
+    if (!live_folders())
+        return; // a library call: no command's outcome to restore it by
+    OutputFolders& f = *live_folders();
     const fs::path key = key_of(path);
     std::lock_guard<std::mutex> g(f.mu);
     for (const auto& [p, old] : f.aside)
@@ -306,7 +324,9 @@ void replace_in_place(const std::string& path) {
 }
 
 void keep_output(const std::string& path) {
-    Folders& f = folders();
+    if (!live_folders())
+        return;
+    OutputFolders& f = *live_folders();
     std::lock_guard<std::mutex> g(f.mu);
     f.written.insert(key_of(path));
 }
@@ -340,13 +360,17 @@ void say_removed(const fs::path& dir, std::vector<std::string> removed, const ch
 } // namespace
 
 void defer_plot(const std::string& kind, const std::string& dir) {
-    Folders& f = folders();
+    if (!live_folders())
+        return; // a library call draws nothing
+    OutputFolders& f = *live_folders();
     std::lock_guard<std::mutex> g(f.mu);
     f.plots.emplace_back(kind, dir);
 }
 
 void finish_outputs() {
-    Folders& f = folders();
+    if (!live_folders())
+        return;
+    OutputFolders& f = *live_folders();
     std::vector<std::pair<std::string, std::string>> plots;
     std::vector<std::pair<fs::path, fs::file_time_type>> figures_before;
     {
@@ -434,7 +458,9 @@ void finish_outputs() {
 }
 
 void abandon_outputs() {
-    Folders& f = folders();
+    if (!live_folders())
+        return;
+    OutputFolders& f = *live_folders();
     std::lock_guard<std::mutex> g(f.mu);
     for (const auto& [tmp, final] : f.tmp)
         ::unlink(tmp.c_str());
@@ -470,6 +496,22 @@ void abandon_outputs() {
                 break;
     }
     release_locks(f.locked);
+}
+
+void set_plots_drawn(bool drawn) {
+    if (OutputFolders* f = live_folders())
+        f->plots_drawn = drawn;
+}
+
+bool plots_drawn() {
+    const OutputFolders* f = live_folders();
+    return !f || f->plots_drawn;
+}
+
+CommandOutputs::CommandOutputs() : scope_(std::make_unique<CommandLocal<OutputFolders>::Scope>()) {}
+
+CommandOutputs::~CommandOutputs() {
+    abandon_outputs(); // a command that neither finished nor abandoned leaves no temporaries
 }
 
 } // namespace grains

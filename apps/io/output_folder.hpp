@@ -5,10 +5,35 @@
 // temporary beside its final name; only when the command has succeeded are they renamed into
 // place, then the files grains writes that this run did not are removed, then the plots drawn.
 // A failure at any point removes the temporaries and leaves the previous result as it was.
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "protocols/command_local.hpp"
+
 namespace grains {
+
+// The folders one command writes: its locks, staged files, set-aside files, deferred plots and
+// announced lines. A command holds one CommandOutputs from its start to its end; the functions
+// below act on it. Outside a command (a library call) nothing is staged, set aside, announced
+// or drawn, files go into place at once, and taking a lock or staging a folder is refused
+// (std::logic_error). Its end abandons what neither finish_outputs nor abandon_outputs took.
+struct OutputFolders;
+class CommandOutputs {
+  public:
+    CommandOutputs();
+    ~CommandOutputs();
+    CommandOutputs(const CommandOutputs&) = delete;
+    CommandOutputs& operator=(const CommandOutputs&) = delete;
+
+  private:
+    std::unique_ptr<CommandLocal<OutputFolders>::Scope> scope_;
+};
+
+// Whether the command's plots are drawn (false: --no-plot, the data only; the plot command is
+// printed instead). Outside a command: true.
+void set_plots_drawn(bool drawn);
+bool plots_drawn();
 
 // What shows that DIR holds the result of another command than the one whose own files are
 // `own` (its CSV and its checkpoint, e.g. sweep.csv and sweep_checkpoint.json): a figure's
@@ -31,8 +56,8 @@ void announce_folder(const std::string& dir, const std::string& line);
 // DIR is about to receive this run's first file (a checkpoint): its announced line, if any.
 void folder_in_use(const std::string& dir);
 
-// Creates DIR if needed and takes its lock for the rest of the process (again for a folder
-// this process holds: nothing). A folder another process holds is refused at once with an
+// Creates DIR if needed and takes its lock for the rest of the command (again for a folder
+// this command holds: nothing). A folder another process holds is refused at once with an
 // OutputError naming the folder and the holder's PID. Does nothing where this process writes
 // no outputs (MPI ranks other than 0).
 void lock_out_dir(const std::string& dir);

@@ -12,19 +12,17 @@
 #include "io/output.hpp"
 #include "io/scene_schema.hpp"
 #include "parallel/partition.hpp"
+#include "protocols/command_local.hpp"
 
 namespace grains {
 
 namespace {
 
-std::vector<std::string>& command_line() {
-    static std::vector<std::string> args;
-    return args;
-}
-
-std::string& resume_folder() {
-    static std::string dir;
-    return dir;
+// The live command's line, or an empty one outside a command (where nothing is kept).
+const ResumeLine& resume_line() {
+    static const ResumeLine none;
+    const ResumeLine* r = CommandLocal<ResumeLine>::current();
+    return r ? *r : none;
 }
 
 // What the parts kept in DIR and the folders below it have finished, read back from their
@@ -72,8 +70,18 @@ nlohmann::json finished_in(const std::string& dir) {
 
 } // namespace
 
+void set_resume_folder_once(const std::string& dir) {
+    ResumeLine* r = CommandLocal<ResumeLine>::current();
+    if (r && r->folder_fixed)
+        return;
+    set_resume_folder(dir);
+    if (r)
+        r->folder_fixed = true;
+}
+
 void set_resume_folder(const std::string& dir) {
-    resume_folder() = dir;
+    if (ResumeLine* r = CommandLocal<ResumeLine>::current())
+        r->folder = dir;
     if (!partition::is_root() || dir.empty())
         return;
     // Between two parts no part's notice is in charge: this one keeps what their checkpoints
@@ -85,11 +93,13 @@ void set_resume_folder(const std::string& dir) {
 }
 
 void record_command_line(int argc, char** argv) {
-    command_line().assign(argv, argv + argc);
+    if (ResumeLine* r = CommandLocal<ResumeLine>::current())
+        r->args.assign(argv, argv + argc);
 }
 
 std::string resume_command(const std::string& dir) {
-    const std::vector<std::string>& args = command_line();
+    const std::vector<std::string>& args = resume_line().args;
+    const std::string& folder = resume_line().folder;
     std::string out;
     bool has_resume = false;
     for (const std::string& a : args) {
@@ -102,7 +112,7 @@ std::string resume_command(const std::string& dir) {
         out = "grains";
     if (!has_resume) {
         out.append(" --resume ");
-        out.append(shell_word(resume_folder().empty() ? dir : resume_folder()));
+        out.append(shell_word(folder.empty() ? dir : folder));
     }
     return out;
 }
@@ -120,8 +130,9 @@ void write_interrupted_summary(const std::string& dir, nlohmann::json summary, i
     // folder, the one the user resumes, and says what every part there has finished (the parts
     // before this one are done), with the running part's folder and its own record.
     std::string at = dir;
-    if (!resume_folder().empty() && resume_folder() != dir) {
-        at = resume_folder();
+    const std::string& folder = resume_line().folder;
+    if (!folder.empty() && folder != dir) {
+        at = folder;
         nlohmann::json whole = finished_in(at);
         whole.erase("interrupted_between_parts");
         whole["part_folder"] = dir;

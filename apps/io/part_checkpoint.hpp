@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -20,13 +21,24 @@
 
 namespace grains {
 
-// The command line this process runs (main records it), and the command that continues a run
-// kept in DIR: the same arguments with --resume DIR (each quoted for a POSIX shell as needed).
+// What the command's interrupts print to continue it, one per command (CommandLocal<ResumeLine>):
+// its arguments and the folder its resume names.
+struct ResumeLine {
+    std::vector<std::string> args;
+    std::string folder;
+    bool folder_fixed = false; // set_resume_folder_once has named it
+};
+
+// The command line the live command runs (main records it), and the command that continues a
+// run kept in DIR: the same arguments with --resume DIR (each quoted for a POSIX shell as
+// needed; outside a command, "grains --resume DIR").
 void record_command_line(int argc, char** argv);
 std::string resume_command(const std::string& dir);
 // The folder a command's resume names when its parts live below it (a figure's curves in
-// DIR/curveN): resume_command then names this one, whatever folder the part's is.
+// DIR/curveN): resume_command then names this one, whatever folder the part's is. The _once
+// form names it only the first time in a command (a figure's curves do not rename it).
 void set_resume_folder(const std::string& dir);
+void set_resume_folder_once(const std::string& dir);
 
 // The run a part checkpoint belongs to: the resolved scene with the command's own choices
 // (`command`, e.g. the swept key and its values) under the key "command", so a resume with

@@ -271,8 +271,9 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
             bar.update(static_cast<double>(counter.report(team.rank == 0 ? done : 0)));
     };
     // This rank's share: its wall time and what the engine and the analysis spent in it.
-    const Timings engine0 = AppClock::instance().engine().total();
-    const double analysis0 = AppClock::instance().seconds(AppPhase::analysis);
+    const AppClock* clock = command_clock(); // none: a library call, its shares unmeasured
+    const Timings engine0 = clock ? clock->engine().total() : Timings{};
+    const double analysis0 = clock ? clock->seconds(AppPhase::analysis) : 0.0;
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<JobResult> local;
     const auto hooked = with_throw_hook(job);
@@ -282,8 +283,8 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
         run_team_units(team, mine, threads, hooked, after, local);
     RankShare share;
     share.wall = seconds_since(t0);
-    share.engine = AppClock::instance().engine().total() - engine0;
-    share.analysis = AppClock::instance().seconds(AppPhase::analysis) - analysis0;
+    share.engine = clock ? clock->engine().total() - engine0 : Timings{};
+    share.analysis = clock ? clock->seconds(AppPhase::analysis) - analysis0 : 0.0;
     share.units = static_cast<long>(mine.size());
     for (std::size_t k = 0; k < mine.size(); ++k) {
         if (local[k].rank < 0) // not a team mate's error: this rank's

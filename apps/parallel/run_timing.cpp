@@ -1,6 +1,7 @@
 #include "parallel/run_timing.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,22 +12,28 @@ namespace grains {
 
 namespace {
 
-// Rank 0's record of every rank's shares (main thread only).
-struct RankRecord {
-    std::vector<RankShare> by_rank;   // summed over the dealt sets
-    std::vector<long> units;          // units run, per rank
-    std::vector<double> unit_seconds; // every unit's seconds, set after set, in unit order
-};
+// The command's record, or an empty one outside a command.
+const RankRecord& rank_record() {
+    static const RankRecord none;
+    const RankRecord* r = CommandLocal<RankRecord>::current();
+    return r ? *r : none;
+}
 
-RankRecord& rank_record() {
-    static RankRecord r;
-    return r;
+// The live command's clock: the breakdown is its report.
+const AppClock& clock_of_command() {
+    const AppClock* c = command_clock();
+    if (!c)
+        throw std::logic_error("a timing breakdown outside a command");
+    return *c;
 }
 
 } // namespace
 
 void add_rank_shares(const std::vector<RankShare>& by_rank) {
-    RankRecord& rec = rank_record();
+    RankRecord* live = CommandLocal<RankRecord>::current();
+    if (!live) // a dealt set outside a command (a library call): no record to add to
+        return;
+    RankRecord& rec = *live;
     rec.by_rank.resize(std::max(rec.by_rank.size(), by_rank.size()));
     rec.units.resize(rec.by_rank.size());
     std::vector<std::pair<std::size_t, double>> units;
@@ -53,8 +60,8 @@ struct Breakdown {
 };
 
 Breakdown breakdown() {
-    Timings e = AppClock::instance().engine().total();
-    const AppClock& c = AppClock::instance();
+    const AppClock& c = clock_of_command();
+    Timings e = c.engine().total();
     Breakdown b;
     b.wall = c.wall_seconds();
     double analysis = c.seconds(AppPhase::analysis);

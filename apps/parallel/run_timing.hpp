@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "protocols/command_local.hpp"
 #include "protocols/phase_timer.hpp"
 #include "timings.hpp"
 
@@ -23,7 +24,16 @@ struct RankShare {
     std::vector<std::pair<std::size_t, double>> unit_seconds; // (unit, seconds), once per unit
 };
 
-// Rank 0 adds every rank's share of one dealt set (index = rank); shares of later sets add up.
+// Rank 0's record of every rank's shares (main thread only), one per command
+// (CommandLocal<RankRecord>).
+struct RankRecord {
+    std::vector<RankShare> by_rank;   // summed over the dealt sets
+    std::vector<long> units;          // units run, per rank
+    std::vector<double> unit_seconds; // every unit's seconds, set after set, in unit order
+};
+
+// Rank 0 adds every rank's share of one dealt set (index = rank) to the command's record;
+// shares of later sets add up.
 void add_rank_shares(const std::vector<RankShare>& by_rank);
 
 // {"wall_seconds", "work_seconds", "parallel_jobs", "sections": {name: {"seconds", "percent"}}}.

@@ -455,7 +455,7 @@ Simulation start_trajectory(const Scene& sc, const Box& lattice_box, const Resta
     box.Lx = c.lx;
     box.Ly = c.ly;
     Simulation sim(make_body_state(box, sc.law.eps, c.bodies), sc.law, c.dt, 1, scene_skin(sc),
-                   &AppClock::instance().engine());
+                   command_ledger());
     sim.use_absolute_positions(); // a thermal run: no displacement below a coordinate's rounding
     if (cooling) {
         sim.set_damping(sc.crystallize.damping);

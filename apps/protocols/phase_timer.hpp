@@ -1,10 +1,12 @@
 #pragma once
-// A command's clock: its wall time, the engine's parts (the ledger every Simulation the command
-// makes reports to) and the apps' share, analysis and output, added by scoped timers. One
-// command runs per process, so the process holds one (instance()).
+// A command's clock: its wall time from its start, the engine's parts (the ledger every
+// Simulation the command makes reports to) and the apps' share, analysis and output, added by
+// scoped timers. The command owns it (CommandLocal<AppClock>, command_local.hpp); outside a
+// command nothing is timed.
 #include <atomic>
 #include <chrono>
 
+#include "protocols/command_local.hpp"
 #include "timings.hpp"
 
 namespace grains {
@@ -13,8 +15,6 @@ enum class AppPhase { analysis, output };
 
 class AppClock {
   public:
-    static AppClock& instance();
-    void start() { t0_ = std::chrono::steady_clock::now(); }
     double wall_seconds() const {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     }
@@ -34,13 +34,24 @@ class AppClock {
     TimingLedger engine_;
 };
 
+// The live command's clock (nullptr outside a command).
+inline AppClock* command_clock() {
+    return CommandLocal<AppClock>::current();
+}
+// The ledger a Simulation of the live command reports to (nullptr outside a command: none).
+inline TimingLedger* command_ledger() {
+    AppClock* c = command_clock();
+    return c ? &c->engine() : nullptr;
+}
+
 // Adds the time of its scope to one phase. Nested scopes of the same phase are not used.
 class PhaseTimer {
   public:
     explicit PhaseTimer(AppPhase p) : p_(p), t0_(std::chrono::steady_clock::now()) {}
     ~PhaseTimer() {
-        AppClock::instance().add(
-            p_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
+        if (AppClock* c = command_clock())
+            c->add(p_,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
     }
     PhaseTimer(const PhaseTimer&) = delete;
     PhaseTimer& operator=(const PhaseTimer&) = delete;

@@ -59,7 +59,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     p.lattice = build_snapshot(sc);
     p.time_step = choose_time_step(sc, p.lattice); // refuses a dt above the limit: nothing ran
     p.sim = std::make_unique<Simulation>(State::from_snapshot(p.lattice), sc.law, p.time_step.dt,
-                                         threads, scene_skin(sc), &AppClock::instance().engine());
+                                         threads, scene_skin(sc), command_ledger());
     Simulation& sim = *p.sim;
     // Relaxation is bounded (PressureTarget::max_fire_steps) and, once it takes more than a few
     // seconds, reports its progress on stderr.
