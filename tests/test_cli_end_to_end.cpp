@@ -1045,7 +1045,7 @@ TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
     }
     EXPECT_NE(slurp(d / "log").find("grains figure --scene FILE"), std::string::npos);
     // With options but no name it is still refused, naming the figures.
-    EXPECT_EQ(run_cli({"figure", "--out", (d / "o").string()}, d / "log"), 2) << slurp(d / "log");
+    EXPECT_EQ(run_cli({"figure", "--out", (d / "o").string()}, d / "log"), 64) << slurp(d / "log");
     EXPECT_NE(slurp(d / "log").find("needs a figure name"), std::string::npos);
     EXPECT_FALSE(fs::exists(d / "o"));
     fs::remove_all(d);

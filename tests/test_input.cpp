@@ -512,10 +512,10 @@ TEST(Input, MemoryAndSweepSizesAreBoundedUpFront) {
     const std::string mem = load_error({"lattice.nx=100000", "lattice.ny=900"});
     EXPECT_HAS(mem, "GiB");
     EXPECT_HAS(mem, "this machine's memory");
-    EXPECT_THROW(parse_values("1:3:2.7"), SceneError);
-    EXPECT_THROW(parse_values("1:2:1e9"), SceneError);
-    EXPECT_THROW(parse_values("1,inf"), SceneError);
-    EXPECT_THROW(parse_values("1:nan:3"), SceneError);
+    EXPECT_THROW(parse_values("1:3:2.7"), UsageError);
+    EXPECT_THROW(parse_values("1:2:1e9"), UsageError);
+    EXPECT_THROW(parse_values("1,inf"), UsageError);
+    EXPECT_THROW(parse_values("1:nan:3"), UsageError);
     EXPECT_EQ(parse_values("1:3:3").size(), 3u);
     const fs::path out = own_out("sweep_failed");
     const Cli r = run_cli("sweep --over pressure.target --values 0.7,0.8 --out " + out.string());
@@ -584,7 +584,7 @@ TEST(Input, ExitCodesAreDistinctAndDocumented) {
 // figure of that name); a --set with no key is the command line's error, as one with no value.
 TEST(Input, FigureNamesThatMissAndKeylessSetsAreNamed) {
     Cli r = run_cli("figure AllPart_W");
-    EXPECT_EQ(r.rc, kExitScene);
+    EXPECT_EQ(r.rc, kExitUsage); // the command line names what does not exist, as an option
     EXPECT_HAS(r.err, "did you mean 'AllPart_w'?");
     r = run_cli("figure BandGp");
     EXPECT_HAS(r.err, "did you mean 'BandGap'?");
@@ -599,6 +599,16 @@ TEST(Input, FigureNamesThatMissAndKeylessSetsAreNamed) {
     r = run_cli("figur");
     EXPECT_EQ(r.rc, kExitUsage);
     EXPECT_HAS(r.err, "did you mean 'figure'?");
+    // A choice of CLI11's and the sweep's own options: the same exit and the same hint.
+    r = run_cli("sweep --measure gian --over drive.omega --values 1,2");
+    EXPECT_EQ(r.rc, kExitUsage);
+    EXPECT_HAS(r.err, "did you mean 'gain'?");
+    r = run_cli("sweep --measure gain --over drive.omega --values 1,2,3 --refine ratoi");
+    EXPECT_EQ(r.rc, kExitUsage);
+    EXPECT_HAS(r.err, "did you mean 'ratio'?");
+    r = run_cli("sweep --over drive.omega --values 1,x");
+    EXPECT_EQ(r.rc, kExitUsage);
+    EXPECT_HAS(r.err, "'x' is not a number");
 }
 
 // In a spectrum sweep's row, a target above every mode says so: in_gap 0 alone would read as

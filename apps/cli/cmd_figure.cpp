@@ -200,7 +200,7 @@ std::string scene_name_in(const std::string& file) {
 // It names the default folder out/NAME and the drawing NAME.png.
 std::string custom_figure_name(const std::string& file, const std::string& name) {
     if (!name.empty())
-        throw SceneError("grains figure takes a figure NAME or --scene FILE, not both (got '" +
+        throw UsageError("grains figure takes a figure NAME or --scene FILE, not both (got '" +
                          shown(name) + "' and --scene " + shown(file) + ")");
     for (const std::string& c :
          {plain_name(scene_name_in(file)), plain_name(std::filesystem::path(file).stem().string())})
@@ -310,7 +310,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
                    std::string(" scene file of your own is drawn with grains figure --scene ") +
                    name;
         }
-        throw SceneError(name.empty()
+        throw UsageError(name.empty()
                              ? "grains figure needs a figure name; the figures are " + known
                              : "no figure '" + shown(name) + "'" + hint + " (the figures are " +
                                    known + ")");

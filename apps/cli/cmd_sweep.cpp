@@ -384,7 +384,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
             const std::string n =
                 nearest_name(w.refine, names, std::max<std::size_t>(2, w.refine.size() / 4) + 1);
             const std::string near = n.empty() ? "" : "; did you mean '" + n + "'?";
-            throw SceneError("--refine '" + w.refine + "' is not a column of this " + m.name +
+            throw UsageError("--refine '" + w.refine + "' is not a column of this " + m.name +
                              " sweep" + near + " (its columns are " + names_of(cols) +
                              "; a printed heading such as 'ratio' is taken where it is unique)");
         }
@@ -392,14 +392,14 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
         rows.set_refine_column(refine_at);
         if (values.size() < 3 || !std::is_sorted(values.begin(), values.end()) ||
             std::adjacent_find(values.begin(), values.end()) != values.end())
-            throw SceneError("--refine needs --values of at least 3 distinct values in "
+            throw UsageError("--refine needs --values of at least 3 distinct values in "
                              "increasing order (a grid to bracket the maximum on), got '" +
                              w.values + "'");
         if (!(w.refine_tol >= 0.0) || !std::isfinite(w.refine_tol))
-            throw SceneError("--refine-tol must be >= 0 (0: the grid spacing / 1000), got " +
+            throw UsageError("--refine-tol must be >= 0 (0: the grid spacing / 1000), got " +
                              number_text(w.refine_tol));
         if (w.refine_max < 1 || w.refine_max > 1000)
-            throw SceneError("--refine-max must be in [1, 1000], got " +
+            throw UsageError("--refine-max must be in [1, 1000], got " +
                              std::to_string(w.refine_max));
     }
     SharedResults shared; // this sweep's, shared by its points

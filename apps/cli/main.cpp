@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <new>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -204,6 +205,23 @@ int list_figures() {
 }
 
 // The command line run on this rank: the exit status, and the error line when it is not 0.
+// CLI11's "--measure: gian not in {spectrum,gain,...}": "; did you mean 'gain'?" for the
+// nearest choice, as a mistyped option or command gets ("" when none is near).
+std::string choice_hint(const std::string& what) {
+    const std::size_t colon = what.find(": "), in = what.find(" not in {"), close = what.rfind('}');
+    if (colon == std::string::npos || in == std::string::npos || close == std::string::npos ||
+        in < colon || close < in)
+        return "";
+    const std::string value = what.substr(colon + 2, in - colon - 2);
+    std::vector<std::string> choices;
+    std::stringstream list(what.substr(in + 9, close - in - 9));
+    for (std::string c; std::getline(list, c, ',');)
+        choices.push_back(c);
+    const std::string n =
+        grains::nearest_name(value, choices, std::max<std::size_t>(2, value.size() / 4) + 1);
+    return n.empty() ? "" : "; did you mean '" + n + "'?";
+}
+
 int run_grains(int argc, char** argv, std::string& error) {
     CLI::App app{"grains: simulator and analysis toolkit for 2D granular crystals"};
     app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
@@ -446,7 +464,8 @@ int run_grains(int argc, char** argv, std::string& error) {
             return grains::kExitUsage;
         }
         if (dynamic_cast<const CLI::ValidationError*>(&e) && !command.empty()) {
-            error = format("%s (grains help %s lists its options)", what.c_str(), command.c_str());
+            error = format("%s%s (grains help %s lists its options)", what.c_str(),
+                           choice_hint(what).c_str(), command.c_str());
             return grains::kExitUsage;
         }
         // A mistyped option says so first: it is often why a required one is missing.
@@ -596,6 +615,10 @@ int run_grains(int argc, char** argv, std::string& error) {
             rc == 0 ? grains::finish_outputs() : grains::abandon_outputs();
             return rc;
         }
+    } catch (const grains::UsageError& e) {
+        error = e.what();
+        grains::abandon_outputs();
+        return grains::kExitUsage;
     } catch (const grains::SceneError& e) {
         error = e.what();
         grains::abandon_outputs();

@@ -21,9 +21,9 @@ std::vector<double> parse_values(const std::string& spec) {
         const double v = t.empty() ? 0.0 : std::strtod(t.c_str(), &end);
         if (t.empty() || end != t.c_str() + t.size() ||
             std::isspace(static_cast<unsigned char>(t[0])))
-            throw SceneError("--values '" + spec + "': '" + t + "' is not a number");
+            throw UsageError("--values '" + spec + "': '" + t + "' is not a number");
         if (!std::isfinite(v))
-            throw SceneError("--values '" + spec + "': '" + t +
+            throw UsageError("--values '" + spec + "': '" + t +
                              "' is not a finite number (the largest is 1.8e308)");
         return v;
     };
@@ -33,16 +33,16 @@ std::vector<double> parse_values(const std::string& spec) {
         for (std::string t; std::getline(ss, t, ':');)
             p.push_back(t);
         if (p.size() < 3 || p.size() > 4 || (p.size() == 4 && p[3] != "log"))
-            throw SceneError("--values '" + spec + "' must be start:stop:n or start:stop:n:log");
+            throw UsageError("--values '" + spec + "' must be start:stop:n or start:stop:n:log");
         const double a = num(p[0]), b = num(p[1]), nv = num(p[2]);
         const bool lg = p.size() == 4;
         if (!(nv >= 1.0 && nv <= static_cast<double>(kMaxSweepPoints)) || nv != std::floor(nv))
-            throw SceneError("--values '" + spec + "': the count n = '" + p[2] +
+            throw UsageError("--values '" + spec + "': the count n = '" + p[2] +
                              "' must be a whole number in [1, " + std::to_string(kMaxSweepPoints) +
                              "]");
         const int n = static_cast<int>(nv);
         if (lg && (a <= 0 || b <= 0))
-            throw SceneError("--values '" + spec + "': a log sweep needs positive ends");
+            throw UsageError("--values '" + spec + "': a log sweep needs positive ends");
         // Powers of ten, so that a decade grid gives the decades (1e-8,
         // not 1.0000000000000001e-08), and the ends as typed: a last digit can decide a result
         // (docs/sweeps.md).
@@ -60,11 +60,11 @@ std::vector<double> parse_values(const std::string& spec) {
     for (std::string t; std::getline(ss, t, ',');) {
         out.push_back(num(t));
         if (out.size() > kMaxSweepPoints)
-            throw SceneError("--values '" + spec.substr(0, 40) + "...' lists more than " +
+            throw UsageError("--values '" + spec.substr(0, 40) + "...' lists more than " +
                              std::to_string(kMaxSweepPoints) + " points");
     }
     if (out.empty())
-        throw SceneError("--values is empty");
+        throw UsageError("--values is empty");
     return out;
 }
 

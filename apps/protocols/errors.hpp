@@ -23,6 +23,12 @@ struct PartialFailure : std::runtime_error {
     explicit PartialFailure(const std::string& what) : std::runtime_error(what) {}
 };
 
+// The command line names what does not exist (a figure, a sweep's --refine column): exit 64,
+// as CLI11's own usage errors; the message names what is wrong and the nearest choice.
+struct UsageError : std::invalid_argument {
+    explicit UsageError(const std::string& what) : std::invalid_argument(what) {}
+};
+
 // An output folder or file that cannot be written (exit status 4); the message names the path.
 struct OutputError : std::runtime_error {
     explicit OutputError(const std::string& what) : std::runtime_error(what) {}
