@@ -1041,7 +1041,7 @@ def switch(d):
             for key, mark, lab, at in (("t_s1", "o", "on -> off", 1.25),
                                        ("t_s2", "x", "off -> on", 1 / 1.25)):
                 ts = s.get(f"{key}_periods", -1)
-                if ts is not None and ts > 0:
+                if ts is not None and ts > 0 and s.get("switching_times_defined") is not False:
                     lo, up = ts_errors(s, key)
                     sided = f"{key}_error_lower_periods" in s
                     ax.errorbar([ts], [thr * at], xerr=[[lo], [up]], fmt=mark, c="k", ms=6,
@@ -1066,20 +1066,24 @@ def switch(d):
             return f"${ts:.3g}_{{-{lo:.2g}}}^{{+{up:.2g}}}$"
 
         idle = s.get("switches") is False
+        undefined = s.get("switching_times_defined") is False  # b = 0: nothing decays
         ax.set_title(f"b = {s['damping']:g}: " + (
             "nothing switches: F1 on <= off, no switching times" if idle else
+            "switching times not defined (nothing decays: no steady state before $t^*$)"
+            if undefined else
             f"$\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), {ts_text('t_s2')} (off->on)"),
-            fontsize=9, color="red" if idle else "black")
+            fontsize=9, color="red" if idle or undefined else "black",
+            pad=14 if s.get("steady_state", {}).get("passed") is False else 6)
     else:
         return switch_square(d, s, data)
     ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
     log_scale(ax, "y")
     steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
-    if steady.get("passed") is False:
+    if steady.get("passed") is False:  # between the title and the axes: it hides no data
         why = steady.get("failed_because", "")
-        ax.text(0.5, 0.5, "steady-state check failed" + (f":\n{why}" if why else ""),
-                transform=ax.transAxes, ha="center", va="center", fontsize=8, color="red",
-                gid="steady-failed", bbox={"fc": "white", "ec": "red", "alpha": 0.8})
+        ax.text(0.5, 1.01, "steady-state check failed" + (f": {why}" if why else ""),
+                transform=ax.transAxes, ha="center", va="bottom", fontsize=6.5, color="red",
+                gid="steady-failed")
         print(f"plot: switch: the steady-state check failed ({why}): marked in the plot",
               file=sys.stderr)
     if steady.get("extended"):  # it ran longer than asked: said where the run is drawn

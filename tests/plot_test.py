@@ -885,6 +885,23 @@ def test_switch_flags_a_failed_steady_state(tmp_path, capsys):
     assert "steady-state check failed" in capsys.readouterr().err
 
 
+def test_switch_without_damping_draws_no_switching_time(tmp_path):
+    # b = 0: nothing decays, so a crossing of the threshold is no switching time: the title says
+    # so, no t_s bar is drawn, and the failed check stands above the axes, off the data.
+    d = str(tmp_path)
+    make_switch(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j.update({"damping": 0.0, "switching_times_defined": False,
+              "steady_state": {"passed": False,
+                               "failed_because": "dynamics.damping = 0: nothing decays"}})
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.switch(d).axes[0]
+    assert "not defined" in ax.get_title(), ax.get_title()
+    assert not [c for c in ax.containers if isinstance(c, ErrorbarContainer)]
+    flags = [t for t in ax.texts if t.get_gid() == "steady-failed"]
+    assert flags and flags[0].get_position()[1] > 1.0, "the flag must sit above the axes"
+
+
 def test_switch_sweep_draws_sided_errors_and_flags_unsteady_points(tmp_path):
     d = str(tmp_path)
     write_csv(os.path.join(d, "sweep.csv"),

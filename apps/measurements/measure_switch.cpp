@@ -275,9 +275,14 @@ MeasureResult run_switch(const MeasureInput& in) {
             rows.push_back(
                 {(runs[0].f1.t_end[k] - t_star) / period, runs[0].f1.f[k], runs[1].f1.f[k]});
         const std::string failed = steady_state_check(summary, on_level, off_level, b);
-        std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi: on->off "
-                    "%s, off->on %s; %.1f s%s%s\n",
+        // Without damping no state before the switch is steady: its crossings are printed as
+        // crossings, not as switching times.
+        const bool defined = b > 0.0;
+        summary["switching_times_defined"] = defined;
+        std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi%s: "
+                    "on->off %s, off->on %s; %.1f s%s%s\n",
                     on.dynamics.damping, f_on, f_off, f_on / f_off,
+                    defined ? "" : " not defined at b = 0 (the threshold's first crossings)",
                     switches ? time_text(summary["t_s1_periods"].get<double>(),
                                          summary["t_s1_error_lower_periods"].get<double>(),
                                          summary["t_s1_error_upper_periods"].get<double>())
