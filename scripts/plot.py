@@ -37,6 +37,7 @@ matplotlib.rcParams["svg.hashsalt"] = "grains"
 # masses in m, time in sqrt(m sigma^2 / eps)).
 FREQ = r"$\sqrt{\epsilon/m\sigma^2}$"
 LENGTH = r"$\sigma$"
+PRESSURE = r"$\epsilon/\sigma^2$"  # after a pressure's value in titles and legends
 ENERGY = r"$\epsilon$"
 OMEGA = r"frequency $\omega$ [" + FREQ + "]"
 GAIN = r"gain $G(\omega_0) = |F_1|/|F_3|$"
@@ -615,6 +616,7 @@ SYMBOLS = [(re.compile(_B + a + _E), b) for a, b in (
     (r"m_L\s*/\s*m_S", r"$m_L/m_S$"), (r"p_on", r"$p_{on}$"), (r"p_off", r"$p_{off}$"),
     (r"G_on", r"$G_{on}$"), (r"G_off", r"$G_{off}$"), (r"N_kk", r"$N_{kk}$"),
     (r"N_L", r"$N_L$"), (r"N_S", r"$N_S$"), (r"sigma_k", r"$\\sigma_k$"),
+    (r"eps\s*/\s*sigma\^2", r"$\\epsilon/\\sigma^2$"),
     (r"sigma", r"$\\sigma$"), (r"2\s*sqrt\(3\)", r"$2\\sqrt{3}$"))] + [
     (re.compile(r"(?<![$\\])<->(?![$])"), r"$\\leftrightarrow$")]
 
@@ -622,7 +624,7 @@ SYMBOLS = [(re.compile(_B + a + _E), b) for a, b in (
 def symbols(text):
     """text with its plain-text quantities (omega0, A0, m_L/m_S, N_kk, p_on ...) as mathtext
     symbols, outside $...$ only; scene keys (gain.p_off) stay as they are."""
-    if not text or "$" not in text and not any(c in text for c in "0_<sa"):
+    if not text or "$" not in text and not any(c in text for c in "0_<sae"):
         return text
     parts = text.split("$")
     if len(parts) % 2 == 0:  # an unpaired $: leave the text alone
@@ -716,7 +718,7 @@ def spectrum(d):
     legend(ax, loc="upper left")
     ax.set_xlabel("mode index $k$ (ascending)")
     ax.set_ylabel(r"eigenfrequency $\omega_k$ [" + FREQ + "]")
-    ax.set_title(f"N = {s['n_grains']}, p = {s['pressure']:.3g}", fontsize=9)
+    ax.set_title(f"N = {s['n_grains']}, p = {s['pressure']:.3g} {PRESSURE}", fontsize=9)
     return save(fig, d, "spectrum.png")
 
 
@@ -761,8 +763,9 @@ def dpdr(d, s, data):
 def fourier(d):
     s = summary(d)
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
-    for name, lab, st in (("fourier_on.csv", "p = %g" % s["on"]["pressure"], "-"),
-                          ("fourier_off.csv", "p = %g" % s.get("off", {}).get("pressure", 0), "--")):
+    for name, lab, st in (("fourier_on.csv", "p = %g %s" % (s["on"]["pressure"], PRESSURE), "-"),
+                          ("fourier_off.csv",
+                           "p = %g %s" % (s.get("off", {}).get("pressure", 0), PRESSURE), "--")):
         path = os.path.join(d, name)
         if not os.path.exists(path):
             continue
@@ -944,7 +947,7 @@ def gain_sweep(d):
     def at_pressure(key):
         # Each state's pressure: one value for the whole sweep, or the swept one.
         v = {float(f"{r[key]:.6g}") for r in ok if isinstance(r.get(key), float)}
-        return f" (p = {v.pop():.3g})" if len(v) == 1 else (" (p swept)" if v else "")
+        return f" (p = {v.pop():.3g} {PRESSURE})" if len(v) == 1 else (" (p swept)" if v else "")
     draw_runs(ax, data, lambda r: r["gain"], None if linear else lambda r: r["error_estimate"],
               "o-", ms=4, label=("on" + at_pressure("pressure") + ", " + label) if off else label,
               color="C0", **bars)
@@ -1154,7 +1157,7 @@ def switch_title(s):
     sw = (s.get("scene", {}) or {}).get("switch", {}) if isinstance(s.get("scene"), dict) else {}
     parts = []
     if "p_on" in s and "p_off" in s:
-        parts.append(f"p = {s['p_on']:g} $\\leftrightarrow$ {s['p_off']:g}")
+        parts.append(f"p = {s['p_on']:g} $\\leftrightarrow$ {s['p_off']:g} {PRESSURE}")
     if sw.get("half_periods") and s.get("mode") == "square":
         parts.append(f"$\\Delta t$ = {sw['half_periods']:g} periods" +
                      (f", {sw['cycles']} cycles" if sw.get("cycles") else ""))
@@ -1362,7 +1365,7 @@ def convergence_title(s):
     p = sc.get("pressure", {}).get("target") if isinstance(sc.get("pressure"), dict) else None
     w = sc.get("drive", {}).get("omega") if isinstance(sc.get("drive"), dict) else None
     if isinstance(p, (int, float)):
-        what.append(f"p = {p:.3g}")
+        what.append(f"p = {p:.3g} {PRESSURE}")
     if isinstance(w, (int, float)):
         what.append(rf"$\omega_0$ = {w:g}")
     tail = ", ".join(x for x in what if x)
@@ -1447,7 +1450,7 @@ def switch_conditions(s, data):
     parts = []
     p_on, p_off = _common(s, data, "p_on"), _common(s, data, "p_off")
     if p_on is not None and p_off is not None and over not in ("pressure.target", "gain.p_off"):
-        parts.append(f"p = {p_on:g} $\\leftrightarrow$ {p_off:g}")
+        parts.append(f"p = {p_on:g} $\\leftrightarrow$ {p_off:g} {PRESSURE}")
     for key, name, skip in (("omega0", r"$\omega_0$", "drive.omega"),
                             ("amplitude", "$A_0$", "drive.amplitude"),
                             ("damping", "b", "dynamics.damping")):
@@ -1821,7 +1824,7 @@ def three_port(d):
     snap = read_configuration(os.path.join(d, b["snapshot_file"]))
     draw_grains(axs[1], snap, contacts=contact_list(os.path.join(d, "snapshot_contacts.csv")),
                 broken=contact_list(os.path.join(d, "broken.csv")), labels=labels)
-    axs[1].set_title(f"(b) p = {b['pressure']:.2g}, $A_0$ = {b['amplitude']:g}, $\\omega_0$ = {b['omega']:g}: "
+    axs[1].set_title(f"(b) p = {b['pressure']:.2g} {PRESSURE}, $A_0$ = {b['amplitude']:g}, $\\omega_0$ = {b['omega']:g}: "
                      f"{b['max_broken']} of {b['n_contacts_undriven']} contacts broken (red)\n"
                      f"at t = {b['max_broken_at_periods']:.0f} periods (paper: four)", fontsize=8)
     line = rows(os.path.join(d, "broken_timeline.csv"))
