@@ -203,4 +203,21 @@ KineticTemperature kinetic_temperature(const State& st, bool momentum_fixed) {
     return k;
 }
 
+void remove_total_momentum(State& st) {
+    double m = 0.0, px = 0.0, py = 0.0;
+    for (std::size_t i = 0; i < st.size(); ++i)
+        if (std::isfinite(st.inv_mass[i])) {
+            m += 1.0 / st.inv_mass[i];
+            px += st.vx[i] / st.inv_mass[i];
+            py += st.vy[i] / st.inv_mass[i];
+        }
+    for (std::size_t i = 0; i < st.size(); ++i)
+        if (std::isfinite(st.inv_mass[i])) {
+            st.vx[i] -= px / m;
+            st.vy[i] -= py / m;
+        }
+    for (std::size_t b = 0; b < st.bodies.size(); ++b)
+        set_site_velocities(st, b);
+}
+
 } // namespace grains

@@ -32,6 +32,10 @@ void place_body_sites(State& st, std::size_t b);
 // Knob site velocities v + omega x r from the body's (after a kick).
 void set_site_velocities(State& st, std::size_t b);
 
+// Removes the bodies' centre-of-mass velocity, mass-weighted (plain grains and body cores;
+// knob sites, massless, take their body's velocities again).
+void remove_total_momentum(State& st);
+
 // Body force = sum of its site forces; torque = sum (r_site - R_body) x f_site.
 void sum_body_forces(State& st);
 void sum_body_force(State& st, std::size_t b);

@@ -46,7 +46,7 @@ void Integrator::set_bodies(const State& st) {
 }
 
 void Integrator::set_rotational_damping(double b_rot) {
-    if (b_rot > 0.0)
+    if (b_rot > 0.0 && rigid_.active()) // the method's attach refuses the other order
         for (const auto& m : added_)
             if (m->moves_bodies())
                 throw std::invalid_argument(std::string("rotational damping > 0 with ") +
@@ -123,10 +123,6 @@ void Integrator::add(std::unique_ptr<IntegrationMethod> m) {
     if (m->replaces_verlet() && verlet_.damping() > 0.0)
         throw std::invalid_argument(std::string(m->name()) +
                                     " replaces the damping b on its grains: set b = 0 first");
-    if (m->moves_bodies() && rigid_.rotational_damping() > 0.0)
-        throw std::invalid_argument(std::string(m->name()) +
-                                    " replaces the rotational damping on the rigid bodies: set "
-                                    "it to 0 first");
     added_.push_back(std::move(m));
     regroup();
     ++generation_;

@@ -467,7 +467,7 @@ TEST(CrystallizeConstantPressure, ALangevinMeltHoldsTheTargetTemperature) {
     std::printf("Langevin melt, 4 x 30 knobbed grains: <T> = %.5g +- %.2g (target %.5g)\n", mean,
                 error, target);
     EXPECT_LT(std::abs(mean - target), 3.0 * error);
-    EXPECT_LT(error, 0.012 * target); // a 3.4% bias fails by three of these
+    EXPECT_LT(error, 0.008 * target); // a 3.4% bias then fails by more than three of these
 }
 
 } // namespace

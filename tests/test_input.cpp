@@ -609,6 +609,10 @@ TEST(Input, FigureNamesThatMissAndKeylessSetsAreNamed) {
     r = run_cli("sweep --over drive.omega --values 1,x");
     EXPECT_EQ(r.rc, kExitUsage);
     EXPECT_HAS(r.err, "'x' is not a number");
+    // The same values in a figure scene are the scene's: exit 2, naming the key.
+    r = run_cli("figure BandGap --set figure.values=1,x --out " + own_out("bad_values").string());
+    EXPECT_EQ(r.rc, kExitScene);
+    EXPECT_HAS(r.err, "key 'figure.values' '1,x': 'x' is not a number");
 }
 
 // In a spectrum sweep's row, a target above every mode says so: in_gap 0 alone would read as

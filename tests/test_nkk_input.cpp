@@ -143,7 +143,7 @@ TEST(FigureNames, OnlyThePapersFiguresNeverAPath) {
                                           std::string(300, 'A')};
     for (const std::string& name : bad) {
         const ChildRun r = run_limited({"figure", name, "--out", (d / "out").string()}, d / "log");
-        EXPECT_TRUE(r.rc == 2 || r.rc == 64) << "'" << name << "': " << r.rc << " " << r.log;
+        EXPECT_EQ(r.rc, 64) << "'" << name << "': " << r.log;
         EXPECT_NE(r.log.find("AllPart_w"), std::string::npos) << "lists the figures: " << r.log;
         EXPECT_NE(r.log.find("vCorr"), std::string::npos) << r.log;
         expect_one_clean_line(r.log, name);

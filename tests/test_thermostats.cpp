@@ -68,20 +68,6 @@ State ideal_gas() {
     return State::from_snapshot(s);
 }
 
-// Langevin's bath leaves the grains a total momentum; zero it (mass-weighted).
-void remove_total_momentum(State& st) {
-    double m = 0.0, px = 0.0, py = 0.0;
-    for (std::size_t i = 0; i < st.size(); ++i) {
-        m += 1.0 / st.inv_mass[i];
-        px += st.vx[i] / st.inv_mass[i];
-        py += st.vy[i] / st.inv_mass[i];
-    }
-    for (std::size_t i = 0; i < st.size(); ++i) {
-        st.vx[i] -= px / m;
-        st.vy[i] -= py / m;
-    }
-}
-
 // A series' mean with its blocking error, and a ratio of two means with the error of the
 // delta method: R = A / B has the per-sample linearisation (a - R b) / B.
 struct Estimate {
@@ -344,6 +330,38 @@ TEST_P(Thermostats, ThreadsBitIdentical) {
         EXPECT_TRUE(test::same_bits(a.bodies.theta, b.bodies.theta));
         EXPECT_TRUE(test::same_bits(a.bodies.omega, b.bodies.omega));
     }
+}
+
+// The deterministic half of the bodies' BAOAB: at T = 0 and a vanishing friction it is velocity
+// Verlet, so on knobbed bodies pressed into contact (forces and torques from the first step) it
+// follows the rigid-body method step for step; only the drift taken in two halves rounds
+// differently, 1e-12 here. A dropped spin kick moves them by 2e-5 (tried).
+TEST(Thermostats, LangevinBodiesWithoutNoiseOrFrictionFollowTheRigidBodyMethod) {
+    auto run = [](bool langevin) {
+        Simulation sim(knobbed_gas(4, 1.15), LinearSpring{}, 0.002);
+        if (langevin)
+            sim.add_method<LangevinMethod>(LangevinThermostat{0.0, 1e-13, 1, 0});
+        sim.advance(2000);
+        return sim.state();
+    };
+    const State a = run(true), b = run(false), start = knobbed_gas(4, 1.15);
+    double gap = 0.0, moved = 0.0, spun = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        gap = std::max({gap, std::abs(a.ux[i] - b.ux[i]), std::abs(a.uy[i] - b.uy[i]),
+                        std::abs(a.vx[i] - b.vx[i]), std::abs(a.vy[i] - b.vy[i])});
+        moved = std::max(moved, std::abs(b.ux[i] - start.ux[i]));
+    }
+    for (std::size_t k = 0; k < a.bodies.size(); ++k) {
+        gap = std::max({gap, std::abs(a.bodies.theta[k] - b.bodies.theta[k]),
+                        std::abs(a.bodies.omega[k] - b.bodies.omega[k])});
+        spun = std::max(spun, std::abs(b.bodies.omega[k] - start.bodies.omega[k]));
+    }
+    std::printf("Langevin (T = 0, gamma -> 0) against the rigid-body method: largest difference "
+                "%.2g; the bodies moved %.2g and their spins changed by %.2g\n",
+                gap, moved, spun);
+    EXPECT_LT(gap, 1e-10);
+    EXPECT_GT(moved, 1e-3) << "the bodies must move for the comparison to mean anything";
+    EXPECT_GT(spun, 1e-3) << "the contacts must torque the bodies";
 }
 
 // What the thermostats refuse: bad values, the damping b beside Langevin's friction, a second

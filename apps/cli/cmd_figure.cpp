@@ -271,6 +271,16 @@ void print_gain_figure_fields(const nlohmann::json& s) {
 
 } // namespace
 
+namespace {
+// A figure scene's sweep: its figure.over over its figure.values (a bad value is the scene's).
+SweepOptions figure_sweep(const Scene& base, const char* measure) {
+    return SweepOptions{.over = base.figure.over,
+                        .values = base.figure.values,
+                        .measure = measure,
+                        .values_key = "figure.values"};
+}
+} // namespace
+
 int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
     CommonOptions o = o0;
     const std::filesystem::path dir = data_dir() / "scenes" / "paper";
@@ -333,8 +343,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
     if (base.figure.kind == "spectra")
         return figure_spectra(o, t, base, name);
     if (base.figure.kind == "sweep")
-        return run_measurement_sweep(
-            o, SweepOptions{base.figure.over, base.figure.values, "spectrum"}, extra);
+        return run_measurement_sweep(o, figure_sweep(base, "spectrum"), extra);
     if (base.figure.kind == "gain_sweep") {
         // One gain sweep per variant (curve), e.g. G vs p at three drive frequencies.
         const auto vars = base.figure.variants.empty() ? std::vector<std::vector<std::string>>{{}}
@@ -354,8 +363,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
                 // Each curve's lines (its on/off ratios among them) under its own heading.
                 std::printf("curve %s (%s):\n", ex["label"].get<std::string>().c_str(),
                             curves[i].c_str());
-                run_measurement_sweep(
-                    op, SweepOptions{base.figure.over, base.figure.values, "gain"}, ex);
+                run_measurement_sweep(op, figure_sweep(base, "gain"), ex);
             });
         } catch (const PartialFailure& e) {
             failed = e.what();
@@ -395,8 +403,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
     if (base.figure.kind == "switch")
         return run_measurement(o, "switch");
     if (base.figure.kind == "switch_sweep")
-        return run_measurement_sweep(
-            o, SweepOptions{base.figure.over, base.figure.values, "switch"}, extra);
+        return run_measurement_sweep(o, figure_sweep(base, "switch"), extra);
     if (base.figure.kind == "vacf") {
         o.checkpoint_dir = o.out; // each K0 kept as it finishes
         return run_measurement(o, "vacf", extra);

@@ -357,7 +357,16 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     const Scene base = parse_scene(t.text, t.source, o.sets); // valid on its own
     if (m.check)
         check_measurement(base, *m.check);
-    const std::vector<double> values = parse_values(w.values);
+    std::vector<double> values;
+    try {
+        values = parse_values(w.values);
+    } catch (const UsageError& e) { // values a figure scene gave are the scene's error
+        if (w.values_key.empty())
+            throw;
+        const std::string what = e.what();
+        throw SceneError(base.source + ": key '" + w.values_key + "'" +
+                         (what.rfind("--values", 0) == 0 ? what.substr(8) : ": " + what));
+    }
     const std::vector<Scene> scenes = sweep_scenes(t.text, t.source, o.sets, w.over, values);
     const bool refine = !w.refine.empty();
     SweepRows rows(table, table.columns_for(scenes), refine);

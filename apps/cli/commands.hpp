@@ -43,6 +43,7 @@ struct SweepOptions {
     std::string refine = {};          // a column whose maximum to bracket ("": none)
     double refine_tol = 0.0;          // bracket width to reach (0: the grid spacing / 1000)
     int refine_max = 40;              // at most this many extra points
+    std::string values_key = {};      // the scene key the values came from ("": --values)
 };
 
 int cmd_info(const CommonOptions& o);

@@ -204,7 +204,6 @@ int list_figures() {
     return 0;
 }
 
-// The command line run on this rank: the exit status, and the error line when it is not 0.
 // CLI11's "--measure: gian not in {spectrum,gain,...}": "; did you mean 'gain'?" for the
 // nearest choice, as a mistyped option or command gets ("" when none is near).
 std::string choice_hint(const std::string& what) {
@@ -222,6 +221,7 @@ std::string choice_hint(const std::string& what) {
     return n.empty() ? "" : "; did you mean '" + n + "'?";
 }
 
+// The command line run on this rank: the exit status, and the error line when it is not 0.
 int run_grains(int argc, char** argv, std::string& error) {
     CLI::App app{"grains: simulator and analysis toolkit for 2D granular crystals"};
     app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
@@ -433,13 +434,15 @@ std::string xyz_pbc(const Box& box) {
 
 XyzWriter::XyzWriter(const std::string& path) : file_(path) {}
 
-void XyzWriter::write(const State& st, double time, double mass_split) {
+void XyzWriter::write(const State& st, double time, double mass_split, double temperature) {
     PhaseTimer timer(AppPhase::output);
     // Each frame a whole configuration in the one dialect grains reads (grains nkk), knobbed
     // bodies as their core with theta and knobs, and the frame's time and kinetic temperature.
     Configuration c = configuration_of(st, mass_split);
     c.time = time;
-    c.temperature = kinetic_temperature(st, momentum_fixed(st.box)).temperature;
+    c.temperature = std::isnan(temperature)
+                        ? kinetic_temperature(st, momentum_fixed(st.box)).temperature
+                        : temperature;
     file_.write(format_configuration(c));
     ++frames_;
 }

@@ -4,6 +4,7 @@
 // any work (check_out_dir) and cleared of grains' own stale files before writing (open_out_dir).
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -93,7 +94,10 @@ void open_out_dir(const std::string& dir);
 class XyzWriter {
   public:
     explicit XyzWriter(const std::string& path);
-    void write(const State& st, double time, double mass_split);
+    // `temperature`: the frame's, where the caller measured it (a sample's own); NaN: the
+    // kinetic temperature of st, momentum fixed in a fully periodic box.
+    void write(const State& st, double time, double mass_split,
+               double temperature = std::numeric_limits<double>::quiet_NaN());
     void commit() { file_.commit(); }
     long frames() const { return frames_; }
     const std::string& temp_path() const { return file_.temp_path(); }

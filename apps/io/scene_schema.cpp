@@ -649,7 +649,9 @@ constexpr SchemaKey kSchema[] = {
         "crystallize at constant pressure: the melt's thermostat at start_temperature, "
         "\"bussi\" (stochastic velocity rescaling, time constant 1 or tau_p where shorter: "
         "global, it barely disturbs the dynamics) or \"langevin\" (BAOAB on every body and "
-        "spin, friction <M> / that time: local, it holds every body at T)",
+        "spin, friction <M> / that time: local, it holds every body at T; with the top-wall "
+        "piston it packs the column on the piston's first impact into a dense state that melts "
+        "slowly, docs/reproduction.md); the constant-volume melt has no thermostat",
         kThermostats)
         .into(choice_part<&Scene::crystallize, &Scene::Crystallize::thermostat, kThermostats>),
     number("crystallize.pressure_tolerance", 0.02, kPos, "1",

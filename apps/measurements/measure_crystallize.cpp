@@ -320,7 +320,7 @@ MeasureResult run_crystallize(const MeasureInput& in) {
                 long seen = 0;
                 const auto frame = [&](const Simulation& s, const PathSample& p) {
                     if (seen++ % k == 0)
-                        xyz.write(s.state(), p.time, split);
+                        xyz.write(s.state(), p.time, split, p.temperature); // the CSV's T
                 };
                 r = crystallize_run_json(run_cooling_ic(sc, lattice, ic, frame));
                 xyz.commit();
@@ -468,9 +468,14 @@ MeasureResult run_crystallize(const MeasureInput& in) {
             s["liquid_temperature"]["thermostat_target"] = c.start_temperature;
     }
     s["dt"] = per[0]["dt"];
-    s["temperature_dof"] = momentum_fixed(lattice.box)
-                               ? "2 per grain less 2 (momentum fixed), 1 per knobbed grain"
-                               : "2 per grain, 1 per knobbed grain (walls: momentum not fixed)";
+    const bool langevin_melt =
+        c.constant_pressure && c.thermostat == Scene::Crystallize::Thermostat::langevin;
+    s["temperature_dof"] =
+        momentum_fixed(lattice.box)
+            ? std::string("2 per grain less 2 (momentum fixed), 1 per knobbed grain") +
+                  (langevin_melt ? "; in the Langevin melt 2 per grain (its bath takes momentum)"
+                                 : "")
+            : "2 per grain, 1 per knobbed grain (walls: momentum not fixed)";
     s["rotational_damping"] = c.rotational_damping;
     s["initial_conditions"] = per;
     s["final_nkk_over_n"] = mean_and_error(finals);

@@ -27,24 +27,6 @@ void set_box_noise(Simulation& sim, double temperature, std::uint64_t seed, std:
         p->set_noise(temperature, seed, stream);
 }
 
-// Removes the bodies' centre-of-mass velocity (mass-weighted; knob sites follow their body).
-void remove_drift(State& st) {
-    double m = 0.0, px = 0.0, py = 0.0;
-    for (std::size_t i = 0; i < st.size(); ++i)
-        if (std::isfinite(st.inv_mass[i])) { // a plain grain or a body's core; sites are massless
-            m += 1.0 / st.inv_mass[i];
-            px += st.vx[i] / st.inv_mass[i];
-            py += st.vy[i] / st.inv_mass[i];
-        }
-    for (std::size_t i = 0; i < st.size(); ++i)
-        if (std::isfinite(st.inv_mass[i])) {
-            st.vx[i] -= px / m;
-            st.vy[i] -= py / m;
-        }
-    for (std::size_t b = 0; b < st.bodies.size(); ++b)
-        set_site_velocities(st, b);
-}
-
 double mean_area(const std::vector<PathSample>& path, std::size_t b, std::size_t e) {
     double s = 0.0;
     for (std::size_t i = b; i < e; ++i)
@@ -152,7 +134,7 @@ void start_cooling(Simulation& sim, const Scene& sc) {
         // Its bath left the grains a drift; a periodic box's cooling conserves momentum, as
         // after a Bussi melt, so it starts from zero.
         if (momentum_fixed(sim.state().box))
-            remove_drift(sim.state());
+            remove_total_momentum(sim.state());
     }
     set_box_noise(sim, 0.0, 0, 0);
     sim.set_damping(sc.crystallize.damping);
