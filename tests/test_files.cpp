@@ -380,6 +380,9 @@ TEST(Files, ReusedFolderKeepsNoStaleOutputs) {
           "crystallize_checkpoint.json", "knobs_config_12.xyz", dead_tmp.c_str()})
         std::ofstream(out / stale) << "old\n";
     std::ofstream(out / "notes.txt") << "the user's own\n";
+    // The earlier result's summary: what makes those names grains' (without it they are the
+    // user's and stay: Files.AFolderWithoutAGrainsResultLosesNothing).
+    std::ofstream(out / "summary.json") << "{\"timing\": {}}\n";
     fs::create_directories(out / "curve0");
     std::ofstream(out / "curve0" / "summary.json") << "{}\n";
 
@@ -881,6 +884,22 @@ TEST(Files, ARunStillGoingIsInUseNotWaiting) {
     fs::remove_all(out);
 }
 
+// A folder that holds no grains result keeps the user's files, even one with a grains name
+// (sweep.csv); once it holds one, files with grains' names are grains' and stale ones go.
+TEST(Files, AFolderWithoutAGrainsResultLosesNothing) {
+    const fs::path d = fresh_dir("users_names");
+    { std::ofstream(d / "sweep.csv") << "my data\n"; }
+    const ChildResult r = run_grains({"spectrum", "--out", d.string(), "--no-plot"});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_EQ(read_all(d / "sweep.csv"), "my data\n");
+    EXPECT_EQ(r.err.find("removed"), std::string::npos) << r.err;
+    const ChildResult again = run_grains({"sweep", "--over", "pressure.target", "--values",
+                                          "0.1,0.05", "--out", d.string(), "--no-plot"});
+    ASSERT_EQ(again.exit_code(), 0) << again.err;
+    EXPECT_FALSE(fs::exists(d / "spectrum.csv")) << "the earlier grains result's file goes";
+    fs::remove_all(d);
+}
+
 TEST(Files, ReusedFolderHoldsOnlyThisCommandsFilesAfterAnyOther) {
     const std::string src = GRAINS_SOURCE_DIR;
     const fs::path root = fresh_dir("pairs");
@@ -937,6 +956,7 @@ TEST(Files, ReusedFolderHoldsOnlyThisCommandsFilesAfterAnyOther) {
         fs::create_directories(d);
         for (const std::string& n : every)
             std::ofstream(d / n) << "old\n";
+        std::ofstream(d / "summary.json") << "{\"timing\": {}}\n"; // another command's result
         std::ofstream(d / "notes.txt") << "mine\n";
         const ChildResult r = run_into(i, d);
         ASSERT_EQ(r.exit_code(), 0) << commands[i].first << ": " << r.err;

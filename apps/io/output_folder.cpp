@@ -36,6 +36,7 @@ struct HeldFolder {
     fs::path dir;
     int fd = -1;
     bool had_result = false;       // it held files grains writes when the lock was taken
+    bool grains_result = false;    // ... and a summary or checkpoint grains wrote among them
     std::vector<fs::path> created; // folders this process created, innermost first
 };
 
@@ -122,6 +123,38 @@ bool dead_temporary(const std::string& name) {
 
 // Ends every lock this process holds: the lock file goes first, then the lock with its
 // descriptor (lock_out_dir's inode check keeps a waiting taker from holding a removed file).
+// Whether DIR holds a result grains wrote: a summary.json with grains' own keys (every command
+// writes its timing, an interrupted one its status) or a part checkpoint naming its format.
+// Without one, files there with grains' names are the user's, and nothing of them is removed.
+bool holds_grains_result(const fs::path& dir) {
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        const bool summary = name == "summary.json";
+        const bool checkpoint =
+            name.ends_with(".json") && name.find("_checkpoint") != std::string::npos;
+        if ((!summary && !checkpoint) || !it->is_regular_file(ec))
+            continue;
+        std::ifstream in(it->path());
+        const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+        if (j.is_object() &&
+            (summary ? j.contains("timing") || j.contains("status") : j.contains("format")))
+            return true;
+    }
+    return false;
+}
+
+// The grains_result of the held folder that is DIR or holds it (a figure's curveN).
+bool under_grains_result(const std::vector<HeldFolder>& locked, const fs::path& dir) {
+    const HeldFolder* best = nullptr;
+    for (const HeldFolder& h : locked) {
+        const auto [end, at] = std::mismatch(h.dir.begin(), h.dir.end(), dir.begin(), dir.end());
+        if (end == h.dir.end() && (!best || h.dir.string().size() > best->dir.string().size()))
+            best = &h;
+    }
+    return best && best->grains_result;
+}
+
 void release_locks(std::vector<HeldFolder>& locked) {
     for (HeldFolder& h : locked) {
         ::unlink((h.dir / kLockName).c_str());
@@ -266,6 +299,7 @@ void lock_out_dir(const std::string& dir) {
     }
     for (fs::directory_iterator it(key, ec), end; !ec && it != end; it.increment(ec))
         h.had_result = h.had_result || is_owned_output(it->path().filename().string());
+    h.grains_result = h.had_result && holds_grains_result(key);
     const std::string me = std::to_string(::getpid()) + "\n";
     if (::ftruncate(h.fd, 0) != 0 ||
         ::pwrite(h.fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
@@ -399,9 +433,11 @@ void finish_outputs() {
                 return key_of(k.second) == dir;
             });
             std::vector<fs::path> stale;
+            const bool grains_before = under_grains_result(f.locked, dir);
             for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
                 const std::string name = it->path().filename().string();
-                const bool old = is_owned_output(name) && !f.written.count(it->path());
+                const bool old =
+                    grains_before && is_owned_output(name) && !f.written.count(it->path());
                 if (old && drawn_here && is_figure_file(name)) {
                     figures_before.emplace_back(it->path(), fs::last_write_time(it->path(), ec));
                     continue;
