@@ -884,6 +884,18 @@ TEST(Files, ARunStillGoingIsInUseNotWaiting) {
     fs::remove_all(out);
 }
 
+// The filesystem's root is no output folder (a run there would write and clear among the
+// system's folders): refused before any work, exit 4, nothing written.
+TEST(Files, TheRootIsNoOutputFolder) {
+    const bool had = fs::exists("/summary.json");
+    for (const std::string& out : {std::string("/"), std::string("/tmp/..")}) {
+        const ChildResult r = run_grains({"info", "--out", out});
+        EXPECT_EQ(r.exit_code(), 4) << out << ": " << r.err;
+        EXPECT_NE(r.err.find("the filesystem's root"), std::string::npos) << r.err;
+    }
+    EXPECT_EQ(fs::exists("/summary.json"), had);
+}
+
 // A folder that holds no grains result keeps the user's files, even one with a grains name
 // (sweep.csv); once it holds one, files with grains' names are grains' and stale ones go.
 TEST(Files, AFolderWithoutAGrainsResultLosesNothing) {

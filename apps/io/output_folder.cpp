@@ -255,6 +255,11 @@ void lock_out_dir(const std::string& dir) {
     for (const HeldFolder& h : f.locked)
         if (h.dir == key)
             return;
+    // The root holds the system's folders beside any result: a run's files and its removal of
+    // stale ones belong in a folder of their own.
+    if (key == key.root_path())
+        throw OutputError("output folder " + quoted(dir) +
+                          " is the filesystem's root: give --out a folder of its own");
     HeldFolder h;
     h.dir = key;
     std::error_code ec;
