@@ -884,6 +884,19 @@ TEST(Files, ARunStillGoingIsInUseNotWaiting) {
     fs::remove_all(out);
 }
 
+// A rerun into a finished result (its checkpoint kept beside it) does not call it interrupted.
+TEST(Files, ARerunOverAFinishedResultDoesNotCallItInterrupted) {
+    const fs::path d = fresh_dir("finished_rerun");
+    const std::vector<std::string> sweep = {"sweep",    "--over", "pressure.target", "--values",
+                                            "0.1,0.05", "--out",  d.string(),        "--no-plot"};
+    ASSERT_EQ(run_grains(sweep).exit_code(), 0);
+    ASSERT_TRUE(fs::exists(d / "sweep_checkpoint.json"));
+    const ChildResult again = run_grains(sweep);
+    ASSERT_EQ(again.exit_code(), 0) << again.err;
+    EXPECT_EQ(again.err.find("interrupted"), std::string::npos) << again.err;
+    fs::remove_all(d);
+}
+
 // The filesystem's root is no output folder (a run there would write and clear among the
 // system's folders): refused before any work, exit 4, nothing written.
 TEST(Files, TheRootIsNoOutputFolder) {
