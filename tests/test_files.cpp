@@ -47,6 +47,7 @@ struct ChildOptions {
     int signal = 0;                    // sent once signal_when() turns true
     std::function<bool()> signal_when; // polled every 10 ms
     double timeout_seconds = 30.0;     // then SIGKILL, and timed_out is set
+    bool sigint_ignored = false;       // started as a script's & job: SIGINT ignored
 };
 
 ChildResult run_program(const std::vector<std::string>& args, const ChildOptions& opt = {}) {
@@ -73,6 +74,8 @@ ChildResult run_program(const std::vector<std::string>& args, const ChildOptions
             ::setrlimit(RLIMIT_FSIZE, &r);
             ::signal(SIGXFSZ, SIG_IGN); // kept across exec: writes fail with EFBIG
         }
+        if (opt.sigint_ignored)
+            ::signal(SIGINT, SIG_IGN); // kept across exec, as a shell's background job has it
         ::execv(argv[0], argv.data());
         ::_exit(127);
     }
@@ -894,6 +897,27 @@ TEST(Files, ARerunOverAFinishedResultDoesNotCallItInterrupted) {
     const ChildResult again = run_grains(sweep);
     ASSERT_EQ(again.exit_code(), 0) << again.err;
     EXPECT_EQ(again.err.find("interrupted"), std::string::npos) << again.err;
+    fs::remove_all(d);
+}
+
+// A run started with SIGINT ignored (a script's & job, nohup) keeps it ignored, as every other
+// command does: the SIGINT sent to it changes nothing, and it runs to its end.
+TEST(Files, AnIgnoredSigintStaysIgnoredInRun) {
+    const fs::path d = fresh_dir("ignored_sigint");
+    // Sent well inside the stepping (a run of ~2 s), after its signal handling is set up.
+    auto since = std::chrono::steady_clock::time_point{};
+    ChildOptions opt = signal_when(SIGINT, [&] {
+        if (!fs::exists(d / "out"))
+            return false;
+        if (since == std::chrono::steady_clock::time_point{})
+            since = std::chrono::steady_clock::now();
+        return std::chrono::steady_clock::now() - since > std::chrono::milliseconds(500);
+    });
+    opt.sigint_ignored = true;
+    const ChildResult r =
+        run_grains({"run", "--set", "run.periods=20000", "--out", (d / "out").string()}, opt);
+    EXPECT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_EQ(r.err.find("interrupted"), std::string::npos) << r.err;
     fs::remove_all(d);
 }
 

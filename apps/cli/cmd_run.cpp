@@ -38,8 +38,14 @@ class StopOnSignal {
         sa.sa_handler = on_stop_signal;
         sigemptyset(&sa.sa_mask);
         sa.sa_flags = SA_RESTART | SA_RESETHAND; // writes in flight are not cut by EINTR
-        sigaction(SIGINT, &sa, &old_int_);
-        sigaction(SIGTERM, &sa, &old_term_);
+        // A signal the parent ignores stays ignored (a job started with & from a script, or
+        // under nohup), as every other command keeps it.
+        sigaction(SIGINT, nullptr, &old_int_);
+        sigaction(SIGTERM, nullptr, &old_term_);
+        if (old_int_.sa_handler != SIG_IGN)
+            sigaction(SIGINT, &sa, nullptr);
+        if (old_term_.sa_handler != SIG_IGN)
+            sigaction(SIGTERM, &sa, nullptr);
     }
     StopOnSignal(const StopOnSignal&) = delete;
     StopOnSignal& operator=(const StopOnSignal&) = delete;
