@@ -33,9 +33,11 @@ void end_by(int sig, const char* message, std::size_t length) {
 }
 
 void on_interrupt(int sig) {
-    if (g_taken) { // a second signal: the end at once
-        std::signal(sig, SIG_DFL);
-        std::raise(sig);
+    if (g_taken) { // a second signal: the end at once, said in one line
+        static const char second[] =
+            "\ngrains: a second signal: ending now, before the first one's summary is written; "
+            "the parts finished before it stay in their checkpoint (--resume continues them)\n";
+        end_by(sig, second, sizeof second - 1);
         return;
     }
     g_taken = 1;
