@@ -360,6 +360,12 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
                 op.resume = o.resume && std::filesystem::exists(op.out + "/sweep_checkpoint.json");
                 nlohmann::json ex = extra;
                 ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
+                // Its own plot shows this curve alone: titled by it, not by the figure's
+                // title, which names every curve.
+                ex["title"] = (ex["label"].get<std::string>().empty()
+                                   ? curves[i]
+                                   : ex["label"].get<std::string>()) +
+                              " (" + curves[i] + " of " + name + ")";
                 // Each curve's lines (its on/off ratios among them) under its own heading.
                 std::printf("curve %s (%s):\n", ex["label"].get<std::string>().c_str(),
                             curves[i].c_str());
