@@ -255,7 +255,8 @@ void print_gain_figure_fields(const nlohmann::json& s) {
         for (const nlohmann::json& c : s["curve_results"])
             names += (names.empty() ? "" : ", ") +
                      (c.is_object() ? c.value("label", std::string("?")) : std::string("?"));
-        std::printf("G of the curves (%s) differs by at most %.3g (relative, at %s = %.4g)\n",
+        std::printf("G of the curves (%s): largest (G_max - G_min) / G_min across them %.4g (at "
+                    "%s = %.4g)\n",
                     names.c_str(), s["largest_relative_difference"]["relative"].get<double>(),
                     s["over"].get<std::string>().c_str(),
                     s["largest_relative_difference"]["value"].get<double>());
@@ -362,10 +363,10 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
                 ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
                 // Its own plot shows this curve alone: titled by it, not by the figure's
                 // title, which names every curve.
-                ex["title"] = (ex["label"].get<std::string>().empty()
-                                   ? curves[i]
-                                   : ex["label"].get<std::string>()) +
-                              " (" + curves[i] + " of " + name + ")";
+                ex["title"] =
+                    (ex["label"].get<std::string>().empty() ? curves[i]
+                                                            : ex["label"].get<std::string>()) +
+                    " (" + curves[i] + " of " + name + ")";
                 // Each curve's lines (its on/off ratios among them) under its own heading.
                 std::printf("curve %s (%s):\n", ex["label"].get<std::string>().c_str(),
                             curves[i].c_str());
