@@ -1057,16 +1057,24 @@ def switch(d):
         ax.set_xscale("symlog", linthresh=max(float(s.get("window_periods", 10)), 1.0))
         ax.set_xlabel(r"time since the switch $\omega_0 (t - t^*) / 2\pi$ [" + PERIODS + "]")
 
+        w, h = s.get("window_periods"), s.get("hop_periods", 0.0)
+        floor = w + h if isinstance(w, (int, float)) and isinstance(h, (int, float)) else None
+
+        def unresolved(key):  # below the windows' resolution W + h, as the sweep plot fades it
+            ts = s.get(f"{key}_periods", -1)
+            return floor is not None and ts is not None and 0 < ts < floor
+
         def ts_text(key):
             ts = s.get(f"{key}_periods", -1)
             if s.get("switches") is False:
                 return "none"
             if ts is None or ts <= 0:
                 return "not crossed"
+            mark = "*" if unresolved(key) else ""
             if f"{key}_error_lower_periods" not in s:  # a folder from a grains before them
-                return f"{ts:.3g} $\\pm$ {s.get(f'{key}_error_periods', 0):.2g}"
+                return f"{ts:.3g} $\\pm$ {s.get(f'{key}_error_periods', 0):.2g}{mark}"
             lo, up = ts_errors(s, key)
-            return f"${ts:.3g}_{{-{lo:.2g}}}^{{+{up:.2g}}}$"
+            return f"${ts:.3g}_{{-{lo:.2g}}}^{{+{up:.2g}}}$" + mark
 
         idle = s.get("switches") is False
         undefined = s.get("switching_times_defined") is False  # b = 0: nothing decays
@@ -1077,6 +1085,11 @@ def switch(d):
             f"$\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), {ts_text('t_s2')} (off->on)"),
             fontsize=9, color="red" if idle or undefined else "black",
             pad=14 if s.get("steady_state", {}).get("passed") is False else 6)
+        if not idle and not undefined and (unresolved("t_s1") or unresolved("t_s2")):
+            # Top right: the extended-run note takes the bottom left, the transient the middle.
+            ax.text(0.99, 0.985, f"* below the resolution W + h = {floor:g} periods: "
+                    "not resolved", transform=ax.transAxes, ha="right", va="top", fontsize=6,
+                    color="0.3", gid="resolution-note")
     else:
         return switch_square(d, s, data)
     ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")

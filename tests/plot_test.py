@@ -885,6 +885,25 @@ def test_switch_flags_a_failed_steady_state(tmp_path, capsys):
     assert "steady-state check failed" in capsys.readouterr().err
 
 
+def test_switch_marks_a_time_below_the_resolution(tmp_path):
+    # W + h = 12 periods: t_s1 = 31 is resolved, t_s2 = 8 is not; only the latter is starred,
+    # and the note says what the star means. With both above, no note.
+    d = str(tmp_path)
+    make_switch(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j.update({"hop_periods": 2.0, "t_s2_periods": 8.0})
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.switch(d).axes[0]
+    title = ax.get_title()
+    assert "* (off->on)" in title and "* (on->off)" not in title, title
+    notes = [t.get_text() for t in ax.texts if t.get_gid() == "resolution-note"]
+    assert notes and "W + h = 12 periods" in notes[0], notes
+    j["t_s2_periods"] = 21.0
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.switch(d).axes[0]
+    assert not [t for t in ax.texts if t.get_gid() == "resolution-note"]
+
+
 def test_switch_without_damping_draws_no_switching_time(tmp_path):
     # b = 0: nothing decays, so a crossing of the threshold is no switching time: the title says
     # so, no t_s bar is drawn, and the failed check stands above the axes, off the data.
