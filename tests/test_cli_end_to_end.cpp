@@ -302,6 +302,14 @@ TEST(CliEndToEnd, AnMdSweepSaysTheStepsItPlansFirst) {
     const std::string want = "sweep: 2 points plan 3.07e+05 MD steps in all, the most (1.54e+05)";
     EXPECT_NE(err.find(want), std::string::npos) << err;
     EXPECT_LT(err.find(want), err.find("point 1 of 2 finished")) << err;
+    // Resumed, the plan counts only the points still to run: here none, so no plan is said.
+    ASSERT_EQ(run_cli({"sweep", "--over", "drive.omega", "--values", "14.9,15.1", "--measure",
+                       "gain", "--set", "gain.periods=300", "--threads", "2", "--resume",
+                       (d / "out").string()},
+                      d / "log2"),
+              0)
+        << slurp(d / "log2");
+    EXPECT_EQ(slurp(d / "log2").find("plan"), std::string::npos) << slurp(d / "log2");
 }
 
 // --no-plot writes the data and no figure, and prints the command that draws it; that command

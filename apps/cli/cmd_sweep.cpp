@@ -306,14 +306,18 @@ std::string names_of(const std::vector<SweepColumn>& cols) {
 
 // The MD steps the points plan (the measurement's check counts them), on stderr before any
 // runs, so that a sweep whose low frequencies cost hours says so first. A point the check
-// refuses is left out (it fails as a point of its own).
+// refuses is left out (it fails as a point of its own), and so is one --resume read back.
 void say_planned_steps(const MeasurementEntry& m, const std::string& over,
-                       const std::vector<double>& values, const std::vector<Scene>& scenes) {
+                       const std::vector<double>& values, const std::vector<Scene>& scenes,
+                       const KeptParts& kept) {
     if (!m.check || !partition::is_root())
         return;
     double total = 0.0, most = 0.0;
-    std::size_t at = 0;
+    std::size_t at = 0, to_run = 0;
     for (std::size_t i = 0; i < scenes.size(); ++i) {
+        if (kept.finished(i))
+            continue;
+        ++to_run;
         double steps = 0.0;
         try {
             steps = static_cast<double>(check_measurement(scenes[i], *m.check));
@@ -332,11 +336,15 @@ void say_planned_steps(const MeasurementEntry& m, const std::string& over,
     }
     if (total <= 0.0)
         return;
-    std::fprintf(
-        stderr, "sweep: %zu points plan %.3g MD steps in all, the most (%.3g) at %s = %s%s\n",
-        scenes.size(), total, most, over.c_str(), number_text(values[at]).c_str(),
-        *m.check == Measurement::switching ? " (a switch extended to a steady state runs more)"
-                                           : "");
+    const std::string points = to_run == scenes.size()
+                                   ? std::to_string(to_run) + " points plan"
+                                   : std::to_string(to_run) + " points still to run (of " +
+                                         std::to_string(scenes.size()) + ") plan";
+    std::fprintf(stderr, "sweep: %s %.3g MD steps in all, the most (%.3g) at %s = %s%s\n",
+                 points.c_str(), total, most, over.c_str(), number_text(values[at]).c_str(),
+                 *m.check == Measurement::switching
+                     ? " (a switch extended to a steady state runs more)"
+                     : "");
 }
 
 } // namespace
@@ -431,7 +439,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     KeptParts kept(o.out, o.resume, "sweep_checkpoint.json", "point",
                    part_fingerprint(base, command), values.size());
     kept.say_resumed("sweep");
-    say_planned_steps(m, w.over, values, scenes); // after a refused --resume, not before
+    say_planned_steps(m, w.over, values, scenes, kept); // after a refused --resume, not before
     nlohmann::json head = {{"version", GRAINS_VERSION}, {"over", w.over},
                            {"measure", w.measure},      {"sets", o.sets},
                            {"values", values},          {"checkpoint", "sweep_checkpoint.json"}};
