@@ -303,13 +303,13 @@ TEST(CliEndToEnd, AnMdSweepSaysTheStepsItPlansFirst) {
     EXPECT_NE(err.find(want), std::string::npos) << err;
     EXPECT_LT(err.find(want), err.find("point 1 of 2 finished")) << err;
     // Resumed, the plan counts only the points still to run: here none, so no plan is said.
-    ASSERT_EQ(run_cli({"sweep", "--over", "drive.omega", "--values", "14.9,15.1", "--measure",
-                       "gain", "--set", "gain.periods=300", "--threads", "2", "--resume",
-                       (d / "out").string()},
-                      d / "log2"),
-              0)
+    ASSERT_EQ(
+        run_cli({"sweep", "--over", "drive.omega", "--values", "14.9,15.1", "--measure", "gain",
+                 "--set", "gain.periods=300", "--threads", "2", "--resume", (d / "out").string()},
+                d / "log2"),
+        0)
         << slurp(d / "log2");
-    EXPECT_EQ(slurp(d / "log2").find("plan"), std::string::npos) << slurp(d / "log2");
+    EXPECT_EQ(slurp(d / "log2").find("MD steps"), std::string::npos) << slurp(d / "log2");
 }
 
 // --no-plot writes the data and no figure, and prints the command that draws it; that command
