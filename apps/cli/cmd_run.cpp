@@ -9,6 +9,7 @@
 #include "cli/commands.hpp"
 #include "events.hpp"
 #include "io/checks.hpp"
+#include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
 #include "io/output_folder.hpp"
 #include "io/scene_description.hpp"
@@ -37,15 +38,8 @@ class StopOnSignal {
         struct sigaction sa = {};
         sa.sa_handler = on_stop_signal;
         sigemptyset(&sa.sa_mask);
-        sa.sa_flags = SA_RESTART | SA_RESETHAND; // writes in flight are not cut by EINTR
-        // A signal the parent ignores stays ignored (a job started with & from a script, or
-        // under nohup), as every other command keeps it.
-        sigaction(SIGINT, nullptr, &old_int_);
-        sigaction(SIGTERM, nullptr, &old_term_);
-        if (old_int_.sa_handler != SIG_IGN)
-            sigaction(SIGINT, &sa, nullptr);
-        if (old_term_.sa_handler != SIG_IGN)
-            sigaction(SIGTERM, &sa, nullptr);
+        sa.sa_flags = SA_RESTART | SA_RESETHAND;    // writes in flight are not cut by EINTR
+        take_stop_signals(sa, old_int_, old_term_); // an inherited-ignored one stays ignored
     }
     StopOnSignal(const StopOnSignal&) = delete;
     StopOnSignal& operator=(const StopOnSignal&) = delete;

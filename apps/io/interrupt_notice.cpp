@@ -100,13 +100,7 @@ InterruptNotice::InterruptNotice(const std::string& message, std::function<void(
     sa.sa_handler = on_interrupt;
     sigemptyset(&sa.sa_mask);
     sa.sa_flags = SA_RESETHAND; // a second signal takes the default action: the end at once
-    // A signal the caller ignores (a background job of a script ignores SIGINT) stays ignored.
-    sigaction(SIGINT, nullptr, &old_int_);
-    sigaction(SIGTERM, nullptr, &old_term_);
-    if (old_int_.sa_handler != SIG_IGN)
-        sigaction(SIGINT, &sa, nullptr);
-    if (old_term_.sa_handler != SIG_IGN)
-        sigaction(SIGTERM, &sa, nullptr);
+    take_stop_signals(sa, old_int_, old_term_);
     ++g_depth;
 }
 
@@ -155,6 +149,16 @@ void cover_gaps(const std::string& message, std::function<void(int)> keep) {
     GapCover& g = gap_cover();
     g.message = message;
     g.keep = std::move(keep);
+}
+
+void take_stop_signals(const struct sigaction& sa, struct sigaction& old_int,
+                       struct sigaction& old_term) {
+    sigaction(SIGINT, nullptr, &old_int);
+    sigaction(SIGTERM, nullptr, &old_term);
+    if (old_int.sa_handler != SIG_IGN)
+        sigaction(SIGINT, &sa, nullptr);
+    if (old_term.sa_handler != SIG_IGN)
+        sigaction(SIGTERM, &sa, nullptr);
 }
 
 void uncover_gaps() {

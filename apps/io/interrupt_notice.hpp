@@ -42,6 +42,12 @@ class InterruptNotice {
 // continue; the next part's notice nests in it. uncover_gaps ends it (the command has its
 // result, or has failed): a signal then takes its default action again.
 void cover_gaps(const std::string& message, std::function<void(int sig)> keep);
+
+// Installs `sa` for SIGINT and SIGTERM, except a signal the process inherited ignored (a
+// background job of a script ignores SIGINT; nohup): that one stays ignored. The actions
+// before go to old_int and old_term, to be restored.
+void take_stop_signals(const struct sigaction& sa, struct sigaction& old_int,
+                       struct sigaction& old_term);
 void uncover_gaps();
 
 } // namespace grains
