@@ -123,6 +123,15 @@ bool dead_temporary(const std::string& name) {
 
 // Ends every lock this process holds: the lock file goes first, then the lock with its
 // descriptor (lock_out_dir's inode check keeps a waiting taker from holding a removed file).
+// A part checkpoint grains wrote (a JSON object naming its format), not a stale file of the name.
+bool is_grains_checkpoint(const fs::path& p) {
+    std::ifstream in(p);
+    if (!in)
+        return false;
+    const nlohmann::json c = nlohmann::json::parse(in, nullptr, false);
+    return c.is_object() && c.contains("format") && c["format"].is_string();
+}
+
 // Whether DIR holds a result grains wrote: a summary.json with grains' own keys (every command
 // writes its timing, an interrupted one its status) or a part checkpoint naming its format.
 // Without one, files there with grains' names are the user's, and nothing of them is removed.
@@ -135,10 +144,14 @@ bool holds_grains_result(const fs::path& dir) {
             name.ends_with(".json") && name.find("_checkpoint") != std::string::npos;
         if ((!summary && !checkpoint) || !it->is_regular_file(ec))
             continue;
+        if (checkpoint) {
+            if (is_grains_checkpoint(it->path()))
+                return true;
+            continue;
+        }
         std::ifstream in(it->path());
         const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-        if (j.is_object() &&
-            (summary ? j.contains("timing") || j.contains("status") : j.contains("format")))
+        if (j.is_object() && (j.contains("timing") || j.contains("status")))
             return true;
     }
     return false;
@@ -218,12 +231,7 @@ std::string unfinished_run_of_another(const std::string& dir, const std::string&
           "convergence_checkpoint.json", "vacf_checkpoint.json"}) {
         if (name == own_checkpoint)
             continue;
-        // A checkpoint grains wrote (an object naming its format), not a stale file of the name.
-        std::ifstream in(d / name);
-        if (!in)
-            continue;
-        const nlohmann::json c = nlohmann::json::parse(in, nullptr, false);
-        if (c.is_object() && c.contains("format") && c["format"].is_string())
+        if (is_grains_checkpoint(d / name))
             return name;
     }
     return "";
