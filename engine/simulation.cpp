@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "body_state.hpp"
 
@@ -137,6 +138,26 @@ void Simulation::flush_timings() {
 
 std::string Simulation::kernel_name() const {
     std::string name = kernel_name_;
+    // Methods added after construction (a thermostat in Verlet's place, a barostat) are named
+    // here, when asked, so the name says what the next run steps.
+    const auto short_name = [](const IntegrationMethod& m) {
+        std::string_view what = m.name();
+        if (what.starts_with("the "))
+            what.remove_prefix(4);
+        return std::string(what);
+    };
+    std::string added;
+    for (const auto& m : integrator_.added()) {
+        if (!m->replaces_verlet()) {
+            added += " + " + short_name(*m);
+            continue;
+        }
+        name = std::string(forces_.kernel_name()) + " + " + short_name(*m);
+        if (!st_.bodies.empty() && !m->moves_bodies())
+            name += integrator_.rotational_damping() > 0.0 ? " + rigid<rotational damping>"
+                                                           : " + rigid";
+    }
+    name += added;
     if (st_.absolute_positions)
         name += " [absolute positions]";
     if (forces_.list().valid() && forces_.list().uniform_diameter() > 0.0)

@@ -341,6 +341,11 @@ TEST(Thermostats, LangevinBodiesWithoutNoiseOrFrictionFollowTheRigidBodyMethod) 
         Simulation sim(knobbed_gas(4, 1.15), LinearSpring{}, 0.002);
         if (langevin)
             sim.add_method<LangevinMethod>(LangevinThermostat{0.0, 1e-13, 1, 0});
+        // The kernel's name says which method steps the bodies.
+        const std::string kernel = sim.report().kernel;
+        EXPECT_EQ(kernel.find("Langevin") != std::string::npos, langevin) << kernel;
+        EXPECT_EQ(kernel.find("rigid") != std::string::npos, !langevin) << kernel;
+        EXPECT_EQ(kernel.find("verlet") != std::string::npos, !langevin) << kernel;
         sim.advance(2000);
         return sim.state();
     };
