@@ -33,13 +33,8 @@ void say_set_aside(const std::string& path, const CheckpointOptions& o) {
     const std::filesystem::path p(path);
     // A finished result keeps its checkpoint beside it: that run is not interrupted, and the
     // rerun replaces it (naming the files it removes), so nothing is said here.
-    std::ifstream summary_file(p.parent_path() / "summary.json");
-    if (summary_file) {
-        const nlohmann::json sm = nlohmann::json::parse(summary_file, nullptr, false);
-        if (sm.is_object() && sm.value("status", "") != "interrupted" &&
-            !sm.value("interrupted", false))
-            return;
-    }
+    if (holds_finished_summary(p.parent_path().string()))
+        return;
     std::fprintf(stderr,
                  "%s: holds an interrupted run of this command (%zu %s%s finished); starting "
                  "afresh, its checkpoint set aside as %s%s until this run succeeds (to continue "

@@ -206,17 +206,22 @@ std::string other_commands_result(const std::string& dir, const std::vector<std:
     return grains_files.front();
 }
 
+bool holds_finished_summary(const std::string& dir) {
+    std::ifstream in(fs::path(dir) / "summary.json");
+    if (!in)
+        return false;
+    const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+    if (!s.is_object())
+        return false;
+    const auto it = s.find("status"), flag = s.find("interrupted");
+    return !(it != s.end() && *it == "interrupted") &&
+           !(flag != s.end() && flag->is_boolean() && flag->get<bool>());
+}
+
 std::string unfinished_run_of_another(const std::string& dir, const std::string& own_checkpoint) {
     std::error_code ec;
     const fs::path d(dir);
-    if (!fs::is_directory(d, ec))
-        return "";
-    bool finished = false; // a summary.json that does not say "interrupted"
-    if (std::ifstream in(d / "summary.json"); in) {
-        const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
-        finished = !(s.is_object() && s.contains("status") && s["status"] == "interrupted");
-    }
-    if (finished)
+    if (!fs::is_directory(d, ec) || holds_finished_summary(dir))
         return "";
     // A run still going (its lock held) is not one that waits: lock_out_dir refuses this
     // command naming the holder's PID.

@@ -42,6 +42,10 @@ bool plots_drawn();
 // interrupted one's summary.json names its checkpoint).
 std::string other_commands_result(const std::string& dir, const std::vector<std::string>& own);
 
+// DIR/summary.json reads as a result that is not marked interrupted ("status": "interrupted"
+// or, from `run`, "interrupted": true). Missing or unreadable: not finished.
+bool holds_finished_summary(const std::string& dir);
+
 // An unfinished run that another command keeps in DIR, its work waiting for `--resume`: a
 // part checkpoint grains wrote (crystallize_, sweep_, figure_, convergence_ or
 // vacf_checkpoint.json, a JSON object naming its format) other than `own_checkpoint`, with no
