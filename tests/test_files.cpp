@@ -973,11 +973,10 @@ TEST(Files, ReusedFolderHoldsOnlyThisCommandsFilesAfterAnyOther) {
         {"nkk", {"nkk", (root / "alone9" / "packing_0.xyz").string()}},
         {"figure Knobs", {"figure", "Knobs"}},
         {"figure BandGap", {"figure", "BandGap"}}};
-    // Command i with its output in folder d (nkk takes no --threads).
+    // Command i with its output in folder d (every command takes --threads).
     auto run_into = [&](std::size_t i, const fs::path& d) {
         std::vector<std::string> a = commands[i].second;
-        if (a[0] != "nkk")
-            a.insert(a.end(), {"--threads", "1"});
+        a.insert(a.end(), {"--threads", "1"});
         a.insert(a.end(), {"--out", d.string()});
         ChildOptions opt;
         opt.timeout_seconds = 120;

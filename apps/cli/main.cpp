@@ -391,6 +391,9 @@ int run_grains(int argc, char** argv, std::string& error) {
     std::string nkk_file;
     nkk->add_option("file", nkk_file, "configuration (extended XYZ written by grains)")->required();
     outs.push_back(nkk->add_option("--out", o.out, "write summary.json to DIR")->type_name("DIR"));
+    // Accepted (and checked) like every command's, so one --threads serves a script's commands.
+    nkk->add_option("--threads", o.threads, "accepted for scripts; the count runs on one thread")
+        ->check(non_empty());
     // Usage errors: one line naming what is wrong and what is allowed, exit kExitUsage.
     std::string commands;
     std::vector<std::string> names;
