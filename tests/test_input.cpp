@@ -500,8 +500,13 @@ TEST(Input, SweepGridsGiveTheirEndsAndDecadesExactly) {
     const std::vector<double> lin = parse_values("0.005:0.29:115");
     EXPECT_EQ(lin.front(), 0.005);
     EXPECT_EQ(lin.back(), 0.29);
-    EXPECT_EQ(parse_values("0.1:0.7:7")[3], 0.1 + 0.5 * (0.7 - 0.1)); // interior: a + f (b - a)
     EXPECT_EQ(parse_values("2:3:1"), std::vector<double>{2.0});
+    // Interior points are their 15-digit decimals, so a point typed back as --set KEY=VALUE
+    // runs the same: a + f (b - a) is 0.37500000000000006 in binary, the grid gives 0.375.
+    ASSERT_NE(0.05 + (13.0 / 14.0) * (0.4 - 0.05), 0.375);
+    EXPECT_EQ(parse_values("0.05:0.4:15")[13], 0.375);
+    EXPECT_EQ(parse_values("0.05:0.4:8")[5], 0.3);
+    EXPECT_EQ(parse_values("0:1:4")[1], 0.333333333333333); // not a short decimal: 15 digits
 }
 
 // Class 14: nx = 1e9 died with bad_alloc; --values 1:3:2.7 was truncated; 1:2:1e9 ate memory.
