@@ -327,8 +327,8 @@ def tick_text(v, plain):
     decade and 2x10^-5 between."""
     if not (v > 0 and math.isfinite(v)):
         return ""
-    if plain:
-        return f"{v:.3g}"
+    if plain:  # 100 and 1000 alike, not 100 and 1e+03
+        return str(int(round(v))) if v >= 1 and abs(v - round(v)) < 1e-9 * v else f"{v:.3g}"
     e = math.floor(math.log10(v) + 1e-9)
     m = v / 10.0 ** e
     if abs(m - 1.0) < 1e-6:
@@ -841,7 +841,12 @@ def sweep(d):
     mark_sweep_points(ax, data, lambda r: r["gap_width"])
     ax.set_ylabel("widest band gap $w$ [" + FREQ + "]")
     if edges:
+        # A changed network moves both edges: each is marked (the label once).
         mark_sweep_points(axs[0][1], data, lambda r: r["gap_high"])
+        low = [r for r in data if _changed(r)]
+        if low:
+            axs[0][1].plot([r["value"] for r in low], [r["gap_low"] for r in low], "s", ms=9,
+                           mfc="none", mec="red")
         axs[0][1].set_ylabel(r"its edges $\omega$ [" + FREQ + "] (lower dashed)")
     for a in axs[0]:
         if wide_positive(x):
@@ -918,7 +923,7 @@ def refined_location_error(ref):
     return max(ref["location"] - a, b - ref["location"])
 
 
-def _mark_refined(ax, s, key):
+def _mark_refined(ax, s, key, xs=None):
     """The refined maximum as a star with its location's uncertainty as a horizontal bar (and
     the value's error where the column has one: MD, not linear response)."""
     ref = s.get("refine", {})
@@ -932,6 +937,15 @@ def _mark_refined(ax, s, key):
                                                  " (bracket only)")
         ax.errorbar([ref["location"]], [ref["value"]], xerr=[e], fmt="*", ms=11, c="k",
                     capsize=3, label=f"max {value} at {ref['location']:.6g} $\\pm$ {e:.2g}{which}")
+        # A bar wider than the sweep is cut at the axis (the label gives its width) rather than
+        # stretching the axis past the data (with the margins the data alone would have).
+        if xs and (ref["location"] - e < min(xs) or ref["location"] + e > max(xs)):
+            lo, hi = min(xs), max(xs)
+            if wide_positive(xs):
+                f = (hi / lo) ** 0.05
+                ax.set_xlim(lo / f, hi * f)
+            elif hi > lo:
+                ax.set_xlim(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
 
 
 def gain_sweep(d):
@@ -965,7 +979,7 @@ def gain_sweep(d):
                   label="linear response" + (f" (dashed; MD within {100 * max(apart):.2g}%)"
                                              if apart else ""))
     mark_sweep_points(ax, data, lambda r: r["gain"])
-    _mark_refined(ax, s, "gain")
+    _mark_refined(ax, s, "gain", [r["value"] for r in data])
     x = [r["value"] for r in data]
     logx = wide_positive(x)
     if logx:
@@ -985,7 +999,7 @@ def gain_sweep(d):
                   None if linear else lambda r: r["gain_ratio_error"], "o-", ms=3,
                   label=r"$G_{on} / G_{off}$" + (" (" + EXACT + ")" if linear else ""), **bars)
         mark_sweep_points(ax, data, lambda r: r["gain_ratio"])
-        _mark_refined(ax, s, "gain_ratio")
+        _mark_refined(ax, s, "gain_ratio", [r["value"] for r in data])
         if logx:
             ax.set_xscale("log")
         ax.set_xlabel(x_label(s))
@@ -1488,6 +1502,11 @@ def below_floor(r, key, floor_at):
     return f is not None and 0 < r[f"{key}_periods"] < f
 
 
+def undefined_times(r):
+    """A switch sweep row at b = 0: its times are crossings, not switching times."""
+    return r.get("switching_times_defined", 1) == 0
+
+
 def switch_sweep(d):
     s = summary(d)
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
@@ -1507,10 +1526,12 @@ def switch_sweep(d):
         draw_runs(ax, data, lambda r, k=key: r[f"{k}_periods"],
                   yerr=(lambda r, k=key: ts_errors(r, k)) if has_err else None, fmt=fmt,
                   label=lab, shift=shift,
-                  skip=lambda r, k=key: no_switch(r) or below_floor(r, k, floor_at), **kw)
+                  skip=lambda r, k=key: no_switch(r) or undefined_times(r) or
+                  below_floor(r, k, floor_at), **kw)
         # A time below the floor is not resolved: drawn faded in the shaded band (the floor's
         # legend entry says what the shade means), joined to nothing.
-        low = [r for r in data if _ok(r) and not no_switch(r) and below_floor(r, key, floor_at)]
+        low = [r for r in data if _ok(r) and not no_switch(r) and not undefined_times(r) and
+               below_floor(r, key, floor_at)]
         if low:
             e = [ts_errors(r, key) for r in low] if has_err else None
             ax.errorbar([shift(r["value"]) if shift else r["value"] for r in low],
@@ -1538,8 +1559,18 @@ def switch_sweep(d):
         at = ", ".join(f"{r['value']:g}" for r in idle)
         print(f"plot: switch_sweep: nothing switches at {at} (F1 on <= off): drawn apart",
               file=sys.stderr)
+    # b = 0: no steady level before the switch, so the crossings are not switching times.
+    nodef = [r for r in data if _ok(r) and not no_switch(r) and undefined_times(r)]
+    for i, r in enumerate(nodef):
+        ax.axvline(r["value"], ls="-.", c="0.45", lw=1.2,
+                   label=None if i else "no steady level (b = 0): no $t_s$")
+    if nodef:
+        at = ", ".join(f"{r['value']:g}" for r in nodef)
+        print(f"plot: switch_sweep: switching times not defined at {at} (no damping): no time "
+              "drawn", file=sys.stderr)
     # A point whose steady-state check failed (a level still drifting before the switch).
-    unsteady = [r for r in data if _ok(r) and r.get("steady_state_passed", 1) == 0]
+    unsteady = [r for r in data if _ok(r) and r.get("steady_state_passed", 1) == 0 and
+                not undefined_times(r)]
     if unsteady:
         named = False
         for key in ("t_s1", "t_s2"):

@@ -1452,3 +1452,62 @@ def test_tick_labels_that_collide_are_thinned(tmp_path):
     plot.declutter_ticks(fig)
     assert not tick_labels_apart(fig, "synthetic")
     assert len(ax.get_xticks()) < 9
+
+
+def test_band_gap_sweep_marks_both_edges_of_a_changed_network(tmp_path):
+    # A slid point moves the gap's lower edge as well as its upper: both are ringed.
+    d = str(tmp_path)
+    make_sweep(d)
+    path = os.path.join(d, "sweep.csv")
+    rows_ = list(csv.reader(open(path)))
+    at = rows_[0].index("contacts_changed")
+    next(r for r in rows_[1:] if float(r[0]) == 300)[at] = "1"
+    write_csv(path, rows_[0], rows_[1:])
+    ax = plot.sweep(d).axes[1]
+    ringed = sorted((float(x), float(y)) for l in ax.get_lines() if l.get_marker() == "s"
+                    for x, y in zip(l.get_xdata(), l.get_ydata()))
+    low, high = 2.0 * band_of(300) / 10, 2.0 * band_of(300) / 10 + math.log(300) + 0.5
+    assert ringed == sorted([(300.0, low), (300.0, high)]), ringed
+
+
+def test_a_refined_bar_wider_than_the_sweep_does_not_stretch_the_axis(tmp_path):
+    d = str(tmp_path)
+    make_gain_sweep(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["refine"] = {"column": "gain", "bracketed": True, "location": 14.5, "value": 2.0,
+                   "bracket": [14.0, 15.0], "location_error": 3.0}
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.gain_sweep(d).axes[0]
+    lo, hi = ax.get_xlim()
+    assert 13.9 < lo < 14.0 and 15.0 < hi < 15.1, (lo, hi)  # the data's, not 11.5 to 17.5
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("$\\pm$ 3" in t for t in texts), texts  # the label keeps the bar's width
+
+
+def test_plain_log_ticks_are_written_alike():
+    assert [plot.tick_text(v, True) for v in (0.02, 1, 100, 1000, 2000, 1e4)] == \
+        ["0.02", "1", "100", "1000", "2000", "10000"]
+
+
+def test_switch_sweep_draws_no_time_where_there_is_no_damping(tmp_path):
+    # At b = 0 no level is steady: the row's times are crossings, drawn as no time at all.
+    d = str(tmp_path)
+    head = ["value", "F1_on", "F1_off", "t_s1_periods", "t_s1_error_periods",
+            "t_s1_error_lower_periods", "t_s1_error_upper_periods", "t_s2_periods",
+            "t_s2_error_periods", "t_s2_error_lower_periods", "t_s2_error_upper_periods",
+            "steady_state_passed", "switches", "switching_times_defined", "extended",
+            "contacts_changed", "network", "status"]
+    rows_ = [[0.0, 2e-8, 2e-10, 3.1, 2, 2, 2, 2.5, 2, 2, 2, 0, 1, 0, 0, 0, 0, "ok"],
+             [1e-3, 2e-8, 2e-10, 51, 40, 12, 75, 16.5, 15, 12, 18, 1, 1, 1, 0, 0, 0, "ok"],
+             [2e-3, 1e-8, 2e-10, 30, 16, 12, 20, 12.6, 7, 12, 2, 1, 1, 1, 0, 0, 0, "ok"]]
+    write_csv(os.path.join(d, "sweep.csv"), head, rows_)
+    write_json(os.path.join(d, "summary.json"), {"over": "dynamics.damping", "x_axis": B_AXIS})
+    fig = plot.switch_sweep(d)
+    ax = fig.axes[0]
+    drawn = [float(v) for c in ax.containers if isinstance(c, ErrorbarContainer)
+             for v in c.lines[0].get_xdata()]
+    assert 0.0 not in drawn and 1e-3 in drawn, drawn
+    marked = [l for l in ax.get_lines() if l.get_label().startswith("no steady level")]
+    assert marked and list(marked[0].get_xdata()) == [0.0, 0.0]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "steady-state check failed" not in texts, texts  # said once, by the line

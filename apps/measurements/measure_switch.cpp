@@ -367,6 +367,13 @@ MeasurementEntry switch_measurement() {
         {"switches", [](const nlohmann::json& r) { return r.value("switches", true) ? 1.0 : 0.0; },
          "switches", "%-9.0f"},
         // 1: the run before the switch (or a step's after it) was extended to a steady state.
+        // 0: at b = 0 no level before the switch is steady, and t_s1, t_s2 are the threshold's
+        // first crossings, not switching times.
+        {"switching_times_defined",
+         [](const nlohmann::json& r) {
+             return r.value("switching_times_defined", true) ? 1.0 : 0.0;
+         },
+         "defined", "%-8.0f"},
         {"extended",
          [](const nlohmann::json& r) {
              return r.contains("steady_state") && r["steady_state"].value("extended", false) ? 1.0

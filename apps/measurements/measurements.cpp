@@ -80,6 +80,7 @@ std::optional<std::string> sweep_column_unit(const std::string& name) {
           "control_grain_contacts",
           "steady_state_passed",
           "switches",
+          "switching_times_defined",
           "extended",
           "n_kk",
           "liquid_nkk_over_n",
