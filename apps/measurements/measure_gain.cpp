@@ -260,6 +260,8 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
     std::printf("gain at omega0 = %g, A0 = %g, b = %g, %s (port 3 = grain %d, port 1 = grain %d)\n",
                 on.drive.omega, on.drive.amplitude, on.dynamics.damping, run,
                 s["on"]["ports"]["input"].get<int>(), s["on"]["ports"]["output"].get<int>());
+    std::printf("units: p eps/sigma^2; A0, |u1|, |u3|, A0* sigma; omega0 1 / time; b mass / time "
+                "(time = sqrt(m sigma^2 / eps)); G is |u1| / |u3|\n");
     print_gain_row(s.contains("off") ? "on" : "", s["on"], linear);
     if (s.contains("off")) {
         print_gain_row("off", s["off"], linear);

@@ -279,8 +279,8 @@ MeasureResult run_switch(const MeasureInput& in) {
         // crossings, not as switching times.
         const bool defined = b > 0.0;
         summary["switching_times_defined"] = defined;
-        std::printf("switch (b = %g): F1 on %.4g, off %.4g (ratio %.4g); omega0 t_s/2pi%s: "
-                    "on->off %s, off->on %s; %.1f s%s%s\n",
+        std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
+                    "omega0 t_s/2pi (periods of the drive)%s: on->off %s, off->on %s; %.1f s%s%s\n",
                     on.dynamics.damping, f_on, f_off, f_on / f_off,
                     defined ? "" : " not defined at b = 0 (the threshold's first crossings)",
                     switches ? time_text(summary["t_s1_periods"].get<double>(),
@@ -320,11 +320,12 @@ MeasureResult run_switch(const MeasureInput& in) {
         summary["gain_ratio_windows"] = off_level.f > 0.0 ? on_level.f / off_level.f : -1.0;
         summary["switches"] = on_level.f > off_level.f;
         const std::string failed = steady_state_check(summary, on_level, off_level, b);
-        std::printf("square wave: Delta t = %g periods, %d cycles; F1 on %.4g, off %.4g (ratio "
-                    "%.4g) before the first switch; %zu windows; %.1f s%s\n",
-                    sw.half_periods, sw.cycles, on_level.f, off_level.f,
-                    off_level.f > 0.0 ? on_level.f / off_level.f : 0.0, rows.size(), wall,
-                    failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
+        std::printf(
+            "square wave: Delta t = %g periods, %d cycles; F1 on %.4g, off %.4g sigma (ratio "
+            "%.4g) before the first switch; %zu windows; %.1f s%s\n",
+            sw.half_periods, sw.cycles, on_level.f, off_level.f,
+            off_level.f > 0.0 ? on_level.f / off_level.f : 0.0, rows.size(), wall,
+            failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
     }
     r.tables.push_back(
         {"switch.csv",
@@ -366,7 +367,6 @@ MeasurementEntry switch_measurement() {
         // are -1 (no switching time).
         {"switches", [](const nlohmann::json& r) { return r.value("switches", true) ? 1.0 : 0.0; },
          "switches", "%-9.0f"},
-        // 1: the run before the switch (or a step's after it) was extended to a steady state.
         // 0: at b = 0 no level before the switch is steady, and t_s1, t_s2 are the threshold's
         // first crossings, not switching times.
         {"switching_times_defined",
@@ -374,6 +374,7 @@ MeasurementEntry switch_measurement() {
              return r.value("switching_times_defined", true) ? 1.0 : 0.0;
          },
          "defined", "%-8.0f"},
+        // 1: the run before the switch (or a step's after it) was extended to a steady state.
         {"extended",
          [](const nlohmann::json& r) {
              return r.contains("steady_state") && r["steady_state"].value("extended", false) ? 1.0
