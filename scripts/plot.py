@@ -1024,8 +1024,14 @@ def gain_curves(d):
                                                       for i in range(s["curves"])) else ""))
     log_scale(ax, "y")
     legend(ax)
-    ax.set_title(sweep_title(s, rows(os.path.join(d, "curve0", "sweep.csv")), MEASURED["gain"]),
-                 fontsize=9)
+    title = sweep_title(s, rows(os.path.join(d, "curve0", "sweep.csv")), MEASURED["gain"])
+    # Curves closer than a marker's size lie on top of each other: the title says so, and by
+    # how much they differ, so that one visible curve is not read as one run.
+    far = s.get("largest_relative_difference", {})
+    if s["curves"] > 1 and isinstance(far.get("relative"), (int, float)) and far["relative"] < 0.01:
+        title += (f"; the {s['curves']} curves coincide: they differ by at most "
+                  f"{far['relative']:.2g} (relative)")
+    ax.set_title(title, fontsize=9)
     return save(fig, d, s.get("png", "gain_curves.png"))
 
 

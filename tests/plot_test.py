@@ -1511,3 +1511,17 @@ def test_switch_sweep_draws_no_time_where_there_is_no_damping(tmp_path):
     assert marked and list(marked[0].get_xdata()) == [0.0, 0.0]
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "steady-state check failed" not in texts, texts  # said once, by the line
+
+
+def test_gain_curves_that_coincide_say_so_in_the_title(tmp_path):
+    d = str(tmp_path)
+    make_gain_curves(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    assert "coincide" not in plot.gain_curves(d).axes[0].get_title()  # no difference given
+    for rel, said in ((6.7e-6, True), (0.3, False)):
+        j["largest_relative_difference"] = {"relative": rel, "value": 1e-7}
+        write_json(os.path.join(d, "summary.json"), j)
+        title = plot.gain_curves(d).axes[0].get_title().replace("\n", " ")
+        assert ("the 3 curves coincide" in title) == said, title
+        if said:
+            assert "at most 6.7e-06" in title, title
