@@ -45,16 +45,18 @@ std::vector<double> parse_values(const std::string& spec) {
         const int n = static_cast<int>(nv);
         if (lg && (a <= 0 || b <= 0))
             throw UsageError("--values '" + spec + "': a log sweep needs positive ends");
-        // Each point is the double nearest its 15-digit decimal, and the ends are as typed: a
-        // last digit can decide a result (docs/sweeps.md), so the value printed is the value
-        // run (0.375, not 0.37500000000000006; the decades 1e-8, not 1.0000000000000001e-08).
+        // A linear grid's points are the doubles nearest their 15-digit decimals, so the value
+        // printed is the value run (0.375, not 0.37500000000000006): a last digit can decide a
+        // result (docs/sweeps.md). A log grid's are powers of ten, so that a decade grid gives
+        // the decades (1e-8, not 1.0000000000000001e-08). The ends are as typed.
         for (int i = 0; i < n; ++i) {
             const double f = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
-            const double v =
-                lg ? std::pow(10.0, std::log10(a) + f * (std::log10(b) - std::log10(a)))
-                   : a + f * (b - a);
+            if (lg) {
+                out.push_back(std::pow(10.0, std::log10(a) + f * (std::log10(b) - std::log10(a))));
+                continue;
+            }
             char text[32];
-            std::snprintf(text, sizeof text, "%.15g", v);
+            std::snprintf(text, sizeof text, "%.15g", a + f * (b - a));
             out.push_back(std::strtod(text, nullptr));
         }
         out.front() = a;
