@@ -1518,7 +1518,8 @@ def switch_sweep(d):
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
     fig, ax = plt.subplots(figsize=(6.0, 4.4))
     has_err = bool(data) and "t_s1_error_periods" in data[0]  # older sweeps have no errors
-    shifts, dodge_text = dodges([r["value"] for r in data if _ok(r)], 2)
+    # The time axis is logarithmic, and so is the dodge: a value <= 0 (b = 0) is not on it.
+    shifts, dodge_text = dodges([r["value"] for r in data if _ok(r) and r["value"] > 0], 2)
     floor = resolution_floor(s, data)
     floor_at = dict(floor)
     for (key, fmt, lab, kw), shift in zip(
@@ -1566,8 +1567,11 @@ def switch_sweep(d):
         print(f"plot: switch_sweep: nothing switches at {at} (F1 on <= off): drawn apart",
               file=sys.stderr)
     # b = 0: no steady level before the switch, so the crossings are not switching times.
+    # (On a log axis, where b = 0 cannot be drawn, the off-axis note below names it.)
     nodef = [r for r in data if _ok(r) and not no_switch(r) and undefined_times(r)]
-    for i, r in enumerate(nodef):
+    on_axis = [r for r in nodef if r["value"] > 0 or not any(
+        _ok(q) and q["value"] > 0 for q in data)]
+    for i, r in enumerate(on_axis):
         ax.axvline(r["value"], ls="-.", c="0.45", lw=1.2,
                    label=None if i else "no steady level (b = 0): no $t_s$")
     if nodef:
@@ -1598,7 +1602,20 @@ def switch_sweep(d):
                 gid="resolution-floor", label="floor W + h (shaded: not resolved)")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(r"switching time $\omega_0 t_s / 2\pi$ [" + PERIODS + "]")
-    log_scale(ax, "x")
+    if log_scale(ax, "x"):
+        # A point at a value a log axis cannot show is named on the axes, not dropped unsaid.
+        off_axis = [r for r in data if _ok(r) and r["value"] <= 0]
+        if off_axis:
+            what = "; ".join(
+                f"{r['value']:g}: " + ("no steady level, no $t_s$" if undefined_times(r) else
+                                       "$t_s$ " + ", ".join(f"{r[k + '_periods']:.3g}"
+                                                            for k in ("t_s1", "t_s2")))
+                for r in off_axis)
+            ax.text(0.01, 0.01, f"not on the log axis: {s.get('over', 'value')} = {what}",
+                    transform=ax.transAxes, ha="left", va="bottom", fontsize=6, color="0.35",
+                    gid="off-axis-note")
+            print(f"plot: switch_sweep: {what} lies off the log axis: named in a note",
+                  file=sys.stderr)
     log_scale(ax, "y")
     if floor:  # shade what lies below the floor, within the limits the data set
         lo, hi = ax.get_ylim()

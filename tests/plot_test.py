@@ -1499,7 +1499,9 @@ def test_switch_sweep_draws_no_time_where_there_is_no_damping(tmp_path):
             "contacts_changed", "network", "status"]
     rows_ = [[0.0, 2e-8, 2e-10, 3.1, 2, 2, 2, 2.5, 2, 2, 2, 0, 1, 0, 0, 0, 0, "ok"],
              [1e-3, 2e-8, 2e-10, 51, 40, 12, 75, 16.5, 15, 12, 18, 1, 1, 1, 0, 0, 0, "ok"],
-             [2e-3, 1e-8, 2e-10, 30, 16, 12, 20, 12.6, 7, 12, 2, 1, 1, 1, 0, 0, 0, "ok"]]
+             [2e-3, 1e-8, 2e-10, 30, 16, 12, 20, 12.6, 7, 12, 2, 1, 1, 1, 0, 0, 0, "ok"],
+             [1e-5, 2e-8, 2e-10, 812, 600, 630, 2.8e4, 17.8, 15, 12, 18, 1, 1, 1, 0, 0, 0, "ok"],
+             [3e-2, 1e-9, 2e-10, 7.1, 7, 7.1, 19, 2.9, 2, 2.9, 2, 1, 1, 1, 0, 0, 0, "ok"]]
     write_csv(os.path.join(d, "sweep.csv"), head, rows_)
     write_json(os.path.join(d, "summary.json"), {"over": "dynamics.damping", "x_axis": B_AXIS})
     fig = plot.switch_sweep(d)
@@ -1507,10 +1509,17 @@ def test_switch_sweep_draws_no_time_where_there_is_no_damping(tmp_path):
     drawn = [float(v) for c in ax.containers if isinstance(c, ErrorbarContainer)
              for v in c.lines[0].get_xdata()]
     assert 0.0 not in drawn and 1e-3 in drawn, drawn
-    marked = [l for l in ax.get_lines() if l.get_label().startswith("no steady level")]
-    assert marked and list(marked[0].get_xdata()) == [0.0, 0.0]
+    # b = 0 is not on the log axis: a note names it and what it gave, and no legend entry
+    # stands for a line that cannot be drawn.
+    notes = [t.get_text() for t in ax.texts if t.get_gid() == "off-axis-note"]
+    assert notes and "0: no steady level" in notes[0], notes
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert "steady-state check failed" not in texts, texts  # said once, by the line
+    assert "steady-state check failed" not in texts, texts
+    assert not any(t.startswith("no steady level") for t in texts), texts
+    # The dodge is in decades of the positive values: off -> on stays beside its own value.
+    xs = sorted(float(v) for c in ax.containers if isinstance(c, ErrorbarContainer)
+                for v in c.lines[0].get_xdata())
+    assert all(any(abs(x / v - 1) < 0.2 for v in (1e-5, 1e-3, 2e-3, 3e-2)) for x in xs), xs
 
 
 def test_gain_curves_that_coincide_say_so_in_the_title(tmp_path):
