@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/checks.hpp"
+#include "io/scene_file.hpp"
 #include "protocols/switching_run.hpp"
 #include "run_binary.hpp"
 #include "switching.hpp"
@@ -177,6 +179,23 @@ TEST(SwitchingTimes, SteadyPeriodsNeededAreTenHeavyDampingTimes) {
     EXPECT_EQ(steady_periods_needed(0.1, 1e-4, 14.9), std::ceil(10 * 1000 / period));
     EXPECT_EQ(steady_periods_needed(0.1, 1e-4, 14.9), 23715.0);
     EXPECT_EQ(steady_periods_needed(0.1, 0.0, 14.9), 0.0);
+}
+
+// The plan a sweep prints before it runs counts the extension: at b = 1e-4 the device runs
+// 23715 periods before the switch and after it (step mode), not the 2000 and 3000 asked.
+TEST(SwitchingTimes, ThePlannedStepsCountTheExtensionToASteadyState) {
+    const auto planned = [](const std::string& b) {
+        return check_measurement(
+            parse_scene(builtin_device_scene(), "dev.toml", {"dynamics.damping=" + b}),
+            Measurement::switching);
+    };
+    const Scene sc = parse_scene(builtin_device_scene(), "dev.toml", {});
+    const double dt = choose_time_step(sc, build_snapshot(sc)).dt;
+    const double period = 2 * M_PI / sc.drive.omega;
+    EXPECT_NEAR(static_cast<double>(planned("1e-4")), 2 * 23715.0 * period / dt, 2.0);
+    // Damped fast enough that nothing is extended: the asked 2000 + 3000 periods.
+    EXPECT_NEAR(static_cast<double>(planned("0.1")), (2000.0 + 3000.0) * period / dt,
+                (2000.0 + 3000.0) * 1e-9 * period / dt + 2.0);
 }
 
 namespace {

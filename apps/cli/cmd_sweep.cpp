@@ -343,7 +343,7 @@ void say_planned_steps(const MeasurementEntry& m, const std::string& over,
     std::fprintf(stderr, "sweep: %s %.3g MD steps in all, the most (%.3g) at %s = %s%s\n",
                  points.c_str(), total, most, over.c_str(), number_text(values[at]).c_str(),
                  *m.check == Measurement::switching
-                     ? " (a switch extended to a steady state runs more)"
+                     ? " (with each switch's extension to a steady state, 10 m_max / b)"
                      : "");
 }
 

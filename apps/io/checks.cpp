@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "protocols/switching_run.hpp"
+
 namespace grains {
 
 namespace {
@@ -300,6 +302,21 @@ long check_measurement(const Scene& sc, Measurement m) {
         run.fixed_key = "switch.before_periods";
         run.fixed = sw.before_periods;
         planned_steps = checked_periods(sc, run, dt);
+        // The plan counts the extension to a steady state the switch makes by itself (10
+        // m_max / b before the switch, and after it in step mode): at a small b the most.
+        {
+            const Snapshot snap = build_snapshot(sc);
+            const double m_max =
+                snap.mass.empty() ? 0.0 : *std::max_element(snap.mass.begin(), snap.mass.end());
+            const double needed = steady_periods_needed(m_max, sc.dynamics.damping, sc.drive.omega);
+            const double after = sw.mode == "step" ? std::max(sw.after_periods, needed)
+                                                   : 2.0 * sw.half_periods * sw.cycles;
+            const double steps =
+                (std::max(sw.before_periods, needed) + after) * (2.0 * M_PI / sc.drive.omega) / dt;
+            if (std::isfinite(steps) && steps > static_cast<double>(planned_steps) &&
+                steps < 9.0e18)
+                planned_steps = std::lround(steps);
+        }
         check_sampling(sc, dt, every);
         if (sw.window_periods < 1.0)
             refuse(sc, "switch.window_periods",
