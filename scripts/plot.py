@@ -832,12 +832,18 @@ def sweep(d):
             labelled.add(k)
         xs = [r["value"] for r in run]
         ax.plot(xs, [r["gap_width"] for r in run], "-", ms=4, label=lab, **st)
-        if edges:
+        # The gap is shaded where the packing keeps the base point's contact network; beyond a
+        # slide the networks may flip from point to point, and shading the short runs between
+        # flips would draw a patchy band that reads as physics: there only the edges are drawn.
+        shaded = edges and _network(run[0]) == 0
+        if shaded:
             axs[0][1].fill_between(xs, [r["gap_low"] for r in run], [r["gap_high"] for r in run],
                                    color=st["color"], alpha=0.2, lw=0, label=lab)
+        if edges:
             for key, ls in (("gap_low", "--"), ("gap_high", "-")):
                 axs[0][1].plot(xs, [r[key] for r in run], ls=ls, marker="_", ms=6, lw=1,
-                               color=st["color"])
+                               color=st["color"],
+                               label=lab if key == "gap_high" and not shaded else None)
     mark_sweep_points(ax, data, lambda r: r["gap_width"])
     ax.set_ylabel("widest band gap $w$ [" + FREQ + "]")
     if edges:
@@ -847,7 +853,10 @@ def sweep(d):
         if low:
             axs[0][1].plot([r["value"] for r in low], [r["gap_low"] for r in low], "s", ms=9,
                            mfc="none", mec="red")
-        axs[0][1].set_ylabel(r"its edges $\omega$ [" + FREQ + "] (lower dashed)")
+        axs[0][1].set_ylabel(r"gap edges $\omega$ [" + FREQ + "]")
+        axs[0][1].set_title("lower edge dashed, upper solid"
+                            + ("; shaded: the base point's contact network"
+                               if any(_changed(r) for r in data) else ""), fontsize=8)
     for a in axs[0]:
         if wide_positive(x):
             a.set_xscale("log")

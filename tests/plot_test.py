@@ -1534,3 +1534,23 @@ def test_gain_curves_that_coincide_say_so_in_the_title(tmp_path):
         assert ("the 3 curves coincide" in title) == said, title
         if said:
             assert "at most 6.7e-06" in title, title
+
+
+def test_band_gap_edges_are_shaded_only_on_the_base_network(tmp_path):
+    # Past a slide the networks may flip from point to point: shading the short runs between
+    # flips would draw a patchy band, so there only the edges are drawn.
+    d = str(tmp_path)
+    make_sweep(d)
+    path = os.path.join(d, "sweep.csv")
+    rows_ = list(csv.reader(open(path)))
+    net, changed = rows_[0].index("network"), rows_[0].index("contacts_changed")
+    for r in rows_[1:]:
+        if float(r[0]) in (300, 1000):
+            r[net], r[changed] = "1", "1"
+    write_csv(path, rows_[0], rows_[1:])
+    ax = plot.sweep(d).axes[1]
+    shaded = [c for c in ax.collections if c.get_paths() and c.get_alpha() == 0.2]
+    spans = sorted((min(p.vertices[:, 0]), max(p.vertices[:, 0])) for c in shaded
+                   for p in c.get_paths())
+    assert spans and all(hi < 300 for _, hi in spans), spans
+    assert "shaded: the base point's contact network" in ax.get_title()
