@@ -239,7 +239,7 @@ TEST(Interrupts, NestedCrystallisationOfAFigureResumesFromTheFiguresFolder) {
                                   "--set", "crystallize.round_time=20"},
                                  base, "curve0/crystallize_checkpoint.json", {"nkkvst.csv"});
     const json s = json::parse(slurp(base / "cut" / "summary.json"));
-    EXPECT_FALSE(s.contains("status")) << "the resumed figure's summary is a result";
+    EXPECT_EQ(s.value("status", ""), "finished") << "the resumed figure's summary is a result";
     fs::remove_all(base);
 }
 

@@ -203,6 +203,10 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }
 
 void write_summary(const std::string& dir, nlohmann::json j) {
+    // Every summary says whether its run ended: "interrupted" (its checkpoint resumes it) or
+    // "finished" (failed parts, where a sweep has them, are named in it).
+    if (!j.contains("status"))
+        j["status"] = j.value("interrupted", false) ? "interrupted" : "finished";
     j["timing"] = timing_json();
     write_json(dir + "/summary.json", j);
 }

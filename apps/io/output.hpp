@@ -58,7 +58,8 @@ void write_csv(const std::string& path, const std::string& header,
 // A number as write_csv writes it (17 significant digits, "nan" for a NaN).
 std::string csv_number(double v);
 void write_json(const std::string& path, const nlohmann::json& j);
-// DIR/summary.json with the run's timing breakdown so far under "timing" (run_timing.hpp).
+// DIR/summary.json with the run's timing breakdown so far under "timing" (run_timing.hpp) and
+// "status": "finished", unless j says "interrupted".
 void write_summary(const std::string& dir, nlohmann::json j);
 
 // Draws DIR's data as PNG with scripts/plot.py KIND DIR once the command's files are in place
