@@ -728,3 +728,39 @@ TEST(Progress, AResumesEtaLeavesTheRestoredUnitsOutOfTheRate) {
     EXPECT_DOUBLE_EQ(eta_seconds(5.0, 9.0, 10.0, 0.0), 5.0 / 9.0);
     EXPECT_DOUBLE_EQ(eta_seconds(5.0, 10.0, 10.0, 8.0), 0.0);
 }
+
+// A shipped scene named from a folder that has no scenes/ of its own: the message names the
+// installed copy (GRAINS_DATA_DIR here: the source tree's), and a name that is not shipped gets
+// the plain message.
+TEST(Input, AMissingShippedSceneNamesTheInstalledCopy) {
+    const char* before = std::getenv("GRAINS_DATA_DIR");
+    const std::string kept = before ? before : "";
+    ::setenv("GRAINS_DATA_DIR", GRAINS_SOURCE_DIR, 1);
+    const std::filesystem::path cwd = std::filesystem::current_path();
+    const std::filesystem::path away =
+        std::filesystem::temp_directory_path() / ("grains_away_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(away);
+    std::filesystem::current_path(away);
+    std::string said, plain;
+    try {
+        (void)read_scene_file("scenes/crystallize.toml");
+    } catch (const SceneError& e) {
+        said = e.what();
+    }
+    try {
+        (void)read_scene_file("scenes/no_such_scene.toml");
+    } catch (const SceneError& e) {
+        plain = e.what();
+    }
+    std::filesystem::current_path(cwd);
+    std::filesystem::remove_all(away);
+    if (before)
+        ::setenv("GRAINS_DATA_DIR", kept.c_str(), 1);
+    else
+        ::unsetenv("GRAINS_DATA_DIR");
+    EXPECT_HAS(said,
+               "scenes/crystallize.toml: cannot open the scene file (no such file); the "
+               "shipped scene of that name is " +
+                   (std::filesystem::path(GRAINS_SOURCE_DIR) / "scenes/crystallize.toml").string());
+    EXPECT_EQ(plain, "scenes/no_such_scene.toml: cannot open the scene file (no such file)");
+}

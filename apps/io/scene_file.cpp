@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/data_dir.hpp"
 #include "io/scene_device.hpp" // generated from scenes/device.toml
 #include "io/scene_schema.hpp"
 #include "model/contacts.hpp"
@@ -97,8 +98,20 @@ std::string read_scene_file(const std::string& path) {
                          "device");
     std::error_code ec;
     const fs::file_status st = fs::status(path, ec);
-    if (ec || !fs::exists(st))
-        throw SceneError(path + ": cannot open the scene file (no such file)");
+    if (ec || !fs::exists(st)) {
+        // A shipped scene named from another folder (scenes/crystallize.toml away from the
+        // checkout): the message names where the installed copy is.
+        std::string hint;
+        try {
+            const fs::path rel = fs::path(path).lexically_normal();
+            const fs::path shipped = data_dir() / rel;
+            if (rel.is_relative() && *rel.begin() == "scenes" && fs::is_regular_file(shipped, ec))
+                hint = "; the shipped scene of that name is " + shipped.string();
+        } catch (const std::runtime_error&) { // no data folder: no hint
+        }
+        throw SceneError(path + ": cannot open the scene file (no such file" +
+                         (hint.empty() ? std::string(")") : ")" + hint));
+    }
     if (fs::is_directory(st))
         throw SceneError(path + ": is a directory, not a scene file");
     if (!fs::is_regular_file(st))
