@@ -502,12 +502,14 @@ MeasureResult run_crystallize(const MeasureInput& in) {
 
 void report_crystallize(const MeasureInput&, const MeasureResult& r) {
     const nlohmann::json& j = r.summary;
-    std::printf("crystallize (%s, %s): %d knobbed (%d knobs) of %d grains, dt %.4g\n",
+    std::printf("crystallize (%s, %s): %d knobbed (%d knobs) of %d grains, dt %.4g time units "
+                "(temperatures k_B T in eps, time = sqrt(m sigma^2 / eps))\n",
                 j["ensemble"].get<std::string>().c_str(), j["method"].get<std::string>().c_str(),
                 j["n_knobbed"].get<int>(), j["knobs_per_grain"].get<int>(),
                 j["n_grains"].get<int>(), j["dt"].get<double>());
     std::printf("  %-4s %-10s %-10s %-10s %-8s %-10s %s\n", "ic", "liquid", "final", "final T",
                 "phi", "steps", "stopped by");
+    std::printf("  %-4s %-21s %-10s\n", "", "(N_kk/N)", "(eps)");
     for (const auto& c : j["initial_conditions"])
         std::printf("  %-4d %-10.4f %-10.4f %-10.3g %-8.4f %-10ld %s\n", c["ic"].get<int>(),
                     c["liquid_nkk_over_n"].get<double>(), c["final_nkk_over_n"].get<double>(),
@@ -540,7 +542,7 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
                 me("liquid_psi6", 3).c_str(), me("final_psi6", 3).c_str());
     if (j.contains("liquid_temperature")) {
         const nlohmann::json& lt = j["liquid_temperature"];
-        std::printf("  liquid kinetic temperature (the melt's second half) %.4g +- %.2g",
+        std::printf("  liquid kinetic temperature (the melt's second half) %.4g +- %.2g eps",
                     lt["mean"].get<double>(), lt["stderr"].get<double>());
         if (lt.contains("thermostat_target"))
             std::printf(
