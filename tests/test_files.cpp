@@ -949,6 +949,36 @@ TEST(Files, AFolderWithoutAGrainsResultLosesNothing) {
     fs::remove_all(d);
 }
 
+// Where the run writes or draws a file of the name of one of the user's (in a folder without a
+// grains result), the user's is kept beside it as NAME.yours and said; the others stay as
+// they are.
+TEST(Files, AUsersFileWhereGrainsWritesOneIsKeptAsYours) {
+    const fs::path d = fresh_dir("users_same_names");
+    { std::ofstream(d / "summary.json") << "{\"mine\": 1}\n"; }
+    { std::ofstream(d / "sweep.csv") << "my data\n"; }
+    { std::ofstream(d / "sweep.png") << "my picture\n"; }
+    { std::ofstream(d / "photo.png") << "another\n"; }
+    const ChildResult r = run_grains(
+        {"sweep", "--over", "pressure.target", "--values", "0.1,0.05", "--out", d.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_EQ(read_all(d / "summary.json.yours"), "{\"mine\": 1}\n");
+    EXPECT_EQ(read_all(d / "sweep.csv.yours"), "my data\n");
+    EXPECT_EQ(read_all(d / "photo.png"), "another\n");
+    EXPECT_NE(read_all(d / "sweep.csv"), "my data\n");
+    EXPECT_NE(r.err.find("sweep.csv: not written by grains, kept as sweep.csv.yours"),
+              std::string::npos)
+        << r.err;
+    if (fs::exists(d / "sweep.svg")) { // matplotlib is there: the figure was drawn
+        EXPECT_EQ(read_all(d / "sweep.png.yours"), "my picture\n");
+        EXPECT_NE(r.err.find("sweep.png: not drawn by grains, kept as sweep.png.yours"),
+                  std::string::npos)
+            << r.err;
+    }
+    for (const auto& e : fs::directory_iterator(d))
+        EXPECT_EQ(e.path().filename().string().find("yours-while-drawing"), std::string::npos);
+    fs::remove_all(d);
+}
+
 TEST(Files, ReusedFolderHoldsOnlyThisCommandsFilesAfterAnyOther) {
     const std::string src = GRAINS_SOURCE_DIR;
     const fs::path root = fresh_dir("pairs");

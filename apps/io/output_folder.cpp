@@ -409,6 +409,25 @@ void say_removed(const fs::path& dir, std::vector<std::string> removed, const ch
                  dir.c_str(), removed.size(), removed.size() == 1 ? "" : "s", verb, list.c_str());
 }
 
+// A file of the user's where this run puts one of its own (the folder held no grains result
+// before, so whatever is there is theirs): kept beside it as NAME.yours (.yours.2, ... if that
+// is taken), and said, rather than replaced.
+void keep_users_file(const OutputFolders& f, const fs::path& dest) {
+    std::error_code ec;
+    if (!fs::exists(fs::symlink_status(dest, ec)) ||
+        under_grains_result(f.locked, dest.parent_path()))
+        return;
+    fs::path kept = dest.string() + ".yours";
+    for (int k = 2; fs::exists(fs::symlink_status(kept, ec)); ++k)
+        kept = dest.string() + ".yours." + std::to_string(k);
+    if (std::rename(dest.c_str(), kept.c_str()) != 0)
+        throw OutputError("cannot keep your " + dest.string() + " aside as " + kept.string() +
+                          " (grains writes a file of that name): " + std::strerror(errno));
+    if (partition::is_root())
+        std::fprintf(stderr, "%s: not written by grains, kept as %s (this run writes its own %s)\n",
+                     dest.c_str(), kept.filename().c_str(), dest.filename().c_str());
+}
+
 } // namespace
 
 void defer_plot(const std::string& kind, const std::string& dir) {
@@ -425,9 +444,11 @@ void finish_outputs() {
     OutputFolders& f = *live_folders();
     std::vector<std::pair<std::string, std::string>> plots;
     std::vector<std::pair<fs::path, fs::file_time_type>> figures_before;
+    std::vector<std::pair<fs::path, fs::path>> pictures_aside; // (the user's file, hidden)
     {
         std::lock_guard<std::mutex> g(f.mu);
         for (std::size_t i = 0; i < f.tmp.size(); ++i) {
+            keep_users_file(f, f.tmp[i].second);
             if (std::rename(f.tmp[i].first.c_str(), f.tmp[i].second.c_str()) != 0) {
                 const int err = errno;
                 const std::string name = f.tmp[i].second.string();
@@ -480,6 +501,24 @@ void finish_outputs() {
         }
         f.staged.clear();
         plots.swap(f.plots);
+        // A folder that held no grains result: the user's pictures step aside while the
+        // figure is drawn, and come back unless the figure took their name (then: NAME.yours).
+        for (const auto& [kind, dir] : plots) {
+            const fs::path d = key_of(dir);
+            std::error_code ec;
+            if (under_grains_result(f.locked, d))
+                continue;
+            for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
+                const fs::path p = it->path();
+                if (!is_figure_file(p.filename().string()) || !it->is_regular_file(ec) ||
+                    std::any_of(pictures_aside.begin(), pictures_aside.end(),
+                                [&](const auto& a) { return a.first == p; }))
+                    continue;
+                const fs::path hidden = d / ("." + p.filename().string() + ".yours-while-drawing");
+                if (std::rename(p.c_str(), hidden.c_str()) == 0)
+                    pictures_aside.emplace_back(p, hidden);
+            }
+        }
         for (const auto& [p, old] : f.aside) // this run's files stand: their old selves go
             if (!old.empty())
                 ::unlink(old.c_str());
@@ -496,6 +535,19 @@ void finish_outputs() {
                                      how);
         for (const auto& [kind, dir] : plots)
             draw_plot(kind, dir);
+    }
+    for (const auto& [p, hidden] : pictures_aside) {
+        std::error_code ec;
+        if (!fs::exists(fs::symlink_status(p, ec))) { // not drawn over: back as it was
+            std::rename(hidden.c_str(), p.c_str());
+            continue;
+        }
+        fs::path kept = p.string() + ".yours";
+        for (int k = 2; fs::exists(fs::symlink_status(kept, ec)); ++k)
+            kept = p.string() + ".yours." + std::to_string(k);
+        if (std::rename(hidden.c_str(), kept.c_str()) == 0 && partition::is_root())
+            std::fprintf(stderr, "%s: not drawn by grains, kept as %s (this run draws its own)\n",
+                         p.c_str(), kept.filename().c_str());
     }
     // An old figure file the new figure did not rewrite (another kind's) goes now, and is said.
     std::map<fs::path, std::vector<std::string>> gone;
