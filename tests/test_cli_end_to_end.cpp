@@ -201,6 +201,23 @@ TEST(CliEndToEnd, GainRatioOfAnOutputThatNeverMovedIsRefused) {
     fs::remove_all(d);
 }
 
+// A gain whose error is larger than itself (b = 1e3 swallows the drive: |u1| ~ 1e-19 over a
+// window that resolves 1e-15) is printed with a warning that it was not measured.
+TEST(CliEndToEnd, AGainBelowItsOwnErrorIsSaidNotToBeDetermined) {
+    const fs::path d = scratch("gain_undetermined");
+    ASSERT_EQ(run_cli({"gain", "--set", "dynamics.damping=1e3", "--set", "gain.periods=100",
+                       "--set", "gain.p_off=0"},
+                      d / "log"),
+              0);
+    const std::string log = slurp(d / "log");
+    EXPECT_NE(log.find("the on state's gain error"), std::string::npos) << log;
+    EXPECT_NE(log.find("that G is not determined"), std::string::npos) << log;
+    ASSERT_EQ(run_cli({"gain", "--set", "gain.periods=300", "--set", "gain.p_off=0"}, d / "log2"),
+              0);
+    EXPECT_EQ(slurp(d / "log2").find("not determined"), std::string::npos) << slurp(d / "log2");
+    fs::remove_all(d);
+}
+
 TEST(CliEndToEnd, SwitchWritesWindowsAndTimes) {
     const fs::path d =
         run_both("switch",

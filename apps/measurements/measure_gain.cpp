@@ -262,9 +262,22 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
                 s["on"]["ports"]["input"].get<int>(), s["on"]["ports"]["output"].get<int>());
     std::printf("units: p eps/sigma^2; A0, |u1|, |u3|, A0* sigma; omega0 1 / time; b mass / time "
                 "(time = sqrt(m sigma^2 / eps)); G is |u1| / |u3|\n");
+    // A gain whose error is not below it was not measured, whatever its digits say (a drive the
+    // damping swallows before the output, a window too short for a tiny output).
+    const auto undetermined = [&](const char* state, const nlohmann::json& g) {
+        if (linear || g["error_estimate"].get<double>() < g["gain"].get<double>())
+            return;
+        std::fprintf(stderr,
+                     "grains: warning: the %s state's gain error (%.2g) is not below its value "
+                     "(%.5g): that G is not determined (its output is below what the window "
+                     "resolves; a longer gain.periods or a weaker damping may resolve it)\n",
+                     state, g["error_estimate"].get<double>(), g["gain"].get<double>());
+    };
     print_gain_row(s.contains("off") ? "on" : "", s["on"], linear);
+    undetermined("on", s["on"]);
     if (s.contains("off")) {
         print_gain_row("off", s["off"], linear);
+        undetermined("off", s["off"]);
         const double ratio = s["gain_ratio"];
         if (linear)
             std::printf("on/off gain ratio %.5g (log10 %.2f)\n", ratio, std::log10(ratio));
