@@ -985,8 +985,9 @@ def gain_sweep(d):
                  if isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0
                  and isinstance(r.get("gain"), float)]
         draw_runs(ax, data, lambda r: r["gain_linear"], fmt="--", color="k", lw=0.8,
-                  label="linear response" + (f" (dashed; MD within {100 * max(apart):.2g}%)"
-                                             if apart else ""))
+                  label="linear response" + (
+                      f" (dashed; MD differs from it by at most {100 * max(apart):.2g}%)"
+                      if apart else ""))
     mark_sweep_points(ax, data, lambda r: r["gain"])
     _mark_refined(ax, s, "gain", [r["value"] for r in data])
     x = [r["value"] for r in data]

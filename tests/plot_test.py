@@ -1274,7 +1274,8 @@ def test_md_gain_sweep_drops_a_linear_response_hidden_under_md_and_says_so(tmp_p
     assert not any(t.startswith("linear response") for t in texts), texts
     assert any(t.startswith("md; under it: linear response") for t in texts), texts
     dashed = [l for l in ax.get_lines() if l.get_label().startswith("linear response")]
-    assert dashed and "MD within 0%" in dashed[0].get_label()  # still drawn, just not listed
+    # Still drawn, just not listed.
+    assert dashed and "MD differs from it by at most 0%" in dashed[0].get_label()
     # Far from MD, it is its own entry.
     plt.close("all")
     data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
@@ -1283,7 +1284,8 @@ def test_md_gain_sweep_drops_a_linear_response_hidden_under_md_and_says_so(tmp_p
         r[i] = str(3 * float(r[i]))
     write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
     texts = [t.get_text() for t in plot.gain_sweep(d).axes[0].get_legend().get_texts()]
-    assert any(t.startswith("linear response (dashed; MD within 67%)") for t in texts), texts
+    assert any(t.startswith("linear response (dashed; MD differs from it by at most 67%)")
+               for t in texts), texts
 
 
 def test_a_legend_that_would_cover_the_data_goes_below_the_axes(tmp_path):
