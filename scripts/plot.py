@@ -726,8 +726,13 @@ def spectra(d):
     s = summary(d)
     data = rows(os.path.join(d, "spectra.csv"))
     fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    variants = s.get("variants", [])
     for i, lab in enumerate(s["labels"]):
         pts = [r for r in data if int(r["variant"]) == i]
+        # A packing whose contacts are not the lattice's (the rows slid) says so in its label.
+        v = variants[i] if i < len(variants) and isinstance(variants[i], dict) else {}
+        if v.get("network_intact") is False and "n_contacts" in v:
+            lab += f" (slid: {v['n_contacts']} contacts, the lattice {v.get('lattice_contacts')})"
         ax.plot([r["k"] for r in pts], [r["omega"] for r in pts], ls="none", ms=3.5, mfc="none",
                 label=lab, **style(i))
     for k, w in enumerate(s.get("lines", [])):

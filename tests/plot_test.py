@@ -1556,3 +1556,15 @@ def test_band_gap_edges_are_shaded_only_on_the_base_network(tmp_path):
                    for p in c.get_paths())
     assert spans and all(hi < 300 for _, hi in spans), spans
     assert "shaded: the base point's contact network" in ax.get_title()
+
+
+def test_spectra_of_a_slid_packing_say_so_in_the_label(tmp_path):
+    d = str(tmp_path)
+    make_spectra(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["variants"] = [{"network_intact": True, "n_contacts": 300, "lattice_contacts": 300},
+                     {"network_intact": False, "n_contacts": 390, "lattice_contacts": 300}, {}]
+    write_json(os.path.join(d, "summary.json"), j)
+    texts = [t.get_text() for t in plot.spectra(d).axes[0].get_legend().get_texts()]
+    assert texts[:3] == ["p = 0.1", "p = 0.032 (slid: 390 contacts, the lattice 300)",
+                         "p = 0.01"], texts
