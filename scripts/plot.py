@@ -781,9 +781,22 @@ def fourier(d):
     ax.plot([r["omega"] for r in data], [r["F3"] for r in data], ":", lw=0.8,
             label=r"$F_3$ (input)")
     ax.set_xlabel(OMEGA)
-    ax.set_ylabel(r"$|F(\omega)|$ [" + LENGTH + "]")
+    # grains writes amplitudes 2|F|/M (the drive's bin reads A0); a folder from a grains before
+    # that holds the raw sums, M/2 times more: its axis says so rather than claim a length.
+    on = s.get("on", {})
+    peak = max((r["F3"] for r in data), default=0.0)
+    a0 = on.get("F3_amplitude") or on.get("amplitude")
+    raw = isinstance(a0, (int, float)) and a0 > 0 and peak > 10 * a0
+    ax.set_ylabel(r"$|F(\omega)|$, the DFT's sum (older folder)" if raw else
+                  r"amplitude $2|F(\omega)|/M$ [" + LENGTH + "]")
     log_scale(ax, "y")
     legend(ax)
+    w0, periods = on.get("omega0"), on.get("periods")
+    title = s.get("title") or (
+        "spectra of the drive (port 3) and the output (port 1)" +
+        (f", $\\omega_0$ = {w0:g}" if isinstance(w0, (int, float)) else "") +
+        (f", window {periods:g} periods" if isinstance(periods, (int, float)) else ""))
+    ax.set_title(title, fontsize=9)
     return save(fig, d, s.get("png", "fourier.png"))
 
 

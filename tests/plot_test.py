@@ -1568,3 +1568,17 @@ def test_spectra_of_a_slid_packing_say_so_in_the_label(tmp_path):
     texts = [t.get_text() for t in plot.spectra(d).axes[0].get_legend().get_texts()]
     assert texts[:3] == ["p = 0.1", "p = 0.032 (slid: 390 contacts, the lattice 300)",
                          "p = 0.01"], texts
+
+
+def test_fourier_axis_is_an_amplitude_and_an_older_raw_sum_says_so(tmp_path):
+    d = str(tmp_path)
+    make_fourier(d)  # F3 peaks at 1.0: with A0 = 1 an amplitude, with A0 = 1e-6 a raw DFT sum
+    for a0, amplitude in ((1.0, True), (1e-6, False)):
+        write_json(os.path.join(d, "summary.json"),
+                   {"on": {"pressure": 0.1, "F3_amplitude": a0, "omega0": 14.9, "periods": 50},
+                    "off": {"pressure": 0.032}, "png": "fourier.png"})
+        ax = plot.fourier(d).axes[0]
+        assert ("amplitude" in ax.get_ylabel()) == amplitude, ax.get_ylabel()
+        assert ("older folder" in ax.get_ylabel()) == (not amplitude), ax.get_ylabel()
+        assert "14.9" in ax.get_title() and "50 periods" in ax.get_title(), ax.get_title()
+        plt.close("all")

@@ -183,6 +183,16 @@ TEST(CliEndToEnd, GainWritesAmplitudesErrorsAndSpectra) {
     EXPECT_NEAR(j["on"]["F3_amplitude"].get<double>(), 1e-6, 2e-8) << "|u3| is the drive amplitude";
     EXPECT_EQ(first_line(d / "fourier_on.csv"), "omega,F1,F3");
     EXPECT_EQ(first_line(d / "fourier_off.csv"), "omega,F1,F3");
+    // The spectra are amplitudes: the drive A0 sin(omega0 t) over whole periods reads A0 on its
+    // bin, and the output's bin reads |u1| = G A0 (the closed form of a sine on a DFT bin).
+    double peak = 0.0, f1 = 0.0;
+    for (const auto& row : read_sweep(d / "fourier_on.csv"))
+        if (num(row, "F3") > peak) {
+            peak = num(row, "F3");
+            f1 = num(row, "F1");
+        }
+    EXPECT_NEAR(peak, 1e-6, 1e-9);
+    EXPECT_NEAR(f1, j["on"]["F1_amplitude"].get<double>(), 1e-3 * f1);
 }
 
 TEST(CliEndToEnd, GainRatioOfAnOutputThatNeverMovedIsRefused) {

@@ -472,7 +472,9 @@ constexpr SchemaKey kSchema[] = {
         .into(part<&Scene::gain, &Scene::GainSpec::sample_every>),
     flag("gain.fixed_network", true, "fixed contact list while no contact can change")
         .into(part<&Scene::gain, &Scene::GainSpec::fixed_network>),
-    flag("gain.record", false, "keep the signals (F1(omega), F3(omega) by FFTW)")
+    flag("gain.record", false,
+         "keep the signals' spectra: fourier_on.csv (and _off) with the amplitude 2 |F(omega)| / M "
+         "of F1 and F3 (FFTW over the window's M samples; a sine of amplitude A reads A)")
         .into(part<&Scene::gain, &Scene::GainSpec::record>),
     number("gain.p_off", 0.0, kNonNeg, "eps / sigma^2",
            "> 0: `grains gain` also measures this off pressure; `grains switch` switches to it")

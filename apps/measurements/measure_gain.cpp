@@ -242,8 +242,12 @@ MeasureResult run_gain(const MeasureInput& in) {
             CsvTable t{i == 0 ? "fourier_on.csv" : "fourier_off.csv", "omega,F1,F3", {}};
             const FourierSpectrum f1 = fourier_spectrum(data[i].u1, data[i].delta);
             const FourierSpectrum f3 = fourier_spectrum(data[i].u3, data[i].delta);
+            // As amplitudes, 2 |F| / M: a sine of amplitude A on a bin reads A (sigma), whatever
+            // the window's M samples (the raw sum grows with M; G is the same either way).
+            const double to_amplitude = 2.0 / static_cast<double>(data[i].u1.size());
             for (std::size_t l = 0; l < f1.f.size(); ++l)
-                t.rows.push_back({f1.omega[l], std::abs(f1.f[l]), std::abs(f3.f[l])});
+                t.rows.push_back({f1.omega[l], to_amplitude * std::abs(f1.f[l]),
+                                  to_amplitude * std::abs(f3.f[l])});
             r.tables.push_back(std::move(t));
         }
     }
