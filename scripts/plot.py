@@ -975,8 +975,14 @@ def _mark_refined(ax, s, key, xs=None):
                 ax.set_xlim(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
 
 
-def gain_sweep(d):
+def gain_sweep(d, figure=None):
+    """A gain sweep's G (on, and off with their ratio beside it where the sweep has the off
+    state). figure: the summary of the figure whose one curve this is (its title, its PNG in
+    its own folder)."""
     s = summary(d)
+    if figure is not None:
+        s = dict(s, title=figure.get("title", s.get("title")))
+        s.pop("label", None)
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
     ok = [r for r in data if _ok(r)]
     off = bool(ok) and "off_gain" in ok[0]
@@ -1034,11 +1040,18 @@ def gain_sweep(d):
         ax.set_ylabel(r"on/off ratio $G_{on} / G_{off}$")
         log_scale(ax, "y")
         legend(ax)
+    if figure is not None:
+        return save(fig, os.path.dirname(os.path.abspath(d)), figure.get("png", "gain_sweep.png"))
     return save(fig, d, s.get("png", "gain_sweep.png") if "label" not in s else "gain_sweep.png")
 
 
 def gain_curves(d):
     s = summary(d)
+    # One curve that carries the off state (a scene with gain.p_off): the curve's own two
+    # panels, G_on and G_off and their ratio, are the figure.
+    first = rows(os.path.join(d, "curve0", "sweep.csv"))
+    if s.get("curves") == 1 and first and "off_gain" in first[0]:
+        return gain_sweep(os.path.join(d, "curve0"), figure=s)
     fig, ax = plt.subplots(figsize=(5.2, 3.8))
     for i in range(s["curves"]):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))

@@ -1582,3 +1582,18 @@ def test_fourier_axis_is_an_amplitude_and_an_older_raw_sum_says_so(tmp_path):
         assert ("older folder" in ax.get_ylabel()) == (not amplitude), ax.get_ylabel()
         assert "14.9" in ax.get_title() and "50 periods" in ax.get_title(), ax.get_title()
         plt.close("all")
+
+
+def test_a_one_curve_gain_figure_with_the_off_state_draws_the_ratio(tmp_path):
+    # AllPart_dGdt: one sweep with gain.p_off, so the figure is its G_on, G_off and their ratio.
+    d = str(tmp_path)
+    os.makedirs(os.path.join(d, "curve0"))
+    make_gain_sweep(os.path.join(d, "curve0"))
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 1, "labels": [""], "over": "drive.omega", "x_axis": OMEGA_AXIS,
+                "title": "the figure's own title", "png": "fig.png"})
+    fig = plot.gain_curves(d)
+    assert len(fig.axes) == 2, "G beside the on/off ratio"
+    assert "ratio" in fig.axes[1].get_ylabel()
+    assert "the figure's own title" in fig._suptitle.get_text()
+    assert os.path.exists(os.path.join(d, "fig.png"))
