@@ -190,7 +190,18 @@ MeasurementEntry spectrum_measurement() {
          [](const nlohmann::json& r) {
              return r.value("pressure_before_control", r["pressure"].get<double>());
          },
-         "", ""}};
+         "", ""},
+        // The control grain's effect, (p_on - p_off) / p_on (paper Fig. dpdr_3Part), where a
+        // point resizes it.
+        {"control_pressure_drop",
+         [](const nlohmann::json& r) {
+             if (!r.contains("pressure_before_control"))
+                 return static_cast<double>(NAN);
+             const double on = r["pressure_before_control"].get<double>();
+             return (on - r["pressure"].get<double>()) / on;
+         },
+         "dp/p_on", "%-10.4g", "",
+         [](const Scene& sc) { return sc.pressure.control_delta != 0.0; }}};
     s.note = [](const nlohmann::json& r) {
         // in_gap 0 is both "in a band" and "above every mode": the row says which.
         if (r.value("target_above_spectrum", false) && r.contains("target_omega"))

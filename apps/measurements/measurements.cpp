@@ -81,6 +81,7 @@ std::optional<std::string> sweep_column_unit(const std::string& name) {
           "steady_state_passed",
           "switches",
           "switching_times_defined",
+          "control_pressure_drop",
           "extended",
           "n_kk",
           "liquid_nkk_over_n",
