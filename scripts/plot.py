@@ -322,18 +322,20 @@ def place_legends(fig):
     return moved
 
 
-def tick_text(v, plain):
+def tick_text(v, plain, digits=2):
     """A log axis' tick: as written (0.02, 200) on an axis within [1e-3, 1e4], else 10^e on a
-    decade and 2x10^-5 between."""
+    decade and 2x10^-5 between; digits: the significant digits between decades (more on an
+    axis too narrow for two to tell its ticks apart)."""
     if not (v > 0 and math.isfinite(v)):
         return ""
     if plain:  # 100 and 1000 alike, not 100 and 1e+03
-        return str(int(round(v))) if v >= 1 and abs(v - round(v)) < 1e-9 * v else f"{v:.3g}"
+        return str(int(round(v))) if v >= 1 and abs(v - round(v)) < 1e-9 * v else \
+            f"{v:.{max(3, digits)}g}"
     e = math.floor(math.log10(v) + 1e-9)
     m = v / 10.0 ** e
     if abs(m - 1.0) < 1e-6:
         return f"$10^{{{e}}}$"
-    return f"${m:.2g}\\times10^{{{e}}}$"
+    return f"${m:.{digits}g}\\times10^{{{e}}}$"
 
 
 def readable_log_ticks(ax):
@@ -357,7 +359,15 @@ def readable_log_ticks(ax):
                 break
         axis.set_major_locator(loc)
         plain = lo >= 1e-3 and hi <= 1e4
-        axis.set_major_formatter(ticker.FuncFormatter(lambda v, _p, q=plain: tick_text(v, q)))
+        # Evenly spaced ticks on a narrow span differ in the digits the span leaves: enough of
+        # them that no two ticks read the same (3.70, 3.72, not 3.7 and 3.7).
+        # (A LogLocator on a span under a decade places linear ticks too.)
+        digits = 2
+        ticks = [t for t in loc.tick_values(lo, hi) if lo <= t <= hi and t > 0]
+        while digits < 8 and len({tick_text(t, plain, digits) for t in ticks}) < len(ticks):
+            digits += 1
+        axis.set_major_formatter(ticker.FuncFormatter(
+            lambda v, _p, q=plain, n=digits: tick_text(v, q, n)))
         axis.set_minor_formatter(ticker.NullFormatter())
 
 

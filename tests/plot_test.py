@@ -1597,3 +1597,14 @@ def test_a_one_curve_gain_figure_with_the_off_state_draws_the_ratio(tmp_path):
     assert "ratio" in fig.axes[1].get_ylabel()
     assert "the figure's own title" in fig._suptitle.get_text()
     assert os.path.exists(os.path.join(d, "fig.png"))
+
+
+def test_ticks_of_a_narrow_log_axis_all_read_differently():
+    fig, ax = plt.subplots()
+    ax.plot([1, 2, 3], [3.70e-4, 3.71e-4, 3.72e-4])
+    ax.set_yscale("log")
+    plot.readable_log_ticks(ax)
+    fig.canvas.draw()
+    labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+    assert len(labels) >= 2 and len(set(labels)) == len(labels), labels
+    plt.close(fig)
