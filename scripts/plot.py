@@ -1453,8 +1453,19 @@ def convergence_title(s):
     if isinstance(w, (int, float)):
         what.append(rf"$\omega_0$ = {w:g}")
     tail = ", ".join(x for x in what if x)
+    # What each panel holds fixed: the scene's values of the other two parameters.
+    b = s.get("base", {}) if isinstance(s.get("base"), dict) else {}
+    fixed = []
+    if isinstance(b.get("gain.periods"), (int, float)):
+        fixed.append(rf"$\omega_0 T/2\pi$ = {b['gain.periods']:g}")
+    if isinstance(b.get("omega0 Delta / 2 pi"), (int, float)):
+        fixed.append(rf"$\omega_0\Delta/2\pi$ = {b['omega0 Delta / 2 pi']:.2g}")
+    if isinstance(b.get("dynamics.steps_per_period"), (int, float)):
+        fixed.append(rf"$2\pi/\omega_0\delta t$ = {b['dynamics.steps_per_period']:.4g}")
+    held = f"; each panel varies one, the others at {', '.join(fixed)}" if fixed else ""
     return (r"Convergence of the MD gain $G(\omega_0)$ to linear response: measured error "
-            "(solid) beside the stated error estimate (dashed)" + (f"; {tail}" if tail else ""))
+            "(solid) beside the stated error estimate (dashed)" + (f"; {tail}" if tail else "") +
+            held)
 
 
 def gain_ratio(d):

@@ -1608,3 +1608,15 @@ def test_ticks_of_a_narrow_log_axis_all_read_differently():
     labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
     assert len(labels) >= 2 and len(set(labels)) == len(labels), labels
     plt.close(fig)
+
+
+def test_convergence_title_says_what_each_panel_holds_fixed(tmp_path):
+    d = str(tmp_path)
+    make_convergence(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j.pop("title", None)
+    j["base"] = {"gain.periods": 1000.0, "omega0 Delta / 2 pi": 0.0039,
+                 "dynamics.steps_per_period": 256.0}
+    write_json(os.path.join(d, "summary.json"), j)
+    title = plot.convergence(d)._suptitle.get_text().replace("\n", " ")
+    assert "the others at" in title and "= 1000" in title and "= 256" in title, title

@@ -469,6 +469,10 @@ TEST(CliEndToEnd, ConvergenceWritesTheTable) {
               std::string::npos)
         << log;
     EXPECT_NE(log.find("(asked 32: below the stable minimum, capped)"), std::string::npos) << log;
+    // The other parameters of each row are the scene's, the --set gain.periods=300 among them.
+    EXPECT_NE(log.find("the others stay at omega0 T / 2 pi = 300 periods"), std::string::npos)
+        << log;
+    EXPECT_EQ(read_json(d / "o" / "summary.json")["base"]["gain.periods"].get<double>(), 300.0);
     const auto csv = read_sweep(d / "o" / "convergence.csv");
     int capped = 0;
     for (const auto& row : csv) {

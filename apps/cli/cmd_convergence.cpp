@@ -83,6 +83,22 @@ int cmd_convergence(const CommonOptions& o) {
         }
     }
     const auto t0 = std::chrono::steady_clock::now();
+    // Each row changes one parameter; the other two stay at the scene's (with its --set): said
+    // above the table and kept in the summary, so a --set gain.periods=1000 is seen in every row.
+    {
+        const double spp = base.dynamics.dt > 0.0
+                               ? 2.0 * M_PI / base.drive.omega / base.dynamics.dt
+                               : 2.0 * M_PI / base.drive.omega / planned_time_step(base);
+        const double delta = static_cast<double>(base.gain.sample_every) / spp;
+        summary["base"] = {{"gain.periods", base.gain.periods},
+                           {"omega0 Delta / 2 pi", delta},
+                           {"dynamics.steps_per_period", spp}};
+        std::printf("each row changes one parameter; the others stay at omega0 T / 2 pi = %s "
+                    "periods, omega0 Delta / 2 pi = %.3g, %.4g steps per period\n",
+                    number_text(base.gain.periods).c_str(), delta, spp);
+        std::printf("units: gain, rel. error (|G - G_lin| / G_lin) and own estimate (grains' "
+                    "error_estimate / G) are pure numbers; wall s: seconds\n");
+    }
     std::printf("%-26s %-10s %-14s %-12s %-12s %s\n", "parameter", "value", "gain", "rel. error",
                 "own estimate", "wall s");
     for (std::size_t a = 0; a < axes.size(); ++a) {
