@@ -389,3 +389,19 @@ TEST(SwitchingTimes, ASquareWaveHasTheStepsLevelsAndThreshold) {
     fs::remove_all(ds);
     fs::remove_all(dq);
 }
+
+// At b = 1e-2 both times (8.9 and 4.5 periods) lie below one window and hop (10 + 2): the
+// summary marks them unresolved and the line stars them; at b = 1e-3 on->off (51) is resolved.
+TEST(SwitchingTimes, TimesBelowTheResolutionAreMarkedInTheSummaryAndTheLine) {
+    const fs::path d = scratch("floor");
+    std::string log;
+    const nlohmann::json fast = run_json({"switch", "--set", "dynamics.damping=1e-2"}, d, &log);
+    EXPECT_LT(fast["t_s1_periods"].get<double>(), 12.0);
+    EXPECT_FALSE(fast["t_s1_resolved"].get<bool>());
+    EXPECT_FALSE(fast["t_s2_resolved"].get<bool>());
+    EXPECT_NE(log.find("* below the resolution W + h = 12 periods"), std::string::npos) << log;
+    const nlohmann::json slow = run_json({"switch"}, d, &log);
+    EXPECT_GT(slow["t_s1_periods"].get<double>(), 12.0);
+    EXPECT_TRUE(slow["t_s1_resolved"].get<bool>());
+    fs::remove_all(d);
+}

@@ -268,7 +268,21 @@ MeasureResult run_switch(const MeasureInput& in) {
                                            {"hop", ts.hop_part / period},
                                            {"threshold", ts.threshold_part / period},
                                            {"band", ts.band_part / period}};
+            // Below one window and hop, W + h, a time is not resolved: it says at most that
+            // the switch took less (the plot fades it, the line stars it).
+            const double t = summary[n + "_periods"].get<double>();
+            summary[n + "_resolved"] = !(t > 0.0) || t >= sw.window_periods + sw.hop_periods;
         }
+        const double floor_periods = sw.window_periods + sw.hop_periods;
+        const auto time_of = [&](const char* n) {
+            const std::string k = n;
+            std::string text = time_text(summary[k + "_periods"].get<double>(),
+                                         summary[k + "_error_lower_periods"].get<double>(),
+                                         summary[k + "_error_upper_periods"].get<double>());
+            return summary[k + "_resolved"].get<bool>() ? text : text + "*";
+        };
+        const bool unresolved = switches && !(summary["t_s1_resolved"].get<bool>() &&
+                                              summary["t_s2_resolved"].get<bool>());
         summary["fixed_network_fell_back_on_to_off"] = runs[0].network_fell_back;
         summary["fixed_network_fell_back_off_to_on"] = runs[1].network_fell_back;
         for (std::size_t k = 0; k < std::min(runs[0].f1.f.size(), runs[1].f1.f.size()); ++k)
@@ -279,21 +293,18 @@ MeasureResult run_switch(const MeasureInput& in) {
         // crossings, not as switching times.
         const bool defined = b > 0.0;
         summary["switching_times_defined"] = defined;
+        const std::string floor_note =
+            unresolved ? " (* below the resolution W + h = " + number_text(floor_periods) +
+                             " periods: the switch took at most that)"
+                       : "";
         std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
-                    "omega0 t_s/2pi (periods of the drive)%s: on->off %s, off->on %s; %.1f s%s%s\n",
+                    "omega0 t_s/2pi (periods of the drive)%s: on->off %s, off->on %s%s; %.1f "
+                    "s%s%s\n",
                     on.dynamics.damping, f_on, f_off, f_on / f_off,
                     defined ? "" : " not defined at b = 0 (the threshold's first crossings)",
-                    switches ? time_text(summary["t_s1_periods"].get<double>(),
-                                         summary["t_s1_error_lower_periods"].get<double>(),
-                                         summary["t_s1_error_upper_periods"].get<double>())
-                                   .c_str()
-                             : "none (nothing switches)",
-                    switches ? time_text(summary["t_s2_periods"].get<double>(),
-                                         summary["t_s2_error_lower_periods"].get<double>(),
-                                         summary["t_s2_error_upper_periods"].get<double>())
-                                   .c_str()
-                             : "none",
-                    wall, extended ? " (runs extended to a steady state)" : "",
+                    switches ? time_of("t_s1").c_str() : "none (nothing switches)",
+                    switches ? time_of("t_s2").c_str() : "none", floor_note.c_str(), wall,
+                    extended ? " (runs extended to a steady state)" : "",
                     failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
         for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
             if (level.drift > kSteadyDrift)
@@ -367,6 +378,13 @@ MeasurementEntry switch_measurement() {
         // are -1 (no switching time).
         {"switches", [](const nlohmann::json& r) { return r.value("switches", true) ? 1.0 : 0.0; },
          "switches", "%-9.0f"},
+        // 0: the time lies below one window and hop (W + h): not resolved.
+        {"t_s1_resolved",
+         [](const nlohmann::json& r) { return r.value("t_s1_resolved", true) ? 1.0 : 0.0; }, "res1",
+         "%-5.0f"},
+        {"t_s2_resolved",
+         [](const nlohmann::json& r) { return r.value("t_s2_resolved", true) ? 1.0 : 0.0; }, "res2",
+         "%-5.0f"},
         // 0: at b = 0 no level before the switch is steady, and t_s1, t_s2 are the threshold's
         // first crossings, not switching times.
         {"switching_times_defined",

@@ -81,6 +81,8 @@ std::optional<std::string> sweep_column_unit(const std::string& name) {
           "steady_state_passed",
           "switches",
           "switching_times_defined",
+          "t_s1_resolved",
+          "t_s2_resolved",
           "control_pressure_drop",
           "extended",
           "n_kk",
