@@ -1175,7 +1175,7 @@ def switch(d):
               file=sys.stderr)
     if steady.get("extended"):  # it ran longer than asked: said where the run is drawn
         used, asked = steady.get("before_periods_used"), steady.get("before_periods_requested")
-        text = "run extended to a steady state (10 $m_{max}/b$)"
+        text = "run extended to 10 $m_{max}/b$"
         if isinstance(used, (int, float)) and isinstance(asked, (int, float)) and used > asked:
             text += f": {used:g} periods before the switch, {asked:g} asked"
         ax.text(0.01, 0.01, text, transform=ax.transAxes, ha="left", va="bottom", fontsize=6,

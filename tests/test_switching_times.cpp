@@ -248,7 +248,7 @@ TEST(SwitchingTimes, TooShortARunBeforeTheSwitchIsExtendedAndSaysSo) {
                        "from 60 to 238 periods"),
               std::string::npos)
         << log;
-    EXPECT_NE(log.find("(runs extended to a steady state)"), std::string::npos) << log;
+    EXPECT_NE(log.find("(runs extended to 10 m_max / b)"), std::string::npos) << log;
     // The time axis starts 238 periods before t*, not 60.
     EXPECT_NE(test_support::slurp(d / "o" / "switch.csv").find("\n-23"), std::string::npos);
     EXPECT_GT(j["t_s1_periods"].get<double>(), 0.0);
@@ -404,4 +404,22 @@ TEST(SwitchingTimes, TimesBelowTheResolutionAreMarkedInTheSummaryAndTheLine) {
     EXPECT_GT(slow["t_s1_periods"].get<double>(), 12.0);
     EXPECT_TRUE(slow["t_s1_resolved"].get<bool>());
     fs::remove_all(d);
+}
+
+// A level's scatter is the standard deviation of ln F1 over its quarter: 0 for a settled level,
+// ln 3 for one that jumps between F and 3F and back (its sample deviation, n/(n-1) corrected);
+// the steady-state check fails on it where the drift alone would pass.
+TEST(SwitchingTimes, ALevelThatJumpsAboutHasTheScatterOfItsLogs) {
+    WindowedAmplitude settled, jumping;
+    for (int k = 1; k <= 100; ++k) {
+        settled.t_end.push_back(k);
+        settled.f.push_back(2e-8);
+        jumping.t_end.push_back(k);
+        jumping.f.push_back(k % 2 ? 1e-8 : 3e-8);
+    }
+    EXPECT_LT(steady_level(settled, 100.0).scatter, 1e-12); // exp(mean ln) rounds
+    const SteadyLevel j = steady_level(jumping, 100.0);
+    // 25 windows in (75, 100]: ln F1 - mean is +-ln(3)/2 up to the odd count's imbalance.
+    EXPECT_NEAR(j.scatter, 0.5 * std::log(3.0) * std::sqrt(25.0 / 24.0), 0.02);
+    EXPECT_LT(j.drift, 0.05) << "the drift alone does not see it";
 }

@@ -26,6 +26,10 @@ namespace {
 // A level that still moves by more than this (relative) over the last quarter before the switch
 // is reported as drifting (a warning; its error carries the drift).
 constexpr double kSteadyDrift = 0.05;
+// A level whose windows scatter by more than this (the standard deviation of ln F1, a factor
+// 1.28) jumps about rather than settles (contacts opening and closing): not steady. Measured:
+// the device's switches scatter by 2e-4 to 0.03, AllPart_switch_CB_1_a's by 1.0-1.1.
+constexpr double kSteadyScatter = 0.25;
 
 // The error of t_s on either side, from the parts switching_time_with_error adds up. Below t_s:
 // the window (the end-time window lags the instantaneous amplitude by up to W, so the crossing
@@ -60,14 +64,17 @@ void put_levels(nlohmann::json& summary, const SteadyLevel& on, const SteadyLeve
     summary["F1_off_error"] = off.rel_error;
     summary["F1_on_drift"] = on.drift; // relative, over the last quarter before t*
     summary["F1_off_drift"] = off.drift;
+    summary["F1_on_scatter"] = on.scatter; // the standard deviation of ln F1 over that quarter
+    summary["F1_off_scatter"] = off.scatter;
     summary["u1_amplitude_on"] = 2.0 * on.f;
     summary["u1_amplitude_off"] = 2.0 * off.f;
     summary["threshold"] = std::sqrt(on.f * off.f);
 }
 
 // The steady-state check: damping, and each level moved by at most kSteadyDrift over the last
-// quarter before the switch. A switch that fails it is flagged in summary.json, in the sweep's
-// rows and in the plots, not only warned about on stderr. Returns why it failed ("" passed).
+// quarter before the switch and scattered by at most kSteadyScatter within it. A switch that fails
+// it is flagged in summary.json, in the sweep's rows and in the plots, not only warned about on
+// stderr. Returns why it failed ("" passed).
 std::string steady_state_check(nlohmann::json& summary, const SteadyLevel& on_level,
                                const SteadyLevel& off_level, double b) {
     std::string failed;
@@ -80,7 +87,17 @@ std::string steady_state_check(nlohmann::json& summary, const SteadyLevel& on_le
                           100.0 * level.drift, 100.0 * kSteadyDrift);
             failed += (failed.empty() ? "" : "; ") + std::string(why);
         }
+    for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
+        if (level.scatter > kSteadyScatter) {
+            char why[160];
+            std::snprintf(why, sizeof why,
+                          "the %s state's F1 scatters by a factor %.2g from window to window "
+                          "(sd of ln F1 %.2g > %.2g): it jumps about rather than settles",
+                          state, std::exp(level.scatter), level.scatter, kSteadyScatter);
+            failed += (failed.empty() ? "" : "; ") + std::string(why);
+        }
     summary["steady_state"]["drift_limit"] = kSteadyDrift;
+    summary["steady_state"]["scatter_limit"] = kSteadyScatter;
     summary["steady_state"]["passed"] = failed.empty();
     summary["steady_state"]["failed_because"] = failed;
     summary["steady_state_passed"] = failed.empty();
@@ -304,7 +321,7 @@ MeasureResult run_switch(const MeasureInput& in) {
                     defined ? "" : " not defined at b = 0 (the threshold's first crossings)",
                     switches ? time_of("t_s1").c_str() : "none (nothing switches)",
                     switches ? time_of("t_s2").c_str() : "none", floor_note.c_str(), wall,
-                    extended ? " (runs extended to a steady state)" : "",
+                    extended ? " (runs extended to 10 m_max / b)" : "",
                     failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
         for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
             if (level.drift > kSteadyDrift)

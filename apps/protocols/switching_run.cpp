@@ -91,6 +91,15 @@ SteadyLevel steady_level(const WindowedAmplitude& a, double t_star) {
         l.drift = std::abs(std::log(l.f / l.previous));
         l.rel_error = l.drift;
     }
+    double s2 = 0.0;
+    int n = 0;
+    for (std::size_t k = 0; k < a.f.size(); ++k)
+        if (a.t_end[k] > 0.75 * t_star && a.t_end[k] <= t_star && l.f > 0.0 && a.f[k] > 0.0) {
+            const double d = std::log(a.f[k] / l.f);
+            s2 += d * d;
+            ++n;
+        }
+    l.scatter = n > 1 ? std::sqrt(s2 / (n - 1)) : 0.0;
     return l;
 }
 

@@ -55,6 +55,8 @@ struct SteadyLevel {
     double previous = 0.0;  // the same over the quarter before, (t_star / 2, 3 t_star / 4]
     double drift = 0.0;     // |ln(f / previous)|: what is still moving
     double rel_error = 0.0; // f's relative (log) error: the drift
+    double scatter = 0.0;   // the standard deviation of ln F1 over f's windows: a level that
+                            // jumps about (contacts opening) rather than drifts
 };
 SteadyLevel steady_level(const WindowedAmplitude& a, double t_star);
 
