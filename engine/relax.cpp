@@ -145,9 +145,12 @@ RelaxResult relax_to_pressure(Simulation& sim, const PressureTarget& t, FirePara
             not_reached(t, r, "iteration budget spent in the bracket");
         if (hi.delta - lo.delta <= 1e-12 * hi.delta) {
             std::ostringstream why;
-            why << "the pressure jumps from " << lo.pressure << " to " << hi.pressure
-                << " at Delta sigma/sigma = " << lo.delta
-                << ": the packing changes there (beyond a stability limit, rows slide)";
+            why << "the relaxed pressure jumps at Delta sigma/sigma = " << lo.delta
+                << ": just below it the packing relaxes to p = " << lo.pressure
+                << ", just above to " << hi.pressure
+                << ", and none between (beyond a stability limit the rows slide, and the "
+                   "pressure can fall as the grains inflate, below one reached at a smaller "
+                   "Delta)";
             not_reached(t, r, why.str().c_str());
         }
         double next = (lo.delta * f_hi - hi.delta * f_lo) / (f_hi - f_lo);
