@@ -2089,9 +2089,13 @@ def nkkvst(d):
     # Umbrella sampling less cooling from the same initial conditions (paired error).
     pairs = s.get("paired") or []
     if pairs:
+        def signed(v):  # a difference that rounds to zero reads 0.000, not -0.000
+            t = "%+.3f" % v
+            return "0.000" if t in ("+0.000", "-0.000") else t
         ax.set_title("final, umbrella $-$ cooling (paired): " + "; ".join(
-            "n = %d: %+.3f $\\pm$ %.3f" % (p["knobs_per_grain"], p["umbrella_minus_cooling"]["mean"],
-                                          p["umbrella_minus_cooling"]["stderr"]) for p in pairs),
+            "n = %d: %s $\\pm$ %.3f" % (p["knobs_per_grain"],
+                                        signed(p["umbrella_minus_cooling"]["mean"]),
+                                        p["umbrella_minus_cooling"]["stderr"]) for p in pairs),
             fontsize=7)
     if has_phi:
         axp.set_ylabel(PHI)

@@ -363,10 +363,14 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
                 ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
                 // Its own plot shows this curve alone: titled by it, not by the figure's
                 // title, which names every curve.
+                // Its variant's keys are named too: a bare label ("2.3e-2") says what it is.
+                std::string keys;
+                for (const std::string& set : vars[i])
+                    keys += (keys.empty() ? ": " : ", ") + set;
                 ex["title"] =
                     (ex["label"].get<std::string>().empty() ? curves[i]
                                                             : ex["label"].get<std::string>()) +
-                    " (" + curves[i] + " of " + name + ")";
+                    " (" + curves[i] + " of " + name + keys + ")";
                 // Each curve's lines (its on/off ratios among them) under its own heading.
                 std::printf("curve %s (%s):\n", ex["label"].get<std::string>().c_str(),
                             curves[i].c_str());
