@@ -914,8 +914,17 @@ def vacf(d):
     ax.set_xlabel(OMEGA)
     ax.set_ylabel(r"kinetic energy per grain $K_0/N$ [" + ENERGY + "]" + "\n" +
                   r"(each curve: $D(\omega)$ / its maximum)")
+    # Every run has a title: what is drawn, and where contacts start to change if they do.
+    title = s.get("title") or (r"density of states $D(\omega)$ from the velocity "
+                               f"autocorrelation, {len(ks)} kinetic energ"
+                               + ("y" if len(ks) == 1 else "ies"))
     if s.get("onset_k0_per_n"):
-        ax.set_title(f"contacts start to change at K0/N = {s['onset_k0_per_n']:.1e}", fontsize=9)
+        title += f"; contacts start to change at K0/N = {s['onset_k0_per_n']:.1e}"
+    ax.set_title(title, fontsize=9)
+    # Each curve is drawn from its level up to 0.9 above it; a finite run's estimate may dip a
+    # little below its level (noise around zero), which the dotted baseline shows.
+    for i in range(len(ks)):
+        ax.axhline(i, ls=":", c="0.7", lw=0.6, zorder=0)
     ax.set_xlim(0, s.get("omega_plot_max", 30))
     return save(fig, d, "vacf.png")
 

@@ -1620,3 +1620,12 @@ def test_convergence_title_says_what_each_panel_holds_fixed(tmp_path):
     write_json(os.path.join(d, "summary.json"), j)
     title = plot.convergence(d)._suptitle.get_text().replace("\n", " ")
     assert "the others at" in title and "= 1000" in title and "= 256" in title, title
+
+
+def test_vacf_of_one_kinetic_energy_has_a_title(tmp_path):
+    d = str(tmp_path)
+    write_csv(os.path.join(d, "vacf.csv"), ["k0_per_n", "omega", "D"],
+              [[1e-8, w * 0.5, math.exp(-(w * 0.5 - 10) ** 2)] for w in range(60)])
+    write_json(os.path.join(d, "summary.json"), {})
+    title = plot.vacf(d).axes[0].get_title()
+    assert "1 kinetic energy" in title, title
