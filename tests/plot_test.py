@@ -1627,5 +1627,5 @@ def test_vacf_of_one_kinetic_energy_has_a_title(tmp_path):
     write_csv(os.path.join(d, "vacf.csv"), ["k0_per_n", "omega", "D"],
               [[1e-8, w * 0.5, math.exp(-(w * 0.5 - 10) ** 2)] for w in range(60)])
     write_json(os.path.join(d, "summary.json"), {})
-    title = plot.vacf(d).axes[0].get_title()
+    title = plot.vacf(d).axes[0].get_title().replace("\n", " ")
     assert "1 kinetic energy" in title, title
