@@ -210,12 +210,13 @@ int cmd_run(const CommonOptions& o) {
     j["interrupted"] = sig != 0;
     if (sig != 0)
         j["interrupted_by"] = sig == SIGINT ? "SIGINT" : "SIGTERM";
-    std::printf("run: %ld steps (t = %.6g) in %.3f s: %.0f steps/s, %.1f ns per particle-step, "
-                "%zu list builds\n",
+    std::printf("run: %ld steps (t = %.6g time units) in %.3f s: %.0f steps/s, %.1f ns per "
+                "particle-step, %zu list builds\n",
                 rep.steps, sim.time(), wall, rep.steps / wall, 1e9 * wall / (rep.steps * n),
                 builds);
     std::printf("     kernel %s, %d thread(s)\n", sim.report().kernel.c_str(), sim.threads());
-    std::printf("     contacts %zu, energy %.6g, kinetic %.6g; max |u1| %.4g, max |u3| %.4g\n",
+    std::printf("     contacts %zu, energy %.6g eps, kinetic %.6g eps; max |u1| %.4g sigma, max "
+                "|u3| %.4g sigma (time = sqrt(m sigma^2 / eps))\n",
                 t.pair_contacts + t.wall_contacts, t.energy, kinetic_energy(sim.state()), amp_out,
                 amp_in);
     if (contacts_changed)

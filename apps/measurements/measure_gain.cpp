@@ -277,6 +277,11 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
                      "resolves; a longer gain.periods or a weaker damping may resolve it)\n",
                      state, g["error_estimate"].get<double>(), g["gain"].get<double>());
     };
+    if (s.contains("off") && on.gain.p_off == on.pressure.target)
+        std::fprintf(stderr,
+                     "grains: warning: gain.p_off = %s is the on state's pressure.target: the two "
+                     "states are one packing, and their ratio is 1 by construction\n",
+                     number_text(on.gain.p_off).c_str());
     print_gain_row(s.contains("off") ? "on" : "", s["on"], linear);
     undetermined("on", s["on"]);
     if (s.contains("off")) {
