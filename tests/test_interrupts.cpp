@@ -177,8 +177,12 @@ TEST(Interrupts, CrystallizeKeepsItsFinishedInitialConditionsAndResumes) {
         "crystallize",
         {"crystallize", GRAINS_SOURCE_DIR "/scenes/crystallize.toml", "--set",
          "crystallize.initial_conditions=4", "--set", "crystallize.melt_time=300", "--set",
-         "crystallize.sample_every=100", "--set", "crystallize.max_time=300", "--threads", "1"},
-        base, "crystallize_checkpoint.json", {"crystallize.csv", "crystallize_ensemble.csv"});
+         "crystallize.sample_every=100", "--set", "crystallize.max_time=300", "--set",
+         "crystallize.trajectory_every=1000", "--threads", "1"},
+        base, "crystallize_checkpoint.json",
+        // The first initial condition's trajectory finished before the interrupt: the resumed
+        // folder keeps it (it had been removed as an earlier result's file).
+        {"crystallize.csv", "crystallize_ensemble.csv", "trajectory_0.xyz"});
     // The resumed result's cost counts the interrupted run too (until its last save).
     const json s = json::parse(slurp(base / "cut" / "summary.json"));
     EXPECT_GT(s["all_runs_wall_seconds"].get<double>(), s["wall_seconds"].get<double>());

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -25,6 +26,7 @@
 #include "io/crystallize_records.hpp"
 #include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
+#include "io/output_folder.hpp"
 #include "io/part_checkpoint.hpp"
 #include "io/scene_schema.hpp"
 #include "measurements/measurements.hpp"
@@ -266,6 +268,15 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     if (ck.resumed_finished() > 0 && in.progress && partition::is_root())
         std::fprintf(stderr, "crystallize: resuming %s: %zu initial conditions finished\n",
                      ck.path().c_str(), ck.resumed_finished());
+    // A finished initial condition's trajectory is part of the result this run completes: the
+    // resumed folder holds every file an uninterrupted run writes.
+    if (c.trajectory_every > 0 && !in.checkpoint_dir.empty())
+        for (std::size_t ic = 0; ic < n_ics; ++ic) {
+            const std::string t = in.checkpoint_dir + "/trajectory_" + std::to_string(ic) + ".xyz";
+            std::error_code ec;
+            if (ck.finished(ic) && std::filesystem::is_regular_file(t, ec))
+                keep_output(t);
+        }
     // Umbrella sampling may share the copies of one initial condition over a team of ranks.
     const int per_ic = c.umbrella ? in.ranks_per_ic : 1;
     if (per_ic > c.copies)
