@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -422,4 +423,48 @@ TEST(SwitchingTimes, ALevelThatJumpsAboutHasTheScatterOfItsLogs) {
     // 25 windows in (75, 100]: ln F1 - mean is +-ln(3)/2 up to the odd count's imbalance.
     EXPECT_NEAR(j.scatter, 0.5 * std::log(3.0) * std::sqrt(25.0 / 24.0), 0.02);
     EXPECT_LT(j.drift, 0.05) << "the drift alone does not see it";
+}
+
+// A switch sweep's row at b = 0 has no switching times: nan in sweep.csv, the crossings kept in
+// the point's summary.
+TEST(SwitchingTimes, ASweepRowWithoutDampingHasNoTimes) {
+    const fs::path d = scratch("sweep_b0");
+    const std::vector<std::string> a = {"sweep",
+                                        "--measure",
+                                        "switch",
+                                        "--over",
+                                        "dynamics.damping",
+                                        "--values",
+                                        "0",
+                                        "--set",
+                                        "switch.before_periods=300",
+                                        "--set",
+                                        "switch.after_periods=300",
+                                        "--threads",
+                                        "1",
+                                        "--no-plot",
+                                        "--out",
+                                        (d / "o").string()};
+    ASSERT_EQ(test_support::run_binary(GRAINS_BINARY, a, d / "log"), 0)
+        << test_support::slurp(d / "log");
+    const std::string csv = test_support::slurp(d / "o" / "sweep.csv");
+    const std::string header = csv.substr(0, csv.find('\n'));
+    const std::string row = csv.substr(csv.find('\n') + 1);
+    std::vector<std::string> names, cells;
+    for (std::stringstream h(header); h.good();) {
+        std::string x;
+        std::getline(h, x, ',');
+        names.push_back(x);
+    }
+    for (std::stringstream r(row); r.good();) {
+        std::string x;
+        std::getline(r, x, ',');
+        cells.push_back(x);
+    }
+    for (const char* k : {"t_s1_periods", "t_s2_periods", "t_s2_error_upper_periods"}) {
+        const auto at = std::find(names.begin(), names.end(), k) - names.begin();
+        ASSERT_LT(static_cast<std::size_t>(at), cells.size()) << k;
+        EXPECT_EQ(cells[at], "nan") << k;
+    }
+    fs::remove_all(d);
 }

@@ -377,17 +377,24 @@ MeasurementEntry switch_measurement() {
                                    "gain.fixed_network", "switch.", "knobs.n", "knobs.count"});
     // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
     SweepTable& s = m.sweep;
+    // At b = 0 a row has no switching times: nan (its crossings stay in the point's summary).
+    const auto time_cell = [](const char* key) {
+        return [key](const nlohmann::json& r) {
+            return r.value("switching_times_defined", true) ? r[key].get<double>()
+                                                            : static_cast<double>(NAN);
+        };
+    };
     s.columns = {
         {"F1_on", json_number("F1_on"), "F1_on", "%-12.4g"},
         {"F1_off", json_number("F1_off"), "F1_off", "%-12.4g"},
-        {"t_s1_periods", json_number("t_s1_periods"), "t_s1", "%-10.4g"},
-        {"t_s1_error_periods", json_number("t_s1_error_periods"), "", ""},
-        {"t_s1_error_lower_periods", json_number("t_s1_error_lower_periods"), "t_s1-", "%-8.2g"},
-        {"t_s1_error_upper_periods", json_number("t_s1_error_upper_periods"), "t_s1+", "%-8.2g"},
-        {"t_s2_periods", json_number("t_s2_periods"), "t_s2", "%-10.4g"},
-        {"t_s2_error_periods", json_number("t_s2_error_periods"), "", ""},
-        {"t_s2_error_lower_periods", json_number("t_s2_error_lower_periods"), "t_s2-", "%-8.2g"},
-        {"t_s2_error_upper_periods", json_number("t_s2_error_upper_periods"), "t_s2+", "%-8.2g"},
+        {"t_s1_periods", time_cell("t_s1_periods"), "t_s1", "%-10.4g"},
+        {"t_s1_error_periods", time_cell("t_s1_error_periods"), "", ""},
+        {"t_s1_error_lower_periods", time_cell("t_s1_error_lower_periods"), "t_s1-", "%-8.2g"},
+        {"t_s1_error_upper_periods", time_cell("t_s1_error_upper_periods"), "t_s1+", "%-8.2g"},
+        {"t_s2_periods", time_cell("t_s2_periods"), "t_s2", "%-10.4g"},
+        {"t_s2_error_periods", time_cell("t_s2_error_periods"), "", ""},
+        {"t_s2_error_lower_periods", time_cell("t_s2_error_lower_periods"), "t_s2-", "%-8.2g"},
+        {"t_s2_error_upper_periods", time_cell("t_s2_error_upper_periods"), "t_s2+", "%-8.2g"},
         {"steady_state_passed",
          [](const nlohmann::json& r) { return r.value("steady_state_passed", true) ? 1.0 : 0.0; },
          "steady", "%-7.0f"},
