@@ -1083,7 +1083,10 @@ TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
         }
     }
     EXPECT_NE(slurp(d / "log").find("grains figure --scene FILE"), std::string::npos);
-    // With options but no name it is still refused, naming the figures.
+    // With options that only say how to run (--threads) it is the list too; with one that says
+    // what to run or where (--out, --set) but no name it is refused, naming the figures.
+    EXPECT_EQ(run_cli({"figure", "--threads", "1"}, d / "log"), 0) << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find("grains figure --scene FILE"), std::string::npos);
     EXPECT_EQ(run_cli({"figure", "--out", (d / "o").string()}, d / "log"), 64) << slurp(d / "log");
     EXPECT_NE(slurp(d / "log").find("needs a figure name"), std::string::npos);
     EXPECT_FALSE(fs::exists(d / "o"));

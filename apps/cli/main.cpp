@@ -603,7 +603,10 @@ int run_grains(int argc, char** argv, std::string& error) {
             return timed(grains::run_measurement(o, m.name));
         }
         if (figure->parsed()) {
-            if (argc == 2) // the bare command, as its help says: the list
+            // No figure named and nothing to run it with (--threads, --no-plot alone): the
+            // list, as the bare command's help says.
+            if (argc == 2 || (figure_name.empty() && figure->count("--scene") == 0 &&
+                              figure_resume_opt->count() == 0 && o.sets.empty() && !o.out_given))
                 return list_figures();
             if (figure->count("--scene") > 0) {
                 o.scene = figure_scene;
