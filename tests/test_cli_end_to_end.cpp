@@ -1165,5 +1165,10 @@ TEST(CliEndToEnd, SweepRefineShowsProgressAndBothUncertainties) {
                 std::sqrt(2.0 * e["sigma"].get<double>() / -e["curvature"].get<double>()),
                 1e-12 * e["dx"].get<double>());
     EXPECT_GT(e["dx"].get<double>(), r["bracket_location_error"].get<double>());
+    // The headline gives the location with the larger of the two.
+    char dx[32];
+    std::snprintf(dx, sizeof dx, " +- %.2g after ", e["dx"].get<double>());
+    const std::string head = log.substr(log.find("refine gain: maximum"));
+    EXPECT_NE(head.substr(0, head.find('\n')).find(dx), std::string::npos) << dx << "\n" << head;
     fs::remove_all(d);
 }

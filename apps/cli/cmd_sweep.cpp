@@ -616,14 +616,17 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                                 std::snprintf(b, sizeof b, " +- %.3g", sigma);
                                 err_text = b;
                             }
-            std::printf("refine %s: maximum %.7g%s at %s = %.*g after %d extra points in %.2f "
-                        "s%s%s\n",
-                        name.c_str(), r.fm, err_text.c_str(), w.over.c_str(), dg, r.m, r.points,
-                        rwall, r.stopped.empty() ? "" : "; stopped: ", r.stopped.c_str());
-            std::printf("  bracket [%.*g, %.*g], width %.3g %s tolerance %.3g: where this run's "
-                        "curve peaks (within %.2g of %.*g, bracket_location_error)\n",
-                        dg, r.a, dg, r.b, r.b - r.a, r.converged ? "<=" : ">", tol,
-                        r.location_error, dg, r.m);
+            // The headline gives the location with its uncertainty: the larger of the bracket's
+            // and the one the value's error implies (the lines below say which is which).
+            char line[512];
+            std::string details;
+            std::snprintf(line, sizeof line,
+                          "  bracket [%.*g, %.*g], width %.3g %s tolerance %.3g: where this run's "
+                          "curve peaks (within %.2g of %.*g, bracket_location_error)\n",
+                          dg, r.a, dg, r.b, r.b - r.a, r.converged ? "<=" : ">", tol,
+                          r.location_error, dg, r.m);
+            details += line;
+            double location_error = r.location_error;
             // The bracket is of the measured curve: the values' own error moves the maximum
             // further than the bracket's width once the curve is flat within that error.
             if (std::isfinite(sigma)) {
@@ -638,17 +641,26 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                                "point and its nearest measured neighbour on each side; sigma the "
                                "best point's " +
                                col.error;
-                    std::printf("  from the error: %s = %.*g +- %.2g, location_error_from_value: "
-                                "the %s %.3g over the curvature f'' = %.3g of the parabola "
-                                "through the best three points, dx = sqrt(2 sigma / |f''|)\n",
-                                w.over.c_str(), dg, r.m, le.dx, col.error.c_str(), sigma,
-                                le.curvature);
+                    std::snprintf(line, sizeof line,
+                                  "  from the error: %s = %.*g +- %.2g, "
+                                  "location_error_from_value: the %s %.3g over the curvature "
+                                  "f'' = %.3g of the parabola through the best three points, "
+                                  "dx = sqrt(2 sigma / |f''|)\n",
+                                  w.over.c_str(), dg, r.m, le.dx, col.error.c_str(), sigma,
+                                  le.curvature);
+                    details += line;
+                    location_error = std::max(location_error, le.dx);
                 } else {
                     j["why"] = le.why;
-                    std::printf("  from the error: not estimated (%s)\n", le.why.c_str());
+                    details += "  from the error: not estimated (" + le.why + ")\n";
                 }
                 refined["location_error_from_value"] = j;
             }
+            std::printf("refine %s: maximum %.7g%s at %s = %.*g +- %.2g after %d extra points in "
+                        "%.2f s%s%s\n%s",
+                        name.c_str(), r.fm, err_text.c_str(), w.over.c_str(), dg, r.m,
+                        location_error, r.points, rwall,
+                        r.stopped.empty() ? "" : "; stopped: ", r.stopped.c_str(), details.c_str());
         }
         if (!refined["bracketed"].get<bool>())
             std::printf("refine %s: not refined: %s\n", name.c_str(),
