@@ -1685,8 +1685,9 @@ def switch_sweep(d):
             ax.text(0.01, 0.01, f"not on the log axis: {s.get('over', 'value')} = {what}",
                     transform=ax.transAxes, ha="left", va="bottom", fontsize=6, color="0.35",
                     gid="off-axis-note")
-            print(f"plot: switch_sweep: {what} lies off the log axis: named in a note",
-                  file=sys.stderr)
+            plain = "; ".join(f"{r['value']:g}" for r in off_axis)
+            print(f"plot: switch_sweep: {s.get('over', 'value')} = {plain} lies off the log "
+                  "axis: named in a note on the axes", file=sys.stderr)
     log_scale(ax, "y")
     if floor:  # shade what lies below the floor, within the limits the data set
         lo, hi = ax.get_ylim()

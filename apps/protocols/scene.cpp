@@ -144,10 +144,13 @@ TimeStepChoice choose_time_step(const Scene& sc, const StabilityEstimate& e, dou
     case Reason::above_limit:
         throw SceneError(dt_limit_error(sc, r.choice));
     case Reason::damping_too_strong:
-        throw SceneError(sc.source + ": key '" + damping.key + "' = " + number_text12(p.damping) +
-                         " needs dt <= m_min / (2 b) = " + number_text12(f.bound) +
-                         ", below 1e-9 of the stability limit or drive period " +
-                         number_text12(f.scale));
+        throw SceneError(
+            sc.source + ": key '" + damping.key + "' = " + number_text12(p.damping) +
+            " (mass / time) is too strong to integrate: exact damping needs a time "
+            "step dt <= m_min / (2 b) = " +
+            number_text(f.bound) + " (time units), less than 1e-9 of the run's own time scale (" +
+            number_text(f.scale) +
+            ": the contacts' stability limit or the drive period); use a smaller " + damping.key);
     case Reason::unusable:
         throw SceneError(sc.source + ": key 'drive.omega' = " + number_text12(sc.drive.omega) +
                          " gives the time step " + number_text12(f.dt) + ", not a usable number");
