@@ -62,7 +62,9 @@ int cmd_nkk(const std::string& file, const CommonOptions& o) {
     std::string frame; // a trajectory: its last frame is counted
     if (c.frames > 1)
         frame = " (the last of " + std::to_string(c.frames) + " frames" +
-                (std::isfinite(c.time) ? ", time " + number_text(c.time) : std::string()) + ")";
+                (std::isfinite(c.time) ? ", time " + number_text(c.time) + " time units"
+                                       : std::string()) +
+                ")";
     std::printf("%s%s: %zu grains, %zu knobbed\n", shown(file, 200).c_str(), frame.c_str(),
                 c.size(), j["n_knobbed"].get<std::size_t>());
     std::printf("N_kk = %zu, N_kk/N = %.6g (of %zu Voronoi neighbour pairs)\n",

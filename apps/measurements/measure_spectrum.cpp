@@ -119,6 +119,7 @@ void report_spectrum(const MeasureInput&, const MeasureResult& r) {
     if (j.contains("gap_width"))
         std::printf(", widest gap %.6g [%.6g, %.6g]", j["gap_width"].get<double>(),
                     j["gap_low"].get<double>(), j["gap_high"].get<double>());
+    std::printf(" (frequencies in 1 / time, time = sqrt(m sigma^2 / eps))");
     std::printf("\n          max residual %.2e (%s), %.4f s\n", j["max_residual"].get<double>(),
                 j.value("residual_kind", "eigen-residual").c_str(),
                 j["wall_seconds"].get<double>());
