@@ -296,7 +296,18 @@ MeasureResult run_switch(const MeasureInput& in) {
             std::string text = time_text(summary[k + "_periods"].get<double>(),
                                          summary[k + "_error_lower_periods"].get<double>(),
                                          summary[k + "_error_upper_periods"].get<double>());
-            return summary[k + "_resolved"].get<bool>() ? text : text + "*";
+            if (!summary[k + "_resolved"].get<bool>())
+                text += "*";
+            // An upper error many times the time: F1 crossed the threshold again long after.
+            const double t = summary[k + "_periods"].get<double>();
+            if (t > 0.0 && summary[k + "_error_upper_periods"].get<double>() > 5.0 * t)
+                text += "^";
+            return text;
+        };
+        const auto loose = [&](const char* n) {
+            const std::string k = n;
+            const double t = summary[k + "_periods"].get<double>();
+            return t > 0.0 && summary[k + "_error_upper_periods"].get<double>() > 5.0 * t;
         };
         const bool unresolved = switches && !(summary["t_s1_resolved"].get<bool>() &&
                                               summary["t_s2_resolved"].get<bool>());
@@ -310,10 +321,14 @@ MeasureResult run_switch(const MeasureInput& in) {
         // crossings, not as switching times.
         const bool defined = b > 0.0;
         summary["switching_times_defined"] = defined;
-        const std::string floor_note =
+        std::string floor_note =
             unresolved ? " (* below the resolution W + h = " + number_text(floor_periods) +
                              " periods: the switch took at most that)"
                        : "";
+        if (switches && (loose("t_s1") || loose("t_s2")))
+            floor_note += " (^ an upper error over 5 times the time: F1 crossed the threshold "
+                          "again long after, so the time is its first crossing and may be much "
+                          "later; see t_s*_last_crossing_periods)";
         std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
                     "omega0 t_s/2pi (periods of the drive)%s: on->off %s, off->on %s%s; %.1f "
                     "s%s%s\n",
