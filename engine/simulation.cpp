@@ -18,7 +18,6 @@ Simulation::Simulation(State st, PairLaw law, double dt, int threads, double ski
     forces_.select(st_.box);
     if (!st_.bodies.empty())
         integrator_.set_bodies(st_);
-    name_kernels();
     last_good_ = LastGood{st_, 0.0};
 }
 
@@ -35,12 +34,10 @@ void Simulation::set_threads(int threads) {
 
 void Simulation::set_damping(double b) {
     integrator_.set_damping(b);
-    name_kernels();
 }
 
 void Simulation::set_rotational_damping(double b_rot) {
     integrator_.set_rotational_damping(b_rot);
-    name_kernels();
 }
 
 void Simulation::use_absolute_positions() {
@@ -137,40 +134,35 @@ void Simulation::flush_timings() {
 }
 
 std::string Simulation::kernel_name() const {
-    std::string name = kernel_name_;
-    // Methods added after construction (a thermostat in Verlet's place, a barostat) are named
-    // here, when asked, so the name says what the next run steps.
+    // What the next run steps, from the method list: the pair law's kernel, the grains' method
+    // (Verlet, or a thermostat in its place), rigid bodies unless that one moves them, and the
+    // methods added beside them (a barostat).
     const auto short_name = [](const IntegrationMethod& m) {
         std::string_view what = m.name();
         if (what.starts_with("the "))
             what.remove_prefix(4);
         return std::string(what);
     };
+    const IntegrationMethod* grains = nullptr;
     std::string added;
     for (const auto& m : integrator_.added()) {
-        if (!m->replaces_verlet()) {
+        if (m->replaces_verlet())
+            grains = m.get();
+        else
             added += " + " + short_name(*m);
-            continue;
-        }
-        name = std::string(forces_.kernel_name()) + " + " + short_name(*m);
-        if (!st_.bodies.empty() && !m->moves_bodies())
-            name += integrator_.rotational_damping() > 0.0 ? " + rigid<rotational damping>"
-                                                           : " + rigid";
     }
+    std::string name = forces_.kernel_name();
+    name += grains ? " + " + short_name(*grains)
+                   : (integrator_.damping() > 0.0 ? " + verlet<damping>" : " + verlet");
+    if (!st_.bodies.empty() && !(grains && grains->moves_bodies()))
+        name +=
+            integrator_.rotational_damping() > 0.0 ? " + rigid<rotational damping>" : " + rigid";
     name += added;
     if (st_.absolute_positions)
         name += " [absolute positions]";
     if (forces_.list().valid() && forces_.list().uniform_diameter() > 0.0)
         name += " [one diameter]";
     return name;
-}
-
-void Simulation::name_kernels() {
-    kernel_name_ = std::string(forces_.kernel_name()) +
-                   (integrator_.damping() > 0.0 ? " + verlet<damping>" : " + verlet");
-    if (!st_.bodies.empty())
-        kernel_name_ +=
-            integrator_.rotational_damping() > 0.0 ? " + rigid<rotational damping>" : " + rigid";
 }
 
 } // namespace grains

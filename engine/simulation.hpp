@@ -147,7 +147,6 @@ class Simulation {
     std::string kernel_name() const;
     void set_threads(int threads);
     void flush_timings();
-    void name_kernels();
 
     State st_;
     ForceField forces_;
@@ -170,7 +169,6 @@ class Simulation {
         }
     } ledger_;
     LastGood last_good_;
-    std::string kernel_name_;
 };
 
 } // namespace grains

@@ -448,19 +448,17 @@ TEST(SwitchingTimes, ASweepRowWithoutDampingHasNoTimes) {
     ASSERT_EQ(test_support::run_binary(GRAINS_BINARY, a, d / "log"), 0)
         << test_support::slurp(d / "log");
     const std::string csv = test_support::slurp(d / "o" / "sweep.csv");
-    const std::string header = csv.substr(0, csv.find('\n'));
-    const std::string row = csv.substr(csv.find('\n') + 1);
-    std::vector<std::string> names, cells;
-    for (std::stringstream h(header); h.good();) {
-        std::string x;
-        std::getline(h, x, ',');
-        names.push_back(x);
-    }
-    for (std::stringstream r(row); r.good();) {
-        std::string x;
-        std::getline(r, x, ',');
-        cells.push_back(x);
-    }
+    const auto fields = [](const std::string& line) {
+        std::vector<std::string> out;
+        for (std::stringstream in(line); in.good();) {
+            std::string x;
+            std::getline(in, x, ',');
+            out.push_back(x);
+        }
+        return out;
+    };
+    const std::vector<std::string> names = fields(csv.substr(0, csv.find('\n'))),
+                                   cells = fields(csv.substr(csv.find('\n') + 1));
     for (const char* k : {"t_s1_periods", "t_s2_periods", "t_s2_error_upper_periods"}) {
         const auto at = std::find(names.begin(), names.end(), k) - names.begin();
         ASSERT_LT(static_cast<std::size_t>(at), cells.size()) << k;

@@ -309,10 +309,8 @@ long check_measurement(const Scene& sc, Measurement m) {
             const double m_max =
                 snap.mass.empty() ? 0.0 : *std::max_element(snap.mass.begin(), snap.mass.end());
             const double needed = steady_periods_needed(m_max, sc.dynamics.damping, sc.drive.omega);
-            const double after = sw.mode == "step" ? std::max(sw.after_periods, needed)
-                                                   : 2.0 * sw.half_periods * sw.cycles;
             const double steps =
-                (std::max(sw.before_periods, needed) + after) * (2.0 * M_PI / sc.drive.omega) / dt;
+                switch_periods(sw, needed).total * (2.0 * M_PI / sc.drive.omega) / dt;
             if (std::isfinite(steps) && steps > static_cast<double>(planned_steps) &&
                 steps < 9.0e18)
                 planned_steps = std::lround(steps);

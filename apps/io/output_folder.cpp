@@ -409,6 +409,15 @@ void say_removed(const fs::path& dir, std::vector<std::string> removed, const ch
                  dir.c_str(), removed.size(), removed.size() == 1 ? "" : "s", verb, list.c_str());
 }
 
+// Where a user's file of P's name is kept: P.yours, or P.yours.2, ... if that is taken.
+fs::path yours_name(const fs::path& p) {
+    std::error_code ec;
+    fs::path kept = p.string() + ".yours";
+    for (int k = 2; fs::exists(fs::symlink_status(kept, ec)); ++k)
+        kept = p.string() + ".yours." + std::to_string(k);
+    return kept;
+}
+
 // A file of the user's where this run puts one of its own (the folder held no grains result
 // before, so whatever is there is theirs): kept beside it as NAME.yours (.yours.2, ... if that
 // is taken), and said, rather than replaced.
@@ -417,9 +426,7 @@ void keep_users_file(const OutputFolders& f, const fs::path& dest) {
     if (!fs::exists(fs::symlink_status(dest, ec)) ||
         under_grains_result(f.locked, dest.parent_path()))
         return;
-    fs::path kept = dest.string() + ".yours";
-    for (int k = 2; fs::exists(fs::symlink_status(kept, ec)); ++k)
-        kept = dest.string() + ".yours." + std::to_string(k);
+    const fs::path kept = yours_name(dest);
     if (std::rename(dest.c_str(), kept.c_str()) != 0)
         throw OutputError("cannot keep your " + dest.string() + " aside as " + kept.string() +
                           " (grains writes a file of that name): " + std::strerror(errno));
@@ -542,9 +549,7 @@ void finish_outputs() {
             std::rename(hidden.c_str(), p.c_str());
             continue;
         }
-        fs::path kept = p.string() + ".yours";
-        for (int k = 2; fs::exists(fs::symlink_status(kept, ec)); ++k)
-            kept = p.string() + ".yours." + std::to_string(k);
+        const fs::path kept = yours_name(p);
         if (std::rename(hidden.c_str(), kept.c_str()) == 0 && partition::is_root())
             std::fprintf(stderr, "%s: not drawn by grains, kept as %s (this run draws its own)\n",
                          p.c_str(), kept.filename().c_str());

@@ -144,8 +144,8 @@ MeasureResult run_switch(const MeasureInput& in) {
             " the switch extends to by itself; set them that long, or raise dynamics.damping to "
             "at least " +
             number_text(kSteadyDampingTimes * m_max / (kMaxSteadyExtensionPeriods * period)));
-    const double before = std::max(sw.before_periods, needed);
-    const double after = step ? std::max(sw.after_periods, needed) : sw.after_periods;
+    const SwitchPeriods ran = switch_periods(sw, needed);
+    const double before = ran.before, after = ran.after;
     const bool extended = before > sw.before_periods || after > sw.after_periods;
     std::string steady_note;
     if (!(b > 0.0))
@@ -165,14 +165,12 @@ MeasureResult run_switch(const MeasureInput& in) {
     if (!steady_note.empty())
         std::fprintf(stderr, "switch: %s\n", steady_note.c_str());
     std::vector<double> switches;
-    double total = 0.0;
+    const double total = ran.total;
     if (sw.mode == "step") {
         switches = {before};
-        total = before + after;
     } else {
         for (int c = 0; c < 2 * sw.cycles; ++c)
             switches.push_back(before + c * sw.half_periods);
-        total = before + 2 * sw.cycles * sw.half_periods;
     }
     const std::vector<double> size_on = p_on.sim->state().diameter,
                               size_off = p_off.sim->state().diameter;
@@ -291,6 +289,12 @@ MeasureResult run_switch(const MeasureInput& in) {
             summary[n + "_resolved"] = !(t > 0.0) || t >= sw.window_periods + sw.hop_periods;
         }
         const double floor_periods = sw.window_periods + sw.hop_periods;
+        // An upper error many times the time: F1 crossed the threshold again long after.
+        const auto loose = [&](const char* n) {
+            const std::string k = n;
+            const double t = summary[k + "_periods"].get<double>();
+            return t > 0.0 && summary[k + "_error_upper_periods"].get<double>() > 5.0 * t;
+        };
         const auto time_of = [&](const char* n) {
             const std::string k = n;
             std::string text = time_text(summary[k + "_periods"].get<double>(),
@@ -298,16 +302,9 @@ MeasureResult run_switch(const MeasureInput& in) {
                                          summary[k + "_error_upper_periods"].get<double>());
             if (!summary[k + "_resolved"].get<bool>())
                 text += "*";
-            // An upper error many times the time: F1 crossed the threshold again long after.
-            const double t = summary[k + "_periods"].get<double>();
-            if (t > 0.0 && summary[k + "_error_upper_periods"].get<double>() > 5.0 * t)
+            if (loose(n))
                 text += "^";
             return text;
-        };
-        const auto loose = [&](const char* n) {
-            const std::string k = n;
-            const double t = summary[k + "_periods"].get<double>();
-            return t > 0.0 && summary[k + "_error_upper_periods"].get<double>() > 5.0 * t;
         };
         const bool unresolved = switches && !(summary["t_s1_resolved"].get<bool>() &&
                                               summary["t_s2_resolved"].get<bool>());
@@ -393,6 +390,10 @@ MeasurementEntry switch_measurement() {
     // Switching times against one parameter (paper Fig. AllPart_dGdt inset: t_s vs b).
     SweepTable& s = m.sweep;
     // At b = 0 a row has no switching times: nan (its crossings stay in the point's summary).
+    // A yes/no of the point's result as 1/0 (yes where an older result lacks it).
+    const auto flag_cell = [](const char* key) {
+        return [key](const nlohmann::json& r) { return r.value(key, true) ? 1.0 : 0.0; };
+    };
     const auto time_cell = [](const char* key) {
         return [key](const nlohmann::json& r) {
             return r.value("switching_times_defined", true) ? r[key].get<double>()
@@ -410,27 +411,16 @@ MeasurementEntry switch_measurement() {
         {"t_s2_error_periods", time_cell("t_s2_error_periods"), "", ""},
         {"t_s2_error_lower_periods", time_cell("t_s2_error_lower_periods"), "t_s2-", "%-8.2g"},
         {"t_s2_error_upper_periods", time_cell("t_s2_error_upper_periods"), "t_s2+", "%-8.2g"},
-        {"steady_state_passed",
-         [](const nlohmann::json& r) { return r.value("steady_state_passed", true) ? 1.0 : 0.0; },
-         "steady", "%-7.0f"},
+        {"steady_state_passed", flag_cell("steady_state_passed"), "steady", "%-7.0f"},
         // 0: the on state's F1 is not above the off state's, nothing switches, and t_s1, t_s2
         // are -1 (no switching time).
-        {"switches", [](const nlohmann::json& r) { return r.value("switches", true) ? 1.0 : 0.0; },
-         "switches", "%-9.0f"},
+        {"switches", flag_cell("switches"), "switches", "%-9.0f"},
         // 0: the time lies below one window and hop (W + h): not resolved.
-        {"t_s1_resolved",
-         [](const nlohmann::json& r) { return r.value("t_s1_resolved", true) ? 1.0 : 0.0; }, "res1",
-         "%-5.0f"},
-        {"t_s2_resolved",
-         [](const nlohmann::json& r) { return r.value("t_s2_resolved", true) ? 1.0 : 0.0; }, "res2",
-         "%-5.0f"},
+        {"t_s1_resolved", flag_cell("t_s1_resolved"), "res1", "%-5.0f"},
+        {"t_s2_resolved", flag_cell("t_s2_resolved"), "res2", "%-5.0f"},
         // 0: at b = 0 no level before the switch is steady, and t_s1, t_s2 are the threshold's
         // first crossings, not switching times.
-        {"switching_times_defined",
-         [](const nlohmann::json& r) {
-             return r.value("switching_times_defined", true) ? 1.0 : 0.0;
-         },
-         "defined", "%-8.0f"},
+        {"switching_times_defined", flag_cell("switching_times_defined"), "defined", "%-8.0f"},
         // 1: the run before the switch (or a step's after it) was extended to a steady state.
         {"extended",
          [](const nlohmann::json& r) {

@@ -72,6 +72,15 @@ double steady_periods_needed(double m_max, double damping, double omega0) {
     return std::ceil(kSteadyDampingTimes * m_max / damping / period);
 }
 
+SwitchPeriods switch_periods(const Scene::SwitchSpec& sw, double needed) {
+    const bool step = sw.mode == "step";
+    SwitchPeriods p;
+    p.before = std::max(sw.before_periods, needed);
+    p.after = step ? std::max(sw.after_periods, needed) : sw.after_periods;
+    p.total = p.before + (step ? p.after : 2.0 * sw.cycles * sw.half_periods);
+    return p;
+}
+
 double windowed_mean(const WindowedAmplitude& a, double t_lo, double t_hi) {
     double s = 0.0;
     int n = 0;

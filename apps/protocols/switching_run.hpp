@@ -43,6 +43,14 @@ inline constexpr double kMaxSteadyExtensionPeriods = 1e6;
 // whole period; 0 when b <= 0 (no damping time: nothing can be asked).
 double steady_periods_needed(double m_max, double damping, double omega0);
 
+// The periods a switch runs, extended to `needed` (steady_periods_needed) where asked for less:
+// before the first switch, after it (a step's; a square wave keeps switch.after_periods), and
+// in all (a square wave's cycles after `before`).
+struct SwitchPeriods {
+    double before = 0.0, after = 0.0, total = 0.0;
+};
+SwitchPeriods switch_periods(const Scene::SwitchSpec& sw, double needed);
+
 // Geometric mean of the windows whose end time lies in (t_lo, t_hi]; 0 if there is none.
 double windowed_mean(const WindowedAmplitude& a, double t_lo, double t_hi);
 
