@@ -31,7 +31,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 add_library(grains_io STATIC io/scene_file.cpp io/scene_schema.cpp io/checks.cpp
   io/scene_description.cpp io/configuration_file.cpp io/crystallize_records.cpp
   io/crystallize_checkpoint.cpp io/crystallize_checkpoint_check.cpp io/output.cpp
-  io/output_folder.cpp io/data_dir.cpp io/interrupt_notice.cpp io/figure_axes.cpp
+  io/output_folder.cpp io/folder_manifest.cpp io/data_dir.cpp io/interrupt_notice.cpp io/figure_axes.cpp
   io/part_checkpoint.cpp io/crystallize_interrupt.cpp)
 target_include_directories(grains_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(grains_io PUBLIC GRAINS_VERSION="${PROJECT_VERSION}")

@@ -589,7 +589,8 @@ std::set<std::string> names_in(const fs::path& dir) {
     std::set<std::string> n;
     std::error_code ec;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-        if (!it->is_directory() && it->path().filename() != ".grains-lock")
+        if (!it->is_directory() && it->path().filename() != ".grains-lock" &&
+            it->path().filename() != ".grains-files") // grains' bookkeeping, not results
             n.insert(it->path().filename().string());
     return n;
 }
@@ -976,6 +977,75 @@ TEST(Files, AUsersFileWhereGrainsWritesOneIsKeptAsYours) {
     }
     for (const auto& e : fs::directory_iterator(d))
         EXPECT_EQ(e.path().filename().string().find("yours-while-drawing"), std::string::npos);
+    fs::remove_all(d);
+}
+
+// A folder holding a grains result: only the files grains wrote there and nobody changed since
+// (its list, DIR/.grains-files) are replaced or removed. A file the user put in, with grains'
+// names or not, or one of grains' the user rewrote, is theirs.
+TEST(Files, OnlyFilesGrainsWroteAndNobodyChangedAreReplacedOrRemoved) {
+    const fs::path d = fresh_dir("listed");
+    ChildResult r = run_grains({"sweep", "--over", "pressure.target", "--values", "0.1,0.05",
+                                "--out", d.string(), "--no-plot", "--threads", "1"});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    ASSERT_TRUE(fs::exists(d / "spectra.csv"));
+    ASSERT_TRUE(fs::exists(d / ".grains-files"));
+    { std::ofstream(d / "sweep.csv", std::ios::app) << "my extra row\n"; } // the user's now
+    { std::ofstream(d / "trajectory_7.xyz") << "mine\n"; }                 // grains' name
+    { std::ofstream(d / "spectrum.png") << "my picture\n"; }
+    { std::ofstream(d / "summary.json", std::ios::app) << " "; } // edited: the user's now
+    r = run_grains({"spectrum", "--out", d.string(), "--no-plot", "--threads", "1"});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_FALSE(fs::exists(d / "spectra.csv")) << "grains' unchanged file of the sweep goes";
+    EXPECT_FALSE(fs::exists(d / "sweep_checkpoint.json"));
+    EXPECT_NE(read_all(d / "sweep.csv").find("my extra row"), std::string::npos);
+    EXPECT_EQ(read_all(d / "trajectory_7.xyz"), "mine\n");
+    EXPECT_EQ(read_all(d / "spectrum.png"), "my picture\n");
+    EXPECT_TRUE(fs::exists(d / "summary.json.yours")) << "the edited summary is kept aside";
+    EXPECT_NE(r.err.find("summary.json: not written by grains, kept as summary.json.yours"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("removed 2 files of an earlier result that this run did not write: "
+                         "spectra.csv, sweep_checkpoint.json"),
+              std::string::npos)
+        << r.err;
+    // The next run replaces what this one wrote, and still leaves the user's files.
+    r = run_grains({"info", "--out", d.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_FALSE(fs::exists(d / "spectrum.csv"));
+    EXPECT_EQ(read_all(d / "trajectory_7.xyz"), "mine\n");
+    EXPECT_TRUE(fs::exists(d / "sweep.csv") && fs::exists(d / "summary.json.yours"));
+    fs::remove_all(d);
+}
+
+// A run killed while it wrote files into place as it went (a crystallisation's trajectories)
+// leaves them on the list before they appear: the next run in the folder removes them as
+// grains', not as the user's.
+TEST(Files, AKilledRunsFilesAreGrainsToTheNextRun) {
+    const fs::path d = fresh_dir("killed_list");
+    const std::string scene = std::string(GRAINS_SOURCE_DIR) + "/scenes/crystallize.toml";
+    const pid_t holder =
+        start_grains({"crystallize", scene, "--set", "crystallize.initial_conditions=50", "--set",
+                      "crystallize.trajectory_every=1000", "--threads", "1", "--out", d.string()});
+    bool written = false;
+    for (int i = 0; i < 6000 && !written; ++i) {
+        written = fs::exists(d / "trajectory_0.xyz");
+        if (!written)
+            ::usleep(10000);
+    }
+    ::kill(holder, SIGKILL);
+    ::waitpid(holder, nullptr, 0);
+    ASSERT_TRUE(written) << "the crystallisation never finished its first initial condition";
+    EXPECT_NE(read_all(d / ".grains-files").find("\"trajectory_0.xyz\": null"), std::string::npos)
+        << read_all(d / ".grains-files");
+    const ChildResult r =
+        run_grains({"crystallize", scene, "--set", "crystallize.initial_conditions=1", "--set",
+                    "crystallize.max_time=20", "--set", "crystallize.melt_time=5", "--threads", "1",
+                    "--no-plot", "--out", d.string()});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_FALSE(fs::exists(d / "trajectory_0.xyz")) << r.err;
+    for (const std::string& n : names_in(d))
+        EXPECT_EQ(n.find(".yours"), std::string::npos) << n;
     fs::remove_all(d);
 }
 

@@ -135,7 +135,7 @@ void AtomicFile::commit() {
     if (std::fclose(f) != 0)
         fail("cannot write", errno);
     if (mode_ == Commit::in_place) {
-        keep_output(path_);
+        place_in_place(path_);
     } else if (stage_file(tmp_, path_)) {
         tmp_.clear(); // finish_outputs renames it, abandon_outputs removes it
         return;

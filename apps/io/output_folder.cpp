@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/folder_manifest.hpp"
 #include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
 #include "parallel/partition.hpp"
@@ -51,6 +52,7 @@ struct OutputFolders {
     std::vector<std::pair<std::string, std::string>> plots;
     std::vector<std::pair<fs::path, fs::path>> aside; // (file rewritten in place, its old self)
     std::vector<std::pair<fs::path, std::string>> announced; // (folder, its line), not yet said
+    std::map<fs::path, FolderManifest> manifests;            // grains' files per folder, read once
     bool plots_drawn = true;                                 // false: --no-plot
 };
 
@@ -157,15 +159,97 @@ bool holds_grains_result(const fs::path& dir) {
     return false;
 }
 
-// The grains_result of the held folder that is DIR or holds it (a figure's curveN).
-bool under_grains_result(const std::vector<HeldFolder>& locked, const fs::path& dir) {
+// The held folder that is DIR or holds it (a figure's curveN), or nullptr.
+const HeldFolder* held_folder(const std::vector<HeldFolder>& locked, const fs::path& dir) {
     const HeldFolder* best = nullptr;
     for (const HeldFolder& h : locked) {
         const auto [end, at] = std::mismatch(h.dir.begin(), h.dir.end(), dir.begin(), dir.end());
         if (end == h.dir.end() && (!best || h.dir.string().size() > best->dir.string().size()))
             best = &h;
     }
-    return best && best->grains_result;
+    return best;
+}
+
+// The grains_result of the held folder that is DIR or holds it.
+bool under_grains_result(const std::vector<HeldFolder>& locked, const fs::path& dir) {
+    const HeldFolder* h = held_folder(locked, dir);
+    return h && h->grains_result;
+}
+
+// Folder DIR's list as this command found it and changed it (f.mu held).
+FolderManifest& manifest_locked(OutputFolders& f, const fs::path& dir) {
+    auto it = f.manifests.find(dir);
+    if (it == f.manifests.end())
+        it = f.manifests.emplace(dir, read_manifest(dir, under_grains_result(f.locked, dir))).first;
+    return it->second;
+}
+
+void write_manifests_locked(OutputFolders& f) {
+    for (const auto& [dir, m] : f.manifests)
+        if (m.touched)
+            write_manifest(dir, m);
+}
+
+// "DIR: removed 3 files of an earlier result that this run did not write: a, b, c", so that a
+// result replaced by another command's is not lost without a word.
+void say_removed(const fs::path& dir, std::vector<std::string> removed, const char* verb) {
+    if (removed.empty() || !partition::is_root())
+        return;
+    std::sort(removed.begin(), removed.end());
+    std::string list;
+    for (std::size_t k = 0; k < removed.size() && k < 6; ++k)
+        list += (k ? ", " : "") + removed[k];
+    if (removed.size() > 6)
+        list += " and " + std::to_string(removed.size() - 6) + " more";
+    std::fprintf(stderr,
+                 "%s: removed %zu file%s of an earlier result that this run did not %s: %s\n",
+                 dir.c_str(), removed.size(), removed.size() == 1 ? "" : "s", verb, list.c_str());
+}
+
+// Where a user's file of P's name is kept: P.yours, or P.yours.2, ... if that is taken.
+fs::path yours_name(const fs::path& p) {
+    std::error_code ec;
+    fs::path kept = p.string() + ".yours";
+    for (int k = 2; fs::exists(fs::symlink_status(kept, ec)); ++k)
+        kept = p.string() + ".yours." + std::to_string(k);
+    return kept;
+}
+
+// A file of the user's where this run puts one of its own (not on the folder's list of
+// grains' files, or changed since grains wrote it): kept beside it as NAME.yours (.yours.2,
+// ... if that is taken), and said, rather than replaced.
+void keep_users_file(OutputFolders& f, const fs::path& dest) {
+    std::error_code ec;
+    if (!fs::exists(fs::symlink_status(dest, ec)) ||
+        manifest_locked(f, dest.parent_path()).files.count(dest.filename().string()))
+        return;
+    const fs::path kept = yours_name(dest);
+    if (std::rename(dest.c_str(), kept.c_str()) != 0)
+        throw OutputError("cannot keep your " + dest.string() + " aside as " + kept.string() +
+                          " (grains writes a file of that name): " + std::strerror(errno));
+    if (partition::is_root())
+        std::fprintf(stderr, "%s: not written by grains, kept as %s (this run writes its own %s)\n",
+                     dest.c_str(), kept.filename().c_str(), dest.filename().c_str());
+}
+
+// Before a file of this run's appears at `key` outside the staging (written in place, or into
+// a folder not staged): a user's file there steps aside (`users_aside`), and the name joins the
+// folder's list as being written, so that a run killed now leaves it grains'. Only in the
+// folders this command holds (f.mu held).
+void claim_locked(OutputFolders& f, const fs::path& key, bool users_aside) {
+    const fs::path dir = key.parent_path();
+    if (!partition::is_root() || !held_folder(f.locked, dir))
+        return;
+    FolderManifest& m = manifest_locked(f, dir);
+    const std::string name = key.filename().string();
+    const auto it = m.files.find(name);
+    if (it != m.files.end() && !it->second.known)
+        return; // listed as being written already
+    if (it == m.files.end() && users_aside)
+        keep_users_file(f, key);
+    m.files[name] = FileStamp{};
+    m.touched = true;
+    write_manifest(dir, m);
 }
 
 void release_locks(std::vector<HeldFolder>& locked) {
@@ -324,6 +408,7 @@ void lock_out_dir(const std::string& dir) {
         // The lock holds without the PID; a second command then says "PID unknown".
     }
     f.locked.push_back(std::move(h));
+    manifest_locked(f, key);
 }
 
 void stage_out_dir(const std::string& dir) {
@@ -343,8 +428,10 @@ bool stage_file(const std::string& tmp, const std::string& final) {
     const fs::path key = key_of(final);
     std::lock_guard<std::mutex> g(f.mu);
     f.written.insert(key);
-    if (!contains(f.staged, key.parent_path()))
+    if (!contains(f.staged, key.parent_path())) {
+        claim_locked(f, key, true); // the caller renames it into place now
         return false;
+    }
     for (auto& [t, p] : f.tmp)
         if (p == key) { // written twice: the later bytes win, the earlier temporary goes
             ::unlink(t.c_str());
@@ -369,6 +456,7 @@ void replace_in_place(const std::string& path) {
     if (fs::exists(fs::symlink_status(key, ec))) {
         // A name of its own, not a temporary: a killed run leaves it for the user to restore.
         old = key.parent_path() / (key.stem().string() + ".previous" + key.extension().string());
+        claim_locked(f, old, false);
         if (std::rename(key.c_str(), old.c_str()) != 0)
             throw OutputError("cannot set aside " + key.string() + ": " + std::strerror(errno));
     }
@@ -379,63 +467,21 @@ void keep_output(const std::string& path) {
     if (!live_folders())
         return;
     OutputFolders& f = *live_folders();
+    const fs::path key = key_of(path);
     std::lock_guard<std::mutex> g(f.mu);
-    f.written.insert(key_of(path));
+    f.written.insert(key);
+    claim_locked(f, key, false);
 }
 
-namespace {
-
-bool is_figure_file(const std::string& name) {
-    const auto ends = [&](const char* e) {
-        const std::size_t n = std::strlen(e);
-        return name.size() > n && name.compare(name.size() - n, n, e) == 0;
-    };
-    return ends(".png") || ends(".svg");
-}
-
-// "DIR: removed 3 files of an earlier result that this run did not write: a, b, c", so that a
-// result replaced by another command's is not lost without a word.
-void say_removed(const fs::path& dir, std::vector<std::string> removed, const char* verb) {
-    if (removed.empty() || !partition::is_root())
+void place_in_place(const std::string& path) {
+    if (!live_folders())
         return;
-    std::sort(removed.begin(), removed.end());
-    std::string list;
-    for (std::size_t k = 0; k < removed.size() && k < 6; ++k)
-        list += (k ? ", " : "") + removed[k];
-    if (removed.size() > 6)
-        list += " and " + std::to_string(removed.size() - 6) + " more";
-    std::fprintf(stderr,
-                 "%s: removed %zu file%s of an earlier result that this run did not %s: %s\n",
-                 dir.c_str(), removed.size(), removed.size() == 1 ? "" : "s", verb, list.c_str());
+    OutputFolders& f = *live_folders();
+    const fs::path key = key_of(path);
+    std::lock_guard<std::mutex> g(f.mu);
+    f.written.insert(key);
+    claim_locked(f, key, true);
 }
-
-// Where a user's file of P's name is kept: P.yours, or P.yours.2, ... if that is taken.
-fs::path yours_name(const fs::path& p) {
-    std::error_code ec;
-    fs::path kept = p.string() + ".yours";
-    for (int k = 2; fs::exists(fs::symlink_status(kept, ec)); ++k)
-        kept = p.string() + ".yours." + std::to_string(k);
-    return kept;
-}
-
-// A file of the user's where this run puts one of its own (the folder held no grains result
-// before, so whatever is there is theirs): kept beside it as NAME.yours (.yours.2, ... if that
-// is taken), and said, rather than replaced.
-void keep_users_file(const OutputFolders& f, const fs::path& dest) {
-    std::error_code ec;
-    if (!fs::exists(fs::symlink_status(dest, ec)) ||
-        under_grains_result(f.locked, dest.parent_path()))
-        return;
-    const fs::path kept = yours_name(dest);
-    if (std::rename(dest.c_str(), kept.c_str()) != 0)
-        throw OutputError("cannot keep your " + dest.string() + " aside as " + kept.string() +
-                          " (grains writes a file of that name): " + std::strerror(errno));
-    if (partition::is_root())
-        std::fprintf(stderr, "%s: not written by grains, kept as %s (this run writes its own %s)\n",
-                     dest.c_str(), kept.filename().c_str(), dest.filename().c_str());
-}
-
-} // namespace
 
 void defer_plot(const std::string& kind, const std::string& dir) {
     if (!live_folders())
@@ -454,8 +500,18 @@ void finish_outputs() {
     std::vector<std::pair<fs::path, fs::path>> pictures_aside; // (the user's file, hidden)
     {
         std::lock_guard<std::mutex> g(f.mu);
+        // The user's files where this run puts its own step aside, then the names join their
+        // folders' lists, then the files go into place: a run killed at any point leaves no file
+        // of the user's listed as grains'.
+        for (const auto& [tmp, final] : f.tmp)
+            keep_users_file(f, final);
+        for (const auto& [tmp, final] : f.tmp) {
+            FolderManifest& m = manifest_locked(f, final.parent_path());
+            m.files[final.filename().string()] = FileStamp{};
+            m.touched = true;
+        }
+        write_manifests_locked(f);
         for (std::size_t i = 0; i < f.tmp.size(); ++i) {
-            keep_users_file(f, f.tmp[i].second);
             if (std::rename(f.tmp[i].first.c_str(), f.tmp[i].second.c_str()) != 0) {
                 const int err = errno;
                 const std::string name = f.tmp[i].second.string();
@@ -479,11 +535,11 @@ void finish_outputs() {
                 return key_of(k.second) == dir;
             });
             std::vector<fs::path> stale;
-            const bool grains_before = under_grains_result(f.locked, dir);
+            FolderManifest& listed = manifest_locked(f, dir);
+            listed.touched = true;
             for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
                 const std::string name = it->path().filename().string();
-                const bool old =
-                    grains_before && is_owned_output(name) && !f.written.count(it->path());
+                const bool old = listed.files.count(name) && !f.written.count(it->path());
                 if (old && drawn_here && is_figure_file(name)) {
                     figures_before.emplace_back(it->path(), fs::last_write_time(it->path(), ec));
                     continue;
@@ -508,16 +564,16 @@ void finish_outputs() {
         }
         f.staged.clear();
         plots.swap(f.plots);
-        // A folder that held no grains result: the user's pictures step aside while the
-        // figure is drawn, and come back unless the figure took their name (then: NAME.yours).
+        // The user's pictures (those not on the folder's list) step aside while the figure is
+        // drawn, and come back unless the figure took their name (then: NAME.yours).
         for (const auto& [kind, dir] : plots) {
             const fs::path d = key_of(dir);
             std::error_code ec;
-            if (under_grains_result(f.locked, d))
-                continue;
+            const FolderManifest& listed = manifest_locked(f, d);
             for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
                 const fs::path p = it->path();
                 if (!is_figure_file(p.filename().string()) || !it->is_regular_file(ec) ||
+                    listed.files.count(p.filename().string()) ||
                     std::any_of(pictures_aside.begin(), pictures_aside.end(),
                                 [&](const auto& a) { return a.first == p; }))
                     continue;
@@ -530,6 +586,15 @@ void finish_outputs() {
             if (!old.empty())
                 ::unlink(old.c_str());
         f.aside.clear();
+        // The lists as the files are now; pictures about to be drawn over stay trusted by name.
+        for (auto& [dir, m] : f.manifests) {
+            if (!m.touched)
+                continue;
+            const bool drawn_into = std::any_of(
+                plots.begin(), plots.end(), [&](const auto& k) { return key_of(k.second) == dir; });
+            settle(m, dir, drawn_into);
+        }
+        write_manifests_locked(f);
     }
     if (!plots.empty()) {
         // The results are in place: a signal now loses only the figures, and says how to draw
@@ -565,6 +630,26 @@ void finish_outputs() {
     for (const auto& [dir, names] : gone)
         say_removed(dir, names, "draw");
     std::lock_guard<std::mutex> g(f.mu);
+    // What the figures drew is this run's too: every picture now in a folder drawn into, but
+    // the user's (back from aside, or kept as NAME.yours).
+    for (const auto& [kind, dir] : plots) {
+        const fs::path d = key_of(dir);
+        FolderManifest& m = manifest_locked(f, d);
+        std::error_code ec;
+        for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
+            const fs::path p = it->path();
+            const std::string name = p.filename().string();
+            const bool users = std::any_of(pictures_aside.begin(), pictures_aside.end(),
+                                           [&](const auto& a) { return a.first == p; });
+            if (is_figure_file(name) && !users && it->is_regular_file(ec))
+                m.files[name] = FileStamp{};
+        }
+    }
+    for (auto& [dir, m] : f.manifests)
+        if (m.touched)
+            settle(m, dir, false);
+    write_manifests_locked(f);
+    f.manifests.clear();
     release_locks(f.locked);
 }
 
@@ -594,12 +679,21 @@ void abandon_outputs() {
         }
     }
     f.aside.clear();
+    for (auto& [dir, m] : f.manifests) // what this run left (a checkpoint for --resume) is listed
+        if (m.touched)
+            settle(m, dir, false);
+    write_manifests_locked(f);
+    f.manifests.clear();
     for (HeldFolder& h : f.locked) {
         ::unlink((h.dir / kLockName).c_str());
         if (h.created.empty())
             continue;
-        // Created for a command that wrote nothing: gone again.
+        // Created for a command that wrote nothing: gone again, with its list of nothing.
         std::error_code ec;
+        const fs::path list = h.dir / kManifestName;
+        if (fs::exists(list, ec) &&
+            std::distance(fs::directory_iterator(h.dir, ec), fs::directory_iterator()) == 1)
+            fs::remove(list, ec);
         if (!fs::is_empty(h.dir, ec) || ec)
             continue;
         for (const fs::path& p : h.created)

@@ -73,8 +73,14 @@ void stage_out_dir(const std::string& dir);
 // folder (true), else records it as written (false: the caller renames it now).
 bool stage_file(const std::string& tmp, const std::string& final);
 
-// A file of this run's that clearing the folder must keep (the crystallisation checkpoint).
+// A file already there that is part of this run's result (a resumed crystallisation's
+// finished trajectories): clearing the folder keeps it, and it is listed as grains'.
 void keep_output(const std::string& path);
+
+// A file this run renames into place now, outside the staging (a checkpoint written in place):
+// a user's file of its name is kept as NAME.yours first, and the name is listed as grains'
+// before the file appears, so that a run killed at any point leaves it grains'.
+void place_in_place(const std::string& path);
 
 // A file this run rewrites in place as it goes (a fresh crystallisation's checkpoint): the one
 // there now is set aside as NAME.previous.EXT, and a failure (abandon_outputs) puts it back over
