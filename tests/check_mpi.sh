@@ -35,17 +35,23 @@ def strip(j):
     if isinstance(j, list):
         return [strip(v) for v in j]
     return j
+def checkpoint(f):  # run state, one file per rank
+    return f.startswith(("crystallize_checkpoint", "sweep_checkpoint", "figure_checkpoint",
+                         "convergence_checkpoint", "vacf_checkpoint"))
 def files(d):
     return sorted(os.path.relpath(os.path.join(r, f), d) for r, _, fs in os.walk(d) for f in fs
-                  if not f.startswith(("crystallize_checkpoint", "sweep_checkpoint",
-                                       "figure_checkpoint", "convergence_checkpoint",
-                                       "vacf_checkpoint")))
+                  if not checkpoint(f))
+def listed(p):
+    return sorted(f for f in json.load(open(p))["files"] if not checkpoint(f))
 fa, fb = files(a), files(b)
 if fa != fb:
     sys.exit(f"FAIL: {b} holds {fb}, {a} holds {fa}")
 for f in fa:
     pa, pb = os.path.join(a, f), os.path.join(b, f)
-    if f.endswith("summary.json"):
+    if f.endswith(".grains-files"):  # the list of grains' files: the same names, own times
+        if listed(pa) != listed(pb):
+            sys.exit(f"FAIL: {f} lists other files ({a} vs {b})")
+    elif f.endswith("summary.json"):
         if strip(json.load(open(pa))) != strip(json.load(open(pb))):
             sys.exit(f"FAIL: {f} differs apart from timing ({a} vs {b})")
     elif f.endswith(".csv") and "wall_seconds" in open(pa).readline():

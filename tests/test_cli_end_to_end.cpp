@@ -935,6 +935,15 @@ TEST(CliEndToEnd, MessagesNameWhatTheUserAskedFor) {
                   .find("scene <built-in device> with --set lattice.nx=8, pressure.target=0.05"),
               std::string::npos)
         << slurp(d / "info.log");
+    // A scene refused for what its changes do is named with them, not as the built-in device.
+    EXPECT_NE(run_cli({"gain", "--set", "lattice.nx=8", "--set", "dynamics.damping=1e9"},
+                      d / "damping.log"),
+              0);
+    EXPECT_NE(slurp(d / "damping.log")
+                  .find("<built-in device> with --set lattice.nx=8, dynamics.damping=1e9: key "
+                        "'dynamics.damping'"),
+              std::string::npos)
+        << slurp(d / "damping.log");
 
     ASSERT_EQ(run_cli({"spectrum", "--set", "analysis.target_omega=40", "--out",
                        (d / "spectrum").string()},

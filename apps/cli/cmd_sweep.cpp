@@ -372,7 +372,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
         if (w.values_key.empty())
             throw;
         const std::string what = e.what();
-        throw SceneError(base.source + ": key '" + w.values_key + "'" +
+        throw SceneError(base.label() + ": key '" + w.values_key + "'" +
                          (what.rfind("--values", 0) == 0 ? what.substr(8) : ": " + what));
     }
     const std::vector<Scene> scenes = sweep_scenes(t.text, t.source, o.sets, w.over, values);

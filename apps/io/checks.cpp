@@ -42,7 +42,7 @@ bool find_non_finite(const nlohmann::json& j, const std::string& path, std::stri
 }
 
 [[noreturn]] void refuse(const Scene& sc, const std::string& key, const std::string& what) {
-    throw SceneError(sc.source + ": key '" + key + "' " + what);
+    throw SceneError(sc.label() + ": key '" + key + "' " + what);
 }
 
 } // namespace

@@ -75,10 +75,10 @@ nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed, int 
     PhaseTimer timer(AppPhase::analysis);
     const Scene::BandKnobsSpec& b = sc.band_knobs;
     if (b.ratios.empty())
-        throw SceneError(sc.source + ": key 'band_knobs.ratios' must list at least one ratio");
+        throw SceneError(sc.label() + ": key 'band_knobs.ratios' must list at least one ratio");
     const std::size_t n = relaxed.size();
     if (static_cast<std::size_t>(b.n_knobbed) > n)
-        throw SceneError(sc.source +
+        throw SceneError(sc.label() +
                          ": key 'band_knobs.n_knobbed' = " + std::to_string(b.n_knobbed) +
                          " is more than the " + std::to_string(n) + " grains of the lattice");
     // Every placement is a dense eigensolve (eigenvalues only: 11 s at 3000 grains, 0.4-0.6 s at
@@ -86,7 +86,7 @@ nlohmann::json measure_band_knobs(const Scene& sc, const Snapshot& relaxed, int 
     // the rest will take when it is more than a few seconds. Each solve already runs on every
     // core (OpenBLAS), so parallel placements share the cores rather than divide the time.
     if (n > 3000)
-        throw SceneError(sc.source + ": band_knobs needs a dense spectrum per placement; " +
+        throw SceneError(sc.label() + ": band_knobs needs a dense spectrum per placement; " +
                          std::to_string(n) + " grains is above the dense limit of 3000");
     const double solves = static_cast<double>(b.configurations) *
                           static_cast<double>(b.nkk_max + 1) * static_cast<double>(b.ratios.size());
@@ -163,9 +163,9 @@ constexpr const char* kHeader =
 void check_band_knobs(const Scene& sc) {
     const long n = static_cast<long>(sc.lattice.nx) * sc.lattice.ny;
     if (sc.band_knobs.ratios.empty())
-        throw SceneError(sc.source + ": key 'band_knobs.ratios' must list at least one ratio");
+        throw SceneError(sc.label() + ": key 'band_knobs.ratios' must list at least one ratio");
     if (sc.band_knobs.n_knobbed > n)
-        throw SceneError(sc.source + ": key 'band_knobs.n_knobbed' = " +
+        throw SceneError(sc.label() + ": key 'band_knobs.n_knobbed' = " +
                          std::to_string(sc.band_knobs.n_knobbed) + " is more than the " +
                          std::to_string(n) + " grains of the lattice");
 }

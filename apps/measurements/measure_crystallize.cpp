@@ -63,26 +63,26 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
     const std::size_t n = lattice.size();
     const Scene::Crystallize& c = sc.crystallize;
     if (static_cast<std::size_t>(sc.knobs.count) > n)
-        throw SceneError(sc.source + ": key 'knobs.count' = " + std::to_string(sc.knobs.count) +
+        throw SceneError(sc.label() + ": key 'knobs.count' = " + std::to_string(sc.knobs.count) +
                          " is more than the " + std::to_string(n) + " grains of the lattice");
     if (c.constant_pressure && !(c.pressure > 0.0))
-        throw SceneError(sc.source +
+        throw SceneError(sc.label() +
                          ": key 'crystallize.pressure' must be > 0 with crystallize.ensemble = "
                          "\"constant_pressure\"");
     // The frames are samples (every k-th); umbrella sampling's path is assembled from its
     // rounds' winners after the fact, and has no trajectory yet.
     if (c.trajectory_every > 0 && c.trajectory_every % c.sample_every != 0)
-        throw SceneError(sc.source + ": key 'crystallize.trajectory_every' = " +
+        throw SceneError(sc.label() + ": key 'crystallize.trajectory_every' = " +
                          std::to_string(c.trajectory_every) + " must be a multiple of " +
                          "crystallize.sample_every = " + std::to_string(c.sample_every) +
                          " (a frame is a sample)");
     if (c.trajectory_every > 0 && c.umbrella)
-        throw SceneError(sc.source + ": key 'crystallize.trajectory_every' is for cooling: "
+        throw SceneError(sc.label() + ": key 'crystallize.trajectory_every' is for cooling: "
                                      "umbrella sampling writes no trajectory yet (set it to 0)");
     using Selection = Scene::Crystallize::Selection;
     if (c.umbrella && c.selection == Selection::persistent && c.persist_time >= c.round_time)
         throw SceneError(
-            sc.source + ": key 'crystallize.persist_time' = " + number_text(c.persist_time) +
+            sc.label() + ": key 'crystallize.persist_time' = " + number_text(c.persist_time) +
             " must be less than crystallize.round_time = " + number_text(c.round_time) +
             " (a drop must hold within a round to win it)");
     // Between walls a core's centre reaches a wall over the mirror ghost's barrier U(0) / 2 =
@@ -96,7 +96,7 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
                       "between walls: a grain reaches a wall's far side over the barrier eps / 4, "
                       "and a hotter liquid pushes cores through the walls",
                       sc.crystallize.start_temperature, 0.025 * sc.law.eps);
-        throw SceneError(sc.source + b);
+        throw SceneError(sc.label() + b);
     }
     // A light knob spin sets the time step (dt ~ sqrt(inertia)): knobs.inertia = 1e-12 on
     // scenes/crystallize.toml ran 10 minutes without ending a 25-time-unit run.
@@ -113,7 +113,7 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
                           "dt ~ sqrt(inertia), and a lighter spin takes over 10 times the steps; "
                           "0 gives m sigma^2 / 8",
                           sc.knobs.inertia, i_min, m_min);
-            throw SceneError(sc.source + b);
+            throw SceneError(sc.label() + b);
         }
     }
     if (c.constant_pressure) {
@@ -124,7 +124,7 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         };
         const PressureLimit p_max = crystallize_pressure_limit(sc, lattice);
         if (!(c.pressure <= p_max.value))
-            throw SceneError(sc.source + ": key 'crystallize.pressure' = " + fmt_g(c.pressure) +
+            throw SceneError(sc.label() + ": key 'crystallize.pressure' = " + fmt_g(c.pressure) +
                              " is above " + fmt_g(p_max.value) +
                              ", the largest pressure this scene's box takes: " + p_max.reason +
                              "; use " + fmt_g(p_max.value) + " or a lower crystallize.pressure");
@@ -149,14 +149,14 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
                 crystallize_dt(automatic, make_body_state(lattice.box, sc.law.eps, m.bodies));
             if (t / dt0 <= limit)
                 throw SceneError(
-                    sc.source + ": key 'dynamics.dt' = " + number_text(s.dt) + " with " + key +
+                    sc.label() + ": key 'dynamics.dt' = " + number_text(s.dt) + " with " + key +
                     " = " + number_text(t) + " gives " + number_text(steps) +
                     " steps, more than the limit of 1e12 steps of a phase: use "
                     "dynamics.dt >= " +
                     number_text(longest / limit * (1.0 + 1e-5)) + " (or 0, automatic)");
         }
         const std::string at = sc.dynamics.dt > 0.0 ? " at dynamics.dt = " : " at dt = ";
-        throw SceneError(sc.source + ": key '" + key + "' = " + number_text(t) + " gives " +
+        throw SceneError(sc.label() + ": key '" + key + "' = " + number_text(t) + " gives " +
                          number_text(steps) + " steps" + at + number_text(s.dt) +
                          ", more than the limit of 1e12 steps of a phase: use " + key +
                          " <= " + number_text(limit * s.dt * (1.0 - 1e-5)));
@@ -179,7 +179,7 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
                     : "key 'crystallize.barostat_time' = " + number_text(bc.time) +
                           (c.barostat_time > 0.0 ? "" : " (automatic)") + " must be at least " +
                           number_text(bc.time * ring / 0.5);
-            throw SceneError(sc.source + ": " + as_set + ": the cold packing's " +
+            throw SceneError(sc.label() + ": " + as_set + ": the cold packing's " +
                              (box ? "box" : "piston") +
                              " would ring at omega dt = " + number_text(ring) +
                              " (at most 0.5) at the time step " + number_text(s.dt));
@@ -191,17 +191,17 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         phase("crystallize.round_time", c.round_time);
     // The damping rates go to the engine as they are: finite (the schema) and not negative.
     if (!(c.rotational_damping <= 1e300))
-        throw SceneError(sc.source + ": key 'crystallize.rotational_damping' = " +
+        throw SceneError(sc.label() + ": key 'crystallize.rotational_damping' = " +
                          number_text(c.rotational_damping) + " must be finite");
     try {
         (void)start_trajectory(sc, lattice.box, s, true);
     } catch (const std::invalid_argument& e) {
         if (!c.constant_pressure)
-            throw SceneError(sc.source + ": the mixture's run cannot start: " + e.what());
+            throw SceneError(sc.label() + ": the mixture's run cannot start: " + e.what());
         // The barostat's (or piston's) keys first: their mass and damping set its ring and decay
         // rates, which the engine refuses against the step.
         throw SceneError(
-            sc.source + ": keys 'crystallize.barostat_mass' = " + number_text(c.barostat_mass) +
+            sc.label() + ": keys 'crystallize.barostat_mass' = " + number_text(c.barostat_mass) +
             " and 'crystallize.barostat_damping' = " + number_text(c.barostat_damping) +
             ", where 0 and -1 would mean the defaults from the packing, with "
             "'crystallize.pressure' = " +
@@ -280,7 +280,7 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     // Umbrella sampling may share the copies of one initial condition over a team of ranks.
     const int per_ic = c.umbrella ? in.ranks_per_ic : 1;
     if (per_ic > c.copies)
-        throw SceneError(sc.source + ": --ranks-per-ic " + std::to_string(per_ic) +
+        throw SceneError(sc.label() + ": --ranks-per-ic " + std::to_string(per_ic) +
                          " is more than the crystallize.copies = " + std::to_string(c.copies) +
                          " copies of an initial condition");
     const partition::Team team = partition::team_of(per_ic);

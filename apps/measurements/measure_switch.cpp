@@ -133,7 +133,7 @@ MeasureResult run_switch(const MeasureInput& in) {
     };
     if (too_short && !(needed <= kMaxSteadyExtensionPeriods))
         throw SceneError(
-            on.source + ": key 'dynamics.damping' = " + number_text(b) +
+            on.label() + ": key 'dynamics.damping' = " + number_text(b) +
             " gives the heaviest grains (m_max = " + number_text(m_max) +
             ") a damping time m_max / b of " + number_text(m_max / b / period) +
             " periods of drive.omega = " + number_text(w0) +

@@ -205,7 +205,7 @@ Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic, s
     // fit, as before.
     if (!box.periodic_y && !spread_walls && sc.knobs.n == 6 && sc.knobs.count > 0) {
         const double room = 0.5 * (box.Ly - span);
-        throw SceneError(sc.source + ": key 'knobs.offset' = " + number_text(sc.knobs.offset) +
+        throw SceneError(sc.label() + ": key 'knobs.offset' = " + number_text(sc.knobs.offset) +
                          " with knobs.n = 6 must be at most " +
                          number_text(room / (sigma * (1.0 + 1e-3)) - 0.5 * knob_diameter(1.0)) +
                          " between these walls: the outer rows lie " + number_text(room) +
@@ -221,7 +221,7 @@ Mixture make_mixture(const Scene& sc, const Snapshot& lattice, std::size_t ic, s
         const double h = 0.5 * std::numbers::sqrt3 * sigma, dx = 0.5 * fx * sigma;
         const double fy_cores = dx < sigma ? std::sqrt(sigma * sigma - dx * dx) / h : 0.0;
         if (!(fy_turned >= fy_cores * (1.0 + 1e-3)))
-            throw SceneError(sc.source + ": key 'knobs.offset' = " + number_text(sc.knobs.offset) +
+            throw SceneError(sc.label() + ": key 'knobs.offset' = " + number_text(sc.knobs.offset) +
                              " with knobs.n = " + std::to_string(sc.knobs.n) +
                              ": the rows do not fit between the walls with the knobs clear of "
                              "them (the outer rows need " +
@@ -273,7 +273,7 @@ double crystallize_dt(const Scene& sc, const State& st) {
     const StabilityEstimate e = estimate_stability(st, sc.law);
     const double dt0 = sc.dynamics.dt > 0.0 ? sc.dynamics.dt : sc.dynamics.dt_safety * e.dt_limit;
     if (!(std::isfinite(e.omega_max) && dt0 > 0.0))
-        throw SceneError(sc.source + ": key 'knobs.inertia' = " + number_text(sc.knobs.inertia) +
+        throw SceneError(sc.label() + ": key 'knobs.inertia' = " + number_text(sc.knobs.inertia) +
                          " leaves no stable time step (a knob's spin is too light); use 0 for "
                          "m sigma^2 / 8");
     double m_min = std::numeric_limits<double>::infinity();
@@ -289,7 +289,7 @@ double crystallize_dt(const Scene& sc, const State& st) {
     const double sigma = sc.lattice.sigma;
     const double t_max = m_min * std::pow(0.02 * sigma / (5.0 * c.dt), 2.0);
     if (!(sc.crystallize.start_temperature <= t_max))
-        throw SceneError(sc.source + ": key 'crystallize.start_temperature' = " +
+        throw SceneError(sc.label() + ": key 'crystallize.start_temperature' = " +
                          number_text(sc.crystallize.start_temperature) +
                          " is too hot for the time step " + number_text(c.dt) +
                          ": a grain of mass " + number_text(m_min) +

@@ -78,12 +78,12 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
             try {
                 p.relax = relax_to_pressure(sim, t, fire);
             } catch (const std::runtime_error& e) {
-                throw SceneError(sc.source + ": key 'pressure.target': " + e.what());
+                throw SceneError(sc.label() + ": key 'pressure.target': " + e.what());
             }
         } else {
             const FireResult fr = fire_minimize(sim, fire);
             if (!fr.converged)
-                throw SceneError(sc.source + ": the lattice did not relax within " +
+                throw SceneError(sc.label() + ": the lattice did not relax within " +
                                  std::to_string(fr.steps) + " FIRE steps (largest force " +
                                  std::to_string(fr.max_force) +
                                  "); check model.eps and the lattice keys");
@@ -97,7 +97,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
             p.relax.pressure = r.pressure;
         }
     } catch (const std::invalid_argument& e) { // the cell grid refused the inflated packing
-        throw SceneError(sc.source +
+        throw SceneError(sc.label() +
                          ": key 'pressure.target' = " + number_text(sc.pressure.target) +
                          " inflates the grains beyond what the cell holds (" + e.what() +
                          ")"); // no hint: a lower target or a wider cell may still not relax
@@ -136,7 +136,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     p.lambda_min = stability.lambda_min;
     const long n_negative = stability.n_negative;
     if (n_negative > 0)
-        throw SceneError(sc.source +
+        throw SceneError(sc.label() +
                          ": key 'pressure.target' = " + number_text(sc.pressure.target) +
                          ": the relaxed packing is mechanically unstable (" +
                          std::to_string(n_negative) + " negative Hessian eigenvalues)");

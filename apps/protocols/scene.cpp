@@ -32,7 +32,7 @@ Snapshot build_snapshot(const Scene& sc) {
     if (sc.lx > 0.0) {
         // Grains of one row sit sigma apart: a shorter cell would overlap them.
         if (sc.lx < sc.lattice.nx * sigma * (1.0 - 1e-12))
-            throw SceneError(sc.source + ": key 'lattice.lx' = " + number_text12(sc.lx) +
+            throw SceneError(sc.label() + ": key 'lattice.lx' = " + number_text12(sc.lx) +
                              " is below the lattice width nx * sigma = " +
                              number_text12(sc.lattice.nx * sigma) + ": the lattice does not fit");
         s.box.Lx = sc.lx;
@@ -42,7 +42,7 @@ Snapshot build_snapshot(const Scene& sc) {
         if (sc.lattice.walls) {
             const double overlap = (need - sc.ly) / sigma; // each wall overlaps by half of this
             if (overlap > 2.0 * sc.max_wall_overlap)
-                throw SceneError(sc.source + ": key 'lattice.ly' = " + number_text12(sc.ly) +
+                throw SceneError(sc.label() + ": key 'lattice.ly' = " + number_text12(sc.ly) +
                                  " makes the walls overlap the first and last rows by " +
                                  number_text12(0.5 * overlap) +
                                  " sigma, above lattice.max_wall_overlap = " +
@@ -51,7 +51,7 @@ Snapshot build_snapshot(const Scene& sc) {
             for (double& y : s.y)
                 y += 0.5 * (sc.ly - need);
         } else if (sc.ly < need * (1.0 - 1e-12)) {
-            throw SceneError(sc.source + ": key 'lattice.ly' = " + number_text12(sc.ly) +
+            throw SceneError(sc.label() + ": key 'lattice.ly' = " + number_text12(sc.ly) +
                              " is below the lattice height " + number_text12(need) +
                              ": the lattice does not fit");
         }
@@ -66,13 +66,13 @@ Snapshot build_snapshot(const Scene& sc) {
         const double core = sigma * (1.0 + expected_delta(sc));
         if (side < 2.0 * range && sc.dynamics.skin * sigma > skin0 && side >= 2.0 * (core + skin0))
             throw SceneError(
-                sc.source + ": key 'dynamics.skin' = " + number_text12(sc.dynamics.skin) +
+                sc.label() + ": key 'dynamics.skin' = " + number_text12(sc.dynamics.skin) +
                 " makes the neighbour range sigma (1 + Delta) + skin = " + number_text12(range) +
                 " more than half the periodic " + what + " " + number_text12(side) +
                 ": use dynamics.skin <= " +
                 number_text12(std::floor((0.5 * side - core) / sigma * 1e6) * 1e-6));
         if (side < 2.0 * range)
-            throw SceneError(sc.source + ": key '" + key + "' gives a periodic " + what + " of " +
+            throw SceneError(sc.label() + ": key '" + key + "' gives a periodic " + what + " of " +
                              number_text12(side) +
                              ", below twice the neighbour range 2 (sigma (1 + Delta) "
                              "+ skin) = " +
@@ -94,8 +94,15 @@ Snapshot build_snapshot(const Scene& sc) {
     return s;
 }
 
+std::string Scene::label() const {
+    std::string l = source;
+    for (std::size_t i = 0; i < overrides.size(); ++i)
+        l += (i ? ", " : " with --set ") + overrides[i];
+    return l;
+}
+
 std::string dt_limit_error(const Scene& sc, const TimeStepChoice& c) {
-    return sc.source + ": key 'dynamics.dt' = " + number_text12(c.dt) +
+    return sc.label() + ": key 'dynamics.dt' = " + number_text12(c.dt) +
            (sc.dynamics.dt > 0.0 ? "" : " (automatic, dynamics.dt_safety)") +
            " is above the stability limit 2/omega_max = " + number_text12(c.dt_limit) +
            " (omega_max estimate " + number_text12(c.omega_max_estimate) +
@@ -135,7 +142,7 @@ TimeStepChoice choose_time_step(const Scene& sc, const StabilityEstimate& e, dou
     case Reason::none:
         break;
     case Reason::overdamped:
-        throw SceneError(sc.source + ": key 'dynamics.dt' = " + number_text12(f.dt) + " with " +
+        throw SceneError(sc.label() + ": key 'dynamics.dt' = " + number_text12(f.dt) + " with " +
                          damping.key + " = " + number_text12(p.damping) +
                          " gives (b/m_min) dt = " + number_text12(f.ratio) +
                          ", above 2: the overdamped motion would be wrong; use dynamics.dt <= " +
@@ -145,14 +152,14 @@ TimeStepChoice choose_time_step(const Scene& sc, const StabilityEstimate& e, dou
         throw SceneError(dt_limit_error(sc, r.choice));
     case Reason::damping_too_strong:
         throw SceneError(
-            sc.source + ": key '" + damping.key + "' = " + number_text12(p.damping) +
+            sc.label() + ": key '" + damping.key + "' = " + number_text12(p.damping) +
             " (mass / time) is too strong to integrate: exact damping needs a time "
             "step dt <= m_min / (2 b) = " +
             number_text(f.bound) + " (time units), less than 1e-9 of the run's own time scale (" +
             number_text(f.scale) +
             ": the contacts' stability limit or the drive period); use a smaller " + damping.key);
     case Reason::unusable:
-        throw SceneError(sc.source + ": key 'drive.omega' = " + number_text12(sc.drive.omega) +
+        throw SceneError(sc.label() + ": key 'drive.omega' = " + number_text12(sc.drive.omega) +
                          " gives the time step " + number_text12(f.dt) + ", not a usable number");
     }
     return r.choice;

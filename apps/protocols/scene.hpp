@@ -29,6 +29,10 @@ struct SceneError : std::runtime_error {
 struct Scene {
     std::string source;                 // file name, or "<built-in device>"
     std::vector<std::string> overrides; // the --set key=value changes, in order
+    // How messages name the scene: its source, and the changes made to it where there are
+    // any ("<built-in device> with --set lattice.nx=10, lattice.ny=8"), so that a changed scene is
+    // never called by the name of the one it started from.
+    std::string label() const;
     std::string name = "scene";
     std::string description;
     PairLaw law;
