@@ -182,8 +182,13 @@ def _hidden_under(line, others, ax):
     px = ax.figure.dpi / 72.0
     no_marker = ("None", "", " ", None)
     marked = line.get_marker() not in no_marker
+    order = {id(a): i for i, a in enumerate(ax.lines)}
     for other in others:
         if other is line or not other.get_visible():
+            continue
+        # Only what is drawn over it hides it: a higher zorder, or the same one and later.
+        if (other.get_zorder(), order.get(id(other), -1)) < (line.get_zorder(),
+                                                             order.get(id(line), -1)):
             continue
         if marked:  # markers are hidden only under markers as large, at the same places
             if other.get_marker() in no_marker or other.get_markersize() < line.get_markersize():
@@ -432,6 +437,18 @@ def mark_sweep_points(ax, data, y=None):
     if changed and y is not None:
         ax.plot([r["value"] for r in changed], [y(r) for r in changed], "s", ms=9, mfc="none",
                 mec="red", label="contact network changed")
+
+
+def mark_refined_points(ax, data, y, color=None):
+    """The points --refine added (sweep.csv's refined = 1) drawn hollow over the grid's filled
+    ones, so that a cluster of them near a maximum is not read as a finer grid."""
+    extra = [r for r in data if r.get("refined") == 1 and _ok(r) and isinstance(y(r), float)]
+    if extra:
+        # One legend entry per panel, for the on and off states' alike.
+        said = any(str(l.get_label()).endswith("refinement points (hollow)") for l in ax.lines)
+        ax.plot([r["value"] for r in extra], [y(r) for r in extra], "o", ms=4, mfc="white",
+                mec=color or "C0", mew=1, zorder=6,
+                label=None if said else f"{len(extra)} refinement points (hollow)")
 
 
 def no_zero_bars(e):
@@ -1027,11 +1044,16 @@ def gain_sweep(d, figure=None):
         apart = [abs(r["gain"] - r["gain_linear"]) / r["gain_linear"] for r in ok
                  if isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0
                  and isinstance(r.get("gain"), float)]
-        draw_runs(ax, data, lambda r: r["gain_linear"], fmt="--", color="k", lw=0.8,
-                  label="linear response" + (
-                      f" (dashed; MD differs from it by at most {100 * max(apart):.2g}%)"
-                      if apart else ""))
+        # Crosses on top, not a line under the MD curve: on a log axis the two coincide to
+        # within a line's width, and a reference the reader cannot see is no reference.
+        draw_runs(ax, data, lambda r: r["gain_linear"], fmt="+", color="k", ms=7, mew=1,
+                  zorder=5, label="linear response" + (
+                      f" (+; MD differs from it by at most {100 * max(apart):.2g}%)"
+                      if apart else " (+)"))
     mark_sweep_points(ax, data, lambda r: r["gain"])
+    mark_refined_points(ax, data, lambda r: r["gain"])
+    if off:
+        mark_refined_points(ax, data, lambda r: r["off_gain"], "C1")
     _mark_refined(ax, s, "gain", [r["value"] for r in data])
     x = [r["value"] for r in data]
     logx = wide_positive(x)
@@ -1052,6 +1074,7 @@ def gain_sweep(d, figure=None):
                   None if linear else lambda r: r["gain_ratio_error"], "o-", ms=3,
                   label=r"$G_{on} / G_{off}$" + (" (" + EXACT + ")" if linear else ""), **bars)
         mark_sweep_points(ax, data, lambda r: r["gain_ratio"])
+        mark_refined_points(ax, data, lambda r: r["gain_ratio"])
         _mark_refined(ax, s, "gain_ratio", [r["value"] for r in data])
         if logx:
             ax.set_xscale("log")

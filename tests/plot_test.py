@@ -1266,17 +1266,19 @@ def test_nkkvst_fades_sparse_bins_and_names_the_random_lines_per_curve(tmp_path)
     assert curves == [c["label"] for c in j["curves"]], curves
 
 
-def test_md_gain_sweep_drops_a_linear_response_hidden_under_md_and_says_so(tmp_path):
+def test_md_gain_sweep_draws_its_linear_response_on_top_where_it_coincides(tmp_path):
     d = str(tmp_path)
-    make_gain_sweep(d, linear=True, off=False)  # gain_linear = gain: the dashed line is hidden
+    make_gain_sweep(d, linear=True, off=False)  # gain_linear = gain: a line would be hidden
     ax = plot.gain_sweep(d).axes[0]
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert not any(t.startswith("linear response") for t in texts), texts
-    assert any(t.startswith("md; under it: linear response") for t in texts), texts
-    dashed = [l for l in ax.get_lines() if l.get_label().startswith("linear response")]
-    # Still drawn, just not listed.
-    assert dashed and "MD differs from it by at most 0%" in dashed[0].get_label()
-    # Far from MD, it is its own entry.
+    crosses = [l for l in ax.get_lines() if l.get_label().startswith("linear response")]
+    # Crosses drawn over the MD points (every other line), listed as themselves.
+    assert crosses and crosses[0].get_marker() == "+"
+    assert all(crosses[0].get_zorder() > l.get_zorder() for l in ax.get_lines()
+               if l is not crosses[0])
+    assert any(t.startswith("linear response (+; MD differs from it by at most 0%)")
+               for t in texts), texts
+    assert not any("under it" in t for t in texts), texts
     plt.close("all")
     data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
     i = data[0].index("gain_linear")
@@ -1284,8 +1286,36 @@ def test_md_gain_sweep_drops_a_linear_response_hidden_under_md_and_says_so(tmp_p
         r[i] = str(3 * float(r[i]))
     write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
     texts = [t.get_text() for t in plot.gain_sweep(d).axes[0].get_legend().get_texts()]
-    assert any(t.startswith("linear response (dashed; MD differs from it by at most 67%)")
+    assert any(t.startswith("linear response (+; MD differs from it by at most 67%)")
                for t in texts), texts
+
+
+def test_a_line_drawn_over_another_is_never_listed_as_under_it(tmp_path):
+    # Which of two coinciding lines hides the other is their drawing order, not their listing.
+    fig, ax = plt.subplots()
+    ax.plot([0, 1, 2], [1, 2, 3], "o", label="on top", zorder=5)  # listed first, drawn over
+    ax.plot([0, 1, 2], [1, 2, 3], "o", label="below", zorder=1)
+    plot.legend(ax)
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert texts == ["on top; under it: below"], texts
+    plt.close(fig)
+
+
+def test_refinement_points_are_drawn_hollow_and_listed_once(tmp_path):
+    d = str(tmp_path)
+    make_gain_sweep(d, linear=False, off=True)
+    data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
+    data[0].append("refined")
+    for k, r in enumerate(data[1:]):
+        r.append("1" if k in (1, 2) else "0")
+    write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
+    fig = plot.gain_sweep(d)
+    for ax in fig.axes[:2]:
+        hollow = [l for l in ax.get_lines() if l.get_markerfacecolor() == "white"]
+        assert hollow and all(len(l.get_xdata()) == 2 for l in hollow)
+        texts = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert sum("refinement points (hollow)" in t for t in texts) == 1, texts
+    plt.close(fig)
 
 
 def test_a_legend_that_would_cover_the_data_goes_below_the_axes(tmp_path):
