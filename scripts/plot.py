@@ -1139,7 +1139,8 @@ def switch(d):
                 ax.axhline(s[key], ls="-.", c=c, lw=0.8,
                            label=f"$F_{{1,{lab}}}$ = {s[key]:.3g} ({lab} level before $t^*$)")
             ax.axhline(thr, ls=":", c="gray",
-                       label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}")
+                       label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}" +
+                       "\n(the $t_s$ marks drawn just above and below it)")
             # Each switching time on the threshold, with its error: below t_s (window, hop,
             # threshold) and above it (hop, threshold, band), or +- their sum in older folders.
             # The two bars are drawn just above and below the threshold (a factor 1.25 on the
@@ -1152,12 +1153,20 @@ def switch(d):
                     sided = f"{key}_error_lower_periods" in s
                     ax.errorbar([ts], [thr * at], xerr=[[lo], [up]], fmt=mark, c="k", ms=6,
                                 capsize=3, gid=f"ts-{key}", label=f"$t_s$ {lab}, " +
-                                ("error below / above" if sided else "$\\pm$ error") +
-                                (" (above the threshold)" if at > 1 else
-                                 " (below it)"))
+                                ("error below / above" if sided else "$\\pm$ error"))
         # A log time axis on either side of t* (linear within one window of it), so that the
         # transient of the first tens of periods after the switch is as wide as the thousands.
-        ax.set_xscale("symlog", linthresh=max(float(s.get("window_periods", 10)), 1.0))
+        # Before t* only the last ten windows (at least 100 periods) are drawn: the steady level
+        # the switch starts from, not the run-up to it; ticks are plain numbers (-100, 1000).
+        win = max(float(s.get("window_periods", 10)), 1.0)
+        ax.set_xscale("symlog", linthresh=win)
+        ax.xaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+        before = max(10 * win, 100.0)
+        if t and min(t) < -before:
+            ax.set_xlim(-before, max(t) * 1.2 if max(t) > 0 else None)
+            clipped_before = -min(t)
+        else:
+            clipped_before = None
         ax.set_xlabel(r"time since the switch $\omega_0 (t - t^*) / 2\pi$ [" + PERIODS + "]")
 
         w, h = s.get("window_periods"), s.get("hop_periods", 0.0)
@@ -1212,6 +1221,13 @@ def switch(d):
             text += f": {used:g} periods before the switch, {asked:g} asked"
         ax.text(0.01, 0.01, text, transform=ax.transAxes, ha="left", va="bottom", fontsize=6,
                 color="0.3", gid="extended-note")
+    if s["mode"] == "step" and clipped_before is not None:
+        used = steady.get("before_periods_used")
+        run = used if isinstance(used, (int, float)) else clipped_before
+        ax.text(0.01, 0.055 if steady.get("extended") else 0.01,
+                f"drawn from {-ax.get_xlim()[0]:g} periods before $t^*$, of the {run:.0f} "
+                "run before it", transform=ax.transAxes, ha="left", va="bottom", fontsize=6,
+                color="0.3", gid="before-note")
     if s["mode"] == "step":  # below the axes: inside, it hides the transient it is about
         legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
         fig.suptitle(switch_title(s), fontsize=9)

@@ -1155,6 +1155,23 @@ def test_a_switch_run_extended_to_a_steady_state_says_so_in_its_plot(tmp_path):
     assert not [t for t in plot.switch(d).axes[0].texts if t.get_gid() == "extended-note"]
 
 
+def test_a_step_switch_draws_the_end_of_the_run_before_it_with_plain_ticks(tmp_path):
+    # The run-up to the steady level (thousands of periods) took half a symlog axis.
+    d = str(tmp_path)
+    make_switch(d)
+    data = list(csv.reader(open(os.path.join(d, "switch.csv"))))
+    i = data[0].index("t_minus_tstar_periods")
+    data.insert(1, list(data[1]))
+    data[1][i] = "-2362"
+    write_csv(os.path.join(d, "switch.csv"), data[0], data[1:])
+    ax = plot.switch(d).axes[0]
+    assert ax.get_xlim()[0] == -100
+    note = [t.get_text() for t in ax.texts if t.get_gid() == "before-note"]
+    assert note and "drawn from 100 periods before" in note[0] and "2362" in note[0], note
+    labels = [t.get_text() for t in ax.get_xticklabels() if t.get_text()]
+    assert "-100" in labels and "100" in labels and not any("^" in t for t in labels), labels
+
+
 def test_switch_sweep_rings_extended_runs_and_draws_idle_points_apart(tmp_path):
     # As the device gives it over b = 1e-3 .. 0.1: b = 1e-3 extended, 0.1 switches nothing.
     d = str(tmp_path)
