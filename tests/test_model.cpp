@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "helpers.hpp"
 #include "model/contacts.hpp"
@@ -113,6 +114,76 @@ TEST(Device, NinetyContactsCountingWalls) {
     EXPECT_EQ(c.n_pair_contacts, 78u);
     EXPECT_EQ(c.n_wall_contacts, 12u);
     EXPECT_EQ(c.n_contacts(), 90u);
+}
+
+namespace {
+
+// A number in [0, 1) fixed by (a, b): splitmix64 of the pair.
+double jitter(long a, long b, unsigned salt) {
+    std::uint64_t z = (static_cast<std::uint64_t>(a) * 0x9E3779B97F4A7C15ULL) ^
+                      (static_cast<std::uint64_t>(b) + 0xBF58476D1CE4E5B9ULL + salt);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+}
+
+// The covered fraction by counting pixels, about h wide (the box an integer number of them
+// each way), whose one sample point (jittered within the pixel, so that the lattice's rows do
+// not alias with the grid's) lies in any grain, its periodic images included: an independent
+// count, to about 2e-5 at h = 0.002 (measured: at most 1.3e-5 here).
+double covered_by_pixels(const Snapshot& s, double h) {
+    const long nx = std::lround(s.box.Lx / h), ny = std::lround(s.box.Ly / h);
+    const double hx = s.box.Lx / static_cast<double>(nx), hy = s.box.Ly / static_cast<double>(ny);
+    std::vector<char> in(static_cast<std::size_t>(nx * ny), 0);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        const double r = 0.5 * s.diameter[i], cx = s.px(i), cy = s.py(i);
+        for (long a = static_cast<long>(std::floor((cx - r) / hx)) - 1;
+             a <= static_cast<long>(std::ceil((cx + r) / hx)); ++a)
+            for (long b = static_cast<long>(std::floor((cy - r) / hy)) - 1;
+                 b <= static_cast<long>(std::ceil((cy + r) / hy)); ++b) {
+                const double x = (a + jitter(a, b, 1)) * hx, y = (b + jitter(a, b, 2)) * hy;
+                if ((x - cx) * (x - cx) + (y - cy) * (y - cy) > r * r)
+                    continue;
+                long ia = a, ib = b;
+                if (s.box.periodic_x)
+                    ia = ((a % nx) + nx) % nx;
+                if (s.box.periodic_y)
+                    ib = ((b % ny) + ny) % ny;
+                if (ia < 0 || ib < 0 || ia >= nx || ib >= ny)
+                    continue; // beyond a wall
+                in[static_cast<std::size_t>(ib * nx + ia)] = 1;
+            }
+    }
+    double n = 0.0;
+    for (char c : in)
+        n += c;
+    return n / static_cast<double>(nx * ny);
+}
+
+} // namespace
+
+// Each overlap counted once: against a pixel count of the union, on the walled device and a
+// periodic crystal, just touching and compressed by 1% and 8% (where the sum of the disks'
+// areas exceeds the box); refused (NaN) where three grains could share a point.
+TEST(Contacts, CoveredFractionIsTheUnionsAreaByAPixelCount) {
+    const Snapshot device = test::device_lattice();
+    const Snapshot crystal = hexagonal_lattice(LatticeSpec{6, 6, 1.0, false});
+    for (const Snapshot* base : {&device, &crystal})
+        for (double grow : {1.0 + 1e-9, 1.01, 1.08}) {
+            Snapshot s = *base;
+            for (double& d : s.diameter)
+                d *= grow;
+            const double covered = covered_fraction(s), pixels = covered_by_pixels(s, 0.002);
+            EXPECT_NEAR(covered, pixels, 5e-5) << grow;
+            EXPECT_LE(covered, 1.0);
+            if (grow > 1.05) {
+                EXPECT_GT(packing_fraction(s) - covered, 0.05) << "the overlaps are counted";
+            }
+        }
+    Snapshot squeezed = crystal;
+    for (double& d : squeezed.diameter)
+        d *= 1.2;
+    EXPECT_TRUE(std::isnan(covered_fraction(squeezed)));
 }
 
 TEST(Lattice, PackingFractionsAndMassPatterns) {

@@ -150,8 +150,8 @@ std::string default_out_help(const std::string& name) {
            ", named on stderr before any work; refused if it holds another command's result)";
 }
 
-// A figure's one-line description: the first sentence of its scene's leading comment, without
-// the "Paper Fig. NAME" it starts with (a part's "(a)" kept), cut to about 90 characters.
+// A figure's description: the first sentence of its scene's leading comment, without the
+// "Paper Fig. NAME" it starts with (a part's "(a)" kept), whole (the list wraps it).
 std::string figure_description(const std::filesystem::path& file) {
     std::ifstream in(file);
     std::string text, line;
@@ -175,9 +175,33 @@ std::string figure_description(const std::filesystem::path& file) {
             text.resize(at + 1);
             break;
         }
-    if (text.size() > 90)
-        text = text.substr(0, text.rfind(' ', 87)) + " ...";
     return text;
+}
+
+// `text` in lines of at most `width` characters, broken at spaces, the later lines indented by
+// `indent` spaces (a word longer than a line stays whole).
+std::string wrapped(const std::string& text, std::size_t width, std::size_t indent) {
+    std::string out, line;
+    std::istringstream words(text);
+    for (std::string w; words >> w;) {
+        if (!line.empty() && line.size() + 1 + w.size() > width) {
+            out += line + "\n" + std::string(indent, ' ');
+            line.clear();
+        }
+        line += (line.empty() ? "" : " ") + w;
+    }
+    return out + line;
+}
+
+// Where the shipped scenes are, for a help line naming them by their checkout paths
+// (scenes/crystallize.toml) that a user in another folder cannot open as written.
+std::string shipped_scenes_note() {
+    try {
+        return "; from outside the checkout they are in " +
+               (grains::data_dir() / "scenes").string();
+    } catch (const std::runtime_error&) { // no data folder: nothing to point at
+        return "";
+    }
 }
 
 // grains figure without a name: the figures, each with what it shows (scenes/paper/NAME.toml).
@@ -199,7 +223,8 @@ int list_figures() {
                 "scenes/paper:\n  %s\n",
                 files.size(), dir.string().c_str());
     for (const std::filesystem::path& f : files)
-        std::printf("  %-22s %s\n", f.stem().string().c_str(), figure_description(f).c_str());
+        std::printf("  %-22s %s\n", f.stem().string().c_str(),
+                    wrapped(figure_description(f), 75, 25).c_str());
     std::printf("grains figure --scene FILE draws a figure scene of your own (docs/scenes.md)\n");
     return 0;
 }
@@ -379,8 +404,8 @@ int run_grains(int argc, char** argv, std::string& error) {
             add_no_plot(mc.app);
     for (const MeasureCommand& mc : measure_commands) {
         if (!mc.entry->scene_required.empty())
-            mc.app->get_option("scene")->description("scene file (TOML), required: " +
-                                                     mc.entry->scene_required);
+            mc.app->get_option("scene")->description(
+                "scene file (TOML), required: " + mc.entry->scene_required + shipped_scenes_note());
         if (mc.entry->resumable || mc.entry->keeps_parts)
             mc.app->get_option("--out")->description(default_out_help(mc.entry->name));
     }
@@ -575,7 +600,7 @@ int run_grains(int argc, char** argv, std::string& error) {
             const grains::MeasurementEntry& m = *mc.entry;
             if (!m.scene_required.empty() && !o.scene_given) {
                 error = "grains " + m.name + " needs a scene (the built-in device is not one " +
-                        "it runs): give " + m.scene_required;
+                        "it runs): give " + m.scene_required + shipped_scenes_note();
                 return grains::kExitUsage;
             }
             for (std::size_t k = 0; k < m.options.size() && error.empty(); ++k)

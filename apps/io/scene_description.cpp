@@ -1,5 +1,6 @@
 #include "io/scene_description.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -28,6 +29,8 @@ nlohmann::json describe(const Scene& sc, const PreparedScene& p) {
     j["relax_fire_steps"] = p.relax.fire_steps;
     j["relax_max_force"] = p.relax.max_force;
     j["packing_fraction"] = p.packing_fraction;
+    if (std::isfinite(p.covered_fraction))
+        j["covered_fraction"] = p.covered_fraction;
     j["energy"] = p.contacts.energy;
     j["omega_max_estimate"] = p.time_step.omega_max_estimate;
     j["dt_stable"] = p.time_step.dt_limit;
@@ -73,10 +76,17 @@ void print_packing(const nlohmann::json& j) {
         j["pressure"].get<double>(), j["pressure_target"].get<double>(),
         j["pressure_with_walls"].get<double>(), j["pressure_without_walls"].get<double>());
     std::printf("  Delta sigma / sigma   %.6g\n", j["delta_sigma_over_sigma"].get<double>());
-    // The grains' inflated diameters over the box: overlapping disks count their overlap twice,
-    // so a compressed crystal exceeds 1.
-    std::printf("  packing fraction      %.6f (inflated diameters, overlaps counted twice)\n",
-                j["packing_fraction"].get<double>());
+    // The box covered, each overlap once; the sum of the inflated disks (packing_fraction, the
+    // number the relaxation works with) counts overlaps twice, so a compressed crystal's
+    // exceeds 1 and would read as an impossible packing.
+    if (j.contains("covered_fraction"))
+        std::printf("  packing fraction      %.6f of the box covered (the grains' disks sum to "
+                    "%.6f: overlaps counted twice)\n",
+                    j["covered_fraction"].get<double>(), j["packing_fraction"].get<double>());
+    else
+        std::printf("  packing fraction      %.6f (the grains' disks summed, overlaps counted "
+                    "twice)\n",
+                    j["packing_fraction"].get<double>());
     // A Gershgorin bound, above the top mode: it sets the time step; `spectrum` gives the modes.
     std::printf("  omega_max bound       %.4f 1/time (an upper bound on the top mode, for the "
                 "time step; the modes: grains spectrum)\n",

@@ -108,6 +108,7 @@ PreparedScene prepare_scene(const Scene& sc, int threads) {
     const Snapshot relaxed = sim.state().snapshot();
     p.contacts = summarize_contacts(relaxed, sc.law);
     p.packing_fraction = packing_fraction(relaxed);
+    p.covered_fraction = covered_fraction(relaxed);
     // One stability limit: the smaller of the lattice's (checked before relaxing) and the
     // relaxed packing's, stated the same way in every refusal and report.
     const StabilityEstimate e = estimate_stability(relaxed, sc.law);

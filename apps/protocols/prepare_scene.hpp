@@ -14,7 +14,8 @@ struct PreparedScene {
     TimeStepChoice time_step; // checked against the relaxed packing's limit too
     RelaxResult relax;        // Delta and pressure reached (empty when no target)
     ContactSummary contacts;  // of the relaxed packing
-    double packing_fraction = 0.0;
+    double packing_fraction = 0.0; // the grains' disks over the box (overlaps counted twice)
+    double covered_fraction = 0.0; // the box covered, each overlap once (NaN: not computed)
     std::size_t lattice_contacts = 0;     // the lattice's own network (grains just touching)
     bool network_intact = true;           // the relaxed packing kept the lattice's contacts
     bool stability_checked = false;       // dense spectrum used (N <= kDenseStabilityMaxGrains)

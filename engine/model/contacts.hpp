@@ -3,6 +3,7 @@
 // quantities defined on them: energy, virial pressure, packing fraction.
 // Serial; used by the analysis layer and for reports. The engine's hot loop has its own kernel
 // built on the same evaluator.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <utility>
@@ -121,6 +122,34 @@ inline double packing_fraction(const Snapshot& s) {
     for (double d : s.diameter)
         a += M_PI * d * d / 4.0;
     return a / s.box.area();
+}
+
+// The fraction of the box the grains cover, each overlap counted once: the disks' areas less
+// the part of each beyond a wall (a circular segment) and each touching pair's lens. Exact while
+// no three grains, nor two grains and a wall, share a point, which holds while every overlap is
+// below 13% of the contact distance (three hexagonal neighbours first share one at 2/sqrt(3) - 1
+// of the radius); NaN beyond that, rather than a number that is not the area.
+inline double covered_fraction(const Snapshot& s) {
+    double a = 0.0;
+    for (double d : s.diameter)
+        a += M_PI * d * d / 4.0;
+    bool exact = true;
+    for_each_wall_contact(s, [&](std::size_t i, const WallContact& c) {
+        const double r = 0.5 * s.diameter[i], h = 0.5 * c.gap; // centre to wall
+        exact = exact && h > (1.0 - 0.13) * r;
+        a -= r * r * std::acos(h / r) - h * std::sqrt(r * r - h * h);
+    });
+    for_each_pair_contact(s, [&](const PairContact& c) {
+        const double r1 = 0.5 * s.diameter[c.i], r2 = 0.5 * s.diameter[c.j], d = c.r;
+        exact = exact && d > (1.0 - 0.13) * c.s;
+        const double k = std::sqrt(
+            std::max(0.0, (-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2)));
+        a -=
+            r1 * r1 * std::acos(std::clamp((d * d + r1 * r1 - r2 * r2) / (2 * d * r1), -1.0, 1.0)) +
+            r2 * r2 * std::acos(std::clamp((d * d + r2 * r2 - r1 * r1) / (2 * d * r2), -1.0, 1.0)) -
+            0.5 * k;
+    });
+    return exact ? a / s.box.area() : std::nan("");
 }
 
 } // namespace grains
