@@ -41,9 +41,9 @@ struct Probe {
 
 [[noreturn]] void not_reached(const PressureTarget& t, const RelaxResult& r, const char* why) {
     std::ostringstream msg;
-    msg << "pressure " << t.pressure << " not reached by inflating "
+    msg << "pressure " << t.pressure << " eps/sigma^2 not reached by inflating "
         << (t.grain < 0 ? "all grains" : "grain " + std::to_string(t.grain)) << ": " << why
-        << " (last: p = " << r.pressure << " at Delta sigma/sigma = " << r.delta
+        << " (last: p = " << r.pressure << " eps/sigma^2 at Delta sigma/sigma = " << r.delta
         << "; relative tolerance " << r.rel_tol << ")";
     throw std::runtime_error(msg.str());
 }

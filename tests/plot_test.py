@@ -26,8 +26,9 @@ OMEGA_AXIS = {"key": "drive.omega", "symbol": r"drive frequency $\omega_0$",
               "label": r"drive frequency $\omega_0$ [$\sqrt{\epsilon/m\sigma^2}$]"}
 P_AXIS = {"key": "pressure.target", "symbol": "pressure $p$", "unit": r"$\epsilon/\sigma^2$",
           "label": r"pressure $p$ [$\epsilon/\sigma^2$]"}
-B_AXIS = {"key": "dynamics.damping", "symbol": "damping $b$", "unit": r"$\sqrt{m\epsilon}/\sigma$",
-          "label": r"damping $b$ [$\sqrt{m\epsilon}/\sigma$]"}
+B_AXIS = {"key": "dynamics.damping", "symbol": "damping $b$",
+          "unit": r"mass / time = $\sqrt{m\epsilon}/\sigma$",
+          "label": r"damping $b$ [mass / time = $\sqrt{m\epsilon}/\sigma$]"}
 A_AXIS = {"key": "drive.amplitude", "symbol": "drive amplitude $A_0$", "unit": r"$\sigma$",
           "label": r"drive amplitude $A_0$ [$\sigma$]"}
 RATIO_AXIS = {"key": "masses.ratio", "symbol": "mass ratio $m_L/m_S$", "unit": "",

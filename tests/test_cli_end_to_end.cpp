@@ -1074,9 +1074,19 @@ TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
         EXPECT_NE(text.find("\n  " + e.path().stem().string() + " "), std::string::npos)
             << e.path().stem() << " not listed: " << text;
     }
-    // The head, the folder, one line per figure, the --scene line.
-    EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')), listed + 3)
+    // The head, the folder, a line per figure and its description's continuation lines
+    // (indented under it, never cut with "..."), the --scene line.
+    std::size_t continued = 0;
+    for (std::istringstream in(text); !in.eof();) {
+        std::string line;
+        std::getline(in, line);
+        continued +=
+            line.rfind(std::string(25, ' '), 0) == 0 && line.size() > 25 && line[25] != ' ';
+    }
+    EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')),
+              listed + continued + 3)
         << text;
+    EXPECT_EQ(text.find(" ..."), std::string::npos) << "a description cut short: " << text;
     // One line each, from the scene's own comment, without the paper's figure name again.
     EXPECT_NE(text.find("AllPart_w"), std::string::npos);
     EXPECT_NE(text.find("the N = 30 device at p = 0.1 (on) and 3.2e-2 (off); omega = 14.9."),

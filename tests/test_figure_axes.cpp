@@ -76,7 +76,7 @@ TEST(FigureAxes, LabelsCarryTheSchemaSymbolAndUnit) {
               std::string::npos)
         << w;
     EXPECT_EQ(axis_json("pressure.target")["unit"], R"($\epsilon/\sigma^2$)");
-    EXPECT_EQ(axis_json("dynamics.damping")["unit"], R"($\sqrt{m\epsilon}/\sigma$)");
+    EXPECT_EQ(axis_json("dynamics.damping")["unit"], R"(mass / time = $\sqrt{m\epsilon}/\sigma$)");
     // A pure number has no bracket; a key never shows as its dotted name.
     EXPECT_EQ(axis_json("masses.ratio")["label"], R"(mass ratio $m_L/m_S$)");
     for (const char* k : {"drive.amplitude", "pressure.target", "dynamics.damping", "masses.ratio",

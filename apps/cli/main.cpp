@@ -224,7 +224,7 @@ int list_figures() {
                 files.size(), dir.string().c_str());
     for (const std::filesystem::path& f : files)
         std::printf("  %-22s %s\n", f.stem().string().c_str(),
-                    wrapped(figure_description(f), 75, 25).c_str());
+                    wrapped(figure_description(f), 93, 25).c_str());
     std::printf("grains figure --scene FILE draws a figure scene of your own (docs/scenes.md)\n");
     return 0;
 }
@@ -368,7 +368,10 @@ int run_grains(int argc, char** argv, std::string& error) {
     // A folder as the lock and the files both name it: `a/missing/../b` is `a/b` (a file
     // written through the missing folder could not be created once the work was done).
     const auto lexical = [](const std::string& p) {
-        return p.empty() ? p : std::filesystem::path(p).lexically_normal().string();
+        std::string n = p.empty() ? p : std::filesystem::path(p).lexically_normal().string();
+        while (n.size() > 1 && n.back() == '/') // "dir/" is the folder "dir"
+            n.pop_back();
+        return n;
     };
     auto take_resume = [&](CLI::Option* opt, const std::string& given) {
         if (opt->count() == 0)
@@ -520,8 +523,15 @@ int run_grains(int argc, char** argv, std::string& error) {
     }
     for (const CLI::Option* opt : outs)
         o.out_given = o.out_given || opt->count() > 0;
-    if (o.out_given)
+    if (o.out_given && !o.out.empty()) {
+        std::string given = o.out;
+        while (given.size() > 1 && given.back() == '/')
+            given.pop_back();
         o.out = lexical(o.out);
+        if (o.out != given && grains::partition::is_root()) // said, not silently taken
+            std::fprintf(stderr, "--out '%s' is the folder %s (read as the shell's cd reads it)\n",
+                         given.c_str(), o.out.c_str());
+    }
     grains::set_plots_drawn(!o.no_plot);
     // An --out holding another command's unfinished run (hours of work waiting for --resume) is
     // refused: this command would remove its checkpoint. A finished result is replaced.

@@ -22,7 +22,7 @@ std::string unit_label(std::string_view unit) {
         {"time", R"($\sqrt{m\sigma^2/\epsilon}$)"},
         {"1 / time", R"($\sqrt{\epsilon/m\sigma^2}$)"},
         {"eps / sigma^2", R"($\epsilon/\sigma^2$)"},
-        {"mass / time", R"($\sqrt{m\epsilon}/\sigma$)"},
+        {"mass / time", R"(mass / time = $\sqrt{m\epsilon}/\sigma$)"}, // as the tables say it
         {"mass * length^2", R"($m\sigma^2$)"},
         {"mass * length^2 / time", R"($\sigma\sqrt{m\epsilon}$)"},
     };

@@ -332,9 +332,15 @@ void check_out_dir(const std::string& dir) {
     }
     std::string probe;
     const int fd = create_temp_beside((at / "probe").string(), probe);
-    if (fd < 0)
+    if (fd < 0) {
+        // ENOENT in a folder that exists: a virtual filesystem (/proc, /sys) that takes no
+        // files, which strerror would call a missing one.
+        const std::string why = errno == ENOENT ? "the filesystem there takes no new files (a "
+                                                  "virtual one, such as /proc or /sys)"
+                                                : std::string(std::strerror(errno));
         throw OutputError("--out " + quoted(dir) + " is not writable: cannot create a file in " +
-                          quoted(at.string()) + ": " + std::strerror(errno));
+                          quoted(at.string()) + ": " + why);
+    }
     ::close(fd);
     ::unlink(probe.c_str());
 }

@@ -35,6 +35,7 @@ constexpr const char* kLockName = ".grains-lock";
 
 struct HeldFolder {
     fs::path dir;
+    std::string given; // as the command line spelled it
     int fd = -1;
     bool had_result = false;       // it held files grains writes when the lock was taken
     bool grains_result = false;    // ... and a summary or checkpoint grains wrote among them
@@ -74,7 +75,10 @@ OutputFolders& command_folders(const char* what) {
 fs::path key_of(const std::string& p) {
     std::error_code ec;
     fs::path a = fs::absolute(p, ec);
-    return (ec ? fs::path(p) : a).lexically_normal();
+    fs::path k = (ec ? fs::path(p) : a).lexically_normal();
+    if (k.has_relative_path() && k.filename().empty()) // "dir/": the folder "dir"
+        k = k.parent_path();
+    return k;
 }
 
 // The announced line of folder `key`, once, on stderr (f.mu held).
@@ -182,6 +186,21 @@ FolderManifest& manifest_locked(OutputFolders& f, const fs::path& dir) {
     if (it == f.manifests.end())
         it = f.manifests.emplace(dir, read_manifest(dir, under_grains_result(f.locked, dir))).first;
     return it->second;
+}
+
+// "results in DIR" on stderr for each folder this command wrote into.
+void say_where_results_are(const OutputFolders& f) {
+    if (!partition::is_root())
+        return;
+    for (const HeldFolder& h : f.locked) {
+        const bool wrote = std::any_of(f.written.begin(), f.written.end(), [&](const fs::path& p) {
+            const auto [end, at] = std::mismatch(h.dir.begin(), h.dir.end(), p.begin(), p.end());
+            return end == h.dir.end();
+        });
+        if (!wrote)
+            continue;
+        std::fprintf(stderr, "results in %s\n", h.given.c_str());
+    }
 }
 
 void write_manifests_locked(OutputFolders& f) {
@@ -359,6 +378,7 @@ void lock_out_dir(const std::string& dir) {
                           " is the filesystem's root: give --out a folder of its own");
     HeldFolder h;
     h.dir = key;
+    h.given = dir;
     std::error_code ec;
     for (fs::path p = key; !p.empty() && !fs::exists(p, ec) && p != p.parent_path();
          p = p.parent_path())
@@ -650,6 +670,7 @@ void finish_outputs() {
             settle(m, dir, false);
     write_manifests_locked(f);
     f.manifests.clear();
+    say_where_results_are(f);
     release_locks(f.locked);
 }
 

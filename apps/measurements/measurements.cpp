@@ -172,7 +172,12 @@ Scene off_state_scene(const SceneText& t, const std::vector<std::string>& on_set
     s << "pressure.target=" << on.gain.p_off;
     std::vector<std::string> off = on_sets;
     off.push_back(s.str());
-    return as_off_state([&] { return parse_scene(t.text, t.source, off); });
+    return as_off_state([&] {
+        Scene sc = parse_scene(t.text, t.source, off);
+        sc.overrides_named = on_sets.size();
+        sc.label_note = "its off state";
+        return sc;
+    });
 }
 
 std::string off_state_error(const std::string& what) {

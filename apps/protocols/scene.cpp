@@ -96,9 +96,9 @@ Snapshot build_snapshot(const Scene& sc) {
 
 std::string Scene::label() const {
     std::string l = source;
-    for (std::size_t i = 0; i < overrides.size(); ++i)
+    for (std::size_t i = 0; i < overrides.size() && i < overrides_named; ++i)
         l += (i ? ", " : " with --set ") + overrides[i];
-    return l;
+    return label_note.empty() ? l : l + " (" + label_note + ")";
 }
 
 std::string dt_limit_error(const Scene& sc, const TimeStepChoice& c) {

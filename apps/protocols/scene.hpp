@@ -33,6 +33,10 @@ struct Scene {
     // any ("<built-in device> with --set lattice.nx=10, lattice.ny=8"), so that a changed scene is
     // never called by the name of the one it started from.
     std::string label() const;
+    // The overrides label() names (the user's: a derived scene's own ones are said in words,
+    // label_note, as "the off state"), and those words.
+    std::size_t overrides_named = static_cast<std::size_t>(-1);
+    std::string label_note;
     std::string name = "scene";
     std::string description;
     PairLaw law;
