@@ -1153,3 +1153,25 @@ TEST(Files, EachCommandOwnsItsClockFoldersAndResumeLine) {
     EXPECT_FALSE(stage_file((d / "t").string(), (d / "out" / "x.csv").string()));
     fs::remove_all(d);
 }
+
+// A folder named with a trailing slash is the same folder: its files wait for the command's
+// end like any other's (they went into place at once, so a failure left half a result), and
+// they are listed as grains'.
+TEST(Files, AFolderSpelledWithATrailingSlashIsStagedLikeAnyOther) {
+    using namespace grains;
+    const fs::path d = fresh_dir("trailing_slash");
+    {
+        CommandContext cmd;
+        open_out_dir((d / "out").string() + "/");
+        AtomicFile f((d / "out" / "summary.json").string());
+        f.write("{}\n");
+        f.commit();
+        EXPECT_FALSE(fs::exists(d / "out" / "summary.json")) << "in place before the end";
+        finish_outputs();
+    }
+    EXPECT_TRUE(fs::exists(d / "out" / "summary.json"));
+    EXPECT_NE(read_all(d / "out" / ".grains-files").find("\"summary.json\": ["),
+              std::string::npos)
+        << read_all(d / "out" / ".grains-files");
+    fs::remove_all(d);
+}
