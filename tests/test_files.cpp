@@ -1175,3 +1175,16 @@ TEST(Files, AFolderSpelledWithATrailingSlashIsStagedLikeAnyOther) {
         << read_all(d / "out" / ".grains-files");
     fs::remove_all(d);
 }
+
+// A folder that exists but takes no files (a virtual filesystem) is named as such, not as a
+// missing one (strerror's "No such file or directory" for /proc).
+TEST(Files, AnOutOnAVirtualFilesystemSaysSo) {
+    if (!fs::is_directory("/proc/self"))
+        GTEST_SKIP() << "no /proc here";
+    const ChildResult r = run_grains({"info", "--out", "/proc/grains_out"});
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("cannot create a file in '/proc': the filesystem there takes no new "
+                         "files"),
+              std::string::npos)
+        << r.err;
+}
