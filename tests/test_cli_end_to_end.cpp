@@ -1075,7 +1075,7 @@ TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
             << e.path().stem() << " not listed: " << text;
     }
     // The head, the folder, a line per figure and its description's continuation lines
-    // (indented under it, never cut with "..."), the --scene line.
+    // (indented under it, never cut with "..."), the run times' two lines, the --scene line.
     std::size_t continued = 0;
     for (std::istringstream in(text); !in.eof();) {
         std::string line;
@@ -1084,7 +1084,7 @@ TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
             line.rfind(std::string(25, ' '), 0) == 0 && line.size() > 25 && line[25] != ' ';
     }
     EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')),
-              listed + continued + 3)
+              listed + continued + 5)
         << text;
     EXPECT_EQ(text.find(" ..."), std::string::npos) << "a description cut short: " << text;
     // One line each, from the scene's own comment, without the paper's figure name again.

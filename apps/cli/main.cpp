@@ -225,6 +225,13 @@ int list_figures() {
     for (const std::filesystem::path& f : files)
         std::printf("  %-22s %s\n", f.stem().string().c_str(),
                     wrapped(figure_description(f), 93, 25).c_str());
+    // What each costs, before a user starts one that runs for hours.
+    std::printf("%s\n", wrapped("Most take seconds on 2 threads (each figure's run time: "
+                                "docs/reproduction.md); NkkvsT about 11 minutes, "
+                                "NkkvsT_protocols about 500 core-hours (shortened with --set: "
+                                "docs/reproduction.md).",
+                                100, 0)
+                            .c_str());
     std::printf("grains figure --scene FILE draws a figure scene of your own (docs/scenes.md)\n");
     return 0;
 }
