@@ -549,7 +549,35 @@ def _write(fig, d, name, fmt):
         if os.path.exists(tmp):
             os.remove(tmp)
         raise
+    _list_as_grains(d, name)
     print(f"plot: wrote {out}")
+
+
+def _list_as_grains(d, name):
+    """Adds the picture to the folder's list of grains' files (.grains-files, where the folder has
+    one), with its size and modification time, so that the next grains run in the folder takes
+    it for grains' (a figure redrawn by hand is not the user's). A folder without a list is left
+    without one: a list naming only the pictures would make its data files the user's."""
+    listed = os.path.join(d, ".grains-files")
+    try:
+        with open(listed) as f:
+            j = json.load(f)
+    except (OSError, ValueError):
+        return
+    if not isinstance(j, dict) or j.get("format") != "grains files 1" or \
+            not isinstance(j.get("files"), dict):
+        return
+    st = os.stat(os.path.join(d, name))
+    j["files"][name] = [st.st_size, st.st_mtime_ns]
+    tmp = os.path.join(d, f".grains-tmp-{os.getpid()}-list-.grains-files")
+    try:
+        with open(tmp, "w") as f:
+            json.dump(j, f, indent=1)
+            f.write("\n")
+        os.replace(tmp, listed)
+    except OSError:
+        if os.path.exists(tmp):
+            os.remove(tmp)
 
 
 def _words(text):

@@ -1677,3 +1677,23 @@ def test_vacf_of_one_kinetic_energy_has_a_title(tmp_path):
     write_json(os.path.join(d, "summary.json"), {})
     title = plot.vacf(d).axes[0].get_title().replace("\n", " ")
     assert "1 kinetic energy" in title, title
+
+
+def test_a_figure_drawn_by_hand_joins_the_folders_list_of_grains_files(tmp_path):
+    # Redrawn with scripts/plot.py (as --no-plot says), a picture is grains': the next run in the
+    # folder replaces it rather than keeping it as the user's. A folder without a list gets none.
+    d = str(tmp_path / "listed")
+    os.makedirs(d)
+    write_json(os.path.join(d, ".grains-files"), {"format": "grains files 1", "files": {}})
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    plot.save(fig, d, "drawn.png")
+    files = json.load(open(os.path.join(d, ".grains-files")))["files"]
+    for name in ("drawn.png", "drawn.svg"):
+        st = os.stat(os.path.join(d, name))
+        assert files[name] == [st.st_size, st.st_mtime_ns], files
+    bare = str(tmp_path / "bare")
+    os.makedirs(bare)
+    plot.save(fig, bare, "drawn.png")
+    assert not os.path.exists(os.path.join(bare, ".grains-files"))
+    plt.close(fig)

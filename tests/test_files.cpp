@@ -977,7 +977,42 @@ TEST(Files, AUsersFileWhereGrainsWritesOneIsKeptAsYours) {
     }
     for (const auto& e : fs::directory_iterator(d))
         EXPECT_EQ(e.path().filename().string().find("yours-while-drawing"), std::string::npos);
+    if (fs::exists(d / "sweep.svg")) {
+        // The picture drawn over the user's name is grains' own: listed, and the next run
+        // replaces it rather than keeping it as the user's.
+        EXPECT_NE(read_all(d / ".grains-files").find("\"sweep.png\": ["), std::string::npos)
+            << read_all(d / ".grains-files");
+        const ChildResult again = run_grains(
+            {"sweep", "--over", "pressure.target", "--values", "0.1,0.05", "--out", d.string()});
+        ASSERT_EQ(again.exit_code(), 0) << again.err;
+        EXPECT_FALSE(fs::exists(d / "sweep.png.yours.2")) << again.err;
+        EXPECT_EQ(again.err.find("not drawn by grains"), std::string::npos) << again.err;
+    }
     fs::remove_all(d);
+}
+
+// nkk reads a configuration from a grains result: an --out onto that folder would replace the
+// result, the configuration with it, and is refused; a configuration of the user's in nkk's
+// own folder stays.
+TEST(Files, NkkNeverRemovesTheConfigurationItReads) {
+    const fs::path d = fresh_dir("nkk_input");
+    ChildResult r = run_grains({"figure", "EigenFreq", "--out", d.string(), "--no-plot"});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    ASSERT_TRUE(fs::exists(d / "packing_0.xyz"));
+    const std::set<std::string> before = names_in(d);
+    r = run_grains({"nkk", (d / "packing_0.xyz").string(), "--out", d.string()});
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("give nkk a folder of its own"), std::string::npos) << r.err;
+    EXPECT_EQ(names_in(d), before) << "the result it read from is whole";
+    const fs::path mine = fresh_dir("nkk_mine");
+    fs::copy_file(d / "packing_0.xyz", mine / "mine.xyz");
+    for (int k = 0; k < 2; ++k) { // and again over nkk's own result
+        r = run_grains({"nkk", (mine / "mine.xyz").string(), "--out", mine.string()});
+        EXPECT_EQ(r.exit_code(), 0) << r.err;
+        EXPECT_TRUE(fs::exists(mine / "mine.xyz")) << r.err;
+    }
+    fs::remove_all(d);
+    fs::remove_all(mine);
 }
 
 // A folder holding a grains result: only the files grains wrote there and nobody changed since
@@ -1170,8 +1205,7 @@ TEST(Files, AFolderSpelledWithATrailingSlashIsStagedLikeAnyOther) {
         finish_outputs();
     }
     EXPECT_TRUE(fs::exists(d / "out" / "summary.json"));
-    EXPECT_NE(read_all(d / "out" / ".grains-files").find("\"summary.json\": ["),
-              std::string::npos)
+    EXPECT_NE(read_all(d / "out" / ".grains-files").find("\"summary.json\": ["), std::string::npos)
         << read_all(d / "out" / ".grains-files");
     fs::remove_all(d);
 }

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
 #include "cli/commands.hpp"
 #include "io/configuration_file.hpp"
 #include "io/output.hpp"
+#include "io/output_folder.hpp"
 #include "protocols/number_text.hpp"
 #include "voronoi_nkk.hpp"
 
@@ -52,6 +54,20 @@ nlohmann::json nkk_summary(const Configuration& c, const std::string& file) {
 } // namespace
 
 int cmd_nkk(const std::string& file, const CommonOptions& o) {
+    // The configuration's own folder holds the result of the command that wrote it: nkk's
+    // summary there would replace that result, the configuration with it.
+    if (!o.out.empty()) {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        const fs::path in = fs::absolute(file, ec).lexically_normal().parent_path();
+        const fs::path out = fs::absolute(o.out, ec).lexically_normal();
+        if (in == out && is_owned_output(fs::path(file).filename().string()) &&
+            (holds_finished_summary(o.out) || !other_commands_result(o.out, {}).empty()))
+            throw OutputError("--out " + o.out + " is the folder of " + file +
+                              ", which holds the result of the command that wrote it: nkk's "
+                              "summary would replace that result, " +
+                              file + " with it; give nkk a folder of its own");
+    }
     check_output(o); // an unusable --out is refused before the file is read
     const Configuration c = read_configuration(file);
     nlohmann::json j = nkk_summary(c, file);
@@ -76,6 +92,7 @@ int cmd_nkk(const std::string& file, const CommonOptions& o) {
     std::printf("\n");
     if (!o.out.empty()) {
         open_out_dir(o.out);
+        keep_input(file); // a file it reads is never one it removes
         write_summary(o.out, j);
     }
     return 0;

@@ -493,6 +493,14 @@ void keep_output(const std::string& path) {
     claim_locked(f, key, false);
 }
 
+void keep_input(const std::string& path) {
+    if (!live_folders())
+        return;
+    OutputFolders& f = *live_folders();
+    std::lock_guard<std::mutex> g(f.mu);
+    f.written.insert(key_of(path));
+}
+
 void place_in_place(const std::string& path) {
     if (!live_folders())
         return;
@@ -628,10 +636,12 @@ void finish_outputs() {
         for (const auto& [kind, dir] : plots)
             draw_plot(kind, dir);
     }
+    std::set<fs::path> restored; // the user's pictures back under their own names
     for (const auto& [p, hidden] : pictures_aside) {
         std::error_code ec;
         if (!fs::exists(fs::symlink_status(p, ec))) { // not drawn over: back as it was
-            std::rename(hidden.c_str(), p.c_str());
+            if (std::rename(hidden.c_str(), p.c_str()) == 0)
+                restored.insert(p);
             continue;
         }
         const fs::path kept = yours_name(p);
@@ -651,7 +661,8 @@ void finish_outputs() {
         say_removed(dir, names, "draw");
     std::lock_guard<std::mutex> g(f.mu);
     // What the figures drew is this run's too: every picture now in a folder drawn into, but
-    // the user's (back from aside, or kept as NAME.yours).
+    // the user's put back under their own names (one drawn over is kept as NAME.yours, and the
+    // picture of that name is grains').
     for (const auto& [kind, dir] : plots) {
         const fs::path d = key_of(dir);
         FolderManifest& m = manifest_locked(f, d);
@@ -659,9 +670,7 @@ void finish_outputs() {
         for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
             const fs::path p = it->path();
             const std::string name = p.filename().string();
-            const bool users = std::any_of(pictures_aside.begin(), pictures_aside.end(),
-                                           [&](const auto& a) { return a.first == p; });
-            if (is_figure_file(name) && !users && it->is_regular_file(ec))
+            if (is_figure_file(name) && !restored.count(p) && it->is_regular_file(ec))
                 m.files[name] = FileStamp{};
         }
     }

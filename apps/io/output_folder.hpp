@@ -77,6 +77,10 @@ bool stage_file(const std::string& tmp, const std::string& final);
 // finished trajectories): clearing the folder keeps it, and it is listed as grains'.
 void keep_output(const std::string& path);
 
+// A file the command reads (nkk's configuration): clearing the folder keeps it, and whether it
+// is listed as grains' stays as it was.
+void keep_input(const std::string& path);
+
 // A file this run renames into place now, outside the staging (a checkpoint written in place):
 // a user's file of its name is kept as NAME.yours first, and the name is listed as grains'
 // before the file appears, so that a run killed at any point leaves it grains'.
