@@ -2377,4 +2377,8 @@ KINDS = {"crystallize": crystallize, "nkkvst": nkkvst, "nkkvst_protocols": nkkvs
 if __name__ == "__main__":
     if len(sys.argv) != 3 or sys.argv[1] not in KINDS:
         sys.exit(f"usage: plot.py {{{','.join(KINDS)}}} DIR")
-    KINDS[sys.argv[1]](sys.argv[2])
+    try:
+        KINDS[sys.argv[1]](sys.argv[2])
+    except FileNotFoundError as e:  # a run that wrote no data for what this kind draws
+        sys.exit(f"plot: {sys.argv[1]} {sys.argv[2]}: no {e.filename} (the run wrote no data "
+                 "for it): nothing drawn")

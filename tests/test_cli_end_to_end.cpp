@@ -1191,3 +1191,23 @@ TEST(CliEndToEnd, SweepRefineShowsProgressAndBothUncertainties) {
     EXPECT_NE(head.substr(0, head.find('\n')).find(dx), std::string::npos) << dx << "\n" << head;
     fs::remove_all(d);
 }
+
+// A figure scene of the user's whose curves cannot run (the docs' gain_sweep example without the
+// device's keys: no drive) is bad input: one error naming the key, exit 2, nothing written and
+// no plot attempted (it failed late, as a failed part, with a Python traceback).
+TEST(CliEndToEnd, AFigureSceneItsPartsCannotRunIsRefusedAsBadInput) {
+    const fs::path d = scratch("figure_bad_parts");
+    std::ofstream(d / "my fig.v2.toml") << "[figure]\nkind = \"gain_sweep\"\ntitle = \"gain\"\n"
+                                           "over = \"drive.omega\"\nvalues = \"14:15:3\"\n"
+                                           "labels = [\"device\"]\n";
+    EXPECT_EQ(run_cli({"figure", "--scene", (d / "my fig.v2.toml").string(), "--out",
+                       (d / "out").string()},
+                      d / "log"),
+              2);
+    const std::string log = slurp(d / "log");
+    EXPECT_NE(log.find("key 'drive.enabled' must be true to measure a gain"), std::string::npos)
+        << log;
+    EXPECT_EQ(log.find("Traceback"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(d / "out")) << log;
+    fs::remove_all(d);
+}

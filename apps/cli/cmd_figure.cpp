@@ -156,6 +156,10 @@ void run_parts(const std::string& name, const std::vector<std::string>& parts,
     for (std::size_t i = 0; i < parts.size(); ++i) {
         try {
             run(i);
+        } catch (const SceneError& e) {
+            // Bad input, not a failed run: the figure stops with it (exit 2), nothing drawn; the
+            // parts before it stay in the checkpoint for --resume.
+            throw SceneError("figure " + name + ", part " + parts[i] + ": " + e.what());
         } catch (const std::exception& e) {
             if (partition::is_root()) // every rank has the same error
                 std::fprintf(stderr, "grains: error: figure %s, part %s: %s\n", name.c_str(),
