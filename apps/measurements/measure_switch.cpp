@@ -394,10 +394,35 @@ MeasurementEntry switch_measurement() {
     const auto flag_cell = [](const char* key) {
         return [key](const nlohmann::json& r) { return r.value(key, true) ? 1.0 : 0.0; };
     };
-    const auto time_cell = [](const char* key) {
-        return [key](const nlohmann::json& r) {
-            return r.value("switching_times_defined", true) ? r[key].get<double>()
-                                                            : static_cast<double>(NAN);
+    // A row's switching time, its errors and whether it is resolved: nan where there is no time
+    // (b = 0: not defined; nothing switches; never crossed, -1 in the point's summary), never a
+    // number that reads as one.
+    const auto has_time = [](const nlohmann::json& r, const std::string& t) {
+        return r.value("switching_times_defined", true) && r.value("switches", true) &&
+               r.value(t + "_periods", -1.0) > 0.0;
+    };
+    const auto time_cell = [has_time](const char* key) {
+        const std::string k = key, t = k.substr(0, 4); // "t_s1" or "t_s2"
+        return [has_time, k, t](const nlohmann::json& r) {
+            return has_time(r, t) ? r[k].get<double>() : static_cast<double>(NAN);
+        };
+    };
+    const auto time_flag = [has_time](const char* key) {
+        const std::string k = key, t = k.substr(0, 4);
+        return [has_time, k, t](const nlohmann::json& r) {
+            return has_time(r, t) ? (r.value(k, true) ? 1.0 : 0.0) : static_cast<double>(NAN);
+        };
+    };
+    // 1 where the upper error is over five times the time (the line's "^"): F1 crossed the
+    // threshold again long after, and the time is in effect a lower bound.
+    const auto loose_flag = [has_time](const char* t) {
+        const std::string k = t;
+        return [has_time, k](const nlohmann::json& r) {
+            if (!has_time(r, k))
+                return static_cast<double>(NAN);
+            return r.value(k + "_error_upper_periods", 0.0) > 5.0 * r[k + "_periods"].get<double>()
+                       ? 1.0
+                       : 0.0;
         };
     };
     s.columns = {
@@ -413,11 +438,13 @@ MeasurementEntry switch_measurement() {
         {"t_s2_error_upper_periods", time_cell("t_s2_error_upper_periods"), "t_s2+", "%-8.2g"},
         {"steady_state_passed", flag_cell("steady_state_passed"), "steady", "%-7.0f"},
         // 0: the on state's F1 is not above the off state's, nothing switches, and t_s1, t_s2
-        // are -1 (no switching time).
+        // are nan (no switching time).
         {"switches", flag_cell("switches"), "switches", "%-9.0f"},
         // 0: the time lies below one window and hop (W + h): not resolved.
-        {"t_s1_resolved", flag_cell("t_s1_resolved"), "res1", "%-5.0f"},
-        {"t_s2_resolved", flag_cell("t_s2_resolved"), "res2", "%-5.0f"},
+        {"t_s1_resolved", time_flag("t_s1_resolved"), "res1", "%-5.0f"},
+        {"t_s2_resolved", time_flag("t_s2_resolved"), "res2", "%-5.0f"},
+        {"t_s1_loose", loose_flag("t_s1"), "loose1", "%-7.0f"},
+        {"t_s2_loose", loose_flag("t_s2"), "loose2", "%-7.0f"},
         // 0: at b = 0 no level before the switch is steady, and t_s1, t_s2 are the threshold's
         // first crossings, not switching times.
         {"switching_times_defined", flag_cell("switching_times_defined"), "defined", "%-8.0f"},

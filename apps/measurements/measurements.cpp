@@ -83,6 +83,8 @@ std::optional<std::string> sweep_column_unit(const std::string& name) {
           "switching_times_defined",
           "t_s1_resolved",
           "t_s2_resolved",
+          "t_s1_loose",
+          "t_s2_loose",
           "control_pressure_drop",
           "extended",
           "n_kk",
