@@ -2135,6 +2135,17 @@ def nkkvst(d):
         if has_phi:
             draw_bins(axp, t, [r["phi"] for r in pts], [r["phi_stderr"] for r in pts], ics, full,
                       ls, st, c["label"])
+    # Every bin needs 3 initial conditions for its error bar: with fewer there is nothing to
+    # draw, and the axes say why rather than stand empty.
+    if data and not any(r["ics"] >= 3 for r in data):
+        most = int(max(r["ics"] for r in data))
+        why = (f"no temperature bin is reached by 3 initial conditions (at most {most} here):\n"
+               "a bin's mean needs 3 for its error; run with "
+               "--set crystallize.initial_conditions=3 or more")
+        for a in axs[0]:
+            a.text(0.5, 0.5, why, transform=a.transAxes, ha="center", va="center", fontsize=7,
+                   color="red", gid="too-few-ics")
+        print(f"plot: nkkvst: {why.replace(chr(10), ' ')}", file=sys.stderr)
     for a in axs[0]:
         a.set_xlabel(TEMPERATURE)
         log_scale(a, "x")

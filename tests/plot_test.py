@@ -1697,3 +1697,23 @@ def test_a_figure_drawn_by_hand_joins_the_folders_list_of_grains_files(tmp_path)
     plot.save(fig, bare, "drawn.png")
     assert not os.path.exists(os.path.join(bare, ".grains-files"))
     plt.close(fig)
+
+
+def test_nkkvst_with_too_few_initial_conditions_says_why_it_draws_nothing(tmp_path):
+    # Two initial conditions: no bin reaches the 3 an error bar needs; the axes stood empty.
+    d = str(tmp_path)
+    make_nkkvst(d)
+    data = list(csv.reader(open(os.path.join(d, "nkkvst.csv"))))
+    i = data[0].index("ics")
+    for r in data[1:]:
+        r[i] = "2"
+    write_csv(os.path.join(d, "nkkvst.csv"), data[0], data[1:])
+    fig = plot.nkkvst(d)
+    for ax in fig.axes[:2]:
+        note = [t.get_text() for t in ax.texts if t.get_gid() == "too-few-ics"]
+        assert note and "at most 2 here" in note[0] and "initial_conditions=3" in note[0], note
+    plt.close(fig)
+    make_nkkvst(d)  # 10 per bin: no such note
+    fig = plot.nkkvst(d)
+    assert not [t for a in fig.axes for t in a.texts if t.get_gid() == "too-few-ics"]
+    plt.close(fig)
