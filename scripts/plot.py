@@ -809,6 +809,10 @@ def dpdr(d, s, data):
     lost = [-r["value"] for r in data if r["control_grain_contacts"] < full]
     if lost:
         ax.axvline(min(lost), ls="--", c="gray", label="control grain loses a contact")
+    elif data:  # the scene's description promises the line: say why there is none
+        ax.text(0.02, 0.98, f"the control grain keeps its {full:g} contacts over the whole range "
+                "(no dashed line)", transform=ax.transAxes, ha="left", va="top", fontsize=7,
+                color="0.3", gid="no-contact-lost")
     ax.set_xlabel(r"$(\sigma_{on} - \sigma_{off}) / \sigma_{on}$ of the control grain")
     ax.set_ylabel(r"$(p_{on} - p_{off}) / p_{on}$")
     log_scale(ax, "x")

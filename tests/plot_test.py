@@ -687,6 +687,17 @@ def test_control_grain_sweep_draws_dpdr(tmp_path):
     write_json(os.path.join(d, "summary.json"), j)
     title = plot.sweep(d).axes[0].get_title()
     assert "from 1e-07 to 0.1" in title and "-0.1" not in title, title
+    ax = plot.sweep(d).axes[0]
+    assert not [t for t in ax.texts if t.get_gid() == "no-contact-lost"]  # the line is drawn
+    # No contact lost anywhere (the device at p_on = 0.1): the missing line is explained.
+    data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
+    i = data[0].index("control_grain_contacts")
+    for r in data[1:]:
+        r[i] = "6"
+    write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
+    ax = plot.sweep(d).axes[0]
+    note = [t.get_text() for t in ax.texts if t.get_gid() == "no-contact-lost"]
+    assert note and "keeps its 6 contacts" in note[0], note
 
 
 def test_md_gain_sweep_lists_no_invisible_linear_response(tmp_path):

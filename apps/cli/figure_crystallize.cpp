@@ -175,14 +175,21 @@ NkkvstCurves run_nkkvst_curves(const CommonOptions& o, const SceneText& t,
 }
 
 void print_paired(const nlohmann::json& paired) {
-    for (const auto& p : paired)
-        std::printf("%s less %s: final N_kk/N %+.4f +- %.4f (paired over %d initial conditions, "
+    for (const auto& p : paired) {
+        // A difference that rounds to zero reads 0.0000, not -0.0000 or +0.0000.
+        char mean[32];
+        std::snprintf(mean, sizeof mean, "%+.4f",
+                      p["umbrella_minus_cooling"]["mean"].get<double>());
+        const std::string m = std::string(mean) == "-0.0000" || std::string(mean) == "+0.0000"
+                                  ? std::string("0.0000")
+                                  : std::string(mean);
+        std::printf("%s less %s: final N_kk/N %s +- %.4f (paired over %d initial conditions, "
                     "%d with the same melt)\n",
                     p["umbrella"].get<std::string>().c_str(),
-                    p["cooling"].get<std::string>().c_str(),
-                    p["umbrella_minus_cooling"]["mean"].get<double>(),
+                    p["cooling"].get<std::string>().c_str(), m.c_str(),
                     p["umbrella_minus_cooling"]["stderr"].get<double>(), p["pairs"].get<int>(),
                     p["pairs_with_the_same_melt"].get<int>());
+    }
 }
 
 // The grid points of figure.grid: every combination of one entry from each list.

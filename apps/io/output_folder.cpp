@@ -215,11 +215,9 @@ void say_removed(const fs::path& dir, std::vector<std::string> removed, const ch
     if (removed.empty() || !partition::is_root())
         return;
     std::sort(removed.begin(), removed.end());
-    std::string list;
-    for (std::size_t k = 0; k < removed.size() && k < 6; ++k)
+    std::string list; // every one named, as the docs promise: a long line, not a lost name
+    for (std::size_t k = 0; k < removed.size(); ++k)
         list += (k ? ", " : "") + removed[k];
-    if (removed.size() > 6)
-        list += " and " + std::to_string(removed.size() - 6) + " more";
     std::fprintf(stderr,
                  "%s: removed %zu file%s of an earlier result that this run did not %s: %s\n",
                  dir.c_str(), removed.size(), removed.size() == 1 ? "" : "s", verb, list.c_str());

@@ -78,7 +78,7 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
                          " (a frame is a sample)");
     if (c.trajectory_every > 0 && c.umbrella)
         throw SceneError(sc.label() + ": key 'crystallize.trajectory_every' is for cooling: "
-                                     "umbrella sampling writes no trajectory yet (set it to 0)");
+                                      "umbrella sampling writes no trajectory yet (set it to 0)");
     using Selection = Scene::Crystallize::Selection;
     if (c.umbrella && c.selection == Selection::persistent && c.persist_time >= c.round_time)
         throw SceneError(
@@ -266,8 +266,9 @@ MeasureResult run_crystallize(const MeasureInput& in) {
                        });
     }
     if (ck.resumed_finished() > 0 && in.progress && partition::is_root())
-        std::fprintf(stderr, "crystallize: resuming %s: %zu initial conditions finished\n",
-                     ck.path().c_str(), ck.resumed_finished());
+        std::fprintf(stderr, "crystallize: resuming %s: %zu initial condition%s finished\n",
+                     ck.path().c_str(), ck.resumed_finished(),
+                     ck.resumed_finished() == 1 ? "" : "s");
     // A finished initial condition's trajectory is part of the result this run completes: the
     // resumed folder holds every file an uninterrupted run writes.
     if (c.trajectory_every > 0 && !in.checkpoint_dir.empty())
