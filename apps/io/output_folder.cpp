@@ -163,14 +163,17 @@ bool holds_grains_result(const fs::path& dir) {
     return false;
 }
 
+// Whether `p` is the folder `dir` or lies under it.
+bool within(const fs::path& dir, const fs::path& p) {
+    return std::mismatch(dir.begin(), dir.end(), p.begin(), p.end()).first == dir.end();
+}
+
 // The held folder that is DIR or holds it (a figure's curveN), or nullptr.
 const HeldFolder* held_folder(const std::vector<HeldFolder>& locked, const fs::path& dir) {
     const HeldFolder* best = nullptr;
-    for (const HeldFolder& h : locked) {
-        const auto [end, at] = std::mismatch(h.dir.begin(), h.dir.end(), dir.begin(), dir.end());
-        if (end == h.dir.end() && (!best || h.dir.string().size() > best->dir.string().size()))
+    for (const HeldFolder& h : locked)
+        if (within(h.dir, dir) && (!best || h.dir.string().size() > best->dir.string().size()))
             best = &h;
-    }
     return best;
 }
 
@@ -193,10 +196,8 @@ void say_where_results_are(const OutputFolders& f) {
     if (!partition::is_root())
         return;
     for (const HeldFolder& h : f.locked) {
-        const bool wrote = std::any_of(f.written.begin(), f.written.end(), [&](const fs::path& p) {
-            const auto [end, at] = std::mismatch(h.dir.begin(), h.dir.end(), p.begin(), p.end());
-            return end == h.dir.end();
-        });
+        const bool wrote = std::any_of(f.written.begin(), f.written.end(),
+                                       [&](const fs::path& p) { return within(h.dir, p); });
         if (!wrote)
             continue;
         std::fprintf(stderr, "results in %s\n", h.given.c_str());
@@ -207,6 +208,22 @@ void write_manifests_locked(OutputFolders& f) {
     for (const auto& [dir, m] : f.manifests)
         if (m.touched)
             write_manifest(dir, m);
+}
+
+// Every list this run touched as its files are now, written, and forgotten (the command ends).
+void settle_manifests_locked(OutputFolders& f) {
+    for (auto& [dir, m] : f.manifests)
+        if (m.touched)
+            settle(m, dir, false);
+    write_manifests_locked(f);
+    f.manifests.clear();
+}
+
+// Whether one of the deferred plots draws into folder `dir`.
+bool drawn_into(const std::vector<std::pair<std::string, std::string>>& plots,
+                const fs::path& dir) {
+    return std::any_of(plots.begin(), plots.end(),
+                       [&](const auto& k) { return key_of(k.second) == dir; });
 }
 
 // "DIR: removed 3 files of an earlier result that this run did not write: a, b, c", so that a
@@ -481,32 +498,33 @@ void replace_in_place(const std::string& path) {
     f.aside.emplace_back(key, old);
 }
 
-void keep_output(const std::string& path) {
+namespace {
+
+// A file this run keeps (clearing the folder spares it); `list`: it joins the folder's list of
+// grains' files, a user's file of its name stepping aside first where `users_aside`.
+void keep_file(const std::string& path, bool list, bool users_aside) {
     if (!live_folders())
         return;
     OutputFolders& f = *live_folders();
     const fs::path key = key_of(path);
     std::lock_guard<std::mutex> g(f.mu);
     f.written.insert(key);
-    claim_locked(f, key, false);
+    if (list)
+        claim_locked(f, key, users_aside);
+}
+
+} // namespace
+
+void keep_output(const std::string& path) {
+    keep_file(path, true, false);
 }
 
 void keep_input(const std::string& path) {
-    if (!live_folders())
-        return;
-    OutputFolders& f = *live_folders();
-    std::lock_guard<std::mutex> g(f.mu);
-    f.written.insert(key_of(path));
+    keep_file(path, false, false);
 }
 
 void place_in_place(const std::string& path) {
-    if (!live_folders())
-        return;
-    OutputFolders& f = *live_folders();
-    const fs::path key = key_of(path);
-    std::lock_guard<std::mutex> g(f.mu);
-    f.written.insert(key);
-    claim_locked(f, key, true);
+    keep_file(path, true, true);
 }
 
 void defer_plot(const std::string& kind, const std::string& dir) {
@@ -557,9 +575,7 @@ void finish_outputs() {
             std::error_code ec;
             // A figure this run is about to draw into the folder replaces the old one's files:
             // those are judged once it is drawn (redraw_stale), not removed and named now.
-            const bool drawn_here = std::any_of(f.plots.begin(), f.plots.end(), [&](const auto& k) {
-                return key_of(k.second) == dir;
-            });
+            const bool drawn_here = drawn_into(f.plots, dir);
             std::vector<fs::path> stale;
             FolderManifest& listed = manifest_locked(f, dir);
             listed.touched = true;
@@ -613,13 +629,9 @@ void finish_outputs() {
                 ::unlink(old.c_str());
         f.aside.clear();
         // The lists as the files are now; pictures about to be drawn over stay trusted by name.
-        for (auto& [dir, m] : f.manifests) {
-            if (!m.touched)
-                continue;
-            const bool drawn_into = std::any_of(
-                plots.begin(), plots.end(), [&](const auto& k) { return key_of(k.second) == dir; });
-            settle(m, dir, drawn_into);
-        }
+        for (auto& [dir, m] : f.manifests)
+            if (m.touched)
+                settle(m, dir, drawn_into(plots, dir));
         write_manifests_locked(f);
     }
     if (!plots.empty()) {
@@ -672,11 +684,7 @@ void finish_outputs() {
                 m.files[name] = FileStamp{};
         }
     }
-    for (auto& [dir, m] : f.manifests)
-        if (m.touched)
-            settle(m, dir, false);
-    write_manifests_locked(f);
-    f.manifests.clear();
+    settle_manifests_locked(f);
     say_where_results_are(f);
     release_locks(f.locked);
 }
@@ -707,11 +715,7 @@ void abandon_outputs() {
         }
     }
     f.aside.clear();
-    for (auto& [dir, m] : f.manifests) // what this run left (a checkpoint for --resume) is listed
-        if (m.touched)
-            settle(m, dir, false);
-    write_manifests_locked(f);
-    f.manifests.clear();
+    settle_manifests_locked(f); // what this run left (a checkpoint for --resume) is listed
     for (HeldFolder& h : f.locked) {
         ::unlink((h.dir / kLockName).c_str());
         if (h.created.empty())
