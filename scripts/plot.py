@@ -52,6 +52,19 @@ def style(i):
     return {"color": f"C{i % 10}", "marker": MARKERS[i % len(MARKERS)]}
 
 
+# matplotlib's tab20: each hue dark then light, so two curves of one group share a hue.
+PAIRED = ["#1f77b4", "#aec7e8", "#ff7f0e", "#ffbb78", "#2ca02c", "#98df8a", "#d62728",
+          "#ff9896", "#9467bd", "#c5b0d5"]
+
+
+def paired_style(group, second):
+    """The colour and marker of a curve that pairs with another (umbrella sampling and cooling
+    of one n): the pair shares a hue, dark for the first and light for the second; no two
+    curves share a colour or a marker (up to 5 groups)."""
+    k = 2 * (group % 5) + (1 if second else 0)
+    return {"color": PAIRED[k], "marker": MARKERS[k % len(MARKERS)]}
+
+
 def x_label(s, fallback=""):
     """The swept key's axis label with its unit, as grains wrote it into summary.json."""
     a = s.get("x_axis")
@@ -2106,9 +2119,10 @@ def legend_below(ax, handles, labels, ncol=2, **kw):
 
 
 def nkkvst(d):
-    """N_kk/N and phi against T, one colour and marker per curve (cooling dashed, umbrella
-    sampling solid), beside each curve's random-placement value (dotted, in its colour); bins
-    that fewer than half a curve's initial conditions reach are faded."""
+    """N_kk/N and phi against T, one hue per knob count n (umbrella sampling dark and solid,
+    cooling light and dashed; a marker of its own per curve), beside each curve's
+    random-placement value (dotted, in its colour); bins that fewer than half a curve's
+    initial conditions reach are faded."""
     s = summary(d)
     data = rows(os.path.join(d, "nkkvst.csv"))
     has_phi = bool(data) and "phi" in data[0]
@@ -2116,6 +2130,10 @@ def nkkvst(d):
                             squeeze=False)
     ax, axp = axs[0][0], (axs[0][1] if has_phi else None)
     faded, randoms, random_errors, full_of = False, [], [], []
+    groups = []  # the knob counts in the order the curves give them
+    for c in s["curves"]:
+        if c.get("knobs_per_grain") not in groups:
+            groups.append(c.get("knobs_per_grain"))
     for i, c in enumerate(s["curves"]):
         # Bins reached by fewer than 3 initial conditions have no meaningful error bar.
         pts = sorted((r for r in data if int(r["curve"]) == i and r["ics"] >= 3),
@@ -2125,8 +2143,9 @@ def nkkvst(d):
             n_ics = max((r["ics"] for r in data if int(r["curve"]) == i), default=0)
         full = n_ics / 2.0
         full_of.append(int(n_ics))
-        ls = "-" if c["method"].startswith("umbrella") else "--"
-        st = style(i)
+        umbrella = c["method"].startswith("umbrella")
+        ls = "-" if umbrella else "--"
+        st = paired_style(groups.index(c.get("knobs_per_grain")), not umbrella)
         t = [r["temperature"] for r in pts]
         ics = [r["ics"] for r in pts]
         faded |= draw_bins(ax, t, [r["nkk_over_n"] for r in pts], [r["stderr"] for r in pts],
@@ -2193,7 +2212,8 @@ def nkkvst(d):
         axp.set_ylabel(PHI)
         hp = [(h, l) for h, l in zip(*axp.get_legend_handles_labels()) if not l.startswith("_")
               and _shown(h, axp)]
-        legend_below(axp, [h for h, _ in hp], [l for _, l in hp], ncol=3)
+        # One column per n: a column holds its cooling and umbrella entries.
+        legend_below(axp, [h for h, _ in hp], [l for _, l in hp], ncol=min(3, len(groups)))
     fig.suptitle(s.get("title", ""), fontsize=8)
     return save(fig, d, s.get("png", "nkkvst.png"))
 

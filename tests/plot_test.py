@@ -742,6 +742,15 @@ def test_nkkvst_has_the_phi_panel_and_distinct_curves(tmp_path):
     assert any("random placement" in t for t in texts), texts
     title = fig.axes[0].get_title().replace("\n", " ")
     assert "paired" in title and "n = 3: -0.012" in title and "0.005" in title, title
+    # Cooling and umbrella sampling of one n share a hue (dark and light), n's differ.
+    hue = {}
+    for bars in fig.axes[0].containers:
+        if not bars.get_label().startswith("_"):
+            hue[bars.get_label()] = bars.lines[0].get_color()
+    assert plot.PAIRED.index(hue["n = 3, umbrella"]) == 0, hue
+    assert plot.PAIRED.index(hue["n = 3, cooling"]) == 1, hue
+    assert plot.PAIRED.index(hue["n = 6, umbrella"]) == 2, hue
+    assert plot.PAIRED.index(hue["n = 6, cooling"]) == 3, hue
 
 
 @pytest.mark.parametrize("kind", sorted(TINY))
@@ -1289,7 +1298,8 @@ def test_nkkvst_fades_sparse_bins_and_names_the_random_lines_per_curve(tmp_path)
     assert any(t.startswith("faded") and "under 5 of 10" in t for t in texts), texts
     # Each curve's random-placement line is drawn in the curve's colour.
     dotted = [l.get_color() for l in ax.get_lines() if l.get_linestyle() == ":"]
-    assert dotted == ["C0", "C1", "C2", "C3"], dotted
+    p = plot.PAIRED  # the curves are n = 3 cooling, umbrella, n = 6 cooling, umbrella
+    assert dotted == [p[1], p[0], p[3], p[2]], dotted
     assert legend_outside(ax) and legend_outside(axp)
     curves = [t.get_text() for t in axp.get_legend().get_texts()]
     assert curves == [c["label"] for c in j["curves"]], curves

@@ -1140,19 +1140,46 @@ TEST(CliEndToEnd, SpectrumSweepNamesTheGapThatHoldsTheTarget) {
     fs::remove_all(d);
 }
 
+// An MD refinement stopped by its values' error: both uncertainties stated and named, the
+// headline giving the larger.
+static void check_md_refine_uncertainties(const nlohmann::json& r, const std::string& log) {
+    EXPECT_FALSE(r["converged"].get<bool>()) << r.dump();
+    EXPECT_NE(r.value("stopped", "").find("more points cannot place it better"), std::string::npos)
+        << r.dump();
+    // Both uncertainties, named.
+    EXPECT_NE(log.find("bracket_location_error"), std::string::npos) << log;
+    EXPECT_NE(log.find("location_error_from_value"), std::string::npos) << log;
+    EXPECT_DOUBLE_EQ(r["bracket_location_error"].get<double>(), r["location_error"].get<double>());
+    const nlohmann::json& e = r["location_error_from_value"];
+    ASSERT_TRUE(e["ok"].get<bool>()) << e.dump();
+    EXPECT_DOUBLE_EQ(e["sigma"].get<double>(), r["error"].get<double>());
+    EXPECT_NEAR(e["dx"].get<double>(),
+                std::sqrt(2.0 * e["sigma"].get<double>() / -e["curvature"].get<double>()),
+                1e-12 * e["dx"].get<double>());
+    EXPECT_GE(e["dx"].get<double>(), r["bracket_location_error"].get<double>());
+    // The headline gives the location with the larger of the two.
+    char dx[32];
+    std::snprintf(dx, sizeof dx, " +- %.2g after ", e["dx"].get<double>());
+    const std::string head = log.substr(log.find("refine gain: maximum"));
+    EXPECT_NE(head.substr(0, head.find('\n')).find(dx), std::string::npos) << dx << "\n" << head;
+}
+
 // --refine: each refinement point says on stderr which of about how many it is and its
 // bracket; the rows print the swept key apart; the result states the bracket and, for MD, the
-// location's uncertainty from the column's error, each named.
+// location's uncertainty from the column's error, each named; MD stops once the bracket is inside
+// that uncertainty (linear response, without an error, goes on to the tolerance).
 TEST(CliEndToEnd, SweepRefineShowsProgressAndBothUncertainties) {
     const fs::path d = scratch("refine_progress");
     ASSERT_EQ(run_cli({"sweep", "--measure", "gain", "--over", "drive.omega", "--values",
-                       "14.3:14.6:7", "--set", "gain.periods=300", "--refine", "gain",
+                       "14.3:14.6:7", "--set", "gain.method=linear", "--refine", "gain",
                        "--refine-tol", "1e-5", "--out", (d / "r").string()},
                       d / "log"),
               0)
         << slurp(d / "log");
     const std::string log = slurp(d / "log");
     const nlohmann::json r = read_json(d / "r" / "summary.json")["refine"];
+    EXPECT_TRUE(r["converged"].get<bool>()) << r.dump();
+    EXPECT_FALSE(r.contains("stopped")) << r.dump();
     ASSERT_TRUE(r["bracketed"].get<bool>()) << r.dump();
     const int n = r["points"].get<int>();
     ASSERT_GE(n, 5);
@@ -1173,22 +1200,17 @@ TEST(CliEndToEnd, SweepRefineShowsProgressAndBothUncertainties) {
     ASSERT_EQ(shown.size(), 7u + static_cast<std::size_t>(n)) << log;
     std::sort(shown.begin(), shown.end());
     EXPECT_EQ(std::adjacent_find(shown.begin(), shown.end()), shown.end()) << log;
-    // Both uncertainties, named.
-    EXPECT_NE(log.find("bracket_location_error"), std::string::npos) << log;
-    EXPECT_NE(log.find("location_error_from_value"), std::string::npos) << log;
-    EXPECT_DOUBLE_EQ(r["bracket_location_error"].get<double>(), r["location_error"].get<double>());
-    const nlohmann::json& e = r["location_error_from_value"];
-    ASSERT_TRUE(e["ok"].get<bool>()) << e.dump();
-    EXPECT_DOUBLE_EQ(e["sigma"].get<double>(), r["error"].get<double>());
-    EXPECT_NEAR(e["dx"].get<double>(),
-                std::sqrt(2.0 * e["sigma"].get<double>() / -e["curvature"].get<double>()),
-                1e-12 * e["dx"].get<double>());
-    EXPECT_GT(e["dx"].get<double>(), r["bracket_location_error"].get<double>());
-    // The headline gives the location with the larger of the two.
-    char dx[32];
-    std::snprintf(dx, sizeof dx, " +- %.2g after ", e["dx"].get<double>());
-    const std::string head = log.substr(log.find("refine gain: maximum"));
-    EXPECT_NE(head.substr(0, head.find('\n')).find(dx), std::string::npos) << dx << "\n" << head;
+    // MD, short runs: the values' error places the maximum more loosely than the grid's
+    // bracket already does, so no point is added and the reason is given.
+    ASSERT_EQ(run_cli({"sweep", "--measure", "gain", "--over", "drive.omega", "--values",
+                       "14.3:14.6:7", "--set", "gain.periods=300", "--refine", "gain",
+                       "--refine-tol", "1e-5", "--out", (d / "md").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const std::string md_log = slurp(d / "log");
+    const nlohmann::json md = read_json(d / "md" / "summary.json")["refine"];
+    check_md_refine_uncertainties(md, md_log);
     fs::remove_all(d);
 }
 

@@ -238,13 +238,16 @@ TEST(ErrorNames, EveryHintFollowedGivesASceneThatIsNotRefused) {
             }
     }
     // Refusals the one-key fuzz does not reach: fewer than two steps a drive period at a set dt
-    // (the automatic dt gives dynamics.steps_per_period), a subnormal amplitude, a fixed part of
+    // (the automatic dt gives dynamics.steps_per_period), a subnormal amplitude or one of more
+    // than half a diameter (the driven grain inside its neighbours), a fixed part of
     // a switch too long, a square wave of too many cycles.
     const std::vector<std::pair<std::vector<std::string>, Measurement>> more = {
         {{"gain.periods=20", "drive.omega=1000", "dynamics.dt=0.004"}, Measurement::gain},
         {{"gain.periods=20", "drive.omega=1000", "dynamics.dt=0.0021", "gain.sample_every=2"},
          Measurement::gain},
         {{"gain.periods=20", "drive.amplitude=1e-320"}, Measurement::gain},
+        {{"gain.periods=20", "drive.amplitude=10"}, Measurement::gain},
+        {{"drive.amplitude=0.6"}, Measurement::switching},
         {{"switch.before_periods=1e12"}, Measurement::switching},
         {{"switch.mode=square", "switch.half_periods=1e9", "switch.cycles=100000"},
          Measurement::switching},

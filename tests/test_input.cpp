@@ -729,6 +729,25 @@ TEST(Progress, AResumesEtaLeavesTheRestoredUnitsOutOfTheRate) {
     EXPECT_DOUBLE_EQ(eta_seconds(5.0, 10.0, 10.0, 8.0), 0.0);
 }
 
+// A bar made at the work's first report (a run that learns its step count as it starts) takes
+// the time the work began: its first line has that elapsed time and a rate from it, not ETA 0.
+TEST(Progress, ABarMadeAtTheFirstReportCountsFromWhenTheWorkBegan) {
+    const auto began = std::chrono::steady_clock::now() - std::chrono::seconds(2);
+    testing::internal::CaptureStderr();
+    {
+        Progress bar("run", 100.0, true, 0.0, began);
+        bar.update(1.0);
+    }
+    const std::string line = testing::internal::GetCapturedStderr();
+    double elapsed = 0.0, eta = 0.0;
+    const std::size_t at = line.find("%  ");
+    ASSERT_NE(at, std::string::npos) << line;
+    ASSERT_EQ(std::sscanf(line.c_str() + at, "%%  %lfs elapsed, ETA %lfs", &elapsed, &eta), 2)
+        << line;
+    EXPECT_GE(elapsed, 2.0) << line;
+    EXPECT_NEAR(eta, 99.0 * elapsed, 0.1 * 99.0 * elapsed) << line; // 99 of 100 left
+}
+
 // A shipped scene named from a folder that has no scenes/ of its own: the message names the
 // installed copy (GRAINS_DATA_DIR here: the source tree's), and a name that is not shipped gets
 // the plain message.

@@ -301,6 +301,23 @@ TEST(SweepRefine, GoldenSectionBracketsAClosedFormMaximumToTheTolerance) {
     EXPECT_FALSE(broke.converged);
     EXPECT_EQ(broke.points, 3);
     EXPECT_NE(broke.stopped.find("failed"), std::string::npos);
+    // Asked before each point whether the bracket is good enough: stops there, says why, and
+    // still brackets the maximum.
+    int asked = 0;
+    const RefinedMaximum enough =
+        refine_maximum(f,
+                       {grid[best - 1], grid[best], grid[best + 1], *f(grid[best - 1]),
+                        *f(grid[best]), *f(grid[best + 1])},
+                       1e-9, 60, {}, [&](const Bracket& br) -> std::string {
+                           ++asked;
+                           return br.b - br.a < 0.01 ? "narrow enough" : "";
+                       });
+    EXPECT_FALSE(enough.converged);
+    EXPECT_EQ(enough.stopped, "narrow enough");
+    EXPECT_LT(enough.b - enough.a, 0.01);
+    EXPECT_EQ(asked, enough.points + 1);
+    EXPECT_LE(enough.a, x0);
+    EXPECT_GE(enough.b, x0);
 }
 
 // The location's uncertainty from the values' error, on a parabola in closed form:

@@ -580,11 +580,39 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                     return std::nullopt;
                 return v;
             };
+            // The error of the chosen column at a measured x (NAN where the column has none).
+            const SweepColumn& col = rows.columns()[refine_at];
+            auto error_at = [&](double x) {
+                if (!col.error.empty())
+                    for (const nlohmann::json& p : rows.ok_points())
+                        if (p["value"].get<double>() == x)
+                            for (const SweepColumn& c : rows.columns())
+                                if (c.name == col.error && c.value)
+                                    return c.value(p);
+                return static_cast<double>(NAN);
+            };
+            // Once the bracket places the maximum within the uncertainty the value's own error
+            // gives it, more points narrow only the bracket, not the stated location error.
+            auto enough = [&](const Bracket& br) -> std::string {
+                const double sigma = error_at(br.m);
+                if (!(sigma > 0.0))
+                    return "";
+                const LocationFromError le = location_from_error(measured, br.m, sigma);
+                const double bracket_error = std::max(br.m - br.a, br.b - br.m);
+                if (!le.ok || bracket_error > le.dx)
+                    return "";
+                char why[256];
+                std::snprintf(why, sizeof why,
+                              "the bracket places the maximum within %.2g, inside the %.2g the "
+                              "%s %.3g gives its location: more points cannot place it better",
+                              bracket_error, le.dx, col.error.c_str(), sigma);
+                return why;
+            };
             const RefinedMaximum r =
                 refine_maximum(f,
                                {values[best - 1], values[best], values[best + 1],
                                 grid_numbers[best - 1], grid_numbers[best], grid_numbers[best + 1]},
-                               tol, w.refine_max, before);
+                               tol, w.refine_max, before, enough);
             const double rwall =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
             refined["bracketed"] = true;
@@ -603,19 +631,13 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
             refined["wall_seconds"] = rwall;
             // The best point's own error, where the column has one.
             std::string err_text;
-            double sigma = NAN;
-            const SweepColumn& col = rows.columns()[refine_at];
-            if (!col.error.empty())
-                for (const nlohmann::json& p : rows.ok_points())
-                    if (p["value"].get<double>() == r.m)
-                        for (const SweepColumn& c : rows.columns())
-                            if (c.name == col.error && c.value) {
-                                sigma = c.value(p);
-                                refined["error"] = sigma;
-                                char b[48];
-                                std::snprintf(b, sizeof b, " +- %.3g", sigma);
-                                err_text = b;
-                            }
+            const double sigma = error_at(r.m);
+            if (std::isfinite(sigma)) {
+                refined["error"] = sigma;
+                char b[48];
+                std::snprintf(b, sizeof b, " +- %.3g", sigma);
+                err_text = b;
+            }
             // The headline gives the location with its uncertainty: the larger of the bracket's
             // and the one the value's error implies (the lines below say which is which).
             char line[512];

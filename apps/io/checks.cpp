@@ -240,6 +240,18 @@ long check_measurement(const Scene& sc, Measurement m) {
         if (!(sc.drive.amplitude > 0.0))
             refuse(sc, "drive.amplitude",
                    std::string("must be > 0 to ") + what + " (G = |F1|/|F3| needs F3 != 0)");
+        // A gain is a small-amplitude measurement: from half a diameter the driven grain is
+        // pushed into its neighbours' cores, where no contact law of small overlaps applies.
+        if (!(sc.drive.amplitude <= 0.5 * sc.lattice.sigma))
+            refuse(sc, "drive.amplitude",
+                   "= " + fmt(sc.drive.amplitude) +
+                       " moves the driven grain more than half a "
+                       "diameter (" +
+                       fmt(0.5 * sc.lattice.sigma) +
+                       ") into its neighbours, far outside the small-overlap contacts "
+                       "the model is for (the gain's linear range, the column A0*, ends orders "
+                       "of magnitude lower): use drive.amplitude <= " +
+                       fmt_bound(0.5 * sc.lattice.sigma, false));
         // The error estimate's resolution part divides by A0: a subnormal A0 overflows it.
         if (!(sc.drive.amplitude >= std::numeric_limits<double>::min()))
             refuse(sc, "drive.amplitude",

@@ -422,7 +422,8 @@ constexpr SchemaKey kSchema[] = {
         .into(part<&Scene::dynamics, &Scene::Dynamics::skin>),
     flag("drive.enabled", false, "x_3(t) = x_3^0 + A0 sin(omega0 t) on port 3")
         .into(part<&Scene::drive, &Scene::DriveSpec::enabled>),
-    number("drive.amplitude", 0.0, kNonNeg, "length", "A0")
+    number("drive.amplitude", 0.0, kNonNeg, "length",
+           "A0; gain and switch need 0 < A0 <= lattice.sigma / 2")
         .sym(R"(drive amplitude $A_0$)")
         .into(part<&Scene::drive, &Scene::DriveSpec::amplitude>),
     number("drive.omega", 0.0, kNonNeg, "1 / time", "omega0; > 0 when drive.enabled")

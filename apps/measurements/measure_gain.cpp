@@ -77,9 +77,11 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
         return linear_response(relaxed, sc.law, lrs_dt, {w0}).points[0].gain;
     }();
     std::optional<Progress> bar;
+    const auto driven = std::chrono::steady_clock::now();
     const DrivenGain d = run_driven_gain(sc, sim, [&](double done, double total) {
         if (!bar)
-            bar.emplace("gain p=" + number_text(j["pressure"].get<double>()), total, progress);
+            bar.emplace("gain p=" + number_text(j["pressure"].get<double>()), total, progress, 0.0,
+                        driven);
         bar->update(done);
     });
     if (bar)

@@ -13,6 +13,7 @@
 #include "measurements/measure.hpp"
 #include "measurements/measurements.hpp"
 #include "parallel/parallel_jobs.hpp"
+#include "parallel/partition.hpp"
 #include "parallel/progress.hpp"
 #include "parallel/run_timing.hpp"
 #include "protocols/number_text.hpp"
@@ -180,9 +181,22 @@ MeasureResult run_switch(const MeasureInput& in) {
     // The run that starts on is the longer one: its steps are the bar (a count of two jobs
     // would say nothing for the whole run).
     std::optional<Progress> bar;
+    // What it will cost, before it runs (a small damping can make the runs long).
+    const double steps_per_period = std::round(period / p_on.sim->dt());
+    if (in.progress && partition::is_root())
+        std::fprintf(stderr,
+                     "switch: runs of %.4g and %.4g MD steps (%s and %s periods of drive.omega at "
+                     "%.0f steps per period%s)\n",
+                     total * steps_per_period, (step ? total : before) * steps_per_period,
+                     whole(total).c_str(), whole(step ? total : before).c_str(), steps_per_period,
+                     steps_per_period > on.dynamics.steps_per_period
+                         ? ", more than dynamics.steps_per_period: the step is kept stable "
+                           "for the damping and the stiffest contact"
+                         : "");
+    const auto started = std::chrono::steady_clock::now();
     const auto progress = [&](double done, double all) {
         if (!bar)
-            bar.emplace("switch", all, in.progress);
+            bar.emplace("switch", all, in.progress, 0.0, started);
         bar->update(done);
     };
     rethrow_first_error(run_parallel_jobs(

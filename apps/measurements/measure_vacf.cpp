@@ -20,8 +20,7 @@ nlohmann::json measure_vacf(const Scene& sc, const Snapshot& relaxed, const Spec
                             double dt, double k0_per_n, VacfData* data) {
     const auto t0 = std::chrono::steady_clock::now();
     const double k0 = k0_per_n * static_cast<double>(relaxed.size());
-    Simulation sim(State::from_snapshot(relaxed), sc.law, dt, 1, scene_skin(sc),
-                   command_ledger());
+    Simulation sim(State::from_snapshot(relaxed), sc.law, dt, 1, scene_skin(sc), command_ledger());
     const std::vector<double> v =
         equipartition_velocities(modes.vectors, modes.lambda, modes.zero_tol, relaxed.mass, k0,
                                  static_cast<std::uint64_t>(sc.vacf.seed));

@@ -165,7 +165,8 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
 RefinedMaximum
 refine_maximum(const std::function<std::optional<double>(double x)>& f, Bracket br,
                double tolerance, int max_points,
-               const std::function<void(int k, double x, const Bracket& inside)>& before) {
+               const std::function<void(int k, double x, const Bracket& inside)>& before,
+               const std::function<std::string(const Bracket& now)>& enough) {
     constexpr double kGolden = 0.3819660112501051; // (3 - sqrt 5) / 2
     RefinedMaximum r;
     auto done = [&] {
@@ -178,6 +179,11 @@ refine_maximum(const std::function<std::optional<double>(double x)>& f, Bracket 
         if (r.points >= max_points) {
             r.stopped = "reached --refine-max = " + std::to_string(max_points) + " points";
             return done();
+        }
+        if (enough) {
+            r.stopped = enough(br);
+            if (!r.stopped.empty())
+                return done();
         }
         const bool right = br.b - br.m >= br.m - br.a;
         const double x = right ? br.m + kGolden * (br.b - br.m) : br.m - kGolden * (br.m - br.a);

@@ -80,11 +80,13 @@ struct Bracket {
     double a, m, b, fa, fm, fb;
 };
 // `before` (may be empty) is told of each point before it is measured: its number (from 1), x,
-// and the bracket it lies in.
+// and the bracket it lies in. `enough` (may be empty) is asked before each point whether the
+// bracket is already as good as it can be made (a reason why, or ""): the refinement stops there.
 RefinedMaximum
 refine_maximum(const std::function<std::optional<double>(double x)>& f, Bracket start,
                double tolerance, int max_points,
-               const std::function<void(int k, double x, const Bracket& inside)>& before = {});
+               const std::function<void(int k, double x, const Bracket& inside)>& before = {},
+               const std::function<std::string(const Bracket& now)>& enough = {});
 
 // About how many more golden-section points shrink a bracket of this width to the tolerance
 // (0.618 per point once settled; 0 when it is there already).

@@ -15,9 +15,10 @@ double eta_seconds(double elapsed, double done, double total, double restored) {
     return ran > 0.0 ? elapsed * (total - d) / ran : -1.0;
 }
 
-Progress::Progress(std::string label, double total, bool enabled, double restored)
+Progress::Progress(std::string label, double total, bool enabled, double restored,
+                   std::chrono::steady_clock::time_point start)
     : label_(std::move(label)), total_(total), restored_(restored), enabled_(enabled),
-      tty_(isatty(2) != 0), start_(std::chrono::steady_clock::now()), last_(start_) {
+      tty_(isatty(2) != 0), start_(start), last_(start_) {
     enabled_ = enabled_ && partition::is_root();
 }
 

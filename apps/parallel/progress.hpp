@@ -13,7 +13,10 @@ double eta_seconds(double elapsed, double done, double total, double restored);
 
 class Progress {
   public:
-    Progress(std::string label, double total, bool enabled = true, double restored = 0.0);
+    // `start`: when the work began. A bar made at the work's first report (its total known only
+    // then) gives the time it began, or its first ETA would be 0.
+    Progress(std::string label, double total, bool enabled = true, double restored = 0.0,
+             std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now());
     void update(double done);
     void finish();
     void abandon(); // ends the line without claiming 100% (an interrupted run)
