@@ -862,6 +862,17 @@ def fourier(d):
     ax.set_ylabel(r"$|F(\omega)|$, the DFT's sum (older folder)" if raw else
                   r"amplitude $2|F(\omega)|/M$ [" + LENGTH + "]")
     log_scale(ax, "y")
+    # Away from omega0 the drive's spectrum is rounding (about 1e-15 of its peak): the axis
+    # stops a decade below the output's smallest value rather than give half its range to it.
+    f1 = [v for ln in ax.lines[:-1] for v in ln.get_ydata() if v > 0]
+    f3 = [r["F3"] for r in data if r["F3"] > 0]
+    if ax.get_yscale() == "log" and f1 and f3 and min(f3) < 0.1 * min(f1):
+        floor = 0.1 * min(f1)
+        ax.set_ylim(bottom=floor)
+        rest = sorted(v for v in f3 if v < floor)
+        ax.text(0.01, 0.01, "$F_3$ away from $\\omega_0$ is rounding (typically %.0e of its "
+                "peak), below the axis" % (rest[len(rest) // 2] / peak), transform=ax.transAxes,
+                ha="left", va="bottom", fontsize=6, color="0.3", gid="floor-note")
     legend(ax)
     w0, periods = on.get("omega0"), on.get("periods")
     title = s.get("title") or (

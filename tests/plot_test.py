@@ -1738,3 +1738,26 @@ def test_nkkvst_with_too_few_initial_conditions_says_why_it_draws_nothing(tmp_pa
     fig = plot.nkkvst(d)
     assert not [t for a in fig.axes for t in a.texts if t.get_gid() == "too-few-ics"]
     plt.close(fig)
+
+
+def test_fourier_leaves_the_drives_rounding_floor_below_the_axis(tmp_path):
+    # The drive's spectrum is a peak at omega0 over a rounding floor ~1e-15 of it: the axis
+    # shows the output's curves whole and says what it leaves out.
+    d = str(tmp_path)
+    for name, scale in (("fourier_on.csv", 1e-3), ("fourier_off.csv", 1e-5)):
+        write_csv(os.path.join(d, name), ["omega", "F1", "F3"],
+                  [[0.1 * k, scale / (1 + (0.1 * k - 14.9) ** 2),
+                    1e-6 if k == 149 else 1e-21 * (1 + 0.5 * math.sin(k))] for k in range(1, 300)])
+    write_json(os.path.join(d, "summary.json"),
+               {"on": {"pressure": 0.1, "F3_amplitude": 1e-6, "omega0": 14.9, "periods": 50},
+                "off": {"pressure": 0.032}, "png": "fourier.png"})
+    ax = plot.fourier(d).axes[0]
+    f1_min = min(min(ln.get_ydata()) for ln in ax.lines[:2])
+    lo = ax.get_ylim()[0]
+    assert 1e-21 < lo <= f1_min, (lo, f1_min)
+    notes = [t.get_text() for t in ax.texts if t.get_gid() == "floor-note"]
+    assert len(notes) == 1 and "1e-15 of its peak" in notes[0], notes
+    # Without such a floor nothing is cut and nothing is said.
+    make_fourier(d)
+    ax = plot.fourier(d).axes[0]
+    assert not [t for t in ax.texts if t.get_gid() == "floor-note"]

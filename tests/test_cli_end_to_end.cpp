@@ -1122,7 +1122,7 @@ TEST(CliEndToEnd, SpectrumSweepNamesTheGapThatHoldsTheTarget) {
               0)
         << slurp(d / "log");
     const std::string log = slurp(d / "log");
-    EXPECT_NE(log.find("tgap_low"), std::string::npos) << log;
+    EXPECT_NE(log.find("w0_gap_lo"), std::string::npos) << log;
     EXPECT_NE(log.find("lies in a narrower gap than the widest"), std::string::npos) << log;
     int held = 0;
     for (const auto& row : read_sweep(d / "s" / "sweep.csv")) {

@@ -1152,6 +1152,27 @@ TEST(Files, ReusedFolderHoldsOnlyThisCommandsFilesAfterAnyOther) {
     fs::remove_all(root);
 }
 
+// The printed resume line names the folder once: --resume DIR is the output folder too, so the
+// command's own --out (either spelling) is left out; a line that already resumes is kept whole.
+TEST(Files, TheResumeLineNamesTheFolderOnce) {
+    using namespace grains;
+    auto line = [](std::vector<std::string> a, const std::string& dir) {
+        CommandContext c;
+        std::vector<char*> argv;
+        for (std::string& w : a)
+            argv.push_back(w.data());
+        record_command_line(static_cast<int>(argv.size()), argv.data());
+        return resume_command(dir);
+    };
+    EXPECT_EQ(line({"grains", "crystallize", "s.toml", "--out", "runs/./my run", "--threads", "1"},
+                   "runs/my run"),
+              "grains crystallize s.toml --threads 1 --resume 'runs/my run'");
+    EXPECT_EQ(line({"grains", "sweep", "--out=x", "--over", "k"}, "x"),
+              "grains sweep --over k --resume x");
+    EXPECT_EQ(line({"grains", "sweep", "--out", "x", "--resume", "x"}, "x"),
+              "grains sweep --out x --resume x");
+}
+
 // Two commands one after another in one process (a Python session) share nothing: the second
 // starts with a fresh clock, no resume line and no folders, and the first's lock ended with it.
 // Two at once are refused; outside a command a file goes into place at once and a lock is

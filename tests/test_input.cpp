@@ -620,14 +620,14 @@ TEST(Input, FigureNamesThatMissAndKeylessSetsAreNamed) {
     EXPECT_HAS(r.err, "key 'figure.values' '1,x': 'x' is not a number");
 }
 
-// In a spectrum sweep's row, a target above every mode says so: in_gap 0 alone would read as
+// In a spectrum sweep's row, a target above every mode says so: w0_in_gap 0 alone would read as
 // "in a band".
 TEST(Input, ASweepRowAboveTheSpectrumSaysSo) {
     const fs::path out = own_out("above_spectrum");
     const Cli r =
         run_cli("sweep --over pressure.target --values 0.1,0.25 --no-plot --out " + out.string());
     EXPECT_EQ(r.rc, 0) << r.err;
-    EXPECT_HAS(r.out, "omega 14.9 lies above the spectrum (omega_max 13.67");
+    EXPECT_HAS(r.out, "omega0 14.9 lies above the spectrum (omega_max 13.67");
     EXPECT_EQ(r.out.find("lies above the spectrum"), r.out.rfind("lies above the spectrum"))
         << "only the p = 0.25 row: " << r.out;
     fs::remove_all(out);

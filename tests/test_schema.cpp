@@ -159,6 +159,9 @@ TEST(Schema, OutOfLimitIsRefusedNamingTheLimit) {
         } else if (k.type == KeyType::number && k.sign != Sign::any) {
             bad = k.sign == Sign::positive ? "0" : "-1";
             want = k.sign == Sign::positive ? "must be > 0 and finite" : "must be >= 0 and finite";
+            // A finite range within the sign's is the one message for every refused value.
+            if (k.has_range() && std::isfinite(k.lo) && std::isfinite(k.hi) && k.lo >= 0.0)
+                want = "must lie in ";
         } else if (k.type == KeyType::number && k.has_range()) {
             bad = num_text(k.hi + 1.0);
             want = "must lie in";
@@ -179,6 +182,13 @@ TEST(Schema, OutOfLimitIsRefusedNamingTheLimit) {
     // try tells what is allowed: not ">= 0" and then "> 0 when drive.enabled".
     EXPECT_EQ(refusal("drive.omega=-1"), "t.toml: key 'drive.omega' must be >= 0 and finite (> 0 "
                                          "when drive.enabled), got -1");
+    // One key, one range message: 0, a negative, a value just below the range and a NaN are
+    // refused with the same words as one above it.
+    for (const char* v : {"0", "-1", "1e-9", "nan", "2e6"})
+        EXPECT_EQ(refusal(std::string("lattice.sigma=") + v)
+                      .rfind("t.toml: key 'lattice.sigma' must lie in [1e-06, 1e+06], got ", 0),
+                  0u)
+            << v;
     // A number's range past its sign check, in the words of the old loader.
     EXPECT_EQ(refusal("lattice.sigma=2e6"),
               "t.toml: key 'lattice.sigma' must lie in [1e-06, 1e+06], got 2000000");

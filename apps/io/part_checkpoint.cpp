@@ -102,11 +102,19 @@ std::string resume_command(const std::string& dir) {
     const std::string& folder = resume_line().folder;
     std::string out;
     bool has_resume = false;
-    for (const std::string& a : args) {
+    for (const std::string& a : args)
         has_resume = has_resume || a == "--resume" || a.rfind("--resume=", 0) == 0;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        // --resume DIR is also the output folder: the line names it once, not as --out too.
+        if (!has_resume && args[i] == "--out" && i + 1 < args.size()) {
+            ++i;
+            continue;
+        }
+        if (!has_resume && args[i].rfind("--out=", 0) == 0)
+            continue;
         if (!out.empty())
             out.push_back(' ');
-        out.append(shell_word(a));
+        out.append(shell_word(args[i]));
     }
     if (out.empty())
         out = "grains";

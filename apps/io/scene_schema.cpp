@@ -1102,19 +1102,29 @@ double SchemaReader::number(std::string_view key_) {
     } else {
         fail(key, "must be a number, got " + type_and_value(*n));
     }
-    if (!sign_holds(k.sign, v))
+    auto out_of_range = [&] {
+        fail(key, range_words(k) +
+                      (k.range_note.empty() ? "" : " (" + std::string(k.range_note) + ")") +
+                      (k.range_says_got ? ", got " + fmt(v) : ""));
+    };
+    // A key with a finite range inside its sign's is refused in the range's words alone, so
+    // 0 and 1e-9 get one message, not two different ones.
+    const bool range_says_sign = k.has_range() && k.lo != -kInf && k.hi != kInf &&
+                                 (k.lo > 0.0 || (k.lo == 0.0 && (k.lo_open || k.sign != kPos)));
+    if (!sign_holds(k.sign, v)) {
+        if (range_says_sign)
+            out_of_range();
         fail(key, k.sign == Sign::any
                       ? "must be finite, got " + fmt(v)
                       : "must be " + sign_words(k.sign) + " and finite" +
                             (k.sign_note.empty() ? "" : " (" + std::string(k.sign_note) + ")") +
                             ", got " + fmt(v));
+    }
     if (k.has_range()) {
         const bool above = k.lo_open ? v > k.lo : v >= k.lo;
         const bool below = k.hi_open ? v < k.hi : v <= k.hi;
         if (!(above && below))
-            fail(key, range_words(k) +
-                          (k.range_note.empty() ? "" : " (" + std::string(k.range_note) + ")") +
-                          (k.range_says_got ? ", got " + fmt(v) : ""));
+            out_of_range();
     }
     return v;
 }

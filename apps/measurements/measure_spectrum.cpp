@@ -177,13 +177,14 @@ MeasurementEntry spectrum_measurement() {
         {"gap_low", field("gap_low", 0.0), "gap_low", "%-10.5g"},
         {"gap_high", field("gap_high", 0.0), "gap_high", "%-10.5g"},
         {"gap_modes_below", field("gap_modes_below", -1.0), "", ""},
-        // Printed: over drive.omega (analysis.target_omega's default) it is the column that moves.
+        // Printed: over drive.omega (analysis.target_omega's default) it is the column that moves;
+        // "w0_" says these three are of the drive frequency, not of the spectrum.
         {"target_in_gap",
          [](const nlohmann::json& r) { return r.value("target_in_gap", false) ? 1.0 : 0.0; },
-         "in_gap", "%-7.0f"},
+         "w0_in_gap", "%-10.0f"},
         // Which gap holds the target: often not the widest one the gap columns show.
-        {"target_gap_low", target_gap_edge("target_gap_low"), "tgap_low", "%-10.5g"},
-        {"target_gap_high", target_gap_edge("target_gap_high"), "tgap_high", "%-10.5g"},
+        {"target_gap_low", target_gap_edge("target_gap_low"), "w0_gap_lo", "%-10.5g"},
+        {"target_gap_high", target_gap_edge("target_gap_high"), "w0_gap_hi", "%-10.5g"},
         // Printed: a changed network (a slide) shows in its contact count.
         {"n_contacts", json_number("n_contacts"), "contacts", "%-9.0f"},
         {"control_grain_contacts", field("control_grain_contacts", -1.0), "", ""},
@@ -204,15 +205,15 @@ MeasurementEntry spectrum_measurement() {
          "dp/p_on", "%-10.4g", "",
          [](const Scene& sc) { return sc.pressure.control_delta != 0.0; }}};
     s.note = [](const nlohmann::json& r) {
-        // in_gap 0 is both "in a band" and "above every mode": the row says which.
+        // w0_in_gap 0 is both "in a band" and "above every mode": the row says which.
         if (r.value("target_above_spectrum", false) && r.contains("target_omega"))
-            return "  omega " + number_text(r["target_omega"].get<double>()) +
+            return "  omega0 " + number_text(r["target_omega"].get<double>()) +
                    " lies above the spectrum (omega_max " + number_text(r.value("omega_max", 0.0)) +
                    "): in no band";
         if (!r.value("target_in_gap", false) || !r.contains("gap_low") ||
             r["target_gap_low"] == r["gap_low"])
             return std::string();
-        return "  omega " + number_text(r["target_omega"].get<double>()) +
+        return "  omega0 " + number_text(r["target_omega"].get<double>()) +
                " lies in a narrower gap than the widest";
     };
     s.plot = "sweep";
