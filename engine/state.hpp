@@ -31,6 +31,14 @@ struct State {
 
     std::size_t size() const { return xr.size(); }
 
+    // The heaviest grain's mass (0 without grains): its m / b is the slowest damping time.
+    double heaviest_mass() const {
+        double m = 0.0;
+        for (const double w : inv_mass)
+            m = w > 0.0 && 1.0 / w > m ? 1.0 / w : m;
+        return m;
+    }
+
     // Reference folded into the displacement (one rounding per coordinate), reference zeroed.
     void use_absolute_positions() {
         if (absolute_positions)

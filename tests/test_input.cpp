@@ -620,6 +620,23 @@ TEST(Input, FigureNamesThatMissAndKeylessSetsAreNamed) {
     EXPECT_HAS(r.err, "key 'figure.values' '1,x': 'x' is not a number");
 }
 
+// A damping that overdamps every grain at omega0 gives a tiny G by the physics: the output says
+// so (and summary.json holds b / (2 m omega0) of the heaviest grain); the device's b does not.
+TEST(Input, AnOverdampedDriveSaysWhyItsGainIsTiny) {
+    const fs::path out = own_out("overdamped");
+    Cli r = run_cli("gain --method linear --set dynamics.damping=1e6 --out " + out.string());
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_HAS(r.err, "overdamps every grain at omega0");
+    const nlohmann::json s = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+    // The device's heaviest grain: m_L = 0.1 (docs/model.md).
+    EXPECT_NEAR(s["on"]["damping_ratio_at_omega0"].get<double>(), 1e6 / (2.0 * 0.1 * 14.9),
+                1e-6 * 1e6 / (2.0 * 0.1 * 14.9));
+    r = run_cli("gain --method linear --out " + out.string());
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(r.err.find("overdamps"), std::string::npos) << r.err;
+    fs::remove_all(out);
+}
+
 // In a spectrum sweep's row, a target above every mode says so: w0_in_gap 0 alone would read as
 // "in a band".
 TEST(Input, ASweepRowAboveTheSpectrumSaysSo) {

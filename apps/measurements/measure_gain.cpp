@@ -41,6 +41,9 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     j["method"] = sc.gain.method;
     j["ports"] = {{"input", ports.input}, {"output", ports.output}};
     j["hold_input_y"] = sc.drive.hold_y;
+    // b / (2 m omega0) of the heaviest grain: above 1 every grain is overdamped at the drive,
+    // and the output's tiny G is the drive dying out near the input.
+    j["damping_ratio_at_omega0"] = sc.dynamics.damping / (2.0 * sim.state().heaviest_mass() * w0);
     // The relaxed packing's network against the lattice's: a gain past the stability limit (the
     // rows slid) carries the warning into summary.json, not only onto stderr.
     j["lattice_contacts"] = p.lattice_contacts;
@@ -284,6 +287,12 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
                      "grains: warning: gain.p_off = %s is the on state's pressure.target: the two "
                      "states are one packing, and their ratio is 1 by construction\n",
                      number_text(on.gain.p_off).c_str());
+    if (const double z = s["on"].value("damping_ratio_at_omega0", 0.0); z > 1.0)
+        std::fprintf(stderr,
+                     "grains: note: b = %g overdamps every grain at omega0 (b / (2 m omega0) = "
+                     "%.3g for the heaviest): the drive dies out near the input, so G is tiny "
+                     "by the physics, not by a fault\n",
+                     on.dynamics.damping, z);
     print_gain_row(s.contains("off") ? "on" : "", s["on"], linear);
     undetermined("on", s["on"]);
     if (s.contains("off")) {

@@ -118,9 +118,7 @@ MeasureResult run_switch(const MeasureInput& in) {
     PreparedScene p_off = as_off_state([&] { return prepare_scene(off, 1); });
     // The steady state before the switch: at least kSteadyDampingTimes m_max / b, else the run
     // before it (and a step's run after it) is extended to that, and the output says so.
-    double m_max = 0.0;
-    for (const double w : p_on.sim->state().inv_mass)
-        m_max = std::max(m_max, 1.0 / w);
+    const double m_max = p_on.sim->state().heaviest_mass();
     const double b = on.dynamics.damping;
     const double needed = steady_periods_needed(m_max, b, w0);
     const bool step = sw.mode == "step";
