@@ -254,12 +254,15 @@ TEST(CliEndToEnd, ASwitchWhoseOnIsNotAboveOffIsFlagged) {
     const nlohmann::json j = read_json(d / "o" / "summary.json");
     EXPECT_LE(j["F1_on"].get<double>(), j["F1_off"].get<double>());
     EXPECT_FALSE(j["switches"].get<bool>());
-    // No switching time where nothing switches: -1 without an error, the crossing kept apart.
+    // No switching time where nothing switches: null, its errors and resolution too (never a
+    // number that reads as a time), the crossing kept apart.
     for (const char* k : {"t_s1", "t_s2"}) {
         const std::string n = k;
-        EXPECT_EQ(j[n + "_periods"].get<double>(), -1.0) << n;
-        EXPECT_EQ(j[n + "_error_periods"].get<double>(), 0.0) << n;
+        for (const char* f : {"_periods", "_error_periods", "_error_lower_periods",
+                              "_error_upper_periods", "_resolved"})
+            EXPECT_TRUE(j[n + f].is_null()) << n << f << ": " << j[n + f];
         EXPECT_TRUE(j.contains(n + "_crossing_without_switch_periods")) << n;
+        EXPECT_TRUE(j.contains(n + "_first_crossing_periods")) << n;
     }
     EXPECT_NE(slurp(d / "log").find("nothing switches"), std::string::npos) << slurp(d / "log");
     fs::remove_all(d);

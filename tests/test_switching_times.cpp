@@ -468,14 +468,12 @@ TEST(SwitchingTimes, ASweepRowWithoutDampingHasNoTimes) {
 }
 
 // A time whose upper error is over five times itself (F1 crossing the threshold again long
-// after: at b = 0 here, 19 -19/+3e2) is marked on the line; the device's default is not.
+// after: at b = 2e-4 here, on->off 175 -12/+9.6e2) is marked on the line; the device's default
+// is not.
 TEST(SwitchingTimes, ATimeFarBelowItsUpperErrorIsMarked) {
     const fs::path d = scratch("loose");
     std::string log;
-    const nlohmann::json j =
-        run_json({"switch", "--set", "dynamics.damping=0", "--set", "switch.before_periods=300",
-                  "--set", "switch.after_periods=300"},
-                 d, &log);
+    const nlohmann::json j = run_json({"switch", "--set", "dynamics.damping=2e-4"}, d, &log);
     ASSERT_GT(j["t_s1_error_upper_periods"].get<double>(), 5.0 * j["t_s1_periods"].get<double>());
     EXPECT_NE(log.find("^ an upper error over 5 times the time"), std::string::npos) << log;
     run_json({"switch"}, d, &log);

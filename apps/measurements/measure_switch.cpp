@@ -269,12 +269,13 @@ MeasureResult run_switch(const MeasureInput& in) {
         // goes on.
         summary["switches"] = f_on > f_off;
         if (!(f_on > f_off))
-            std::fprintf(stderr,
-                         "grains: warning: switch (b = %g): the on state's F1 (%.4g) is not above "
-                         "the off state's (%.4g): nothing switches, so there are no switching "
-                         "times (t_s = -1; summary.json: switches = false, the crossings between "
-                         "the two near-equal levels as t_s*_crossing_without_switch_periods)\n",
-                         on.dynamics.damping, f_on, f_off);
+            std::fprintf(
+                stderr,
+                "grains: warning: switch (b = %g): the on state's F1 (%.4g) is not above "
+                "the off state's (%.4g): nothing switches, so there are no switching "
+                "times (summary.json: switches = false, t_s*_periods null, the crossings between "
+                "the two near-equal levels as t_s*_crossing_without_switch_periods)\n",
+                on.dynamics.damping, f_on, f_off);
         const auto periods = [&](double t) { return t > 0 ? t / period : -1.0; };
         // Where nothing switches there is no switching time: -1, as for a threshold never
         // crossed, and the crossings between the two near-equal levels kept apart.
@@ -338,15 +339,43 @@ MeasureResult run_switch(const MeasureInput& in) {
             floor_note += " (^ an upper error over 5 times the time: F1 crossed the threshold "
                           "again long after, so the time is its first crossing and may be much "
                           "later; see t_s*_last_crossing_periods)";
-        std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
-                    "omega0 t_s/2pi (periods of the drive)%s: on->off %s, off->on %s%s; %.1f "
-                    "s%s%s\n",
-                    on.dynamics.damping, f_on, f_off, f_on / f_off,
-                    defined ? "" : " not defined at b = 0 (the threshold's first crossings)",
-                    switches ? time_of("t_s1").c_str() : "none (nothing switches)",
-                    switches ? time_of("t_s2").c_str() : "none", floor_note.c_str(), wall,
-                    extended ? " (runs extended to 10 m_max / b)" : "",
-                    failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
+        // The threshold's first crossing, without an error: what b = 0 has instead of a time.
+        const auto crossing = [&](const SwitchingTime& ts) {
+            return ts.t > 0.0 ? number_text(ts.t / period) : std::string("none");
+        };
+        if (defined)
+            std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
+                        "omega0 t_s/2pi (periods of the drive): on->off %s, off->on %s%s; %.1f "
+                        "s%s%s\n",
+                        on.dynamics.damping, f_on, f_off, f_on / f_off,
+                        switches ? time_of("t_s1").c_str() : "none (nothing switches)",
+                        switches ? time_of("t_s2").c_str() : "none", floor_note.c_str(), wall,
+                        extended ? " (runs extended to 10 m_max / b)" : "",
+                        failed.empty() ? ""
+                                       : (" [steady-state check failed: " + failed + "]").c_str());
+        else
+            std::printf(
+                "switch (b = 0): F1 on %.4g, off %.4g sigma (ratio %.4g); no switching "
+                "times (without damping no state before the switch is steady); the "
+                "threshold's first crossings, in periods after t*: on->off %s, off->on "
+                "%s; %.1f s%s\n",
+                f_on, f_off, f_on / f_off, crossing(ts1).c_str(), crossing(ts2).c_str(), wall,
+                failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
+        // Where there is no switching time (b = 0, nothing switches, a threshold never crossed)
+        // its keys are null, as the sweep's cells are nan: never a number that reads as a time.
+        for (const auto& [name, ts] : {std::pair{"t_s1", ts1}, std::pair{"t_s2", ts2}}) {
+            const std::string n = name;
+            summary[n + "_first_crossing_periods"] =
+                ts.t > 0.0 ? nlohmann::json(ts.t / period) : nlohmann::json(nullptr);
+            if (defined && switches && ts.t > 0.0)
+                continue;
+            for (const char* k : {"_periods", "_error_periods", "_error_lower_periods",
+                                  "_error_upper_periods", "_resolved", "_last_crossing_periods"})
+                summary[n + k] = nullptr;
+            if (summary.contains(n + "_crossing_without_switch_periods") &&
+                !(summary[n + "_crossing_without_switch_periods"].get<double>() > 0.0))
+                summary[n + "_crossing_without_switch_periods"] = nullptr;
+        }
         for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
             if (level.drift > kSteadyDrift)
                 std::fprintf(stderr,
@@ -410,8 +439,9 @@ MeasurementEntry switch_measurement() {
     // (b = 0: not defined; nothing switches; never crossed, -1 in the point's summary), never a
     // number that reads as one.
     const auto has_time = [](const nlohmann::json& r, const std::string& t) {
+        const auto at = r.find(t + "_periods"); // null where there is none (-1 before)
         return r.value("switching_times_defined", true) && r.value("switches", true) &&
-               r.value(t + "_periods", -1.0) > 0.0;
+               at != r.end() && at->is_number() && at->get<double>() > 0.0;
     };
     const auto time_cell = [has_time](const char* key) {
         const std::string k = key, t = k.substr(0, 4); // "t_s1" or "t_s2"
