@@ -637,6 +637,31 @@ TEST(Input, AnOverdampedDriveSaysWhyItsGainIsTiny) {
     fs::remove_all(out);
 }
 
+// A sweep whose key changes nothing the measurement reports (the spectrum's damping; gain.periods
+// under linear response) passes the key check but says so when every point comes out the same;
+// a sweep whose rows differ says nothing.
+TEST(Input, ASweepWhosePointsAllAgreeSaysTheKeyChangedNothing) {
+    const fs::path out = own_out("same_rows");
+    for (const std::string& args :
+         {std::string("sweep --over dynamics.damping --values 1,2"),
+          std::string("sweep --measure gain --over gain.periods --values 100,1000 --set "
+                      "gain.method=linear")}) {
+        const Cli r = run_cli(args + " --no-plot --out " + out.string());
+        EXPECT_EQ(r.rc, 0) << args << ": " << r.err;
+        EXPECT_HAS(r.err, "every point gave the same result");
+        const nlohmann::json s = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+        EXPECT_TRUE(s.value("every_point_the_same", false)) << args;
+        fs::remove_all(out);
+    }
+    const Cli r =
+        run_cli("sweep --over pressure.target --values 0.05,0.1 --no-plot --out " + out.string());
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(r.err.find("every point gave the same"), std::string::npos) << r.err;
+    EXPECT_FALSE(nlohmann::json::parse(std::ifstream(out / "summary.json"))
+                     .contains("every_point_the_same"));
+    fs::remove_all(out);
+}
+
 // In a spectrum sweep's row, a target above every mode says so: w0_in_gap 0 alone would read as
 // "in a band".
 TEST(Input, ASweepRowAboveTheSpectrumSaysSo) {

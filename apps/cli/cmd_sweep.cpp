@@ -246,6 +246,28 @@ class SweepRows {
     }
     const std::vector<nlohmann::json>& points() const { return points_; }
     const std::vector<nlohmann::json>& ok_points() const { return ok_; }
+    // Whether at least two points at different values measured the same, to the last bit of
+    // every column but the run time: the swept key changed nothing the measurement reports.
+    bool every_point_the_same() const {
+        const Row* first = nullptr;
+        bool other_value = false;
+        for (const Row& r : rows_) {
+            if (r.numbers.empty())
+                continue;
+            if (!first) {
+                first = &r;
+                continue;
+            }
+            other_value = other_value || r.value != first->value;
+            for (std::size_t k = 0; k < cols_.size(); ++k) {
+                const double a = first->numbers[k], b = r.numbers[k];
+                if (cols_[k].name != "wall_seconds" &&
+                    !(a == b || (std::isnan(a) && std::isnan(b))))
+                    return false;
+            }
+        }
+        return first && other_value;
+    }
     const SweepOutput& more() const { return more_; }
 
   private:
@@ -712,6 +734,17 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
         table.finish(w.over, rows.ok_points());
     // The closing line, then sweep.csv (and the further tables), summary.json and the figure.
     // A sweep with failed points writes them as rows too, then exits non-zero naming them.
+    // A key the measurement reads only for its refusals (the time step of a spectrum) or not
+    // in this scene (gain.periods under linear response) passes the check above: say so.
+    if (rows.every_point_the_same()) {
+        summary["every_point_the_same"] = true;
+        if (partition::is_root())
+            std::fprintf(stderr,
+                         "grains: warning: sweep --over %s: every point gave the same result, to "
+                         "the last digit of every column but the run time: this key changes "
+                         "nothing the %s measurement reports for this scene\n",
+                         w.over.c_str(), m.name.c_str());
+    }
     const std::size_t n_points = pts.size() + refine_points.size();
     std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", n_points, wall, o.threads);
     if (!o.out.empty()) {
