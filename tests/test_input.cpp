@@ -500,7 +500,14 @@ TEST(Input, SweepGridsGiveTheirEndsAndDecadesExactly) {
     const std::vector<double> lin = parse_values("0.005:0.29:115");
     EXPECT_EQ(lin.front(), 0.005);
     EXPECT_EQ(lin.back(), 0.29);
-    EXPECT_EQ(parse_values("2:3:1"), std::vector<double>{2.0});
+    // One point is both ends only where they agree: 2:3:1 would drop the 3 without a word.
+    EXPECT_EQ(parse_values("2:2:1"), std::vector<double>{2.0});
+    try {
+        (void)parse_values("14:15:1");
+        ADD_FAILURE() << "14:15:1 accepted";
+    } catch (const UsageError& e) {
+        EXPECT_HAS(std::string(e.what()), "n = 1 gives one point, which cannot be both 14 and 15");
+    }
     // Interior points are their 15-digit decimals, so a point typed back as --set KEY=VALUE
     // runs the same: a + f (b - a) is 0.37500000000000006 in binary, the grid gives 0.375.
     ASSERT_NE(0.05 + (13.0 / 14.0) * (0.4 - 0.05), 0.375);

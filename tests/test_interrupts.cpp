@@ -324,3 +324,25 @@ TEST(Interrupts, ProtocolMapResumesItsGridPointsAndPairsEveryInitialCondition) {
               c["points"][0]["curves"][0]["wall_seconds"].get<double>());
     fs::remove_all(base);
 }
+
+// A measurement made in one piece (gain) has nothing to keep: SIGINT mid-run says so, ends by
+// the signal, and leaves neither the folder it made nor its lock.
+TEST(Interrupts, AOnePieceMeasurementSaysNothingWasKeptAndLeavesNoFolder) {
+    const fs::path base = scratch("one_piece");
+    const fs::path out = base / "g", log = base / "log";
+    const pid_t pid =
+        start({"gain", "--threads", "1", "--set", "gain.periods=1e6", "--out", out.string()}, log);
+    const auto t0 = std::chrono::steady_clock::now();
+    while (slurp(log).find("gain p=") == std::string::npos &&
+           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ::kill(pid, SIGINT);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    const std::string said = slurp(log);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << said;
+    EXPECT_NE(said.find("measures in one piece"), std::string::npos) << said;
+    EXPECT_NE(said.find("nothing was written"), std::string::npos) << said;
+    EXPECT_FALSE(fs::exists(out)) << "left behind: " << out;
+    fs::remove_all(base);
+}

@@ -3,9 +3,13 @@
 // summary.json and the measurement's CSVs and plot.
 #include "cli/commands.hpp"
 #include "io/checks.hpp"
+#include "io/interrupt_notice.hpp"
 #include "io/output.hpp"
+#include "io/output_folder.hpp"
 #include "io/scene_file.hpp"
 #include "measurements/measurements.hpp"
+
+#include <optional>
 
 #include <toml++/toml.h>
 
@@ -86,6 +90,14 @@ int run_measurement(const CommonOptions& o, const std::string& name, const nlohm
     in.ranks_per_ic = o.ranks_per_ic;
     in.checkpoint_dir = o.checkpoint_dir;
     in.resume = o.resume;
+    // A measurement made in one piece has nothing finished to keep: an interrupt says so, and
+    // leaves no folder or lock behind (one that keeps parts says how to resume, itself).
+    std::optional<InterruptNotice> notice;
+    if (!m.resumable && !m.keeps_parts)
+        notice.emplace("interrupted: grains " + name +
+                           " measures in one piece and has no finished parts to keep, so nothing "
+                           "was written; run the command again to measure",
+                       [](int) { abandon_outputs(); });
     MeasureResult r = m.run(in);
     r.summary.update(extra);
     require_finite(r.summary, "grains " + name);

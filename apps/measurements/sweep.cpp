@@ -43,6 +43,11 @@ std::vector<double> parse_values(const std::string& spec) {
                              "' must be a whole number in [1, " + std::to_string(kMaxSweepPoints) +
                              "]");
         const int n = static_cast<int>(nv);
+        // One point cannot hold both ends: refused rather than the stop silently dropped.
+        if (n == 1 && a != b)
+            throw UsageError(
+                "--values '" + spec + "': n = 1 gives one point, which cannot be both " + p[0] +
+                " and " + p[1] + ": give n >= 2, or the one value alone (--values " + p[0] + ")");
         if (lg && (a <= 0 || b <= 0))
             throw UsageError("--values '" + spec + "': a log sweep needs positive ends");
         // A linear grid's points are the doubles nearest their 15-digit decimals, so the value
