@@ -1214,6 +1214,12 @@ TEST(CliEndToEnd, SweepRefineShowsProgressAndBothUncertainties) {
     const std::string md_log = slurp(d / "log");
     const nlohmann::json md = read_json(d / "md" / "summary.json")["refine"];
     check_md_refine_uncertainties(md, md_log);
+    // Its value is resolved (0.034 +- 0.019) but the location its error allows (+- 0.11) reaches
+    // past the grid: no maximum is resolved, and the output says so.
+    EXPECT_FALSE(md["resolved"].get<bool>()) << md.dump();
+    EXPECT_NE(md_log.find("no maximum is resolved"), std::string::npos) << md_log;
+    EXPECT_TRUE(r["resolved"].get<bool>()) << r.dump();
+    EXPECT_EQ(log.find("no maximum is resolved"), std::string::npos) << log;
     fs::remove_all(d);
 }
 

@@ -705,6 +705,27 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                         name.c_str(), r.fm, err_text.c_str(), w.over.c_str(), dg, r.m,
                         location_error, r.points, rwall,
                         r.stopped.empty() ? "" : "; stopped: ", r.stopped.c_str(), details.c_str());
+            // A maximum whose error is not below it, or whose location the data place only
+            // beyond the grid, is no measured peak, whatever its digits say.
+            const bool unresolved = std::isfinite(sigma) && !(sigma < std::abs(r.fm));
+            const bool past_grid =
+                r.m - location_error < values.front() || r.m + location_error > values.back();
+            refined["resolved"] = !unresolved && !past_grid;
+            std::fflush(stdout); // the warning after the result it is about
+            if (partition::is_root() && (unresolved || past_grid))
+                std::fprintf(
+                    stderr,
+                    "grains: warning: refine %s: no maximum is resolved: %s; measure "
+                    "longer (an MD gain: gain.periods) or on a wider grid before "
+                    "reading its location\n",
+                    name.c_str(),
+                    unresolved ? ("its error " + number_text(sigma) + " is not below its value " +
+                                  number_text(r.fm))
+                                     .c_str()
+                               : ("its location's uncertainty (+- " + number_text(location_error) +
+                                  ") reaches past the grid [" + number_text(values.front()) + ", " +
+                                  number_text(values.back()) + "]")
+                                     .c_str());
         }
         if (!refined["bracketed"].get<bool>())
             std::printf("refine %s: not refined: %s\n", name.c_str(),
