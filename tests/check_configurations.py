@@ -97,21 +97,25 @@ def main():
     grains(binary, "run", "--set", "run.periods=2", "--set", "run.trajectory_every=64", "--out", run_dir)
     check_file(binary, os.path.join(run_dir, "trajectory.xyz"), trajectory=True)
     written = {"run": 1}
-    # A cooling's trajectory: every second sample a frame, melt and cooling.
+    # A cooling's trajectory: every third sample a frame, melt and cooling, and the last.
     cr_dir = os.path.join(work, "crystallize")
     scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes",
                          "crystallize_pressure.toml")
     grains(binary, "crystallize", scene, "--set", "crystallize.initial_conditions=1",
-           "--set", "crystallize.trajectory_every=400", "--set", "crystallize.max_time=300",
+           "--set", "crystallize.trajectory_every=600", "--set", "crystallize.max_time=300",
            "--threads", "1", "--out", cr_dir)
     traj = os.path.join(cr_dir, "trajectory_0.xyz")
     assert check_file(binary, traj, trajectory=True) == 9
     with open(os.path.join(cr_dir, "crystallize.csv")) as f:
         samples = [l.split(",") for l in f.read().split("\n")[1:] if l.strip()]
     frames = frames_of(traj)
-    assert len(frames) == (len(samples) + 1) // 2, f"{len(frames)} frames of {len(samples)} samples"
-    # The last frame is the sample it was taken at: its time, and N_kk as grains nkk counts it.
-    last = samples[2 * (len(frames) - 1)]
+    # Every third sample, and the last one whatever its number: the run's final state ends it
+    # (827 samples here: frames at 0, 3, ..., 825, then 826).
+    every_third = (len(samples) + 2) // 3
+    assert (len(samples) - 1) % 3 != 0, "the last sample must fall between frames to test it"
+    assert len(frames) == every_third + 1, f"{len(frames)} frames of {len(samples)} samples"
+    # The last frame is the last sample: its time, and N_kk as grains nkk counts it.
+    last = samples[-1]
     assert abs(float(frames[-1][0]["Time"]) - float(last[1])) <= 1e-9 * float(last[1])
     out = grains(binary, "nkk", traj)
     m = re.search(r"N_kk = (\d+)", out)

@@ -637,7 +637,8 @@ constexpr SchemaKey kSchema[] = {
             "crystallize (cooling): a frame of every initial condition every so many steps, "
             "melt and cooling, into trajectory_IC.xyz of the output folder (the configuration "
             "format grains nkk reads; Time= and Temperature= in each frame); a multiple of "
-            "crystallize.sample_every, the frames being samples; 0: none")
+            "crystallize.sample_every, the frames being samples; the last frame is always the "
+            "run's final state; 0: none")
         .sym(R"(frame interval)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::trajectory_every>),
     number("crystallize.melt_tolerance", 0.02, kPos, "1",

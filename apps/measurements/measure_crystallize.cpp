@@ -16,6 +16,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ensemble_statistics.hpp"
@@ -330,11 +331,23 @@ MeasureResult run_crystallize(const MeasureInput& in) {
                 const long k = c.trajectory_every / c.sample_every;
                 const double split = species_mass_split(sc);
                 long seen = 0;
+                // The last sample, kept until the next: the run's final state ends the file
+                // whatever trajectory_every, as grains nkk reads the last frame as the result.
+                std::optional<std::pair<State, PathSample>> last;
                 const auto frame = [&](const Simulation& s, const PathSample& p) {
-                    if (seen++ % k == 0)
+                    if (seen++ % k == 0) {
                         xyz.write(s.state(), p.time, split, p.temperature); // the CSV's T
+                        last.reset();
+                    } else if (last) { // assigned, not made anew: no allocation per sample
+                        last->first = s.state();
+                        last->second = p;
+                    } else {
+                        last.emplace(s.state(), p);
+                    }
                 };
                 r = crystallize_run_json(run_cooling_ic(sc, lattice, ic, frame));
+                if (last)
+                    xyz.write(last->first, last->second.time, split, last->second.temperature);
                 xyz.commit();
             } else {
                 r = crystallize_run_json(run_cooling_ic(sc, lattice, ic));
