@@ -129,11 +129,17 @@ TEST(Schema, ResolvedSceneHoldsEveryKeyWithItsDefault) {
     EXPECT_EQ(sc.switching.mode, "step");
 }
 
+// The refusal of one --set, with the scene's name as "t.toml" (the label's "with --set KV",
+// which every message carries, is tested once below).
 std::string refusal(const std::string& kv) {
     try {
         parse_scene(kBase, "t.toml", {kv});
     } catch (const SceneError& e) {
-        return e.what();
+        std::string m = e.what();
+        const std::string label = "t.toml with --set " + kv + ":";
+        if (m.rfind(label, 0) == 0)
+            m = "t.toml:" + m.substr(label.size());
+        return m;
     }
     return "";
 }
@@ -216,6 +222,17 @@ TEST(Schema, UnknownKeyIsRefusedAfterEveryKnownOne) {
     EXPECT_EQ(refusal("masses.mass_ratio=2"),
               "t.toml: unknown key 'masses.mass_ratio'; did you mean 'masses.ratio'?");
     EXPECT_EQ(refusal("zzz.qqq=1"), "t.toml: unknown key 'zzz.qqq'; docs/scenes.md lists the keys");
+    // A refusal of a --set names the change with the scene, as every message about it does.
+    try {
+        parse_scene(kBase, "t.toml", {"lattice.nx=7", "knobs.n=9"});
+        ADD_FAILURE() << "knobs.n = 9 accepted";
+    } catch (const SceneError& e) {
+        EXPECT_EQ(std::string(e.what()).rfind("t.toml with --set lattice.nx=7, knobs.n=9: key "
+                                              "'knobs.n' must be an integer in [0, 6], got 9",
+                                              0),
+                  0u)
+            << e.what();
+    }
 }
 
 TEST(Schema, MarkdownHasOneRowPerKey) {

@@ -201,7 +201,14 @@ TEST(SweepKeys, NearestNameIsTheFirstNearestWithinTheBound) {
     EXPECT_EQ(nearest_name("ratoi", names, 3), "ratio");
     EXPECT_EQ(nearest_name("rabio", names, 3), "ratio"); // ratio and radio at 1: the first
     EXPECT_EQ(nearest_name("zzzzz", names, 3), "");
-    EXPECT_EQ(nearest_name("gian", names, 2), ""); // 2 edits: not nearer than 2
+    EXPECT_EQ(nearest_name("gzzn", names, 2), ""); // 2 edits: not nearer than 2
+    // Two neighbours swapped are one edit (optimal string alignment), not two.
+    EXPECT_EQ(edit_distance("gian", "gain"), 1u);
+    EXPECT_EQ(nearest_name("gian", names, 2), "gain");
+    EXPECT_EQ(edit_distance("ratoi", "ratio"), 1u);
+    EXPECT_EQ(edit_distance("abc", "cba"), 2u);
+    EXPECT_EQ(edit_distance("", "abc"), 3u);
+    EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
 }
 
 // A new column names its unit: the printed table's units line and summary.json's column_units

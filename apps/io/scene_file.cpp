@@ -81,7 +81,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
                 sc.given_keys.push_back(std::string(table.str()) + "." + std::string(k.str()));
     // Each key's type, default and limits come from its schema entry (scene_schema.cpp); the
     // checks that tie keys together follow the keys they need, so the first error is the same.
-    SchemaReader rd(sc.resolved, source);
+    // Errors name the scene with its --set changes, as every later message about it does.
+    SchemaReader rd(sc.resolved, sc.label());
     for (const SchemaKey& k : scene_schema()) {
         k.store(sc, rd, k.key);
         if (k.then_check)

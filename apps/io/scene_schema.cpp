@@ -1049,8 +1049,13 @@ std::string SchemaReader::string(std::string_view key_) {
         v = *n->value<std::string>();
     else
         fail(key, "must be a string, got " + type_and_value(*n));
-    if (!k.allowed.empty() && std::find(k.allowed.begin(), k.allowed.end(), v) == k.allowed.end())
-        fail(key, "must be one of " + quoted_list(k.allowed) + ", got \"" + v + "\"");
+    if (!k.allowed.empty() && std::find(k.allowed.begin(), k.allowed.end(), v) == k.allowed.end()) {
+        const std::string n =
+            nearest_name(v, std::vector<std::string>(k.allowed.begin(), k.allowed.end()),
+                         std::max<std::size_t>(2, v.size() / 4) + 1);
+        fail(key, "must be one of " + quoted_list(k.allowed) + ", got \"" + v + "\"" +
+                      (n.empty() ? "" : "; did you mean \"" + n + "\"?"));
+    }
     return v;
 }
 
@@ -1216,17 +1221,21 @@ std::string nearest_name(std::string_view word, const std::vector<std::string>& 
 }
 
 std::size_t edit_distance(std::string_view a, std::string_view b) {
-    std::vector<std::size_t> row(b.size() + 1);
+    // Optimal string alignment: a swap of two neighbours ("gian" for "gain") is one edit, the
+    // commonest typo after a missing or extra letter.
+    std::vector<std::size_t> before(b.size() + 1), row(b.size() + 1), next(b.size() + 1);
     for (std::size_t j = 0; j <= b.size(); ++j)
         row[j] = j;
     for (std::size_t i = 1; i <= a.size(); ++i) {
-        std::size_t diag = row[0];
-        row[0] = i;
+        next[0] = i;
         for (std::size_t j = 1; j <= b.size(); ++j) {
-            const std::size_t up = row[j];
-            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-            diag = up;
+            next[j] = std::min(
+                {row[j] + 1, next[j - 1] + 1, row[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+                next[j] = std::min(next[j], before[j - 2] + 1);
         }
+        std::swap(before, row);
+        std::swap(row, next);
     }
     return row[b.size()];
 }

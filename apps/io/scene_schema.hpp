@@ -141,7 +141,8 @@ struct SchemaKey {
 std::span<const SchemaKey> scene_schema();
 // What an unknown key's error adds: the nearest known keys ("; did you mean 'masses.ratio'?").
 std::string nearest_keys(const std::string& key);
-// Edit distance (insertions, deletions, substitutions) between two names: keys, options.
+// Edit distance (insertions, deletions, substitutions, swaps of two neighbours) between two
+// names: keys, options, commands, string values.
 std::size_t edit_distance(std::string_view a, std::string_view b);
 // Of `names`, the nearest to `word` by edit_distance, nearer than `below` (the first of equals);
 // "" when none is: the "did you mean" of an unknown option, command, figure or column.

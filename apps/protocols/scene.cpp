@@ -96,8 +96,10 @@ Snapshot build_snapshot(const Scene& sc) {
 
 std::string Scene::label() const {
     std::string l = source;
+    // Each change as typed, a long one cut: the message's subject, not an echo of any length.
     for (std::size_t i = 0; i < overrides.size() && i < overrides_named; ++i)
-        l += (i ? ", " : " with --set ") + overrides[i];
+        l += (i ? ", " : " with --set ") +
+             (overrides[i].size() > 60 ? overrides[i].substr(0, 57) + "..." : overrides[i]);
     return label_note.empty() ? l : l + " (" + label_note + ")";
 }
 
