@@ -1097,15 +1097,25 @@ def gain_sweep(d, figure=None):
     # The linear-response reference only where the sweep has it (a positive number).
     if s.get("method", "md") != "linear" and any(
             isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0 for r in ok):
-        apart = [abs(r["gain"] - r["gain_linear"]) / r["gain_linear"] for r in ok
-                 if isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0
-                 and isinstance(r.get("gain"), float)]
+        def apart(md, lin):
+            return [abs(r[md] - r[lin]) / r[lin] for r in ok
+                    if isinstance(r.get(lin), float) and r[lin] > 0 and isinstance(r.get(md), float)]
+        on_apart = apart("gain", "gain_linear")
+        off_apart = apart("off_gain", "off_gain_linear") if off else []
         # Crosses on top, not a line under the MD curve: on a log axis the two coincide to
-        # within a line's width, and a reference the reader cannot see is no reference.
+        # within a line's width, and a reference the reader cannot see is no reference. Each
+        # state has its own, under one legend entry.
+        if off_apart:
+            differs = (f" (+, both states; MD differs from it by at most "
+                       f"{100 * max(on_apart):.2g}% on, {100 * max(off_apart):.2g}% off)")
+        else:
+            differs = (f" (+; MD differs from it by at most {100 * max(on_apart):.2g}%)"
+                       if on_apart else " (+)")
         draw_runs(ax, data, lambda r: r["gain_linear"], fmt="+", color="k", ms=7, mew=1,
-                  zorder=5, label="linear response" + (
-                      f" (+; MD differs from it by at most {100 * max(apart):.2g}%)"
-                      if apart else " (+)"))
+                  zorder=5, label="linear response" + differs)
+        if off_apart:
+            draw_runs(ax, data, lambda r: r["off_gain_linear"], fmt="+", color="k", ms=7, mew=1,
+                      zorder=5, label="_linear response, off")
     mark_sweep_points(ax, data, lambda r: r["gain"])
     mark_refined_points(ax, data, lambda r: r["gain"])
     if off:

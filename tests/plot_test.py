@@ -1761,3 +1761,23 @@ def test_fourier_leaves_the_drives_rounding_floor_below_the_axis(tmp_path):
     make_fourier(d)
     ax = plot.fourier(d).axes[0]
     assert not [t for t in ax.texts if t.get_gid() == "floor-note"]
+
+
+def test_md_gain_sweep_draws_each_states_linear_response(tmp_path):
+    # The off state's reference too: one legend entry for both, each state's largest difference.
+    d = str(tmp_path)
+    make_gain_sweep(d, linear=True, off=True)
+    data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
+    i = data[0].index("off_gain")
+    data[0].insert(i + 1, "off_gain_linear")
+    for r in data[1:]:
+        r.insert(i + 1, str(float(r[i]) / 1.1))  # MD 10% above it
+    write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
+    ax = plot.gain_sweep(d).axes[0]
+    crosses = [l for l in ax.get_lines() if l.get_marker() == "+"]
+    assert len(crosses) == 2, [l.get_label() for l in crosses]
+    off_y = sorted(crosses, key=lambda l: max(l.get_ydata()))[0].get_ydata()
+    assert all(abs(y - 1e-2 / 1.1) < 1e-12 for y in off_y), off_y
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    entry = [t for t in texts if t.startswith("linear response")]
+    assert len(entry) == 1 and "both states" in entry[0] and "10% off" in entry[0], texts
