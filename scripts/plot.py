@@ -14,6 +14,7 @@ import math
 import os
 import re
 import sys
+import textwrap
 
 try:
     import matplotlib
@@ -1242,13 +1243,18 @@ def switch(d):
             ts = s.get(f"{key}_periods", -1)
             return floor is not None and ts is not None and 0 < ts < floor
 
+        def loose(key):  # the printed line's "^": F1 crossed the threshold again long after
+            ts = s.get(f"{key}_periods", -1)
+            up = s.get(f"{key}_error_upper_periods")
+            return (ts is not None and ts > 0 and isinstance(up, (int, float)) and up > 5 * ts)
+
         def ts_text(key):
             ts = s.get(f"{key}_periods", -1)
             if s.get("switches") is False:
                 return "none"
             if ts is None or ts <= 0:
                 return "not crossed"
-            mark = "*" if unresolved(key) else ""
+            mark = ("*" if unresolved(key) else "") + ("^" if loose(key) else "")
             if f"{key}_error_lower_periods" not in s:  # a folder from a grains before them
                 return f"{ts:.3g} $\\pm$ {s.get(f'{key}_error_periods', 0):.2g}{mark}"
             lo, up = ts_errors(s, key)
@@ -1261,25 +1267,23 @@ def switch(d):
             "switching times not defined (nothing decays: no steady state before $t^*$)"
             if undefined else
             f"$\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), {ts_text('t_s2')} (off->on)"),
-            fontsize=9, color="red" if idle or undefined else "black",
-            pad=14 if s.get("steady_state", {}).get("passed") is False else 6)
+            fontsize=9, color="red" if idle or undefined else "black")
         if not idle and not undefined and (unresolved("t_s1") or unresolved("t_s2")):
             # Top right: the extended-run note takes the bottom left, the transient the middle.
             ax.text(0.99, 0.985, f"* below the resolution W + h = {floor:g} periods: "
                     "not resolved", transform=ax.transAxes, ha="right", va="top", fontsize=6,
                     color="0.3", gid="resolution-note")
+        if not idle and not undefined and (loose("t_s1") or loose("t_s2")):
+            ax.text(0.99, 0.94, "^ an upper error over 5 times the time: F1 crossed the "
+                    "threshold again long after", transform=ax.transAxes, ha="right", va="top",
+                    fontsize=6, color="0.3", gid="loose-note")
     else:
         return switch_square(d, s, data)
     ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
     log_scale(ax, "y")
     steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
-    if steady.get("passed") is False:  # between the title and the axes: it hides no data
-        why = steady.get("failed_because", "")
-        ax.text(0.5, 1.01, "steady-state check failed" + (f": {why}" if why else ""),
-                transform=ax.transAxes, ha="center", va="bottom", fontsize=6.5, color="red",
-                gid="steady-failed")
-        print(f"plot: switch: the steady-state check failed ({why}): marked in the plot",
-              file=sys.stderr)
+    if steady.get("passed") is False:
+        steady_failed_note(ax, steady.get("failed_because", ""))
     if steady.get("extended"):  # it ran longer than asked: said where the run is drawn
         used, asked = steady.get("before_periods_used"), steady.get("before_periods_requested")
         text = "run extended to 10 $m_{max}/b$"
@@ -1295,7 +1299,7 @@ def switch(d):
                 "run before it", transform=ax.transAxes, ha="left", va="bottom", fontsize=6,
                 color="0.3", gid="before-note")
     if s["mode"] == "step":  # below the axes: inside, it hides the transient it is about
-        legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
+        legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.24), ncol=2)
         fig.suptitle(switch_title(s), fontsize=9)
     return save(fig, d, s.get("png", "switch.png"))
 
@@ -1375,6 +1379,21 @@ def switch_title(s):
     return head + ": " + ", ".join(parts)
 
 
+def steady_failed_note(ax, why):
+    """A failed steady-state check, in red between the axes' title and its top edge (it hides
+    no data), wrapped to the axes' width; the title is lifted above it."""
+    fs = 6.5
+    width_pt = ax.get_position().width * ax.figure.get_size_inches()[0] * 72
+    text = textwrap.fill("steady-state check failed" + (f": {why}" if why else ""),
+                         width=max(30, int(width_pt / (0.52 * fs))))
+    ax.text(0.5, 1.01, text, transform=ax.transAxes, ha="center", va="bottom", fontsize=fs,
+            color="red", gid="steady-failed")
+    ax.set_title(ax.get_title(), fontsize=ax.title.get_fontsize(), color=ax.title.get_color(),
+                 pad=6 + 1.25 * fs * (text.count("\n") + 1))
+    print(f"plot: switch: the steady-state check failed ({why}): marked in the plot",
+          file=sys.stderr)
+
+
 def switch_square(d, s, data):
     """A square wave of half period Delta t: the whole run on the left (most of it the steady
     state before the first switch), the switching part on the right on its own time axis, the
@@ -1435,12 +1454,7 @@ def switch_square(d, s, data):
                 gid="window-note")
     steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
     if steady.get("passed") is False:
-        why = steady.get("failed_because", "")
-        ax.text(0.5, 0.5, "steady-state check failed" + (f":\n{why}" if why else ""),
-                transform=ax.transAxes, ha="center", va="center", fontsize=8, color="red",
-                gid="steady-failed", bbox={"fc": "white", "ec": "red", "alpha": 0.8})
-        print(f"plot: switch: the steady-state check failed ({why}): marked in the plot",
-              file=sys.stderr)
+        steady_failed_note(ax, steady.get("failed_because", ""))
     # One legend for both panels (and the pressure's axis), below them: none inside the data.
     seen, handles, labels = set(), [], []
     for a in (ax, ax2, ax_all):
@@ -1450,7 +1464,7 @@ def switch_square(d, s, data):
                 handles.append(h)
                 labels.append(l)
     if handles:
-        ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.3, -0.16),
+        ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.3, -0.2),
                   ncol=2)
     fig.suptitle(switch_title(s), fontsize=9)
     return save(fig, d, s.get("png", "switch.png"))

@@ -1781,3 +1781,37 @@ def test_md_gain_sweep_draws_each_states_linear_response(tmp_path):
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     entry = [t for t in texts if t.startswith("linear response")]
     assert len(entry) == 1 and "both states" in entry[0] and "10% off" in entry[0], texts
+
+
+@pytest.mark.parametrize("mode", ["step", "square"])
+def test_a_long_failed_steady_state_is_wrapped_above_the_data_and_leaves_the_legend_whole(
+        tmp_path, mode):
+    # The contact-breaking switch's reason runs to ~200 characters: on one line it ran off both
+    # edges (and the step plot's legend fell off the figure); wrapped, every text stays inside.
+    d = str(tmp_path)
+    if mode == "step":
+        make_switch(d)
+    else:
+        make_switch_square(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    why = ("the on state's F1 scatters by a factor 3 from window to window (sd of ln F1 1.1 > "
+           "0.25): it jumps about rather than settles; the off state's F1 scatters by a factor "
+           "2.8 from window to window (sd of ln F1 1 > 0.25): it jumps about rather than settles")
+    j["steady_state"] = {"passed": False, "failed_because": why}
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.switch(d)
+    r = fig.canvas.get_renderer()
+    box = fig.bbox
+    flags = [t for ax in fig.axes for t in ax.texts if t.get_gid() == "steady-failed"]
+    assert len(flags) == 1 and flags[0].get_text().count("\n") >= 2
+    assert flags[0].get_position()[1] > 1.0, "above the axes, off the data"
+    for t in flags + [ax.title for ax in fig.axes] + [a.get_legend() for a in fig.axes
+                                                      if a.get_legend()]:
+        e = t.get_window_extent(r)
+        assert e.x0 >= box.x0 - 1 and e.x1 <= box.x1 + 1 and e.y0 >= box.y0 - 1, (t, e, box)
+    # The flag and the axes' title do not overlap.
+    for ax in fig.axes:
+        if ax.get_title():
+            for f in flags:
+                if f.axes is ax:
+                    assert not ax.title.get_window_extent(r).overlaps(f.get_window_extent(r))
