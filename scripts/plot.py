@@ -686,6 +686,7 @@ SYMBOLS = [(re.compile(_B + a + _E), b) for a, b in (
     (r"G_on", r"$G_{on}$"), (r"G_off", r"$G_{off}$"), (r"N_kk", r"$N_{kk}$"),
     (r"N_L", r"$N_L$"), (r"N_S", r"$N_S$"), (r"sigma_k", r"$\\sigma_k$"),
     (r"eps\s*/\s*sigma\^2", r"$\\epsilon/\\sigma^2$"),
+    (r"Delta\s*sigma\s*/\s*sigma", r"$\\Delta\\sigma/\\sigma$"), (r"Delta\s*t", r"$\\Delta t$"),
     (r"sigma", r"$\\sigma$"), (r"2\s*sqrt\(3\)", r"$2\\sqrt{3}$"))] + [
     (re.compile(r"(?<![$\\])<->(?![$])"), r"$\\leftrightarrow$")]
 
@@ -693,7 +694,7 @@ SYMBOLS = [(re.compile(_B + a + _E), b) for a, b in (
 def symbols(text):
     """text with its plain-text quantities (omega0, A0, m_L/m_S, N_kk, p_on ...) as mathtext
     symbols, outside $...$ only; scene keys (gain.p_off) stay as they are."""
-    if not text or "$" not in text and not any(c in text for c in "0_<sae"):
+    if not text or "$" not in text and not any(c in text for c in "0_<saeD"):
         return text
     parts = text.split("$")
     if len(parts) % 2 == 0:  # an unpaired $: leave the text alone
@@ -1012,13 +1013,17 @@ def exact(s):
     return s.get("method") == "linear"
 
 
-def _gain_axes(ax, data, label, i, linear=False):
+def _gain_axes(ax, data, label, i, linear=False, n=1):
+    """Curve i of n: the earlier a curve is drawn, the larger and hollower its markers, so that
+    curves that coincide (FFT_TimeDepend's windows agree to 0.5%) show as rings around the
+    later ones rather than one hiding the others."""
     x = [r["value"] for r in data]
+    ring = {"ms": 4 + 3 * (n - 1 - i), "mfc": "none"} if i < n - 1 else {"ms": 4}
     if linear:
-        ax.plot(x, [r["gain"] for r in data], ls="-", ms=4, label=label, **style(i))
+        ax.plot(x, [r["gain"] for r in data], ls="-", label=label, **ring, **style(i))
         return
     ax.errorbar(x, [r["gain"] for r in data], yerr=[r["error_estimate"] for r in data], ls="-",
-                ms=4, capsize=2, label=label, **style(i))
+                capsize=2, label=label, **ring, **style(i))
 
 
 def curve_is_linear(d, i, s):
@@ -1165,7 +1170,7 @@ def gain_curves(d):
     for i in range(s["curves"]):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
         lab = s["labels"][i] if i < len(s["labels"]) else ""
-        _gain_axes(ax, data, lab, i, curve_is_linear(d, i, s))
+        _gain_axes(ax, data, lab, i, curve_is_linear(d, i, s), s["curves"])
     x = [r["value"] for r in rows(os.path.join(d, "curve0", "sweep.csv"))]
     if wide_positive(x):
         ax.set_xscale("log")

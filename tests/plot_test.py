@@ -1433,6 +1433,9 @@ def test_plain_quantities_become_symbols_outside_math_only():
     assert plot.symbols("G vs p for omega0 T/2pi = 1e4") == r"G vs p for $\omega_0 T / 2\pi$ = 1e4"
     assert plot.symbols("omega0 Delta/2pi = 4.7e-2") == r"$\omega_0 \Delta / 2\pi$ = 4.7e-2"
     assert plot.symbols("N_kk = 11, m_L/m_S = 10") == r"$N_{kk}$ = 11, $m_L/m_S$ = 10"
+    # A figure scene's curve labels (3Part_GainA0_CB): Delta as a symbol, not the word.
+    assert plot.symbols("Delta sigma/sigma = -5.4e-7") == r"$\Delta\sigma/\sigma$ = -5.4e-7"
+    assert plot.symbols("Delta t = 56") == r"$\Delta t$ = 56"
     # Scene keys, math already written and words that merely contain a symbol's name stay.
     for same in ("--set gain.p_off=0.032", r"$\omega_0$ = 14.9", "drive.omega", "A0x", "bA0"):
         assert plot.symbols(same) == same, same
