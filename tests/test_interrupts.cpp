@@ -346,3 +346,42 @@ TEST(Interrupts, AOnePieceMeasurementSaysNothingWasKeptAndLeavesNoFolder) {
     EXPECT_FALSE(fs::exists(out)) << "left behind: " << out;
     fs::remove_all(base);
 }
+
+// An interrupt during --refine keeps the refinement points that finished: the resume reads
+// them back (the golden-section steps are the same) instead of measuring them again, and ends
+// with the uninterrupted run's results.
+TEST(Interrupts, ARefinementsFinishedPointsAreReadBackOnResume) {
+    const fs::path base = scratch("refine");
+    const std::vector<std::string> args = {"sweep",       "--measure",    "gain",
+                                           "--over",      "drive.omega",  "--values",
+                                           "14.3:14.6:7", "--set",        "gain.periods=20000",
+                                           "--set",       "gain.p_off=0", "--refine",
+                                           "gain",        "--threads",    "1",
+                                           "--no-plot"};
+    const fs::path full = base / "full", cut = base / "cut";
+    std::vector<std::string> a = args;
+    a.insert(a.end(), {"--out", full.string()});
+    ASSERT_EQ(test_support::run_binary(grains_binary(), a, base / "full.log"), 0)
+        << slurp(base / "full.log");
+    const json whole = json::parse(slurp(full / "summary.json"));
+    ASSERT_GE(whole["refine"]["points"].get<int>(), 2) << whole["refine"].dump();
+    std::vector<std::string> b = args;
+    b.insert(b.end(), {"--out", cut.string()});
+    // The 7 grid points and the first refinement point finished, then SIGINT.
+    const Interrupted r = interrupt_after(b, cut / "sweep_checkpoint.json", 8, base / "cut.log");
+    ASSERT_TRUE(WIFSIGNALED(r.status) && WTERMSIG(r.status) == SIGINT) << r.log;
+    const std::string resume = printed_resume(r.log);
+    const fs::path log = base / "resume.log";
+    const int rc = std::system((resume + " >" + log.string() + " 2>&1").c_str());
+    ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << resume << "\n" << slurp(log);
+    const std::string said = slurp(log);
+    EXPECT_NE(said.find("7 of 7 points finished, and "), std::string::npos) << said;
+    EXPECT_NE(said.find("refine gain: point 1 of about"), std::string::npos) << said;
+    EXPECT_NE(said.find("read back from the checkpoint"), std::string::npos) << said;
+    const fs::path cmp = base / "compare.log";
+    const std::string compare = std::string("python3 ") + GRAINS_SOURCE_DIR +
+                                "/scripts/compare-outputs " + full.string() + " " + cut.string() +
+                                " >" + cmp.string() + " 2>&1";
+    EXPECT_EQ(std::system(compare.c_str()), 0) << slurp(cmp);
+    fs::remove_all(base);
+}

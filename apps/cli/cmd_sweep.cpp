@@ -456,10 +456,16 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     };
     // Each point that finishes is kept in the output folder at once (sweep_checkpoint.json) and
     // printed on stderr; --resume reads the finished ones back and runs only the rest.
-    const nlohmann::json command = {
+    nlohmann::json command = {
         {"sweep", {{"over", w.over}, {"values", w.values}, {"measure", w.measure}}}};
-    KeptParts kept(o.out, o.resume, "sweep_checkpoint.json", "point",
-                   part_fingerprint(base, command), values.size());
+    // Refinement points are kept too, after the grid's (the golden-section steps are the same
+    // on a resume, so each is read back where it was measured); a resume must refine alike.
+    if (refine)
+        command["sweep"]["refine"] = {
+            {"column", w.refine}, {"tolerance", w.refine_tol}, {"max_points", w.refine_max}};
+    KeptParts kept(
+        o.out, o.resume, "sweep_checkpoint.json", "point", part_fingerprint(base, command),
+        values.size() + (refine ? static_cast<std::size_t>(w.refine_max) : 0), values.size());
     kept.say_resumed("sweep");
     say_planned_steps(m, w.over, values, scenes, kept); // after a refused --resume, not before
     nlohmann::json head = {{"version", GRAINS_VERSION}, {"over", w.over},
@@ -469,7 +475,8 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     kept.arm("the sweep over " + w.over,
              KeptParts::listed(head, "points", [values](std::size_t i, const nlohmann::json& r) {
                  nlohmann::json p = r;
-                 p["value"] = values[i];
+                 if (i < values.size()) // a refinement point keeps its own value
+                     p["value"] = values[i];
                  p.erase("contact_network");
                  return p;
              }));
@@ -581,8 +588,25 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                 std::fprintf(stderr, "\n");
             };
             auto f = [&](double x) -> std::optional<double> {
-                const std::vector<SweepPoint> one =
-                    run_sweep(t.text, t.source, o.sets, w.over, {x}, o.threads, point, false);
+                // Point k read back where an interrupted run measured it (the same x), else run
+                // and kept at once.
+                const std::size_t slot = values.size() + static_cast<std::size_t>(k - 1);
+                std::vector<SweepPoint> one;
+                const nlohmann::json* done = kept.finished(slot);
+                const bool read_back =
+                    done && done->contains("value") && (*done)["value"].get<double>() == x;
+                if (read_back) {
+                    nlohmann::json r = *done;
+                    r.erase("value");
+                    one.push_back({x, r});
+                } else {
+                    one = run_sweep(t.text, t.source, o.sets, w.over, {x}, o.threads, point, false);
+                    if (!one.front().result.contains("error")) {
+                        nlohmann::json r = one.front().result;
+                        r["value"] = x;
+                        kept.save(slot, r);
+                    }
+                }
                 refine_points.push_back(one.front());
                 char note[96];
                 std::snprintf(note, sizeof note, "  (refine %d/%d)", k, w.refine_max);
@@ -590,8 +614,9 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                 if (partition::is_root()) {
                     const nlohmann::json& res = one.front().result;
                     std::fprintf(
-                        stderr, "sweep: refine %s: point %d of about %d finished: %s = %s\n",
-                        name.c_str(), k, expected, w.over.c_str(),
+                        stderr, "sweep: refine %s: point %d of about %d %s: %s = %s\n",
+                        name.c_str(), k, expected,
+                        read_back ? "read back from the checkpoint" : "finished", w.over.c_str(),
                         res.contains("error")
                             ? (number_text(x) + " failed: " + res["error"].get<std::string>())
                                   .c_str()

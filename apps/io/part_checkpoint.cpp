@@ -158,8 +158,9 @@ void write_interrupted_summary(const std::string& dir, nlohmann::json summary, i
 }
 
 KeptParts::KeptParts(const std::string& dir, bool resume, const std::string& file,
-                     const std::string& part, nlohmann::json fingerprint, std::size_t n_parts)
-    : dir_(dir), part_(part), n_parts_(n_parts) {
+                     const std::string& part, nlohmann::json fingerprint, std::size_t n_parts,
+                     std::size_t n_counted)
+    : dir_(dir), part_(part), n_parts_(n_parts), n_counted_(std::min(n_counted, n_parts)) {
     if (dir.empty())
         return;
     CheckpointOptions o;
@@ -222,9 +223,15 @@ KeptParts::InterruptedSummary KeptParts::listed(nlohmann::json head, std::string
 }
 
 void KeptParts::say_resumed(const std::string& command) const {
-    if (resumed() > 0 && partition::is_root())
-        std::fprintf(stderr, "%s: resuming %s: %zu of %zu %ss finished\n", command.c_str(),
-                     dir_.c_str(), resumed(), n_parts_, part_.c_str());
+    if (resumed() == 0 || !partition::is_root())
+        return;
+    std::size_t counted = 0;
+    for (std::size_t i = 0; i < n_counted_; ++i)
+        counted += finished(i) ? 1 : 0;
+    const std::size_t more = resumed() - counted;
+    std::fprintf(stderr, "%s: resuming %s: %zu of %zu %ss finished%s\n", command.c_str(),
+                 dir_.c_str(), counted, n_counted_, part_.c_str(),
+                 more ? (", and " + std::to_string(more) + " more (refinement)").c_str() : "");
 }
 
 void KeptParts::keep_files() const {

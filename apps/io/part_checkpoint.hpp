@@ -54,8 +54,11 @@ class KeptParts {
   public:
     // `dir` empty: nothing is kept (and nothing resumed). `file` is the checkpoint's name in
     // `dir`, `part` what a part is called in messages ("point", "curve").
+    // `n_counted` (default n_parts): the parts a resume's message counts ("K of N points");
+    // those after it (a sweep's refinement points) are kept and counted apart.
     KeptParts(const std::string& dir, bool resume, const std::string& file, const std::string& part,
-              nlohmann::json fingerprint, std::size_t n_parts);
+              nlohmann::json fingerprint, std::size_t n_parts,
+              std::size_t n_counted = static_cast<std::size_t>(-1));
     bool on() const { return ck_ && ck_->on(); }
     const std::string& dir() const { return dir_; }
     // A finished part read back by --resume (nullptr: run it).
@@ -81,7 +84,7 @@ class KeptParts {
 
   private:
     std::string dir_, part_;
-    std::size_t n_parts_ = 0;
+    std::size_t n_parts_ = 0, n_counted_ = 0;
     std::unique_ptr<CrystallizeCheckpoint> ck_;
     std::unique_ptr<InterruptNotice> notice_;
 };
