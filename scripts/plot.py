@@ -13,8 +13,14 @@ import json
 import math
 import os
 import re
+import signal
 import sys
 import textwrap
+
+if __name__ == "__main__":
+    # Ctrl-C reaches this script with grains, which says what was interrupted and how to draw
+    # it again: end quietly (a file half written is removed by _write), no traceback beside it.
+    signal.signal(signal.SIGINT, lambda *_: sys.exit(130))
 
 try:
     import matplotlib
@@ -335,8 +341,10 @@ def place_legends(fig):
                             units="points")
         widest = max(len(t) for t in texts)
         ncol = 2 if widest < 40 and len(texts) > 1 else 1
+        title = leg.get_title().get_text() or None  # a dodge's note, kept with its legend
         ax.legend(handles, texts, fontsize=size, loc="upper center", bbox_to_anchor=(0.5, 0.0),
-                  bbox_transform=shift, ncol=ncol).set_gid("grains-moved")
+                  bbox_transform=shift, ncol=ncol, title=title,
+                  title_fontsize=leg.get_title().get_fontsize()).set_gid("grains-moved")
         moved = True
     return moved
 
@@ -1013,11 +1021,12 @@ def exact(s):
     return s.get("method") == "linear"
 
 
-def _gain_axes(ax, data, label, i, linear=False, n=1):
+def _gain_axes(ax, data, label, i, linear=False, n=1, shift=None):
     """Curve i of n: the earlier a curve is drawn, the larger and hollower its markers, so that
     curves that coincide (FFT_TimeDepend's windows agree to 0.5%) show as rings around the
-    later ones rather than one hiding the others."""
-    x = [r["value"] for r in data]
+    later ones rather than one hiding the others; shift(x), where given, moves the curve's
+    points (a dodge that keeps error bars at the same values apart)."""
+    x = [shift(r["value"]) if shift else r["value"] for r in data]
     ring = {"ms": 4 + 3 * (n - 1 - i), "mfc": "none"} if i < n - 1 else {"ms": 4}
     if linear:
         ax.plot(x, [r["gain"] for r in data], ls="-", label=label, **ring, **style(i))
@@ -1167,18 +1176,24 @@ def gain_curves(d):
     if s.get("curves") == 1 and first and "off_gain" in first[0]:
         return gain_sweep(os.path.join(d, "curve0"), figure=s)
     fig, ax = plt.subplots(figsize=(5.2, 3.8))
-    for i in range(s["curves"]):
+    # MD curves over the same values carry error bars at the same x: dodged, so that one
+    # curve's bars do not hide another's (the legend's title says by how much).
+    n = s["curves"]
+    md = [not curve_is_linear(d, i, s) for i in range(n)]
+    x = [r["value"] for r in rows(os.path.join(d, "curve0", "sweep.csv"))]
+    shifts, dodge_text = dodges(x, n) if sum(md) > 1 else ([None] * n, "")
+    for i in range(n):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
         lab = s["labels"][i] if i < len(s["labels"]) else ""
-        _gain_axes(ax, data, lab, i, curve_is_linear(d, i, s), s["curves"])
-    x = [r["value"] for r in rows(os.path.join(d, "curve0", "sweep.csv"))]
+        _gain_axes(ax, data, lab, i, not md[i], n, shifts[i] if md[i] else None)
     if wide_positive(x):
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(GAIN + ("\n(" + EXACT + ")" if all(curve_is_linear(d, i, s)
                                                       for i in range(s["curves"])) else ""))
     log_scale(ax, "y")
-    legend(ax)
+    legend(ax, title=("each curve after the first " + dodge_text + ", to keep the bars apart")
+           if dodge_text else None, title_fontsize=6)
     title = sweep_title(s, rows(os.path.join(d, "curve0", "sweep.csv")), MEASURED["gain"])
     # Curves closer than a marker's size lie on top of each other: the title says so, and by
     # how much they differ, so that one visible curve is not read as one run.

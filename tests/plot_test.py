@@ -1818,3 +1818,22 @@ def test_a_long_failed_steady_state_is_wrapped_above_the_data_and_leaves_the_leg
             for f in flags:
                 if f.axes is ax:
                     assert not ax.title.get_window_extent(r).overlaps(f.get_window_extent(r))
+
+
+def test_md_gain_curves_over_the_same_values_are_dodged_and_say_so(tmp_path):
+    # Two MD curves with error bars at the same A0 (3Part_GainA0_CB): the second is drawn a
+    # little to the right so that its bars do not cover the first's; the legend says by how much.
+    d = str(tmp_path)
+    gain_curve_folders(d, [1e-9, 1e-8, 1e-7, 1e-6, 1e-5], n=2)
+    for i in range(2):
+        write_json(os.path.join(d, f"curve{i}", "summary.json"), {"method": "md"})
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 2, "labels": ["a", "b"], "over": "drive.amplitude", "x_axis": A_AXIS,
+                "title": "G vs A0", "png": "gain_curves.png"})
+    ax = plot.gain_curves(d).axes[0]
+    xs = [list(c.lines[0].get_xdata()) for c in ax.containers]
+    assert len(xs) == 2 and xs[0] == [1e-9, 1e-8, 1e-7, 1e-6, 1e-5], xs
+    ratios = [b / a for a, b in zip(xs[0], xs[1])]
+    assert all(abs(r - ratios[0]) < 1e-9 and 1.01 < r < 1.5 for r in ratios), ratios
+    title = ax.get_legend().get_title().get_text()
+    assert "to keep the bars apart" in title and "to the right" in title, title

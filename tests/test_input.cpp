@@ -669,6 +669,31 @@ TEST(Input, ASweepWhosePointsAllAgreeSaysTheKeyChangedNothing) {
     fs::remove_all(out);
 }
 
+// A key set twice on the command line is refused naming both (it ran with the last value);
+// a command's own missing argument points at that command's help.
+TEST(Input, AKeySetTwiceIsRefusedAndACommandsErrorNamesItsHelp) {
+    Cli r = run_cli("gain --set drive.omega=14 --set drive.omega=15");
+    EXPECT_EQ(r.rc, kExitUsage) << r.err;
+    EXPECT_HAS(r.err, "--set drive.omega=14 and --set drive.omega=15 both set drive.omega");
+    r = run_cli("spectrum --set 'drive={omega=14}' --set drive.omega=15");
+    EXPECT_EQ(r.rc, kExitUsage) << r.err;
+    EXPECT_HAS(r.err, "both set drive.omega");
+    r = run_cli("spectrum --set drive.omega=14 --set pressure.target=0.05");
+    EXPECT_EQ(r.rc, 0) << r.err;
+    r = run_cli("nkk");
+    EXPECT_EQ(r.rc, kExitUsage) << r.err;
+    EXPECT_HAS(r.err, "(grains help nkk lists its options)");
+    // The closing "results in DIR" is quoted as the resume line is: pasted into a shell, it is
+    // the folder.
+    const fs::path out = own_out("it's a dir");
+    r = run_cli("spectrum --out \"" + out.string() + "\"");
+    EXPECT_EQ(r.rc, 0) << r.err;
+    std::string quoted = out.string();
+    quoted.replace(quoted.find('\''), 1, "'\\''");
+    EXPECT_HAS(r.err, "results in '" + quoted + "'");
+    fs::remove_all(out);
+}
+
 // In a spectrum sweep's row, a target above every mode says so: w0_in_gap 0 alone would read as
 // "in a band".
 TEST(Input, ASweepRowAboveTheSpectrumSaysSo) {

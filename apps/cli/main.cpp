@@ -511,12 +511,28 @@ int run_grains(int argc, char** argv, std::string& error) {
         for (const CLI::App* c : app.get_subcommands({}))
             if (argc > 1 && c->get_name() == argv[1])
                 error = unexpected_argument(*c);
+        // A command's own error ("file is required" of grains nkk) points at that command's help.
+        bool known = false;
+        for (const CLI::App* c : app.get_subcommands({}))
+            known = known || (!command.empty() && c->get_name() == command);
+        if (error.empty() && known)
+            error = format("%s (grains help %s lists its options)", e.what(), command.c_str());
         if (error.empty())
             error = format("%s (grains --help lists the commands: %s)", e.what(), commands.c_str());
         return grains::kExitUsage;
     }
     // --set takes KEY=VALUE, as one argument: a bare KEY is the command line's error, not the
     // scene's.
+    // A key set twice would run with the last value without a word: refused, naming both.
+    for (std::size_t i = 0; i < o.sets.size(); ++i)
+        for (std::size_t j = i + 1; j < o.sets.size(); ++j)
+            for (const std::string& k : grains::keys_set_by(o.sets[i]))
+                for (const std::string& k2 : grains::keys_set_by(o.sets[j]))
+                    if (k == k2) {
+                        error = format("--set %s and --set %s both set %s; give it once",
+                                       o.sets[i].c_str(), o.sets[j].c_str(), k.c_str());
+                        return grains::kExitUsage;
+                    }
     for (const std::string& set : o.sets) {
         if (set.rfind('=', 0) == 0) {
             error = format("--set '%s' has no key: give it as --set KEY=VALUE", set.c_str());

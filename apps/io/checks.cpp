@@ -320,6 +320,10 @@ long check_measurement(const Scene& sc, Measurement m) {
             const Snapshot snap = build_snapshot(sc);
             const double m_max =
                 snap.mass.empty() ? 0.0 : *std::max_element(snap.mass.begin(), snap.mass.end());
+            // Too weak a damping for any steady state within the extension: refused here,
+            // before anything relaxes (a sweep's point fails at once, not after its plan).
+            if (const std::string why = steady_extension_refusal(sc, m_max); !why.empty())
+                refuse(sc, "dynamics.damping", why);
             const double needed = steady_periods_needed(m_max, sc.dynamics.damping, sc.drive.omega);
             const double steps =
                 switch_periods(sw, needed).total * (2.0 * M_PI / sc.drive.omega) / dt;

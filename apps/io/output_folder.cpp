@@ -200,7 +200,7 @@ void say_where_results_are(const OutputFolders& f) {
                                        [&](const fs::path& p) { return within(h.dir, p); });
         if (!wrote)
             continue;
-        std::fprintf(stderr, "results in %s\n", h.given.c_str());
+        std::fprintf(stderr, "results in %s\n", shell_word(h.given).c_str()); // as a shell reads it
     }
 }
 

@@ -122,7 +122,6 @@ MeasureResult run_switch(const MeasureInput& in) {
     const double b = on.dynamics.damping;
     const double needed = steady_periods_needed(m_max, b, w0);
     const bool step = sw.mode == "step";
-    const bool too_short = needed > sw.before_periods || (step && needed > sw.after_periods);
     const auto whole = [](double v) {
         char t[64];
         if (!(v < 1e15)) // beyond a double's whole numbers: no run is that long anyway
@@ -130,19 +129,8 @@ MeasureResult run_switch(const MeasureInput& in) {
         std::snprintf(t, sizeof t, "%.0f", v);
         return std::string(t);
     };
-    if (too_short && !(needed <= kMaxSteadyExtensionPeriods))
-        throw SceneError(
-            on.label() + ": key 'dynamics.damping' = " + number_text(b) +
-            " gives the heaviest grains (m_max = " + number_text(m_max) +
-            ") a damping time m_max / b of " + number_text(m_max / b / period) +
-            " periods of drive.omega = " + number_text(w0) +
-            ": a steady state before the switch needs switch.before_periods (and a "
-            "step's switch.after_periods) of at least " +
-            number_text(kSteadyDampingTimes) + " m_max / b = " + whole(needed) +
-            " periods, more than the " + number_text(kMaxSteadyExtensionPeriods) +
-            " the switch extends to by itself; set them that long, or raise dynamics.damping to "
-            "at least " +
-            number_text(kSteadyDampingTimes * m_max / (kMaxSteadyExtensionPeriods * period)));
+    // A damping too weak to reach a steady state within the extension is refused by
+    // check_measurement (steady_extension_refusal) before anything is relaxed.
     const SwitchPeriods ran = switch_periods(sw, needed);
     const double before = ran.before, after = ran.after;
     const bool extended = before > sw.before_periods || after > sw.after_periods;
@@ -277,8 +265,8 @@ MeasureResult run_switch(const MeasureInput& in) {
                 "the two near-equal levels as t_s*_crossing_without_switch_periods)\n",
                 on.dynamics.damping, f_on, f_off);
         const auto periods = [&](double t) { return t > 0 ? t / period : -1.0; };
-        // Where nothing switches there is no switching time: -1, as for a threshold never
-        // crossed, and the crossings between the two near-equal levels kept apart.
+        // Where nothing switches there is no switching time (-1 here, null once written, as for
+        // a threshold never crossed); the crossings between the near-equal levels kept apart.
         const bool switches = f_on > f_off;
         const auto ts_periods = [&](double t) { return switches ? periods(t) : -1.0; };
         summary["t_s1_periods"] = ts_periods(ts1.t); // omega0 t_s / 2 pi
@@ -509,6 +497,9 @@ MeasurementEntry switch_measurement() {
         return nlohmann::json{{"scene_source", base.source}};
     };
     s.note = [](const nlohmann::json& r) {
+        if (!r.value("switching_times_defined", true))
+            return std::string("  [b = 0: no switching times, no state before the switch is "
+                               "steady]");
         return r.value("switches", true) ? std::string()
                                          : std::string("  [nothing switches: F1 on <= off, no "
                                                        "switching times]");

@@ -1,5 +1,7 @@
 #include "measurements/sweep.hpp"
 
+#include "protocols/number_text.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -118,11 +120,8 @@ std::vector<Scene> sweep_scenes(const std::string& scene_text, const std::string
                                 const std::vector<double>& values) {
     std::vector<Scene> scenes;
     for (double v : values) {
-        std::ostringstream o;
-        o.precision(17);
-        o << key << "=" << v;
         std::vector<std::string> s = sets;
-        s.push_back(o.str());
+        s.push_back(key + "=" + exact_text(v));
         scenes.push_back(parse_scene(scene_text, source, s));
     }
     return scenes;
@@ -138,11 +137,8 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
     std::vector<Scene> scenes;
     std::vector<double> costs;
     for (double v : values) {
-        std::ostringstream o;
-        o.precision(17);
-        o << key << "=" << v;
         point_sets.push_back(sets);
-        point_sets.back().push_back(o.str());
+        point_sets.back().push_back(key + "=" + exact_text(v));
         scenes.push_back(parse_scene(scene_text, source, point_sets.back()));
         costs.push_back(estimated_point_cost(scenes.back(), key, v));
     }

@@ -1,6 +1,7 @@
 #pragma once
 // A double as a message shows it: six significant digits, exponent form when large or small
 // (std::to_string prints %f: 300 digits for 1e300, and 0.000000 for 1e-30).
+#include <charconv>
 #include <cstdio>
 #include <string>
 
@@ -18,6 +19,14 @@ inline std::string number_text12(double v) {
     char b[40];
     std::snprintf(b, sizeof b, "%.12g", v);
     return b;
+}
+
+// The shortest text that reads back as the same double (1e-07, not 9.9999999999999995e-08):
+// a value grains writes into a --set of its own, which messages then show as typed.
+inline std::string exact_text(double v) {
+    char b[40];
+    const auto r = std::to_chars(b, b + sizeof b, v);
+    return std::string(b, r.ptr);
 }
 
 } // namespace grains

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "events.hpp"
+#include "protocols/number_text.hpp"
 #include "protocols/phase_timer.hpp"
 
 namespace grains {
@@ -70,6 +72,29 @@ double steady_periods_needed(double m_max, double damping, double omega0) {
         return 0.0;
     const double period = 2.0 * M_PI / omega0;
     return std::ceil(kSteadyDampingTimes * m_max / damping / period);
+}
+
+std::string steady_extension_refusal(const Scene& sc, double m_max) {
+    const auto& sw = sc.switching;
+    const double b = sc.dynamics.damping, w0 = sc.drive.omega, period = 2.0 * M_PI / w0;
+    const double needed = steady_periods_needed(m_max, b, w0);
+    const bool too_short =
+        needed > sw.before_periods || (sw.mode == "step" && needed > sw.after_periods);
+    if (!too_short || needed <= kMaxSteadyExtensionPeriods)
+        return "";
+    char whole[64];
+    std::snprintf(whole, sizeof whole, "%.0f", needed);
+    return "= " + number_text(b) + " gives the heaviest grains (m_max = " + number_text(m_max) +
+           ") a damping time m_max / b of " + number_text(m_max / b / period) +
+           " periods of drive.omega = " + number_text(w0) +
+           ": a steady state before the switch needs switch.before_periods (and a step's "
+           "switch.after_periods) of at least " +
+           number_text(kSteadyDampingTimes) +
+           " m_max / b = " + (needed < 1e15 ? std::string(whole) : number_text(needed)) +
+           " periods, more than the " + number_text(kMaxSteadyExtensionPeriods) +
+           " the switch extends to by itself; set them that long, or raise dynamics.damping to "
+           "at least " +
+           number_text(kSteadyDampingTimes * m_max / (kMaxSteadyExtensionPeriods * period));
 }
 
 SwitchPeriods switch_periods(const Scene::SwitchSpec& sw, double needed) {

@@ -4,6 +4,7 @@
 // the steady state before the switch, and the switching time with its error (docs/model.md,
 // "Switching times").
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -42,6 +43,11 @@ inline constexpr double kMaxSteadyExtensionPeriods = 1e6;
 // Drive periods the run before a switch needs: kSteadyDampingTimes m_max / b, rounded up to a
 // whole period; 0 when b <= 0 (no damping time: nothing can be asked).
 double steady_periods_needed(double m_max, double damping, double omega0);
+
+// Why a switch of this scene (its heaviest grain's mass m_max) cannot reach a steady state
+// within kMaxSteadyExtensionPeriods where its runs are shorter than that needs: the text of a
+// refusal of dynamics.damping ("= 1e-07 gives ..."), or "" when it can.
+std::string steady_extension_refusal(const Scene& sc, double m_max);
 
 // The periods a switch runs, extended to `needed` (steady_periods_needed) where asked for less:
 // before the first switch, after it (a step's; a square wave keeps switch.after_periods), and
