@@ -286,6 +286,16 @@ SweepOptions figure_sweep(const Scene& base, const char* measure) {
 }
 } // namespace
 
+std::string figure_cost_note(const std::string& name) {
+    if (name == "NkkvsT")
+        return "about 11 minutes on 2 threads at its 50 initial conditions per curve (fewer, "
+               "--set crystallize.initial_conditions=N, take proportionally less)";
+    if (name == "NkkvsT_protocols")
+        return "about 500 core-hours at its full grid (docs/reproduction.md: the --set that "
+               "shortens it, and the mpirun command)";
+    return "";
+}
+
 int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
     CommonOptions o = o0;
     const std::filesystem::path dir = data_dir() / "scenes" / "paper";
@@ -342,6 +352,8 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
     if (base.figure.kind.empty()) // refused before the folder is named
         throw SceneError(t.source + ": key 'figure.kind' is not set: not a figure scene");
     std::printf("figure %s -> %s\n", name.c_str(), o.out.c_str());
+    if (const std::string cost = figure_cost_note(name); !cost.empty() && !o.scene_given)
+        std::fprintf(stderr, "figure %s: %s\n", name.c_str(), cost.c_str());
     // Every kind runs a registered measurement: over variants, as a sweep, or once. The gain and
     // switch figures write what the single command writes (their plots name the PNG from
     // summary.json's "png", which they keep as switch.png / fourier.png).

@@ -567,13 +567,32 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
             std::vector<std::pair<double, double>> measured;
             for (std::size_t i = 0; i < values.size(); ++i)
                 measured.emplace_back(values[i], grid_numbers[i]);
+            // The error of the chosen column at a measured x (NAN where the column has none).
+            const SweepColumn& col = rows.columns()[refine_at];
+            auto error_at = [&](double x) {
+                if (!col.error.empty())
+                    for (const nlohmann::json& p : rows.ok_points())
+                        if (p["value"].get<double>() == x)
+                            for (const SweepColumn& c : rows.columns())
+                                if (c.name == col.error && c.value)
+                                    return c.value(p);
+                return static_cast<double>(NAN);
+            };
             // The grid's progress bar has ended: each refinement point says on stderr where it
             // is, inside which bracket, and about how many remain (the count is an estimate:
             // the bracket shrinks by 0.618 per point once settled).
             int k = 0, expected = 0;
             auto before = [&](int n, double x, const Bracket& br) {
                 k = n;
-                expected = std::min(w.refine_max, n - 1 + golden_points_left(br.b - br.a, tol));
+                // The bracket need only shrink to the tolerance, or to where the values' error
+                // already places the maximum (the refinement stops there: `enough` below).
+                double target = tol;
+                if (const double sigma = error_at(br.m); sigma > 0.0) {
+                    const LocationFromError le = location_from_error(measured, br.m, sigma);
+                    if (le.ok)
+                        target = std::max(tol, le.dx / 0.618);
+                }
+                expected = std::min(w.refine_max, n - 1 + golden_points_left(br.b - br.a, target));
                 expected = std::max(expected, n);
                 if (!partition::is_root())
                     return;
@@ -626,17 +645,6 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                 if (!std::isfinite(v))
                     return std::nullopt;
                 return v;
-            };
-            // The error of the chosen column at a measured x (NAN where the column has none).
-            const SweepColumn& col = rows.columns()[refine_at];
-            auto error_at = [&](double x) {
-                if (!col.error.empty())
-                    for (const nlohmann::json& p : rows.ok_points())
-                        if (p["value"].get<double>() == x)
-                            for (const SweepColumn& c : rows.columns())
-                                if (c.name == col.error && c.value)
-                                    return c.value(p);
-                return static_cast<double>(NAN);
             };
             // Once the bracket places the maximum within the uncertainty the value's own error
             // gives it, more points narrow only the bracket, not the stated location error.

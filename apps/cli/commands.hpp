@@ -51,6 +51,9 @@ int cmd_run(const CommonOptions& o);
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w);
 int cmd_convergence(const CommonOptions& o);
 int cmd_figure(const CommonOptions& o, const std::string& name);
+// What a long paper figure costs ("about 11 minutes on 2 threads ..."), said as it starts and
+// in the figure list; "" for the ones that take seconds.
+std::string figure_cost_note(const std::string& name);
 // grains nkk FILE: N_kk of a configuration file (configuration_file.hpp); --out writes
 // summary.json.
 int cmd_nkk(const std::string& file, const CommonOptions& o);

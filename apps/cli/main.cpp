@@ -227,9 +227,9 @@ int list_figures() {
                     wrapped(figure_description(f), 93, 25).c_str());
     // What each costs, before a user starts one that runs for hours.
     std::printf("%s\n", wrapped("Most take seconds on 2 threads (each figure's run time: "
-                                "docs/reproduction.md); NkkvsT about 11 minutes, "
-                                "NkkvsT_protocols about 500 core-hours (shortened with --set: "
-                                "docs/reproduction.md).",
+                                "docs/reproduction.md); NkkvsT " +
+                                    grains::figure_cost_note("NkkvsT") + "; NkkvsT_protocols " +
+                                    grains::figure_cost_note("NkkvsT_protocols") + ".",
                                 100, 0)
                             .c_str());
     std::printf("grains figure --scene FILE draws a figure scene of your own (docs/scenes.md)\n");
