@@ -1182,10 +1182,20 @@ def gain_curves(d):
     md = [not curve_is_linear(d, i, s) for i in range(n)]
     x = [r["value"] for r in rows(os.path.join(d, "curve0", "sweep.csv"))]
     shifts, dodge_text = dodges(x, n) if sum(md) > 1 else ([None] * n, "")
+    reference = False
     for i in range(n):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
         lab = s["labels"][i] if i < len(s["labels"]) else ""
         _gain_axes(ax, data, lab, i, not md[i], n, shifts[i] if md[i] else None)
+        # An MD curve's linear response, as the one-curve plot draws it: black crosses on top,
+        # at the curve's own (dodged) values; one legend entry for all.
+        lin = [r for r in data if isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0]
+        if md[i] and lin:
+            at = shifts[i] if md[i] and shifts[i] else (lambda v: v)
+            ax.plot([at(r["value"]) for r in lin], [r["gain_linear"] for r in lin], "+", color="k",
+                    ms=7, mew=1, zorder=5,
+                    label="_linear" if reference else "linear response of each curve (+)")
+            reference = True
     if wide_positive(x):
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))

@@ -1837,3 +1837,26 @@ def test_md_gain_curves_over_the_same_values_are_dodged_and_say_so(tmp_path):
     assert all(abs(r - ratios[0]) < 1e-9 and 1.01 < r < 1.5 for r in ratios), ratios
     title = ax.get_legend().get_title().get_text()
     assert "to keep the bars apart" in title and "to the right" in title, title
+
+
+def test_md_gain_curves_draw_each_curves_linear_response(tmp_path):
+    # AllPart_Gain_CB promises linear response for reference: crosses at each MD curve's own
+    # gain_linear, under one legend entry.
+    d = str(tmp_path)
+    gain_curve_folders(d, [1e-9, 1e-8, 1e-7], n=2)
+    for i in range(2):
+        write_json(os.path.join(d, f"curve{i}", "summary.json"), {"method": "md"})
+        path = os.path.join(d, f"curve{i}", "sweep.csv")
+        data = list(csv.reader(open(path)))
+        data[0].insert(4, "gain_linear")
+        for r in data[1:]:
+            r.insert(4, str(0.5 * (i + 1)))
+        write_csv(path, data[0], data[1:])
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 2, "labels": ["a", "b"], "over": "drive.amplitude", "x_axis": A_AXIS,
+                "title": "G vs A0", "png": "gain_curves.png"})
+    ax = plot.gain_curves(d).axes[0]
+    crosses = [l for l in ax.get_lines() if l.get_marker() == "+"]
+    assert sorted(set(y for l in crosses for y in l.get_ydata())) == [0.5, 1.0], crosses
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert sum(t.startswith("linear response") for t in texts) == 1, texts
