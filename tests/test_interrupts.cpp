@@ -385,3 +385,31 @@ TEST(Interrupts, ARefinementsFinishedPointsAreReadBackOnResume) {
     EXPECT_EQ(std::system(compare.c_str()), 0) << slurp(cmp);
     fs::remove_all(base);
 }
+
+// One interrupt delivered twice, a millisecond apart (`timeout -s INT` signals the command and
+// then its process group): the repeat is the same interrupt, so the finished points are kept
+// and said, not ended without a word by the second delivery.
+TEST(Interrupts, AnInterruptDeliveredTwiceIsKeptAndSaidOnce) {
+    const fs::path base = scratch("twice");
+    const fs::path out = base / "o", log = base / "log";
+    const pid_t pid =
+        start({"sweep", "--measure", "gain", "--over", "drive.omega", "--values", "14:15.5:6",
+               "--set", "gain.periods=6000", "--threads", "1", "--out", out.string()},
+              log);
+    const auto t0 = std::chrono::steady_clock::now();
+    while (finished_parts(out / "sweep_checkpoint.json") < 1 &&
+           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ::kill(pid, SIGINT);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    ::kill(pid, SIGINT);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    const std::string said = slurp(log);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << said;
+    EXPECT_NE(said.find("interrupted: the finished points"), std::string::npos) << said;
+    EXPECT_EQ(said.find("a second signal"), std::string::npos) << said;
+    ASSERT_TRUE(fs::exists(out / "summary.json")) << said;
+    EXPECT_EQ(json::parse(slurp(out / "summary.json")).value("status", ""), "interrupted");
+    fs::remove_all(base);
+}

@@ -25,12 +25,20 @@ namespace {
 volatile std::sig_atomic_t stop_signal = 0;
 
 void on_stop_signal(int sig) {
+    if (repeats_first_signal(sig))
+        return;        // one interrupt delivered twice (timeout's group signal)
+    if (stop_signal) { // the user's second: the end at once, by the signal
+        std::signal(sig, SIG_DFL);
+        std::raise(sig);
+        return;
+    }
     stop_signal = sig;
 }
 
 // SIGINT and SIGTERM only set a flag while this lives; the step loop looks at it between steps,
-// so a trajectory frame is always written whole. SA_RESETHAND: a second signal ends the process
-// at once (the default action), for a user who does not want to wait.
+// so a trajectory frame is always written whole. A second signal ends the process at once (the
+// default action), for a user who does not want to wait; a repeat of the first within half a
+// second (timeout signals the command and its group) is the same interrupt.
 class StopOnSignal {
   public:
     StopOnSignal() {
@@ -38,7 +46,7 @@ class StopOnSignal {
         struct sigaction sa = {};
         sa.sa_handler = on_stop_signal;
         sigemptyset(&sa.sa_mask);
-        sa.sa_flags = SA_RESTART | SA_RESETHAND;    // writes in flight are not cut by EINTR
+        sa.sa_flags = SA_RESTART;                   // writes in flight are not cut by EINTR
         take_stop_signals(sa, old_int_, old_term_); // an inherited-ignored one stays ignored
     }
     StopOnSignal(const StopOnSignal&) = delete;

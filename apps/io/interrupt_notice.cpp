@@ -32,7 +32,12 @@ void end_by(int sig, const char* message, std::size_t length) {
     std::raise(sig);
 }
 
+volatile std::sig_atomic_t g_first_signal = 0;
+struct timespec g_first_at = {};
+
 void on_interrupt(int sig) {
+    if (repeats_first_signal(sig))
+        return;    // the same interrupt, delivered twice (timeout's group signal)
     if (g_taken) { // a second signal: the end at once, said in one line
         static const char second[] =
             "\ngrains: a second signal: ending now, before the first one's summary is written; "
@@ -99,7 +104,10 @@ InterruptNotice::InterruptNotice(const std::string& message, std::function<void(
     struct sigaction sa = {};
     sa.sa_handler = on_interrupt;
     sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESETHAND; // a second signal takes the default action: the end at once
+    // The handler stays: a second signal ends the process at once, said (on_interrupt), and a
+    // repeat of the first (timeout's) is not taken for a second (SA_RESETHAND took it so, and
+    // ended the process without a word before its summary was written).
+    sa.sa_flags = 0;
     take_stop_signals(sa, old_int_, old_term_);
     ++g_depth;
 }
@@ -159,6 +167,19 @@ void take_stop_signals(const struct sigaction& sa, struct sigaction& old_int,
         sigaction(SIGINT, &sa, nullptr);
     if (old_term.sa_handler != SIG_IGN)
         sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool repeats_first_signal(int sig) {
+    struct timespec now = {};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    if (!g_first_signal) {
+        g_first_at = now;
+        g_first_signal = sig;
+        return false;
+    }
+    const double since = static_cast<double>(now.tv_sec - g_first_at.tv_sec) +
+                         1e-9 * static_cast<double>(now.tv_nsec - g_first_at.tv_nsec);
+    return sig == g_first_signal && since < 0.5;
 }
 
 void uncover_gaps() {

@@ -50,4 +50,10 @@ void take_stop_signals(const struct sigaction& sa, struct sigaction& old_int,
                        struct sigaction& old_term);
 void uncover_gaps();
 
+// For a signal handler (async-signal-safe): whether `sig` repeats the first stop signal this
+// process took within half a second. `timeout -s INT` sends its signal to the command and again
+// to its process group, so one interrupt can arrive twice: the repeat is the same interrupt, not
+// the user's second (which ends the process at once). The first call records the signal.
+bool repeats_first_signal(int sig);
+
 } // namespace grains
