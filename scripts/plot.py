@@ -1814,6 +1814,17 @@ def switch_sweep(d):
         at = ", ".join(f"{r['value']:g}" for r in unsteady)
         print(f"plot: switch_sweep: the steady-state check failed at {at}: marked",
               file=sys.stderr)
+    # A loose time (the printed line's "^"): its upper error is over five times it, F1 crossed
+    # the threshold again long after, so the point is in effect a lower bound: an arrow up.
+    named = False
+    for key in ("t_s1", "t_s2"):
+        pts = [r for r in data if _ok(r) and r.get(f"{key}_loose") == 1 and
+               isinstance(r.get(f"{key}_periods"), float) and r[f"{key}_periods"] > 0]
+        if pts:
+            ax.plot([r["value"] for r in pts], [1.6 * r[f"{key}_periods"] for r in pts], "^",
+                    ms=6, mfc="none", mec="0.2", ls="none", gid="loose",
+                    label=None if named else "loose: upper error > 5 $t_s$ (a lower bound)")
+            named = True
     if floor and len({f for _, f in floor}) == 1:
         ax.axhline(floor[0][1], ls="--", c="0.45", lw=1, gid="resolution-floor",
                    label=f"floor W + h = {floor[0][1]:g} periods (shaded: not resolved)")

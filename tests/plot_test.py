@@ -1860,3 +1860,21 @@ def test_md_gain_curves_draw_each_curves_linear_response(tmp_path):
     assert sorted(set(y for l in crosses for y in l.get_ydata())) == [0.5, 1.0], crosses
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert sum(t.startswith("linear response") for t in texts) == 1, texts
+
+
+def test_switch_sweep_marks_a_loose_time_as_a_lower_bound(tmp_path):
+    # A time with an upper error over five times itself (the printed line's "^") is drawn with
+    # an arrow up above it and a legend entry; the others are not.
+    d = str(tmp_path)
+    make_switch_sweep(d)
+    data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
+    data[0] += ["t_s1_loose", "t_s2_loose"]
+    for k, r in enumerate(data[1:]):
+        r += ["1" if k == 0 else "0", "0"]
+    write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
+    ax = plot.switch_sweep(d).axes[0]
+    marks = [l for l in ax.get_lines() if l.get_gid() == "loose"]
+    assert len(marks) == 1 and list(marks[0].get_xdata()) == [1e-3], marks
+    assert marks[0].get_ydata()[0] > 0.1 / 1e-3
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("loose") and "lower bound" in t for t in texts), texts
