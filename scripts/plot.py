@@ -833,8 +833,9 @@ def dpdr(d, s, data):
     if lost:
         ax.axvline(min(lost), ls="--", c="gray", label="control grain loses a contact")
     elif data:  # the scene's description promises the line: say why there is none
-        ax.text(0.02, 0.98, f"the control grain keeps its {full:g} contacts over the whole range "
-                "(no dashed line)", transform=ax.transAxes, ha="left", va="top", fontsize=7,
+        # Two short lines, top left: the curve rises to the right, so the corner is free.
+        ax.text(0.02, 0.98, f"the control grain keeps its {full:g} contacts\nover the whole "
+                "range (no dashed line)", transform=ax.transAxes, ha="left", va="top", fontsize=7,
                 color="0.3", gid="no-contact-lost")
     ax.set_xlabel(r"$(\sigma_{on} - \sigma_{off}) / \sigma_{on}$ of the control grain")
     ax.set_ylabel(r"$(p_{on} - p_{off}) / p_{on}$")

@@ -1078,16 +1078,22 @@ TEST(CliEndToEnd, FigureWithoutANameListsTheFigures) {
             << e.path().stem() << " not listed: " << text;
     }
     // The head, the folder, a line per figure and its description's continuation lines
-    // (indented under it, never cut with "..."), the run times' two lines, the --scene line.
-    std::size_t continued = 0;
+    // (indented under it, never cut with "..."), the run times' paragraph, the --scene line.
+    std::size_t continued = 0, costs = 0;
+    bool in_costs = false;
     for (std::istringstream in(text); !in.eof();) {
         std::string line;
         std::getline(in, line);
         continued +=
             line.rfind(std::string(25, ' '), 0) == 0 && line.size() > 25 && line[25] != ' ';
+        in_costs = (in_costs || line.rfind("Most take seconds", 0) == 0) &&
+                   line.rfind("grains figure --scene", 0) != 0;
+        costs += in_costs ? 1 : 0;
     }
+    EXPECT_GE(costs, 2u) << text;
+    EXPECT_NE(text.find("NkkvsT about 11"), std::string::npos) << text;
     EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')),
-              listed + continued + 5)
+              listed + continued + costs + 3)
         << text;
     EXPECT_EQ(text.find(" ..."), std::string::npos) << "a description cut short: " << text;
     // One line each, from the scene's own comment, without the paper's figure name again.

@@ -307,6 +307,11 @@ Configuration snapshot_configuration(const nlohmann::json& s) {
     const double sigma = s["sigma"].get<double>();
     c.knob_offset = s["knob_offset"].get<double>() / sigma;
     const int n = s["knobs_per_grain"].get<int>();
+    // The frame's time and temperature, as a trajectory's frames carry them.
+    if (s.contains("temperature") && s["temperature"].is_number())
+        c.temperature = s["temperature"].get<double>();
+    if (s.contains("time") && s["time"].is_number())
+        c.time = s["time"].get<double>();
     for (const auto& body : s["bodies"]) {
         const bool k = body["knobbed"].get<bool>() && n > 0;
         ConfiguredGrain g;
@@ -355,6 +360,12 @@ int figure_knobs_config(const CommonOptions& o, const SceneText& t, const Scene&
     open_out_dir(o.out);
     for (const CsvTable& c : r.tables)
         write_csv(o.out + "/" + c.name, c.header, c.rows);
+    // Orientations in (-pi, pi], as the configuration files give them (a body's theta is
+    // integrated unwrapped).
+    for (auto& sn : snaps)
+        for (auto& body : sn["bodies"])
+            if (body.contains("theta") && body["theta"].is_number())
+                body["theta"] = wrapped_angle(body["theta"].get<double>());
     write_json(o.out + "/snapshots.json", snaps);
     for (std::size_t k = 0; k < snaps.size(); ++k)
         write_configuration(o.out + "/knobs_config_" + std::to_string(k) + ".xyz",

@@ -59,12 +59,6 @@ std::vector<KnobRow> knob_rows(const Configuration& c, const ConfiguredGrain& g)
     return rows;
 }
 
-// An angle in (-pi, pi].
-double wrapped_angle(double theta) {
-    const double a = std::remainder(theta, 2.0 * std::numbers::pi);
-    return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
-}
-
 std::string walls_of(const Box& b) {
     if (b.periodic_x && b.periodic_y)
         return "none";
@@ -172,6 +166,11 @@ std::string shown(const std::string& s, std::size_t max_chars) {
     if (i < s.size())
         out += "...";
     return out;
+}
+
+double wrapped_angle(double theta) {
+    const double a = std::remainder(theta, 2.0 * std::numbers::pi);
+    return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
 }
 
 double species_mass_split(const Scene& sc) {

@@ -65,6 +65,8 @@ struct Configuration {
 // knobbed grain, else L above mass_split and S at or below it. Throws std::invalid_argument when
 // the bodies do not share one knob offset.
 Configuration configuration_of(const State& st, double mass_split);
+// An orientation in (-pi, pi], as every file grains writes gives it.
+double wrapped_angle(double theta);
 // The mass between a scene's light and heavy grains: m_S sqrt(m_L / m_S).
 double species_mass_split(const Scene& sc);
 
