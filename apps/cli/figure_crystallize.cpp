@@ -361,12 +361,13 @@ int figure_knobs_config(const CommonOptions& o, const SceneText& t, const Scene&
     for (const CsvTable& c : r.tables)
         write_csv(o.out + "/" + c.name, c.header, c.rows);
     // Orientations in (-pi, pi], as the configuration files give them (a body's theta is
-    // integrated unwrapped).
-    for (auto& sn : snaps)
+    // integrated unwrapped; the files' knob sites come from it as integrated).
+    nlohmann::json shown = snaps;
+    for (auto& sn : shown)
         for (auto& body : sn["bodies"])
             if (body.contains("theta") && body["theta"].is_number())
                 body["theta"] = wrapped_angle(body["theta"].get<double>());
-    write_json(o.out + "/snapshots.json", snaps);
+    write_json(o.out + "/snapshots.json", shown);
     for (std::size_t k = 0; k < snaps.size(); ++k)
         write_configuration(o.out + "/knobs_config_" + std::to_string(k) + ".xyz",
                             snapshot_configuration(snaps[k]));
