@@ -669,17 +669,20 @@ TEST(Input, ASweepWhosePointsAllAgreeSaysTheKeyChangedNothing) {
     fs::remove_all(out);
 }
 
-// A key set twice on the command line is refused naming both (it ran with the last value);
+// A key set twice on the command line runs with the last value, and says so (it was silent);
 // a command's own missing argument points at that command's help.
-TEST(Input, AKeySetTwiceIsRefusedAndACommandsErrorNamesItsHelp) {
-    Cli r = run_cli("gain --set drive.omega=14 --set drive.omega=15");
-    EXPECT_EQ(r.rc, kExitUsage) << r.err;
-    EXPECT_HAS(r.err, "--set drive.omega=14 and --set drive.omega=15 both set drive.omega");
+TEST(Input, AKeySetTwiceIsSaidAndACommandsErrorNamesItsHelp) {
+    Cli r = run_cli("spectrum --set drive.omega=14 --set drive.omega=15");
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_HAS(r.err, "--set sets drive.omega more than once: the last, --set drive.omega=15, "
+                      "is used");
+    EXPECT_HAS(r.out, "15");
     r = run_cli("spectrum --set 'drive={omega=14}' --set drive.omega=15");
-    EXPECT_EQ(r.rc, kExitUsage) << r.err;
-    EXPECT_HAS(r.err, "both set drive.omega");
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_HAS(r.err, "--set sets drive.omega more than once");
     r = run_cli("spectrum --set drive.omega=14 --set pressure.target=0.05");
     EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(r.err.find("more than once"), std::string::npos) << r.err;
     r = run_cli("nkk");
     EXPECT_EQ(r.rc, kExitUsage) << r.err;
     EXPECT_HAS(r.err, "(grains help nkk lists its options)");

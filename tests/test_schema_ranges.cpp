@@ -5,6 +5,7 @@
 // either runs to its end (exit 0, a summary.json of finite numbers) or is refused before any
 // work (exit 2, one line naming the key, no output folder, quick). The built grains runs as a
 // child, on short runs (one initial condition, 5 + 20 time units, two umbrella copies).
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -38,9 +39,13 @@ const char* kPeriodic = "crystallize_pressure.toml";
 const char* kUmbrella = "crystallize_umbrella.toml";
 
 // The walled scene with the piston at a pressure it takes.
+// The piston at p = 0.01 unless `more` sets the pressure itself (a key is --set once).
 std::vector<std::string> piston(std::vector<std::string> more) {
-    std::vector<std::string> s = {"crystallize.ensemble=constant_pressure",
-                                  "crystallize.pressure=0.01"};
+    std::vector<std::string> s = {"crystallize.ensemble=constant_pressure"};
+    if (std::none_of(more.begin(), more.end(), [](const std::string& kv) {
+            return kv.rfind("crystallize.pressure=", 0) == 0;
+        }))
+        s.push_back("crystallize.pressure=0.01");
     s.insert(s.end(), more.begin(), more.end());
     return s;
 }
@@ -283,13 +288,16 @@ Result run_crystallize(const std::string& scene, const std::vector<std::string>&
     Result r;
     r.out = fresh_dir(name);
     std::vector<std::string> args = {
-        "crystallize", std::string(GRAINS_SOURCE_DIR) + "/scenes/" + scene,
-        "--threads",   "1",
-        "--set",       "crystallize.initial_conditions=1",
-        "--set",       "crystallize.melt_time=5",
-        "--set",       "crystallize.max_time=20",
-        "--set",       "crystallize.copies=2",
-        "--set",       "crystallize.round_time=5"};
+        "crystallize", std::string(GRAINS_SOURCE_DIR) + "/scenes/" + scene, "--threads", "1"};
+    // The short run's defaults, each unless the case sets that key itself (a key is --set once).
+    for (const char* d :
+         {"crystallize.initial_conditions=1", "crystallize.melt_time=5", "crystallize.max_time=20",
+          "crystallize.copies=2", "crystallize.round_time=5"}) {
+        const std::string key = std::string(d).substr(0, std::string(d).find('='));
+        if (std::none_of(sets.begin(), sets.end(),
+                         [&](const std::string& kv) { return kv.rfind(key + "=", 0) == 0; }))
+            args.insert(args.end(), {"--set", d});
+    }
     for (const std::string& s : sets) {
         args.push_back("--set");
         args.push_back(s);

@@ -523,16 +523,23 @@ int run_grains(int argc, char** argv, std::string& error) {
     }
     // --set takes KEY=VALUE, as one argument: a bare KEY is the command line's error, not the
     // scene's.
-    // A key set twice would run with the last value without a word: refused, naming both.
-    for (std::size_t i = 0; i < o.sets.size(); ++i)
-        for (std::size_t j = i + 1; j < o.sets.size(); ++j)
-            for (const std::string& k : grains::keys_set_by(o.sets[i]))
-                for (const std::string& k2 : grains::keys_set_by(o.sets[j]))
-                    if (k == k2) {
-                        error = format("--set %s and --set %s both set %s; give it once",
-                                       o.sets[i].c_str(), o.sets[j].c_str(), k.c_str());
-                        return grains::kExitUsage;
+    // A key set twice runs with the last value (a script's defaults, then the case's own), but
+    // never without a word: each such key is named once, with the value used.
+    for (std::size_t j = 0; j < o.sets.size(); ++j)
+        for (const std::string& k : grains::keys_set_by(o.sets[j])) {
+            bool earlier = false, later = false;
+            for (std::size_t i = 0; i < o.sets.size(); ++i)
+                for (const std::string& k2 : grains::keys_set_by(o.sets[i]))
+                    if (k2 == k) {
+                        earlier = earlier || i < j;
+                        later = later || i > j;
                     }
+            if (earlier && !later && grains::partition::is_root())
+                std::fprintf(stderr,
+                             "grains: warning: --set sets %s more than once: the last, --set %s, "
+                             "is used\n",
+                             k.c_str(), o.sets[j].c_str());
+        }
     for (const std::string& set : o.sets) {
         if (set.rfind('=', 0) == 0) {
             error = format("--set '%s' has no key: give it as --set KEY=VALUE", set.c_str());
