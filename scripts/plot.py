@@ -1083,6 +1083,11 @@ def _mark_refined(ax, s, key, xs=None):
                 ax.set_xlim(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
 
 
+# Linear response beside MD: black crosses drawn over the points (a line under them would be
+# hidden where the two agree).
+LINEAR_CROSSES = {"fmt": "+", "color": "k", "ms": 7, "mew": 1, "zorder": 5}
+
+
 def gain_sweep(d, figure=None):
     """A gain sweep's G (on, and off with their ratio beside it where the sweep has the off
     state). figure: the summary of the figure whose one curve this is (its title, its PNG in
@@ -1127,11 +1132,11 @@ def gain_sweep(d, figure=None):
         else:
             differs = (f" (+; MD differs from it by at most {100 * max(on_apart):.2g}%)"
                        if on_apart else " (+)")
-        draw_runs(ax, data, lambda r: r["gain_linear"], fmt="+", color="k", ms=7, mew=1,
-                  zorder=5, label="linear response" + differs)
+        draw_runs(ax, data, lambda r: r["gain_linear"], label="linear response" + differs,
+                  **LINEAR_CROSSES)
         if off_apart:
-            draw_runs(ax, data, lambda r: r["off_gain_linear"], fmt="+", color="k", ms=7, mew=1,
-                      zorder=5, label="_linear response, off")
+            draw_runs(ax, data, lambda r: r["off_gain_linear"], label="_linear response, off",
+                      **LINEAR_CROSSES)
     mark_sweep_points(ax, data, lambda r: r["gain"])
     mark_refined_points(ax, data, lambda r: r["gain"])
     if off:
@@ -1192,10 +1197,9 @@ def gain_curves(d):
         # at the curve's own (dodged) values; one legend entry for all.
         lin = [r for r in data if isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0]
         if md[i] and lin:
-            at = shifts[i] if md[i] and shifts[i] else (lambda v: v)
-            ax.plot([at(r["value"]) for r in lin], [r["gain_linear"] for r in lin], "+", color="k",
-                    ms=7, mew=1, zorder=5,
-                    label="_linear" if reference else "linear response of each curve (+)")
+            draw_runs(ax, lin, lambda r: r["gain_linear"], shift=shifts[i],
+                      label="_linear" if reference else "linear response of each curve (+)",
+                      **LINEAR_CROSSES)
             reference = True
     if wide_positive(x):
         ax.set_xscale("log")

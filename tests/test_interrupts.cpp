@@ -3,6 +3,7 @@
 // interrupted, and names on stderr the folder and the exact command that resumes; that command
 // then gives the files an uninterrupted run gives, bit for bit (timing fields aside).
 #include <fcntl.h>
+#include <functional>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -63,6 +64,14 @@ std::size_t finished_parts(const fs::path& checkpoint) {
     } catch (const std::exception&) {
         return 0;
     }
+}
+
+// Polls `ready` every 5 ms for at most a minute (a test's run that never gets there fails on
+// what it then finds, not by hanging).
+void wait_until(const std::function<bool()>& ready) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!ready() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
 }
 
 struct Interrupted {
@@ -332,10 +341,7 @@ TEST(Interrupts, AOnePieceMeasurementSaysNothingWasKeptAndLeavesNoFolder) {
     const fs::path out = base / "g", log = base / "log";
     const pid_t pid =
         start({"gain", "--threads", "1", "--set", "gain.periods=1e6", "--out", out.string()}, log);
-    const auto t0 = std::chrono::steady_clock::now();
-    while (slurp(log).find("gain p=") == std::string::npos &&
-           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    wait_until([&] { return slurp(log).find("gain p=") != std::string::npos; });
     ::kill(pid, SIGINT);
     int status = 0;
     ::waitpid(pid, &status, 0);
@@ -396,10 +402,7 @@ TEST(Interrupts, AnInterruptDeliveredTwiceIsKeptAndSaidOnce) {
         start({"sweep", "--measure", "gain", "--over", "drive.omega", "--values", "14:15.5:6",
                "--set", "gain.periods=6000", "--threads", "1", "--out", out.string()},
               log);
-    const auto t0 = std::chrono::steady_clock::now();
-    while (finished_parts(out / "sweep_checkpoint.json") < 1 &&
-           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    wait_until([&] { return finished_parts(out / "sweep_checkpoint.json") >= 1; });
     ::kill(pid, SIGINT);
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
     ::kill(pid, SIGINT);

@@ -578,6 +578,15 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                                     return c.value(p);
                 return static_cast<double>(NAN);
             };
+            // The uncertainty the values' error gives the location of the bracket's best point
+            // (location_from_error's dx), NAN where the column has no error or it is not known.
+            auto dx_from_error = [&](const Bracket& br) {
+                const double sigma = error_at(br.m);
+                if (!(sigma > 0.0))
+                    return static_cast<double>(NAN);
+                const LocationFromError le = location_from_error(measured, br.m, sigma);
+                return le.ok ? le.dx : static_cast<double>(NAN);
+            };
             // The grid's progress bar has ended: each refinement point says on stderr where it
             // is, inside which bracket, and about how many remain (the count is an estimate:
             // the bracket shrinks by 0.618 per point once settled).
@@ -586,12 +595,8 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                 k = n;
                 // The bracket need only shrink to the tolerance, or to where the values' error
                 // already places the maximum (the refinement stops there: `enough` below).
-                double target = tol;
-                if (const double sigma = error_at(br.m); sigma > 0.0) {
-                    const LocationFromError le = location_from_error(measured, br.m, sigma);
-                    if (le.ok)
-                        target = std::max(tol, le.dx / 0.618);
-                }
+                const double dx = dx_from_error(br);
+                const double target = dx > 0.0 ? std::max(tol, dx / 0.618) : tol;
                 expected = std::min(w.refine_max, n - 1 + golden_points_left(br.b - br.a, target));
                 expected = std::max(expected, n);
                 if (!partition::is_root())
@@ -649,18 +654,15 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
             // Once the bracket places the maximum within the uncertainty the value's own error
             // gives it, more points narrow only the bracket, not the stated location error.
             auto enough = [&](const Bracket& br) -> std::string {
-                const double sigma = error_at(br.m);
-                if (!(sigma > 0.0))
-                    return "";
-                const LocationFromError le = location_from_error(measured, br.m, sigma);
+                const double dx = dx_from_error(br);
                 const double bracket_error = std::max(br.m - br.a, br.b - br.m);
-                if (!le.ok || bracket_error > le.dx)
+                if (!(dx > 0.0) || bracket_error > dx)
                     return "";
                 char why[256];
                 std::snprintf(why, sizeof why,
                               "the bracket places the maximum within %.2g, inside the %.2g the "
                               "%s %.3g gives its location: more points cannot place it better",
-                              bracket_error, le.dx, col.error.c_str(), sigma);
+                              bracket_error, dx, col.error.c_str(), error_at(br.m));
                 return why;
             };
             const RefinedMaximum r =

@@ -122,13 +122,6 @@ MeasureResult run_switch(const MeasureInput& in) {
     const double b = on.dynamics.damping;
     const double needed = steady_periods_needed(m_max, b, w0);
     const bool step = sw.mode == "step";
-    const auto whole = [](double v) {
-        char t[64];
-        if (!(v < 1e15)) // beyond a double's whole numbers: no run is that long anyway
-            return number_text(v);
-        std::snprintf(t, sizeof t, "%.0f", v);
-        return std::string(t);
-    };
     // A damping too weak to reach a steady state within the extension is refused by
     // check_measurement (steady_extension_refusal) before anything is relaxed.
     const SwitchPeriods ran = switch_periods(sw, needed);
@@ -146,7 +139,7 @@ MeasureResult run_switch(const MeasureInput& in) {
                                  " to " + number_text(after)
                            : std::string()) +
                       " periods: the state before a switch is steady only after " +
-                      number_text(kSteadyDampingTimes) + " m_max / b = " + whole(needed) +
+                      number_text(kSteadyDampingTimes) + " m_max / b = " + whole_text(needed) +
                       " periods (m_max = " + number_text(m_max) + ", b = " + number_text(b) +
                       "); set them at least that long to run exactly what you ask";
     if (!steady_note.empty())
@@ -174,7 +167,8 @@ MeasureResult run_switch(const MeasureInput& in) {
                      "switch: runs of %.4g and %.4g MD steps (%s and %s periods of drive.omega at "
                      "%.0f steps per period%s)\n",
                      total * steps_per_period, (step ? total : before) * steps_per_period,
-                     whole(total).c_str(), whole(step ? total : before).c_str(), steps_per_period,
+                     whole_text(total).c_str(), whole_text(step ? total : before).c_str(),
+                     steps_per_period,
                      steps_per_period > on.dynamics.steps_per_period
                          ? ", more than dynamics.steps_per_period: the step is kept stable "
                            "for the damping and the stiffest contact"
@@ -293,8 +287,8 @@ MeasureResult run_switch(const MeasureInput& in) {
         // An upper error many times the time: F1 crossed the threshold again long after.
         const auto loose = [&](const char* n) {
             const std::string k = n;
-            const double t = summary[k + "_periods"].get<double>();
-            return t > 0.0 && summary[k + "_error_upper_periods"].get<double>() > 5.0 * t;
+            return loose_time(summary[k + "_periods"].get<double>(),
+                              summary[k + "_error_upper_periods"].get<double>());
         };
         const auto time_of = [&](const char* n) {
             const std::string k = n;
@@ -327,6 +321,8 @@ MeasureResult run_switch(const MeasureInput& in) {
             floor_note += " (^ an upper error over 5 times the time: F1 crossed the threshold "
                           "again long after, so the time is its first crossing and may be much "
                           "later; see t_s*_last_crossing_periods)";
+        const std::string failed_note =
+            failed.empty() ? "" : " [steady-state check failed: " + failed + "]";
         // The threshold's first crossing, without an error: what b = 0 has instead of a time.
         const auto crossing = [&](const SwitchingTime& ts) {
             return ts.t > 0.0 ? number_text(ts.t / period) : std::string("none");
@@ -338,17 +334,14 @@ MeasureResult run_switch(const MeasureInput& in) {
                         on.dynamics.damping, f_on, f_off, f_on / f_off,
                         switches ? time_of("t_s1").c_str() : "none (nothing switches)",
                         switches ? time_of("t_s2").c_str() : "none", floor_note.c_str(), wall,
-                        extended ? " (runs extended to 10 m_max / b)" : "",
-                        failed.empty() ? ""
-                                       : (" [steady-state check failed: " + failed + "]").c_str());
+                        extended ? " (runs extended to 10 m_max / b)" : "", failed_note.c_str());
         else
-            std::printf(
-                "switch (b = 0): F1 on %.4g, off %.4g sigma (ratio %.4g); no switching "
-                "times (without damping no state before the switch is steady); the "
-                "threshold's first crossings, in periods after t*: on->off %s, off->on "
-                "%s; %.1f s%s\n",
-                f_on, f_off, f_on / f_off, crossing(ts1).c_str(), crossing(ts2).c_str(), wall,
-                failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
+            std::printf("switch (b = 0): F1 on %.4g, off %.4g sigma (ratio %.4g); no switching "
+                        "times (without damping no state before the switch is steady); the "
+                        "threshold's first crossings, in periods after t*: on->off %s, off->on "
+                        "%s; %.1f s%s\n",
+                        f_on, f_off, f_on / f_off, crossing(ts1).c_str(), crossing(ts2).c_str(),
+                        wall, failed_note.c_str());
         // Where there is no switching time (b = 0, nothing switches, a threshold never crossed)
         // its keys are null, as the sweep's cells are nan: never a number that reads as a time.
         for (const auto& [name, ts] : {std::pair{"t_s1", ts1}, std::pair{"t_s2", ts2}}) {
@@ -450,7 +443,8 @@ MeasurementEntry switch_measurement() {
         return [has_time, k](const nlohmann::json& r) {
             if (!has_time(r, k))
                 return static_cast<double>(NAN);
-            return r.value(k + "_error_upper_periods", 0.0) > 5.0 * r[k + "_periods"].get<double>()
+            return loose_time(r[k + "_periods"].get<double>(),
+                              r.value(k + "_error_upper_periods", 0.0))
                        ? 1.0
                        : 0.0;
         };

@@ -21,6 +21,16 @@ inline std::string number_text12(double v) {
     return b;
 }
 
+// A whole number of periods or steps as a message shows it ("23714087"), or number_text where
+// a double no longer counts whole numbers (beyond 1e15 no run is that long anyway).
+inline std::string whole_text(double v) {
+    if (!(v < 1e15))
+        return number_text(v);
+    char b[32];
+    std::snprintf(b, sizeof b, "%.0f", v);
+    return b;
+}
+
 // The shortest text that reads back as the same double (1e-07, not 9.9999999999999995e-08):
 // a value grains writes into a --set of its own, which messages then show as typed.
 inline std::string exact_text(double v) {

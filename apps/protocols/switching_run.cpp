@@ -82,15 +82,12 @@ std::string steady_extension_refusal(const Scene& sc, double m_max) {
         needed > sw.before_periods || (sw.mode == "step" && needed > sw.after_periods);
     if (!too_short || needed <= kMaxSteadyExtensionPeriods)
         return "";
-    char whole[64];
-    std::snprintf(whole, sizeof whole, "%.0f", needed);
     return "= " + number_text(b) + " gives the heaviest grains (m_max = " + number_text(m_max) +
            ") a damping time m_max / b of " + number_text(m_max / b / period) +
            " periods of drive.omega = " + number_text(w0) +
            ": a steady state before the switch needs switch.before_periods (and a step's "
            "switch.after_periods) of at least " +
-           number_text(kSteadyDampingTimes) +
-           " m_max / b = " + (needed < 1e15 ? std::string(whole) : number_text(needed)) +
+           number_text(kSteadyDampingTimes) + " m_max / b = " + whole_text(needed) +
            " periods, more than the " + number_text(kMaxSteadyExtensionPeriods) +
            " the switch extends to by itself; set them that long, or raise dynamics.damping to "
            "at least " +

@@ -44,6 +44,13 @@ inline constexpr double kMaxSteadyExtensionPeriods = 1e6;
 // whole period; 0 when b <= 0 (no damping time: nothing can be asked).
 double steady_periods_needed(double m_max, double damping, double omega0);
 
+// A switching time whose upper error is over this many times itself is loose: F1 crossed the
+// threshold again long after, so the time is in effect a lower bound (the printed "^").
+inline constexpr double kLooseUpperError = 5.0;
+inline bool loose_time(double t, double upper_error) {
+    return t > 0.0 && upper_error > kLooseUpperError * t;
+}
+
 // Why a switch of this scene (its heaviest grain's mass m_max) cannot reach a steady state
 // within kMaxSteadyExtensionPeriods where its runs are shorter than that needs: the text of a
 // refusal of dynamics.damping ("= 1e-07 gives ..."), or "" when it can.
