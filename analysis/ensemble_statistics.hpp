@@ -5,6 +5,7 @@
 // the melt) from the error. tests/test_ensemble_statistics.cpp checks the error's coverage.
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -15,7 +16,8 @@ struct MeanError {
     std::size_t n = 0;
 };
 
-// The sample mean and s / sqrt(n) (s with n - 1); one value: error 0.
+// The sample mean and s / sqrt(n) (s with n - 1); one value has no error: NaN, never a 0 that
+// would read as exact.
 inline MeanError mean_and_stderr(const std::vector<double>& v) {
     MeanError r;
     r.n = v.size();
@@ -28,7 +30,8 @@ inline MeanError mean_and_stderr(const std::vector<double>& v) {
     double s2 = 0.0;
     for (double x : v)
         s2 += (x - r.mean) * (x - r.mean);
-    r.stderr_ = v.size() > 1 ? std::sqrt(s2 / (n - 1.0) / n) : 0.0;
+    r.stderr_ =
+        v.size() > 1 ? std::sqrt(s2 / (n - 1.0) / n) : std::numeric_limits<double>::quiet_NaN();
     return r;
 }
 

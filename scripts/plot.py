@@ -206,6 +206,11 @@ def _hidden_under(line, others, ax):
     for other in others:
         if other is line or not other.get_visible():
             continue
+        # The same thing drawn again (each curve's linear-response crosses) does not hide it:
+        # the entry stands for both.
+        if (other.get_marker(), other.get_color(), other.get_linestyle()) == \
+                (line.get_marker(), line.get_color(), line.get_linestyle()):
+            continue
         # Only what is drawn over it hides it: a higher zorder, or the same one and later.
         if (other.get_zorder(), order.get(id(other), -1)) < (line.get_zorder(),
                                                              order.get(id(line), -1)):
@@ -1187,7 +1192,13 @@ def gain_curves(d):
     n = s["curves"]
     md = [not curve_is_linear(d, i, s) for i in range(n)]
     x = [r["value"] for r in rows(os.path.join(d, "curve0", "sweep.csv"))]
-    shifts, dodge_text = dodges(x, n) if sum(md) > 1 else ([None] * n, "")
+    # Curves that coincide (below 1% apart: the title says so) are drawn as rings on top of
+    # each other, not dodged: fanned out, they would read as different.
+    far = s.get("largest_relative_difference", {})
+    coincide = (n > 1 and isinstance(far.get("relative"), (int, float))
+                and far["relative"] < 0.01)
+    shifts, dodge_text = (dodges(x, n) if sum(md) > 1 and not coincide
+                          else ([None] * n, ""))
     reference = False
     for i in range(n):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
@@ -1207,13 +1218,14 @@ def gain_curves(d):
     ax.set_ylabel(GAIN + ("\n(" + EXACT + ")" if all(curve_is_linear(d, i, s)
                                                       for i in range(s["curves"])) else ""))
     log_scale(ax, "y")
-    legend(ax, title=("each curve after the first " + dodge_text + ", to keep the bars apart")
+    legend(ax, title=("the k-th curve after the first " + dodge_text + ", to keep the bars apart"
+                      if n > 2 else
+                      "each curve after the first " + dodge_text + ", to keep the bars apart")
            if dodge_text else None, title_fontsize=6)
     title = sweep_title(s, rows(os.path.join(d, "curve0", "sweep.csv")), MEASURED["gain"])
     # Curves closer than a marker's size lie on top of each other: the title says so, and by
     # how much they differ, so that one visible curve is not read as one run.
-    far = s.get("largest_relative_difference", {})
-    if s["curves"] > 1 and isinstance(far.get("relative"), (int, float)) and far["relative"] < 0.01:
+    if coincide:
         title += (f"; the {s['curves']} curves coincide: they differ by at most "
                   f"{far['relative']:.2g} (relative)")
     ax.set_title(title, fontsize=9)
@@ -1240,9 +1252,11 @@ def switch(d):
             for key, c, lab in (("F1_on", "C2", "on"), ("F1_off", "C4", "off")):
                 ax.axhline(s[key], ls="-.", c=c, lw=0.8,
                            label=f"$F_{{1,{lab}}}$ = {s[key]:.3g} ({lab} level before $t^*$)")
+            marks = s.get("switching_times_defined") is not False and any(
+                (s.get(f"{k}_periods") or -1) > 0 for k in ("t_s1", "t_s2"))
             ax.axhline(thr, ls=":", c="gray",
                        label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}" +
-                       "\n(the $t_s$ marks drawn just above and below it)")
+                       ("\n(the $t_s$ marks drawn just above and below it)" if marks else ""))
             # Each switching time on the threshold, with its error: below t_s (window, hop,
             # threshold) and above it (hop, threshold, band), or +- their sum in older folders.
             # The two bars are drawn just above and below the threshold (a factor 1.25 on the
@@ -1296,9 +1310,12 @@ def switch(d):
             return f"${ts:.3g}_{{-{lo:.2g}}}^{{+{up:.2g}}}$" + mark
 
         idle = s.get("switches") is False
-        undefined = s.get("switching_times_defined") is False  # b = 0: nothing decays
+        # b = 0: nothing decays; or the two levels are not told apart within their errors.
+        undefined = s.get("switching_times_defined") is False
         ax.set_title(f"b = {s['damping']:g}: " + (
             "nothing switches: F1 on <= off, no switching times" if idle else
+            "switching times not defined (the on and off levels are not told apart within "
+            "their errors)" if undefined and s.get("levels_resolved") is False else
             "switching times not defined (nothing decays: no steady state before $t^*$)"
             if undefined else
             f"$\\omega_0 t_s/2\\pi$ = {ts_text('t_s1')} (on->off), {ts_text('t_s2')} (off->on)"),
@@ -1656,7 +1673,7 @@ def gain_ratio(d):
 def dodges(values, n, width=0.018):
     """n functions that move a swept value slightly to the right (the k-th series by k times
     width of the axis' span, in decades when the values are all positive, so the same on a log
-    axis at every value; the first series stays where it is): each series drawn beside the
+    axis at every value; the first series stays where it is; the text says the k-th's shift): each series drawn beside the
     others instead of on top of them, never to the left of its value, so a run that starts at
     a value (a new contact network) still starts there. Returns (shifts, what the legend says)."""
     v = sorted({x for x in values if isinstance(x, (int, float)) and math.isfinite(x)})
@@ -1665,11 +1682,15 @@ def dodges(values, n, width=0.018):
     if v[0] > 0:
         span = max(math.log10(v[-1] / v[0]), 0.5)
         f = [10.0 ** (k * width * span) for k in range(n)]
+        step = f"{100 * (f[1] - 1):.2g}%"
         return ([None] + [lambda x, q=q: x * q for q in f[1:]],
-                f"drawn {100 * (f[1] - 1):.2g}% to the right of its value")
+                f"drawn {step} to the right of its value" if n == 2 else
+                f"drawn a factor {f[1]:.3g}$^k$ to the right of its value, k = 1 to {n - 1}")
     span = (v[-1] - v[0]) or abs(v[0]) or 1.0
+    step = f"{width:.1%} of the span"
     return ([None] + [lambda x, o=k * width * span: x + o for k in range(1, n)],
-            f"drawn {width:.1%} of the span to the right of its value")
+            f"drawn {step} to the right of its value" if n == 2 else
+            f"drawn k x {step} to the right of its value, k = 1 to {n - 1}")
 
 
 def _common(s, data, key):
@@ -1793,7 +1814,10 @@ def switch_sweep(d):
               file=sys.stderr)
     # b = 0: no steady level before the switch, so the crossings are not switching times.
     # (On a log axis, where b = 0 cannot be drawn, the off-axis note below names it.)
+    # Levels not told apart within their errors (a drive far from the band): no threshold.
     nodef = [r for r in data if _ok(r) and not no_switch(r) and undefined_times(r)]
+    apart = [r for r in nodef if r.get("levels_resolved", 1) == 0]
+    nodef = [r for r in nodef if r.get("levels_resolved", 1) != 0]
     on_axis = [r for r in nodef if r["value"] > 0 or not any(
         _ok(q) and q["value"] > 0 for q in data)]
     for i, r in enumerate(on_axis):
@@ -1802,6 +1826,13 @@ def switch_sweep(d):
     if nodef:
         at = ", ".join(f"{r['value']:g}" for r in nodef)
         print(f"plot: switch_sweep: switching times not defined at {at} (no damping): no time "
+              "drawn", file=sys.stderr)
+    for i, r in enumerate(apart):
+        ax.axvline(r["value"], ls="--", c="0.6", lw=1.2,
+                   label=None if i else "on and off levels not told apart: no $t_s$")
+    if apart:
+        at = ", ".join(f"{r['value']:g}" for r in apart)
+        print(f"plot: switch_sweep: the on and off levels are not told apart at {at}: no time "
               "drawn", file=sys.stderr)
     # A point whose steady-state check failed (a level still drifting before the switch).
     unsteady = [r for r in data if _ok(r) and r.get("steady_state_passed", 1) == 0 and
@@ -2157,7 +2188,7 @@ def random_band(ax, value, colour="0.5", label=None):
     band of one standard error."""
     if not isinstance(value, dict) or "mean" not in value:
         return
-    m, e = value["mean"], value.get("stderr", 0.0)
+    m, e = value["mean"], value.get("stderr") or 0.0  # null: one initial condition, no band
     ax.axhline(m, ls=":", lw=1, color=colour, label=label)
     if e > 0:
         ax.axhspan(m - e, m + e, color=colour, alpha=0.15, lw=0)
@@ -2235,7 +2266,7 @@ def nkkvst(d):
         if isinstance(rp, dict) and "mean" in rp:
             random_band(ax, rp, st["color"], label="_random " + c["label"])
             randoms.append(rp["mean"])
-            random_errors.append(rp.get("stderr", 0.0) > 1e-9 * abs(rp["mean"]))
+            random_errors.append((rp.get("stderr") or 0.0) > 1e-9 * abs(rp["mean"]))
         if has_phi:
             draw_bins(axp, t, [r["phi"] for r in pts], [r["phi_stderr"] for r in pts], ics, full,
                       ls, st, c["label"])
@@ -2285,9 +2316,10 @@ def nkkvst(d):
             t = "%+.3f" % v
             return "0.000" if t in ("+0.000", "-0.000") else t
         ax.set_title("final, umbrella $-$ cooling (paired): " + "; ".join(
-            "n = %d: %s $\\pm$ %.3f" % (p["knobs_per_grain"],
-                                        signed(p["umbrella_minus_cooling"]["mean"]),
-                                        p["umbrella_minus_cooling"]["stderr"]) for p in pairs),
+            "n = %d: %s%s" % (p["knobs_per_grain"], signed(p["umbrella_minus_cooling"]["mean"]),
+                              "" if p["umbrella_minus_cooling"]["stderr"] is None  # one pair
+                              else " $\\pm$ %.3f" % p["umbrella_minus_cooling"]["stderr"])
+            for p in pairs),
             fontsize=7)
     if has_phi:
         axp.set_ylabel(PHI)
@@ -2349,9 +2381,10 @@ def crystallize(d):
         log_scale(ax, "x")
     rp = s.get("random_placement_final_nkk_over_n")
     if isinstance(rp, dict):
-        e = rp.get("stderr", 0.0)
+        e = rp.get("stderr")
         # Every periodic Voronoi graph of N points has 3N edges: the value is then one number.
-        err = f" $\\pm$ {e:.2g}" if e > 1e-9 * abs(rp["mean"]) else " (the same on every graph)"
+        err = (" (one graph: no error)" if e is None else
+               f" $\\pm$ {e:.2g}" if e > 1e-9 * abs(rp["mean"]) else " (the same on every graph)")
         random_band(axs[0], rp, "C1", label=f"random placement on the final graphs: "
                                             f"{rp['mean']:.3f}{err}")
     for ax in axs:

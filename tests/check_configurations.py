@@ -86,6 +86,17 @@ def check_file(binary, path, trajectory=False):
     assert m and int(m.group(1)) == grains_n[-1], f"{path}: grains nkk says {out!r}"
     knobbed = sum(1 for r in frames[-1][1] if r[0] == "K")
     assert int(m.group(2)) == knobbed, out
+    # The last frame written back by ASE (its own species column first, 8 decimals) is read by
+    # grains nkk to the same count.
+    back = path + ".ase.xyz"
+    ase.io.write(back, read[-1], format="extxyz")
+    with open(back) as f:
+        f.readline()
+        assert not f.readline().split("Properties=")[1].startswith("type:"), "not reordered"
+    again = grains(binary, "nkk", back, "--out", os.path.join(os.path.dirname(back), "ase_nkk"))
+    nkk = re.search(r"N_kk = (\d+)", out), re.search(r"N_kk = (\d+)", again)
+    assert nkk[0] and nkk[1] and nkk[0].group(1) == nkk[1].group(1), f"{out!r} and {again!r}"
+    os.remove(back)
     return knobbed
 
 

@@ -1878,3 +1878,66 @@ def test_switch_sweep_marks_a_loose_time_as_a_lower_bound(tmp_path):
     assert marks[0].get_ydata()[0] > 0.1 / 1e-3
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any(t.startswith("loose") and "lower bound" in t for t in texts), texts
+
+
+def test_gain_curves_that_coincide_are_not_dodged_and_keep_the_linear_entry(tmp_path):
+    # FFT_DeltaDepend: four MD curves that differ by 6.7e-6 were fanned out by 4.9% per curve
+    # (the fourth 15% off its value) while the title said they coincide, and the linear-response
+    # entry was dropped (each curve's crosses lay under the next curve's).
+    d = str(tmp_path)
+    gain_curve_folders(d, [0.05, 0.1, 0.2, 0.29], n=4)
+    for i in range(4):
+        write_json(os.path.join(d, f"curve{i}", "summary.json"), {"method": "md"})
+        path = os.path.join(d, f"curve{i}", "sweep.csv")
+        data = list(csv.reader(open(path)))
+        data[0].insert(4, "gain_linear")
+        for r in data[1:]:
+            r.insert(4, "0.5")
+        write_csv(path, data[0], data[1:])
+    j = {"curves": 4, "labels": ["a", "b", "c", "d"], "over": "pressure.target",
+         "x_axis": P_AXIS, "title": "G vs p", "png": "gain_curves.png",
+         "largest_relative_difference": {"relative": 6.7e-6, "value": 0.1}}
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.gain_curves(d).axes[0]
+    xs = [list(c.lines[0].get_xdata()) for c in ax.containers]
+    assert all(x == [0.05, 0.1, 0.2, 0.29] for x in xs), xs
+    assert ax.get_legend().get_title().get_text() == "", ax.get_legend().get_title().get_text()
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert sum(t.startswith("linear response") for t in texts) == 1, texts
+    # Curves that differ are dodged, and the legend gives the k-th curve's own shift.
+    j["largest_relative_difference"] = {"relative": 0.3, "value": 0.1}
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.gain_curves(d).axes[0]
+    xs = [list(c.lines[0].get_xdata()) for c in ax.containers]
+    steps = [xs[k][0] / xs[0][0] for k in range(4)]
+    assert steps[1] > 1 and abs(steps[3] - steps[1] ** 3) < 1e-9, steps
+    title = ax.get_legend().get_title().get_text()
+    assert "k-th curve" in title and "k = 1 to 3" in title, title
+
+
+def test_a_switch_without_times_draws_no_time_marks_and_says_why(tmp_path):
+    # Levels not told apart within their errors (a drive far above the band): no switching
+    # times, the title says why, and the threshold's entry promises no t_s marks.
+    d = str(tmp_path)
+    make_switch(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j.update({"switching_times_defined": False, "levels_resolved": False,
+              "t_s1_periods": None, "t_s2_periods": None, "switches": True})
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.switch(d).axes[-1]
+    assert "not told apart" in ax.get_title().replace("\n", " "), ax.get_title()
+    texts = [t.get_text() for a in plot.switch(d).axes if a.get_legend()
+             for t in a.get_legend().get_texts()]
+    assert not any("t_s$ marks" in t for t in texts), texts
+
+
+def test_one_initial_condition_draws_no_error_band_and_says_so(tmp_path):
+    # With one initial condition grains writes the standard errors as null (not 0).
+    d = str(tmp_path)
+    make_crystallize(d, ics=1)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["random_placement_final_nkk_over_n"] = {"mean": 0.22, "stderr": None}
+    write_json(os.path.join(d, "summary.json"), j)
+    fig = plot.crystallize(d)
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("random placement" in t and "no error" in t for t in texts), texts

@@ -268,6 +268,39 @@ TEST(CliEndToEnd, ASwitchWhoseOnIsNotAboveOffIsFlagged) {
     fs::remove_all(d);
 }
 
+// Driven far above the band (omega0 = 1e3), both levels lie at the noise floor and their ratio
+// (3.2) is within their errors (92% and 220%): no threshold lies between them, so there are no
+// switching times (the crossings kept apart), as at b = 0, and the line and stderr say why.
+TEST(CliEndToEnd, ASwitchWhoseLevelsAreNotToldApartHasNoTimes) {
+    const fs::path d = scratch("switch_noise");
+    ASSERT_EQ(run_cli({"switch", "--set", "drive.omega=1e3", "--set", "dynamics.damping=0.1",
+                       "--threads", "1", "--no-plot", "--out", (d / "o").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const nlohmann::json j = read_json(d / "o" / "summary.json");
+    const double ratio = j["F1_on"].get<double>() / j["F1_off"].get<double>();
+    EXPECT_GT(ratio, 1.0); // the on level is above: not the nothing-switches case
+    EXPECT_LT(std::log(ratio), j["F1_on_error"].get<double>() + j["F1_off_error"].get<double>());
+    EXPECT_FALSE(j["levels_resolved"].get<bool>());
+    EXPECT_FALSE(j["switching_times_defined"].get<bool>());
+    for (const char* k : {"t_s1_periods", "t_s2_periods", "t_s1_error_periods"})
+        EXPECT_TRUE(j[k].is_null()) << k << ": " << j[k];
+    EXPECT_TRUE(j["t_s1_first_crossing_periods"].is_number());
+    const std::string log = slurp(d / "log");
+    EXPECT_NE(log.find("not told apart"), std::string::npos) << log;
+    EXPECT_NE(log.find("no switching times"), std::string::npos) << log;
+    // The device's own switch tells its levels apart (ln ratio 4.8 against errors of 0.01).
+    ASSERT_EQ(
+        run_cli({"switch", "--threads", "1", "--no-plot", "--out", (d / "p").string()}, d / "log2"),
+        0)
+        << slurp(d / "log2");
+    const nlohmann::json k = read_json(d / "p" / "summary.json");
+    EXPECT_TRUE(k["levels_resolved"].get<bool>());
+    EXPECT_TRUE(k["t_s1_periods"].is_number());
+    fs::remove_all(d);
+}
+
 TEST(CliEndToEnd, SwitchReportsAFallback) {
     // A0 = 3e-7 is 10x above A0* of the state at p = 1e-6 (~3e-8): the fixed network gives way
     // long before t*, and the report must keep that fallback across the switch's resize. (The
@@ -598,6 +631,27 @@ TEST(CliEndToEnd, CrystallizeCoolsAndTheLiquidIsRandom) {
     EXPECT_NEAR(got, expected, std::max(4.0 * se, 0.05));
 }
 
+// One initial condition has no standard error: null in summary.json (not 0, which reads as
+// exact), nan in a sweep's cells, and the report says so once instead of printing +- 0.
+TEST(CliEndToEnd, OneInitialConditionHasNoStandardError) {
+    const fs::path d = scratch("crystallize_one");
+    std::vector<std::string> a =
+        crystallize_args({"crystallize.initial_conditions=1", "crystallize.melt_time=100",
+                          "crystallize.sample_every=100", "crystallize.max_time=100"});
+    a.insert(a.end(), {"--threads", "1", "--no-plot", "--out", (d / "o").string()});
+    ASSERT_EQ(run_cli(a, d / "log"), 0) << slurp(d / "log");
+    const nlohmann::json j = read_json(d / "o" / "summary.json");
+    for (const char* k : {"liquid_nkk_over_n", "final_nkk_over_n", "final_packing_fraction",
+                          "final_psi6", "random_placement_final_nkk_over_n"}) {
+        EXPECT_TRUE(j[k]["mean"].is_number()) << k;
+        EXPECT_TRUE(j[k]["stderr"].is_null()) << k << ": " << j[k];
+    }
+    const std::string log = slurp(d / "log");
+    EXPECT_NE(log.find("one initial condition: no standard errors"), std::string::npos) << log;
+    EXPECT_EQ(log.find("+- 0.0000"), std::string::npos) << log;
+    fs::remove_all(d);
+}
+
 // How far compaction lags cooling, from the summary, against the same number recomputed from
 // the two CSVs: phi at the first cooling sample with T < 1e-4, over the last sample's phi.
 TEST(CliEndToEnd, CrystallizeColdPackingFractionIsTheCsvsOwn) {
@@ -668,7 +722,10 @@ TEST(CliEndToEnd, CrystallizeRefusesBadKnobsAndBudgets) {
              {"knobs.n=4", "knobs.n"},
              {"crystallize.max_time=0", "crystallize.max_time"},
              {"crystallize.max_time=-1", "crystallize.max_time"},
-             {"crystallize.start_temperature=1e10", "crystallize.start_temperature"}}) {
+             {"crystallize.start_temperature=1e10", "crystallize.start_temperature"},
+             // At or above the start, cooling would stop at once and call the liquid cooled.
+             {"crystallize.stop_temperature=2e-3", "crystallize.stop_temperature"},
+             {"crystallize.stop_temperature=1e-3", "crystallize.stop_temperature"}}) {
         const fs::path d = scratch("crystallize_refuse");
         std::vector<std::string> a = crystallize_args({set});
         a.insert(a.end(), {"--out", (d / "o").string()});

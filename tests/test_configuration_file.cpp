@@ -163,6 +163,34 @@ TEST(ConfigurationFile, RefusesMixedKnobOffsets) {
     EXPECT_THROW(configuration_of(st, 1.0), std::invalid_argument);
 }
 
+// ASE writes a file back with its own species column first and the others after it, 8 decimals:
+// the columns are found by name, the rest ignored.
+TEST(ConfigurationFile, ReadsColumnsInAnyOrderWithOthersBeside) {
+    const std::string head = "Lattice=\"6 0 0 0 4 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+                             "type:S:1:diameter:R:1:radius:R:1:masses:R:1:theta:R:1:knobs:I:1 "
+                             "pbc=\"T F F\" walls=\"y\" knob_offset=0.5\n";
+    const Configuration c =
+        parse_configuration("1\n" + head + "X 1.5 1 0 L 1 0.5 0.1 0.25 0\n", "f.xyz");
+    ASSERT_EQ(c.size(), 1u);
+    EXPECT_EQ(c.grains[0].species, "L");
+    EXPECT_EQ(c.grains[0].x, 1.5);
+    EXPECT_EQ(c.grains[0].mass, 0.1);
+    EXPECT_EQ(c.grains[0].theta, 0.25);
+    // A radius written to 8 decimals of a diameter of 1/3 is half of it.
+    EXPECT_NO_THROW(parse_configuration(
+        "1\n" + head + "X 1.5 1 0 L 0.33333333 0.16666667 0.1 0.25 0\n", "f.xyz"));
+    const std::string no_theta = "Lattice=\"6 0 0 0 4 0 0 0 1\" Properties=type:S:1:pos:R:3:"
+                                 "diameter:R:1:radius:R:1:masses:R:1:knobs:I:1 pbc=\"T F F\" "
+                                 "walls=\"y\" knob_offset=0.5\n";
+    try {
+        parse_configuration("1\n" + no_theta + "L 1 1 0 1 0.5 0.1 0\n", "f.xyz");
+        ADD_FAILURE() << "a file without theta was read";
+    } catch (const ConfigurationError& e) {
+        EXPECT_NE(std::string(e.what()).find("f.xyz:2: Properties must hold"), std::string::npos)
+            << e.what();
+    }
+}
+
 TEST(ConfigurationFile, RefusesMalformedFilesNamingTheLine) {
     const std::string head = "Lattice=\"6 0 0 0 4 0 0 0 1\" Properties=species:S:1:pos:R:3:"
                              "diameter:R:1:radius:R:1:mass:R:1:theta:R:1:knobs:I:1 pbc=\"T F F\" "

@@ -16,7 +16,7 @@ TEST(EnsembleStatistics, MeanAndStandardErrorClosedForm) {
     EXPECT_DOUBLE_EQ(m.mean, 2.5);
     EXPECT_DOUBLE_EQ(m.stderr_, std::sqrt((2.25 + 0.25 + 0.25 + 2.25) / 3.0 / 4.0));
     EXPECT_EQ(m.n, 4u);
-    EXPECT_EQ(mean_and_stderr({7.0}).stderr_, 0.0);
+    EXPECT_TRUE(std::isnan(mean_and_stderr({7.0}).stderr_)); // one value: no error, not 0
     EXPECT_THROW(paired_difference({1.0}, {1.0, 2.0}), std::invalid_argument);
 }
 

@@ -171,6 +171,12 @@ TEST(Input, ImpossibleMeasurementsAreRefusedUpFront) {
         {{"switch.window_periods=5000"}, Measurement::switching, "'switch.window_periods'"},
         {{"switch.window_periods=0.1"}, Measurement::switching, "'switch.window_periods'"},
         {{"switch.hop_periods=1000"}, Measurement::switching, "'switch.hop_periods'"},
+        // Below one sample (1/256 period at the default sampling) a hop was one sample, silently.
+        {{"switch.hop_periods=1e-9"}, Measurement::switching, "below one sample"},
+        // Far above every mode the drive is what is out of place, not the damping it names.
+        {{"drive.omega=1e9"},
+         Measurement::switching,
+         "'drive.omega' = 1e+09 lies above every mode"},
         {{"gain.p_off=0"}, Measurement::switching, "'gain.p_off'"},
         {{"drive.amplitude=0"}, Measurement::switching, "'drive.amplitude'"},
         {{"vacf.duration=0.01"}, Measurement::vacf, "'vacf.duration'"},
@@ -666,6 +672,18 @@ TEST(Input, ASweepWhosePointsAllAgreeSaysTheKeyChangedNothing) {
     EXPECT_EQ(r.err.find("every point gave the same"), std::string::npos) << r.err;
     EXPECT_FALSE(nlohmann::json::parse(std::ifstream(out / "summary.json"))
                      .contains("every_point_the_same"));
+    EXPECT_EQ(r.err.find("repeats"), std::string::npos) << r.err;
+    fs::remove_all(out);
+    // A value given twice is run twice and said (it was silent); a read-back point's time is not
+    // the sweep's.
+    const Cli twice = run_cli(
+        "sweep --over pressure.target --values 0.1,0.05,0.1 --no-plot --out " + out.string());
+    EXPECT_EQ(twice.rc, 0) << twice.err;
+    EXPECT_HAS(twice.err, "sweep --values repeats 0.1 (2 times)");
+    const Cli again = run_cli(
+        "sweep --over pressure.target --values 0.1,0.05,0.1 --no-plot --resume " + out.string());
+    EXPECT_EQ(again.rc, 0) << again.err;
+    EXPECT_HAS(again.out, "3 points, all read back from the checkpoint");
     fs::remove_all(out);
 }
 

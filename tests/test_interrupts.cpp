@@ -253,6 +253,14 @@ TEST(Interrupts, NestedCrystallisationOfAFigureResumesFromTheFiguresFolder) {
                                  base, "curve0/crystallize_checkpoint.json", {"nkkvst.csv"});
     const json s = json::parse(slurp(base / "cut" / "summary.json"));
     EXPECT_EQ(s.value("status", ""), "finished") << "the resumed figure's summary is a result";
+    // The line names the figure's folder, which keeps the curves before this one, and then
+    // this curve's own (it named only the curve's, as if the others were lost).
+    const std::string log = slurp(base / "cut.log");
+    EXPECT_NE(log.find("the figure's finished curves are kept in '" + (base / "cut").string() +
+                       "', this curve's finished initial conditions in '" +
+                       (base / "cut" / "curve").string()),
+              std::string::npos)
+        << log;
     fs::remove_all(base);
 }
 

@@ -375,6 +375,8 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
                 op.sets.insert(op.sets.end(), vars[i].begin(), vars[i].end());
                 op.out = (std::filesystem::path(o.out) / curves[i]).string();
                 op.resume = o.resume && std::filesystem::exists(op.out + "/sweep_checkpoint.json");
+                op.part_of =
+                    "the finished curves of figure " + name + " are kept in '" + o.out + "'";
                 nlohmann::json ex = extra;
                 ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
                 // Its own plot shows this curve alone: titled by it, not by the figure's
@@ -388,8 +390,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
                                                             : ex["label"].get<std::string>()) +
                     " (" + curves[i] + " of " + name + keys + ")";
                 // Each curve's lines (its on/off ratios among them) under its own heading.
-                std::printf("curve %s (%s):\n", ex["label"].get<std::string>().c_str(),
-                            curves[i].c_str());
+                std::printf("curve %s:\n", ex["title"].get<std::string>().c_str());
                 run_measurement_sweep(op, figure_sweep(base, "gain"), ex);
             });
         } catch (const PartialFailure& e) {

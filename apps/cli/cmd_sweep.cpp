@@ -397,6 +397,23 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
         throw SceneError(base.label() + ": key '" + w.values_key + "'" +
                          (what.rfind("--values", 0) == 0 ? what.substr(8) : ": " + what));
     }
+    // A value given twice is run twice (a check of determinism is a use), but rows that repeat
+    // are seldom meant: said once, naming the values.
+    {
+        std::map<double, int> seen;
+        for (double v : values)
+            ++seen[v];
+        std::string twice;
+        for (const auto& [v, n] : seen)
+            if (n > 1)
+                twice += (twice.empty() ? "" : ", ") + exact_text(v) + " (" + std::to_string(n) +
+                         " times)";
+        if (!twice.empty() && partition::is_root())
+            std::fprintf(stderr,
+                         "grains: warning: sweep --values repeats %s: each is run, and its rows "
+                         "repeat\n",
+                         twice.c_str());
+    }
     const std::vector<Scene> scenes = sweep_scenes(t.text, t.source, o.sets, w.over, values);
     const bool refine = !w.refine.empty();
     SweepRows rows(table, table.columns_for(scenes), refine);
@@ -473,13 +490,16 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                            {"values", values},          {"checkpoint", "sweep_checkpoint.json"}};
     head.update(extra);
     kept.arm("the sweep over " + w.over,
-             KeptParts::listed(head, "points", [values](std::size_t i, const nlohmann::json& r) {
-                 nlohmann::json p = r;
-                 if (i < values.size()) // a refinement point keeps its own value
-                     p["value"] = values[i];
-                 p.erase("contact_network");
-                 return p;
-             }));
+             KeptParts::listed(head, "points",
+                               [values](std::size_t i, const nlohmann::json& r) {
+                                   nlohmann::json p = r;
+                                   if (i < values.size()) // a refinement point keeps its own value
+                                       p["value"] = values[i];
+                                   p.erase("contact_network");
+                                   return p;
+                               }),
+             o.part_of.empty() ? ""
+                               : o.part_of + ", this curve's finished points in '" + o.out + "'");
     SweepParts parts;
     parts.done = [&kept](std::size_t i) { return kept.finished(i); };
     for (std::size_t i = 0; i < values.size(); ++i)
@@ -802,7 +822,17 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                          w.over.c_str(), m.name.c_str());
     }
     const std::size_t n_points = pts.size() + refine_points.size();
-    std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", n_points, wall, o.threads);
+    // Points read back from a checkpoint cost this run nothing: the time is the others'.
+    const std::size_t read_back = kept.resumed();
+    if (read_back == 0)
+        std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", n_points, wall, o.threads);
+    else if (read_back >= n_points)
+        std::printf("sweep: %zu points, all read back from the checkpoint (%.2f s)\n", n_points,
+                    wall);
+    else
+        std::printf("sweep: %zu points (%zu read back from the checkpoint), the others in %.2f "
+                    "s on %d thread(s)\n",
+                    n_points, read_back, wall, o.threads);
     if (!o.out.empty()) {
         open_out_dir(o.out);
         if (partition::is_root())

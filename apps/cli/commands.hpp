@@ -21,6 +21,9 @@ struct CommonOptions {
     std::string checkpoint_dir; // a resumable measurement's checkpoint folder (its --out)
     bool resume = false;        // --resume: continue from it
     bool no_plot = false;       // --no-plot: the data only
+    // Where this run is a part of a larger command's folder (a figure's curve): what its
+    // interrupt says is kept there, as "the finished curves of figure NAME ... in 'DIR'".
+    std::string part_of;
 };
 
 // Every command's first step: refuses an unusable --out (empty, a file, not writable) before

@@ -11,6 +11,7 @@
 #include "cli/figure_parts.hpp"
 #include "ensemble_statistics.hpp"
 #include "io/configuration_file.hpp"
+#include "io/crystallize_records.hpp"
 #include "io/output.hpp"
 
 namespace grains {
@@ -44,15 +45,10 @@ void add_binned(const std::vector<std::vector<double>>& rows, double curve,
         std::vector<double> v;
         for (const auto& [ic, c] : ics)
             v.push_back(c.first / static_cast<double>(c.second));
-        const double n = static_cast<double>(v.size());
-        double mean = 0.0, s2 = 0.0;
-        for (double x : v)
-            mean += x / n;
-        for (double x : v)
-            s2 += (x - mean) * (x - mean);
-        const double se = v.size() > 1 ? std::sqrt(s2 / (n - 1.0) / n) : 0.0;
+        const MeanError m = mean_and_stderr(v); // a bin one IC reaches: no error (nan)
         out.push_back({curve, (static_cast<double>(b) + 0.5) / kBinsPerDecade,
-                       tsum[b].first / static_cast<double>(tsum[b].second), mean, se, n});
+                       tsum[b].first / static_cast<double>(tsum[b].second), m.mean, m.stderr_,
+                       static_cast<double>(m.n)});
     }
 }
 
@@ -113,7 +109,7 @@ nlohmann::json paired_curves(const std::vector<std::vector<std::string>>& sets,
                            {"knobs_per_grain", curves[u]["knobs_per_grain"]},
                            {"pairs", d.n},
                            {"pairs_with_the_same_melt", same_liquid},
-                           {"umbrella_minus_cooling", {{"mean", d.mean}, {"stderr", d.stderr_}}}});
+                           {"umbrella_minus_cooling", mean_error_json(d)}});
             break;
         }
     }
@@ -183,11 +179,14 @@ void print_paired(const nlohmann::json& paired) {
         const std::string m = std::string(mean) == "-0.0000" || std::string(mean) == "+0.0000"
                                   ? std::string("0.0000")
                                   : std::string(mean);
-        std::printf("%s less %s: final N_kk/N %s +- %.4f (paired over %d initial conditions, "
+        const nlohmann::json& e = p["umbrella_minus_cooling"]["stderr"];
+        char err[40] = ""; // one pair has no error
+        if (e.is_number())
+            std::snprintf(err, sizeof err, " +- %.4f", e.get<double>());
+        std::printf("%s less %s: final N_kk/N %s%s (paired over %d initial conditions, "
                     "%d with the same melt)\n",
                     p["umbrella"].get<std::string>().c_str(),
-                    p["cooling"].get<std::string>().c_str(), m.c_str(),
-                    p["umbrella_minus_cooling"]["stderr"].get<double>(), p["pairs"].get<int>(),
+                    p["cooling"].get<std::string>().c_str(), m.c_str(), err, p["pairs"].get<int>(),
                     p["pairs_with_the_same_melt"].get<int>());
     }
 }
@@ -220,13 +219,16 @@ int figure_nkkvst(const CommonOptions& o, const SceneText& t, const Scene& base,
     summary["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%-26s %-20s %-20s %s\n", "curve", "liquid N_kk/N", "final N_kk/N", "wall s");
-    for (const auto& c : r.curves)
-        std::printf("%-26s %.4f +- %-10.4f %.4f +- %-10.4f %.1f\n",
-                    c["label"].get<std::string>().c_str(),
-                    c["liquid_nkk_over_n"]["mean"].get<double>(),
-                    c["liquid_nkk_over_n"]["stderr"].get<double>(),
-                    c["final_nkk_over_n"]["mean"].get<double>(),
-                    c["final_nkk_over_n"]["stderr"].get<double>(), c["wall_seconds"].get<double>());
+    bool one_ic = false;
+    for (const auto& c : r.curves) {
+        std::printf("%-26s %-20s %-20s %.1f\n", c["label"].get<std::string>().c_str(),
+                    mean_error_text(c["liquid_nkk_over_n"], 4).c_str(),
+                    mean_error_text(c["final_nkk_over_n"], 4).c_str(),
+                    c["wall_seconds"].get<double>());
+        one_ic = one_ic || !c["final_nkk_over_n"]["stderr"].is_number();
+    }
+    if (one_ic)
+        std::printf("(a curve of one initial condition has no standard error)\n");
     print_paired(r.paired);
     open_out_dir(o.out);
     write_csv(o.out + "/nkkvst.csv",
@@ -272,7 +274,9 @@ int figure_nkkvst_protocols(const CommonOptions& o, const SceneText& t, const Sc
         for (const auto& p : r.paired)
             rows.push_back({static_cast<double>(k), p["knobs_per_grain"].get<double>(),
                             p["umbrella_minus_cooling"]["mean"].get<double>(),
-                            p["umbrella_minus_cooling"]["stderr"].get<double>(),
+                            p["umbrella_minus_cooling"]["stderr"].is_number()
+                                ? p["umbrella_minus_cooling"]["stderr"].get<double>()
+                                : std::nan(""),
                             p["pairs"].get<double>()});
     }
     const double wall =

@@ -47,6 +47,8 @@ void keep_crystallize_part(MeasureInput& in, const CommonOptions& o, const std::
     const std::filesystem::path dir =
         sub.empty() ? std::filesystem::path(o.out) : std::filesystem::path(o.out) / sub;
     in.checkpoint_dir = dir.string();
+    if (!sub.empty())
+        in.part_of = "the figure's finished curves are kept in '" + o.out + "'";
     in.resume = o.resume && std::filesystem::exists(dir / "crystallize_checkpoint.json");
 }
 

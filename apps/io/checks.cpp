@@ -322,8 +322,18 @@ long check_measurement(const Scene& sc, Measurement m) {
                 snap.mass.empty() ? 0.0 : *std::max_element(snap.mass.begin(), snap.mass.end());
             // Too weak a damping for any steady state within the extension: refused here,
             // before anything relaxes (a sweep's point fails at once, not after its plan).
-            if (const std::string why = steady_extension_refusal(sc, m_max); !why.empty())
+            if (const std::string why = steady_extension_refusal(sc, m_max); !why.empty()) {
+                // Above the top mode the drive is what is out of place (its periods are short,
+                // so the damping time is many of them), not the damping.
+                if (sc.drive.omega > planned.omega_max_estimate)
+                    refuse(sc, "drive.omega",
+                           "= " + fmt(sc.drive.omega) + " lies above every mode (omega_max <= " +
+                               fmt(planned.omega_max_estimate) +
+                               ", where the output barely moves; the modes: grains spectrum), "
+                               "and in its short periods dynamics.damping " +
+                               why.substr(2) + "; drive within the band");
                 refuse(sc, "dynamics.damping", why);
+            }
             const double needed = steady_periods_needed(m_max, sc.dynamics.damping, sc.drive.omega);
             const double steps =
                 switch_periods(sw, needed).total * (2.0 * M_PI / sc.drive.omega) / dt;
@@ -332,6 +342,15 @@ long check_measurement(const Scene& sc, Measurement m) {
                 planned_steps = std::lround(steps);
         }
         check_sampling(sc, dt, every);
+        // F1 is computed at most once per sample: a shorter hop would be one sample, silently.
+        const double sample_periods =
+            static_cast<double>(every) * dt * sc.drive.omega / (2.0 * M_PI);
+        if (sw.hop_periods < 0.5 * sample_periods)
+            refuse(sc, "switch.hop_periods",
+                   "= " + fmt(sw.hop_periods) +
+                       " is below one sample (gain.sample_every = " + std::to_string(every) +
+                       " steps = " + fmt(sample_periods) + " periods" + at_dt(sc, dt) +
+                       "): use switch.hop_periods >= " + fmt_bound(sample_periods, true));
         if (sw.window_periods < 1.0)
             refuse(sc, "switch.window_periods",
                    "= " + fmt(sw.window_periods) + " is below one drive period");

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -30,9 +31,71 @@ namespace {
 // keeps it as a property); files of earlier versions call them "species" and "mass".
 constexpr const char* kProperties = "type:S:1:pos:R:3:diameter:R:1:radius:R:1:masses:R:1:"
                                     "theta:R:1:knobs:I:1";
-constexpr const char* kPropertiesBefore = "species:S:1:pos:R:3:diameter:R:1:radius:R:1:mass:R:1:"
-                                          "theta:R:1:knobs:I:1";
 constexpr std::size_t kFields = 9; // species, x, y, z, diameter, radius, mass, theta, knobs
+
+// Where a file's Properties put the nine fields grains reads (in the order above), and how many
+// fields a row has. Any order and extra columns are read, as ASE writes a file back (it puts
+// its own species:S:1 first); the kind is `type`, else `species` (files of earlier versions).
+struct Columns {
+    std::size_t at[kFields] = {};
+    std::size_t fields = 0;
+};
+
+std::optional<Columns> columns_of(const std::string& properties, std::string& why) {
+    std::vector<std::string> parts;
+    for (std::size_t a = 0;;) {
+        const std::size_t b = properties.find(':', a);
+        parts.push_back(properties.substr(a, b == std::string::npos ? b : b - a));
+        if (b == std::string::npos)
+            break;
+        a = b + 1;
+    }
+    if (parts.size() % 3 != 0) {
+        why = "Properties must be name:type:count triples";
+        return std::nullopt;
+    }
+    struct Column {
+        std::string type;
+        std::size_t first = 0, count = 0;
+    };
+    std::map<std::string, Column> by_name;
+    Columns c;
+    for (std::size_t k = 0; k < parts.size(); k += 3) {
+        const std::string& count = parts[k + 2];
+        if (count.empty() || count.size() > 2 ||
+            count.find_first_not_of("0123456789") != std::string::npos || count == "0") {
+            why = "Properties: the count of '" + parts[k] + "' is not a number of columns";
+            return std::nullopt;
+        }
+        const std::size_t n = std::stoul(count);
+        if (!by_name.emplace(parts[k], Column{parts[k + 1], c.fields, n}).second) {
+            why = "Properties: '" + parts[k] + "' twice";
+            return std::nullopt;
+        }
+        c.fields += n;
+    }
+    const auto take = [&](std::initializer_list<const char*> names, const char* type,
+                          std::size_t count, std::size_t slot) {
+        for (const char* name : names)
+            if (const auto it = by_name.find(name);
+                it != by_name.end() && it->second.type == type && it->second.count == count) {
+                for (std::size_t i = 0; i < count; ++i)
+                    c.at[slot + i] = it->second.first + i;
+                return true;
+            }
+        return false;
+    };
+    if (!(take({"type", "species"}, "S", 1, 0) && take({"pos"}, "R", 3, 1) &&
+          take({"diameter"}, "R", 1, 4) && take({"radius"}, "R", 1, 5) &&
+          take({"masses", "mass"}, "R", 1, 6) && take({"theta"}, "R", 1, 7) &&
+          take({"knobs"}, "I", 1, 8))) {
+        why = std::string("Properties must hold ") + kProperties +
+              " (any order, other columns ignored; species for type and mass for masses as "
+              "earlier versions wrote)";
+        return std::nullopt;
+    }
+    return c;
+}
 
 std::string g17(double v) {
     char b[40];
@@ -41,6 +104,10 @@ std::string g17(double v) {
 }
 
 constexpr const char* kKnobSpecies = "knob";
+
+// The relative agreement asked of what a row repeats (a radius, a knob's place): grains writes
+// 17 digits, ASE writing a file back 8 decimals; an edited pose misplaces a knob far more.
+constexpr double kWrittenDigits = 1e-7;
 
 // A knob row: a knob site of the grain before it, where the grain's pose puts it.
 struct KnobRow {
@@ -295,7 +362,7 @@ ConfiguredGrain read_grain_row(const Parser& p, const Configuration& c,
     const long k = p.integer(f[8], ln, "knobs");
     if (g.diameter <= 0.0)
         p.fail(ln, "diameter must be > 0, got " + shown(f[4]));
-    if (radius != 0.5 * g.diameter)
+    if (!(std::abs(radius - 0.5 * g.diameter) <= kWrittenDigits * g.diameter))
         p.fail(ln, "radius must be half the diameter (" + g17(0.5 * g.diameter) + "), got " +
                        shown(f[5]));
     if (g.mass <= 0.0)
@@ -333,7 +400,8 @@ void read_knob_row(const Parser& p, const Configuration& c, const std::vector<st
     if (p.number(f[3], ln, "z") != 0.0 || p.number(f[6], ln, "mass") != 0.0 ||
         p.integer(f[8], ln, "knobs") != 0)
         p.fail(ln, "a knob row has z = 0, mass = 0 and knobs = 0");
-    if (std::abs(d - k.diameter) > 1e-12 * k.diameter || radius != 0.5 * d)
+    if (!(std::abs(d - k.diameter) <= kWrittenDigits * k.diameter) ||
+        !(std::abs(radius - 0.5 * d) <= kWrittenDigits * d))
         p.fail(ln, "a knob's diameter is " + g17(k.diameter) + " (radius half of it), got " +
                        shown(f[4]));
     double dx = x - k.x, dy = y - k.y;
@@ -341,7 +409,7 @@ void read_knob_row(const Parser& p, const Configuration& c, const std::vector<st
         dx -= c.box.Lx * std::round(dx / c.box.Lx);
     if (c.box.periodic_y)
         dy -= c.box.Ly * std::round(dy / c.box.Ly);
-    const double tol = 1e-9 * std::max({1.0, c.box.Lx, c.box.Ly});
+    const double tol = kWrittenDigits * std::max({1.0, c.box.Lx, c.box.Ly});
     if (!(std::hypot(dx, dy) <= tol))
         p.fail(ln, "knob " + std::to_string(read + 1) + " of the grain before it lies at (" +
                        shown(f[1]) + ", " + shown(f[2]) + "), but that grain's centre, theta and " +
@@ -389,9 +457,10 @@ Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines
         p.fail(hl, "Lattice lengths must be > 0");
     c.box.Lx = m[0];
     c.box.Ly = m[4];
-    if (need("Properties") != kProperties && need("Properties") != kPropertiesBefore)
-        p.fail(hl, "Properties must be " + std::string(kProperties) + ", got " +
-                       shown(need("Properties")));
+    std::string why;
+    const std::optional<Columns> cols = columns_of(need("Properties"), why);
+    if (!cols)
+        p.fail(hl, why + ", got " + shown(need("Properties")));
     const std::vector<std::string> pbc = split(need("pbc"));
     auto flag = [&](const std::string& s) {
         if (s != "T" && s != "F")
@@ -427,11 +496,16 @@ Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines
     };
     for (; row < lines.size() && rows < static_cast<std::size_t>(n); ++row, ++rows) {
         const std::size_t ln = row + 1;
-        const std::vector<std::string> f = split(lines[row]);
-        if (f.size() != kFields)
-            p.fail(ln, "expected " + std::to_string(kFields) +
-                           " fields (type x y z diameter radius mass theta knobs), got " +
-                           std::to_string(f.size()));
+        const std::vector<std::string> all = split(lines[row]);
+        if (all.size() != cols->fields)
+            p.fail(ln, "expected " + std::to_string(cols->fields) + " fields (" +
+                           (cols->fields == kFields
+                                ? std::string("type x y z diameter radius mass theta knobs")
+                                : std::string("as Properties lists them")) +
+                           "), got " + std::to_string(all.size()));
+        std::vector<std::string> f(kFields); // in grains' order
+        for (std::size_t k = 0; k < kFields; ++k)
+            f[k] = all[cols->at[k]];
         if (f[0] == kKnobSpecies) {
             read_knob_row(p, c, f, ln, knobs_due, knobs_read);
             continue;

@@ -1,5 +1,6 @@
 #include "io/crystallize_records.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -236,6 +237,23 @@ RoundShare round_share_from_json(const nlohmann::json& j) {
     if (s.won)
         s.config = restart_point_from_json(j.at("config"));
     return s;
+}
+
+nlohmann::json mean_error_json(const MeanError& m) {
+    nlohmann::json j = {{"mean", m.mean}, {"stderr", nullptr}};
+    if (std::isfinite(m.stderr_))
+        j["stderr"] = m.stderr_;
+    return j;
+}
+
+std::string mean_error_text(const nlohmann::json& me, int digits) {
+    char b[96];
+    if (me["stderr"].is_number())
+        std::snprintf(b, sizeof b, "%.*f +- %.*f", digits, me["mean"].get<double>(), digits,
+                      me["stderr"].get<double>());
+    else
+        std::snprintf(b, sizeof b, "%.*f", digits, me["mean"].get<double>());
+    return b;
 }
 
 } // namespace grains

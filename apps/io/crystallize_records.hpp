@@ -2,8 +2,11 @@
 // A crystallisation's results as JSON, as the checkpoint and summary.json keep them: restart
 // points and path samples with doubles as C99 hex floats (bit-exact through the text file), and
 // one initial condition's whole result with its summary fields.
+#include <string>
+
 #include <nlohmann/json.hpp>
 
+#include "ensemble_statistics.hpp"
 #include "protocols/crystallize_run.hpp"
 #include "protocols/umbrella_sampling.hpp"
 
@@ -33,5 +36,11 @@ UmbrellaProgress umbrella_progress_from_json(const nlohmann::json& j);
 // What a team member sends the others after a round, and back (bit-exact).
 nlohmann::json round_share_json(const RoundShare& s);
 RoundShare round_share_from_json(const nlohmann::json& j);
+
+// {"mean", "stderr"} over the initial conditions; "stderr" null where there is one.
+nlohmann::json mean_error_json(const MeanError& m);
+// "0.1945 +- 0.0012" with `digits` decimals, or the mean alone where the error is null (the
+// caller says why, once).
+std::string mean_error_text(const nlohmann::json& me, int digits);
 
 } // namespace grains

@@ -188,7 +188,8 @@ void KeptParts::save(std::size_t i, const nlohmann::json& result) {
         ck_->save_finished(i, result);
 }
 
-void KeptParts::arm(const std::string& what, InterruptedSummary summary) {
+void KeptParts::arm(const std::string& what, InterruptedSummary summary,
+                    const std::string& kept_in) {
     if (!partition::is_root())
         return;
     if (!on()) {
@@ -200,8 +201,10 @@ void KeptParts::arm(const std::string& what, InterruptedSummary summary) {
         return;
     }
     const std::string message =
-        "interrupted: the finished " + part_ + "s of " + what + " are kept in '" + dir_ +
-        "' (summary.json says which); continue with: " + resume_command(dir_);
+        "interrupted: " +
+        (kept_in.empty() ? "the finished " + part_ + "s of " + what + " are kept in '" + dir_ + "'"
+                         : kept_in) +
+        " (summary.json says which); continue with: " + resume_command(dir_);
     notice_ = std::make_unique<InterruptNotice>(message, [this, summary](int sig) {
         write_interrupted_summary(dir_, summary(ck_->finished_now()), sig);
     });

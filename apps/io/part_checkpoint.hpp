@@ -70,7 +70,9 @@ class KeptParts {
     // prints the folder and the resume command, and ends by the signal.
     using InterruptedSummary =
         std::function<nlohmann::json(const std::map<std::size_t, nlohmann::json>& finished)>;
-    void arm(const std::string& what, InterruptedSummary summary);
+    // `kept_in`, where given, says what is kept where in place of "the finished parts of WHAT
+    // are kept in DIR" (a figure's curve: the figure's folder holds the curves before it).
+    void arm(const std::string& what, InterruptedSummary summary, const std::string& kept_in = "");
     // The usual interrupted summary: `head` with "finished" (the finished indices) and, under
     // `list`, each finished part as `entry(i, part)` makes it (the part itself without one).
     using PartEntry = std::function<nlohmann::json(std::size_t i, const nlohmann::json& part)>;

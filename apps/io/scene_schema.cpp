@@ -584,7 +584,8 @@ constexpr SchemaKey kSchema[] = {
             sc.crystallize.rotational_damping = b_rot < 0.0 ? sc.crystallize.damping : b_rot;
         }),
     number("crystallize.stop_temperature", 1e-6, kPos, "eps",
-           "crystallize: cooling stops once the kinetic temperature falls below this")
+           "crystallize: cooling stops once the kinetic temperature falls below this; below "
+           "crystallize.start_temperature (at or above it the run would end as a liquid)")
         .sym(R"(stop temperature)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::stop_temperature>),
     number("crystallize.max_time", 5000.0, kPos, "time",

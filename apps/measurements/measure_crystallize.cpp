@@ -44,10 +44,9 @@ namespace grains {
 
 namespace {
 
-// Mean and standard error over initial conditions.
+// Mean and standard error over initial conditions (null with one).
 nlohmann::json mean_and_error(const std::vector<double>& v) {
-    const MeanError m = mean_and_stderr(v);
-    return {{"mean", m.mean}, {"stderr", m.stderr_}};
+    return mean_error_json(mean_and_stderr(v));
 }
 
 // Compaction against cooling is judged where T first falls below this: hard disks at p = 5e-3
@@ -70,6 +69,14 @@ void check_crystallize(const Scene& sc, const Snapshot& lattice) {
         throw SceneError(sc.label() +
                          ": key 'crystallize.pressure' must be > 0 with crystallize.ensemble = "
                          "\"constant_pressure\"");
+    // Cooling ends once T falls below stop_temperature: at or above the start it would end
+    // with the liquid and report it as the cooled packing.
+    if (!(c.stop_temperature < c.start_temperature))
+        throw SceneError(
+            sc.label() +
+            ": key 'crystallize.stop_temperature' = " + number_text(c.stop_temperature) +
+            " must be below crystallize.start_temperature = " + number_text(c.start_temperature) +
+            " (cooling stops once T falls below it: the run would end as a liquid)");
     // The frames are samples (every k-th); umbrella sampling's path is assembled from its
     // rounds' winners after the fact, and has no trajectory yet.
     if (c.trajectory_every > 0 && c.trajectory_every % c.sample_every != 0)
@@ -259,8 +266,12 @@ MeasureResult run_crystallize(const MeasureInput& in) {
     std::optional<InterruptNotice> notice;
     if (ck.on() && partition::is_root()) {
         const std::string dir = in.checkpoint_dir;
-        notice.emplace("interrupted: the finished initial conditions are kept in '" + dir +
-                           "' (summary.json says which); continue with: " + resume_command(dir),
+        const std::string kept =
+            in.part_of.empty()
+                ? "the finished initial conditions are kept in '" + dir + "'"
+                : in.part_of + ", this curve's finished initial conditions in '" + dir + "'";
+        notice.emplace("interrupted: " + kept +
+                           " (summary.json says which); continue with: " + resume_command(dir),
                        [&ck, dir, n_ics](int sig) {
                            write_interrupted_summary(
                                dir, interrupted_crystallize_summary(ck.finished_now(), n_ics), sig);
@@ -541,18 +552,19 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
                     c["final_temperature"].get<double>(), c["final_packing_fraction"].get<double>(),
                     c["steps"].get<long>(), c["stopped_by"].get<std::string>().c_str());
     // Every ensemble value with its standard error over the initial conditions (said once).
-    std::printf("  (+- : the standard error over the %zu initial conditions)\n",
-                j["initial_conditions"].size());
-    const auto me = [&j](const char* key, int digits) {
-        char b[64];
-        std::snprintf(b, sizeof b, "%.*f +- %.*f", digits, j[key]["mean"].get<double>(), digits,
-                      j[key]["stderr"].get<double>());
-        return std::string(b);
-    };
+    const std::size_t n_ics = j["initial_conditions"].size();
+    if (n_ics > 1)
+        std::printf("  (+- : the standard error over the %zu initial conditions)\n", n_ics);
+    else
+        std::printf("  (one initial condition: no standard errors, which take at least two; "
+                    "set crystallize.initial_conditions)\n");
+    const auto me = [&j](const char* key, int digits) { return mean_error_text(j[key], digits); };
     const nlohmann::json& rp = j["random_placement_final_nkk_over_n"];
     char random_final[96];
     // A periodic Voronoi graph of N points has 3N edges: then the value is the same on all.
-    if (rp["stderr"].get<double>() > 1e-9 * std::abs(rp["mean"].get<double>()))
+    if (!rp["stderr"].is_number())
+        std::snprintf(random_final, sizeof random_final, "%.4f", rp["mean"].get<double>());
+    else if (rp["stderr"].get<double>() > 1e-9 * std::abs(rp["mean"].get<double>()))
         std::snprintf(random_final, sizeof random_final, "%.4f +- %.4f", rp["mean"].get<double>(),
                       rp["stderr"].get<double>());
     else
@@ -567,8 +579,11 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
                 me("liquid_psi6", 3).c_str(), me("final_psi6", 3).c_str());
     if (j.contains("liquid_temperature")) {
         const nlohmann::json& lt = j["liquid_temperature"];
-        std::printf("  liquid kinetic temperature (the melt's second half) %.4g +- %.2g eps",
-                    lt["mean"].get<double>(), lt["stderr"].get<double>());
+        std::printf("  liquid kinetic temperature (the melt's second half) %.4g",
+                    lt["mean"].get<double>());
+        if (lt["stderr"].is_number())
+            std::printf(" +- %.2g", lt["stderr"].get<double>());
+        std::printf(" eps");
         if (lt.contains("thermostat_target"))
             std::printf(
                 " (thermostat at %.4g: %+.1f%%)", lt["thermostat_target"].get<double>(),

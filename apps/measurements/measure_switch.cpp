@@ -309,10 +309,36 @@ MeasureResult run_switch(const MeasureInput& in) {
             rows.push_back(
                 {(runs[0].f1.t_end[k] - t_star) / period, runs[0].f1.f[k], runs[1].f1.f[k]});
         const std::string failed = steady_state_check(summary, on_level, off_level, b);
-        // Without damping no state before the switch is steady: its crossings are printed as
-        // crossings, not as switching times.
-        const bool defined = b > 0.0;
+        // The two levels are told apart where ln(F1_on / F1_off) exceeds the sum of their
+        // relative errors: a drive far from the band leaves both at the noise floor, and a
+        // threshold between them is noise (drive.omega = 1e3: ratio 3.2, errors 92% and 220%).
+        const double level_errors = on_level.rel_error + off_level.rel_error;
+        const bool levels_resolved = std::log(f_on / f_off) > level_errors;
+        // Judged only with damping (b = 0 has no steady level to judge): null there.
+        summary["levels_resolved"] =
+            b > 0.0 ? nlohmann::json(levels_resolved) : nlohmann::json(nullptr);
+        // Without damping no state before the switch is steady, and levels not told apart have
+        // no threshold: their crossings are printed as crossings, not as switching times.
+        const bool defined = b > 0.0 && (levels_resolved || !switches);
         summary["switching_times_defined"] = defined;
+        std::string undefined_because;
+        if (!(b > 0.0))
+            undefined_because = "without damping no state before the switch is steady";
+        else if (!defined) {
+            char why[200];
+            std::snprintf(why, sizeof why,
+                          "the on and off levels are not told apart: ln(F1 on / off) = %.3g is "
+                          "within their errors %.2g + %.2g",
+                          std::log(f_on / f_off), on_level.rel_error, off_level.rel_error);
+            undefined_because = why;
+        }
+        summary["switching_times_undefined_because"] = undefined_because;
+        if (b > 0.0 && !defined)
+            std::fprintf(stderr,
+                         "grains: warning: switch (b = %g): %s, so there are no switching times "
+                         "(summary.json: switching_times_defined = false); drive nearer the band "
+                         "(grains spectrum) or run longer\n",
+                         b, undefined_because.c_str());
         std::string floor_note =
             unresolved ? " (* below the resolution W + h = " + number_text(floor_periods) +
                              " periods: the switch took at most that)"
@@ -325,7 +351,11 @@ MeasureResult run_switch(const MeasureInput& in) {
             failed.empty() ? "" : " [steady-state check failed: " + failed + "]";
         // The threshold's first crossing, without an error: what b = 0 has instead of a time.
         const auto crossing = [&](const SwitchingTime& ts) {
-            return ts.t > 0.0 ? number_text(ts.t / period) : std::string("none");
+            if (!(ts.t > 0.0))
+                return std::string("none");
+            char b[32];
+            std::snprintf(b, sizeof b, "%.4g", ts.t / period); // the times' digits
+            return std::string(b);
         };
         if (defined)
             std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
@@ -336,12 +366,11 @@ MeasureResult run_switch(const MeasureInput& in) {
                         switches ? time_of("t_s2").c_str() : "none", floor_note.c_str(), wall,
                         extended ? " (runs extended to 10 m_max / b)" : "", failed_note.c_str());
         else
-            std::printf("switch (b = 0): F1 on %.4g, off %.4g sigma (ratio %.4g); no switching "
-                        "times (without damping no state before the switch is steady); the "
-                        "threshold's first crossings, in periods after t*: on->off %s, off->on "
-                        "%s; %.1f s%s\n",
-                        f_on, f_off, f_on / f_off, crossing(ts1).c_str(), crossing(ts2).c_str(),
-                        wall, failed_note.c_str());
+            std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
+                        "no switching times (%s); the threshold's first crossings, in periods "
+                        "after t*: on->off %s, off->on %s; %.1f s%s\n",
+                        b, f_on, f_off, f_on / f_off, undefined_because.c_str(),
+                        crossing(ts1).c_str(), crossing(ts2).c_str(), wall, failed_note.c_str());
         // Where there is no switching time (b = 0, nothing switches, a threshold never crossed)
         // its keys are null, as the sweep's cells are nan: never a number that reads as a time.
         for (const auto& [name, ts] : {std::pair{"t_s1", ts1}, std::pair{"t_s2", ts2}}) {
@@ -469,9 +498,19 @@ MeasurementEntry switch_measurement() {
         {"t_s2_resolved", time_flag("t_s2_resolved"), "res2", "%-5.0f"},
         {"t_s1_loose", loose_flag("t_s1"), "loose1", "%-7.0f"},
         {"t_s2_loose", loose_flag("t_s2"), "loose2", "%-7.0f"},
-        // 0: at b = 0 no level before the switch is steady, and t_s1, t_s2 are the threshold's
-        // first crossings, not switching times.
+        // 0: at b = 0 no level before the switch is steady, or the on and off levels are not
+        // told apart within their errors: t_s1, t_s2 are nan (the point's summary says why).
         {"switching_times_defined", flag_cell("switching_times_defined"), "defined", "%-8.0f"},
+        // 0: ln(F1 on / off) within the levels' errors (no threshold between them); nan at
+        // b = 0, where no level is steady.
+        {"levels_resolved",
+         [](const nlohmann::json& r) {
+             const auto at = r.find("levels_resolved");
+             if (at == r.end())
+                 return 1.0; // an older result: judged by its switching_times_defined
+             return at->is_boolean() ? (at->get<bool>() ? 1.0 : 0.0) : static_cast<double>(NAN);
+         },
+         "", ""},
         // 1: the run before the switch (or a step's after it) was extended to a steady state.
         {"extended",
          [](const nlohmann::json& r) {
@@ -492,8 +531,10 @@ MeasurementEntry switch_measurement() {
     };
     s.note = [](const nlohmann::json& r) {
         if (!r.value("switching_times_defined", true))
-            return std::string("  [b = 0: no switching times, no state before the switch is "
-                               "steady]");
+            return "  [no switching times: " +
+                   r.value("switching_times_undefined_because",
+                           std::string("without damping no state before the switch is steady")) +
+                   "]";
         return r.value("switches", true) ? std::string()
                                          : std::string("  [nothing switches: F1 on <= off, no "
                                                        "switching times]");

@@ -54,6 +54,7 @@ struct MeasureInput {
     int ranks_per_ic = 1;            // MPI ranks that share an umbrella initial condition's copies
     std::string checkpoint_dir;      // a measurement that checkpoints keeps it here ("": none)
     bool resume = false;             // continue from the checkpoint in checkpoint_dir
+    std::string part_of;             // a figure's curve: what the figure's folder keeps
     SharedResults* shared = nullptr; // a sweep's shared results (nullptr: compute each time)
 };
 
