@@ -200,7 +200,16 @@ void say_where_results_are(const OutputFolders& f) {
                                        [&](const fs::path& p) { return within(h.dir, p); });
         if (!wrote)
             continue;
-        std::fprintf(stderr, "results in %s\n", shell_word(h.given).c_str()); // as a shell reads it
+        // Folders above it that did not exist are named (a typo in a parent's name makes a new
+        // tree, not an error); said with the result, as a failed run removes them again.
+        std::string parents;
+        for (std::size_t i = h.created.size(); i-- > 1;)
+            parents += (parents.empty() ? "" : ", ") + shell_word(h.created[i].string());
+        if (!parents.empty())
+            parents = " (created with the folders above it that did not exist: " + parents + ")";
+        std::fprintf(stderr, "results in %s%s\n",
+                     shell_word(h.given).c_str(), // as a shell reads it
+                     parents.c_str());
     }
 }
 
@@ -401,17 +410,6 @@ void lock_out_dir(const std::string& dir) {
     fs::create_directories(key, ec);
     if (ec)
         throw OutputError("cannot create output folder " + quoted(dir) + ": " + ec.message());
-    // Folders above the output folder that did not exist are named (a typo in a parent's
-    // name makes a new tree, not an error).
-    if (h.created.size() > 1) {
-        std::string parents;
-        for (std::size_t i = h.created.size(); i-- > 1;)
-            parents += (parents.empty() ? "" : ", ") + quoted(h.created[i].string());
-        std::fprintf(stderr,
-                     "grains: %s: created it and the folders above it that did not exist: "
-                     "%s\n",
-                     quoted(dir).c_str(), parents.c_str());
-    }
     const std::string lock = (key / kLockName).string();
     // The holder removes the lock file when it ends: a lock taken on a file already removed is
     // no lock, so it is taken again on the file the path names now.
