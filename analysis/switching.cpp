@@ -1,17 +1,24 @@
 #include "switching.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "dft.hpp"
 
 namespace grains {
 
-WindowedAmplitude sliding_window_amplitude(const std::vector<double>& x, double delta, double t0,
-                                           double omega0, std::size_t window, std::size_t hop) {
+WindowedAmplitude
+sliding_window_amplitude(const std::vector<double>& x, double delta, double t0, double omega0,
+                         std::size_t window, std::size_t hop,
+                         const std::function<void(std::size_t done, std::size_t all)>& progress) {
     WindowedAmplitude out;
     if (window == 0 || hop == 0)
         return out;
+    const std::size_t all = x.size() >= window ? (x.size() - window) / hop + 1 : 0;
+    const std::size_t every = std::max<std::size_t>(1, all / 100);
     for (std::size_t start = 0; start + window <= x.size(); start += hop) {
+        if (progress && out.f.size() % every == 0)
+            progress(out.f.size(), all);
         StreamingDft d(omega0, delta);
         for (std::size_t k = 0; k < window; ++k)
             d.add(x[start + k]);

@@ -2266,7 +2266,9 @@ def nkkvst(d):
         if isinstance(rp, dict) and "mean" in rp:
             random_band(ax, rp, st["color"], label="_random " + c["label"])
             randoms.append(rp["mean"])
-            random_errors.append((rp.get("stderr") or 0.0) > 1e-9 * abs(rp["mean"]))
+            # None: one initial condition, one graph, no error (not "the same on every graph").
+            random_errors.append(None if rp.get("stderr") is None else
+                                 rp["stderr"] > 1e-9 * abs(rp["mean"]))
         if has_phi:
             draw_bins(axp, t, [r["phi"] for r in pts], [r["phi_stderr"] for r in pts], ics, full,
                       ls, st, c["label"])
@@ -2292,7 +2294,11 @@ def nkkvst(d):
         span = f"{lo:.3f}" if f"{lo:.3f}" == f"{hi:.3f}" else f"{lo:.3f} to {hi:.3f}"
         handles.append(Line2D([], [], ls=":", lw=1, color="0.3"))
         # A band only where the value varies between graphs (a periodic graph: 3N edges always).
-        bands = (", $\\pm$ s.e." if all(random_errors) else
+        judged = [e for e in random_errors if e is not None]
+        bands = ((", one graph: no error" if len(random_errors) == 1 else
+                  ", no error where a curve has one graph") if len(judged) < len(random_errors)
+                 and not any(judged) else
+                 ", $\\pm$ s.e." if all(random_errors) else
                  ", the same on every graph" if not any(random_errors) else
                  ", $\\pm$ s.e. where it varies between graphs")
         labels.append(("random placement on the final graphs: " + span + "\n(" +

@@ -97,6 +97,7 @@ def check_file(binary, path, trajectory=False):
     nkk = re.search(r"N_kk = (\d+)", out), re.search(r"N_kk = (\d+)", again)
     assert nkk[0] and nkk[1] and nkk[0].group(1) == nkk[1].group(1), f"{out!r} and {again!r}"
     os.remove(back)
+    shutil.rmtree(os.path.join(os.path.dirname(back), "ase_nkk"))
     return knobbed
 
 

@@ -129,7 +129,12 @@ std::vector<RangeCase> cases() {
     c.push_back(refuse("SeedNegative", kWalls, {"crystallize.seed=-1"}, "crystallize.seed"));
     // crystallize.start_temperature: > 0, at most the time step's limit and, between walls,
     // eps / 40.
-    c.push_back(run("StartTemperatureTiny", kWalls, {"crystallize.start_temperature=1e-300"}));
+    c.push_back(
+        run("StartTemperatureTiny", kWalls,
+            {"crystallize.start_temperature=1e-300", "crystallize.stop_temperature=1e-302"}));
+    // The stop below the start: cooling would end at once and report the liquid.
+    c.push_back(refuse("StopTemperatureAtTheStart", kWalls, {"crystallize.stop_temperature=1e-3"},
+                       "crystallize.stop_temperature"));
     c.push_back(run("StartTemperatureWallLimit", kWalls, {"crystallize.start_temperature=0.025"}));
     c.push_back(run("StartTemperatureWallLimitLongKnobs", kWalls,
                     {"crystallize.start_temperature=0.025", "knobs.offset=1"}));
@@ -152,7 +157,8 @@ std::vector<RangeCase> cases() {
     c.push_back(run("RotationalDamping0", kWalls, {"crystallize.rotational_damping=0"}));
     c.push_back(run("RotationalDampingHuge", kWalls, {"crystallize.rotational_damping=1e6"}));
     c.push_back(run("StopTemperatureTiny", kWalls, {"crystallize.stop_temperature=1e-300"}));
-    c.push_back(run("StopTemperatureHuge", kPeriodic, {"crystallize.stop_temperature=1e300"}));
+    c.push_back(refuse("StopTemperatureHuge", kPeriodic, {"crystallize.stop_temperature=1e300"},
+                       "crystallize.stop_temperature"));
     c.push_back(refuse("StopTemperature0", kWalls, {"crystallize.stop_temperature=0"},
                        "crystallize.stop_temperature"));
     c.push_back(run("MaxTimeTiny", kWalls, {"crystallize.max_time=1e-9"}));

@@ -409,10 +409,9 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                 twice += (twice.empty() ? "" : ", ") + exact_text(v) + " (" + std::to_string(n) +
                          " times)";
         if (!twice.empty() && partition::is_root())
-            std::fprintf(stderr,
-                         "grains: warning: sweep --values repeats %s: each is run, and its rows "
-                         "repeat\n",
-                         twice.c_str());
+            std::fprintf(
+                stderr, "grains: warning: %s repeats %s: each is run, and its rows repeat\n",
+                w.values_key.empty() ? "sweep --values" : w.values_key.c_str(), twice.c_str());
     }
     const std::vector<Scene> scenes = sweep_scenes(t.text, t.source, o.sets, w.over, values);
     const bool refine = !w.refine.empty();

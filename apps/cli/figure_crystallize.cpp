@@ -103,6 +103,8 @@ nlohmann::json paired_curves(const std::vector<std::vector<std::string>>& sets,
                         same_liquid += a["liquid_nkk_over_n"] == b["liquid_nkk_over_n"] &&
                                        a["melt"] == b["melt"];
                     }
+            if (fu.empty()) // no initial condition in common: nothing to pair
+                break;
             const MeanError d = paired_difference(fu, fc);
             out.push_back({{"umbrella", curves[u]["label"]},
                            {"cooling", curves[c]["label"]},

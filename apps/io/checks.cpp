@@ -331,7 +331,8 @@ long check_measurement(const Scene& sc, Measurement m) {
                                fmt(planned.omega_max_estimate) +
                                ", where the output barely moves; the modes: grains spectrum), "
                                "and in its short periods dynamics.damping " +
-                               why.substr(2) + "; drive within the band");
+                               why.substr(2, why.find("; set them") - 2) +
+                               ": drive within the band");
                 refuse(sc, "dynamics.damping", why);
             }
             const double needed = steady_periods_needed(m_max, sc.dynamics.damping, sc.drive.omega);
@@ -345,7 +346,7 @@ long check_measurement(const Scene& sc, Measurement m) {
         // F1 is computed at most once per sample: a shorter hop would be one sample, silently.
         const double sample_periods =
             static_cast<double>(every) * dt * sc.drive.omega / (2.0 * M_PI);
-        if (sw.hop_periods < 0.5 * sample_periods)
+        if (sw.hop_periods < sample_periods * (1.0 - 1e-9))
             refuse(sc, "switch.hop_periods",
                    "= " + fmt(sw.hop_periods) +
                        " is below one sample (gain.sample_every = " + std::to_string(every) +
@@ -358,10 +359,15 @@ long check_measurement(const Scene& sc, Measurement m) {
             refuse(sc, "switch.window_periods",
                    "= " + fmt(sw.window_periods) + " is longer than the run before the switch (" +
                        "switch.before_periods = " + fmt(sw.before_periods) + ")");
-        if (sw.hop_periods > sw.window_periods || sw.hop_periods > 0.75 * sw.before_periods)
+        // The levels are judged over the last two quarters before the switch (drift: one's mean
+        // over the other's; scatter within the last): each needs two windows, or the check
+        // passes on no evidence (a level of one window has drift and scatter 0).
+        if (sw.hop_periods > sw.window_periods || sw.hop_periods > 0.125 * sw.before_periods)
             refuse(sc, "switch.hop_periods",
                    "= " + fmt(sw.hop_periods) +
-                       " must be at most switch.window_periods and 3/4 of switch.before_periods");
+                       " must be at most switch.window_periods and 1/8 of switch.before_periods "
+                       "(two windows in each of the last two quarters before the switch, which "
+                       "judge the level's drift and scatter)");
         if (sw.mode == "step" && sw.hop_periods > 0.2 * sw.after_periods)
             refuse(sc, "switch.hop_periods",
                    "= " + fmt(sw.hop_periods) +

@@ -517,7 +517,8 @@ constexpr SchemaKey kSchema[] = {
             "number of grains")
         .sym(R"(knobbed grains)")
         .into(part<&Scene::band_knobs, &Scene::BandKnobsSpec::n_knobbed>),
-    integer("band_knobs.configurations", 50, 1, 100000, "", "band_knobs: placements per N_kk")
+    integer("band_knobs.configurations", 50, 2, 100000, "",
+            "band_knobs: placements per N_kk (at least 2: their spread is the error)")
         .sym(R"(placements per $N_{kk}$)")
         .into(part<&Scene::band_knobs, &Scene::BandKnobsSpec::configurations>),
     integer(

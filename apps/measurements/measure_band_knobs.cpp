@@ -50,9 +50,9 @@ nlohmann::json band_knobs_point(const Scene& sc, const Snapshot& relaxed,
         }
         const double m = static_cast<double>(pl.placements.size());
         const double mean = sum / m;
-        // One placement has no spread to estimate: NaN (null in summary.json), never 0.
-        const double sd = m > 1 ? std::sqrt(std::max(0.0, (sum2 - m * mean * mean) / (m - 1)))
-                                : std::numeric_limits<double>::quiet_NaN();
+        // band_knobs.configurations >= 2: a spread needs two placements (one would read 0).
+        const double sd =
+            m > 1 ? std::sqrt(std::max(0.0, (sum2 - m * mean * mean) / (m - 1))) : 0.0;
         per_ratio.push_back({{"ratio", ratio},
                              {"mean_w", mean},
                              {"std_w", sd},

@@ -558,7 +558,12 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
     else
         std::printf("  (one initial condition: no standard errors, which take at least two; "
                     "set crystallize.initial_conditions)\n");
-    const auto me = [&j](const char* key, int digits) { return mean_error_text(j[key], digits); };
+    // A value of one initial condition among several (only one got cold) says so where it stands.
+    const auto me = [&j, n_ics](const char* key, int digits) {
+        return mean_error_text(j[key], digits) + (n_ics > 1 && !j[key]["stderr"].is_number()
+                                                      ? " (one initial condition: no error)"
+                                                      : "");
+    };
     const nlohmann::json& rp = j["random_placement_final_nkk_over_n"];
     char random_final[96];
     // A periodic Voronoi graph of N points has 3N edges: then the value is the same on all.

@@ -507,7 +507,7 @@ MeasurementEntry switch_measurement() {
          [](const nlohmann::json& r) {
              const auto at = r.find("levels_resolved");
              if (at == r.end())
-                 return 1.0; // an older result: judged by its switching_times_defined
+                 return static_cast<double>(NAN); // not judged (a square wave, an older result)
              return at->is_boolean() ? (at->get<bool>() ? 1.0 : 0.0) : static_cast<double>(NAN);
          },
          "", ""},

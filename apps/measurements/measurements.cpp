@@ -81,6 +81,7 @@ std::optional<std::string> sweep_column_unit(const std::string& name) {
           "steady_state_passed",
           "switches",
           "switching_times_defined",
+          "levels_resolved",
           "t_s1_resolved",
           "t_s2_resolved",
           "t_s1_loose",

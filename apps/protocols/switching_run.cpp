@@ -40,11 +40,24 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
                     }});
     const long n_steps = std::lround(total_periods * spp);
     q.schedule({start + n_steps, EventKind::stop, 0, nullptr});
+    const std::size_t window =
+        static_cast<std::size_t>(std::lround(sc.switching.window_periods * spp / every));
+    const std::size_t hop =
+        static_cast<std::size_t>(std::max(1L, std::lround(sc.switching.hop_periods * spp / every)));
+    // The bar counts the windows' DFT terms too, in MD steps: a term costs about 1/64 of a step
+    // of the 30-grain device (measured: 3.6 ns against 0.23 us), and a hop of one sample makes
+    // them the longer part (24 s of a 25 s run, whose bar said 0.3 s before it counted them).
+    const double samples = static_cast<double>(n_steps / every);
+    const double windows =
+        samples >= static_cast<double>(window)
+            ? std::floor((samples - static_cast<double>(window)) / static_cast<double>(hop)) + 1.0
+            : 0.0;
+    const double analysis = windows * static_cast<double>(window) / 64.0;
+    const double all = static_cast<double>(n_steps) + analysis;
     if (progress) {
         const long pe = std::max(1L, n_steps / 100);
         q.schedule({start + pe, EventKind::progress, pe, [&](Simulation& s) {
-                        progress(static_cast<double>(s.step_index() - start),
-                                 static_cast<double>(n_steps));
+                        progress(static_cast<double>(s.step_index() - start), all);
                     }});
     }
     sim.start_drive(Drive{ports.input, sc.drive.amplitude, w0, sim.time(), sc.drive.hold_y});
@@ -53,13 +66,15 @@ SwitchRun run_switching(const Scene& sc, PreparedScene& from,
     sim.set_sampler(0, nullptr);
     // Counted by the engine across resizes (invalidate_structure resets the fallback step).
     out.network_fell_back = sim.forces().fixed_network_fallbacks() > fallbacks_before;
-    const std::size_t window =
-        static_cast<std::size_t>(std::lround(sc.switching.window_periods * spp / every));
-    const std::size_t hop =
-        static_cast<std::size_t>(std::max(1L, std::lround(sc.switching.hop_periods * spp / every)));
     {
         PhaseTimer timer(AppPhase::analysis);
-        out.f1 = sliding_window_amplitude(u1, dt * every, 0.0, w0, window, hop);
+        const auto windows_done = [&](std::size_t done, std::size_t of) {
+            if (progress && of > 0)
+                progress(static_cast<double>(n_steps) +
+                             analysis * static_cast<double>(done) / static_cast<double>(of),
+                         all);
+        };
+        out.f1 = sliding_window_amplitude(u1, dt * every, 0.0, w0, window, hop, windows_done);
     }
     out.window_time = static_cast<double>(window) * dt * static_cast<double>(every);
     out.hop_time = static_cast<double>(hop) * dt * static_cast<double>(every);
