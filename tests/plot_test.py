@@ -1941,3 +1941,21 @@ def test_one_initial_condition_draws_no_error_band_and_says_so(tmp_path):
     fig = plot.crystallize(d)
     texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert any("random placement" in t and "no error" in t for t in texts), texts
+
+
+def test_switch_sweep_marks_levels_not_told_apart_apart_from_b_0(tmp_path):
+    # A point whose on and off levels are within their errors has no switching times: a dashed
+    # line and its own legend entry, not the b = 0 line's "no steady level".
+    d = str(tmp_path)
+    make_switch_sweep(d)
+    data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
+    data[0] += ["switching_times_defined", "levels_resolved"]
+    for k, r in enumerate(data[1:]):
+        r += ["0", "0"] if k == 1 else ["1", "1"]
+        if k == 1:
+            r[3] = r[5] = "nan"
+    write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
+    ax = plot.switch_sweep(d).axes[0]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("on and off levels not told apart") for t in texts), texts
+    assert not any(t.startswith("no steady level") for t in texts), texts

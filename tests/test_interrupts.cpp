@@ -256,7 +256,7 @@ TEST(Interrupts, NestedCrystallisationOfAFigureResumesFromTheFiguresFolder) {
     // The line names the figure's folder, which keeps the curves before this one, and then
     // this curve's own (it named only the curve's, as if the others were lost).
     const std::string log = slurp(base / "cut.log");
-    EXPECT_NE(log.find("the figure keeps its finished curves in '" + (base / "cut").string() +
+    EXPECT_NE(log.find("the figure's finished curves are kept in '" + (base / "cut").string() +
                        "', this curve's finished initial conditions in '" +
                        (base / "cut" / "curve").string()),
               std::string::npos)

@@ -375,7 +375,7 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
                 op.sets.insert(op.sets.end(), vars[i].begin(), vars[i].end());
                 op.out = (std::filesystem::path(o.out) / curves[i]).string();
                 op.resume = o.resume && std::filesystem::exists(op.out + "/sweep_checkpoint.json");
-                op.part_of = "the figure keeps its finished curves in '" + o.out + "'";
+                op.part_of = "the figure's finished curves are kept in '" + o.out + "'";
                 nlohmann::json ex = extra;
                 ex["label"] = i < base.figure.labels.size() ? base.figure.labels[i] : "";
                 // Its own plot shows this curve alone: titled by it, not by the figure's

@@ -48,7 +48,7 @@ void keep_crystallize_part(MeasureInput& in, const CommonOptions& o, const std::
         sub.empty() ? std::filesystem::path(o.out) : std::filesystem::path(o.out) / sub;
     in.checkpoint_dir = dir.string();
     if (!sub.empty())
-        in.part_of = "the figure keeps its finished curves in '" + o.out + "'";
+        in.part_of = "the figure's finished curves are kept in '" + o.out + "'";
     in.resume = o.resume && std::filesystem::exists(dir / "crystallize_checkpoint.json");
 }
 
