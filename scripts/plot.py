@@ -278,7 +278,9 @@ def legend(ax, order=None, **kw):
         for l, by in hidden:
             if by is not None and by not in drop:
                 notes.setdefault(by, []).append(l)
-        keep = [(h, l + ("; under it: " + ", ".join(notes[l]) if l in notes else ""))
+        # What lies under an entry goes on lines of its own (one line of three labels ran a
+        # legend off both edges of the figure).
+        keep = [(h, l + ("\nunder it: " + ",\n".join(notes[l]) if l in notes else ""))
                 for h, l in keep if l not in drop]
     if order is not None:
         keep.sort(key=lambda hl: order(*hl))
@@ -920,6 +922,33 @@ def gap_bands(d, data):
     return out
 
 
+def crystallize_sweep(d):
+    """A crystallisation swept over one key: the liquid's and the cooled packing's N_kk/N with
+    their standard errors over the initial conditions (none with one), and the final packing
+    fraction; failed points marked, runs never joined across them."""
+    s = summary(d)
+    data = rows(os.path.join(d, "sweep.csv"), failed=True)
+    fig, axs = plt.subplots(1, 2, figsize=(9.5, 3.8))
+    for i, (key, err, lab) in enumerate((("final_nkk_over_n", "final_stderr", "final (cooled)"),
+                                         ("liquid_nkk_over_n", "liquid_stderr", "liquid"))):
+        draw_runs(axs[0], data, lambda r, k=key: r[k], yerr=lambda r, e=err: r.get(e),
+                  fmt="-", label=lab, ms=4, capsize=2, mfc="none", **style(i))
+    draw_runs(axs[1], data, lambda r: r["final_packing_fraction"], fmt="-", label="final", ms=4,
+              **style(0))
+    for ax, lab in ((axs[0], NKK), (axs[1], PHI)):
+        mark_sweep_points(ax, data)
+        ax.set_xlabel(x_label(s))
+        ax.set_ylabel(lab)
+        if wide_positive([r["value"] for r in data]):
+            ax.set_xscale("log")
+        legend(ax)
+    errs = [r.get("final_stderr") for r in data if _ok(r)]
+    if errs and all(not isinstance(e, float) or math.isnan(e) for e in errs):
+        axs[0].set_title("one initial condition per point: no standard errors", fontsize=8)
+    fig.suptitle(sweep_title(s, data, MEASURED["crystallize"]), fontsize=9)
+    return save(fig, d, "sweep.png")
+
+
 def sweep(d):
     """The widest band gap against the swept key: one line per pair of bands the gap lies
     between (a new line, colour and marker where the widest gap moves to other bands: no line
@@ -1199,7 +1228,7 @@ def gain_curves(d):
                 and far["relative"] < 0.01)
     shifts, dodge_text = (dodges(x, n) if sum(md) > 1 and not coincide
                           else ([None] * n, ""))
-    reference = False
+    reference = a0_said = False
     for i in range(n):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
         lab = s["labels"][i] if i < len(s["labels"]) else ""
@@ -1212,6 +1241,16 @@ def gain_curves(d):
                       label="_linear" if reference else "linear response of each curve (+)",
                       **LINEAR_CROSSES)
             reference = True
+        # Over the drive's amplitude: where linear response opens the first contact (A0*, the
+        # same at every point of a curve), so the drop reads against it.
+        a0 = {r["a0_break"] for r in data if _ok(r) and isinstance(r.get("a0_break"), float)
+              and math.isfinite(r["a0_break"]) and r["a0_break"] > 0}
+        if s.get("over") == "drive.amplitude" and len(a0) == 1:
+            ax.axvline(a0.pop(), ls=":", lw=1, color=style(i)["color"], gid="a0-break",
+                       label="_a0" if a0_said else
+                       r"$A_0^*$ of each curve (dotted, its colour): "
+                       "a contact opens (linear response)")
+            a0_said = True
     if wide_positive(x):
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))
@@ -1254,9 +1293,13 @@ def switch(d):
                            label=f"$F_{{1,{lab}}}$ = {s[key]:.3g} ({lab} level before $t^*$)")
             marks = s.get("switching_times_defined") is not False and any(
                 (s.get(f"{k}_periods") or -1) > 0 for k in ("t_s1", "t_s2"))
-            ax.axhline(thr, ls=":", c="gray",
-                       label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}" +
-                       ("\n(the $t_s$ marks drawn just above and below it)" if marks else ""))
+            # No threshold where nothing switches or the levels are not told apart: a line
+            # between two levels at the noise floor would read as one.
+            if s.get("switches") is not False and s.get("levels_resolved") is not False:
+                ax.axhline(thr, ls=":", c="gray",
+                           label=r"threshold $\sqrt{F_{1,on} F_{1,off}}$" + f" = {thr:.3g}" +
+                           ("\n(the $t_s$ marks drawn just above and below it)" if marks
+                            else ""))
             # Each switching time on the threshold, with its error: below t_s (window, hop,
             # threshold) and above it (hop, threshold, band), or +- their sum in older folders.
             # The two bars are drawn just above and below the threshold (a factor 1.25 on the
@@ -1436,7 +1479,12 @@ def steady_failed_note(ax, why):
     no data), wrapped to the axes' width; the title is lifted above it."""
     fs = 6.5
     width_pt = ax.get_position().width * ax.figure.get_size_inches()[0] * 72
-    text = textwrap.fill("steady-state check failed" + (f": {why}" if why else ""),
+    # The first reason in full, the others counted (all of them are in summary.json and on
+    # stderr): four reasons took half the canvas and squeezed the axes to a sliver.
+    reasons = [r for r in (why or "").split("; ") if r]
+    shown = reasons[0] + (f" (and {len(reasons) - 1} more: summary.json's steady_state)"
+                          if len(reasons) > 1 else "") if reasons else ""
+    text = textwrap.fill("steady-state check failed" + (f": {shown}" if shown else ""),
                          width=max(30, int(width_pt / (0.52 * fs))))
     ax.text(0.5, 1.01, text, transform=ax.transAxes, ha="center", va="bottom", fontsize=fs,
             color="red", gid="steady-failed")
@@ -2525,7 +2573,7 @@ def nkkvst_protocols(d):
     return save(fig, d, s.get("png", "protocols.png"))
 
 
-KINDS = {"crystallize": crystallize, "nkkvst": nkkvst, "nkkvst_protocols": nkkvst_protocols, "knobs_config": knobs_config, "band_knobs": band_knobs, "gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
+KINDS = {"crystallize": crystallize, "crystallize_sweep": crystallize_sweep, "nkkvst": nkkvst, "nkkvst_protocols": nkkvst_protocols, "knobs_config": knobs_config, "band_knobs": band_knobs, "gain_ratio_pon": gain_ratio_pon, "switch_sweep": switch_sweep, "gain_ratio": gain_ratio, "fourier": fourier, "convergence": convergence, "switch": switch, "spectrum": spectrum, "spectra": spectra, "sweep": sweep, "vacf": vacf,
          "gain_sweep": gain_sweep, "gain_curves": gain_curves,
          "knobs": knobs, "packings": packings, "three_port": three_port}
 

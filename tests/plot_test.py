@@ -1336,7 +1336,7 @@ def test_a_line_drawn_over_another_is_never_listed_as_under_it(tmp_path):
     ax.plot([0, 1, 2], [1, 2, 3], "o", label="below", zorder=1)
     plot.legend(ax)
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert texts == ["on top; under it: below"], texts
+    assert texts == ["on top\nunder it: below"], texts
     plt.close(fig)
 
 
@@ -1959,3 +1959,50 @@ def test_switch_sweep_marks_levels_not_told_apart_apart_from_b_0(tmp_path):
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any(t.startswith("on and off levels not told apart") for t in texts), texts
     assert not any(t.startswith("no steady level") for t in texts), texts
+
+
+def test_a_crystallize_sweep_is_drawn_with_its_errors(tmp_path):
+    # A crystallize sweep drew nothing and said nothing: N_kk/N (liquid and final, with their
+    # standard errors) and phi against the key; with one initial condition the errors are nan.
+    d = str(tmp_path)
+    header = ["value", "liquid_nkk_over_n", "liquid_stderr", "final_nkk_over_n", "final_stderr",
+              "final_packing_fraction", "status"]
+    write_csv(os.path.join(d, "sweep.csv"), header,
+              [[b, 0.25, 0.01, 0.2 + b, 0.02, 0.9 - b, "ok"] for b in (0.03, 0.05, 0.1)])
+    write_json(os.path.join(d, "summary.json"), {"over": "crystallize.damping", "measure":
+                                                 "crystallize"})
+    fig = plot.crystallize_sweep(d)
+    ax = fig.axes[0]
+    assert len([c for c in ax.containers if isinstance(c, ErrorbarContainer)]) == 2
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert texts == ["final (cooled)", "liquid"], texts
+    assert "N_{kk}/N" in ax.get_ylabel() and r"\phi" in fig.axes[1].get_ylabel()
+    assert "no standard errors" not in ax.get_title()
+    write_csv(os.path.join(d, "sweep.csv"), header,
+              [[b, 0.25, "nan", 0.2 + b, "nan", 0.9 - b, "ok"] for b in (0.03, 0.05, 0.1)])
+    ax = plot.crystallize_sweep(d).axes[0]
+    assert not [c for c in ax.containers if isinstance(c, ErrorbarContainer)]
+    assert "no standard errors" in ax.get_title()
+
+
+def test_gain_curves_over_the_amplitude_mark_each_curves_a0_star(tmp_path):
+    # AllPart_Gain_CB: the drop of G reads against A0*, where linear response opens the first
+    # contact (the table printed it, the plot did not mark it): a dotted line per curve.
+    d = str(tmp_path)
+    gain_curve_folders(d, [1e-9, 1e-8, 1e-7], n=2)
+    for i, a0 in enumerate((3e-8, 3e-9)):
+        write_json(os.path.join(d, f"curve{i}", "summary.json"), {"method": "md"})
+        path = os.path.join(d, f"curve{i}", "sweep.csv")
+        data = list(csv.reader(open(path)))
+        data[0].insert(4, "a0_break")
+        for r in data[1:]:
+            r.insert(4, str(a0))
+        write_csv(path, data[0], data[1:])
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 2, "labels": ["a", "b"], "over": "drive.amplitude", "x_axis": A_AXIS,
+                "title": "G vs A0", "png": "gain_curves.png"})
+    ax = plot.gain_curves(d).axes[0]
+    lines = [l for l in ax.get_lines() if l.get_gid() == "a0-break"]
+    assert sorted(l.get_xdata()[0] for l in lines) == [3e-9, 3e-8], lines
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert sum(t.startswith("$A_0^*$ of each curve") for t in texts) == 1, texts

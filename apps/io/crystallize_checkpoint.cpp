@@ -267,7 +267,9 @@ nlohmann::json CrystallizeCheckpoint::read_checkpoint(const std::string& dir,
         refuse("field 'fingerprint' has no resolved scene");
     if (theirs["resolved_hash"] != fingerprint_.at("resolved_hash"))
         throw SceneError(
-            "--resume " + dir + ": the checkpoint belongs to another run; the scenes differ in " +
+            "--resume " + dir +
+            ": the checkpoint belongs to another run; the runs (scene and "
+            "command) differ in " +
             differing_keys(theirs["resolved_scene"], fingerprint_.at("resolved_scene")));
     for (const char* part : {"finished", "in_progress"}) {
         const bool done = std::string(part) == "finished";

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
@@ -280,8 +281,20 @@ void draw_plot(const std::string& kind, const std::string& dir) {
     argv.push_back(nullptr);
     std::fflush(stdout); // keep our lines before the script's
     std::fflush(stderr);
+    // Drawing needs no parallel BLAS: numpy's OpenBLAS would start a spinning thread per core
+    // (a `--threads 1` figure used 1.5 cores), unless the user chose a count.
+    std::vector<std::string> env_text;
+    for (char** e = environ; *e != nullptr; ++e)
+        env_text.emplace_back(*e);
+    for (const char* var : {"OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"})
+        if (std::getenv(var) == nullptr)
+            env_text.push_back(std::string(var) + "=1");
+    std::vector<char*> env;
+    for (std::string& e : env_text)
+        env.push_back(e.data());
+    env.push_back(nullptr);
     pid_t pid = 0;
-    const int err = ::posix_spawnp(&pid, py.c_str(), nullptr, nullptr, argv.data(), environ);
+    const int err = ::posix_spawnp(&pid, py.c_str(), nullptr, nullptr, argv.data(), env.data());
     if (err != 0) {
         std::fprintf(stderr, "grains: warning: no figure drawn: cannot start %s: %s\n", py.c_str(),
                      std::strerror(err));

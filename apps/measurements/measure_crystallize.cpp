@@ -641,7 +641,7 @@ MeasurementEntry crystallize_measurement() {
     };
     s.columns = {
         {"liquid_nkk_over_n", stat("liquid_nkk_over_n", "mean"), "liquid", "%-10.4f"},
-        {"liquid_stderr", stat("liquid_nkk_over_n", "stderr"), "", ""},
+        {"liquid_stderr", stat("liquid_nkk_over_n", "stderr"), "+-", "%-8.4f"},
         {"final_nkk_over_n", stat("final_nkk_over_n", "mean"), "final", "%-10.4f", "final_stderr"},
         {"final_stderr", stat("final_nkk_over_n", "stderr"), "+-", "%-8.4f"},
         {"final_packing_fraction", stat("final_packing_fraction", "mean"), "phi", "%-8.4f"},
@@ -655,6 +655,7 @@ MeasurementEntry crystallize_measurement() {
         {"cold_within_10_percent", stat("cold_over_final_packing_fraction", "within_10_percent"),
          "within", "%-7.0f"},
         {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
+    s.plot = "crystallize_sweep"; // N_kk/N (liquid, final) and phi against the key
     s.point = [](const MeasureInput& in) {
         MeasureInput one{in.scene, in.text, in.sets, 1, false};
         nlohmann::json j = run_crystallize(one).summary;

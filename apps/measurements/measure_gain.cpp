@@ -434,15 +434,25 @@ MeasurementEntry gain_measurement() {
         std::printf(
             "on/off ratio with p_on = %.4g (G_on = %.5g%s):\n  (p_on - p_off)/p_on   ratio\n", p_on,
             g_on, exact ? ", linear response: exact, no error" : "");
+        bool above_one = false, below = false;
         for (const nlohmann::json& r : pts) {
             const double g = r["gain"], p = r["pressure"];
             const double ratio = g_on / g;
             const double err = ratio * (e_on / g_on + r["error_estimate"].get<double>() / g);
+            if (p < p_on) {
+                above_one = above_one || ratio > 1.0;
+                below = true;
+            }
             if (p < p_on && exact)
                 std::printf("  %-21.4g %.5g\n", (p_on - p) / p_on, ratio);
             else if (p < p_on)
                 std::printf("  %-21.4g %.5g +- %.2g\n", (p_on - p) / p_on, ratio, err);
         }
+        // The paper's convention (p_on the highest pressure) can make p_on no on state at all.
+        if (below && !above_one)
+            std::printf("  (below 1 everywhere: every lower pressure transmits more at this "
+                        "drive, so p_on = %.4g is no on state here)\n",
+                        p_on);
     };
     return m;
 }

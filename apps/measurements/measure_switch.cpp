@@ -179,15 +179,31 @@ MeasureResult run_switch(const MeasureInput& in) {
             bar.emplace("switch", all, in.progress, 0.0, started);
         bar->update(done);
     };
+    // On one thread the two runs go one after the other: the bar counts both (it counted the
+    // first, and said half the time: 28 s of a 52 s run). The second's work, in the first's:
+    // a step's runs are alike, a square wave's second holds the off state up to t* only.
+    const bool in_turn = in.threads < 2;
+    const double second = sw.mode == "step" ? 1.0 : before / total;
+    double first_all = 0.0;
+    const std::function<void(double, double)> progress_first = [&](double done, double all) {
+        first_all = all;
+        progress(done, in_turn ? all * (1.0 + second) : all);
+    };
+    std::function<void(double, double)> progress_second;
+    if (in_turn)
+        progress_second = [&](double done, double) {
+            progress(first_all + done, first_all * (1.0 + second));
+        };
     rethrow_first_error(run_parallel_jobs(
         2, in.threads, "switch",
         [&](std::size_t i) {
             if (i == 0)
-                runs[i] = run_switching(on, p_on, size_off, true, switches, total, progress);
+                runs[i] = run_switching(on, p_on, size_off, true, switches, total, progress_first);
             else if (sw.mode == "step")
-                runs[i] = run_switching(off, p_off, size_on, false, switches, total);
+                runs[i] =
+                    run_switching(off, p_off, size_on, false, switches, total, progress_second);
             else
-                runs[i] = run_switching(off, p_off, size_on, false, {}, before);
+                runs[i] = run_switching(off, p_off, size_on, false, {}, before, progress_second);
             return nlohmann::json();
         },
         false));
@@ -319,11 +335,13 @@ MeasureResult run_switch(const MeasureInput& in) {
             b > 0.0 ? nlohmann::json(levels_resolved) : nlohmann::json(nullptr);
         // Without damping no state before the switch is steady, and levels not told apart have
         // no threshold: their crossings are printed as crossings, not as switching times.
-        const bool defined = b > 0.0 && (levels_resolved || !switches);
+        const bool defined = b > 0.0 && switches && levels_resolved;
         summary["switching_times_defined"] = defined;
         std::string undefined_because;
         if (!(b > 0.0))
             undefined_because = "without damping no state before the switch is steady";
+        else if (!switches)
+            undefined_because = "the on state's F1 is not above the off state's: nothing switches";
         else if (!defined) {
             char why[200];
             std::snprintf(why, sizeof why,
@@ -333,7 +351,7 @@ MeasureResult run_switch(const MeasureInput& in) {
             undefined_because = why;
         }
         summary["switching_times_undefined_because"] = undefined_because;
-        if (b > 0.0 && !defined)
+        if (b > 0.0 && switches && !defined)
             std::fprintf(stderr,
                          "grains: warning: switch (b = %g): %s, so there are no switching times "
                          "(summary.json: switching_times_defined = false); drive nearer the band "
@@ -510,7 +528,7 @@ MeasurementEntry switch_measurement() {
                  return static_cast<double>(NAN); // not judged (a square wave, an older result)
              return at->is_boolean() ? (at->get<bool>() ? 1.0 : 0.0) : static_cast<double>(NAN);
          },
-         "", ""},
+         "apart", "%-6.0f"},
         // 1: the run before the switch (or a step's after it) was extended to a steady state.
         {"extended",
          [](const nlohmann::json& r) {
