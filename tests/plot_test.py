@@ -270,6 +270,17 @@ def make_crystallize(d, ics=4):
                 "random_placement_final_nkk_over_n": {"mean": 0.22, "stderr": 0.004}})
 
 
+def make_crystallize_sweep(d):
+    write_csv(os.path.join(d, "sweep.csv"),
+              ["value", "liquid_nkk_over_n", "liquid_stderr", "final_nkk_over_n", "final_stderr",
+               "final_packing_fraction", "contacts_changed", "network", "status"],
+              [[b, 0.25, 0.01, 0.2 + b, 0.02, 0.9 - b, 0, 0, "ok"] for b in (0.03, 0.05, 0.1)])
+    write_json(os.path.join(d, "summary.json"),
+               {"over": "crystallize.damping", "measure": "crystallize",
+                "x_axis": {"key": "crystallize.damping", "symbol": "cooling damping $b$",
+                           "unit": "mass / time", "label": "cooling damping $b$ [mass / time]"}})
+
+
 def make_knobs(d):
     rows = []
     for n in (0, 3, 6):
@@ -341,7 +352,7 @@ BUILDERS = {
     "fourier": make_fourier, "convergence": make_convergence, "band_knobs": make_band_knobs,
     "nkkvst": make_nkkvst, "crystallize": make_crystallize, "knobs": make_knobs,
     "packings": make_packings, "three_port": make_three_port, "knobs_config": make_knobs_config,
-    "nkkvst_protocols": make_nkkvst_protocols,
+    "nkkvst_protocols": make_nkkvst_protocols, "crystallize_sweep": make_crystallize_sweep,
 }
 # Drawings of packings: axes without ticks; their checks are the title and the files.
 DRAWINGS = {"knobs", "packings", "knobs_config"}
@@ -1806,7 +1817,9 @@ def test_a_long_failed_steady_state_is_wrapped_above_the_data_and_leaves_the_leg
     r = fig.canvas.get_renderer()
     box = fig.bbox
     flags = [t for ax in fig.axes for t in ax.texts if t.get_gid() == "steady-failed"]
-    assert len(flags) == 1 and flags[0].get_text().count("\n") >= 2
+    # The first reason in full and the rest counted (four reasons took half the canvas).
+    assert len(flags) == 1 and flags[0].get_text().count("\n") >= 1
+    assert "(and 1 more: summary.json's steady_state)" in flags[0].get_text().replace("\n", " ")
     assert flags[0].get_position()[1] > 1.0, "above the axes, off the data"
     for t in flags + [ax.title for ax in fig.axes] + [a.get_legend() for a in fig.axes
                                                       if a.get_legend()]:
