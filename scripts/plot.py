@@ -2428,6 +2428,7 @@ def crystallize(d):
         n = f"{hi}" if lo == hi else f"{lo} to {hi}"
         faded |= draw_bins(ax, [p[0] for p in pts], [p[1] for p in pts], [p[2] for p in pts],
                            [p[3] for p in pts], ics / 2.0, "-", style(0),
+                           "one initial condition: no error bars" if ics == 1 else
                            f"mean over the initial conditions in each bin ({n} of {ics}; "
                            f"$\\pm$ s.e.)")
         ax.set_xlabel(TEMPERATURE)
@@ -2452,7 +2453,7 @@ def crystallize(d):
         "pressure" in str(s.get("ensemble", "")) or p > 0) else ""
     fig.suptitle(f"{s.get('method', '')}, {s.get('ensemble', '')}{at}: {s.get('n_knobbed')} of "
                  f"{s.get('n_grains')} grains with {s.get('knobs_per_grain')} knobs, "
-                 f"{ics} initial conditions", fontsize=9)
+                 f"{ics} initial condition{'' if ics == 1 else 's'}", fontsize=9)
     return save(fig, d, "crystallize.png")
 
 

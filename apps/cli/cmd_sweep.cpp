@@ -824,7 +824,8 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     // Points read back from a checkpoint cost this run nothing: the time is the others'.
     const std::size_t read_back = kept.resumed();
     if (read_back == 0)
-        std::printf("sweep: %zu points in %.2f s on %d thread(s)\n", n_points, wall, o.threads);
+        std::printf("sweep: %zu point%s in %.2f s on %d thread(s)\n", n_points,
+                    n_points == 1 ? "" : "s", wall, o.threads);
     else if (read_back >= n_points)
         std::printf("sweep: %zu points, all read back from the checkpoint (%.2f s)\n", n_points,
                     wall);

@@ -147,7 +147,8 @@ const CLI::Validator& non_empty() {
 
 std::string default_out_help(const std::string& name) {
     return "write summary.json, data and the checkpoint to DIR (default out/" + name +
-           ", named on stderr before any work; refused if it holds another command's result)";
+           ", named on stderr before any work, and refused if it holds another command's result; "
+           "a DIR you give replaces what grains wrote there: docs/commands.md)";
 }
 
 // A figure's description: the first sentence of its scene's leading comment, without the

@@ -569,7 +569,10 @@ constexpr SchemaKey kSchema[] = {
         .sym(R"(start temperature $T_0$)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::start_temperature>),
     number("crystallize.melt_time", 500.0, kNonNeg, "time",
-           "crystallize: constant-energy time before the damping is switched on (the liquid)")
+           "crystallize: time before the damping is switched on (the liquid): at constant energy "
+           "at constant volume; at constant pressure thermostatted at start_temperature with the "
+           "barostat, whose coupling time follows crystallize.damping unless "
+           "crystallize.barostat_time is set (so there the liquid depends on the damping)")
         .sym(R"(melt time)")
         .into(part<&Scene::crystallize, &Scene::Crystallize::melt_time>),
     number("crystallize.damping", 0.05, kPos, "mass / time",

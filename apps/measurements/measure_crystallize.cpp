@@ -553,6 +553,22 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
                     c["steps"].get<long>(), c["stopped_by"].get<std::string>().c_str());
     // Every ensemble value with its standard error over the initial conditions (said once).
     const std::size_t n_ics = j["initial_conditions"].size();
+    // A run the budget stopped is still cooling: its "final" values are not of a cold packing.
+    std::size_t by_budget = 0;
+    double warmest = 0.0;
+    for (const auto& c : j["initial_conditions"])
+        if (c["stopped_by"].get<std::string>() == "budget") {
+            ++by_budget;
+            warmest = std::max(warmest, c["final_temperature"].get<double>());
+        }
+    if (by_budget > 0)
+        std::fprintf(
+            stderr,
+            "grains: warning: crystallize: %zu of %zu initial conditions stopped by the "
+            "budget (crystallize.max_time) before T fell below crystallize.stop_temperature "
+            "(the warmest at T = %.3g eps): their final values are of packings still "
+            "cooling; raise crystallize.max_time or crystallize.damping\n",
+            by_budget, n_ics, warmest);
     if (n_ics > 1)
         std::printf("  (+- : the standard error over the %zu initial conditions)\n", n_ics);
     else

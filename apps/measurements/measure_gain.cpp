@@ -388,6 +388,7 @@ MeasurementEntry gain_measurement() {
     // off_state_scene as `grains gain`: the point's overrides, then pressure.target = p_off) and
     // the ratio, as `grains gain` computes them.
     s.point = [](const MeasureInput& in) {
+        const auto t0 = std::chrono::steady_clock::now();
         nlohmann::json j;
         {
             PreparedScene p = prepare_scene(in.scene, in.threads);
@@ -412,6 +413,11 @@ MeasurementEntry gain_measurement() {
             j["gain_ratio"] = q.ratio;
             j["gain_ratio_error"] = q.error;
         }
+        // The row's wall time is the point's, both states (it was the on state's alone: half
+        // of a point with an off state); the on state's own stays beside it.
+        j["on_wall_seconds"] = j["wall_seconds"];
+        j["wall_seconds"] =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return j;
     };
     s.summary_fields = [](const Scene& base) {

@@ -270,10 +270,13 @@ MeasureResult run_switch(const MeasureInput& in) {
             std::fprintf(
                 stderr,
                 "grains: warning: switch (b = %g): the on state's F1 (%.4g) is not above "
-                "the off state's (%.4g): nothing switches, so there are no switching "
-                "times (summary.json: switches = false, t_s*_periods null, the crossings between "
-                "the two near-equal levels as t_s*_crossing_without_switch_periods)\n",
-                on.dynamics.damping, f_on, f_off);
+                "the off state's (%.4g, %.3g times it): nothing switches%s, so there are no "
+                "switching times (summary.json: switches = false, "
+                "t_s*_periods null, the threshold's crossings as "
+                "t_s*_crossing_without_switch_periods)\n",
+                on.dynamics.damping, f_on, f_off, f_off / f_on,
+                f_off > 2.0 * f_on ? " (inverted: the off state transmits more at this drive)"
+                                   : "");
         const auto periods = [&](double t) { return t > 0 ? t / period : -1.0; };
         // Where nothing switches there is no switching time (-1 here, null once written, as for
         // a threshold never crossed); the crossings between the near-equal levels kept apart.
@@ -387,7 +390,10 @@ MeasureResult run_switch(const MeasureInput& in) {
             std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
                         "no switching times (%s); the threshold's first crossings, in periods "
                         "after t*: on->off %s, off->on %s; %.1f s%s\n",
-                        b, f_on, f_off, f_on / f_off, undefined_because.c_str(),
+                        b, f_on, f_off, f_on / f_off,
+                        (undefined_because +
+                         (levels_resolved || !switches ? "" : ": the ratio is not determined"))
+                            .c_str(),
                         crossing(ts1).c_str(), crossing(ts2).c_str(), wall, failed_note.c_str());
         // Where there is no switching time (b = 0, nothing switches, a threshold never crossed)
         // its keys are null, as the sweep's cells are nan: never a number that reads as a time.
