@@ -1807,6 +1807,16 @@ def undefined_times(r):
     return r.get("switching_times_defined", 1) == 0
 
 
+def mark_no_times(ax, drawn, named, ls, colour, label, why):
+    """Rows of a switch sweep without switching times: a vertical line at each drawn value (one
+    legend entry), and one stderr line naming every such value (`why` formats them)."""
+    for i, r in enumerate(drawn):
+        ax.axvline(r["value"], ls=ls, c=colour, lw=1.2, label=None if i else label)
+    if named:
+        at = ", ".join(f"{r['value']:g}" for r in named)
+        print(f"plot: switch_sweep: {why.format(at)}: no time drawn", file=sys.stderr)
+
+
 def switch_sweep(d):
     s = summary(d)
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
@@ -1868,20 +1878,10 @@ def switch_sweep(d):
     nodef = [r for r in nodef if r.get("levels_resolved", 1) != 0]
     on_axis = [r for r in nodef if r["value"] > 0 or not any(
         _ok(q) and q["value"] > 0 for q in data)]
-    for i, r in enumerate(on_axis):
-        ax.axvline(r["value"], ls="-.", c="0.45", lw=1.2,
-                   label=None if i else "no steady level (b = 0): no $t_s$")
-    if nodef:
-        at = ", ".join(f"{r['value']:g}" for r in nodef)
-        print(f"plot: switch_sweep: switching times not defined at {at} (no damping): no time "
-              "drawn", file=sys.stderr)
-    for i, r in enumerate(apart):
-        ax.axvline(r["value"], ls="--", c="0.6", lw=1.2,
-                   label=None if i else "on and off levels not told apart: no $t_s$")
-    if apart:
-        at = ", ".join(f"{r['value']:g}" for r in apart)
-        print(f"plot: switch_sweep: the on and off levels are not told apart at {at}: no time "
-              "drawn", file=sys.stderr)
+    mark_no_times(ax, on_axis, nodef, "-.", "0.45", "no steady level (b = 0): no $t_s$",
+                  "switching times not defined at {} (no damping)")
+    mark_no_times(ax, apart, apart, "--", "0.6", "on and off levels not told apart: no $t_s$",
+                  "the on and off levels are not told apart at {}")
     # A point whose steady-state check failed (a level still drifting before the switch).
     unsteady = [r for r in data if _ok(r) and r.get("steady_state_passed", 1) == 0 and
                 not undefined_times(r)]

@@ -152,6 +152,29 @@ def gain_curve_folders(d, over_values, n=3, pressure=None):
                                            lambda x: 1e-3, ]))
 
 
+def add_columns(path, names, cells, at=None):
+    """Columns added to a test's CSV: `names` in its header and cells(k, row) in its k-th row
+    (a list, inserted at `at`, else appended; cells may also edit the row it is given)."""
+    data = list(csv.reader(open(path)))
+    for k, r in enumerate([data[0]] + data[1:]):
+        new = names if k == 0 else [str(c) for c in cells(k - 1, r)]
+        if at is None:
+            r += new
+        else:
+            r[at:at] = new
+    write_csv(path, data[0], data[1:])
+
+
+def md_gain_curves_with(d, values, column, per_curve):
+    """MD gain curve folders over `values`, each with `column` set to its own per_curve[i]
+    (beside the gain, at every point)."""
+    gain_curve_folders(d, values, n=len(per_curve))
+    for i, v in enumerate(per_curve):
+        write_json(os.path.join(d, f"curve{i}", "summary.json"), {"method": "md"})
+        add_columns(os.path.join(d, f"curve{i}", "sweep.csv"), [column],
+                    lambda k, r, v=v: [v], at=4)
+
+
 def make_gain_curves(d):
     gain_curve_folders(d, [1e-9, 1e-8, 1e-7, 1e-6, 1e-5])
     write_json(os.path.join(d, "summary.json"),
@@ -1856,15 +1879,7 @@ def test_md_gain_curves_draw_each_curves_linear_response(tmp_path):
     # AllPart_Gain_CB promises linear response for reference: crosses at each MD curve's own
     # gain_linear, under one legend entry.
     d = str(tmp_path)
-    gain_curve_folders(d, [1e-9, 1e-8, 1e-7], n=2)
-    for i in range(2):
-        write_json(os.path.join(d, f"curve{i}", "summary.json"), {"method": "md"})
-        path = os.path.join(d, f"curve{i}", "sweep.csv")
-        data = list(csv.reader(open(path)))
-        data[0].insert(4, "gain_linear")
-        for r in data[1:]:
-            r.insert(4, str(0.5 * (i + 1)))
-        write_csv(path, data[0], data[1:])
+    md_gain_curves_with(d, [1e-9, 1e-8, 1e-7], "gain_linear", [0.5, 1.0])
     write_json(os.path.join(d, "summary.json"),
                {"curves": 2, "labels": ["a", "b"], "over": "drive.amplitude", "x_axis": A_AXIS,
                 "title": "G vs A0", "png": "gain_curves.png"})
@@ -1880,11 +1895,8 @@ def test_switch_sweep_marks_a_loose_time_as_a_lower_bound(tmp_path):
     # an arrow up above it and a legend entry; the others are not.
     d = str(tmp_path)
     make_switch_sweep(d)
-    data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
-    data[0] += ["t_s1_loose", "t_s2_loose"]
-    for k, r in enumerate(data[1:]):
-        r += ["1" if k == 0 else "0", "0"]
-    write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
+    add_columns(os.path.join(d, "sweep.csv"), ["t_s1_loose", "t_s2_loose"],
+                lambda k, r: [1 if k == 0 else 0, 0])
     ax = plot.switch_sweep(d).axes[0]
     marks = [l for l in ax.get_lines() if l.get_gid() == "loose"]
     assert len(marks) == 1 and list(marks[0].get_xdata()) == [1e-3], marks
@@ -1898,15 +1910,7 @@ def test_gain_curves_that_coincide_are_not_dodged_and_keep_the_linear_entry(tmp_
     # (the fourth 15% off its value) while the title said they coincide, and the linear-response
     # entry was dropped (each curve's crosses lay under the next curve's).
     d = str(tmp_path)
-    gain_curve_folders(d, [0.05, 0.1, 0.2, 0.29], n=4)
-    for i in range(4):
-        write_json(os.path.join(d, f"curve{i}", "summary.json"), {"method": "md"})
-        path = os.path.join(d, f"curve{i}", "sweep.csv")
-        data = list(csv.reader(open(path)))
-        data[0].insert(4, "gain_linear")
-        for r in data[1:]:
-            r.insert(4, "0.5")
-        write_csv(path, data[0], data[1:])
+    md_gain_curves_with(d, [0.05, 0.1, 0.2, 0.29], "gain_linear", [0.5] * 4)
     j = {"curves": 4, "labels": ["a", "b", "c", "d"], "over": "pressure.target",
          "x_axis": P_AXIS, "title": "G vs p", "png": "gain_curves.png",
          "largest_relative_difference": {"relative": 6.7e-6, "value": 0.1}}
@@ -1961,13 +1965,12 @@ def test_switch_sweep_marks_levels_not_told_apart_apart_from_b_0(tmp_path):
     # line and its own legend entry, not the b = 0 line's "no steady level".
     d = str(tmp_path)
     make_switch_sweep(d)
-    data = list(csv.reader(open(os.path.join(d, "sweep.csv"))))
-    data[0] += ["switching_times_defined", "levels_resolved"]
-    for k, r in enumerate(data[1:]):
-        r += ["0", "0"] if k == 1 else ["1", "1"]
+    def undefined_at_the_second(k, r):
         if k == 1:
-            r[3] = r[5] = "nan"
-    write_csv(os.path.join(d, "sweep.csv"), data[0], data[1:])
+            r[3] = r[5] = "nan"  # t_s1, t_s2: none
+        return [0, 0] if k == 1 else [1, 1]
+    add_columns(os.path.join(d, "sweep.csv"), ["switching_times_defined", "levels_resolved"],
+                undefined_at_the_second)
     ax = plot.switch_sweep(d).axes[0]
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any(t.startswith("on and off levels not told apart") for t in texts), texts
@@ -2002,15 +2005,7 @@ def test_gain_curves_over_the_amplitude_mark_each_curves_a0_star(tmp_path):
     # AllPart_Gain_CB: the drop of G reads against A0*, where linear response opens the first
     # contact (the table printed it, the plot did not mark it): a dotted line per curve.
     d = str(tmp_path)
-    gain_curve_folders(d, [1e-9, 1e-8, 1e-7], n=2)
-    for i, a0 in enumerate((3e-8, 3e-9)):
-        write_json(os.path.join(d, f"curve{i}", "summary.json"), {"method": "md"})
-        path = os.path.join(d, f"curve{i}", "sweep.csv")
-        data = list(csv.reader(open(path)))
-        data[0].insert(4, "a0_break")
-        for r in data[1:]:
-            r.insert(4, str(a0))
-        write_csv(path, data[0], data[1:])
+    md_gain_curves_with(d, [1e-9, 1e-8, 1e-7], "a0_break", [3e-8, 3e-9])
     write_json(os.path.join(d, "summary.json"),
                {"curves": 2, "labels": ["a", "b"], "over": "drive.amplitude", "x_axis": A_AXIS,
                 "title": "G vs A0", "png": "gain_curves.png"})
