@@ -265,8 +265,9 @@ MeasureResult run_switch(const MeasureInput& in) {
         // On not above off: nothing switches, and there are no switching times (a level only
         // crosses the threshold between two near-equal levels). Flagged, not refused: the sweep
         // goes on.
-        summary["switches"] = f_on > f_off;
-        if (!(f_on > f_off))
+        const bool switches = f_on > f_off;
+        summary["switches"] = switches;
+        if (!switches)
             std::fprintf(
                 stderr,
                 "grains: warning: switch (b = %g): the on state's F1 (%.4g) is not above "
@@ -280,7 +281,6 @@ MeasureResult run_switch(const MeasureInput& in) {
         const auto periods = [&](double t) { return t > 0 ? t / period : -1.0; };
         // Where nothing switches there is no switching time (-1 here, null once written, as for
         // a threshold never crossed); the crossings between the near-equal levels kept apart.
-        const bool switches = f_on > f_off;
         const auto ts_periods = [&](double t) { return switches ? periods(t) : -1.0; };
         summary["t_s1_periods"] = ts_periods(ts1.t); // omega0 t_s / 2 pi
         summary["t_s2_periods"] = ts_periods(ts2.t);
@@ -349,7 +349,7 @@ MeasureResult run_switch(const MeasureInput& in) {
             char why[200];
             std::snprintf(why, sizeof why,
                           "the on and off levels are not told apart: ln(F1 on / off) = %.3g is "
-                          "within their errors %.2g + %.2g",
+                          "within their errors %.2g + %.2g: the ratio is not determined",
                           std::log(f_on / f_off), on_level.rel_error, off_level.rel_error);
             undefined_because = why;
         }
@@ -390,10 +390,7 @@ MeasureResult run_switch(const MeasureInput& in) {
             std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
                         "no switching times (%s); the threshold's first crossings, in periods "
                         "after t*: on->off %s, off->on %s; %.1f s%s\n",
-                        b, f_on, f_off, f_on / f_off,
-                        (undefined_because +
-                         (levels_resolved || !switches ? "" : ": the ratio is not determined"))
-                            .c_str(),
+                        b, f_on, f_off, f_on / f_off, undefined_because.c_str(),
                         crossing(ts1).c_str(), crossing(ts2).c_str(), wall, failed_note.c_str());
         // Where there is no switching time (b = 0, nothing switches, a threshold never crossed)
         // its keys are null, as the sweep's cells are nan: never a number that reads as a time.
