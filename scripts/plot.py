@@ -480,6 +480,53 @@ def mark_refined_points(ax, data, y, color=None):
                 label=None if said else f"{len(extra)} refinement points (hollow)")
 
 
+def undetermined(r, key="determined"):
+    """A sweep row whose value's error is not below it (sweep.csv's determined column 0): not
+    measured, whatever its digits say; folders from before the column read as determined."""
+    return _ok(r) and r.get(key, 1) == 0
+
+
+def mark_undetermined(ax, data, y, key="determined", color="0.5"):
+    """The rows whose error is not below their value, drawn faded and hollow, unjoined and without
+    their (meaningless) bars. Those more than a decade beyond what the panel has drawn are not
+    drawn (a gain of 1e281 from a drive below the output's floor would flatten every other
+    point) but counted where the panel says what the faded markers are."""
+    pts = [r for r in data if undetermined(r, key) and isinstance(y(r), float)
+           and math.isfinite(y(r)) and y(r) > 0]
+    if not pts:
+        return
+    known = [y(r) for r in data if _ok(r) and not undetermined(r, key)
+             and isinstance(y(r), float) and math.isfinite(y(r)) and y(r) > 0]
+    drawn = ax.dataLim
+    if ax.has_data() and drawn.y0 > 0 and math.isfinite(drawn.y1):
+        lo, hi = drawn.y0, drawn.y1
+    else:
+        lo, hi = (min(known), max(known)) if known else (0.0, math.inf)
+    near = [r for r in pts if lo / 10 <= y(r) <= 10 * hi]
+    # One count per panel over every series (on and off states alike).
+    ax.grains_far_off = getattr(ax, "grains_far_off", 0) + len(pts) - len(near)
+    far = ax.grains_far_off
+    text = ("not determined (error $\\geq$ value; faded, no bar)" +
+            (f"; {far} far off the axis" if far else ""))
+    said = next((l for l in ax.lines if str(l.get_label()).startswith("not determined")), None)
+    note = next((t for t in ax.texts if t.get_gid() == "undetermined-note"), None)
+    if near:
+        ax.plot([r["value"] for r in near], [y(r) for r in near], "o", ms=6, mfc="none",
+                mec=color, alpha=0.6, gid="undetermined", zorder=4,
+                label="_undetermined" if said is not None else text)
+        if note is not None:
+            note.remove()
+    if said is not None:
+        said.set_label(text)
+    elif not near:
+        if note is not None:
+            note.remove()
+        ax.text(0.02, 0.04, f"{far} point{'s' if far > 1 else ''} not determined "
+                "(error $\\geq$ value), far off the axis", transform=ax.transAxes, fontsize=7,
+                color="0.3", gid="undetermined-note",
+                bbox={"fc": "white", "ec": "0.7", "lw": 0.5, "alpha": 0.9})
+
+
 def no_zero_bars(e):
     """Error bars without the zero ones (NaN: matplotlib draws neither bar nor caps there), or
     None when none is left; e is one list, or [below, above]."""
@@ -1060,14 +1107,20 @@ def _gain_axes(ax, data, label, i, linear=False, n=1, shift=None):
     """Curve i of n: the earlier a curve is drawn, the larger and hollower its markers, so that
     curves that coincide (FFT_TimeDepend's windows agree to 0.5%) show as rings around the
     later ones rather than one hiding the others; shift(x), where given, moves the curve's
-    points (a dodge that keeps error bars at the same values apart)."""
+    points (a dodge that keeps error bars at the same values apart). Points whose error is not
+    below their value are drawn apart, faded (mark_undetermined)."""
+    every = data
+    data = [r for r in data if not undetermined(r)]
     x = [shift(r["value"]) if shift else r["value"] for r in data]
     ring = {"ms": 4 + 3 * (n - 1 - i), "mfc": "none"} if i < n - 1 else {"ms": 4}
     if linear:
         ax.plot(x, [r["gain"] for r in data], ls="-", label=label, **ring, **style(i))
-        return
-    ax.errorbar(x, [r["gain"] for r in data], yerr=[r["error_estimate"] for r in data], ls="-",
-                capsize=2, label=label, **ring, **style(i))
+    else:
+        ax.errorbar(x, [r["gain"] for r in data], yerr=[r["error_estimate"] for r in data],
+                    ls="-", capsize=2, label=label, **ring, **style(i))
+    if len(data) < len(every):
+        mark_undetermined(ax, [dict(r, value=shift(r["value"])) if shift else r for r in every],
+                          lambda r: r["gain"], color=style(i)["color"])
 
 
 def curve_is_linear(d, i, s):
@@ -1144,19 +1197,22 @@ def gain_sweep(d, figure=None):
         return f" (p = {v.pop():.3g} {PRESSURE})" if len(v) == 1 else (" (p swept)" if v else "")
     draw_runs(ax, data, lambda r: r["gain"], None if linear else lambda r: r["error_estimate"],
               "o-", ms=4, label=("on" + at_pressure("pressure") + ", " + label) if off else label,
-              color="C0", **bars)
+              color="C0", skip=undetermined, **bars)
     if off:
         draw_runs(ax, data, lambda r: r["off_gain"],
                   None if linear else lambda r: r["off_error_estimate"], "s-", ms=4,
-                  label="off" + at_pressure("off_pressure") + ", " + label, color="C1", **bars)
+                  label="off" + at_pressure("off_pressure") + ", " + label, color="C1",
+                  skip=lambda r: undetermined(r, "off_determined"), **bars)
     # The linear-response reference only where the sweep has it (a positive number).
     if s.get("method", "md") != "linear" and any(
             isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0 for r in ok):
-        def apart(md, lin):
+        def apart(md, lin, det):
+            # Of the determined points only: an undetermined G's digits are not a difference.
             return [abs(r[md] - r[lin]) / r[lin] for r in ok
-                    if isinstance(r.get(lin), float) and r[lin] > 0 and isinstance(r.get(md), float)]
-        on_apart = apart("gain", "gain_linear")
-        off_apart = apart("off_gain", "off_gain_linear") if off else []
+                    if isinstance(r.get(lin), float) and r[lin] > 0 and isinstance(r.get(md), float)
+                    and not undetermined(r, det)]
+        on_apart = apart("gain", "gain_linear", "determined")
+        off_apart = apart("off_gain", "off_gain_linear", "off_determined") if off else []
         # Crosses on top, not a line under the MD curve: on a log axis the two coincide to
         # within a line's width, and a reference the reader cannot see is no reference. Each
         # state has its own, under one legend entry.
@@ -1171,7 +1227,12 @@ def gain_sweep(d, figure=None):
         if off_apart:
             draw_runs(ax, data, lambda r: r["off_gain_linear"], label="_linear response, off",
                       **LINEAR_CROSSES)
-    mark_sweep_points(ax, data, lambda r: r["gain"])
+    mark_undetermined(ax, data, lambda r: r["gain"], color="C0")
+    if off:
+        mark_undetermined(ax, data, lambda r: r["off_gain"], "off_determined", "C1")
+    # A changed network is marked at the determined points (at an undetermined one its square
+    # would stretch the axis as the point itself does not).
+    mark_sweep_points(ax, [r for r in data if not undetermined(r)], lambda r: r["gain"])
     mark_refined_points(ax, data, lambda r: r["gain"])
     if off:
         mark_refined_points(ax, data, lambda r: r["off_gain"], "C1")
@@ -1193,12 +1254,17 @@ def gain_sweep(d, figure=None):
         ax = axs[0][1]
         draw_runs(ax, data, lambda r: r["gain_ratio"],
                   None if linear else lambda r: r["gain_ratio_error"], "o-", ms=3,
-                  label=r"$G_{on} / G_{off}$" + (" (" + EXACT + ")" if linear else ""), **bars)
-        mark_sweep_points(ax, data, lambda r: r["gain_ratio"])
+                  label=r"$G_{on} / G_{off}$" + (" (" + EXACT + ")" if linear else ""),
+                  skip=lambda r: undetermined(r, "ratio_determined"), **bars)
+        mark_undetermined(ax, data, lambda r: r["gain_ratio"], "ratio_determined")
+        mark_sweep_points(ax, [r for r in data if not undetermined(r, "ratio_determined")],
+                          lambda r: r["gain_ratio"])
         mark_refined_points(ax, data, lambda r: r["gain_ratio"])
         _mark_refined(ax, s, "gain_ratio", [r["value"] for r in data])
         if logx:
             ax.set_xscale("log")
+        # The same swept range as the gains' panel, whatever points this one leaves out.
+        ax.set_xlim(axs[0][0].get_xlim())
         ax.set_xlabel(x_label(s))
         ax.set_ylabel(r"on/off ratio $G_{on} / G_{off}$")
         log_scale(ax, "y")

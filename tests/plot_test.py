@@ -742,6 +742,40 @@ def test_md_gain_sweep_lists_no_invisible_linear_response(tmp_path):
     assert "linear response" not in texts, texts
 
 
+def test_undetermined_gains_are_faded_unjoined_and_kept_off_the_axis(tmp_path):
+    # Rows whose error is not below their value (a drive under the output's floor) are not drawn
+    # as measured points: no line through them, no bar, faded; one of 1e281 does not stretch the
+    # axis, and the legend counts it.
+    d = str(tmp_path)
+    make_gain_sweep(d, linear=False, off=True)
+    p = os.path.join(d, "sweep.csv")
+
+    def cells(k, r):
+        if k == 0:  # far beyond every determined value
+            r[2], r[3] = "1.5e281", "1e290"
+        if k == 1:  # within the axis
+            r[2], r[3] = "0.5", "7"
+        return [0 if k < 2 else 1, 1, 0 if k < 2 else 1]
+    add_columns(p, ["determined", "off_determined", "ratio_determined"], cells)
+    fig = plot.gain_sweep(d)
+    ax = fig.axes[0]
+    faded = [l for l in ax.lines if l.get_gid() == "undetermined"]
+    assert len(faded) == 1 and list(faded[0].get_xdata()) == [14.25], faded
+    assert ax.get_ylim()[1] < 1e3, ax.get_ylim()
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("not determined") and "1 far off the axis" in t for t in texts), texts
+    # The on state's joined line and bars leave both rows out.
+    for line in ax.lines:
+        if line.get_gid() != "undetermined" and line.get_label() != "_nolegend_":
+            xs = [float(x) for x in line.get_xdata()]
+            if len(xs) > 1:
+                assert 14.0 not in xs and 14.25 not in xs, (line.get_label(), xs)
+    # The ratio panel: both rows faded (the second within the axis), the x range the gains'.
+    rax = fig.axes[1]
+    assert [l for l in rax.lines if l.get_gid() == "undetermined"]
+    assert rax.get_xlim() == ax.get_xlim()
+
+
 def test_switch_time_axis_shows_the_transient(tmp_path):
     d = str(tmp_path)
     make_switch(d)

@@ -225,6 +225,27 @@ TEST(CliEndToEnd, AGainBelowItsOwnErrorIsSaidNotToBeDetermined) {
     ASSERT_EQ(run_cli({"gain", "--set", "gain.periods=300", "--set", "gain.p_off=0"}, d / "log2"),
               0);
     EXPECT_EQ(slurp(d / "log2").find("not determined"), std::string::npos) << slurp(d / "log2");
+    // The same in a sweep: a drive far below the output's floor (|u1| ~ 1e-19 whatever A0)
+    // gives digits with an error above them; its row says so (column and note) and summary.json
+    // carries it, while a drive that is resolved is determined in every column.
+    ASSERT_EQ(run_cli({"sweep", "--measure", "gain", "--over", "drive.amplitude", "--values",
+                       "1e-20,1e-6", "--set", "gain.periods=300", "--no-plot", "--out",
+                       (d / "sw").string()},
+                      d / "log3"),
+              0);
+    const auto rows = read_sweep(d / "sw" / "sweep.csv");
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_EQ(rows[0].at("determined"), "0");
+    EXPECT_EQ(rows[0].at("off_determined"), "0");
+    EXPECT_EQ(rows[0].at("ratio_determined"), "0");
+    EXPECT_GE(std::stod(rows[0].at("error_estimate")), std::stod(rows[0].at("gain")));
+    for (const char* c : {"determined", "off_determined", "ratio_determined"})
+        EXPECT_EQ(rows[1].at(c), "1") << c;
+    EXPECT_NE(slurp(d / "log3").find("on G, off G and ratio not determined (error >= value)"),
+              std::string::npos)
+        << slurp(d / "log3");
+    const nlohmann::json sj = read_json(d / "sw" / "summary.json");
+    EXPECT_FALSE(sj["points"][0]["determined"].get<bool>()) << sj["points"][0].dump();
     fs::remove_all(d);
 }
 

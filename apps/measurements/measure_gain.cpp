@@ -67,6 +67,7 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
         j["F1_amplitude"] = lp.gain * sc.drive.amplitude; // for an infinite window
         j["F3_amplitude"] = sc.drive.amplitude;
         j["error_estimate"] = 0.0; // exact for the linearised model; see a0_break_linear
+        j["determined"] = true;
         j["error_parts"] = {{"window", 0.0}, {"time_step", 0.0}};
         j["wall_seconds"] = lr.wall_seconds;
         return j;
@@ -113,6 +114,9 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     j["gain_second_half"] = g2;
     j["error_estimate"] = err_window + err_dt + err_resolution;
     j["resolved"] = err_resolution == 0.0;
+    // A gain whose error is not below it was not measured, whatever its digits say: flagged
+    // in summary.json, a sweep's row and its plot, not only by the command's warning.
+    j["determined"] = j["error_estimate"].get<double>() < g;
     j["error_parts"] = {{"window", err_window},
                         {"time_step", err_dt},
                         {"resolution", err_resolution},
@@ -197,6 +201,11 @@ GainRatio gain_ratio(const nlohmann::json& on, const nlohmann::json& off, double
     return {ratio, ratio * rel};
 }
 
+// A ratio is measured where its error is below it; linear response's is exact.
+bool ratio_determined(const Scene& sc, const GainRatio& q) {
+    return sc.gain.method == "linear" || q.error < q.ratio;
+}
+
 // The gain of the on state and, with gain.p_off, of the off state (both relaxed and driven in
 // parallel) and their ratio.
 MeasureResult run_gain(const MeasureInput& in) {
@@ -240,6 +249,7 @@ MeasureResult run_gain(const MeasureInput& in) {
         const GainRatio q = gain_ratio(jobs[0].value, jobs[1].value, on.drive.omega);
         summary["gain_ratio"] = q.ratio;
         summary["gain_ratio_error"] = q.error;
+        summary["gain_ratio_determined"] = ratio_determined(on, q);
     }
     summary["wall_seconds"] = wall;
     if (on.gain.record) {
@@ -274,7 +284,7 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
     // A gain whose error is not below it was not measured, whatever its digits say (a drive the
     // damping swallows before the output, a window too short for a tiny output).
     const auto undetermined = [&](const char* state, const nlohmann::json& g) {
-        if (linear || g["error_estimate"].get<double>() < g["gain"].get<double>())
+        if (g.value("determined", true))
             return;
         std::fprintf(stderr,
                      "grains: warning: the %s state's gain error (%.2g) is not below its value "
@@ -306,7 +316,7 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
                         s["gain_ratio_error"].get<double>(), std::log10(ratio));
         // An error as large as the value: no ratio was measured (a drive above A0*, where
         // contacts open, or a state that barely moves), whatever the number says.
-        if (!linear && !(s["gain_ratio_error"].get<double>() < ratio))
+        if (!s.value("gain_ratio_determined", true))
             std::fprintf(stderr,
                          "grains: warning: the on/off ratio's error (%.2g) is not below its value "
                          "(%.5g): the ratio is not determined; each state's A0* (the amplitude "
@@ -352,6 +362,10 @@ MeasurementEntry gain_measurement() {
     auto ratio_error_of = [](const nlohmann::json& r) {
         return r.value("gain_ratio_error", static_cast<double>(NAN));
     };
+    // 1 where the gain's error is below it (always under linear response), 0 where not.
+    auto determined = [](const char* key) {
+        return [key](const nlohmann::json& r) { return r.value(key, true) ? 1.0 : 0.0; };
+    };
     s.columns = {
         {"pressure", json_number("pressure"), "pressure", "%-10.4g", "", {}},
         {"gain", json_number("gain"), "gain", "%-13.6g", "error_estimate", md},
@@ -361,6 +375,7 @@ MeasurementEntry gain_measurement() {
         {"gain_linear", json_number("gain_linear"), "linear", "%-13.6g", "", {}},
         {"a0_break", json_number("a0_break_linear"), "A0*", "%-10.3g", "", {}},
         {"run_contacts_changed", flag, "", "", "", {}},
+        {"determined", determined("determined"), "", "", "", {}},
         {"off_pressure", off_number("pressure"), "off p", "%-10.4g", "", off},
         {"off_gain", off_number("gain"), "off gain", "%-13.6g", "off_error_estimate", off_md},
         {"off_gain", off_number("gain"), "off gain", "%-13.6g", "", off_linear},
@@ -374,14 +389,33 @@ MeasurementEntry gain_measurement() {
         {"gain_ratio", ratio_of, "ratio", "%-13.6g", "", off_linear},
         {"gain_ratio_error", ratio_error_of, "ratio +-", "%-10.2g", "", off_md},
         {"gain_ratio_error", ratio_error_of, "", "", "", off_linear},
+        {"off_determined",
+         [determined](const nlohmann::json& r) {
+             return r.contains("off") ? determined("determined")(r["off"]) : NAN;
+         },
+         "", "", "", off},
+        {"ratio_determined", determined("gain_ratio_determined"), "", "", "", off},
         {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f", "", {}}};
     s.network = true;
     s.note = [](const nlohmann::json& r) {
         const bool on = r.value("contacts_changed", false);
         const bool off = r.contains("off") && r["off"].value("contacts_changed", false);
-        return std::string(on || off ? off && !on ? "  contacts changed in the off state's run"
+        std::string note = on || off ? off && !on ? "  contacts changed in the off state's run"
                                                   : "  contacts changed in the run"
-                                     : "");
+                                     : "";
+        // What is not measured is said on its row, as `grains gain` warns of it.
+        std::vector<std::string> unknown;
+        if (!r.value("determined", true))
+            unknown.push_back(r.contains("off") ? "on G" : "G");
+        if (r.contains("off") && !r["off"].value("determined", true))
+            unknown.push_back("off G");
+        if (!r.value("gain_ratio_determined", true))
+            unknown.push_back("ratio");
+        for (std::size_t i = 0; i < unknown.size(); ++i)
+            note += (i == 0 ? "  " : i + 1 == unknown.size() ? " and " : ", ") + unknown[i];
+        if (!unknown.empty())
+            note += " not determined (error >= value)";
+        return note;
     };
     s.plot = "gain_sweep";
     // The on state and, where the point's scene sets gain.p_off, the off state (the same
@@ -412,6 +446,7 @@ MeasurementEntry gain_measurement() {
             const GainRatio q = gain_ratio(j, j["off"], in.scene.drive.omega);
             j["gain_ratio"] = q.ratio;
             j["gain_ratio_error"] = q.error;
+            j["gain_ratio_determined"] = ratio_determined(in.scene, q);
         }
         // The row's wall time is the point's, both states (it was the on state's alone: half
         // of a point with an off state); the on state's own stays beside it.
