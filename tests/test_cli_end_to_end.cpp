@@ -222,6 +222,7 @@ TEST(CliEndToEnd, AGainBelowItsOwnErrorIsSaidNotToBeDetermined) {
     const std::string log = slurp(d / "log");
     EXPECT_NE(log.find("the on state's gain error"), std::string::npos) << log;
     EXPECT_NE(log.find("that G is not determined"), std::string::npos) << log;
+    EXPECT_NE(log.find("(not determined: the error is not below G)"), std::string::npos) << log;
     ASSERT_EQ(run_cli({"gain", "--set", "gain.periods=300", "--set", "gain.p_off=0"}, d / "log2"),
               0);
     EXPECT_EQ(slurp(d / "log2").find("not determined"), std::string::npos) << slurp(d / "log2");

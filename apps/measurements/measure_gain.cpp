@@ -174,6 +174,9 @@ void print_gain_row(const char* label, const nlohmann::json& g, bool linear) {
                 g.value("contacts_changed", false)
                     ? "; contacts changed: time-step error not bounded"
                     : "");
+    // The headline itself says what the warning below explains (G = 1.5e281 read as a result).
+    if (!g.value("determined", true))
+        std::printf("      (not determined: the error is not below G)\n");
 }
 
 struct GainRatio {
@@ -312,8 +315,9 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
         if (linear)
             std::printf("on/off gain ratio %.5g (log10 %.2f)\n", ratio, std::log10(ratio));
         else
-            std::printf("on/off gain ratio %.5g +- %.2g (log10 %.2f)\n", ratio,
-                        s["gain_ratio_error"].get<double>(), std::log10(ratio));
+            std::printf("on/off gain ratio %.5g +- %.2g (log10 %.2f)%s\n", ratio,
+                        s["gain_ratio_error"].get<double>(), std::log10(ratio),
+                        s.value("gain_ratio_determined", true) ? "" : ", not determined");
         // An error as large as the value: no ratio was measured (a drive above A0*, where
         // contacts open, or a state that barely moves), whatever the number says.
         if (!s.value("gain_ratio_determined", true))
