@@ -1397,8 +1397,11 @@ def switch(d):
         w, h = s.get("window_periods"), s.get("hop_periods", 0.0)
         floor = w + h if isinstance(w, (int, float)) and isinstance(h, (int, float)) else None
 
-        def unresolved(key):  # below the windows' resolution W + h, as the sweep plot fades it
+        def unresolved(key):  # grains' t_s*_resolved (its lower end below W + h), as the
+            # sweep plot fades it; a folder from before it: the value below W + h
             ts = s.get(f"{key}_periods", -1)
+            if isinstance(s.get(f"{key}_resolved"), bool) and ts is not None and ts > 0:
+                return not s[f"{key}_resolved"]
             return floor is not None and ts is not None and 0 < ts < floor
 
         def loose(key):  # the printed line's "^": F1 crossed the threshold again long after
@@ -1431,8 +1434,8 @@ def switch(d):
             fontsize=9, color="red" if idle or undefined else "black")
         if not idle and not undefined and (unresolved("t_s1") or unresolved("t_s2")):
             # Top right: the extended-run note takes the bottom left, the transient the middle.
-            ax.text(0.99, 0.985, f"* below the resolution W + h = {floor:g} periods: "
-                    "not resolved", transform=ax.transAxes, ha="right", va="top", fontsize=6,
+            ax.text(0.99, 0.985, f"* not resolved: its lower error reaches below W + h = "
+                    f"{floor:g} periods", transform=ax.transAxes, ha="right", va="top", fontsize=6,
                     color="0.3", gid="resolution-note")
         if not idle and not undefined and (loose("t_s1") or loose("t_s2")):
             ax.text(0.99, 0.94, "^ an upper error over 5 times the time: F1 crossed the "
@@ -1863,9 +1866,16 @@ def no_switch(r):
 
 
 def below_floor(r, key, floor_at):
-    """A switch sweep row whose time `key` lies below its resolution floor W + h."""
+    """A switch sweep row whose time `key` is not resolved: its t_s*_resolved column 0 (the
+    time less its lower error below the floor W + h), or, in a sweep from before that rule was
+    the column's, the time itself below the floor."""
+    t = r.get(f"{key}_periods")
+    if not isinstance(t, float) or not t > 0:
+        return False
+    if isinstance(r.get(f"{key}_resolved"), float) and math.isfinite(r[f"{key}_resolved"]):
+        return r[f"{key}_resolved"] == 0
     f = floor_at.get(r["value"])
-    return f is not None and 0 < r[f"{key}_periods"] < f
+    return f is not None and t < f
 
 
 def undefined_times(r):
@@ -1977,10 +1987,12 @@ def switch_sweep(d):
             named = True
     if floor and len({f for _, f in floor}) == 1:
         ax.axhline(floor[0][1], ls="--", c="0.45", lw=1, gid="resolution-floor",
-                   label=f"floor W + h = {floor[0][1]:g} periods (shaded: not resolved)")
+                   label=f"floor W + h = {floor[0][1]:g} periods (faded: not resolved,\n"
+                   "the time's lower error reaches below it)")
     elif floor:
         ax.plot([v for v, _ in floor], [f for _, f in floor], ls="--", c="0.45", lw=1,
-                gid="resolution-floor", label="floor W + h (shaded: not resolved)")
+                gid="resolution-floor", label="floor W + h (faded: not resolved,\n"
+                "the time's lower error reaches below it)")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(r"switching time $\omega_0 t_s / 2\pi$ [" + PERIODS + "]")
     if log_scale(ax, "x"):

@@ -1230,6 +1230,27 @@ def test_switch_sweep_dodges_the_two_series_marks_the_floor_and_names_the_condit
     assert "switching times vs b" in fig._suptitle.get_text()
 
 
+def test_a_time_whose_lower_error_reaches_below_the_floor_is_faded_above_it(tmp_path):
+    # grains' t_s*_resolved says whether the time less its lower error is at least W + h: a
+    # time of 16.5 -12 (lower end 4.5) lies above the floor yet is not resolved, and is drawn
+    # faded as the times below it are; without the column the value decides, as before.
+    d = str(tmp_path)
+    make_switch_sweep(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["points"] = [{"value": b, "status": "ok", "window_periods": 10.0, "hop_periods": 2.0}
+                   for b in (1e-3, 3e-3, 1e-2, 3e-2)]
+    write_json(os.path.join(d, "summary.json"), j)
+    # t_s1 = 0.1 / b: 100, 33, 10, 3.3; the 33 (b = 3e-3) is called not resolved by grains.
+    add_columns(os.path.join(d, "sweep.csv"), ["t_s1_resolved", "t_s2_resolved"],
+                lambda k, r: [0 if k >= 1 else 1, 0 if k >= 2 else 1])
+    ax = plot.switch_sweep(d).axes[0]
+    low = [c for c in ax.containers if isinstance(c, ErrorbarContainer)
+           and c.get_label() == "_unresolved on -> off"]
+    assert low and [float(v) for v in low[0].lines[0].get_xdata()] == [3e-3, 1e-2, 3e-2]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("lower error reaches below it" in t for t in texts), texts
+
+
 def test_a_switch_run_extended_to_a_steady_state_says_so_in_its_plot(tmp_path):
     d = str(tmp_path)
     make_switch(d)

@@ -392,7 +392,9 @@ TEST(SwitchingTimes, ASquareWaveHasTheStepsLevelsAndThreshold) {
 }
 
 // At b = 1e-2 both times (8.9 and 4.5 periods) lie below one window and hop (10 + 2): the
-// summary marks them unresolved and the line stars them; at b = 1e-3 on->off (51) is resolved.
+// summary marks them unresolved and the line stars them. At b = 1e-3 on->off (51 -12) is
+// resolved, and off->on (16.5 -12, a lower end of 4.5) is not: a time is resolved where its
+// lower end, not its value, is at least W + h.
 TEST(SwitchingTimes, TimesBelowTheResolutionAreMarkedInTheSummaryAndTheLine) {
     const fs::path d = scratch("floor");
     std::string log;
@@ -400,10 +402,22 @@ TEST(SwitchingTimes, TimesBelowTheResolutionAreMarkedInTheSummaryAndTheLine) {
     EXPECT_LT(fast["t_s1_periods"].get<double>(), 12.0);
     EXPECT_FALSE(fast["t_s1_resolved"].get<bool>());
     EXPECT_FALSE(fast["t_s2_resolved"].get<bool>());
-    EXPECT_NE(log.find("* below the resolution W + h = 12 periods"), std::string::npos) << log;
+    EXPECT_NE(log.find("* not resolved: its lower error reaches below the resolution W + h = 12 "
+                       "periods"),
+              std::string::npos)
+        << log;
     const nlohmann::json slow = run_json({"switch"}, d, &log);
     EXPECT_GT(slow["t_s1_periods"].get<double>(), 12.0);
     EXPECT_TRUE(slow["t_s1_resolved"].get<bool>());
+    EXPECT_GT(slow["t_s2_periods"].get<double>(), 12.0);
+    EXPECT_FALSE(slow["t_s2_resolved"].get<bool>()) << slow.dump();
+    for (const nlohmann::json* j : {&fast, &slow})
+        for (const char* k : {"t_s1", "t_s2"}) {
+            const std::string n = k;
+            const double lower_end =
+                (*j)[n + "_periods"].get<double>() - (*j)[n + "_error_lower_periods"].get<double>();
+            EXPECT_EQ((*j)[n + "_resolved"].get<bool>(), lower_end >= 12.0) << n;
+        }
     fs::remove_all(d);
 }
 

@@ -297,10 +297,13 @@ MeasureResult run_switch(const MeasureInput& in) {
                                            {"hop", ts.hop_part / period},
                                            {"threshold", ts.threshold_part / period},
                                            {"band", ts.band_part / period}};
-            // Below one window and hop, W + h, a time is not resolved: it says at most that
-            // the switch took less (the plot fades it, the line stars it).
+            // A time is resolved where even its lower end, t_s less its lower error, is at
+            // least one window and hop, W + h: the switch surely took longer than the windows
+            // resolve. Judged by the value alone, 12.64 -12/+2 (a lower end of 0.64) passed.
             const double t = summary[n + "_periods"].get<double>();
-            summary[n + "_resolved"] = !(t > 0.0) || t >= sw.window_periods + sw.hop_periods;
+            summary[n + "_resolved"] =
+                !(t > 0.0) || t - summary[n + "_error_lower_periods"].get<double>() >=
+                                  sw.window_periods + sw.hop_periods;
         }
         const double floor_periods = sw.window_periods + sw.hop_periods;
         // An upper error many times the time: F1 crossed the threshold again long after.
@@ -361,8 +364,11 @@ MeasureResult run_switch(const MeasureInput& in) {
                          "(grains spectrum) or run longer\n",
                          b, undefined_because.c_str());
         std::string floor_note =
-            unresolved ? " (* below the resolution W + h = " + number_text(floor_periods) +
-                             " periods: the switch took at most that)"
+            unresolved ? " (* not resolved: its lower error reaches below the resolution W + "
+                         "h = " +
+                             number_text(floor_periods) +
+                             " periods, so the switch may have been faster than the windows "
+                             "tell)"
                        : "";
         if (switches && (loose("t_s1") || loose("t_s2")))
             floor_note += " (^ an upper error over 5 times the time: F1 crossed the threshold "
