@@ -970,19 +970,47 @@ def gap_bands(d, data):
 
 
 def crystallize_sweep(d):
-    """A crystallisation swept over one key: the liquid's and the cooled packing's N_kk/N with
-    their standard errors over the initial conditions (none with one), and the final packing
-    fraction; failed points marked, runs never joined across them."""
+    """A crystallisation swept over one key: the liquid's and the cooled packing's N_kk/N, the
+    final packing fraction, and how far compaction lags the cooling (the packing fraction when
+    T first fell below 1e-4 over the final one, with how many initial conditions were then
+    within 10% of it), each with its standard error over the initial conditions (none with
+    one); failed points marked, runs never joined across them."""
     s = summary(d)
     data = rows(os.path.join(d, "sweep.csv"), failed=True)
-    fig, axs = plt.subplots(1, 2, figsize=(9.5, 3.8))
+    cold = any(_ok(r) and isinstance(r.get("cold_over_final_packing_fraction"), float)
+               and math.isfinite(r["cold_over_final_packing_fraction"]) for r in data)
+    fig, axs = plt.subplots(1, 3 if cold else 2, figsize=(13.5 if cold else 9.5, 3.8))
     for i, (key, err, lab) in enumerate((("final_nkk_over_n", "final_stderr", "final (cooled)"),
                                          ("liquid_nkk_over_n", "liquid_stderr", "liquid"))):
         draw_runs(axs[0], data, lambda r, k=key: r[k], yerr=lambda r, e=err: r.get(e),
                   fmt="-", label=lab, ms=4, capsize=2, mfc="none", **style(i))
-    draw_runs(axs[1], data, lambda r: r["final_packing_fraction"], fmt="-", label="final", ms=4,
-              **style(0))
-    for ax, lab in ((axs[0], NKK), (axs[1], PHI)):
+    # The packing fraction's error: the initial conditions scatter by about as much as phi
+    # moves with the key, and a panel without bars reads that scatter as a trend.
+    draw_runs(axs[1], data, lambda r: r["final_packing_fraction"],
+              yerr=lambda r: r.get("final_packing_fraction_stderr"), fmt="-", label="final",
+              ms=4, capsize=2, **style(0))
+    panels = [(axs[0], NKK), (axs[1], PHI)]
+    if cold:
+        ax = axs[2]
+        draw_runs(ax, data, lambda r: r["cold_over_final_packing_fraction"],
+                  yerr=lambda r: r.get("cold_over_final_stderr"), fmt="-",
+                  label="at T = 1e-4 over final (1: compacted by then);\nk/n beside a point: "
+                  "k of the n that got that cold\nwere within 10% of their final phi", ms=4,
+                  capsize=2, **style(2))
+        right = max((r["value"] for r in data if _ok(r)), default=None)
+        for r in data:
+            if _ok(r) and isinstance(r.get("cold_within_10_percent"), float) and \
+                    math.isfinite(r.get("cold_over_final_packing_fraction", math.nan)):
+                of = r.get("cold_of")
+                last = r["value"] == right  # written to its left, inside the axes
+                ax.annotate(f"{r['cold_within_10_percent']:.0f}" +
+                            (f"/{of:.0f}" if isinstance(of, float) and math.isfinite(of) else ""),
+                            (r["value"], r["cold_over_final_packing_fraction"]),
+                            textcoords="offset points", xytext=(-5, 3) if last else (5, 3),
+                            ha="right" if last else "left", fontsize=7, color="0.3",
+                            gid="within-count")
+        panels.append((ax, PHI + " cold / final"))
+    for ax, lab in panels:
         mark_sweep_points(ax, data)
         ax.set_xlabel(x_label(s))
         ax.set_ylabel(lab)

@@ -2056,6 +2056,36 @@ def test_a_crystallize_sweep_is_drawn_with_its_errors(tmp_path):
     assert "no standard errors" in ax.get_title()
 
 
+def test_a_crystallize_sweep_draws_phis_error_and_the_lag_of_compaction(tmp_path):
+    # The phi panel had no bars: the initial conditions' scatter (s.e. ~0.01) read as a V-shaped
+    # dependence on the damping. cold/final, what a damping sweep is run for (the lag against
+    # the cooling rate), was not drawn; it is, with its error and "within/of" beside each point.
+    d = str(tmp_path)
+    header = ["value", "liquid_nkk_over_n", "liquid_stderr", "final_nkk_over_n", "final_stderr",
+              "final_packing_fraction", "final_packing_fraction_stderr",
+              "cold_over_final_packing_fraction", "cold_over_final_stderr",
+              "cold_within_10_percent", "cold_of", "status"]
+    write_csv(os.path.join(d, "sweep.csv"), header,
+              [[b, 0.25, 0.01, 0.2 + b, 0.02, 0.9 - b, 0.01, 0.9 + b, 0.02, k, 3, "ok"]
+               for b, k in ((0.002, 3), (0.01, 3), (0.05, 1))])
+    write_json(os.path.join(d, "summary.json"), {"over": "crystallize.damping", "measure":
+                                                 "crystallize"})
+    fig = plot.crystallize_sweep(d)
+    assert len(fig.axes) == 3
+    phi = [c for c in fig.axes[1].containers if isinstance(c, ErrorbarContainer)]
+    assert phi and phi[0].has_yerr
+    lag = fig.axes[2]
+    assert [c for c in lag.containers if isinstance(c, ErrorbarContainer)]
+    counts = sorted(t.get_text() for t in lag.texts if t.get_gid() == "within-count")
+    assert counts == ["1/3", "3/3", "3/3"], counts
+    assert "cold / final" in lag.get_ylabel()
+    # Without a cold packing fraction (nan everywhere) the third panel is not drawn.
+    write_csv(os.path.join(d, "sweep.csv"), header,
+              [[b, 0.25, 0.01, 0.2, 0.02, 0.9, 0.01, "nan", "nan", 0, 0, "ok"]
+               for b in (0.002, 0.01)])
+    assert len(plot.crystallize_sweep(d).axes) == 2
+
+
 def test_gain_curves_over_the_amplitude_mark_each_curves_a0_star(tmp_path):
     # AllPart_Gain_CB: the drop of G reads against A0*, where linear response opens the first
     # contact (the table printed it, the plot did not mark it): a dotted line per curve.

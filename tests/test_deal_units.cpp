@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <sstream>
@@ -121,6 +122,23 @@ TEST(DealUnits, SweepPointCostFollowsRunLengthAndGrains) {
     const double sites = static_cast<double>(base.lattice.nx) * base.lattice.ny +
                          static_cast<double>(base.knobs.count) * base.knobs.n;
     EXPECT_DOUBLE_EQ(cost("gain.periods", 100), 100 * sites);
+    // A crystallisation: the melt and the cooling of the heaviest grain to stop_temperature
+    // (kinetic energy ~ exp(-2 b t / m)), within max_time, per initial condition.
+    const Scene::Crystallize& c = base.crystallize;
+    const double m = base.masses.m_small * base.masses.ratio;
+    const auto closed_form = [&](double b) {
+        const double cool = m / (2 * b) * std::log(c.start_temperature / c.stop_temperature);
+        return c.melt_time + std::min(c.max_time, cool);
+    };
+    EXPECT_NEAR(cost("crystallize.damping", 0.01) / cost("crystallize.damping", 0.05),
+                closed_form(0.01) / closed_form(0.05), 1e-12);
+    EXPECT_NEAR(cost("crystallize.damping", 1e-6) / cost("crystallize.damping", 0.05),
+                (c.melt_time + c.max_time) / closed_form(0.05), 1e-12); // the budget caps it
+    EXPECT_DOUBLE_EQ(cost("crystallize.initial_conditions", 8),
+                     2 * cost("crystallize.initial_conditions", 4));
+    // Grains of unit mass (the crystallisation scenes'): the cooling, not the melt, dominates.
+    EXPECT_GT(cost("crystallize.damping", 0.002, {"masses.m_small=1"}),
+              2 * cost("crystallize.damping", 0.05, {"masses.m_small=1"}));
 }
 
 } // namespace

@@ -586,6 +586,24 @@ TEST(ParallelJobs, IndexOrderAndOneErrorPerJob) {
     }
 }
 
+// With costs the bar counts work: after a job of cost 1 of 1 + 3 it stands at 25% (or 75%,
+// had the other finished first), not at the half a count of jobs gives; a restored job (cost 0)
+// adds nothing. Stderr is not a terminal here, so the bar prints a line per decile.
+TEST(ParallelJobs, TheProgressBarWeighsJobsByTheirCosts) {
+    const auto job = [](std::size_t i) -> nlohmann::json { return i; };
+    testing::internal::CaptureStderr();
+    run_parallel_jobs(2, 1, "weighed", job, true, 0, {1.0, 3.0});
+    const std::string bar = testing::internal::GetCapturedStderr();
+    EXPECT_TRUE(bar.find(" 25.0%") != std::string::npos || bar.find(" 75.0%") != std::string::npos)
+        << bar;
+    EXPECT_EQ(bar.find(" 50.0%"), std::string::npos) << bar;
+    testing::internal::CaptureStderr();
+    run_parallel_jobs(3, 1, "restored", job, true, 1, {0.0, 1.0, 1.0});
+    const std::string restored = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(restored.find(" 33.3%"), std::string::npos) << restored;
+    EXPECT_THROW(run_parallel_jobs(2, 1, "bad", job, false, 0, {1.0}), std::logic_error);
+}
+
 // Class 15: exit codes are distinct and documented.
 TEST(Input, ExitCodesAreDistinctAndDocumented) {
     const std::set<int> codes = {kExitOk,        kExitRuntime, kExitScene,

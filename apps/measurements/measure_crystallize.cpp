@@ -656,11 +656,15 @@ MeasurementEntry crystallize_measurement() {
         };
     };
     s.columns = {
-        {"liquid_nkk_over_n", stat("liquid_nkk_over_n", "mean"), "liquid", "%-10.4f"},
+        {"liquid_nkk_over_n", stat("liquid_nkk_over_n", "mean"), "liquid", "%-10.4f",
+         "liquid_stderr"},
         {"liquid_stderr", stat("liquid_nkk_over_n", "stderr"), "+-", "%-8.4f"},
         {"final_nkk_over_n", stat("final_nkk_over_n", "mean"), "final", "%-10.4f", "final_stderr"},
         {"final_stderr", stat("final_nkk_over_n", "stderr"), "+-", "%-8.4f"},
-        {"final_packing_fraction", stat("final_packing_fraction", "mean"), "phi", "%-8.4f"},
+        {"final_packing_fraction", stat("final_packing_fraction", "mean"), "phi", "%-8.4f",
+         "final_packing_fraction_stderr"},
+        {"final_packing_fraction_stderr", stat("final_packing_fraction", "stderr"), "+-",
+         "%-8.4f"},
         // How far compaction lags the cooling: phi when T first fell below 1e-4 over the final
         // phi (mean and standard error over the initial conditions), and how many were within
         // 10% of their final phi then.
@@ -670,6 +674,7 @@ MeasurementEntry crystallize_measurement() {
          "%-8.4f"},
         {"cold_within_10_percent", stat("cold_over_final_packing_fraction", "within_10_percent"),
          "within", "%-7.0f"},
+        {"cold_of", stat("cold_over_final_packing_fraction", "of"), "of", "%-4.0f"},
         {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f"}};
     s.plot = "crystallize_sweep"; // N_kk/N (liquid, final) and phi against the key
     s.point = [](const MeasureInput& in) {

@@ -97,9 +97,11 @@ std::optional<std::string> sweep_column_unit(const std::string& name) {
           "final_nkk_over_n",
           "final_stderr",
           "final_packing_fraction",
+          "final_packing_fraction_stderr",
           "cold_over_final_packing_fraction",
           "cold_over_final_stderr",
-          "cold_within_10_percent"}}};
+          "cold_within_10_percent",
+          "cold_of"}}};
     for (const auto& [unit, names] : units)
         for (const char* n : names)
             if (name == n)

@@ -102,12 +102,23 @@ void require_all_points(const std::vector<SweepPoint>& pts, const std::string& k
 double estimated_point_cost(const Scene& point, const std::string& key, double value) {
     static const std::set<std::string> run_lengths = {
         "run.periods",           "run.duration",         "gain.periods",
-        "switch.before_periods", "switch.after_periods", "vacf.duration",
-        "crystallize.melt_time", "crystallize.max_time", "crystallize.initial_conditions"};
+        "switch.before_periods", "switch.after_periods", "vacf.duration"};
     const double sites = static_cast<double>(point.lattice.nx) * point.lattice.ny +
                          static_cast<double>(point.knobs.count) * point.knobs.n;
     double length = 1.0;
-    if (run_lengths.count(key) && value > 0.0)
+    if (key.rfind("crystallize.", 0) == 0) {
+        // A crystallisation's time: its melt, then the cooling to stop_temperature, which the
+        // heaviest grain sets (its kinetic energy decays as exp(-2 b t / m)), within max_time;
+        // at b = 0.002 a point costs about three of b = 0.05 (the ETA assumed one).
+        const Scene::Crystallize& c = point.crystallize;
+        const double m = point.masses.m_small * std::max(1.0, point.masses.ratio);
+        const double cool =
+            c.damping > 0.0 && c.stop_temperature > 0.0 && c.start_temperature > c.stop_temperature
+                ? m / (2.0 * c.damping) * std::log(c.start_temperature / c.stop_temperature)
+                : c.max_time;
+        length = (std::max(0.0, c.melt_time) + std::min(c.max_time, cool)) *
+                 static_cast<double>(std::max(1L, c.initial_conditions));
+    } else if (run_lengths.count(key) && value > 0.0)
         length = value;
     else if (key == "dynamics.dt" && value > 0.0)
         length = 1.0 / value;
@@ -142,6 +153,11 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
         scenes.push_back(parse_scene(scene_text, source, point_sets.back()));
         costs.push_back(estimated_point_cost(scenes.back(), key, v));
     }
+    // A point read back costs nothing: the bar's ETA weighs only the work still to run.
+    if (parts && parts->done)
+        for (std::size_t i = 0; i < costs.size(); ++i)
+            if (parts->done(i))
+                costs[i] = 0.0;
     const std::vector<JobResult> jobs = run_dealt_jobs(
         values.size(), threads, "sweep " + key,
         [&](std::size_t i) {

@@ -7,6 +7,7 @@
 #include <memory>
 #include <mutex>
 #include <new>
+#include <numeric>
 #include <optional>
 #include <stdexcept>
 #include <thread>
@@ -31,7 +32,7 @@ namespace {
 // once job k is done.
 void run_units(const std::vector<std::size_t>& units, int threads,
                const std::function<nlohmann::json(std::size_t)>& job,
-               const std::function<void()>& after, std::vector<JobResult>& out) {
+               const std::function<void(std::size_t unit)>& after, std::vector<JobResult>& out) {
     out.resize(units.size());
     std::mutex m;
     tbb::task_arena arena(threads);
@@ -49,7 +50,7 @@ void run_units(const std::vector<std::size_t>& units, int threads,
             }
             out[k].seconds = seconds_since(t0);
             std::lock_guard<std::mutex> lk(m);
-            after();
+            after(units[k]);
         });
     });
 }
@@ -184,7 +185,8 @@ with_throw_hook(const std::function<nlohmann::json(std::size_t)>& job) {
 // error, and the team goes on with its next unit.
 void run_team_units(const partition::Team& team, const std::vector<std::size_t>& units, int threads,
                     const std::function<nlohmann::json(std::size_t)>& job,
-                    const std::function<void()>& after, std::vector<JobResult>& out) {
+                    const std::function<void(std::size_t unit)>& after,
+                    std::vector<JobResult>& out) {
     tbb::task_arena arena(threads);
     out.resize(units.size());
     for (std::size_t k = 0; k < units.size(); ++k) {
@@ -206,7 +208,7 @@ void run_team_units(const partition::Team& team, const std::vector<std::size_t>&
         if (failed)
             set_team_error(*failed, r);
         r.seconds = seconds_since(t0);
-        after();
+        after(units[k]);
     }
 }
 
@@ -227,15 +229,30 @@ void print_partition_stats(const std::string& label, std::size_t count,
 
 std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const std::string& label,
                                          const std::function<nlohmann::json(std::size_t)>& job,
-                                         bool progress, std::size_t restored) {
+                                         bool progress, std::size_t restored,
+                                         const std::vector<double>& costs) {
+    if (!costs.empty() && costs.size() != count)
+        throw std::logic_error("run_parallel_jobs: " + std::to_string(costs.size()) +
+                               " costs for " + std::to_string(count) + " jobs");
     std::vector<std::size_t> units(count);
     for (std::size_t i = 0; i < count; ++i)
         units[i] = i;
-    Progress bar(label, static_cast<double>(count), progress, static_cast<double>(restored));
-    std::size_t done = 0;
+    // With costs the bar counts work, not jobs: a sweep whose last points cost three times
+    // its first ones had its ETA a third short. A restored job's cost is 0 (costs' contract).
+    const bool weighed = !costs.empty();
+    double total = static_cast<double>(count);
+    if (weighed)
+        total = std::accumulate(costs.begin(), costs.end(), 0.0);
+    Progress bar(label, total, progress, weighed ? 0.0 : static_cast<double>(restored));
+    double done = 0.0;
     std::vector<JobResult> out;
     run_units(
-        units, threads, job, [&] { bar.update(static_cast<double>(++done)); }, out);
+        units, threads, job,
+        [&](std::size_t unit) {
+            done += weighed ? costs[unit] : 1.0;
+            bar.update(done);
+        },
+        out);
     bar.finish();
     return out;
 }
@@ -245,7 +262,7 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
                                       bool progress, int ranks_per_job,
                                       const std::vector<double>& costs, std::size_t restored) {
     if (partition::size() == 1 || g_dealing.exchange(true))
-        return run_parallel_jobs(count, threads, label, job, progress, restored);
+        return run_parallel_jobs(count, threads, label, job, progress, restored, costs);
     struct Release {
         ~Release() { g_dealing = false; }
     } release;
@@ -262,7 +279,7 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
     const std::thread::id main_thread = std::this_thread::get_id();
     const bool abort_after_first = rank_hook("GRAINS_TEST_ABORT_RANK") == partition::rank();
     long done = 0;
-    auto after = [&] {
+    auto after = [&](std::size_t) {
         ++done;
         if (abort_after_first) // a rank that dies: nothing of it reaches the others
             partition::abort_all("GRAINS_TEST_ABORT_RANK: stopped after its first job",

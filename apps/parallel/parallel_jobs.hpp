@@ -22,17 +22,20 @@ struct JobResult {
 
 // Runs job(0) .. job(count - 1); results come back in index order whatever the completion order.
 // restored: how many of the jobs return a checkpoint's result without running (the bar's ETA
-// leaves them out of the rate).
+// leaves them out of the rate). costs (empty, or one per job): the bar counts each finished
+// job's cost, not one per job; a restored job's cost must then be 0 (restored is not used).
 std::vector<JobResult> run_parallel_jobs(std::size_t count, int threads, const std::string& label,
                                          const std::function<nlohmann::json(std::size_t)>& job,
-                                         bool progress = true, std::size_t restored = 0);
+                                         bool progress = true, std::size_t restored = 0,
+                                         const std::vector<double>& costs = {});
 
 // The same, with the jobs dealt to the ranks of an MPI run (partition.hpp): each rank runs its
 // share on `threads` workers, the results (values and errors) are gathered and sent back to
 // every rank, so every rank returns the same vector, equal to what run_parallel_jobs returns.
 // Rank 0's progress bar counts every rank's jobs. A call made inside a job runs locally.
 // costs (empty, or one per job): an estimate of each job's cost known before running, the same on
-// every rank; the jobs are dealt by it (deal_by_cost), round robin without it.
+// every rank; the jobs are dealt by it (deal_by_cost), round robin without it; on one rank the
+// bar counts it (a restored job's cost 0, as run_parallel_jobs says).
 // ranks_per_job > 1 deals the jobs to teams of that many ranks (partition::team_of): every member
 // runs each of its team's jobs, one after another on the main thread (the job talks to its team),
 // and member 0's result is kept; a job failing on one member fails on all with that member's error.
