@@ -1384,7 +1384,8 @@ def switch(d):
             thr = s.get("threshold") or math.sqrt(s["F1_on"] * s["F1_off"])
             for key, c, lab in (("F1_on", "C2", "on"), ("F1_off", "C4", "off")):
                 ax.axhline(s[key], ls="-.", c=c, lw=0.8,
-                           label=f"$F_{{1,{lab}}}$ = {s[key]:.3g} ({lab} level before $t^*$)")
+                           label=f"$F_{{1,{lab}}}$ = {s[key]:.3g} ({lab} level,\nthe mean of "
+                           "the last quarter before $t^*$)")
             marks = s.get("switching_times_defined") is not False and any(
                 (s.get(f"{k}_periods") or -1) > 0 for k in ("t_s1", "t_s2"))
             # No threshold where nothing switches or the levels are not told apart: a line
@@ -1414,7 +1415,12 @@ def switch(d):
         win = max(float(s.get("window_periods", 10)), 1.0)
         ax.set_xscale("symlog", linthresh=win)
         ax.xaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
-        before = max(10 * win, 100.0)
+        # ... and never less than the last quarter before t*, over which each level is the
+        # mean: drawn over the last 100 periods alone, a level could lie off every point shown.
+        used = (s.get("steady_state") or {}).get("before_periods_used") \
+            if isinstance(s.get("steady_state"), dict) else None
+        quarter = used / 4 if isinstance(used, (int, float)) and used > 0 else 0.0
+        before = max(10 * win, 100.0, quarter)
         if t and min(t) < -before:
             ax.set_xlim(-before, max(t) * 1.2 if max(t) > 0 else None)
             clipped_before = -min(t)

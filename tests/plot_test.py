@@ -1251,6 +1251,23 @@ def test_a_time_whose_lower_error_reaches_below_the_floor_is_faded_above_it(tmp_
     assert any("lower error reaches below it" in t for t in texts), texts
 
 
+def test_a_switch_plot_shows_the_quarter_its_levels_are_the_mean_of(tmp_path):
+    # The levels are means over the last quarter before t* (500 of 2000 periods); drawn from 100
+    # periods before t* only, a far-drive level lay above every point shown.
+    d = str(tmp_path)
+    make_switch(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["steady_state"] = {"extended": False, "before_periods_used": 2000,
+                         "before_periods_requested": 2000}
+    write_json(os.path.join(d, "summary.json"), j)
+    ax = plot.switch(d).axes[0]
+    assert ax.get_xlim()[0] <= -500, ax.get_xlim()
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("the mean of the last quarter before" in t for t in labels), labels
+    note = [t.get_text() for t in ax.texts if t.get_gid() == "before-note"]
+    assert note and "drawn from 500 periods before" in note[0], note
+
+
 def test_a_switch_run_extended_to_a_steady_state_says_so_in_its_plot(tmp_path):
     d = str(tmp_path)
     make_switch(d)

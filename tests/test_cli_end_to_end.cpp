@@ -312,6 +312,11 @@ TEST(CliEndToEnd, ASwitchWhoseLevelsAreNotToldApartHasNoTimes) {
     const std::string log = slurp(d / "log");
     EXPECT_NE(log.find("not told apart"), std::string::npos) << log;
     EXPECT_NE(log.find("no switching times"), std::string::npos) << log;
+    // A run that left the fixed contact network says so on its own line (summary.json's flag
+    // said it without a word): the on -> off run here, not the off -> on one.
+    EXPECT_TRUE(j["fixed_network_fell_back_on_to_off"].get<bool>());
+    EXPECT_NE(log.find("the on -> off run left the fixed contact network"), std::string::npos)
+        << log;
     // The device's own switch tells its levels apart (ln ratio 4.8 against errors of 0.01).
     ASSERT_EQ(
         run_cli({"switch", "--threads", "1", "--no-plot", "--out", (d / "p").string()}, d / "log2"),
@@ -319,6 +324,10 @@ TEST(CliEndToEnd, ASwitchWhoseLevelsAreNotToldApartHasNoTimes) {
         << slurp(d / "log2");
     const nlohmann::json k = read_json(d / "p" / "summary.json");
     EXPECT_TRUE(k["levels_resolved"].get<bool>());
+    if (!k["fixed_network_fell_back_on_to_off"].get<bool>() &&
+        !k["fixed_network_fell_back_off_to_on"].get<bool>()) {
+        EXPECT_EQ(slurp(d / "log2").find("fixed contact network"), std::string::npos);
+    }
     EXPECT_TRUE(k["t_s1_periods"].is_number());
     fs::remove_all(d);
 }

@@ -398,6 +398,16 @@ MeasureResult run_switch(const MeasureInput& in) {
                         "after t*: on->off %s, off->on %s; %.1f s%s\n",
                         b, f_on, f_off, f_on / f_off, undefined_because.c_str(),
                         crossing(ts1).c_str(), crossing(ts2).c_str(), wall, failed_note.c_str());
+        // summary.json's fixed_network_fell_back_* said this without a word of explanation.
+        const bool fell0 = runs[0].network_fell_back, fell1 = runs[1].network_fell_back;
+        if (fell0 || fell1)
+            std::printf("  (the %s run%s left the fixed contact network for the full neighbour "
+                        "list: a contact could open or close there (summary.json: "
+                        "fixed_network_fell_back_*); the same force law, only slower)\n",
+                        fell0 && fell1 ? "on -> off and off -> on"
+                        : fell0        ? "on -> off"
+                                       : "off -> on",
+                        fell0 && fell1 ? "s" : "");
         // Where there is no switching time (b = 0, nothing switches, a threshold never crossed)
         // its keys are null, as the sweep's cells are nan: never a number that reads as a time.
         for (const auto& [name, ts] : {std::pair{"t_s1", ts1}, std::pair{"t_s2", ts2}}) {
