@@ -235,12 +235,58 @@ TEST(ConfigurationFile, RefusesMalformedFilesNamingTheLine) {
                 << "got: " << e.what() << "\nwant: " << c.want;
         }
     }
-    // A periodic direction takes a coordinate up to one box length outside (wrapped when used),
-    // not one so far out that the wrap would lose its digits.
-    EXPECT_NO_THROW(parse_configuration("1\n" + head + "S -5 1 0 1 0.5 0.01 0 0\n", "f.xyz"));
-    EXPECT_THROW(parse_configuration("1\n" + head + "S 1e300 1 0 1 0.5 0.01 0 0\n", "f.xyz"),
-                 ConfigurationError);
+    // A periodic direction takes a coordinate outside the box and wraps it, but not one so far
+    // out that the wrap would lose its digits: that is refused with the hint to wrap it.
+    const Configuration out =
+        parse_configuration("1\n" + head + "S -5 1 0 1 0.5 0.01 0 0\n", "f.xyz");
+    EXPECT_DOUBLE_EQ(out.grains[0].x, 1.0);
+    EXPECT_EQ(out.wrapped, 1u);
+    try {
+        parse_configuration("1\n" + head + "S 1e300 1 0 1 0.5 0.01 0 0\n", "f.xyz");
+        ADD_FAILURE() << "1e300 accepted";
+    } catch (const ConfigurationError& e) {
+        EXPECT_NE(std::string(e.what()).find("wrap it into the box (ASE: atoms.wrap())"),
+                  std::string::npos)
+            << e.what();
+    }
     EXPECT_THROW(read_configuration("/nonexistent/grains/c.xyz"), ConfigurationError);
+}
+
+// A periodic configuration shifted by whole box lengths (every row, knobs too: an editor, or
+// ASE before atoms.wrap()) is the same configuration: read back, its grains are where the
+// unshifted file puts them, and each is counted as wrapped.
+TEST(ConfigurationFile, ShiftedByWholeBoxLengthsIsTheSameConfiguration) {
+    std::mt19937_64 g(11);
+    const Configuration c = random_configuration(g, false);
+    const std::string text = format_configuration(c);
+    const Configuration base = parse_configuration(text, "base.xyz");
+    std::istringstream in(text);
+    std::ostringstream shifted;
+    std::string line;
+    for (int k = 0; std::getline(in, line); ++k) {
+        if (k < 2) {
+            shifted << line << "\n";
+            continue;
+        }
+        std::istringstream row(line);
+        std::string species;
+        double x = 0, y = 0;
+        row >> species >> x >> y;
+        std::string rest;
+        std::getline(row, rest);
+        shifted.precision(17);
+        shifted << species << " " << x + 20.0 * c.box.Lx << " " << y - 7.0 * c.box.Ly << rest
+                << "\n";
+    }
+    const Configuration moved = parse_configuration(shifted.str(), "moved.xyz");
+    ASSERT_EQ(moved.size(), base.size());
+    EXPECT_EQ(base.wrapped, 0u);
+    EXPECT_EQ(moved.wrapped, base.size());
+    for (std::size_t i = 0; i < base.size(); ++i) {
+        EXPECT_NEAR(moved.grains[i].x, base.grains[i].x, 1e-12 * c.box.Lx) << i;
+        EXPECT_NEAR(moved.grains[i].y, base.grains[i].y, 1e-12 * c.box.Ly) << i;
+        EXPECT_EQ(moved.grains[i].theta, base.grains[i].theta) << i;
+    }
 }
 
 TEST(ConfigurationFile, WriteIsAllOrNothing) {

@@ -83,6 +83,11 @@ int cmd_nkk(const std::string& file, const CommonOptions& o) {
                 ")";
     std::printf("%s%s: %zu grains, %zu knobbed\n", shown(file, 200).c_str(), frame.c_str(),
                 c.size(), j["n_knobbed"].get<std::size_t>());
+    j["wrapped_into_the_box"] = c.wrapped;
+    if (c.wrapped > 0)
+        std::printf("(%zu grain centre%s lay outside the periodic box and %s wrapped into it: the "
+                    "same configuration)\n",
+                    c.wrapped, c.wrapped == 1 ? "" : "s", c.wrapped == 1 ? "was" : "were");
     std::printf("N_kk = %zu, N_kk/N = %.6g (of %zu Voronoi neighbour pairs)\n",
                 j["n_kk"].get<std::size_t>(), j["n_kk_over_n"].get<double>(),
                 j["n_edges"].get<std::size_t>());

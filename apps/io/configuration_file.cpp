@@ -348,7 +348,7 @@ namespace {
 
 // One grain's row (fields split, count checked).
 ConfiguredGrain read_grain_row(const Parser& p, const Configuration& c,
-                               const std::vector<std::string>& f, std::size_t ln) {
+                               const std::vector<std::string>& f, std::size_t ln, bool& wrapped) {
     ConfiguredGrain g;
     g.species = f[0];
     g.x = p.number(f[1], ln, "x");
@@ -374,14 +374,25 @@ ConfiguredGrain read_grain_row(const Parser& p, const Configuration& c,
         p.fail(ln, "x = " + shown(f[1]) + " lies outside the walls at 0 and " + g17(c.box.Lx));
     if (!c.box.periodic_y && !(g.y > 0.0 && g.y < c.box.Ly))
         p.fail(ln, "y = " + shown(f[2]) + " lies outside the walls at 0 and " + g17(c.box.Ly));
-    // grains writes centres wrapped into the box; one box length beyond is tolerated, far
-    // beyond the wrap would lose the digits that place the grain.
-    if (c.box.periodic_x && !(g.x >= -c.box.Lx && g.x <= 2.0 * c.box.Lx))
-        p.fail(ln, "x = " + shown(f[1]) + " lies more than one box length outside [0, " +
-                       g17(c.box.Lx) + ")");
-    if (c.box.periodic_y && !(g.y >= -c.box.Ly && g.y <= 2.0 * c.box.Ly))
-        p.fail(ln, "y = " + shown(f[2]) + " lies more than one box length outside [0, " +
-                       g17(c.box.Ly) + ")");
+    // grains writes centres wrapped into the box; a file shifted by whole box lengths (ASE,
+    // an editor) is the same configuration and is wrapped here. Beyond kMostBoxLengths the
+    // wrap would cost digits that place the grain (a millionth of the box's digits at most).
+    constexpr double kMostBoxLengths = 1e6;
+    const auto wrap = [&](double& v, double L, const std::string& cell, const char* axis) {
+        if (!(std::abs(v) <= kMostBoxLengths * L))
+            p.fail(ln, std::string(axis) + " = " + cell +
+                           " lies more than a million box lengths outside [0, " + g17(L) +
+                           "): wrap it into the box (ASE: atoms.wrap())");
+        if (v < 0.0 || v >= L) {
+            v -= L * std::floor(v / L);
+            v = v >= L ? 0.0 : v; // -1e-17 wraps to L itself in floating point
+            wrapped = true;
+        }
+    };
+    if (c.box.periodic_x)
+        wrap(g.x, c.box.Lx, shown(f[1]), "x");
+    if (c.box.periodic_y)
+        wrap(g.y, c.box.Ly, shown(f[2]), "y");
     return g;
 }
 
@@ -511,7 +522,9 @@ Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines
             continue;
         }
         close_grain(ln);
-        ConfiguredGrain g = read_grain_row(p, c, f, ln);
+        bool wrapped = false;
+        ConfiguredGrain g = read_grain_row(p, c, f, ln, wrapped);
+        c.wrapped += wrapped ? 1 : 0;
         knobs_due = knob_rows(c, g);
         c.grains.push_back(g);
     }

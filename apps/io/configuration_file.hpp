@@ -51,7 +51,8 @@ struct Configuration {
     double knob_offset = 0.5; // knob centre to grain centre, in units of the grain's diameter
     double time = std::numeric_limits<double>::quiet_NaN();        // Time= of the frame, if given
     double temperature = std::numeric_limits<double>::quiet_NaN(); // Temperature=, if given
-    std::size_t frames = 1; // frames in the file read (a trajectory): this is the last
+    std::size_t frames = 1;  // frames in the file read (a trajectory): this is the last
+    std::size_t wrapped = 0; // grain centres read outside the periodic box, wrapped into it
     std::vector<ConfiguredGrain> grains;
 
     std::size_t size() const { return grains.size(); }
