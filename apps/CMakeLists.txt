@@ -7,7 +7,8 @@
 add_library(grains_protocols STATIC protocols/scene.cpp protocols/prepare_scene.cpp
   protocols/driven_gain.cpp protocols/switching_run.cpp
   protocols/contact_breaking.cpp
-  protocols/knobbed_mixture.cpp protocols/melt.cpp protocols/inherent_structure.cpp protocols/cooling_run.cpp protocols/umbrella_sampling.cpp)
+  protocols/knobbed_mixture.cpp protocols/melt.cpp protocols/inherent_structure.cpp protocols/cooling_run.cpp protocols/umbrella_sampling.cpp
+  protocols/progress_shown.cpp)
 target_include_directories(grains_protocols PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grains_protocols PUBLIC grains_engine grains_analysis
                       tomlplusplus::tomlplusplus PRIVATE grains_warnings)

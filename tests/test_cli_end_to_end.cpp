@@ -195,6 +195,70 @@ TEST(CliEndToEnd, GainWritesAmplitudesErrorsAndSpectra) {
     EXPECT_NEAR(f1, j["on"]["F1_amplitude"].get<double>(), 1e-3 * f1);
 }
 
+// Progress and warnings share stderr: --quiet drops the bars and the finished points' lines and
+// keeps every warning, so `2>log` holds what must be read.
+TEST(CliEndToEnd, QuietDropsTheProgressAndKeepsTheWarnings) {
+    const fs::path d = scratch("quiet");
+    // A drive far below the output's floor: G is not determined, which stderr warns of.
+    ASSERT_EQ(
+        run_cli({"gain", "--set", "drive.amplitude=1e-20", "--set", "gain.periods=100", "--quiet"},
+                d / "log"),
+        0);
+    const std::string gain = slurp(d / "log");
+    EXPECT_EQ(gain.find("ETA"), std::string::npos) << gain;
+    EXPECT_NE(gain.find("grains: warning: the on state's gain error"), std::string::npos) << gain;
+    for (const char* quiet : {"--quiet", ""}) {
+        std::vector<std::string> args = {
+            "sweep",     "--measure",   "gain",
+            "--over",    "drive.omega", "--values",
+            "14,15",     "--set",       "gain.periods=100",
+            "--no-plot", "--out",       (d / (*quiet ? "q" : "v")).string()};
+        if (*quiet)
+            args.push_back(quiet);
+        ASSERT_EQ(run_cli(args, d / "log2"), 0);
+        const std::string sweep = slurp(d / "log2");
+        EXPECT_EQ(sweep.find("ETA") == std::string::npos, *quiet != 0) << sweep;
+        EXPECT_EQ(sweep.find("point 1 of 2 finished:") == std::string::npos, *quiet != 0) << sweep;
+    }
+    EXPECT_EQ(without_timing_columns(slurp(d / "q" / "sweep.csv")),
+              without_timing_columns(slurp(d / "v" / "sweep.csv")));
+    fs::remove_all(d);
+}
+
+// A reader that leaves early (`grains gain | head`) killed the run before its files were
+// written, without a word. Now the run goes on (SIGPIPE ignored), writes them whole, exits 0
+// and says on stderr that the printed output was cut. The pipe's read end is closed before the
+// run starts, so every write to stdout fails.
+TEST(CliEndToEnd, AClosedStdoutCutsThePrintedOutputNotTheRun) {
+    const fs::path d = scratch("sigpipe");
+    int fds[2];
+    ASSERT_EQ(pipe(fds), 0);
+    close(fds[0]);
+    std::vector<std::string> argv_s = {GRAINS_BINARY,      "gain",  "--set",
+                                       "gain.periods=100", "--out", (d / "o").string()};
+    std::vector<char*> argv;
+    for (std::string& a : argv_s)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+    posix_spawn_file_actions_addopen(&fa, 2, (d / "err").c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    close(fds[1]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    const std::string err = slurp(d / "err");
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status) << "\n" << err;
+    EXPECT_EQ(WEXITSTATUS(status), 0) << err;
+    EXPECT_TRUE(fs::exists(d / "o" / "summary.json"));
+    EXPECT_NE(err.find("the printed output was cut"), std::string::npos) << err;
+    fs::remove_all(d);
+}
+
 TEST(CliEndToEnd, GainRatioOfAnOutputThatNeverMovedIsRefused) {
     // Far above the band neither output moves: G = 0, and a ratio 0 / 0 has no meaning. One
     // line names the state, its G and the linear response's; nothing is written.

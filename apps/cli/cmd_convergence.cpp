@@ -16,6 +16,7 @@
 #include "measurements/sweep.hpp"
 #include "parallel/partition.hpp"
 #include "protocols/number_text.hpp"
+#include "protocols/progress_shown.hpp"
 
 namespace grains {
 
@@ -108,7 +109,7 @@ int cmd_convergence(const CommonOptions& o) {
             parts.restored += kept.finished(first[a] + i) ? 1 : 0;
         parts.finished = [&, a](std::size_t i, const nlohmann::json& r) {
             kept.save(first[a] + i, r);
-            if (partition::is_root())
+            if (partition::is_root() && progress_shown())
                 std::fprintf(stderr, "convergence: point %zu of %zu finished: %s = %g\n",
                              first[a] + i + 1, first.back(), axes[a].key, axes[a].values[i]);
         };

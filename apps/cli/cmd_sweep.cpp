@@ -22,6 +22,7 @@
 #include "parallel/partition.hpp"
 #include "protocols/number_text.hpp"
 #include "protocols/prepare_scene.hpp"
+#include "protocols/progress_shown.hpp"
 
 namespace grains {
 
@@ -505,7 +506,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
         parts.restored += kept.finished(i) ? 1 : 0;
     parts.finished = [&](std::size_t i, const nlohmann::json& r) {
         kept.save(i, r);
-        if (partition::is_root())
+        if (partition::is_root() && progress_shown())
             std::fprintf(stderr, "sweep: point %zu of %zu finished: %s = %s\n", i + 1,
                          values.size(), w.over.c_str(), rows.line(values[i], r).c_str());
     };
@@ -618,7 +619,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                 const double target = dx > 0.0 ? std::max(tol, dx / 0.618) : tol;
                 expected = std::min(w.refine_max, n - 1 + golden_points_left(br.b - br.a, target));
                 expected = std::max(expected, n);
-                if (!partition::is_root())
+                if (!partition::is_root() || !progress_shown())
                     return;
                 const double el = elapsed();
                 std::fprintf(stderr,

@@ -21,6 +21,7 @@ struct CommonOptions {
     std::string checkpoint_dir; // a resumable measurement's checkpoint folder (its --out)
     bool resume = false;        // --resume: continue from it
     bool no_plot = false;       // --no-plot: the data only
+    bool quiet = false;         // --quiet: no progress on stderr, only warnings and errors
     // Where this run is a part of a larger command's folder (a figure's curve): what its
     // interrupt says is kept there, as "the finished curves of figure NAME ... in 'DIR'".
     std::string part_of;

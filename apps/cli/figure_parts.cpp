@@ -6,6 +6,7 @@
 
 #include "io/checks.hpp"
 #include "parallel/partition.hpp"
+#include "protocols/progress_shown.hpp"
 
 namespace grains {
 
@@ -36,7 +37,7 @@ void keep_finite_part(KeptParts& kept, std::size_t i, const nlohmann::json& part
         return;
     }
     kept.save(i, part);
-    if (partition::is_root())
+    if (partition::is_root() && progress_shown())
         std::fprintf(stderr, "figure: curve %zu of %zu finished: %s\n", i + 1, n_curves,
                      label.c_str());
 }

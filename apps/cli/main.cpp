@@ -28,6 +28,7 @@
 #include "nonfinite.hpp"
 #include "parallel/partition.hpp"
 #include "parallel/run_timing.hpp"
+#include "protocols/progress_shown.hpp"
 #include "protocols/scene.hpp"
 
 namespace {
@@ -274,6 +275,13 @@ int run_grains(int argc, char** argv, std::string& error) {
         c->add_option("--threads", o.threads, "worker threads (1 to the hardware count; default 1)")
             ->check(non_empty());
     };
+    // Progress and warnings share stderr: --quiet drops the progress, so that `2>log` holds
+    // what a user must read and no bar.
+    auto add_quiet = [&](CLI::App* c) {
+        c->add_flag("--quiet", o.quiet,
+                    "no progress on stderr (bars, each finished point or part); warnings, notes "
+                    "and errors are printed all the same");
+    };
     auto add_no_plot = [&](CLI::App* c) {
         c->add_flag("--no-plot", o.no_plot,
                     "write the data, draw no figure (prints the command that draws it)");
@@ -371,6 +379,7 @@ int run_grains(int argc, char** argv, std::string& error) {
         ->add_option("--threads", o.threads, "worker threads (1 to the hardware count; default 1)")
         ->check(non_empty());
     add_no_plot(figure);
+    add_quiet(figure);
     CLI::Option* figure_resume_opt = resume_option(figure, figure_resume, "figure", "parts");
     // --resume DIR is the output folder too: --out, if given, must name the same one.
     // A folder as the lock and the files both name it: `a/missing/../b` is `a/b` (a file
@@ -406,8 +415,10 @@ int run_grains(int argc, char** argv, std::string& error) {
                       "under mpirun: ranks that share the umbrella copies of one initial "
                       "condition (divides the rank count; default 1)")
             ->check(non_empty());
-    for (CLI::App* c : common_commands)
+    for (CLI::App* c : common_commands) {
         add_common(c);
+        add_quiet(c);
+    }
     for (CLI::App* c : {sweep, conv}) // the commands that draw a figure
         add_no_plot(c);
     for (const MeasureCommand& mc : measure_commands)
@@ -564,6 +575,7 @@ int run_grains(int argc, char** argv, std::string& error) {
                          given.c_str(), o.out.c_str());
     }
     grains::set_plots_drawn(!o.no_plot);
+    grains::set_progress_shown(!o.quiet);
     // An --out holding another command's unfinished run (hours of work waiting for --resume) is
     // refused: this command would remove its checkpoint. A finished result is replaced.
     for (const CLI::App* c : app.get_subcommands())
@@ -729,6 +741,10 @@ int main(int argc, char** argv) {
     // Past a file-size limit (ulimit -f) a write then fails with EFBIG and is reported like a
     // full disk, instead of the process being killed mid-file.
     std::signal(SIGXFSZ, SIG_IGN);
+    // A reader that leaves early (`grains gain | head -3`) killed the run without a word and
+    // before its files were written: with SIGPIPE ignored the run goes on, writes its files
+    // whole, and says at the end that its printed output was cut.
+    std::signal(SIGPIPE, SIG_IGN);
     grains::CommandContext command; // its clock starts here
     // Under mpirun every rank runs the command; only rank 0 prints and writes
     // (partition::is_root()).
@@ -747,6 +763,11 @@ int main(int argc, char** argv) {
         rc = grains::kExitRuntime;
     }
     grains::uncover_gaps();
+    if (grains::partition::is_root() && (std::fflush(stdout) != 0 || std::ferror(stdout)))
+        std::fprintf(stderr,
+                     "grains: note: the printed output was cut: writing to stdout failed (a "
+                     "pipe whose reader left, as `| head` does, or a full disk); the files "
+                     "written to the output folder are whole\n");
     rc = grains::partition::finish(rc, error);
     grains::partition::finalize();
     return rc;

@@ -37,6 +37,7 @@
 #include "protocols/cooling_run.hpp"
 #include "protocols/knobbed_mixture.hpp"
 #include "protocols/number_text.hpp"
+#include "protocols/progress_shown.hpp"
 #include "protocols/umbrella_sampling.hpp"
 #include "random_placement.hpp"
 
@@ -365,7 +366,7 @@ MeasureResult run_crystallize(const MeasureInput& in) {
             }
             if (team.rank == 0) { // one member checkpoints a shared initial condition
                 ck.save_finished(ic, r);
-                if (in.progress) // each as it finishes, not only in the table at the end
+                if (in.progress && progress_shown()) // each as it finishes, not only at the end
                     std::fprintf(stderr, "crystallize: %s\n",
                                  crystallize_ic_line(r, n_ics).c_str());
             }
@@ -663,8 +664,7 @@ MeasurementEntry crystallize_measurement() {
         {"final_stderr", stat("final_nkk_over_n", "stderr"), "+-", "%-8.4f"},
         {"final_packing_fraction", stat("final_packing_fraction", "mean"), "phi", "%-8.4f",
          "final_packing_fraction_stderr"},
-        {"final_packing_fraction_stderr", stat("final_packing_fraction", "stderr"), "+-",
-         "%-8.4f"},
+        {"final_packing_fraction_stderr", stat("final_packing_fraction", "stderr"), "+-", "%-8.4f"},
         // How far compaction lags the cooling: phi when T first fell below 1e-4 over the final
         // phi (mean and standard error over the initial conditions), and how many were within
         // 10% of their final phi then.

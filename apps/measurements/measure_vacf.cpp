@@ -12,6 +12,7 @@
 #include "parallel/parallel_jobs.hpp"
 #include "parallel/partition.hpp"
 #include "parallel/run_timing.hpp"
+#include "protocols/progress_shown.hpp"
 #include "vacf.hpp"
 
 namespace grains {
@@ -107,7 +108,7 @@ MeasureResult run_vacf(const MeasureInput& in) {
             }
             nlohmann::json r = measure_vacf(sc, relaxed, modes, dt, ks[i], &data[i]);
             kept.save(i, {{"point", r}, {"omega", data[i].omega}, {"d", data[i].d}});
-            if (in.progress && partition::is_root())
+            if (in.progress && partition::is_root() && progress_shown())
                 std::fprintf(stderr, "vacf: point %zu of %zu finished: k0_per_n = %g\n", i + 1,
                              ks.size(), ks[i]);
             return r;

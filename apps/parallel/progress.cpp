@@ -19,7 +19,7 @@ Progress::Progress(std::string label, double total, bool enabled, double restore
                    std::chrono::steady_clock::time_point start)
     : label_(std::move(label)), total_(total), restored_(restored), enabled_(enabled),
       tty_(isatty(2) != 0), start_(start), last_(start_) {
-    enabled_ = enabled_ && partition::is_root();
+    enabled_ = enabled_ && partition::is_root() && progress_shown();
 }
 
 void Progress::update(double done) {

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <string>
 
+#include "protocols/progress_shown.hpp"
+
 namespace grains {
 
 // Seconds left when `done` of `total` are done after `elapsed` seconds, `restored` of them at

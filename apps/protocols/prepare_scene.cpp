@@ -1,5 +1,6 @@
 #include "protocols/prepare_scene.hpp"
 #include "protocols/phase_timer.hpp"
+#include "protocols/progress_shown.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -35,7 +36,7 @@ class RelaxReporter {
     }
     void line(long steps, double f) {
         const double s = seconds();
-        if (s < 3.0 || s - last_ < 3.0)
+        if (s < 3.0 || s - last_ < 3.0 || !progress_shown())
             return;
         last_ = s;
         printed_ = true;
