@@ -381,6 +381,8 @@ def readable_log_ticks(ax):
         lo, hi = sorted(lim)
         if scale != "log" or not (lo > 0 and math.isfinite(hi)):
             continue
+        if getattr(axis, "grains_fixed_ticks", False):  # ticks at the values a plot chose
+            continue
         decades = math.log10(hi / lo)
         if decades >= 2.5:
             continue
@@ -1217,7 +1219,8 @@ def gain_sweep(d, figure=None):
     fig, axs = plt.subplots(1, 2 if off else 1, figsize=(9.5 if off else 5, 3.6), squeeze=False)
     ax = axs[0][0]
     linear = exact(s)
-    label = EXACT if linear else f"{s.get('method', 'md')}"
+    # What the markers are, not the key's value: "md" alone read as a curve's name.
+    label = EXACT if linear else "MD, with its error bound"
     bars = {} if linear else {"capsize": 2}
     def at_pressure(key):
         # Each state's pressure: one value for the whole sweep, or the swept one.
@@ -1833,7 +1836,7 @@ def dodges(values, n, width=0.018):
     if v[0] > 0:
         span = max(math.log10(v[-1] / v[0]), 0.5)
         f = [10.0 ** (k * width * span) for k in range(n)]
-        step = f"{100 * (f[1] - 1):.2g}%"
+        step = f"{width:.1%} of the axis' width (a factor {f[1]:.3g})"
         return ([None] + [lambda x, q=q: x * q for q in f[1:]],
                 f"drawn {step} to the right of its value" if n == 2 else
                 f"drawn a factor {f[1]:.3g}$^k$ to the right of its value, k = 1 to {n - 1}")
@@ -1953,13 +1956,19 @@ def switch_sweep(d):
         # legend entry says what the shade means), joined to nothing.
         low = [r for r in data if _ok(r) and not no_switch(r) and not undefined_times(r) and
                below_floor(r, key, floor_at)]
+        # A series with no resolved time has no entry from its runs: its faded points carry
+        # it (every time of a sweep over omega0 unresolved left both series unnamed).
+        resolved = [r for r in data if _ok(r) and not no_switch(r) and not undefined_times(r)
+                    and not below_floor(r, key, floor_at)
+                    and isinstance(r.get(f"{key}_periods"), float) and r[f"{key}_periods"] > 0]
         if low:
             e = [ts_errors(r, key) for r in low] if has_err else None
             ax.errorbar([shift(r["value"]) if shift else r["value"] for r in low],
                         [r[f"{key}_periods"] for r in low],
                         yerr=no_zero_bars([[lo for lo, _ in e], [up for _, up in e]])
-                        if e else None, fmt=fmt[0], alpha=0.4, ls="none", label=f"_unresolved {lab}",
-                        **kw)
+                        if e else None, fmt=fmt[0], alpha=0.4, ls="none",
+                        label=f"{lab} (faded: not resolved)" if not resolved
+                        else f"_unresolved {lab}", gid=f"unresolved-{key}", **kw)
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
     # A run extended to a steady state (10 m_max / b) is ringed: it ran longer than asked.
     longer = [r for r in data if _ok(r) and r.get("extended", 0) == 1 and not no_switch(r)]
@@ -2029,7 +2038,19 @@ def switch_sweep(d):
                 "the time's lower error reaches below it)")
     ax.set_xlabel(x_label(s))
     ax.set_ylabel(r"switching time $\omega_0 t_s / 2\pi$ [" + PERIODS + "]")
-    if log_scale(ax, "x"):
+    logx = log_scale(ax, "x")
+    # A few swept values are the ticks themselves (b = 0.003 sat at the edge with none near it),
+    # where their labels do not run together.
+    xs = sorted({r["value"] for r in data if _ok(r) and (r["value"] > 0 or not logx)})
+    if 2 <= len(xs) <= 8:
+        pos = [math.log10(v) for v in xs] if logx else xs
+        span = pos[-1] - pos[0]
+        if span > 0 and min(b - a for a, b in zip(pos, pos[1:])) > 0.06 * span:
+            ax.xaxis.set_major_locator(ticker.FixedLocator(xs))
+            ax.xaxis.grains_fixed_ticks = True
+            ax.xaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+            ax.xaxis.set_minor_formatter(ticker.NullFormatter())
+    if logx:
         # A point at a value a log axis cannot show is named on the axes, not dropped unsaid.
         off_axis = [r for r in data if _ok(r) and r["value"] <= 0]
         if off_axis:
@@ -2045,6 +2066,12 @@ def switch_sweep(d):
             print(f"plot: switch_sweep: {s.get('over', 'value')} = {plain} lies off the log "
                   "axis: named in a note on the axes", file=sys.stderr)
     log_scale(ax, "y")
+    # Room below the lowest time drawn: a marker at the axis' edge was cut in half.
+    times = [r[f"{k}_periods"] for r in data for k in ("t_s1", "t_s2")
+             if _ok(r) and not no_switch(r) and not undefined_times(r)
+             and isinstance(r.get(f"{k}_periods"), float) and r[f"{k}_periods"] > 0]
+    if times and ax.get_ylim()[0] > min(times) / 1.25:
+        ax.set_ylim(bottom=min(times) / 1.25)
     if floor:  # shade what lies below the floor, within the limits the data set
         lo, hi = ax.get_ylim()
         if len({f for _, f in floor}) == 1:
@@ -2053,6 +2080,10 @@ def switch_sweep(d):
             ax.fill_between([v for v, _ in floor], lo, [f for _, f in floor], color="0.5",
                             alpha=0.12, lw=0, zorder=0, gid="shade")
         ax.set_ylim(lo, hi)
+        # The floor's value beside it, at the right edge: the log axis' ticks may skip it.
+        if len({f for _, f in floor}) == 1 and lo < floor[0][1] < hi:
+            ax.text(1.005, floor[0][1], f"{floor[0][1]:g}", transform=ax.get_yaxis_transform(),
+                    ha="left", va="center", fontsize=7, color="0.35", gid="floor-value")
     # Below the axes (inside, it would cover bars), the series first; the dodge said there.
     legend(ax, order=lambda h, l: not isinstance(h, ErrorbarContainer), fontsize=7,
            loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,

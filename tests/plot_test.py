@@ -1251,6 +1251,28 @@ def test_a_time_whose_lower_error_reaches_below_the_floor_is_faded_above_it(tmp_
     assert any("lower error reaches below it" in t for t in texts), texts
 
 
+def test_a_switch_sweep_without_a_resolved_time_still_names_its_series(tmp_path):
+    # Over omega0 every time was unresolved: the faded points had no legend entry, the lowest
+    # marker sat half cut at the axis' edge, the floor (12) had no tick and the swept values
+    # none of their own.
+    d = str(tmp_path)
+    make_switch_sweep(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["points"] = [{"value": b, "status": "ok", "window_periods": 10.0, "hop_periods": 2.0}
+                   for b in (1e-3, 3e-3, 1e-2, 3e-2)]
+    write_json(os.path.join(d, "summary.json"), j)
+    add_columns(os.path.join(d, "sweep.csv"), ["t_s1_resolved", "t_s2_resolved"],
+                lambda k, r: [0, 0])
+    ax = plot.switch_sweep(d).axes[0]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    for lab in ("on -> off", "off -> on"):
+        assert f"{lab} (faded: not resolved)" in texts, texts
+    lowest = min(0.05 / b for b in (1e-3, 3e-3, 1e-2, 3e-2))
+    assert ax.get_ylim()[0] <= lowest / 1.2, (ax.get_ylim(), lowest)
+    assert [t.get_text() for t in ax.texts if t.get_gid() == "floor-value"] == ["12"]
+    assert [float(v) for v in ax.get_xticks()] == [1e-3, 3e-3, 1e-2, 3e-2]
+
+
 def test_a_switch_plot_shows_the_quarter_its_levels_are_the_mean_of(tmp_path):
     # The levels are means over the last quarter before t* (500 of 2000 periods); drawn from 100
     # periods before t* only, a far-drive level lay above every point shown.

@@ -384,12 +384,14 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
                 std::string keys;
                 for (const std::string& set : vars[i])
                     keys += (keys.empty() ? ": " : ", ") + set;
-                ex["title"] =
-                    (ex["label"].get<std::string>().empty() ? curves[i]
-                                                            : ex["label"].get<std::string>()) +
-                    " (" + curves[i] + " of " + name + keys + ")";
+                // A curve without a label is named by its place ("curve0 of AllPart_dGdt"; it
+                // read "curve curve0 (curve0 of AllPart_dGdt)").
+                const std::string label = ex["label"].get<std::string>();
+                const std::string place = curves[i] + " of " + name + keys;
+                ex["title"] = label.empty() ? place : label + " (" + place + ")";
                 // Each curve's lines (its on/off ratios among them) under its own heading.
-                std::printf("curve %s:\n", ex["title"].get<std::string>().c_str());
+                std::printf("%s%s:\n", label.empty() ? "" : "curve ",
+                            ex["title"].get<std::string>().c_str());
                 run_measurement_sweep(op, figure_sweep(base, "gain"), ex);
             });
         } catch (const PartialFailure& e) {
