@@ -1312,7 +1312,8 @@ def gain_curves(d):
     first = rows(os.path.join(d, "curve0", "sweep.csv"))
     if s.get("curves") == 1 and first and "off_gain" in first[0]:
         return gain_sweep(os.path.join(d, "curve0"), figure=s)
-    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    # Tall enough for a legend below the axes (it took half of 3.8 inches and squeezed them).
+    fig, ax = plt.subplots(figsize=(5.6, 5.2))
     # MD curves over the same values carry error bars at the same x: dodged, so that one
     # curve's bars do not hide another's (the legend's title says by how much).
     n = s["curves"]
@@ -1326,6 +1327,17 @@ def gain_curves(d):
     shifts, dodge_text = (dodges(x, n) if sum(md) > 1 and not coincide
                           else ([None] * n, ""))
     reference = a0_said = False
+    # The MD curves' linear responses: where every curve's is the same at the same values (G
+    # of a linearised model does not depend on A0, and AllPart_Gain_CB's two pressures give one
+    # G), one set of crosses at the values, not one per dodged curve (which read as doubled).
+    def linear_of(i):
+        return {r["value"]: r["gain_linear"] for r in rows(os.path.join(d, f"curve{i}",
+                                                                        "sweep.csv"))
+                if isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0}
+    lins = [linear_of(i) for i in range(n) if md[i]]
+    one_reference = len(lins) > 1 and all(
+        q.keys() == lins[0].keys() and all(abs(q[v] - lins[0][v]) <= 1e-3 * lins[0][v] for v in q)
+        for q in lins[1:])
     for i in range(n):
         data = rows(os.path.join(d, f"curve{i}", "sweep.csv"))
         lab = s["labels"][i] if i < len(s["labels"]) else ""
@@ -1333,10 +1345,12 @@ def gain_curves(d):
         # An MD curve's linear response, as the one-curve plot draws it: black crosses on top,
         # at the curve's own (dodged) values; one legend entry for all.
         lin = [r for r in data if isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0]
-        if md[i] and lin:
-            draw_runs(ax, lin, lambda r: r["gain_linear"], shift=shifts[i],
-                      label="_linear" if reference else "linear response of each curve (+)",
-                      **LINEAR_CROSSES)
+        if md[i] and lin and not (one_reference and reference):
+            draw_runs(ax, lin, lambda r: r["gain_linear"],
+                      shift=None if one_reference else shifts[i],
+                      label="_linear" if reference else
+                      "linear response (+), the same for every curve" if one_reference else
+                      "linear response of each curve (+)", **LINEAR_CROSSES)
             reference = True
         # Over the drive's amplitude: where linear response opens the first contact (A0*, the
         # same at every point of a curve), so the drop reads against it.
