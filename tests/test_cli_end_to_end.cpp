@@ -376,11 +376,6 @@ TEST(CliEndToEnd, ASwitchWhoseLevelsAreNotToldApartHasNoTimes) {
     const std::string log = slurp(d / "log");
     EXPECT_NE(log.find("not told apart"), std::string::npos) << log;
     EXPECT_NE(log.find("no switching times"), std::string::npos) << log;
-    // A run that left the fixed contact network says so on its own line (summary.json's flag
-    // said it without a word): the on -> off run here, not the off -> on one.
-    EXPECT_TRUE(j["fixed_network_fell_back_on_to_off"].get<bool>());
-    EXPECT_NE(log.find("the on -> off run left the fixed contact network"), std::string::npos)
-        << log;
     // The device's own switch tells its levels apart (ln ratio 4.8 against errors of 0.01).
     ASSERT_EQ(
         run_cli({"switch", "--threads", "1", "--no-plot", "--out", (d / "p").string()}, d / "log2"),
@@ -388,11 +383,24 @@ TEST(CliEndToEnd, ASwitchWhoseLevelsAreNotToldApartHasNoTimes) {
         << slurp(d / "log2");
     const nlohmann::json k = read_json(d / "p" / "summary.json");
     EXPECT_TRUE(k["levels_resolved"].get<bool>());
-    if (!k["fixed_network_fell_back_on_to_off"].get<bool>() &&
-        !k["fixed_network_fell_back_off_to_on"].get<bool>()) {
-        EXPECT_EQ(slurp(d / "log2").find("fixed contact network"), std::string::npos);
-    }
     EXPECT_TRUE(k["t_s1_periods"].is_number());
+    fs::remove_all(d);
+}
+
+// A switch sweep's points print no result line of their own (six of them went to stdout before
+// the table, so `sweep ... | head -3` showed them, not the table): the rows hold it all.
+TEST(CliEndToEnd, ASwitchSweepPrintsItsTableNotEachPointsLine) {
+    const fs::path d = scratch("switch_sweep_lines");
+    ASSERT_EQ(run_cli({"sweep", "--measure", "switch", "--over", "dynamics.damping", "--values",
+                       "0.01,0.02", "--set", "switch.before_periods=60", "--set",
+                       "switch.after_periods=60", "--set", "switch.window_periods=5", "--no-plot",
+                       "--quiet", "--out", (d / "o").string()},
+                      d / "log"),
+              0)
+        << slurp(d / "log");
+    const std::string log = slurp(d / "log");
+    EXPECT_EQ(log.find("switch (b = "), std::string::npos) << log;
+    EXPECT_NE(log.find("dynamics.damping F1_on"), std::string::npos) << log;
     fs::remove_all(d);
 }
 

@@ -330,11 +330,14 @@ std::string names_of(const std::vector<SweepColumn>& cols) {
 // The MD steps the points plan (the measurement's check counts them), on stderr before any
 // runs, so that a sweep whose low frequencies cost hours says so first. A point the check
 // refuses is left out (it fails as a point of its own), and so is one --resume read back.
-void say_planned_steps(const MeasurementEntry& m, const std::string& over,
-                       const std::vector<double>& values, const std::vector<Scene>& scenes,
-                       const KeptParts& kept) {
-    if (!m.check || !partition::is_root())
-        return;
+// Returns each point's steps (0 for those), or nothing where the check counts none: the
+// progress bar's costs (a switch sweep's small dampings, extended to 10 m_max / b, cost most).
+std::vector<double> say_planned_steps(const MeasurementEntry& m, const std::string& over,
+                                      const std::vector<double>& values,
+                                      const std::vector<Scene>& scenes, const KeptParts& kept) {
+    if (!m.check)
+        return {};
+    std::vector<double> planned(scenes.size(), 0.0);
     double total = 0.0, most = 0.0;
     std::size_t at = 0, to_run = 0;
     for (std::size_t i = 0; i < scenes.size(); ++i) {
@@ -351,6 +354,7 @@ void say_planned_steps(const MeasurementEntry& m, const std::string& over,
         const bool two = *m.check == Measurement::switching ||
                          (*m.check == Measurement::gain && scenes[i].gain.p_off > 0.0);
         steps *= two ? 2.0 : 1.0;
+        planned[i] = steps;
         total += steps;
         if (steps > most) {
             most = steps;
@@ -358,7 +362,9 @@ void say_planned_steps(const MeasurementEntry& m, const std::string& over,
         }
     }
     if (total <= 0.0)
-        return;
+        return {};
+    if (!partition::is_root())
+        return planned;
     const std::string points = to_run == scenes.size()
                                    ? std::to_string(to_run) + " points plan"
                                    : std::to_string(to_run) + " points still to run (of " +
@@ -368,6 +374,7 @@ void say_planned_steps(const MeasurementEntry& m, const std::string& over,
                  *m.check == Measurement::switching
                      ? " (with each switch's extension to a steady state, 10 m_max / b)"
                      : "");
+    return planned;
 }
 
 } // namespace
@@ -484,7 +491,8 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
         o.out, o.resume, "sweep_checkpoint.json", "point", part_fingerprint(base, command),
         values.size() + (refine ? static_cast<std::size_t>(w.refine_max) : 0), values.size());
     kept.say_resumed("sweep");
-    say_planned_steps(m, w.over, values, scenes, kept); // after a refused --resume, not before
+    // After a refused --resume, not before.
+    std::vector<double> planned = say_planned_steps(m, w.over, values, scenes, kept);
     nlohmann::json head = {{"version", GRAINS_VERSION}, {"over", w.over},
                            {"measure", w.measure},      {"sets", o.sets},
                            {"values", values},          {"checkpoint", "sweep_checkpoint.json"}};
@@ -501,6 +509,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
              o.part_of.empty() ? ""
                                : o.part_of + ", this curve's finished points in '" + o.out + "'");
     SweepParts parts;
+    parts.costs = std::move(planned);
     parts.done = [&kept](std::size_t i) { return kept.finished(i); };
     for (std::size_t i = 0; i < values.size(); ++i)
         parts.restored += kept.finished(i) ? 1 : 0;

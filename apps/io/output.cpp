@@ -293,8 +293,15 @@ void draw_plot(const std::string& kind, const std::string& dir) {
     for (std::string& e : env_text)
         env.push_back(e.data());
     env.push_back(nullptr);
+    // The script's lines ("plot: wrote ...") are progress and notes: onto our stderr, not our
+    // stdout, which a reader may have closed (`| head`: the script died of the broken pipe
+    // after its PNG, before its SVG).
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, 2, 1);
     pid_t pid = 0;
-    const int err = ::posix_spawnp(&pid, py.c_str(), nullptr, nullptr, argv.data(), env.data());
+    const int err = ::posix_spawnp(&pid, py.c_str(), &fa, nullptr, argv.data(), env.data());
+    posix_spawn_file_actions_destroy(&fa);
     if (err != 0) {
         std::fprintf(stderr, "grains: warning: no figure drawn: cannot start %s: %s\n", py.c_str(),
                      std::strerror(err));
@@ -309,8 +316,8 @@ void draw_plot(const std::string& kind, const std::string& dir) {
         }
     if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
         std::fprintf(stderr,
-                     "grains: warning: no figure drawn: %s %s exited with status %d (the data "
-                     "files are written)\n",
+                     "grains: warning: the figure is not whole: %s %s exited with status %d "
+                     "(the data files are written; what it drew may be missing or cut)\n",
                      script.c_str(), kind.c_str(), WEXITSTATUS(status));
     else if (WIFSIGNALED(status))
         std::fprintf(stderr, "grains: warning: no figure drawn: %s %s was killed by signal %d\n",

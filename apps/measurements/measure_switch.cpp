@@ -143,7 +143,7 @@ MeasureResult run_switch(const MeasureInput& in) {
                       " periods (m_max = " + number_text(m_max) + ", b = " + number_text(b) +
                       "); set them at least that long to run exactly what you ask";
     if (!steady_note.empty())
-        std::fprintf(stderr, "switch: %s\n", steady_note.c_str());
+        std::fprintf(stderr, "grains: note: switch: %s\n", steady_note.c_str());
     std::vector<double> switches;
     const double total = ran.total;
     if (sw.mode == "step") {
@@ -384,7 +384,9 @@ MeasureResult run_switch(const MeasureInput& in) {
             std::snprintf(b, sizeof b, "%.4g", ts.t / period); // the times' digits
             return std::string(b);
         };
-        if (defined)
+        // The command's result line; a sweep's point has its row instead (this line, printed per
+        // point on stdout before the table, broke `sweep ... | head`).
+        if (in.progress && defined)
             std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
                         "omega0 t_s/2pi (periods of the drive): on->off %s, off->on %s%s; %.1f "
                         "s%s%s\n",
@@ -392,22 +394,12 @@ MeasureResult run_switch(const MeasureInput& in) {
                         switches ? time_of("t_s1").c_str() : "none (nothing switches)",
                         switches ? time_of("t_s2").c_str() : "none", floor_note.c_str(), wall,
                         extended ? " (runs extended to 10 m_max / b)" : "", failed_note.c_str());
-        else
+        else if (in.progress)
             std::printf("switch (b = %g mass / time): F1 on %.4g, off %.4g sigma (ratio %.4g); "
                         "no switching times (%s); the threshold's first crossings, in periods "
                         "after t*: on->off %s, off->on %s; %.1f s%s\n",
                         b, f_on, f_off, f_on / f_off, undefined_because.c_str(),
                         crossing(ts1).c_str(), crossing(ts2).c_str(), wall, failed_note.c_str());
-        // summary.json's fixed_network_fell_back_* said this without a word of explanation.
-        const bool fell0 = runs[0].network_fell_back, fell1 = runs[1].network_fell_back;
-        if (fell0 || fell1)
-            std::printf("  (the %s run%s left the fixed contact network for the full neighbour "
-                        "list: a contact could open or close there (summary.json: "
-                        "fixed_network_fell_back_*); the same force law, only slower)\n",
-                        fell0 && fell1 ? "on -> off and off -> on"
-                        : fell0        ? "on -> off"
-                                       : "off -> on",
-                        fell0 && fell1 ? "s" : "");
         // Where there is no switching time (b = 0, nothing switches, a threshold never crossed)
         // its keys are null, as the sweep's cells are nan: never a number that reads as a time.
         for (const auto& [name, ts] : {std::pair{"t_s1", ts1}, std::pair{"t_s2", ts2}}) {
@@ -425,11 +417,12 @@ MeasureResult run_switch(const MeasureInput& in) {
         }
         for (const auto& [state, level] : {std::pair{"on", on_level}, std::pair{"off", off_level}})
             if (level.drift > kSteadyDrift)
-                std::fprintf(stderr,
-                             "switch: warning: the %s state's F1 still drifts by %.2g%% over the "
-                             "last quarter before the switch (more than %.2g%%): its level, "
-                             "the threshold and t_s carry that in their errors\n",
-                             state, 100.0 * level.drift, 100.0 * kSteadyDrift);
+                std::fprintf(
+                    stderr,
+                    "grains: warning: switch: the %s state's F1 still drifts by %.2g%% over the "
+                    "last quarter before the switch (more than %.2g%%): its level, "
+                    "the threshold and t_s carry that in their errors\n",
+                    state, 100.0 * level.drift, 100.0 * kSteadyDrift);
     } else {
         for (std::size_t k = 0; k < runs[0].f1.f.size(); ++k) {
             const double tt = runs[0].f1.t_end[k];
@@ -448,12 +441,13 @@ MeasureResult run_switch(const MeasureInput& in) {
         summary["gain_ratio_windows"] = off_level.f > 0.0 ? on_level.f / off_level.f : -1.0;
         summary["switches"] = on_level.f > off_level.f;
         const std::string failed = steady_state_check(summary, on_level, off_level, b);
-        std::printf(
-            "square wave: Delta t = %g periods, %d cycles; F1 on %.4g, off %.4g sigma (ratio "
-            "%.4g) before the first switch; %zu windows; %.1f s%s\n",
-            sw.half_periods, sw.cycles, on_level.f, off_level.f,
-            off_level.f > 0.0 ? on_level.f / off_level.f : 0.0, rows.size(), wall,
-            failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
+        if (in.progress)
+            std::printf(
+                "square wave: Delta t = %g periods, %d cycles; F1 on %.4g, off %.4g sigma (ratio "
+                "%.4g) before the first switch; %zu windows; %.1f s%s\n",
+                sw.half_periods, sw.cycles, on_level.f, off_level.f,
+                off_level.f > 0.0 ? on_level.f / off_level.f : 0.0, rows.size(), wall,
+                failed.empty() ? "" : (" [steady-state check failed: " + failed + "]").c_str());
     }
     r.tables.push_back(
         {"switch.csv",

@@ -153,6 +153,11 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
         scenes.push_back(parse_scene(scene_text, source, point_sets.back()));
         costs.push_back(estimated_point_cost(scenes.back(), key, v));
     }
+    // The measurement's own count of the points' steps, where it gives one for each point
+    // to run (a refused point counts 0 and fails at once).
+    if (parts && parts->costs.size() == costs.size() &&
+        std::any_of(parts->costs.begin(), parts->costs.end(), [](double c) { return c > 0.0; }))
+        costs = parts->costs;
     // A point read back costs nothing: the bar's ETA weighs only the work still to run.
     if (parts && parts->done)
         for (std::size_t i = 0; i < costs.size(); ++i)

@@ -50,6 +50,9 @@ struct SweepParts {
     std::function<const nlohmann::json*(std::size_t)> done;
     std::function<void(std::size_t, const nlohmann::json&)> finished;
     std::size_t restored = 0; // how many `done` holds (left out of the progress bar's rate)
+    // Each point's MD steps where the measurement counts them (empty: estimated_point_cost):
+    // the progress bar's weights and the ranks' deal.
+    std::vector<double> costs;
 };
 
 // Runs measure for every value of `key` (the point's overrides: `sets` plus key=value), in
