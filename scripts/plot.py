@@ -1187,8 +1187,15 @@ def _mark_refined(ax, s, key, xs=None):
         which = " (from the value's error)" if fv.get("ok") and fv.get("dx", 0.0) > \
             ref.get("location_error", 0.0) else (" (bracket)" if fv.get("ok") else
                                                  " (bracket only)")
-        ax.errorbar([ref["location"]], [ref["value"]], xerr=[e], fmt="*", ms=11, c="k",
-                    capsize=3, label=f"max {value} at {ref['location']:.6g} $\\pm$ {e:.2g}{which}")
+        # On top of every point (the refinement points crowd it) and below the axis' top: the
+        # maximum is the highest point, and the top spine cut the star in half.
+        ax.errorbar([ref["location"]], [ref["value"]], xerr=[e], fmt="*", ms=13, c="k",
+                    mfc="gold", mec="k", capsize=3, zorder=12, gid="refined-maximum",
+                    label=f"max {value} at {ref['location']:.6g} $\\pm$ {e:.2g}{which}")
+        # Room above it, whatever scale the axis gets later: an empty point the limits include.
+        top = ref["value"] + (ref.get("error") or 0.0)
+        if top > 0:
+            ax.plot([ref["location"]], [top * 1.15], ls="none", marker="", gid="headroom")
         # A bar wider than the sweep is cut at the axis (the label gives its width) rather than
         # stretching the axis past the data (with the margins the data alone would have).
         if xs and (ref["location"] - e < min(xs) or ref["location"] + e > max(xs)):
@@ -1247,11 +1254,14 @@ def gain_sweep(d, figure=None):
         # Crosses on top, not a line under the MD curve: on a log axis the two coincide to
         # within a line's width, and a reference the reader cannot see is no reference. Each
         # state has its own, under one legend entry.
+        # Of the determined points only, and said so where some are not.
+        some = " where determined" if any(undetermined(r) or undetermined(r, "off_determined")
+                                           for r in ok) else ""
         if off_apart:
             differs = (f" (+, both states; MD differs from it by at most "
-                       f"{100 * max(on_apart):.2g}% on, {100 * max(off_apart):.2g}% off)")
+                       f"{100 * max(on_apart):.2g}% on, {100 * max(off_apart):.2g}% off{some})")
         else:
-            differs = (f" (+; MD differs from it by at most {100 * max(on_apart):.2g}%)"
+            differs = (f" (+; MD differs from it by at most {100 * max(on_apart):.2g}%{some})"
                        if on_apart else " (+)")
         draw_runs(ax, data, lambda r: r["gain_linear"], label="linear response" + differs,
                   **LINEAR_CROSSES)

@@ -309,6 +309,12 @@ TEST(CliEndToEnd, AGainBelowItsOwnErrorIsSaidNotToBeDetermined) {
     EXPECT_NE(slurp(d / "log3").find("on G, off G and ratio not determined (error >= value)"),
               std::string::npos)
         << slurp(d / "log3");
+    EXPECT_NE(slurp(d / "log3")
+                  .find("grains: warning: 1 of 2 points have a G or ratio whose "
+                        "error is not below it (not determined) at "
+                        "drive.amplitude = 1e-20"),
+              std::string::npos)
+        << slurp(d / "log3");
     const nlohmann::json sj = read_json(d / "sw" / "summary.json");
     EXPECT_FALSE(sj["points"][0]["determined"].get<bool>()) << sj["points"][0].dump();
     fs::remove_all(d);

@@ -664,7 +664,9 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                 char note[96];
                 std::snprintf(note, sizeof note, "  (refine %d/%d)", k, w.refine_max);
                 const double v = rows.add(one.front(), ref, true, note);
-                if (partition::is_root()) {
+                // Progress (--quiet drops it), but a failed point is said all the same.
+                if (partition::is_root() &&
+                    (progress_shown() || one.front().result.contains("error"))) {
                     const nlohmann::json& res = one.front().result;
                     std::fprintf(
                         stderr, "sweep: refine %s: point %d of about %d %s: %s = %s\n",

@@ -466,6 +466,22 @@ MeasurementEntry gain_measurement() {
     // one, against (p_on - p) / p_on, printed (the ratio of a device with gain.p_off is in its
     // rows).
     s.finish = [](const std::string& over, const std::vector<nlohmann::json>& pts) {
+        // Points whose G or ratio was not measured, on stderr too: a note at a row's end is
+        // easy to miss, and `grains gain` warns of each.
+        std::string at;
+        std::size_t n = 0;
+        for (const nlohmann::json& r : pts)
+            if (!r.value("determined", true) ||
+                (r.contains("off") && !r["off"].value("determined", true)) ||
+                !r.value("gain_ratio_determined", true)) {
+                at += (n++ == 0 ? "" : ", ") + number_text(r.value("value", NAN));
+            }
+        if (n > 0)
+            std::fprintf(stderr,
+                         "grains: warning: %zu of %zu points have a G or ratio whose error is not "
+                         "below it (not determined) at %s = %s: their rows say which, and the "
+                         "plot draws them faded\n",
+                         n, pts.size(), over.c_str(), at.c_str());
         if (over != "pressure.target" || pts.empty() || pts.front().contains("off"))
             return;
         std::size_t on = 0;
