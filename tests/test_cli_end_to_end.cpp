@@ -410,6 +410,36 @@ TEST(CliEndToEnd, ASwitchSweepPrintsItsTableNotEachPointsLine) {
     fs::remove_all(d);
 }
 
+// A constant-pressure cooling swept over its damping with the automatic barostat time melts a
+// different liquid at every point (the barostat couples the melt): warned before the run,
+// naming the value to fix; with it fixed, no warning, and the liquids are the same.
+TEST(CliEndToEnd, ADampingSweepAtConstantPressureWarnsOfItsLiquids) {
+    const fs::path d = scratch("crystallize_damping_sweep");
+    const std::string scene = std::string(GRAINS_SOURCE_DIR) + "/scenes/crystallize_pressure.toml";
+    std::vector<std::string> args = {"sweep",     scene,
+                                     "--measure", "crystallize",
+                                     "--over",    "crystallize.damping",
+                                     "--values",  "0.05,0.02",
+                                     "--set",     "crystallize.initial_conditions=1",
+                                     "--set",     "crystallize.melt_time=20",
+                                     "--set",     "crystallize.max_time=20",
+                                     "--no-plot", "--quiet"};
+    std::vector<std::string> a = args;
+    a.insert(a.end(), {"--out", (d / "auto").string()});
+    ASSERT_EQ(run_cli(a, d / "log"), 0) << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find("grains: warning: crystallize.barostat_time is automatic"),
+              std::string::npos)
+        << slurp(d / "log");
+    a = args;
+    a.insert(a.end(), {"--set", "crystallize.barostat_time=2", "--out", (d / "fixed").string()});
+    ASSERT_EQ(run_cli(a, d / "log2"), 0) << slurp(d / "log2");
+    EXPECT_EQ(slurp(d / "log2").find("barostat_time is automatic"), std::string::npos);
+    const auto rows = read_sweep(d / "fixed" / "sweep.csv");
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_EQ(rows[0].at("liquid_nkk_over_n"), rows[1].at("liquid_nkk_over_n"));
+    fs::remove_all(d);
+}
+
 TEST(CliEndToEnd, SwitchReportsAFallback) {
     // A0 = 3e-7 is 10x above A0* of the state at p = 1e-6 (~3e-8): the fixed network gives way
     // long before t*, and the report must keep that fallback across the switch's resize. (The

@@ -422,6 +422,24 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                 w.values_key.empty() ? "sweep --values" : w.values_key.c_str(), twice.c_str());
     }
     const std::vector<Scene> scenes = sweep_scenes(t.text, t.source, o.sets, w.over, values);
+    // At constant pressure the automatic barostat time follows the damping (barostat_time_of),
+    // and the melt is thermostatted through it: a sweep of the cooling's damping would compare
+    // cooling rates from different liquids. Said before any work, with the value to fix.
+    if (m.name == "crystallize" && base.crystallize.constant_pressure &&
+        base.crystallize.barostat_time <= 0.0 &&
+        (w.over == "crystallize.damping" || w.over == "crystallize.rotational_damping") &&
+        partition::is_root()) {
+        const double b_max = *std::max_element(values.begin(), values.end());
+        const double tau = std::min(std::max(2.0, 0.1 * base.crystallize.melt_time),
+                                    0.2 * base.masses.m_small / (2.0 * b_max));
+        std::fprintf(stderr,
+                     "grains: warning: crystallize.barostat_time is automatic, and at constant "
+                     "pressure it follows crystallize.damping, which also couples the melt: each "
+                     "point melts a different liquid. To cool the same liquids at every rate, "
+                     "fix it: --set crystallize.barostat_time=%s (about the automatic value at "
+                     "the largest damping swept, %s)\n",
+                     number_text(tau).c_str(), number_text(b_max).c_str());
+    }
     const bool refine = !w.refine.empty();
     SweepRows rows(table, table.columns_for(scenes), refine);
     // --refine: the column and the grid are checked before any point runs.
