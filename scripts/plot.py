@@ -2072,7 +2072,13 @@ def switch_sweep(d):
         if span > 0 and min(b - a for a, b in zip(pos, pos[1:])) > 0.06 * span:
             ax.xaxis.set_major_locator(ticker.FixedLocator(xs))
             ax.xaxis.grains_fixed_ticks = True
-            ax.xaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+            # Three digits (a log grid's 0.00197435 ran into its neighbours), more only where
+            # two values would read the same.
+            digits = 3
+            while digits < 8 and len({f"{v:.{digits}g}" for v in xs}) < len(xs):
+                digits += 1
+            ax.xaxis.set_major_formatter(
+                ticker.FuncFormatter(lambda v, _, n=digits: f"{v:.{n}g}"))
             ax.xaxis.set_minor_formatter(ticker.NullFormatter())
     if logx:
         # A point at a value a log axis cannot show is named on the axes, not dropped unsaid.

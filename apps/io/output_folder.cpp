@@ -200,6 +200,14 @@ void say_where_results_are(const OutputFolders& f) {
                                        [&](const fs::path& p) { return within(h.dir, p); });
         if (!wrote)
             continue;
+        // A folder inside another this command holds (a figure's curve, a part) is part of
+        // that result: the outer folder is named, once ("results in fdg/curve0" came last and
+        // read as where the figure was).
+        const bool inside = std::any_of(f.locked.begin(), f.locked.end(), [&](const HeldFolder& o) {
+            return o.dir != h.dir && within(o.dir, h.dir);
+        });
+        if (inside)
+            continue;
         // Folders above it that did not exist are named (a typo in a parent's name makes a new
         // tree, not an error); said with the result, as a failed run removes them again.
         std::string parents;
