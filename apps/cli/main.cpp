@@ -322,8 +322,11 @@ int run_grains(int argc, char** argv, std::string& error) {
     grains::SweepOptions w;
     sweep->add_option("--over", w.over, "dotted scene key to vary, e.g. masses.ratio")->required();
     sweep->add_option("--values", w.values, "1,2,3 or start:stop:n[:log]")->required();
-    sweep->add_option("--measure", w.measure, "what each point measures (a registered measurement)")
-        ->check(CLI::IsMember(grains::measurement_names()));
+    CLI::Option* measure_opt =
+        sweep
+            ->add_option("--measure", w.measure,
+                         "what each point measures (a registered measurement; default spectrum)")
+            ->check(CLI::IsMember(grains::measurement_names()));
     CLI::Option* refine =
         sweep
             ->add_option("--refine", w.refine,
@@ -635,6 +638,17 @@ int run_grains(int argc, char** argv, std::string& error) {
             if (!take_resume(sweep_resume_opt, sweep_resume) ||
                 !take_default_out(o, "sweep", error))
                 return grains::kExitUsage;
+            // A forgotten --measure ran spectra without a word (a gain sweep was meant).
+            if (measure_opt->count() == 0 && grains::partition::is_root()) {
+                std::string others;
+                for (const std::string& n : grains::measurement_names())
+                    if (n != w.measure)
+                        others += (others.empty() ? "" : ", ") + n;
+                std::fprintf(stderr,
+                             "sweep: each point measures the %s (the default --measure; the "
+                             "others: %s)\n",
+                             w.measure.c_str(), others.c_str());
+            }
             return timed(grains::cmd_sweep(o, w));
         }
         if (conv->parsed()) {
