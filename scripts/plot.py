@@ -1334,9 +1334,28 @@ def gain_curves(d):
     far = s.get("largest_relative_difference", {})
     coincide = (n > 1 and isinstance(far.get("relative"), (int, float))
                 and far["relative"] < 0.01)
-    shifts, dodge_text = (dodges(x, n) if sum(md) > 1 and not coincide
+    # Curves whose bars cannot meet (AllPart_Gain's on and off states, 100 times apart) are
+    # not dodged either: the shift would only put a point at another A0.
+    def bars_meet():
+        spans = []
+        for i in range(n):
+            if not md[i]:
+                continue
+            spans.append({r["value"]: (r["gain"] - r["error_estimate"], r["gain"] + r["error_estimate"])
+                          for r in rows(os.path.join(d, f"curve{i}", "sweep.csv"))
+                          if isinstance(r.get("gain"), float) and not undetermined(r)})
+        for a in range(len(spans)):
+            for b in range(a + 1, len(spans)):
+                for v in spans[a].keys() & spans[b].keys():
+                    (lo1, hi1), (lo2, hi2) = spans[a][v], spans[b][v]
+                    # within a factor 1.5 on the log axis: the bars' caps and markers touch
+                    if lo1 <= hi2 * 1.5 and lo2 <= hi1 * 1.5:
+                        return True
+        return False
+    shifts, dodge_text = (dodges(x, n) if sum(md) > 1 and not coincide and bars_meet()
                           else ([None] * n, ""))
-    reference = a0_said = False
+    reference = False
+    a0_lines = []
     # The MD curves' linear responses: where every curve's is the same at the same values (G
     # of a linearised model does not depend on A0, and AllPart_Gain_CB's two pressures give one
     # G), one set of crosses at the values, not one per dodged curve (which read as doubled).
@@ -1367,11 +1386,13 @@ def gain_curves(d):
         a0 = {r["a0_break"] for r in data if _ok(r) and isinstance(r.get("a0_break"), float)
               and math.isfinite(r["a0_break"]) and r["a0_break"] > 0}
         if s.get("over") == "drive.amplitude" and len(a0) == 1:
-            ax.axvline(a0.pop(), ls=":", lw=1, color=style(i)["color"], gid="a0-break",
-                       label="_a0" if a0_said else
-                       r"$A_0^*$ of each curve (dotted, its colour): "
-                       "a contact opens (linear response)")
-            a0_said = True
+            a0_lines.append(ax.axvline(a0.pop(), ls=":", lw=1, color=style(i)["color"],
+                                       gid="a0-break", label="_a0"))
+    # One entry, with each curve's value (two lines 3% apart lie on top of each other).
+    if a0_lines:
+        a0_lines[0].set_label(r"$A_0^*$ of each curve (dotted, its colour): a contact opens"
+                              "\n(linear response): " +
+                              ", ".join(f"{l.get_xdata()[0]:.3g}" for l in a0_lines))
     if wide_positive(x):
         ax.set_xscale("log")
     ax.set_xlabel(x_label(s))

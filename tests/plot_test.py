@@ -2095,6 +2095,35 @@ def test_a_crystallize_sweep_is_drawn_with_its_errors(tmp_path):
     assert "no standard errors" in ax.get_title()
 
 
+def test_gain_curves_whose_bars_cannot_meet_are_not_dodged(tmp_path):
+    # AllPart_Gain (b): the on and off states 100 times apart were dodged by a factor 1.28 in
+    # A0, which only drew the off points at another amplitude. Curves whose bars overlap still
+    # are. And where every curve's linear response is the same, one set of crosses is drawn.
+    d = str(tmp_path)
+    values = [1e-9, 1e-8, 1e-7]
+    md_gain_curves_with(d, values, "gain_linear", [0.02, 0.02])
+    for i, scale in enumerate((1.0, 100.0)):
+        add_columns(os.path.join(d, f"curve{i}", "sweep.csv"), [],
+                    lambda k, r, q=scale: (r.__setitem__(2, str(0.02 / q)), [])[1])
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 2, "labels": ["on", "off"], "over": "drive.amplitude",
+                "x_axis": A_AXIS, "title": "on and off", "png": "gain_curves.png"})
+    ax = plot.gain_curves(d).axes[0]
+    xs = sorted({float(v) for c in ax.containers if isinstance(c, ErrorbarContainer)
+                 for v in c.lines[0].get_xdata()})
+    assert xs == values, xs
+    crosses = [l for l in ax.lines if l.get_marker() == "+"]
+    assert len(crosses) == 1 and sorted(float(v) for v in crosses[0].get_xdata()) == values
+    # Bars that meet (the same gains): dodged, as before.
+    for i in range(2):
+        add_columns(os.path.join(d, f"curve{i}", "sweep.csv"), [],
+                    lambda k, r: (r.__setitem__(2, "0.02"), [])[1])
+    ax = plot.gain_curves(d).axes[0]
+    xs = sorted({float(v) for c in ax.containers if isinstance(c, ErrorbarContainer)
+                 for v in c.lines[0].get_xdata()})
+    assert len(xs) == 2 * len(values), xs
+
+
 def test_a_crystallize_sweep_draws_phis_error_and_the_lag_of_compaction(tmp_path):
     # The phi panel had no bars: the initial conditions' scatter (s.e. ~0.01) read as a V-shaped
     # dependence on the damping. cold/final, what a damping sweep is run for (the lag against
