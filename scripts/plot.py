@@ -986,6 +986,12 @@ def crystallize_sweep(d):
                                          ("liquid_nkk_over_n", "liquid_stderr", "liquid"))):
         draw_runs(axs[0], data, lambda r, k=key: r[k], yerr=lambda r, e=err: r.get(e),
                   fmt="-", label=lab, ms=4, capsize=2, mfc="none", **style(i))
+    # The random placement's N_kk/N, which the others are read against (as in crystallize.png).
+    if any(_ok(r) and isinstance(r.get("random_final_nkk_over_n"), float)
+           and math.isfinite(r["random_final_nkk_over_n"]) for r in data):
+        draw_runs(axs[0], data, lambda r: r["random_final_nkk_over_n"], fmt="--", color="0.4",
+                  lw=1, label="random placement (final graphs)",
+                  skip=lambda r: not math.isfinite(r.get("random_final_nkk_over_n", math.nan)))
     # The packing fraction's error: the initial conditions scatter by about as much as phi
     # moves with the key, and a panel without bars reads that scatter as a trend.
     draw_runs(axs[1], data, lambda r: r["final_packing_fraction"],
@@ -1008,7 +1014,7 @@ def crystallize_sweep(d):
                 ax.annotate(f"{r['cold_within_10_percent']:.0f}" +
                             (f"/{of:.0f}" if isinstance(of, float) and math.isfinite(of) else ""),
                             (r["value"], r["cold_over_final_packing_fraction"]),
-                            textcoords="offset points", xytext=(-5, 3) if last else (5, 3),
+                            textcoords="offset points", xytext=(-7, 5) if last else (7, 5),
                             ha="right" if last else "left", fontsize=7, color="0.3",
                             gid="within-count")
         panels.append((ax, PHI + " cold / final"))

@@ -2132,9 +2132,9 @@ def test_a_crystallize_sweep_draws_phis_error_and_the_lag_of_compaction(tmp_path
     header = ["value", "liquid_nkk_over_n", "liquid_stderr", "final_nkk_over_n", "final_stderr",
               "final_packing_fraction", "final_packing_fraction_stderr",
               "cold_over_final_packing_fraction", "cold_over_final_stderr",
-              "cold_within_10_percent", "cold_of", "status"]
+              "cold_within_10_percent", "cold_of", "random_final_nkk_over_n", "status"]
     write_csv(os.path.join(d, "sweep.csv"), header,
-              [[b, 0.25, 0.01, 0.2 + b, 0.02, 0.9 - b, 0.01, 0.9 + b, 0.02, k, 3, "ok"]
+              [[b, 0.25, 0.01, 0.2 + b, 0.02, 0.9 - b, 0.01, 0.9 + b, 0.02, k, 3, 0.248, "ok"]
                for b, k in ((0.002, 3), (0.01, 3), (0.05, 1))])
     write_json(os.path.join(d, "summary.json"), {"over": "crystallize.damping", "measure":
                                                  "crystallize"})
@@ -2147,9 +2147,12 @@ def test_a_crystallize_sweep_draws_phis_error_and_the_lag_of_compaction(tmp_path
     counts = sorted(t.get_text() for t in lag.texts if t.get_gid() == "within-count")
     assert counts == ["1/3", "3/3", "3/3"], counts
     assert "cold / final" in lag.get_ylabel()
+    # The random placement N_kk/N is read against, as crystallize.png draws it.
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert "random placement (final graphs)" in texts, texts
     # Without a cold packing fraction (nan everywhere) the third panel is not drawn.
     write_csv(os.path.join(d, "sweep.csv"), header,
-              [[b, 0.25, 0.01, 0.2, 0.02, 0.9, 0.01, "nan", "nan", 0, 0, "ok"]
+              [[b, 0.25, 0.01, 0.2, 0.02, 0.9, 0.01, "nan", "nan", 0, 0, "nan", "ok"]
                for b in (0.002, 0.01)])
     assert len(plot.crystallize_sweep(d).axes) == 2
 

@@ -662,6 +662,10 @@ MeasurementEntry crystallize_measurement() {
         {"liquid_stderr", stat("liquid_nkk_over_n", "stderr"), "+-", "%-8.4f"},
         {"final_nkk_over_n", stat("final_nkk_over_n", "mean"), "final", "%-10.4f", "final_stderr"},
         {"final_stderr", stat("final_nkk_over_n", "stderr"), "+-", "%-8.4f"},
+        // What a random placement of the knobbed grains gives on the final Voronoi graphs: the
+        // value N_kk/N is read against (crystallize.png draws it; the sweep's plot did not).
+        {"random_final_nkk_over_n", stat("random_placement_final_nkk_over_n", "mean"), "random",
+         "%-8.4f"},
         {"final_packing_fraction", stat("final_packing_fraction", "mean"), "phi", "%-8.4f",
          "final_packing_fraction_stderr"},
         {"final_packing_fraction_stderr", stat("final_packing_fraction", "stderr"), "+-", "%-8.4f"},

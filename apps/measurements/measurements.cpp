@@ -96,6 +96,7 @@ std::optional<std::string> sweep_column_unit(const std::string& name) {
           "liquid_stderr",
           "final_nkk_over_n",
           "final_stderr",
+          "random_final_nkk_over_n",
           "final_packing_fraction",
           "final_packing_fraction_stderr",
           "cold_over_final_packing_fraction",
