@@ -440,6 +440,31 @@ TEST(CliEndToEnd, ADampingSweepAtConstantPressureWarnsOfItsLiquids) {
     fs::remove_all(d);
 }
 
+// --resume onto the folder of another command's result names what the folder holds: "there is
+// no checkpoint (a run stopped before it wrote one starts again)" invited a fresh run into it,
+// and a figure listed six key differences with a sweep.
+TEST(CliEndToEnd, AResumeOfAnotherCommandsFolderSaysWhatItHolds) {
+    const fs::path d = scratch("resume_wrong_folder");
+    const std::string sw = (d / "sw").string(), g = (d / "g").string();
+    ASSERT_EQ(
+        run_cli({"sweep", "--over", "drive.omega", "--values", "1,2", "--no-plot", "--out", sw},
+                d / "log"),
+        0);
+    ASSERT_EQ(run_cli({"info", "--out", g}, d / "log"), 0) << slurp(d / "log");
+    EXPECT_EQ(run_cli({"figure", "BandGap", "--resume", sw}, d / "log"), 2);
+    EXPECT_NE(slurp(d / "log").find("that folder holds the result of a spectrum sweep"),
+              std::string::npos)
+        << slurp(d / "log");
+    EXPECT_EQ(slurp(d / "log").find("figure BandGap ->"), std::string::npos) << slurp(d / "log");
+    EXPECT_EQ(
+        run_cli({"sweep", "--over", "drive.omega", "--values", "1,2", "--resume", g}, d / "log"),
+        2);
+    EXPECT_NE(slurp(d / "log").find("that folder holds another command's result"),
+              std::string::npos)
+        << slurp(d / "log");
+    fs::remove_all(d);
+}
+
 TEST(CliEndToEnd, SwitchReportsAFallback) {
     // A0 = 3e-7 is 10x above A0* of the state at p = 1e-6 (~3e-8): the fixed network gives way
     // long before t*, and the report must keep that fallback across the switch's resize. (The

@@ -351,6 +351,23 @@ int cmd_figure(const CommonOptions& o0, const std::string& name_arg) {
     nlohmann::json extra = {{"figure", name}, {"title", base.figure.title}, {"png", name + ".png"}};
     if (base.figure.kind.empty()) // refused before the folder is named
         throw SceneError(t.source + ": key 'figure.kind' is not set: not a figure scene");
+    // --resume into a folder whose summary.json is not this figure's (a sweep's, another
+    // figure's) names what it holds, before the folder is named as this figure's.
+    if (o.resume) {
+        std::ifstream in(std::filesystem::path(o.out) / "summary.json");
+        const nlohmann::json s = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+        const bool other_figure = s.is_object() && s.contains("figure") &&
+                                  s["figure"].is_string() && s["figure"].get<std::string>() != name;
+        const bool plain_sweep = s.is_object() && !s.contains("figure") && s.contains("measure") &&
+                                 s["measure"].is_string() && s.contains("over");
+        if (other_figure || plain_sweep)
+            throw SceneError("--resume " + o.out + ": that folder holds " +
+                             (other_figure
+                                  ? "figure " + s["figure"].get<std::string>() + "'s result"
+                                  : "the result of a " + s["measure"].get<std::string>() +
+                                        " sweep (grains sweep)") +
+                             ", not figure " + name + "'s: give the folder of the run to continue");
+    }
     std::printf("figure %s -> %s\n", name.c_str(), o.out.c_str());
     if (const std::string cost = figure_cost_note(name); !cost.empty() && !o.scene_given)
         std::fprintf(stderr, "figure %s: %s\n", name.c_str(), cost.c_str());

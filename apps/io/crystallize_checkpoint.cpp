@@ -166,9 +166,18 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     // Rank 0's file holds everything but what the other ranks finished or advanced since the
     // last resume, which their own files hold (newer, and no initial condition in two of them).
     const std::vector<std::string> files = checkpoint_files();
-    if (files.empty())
+    if (files.empty()) {
+        // A folder of another command's result is named as such: "a run stopped before it
+        // wrote one starts again" invited a fresh run into someone else's folder.
+        const std::string other = other_commands_result(o.dir, {o.file});
+        if (!other.empty())
+            throw SceneError("--resume " + o.dir +
+                             ": that folder holds another command's result (" + other +
+                             "), not this command's checkpoint " + o.file +
+                             ": give the folder of the run to continue");
         throw SceneError("--resume " + o.dir + ": there is no checkpoint " + path_ +
                          " (a run stopped before it wrote one starts again without --resume)");
+    }
     for (const std::string& f : files) {
         const nlohmann::json j = read_checkpoint(o.dir, f, n_ics, check);
         for (auto it = j["finished"].begin(); it != j["finished"].end(); ++it)
