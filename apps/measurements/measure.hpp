@@ -39,8 +39,11 @@ struct GainData {
 };
 
 // Gain G(omega0) = |F1(omega0)| / |F3(omega0)| of the relaxed scene (MD or linear response, as
-// gain.method says), with error estimate, wall time and contact-breaking amplitude.
+// gain.method says), with error estimate, wall time and contact-breaking amplitude. With
+// progress, a bar of its own; with `report`, its MD steps (done, total) go there instead (one
+// bar for the on and off states).
 nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data = nullptr,
-                            bool progress = false);
+                            bool progress = false,
+                            const std::function<void(double, double)>& report = {});
 
 } // namespace grains

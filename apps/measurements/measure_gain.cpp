@@ -28,7 +28,8 @@
 
 namespace grains {
 
-nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, bool progress) {
+nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, bool progress,
+                            const std::function<void(double, double)>& report) {
     const auto t0 = std::chrono::steady_clock::now();
     Simulation& sim = *p.sim;
     const Ports ports = sim.state().ports;
@@ -83,6 +84,10 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
     std::optional<Progress> bar;
     const auto driven = std::chrono::steady_clock::now();
     const DrivenGain d = run_driven_gain(sc, sim, [&](double done, double total) {
+        if (report) {
+            report(done, total);
+            return;
+        }
         if (!bar)
             bar.emplace("gain p=" + number_text(j["pressure"].get<double>()), total, progress, 0.0,
                         driven);
@@ -225,16 +230,36 @@ MeasureResult run_gain(const MeasureInput& in) {
     std::optional<PreparedScene> off;
     if (scenes.size() > 1)
         off.emplace(as_off_state([&] { return prepare_scene(scenes[1], 1); }));
-    // The on state's own progress (steps driven) says more than a count of two jobs.
+    // One bar over both states' MD steps (it was the on state's alone: it ended while the off
+    // state, half the work, ran on without one). A state's total is known when it starts; until
+    // then it counts as the other's.
+    std::mutex bar_mutex;
+    std::vector<double> done(scenes.size(), 0.0);
+    std::optional<Progress> bar;
+    const auto report = [&](std::size_t i) {
+        return [&, i](double d, double t) {
+            std::lock_guard<std::mutex> lock(bar_mutex);
+            done[i] = d;
+            if (!bar)
+                bar.emplace(scenes.size() > 1 ? "gain (on and off states)" : "gain",
+                            t * static_cast<double>(scenes.size()), in.progress, 0.0, t0);
+            double sum = 0.0;
+            for (double x : done)
+                sum += x;
+            bar->update(sum);
+        };
+    };
     const std::vector<JobResult> jobs = run_parallel_jobs(
         scenes.size(), in.threads, "gain",
         [&](std::size_t i) {
             if (i == 1)
-                return measure_gain(scenes[i], *off, &data[i], false);
+                return measure_gain(scenes[i], *off, &data[i], false, report(i));
             PreparedScene p = prepare_scene(scenes[i], 1);
-            return measure_gain(scenes[i], p, &data[i], in.progress);
+            return measure_gain(scenes[i], p, &data[i], false, report(i));
         },
         false);
+    if (bar)
+        bar->finish();
     rethrow_first_error(jobs);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
