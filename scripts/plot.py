@@ -1531,7 +1531,9 @@ def switch(d):
                     fontsize=6, color="0.3", gid="loose-note")
     else:
         return switch_square(d, s, data)
-    ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]")
+    # Half the output's amplitude |u1| that `grains gain` reports: said where it is read.
+    ax.set_ylabel(r"$|F_1(\omega_0)|$ per window [" + LENGTH + "]\n" +
+                  r"(half the amplitude $|u_1|$ that gain reports)", fontsize=9)
     log_scale(ax, "y")
     steady = s.get("steady_state", {}) if isinstance(s.get("steady_state"), dict) else {}
     if steady.get("passed") is False:
