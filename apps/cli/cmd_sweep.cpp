@@ -511,6 +511,17 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     kept.say_resumed("sweep");
     // After a refused --resume, not before.
     std::vector<double> planned = say_planned_steps(m, w.over, values, scenes, kept);
+    // A forgotten --measure ran spectra without a word (a gain sweep was meant): said once the
+    // input has passed its checks and the folder is named.
+    if (!w.measure_given && partition::is_root()) {
+        std::string others;
+        for (const std::string& n : measurement_names())
+            if (n != w.measure)
+                others += (others.empty() ? "" : ", ") + n;
+        std::fprintf(stderr,
+                     "sweep: each point measures the %s (the default --measure; the others: %s)\n",
+                     w.measure.c_str(), others.c_str());
+    }
     nlohmann::json head = {{"version", GRAINS_VERSION}, {"over", w.over},
                            {"measure", w.measure},      {"sets", o.sets},
                            {"values", values},          {"checkpoint", "sweep_checkpoint.json"}};

@@ -48,6 +48,7 @@ struct SweepOptions {
     double refine_tol = 0.0;          // bracket width to reach (0: the grid spacing / 1000)
     int refine_max = 40;              // at most this many extra points
     std::string values_key = {};      // the scene key the values came from ("": --values)
+    bool measure_given = true;        // false: `grains sweep` without --measure (said once)
 };
 
 int cmd_info(const CommonOptions& o);

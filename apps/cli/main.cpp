@@ -638,17 +638,7 @@ int run_grains(int argc, char** argv, std::string& error) {
             if (!take_resume(sweep_resume_opt, sweep_resume) ||
                 !take_default_out(o, "sweep", error))
                 return grains::kExitUsage;
-            // A forgotten --measure ran spectra without a word (a gain sweep was meant).
-            if (measure_opt->count() == 0 && grains::partition::is_root()) {
-                std::string others;
-                for (const std::string& n : grains::measurement_names())
-                    if (n != w.measure)
-                        others += (others.empty() ? "" : ", ") + n;
-                std::fprintf(stderr,
-                             "sweep: each point measures the %s (the default --measure; the "
-                             "others: %s)\n",
-                             w.measure.c_str(), others.c_str());
-            }
+            w.measure_given = measure_opt->count() > 0;
             return timed(grains::cmd_sweep(o, w));
         }
         if (conv->parsed()) {
