@@ -383,7 +383,7 @@ def readable_log_ticks(ax):
             continue
         if getattr(axis, "grains_fixed_ticks", False):  # ticks at the values a plot chose
             continue
-        decades = math.log10(hi / lo)
+        decades = math.log10(hi) - math.log10(lo)  # hi / lo overflows for lo ~ 1e-300
         if decades >= 2.5:
             continue
         loc = ticker.MaxNLocator(nbins=4)  # under about a third of a decade: evenly spaced
@@ -489,10 +489,11 @@ def undetermined(r, key="determined"):
 
 
 def mark_undetermined(ax, data, y, key="determined", color="0.5"):
-    """The rows whose error is not below their value, drawn faded and hollow, unjoined and without
-    their (meaningless) bars. Those more than a decade beyond what the panel has drawn are not
-    drawn (a gain of 1e281 from a drive below the output's floor would flatten every other
-    point) but counted where the panel says what the faded markers are."""
+    """The rows whose error is not below their value, drawn faded and hollow as diamonds (the
+    measured points are circles or squares), unjoined and without their (meaningless) bars.
+    Those more than a decade beyond what the panel has drawn (a gain of 1e281 from a drive
+    below the output's floor would flatten every other point) are drawn at the axis' edge, a
+    triangle pointing the way they lie, without stretching the axis."""
     pts = [r for r in data if undetermined(r, key) and isinstance(y(r), float)
            and math.isfinite(y(r)) and y(r) > 0]
     if not pts:
@@ -505,28 +506,32 @@ def mark_undetermined(ax, data, y, key="determined", color="0.5"):
     else:
         lo, hi = (min(known), max(known)) if known else (0.0, math.inf)
     near = [r for r in pts if lo / 10 <= y(r) <= 10 * hi]
-    # One count per panel over every series (on and off states alike).
-    ax.grains_far_off = getattr(ax, "grains_far_off", 0) + len(pts) - len(near)
-    far = ax.grains_far_off
-    text = ("not determined (error $\\geq$ value; faded, no bar)" +
-            (f"; {far} far off the axis" if far else ""))
-    said = next((l for l in ax.lines if str(l.get_label()).startswith("not determined")), None)
-    note = next((t for t in ax.texts if t.get_gid() == "undetermined-note"), None)
+    said = {str(l.get_label()) for l in ax.lines}
     if near:
-        ax.plot([r["value"] for r in near], [y(r) for r in near], "o", ms=6, mfc="none",
+        text = "not determined (error $\\geq$ value):\nfaded $\\diamond$, no bar"
+        ax.plot([r["value"] for r in near], [y(r) for r in near], "d", ms=6, mfc="none",
                 mec=color, alpha=0.6, gid="undetermined", zorder=4,
-                label="_undetermined" if said is not None else text)
-        if note is not None:
-            note.remove()
-    if said is not None:
-        said.set_label(text)
-    elif not near:
-        if note is not None:
-            note.remove()
-        ax.text(0.02, 0.04, f"{far} point{'s' if far > 1 else ''} not determined "
-                "(error $\\geq$ value), far off the axis", transform=ax.transAxes, fontsize=7,
-                color="0.3", gid="undetermined-note",
-                bbox={"fc": "white", "ec": "0.7", "lw": 0.5, "alpha": 0.9})
+                label="_undetermined" if text in said else text)
+    for side, at, mark in (("above", 0.97, "^"), ("below", 0.03, "v")):
+        # One grey triangle per value and side, whichever series it is (the on and off
+        # states' at one A0 coincide: the second hid the first's legend entry).
+        edge = getattr(ax, "grains_edge", set())
+        far = [r for r in pts if (y(r) > 10 * hi if side == "above" else y(r) < lo / 10)
+               and (side, r["value"]) not in edge]
+        ax.grains_edge = edge | {(side, r["value"]) for r in far}
+        if not far:
+            continue
+        # x in data, y in the axes' own units: at the edge, whatever the limits become.
+        text = "not determined, beyond the axis\n(drawn at its edge)"
+        ax.plot([r["value"] for r in far], [at] * len(far), mark, ms=5, mfc="none", mec="0.4",
+                transform=ax.get_xaxis_transform(), gid="undetermined-off-axis",
+                zorder=4, label="_undetermined-off" if text in said else text)
+        # The x axis still spans them (an artist in axes units does not move the limits): an
+        # empty point at their values, at a height the axis already has.
+        mid = math.sqrt(lo * hi) if lo > 0 and math.isfinite(hi) else (known or [1.0])[0]
+        ax.plot([r["value"] for r in far], [mid] * len(far), ls="none", marker="",
+                gid="undetermined-x-span")
+        said.add(text)
 
 
 def no_zero_bars(e):
@@ -796,7 +801,7 @@ def declutter_ticks(fig):
                                  (ax.yaxis, ax.get_yscale(), ax.get_ylim)):
             # A log axis within a decade has evenly spaced ticks (readable_log_ticks): the same.
             lo, hi = sorted(lim())
-            short_log = scale == "log" and lo > 0 and hi / lo < 10
+            short_log = scale == "log" and lo > 0 and math.log10(hi) - math.log10(lo) < 1
             if not (scale == "linear" or short_log) or not axis.get_visible():
                 continue
             for nbins in (6, 4, 3, 2):
@@ -1147,13 +1152,23 @@ def _gain_axes(ax, data, label, i, linear=False, n=1, shift=None):
     below their value are drawn apart, faded (mark_undetermined)."""
     every = data
     data = [r for r in data if not undetermined(r)]
-    x = [shift(r["value"]) if shift else r["value"] for r in data]
     ring = {"ms": 4 + 3 * (n - 1 - i), "mfc": "none"} if i < n - 1 else {"ms": 4}
-    if linear:
-        ax.plot(x, [r["gain"] for r in data], ls="-", label=label, **ring, **style(i))
-    else:
-        ax.errorbar(x, [r["gain"] for r in data], yerr=[r["error_estimate"] for r in data],
-                    ls="-", capsize=2, label=label, **ring, **style(i))
+    # No line across an undetermined point: it drew a smooth descent the data do not show.
+    runs, run = [], []
+    for r in sorted(every, key=lambda r: r["value"]):
+        if undetermined(r):
+            runs, run = runs + [run] if run else runs, []
+        else:
+            run.append(r)
+    runs += [run] if run else []
+    for k, part in enumerate(runs):
+        x = [shift(r["value"]) if shift else r["value"] for r in part]
+        lab = label if k == 0 else "_" + str(label)
+        if linear:
+            ax.plot(x, [r["gain"] for r in part], ls="-", label=lab, **ring, **style(i))
+        else:
+            ax.errorbar(x, [r["gain"] for r in part], yerr=[r["error_estimate"] for r in part],
+                        ls="-", capsize=2, label=lab, **ring, **style(i))
     if len(data) < len(every):
         mark_undetermined(ax, [dict(r, value=shift(r["value"])) if shift else r for r in every],
                           lambda r: r["gain"], color=style(i)["color"])

@@ -761,9 +761,14 @@ def test_undetermined_gains_are_faded_unjoined_and_kept_off_the_axis(tmp_path):
     ax = fig.axes[0]
     faded = [l for l in ax.lines if l.get_gid() == "undetermined"]
     assert len(faded) == 1 and list(faded[0].get_xdata()) == [14.25], faded
+    assert faded[0].get_marker() == "d"  # not the measured points' circles
     assert ax.get_ylim()[1] < 1e3, ax.get_ylim()
+    edge = [l for l in ax.lines if l.get_gid() == "undetermined-off-axis"]
+    assert len(edge) == 1 and list(edge[0].get_xdata()) == [14.0] and \
+        edge[0].get_marker() == "^", edge
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert any(t.startswith("not determined") and "1 far off the axis" in t for t in texts), texts
+    assert any(t.startswith("not determined (error") for t in texts), texts
+    assert any("beyond the axis" in t for t in texts), texts
     # The on state's joined line and bars leave both rows out.
     for line in ax.lines:
         if line.get_gid() != "undetermined" and line.get_label() != "_nolegend_":

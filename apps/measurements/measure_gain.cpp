@@ -499,7 +499,7 @@ MeasurementEntry gain_measurement() {
             if (!r.value("determined", true) ||
                 (r.contains("off") && !r["off"].value("determined", true)) ||
                 !r.value("gain_ratio_determined", true)) {
-                at += (n++ == 0 ? "" : ", ") + number_text(r.value("value", NAN));
+                at += (n++ == 0 ? "" : ", ") + number_text(r.value("value", std::nan("")));
             }
         if (n > 0)
             std::fprintf(stderr,
