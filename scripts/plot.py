@@ -932,7 +932,8 @@ def fourier(d):
     a0 = on.get("F3_amplitude") or on.get("amplitude")
     raw = isinstance(a0, (int, float)) and a0 > 0 and peak > 10 * a0
     ax.set_ylabel(r"$|F(\omega)|$, the DFT's sum (older folder)" if raw else
-                  r"amplitude $2|F(\omega)|/M$ [" + LENGTH + "]")
+                  r"amplitude $2|F(\omega)|/M$ [" + LENGTH + "]" +
+                  "\n(M: the window's samples; a sine of amplitude A reads A)")
     log_scale(ax, "y")
     # Away from omega0 the drive's spectrum is rounding (about 1e-15 of its peak): the axis
     # stops a decade below the output's smallest value rather than give half its range to it.

@@ -444,6 +444,9 @@ int run_grains(int argc, char** argv, std::string& error) {
     // Accepted (and checked) like every command's, so one --threads serves a script's commands.
     nkk->add_option("--threads", o.threads, "accepted for scripts; the count runs on one thread")
         ->check(non_empty());
+    nkk->add_flag("--quiet", o.quiet,
+                  "accepted for scripts, as every command takes it (nkk "
+                  "prints no progress)");
     // Usage errors: one line naming what is wrong and what is allowed, exit kExitUsage.
     std::string commands;
     std::vector<std::string> names;

@@ -162,7 +162,7 @@ MeasureResult run_switch(const MeasureInput& in) {
     std::optional<Progress> bar;
     // What it will cost, before it runs (a small damping can make the runs long).
     const double steps_per_period = std::round(period / p_on.sim->dt());
-    if (in.progress && partition::is_root())
+    if (in.progress && partition::is_root() && progress_shown())
         std::fprintf(stderr,
                      "switch: runs of %.4g and %.4g MD steps (%s and %s periods of drive.omega at "
                      "%.0f steps per period%s)\n",

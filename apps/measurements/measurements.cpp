@@ -147,7 +147,12 @@ bool reads_key(const MeasurementEntry& m, const std::string& key) {
 }
 
 void check_sweep_key(const MeasurementEntry& m, const std::string& key) {
-    if (!find_schema_key(key) || reads_key(m, key))
+    // An unknown key is --over's error, not a --set's ("<built-in device> with --set
+    // drive.omga=1: unknown key" named an option the user never typed).
+    if (!find_schema_key(key))
+        throw UsageError("sweep --over '" + key + "': unknown key" + nearest_keys(key) +
+                         " (docs/scenes.md lists them)");
+    if (reads_key(m, key))
         return;
     std::string reads;
     for (const std::string& r : m.reads)
