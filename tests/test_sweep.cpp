@@ -235,7 +235,16 @@ TEST(SweepKeys, RefusalNamesTheKeysTheMeasurementReads) {
     }
     EXPECT_NO_THROW(check_sweep_key(gain, "gain.p_off"));
     EXPECT_NO_THROW(check_sweep_key(gain, "drive.omega"));
-    EXPECT_NO_THROW(check_sweep_key(gain, "no.such_key")); // the scene's own check names it
+    // An unknown key is --over's own error, with the nearest keys (it was left to the scene's
+    // check, which named a --set the user never typed).
+    try {
+        check_sweep_key(gain, "drive.omga");
+        FAIL() << "drive.omga accepted";
+    } catch (const UsageError& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("sweep --over 'drive.omga': unknown key"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("drive.omega"), std::string::npos) << msg;
+    }
     EXPECT_THROW(check_sweep_key(find_measurement("spectrum"), "gain.p_off"), SceneError);
     EXPECT_THROW(check_sweep_key(find_measurement("spectrum"), "drive.amplitude"), SceneError);
     EXPECT_NO_THROW(check_sweep_key(find_measurement("spectrum"), "drive.omega"));

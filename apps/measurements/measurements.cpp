@@ -150,8 +150,7 @@ void check_sweep_key(const MeasurementEntry& m, const std::string& key) {
     // An unknown key is --over's error, not a --set's ("<built-in device> with --set
     // drive.omga=1: unknown key" named an option the user never typed).
     if (!find_schema_key(key))
-        throw UsageError("sweep --over '" + key + "': unknown key" + nearest_keys(key) +
-                         " (docs/scenes.md lists them)");
+        throw UsageError("sweep --over '" + key + "': unknown key" + nearest_keys(key));
     if (reads_key(m, key))
         return;
     std::string reads;
