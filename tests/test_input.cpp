@@ -639,6 +639,10 @@ TEST(Input, FigureNamesThatMissAndKeylessSetsAreNamed) {
     r = run_cli("sweep --measure gian --over drive.omega --values 1,2");
     EXPECT_EQ(r.rc, kExitUsage);
     EXPECT_HAS(r.err, "did you mean 'gain'?");
+    // A choice the value begins, where it begins only one ("lin": three edits from "linear").
+    r = run_cli("gain --method lin");
+    EXPECT_EQ(r.rc, kExitUsage);
+    EXPECT_HAS(r.err, "did you mean 'linear'?");
     r = run_cli("sweep --measure gain --over drive.omega --values 1,2,3 --refine ratoi");
     EXPECT_EQ(r.rc, kExitUsage);
     EXPECT_HAS(r.err, "did you mean 'ratio'?");

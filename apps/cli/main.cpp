@@ -250,6 +250,13 @@ std::string choice_hint(const std::string& what) {
     std::stringstream list(what.substr(in + 9, close - in - 9));
     for (std::string c; std::getline(list, c, ',');)
         choices.push_back(c);
+    // A choice the value begins ("lin": linear), where it begins only one, before a near spelling.
+    std::vector<std::string> begun;
+    for (const std::string& c : choices)
+        if (!value.empty() && c.rfind(value, 0) == 0)
+            begun.push_back(c);
+    if (begun.size() == 1)
+        return "; did you mean '" + begun.front() + "'?";
     const std::string n =
         grains::nearest_name(value, choices, std::max<std::size_t>(2, value.size() / 4) + 1);
     return n.empty() ? "" : "; did you mean '" + n + "'?";
