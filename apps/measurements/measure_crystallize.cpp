@@ -571,7 +571,8 @@ void report_crystallize(const MeasureInput&, const MeasureResult& r) {
             "cooling; raise crystallize.max_time or crystallize.damping\n",
             by_budget, n_ics, warmest);
     if (n_ics > 1)
-        std::printf("  (+- : the standard error over the %zu initial conditions)\n", n_ics);
+        // A heading of the lines below (under the per-IC rows it read as theirs, which have none).
+        std::printf("over the %zu initial conditions (+-: their standard error):\n", n_ics);
     else
         std::printf("  (one initial condition: no standard errors, which take at least two; "
                     "set crystallize.initial_conditions)\n");
