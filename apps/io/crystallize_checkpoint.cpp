@@ -15,6 +15,7 @@
 #include "io/output_folder.hpp"
 #include "io/scene_schema.hpp"
 #include "parallel/partition.hpp"
+#include "protocols/number_text.hpp"
 
 namespace grains {
 
@@ -67,7 +68,8 @@ void flatten(const nlohmann::json& j, const std::string& at,
             flatten(it.value(), at.empty() ? it.key() : at + "." + it.key(), out);
         return;
     }
-    out[at] = j.dump();
+    // A number as its shortest text: 59000.0 (a float) and 5000 (an integer) read as values.
+    out[at] = j.is_number() ? exact_text(j.get<double>()) : j.dump();
 }
 
 // The keys two resolved scenes set differently, as "key: A in the checkpoint, B now".
