@@ -988,10 +988,12 @@ def crystallize_sweep(d):
     cold = any(_ok(r) and isinstance(r.get("cold_over_final_packing_fraction"), float)
                and math.isfinite(r["cold_over_final_packing_fraction"]) for r in data)
     fig, axs = plt.subplots(1, 3 if cold else 2, figsize=(13.5 if cold else 9.5, 3.8))
+    # The liquid's bars beside the final ones, not on them (their caps interleaved).
+    shifts, dodge_text = dodges([r["value"] for r in data if _ok(r)], 2)
     for i, (key, err, lab) in enumerate((("final_nkk_over_n", "final_stderr", "final (cooled)"),
                                          ("liquid_nkk_over_n", "liquid_stderr", "liquid"))):
         draw_runs(axs[0], data, lambda r, k=key: r[k], yerr=lambda r, e=err: r.get(e),
-                  fmt="-", label=lab, ms=4, capsize=2, mfc="none", **style(i))
+                  fmt="-", label=lab, ms=4, capsize=2, mfc="none", shift=shifts[i], **style(i))
     # The random placement's N_kk/N, which the others are read against (as in crystallize.png).
     if any(_ok(r) and isinstance(r.get("random_final_nkk_over_n"), float)
            and math.isfinite(r["random_final_nkk_over_n"]) for r in data):
@@ -1030,7 +1032,8 @@ def crystallize_sweep(d):
         ax.set_ylabel(lab)
         if wide_positive([r["value"] for r in data]):
             ax.set_xscale("log")
-        legend(ax)
+        legend(ax, title=f"liquid {dodge_text}, to keep the bars apart"
+               if ax is axs[0] and dodge_text else None, title_fontsize=6)
     errs = [r.get("final_stderr") for r in data if _ok(r)]
     if errs and all(not isinstance(e, float) or math.isnan(e) for e in errs):
         axs[0].set_title("one initial condition per point: no standard errors", fontsize=8)
