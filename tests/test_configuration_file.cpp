@@ -250,6 +250,18 @@ TEST(ConfigurationFile, RefusesMalformedFilesNamingTheLine) {
             << e.what();
     }
     EXPECT_THROW(read_configuration("/nonexistent/grains/c.xyz"), ConfigurationError);
+    // A file that ends inside its last line (`head -c`) is said to be cut short where that line
+    // is the one refused; a whole file without its last newline reads as any other.
+    const std::string whole = "1\n" + head + "S 1 1 0 1 0.5 0.01 0 0";
+    EXPECT_NO_THROW(parse_configuration(whole, "f.xyz"));
+    try {
+        parse_configuration(whole.substr(0, whole.size() - 9), "f.xyz");
+        ADD_FAILURE() << "a cut row accepted";
+    } catch (const ConfigurationError& e) {
+        EXPECT_NE(std::string(e.what()).find("f.xyz:3: expected 9 fields"), std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("was it cut short?"), std::string::npos) << e.what();
+    }
 }
 
 // A periodic configuration shifted by whole box lengths (every row, knobs too: an editor, or

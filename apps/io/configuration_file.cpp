@@ -140,8 +140,16 @@ class Parser {
   public:
     explicit Parser(const std::string& source) : source_(shown(source, 200)) {}
 
+    // A file that ends inside its last line (no newline: a copy cut short, `head -c`) is said
+    // where that line is the one refused: its fault is the cut, not the field it breaks.
+    void set_cut_line(std::size_t line) { cut_line_ = line; }
+
     [[noreturn]] void fail(std::size_t line, const std::string& what) const {
-        throw ConfigurationError(source_ + ":" + std::to_string(line) + ": " + what);
+        throw ConfigurationError(
+            source_ + ":" + std::to_string(line) + ": " + what +
+            (line == cut_line_ ? " (the file ends inside this line, without a newline: was it "
+                                 "cut short?)"
+                               : ""));
     }
 
     double number(const std::string& s, std::size_t line, const std::string& field) const {
@@ -201,6 +209,7 @@ class Parser {
 
   private:
     std::string source_;
+    std::size_t cut_line_ = 0; // 0: the file ends with a newline
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -539,7 +548,7 @@ Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines
 } // namespace
 
 Configuration parse_configuration(const std::string& text, const std::string& source) {
-    const Parser p(source);
+    Parser p(source);
     std::vector<std::string> lines;
     {
         std::istringstream in(text);
@@ -549,6 +558,9 @@ Configuration parse_configuration(const std::string& text, const std::string& so
             lines.push_back(l);
         }
     }
+    if (!text.empty() && text.back() != '\n')
+        p.set_cut_line(lines.size()); // lines are numbered from 1
+
     // A trajectory is frames one after another, each a whole configuration: every frame is
     // checked, the last is the configuration.
     std::size_t at = 0, frames = 0;
