@@ -224,7 +224,7 @@ void pressure_reachable(Scene& sc, SchemaReader& rd) {
                         "below sqrt(3) eps/sigma^2 = " +
                         number_text12(std::sqrt(3.0) * unit) +
                         " (model.eps, lattice.sigma), a bound from the spring law alone; a "
-                        "packing reaches less (the device about 0.43 eps/sigma^2; a target under "
+                        "packing reaches less (the device about 0.45 eps/sigma^2; a target under "
                         "this bound and above that is refused naming the last pressure reached)");
         if (delta < 1e-13)
             rd.fail("pressure.target",
