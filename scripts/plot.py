@@ -488,7 +488,7 @@ def undetermined(r, key="determined"):
     return _ok(r) and r.get(key, 1) == 0
 
 
-def mark_undetermined(ax, data, y, key="determined", color="0.5"):
+def mark_undetermined(ax, data, y, key="determined", color="0.5", alone_label=None):
     """The rows whose error is not below their value, drawn faded and hollow as diamonds (the
     measured points are circles or squares), unjoined and without their (meaningless) bars.
     Those more than a decade beyond what the panel has drawn (a gain of 1e281 from a drive
@@ -500,18 +500,27 @@ def mark_undetermined(ax, data, y, key="determined", color="0.5"):
         return
     known = [y(r) for r in data if _ok(r) and not undetermined(r, key)
              and isinstance(y(r), float) and math.isfinite(y(r)) and y(r) > 0]
+    # Nothing determined to scale by: the linear response, where the rows have it (a curve of
+    # undetermined gains alone stretched its axis to 1e210).
+    if not known:
+        known = [r["gain_linear"] for r in data if isinstance(r.get("gain_linear"), float)
+                 and math.isfinite(r["gain_linear"]) and r["gain_linear"] > 0]
     drawn = ax.dataLim
     if ax.has_data() and drawn.y0 > 0 and math.isfinite(drawn.y1):
         lo, hi = drawn.y0, drawn.y1
+        if known:
+            lo, hi = min(lo, min(known)), max(hi, max(known))
     else:
         lo, hi = (min(known), max(known)) if known else (0.0, math.inf)
     near = [r for r in pts if lo / 10 <= y(r) <= 10 * hi]
     said = {str(l.get_label()) for l in ax.lines}
     if near:
         text = "not determined (error $\\geq$ value):\nfaded $\\diamond$, no bar"
+        # A series with nothing determined names itself here (its own entry had no points).
         ax.plot([r["value"] for r in near], [y(r) for r in near], "d", ms=6, mfc="none",
                 mec=color, alpha=0.6, gid="undetermined", zorder=4,
-                label="_undetermined" if text in said else text)
+                label=f"{alone_label} (every point not determined: faded $\\diamond$)"
+                if alone_label else "_undetermined" if text in said else text)
     for side, at, mark in (("above", 0.97, "^"), ("below", 0.03, "v")):
         # One grey triangle per value and side, whichever series it is (the on and off
         # states' at one A0 coincide: the second hid the first's legend entry).
@@ -1175,7 +1184,8 @@ def _gain_axes(ax, data, label, i, linear=False, n=1, shift=None):
                         ls="-", capsize=2, label=lab, **ring, **style(i))
     if len(data) < len(every):
         mark_undetermined(ax, [dict(r, value=shift(r["value"])) if shift else r for r in every],
-                          lambda r: r["gain"], color=style(i)["color"])
+                          lambda r: r["gain"], color=style(i)["color"],
+                          alone_label=label if not data and label else None)
 
 
 def curve_is_linear(d, i, s):

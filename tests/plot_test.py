@@ -2129,6 +2129,22 @@ def test_gain_curves_whose_bars_cannot_meet_are_not_dodged(tmp_path):
     assert len(xs) == 2 * len(values), xs
 
 
+def test_a_gain_curve_of_undetermined_points_alone_keeps_its_name_and_the_axis(tmp_path):
+    # Every point of one curve undetermined: its legend entry vanished with its line, and with
+    # nothing to scale by a gain of 3e200 stretched the axis; the linear response scales it.
+    d = str(tmp_path)
+    md_gain_curves_with(d, [1e-9, 1e-8], "gain_linear", [0.02])
+    add_columns(os.path.join(d, "curve0", "sweep.csv"), ["determined"],
+                lambda k, r: (r.__setitem__(2, "3e200" if k == 0 else "0.01"), [0])[1])
+    write_json(os.path.join(d, "summary.json"),
+               {"curves": 1, "labels": ["p = 0.1"], "over": "drive.amplitude", "x_axis": A_AXIS,
+                "title": "one curve", "png": "gain_curves.png"})
+    ax = plot.gain_curves(d).axes[0]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("p = 0.1 (every point not determined") for t in texts), texts
+    assert ax.get_ylim()[1] < 1e3, ax.get_ylim()
+
+
 def test_a_crystallize_sweep_draws_phis_error_and_the_lag_of_compaction(tmp_path):
     # The phi panel had no bars: the initial conditions' scatter (s.e. ~0.01) read as a V-shaped
     # dependence on the damping. cold/final, what a damping sweep is run for (the lag against

@@ -256,6 +256,22 @@ TEST(CliEndToEnd, AClosedStdoutCutsThePrintedOutputNotTheRun) {
     EXPECT_EQ(WEXITSTATUS(status), 0) << err;
     EXPECT_TRUE(fs::exists(d / "o" / "summary.json"));
     EXPECT_NE(err.find("the printed output was cut"), std::string::npos) << err;
+    // A stdout that is a file that cannot be written (a full disk) is a failed output.
+    std::vector<std::string> full_s = {GRAINS_BINARY, "info"};
+    std::vector<char*> full;
+    for (std::string& a : full_s)
+        full.push_back(a.data());
+    full.push_back(nullptr);
+    posix_spawn_file_actions_t fb;
+    posix_spawn_file_actions_init(&fb);
+    posix_spawn_file_actions_addopen(&fb, 1, "/dev/full", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fb, 2, (d / "err2").c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    ASSERT_EQ(posix_spawn(&pid, full[0], &fb, nullptr, full.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fb);
+    waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 4) << slurp(d / "err2");
+    EXPECT_NE(slurp(d / "err2").find("writing to stdout failed"), std::string::npos);
     fs::remove_all(d);
 }
 

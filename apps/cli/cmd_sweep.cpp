@@ -426,8 +426,7 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     // and the melt is thermostatted through it: a sweep of the cooling's damping would compare
     // cooling rates from different liquids. Said before any work, with the value to fix.
     if (m.name == "crystallize" && base.crystallize.constant_pressure &&
-        base.crystallize.barostat_time <= 0.0 &&
-        (w.over == "crystallize.damping" || w.over == "crystallize.rotational_damping") &&
+        base.crystallize.barostat_time <= 0.0 && w.over == "crystallize.damping" &&
         partition::is_root()) {
         const double b_max = *std::max_element(values.begin(), values.end());
         const double tau = std::min(std::max(2.0, 0.1 * base.crystallize.melt_time),

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cctype>
 #include <csignal>
+
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <new>
 #include <sstream>
 #include <string>
+#include <sys/stat.h>
 #include <thread>
 #include <vector>
 
@@ -777,11 +779,23 @@ int main(int argc, char** argv) {
         rc = grains::kExitRuntime;
     }
     grains::uncover_gaps();
-    if (grains::partition::is_root() && (std::fflush(stdout) != 0 || std::ferror(stdout)))
-        std::fprintf(stderr,
-                     "grains: note: the printed output was cut: writing to stdout failed (a "
-                     "pipe whose reader left, as `| head` does, or a full disk); the files "
-                     "written to the output folder are whole\n");
+    if (grains::partition::is_root() && (std::fflush(stdout) != 0 || std::ferror(stdout))) {
+        // A pipe whose reader left (`| head`) is the user's choice: a note, the status kept.
+        // A file that could not be written (a full disk) is a failed output: exit 4.
+        struct stat st {};
+        const bool pipe = fstat(1, &st) == 0 && (S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode));
+        if (pipe)
+            std::fprintf(stderr,
+                         "grains: note: the printed output was cut: stdout's reader left "
+                         "(as `| head` does)%s\n",
+                         rc == 0 ? "; any files it wrote are whole" : "");
+        else {
+            if (error.empty())
+                error = "writing to stdout failed (a full disk?): the printed output is cut";
+            if (rc == 0)
+                rc = grains::kExitOutput;
+        }
+    }
     rc = grains::partition::finish(rc, error);
     grains::partition::finalize();
     return rc;

@@ -171,8 +171,13 @@ CrystallizeCheckpoint::CrystallizeCheckpoint(const CheckpointOptions& o, nlohman
     if (files.empty()) {
         // A folder of another command's result is named as such: "a run stopped before it
         // wrote one starts again" invited a fresh run into someone else's folder.
-        const std::string other = other_commands_result(o.dir, {o.file});
-        if (!other.empty())
+        // The command's own files: its checkpoint and its CSV (crystallize.csv, sweep.csv).
+        std::string csv = o.file;
+        if (const std::size_t at = csv.rfind("_checkpoint.json"); at != std::string::npos)
+            csv = csv.substr(0, at) + ".csv";
+        const std::string other = other_commands_result(o.dir, {o.file, csv});
+        // A figure's summary may be this figure's own: said only of another command's files.
+        if (!other.empty() && other.rfind("summary.json of figure", 0) != 0)
             throw SceneError("--resume " + o.dir +
                              ": that folder holds another command's result (" + other +
                              "), not this command's checkpoint " + o.file +
