@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -23,8 +24,10 @@ extern char** environ;
 // Test helpers, outside the project's namespace.
 namespace test_support {
 
-inline int run_binary(const std::string& binary, const std::vector<std::string>& args,
-                      const std::filesystem::path& log) {
+// binary args... with the file actions `set` adds, waited for: the raw wait status (-1: not
+// started).
+inline int spawn_and_wait(const std::string& binary, const std::vector<std::string>& args,
+                          const std::function<void(posix_spawn_file_actions_t&)>& set) {
     std::vector<std::string> argv_s = {binary};
     argv_s.insert(argv_s.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -33,8 +36,7 @@ inline int run_binary(const std::string& binary, const std::vector<std::string>&
     argv.push_back(nullptr);
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    set(fa);
     pid_t pid = 0;
     const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
@@ -42,6 +44,17 @@ inline int run_binary(const std::string& binary, const std::vector<std::string>&
         return -1;
     int status = 0;
     waitpid(pid, &status, 0);
+    return status;
+}
+
+inline int run_binary(const std::string& binary, const std::vector<std::string>& args,
+                      const std::filesystem::path& log) {
+    const int status = spawn_and_wait(binary, args, [&](posix_spawn_file_actions_t& fa) {
+        posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    });
+    if (status < 0)
+        return -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 

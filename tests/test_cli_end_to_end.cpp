@@ -225,6 +225,24 @@ TEST(CliEndToEnd, QuietDropsTheProgressAndKeepsTheWarnings) {
     fs::remove_all(d);
 }
 
+// grains with its stdout on `out_fd` (a pipe's write end) or, where it is -1, opened from
+// `out_path`, and its stderr into `err`: the raw wait status.
+int run_with_stdout(const std::vector<std::string>& args, int out_fd, const char* out_path,
+                    const fs::path& err) {
+    const int status =
+        test_support::spawn_and_wait(GRAINS_BINARY, args, [&](posix_spawn_file_actions_t& fa) {
+            if (out_fd >= 0)
+                posix_spawn_file_actions_adddup2(&fa, out_fd, 1);
+            else
+                posix_spawn_file_actions_addopen(&fa, 1, out_path, O_WRONLY, 0);
+            posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                             0644);
+        });
+    if (out_fd >= 0)
+        close(out_fd);
+    return status;
+}
+
 // A reader that leaves early (`grains gain | head`) killed the run before its files were
 // written, without a word. Now the run goes on (SIGPIPE ignored), writes them whole, exits 0
 // and says on stderr that the printed output was cut. The pipe's read end is closed before the
@@ -234,42 +252,15 @@ TEST(CliEndToEnd, AClosedStdoutCutsThePrintedOutputNotTheRun) {
     int fds[2];
     ASSERT_EQ(pipe(fds), 0);
     close(fds[0]);
-    std::vector<std::string> argv_s = {GRAINS_BINARY,      "gain",  "--set",
-                                       "gain.periods=100", "--out", (d / "o").string()};
-    std::vector<char*> argv;
-    for (std::string& a : argv_s)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
-    posix_spawn_file_actions_addopen(&fa, 2, (d / "err").c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    pid_t pid = 0;
-    ASSERT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
-    close(fds[1]);
-    int status = 0;
-    waitpid(pid, &status, 0);
+    int status = run_with_stdout({"gain", "--set", "gain.periods=100", "--out", (d / "o").string()},
+                                 fds[1], nullptr, d / "err");
     const std::string err = slurp(d / "err");
     ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status) << "\n" << err;
     EXPECT_EQ(WEXITSTATUS(status), 0) << err;
     EXPECT_TRUE(fs::exists(d / "o" / "summary.json"));
     EXPECT_NE(err.find("the printed output was cut"), std::string::npos) << err;
     // A stdout that is a file that cannot be written (a full disk) is a failed output.
-    std::vector<std::string> full_s = {GRAINS_BINARY, "info"};
-    std::vector<char*> full;
-    for (std::string& a : full_s)
-        full.push_back(a.data());
-    full.push_back(nullptr);
-    posix_spawn_file_actions_t fb;
-    posix_spawn_file_actions_init(&fb);
-    posix_spawn_file_actions_addopen(&fb, 1, "/dev/full", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&fb, 2, (d / "err2").c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    ASSERT_EQ(posix_spawn(&pid, full[0], &fb, nullptr, full.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fb);
-    waitpid(pid, &status, 0);
+    status = run_with_stdout({"info"}, -1, "/dev/full", d / "err2");
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 4) << slurp(d / "err2");
     EXPECT_NE(slurp(d / "err2").find("writing to stdout failed"), std::string::npos);
     fs::remove_all(d);
