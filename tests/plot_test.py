@@ -222,6 +222,15 @@ def make_switch_sweep(d):
                                                  "title": "switching times vs b"})
 
 
+def make_switch_sweep_with_floor(d):
+    """make_switch_sweep whose points say their window and hop (W + h = 12 periods)."""
+    make_switch_sweep(d)
+    j = json.load(open(os.path.join(d, "summary.json")))
+    j["points"] = [{"value": b, "status": "ok", "window_periods": 10.0, "hop_periods": 2.0}
+                   for b in (1e-3, 3e-3, 1e-2, 3e-2)]
+    write_json(os.path.join(d, "summary.json"), j)
+
+
 def make_fourier(d):
     for name, scale in (("fourier_on.csv", 1.0), ("fourier_off.csv", 0.01)):
         write_csv(os.path.join(d, name), ["omega", "F1", "F3"],
@@ -1240,11 +1249,7 @@ def test_a_time_whose_lower_error_reaches_below_the_floor_is_faded_above_it(tmp_
     # time of 16.5 -12 (lower end 4.5) lies above the floor yet is not resolved, and is drawn
     # faded as the times below it are; without the column the value decides, as before.
     d = str(tmp_path)
-    make_switch_sweep(d)
-    j = json.load(open(os.path.join(d, "summary.json")))
-    j["points"] = [{"value": b, "status": "ok", "window_periods": 10.0, "hop_periods": 2.0}
-                   for b in (1e-3, 3e-3, 1e-2, 3e-2)]
-    write_json(os.path.join(d, "summary.json"), j)
+    make_switch_sweep_with_floor(d)
     # t_s1 = 0.1 / b: 100, 33, 10, 3.3; the 33 (b = 3e-3) is called not resolved by grains.
     add_columns(os.path.join(d, "sweep.csv"), ["t_s1_resolved", "t_s2_resolved"],
                 lambda k, r: [0 if k >= 1 else 1, 0 if k >= 2 else 1])
@@ -1261,11 +1266,7 @@ def test_a_switch_sweep_without_a_resolved_time_still_names_its_series(tmp_path)
     # marker sat half cut at the axis' edge, the floor (12) had no tick and the swept values
     # none of their own.
     d = str(tmp_path)
-    make_switch_sweep(d)
-    j = json.load(open(os.path.join(d, "summary.json")))
-    j["points"] = [{"value": b, "status": "ok", "window_periods": 10.0, "hop_periods": 2.0}
-                   for b in (1e-3, 3e-3, 1e-2, 3e-2)]
-    write_json(os.path.join(d, "summary.json"), j)
+    make_switch_sweep_with_floor(d)
     add_columns(os.path.join(d, "sweep.csv"), ["t_s1_resolved", "t_s2_resolved"],
                 lambda k, r: [0, 0])
     ax = plot.switch_sweep(d).axes[0]
