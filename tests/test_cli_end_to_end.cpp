@@ -426,7 +426,7 @@ TEST(CliEndToEnd, ADampingSweepAtConstantPressureWarnsOfItsLiquids) {
     std::vector<std::string> args = {"sweep",     scene,
                                      "--measure", "crystallize",
                                      "--over",    "crystallize.damping",
-                                     "--values",  "0.05,0.02",
+                                     "--values",  "0.1,0.02",
                                      "--set",     "crystallize.initial_conditions=1",
                                      "--set",     "crystallize.melt_time=20",
                                      "--set",     "crystallize.max_time=20",
@@ -435,6 +435,11 @@ TEST(CliEndToEnd, ADampingSweepAtConstantPressureWarnsOfItsLiquids) {
     a.insert(a.end(), {"--out", (d / "auto").string()});
     ASSERT_EQ(run_cli(a, d / "log"), 0) << slurp(d / "log");
     EXPECT_NE(slurp(d / "log").find("grains: warning: crystallize.barostat_time is automatic"),
+              std::string::npos)
+        << slurp(d / "log");
+    // The automatic value at b = 0.1 for unit masses: min(max(2, melt_time / 10), m / (10 b)).
+    EXPECT_NE(slurp(d / "log").find("--set crystallize.barostat_time=1 (about the automatic value "
+                                    "at the largest damping swept, 0.1)"),
               std::string::npos)
         << slurp(d / "log");
     a = args;

@@ -20,6 +20,7 @@
 #include "measurements/measurements.hpp"
 #include "measurements/sweep.hpp"
 #include "parallel/partition.hpp"
+#include "protocols/knobbed_mixture.hpp"
 #include "protocols/number_text.hpp"
 #include "protocols/prepare_scene.hpp"
 #include "protocols/progress_shown.hpp"
@@ -428,9 +429,12 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
     if (m.name == "crystallize" && base.crystallize.constant_pressure &&
         base.crystallize.barostat_time <= 0.0 && w.over == "crystallize.damping" &&
         partition::is_root()) {
-        const double b_max = *std::max_element(values.begin(), values.end());
-        const double tau = std::min(std::max(2.0, 0.1 * base.crystallize.melt_time),
-                                    0.2 * base.masses.m_small / (2.0 * b_max));
+        // The automatic value itself, at the largest damping's point (its lightest grain).
+        const std::size_t i_max = static_cast<std::size_t>(
+            std::max_element(values.begin(), values.end()) - values.begin());
+        const double b_max = values[i_max];
+        const Scene& at = scenes[i_max];
+        const double tau = barostat_time_of(at, make_mixture(at, build_snapshot(at), 0, 0).bodies);
         std::fprintf(stderr,
                      "grains: warning: crystallize.barostat_time is automatic, and at constant "
                      "pressure it follows crystallize.damping, which also couples the melt: each "

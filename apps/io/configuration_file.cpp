@@ -21,6 +21,7 @@
 #include "io/output.hpp"
 #include "model/knobbed_body.hpp"
 #include "parallel/partition.hpp"
+#include "protocols/number_text.hpp"
 
 namespace grains {
 
@@ -97,16 +98,10 @@ std::optional<Columns> columns_of(const std::string& properties, std::string& wh
     return c;
 }
 
-std::string g17(double v) {
-    char b[40];
-    std::snprintf(b, sizeof b, "%.17g", v);
-    return b;
-}
-
 constexpr const char* kKnobSpecies = "knob";
 
 // The relative agreement asked of what a row repeats (a radius, a knob's place): grains writes
-// 17 digits, ASE writing a file back 8 decimals; an edited pose misplaces a knob far more.
+// every digit, ASE writing a file back 8 decimals; an edited pose misplaces a knob far more.
 constexpr double kWrittenDigits = 1e-7;
 
 // A knob row: a knob site of the grain before it, where the grain's pose puts it.
@@ -305,8 +300,8 @@ Configuration configuration_of(const State& st, double mass_split) {
             } else if (std::abs(off - c.knob_offset) > 1e-12 * std::max(1.0, off)) {
                 throw std::invalid_argument("a configuration file holds one knob offset; body at "
                                             "site " +
-                                            std::to_string(i) + " has " + g17(off) + ", not " +
-                                            g17(c.knob_offset));
+                                            std::to_string(i) + " has " + exact_text(off) +
+                                            ", not " + exact_text(c.knob_offset));
             }
         }
         g.species.assign(1, g.knobs > 0 ? 'K' : g.mass > mass_split ? 'L' : 'S');
@@ -320,22 +315,24 @@ std::string format_configuration(const Configuration& c) {
     for (const ConfiguredGrain& g : c.grains)
         rows += 1 + static_cast<std::size_t>(g.knobs);
     std::string out = std::to_string(rows) + "\n";
-    out += "Lattice=\"" + g17(c.box.Lx) + " 0 0 0 " + g17(c.box.Ly) +
+    out += "Lattice=\"" + exact_text(c.box.Lx) + " 0 0 0 " + exact_text(c.box.Ly) +
            " 0 0 0 1\" Properties=" + kProperties + " pbc=\"" + xyz_pbc(c.box) + "\" walls=\"" +
-           walls_of(c.box) + "\" knob_offset=" + g17(c.knob_offset) +
-           (std::isfinite(c.time) ? " Time=" + g17(c.time) : std::string()) +
-           (std::isfinite(c.temperature) ? " Temperature=" + g17(c.temperature) : std::string()) +
+           walls_of(c.box) + "\" knob_offset=" + exact_text(c.knob_offset) +
+           (std::isfinite(c.time) ? " Time=" + exact_text(c.time) : std::string()) +
+           (std::isfinite(c.temperature) ? " Temperature=" + exact_text(c.temperature)
+                                         : std::string()) +
            "\n";
     for (const ConfiguredGrain& g : c.grains) {
         const double theta = wrapped_angle(g.theta);
-        out += g.species + " " + g17(g.x) + " " + g17(g.y) + " 0 " + g17(g.diameter) + " " +
-               g17(0.5 * g.diameter) + " " + g17(g.mass) + " " + g17(theta) + " " +
-               std::to_string(g.knobs) + "\n";
+        out += g.species + " " + exact_text(g.x) + " " + exact_text(g.y) + " 0 " +
+               exact_text(g.diameter) + " " + exact_text(0.5 * g.diameter) + " " +
+               exact_text(g.mass) + " " + exact_text(theta) + " " + std::to_string(g.knobs) + "\n";
         // Its knobs follow as particles of their own, so a viewer draws them: massless, wrapped
         // into a periodic box like the centre.
         for (const KnobRow& k : knob_rows(c, g))
-            out += std::string(kKnobSpecies) + " " + g17(k.x) + " " + g17(k.y) + " 0 " +
-                   g17(k.diameter) + " " + g17(0.5 * k.diameter) + " 0 " + g17(theta) + " 0\n";
+            out += std::string(kKnobSpecies) + " " + exact_text(k.x) + " " + exact_text(k.y) +
+                   " 0 " + exact_text(k.diameter) + " " + exact_text(0.5 * k.diameter) + " 0 " +
+                   exact_text(theta) + " 0\n";
     }
     return out;
 }
@@ -372,7 +369,7 @@ ConfiguredGrain read_grain_row(const Parser& p, const Configuration& c,
     if (g.diameter <= 0.0)
         p.fail(ln, "diameter must be > 0, got " + shown(f[4]));
     if (!(std::abs(radius - 0.5 * g.diameter) <= kWrittenDigits * g.diameter))
-        p.fail(ln, "radius must be half the diameter (" + g17(0.5 * g.diameter) + "), got " +
+        p.fail(ln, "radius must be half the diameter (" + exact_text(0.5 * g.diameter) + "), got " +
                        shown(f[5]));
     if (g.mass <= 0.0)
         p.fail(ln, "mass must be > 0, got " + shown(f[6]));
@@ -380,9 +377,11 @@ ConfiguredGrain read_grain_row(const Parser& p, const Configuration& c,
         p.fail(ln, "knobs must be 0, 3 or 6, got " + shown(f[8]));
     g.knobs = static_cast<int>(k);
     if (!c.box.periodic_x && !(g.x > 0.0 && g.x < c.box.Lx))
-        p.fail(ln, "x = " + shown(f[1]) + " lies outside the walls at 0 and " + g17(c.box.Lx));
+        p.fail(ln,
+               "x = " + shown(f[1]) + " lies outside the walls at 0 and " + exact_text(c.box.Lx));
     if (!c.box.periodic_y && !(g.y > 0.0 && g.y < c.box.Ly))
-        p.fail(ln, "y = " + shown(f[2]) + " lies outside the walls at 0 and " + g17(c.box.Ly));
+        p.fail(ln,
+               "y = " + shown(f[2]) + " lies outside the walls at 0 and " + exact_text(c.box.Ly));
     // grains writes centres wrapped into the box; a file shifted by whole box lengths (ASE,
     // an editor) is the same configuration and is wrapped here. Beyond kMostBoxLengths the
     // wrap would cost digits that place the grain (a millionth of the box's digits at most).
@@ -390,7 +389,7 @@ ConfiguredGrain read_grain_row(const Parser& p, const Configuration& c,
     const auto wrap = [&](double& v, double L, const std::string& cell, const char* axis) {
         if (!(std::abs(v) <= kMostBoxLengths * L))
             p.fail(ln, std::string(axis) + " = " + cell +
-                           " lies more than a million box lengths outside [0, " + g17(L) +
+                           " lies more than a million box lengths outside [0, " + exact_text(L) +
                            "): wrap it into the box (ASE: atoms.wrap())");
         if (v < 0.0 || v >= L) {
             v -= L * std::floor(v / L);
@@ -422,7 +421,7 @@ void read_knob_row(const Parser& p, const Configuration& c, const std::vector<st
         p.fail(ln, "a knob row has z = 0, mass = 0 and knobs = 0");
     if (!(std::abs(d - k.diameter) <= kWrittenDigits * k.diameter) ||
         !(std::abs(radius - 0.5 * d) <= kWrittenDigits * d))
-        p.fail(ln, "a knob's diameter is " + g17(k.diameter) + " (radius half of it), got " +
+        p.fail(ln, "a knob's diameter is " + exact_text(k.diameter) + " (radius half of it), got " +
                        shown(f[4]));
     double dx = x - k.x, dy = y - k.y;
     if (c.box.periodic_x)
@@ -433,7 +432,7 @@ void read_knob_row(const Parser& p, const Configuration& c, const std::vector<st
     if (!(std::hypot(dx, dy) <= tol))
         p.fail(ln, "knob " + std::to_string(read + 1) + " of the grain before it lies at (" +
                        shown(f[1]) + ", " + shown(f[2]) + "), but that grain's centre, theta and " +
-                       "knob_offset put it at (" + g17(k.x) + ", " + g17(k.y) + ")");
+                       "knob_offset put it at (" + exact_text(k.x) + ", " + exact_text(k.y) + ")");
     ++read;
 }
 

@@ -3,12 +3,12 @@
 // (Lattice=, pbc=), its walls, the knob offset, the frame's Time= and Temperature= (kinetic, in
 // eps, when known), and per grain its type, centre, diameter, mass (column masses, as ASE reads
 // it), orientation theta (radians, wrapped to (-pi, pi]) and number of knobs (0: a plain disk).
-// Doubles are written with %.17g, so a file read back gives the very same numbers. A knobbed
-// grain's row is followed by one row per knob, type "knob", at the site its pose puts it
-// (model/knobbed_body.hpp), with the knob's diameter, mass 0 and knobs 0: a viewer draws the knobs
-// as particles of their own type; grains reads them only to check them (they may be left out: the
-// pose places them), so the count line counts grains and knob rows, and a configuration is the
-// grains alone.
+// Doubles are written as the shortest text that reads back to them, so a file read back gives
+// the very same numbers. A knobbed grain's row is followed by one row per knob, type "knob", at
+// the site its pose puts it (model/knobbed_body.hpp), with the knob's diameter, mass 0 and knobs
+// 0: a viewer draws the knobs as particles of their own type; grains reads them only to check
+// them (they may be left out: the pose places them), so the count line counts grains and knob
+// rows, and a configuration is the grains alone.
 //
 //   34
 //   Lattice="6 0 0 0 4.33 0 0 0 1"

@@ -1,5 +1,6 @@
 #include "io/output.hpp"
 #include "parallel/run_timing.hpp"
+#include "protocols/number_text.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -169,11 +170,10 @@ void write_rows(const std::string& path, const std::string& header,
     f.commit();
 }
 
-// %.17g: what an ostream at precision 17 writes (round-trips every double; "nan", "inf").
+// The shortest text that reads back as the same double (0.1, not 0.10000000000000001; as the
+// JSON files write it); "nan", "inf" and "-inf" as such.
 void put_number(std::string& out, double v) {
-    char b[32];
-    const int n = std::snprintf(b, sizeof b, "%.17g", v);
-    out.append(b, static_cast<std::size_t>(n));
+    out += exact_text(v);
 }
 
 } // namespace

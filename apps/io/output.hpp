@@ -55,7 +55,8 @@ void write_csv(const std::string& path, const std::string& header,
 // comma, quote or newline.
 void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<std::string>>& rows);
-// A number as write_csv writes it (17 significant digits, "nan" for a NaN).
+// A number as write_csv writes it: the shortest text that reads back as the same double
+// ("0.1"), "nan" for a NaN.
 std::string csv_number(double v);
 void write_json(const std::string& path, const nlohmann::json& j);
 // DIR/summary.json with the run's timing breakdown so far under "timing" (run_timing.hpp) and
