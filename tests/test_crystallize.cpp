@@ -136,6 +136,21 @@ TEST(CrystallizeCheckpoint, ResumeRefusesAnotherRunNamingTheKeysThatDiffer) {
     EXPECT_EQ(ck.finished(1), nullptr);
     fs::remove_all(dir);
     EXPECT_NE(refusal(a).find("no checkpoint"), std::string::npos);
+    // Seeds beyond 2^53 are told apart in the text too (as doubles both read 9007199254740992).
+    {
+        CrystallizeCheckpoint big({dir, false},
+                                  crystallize_fingerprint(parse_scene(
+                                      t.text, t.source, {"crystallize.seed=9007199254740992"})),
+                                  4, any);
+        big.save_finished(0, {{"x", 1}});
+    }
+    const std::string near =
+        refusal(parse_scene(t.text, t.source, {"crystallize.seed=9007199254740993"}));
+    EXPECT_NE(
+        near.find("crystallize.seed: 9007199254740992 in the checkpoint, 9007199254740993 now"),
+        std::string::npos)
+        << near;
+    fs::remove_all(dir);
 }
 
 // A short umbrella run: small enough for a unit test, long enough for several rounds.

@@ -516,5 +516,34 @@ TEST(SweepDocs, EveryColumnIsDocumented) {
     }
 }
 
+// A gain point read back from a checkpoint written before the `determined` flags were is judged
+// by their rule (error below value), not taken as determined; a flag written is read as such.
+TEST(SweepKeys, PointsWithoutTheDeterminedFlagsAreJudgedByTheirErrors) {
+    const MeasurementEntry& gain = find_measurement("gain");
+    auto column = [&](const char* name, const nlohmann::json& r) {
+        for (const SweepColumn& c : gain.sweep.columns)
+            if (c.name == name)
+                return c.value(r);
+        ADD_FAILURE() << "no column " << name;
+        return -1.0;
+    };
+    nlohmann::json r = {
+        {"gain", 1e-3}, {"error_estimate", 2e-3}, {"gain_ratio", 50.0}, {"gain_ratio_error", 10.0}};
+    r["off"] = {{"gain", 2e-5}, {"error_estimate", 1e-6}};
+    EXPECT_EQ(column("determined", r), 0.0);
+    EXPECT_EQ(column("off_determined", r), 1.0);
+    EXPECT_EQ(column("ratio_determined", r), 1.0);
+    r["gain_ratio_error"] = 50.0; // equal: not below
+    EXPECT_EQ(column("ratio_determined", r), 0.0);
+    r["determined"] = true; // a written flag wins
+    EXPECT_EQ(column("determined", r), 1.0);
+    // Linear response: an exact 0 error is determined.
+    EXPECT_EQ(column("determined", nlohmann::json{{"gain", 0.04}, {"error_estimate", 0.0}}), 1.0);
+    // The note on the row names what is not determined.
+    r.erase("determined");
+    EXPECT_NE(gain.sweep.note(r).find("on G and ratio not determined"), std::string::npos)
+        << gain.sweep.note(r);
+}
+
 } // namespace
 } // namespace grains

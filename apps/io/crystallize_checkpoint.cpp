@@ -68,8 +68,9 @@ void flatten(const nlohmann::json& j, const std::string& at,
             flatten(it.value(), at.empty() ? it.key() : at + "." + it.key(), out);
         return;
     }
-    // A number as its shortest text: 59000.0 (a float) and 5000 (an integer) read as values.
-    out[at] = j.is_number() ? exact_text(j.get<double>()) : j.dump();
+    // A number as its shortest text: 59000.0 (a float) and 5000 (an integer) read as values;
+    // an integer as itself (as a double, 2^53 + 1 would read as 2^53, the same as its neighbour).
+    out[at] = j.is_number_float() ? exact_text(j.get<double>()) : j.dump();
 }
 
 // The keys two resolved scenes set differently, as "key: A in the checkpoint, B now".
@@ -114,8 +115,9 @@ void normalise_numbers(nlohmann::json& j) {
         for (auto& v : j)
             normalise_numbers(v);
     } else if (j.is_number_integer()) {
+        // Below 2^53 every integer is a double; 2^53 + 1 would round to 2^53, another seed.
         const double d = j.get<double>();
-        if (std::abs(d) <= 9007199254740992.0) // 2^53
+        if (std::abs(d) < 9007199254740992.0)
             j = d;
     }
 }

@@ -162,6 +162,21 @@ nlohmann::json measure_gain(const Scene& sc, PreparedScene& p, GainData* data, b
 
 namespace {
 
+// Whether a result read back says its G (or, with `ratio`, its ratio) is determined. A point
+// from a checkpoint written before the flag was is judged by the same rule, from its numbers.
+bool reads_determined(const nlohmann::json& r, bool ratio = false) {
+    const char* flag = ratio ? "gain_ratio_determined" : "determined";
+    if (r.contains(flag))
+        return r[flag].get<bool>();
+    const char* value = ratio ? "gain_ratio" : "gain";
+    const char* error = ratio ? "gain_ratio_error" : "error_estimate";
+    if (!r.contains(value))
+        return true; // nothing of that kind measured (a point without an off state)
+    const double v = r[value].is_number() ? r[value].get<double>() : NAN;
+    const double e = r.contains(error) && r[error].is_number() ? r[error].get<double>() : NAN;
+    return e == 0.0 || e < v;
+}
+
 void print_gain_row(const char* label, const nlohmann::json& g, bool linear) {
     if (linear) { // no MD ran: no window, no run time, no error of its own
         std::printf("%-5s p = %-9.4g G = %-12.5g |u1| = %-11.4g |u3| = %-11.4g (A0* = %.3g)\n",
@@ -180,7 +195,7 @@ void print_gain_row(const char* label, const nlohmann::json& g, bool linear) {
                     ? "; contacts changed: time-step error not bounded"
                     : "");
     // The headline itself says what the warning below explains (G = 1.5e281 read as a result).
-    if (!g.value("determined", true))
+    if (!reads_determined(g))
         std::printf("      (not determined: the error is not below G)\n");
 }
 
@@ -312,7 +327,7 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
     // A gain whose error is not below it was not measured, whatever its digits say (a drive the
     // damping swallows before the output, a window too short for a tiny output).
     const auto undetermined = [&](const char* state, const nlohmann::json& g) {
-        if (g.value("determined", true))
+        if (reads_determined(g))
             return;
         std::fprintf(stderr,
                      "grains: warning: the %s state's gain error (%.2g) is not below its value "
@@ -342,10 +357,10 @@ void report_gain(const MeasureInput& in, const MeasureResult& r) {
         else
             std::printf("on/off gain ratio %.5g +- %.2g (log10 %.2f)%s\n", ratio,
                         s["gain_ratio_error"].get<double>(), std::log10(ratio),
-                        s.value("gain_ratio_determined", true) ? "" : ", not determined");
+                        reads_determined(s, true) ? "" : ", not determined");
         // An error as large as the value: no ratio was measured (a drive above A0*, where
         // contacts open, or a state that barely moves), whatever the number says.
-        if (!s.value("gain_ratio_determined", true))
+        if (!reads_determined(s, true))
             std::fprintf(stderr,
                          "grains: warning: the on/off ratio's error (%.2g) is not below its value "
                          "(%.5g): the ratio is not determined; each state's A0* (the amplitude "
@@ -392,8 +407,8 @@ MeasurementEntry gain_measurement() {
         return r.value("gain_ratio_error", static_cast<double>(NAN));
     };
     // 1 where the gain's error is below it (always under linear response), 0 where not.
-    auto determined = [](const char* key) {
-        return [key](const nlohmann::json& r) { return r.value(key, true) ? 1.0 : 0.0; };
+    auto determined = [](bool ratio) {
+        return [ratio](const nlohmann::json& r) { return reads_determined(r, ratio) ? 1.0 : 0.0; };
     };
     s.columns = {
         {"pressure", json_number("pressure"), "pressure", "%-10.4g", "", {}},
@@ -404,7 +419,7 @@ MeasurementEntry gain_measurement() {
         {"gain_linear", json_number("gain_linear"), "linear", "%-13.6g", "", {}},
         {"a0_break", json_number("a0_break_linear"), "A0*", "%-10.3g", "", {}},
         {"run_contacts_changed", flag, "", "", "", {}},
-        {"determined", determined("determined"), "", "", "", {}},
+        {"determined", determined(false), "", "", "", {}},
         {"off_pressure", off_number("pressure"), "off p", "%-10.4g", "", off},
         {"off_gain", off_number("gain"), "off gain", "%-13.6g", "off_error_estimate", off_md},
         {"off_gain", off_number("gain"), "off gain", "%-13.6g", "", off_linear},
@@ -420,10 +435,10 @@ MeasurementEntry gain_measurement() {
         {"gain_ratio_error", ratio_error_of, "", "", "", off_linear},
         {"off_determined",
          [determined](const nlohmann::json& r) {
-             return r.contains("off") ? determined("determined")(r["off"]) : NAN;
+             return r.contains("off") ? determined(false)(r["off"]) : NAN;
          },
          "", "", "", off},
-        {"ratio_determined", determined("gain_ratio_determined"), "", "", "", off},
+        {"ratio_determined", determined(true), "", "", "", off},
         {"wall_seconds", json_number("wall_seconds"), "wall s", "%.2f", "", {}}};
     s.network = true;
     s.note = [](const nlohmann::json& r) {
@@ -434,11 +449,11 @@ MeasurementEntry gain_measurement() {
                                      : "";
         // What is not measured is said on its row, as `grains gain` warns of it.
         std::vector<std::string> unknown;
-        if (!r.value("determined", true))
+        if (!reads_determined(r))
             unknown.push_back(r.contains("off") ? "on G" : "G");
-        if (r.contains("off") && !r["off"].value("determined", true))
+        if (r.contains("off") && !reads_determined(r["off"]))
             unknown.push_back("off G");
-        if (!r.value("gain_ratio_determined", true))
+        if (!reads_determined(r, true))
             unknown.push_back("ratio");
         for (std::size_t i = 0; i < unknown.size(); ++i)
             note += (i == 0 ? "  " : i + 1 == unknown.size() ? " and " : ", ") + unknown[i];
@@ -496,9 +511,8 @@ MeasurementEntry gain_measurement() {
         std::string at;
         std::size_t n = 0;
         for (const nlohmann::json& r : pts)
-            if (!r.value("determined", true) ||
-                (r.contains("off") && !r["off"].value("determined", true)) ||
-                !r.value("gain_ratio_determined", true)) {
+            if (!reads_determined(r) || (r.contains("off") && !reads_determined(r["off"])) ||
+                !reads_determined(r, true)) {
                 at += (n++ == 0 ? "" : ", ") + number_text(r.value("value", std::nan("")));
             }
         if (n > 0)
