@@ -262,6 +262,22 @@ TEST(ConfigurationFile, RefusesMalformedFilesNamingTheLine) {
             << e.what();
         EXPECT_NE(std::string(e.what()).find("was it cut short?"), std::string::npos) << e.what();
     }
+    // A whole last line refused for its value is not called cut (only too few fields or a
+    // number cut to no number are); a header cut inside a field is.
+    try {
+        parse_configuration("1\n" + head + "S 1 1 0 1 0.5 -0.01 0 0", "f.xyz");
+        ADD_FAILURE() << "a negative mass accepted";
+    } catch (const ConfigurationError& e) {
+        EXPECT_NE(std::string(e.what()).find("f.xyz:3:"), std::string::npos) << e.what();
+        EXPECT_EQ(std::string(e.what()).find("cut short"), std::string::npos) << e.what();
+    }
+    try {
+        parse_configuration("1\n" + head.substr(0, 12), "f.xyz");
+        ADD_FAILURE() << "a cut header accepted";
+    } catch (const ConfigurationError& e) {
+        EXPECT_NE(std::string(e.what()).find("f.xyz:2:"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("was it cut short?"), std::string::npos) << e.what();
+    }
 }
 
 // A periodic configuration shifted by whole box lengths (every row, knobs too: an editor, or

@@ -136,15 +136,17 @@ class Parser {
     explicit Parser(const std::string& source) : source_(shown(source, 200)) {}
 
     // A file that ends inside its last line (no newline: a copy cut short, `head -c`) is said
-    // where that line is the one refused: its fault is the cut, not the field it breaks.
+    // where that line is refused for what a cut leaves (too few fields, a number cut to no
+    // number): its fault is the cut, not the field it breaks.
     void set_cut_line(std::size_t line) { cut_line_ = line; }
 
     [[noreturn]] void fail(std::size_t line, const std::string& what) const {
-        throw ConfigurationError(
-            source_ + ":" + std::to_string(line) + ": " + what +
-            (line == cut_line_ ? " (the file ends inside this line, without a newline: was it "
-                                 "cut short?)"
-                               : ""));
+        throw ConfigurationError(source_ + ":" + std::to_string(line) + ": " + what);
+    }
+    [[noreturn]] void fail_cut(std::size_t line, const std::string& what) const {
+        fail(line, what + (line == cut_line_ ? " (the file ends inside this line, without a "
+                                               "newline: was it cut short?)"
+                                             : ""));
     }
 
     double number(const std::string& s, std::size_t line, const std::string& field) const {
@@ -152,7 +154,7 @@ class Parser {
         char* end = nullptr;
         const double v = std::strtod(s.c_str(), &end);
         if (s.empty() || end != s.c_str() + s.size())
-            fail(line, field + " is not a number: '" + shown(s) + "'");
+            fail_cut(line, field + " is not a number: '" + shown(s) + "'");
         if (!std::isfinite(v))
             fail(line, field + " must be finite, got " + shown(s));
         return v;
@@ -179,16 +181,16 @@ class Parser {
             const std::size_t eq = l.find('=', i);
             const std::size_t sp = l.find_first_of(" \t", i);
             if (eq == std::string::npos || (sp != std::string::npos && sp < eq))
-                fail(line, "header field '" +
-                               shown(l.substr(i, sp == std::string::npos ? sp : sp - i)) +
-                               "' is not key=value");
+                fail_cut(line, "header field '" +
+                                   shown(l.substr(i, sp == std::string::npos ? sp : sp - i)) +
+                                   "' is not key=value");
             const std::string key = l.substr(i, eq - i);
             i = eq + 1;
             std::string value;
             if (i < l.size() && l[i] == '"') {
                 const std::size_t close = l.find('"', i + 1);
                 if (close == std::string::npos)
-                    fail(line, "header field " + shown(key) + " has no closing quote");
+                    fail_cut(line, "header field " + shown(key) + " has no closing quote");
                 value = l.substr(i + 1, close - i - 1);
                 i = close + 1;
             } else {
@@ -455,7 +457,7 @@ Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines
     auto need = [&](const char* key) -> const std::string& {
         const auto it = kv.find(key);
         if (it == kv.end())
-            p.fail(hl, std::string("header has no ") + key + "=");
+            p.fail_cut(hl, std::string("header has no ") + key + "=");
         return it->second;
     };
     Configuration c;
@@ -517,11 +519,11 @@ Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines
         const std::size_t ln = row + 1;
         const std::vector<std::string> all = split(lines[row]);
         if (all.size() != cols->fields)
-            p.fail(ln, "expected " + std::to_string(cols->fields) + " fields (" +
-                           (cols->fields == kFields
-                                ? std::string("type x y z diameter radius mass theta knobs")
-                                : std::string("as Properties lists them")) +
-                           "), got " + std::to_string(all.size()));
+            p.fail_cut(ln, "expected " + std::to_string(cols->fields) + " fields (" +
+                               (cols->fields == kFields
+                                    ? std::string("type x y z diameter radius mass theta knobs")
+                                    : std::string("as Properties lists them")) +
+                               "), got " + std::to_string(all.size()));
         std::vector<std::string> f(kFields); // in grains' order
         for (std::size_t k = 0; k < kFields; ++k)
             f[k] = all[cols->at[k]];
