@@ -865,6 +865,30 @@ TEST(Progress, ABarMadeAtTheFirstReportCountsFromWhenTheWorkBegan) {
     EXPECT_NEAR(eta, 99.0 * elapsed, 0.1 * 99.0 * elapsed) << line; // 99 of 100 left
 }
 
+// Off a terminal (a log file) the bar writes a line per tenth, and 100% once: finish() after the
+// last update does not repeat it; a bar finished short of its total still ends at 100%.
+TEST(Progress, OffATerminalTheFullBarIsWrittenOnce) {
+    if (isatty(2))
+        GTEST_SKIP() << "stderr is a terminal: the bar redraws one line there";
+    auto full_lines = [](double last) {
+        testing::internal::CaptureStderr();
+        {
+            Progress bar("run", 10.0);
+            for (double d = 1.0; d <= last; d += 1.0)
+                bar.update(d);
+            bar.finish();
+        }
+        const std::string out = testing::internal::GetCapturedStderr();
+        std::size_t n = 0;
+        for (std::size_t at = out.find("100.0%"); at != std::string::npos;
+             at = out.find("100.0%", at + 1))
+            ++n;
+        return n;
+    };
+    EXPECT_EQ(full_lines(10.0), 1u);
+    EXPECT_EQ(full_lines(7.0), 1u);
+}
+
 // A shipped scene named from a folder that has no scenes/ of its own: the message names the
 // installed copy (GRAINS_DATA_DIR here: the source tree's), and a name that is not shipped gets
 // the plain message.

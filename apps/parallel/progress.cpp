@@ -46,6 +46,9 @@ void Progress::update(double done) {
 void Progress::finish() {
     if (!enabled_ || total_ <= 0.0)
         return;
+    // Off a terminal each line stays: a 100% line already written is not written again.
+    if (!tty_ && last_decile_ == 10)
+        return;
     last_ = std::chrono::steady_clock::time_point{};
     last_decile_ = -1;
     update(total_);
