@@ -167,7 +167,9 @@ def _shown(artist, ax):
 
 def _drawable_points(line, ax):
     """A line's points in data coordinates that the axes can draw: numbers, finite, and
-    positive on a log axis."""
+    positive on a log axis (y is a fraction of the axes' height for marks at the frame's edge,
+    drawn with the x axis' transform)."""
+    at_edge = line.get_transform() is ax.get_xaxis_transform()
     out = []
     for x, y in zip(line.get_xdata(), line.get_ydata()):
         try:
@@ -176,7 +178,8 @@ def _drawable_points(line, ax):
             continue
         if not (math.isfinite(x) and math.isfinite(y)):
             continue
-        if ax.get_xscale() == "log" and x <= 0 or ax.get_yscale() == "log" and y <= 0:
+        if ax.get_xscale() == "log" and x <= 0 or \
+                ax.get_yscale() == "log" and y <= 0 and not at_edge:
             continue
         out.append((x, y))
     return out
@@ -2049,8 +2052,18 @@ def switch_sweep(d):
                         [r[f"{key}_periods"] for r in low],
                         yerr=no_zero_bars([[lo for lo, _ in e], [up for _, up in e]])
                         if e else None, fmt=fmt[0], alpha=0.4, ls="none",
-                        label=f"{lab} (faded: not resolved)" if not resolved
-                        else f"_unresolved {lab}", gid=f"unresolved-{key}", **kw)
+                        label=f"{lab} (faded: not resolved)", gid=f"unresolved-{key}", **kw)
+        # A lower error as large as the time (at most t_s) runs a log axis' bar off its bottom:
+        # a caret at the edge says the bar's lower end is 0, not beyond the frame.
+        zero = [r for r in data if has_err and _ok(r) and not no_switch(r)
+                and not undefined_times(r) and isinstance(r.get(f"{key}_periods"), float)
+                and r[f"{key}_periods"] > 0 and ts_errors(r, key)[0] >= r[f"{key}_periods"]]
+        if zero:
+            ax.plot([shift(r["value"]) if shift else r["value"] for r in zero],
+                    [0.0] * len(zero), "v", ms=4.5, color=kw["color"], alpha=0.7, ls="none",
+                    transform=ax.get_xaxis_transform(), clip_on=False, gid=f"to-zero-{key}",
+                    label="_to zero" if any(l.get_gid() == "to-zero-t_s1" for l in ax.lines)
+                    else "bar down to 0 (lower error = $t_s$)")
     mark_sweep_points(ax, data, lambda r: r["t_s1_periods"])
     # A run extended to a steady state (10 m_max / b) is ringed: it ran longer than asked.
     longer = [r for r in data if _ok(r) and r.get("extended", 0) == 1 and not no_switch(r)]

@@ -559,6 +559,10 @@ def style_of(artist):
     line = artist.lines[0] if isinstance(artist, ErrorbarContainer) else artist
     if not isinstance(line, Line2D) or len(line.get_xdata()) < 2:
         return None  # a single marked point (a switching time) is not a curve
+    # A curve's faded twin (its points not resolved, named so) and marks at the frame's edge
+    # (a bar's end beyond the axis) share its colour on purpose: they are not other curves.
+    if (line.get_alpha() or 1.0) < 1.0 or line.get_transform() is not line.axes.transData:
+        return None
     return (line.get_color(), line.get_marker(), line.get_linestyle())
 
 
@@ -1220,11 +1224,11 @@ def test_switch_sweep_dodges_the_two_series_marks_the_floor_and_names_the_condit
     bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer) and c.has_yerr]
     # Each series: its resolved run, then its times below the floor (faded, joined to nothing).
     def series(lab):
-        cs = [c for c in bars if c.get_label() in (lab, "_unresolved " + lab)]
+        cs = [c for c in bars if c.get_label() in (lab, lab + " (faded: not resolved)")]
         return cs, sorted(float(v) for c in cs for v in c.lines[0].get_xdata())
     (on, x1), (off, x2) = series("on -> off"), series("off -> on")
     assert len(x1) == len(x2) == 4, (x1, x2)
-    low = [c for c in on if c.get_label().startswith("_unresolved")]
+    low = [c for c in on if c.get_label().endswith("(faded: not resolved)")]
     assert [float(v) for v in low[0].lines[0].get_xdata()] == [1e-2, 3e-2]  # 10, 3.3 < 12
     assert low[0].lines[0].get_linestyle() == "None" and low[0].lines[0].get_alpha() < 1
     bars = [on[0], off[0]]
@@ -1255,10 +1259,30 @@ def test_a_time_whose_lower_error_reaches_below_the_floor_is_faded_above_it(tmp_
                 lambda k, r: [0 if k >= 1 else 1, 0 if k >= 2 else 1])
     ax = plot.switch_sweep(d).axes[0]
     low = [c for c in ax.containers if isinstance(c, ErrorbarContainer)
-           and c.get_label() == "_unresolved on -> off"]
+           and c.get_label() == "on -> off (faded: not resolved)"]
     assert low and [float(v) for v in low[0].lines[0].get_xdata()] == [3e-3, 1e-2, 3e-2]
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any("lower error reaches below it" in t for t in texts), texts
+    # A series with resolved and unresolved times names both in the legend.
+    assert "on -> off" in texts and "on -> off (faded: not resolved)" in texts, texts
+
+
+def test_a_bar_down_to_zero_on_the_log_axis_is_marked_at_its_edge(tmp_path):
+    # A time of at most t_s (lower error = t_s) ran its bar off the log axis' bottom unsaid: a
+    # caret at the edge marks each, with a legend entry; a bar ending above 0 gets none.
+    d = str(tmp_path)
+    make_switch_sweep_with_floor(d)
+    add_columns(os.path.join(d, "sweep.csv"),
+                ["t_s1_error_lower_periods", "t_s1_error_upper_periods",
+                 "t_s2_error_lower_periods", "t_s2_error_upper_periods"],
+                lambda k, r: [float(r[3]) if k >= 2 else 1.0, 2.0, 0.5 * float(r[5]), 2.0])
+    ax = plot.switch_sweep(d).axes[0]
+    carets = [l for l in ax.lines if l.get_gid() == "to-zero-t_s1"]
+    assert len(carets) == 1 and [float(v) for v in carets[0].get_xdata()] == [1e-2, 3e-2], \
+        [l.get_gid() for l in ax.lines]
+    assert not [l for l in ax.lines if l.get_gid() == "to-zero-t_s2"]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "bar down to 0 (lower error = $t_s$)" in texts, texts
 
 
 def test_a_switch_sweep_without_a_resolved_time_still_names_its_series(tmp_path):
