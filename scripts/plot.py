@@ -2041,11 +2041,8 @@ def switch_sweep(d):
         # legend entry says what the shade means), joined to nothing.
         low = [r for r in data if _ok(r) and not no_switch(r) and not undefined_times(r) and
                below_floor(r, key, floor_at)]
-        # A series with no resolved time has no entry from its runs: its faded points carry
-        # it (every time of a sweep over omega0 unresolved left both series unnamed).
-        resolved = [r for r in data if _ok(r) and not no_switch(r) and not undefined_times(r)
-                    and not below_floor(r, key, floor_at)
-                    and isinstance(r.get(f"{key}_periods"), float) and r[f"{key}_periods"] > 0]
+        # The faded points have an entry of their own, beside the resolved run's (a series
+        # with no resolved time had none: over omega0 both series were unnamed).
         if low:
             e = [ts_errors(r, key) for r in low] if has_err else None
             ax.errorbar([shift(r["value"]) if shift else r["value"] for r in low],

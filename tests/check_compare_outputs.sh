@@ -21,4 +21,36 @@ if python3 "$src/scripts/compare-outputs" "$tmp/run1" "$tmp/other"; then
     echo "FAIL: a changed result was not reported"
     exit 1
 fi
+# Numbers are compared as values: a CSV and a trajectory rewritten with 17 digits (as an older
+# grains wrote them) are the same results; one number moved by one ulp is not.
+cp -r "$tmp/sweep1" "$tmp/digits"
+cp -r "$tmp/run1" "$tmp/run_digits"
+/usr/bin/python3 - "$tmp/digits/sweep.csv" "$tmp/run_digits" <<'PY'
+import glob, re, sys
+def g17(m):
+    return "%.17g" % float(m.group(0))
+num = re.compile(r"(?<![\w.])-?\d+\.\d+(?:e[-+]?\d+)?(?![\w.])")
+for path in [sys.argv[1]] + glob.glob(sys.argv[2] + "/*.xyz"):
+    text = open(path).read()
+    new = num.sub(g17, text)
+    assert new != text, path
+    open(path, "w").write(new)
+PY
+python3 "$src/scripts/compare-outputs" "$tmp/sweep1" "$tmp/digits"
+python3 "$src/scripts/compare-outputs" "$tmp/run1" "$tmp/run_digits"
+/usr/bin/python3 - "$tmp/digits/sweep.csv" <<'PY'
+import math, sys
+path = sys.argv[1]
+lines = open(path).read().splitlines()
+head = lines[0].split(",")
+cells = lines[1].split(",")
+k = head.index("gap_low")
+cells[k] = repr(math.nextafter(float(cells[k]), math.inf))
+lines[1] = ",".join(cells)
+open(path, "w").write("\n".join(lines) + "\n")
+PY
+if python3 "$src/scripts/compare-outputs" "$tmp/sweep1" "$tmp/digits"; then
+    echo "FAIL: a number one ulp away was not reported"
+    exit 1
+fi
 echo "compare-outputs works as the README says"

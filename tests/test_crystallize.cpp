@@ -151,6 +151,21 @@ TEST(CrystallizeCheckpoint, ResumeRefusesAnotherRunNamingTheKeysThatDiffer) {
         std::string::npos)
         << near;
     fs::remove_all(dir);
+    // 100000 and 1e5 are one value, in the hash and in the refusal's text: only the seed differs.
+    {
+        CrystallizeCheckpoint whole({dir, false},
+                                    crystallize_fingerprint(parse_scene(
+                                        t.text, t.source, {"crystallize.quench_time=100000"})),
+                                    4, any);
+        whole.save_finished(0, {{"x", 1}});
+    }
+    const std::string seed_only = refusal(
+        parse_scene(t.text, t.source, {"crystallize.quench_time=1e5", "crystallize.seed=7"}));
+    EXPECT_NE(seed_only.find("crystallize.seed: 1 in the checkpoint, 7 now"), std::string::npos)
+        << seed_only;
+    EXPECT_EQ(seed_only.find("quench_time"), std::string::npos) << seed_only;
+    EXPECT_EQ(refusal(parse_scene(t.text, t.source, {"crystallize.quench_time=1e5"})), "");
+    fs::remove_all(dir);
 }
 
 // A short umbrella run: small enough for a unit test, long enough for several rounds.

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -17,6 +18,7 @@
 #include <functional>
 #include <map>
 #include <poll.h>
+#include <random>
 #include <set>
 #include <sstream>
 #include <sys/file.h>
@@ -282,6 +284,37 @@ TEST(Files, AtomicFileAppearsOnlyWhenCommitted) {
             << e.what();
     }
     fs::remove_all(d);
+}
+
+// A CSV cell reads back as the very double written, in its shortest text (0.1, not
+// 0.10000000000000001), whole numbers whole (100000, not 1e+05): over every kind of double.
+TEST(Files, CsvNumbersReadBackExactlyInTheirShortestText) {
+    EXPECT_EQ(csv_number(0.1), "0.1");
+    EXPECT_EQ(csv_number(100000.0), "100000");
+    EXPECT_EQ(csv_number(-3.0), "-3");
+    EXPECT_EQ(csv_number(1e-25), "1e-25");
+    EXPECT_EQ(csv_number(1e20), "1e+20");
+    EXPECT_EQ(csv_number(9007199254740991.0), "9007199254740991");
+    EXPECT_EQ(csv_number(std::nan("")), "nan");
+    EXPECT_EQ(csv_number(-INFINITY), "-inf");
+    std::mt19937_64 g(3);
+    for (int i = 0; i < 100000; ++i) {
+        // Random bit patterns (every exponent), random whole numbers and random decimals.
+        double v = 0.0;
+        const std::uint64_t bits = g();
+        if (i % 3 == 0)
+            std::memcpy(&v, &bits, sizeof v);
+        else if (i % 3 == 1)
+            v = static_cast<double>(static_cast<std::int64_t>(bits >> (bits % 64)));
+        else
+            v = static_cast<double>(bits % 100000) / 1000.0;
+        if (!std::isfinite(v))
+            continue;
+        const std::string t = csv_number(v);
+        const double back = std::strtod(t.c_str(), nullptr);
+        ASSERT_EQ(std::memcmp(&back, &v, sizeof v), 0) << t;
+        ASSERT_LE(t.size(), 24u) << t;
+    }
 }
 
 // --- --out is checked before any work, by every command --------------------------------------

@@ -452,7 +452,7 @@ Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines
         p.fail(at + 1, "the number of grains must be >= 1, got " + shown(first[0]));
     const std::size_t hl = at + 2; // the header's line number
     if (lines.size() < at + 2)
-        p.fail(hl, "missing header line (Lattice=..., Properties=..., pbc=...)");
+        p.fail_cut(hl, "missing header line (Lattice=..., Properties=..., pbc=...)");
     const auto kv = p.header(lines[at + 1], hl);
     auto need = [&](const char* key) -> const std::string& {
         const auto it = kv.find(key);
@@ -467,41 +467,41 @@ Configuration parse_frame(const Parser& p, const std::vector<std::string>& lines
         c.temperature = p.number(t->second, hl, "Temperature");
     const std::vector<std::string> lat = split(need("Lattice"));
     if (lat.size() != 9)
-        p.fail(hl,
-               "Lattice must hold 9 numbers (3 cell vectors), got " + std::to_string(lat.size()));
+        p.fail_cut(hl, "Lattice must hold 9 numbers (3 cell vectors), got " +
+                           std::to_string(lat.size()));
     double m[9];
     for (int k = 0; k < 9; ++k)
         m[k] = p.number(lat[k], hl, "Lattice entry " + std::to_string(k + 1));
     if (m[1] != 0.0 || m[2] != 0.0 || m[3] != 0.0 || m[5] != 0.0 || m[6] != 0.0 || m[7] != 0.0)
-        p.fail(hl, "Lattice must be a rectangle (off-diagonal entries 0)");
+        p.fail_cut(hl, "Lattice must be a rectangle (off-diagonal entries 0)");
     if (!(m[0] > 0.0) || !(m[4] > 0.0) || !(m[8] > 0.0))
-        p.fail(hl, "Lattice lengths must be > 0");
+        p.fail_cut(hl, "Lattice lengths must be > 0");
     c.box.Lx = m[0];
     c.box.Ly = m[4];
     std::string why;
     const std::optional<Columns> cols = columns_of(need("Properties"), why);
     if (!cols)
-        p.fail(hl, why + ", got " + shown(need("Properties")));
+        p.fail_cut(hl, why + ", got " + shown(need("Properties")));
     const std::vector<std::string> pbc = split(need("pbc"));
     auto flag = [&](const std::string& s) {
         if (s != "T" && s != "F")
-            p.fail(hl, "pbc entries must be T or F, got '" + shown(s) + "'");
+            p.fail_cut(hl, "pbc entries must be T or F, got '" + shown(s) + "'");
         return s == "T";
     };
     if (pbc.size() != 3)
-        p.fail(hl, "pbc must hold 3 entries, e.g. \"T F F\"");
+        p.fail_cut(hl, "pbc must hold 3 entries, e.g. \"T F F\"");
     c.box.periodic_x = flag(pbc[0]);
     c.box.periodic_y = flag(pbc[1]);
     if (flag(pbc[2]))
-        p.fail(hl, "pbc: z is never periodic (a 2D configuration)");
+        p.fail_cut(hl, "pbc: z is never periodic (a 2D configuration)");
     if (need("walls") != walls_of(c.box))
-        p.fail(hl, "walls=\"" + shown(need("walls")) + "\" disagrees with pbc=\"" +
-                       shown(need("pbc")) +
-                       "\" (walls bound every direction that is not periodic: \"" +
-                       walls_of(c.box) + "\")");
+        p.fail_cut(hl, "walls=\"" + shown(need("walls")) + "\" disagrees with pbc=\"" +
+                           shown(need("pbc")) +
+                           "\" (walls bound every direction that is not periodic: \"" +
+                           walls_of(c.box) + "\")");
     c.knob_offset = p.number(need("knob_offset"), hl, "knob_offset");
     if (c.knob_offset < 0.0)
-        p.fail(hl, "knob_offset must be >= 0, got " + shown(need("knob_offset")));
+        p.fail_cut(hl, "knob_offset must be >= 0, got " + shown(need("knob_offset")));
 
     std::size_t row = at + 2, rows = 0;
     std::vector<KnobRow> knobs_due; // the last grain's knob rows not yet read

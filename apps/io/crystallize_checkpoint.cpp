@@ -68,9 +68,9 @@ void flatten(const nlohmann::json& j, const std::string& at,
             flatten(it.value(), at.empty() ? it.key() : at + "." + it.key(), out);
         return;
     }
-    // A number as its shortest text: 59000.0 (a float) and 5000 (an integer) read as values;
-    // an integer as itself (as a double, 2^53 + 1 would read as 2^53, the same as its neighbour).
-    out[at] = j.is_number_float() ? exact_text(j.get<double>()) : j.dump();
+    // A number as its shortest text: 59000.0 (a float) and 5000 (an integer) read as values,
+    // 1e5 and 100000 alike; an integer as itself (as a double, 2^53 + 1 would read as 2^53).
+    out[at] = j.is_number_float() ? exact_number_text(j.get<double>()) : j.dump();
 }
 
 // The keys two resolved scenes set differently, as "key: A in the checkpoint, B now".
@@ -115,9 +115,12 @@ void normalise_numbers(nlohmann::json& j) {
         for (auto& v : j)
             normalise_numbers(v);
     } else if (j.is_number_integer()) {
-        // Below 2^53 every integer is a double; 2^53 + 1 would round to 2^53, another seed.
+        // Up to 2^53 every integer is a double; 2^53 + 1 would round to 2^53, another seed.
         const double d = j.get<double>();
-        if (std::abs(d) < 9007199254740992.0)
+        const bool exact = j.is_number_unsigned()
+                               ? static_cast<std::uint64_t>(d) == j.get<std::uint64_t>()
+                               : static_cast<std::int64_t>(d) == j.get<std::int64_t>();
+        if (std::abs(d) <= 9007199254740992.0 && exact)
             j = d;
     }
 }

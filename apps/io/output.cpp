@@ -171,9 +171,9 @@ void write_rows(const std::string& path, const std::string& header,
 }
 
 // The shortest text that reads back as the same double (0.1, not 0.10000000000000001; as the
-// JSON files write it); "nan", "inf" and "-inf" as such.
+// JSON files write it), whole numbers whole (100000, not 1e+05); "nan", "inf", "-inf" as such.
 void put_number(std::string& out, double v) {
-    out += exact_text(v);
+    out += exact_number_text(v);
 }
 
 } // namespace

@@ -56,7 +56,7 @@ void write_csv(const std::string& path, const std::string& header,
 void write_csv(const std::string& path, const std::string& header,
                const std::vector<std::vector<std::string>>& rows);
 // A number as write_csv writes it: the shortest text that reads back as the same double
-// ("0.1"), "nan" for a NaN.
+// ("0.1"), a whole number below 2^53 whole ("100000"), "nan" for a NaN.
 std::string csv_number(double v);
 void write_json(const std::string& path, const nlohmann::json& j);
 // DIR/summary.json with the run's timing breakdown so far under "timing" (run_timing.hpp) and

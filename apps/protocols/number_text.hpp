@@ -2,6 +2,7 @@
 // A double as a message shows it: six significant digits, exponent form when large or small
 // (std::to_string prints %f: 300 digits for 1e300, and 0.000000 for 1e-30).
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -37,6 +38,17 @@ inline std::string exact_text(double v) {
     char b[40];
     const auto r = std::to_chars(b, b + sizeof b, v);
     return std::string(b, r.ptr);
+}
+
+// exact_text, with a whole number below 2^53 written whole (100000, not 1e+05): a file's cell
+// or a key's value that counts something reads as the count, and as an integer it was.
+inline std::string exact_number_text(double v) {
+    if (std::abs(v) < 9007199254740992.0 && v == std::trunc(v)) {
+        char b[40];
+        const auto r = std::to_chars(b, b + sizeof b, v, std::chars_format::fixed);
+        return std::string(b, r.ptr);
+    }
+    return exact_text(v);
 }
 
 } // namespace grains
