@@ -8,8 +8,8 @@
 
 #ifdef GRAINS_HAVE_LAPACK
 #define LAPACK_COMPLEX_CPP // LAPACKE's complex types as std::complex, not C99 complex.h
+#include "blas_threads.hpp"
 #include <lapacke.h>
-extern "C" void openblas_set_num_threads(int num_threads); // OpenBLAS's cblas.h, one line
 #endif
 
 namespace grains {
@@ -28,25 +28,13 @@ SymmetricEigen symmetric_eigen_reference(const Eigen::MatrixXd& a, bool want_vec
 
 #ifdef GRAINS_HAVE_LAPACK
 
-namespace {
-
-// OpenBLAS always runs on every core of the machine, whatever grains' --threads (or the
-// OPENBLAS_NUM_THREADS environment) says: with its thread count fixed once per process, the
-// split of every BLAS call, hence every bit of the result, is fixed too.
-void fix_blas_threads() {
-    static std::once_flag once;
-    std::call_once(once, [] {
-        openblas_set_num_threads(
-            static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-    });
-}
-
-} // namespace
-
 SymmetricEigen symmetric_eigen(Eigen::MatrixXd a, bool want_vectors) {
     if (a.rows() != a.cols())
         throw std::invalid_argument("dense eigensolver: the matrix is not square");
-    fix_blas_threads();
+    // OpenBLAS's thread count set by the matrix's size alone, whatever grains' --threads (or
+    // the OPENBLAS_NUM_THREADS environment) says: the split of every BLAS call, hence every
+    // bit of the result, is fixed too.
+    const BlasThreads lease(dense_eigen_blas_threads(static_cast<std::size_t>(a.rows())));
     const lapack_int n = static_cast<lapack_int>(a.rows());
     SymmetricEigen out;
     out.values.resize(n);

@@ -10,6 +10,8 @@
 #include <mutex>
 
 #include <dmumps_c.h>
+
+#include "blas_threads.hpp"
 // The C API only: without these, mpi.h from C++ also pulls in the deprecated C++ bindings.
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1
@@ -17,8 +19,6 @@
 
 // MUMPS's dense kernels run on one OpenBLAS thread (when OpenBLAS is the BLAS): the same factors
 // for any machine and thread count, and no BLAS threads competing with the caller's.
-extern "C" __attribute__((weak)) int openblas_get_num_threads();
-extern "C" __attribute__((weak)) void openblas_set_num_threads(int);
 #endif
 
 namespace grains {
@@ -66,17 +66,13 @@ void ensure_mpi() {
 // lower triangle of D + I's pattern in coordinates, analysed once; values refilled at each shift.
 struct ShiftedLdlt::Mumps {
     std::unique_lock<std::mutex> turn{mumps_turn}; // first in, last out: held while MUMPS lives
+    BlasThreads blas{1}; // MUMPS's dense fronts on one BLAS thread, while it lives
     DMUMPS_STRUC_C id{};
     std::vector<MUMPS_INT> irn, jcn;
     std::vector<double> a, rhs;
-    int blas_threads_before = 0;
 
     explicit Mumps(const Eigen::SparseMatrix<double>& pattern) {
         ensure_mpi();
-        if (openblas_get_num_threads && openblas_set_num_threads) {
-            blas_threads_before = openblas_get_num_threads();
-            openblas_set_num_threads(1);
-        }
         id.comm_fortran = static_cast<MUMPS_INT>(MPI_Comm_c2f(MPI_COMM_SELF));
         id.par = 1;
         id.sym = 2;
@@ -105,8 +101,6 @@ struct ShiftedLdlt::Mumps {
     ~Mumps() {
         id.job = -2;
         dmumps_c(&id);
-        if (blas_threads_before > 0)
-            openblas_set_num_threads(blas_threads_before);
     }
 
     void run(int job, const char* what) {

@@ -89,6 +89,31 @@ TEST(CrystallizeConfiguration, HexFloatsRoundTripBitExactly) {
     }
 }
 
+// Saves of many fast parts are not each a rewrite of the whole file (a 400-point sweep spent
+// 80% of its time rewriting its checkpoint, its cost the square of the points): writes take at
+// most about 5% of the run, and flush() writes what is left, so a resume reads every part.
+TEST(CrystallizeCheckpoint, ManyFastSavesAreWrittenInFewWritesAndFlushedWhole) {
+    const std::string dir =
+        (fs::temp_directory_path() / ("grains-ck-many-" + std::to_string(::getpid()))).string();
+    fs::remove_all(dir);
+    const SceneText t = scene_text("crystallize_umbrella.toml");
+    const Scene a = parse_scene(t.text, t.source, {});
+    const CheckpointEntryValidator any = [](std::size_t, const nlohmann::json&, bool) {};
+    constexpr std::size_t n = 2000;
+    {
+        CrystallizeCheckpoint ck({dir, false}, crystallize_fingerprint(a), n, any);
+        const nlohmann::json part = {{"values", std::vector<double>(300, 0.1)}};
+        for (std::size_t i = 0; i < n; ++i)
+            ck.save_finished(i, part);
+        EXPECT_GE(ck.writes(), 1u); // the first save is written at once
+        EXPECT_LT(ck.writes(), n / 10) << "a rewrite per save";
+        ck.flush();
+    }
+    CrystallizeCheckpoint back({dir, true}, crystallize_fingerprint(a), n, any);
+    EXPECT_EQ(back.resumed_finished(), n);
+    fs::remove_all(dir);
+}
+
 TEST(CrystallizeCheckpoint, ResumeRefusesAnotherRunNamingTheKeysThatDiffer) {
     const std::string dir =
         (fs::temp_directory_path() / ("grains-ck-" + std::to_string(::getpid()))).string();

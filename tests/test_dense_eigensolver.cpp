@@ -6,15 +6,19 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <tbb/global_control.h>
 
+#include "blas_threads.hpp"
 #include "dense_eigensolver.hpp"
 #include "helpers.hpp"
 #include "hessian.hpp"
@@ -199,4 +203,44 @@ TEST(DenseEigensolver, SpectrumCommandWritesTheSameModesFor1And2Threads) {
     EXPECT_GT(std::count(csv[0].begin(), csv[0].end(), '\n'), 800);
     EXPECT_EQ(csv[0], csv[1]);
     fs::remove_all(base);
+}
+
+extern "C" __attribute__((weak)) int openblas_get_num_threads();
+
+// BLAS thread leases: leases of one count run side by side, one of another count waits until
+// they end (the count never changes under a running call), one inside another of its thread
+// joins it; the dense solve's count depends on the size alone.
+TEST(BlasThreads, LeasesOfOneCountShareAndAnotherCountWaits) {
+    std::atomic<bool> b_in{false};
+    std::thread b;
+    {
+        const BlasThreads a(1);
+        if (openblas_get_num_threads) {
+            EXPECT_EQ(openblas_get_num_threads(), 1);
+        }
+        // Another lease of 1, on another thread, does not wait for a.
+        std::thread c([] { const BlasThreads same(1); });
+        c.join();
+        // One of 2 waits while a lives.
+        b = std::thread([&] {
+            const BlasThreads other(2);
+            if (openblas_get_num_threads) {
+                EXPECT_EQ(openblas_get_num_threads(), 2);
+            }
+            b_in = true;
+        });
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        EXPECT_FALSE(b_in.load());
+        // Nested on this thread: joins a, whatever count it asks.
+        const BlasThreads nested(2);
+        if (openblas_get_num_threads) {
+            EXPECT_EQ(openblas_get_num_threads(), 1);
+        }
+    }
+    b.join();
+    EXPECT_TRUE(b_in.load());
+    EXPECT_EQ(dense_eigen_blas_threads(60), 1);
+    EXPECT_EQ(dense_eigen_blas_threads(1023), 1);
+    EXPECT_EQ(dense_eigen_blas_threads(1024),
+              static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
 }

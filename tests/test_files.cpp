@@ -246,6 +246,29 @@ TEST(Files, FullDiskAtFirstCsvLeavesNothing) {
     fs::remove_all(out.parent_path());
 }
 
+// A sweep whose checkpoint cannot be written part-way is an output error (exit 4) naming the
+// file and the command that resumes, not points that "failed" (it was: 24 of 40 points failed,
+// exit 1, each with the write error as its reason); the checkpoint written whole is kept.
+TEST(Files, ASweepWhoseCheckpointCannotBeWrittenStopsWithTheOutputError) {
+    const fs::path out = fresh_dir("full_sweep") / "out";
+    const ChildResult r =
+        run_grains({"sweep", "--over", "pressure.target", "--values", "0.01:0.2:40", "--no-plot",
+                    "--threads", "1", "--out", out.string()},
+                   file_size_limit(50 * 1024));
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("grains: error: cannot write " + (out / "sweep_checkpoint.json").string()),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("make room and continue with: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--resume " + out.string()), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("points failed"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out / "sweep.csv"));
+    const nlohmann::json ck = nlohmann::json::parse(read_all(out / "sweep_checkpoint.json"));
+    EXPECT_GE(ck["finished"].size(), 1u);
+    EXPECT_TRUE(temporaries_in(out).empty());
+    fs::remove_all(out.parent_path());
+}
+
 TEST(Files, FullDiskDuringTrajectoryStopsTheRunWithNoPartialTrajectory) {
     const fs::path out = fresh_dir("full_xyz") / "out";
     // 512 frames of about 2.5 kB each; the limit is hit part-way through the run.

@@ -352,14 +352,38 @@ void CrystallizeCheckpoint::save_progress(std::size_t ic, const nlohmann::json& 
     write_locked();
 }
 
-void CrystallizeCheckpoint::keep_files() const {
+void CrystallizeCheckpoint::flush() {
     if (!on())
         return;
+    std::lock_guard<std::mutex> lock(mu_);
+    if (unwritten_)
+        write_locked(true);
+}
+
+CrystallizeCheckpoint::~CrystallizeCheckpoint() {
+    try {
+        flush(); // a command ending by an error keeps what it finished
+    } catch (const std::exception&) {
+    }
+}
+
+void CrystallizeCheckpoint::keep_files() {
+    if (!on())
+        return;
+    flush();
     for (const std::string& f : checkpoint_files())
         keep_output(f);
 }
 
-void CrystallizeCheckpoint::write_locked() {
+void CrystallizeCheckpoint::write_locked(bool now) {
+    unwritten_ = true;
+    const auto t0 = std::chrono::steady_clock::now();
+    // Writing takes at most 5% of the run (and 50 ms besides): a save that would spend more
+    // waits for the run to catch up; a small checkpoint is written at every save.
+    const double elapsed = std::chrono::duration<double>(t0 - start_).count();
+    if (!now && last_write_ != std::chrono::steady_clock::time_point{} &&
+        write_total_seconds_ + write_seconds_ > 0.05 * elapsed + 0.05)
+        return;
     nlohmann::json j;
     j["format"] = format_;
     j["fingerprint"] = fingerprint_;
@@ -377,6 +401,11 @@ void CrystallizeCheckpoint::write_locked() {
     AtomicFile f(write_path_, AtomicFile::Commit::in_place);
     f.write(j.dump() + "\n");
     f.commit();
+    unwritten_ = false;
+    last_write_ = std::chrono::steady_clock::now();
+    write_seconds_ = std::chrono::duration<double>(last_write_ - t0).count();
+    write_total_seconds_ += write_seconds_;
+    ++writes_;
 }
 
 } // namespace grains

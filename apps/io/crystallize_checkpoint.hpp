@@ -1,6 +1,7 @@
 #pragma once
 // The checkpoint of `grains crystallize`: DIR/crystallize_checkpoint.json, rewritten atomically
-// after every finished initial condition and every round of umbrella sampling, holding the
+// after finished initial conditions and rounds of umbrella sampling (as often as 5% of the run
+// allows: see save_finished), holding the
 // finished results and the in-progress rounds' states. `--resume DIR` continues from it and gives
 // what an uninterrupted run gives (every trajectory restarts from a stored configuration the
 // uninterrupted run also restarted from); a checkpoint of another scene or seed is refused.
@@ -64,17 +65,25 @@ class CrystallizeCheckpoint {
     // Wall time the earlier runs of a resumed result spent (until their last save), so that a
     // result's cost counts every run; 0 for a fresh run.
     double earlier_seconds() const { return earlier_seconds_; }
-    // Thread-safe; each rewrites the whole file atomically.
+    // Thread-safe; each rewrites the whole file atomically, at once while the writes have taken
+    // at most 5% of the run (and 50 ms besides): a large checkpoint of fast points (30 MB for
+    // 10000) is rewritten every twenty times its write's length, not after each point (that
+    // cost grew as the square of the points); a save then is written by a later one, by flush()
+    // or by keep_files(). A run killed outright (SIGKILL) loses at most the parts since the last
+    // write; an interrupt flushes first.
     void save_finished(std::size_t ic, const nlohmann::json& result);
     void save_progress(std::size_t ic, const nlohmann::json& state);
+    void flush();
+    std::size_t writes() const { return writes_; } // files written so far (tests)
+    ~CrystallizeCheckpoint();
     // What this rank holds as finished now (read back and saved since), for an interrupt.
     std::map<std::size_t, nlohmann::json> finished_now();
-    // After the run (rank 0): the checkpoint files present are this run's output, kept when the
-    // folder is cleared of other commands' files.
-    void keep_files() const;
+    // After the run (rank 0): the checkpoint, flushed, and the files present are this run's
+    // output, kept when the folder is cleared of other commands' files.
+    void keep_files();
 
   private:
-    void write_locked();
+    void write_locked(bool now = false);
     std::string rank_file(int rank) const;
     std::vector<std::string> checkpoint_files() const; // rank 0's first, those present
     nlohmann::json read_checkpoint(const std::string& dir, const std::string& path,
@@ -88,6 +97,11 @@ class CrystallizeCheckpoint {
     std::map<std::size_t, nlohmann::json> finished_, progress_;
     double earlier_seconds_ = 0.0;
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+    std::chrono::steady_clock::time_point last_write_{}; // epoch: nothing written yet
+    double write_seconds_ = 0.0;                         // what the last write took
+    double write_total_seconds_ = 0.0;                   // what every write took
+    std::size_t writes_ = 0;
+    bool unwritten_ = false;                             // saves since the last write
 };
 
 } // namespace grains

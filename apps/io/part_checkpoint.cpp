@@ -184,8 +184,19 @@ const nlohmann::json* KeptParts::finished(std::size_t i) const {
 }
 
 void KeptParts::save(std::size_t i, const nlohmann::json& result) {
-    if (on())
+    if (!on())
+        return;
+    try {
         ck_->save_finished(i, result);
+    } catch (const OutputError& e) {
+        throw_resumable(e);
+    }
+}
+
+// The checkpoint on disk is the last one written whole: it resumes once there is room.
+void KeptParts::throw_resumable(const OutputError& e) const {
+    throw OutputError(std::string(e.what()) + "; the " + part_ + "s saved before are kept in '" +
+                      dir_ + "': make room and continue with: " + resume_command(dir_));
 }
 
 void KeptParts::arm(const std::string& what, InterruptedSummary summary,
@@ -206,6 +217,10 @@ void KeptParts::arm(const std::string& what, InterruptedSummary summary,
                          : kept_in) +
         " (summary.json says which); continue with: " + resume_command(dir_);
     notice_ = std::make_unique<InterruptNotice>(message, [this, summary](int sig) {
+        try {
+            ck_->flush(); // the parts saved since its last write
+        } catch (const OutputError&) {
+        }
         write_interrupted_summary(dir_, summary(ck_->finished_now()), sig);
     });
 }
@@ -238,8 +253,13 @@ void KeptParts::say_resumed(const std::string& command) const {
 }
 
 void KeptParts::keep_files() const {
-    if (on())
+    if (!on())
+        return;
+    try {
         ck_->keep_files();
+    } catch (const OutputError& e) {
+        throw_resumable(e);
+    }
 }
 
 } // namespace grains

@@ -17,6 +17,7 @@
 
 #include "io/crystallize_checkpoint.hpp"
 #include "io/interrupt_notice.hpp"
+#include "protocols/errors.hpp"
 #include "protocols/scene.hpp"
 
 namespace grains {
@@ -85,6 +86,7 @@ class KeptParts {
     void keep_files() const;
 
   private:
+    [[noreturn]] void throw_resumable(const OutputError& e) const;
     std::string dir_, part_;
     std::size_t n_parts_ = 0, n_counted_ = 0;
     std::unique_ptr<CrystallizeCheckpoint> ck_;

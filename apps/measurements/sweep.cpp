@@ -3,6 +3,7 @@
 #include "protocols/number_text.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -163,19 +164,43 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
         for (std::size_t i = 0; i < costs.size(); ++i)
             if (parts->done(i))
                 costs[i] = 0.0;
+    // A point measured but not saved (the checkpoint cannot be written: a full disk, ulimit -f)
+    // is no failed measurement: the sweep stops there with the output error (exit 4), and the
+    // points not yet started are not run.
+    std::atomic<bool> unsaved{false};
     const std::vector<JobResult> jobs = run_dealt_jobs(
         values.size(), threads, "sweep " + key,
         [&](std::size_t i) {
             if (parts && parts->done)
                 if (const nlohmann::json* r = parts->done(i))
                     return *r;
+            if (unsaved)
+                throw OutputError("not run: an earlier point could not be saved");
             nlohmann::json r = measure(scenes[i], point_sets[i]);
             require_finite(r, key + " = " + std::to_string(values[i]));
-            if (parts && parts->finished)
-                parts->finished(i, r);
+            if (parts && parts->finished) {
+                try {
+                    parts->finished(i, r);
+                } catch (const OutputError&) {
+                    unsaved = true;
+                    throw;
+                }
+            }
             return r;
         },
         progress, 1, costs, parts ? parts->restored : 0);
+    // Every rank holds every job's result: each stops with the first point's output error.
+    for (const JobResult& j : jobs) {
+        if (j.ok())
+            continue;
+        try {
+            std::rethrow_exception(j.error);
+        } catch (const OutputError&) {
+            if (j.message.rfind("not run:", 0) != 0)
+                throw OutputError(j.message);
+        } catch (...) {
+        }
+    }
     std::vector<SweepPoint> pts(values.size());
     for (std::size_t i = 0; i < values.size(); ++i) {
         pts[i].value = values[i];
