@@ -1033,14 +1033,18 @@ TEST(CliEndToEnd, SweepOverTheOffPressureGivesRowsThatDiffer) {
     EXPECT_NE(num(rows[0], "gain_ratio"), num(rows[1], "gain_ratio"));
 }
 
-// A key the measurement does not read: one error naming what it reads, nothing run or written.
+// A key the measurement does not read: one error naming what it reads, nothing run or written;
+// a usage error (64) as the same key's --set is.
 TEST(CliEndToEnd, SweepRefusesAKeyTheMeasurementDoesNotRead) {
     const fs::path d = scratch("sweep_unread");
     const fs::path out = d / "never";
     EXPECT_EQ(run_cli({"sweep", "--measure", "gain", "--over", "vacf.k0_per_n", "--values",
                        "1e-8,1e-6", "--out", out.string()},
                       d / "log"),
-              2);
+              64);
+    EXPECT_EQ(run_cli({"gain", "--set", "vacf.k0_per_n=[1e-8]", "--out", out.string()}, d / "log3"),
+              64)
+        << slurp(d / "log3");
     const std::string log = slurp(d / "log");
     EXPECT_FALSE(fs::exists(out)) << "a refused sweep created its folder";
     EXPECT_NE(log.find("'vacf.k0_per_n'"), std::string::npos) << log;
@@ -1051,7 +1055,7 @@ TEST(CliEndToEnd, SweepRefusesAKeyTheMeasurementDoesNotRead) {
     EXPECT_EQ(run_cli({"sweep", "--over", "drive.amplitude", "--values", "1e-6,2e-6", "--out",
                        out.string()},
                       d / "log2"),
-              2);
+              64);
     EXPECT_FALSE(fs::exists(out));
 }
 

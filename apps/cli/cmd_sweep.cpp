@@ -381,8 +381,14 @@ std::vector<double> say_planned_steps(const MeasurementEntry& m, const std::stri
 } // namespace
 
 int cmd_sweep(const CommonOptions& o, const SweepOptions& w) {
-    // A key the measurement does not read is refused before the output folder is touched.
-    check_sweep_key(find_measurement(w.measure), w.over);
+    // A key the measurement does not read is refused before the output folder is touched; typed
+    // on the command line, a usage error (64), as a --set of a key the command does not read
+    // (a figure scene's figure.over is its scene's error, 2).
+    try {
+        check_sweep_key(find_measurement(w.measure), w.over);
+    } catch (const SceneError& e) {
+        throw UsageError(e.what());
+    }
     check_output(o);
     return run_measurement_sweep(o, w, nlohmann::json::object());
 }
