@@ -610,14 +610,19 @@ def sweep_title(s, data, measured=None, over=None, value=None):
         what += f" ({s['method']})"
     axis = s.get("x_axis") if isinstance(s.get("x_axis"), dict) else {}
     over = over or axis.get("symbol") or s.get("over", "the swept key")
-    values = sorted((value or (lambda v: v))(r["value"]) for r in data
-                    if isinstance(r.get("value"), (int, float)))
-    if len(values) > 1:
-        span = f"{len(values)} points from {_number(values[0])} to {_number(values[-1])}"
-    elif values:
-        span = f"one point at {_number(values[0])}"
-    else:
-        span = "no points"
+    def span_of(vs):
+        if len(vs) > 1:
+            return f"{len(vs)} points from {_number(vs[0])} to {_number(vs[-1])}"
+        return f"one point at {_number(vs[0])}" if vs else "no points"
+    raw = sorted(r["value"] for r in data if isinstance(r.get("value"), (int, float)))
+    values = sorted((value or (lambda v: v))(v) for v in raw)
+    span = span_of(values)
+    # A mapped axis (sigma_on - sigma_off = -control_delta) also says the values as typed: the
+    # sign flip read as a mistake.
+    if value is not None and values != raw and raw:
+        key = s.get("over", "the swept key")
+        span += (f" ({key} = {_number(raw[0])})" if len(raw) == 1 else
+                 f" ({key} from {_number(raw[0])} to {_number(raw[-1])})")
     scene = s.get("scene_source") or ""
     scene = os.path.basename(scene) if scene and not scene.startswith("<") else scene
     sets = [x for x in s.get("sets", []) if isinstance(x, str)]

@@ -728,12 +728,14 @@ def test_control_grain_sweep_draws_dpdr(tmp_path):
     errors = check_figure("sweep (dpdr)", fig, d)
     assert not errors, "\n".join(errors)
     assert "p_{on}" in fig.axes[0].get_ylabel()
-    # Without a figure title, the sweep's own names the points as the x axis does (positive).
+    # Without a figure title, the sweep's own names the points as the x axis does (positive),
+    # and as typed (the sign flip alone read as a mistake).
     j = json.load(open(os.path.join(d, "summary.json")))
     del j["title"]
     write_json(os.path.join(d, "summary.json"), j)
     title = plot.sweep(d).axes[0].get_title()
-    assert "from 1e-07 to 0.1" in title and "-0.1" not in title, title
+    assert "7 points from 1e-07 to 0.1 (pressure.control_delta from -0.1 to -1e-07)" in \
+        " ".join(title.split()), title
     ax = plot.sweep(d).axes[0]
     assert not [t for t in ax.texts if t.get_gid() == "no-contact-lost"]  # the line is drawn
     # No contact lost anywhere (the device at p_on = 0.1): the missing line is explained.
