@@ -2116,13 +2116,16 @@ def switch_sweep(d):
               file=sys.stderr)
     # A loose time (the printed line's "^"): its upper error is over five times it, F1 crossed
     # the threshold again long after, so the point is in effect a lower bound: an arrow up.
+    # Each sits just above its own point (the series' dodge and colour): at the unshifted value
+    # and 1.6 t_s, one read as another point's.
     named = False
-    for key in ("t_s1", "t_s2"):
+    for (key, colour), shift in zip((("t_s1", "C0"), ("t_s2", "C1")), shifts):
         pts = [r for r in data if _ok(r) and r.get(f"{key}_loose") == 1 and
                isinstance(r.get(f"{key}_periods"), float) and r[f"{key}_periods"] > 0]
         if pts:
-            ax.plot([r["value"] for r in pts], [1.6 * r[f"{key}_periods"] for r in pts], "^",
-                    ms=6, mfc="none", mec="0.2", ls="none", gid="loose",
+            ax.plot([shift(r["value"]) if shift else r["value"] for r in pts],
+                    [1.25 * r[f"{key}_periods"] for r in pts], "^", ms=6, mfc="none",
+                    mec=colour, mew=1.2, ls="none", gid=f"loose-{key}",
                     label=None if named else "loose: upper error > 5 $t_s$ (a lower bound)")
             named = True
     if floor and len({f for _, f in floor}) == 1:

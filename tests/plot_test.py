@@ -2022,11 +2022,18 @@ def test_switch_sweep_marks_a_loose_time_as_a_lower_bound(tmp_path):
     d = str(tmp_path)
     make_switch_sweep(d)
     add_columns(os.path.join(d, "sweep.csv"), ["t_s1_loose", "t_s2_loose"],
-                lambda k, r: [1 if k == 0 else 0, 0])
+                lambda k, r: [1 if k == 0 else 0, 1 if k == 1 else 0])
     ax = plot.switch_sweep(d).axes[0]
-    marks = [l for l in ax.get_lines() if l.get_gid() == "loose"]
+    marks = [l for l in ax.get_lines() if l.get_gid() == "loose-t_s1"]
     assert len(marks) == 1 and list(marks[0].get_xdata()) == [1e-3], marks
-    assert marks[0].get_ydata()[0] > 0.1 / 1e-3
+    assert 0.1 / 1e-3 < marks[0].get_ydata()[0] < 1.5 * 0.1 / 1e-3
+    # The off -> on one sits over its own (dodged) point, in its colour, not the on -> off one's.
+    off = [c for c in ax.containers if isinstance(c, ErrorbarContainer)
+           and c.get_label().startswith("off -> on")]
+    x_off = sorted(float(v) for c in off for v in c.lines[0].get_xdata())
+    marks = [l for l in ax.get_lines() if l.get_gid() == "loose-t_s2"]
+    assert len(marks) == 1 and float(marks[0].get_xdata()[0]) == x_off[1] != 3e-3, (marks, x_off)
+    assert marks[0].get_markeredgecolor() == "C1"
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any(t.startswith("loose") and "lower bound" in t for t in texts), texts
 
