@@ -419,10 +419,10 @@ MeasureResult run_switch(const MeasureInput& in) {
             if (level.drift > kSteadyDrift)
                 std::fprintf(
                     stderr,
-                    "grains: warning: switch: the %s state's F1 still drifts by %.2g%% over the "
-                    "last quarter before the switch (more than %.2g%%): its level, "
-                    "the threshold and t_s carry that in their errors\n",
-                    state, 100.0 * level.drift, 100.0 * kSteadyDrift);
+                    "grains: warning: switch (b = %g, omega0 = %g): the %s state's F1 still "
+                    "drifts by %.2g%% over the last quarter before the switch (more than "
+                    "%.2g%%): its level, the threshold and t_s carry that in their errors\n",
+                    b, on.drive.omega, state, 100.0 * level.drift, 100.0 * kSteadyDrift);
     } else {
         for (std::size_t k = 0; k < runs[0].f1.f.size(); ++k) {
             const double tt = runs[0].f1.t_end[k];
