@@ -1162,6 +1162,11 @@ TEST(CliEndToEnd, SweepRefineFindsTheMaximumOfAFineGrid) {
                 fine_max, fine_at);
     EXPECT_LE(best, fine_max * (1.0 + 1e-3));
     EXPECT_GE(best, fine_max * (1.0 - 1e-3));
+    // The result says whose maximum it is: the grid's, within its range (the ratio peaks at
+    // 1038 near omega0 = 4.275, outside it).
+    EXPECT_NE(slurp(d / "log").find("the largest on this grid, drive.omega in [12, 17]"),
+              std::string::npos)
+        << slurp(d / "log");
 }
 
 // The messages a user reads: a changed scene is named with its changes, a frequency above the

@@ -809,6 +809,12 @@ int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                         name.c_str(), r.fm, err_text.c_str(), w.over.c_str(), dg, r.m,
                         location_error, r.points, rwall,
                         r.stopped.empty() ? "" : "; stopped: ", r.stopped.c_str(), details.c_str());
+            // The peak refined is the grid's best point's: one narrower than the grid's spacing
+            // between two other points, or beyond the grid, is not looked for.
+            std::printf("  the largest on this grid, %s in [%s, %s]: a peak narrower than its "
+                        "spacing elsewhere, or outside it, is not searched\n",
+                        w.over.c_str(), number_text(values.front()).c_str(),
+                        number_text(values.back()).c_str());
             // A maximum whose error is not below it, or whose location the data place only
             // beyond the grid, is no measured peak, whatever its digits say.
             const bool unresolved = std::isfinite(sigma) && !(sigma < std::abs(r.fm));
