@@ -157,3 +157,34 @@ TEST(FigureNames, OnlyThePapersFiguresNeverAPath) {
     EXPECT_FALSE(fs::exists(d / "out"));
     fs::remove_all(d);
 }
+
+// A grain pushed into a wall far beyond the grains' own overlaps (an edited file) is said in a
+// note, with the overlaps in summary.json; a packing whose walls press as its grains do is not.
+TEST(NkkInput, AGrainDeepInAWallIsNotedAgainstTheGrainsOwnOverlaps) {
+    const fs::path d = scratch("wall");
+    Configuration c;
+    c.box = Box{4.0, 3.0, true, false}; // walls at y = 0 and 3
+    // Two rows whose grains overlap by 0.01 across the rows (touching along them), the lower
+    // row 0.01 into its wall.
+    const double h = std::sqrt(0.99 * 0.99 - 0.25);
+    for (int i = 0; i < 4; ++i) {
+        c.grains.push_back({"S", 0.5 + i, 0.49, 1.0, 1.0, 0.0, 0});
+        c.grains.push_back({"S", 1.0 * i, 0.49 + h, 1.0, 1.0, 0.0, 0});
+    }
+    write_configuration((d / "rest.xyz").string(), c);
+    ChildRun r =
+        run_limited({"nkk", (d / "rest.xyz").string(), "--out", (d / "out").string()}, d / "log");
+    ASSERT_EQ(r.rc, 0) << r.log;
+    EXPECT_EQ(r.log.find("note:"), std::string::npos) << r.log;
+    auto j = nlohmann::json::parse(test_support::slurp(d / "out" / "summary.json"));
+    EXPECT_NEAR(j["largest_wall_overlap"].get<double>(), 0.01, 1e-9);
+    EXPECT_NEAR(j["largest_neighbour_overlap"].get<double>(), 0.01, 1e-9);
+    c.grains[0].y = 0.2; // 0.3 into the bottom wall, clear of its neighbours
+    write_configuration((d / "deep.xyz").string(), c);
+    r = run_limited({"nkk", (d / "deep.xyz").string()}, d / "log");
+    ASSERT_EQ(r.rc, 0) << r.log;
+    EXPECT_NE(r.log.find("grains: note: grain 0 (from 0) overlaps the bottom wall by 0.3"),
+              std::string::npos)
+        << r.log;
+    fs::remove_all(d);
+}

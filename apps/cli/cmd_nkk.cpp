@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
+#include <utility>
 
 #include "cli/commands.hpp"
 #include "io/configuration_file.hpp"
@@ -88,6 +89,43 @@ int cmd_nkk(const std::string& file, const CommonOptions& o) {
         std::printf("(%zu grain centre%s lay outside the periodic box and %s wrapped into it: the "
                     "same configuration)\n",
                     c.wrapped, c.wrapped == 1 ? "" : "s", c.wrapped == 1 ? "was" : "were");
+    // The largest overlap of a grain with a wall (an edited file: grains moved into a wall).
+    double overlap = 0.0;
+    std::size_t at = 0;
+    const char* wall = "";
+    for (std::size_t i = 0; i < c.size(); ++i) {
+        const ConfiguredGrain& g = c.grains[i];
+        const double r = 0.5 * g.diameter;
+        const std::pair<double, const char*> sides[] = {
+            {c.box.periodic_y ? 0.0 : r - g.y, "bottom"},
+            {c.box.periodic_y ? 0.0 : r - (c.box.Ly - g.y), "top"},
+            {c.box.periodic_x ? 0.0 : r - g.x, "left"},
+            {c.box.periodic_x ? 0.0 : r - (c.box.Lx - g.x), "right"}};
+        for (const auto& [o, side] : sides)
+            if (o > overlap) {
+                overlap = o, at = i, wall = side;
+            }
+    }
+    // Against the grains' own overlaps (Voronoi neighbours): in a packing at rest the walls
+    // press as hard as the grains do, so a wall overlap three times theirs is no packing's.
+    double pair_overlap = 0.0;
+    for (const auto& e : j["edges"]) {
+        const ConfiguredGrain &a = c.grains[e[0].get<std::size_t>()],
+                              &b = c.grains[e[1].get<std::size_t>()];
+        const double dx = c.box.image_dx(a.x - b.x), dy = c.box.image_dy(a.y - b.y);
+        pair_overlap =
+            std::max(pair_overlap, 0.5 * (a.diameter + b.diameter) - std::sqrt(dx * dx + dy * dy));
+    }
+    j["largest_wall_overlap"] = overlap;
+    j["largest_neighbour_overlap"] = pair_overlap;
+    if (overlap > std::max(0.02 * c.grains[at].diameter, 3.0 * pair_overlap))
+        std::fprintf(stderr,
+                     "grains: note: grain %zu (from 0) overlaps the %s wall by %s, %.0f%% of its "
+                     "diameter and more than three times the largest overlap of two neighbours "
+                     "(%s): no packing at rest, whose walls press as its grains do; N_kk counts "
+                     "the grains where the file puts them\n",
+                     at, wall, number_text(overlap).c_str(),
+                     100.0 * overlap / c.grains[at].diameter, number_text(pair_overlap).c_str());
     std::printf("N_kk = %zu, N_kk/N = %.6g (of %zu Voronoi neighbour pairs)\n",
                 j["n_kk"].get<std::size_t>(), j["n_kk_over_n"].get<double>(),
                 j["n_edges"].get<std::size_t>());
