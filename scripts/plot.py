@@ -145,6 +145,14 @@ def wide_positive(values, decades=50):
             max(steps) <= 1.5 * min(steps))
 
 
+def evenly_spaced(values):
+    """Whether the distinct finite values, three or more, lie at one spacing (within 1%): a
+    linear grid a:b:n."""
+    v = sorted({x for x in values if isinstance(x, (int, float)) and math.isfinite(x)})
+    steps = [b - a for a, b in zip(v, v[1:])]
+    return len(v) >= 3 and min(steps) > 0 and max(steps) <= 1.01 * min(steps)
+
+
 def ratio(a, b):
     """a / b, or nan where b is zero or either is not a number (a tiny run's zero gain)."""
     try:
@@ -1083,7 +1091,8 @@ def sweep(d):
         st = style(groups.index(k))
         lab = None
         if named and k not in labelled:
-            lab = f"widest gap above mode {k}" if k is not None else "widest gap"
+            lab = (f"widest gap, above the {k} lowest modes" if k is not None
+                   else "widest gap")
             labelled.add(k)
         xs = [r["value"] for r in run]
         ax.plot(xs, [r["gap_width"] for r in run], "-", ms=4, label=lab, **st)
@@ -1095,8 +1104,10 @@ def sweep(d):
             axs[0][1].fill_between(xs, [r["gap_low"] for r in run], [r["gap_high"] for r in run],
                                    color=st["color"], alpha=0.2, lw=0, label=lab)
         if edges:
+            # Each edge's points marked where they are few; 80 marks drew a staircase.
+            mark = "_" if len(ok) <= 30 else None
             for key, ls in (("gap_low", "--"), ("gap_high", "-")):
-                axs[0][1].plot(xs, [r[key] for r in run], ls=ls, marker="_", ms=6, lw=1,
+                axs[0][1].plot(xs, [r[key] for r in run], ls=ls, marker=mark, ms=6, lw=1,
                                color=st["color"],
                                label=lab if key == "gap_high" and not shaded else None)
     mark_sweep_points(ax, data, lambda r: r["gap_width"])
@@ -1112,8 +1123,11 @@ def sweep(d):
         axs[0][1].set_title("lower edge dashed, upper solid"
                             + ("; shaded: the base point's contact network"
                                if any(_changed(r) for r in data) else ""), fontsize=8)
+    # A grid the user spaced evenly is drawn evenly (0.005:0.4:80 on a log axis crowded its
+    # points where the rows slide); a geometric one, or values spread over decades, on a log axis.
+    logx = wide_positive(x) and not evenly_spaced(x)
     for a in axs[0]:
-        if wide_positive(x):
+        if logx:
             a.set_xscale("log")
         a.set_xlabel(x_label(s))
         legend(a)

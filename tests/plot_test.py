@@ -938,8 +938,32 @@ def test_band_gap_sweep_draws_each_band_as_its_own_line(tmp_path):
     joined = [l for l in fig.axes[0].get_lines() if len(l.get_xdata()) > 1]
     assert len(joined) == 2, "one line per band"
     texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    assert any("above mode 30" in t for t in texts) and any("above mode 50" in t for t in texts)
+    assert any("above the 30 lowest modes" in t for t in texts) and \
+        any("above the 50 lowest modes" in t for t in texts), texts
     assert "edges" in fig.axes[1].get_ylabel()
+
+
+def test_a_band_gap_sweep_on_an_even_grid_is_drawn_on_a_linear_axis(tmp_path):
+    # 0.005:0.4:80 was drawn on a log axis: the points crowded where the rows slide, and the
+    # edges' 80 markers drew a staircase. An even grid is drawn evenly, a geometric one on a log
+    # axis; the edges carry no marks beyond 30 points.
+    d = str(tmp_path)
+    grid = [0.005 + (0.4 - 0.005) * k / 79 for k in range(80)]
+    write_csv(os.path.join(d, "sweep.csv"),
+              ["value", "gap_width", "gap_low", "gap_high", "contacts_changed", "network",
+               "status"],
+              [[p, 8 - 5 * p, 7 - 5 * p, 15 - 10 * p, 0, 0, "ok"] for p in grid])
+    write_json(os.path.join(d, "summary.json"), {"over": "pressure.target", "x_axis": P_AXIS})
+    fig = plot.sweep(d)
+    assert [a.get_xscale() for a in fig.axes] == ["linear", "linear"]
+    assert all(l.get_marker() in (None, "None", "") for l in fig.axes[1].get_lines()
+               if len(l.get_xdata()) > 1)
+    geometric = [0.005 * 1.1 ** k for k in range(47)]
+    write_csv(os.path.join(d, "sweep.csv"),
+              ["value", "gap_width", "gap_low", "gap_high", "contacts_changed", "network",
+               "status"],
+              [[p, 8 - 5 * p, 7 - 5 * p, 15 - 10 * p, 0, 0, "ok"] for p in geometric])
+    assert [a.get_xscale() for a in plot.sweep(d).axes] == ["log", "log"]
 
 
 def test_band_gap_sweep_of_an_older_folder_finds_the_bands_in_spectra_csv(tmp_path):
@@ -1787,7 +1811,7 @@ def test_band_gap_edges_are_shaded_only_on_the_base_network(tmp_path):
     spans = sorted((min(p.vertices[:, 0]), max(p.vertices[:, 0])) for c in shaded
                    for p in c.get_paths())
     assert spans and all(hi < 300 for _, hi in spans), spans
-    assert "shaded: the base point's contact network" in ax.get_title()
+    assert "shaded: the base point's contact network" in " ".join(ax.get_title().split())
 
 
 def test_spectra_of_a_slid_packing_say_so_in_the_label(tmp_path):
