@@ -1109,6 +1109,42 @@ TEST(Files, OnlyFilesGrainsWroteAndNobodyChangedAreReplacedOrRemoved) {
     fs::remove_all(d);
 }
 
+// A result folder copied as `cp -r` copies (new times, the same bytes) is still grains': a
+// resume in the copy writes over its checkpoint and removes nothing as the user's (it kept a
+// sweep_checkpoint.json.yours the user never wrote); a copied file then edited is the user's.
+TEST(Files, ACopiedResultFolderIsStillGrainsAndAnEditedCopyIsTheUsers) {
+    const fs::path root = fresh_dir("copied");
+    const fs::path a = root / "a", b = root / "b";
+    const std::vector<std::string> sweep = {
+        "sweep",         "--over",    "pressure.target", "--values",
+        "0.1,0.05,0.02", "--no-plot", "--threads",       "1"};
+    std::vector<std::string> args = sweep;
+    args.insert(args.end(), {"--out", a.string()});
+    ChildResult r = run_grains(args);
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    fs::create_directories(b);
+    for (const fs::directory_entry& e : fs::directory_iterator(a)) {
+        // A copy of each file's bytes, with a time of its own.
+        const std::string bytes = read_all(e.path());
+        std::ofstream(b / e.path().filename(), std::ios::binary) << bytes;
+    }
+    args = sweep;
+    args.insert(args.end(), {"--resume", b.string()});
+    r = run_grains(args);
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_EQ(r.err.find(".yours"), std::string::npos) << r.err;
+    for (const fs::directory_entry& e : fs::directory_iterator(b))
+        EXPECT_EQ(e.path().string().find(".yours"), std::string::npos) << e.path();
+    EXPECT_TRUE(fs::exists(b / "sweep_checkpoint.json"));
+    // Edited after the copy: the user's, kept aside.
+    { std::ofstream(b / "sweep.csv", std::ios::app) << "my row\n"; }
+    r = run_grains({"spectrum", "--out", b.string(), "--no-plot", "--threads", "1"});
+    ASSERT_EQ(r.exit_code(), 0) << r.err;
+    EXPECT_NE(read_all(b / "sweep.csv").find("my row"), std::string::npos);
+    EXPECT_FALSE(fs::exists(b / "spectra.csv")) << "the copied, unchanged file was grains'";
+    fs::remove_all(root);
+}
+
 // A run killed while it wrote files into place as it went (a crystallisation's trajectories)
 // leaves them on the list before they appear: the next run in the folder removes them as
 // grains', not as the user's.

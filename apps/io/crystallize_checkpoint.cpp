@@ -1,4 +1,5 @@
 #include "io/crystallize_checkpoint.hpp"
+#include "io/content_hash.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -43,21 +44,6 @@ void say_set_aside(const std::string& path, const CheckpointOptions& o) {
                  o.dir.c_str(), c["finished"].size(), o.part.c_str(),
                  c["finished"].size() == 1 ? "" : "s", p.stem().string().c_str(), ".previous.json",
                  o.dir.c_str());
-}
-
-// FNV-1a: a hash that is the same in every build (std::hash need not be).
-std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ull) {
-    for (unsigned char ch : s) {
-        h ^= ch;
-        h *= 1099511628211ull;
-    }
-    return h;
-}
-
-std::string hex64(std::uint64_t h) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-    return buf;
 }
 
 // "key = value" of every leaf of a resolved scene, by dotted key.

@@ -2,11 +2,13 @@
 
 #include <cstdio>
 #include <fstream>
+#include <string_view>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
+#include "io/content_hash.hpp"
 #include "io/output.hpp"
 #include "parallel/partition.hpp"
 
@@ -32,6 +34,24 @@ FileStamp stamp_of(const fs::path& p) {
 
 bool same_stamp(const FileStamp& a, const FileStamp& b) {
     return a.known && b.known && a.size == b.size && a.mtime_ns == b.mtime_ns;
+}
+
+// Files above this are judged by their stamps alone: a trajectory of gigabytes is not read back
+// at every run's end.
+constexpr std::uintmax_t kHashedBytes = std::uintmax_t{64} << 20;
+
+// The content's FNV-1a, or "" where the file is too large or cannot be read.
+std::string content_hash(const fs::path& p, std::uintmax_t size) {
+    if (size > kHashedBytes)
+        return "";
+    std::ifstream in(p, std::ios::binary);
+    std::uint64_t h = kFnvOffset;
+    std::string buf(1 << 16, '\0');
+    while (in) {
+        in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+        h = fnv1a(std::string_view(buf.data(), static_cast<std::size_t>(in.gcount())), h);
+    }
+    return in.eof() ? hex64(h) : "";
 }
 
 // The files of DIR that grains put there and nobody changed since: its list, less the files
@@ -62,15 +82,26 @@ FolderManifest read_manifest(const fs::path& dir, bool held_grains_result) {
                 m.files[name] = FileStamp{};
                 continue;
             }
-            if (!it->is_array() || it->size() != 2 || !(*it)[0].is_number_unsigned() ||
-                !(*it)[1].is_number_integer())
+            if (!it->is_array() || (it->size() != 2 && it->size() != 3) ||
+                !(*it)[0].is_number_unsigned() || !(*it)[1].is_number_integer() ||
+                (it->size() == 3 && !(*it)[2].is_string()))
                 continue;
             FileStamp was;
             was.known = true;
             was.size = (*it)[0].get<std::uintmax_t>();
             was.mtime_ns = (*it)[1].get<long long>();
-            if (same_stamp(was, now))
+            if (it->size() == 3)
+                was.hash = (*it)[2].get<std::string>();
+            if (same_stamp(was, now)) {
                 m.files[name] = now;
+                m.files[name].hash = was.hash;
+            } else if (!was.hash.empty() && was.size == now.size &&
+                       content_hash(dir / name, now.size) == was.hash) {
+                // Copied: another time, the same bytes. Listed again with its new time.
+                m.files[name] = now;
+                m.files[name].hash = was.hash;
+                m.touched = true;
+            }
         }
         return m;
     }
@@ -92,7 +123,16 @@ void settle(FolderManifest& m, const fs::path& dir, bool pictures_pending) {
             it = m.files.erase(it);
             continue;
         }
-        it->second = pictures_pending && is_figure_file(it->first) ? FileStamp{} : now;
+        if (pictures_pending && is_figure_file(it->first)) {
+            it->second = FileStamp{};
+        } else {
+            // The hash kept where the file is as it was listed; read again where it changed.
+            const bool same = same_stamp(it->second, now) && !it->second.hash.empty();
+            const std::string hash =
+                same ? it->second.hash : content_hash(dir / it->first, now.size);
+            it->second = now;
+            it->second.hash = hash;
+        }
         ++it;
     }
 }
@@ -102,12 +142,15 @@ void write_manifest(const fs::path& dir, const FolderManifest& m) {
         return;
     nlohmann::json files = nlohmann::json::object();
     for (const auto& [name, st] : m.files)
-        files[name] = st.known ? nlohmann::json::array({st.size, st.mtime_ns}) : nlohmann::json();
+        files[name] = !st.known         ? nlohmann::json()
+                      : st.hash.empty() ? nlohmann::json::array({st.size, st.mtime_ns})
+                                        : nlohmann::json::array({st.size, st.mtime_ns, st.hash});
     const nlohmann::json j = {
         {"format", kManifestFormat},
-        {"about", "the files grains wrote here, each with its size and modification time in ns "
-                  "(null: being written): a later run replaces or removes only these, and only "
-                  "while unchanged"},
+        {"about", "the files grains wrote here, each with its size, modification time in ns "
+                  "and (up to 64 MiB) content hash (null: being written): a later run replaces "
+                  "or removes only these, and only while unchanged (a copy with another time "
+                  "and the same content is unchanged)"},
         {"files", std::move(files)}};
     const fs::path tmp =
         dir / (std::string(temp_prefix()) + std::to_string(::getpid()) + "-list-" + kManifestName);

@@ -1,7 +1,9 @@
 #pragma once
 // Which files of a folder are grains': the list DIR/.grains-files of the files grains put there,
-// each with the size and modification time it left them at. Only a listed file that nobody has
-// changed since is replaced or removed by a later run; any other file is the user's.
+// each with the size and modification time it left them at, and (up to 64 MiB) a hash of its
+// content. Only a listed file that nobody has changed since is replaced or removed by a later
+// run; any other file is the user's. A file whose time changed but whose content is the same (a
+// folder copied with `cp -r` or `rsync` without -t) is unchanged.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -15,6 +17,7 @@ struct FileStamp {
     bool known = false; // false: trusted by name (a run still writing it, or killed while it was)
     std::uintmax_t size = 0;
     long long mtime_ns = 0;
+    std::string hash; // FNV-1a of the content (content_hash.hpp); empty: not kept (too large)
 };
 
 struct FolderManifest {
