@@ -1045,6 +1045,13 @@ TEST(CliEndToEnd, SweepRefusesAKeyTheMeasurementDoesNotRead) {
     EXPECT_EQ(run_cli({"gain", "--set", "vacf.k0_per_n=[1e-8]", "--out", out.string()}, d / "log3"),
               64)
         << slurp(d / "log3");
+    // A key that does not exist, typed on the command line: 64 too, with the nearest key.
+    EXPECT_EQ(run_cli({"gain", "--set", "drive.omgea=3", "--out", out.string()}, d / "log4"), 64);
+    EXPECT_NE(slurp(d / "log4")
+                  .find("--set drive.omgea=3: unknown key 'drive.omgea'; did you "
+                        "mean 'drive.omega'?"),
+              std::string::npos)
+        << slurp(d / "log4");
     const std::string log = slurp(d / "log");
     EXPECT_FALSE(fs::exists(out)) << "a refused sweep created its folder";
     EXPECT_NE(log.find("'vacf.k0_per_n'"), std::string::npos) << log;
@@ -1289,14 +1296,14 @@ TEST(CliEndToEnd, ASetTheMeasurementDoesNotReadIsRefused) {
             EXPECT_NE(text.find(s), std::string::npos) << what << text;
         EXPECT_FALSE(fs::exists(out)) << what << "wrote its folder";
     }
-    // Keys it does read, and a key outside the schema (the scene names the nearest) still pass
-    // to the scene.
+    // Keys it does read pass to the scene; a key outside the schema is the command line's
+    // mistake too (64), with the nearest key.
     EXPECT_EQ(run_cli({"gain", "--method", "linear", "--set", "drive.omega=14.5", "--set",
                        "dynamics.damping=1e-3"},
                       d / "log"),
               0)
         << slurp(d / "log");
-    EXPECT_EQ(run_cli({"gain", "--set", "gain.metod=md"}, d / "log"), 2) << slurp(d / "log");
+    EXPECT_EQ(run_cli({"gain", "--set", "gain.metod=md"}, d / "log"), 64) << slurp(d / "log");
     EXPECT_NE(slurp(d / "log").find("gain.method"), std::string::npos) << slurp(d / "log");
     // A scene file may hold tables the command does not read.
     std::ofstream(d / "scene.toml") << slurp(fs::path(GRAINS_SOURCE_DIR) / "scenes/device.toml")

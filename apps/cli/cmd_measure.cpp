@@ -47,6 +47,14 @@ std::vector<std::string> keys_set_by(const std::string& kv) {
     return {};
 }
 
+std::string unknown_set_error(const CommonOptions& o) {
+    for (const std::string& kv : o.sets)
+        for (const std::string& key : keys_set_by(kv))
+            if (!find_schema_key(key))
+                return "--set " + kv + ": unknown key '" + key + "'" + nearest_keys(key);
+    return "";
+}
+
 std::string unread_set_error(const MeasurementEntry& m, const CommonOptions& o,
                              const std::string& command) {
     for (const std::string& kv : o.sets)

@@ -77,6 +77,10 @@ int run_measurement(const CommonOptions& o, const std::string& name,
                     const nlohmann::json& extra = nlohmann::json::object());
 int run_measurement_sweep(const CommonOptions& o, const SweepOptions& w,
                           const nlohmann::json& extra);
+// The first --set of a key that is not in the schema, as one line with the nearest keys, or ""
+// when every key is one: a command-line mistake (exit 64), as a known key the command does not
+// read is. A scene file's unknown key stays the scene's error (exit 2).
+std::string unknown_set_error(const CommonOptions& o);
 
 // The dotted scene keys one --set KEY=VALUE sets: KEY, or the leaves of an inline table
 // ("gain={method=\"md\"}": gain.method); none when it is not KEY=VALUE.

@@ -631,6 +631,9 @@ int run_grains(int argc, char** argv, std::string& error) {
         return grains::kExitUsage;
     }
     try {
+        error = grains::unknown_set_error(o);
+        if (!error.empty())
+            return grains::kExitUsage;
         if (info->parsed())
             return timed(grains::cmd_info(o));
         if (run->parsed())
