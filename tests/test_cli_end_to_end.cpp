@@ -414,6 +414,15 @@ TEST(CliEndToEnd, ASwitchSweepPrintsItsTableNotEachPointsLine) {
     const std::string log = slurp(d / "log");
     EXPECT_EQ(log.find("switch (b = "), std::string::npos) << log;
     EXPECT_NE(log.find("dynamics.damping F1_on"), std::string::npos) << log;
+    // Its unresolved times are counted in one warning, as the rows' res1 / res2 = 0 say.
+    std::size_t zeros = 0;
+    for (const auto& row : read_sweep(d / "o" / "sweep.csv"))
+        for (const char* k : {"t_s1_resolved", "t_s2_resolved"})
+            zeros += row.at(k) == "0" ? 1 : 0;
+    const std::string warn = "grains: warning: " + std::to_string(zeros) +
+                             " of 4 switching "
+                             "times are not resolved";
+    EXPECT_EQ(zeros > 0, log.find(warn) != std::string::npos) << zeros << "\n" << log;
     fs::remove_all(d);
 }
 

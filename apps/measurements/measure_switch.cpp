@@ -560,6 +560,34 @@ MeasurementEntry switch_measurement() {
     s.summary_fields = [](const Scene& base) {
         return nlohmann::json{{"scene_source", base.source}};
     };
+    // Unresolved times, on stderr too: a row's 0 under res1 / res2 is easy to read past, and
+    // a fit of t_s against b through them fits the windows, not the switch.
+    s.finish = [](const std::string& over, const std::vector<nlohmann::json>& pts) {
+        std::size_t times = 0, unresolved = 0;
+        std::string at;
+        for (const nlohmann::json& r : pts) {
+            bool any = false;
+            for (const char* k : {"t_s1", "t_s2"}) {
+                const std::string key = std::string(k) + "_resolved";
+                if (!r.contains(key) || !r[key].is_boolean())
+                    continue; // no time here (nothing switches, b = 0)
+                ++times;
+                if (!r[key].get<bool>()) {
+                    ++unresolved;
+                    any = true;
+                }
+            }
+            if (any)
+                at += (at.empty() ? "" : ", ") + number_text(r.value("value", std::nan("")));
+        }
+        if (unresolved > 0)
+            std::fprintf(stderr,
+                         "grains: warning: %zu of %zu switching times are not resolved (the time "
+                         "less its lower error is below the windows' W + h) at %s = %s: their "
+                         "rows say res1 / res2 = 0 and the plot draws them faded; they bound "
+                         "nothing below W + h\n",
+                         unresolved, times, over.c_str(), at.c_str());
+    };
     s.note = [](const nlohmann::json& r) {
         if (!r.value("switching_times_defined", true))
             return "  [no switching times: " +
