@@ -658,7 +658,8 @@ def _write(fig, d, name, fmt):
             os.remove(tmp)
         raise
     _list_as_grains(d, name)
-    print(f"plot: wrote {out}")
+    if not os.environ.get("GRAINS_QUIET"):  # grains --quiet: progress left out, notes kept
+        print(f"plot: wrote {out}")
 
 
 def _list_as_grains(d, name):

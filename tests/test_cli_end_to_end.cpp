@@ -222,6 +222,19 @@ TEST(CliEndToEnd, QuietDropsTheProgressAndKeepsTheWarnings) {
     }
     EXPECT_EQ(without_timing_columns(slurp(d / "q" / "sweep.csv")),
               without_timing_columns(slurp(d / "v" / "sweep.csv")));
+    // The plot script's "plot: wrote" lines are progress too; the figure is drawn all the same.
+    for (const char* quiet : {"--quiet", ""}) {
+        std::vector<std::string> args = {"spectrum", "--out",
+                                         (d / (*quiet ? "sq" : "sv")).string()};
+        if (*quiet)
+            args.push_back(quiet);
+        ASSERT_EQ(run_cli(args, d / "log3"), 0) << slurp(d / "log3");
+        const std::string log = slurp(d / "log3");
+        if (log.find("no figure drawn") != std::string::npos)
+            continue; // no matplotlib here
+        EXPECT_EQ(log.find("plot: wrote") == std::string::npos, *quiet != 0) << log;
+        EXPECT_TRUE(fs::exists(d / (*quiet ? "sq" : "sv") / "spectrum.png"));
+    }
     fs::remove_all(d);
 }
 

@@ -1,6 +1,7 @@
 #include "io/output.hpp"
 #include "parallel/run_timing.hpp"
 #include "protocols/number_text.hpp"
+#include "protocols/progress_shown.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -289,6 +290,9 @@ void draw_plot(const std::string& kind, const std::string& dir) {
     for (const char* var : {"OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"})
         if (std::getenv(var) == nullptr)
             env_text.push_back(std::string(var) + "=1");
+    // --quiet: the script leaves out its "plot: wrote" lines too (its notes stay).
+    if (!progress_shown())
+        env_text.emplace_back("GRAINS_QUIET=1");
     std::vector<char*> env;
     for (std::string& e : env_text)
         env.push_back(e.data());
