@@ -132,17 +132,20 @@ def log_scale(ax, which, **kw):
 
 
 def wide_positive(values, decades=50):
-    """The sweeps' rule for a log x axis: values (finite numbers) all positive that span more
-    than `decades` times, or at least 10 times spaced about evenly in log (1e-3, 1e-2, 1e-1 or
-    0.01, 0.02, 0.05, 0.1: bunched at one end of a linear axis). False for none."""
+    """The sweeps' rule for a log x axis, the axis following the grid: values (finite numbers)
+    all positive, at least 10 times apart and spaced about evenly in log (1e-3, 1e-2, 1e-1 or
+    0.01, 0.02, 0.05, 0.1: bunched at one end of a linear axis), or spanning more than `decades`
+    times unless evenly spaced (a grid a:b:n is drawn evenly: 0.005:0.4:80 on a log axis crowded
+    its points at the top). False for none."""
     v = sorted({x for x in values if isinstance(x, (int, float)) and math.isfinite(x)})
     if not v or v[0] <= 0:
         return False
-    if v[-1] / v[0] > decades:
+    # Even in log: each step's log within 1.5 times of the others' (a fine linear grid's ratios,
+    # 1.0475 down to 1.0024 over 1:20:401, are all near 1, but their logs differ 19 times).
+    logs = [math.log(b / a) for a, b in zip(v, v[1:])]
+    if len(v) >= 3 and v[-1] / v[0] >= 10 and max(logs) <= 1.5 * min(logs):
         return True
-    steps = [b / a for a, b in zip(v, v[1:])]
-    return (len(v) >= 3 and v[-1] / v[0] >= 10 and
-            max(steps) <= 1.5 * min(steps))
+    return v[-1] / v[0] > decades and not evenly_spaced(v)
 
 
 def evenly_spaced(values):
@@ -1124,9 +1127,7 @@ def sweep(d):
         axs[0][1].set_title("lower edge dashed, upper solid"
                             + ("; shaded: the base point's contact network"
                                if any(_changed(r) for r in data) else ""), fontsize=8)
-    # A grid the user spaced evenly is drawn evenly (0.005:0.4:80 on a log axis crowded its
-    # points where the rows slide); a geometric one, or values spread over decades, on a log axis.
-    logx = wide_positive(x) and not evenly_spaced(x)
+    logx = wide_positive(x)
     for a in axs[0]:
         if logx:
             a.set_xscale("log")
@@ -1291,14 +1292,21 @@ def gain_sweep(d, figure=None):
         # Each state's pressure: one value for the whole sweep, or the swept one.
         v = {float(f"{r[key]:.6g}") for r in ok if isinstance(r.get(key), float)}
         return f" (p = {v.pop():.3g} {PRESSURE})" if len(v) == 1 else (" (p swept)" if v else "")
+    # A marker per point where they can be told apart; past 200 (a 2000-point scan drew bands
+    # of markers that hid its narrow peaks) lines alone, and the reference a dotted line.
+    dense = len(ok) > 200
+    if dense and bars:
+        bars = {"capsize": 0, "elinewidth": 0.6}
     draw_runs(ax, data, lambda r: r["gain"], None if linear else lambda r: r["error_estimate"],
-              "o-", ms=4, label=("on" + at_pressure("pressure") + ", " + label) if off else label,
+              "-" if dense else "o-", ms=4,
+              label=("on" + at_pressure("pressure") + ", " + label) if off else label,
               color="C0", skip=undetermined, **bars)
     if off:
         draw_runs(ax, data, lambda r: r["off_gain"],
-                  None if linear else lambda r: r["off_error_estimate"], "s-", ms=4,
-                  label="off" + at_pressure("off_pressure") + ", " + label, color="C1",
+                  None if linear else lambda r: r["off_error_estimate"], "-" if dense else "s-",
+                  ms=4, label="off" + at_pressure("off_pressure") + ", " + label, color="C1",
                   skip=lambda r: undetermined(r, "off_determined"), **bars)
+    reference = {"fmt": ":", "color": "k", "lw": 0.9, "zorder": 5} if dense else LINEAR_CROSSES
     # The linear-response reference only where the sweep has it (a positive number).
     if s.get("method", "md") != "linear" and any(
             isinstance(r.get("gain_linear"), float) and r["gain_linear"] > 0 for r in ok):
@@ -1321,11 +1329,13 @@ def gain_sweep(d, figure=None):
         else:
             differs = (f" (+; MD differs from it by at most {100 * max(on_apart):.2g}%{some})"
                        if on_apart else " (+)")
+        if dense:
+            differs = differs.replace("(+", "(dotted")
         draw_runs(ax, data, lambda r: r["gain_linear"], label="linear response" + differs,
-                  **LINEAR_CROSSES)
+                  **reference)
         if off_apart:
             draw_runs(ax, data, lambda r: r["off_gain_linear"], label="_linear response, off",
-                      **LINEAR_CROSSES)
+                      **reference)
     mark_undetermined(ax, data, lambda r: r["gain"], color="C0")
     if off:
         mark_undetermined(ax, data, lambda r: r["off_gain"], "off_determined", "C1")

@@ -2249,3 +2249,39 @@ def test_gain_curves_over_the_amplitude_mark_each_curves_a0_star(tmp_path):
     assert sorted(l.get_xdata()[0] for l in lines) == [3e-9, 3e-8], lines
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert sum(t.startswith("$A_0^*$ of each curve") for t in texts) == 1, texts
+
+
+def test_the_x_axis_follows_the_grid(tmp_path):
+    # A log axis for a geometric grid, a linear one for an even grid: 1:20:401 was drawn on a
+    # log axis (its ratios are all near 1) while 3:19 was not; an even grid over more than 50
+    # times stays linear too, and values spread over decades unevenly go on a log axis.
+    even = lambda a, b, n: [a + (b - a) * k / (n - 1) for k in range(n)]  # noqa: E731
+    assert not plot.wide_positive(even(1, 20, 401))
+    assert not plot.wide_positive(even(3, 19, 33))
+    assert not plot.wide_positive(even(0.005, 0.4, 80))
+    assert plot.wide_positive([1e-3 * 10 ** (k / 4) for k in range(13)])
+    assert plot.wide_positive([1e-6, 1e-5, 3e-3, 0.2, 1.0])
+    assert not plot.wide_positive([0.0, 1.0, 2.0])
+
+
+def test_a_dense_gain_sweep_draws_lines_without_markers(tmp_path):
+    # 2000 points drew a band of markers that hid the narrow peaks: past 200 points the curves
+    # are lines and the linear reference a dotted line, named so.
+    d = str(tmp_path)
+    xs = [14.0 + k * 1e-3 for k in range(400)]
+    write_csv(os.path.join(d, "sweep.csv"),
+              ["value", "pressure", "gain", "error_estimate", "gain_linear", "contacts_changed",
+               "network", "status"],
+              sweep_rows(xs, [lambda x: 0.1, lambda x: 2.0 / (1 + (x - 14.2) ** 2),
+                              lambda x: 1e-3, lambda x: 2.0 / (1 + (x - 14.2) ** 2)]))
+    write_json(os.path.join(d, "summary.json"),
+               {"over": "drive.omega", "x_axis": OMEGA_AXIS, "method": "md"})
+    fig = plot.gain_sweep(d)
+    errors = check_figure("gain_sweep", fig, d)
+    assert not errors, "\n".join(errors)
+    ax = fig.axes[0]
+    long = [l for l in ax.get_lines() if len(l.get_xdata()) >= 400]
+    assert long and all(l.get_marker() in (None, "None", "") for l in long), \
+        [l.get_marker() for l in long]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("linear response (dotted") for t in texts), texts
