@@ -112,6 +112,22 @@ TEST(CrystallizeCheckpoint, ManyFastSavesAreWrittenInFewWritesAndFlushedWhole) {
     CrystallizeCheckpoint back({dir, true}, crystallize_fingerprint(a), n, any);
     EXPECT_EQ(back.resumed_finished(), n);
     fs::remove_all(dir);
+    // An interrupt's summary lists what the file holds, and from then on each save is written
+    // at once: the file never holds fewer parts than a summary says.
+    {
+        CrystallizeCheckpoint ck({dir, false}, crystallize_fingerprint(a), n, any);
+        const nlohmann::json part = {{"values", std::vector<double>(300, 0.1)}};
+        for (std::size_t i = 0; i < n / 2; ++i)
+            ck.save_finished(i, part);
+        const auto listed = ck.finished_on_disk();
+        EXPECT_EQ(listed.size(), n / 2);
+        const std::size_t before = ck.writes();
+        for (std::size_t i = n / 2; i < n / 2 + 5; ++i)
+            ck.save_finished(i, part);
+        EXPECT_EQ(ck.writes(), before + 5);
+        EXPECT_EQ(ck.written_finished(), n / 2 + 5);
+    }
+    fs::remove_all(dir);
 }
 
 TEST(CrystallizeCheckpoint, ResumeRefusesAnotherRunNamingTheKeysThatDiffer) {

@@ -259,6 +259,7 @@ TEST(Files, ASweepWhoseCheckpointCannotBeWrittenStopsWithTheOutputError) {
     EXPECT_NE(r.err.find("grains: error: cannot write " + (out / "sweep_checkpoint.json").string()),
               std::string::npos)
         << r.err;
+    EXPECT_NE(r.err.find("written before are kept in"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("make room and continue with: "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("--resume " + out.string()), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find("points failed"), std::string::npos) << r.err;
@@ -266,6 +267,22 @@ TEST(Files, ASweepWhoseCheckpointCannotBeWrittenStopsWithTheOutputError) {
     const nlohmann::json ck = nlohmann::json::parse(read_all(out / "sweep_checkpoint.json"));
     EXPECT_GE(ck["finished"].size(), 1u);
     EXPECT_TRUE(temporaries_in(out).empty());
+    fs::remove_all(out.parent_path());
+}
+
+// A figure whose curve cannot be saved is the command's output error too, not a curve "refused"
+// (exit 1).
+TEST(Files, AFigureWhoseCurveCannotBeSavedStopsWithTheOutputError) {
+    const fs::path out = fresh_dir("full_figure") / "out";
+    const ChildResult r = run_grains(
+        {"figure", "EigenFreq_2", "--no-plot", "--threads", "1", "--out", out.string()},
+        file_size_limit(12000)); // the empty checkpoint (3 kB) and a curve or so (5 kB each)
+    EXPECT_EQ(r.exit_code(), 4) << r.err;
+    EXPECT_NE(r.err.find("cannot write " + (out / "figure_checkpoint.json").string()),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("written before are kept in"), std::string::npos) << r.err;
+    EXPECT_EQ(r.out.find("refused"), std::string::npos) << r.out;
     fs::remove_all(out.parent_path());
 }
 

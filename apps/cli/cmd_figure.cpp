@@ -68,6 +68,7 @@ int figure_spectra(const CommonOptions& o, const SceneText& t, const Scene& base
             return part;
         },
         true, 1, {}, kept->resumed());
+    rethrow_first_output_error(jobs); // a curve not saved: the command's output error
     kept->disarm();
     std::vector<std::vector<double>> omega(vars.size());
     nlohmann::json summary;

@@ -48,9 +48,16 @@ std::vector<std::string> keys_set_by(const std::string& kv) {
 }
 
 std::string unknown_set_error(const CommonOptions& o) {
+    // A table's name (`--set gain=1`) is known: the scene says what it must be.
+    const auto is_table = [](const std::string& key) {
+        for (const SchemaKey& k : scene_schema())
+            if (std::string_view(k.key).starts_with(key + "."))
+                return true;
+        return false;
+    };
     for (const std::string& kv : o.sets)
         for (const std::string& key : keys_set_by(kv))
-            if (!find_schema_key(key))
+            if (!find_schema_key(key) && !is_table(key))
                 return "--set " + kv + ": unknown key '" + key + "'" + nearest_keys(key);
     return "";
 }

@@ -330,6 +330,22 @@ std::map<std::size_t, nlohmann::json> CrystallizeCheckpoint::finished_now() {
     return all;
 }
 
+std::map<std::size_t, nlohmann::json> CrystallizeCheckpoint::finished_on_disk() {
+    std::lock_guard<std::mutex> lock(mu_);
+    immediate_ = true; // from now on each save is written at once: the file keeps up
+    if (on() && unwritten_) {
+        try {
+            write_locked(true);
+        } catch (const OutputError&) {
+            // What the last whole write holds is what a resume finds.
+        }
+    }
+    std::map<std::size_t, nlohmann::json> all;
+    for (const std::size_t i : written_)
+        all[i] = finished_.at(i);
+    return all;
+}
+
 void CrystallizeCheckpoint::save_progress(std::size_t ic, const nlohmann::json& state) {
     if (!on())
         return;
@@ -363,6 +379,7 @@ void CrystallizeCheckpoint::keep_files() {
 
 void CrystallizeCheckpoint::write_locked(bool now) {
     unwritten_ = true;
+    now = now || immediate_;
     const auto t0 = std::chrono::steady_clock::now();
     // Writing takes at most 5% of the run (and 50 ms besides): a save that would spend more
     // waits for the run to catch up; a small checkpoint is written at every save.
@@ -392,6 +409,9 @@ void CrystallizeCheckpoint::write_locked(bool now) {
     write_seconds_ = std::chrono::duration<double>(last_write_ - t0).count();
     write_total_seconds_ += write_seconds_;
     ++writes_;
+    written_.clear();
+    for (const auto& [ic, r] : finished_)
+        written_.push_back(ic);
 }
 
 } // namespace grains

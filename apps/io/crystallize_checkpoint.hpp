@@ -76,8 +76,17 @@ class CrystallizeCheckpoint {
     void flush();
     std::size_t writes() const { return writes_; } // files written so far (tests)
     ~CrystallizeCheckpoint();
-    // What this rank holds as finished now (read back and saved since), for an interrupt.
+    // What this rank holds as finished now (read back and saved since).
     std::map<std::size_t, nlohmann::json> finished_now();
+    // For an interrupt: the saves not yet written are written, every later save is written at
+    // once, and what the file holds is returned (a failed write: what the last whole one holds),
+    // so a summary never lists a part a resume would not find.
+    std::map<std::size_t, nlohmann::json> finished_on_disk();
+    // The finished parts the last whole write holds.
+    std::size_t written_finished() {
+        std::lock_guard<std::mutex> lock(mu_);
+        return written_.size();
+    }
     // After the run (rank 0): the checkpoint, flushed, and the files present are this run's
     // output, kept when the folder is cleared of other commands' files.
     void keep_files();
@@ -101,7 +110,9 @@ class CrystallizeCheckpoint {
     double write_seconds_ = 0.0;                         // what the last write took
     double write_total_seconds_ = 0.0;                   // what every write took
     std::size_t writes_ = 0;
-    bool unwritten_ = false;                             // saves since the last write
+    std::vector<std::size_t> written_; // the finished parts of the last whole write
+    bool immediate_ = false;           // an interrupt began: every save is written at once
+    bool unwritten_ = false;           // saves since the last write
 };
 
 } // namespace grains

@@ -195,8 +195,22 @@ void KeptParts::save(std::size_t i, const nlohmann::json& result) {
 
 // The checkpoint on disk is the last one written whole: it resumes once there is room.
 void KeptParts::throw_resumable(const OutputError& e) const {
-    throw OutputError(std::string(e.what()) + "; the " + part_ + "s saved before are kept in '" +
-                      dir_ + "': make room and continue with: " + resume_command(dir_));
+    const std::size_t n = ck_->written_finished();
+    throw OutputError(std::string(e.what()) + "; the " + std::to_string(n) + " " + part_ +
+                      (n == 1 ? "" : "s") + " written before are kept in '" + dir_ +
+                      "': make room and continue with: " + resume_command(dir_));
+}
+
+void KeptParts::disarm() {
+    notice_.reset();
+    if (!on())
+        return;
+    // A signal from here on takes its default action: what is saved goes to the file first.
+    try {
+        ck_->flush();
+    } catch (const OutputError& e) {
+        throw_resumable(e);
+    }
 }
 
 void KeptParts::arm(const std::string& what, InterruptedSummary summary,
@@ -217,11 +231,7 @@ void KeptParts::arm(const std::string& what, InterruptedSummary summary,
                          : kept_in) +
         " (summary.json says which); continue with: " + resume_command(dir_);
     notice_ = std::make_unique<InterruptNotice>(message, [this, summary](int sig) {
-        try {
-            ck_->flush(); // the parts saved since its last write
-        } catch (const OutputError&) {
-        }
-        write_interrupted_summary(dir_, summary(ck_->finished_now()), sig);
+        write_interrupted_summary(dir_, summary(ck_->finished_on_disk()), sig);
     });
 }
 

@@ -81,7 +81,8 @@ class KeptParts {
                                      PartEntry entry = nullptr);
     // On a resume, "COMMAND: resuming DIR: K of N PARTs finished" on stderr (rank 0).
     void say_resumed(const std::string& command) const;
-    void disarm() { notice_.reset(); }
+    // Ends the interrupt's notice, the checkpoint flushed (an OutputError says how to resume).
+    void disarm();
     // After the run: the checkpoint files are this run's output, kept beside its results.
     void keep_files() const;
 

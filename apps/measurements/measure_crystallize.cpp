@@ -274,12 +274,9 @@ MeasureResult run_crystallize(const MeasureInput& in) {
         notice.emplace("interrupted: " + kept +
                            " (summary.json says which); continue with: " + resume_command(dir),
                        [&ck, dir, n_ics](int sig) {
-                           try {
-                               ck.flush(); // what was saved since its last write
-                           } catch (const OutputError&) {
-                           }
                            write_interrupted_summary(
-                               dir, interrupted_crystallize_summary(ck.finished_now(), n_ics), sig);
+                               dir, interrupted_crystallize_summary(ck.finished_on_disk(), n_ics),
+                               sig);
                        });
     }
     if (ck.resumed_finished() > 0 && in.progress && partition::is_root())

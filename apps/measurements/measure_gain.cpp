@@ -21,6 +21,7 @@
 #include "measurements/measure.hpp"
 #include "measurements/measurements.hpp"
 #include "parallel/parallel_jobs.hpp"
+#include "parallel/partition.hpp"
 #include "parallel/progress.hpp"
 #include "parallel/run_timing.hpp"
 #include "protocols/driven_gain.hpp"
@@ -515,7 +516,7 @@ MeasurementEntry gain_measurement() {
                 !reads_determined(r, true)) {
                 at += (n++ == 0 ? "" : ", ") + number_text(r.value("value", std::nan("")));
             }
-        if (n > 0)
+        if (n > 0 && partition::is_root())
             std::fprintf(stderr,
                          "grains: warning: %zu of %zu points have a G or ratio whose error is not "
                          "below it (not determined) at %s = %s: their rows say which, and the "

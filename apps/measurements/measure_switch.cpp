@@ -580,7 +580,7 @@ MeasurementEntry switch_measurement() {
             if (any)
                 at += (at.empty() ? "" : ", ") + number_text(r.value("value", std::nan("")));
         }
-        if (unresolved > 0)
+        if (unresolved > 0 && partition::is_root())
             std::fprintf(stderr,
                          "grains: warning: %zu of %zu switching times are not resolved (the time "
                          "less its lower error is below the windows' W + h) at %s = %s: their "

@@ -190,17 +190,7 @@ std::vector<SweepPoint> run_sweep(const std::string& scene_text, const std::stri
         },
         progress, 1, costs, parts ? parts->restored : 0);
     // Every rank holds every job's result: each stops with the first point's output error.
-    for (const JobResult& j : jobs) {
-        if (j.ok())
-            continue;
-        try {
-            std::rethrow_exception(j.error);
-        } catch (const OutputError&) {
-            if (j.message.rfind("not run:", 0) != 0)
-                throw OutputError(j.message);
-        } catch (...) {
-        }
-    }
+    rethrow_first_output_error(jobs);
     std::vector<SweepPoint> pts(values.size());
     for (std::size_t i = 0; i < values.size(); ++i) {
         pts[i].value = values[i];

@@ -346,6 +346,12 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
     return out;
 }
 
+void rethrow_first_output_error(const std::vector<JobResult>& results) {
+    for (const JobResult& r : results)
+        if (r.error && error_kind(r.error) == "output" && r.message.rfind("not run:", 0) != 0)
+            throw OutputError(r.message);
+}
+
 void rethrow_first_error(const std::vector<JobResult>& results) {
     for (const JobResult& r : results) {
         if (!r.error)

@@ -48,6 +48,11 @@ std::vector<JobResult> run_dealt_jobs(std::size_t count, int threads, const std:
                                       const std::vector<double>& costs = {},
                                       std::size_t restored = 0);
 
+// Throws the lowest-index job's OutputError, if any: a part measured but not saved (its
+// checkpoint could not be written) is no failed measurement but the command's output error
+// (exit 4); jobs skipped after it throw OutputErrors that begin "not run:", left out.
+void rethrow_first_output_error(const std::vector<JobResult>& results);
+
 // Rethrows the lowest-index job's error, if any (for callers where one failure fails all); under
 // MPI its message names the rank it happened on.
 void rethrow_first_error(const std::vector<JobResult>& results);
