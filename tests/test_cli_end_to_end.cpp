@@ -195,6 +195,21 @@ TEST(CliEndToEnd, GainWritesAmplitudesErrorsAndSpectra) {
     EXPECT_NEAR(f1, j["on"]["F1_amplitude"].get<double>(), 1e-3 * f1);
 }
 
+// A spectrum whose widest spacing is below analysis.gap_threshold has no band gap, and its line
+// says so (a uniform lattice's 0.19 read as "widest gap 0.19"); the device's gap is named.
+TEST(CliEndToEnd, ASpacingBelowTheGapThresholdIsNoBandGap) {
+    const fs::path d = scratch("no_gap");
+    std::ofstream(d / "uniform.toml") << "name = \"uniform\"\n";
+    ASSERT_EQ(run_cli({"spectrum", (d / "uniform.toml").string(), "--no-plot"}, d / "log"), 0)
+        << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find("no band gap (the widest spacing, 0.189"), std::string::npos)
+        << slurp(d / "log");
+    EXPECT_EQ(slurp(d / "log").find("widest gap"), std::string::npos) << slurp(d / "log");
+    ASSERT_EQ(run_cli({"spectrum", "--no-plot"}, d / "log2"), 0) << slurp(d / "log2");
+    EXPECT_NE(slurp(d / "log2").find("widest gap 7.93973"), std::string::npos) << slurp(d / "log2");
+    fs::remove_all(d);
+}
+
 // Progress and warnings share stderr: --quiet drops the bars and the finished points' lines and
 // keeps every warning, so `2>log` holds what must be read.
 TEST(CliEndToEnd, QuietDropsTheProgressAndKeepsTheWarnings) {

@@ -110,15 +110,22 @@ MeasureResult run_spectrum(const MeasureInput& in) {
     return r;
 }
 
-void report_spectrum(const MeasureInput&, const MeasureResult& r) {
+void report_spectrum(const MeasureInput& in, const MeasureResult& r) {
     const nlohmann::json& j = r.summary;
     const std::vector<std::vector<double>>& modes = r.tables.front().rows;
     print_packing(j);
     std::printf("spectrum (%s): %zu modes, omega_max %.6g", j["method"].get<std::string>().c_str(),
                 modes.size(), modes.back()[1]);
+    // A widest spacing below analysis.gap_threshold is mode spacing in a band, no band gap (a
+    // uniform lattice's 0.19 read as one).
+    const bool gap = !j.contains("gaps_above_threshold") || !j["gaps_above_threshold"].empty();
     if (j.contains("gap_width"))
-        std::printf(", widest gap %.6g [%.6g, %.6g]", j["gap_width"].get<double>(),
-                    j["gap_low"].get<double>(), j["gap_high"].get<double>());
+        std::printf(gap ? ", widest gap %.6g [%.6g, %.6g]"
+                        : ", no band gap (the widest spacing, %.6g [%.6g, %.6g], is below "
+                          "analysis.gap_threshold = %s: mode spacing in a band)",
+                    j["gap_width"].get<double>(), j["gap_low"].get<double>(),
+                    j["gap_high"].get<double>(),
+                    number_text(in.scene.analysis.gap_threshold).c_str());
     std::printf(" (frequencies in 1 / time, time = sqrt(m sigma^2 / eps))");
     std::printf("\n          max residual %.2e (%s), %.4f s\n", j["max_residual"].get<double>(),
                 j.value("residual_kind", "eigen-residual").c_str(),
