@@ -1323,14 +1323,13 @@ def gain_sweep(d, figure=None):
         # Of the determined points only, and said so where some are not.
         some = " where determined" if any(undetermined(r) or undetermined(r, "off_determined")
                                            for r in ok) else ""
+        mark = "dotted" if dense else "+"  # how the reference is drawn, as the legend says
         if off_apart:
-            differs = (f" (+, both states; MD differs from it by at most "
+            differs = (f" ({mark}, both states; MD differs from it by at most "
                        f"{100 * max(on_apart):.2g}% on, {100 * max(off_apart):.2g}% off{some})")
         else:
-            differs = (f" (+; MD differs from it by at most {100 * max(on_apart):.2g}%{some})"
-                       if on_apart else " (+)")
-        if dense:
-            differs = differs.replace("(+", "(dotted")
+            differs = (f" ({mark}; MD differs from it by at most {100 * max(on_apart):.2g}%{some})"
+                       if on_apart else f" ({mark})")
         draw_runs(ax, data, lambda r: r["gain_linear"], label="linear response" + differs,
                   **reference)
         if off_apart:

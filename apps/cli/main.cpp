@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cctype>
 #include <csignal>
-
 #include <cstdio>
 #include <exception>
 #include <filesystem>

@@ -322,23 +322,13 @@ void CrystallizeCheckpoint::save_finished(std::size_t ic, const nlohmann::json& 
     write_locked();
 }
 
-std::map<std::size_t, nlohmann::json> CrystallizeCheckpoint::finished_now() {
-    std::lock_guard<std::mutex> lock(mu_);
-    std::map<std::size_t, nlohmann::json> all = loaded_finished_;
-    for (const auto& [i, r] : finished_)
-        all[i] = r;
-    return all;
-}
-
 std::map<std::size_t, nlohmann::json> CrystallizeCheckpoint::finished_on_disk() {
     std::lock_guard<std::mutex> lock(mu_);
     immediate_ = true; // from now on each save is written at once: the file keeps up
-    if (on() && unwritten_) {
-        try {
-            write_locked(true);
-        } catch (const OutputError&) {
-            // What the last whole write holds is what a resume finds.
-        }
+    try {
+        flush_locked();
+    } catch (const OutputError&) {
+        // What the last whole write holds is what a resume finds.
     }
     std::map<std::size_t, nlohmann::json> all;
     for (const std::size_t i : written_)
@@ -355,10 +345,12 @@ void CrystallizeCheckpoint::save_progress(std::size_t ic, const nlohmann::json& 
 }
 
 void CrystallizeCheckpoint::flush() {
-    if (!on())
-        return;
     std::lock_guard<std::mutex> lock(mu_);
-    if (unwritten_)
+    flush_locked();
+}
+
+void CrystallizeCheckpoint::flush_locked() {
+    if (on() && unwritten_)
         write_locked(true);
 }
 

@@ -76,8 +76,6 @@ class CrystallizeCheckpoint {
     void flush();
     std::size_t writes() const { return writes_; } // files written so far (tests)
     ~CrystallizeCheckpoint();
-    // What this rank holds as finished now (read back and saved since).
-    std::map<std::size_t, nlohmann::json> finished_now();
     // For an interrupt: the saves not yet written are written, every later save is written at
     // once, and what the file holds is returned (a failed write: what the last whole one holds),
     // so a summary never lists a part a resume would not find.
@@ -93,6 +91,7 @@ class CrystallizeCheckpoint {
 
   private:
     void write_locked(bool now = false);
+    void flush_locked(); // what is saved and not yet written, written (mu_ held)
     std::string rank_file(int rank) const;
     std::vector<std::string> checkpoint_files() const; // rank 0's first, those present
     nlohmann::json read_checkpoint(const std::string& dir, const std::string& path,
